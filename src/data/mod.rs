@@ -1,0 +1,3 @@
+//! Dataset formats, loading and validation (SPEC §2).
+
+pub mod model;

@@ -1,0 +1,3 @@
+fn main() {
+    println!("regpipe {}", env!("CARGO_PKG_VERSION"));
+}
