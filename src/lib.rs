@@ -5,5 +5,9 @@
 //! method), `stats` (pure statistical tests), `tables` (the paper's tables), `simulate`
 //! (the testbed simulator), `pipeline` (DAG, cache, executor) and `report` (HTML, figures).
 
+pub mod commands;
 pub mod data;
+pub mod error;
+pub mod experiment;
 pub mod random;
+pub mod source_location;

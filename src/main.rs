@@ -1,3 +1,78 @@
-fn main() {
-    println!("regpipe {}", env!("CARGO_PKG_VERSION"));
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand, ValueEnum};
+
+/// Reproducible robot registration studies: registration strategies, their translation
+/// errors, the statistics of Van Wyk & Marvel (IEEE T-ASE 2018) and a self-contained report.
+#[derive(Parser)]
+#[command(name = "regpipe", version, about)]
+struct Cli {
+    /// Print nothing but errors.
+    #[arg(long, short, global = true)]
+    quiet: bool,
+    /// Worker threads for independent pipeline nodes (default: all cores).
+    #[arg(long, short, global = true, value_name = "N")]
+    jobs: Option<usize>,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run an experiment: registrations, errors, statistics, figures and the report.
+    Run {
+        experiment: PathBuf,
+        /// Recompute every node, ignoring the cache.
+        #[arg(long)]
+        force: bool,
+        /// Output folder (default: reports/<id>/ under the current directory).
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// Also print the report to report.pdf with headless Chromium.
+        #[arg(long)]
+        pdf: bool,
+    },
+    /// Validate an experiment file and its dataset; print the resolved plan.
+    Check { experiment: PathBuf },
+    /// Print the pipeline's nodes, their dependencies and which are stale.
+    Dag {
+        experiment: PathBuf,
+        #[arg(long, value_enum, default_value_t = DagFormat::Text)]
+        format: DagFormat,
+    },
+    /// Simulate a testbed and write a dataset folder.
+    Simulate {
+        testbed: PathBuf,
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+    },
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum DagFormat {
+    Text,
+    Dot,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match &cli.command {
+        Command::Check { experiment } => regpipe::commands::check(experiment),
+        Command::Run { .. } | Command::Dag { .. } | Command::Simulate { .. } => {
+            Err(regpipe::error::Error::Unavailable("this command is not available yet in this version of regpipe".into()))
+        }
+    };
+    match result {
+        Ok(text) => {
+            if !cli.quiet {
+                print!("{text}");
+            }
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(e.exit_code() as u8)
+        }
+    }
 }

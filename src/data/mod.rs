@@ -1,3 +1,15 @@
-//! Dataset formats, loading and validation (SPEC §2).
+//! Dataset formats, loading and validation (SPEC §2). polars reads the CSV files;
+//! nothing of it leaves this module: the rest of regpipe sees the records of `model`.
 
+pub mod dataset;
+pub mod error;
 pub mod model;
+pub mod peg_trials;
+pub mod provenance;
+pub mod seatings;
+pub mod sites;
+mod table;
+mod unique;
+
+pub use dataset::{Dataset, InputFile, sha256_hex};
+pub use error::DataError;

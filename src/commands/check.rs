@@ -1,0 +1,56 @@
+//! `regpipe check <experiment.toml>`: validate the experiment and its dataset, print a
+//! short summary of the resolved plan.
+
+use std::fmt::Write;
+use std::path::Path;
+
+use crate::error::Error;
+use crate::experiment::{MethodPlan, Plan, load_plan};
+
+pub fn check(experiment: &Path) -> Result<String, Error> {
+    let plan = load_plan(experiment)?;
+    for warning in &plan.dataset.warnings {
+        eprintln!("warning: {warning}");
+    }
+    Ok(summary(&plan))
+}
+
+/// The plan in a few lines: dataset, selections, variants with method and training sites.
+pub fn summary(plan: &Plan) -> String {
+    let mut out = String::new();
+    let d = &plan.dataset;
+    let _ = writeln!(out, "experiment {} \"{}\" (seed {}, confidence {})", plan.id, plan.title, plan.seed, plan.confidence);
+    let _ = writeln!(
+        out,
+        "dataset {} ({}): {} sites, {} seatings, {}",
+        d.dir.display(),
+        d.provenance.as_ref().map_or("provenance not declared: no dataset.toml", |p| p.source.as_str()),
+        d.sites.len(),
+        d.seatings.len(),
+        match &d.peg_trials {
+            Some(t) => format!("{} peg trials", t.len()),
+            None => "no peg trials".into(),
+        }
+    );
+    for (name, selection) in [("registration", &plan.registration), ("evaluation", &plan.evaluation)] {
+        let count = d.seatings.iter().filter(|s| selection.selects(s)).count();
+        let _ = writeln!(out, "{name}: phase {}, reps {} ({count} seatings)", selection.phase, selection.reps.describe());
+    }
+    let _ = writeln!(out, "variants ({}):", plan.variants.len());
+    let width = plan.variants.iter().map(|v| v.id.len()).max().unwrap_or(0);
+    for v in &plan.variants {
+        let method = match &v.method {
+            MethodPlan::ThreePoint | MethodPlan::LeastSquares => v.method.name().to_string(),
+            MethodPlan::Combinatorial { min_altitude_mm, rotation_mean } => {
+                format!("combinatorial ({rotation_mean:?} mean, min altitude {min_altitude_mm} mm)").to_lowercase()
+            }
+            MethodPlan::Annealing { base, iterations, .. } => format!("annealing (base {base}, {iterations} iterations)"),
+            MethodPlan::Clustering { clusters, restarts } => format!("clustering (k = {clusters}, {restarts} restarts)"),
+        };
+        let training = plan.training_seatings(v).count();
+        let _ = writeln!(out, "  {:<width$}  {method}; sites {} ({training} training seatings)", v.id, v.sites.join(","));
+    }
+    let _ = writeln!(out, "table II order: {}", plan.table2_order.join(", "));
+    let _ = writeln!(out, "scored seatings: {}", plan.scored_seatings().count());
+    out
+}

@@ -1,0 +1,86 @@
+//! A dataset folder (SPEC §2) loaded, checked and hashed.
+
+use std::path::{Path, PathBuf};
+
+use sha2::{Digest, Sha256};
+
+use super::error::DataError;
+use super::model::{PegTrial, Provenance, Seating, Site};
+use super::{peg_trials, provenance, seatings, sites};
+
+/// One input file with the SHA-256 of its bytes (for provenance and cache keys).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct InputFile {
+    pub path: PathBuf,
+    pub sha256: String,
+}
+
+#[derive(Debug, Clone)]
+pub struct Dataset {
+    pub dir: PathBuf,
+    pub sites: Vec<Site>,
+    pub seatings: Vec<Seating>,
+    /// Trials with the line of `peg_trials.csv` each came from.
+    pub peg_trials: Option<Vec<(PegTrial, usize)>>,
+    pub peg_trials_file: Option<PathBuf>,
+    /// `dataset.toml`, when the folder has one.
+    pub provenance: Option<Provenance>,
+    pub files: Vec<InputFile>,
+    /// Non-fatal findings (ignored extra columns).
+    pub warnings: Vec<String>,
+}
+
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    Sha256::digest(bytes).iter().map(|b| format!("{b:02x}")).collect()
+}
+
+fn read_required(path: &Path) -> Result<Vec<u8>, DataError> {
+    match std::fs::read(path) {
+        Ok(bytes) => Ok(bytes),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Err(DataError::MissingFile { path: path.to_path_buf() }),
+        Err(source) => Err(DataError::Io { path: path.to_path_buf(), source }),
+    }
+}
+
+impl Dataset {
+    /// Loads `dir`. `trials` names the peg-trial file inside it, when the experiment has one.
+    pub fn load(dir: &Path, trials: Option<&str>) -> Result<Dataset, DataError> {
+        if !dir.is_dir() {
+            return Err(DataError::MissingDir { path: dir.to_path_buf() });
+        }
+        let mut warnings = Vec::new();
+        let mut files = Vec::new();
+        let mut read = |name: &str| -> Result<(PathBuf, Vec<u8>), DataError> {
+            let path = dir.join(name);
+            let bytes = read_required(&path)?;
+            files.push(InputFile { path: path.clone(), sha256: sha256_hex(&bytes) });
+            Ok((path, bytes))
+        };
+        let (sites_path, sites_bytes) = read("sites.csv")?;
+        let (seatings_path, seatings_bytes) = read("seatings.csv")?;
+        let trials_file = trials.map(|name| read(name)).transpose()?;
+
+        let provenance_path = dir.join("dataset.toml");
+        let provenance = if provenance_path.is_file() {
+            let (path, bytes) = read("dataset.toml")?;
+            Some(provenance::parse_provenance(&path, &bytes)?)
+        } else {
+            None
+        };
+        let sites = sites::parse_sites(&sites_path, &sites_bytes, &mut warnings)?;
+        let seatings = seatings::parse_seatings(&seatings_path, &seatings_bytes, &sites, &mut warnings)?;
+        let (peg_trials, peg_trials_file) = match trials_file {
+            Some((path, bytes)) => (Some(peg_trials::parse_peg_trials(&path, &bytes, &sites, &mut warnings)?), Some(path)),
+            None => (None, None),
+        };
+        Ok(Dataset { dir: dir.to_path_buf(), sites, seatings, peg_trials, peg_trials_file, provenance, files, warnings })
+    }
+
+    pub fn site(&self, id: &str) -> Option<&Site> {
+        self.sites.iter().find(|s| s.id == id)
+    }
+
+    pub fn sites_file(&self) -> PathBuf {
+        self.dir.join("sites.csv")
+    }
+}

@@ -1,0 +1,29 @@
+//! The errors a command can end with, and the exit code each maps to (SPEC §8):
+//! 2 for bad input, 1 for failures of the machine.
+
+use crate::data::DataError;
+use crate::experiment::ExperimentError;
+
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    #[error(transparent)]
+    Data(#[from] DataError),
+    #[error(transparent)]
+    Experiment(#[from] ExperimentError),
+    /// A feature that is not available on this machine or in this build.
+    #[error("{0}")]
+    Unavailable(String),
+    #[error("{context}: {source}")]
+    Io { context: String, source: std::io::Error },
+}
+
+impl Error {
+    pub fn exit_code(&self) -> i32 {
+        let input = match self {
+            Error::Data(e) => e.is_input_error(),
+            Error::Experiment(e) => e.is_input_error(),
+            Error::Unavailable(_) | Error::Io { .. } => false,
+        };
+        if input { 2 } else { 1 }
+    }
+}

@@ -1,0 +1,11 @@
+//! The experiment file (SPEC §3): parsed as written (`schema`), then resolved into a
+//! checked `Plan` (`resolve`), as flags are parsed into low- then high-level arguments.
+
+pub mod error;
+pub mod plan;
+pub mod resolve;
+pub mod schema;
+
+pub use error::ExperimentError;
+pub use plan::{MethodPlan, Plan, ReportFormat, Reps, RotationMean, Selection, VariantPlan};
+pub use resolve::load_plan;

@@ -1,0 +1,416 @@
+//! From the experiment file as written to a checked `Plan`: paths resolved against the
+//! file's folder, defaults filled in, every cross-reference checked (SPEC §3, §8).
+
+use std::collections::{HashMap, HashSet};
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+
+use toml::Spanned;
+
+use super::error::ExperimentError;
+use super::plan::{MethodPlan, Plan, ReportFormat, Reps, RotationMean, Selection, VariantPlan};
+use super::schema::{ExperimentFile, RepsSpec, SelectionSection, VariantSection};
+use crate::data::{Dataset, sha256_hex};
+use crate::source_location::{line_column, toml_error_location};
+
+pub const DEFAULT_MIN_ALTITUDE_MM: f64 = 10.0;
+pub const DEFAULT_ITERATIONS: u32 = 20_000;
+pub const DEFAULT_COOLING_C: f64 = 2.0;
+pub const DEFAULT_STEP_MM: f64 = 0.05;
+pub const DEFAULT_STEP_RAD: f64 = 0.0002;
+pub const DEFAULT_RESTARTS: u32 = 10;
+
+const METHODS: &str = "three-point, combinatorial, annealing, clustering or least-squares";
+
+/// Reads, parses and resolves the experiment file at `path`.
+pub fn load_plan(path: &Path) -> Result<Plan, ExperimentError> {
+    let bytes = match std::fs::read(path) {
+        Ok(b) => b,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            return Err(ExperimentError::MissingFile { path: path.to_path_buf() });
+        }
+        Err(source) => return Err(ExperimentError::Io { path: path.to_path_buf(), source }),
+    };
+    let text = String::from_utf8(bytes).map_err(|_| ExperimentError::Toml {
+        file: path.to_path_buf(),
+        line: 1,
+        column: 1,
+        message: "the file is not valid UTF-8".into(),
+    })?;
+    let file: ExperimentFile = toml::from_str(&text).map_err(|e| {
+        let (line, column, message) = toml_error_location(&text, &e);
+        ExperimentError::Toml { file: path.to_path_buf(), line, column, message }
+    })?;
+    Resolver { path, text: &text }.resolve(file)
+}
+
+struct Resolver<'a> {
+    path: &'a Path,
+    text: &'a str,
+}
+
+impl Resolver<'_> {
+    fn invalid(&self, span: Range<usize>, field: &str, message: impl Into<String>) -> ExperimentError {
+        let (line, column) = line_column(self.text, span.start);
+        ExperimentError::Invalid {
+            file: self.path.to_path_buf(),
+            line,
+            column,
+            field: field.to_string(),
+            message: message.into(),
+        }
+    }
+
+    fn relative(&self, p: &str) -> PathBuf {
+        normalize(&self.path.parent().unwrap_or(Path::new(".")).join(p))
+    }
+
+    fn resolve(&self, file: ExperimentFile) -> Result<Plan, ExperimentError> {
+        let e = &file.experiment;
+        let id = e.id.get_ref().clone();
+        if id.is_empty() || !id.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_' || c == '.') || id.starts_with('.') {
+            return Err(self.invalid(e.id.span(), "experiment.id", "expected a non-empty folder name of letters, digits, '-', '_' or '.'"));
+        }
+        let confidence = *e.confidence.get_ref();
+        if !(confidence > 0.0 && confidence < 1.0) {
+            return Err(self.invalid(e.confidence.span(), "experiment.confidence", "expected a number strictly between 0 and 1"));
+        }
+        let trials = file.validation.trials.as_ref().map(|t| t.get_ref().as_str());
+        let dataset_dir = self.relative(e.dataset.get_ref());
+        if !dataset_dir.is_dir() {
+            return Err(self.invalid(
+                e.dataset.span(),
+                "experiment.dataset",
+                format!("dataset folder {} not found", dataset_dir.display()),
+            ));
+        }
+        let dataset = Dataset::load(&dataset_dir, trials)?;
+        let published = match &e.published {
+            Some(p) => {
+                let path = self.relative(p.get_ref());
+                if !path.is_file() {
+                    return Err(self.invalid(p.span(), "experiment.published", format!("file {} not found", path.display())));
+                }
+                Some(path)
+            }
+            None => None,
+        };
+
+        let registration = self.selection(&file.registration, "registration")?;
+        let evaluation = self.selection(&file.evaluation, "evaluation")?;
+        if !dataset.seatings.iter().any(|s| evaluation.selects(s)) {
+            return Err(self.invalid(
+                file.evaluation.phase.span(),
+                "evaluation.phase",
+                format!(
+                    "no seating in {} has phase `{}` and reps {}",
+                    dataset.dir.join("seatings.csv").display(),
+                    evaluation.phase,
+                    evaluation.reps.describe()
+                ),
+            ));
+        }
+
+        let variants = self.variants(&file, &dataset, &registration)?;
+        let table2_order = self.table2_order(&file, &variants)?;
+        self.check_peg_trials(&dataset, &variants)?;
+        let formats = self.formats(&file)?;
+
+        Ok(Plan {
+            file: self.path.to_path_buf(),
+            file_sha256: sha256_hex(self.text.as_bytes()),
+            id,
+            title: e.title.clone(),
+            description: e.description.clone(),
+            seed: e.seed,
+            confidence,
+            dataset,
+            published,
+            registration,
+            evaluation,
+            variants,
+            table2_order,
+            formats,
+        })
+    }
+
+    fn selection(&self, s: &SelectionSection, section: &str) -> Result<Selection, ExperimentError> {
+        let phase = s.phase.get_ref().clone();
+        if phase.is_empty() {
+            return Err(self.invalid(s.phase.span(), &format!("{section}.phase"), "expected a non-empty phase label"));
+        }
+        let reps = match &s.reps {
+            None => Reps::All,
+            Some(r) => match r.get_ref() {
+                RepsSpec::Keyword(k) if k == "all" => Reps::All,
+                RepsSpec::List(list) if !list.is_empty() && list.iter().all(|&n| n > 0 && n <= u32::MAX as i64) => {
+                    let mut reps: Vec<u32> = list.iter().map(|&n| n as u32).collect();
+                    reps.sort_unstable();
+                    reps.dedup();
+                    Reps::Only(reps)
+                }
+                _ => {
+                    return Err(self.invalid(
+                        r.span(),
+                        &format!("{section}.reps"),
+                        "expected \"all\" or a non-empty list of positive integers",
+                    ));
+                }
+            },
+        };
+        Ok(Selection { phase, reps })
+    }
+
+    fn variants(&self, file: &ExperimentFile, dataset: &Dataset, registration: &Selection) -> Result<Vec<VariantPlan>, ExperimentError> {
+        if file.variants.is_empty() {
+            return Err(self.invalid(0..0, "variant", "expected at least one [[variant]]"));
+        }
+        let mut seen: HashMap<&str, usize> = HashMap::new();
+        for (i, v) in file.variants.iter().enumerate() {
+            let id = v.id.get_ref().as_str();
+            if id.is_empty() {
+                return Err(self.invalid(v.id.span(), "variant.id", "expected a non-empty variant id"));
+            }
+            if seen.insert(id, i).is_some() {
+                return Err(self.invalid(v.id.span(), "variant.id", format!("duplicate variant id `{id}`")));
+            }
+        }
+        let mut plans: Vec<VariantPlan> = Vec::with_capacity(file.variants.len());
+        for v in &file.variants {
+            plans.push(self.variant(file, v, dataset, registration)?);
+        }
+        // Annealing variants train on their base's sites: follow each chain to a non-annealing
+        // base, refusing unknown bases, cycles and bases with more than one transform.
+        for i in 0..plans.len() {
+            let mut visited = vec![i];
+            let mut current = i;
+            while let MethodPlan::Annealing { base, .. } = &plans[current].method {
+                let span = file.variants[current].base.as_ref().map_or(file.variants[current].id.span(), |b| b.span());
+                let Some(&next) = seen.get(base.as_str()) else {
+                    return Err(self.invalid(span, "variant.base", format!("unknown variant `{base}` (expected the id of another variant)")));
+                };
+                if visited.contains(&next) {
+                    let chain: Vec<&str> = visited.iter().chain(std::iter::once(&next)).map(|&k| plans[k].id.as_str()).collect();
+                    return Err(self.invalid(span, "variant.base", format!("annealing bases form a cycle: {}", chain.join(" -> "))));
+                }
+                if matches!(plans[next].method, MethodPlan::Clustering { .. }) {
+                    return Err(self.invalid(
+                        span,
+                        "variant.base",
+                        format!("base `{base}` is a clustering variant; annealing refines a single transform"),
+                    ));
+                }
+                visited.push(next);
+                current = next;
+            }
+            if current != i {
+                plans[i].sites = plans[current].sites.clone();
+            }
+        }
+        Ok(plans)
+    }
+
+    fn variant(&self, file: &ExperimentFile, v: &VariantSection, dataset: &Dataset, registration: &Selection) -> Result<VariantPlan, ExperimentError> {
+        let id = v.id.get_ref().clone();
+        let field = |name: &str| format!("{name}` of variant `{id}");
+        let method_name = v.method.get_ref().as_str();
+        let not_for = |span: Range<usize>, name: &str, method: &str| {
+            self.invalid(span, &field(name), format!("applies only to method {method}, not {method_name}"))
+        };
+        // Method-specific keys on the wrong method are mistakes worth reporting.
+        let only = |present: Option<Range<usize>>, name: &str, method: &str| -> Result<(), ExperimentError> {
+            if method_name != method { if let Some(span) = present { return Err(not_for(span, name, method)); } }
+            Ok(())
+        };
+        only(v.base.as_ref().map(Spanned::span), "base", "annealing")?;
+        only(v.iterations.as_ref().map(Spanned::span), "iterations", "annealing")?;
+        only(v.cooling_c.as_ref().map(Spanned::span), "cooling_c", "annealing")?;
+        only(v.step_mm.as_ref().map(Spanned::span), "step_mm", "annealing")?;
+        only(v.step_rad.as_ref().map(Spanned::span), "step_rad", "annealing")?;
+        only(v.clusters.as_ref().map(Spanned::span), "clusters", "clustering")?;
+        only(v.restarts.as_ref().map(Spanned::span), "restarts", "clustering")?;
+        only(v.min_altitude_mm.as_ref().map(Spanned::span), "min_altitude_mm", "combinatorial")?;
+        only(v.rotation_mean.as_ref().map(Spanned::span), "rotation_mean", "combinatorial")?;
+
+        let label = v.label.clone().unwrap_or_else(|| id.clone());
+        if method_name == "annealing" {
+            if let Some(sites) = &v.sites {
+                return Err(self.invalid(sites.span(), &field("sites"), "an annealing variant trains on its base's sites; remove `sites`"));
+            }
+            let Some(base) = &v.base else {
+                return Err(self.invalid(v.method.span(), &field("base"), "method annealing needs `base = \"<variant id>\"`"));
+            };
+            let a = &file.annealing;
+            let iterations = self.positive(v.iterations.as_ref().or(a.iterations.as_ref()), &field("iterations"), DEFAULT_ITERATIONS as i64)?;
+            let cooling_c = self.positive_f64(v.cooling_c.as_ref().or(a.cooling_c.as_ref()), &field("cooling_c"), DEFAULT_COOLING_C)?;
+            let step_mm = self.positive_f64(v.step_mm.as_ref().or(a.step_mm.as_ref()), &field("step_mm"), DEFAULT_STEP_MM)?;
+            let step_rad = self.positive_f64(v.step_rad.as_ref().or(a.step_rad.as_ref()), &field("step_rad"), DEFAULT_STEP_RAD)?;
+            let method = MethodPlan::Annealing { base: base.get_ref().clone(), iterations: iterations as u32, cooling_c, step_mm, step_rad };
+            return Ok(VariantPlan { id, label, sites: Vec::new(), method });
+        }
+
+        let Some(sites) = &v.sites else {
+            return Err(self.invalid(v.id.span(), &field("sites"), format!("method {method_name} needs `sites = [...]`")));
+        };
+        let site_list = sites.get_ref().clone();
+        let mut unique = HashSet::new();
+        for site in &site_list {
+            if !unique.insert(site.as_str()) {
+                return Err(self.invalid(sites.span(), &field("sites"), format!("site `{site}` is listed twice")));
+            }
+            if dataset.site(site).is_none() {
+                return Err(self.invalid(sites.span(), &field("sites"), format!("unknown site `{site}` (not in {})", dataset.sites_file().display())));
+            }
+            let trained = dataset.seatings.iter().any(|s| s.site == *site && registration.selects(s));
+            if !trained {
+                return Err(self.invalid(
+                    sites.span(),
+                    &field("sites"),
+                    format!(
+                        "site `{site}` has no seating with phase `{}` and reps {} in {}",
+                        registration.phase,
+                        registration.reps.describe(),
+                        dataset.dir.join("seatings.csv").display()
+                    ),
+                ));
+            }
+        }
+        let need = |n: usize, what: &str| -> Result<(), ExperimentError> {
+            if site_list.len() < n {
+                Err(self.invalid(sites.span(), &field("sites"), format!("method {method_name} needs {what}, found {}", site_list.len())))
+            } else {
+                Ok(())
+            }
+        };
+        let method = match method_name {
+            "three-point" => {
+                if site_list.len() != 3 {
+                    return Err(self.invalid(sites.span(), &field("sites"), format!("method three-point needs exactly 3 sites, found {}", site_list.len())));
+                }
+                MethodPlan::ThreePoint
+            }
+            "combinatorial" => {
+                need(3, "at least 3 sites")?;
+                let c = &file.combinatorial;
+                let min_altitude_mm = self.positive_f64(v.min_altitude_mm.as_ref().or(c.min_altitude_mm.as_ref()), &field("min_altitude_mm"), DEFAULT_MIN_ALTITUDE_MM)?;
+                let rotation_mean = match v.rotation_mean.as_ref().or(c.rotation_mean.as_ref()) {
+                    None => RotationMean::Elementwise,
+                    Some(s) => match s.get_ref().as_str() {
+                        "elementwise" => RotationMean::Elementwise,
+                        "chordal" => RotationMean::Chordal,
+                        other => return Err(self.invalid(s.span(), &field("rotation_mean"), format!("expected \"elementwise\" or \"chordal\", found \"{other}\""))),
+                    },
+                };
+                MethodPlan::Combinatorial { min_altitude_mm, rotation_mean }
+            }
+            "clustering" => {
+                need(3, "at least 3 sites")?;
+                let Some(clusters) = &v.clusters else {
+                    return Err(self.invalid(v.method.span(), &field("clusters"), "method clustering needs `clusters = k`"));
+                };
+                let k = *clusters.get_ref();
+                if k < 1 || k as usize > site_list.len() {
+                    return Err(self.invalid(
+                        clusters.span(),
+                        &field("clusters"),
+                        format!("expected between 1 and the number of training sites ({}), found {k}", site_list.len()),
+                    ));
+                }
+                let restarts = self.positive(v.restarts.as_ref().or(file.clustering.restarts.as_ref()), &field("restarts"), DEFAULT_RESTARTS as i64)?;
+                MethodPlan::Clustering { clusters: k as usize, restarts: restarts as u32 }
+            }
+            "least-squares" => {
+                need(3, "at least 3 sites")?;
+                MethodPlan::LeastSquares
+            }
+            other => return Err(self.invalid(v.method.span(), &field("method"), format!("unknown method \"{other}\" (expected {METHODS})"))),
+        };
+        Ok(VariantPlan { id, label, sites: site_list, method })
+    }
+
+    fn positive(&self, value: Option<&Spanned<i64>>, field: &str, default: i64) -> Result<i64, ExperimentError> {
+        match value {
+            None => Ok(default),
+            Some(v) if *v.get_ref() > 0 && *v.get_ref() <= u32::MAX as i64 => Ok(*v.get_ref()),
+            Some(v) => Err(self.invalid(v.span(), field, format!("expected a positive integer, found {}", v.get_ref()))),
+        }
+    }
+
+    fn positive_f64(&self, value: Option<&Spanned<f64>>, field: &str, default: f64) -> Result<f64, ExperimentError> {
+        match value {
+            None => Ok(default),
+            Some(v) if v.get_ref().is_finite() && *v.get_ref() > 0.0 => Ok(*v.get_ref()),
+            Some(v) => Err(self.invalid(v.span(), field, format!("expected a positive finite number, found {}", v.get_ref()))),
+        }
+    }
+
+    fn table2_order(&self, file: &ExperimentFile, variants: &[VariantPlan]) -> Result<Vec<String>, ExperimentError> {
+        let Some(order) = &file.statistics.table2_order else {
+            return Ok(variants.iter().map(|v| v.id.clone()).collect());
+        };
+        let field = "statistics.table2_order";
+        let mut seen = HashSet::new();
+        for id in order.get_ref() {
+            if !variants.iter().any(|v| &v.id == id) {
+                return Err(self.invalid(order.span(), field, format!("unknown variant `{id}`")));
+            }
+            if !seen.insert(id.as_str()) {
+                return Err(self.invalid(order.span(), field, format!("variant `{id}` is listed twice")));
+            }
+        }
+        if let Some(missing) = variants.iter().find(|v| !seen.contains(v.id.as_str())) {
+            return Err(self.invalid(order.span(), field, format!("variant `{}` is missing (expected every variant exactly once)", missing.id)));
+        }
+        Ok(order.get_ref().clone())
+    }
+
+    fn check_peg_trials(&self, dataset: &Dataset, variants: &[VariantPlan]) -> Result<(), ExperimentError> {
+        let (Some(trials), Some(path)) = (&dataset.peg_trials, &dataset.peg_trials_file) else { return Ok(()) };
+        for (trial, line) in trials {
+            if !variants.iter().any(|v| v.id == trial.variant) {
+                return Err(ExperimentError::Data(crate::data::DataError::UnknownReference {
+                    file: path.clone(),
+                    line: *line,
+                    column: "variant".into(),
+                    what: format!("variant (not a variant of {})", self.path.display()),
+                    value: trial.variant.clone(),
+                }));
+            }
+        }
+        Ok(())
+    }
+
+    fn formats(&self, file: &ExperimentFile) -> Result<Vec<ReportFormat>, ExperimentError> {
+        let mut formats = vec![ReportFormat::Html];
+        if let Some(list) = &file.report.formats {
+            for f in list.get_ref() {
+                match f.as_str() {
+                    "html" => {}
+                    "pdf" => {
+                        if !formats.contains(&ReportFormat::Pdf) {
+                            formats.push(ReportFormat::Pdf);
+                        }
+                    }
+                    other => return Err(self.invalid(list.span(), "report.formats", format!("unknown format \"{other}\" (expected \"html\" or \"pdf\")"))),
+                }
+            }
+        }
+        Ok(formats)
+    }
+}
+
+/// `a/b/../c` -> `a/c`, lexically (no file-system access), so paths in messages read well.
+fn normalize(path: &Path) -> PathBuf {
+    use std::path::Component;
+    let mut out: Vec<Component> = Vec::new();
+    for c in path.components() {
+        match c {
+            Component::CurDir => {}
+            Component::ParentDir if matches!(out.last(), Some(Component::Normal(_))) => {
+                out.pop();
+            }
+            other => out.push(other),
+        }
+    }
+    if out.is_empty() { PathBuf::from(".") } else { out.iter().collect() }
+}

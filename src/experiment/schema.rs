@@ -1,0 +1,134 @@
+//! The experiment file as written (SPEC §3): serde structs that refuse unknown keys.
+//! `resolve` turns this into a checked `Plan`.
+
+use serde::Deserialize;
+use toml::Spanned;
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExperimentFile {
+    pub experiment: ExperimentSection,
+    #[serde(default = "SelectionSection::registration")]
+    pub registration: SelectionSection,
+    #[serde(default = "SelectionSection::evaluation")]
+    pub evaluation: SelectionSection,
+    #[serde(default, rename = "variant")]
+    pub variants: Vec<VariantSection>,
+    #[serde(default)]
+    pub annealing: AnnealingSection,
+    #[serde(default)]
+    pub combinatorial: CombinatorialSection,
+    #[serde(default)]
+    pub clustering: ClusteringSection,
+    #[serde(default)]
+    pub statistics: StatisticsSection,
+    #[serde(default)]
+    pub validation: ValidationSection,
+    #[serde(default)]
+    pub report: ReportSection,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExperimentSection {
+    pub id: Spanned<String>,
+    pub title: String,
+    pub dataset: Spanned<String>,
+    pub seed: u64,
+    #[serde(default = "default_confidence")]
+    pub confidence: Spanned<f64>,
+    pub published: Option<Spanned<String>>,
+    #[serde(default)]
+    pub description: Option<String>,
+}
+
+fn default_confidence() -> Spanned<f64> {
+    Spanned::new(0..0, 0.95)
+}
+
+/// Which seatings a stage uses: a phase label and its reps.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SelectionSection {
+    pub phase: Spanned<String>,
+    #[serde(default)]
+    pub reps: Option<Spanned<RepsSpec>>,
+}
+
+impl SelectionSection {
+    fn registration() -> Self {
+        SelectionSection { phase: Spanned::new(0..0, "registration".into()), reps: None }
+    }
+    fn evaluation() -> Self {
+        SelectionSection { phase: Spanned::new(0..0, "verification".into()), reps: None }
+    }
+}
+
+/// `reps = "all"` or `reps = [1, 2, ...]`.
+#[derive(Debug, Deserialize)]
+#[serde(untagged)]
+pub enum RepsSpec {
+    Keyword(String),
+    List(Vec<i64>),
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VariantSection {
+    pub id: Spanned<String>,
+    pub label: Option<String>,
+    pub method: Spanned<String>,
+    pub sites: Option<Spanned<Vec<String>>>,
+    pub base: Option<Spanned<String>>,
+    /// clustering
+    pub clusters: Option<Spanned<i64>>,
+    pub restarts: Option<Spanned<i64>>,
+    /// combinatorial
+    pub min_altitude_mm: Option<Spanned<f64>>,
+    pub rotation_mean: Option<Spanned<String>>,
+    /// annealing overrides
+    pub iterations: Option<Spanned<i64>>,
+    pub cooling_c: Option<Spanned<f64>>,
+    pub step_mm: Option<Spanned<f64>>,
+    pub step_rad: Option<Spanned<f64>>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AnnealingSection {
+    pub iterations: Option<Spanned<i64>>,
+    pub cooling_c: Option<Spanned<f64>>,
+    pub step_mm: Option<Spanned<f64>>,
+    pub step_rad: Option<Spanned<f64>>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CombinatorialSection {
+    pub min_altitude_mm: Option<Spanned<f64>>,
+    pub rotation_mean: Option<Spanned<String>>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ClusteringSection {
+    pub restarts: Option<Spanned<i64>>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StatisticsSection {
+    pub table2_order: Option<Spanned<Vec<String>>>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ValidationSection {
+    pub trials: Option<Spanned<String>>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReportSection {
+    pub formats: Option<Spanned<Vec<String>>>,
+}

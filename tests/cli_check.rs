@@ -1,0 +1,197 @@
+//! `regpipe check`: a valid experiment is accepted; every kind of bad input ends with exit
+//! code 2 and one message naming the file, the line, the field and what was expected.
+
+mod common;
+
+use common::{edit, mini, regpipe};
+
+/// Runs `check` on the mini experiment after `setup` edits its copy; expects exit 2 and a
+/// one-line message containing every string of `expected`.
+fn rejects(setup: impl FnOnce(&std::path::Path), expected: &[&str]) {
+    let (dir, _) = mini();
+    setup(dir.path());
+    let out = regpipe(&["check", "mini.toml"], dir.path());
+    assert_eq!(out.code, 2, "stdout: {}\nstderr: {}", out.stdout, out.stderr);
+    let message = out.stderr.trim();
+    assert_eq!(message.lines().count(), 1, "expected one line: {message}");
+    assert!(message.starts_with("error: "), "{message}");
+    for e in expected {
+        assert!(message.contains(e), "message {message:?} lacks {e:?}");
+    }
+    for forbidden in ["panicked", "RUST_BACKTRACE", "{ ", "Spanned"] {
+        assert!(!message.contains(forbidden), "message {message:?} contains {forbidden:?}");
+    }
+    assert!(out.stdout.is_empty());
+}
+
+fn toml(d: &std::path::Path) -> std::path::PathBuf {
+    d.join("mini.toml")
+}
+fn data(d: &std::path::Path, f: &str) -> std::path::PathBuf {
+    d.join("mini").join(f)
+}
+
+#[test]
+fn accepts_the_mini_experiment() {
+    let (dir, _) = mini();
+    let out = regpipe(&["check", "mini.toml"], dir.path());
+    assert_eq!(out.code, 0, "{}", out.stderr);
+    assert!(out.stdout.contains("experiment mini"));
+    assert!(out.stdout.contains("8 sites, 31 seatings, 96 peg trials"));
+    assert!(out.stdout.contains("sa-corner   annealing (base corner-3pt, 2000 iterations); sites A1,A3,C1 (9 training seatings)"));
+    assert!(out.stdout.contains("scored seatings: 16"));
+}
+
+#[test]
+fn accepts_the_real_crpi_ur5_experiment() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let out = regpipe(&["check", "experiments/crpi-ur5.toml"], root);
+    assert_eq!(out.code, 0, "{}", out.stderr);
+    assert!(out.stdout.contains("10 sites, 100 seatings, no peg trials"), "{}", out.stdout);
+    assert!(out.stdout.contains("evaluation: phase verification, reps 2,3,4,5,6,7,8,9,10 (90 seatings)"));
+}
+
+#[test]
+fn missing_experiment_file() {
+    rejects(|d| std::fs::remove_file(toml(d)).unwrap(), &["mini.toml", "not found"]);
+}
+
+#[test]
+fn malformed_toml() {
+    rejects(|d| edit(&toml(d), "seed = 7", "seed = = 7"), &["mini.toml", "line 5", "column"]);
+}
+
+#[test]
+fn unknown_key() {
+    rejects(|d| edit(&toml(d), "seed = 7", "seed = 7\ncolour = \"red\""), &["mini.toml", "line 6", "colour"]);
+}
+
+#[test]
+fn missing_dataset_folder() {
+    rejects(|d| edit(&toml(d), "dataset = \"mini\"", "dataset = \"nowhere\""), &["mini.toml", "line 4", "experiment.dataset", "nowhere", "not found"]);
+}
+
+#[test]
+fn missing_dataset_file() {
+    rejects(|d| std::fs::remove_file(data(d, "sites.csv")).unwrap(), &["sites.csv", "not found"]);
+}
+
+#[test]
+fn missing_column() {
+    rejects(|d| edit(&data(d, "seatings.csv"), "phase,site,rep,x_mm", "phase,site,rep,xx_mm"), &["seatings.csv", "line 1", "x_mm"]);
+}
+
+#[test]
+fn number_that_does_not_parse() {
+    rejects(|d| edit(&data(d, "sites.csv"), "A2,150,0,0", "A2,15o,0,0"), &["sites.csv", "line 3", "x_mm", "finite number", "15o"]);
+}
+
+#[test]
+fn nan_is_refused() {
+    rejects(|d| edit(&data(d, "sites.csv"), "A2,150,0,0", "A2,NaN,0,0"), &["sites.csv", "line 3", "x_mm", "finite number"]);
+}
+
+#[test]
+fn inf_is_refused() {
+    rejects(|d| edit(&data(d, "sites.csv"), "A2,150,0,0", "A2,150,inf,0"), &["sites.csv", "line 3", "y_mm", "finite number"]);
+}
+
+#[test]
+fn empty_site_id() {
+    rejects(|d| edit(&data(d, "sites.csv"), "A2,150,0,0", ",150,0,0"), &["sites.csv", "line 3", "site", "non-empty id"]);
+}
+
+#[test]
+fn duplicate_site() {
+    rejects(|d| edit(&data(d, "sites.csv"), "A2,150,0,0", "A1,150,0,0"), &["sites.csv", "line 3", "duplicate site A1", "line 2"]);
+}
+
+#[test]
+fn duplicate_seating_key() {
+    rejects(
+        |d| edit(&data(d, "seatings.csv"), "registration,A1,2,", "registration,A1,1,"),
+        &["seatings.csv", "line 3", "duplicate seating", "(registration, A1, 1)"],
+    );
+}
+
+#[test]
+fn duplicate_trial_key() {
+    rejects(
+        |d| edit(&data(d, "peg_trials.csv"), "corner-3pt,A1,0,2,", "corner-3pt,A1,0,1,"),
+        &["peg_trials.csv", "line 3", "duplicate trial"],
+    );
+}
+
+#[test]
+fn rep_not_a_positive_integer() {
+    rejects(|d| edit(&data(d, "seatings.csv"), "registration,A1,2,", "registration,A1,0,"), &["seatings.csv", "line 3", "rep", "positive integer"]);
+    rejects(|d| edit(&data(d, "seatings.csv"), "registration,A1,2,", "registration,A1,1.5,"), &["seatings.csv", "line 3", "rep", "positive integer"]);
+}
+
+#[test]
+fn success_not_boolean() {
+    rejects(|d| edit(&data(d, "peg_trials.csv"), "corner-3pt,A1,0,1,", "corner-3pt,A1,0,1,2#"), &["peg_trials.csv", "line 2", "success", "0, 1, true or false"]);
+}
+
+#[test]
+fn variant_names_unknown_site() {
+    rejects(|d| edit(&toml(d), "sites = [\"A1\", \"A3\", \"C1\"]", "sites = [\"A1\", \"A3\", \"Z9\"]"), &["mini.toml", "line 17", "sites", "unknown site `Z9`"]);
+}
+
+#[test]
+fn variant_site_without_registration_seating() {
+    rejects(
+        |d| edit(&toml(d), "sites = [\"A1\", \"A3\", \"C1\"]", "sites = [\"A1\", \"A3\", \"B1\"]"),
+        &["mini.toml", "line 17", "sites", "site `B1` has no seating with phase `registration`"],
+    );
+}
+
+#[test]
+fn unknown_method() {
+    rejects(|d| edit(&toml(d), "method = \"three-point\"", "method = \"four-point\""), &["mini.toml", "line 16", "method", "unknown method \"four-point\""]);
+}
+
+#[test]
+fn annealing_without_base() {
+    rejects(|d| edit(&toml(d), "base = \"corner-3pt\"\n", ""), &["mini.toml", "sa-corner", "base", "needs `base"]);
+}
+
+#[test]
+fn annealing_with_unknown_base() {
+    rejects(|d| edit(&toml(d), "base = \"corner-3pt\"", "base = \"nothing\""), &["mini.toml", "line 29", "base", "unknown variant `nothing`"]);
+}
+
+#[test]
+fn annealing_base_cycle() {
+    rejects(
+        |d| {
+            edit(&toml(d), "base = \"corner-3pt\"", "base = \"sa-twice\"");
+            let t = std::fs::read_to_string(toml(d)).unwrap();
+            let t = t.replacen("[statistics]", "[[variant]]\nid = \"sa-twice\"\nmethod = \"annealing\"\nbase = \"sa-corner\"\n\n[statistics]", 1);
+            std::fs::write(toml(d), t.replace("\"ls\"]", "\"ls\", \"sa-twice\"]")).unwrap();
+        },
+        &["mini.toml", "base", "cycle", "sa-corner -> sa-twice -> sa-corner"],
+    );
+}
+
+#[test]
+fn clusters_zero_or_too_many() {
+    rejects(|d| edit(&toml(d), "clusters = 2", "clusters = 0"), &["mini.toml", "line 36", "clusters", "between 1 and the number of training sites (4), found 0"]);
+    rejects(|d| edit(&toml(d), "clusters = 2", "clusters = 5"), &["mini.toml", "line 36", "clusters", "found 5"]);
+}
+
+#[test]
+fn unknown_variant_in_peg_trials() {
+    rejects(|d| edit(&data(d, "peg_trials.csv"), "corner-3pt,A1,0,1,", "corner-4pt,A1,0,1,"), &["peg_trials.csv", "line 2", "variant", "corner-4pt"]);
+}
+
+#[test]
+fn table2_order_must_name_each_variant_once() {
+    rejects(|d| edit(&toml(d), "\"clusters\", \"all-5pt\"", "\"clusters\", \"clusters\""), &["mini.toml", "table2_order", "listed twice"]);
+    rejects(|d| edit(&toml(d), ", \"ls\"]", "]"), &["mini.toml", "table2_order", "`ls` is missing"]);
+}
+
+#[test]
+fn three_point_needs_three_sites() {
+    rejects(|d| edit(&toml(d), "sites = [\"A1\", \"A3\", \"C1\"]", "sites = [\"A1\", \"A3\"]"), &["mini.toml", "line 17", "exactly 3 sites, found 2"]);
+}

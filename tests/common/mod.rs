@@ -1,0 +1,61 @@
+//! Helpers for the end-to-end tests: a copy of a fixture in a temporary folder, edited,
+//! and the regpipe binary run on it.
+
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+pub fn fixtures() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures")
+}
+
+/// Copies `tests/fixtures/<name>` (file or folder, recursively) into `dir`.
+pub fn copy_fixture(name: &str, dir: &Path) -> PathBuf {
+    let src = fixtures().join(name);
+    let dst = dir.join(name);
+    copy_recursive(&src, &dst);
+    dst
+}
+
+pub fn copy_recursive(src: &Path, dst: &Path) {
+    if src.is_dir() {
+        std::fs::create_dir_all(dst).unwrap();
+        for entry in std::fs::read_dir(src).unwrap() {
+            let entry = entry.unwrap();
+            copy_recursive(&entry.path(), &dst.join(entry.file_name()));
+        }
+    } else {
+        std::fs::copy(src, dst).unwrap();
+    }
+}
+
+/// Replaces the first occurrence of `from` in `file` (which must contain it).
+pub fn edit(file: &Path, from: &str, to: &str) {
+    let text = std::fs::read_to_string(file).unwrap();
+    assert!(text.contains(from), "{} does not contain {from:?}", file.display());
+    std::fs::write(file, text.replacen(from, to, 1)).unwrap();
+}
+
+pub struct Output {
+    pub code: i32,
+    pub stdout: String,
+    pub stderr: String,
+}
+
+pub fn regpipe(args: &[&str], cwd: &Path) -> Output {
+    let out = Command::new(env!("CARGO_BIN_EXE_regpipe")).args(args).current_dir(cwd).output().unwrap();
+    Output {
+        code: out.status.code().unwrap_or(-1),
+        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
+        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+    }
+}
+
+/// A mini experiment in a fresh temporary folder.
+pub fn mini() -> (tempfile::TempDir, PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    copy_fixture("mini", dir.path());
+    let toml = copy_fixture("mini.toml", dir.path());
+    (dir, toml)
+}
