@@ -9,5 +9,6 @@ pub mod commands;
 pub mod data;
 pub mod error;
 pub mod experiment;
+pub mod pipeline;
 pub mod random;
 pub mod source_location;

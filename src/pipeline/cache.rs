@@ -1,0 +1,120 @@
+//! The node cache (`.regpipe-cache/` beside the experiment file). Each entry is one file:
+//! a header line (regpipe version, node key, SHA-256 and length of the payload) and the
+//! JSON payload. An entry that does not verify is a miss, never trusted.
+
+use std::path::{Path, PathBuf};
+
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+
+use super::error::PipelineError;
+use super::hash::{VERSION, hex};
+use sha2::{Digest, Sha256};
+
+#[derive(Serialize, serde::Deserialize)]
+struct Header {
+    regpipe: String,
+    key: String,
+    sha256: String,
+    len: usize,
+}
+
+/// What `load` found.
+pub enum Lookup<T> {
+    Hit(T),
+    Miss,
+    /// An entry exists but failed verification (truncated, edited, other version).
+    Corrupt(String),
+}
+
+pub struct Cache {
+    dir: PathBuf,
+}
+
+impl Cache {
+    pub fn new(dir: PathBuf) -> Self {
+        Cache { dir }
+    }
+
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    fn entry_path(&self, node_id: &str, key: &str) -> PathBuf {
+        let safe: String = node_id.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' { c } else { '_' }).collect();
+        self.dir.join(format!("{safe}-{}.json", &key[..key.len().min(32)]))
+    }
+
+    pub fn contains(&self, node_id: &str, key: &str) -> bool {
+        self.entry_path(node_id, key).is_file()
+    }
+
+    pub fn load<T: DeserializeOwned>(&self, node_id: &str, key: &str) -> Lookup<T> {
+        let path = self.entry_path(node_id, key);
+        let Ok(bytes) = std::fs::read(&path) else { return Lookup::Miss };
+        match verify(&bytes, key) {
+            Ok(payload) => match serde_json::from_slice(payload) {
+                Ok(value) => Lookup::Hit(value),
+                Err(e) => Lookup::Corrupt(format!("payload does not decode: {e}")),
+            },
+            Err(reason) => Lookup::Corrupt(reason),
+        }
+    }
+
+    /// Writes an entry atomically (temporary file, then rename).
+    pub fn store<T: Serialize>(&self, node_id: &str, key: &str, value: &T) -> Result<(), PipelineError> {
+        let payload = serde_json::to_vec(value).map_err(|e| PipelineError::Serialise { node: node_id.into(), message: e.to_string() })?;
+        let header = Header { regpipe: VERSION.into(), key: key.into(), sha256: hex(&Sha256::digest(&payload)), len: payload.len() };
+        let mut bytes = serde_json::to_vec(&header).map_err(|e| PipelineError::Serialise { node: node_id.into(), message: e.to_string() })?;
+        bytes.push(b'\n');
+        bytes.extend_from_slice(&payload);
+        std::fs::create_dir_all(&self.dir).map_err(PipelineError::io(&self.dir, "create the cache folder"))?;
+        let path = self.entry_path(node_id, key);
+        let tmp = path.with_extension(format!("tmp-{}", std::process::id()));
+        std::fs::write(&tmp, &bytes).map_err(PipelineError::io(&tmp, "write a cache entry"))?;
+        std::fs::rename(&tmp, &path).map_err(PipelineError::io(&path, "move a cache entry into place"))?;
+        Ok(())
+    }
+}
+
+fn verify<'a>(bytes: &'a [u8], key: &str) -> Result<&'a [u8], String> {
+    let newline = bytes.iter().position(|&b| b == b'\n').ok_or("no header line")?;
+    let header: Header = serde_json::from_slice(&bytes[..newline]).map_err(|_| "unreadable header".to_string())?;
+    let payload = &bytes[newline + 1..];
+    if header.regpipe != VERSION {
+        return Err(format!("written by regpipe {}, this is {VERSION}", header.regpipe));
+    }
+    if header.key != key {
+        return Err("key mismatch".into());
+    }
+    if header.len != payload.len() {
+        return Err(format!("truncated: {} of {} bytes", payload.len(), header.len));
+    }
+    if hex(&Sha256::digest(payload)) != header.sha256 {
+        return Err("checksum mismatch".into());
+    }
+    Ok(payload)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn round_trip_and_corruption_is_detected() {
+        let dir = tempfile::tempdir().unwrap();
+        let cache = Cache::new(dir.path().to_path_buf());
+        cache.store("table:1", "abc123", &vec![1.5, 2.5]).unwrap();
+        assert!(matches!(cache.load::<Vec<f64>>("table:1", "abc123"), Lookup::Hit(v) if v == vec![1.5, 2.5]));
+        assert!(matches!(cache.load::<Vec<f64>>("table:1", "other"), Lookup::Miss));
+
+        let path = cache.entry_path("table:1", "abc123");
+        let bytes = std::fs::read(&path).unwrap();
+        std::fs::write(&path, &bytes[..bytes.len() - 2]).unwrap();
+        assert!(matches!(cache.load::<Vec<f64>>("table:1", "abc123"), Lookup::Corrupt(r) if r.contains("truncated")));
+
+        let text = String::from_utf8(bytes).unwrap().replacen(VERSION, "0.0.0-other", 1);
+        std::fs::write(&path, text).unwrap();
+        assert!(matches!(cache.load::<Vec<f64>>("table:1", "abc123"), Lookup::Corrupt(r) if r.contains("0.0.0-other")));
+    }
+}

@@ -1,0 +1,112 @@
+//! The pipeline as a graph of declared nodes. Each node names its dependencies, its
+//! canonical parameters and a digest of the inputs it reads; from these its key follows.
+
+use std::collections::HashMap;
+
+use super::error::PipelineError;
+use super::hash::node_key;
+
+#[derive(Debug, Clone)]
+pub struct Node<K> {
+    pub id: String,
+    pub kind: K,
+    pub deps: Vec<String>,
+    /// Canonical text of the node's parameters (what it was asked to do).
+    pub params: String,
+    /// Digest of the input data the node reads directly (not via dependencies).
+    pub inputs: String,
+}
+
+pub struct Dag<K> {
+    pub nodes: Vec<Node<K>>,
+    /// Indices of each node's dependencies, in declared order.
+    pub deps: Vec<Vec<usize>>,
+    pub keys: Vec<String>,
+    /// Nodes grouped so that every dependency sits in an earlier level; nodes of one level
+    /// are independent and may run in parallel.
+    pub levels: Vec<Vec<usize>>,
+}
+
+impl<K> Dag<K> {
+    pub fn new(nodes: Vec<Node<K>>) -> Result<Dag<K>, PipelineError> {
+        let index: HashMap<&str, usize> = nodes.iter().enumerate().map(|(i, n)| (n.id.as_str(), i)).collect();
+        let mut deps = Vec::with_capacity(nodes.len());
+        for n in &nodes {
+            let mut d = Vec::with_capacity(n.deps.len());
+            for dep in &n.deps {
+                let &i = index.get(dep.as_str()).ok_or_else(|| PipelineError::MissingInput { node: n.id.clone(), dependency: dep.clone() })?;
+                d.push(i);
+            }
+            deps.push(d);
+        }
+        // Depth = longest path from a source; a cycle shows as a depth beyond the node count.
+        let mut depth: Vec<Option<usize>> = vec![None; nodes.len()];
+        fn visit(i: usize, deps: &[Vec<usize>], depth: &mut [Option<usize>], stack: &mut Vec<usize>) -> Result<usize, usize> {
+            if let Some(d) = depth[i] {
+                return Ok(d);
+            }
+            if stack.contains(&i) {
+                return Err(i);
+            }
+            stack.push(i);
+            let mut d = 0;
+            for &j in &deps[i] {
+                d = d.max(visit(j, deps, depth, stack)? + 1);
+            }
+            stack.pop();
+            depth[i] = Some(d);
+            Ok(d)
+        }
+        let mut levels: Vec<Vec<usize>> = Vec::new();
+        for i in 0..nodes.len() {
+            let d = visit(i, &deps, &mut depth, &mut Vec::new()).map_err(|j| PipelineError::Cycle(nodes[j].id.clone()))?;
+            if levels.len() <= d {
+                levels.resize(d + 1, Vec::new());
+            }
+            levels[d].push(i);
+        }
+        for level in &mut levels {
+            level.sort_unstable();
+        }
+        let mut keys = vec![String::new(); nodes.len()];
+        for level in &levels {
+            for &i in level {
+                let upstream: Vec<String> = deps[i].iter().map(|&j| keys[j].clone()).collect();
+                keys[i] = node_key(&nodes[i].id, &nodes[i].params, &nodes[i].inputs, &upstream);
+            }
+        }
+        Ok(Dag { nodes, deps, keys, levels })
+    }
+
+    pub fn index_of(&self, id: &str) -> Option<usize> {
+        self.nodes.iter().position(|n| n.id == id)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn node(id: &str, deps: &[&str]) -> Node<()> {
+        Node { id: id.into(), kind: (), deps: deps.iter().map(|s| s.to_string()).collect(), params: String::new(), inputs: String::new() }
+    }
+
+    #[test]
+    fn levels_respect_dependencies_and_cycles_are_refused() {
+        let dag = Dag::new(vec![node("c", &["a", "b"]), node("a", &[]), node("b", &["a"])]).unwrap();
+        assert_eq!(dag.levels, vec![vec![1], vec![2], vec![0]]);
+        assert!(matches!(Dag::new(vec![node("a", &["b"]), node("b", &["a"])]), Err(PipelineError::Cycle(_))));
+        assert!(matches!(Dag::new(vec![node("a", &["zz"])]), Err(PipelineError::MissingInput { .. })));
+    }
+
+    #[test]
+    fn a_changed_input_changes_its_key_and_downstream_only() {
+        let mut nodes = vec![node("a", &[]), node("b", &[]), node("c", &["a"])];
+        let before = Dag::new(nodes.clone()).unwrap().keys;
+        nodes[0].inputs = "changed".into();
+        let after = Dag::new(nodes).unwrap().keys;
+        assert_ne!(before[0], after[0]);
+        assert_eq!(before[1], after[1]);
+        assert_ne!(before[2], after[2]);
+    }
+}

@@ -1,0 +1,69 @@
+//! Content hashes and node keys. A node's key covers its canonical parameters, the
+//! content of its inputs, its upstream nodes' keys and the regpipe version, so an
+//! unchanged key means an unchanged result.
+
+use sha2::{Digest, Sha256};
+
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");
+
+pub fn hex(bytes: &[u8]) -> String {
+    bytes.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// Incremental hasher with unambiguous framing (every field is length-prefixed).
+#[derive(Clone, Default)]
+pub struct KeyHasher(Sha256);
+
+impl KeyHasher {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    pub fn field(&mut self, name: &str, value: &[u8]) -> &mut Self {
+        for part in [name.as_bytes(), value] {
+            self.0.update((part.len() as u64).to_le_bytes());
+            self.0.update(part);
+        }
+        self
+    }
+
+    pub fn text(&mut self, name: &str, value: &str) -> &mut Self {
+        self.field(name, value.as_bytes())
+    }
+
+    /// f64 by its bit pattern: keys change when a value changes in its last bit.
+    pub fn number(&mut self, name: &str, value: f64) -> &mut Self {
+        self.field(name, &value.to_bits().to_le_bytes())
+    }
+
+    pub fn finish(&self) -> String {
+        hex(&self.0.clone().finalize())
+    }
+}
+
+/// The key of a node from its parts.
+pub fn node_key(node_id: &str, params: &str, inputs: &str, upstream: &[String]) -> String {
+    let mut h = KeyHasher::new();
+    h.text("regpipe", VERSION).text("node", node_id).text("params", params).text("inputs", inputs);
+    for key in upstream {
+        h.text("upstream", key);
+    }
+    h.finish()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn keys_depend_on_every_part() {
+        let base = node_key("n", "p", "i", &["u".into()]);
+        assert_eq!(base, node_key("n", "p", "i", &["u".into()]));
+        assert_ne!(base, node_key("m", "p", "i", &["u".into()]));
+        assert_ne!(base, node_key("n", "q", "i", &["u".into()]));
+        assert_ne!(base, node_key("n", "p", "j", &["u".into()]));
+        assert_ne!(base, node_key("n", "p", "i", &["v".into()]));
+        // framing: moving a byte between fields changes the key
+        assert_ne!(node_key("n", "pi", "", &[]), node_key("n", "p", "i", &[]));
+    }
+}

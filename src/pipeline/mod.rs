@@ -1,0 +1,11 @@
+//! `regpipe run` as a cached, parallel, reproducible graph of nodes.
+
+pub mod cache;
+pub mod dag;
+pub mod error;
+pub mod executor;
+pub mod hash;
+pub mod lock;
+pub mod staging;
+
+pub use error::PipelineError;
