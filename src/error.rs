@@ -3,6 +3,7 @@
 
 use crate::data::DataError;
 use crate::experiment::ExperimentError;
+use crate::pipeline::PipelineError;
 
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
@@ -10,6 +11,8 @@ pub enum Error {
     Data(#[from] DataError),
     #[error(transparent)]
     Experiment(#[from] ExperimentError),
+    #[error(transparent)]
+    Pipeline(#[from] PipelineError),
     /// A feature that is not available on this machine or in this build.
     #[error("{0}")]
     Unavailable(String),
@@ -22,7 +25,7 @@ impl Error {
         let input = match self {
             Error::Data(e) => e.is_input_error(),
             Error::Experiment(e) => e.is_input_error(),
-            Error::Unavailable(_) | Error::Io { .. } => false,
+            Error::Unavailable(_) | Error::Io { .. } | Error::Pipeline(_) => false,
         };
         if input { 2 } else { 1 }
     }

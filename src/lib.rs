@@ -12,3 +12,4 @@ pub mod experiment;
 pub mod pipeline;
 pub mod random;
 pub mod source_location;
+pub mod study;

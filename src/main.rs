@@ -59,7 +59,14 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Check { experiment } => regpipe::commands::check(experiment),
-        Command::Run { .. } | Command::Dag { .. } | Command::Simulate { .. } => {
+        Command::Dag { experiment, format } => regpipe::commands::dag(
+            experiment,
+            match format {
+                DagFormat::Text => regpipe::commands::DagFormat::Text,
+                DagFormat::Dot => regpipe::commands::DagFormat::Dot,
+            },
+        ),
+        Command::Run { .. } | Command::Simulate { .. } => {
             Err(regpipe::error::Error::Unavailable("this command is not available yet in this version of regpipe".into()))
         }
     };

@@ -1,5 +1,7 @@
 //! What each subcommand does; `main.rs` only parses arguments and calls these.
 
 pub mod check;
+pub mod dag;
 
 pub use check::check;
+pub use dag::{DagFormat, dag};

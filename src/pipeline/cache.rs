@@ -9,6 +9,7 @@ use serde::de::DeserializeOwned;
 
 use super::error::PipelineError;
 use super::hash::{VERSION, hex};
+use super::staleness::NodeRecord;
 use sha2::{Digest, Sha256};
 
 #[derive(Serialize, serde::Deserialize)]
@@ -43,6 +44,24 @@ impl Cache {
     fn entry_path(&self, node_id: &str, key: &str) -> PathBuf {
         let safe: String = node_id.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' { c } else { '_' }).collect();
         self.dir.join(format!("{safe}-{}.json", &key[..key.len().min(32)]))
+    }
+
+    fn record_path(&self, node_id: &str) -> PathBuf {
+        self.entry_path(node_id, "last").with_extension("record.json")
+    }
+
+    /// What `node_id` was last computed from, if it ever was.
+    pub fn last_record(&self, node_id: &str) -> Option<NodeRecord> {
+        let bytes = std::fs::read(self.record_path(node_id)).ok()?;
+        serde_json::from_slice(&bytes).ok()
+    }
+
+    pub fn store_record(&self, node_id: &str, record: &NodeRecord) -> Result<(), PipelineError> {
+        let bytes = serde_json::to_vec_pretty(record).map_err(|e| PipelineError::Serialise { node: node_id.into(), message: e.to_string() })?;
+        let path = self.record_path(node_id);
+        let tmp = path.with_extension(format!("tmp-{}", std::process::id()));
+        std::fs::write(&tmp, bytes).map_err(PipelineError::io(&tmp, "write a cache record"))?;
+        std::fs::rename(&tmp, &path).map_err(PipelineError::io(&path, "move a cache record into place"))
     }
 
     pub fn contains(&self, node_id: &str, key: &str) -> bool {

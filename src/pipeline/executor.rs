@@ -10,6 +10,7 @@ use serde::de::DeserializeOwned;
 use super::cache::{Cache, Lookup};
 use super::dag::{Dag, Node};
 use super::error::PipelineError;
+use super::staleness::NodeRecord;
 
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -65,6 +66,7 @@ where
                     .ok_or_else(|| PipelineError::MissingInput { node: node.id.clone(), dependency: "an upstream result".into() })?;
                 let value = compute(node, &inputs)?;
                 cache.store(&node.id, key, &value)?;
+                cache.store_record(&node.id, &NodeRecord::of(dag, i))?;
                 on_done(node, &Status::Ran);
                 Ok(Outcome { value, status: Status::Ran, recovered })
             })

@@ -6,6 +6,8 @@ pub mod error;
 pub mod executor;
 pub mod hash;
 pub mod lock;
+pub mod progress;
 pub mod staging;
+pub mod staleness;
 
 pub use error::PipelineError;

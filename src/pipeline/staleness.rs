@@ -1,0 +1,70 @@
+//! Why a node would run: compared with the record of its last computation.
+
+use serde::{Deserialize, Serialize};
+
+use super::cache::Cache;
+use super::dag::Dag;
+use super::hash::KeyHasher;
+
+/// What a node was computed from, kept beside the cache entries.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct NodeRecord {
+    pub key: String,
+    pub params: String,
+    pub inputs: String,
+    pub upstream: Vec<(String, String)>,
+    pub regpipe: String,
+}
+
+impl NodeRecord {
+    pub fn of<K>(dag: &Dag<K>, i: usize) -> NodeRecord {
+        let node = &dag.nodes[i];
+        NodeRecord {
+            key: dag.keys[i].clone(),
+            params: KeyHasher::new().text("params", &node.params).finish(),
+            inputs: node.inputs.clone(),
+            upstream: dag.deps[i].iter().map(|&j| (dag.nodes[j].id.clone(), dag.keys[j].clone())).collect(),
+            regpipe: super::hash::VERSION.to_string(),
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum Freshness {
+    Fresh,
+    Stale(String),
+}
+
+pub fn freshness<K>(dag: &Dag<K>, cache: &Cache, i: usize) -> Freshness {
+    let node = &dag.nodes[i];
+    if cache.contains(&node.id, &dag.keys[i]) {
+        return Freshness::Fresh;
+    }
+    let now = NodeRecord::of(dag, i);
+    let Some(last) = cache.last_record(&node.id) else {
+        return Freshness::Stale("never computed".into());
+    };
+    let mut reasons = Vec::new();
+    if last.regpipe != now.regpipe {
+        reasons.push(format!("regpipe version changed ({} -> {})", last.regpipe, now.regpipe));
+    }
+    if last.params != now.params {
+        reasons.push("parameters changed".into());
+    }
+    if last.inputs != now.inputs {
+        reasons.push("input data changed".into());
+    }
+    let changed: Vec<&str> = now
+        .upstream
+        .iter()
+        .filter(|(id, key)| !last.upstream.iter().any(|(lid, lkey)| lid == id && lkey == key))
+        .map(|(id, _)| id.as_str())
+        .collect();
+    if !changed.is_empty() {
+        reasons.push(format!("upstream changed: {}", changed.join(", ")));
+    }
+    if reasons.is_empty() {
+        reasons.push("cache entry missing".into());
+    }
+    Freshness::Stale(reasons.join("; "))
+}

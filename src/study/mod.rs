@@ -1,0 +1,12 @@
+//! The registration study of an experiment plan, as pipeline nodes and their work.
+
+pub mod graph;
+
+use std::path::PathBuf;
+
+use crate::experiment::Plan;
+
+/// The cache of an experiment: `.regpipe-cache/<id>/` beside the experiment file.
+pub fn cache_dir(plan: &Plan) -> PathBuf {
+    plan.file.parent().unwrap_or(std::path::Path::new(".")).join(".regpipe-cache").join(&plan.id)
+}
