@@ -8,3 +8,4 @@
 pub mod data;
 pub mod random;
 pub mod stats;
+pub mod tables;

@@ -1,0 +1,42 @@
+//! Errors of table building: inputs that do not fit together.
+
+use thiserror::Error;
+
+use crate::stats::StatsError;
+
+#[derive(Debug, Error)]
+pub enum TablesError {
+    #[error("table2_order names variant '{id}', which is not among the variants ({known})")]
+    UnknownVariant { id: String, known: String },
+
+    #[error("table2_order lists variant '{0}' twice, expected each variant once")]
+    DuplicateVariant(String),
+
+    #[error("variant '{variant}': {errors} errors but {distances} distances, expected one distance per error")]
+    LengthMismatch { variant: String, errors: usize, distances: usize },
+
+    #[error("variant '{0}' has no errors, expected at least one scored seating")]
+    NoErrors(String),
+
+    #[error("peg counts name variant '{0}', which is not among the variants")]
+    UnknownPegVariant(String),
+
+    #[error("variant '{0}' has no peg counts (or more than one), expected exactly one entry")]
+    PegCountsMissing(String),
+
+    #[error("confidence {0} is outside (0, 1), expected e.g. 0.95")]
+    BadConfidence(f64),
+
+    #[error("variant '{variant}': {source}")]
+    Stats { variant: String, source: StatsError },
+
+    #[error("published file {path}: {detail}")]
+    Published { path: String, detail: String },
+
+    #[error("could not read published file {path}: {source}")]
+    Io { path: String, source: std::io::Error },
+}
+
+pub(crate) fn stats_error(variant: &str) -> impl Fn(StatsError) -> TablesError + '_ {
+    move |source| TablesError::Stats { variant: variant.to_string(), source }
+}

@@ -1,0 +1,120 @@
+//! Recomputes what the paper's numbers imply from `published.toml` alone: Table III's PS
+//! column (exact as displayed) and stars (exact) from the published success counts, and
+//! Section V's r and p from the published success fractions and Table III's mean/max
+//! errors (within 0.002).
+
+use serde::Serialize;
+
+use super::error::{stats_error, TablesError};
+use super::published::Published;
+use crate::stats::{conover_bernoulli, pearson, ps_display, ps_lower_bound};
+
+/// Tolerance of the Section V comparisons: the paper prints 3 decimals.
+pub const SECTION5_TOLERANCE: f64 = 0.002;
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum CheckValue {
+    Number(f64),
+    Flag(bool),
+    Text(String),
+    Missing(Option<()>),
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Check {
+    pub name: String,
+    pub published: CheckValue,
+    pub computed: CheckValue,
+    pub tolerance: f64,
+    pub ok: bool,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PaperCheck {
+    pub checks: Vec<Check>,
+    pub all_ok: bool,
+}
+
+pub fn paper_check(published: &Published) -> Result<PaperCheck, TablesError> {
+    let t3 = &published.table3;
+    let alpha = 1.0 - published.confidence;
+    let mut checks = Vec::new();
+    for (i, variant) in t3.order.iter().enumerate() {
+        let ps = ps_lower_bound(t3.trials, t3.successes[i], published.confidence).map_err(stats_error(variant))?;
+        let shown = format!("{:.3}", t3.ps[i]);
+        let computed = ps_display(ps);
+        checks.push(Check {
+            name: format!("Table III PS, {variant}"),
+            ok: computed == shown,
+            published: CheckValue::Text(shown),
+            computed: CheckValue::Text(computed),
+            tolerance: 0.0,
+        });
+        // The first row has nothing to be tested against: no star.
+        let star = if i == 0 {
+            false
+        } else {
+            let null_p = t3.successes[i - 1] as f64 / t3.trials as f64;
+            conover_bernoulli(t3.trials, t3.successes[i], null_p).map_err(stats_error(variant))?.p < alpha
+        };
+        checks.push(Check {
+            name: format!("Table III star, {variant}"),
+            ok: star == t3.ps_significant[i],
+            published: CheckValue::Flag(t3.ps_significant[i]),
+            computed: CheckValue::Flag(star),
+            tolerance: 0.0,
+        });
+    }
+    let fraction: Vec<f64> = t3.successes.iter().map(|&m| m as f64 / t3.trials as f64).collect();
+    let s5 = &published.section5;
+    for (what, errors, r_pub, p_pub) in [
+        ("max", &t3.max_mm, s5.r_max_error, s5.p_max_error),
+        ("mean", &t3.mean_mm, s5.r_mean_error, s5.p_mean_error),
+    ] {
+        let result = pearson(&fraction, errors).map_err(stats_error("Section V"))?;
+        for (quantity, published_value, computed) in [("r", r_pub, result.r), ("p", p_pub, result.p)] {
+            checks.push(Check {
+                name: format!("Section V {quantity}, success fraction vs {what} error"),
+                ok: computed.is_some_and(|c| (c - published_value).abs() <= SECTION5_TOLERANCE),
+                published: CheckValue::Number(published_value),
+                computed: computed.map_or(CheckValue::Missing(None), CheckValue::Number),
+                tolerance: SECTION5_TOLERANCE,
+            });
+        }
+    }
+    let all_ok = checks.iter().all(|c| c.ok);
+    Ok(PaperCheck { checks, all_ok })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::tables::published::{parse_published, read_published};
+    use std::path::Path;
+
+    fn paper() -> Published {
+        read_published(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/paper/published.toml")).unwrap()
+    }
+
+    #[test]
+    fn the_paper_is_reproduced_from_its_own_numbers() {
+        let check = paper_check(&paper()).unwrap();
+        let failed: Vec<&Check> = check.checks.iter().filter(|c| !c.ok).collect();
+        assert!(check.all_ok, "failed: {failed:?}");
+        assert_eq!(check.checks.len(), 7 * 2 + 4);
+        let json = serde_json::to_value(&check).unwrap();
+        assert_eq!(json["checks"][0]["published"], "0.427");
+        assert_eq!(json["all_ok"], true);
+    }
+
+    #[test]
+    fn a_moved_number_fails() {
+        let text = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/paper/published.toml")).unwrap();
+        let moved = text.replace("ps = [0.427,", "ps = [0.426,").replace("r_max_error = -0.805", "r_max_error = -0.8");
+        let check = paper_check(&parse_published(&moved, "moved.toml").unwrap()).unwrap();
+        assert!(!check.all_ok);
+        let failed: Vec<&str> = check.checks.iter().filter(|c| !c.ok).map(|c| c.name.as_str()).collect();
+        assert_eq!(failed, ["Table III PS, Large 3-point", "Section V r, success fraction vs max error"]);
+    }
+}

@@ -1,0 +1,117 @@
+//! Table I: Pearson correlation of translation error with distance from the origin of
+//! N, per variant, in experiment order (SPEC §5).
+
+use serde::Serialize;
+
+use super::csv::{bool_cell, header, int_cell, opt_float_cell, opt_text_cell, row, text_cell};
+use super::error::{stats_error, TablesError};
+use super::inputs::{alpha, check_errors, is_significant, VariantErrors};
+use crate::stats::pearson;
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Table1Row {
+    pub variant: String,
+    pub label: String,
+    pub n: usize,
+    pub r: Option<f64>,
+    pub p: Option<f64>,
+    pub significant: bool,
+    pub reason: Option<String>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Table1 {
+    pub rows: Vec<Table1Row>,
+}
+
+pub fn table1(variants: &[VariantErrors], confidence: f64) -> Result<Table1, TablesError> {
+    let alpha = alpha(confidence)?;
+    let rows = variants
+        .iter()
+        .map(|v| {
+            check_errors(v)?;
+            if v.errors.len() != v.distances.len() {
+                return Err(TablesError::LengthMismatch {
+                    variant: v.id.clone(),
+                    errors: v.errors.len(),
+                    distances: v.distances.len(),
+                });
+            }
+            let result = pearson(&v.errors, &v.distances).map_err(stats_error(&v.id))?;
+            Ok(Table1Row {
+                variant: v.id.clone(),
+                label: v.label.clone(),
+                n: v.errors.len(),
+                r: result.r,
+                p: result.p,
+                significant: is_significant(result.p, alpha),
+                reason: result.reason,
+            })
+        })
+        .collect::<Result<_, _>>()?;
+    Ok(Table1 { rows })
+}
+
+impl Table1 {
+    pub fn to_csv(&self) -> String {
+        let mut out = header(&["variant", "label", "n", "r", "p", "significant", "reason"]);
+        for r in &self.rows {
+            out += &row(&[
+                text_cell(&r.variant),
+                text_cell(&r.label),
+                int_cell(r.n),
+                opt_float_cell(r.r),
+                opt_float_cell(r.p),
+                bool_cell(r.significant),
+                opt_text_cell(r.reason.as_deref()),
+            ]);
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn variant(id: &str, errors: Vec<f64>, distances: Vec<f64>) -> VariantErrors {
+        VariantErrors { id: id.into(), label: format!("{id} label"), errors, distances }
+    }
+
+    #[test]
+    fn rows_in_experiment_order_with_stars_and_json_shape() {
+        let v = vec![
+            variant("linear", vec![1.0, 2.0, 3.0, 4.5], vec![10.0, 20.0, 30.0, 45.0]),
+            variant("flat", vec![1.0, 1.0, 1.0, 1.0], vec![10.0, 20.0, 30.0, 40.0]),
+            variant("v", vec![1.0, 1.0, 2.0, 2.0], vec![-1.0, 1.0, -2.0, 2.0]),
+        ];
+        let t = table1(&v, 0.95).unwrap();
+        // errors = distances / 10 exactly: r = 1 up to rounding, p vanishes.
+        assert!((t.rows[0].r.unwrap() - 1.0).abs() < 1e-15);
+        assert!(t.rows[0].p.unwrap() < 1e-12);
+        assert!(t.rows[0].significant);
+        assert_eq!((t.rows[1].r, t.rows[1].significant), (None, false));
+        assert!(t.rows[1].reason.is_some());
+        // n = 4: p = 1 - |r| exactly, r = 0 here.
+        assert!((t.rows[2].p.unwrap() - 1.0).abs() < 1e-12 && !t.rows[2].significant);
+        let json = serde_json::to_value(&t).unwrap();
+        let first = &json["rows"][0];
+        for key in ["variant", "label", "n", "r", "p", "significant"] {
+            assert!(first.get(key).is_some(), "missing {key}");
+        }
+        assert_eq!(json["rows"][1]["r"], serde_json::Value::Null);
+        let csv = t.to_csv();
+        assert!(csv.starts_with("variant,label,n,r,p,significant,reason\nlinear,linear label,4,"));
+        assert!(csv.lines().nth(2).unwrap().ends_with(",,false,x is constant: the correlation is undefined"));
+    }
+
+    #[test]
+    fn bad_input() {
+        let v = vec![variant("a", vec![1.0, 2.0], vec![1.0])];
+        assert!(matches!(table1(&v, 0.95), Err(TablesError::LengthMismatch { .. })));
+        let v = vec![variant("a", vec![], vec![])];
+        assert!(matches!(table1(&v, 0.95), Err(TablesError::NoErrors(_))));
+        let v = vec![variant("a", vec![1.0, 2.0, 3.0], vec![1.0, 2.0, 4.0])];
+        assert!(matches!(table1(&v, 1.5), Err(TablesError::BadConfidence(_))));
+    }
+}
