@@ -12,4 +12,6 @@ pub mod experiment;
 pub mod pipeline;
 pub mod random;
 pub mod source_location;
+pub mod stats;
 pub mod study;
+pub mod tables;
