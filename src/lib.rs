@@ -6,4 +6,5 @@
 //! (the testbed simulator), `pipeline` (DAG, cache, executor) and `report` (HTML, figures).
 
 pub mod data;
+pub mod geometry;
 pub mod random;

@@ -1,0 +1,25 @@
+//! Geometry of rigid registration: rigid 4x4 transforms, the three-point frame operator
+//! of eqs. (1)-(5), Euler ZYX angles, the Kabsch least-squares fit, rotation means and
+//! the small measures (orthogonality defect, triangle altitude) the methods rely on.
+
+pub mod error;
+pub mod euler;
+pub mod frame;
+pub mod kabsch;
+pub mod orthogonality;
+pub mod rigid;
+pub mod rotation_mean;
+pub mod svd;
+pub mod triangle;
+
+pub use error::GeometryError;
+pub use euler::{euler_zyx_from_rotation, rotation_from_euler_zyx};
+pub use frame::{frame_from_points, three_point_transform};
+pub use kabsch::kabsch;
+pub use orthogonality::orthogonality_defect;
+pub use rigid::{apply, rigid_from_parts, rigid_inverse, rotation_part, translation_part};
+pub use rotation_mean::{chordal_mean, nearest_rotation, rotation_angle};
+pub use triangle::smallest_altitude;
+
+/// Below this length (mm) two points count as coincident, and a cross product as zero.
+pub const DEGENERACY_TOLERANCE_MM: f64 = 1e-9;
