@@ -8,3 +8,4 @@
 pub mod data;
 pub mod geometry;
 pub mod random;
+pub mod registration;

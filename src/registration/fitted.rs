@@ -1,0 +1,197 @@
+//! What a registration fitted, in the shape of SPEC §7 `registrations.json` entries:
+//! `id`, `method`, `matrix` (4x4 row-major, R to N), the pose as XYZ + roll/pitch/yaw,
+//! clustering kernels, and each method's own details.
+
+use nalgebra::Matrix4;
+use serde::{Deserialize, Serialize};
+
+use crate::geometry::{euler_zyx_from_rotation, nearest_rotation, rotation_part, translation_part};
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    ThreePoint,
+    Combinatorial,
+    Annealing,
+    Clustering,
+    LeastSquares,
+}
+
+impl Method {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Method::ThreePoint => "three-point",
+            Method::Combinatorial => "combinatorial",
+            Method::Annealing => "annealing",
+            Method::Clustering => "clustering",
+            Method::LeastSquares => "least-squares",
+        }
+    }
+}
+
+/// A 4x4 transform with its readable pose.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Pose {
+    /// Row-major, maps R to N.
+    pub matrix: [[f64; 4]; 4],
+    pub translation_mm: [f64; 3],
+    /// Euler ZYX [roll, pitch, yaw] of the nearest rotation (the element-wise means are
+    /// not exact rotations; their defect is reported beside them).
+    pub rpy_rad: [f64; 3],
+}
+
+impl Pose {
+    pub fn of(m: &Matrix4<f64>) -> Pose {
+        let rotation = rotation_part(m);
+        let proper = nearest_rotation(&rotation).unwrap_or(rotation);
+        let t = translation_part(m);
+        Pose { matrix: row_major(m), translation_mm: [t.x, t.y, t.z], rpy_rad: euler_zyx_from_rotation(&proper) }
+    }
+}
+
+pub fn row_major(m: &Matrix4<f64>) -> [[f64; 4]; 4] {
+    std::array::from_fn(|row| std::array::from_fn(|col| m[(row, col)]))
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Fitted {
+    /// The variant id; methods leave it empty and the caller sets it (`with_id`).
+    pub id: String,
+    pub method: Method,
+    /// Training sites in the order used.
+    pub sites: Vec<String>,
+    /// The single R to N transform; `None` for clustering, which has one per kernel.
+    #[serde(flatten)]
+    pub pose: Option<Pose>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kernels: Option<Vec<FittedKernel>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub combinatorial: Option<CombinatorialDetails>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub annealing: Option<AnnealingDetails>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub clustering: Option<ClusteringDetails>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub least_squares: Option<LeastSquaresDetails>,
+}
+
+impl Fitted {
+    /// A description with only the common fields set.
+    pub fn new(method: Method, sites: Vec<String>, matrix: Option<&Matrix4<f64>>) -> Fitted {
+        Fitted {
+            id: String::new(),
+            method,
+            sites,
+            pose: matrix.map(Pose::of),
+            kernels: None,
+            combinatorial: None,
+            annealing: None,
+            clustering: None,
+            least_squares: None,
+        }
+    }
+
+    pub fn with_id(mut self, id: &str) -> Fitted {
+        self.id = id.to_string();
+        self
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FittedKernel {
+    pub center_n: [f64; 3],
+    pub center_r: [f64; 3],
+    #[serde(flatten)]
+    pub pose: Pose,
+    pub members: Vec<String>,
+    /// Number of three-point transforms averaged by eq. (16).
+    pub transforms_averaged: usize,
+    /// True when the cluster's own pairs were all collinear (or too few) and the pairs
+    /// ran over all training sites (the paper's M ≤ 3k case).
+    pub pairs_from_all_sites: bool,
+    pub orthogonality_defect: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SkippedTriple {
+    pub sites: [String; 3],
+    pub altitude_n_mm: f64,
+    pub altitude_r_mm: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CombinatorialDetails {
+    pub rotation_mean: super::combinatorial::RotationMean,
+    pub min_altitude_mm: f64,
+    pub triples_used: usize,
+    pub skipped_triples: Vec<SkippedTriple>,
+    /// ‖RᵀR − I‖_F of the element-wise mean (eq. 6), whichever mean is used.
+    pub orthogonality_defect: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct AnnealingTheta {
+    pub x_mm: f64,
+    pub y_mm: f64,
+    pub z_mm: f64,
+    pub alpha_rad: f64,
+    pub beta_rad: f64,
+    pub gamma_rad: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct AnnealingDetails {
+    pub base: [[f64; 4]; 4],
+    pub parameters: super::annealing::AnnealingParameters,
+    pub seatings: usize,
+    /// The best modifier Θ found (eq. 10).
+    pub theta: AnnealingTheta,
+    pub initial_cost_mm2: f64,
+    pub final_cost_mm2: f64,
+    /// E at the closed-form least-squares fit of the same seatings: the optimum.
+    pub least_squares_cost_mm2: f64,
+    /// Distance of the result from that fit: translation at the seatings' R centroid.
+    pub from_least_squares_translation_mm: f64,
+    pub from_least_squares_rotation_rad: f64,
+    pub accepted_moves: u64,
+    pub iterations: u64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ClusteringDetails {
+    pub k: usize,
+    pub restarts: usize,
+    pub min_altitude_mm: f64,
+    /// Sum of squared N distances of the sites from their kernel.
+    pub inertia_mm2: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LeastSquaresDetails {
+    pub seatings: usize,
+    pub cost_mm2: f64,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::{rigid_from_parts, rotation_from_euler_zyx};
+    use nalgebra::Vector3;
+
+    #[test]
+    fn serializes_the_spec_field_names() {
+        let m = rigid_from_parts(&rotation_from_euler_zyx(0.1, 0.2, 0.3), &Vector3::new(1.0, 2.0, 3.0));
+        let fitted = Fitted::new(Method::ThreePoint, vec!["S01".into()], Some(&m)).with_id("small-3pt");
+        let json: serde_json::Value = serde_json::to_value(&fitted).unwrap();
+        assert_eq!(json["id"], "small-3pt");
+        assert_eq!(json["method"], "three-point");
+        assert_eq!(json["matrix"][0][3], 1.0);
+        assert_eq!(json["matrix"][3], serde_json::json!([0.0, 0.0, 0.0, 1.0]));
+        assert_eq!(json["translation_mm"], serde_json::json!([1.0, 2.0, 3.0]));
+        let rpy = json["rpy_rad"].as_array().unwrap();
+        assert!((rpy[0].as_f64().unwrap() - 0.1).abs() < 1e-12 && (rpy[2].as_f64().unwrap() - 0.3).abs() < 1e-12);
+        assert!(json.get("kernels").is_none() && json.get("annealing").is_none());
+        let back: Fitted = serde_json::from_value(json).unwrap();
+        assert_eq!(back, fitted);
+    }
+}
