@@ -4,6 +4,9 @@
 use crate::data::DataError;
 use crate::experiment::ExperimentError;
 use crate::pipeline::PipelineError;
+use crate::registration::RegistrationError;
+use crate::report::ReportError;
+use crate::tables::TablesError;
 
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
@@ -13,6 +16,15 @@ pub enum Error {
     Experiment(#[from] ExperimentError),
     #[error(transparent)]
     Pipeline(#[from] PipelineError),
+    #[error(transparent)]
+    Registration(#[from] RegistrationError),
+    #[error(transparent)]
+    Tables(#[from] TablesError),
+    #[error(transparent)]
+    Report(#[from] ReportError),
+    /// The run finished but the paper check no longer reproduces the paper.
+    #[error("{0}")]
+    PaperCheckFailed(String),
     /// A feature that is not available on this machine or in this build.
     #[error("{0}")]
     Unavailable(String),
@@ -25,7 +37,9 @@ impl Error {
         let input = match self {
             Error::Data(e) => e.is_input_error(),
             Error::Experiment(e) => e.is_input_error(),
-            Error::Unavailable(_) | Error::Io { .. } | Error::Pipeline(_) => false,
+            // Degenerate training data (coincident or collinear sites...) is bad input.
+            Error::Registration(_) | Error::Tables(_) => true,
+            Error::Unavailable(_) | Error::Io { .. } | Error::Pipeline(_) | Error::Report(_) | Error::PaperCheckFailed(_) => false,
         };
         if input { 2 } else { 1 }
     }

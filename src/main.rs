@@ -66,7 +66,11 @@ fn main() -> ExitCode {
                 DagFormat::Dot => regpipe::commands::DagFormat::Dot,
             },
         ),
-        Command::Run { .. } | Command::Simulate { .. } => {
+        Command::Run { experiment, force, out, pdf } => regpipe::commands::run(
+            experiment,
+            &regpipe::study::RunOptions { force: *force, out: out.clone(), pdf: *pdf, jobs: cli.jobs, quiet: cli.quiet, lock_wait: None },
+        ),
+        Command::Simulate { .. } => {
             Err(regpipe::error::Error::Unavailable("this command is not available yet in this version of regpipe".into()))
         }
     };

@@ -2,6 +2,8 @@
 
 pub mod check;
 pub mod dag;
+pub mod run;
 
 pub use check::check;
 pub use dag::{DagFormat, dag};
+pub use run::run;

@@ -15,7 +15,11 @@ pub struct Plan {
     pub seed: u64,
     pub confidence: f64,
     pub dataset: Dataset,
+    /// The dataset folder as the experiment file names it (relative to the file).
+    pub dataset_ref: String,
     pub published: Option<PathBuf>,
+    /// The published file as the experiment file names it.
+    pub published_ref: Option<String>,
     pub registration: Selection,
     pub evaluation: Selection,
     /// In experiment-file order.

@@ -9,6 +9,7 @@ pub mod evaluate;
 pub mod fitted;
 pub mod kmeans;
 pub mod least_squares;
+pub mod restored;
 pub mod seating_cost;
 pub mod three_point;
 pub mod training;

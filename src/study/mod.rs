@@ -1,10 +1,18 @@
 //! The registration study of an experiment plan, as pipeline nodes and their work.
 
+pub mod artifact;
+pub mod compute;
 pub mod graph;
+pub mod manifest;
+pub mod outputs;
+pub mod report;
+pub mod run;
 
 use std::path::PathBuf;
 
 use crate::experiment::Plan;
+
+pub use run::{RunOptions, RunSummary, run};
 
 /// The cache of an experiment: `.regpipe-cache/<id>/` beside the experiment file.
 pub fn cache_dir(plan: &Plan) -> PathBuf {

@@ -3,7 +3,7 @@
 //! Section V's r and p from the published success fractions and Table III's mean/max
 //! errors (within 0.002).
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::error::{stats_error, TablesError};
 use super::published::Published;
@@ -12,7 +12,7 @@ use crate::stats::{conover_bernoulli, pearson, ps_display, ps_lower_bound};
 /// Tolerance of the Section V comparisons: the paper prints 3 decimals.
 pub const SECTION5_TOLERANCE: f64 = 0.002;
 
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
 pub enum CheckValue {
     Number(f64),
@@ -21,7 +21,7 @@ pub enum CheckValue {
     Missing(Option<()>),
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Check {
     pub name: String,
     pub published: CheckValue,
@@ -30,7 +30,7 @@ pub struct Check {
     pub ok: bool,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PaperCheck {
     pub checks: Vec<Check>,
     pub all_ok: bool,

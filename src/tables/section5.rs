@@ -1,14 +1,14 @@
 //! Section V / Fig. 8: Pearson r and p between the insertion success FRACTION m/n and
 //! the mean error, and the max error, over the variants of Table III.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::csv::{header, int_cell, opt_float_cell, opt_text_cell, row};
 use super::error::{stats_error, TablesError};
 use super::table3::Table3;
 use crate::stats::pearson;
 
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Section5 {
     pub r_max_error: Option<f64>,
     pub p_max_error: Option<f64>,

@@ -1,14 +1,14 @@
 //! Table I: Pearson correlation of translation error with distance from the origin of
 //! N, per variant, in experiment order (SPEC §5).
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::csv::{bool_cell, header, int_cell, opt_float_cell, opt_text_cell, row, text_cell};
 use super::error::{stats_error, TablesError};
 use super::inputs::{alpha, check_errors, is_significant, VariantErrors};
 use crate::stats::pearson;
 
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Table1Row {
     pub variant: String,
     pub label: String,
@@ -19,7 +19,7 @@ pub struct Table1Row {
     pub reason: Option<String>,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Table1 {
     pub rows: Vec<Table1Row>,
 }

@@ -3,7 +3,7 @@
 //! (variance star), then Student's pooled t-test when Levene is not significant and
 //! Welch's when it is (mean star). The first row's comparison fields are null.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::csv::{float_cell, header, int_cell, opt_bool_cell, opt_float_cell, opt_text_cell, row, text_cell};
 use super::error::{stats_error, TablesError};
@@ -11,7 +11,7 @@ use super::inputs::{alpha, check_errors, is_significant, VariantErrors};
 use crate::stats::descriptive::{mean, sample_variance};
 use crate::stats::{ks_2samp, levene_median, ttest_ind, KsMethod, TTestKind};
 
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Table2Row {
     pub variant: String,
     pub label: String,
@@ -35,7 +35,7 @@ pub struct Table2Row {
     pub reason: Option<String>,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Table2 {
     pub rows: Vec<Table2Row>,
 }

@@ -4,7 +4,7 @@
 //! discrete KS test of the row's Bernoulli outcomes against Bernoulli(m/n) of the
 //! previous row, two-sided (SPEC §5). The first row has no comparison.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::csv::{float_cell, header, int_cell, opt_bool_cell, opt_float_cell, row, text_cell};
 use super::error::{stats_error, TablesError};
@@ -12,7 +12,7 @@ use super::inputs::{alpha, check_errors, PegCounts, VariantErrors};
 use crate::stats::descriptive::{max, mean};
 use crate::stats::{conover_bernoulli, ps_display, ps_lower_bound};
 
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Table3Row {
     pub variant: String,
     pub label: String,
@@ -28,7 +28,7 @@ pub struct Table3Row {
     pub significant: Option<bool>,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Table3 {
     pub rows: Vec<Table3Row>,
 }

@@ -1,0 +1,87 @@
+//! `manifest.json`: what a report was made from. No clock times, no absolute paths, so
+//! the same inputs give the same bytes on any machine.
+
+use serde::Serialize;
+
+use crate::experiment::Plan;
+use crate::pipeline::dag::Dag;
+use crate::pipeline::executor::Status;
+use crate::pipeline::hash::VERSION;
+
+#[derive(Serialize)]
+pub struct Manifest {
+    pub regpipe: String,
+    pub experiment: ExperimentEntry,
+    pub inputs: Vec<InputEntry>,
+    pub nodes: Vec<NodeEntry>,
+}
+
+#[derive(Serialize)]
+pub struct ExperimentEntry {
+    pub id: String,
+    pub file: String,
+    pub sha256: String,
+    pub seed: u64,
+    pub confidence: f64,
+    pub registration: String,
+    pub evaluation: String,
+    pub table2_order: Vec<String>,
+}
+
+#[derive(Serialize)]
+pub struct InputEntry {
+    /// Relative to the experiment file's folder, as the experiment names it.
+    pub path: String,
+    pub sha256: String,
+}
+
+#[derive(Serialize)]
+pub struct NodeEntry {
+    pub id: String,
+    pub key: String,
+    pub deps: Vec<String>,
+    pub status: Status,
+}
+
+pub fn manifest<K>(plan: &Plan, dag: &Dag<K>, statuses: &[Status]) -> Manifest {
+    let mut inputs: Vec<InputEntry> = plan
+        .dataset
+        .files
+        .iter()
+        .map(|f| InputEntry {
+            path: format!(
+                "{}/{}",
+                plan.dataset_ref.trim_end_matches('/'),
+                f.path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default()
+            ),
+            sha256: f.sha256.clone(),
+        })
+        .collect();
+    if let (Some(path), Some(reference)) = (&plan.published, &plan.published_ref) {
+        if let Ok(bytes) = std::fs::read(path) {
+            inputs.push(InputEntry { path: reference.clone(), sha256: crate::data::sha256_hex(&bytes) });
+        }
+    }
+    let selection = |s: &crate::experiment::Selection| format!("phase {}, reps {}", s.phase, s.reps.describe());
+    Manifest {
+        regpipe: VERSION.to_string(),
+        experiment: ExperimentEntry {
+            id: plan.id.clone(),
+            file: plan.file.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(),
+            sha256: plan.file_sha256.clone(),
+            seed: plan.seed,
+            confidence: plan.confidence,
+            registration: selection(&plan.registration),
+            evaluation: selection(&plan.evaluation),
+            table2_order: plan.table2_order.clone(),
+        },
+        inputs,
+        nodes: dag
+            .nodes
+            .iter()
+            .zip(&dag.keys)
+            .zip(statuses)
+            .map(|((n, key), status)| NodeEntry { id: n.id.clone(), key: key.clone(), deps: n.deps.clone(), status: status.clone() })
+            .collect(),
+    }
+}

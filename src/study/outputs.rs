@@ -1,0 +1,72 @@
+//! The files of `reports/<id>/` (SPEC §7), written from the nodes' results into a staged
+//! folder.
+
+use serde::Serialize;
+
+use super::artifact::{Artifact, ScoredSeating};
+use crate::error::Error;
+use crate::pipeline::staging::StagedDir;
+use crate::tables::csv::{float_cell, header, row, text_cell};
+
+fn json<T: Serialize>(value: &T) -> Result<Vec<u8>, Error> {
+    let mut bytes = serde_json::to_vec_pretty(value)
+        .map_err(|e| Error::Pipeline(crate::pipeline::PipelineError::Serialise { node: "output".into(), message: e.to_string() }))?;
+    bytes.push(b'\n');
+    Ok(bytes)
+}
+
+pub fn errors_csv<'a>(rows: impl Iterator<Item = &'a ScoredSeating>) -> String {
+    let mut out = header(&[
+        "variant", "site", "rep", "e_mm", "distance_mm", "phase", "mapped_x_mm", "mapped_y_mm", "mapped_z_mm", "truth_x_mm", "truth_y_mm", "truth_z_mm",
+    ]);
+    for r in rows {
+        let mut cells = vec![text_cell(&r.variant), text_cell(&r.site), r.rep.to_string(), float_cell(r.e_mm), float_cell(r.distance_mm), text_cell(&r.phase)];
+        cells.extend(r.mapped_mm.iter().chain(&r.truth_mm).map(|v| float_cell(*v)));
+        out.push_str(&row(&cells));
+    }
+    out
+}
+
+#[derive(Serialize)]
+struct Registrations<'a> {
+    variants: Vec<&'a crate::registration::Fitted>,
+}
+
+/// Writes every output of the study into `staged`; `results` come in node order, which
+/// is experiment order for the variants.
+pub fn write_all(staged: &StagedDir, results: &[&Artifact]) -> Result<(), Error> {
+    let mut fitted = Vec::new();
+    let mut errors = Vec::new();
+    for artifact in results {
+        match artifact {
+            Artifact::Registration(f) => fitted.push(f.as_ref()),
+            Artifact::Errors(rows) => errors.extend(rows.iter()),
+            Artifact::Table1(t) => {
+                staged.write("tables/table1.json", &json(t)?)?;
+                staged.write("tables/table1.csv", t.to_csv().as_bytes())?;
+            }
+            Artifact::Table2(t) => {
+                staged.write("tables/table2.json", &json(t)?)?;
+                staged.write("tables/table2.csv", t.to_csv().as_bytes())?;
+            }
+            Artifact::Table3(t) => {
+                staged.write("tables/table3.json", &json(t)?)?;
+                staged.write("tables/table3.csv", t.to_csv().as_bytes())?;
+            }
+            Artifact::Section5(t) => {
+                staged.write("tables/section5.json", &json(t)?)?;
+                staged.write("tables/section5.csv", t.to_csv().as_bytes())?;
+            }
+            Artifact::PaperCheck(c) => staged.write("tables/paper_check.json", &json(c)?)?,
+            Artifact::Report(report) => {
+                staged.write("index.html", report.index_html.as_bytes())?;
+                for figure in &report.figures {
+                    staged.write(&format!("figures/{}", figure.file_name), figure.svg.as_bytes())?;
+                }
+            }
+        }
+    }
+    staged.write("registrations.json", &json(&Registrations { variants: fitted })?)?;
+    staged.write("errors.csv", errors_csv(errors.into_iter()).as_bytes())?;
+    Ok(())
+}

@@ -1,0 +1,143 @@
+//! `regpipe run`: plan, lock, execute the graph (cached, parallel), write the report
+//! folder atomically, and say what happened.
+
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+
+use super::artifact::Artifact;
+use super::{cache_dir, compute, graph, manifest, outputs};
+use crate::error::Error;
+use crate::experiment::{ReportFormat, load_plan};
+use crate::pipeline::cache::Cache;
+use crate::pipeline::executor::{Status, execute};
+use crate::pipeline::lock::RunLock;
+use crate::pipeline::progress::Progress;
+use crate::pipeline::staging::StagedDir;
+
+#[derive(Debug, Clone, Default)]
+pub struct RunOptions {
+    pub force: bool,
+    /// Output folder; default `reports/<id>/` under the current directory.
+    pub out: Option<PathBuf>,
+    pub pdf: bool,
+    pub jobs: Option<usize>,
+    pub quiet: bool,
+    /// How long to wait for another run of the same experiment.
+    pub lock_wait: Option<Duration>,
+}
+
+#[derive(Debug)]
+pub struct RunSummary {
+    pub experiment: String,
+    pub out_dir: PathBuf,
+    pub nodes: usize,
+    pub ran: usize,
+    pub cached: usize,
+    /// Cache entries that failed verification and were recomputed.
+    pub recovered: Vec<(String, String)>,
+    pub elapsed: Duration,
+    /// Slowest computed nodes, longest first.
+    pub slowest: Vec<(String, Duration)>,
+    /// `Some(false)` when the paper check no longer reproduces the paper.
+    pub paper_check_ok: Option<bool>,
+}
+
+impl RunSummary {
+    pub fn line(&self) -> String {
+        let slow: Vec<String> = self.slowest.iter().take(3).map(|(id, d)| format!("{id} {:.1} ms", d.as_secs_f64() * 1e3)).collect();
+        format!(
+            "{}: {} nodes ({} ran, {} cached) in {:.3} s -> {}{}",
+            self.experiment,
+            self.nodes,
+            self.ran,
+            self.cached,
+            self.elapsed.as_secs_f64(),
+            self.out_dir.display(),
+            if slow.is_empty() { String::new() } else { format!("; slowest: {}", slow.join(", ")) }
+        )
+    }
+}
+
+pub fn run(experiment: &Path, options: &RunOptions) -> Result<RunSummary, Error> {
+    let start = Instant::now();
+    let plan = load_plan(experiment)?;
+    for warning in &plan.dataset.warnings {
+        eprintln!("warning: {warning}");
+    }
+    let want_pdf = options.pdf || plan.formats.contains(&ReportFormat::Pdf);
+    if want_pdf && crate::report::find_chromium().is_none() {
+        return Err(Error::Unavailable(
+            "a PDF report needs headless Chromium (`chromium` on PATH, e.g. `apt-get install chromium`); none was found, nothing was written".into(),
+        ));
+    }
+    let out_dir = options.out.clone().unwrap_or_else(|| PathBuf::from("reports").join(&plan.id));
+    let cache = Cache::new(cache_dir(&plan));
+    let _lock = RunLock::acquire(&cache.dir().join("run.lock"), options.lock_wait.unwrap_or(Duration::from_secs(120)), |pid| {
+        eprintln!("waiting for another regpipe run of {} (pid {pid}) to finish...", plan.id);
+    })?;
+
+    let dag = graph::build(&plan)?;
+    let progress = Progress::new(dag.nodes.len(), options.quiet);
+    let timings = Mutex::new(Vec::new());
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(options.jobs.unwrap_or(0))
+        .build()
+        .map_err(|e| Error::Unavailable(format!("cannot start worker threads: {e}")))?;
+    let results = pool.install(|| {
+        execute(
+            &dag,
+            &cache,
+            options.force,
+            |node, inputs: &[&Artifact]| {
+                let t = Instant::now();
+                let out = compute::compute(&plan, node, inputs);
+                if let Ok(mut list) = timings.lock() {
+                    list.push((node.id.clone(), t.elapsed()));
+                }
+                out
+            },
+            &|node, status| progress.node_done(&node.id, *status == Status::Cached),
+        )
+    });
+    progress.finish();
+    let results = results?;
+
+    let staged = StagedDir::begin(&out_dir)?;
+    let artifacts: Vec<&Artifact> = results.iter().map(|o| &o.value).collect();
+    outputs::write_all(&staged, &artifacts)?;
+    let statuses: Vec<Status> = results.iter().map(|o| o.status.clone()).collect();
+    let manifest_json = serde_json::to_vec_pretty(&manifest::manifest(&plan, &dag, &statuses))
+        .map_err(|e| Error::Pipeline(crate::pipeline::PipelineError::Serialise { node: "manifest".into(), message: e.to_string() }))?;
+    staged.write("manifest.json", &[manifest_json, b"\n".to_vec()].concat())?;
+    if want_pdf {
+        crate::report::print_pdf(&staged.path().join("index.html"), &staged.path().join("report.pdf"))?;
+    }
+    staged.commit()?;
+
+    let paper_check_ok = artifacts.iter().find_map(|a| match a {
+        Artifact::PaperCheck(c) => Some(c.all_ok),
+        _ => None,
+    });
+    let mut slowest = timings.into_inner().unwrap_or_default();
+    slowest.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+    write_timings(cache.dir(), &slowest);
+    Ok(RunSummary {
+        experiment: plan.id.clone(),
+        out_dir,
+        nodes: dag.nodes.len(),
+        ran: statuses.iter().filter(|s| **s == Status::Ran).count(),
+        cached: statuses.iter().filter(|s| **s == Status::Cached).count(),
+        recovered: results.iter().zip(&dag.nodes).filter_map(|(o, n)| o.recovered.clone().map(|r| (n.id.clone(), r))).collect(),
+        elapsed: start.elapsed(),
+        slowest,
+        paper_check_ok,
+    })
+}
+
+/// Per-node compute times of the last run, beside the cache (never in the report, which
+/// must not depend on the clock).
+fn write_timings(dir: &Path, timings: &[(String, Duration)]) {
+    let text: String = timings.iter().map(|(id, d)| format!("{:>10.3} ms  {id}\n", d.as_secs_f64() * 1e3)).collect();
+    let _ = std::fs::write(dir.join("last-run-timings.txt"), text);
+}
