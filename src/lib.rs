@@ -10,4 +10,5 @@ pub mod data;
 pub mod error;
 pub mod experiment;
 pub mod random;
+pub mod report;
 pub mod source_location;

@@ -1,0 +1,87 @@
+//! Descriptive numbers of one variant's errors, for the error summary table, Fig. 6 and
+//! the error maps. The inferential statistics come from `stats`; these only describe.
+
+use std::collections::BTreeMap;
+
+use super::model::{ReportModel, VariantErrors};
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct ErrorSummary {
+    pub n: usize,
+    pub min: f64,
+    pub median: f64,
+    pub mean: f64,
+    pub max: f64,
+    pub rms: f64,
+}
+
+impl ErrorSummary {
+    /// `None` for an empty set of errors.
+    pub fn of(errors: &[f64]) -> Option<ErrorSummary> {
+        if errors.is_empty() {
+            return None;
+        }
+        let mut sorted = errors.to_vec();
+        sorted.sort_by(f64::total_cmp);
+        let n = sorted.len();
+        let median = if n % 2 == 1 { sorted[n / 2] } else { 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]) };
+        let count = n as f64;
+        Some(ErrorSummary {
+            n,
+            min: sorted[0],
+            median,
+            mean: sorted.iter().sum::<f64>() / count,
+            max: sorted[n - 1],
+            rms: (sorted.iter().map(|e| e * e).sum::<f64>() / count).sqrt(),
+        })
+    }
+}
+
+/// The errors of a variant, in model order.
+pub fn errors_of<'a>(model: &'a ReportModel, variant: &str) -> Option<&'a VariantErrors> {
+    model.errors.iter().find(|set| set.variant == variant)
+}
+
+/// Mean error per site (over reps), in first-seen order of the sites.
+pub fn mean_error_per_site(set: &VariantErrors) -> Vec<(String, f64)> {
+    let mut order: Vec<String> = Vec::new();
+    let mut sums: BTreeMap<&str, (f64, usize)> = BTreeMap::new();
+    for row in &set.rows {
+        let entry = sums.entry(row.site.as_str()).or_insert_with(|| {
+            order.push(row.site.clone());
+            (0.0, 0)
+        });
+        entry.0 += row.e_mm;
+        entry.1 += 1;
+    }
+    order
+        .into_iter()
+        .filter_map(|site| sums.get(site.as_str()).map(|&(sum, count)| (site.clone(), sum / count as f64)))
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn summary_of_known_values() {
+        let s = ErrorSummary::of(&[3.0, 1.0, 2.0, 4.0]).unwrap();
+        assert_eq!((s.n, s.min, s.max), (4, 1.0, 4.0));
+        assert!((s.median - 2.5).abs() < 1e-12);
+        assert!((s.mean - 2.5).abs() < 1e-12);
+        assert!((s.rms - 7.5f64.sqrt()).abs() < 1e-12);
+        assert_eq!(ErrorSummary::of(&[2.0, 9.0, 1.0]).unwrap().median, 2.0);
+        assert!(ErrorSummary::of(&[]).is_none());
+    }
+
+    #[test]
+    fn site_means_average_the_reps() {
+        let model = ReportModel::example();
+        let set = errors_of(&model, "small-3pt").unwrap();
+        let means = mean_error_per_site(set);
+        assert_eq!(means.len(), 16);
+        let s01: Vec<f64> = set.rows.iter().filter(|r| r.site == "S01").map(|r| r.e_mm).collect();
+        assert!((means[0].1 - s01.iter().sum::<f64>() / s01.len() as f64).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,142 @@
+//! The report's figures as standalone SVG (plotters' SVG backend; text is left to the
+//! viewer's fonts, so no font is needed to draw). Each figure is drawn only when the model
+//! holds what it shows.
+
+mod clusters;
+mod error_distance;
+mod error_map;
+mod error_range;
+mod layout;
+mod ps_error;
+mod style;
+
+use serde::Serialize;
+
+use super::error::ReportError;
+use super::error_summary::{ErrorSummary, errors_of};
+use super::model::{ReportModel, VariantInfo};
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Figure {
+    pub file_name: String,
+    pub svg: String,
+    pub caption: String,
+}
+
+/// The figures by their place in the report.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct FigureSet {
+    pub layout: Option<Figure>,
+    pub clusters: Vec<Figure>,
+    pub error_distance: Option<Figure>,
+    pub error_range: Option<Figure>,
+    pub error_map: Option<Figure>,
+    pub ps_error: Option<Figure>,
+}
+
+impl FigureSet {
+    /// In report order.
+    pub fn into_vec(self) -> Vec<Figure> {
+        let mut all = Vec::new();
+        all.extend(self.layout);
+        all.extend(self.clusters);
+        all.extend(self.error_distance);
+        all.extend(self.error_range);
+        all.extend(self.error_map);
+        all.extend(self.ps_error);
+        all
+    }
+}
+
+fn figure(file_name: &str, caption: String, svg: style::Drawn<String>) -> Result<Figure, ReportError> {
+    svg.map(|svg| Figure { file_name: file_name.to_string(), svg, caption }).map_err(|e| ReportError::Figure {
+        figure: file_name.to_string(),
+        message: e.to_string(),
+    })
+}
+
+/// The variants with the lowest and the highest mean error (first in experiment order on ties).
+fn best_and_worst(model: &ReportModel) -> Option<(&VariantInfo, &VariantInfo)> {
+    let means: Vec<(&VariantInfo, f64)> = model
+        .variants
+        .iter()
+        .filter_map(|v| {
+            let errors: Vec<f64> = errors_of(model, &v.id)?.rows.iter().map(|r| r.e_mm).collect();
+            ErrorSummary::of(&errors).map(|s| (v, s.mean))
+        })
+        .collect();
+    let best = means.iter().fold(None::<(&VariantInfo, f64)>, |acc, &(v, m)| match acc {
+        Some((_, best)) if best <= m => acc,
+        _ => Some((v, m)),
+    })?;
+    let worst = means.iter().fold(None::<(&VariantInfo, f64)>, |acc, &(v, m)| match acc {
+        Some((_, worst)) if worst >= m => acc,
+        _ => Some((v, m)),
+    })?;
+    (best.0.id != worst.0.id).then_some((best.0, worst.0))
+}
+
+pub fn render_figures(model: &ReportModel) -> Result<FigureSet, ReportError> {
+    let mut set = FigureSet::default();
+    if !model.sites.is_empty() {
+        set.layout = Some(figure(
+            "fig1-layout.svg",
+            format!(
+                "Fig. 1. Location of the {} sites in N. Rings mark the training sites of each variant; concentric rings \
+                 mark sites shared by several training sets. Plain dots are test sites only. The arrows are the axes of N at its origin.",
+                model.sites.len()
+            ),
+            layout::draw(model),
+        )?);
+    }
+    for (i, v) in model.variants.iter().filter(|v| !v.clusters.is_empty()).enumerate() {
+        set.clusters.push(figure(
+            &format!("fig4-clusters-{}.svg", i + 1),
+            format!(
+                "Fig. 4. The {} clusters of {}: members by cluster (marker and colour), each kernel as a star at the \
+                 cluster's centroid in N; dashed lines join members to their kernel.",
+                v.clusters.len(),
+                v.label
+            ),
+            clusters::draw(model, v),
+        )?);
+    }
+    let has_errors = model.errors.iter().any(|s| !s.rows.is_empty());
+    if has_errors {
+        set.error_distance = Some(figure(
+            "fig5-error-distance.svg",
+            "Fig. 5. Registration error as a function of distance from the origin of N, every scored seating, \
+             with each variant's least-squares trend line."
+                .to_string(),
+            error_distance::draw(model),
+        )?);
+        set.error_range = Some(figure(
+            "fig6-error-range.svg",
+            "Fig. 6. Range of registration errors per variant: the bar runs from the minimum to the maximum error, \
+             the diamond marks the mean and the bold tick the median; the raw errors are shown below each bar."
+                .to_string(),
+            error_range::draw(model),
+        )?);
+    }
+    if let Some((best, worst)) = best_and_worst(model) {
+        set.error_map = Some(figure(
+            "error-maps.svg",
+            format!(
+                "Error maps. Mean translation error per site (over reps) for the variant with the lowest mean error \
+                 ({}) and the highest ({}), on one shared scale: larger and darker is worse; thick rings are training sites.",
+                best.label, worst.label
+            ),
+            error_map::draw(model, best, worst),
+        )?);
+    }
+    if let Some(rows) = model.table3.as_ref().filter(|rows| !rows.is_empty()) {
+        set.ps_error = Some(figure(
+            "fig8-ps-error.svg",
+            "Fig. 8. Probability of a successful insertion (PS, Table III) as a function of the mean (circles) and \
+             maximum (triangles) translation error; numbers name the variants as in the legend."
+                .to_string(),
+            ps_error::draw(model, rows),
+        )?);
+    }
+    Ok(set)
+}

@@ -1,0 +1,39 @@
+//! The report: a pure function from a [`ReportModel`] to one self-contained HTML page
+//! (inline CSS and SVG, prints to A4) and the figures as SVG files. The caller writes
+//! the files; [`print_pdf`] turns the page into a PDF with a headless Chromium.
+
+mod conclusions;
+mod error;
+mod error_summary;
+mod example;
+pub mod figures;
+mod format;
+pub mod model;
+mod pdf;
+mod template;
+mod validate;
+mod view;
+
+pub use error::ReportError;
+pub use figures::Figure;
+pub use model::ReportModel;
+pub use pdf::{find_chromium, print_pdf};
+
+/// The rendered page and the figures it embeds (also written out as files).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RenderedReport {
+    pub index_html: String,
+    pub figures: Vec<Figure>,
+}
+
+/// Renders the report. Same model, same bytes: nothing depends on time or randomness.
+pub fn render(model: &ReportModel) -> Result<RenderedReport, ReportError> {
+    validate::validate(model)?;
+    let view = view::build(model);
+    let figures = figures::render_figures(model)?;
+    let index_html = template::render_index(model, &view, &figures)?;
+    Ok(RenderedReport { index_html, figures: figures.into_vec() })
+}
+
+#[cfg(test)]
+mod tests;

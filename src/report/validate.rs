@@ -1,0 +1,165 @@
+//! Checks a model before rendering: every number finite, every variant and site it
+//! names defined. A NaN in a report would print as a number nobody can trust.
+
+use std::collections::BTreeSet;
+
+use super::error::ReportError;
+use super::model::ReportModel;
+
+pub fn validate(model: &ReportModel) -> Result<(), ReportError> {
+    let site_ids: BTreeSet<&str> = model.sites.iter().map(|s| s.id.as_str()).collect();
+    let variant_ids: BTreeSet<&str> = model.variants.iter().map(|v| v.id.as_str()).collect();
+    let site = |context: String, id: &str| known(&site_ids, "site", context, id);
+    let variant = |context: String, id: &str| known(&variant_ids, "variant", context, id);
+
+    finite("experiment.confidence", model.experiment.confidence)?;
+    if !(model.experiment.confidence > 0.0 && model.experiment.confidence < 1.0) {
+        return Err(ReportError::NonFinite {
+            field: "experiment.confidence (expected between 0 and 1)".to_string(),
+            value: model.experiment.confidence,
+        });
+    }
+    for s in &model.sites {
+        all_finite(&format!("site `{}` position_n", s.id), &s.position_n)?;
+    }
+    for v in &model.variants {
+        let at = |what: &str| format!("variant `{}` {what}", v.id);
+        if let Some(base) = &v.base {
+            variant(at("base"), base)?;
+        }
+        for s in &v.training_sites {
+            site(at("training_sites"), s)?;
+        }
+        for (k, kernel) in v.clusters.iter().enumerate() {
+            all_finite(&at(&format!("kernel {k} center_n")), &kernel.center_n)?;
+            all_finite(&at(&format!("kernel {k} matrix")), kernel.matrix.as_flattened())?;
+            for s in &kernel.members {
+                site(at(&format!("kernel {k} members")), s)?;
+            }
+        }
+        if let Some(m) = &v.matrix {
+            all_finite(&at("matrix"), m.as_flattened())?;
+        }
+        if let Some(t) = &v.translation_mm {
+            all_finite(&at("translation_mm"), t)?;
+        }
+        if let Some(r) = &v.rpy_rad {
+            all_finite(&at("rpy_rad"), r)?;
+        }
+    }
+    for set in &model.errors {
+        variant("errors".to_string(), &set.variant)?;
+        for row in &set.rows {
+            let at = format!("errors of `{}` at site `{}` rep {}", set.variant, row.site, row.rep);
+            site(at.clone(), &row.site)?;
+            finite(&format!("{at}: e_mm"), row.e_mm)?;
+            finite(&format!("{at}: distance_mm"), row.distance_mm)?;
+            if let Some(m) = &row.mapped_n {
+                all_finite(&format!("{at}: mapped_n"), m)?;
+            }
+        }
+    }
+    for row in &model.table1 {
+        variant("table1".to_string(), &row.variant)?;
+        optional_finite(&format!("table1 `{}` r", row.variant), row.r)?;
+        optional_finite(&format!("table1 `{}` p", row.variant), row.p)?;
+    }
+    for row in &model.table2 {
+        variant("table2".to_string(), &row.variant)?;
+        let at = |what: &str| format!("table2 `{}` {what}", row.variant);
+        finite(&at("mean_mm"), row.mean_mm)?;
+        for (name, value) in [
+            ("variance_mm2", row.variance_mm2),
+            ("ks_statistic", row.ks_statistic),
+            ("ks_p", row.ks_p),
+            ("levene_statistic", row.levene_statistic),
+            ("levene_p", row.levene_p),
+            ("t_statistic", row.t_statistic),
+            ("t_p", row.t_p),
+        ] {
+            optional_finite(&at(name), value)?;
+        }
+    }
+    for row in model.table3.iter().flatten() {
+        variant("table3".to_string(), &row.variant)?;
+        let at = |what: &str| format!("table3 `{}` {what}", row.variant);
+        finite(&at("mean_mm"), row.mean_mm)?;
+        finite(&at("max_mm"), row.max_mm)?;
+        finite(&at("ps"), row.ps)?;
+        optional_finite(&at("conover_p"), row.conover_p)?;
+    }
+    if let Some(s5) = &model.section5 {
+        optional_finite("section5 r_max_error", s5.r_max_error)?;
+        optional_finite("section5 p_max_error", s5.p_max_error)?;
+        optional_finite("section5 r_mean_error", s5.r_mean_error)?;
+        optional_finite("section5 p_mean_error", s5.p_mean_error)?;
+    }
+    if let Some(published) = &model.published {
+        finite("published.confidence", published.confidence)?;
+        for row in &published.table1 {
+            all_finite(&format!("published table1 `{}`", row.label), &[row.r, row.p])?;
+        }
+        for row in &published.table2 {
+            let at = format!("published table2 `{}`", row.label);
+            all_finite(&at, &[row.mean_mm, row.variance_mm2])?;
+            optional_finite(&format!("{at} ks_p"), row.ks_p)?;
+        }
+        for row in &published.table3 {
+            all_finite(&format!("published table3 `{}`", row.label), &[row.mean_mm, row.max_mm, row.ps])?;
+        }
+        if let Some(s5) = &published.section5 {
+            all_finite("published section5", &[s5.r_max_error, s5.p_max_error, s5.r_mean_error, s5.p_mean_error])?;
+        }
+    }
+    Ok(())
+}
+
+fn known(ids: &BTreeSet<&str>, what: &'static str, context: String, id: &str) -> Result<(), ReportError> {
+    if ids.contains(id) {
+        Ok(())
+    } else {
+        Err(ReportError::UnknownReference { context, what, id: id.to_string() })
+    }
+}
+
+fn finite(field: &str, value: f64) -> Result<(), ReportError> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(ReportError::NonFinite { field: field.to_string(), value })
+    }
+}
+
+fn optional_finite(field: &str, value: Option<f64>) -> Result<(), ReportError> {
+    value.map_or(Ok(()), |v| finite(field, v))
+}
+
+fn all_finite(field: &str, values: &[f64]) -> Result<(), ReportError> {
+    values.iter().try_for_each(|&v| finite(field, v))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_example_is_valid() {
+        assert!(validate(&ReportModel::example()).is_ok());
+    }
+
+    #[test]
+    fn a_nan_is_named() {
+        let mut model = ReportModel::example();
+        model.table2[3].mean_mm = f64::NAN;
+        let message = validate(&model).unwrap_err().to_string();
+        assert!(message.contains("table2 `sa-large-3pt` mean_mm is NaN"), "{message}");
+    }
+
+    #[test]
+    fn an_unknown_site_is_named() {
+        let mut model = ReportModel::example();
+        model.variants[0].training_sites.push("S99".to_string());
+        let message = validate(&model).unwrap_err().to_string();
+        assert!(message.contains("unknown site `S99`"), "{message}");
+    }
+}

@@ -1,0 +1,479 @@
+//! The template's view of a model: every number already formatted, every table a list of
+//! cells, the paper's value matched to each reproduced one by label. The template only
+//! lays out and escapes; nothing here writes markup.
+
+use serde::Serialize;
+
+use super::conclusions::{self, Conclusion};
+use super::error_summary::{ErrorSummary, errors_of};
+use super::format::{NOT_AVAILABLE, fixed, fixed_or_na, p_value, signed_difference};
+use super::model::*;
+
+#[derive(Debug, Serialize)]
+pub struct ReportView {
+    pub confidence_percent: String,
+    pub alpha: String,
+    pub conclusions: Vec<Conclusion>,
+    pub checks_passed: usize,
+    pub checks_total: usize,
+    pub sites: Table,
+    pub variants: Vec<VariantCard>,
+    pub table1: Table,
+    pub table2: Table,
+    pub error_summary: Table,
+    pub table3: Option<Table>,
+    pub section5: Option<Table>,
+    pub checks: Option<Table>,
+}
+
+#[derive(Debug, Serialize)]
+pub struct Table {
+    pub id: &'static str,
+    pub headers: Vec<Header>,
+    pub rows: Vec<Vec<Cell>>,
+    pub notes: Vec<String>,
+}
+
+#[derive(Debug, Serialize)]
+pub struct Header {
+    pub text: String,
+    pub title: Option<String>,
+}
+
+#[derive(Debug, Default, Serialize)]
+pub struct Cell {
+    pub text: String,
+    pub star: bool,
+    pub title: Option<String>,
+    /// Footnote mark of the reason a value is missing.
+    pub note: Option<String>,
+    pub numeric: bool,
+    pub class: Option<&'static str>,
+    pub paper: Option<PaperValue>,
+}
+
+#[derive(Debug, Serialize)]
+pub struct PaperValue {
+    pub text: String,
+    pub star: bool,
+    pub difference: Option<String>,
+}
+
+#[derive(Debug, Serialize)]
+pub struct VariantCard {
+    pub id: String,
+    pub label: String,
+    pub method: String,
+    pub base_label: Option<String>,
+    pub training_sites: String,
+    pub matrix: Option<Vec<Vec<String>>>,
+    pub translation: Option<String>,
+    pub rpy: Option<String>,
+    pub kernels: Vec<KernelCard>,
+    pub notes: Vec<String>,
+}
+
+#[derive(Debug, Serialize)]
+pub struct KernelCard {
+    pub center: String,
+    pub members: String,
+    pub matrix: Vec<Vec<String>>,
+}
+
+fn header(text: &str) -> Header {
+    Header { text: text.to_string(), title: None }
+}
+
+fn header_titled(text: &str, title: &str) -> Header {
+    Header { text: text.to_string(), title: Some(title.to_string()) }
+}
+
+fn text_cell(text: impl Into<String>) -> Cell {
+    Cell { text: text.into(), ..Cell::default() }
+}
+
+fn number_cell(text: String, star: bool) -> Cell {
+    Cell { text, star, numeric: true, ..Cell::default() }
+}
+
+/// Collects the reasons behind "n/a" cells as numbered footnotes.
+#[derive(Default)]
+struct Footnotes(Vec<String>);
+
+impl Footnotes {
+    fn mark(&mut self, reason: &str) -> String {
+        let position = self.0.iter().position(|r| r == reason).unwrap_or_else(|| {
+            self.0.push(reason.to_string());
+            self.0.len() - 1
+        });
+        (position + 1).to_string()
+    }
+
+    fn notes(self) -> Vec<String> {
+        self.0.into_iter().enumerate().map(|(i, r)| format!("{}. {r}", i + 1)).collect()
+    }
+}
+
+/// A numeric cell that shows "n/a" with its reason when the value is missing.
+fn optional_cell(text: String, present: bool, star: bool, reason: Option<&str>, notes: &mut Footnotes) -> Cell {
+    let mut cell = number_cell(text, star && present);
+    if !present {
+        let reason = reason.unwrap_or("not computed");
+        cell.title = Some(reason.to_string());
+        cell.note = Some(notes.mark(reason));
+    }
+    cell
+}
+
+fn paper(text: String, star: bool, ours: Option<f64>, theirs: Option<f64>) -> Option<PaperValue> {
+    let difference = match (ours, theirs) {
+        (Some(a), Some(b)) => Some(signed_difference(a - b)),
+        _ => None,
+    };
+    Some(PaperValue { text, star, difference })
+}
+
+fn matrix_rows(m: &[[f64; 4]; 4]) -> Vec<Vec<String>> {
+    m.iter()
+        .enumerate()
+        .map(|(i, row)| row.iter().enumerate().map(|(j, &x)| fixed(x, if i < 3 && j == 3 { 3 } else { 6 })).collect())
+        .collect()
+}
+
+fn triple(v: &[f64; 3], decimals: usize) -> String {
+    format!("{}, {}, {}", fixed(v[0], decimals), fixed(v[1], decimals), fixed(v[2], decimals))
+}
+
+fn label_of(model: &ReportModel, id: &str) -> String {
+    model.variants.iter().find(|v| v.id == id).map_or_else(|| id.to_string(), |v| v.label.clone())
+}
+
+/// Labels of the paper's rows that no reproduced row matched.
+fn unmatched_note<'a>(published: impl Iterator<Item = &'a str>, reproduced: &[&str]) -> Option<String> {
+    let missing: Vec<&str> = published.filter(|label| !reproduced.contains(label)).collect();
+    (!missing.is_empty()).then(|| format!("The paper's rows without a reproduced variant of the same label: {}.", missing.join(", ")))
+}
+
+pub fn build(model: &ReportModel) -> ReportView {
+    let published = model.published.as_ref();
+    ReportView {
+        confidence_percent: format!("{} %", fixed(model.experiment.confidence * 100.0, 1).trim_end_matches(".0")),
+        alpha: fixed(1.0 - model.experiment.confidence, 3),
+        conclusions: conclusions::judge(model),
+        checks_passed: published.map_or(0, |p| p.checks.iter().filter(|c| c.ok).count()),
+        checks_total: published.map_or(0, |p| p.checks.len()),
+        sites: sites_table(model),
+        variants: model.variants.iter().map(|v| variant_card(model, v)).collect(),
+        table1: table1(model),
+        table2: table2(model),
+        error_summary: error_summary_table(model),
+        table3: model.table3.as_ref().map(|rows| table3(rows, published)),
+        section5: model.section5.as_ref().map(|s5| section5(s5, published, 1.0 - model.experiment.confidence)),
+        checks: published.filter(|p| !p.checks.is_empty()).map(checks_table),
+    }
+}
+
+fn sites_table(model: &ReportModel) -> Table {
+    let rows = model
+        .sites
+        .iter()
+        .map(|s| {
+            let trained: Vec<&str> = model
+                .variants
+                .iter()
+                .filter(|v| v.training_sites.contains(&s.id))
+                .map(|v| v.label.as_str())
+                .collect();
+            vec![
+                text_cell(s.id.clone()),
+                number_cell(fixed(s.position_n[0], 1), false),
+                number_cell(fixed(s.position_n[1], 1), false),
+                number_cell(fixed(s.position_n[2], 1), false),
+                text_cell(if trained.is_empty() { "test only".to_string() } else { trained.join(", ") }),
+            ]
+        })
+        .collect();
+    Table {
+        id: "sites",
+        headers: vec![header("Site"), header("x (mm)"), header("y (mm)"), header("z (mm)"), header("Training site of")],
+        rows,
+        notes: Vec::new(),
+    }
+}
+
+fn variant_card(model: &ReportModel, v: &VariantInfo) -> VariantCard {
+    VariantCard {
+        id: v.id.clone(),
+        label: v.label.clone(),
+        method: v.method.clone(),
+        base_label: v.base.as_deref().map(|b| label_of(model, b)),
+        training_sites: v.training_sites.join(", "),
+        matrix: v.matrix.as_ref().map(matrix_rows),
+        translation: v.translation_mm.as_ref().map(|t| triple(t, 3)),
+        rpy: v.rpy_rad.as_ref().map(|r| triple(&[r[0] * 1e3, r[1] * 1e3, r[2] * 1e3], 3)),
+        kernels: v
+            .clusters
+            .iter()
+            .map(|k| KernelCard { center: triple(&k.center_n, 1), members: k.members.join(", "), matrix: matrix_rows(&k.matrix) })
+            .collect(),
+        notes: v.notes.clone(),
+    }
+}
+
+fn table1(model: &ReportModel) -> Table {
+    let published = model.published.as_ref();
+    let mut notes = Footnotes::default();
+    let rows = model
+        .table1
+        .iter()
+        .map(|row| {
+            let theirs = published.and_then(|p| p.table1.iter().find(|t| t.label == row.label));
+            let reason = row.reason.as_deref();
+            let mut r = optional_cell(fixed_or_na(row.r, 3), row.r.is_some(), false, reason, &mut notes);
+            let mut p = optional_cell(p_value(row.p), row.p.is_some(), row.significant, reason, &mut notes);
+            if let Some(t) = theirs {
+                r.paper = paper(fixed(t.r, 3), false, row.r, Some(t.r));
+                p.paper = paper(fixed(t.p, 3), t.significant, row.p, Some(t.p));
+            }
+            vec![text_cell(row.label.clone()), number_cell(row.n.to_string(), false), r, p]
+        })
+        .collect();
+    let mut notes = notes.notes();
+    if let Some(p) = published {
+        let labels: Vec<&str> = model.table1.iter().map(|r| r.label.as_str()).collect();
+        notes.extend(unmatched_note(p.table1.iter().map(|t| t.label.as_str()), &labels));
+    }
+    Table {
+        id: "table1",
+        headers: vec![
+            header("Registration method"),
+            header("n"),
+            header_titled("r", "Pearson correlation of e with the distance from the origin of N"),
+            header_titled("p", "two-sided, Student's t with n - 2 degrees of freedom"),
+        ],
+        rows,
+        notes,
+    }
+}
+
+fn table2(model: &ReportModel) -> Table {
+    let published = model.published.as_ref();
+    let mut notes = Footnotes::default();
+    let rows = model
+        .table2
+        .iter()
+        .enumerate()
+        .map(|(i, row)| {
+            let theirs = published.and_then(|p| p.table2.iter().find(|t| t.label == row.label));
+            let reason = row.reason.as_deref();
+            // The first row has nothing to be compared with: the paper prints "-".
+            let comparison = |value: Option<f64>, text: String, star: bool, notes: &mut Footnotes| {
+                if i == 0 && value.is_none() {
+                    Cell { title: Some("first row: no previous row to compare with".into()), ..number_cell("-".into(), false) }
+                } else {
+                    optional_cell(text, value.is_some(), star, reason, notes)
+                }
+            };
+            let ks_d = comparison(row.ks_statistic, fixed_or_na(row.ks_statistic, 3), false, &mut notes);
+            let mut ks_p = comparison(row.ks_p, p_value(row.ks_p), row.ks_significant, &mut notes);
+            let mut mean = number_cell(fixed(row.mean_mm, 3), row.mean_significant);
+            let t_test = if i == 0 && row.t_test.is_none() {
+                text_cell("-")
+            } else {
+                text_cell(match row.t_test.as_deref() {
+                    Some("student") => "Student",
+                    Some("welch") => "Welch",
+                    Some(other) => other,
+                    None => NOT_AVAILABLE,
+                })
+            };
+            let t = comparison(row.t_statistic, fixed_or_na(row.t_statistic, 3), false, &mut notes);
+            let t_p = comparison(row.t_p, p_value(row.t_p), false, &mut notes);
+            let mut variance = optional_cell(
+                fixed_or_na(row.variance_mm2, 3),
+                row.variance_mm2.is_some(),
+                row.variance_significant,
+                Some(reason.unwrap_or("fewer than two errors")),
+                &mut notes,
+            );
+            let levene = comparison(row.levene_statistic, fixed_or_na(row.levene_statistic, 3), false, &mut notes);
+            let levene_p = comparison(row.levene_p, p_value(row.levene_p), false, &mut notes);
+            if let Some(t) = theirs {
+                ks_p.paper = paper(t.ks_p.map_or("-".into(), |p| fixed(p, 3)), t.ks_significant, row.ks_p, t.ks_p);
+                mean.paper = paper(fixed(t.mean_mm, 3), t.mean_significant, Some(row.mean_mm), Some(t.mean_mm));
+                variance.paper = paper(fixed(t.variance_mm2, 3), t.variance_significant, row.variance_mm2, Some(t.variance_mm2));
+            }
+            vec![
+                text_cell(row.label.clone()),
+                number_cell(row.n.to_string(), false),
+                ks_d,
+                ks_p,
+                mean,
+                t_test,
+                t,
+                t_p,
+                variance,
+                levene,
+                levene_p,
+            ]
+        })
+        .collect();
+    let mut notes = notes.notes();
+    if let Some(p) = published {
+        let labels: Vec<&str> = model.table2.iter().map(|r| r.label.as_str()).collect();
+        notes.extend(unmatched_note(p.table2.iter().map(|t| t.label.as_str()), &labels));
+    }
+    Table {
+        id: "table2",
+        headers: vec![
+            header("Registration method"),
+            header("n"),
+            header_titled("KS D", "two-sample Kolmogorov-Smirnov statistic against the previous row"),
+            header_titled("KS p", "star: the distributions differ"),
+            header_titled("mean e (mm)", "star: the t-test finds the means differ"),
+            header_titled("t-test", "Student's pooled when Levene is not significant, Welch's when it is"),
+            header("t"),
+            header("t p"),
+            header_titled("s² (mm²)", "sample variance (ddof 1); star: Levene finds the variances differ"),
+            header_titled("Levene W", "Brown-Forsythe (median-centred) Levene statistic"),
+            header("Levene p"),
+        ],
+        rows,
+        notes,
+    }
+}
+
+fn error_summary_table(model: &ReportModel) -> Table {
+    let rows = model
+        .variants
+        .iter()
+        .map(|v| {
+            let errors: Vec<f64> = errors_of(model, &v.id).map_or_else(Vec::new, |s| s.rows.iter().map(|r| r.e_mm).collect());
+            let summary = ErrorSummary::of(&errors);
+            let value = |f: fn(&ErrorSummary) -> f64| number_cell(summary.as_ref().map_or(NOT_AVAILABLE.into(), |s| fixed(f(s), 3)), false);
+            vec![
+                text_cell(v.label.clone()),
+                number_cell(errors.len().to_string(), false),
+                value(|s| s.min),
+                value(|s| s.median),
+                value(|s| s.mean),
+                value(|s| s.max),
+                value(|s| s.rms),
+            ]
+        })
+        .collect();
+    Table {
+        id: "error-summary",
+        headers: ["Registration method", "n", "min (mm)", "median (mm)", "mean (mm)", "max (mm)", "RMS (mm)"]
+            .iter()
+            .map(|h| header(h))
+            .collect(),
+        rows,
+        notes: Vec::new(),
+    }
+}
+
+fn table3(rows: &[Table3Row], published: Option<&Published>) -> Table {
+    let mut notes = Footnotes::default();
+    let table_rows = rows
+        .iter()
+        .enumerate()
+        .map(|(i, row)| {
+            let theirs = published.and_then(|p| p.table3.iter().find(|t| t.label == row.label));
+            let mut mean = number_cell(fixed(row.mean_mm, 3), false);
+            let mut max = number_cell(fixed(row.max_mm, 3), false);
+            let mut ps = number_cell(row.ps_display.clone(), row.significant);
+            ps.title = Some(format!("unrounded {}", fixed(row.ps, 6)));
+            let conover = if i == 0 && row.conover_p.is_none() {
+                Cell { title: Some("first row: no previous row to compare with".into()), ..number_cell("-".into(), false) }
+            } else {
+                optional_cell(p_value(row.conover_p), row.conover_p.is_some(), false, Some("not computed"), &mut notes)
+            };
+            if let Some(t) = theirs {
+                mean.paper = paper(fixed(t.mean_mm, 3), false, Some(row.mean_mm), Some(t.mean_mm));
+                max.paper = paper(fixed(t.max_mm, 3), false, Some(row.max_mm), Some(t.max_mm));
+                let shown = row.ps_display.parse::<f64>().ok().filter(|x| x.is_finite()).unwrap_or(row.ps);
+                ps.paper = paper(fixed(t.ps, 3), t.significant, Some(shown), Some(t.ps));
+            }
+            vec![
+                text_cell(row.label.clone()),
+                number_cell(row.trials.to_string(), false),
+                number_cell(row.successes.to_string(), false),
+                mean,
+                max,
+                ps,
+                conover,
+            ]
+        })
+        .collect();
+    let mut notes = notes.notes();
+    if let Some(p) = published {
+        let labels: Vec<&str> = rows.iter().map(|r| r.label.as_str()).collect();
+        notes.extend(unmatched_note(p.table3.iter().map(|t| t.label.as_str()), &labels));
+    }
+    Table {
+        id: "table3",
+        headers: vec![
+            header("Registration method"),
+            header("trials n"),
+            header("successes m"),
+            header("mean e (mm)"),
+            header("max e (mm)"),
+            header_titled("PS", "one-sided Clopper-Pearson lower bound (eq. 18), rounded up; star: differs from the previous row"),
+            header_titled("Conover p", "one-sample Kolmogorov test, Conover's exact p for a Bernoulli null, against the previous row"),
+        ],
+        rows: table_rows,
+        notes,
+    }
+}
+
+fn section5(s5: &Section5, published: Option<&Published>, alpha: f64) -> Table {
+    let mut notes = Footnotes::default();
+    let theirs = published.and_then(|p| p.section5.as_ref());
+    let reason = s5.reason.as_deref();
+    let mut line = |name: &str, r: Option<f64>, p: Option<f64>, paper_rp: Option<(f64, f64)>| {
+        let significant = p.is_some_and(|p| p < alpha);
+        let mut r_cell = optional_cell(fixed_or_na(r, 3), r.is_some(), false, reason, &mut notes);
+        let mut p_cell = optional_cell(p_value(p), p.is_some(), significant, reason, &mut notes);
+        if let Some((pr, pp)) = paper_rp {
+            r_cell.paper = paper(fixed(pr, 3), false, r, Some(pr));
+            p_cell.paper = paper(fixed(pp, 3), pp < alpha, p, Some(pp));
+        }
+        vec![text_cell(name), r_cell, p_cell]
+    };
+    let rows = vec![
+        line("success against max error", s5.r_max_error, s5.p_max_error, theirs.map(|t| (t.r_max_error, t.p_max_error))),
+        line("success against mean error", s5.r_mean_error, s5.p_mean_error, theirs.map(|t| (t.r_mean_error, t.p_mean_error))),
+    ];
+    Table {
+        id: "section5",
+        headers: vec![
+            header("Correlation (over the variants)"),
+            header_titled("r", "Pearson r between the success fraction m/n and the error"),
+            header("p"),
+        ],
+        rows,
+        notes: notes.notes(),
+    }
+}
+
+fn checks_table(published: &Published) -> Table {
+    let rows = published
+        .checks
+        .iter()
+        .map(|c| {
+            vec![
+                text_cell(c.name.clone()),
+                number_cell(c.published.clone(), false),
+                number_cell(c.computed.clone(), false),
+                Cell { class: Some(if c.ok { "ok" } else { "fail" }), ..text_cell(if c.ok { "yes" } else { "NO" }) },
+            ]
+        })
+        .collect();
+    Table {
+        id: "checks",
+        headers: vec![header("Check"), header("Paper"), header("Reproduced"), header("Matches")],
+        rows,
+        notes: Vec::new(),
+    }
+}
