@@ -4,7 +4,7 @@
 
 use serde::Serialize;
 
-use super::format::{fixed, p_value};
+use super::format::{fixed, p_equals};
 use super::model::{ReportModel, Table2Row, VariantInfo};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -17,7 +17,11 @@ pub enum Verdict {
 
 impl Verdict {
     fn from_bool(holds: bool) -> Verdict {
-        if holds { Verdict::Supported } else { Verdict::NotSupported }
+        if holds {
+            Verdict::Supported
+        } else {
+            Verdict::NotSupported
+        }
     }
 }
 
@@ -68,7 +72,13 @@ fn pattern_extent(model: &ReportModel, variant: &VariantInfo) -> f64 {
     let points: Vec<[f64; 3]> = variant
         .training_sites
         .iter()
-        .filter_map(|id| model.sites.iter().find(|s| &s.id == id).map(|s| s.position_n))
+        .filter_map(|id| {
+            model
+                .sites
+                .iter()
+                .find(|s| &s.id == id)
+                .map(|s| s.position_n)
+        })
         .collect();
     let span = |axis: usize| {
         let values = points.iter().map(|p| p[axis]);
@@ -80,13 +90,21 @@ fn pattern_extent(model: &ReportModel, variant: &VariantInfo) -> f64 {
 }
 
 fn three_point_by_extent(model: &ReportModel) -> Vec<&VariantInfo> {
-    let mut three: Vec<&VariantInfo> = model.variants.iter().filter(|v| v.method == "three-point").collect();
+    let mut three: Vec<&VariantInfo> = model
+        .variants
+        .iter()
+        .filter(|v| v.method == "three-point")
+        .collect();
     three.sort_by(|a, b| pattern_extent(model, a).total_cmp(&pattern_extent(model, b)));
     three
 }
 
 fn mean_text(label: &str, row: &Table2Row) -> String {
-    format!("{label}: mean {} mm, variance {} mm²", fixed(row.mean_mm, 3), row.variance_mm2.map_or("n/a".into(), |v| fixed(v, 3)))
+    format!(
+        "{label}: mean {} mm, variance {} mm²",
+        fixed(row.mean_mm, 3),
+        row.variance_mm2.map_or("n/a".into(), |v| fixed(v, 3))
+    )
 }
 
 fn more_points(model: &ReportModel) -> Judgement {
@@ -94,15 +112,21 @@ fn more_points(model: &ReportModel) -> Judgement {
     let rule = "mean error (Table II) of the direct fit (three-point, combinatorial or least-squares) with the most \
                 training sites is below that of the largest-pattern three-point fit"
         .to_string();
-    let direct = |v: &&VariantInfo| matches!(v.method.as_str(), "three-point" | "combinatorial" | "least-squares");
-    let most = model
-        .variants
-        .iter()
-        .filter(direct)
-        .fold(None::<&VariantInfo>, |best, v| match best {
-            Some(b) if b.training_sites.len() >= v.training_sites.len() => Some(b),
-            _ => Some(v),
-        });
+    let direct = |v: &&VariantInfo| {
+        matches!(
+            v.method.as_str(),
+            "three-point" | "combinatorial" | "least-squares"
+        )
+    };
+    let most =
+        model
+            .variants
+            .iter()
+            .filter(direct)
+            .fold(None::<&VariantInfo>, |best, v| match best {
+                Some(b) if b.training_sites.len() >= v.training_sites.len() => Some(b),
+                _ => Some(v),
+            });
     let largest_three = three_point_by_extent(model).last().copied();
     match (most, largest_three) {
         (Some(most), Some(three)) if most.training_sites.len() > three.training_sites.len() => {
@@ -111,15 +135,33 @@ fn more_points(model: &ReportModel) -> Judgement {
                     claim,
                     rule,
                     vec![
-                        format!("{} ({} sites)", mean_text(&most.label, m), most.training_sites.len()),
-                        format!("{} ({} sites)", mean_text(&three.label, t), three.training_sites.len()),
+                        format!(
+                            "{} ({} sites)",
+                            mean_text(&most.label, m),
+                            most.training_sites.len()
+                        ),
+                        format!(
+                            "{} ({} sites)",
+                            mean_text(&three.label, t),
+                            three.training_sites.len()
+                        ),
                     ],
                     Verdict::from_bool(m.mean_mm < t.mean_mm),
                 ),
-                _ => (claim, rule, vec!["a variant is missing from Table II".into()], Verdict::NotAssessable),
+                _ => (
+                    claim,
+                    rule,
+                    vec!["a variant is missing from Table II".into()],
+                    Verdict::NotAssessable,
+                ),
             }
         }
-        _ => (claim, rule, vec!["no direct fit with more training sites than a three-point fit".into()], Verdict::NotAssessable),
+        _ => (
+            claim,
+            rule,
+            vec!["no direct fit with more training sites than a three-point fit".into()],
+            Verdict::NotAssessable,
+        ),
     }
 }
 
@@ -140,10 +182,17 @@ fn learning_gains(model: &ReportModel) -> Judgement {
         let Some(r) = row(model, &v.id) else { continue };
         let compared = match (v.method.as_str(), &v.base) {
             ("annealing", Some(base)) => row(model, base).map(|b| {
-                let lower_variance = matches!((r.variance_mm2, b.variance_mm2), (Some(a), Some(b)) if a < b);
-                (r.mean_mm < b.mean_mm || lower_variance, b, base_label(model, base))
+                let lower_variance =
+                    matches!((r.variance_mm2, b.variance_mm2), (Some(a), Some(b)) if a < b);
+                (
+                    r.mean_mm < b.mean_mm || lower_variance,
+                    b,
+                    base_label(model, base),
+                )
             }),
-            ("clustering", _) => best_three.map(|(t, b)| (r.mean_mm < b.mean_mm, b, t.label.clone())),
+            ("clustering", _) => {
+                best_three.map(|(t, b)| (r.mean_mm < b.mean_mm, b, t.label.clone()))
+            }
             _ => None,
         };
         if let Some((improves, reference, reference_label)) = compared {
@@ -162,10 +211,9 @@ fn learning_gains(model: &ReportModel) -> Judgement {
     }
     let starred = model.table2.windows(2).any(|pair| {
         let (previous, current) = (&pair[0], &pair[1]);
-        let learned = model
-            .variants
-            .iter()
-            .any(|v| v.id == current.variant && matches!(v.method.as_str(), "annealing" | "clustering"));
+        let learned = model.variants.iter().any(|v| {
+            v.id == current.variant && matches!(v.method.as_str(), "annealing" | "clustering")
+        });
         let lowers_mean = current.mean_significant && current.mean_mm < previous.mean_mm;
         let lowers_variance = current.variance_significant
             && matches!((current.variance_mm2, previous.variance_mm2), (Some(a), Some(b)) if a < b);
@@ -177,13 +225,27 @@ fn learning_gains(model: &ReportModel) -> Judgement {
         if starred { "yes" } else { "no" }
     ));
     if refined == 0 {
-        return (claim, rule, vec!["no annealing or clustering variant in Table II".into()], Verdict::NotAssessable);
+        return (
+            claim,
+            rule,
+            vec!["no annealing or clustering variant in Table II".into()],
+            Verdict::NotAssessable,
+        );
     }
-    (claim, rule, evidence, Verdict::from_bool(each_improves && starred))
+    (
+        claim,
+        rule,
+        evidence,
+        Verdict::from_bool(each_improves && starred),
+    )
 }
 
 fn base_label(model: &ReportModel, id: &str) -> String {
-    model.variants.iter().find(|v| v.id == id).map_or_else(|| id.to_string(), |v| v.label.clone())
+    model
+        .variants
+        .iter()
+        .find(|v| v.id == id)
+        .map_or_else(|| id.to_string(), |v| v.label.clone())
 }
 
 fn larger_patterns(model: &ReportModel) -> Judgement {
@@ -193,17 +255,40 @@ fn larger_patterns(model: &ReportModel) -> Judgement {
         .to_string();
     let three = three_point_by_extent(model);
     let (Some(small), Some(large)) = (three.first(), three.last()) else {
-        return (claim, rule, vec!["fewer than two three-point variants".into()], Verdict::NotAssessable);
+        return (
+            claim,
+            rule,
+            vec!["fewer than two three-point variants".into()],
+            Verdict::NotAssessable,
+        );
     };
     if pattern_extent(model, small) >= pattern_extent(model, large) {
-        return (claim, rule, vec!["the three-point variants share one pattern size".into()], Verdict::NotAssessable);
+        return (
+            claim,
+            rule,
+            vec!["the three-point variants share one pattern size".into()],
+            Verdict::NotAssessable,
+        );
     }
     let (Some(s), Some(l)) = (row(model, &small.id), row(model, &large.id)) else {
-        return (claim, rule, vec!["a three-point variant is missing from Table II".into()], Verdict::NotAssessable);
+        return (
+            claim,
+            rule,
+            vec!["a three-point variant is missing from Table II".into()],
+            Verdict::NotAssessable,
+        );
     };
     let mut evidence = vec![
-        format!("{} (pattern diagonal {} mm)", mean_text(&large.label, l), fixed(pattern_extent(model, large), 0)),
-        format!("{} (pattern diagonal {} mm)", mean_text(&small.label, s), fixed(pattern_extent(model, small), 0)),
+        format!(
+            "{} (pattern diagonal {} mm)",
+            mean_text(&large.label, l),
+            fixed(pattern_extent(model, large), 0)
+        ),
+        format!(
+            "{} (pattern diagonal {} mm)",
+            mean_text(&small.label, s),
+            fixed(pattern_extent(model, small), 0)
+        ),
     ];
     let position = |id: &str| model.table2.iter().position(|r| r.variant == id);
     let adjacent_significance = match (position(&small.id), position(&large.id)) {
@@ -213,7 +298,7 @@ fn larger_patterns(model: &ReportModel) -> Judgement {
     };
     let verdict = match adjacent_significance {
         Some((significant, p)) => {
-            evidence.push(format!("t-test between the two rows: p = {}", p_value(p)));
+            evidence.push(format!("t-test between the two rows: p {}", p_equals(p)));
             Verdict::from_bool(l.mean_mm < s.mean_mm && significant)
         }
         None => {
@@ -222,7 +307,12 @@ fn larger_patterns(model: &ReportModel) -> Judgement {
         }
     };
     if let Some(table3) = &model.table3 {
-        let ps = |id: &str| table3.iter().find(|r| r.variant == id).map(|r| r.ps_display.clone());
+        let ps = |id: &str| {
+            table3
+                .iter()
+                .find(|r| r.variant == id)
+                .map(|r| r.ps_display.clone())
+        };
         if let (Some(ps_large), Some(ps_small)) = (ps(&large.id), ps(&small.id)) {
             evidence.push(format!(
                 "application level (Table III): PS {} for {} vs {} for {}",
@@ -240,22 +330,44 @@ fn max_error_indicator(model: &ReportModel, alpha: f64) -> Judgement {
         fixed(alpha, 3)
     );
     let Some(s5) = &model.section5 else {
-        return (claim, rule, vec!["no peg-in-hole trials (no Section V)".into()], Verdict::NotAssessable);
+        return (
+            claim,
+            rule,
+            vec!["no peg-in-hole trials (no Section V)".into()],
+            Verdict::NotAssessable,
+        );
     };
-    match (s5.r_max_error, s5.p_max_error, s5.r_mean_error, s5.p_mean_error) {
+    match (
+        s5.r_max_error,
+        s5.p_max_error,
+        s5.r_mean_error,
+        s5.p_mean_error,
+    ) {
         (Some(r_max), Some(p_max), Some(r_mean), p_mean) => (
             claim,
             rule,
             vec![
-                format!("max error: r = {}, p = {}", fixed(r_max, 3), p_value(Some(p_max))),
-                format!("mean error: r = {}, p = {}", fixed(r_mean, 3), p_value(p_mean)),
+                format!(
+                    "max error: r = {}, p {}",
+                    fixed(r_max, 3),
+                    p_equals(Some(p_max))
+                ),
+                format!(
+                    "mean error: r = {}, p {}",
+                    fixed(r_mean, 3),
+                    p_equals(p_mean)
+                ),
             ],
             Verdict::from_bool(r_max.abs() > r_mean.abs() && p_max < alpha),
         ),
         _ => (
             claim,
             rule,
-            vec![s5.reason.clone().unwrap_or_else(|| "a Section V correlation is missing".into())],
+            vec![
+                s5.reason
+                    .clone()
+                    .unwrap_or_else(|| "a Section V correlation is missing".into()),
+            ],
             Verdict::NotAssessable,
         ),
     }
@@ -267,7 +379,10 @@ mod tests {
 
     #[test]
     fn the_example_supports_all_four() {
-        let verdicts: Vec<Verdict> = judge(&ReportModel::example()).iter().map(|c| c.verdict).collect();
+        let verdicts: Vec<Verdict> = judge(&ReportModel::example())
+            .iter()
+            .map(|c| c.verdict)
+            .collect();
         assert_eq!(verdicts, vec![Verdict::Supported; 4]);
     }
 

@@ -24,7 +24,11 @@ impl ErrorSummary {
         let mut sorted = errors.to_vec();
         sorted.sort_by(f64::total_cmp);
         let n = sorted.len();
-        let median = if n % 2 == 1 { sorted[n / 2] } else { 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]) };
+        let median = if n % 2 == 1 {
+            sorted[n / 2]
+        } else {
+            0.5 * (sorted[n / 2 - 1] + sorted[n / 2])
+        };
         let count = n as f64;
         Some(ErrorSummary {
             n,
@@ -56,7 +60,10 @@ pub fn mean_error_per_site(set: &VariantErrors) -> Vec<(String, f64)> {
     }
     order
         .into_iter()
-        .filter_map(|site| sums.get(site.as_str()).map(|&(sum, count)| (site.clone(), sum / count as f64)))
+        .filter_map(|site| {
+            sums.get(site.as_str())
+                .map(|&(sum, count)| (site.clone(), sum / count as f64))
+        })
         .collect()
 }
 
@@ -81,7 +88,12 @@ mod tests {
         let set = errors_of(&model, "small-3pt").unwrap();
         let means = mean_error_per_site(set);
         assert_eq!(means.len(), 16);
-        let s01: Vec<f64> = set.rows.iter().filter(|r| r.site == "S01").map(|r| r.e_mm).collect();
+        let s01: Vec<f64> = set
+            .rows
+            .iter()
+            .filter(|r| r.site == "S01")
+            .map(|r| r.e_mm)
+            .collect();
         assert!((means[0].1 - s01.iter().sum::<f64>() / s01.len() as f64).abs() < 1e-12);
     }
 }

@@ -25,16 +25,88 @@ const SITE_LAYOUT: [(&str, f64, f64); 16] = [
 ];
 
 /// (id, label, method, base, training sites, error at the origin, error growth per metre, noise sd)
-type VariantSketch = (&'static str, &'static str, &'static str, Option<&'static str>, &'static [&'static str], f64, f64, f64);
+type VariantSketch = (
+    &'static str,
+    &'static str,
+    &'static str,
+    Option<&'static str>,
+    &'static [&'static str],
+    f64,
+    f64,
+    f64,
+);
 
 const VARIANTS: [VariantSketch; 7] = [
-    ("small-3pt", "Small 3-point", "three-point", None, &["S01", "S02", "S05"], 0.35, 1.25, 0.20),
-    ("large-3pt", "Large 3-point", "three-point", None, &["S01", "S04", "S13"], 0.35, 0.62, 0.22),
-    ("large-5pt", "Large 5-point", "combinatorial", None, &["S01", "S04", "S13", "S16", "S10"], 0.36, 0.05, 0.17),
-    ("sa-small-3pt", "SA Small 3-point", "annealing", Some("small-3pt"), &["S01", "S02", "S05"], 0.30, 0.55, 0.22),
-    ("sa-large-3pt", "SA Large 3-point", "annealing", Some("large-3pt"), &["S01", "S04", "S13"], 0.25, 0.32, 0.16),
-    ("sa-large-5pt", "SA Large 5-point", "annealing", Some("large-5pt"), &["S01", "S04", "S13", "S16", "S10"], 0.45, -0.04, 0.14),
-    ("clustering", "Clustering", "clustering", None, &["S01", "S04", "S13", "S16"], 0.30, 0.22, 0.17),
+    (
+        "small-3pt",
+        "Small 3-point",
+        "three-point",
+        None,
+        &["S01", "S02", "S05"],
+        0.35,
+        1.25,
+        0.20,
+    ),
+    (
+        "large-3pt",
+        "Large 3-point",
+        "three-point",
+        None,
+        &["S01", "S04", "S13"],
+        0.35,
+        0.62,
+        0.22,
+    ),
+    (
+        "large-5pt",
+        "Large 5-point",
+        "combinatorial",
+        None,
+        &["S01", "S04", "S13", "S16", "S10"],
+        0.36,
+        0.05,
+        0.17,
+    ),
+    (
+        "sa-small-3pt",
+        "SA Small 3-point",
+        "annealing",
+        Some("small-3pt"),
+        &["S01", "S02", "S05"],
+        0.30,
+        0.55,
+        0.22,
+    ),
+    (
+        "sa-large-3pt",
+        "SA Large 3-point",
+        "annealing",
+        Some("large-3pt"),
+        &["S01", "S04", "S13"],
+        0.25,
+        0.32,
+        0.16,
+    ),
+    (
+        "sa-large-5pt",
+        "SA Large 5-point",
+        "annealing",
+        Some("large-5pt"),
+        &["S01", "S04", "S13", "S16", "S10"],
+        0.45,
+        -0.04,
+        0.14,
+    ),
+    (
+        "clustering",
+        "Clustering",
+        "clustering",
+        None,
+        &["S01", "S04", "S13", "S16"],
+        0.30,
+        0.22,
+        0.17,
+    ),
 ];
 
 const REPS: u32 = 5;
@@ -45,7 +117,10 @@ impl ReportModel {
     pub fn example() -> ReportModel {
         let sites: Vec<SiteInfo> = SITE_LAYOUT
             .iter()
-            .map(|&(id, x, y)| SiteInfo { id: id.to_string(), position_n: [x, y, 0.0] })
+            .map(|&(id, x, y)| SiteInfo {
+                id: id.to_string(),
+                position_n: [x, y, 0.0],
+            })
             .collect();
         ReportModel {
             experiment: ExperimentInfo {
@@ -107,8 +182,16 @@ fn example_variant(sketch: &VariantSketch) -> VariantInfo {
     let clustering = method == "clustering";
     let clusters = if clustering {
         vec![
-            ClusterKernel { center_n: [0.0, 262.5, 0.0], members: vec!["S01".into(), "S13".into()], matrix },
-            ClusterKernel { center_n: [750.0, 262.5, 0.0], members: vec!["S04".into(), "S16".into()], matrix },
+            ClusterKernel {
+                center_n: [0.0, 262.5, 0.0],
+                members: vec!["S01".into(), "S13".into()],
+                matrix,
+            },
+            ClusterKernel {
+                center_n: [750.0, 262.5, 0.0],
+                members: vec!["S04".into(), "S16".into()],
+                matrix,
+            },
         ]
     } else {
         Vec::new()
@@ -151,17 +234,35 @@ fn example_errors(sites: &[SiteInfo]) -> Vec<VariantErrors> {
                     (1..=REPS).map(move |rep| (site, distance, rep))
                 })
                 .map(|(site, distance, rep)| {
-                    let e = (offset + growth_per_m * distance / 1000.0 + noise.gaussian(0.0, sd)).abs();
-                    ErrorRow { site: site.id.clone(), rep, e_mm: e, distance_mm: distance, mapped_n: None }
+                    let e =
+                        (offset + growth_per_m * distance / 1000.0 + noise.gaussian(0.0, sd)).abs();
+                    ErrorRow {
+                        site: site.id.clone(),
+                        rep,
+                        e_mm: e,
+                        distance_mm: distance,
+                        mapped_n: None,
+                    }
                 })
                 .collect();
-            VariantErrors { variant: id.to_string(), rows }
+            VariantErrors {
+                variant: id.to_string(),
+                rows,
+            }
         })
         .collect()
 }
 
 fn example_table1() -> Vec<Table1Row> {
-    let values = [(0.861, 1e-12), (0.672, 1e-9), (0.122, 0.281), (0.561, 1e-7), (0.498, 2e-6), (-0.094, 0.407), (0.331, 0.0027)];
+    let values = [
+        (0.861, 1e-12),
+        (0.672, 1e-9),
+        (0.122, 0.281),
+        (0.561, 1e-7),
+        (0.498, 2e-6),
+        (-0.094, 0.407),
+        (0.331, 0.0027),
+    ];
     VARIANTS
         .iter()
         .zip(values)
@@ -180,13 +281,90 @@ fn example_table1() -> Vec<Table1Row> {
 fn example_table2() -> Vec<Table2Row> {
     // (id, label, mean, variance, ks D, ks p, levene W, levene p, t, t p)
     let rows = [
-        ("small-3pt", "Small 3-point", 1.012, 0.197, None, None, None, None, None, None),
-        ("large-3pt", "Large 3-point", 0.703, 0.109, Some(0.375), Some(2.1e-5), Some(9.8), Some(0.0021), Some(5.01), Some(1.6e-6)),
-        ("sa-small-3pt", "SA Small 3-point", 0.601, 0.091, Some(0.175), Some(0.172), Some(0.61), Some(0.437), Some(2.03), Some(0.044)),
-        ("sa-large-3pt", "SA Large 3-point", 0.431, 0.049, Some(0.35), Some(1.0e-4), Some(7.4), Some(0.0072), Some(4.12), Some(6.4e-5)),
-        ("clustering", "Clustering", 0.414, 0.036, Some(0.088), Some(0.921), Some(1.3), Some(0.256), Some(0.51), Some(0.611)),
-        ("large-5pt", "Large 5-point", 0.386, 0.030, Some(0.188), Some(0.117), Some(0.42), Some(0.518), Some(0.93), Some(0.354)),
-        ("sa-large-5pt", "SA Large 5-point", 0.419, 0.020, Some(0.35), Some(9.1e-5), Some(4.9), Some(0.028), Some(-1.35), Some(0.18)),
+        (
+            "small-3pt",
+            "Small 3-point",
+            1.012,
+            0.197,
+            None,
+            None,
+            None,
+            None,
+            None,
+            None,
+        ),
+        (
+            "large-3pt",
+            "Large 3-point",
+            0.703,
+            0.109,
+            Some(0.375),
+            Some(2.1e-5),
+            Some(9.8),
+            Some(0.0021),
+            Some(5.01),
+            Some(1.6e-6),
+        ),
+        (
+            "sa-small-3pt",
+            "SA Small 3-point",
+            0.601,
+            0.091,
+            Some(0.175),
+            Some(0.172),
+            Some(0.61),
+            Some(0.437),
+            Some(2.03),
+            Some(0.044),
+        ),
+        (
+            "sa-large-3pt",
+            "SA Large 3-point",
+            0.431,
+            0.049,
+            Some(0.35),
+            Some(1.0e-4),
+            Some(7.4),
+            Some(0.0072),
+            Some(4.12),
+            Some(6.4e-5),
+        ),
+        (
+            "clustering",
+            "Clustering",
+            0.414,
+            0.036,
+            Some(0.088),
+            Some(0.921),
+            Some(1.3),
+            Some(0.256),
+            Some(0.51),
+            Some(0.611),
+        ),
+        (
+            "large-5pt",
+            "Large 5-point",
+            0.386,
+            0.030,
+            Some(0.188),
+            Some(0.117),
+            Some(0.42),
+            Some(0.518),
+            Some(0.93),
+            Some(0.354),
+        ),
+        (
+            "sa-large-5pt",
+            "SA Large 5-point",
+            0.419,
+            0.020,
+            Some(0.35),
+            Some(9.1e-5),
+            Some(4.9),
+            Some(0.028),
+            Some(-1.35),
+            Some(0.18),
+        ),
     ];
     rows.iter()
         .map(|&(id, label, mean, variance, ks_d, ks_p, w, w_p, t, t_p)| {
@@ -204,7 +382,14 @@ fn example_table2() -> Vec<Table2Row> {
                 levene_statistic: w,
                 levene_p: w_p,
                 variance_significant,
-                t_test: t.map(|_| if variance_significant { "welch" } else { "student" }.to_string()),
+                t_test: t.map(|_| {
+                    if variance_significant {
+                        "welch"
+                    } else {
+                        "student"
+                    }
+                    .to_string()
+                }),
                 t_statistic: t,
                 t_p,
                 mean_significant: t_p.is_some_and(|p| p < 0.05),
@@ -216,27 +401,99 @@ fn example_table2() -> Vec<Table2Row> {
 
 fn example_table3() -> Vec<Table3Row> {
     let rows = [
-        ("large-3pt", "Large 3-point", 79, 0.703, 1.52, 0.42726, "0.428", None, false),
-        ("small-3pt", "Small 3-point", 105, 1.012, 1.94, 0.58931, "0.590", Some(3.1e-4), true),
-        ("sa-large-3pt", "SA Large 3-point", 139, 0.431, 0.97, 0.81636, "0.817", Some(1.2e-6), true),
-        ("sa-small-3pt", "SA Small 3-point", 149, 0.601, 1.25, 0.88854, "0.889", Some(0.021), true),
-        ("large-5pt", "Large 5-point", 150, 0.386, 0.86, 0.89609, "0.897", Some(0.999), false),
-        ("clustering", "Clustering", 160, 0.414, 0.82, 0.98145, "0.982", Some(0.0016), true),
-        ("sa-large-5pt", "SA Large 5-point", 160, 0.419, 0.77, 0.98145, "0.982", Some(1.0), false),
+        (
+            "large-3pt",
+            "Large 3-point",
+            79,
+            0.703,
+            1.52,
+            0.42726,
+            "0.428",
+            None,
+            false,
+        ),
+        (
+            "small-3pt",
+            "Small 3-point",
+            105,
+            1.012,
+            1.94,
+            0.58931,
+            "0.590",
+            Some(3.1e-4),
+            true,
+        ),
+        (
+            "sa-large-3pt",
+            "SA Large 3-point",
+            139,
+            0.431,
+            0.97,
+            0.81636,
+            "0.817",
+            Some(1.2e-6),
+            true,
+        ),
+        (
+            "sa-small-3pt",
+            "SA Small 3-point",
+            149,
+            0.601,
+            1.25,
+            0.88854,
+            "0.889",
+            Some(0.021),
+            true,
+        ),
+        (
+            "large-5pt",
+            "Large 5-point",
+            150,
+            0.386,
+            0.86,
+            0.89609,
+            "0.897",
+            Some(0.999),
+            false,
+        ),
+        (
+            "clustering",
+            "Clustering",
+            160,
+            0.414,
+            0.82,
+            0.98145,
+            "0.982",
+            Some(0.0016),
+            true,
+        ),
+        (
+            "sa-large-5pt",
+            "SA Large 5-point",
+            160,
+            0.419,
+            0.77,
+            0.98145,
+            "0.982",
+            Some(1.0),
+            false,
+        ),
     ];
     rows.iter()
-        .map(|&(id, label, successes, mean, max, ps, display, conover_p, significant)| Table3Row {
-            variant: id.to_string(),
-            label: label.to_string(),
-            trials: 160,
-            successes,
-            mean_mm: mean,
-            max_mm: max,
-            ps,
-            ps_display: display.to_string(),
-            conover_p,
-            significant,
-        })
+        .map(
+            |&(id, label, successes, mean, max, ps, display, conover_p, significant)| Table3Row {
+                variant: id.to_string(),
+                label: label.to_string(),
+                trials: 160,
+                successes,
+                mean_mm: mean,
+                max_mm: max,
+                ps,
+                ps_display: display.to_string(),
+                conover_p,
+                significant,
+            },
+        )
         .collect()
 }
 
@@ -254,11 +511,43 @@ fn example_published() -> Published {
     let t2 = [
         ("Small 3-point", None, false, 1.006, false, 0.201, false),
         ("Large 3-point", Some(0.000), true, 0.699, true, 0.113, true),
-        ("SA Small 3-point", Some(0.155), false, 0.594, false, 0.087, false),
-        ("SA Large 3-point", Some(0.000), true, 0.435, true, 0.046, true),
+        (
+            "SA Small 3-point",
+            Some(0.155),
+            false,
+            0.594,
+            false,
+            0.087,
+            false,
+        ),
+        (
+            "SA Large 3-point",
+            Some(0.000),
+            true,
+            0.435,
+            true,
+            0.046,
+            true,
+        ),
         ("Clustering", Some(0.907), false, 0.410, false, 0.035, false),
-        ("Large 5-point", Some(0.106), false, 0.383, false, 0.031, false),
-        ("SA Large 5-point", Some(0.000), true, 0.422, false, 0.019, true),
+        (
+            "Large 5-point",
+            Some(0.106),
+            false,
+            0.383,
+            false,
+            0.031,
+            false,
+        ),
+        (
+            "SA Large 5-point",
+            Some(0.000),
+            true,
+            0.422,
+            false,
+            0.019,
+            true,
+        ),
     ];
     let t3 = [
         ("Large 3-point", 0.699, 1.493, 0.427, false),
@@ -273,37 +562,74 @@ fn example_published() -> Published {
         confidence: 0.95,
         table1: t1
             .iter()
-            .map(|&(label, r, p, significant)| PublishedTable1Row { label: label.into(), r, p, significant })
+            .map(|&(label, r, p, significant)| PublishedTable1Row {
+                label: label.into(),
+                r,
+                p,
+                significant,
+            })
             .collect(),
         table2: t2
             .iter()
-            .map(|&(label, ks_p, ks_significant, mean_mm, mean_significant, variance_mm2, variance_significant)| {
-                PublishedTable2Row {
-                    label: label.into(),
+            .map(
+                |&(
+                    label,
                     ks_p,
                     ks_significant,
                     mean_mm,
                     mean_significant,
                     variance_mm2,
                     variance_significant,
-                }
-            })
+                )| {
+                    PublishedTable2Row {
+                        label: label.into(),
+                        ks_p,
+                        ks_significant,
+                        mean_mm,
+                        mean_significant,
+                        variance_mm2,
+                        variance_significant,
+                    }
+                },
+            )
             .collect(),
         table3: t3
             .iter()
-            .map(|&(label, mean_mm, max_mm, ps, significant)| PublishedTable3Row {
-                label: label.into(),
-                mean_mm,
-                max_mm,
-                ps,
-                significant,
-            })
+            .map(
+                |&(label, mean_mm, max_mm, ps, significant)| PublishedTable3Row {
+                    label: label.into(),
+                    mean_mm,
+                    max_mm,
+                    ps,
+                    significant,
+                },
+            )
             .collect(),
-        section5: Some(PublishedSection5 { r_max_error: -0.805, p_max_error: 0.029, r_mean_error: -0.740, p_mean_error: 0.057 }),
+        section5: Some(PublishedSection5 {
+            r_max_error: -0.805,
+            p_max_error: 0.029,
+            r_mean_error: -0.740,
+            p_mean_error: 0.057,
+        }),
         checks: vec![
-            PaperCheck { name: "Table III PS display, Small 3-point".into(), published: "0.590".into(), computed: "0.590".into(), ok: true },
-            PaperCheck { name: "Table III PS display, Large 3-point".into(), published: "0.427".into(), computed: "0.428".into(), ok: false },
-            PaperCheck { name: "Table III stars".into(), published: "-*** *-".into(), computed: "-*** *-".into(), ok: true },
+            PaperCheck {
+                name: "Table III PS display, Small 3-point".into(),
+                published: "0.590".into(),
+                computed: "0.590".into(),
+                ok: true,
+            },
+            PaperCheck {
+                name: "Table III PS display, Large 3-point".into(),
+                published: "0.427".into(),
+                computed: "0.428".into(),
+                ok: false,
+            },
+            PaperCheck {
+                name: "Table III stars".into(),
+                published: "-*** *-".into(),
+                computed: "-*** *-".into(),
+                ok: true,
+            },
         ],
     }
 }

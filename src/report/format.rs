@@ -28,6 +28,15 @@ pub fn p_value(p: Option<f64>) -> String {
     }
 }
 
+/// A p-value after "p" in running text: "= 0.034", "< 0.001", "n/a".
+pub fn p_equals(p: Option<f64>) -> String {
+    match p {
+        None => format!("= {NOT_AVAILABLE}"),
+        Some(p) if p < 0.001 => "< 0.001".to_string(),
+        Some(p) => format!("= {}", fixed(p, 3)),
+    }
+}
+
 /// A difference with an explicit sign, 3 decimals: "+0.012", "-0.005", "0.000".
 pub fn signed_difference(difference: f64) -> String {
     let text = fixed(difference, 3);
@@ -58,6 +67,8 @@ mod tests {
         assert_eq!(p_value(Some(0.001)), "0.001");
         assert_eq!(p_value(Some(0.2143)), "0.214");
         assert_eq!(p_value(None), "n/a");
+        assert_eq!(p_equals(Some(0.0002)), "< 0.001");
+        assert_eq!(p_equals(Some(0.0342)), "= 0.034");
     }
 
     #[test]

@@ -32,7 +32,10 @@ pub fn render(model: &ReportModel) -> Result<RenderedReport, ReportError> {
     let view = view::build(model);
     let figures = figures::render_figures(model)?;
     let index_html = template::render_index(model, &view, &figures)?;
-    Ok(RenderedReport { index_html, figures: figures.into_vec() })
+    Ok(RenderedReport {
+        index_html,
+        figures: figures.into_vec(),
+    })
 }
 
 #[cfg(test)]

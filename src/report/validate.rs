@@ -32,7 +32,10 @@ pub fn validate(model: &ReportModel) -> Result<(), ReportError> {
         }
         for (k, kernel) in v.clusters.iter().enumerate() {
             all_finite(&at(&format!("kernel {k} center_n")), &kernel.center_n)?;
-            all_finite(&at(&format!("kernel {k} matrix")), kernel.matrix.as_flattened())?;
+            all_finite(
+                &at(&format!("kernel {k} matrix")),
+                kernel.matrix.as_flattened(),
+            )?;
             for s in &kernel.members {
                 site(at(&format!("kernel {k} members")), s)?;
             }
@@ -50,7 +53,10 @@ pub fn validate(model: &ReportModel) -> Result<(), ReportError> {
     for set in &model.errors {
         variant("errors".to_string(), &set.variant)?;
         for row in &set.rows {
-            let at = format!("errors of `{}` at site `{}` rep {}", set.variant, row.site, row.rep);
+            let at = format!(
+                "errors of `{}` at site `{}` rep {}",
+                set.variant, row.site, row.rep
+            );
             site(at.clone(), &row.site)?;
             finite(&format!("{at}: e_mm"), row.e_mm)?;
             finite(&format!("{at}: distance_mm"), row.distance_mm)?;
@@ -97,7 +103,10 @@ pub fn validate(model: &ReportModel) -> Result<(), ReportError> {
     if let Some(published) = &model.published {
         finite("published.confidence", published.confidence)?;
         for row in &published.table1 {
-            all_finite(&format!("published table1 `{}`", row.label), &[row.r, row.p])?;
+            all_finite(
+                &format!("published table1 `{}`", row.label),
+                &[row.r, row.p],
+            )?;
         }
         for row in &published.table2 {
             let at = format!("published table2 `{}`", row.label);
@@ -105,20 +114,40 @@ pub fn validate(model: &ReportModel) -> Result<(), ReportError> {
             optional_finite(&format!("{at} ks_p"), row.ks_p)?;
         }
         for row in &published.table3 {
-            all_finite(&format!("published table3 `{}`", row.label), &[row.mean_mm, row.max_mm, row.ps])?;
+            all_finite(
+                &format!("published table3 `{}`", row.label),
+                &[row.mean_mm, row.max_mm, row.ps],
+            )?;
         }
         if let Some(s5) = &published.section5 {
-            all_finite("published section5", &[s5.r_max_error, s5.p_max_error, s5.r_mean_error, s5.p_mean_error])?;
+            all_finite(
+                "published section5",
+                &[
+                    s5.r_max_error,
+                    s5.p_max_error,
+                    s5.r_mean_error,
+                    s5.p_mean_error,
+                ],
+            )?;
         }
     }
     Ok(())
 }
 
-fn known(ids: &BTreeSet<&str>, what: &'static str, context: String, id: &str) -> Result<(), ReportError> {
+fn known(
+    ids: &BTreeSet<&str>,
+    what: &'static str,
+    context: String,
+    id: &str,
+) -> Result<(), ReportError> {
     if ids.contains(id) {
         Ok(())
     } else {
-        Err(ReportError::UnknownReference { context, what, id: id.to_string() })
+        Err(ReportError::UnknownReference {
+            context,
+            what,
+            id: id.to_string(),
+        })
     }
 }
 
@@ -126,7 +155,10 @@ fn finite(field: &str, value: f64) -> Result<(), ReportError> {
     if value.is_finite() {
         Ok(())
     } else {
-        Err(ReportError::NonFinite { field: field.to_string(), value })
+        Err(ReportError::NonFinite {
+            field: field.to_string(),
+            value,
+        })
     }
 }
 
@@ -152,7 +184,10 @@ mod tests {
         let mut model = ReportModel::example();
         model.table2[3].mean_mm = f64::NAN;
         let message = validate(&model).unwrap_err().to_string();
-        assert!(message.contains("table2 `sa-large-3pt` mean_mm is NaN"), "{message}");
+        assert!(
+            message.contains("table2 `sa-large-3pt` mean_mm is NaN"),
+            "{message}"
+        );
     }
 
     #[test]

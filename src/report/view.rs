@@ -38,6 +38,8 @@ pub struct Table {
 pub struct Header {
     pub text: String,
     pub title: Option<String>,
+    /// Right-aligned over a numeric column.
+    pub numeric: bool,
 }
 
 #[derive(Debug, Default, Serialize)]
@@ -81,19 +83,45 @@ pub struct KernelCard {
 }
 
 fn header(text: &str) -> Header {
-    Header { text: text.to_string(), title: None }
+    Header {
+        text: text.to_string(),
+        title: None,
+        numeric: false,
+    }
 }
 
 fn header_titled(text: &str, title: &str) -> Header {
-    Header { text: text.to_string(), title: Some(title.to_string()) }
+    Header {
+        text: text.to_string(),
+        title: Some(title.to_string()),
+        numeric: false,
+    }
+}
+
+/// Marks the headers over columns whose first row holds numbers.
+fn align_headers(mut table: Table) -> Table {
+    if let Some(first) = table.rows.first() {
+        for (header, cell) in table.headers.iter_mut().zip(first) {
+            header.numeric = cell.numeric;
+        }
+    }
+    table
 }
 
 fn text_cell(text: impl Into<String>) -> Cell {
-    Cell { text: text.into(), ..Cell::default() }
+    Cell {
+        text: text.into(),
+        ..Cell::default()
+    }
 }
 
 fn number_cell(text: String, star: bool) -> Cell {
-    Cell { text, star, numeric: true, ..Cell::default() }
+    Cell {
+        text,
+        star,
+        numeric: true,
+        ..Cell::default()
+    }
 }
 
 /// Collects the reasons behind "n/a" cells as numbered footnotes.
@@ -110,12 +138,22 @@ impl Footnotes {
     }
 
     fn notes(self) -> Vec<String> {
-        self.0.into_iter().enumerate().map(|(i, r)| format!("{}. {r}", i + 1)).collect()
+        self.0
+            .into_iter()
+            .enumerate()
+            .map(|(i, r)| format!("{}. {r}", i + 1))
+            .collect()
     }
 }
 
 /// A numeric cell that shows "n/a" with its reason when the value is missing.
-fn optional_cell(text: String, present: bool, star: bool, reason: Option<&str>, notes: &mut Footnotes) -> Cell {
+fn optional_cell(
+    text: String,
+    present: bool,
+    star: bool,
+    reason: Option<&str>,
+    notes: &mut Footnotes,
+) -> Cell {
     let mut cell = number_cell(text, star && present);
     if !present {
         let reason = reason.unwrap_or("not computed");
@@ -130,46 +168,89 @@ fn paper(text: String, star: bool, ours: Option<f64>, theirs: Option<f64>) -> Op
         (Some(a), Some(b)) => Some(signed_difference(a - b)),
         _ => None,
     };
-    Some(PaperValue { text, star, difference })
+    Some(PaperValue {
+        text,
+        star,
+        difference,
+    })
 }
 
 fn matrix_rows(m: &[[f64; 4]; 4]) -> Vec<Vec<String>> {
     m.iter()
         .enumerate()
-        .map(|(i, row)| row.iter().enumerate().map(|(j, &x)| fixed(x, if i < 3 && j == 3 { 3 } else { 6 })).collect())
+        .map(|(i, row)| {
+            row.iter()
+                .enumerate()
+                .map(|(j, &x)| fixed(x, if i < 3 && j == 3 { 3 } else { 6 }))
+                .collect()
+        })
         .collect()
 }
 
 fn triple(v: &[f64; 3], decimals: usize) -> String {
-    format!("{}, {}, {}", fixed(v[0], decimals), fixed(v[1], decimals), fixed(v[2], decimals))
+    format!(
+        "{}, {}, {}",
+        fixed(v[0], decimals),
+        fixed(v[1], decimals),
+        fixed(v[2], decimals)
+    )
 }
 
 fn label_of(model: &ReportModel, id: &str) -> String {
-    model.variants.iter().find(|v| v.id == id).map_or_else(|| id.to_string(), |v| v.label.clone())
+    model
+        .variants
+        .iter()
+        .find(|v| v.id == id)
+        .map_or_else(|| id.to_string(), |v| v.label.clone())
 }
 
 /// Labels of the paper's rows that no reproduced row matched.
-fn unmatched_note<'a>(published: impl Iterator<Item = &'a str>, reproduced: &[&str]) -> Option<String> {
-    let missing: Vec<&str> = published.filter(|label| !reproduced.contains(label)).collect();
-    (!missing.is_empty()).then(|| format!("The paper's rows without a reproduced variant of the same label: {}.", missing.join(", ")))
+fn unmatched_note<'a>(
+    published: impl Iterator<Item = &'a str>,
+    reproduced: &[&str],
+) -> Option<String> {
+    let missing: Vec<&str> = published
+        .filter(|label| !reproduced.contains(label))
+        .collect();
+    (!missing.is_empty()).then(|| {
+        format!(
+            "The paper's rows without a reproduced variant of the same label: {}.",
+            missing.join(", ")
+        )
+    })
 }
 
 pub fn build(model: &ReportModel) -> ReportView {
     let published = model.published.as_ref();
     ReportView {
-        confidence_percent: format!("{} %", fixed(model.experiment.confidence * 100.0, 1).trim_end_matches(".0")),
+        confidence_percent: format!(
+            "{} %",
+            fixed(model.experiment.confidence * 100.0, 1).trim_end_matches(".0")
+        ),
         alpha: fixed(1.0 - model.experiment.confidence, 3),
         conclusions: conclusions::judge(model),
         checks_passed: published.map_or(0, |p| p.checks.iter().filter(|c| c.ok).count()),
         checks_total: published.map_or(0, |p| p.checks.len()),
-        sites: sites_table(model),
-        variants: model.variants.iter().map(|v| variant_card(model, v)).collect(),
-        table1: table1(model),
-        table2: table2(model),
-        error_summary: error_summary_table(model),
-        table3: model.table3.as_ref().map(|rows| table3(rows, published)),
-        section5: model.section5.as_ref().map(|s5| section5(s5, published, 1.0 - model.experiment.confidence)),
-        checks: published.filter(|p| !p.checks.is_empty()).map(checks_table),
+        sites: align_headers(sites_table(model)),
+        variants: model
+            .variants
+            .iter()
+            .map(|v| variant_card(model, v))
+            .collect(),
+        table1: align_headers(table1(model)),
+        table2: align_headers(table2(model)),
+        error_summary: align_headers(error_summary_table(model)),
+        table3: model
+            .table3
+            .as_ref()
+            .map(|rows| align_headers(table3(rows, published))),
+        section5: model
+            .section5
+            .as_ref()
+            .map(|s5| align_headers(section5(s5, published, 1.0 - model.experiment.confidence))),
+        checks: published
+            .filter(|p| !p.checks.is_empty())
+            .map(|p| align_headers(checks_table(p))),
     }
 }
 
@@ -189,13 +270,23 @@ fn sites_table(model: &ReportModel) -> Table {
                 number_cell(fixed(s.position_n[0], 1), false),
                 number_cell(fixed(s.position_n[1], 1), false),
                 number_cell(fixed(s.position_n[2], 1), false),
-                text_cell(if trained.is_empty() { "test only".to_string() } else { trained.join(", ") }),
+                text_cell(if trained.is_empty() {
+                    "test only".to_string()
+                } else {
+                    trained.join(", ")
+                }),
             ]
         })
         .collect();
     Table {
         id: "sites",
-        headers: vec![header("Site"), header("x (mm)"), header("y (mm)"), header("z (mm)"), header("Training site of")],
+        headers: vec![
+            header("Site"),
+            header("x (mm)"),
+            header("y (mm)"),
+            header("z (mm)"),
+            header("Training site of"),
+        ],
         rows,
         notes: Vec::new(),
     }
@@ -210,11 +301,18 @@ fn variant_card(model: &ReportModel, v: &VariantInfo) -> VariantCard {
         training_sites: v.training_sites.join(", "),
         matrix: v.matrix.as_ref().map(matrix_rows),
         translation: v.translation_mm.as_ref().map(|t| triple(t, 3)),
-        rpy: v.rpy_rad.as_ref().map(|r| triple(&[r[0] * 1e3, r[1] * 1e3, r[2] * 1e3], 3)),
+        rpy: v
+            .rpy_rad
+            .as_ref()
+            .map(|r| triple(&[r[0] * 1e3, r[1] * 1e3, r[2] * 1e3], 3)),
         kernels: v
             .clusters
             .iter()
-            .map(|k| KernelCard { center: triple(&k.center_n, 1), members: k.members.join(", "), matrix: matrix_rows(&k.matrix) })
+            .map(|k| KernelCard {
+                center: triple(&k.center_n, 1),
+                members: k.members.join(", "),
+                matrix: matrix_rows(&k.matrix),
+            })
             .collect(),
         notes: v.notes.clone(),
     }
@@ -229,26 +327,49 @@ fn table1(model: &ReportModel) -> Table {
         .map(|row| {
             let theirs = published.and_then(|p| p.table1.iter().find(|t| t.label == row.label));
             let reason = row.reason.as_deref();
-            let mut r = optional_cell(fixed_or_na(row.r, 3), row.r.is_some(), false, reason, &mut notes);
-            let mut p = optional_cell(p_value(row.p), row.p.is_some(), row.significant, reason, &mut notes);
+            let mut r = optional_cell(
+                fixed_or_na(row.r, 3),
+                row.r.is_some(),
+                false,
+                reason,
+                &mut notes,
+            );
+            let mut p = optional_cell(
+                p_value(row.p),
+                row.p.is_some(),
+                row.significant,
+                reason,
+                &mut notes,
+            );
             if let Some(t) = theirs {
                 r.paper = paper(fixed(t.r, 3), false, row.r, Some(t.r));
                 p.paper = paper(fixed(t.p, 3), t.significant, row.p, Some(t.p));
             }
-            vec![text_cell(row.label.clone()), number_cell(row.n.to_string(), false), r, p]
+            vec![
+                text_cell(row.label.clone()),
+                number_cell(row.n.to_string(), false),
+                r,
+                p,
+            ]
         })
         .collect();
     let mut notes = notes.notes();
     if let Some(p) = published {
         let labels: Vec<&str> = model.table1.iter().map(|r| r.label.as_str()).collect();
-        notes.extend(unmatched_note(p.table1.iter().map(|t| t.label.as_str()), &labels));
+        notes.extend(unmatched_note(
+            p.table1.iter().map(|t| t.label.as_str()),
+            &labels,
+        ));
     }
     Table {
         id: "table1",
         headers: vec![
             header("Registration method"),
             header("n"),
-            header_titled("r", "Pearson correlation of e with the distance from the origin of N"),
+            header_titled(
+                "r",
+                "Pearson correlation of e with the distance from the origin of N",
+            ),
             header_titled("p", "two-sided, Student's t with n - 2 degrees of freedom"),
         ],
         rows,
@@ -267,14 +388,23 @@ fn table2(model: &ReportModel) -> Table {
             let theirs = published.and_then(|p| p.table2.iter().find(|t| t.label == row.label));
             let reason = row.reason.as_deref();
             // The first row has nothing to be compared with: the paper prints "-".
-            let comparison = |value: Option<f64>, text: String, star: bool, notes: &mut Footnotes| {
-                if i == 0 && value.is_none() {
-                    Cell { title: Some("first row: no previous row to compare with".into()), ..number_cell("-".into(), false) }
-                } else {
-                    optional_cell(text, value.is_some(), star, reason, notes)
-                }
-            };
-            let ks_d = comparison(row.ks_statistic, fixed_or_na(row.ks_statistic, 3), false, &mut notes);
+            let comparison =
+                |value: Option<f64>, text: String, star: bool, notes: &mut Footnotes| {
+                    if i == 0 && value.is_none() {
+                        Cell {
+                            title: Some("first row: no previous row to compare with".into()),
+                            ..number_cell("-".into(), false)
+                        }
+                    } else {
+                        optional_cell(text, value.is_some(), star, reason, notes)
+                    }
+                };
+            let ks_d = comparison(
+                row.ks_statistic,
+                fixed_or_na(row.ks_statistic, 3),
+                false,
+                &mut notes,
+            );
             let mut ks_p = comparison(row.ks_p, p_value(row.ks_p), row.ks_significant, &mut notes);
             let mut mean = number_cell(fixed(row.mean_mm, 3), row.mean_significant);
             let t_test = if i == 0 && row.t_test.is_none() {
@@ -287,7 +417,12 @@ fn table2(model: &ReportModel) -> Table {
                     None => NOT_AVAILABLE,
                 })
             };
-            let t = comparison(row.t_statistic, fixed_or_na(row.t_statistic, 3), false, &mut notes);
+            let t = comparison(
+                row.t_statistic,
+                fixed_or_na(row.t_statistic, 3),
+                false,
+                &mut notes,
+            );
             let t_p = comparison(row.t_p, p_value(row.t_p), false, &mut notes);
             let mut variance = optional_cell(
                 fixed_or_na(row.variance_mm2, 3),
@@ -296,12 +431,32 @@ fn table2(model: &ReportModel) -> Table {
                 Some(reason.unwrap_or("fewer than two errors")),
                 &mut notes,
             );
-            let levene = comparison(row.levene_statistic, fixed_or_na(row.levene_statistic, 3), false, &mut notes);
+            let levene = comparison(
+                row.levene_statistic,
+                fixed_or_na(row.levene_statistic, 3),
+                false,
+                &mut notes,
+            );
             let levene_p = comparison(row.levene_p, p_value(row.levene_p), false, &mut notes);
             if let Some(t) = theirs {
-                ks_p.paper = paper(t.ks_p.map_or("-".into(), |p| fixed(p, 3)), t.ks_significant, row.ks_p, t.ks_p);
-                mean.paper = paper(fixed(t.mean_mm, 3), t.mean_significant, Some(row.mean_mm), Some(t.mean_mm));
-                variance.paper = paper(fixed(t.variance_mm2, 3), t.variance_significant, row.variance_mm2, Some(t.variance_mm2));
+                ks_p.paper = paper(
+                    t.ks_p.map_or("-".into(), |p| fixed(p, 3)),
+                    t.ks_significant,
+                    row.ks_p,
+                    t.ks_p,
+                );
+                mean.paper = paper(
+                    fixed(t.mean_mm, 3),
+                    t.mean_significant,
+                    Some(row.mean_mm),
+                    Some(t.mean_mm),
+                );
+                variance.paper = paper(
+                    fixed(t.variance_mm2, 3),
+                    t.variance_significant,
+                    row.variance_mm2,
+                    Some(t.variance_mm2),
+                );
             }
             vec![
                 text_cell(row.label.clone()),
@@ -321,21 +476,36 @@ fn table2(model: &ReportModel) -> Table {
     let mut notes = notes.notes();
     if let Some(p) = published {
         let labels: Vec<&str> = model.table2.iter().map(|r| r.label.as_str()).collect();
-        notes.extend(unmatched_note(p.table2.iter().map(|t| t.label.as_str()), &labels));
+        notes.extend(unmatched_note(
+            p.table2.iter().map(|t| t.label.as_str()),
+            &labels,
+        ));
     }
     Table {
         id: "table2",
         headers: vec![
             header("Registration method"),
             header("n"),
-            header_titled("KS D", "two-sample Kolmogorov-Smirnov statistic against the previous row"),
+            header_titled(
+                "KS D",
+                "two-sample Kolmogorov-Smirnov statistic against the previous row",
+            ),
             header_titled("KS p", "star: the distributions differ"),
             header_titled("mean e (mm)", "star: the t-test finds the means differ"),
-            header_titled("t-test", "Student's pooled when Levene is not significant, Welch's when it is"),
+            header_titled(
+                "t-test",
+                "Student's pooled when Levene is not significant, Welch's when it is",
+            ),
             header("t"),
             header("t p"),
-            header_titled("s² (mm²)", "sample variance (ddof 1); star: Levene finds the variances differ"),
-            header_titled("Levene W", "Brown-Forsythe (median-centred) Levene statistic"),
+            header_titled(
+                "s² (mm²)",
+                "sample variance (ddof 1); star: Levene finds the variances differ",
+            ),
+            header_titled(
+                "Levene W",
+                "Brown-Forsythe (median-centred) Levene statistic",
+            ),
             header("Levene p"),
         ],
         rows,
@@ -348,9 +518,17 @@ fn error_summary_table(model: &ReportModel) -> Table {
         .variants
         .iter()
         .map(|v| {
-            let errors: Vec<f64> = errors_of(model, &v.id).map_or_else(Vec::new, |s| s.rows.iter().map(|r| r.e_mm).collect());
+            let errors: Vec<f64> = errors_of(model, &v.id)
+                .map_or_else(Vec::new, |s| s.rows.iter().map(|r| r.e_mm).collect());
             let summary = ErrorSummary::of(&errors);
-            let value = |f: fn(&ErrorSummary) -> f64| number_cell(summary.as_ref().map_or(NOT_AVAILABLE.into(), |s| fixed(f(s), 3)), false);
+            let value = |f: fn(&ErrorSummary) -> f64| {
+                number_cell(
+                    summary
+                        .as_ref()
+                        .map_or(NOT_AVAILABLE.into(), |s| fixed(f(s), 3)),
+                    false,
+                )
+            };
             vec![
                 text_cell(v.label.clone()),
                 number_cell(errors.len().to_string(), false),
@@ -364,10 +542,18 @@ fn error_summary_table(model: &ReportModel) -> Table {
         .collect();
     Table {
         id: "error-summary",
-        headers: ["Registration method", "n", "min (mm)", "median (mm)", "mean (mm)", "max (mm)", "RMS (mm)"]
-            .iter()
-            .map(|h| header(h))
-            .collect(),
+        headers: [
+            "Registration method",
+            "n",
+            "min (mm)",
+            "median (mm)",
+            "mean (mm)",
+            "max (mm)",
+            "RMS (mm)",
+        ]
+        .iter()
+        .map(|h| header(h))
+        .collect(),
         rows,
         notes: Vec::new(),
     }
@@ -385,14 +571,33 @@ fn table3(rows: &[Table3Row], published: Option<&Published>) -> Table {
             let mut ps = number_cell(row.ps_display.clone(), row.significant);
             ps.title = Some(format!("unrounded {}", fixed(row.ps, 6)));
             let conover = if i == 0 && row.conover_p.is_none() {
-                Cell { title: Some("first row: no previous row to compare with".into()), ..number_cell("-".into(), false) }
+                Cell {
+                    title: Some("first row: no previous row to compare with".into()),
+                    ..number_cell("-".into(), false)
+                }
             } else {
-                optional_cell(p_value(row.conover_p), row.conover_p.is_some(), false, Some("not computed"), &mut notes)
+                optional_cell(
+                    p_value(row.conover_p),
+                    row.conover_p.is_some(),
+                    false,
+                    Some("not computed"),
+                    &mut notes,
+                )
             };
             if let Some(t) = theirs {
-                mean.paper = paper(fixed(t.mean_mm, 3), false, Some(row.mean_mm), Some(t.mean_mm));
+                mean.paper = paper(
+                    fixed(t.mean_mm, 3),
+                    false,
+                    Some(row.mean_mm),
+                    Some(t.mean_mm),
+                );
                 max.paper = paper(fixed(t.max_mm, 3), false, Some(row.max_mm), Some(t.max_mm));
-                let shown = row.ps_display.parse::<f64>().ok().filter(|x| x.is_finite()).unwrap_or(row.ps);
+                let shown = row
+                    .ps_display
+                    .parse::<f64>()
+                    .ok()
+                    .filter(|x| x.is_finite())
+                    .unwrap_or(row.ps);
                 ps.paper = paper(fixed(t.ps, 3), t.significant, Some(shown), Some(t.ps));
             }
             vec![
@@ -409,7 +614,10 @@ fn table3(rows: &[Table3Row], published: Option<&Published>) -> Table {
     let mut notes = notes.notes();
     if let Some(p) = published {
         let labels: Vec<&str> = rows.iter().map(|r| r.label.as_str()).collect();
-        notes.extend(unmatched_note(p.table3.iter().map(|t| t.label.as_str()), &labels));
+        notes.extend(unmatched_note(
+            p.table3.iter().map(|t| t.label.as_str()),
+            &labels,
+        ));
     }
     Table {
         id: "table3",
@@ -419,8 +627,14 @@ fn table3(rows: &[Table3Row], published: Option<&Published>) -> Table {
             header("successes m"),
             header("mean e (mm)"),
             header("max e (mm)"),
-            header_titled("PS", "one-sided Clopper-Pearson lower bound (eq. 18), rounded up; star: differs from the previous row"),
-            header_titled("Conover p", "one-sample Kolmogorov test, Conover's exact p for a Bernoulli null, against the previous row"),
+            header_titled(
+                "PS",
+                "one-sided Clopper-Pearson lower bound (eq. 18), rounded up; star: differs from the previous row",
+            ),
+            header_titled(
+                "Conover p",
+                "one-sample Kolmogorov test, Conover's exact p for a Bernoulli null, against the previous row",
+            ),
         ],
         rows: table_rows,
         notes,
@@ -442,14 +656,27 @@ fn section5(s5: &Section5, published: Option<&Published>, alpha: f64) -> Table {
         vec![text_cell(name), r_cell, p_cell]
     };
     let rows = vec![
-        line("success against max error", s5.r_max_error, s5.p_max_error, theirs.map(|t| (t.r_max_error, t.p_max_error))),
-        line("success against mean error", s5.r_mean_error, s5.p_mean_error, theirs.map(|t| (t.r_mean_error, t.p_mean_error))),
+        line(
+            "success against max error",
+            s5.r_max_error,
+            s5.p_max_error,
+            theirs.map(|t| (t.r_max_error, t.p_max_error)),
+        ),
+        line(
+            "success against mean error",
+            s5.r_mean_error,
+            s5.p_mean_error,
+            theirs.map(|t| (t.r_mean_error, t.p_mean_error)),
+        ),
     ];
     Table {
         id: "section5",
         headers: vec![
             header("Correlation (over the variants)"),
-            header_titled("r", "Pearson r between the success fraction m/n and the error"),
+            header_titled(
+                "r",
+                "Pearson r between the success fraction m/n and the error",
+            ),
             header("p"),
         ],
         rows,
@@ -466,13 +693,21 @@ fn checks_table(published: &Published) -> Table {
                 text_cell(c.name.clone()),
                 number_cell(c.published.clone(), false),
                 number_cell(c.computed.clone(), false),
-                Cell { class: Some(if c.ok { "ok" } else { "fail" }), ..text_cell(if c.ok { "yes" } else { "NO" }) },
+                Cell {
+                    class: Some(if c.ok { "ok" } else { "fail" }),
+                    ..text_cell(if c.ok { "yes" } else { "NO" })
+                },
             ]
         })
         .collect();
     Table {
         id: "checks",
-        headers: vec![header("Check"), header("Paper"), header("Reproduced"), header("Matches")],
+        headers: vec![
+            header("Check"),
+            header("Paper"),
+            header("Reproduced"),
+            header("Matches"),
+        ],
         rows,
         notes: Vec::new(),
     }

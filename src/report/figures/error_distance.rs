@@ -40,7 +40,10 @@ pub fn draw(model: &ReportModel) -> Drawn<String> {
     let x_max = all.clone().map(|p| p.0).fold(0.0, f64::max);
     let y_max = all.map(|p| p.1).fold(0.0, f64::max);
     canvas(860, 500, |root| {
-        let body = titled(root, "Fig. 5. Translation error against distance from the origin of N")?;
+        let body = titled(
+            root,
+            "Fig. 5. Translation error against distance from the origin of N",
+        )?;
         let (plot, key) = body.split_horizontally(640);
         let mut chart = ChartBuilder::on(&plot)
             .margin(10)
@@ -51,6 +54,7 @@ pub fn draw(model: &ReportModel) -> Drawn<String> {
             .configure_mesh()
             .light_line_style(WHITE)
             .bold_line_style(LIGHT_GREY)
+            .x_label_formatter(&|v: &f64| format!("{v:.0}"))
             .x_desc("distance from the origin of N (mm)")
             .y_desc("translation error e (mm)")
             .label_style((FONT, 12))
@@ -59,20 +63,37 @@ pub fn draw(model: &ReportModel) -> Drawn<String> {
         let mut entries = Vec::new();
         for (i, (label, points)) in series.iter().enumerate() {
             let (shape, filled) = shape(i);
-            chart.draw_series(points.iter().map(|&p| marker(shape, p, 3, colour(i), filled)))?;
+            chart.draw_series(
+                points
+                    .iter()
+                    .map(|&p| marker(shape, p, 3, colour(i), filled)),
+            )?;
             let fit = trend(points);
             if let Some((a, b)) = fit {
-                let (lo, hi) = points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| (lo.min(p.0), hi.max(p.0)));
+                let (lo, hi) = points
+                    .iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                        (lo.min(p.0), hi.max(p.0))
+                    });
                 let line = vec![(lo, a + b * lo), (hi, a + b * hi)];
                 let style = colour(i).stroke_width(2);
                 match dash(i) {
                     None => chart.draw_series(std::iter::once(PathElement::new(line, style)))?,
-                    Some((on, off)) => chart.draw_series(std::iter::once(DashedPathElement::new(line, on, off, style)))?,
+                    Some((on, off)) => chart.draw_series(std::iter::once(
+                        DashedPathElement::new(line, on, off, style),
+                    ))?,
                 };
             }
-            let slope = fit.map_or(String::new(), |(_, b)| format!(" (trend {:+.2} mm/m)", b * 1000.0));
+            let slope = fit.map_or(String::new(), |(_, b)| {
+                format!(" (trend {:+.2} mm/m)", b * 1000.0)
+            });
             entries.push(LegendEntry {
-                glyph: Glyph::MarkerLine { shape, colour: colour(i), filled, dash: dash(i) },
+                glyph: Glyph::MarkerLine {
+                    shape,
+                    colour: colour(i),
+                    filled,
+                    dash: dash(i),
+                },
                 text: format!("{label}{slope}"),
             });
         }

@@ -14,12 +14,17 @@ pub fn draw(model: &ReportModel) -> Drawn<String> {
         .variants
         .iter()
         .map(|v| {
-            let errors = errors_of(model, &v.id).map(|s| s.rows.iter().map(|r| r.e_mm).collect()).unwrap_or_default();
+            let errors = errors_of(model, &v.id)
+                .map(|s| s.rows.iter().map(|r| r.e_mm).collect())
+                .unwrap_or_default();
             (v.label.clone(), errors)
         })
         .collect();
     let count = rows.len().max(1);
-    let x_max = rows.iter().flat_map(|(_, e)| e.iter().copied()).fold(0.0, f64::max);
+    let x_max = rows
+        .iter()
+        .flat_map(|(_, e)| e.iter().copied())
+        .fold(0.0, f64::max);
     let height = 130 + 62 * count as u32;
     canvas(860, height, |root| {
         let body = titled(root, "Fig. 6. Range of the translation error per variant")?;
@@ -28,13 +33,16 @@ pub fn draw(model: &ReportModel) -> Drawn<String> {
             .margin(10)
             .x_label_area_size(40)
             .y_label_area_size(130)
-            .build_cartesian_2d(0.0..(x_max * 1.05).max(0.1), -0.5..(count as f64 - 0.5))?;
+            .build_cartesian_2d(0.0..(x_max * 1.12).max(0.1), -0.5..(count as f64 - 0.5))?;
         let labels: Vec<String> = rows.iter().map(|(l, _)| l.clone()).collect();
         // Row i sits at y = count - 1 - i so the first variant is on top.
         let label_at = move |y: &f64| {
             let row = count as f64 - 1.0 - y;
             if (row - row.round()).abs() < 1e-6 && row >= -0.5 {
-                labels.get(row.round() as usize).cloned().unwrap_or_default()
+                labels
+                    .get(row.round() as usize)
+                    .cloned()
+                    .unwrap_or_default()
             } else {
                 String::new()
             }
@@ -51,13 +59,36 @@ pub fn draw(model: &ReportModel) -> Drawn<String> {
             .axis_desc_style((FONT, 13))
             .draw()?;
         for (i, (_, errors)) in rows.iter().enumerate() {
-            let Some(summary) = ErrorSummary::of(errors) else { continue };
+            let Some(summary) = ErrorSummary::of(errors) else {
+                continue;
+            };
             let y = (count - 1 - i) as f64;
-            chart.draw_series(std::iter::once(Rectangle::new([(summary.min, y + 0.06), (summary.max, y + 0.26)], colour(i).mix(0.35).filled())))?;
-            chart.draw_series(std::iter::once(Rectangle::new([(summary.min, y + 0.06), (summary.max, y + 0.26)], BLACK.stroke_width(1))))?;
-            chart.draw_series(std::iter::once(PathElement::new(vec![(summary.median, y - 0.02), (summary.median, y + 0.34)], BLACK.stroke_width(3))))?;
-            chart.draw_series(std::iter::once(marker(Shape::Diamond, (summary.mean, y + 0.16), 5, BLACK, true)))?;
-            chart.draw_series(std::iter::once(marker(Shape::Diamond, (summary.mean, y + 0.16), 3, WHITE, true)))?;
+            chart.draw_series(std::iter::once(Rectangle::new(
+                [(summary.min, y + 0.06), (summary.max, y + 0.26)],
+                colour(i).mix(0.35).filled(),
+            )))?;
+            chart.draw_series(std::iter::once(Rectangle::new(
+                [(summary.min, y + 0.06), (summary.max, y + 0.26)],
+                BLACK.stroke_width(1),
+            )))?;
+            chart.draw_series(std::iter::once(PathElement::new(
+                vec![(summary.median, y - 0.02), (summary.median, y + 0.34)],
+                BLACK.stroke_width(3),
+            )))?;
+            chart.draw_series(std::iter::once(marker(
+                Shape::Diamond,
+                (summary.mean, y + 0.16),
+                5,
+                BLACK,
+                true,
+            )))?;
+            chart.draw_series(std::iter::once(marker(
+                Shape::Diamond,
+                (summary.mean, y + 0.16),
+                3,
+                WHITE,
+                true,
+            )))?;
             // Raw errors in a band below the bar, spread by rank so none hide behind another.
             let mut sorted: Vec<f64> = errors.clone();
             sorted.sort_by(f64::total_cmp);
@@ -72,10 +103,34 @@ pub fn draw(model: &ReportModel) -> Drawn<String> {
             )))?;
         }
         let entries = vec![
-            LegendEntry { glyph: Glyph::Bar { fill: RGBColor(170, 170, 170) }, text: "range: min to max".into() },
-            LegendEntry { glyph: Glyph::Marker { shape: Shape::Diamond, colour: BLACK, filled: false, size: 4 }, text: "mean".into() },
-            LegendEntry { glyph: Glyph::Tick, text: "median".into() },
-            LegendEntry { glyph: Glyph::Marker { shape: Shape::Circle, colour: GREY, filled: false, size: 2 }, text: "raw errors (below the bar)".into() },
+            LegendEntry {
+                glyph: Glyph::Bar {
+                    fill: RGBColor(170, 170, 170),
+                },
+                text: "range: min to max".into(),
+            },
+            LegendEntry {
+                glyph: Glyph::Marker {
+                    shape: Shape::Diamond,
+                    colour: BLACK,
+                    filled: false,
+                    size: 4,
+                },
+                text: "mean".into(),
+            },
+            LegendEntry {
+                glyph: Glyph::Tick,
+                text: "median".into(),
+            },
+            LegendEntry {
+                glyph: Glyph::Marker {
+                    shape: Shape::Circle,
+                    colour: GREY,
+                    filled: false,
+                    size: 2,
+                },
+                text: "raw errors (below the bar)".into(),
+            },
         ];
         legend(&key, "Marks", &entries)
     })

@@ -48,8 +48,17 @@ impl FigureSet {
     }
 }
 
-fn figure(file_name: &str, caption: String, svg: style::Drawn<String>) -> Result<Figure, ReportError> {
-    svg.map(|svg| Figure { file_name: file_name.to_string(), svg, caption }).map_err(|e| ReportError::Figure {
+fn figure(
+    file_name: &str,
+    caption: String,
+    svg: style::Drawn<String>,
+) -> Result<Figure, ReportError> {
+    svg.map(|svg| Figure {
+        file_name: file_name.to_string(),
+        svg,
+        caption,
+    })
+    .map_err(|e| ReportError::Figure {
         figure: file_name.to_string(),
         message: e.to_string(),
     })
@@ -61,18 +70,26 @@ fn best_and_worst(model: &ReportModel) -> Option<(&VariantInfo, &VariantInfo)> {
         .variants
         .iter()
         .filter_map(|v| {
-            let errors: Vec<f64> = errors_of(model, &v.id)?.rows.iter().map(|r| r.e_mm).collect();
+            let errors: Vec<f64> = errors_of(model, &v.id)?
+                .rows
+                .iter()
+                .map(|r| r.e_mm)
+                .collect();
             ErrorSummary::of(&errors).map(|s| (v, s.mean))
         })
         .collect();
-    let best = means.iter().fold(None::<(&VariantInfo, f64)>, |acc, &(v, m)| match acc {
-        Some((_, best)) if best <= m => acc,
-        _ => Some((v, m)),
-    })?;
-    let worst = means.iter().fold(None::<(&VariantInfo, f64)>, |acc, &(v, m)| match acc {
-        Some((_, worst)) if worst >= m => acc,
-        _ => Some((v, m)),
-    })?;
+    let best = means
+        .iter()
+        .fold(None::<(&VariantInfo, f64)>, |acc, &(v, m)| match acc {
+            Some((_, best)) if best <= m => acc,
+            _ => Some((v, m)),
+        })?;
+    let worst = means
+        .iter()
+        .fold(None::<(&VariantInfo, f64)>, |acc, &(v, m)| match acc {
+            Some((_, worst)) if worst >= m => acc,
+            _ => Some((v, m)),
+        })?;
     (best.0.id != worst.0.id).then_some((best.0, worst.0))
 }
 
@@ -89,7 +106,12 @@ pub fn render_figures(model: &ReportModel) -> Result<FigureSet, ReportError> {
             layout::draw(model),
         )?);
     }
-    for (i, v) in model.variants.iter().filter(|v| !v.clusters.is_empty()).enumerate() {
+    for (i, v) in model
+        .variants
+        .iter()
+        .filter(|v| !v.clusters.is_empty())
+        .enumerate()
+    {
         set.clusters.push(figure(
             &format!("fig4-clusters-{}.svg", i + 1),
             format!(

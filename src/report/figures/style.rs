@@ -54,12 +54,21 @@ const SHAPES: [Shape; 8] = [
 
 /// A marker shape per series; past the eighth series the shapes repeat hollow.
 pub fn shape(index: usize) -> (Shape, bool) {
-    (SHAPES[index % SHAPES.len()], (index / SHAPES.len()) % 2 == 0)
+    (
+        SHAPES[index % SHAPES.len()],
+        (index / SHAPES.len()) % 2 == 0,
+    )
 }
 
 /// (dash length, gap) in pixels per series; `None` is a solid line.
 pub fn dash(index: usize) -> Option<(u32, u32)> {
-    const DASHES: [Option<(u32, u32)>; 5] = [None, Some((9, 4)), Some((3, 3)), Some((14, 4)), Some((6, 6))];
+    const DASHES: [Option<(u32, u32)>; 5] = [
+        None,
+        Some((9, 4)),
+        Some((3, 3)),
+        Some((14, 4)),
+        Some((6, 6)),
+    ];
     DASHES[index % DASHES.len()]
 }
 
@@ -67,9 +76,17 @@ pub fn dash(index: usize) -> Option<(u32, u32)> {
 fn star_vertices(radius: i32, points: usize) -> Vec<(i32, i32)> {
     (0..2 * points)
         .map(|i| {
-            let r = if i % 2 == 0 { radius as f64 } else { radius as f64 * 0.45 };
-            let angle = std::f64::consts::PI * (i as f64 / points as f64) - std::f64::consts::FRAC_PI_2;
-            ((r * angle.cos()).round() as i32, (r * angle.sin()).round() as i32)
+            let r = if i % 2 == 0 {
+                radius as f64
+            } else {
+                radius as f64 * 0.45
+            };
+            let angle =
+                std::f64::consts::PI * (i as f64 / points as f64) - std::f64::consts::FRAC_PI_2;
+            (
+                (r * angle.cos()).round() as i32,
+                (r * angle.sin()).round() as i32,
+            )
         })
         .collect()
 }
@@ -94,7 +111,10 @@ fn outline(shape: Shape, s: i32) -> (Vec<(i32, i32)>, bool) {
         Shape::Star => (star_vertices(s + 2, 5), true),
         // Through the centre and back, so one path draws both strokes.
         Shape::Cross => (vec![(-s, -s), (s, s), (0, 0), (-s, s), (s, -s)], false),
-        Shape::Plus => (vec![(-s - 1, 0), (s + 1, 0), (0, 0), (0, -s - 1), (0, s + 1)], false),
+        Shape::Plus => (
+            vec![(-s - 1, 0), (s + 1, 0), (0, 0), (0, -s - 1), (0, s + 1)],
+            false,
+        ),
     }
 }
 
@@ -107,7 +127,11 @@ pub fn marker<C, DB: DrawingBackend>(
     filled: bool,
 ) -> ComposedElement<C, DB, Polygon<(i32, i32)>, PathElement<(i32, i32)>> {
     let (mut points, closed) = outline(shape, size);
-    let fill = if filled && closed { colour.filled() } else { colour.mix(0.0).filled() };
+    let fill = if filled && closed {
+        colour.filled()
+    } else {
+        colour.mix(0.0).filled()
+    };
     let area = Polygon::new(points.clone(), fill);
     if closed {
         points.push(points[0]);
@@ -144,10 +168,25 @@ pub fn titled<'a>(area: &Area<'a>, title: &str) -> Drawn<Area<'a>> {
 /// What a legend entry shows beside its text.
 #[derive(Debug, Clone)]
 pub enum Glyph {
-    Marker { shape: Shape, colour: RGBColor, filled: bool, size: i32 },
-    Line { colour: RGBColor, dash: Option<(u32, u32)> },
-    MarkerLine { shape: Shape, colour: RGBColor, filled: bool, dash: Option<(u32, u32)> },
-    Bar { fill: RGBColor },
+    Marker {
+        shape: Shape,
+        colour: RGBColor,
+        filled: bool,
+        size: i32,
+    },
+    Line {
+        colour: RGBColor,
+        dash: Option<(u32, u32)>,
+    },
+    MarkerLine {
+        shape: Shape,
+        colour: RGBColor,
+        filled: bool,
+        dash: Option<(u32, u32)>,
+    },
+    Bar {
+        fill: RGBColor,
+    },
     Tick,
 }
 
@@ -176,13 +215,21 @@ pub fn legend(area: &Area, heading: &str, entries: &[LegendEntry]) -> Drawn<()> 
     let (width, _) = area.dim_in_pixel();
     let chars_per_line = ((width.saturating_sub(44)) / 7).max(8) as usize;
     let mut y = 12;
-    area.draw(&Text::new(heading.to_string(), (8, y), bold_text_style(13, HPos::Left, VPos::Center)))?;
+    area.draw(&Text::new(
+        heading.to_string(),
+        (8, y),
+        bold_text_style(13, HPos::Left, VPos::Center),
+    ))?;
     y += 22;
     for entry in entries {
         let lines = wrap(&entry.text, chars_per_line);
         draw_glyph(area, &entry.glyph, (22, y))?;
         for (i, line) in lines.iter().enumerate() {
-            area.draw(&Text::new(line.clone(), (42, y + 15 * i as i32), text_style(12, HPos::Left, VPos::Center)))?;
+            area.draw(&Text::new(
+                line.clone(),
+                (42, y + 15 * i as i32),
+                text_style(12, HPos::Left, VPos::Center),
+            ))?;
         }
         y += 15 * lines.len().max(1) as i32 + 8;
     }
@@ -191,31 +238,61 @@ pub fn legend(area: &Area, heading: &str, entries: &[LegendEntry]) -> Drawn<()> 
 
 fn draw_glyph(area: &Area, glyph: &Glyph, (x, y): (i32, i32)) -> Drawn<()> {
     match glyph {
-        Glyph::Marker { shape, colour, filled, size } => area.draw(&marker(*shape, (x, y), *size, *colour, *filled))?,
+        Glyph::Marker {
+            shape,
+            colour,
+            filled,
+            size,
+        } => area.draw(&marker(*shape, (x, y), *size, *colour, *filled))?,
         Glyph::Line { colour, dash } => line(area, &[(x - 14, y), (x + 14, y)], *colour, *dash)?,
-        Glyph::MarkerLine { shape, colour, filled, dash } => {
+        Glyph::MarkerLine {
+            shape,
+            colour,
+            filled,
+            dash,
+        } => {
             line(area, &[(x - 14, y), (x + 14, y)], *colour, *dash)?;
             area.draw(&marker(*shape, (x, y), 4, *colour, *filled))?;
         }
-        Glyph::Bar { fill } => area.draw(&Rectangle::new([(x - 14, y - 4), (x + 14, y + 4)], fill.filled()))?,
-        Glyph::Tick => area.draw(&PathElement::new(vec![(x, y - 8), (x, y + 8)], BLACK.stroke_width(2)))?,
+        Glyph::Bar { fill } => area.draw(&Rectangle::new(
+            [(x - 14, y - 4), (x + 14, y + 4)],
+            fill.filled(),
+        ))?,
+        Glyph::Tick => area.draw(&PathElement::new(
+            vec![(x, y - 8), (x, y + 8)],
+            BLACK.stroke_width(2),
+        ))?,
     }
     Ok(())
 }
 
 /// A polyline in pixel coordinates, solid or dashed.
-fn line(area: &Area, points: &[(i32, i32)], colour: RGBColor, dash: Option<(u32, u32)>) -> Drawn<()> {
+fn line(
+    area: &Area,
+    points: &[(i32, i32)],
+    colour: RGBColor,
+    dash: Option<(u32, u32)>,
+) -> Drawn<()> {
     let style = colour.stroke_width(2);
     match dash {
         None => area.draw(&PathElement::new(points.to_vec(), style))?,
-        Some((on, off)) => area.draw(&DashedPathElement::new(points.iter().copied(), on, off, style))?,
+        Some((on, off)) => area.draw(&DashedPathElement::new(
+            points.iter().copied(),
+            on,
+            off,
+            style,
+        ))?,
     }
     Ok(())
 }
 
 /// Widens a degenerate or inverted range so every axis has a positive span.
 pub fn padded_range(min: f64, max: f64, fraction: f64, floor_span: f64) -> std::ops::Range<f64> {
-    let (min, max) = if min.is_finite() && max.is_finite() && max >= min { (min, max) } else { (0.0, 1.0) };
+    let (min, max) = if min.is_finite() && max.is_finite() && max >= min {
+        (min, max)
+    } else {
+        (0.0, 1.0)
+    };
     let span = (max - min).max(floor_span);
     let centre = 0.5 * (min + max);
     let half = 0.5 * span * (1.0 + 2.0 * fraction);
@@ -228,7 +305,10 @@ mod tests {
 
     #[test]
     fn wrap_breaks_at_spaces() {
-        assert_eq!(wrap("Small 3-point, SA Small 3-point", 16), vec!["Small 3-point,", "SA Small 3-point"]);
+        assert_eq!(
+            wrap("Small 3-point, SA Small 3-point", 16),
+            vec!["Small 3-point,", "SA Small 3-point"]
+        );
         assert_eq!(wrap("x", 16), vec!["x"]);
     }
 
