@@ -13,6 +13,7 @@ pub mod geometry;
 pub mod pipeline;
 pub mod random;
 pub mod registration;
+pub mod report;
 pub mod source_location;
 pub mod stats;
 pub mod study;
