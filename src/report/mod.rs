@@ -20,7 +20,7 @@ pub use model::ReportModel;
 pub use pdf::{find_chromium, print_pdf};
 
 /// The rendered page and the figures it embeds (also written out as files).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RenderedReport {
     pub index_html: String,
     pub figures: Vec<Figure>,

@@ -17,7 +17,7 @@ use super::kolmogorov_distribution::kstwo_sf;
 /// Largest sample size for which "auto" computes the exact p-value (scipy's MAX_AUTO_N).
 pub const MAX_EXACT_N: usize = 10_000;
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum KsMethod {
     Exact,

@@ -8,7 +8,7 @@ use super::descriptive::{check_sample, mean, sample_variance};
 use super::distributions::student_t_two_sided;
 use super::error::StatsError;
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum TTestKind {
     Student,

@@ -16,7 +16,7 @@ use super::error::ReportError;
 use super::error_summary::{ErrorSummary, errors_of};
 use super::model::{ReportModel, VariantInfo};
 
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct Figure {
     pub file_name: String,
     pub svg: String,
