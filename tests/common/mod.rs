@@ -59,3 +59,50 @@ pub fn mini() -> (tempfile::TempDir, PathBuf) {
     let toml = copy_fixture("mini.toml", dir.path());
     (dir, toml)
 }
+
+/// Every file under `dir` with its bytes, by path relative to `dir`, sorted.
+pub fn tree(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    fn walk(base: &Path, dir: &Path, out: &mut Vec<(String, Vec<u8>)>) {
+        for entry in std::fs::read_dir(dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                walk(base, &path, out);
+            } else {
+                let rel = path.strip_prefix(base).unwrap().to_string_lossy().into_owned();
+                out.push((rel, std::fs::read(&path).unwrap()));
+            }
+        }
+    }
+    let mut out = Vec::new();
+    walk(dir, dir, &mut out);
+    out.sort();
+    out
+}
+
+/// Asserts two report trees are byte-identical, naming the first file that differs.
+pub fn assert_same_tree(a: &Path, b: &Path) {
+    let (ta, tb) = (tree(a), tree(b));
+    let names = |t: &[(String, Vec<u8>)]| t.iter().map(|(n, _)| n.clone()).collect::<Vec<_>>();
+    assert_eq!(names(&ta), names(&tb), "different file lists");
+    for ((name, x), (_, y)) in ta.iter().zip(&tb) {
+        assert!(x == y, "{name} differs between {} and {}", a.display(), b.display());
+    }
+}
+
+/// The manifest's node statuses: (node id, "ran" | "cached").
+pub fn node_statuses(report: &Path) -> Vec<(String, String)> {
+    let text = std::fs::read_to_string(report.join("manifest.json")).unwrap();
+    let manifest: serde_json::Value = serde_json::from_str(&text).unwrap();
+    manifest["nodes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|n| (n["id"].as_str().unwrap().to_string(), n["status"].as_str().unwrap().to_string()))
+        .collect()
+}
+
+pub fn ran(report: &Path) -> Vec<String> {
+    let mut ran: Vec<String> = node_statuses(report).into_iter().filter(|(_, s)| s == "ran").map(|(id, _)| id).collect();
+    ran.sort();
+    ran
+}

@@ -1,0 +1,215 @@
+//! `regpipe run` as a cached, reproducible graph: determinism, incrementality, faults.
+
+mod common;
+
+use std::path::Path;
+
+use common::{assert_same_tree, edit, mini, ran, regpipe};
+
+fn run_ok(dir: &Path, extra: &[&str]) -> common::Output {
+    let mut args = vec!["run", "mini.toml"];
+    args.extend_from_slice(extra);
+    let out = regpipe(&args, dir);
+    assert_eq!(out.code, 0, "stdout: {}\nstderr: {}", out.stdout, out.stderr);
+    out
+}
+
+fn report(dir: &Path) -> std::path::PathBuf {
+    dir.join("reports/mini")
+}
+
+fn sorted(ids: &[&str]) -> Vec<String> {
+    let mut v: Vec<String> = ids.iter().map(|s| s.to_string()).collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn cold_forced_and_single_threaded_runs_are_byte_identical() {
+    let (a, _) = mini();
+    let (b, _) = mini();
+    run_ok(a.path(), &[]);
+    run_ok(b.path(), &[]);
+    assert_same_tree(&report(a.path()), &report(b.path()));
+
+    let forced = tempfile::tempdir().unwrap();
+    run_ok(a.path(), &["--force", "--out", forced.path().join("r").to_str().unwrap()]);
+    assert_same_tree(&report(a.path()), &forced.path().join("r"));
+
+    let (c, _) = mini();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_regpipe"))
+        .args(["run", "mini.toml"])
+        .env("RAYON_NUM_THREADS", "1")
+        .current_dir(c.path())
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    assert_same_tree(&report(a.path()), &report(c.path()));
+
+    let (d, _) = mini();
+    run_ok(d.path(), &["--jobs", "2"]);
+    assert_same_tree(&report(a.path()), &report(d.path()));
+}
+
+#[test]
+fn a_second_run_recomputes_nothing_and_gives_the_same_results() {
+    let (dir, _) = mini();
+    run_ok(dir.path(), &[]);
+    let first = common::tree(&report(dir.path()));
+    let out = run_ok(dir.path(), &[]);
+    assert!(out.stdout.contains("(0 ran, 15 cached)"), "{}", out.stdout);
+    assert!(ran(&report(dir.path())).is_empty());
+    // Everything but the manifest's statuses is identical.
+    for ((name, a), (_, b)) in first.iter().zip(common::tree(&report(dir.path())).iter()) {
+        if name != "manifest.json" {
+            assert!(a == b, "{name} changed on a cached run");
+        }
+    }
+}
+
+#[test]
+fn editing_one_training_seating_recomputes_exactly_its_downstream() {
+    let (dir, _) = mini();
+    run_ok(dir.path(), &[]);
+    // B2 trains only all-5pt and ls.
+    let seatings = dir.path().join("mini/seatings.csv");
+    let text = std::fs::read_to_string(&seatings).unwrap();
+    let line = text.lines().find(|l| l.starts_with("registration,B2,2,")).unwrap().to_string();
+    let (head, z) = line.rsplit_once(',').unwrap();
+    let moved = format!("{head},{}", z.parse::<f64>().unwrap() + 0.01);
+    edit(&seatings, &line, &moved);
+    run_ok(dir.path(), &[]);
+    assert_eq!(
+        ran(&report(dir.path())),
+        sorted(&["register/all-5pt", "register/ls", "evaluate/all-5pt", "evaluate/ls", "table1", "table2", "table3", "section5", "report"])
+    );
+}
+
+#[test]
+fn editing_an_annealing_parameter_recomputes_that_variant_and_its_dependents() {
+    let (dir, _) = mini();
+    run_ok(dir.path(), &[]);
+    edit(&dir.path().join("mini.toml"), "iterations = 2000", "iterations = 1500");
+    let dag = regpipe(&["dag", "mini.toml"], dir.path());
+    let state = |id: &str| dag.stdout.lines().find(|l| l.split_whitespace().next() == Some(id)).unwrap_or_default().to_string();
+    assert!(state("register/sa-corner").ends_with("STALE: parameters changed"), "{}", dag.stdout);
+    assert!(state("evaluate/sa-corner").ends_with("STALE: upstream changed: register/sa-corner"), "{}", dag.stdout);
+    assert!(state("register/corner-3pt").ends_with("fresh"), "{}", dag.stdout);
+    run_ok(dir.path(), &[]);
+    assert_eq!(
+        ran(&report(dir.path())),
+        sorted(&["register/sa-corner", "evaluate/sa-corner", "table1", "table2", "table3", "section5", "report"])
+    );
+}
+
+fn cache_files(dir: &Path) -> Vec<std::path::PathBuf> {
+    let cache = dir.join(".regpipe-cache/mini");
+    let mut files: Vec<_> = std::fs::read_dir(&cache)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "json") && !p.to_string_lossy().ends_with(".record.json"))
+        .collect();
+    files.sort();
+    files
+}
+
+#[test]
+fn a_truncated_cache_entry_is_detected_and_recomputed() {
+    let (dir, _) = mini();
+    run_ok(dir.path(), &[]);
+    let before = common::tree(&report(dir.path()));
+    let entry = cache_files(dir.path()).into_iter().find(|p| p.to_string_lossy().contains("table2")).unwrap();
+    let bytes = std::fs::read(&entry).unwrap();
+    std::fs::write(&entry, &bytes[..bytes.len() / 2]).unwrap();
+    let out = run_ok(dir.path(), &[]);
+    assert!(out.stderr.contains("cache entry of table2 was invalid (truncated"), "{}", out.stderr);
+    assert_eq!(ran(&report(dir.path())), sorted(&["table2"]));
+    let after = common::tree(&report(dir.path()));
+    for ((name, a), (_, b)) in before.iter().zip(&after) {
+        if name != "manifest.json" {
+            assert!(a == b, "{name} differs after recovering the cache");
+        }
+    }
+}
+
+#[test]
+fn a_cache_entry_from_another_version_is_not_trusted() {
+    let (dir, _) = mini();
+    run_ok(dir.path(), &[]);
+    let entry = cache_files(dir.path()).into_iter().find(|p| p.to_string_lossy().contains("register_ls")).unwrap();
+    let text = std::fs::read_to_string(&entry).unwrap();
+    let version = format!("\"regpipe\":\"{}\"", env!("CARGO_PKG_VERSION"));
+    assert!(text.contains(&version));
+    std::fs::write(&entry, text.replacen(&version, "\"regpipe\":\"0.0.1\"", 1)).unwrap();
+    let out = run_ok(dir.path(), &[]);
+    assert!(out.stderr.contains("written by regpipe 0.0.1"), "{}", out.stderr);
+    assert_eq!(ran(&report(dir.path())), sorted(&["register/ls"]));
+}
+
+#[test]
+fn bad_input_after_a_good_run_leaves_the_previous_report_untouched() {
+    let (dir, _) = mini();
+    run_ok(dir.path(), &[]);
+    let before = common::tree(&report(dir.path()));
+    edit(&dir.path().join("mini/sites.csv"), "A2,150,0,0", "A2,abc,0,0");
+    let out = regpipe(&["run", "mini.toml"], dir.path());
+    assert_eq!(out.code, 2, "{}", out.stderr);
+    assert!(out.stderr.contains("sites.csv: line 3, column `x_mm`"), "{}", out.stderr);
+    assert_eq!(before, common::tree(&report(dir.path())));
+    // nothing half-written beside it
+    let names: Vec<String> = std::fs::read_dir(dir.path().join("reports")).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    assert_eq!(names, vec!["mini".to_string()]);
+}
+
+#[test]
+fn a_read_only_reports_folder_is_a_machine_failure_and_changes_nothing() {
+    let (dir, _) = mini();
+    run_ok(dir.path(), &[]);
+    let before = common::tree(&report(dir.path()));
+    let reports = dir.path().join("reports");
+    let mut perms = std::fs::metadata(&reports).unwrap().permissions();
+    perms.set_readonly(true);
+    std::fs::set_permissions(&reports, perms.clone()).unwrap();
+    // root ignores permissions; only assert where the folder really is read-only
+    let probe = reports.join(".probe");
+    let writable = std::fs::write(&probe, b"x").is_ok();
+    let _ = std::fs::remove_file(&probe);
+    let out = regpipe(&["run", "mini.toml", "--force"], dir.path());
+    perms.set_readonly(false);
+    std::fs::set_permissions(&reports, perms).unwrap();
+    if writable {
+        eprintln!("note: running as a user that can write read-only folders; exercising a file in place of the folder instead");
+        std::fs::remove_dir_all(&reports).unwrap();
+        std::fs::write(&reports, b"not a folder").unwrap();
+        let out = regpipe(&["run", "mini.toml"], dir.path());
+        assert_eq!(out.code, 1, "{}", out.stderr);
+        assert!(out.stderr.contains("reports"), "{}", out.stderr);
+        assert_eq!(std::fs::read(&reports).unwrap(), b"not a folder");
+        return;
+    }
+    assert_eq!(out.code, 1, "{}", out.stderr);
+    assert!(out.stderr.contains("reports"), "{}", out.stderr);
+    assert_eq!(before, common::tree(&report(dir.path())));
+}
+
+#[test]
+fn two_runs_at_once_do_not_corrupt_cache_or_report() {
+    let (dir, _) = mini();
+    let spawn = || {
+        std::process::Command::new(env!("CARGO_BIN_EXE_regpipe"))
+            .args(["run", "mini.toml", "--force"])
+            .current_dir(dir.path())
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap()
+    };
+    let (a, b) = (spawn(), spawn());
+    let (a, b) = (a.wait_with_output().unwrap(), b.wait_with_output().unwrap());
+    assert!(a.status.success() && b.status.success(), "{}\n{}", String::from_utf8_lossy(&a.stderr), String::from_utf8_lossy(&b.stderr));
+    let (fresh, _) = mini();
+    run_ok(fresh.path(), &[]);
+    assert_same_tree(&report(dir.path()), &report(fresh.path()));
+    let out = run_ok(dir.path(), &[]);
+    assert!(out.stdout.contains("(0 ran, 15 cached)"), "{}", out.stdout);
+}
