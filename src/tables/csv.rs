@@ -9,9 +9,10 @@ pub fn text_cell(text: &str) -> String {
     quote_if_needed(&neutral)
 }
 
-/// A number cell at full precision; non-finite values (never produced) become empty.
+/// A number cell at full precision (shortest round-trip form, exponent for very small or
+/// large magnitudes); non-finite values (never produced) become empty.
 pub fn float_cell(value: f64) -> String {
-    if value.is_finite() { format!("{value}") } else { String::new() }
+    if value.is_finite() { format!("{value:?}") } else { String::new() }
 }
 
 /// A nullable number cell.

@@ -1,0 +1,111 @@
+//! The numbers of a report folder's tables in fixed formatting, for snapshots.
+
+use std::fmt::Write;
+use std::path::Path;
+
+use serde_json::Value;
+
+fn read(dir: &Path, name: &str) -> Option<Value> {
+    let text = std::fs::read_to_string(dir.join(name)).ok()?;
+    serde_json::from_str(&text).ok()
+}
+
+fn num(v: &Value, decimals: usize) -> String {
+    match v.as_f64() {
+        Some(x) => format!("{x:.decimals$}"),
+        None => "null".into(),
+    }
+}
+
+fn p(v: &Value) -> String {
+    match v.as_f64() {
+        Some(x) => format!("{x:.6e}"),
+        None => "null".into(),
+    }
+}
+
+fn flag(v: &Value) -> &'static str {
+    match v.as_bool() {
+        Some(true) => "*",
+        Some(false) => "-",
+        None => "null",
+    }
+}
+
+/// Tables I-III and Section V, and each variant's mean/max error from errors.csv.
+pub fn tables_digest(dir: &Path) -> String {
+    let mut out = String::new();
+    if let Some(t) = read(dir, "tables/table1.json") {
+        out.push_str("Table I: variant n r p star\n");
+        for r in t["rows"].as_array().into_iter().flatten() {
+            let _ = writeln!(out, "  {} {} {} {} {}", r["variant"].as_str().unwrap_or(""), r["n"], num(&r["r"], 6), p(&r["p"]), flag(&r["significant"]));
+        }
+    }
+    if let Some(t) = read(dir, "tables/table2.json") {
+        out.push_str("Table II: variant mean var | ks D p star | levene W p star | t-test t p star\n");
+        for r in t["rows"].as_array().into_iter().flatten() {
+            let _ = writeln!(
+                out,
+                "  {} {} {} | {} {} {} | {} {} {} | {} {} {} {}",
+                r["variant"].as_str().unwrap_or(""),
+                num(&r["mean_mm"], 6),
+                num(&r["variance_mm2"], 6),
+                num(&r["ks_statistic"], 6),
+                p(&r["ks_p"]),
+                flag(&r["ks_significant"]),
+                num(&r["levene_statistic"], 6),
+                p(&r["levene_p"]),
+                flag(&r["variance_significant"]),
+                r["t_test"].as_str().unwrap_or("null"),
+                num(&r["t_statistic"], 6),
+                p(&r["t_p"]),
+                flag(&r["mean_significant"]),
+            );
+        }
+    }
+    if let Some(t) = read(dir, "tables/table3.json") {
+        out.push_str("Table III: variant successes/trials mean max ps ps_display conover_p star\n");
+        for r in t["rows"].as_array().into_iter().flatten() {
+            let _ = writeln!(
+                out,
+                "  {} {}/{} {} {} {} {} {} {}",
+                r["variant"].as_str().unwrap_or(""),
+                r["successes"],
+                r["trials"],
+                num(&r["mean_mm"], 6),
+                num(&r["max_mm"], 6),
+                num(&r["ps"], 6),
+                r["ps_display"].as_str().unwrap_or(""),
+                p(&r["conover_p"]),
+                flag(&r["significant"]),
+            );
+        }
+    }
+    if let Some(s) = read(dir, "tables/section5.json") {
+        let _ = writeln!(
+            out,
+            "Section V: r_max {} p_max {} r_mean {} p_mean {}",
+            num(&s["r_max_error"], 6),
+            p(&s["p_max_error"]),
+            num(&s["r_mean_error"], 6),
+            p(&s["p_mean_error"])
+        );
+    }
+    out.push_str("Errors: variant n mean max\n");
+    let errors = std::fs::read_to_string(dir.join("errors.csv")).unwrap_or_default();
+    let mut per_variant: Vec<(String, Vec<f64>)> = Vec::new();
+    for line in errors.lines().skip(1) {
+        let cells: Vec<&str> = line.split(',').collect();
+        let (Some(variant), Some(e)) = (cells.first(), cells.get(3).and_then(|c| c.parse::<f64>().ok())) else { continue };
+        match per_variant.iter_mut().find(|(v, _)| v == variant) {
+            Some((_, list)) => list.push(e),
+            None => per_variant.push((variant.to_string(), vec![e])),
+        }
+    }
+    for (variant, list) in per_variant {
+        let mean = list.iter().sum::<f64>() / list.len() as f64;
+        let max = list.iter().cloned().fold(f64::MIN, f64::max);
+        let _ = writeln!(out, "  {variant} {} {mean:.6} {max:.6}", list.len());
+    }
+    out
+}
