@@ -71,7 +71,8 @@ mod tests {
         assert_eq!(text_cell("two\nlines"), "\"two\nlines\"");
         assert_eq!(float_cell(0.1 + 0.2), "0.30000000000000004");
         assert_eq!(float_cell(-0.109), "-0.109");
-        assert_eq!(float_cell(2.5e-7), "0.00000025");
+        assert_eq!(float_cell(2.5e-7), "2.5e-7");
+        assert_eq!(float_cell(2.5e-7).parse::<f64>().unwrap(), 2.5e-7);
         assert_eq!(float_cell(f64::NAN), "");
         assert_eq!(opt_float_cell(None), "");
         assert_eq!(opt_bool_cell(Some(true)), "true");

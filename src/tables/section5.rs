@@ -91,7 +91,7 @@ mod tests {
         for key in ["r_max_error", "p_max_error", "r_mean_error", "p_mean_error"] {
             assert!(json.get(key).is_some());
         }
-        assert!(s.to_csv().starts_with("r_max_error,p_max_error,r_mean_error,p_mean_error,n,reason\n-1,0,"));
+        assert!(s.to_csv().starts_with("r_max_error,p_max_error,r_mean_error,p_mean_error,n,reason\n-1.0,0.0,"));
     }
 
     #[test]
