@@ -151,7 +151,7 @@ impl ReportModel {
                 setup: Some("UR5 (nominal DH), conical stylus in a 3-D printed collimator, 25 mm hole pitch.".to_string()),
             },
             errors: example_errors(&sites),
-            variants: VARIANTS.iter().map(|v| example_variant(v)).collect(),
+            variants: VARIANTS.iter().map(example_variant).collect(),
             sites,
             table1: example_table1(),
             table2: example_table2(),

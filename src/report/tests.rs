@@ -23,10 +23,10 @@ fn parse(html: &str) -> RcDom {
 }
 
 fn elements_named(node: &Handle, name: &str, found: &mut usize) {
-    if let NodeData::Element { name: qual, .. } = &node.data {
-        if &*qual.local == name {
-            *found += 1;
-        }
+    if let NodeData::Element { name: qual, .. } = &node.data
+        && &*qual.local == name
+    {
+        *found += 1;
     }
     for child in node.children.borrow().iter() {
         elements_named(child, name, found);

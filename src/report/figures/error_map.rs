@@ -27,12 +27,15 @@ pub fn ramp(fraction: f64) -> RGBColor {
     RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
 }
 
+/// A site's position in N (x, y), its id and its mean error.
+type PlacedMean = ((f64, f64), String, f64);
+
 fn radius(error: f64, scale_max: f64) -> i32 {
     (4.0 + 14.0 * (error / scale_max).clamp(0.0, 1.0)).round() as i32
 }
 
 pub fn draw(model: &ReportModel, best: &VariantInfo, worst: &VariantInfo) -> Drawn<String> {
-    let maps: Vec<(&VariantInfo, Vec<((f64, f64), String, f64)>)> = [best, worst]
+    let maps: Vec<(&VariantInfo, Vec<PlacedMean>)> = [best, worst]
         .into_iter()
         .map(|v| {
             let means = errors_of(model, &v.id)

@@ -78,11 +78,16 @@ pub fn draw(model: &ReportModel) -> Drawn<String> {
                 text_style(13, HPos::Left, VPos::Bottom),
             )))?;
         }
-        chart.draw_series(std::iter::once(Text::new(
-            "N".to_string(),
-            (0.0, 0.0),
-            text_style(15, HPos::Right, VPos::Top),
-        )))?;
+        // The frame's name sits outside the rings drawn around the origin's site.
+        let clear = ring_radius(groups.len().saturating_sub(1)) + 4;
+        chart.draw_series(std::iter::once(
+            EmptyElement::at((0.0, 0.0))
+                + Text::new(
+                    "N".to_string(),
+                    (-clear, -clear),
+                    bold_text_style(15, HPos::Right, VPos::Bottom),
+                ),
+        ))?;
 
         for (g, (_, sites)) in groups.iter().enumerate() {
             let radius = ring_radius(g);

@@ -56,7 +56,7 @@ const SHAPES: [Shape; 8] = [
 pub fn shape(index: usize) -> (Shape, bool) {
     (
         SHAPES[index % SHAPES.len()],
-        (index / SHAPES.len()) % 2 == 0,
+        (index / SHAPES.len()).is_multiple_of(2),
     )
 }
 
@@ -118,6 +118,9 @@ fn outline(shape: Shape, s: i32) -> (Vec<(i32, i32)>, bool) {
     }
 }
 
+/// Every marker is a filled outline and a stroked path around an anchor point.
+pub type Marker<C, DB> = ComposedElement<C, DB, Polygon<(i32, i32)>, PathElement<(i32, i32)>>;
+
 /// A marker centred on `at`, `size` its half-width in pixels.
 pub fn marker<C, DB: DrawingBackend>(
     shape: Shape,
@@ -125,7 +128,7 @@ pub fn marker<C, DB: DrawingBackend>(
     size: i32,
     colour: RGBColor,
     filled: bool,
-) -> ComposedElement<C, DB, Polygon<(i32, i32)>, PathElement<(i32, i32)>> {
+) -> Marker<C, DB> {
     let (mut points, closed) = outline(shape, size);
     let fill = if filled && closed {
         colour.filled()
