@@ -263,6 +263,8 @@ fn pdf_page_counting_skips_the_page_tree() {
 #[test]
 fn the_report_prints_to_a_pdf() {
     if find_chromium().is_none() {
+        // CI installs Chromium and sets this, so the test cannot pass by skipping there.
+        assert!(std::env::var_os("REGPIPE_REQUIRE_CHROMIUM").is_none(), "REGPIPE_REQUIRE_CHROMIUM is set but no Chromium is on PATH");
         println!("note: no Chromium on PATH, PDF printing not tested");
         return;
     }
