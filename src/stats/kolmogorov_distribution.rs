@@ -58,15 +58,16 @@ pub fn kstwo_sf(d: f64, n: u64) -> f64 {
 
 /// log(n!/n^n) by Stirling's series with n log n removed up front.
 fn log_factorial_over_power(n: f64) -> f64 {
+    // B_2j / (2j (2j - 1)) for j = 8 down to 1 (Bernoulli numbers B_2j).
     const STIRLING: [f64; 8] = [
-        -2.955065359477124183e-2,
-        6.4102564102564102564e-3,
-        -1.9175269175269175269e-3,
-        8.4175084175084175084e-4,
-        -5.952380952380952381e-4,
-        7.9365079365079365079e-4,
-        -2.7777777777777777778e-3,
-        8.3333333333333333333e-2,
+        -3617.0 / 122400.0,
+        1.0 / 156.0,
+        -691.0 / 360360.0,
+        1.0 / 1188.0,
+        -1.0 / 1680.0,
+        1.0 / 1260.0,
+        -1.0 / 360.0,
+        1.0 / 12.0,
     ];
     let rn = 1.0 / n;
     let poly = STIRLING.iter().fold(0.0, |acc, c| acc * (rn / n) + c);

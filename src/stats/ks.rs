@@ -6,6 +6,7 @@
 //!   the outside probability directly (Viehmann 2021);
 //! - an exact result that is not a probability falls back to the asymptotic path;
 //! - asymptotic: `kstwo.sf(d, round(n1 n2 / (n1 + n2)))`.
+//!
 //! Ties are handled by evaluating both empirical CDFs at every pooled value.
 
 use serde::Serialize;

@@ -1,0 +1,41 @@
+//! Tables I-III and Section V for the paper's shape: 7 variants x 80 errors, 160-trial
+//! peg counts. Budget: under 5 ms. A second series doubles the errors per variant to
+//! show how the cost grows.
+
+#[allow(dead_code)]
+mod timing;
+
+use regpipe::random::Stream;
+use regpipe::tables::{section5, table1, table2, table3, PegCounts, VariantErrors};
+
+const IDS: [&str; 7] = ["small-3pt", "large-3pt", "large-5pt", "sa-small-3pt", "sa-large-3pt", "sa-large-5pt", "clustering"];
+const SUCCESSES: [usize; 7] = [105, 79, 150, 149, 139, 160, 160];
+
+fn variants(errors_per_variant: usize) -> Vec<VariantErrors> {
+    IDS.iter()
+        .enumerate()
+        .map(|(i, id)| {
+            let mut stream = Stream::for_node(2018, &format!("bench-tables-{id}"));
+            let scale = 1.0 - 0.08 * i as f64;
+            let distances: Vec<f64> = (0..errors_per_variant).map(|_| 400.0 * stream.uniform()).collect();
+            let errors = distances.iter().map(|d| (scale * (0.3 + 0.001 * d) + 0.1 * stream.normal()).abs()).collect();
+            VariantErrors { id: id.to_string(), label: id.to_string(), errors, distances }
+        })
+        .collect()
+}
+
+fn main() {
+    let order: Vec<String> = IDS.iter().map(|s| s.to_string()).collect();
+    let pegs: Vec<PegCounts> =
+        IDS.iter().zip(SUCCESSES).map(|(id, m)| PegCounts { variant: id.to_string(), trials: 160, successes: m }).collect();
+    for n in [80, 160, 320] {
+        let v = variants(n);
+        timing::bench(&format!("tables I-III + V, 7 variants x {n} errors"), 20, 31, || {
+            let t1 = table1(&v, 0.95).map(|t| t.rows.len());
+            let t2 = table2(&v, &order, 0.95).map(|t| t.rows.len());
+            let t3 = table3(&v, &pegs, 0.95);
+            let s5 = t3.as_ref().ok().map(section5);
+            (t1.is_ok(), t2.is_ok(), s5.is_some())
+        });
+    }
+}
