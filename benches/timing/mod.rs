@@ -1,8 +1,8 @@
 //! A small timing harness for `cargo bench` (harness = false): runs a closure in
 //! batches, reports the median time per call over the samples, and the spread.
 
-
 #![allow(dead_code)]
+
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
