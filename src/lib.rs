@@ -7,3 +7,4 @@
 
 pub mod data;
 pub mod random;
+pub mod simulate;

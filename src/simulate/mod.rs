@@ -1,0 +1,6 @@
+//! The testbed simulator (SPEC §6).
+
+pub mod error;
+pub mod ur5;
+
+pub use error::SimulateError;
