@@ -20,8 +20,8 @@ pub enum SimulateError {
     #[error("{path}:{line}:{column}: field `{field}`: expected {expected}")]
     Field { path: PathBuf, line: usize, column: usize, field: String, expected: String },
 
-    #[error("{path}: row {row}: field `{field}`: expected {expected}")]
-    SiteRow { path: PathBuf, row: usize, field: String, expected: String },
+    #[error("{path}: line {line}: field `{field}`: expected {expected}")]
+    SiteFile { path: PathBuf, line: usize, field: String, expected: String },
 
     #[error("site {site} is unreachable by the {arm} arm: {reason}")]
     Unreachable { site: String, arm: &'static str, reason: Unreachable },
@@ -31,6 +31,9 @@ pub enum SimulateError {
          (phase {phase}, rep {rep}): residual {residual_mm:.3e} mm after {iterations} iterations, expected below 1e-9 mm"
     )]
     NotConverged { site: String, phase: String, rep: u32, residual_mm: f64, iterations: usize },
+
+    #[error("phase {phase} names site {site}, expected one of the site list")]
+    UnknownSite { phase: String, site: String },
 
     #[error("peg trials: {0}")]
     Peg(String),

@@ -23,7 +23,7 @@ const TIP_TOLERANCE_MM: f64 = 1e-10;
 const AXIS_TOLERANCE_RAD: f64 = 1e-12;
 /// A solution is accepted when both residuals are below this (mm, rad).
 pub const ACCEPT_RESIDUAL: f64 = 1e-9;
-const MAX_ITERATIONS: usize = 50;
+pub const MAX_ITERATIONS: usize = 50;
 
 /// One link of a standard DH chain.
 #[derive(Debug, Clone, Copy, PartialEq)]

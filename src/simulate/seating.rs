@@ -1,0 +1,76 @@
+//! Seatings: the true arm puts the stylus tip into the collimator at a site, stylus
+//! perpendicular to the breadboard, and the controller reports the nominal forward
+//! kinematics of the joint angles it reads.
+
+use nalgebra::Vector3;
+
+use super::arm::TrueArm;
+use super::error::SimulateError;
+use super::testbed::{ErrorSizes, PhasePlan};
+use super::ur5::{self, Unreachable};
+use crate::data::model::{Seating, Site};
+use crate::random::Stream;
+
+/// The stream of a site's breadboard height error (one draw per site, shared by phases).
+pub fn flatness_stream_id(site: &str) -> String {
+    format!("simulate/flatness/{site}")
+}
+
+/// The stream of one seating's tip placement and encoder noise.
+pub fn seating_stream_id(phase: &str, site: &str, rep: u32) -> String {
+    format!("simulate/seating/{phase}/{site}/{rep}")
+}
+
+/// Every seating of every phase, in phase order, then site order, then rep.
+pub fn simulate(arm: &TrueArm, sites: &[Site], phases: &[PhasePlan], sizes: &ErrorSizes, seed: u64) -> Result<Vec<Seating>, SimulateError> {
+    let mut seatings = Vec::new();
+    for phase in phases {
+        for site_id in &phase.sites {
+            let Some(site) = sites.iter().find(|s| &s.id == site_id) else {
+                return Err(SimulateError::UnknownSite { phase: phase.name.clone(), site: site_id.clone() });
+            };
+            let flatness = Stream::for_node(seed, &flatness_stream_id(&site.id)).gaussian(0.0, sizes.flatness_mm);
+            let seat = site.position + Vector3::new(0.0, 0.0, flatness);
+            for rep in 1..=phase.reps {
+                seatings.push(seat_once(arm, site, &seat, &phase.name, rep, sizes, seed)?);
+            }
+        }
+    }
+    Ok(seatings)
+}
+
+/// One seating at `seat` (the site's true seat in N, flatness included).
+fn seat_once(arm: &TrueArm, site: &Site, seat: &Vector3<f64>, phase: &str, rep: u32, sizes: &ErrorSizes, seed: u64) -> Result<Seating, SimulateError> {
+    let mut stream = Stream::for_node(seed, &seating_stream_id(phase, &site.id, rep));
+    let settle = Vector3::new(stream.normal(), stream.normal(), stream.normal()) * sizes.seating_mm;
+    let encoder: [f64; 6] = std::array::from_fn(|_| stream.gaussian(0.0, sizes.encoder_rad));
+
+    let n_to_r = arm.base_in_n.inverse();
+    let tip_r = n_to_r * nalgebra::Point3::from(seat + settle);
+    let axis_r = n_to_r.rotation * -Vector3::z();
+    // The flange x axis faces away from the base, so the wrist keeps its attitude from
+    // site to site and a tool-point error does not cancel as a fixed shift.
+    let heading = tip_r.y.atan2(tip_r.x);
+    let unreachable = |arm_name: &'static str, reason: Unreachable| SimulateError::Unreachable { site: site.id.clone(), arm: arm_name, reason };
+    let start = arm.nominal.solve_vertical(&tip_r.coords, heading).map_err(|reason| unreachable("nominal", reason))?;
+    let solution = arm.actual.solve_numeric(&tip_r.coords, &axis_r, start).map_err(|reason| match reason {
+        Unreachable::NoConvergence { residual_mm } => SimulateError::NotConverged {
+            site: site.id.clone(),
+            phase: phase.to_string(),
+            rep,
+            residual_mm,
+            iterations: ur5::MAX_ITERATIONS,
+        },
+        other => unreachable("true", other),
+    })?;
+
+    let read: ur5::Joints = std::array::from_fn(|i| solution.joints[i] + encoder[i]);
+    let reported = arm.nominal.tool_pose(&read);
+    Ok(Seating {
+        phase: phase.to_string(),
+        site: site.id.clone(),
+        rep,
+        position: reported.translation.vector,
+        orientation: Some(ur5::euler_zyx(&reported.rotation)),
+    })
+}

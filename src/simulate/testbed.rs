@@ -1,0 +1,546 @@
+//! The testbed file (`experiments/<id>-testbed.toml`): the robot, its drawn error sizes,
+//! where it stands, the sites, how often each phase seats at which sites, and the peg
+//! trials. Paths are relative to the file; unknown keys are errors; every error names the
+//! file, the line and column (or the site file's line), the field and what was expected.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+
+use nalgebra::Vector3;
+use serde::Deserialize;
+use toml::Spanned;
+
+use super::error::SimulateError;
+use crate::data::model::Site;
+
+/// The robot models the simulator knows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RobotModel {
+    Ur5,
+}
+
+impl RobotModel {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            RobotModel::Ur5 => "ur5",
+        }
+    }
+}
+
+/// The true pose of the robot base frame R in N: `Trans(x, y, z) · Rz(yaw) · Ry(tilt_y) · Rx(tilt_x)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BasePose {
+    pub x_mm: f64,
+    pub y_mm: f64,
+    pub z_mm: f64,
+    pub yaw_deg: f64,
+    pub tilt_x_deg: f64,
+    pub tilt_y_deg: f64,
+}
+
+/// Standard deviations of the drawn errors and noises.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ErrorSizes {
+    /// Joint zero offsets (rad), per joint.
+    pub joint_offset_rad: f64,
+    /// DH lengths a and d (mm), per link.
+    pub link_length_mm: f64,
+    /// DH twists α (rad), per link.
+    pub twist_rad: f64,
+    /// Tool point in the flange frame (mm), per axis.
+    pub tool_offset_mm: f64,
+    /// Breadboard height error (mm), one draw per site.
+    pub flatness_mm: f64,
+    /// Where the stylus tip settles in the collimator (mm), per axis and seating.
+    pub seating_mm: f64,
+    /// Joint encoder reading noise (rad), per joint and seating.
+    pub encoder_rad: f64,
+}
+
+/// The seatings of one phase: `reps` at each of `sites` (in site-file order).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PhasePlan {
+    pub name: String,
+    pub reps: u32,
+    pub sites: Vec<String>,
+}
+
+/// The peg-in-hole trials (Section V): every variant x site x rotation {0, 90} x rep.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PegPlan {
+    /// The experiment whose variants are tried (resolved path; read by the caller).
+    pub experiment: PathBuf,
+    pub reps: u32,
+    /// Capture tolerance along the gripper's actuation axis (the stiff one), mm.
+    pub tolerance_actuation_mm: f64,
+    /// Capture tolerance across it, mm.
+    pub tolerance_orthogonal_mm: f64,
+    /// Lateral trial-to-trial misalignment (mm), per axis.
+    pub trial_noise_mm: f64,
+    /// Fixed success counts per variant, in variant-id order; `None` uses the capture model.
+    pub match_successes: Option<Vec<(String, u32)>>,
+}
+
+/// A checked testbed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Testbed {
+    /// The testbed file as given.
+    pub path: PathBuf,
+    pub id: String,
+    pub description: String,
+    pub seed: u64,
+    pub robot: RobotModel,
+    /// Nominal tool point along the flange z axis (mm).
+    pub tool_length_mm: f64,
+    pub base: BasePose,
+    pub errors: ErrorSizes,
+    pub sites_path: PathBuf,
+    pub sites: Vec<Site>,
+    pub phases: Vec<PhasePlan>,
+    pub peg: Option<PegPlan>,
+    /// The paper's numbers, copied into the dataset when given.
+    pub published: Option<PathBuf>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawTestbed {
+    testbed: RawHeader,
+    robot: RawRobot,
+    base: RawBase,
+    errors: RawErrors,
+    phase: Vec<RawPhase>,
+    peg: Option<RawPeg>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawHeader {
+    id: Spanned<String>,
+    description: String,
+    seed: u64,
+    sites: Spanned<String>,
+    published: Option<Spanned<String>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawRobot {
+    model: Spanned<String>,
+    tool_length_mm: Spanned<f64>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawBase {
+    x_mm: Spanned<f64>,
+    y_mm: Spanned<f64>,
+    z_mm: Spanned<f64>,
+    yaw_deg: Spanned<f64>,
+    tilt_x_deg: Option<Spanned<f64>>,
+    tilt_y_deg: Option<Spanned<f64>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawErrors {
+    joint_offset_rad: Spanned<f64>,
+    link_length_mm: Spanned<f64>,
+    twist_rad: Spanned<f64>,
+    tool_offset_mm: Spanned<f64>,
+    flatness_mm: Spanned<f64>,
+    seating_mm: Spanned<f64>,
+    encoder_rad: Spanned<f64>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawPhase {
+    name: Spanned<String>,
+    reps: Spanned<u32>,
+    sites: Option<Vec<Spanned<String>>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawPeg {
+    experiment: Spanned<String>,
+    reps: Spanned<u32>,
+    tolerance_actuation_mm: Spanned<f64>,
+    tolerance_orthogonal_mm: Spanned<f64>,
+    trial_noise_mm: Spanned<f64>,
+    match_successes: Option<BTreeMap<String, Spanned<u32>>>,
+}
+
+/// Builds errors that point into the testbed text.
+struct Locator<'a> {
+    path: &'a Path,
+    text: &'a str,
+}
+
+impl Locator<'_> {
+    fn line_column(&self, offset: usize) -> (usize, usize) {
+        let before = &self.text[..offset.min(self.text.len())];
+        let line = before.matches('\n').count() + 1;
+        let column = before.rsplit('\n').next().map_or(0, |tail| tail.chars().count()) + 1;
+        (line, column)
+    }
+
+    fn field(&self, span: Range<usize>, field: &str, expected: impl Into<String>) -> SimulateError {
+        let (line, column) = self.line_column(span.start);
+        SimulateError::Field {
+            path: self.path.to_path_buf(),
+            line,
+            column,
+            field: field.to_string(),
+            expected: expected.into(),
+        }
+    }
+
+    fn finite(&self, value: &Spanned<f64>, field: &str) -> Result<f64, SimulateError> {
+        let v = *value.get_ref();
+        if v.is_finite() { Ok(v) } else { Err(self.field(value.span(), field, format!("a finite number, found {v}"))) }
+    }
+
+    fn non_negative(&self, value: &Spanned<f64>, field: &str) -> Result<f64, SimulateError> {
+        let v = self.finite(value, field)?;
+        if v >= 0.0 { Ok(v) } else { Err(self.field(value.span(), field, format!("a standard deviation >= 0, found {v}"))) }
+    }
+
+    fn positive(&self, value: &Spanned<f64>, field: &str) -> Result<f64, SimulateError> {
+        let v = self.finite(value, field)?;
+        if v > 0.0 { Ok(v) } else { Err(self.field(value.span(), field, format!("a number > 0, found {v}"))) }
+    }
+
+    fn safe_text(&self, value: &Spanned<String>, field: &str) -> Result<String, SimulateError> {
+        let text = value.get_ref();
+        if is_safe_text(text) {
+            Ok(text.clone())
+        } else {
+            Err(self.field(value.span(), field, format!("a non-empty name without comma, quote or line break, not starting with = + - @, found {text:?}")))
+        }
+    }
+}
+
+/// Whether `text` can be a CSV cell as it is: non-empty, nothing to quote, nothing a
+/// spreadsheet would evaluate.
+pub fn is_safe_text(text: &str) -> bool {
+    !text.is_empty()
+        && text.trim() == text
+        && !text.chars().any(|c| matches!(c, ',' | '"' | '\n' | '\r'))
+        && !text.starts_with(['=', '+', '-', '@'])
+}
+
+impl Testbed {
+    /// Reads and checks a testbed file and its site file.
+    pub fn load(path: &Path) -> Result<Testbed, SimulateError> {
+        let text = std::fs::read_to_string(path).map_err(|source| SimulateError::Read { path: path.to_path_buf(), source })?;
+        Testbed::parse(&text, path)
+    }
+
+    /// Checks testbed text that was read from `path` (the site file is read relative to it).
+    pub fn parse(text: &str, path: &Path) -> Result<Testbed, SimulateError> {
+        let at = Locator { path, text };
+        let raw: RawTestbed = toml::from_str(text).map_err(|error| {
+            let (line, column) = at.line_column(error.span().map_or(0, |span| span.start));
+            SimulateError::Toml { path: path.to_path_buf(), line, column, message: error.message().trim().replace('\n', " ") }
+        })?;
+        let folder = path.parent().unwrap_or_else(|| Path::new(""));
+
+        let id = at.safe_text(&raw.testbed.id, "testbed.id")?;
+        let robot = match raw.robot.model.get_ref().as_str() {
+            "ur5" => RobotModel::Ur5,
+            other => return Err(at.field(raw.robot.model.span(), "robot.model", format!("one of \"ur5\", found {other:?}"))),
+        };
+        let tool_length_mm = at.finite(&raw.robot.tool_length_mm, "robot.tool_length_mm")?;
+        let optional_angle = |value: &Option<Spanned<f64>>, field: &str| value.as_ref().map_or(Ok(0.0), |v| at.finite(v, field));
+        let base = BasePose {
+            x_mm: at.finite(&raw.base.x_mm, "base.x_mm")?,
+            y_mm: at.finite(&raw.base.y_mm, "base.y_mm")?,
+            z_mm: at.finite(&raw.base.z_mm, "base.z_mm")?,
+            yaw_deg: at.finite(&raw.base.yaw_deg, "base.yaw_deg")?,
+            tilt_x_deg: optional_angle(&raw.base.tilt_x_deg, "base.tilt_x_deg")?,
+            tilt_y_deg: optional_angle(&raw.base.tilt_y_deg, "base.tilt_y_deg")?,
+        };
+        let e = &raw.errors;
+        let errors = ErrorSizes {
+            joint_offset_rad: at.non_negative(&e.joint_offset_rad, "errors.joint_offset_rad")?,
+            link_length_mm: at.non_negative(&e.link_length_mm, "errors.link_length_mm")?,
+            twist_rad: at.non_negative(&e.twist_rad, "errors.twist_rad")?,
+            tool_offset_mm: at.non_negative(&e.tool_offset_mm, "errors.tool_offset_mm")?,
+            flatness_mm: at.non_negative(&e.flatness_mm, "errors.flatness_mm")?,
+            seating_mm: at.non_negative(&e.seating_mm, "errors.seating_mm")?,
+            encoder_rad: at.non_negative(&e.encoder_rad, "errors.encoder_rad")?,
+        };
+
+        let sites_path = folder.join(raw.testbed.sites.get_ref());
+        let sites = read_sites(&sites_path)?;
+        let site_ids: BTreeSet<&str> = sites.iter().map(|s| s.id.as_str()).collect();
+
+        if raw.phase.is_empty() {
+            return Err(SimulateError::Field { path: path.to_path_buf(), line: 1, column: 1, field: "phase".into(), expected: "at least one [[phase]] table".into() });
+        }
+        let mut phases: Vec<PhasePlan> = Vec::new();
+        for phase in &raw.phase {
+            let name = at.safe_text(&phase.name, "phase.name")?;
+            if phases.iter().any(|p| p.name == name) {
+                return Err(at.field(phase.name.span(), "phase.name", format!("a phase name used once, found {name:?} twice")));
+            }
+            let reps = *phase.reps.get_ref();
+            if reps == 0 {
+                return Err(at.field(phase.reps.span(), "phase.reps", "a positive number of reps"));
+            }
+            let chosen = match &phase.sites {
+                None => sites.iter().map(|s| s.id.clone()).collect(),
+                Some(listed) => {
+                    let mut chosen = BTreeSet::new();
+                    for site in listed {
+                        if !site_ids.contains(site.get_ref().as_str()) {
+                            return Err(at.field(site.span(), "phase.sites", format!("a site of {}, found {:?}", sites_path.display(), site.get_ref())));
+                        }
+                        if !chosen.insert(site.get_ref().as_str()) {
+                            return Err(at.field(site.span(), "phase.sites", format!("each site once, found {:?} twice", site.get_ref())));
+                        }
+                    }
+                    if chosen.is_empty() {
+                        return Err(at.field(phase.name.span(), "phase.sites", "at least one site (omit `sites` for all)"));
+                    }
+                    sites.iter().filter(|s| chosen.contains(s.id.as_str())).map(|s| s.id.clone()).collect()
+                }
+            };
+            phases.push(PhasePlan { name, reps, sites: chosen });
+        }
+
+        let peg = raw.peg.as_ref().map(|peg| check_peg(&at, peg, folder, sites.len())).transpose()?;
+        Ok(Testbed {
+            path: path.to_path_buf(),
+            id,
+            description: raw.testbed.description.clone(),
+            seed: raw.testbed.seed,
+            robot,
+            tool_length_mm,
+            base,
+            errors,
+            sites_path,
+            sites,
+            phases,
+            peg,
+            published: raw.testbed.published.as_ref().map(|p| folder.join(p.get_ref())),
+        })
+    }
+}
+
+fn check_peg(at: &Locator, peg: &RawPeg, folder: &Path, site_count: usize) -> Result<PegPlan, SimulateError> {
+    let reps = *peg.reps.get_ref();
+    if reps == 0 {
+        return Err(at.field(peg.reps.span(), "peg.reps", "a positive number of reps"));
+    }
+    let trials = site_count as u64 * super::peg::ROTATIONS_DEG.len() as u64 * u64::from(reps);
+    let match_successes = match &peg.match_successes {
+        None => None,
+        Some(counts) => {
+            let mut checked = Vec::new();
+            for (variant, count) in counts {
+                if !is_safe_text(variant) {
+                    return Err(at.field(count.span(), "peg.match_successes", format!("a variant id without comma, quote or line break, not starting with = + - @, found {variant:?}")));
+                }
+                if u64::from(*count.get_ref()) > trials {
+                    return Err(at.field(
+                        count.span(),
+                        &format!("peg.match_successes.{variant}"),
+                        format!("at most {trials} successes (sites x 2 rotations x reps), found {}", count.get_ref()),
+                    ));
+                }
+                checked.push((variant.clone(), *count.get_ref()));
+            }
+            Some(checked)
+        }
+    };
+    Ok(PegPlan {
+        experiment: folder.join(peg.experiment.get_ref()),
+        reps,
+        tolerance_actuation_mm: at.positive(&peg.tolerance_actuation_mm, "peg.tolerance_actuation_mm")?,
+        tolerance_orthogonal_mm: at.positive(&peg.tolerance_orthogonal_mm, "peg.tolerance_orthogonal_mm")?,
+        trial_noise_mm: at.non_negative(&peg.trial_noise_mm, "peg.trial_noise_mm")?,
+        match_successes,
+    })
+}
+
+/// Reads a site file: CSV with a header naming `site,x_mm,y_mm,z_mm` (in any order; other
+/// columns are ignored), one site per line.
+pub fn read_sites(path: &Path) -> Result<Vec<Site>, SimulateError> {
+    let text = std::fs::read_to_string(path).map_err(|source| SimulateError::Read { path: path.to_path_buf(), source })?;
+    let row_error = |line: usize, field: &str, expected: String| SimulateError::SiteFile { path: path.to_path_buf(), line, field: field.to_string(), expected };
+    let mut lines = text.strip_prefix('\u{feff}').unwrap_or(&text).lines().enumerate().map(|(i, l)| (i + 1, l.trim_end_matches('\r')));
+    let Some((_, header)) = lines.next() else {
+        return Err(row_error(1, "header", "a header row `site,x_mm,y_mm,z_mm`".into()));
+    };
+    let columns: Vec<&str> = header.split(',').map(str::trim).collect();
+    let column = |name: &str| columns.iter().position(|c| *c == name).ok_or_else(|| row_error(1, name, format!("a column named `{name}` in the header")));
+    let (site_at, x_at, y_at, z_at) = (column("site")?, column("x_mm")?, column("y_mm")?, column("z_mm")?);
+
+    let mut sites: Vec<Site> = Vec::new();
+    for (line, row) in lines {
+        if row.trim().is_empty() {
+            continue;
+        }
+        let cells: Vec<&str> = row.split(',').map(str::trim).collect();
+        if cells.len() != columns.len() {
+            return Err(row_error(line, "row", format!("{} cells like the header, found {}", columns.len(), cells.len())));
+        }
+        let id = cells[site_at];
+        if !is_safe_text(id) {
+            return Err(row_error(line, "site", format!("a non-empty id without quote, not starting with = + - @, found {id:?}")));
+        }
+        if sites.iter().any(|s| s.id == id) {
+            return Err(row_error(line, "site", format!("a unique id, found {id:?} again")));
+        }
+        let number = |at: usize, field: &str| match cells[at].parse::<f64>() {
+            Ok(v) if v.is_finite() => Ok(v),
+            _ => Err(row_error(line, field, format!("a finite number in mm, found {:?}", cells[at]))),
+        };
+        let position = Vector3::new(number(x_at, "x_mm")?, number(y_at, "y_mm")?, number(z_at, "z_mm")?);
+        sites.push(Site { id: id.to_string(), position });
+    }
+    if sites.is_empty() {
+        return Err(row_error(2, "site", "at least one site row".into()));
+    }
+    Ok(sites)
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+
+    pub const SITES: &str = "site,x_mm,y_mm,z_mm\nA,0,0,0\nB,200,0,0\nC,0,150,0\nD,200,150,0\n";
+
+    pub const TESTBED: &str = r#"
+[testbed]
+id = "tiny"
+description = "four sites"
+seed = 7
+sites = "sites.csv"
+
+[robot]
+model = "ur5"
+tool_length_mm = 150.0
+
+[base]
+x_mm = 100.0
+y_mm = 650.0
+z_mm = 0.0
+yaw_deg = -90.0
+
+[errors]
+joint_offset_rad = 0.00035
+link_length_mm = 0.2
+twist_rad = 0.00035
+tool_offset_mm = 0.1
+flatness_mm = 0.03
+seating_mm = 0.08
+encoder_rad = 0.00002
+
+[[phase]]
+name = "registration"
+reps = 2
+sites = ["C", "A", "B"]
+
+[[phase]]
+name = "verification"
+reps = 3
+
+[peg]
+experiment = "tiny.toml"
+reps = 2
+tolerance_actuation_mm = 0.8
+tolerance_orthogonal_mm = 1.2
+trial_noise_mm = 0.1
+"#;
+
+    /// Writes a testbed and its site file into a fresh folder and loads it.
+    pub fn load_text(testbed: &str, sites: &str) -> (tempfile::TempDir, Result<Testbed, SimulateError>) {
+        let folder = tempfile::tempdir().unwrap();
+        std::fs::write(folder.path().join("sites.csv"), sites).unwrap();
+        let path = folder.path().join("testbed.toml");
+        std::fs::write(&path, testbed).unwrap();
+        let loaded = Testbed::load(&path);
+        (folder, loaded)
+    }
+
+    fn error_of(testbed: &str) -> String {
+        load_text(testbed, SITES).1.unwrap_err().to_string()
+    }
+
+    #[test]
+    fn a_valid_testbed_loads_with_phases_in_site_order() {
+        let (folder, testbed) = load_text(TESTBED, SITES);
+        let testbed = testbed.unwrap();
+        assert_eq!(testbed.robot, RobotModel::Ur5);
+        assert_eq!(testbed.sites.len(), 4);
+        assert_eq!(testbed.phases[0].sites, ["A", "B", "C"]);
+        assert_eq!(testbed.phases[1].sites, ["A", "B", "C", "D"]);
+        assert_eq!(testbed.base.tilt_x_deg, 0.0);
+        let peg = testbed.peg.unwrap();
+        assert_eq!(peg.experiment, folder.path().join("tiny.toml"));
+        assert_eq!(peg.match_successes, None);
+    }
+
+    #[test]
+    fn unknown_robot_is_an_error_with_position() {
+        let message = error_of(&TESTBED.replace("model = \"ur5\"", "model = \"ur10\""));
+        assert!(message.contains("testbed.toml:9:9: field `robot.model`: expected one of \"ur5\", found \"ur10\""), "{message}");
+    }
+
+    #[test]
+    fn negative_noise_is_an_error() {
+        let message = error_of(&TESTBED.replace("seating_mm = 0.08", "seating_mm = -0.08"));
+        assert!(message.contains("field `errors.seating_mm`: expected a standard deviation >= 0, found -0.08"), "{message}");
+        assert!(message.contains(":24:14:"), "{message}");
+    }
+
+    #[test]
+    fn nan_is_an_error() {
+        let message = error_of(&TESTBED.replace("x_mm = 100.0", "x_mm = nan"));
+        assert!(message.contains("field `base.x_mm`: expected a finite number"), "{message}");
+    }
+
+    #[test]
+    fn unknown_key_is_an_error_with_line() {
+        let message = error_of(&TESTBED.replace("yaw_deg = -90.0", "yaw_deg = -90.0\nroll_deg = 1.0"));
+        assert!(message.contains("testbed.toml:17:1: unknown field `roll_deg`"), "{message}");
+    }
+
+    #[test]
+    fn unknown_and_repeated_sites_are_errors() {
+        let message = error_of(&TESTBED.replace("[\"C\", \"A\", \"B\"]", "[\"C\", \"Z\"]"));
+        assert!(message.contains("field `phase.sites`: expected a site of") && message.contains("found \"Z\""), "{message}");
+        let message = error_of(&TESTBED.replace("[\"C\", \"A\", \"B\"]", "[\"C\", \"C\"]"));
+        assert!(message.contains("each site once, found \"C\" twice"), "{message}");
+    }
+
+    #[test]
+    fn match_count_above_the_trials_is_an_error() {
+        let text = format!("{TESTBED}match_successes = {{ small-3pt = 16, large-3pt = 17 }}\n");
+        let message = error_of(&text);
+        assert!(message.contains("field `peg.match_successes.large-3pt`: expected at most 16 successes"), "{message}");
+    }
+
+    #[test]
+    fn site_file_errors_name_the_line_and_field() {
+        let (_, loaded) = load_text(TESTBED, "site,x_mm,y_mm,z_mm\nA,0,0,0\nB,abc,0,0\n");
+        assert!(loaded.unwrap_err().to_string().ends_with("sites.csv: line 3: field `x_mm`: expected a finite number in mm, found \"abc\""));
+        let (_, loaded) = load_text(TESTBED, "site,x_mm,y_mm\nA,0,0\n");
+        assert!(loaded.unwrap_err().to_string().contains("line 1: field `z_mm`: expected a column named `z_mm`"));
+        let (_, loaded) = load_text(TESTBED, "site,x_mm,y_mm,z_mm\nA,0,0,0\nA,1,0,0\n");
+        assert!(loaded.unwrap_err().to_string().contains("line 3: field `site`: expected a unique id, found \"A\" again"));
+        let (_, loaded) = load_text(TESTBED, "site,x_mm,y_mm,z_mm\n=cmd,0,0,0\n");
+        assert!(loaded.unwrap_err().to_string().contains("line 2: field `site`"));
+    }
+
+    #[test]
+    fn a_missing_site_file_names_the_path() {
+        let message = error_of(&TESTBED.replace("sites = \"sites.csv\"", "sites = \"nowhere.csv\""));
+        assert!(message.starts_with("cannot read ") && message.contains("nowhere.csv"), "{message}");
+    }
+}

@@ -1,0 +1,295 @@
+//! Writes a simulated dataset folder in the SPEC §2 format: `sites.csv`, `seatings.csv`,
+//! `peg_trials.csv` (when there are trials), `dataset.toml`, `README.md` and a copy of the
+//! published numbers when the testbed names them. Numbers have fixed formatting so the
+//! files are byte-stable. Everything goes into a temporary sibling folder that is renamed
+//! into place at the end, so an error never leaves a half-written dataset.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use super::error::SimulateError;
+use super::testbed::{is_safe_text, Testbed};
+use super::SimulatedSeatings;
+use crate::data::model::{Generator, PegTrial, Provenance, Source};
+
+/// `{:.6}` without a negative zero.
+fn mm(value: f64) -> String {
+    fixed(value, 6)
+}
+
+/// `{:.9}` without a negative zero.
+fn rad(value: f64) -> String {
+    fixed(value, 9)
+}
+
+fn fixed(value: f64, decimals: usize) -> String {
+    let text = format!("{value:.decimals$}");
+    match text.strip_prefix('-') {
+        Some(rest) if rest.chars().all(|c| c == '0' || c == '.') => rest.to_string(),
+        _ => text,
+    }
+}
+
+fn checked<'a>(what: &'static str, value: &'a str) -> Result<&'a str, SimulateError> {
+    if is_safe_text(value) { Ok(value) } else { Err(SimulateError::UnsafeText { what, value: value.to_string() }) }
+}
+
+pub fn sites_csv(seatings: &SimulatedSeatings) -> Result<String, SimulateError> {
+    let mut out = String::from("site,x_mm,y_mm,z_mm\n");
+    for site in &seatings.sites {
+        let p = site.position;
+        let _ = writeln!(out, "{},{},{},{}", checked("site id", &site.id)?, mm(p.x), mm(p.y), mm(p.z));
+    }
+    Ok(out)
+}
+
+pub fn seatings_csv(seatings: &SimulatedSeatings) -> Result<String, SimulateError> {
+    let mut out = String::from("phase,site,rep,x_mm,y_mm,z_mm,rx_rad,ry_rad,rz_rad\n");
+    for s in &seatings.seatings {
+        let p = s.position;
+        let angles = match s.orientation {
+            Some(o) => format!("{},{},{}", rad(o.x), rad(o.y), rad(o.z)),
+            None => ",,".to_string(),
+        };
+        let _ = writeln!(out, "{},{},{},{},{},{},{}", checked("phase", &s.phase)?, checked("site id", &s.site)?, s.rep, mm(p.x), mm(p.y), mm(p.z), angles);
+    }
+    Ok(out)
+}
+
+pub fn peg_trials_csv(trials: &[PegTrial]) -> Result<String, SimulateError> {
+    let mut out = String::from("variant,site,rotation_deg,rep,success,peak_force_n\n");
+    for t in trials {
+        let force = t.peak_force_n.map_or(String::new(), |f| fixed(f, 3));
+        let _ = writeln!(
+            out,
+            "{},{},{},{},{},{}",
+            checked("variant id", &t.variant)?,
+            checked("site id", &t.site)?,
+            t.rotation_deg,
+            t.rep,
+            u8::from(t.success),
+            force
+        );
+    }
+    Ok(out)
+}
+
+/// The provenance of the dataset written to `out` from `testbed`.
+pub fn provenance(testbed: &Testbed, out: &Path, peg: Option<&[PegTrial]>) -> Provenance {
+    let reconstructed = peg.is_some() && testbed.peg.as_ref().is_some_and(|p| p.match_successes.is_some());
+    let mut notes = vec![format!(
+        "Seatings simulated: a {} with drawn kinematic errors (sd: joint offsets {} rad, lengths {} mm, twists {} rad, tool point {} mm) seats a stylus at each site; the controller reports nominal forward kinematics (breadboard flatness sd {} mm, seating noise sd {} mm, encoder noise sd {} rad).",
+        testbed.robot.as_str(),
+        testbed.errors.joint_offset_rad,
+        testbed.errors.link_length_mm,
+        testbed.errors.twist_rad,
+        testbed.errors.tool_offset_mm,
+        testbed.errors.flatness_mm,
+        testbed.errors.seating_mm,
+        testbed.errors.encoder_rad
+    )];
+    if let (Some(plan), Some(_)) = (&testbed.peg, peg) {
+        notes.push(format!(
+            "Peg trials: misalignment = the variant's registration error at the site + trial noise (sd {} mm), capture tolerance {} mm along the gripper's actuation axis and {} mm across it (0 and 90 degrees swap the axes).",
+            plan.trial_noise_mm, plan.tolerance_actuation_mm, plan.tolerance_orthogonal_mm
+        ));
+        if let Some(counts) = &plan.match_successes {
+            let listed: Vec<String> = counts.iter().map(|(v, c)| format!("{v} = {c}")).collect();
+            notes.push(format!(
+                "Peg outcomes reconstructed: each variant's success count is fixed to the count the paper's Table III PS implies ({}); the trials that fail are the ones with the largest simulated normalised misalignment.",
+                listed.join(", ")
+            ));
+        }
+    }
+    Provenance {
+        source: Source::Simulated,
+        description: testbed.description.clone(),
+        peg_trials_source: match (peg, reconstructed) {
+            (None, _) => None,
+            (Some(_), true) => Some(Source::Reconstructed),
+            (Some(_), false) => Some(Source::Simulated),
+        },
+        generator: Some(Generator {
+            command: format!("regpipe simulate {} --out {}", testbed.path.display(), out.display()),
+            input: testbed.path.display().to_string(),
+            seed: testbed.seed,
+            version: Some(env!("CARGO_PKG_VERSION").to_string()),
+        }),
+        notes,
+    }
+}
+
+/// `dataset.toml`: the provenance as TOML (read back by `toml::from_str::<Provenance>`).
+pub fn provenance_toml(provenance: &Provenance) -> String {
+    let mut out = String::new();
+    let _ = writeln!(out, "source = {}", toml_string(provenance.source.as_str()));
+    let _ = writeln!(out, "description = {}", toml_string(&provenance.description));
+    if let Some(source) = provenance.peg_trials_source {
+        let _ = writeln!(out, "peg_trials_source = {}", toml_string(source.as_str()));
+    }
+    if !provenance.notes.is_empty() {
+        out.push_str("notes = [\n");
+        for note in &provenance.notes {
+            let _ = writeln!(out, "    {},", toml_string(note));
+        }
+        out.push_str("]\n");
+    }
+    if let Some(generator) = &provenance.generator {
+        out.push_str("\n[generator]\n");
+        let _ = writeln!(out, "command = {}", toml_string(&generator.command));
+        let _ = writeln!(out, "input = {}", toml_string(&generator.input));
+        let _ = writeln!(out, "seed = {}", generator.seed);
+        if let Some(version) = &generator.version {
+            let _ = writeln!(out, "version = {}", toml_string(version));
+        }
+    }
+    out
+}
+
+/// A TOML basic string.
+fn toml_string(text: &str) -> String {
+    let mut out = String::from("\"");
+    for c in text.chars() {
+        match c {
+            '"' => out.push_str("\\\""),
+            '\\' => out.push_str("\\\\"),
+            '\n' => out.push_str("\\n"),
+            '\t' => out.push_str("\\t"),
+            '\r' => out.push_str("\\r"),
+            c if c.is_control() => {
+                let _ = write!(out, "\\u{:04X}", c as u32);
+            }
+            c => out.push(c),
+        }
+    }
+    out.push('"');
+    out
+}
+
+/// `README.md`: the provenance in words.
+pub fn readme(testbed: &Testbed, provenance: &Provenance, seatings: &SimulatedSeatings, peg: Option<&[PegTrial]>) -> String {
+    let mut out = format!("# {}: simulated dataset\n\n", testbed.id);
+    let _ = writeln!(out, "{}\n", testbed.description);
+    out.push_str(
+        "**These numbers are not measurements.** The seatings were produced by regpipe's testbed \
+         simulator: a robot arm whose true kinematics (joint offsets, link lengths, twists, tool point) \
+         differ from nominal by drawn errors stands at a fixed pose beside the breadboard and seats its \
+         stylus at every site; the robot reports the nominal forward kinematics of the joint angles it \
+         reads, as a real controller does.\n\n",
+    );
+    let phases: Vec<String> = testbed.phases.iter().map(|p| format!("`{}` ({} reps at {} sites)", p.name, p.reps, p.sites.len())).collect();
+    let _ = writeln!(out, "- `sites.csv`: {} sites (frame N, mm).", seatings.sites.len());
+    let _ = writeln!(out, "- `seatings.csv`: {} robot readings (frame R, mm; orientation Euler ZYX, rad): {}.", seatings.seatings.len(), phases.join(", "));
+    if let Some(trials) = peg {
+        let _ = writeln!(out, "- `peg_trials.csv`: {} one-shot peg-in-hole trials (peak force not modelled: empty).", trials.len());
+    }
+    if testbed.published.is_some() {
+        out.push_str("- `published.toml`: the paper's printed numbers, for comparison.\n");
+    }
+    out.push_str("- `dataset.toml`: the same provenance, machine-readable.\n\n## How it was made\n\n");
+    for note in &provenance.notes {
+        let _ = writeln!(out, "- {note}");
+    }
+    if let Some(generator) = &provenance.generator {
+        let _ = write!(out, "\nRegenerate it exactly with\n\n```\n{}\n```\n\n(seed {}, input `{}`).\n", generator.command, generator.seed, generator.input);
+    }
+    out
+}
+
+/// Writes the dataset into `out`, replacing a previous one only once everything is written.
+pub fn write_dataset(out: &Path, testbed: &Testbed, seatings: &SimulatedSeatings, peg: Option<&[PegTrial]>) -> Result<(), SimulateError> {
+    let provenance = provenance(testbed, out, peg);
+    let mut files: Vec<(&str, Vec<u8>)> = vec![
+        ("sites.csv", sites_csv(seatings)?.into_bytes()),
+        ("seatings.csv", seatings_csv(seatings)?.into_bytes()),
+    ];
+    if let Some(trials) = peg {
+        files.push(("peg_trials.csv", peg_trials_csv(trials)?.into_bytes()));
+    }
+    files.push(("dataset.toml", provenance_toml(&provenance).into_bytes()));
+    files.push(("README.md", readme(testbed, &provenance, seatings, peg).into_bytes()));
+    if let Some(published) = &testbed.published {
+        let bytes = std::fs::read(published).map_err(|source| SimulateError::Read { path: published.clone(), source })?;
+        files.push(("published.toml", bytes));
+    }
+
+    let staging = sibling(out, "partial");
+    let result = write_files(&staging, &files).and_then(|()| swap_into_place(&staging, out));
+    if result.is_err() {
+        let _ = std::fs::remove_dir_all(&staging);
+    }
+    result
+}
+
+/// `.<name>.<suffix>` beside `out`.
+fn sibling(out: &Path, suffix: &str) -> PathBuf {
+    let name = out.file_name().map_or_else(|| "dataset".into(), |n| n.to_string_lossy().into_owned());
+    out.with_file_name(format!(".{name}.{suffix}"))
+}
+
+fn write_files(staging: &Path, files: &[(&str, Vec<u8>)]) -> Result<(), SimulateError> {
+    let io = |path: &Path| {
+        let path = path.to_path_buf();
+        move |source| SimulateError::Write { path, source }
+    };
+    if staging.exists() {
+        std::fs::remove_dir_all(staging).map_err(io(staging))?;
+    }
+    std::fs::create_dir_all(staging).map_err(io(staging))?;
+    for (name, bytes) in files {
+        let path = staging.join(name);
+        std::fs::write(&path, bytes).map_err(io(&path))?;
+    }
+    Ok(())
+}
+
+/// Moves a previous dataset aside, the new one in, then drops the old one.
+fn swap_into_place(staging: &Path, out: &Path) -> Result<(), SimulateError> {
+    let io = |path: &Path| {
+        let path = path.to_path_buf();
+        move |source| SimulateError::Write { path, source }
+    };
+    let previous = sibling(out, "previous");
+    if previous.exists() {
+        std::fs::remove_dir_all(&previous).map_err(io(&previous))?;
+    }
+    let had_previous = out.exists();
+    if had_previous {
+        std::fs::rename(out, &previous).map_err(io(out))?;
+    }
+    if let Err(source) = std::fs::rename(staging, out) {
+        if had_previous {
+            let _ = std::fs::rename(&previous, out);
+        }
+        return Err(SimulateError::Write { path: out.to_path_buf(), source });
+    }
+    if had_previous {
+        std::fs::remove_dir_all(&previous).map_err(io(&previous))?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fixed_formatting_has_no_negative_zero() {
+        assert_eq!(mm(-0.0000001), "0.000000");
+        assert_eq!(mm(-1.5), "-1.500000");
+        assert_eq!(rad(std::f64::consts::PI), "3.141592654");
+    }
+
+    #[test]
+    fn provenance_toml_reads_back_equal() {
+        let provenance = Provenance {
+            source: Source::Simulated,
+            description: "quote \" backslash \\ newline \n tab \t".into(),
+            peg_trials_source: Some(Source::Reconstructed),
+            generator: Some(Generator { command: "regpipe simulate a.toml --out b".into(), input: "a.toml".into(), seed: 2018, version: Some("0.1.0".into()) }),
+            notes: vec!["one".into(), "two \u{1}".into()],
+        };
+        let back: Provenance = toml::from_str(&provenance_toml(&provenance)).unwrap();
+        assert_eq!(back, provenance);
+    }
+}
