@@ -58,3 +58,194 @@ pub fn simulate_peg_trials(testbed: &Testbed, site_errors: &[SiteError]) -> Resu
 pub fn peg_trials(testbed: &Testbed, site_errors: &[SiteError]) -> Result<Vec<PegTrial>, SimulateError> {
     Ok(simulate_peg_trials(testbed, site_errors)?.into_iter().map(|t| t.trial).collect())
 }
+
+#[cfg(test)]
+mod tests {
+    use std::path::Path;
+
+    use nalgebra::{Point3, Vector3};
+
+    use super::testbed::tests::{load_text, SITES, TESTBED};
+    use super::*;
+
+    const TASE2018: &str = "experiments/tase2018-testbed.toml";
+
+    fn tase2018() -> Testbed {
+        Testbed::load(Path::new(TASE2018)).unwrap()
+    }
+
+    fn without_errors(mut testbed: Testbed) -> Testbed {
+        testbed.errors = testbed::ErrorSizes {
+            joint_offset_rad: 0.0,
+            link_length_mm: 0.0,
+            twist_rad: 0.0,
+            tool_offset_mm: 0.0,
+            flatness_mm: 0.0,
+            seating_mm: 0.0,
+            encoder_rad: 0.0,
+        };
+        testbed
+    }
+
+    #[test]
+    fn forward_and_inverse_round_trip_over_the_whole_layout() {
+        let testbed = tase2018();
+        let arm = simulate_seatings(&without_errors(testbed.clone())).unwrap().arm;
+        let n_to_r = arm.base_in_n.inverse();
+        for site in &testbed.sites {
+            let tip = (n_to_r * Point3::from(site.position)).coords;
+            let q = arm.nominal.solve_vertical(&tip, tip.y.atan2(tip.x)).unwrap();
+            assert!((arm.nominal.tip(&q) - tip).norm() < 1e-9, "site {}", site.id);
+            let axis = n_to_r.rotation * -Vector3::z();
+            let solution = arm.nominal.solve_numeric(&tip, &axis, q).unwrap();
+            assert!((arm.nominal.tip(&solution.joints) - tip).norm() < 1e-9, "site {}", site.id);
+        }
+    }
+
+    #[test]
+    fn all_tase2018_and_crpi_sites_are_reachable_with_the_default_errors() {
+        let seatings = simulate_seatings(&tase2018()).unwrap();
+        assert_eq!(seatings.seatings.len(), 7 * 5 + 16 * 5);
+        let crpi = Testbed::load(Path::new("experiments/crpi-ur5-testbed.toml")).unwrap();
+        assert_eq!(simulate_seatings(&crpi).unwrap().seatings.len(), 100);
+    }
+
+    #[test]
+    fn an_unreachable_site_is_an_error_naming_it() {
+        let sites = format!("{SITES}FAR,2500,0,0\n");
+        let (_, testbed) = load_text(TESTBED, &sites);
+        let message = simulate_seatings(&testbed.unwrap()).unwrap_err().to_string();
+        assert!(message.starts_with("site FAR is unreachable by the nominal arm: shoulder to wrist is"), "{message}");
+    }
+
+    #[test]
+    fn same_seed_gives_identical_seatings() {
+        let testbed = tase2018();
+        let a = simulate_seatings(&testbed).unwrap();
+        assert_eq!(a, simulate_seatings(&testbed).unwrap());
+        let mut other = testbed.clone();
+        other.seed += 1;
+        assert_ne!(a.seatings, simulate_seatings(&other).unwrap().seatings);
+    }
+
+    #[test]
+    fn without_errors_readings_are_nominal_kinematics_of_the_nominal_inverse() {
+        let mut testbed = without_errors(tase2018());
+        testbed.base.tilt_x_deg = 0.0;
+        testbed.base.tilt_y_deg = 0.0;
+        let simulated = simulate_seatings(&testbed).unwrap();
+        let arm = &simulated.arm;
+        let n_to_r = arm.base_in_n.inverse();
+        for seating in &simulated.seatings {
+            let site = testbed.sites.iter().find(|s| s.id == seating.site).unwrap();
+            let tip = (n_to_r * Point3::from(site.position)).coords;
+            let q = arm.nominal.solve_vertical(&tip, tip.y.atan2(tip.x)).unwrap();
+            assert_eq!(seating.position, arm.nominal.tip(&q));
+            // ... so the readings are a rigid image of N.
+            let back = arm.base_in_n * Point3::from(seating.position);
+            assert!((back.coords - site.position).norm() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn a_tilted_base_without_errors_still_reads_a_rigid_image() {
+        let testbed = without_errors(tase2018());
+        assert!(testbed.base.tilt_x_deg != 0.0);
+        let simulated = simulate_seatings(&testbed).unwrap();
+        for seating in &simulated.seatings {
+            let site = testbed.sites.iter().find(|s| s.id == seating.site).unwrap();
+            let back = simulated.arm.base_in_n * Point3::from(seating.position);
+            assert!((back.coords - site.position).norm() < 1e-9, "site {}", site.id);
+        }
+    }
+
+    #[test]
+    fn seating_scatter_is_like_the_real_data() {
+        // The real crpi-ur5 scatter is 0.04-0.16 mm per axis (sd over 10 reps).
+        let crpi = Testbed::load(Path::new("experiments/crpi-ur5-testbed.toml")).unwrap();
+        let simulated = simulate_seatings(&crpi).unwrap();
+        let mut sds = Vec::new();
+        for site in &simulated.sites {
+            let readings: Vec<Vector3<f64>> = simulated.seatings.iter().filter(|s| s.site == site.id).map(|s| s.position).collect();
+            let mean = readings.iter().sum::<Vector3<f64>>() / readings.len() as f64;
+            for axis in 0..3 {
+                let variance = readings.iter().map(|p| (p[axis] - mean[axis]).powi(2)).sum::<f64>() / (readings.len() - 1) as f64;
+                sds.push(variance.sqrt());
+            }
+        }
+        sds.sort_by(f64::total_cmp);
+        let median = sds[sds.len() / 2];
+        assert!((0.06..=0.10).contains(&median), "median sd {median}");
+        assert!(sds[0] > 0.02 && sds[sds.len() - 1] < 0.2, "sd range {} .. {}", sds[0], sds[sds.len() - 1]);
+    }
+
+    #[test]
+    fn peg_trials_need_a_peg_plan() {
+        let mut testbed = tase2018();
+        testbed.peg = None;
+        assert!(peg_trials(&testbed, &[]).unwrap_err().to_string().contains("has no [peg] table"));
+    }
+
+    #[test]
+    fn the_tase2018_peg_plan_reconstructs_the_paper_counts() {
+        let testbed = tase2018();
+        let counts = testbed.peg.as_ref().unwrap().match_successes.clone().unwrap();
+        let errors: Vec<SiteError> = counts
+            .iter()
+            .enumerate()
+            .flat_map(|(v, (variant, _))| {
+                testbed.sites.iter().map(move |site| SiteError {
+                    variant: variant.clone(),
+                    site: site.id.clone(),
+                    error_n: Vector3::new(0.1 * v as f64, site.position.x / 1000.0, 0.0),
+                })
+            })
+            .collect();
+        let trials = peg_trials(&testbed, &errors).unwrap();
+        assert_eq!(trials.len(), 7 * 16 * 2 * 5);
+        for (variant, count) in &counts {
+            let successes = trials.iter().filter(|t| &t.variant == variant && t.success).count();
+            assert_eq!(successes, *count as usize, "{variant}");
+        }
+    }
+
+    #[test]
+    fn a_written_dataset_is_complete_and_byte_stable() {
+        let (folder, testbed) = load_text(TESTBED, SITES);
+        let testbed = testbed.unwrap();
+        let simulated = simulate_seatings(&testbed).unwrap();
+        let errors: Vec<SiteError> = testbed.sites.iter().map(|s| SiteError { variant: "v".into(), site: s.id.clone(), error_n: Vector3::new(0.3, 0.2, 0.0) }).collect();
+        let trials = peg_trials(&testbed, &errors).unwrap();
+        let out = folder.path().join("dataset");
+        write_dataset(&out, &testbed, &simulated, Some(&trials)).unwrap();
+        let read = |name: &str| std::fs::read_to_string(out.join(name)).unwrap();
+        let first: Vec<String> = ["sites.csv", "seatings.csv", "peg_trials.csv", "dataset.toml", "README.md"].map(read).into();
+        assert!(first[1].starts_with("phase,site,rep,x_mm,y_mm,z_mm,rx_rad,ry_rad,rz_rad\nregistration,A,1,"));
+        assert_eq!(first[1].lines().count(), 1 + 3 * 2 + 4 * 3);
+        assert!(first[2].starts_with("variant,site,rotation_deg,rep,success,peak_force_n\nv,A,0,1,1,\n"));
+        let provenance: crate::data::model::Provenance = toml::from_str(&first[3]).unwrap();
+        assert_eq!(provenance.source, crate::data::model::Source::Simulated);
+        assert_eq!(provenance.peg_trials_source, Some(crate::data::model::Source::Simulated));
+        assert_eq!(provenance.generator.unwrap().seed, 7);
+        assert!(first[4].contains("regpipe simulate"));
+
+        write_dataset(&out, &testbed, &simulated, Some(&trials)).unwrap();
+        let second: Vec<String> = ["sites.csv", "seatings.csv", "peg_trials.csv", "dataset.toml", "README.md"].map(read).into();
+        assert_eq!(first, second);
+        let leftovers: Vec<_> = std::fs::read_dir(folder.path()).unwrap().map(|e| e.unwrap().file_name()).filter(|n| n.to_string_lossy().starts_with(".dataset")).collect();
+        assert!(leftovers.is_empty(), "{leftovers:?}");
+    }
+
+    #[test]
+    fn a_failed_write_leaves_nothing_behind() {
+        let (folder, testbed) = load_text(TESTBED, SITES);
+        let mut testbed = testbed.unwrap();
+        testbed.published = Some(folder.path().join("missing-published.toml"));
+        let simulated = simulate_seatings(&testbed).unwrap();
+        let out = folder.path().join("dataset");
+        let message = write_dataset(&out, &testbed, &simulated, None).unwrap_err().to_string();
+        assert!(message.contains("missing-published.toml"), "{message}");
+        assert!(!out.exists());
+        assert_eq!(std::fs::read_dir(folder.path()).unwrap().count(), 2);
+    }
+}
