@@ -41,22 +41,49 @@ pub fn nominal_arm(testbed: &Testbed) -> DhArm {
 
 /// Draws the true arm and seats it at every site of every phase.
 pub fn simulate_seatings(testbed: &Testbed) -> Result<SimulatedSeatings, SimulateError> {
-    let arm = TrueArm::draw(&nominal_arm(testbed), &testbed.base, &testbed.errors, testbed.seed);
-    let seatings = seating::simulate(&arm, &testbed.sites, &testbed.phases, &testbed.errors, testbed.seed)?;
-    Ok(SimulatedSeatings { sites: testbed.sites.clone(), seatings, arm })
+    let arm = TrueArm::draw(
+        &nominal_arm(testbed),
+        &testbed.base,
+        &testbed.errors,
+        testbed.seed,
+    );
+    let seatings = seating::simulate(
+        &arm,
+        &testbed.sites,
+        &testbed.phases,
+        &testbed.errors,
+        testbed.seed,
+    )?;
+    Ok(SimulatedSeatings {
+        sites: testbed.sites.clone(),
+        seatings,
+        arm,
+    })
 }
 
 /// The peg trials of the testbed's `[peg]` plan, with the misalignment behind each.
-pub fn simulate_peg_trials(testbed: &Testbed, site_errors: &[SiteError]) -> Result<Vec<SimulatedTrial>, SimulateError> {
+pub fn simulate_peg_trials(
+    testbed: &Testbed,
+    site_errors: &[SiteError],
+) -> Result<Vec<SimulatedTrial>, SimulateError> {
     let Some(plan) = &testbed.peg else {
-        return Err(SimulateError::Peg(format!("{} has no [peg] table, expected one to simulate peg trials", testbed.path.display())));
+        return Err(SimulateError::Peg(format!(
+            "{} has no [peg] table, expected one to simulate peg trials",
+            testbed.path.display()
+        )));
     };
     peg::simulate(plan, &testbed.sites, site_errors, testbed.seed)
 }
 
 /// The peg trials as dataset rows.
-pub fn peg_trials(testbed: &Testbed, site_errors: &[SiteError]) -> Result<Vec<PegTrial>, SimulateError> {
-    Ok(simulate_peg_trials(testbed, site_errors)?.into_iter().map(|t| t.trial).collect())
+pub fn peg_trials(
+    testbed: &Testbed,
+    site_errors: &[SiteError],
+) -> Result<Vec<PegTrial>, SimulateError> {
+    Ok(simulate_peg_trials(testbed, site_errors)?
+        .into_iter()
+        .map(|t| t.trial)
+        .collect())
 }
 
 #[cfg(test)]
@@ -65,7 +92,7 @@ mod tests {
 
     use nalgebra::{Point3, Vector3};
 
-    use super::testbed::tests::{load_text, SITES, TESTBED};
+    use super::testbed::tests::{SITES, TESTBED, load_text};
     use super::*;
 
     const TASE2018: &str = "experiments/tase2018-testbed.toml";
@@ -90,15 +117,28 @@ mod tests {
     #[test]
     fn forward_and_inverse_round_trip_over_the_whole_layout() {
         let testbed = tase2018();
-        let arm = simulate_seatings(&without_errors(testbed.clone())).unwrap().arm;
+        let arm = simulate_seatings(&without_errors(testbed.clone()))
+            .unwrap()
+            .arm;
         let n_to_r = arm.base_in_n.inverse();
         for site in &testbed.sites {
             let tip = (n_to_r * Point3::from(site.position)).coords;
-            let q = arm.nominal.solve_vertical(&tip, tip.y.atan2(tip.x)).unwrap();
-            assert!((arm.nominal.tip(&q) - tip).norm() < 1e-9, "site {}", site.id);
+            let q = arm
+                .nominal
+                .solve_vertical(&tip, tip.y.atan2(tip.x))
+                .unwrap();
+            assert!(
+                (arm.nominal.tip(&q) - tip).norm() < 1e-9,
+                "site {}",
+                site.id
+            );
             let axis = n_to_r.rotation * -Vector3::z();
             let solution = arm.nominal.solve_numeric(&tip, &axis, q).unwrap();
-            assert!((arm.nominal.tip(&solution.joints) - tip).norm() < 1e-9, "site {}", site.id);
+            assert!(
+                (arm.nominal.tip(&solution.joints) - tip).norm() < 1e-9,
+                "site {}",
+                site.id
+            );
         }
     }
 
@@ -114,8 +154,13 @@ mod tests {
     fn an_unreachable_site_is_an_error_naming_it() {
         let sites = format!("{SITES}FAR,2500,0,0\n");
         let (_, testbed) = load_text(TESTBED, &sites);
-        let message = simulate_seatings(&testbed.unwrap()).unwrap_err().to_string();
-        assert!(message.starts_with("site FAR is unreachable by the nominal arm: shoulder to wrist is"), "{message}");
+        let message = simulate_seatings(&testbed.unwrap())
+            .unwrap_err()
+            .to_string();
+        assert!(
+            message.starts_with("site FAR is unreachable by the nominal arm: shoulder to wrist is"),
+            "{message}"
+        );
     }
 
     #[test]
@@ -139,7 +184,10 @@ mod tests {
         for seating in &simulated.seatings {
             let site = testbed.sites.iter().find(|s| s.id == seating.site).unwrap();
             let tip = (n_to_r * Point3::from(site.position)).coords;
-            let q = arm.nominal.solve_vertical(&tip, tip.y.atan2(tip.x)).unwrap();
+            let q = arm
+                .nominal
+                .solve_vertical(&tip, tip.y.atan2(tip.x))
+                .unwrap();
             assert_eq!(seating.position, arm.nominal.tip(&q));
             // ... so the readings are a rigid image of N.
             let back = arm.base_in_n * Point3::from(seating.position);
@@ -155,7 +203,11 @@ mod tests {
         for seating in &simulated.seatings {
             let site = testbed.sites.iter().find(|s| s.id == seating.site).unwrap();
             let back = simulated.arm.base_in_n * Point3::from(seating.position);
-            assert!((back.coords - site.position).norm() < 1e-9, "site {}", site.id);
+            assert!(
+                (back.coords - site.position).norm() < 1e-9,
+                "site {}",
+                site.id
+            );
         }
     }
 
@@ -166,30 +218,55 @@ mod tests {
         let simulated = simulate_seatings(&crpi).unwrap();
         let mut sds = Vec::new();
         for site in &simulated.sites {
-            let readings: Vec<Vector3<f64>> = simulated.seatings.iter().filter(|s| s.site == site.id).map(|s| s.position).collect();
+            let readings: Vec<Vector3<f64>> = simulated
+                .seatings
+                .iter()
+                .filter(|s| s.site == site.id)
+                .map(|s| s.position)
+                .collect();
             let mean = readings.iter().sum::<Vector3<f64>>() / readings.len() as f64;
             for axis in 0..3 {
-                let variance = readings.iter().map(|p| (p[axis] - mean[axis]).powi(2)).sum::<f64>() / (readings.len() - 1) as f64;
+                let variance = readings
+                    .iter()
+                    .map(|p| (p[axis] - mean[axis]).powi(2))
+                    .sum::<f64>()
+                    / (readings.len() - 1) as f64;
                 sds.push(variance.sqrt());
             }
         }
         sds.sort_by(f64::total_cmp);
         let median = sds[sds.len() / 2];
         assert!((0.06..=0.10).contains(&median), "median sd {median}");
-        assert!(sds[0] > 0.02 && sds[sds.len() - 1] < 0.2, "sd range {} .. {}", sds[0], sds[sds.len() - 1]);
+        assert!(
+            sds[0] > 0.02 && sds[sds.len() - 1] < 0.2,
+            "sd range {} .. {}",
+            sds[0],
+            sds[sds.len() - 1]
+        );
     }
 
     #[test]
     fn peg_trials_need_a_peg_plan() {
         let mut testbed = tase2018();
         testbed.peg = None;
-        assert!(peg_trials(&testbed, &[]).unwrap_err().to_string().contains("has no [peg] table"));
+        assert!(
+            peg_trials(&testbed, &[])
+                .unwrap_err()
+                .to_string()
+                .contains("has no [peg] table")
+        );
     }
 
     #[test]
     fn the_tase2018_peg_plan_reconstructs_the_paper_counts() {
         let testbed = tase2018();
-        let counts = testbed.peg.as_ref().unwrap().match_successes.clone().unwrap();
+        let counts = testbed
+            .peg
+            .as_ref()
+            .unwrap()
+            .match_successes
+            .clone()
+            .unwrap();
         let errors: Vec<SiteError> = counts
             .iter()
             .enumerate()
@@ -204,7 +281,10 @@ mod tests {
         let trials = peg_trials(&testbed, &errors).unwrap();
         assert_eq!(trials.len(), 7 * 16 * 2 * 5);
         for (variant, count) in &counts {
-            let successes = trials.iter().filter(|t| &t.variant == variant && t.success).count();
+            let successes = trials
+                .iter()
+                .filter(|t| &t.variant == variant && t.success)
+                .count();
             assert_eq!(successes, *count as usize, "{variant}");
         }
     }
@@ -214,25 +294,63 @@ mod tests {
         let (folder, testbed) = load_text(TESTBED, SITES);
         let testbed = testbed.unwrap();
         let simulated = simulate_seatings(&testbed).unwrap();
-        let errors: Vec<SiteError> = testbed.sites.iter().map(|s| SiteError { variant: "v".into(), site: s.id.clone(), error_n: Vector3::new(0.3, 0.2, 0.0) }).collect();
+        let errors: Vec<SiteError> = testbed
+            .sites
+            .iter()
+            .map(|s| SiteError {
+                variant: "v".into(),
+                site: s.id.clone(),
+                error_n: Vector3::new(0.3, 0.2, 0.0),
+            })
+            .collect();
         let trials = peg_trials(&testbed, &errors).unwrap();
         let out = folder.path().join("dataset");
         write_dataset(&out, &testbed, &simulated, Some(&trials)).unwrap();
         let read = |name: &str| std::fs::read_to_string(out.join(name)).unwrap();
-        let first: Vec<String> = ["sites.csv", "seatings.csv", "peg_trials.csv", "dataset.toml", "README.md"].map(read).into();
-        assert!(first[1].starts_with("phase,site,rep,x_mm,y_mm,z_mm,rx_rad,ry_rad,rz_rad\nregistration,A,1,"));
+        let first: Vec<String> = [
+            "sites.csv",
+            "seatings.csv",
+            "peg_trials.csv",
+            "dataset.toml",
+            "README.md",
+        ]
+        .map(read)
+        .into();
+        assert!(
+            first[1].starts_with(
+                "phase,site,rep,x_mm,y_mm,z_mm,rx_rad,ry_rad,rz_rad\nregistration,A,1,"
+            )
+        );
         assert_eq!(first[1].lines().count(), 1 + 3 * 2 + 4 * 3);
-        assert!(first[2].starts_with("variant,site,rotation_deg,rep,success,peak_force_n\nv,A,0,1,1,\n"));
+        assert!(
+            first[2]
+                .starts_with("variant,site,rotation_deg,rep,success,peak_force_n\nv,A,0,1,1,\n")
+        );
         let provenance: crate::data::model::Provenance = toml::from_str(&first[3]).unwrap();
         assert_eq!(provenance.source, crate::data::model::Source::Simulated);
-        assert_eq!(provenance.peg_trials_source, Some(crate::data::model::Source::Simulated));
+        assert_eq!(
+            provenance.peg_trials_source,
+            Some(crate::data::model::Source::Simulated)
+        );
         assert_eq!(provenance.generator.unwrap().seed, 7);
         assert!(first[4].contains("regpipe simulate"));
 
         write_dataset(&out, &testbed, &simulated, Some(&trials)).unwrap();
-        let second: Vec<String> = ["sites.csv", "seatings.csv", "peg_trials.csv", "dataset.toml", "README.md"].map(read).into();
+        let second: Vec<String> = [
+            "sites.csv",
+            "seatings.csv",
+            "peg_trials.csv",
+            "dataset.toml",
+            "README.md",
+        ]
+        .map(read)
+        .into();
         assert_eq!(first, second);
-        let leftovers: Vec<_> = std::fs::read_dir(folder.path()).unwrap().map(|e| e.unwrap().file_name()).filter(|n| n.to_string_lossy().starts_with(".dataset")).collect();
+        let leftovers: Vec<_> = std::fs::read_dir(folder.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .filter(|n| n.to_string_lossy().starts_with(".dataset"))
+            .collect();
         assert!(leftovers.is_empty(), "{leftovers:?}");
     }
 
@@ -243,7 +361,9 @@ mod tests {
         testbed.published = Some(folder.path().join("missing-published.toml"));
         let simulated = simulate_seatings(&testbed).unwrap();
         let out = folder.path().join("dataset");
-        let message = write_dataset(&out, &testbed, &simulated, None).unwrap_err().to_string();
+        let message = write_dataset(&out, &testbed, &simulated, None)
+            .unwrap_err()
+            .to_string();
         assert!(message.contains("missing-published.toml"), "{message}");
         assert!(!out.exists());
         assert_eq!(std::fs::read_dir(folder.path()).unwrap().count(), 2);

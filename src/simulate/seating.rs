@@ -13,23 +13,34 @@ use crate::random::Stream;
 
 /// The stream of a site's breadboard height error (one draw per site, shared by phases).
 pub fn flatness_stream_id(site: &str) -> String {
-    format!("simulate/flatness/{site}")
+    format!("simulate/flatness,{site}")
 }
 
-/// The stream of one seating's tip placement and encoder noise.
+/// The stream of one seating's tip placement and encoder noise. Commas separate the parts
+/// because ids never contain one, so no two seatings share a stream.
 pub fn seating_stream_id(phase: &str, site: &str, rep: u32) -> String {
-    format!("simulate/seating/{phase}/{site}/{rep}")
+    format!("simulate/seating,{phase},{site},{rep}")
 }
 
 /// Every seating of every phase, in phase order, then site order, then rep.
-pub fn simulate(arm: &TrueArm, sites: &[Site], phases: &[PhasePlan], sizes: &ErrorSizes, seed: u64) -> Result<Vec<Seating>, SimulateError> {
+pub fn simulate(
+    arm: &TrueArm,
+    sites: &[Site],
+    phases: &[PhasePlan],
+    sizes: &ErrorSizes,
+    seed: u64,
+) -> Result<Vec<Seating>, SimulateError> {
     let mut seatings = Vec::new();
     for phase in phases {
         for site_id in &phase.sites {
             let Some(site) = sites.iter().find(|s| &s.id == site_id) else {
-                return Err(SimulateError::UnknownSite { phase: phase.name.clone(), site: site_id.clone() });
+                return Err(SimulateError::UnknownSite {
+                    phase: phase.name.clone(),
+                    site: site_id.clone(),
+                });
             };
-            let flatness = Stream::for_node(seed, &flatness_stream_id(&site.id)).gaussian(0.0, sizes.flatness_mm);
+            let flatness = Stream::for_node(seed, &flatness_stream_id(&site.id))
+                .gaussian(0.0, sizes.flatness_mm);
             let seat = site.position + Vector3::new(0.0, 0.0, flatness);
             for rep in 1..=phase.reps {
                 seatings.push(seat_once(arm, site, &seat, &phase.name, rep, sizes, seed)?);
@@ -40,7 +51,15 @@ pub fn simulate(arm: &TrueArm, sites: &[Site], phases: &[PhasePlan], sizes: &Err
 }
 
 /// One seating at `seat` (the site's true seat in N, flatness included).
-fn seat_once(arm: &TrueArm, site: &Site, seat: &Vector3<f64>, phase: &str, rep: u32, sizes: &ErrorSizes, seed: u64) -> Result<Seating, SimulateError> {
+fn seat_once(
+    arm: &TrueArm,
+    site: &Site,
+    seat: &Vector3<f64>,
+    phase: &str,
+    rep: u32,
+    sizes: &ErrorSizes,
+    seed: u64,
+) -> Result<Seating, SimulateError> {
     let mut stream = Stream::for_node(seed, &seating_stream_id(phase, &site.id, rep));
     let settle = Vector3::new(stream.normal(), stream.normal(), stream.normal()) * sizes.seating_mm;
     let encoder: [f64; 6] = std::array::from_fn(|_| stream.gaussian(0.0, sizes.encoder_rad));
@@ -51,18 +70,28 @@ fn seat_once(arm: &TrueArm, site: &Site, seat: &Vector3<f64>, phase: &str, rep: 
     // The flange x axis faces away from the base, so the wrist keeps its attitude from
     // site to site and a tool-point error does not cancel as a fixed shift.
     let heading = tip_r.y.atan2(tip_r.x);
-    let unreachable = |arm_name: &'static str, reason: Unreachable| SimulateError::Unreachable { site: site.id.clone(), arm: arm_name, reason };
-    let start = arm.nominal.solve_vertical(&tip_r.coords, heading).map_err(|reason| unreachable("nominal", reason))?;
-    let solution = arm.actual.solve_numeric(&tip_r.coords, &axis_r, start).map_err(|reason| match reason {
-        Unreachable::NoConvergence { residual_mm } => SimulateError::NotConverged {
-            site: site.id.clone(),
-            phase: phase.to_string(),
-            rep,
-            residual_mm,
-            iterations: ur5::MAX_ITERATIONS,
-        },
-        other => unreachable("true", other),
-    })?;
+    let unreachable = |arm_name: &'static str, reason: Unreachable| SimulateError::Unreachable {
+        site: site.id.clone(),
+        arm: arm_name,
+        reason,
+    };
+    let start = arm
+        .nominal
+        .solve_vertical(&tip_r.coords, heading)
+        .map_err(|reason| unreachable("nominal", reason))?;
+    let solution = arm
+        .actual
+        .solve_numeric(&tip_r.coords, &axis_r, start)
+        .map_err(|reason| match reason {
+            Unreachable::NoConvergence { residual_mm } => SimulateError::NotConverged {
+                site: site.id.clone(),
+                phase: phase.to_string(),
+                rep,
+                residual_mm,
+                iterations: ur5::MAX_ITERATIONS,
+            },
+            other => unreachable("true", other),
+        })?;
 
     let read: ur5::Joints = std::array::from_fn(|i| solution.joints[i] + encoder[i]);
     let reported = arm.nominal.tool_pose(&read);
@@ -73,4 +102,75 @@ fn seat_once(arm: &TrueArm, site: &Site, seat: &Vector3<f64>, phase: &str, rep: 
         position: reported.translation.vector,
         orientation: Some(ur5::euler_zyx(&reported.rotation)),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::simulate::testbed::tests::{SITES, TESTBED, load_text};
+    use crate::simulate::{TrueArm, nominal_arm};
+
+    #[test]
+    fn seatings_come_in_phase_site_rep_order_and_share_a_site_flatness() {
+        let (_, testbed) = load_text(TESTBED, SITES);
+        let testbed = testbed.unwrap();
+        let arm = TrueArm::draw(
+            &nominal_arm(&testbed),
+            &testbed.base,
+            &testbed.errors,
+            testbed.seed,
+        );
+        let seatings = simulate(
+            &arm,
+            &testbed.sites,
+            &testbed.phases,
+            &testbed.errors,
+            testbed.seed,
+        )
+        .unwrap();
+        let keys: Vec<(&str, &str, u32)> = seatings
+            .iter()
+            .map(|s| (s.phase.as_str(), s.site.as_str(), s.rep))
+            .collect();
+        assert_eq!(
+            &keys[..3],
+            &[
+                ("registration", "A", 1),
+                ("registration", "A", 2),
+                ("registration", "B", 1)
+            ]
+        );
+        assert_eq!(keys[6], ("verification", "A", 1));
+        assert_ne!(seatings[0].position, seatings[1].position);
+        assert_ne!(
+            seating_stream_id("a", "b/c", 1),
+            seating_stream_id("a/b", "c", 1)
+        );
+    }
+
+    #[test]
+    fn a_phase_naming_an_unknown_site_is_an_error() {
+        let (_, testbed) = load_text(TESTBED, SITES);
+        let mut testbed = testbed.unwrap();
+        testbed.phases[0].sites.push("Q".into());
+        let arm = TrueArm::draw(
+            &nominal_arm(&testbed),
+            &testbed.base,
+            &testbed.errors,
+            testbed.seed,
+        );
+        let message = simulate(
+            &arm,
+            &testbed.sites,
+            &testbed.phases,
+            &testbed.errors,
+            testbed.seed,
+        )
+        .unwrap_err()
+        .to_string();
+        assert_eq!(
+            message,
+            "phase registration names site Q, expected one of the site list"
+        );
+    }
 }

@@ -181,9 +181,13 @@ struct Locator<'a> {
 
 impl Locator<'_> {
     fn line_column(&self, offset: usize) -> (usize, usize) {
-        let before = &self.text[..offset.min(self.text.len())];
+        let before = self.text.get(..offset).unwrap_or(self.text);
         let line = before.matches('\n').count() + 1;
-        let column = before.rsplit('\n').next().map_or(0, |tail| tail.chars().count()) + 1;
+        let column = before
+            .rsplit('\n')
+            .next()
+            .map_or(0, |tail| tail.chars().count())
+            + 1;
         (line, column)
     }
 
@@ -200,17 +204,33 @@ impl Locator<'_> {
 
     fn finite(&self, value: &Spanned<f64>, field: &str) -> Result<f64, SimulateError> {
         let v = *value.get_ref();
-        if v.is_finite() { Ok(v) } else { Err(self.field(value.span(), field, format!("a finite number, found {v}"))) }
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(self.field(value.span(), field, format!("a finite number, found {v}")))
+        }
     }
 
     fn non_negative(&self, value: &Spanned<f64>, field: &str) -> Result<f64, SimulateError> {
         let v = self.finite(value, field)?;
-        if v >= 0.0 { Ok(v) } else { Err(self.field(value.span(), field, format!("a standard deviation >= 0, found {v}"))) }
+        if v >= 0.0 {
+            Ok(v)
+        } else {
+            Err(self.field(
+                value.span(),
+                field,
+                format!("a standard deviation >= 0, found {v}"),
+            ))
+        }
     }
 
     fn positive(&self, value: &Spanned<f64>, field: &str) -> Result<f64, SimulateError> {
         let v = self.finite(value, field)?;
-        if v > 0.0 { Ok(v) } else { Err(self.field(value.span(), field, format!("a number > 0, found {v}"))) }
+        if v > 0.0 {
+            Ok(v)
+        } else {
+            Err(self.field(value.span(), field, format!("a number > 0, found {v}")))
+        }
     }
 
     fn safe_text(&self, value: &Spanned<String>, field: &str) -> Result<String, SimulateError> {
@@ -235,7 +255,10 @@ pub fn is_safe_text(text: &str) -> bool {
 impl Testbed {
     /// Reads and checks a testbed file and its site file.
     pub fn load(path: &Path) -> Result<Testbed, SimulateError> {
-        let text = std::fs::read_to_string(path).map_err(|source| SimulateError::Read { path: path.to_path_buf(), source })?;
+        let text = std::fs::read_to_string(path).map_err(|source| SimulateError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
         Testbed::parse(&text, path)
     }
 
@@ -244,17 +267,30 @@ impl Testbed {
         let at = Locator { path, text };
         let raw: RawTestbed = toml::from_str(text).map_err(|error| {
             let (line, column) = at.line_column(error.span().map_or(0, |span| span.start));
-            SimulateError::Toml { path: path.to_path_buf(), line, column, message: error.message().trim().replace('\n', " ") }
+            SimulateError::Toml {
+                path: path.to_path_buf(),
+                line,
+                column,
+                message: error.message().trim().replace('\n', " "),
+            }
         })?;
         let folder = path.parent().unwrap_or_else(|| Path::new(""));
 
         let id = at.safe_text(&raw.testbed.id, "testbed.id")?;
         let robot = match raw.robot.model.get_ref().as_str() {
             "ur5" => RobotModel::Ur5,
-            other => return Err(at.field(raw.robot.model.span(), "robot.model", format!("one of \"ur5\", found {other:?}"))),
+            other => {
+                return Err(at.field(
+                    raw.robot.model.span(),
+                    "robot.model",
+                    format!("one of \"ur5\", found {other:?}"),
+                ));
+            }
         };
         let tool_length_mm = at.finite(&raw.robot.tool_length_mm, "robot.tool_length_mm")?;
-        let optional_angle = |value: &Option<Spanned<f64>>, field: &str| value.as_ref().map_or(Ok(0.0), |v| at.finite(v, field));
+        let optional_angle = |value: &Option<Spanned<f64>>, field: &str| {
+            value.as_ref().map_or(Ok(0.0), |v| at.finite(v, field))
+        };
         let base = BasePose {
             x_mm: at.finite(&raw.base.x_mm, "base.x_mm")?,
             y_mm: at.finite(&raw.base.y_mm, "base.y_mm")?,
@@ -279,13 +315,23 @@ impl Testbed {
         let site_ids: BTreeSet<&str> = sites.iter().map(|s| s.id.as_str()).collect();
 
         if raw.phase.is_empty() {
-            return Err(SimulateError::Field { path: path.to_path_buf(), line: 1, column: 1, field: "phase".into(), expected: "at least one [[phase]] table".into() });
+            return Err(SimulateError::Field {
+                path: path.to_path_buf(),
+                line: 1,
+                column: 1,
+                field: "phase".into(),
+                expected: "at least one [[phase]] table".into(),
+            });
         }
         let mut phases: Vec<PhasePlan> = Vec::new();
         for phase in &raw.phase {
             let name = at.safe_text(&phase.name, "phase.name")?;
             if phases.iter().any(|p| p.name == name) {
-                return Err(at.field(phase.name.span(), "phase.name", format!("a phase name used once, found {name:?} twice")));
+                return Err(at.field(
+                    phase.name.span(),
+                    "phase.name",
+                    format!("a phase name used once, found {name:?} twice"),
+                ));
             }
             let reps = *phase.reps.get_ref();
             if reps == 0 {
@@ -297,22 +343,50 @@ impl Testbed {
                     let mut chosen = BTreeSet::new();
                     for site in listed {
                         if !site_ids.contains(site.get_ref().as_str()) {
-                            return Err(at.field(site.span(), "phase.sites", format!("a site of {}, found {:?}", sites_path.display(), site.get_ref())));
+                            return Err(at.field(
+                                site.span(),
+                                "phase.sites",
+                                format!(
+                                    "a site of {}, found {:?}",
+                                    sites_path.display(),
+                                    site.get_ref()
+                                ),
+                            ));
                         }
                         if !chosen.insert(site.get_ref().as_str()) {
-                            return Err(at.field(site.span(), "phase.sites", format!("each site once, found {:?} twice", site.get_ref())));
+                            return Err(at.field(
+                                site.span(),
+                                "phase.sites",
+                                format!("each site once, found {:?} twice", site.get_ref()),
+                            ));
                         }
                     }
                     if chosen.is_empty() {
-                        return Err(at.field(phase.name.span(), "phase.sites", "at least one site (omit `sites` for all)"));
+                        return Err(at.field(
+                            phase.name.span(),
+                            "phase.sites",
+                            "at least one site (omit `sites` for all)",
+                        ));
                     }
-                    sites.iter().filter(|s| chosen.contains(s.id.as_str())).map(|s| s.id.clone()).collect()
+                    sites
+                        .iter()
+                        .filter(|s| chosen.contains(s.id.as_str()))
+                        .map(|s| s.id.clone())
+                        .collect()
                 }
             };
-            phases.push(PhasePlan { name, reps, sites: chosen });
+            phases.push(PhasePlan {
+                name,
+                reps,
+                sites: chosen,
+            });
         }
 
-        let peg = raw.peg.as_ref().map(|peg| check_peg(&at, peg, folder, sites.len())).transpose()?;
+        let peg = raw
+            .peg
+            .as_ref()
+            .map(|peg| check_peg(&at, peg, folder, sites.len()))
+            .transpose()?;
         Ok(Testbed {
             path: path.to_path_buf(),
             id,
@@ -326,12 +400,21 @@ impl Testbed {
             sites,
             phases,
             peg,
-            published: raw.testbed.published.as_ref().map(|p| folder.join(p.get_ref())),
+            published: raw
+                .testbed
+                .published
+                .as_ref()
+                .map(|p| folder.join(p.get_ref())),
         })
     }
 }
 
-fn check_peg(at: &Locator, peg: &RawPeg, folder: &Path, site_count: usize) -> Result<PegPlan, SimulateError> {
+fn check_peg(
+    at: &Locator,
+    peg: &RawPeg,
+    folder: &Path,
+    site_count: usize,
+) -> Result<PegPlan, SimulateError> {
     let reps = *peg.reps.get_ref();
     if reps == 0 {
         return Err(at.field(peg.reps.span(), "peg.reps", "a positive number of reps"));
@@ -349,7 +432,10 @@ fn check_peg(at: &Locator, peg: &RawPeg, folder: &Path, site_count: usize) -> Re
                     return Err(at.field(
                         count.span(),
                         &format!("peg.match_successes.{variant}"),
-                        format!("at most {trials} successes (sites x 2 rotations x reps), found {}", count.get_ref()),
+                        format!(
+                            "at most {trials} successes (sites x 2 rotations x reps), found {}",
+                            count.get_ref()
+                        ),
                     ));
                 }
                 checked.push((variant.clone(), *count.get_ref()));
@@ -360,8 +446,10 @@ fn check_peg(at: &Locator, peg: &RawPeg, folder: &Path, site_count: usize) -> Re
     Ok(PegPlan {
         experiment: folder.join(peg.experiment.get_ref()),
         reps,
-        tolerance_actuation_mm: at.positive(&peg.tolerance_actuation_mm, "peg.tolerance_actuation_mm")?,
-        tolerance_orthogonal_mm: at.positive(&peg.tolerance_orthogonal_mm, "peg.tolerance_orthogonal_mm")?,
+        tolerance_actuation_mm: at
+            .positive(&peg.tolerance_actuation_mm, "peg.tolerance_actuation_mm")?,
+        tolerance_orthogonal_mm: at
+            .positive(&peg.tolerance_orthogonal_mm, "peg.tolerance_orthogonal_mm")?,
         trial_noise_mm: at.non_negative(&peg.trial_noise_mm, "peg.trial_noise_mm")?,
         match_successes,
     })
@@ -370,15 +458,42 @@ fn check_peg(at: &Locator, peg: &RawPeg, folder: &Path, site_count: usize) -> Re
 /// Reads a site file: CSV with a header naming `site,x_mm,y_mm,z_mm` (in any order; other
 /// columns are ignored), one site per line.
 pub fn read_sites(path: &Path) -> Result<Vec<Site>, SimulateError> {
-    let text = std::fs::read_to_string(path).map_err(|source| SimulateError::Read { path: path.to_path_buf(), source })?;
-    let row_error = |line: usize, field: &str, expected: String| SimulateError::SiteFile { path: path.to_path_buf(), line, field: field.to_string(), expected };
-    let mut lines = text.strip_prefix('\u{feff}').unwrap_or(&text).lines().enumerate().map(|(i, l)| (i + 1, l.trim_end_matches('\r')));
+    let text = std::fs::read_to_string(path).map_err(|source| SimulateError::Read {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let row_error = |line: usize, field: &str, expected: String| SimulateError::SiteFile {
+        path: path.to_path_buf(),
+        line,
+        field: field.to_string(),
+        expected,
+    };
+    let mut lines = text
+        .strip_prefix('\u{feff}')
+        .unwrap_or(&text)
+        .lines()
+        .enumerate()
+        .map(|(i, l)| (i + 1, l.trim_end_matches('\r')));
     let Some((_, header)) = lines.next() else {
-        return Err(row_error(1, "header", "a header row `site,x_mm,y_mm,z_mm`".into()));
+        return Err(row_error(
+            1,
+            "header",
+            "a header row `site,x_mm,y_mm,z_mm`".into(),
+        ));
     };
     let columns: Vec<&str> = header.split(',').map(str::trim).collect();
-    let column = |name: &str| columns.iter().position(|c| *c == name).ok_or_else(|| row_error(1, name, format!("a column named `{name}` in the header")));
-    let (site_at, x_at, y_at, z_at) = (column("site")?, column("x_mm")?, column("y_mm")?, column("z_mm")?);
+    let column = |name: &str| {
+        columns
+            .iter()
+            .position(|c| *c == name)
+            .ok_or_else(|| row_error(1, name, format!("a column named `{name}` in the header")))
+    };
+    let (site_at, x_at, y_at, z_at) = (
+        column("site")?,
+        column("x_mm")?,
+        column("y_mm")?,
+        column("z_mm")?,
+    );
 
     let mut sites: Vec<Site> = Vec::new();
     for (line, row) in lines {
@@ -387,21 +502,48 @@ pub fn read_sites(path: &Path) -> Result<Vec<Site>, SimulateError> {
         }
         let cells: Vec<&str> = row.split(',').map(str::trim).collect();
         if cells.len() != columns.len() {
-            return Err(row_error(line, "row", format!("{} cells like the header, found {}", columns.len(), cells.len())));
+            return Err(row_error(
+                line,
+                "row",
+                format!(
+                    "{} cells like the header, found {}",
+                    columns.len(),
+                    cells.len()
+                ),
+            ));
         }
         let id = cells[site_at];
         if !is_safe_text(id) {
-            return Err(row_error(line, "site", format!("a non-empty id without quote, not starting with = + - @, found {id:?}")));
+            return Err(row_error(
+                line,
+                "site",
+                format!("a non-empty id without quote, not starting with = + - @, found {id:?}"),
+            ));
         }
         if sites.iter().any(|s| s.id == id) {
-            return Err(row_error(line, "site", format!("a unique id, found {id:?} again")));
+            return Err(row_error(
+                line,
+                "site",
+                format!("a unique id, found {id:?} again"),
+            ));
         }
         let number = |at: usize, field: &str| match cells[at].parse::<f64>() {
             Ok(v) if v.is_finite() => Ok(v),
-            _ => Err(row_error(line, field, format!("a finite number in mm, found {:?}", cells[at]))),
+            _ => Err(row_error(
+                line,
+                field,
+                format!("a finite number in mm, found {:?}", cells[at]),
+            )),
         };
-        let position = Vector3::new(number(x_at, "x_mm")?, number(y_at, "y_mm")?, number(z_at, "z_mm")?);
-        sites.push(Site { id: id.to_string(), position });
+        let position = Vector3::new(
+            number(x_at, "x_mm")?,
+            number(y_at, "y_mm")?,
+            number(z_at, "z_mm")?,
+        );
+        sites.push(Site {
+            id: id.to_string(),
+            position,
+        });
     }
     if sites.is_empty() {
         return Err(row_error(2, "site", "at least one site row".into()));
@@ -459,7 +601,10 @@ trial_noise_mm = 0.1
 "#;
 
     /// Writes a testbed and its site file into a fresh folder and loads it.
-    pub fn load_text(testbed: &str, sites: &str) -> (tempfile::TempDir, Result<Testbed, SimulateError>) {
+    pub fn load_text(
+        testbed: &str,
+        sites: &str,
+    ) -> (tempfile::TempDir, Result<Testbed, SimulateError>) {
         let folder = tempfile::tempdir().unwrap();
         std::fs::write(folder.path().join("sites.csv"), sites).unwrap();
         let path = folder.path().join("testbed.toml");
@@ -489,58 +634,107 @@ trial_noise_mm = 0.1
     #[test]
     fn unknown_robot_is_an_error_with_position() {
         let message = error_of(&TESTBED.replace("model = \"ur5\"", "model = \"ur10\""));
-        assert!(message.contains("testbed.toml:9:9: field `robot.model`: expected one of \"ur5\", found \"ur10\""), "{message}");
+        assert!(
+            message.contains(
+                "testbed.toml:9:9: field `robot.model`: expected one of \"ur5\", found \"ur10\""
+            ),
+            "{message}"
+        );
     }
 
     #[test]
     fn negative_noise_is_an_error() {
         let message = error_of(&TESTBED.replace("seating_mm = 0.08", "seating_mm = -0.08"));
-        assert!(message.contains("field `errors.seating_mm`: expected a standard deviation >= 0, found -0.08"), "{message}");
+        assert!(
+            message.contains(
+                "field `errors.seating_mm`: expected a standard deviation >= 0, found -0.08"
+            ),
+            "{message}"
+        );
         assert!(message.contains(":24:14:"), "{message}");
     }
 
     #[test]
     fn nan_is_an_error() {
         let message = error_of(&TESTBED.replace("x_mm = 100.0", "x_mm = nan"));
-        assert!(message.contains("field `base.x_mm`: expected a finite number"), "{message}");
+        assert!(
+            message.contains("field `base.x_mm`: expected a finite number"),
+            "{message}"
+        );
     }
 
     #[test]
     fn unknown_key_is_an_error_with_line() {
-        let message = error_of(&TESTBED.replace("yaw_deg = -90.0", "yaw_deg = -90.0\nroll_deg = 1.0"));
-        assert!(message.contains("testbed.toml:17:1: unknown field `roll_deg`"), "{message}");
+        let message =
+            error_of(&TESTBED.replace("yaw_deg = -90.0", "yaw_deg = -90.0\nroll_deg = 1.0"));
+        assert!(
+            message.contains("testbed.toml:17:1: unknown field `roll_deg`"),
+            "{message}"
+        );
     }
 
     #[test]
     fn unknown_and_repeated_sites_are_errors() {
         let message = error_of(&TESTBED.replace("[\"C\", \"A\", \"B\"]", "[\"C\", \"Z\"]"));
-        assert!(message.contains("field `phase.sites`: expected a site of") && message.contains("found \"Z\""), "{message}");
+        assert!(
+            message.contains("field `phase.sites`: expected a site of")
+                && message.contains("found \"Z\""),
+            "{message}"
+        );
         let message = error_of(&TESTBED.replace("[\"C\", \"A\", \"B\"]", "[\"C\", \"C\"]"));
-        assert!(message.contains("each site once, found \"C\" twice"), "{message}");
+        assert!(
+            message.contains("each site once, found \"C\" twice"),
+            "{message}"
+        );
     }
 
     #[test]
     fn match_count_above_the_trials_is_an_error() {
         let text = format!("{TESTBED}match_successes = {{ small-3pt = 16, large-3pt = 17 }}\n");
         let message = error_of(&text);
-        assert!(message.contains("field `peg.match_successes.large-3pt`: expected at most 16 successes"), "{message}");
+        assert!(
+            message
+                .contains("field `peg.match_successes.large-3pt`: expected at most 16 successes"),
+            "{message}"
+        );
     }
 
     #[test]
     fn site_file_errors_name_the_line_and_field() {
         let (_, loaded) = load_text(TESTBED, "site,x_mm,y_mm,z_mm\nA,0,0,0\nB,abc,0,0\n");
-        assert!(loaded.unwrap_err().to_string().ends_with("sites.csv: line 3: field `x_mm`: expected a finite number in mm, found \"abc\""));
+        assert!(loaded.unwrap_err().to_string().ends_with(
+            "sites.csv: line 3: field `x_mm`: expected a finite number in mm, found \"abc\""
+        ));
         let (_, loaded) = load_text(TESTBED, "site,x_mm,y_mm\nA,0,0\n");
-        assert!(loaded.unwrap_err().to_string().contains("line 1: field `z_mm`: expected a column named `z_mm`"));
+        assert!(
+            loaded
+                .unwrap_err()
+                .to_string()
+                .contains("line 1: field `z_mm`: expected a column named `z_mm`")
+        );
         let (_, loaded) = load_text(TESTBED, "site,x_mm,y_mm,z_mm\nA,0,0,0\nA,1,0,0\n");
-        assert!(loaded.unwrap_err().to_string().contains("line 3: field `site`: expected a unique id, found \"A\" again"));
+        assert!(
+            loaded
+                .unwrap_err()
+                .to_string()
+                .contains("line 3: field `site`: expected a unique id, found \"A\" again")
+        );
         let (_, loaded) = load_text(TESTBED, "site,x_mm,y_mm,z_mm\n=cmd,0,0,0\n");
-        assert!(loaded.unwrap_err().to_string().contains("line 2: field `site`"));
+        assert!(
+            loaded
+                .unwrap_err()
+                .to_string()
+                .contains("line 2: field `site`")
+        );
     }
 
     #[test]
     fn a_missing_site_file_names_the_path() {
-        let message = error_of(&TESTBED.replace("sites = \"sites.csv\"", "sites = \"nowhere.csv\""));
-        assert!(message.starts_with("cannot read ") && message.contains("nowhere.csv"), "{message}");
+        let message =
+            error_of(&TESTBED.replace("sites = \"sites.csv\"", "sites = \"nowhere.csv\""));
+        assert!(
+            message.starts_with("cannot read ") && message.contains("nowhere.csv"),
+            "{message}"
+        );
     }
 }

@@ -7,9 +7,9 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use super::error::SimulateError;
-use super::testbed::{is_safe_text, Testbed};
 use super::SimulatedSeatings;
+use super::error::SimulateError;
+use super::testbed::{Testbed, is_safe_text};
 use crate::data::model::{Generator, PegTrial, Provenance, Source};
 
 /// `{:.6}` without a negative zero.
@@ -31,14 +31,28 @@ fn fixed(value: f64, decimals: usize) -> String {
 }
 
 fn checked<'a>(what: &'static str, value: &'a str) -> Result<&'a str, SimulateError> {
-    if is_safe_text(value) { Ok(value) } else { Err(SimulateError::UnsafeText { what, value: value.to_string() }) }
+    if is_safe_text(value) {
+        Ok(value)
+    } else {
+        Err(SimulateError::UnsafeText {
+            what,
+            value: value.to_string(),
+        })
+    }
 }
 
 pub fn sites_csv(seatings: &SimulatedSeatings) -> Result<String, SimulateError> {
     let mut out = String::from("site,x_mm,y_mm,z_mm\n");
     for site in &seatings.sites {
         let p = site.position;
-        let _ = writeln!(out, "{},{},{},{}", checked("site id", &site.id)?, mm(p.x), mm(p.y), mm(p.z));
+        let _ = writeln!(
+            out,
+            "{},{},{},{}",
+            checked("site id", &site.id)?,
+            mm(p.x),
+            mm(p.y),
+            mm(p.z)
+        );
     }
     Ok(out)
 }
@@ -51,7 +65,17 @@ pub fn seatings_csv(seatings: &SimulatedSeatings) -> Result<String, SimulateErro
             Some(o) => format!("{},{},{}", rad(o.x), rad(o.y), rad(o.z)),
             None => ",,".to_string(),
         };
-        let _ = writeln!(out, "{},{},{},{},{},{},{}", checked("phase", &s.phase)?, checked("site id", &s.site)?, s.rep, mm(p.x), mm(p.y), mm(p.z), angles);
+        let _ = writeln!(
+            out,
+            "{},{},{},{},{},{},{}",
+            checked("phase", &s.phase)?,
+            checked("site id", &s.site)?,
+            s.rep,
+            mm(p.x),
+            mm(p.y),
+            mm(p.z),
+            angles
+        );
     }
     Ok(out)
 }
@@ -76,7 +100,11 @@ pub fn peg_trials_csv(trials: &[PegTrial]) -> Result<String, SimulateError> {
 
 /// The provenance of the dataset written to `out` from `testbed`.
 pub fn provenance(testbed: &Testbed, out: &Path, peg: Option<&[PegTrial]>) -> Provenance {
-    let reconstructed = peg.is_some() && testbed.peg.as_ref().is_some_and(|p| p.match_successes.is_some());
+    let reconstructed = peg.is_some()
+        && testbed
+            .peg
+            .as_ref()
+            .is_some_and(|p| p.match_successes.is_some());
     let mut notes = vec![format!(
         "Seatings simulated: a {} with drawn kinematic errors (sd: joint offsets {} rad, lengths {} mm, twists {} rad, tool point {} mm) seats a stylus at each site; the controller reports nominal forward kinematics (breadboard flatness sd {} mm, seating noise sd {} mm, encoder noise sd {} rad).",
         testbed.robot.as_str(),
@@ -110,7 +138,11 @@ pub fn provenance(testbed: &Testbed, out: &Path, peg: Option<&[PegTrial]>) -> Pr
             (Some(_), false) => Some(Source::Simulated),
         },
         generator: Some(Generator {
-            command: format!("regpipe simulate {} --out {}", testbed.path.display(), out.display()),
+            command: format!(
+                "regpipe simulate {} --out {}",
+                testbed.path.display(),
+                out.display()
+            ),
             input: testbed.path.display().to_string(),
             seed: testbed.seed,
             version: Some(env!("CARGO_PKG_VERSION").to_string()),
@@ -123,7 +155,11 @@ pub fn provenance(testbed: &Testbed, out: &Path, peg: Option<&[PegTrial]>) -> Pr
 pub fn provenance_toml(provenance: &Provenance) -> String {
     let mut out = String::new();
     let _ = writeln!(out, "source = {}", toml_string(provenance.source.as_str()));
-    let _ = writeln!(out, "description = {}", toml_string(&provenance.description));
+    let _ = writeln!(
+        out,
+        "description = {}",
+        toml_string(&provenance.description)
+    );
     if let Some(source) = provenance.peg_trials_source {
         let _ = writeln!(out, "peg_trials_source = {}", toml_string(source.as_str()));
     }
@@ -167,7 +203,12 @@ fn toml_string(text: &str) -> String {
 }
 
 /// `README.md`: the provenance in words.
-pub fn readme(testbed: &Testbed, provenance: &Provenance, seatings: &SimulatedSeatings, peg: Option<&[PegTrial]>) -> String {
+pub fn readme(
+    testbed: &Testbed,
+    provenance: &Provenance,
+    seatings: &SimulatedSeatings,
+    peg: Option<&[PegTrial]>,
+) -> String {
     let mut out = format!("# {}: simulated dataset\n\n", testbed.id);
     let _ = writeln!(out, "{}\n", testbed.description);
     out.push_str(
@@ -177,27 +218,55 @@ pub fn readme(testbed: &Testbed, provenance: &Provenance, seatings: &SimulatedSe
          stylus at every site; the robot reports the nominal forward kinematics of the joint angles it \
          reads, as a real controller does.\n\n",
     );
-    let phases: Vec<String> = testbed.phases.iter().map(|p| format!("`{}` ({} reps at {} sites)", p.name, p.reps, p.sites.len())).collect();
-    let _ = writeln!(out, "- `sites.csv`: {} sites (frame N, mm).", seatings.sites.len());
-    let _ = writeln!(out, "- `seatings.csv`: {} robot readings (frame R, mm; orientation Euler ZYX, rad): {}.", seatings.seatings.len(), phases.join(", "));
+    let phases: Vec<String> = testbed
+        .phases
+        .iter()
+        .map(|p| format!("`{}` ({} reps at {} sites)", p.name, p.reps, p.sites.len()))
+        .collect();
+    let _ = writeln!(
+        out,
+        "- `sites.csv`: {} sites (frame N, mm).",
+        seatings.sites.len()
+    );
+    let _ = writeln!(
+        out,
+        "- `seatings.csv`: {} robot readings (frame R, mm; orientation Euler ZYX, rad): {}.",
+        seatings.seatings.len(),
+        phases.join(", ")
+    );
     if let Some(trials) = peg {
-        let _ = writeln!(out, "- `peg_trials.csv`: {} one-shot peg-in-hole trials (peak force not modelled: empty).", trials.len());
+        let _ = writeln!(
+            out,
+            "- `peg_trials.csv`: {} one-shot peg-in-hole trials (peak force not modelled: empty).",
+            trials.len()
+        );
     }
     if testbed.published.is_some() {
         out.push_str("- `published.toml`: the paper's printed numbers, for comparison.\n");
     }
-    out.push_str("- `dataset.toml`: the same provenance, machine-readable.\n\n## How it was made\n\n");
+    out.push_str(
+        "- `dataset.toml`: the same provenance, machine-readable.\n\n## How it was made\n\n",
+    );
     for note in &provenance.notes {
         let _ = writeln!(out, "- {note}");
     }
     if let Some(generator) = &provenance.generator {
-        let _ = write!(out, "\nRegenerate it exactly with\n\n```\n{}\n```\n\n(seed {}, input `{}`).\n", generator.command, generator.seed, generator.input);
+        let _ = write!(
+            out,
+            "\nRegenerate it exactly with\n\n```\n{}\n```\n\n(seed {}, input `{}`).\n",
+            generator.command, generator.seed, generator.input
+        );
     }
     out
 }
 
 /// Writes the dataset into `out`, replacing a previous one only once everything is written.
-pub fn write_dataset(out: &Path, testbed: &Testbed, seatings: &SimulatedSeatings, peg: Option<&[PegTrial]>) -> Result<(), SimulateError> {
+pub fn write_dataset(
+    out: &Path,
+    testbed: &Testbed,
+    seatings: &SimulatedSeatings,
+    peg: Option<&[PegTrial]>,
+) -> Result<(), SimulateError> {
     let provenance = provenance(testbed, out, peg);
     let mut files: Vec<(&str, Vec<u8>)> = vec![
         ("sites.csv", sites_csv(seatings)?.into_bytes()),
@@ -207,9 +276,15 @@ pub fn write_dataset(out: &Path, testbed: &Testbed, seatings: &SimulatedSeatings
         files.push(("peg_trials.csv", peg_trials_csv(trials)?.into_bytes()));
     }
     files.push(("dataset.toml", provenance_toml(&provenance).into_bytes()));
-    files.push(("README.md", readme(testbed, &provenance, seatings, peg).into_bytes()));
+    files.push((
+        "README.md",
+        readme(testbed, &provenance, seatings, peg).into_bytes(),
+    ));
     if let Some(published) = &testbed.published {
-        let bytes = std::fs::read(published).map_err(|source| SimulateError::Read { path: published.clone(), source })?;
+        let bytes = std::fs::read(published).map_err(|source| SimulateError::Read {
+            path: published.clone(),
+            source,
+        })?;
         files.push(("published.toml", bytes));
     }
 
@@ -223,7 +298,9 @@ pub fn write_dataset(out: &Path, testbed: &Testbed, seatings: &SimulatedSeatings
 
 /// `.<name>.<suffix>` beside `out`.
 fn sibling(out: &Path, suffix: &str) -> PathBuf {
-    let name = out.file_name().map_or_else(|| "dataset".into(), |n| n.to_string_lossy().into_owned());
+    let name = out
+        .file_name()
+        .map_or_else(|| "dataset".into(), |n| n.to_string_lossy().into_owned());
     out.with_file_name(format!(".{name}.{suffix}"))
 }
 
@@ -261,7 +338,10 @@ fn swap_into_place(staging: &Path, out: &Path) -> Result<(), SimulateError> {
         if had_previous {
             let _ = std::fs::rename(&previous, out);
         }
-        return Err(SimulateError::Write { path: out.to_path_buf(), source });
+        return Err(SimulateError::Write {
+            path: out.to_path_buf(),
+            source,
+        });
     }
     if had_previous {
         std::fs::remove_dir_all(&previous).map_err(io(&previous))?;
@@ -286,7 +366,12 @@ mod tests {
             source: Source::Simulated,
             description: "quote \" backslash \\ newline \n tab \t".into(),
             peg_trials_source: Some(Source::Reconstructed),
-            generator: Some(Generator { command: "regpipe simulate a.toml --out b".into(), input: "a.toml".into(), seed: 2018, version: Some("0.1.0".into()) }),
+            generator: Some(Generator {
+                command: "regpipe simulate a.toml --out b".into(),
+                input: "a.toml".into(),
+                seed: 2018,
+                version: Some("0.1.0".into()),
+            }),
             notes: vec!["one".into(), "two \u{1}".into()],
         };
         let back: Provenance = toml::from_str(&provenance_toml(&provenance)).unwrap();
