@@ -14,6 +14,7 @@ pub mod pipeline;
 pub mod random;
 pub mod registration;
 pub mod report;
+pub mod simulate;
 pub mod source_location;
 pub mod stats;
 pub mod study;
