@@ -5,6 +5,7 @@ use crate::data::DataError;
 use crate::experiment::ExperimentError;
 use crate::pipeline::PipelineError;
 use crate::registration::RegistrationError;
+use crate::simulate::SimulateError;
 use crate::report::ReportError;
 use crate::tables::TablesError;
 
@@ -20,6 +21,8 @@ pub enum Error {
     Registration(#[from] RegistrationError),
     #[error(transparent)]
     Tables(#[from] TablesError),
+    #[error(transparent)]
+    Simulate(#[from] SimulateError),
     #[error(transparent)]
     Report(#[from] ReportError),
     /// The run finished but the paper check no longer reproduces the paper.
@@ -39,6 +42,11 @@ impl Error {
             Error::Experiment(e) => e.is_input_error(),
             // Degenerate training data (coincident or collinear sites...) is bad input.
             Error::Registration(_) | Error::Tables(_) => true,
+            Error::Simulate(e) => match e {
+                SimulateError::Read { source, .. } => source.kind() == std::io::ErrorKind::NotFound,
+                SimulateError::Write { .. } => false,
+                _ => true,
+            },
             Error::Unavailable(_) | Error::Io { .. } | Error::Pipeline(_) | Error::Report(_) | Error::PaperCheckFailed(_) => false,
         };
         if input { 2 } else { 1 }

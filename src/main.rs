@@ -70,9 +70,7 @@ fn main() -> ExitCode {
             experiment,
             &regpipe::study::RunOptions { force: *force, out: out.clone(), pdf: *pdf, jobs: cli.jobs, quiet: cli.quiet, lock_wait: None },
         ),
-        Command::Simulate { .. } => {
-            Err(regpipe::error::Error::Unavailable("this command is not available yet in this version of regpipe".into()))
-        }
+        Command::Simulate { testbed, out } => regpipe::study::simulate::simulate(testbed, out),
     };
     match result {
         Ok(text) => {

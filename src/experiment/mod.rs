@@ -8,4 +8,4 @@ pub mod schema;
 
 pub use error::ExperimentError;
 pub use plan::{MethodPlan, Plan, ReportFormat, Reps, RotationMean, Selection, VariantPlan};
-pub use resolve::load_plan;
+pub use resolve::{PlanOptions, load_plan, load_plan_with};

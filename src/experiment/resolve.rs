@@ -22,8 +22,22 @@ pub const DEFAULT_RESTARTS: u32 = 10;
 
 const METHODS: &str = "three-point, combinatorial, annealing, clustering or least-squares";
 
+/// How a plan may be resolved other than as written: the simulator resolves an
+/// experiment against seatings it has just produced, before any peg trial exists.
+#[derive(Debug, Clone, Default)]
+pub struct PlanOptions {
+    /// Read the dataset from here instead of the folder the file names.
+    pub dataset_dir: Option<PathBuf>,
+    /// Ignore `[validation] trials` and `published`: only the seatings are there yet.
+    pub seatings_only: bool,
+}
+
 /// Reads, parses and resolves the experiment file at `path`.
 pub fn load_plan(path: &Path) -> Result<Plan, ExperimentError> {
+    load_plan_with(path, &PlanOptions::default())
+}
+
+pub fn load_plan_with(path: &Path, options: &PlanOptions) -> Result<Plan, ExperimentError> {
     let bytes = match std::fs::read(path) {
         Ok(b) => b,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
@@ -41,12 +55,13 @@ pub fn load_plan(path: &Path) -> Result<Plan, ExperimentError> {
         let (line, column, message) = toml_error_location(&text, &e);
         ExperimentError::Toml { file: path.to_path_buf(), line, column, message }
     })?;
-    Resolver { path, text: &text }.resolve(file)
+    Resolver { path, text: &text, options }.resolve(file)
 }
 
 struct Resolver<'a> {
     path: &'a Path,
     text: &'a str,
+    options: &'a PlanOptions,
 }
 
 impl Resolver<'_> {
@@ -75,8 +90,8 @@ impl Resolver<'_> {
         if !(confidence > 0.0 && confidence < 1.0) {
             return Err(self.invalid(e.confidence.span(), "experiment.confidence", "expected a number strictly between 0 and 1"));
         }
-        let trials = file.validation.trials.as_ref().map(|t| t.get_ref().as_str());
-        let dataset_dir = self.relative(e.dataset.get_ref());
+        let trials = file.validation.trials.as_ref().map(|t| t.get_ref().as_str()).filter(|_| !self.options.seatings_only);
+        let dataset_dir = self.options.dataset_dir.clone().unwrap_or_else(|| self.relative(e.dataset.get_ref()));
         if !dataset_dir.is_dir() {
             return Err(self.invalid(
                 e.dataset.span(),
@@ -85,7 +100,7 @@ impl Resolver<'_> {
             ));
         }
         let dataset = Dataset::load(&dataset_dir, trials)?;
-        let published = match &e.published {
+        let published = match e.published.as_ref().filter(|_| !self.options.seatings_only) {
             Some(p) => {
                 let path = self.relative(p.get_ref());
                 if !path.is_file() {

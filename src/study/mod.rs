@@ -7,6 +7,7 @@ pub mod manifest;
 pub mod outputs;
 pub mod report;
 pub mod run;
+pub mod simulate;
 
 use std::path::PathBuf;
 
