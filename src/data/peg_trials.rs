@@ -32,16 +32,7 @@ pub fn parse_peg_trials(
     for row in 0..table.rows() {
         let line = TextTable::line(row);
         let variant = table.id("variant", row)?;
-        let site = table.id("site", row)?;
-        if !site_ids.contains(site.as_str()) {
-            return Err(DataError::UnknownReference {
-                file: file.to_path_buf(),
-                line,
-                column: "site".into(),
-                what: "site (not in sites.csv)".into(),
-                value: site,
-            });
-        }
+        let site = table.site_ref("site", row, &site_ids)?;
         let rotation_deg = table.finite("rotation_deg", row)?;
         let rep = table.positive_int("rep", row)?;
         let success = table.boolean("success", row)?;

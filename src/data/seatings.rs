@@ -37,16 +37,7 @@ pub fn parse_seatings(
     for row in 0..table.rows() {
         let line = TextTable::line(row);
         let phase = table.id("phase", row)?;
-        let site = table.id("site", row)?;
-        if !site_ids.contains(site.as_str()) {
-            return Err(DataError::UnknownReference {
-                file: file.to_path_buf(),
-                line,
-                column: "site".into(),
-                what: "site (not in sites.csv)".into(),
-                value: site,
-            });
-        }
+        let site = table.site_ref("site", row, &site_ids)?;
         let rep = table.positive_int("rep", row)?;
         let position = Vector3::new(table.finite("x_mm", row)?, table.finite("y_mm", row)?, table.finite("z_mm", row)?);
         let orientation = if has_orientation {

@@ -108,6 +108,22 @@ impl TextTable {
         if v.is_empty() { Err(self.bad(column, row, "a non-empty id")) } else { Ok(v.to_string()) }
     }
 
+    /// An id that must name one of `known` (e.g. a site of sites.csv).
+    pub fn site_ref(&self, column: &str, row: usize, known: &std::collections::HashSet<&str>) -> Result<String, DataError> {
+        let id = self.id(column, row)?;
+        if known.contains(id.as_str()) {
+            Ok(id)
+        } else {
+            Err(DataError::UnknownReference {
+                file: self.file.clone(),
+                line: Self::line(row),
+                column: column.to_string(),
+                what: "site (not in sites.csv)".into(),
+                value: id,
+            })
+        }
+    }
+
     /// A finite decimal number (NaN and infinities are refused).
     pub fn finite(&self, column: &str, row: usize) -> Result<f64, DataError> {
         match self.text(column, row).parse::<f64>() {
