@@ -4,20 +4,20 @@ use nalgebra::Matrix3;
 
 /// `Rz(yaw)·Ry(pitch)·Rx(roll)` in closed form.
 pub fn rotation_from_euler_zyx(roll: f64, pitch: f64, yaw: f64) -> Matrix3<f64> {
+    let [r0, r1, r2] = euler_zyx_rows(roll, pitch, yaw);
+    Matrix3::new(r0[0], r0[1], r0[2], r1[0], r1[1], r1[2], r2[0], r2[1], r2[2])
+}
+
+/// The same rotation as plain rows, for inner loops.
+pub fn euler_zyx_rows(roll: f64, pitch: f64, yaw: f64) -> [[f64; 3]; 3] {
     let (sa, ca) = roll.sin_cos();
     let (sb, cb) = pitch.sin_cos();
     let (sg, cg) = yaw.sin_cos();
-    Matrix3::new(
-        cg * cb,
-        cg * sb * sa - sg * ca,
-        cg * sb * ca + sg * sa,
-        sg * cb,
-        sg * sb * sa + cg * ca,
-        sg * sb * ca - cg * sa,
-        -sb,
-        cb * sa,
-        cb * ca,
-    )
+    [
+        [cg * cb, cg * sb * sa - sg * ca, cg * sb * ca + sg * sa],
+        [sg * cb, sg * sb * sa + cg * ca, sg * sb * ca - cg * sa],
+        [-sb, cb * sa, cb * ca],
+    ]
 }
 
 /// `[roll, pitch, yaw]` with pitch in [-π/2, π/2]. At gimbal lock (|pitch| = π/2) roll

@@ -13,7 +13,7 @@ pub mod svd;
 pub mod triangle;
 
 pub use error::GeometryError;
-pub use euler::{euler_zyx_from_rotation, rotation_from_euler_zyx};
+pub use euler::{euler_zyx_from_rotation, euler_zyx_rows, rotation_from_euler_zyx};
 pub use frame::{frame_from_points, three_point_transform};
 pub use kabsch::kabsch;
 pub use orthogonality::orthogonality_defect;

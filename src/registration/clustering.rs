@@ -180,3 +180,117 @@ impl Registration for Clustering {
         None
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::{rigid_from_parts, rigid_inverse, rotation_from_euler_zyx};
+
+    fn points(layout: &[(f64, f64)], noise: &[(f64, f64, f64)]) -> Vec<TrainingPoint> {
+        let to_r = rigid_inverse(&rigid_from_parts(&rotation_from_euler_zyx(0.01, 0.02, 1.5), &Vector3::new(375.0, -790.0, 10.0)));
+        layout
+            .iter()
+            .enumerate()
+            .map(|(i, &(x, y))| {
+                let n = Vector3::new(x, y, 0.0);
+                let (dx, dy, dz) = noise.get(i).copied().unwrap_or_default();
+                TrainingPoint { site: format!("S{i}"), n, r: apply(&to_r, &n) + Vector3::new(dx, dy, dz) }
+            })
+            .collect()
+    }
+
+    const CORNERS: [(f64, f64); 4] = [(0.0, 0.0), (750.0, 0.0), (0.0, 525.0), (750.0, 525.0)];
+    const NOISE: [(f64, f64, f64); 4] = [(0.1, -0.05, 0.02), (-0.08, 0.11, 0.0), (0.03, 0.07, -0.12), (-0.02, -0.09, 0.06)];
+
+    /// Eqs. (16)-(17) written out for the corner layout: both clusters have two members,
+    /// so every kernel runs over all pairs of the four sites, less the collinear one.
+    fn expected_kernel(points: &[TrainingPoint], members: [usize; 2]) -> Matrix4<f64> {
+        let cn = (points[members[0]].n + points[members[1]].n) / 2.0;
+        let cr = (points[members[0]].r + points[members[1]].r) / 2.0;
+        let frame = |p: [Vector3<f64>; 3]| {
+            let x = (p[1] - p[0]).normalize();
+            let y = x.cross(&(p[2] - p[0])).normalize();
+            let z = x.cross(&y);
+            let mut f = Matrix4::identity();
+            for i in 0..3 {
+                f[(i, 0)] = x[i];
+                f[(i, 1)] = y[i];
+                f[(i, 2)] = z[i];
+                f[(i, 3)] = p[0][i];
+            }
+            f
+        };
+        let mut sum = Matrix4::zeros();
+        let mut count = 0;
+        for g in 0..4 {
+            for h in g + 1..4 {
+                if [g, h] == members {
+                    continue;
+                }
+                sum += frame([cn, points[g].n, points[h].n]) * frame([cr, points[g].r, points[h].r]).try_inverse().unwrap();
+                count += 1;
+            }
+        }
+        sum / count as f64
+    }
+
+    #[test]
+    fn corner_kernels_match_the_straight_line_computation() {
+        let pts = points(&CORNERS, &NOISE);
+        let fit = Clustering::fit(&pts, &ClusteringParameters::with_k(2), &mut Stream::for_node(2018, "clustering")).unwrap();
+        let kernels = fit.kernels();
+        assert_eq!(kernels[0].members, ["S0", "S2"]);
+        assert_eq!(kernels[1].members, ["S1", "S3"]);
+        for (kernel, members) in kernels.iter().zip([[0, 2], [1, 3]]) {
+            assert!(kernel.pairs_from_all_sites);
+            assert_eq!(kernel.transforms_averaged, 5);
+            assert!((kernel.matrix - expected_kernel(&pts, members)).norm() < 1e-9);
+        }
+        // A target near (700, 500) uses the right-hand kernel.
+        let reading = pts[3].r;
+        assert_eq!(fit.map(&reading, &Vector3::new(700.0, 500.0, 0.0)), apply(&kernels[1].matrix, &reading));
+        assert_eq!(fit.map(&reading, &Vector3::new(10.0, 500.0, 0.0)), apply(&kernels[0].matrix, &reading));
+        let described = fit.describe();
+        assert!(described.pose.is_none());
+        assert_eq!(described.kernels.as_ref().map(Vec::len), Some(2));
+    }
+
+    #[test]
+    fn populous_clusters_use_their_own_pairs() {
+        let layout = [(0.0, 0.0), (100.0, 0.0), (0.0, 100.0), (2000.0, 0.0), (2100.0, 0.0), (2000.0, 100.0)];
+        let pts = points(&layout, &[]);
+        let fit = Clustering::fit(&pts, &ClusteringParameters::with_k(2), &mut Stream::for_node(1, "c")).unwrap();
+        for kernel in fit.kernels() {
+            assert!(!kernel.pairs_from_all_sites);
+            assert_eq!(kernel.transforms_averaged, 3);
+            assert!(kernel.members.len() == 3);
+        }
+    }
+
+    #[test]
+    fn the_partition_does_not_depend_on_the_seed() {
+        let pts = points(&CORNERS, &NOISE);
+        let a = Clustering::fit(&pts, &ClusteringParameters::with_k(2), &mut Stream::for_node(1, "x")).unwrap();
+        let b = Clustering::fit(&pts, &ClusteringParameters::with_k(2), &mut Stream::for_node(99, "y")).unwrap();
+        assert_eq!(a, b);
+    }
+
+    #[test]
+    fn refuses_bad_k_duplicate_positions_and_hopeless_kernels() {
+        let pts = points(&CORNERS, &NOISE);
+        let mut stream = Stream::for_node(0, "c");
+        for k in [0, 5] {
+            let err = Clustering::fit(&pts, &ClusteringParameters::with_k(k), &mut stream).unwrap_err();
+            assert!(matches!(err, RegistrationError::InvalidClusterCount { .. }));
+            assert!(err.to_string().contains("S0, S1, S2, S3"), "{err}");
+        }
+        let stacked = points(&[(0.0, 0.0), (0.0, 0.0), (500.0, 0.0)], &[]);
+        let mut stacked = stacked;
+        stacked[1].site = "dup".into();
+        let err = Clustering::fit(&stacked, &ClusteringParameters::with_k(3), &mut stream).unwrap_err();
+        assert!(matches!(err, RegistrationError::TooFewDistinctPositions { distinct: 2, .. }), "{err}");
+        let line = points(&[(0.0, 0.0), (100.0, 0.0), (200.0, 0.0), (300.0, 0.0)], &[]);
+        let err = Clustering::fit(&line, &ClusteringParameters::with_k(2), &mut stream).unwrap_err();
+        assert!(matches!(err, RegistrationError::NoValidKernelPair { .. }), "{err}");
+    }
+}

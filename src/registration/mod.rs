@@ -7,6 +7,10 @@ pub mod combinatorial;
 pub mod error;
 pub mod evaluate;
 pub mod fitted;
+#[cfg(test)]
+mod fixture;
+#[cfg(test)]
+mod exact_cases;
 pub mod kmeans;
 pub mod least_squares;
 pub mod seating_cost;

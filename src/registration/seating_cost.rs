@@ -48,11 +48,28 @@ impl SeatingCost {
 
     /// E for q̂ = a·p + b. May round to a tiny negative number at an exact fit.
     pub fn at(&self, a: &Matrix3<f64>, b: &Vector3<f64>) -> f64 {
-        let a_scatter = a * self.scatter_r;
-        let quadratic = a_scatter.component_mul(a).sum();
-        let linear = (a * self.cross).trace();
-        let offset = self.mean_n - a * self.mean_r - b;
-        self.sum_squares_n - 2.0 * linear + quadratic + self.count * offset.norm_squared()
+        let rows = std::array::from_fn(|i| std::array::from_fn(|j| a[(i, j)]));
+        self.at_rows(&rows, &[b.x, b.y, b.z])
+    }
+
+    /// `at` on plain row arrays: the annealing's inner loop, written out so it stays
+    /// fast without optimisation too.
+    pub fn at_rows(&self, a: &[[f64; 3]; 3], b: &[f64; 3]) -> f64 {
+        let (s, c) = (&self.scatter_r, &self.cross);
+        let mut quadratic = 0.0;
+        let mut linear = 0.0;
+        let mut offset_squared = 0.0;
+        for i in 0..3 {
+            for j in 0..3 {
+                // (A·S)_ij · A_ij summed is tr(A S Aᵀ); A_ij · C_ji summed is tr(A C).
+                let a_s = a[i][0] * s[(0, j)] + a[i][1] * s[(1, j)] + a[i][2] * s[(2, j)];
+                quadratic += a_s * a[i][j];
+                linear += a[i][j] * c[(j, i)];
+            }
+            let offset = self.mean_n[i] - (a[i][0] * self.mean_r.x + a[i][1] * self.mean_r.y + a[i][2] * self.mean_r.z) - b[i];
+            offset_squared += offset * offset;
+        }
+        self.sum_squares_n - 2.0 * linear + quadratic + self.count * offset_squared
     }
 }
 

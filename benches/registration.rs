@@ -1,0 +1,108 @@
+//! Kernels of the registration engine (SPEC §10): three-point fits per second,
+//! combinatorial averaging over M sites, one 20 000-step annealing, clustering.
+
+mod timing;
+
+use std::hint::black_box;
+
+use nalgebra::{Matrix4, Vector3};
+use regpipe::geometry::{apply, rigid_from_parts, rigid_inverse, rotation_from_euler_zyx, three_point_transform};
+use regpipe::random::Stream;
+use regpipe::registration::{
+    Annealing, AnnealingParameters, Clustering, ClusteringParameters, Combinatorial, CombinatorialParameters, DEFAULT_MIN_ALTITUDE_MM,
+    Registration, ThreePoint, TrainingPoint, TrainingSeating,
+};
+
+fn truth() -> Matrix4<f64> {
+    rigid_from_parts(&rotation_from_euler_zyx(0.002, -0.001, 1.58), &Vector3::new(375.0, -790.0, 8.0))
+}
+
+fn noise(stream: &mut Stream, sd: f64) -> Vector3<f64> {
+    Vector3::new(stream.normal(), stream.normal(), stream.normal()) * sd
+}
+
+/// `m` sites scattered over a 1000 x 700 mm plate, R readings with 0.1 mm noise.
+fn random_points(m: usize, seed: u64) -> Vec<TrainingPoint> {
+    let mut stream = Stream::for_node(seed, "bench-points");
+    let to_r = rigid_inverse(&truth());
+    (0..m)
+        .map(|i| {
+            let n = Vector3::new(stream.uniform() * 1000.0, stream.uniform() * 700.0, 0.0);
+            TrainingPoint { site: format!("P{i:03}"), n, r: apply(&to_r, &n) + noise(&mut stream, 0.1) }
+        })
+        .collect()
+}
+
+/// `reps` seatings at each of the tase2018 Large 5-point sites.
+fn large_five_seatings(reps: usize) -> Vec<TrainingSeating> {
+    let mut stream = Stream::for_node(2018, "bench-seatings");
+    let to_r = rigid_inverse(&truth());
+    let sites = [("S01", 0.0, 0.0), ("S04", 750.0, 0.0), ("S13", 0.0, 525.0), ("S16", 750.0, 525.0), ("S10", 300.0, 400.0)];
+    let mut out = Vec::new();
+    for &(id, x, y) in &sites {
+        let n = Vector3::new(x, y, 0.0);
+        for _ in 0..reps {
+            out.push(TrainingSeating { site: id.into(), n, r: apply(&to_r, &n) + noise(&mut stream, 0.1) });
+        }
+    }
+    out
+}
+
+fn main() {
+    println!("registration kernels (median time per call)");
+
+    let points = random_points(3, 1);
+    let (n, r) = ([&points[0].n, &points[1].n, &points[2].n], [&points[0].r, &points[1].r, &points[2].r]);
+    let operator = timing::bench("three-point operator H (eq. 1)", 1_000_000, 15, || three_point_transform(black_box(n), black_box(r)));
+    println!("  -> {:.1} million three-point transforms per second (target >= 5)", operator.per_second() / 1e6);
+    let fit = timing::bench("ThreePoint::fit (checks, site names)", 200_000, 15, || ThreePoint::fit(black_box(&points), DEFAULT_MIN_ALTITUDE_MM));
+    println!("  -> {:.1} million fits per second", fit.per_second() / 1e6);
+
+    let parameters = CombinatorialParameters::default();
+    for m in [5usize, 20, 50, 100] {
+        let points = random_points(m, m as u64);
+        let triples = m * (m - 1) * (m - 2) / 6;
+        let batch = (200_000 / triples).max(1) as u32;
+        let measured = timing::bench(&format!("combinatorial M = {m} ({triples} triples)"), batch, 11, || {
+            Combinatorial::fit(black_box(&points), &parameters)
+        });
+        println!("  -> {:.1} ns per triple{}", measured.median.as_secs_f64() * 1e9 / triples as f64, if m == 100 { " (target < 50 ms)" } else { "" });
+    }
+
+    let annealing = AnnealingParameters::default();
+    for reps in [5usize, 10] {
+        let seatings = large_five_seatings(reps);
+        let base = Combinatorial::fit(&random_points(5, 5), &parameters).map(|c| c.matrix()).ok().flatten().unwrap_or_else(truth);
+        timing::bench(&format!("annealing 20 000 steps, {} seatings", seatings.len()), 5, 11, || {
+            let mut stream = Stream::for_node(2018, "sa-large-5pt");
+            Annealing::fit(black_box(&base), black_box(&seatings), &annealing, &mut stream)
+        });
+    }
+    for iterations in [10_000u64, 20_000, 40_000] {
+        let seatings = large_five_seatings(5);
+        let parameters = AnnealingParameters { iterations, ..annealing };
+        timing::bench(&format!("annealing {iterations} steps, 25 seatings"), 5, 11, || {
+            let mut stream = Stream::for_node(2018, "sa-large-5pt");
+            Annealing::fit(black_box(&truth()), black_box(&seatings), &parameters, &mut stream)
+        });
+    }
+
+    let corners: Vec<TrainingPoint> = [(0.0, 0.0), (750.0, 0.0), (0.0, 525.0), (750.0, 525.0)]
+        .iter()
+        .enumerate()
+        .map(|(i, &(x, y))| {
+            let n = Vector3::new(x, y, 0.0);
+            TrainingPoint { site: format!("C{i}"), n, r: apply(&rigid_inverse(&truth()), &n) }
+        })
+        .collect();
+    let clustering = ClusteringParameters::with_k(2);
+    timing::bench("clustering k = 2, 4 sites", 20_000, 11, || {
+        Clustering::fit(black_box(&corners), &clustering, &mut Stream::for_node(2018, "clustering"))
+    });
+    for m in [50usize, 100] {
+        let many = random_points(m, 7);
+        timing::bench(&format!("clustering k = 2, {m} sites"), 20, 11, || {
+            Clustering::fit(black_box(&many), &clustering, &mut Stream::for_node(2018, "clustering"))
+        });
+    }
+}
