@@ -9,13 +9,13 @@ use super::{DEGENERACY_TOLERANCE_MM, GeometryError, rigid_from_parts};
 pub fn frame_axes(p1: &Vector3<f64>, p2: &Vector3<f64>, p3: &Vector3<f64>) -> Result<Matrix3<f64>, GeometryError> {
     let along = p2 - p1;
     let length = along.norm();
-    if !(length > DEGENERACY_TOLERANCE_MM) {
+    if length.is_nan() || length <= DEGENERACY_TOLERANCE_MM {
         return Err(degenerate_or_non_finite(length, GeometryError::Coincident { first: 1, second: 2, distance_mm: length }));
     }
     let x = along / length; // eq. (3)
     let normal = x.cross(&(p3 - p1));
     let offset = normal.norm();
-    if !(offset > DEGENERACY_TOLERANCE_MM) {
+    if offset.is_nan() || offset <= DEGENERACY_TOLERANCE_MM {
         return Err(degenerate_or_non_finite(offset, GeometryError::Collinear { offset_mm: offset }));
     }
     let y = normal / offset; // eq. (4)

@@ -109,6 +109,21 @@ impl Annealing {
         Ok(Annealing { sites, matrix, details })
     }
 
+    /// `fit` with the matrix of a fitted base variant; a base without a single matrix
+    /// (clustering) is an error naming it.
+    pub fn fit_on(
+        base: &dyn Registration,
+        base_id: &str,
+        seatings: &[TrainingSeating],
+        parameters: &AnnealingParameters,
+        stream: &mut Stream,
+    ) -> Result<Annealing, RegistrationError> {
+        let matrix = base
+            .matrix()
+            .ok_or_else(|| RegistrationError::BaseWithoutMatrix { base: base_id.to_string(), method: base.describe().method.as_str() })?;
+        Annealing::fit(&matrix, seatings, parameters, stream)
+    }
+
     pub fn details(&self) -> &AnnealingDetails {
         &self.details
     }
@@ -148,9 +163,17 @@ fn anneal(base: &Matrix4<f64>, cost: &SeatingCost, parameters: &AnnealingParamet
         let proposal: [f64; 6] = std::array::from_fn(|i| current[i] + steps[i] * normals[i]);
         let proposal_energy = energy(&proposal);
         let accept = proposal_energy <= current_energy || {
-            let log_acceptance = -half_n * parameters.cooling_c * (step as f64 + 2.0).ln() * (proposal_energy / current_energy).ln();
-            // ln u ≥ ln 2⁻⁵³ for the stream's u: below that no draw could accept.
-            log_acceptance > SMALLEST_LOG_UNIFORM && stream.uniform_open0().ln() < log_acceptance
+            let tau = step.saturating_add(2);
+            let ratio = proposal_energy / current_energy;
+            // ln u ≥ ln 2⁻⁵³ for the stream's u, so no draw accepts once the exponent is below
+            // that. Checked first with the lower bounds ln r ≥ (r − 1)/r and ln τ ≥ ⌊log₂ τ⌋·ln 2,
+            // which settle most rejections without a logarithm.
+            let floor_log2_tau = f64::from(63 - tau.leading_zeros());
+            let bound = half_n * parameters.cooling_c * floor_log2_tau * std::f64::consts::LN_2 * (ratio - 1.0) / ratio;
+            bound < -SMALLEST_LOG_UNIFORM && {
+                let log_acceptance = -half_n * parameters.cooling_c * (tau as f64).ln() * ratio.ln();
+                log_acceptance > SMALLEST_LOG_UNIFORM && stream.uniform_open0().ln() < log_acceptance
+            }
         };
         if accept {
             current = proposal;
@@ -256,6 +279,21 @@ mod tests {
         let theta = [d.theta.x_mm, d.theta.y_mm, d.theta.z_mm, d.theta.alpha_rad, d.theta.beta_rad, d.theta.gamma_rad];
         assert!((matrix - base * modifier(&theta)).norm() < 1e-12);
         assert!((d.final_cost_mm2 - direct_cost(&matrix, &training_seatings)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_clustering_base_is_refused_by_name() {
+        use crate::registration::{Clustering, ClusteringParameters, TrainingPoint};
+        let (_, training_seatings) = noisy_training(&["S01", "S02", "S05"], 1);
+        let corners: Vec<TrainingPoint> = [(0.0, 0.0), (750.0, 0.0), (0.0, 525.0), (750.0, 525.0)]
+            .iter()
+            .enumerate()
+            .map(|(i, &(x, y))| TrainingPoint { site: format!("C{i}"), n: Vector3::new(x, y, 0.0), r: Vector3::new(y, -x, 0.0) })
+            .collect();
+        let mut stream = Stream::for_node(1, "c");
+        let clustering = Clustering::fit(&corners, &ClusteringParameters::with_k(2), &mut stream).unwrap();
+        let err = Annealing::fit_on(&clustering, "clustering", &training_seatings, &AnnealingParameters::default(), &mut stream).unwrap_err();
+        assert!(err.to_string().contains("clustering"), "{err}");
     }
 
     #[test]

@@ -39,6 +39,8 @@ pub enum RegistrationError {
     NonFinite { site: String },
     #[error("{method} needs training seatings, got none")]
     NoTrainingSeatings { method: &'static str },
+    #[error("annealing base {base} ({method}) has no single R to N matrix; a three-point, combinatorial, least-squares or annealing base is expected")]
+    BaseWithoutMatrix { base: String, method: &'static str },
     #[error("{name} = {value} is invalid; expected {expected}")]
     InvalidParameter { name: &'static str, value: String, expected: &'static str },
     #[error("{context}: {source}")]

@@ -57,3 +57,31 @@ fn every_method_is_exact_on_noise_free_seatings() {
         check("annealing", &annealed);
     }
 }
+
+#[test]
+fn descriptions_round_trip_through_json() {
+    let sites = tase2018_sites();
+    let mut stream = Stream::for_node(5, "describe");
+    let truth = random_rigid(&mut stream, 1000.0);
+    let all = seatings(&sites, &truth, "registration", 2, 0.05, &mut stream);
+    let (_, corner_points) = training(&ids(&["S01", "S04", "S13", "S16"]), &sites, &all);
+    let clustering = Clustering::fit(&corner_points, &ClusteringParameters::with_k(2), &mut stream).unwrap();
+    let (_, five_points) = training(&ids(&["S01", "S04", "S13", "S16", "S10"]), &sites, &all);
+    let combinatorial = Combinatorial::fit(&five_points, &CombinatorialParameters::default()).unwrap();
+    for fitted in [clustering.describe().with_id("clustering"), combinatorial.describe().with_id("large-5pt")] {
+        let json = serde_json::to_value(&fitted).unwrap();
+        assert_eq!(json["id"], fitted.id.as_str());
+        let back: Fitted = serde_json::from_value(json.clone()).unwrap();
+        assert_eq!(back, fitted);
+        if fitted.method == Method::Clustering {
+            assert!(json.get("matrix").is_none());
+            let kernel = &json["kernels"][0];
+            assert_eq!(kernel["members"], serde_json::json!(["S01", "S13"]));
+            assert_eq!(kernel["matrix"].as_array().map(Vec::len), Some(4));
+            assert_eq!(kernel["center_n"], serde_json::json!([0.0, 262.5, 0.0]));
+        } else {
+            assert_eq!(json["combinatorial"]["triples_used"], 10);
+            assert_eq!(json["combinatorial"]["rotation_mean"], "elementwise");
+        }
+    }
+}

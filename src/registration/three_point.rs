@@ -29,15 +29,16 @@ impl ThreePoint {
         }
         check_min_altitude(min_altitude_mm)?;
         check_points(points)?;
-        let sites = point_sites(points);
-        for (frame, [a, b, c]) in [("N", [&points[0].n, &points[1].n, &points[2].n]), ("R", [&points[0].r, &points[1].r, &points[2].r])] {
+        let n = [&points[0].n, &points[1].n, &points[2].n];
+        let r = [&points[0].r, &points[1].r, &points[2].r];
+        for (frame, [a, b, c]) in [("N", n), ("R", r)] {
             let altitude_mm = smallest_altitude(a, b, c);
             if altitude_mm < min_altitude_mm {
-                return Err(RegistrationError::CollinearSites { sites, frame, altitude_mm, min_altitude_mm });
+                return Err(RegistrationError::CollinearSites { sites: point_sites(points), frame, altitude_mm, min_altitude_mm });
             }
         }
-        let matrix = three_point_transform([&points[0].n, &points[1].n, &points[2].n], [&points[0].r, &points[1].r, &points[2].r])
-            .map_err(|source| RegistrationError::DegenerateSites { sites, frame: "N or R", source })?;
+        let matrix = three_point_transform(n, r)
+            .map_err(|source| RegistrationError::DegenerateSites { sites: point_sites(points), frame: "N or R", source })?;
         Ok(ThreePoint { sites: points.iter().map(|p| p.site.clone()).collect(), matrix })
     }
 }

@@ -69,8 +69,11 @@ pub fn mean_per_site(site_ids: &[String], seatings: &[TrainingSeating]) -> Resul
 
 /// Sites listed once each and finite coordinates: what every fit needs of its points.
 pub(crate) fn check_points(points: &[TrainingPoint]) -> Result<(), RegistrationError> {
-    let ids: Vec<String> = points.iter().map(|p| p.site.clone()).collect();
-    check_unique(&ids)?;
+    for (i, point) in points.iter().enumerate() {
+        if points[..i].iter().any(|p| p.site == point.site) {
+            return Err(RegistrationError::DuplicateSite { site: point.site.clone() });
+        }
+    }
     check_finite(points.iter().map(|p| (p.site.as_str(), &p.n, &p.r)))
 }
 
