@@ -10,7 +10,7 @@ use regpipe::geometry::{apply, rigid_from_parts, rigid_inverse, rotation_from_eu
 use regpipe::random::Stream;
 use regpipe::registration::{
     Annealing, AnnealingParameters, Clustering, ClusteringParameters, Combinatorial, CombinatorialParameters, DEFAULT_MIN_ALTITUDE_MM,
-    Registration, ThreePoint, TrainingPoint, TrainingSeating,
+    Registration, ThreePoint, TrainingPoint, TrainingSeating, mean_per_site,
 };
 
 fn truth() -> Matrix4<f64> {
@@ -48,8 +48,29 @@ fn large_five_seatings(reps: usize) -> Vec<TrainingSeating> {
     out
 }
 
+/// `cargo bench --bench registration -- annealing` runs only the sections whose name
+/// contains the word (cargo itself passes `--bench`).
+fn selected(section: &str) -> bool {
+    std::env::args().skip(1).filter(|a| !a.starts_with("--")).all(|filter| section.contains(filter.as_str()))
+}
+
 fn main() {
     println!("registration kernels (median time per call)");
+    if selected("three-point") {
+        three_point();
+    }
+    if selected("combinatorial") {
+        combinatorial();
+    }
+    if selected("annealing") {
+        annealing();
+    }
+    if selected("clustering") {
+        clustering();
+    }
+}
+
+fn three_point() {
 
     let points = random_points(3, 1);
     let (n, r) = ([&points[0].n, &points[1].n, &points[2].n], [&points[0].r, &points[1].r, &points[2].r]);
@@ -57,7 +78,9 @@ fn main() {
     println!("  -> {:.1} million three-point transforms per second (target >= 5)", operator.per_second() / 1e6);
     let fit = timing::bench("ThreePoint::fit (checks, site names)", 200_000, 15, || ThreePoint::fit(black_box(&points), DEFAULT_MIN_ALTITUDE_MM));
     println!("  -> {:.1} million fits per second", fit.per_second() / 1e6);
+}
 
+fn combinatorial() {
     let parameters = CombinatorialParameters::default();
     for m in [5usize, 20, 50, 100] {
         let points = random_points(m, m as u64);
@@ -69,24 +92,31 @@ fn main() {
         println!("  -> {:.1} ns per triple{}", measured.median.as_secs_f64() * 1e9 / triples as f64, if m == 100 { " (target < 50 ms)" } else { "" });
     }
 
+}
+
+fn annealing() {
+    let parameters = CombinatorialParameters::default();
+    // Annealing from the Large 5-point combinatorial base of the same seatings, as in
+    // the tase2018 study; the series shows the cost grows with the steps, not the seatings.
     let annealing = AnnealingParameters::default();
-    for reps in [5usize, 10] {
+    for (reps, iterations) in [(5usize, 20_000u64), (10, 20_000), (5, 10_000), (5, 40_000)] {
         let seatings = large_five_seatings(reps);
-        let base = Combinatorial::fit(&random_points(5, 5), &parameters).map(|c| c.matrix()).ok().flatten().unwrap_or_else(truth);
-        timing::bench(&format!("annealing 20 000 steps, {} seatings", seatings.len()), 5, 11, || {
-            let mut stream = Stream::for_node(2018, "sa-large-5pt");
-            Annealing::fit(black_box(&base), black_box(&seatings), &annealing, &mut stream)
-        });
-    }
-    for iterations in [10_000u64, 20_000, 40_000] {
-        let seatings = large_five_seatings(5);
+        let site_ids: Vec<String> = ["S01", "S04", "S13", "S16", "S10"].iter().map(|s| s.to_string()).collect();
+        let base = mean_per_site(&site_ids, &seatings)
+            .ok()
+            .and_then(|points| Combinatorial::fit(&points, &parameters).ok())
+            .and_then(|fit| fit.matrix())
+            .unwrap_or_else(truth);
         let parameters = AnnealingParameters { iterations, ..annealing };
-        timing::bench(&format!("annealing {iterations} steps, 25 seatings"), 5, 11, || {
+        timing::bench(&format!("annealing {iterations} steps, {} seatings", seatings.len()), 5, 11, || {
             let mut stream = Stream::for_node(2018, "sa-large-5pt");
-            Annealing::fit(black_box(&truth()), black_box(&seatings), &parameters, &mut stream)
+            Annealing::fit(black_box(&base), black_box(&seatings), &parameters, &mut stream)
         });
     }
 
+}
+
+fn clustering() {
     let corners: Vec<TrainingPoint> = [(0.0, 0.0), (750.0, 0.0), (0.0, 525.0), (750.0, 525.0)]
         .iter()
         .enumerate()
