@@ -2,7 +2,6 @@
 //! peg counts. Budget: under 5 ms. A second series doubles the errors per variant to
 //! show how the cost grows.
 
-#[allow(dead_code)]
 mod timing;
 
 use regpipe::random::Stream;

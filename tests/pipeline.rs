@@ -167,16 +167,14 @@ fn a_read_only_reports_folder_is_a_machine_failure_and_changes_nothing() {
     run_ok(dir.path(), &[]);
     let before = common::tree(&report(dir.path()));
     let reports = dir.path().join("reports");
-    let mut perms = std::fs::metadata(&reports).unwrap().permissions();
-    perms.set_readonly(true);
-    std::fs::set_permissions(&reports, perms.clone()).unwrap();
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::set_permissions(&reports, std::fs::Permissions::from_mode(0o555)).unwrap();
     // root ignores permissions; only assert where the folder really is read-only
     let probe = reports.join(".probe");
     let writable = std::fs::write(&probe, b"x").is_ok();
     let _ = std::fs::remove_file(&probe);
     let out = regpipe(&["run", "mini.toml", "--force"], dir.path());
-    perms.set_readonly(false);
-    std::fs::set_permissions(&reports, perms).unwrap();
+    std::fs::set_permissions(&reports, std::fs::Permissions::from_mode(0o755)).unwrap();
     if writable {
         eprintln!("note: running as a user that can write read-only folders; exercising a file in place of the folder instead");
         std::fs::remove_dir_all(&reports).unwrap();

@@ -58,7 +58,7 @@ impl Dataset {
         };
         let (sites_path, sites_bytes) = read("sites.csv")?;
         let (seatings_path, seatings_bytes) = read("seatings.csv")?;
-        let trials_file = trials.map(|name| read(name)).transpose()?;
+        let trials_file = trials.map(&mut read).transpose()?;
 
         let provenance_path = dir.join("dataset.toml");
         let provenance = if provenance_path.is_file() {

@@ -236,7 +236,9 @@ impl Resolver<'_> {
         };
         // Method-specific keys on the wrong method are mistakes worth reporting.
         let only = |present: Option<Range<usize>>, name: &str, method: &str| -> Result<(), ExperimentError> {
-            if method_name != method { if let Some(span) = present { return Err(not_for(span, name, method)); } }
+            if let Some(span) = present.filter(|_| method_name != method) {
+                return Err(not_for(span, name, method));
+            }
             Ok(())
         };
         only(v.base.as_ref().map(Spanned::span), "base", "annealing")?;

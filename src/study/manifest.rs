@@ -57,10 +57,10 @@ pub fn manifest<K>(plan: &Plan, dag: &Dag<K>, statuses: &[Status]) -> Manifest {
             sha256: f.sha256.clone(),
         })
         .collect();
-    if let (Some(path), Some(reference)) = (&plan.published, &plan.published_ref) {
-        if let Ok(bytes) = std::fs::read(path) {
-            inputs.push(InputEntry { path: reference.clone(), sha256: crate::data::sha256_hex(&bytes) });
-        }
+    if let (Some(path), Some(reference)) = (&plan.published, &plan.published_ref)
+        && let Ok(bytes) = std::fs::read(path)
+    {
+        inputs.push(InputEntry { path: reference.clone(), sha256: crate::data::sha256_hex(&bytes) });
     }
     let selection = |s: &crate::experiment::Selection| format!("phase {}, reps {}", s.phase, s.reps.describe());
     Manifest {
