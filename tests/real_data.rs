@@ -12,7 +12,7 @@ fn crpi_ur5_tables_and_errors_are_locked() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let out = tempfile::tempdir().unwrap();
     let dir = out.path().join("crpi-ur5");
-    let run = common::regpipe(&["--quiet", "run", "experiments/crpi-ur5.toml", "--out", dir.to_str().unwrap()], root);
+    let run = common::regpipe(&["--quiet", "run", "experiments/crpi-ur5.toml", "--force", "--out", dir.to_str().unwrap()], root);
     assert_eq!(run.code, 0, "{}", run.stderr);
     insta::assert_snapshot!("crpi_ur5_tables", digest::tables_digest(&dir));
 }

@@ -8,13 +8,15 @@ use serde::Serialize;
 use serde::de::DeserializeOwned;
 
 use super::error::PipelineError;
-use super::hash::{VERSION, hex};
+use super::hash::{VERSION, build_id, hex};
 use super::staleness::NodeRecord;
 use sha2::{Digest, Sha256};
 
 #[derive(Serialize, serde::Deserialize)]
 struct Header {
     regpipe: String,
+    /// The build that wrote the entry (`build_id`).
+    build: String,
     key: String,
     sha256: String,
     len: usize,
@@ -64,15 +66,17 @@ impl Cache {
         std::fs::rename(&tmp, &path).map_err(PipelineError::io(&path, "move a cache record into place"))
     }
 
+    /// Whether a verified entry of this build exists for `key`.
     pub fn contains(&self, node_id: &str, key: &str) -> bool {
-        self.entry_path(node_id, key).is_file()
+        matches!(self.load::<serde::de::IgnoredAny>(node_id, key), Lookup::Hit(_))
     }
 
     pub fn load<T: DeserializeOwned>(&self, node_id: &str, key: &str) -> Lookup<T> {
         let path = self.entry_path(node_id, key);
         let Ok(bytes) = std::fs::read(&path) else { return Lookup::Miss };
         match verify(&bytes, key) {
-            Ok(payload) => match serde_json::from_slice(payload) {
+            Ok(None) => Lookup::Miss,
+            Ok(Some(payload)) => match serde_json::from_slice(payload) {
                 Ok(value) => Lookup::Hit(value),
                 Err(e) => Lookup::Corrupt(format!("payload does not decode: {e}")),
             },
@@ -83,7 +87,7 @@ impl Cache {
     /// Writes an entry atomically (temporary file, then rename).
     pub fn store<T: Serialize>(&self, node_id: &str, key: &str, value: &T) -> Result<(), PipelineError> {
         let payload = serde_json::to_vec(value).map_err(|e| PipelineError::Serialise { node: node_id.into(), message: e.to_string() })?;
-        let header = Header { regpipe: VERSION.into(), key: key.into(), sha256: hex(&Sha256::digest(&payload)), len: payload.len() };
+        let header = Header { regpipe: VERSION.into(), build: build_id().into(), key: key.into(), sha256: hex(&Sha256::digest(&payload)), len: payload.len() };
         let mut bytes = serde_json::to_vec(&header).map_err(|e| PipelineError::Serialise { node: node_id.into(), message: e.to_string() })?;
         bytes.push(b'\n');
         bytes.extend_from_slice(&payload);
@@ -96,7 +100,9 @@ impl Cache {
     }
 }
 
-fn verify<'a>(bytes: &'a [u8], key: &str) -> Result<&'a [u8], String> {
+/// The payload of a sound entry; `None` for a sound entry of another build of this
+/// version (a plain miss: the code may have changed); an error for anything else.
+fn verify<'a>(bytes: &'a [u8], key: &str) -> Result<Option<&'a [u8]>, String> {
     let newline = bytes.iter().position(|&b| b == b'\n').ok_or("no header line")?;
     let header: Header = serde_json::from_slice(&bytes[..newline]).map_err(|_| "unreadable header".to_string())?;
     let payload = &bytes[newline + 1..];
@@ -112,7 +118,7 @@ fn verify<'a>(bytes: &'a [u8], key: &str) -> Result<&'a [u8], String> {
     if hex(&Sha256::digest(payload)) != header.sha256 {
         return Err("checksum mismatch".into());
     }
-    Ok(payload)
+    Ok((header.build == build_id()).then_some(payload))
 }
 
 #[cfg(test)]
@@ -131,6 +137,11 @@ mod tests {
         let bytes = std::fs::read(&path).unwrap();
         std::fs::write(&path, &bytes[..bytes.len() - 2]).unwrap();
         assert!(matches!(cache.load::<Vec<f64>>("table:1", "abc123"), Lookup::Corrupt(r) if r.contains("truncated")));
+
+        let other_build = String::from_utf8(bytes.clone()).unwrap().replacen(build_id(), "0.1.0+another-binary", 1);
+        std::fs::write(&path, other_build).unwrap();
+        assert!(matches!(cache.load::<Vec<f64>>("table:1", "abc123"), Lookup::Miss));
+        assert!(!cache.contains("table:1", "abc123"));
 
         let text = String::from_utf8(bytes).unwrap().replacen(VERSION, "0.0.0-other", 1);
         std::fs::write(&path, text).unwrap();

@@ -1,10 +1,26 @@
 //! Content hashes and node keys. A node's key covers its canonical parameters, the
 //! content of its inputs, its upstream nodes' keys and the regpipe version, so an
-//! unchanged key means an unchanged result.
+//! unchanged key means an unchanged result. Keys are reported in the manifest, so they
+//! hold nothing machine-specific; the cache also records the build (`build_id`), so a
+//! rebuilt binary never trusts results of the code it replaced.
 
 use sha2::{Digest, Sha256};
 
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");
+
+/// This build of regpipe: the version plus the size and modification time of the running
+/// executable. Results cached by another build (a rebuilt binary of the same version)
+/// are never trusted: the code that made them may differ.
+pub fn build_id() -> &'static str {
+    static ID: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    ID.get_or_init(|| {
+        let stamp = std::env::current_exe().and_then(std::fs::metadata).ok().map(|m| {
+            let modified = m.modified().ok().and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok()).map_or(0, |d| d.as_nanos());
+            format!("{}-{modified}", m.len())
+        });
+        format!("{VERSION}+{}", stamp.unwrap_or_else(|| "unknown".into()))
+    })
+}
 
 pub fn hex(bytes: &[u8]) -> String {
     bytes.iter().map(|b| format!("{b:02x}")).collect()

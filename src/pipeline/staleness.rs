@@ -24,7 +24,7 @@ impl NodeRecord {
             params: KeyHasher::new().text("params", &node.params).finish(),
             inputs: node.inputs.clone(),
             upstream: dag.deps[i].iter().map(|&j| (dag.nodes[j].id.clone(), dag.keys[j].clone())).collect(),
-            regpipe: super::hash::VERSION.to_string(),
+            regpipe: super::hash::build_id().to_string(),
         }
     }
 }
@@ -46,7 +46,7 @@ pub fn freshness<K>(dag: &Dag<K>, cache: &Cache, i: usize) -> Freshness {
     };
     let mut reasons = Vec::new();
     if last.regpipe != now.regpipe {
-        reasons.push(format!("regpipe version changed ({} -> {})", last.regpipe, now.regpipe));
+        reasons.push(format!("regpipe build changed ({} -> {})", last.regpipe, now.regpipe));
     }
     if last.params != now.params {
         reasons.push("parameters changed".into());
