@@ -185,6 +185,7 @@ impl Registration for Clustering {
 mod tests {
     use super::*;
     use crate::geometry::{rigid_from_parts, rigid_inverse, rotation_from_euler_zyx};
+    use crate::registration::fixture::paper_frame;
 
     fn points(layout: &[(f64, f64)], noise: &[(f64, f64, f64)]) -> Vec<TrainingPoint> {
         let to_r = rigid_inverse(&rigid_from_parts(&rotation_from_euler_zyx(0.01, 0.02, 1.5), &Vector3::new(375.0, -790.0, 10.0)));
@@ -207,19 +208,6 @@ mod tests {
     fn expected_kernel(points: &[TrainingPoint], members: [usize; 2]) -> Matrix4<f64> {
         let cn = (points[members[0]].n + points[members[1]].n) / 2.0;
         let cr = (points[members[0]].r + points[members[1]].r) / 2.0;
-        let frame = |p: [Vector3<f64>; 3]| {
-            let x = (p[1] - p[0]).normalize();
-            let y = x.cross(&(p[2] - p[0])).normalize();
-            let z = x.cross(&y);
-            let mut f = Matrix4::identity();
-            for i in 0..3 {
-                f[(i, 0)] = x[i];
-                f[(i, 1)] = y[i];
-                f[(i, 2)] = z[i];
-                f[(i, 3)] = p[0][i];
-            }
-            f
-        };
         let mut sum = Matrix4::zeros();
         let mut count = 0;
         for g in 0..4 {
@@ -227,7 +215,7 @@ mod tests {
                 if [g, h] == members {
                     continue;
                 }
-                sum += frame([cn, points[g].n, points[h].n]) * frame([cr, points[g].r, points[h].r]).try_inverse().unwrap();
+                sum += paper_frame([&cn, &points[g].n, &points[h].n]) * paper_frame([&cr, &points[g].r, &points[h].r]).try_inverse().unwrap();
                 count += 1;
             }
         }

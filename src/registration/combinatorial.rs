@@ -152,6 +152,7 @@ impl Registration for Combinatorial {
 mod tests {
     use super::*;
     use crate::random::Stream;
+    use crate::registration::fixture::paper_frame;
 
     fn noisy_points() -> Vec<TrainingPoint> {
         let layout = [(0.0, 0.0), (750.0, 0.0), (0.0, 525.0), (750.0, 525.0), (300.0, 400.0)];
@@ -172,25 +173,12 @@ mod tests {
     /// Eqs. (1)-(7) written out directly: 4x4 frames, general inverses, a list of all
     /// matrices, then their element-wise mean.
     fn paper_combinatorial(points: &[TrainingPoint]) -> Matrix4<f64> {
-        let frame = |p: [&Vector3<f64>; 3]| {
-            let x = (p[1] - p[0]).normalize();
-            let y = x.cross(&(p[2] - p[0])).normalize();
-            let z = x.cross(&y);
-            let mut f = Matrix4::identity();
-            for i in 0..3 {
-                f[(i, 0)] = x[i];
-                f[(i, 1)] = y[i];
-                f[(i, 2)] = z[i];
-                f[(i, 3)] = p[0][i];
-            }
-            f
-        };
         let mut all = Vec::new();
         for j in 0..points.len() {
             for k in j + 1..points.len() {
                 for l in k + 1..points.len() {
                     let (a, b, c) = (&points[j], &points[k], &points[l]);
-                    all.push(frame([&a.n, &b.n, &c.n]) * frame([&a.r, &b.r, &c.r]).try_inverse().unwrap());
+                    all.push(paper_frame([&a.n, &b.n, &c.n]) * paper_frame([&a.r, &b.r, &c.r]).try_inverse().unwrap());
                 }
             }
         }

@@ -69,3 +69,18 @@ pub fn training(site_ids: &[String], sites: &[Site], all: &[Seating]) -> (Vec<Tr
     let points = mean_per_site(site_ids, &seatings).expect("fixture sites are seated");
     (seatings, points)
 }
+
+/// The frame of eqs. (2)-(5) written out as a 4x4, independently of `crate::geometry`.
+pub fn paper_frame(p: [&Vector3<f64>; 3]) -> Matrix4<f64> {
+    let x = (p[1] - p[0]).normalize();
+    let y = x.cross(&(p[2] - p[0])).normalize();
+    let z = x.cross(&y);
+    let mut f = Matrix4::identity();
+    for i in 0..3 {
+        f[(i, 0)] = x[i];
+        f[(i, 1)] = y[i];
+        f[(i, 2)] = z[i];
+        f[(i, 3)] = p[0][i];
+    }
+    f
+}
