@@ -46,22 +46,7 @@ pub fn draw(model: &ReportModel, variant: &VariantInfo) -> Drawn<String> {
             &format!("Fig. 4. Clusters and kernels of {}", variant.label),
         )?;
         let (plot, key) = body.split_horizontally(640);
-        let mut chart = ChartBuilder::on(&plot)
-            .margin(10)
-            .x_label_area_size(40)
-            .y_label_area_size(56)
-            .build_cartesian_2d(x_range, y_range)?;
-        chart
-            .configure_mesh()
-            .light_line_style(WHITE)
-            .bold_line_style(LIGHT_GREY)
-            .x_label_formatter(&|v: &f64| format!("{v:.0}"))
-            .y_label_formatter(&|v: &f64| format!("{v:.0}"))
-            .x_desc("x in N (mm)")
-            .y_desc("y in N (mm)")
-            .label_style((FONT, 12))
-            .axis_desc_style((FONT, 13))
-            .draw()?;
+        let mut chart = breadboard_chart(&plot, x_range, y_range)?;
         chart.draw_series(model.sites.iter().map(|s| {
             EmptyElement::at((s.position_n[0], s.position_n[1]))
                 + Circle::new((0, 0), 3, GREY.stroke_width(1))

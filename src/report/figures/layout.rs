@@ -47,22 +47,7 @@ pub fn draw(model: &ReportModel) -> Drawn<String> {
             "Fig. 1. Sites in N and the training sites of each variant",
         )?;
         let (plot, key) = body.split_horizontally(640);
-        let mut chart = ChartBuilder::on(&plot)
-            .margin(10)
-            .x_label_area_size(40)
-            .y_label_area_size(56)
-            .build_cartesian_2d(x_range.clone(), y_range.clone())?;
-        chart
-            .configure_mesh()
-            .light_line_style(WHITE)
-            .bold_line_style(LIGHT_GREY)
-            .x_label_formatter(&|v: &f64| format!("{v:.0}"))
-            .y_label_formatter(&|v: &f64| format!("{v:.0}"))
-            .x_desc("x in N (mm)")
-            .y_desc("y in N (mm)")
-            .label_style((FONT, 12))
-            .axis_desc_style((FONT, 13))
-            .draw()?;
+        let mut chart = breadboard_chart(&plot, x_range.clone(), y_range.clone())?;
 
         // Axes of N at its origin.
         let arrow = 0.12 * (x_range.end - x_range.start);
