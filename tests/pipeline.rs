@@ -211,3 +211,44 @@ fn two_runs_at_once_do_not_corrupt_cache_or_report() {
     let out = run_ok(dir.path(), &[]);
     assert!(out.stdout.contains("(0 ran, 15 cached)"), "{}", out.stdout);
 }
+
+#[test]
+fn an_interrupted_run_leaves_either_the_previous_report_or_the_complete_new_one() {
+    let (dir, _) = mini();
+    run_ok(dir.path(), &[]);
+    let before = common::tree(&report(dir.path()));
+    edit(&dir.path().join("mini.toml"), "iterations = 2000", "iterations = 2500");
+    for delay_ms in [30, 120, 250] {
+        let child = std::process::Command::new(env!("CARGO_BIN_EXE_regpipe"))
+            .args(["--quiet", "run", "mini.toml", "--force"])
+            .current_dir(dir.path())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(delay_ms));
+        let _ = std::process::Command::new("kill").args(["-INT", &child.id().to_string()]).status();
+        let mut child = child;
+        let _ = child.wait();
+        let after = common::tree(&report(dir.path()));
+        let complete = after.iter().any(|(n, _)| n == "index.html") && after.iter().any(|(n, _)| n == "manifest.json");
+        assert!(after == before || complete, "a partial report after an interrupt at {delay_ms} ms");
+    }
+    // The next run cleans up whatever an interrupt left beside the report.
+    run_ok(dir.path(), &[]);
+    let names: Vec<String> = std::fs::read_dir(dir.path().join("reports")).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    assert_eq!(names, vec!["mini".to_string()]);
+}
+
+#[test]
+fn text_from_input_files_is_escaped_in_the_report_and_neutralised_in_csv() {
+    let (dir, _) = mini();
+    edit(&dir.path().join("mini.toml"), "label = \"Corner 3-point\"", "label = \"<script>alert(1)</script>\"");
+    edit(&dir.path().join("mini.toml"), "label = \"Least squares\"", "label = \"=HYPERLINK(\\\"http://x\\\")\"");
+    run_ok(dir.path(), &[]);
+    let html = std::fs::read_to_string(report(dir.path()).join("index.html")).unwrap();
+    assert!(!html.contains("<script>alert(1)</script>"), "the label reached the HTML unescaped");
+    assert!(html.contains("&lt;script&gt;alert(1)&lt;"), "the escaped label is missing");
+    assert!(!html.contains("<script"), "a script element in the report");
+    let csv = std::fs::read_to_string(report(dir.path()).join("tables/table1.csv")).unwrap();
+    assert!(csv.contains(",\"'=HYPERLINK(\"\"http://x\"\")\","), "{csv}");
+    assert!(!csv.contains(",=HYPERLINK"), "{csv}");
+}
