@@ -110,10 +110,6 @@ pub enum ReportFormat {
 }
 
 impl Plan {
-    pub fn variant(&self, id: &str) -> Option<&VariantPlan> {
-        self.variants.iter().find(|v| v.id == id)
-    }
-
     /// The seatings that train `variant` (its training sites, registration selection).
     pub fn training_seatings<'a>(&'a self, variant: &'a VariantPlan) -> impl Iterator<Item = &'a Seating> + 'a {
         self.dataset

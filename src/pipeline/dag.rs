@@ -77,10 +77,6 @@ impl<K> Dag<K> {
         }
         Ok(Dag { nodes, deps, keys, levels })
     }
-
-    pub fn index_of(&self, id: &str) -> Option<usize> {
-        self.nodes.iter().position(|n| n.id == id)
-    }
 }
 
 #[cfg(test)]
