@@ -72,6 +72,8 @@ mod tests {
             twist_rad: 0.00035 * scale,
             tool_offset_mm: 0.1 * scale,
             flatness_mm: 0.0,
+            collimator_mm: 0.0,
+            bow_mm: 0.0,
             seating_mm: 0.0,
             encoder_rad: 0.0,
         }

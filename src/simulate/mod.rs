@@ -9,6 +9,7 @@
 pub mod arm;
 pub mod error;
 pub mod peg;
+pub mod plate;
 pub mod seating;
 pub mod testbed;
 pub mod ur5;
@@ -108,6 +109,8 @@ mod tests {
             twist_rad: 0.0,
             tool_offset_mm: 0.0,
             flatness_mm: 0.0,
+            collimator_mm: 0.0,
+            bow_mm: 0.0,
             seating_mm: 0.0,
             encoder_rad: 0.0,
         };

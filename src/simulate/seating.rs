@@ -1,11 +1,20 @@
 //! Seatings: the true arm puts the stylus tip into the collimator at a site, stylus
 //! perpendicular to the breadboard, and the controller reports the nominal forward
 //! kinematics of the joint angles it reads.
+//!
+//! Where the tip really goes differs from the site's nominal position by errors of the
+//! plate, not of the arm, drawn once per site and shared by every seating there: the
+//! breadboard's height (flatness) and the collimator's lateral placement in its M6 hole.
+//! The plate's smooth bow ([`PlateBow`]) adds to the height.
+//! Such per-site, position-independent errors are what a rigid fit on a short baseline
+//! turns into a rotation and extrapolates across the pattern, while a wide pattern
+//! averages them; the arm's smooth kinematic error field hurts both.
 
 use nalgebra::Vector3;
 
 use super::arm::TrueArm;
 use super::error::SimulateError;
+use super::plate::PlateBow;
 use super::testbed::{ErrorSizes, PhasePlan};
 use super::ur5::{self, Unreachable};
 use crate::data::model::{Seating, Site};
@@ -14,6 +23,11 @@ use crate::random::Stream;
 /// The stream of a site's breadboard height error (one draw per site, shared by phases).
 pub fn flatness_stream_id(site: &str) -> String {
     format!("simulate/flatness,{site}")
+}
+
+/// The stream of a site's collimator placement offset (one draw per site, shared by phases).
+pub fn collimator_stream_id(site: &str) -> String {
+    format!("simulate/collimator,{site}")
 }
 
 /// The stream of one seating's tip placement and encoder noise. Commas separate the parts
@@ -30,6 +44,7 @@ pub fn simulate(
     sizes: &ErrorSizes,
     seed: u64,
 ) -> Result<Vec<Seating>, SimulateError> {
+    let bow = PlateBow::over(sites, sizes.bow_mm);
     let mut seatings = Vec::new();
     for phase in phases {
         for site_id in &phase.sites {
@@ -41,7 +56,13 @@ pub fn simulate(
             };
             let flatness = Stream::for_node(seed, &flatness_stream_id(&site.id))
                 .gaussian(0.0, sizes.flatness_mm);
-            let seat = site.position + Vector3::new(0.0, 0.0, flatness);
+            let mut collimator = Stream::for_node(seed, &collimator_stream_id(&site.id));
+            let (offset_x, offset_y) = (
+                collimator.gaussian(0.0, sizes.collimator_mm),
+                collimator.gaussian(0.0, sizes.collimator_mm),
+            );
+            let height = flatness + bow.height(site.position.x, site.position.y);
+            let seat = site.position + Vector3::new(offset_x, offset_y, height);
             for rep in 1..=phase.reps {
                 seatings.push(seat_once(arm, site, &seat, &phase.name, rep, sizes, seed)?);
             }
@@ -50,7 +71,7 @@ pub fn simulate(
     Ok(seatings)
 }
 
-/// One seating at `seat` (the site's true seat in N, flatness included).
+/// One seating at `seat` (the site's true seat in N, flatness and collimator offset included).
 fn seat_once(
     arm: &TrueArm,
     site: &Site,
@@ -172,5 +193,53 @@ mod tests {
             message,
             "phase registration names site Q, expected one of the site list"
         );
+    }
+
+    #[test]
+    fn plate_errors_are_drawn_once_per_site_and_shared_by_every_seating_there() {
+        let (_, testbed) = load_text(TESTBED, SITES);
+        let mut testbed = testbed.unwrap();
+        testbed.errors = ErrorSizes {
+            joint_offset_rad: 0.0,
+            link_length_mm: 0.0,
+            twist_rad: 0.0,
+            tool_offset_mm: 0.0,
+            flatness_mm: 0.0,
+            bow_mm: 0.4,
+            collimator_mm: 0.2,
+            seating_mm: 0.0,
+            encoder_rad: 0.0,
+        };
+        let arm = TrueArm::draw(
+            &nominal_arm(&testbed),
+            &testbed.base,
+            &testbed.errors,
+            testbed.seed,
+        );
+        let seatings = simulate(
+            &arm,
+            &testbed.sites,
+            &testbed.phases,
+            &testbed.errors,
+            testbed.seed,
+        )
+        .unwrap();
+        let bow = PlateBow::over(&testbed.sites, 0.4);
+        for site in &testbed.sites {
+            let seats: Vec<Vector3<f64>> = seatings
+                .iter()
+                .filter(|s| s.site == site.id)
+                .map(|s| (arm.base_in_n * nalgebra::Point3::from(s.position)).coords)
+                .collect();
+            assert!(seats.len() > 1, "site {}", site.id);
+            for seat in &seats {
+                assert!((seat - seats[0]).norm() < 1e-9, "site {}", site.id);
+            }
+            let offset = seats[0] - site.position;
+            let height = bow.height(site.position.x, site.position.y);
+            assert!((offset.z - height).abs() < 1e-9, "site {}", site.id);
+            let lateral = offset.x.hypot(offset.y);
+            assert!(lateral > 1e-6 && lateral < 1.5, "site {}: {lateral}", site.id);
+        }
     }
 }

@@ -52,6 +52,12 @@ pub struct ErrorSizes {
     pub tool_offset_mm: f64,
     /// Breadboard height error (mm), one draw per site.
     pub flatness_mm: f64,
+    /// Breadboard bow (mm): a dome over the plate, centre this far above the corners.
+    pub bow_mm: f64,
+    /// Lateral offset of the collimator from the hole's nominal centre (mm), per axis in
+    /// the plate plane, one draw per site: the 3-D printed collimator sits in an M6 hole
+    /// with clearance and is placed once per site, so every seating there shares it.
+    pub collimator_mm: f64,
     /// Where the stylus tip settles in the collimator (mm), per axis and seating.
     pub seating_mm: f64,
     /// Joint encoder reading noise (rad), per joint and seating.
@@ -150,6 +156,8 @@ struct RawErrors {
     twist_rad: Spanned<f64>,
     tool_offset_mm: Spanned<f64>,
     flatness_mm: Spanned<f64>,
+    bow_mm: Spanned<f64>,
+    collimator_mm: Spanned<f64>,
     seating_mm: Spanned<f64>,
     encoder_rad: Spanned<f64>,
 }
@@ -306,6 +314,8 @@ impl Testbed {
             twist_rad: at.non_negative(&e.twist_rad, "errors.twist_rad")?,
             tool_offset_mm: at.non_negative(&e.tool_offset_mm, "errors.tool_offset_mm")?,
             flatness_mm: at.non_negative(&e.flatness_mm, "errors.flatness_mm")?,
+            bow_mm: at.non_negative(&e.bow_mm, "errors.bow_mm")?,
+            collimator_mm: at.non_negative(&e.collimator_mm, "errors.collimator_mm")?,
             seating_mm: at.non_negative(&e.seating_mm, "errors.seating_mm")?,
             encoder_rad: at.non_negative(&e.encoder_rad, "errors.encoder_rad")?,
         };
@@ -580,6 +590,8 @@ link_length_mm = 0.2
 twist_rad = 0.00035
 tool_offset_mm = 0.1
 flatness_mm = 0.03
+bow_mm = 0.05
+collimator_mm = 0.05
 seating_mm = 0.08
 encoder_rad = 0.00002
 
@@ -651,7 +663,7 @@ trial_noise_mm = 0.1
             ),
             "{message}"
         );
-        assert!(message.contains(":24:14:"), "{message}");
+        assert!(message.contains(":26:14:"), "{message}");
     }
 
     #[test]

@@ -106,13 +106,15 @@ pub fn provenance(testbed: &Testbed, out: &Path, peg: Option<&[PegTrial]>) -> Pr
             .as_ref()
             .is_some_and(|p| p.match_successes.is_some());
     let mut notes = vec![format!(
-        "Seatings simulated: a {} with drawn kinematic errors (sd: joint offsets {} rad, lengths {} mm, twists {} rad, tool point {} mm) seats a stylus at each site; the controller reports nominal forward kinematics (breadboard flatness sd {} mm, seating noise sd {} mm, encoder noise sd {} rad).",
+        "Seatings simulated: a {} with drawn kinematic errors (sd: joint offsets {} rad, lengths {} mm, twists {} rad, tool point {} mm) seats a stylus at each site; the controller reports nominal forward kinematics (breadboard bow {} mm centre to corners, flatness sd {} mm per site, collimator placement sd {} mm per axis, seating noise sd {} mm, encoder noise sd {} rad).",
         testbed.robot.as_str(),
         testbed.errors.joint_offset_rad,
         testbed.errors.link_length_mm,
         testbed.errors.twist_rad,
         testbed.errors.tool_offset_mm,
+        testbed.errors.bow_mm,
         testbed.errors.flatness_mm,
+        testbed.errors.collimator_mm,
         testbed.errors.seating_mm,
         testbed.errors.encoder_rad
     )];
