@@ -53,6 +53,12 @@ fn the_tase2018_variants_land_at_the_papers_magnitudes() {
     let (r, p) = (row["r"].as_f64().unwrap(), row["p"].as_f64().unwrap());
     assert!(r > 0.5 && p < 0.001, "Small 3-point error vs distance: r {r}, p {p}");
     assert_eq!(row["significant"], Value::Bool(true));
+
+    // Paper Table II: the larger pattern and more points help (Large 3-point / Small 3-point
+    // = 0.69, Large 5-point below Large 3-point).
+    let (large, five) = (means["large-3pt"], means["large-5pt"]);
+    assert!(large < 0.85 * small, "Large 3-point {large} mm is not clearly below Small 3-point {small} mm");
+    assert!(five < large, "Large 5-point {five} mm is not below Large 3-point {large} mm");
 }
 
 #[test]
