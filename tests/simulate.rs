@@ -72,7 +72,7 @@ fn an_unreachable_site_is_refused() {
     let mut text = std::fs::read_to_string(&sites).unwrap();
     text.push_str("S99,2500,0,0\n");
     std::fs::write(&sites, text).unwrap();
-    fails_cleanly(&main, &["site S99 is unreachable"]);
+    fails_cleanly(&main, &["tase2018-testbed.toml (site file ", "tase2018-sites.csv): site S99 is unreachable"]);
 }
 
 #[test]

@@ -45,6 +45,14 @@ pub enum SimulateError {
         expected: String,
     },
 
+    /// A problem at a site, with the site file and testbed it comes from.
+    #[error("{} (site file {}): {source}", testbed.display(), sites.display())]
+    AtSite {
+        testbed: PathBuf,
+        sites: PathBuf,
+        source: Box<SimulateError>,
+    },
+
     #[error("site {site} is unreachable by the {arm} arm: {reason}")]
     Unreachable {
         site: String,

@@ -54,7 +54,15 @@ pub fn simulate_seatings(testbed: &Testbed) -> Result<SimulatedSeatings, Simulat
         &testbed.phases,
         &testbed.errors,
         testbed.seed,
-    )?;
+    )
+    .map_err(|e| match e {
+        SimulateError::Unreachable { .. } | SimulateError::NotConverged { .. } => SimulateError::AtSite {
+            testbed: testbed.path.clone(),
+            sites: testbed.sites_path.clone(),
+            source: Box::new(e),
+        },
+        other => other,
+    })?;
     Ok(SimulatedSeatings {
         sites: testbed.sites.clone(),
         seatings,
@@ -161,7 +169,7 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(
-            message.starts_with("site FAR is unreachable by the nominal arm: shoulder to wrist is"),
+            message.contains("testbed.toml (site file ") && message.contains("sites.csv): site FAR is unreachable by the nominal arm: shoulder to wrist is"),
             "{message}"
         );
     }
