@@ -129,26 +129,13 @@ fn seat_once(
 mod tests {
     use super::*;
     use crate::simulate::testbed::tests::{SITES, TESTBED, load_text};
-    use crate::simulate::{TrueArm, nominal_arm};
+    use crate::simulate::{SimulatedSeatings, simulate_seatings};
 
     #[test]
     fn seatings_come_in_phase_site_rep_order_and_share_a_site_flatness() {
         let (_, testbed) = load_text(TESTBED, SITES);
         let testbed = testbed.unwrap();
-        let arm = TrueArm::draw(
-            &nominal_arm(&testbed),
-            &testbed.base,
-            &testbed.errors,
-            testbed.seed,
-        );
-        let seatings = simulate(
-            &arm,
-            &testbed.sites,
-            &testbed.phases,
-            &testbed.errors,
-            testbed.seed,
-        )
-        .unwrap();
+        let SimulatedSeatings { seatings, .. } = simulate_seatings(&testbed).unwrap();
         let keys: Vec<(&str, &str, u32)> = seatings
             .iter()
             .map(|s| (s.phase.as_str(), s.site.as_str(), s.rep))
@@ -174,21 +161,7 @@ mod tests {
         let (_, testbed) = load_text(TESTBED, SITES);
         let mut testbed = testbed.unwrap();
         testbed.phases[0].sites.push("Q".into());
-        let arm = TrueArm::draw(
-            &nominal_arm(&testbed),
-            &testbed.base,
-            &testbed.errors,
-            testbed.seed,
-        );
-        let message = simulate(
-            &arm,
-            &testbed.sites,
-            &testbed.phases,
-            &testbed.errors,
-            testbed.seed,
-        )
-        .unwrap_err()
-        .to_string();
+        let message = simulate_seatings(&testbed).unwrap_err().to_string();
         assert_eq!(
             message,
             "phase registration names site Q, expected one of the site list"
@@ -210,20 +183,7 @@ mod tests {
             seating_mm: 0.0,
             encoder_rad: 0.0,
         };
-        let arm = TrueArm::draw(
-            &nominal_arm(&testbed),
-            &testbed.base,
-            &testbed.errors,
-            testbed.seed,
-        );
-        let seatings = simulate(
-            &arm,
-            &testbed.sites,
-            &testbed.phases,
-            &testbed.errors,
-            testbed.seed,
-        )
-        .unwrap();
+        let SimulatedSeatings { seatings, arm, .. } = simulate_seatings(&testbed).unwrap();
         let bow = PlateBow::over(&testbed.sites, 0.4);
         for site in &testbed.sites {
             let seats: Vec<Vector3<f64>> = seatings
