@@ -1,4 +1,4 @@
-//! The strategies on real UR5 measurements (`../shared/data/crpi-ur5/`, read in place):
+//! The strategies on real UR5 measurements (`raw-data/crpi-ur5/`):
 //! registration on rep 1 of each site, scoring reps 2-10. Every number is locked.
 
 mod common;

@@ -14,8 +14,8 @@ fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
-/// `<tmp>/main/experiments/` with the three tase2018 inputs, and `<tmp>/shared` linking to
-/// the real shared folder, so the relative paths the command records are the same.
+/// `<tmp>/main/` with the tase2018 testbed's inputs (`experiments/` and `paper/`), so the
+/// relative paths the command records are the same.
 fn mirrored_layout() -> (tempfile::TempDir, PathBuf) {
     let dir = tempfile::tempdir().unwrap();
     let main = dir.path().join("main");
@@ -23,8 +23,8 @@ fn mirrored_layout() -> (tempfile::TempDir, PathBuf) {
     for name in ["tase2018-testbed.toml", "tase2018-sites.csv", "tase2018.toml"] {
         std::fs::copy(root().join("experiments").join(name), main.join("experiments").join(name)).unwrap();
     }
-    let shared = root().join("../shared").canonicalize().unwrap();
-    std::os::unix::fs::symlink(shared, dir.path().join("shared")).unwrap();
+    std::fs::create_dir_all(main.join("paper")).unwrap();
+    std::fs::copy(root().join("paper/published.toml"), main.join("paper/published.toml")).unwrap();
     (dir, main)
 }
 

@@ -94,7 +94,7 @@ mod tests {
     use std::path::Path;
 
     fn paper() -> Published {
-        read_published(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/paper/published.toml")).unwrap()
+        read_published(&Path::new(env!("CARGO_MANIFEST_DIR")).join("raw-data/tase2018/published.toml")).unwrap()
     }
 
     #[test]
@@ -110,7 +110,7 @@ mod tests {
 
     #[test]
     fn a_moved_number_fails() {
-        let text = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/paper/published.toml")).unwrap();
+        let text = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("raw-data/tase2018/published.toml")).unwrap();
         let moved = text.replace("ps = [0.427,", "ps = [0.426,").replace("r_max_error = -0.805", "r_max_error = -0.8");
         let check = paper_check(&parse_published(&moved, "moved.toml").unwrap()).unwrap();
         assert!(!check.all_ok);

@@ -106,7 +106,7 @@ mod tests {
     use super::*;
 
     pub(crate) fn paper_file() -> std::path::PathBuf {
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/paper/published.toml")
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("raw-data/tase2018/published.toml")
     }
 
     #[test]
