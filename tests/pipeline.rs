@@ -92,7 +92,7 @@ fn editing_an_annealing_parameter_recomputes_that_variant_and_its_dependents() {
     edit(&dir.path().join("mini.toml"), "iterations = 2000", "iterations = 1500");
     let dag = regpipe(&["dag", "mini.toml"], dir.path());
     let state = |id: &str| dag.stdout.lines().find(|l| l.split_whitespace().next() == Some(id)).unwrap_or_default().to_string();
-    assert!(state("register/sa-corner").ends_with("STALE: parameters changed"), "{}", dag.stdout);
+    assert!(state("register/sa-corner").ends_with("STALE: input changed: method"), "{}", dag.stdout);
     assert!(state("evaluate/sa-corner").ends_with("STALE: upstream changed: register/sa-corner"), "{}", dag.stdout);
     assert!(state("register/corner-3pt").ends_with("fresh"), "{}", dag.stdout);
     run_ok(dir.path(), &[]);

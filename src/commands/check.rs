@@ -41,11 +41,11 @@ pub fn summary(plan: &Plan) -> String {
     for v in &plan.variants {
         let method = match &v.method {
             MethodPlan::ThreePoint | MethodPlan::LeastSquares => v.method.name().to_string(),
-            MethodPlan::Combinatorial { min_altitude_mm, rotation_mean } => {
-                format!("combinatorial ({rotation_mean:?} mean, min altitude {min_altitude_mm} mm)").to_lowercase()
+            MethodPlan::Combinatorial(p) => {
+                format!("combinatorial ({:?} mean, min altitude {} mm)", p.rotation_mean, p.min_altitude_mm).to_lowercase()
             }
-            MethodPlan::Annealing { base, iterations, .. } => format!("annealing (base {base}, {iterations} iterations)"),
-            MethodPlan::Clustering { clusters, restarts } => format!("clustering (k = {clusters}, {restarts} restarts)"),
+            MethodPlan::Annealing { base, parameters } => format!("annealing (base {base}, {} iterations)", parameters.iterations),
+            MethodPlan::Clustering(p) => format!("clustering (k = {}, {} restarts)", p.k, p.restarts),
         };
         let training = plan.training_seatings(v).count();
         let _ = writeln!(out, "  {:<width$}  {method}; sites {} ({training} training seatings)", v.id, v.sites.join(","));

@@ -4,14 +4,14 @@
 use nalgebra::Vector3;
 
 /// A seat on the breadboard with its known position in N (mm).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Site {
     pub id: String,
     pub position: Vector3<f64>,
 }
 
 /// One robot-reported TCP reading (frame R, mm) while seated at a site.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Seating {
     pub phase: String,
     pub site: String,

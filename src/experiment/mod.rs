@@ -7,5 +7,5 @@ pub mod resolve;
 pub mod schema;
 
 pub use error::ExperimentError;
-pub use plan::{MethodPlan, Plan, ReportFormat, Reps, RotationMean, Selection, VariantPlan};
+pub use plan::{MethodPlan, Plan, ReportFormat, Reps, Selection, VariantPlan};
 pub use resolve::{PlanOptions, load_plan, load_plan_with};

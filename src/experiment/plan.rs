@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 use crate::data::Dataset;
 use crate::data::model::{PegTrial, Seating};
+use crate::registration::{AnnealingParameters, ClusteringParameters, CombinatorialParameters, Method};
 
 #[derive(Debug, Clone)]
 pub struct Plan {
@@ -64,7 +65,7 @@ impl Selection {
     }
 }
 
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct VariantPlan {
     pub id: String,
     pub label: String,
@@ -73,32 +74,38 @@ pub struct VariantPlan {
     pub method: MethodPlan,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum RotationMean {
-    /// Element-wise mean of the 4x4 matrices, the paper's eq. 6.
-    Elementwise,
-    /// Mean rotation projected back onto SO(3) (Moakher 2002).
-    Chordal,
-}
-
-#[derive(Debug, Clone, PartialEq)]
+/// A variant's method with its options: each method's own parameter type.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum MethodPlan {
     ThreePoint,
-    Combinatorial { min_altitude_mm: f64, rotation_mean: RotationMean },
-    Annealing { base: String, iterations: u32, cooling_c: f64, step_mm: f64, step_rad: f64 },
-    Clustering { clusters: usize, restarts: u32 },
+    Combinatorial(CombinatorialParameters),
+    /// Refines the registration of the variant `base`.
+    Annealing { base: String, parameters: AnnealingParameters },
+    Clustering(ClusteringParameters),
     LeastSquares,
 }
 
 impl MethodPlan {
-    pub fn name(&self) -> &'static str {
+    pub fn method(&self) -> Method {
         match self {
-            MethodPlan::ThreePoint => "three-point",
-            MethodPlan::Combinatorial { .. } => "combinatorial",
-            MethodPlan::Annealing { .. } => "annealing",
-            MethodPlan::Clustering { .. } => "clustering",
-            MethodPlan::LeastSquares => "least-squares",
+            MethodPlan::ThreePoint => Method::ThreePoint,
+            MethodPlan::Combinatorial(_) => Method::Combinatorial,
+            MethodPlan::Annealing { .. } => Method::Annealing,
+            MethodPlan::Clustering(_) => Method::Clustering,
+            MethodPlan::LeastSquares => Method::LeastSquares,
+        }
+    }
+
+    pub fn name(&self) -> &'static str {
+        self.method().as_str()
+    }
+
+    /// The variant this one refines, if any.
+    pub fn base(&self) -> Option<&str> {
+        match self {
+            MethodPlan::Annealing { base, .. } => Some(base),
+            _ => None,
         }
     }
 }

@@ -8,17 +8,12 @@ use std::path::{Path, PathBuf};
 use toml::Spanned;
 
 use super::error::ExperimentError;
-use super::plan::{MethodPlan, Plan, ReportFormat, Reps, RotationMean, Selection, VariantPlan};
+use super::plan::{MethodPlan, Plan, ReportFormat, Reps, Selection, VariantPlan};
 use super::schema::{ExperimentFile, RepsSpec, SelectionSection, VariantSection};
 use crate::data::{Dataset, sha256_hex};
 use crate::source_location::{line_column, toml_error_location};
 
-pub const DEFAULT_MIN_ALTITUDE_MM: f64 = 10.0;
-pub const DEFAULT_ITERATIONS: u32 = 20_000;
-pub const DEFAULT_COOLING_C: f64 = 2.0;
-pub const DEFAULT_STEP_MM: f64 = 0.05;
-pub const DEFAULT_STEP_RAD: f64 = 0.0002;
-pub const DEFAULT_RESTARTS: u32 = 10;
+use crate::registration::{AnnealingParameters, ClusteringParameters, CombinatorialParameters, RotationMean};
 
 const METHODS: &str = "three-point, combinatorial, annealing, clustering or least-squares";
 
@@ -210,7 +205,7 @@ impl Resolver<'_> {
                     let chain: Vec<&str> = visited.iter().chain(std::iter::once(&next)).map(|&k| plans[k].id.as_str()).collect();
                     return Err(self.invalid(span, "variant.base", format!("annealing bases form a cycle: {}", chain.join(" -> "))));
                 }
-                if matches!(plans[next].method, MethodPlan::Clustering { .. }) {
+                if matches!(plans[next].method, MethodPlan::Clustering(_)) {
                     return Err(self.invalid(
                         span,
                         "variant.base",
@@ -260,11 +255,14 @@ impl Resolver<'_> {
                 return Err(self.invalid(v.method.span(), &field("base"), "method annealing needs `base = \"<variant id>\"`"));
             };
             let a = &file.annealing;
-            let iterations = self.positive(v.iterations.as_ref().or(a.iterations.as_ref()), &field("iterations"), DEFAULT_ITERATIONS as i64)?;
-            let cooling_c = self.positive_f64(v.cooling_c.as_ref().or(a.cooling_c.as_ref()), &field("cooling_c"), DEFAULT_COOLING_C)?;
-            let step_mm = self.positive_f64(v.step_mm.as_ref().or(a.step_mm.as_ref()), &field("step_mm"), DEFAULT_STEP_MM)?;
-            let step_rad = self.positive_f64(v.step_rad.as_ref().or(a.step_rad.as_ref()), &field("step_rad"), DEFAULT_STEP_RAD)?;
-            let method = MethodPlan::Annealing { base: base.get_ref().clone(), iterations: iterations as u32, cooling_c, step_mm, step_rad };
+            let d = AnnealingParameters::default();
+            let parameters = AnnealingParameters {
+                iterations: self.positive(v.iterations.as_ref().or(a.iterations.as_ref()), &field("iterations"), d.iterations as i64)? as u64,
+                cooling_c: self.positive_f64(v.cooling_c.as_ref().or(a.cooling_c.as_ref()), &field("cooling_c"), d.cooling_c)?,
+                step_mm: self.positive_f64(v.step_mm.as_ref().or(a.step_mm.as_ref()), &field("step_mm"), d.step_mm)?,
+                step_rad: self.positive_f64(v.step_rad.as_ref().or(a.step_rad.as_ref()), &field("step_rad"), d.step_rad)?,
+            };
+            let method = MethodPlan::Annealing { base: base.get_ref().clone(), parameters };
             return Ok(VariantPlan { id, label, sites: Vec::new(), method });
         }
 
@@ -311,16 +309,17 @@ impl Resolver<'_> {
             "combinatorial" => {
                 need(3, "at least 3 sites")?;
                 let c = &file.combinatorial;
-                let min_altitude_mm = self.positive_f64(v.min_altitude_mm.as_ref().or(c.min_altitude_mm.as_ref()), &field("min_altitude_mm"), DEFAULT_MIN_ALTITUDE_MM)?;
+                let d = CombinatorialParameters::default();
+                let min_altitude_mm = self.positive_f64(v.min_altitude_mm.as_ref().or(c.min_altitude_mm.as_ref()), &field("min_altitude_mm"), d.min_altitude_mm)?;
                 let rotation_mean = match v.rotation_mean.as_ref().or(c.rotation_mean.as_ref()) {
-                    None => RotationMean::Elementwise,
+                    None => d.rotation_mean,
                     Some(s) => match s.get_ref().as_str() {
                         "elementwise" => RotationMean::Elementwise,
                         "chordal" => RotationMean::Chordal,
                         other => return Err(self.invalid(s.span(), &field("rotation_mean"), format!("expected \"elementwise\" or \"chordal\", found \"{other}\""))),
                     },
                 };
-                MethodPlan::Combinatorial { min_altitude_mm, rotation_mean }
+                MethodPlan::Combinatorial(CombinatorialParameters { min_altitude_mm, rotation_mean })
             }
             "clustering" => {
                 need(3, "at least 3 sites")?;
@@ -335,8 +334,9 @@ impl Resolver<'_> {
                         format!("expected between 1 and the number of training sites ({}), found {k}", site_list.len()),
                     ));
                 }
-                let restarts = self.positive(v.restarts.as_ref().or(file.clustering.restarts.as_ref()), &field("restarts"), DEFAULT_RESTARTS as i64)?;
-                MethodPlan::Clustering { clusters: k as usize, restarts: restarts as u32 }
+                let d = ClusteringParameters::with_k(k as usize);
+                let restarts = self.positive(v.restarts.as_ref().or(file.clustering.restarts.as_ref()), &field("restarts"), d.restarts as i64)?;
+                MethodPlan::Clustering(ClusteringParameters { restarts: restarts as usize, ..d })
             }
             "least-squares" => {
                 need(3, "at least 3 sites")?;

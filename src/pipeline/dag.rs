@@ -1,33 +1,60 @@
-//! The pipeline as a graph of declared nodes. Each node names its dependencies, its
-//! canonical parameters and a digest of the inputs it reads; from these its key follows.
+//! The pipeline as a graph of declared nodes. Each node names its dependencies and
+//! carries the one typed value it computes from; its key is the hash of that value's
+//! serialization, its upstream keys and the regpipe version. What a node can read is
+//! therefore by construction what its key covers.
 
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
+
+use serde::Serialize;
 
 use super::error::PipelineError;
-use super::hash::node_key;
+use super::hash::{KeyHasher, node_key};
 
 #[derive(Debug, Clone)]
 pub struct Node<K> {
     pub id: String,
-    pub kind: K,
+    /// Everything the node computes from besides its dependencies' results.
+    pub input: K,
     pub deps: Vec<String>,
-    /// Canonical text of the node's parameters (what it was asked to do).
-    pub params: String,
-    /// Digest of the input data the node reads directly (not via dependencies).
-    pub inputs: String,
+}
+
+/// The digest of a node's input, whole and per top-level field (so `regpipe dag` can
+/// say which field changed).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, serde::Deserialize)]
+pub struct InputDigest {
+    pub whole: String,
+    pub fields: BTreeMap<String, String>,
+}
+
+impl InputDigest {
+    fn of<K: Serialize>(node_id: &str, input: &K) -> Result<InputDigest, PipelineError> {
+        let value = serde_json::to_value(input).map_err(|e| PipelineError::Serialise { node: node_id.into(), message: e.to_string() })?;
+        let digest = |v: &serde_json::Value| KeyHasher::new().text("json", &v.to_string()).finish();
+        // An enum of node kinds serializes as {"Kind": {fields}}: look through the tag.
+        let body = match &value {
+            serde_json::Value::Object(map) if map.len() == 1 => map.values().next().unwrap_or(&value),
+            _ => &value,
+        };
+        let fields = match body {
+            serde_json::Value::Object(map) => map.iter().map(|(k, v)| (k.clone(), digest(v))).collect(),
+            _ => BTreeMap::new(),
+        };
+        Ok(InputDigest { whole: digest(&value), fields })
+    }
 }
 
 pub struct Dag<K> {
     pub nodes: Vec<Node<K>>,
     /// Indices of each node's dependencies, in declared order.
     pub deps: Vec<Vec<usize>>,
+    pub inputs: Vec<InputDigest>,
     pub keys: Vec<String>,
     /// Nodes grouped so that every dependency sits in an earlier level; nodes of one level
     /// are independent and may run in parallel.
     pub levels: Vec<Vec<usize>>,
 }
 
-impl<K> Dag<K> {
+impl<K: Serialize> Dag<K> {
     pub fn new(nodes: Vec<Node<K>>) -> Result<Dag<K>, PipelineError> {
         let index: HashMap<&str, usize> = nodes.iter().enumerate().map(|(i, n)| (n.id.as_str(), i)).collect();
         let mut deps = Vec::with_capacity(nodes.len());
@@ -68,14 +95,15 @@ impl<K> Dag<K> {
         for level in &mut levels {
             level.sort_unstable();
         }
+        let inputs = nodes.iter().map(|n| InputDigest::of(&n.id, &n.input)).collect::<Result<Vec<_>, _>>()?;
         let mut keys = vec![String::new(); nodes.len()];
         for level in &levels {
             for &i in level {
                 let upstream: Vec<String> = deps[i].iter().map(|&j| keys[j].clone()).collect();
-                keys[i] = node_key(&nodes[i].id, &nodes[i].params, &nodes[i].inputs, &upstream);
+                keys[i] = node_key(&nodes[i].id, &inputs[i].whole, &upstream);
             }
         }
-        Ok(Dag { nodes, deps, keys, levels })
+        Ok(Dag { nodes, deps, inputs, keys, levels })
     }
 }
 
@@ -83,8 +111,8 @@ impl<K> Dag<K> {
 mod tests {
     use super::*;
 
-    fn node(id: &str, deps: &[&str]) -> Node<()> {
-        Node { id: id.into(), kind: (), deps: deps.iter().map(|s| s.to_string()).collect(), params: String::new(), inputs: String::new() }
+    fn node(id: &str, deps: &[&str]) -> Node<String> {
+        Node { id: id.into(), input: String::new(), deps: deps.iter().map(|s| s.to_string()).collect() }
     }
 
     #[test]
@@ -99,7 +127,7 @@ mod tests {
     fn a_changed_input_changes_its_key_and_downstream_only() {
         let mut nodes = vec![node("a", &[]), node("b", &[]), node("c", &["a"])];
         let before = Dag::new(nodes.clone()).unwrap().keys;
-        nodes[0].inputs = "changed".into();
+        nodes[0].input = "changed".into();
         let after = Dag::new(nodes).unwrap().keys;
         assert_ne!(before[0], after[0]);
         assert_eq!(before[1], after[1]);

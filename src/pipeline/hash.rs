@@ -1,5 +1,5 @@
-//! Content hashes and node keys. A node's key covers its canonical parameters, the
-//! content of its inputs, its upstream nodes' keys and the regpipe version, so an
+//! Content hashes and node keys. A node's key covers the digest of its typed input, its
+//! upstream nodes' keys and the regpipe version, so an
 //! unchanged key means an unchanged result. Keys are reported in the manifest, so they
 //! hold nothing machine-specific; the cache also records the build (`build_id`), so a
 //! rebuilt binary never trusts results of the code it replaced.
@@ -58,9 +58,9 @@ impl KeyHasher {
 }
 
 /// The key of a node from its parts.
-pub fn node_key(node_id: &str, params: &str, inputs: &str, upstream: &[String]) -> String {
+pub fn node_key(node_id: &str, input: &str, upstream: &[String]) -> String {
     let mut h = KeyHasher::new();
-    h.text("regpipe", VERSION).text("node", node_id).text("params", params).text("inputs", inputs);
+    h.text("regpipe", VERSION).text("node", node_id).text("input", input);
     for key in upstream {
         h.text("upstream", key);
     }
@@ -73,13 +73,12 @@ mod tests {
 
     #[test]
     fn keys_depend_on_every_part() {
-        let base = node_key("n", "p", "i", &["u".into()]);
-        assert_eq!(base, node_key("n", "p", "i", &["u".into()]));
-        assert_ne!(base, node_key("m", "p", "i", &["u".into()]));
-        assert_ne!(base, node_key("n", "q", "i", &["u".into()]));
-        assert_ne!(base, node_key("n", "p", "j", &["u".into()]));
-        assert_ne!(base, node_key("n", "p", "i", &["v".into()]));
+        let base = node_key("n", "i", &["u".into()]);
+        assert_eq!(base, node_key("n", "i", &["u".into()]));
+        assert_ne!(base, node_key("m", "i", &["u".into()]));
+        assert_ne!(base, node_key("n", "j", &["u".into()]));
+        assert_ne!(base, node_key("n", "i", &["v".into()]));
         // framing: moving a byte between fields changes the key
-        assert_ne!(node_key("n", "pi", "", &[]), node_key("n", "p", "i", &[]));
+        assert_ne!(node_key("ni", "", &[]), node_key("n", "i", &[]));
     }
 }

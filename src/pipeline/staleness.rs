@@ -3,26 +3,22 @@
 use serde::{Deserialize, Serialize};
 
 use super::cache::Cache;
-use super::dag::Dag;
-use super::hash::KeyHasher;
+use super::dag::{Dag, InputDigest};
 
 /// What a node was computed from, kept beside the cache entries.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct NodeRecord {
     pub key: String,
-    pub params: String,
-    pub inputs: String,
+    pub input: InputDigest,
     pub upstream: Vec<(String, String)>,
     pub regpipe: String,
 }
 
 impl NodeRecord {
     pub fn of<K>(dag: &Dag<K>, i: usize) -> NodeRecord {
-        let node = &dag.nodes[i];
         NodeRecord {
             key: dag.keys[i].clone(),
-            params: KeyHasher::new().text("params", &node.params).finish(),
-            inputs: node.inputs.clone(),
+            input: dag.inputs[i].clone(),
             upstream: dag.deps[i].iter().map(|&j| (dag.nodes[j].id.clone(), dag.keys[j].clone())).collect(),
             regpipe: super::hash::build_id().to_string(),
         }
@@ -48,11 +44,16 @@ pub fn freshness<K>(dag: &Dag<K>, cache: &Cache, i: usize) -> Freshness {
     if last.regpipe != now.regpipe {
         reasons.push(format!("regpipe build changed ({} -> {})", last.regpipe, now.regpipe));
     }
-    if last.params != now.params {
-        reasons.push("parameters changed".into());
-    }
-    if last.inputs != now.inputs {
-        reasons.push("input data changed".into());
+    if last.input.whole != now.input.whole {
+        let changed: Vec<&str> = now
+            .input
+            .fields
+            .iter()
+            .filter(|(name, digest)| last.input.fields.get(*name) != Some(*digest))
+            .map(|(name, _)| name.as_str())
+            .chain(last.input.fields.keys().filter(|name| !now.input.fields.contains_key(*name)).map(String::as_str))
+            .collect();
+        reasons.push(if changed.is_empty() { "input changed".into() } else { format!("input changed: {}", changed.join(", ")) });
     }
     let changed: Vec<&str> = now
         .upstream

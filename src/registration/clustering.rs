@@ -13,7 +13,7 @@ use super::{DEFAULT_MIN_ALTITUDE_MM, Registration};
 use crate::geometry::{apply, orthogonality_defect, rotation_part, smallest_altitude, three_point_transform};
 use crate::random::Stream;
 
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ClusteringParameters {
     /// Number of kernels.
     pub k: usize,

@@ -26,7 +26,7 @@ pub enum RotationMean {
     Chordal,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct CombinatorialParameters {
     pub min_altitude_mm: f64,
     pub rotation_mean: RotationMean,

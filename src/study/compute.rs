@@ -1,83 +1,67 @@
-//! The work of each study node: pure functions of the plan and the node's inputs.
+//! The work of each study node: a pure function of the node's typed input and its
+//! dependencies' results (never of the plan).
 
 use nalgebra::Matrix4;
 
 use super::artifact::{Artifact, ScoredSeating};
-use super::graph::NodeKind;
-use crate::data::model::Seating;
+use super::graph::{EvaluateInput, NodeInput, RegisterInput, VariantLabel};
 use crate::error::Error;
-use crate::experiment::{MethodPlan, Plan, RotationMean as PlanRotationMean, VariantPlan};
+use crate::experiment::MethodPlan;
 use crate::pipeline::dag::Node;
 use crate::random::Stream;
 use crate::registration::restored::Restored;
 use crate::registration::{
-    Annealing, AnnealingParameters, Clustering, ClusteringParameters, Combinatorial, CombinatorialParameters, DEFAULT_MIN_ALTITUDE_MM,
-    Fitted, LeastSquares, Registration, RegistrationError, RotationMean, ThreePoint, TrainingSeating, evaluate, mean_per_site,
+    Annealing, Clustering, Combinatorial, DEFAULT_MIN_ALTITUDE_MM, Fitted, LeastSquares, Registration, RegistrationError, ThreePoint,
+    TrainingSeating, evaluate, mean_per_site,
 };
-use crate::tables::{self, PegCounts, VariantErrors};
+use crate::tables::{self, VariantErrors};
 
-pub fn compute(plan: &Plan, node: &Node<NodeKind>, inputs: &[&Artifact]) -> Result<Artifact, Error> {
-    match &node.kind {
-        NodeKind::Register(i) => register(plan, &plan.variants[*i], inputs.first().copied()),
-        NodeKind::Evaluate(i) => evaluate_variant(plan, &plan.variants[*i], inputs),
-        NodeKind::Table1 => Ok(Artifact::Table1(tables::table1(&variant_errors(plan, inputs), plan.confidence)?)),
-        NodeKind::Table2 => Ok(Artifact::Table2(tables::table2(&variant_errors(plan, inputs), &plan.table2_order, plan.confidence)?)),
-        NodeKind::Table3 => table3(plan, inputs),
-        NodeKind::Section5 => match inputs {
+pub fn compute(node: &Node<NodeInput>, inputs: &[&Artifact]) -> Result<Artifact, Error> {
+    match &node.input {
+        NodeInput::Register(input) => register(input, inputs.first().copied()),
+        NodeInput::Evaluate(input) => evaluate_variant(input, inputs),
+        NodeInput::Table1(t) => Ok(Artifact::Table1(tables::table1(&variant_errors(&t.variants, inputs), t.confidence)?)),
+        NodeInput::Table2(t) => Ok(Artifact::Table2(tables::table2(&variant_errors(&t.variants, inputs), &t.order, t.confidence)?)),
+        NodeInput::Table3(t) => {
+            let errors: Vec<VariantErrors> =
+                variant_errors(&t.variants, inputs).into_iter().filter(|v| t.pegs.iter().any(|p| p.variant == v.id)).collect();
+            Ok(Artifact::Table3(tables::table3(&errors, &t.pegs, t.confidence)?))
+        }
+        NodeInput::Section5(_) => match inputs {
             [Artifact::Table3(t3)] => Ok(Artifact::Section5(tables::section5(t3)?)),
             _ => Err(wrong_inputs(node)),
         },
-        NodeKind::PaperCheck => {
-            let path = plan.published.as_deref().ok_or_else(|| wrong_inputs(node))?;
-            Ok(Artifact::PaperCheck(tables::paper_check(&tables::read_published(path)?)?))
-        }
-        NodeKind::Report => super::report::render(plan, inputs),
+        NodeInput::PaperCheck(input) => Ok(Artifact::PaperCheck(tables::paper_check(&input.published)?)),
+        NodeInput::Report(input) => super::report::render(input, inputs),
     }
 }
 
-fn wrong_inputs(node: &Node<NodeKind>) -> Error {
+fn wrong_inputs(node: &Node<NodeInput>) -> Error {
     Error::Pipeline(crate::pipeline::PipelineError::MissingInput { node: node.id.clone(), dependency: node.deps.join(", ") })
 }
 
-fn training(plan: &Plan, variant: &VariantPlan) -> Result<Vec<TrainingSeating>, RegistrationError> {
-    let seatings: Vec<Seating> = plan.training_seatings(variant).cloned().collect();
-    TrainingSeating::collect(&variant.sites, &plan.dataset.sites, &seatings)
-}
-
 /// Fits one variant. `base` is the fitted base of an annealing variant.
-pub fn register(plan: &Plan, variant: &VariantPlan, base: Option<&Artifact>) -> Result<Artifact, Error> {
-    let seatings = training(plan, variant)?;
-    let stream = || Stream::for_node(plan.seed, &variant.id);
-    let fitted = match &variant.method {
-        MethodPlan::ThreePoint => ThreePoint::fit(&mean_per_site(&variant.sites, &seatings)?, DEFAULT_MIN_ALTITUDE_MM)?.describe(),
-        MethodPlan::Combinatorial { min_altitude_mm, rotation_mean } => {
-            let parameters = CombinatorialParameters {
-                min_altitude_mm: *min_altitude_mm,
-                rotation_mean: match rotation_mean {
-                    PlanRotationMean::Elementwise => RotationMean::Elementwise,
-                    PlanRotationMean::Chordal => RotationMean::Chordal,
-                },
-            };
-            Combinatorial::fit(&mean_per_site(&variant.sites, &seatings)?, &parameters)?.describe()
-        }
-        MethodPlan::Clustering { clusters, restarts } => {
-            let parameters = ClusteringParameters { restarts: *restarts as usize, ..ClusteringParameters::with_k(*clusters) };
-            Clustering::fit(&mean_per_site(&variant.sites, &seatings)?, &parameters, &mut stream())?.describe()
-        }
+pub fn register(input: &RegisterInput, base: Option<&Artifact>) -> Result<Artifact, Error> {
+    let site_ids = input.site_ids();
+    let seatings = TrainingSeating::collect(&site_ids, &input.sites, &input.training)?;
+    let stream = || Stream::for_node(input.seed.unwrap_or_default(), &input.variant);
+    let fitted = match &input.method {
+        MethodPlan::ThreePoint => ThreePoint::fit(&mean_per_site(&site_ids, &seatings)?, DEFAULT_MIN_ALTITUDE_MM)?.describe(),
+        MethodPlan::Combinatorial(parameters) => Combinatorial::fit(&mean_per_site(&site_ids, &seatings)?, parameters)?.describe(),
+        MethodPlan::Clustering(parameters) => Clustering::fit(&mean_per_site(&site_ids, &seatings)?, parameters, &mut stream())?.describe(),
         MethodPlan::LeastSquares => LeastSquares::fit(&seatings)?.describe(),
-        MethodPlan::Annealing { base: base_id, iterations, cooling_c, step_mm, step_rad } => {
+        MethodPlan::Annealing { base: base_id, parameters } => {
             let Some(Artifact::Registration(base_fit)) = base else {
                 return Err(Error::Pipeline(crate::pipeline::PipelineError::MissingInput {
-                    node: super::graph::register_id(&variant.id),
+                    node: super::graph::register_id(&input.variant),
                     dependency: super::graph::register_id(base_id),
                 }));
             };
             let base_matrix = single_matrix(base_fit)?;
-            let parameters = AnnealingParameters { iterations: *iterations as u64, cooling_c: *cooling_c, step_mm: *step_mm, step_rad: *step_rad };
-            Annealing::fit(&base_matrix, &seatings, &parameters, &mut stream())?.describe()
+            Annealing::fit(&base_matrix, &seatings, parameters, &mut stream())?.describe()
         }
     };
-    Ok(Artifact::Registration(Box::new(fitted.with_id(&variant.id))))
+    Ok(Artifact::Registration(Box::new(fitted.with_id(&input.variant))))
 }
 
 fn single_matrix(fitted: &Fitted) -> Result<Matrix4<f64>, Error> {
@@ -86,16 +70,15 @@ fn single_matrix(fitted: &Fitted) -> Result<Matrix4<f64>, Error> {
     })
 }
 
-fn evaluate_variant(plan: &Plan, variant: &VariantPlan, inputs: &[&Artifact]) -> Result<Artifact, Error> {
+fn evaluate_variant(input: &EvaluateInput, inputs: &[&Artifact]) -> Result<Artifact, Error> {
     let [Artifact::Registration(fitted)] = inputs else {
         return Err(Error::Pipeline(crate::pipeline::PipelineError::MissingInput {
-            node: super::graph::evaluate_id(&variant.id),
-            dependency: super::graph::register_id(&variant.id),
+            node: super::graph::evaluate_id(&input.variant),
+            dependency: super::graph::register_id(&input.variant),
         }));
     };
     let registration = Restored::new(fitted)?;
-    let scored: Vec<Seating> = plan.scored_seatings().cloned().collect();
-    let rows = evaluate(&variant.id, &registration, &plan.dataset.sites, &scored)?;
+    let rows = evaluate(&input.variant, &registration, &input.sites, &input.scored)?;
     Ok(Artifact::Errors(
         rows.into_iter()
             .map(|r| ScoredSeating {
@@ -113,14 +96,14 @@ fn evaluate_variant(plan: &Plan, variant: &VariantPlan, inputs: &[&Artifact]) ->
 }
 
 /// The per-variant errors of the `Errors` inputs, in experiment order.
-fn variant_errors(plan: &Plan, inputs: &[&Artifact]) -> Vec<VariantErrors> {
+fn variant_errors(variants: &[VariantLabel], inputs: &[&Artifact]) -> Vec<VariantErrors> {
     inputs
         .iter()
         .filter_map(|a| match a {
             Artifact::Errors(rows) => Some(rows),
             _ => None,
         })
-        .zip(&plan.variants)
+        .zip(variants)
         .map(|(rows, v)| VariantErrors {
             id: v.id.clone(),
             label: v.label.clone(),
@@ -128,26 +111,4 @@ fn variant_errors(plan: &Plan, inputs: &[&Artifact]) -> Vec<VariantErrors> {
             distances: rows.iter().map(|r| r.distance_mm).collect(),
         })
         .collect()
-}
-
-/// Success counts per variant, for the variants that have peg trials (experiment order).
-pub fn peg_counts(plan: &Plan) -> Vec<PegCounts> {
-    let Some(trials) = &plan.dataset.peg_trials else { return Vec::new() };
-    plan.variants
-        .iter()
-        .filter_map(|v| {
-            let of_variant: Vec<_> = trials.iter().filter(|(t, _)| t.variant == v.id).collect();
-            (!of_variant.is_empty()).then(|| PegCounts {
-                variant: v.id.clone(),
-                trials: of_variant.len(),
-                successes: of_variant.iter().filter(|(t, _)| t.success).count(),
-            })
-        })
-        .collect()
-}
-
-fn table3(plan: &Plan, inputs: &[&Artifact]) -> Result<Artifact, Error> {
-    let pegs = peg_counts(plan);
-    let errors: Vec<VariantErrors> = variant_errors(plan, inputs).into_iter().filter(|v| pegs.iter().any(|p| p.variant == v.id)).collect();
-    Ok(Artifact::Table3(tables::table3(&errors, &pegs, plan.confidence)?))
 }

@@ -1,24 +1,113 @@
 //! The study as pipeline nodes: one registration and one evaluation per variant (an
 //! annealing variant's registration depends on its base's), each table, the paper
-//! check and the report. Each node declares exactly the data it reads, so editing one
-//! seating recomputes only what depends on it.
+//! check and the report. Each node carries the one typed value it computes from (built
+//! here from the plan, never read from the plan later), so its cache key covers what it
+//! reads by construction: editing one seating recomputes only what depends on it, and
+//! editing the description recomputes the report.
 
-use crate::data::model::Seating;
-use crate::experiment::{MethodPlan, Plan};
-use crate::pipeline::PipelineError;
+use serde::Serialize;
+
+use crate::data::model::{Provenance, Seating, Site};
+use crate::error::Error;
+use crate::experiment::{MethodPlan, Plan, VariantPlan};
 use crate::pipeline::dag::{Dag, Node};
-use crate::pipeline::hash::KeyHasher;
+use crate::tables::{self, PegCounts, Published};
 
-#[derive(Debug, Clone, PartialEq)]
-pub enum NodeKind {
-    Register(usize),
-    Evaluate(usize),
-    Table1,
-    Table2,
-    Table3,
-    Section5,
-    PaperCheck,
-    Report,
+/// What each node computes from, besides its dependencies' results.
+#[derive(Debug, Clone, Serialize)]
+pub enum NodeInput {
+    Register(RegisterInput),
+    Evaluate(EvaluateInput),
+    Table1(Table1Input),
+    Table2(Table2Input),
+    Table3(Table3Input),
+    Section5(Section5Input),
+    PaperCheck(PaperCheckInput),
+    Report(Box<ReportInput>),
+}
+
+/// A variant's id and label, as the tables show it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct VariantLabel {
+    pub id: String,
+    pub label: String,
+}
+
+/// One variant's fit: its method and options, its training sites and their seatings.
+#[derive(Debug, Clone, Serialize)]
+pub struct RegisterInput {
+    pub variant: String,
+    pub method: MethodPlan,
+    /// Training sites in listed order, with their N positions.
+    pub sites: Vec<Site>,
+    /// The training seatings at those sites (registration selection).
+    pub training: Vec<Seating>,
+    /// The experiment seed, for the methods that draw random numbers (their stream is
+    /// derived from it and the variant id).
+    pub seed: Option<u64>,
+}
+
+impl RegisterInput {
+    pub fn site_ids(&self) -> Vec<String> {
+        self.sites.iter().map(|s| s.id.clone()).collect()
+    }
+}
+
+/// One variant's scoring: every site and the scored seatings (evaluation selection).
+#[derive(Debug, Clone, Serialize)]
+pub struct EvaluateInput {
+    pub variant: String,
+    pub sites: Vec<Site>,
+    pub scored: Vec<Seating>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct Table1Input {
+    pub confidence: f64,
+    /// Experiment order, matching the evaluation dependencies.
+    pub variants: Vec<VariantLabel>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct Table2Input {
+    pub confidence: f64,
+    pub variants: Vec<VariantLabel>,
+    pub order: Vec<String>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct Table3Input {
+    pub confidence: f64,
+    pub variants: Vec<VariantLabel>,
+    /// Success counts of the variants that have peg trials, experiment order.
+    pub pegs: Vec<PegCounts>,
+}
+
+/// Section V reads Table III alone.
+#[derive(Debug, Clone, Serialize)]
+pub struct Section5Input {}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct PaperCheckInput {
+    pub published: Published,
+}
+
+/// Everything the report shows that does not come from another node.
+#[derive(Debug, Clone, Serialize)]
+pub struct ReportInput {
+    pub id: String,
+    pub title: String,
+    pub description: Option<String>,
+    pub seed: u64,
+    pub confidence: f64,
+    /// The experiment file as the report names it (`display_path`).
+    pub experiment_file: String,
+    pub provenance: Option<Provenance>,
+    pub sites: Vec<Site>,
+    pub seating_count: usize,
+    pub trial_count: usize,
+    pub variants: Vec<VariantPlan>,
+    pub published: Option<Published>,
 }
 
 pub fn register_id(variant: &str) -> String {
@@ -29,164 +118,102 @@ pub fn evaluate_id(variant: &str) -> String {
     format!("evaluate/{variant}")
 }
 
-fn hash_seating(h: &mut KeyHasher, s: &Seating) {
-    h.text("phase", &s.phase).text("site", &s.site).field("rep", &s.rep.to_le_bytes());
-    for v in s.position.iter() {
-        h.number("p", *v);
+/// The input of `variant`'s registration node.
+pub fn register_input(plan: &Plan, variant: &VariantPlan) -> RegisterInput {
+    let sites = variant.sites.iter().filter_map(|id| plan.dataset.site(id).cloned()).collect();
+    let seeded = matches!(variant.method, MethodPlan::Annealing { .. } | MethodPlan::Clustering(_));
+    RegisterInput {
+        variant: variant.id.clone(),
+        method: variant.method.clone(),
+        sites,
+        training: plan.training_seatings(variant).cloned().collect(),
+        seed: seeded.then_some(plan.seed),
     }
 }
 
-/// Digest of the training data of a variant: its sites' N positions and the training
-/// seatings at those sites.
-fn training_digest(plan: &Plan, variant: usize) -> String {
-    let v = &plan.variants[variant];
-    let mut h = KeyHasher::new();
-    for id in &v.sites {
-        if let Some(site) = plan.dataset.site(id) {
-            h.text("site", id);
-            for c in site.position.iter() {
-                h.number("n", *c);
-            }
-        }
-    }
-    for s in plan.training_seatings(v) {
-        hash_seating(&mut h, s);
-    }
-    h.finish()
+fn labels(plan: &Plan) -> Vec<VariantLabel> {
+    plan.variants.iter().map(|v| VariantLabel { id: v.id.clone(), label: v.label.clone() }).collect()
 }
 
-/// Digest of what every evaluation reads: all sites and the scored seatings.
-fn evaluation_digest(plan: &Plan) -> String {
-    let mut h = KeyHasher::new();
-    for site in &plan.dataset.sites {
-        h.text("site", &site.id);
-        for c in site.position.iter() {
-            h.number("n", *c);
-        }
-    }
-    for s in plan.scored_seatings() {
-        hash_seating(&mut h, s);
-    }
-    h.finish()
-}
-
-fn peg_digest(plan: &Plan) -> String {
-    let mut h = KeyHasher::new();
-    if let Some(trials) = plan.peg_trials() {
-        for t in trials {
-            h.text("variant", &t.variant).text("site", &t.site).number("rot", t.rotation_deg).field("rep", &t.rep.to_le_bytes());
-            h.field("success", &[t.success as u8]);
-        }
-    }
-    h.finish()
-}
-
-fn file_digest(path: Option<&std::path::Path>) -> String {
-    match path.and_then(|p| std::fs::read(p).ok()) {
-        Some(bytes) => crate::data::sha256_hex(&bytes),
-        None => String::new(),
+/// How the experiment file is named in the report: as given when relative, else by name
+/// (the report must not depend on where the project sits on disk).
+pub fn display_path(path: &std::path::Path) -> String {
+    if path.is_relative() {
+        path.display().to_string()
+    } else {
+        path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default()
     }
 }
 
-fn method_params(plan: &Plan, variant: usize) -> String {
-    let v = &plan.variants[variant];
-    let mut text = format!("method={};sites={}", v.method.name(), v.sites.join(","));
-    match &v.method {
-        MethodPlan::ThreePoint | MethodPlan::LeastSquares => {}
-        MethodPlan::Combinatorial { min_altitude_mm, rotation_mean } => {
-            text += &format!(";min_altitude_mm={:?};rotation_mean={rotation_mean:?}", min_altitude_mm.to_bits());
-        }
-        MethodPlan::Annealing { base, iterations, cooling_c, step_mm, step_rad } => {
-            text += &format!(
-                ";base={base};iterations={iterations};cooling_c={};step_mm={};step_rad={};seed={};stream={}",
-                cooling_c.to_bits(),
-                step_mm.to_bits(),
-                step_rad.to_bits(),
-                plan.seed,
-                v.id
-            );
-        }
-        MethodPlan::Clustering { clusters, restarts } => {
-            text += &format!(";clusters={clusters};restarts={restarts};seed={};stream={}", plan.seed, v.id);
-        }
-    }
-    text
-}
-
-fn labels(plan: &Plan) -> String {
-    plan.variants.iter().map(|v| format!("{}={}", v.id, v.label)).collect::<Vec<_>>().join("\u{1f}")
-}
-
-pub fn build(plan: &Plan) -> Result<Dag<NodeKind>, PipelineError> {
+pub fn build(plan: &Plan) -> Result<Dag<NodeInput>, Error> {
     let mut nodes = Vec::new();
-    let evaluation = evaluation_digest(plan);
-    let selection = |s: &crate::experiment::Selection| format!("{}:{}", s.phase, s.reps.describe());
-    for (i, v) in plan.variants.iter().enumerate() {
-        let deps = match &v.method {
-            MethodPlan::Annealing { base, .. } => vec![register_id(base)],
-            _ => Vec::new(),
-        };
-        nodes.push(Node {
-            id: register_id(&v.id),
-            kind: NodeKind::Register(i),
-            deps,
-            params: format!("{};registration={}", method_params(plan, i), selection(&plan.registration)),
-            inputs: training_digest(plan, i),
-        });
+    let scored: Vec<Seating> = plan.scored_seatings().cloned().collect();
+    for v in &plan.variants {
+        let deps = v.method.base().map(register_id).into_iter().collect();
+        nodes.push(Node { id: register_id(&v.id), input: NodeInput::Register(register_input(plan, v)), deps });
         nodes.push(Node {
             id: evaluate_id(&v.id),
-            kind: NodeKind::Evaluate(i),
+            input: NodeInput::Evaluate(EvaluateInput { variant: v.id.clone(), sites: plan.dataset.sites.clone(), scored: scored.clone() }),
             deps: vec![register_id(&v.id)],
-            params: format!("evaluation={}", selection(&plan.evaluation)),
-            inputs: evaluation.clone(),
         });
     }
     let all_evaluations: Vec<String> = plan.variants.iter().map(|v| evaluate_id(&v.id)).collect();
-    let confidence = format!("confidence={}", plan.confidence.to_bits());
     nodes.push(Node {
         id: "table1".into(),
-        kind: NodeKind::Table1,
+        input: NodeInput::Table1(Table1Input { confidence: plan.confidence, variants: labels(plan) }),
         deps: all_evaluations.clone(),
-        params: format!("{confidence};labels={}", labels(plan)),
-        inputs: String::new(),
     });
     nodes.push(Node {
         id: "table2".into(),
-        kind: NodeKind::Table2,
+        input: NodeInput::Table2(Table2Input { confidence: plan.confidence, variants: labels(plan), order: plan.table2_order.clone() }),
         deps: all_evaluations.clone(),
-        params: format!("{confidence};labels={};order={}", labels(plan), plan.table2_order.join(",")),
-        inputs: String::new(),
     });
     let mut report_deps: Vec<String> = plan.variants.iter().flat_map(|v| [register_id(&v.id), evaluate_id(&v.id)]).collect();
     report_deps.extend(["table1".to_string(), "table2".to_string()]);
     if plan.dataset.peg_trials.is_some() {
         nodes.push(Node {
             id: "table3".into(),
-            kind: NodeKind::Table3,
+            input: NodeInput::Table3(Table3Input { confidence: plan.confidence, variants: labels(plan), pegs: peg_counts(plan) }),
             deps: all_evaluations,
-            params: format!("{confidence};labels={}", labels(plan)),
-            inputs: peg_digest(plan),
         });
-        nodes.push(Node { id: "section5".into(), kind: NodeKind::Section5, deps: vec!["table3".into()], params: confidence.clone(), inputs: String::new() });
+        nodes.push(Node { id: "section5".into(), input: NodeInput::Section5(Section5Input {}), deps: vec!["table3".into()] });
         report_deps.extend(["table3".to_string(), "section5".to_string()]);
     }
-    if plan.published.is_some() {
-        nodes.push(Node {
-            id: "paper-check".into(),
-            kind: NodeKind::PaperCheck,
-            deps: Vec::new(),
-            params: String::new(),
-            inputs: file_digest(plan.published.as_deref()),
-        });
+    let published = plan.published.as_deref().map(tables::read_published).transpose()?;
+    if let Some(published) = &published {
+        nodes.push(Node { id: "paper-check".into(), input: NodeInput::PaperCheck(PaperCheckInput { published: published.clone() }), deps: Vec::new() });
         report_deps.push("paper-check".into());
     }
-    let provenance = file_digest(Some(&plan.dataset.dir.join("dataset.toml")));
-    nodes.push(Node {
-        id: "report".into(),
-        kind: NodeKind::Report,
-        deps: report_deps,
-        params: format!("id={};title={};seed={};file={}", plan.id, plan.title, plan.seed, plan.file.display()),
-        inputs: format!("{provenance}:{}", file_digest(plan.published.as_deref())),
-    });
-    Dag::new(nodes)
+    let report = ReportInput {
+        id: plan.id.clone(),
+        title: plan.title.clone(),
+        description: plan.description.clone(),
+        seed: plan.seed,
+        confidence: plan.confidence,
+        experiment_file: display_path(&plan.file),
+        provenance: plan.dataset.provenance.clone(),
+        sites: plan.dataset.sites.clone(),
+        seating_count: plan.dataset.seatings.len(),
+        trial_count: plan.dataset.peg_trials.as_ref().map_or(0, Vec::len),
+        variants: plan.variants.clone(),
+        published,
+    };
+    nodes.push(Node { id: "report".into(), input: NodeInput::Report(Box::new(report)), deps: report_deps });
+    Ok(Dag::new(nodes)?)
+}
+
+/// Success counts per variant, for the variants that have peg trials (experiment order).
+pub fn peg_counts(plan: &Plan) -> Vec<PegCounts> {
+    let Some(trials) = &plan.dataset.peg_trials else { return Vec::new() };
+    plan.variants
+        .iter()
+        .filter_map(|v| {
+            let of_variant: Vec<_> = trials.iter().filter(|(t, _)| t.variant == v.id).collect();
+            (!of_variant.is_empty()).then(|| PegCounts {
+                variant: v.id.clone(),
+                trials: of_variant.len(),
+                successes: of_variant.iter().filter(|(t, _)| t.success).count(),
+            })
+        })
+        .collect()
 }

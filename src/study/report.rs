@@ -3,27 +3,17 @@
 
 use super::artifact::Artifact;
 use crate::error::Error;
-use crate::experiment::{MethodPlan, Plan};
+use super::graph::ReportInput;
 use crate::registration::Fitted;
 use crate::report::model as m;
 use crate::tables::{self, CheckValue};
 
-pub fn render(plan: &Plan, inputs: &[&Artifact]) -> Result<Artifact, Error> {
+pub fn render(plan: &ReportInput, inputs: &[&Artifact]) -> Result<Artifact, Error> {
     let model = model(plan, inputs)?;
     Ok(Artifact::Report(crate::report::render(&model)?))
 }
 
-/// How the experiment file is named in the report: as given when relative, else by name
-/// (the report must not depend on where the project sits on disk).
-pub fn display_path(path: &std::path::Path) -> String {
-    if path.is_relative() {
-        path.display().to_string()
-    } else {
-        path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default()
-    }
-}
-
-pub fn model(plan: &Plan, inputs: &[&Artifact]) -> Result<m::ReportModel, Error> {
+pub fn model(plan: &ReportInput, inputs: &[&Artifact]) -> Result<m::ReportModel, Error> {
     let mut fitted: Vec<&Fitted> = Vec::new();
     let mut errors = Vec::new();
     let (mut table1, mut table2, mut table3, mut section5, mut check) = (None, None, None, None, None);
@@ -39,16 +29,16 @@ pub fn model(plan: &Plan, inputs: &[&Artifact]) -> Result<m::ReportModel, Error>
             Artifact::Report(_) => {}
         }
     }
-    let provenance = plan.dataset.provenance.as_ref();
+    let provenance = plan.provenance.as_ref();
     let dataset = m::DatasetInfo {
         source: provenance.map_or("not declared".into(), |p| p.source.as_str().to_string()),
         description: provenance.map_or_else(|| "The dataset folder has no dataset.toml.".to_string(), |p| p.description.clone()),
         notes: provenance.map(|p| p.notes.clone()).unwrap_or_default(),
         generator: provenance.and_then(|p| p.generator.as_ref()).map(|g| m::GeneratorInfo { command: g.command.clone(), input: g.input.clone(), seed: g.seed }),
         peg_trials_source: provenance.and_then(|p| p.peg_trials_source).map(|s| s.as_str().to_string()),
-        site_count: plan.dataset.sites.len(),
-        seating_count: plan.dataset.seatings.len(),
-        trial_count: plan.dataset.peg_trials.as_ref().map_or(0, Vec::len),
+        site_count: plan.sites.len(),
+        seating_count: plan.seating_count,
+        trial_count: plan.trial_count,
         setup: plan.description.clone(),
     };
     let variants = plan
@@ -59,10 +49,7 @@ pub fn model(plan: &Plan, inputs: &[&Artifact]) -> Result<m::ReportModel, Error>
             id: v.id.clone(),
             label: v.label.clone(),
             method: v.method.name().to_string(),
-            base: match &v.method {
-                MethodPlan::Annealing { base, .. } => Some(base.clone()),
-                _ => None,
-            },
+            base: v.method.base().map(str::to_string),
             training_sites: v.sites.clone(),
             clusters: f
                 .kernels
@@ -144,21 +131,18 @@ pub fn model(plan: &Plan, inputs: &[&Artifact]) -> Result<m::ReportModel, Error>
         p_mean_error: s.p_mean_error,
         reason: s.reason.clone(),
     });
-    let published = match &plan.published {
-        Some(path) => Some(published(&tables::read_published(path)?, check)),
-        None => None,
-    };
+    let published = plan.published.as_ref().map(|p| published(p, check));
     Ok(m::ReportModel {
         experiment: m::ExperimentInfo {
             id: plan.id.clone(),
             title: plan.title.clone(),
             seed: plan.seed,
             confidence: plan.confidence,
-            experiment_file: display_path(&plan.file),
+            experiment_file: plan.experiment_file.clone(),
             regpipe_version: crate::pipeline::hash::VERSION.to_string(),
         },
         dataset,
-        sites: plan.dataset.sites.iter().map(|s| m::SiteInfo { id: s.id.clone(), position_n: [s.position.x, s.position.y, s.position.z] }).collect(),
+        sites: plan.sites.iter().map(|s| m::SiteInfo { id: s.id.clone(), position_n: [s.position.x, s.position.y, s.position.z] }).collect(),
         variants,
         errors,
         table1,

@@ -91,7 +91,7 @@ pub fn run(experiment: &Path, options: &RunOptions) -> Result<RunSummary, Error>
             options.force,
             |node, inputs: &[&Artifact]| {
                 let t = Instant::now();
-                let out = compute::compute(&plan, node, inputs);
+                let out = compute::compute(node, inputs);
                 if let Ok(mut list) = timings.lock() {
                     list.push((node.id.clone(), t.elapsed()));
                 }

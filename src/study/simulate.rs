@@ -7,7 +7,7 @@ use nalgebra::Vector3;
 
 use super::artifact::Artifact;
 use super::compute;
-use super::graph::{self, NodeKind};
+use super::graph::{self, NodeInput};
 use crate::error::Error;
 use crate::experiment::{PlanOptions, load_plan_with};
 use crate::simulate::{SiteError, Testbed, peg_trials, simulate_seatings, write_dataset};
@@ -47,11 +47,11 @@ fn site_errors(experiment: &Path, dataset_dir: &Path) -> Result<Vec<SiteError>, 
     let mut results: Vec<Option<Artifact>> = vec![None; dag.nodes.len()];
     for level in &dag.levels {
         for &i in level {
-            if !matches!(dag.nodes[i].kind, NodeKind::Register(_) | NodeKind::Evaluate(_)) {
+            if !matches!(dag.nodes[i].input, NodeInput::Register(_) | NodeInput::Evaluate(_)) {
                 continue;
             }
             let inputs: Vec<&Artifact> = dag.deps[i].iter().filter_map(|&j| results[j].as_ref()).collect();
-            results[i] = Some(compute::compute(&plan, &dag.nodes[i], &inputs)?);
+            results[i] = Some(compute::compute(&dag.nodes[i], &inputs)?);
         }
     }
     let mut errors = Vec::new();

@@ -13,7 +13,7 @@ pub struct VariantErrors {
 }
 
 /// One variant's peg-in-hole validation counts (Section V).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct PegCounts {
     pub variant: String,
     pub trials: usize,

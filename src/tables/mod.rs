@@ -3,8 +3,10 @@
 //! PS), Section V (PS vs error), each as serde structs with SPEC §7's JSON field names
 //! and as CSV; plus the reader of `published.toml` and the paper self-check.
 
+pub mod agreement;
 pub mod csv;
 pub mod error;
+pub mod heldout;
 pub mod inputs;
 pub mod paper_check;
 pub mod published;
