@@ -20,6 +20,102 @@ pub struct Reference {
     pub ttest: Vec<TtestCase>,
     pub clopper_pearson: Vec<ClopperPearsonCase>,
     pub conover: Vec<ConoverCase>,
+    pub ttest_rel: Vec<PairedCase>,
+    pub wilcoxon: Vec<WilcoxonCase>,
+    pub holm: Vec<HolmCase>,
+    pub normal_quantile: Vec<NormalQuantileCase>,
+    pub student_t_quantile: Vec<StudentQuantileCase>,
+    pub fisher_z: Vec<FisherZCase>,
+    pub pearson_power: Vec<PowerCase>,
+    pub t_interval: Vec<TIntervalCase>,
+    pub clopper_pearson_two_sided: Vec<ClopperPearsonTwoSidedCase>,
+    pub percentile: Vec<PercentileCase>,
+}
+
+#[derive(Deserialize)]
+pub struct PairedCase {
+    pub name: String,
+    pub x: Vec<f64>,
+    pub y: Vec<f64>,
+    pub statistic: Option<f64>,
+    pub p: Option<f64>,
+    pub df: Option<f64>,
+}
+
+#[derive(Deserialize)]
+pub struct WilcoxonCase {
+    pub name: String,
+    pub x: Vec<f64>,
+    pub y: Vec<f64>,
+    pub method: String,
+    pub statistic: f64,
+    pub p: Option<f64>,
+}
+
+#[derive(Deserialize)]
+pub struct HolmCase {
+    pub name: String,
+    pub p: Vec<f64>,
+    pub adjusted: Vec<f64>,
+}
+
+#[derive(Deserialize)]
+pub struct NormalQuantileCase {
+    pub p: f64,
+    pub x: f64,
+}
+
+#[derive(Deserialize)]
+pub struct StudentQuantileCase {
+    pub p: f64,
+    pub df: f64,
+    pub t: f64,
+}
+
+#[derive(Deserialize)]
+pub struct FisherZCase {
+    pub r: f64,
+    pub n: usize,
+    pub confidence: f64,
+    pub lo: f64,
+    pub hi: f64,
+}
+
+#[derive(Deserialize)]
+pub struct PowerCase {
+    pub r: f64,
+    pub n: usize,
+    pub level: f64,
+    pub power: f64,
+}
+
+#[derive(Deserialize)]
+pub struct TIntervalCase {
+    pub name: String,
+    pub x: Vec<f64>,
+    pub confidence: f64,
+    pub mean: f64,
+    pub lo: f64,
+    pub hi: f64,
+}
+
+#[derive(Deserialize)]
+pub struct ClopperPearsonTwoSidedCase {
+    pub trials: usize,
+    pub successes: usize,
+    pub confidence: f64,
+    pub binomtest_lo: f64,
+    pub binomtest_hi: f64,
+    pub lo: f64,
+    pub hi: f64,
+}
+
+#[derive(Deserialize)]
+pub struct PercentileCase {
+    pub name: String,
+    pub x: Vec<f64>,
+    pub q: Vec<f64>,
+    pub values: Vec<f64>,
 }
 
 #[derive(Deserialize)]
