@@ -31,6 +31,9 @@ pub enum StatsError {
     #[error("sample value {value} (#{index}) is not a support point of the null distribution")]
     OutsideSupport { index: usize, value: f64 },
 
+    #[error("{what} is {value}, expected {expected}")]
+    BadParameter { what: String, value: String, expected: String },
+
     #[error("{what}: numerical evaluation failed ({detail})")]
     Numerical { what: String, detail: String },
 }
