@@ -16,6 +16,8 @@ pub enum GeometryError {
     LengthMismatch { left: usize, right: usize },
     #[error("a coordinate is not finite (point {index}); finite numbers are needed")]
     NonFinite { index: usize },
+    #[error("the quaternion has norm {norm:e}; a non-zero quaternion [w, x, y, z] is needed")]
+    ZeroQuaternion { norm: f64 },
     #[error("the singular value decomposition did not converge")]
     NoConvergence,
 }

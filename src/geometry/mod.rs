@@ -7,6 +7,7 @@ pub mod euler;
 pub mod frame;
 pub mod kabsch;
 pub mod orthogonality;
+pub mod pose;
 pub mod rigid;
 pub mod rotation_mean;
 pub mod svd;
