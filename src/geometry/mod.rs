@@ -11,6 +11,7 @@ pub mod pose;
 pub mod rigid;
 pub mod rotation_mean;
 pub mod svd;
+pub mod symmetric_eigen;
 pub mod triangle;
 
 pub use error::GeometryError;
