@@ -17,6 +17,7 @@ pub mod restored;
 pub mod seating_cost;
 pub mod three_point;
 pub mod training;
+pub mod tre;
 
 use nalgebra::{Matrix4, Vector3};
 
