@@ -14,6 +14,7 @@ mod exact_cases;
 pub mod kmeans;
 pub mod least_squares;
 pub mod restored;
+pub mod rigid_check;
 pub mod seating_cost;
 pub mod three_point;
 pub mod training;
