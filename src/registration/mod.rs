@@ -13,6 +13,7 @@ mod fixture;
 mod exact_cases;
 pub mod kmeans;
 pub mod least_squares;
+pub mod residual_field;
 pub mod restored;
 pub mod rigid_check;
 pub mod seating_cost;
