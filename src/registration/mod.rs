@@ -6,6 +6,7 @@ pub mod clustering;
 pub mod combinatorial;
 pub mod error;
 pub mod evaluate;
+pub mod export;
 pub mod fitted;
 #[cfg(test)]
 mod fixture;

@@ -1,0 +1,474 @@
+//! One registration, printed for pasting into a robot program or a ROS launch.
+//!
+//! The fitted matrix maps robot readings (R, the robot base frame) to the breadboard (N):
+//! it is the pose of the robot base in the breadboard frame. A UR program that works in
+//! breadboard coordinates needs the opposite, the pose of the breadboard in the robot
+//! base (`pose_trans(board_in_base, target_in_board)` is then the target in the base),
+//! so the `urscript` form prints the inverse. ROS's `static_transform_publisher parent
+//! child` publishes the pose of the child in the parent: with the breadboard as parent
+//! and the robot base as child that is the fitted matrix itself.
+//!
+//! Every number is printed in Rust's shortest round-trip form, so each printed form
+//! reads back to the same 4x4 matrix to rounding. The rotation exported is the fitted
+//! rotation made proper (the nearest rotation), which for every method but the
+//! element-wise means of eqs. (6) and (16) is the fitted rotation itself.
+
+use std::fmt::Write;
+use std::str::FromStr;
+
+use nalgebra::Matrix4;
+use serde::{Deserialize, Serialize};
+
+use super::error::RegistrationError;
+use super::fitted::row_major;
+use crate::geometry::pose::{
+    MM_PER_M, proper_rotation, quaternion_wxyz_from_rotation, rotation_vector_from_rotation,
+};
+use crate::geometry::{GeometryError, rigid_from_parts, rigid_inverse, translation_part};
+
+/// Default frame names: the breadboard (N) and the robot base (R).
+pub const DEFAULT_BREADBOARD_FRAME: &str = "breadboard";
+pub const DEFAULT_ROBOT_BASE_FRAME: &str = "base";
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ExportFormat {
+    Json,
+    Urscript,
+    Ros,
+}
+
+impl ExportFormat {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ExportFormat::Json => "json",
+            ExportFormat::Urscript => "urscript",
+            ExportFormat::Ros => "ros",
+        }
+    }
+}
+
+impl FromStr for ExportFormat {
+    type Err = RegistrationError;
+
+    fn from_str(s: &str) -> Result<ExportFormat, RegistrationError> {
+        match s {
+            "json" => Ok(ExportFormat::Json),
+            "urscript" => Ok(ExportFormat::Urscript),
+            "ros" => Ok(ExportFormat::Ros),
+            other => Err(RegistrationError::InvalidParameter {
+                name: "export format",
+                value: other.to_string(),
+                expected: "json, urscript or ros",
+            }),
+        }
+    }
+}
+
+/// The names of the two frames, as ROS and the comments print them.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct FrameNames {
+    /// N, the parent frame in ROS.
+    pub breadboard: String,
+    /// R, the child frame in ROS.
+    pub robot_base: String,
+}
+
+impl Default for FrameNames {
+    fn default() -> FrameNames {
+        FrameNames {
+            breadboard: DEFAULT_BREADBOARD_FRAME.into(),
+            robot_base: DEFAULT_ROBOT_BASE_FRAME.into(),
+        }
+    }
+}
+
+/// The controller forms of one transform's rotation and translation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ControllerPose {
+    /// Unit quaternion [w, x, y, z], w ≥ 0.
+    pub quaternion_wxyz: [f64; 4],
+    /// [x, y, z, rx, ry, rz]: metres and rotation vector (rad), as a UR `p[...]` takes it.
+    pub ur_pose: [f64; 6],
+}
+
+impl ControllerPose {
+    /// The forms of `m` (translation in mm), its rotation made proper first.
+    pub fn of(m: &Matrix4<f64>) -> Result<ControllerPose, GeometryError> {
+        check_finite(m)?;
+        let rotation = proper_rotation(m)?;
+        let t = translation_part(m) / MM_PER_M;
+        let v = rotation_vector_from_rotation(&rotation);
+        Ok(ControllerPose {
+            quaternion_wxyz: quaternion_wxyz_from_rotation(&rotation),
+            ur_pose: [t.x, t.y, t.z, v.x, v.y, v.z],
+        })
+    }
+}
+
+/// One direction of the transform, with what it maps spelled out.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DirectedPose {
+    /// E.g. "robot base frame 'base' (R) to breadboard frame 'breadboard' (N)".
+    pub maps: String,
+    /// 4x4, row-major, mm.
+    pub matrix: [[f64; 4]; 4],
+    pub translation_mm: [f64; 3],
+    #[serde(flatten)]
+    pub controller: ControllerPose,
+}
+
+/// The `json` form: both directions, named.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TransformExport {
+    pub variant: String,
+    pub breadboard_frame: String,
+    pub robot_base_frame: String,
+    /// The fitted R to N map: the pose of the robot base in the breadboard frame (what
+    /// ROS's static_transform_publisher takes with the breadboard as parent).
+    pub base_in_breadboard: DirectedPose,
+    /// Its inverse, N to R: the pose of the breadboard in the robot base frame (what a UR
+    /// program passes to pose_trans).
+    pub breadboard_in_base: DirectedPose,
+}
+
+impl TransformExport {
+    /// Both directions of the fitted R to N matrix `r_to_n` of variant `variant`.
+    pub fn of(
+        variant: &str,
+        r_to_n: &Matrix4<f64>,
+        frames: &FrameNames,
+    ) -> Result<TransformExport, RegistrationError> {
+        check_frame_name(&frames.breadboard)?;
+        check_frame_name(&frames.robot_base)?;
+        let geometry = |source| RegistrationError::Geometry {
+            context: format!("exporting variant {variant}"),
+            source,
+        };
+        check_finite(r_to_n).map_err(geometry)?;
+        let forward = rigid_from_parts(
+            &proper_rotation(r_to_n).map_err(geometry)?,
+            &translation_part(r_to_n),
+        );
+        let backward = rigid_inverse(&forward);
+        let directed =
+            |m: &Matrix4<f64>, maps: String| -> Result<DirectedPose, RegistrationError> {
+                let t = translation_part(m);
+                Ok(DirectedPose {
+                    maps,
+                    matrix: row_major(m),
+                    translation_mm: [t.x, t.y, t.z],
+                    controller: ControllerPose::of(m).map_err(geometry)?,
+                })
+            };
+        let (n, r) = (&frames.breadboard, &frames.robot_base);
+        Ok(TransformExport {
+            variant: variant.to_string(),
+            breadboard_frame: n.clone(),
+            robot_base_frame: r.clone(),
+            base_in_breadboard: directed(
+                &forward,
+                format!("robot base frame '{r}' (R) to breadboard frame '{n}' (N)"),
+            )?,
+            breadboard_in_base: directed(
+                &backward,
+                format!("breadboard frame '{n}' (N) to robot base frame '{r}' (R)"),
+            )?,
+        })
+    }
+}
+
+/// The text of one transform in `format`, ending in a newline.
+///
+/// - `json`: [`TransformExport`], pretty-printed.
+/// - `urscript`: `board_in_base = p[x, y, z, rx, ry, rz]`, the breadboard's pose in the
+///   robot base (the inverse of R to N), with the base's pose in the breadboard as a
+///   comment.
+/// - `ros`: `x y z qx qy qz qw breadboard base`, the arguments of
+///   `static_transform_publisher` (metres): the robot base's pose in the breadboard.
+pub fn render(
+    variant: &str,
+    r_to_n: &Matrix4<f64>,
+    format: ExportFormat,
+    frames: &FrameNames,
+) -> Result<String, RegistrationError> {
+    let export = TransformExport::of(variant, r_to_n, frames)?;
+    let variant = printable(variant);
+    let (n, r) = (&export.breadboard_frame, &export.robot_base_frame);
+    let mut out = String::new();
+    // Writing to a String cannot fail; the results are ignored for that reason.
+    match format {
+        ExportFormat::Json => {
+            out = serde_json::to_string_pretty(&export).map_err(|e| {
+                RegistrationError::InvalidParameter {
+                    name: "exported transform",
+                    value: e.to_string(),
+                    expected: "a transform that serializes to JSON",
+                }
+            })?;
+            out.push('\n');
+        }
+        ExportFormat::Urscript => {
+            let _ = writeln!(
+                out,
+                "# Variant {variant}: the pose of the breadboard frame {n} (N) in the robot base frame {r} (R),"
+            );
+            let _ = writeln!(
+                out,
+                "# the inverse of the fitted R to N registration. Metres and rotation vector (rad)."
+            );
+            let _ = writeln!(
+                out,
+                "# A target given in the breadboard frame: pose_trans(board_in_base, target_in_board)."
+            );
+            let _ = writeln!(
+                out,
+                "board_in_base = {}",
+                ur_literal(&export.breadboard_in_base.controller.ur_pose)
+            );
+            let _ = writeln!(
+                out,
+                "# The robot base in the breadboard frame (the R to N registration itself):"
+            );
+            let _ = writeln!(
+                out,
+                "# base_in_board = {}",
+                ur_literal(&export.base_in_breadboard.controller.ur_pose)
+            );
+        }
+        ExportFormat::Ros => {
+            let p = &export.base_in_breadboard.controller;
+            let [w, x, y, z] = p.quaternion_wxyz;
+            let _ = writeln!(
+                out,
+                "{} {} {} {x} {y} {z} {w} {n} {r}",
+                p.ur_pose[0], p.ur_pose[1], p.ur_pose[2]
+            );
+        }
+    }
+    Ok(out)
+}
+
+/// `p[x, y, z, rx, ry, rz]` with shortest round-trip numbers.
+fn ur_literal(pose: &[f64; 6]) -> String {
+    format!("p[{}]", pose.map(|v| v.to_string()).join(", "))
+}
+
+/// The variant id without control characters, so it cannot end a comment line early.
+fn printable(text: &str) -> String {
+    text.chars().filter(|c| !c.is_control()).collect()
+}
+
+fn check_finite(m: &Matrix4<f64>) -> Result<(), GeometryError> {
+    match m.iter().position(|v| !v.is_finite()) {
+        Some(index) => Err(GeometryError::NonFinite { index }),
+        None => Ok(()),
+    }
+}
+
+/// A frame name is one shell word: ROS takes it as a positional argument.
+fn check_frame_name(name: &str) -> Result<(), RegistrationError> {
+    if name.is_empty() || name.chars().any(|c| c.is_whitespace() || c.is_control()) {
+        return Err(RegistrationError::InvalidParameter {
+            name: "frame name",
+            value: format!("{name:?}"),
+            expected: "a non-empty name without spaces",
+        });
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::pose::{matrix_from_quaternion_wxyz, matrix_from_ur_pose};
+    use crate::geometry::{rotation_from_euler_zyx, translation_part};
+    use crate::random::Stream;
+    use nalgebra::{Rotation3, Unit, Vector3};
+    use std::f64::consts::PI;
+
+    fn transforms() -> Vec<Matrix4<f64>> {
+        let mut stream = Stream::for_node(13, "export-round-trip");
+        let special = [0.0, 1e-12, PI - 1e-12, PI];
+        (0..200)
+            .map(|i| {
+                let axis = Unit::new_normalize(Vector3::new(
+                    stream.normal(),
+                    stream.normal(),
+                    stream.normal(),
+                ));
+                let angle = if i < special.len() {
+                    special[i]
+                } else {
+                    PI * stream.uniform()
+                };
+                let t = Vector3::new(stream.uniform(), stream.uniform(), stream.uniform())
+                    .map(|u| (2.0 * u - 1.0) * 2000.0);
+                rigid_from_parts(Rotation3::from_axis_angle(&axis, angle).matrix(), &t)
+            })
+            .collect()
+    }
+
+    fn numbers(text: &str) -> Vec<f64> {
+        text.split(|c: char| c == ',' || c.is_whitespace())
+            .filter(|s| !s.is_empty())
+            .map(|s| s.parse().unwrap())
+            .collect()
+    }
+
+    fn close(a: &Matrix4<f64>, b: &Matrix4<f64>) -> bool {
+        (a - b).abs().max() < 1e-12
+    }
+
+    /// `backward · forward = I`, translations to rounding of their own size: inverting
+    /// twice costs a few ulps of |t|, more than 1e-12 mm at 2 m.
+    fn inverse_pair(forward: &Matrix4<f64>, backward: &Matrix4<f64>) -> bool {
+        let scale = translation_part(forward).norm().max(1.0);
+        let product = backward * forward - Matrix4::identity();
+        product.fixed_view::<3, 3>(0, 0).abs().max() < 1e-15
+            && product.fixed_view::<3, 1>(0, 3).abs().max() < 1e-15 * scale
+    }
+
+    #[test]
+    fn json_reads_back_to_the_matrix() {
+        for m in transforms() {
+            let text = render("ls-all", &m, ExportFormat::Json, &FrameNames::default()).unwrap();
+            let back: TransformExport = serde_json::from_str(&text).unwrap();
+            let forward = Matrix4::from_fn(|i, j| back.base_in_breadboard.matrix[i][j]);
+            let backward = Matrix4::from_fn(|i, j| back.breadboard_in_base.matrix[i][j]);
+            // Every printed form of each direction reads back to that direction's matrix.
+            let inverse = rigid_inverse(&m);
+            assert_eq!(forward, m);
+            assert!(close(&backward, &inverse) && inverse_pair(&forward, &backward));
+            for (pose, expected) in [
+                (&back.base_in_breadboard, &m),
+                (&back.breadboard_in_base, &inverse),
+            ] {
+                let t = Vector3::from(pose.translation_mm);
+                assert!(close(
+                    &matrix_from_quaternion_wxyz(&pose.controller.quaternion_wxyz, &t).unwrap(),
+                    expected
+                ));
+                assert!(close(
+                    &matrix_from_ur_pose(&pose.controller.ur_pose).unwrap(),
+                    expected
+                ));
+            }
+        }
+    }
+
+    #[test]
+    fn urscript_reads_back_to_the_inverse_and_the_matrix() {
+        for m in transforms() {
+            let text =
+                render("ls-all", &m, ExportFormat::Urscript, &FrameNames::default()).unwrap();
+            let line = |prefix: &str| {
+                let line = text.lines().find(|l| l.starts_with(prefix)).unwrap();
+                let inside = line.trim_start_matches(prefix).trim_end_matches(']');
+                let p: [f64; 6] = numbers(inside).try_into().unwrap();
+                matrix_from_ur_pose(&p).unwrap()
+            };
+            // The live line is the breadboard in the base: the inverse of R to N.
+            let live = line("board_in_base = p[");
+            assert!(
+                close(&live, &rigid_inverse(&m)) && inverse_pair(&m, &live),
+                "{text}"
+            );
+            assert!(close(&line("# base_in_board = p["), &m), "{text}");
+            assert_eq!(
+                text.lines().filter(|l| !l.starts_with('#')).count(),
+                1,
+                "{text}"
+            );
+        }
+    }
+
+    #[test]
+    fn ros_reads_back_to_the_matrix_with_its_frames() {
+        let frames = FrameNames {
+            breadboard: "table".into(),
+            robot_base: "ur5_base_link".into(),
+        };
+        for m in transforms() {
+            let text = render("ls-all", &m, ExportFormat::Ros, &frames).unwrap();
+            let words: Vec<&str> = text.split_whitespace().collect();
+            assert_eq!(&words[7..], ["table", "ur5_base_link"], "{text}");
+            let v = numbers(&words[..7].join(" "));
+            let back = matrix_from_quaternion_wxyz(
+                &[v[6], v[3], v[4], v[5]],
+                &(Vector3::new(v[0], v[1], v[2]) * MM_PER_M),
+            )
+            .unwrap();
+            assert!(close(&back, &m), "{text}");
+        }
+        let text = render(
+            "ls-all",
+            &Matrix4::identity(),
+            ExportFormat::Ros,
+            &FrameNames::default(),
+        )
+        .unwrap();
+        assert_eq!(text, "0 0 0 0 0 0 1 breadboard base\n");
+    }
+
+    #[test]
+    fn a_known_transform_prints_in_metres_with_the_right_direction() {
+        // Base 1 m along x of the board, turned 90° about z: a board point at the
+        // base's origin (1000, 0, 0) mm is (0, 0, 0) in R, so in R the board origin is at
+        // (0, 1, 0) m and the board is turned −90° about z.
+        let m = rigid_from_parts(
+            &rotation_from_euler_zyx(0.0, 0.0, PI / 2.0),
+            &Vector3::new(1000.0, 0.0, 0.0),
+        );
+        let text = render("v", &m, ExportFormat::Urscript, &FrameNames::default()).unwrap();
+        let live = text
+            .lines()
+            .find(|l| l.starts_with("board_in_base"))
+            .unwrap();
+        let p: [f64; 6] = numbers(
+            live.trim_start_matches("board_in_base = p[")
+                .trim_end_matches(']'),
+        )
+        .try_into()
+        .unwrap();
+        let expected = [0.0, 1.0, 0.0, 0.0, 0.0, -PI / 2.0];
+        assert!(
+            p.iter().zip(&expected).all(|(a, b)| (a - b).abs() < 1e-15),
+            "{live}"
+        );
+        let json: serde_json::Value = serde_json::from_str(
+            &render("v", &m, ExportFormat::Json, &FrameNames::default()).unwrap(),
+        )
+        .unwrap();
+        assert_eq!(
+            json["base_in_breadboard"]["translation_mm"],
+            serde_json::json!([1000.0, 0.0, 0.0])
+        );
+        assert!(
+            json["breadboard_in_base"]["maps"]
+                .as_str()
+                .unwrap()
+                .starts_with("breadboard frame 'breadboard' (N)")
+        );
+    }
+
+    #[test]
+    fn refuses_bad_frames_formats_and_matrices() {
+        let spaced = FrameNames {
+            breadboard: "my board".into(),
+            robot_base: "base".into(),
+        };
+        assert!(matches!(
+            render("v", &Matrix4::identity(), ExportFormat::Ros, &spaced),
+            Err(RegistrationError::InvalidParameter { .. })
+        ));
+        assert!("yaml".parse::<ExportFormat>().is_err());
+        assert_eq!(
+            "urscript".parse::<ExportFormat>().unwrap(),
+            ExportFormat::Urscript
+        );
+        let mut m = Matrix4::identity();
+        m[(1, 3)] = f64::NAN;
+        let err = render("v1", &m, ExportFormat::Json, &FrameNames::default()).unwrap_err();
+        assert!(err.to_string().contains("v1"), "{err}");
+    }
+}
