@@ -7,9 +7,11 @@ pub mod euler;
 pub mod frame;
 pub mod kabsch;
 pub mod orthogonality;
+pub mod pose;
 pub mod rigid;
 pub mod rotation_mean;
 pub mod svd;
+pub mod symmetric_eigen;
 pub mod triangle;
 
 pub use error::GeometryError;

@@ -6,6 +6,7 @@ pub mod clustering;
 pub mod combinatorial;
 pub mod error;
 pub mod evaluate;
+pub mod export;
 pub mod fitted;
 #[cfg(test)]
 mod fixture;
@@ -13,10 +14,13 @@ mod fixture;
 mod exact_cases;
 pub mod kmeans;
 pub mod least_squares;
+pub mod residual_field;
 pub mod restored;
+pub mod rigid_check;
 pub mod seating_cost;
 pub mod three_point;
 pub mod training;
+pub mod tre;
 
 use nalgebra::{Matrix4, Vector3};
 
