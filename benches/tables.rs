@@ -5,20 +5,33 @@
 mod timing;
 
 use regpipe::random::Stream;
+use regpipe::registration::ScoredSeating;
 use regpipe::tables::{section5, table1, table2, table3, PegCounts, VariantErrors};
 
 const IDS: [&str; 7] = ["small-3pt", "large-3pt", "large-5pt", "sa-small-3pt", "sa-large-3pt", "sa-large-5pt", "clustering"];
 const SUCCESSES: [usize; 7] = [105, 79, 150, 149, 139, 160, 160];
 
-fn variants(errors_per_variant: usize) -> Vec<VariantErrors> {
+/// Each variant's scored seatings (only the error and the distance matter here).
+fn scored(errors_per_variant: usize) -> Vec<Vec<ScoredSeating>> {
     IDS.iter()
         .enumerate()
         .map(|(i, id)| {
             let mut stream = Stream::for_node(2018, &format!("bench-tables-{id}"));
             let scale = 1.0 - 0.08 * i as f64;
             let distances: Vec<f64> = (0..errors_per_variant).map(|_| 400.0 * stream.uniform()).collect();
-            let errors = distances.iter().map(|d| (scale * (0.3 + 0.001 * d) + 0.1 * stream.normal()).abs()).collect();
-            VariantErrors { id: id.to_string(), label: id.to_string(), errors, distances }
+            distances
+                .iter()
+                .map(|&d| ScoredSeating {
+                    variant: id.to_string(),
+                    site: String::new(),
+                    rep: 1,
+                    phase: String::new(),
+                    e_mm: (scale * (0.3 + 0.001 * d) + 0.1 * stream.normal()).abs(),
+                    distance_mm: d,
+                    mapped_mm: [0.0; 3],
+                    truth_mm: [d, 0.0, 0.0],
+                })
+                .collect()
         })
         .collect()
 }
@@ -28,7 +41,8 @@ fn main() {
     let pegs: Vec<PegCounts> =
         IDS.iter().zip(SUCCESSES).map(|(id, m)| PegCounts { variant: id.to_string(), trials: 160, successes: m }).collect();
     for n in [80, 160, 320] {
-        let v = variants(n);
+        let seatings = scored(n);
+        let v: Vec<VariantErrors> = IDS.iter().zip(&seatings).map(|(id, rows)| VariantErrors::new(id, id, rows)).collect();
         timing::bench(&format!("tables I-III + V, 7 variants x {n} errors"), 20, 31, || {
             let t1 = table1(&v, 0.95).map(|t| t.rows.len());
             let t2 = table2(&v, &order, 0.95).map(|t| t.rows.len());

@@ -3,14 +3,16 @@
 use std::collections::HashMap;
 
 use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
 
 use super::Registration;
 use super::error::RegistrationError;
 use crate::data::model::{Seating, Site};
 
-/// The error of one scored seating.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ErrorRow {
+/// The error of one scored seating under one variant: what the evaluation node
+/// produces, the tables read, the report draws and `errors.csv` lists.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ScoredSeating {
     pub variant: String,
     pub site: String,
     pub rep: u32,
@@ -19,8 +21,10 @@ pub struct ErrorRow {
     pub e_mm: f64,
     /// The site's distance from the origin of N (mm).
     pub distance_mm: f64,
-    pub mapped: Vector3<f64>,
-    pub truth: Vector3<f64>,
+    /// The reading mapped into N (mm).
+    pub mapped_mm: [f64; 3],
+    /// The site's position in N (mm).
+    pub truth_mm: [f64; 3],
 }
 
 /// One row per seating, in the seatings' order.
@@ -29,7 +33,7 @@ pub fn evaluate(
     registration: &dyn Registration,
     sites: &[Site],
     seatings: &[Seating],
-) -> Result<Vec<ErrorRow>, RegistrationError> {
+) -> Result<Vec<ScoredSeating>, RegistrationError> {
     let positions: HashMap<&str, &Vector3<f64>> = sites.iter().map(|s| (s.id.as_str(), &s.position)).collect();
     seatings
         .iter()
@@ -39,15 +43,15 @@ pub fn evaluate(
                 context: format!("scored seating (phase {}, rep {})", seating.phase, seating.rep),
             })?;
             let mapped = registration.map(&seating.position, &truth);
-            Ok(ErrorRow {
+            Ok(ScoredSeating {
                 variant: variant.to_string(),
                 site: seating.site.clone(),
                 rep: seating.rep,
                 phase: seating.phase.clone(),
                 e_mm: (mapped - truth).norm(),
                 distance_mm: truth.norm(),
-                mapped,
-                truth,
+                mapped_mm: mapped.into(),
+                truth_mm: truth.into(),
             })
         })
         .collect()
@@ -77,7 +81,8 @@ mod tests {
         assert!((rows[15].e_mm - 0.5).abs() < 1e-9, "{}", rows[15].e_mm);
         assert!((rows[15].distance_mm - 750f64.hypot(525.0)).abs() < 1e-12);
         assert!(rows[..15].iter().all(|r| r.e_mm < 1e-9));
-        assert_eq!(rows[0].truth, Vector3::zeros());
+        assert_eq!(rows[0].truth_mm, [0.0; 3]);
+        assert_eq!(rows[15].truth_mm, [750.0, 525.0, 0.0]);
     }
 
     #[test]

@@ -24,7 +24,7 @@ pub use annealing::{Annealing, AnnealingParameters};
 pub use clustering::{Clustering, ClusteringParameters, Kernel};
 pub use combinatorial::{Combinatorial, CombinatorialParameters, RotationMean};
 pub use error::RegistrationError;
-pub use evaluate::{ErrorRow, evaluate};
+pub use evaluate::{ScoredSeating, evaluate};
 pub use fitted::{Fitted, Method};
 pub use least_squares::LeastSquares;
 pub use three_point::ThreePoint;

@@ -2,7 +2,7 @@
 
 use nalgebra::Matrix4;
 
-use super::artifact::{Artifact, ScoredSeating};
+use super::artifact::Artifact;
 use super::graph::NodeKind;
 use crate::data::model::Seating;
 use crate::error::Error;
@@ -96,37 +96,19 @@ fn evaluate_variant(plan: &Plan, variant: &VariantPlan, inputs: &[&Artifact]) ->
     let registration = Restored::new(fitted)?;
     let scored: Vec<Seating> = plan.scored_seatings().cloned().collect();
     let rows = evaluate(&variant.id, &registration, &plan.dataset.sites, &scored)?;
-    Ok(Artifact::Errors(
-        rows.into_iter()
-            .map(|r| ScoredSeating {
-                variant: r.variant,
-                site: r.site,
-                rep: r.rep,
-                phase: r.phase,
-                e_mm: r.e_mm,
-                distance_mm: r.distance_mm,
-                mapped_mm: [r.mapped.x, r.mapped.y, r.mapped.z],
-                truth_mm: [r.truth.x, r.truth.y, r.truth.z],
-            })
-            .collect(),
-    ))
+    Ok(Artifact::Errors(rows))
 }
 
 /// The per-variant errors of the `Errors` inputs, in experiment order.
-fn variant_errors(plan: &Plan, inputs: &[&Artifact]) -> Vec<VariantErrors> {
+fn variant_errors<'a>(plan: &'a Plan, inputs: &[&'a Artifact]) -> Vec<VariantErrors<'a>> {
     inputs
         .iter()
-        .filter_map(|a| match a {
+        .filter_map(|&a| match a {
             Artifact::Errors(rows) => Some(rows),
             _ => None,
         })
         .zip(&plan.variants)
-        .map(|(rows, v)| VariantErrors {
-            id: v.id.clone(),
-            label: v.label.clone(),
-            errors: rows.iter().map(|r| r.e_mm).collect(),
-            distances: rows.iter().map(|r| r.distance_mm).collect(),
-        })
+        .map(|(rows, v)| VariantErrors::new(&v.id, &v.label, rows))
         .collect()
 }
 

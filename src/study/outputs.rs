@@ -3,9 +3,10 @@
 
 use serde::Serialize;
 
-use super::artifact::{Artifact, ScoredSeating};
+use super::artifact::Artifact;
 use crate::error::Error;
 use crate::pipeline::staging::StagedDir;
+use crate::registration::ScoredSeating;
 use crate::tables::csv::{float_cell, header, row, text_cell};
 
 fn json<T: Serialize>(value: &T) -> Result<Vec<u8>, Error> {

@@ -12,9 +12,6 @@ pub enum TablesError {
     #[error("table2_order lists variant '{0}' twice, expected each variant once")]
     DuplicateVariant(String),
 
-    #[error("variant '{variant}': {errors} errors but {distances} distances, expected one distance per error")]
-    LengthMismatch { variant: String, errors: usize, distances: usize },
-
     #[error("variant '{0}' has no errors, expected at least one scored seating")]
     NoErrors(String),
 

@@ -1,15 +1,31 @@
-//! Plain inputs of the tables: per-variant errors and peg-in-hole counts.
+//! Plain inputs of the tables: per-variant scored seatings and peg-in-hole counts.
 
 use super::error::TablesError;
+use crate::registration::ScoredSeating;
 
-/// One variant's scored seatings, in experiment order: translation errors e (mm) and
-/// the distance of each seating's site from the origin of N (mm).
-#[derive(Debug, Clone, PartialEq)]
-pub struct VariantErrors {
-    pub id: String,
-    pub label: String,
-    pub errors: Vec<f64>,
-    pub distances: Vec<f64>,
+/// One variant's scored seatings, in experiment order, as the tables read them: a view
+/// of the evaluation's rows under the variant's id and label.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VariantErrors<'a> {
+    pub id: &'a str,
+    pub label: &'a str,
+    pub seatings: &'a [ScoredSeating],
+}
+
+impl<'a> VariantErrors<'a> {
+    pub fn new(id: &'a str, label: &'a str, seatings: &'a [ScoredSeating]) -> Self {
+        VariantErrors { id, label, seatings }
+    }
+
+    /// The translation errors e (mm), one per seating.
+    pub fn errors(&self) -> Vec<f64> {
+        self.seatings.iter().map(|s| s.e_mm).collect()
+    }
+
+    /// The distance of each seating's site from the origin of N (mm).
+    pub fn distances(&self) -> Vec<f64> {
+        self.seatings.iter().map(|s| s.distance_mm).collect()
+    }
 }
 
 /// One variant's peg-in-hole validation counts (Section V).
@@ -36,8 +52,30 @@ pub fn is_significant(p: Option<f64>, alpha: f64) -> bool {
 
 /// Rejects variants without errors.
 pub fn check_errors(v: &VariantErrors) -> Result<(), TablesError> {
-    if v.errors.is_empty() {
-        return Err(TablesError::NoErrors(v.id.clone()));
+    if v.seatings.is_empty() {
+        return Err(TablesError::NoErrors(v.id.to_string()));
     }
     Ok(())
+}
+
+/// Scored seatings of one variant with the given errors and distances, for the tables'
+/// tests.
+#[cfg(test)]
+pub(crate) fn seatings(variant: &str, errors: &[f64], distances: &[f64]) -> Vec<ScoredSeating> {
+    assert_eq!(errors.len(), distances.len(), "one distance per error");
+    errors
+        .iter()
+        .zip(distances)
+        .enumerate()
+        .map(|(i, (&e_mm, &distance_mm))| ScoredSeating {
+            variant: variant.to_string(),
+            site: format!("S{:02}", i + 1),
+            rep: 1,
+            phase: "verification".to_string(),
+            e_mm,
+            distance_mm,
+            mapped_mm: [distance_mm + e_mm, 0.0, 0.0],
+            truth_mm: [distance_mm, 0.0, 0.0],
+        })
+        .collect()
 }

@@ -30,18 +30,11 @@ pub fn table1(variants: &[VariantErrors], confidence: f64) -> Result<Table1, Tab
         .iter()
         .map(|v| {
             check_errors(v)?;
-            if v.errors.len() != v.distances.len() {
-                return Err(TablesError::LengthMismatch {
-                    variant: v.id.clone(),
-                    errors: v.errors.len(),
-                    distances: v.distances.len(),
-                });
-            }
-            let result = pearson(&v.errors, &v.distances).map_err(stats_error(&v.id))?;
+            let result = pearson(&v.errors(), &v.distances()).map_err(stats_error(v.id))?;
             Ok(Table1Row {
-                variant: v.id.clone(),
-                label: v.label.clone(),
-                n: v.errors.len(),
+                variant: v.id.to_string(),
+                label: v.label.to_string(),
+                n: v.seatings.len(),
                 r: result.r,
                 p: result.p,
                 significant: is_significant(result.p, alpha),
@@ -73,17 +66,17 @@ impl Table1 {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn variant(id: &str, errors: Vec<f64>, distances: Vec<f64>) -> VariantErrors {
-        VariantErrors { id: id.into(), label: format!("{id} label"), errors, distances }
-    }
+    use crate::tables::inputs::seatings;
 
     #[test]
     fn rows_in_experiment_order_with_stars_and_json_shape() {
-        let v = vec![
-            variant("linear", vec![1.0, 2.0, 3.0, 4.5], vec![10.0, 20.0, 30.0, 45.0]),
-            variant("flat", vec![1.0, 1.0, 1.0, 1.0], vec![10.0, 20.0, 30.0, 40.0]),
-            variant("v", vec![1.0, 1.0, 2.0, 2.0], vec![-1.0, 1.0, -2.0, 2.0]),
+        let linear = seatings("linear", &[1.0, 2.0, 3.0, 4.5], &[10.0, 20.0, 30.0, 45.0]);
+        let flat = seatings("flat", &[1.0, 1.0, 1.0, 1.0], &[10.0, 20.0, 30.0, 40.0]);
+        let vee = seatings("v", &[1.0, 1.0, 2.0, 2.0], &[-1.0, 1.0, -2.0, 2.0]);
+        let v = [
+            VariantErrors::new("linear", "linear label", &linear),
+            VariantErrors::new("flat", "flat label", &flat),
+            VariantErrors::new("v", "v label", &vee),
         ];
         let t = table1(&v, 0.95).unwrap();
         // errors = distances / 10 exactly: r = 1 up to rounding, p vanishes.
@@ -107,11 +100,10 @@ mod tests {
 
     #[test]
     fn bad_input() {
-        let v = vec![variant("a", vec![1.0, 2.0], vec![1.0])];
-        assert!(matches!(table1(&v, 0.95), Err(TablesError::LengthMismatch { .. })));
-        let v = vec![variant("a", vec![], vec![])];
+        let v = [VariantErrors::new("a", "a", &[])];
         assert!(matches!(table1(&v, 0.95), Err(TablesError::NoErrors(_))));
-        let v = vec![variant("a", vec![1.0, 2.0, 3.0], vec![1.0, 2.0, 4.0])];
+        let three = seatings("a", &[1.0, 2.0, 3.0], &[1.0, 2.0, 4.0]);
+        let v = [VariantErrors::new("a", "a", &three)];
         assert!(matches!(table1(&v, 1.5), Err(TablesError::BadConfidence(_))));
     }
 }

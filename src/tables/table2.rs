@@ -44,15 +44,16 @@ pub fn table2(variants: &[VariantErrors], table2_order: &[String], confidence: f
     let alpha = alpha(confidence)?;
     let ordered = order_variants(variants, table2_order)?;
     let mut rows: Vec<Table2Row> = Vec::with_capacity(ordered.len());
-    let mut previous: Option<&VariantErrors> = None;
+    let mut previous: Option<Vec<f64>> = None;
     for v in ordered {
         check_errors(v)?;
+        let errors = v.errors();
         let mut r = Table2Row {
-            variant: v.id.clone(),
-            label: v.label.clone(),
-            n: v.errors.len(),
-            mean_mm: mean(&v.errors).unwrap_or_default(),
-            variance_mm2: sample_variance(&v.errors),
+            variant: v.id.to_string(),
+            label: v.label.to_string(),
+            n: errors.len(),
+            mean_mm: mean(&errors).unwrap_or_default(),
+            variance_mm2: sample_variance(&errors),
             ks_statistic: None,
             ks_p: None,
             ks_significant: None,
@@ -67,28 +68,29 @@ pub fn table2(variants: &[VariantErrors], table2_order: &[String], confidence: f
             mean_significant: None,
             reason: None,
         };
-        if let Some(prev) = previous {
-            compare(&mut r, v, prev, alpha)?;
+        if let Some(prev) = &previous {
+            compare(&mut r, &errors, prev, alpha)?;
         }
         rows.push(r);
-        previous = Some(v);
+        previous = Some(errors);
     }
     Ok(Table2 { rows })
 }
 
-fn compare(r: &mut Table2Row, v: &VariantErrors, prev: &VariantErrors, alpha: f64) -> Result<(), TablesError> {
-    let ks = ks_2samp(&v.errors, &prev.errors).map_err(stats_error(&v.id))?;
+/// Fills in the row's tests of `errors` against the previous row's `prev`.
+fn compare(r: &mut Table2Row, errors: &[f64], prev: &[f64], alpha: f64) -> Result<(), TablesError> {
+    let ks = ks_2samp(errors, prev).map_err(stats_error(&r.variant))?;
     r.ks_statistic = Some(ks.statistic);
     r.ks_p = Some(ks.p);
     r.ks_significant = Some(ks.p < alpha);
     r.ks_method = Some(ks.method);
-    let levene = levene_median(&[&v.errors, &prev.errors]).map_err(stats_error(&v.id))?;
+    let levene = levene_median(&[errors, prev]).map_err(stats_error(&r.variant))?;
     let variances_differ = is_significant(levene.p, alpha);
     r.levene_statistic = levene.statistic;
     r.levene_p = levene.p;
     r.variance_significant = Some(variances_differ);
     let kind = if variances_differ { TTestKind::Welch } else { TTestKind::Student };
-    let t = ttest_ind(&v.errors, &prev.errors, kind).map_err(stats_error(&v.id))?;
+    let t = ttest_ind(errors, prev, kind).map_err(stats_error(&r.variant))?;
     r.t_test = Some(kind);
     r.t_statistic = t.statistic;
     r.t_p = t.p;
@@ -103,15 +105,15 @@ fn compare(r: &mut Table2Row, v: &VariantErrors, prev: &VariantErrors, alpha: f6
 }
 
 /// The variants in `order` (by id); each id must exist and appear once.
-pub fn order_variants<'a>(variants: &'a [VariantErrors], order: &[String]) -> Result<Vec<&'a VariantErrors>, TablesError> {
+pub fn order_variants<'a, 'b>(variants: &'a [VariantErrors<'b>], order: &[String]) -> Result<Vec<&'a VariantErrors<'b>>, TablesError> {
     let mut out: Vec<&VariantErrors> = Vec::with_capacity(order.len());
     for id in order {
-        if out.iter().any(|v| &v.id == id) {
+        if out.iter().any(|v| v.id == id) {
             return Err(TablesError::DuplicateVariant(id.clone()));
         }
-        let found = variants.iter().find(|v| &v.id == id).ok_or_else(|| TablesError::UnknownVariant {
+        let found = variants.iter().find(|v| v.id == id).ok_or_else(|| TablesError::UnknownVariant {
             id: id.clone(),
-            known: variants.iter().map(|v| v.id.as_str()).collect::<Vec<_>>().join(", "),
+            known: variants.iter().map(|v| v.id).collect::<Vec<_>>().join(", "),
         })?;
         out.push(found);
     }
@@ -168,10 +170,11 @@ fn kind_name(k: TTestKind) -> &'static str {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::registration::ScoredSeating;
+    use crate::tables::inputs::seatings;
 
-    fn variant(id: &str, errors: Vec<f64>) -> VariantErrors {
-        let distances = vec![1.0; errors.len()];
-        VariantErrors { id: id.into(), label: id.to_uppercase(), errors, distances }
+    fn at_one_mm(variant: &str, errors: &[f64]) -> Vec<ScoredSeating> {
+        seatings(variant, errors, &vec![1.0; errors.len()])
     }
 
     fn ids(v: &[&str]) -> Vec<String> {
@@ -180,10 +183,13 @@ mod tests {
 
     #[test]
     fn rows_follow_the_order_and_compare_with_the_previous_row() {
-        let v = vec![
-            variant("wide", vec![0.0, 4.0, 8.0, 12.0, 16.0, 2.0]),
-            variant("narrow", vec![1.0, 2.0, 3.0, 4.0, 5.0, 6.0]),
-            variant("shifted", vec![101.0, 102.0, 103.0, 104.0, 105.0, 106.0]),
+        let wide = at_one_mm("wide", &[0.0, 4.0, 8.0, 12.0, 16.0, 2.0]);
+        let narrow = at_one_mm("narrow", &[1.0, 2.0, 3.0, 4.0, 5.0, 6.0]);
+        let shifted = at_one_mm("shifted", &[101.0, 102.0, 103.0, 104.0, 105.0, 106.0]);
+        let v = [
+            VariantErrors::new("wide", "WIDE", &wide),
+            VariantErrors::new("narrow", "NARROW", &narrow),
+            VariantErrors::new("shifted", "SHIFTED", &shifted),
         ];
         let t = table2(&v, &ids(&["narrow", "shifted", "wide"]), 0.95).unwrap();
         let names: Vec<&str> = t.rows.iter().map(|r| r.variant.as_str()).collect();
@@ -212,7 +218,8 @@ mod tests {
     fn welch_when_levene_is_significant() {
         let tight: Vec<f64> = (0..40).map(|i| 1.0 + 0.001 * i as f64).collect();
         let loose: Vec<f64> = (0..40).map(|i| 1.0 + 0.5 * i as f64).collect();
-        let v = vec![variant("tight", tight), variant("loose", loose)];
+        let (tight, loose) = (at_one_mm("tight", &tight), at_one_mm("loose", &loose));
+        let v = [VariantErrors::new("tight", "TIGHT", &tight), VariantErrors::new("loose", "LOOSE", &loose)];
         let t = table2(&v, &ids(&["tight", "loose"]), 0.95).unwrap();
         assert_eq!(t.rows[1].variance_significant, Some(true));
         assert_eq!(t.rows[1].t_test, Some(TTestKind::Welch));
@@ -220,7 +227,8 @@ mod tests {
 
     #[test]
     fn unknown_or_repeated_variant() {
-        let v = vec![variant("a", vec![1.0, 2.0])];
+        let a = at_one_mm("a", &[1.0, 2.0]);
+        let v = [VariantErrors::new("a", "A", &a)];
         let err = table2(&v, &ids(&["b"]), 0.95).unwrap_err();
         assert_eq!(err.to_string(), "table2_order names variant 'b', which is not among the variants (a)");
         assert!(matches!(table2(&v, &ids(&["a", "a"]), 0.95), Err(TablesError::DuplicateVariant(_))));

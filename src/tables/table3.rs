@@ -44,17 +44,18 @@ pub fn table3(variants: &[VariantErrors], pegs: &[PegCounts], confidence: f64) -
         check_errors(v)?;
         let mut matching = pegs.iter().filter(|p| p.variant == v.id);
         let (Some(peg), None) = (matching.next(), matching.next()) else {
-            return Err(TablesError::PegCountsMissing(v.id.clone()));
+            return Err(TablesError::PegCountsMissing(v.id.to_string()));
         };
-        let ps = ps_lower_bound(peg.trials, peg.successes, confidence).map_err(stats_error(&v.id))?;
+        let ps = ps_lower_bound(peg.trials, peg.successes, confidence).map_err(stats_error(v.id))?;
+        let errors = v.errors();
         rows.push(Table3Row {
-            variant: v.id.clone(),
-            label: v.label.clone(),
+            variant: v.id.to_string(),
+            label: v.label.to_string(),
             trials: peg.trials,
             successes: peg.successes,
             success_fraction: peg.successes as f64 / peg.trials as f64,
-            mean_mm: mean(&v.errors).unwrap_or_default(),
-            max_mm: max(&v.errors).unwrap_or_default(),
+            mean_mm: mean(&errors).unwrap_or_default(),
+            max_mm: max(&errors).unwrap_or_default(),
             ps,
             ps_display: ps_display(ps),
             conover_statistic: None,
@@ -104,11 +105,7 @@ impl Table3 {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn variant(id: &str, errors: Vec<f64>) -> VariantErrors {
-        let distances = vec![1.0; errors.len()];
-        VariantErrors { id: id.into(), label: id.into(), errors, distances }
-    }
+    use crate::tables::inputs::seatings;
 
     fn peg(id: &str, successes: usize) -> PegCounts {
         PegCounts { variant: id.into(), trials: 160, successes }
@@ -116,7 +113,9 @@ mod tests {
 
     #[test]
     fn ordered_by_ps_with_ties_in_experiment_order() {
-        let v = vec![variant("a", vec![1.0, 3.0]), variant("b", vec![0.5]), variant("c", vec![0.2]), variant("d", vec![0.4])];
+        let (a, b) = (seatings("a", &[1.0, 3.0], &[1.0, 1.0]), seatings("b", &[0.5], &[1.0]));
+        let (c, d) = (seatings("c", &[0.2], &[1.0]), seatings("d", &[0.4], &[1.0]));
+        let v = [VariantErrors::new("a", "a", &a), VariantErrors::new("b", "b", &b), VariantErrors::new("c", "c", &c), VariantErrors::new("d", "d", &d)];
         let pegs = vec![peg("a", 160), peg("b", 79), peg("c", 105), peg("d", 160)];
         let t = table3(&v, &pegs, 0.95).unwrap();
         let names: Vec<&str> = t.rows.iter().map(|r| r.variant.as_str()).collect();
@@ -136,7 +135,8 @@ mod tests {
 
     #[test]
     fn peg_counts_must_match_variants() {
-        let v = vec![variant("a", vec![1.0])];
+        let a = seatings("a", &[1.0], &[1.0]);
+        let v = [VariantErrors::new("a", "a", &a)];
         assert!(matches!(table3(&v, &[], 0.95), Err(TablesError::PegCountsMissing(_))));
         assert!(matches!(table3(&v, &[peg("a", 1), peg("z", 1)], 0.95), Err(TablesError::UnknownPegVariant(_))));
         assert!(matches!(table3(&v, &[peg("a", 1), peg("a", 2)], 0.95), Err(TablesError::PegCountsMissing(_))));
