@@ -5,7 +5,9 @@
 use serde::Serialize;
 
 use super::format::{fixed, p_equals};
-use super::model::{ReportModel, Table2Row, VariantInfo};
+use super::model::{ReportModel, VariantInfo};
+use crate::registration::Method;
+use crate::tables::Table2Row;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "kebab-case")]
@@ -93,7 +95,7 @@ fn three_point_by_extent(model: &ReportModel) -> Vec<&VariantInfo> {
     let mut three: Vec<&VariantInfo> = model
         .variants
         .iter()
-        .filter(|v| v.method == "three-point")
+        .filter(|v| v.method == Method::ThreePoint)
         .collect();
     three.sort_by(|a, b| pattern_extent(model, a).total_cmp(&pattern_extent(model, b)));
     three
@@ -114,8 +116,8 @@ fn more_points(model: &ReportModel) -> Judgement {
         .to_string();
     let direct = |v: &&VariantInfo| {
         matches!(
-            v.method.as_str(),
-            "three-point" | "combinatorial" | "least-squares"
+            v.method,
+            Method::ThreePoint | Method::Combinatorial | Method::LeastSquares
         )
     };
     let most =
@@ -180,8 +182,8 @@ fn learning_gains(model: &ReportModel) -> Judgement {
         .min_by(|a, b| a.1.mean_mm.total_cmp(&b.1.mean_mm));
     for v in &model.variants {
         let Some(r) = row(model, &v.id) else { continue };
-        let compared = match (v.method.as_str(), &v.base) {
-            ("annealing", Some(base)) => row(model, base).map(|b| {
+        let compared = match (v.method, &v.base) {
+            (Method::Annealing, Some(base)) => row(model, base).map(|b| {
                 let lower_variance =
                     matches!((r.variance_mm2, b.variance_mm2), (Some(a), Some(b)) if a < b);
                 (
@@ -190,7 +192,7 @@ fn learning_gains(model: &ReportModel) -> Judgement {
                     base_label(model, base),
                 )
             }),
-            ("clustering", _) => {
+            (Method::Clustering, _) => {
                 best_three.map(|(t, b)| (r.mean_mm < b.mean_mm, b, t.label.clone()))
             }
             _ => None,
@@ -212,12 +214,14 @@ fn learning_gains(model: &ReportModel) -> Judgement {
     let starred = model.table2.windows(2).any(|pair| {
         let (previous, current) = (&pair[0], &pair[1]);
         let learned = model.variants.iter().any(|v| {
-            v.id == current.variant && matches!(v.method.as_str(), "annealing" | "clustering")
+            v.id == current.variant && matches!(v.method, Method::Annealing | Method::Clustering)
         });
-        let lowers_mean = current.mean_significant && current.mean_mm < previous.mean_mm;
-        let lowers_variance = current.variance_significant
+        let differs = |significant: Option<bool>| significant == Some(true);
+        let lowers_mean = differs(current.mean_significant) && current.mean_mm < previous.mean_mm;
+        let lowers_variance = differs(current.variance_significant)
             && matches!((current.variance_mm2, previous.variance_mm2), (Some(a), Some(b)) if a < b);
-        let lowers_distribution = current.ks_significant && current.mean_mm < previous.mean_mm;
+        let lowers_distribution =
+            differs(current.ks_significant) && current.mean_mm < previous.mean_mm;
         learned && (lowers_mean || lowers_variance || lowers_distribution)
     });
     evidence.push(format!(
@@ -292,8 +296,8 @@ fn larger_patterns(model: &ReportModel) -> Judgement {
     ];
     let position = |id: &str| model.table2.iter().position(|r| r.variant == id);
     let adjacent_significance = match (position(&small.id), position(&large.id)) {
-        (Some(a), Some(b)) if a + 1 == b => Some((l.mean_significant, l.t_p)),
-        (Some(a), Some(b)) if b + 1 == a => Some((s.mean_significant, s.t_p)),
+        (Some(a), Some(b)) if a + 1 == b => Some((l.mean_significant == Some(true), l.t_p)),
+        (Some(a), Some(b)) if b + 1 == a => Some((s.mean_significant == Some(true), s.t_p)),
         _ => None,
     };
     let verdict = match adjacent_significance {
@@ -405,7 +409,7 @@ mod tests {
     #[test]
     fn without_more_points_conclusion_one_is_not_assessable() {
         let mut model = ReportModel::example();
-        model.variants.retain(|v| v.method == "three-point");
+        model.variants.retain(|v| v.method == Method::ThreePoint);
         assert_eq!(judge(&model)[0].verdict, Verdict::NotAssessable);
     }
 }

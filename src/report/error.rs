@@ -40,4 +40,8 @@ pub enum ReportError {
         status: String,
         stderr: String,
     },
+
+    /// The paper's numbers do not fit together.
+    #[error("report model: the paper's numbers: {0}")]
+    Published(String),
 }

@@ -3,7 +3,8 @@
 
 use std::collections::BTreeMap;
 
-use super::model::{ReportModel, VariantErrors};
+use super::model::ReportModel;
+use crate::registration::ScoredSeating;
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct ErrorSummary {
@@ -41,16 +42,26 @@ impl ErrorSummary {
     }
 }
 
-/// The errors of a variant, in model order.
-pub fn errors_of<'a>(model: &'a ReportModel, variant: &str) -> Option<&'a VariantErrors> {
-    model.errors.iter().find(|set| set.variant == variant)
+/// The scored seatings of a variant, in model order.
+pub fn seatings_of<'a>(
+    model: &'a ReportModel,
+    variant: &'a str,
+) -> impl Iterator<Item = &'a ScoredSeating> {
+    model.errors.iter().filter(move |s| s.variant == variant)
+}
+
+/// The translation errors of a variant, in model order (empty for an unknown variant).
+pub fn errors_of(model: &ReportModel, variant: &str) -> Vec<f64> {
+    seatings_of(model, variant).map(|s| s.e_mm).collect()
 }
 
 /// Mean error per site (over reps), in first-seen order of the sites.
-pub fn mean_error_per_site(set: &VariantErrors) -> Vec<(String, f64)> {
+pub fn mean_error_per_site<'a>(
+    seatings: impl Iterator<Item = &'a ScoredSeating>,
+) -> Vec<(String, f64)> {
     let mut order: Vec<String> = Vec::new();
     let mut sums: BTreeMap<&str, (f64, usize)> = BTreeMap::new();
-    for row in &set.rows {
+    for row in seatings {
         let entry = sums.entry(row.site.as_str()).or_insert_with(|| {
             order.push(row.site.clone());
             (0.0, 0)
@@ -85,12 +96,9 @@ mod tests {
     #[test]
     fn site_means_average_the_reps() {
         let model = ReportModel::example();
-        let set = errors_of(&model, "small-3pt").unwrap();
-        let means = mean_error_per_site(set);
+        let means = mean_error_per_site(seatings_of(&model, "small-3pt"));
         assert_eq!(means.len(), 16);
-        let s01: Vec<f64> = set
-            .rows
-            .iter()
+        let s01: Vec<f64> = seatings_of(&model, "small-3pt")
             .filter(|r| r.site == "S01")
             .map(|r| r.e_mm)
             .collect();

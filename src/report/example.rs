@@ -1,9 +1,13 @@
 //! A hand-made, plausible report model shaped like the paper's study: 16 sites, seven
-//! variants, all three tables and the paper's numbers beside them. Used by tests and to
-//! look at the report without running the pipeline.
+//! variants, all three tables and the paper's numbers beside them. Built only for the
+//! report's tests (`write_example_report` writes it out to look at without running the
+//! pipeline).
 
 use super::model::*;
 use crate::random::Stream;
+use crate::registration::{Method, ScoredSeating};
+use crate::stats::{KsMethod, TTestKind};
+use crate::tables::{Published, Section5, Table1Row, Table2Row, Table3Row};
 
 const SITE_LAYOUT: [(&str, f64, f64); 16] = [
     ("S01", 0.0, 0.0),
@@ -28,7 +32,7 @@ const SITE_LAYOUT: [(&str, f64, f64); 16] = [
 type VariantSketch = (
     &'static str,
     &'static str,
-    &'static str,
+    Method,
     Option<&'static str>,
     &'static [&'static str],
     f64,
@@ -40,7 +44,7 @@ const VARIANTS: [VariantSketch; 7] = [
     (
         "small-3pt",
         "Small 3-point",
-        "three-point",
+        Method::ThreePoint,
         None,
         &["S01", "S02", "S05"],
         0.35,
@@ -50,7 +54,7 @@ const VARIANTS: [VariantSketch; 7] = [
     (
         "large-3pt",
         "Large 3-point",
-        "three-point",
+        Method::ThreePoint,
         None,
         &["S01", "S04", "S13"],
         0.35,
@@ -60,7 +64,7 @@ const VARIANTS: [VariantSketch; 7] = [
     (
         "large-5pt",
         "Large 5-point",
-        "combinatorial",
+        Method::Combinatorial,
         None,
         &["S01", "S04", "S13", "S16", "S10"],
         0.36,
@@ -70,7 +74,7 @@ const VARIANTS: [VariantSketch; 7] = [
     (
         "sa-small-3pt",
         "SA Small 3-point",
-        "annealing",
+        Method::Annealing,
         Some("small-3pt"),
         &["S01", "S02", "S05"],
         0.30,
@@ -80,7 +84,7 @@ const VARIANTS: [VariantSketch; 7] = [
     (
         "sa-large-3pt",
         "SA Large 3-point",
-        "annealing",
+        Method::Annealing,
         Some("large-3pt"),
         &["S01", "S04", "S13"],
         0.25,
@@ -90,7 +94,7 @@ const VARIANTS: [VariantSketch; 7] = [
     (
         "sa-large-5pt",
         "SA Large 5-point",
-        "annealing",
+        Method::Annealing,
         Some("large-5pt"),
         &["S01", "S04", "S13", "S16", "S10"],
         0.45,
@@ -100,7 +104,7 @@ const VARIANTS: [VariantSketch; 7] = [
     (
         "clustering",
         "Clustering",
-        "clustering",
+        Method::Clustering,
         None,
         &["S01", "S04", "S13", "S16"],
         0.30,
@@ -122,6 +126,7 @@ impl ReportModel {
                 position_n: [x, y, 0.0],
             })
             .collect();
+        let published = example_published();
         ReportModel {
             experiment: ExperimentInfo {
                 id: "example".to_string(),
@@ -161,9 +166,11 @@ impl ReportModel {
                 p_max_error: Some(0.034),
                 r_mean_error: Some(-0.72),
                 p_mean_error: Some(0.068),
+                n: 7,
                 reason: None,
             }),
-            published: Some(example_published()),
+            published: Some(published.clone()),
+            paper_check: Some(crate::tables::paper_check(&published).unwrap()),
         }
     }
 }
@@ -179,7 +186,7 @@ fn example_variant(sketch: &VariantSketch) -> VariantInfo {
         [0.0, 0.0, 1.0, translation[2]],
         [0.0, 0.0, 0.0, 1.0],
     ];
-    let clustering = method == "clustering";
+    let clustering = method == Method::Clustering;
     let clusters = if clustering {
         vec![
             ClusterKernel {
@@ -197,11 +204,11 @@ fn example_variant(sketch: &VariantSketch) -> VariantInfo {
         Vec::new()
     };
     let notes = match method {
-        "combinatorial" => vec![
+        Method::Combinatorial => vec![
             "10 triples, 0 skipped as collinear (min altitude 10 mm)".to_string(),
             "orthogonality defect of the element-wise mean: 2.1e-7".to_string(),
         ],
-        "annealing" => vec![
+        Method::Annealing => vec![
             "cost E: initial 0.412 mm², final 0.097 mm²".to_string(),
             "distance from the least-squares fit: 0.018 mm, 0.04 mrad".to_string(),
         ],
@@ -210,7 +217,7 @@ fn example_variant(sketch: &VariantSketch) -> VariantInfo {
     VariantInfo {
         id: id.to_string(),
         label: label.to_string(),
-        method: method.to_string(),
+        method,
         base: base.map(str::to_string),
         training_sites: training.iter().map(|s| s.to_string()).collect(),
         clusters,
@@ -221,34 +228,31 @@ fn example_variant(sketch: &VariantSketch) -> VariantInfo {
     }
 }
 
-fn example_errors(sites: &[SiteInfo]) -> Vec<VariantErrors> {
+fn example_errors(sites: &[SiteInfo]) -> Vec<ScoredSeating> {
     VARIANTS
         .iter()
-        .map(|&(id, _, _, _, _, offset, growth_per_m, sd)| {
+        .flat_map(|&(id, _, _, _, _, offset, growth_per_m, sd)| {
             let mut noise = Stream::for_node(2018, id);
-            let rows = sites
+            sites
                 .iter()
-                .flat_map(|site| {
+                .flat_map(|site| (1..=REPS).map(move |rep| (site, rep)))
+                .map(move |(site, rep)| {
                     let [x, y, z] = site.position_n;
                     let distance = (x * x + y * y + z * z).sqrt();
-                    (1..=REPS).map(move |rep| (site, distance, rep))
-                })
-                .map(|(site, distance, rep)| {
                     let e =
                         (offset + growth_per_m * distance / 1000.0 + noise.gaussian(0.0, sd)).abs();
-                    ErrorRow {
+                    ScoredSeating {
+                        variant: id.to_string(),
                         site: site.id.clone(),
                         rep,
+                        phase: "verification".to_string(),
                         e_mm: e,
                         distance_mm: distance,
-                        mapped_n: None,
+                        mapped_mm: [x + e, y, z],
+                        truth_mm: site.position_n,
                     }
                 })
-                .collect();
-            VariantErrors {
-                variant: id.to_string(),
-                rows,
-            }
+                .collect::<Vec<_>>()
         })
         .collect()
 }
@@ -368,8 +372,7 @@ fn example_table2() -> Vec<Table2Row> {
     ];
     rows.iter()
         .map(|&(id, label, mean, variance, ks_d, ks_p, w, w_p, t, t_p)| {
-            let ks_significant = ks_p.is_some_and(|p| p < 0.05);
-            let variance_significant = w_p.is_some_and(|p| p < 0.05);
+            let variance_significant = w_p.map(|p| p < 0.05);
             Table2Row {
                 variant: id.to_string(),
                 label: label.to_string(),
@@ -378,21 +381,22 @@ fn example_table2() -> Vec<Table2Row> {
                 variance_mm2: Some(variance),
                 ks_statistic: ks_d,
                 ks_p,
-                ks_significant,
+                ks_significant: ks_p.map(|p| p < 0.05),
+                ks_method: ks_p.map(|_| KsMethod::Exact),
                 levene_statistic: w,
                 levene_p: w_p,
                 variance_significant,
                 t_test: t.map(|_| {
-                    if variance_significant {
-                        "welch"
+                    if variance_significant == Some(true) {
+                        TTestKind::Welch
                     } else {
-                        "student"
+                        TTestKind::Student
                     }
-                    .to_string()
                 }),
                 t_statistic: t,
                 t_p,
-                mean_significant: t_p.is_some_and(|p| p < 0.05),
+                t_df: t.map(|_| 158.0),
+                mean_significant: t_p.map(|p| p < 0.05),
                 reason: None,
             }
         })
@@ -486,150 +490,24 @@ fn example_table3() -> Vec<Table3Row> {
                 label: label.to_string(),
                 trials: 160,
                 successes,
+                success_fraction: successes as f64 / 160.0,
                 mean_mm: mean,
                 max_mm: max,
                 ps,
                 ps_display: display.to_string(),
+                conover_statistic: conover_p.map(|_| 0.1),
                 conover_p,
-                significant,
+                significant: conover_p.map(|_| significant),
             },
         )
         .collect()
 }
 
-/// The paper's values, transcribed as in `paper/published.toml`.
+/// The paper's numbers, as the experiments give them.
 fn example_published() -> Published {
-    let t1 = [
-        ("Small 3-point", 0.855, 0.000, true),
-        ("Large 3-point", 0.687, 0.000, true),
-        ("Large 5-point", 0.141, 0.214, false),
-        ("SA Small 3-point", 0.546, 0.000, true),
-        ("SA Large 3-point", 0.513, 0.000, true),
-        ("SA Large 5-point", -0.109, 0.337, false),
-        ("Clustering", 0.316, 0.004, true),
-    ];
-    let t2 = [
-        ("Small 3-point", None, false, 1.006, false, 0.201, false),
-        ("Large 3-point", Some(0.000), true, 0.699, true, 0.113, true),
-        (
-            "SA Small 3-point",
-            Some(0.155),
-            false,
-            0.594,
-            false,
-            0.087,
-            false,
-        ),
-        (
-            "SA Large 3-point",
-            Some(0.000),
-            true,
-            0.435,
-            true,
-            0.046,
-            true,
-        ),
-        ("Clustering", Some(0.907), false, 0.410, false, 0.035, false),
-        (
-            "Large 5-point",
-            Some(0.106),
-            false,
-            0.383,
-            false,
-            0.031,
-            false,
-        ),
-        (
-            "SA Large 5-point",
-            Some(0.000),
-            true,
-            0.422,
-            false,
-            0.019,
-            true,
-        ),
-    ];
-    let t3 = [
-        ("Large 3-point", 0.699, 1.493, 0.427, false),
-        ("Small 3-point", 1.006, 1.911, 0.590, true),
-        ("SA Large 3-point", 0.435, 0.987, 0.817, true),
-        ("SA Small 3-point", 0.594, 1.271, 0.889, true),
-        ("Large 5-point", 0.383, 0.851, 0.897, false),
-        ("Clustering", 0.410, 0.813, 0.982, true),
-        ("SA Large 5-point", 0.422, 0.758, 0.982, false),
-    ];
-    Published {
-        confidence: 0.95,
-        table1: t1
-            .iter()
-            .map(|&(label, r, p, significant)| PublishedTable1Row {
-                label: label.into(),
-                r,
-                p,
-                significant,
-            })
-            .collect(),
-        table2: t2
-            .iter()
-            .map(
-                |&(
-                    label,
-                    ks_p,
-                    ks_significant,
-                    mean_mm,
-                    mean_significant,
-                    variance_mm2,
-                    variance_significant,
-                )| {
-                    PublishedTable2Row {
-                        label: label.into(),
-                        ks_p,
-                        ks_significant,
-                        mean_mm,
-                        mean_significant,
-                        variance_mm2,
-                        variance_significant,
-                    }
-                },
-            )
-            .collect(),
-        table3: t3
-            .iter()
-            .map(
-                |&(label, mean_mm, max_mm, ps, significant)| PublishedTable3Row {
-                    label: label.into(),
-                    mean_mm,
-                    max_mm,
-                    ps,
-                    significant,
-                },
-            )
-            .collect(),
-        section5: Some(PublishedSection5 {
-            r_max_error: -0.805,
-            p_max_error: 0.029,
-            r_mean_error: -0.740,
-            p_mean_error: 0.057,
-        }),
-        checks: vec![
-            PaperCheck {
-                name: "Table III PS display, Small 3-point".into(),
-                published: "0.590".into(),
-                computed: "0.590".into(),
-                ok: true,
-            },
-            PaperCheck {
-                name: "Table III PS display, Large 3-point".into(),
-                published: "0.427".into(),
-                computed: "0.428".into(),
-                ok: false,
-            },
-            PaperCheck {
-                name: "Table III stars".into(),
-                published: "-*** *-".into(),
-                computed: "-*** *-".into(),
-                ok: true,
-            },
-        ],
-    }
+    crate::tables::parse_published(
+        include_str!("../../paper/published.toml"),
+        "paper/published.toml",
+    )
+    .unwrap()
 }

@@ -5,8 +5,9 @@
 mod conclusions;
 mod error;
 mod error_summary;
+#[cfg(test)]
 mod example;
-pub mod figures;
+mod figures;
 mod format;
 pub mod model;
 mod pdf;

@@ -155,9 +155,9 @@ fn input_text_is_escaped_everywhere() {
     model.sites[0].id = "S01".into();
     model.variants[1].id = "large-3pt\"onmouseover=\"x".into();
     model.variants[4].base = Some(model.variants[1].id.clone());
-    for set in &mut model.errors {
-        if set.variant == "large-3pt" {
-            set.variant = model.variants[1].id.clone();
+    for seating in &mut model.errors {
+        if seating.variant == "large-3pt" {
+            seating.variant = model.variants[1].id.clone();
         }
     }
     for row in &mut model.table1 {
@@ -208,7 +208,9 @@ fn a_run_without_trials_or_paper_omits_their_sections() {
     model.table3 = None;
     model.section5 = None;
     model.published = None;
-    model.variants.retain(|v| v.method != "clustering");
+    model
+        .variants
+        .retain(|v| v.method != crate::registration::Method::Clustering);
     model.errors.retain(|s| s.variant != "clustering");
     model.table1.retain(|r| r.variant != "clustering");
     model.table2.retain(|r| r.variant != "clustering");
@@ -225,10 +227,58 @@ fn a_run_without_trials_or_paper_omits_their_sections() {
 #[test]
 fn a_nan_in_the_model_is_an_error() {
     let mut model = ReportModel::example();
-    model.errors[0].rows[3].e_mm = f64::NAN;
+    model.errors[3].e_mm = f64::NAN;
     let message = render(&model).unwrap_err().to_string();
     assert!(
         message.contains("errors of `small-3pt` at site `S01` rep 4: e_mm is NaN"),
+        "{message}"
+    );
+}
+
+#[test]
+fn the_paper_check_shows_each_value_and_a_mismatch() {
+    let mut model = ReportModel::example();
+    let check = model.paper_check.as_mut().unwrap();
+    assert_eq!(check.checks.len(), 18);
+    check.checks[0].computed = crate::tables::CheckValue::Text("0.426".into());
+    check.checks[0].ok = false;
+    let html = render(&model).unwrap().index_html;
+    assert!(
+        html.contains("<strong>17 of 18</strong>"),
+        "the summary counts the passed checks"
+    );
+    assert!(html.contains("<td class=\"num\">0.426</td>"));
+    assert!(html.contains("<td class=\" fail\">NO</td>"));
+    // A star check prints as "*" or "-", a Section V number with 3 decimals.
+    assert!(html.contains("<td class=\"num\">-0.805</td>"));
+    model.published = None;
+    let html = render(&model).unwrap().index_html;
+    assert!(
+        !html.contains("<section id=\"checks\">"),
+        "no checks without the paper's numbers"
+    );
+}
+
+#[test]
+fn the_t_test_kind_is_named() {
+    let mut model = ReportModel::example();
+    model.table2[1].t_test = Some(crate::stats::TTestKind::Welch);
+    model.table2[2].t_test = None;
+    let html = render(&model).unwrap().index_html;
+    assert!(html.contains("<td>Welch</td>") && html.contains("<td>Student</td>"));
+    assert!(
+        html.contains("<td>n&#x2f;a</td>"),
+        "a missing test on a later row is n/a"
+    );
+}
+
+#[test]
+fn paper_numbers_that_do_not_fit_together_are_an_error() {
+    let mut model = ReportModel::example();
+    model.published.as_mut().unwrap().table2.mean_mm.pop();
+    let message = render(&model).unwrap_err().to_string();
+    assert!(
+        message.contains("[table2] has a column of 6 values for 7 rows"),
         "{message}"
     );
 }
@@ -264,7 +314,10 @@ fn pdf_page_counting_skips_the_page_tree() {
 fn the_report_prints_to_a_pdf() {
     if find_chromium().is_none() {
         // CI installs Chromium and sets this, so the test cannot pass by skipping there.
-        assert!(std::env::var_os("REGPIPE_REQUIRE_CHROMIUM").is_none(), "REGPIPE_REQUIRE_CHROMIUM is set but no Chromium is on PATH");
+        assert!(
+            std::env::var_os("REGPIPE_REQUIRE_CHROMIUM").is_none(),
+            "REGPIPE_REQUIRE_CHROMIUM is set but no Chromium is on PATH"
+        );
         println!("note: no Chromium on PATH, PDF printing not tested");
         return;
     }

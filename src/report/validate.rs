@@ -5,6 +5,7 @@ use std::collections::BTreeSet;
 
 use super::error::ReportError;
 use super::model::ReportModel;
+use crate::tables::Published;
 
 pub fn validate(model: &ReportModel) -> Result<(), ReportError> {
     let site_ids: BTreeSet<&str> = model.sites.iter().map(|s| s.id.as_str()).collect();
@@ -50,20 +51,17 @@ pub fn validate(model: &ReportModel) -> Result<(), ReportError> {
             all_finite(&at("rpy_rad"), r)?;
         }
     }
-    for set in &model.errors {
-        variant("errors".to_string(), &set.variant)?;
-        for row in &set.rows {
-            let at = format!(
-                "errors of `{}` at site `{}` rep {}",
-                set.variant, row.site, row.rep
-            );
-            site(at.clone(), &row.site)?;
-            finite(&format!("{at}: e_mm"), row.e_mm)?;
-            finite(&format!("{at}: distance_mm"), row.distance_mm)?;
-            if let Some(m) = &row.mapped_n {
-                all_finite(&format!("{at}: mapped_n"), m)?;
-            }
-        }
+    for row in &model.errors {
+        variant("errors".to_string(), &row.variant)?;
+        let at = format!(
+            "errors of `{}` at site `{}` rep {}",
+            row.variant, row.site, row.rep
+        );
+        site(at.clone(), &row.site)?;
+        finite(&format!("{at}: e_mm"), row.e_mm)?;
+        finite(&format!("{at}: distance_mm"), row.distance_mm)?;
+        all_finite(&format!("{at}: mapped_mm"), &row.mapped_mm)?;
+        all_finite(&format!("{at}: truth_mm"), &row.truth_mm)?;
     }
     for row in &model.table1 {
         variant("table1".to_string(), &row.variant)?;
@@ -101,37 +99,42 @@ pub fn validate(model: &ReportModel) -> Result<(), ReportError> {
         optional_finite("section5 p_mean_error", s5.p_mean_error)?;
     }
     if let Some(published) = &model.published {
-        finite("published.confidence", published.confidence)?;
-        for row in &published.table1 {
-            all_finite(
-                &format!("published table1 `{}`", row.label),
-                &[row.r, row.p],
-            )?;
-        }
-        for row in &published.table2 {
-            let at = format!("published table2 `{}`", row.label);
-            all_finite(&at, &[row.mean_mm, row.variance_mm2])?;
-            optional_finite(&format!("{at} ks_p"), row.ks_p)?;
-        }
-        for row in &published.table3 {
-            all_finite(
-                &format!("published table3 `{}`", row.label),
-                &[row.mean_mm, row.max_mm, row.ps],
-            )?;
-        }
-        if let Some(s5) = &published.section5 {
-            all_finite(
-                "published section5",
-                &[
-                    s5.r_max_error,
-                    s5.p_max_error,
-                    s5.r_mean_error,
-                    s5.p_mean_error,
-                ],
-            )?;
-        }
+        validate_published(published)?;
     }
     Ok(())
+}
+
+/// The paper's numbers: consistent (one value per row in every column), every number finite.
+fn validate_published(published: &Published) -> Result<(), ReportError> {
+    finite("published.confidence", published.confidence)?;
+    published.check().map_err(ReportError::Published)?;
+    let t1 = &published.table1;
+    let t2 = &published.table2;
+    let t3 = &published.table3;
+    for (i, label) in t1.order.iter().enumerate() {
+        all_finite(&format!("published table1 `{label}`"), &[t1.r[i], t1.p[i]])?;
+    }
+    for (i, label) in t2.order.iter().enumerate() {
+        let at = format!("published table2 `{label}`");
+        all_finite(&at, &[t2.mean_mm[i], t2.variance_mm2[i]])?;
+        optional_finite(&format!("{at} ks_p"), t2.ks_p[i])?;
+    }
+    for (i, label) in t3.order.iter().enumerate() {
+        all_finite(
+            &format!("published table3 `{label}`"),
+            &[t3.mean_mm[i], t3.max_mm[i], t3.ps[i]],
+        )?;
+    }
+    let s5 = &published.section5;
+    all_finite(
+        "published section5",
+        &[
+            s5.r_max_error,
+            s5.p_max_error,
+            s5.r_mean_error,
+            s5.p_mean_error,
+        ],
+    )
 }
 
 fn known(
@@ -186,6 +189,17 @@ mod tests {
         let message = validate(&model).unwrap_err().to_string();
         assert!(
             message.contains("table2 `sa-large-3pt` mean_mm is NaN"),
+            "{message}"
+        );
+    }
+
+    #[test]
+    fn a_nan_in_a_mapped_position_is_named() {
+        let mut model = ReportModel::example();
+        model.errors[6].mapped_mm[1] = f64::NAN;
+        let message = validate(&model).unwrap_err().to_string();
+        assert!(
+            message.contains("errors of `small-3pt` at site `S02` rep 2: mapped_mm is NaN"),
             "{message}"
         );
     }

@@ -8,6 +8,8 @@ use super::conclusions::{self, Conclusion};
 use super::error_summary::{ErrorSummary, errors_of};
 use super::format::{NOT_AVAILABLE, fixed, fixed_or_na, p_value, signed_difference};
 use super::model::*;
+use crate::stats::TTestKind;
+use crate::tables::{CheckValue, PaperCheck, Published, Section5, Table3Row};
 
 #[derive(Debug, Serialize)]
 pub struct ReportView {
@@ -204,6 +206,33 @@ fn label_of(model: &ReportModel, id: &str) -> String {
         .map_or_else(|| id.to_string(), |v| v.label.clone())
 }
 
+/// Where the paper's table lists `label` (its columns are indexed like `order`).
+fn paper_row(order: &[String], label: &str) -> Option<usize> {
+    order.iter().position(|l| l == label)
+}
+
+/// A star of ours: the test was run and found a difference.
+fn starred(significant: Option<bool>) -> bool {
+    significant.unwrap_or(false)
+}
+
+fn t_test_name(kind: TTestKind) -> &'static str {
+    match kind {
+        TTestKind::Student => "Student",
+        TTestKind::Welch => "Welch",
+    }
+}
+
+/// A value of the paper check as the checks table prints it.
+fn check_text(value: &CheckValue) -> String {
+    match value {
+        CheckValue::Number(x) => format!("{x:.3}"),
+        CheckValue::Flag(b) => if *b { "*" } else { "-" }.to_string(),
+        CheckValue::Text(t) => t.clone(),
+        CheckValue::Missing(_) => NOT_AVAILABLE.to_string(),
+    }
+}
+
 /// Labels of the paper's rows that no reproduced row matched.
 fn unmatched_note<'a>(
     published: impl Iterator<Item = &'a str>,
@@ -222,6 +251,8 @@ fn unmatched_note<'a>(
 
 pub fn build(model: &ReportModel) -> ReportView {
     let published = model.published.as_ref();
+    // The checks belong to the paper's numbers: shown only beside them.
+    let paper_check = published.and(model.paper_check.as_ref());
     ReportView {
         confidence_percent: format!(
             "{} %",
@@ -229,8 +260,8 @@ pub fn build(model: &ReportModel) -> ReportView {
         ),
         alpha: fixed(1.0 - model.experiment.confidence, 3),
         conclusions: conclusions::judge(model),
-        checks_passed: published.map_or(0, |p| p.checks.iter().filter(|c| c.ok).count()),
-        checks_total: published.map_or(0, |p| p.checks.len()),
+        checks_passed: paper_check.map_or(0, |c| c.checks.iter().filter(|c| c.ok).count()),
+        checks_total: paper_check.map_or(0, |c| c.checks.len()),
         sites: align_headers(sites_table(model)),
         variants: model
             .variants
@@ -248,9 +279,9 @@ pub fn build(model: &ReportModel) -> ReportView {
             .section5
             .as_ref()
             .map(|s5| align_headers(section5(s5, published, 1.0 - model.experiment.confidence))),
-        checks: published
-            .filter(|p| !p.checks.is_empty())
-            .map(|p| align_headers(checks_table(p))),
+        checks: paper_check
+            .filter(|c| !c.checks.is_empty())
+            .map(|c| align_headers(checks_table(c))),
     }
 }
 
@@ -296,7 +327,7 @@ fn variant_card(model: &ReportModel, v: &VariantInfo) -> VariantCard {
     VariantCard {
         id: v.id.clone(),
         label: v.label.clone(),
-        method: v.method.clone(),
+        method: v.method.as_str().to_string(),
         base_label: v.base.as_deref().map(|b| label_of(model, b)),
         training_sites: v.training_sites.join(", "),
         matrix: v.matrix.as_ref().map(matrix_rows),
@@ -325,7 +356,8 @@ fn table1(model: &ReportModel) -> Table {
         .table1
         .iter()
         .map(|row| {
-            let theirs = published.and_then(|p| p.table1.iter().find(|t| t.label == row.label));
+            let theirs =
+                published.and_then(|p| Some((&p.table1, paper_row(&p.table1.order, &row.label)?)));
             let reason = row.reason.as_deref();
             let mut r = optional_cell(
                 fixed_or_na(row.r, 3),
@@ -341,9 +373,13 @@ fn table1(model: &ReportModel) -> Table {
                 reason,
                 &mut notes,
             );
-            if let Some(t) = theirs {
-                r.paper = paper(fixed(t.r, 3), false, row.r, Some(t.r));
-                p.paper = paper(fixed(t.p, 3), t.significant, row.p, Some(t.p));
+            if let Some((t, at)) = theirs {
+                if let Some(&their_r) = t.r.get(at) {
+                    r.paper = paper(fixed(their_r, 3), false, row.r, Some(their_r));
+                }
+                if let (Some(&their_p), Some(&star)) = (t.p.get(at), t.significant.get(at)) {
+                    p.paper = paper(fixed(their_p, 3), star, row.p, Some(their_p));
+                }
             }
             vec![
                 text_cell(row.label.clone()),
@@ -357,7 +393,7 @@ fn table1(model: &ReportModel) -> Table {
     if let Some(p) = published {
         let labels: Vec<&str> = model.table1.iter().map(|r| r.label.as_str()).collect();
         notes.extend(unmatched_note(
-            p.table1.iter().map(|t| t.label.as_str()),
+            p.table1.order.iter().map(String::as_str),
             &labels,
         ));
     }
@@ -385,7 +421,8 @@ fn table2(model: &ReportModel) -> Table {
         .iter()
         .enumerate()
         .map(|(i, row)| {
-            let theirs = published.and_then(|p| p.table2.iter().find(|t| t.label == row.label));
+            let theirs =
+                published.and_then(|p| Some((&p.table2, paper_row(&p.table2.order, &row.label)?)));
             let reason = row.reason.as_deref();
             // The first row has nothing to be compared with: the paper prints "-".
             let comparison =
@@ -405,17 +442,17 @@ fn table2(model: &ReportModel) -> Table {
                 false,
                 &mut notes,
             );
-            let mut ks_p = comparison(row.ks_p, p_value(row.ks_p), row.ks_significant, &mut notes);
-            let mut mean = number_cell(fixed(row.mean_mm, 3), row.mean_significant);
-            let t_test = if i == 0 && row.t_test.is_none() {
-                text_cell("-")
-            } else {
-                text_cell(match row.t_test.as_deref() {
-                    Some("student") => "Student",
-                    Some("welch") => "Welch",
-                    Some(other) => other,
-                    None => NOT_AVAILABLE,
-                })
+            let mut ks_p = comparison(
+                row.ks_p,
+                p_value(row.ks_p),
+                starred(row.ks_significant),
+                &mut notes,
+            );
+            let mut mean = number_cell(fixed(row.mean_mm, 3), starred(row.mean_significant));
+            let t_test = match row.t_test {
+                None if i == 0 => text_cell("-"),
+                None => text_cell(NOT_AVAILABLE),
+                Some(kind) => text_cell(t_test_name(kind)),
             };
             let t = comparison(
                 row.t_statistic,
@@ -427,7 +464,7 @@ fn table2(model: &ReportModel) -> Table {
             let mut variance = optional_cell(
                 fixed_or_na(row.variance_mm2, 3),
                 row.variance_mm2.is_some(),
-                row.variance_significant,
+                starred(row.variance_significant),
                 Some(reason.unwrap_or("fewer than two errors")),
                 &mut notes,
             );
@@ -438,25 +475,36 @@ fn table2(model: &ReportModel) -> Table {
                 &mut notes,
             );
             let levene_p = comparison(row.levene_p, p_value(row.levene_p), false, &mut notes);
-            if let Some(t) = theirs {
-                ks_p.paper = paper(
-                    t.ks_p.map_or("-".into(), |p| fixed(p, 3)),
-                    t.ks_significant,
-                    row.ks_p,
-                    t.ks_p,
-                );
-                mean.paper = paper(
-                    fixed(t.mean_mm, 3),
-                    t.mean_significant,
-                    Some(row.mean_mm),
-                    Some(t.mean_mm),
-                );
-                variance.paper = paper(
-                    fixed(t.variance_mm2, 3),
-                    t.variance_significant,
-                    row.variance_mm2,
-                    Some(t.variance_mm2),
-                );
+            if let Some((t, at)) = theirs {
+                if let (Some(&their_ks_p), Some(&star)) = (t.ks_p.get(at), t.ks_significant.get(at))
+                {
+                    ks_p.paper = paper(
+                        their_ks_p.map_or("-".into(), |p| fixed(p, 3)),
+                        star,
+                        row.ks_p,
+                        their_ks_p,
+                    );
+                }
+                if let (Some(&their_mean), Some(&star)) =
+                    (t.mean_mm.get(at), t.mean_significant.get(at))
+                {
+                    mean.paper = paper(
+                        fixed(their_mean, 3),
+                        star,
+                        Some(row.mean_mm),
+                        Some(their_mean),
+                    );
+                }
+                if let (Some(&their_variance), Some(&star)) =
+                    (t.variance_mm2.get(at), t.variance_significant.get(at))
+                {
+                    variance.paper = paper(
+                        fixed(their_variance, 3),
+                        star,
+                        row.variance_mm2,
+                        Some(their_variance),
+                    );
+                }
             }
             vec![
                 text_cell(row.label.clone()),
@@ -477,7 +525,7 @@ fn table2(model: &ReportModel) -> Table {
     if let Some(p) = published {
         let labels: Vec<&str> = model.table2.iter().map(|r| r.label.as_str()).collect();
         notes.extend(unmatched_note(
-            p.table2.iter().map(|t| t.label.as_str()),
+            p.table2.order.iter().map(String::as_str),
             &labels,
         ));
     }
@@ -518,8 +566,7 @@ fn error_summary_table(model: &ReportModel) -> Table {
         .variants
         .iter()
         .map(|v| {
-            let errors: Vec<f64> = errors_of(model, &v.id)
-                .map_or_else(Vec::new, |s| s.rows.iter().map(|r| r.e_mm).collect());
+            let errors = errors_of(model, &v.id);
             let summary = ErrorSummary::of(&errors);
             let value = |f: fn(&ErrorSummary) -> f64| {
                 number_cell(
@@ -565,10 +612,11 @@ fn table3(rows: &[Table3Row], published: Option<&Published>) -> Table {
         .iter()
         .enumerate()
         .map(|(i, row)| {
-            let theirs = published.and_then(|p| p.table3.iter().find(|t| t.label == row.label));
+            let theirs =
+                published.and_then(|p| Some((&p.table3, paper_row(&p.table3.order, &row.label)?)));
             let mut mean = number_cell(fixed(row.mean_mm, 3), false);
             let mut max = number_cell(fixed(row.max_mm, 3), false);
-            let mut ps = number_cell(row.ps_display.clone(), row.significant);
+            let mut ps = number_cell(row.ps_display.clone(), starred(row.significant));
             ps.title = Some(format!("unrounded {}", fixed(row.ps, 6)));
             let conover = if i == 0 && row.conover_p.is_none() {
                 Cell {
@@ -584,21 +632,32 @@ fn table3(rows: &[Table3Row], published: Option<&Published>) -> Table {
                     &mut notes,
                 )
             };
-            if let Some(t) = theirs {
-                mean.paper = paper(
-                    fixed(t.mean_mm, 3),
-                    false,
-                    Some(row.mean_mm),
-                    Some(t.mean_mm),
-                );
-                max.paper = paper(fixed(t.max_mm, 3), false, Some(row.max_mm), Some(t.max_mm));
-                let shown = row
-                    .ps_display
-                    .parse::<f64>()
-                    .ok()
-                    .filter(|x| x.is_finite())
-                    .unwrap_or(row.ps);
-                ps.paper = paper(fixed(t.ps, 3), t.significant, Some(shown), Some(t.ps));
+            if let Some((t, at)) = theirs {
+                if let Some(&their_mean) = t.mean_mm.get(at) {
+                    mean.paper = paper(
+                        fixed(their_mean, 3),
+                        false,
+                        Some(row.mean_mm),
+                        Some(their_mean),
+                    );
+                }
+                if let Some(&their_max) = t.max_mm.get(at) {
+                    max.paper = paper(
+                        fixed(their_max, 3),
+                        false,
+                        Some(row.max_mm),
+                        Some(their_max),
+                    );
+                }
+                if let (Some(&their_ps), Some(&star)) = (t.ps.get(at), t.ps_significant.get(at)) {
+                    let shown = row
+                        .ps_display
+                        .parse::<f64>()
+                        .ok()
+                        .filter(|x| x.is_finite())
+                        .unwrap_or(row.ps);
+                    ps.paper = paper(fixed(their_ps, 3), star, Some(shown), Some(their_ps));
+                }
             }
             vec![
                 text_cell(row.label.clone()),
@@ -615,7 +674,7 @@ fn table3(rows: &[Table3Row], published: Option<&Published>) -> Table {
     if let Some(p) = published {
         let labels: Vec<&str> = rows.iter().map(|r| r.label.as_str()).collect();
         notes.extend(unmatched_note(
-            p.table3.iter().map(|t| t.label.as_str()),
+            p.table3.order.iter().map(String::as_str),
             &labels,
         ));
     }
@@ -643,7 +702,7 @@ fn table3(rows: &[Table3Row], published: Option<&Published>) -> Table {
 
 fn section5(s5: &Section5, published: Option<&Published>, alpha: f64) -> Table {
     let mut notes = Footnotes::default();
-    let theirs = published.and_then(|p| p.section5.as_ref());
+    let theirs = published.map(|p| &p.section5);
     let reason = s5.reason.as_deref();
     let mut line = |name: &str, r: Option<f64>, p: Option<f64>, paper_rp: Option<(f64, f64)>| {
         let significant = p.is_some_and(|p| p < alpha);
@@ -684,15 +743,15 @@ fn section5(s5: &Section5, published: Option<&Published>, alpha: f64) -> Table {
     }
 }
 
-fn checks_table(published: &Published) -> Table {
-    let rows = published
+fn checks_table(check: &PaperCheck) -> Table {
+    let rows = check
         .checks
         .iter()
         .map(|c| {
             vec![
                 text_cell(c.name.clone()),
-                number_cell(c.published.clone(), false),
-                number_cell(c.computed.clone(), false),
+                number_cell(check_text(&c.published), false),
+                number_cell(check_text(&c.computed), false),
                 Cell {
                     class: Some(if c.ok { "ok" } else { "fail" }),
                     ..text_cell(if c.ok { "yes" } else { "NO" })

@@ -6,7 +6,7 @@ use crate::error::Error;
 use crate::experiment::{MethodPlan, Plan};
 use crate::registration::Fitted;
 use crate::report::model as m;
-use crate::tables::{self, CheckValue};
+use crate::tables;
 
 pub fn render(plan: &Plan, inputs: &[&Artifact]) -> Result<Artifact, Error> {
     let model = model(plan, inputs)?;
@@ -58,7 +58,7 @@ pub fn model(plan: &Plan, inputs: &[&Artifact]) -> Result<m::ReportModel, Error>
         .map(|(v, f)| m::VariantInfo {
             id: v.id.clone(),
             label: v.label.clone(),
-            method: v.method.name().to_string(),
+            method: f.method,
             base: match &v.method {
                 MethodPlan::Annealing { base, .. } => Some(base.clone()),
                 _ => None,
@@ -76,76 +76,8 @@ pub fn model(plan: &Plan, inputs: &[&Artifact]) -> Result<m::ReportModel, Error>
             notes: notes(f),
         })
         .collect();
-    let errors = errors
-        .iter()
-        .zip(&plan.variants)
-        .map(|(rows, v)| m::VariantErrors {
-            variant: v.id.clone(),
-            rows: rows
-                .iter()
-                .map(|r| m::ErrorRow { site: r.site.clone(), rep: r.rep, e_mm: r.e_mm, distance_mm: r.distance_mm, mapped_n: Some(r.mapped_mm) })
-                .collect(),
-        })
-        .collect();
-    let table1 = table1
-        .map(|t| {
-            t.rows
-                .iter()
-                .map(|r| m::Table1Row { variant: r.variant.clone(), label: r.label.clone(), n: r.n, r: r.r, p: r.p, significant: r.significant, reason: r.reason.clone() })
-                .collect()
-        })
-        .unwrap_or_default();
-    let table2 = table2
-        .map(|t| {
-            t.rows
-                .iter()
-                .map(|r| m::Table2Row {
-                    variant: r.variant.clone(),
-                    label: r.label.clone(),
-                    n: r.n,
-                    mean_mm: r.mean_mm,
-                    variance_mm2: r.variance_mm2,
-                    ks_statistic: r.ks_statistic,
-                    ks_p: r.ks_p,
-                    ks_significant: r.ks_significant.unwrap_or(false),
-                    levene_statistic: r.levene_statistic,
-                    levene_p: r.levene_p,
-                    variance_significant: r.variance_significant.unwrap_or(false),
-                    t_test: r.t_test.map(|k| serde_plain(&k)),
-                    t_statistic: r.t_statistic,
-                    t_p: r.t_p,
-                    mean_significant: r.mean_significant.unwrap_or(false),
-                    reason: r.reason.clone(),
-                })
-                .collect()
-        })
-        .unwrap_or_default();
-    let table3 = table3.map(|t| {
-        t.rows
-            .iter()
-            .map(|r| m::Table3Row {
-                variant: r.variant.clone(),
-                label: r.label.clone(),
-                trials: r.trials,
-                successes: r.successes,
-                mean_mm: r.mean_mm,
-                max_mm: r.max_mm,
-                ps: r.ps,
-                ps_display: r.ps_display.clone(),
-                conover_p: r.conover_p,
-                significant: r.significant.unwrap_or(false),
-            })
-            .collect()
-    });
-    let section5 = section5.map(|s| m::Section5 {
-        r_max_error: s.r_max_error,
-        p_max_error: s.p_max_error,
-        r_mean_error: s.r_mean_error,
-        p_mean_error: s.p_mean_error,
-        reason: s.reason.clone(),
-    });
     let published = match &plan.published {
-        Some(path) => Some(published(&tables::read_published(path)?, check)),
+        Some(path) => Some(tables::read_published(path)?),
         None => None,
     };
     Ok(m::ReportModel {
@@ -160,12 +92,13 @@ pub fn model(plan: &Plan, inputs: &[&Artifact]) -> Result<m::ReportModel, Error>
         dataset,
         sites: plan.dataset.sites.iter().map(|s| m::SiteInfo { id: s.id.clone(), position_n: [s.position.x, s.position.y, s.position.z] }).collect(),
         variants,
-        errors,
-        table1,
-        table2,
-        table3,
-        section5,
+        errors: errors.into_iter().flatten().cloned().collect(),
+        table1: table1.map(|t| t.rows.clone()).unwrap_or_default(),
+        table2: table2.map(|t| t.rows.clone()).unwrap_or_default(),
+        table3: table3.map(|t| t.rows.clone()),
+        section5: section5.cloned(),
         published,
+        paper_check: check.cloned(),
     })
 }
 
@@ -213,48 +146,4 @@ fn notes(f: &Fitted) -> Vec<String> {
         ));
     }
     notes
-}
-
-fn text(v: &CheckValue) -> String {
-    match v {
-        CheckValue::Number(x) => format!("{x:.3}"),
-        CheckValue::Flag(b) => if *b { "*".into() } else { "-".into() },
-        CheckValue::Text(t) => t.clone(),
-        CheckValue::Missing(_) => "n/a".into(),
-    }
-}
-
-fn published(p: &tables::Published, check: Option<&tables::PaperCheck>) -> m::Published {
-    let t1 = &p.table1;
-    let t2 = &p.table2;
-    let t3 = &p.table3;
-    m::Published {
-        confidence: p.confidence,
-        table1: (0..t1.order.len())
-            .map(|i| m::PublishedTable1Row { label: t1.order[i].clone(), r: t1.r[i], p: t1.p[i], significant: t1.significant[i] })
-            .collect(),
-        table2: (0..t2.order.len())
-            .map(|i| m::PublishedTable2Row {
-                label: t2.order[i].clone(),
-                ks_p: t2.ks_p[i],
-                ks_significant: t2.ks_significant[i],
-                mean_mm: t2.mean_mm[i],
-                mean_significant: t2.mean_significant[i],
-                variance_mm2: t2.variance_mm2[i],
-                variance_significant: t2.variance_significant[i],
-            })
-            .collect(),
-        table3: (0..t3.order.len())
-            .map(|i| m::PublishedTable3Row { label: t3.order[i].clone(), mean_mm: t3.mean_mm[i], max_mm: t3.max_mm[i], ps: t3.ps[i], significant: t3.ps_significant[i] })
-            .collect(),
-        section5: Some(m::PublishedSection5 {
-            r_max_error: p.section5.r_max_error,
-            p_max_error: p.section5.p_max_error,
-            r_mean_error: p.section5.r_mean_error,
-            p_mean_error: p.section5.p_mean_error,
-        }),
-        checks: check
-            .map(|c| c.checks.iter().map(|k| m::PaperCheck { name: k.name.clone(), published: text(&k.published), computed: text(&k.computed), ok: k.ok }).collect())
-            .unwrap_or_default(),
-    }
 }

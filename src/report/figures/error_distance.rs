@@ -5,7 +5,7 @@ use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
 use super::style::*;
-use crate::report::error_summary::errors_of;
+use crate::report::error_summary::seatings_of;
 use crate::report::model::ReportModel;
 
 /// Least-squares line `e = a + b d`; `None` when the distances do not vary.
@@ -30,9 +30,9 @@ pub fn draw(model: &ReportModel) -> Drawn<String> {
         .variants
         .iter()
         .map(|v| {
-            let points = errors_of(model, &v.id)
-                .map(|set| set.rows.iter().map(|r| (r.distance_mm, r.e_mm)).collect())
-                .unwrap_or_default();
+            let points = seatings_of(model, &v.id)
+                .map(|r| (r.distance_mm, r.e_mm))
+                .collect();
             (v.label.clone(), points)
         })
         .collect();

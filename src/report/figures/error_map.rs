@@ -5,7 +5,7 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, VPos};
 
 use super::style::*;
-use crate::report::error_summary::{errors_of, mean_error_per_site};
+use crate::report::error_summary::{mean_error_per_site, seatings_of};
 use crate::report::format::fixed;
 use crate::report::model::{ReportModel, VariantInfo};
 
@@ -38,9 +38,7 @@ pub fn draw(model: &ReportModel, best: &VariantInfo, worst: &VariantInfo) -> Dra
     let maps: Vec<(&VariantInfo, Vec<PlacedMean>)> = [best, worst]
         .into_iter()
         .map(|v| {
-            let means = errors_of(model, &v.id)
-                .map(mean_error_per_site)
-                .unwrap_or_default();
+            let means = mean_error_per_site(seatings_of(model, &v.id));
             let placed = means
                 .into_iter()
                 .filter_map(|(site, e)| {

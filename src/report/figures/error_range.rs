@@ -13,12 +13,7 @@ pub fn draw(model: &ReportModel) -> Drawn<String> {
     let rows: Vec<(String, Vec<f64>)> = model
         .variants
         .iter()
-        .map(|v| {
-            let errors = errors_of(model, &v.id)
-                .map(|s| s.rows.iter().map(|r| r.e_mm).collect())
-                .unwrap_or_default();
-            (v.label.clone(), errors)
-        })
+        .map(|v| (v.label.clone(), errors_of(model, &v.id)))
         .collect();
     let count = rows.len().max(1);
     let x_max = rows

@@ -69,14 +69,7 @@ fn best_and_worst(model: &ReportModel) -> Option<(&VariantInfo, &VariantInfo)> {
     let means: Vec<(&VariantInfo, f64)> = model
         .variants
         .iter()
-        .filter_map(|v| {
-            let errors: Vec<f64> = errors_of(model, &v.id)?
-                .rows
-                .iter()
-                .map(|r| r.e_mm)
-                .collect();
-            ErrorSummary::of(&errors).map(|s| (v, s.mean))
-        })
+        .filter_map(|v| ErrorSummary::of(&errors_of(model, &v.id)).map(|s| (v, s.mean)))
         .collect();
     let best = means
         .iter()
@@ -123,8 +116,7 @@ pub fn render_figures(model: &ReportModel) -> Result<FigureSet, ReportError> {
             clusters::draw(model, v),
         )?);
     }
-    let has_errors = model.errors.iter().any(|s| !s.rows.is_empty());
-    if has_errors {
+    if !model.errors.is_empty() {
         set.error_distance = Some(figure(
             "fig5-error-distance.svg",
             "Fig. 5. Registration error as a function of distance from the origin of N, every scored seating, \

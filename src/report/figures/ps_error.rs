@@ -6,7 +6,8 @@ use plotters::style::text_anchor::{HPos, VPos};
 
 use super::style::*;
 use crate::report::format::{fixed_or_na, p_equals};
-use crate::report::model::{ReportModel, Table3Row};
+use crate::report::model::ReportModel;
+use crate::tables::Table3Row;
 
 pub fn draw(model: &ReportModel, rows: &[Table3Row]) -> Drawn<String> {
     let x_max = rows
