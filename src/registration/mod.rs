@@ -8,7 +8,7 @@ pub mod error;
 pub mod evaluate;
 pub mod fitted;
 #[cfg(test)]
-mod fixture;
+pub(crate) mod fixture;
 #[cfg(test)]
 mod exact_cases;
 pub mod kmeans;

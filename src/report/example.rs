@@ -5,28 +5,10 @@
 
 use super::model::*;
 use crate::random::Stream;
+use crate::registration::fixture::TASE2018_LAYOUT;
 use crate::registration::{Method, ScoredSeating};
 use crate::stats::{KsMethod, TTestKind};
 use crate::tables::{Published, Section5, Table1Row, Table2Row, Table3Row};
-
-const SITE_LAYOUT: [(&str, f64, f64); 16] = [
-    ("S01", 0.0, 0.0),
-    ("S02", 250.0, 0.0),
-    ("S03", 500.0, 0.0),
-    ("S04", 750.0, 0.0),
-    ("S05", 0.0, 175.0),
-    ("S06", 250.0, 175.0),
-    ("S07", 500.0, 175.0),
-    ("S08", 750.0, 175.0),
-    ("S09", 0.0, 350.0),
-    ("S10", 300.0, 400.0),
-    ("S11", 500.0, 350.0),
-    ("S12", 750.0, 350.0),
-    ("S13", 0.0, 525.0),
-    ("S14", 250.0, 525.0),
-    ("S15", 500.0, 525.0),
-    ("S16", 750.0, 525.0),
-];
 
 /// (id, label, method, base, training sites, error at the origin, error growth per metre, noise sd)
 type VariantSketch = (
@@ -119,7 +101,7 @@ impl ReportModel {
     /// A complete model with plausible numbers (the tables carry values near the paper's,
     /// not statistics recomputed from the example errors).
     pub fn example() -> ReportModel {
-        let sites: Vec<SiteInfo> = SITE_LAYOUT
+        let sites: Vec<SiteInfo> = TASE2018_LAYOUT
             .iter()
             .map(|&(id, x, y)| SiteInfo {
                 id: id.to_string(),

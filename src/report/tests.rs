@@ -263,24 +263,27 @@ fn the_paper_check_shows_each_value_and_a_mismatch() {
 fn the_t_test_kind_is_named() {
     let mut model = ReportModel::example();
     model.table2[1].t_test = Some(crate::stats::TTestKind::Welch);
+    // A later row whose test is missing shows n/a (the first row shows "-").
     model.table2[2].t_test = None;
     let html = render(&model).unwrap().index_html;
-    assert!(html.contains("<td>Welch</td>") && html.contains("<td>Student</td>"));
-    assert!(
-        html.contains("<td>n&#x2f;a</td>"),
-        "a missing test on a later row is n/a"
-    );
+    for name in ["Welch", "Student", "n&#x2f;a", "-"] {
+        assert!(html.contains(&format!("<td>{name}</td>")), "{name}");
+    }
 }
 
 #[test]
 fn paper_numbers_that_do_not_fit_together_are_an_error() {
     let mut model = ReportModel::example();
     model.published.as_mut().unwrap().table2.mean_mm.pop();
-    let message = render(&model).unwrap_err().to_string();
-    assert!(
-        message.contains("[table2] has a column of 6 values for 7 rows"),
-        "{message}"
-    );
+    match render(&model) {
+        Err(ReportError::Published(detail)) => {
+            assert!(
+                detail.contains("[table2] has a column of 6 values for 7 rows"),
+                "{detail}"
+            )
+        }
+        other => panic!("expected the paper's numbers to be rejected, got {other:?}"),
+    }
 }
 
 #[test]

@@ -184,24 +184,23 @@ mod tests {
 
     #[test]
     fn a_nan_is_named() {
-        let mut model = ReportModel::example();
-        model.table2[3].mean_mm = f64::NAN;
-        let message = validate(&model).unwrap_err().to_string();
-        assert!(
-            message.contains("table2 `sa-large-3pt` mean_mm is NaN"),
-            "{message}"
-        );
-    }
-
-    #[test]
-    fn a_nan_in_a_mapped_position_is_named() {
-        let mut model = ReportModel::example();
-        model.errors[6].mapped_mm[1] = f64::NAN;
-        let message = validate(&model).unwrap_err().to_string();
-        assert!(
-            message.contains("errors of `small-3pt` at site `S02` rep 2: mapped_mm is NaN"),
-            "{message}"
-        );
+        type Spoil = fn(&mut ReportModel);
+        let cases: [(Spoil, &str); 2] = [
+            (
+                |m| m.table2[3].mean_mm = f64::NAN,
+                "table2 `sa-large-3pt` mean_mm is NaN",
+            ),
+            (
+                |m| m.errors[6].mapped_mm[1] = f64::NAN,
+                "errors of `small-3pt` at site `S02` rep 2: mapped_mm is NaN",
+            ),
+        ];
+        for (spoil, expected) in cases {
+            let mut model = ReportModel::example();
+            spoil(&mut model);
+            let message = validate(&model).unwrap_err().to_string();
+            assert!(message.contains(expected), "{message}");
+        }
     }
 
     #[test]

@@ -177,6 +177,19 @@ fn paper(text: String, star: bool, ours: Option<f64>, theirs: Option<f64>) -> Op
     })
 }
 
+/// The paper's number in row `at` of `values` (with its star from `stars`, if the column
+/// has one), shown beside `ours`.
+fn paper_number(
+    values: &[f64],
+    stars: Option<&[bool]>,
+    at: usize,
+    ours: Option<f64>,
+) -> Option<PaperValue> {
+    let theirs = *values.get(at)?;
+    let star = stars.and_then(|s| s.get(at).copied()).unwrap_or(false);
+    paper(fixed(theirs, 3), star, ours, Some(theirs))
+}
+
 fn matrix_rows(m: &[[f64; 4]; 4]) -> Vec<Vec<String>> {
     m.iter()
         .enumerate()
@@ -374,12 +387,8 @@ fn table1(model: &ReportModel) -> Table {
                 &mut notes,
             );
             if let Some((t, at)) = theirs {
-                if let Some(&their_r) = t.r.get(at) {
-                    r.paper = paper(fixed(their_r, 3), false, row.r, Some(their_r));
-                }
-                if let (Some(&their_p), Some(&star)) = (t.p.get(at), t.significant.get(at)) {
-                    p.paper = paper(fixed(their_p, 3), star, row.p, Some(their_p));
-                }
+                r.paper = paper_number(&t.r, None, at, row.r);
+                p.paper = paper_number(&t.p, Some(&t.significant), at, row.p);
             }
             vec![
                 text_cell(row.label.clone()),
@@ -485,26 +494,14 @@ fn table2(model: &ReportModel) -> Table {
                         their_ks_p,
                     );
                 }
-                if let (Some(&their_mean), Some(&star)) =
-                    (t.mean_mm.get(at), t.mean_significant.get(at))
-                {
-                    mean.paper = paper(
-                        fixed(their_mean, 3),
-                        star,
-                        Some(row.mean_mm),
-                        Some(their_mean),
-                    );
-                }
-                if let (Some(&their_variance), Some(&star)) =
-                    (t.variance_mm2.get(at), t.variance_significant.get(at))
-                {
-                    variance.paper = paper(
-                        fixed(their_variance, 3),
-                        star,
-                        row.variance_mm2,
-                        Some(their_variance),
-                    );
-                }
+                mean.paper =
+                    paper_number(&t.mean_mm, Some(&t.mean_significant), at, Some(row.mean_mm));
+                variance.paper = paper_number(
+                    &t.variance_mm2,
+                    Some(&t.variance_significant),
+                    at,
+                    row.variance_mm2,
+                );
             }
             vec![
                 text_cell(row.label.clone()),
@@ -633,31 +630,16 @@ fn table3(rows: &[Table3Row], published: Option<&Published>) -> Table {
                 )
             };
             if let Some((t, at)) = theirs {
-                if let Some(&their_mean) = t.mean_mm.get(at) {
-                    mean.paper = paper(
-                        fixed(their_mean, 3),
-                        false,
-                        Some(row.mean_mm),
-                        Some(their_mean),
-                    );
-                }
-                if let Some(&their_max) = t.max_mm.get(at) {
-                    max.paper = paper(
-                        fixed(their_max, 3),
-                        false,
-                        Some(row.max_mm),
-                        Some(their_max),
-                    );
-                }
-                if let (Some(&their_ps), Some(&star)) = (t.ps.get(at), t.ps_significant.get(at)) {
-                    let shown = row
-                        .ps_display
-                        .parse::<f64>()
-                        .ok()
-                        .filter(|x| x.is_finite())
-                        .unwrap_or(row.ps);
-                    ps.paper = paper(fixed(their_ps, 3), star, Some(shown), Some(their_ps));
-                }
+                mean.paper = paper_number(&t.mean_mm, None, at, Some(row.mean_mm));
+                max.paper = paper_number(&t.max_mm, None, at, Some(row.max_mm));
+                // Compared as displayed: the paper prints PS rounded up.
+                let shown = row
+                    .ps_display
+                    .parse::<f64>()
+                    .ok()
+                    .filter(|x| x.is_finite())
+                    .unwrap_or(row.ps);
+                ps.paper = paper_number(&t.ps, Some(&t.ps_significant), at, Some(shown));
             }
             vec![
                 text_cell(row.label.clone()),
