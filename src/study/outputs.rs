@@ -16,7 +16,7 @@ fn json<T: Serialize>(value: &T) -> Result<Vec<u8>, Error> {
     Ok(bytes)
 }
 
-pub fn errors_csv<'a>(rows: impl Iterator<Item = &'a ScoredSeating>) -> String {
+fn errors_csv<'a>(rows: impl Iterator<Item = &'a ScoredSeating>) -> String {
     let mut out = header(&[
         "variant", "site", "rep", "e_mm", "distance_mm", "phase", "mapped_x_mm", "mapped_y_mm", "mapped_z_mm", "truth_x_mm", "truth_y_mm", "truth_z_mm",
     ]);

@@ -15,7 +15,7 @@ pub fn render(plan: &Plan, inputs: &[&Artifact]) -> Result<Artifact, Error> {
 
 /// How the experiment file is named in the report: as given when relative, else by name
 /// (the report must not depend on where the project sits on disk).
-pub fn display_path(path: &std::path::Path) -> String {
+fn display_path(path: &std::path::Path) -> String {
     if path.is_relative() {
         path.display().to_string()
     } else {
@@ -23,7 +23,7 @@ pub fn display_path(path: &std::path::Path) -> String {
     }
 }
 
-pub fn model(plan: &Plan, inputs: &[&Artifact]) -> Result<m::ReportModel, Error> {
+pub(crate) fn model(plan: &Plan, inputs: &[&Artifact]) -> Result<m::ReportModel, Error> {
     let mut fitted: Vec<&Fitted> = Vec::new();
     let mut errors = Vec::new();
     let (mut table1, mut table2, mut table3, mut section5, mut check) = (None, None, None, None, None);

@@ -37,7 +37,7 @@ pub struct PegCounts {
 }
 
 /// `1 - confidence`, the significance level; rejects confidences outside (0, 1).
-pub fn alpha(confidence: f64) -> Result<f64, TablesError> {
+pub(crate) fn alpha(confidence: f64) -> Result<f64, TablesError> {
     if confidence > 0.0 && confidence < 1.0 {
         Ok(1.0 - confidence)
     } else {
@@ -46,12 +46,12 @@ pub fn alpha(confidence: f64) -> Result<f64, TablesError> {
 }
 
 /// A star: the p-value exists and is below alpha.
-pub fn is_significant(p: Option<f64>, alpha: f64) -> bool {
+pub(crate) fn is_significant(p: Option<f64>, alpha: f64) -> bool {
     p.is_some_and(|p| p < alpha)
 }
 
 /// Rejects variants without errors.
-pub fn check_errors(v: &VariantErrors) -> Result<(), TablesError> {
+pub(crate) fn check_errors(v: &VariantErrors) -> Result<(), TablesError> {
     if v.seatings.is_empty() {
         return Err(TablesError::NoErrors(v.id.to_string()));
     }

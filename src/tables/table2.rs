@@ -105,7 +105,7 @@ fn compare(r: &mut Table2Row, errors: &[f64], prev: &[f64], alpha: f64) -> Resul
 }
 
 /// The variants in `order` (by id); each id must exist and appear once.
-pub fn order_variants<'a, 'b>(variants: &'a [VariantErrors<'b>], order: &[String]) -> Result<Vec<&'a VariantErrors<'b>>, TablesError> {
+pub(crate) fn order_variants<'a, 'b>(variants: &'a [VariantErrors<'b>], order: &[String]) -> Result<Vec<&'a VariantErrors<'b>>, TablesError> {
     let mut out: Vec<&VariantErrors> = Vec::with_capacity(order.len());
     for id in order {
         if out.iter().any(|v| v.id == id) {
