@@ -9,7 +9,7 @@ pub mod evaluate;
 pub mod export;
 pub mod fitted;
 #[cfg(test)]
-mod fixture;
+pub(crate) mod fixture;
 #[cfg(test)]
 mod exact_cases;
 pub mod kmeans;
@@ -28,7 +28,7 @@ pub use annealing::{Annealing, AnnealingParameters};
 pub use clustering::{Clustering, ClusteringParameters, Kernel};
 pub use combinatorial::{Combinatorial, CombinatorialParameters, RotationMean};
 pub use error::RegistrationError;
-pub use evaluate::{ErrorRow, evaluate};
+pub use evaluate::{ScoredSeating, evaluate};
 pub use fitted::{Fitted, Method};
 pub use least_squares::LeastSquares;
 pub use three_point::ThreePoint;

@@ -3,9 +3,10 @@
 
 use serde::Serialize;
 
-use super::artifact::{Artifact, ScoredSeating};
+use super::artifact::Artifact;
 use crate::error::Error;
 use crate::pipeline::staging::StagedDir;
+use crate::registration::ScoredSeating;
 use crate::tables::csv::{float_cell, header, row, text_cell};
 
 fn json<T: Serialize>(value: &T) -> Result<Vec<u8>, Error> {
@@ -15,7 +16,7 @@ fn json<T: Serialize>(value: &T) -> Result<Vec<u8>, Error> {
     Ok(bytes)
 }
 
-pub fn errors_csv<'a>(rows: impl Iterator<Item = &'a ScoredSeating>) -> String {
+fn errors_csv<'a>(rows: impl Iterator<Item = &'a ScoredSeating>) -> String {
     let mut out = header(&[
         "variant", "site", "rep", "e_mm", "distance_mm", "phase", "mapped_x_mm", "mapped_y_mm", "mapped_z_mm", "truth_x_mm", "truth_y_mm", "truth_z_mm",
     ]);
