@@ -42,11 +42,7 @@ impl Error {
             Error::Experiment(e) => e.is_input_error(),
             // Degenerate training data (coincident or collinear sites...) is bad input.
             Error::Registration(_) | Error::Tables(_) => true,
-            Error::Simulate(e) => match e {
-                SimulateError::Read { source, .. } => source.kind() == std::io::ErrorKind::NotFound,
-                SimulateError::Write { .. } => false,
-                _ => true,
-            },
+            Error::Simulate(e) => e.is_input_error(),
             Error::Unavailable(_) | Error::Io { .. } | Error::Pipeline(_) | Error::Report(_) | Error::PaperCheckFailed(_) => false,
         };
         if input { 2 } else { 1 }

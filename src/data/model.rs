@@ -28,7 +28,11 @@ pub struct PegTrial {
     pub site: String,
     pub rotation_deg: f64,
     pub rep: u32,
+    /// The outcome the study uses (for a reconstructed dataset, the reconstructed one).
     pub success: bool,
+    /// The outcome the testbed model itself gave, when the dataset keeps it beside a
+    /// reconstructed `success` (column `model_success`).
+    pub model_success: Option<bool>,
     pub peak_force_n: Option<f64>,
 }
 

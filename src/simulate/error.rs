@@ -5,6 +5,8 @@
 use std::path::PathBuf;
 
 use super::ur5::Unreachable;
+use crate::data::DataError;
+use crate::pipeline::PipelineError;
 
 #[derive(Debug, thiserror::Error)]
 pub enum SimulateError {
@@ -14,11 +16,13 @@ pub enum SimulateError {
         source: std::io::Error,
     },
 
-    #[error("cannot write {path}: {source}")]
-    Write {
-        path: PathBuf,
-        source: std::io::Error,
-    },
+    /// The site file, as the data layer reads every `sites.csv`.
+    #[error(transparent)]
+    Data(#[from] DataError),
+
+    /// Writing the dataset folder failed (the previous one is left as it was).
+    #[error(transparent)]
+    Staging(#[from] PipelineError),
 
     #[error("{path}:{line}:{column}: {message}")]
     Toml {
@@ -82,4 +86,27 @@ pub enum SimulateError {
         "{what} `{value}` cannot be written to a CSV cell: expected no comma, quote or line break, and no leading `=`, `+`, `-` or `@`"
     )]
     UnsafeText { what: &'static str, value: String },
+
+    #[error("unknown testbed parameter `{name}`, expected one of: {}", known.join(", "))]
+    UnknownParameter {
+        name: String,
+        known: Vec<&'static str>,
+    },
+
+    #[error("testbed parameter `{name}`: expected {expected}")]
+    Parameter { name: String, expected: String },
+}
+
+impl SimulateError {
+    /// Bad input (exit code 2) unless the machine failed: a file that exists but cannot
+    /// be read, or the output folder that cannot be written (exit code 1).
+    pub fn is_input_error(&self) -> bool {
+        match self {
+            SimulateError::Read { source, .. } => source.kind() == std::io::ErrorKind::NotFound,
+            SimulateError::Data(e) => e.is_input_error(),
+            SimulateError::Staging(_) => false,
+            SimulateError::AtSite { source, .. } => source.is_input_error(),
+            _ => true,
+        }
+    }
 }

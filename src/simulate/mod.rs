@@ -1,13 +1,16 @@
-//! The testbed simulator (SPEC §6): a dataset in the SPEC §2 format from a physical model
-//! of a robot cell, deterministically from a seed.
+//! The testbed simulator (`docs/`): a dataset in the repository's dataset format from a
+//! physical model of a robot cell, deterministically from a seed.
 //!
-//! `simulate_seatings` produces the sites and seatings. Peg trials need each variant's
-//! registration error at each site, which the registration engine computes from those
-//! seatings; the caller passes them to `peg_trials` as [`SiteError`]s, then writes the
-//! folder with `write_dataset`.
+//! `simulate_seatings` produces the sites and seatings, and [`write::as_written`] rounds
+//! them to what the written files hold. Peg trials need each variant's registration error
+//! at each site, which the registration engine computes from those seatings; the caller
+//! passes them to `peg_trials` as [`SiteError`]s, then writes the folder with
+//! `write_dataset` (`crate::study::simulate` does all of it, on disk or in memory).
+//! [`parameters`] changes a testbed's numbers by their names in the testbed file.
 
 pub mod arm;
 pub mod error;
+pub mod parameters;
 pub mod peg;
 pub mod plate;
 pub mod seating;
@@ -17,13 +20,38 @@ pub mod write;
 
 pub use arm::TrueArm;
 pub use error::SimulateError;
+pub use parameters::{parameter, parameter_names, set_parameter};
 pub use peg::{SimulatedTrial, SiteError};
 pub use testbed::Testbed;
-pub use write::write_dataset;
+pub use write::{as_written, to_dataset, write_dataset};
 
 use crate::data::model::{PegTrial, Seating, Site};
 use testbed::RobotModel;
 use ur5::DhArm;
+
+/// A simulated dataset exactly as the data layer reads it back from the files
+/// `write_dataset` writes: positions rounded to the written decimals, trials in file order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimulatedDataset {
+    pub sites: Vec<Site>,
+    pub seatings: Vec<Seating>,
+    /// With both outcomes: `success` (reconstructed when the testbed fixes the counts) and
+    /// `model_success` (the capture model's).
+    pub peg_trials: Option<Vec<PegTrial>>,
+}
+
+impl SimulatedDataset {
+    /// The same dataset with every trial's `success` replaced by the capture model's own
+    /// outcome: what the simulated physics predicts, never forced to the paper's counts.
+    pub fn with_model_outcomes(mut self) -> SimulatedDataset {
+        for trial in self.peg_trials.iter_mut().flatten() {
+            if let Some(model) = trial.model_success {
+                trial.success = model;
+            }
+        }
+        self
+    }
+}
 
 /// The simulated seatings of a testbed and the arm that made them.
 #[derive(Debug, Clone, PartialEq)]
@@ -300,43 +328,49 @@ mod tests {
         }
     }
 
-    #[test]
-    fn a_written_dataset_is_complete_and_byte_stable() {
-        let (folder, testbed) = load_text(TESTBED, SITES);
-        let testbed = testbed.unwrap();
-        let simulated = simulate_seatings(&testbed).unwrap();
+    /// The tiny testbed's dataset with one variant's trials at a fixed error.
+    fn tiny_dataset(testbed: &Testbed) -> SimulatedDataset {
+        let simulated = simulate_seatings(testbed).unwrap();
         let errors: Vec<SiteError> = testbed
             .sites
             .iter()
             .map(|s| SiteError {
                 variant: "v".into(),
                 site: s.id.clone(),
-                error_n: Vector3::new(0.3, 0.2, 0.0),
+                error_n: Vector3::new(0.3, 0.2 + s.position.x / 200.0, 0.0),
             })
             .collect();
-        let trials = peg_trials(&testbed, &errors).unwrap();
+        SimulatedDataset {
+            peg_trials: Some(peg_trials(testbed, &errors).unwrap()),
+            ..as_written(&simulated)
+        }
+    }
+
+    #[test]
+    fn a_written_dataset_is_complete_and_byte_stable() {
+        let (folder, testbed) = load_text(TESTBED, SITES);
+        let testbed = testbed.unwrap();
+        let dataset = tiny_dataset(&testbed);
         let out = folder.path().join("dataset");
-        write_dataset(&out, &testbed, &simulated, Some(&trials)).unwrap();
+        write_dataset(&out, &testbed, &dataset).unwrap();
         let read = |name: &str| std::fs::read_to_string(out.join(name)).unwrap();
-        let first: Vec<String> = [
+        let names = [
             "sites.csv",
             "seatings.csv",
             "peg_trials.csv",
             "dataset.toml",
             "README.md",
-        ]
-        .map(read)
-        .into();
+        ];
+        let first: Vec<String> = names.map(read).into();
         assert!(
             first[1].starts_with(
                 "phase,site,rep,x_mm,y_mm,z_mm,rx_rad,ry_rad,rz_rad\nregistration,A,1,"
             )
         );
         assert_eq!(first[1].lines().count(), 1 + 3 * 2 + 4 * 3);
-        assert!(
-            first[2]
-                .starts_with("variant,site,rotation_deg,rep,success,peak_force_n\nv,A,0,1,1,\n")
-        );
+        assert!(first[2].starts_with(
+            "variant,site,rotation_deg,rep,success,model_success,peak_force_n\nv,A,0,1,1,1,\n"
+        ));
         let provenance: crate::data::model::Provenance = toml::from_str(&first[3]).unwrap();
         assert_eq!(provenance.source, crate::data::model::Source::Simulated);
         assert_eq!(
@@ -345,17 +379,14 @@ mod tests {
         );
         assert_eq!(provenance.generator.unwrap().seed, 7);
         assert!(first[4].contains("regpipe simulate"));
+        assert!(
+            first[4].contains("`success` and `model_success` are both the outcome the capture model gives"),
+            "{}",
+            first[4]
+        );
 
-        write_dataset(&out, &testbed, &simulated, Some(&trials)).unwrap();
-        let second: Vec<String> = [
-            "sites.csv",
-            "seatings.csv",
-            "peg_trials.csv",
-            "dataset.toml",
-            "README.md",
-        ]
-        .map(read)
-        .into();
+        write_dataset(&out, &testbed, &dataset).unwrap();
+        let second: Vec<String> = names.map(read).into();
         assert_eq!(first, second);
         let leftovers: Vec<_> = std::fs::read_dir(folder.path())
             .unwrap()
@@ -366,13 +397,59 @@ mod tests {
     }
 
     #[test]
+    fn the_data_layer_reads_back_exactly_the_dataset_in_memory() {
+        let (folder, testbed) = load_text(TESTBED, SITES);
+        let testbed = testbed.unwrap();
+        let mut dataset = tiny_dataset(&testbed);
+        // Some trials fail, so both outcomes are exercised.
+        let trials = dataset.peg_trials.as_mut().unwrap();
+        assert!(trials.iter().any(|t| !t.success) && trials.iter().any(|t| t.success));
+        trials[1].success = !trials[1].success;
+        let out = folder.path().join("dataset");
+        write_dataset(&out, &testbed, &dataset).unwrap();
+        let read = crate::data::Dataset::load(&out, Some("peg_trials.csv")).unwrap();
+        assert_eq!(read.sites, dataset.sites);
+        assert_eq!(read.seatings, dataset.seatings);
+        let trials: Vec<PegTrial> = read
+            .peg_trials
+            .clone()
+            .unwrap()
+            .into_iter()
+            .map(|(t, _)| t)
+            .collect();
+        assert_eq!(Some(trials), dataset.peg_trials);
+
+        let in_memory = to_dataset(&out, &testbed, &dataset).unwrap();
+        assert_eq!(in_memory.dir, read.dir);
+        assert_eq!(in_memory.sites, read.sites);
+        assert_eq!(in_memory.seatings, read.seatings);
+        assert_eq!(in_memory.peg_trials, read.peg_trials);
+        assert_eq!(in_memory.peg_trials_file, read.peg_trials_file);
+        assert_eq!(in_memory.provenance, read.provenance);
+        assert_eq!(in_memory.files, read.files);
+        assert!(read.warnings.is_empty());
+    }
+
+    #[test]
+    fn model_outcomes_replace_the_reconstructed_ones() {
+        let (_folder, testbed) = load_text(TESTBED, SITES);
+        let mut dataset = tiny_dataset(&testbed.unwrap());
+        let trials = dataset.peg_trials.as_mut().unwrap();
+        trials[0].success = !trials[0].success;
+        let model = dataset.clone().with_model_outcomes();
+        let trials = model.peg_trials.unwrap();
+        assert!(trials.iter().all(|t| Some(t.success) == t.model_success));
+        assert_ne!(Some(trials), dataset.peg_trials);
+    }
+
+    #[test]
     fn a_failed_write_leaves_nothing_behind() {
         let (folder, testbed) = load_text(TESTBED, SITES);
         let mut testbed = testbed.unwrap();
         testbed.published = Some(folder.path().join("missing-published.toml"));
-        let simulated = simulate_seatings(&testbed).unwrap();
+        let dataset = as_written(&simulate_seatings(&testbed).unwrap());
         let out = folder.path().join("dataset");
-        let message = write_dataset(&out, &testbed, &simulated, None)
+        let message = write_dataset(&out, &testbed, &dataset)
             .unwrap_err()
             .to_string();
         assert!(message.contains("missing-published.toml"), "{message}");

@@ -7,6 +7,7 @@
 //! With fixed success counts (reconstructing the paper's Table III), the simulated
 //! normalised misalignments only order the trials: a variant with m successes out of n
 //! fails its n - m most misaligned trials (ties: the earlier trial in output order fails).
+//! That changes `success` only: `model_success` keeps what the capture model gave.
 
 use std::cmp::Ordering;
 
@@ -138,6 +139,7 @@ fn one_trial(
             rotation_deg,
             rep,
             success: normalised <= 1.0,
+            model_success: Some(normalised <= 1.0),
             peak_force_n: None,
         },
         misalignment_mm: [dx, dy],
@@ -145,7 +147,8 @@ fn one_trial(
     }
 }
 
-/// Makes exactly `count` of `trials` succeed: the most misaligned ones fail.
+/// Makes exactly `count` of `trials` succeed: the most misaligned ones fail. The capture
+/// model's own outcome (`model_success`) is left as it was.
 fn fix_success_count(
     trials: &mut [SimulatedTrial],
     variant: &str,
@@ -294,6 +297,11 @@ mod tests {
         };
         assert!(!at_a(0.0));
         assert!(at_a(90.0));
+        assert!(
+            trials
+                .iter()
+                .all(|t| t.trial.model_success == Some(t.trial.success))
+        );
         assert!((trials[0].normalised_misalignment - 1.25).abs() < 1e-12);
         assert!((trials[5].normalised_misalignment - 1.0 / 1.2).abs() < 1e-12);
         assert!(
@@ -319,6 +327,8 @@ mod tests {
         )
         .unwrap();
         assert_eq!(trials.iter().filter(|t| t.trial.success).count(), 13);
+        // Every trial is within the tolerances, so the capture model itself fails none.
+        assert!(trials.iter().all(|t| t.trial.model_success == Some(true)));
         // Site A at 0 deg is the most misaligned (0.5 / 0.8), then site A at 90 (0.5 / 1.2):
         // all five of the first and the first two (ties: earlier first) of the second fail.
         let failed: Vec<(String, f64, u32)> = trials

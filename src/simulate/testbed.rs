@@ -2,17 +2,19 @@
 //! where it stands, the sites, how often each phase seats at which sites, and the peg
 //! trials. Paths are relative to the file; unknown keys are errors; every error names the
 //! file, the line and column (or the site file's line), the field and what was expected.
+//! The site file is a `sites.csv` and is read as every dataset's is (`crate::data`).
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
-use nalgebra::Vector3;
 use serde::Deserialize;
 use toml::Spanned;
 
 use super::error::SimulateError;
 use crate::data::model::Site;
+use crate::data::sites::parse_sites;
+use crate::source_location::{line_column, toml_error_location};
 
 /// The robot models the simulator knows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -107,6 +109,8 @@ pub struct Testbed {
     pub peg: Option<PegPlan>,
     /// The paper's numbers, copied into the dataset when given.
     pub published: Option<PathBuf>,
+    /// Non-fatal findings in the site file (ignored extra columns).
+    pub warnings: Vec<String>,
 }
 
 #[derive(Deserialize)]
@@ -188,19 +192,8 @@ struct Locator<'a> {
 }
 
 impl Locator<'_> {
-    fn line_column(&self, offset: usize) -> (usize, usize) {
-        let before = self.text.get(..offset).unwrap_or(self.text);
-        let line = before.matches('\n').count() + 1;
-        let column = before
-            .rsplit('\n')
-            .next()
-            .map_or(0, |tail| tail.chars().count())
-            + 1;
-        (line, column)
-    }
-
     fn field(&self, span: Range<usize>, field: &str, expected: impl Into<String>) -> SimulateError {
-        let (line, column) = self.line_column(span.start);
+        let (line, column) = line_column(self.text, span.start);
         SimulateError::Field {
             path: self.path.to_path_buf(),
             line,
@@ -263,23 +256,21 @@ pub fn is_safe_text(text: &str) -> bool {
 impl Testbed {
     /// Reads and checks a testbed file and its site file.
     pub fn load(path: &Path) -> Result<Testbed, SimulateError> {
-        let text = std::fs::read_to_string(path).map_err(|source| SimulateError::Read {
-            path: path.to_path_buf(),
-            source,
-        })?;
-        Testbed::parse(&text, path)
+        let bytes = read(path)?;
+        let text = std::str::from_utf8(&bytes).map_err(|e| not_utf8_toml(path, &bytes, e))?;
+        Testbed::parse(text, path)
     }
 
     /// Checks testbed text that was read from `path` (the site file is read relative to it).
     pub fn parse(text: &str, path: &Path) -> Result<Testbed, SimulateError> {
         let at = Locator { path, text };
         let raw: RawTestbed = toml::from_str(text).map_err(|error| {
-            let (line, column) = at.line_column(error.span().map_or(0, |span| span.start));
+            let (line, column, message) = toml_error_location(text, &error);
             SimulateError::Toml {
                 path: path.to_path_buf(),
                 line,
                 column,
-                message: error.message().trim().replace('\n', " "),
+                message,
             }
         })?;
         let folder = path.parent().unwrap_or_else(|| Path::new(""));
@@ -321,7 +312,8 @@ impl Testbed {
         };
 
         let sites_path = folder.join(raw.testbed.sites.get_ref());
-        let sites = read_sites(&sites_path)?;
+        let mut warnings = Vec::new();
+        let sites = read_sites(&sites_path, &mut warnings)?;
         let site_ids: BTreeSet<&str> = sites.iter().map(|s| s.id.as_str()).collect();
 
         if raw.phase.is_empty() {
@@ -415,6 +407,7 @@ impl Testbed {
                 .published
                 .as_ref()
                 .map(|p| folder.join(p.get_ref())),
+            warnings,
         })
     }
 }
@@ -465,100 +458,98 @@ fn check_peg(
     })
 }
 
-/// Reads a site file: CSV with a header naming `site,x_mm,y_mm,z_mm` (in any order; other
-/// columns are ignored), one site per line.
-pub fn read_sites(path: &Path) -> Result<Vec<Site>, SimulateError> {
-    let text = std::fs::read_to_string(path).map_err(|source| SimulateError::Read {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    let row_error = |line: usize, field: &str, expected: String| SimulateError::SiteFile {
-        path: path.to_path_buf(),
-        line,
-        field: field.to_string(),
-        expected,
-    };
-    let mut lines = text
-        .strip_prefix('\u{feff}')
-        .unwrap_or(&text)
-        .lines()
-        .enumerate()
-        .map(|(i, l)| (i + 1, l.trim_end_matches('\r')));
-    let Some((_, header)) = lines.next() else {
-        return Err(row_error(
-            1,
-            "header",
-            "a header row `site,x_mm,y_mm,z_mm`".into(),
-        ));
-    };
-    let columns: Vec<&str> = header.split(',').map(str::trim).collect();
-    let column = |name: &str| {
-        columns
-            .iter()
-            .position(|c| *c == name)
-            .ok_or_else(|| row_error(1, name, format!("a column named `{name}` in the header")))
-    };
-    let (site_at, x_at, y_at, z_at) = (
-        column("site")?,
-        column("x_mm")?,
-        column("y_mm")?,
-        column("z_mm")?,
-    );
-
-    let mut sites: Vec<Site> = Vec::new();
-    for (line, row) in lines {
-        if row.trim().is_empty() {
-            continue;
-        }
-        let cells: Vec<&str> = row.split(',').map(str::trim).collect();
-        if cells.len() != columns.len() {
-            return Err(row_error(
-                line,
-                "row",
-                format!(
-                    "{} cells like the header, found {}",
-                    columns.len(),
-                    cells.len()
-                ),
-            ));
-        }
-        let id = cells[site_at];
-        if !is_safe_text(id) {
-            return Err(row_error(
-                line,
-                "site",
-                format!("a non-empty id without quote, not starting with = + - @, found {id:?}"),
-            ));
-        }
-        if sites.iter().any(|s| s.id == id) {
-            return Err(row_error(
-                line,
-                "site",
-                format!("a unique id, found {id:?} again"),
-            ));
-        }
-        let number = |at: usize, field: &str| match cells[at].parse::<f64>() {
-            Ok(v) if v.is_finite() => Ok(v),
-            _ => Err(row_error(
-                line,
-                field,
-                format!("a finite number in mm, found {:?}", cells[at]),
-            )),
-        };
-        let position = Vector3::new(
-            number(x_at, "x_mm")?,
-            number(y_at, "y_mm")?,
-            number(z_at, "z_mm")?,
-        );
-        sites.push(Site {
-            id: id.to_string(),
-            position,
-        });
+/// Reads a site file as the data layer reads a dataset's `sites.csv`; its ids also become
+/// CSV cells of the simulated files, so they must be safe as they are.
+pub fn read_sites(path: &Path, warnings: &mut Vec<String>) -> Result<Vec<Site>, SimulateError> {
+    let bytes = read(path)?;
+    if let Err(e) = std::str::from_utf8(&bytes) {
+        return Err(not_utf8_csv(path, &bytes, e));
     }
-    if sites.is_empty() {
-        return Err(row_error(2, "site", "at least one site row".into()));
+    let sites = parse_sites(path, &bytes, warnings)?;
+    for (row, site) in sites.iter().enumerate() {
+        if !is_safe_text(&site.id) {
+            return Err(SimulateError::SiteFile {
+                path: path.to_path_buf(),
+                // The header is line 1 and each site is one row.
+                line: row + 2,
+                field: "site".into(),
+                expected: format!(
+                    "an id without comma, quote or line break, not starting with = + - @, found {:?}",
+                    site.id
+                ),
+            });
+        }
     }
     Ok(sites)
+}
+
+fn read(path: &Path) -> Result<Vec<u8>, SimulateError> {
+    std::fs::read(path).map_err(|source| SimulateError::Read {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
+/// The text before the first byte that is not UTF-8, and that byte.
+fn valid_prefix(bytes: &[u8], error: std::str::Utf8Error) -> (&str, u8) {
+    let valid = &bytes[..error.valid_up_to()];
+    // `valid_up_to` marks where valid UTF-8 ends, so the prefix always decodes.
+    let prefix = std::str::from_utf8(valid).unwrap_or_default();
+    (prefix, bytes.get(error.valid_up_to()).copied().unwrap_or(0))
+}
+
+/// A testbed file that is not UTF-8: the line and column of the first bad byte and the
+/// key it belongs to (`table.key` as far as the text before it tells).
+fn not_utf8_toml(path: &Path, bytes: &[u8], error: std::str::Utf8Error) -> SimulateError {
+    let (prefix, byte) = valid_prefix(bytes, error);
+    let (line, column) = line_column(prefix, prefix.len());
+    let line_start = prefix.rfind('\n').map_or(0, |i| i + 1);
+    let key = prefix[line_start..]
+        .split_once('=')
+        .map(|(key, _)| key.trim().trim_matches('"'))
+        .filter(|key| !key.is_empty() && !key.starts_with('#'));
+    let table = prefix[..line_start]
+        .lines()
+        .rev()
+        .map(str::trim)
+        .find(|l| l.starts_with('['))
+        .map(|l| l.trim_matches(|c| c == '[' || c == ']').trim());
+    let field = match (table, key) {
+        (Some(table), Some(key)) => format!("{table}.{key}"),
+        (None, Some(key)) => key.to_string(),
+        (Some(table), None) => table.to_string(),
+        (None, None) => "(file)".to_string(),
+    };
+    SimulateError::Field {
+        path: path.to_path_buf(),
+        line,
+        column,
+        field,
+        expected: format!("UTF-8 text, found the byte 0x{byte:02x}"),
+    }
+}
+
+/// A site file that is not UTF-8: the line of the first bad byte and its column's name.
+fn not_utf8_csv(path: &Path, bytes: &[u8], error: std::str::Utf8Error) -> SimulateError {
+    let (prefix, byte) = valid_prefix(bytes, error);
+    let line = prefix.matches('\n').count() + 1;
+    let line_start = prefix.rfind('\n').map_or(0, |i| i + 1);
+    let cell = prefix[line_start..].matches(',').count();
+    let field = if line == 1 {
+        "header".to_string()
+    } else {
+        prefix
+            .lines()
+            .next()
+            .and_then(|header| header.split(',').nth(cell))
+            .map_or_else(|| format!("column {}", cell + 1), |name| name.trim().to_string())
+    };
+    SimulateError::SiteFile {
+        path: path.to_path_buf(),
+        line,
+        field,
+        expected: format!("UTF-8 text, found the byte 0x{byte:02x}"),
+    }
 }
 
 #[cfg(test)]
@@ -713,30 +704,74 @@ trial_noise_mm = 0.1
 
     #[test]
     fn site_file_errors_name_the_line_and_field() {
-        let (_, loaded) = load_text(TESTBED, "site,x_mm,y_mm,z_mm\nA,0,0,0\nB,abc,0,0\n");
-        assert!(loaded.unwrap_err().to_string().ends_with(
-            "sites.csv: line 3: field `x_mm`: expected a finite number in mm, found \"abc\""
-        ));
-        let (_, loaded) = load_text(TESTBED, "site,x_mm,y_mm\nA,0,0\n");
+        let error = |sites: &str| load_text(TESTBED, sites).1.unwrap_err().to_string();
+        let message = error("site,x_mm,y_mm,z_mm\nA,0,0,0\nB,abc,0,0\n");
         assert!(
-            loaded
-                .unwrap_err()
-                .to_string()
-                .contains("line 1: field `z_mm`: expected a column named `z_mm`")
+            message.ends_with(
+                "sites.csv: line 3, column `x_mm`: expected a finite number, found `abc`"
+            ),
+            "{message}"
         );
-        let (_, loaded) = load_text(TESTBED, "site,x_mm,y_mm,z_mm\nA,0,0,0\nA,1,0,0\n");
+        let message = error("site,x_mm,y_mm\nA,0,0\n");
         assert!(
-            loaded
-                .unwrap_err()
-                .to_string()
-                .contains("line 3: field `site`: expected a unique id, found \"A\" again")
+            message.ends_with("sites.csv: line 1 (header): missing column `z_mm` (expected columns: site,x_mm,y_mm,z_mm)"),
+            "{message}"
         );
-        let (_, loaded) = load_text(TESTBED, "site,x_mm,y_mm,z_mm\n=cmd,0,0,0\n");
+        let message = error("site,x_mm,y_mm,z_mm\nA,0,0,0\nA,1,0,0\n");
         assert!(
-            loaded
-                .unwrap_err()
-                .to_string()
-                .contains("line 2: field `site`")
+            message.ends_with("sites.csv: line 3: duplicate site A (first on line 2)"),
+            "{message}"
+        );
+        let message = error("site,x_mm,y_mm,z_mm\nA,0,0,0\n=cmd,0,0,0\n");
+        assert!(
+            message.ends_with("sites.csv: line 3: field `site`: expected an id without comma, quote or line break, not starting with = + - @, found \"=cmd\""),
+            "{message}"
+        );
+    }
+
+    #[test]
+    fn a_site_file_with_extra_columns_loads_with_a_warning() {
+        let (_, loaded) = load_text(
+            TESTBED,
+            "site,x_mm,y_mm,z_mm,note\nA,0,0,0,corner\nB,200,0,0,\nC,0,150,0,\n",
+        );
+        let testbed = loaded.unwrap();
+        assert_eq!(testbed.sites.len(), 3);
+        assert_eq!(testbed.warnings.len(), 1);
+        assert!(
+            testbed.warnings[0].ends_with("sites.csv: ignoring unknown column(s) note"),
+            "{:?}",
+            testbed.warnings
+        );
+    }
+
+    #[test]
+    fn text_that_is_not_utf8_names_the_line_and_field() {
+        let folder = tempfile::tempdir().unwrap();
+        let sites = folder.path().join("sites.csv");
+        std::fs::write(&sites, b"site,x_mm,y_mm,z_mm\nA,0,0,0\nB,1\xff,0,0\n").unwrap();
+        let testbed = folder.path().join("testbed.toml");
+        std::fs::write(&testbed, TESTBED).unwrap();
+        let error = Testbed::load(&testbed).unwrap_err();
+        assert!(error.is_input_error());
+        assert!(
+            error.to_string().ends_with(
+                "sites.csv: line 3: field `x_mm`: expected UTF-8 text, found the byte 0xff"
+            ),
+            "{error}"
+        );
+
+        let mut bytes = TESTBED.replace("four sites", "four sites \u{1}").into_bytes();
+        let at = bytes.iter().position(|&b| b == 1).unwrap();
+        bytes[at] = 0xfe;
+        std::fs::write(&testbed, bytes).unwrap();
+        let error = Testbed::load(&testbed).unwrap_err();
+        assert!(error.is_input_error());
+        assert!(
+            error.to_string().ends_with(
+                "testbed.toml:4:27: field `testbed.description`: expected UTF-8 text, found the byte 0xfe"
+            ),
+            "{error}"
         );
     }
 

@@ -1,16 +1,19 @@
-//! Writes a simulated dataset folder in the SPEC §2 format: `sites.csv`, `seatings.csv`,
+//! Writes a simulated dataset folder in the format of `docs/`: `sites.csv`, `seatings.csv`,
 //! `peg_trials.csv` (when there are trials), `dataset.toml`, `README.md` and a copy of the
 //! published numbers when the testbed names them. Numbers have fixed formatting so the
-//! files are byte-stable. Everything goes into a temporary sibling folder that is renamed
-//! into place at the end, so an error never leaves a half-written dataset.
+//! files are byte-stable, and [`as_written`] rounds a simulation to exactly what the data
+//! layer reads back from them. The folder is staged as a report is and moved into place
+//! at the end, so an error never leaves a half-written dataset.
 
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-use super::SimulatedSeatings;
 use super::error::SimulateError;
 use super::testbed::{Testbed, is_safe_text};
-use crate::data::model::{Generator, PegTrial, Provenance, Source};
+use super::{SimulatedDataset, SimulatedSeatings};
+use crate::data::model::{Generator, PegTrial, Provenance, Seating, Site, Source};
+use crate::data::{Dataset, InputFile, sha256_hex};
+use crate::pipeline::staging::StagedDir;
 
 /// `{:.6}` without a negative zero.
 fn mm(value: f64) -> String {
@@ -30,6 +33,44 @@ fn fixed(value: f64, decimals: usize) -> String {
     }
 }
 
+/// The number the data layer reads back from `fixed(value, decimals)`: it parses the cell
+/// with `str::parse`, so this is exact.
+fn read_back(value: f64, decimals: usize) -> f64 {
+    // Parsing our own fixed-point text cannot fail; the fallback is never taken.
+    fixed(value, decimals).parse().unwrap_or(value)
+}
+
+fn read_back_mm(v: nalgebra::Vector3<f64>) -> nalgebra::Vector3<f64> {
+    v.map(|x| read_back(x, 6))
+}
+
+/// The sites and seatings as the data layer reads them from the files written here
+/// (positions to 6 decimals of a mm, angles to 9 of a rad); no peg trials yet.
+pub fn as_written(seatings: &SimulatedSeatings) -> SimulatedDataset {
+    SimulatedDataset {
+        sites: seatings
+            .sites
+            .iter()
+            .map(|s| Site {
+                id: s.id.clone(),
+                position: read_back_mm(s.position),
+            })
+            .collect(),
+        seatings: seatings
+            .seatings
+            .iter()
+            .map(|s| Seating {
+                phase: s.phase.clone(),
+                site: s.site.clone(),
+                rep: s.rep,
+                position: read_back_mm(s.position),
+                orientation: s.orientation.map(|o| o.map(|x| read_back(x, 9))),
+            })
+            .collect(),
+        peg_trials: None,
+    }
+}
+
 fn checked<'a>(what: &'static str, value: &'a str) -> Result<&'a str, SimulateError> {
     if is_safe_text(value) {
         Ok(value)
@@ -41,9 +82,9 @@ fn checked<'a>(what: &'static str, value: &'a str) -> Result<&'a str, SimulateEr
     }
 }
 
-pub fn sites_csv(seatings: &SimulatedSeatings) -> Result<String, SimulateError> {
+pub fn sites_csv(sites: &[Site]) -> Result<String, SimulateError> {
     let mut out = String::from("site,x_mm,y_mm,z_mm\n");
-    for site in &seatings.sites {
+    for site in sites {
         let p = site.position;
         let _ = writeln!(
             out,
@@ -57,9 +98,9 @@ pub fn sites_csv(seatings: &SimulatedSeatings) -> Result<String, SimulateError> 
     Ok(out)
 }
 
-pub fn seatings_csv(seatings: &SimulatedSeatings) -> Result<String, SimulateError> {
+pub fn seatings_csv(seatings: &[Seating]) -> Result<String, SimulateError> {
     let mut out = String::from("phase,site,rep,x_mm,y_mm,z_mm,rx_rad,ry_rad,rz_rad\n");
-    for s in &seatings.seatings {
+    for s in seatings {
         let p = s.position;
         let angles = match s.orientation {
             Some(o) => format!("{},{},{}", rad(o.x), rad(o.y), rad(o.z)),
@@ -80,18 +121,23 @@ pub fn seatings_csv(seatings: &SimulatedSeatings) -> Result<String, SimulateErro
     Ok(out)
 }
 
+/// `success` is the outcome the study uses, `model_success` the capture model's own.
 pub fn peg_trials_csv(trials: &[PegTrial]) -> Result<String, SimulateError> {
-    let mut out = String::from("variant,site,rotation_deg,rep,success,peak_force_n\n");
+    let mut out = String::from("variant,site,rotation_deg,rep,success,model_success,peak_force_n\n");
     for t in trials {
         let force = t.peak_force_n.map_or(String::new(), |f| fixed(f, 3));
+        let model = t
+            .model_success
+            .map_or(String::new(), |m| u8::from(m).to_string());
         let _ = writeln!(
             out,
-            "{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{}",
             checked("variant id", &t.variant)?,
             checked("site id", &t.site)?,
             t.rotation_deg,
             t.rep,
             u8::from(t.success),
+            model,
             force
         );
     }
@@ -205,12 +251,7 @@ fn toml_string(text: &str) -> String {
 }
 
 /// `README.md`: the provenance in words.
-pub fn readme(
-    testbed: &Testbed,
-    provenance: &Provenance,
-    seatings: &SimulatedSeatings,
-    peg: Option<&[PegTrial]>,
-) -> String {
+pub fn readme(testbed: &Testbed, provenance: &Provenance, dataset: &SimulatedDataset) -> String {
     let mut out = format!("# {}: simulated dataset\n\n", testbed.id);
     let _ = writeln!(out, "{}\n", testbed.description);
     out.push_str(
@@ -228,18 +269,30 @@ pub fn readme(
     let _ = writeln!(
         out,
         "- `sites.csv`: {} sites (frame N, mm).",
-        seatings.sites.len()
+        dataset.sites.len()
     );
     let _ = writeln!(
         out,
         "- `seatings.csv`: {} robot readings (frame R, mm; orientation Euler ZYX, rad): {}.",
-        seatings.seatings.len(),
+        dataset.seatings.len(),
         phases.join(", ")
     );
-    if let Some(trials) = peg {
+    if let Some(trials) = &dataset.peg_trials {
+        let reconstructed = testbed
+            .peg
+            .as_ref()
+            .is_some_and(|p| p.match_successes.is_some());
+        let outcomes = if reconstructed {
+            "`success` is the reconstructed outcome (each variant's count fixed to the paper's, \
+             see below); `model_success` is the outcome the capture model itself gives for the \
+             trial (misalignment within the capture tolerance), never forced to the paper's counts"
+        } else {
+            "`success` and `model_success` are both the outcome the capture model gives for the \
+             trial (misalignment within the capture tolerance)"
+        };
         let _ = writeln!(
             out,
-            "- `peg_trials.csv`: {} one-shot peg-in-hole trials (peak force not modelled: empty).",
+            "- `peg_trials.csv`: {} one-shot peg-in-hole trials (peak force not modelled: empty). {outcomes}.",
             trials.len()
         );
     }
@@ -262,25 +315,36 @@ pub fn readme(
     out
 }
 
-/// Writes the dataset into `out`, replacing a previous one only once everything is written.
-pub fn write_dataset(
+/// The files the data layer reads (`sites.csv`, `seatings.csv`, `peg_trials.csv` when
+/// there are trials, `dataset.toml`) with the provenance they record.
+fn data_files(
     out: &Path,
     testbed: &Testbed,
-    seatings: &SimulatedSeatings,
-    peg: Option<&[PegTrial]>,
-) -> Result<(), SimulateError> {
+    dataset: &SimulatedDataset,
+) -> Result<(Vec<(&'static str, Vec<u8>)>, Provenance), SimulateError> {
+    let peg = dataset.peg_trials.as_deref();
     let provenance = provenance(testbed, out, peg);
     let mut files: Vec<(&str, Vec<u8>)> = vec![
-        ("sites.csv", sites_csv(seatings)?.into_bytes()),
-        ("seatings.csv", seatings_csv(seatings)?.into_bytes()),
+        ("sites.csv", sites_csv(&dataset.sites)?.into_bytes()),
+        ("seatings.csv", seatings_csv(&dataset.seatings)?.into_bytes()),
     ];
     if let Some(trials) = peg {
         files.push(("peg_trials.csv", peg_trials_csv(trials)?.into_bytes()));
     }
     files.push(("dataset.toml", provenance_toml(&provenance).into_bytes()));
+    Ok((files, provenance))
+}
+
+/// The files of the dataset folder `out`, in writing order: `(name, bytes)`.
+pub fn dataset_files(
+    out: &Path,
+    testbed: &Testbed,
+    dataset: &SimulatedDataset,
+) -> Result<Vec<(&'static str, Vec<u8>)>, SimulateError> {
+    let (mut files, provenance) = data_files(out, testbed, dataset)?;
     files.push((
         "README.md",
-        readme(testbed, &provenance, seatings, peg).into_bytes(),
+        readme(testbed, &provenance, dataset).into_bytes(),
     ));
     if let Some(published) = &testbed.published {
         let bytes = std::fs::read(published).map_err(|source| SimulateError::Read {
@@ -289,66 +353,56 @@ pub fn write_dataset(
         })?;
         files.push(("published.toml", bytes));
     }
-
-    let staging = sibling(out, "partial");
-    let result = write_files(&staging, &files).and_then(|()| swap_into_place(&staging, out));
-    if result.is_err() {
-        let _ = std::fs::remove_dir_all(&staging);
-    }
-    result
+    Ok(files)
 }
 
-/// `.<name>.<suffix>` beside `out`.
-fn sibling(out: &Path, suffix: &str) -> PathBuf {
-    let name = out
-        .file_name()
-        .map_or_else(|| "dataset".into(), |n| n.to_string_lossy().into_owned());
-    out.with_file_name(format!(".{name}.{suffix}"))
-}
-
-fn write_files(staging: &Path, files: &[(&str, Vec<u8>)]) -> Result<(), SimulateError> {
-    let io = |path: &Path| {
-        let path = path.to_path_buf();
-        move |source| SimulateError::Write { path, source }
-    };
-    if staging.exists() {
-        std::fs::remove_dir_all(staging).map_err(io(staging))?;
+/// Writes the dataset into `out`, replacing a previous one only once everything is written.
+pub fn write_dataset(
+    out: &Path,
+    testbed: &Testbed,
+    dataset: &SimulatedDataset,
+) -> Result<(), SimulateError> {
+    let files = dataset_files(out, testbed, dataset)?;
+    let staged = StagedDir::begin(out)?;
+    for (name, bytes) in &files {
+        staged.write(name, bytes)?;
     }
-    std::fs::create_dir_all(staging).map_err(io(staging))?;
-    for (name, bytes) in files {
-        let path = staging.join(name);
-        std::fs::write(&path, bytes).map_err(io(&path))?;
-    }
+    staged.commit()?;
     Ok(())
 }
 
-/// Moves a previous dataset aside, the new one in, then drops the old one.
-fn swap_into_place(staging: &Path, out: &Path) -> Result<(), SimulateError> {
-    let io = |path: &Path| {
-        let path = path.to_path_buf();
-        move |source| SimulateError::Write { path, source }
-    };
-    let previous = sibling(out, "previous");
-    if previous.exists() {
-        std::fs::remove_dir_all(&previous).map_err(io(&previous))?;
-    }
-    let had_previous = out.exists();
-    if had_previous {
-        std::fs::rename(out, &previous).map_err(io(out))?;
-    }
-    if let Err(source) = std::fs::rename(staging, out) {
-        if had_previous {
-            let _ = std::fs::rename(&previous, out);
-        }
-        return Err(SimulateError::Write {
-            path: out.to_path_buf(),
-            source,
-        });
-    }
-    if had_previous {
-        std::fs::remove_dir_all(&previous).map_err(io(&previous))?;
-    }
-    Ok(())
+/// The dataset the data layer would load from `out` after [`write_dataset`] (with the peg
+/// trials as `peg_trials.csv`), without writing anything: the same records, file hashes
+/// and provenance.
+pub fn to_dataset(
+    out: &Path,
+    testbed: &Testbed,
+    dataset: &SimulatedDataset,
+) -> Result<Dataset, SimulateError> {
+    let (files, provenance) = data_files(out, testbed, dataset)?;
+    Ok(Dataset {
+        dir: out.to_path_buf(),
+        sites: dataset.sites.clone(),
+        seatings: dataset.seatings.clone(),
+        // The header is line 1, each trial one line after it.
+        peg_trials: dataset
+            .peg_trials
+            .as_ref()
+            .map(|t| t.iter().cloned().zip(2..).collect()),
+        peg_trials_file: dataset
+            .peg_trials
+            .as_ref()
+            .map(|_| out.join("peg_trials.csv")),
+        provenance: Some(provenance),
+        files: files
+            .iter()
+            .map(|(name, bytes)| InputFile {
+                path: out.join(name),
+                sha256: sha256_hex(bytes),
+            })
+            .collect(),
+        warnings: Vec::new(),
+    })
 }
 
 #[cfg(test)]

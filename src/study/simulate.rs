@@ -1,57 +1,122 @@
 //! `regpipe simulate`: seatings from the testbed model, then peg trials from each
 //! variant's registration error at each site, fitted exactly as `regpipe run` fits them.
+//!
+//! Everything before the folder is written happens in memory, so a study of many
+//! simulated testbeds calls the same functions:
+//! - [`simulate_member`] (or [`simulate_dataset`] for a testbed as it is) gives the dataset
+//!   `regpipe simulate` would write, as the data layer would read it back, with both peg
+//!   outcomes; [`SimulatedDataset::with_model_outcomes`] then puts the capture model's
+//!   outcome in `success`, and [`crate::simulate::to_dataset`] makes it a [`Dataset`] for
+//!   [`PlanOptions::dataset`].
+//! - The peg trials' registration errors come from [`seatings_plan`] and
+//!   [`fit_site_errors`] (the Register and Evaluate nodes of the experiment the testbed's
+//!   `[peg]` names), or, from already scored seatings, [`site_errors_of`].
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use nalgebra::Vector3;
 
-use super::artifact::Artifact;
+use super::artifact::{Artifact, ScoredSeating};
 use super::compute;
 use super::graph::{self, NodeKind};
+use crate::data::Dataset;
+use crate::data::model::Site;
 use crate::error::Error;
-use crate::experiment::{PlanOptions, load_plan_with};
-use crate::simulate::{SiteError, Testbed, peg_trials, simulate_seatings, write_dataset};
+use crate::experiment::{Plan, PlanOptions, load_plan_with};
+use crate::simulate::{
+    SimulatedDataset, SiteError, Testbed, as_written, peg_trials, set_parameter,
+    simulate_seatings, to_dataset, write_dataset,
+};
 
 pub fn simulate(testbed_path: &Path, out: &Path) -> Result<String, Error> {
     let testbed = Testbed::load(testbed_path)?;
-    let seatings = simulate_seatings(&testbed)?;
-    let trials = match &testbed.peg {
-        None => None,
-        Some(peg) => {
-            // The experiment's variants are fitted on the new seatings, staged beside `out`.
-            let name = out.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "dataset".into());
-            let staging = out.with_file_name(format!(".{name}.seatings-{}", std::process::id()));
-            let _ = std::fs::remove_dir_all(&staging);
-            write_dataset(&staging, &testbed, &seatings, None)?;
-            let errors = site_errors(&peg.experiment, &staging);
-            let _ = std::fs::remove_dir_all(&staging);
-            Some(peg_trials(&testbed, &errors?)?)
-        }
-    };
-    write_dataset(out, &testbed, &seatings, trials.as_deref())?;
+    for warning in &testbed.warnings {
+        eprintln!("warning: {warning}");
+    }
+    let dataset = simulate_dataset(&testbed)?;
+    write_dataset(out, &testbed, &dataset)?;
     Ok(format!(
         "{}: {} sites, {} seatings{} -> {}\n",
         testbed.id,
-        seatings.sites.len(),
-        seatings.seatings.len(),
-        trials.as_ref().map_or(String::new(), |t| format!(", {} peg trials", t.len())),
+        dataset.sites.len(),
+        dataset.seatings.len(),
+        dataset
+            .peg_trials
+            .as_ref()
+            .map_or(String::new(), |t| format!(", {} peg trials", t.len())),
         out.display()
     ))
 }
 
-/// Each variant's mean error vector (mapped − true, in N) at each site over the scored
-/// seatings of `experiment`, resolved against the dataset in `dataset_dir`.
-fn site_errors(experiment: &Path, dataset_dir: &Path) -> Result<Vec<SiteError>, Error> {
-    let plan = load_plan_with(experiment, &PlanOptions { dataset_dir: Some(dataset_dir.to_path_buf()), seatings_only: true })?;
-    let dag = graph::build(&plan)?;
+/// The dataset `regpipe simulate` writes for `testbed`, in memory and exactly as the data
+/// layer reads it back: the seatings, and when the testbed has a `[peg]` table the trials
+/// of every variant of its experiment, fitted on those seatings.
+pub fn simulate_dataset(testbed: &Testbed) -> Result<SimulatedDataset, Error> {
+    let mut dataset = as_written(&simulate_seatings(testbed)?);
+    if let Some(peg) = &testbed.peg {
+        let plan = seatings_plan(&peg.experiment, testbed, &dataset)?;
+        let errors = fit_site_errors(&plan)?;
+        dataset.peg_trials = Some(peg_trials(testbed, &errors)?);
+    }
+    Ok(dataset)
+}
+
+/// One member of a study over simulated testbeds: `testbed` with its seed replaced by
+/// `seed` and each `(name, value)` of `parameters` set (names as
+/// [`crate::simulate::parameter_names`] lists them), simulated as [`simulate_dataset`] does.
+pub fn simulate_member(
+    testbed: &Testbed,
+    seed: u64,
+    parameters: &[(&str, f64)],
+) -> Result<SimulatedDataset, Error> {
+    let mut member = testbed.clone();
+    member.seed = seed;
+    for (name, value) in parameters {
+        set_parameter(&mut member, name, *value)?;
+    }
+    simulate_dataset(&member)
+}
+
+/// `experiment` resolved against the sites and seatings of `dataset` (its peg trials and
+/// published numbers left out), as `regpipe simulate` fits the variants.
+pub fn seatings_plan(
+    experiment: &Path,
+    testbed: &Testbed,
+    dataset: &SimulatedDataset,
+) -> Result<Plan, Error> {
+    let seatings = SimulatedDataset {
+        peg_trials: None,
+        ..dataset.clone()
+    };
+    // Messages about the dataset name the testbed it is simulated from.
+    let dir = PathBuf::from(format!("{} (simulated)", testbed.path.display()));
+    let dataset: Dataset = to_dataset(&dir, testbed, &seatings)?;
+    let options = PlanOptions {
+        seatings_only: true,
+        dataset: Some(dataset),
+        ..PlanOptions::default()
+    };
+    Ok(load_plan_with(experiment, &options)?)
+}
+
+/// Each variant's registration error at each site of `plan`: its Register and Evaluate
+/// nodes computed as `regpipe run` computes them, then [`site_errors_of`].
+pub fn fit_site_errors(plan: &Plan) -> Result<Vec<SiteError>, Error> {
+    let dag = graph::build(plan)?;
     let mut results: Vec<Option<Artifact>> = vec![None; dag.nodes.len()];
     for level in &dag.levels {
         for &i in level {
-            if !matches!(dag.nodes[i].kind, NodeKind::Register(_) | NodeKind::Evaluate(_)) {
+            if !matches!(
+                dag.nodes[i].kind,
+                NodeKind::Register(_) | NodeKind::Evaluate(_)
+            ) {
                 continue;
             }
-            let inputs: Vec<&Artifact> = dag.deps[i].iter().filter_map(|&j| results[j].as_ref()).collect();
-            results[i] = Some(compute::compute(&plan, &dag.nodes[i], &inputs)?);
+            let inputs: Vec<&Artifact> = dag.deps[i]
+                .iter()
+                .filter_map(|&j| results[j].as_ref())
+                .collect();
+            results[i] = Some(compute::compute(plan, &dag.nodes[i], &inputs)?);
         }
     }
     let mut errors = Vec::new();
@@ -59,14 +124,28 @@ fn site_errors(experiment: &Path, dataset_dir: &Path) -> Result<Vec<SiteError>, 
         Artifact::Errors(rows) => Some(rows),
         _ => None,
     }) {
-        for site in &plan.dataset.sites {
-            let at_site: Vec<_> = rows.iter().filter(|r| r.site == site.id).collect();
-            if at_site.is_empty() {
-                continue;
-            }
-            let sum = at_site.iter().fold(Vector3::zeros(), |acc, r| acc + Vector3::from(r.mapped_mm) - Vector3::from(r.truth_mm));
-            errors.push(SiteError { variant: at_site[0].variant.clone(), site: site.id.clone(), error_n: sum / at_site.len() as f64 });
-        }
+        errors.extend(site_errors_of(rows, &plan.dataset.sites));
     }
     Ok(errors)
+}
+
+/// The mean error vector (mapped − true, in N) at each of `sites` over one variant's
+/// scored seatings, for the sites it scored, in `sites` order.
+pub fn site_errors_of(rows: &[ScoredSeating], sites: &[Site]) -> Vec<SiteError> {
+    let mut errors = Vec::new();
+    for site in sites {
+        let at_site: Vec<&ScoredSeating> = rows.iter().filter(|r| r.site == site.id).collect();
+        let Some(first) = at_site.first() else {
+            continue;
+        };
+        let sum = at_site.iter().fold(Vector3::zeros(), |acc, r| {
+            acc + Vector3::from(r.mapped_mm) - Vector3::from(r.truth_mm)
+        });
+        errors.push(SiteError {
+            variant: first.variant.clone(),
+            site: site.id.clone(),
+            error_n: sum / at_site.len() as f64,
+        });
+    }
+    errors
 }

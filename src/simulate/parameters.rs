@@ -1,0 +1,207 @@
+//! The numeric parameters of a testbed by their dotted names in the testbed file
+//! (`errors.joint_offset_rad`, `base.x_mm`, `peg.trial_noise_mm`, ...), so a study can vary
+//! one without editing the file. A value is checked as the file's value is.
+
+use super::error::SimulateError;
+use super::testbed::Testbed;
+
+/// What a parameter's value must be.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Range {
+    Finite,
+    /// A standard deviation (or other size): finite and >= 0.
+    NonNegative,
+    /// Finite and > 0.
+    Positive,
+}
+
+impl Range {
+    fn admits(self, value: f64) -> bool {
+        value.is_finite()
+            && match self {
+                Range::Finite => true,
+                Range::NonNegative => value >= 0.0,
+                Range::Positive => value > 0.0,
+            }
+    }
+
+    fn expected(self) -> &'static str {
+        match self {
+            Range::Finite => "a finite number",
+            Range::NonNegative => "a standard deviation >= 0",
+            Range::Positive => "a number > 0",
+        }
+    }
+}
+
+/// Every parameter: name, what it admits, and where it lives (`None` when the testbed has
+/// no `[peg]` table).
+type Field = fn(&mut Testbed) -> Option<&mut f64>;
+
+const FIELDS: [(&str, Range, Field); 19] = [
+    ("robot.tool_length_mm", Range::Finite, |t| Some(&mut t.tool_length_mm)),
+    ("base.x_mm", Range::Finite, |t| Some(&mut t.base.x_mm)),
+    ("base.y_mm", Range::Finite, |t| Some(&mut t.base.y_mm)),
+    ("base.z_mm", Range::Finite, |t| Some(&mut t.base.z_mm)),
+    ("base.yaw_deg", Range::Finite, |t| Some(&mut t.base.yaw_deg)),
+    ("base.tilt_x_deg", Range::Finite, |t| Some(&mut t.base.tilt_x_deg)),
+    ("base.tilt_y_deg", Range::Finite, |t| Some(&mut t.base.tilt_y_deg)),
+    ("errors.joint_offset_rad", Range::NonNegative, |t| {
+        Some(&mut t.errors.joint_offset_rad)
+    }),
+    ("errors.link_length_mm", Range::NonNegative, |t| {
+        Some(&mut t.errors.link_length_mm)
+    }),
+    ("errors.twist_rad", Range::NonNegative, |t| {
+        Some(&mut t.errors.twist_rad)
+    }),
+    ("errors.tool_offset_mm", Range::NonNegative, |t| {
+        Some(&mut t.errors.tool_offset_mm)
+    }),
+    ("errors.flatness_mm", Range::NonNegative, |t| {
+        Some(&mut t.errors.flatness_mm)
+    }),
+    ("errors.bow_mm", Range::NonNegative, |t| Some(&mut t.errors.bow_mm)),
+    ("errors.collimator_mm", Range::NonNegative, |t| {
+        Some(&mut t.errors.collimator_mm)
+    }),
+    ("errors.seating_mm", Range::NonNegative, |t| {
+        Some(&mut t.errors.seating_mm)
+    }),
+    ("errors.encoder_rad", Range::NonNegative, |t| {
+        Some(&mut t.errors.encoder_rad)
+    }),
+    ("peg.tolerance_actuation_mm", Range::Positive, |t| {
+        t.peg.as_mut().map(|p| &mut p.tolerance_actuation_mm)
+    }),
+    ("peg.tolerance_orthogonal_mm", Range::Positive, |t| {
+        t.peg.as_mut().map(|p| &mut p.tolerance_orthogonal_mm)
+    }),
+    ("peg.trial_noise_mm", Range::NonNegative, |t| {
+        t.peg.as_mut().map(|p| &mut p.trial_noise_mm)
+    }),
+];
+
+/// The names [`set_parameter`] knows, in testbed-file order.
+pub fn parameter_names() -> Vec<&'static str> {
+    FIELDS.iter().map(|(name, _, _)| *name).collect()
+}
+
+fn field(name: &str) -> Result<&'static (&'static str, Range, Field), SimulateError> {
+    FIELDS
+        .iter()
+        .find(|(known, _, _)| *known == name)
+        .ok_or_else(|| SimulateError::UnknownParameter {
+            name: name.to_string(),
+            known: parameter_names(),
+        })
+}
+
+/// The value of parameter `name` in `testbed`.
+pub fn parameter(testbed: &Testbed, name: &str) -> Result<f64, SimulateError> {
+    let (_, _, at) = field(name)?;
+    // The accessors need `&mut`; reading through a copy keeps this one `&`.
+    let mut copy = testbed.clone();
+    at(&mut copy).copied().ok_or_else(|| no_peg(testbed, name))
+}
+
+/// Sets parameter `name` (a dotted name of the testbed file, see [`parameter_names`]).
+pub fn set_parameter(testbed: &mut Testbed, name: &str, value: f64) -> Result<(), SimulateError> {
+    let (_, range, at) = field(name)?;
+    if !range.admits(value) {
+        return Err(SimulateError::Parameter {
+            name: name.to_string(),
+            expected: format!("{}, found {value}", range.expected()),
+        });
+    }
+    let missing = no_peg(testbed, name);
+    let slot = at(testbed).ok_or(missing)?;
+    *slot = value;
+    Ok(())
+}
+
+fn no_peg(testbed: &Testbed, name: &str) -> SimulateError {
+    SimulateError::Parameter {
+        name: name.to_string(),
+        expected: format!("a [peg] table in {}, which has none", testbed.path.display()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::path::Path;
+
+    use super::*;
+
+    fn tase2018() -> Testbed {
+        Testbed::load(Path::new("experiments/tase2018-testbed.toml")).unwrap()
+    }
+
+    #[test]
+    fn every_parameter_reads_back_what_was_set_and_only_it_changes() {
+        let original = tase2018();
+        for name in parameter_names() {
+            let mut testbed = original.clone();
+            let value = parameter(&testbed, name).unwrap() + 0.125;
+            set_parameter(&mut testbed, name, value).unwrap();
+            assert_eq!(parameter(&testbed, name).unwrap(), value, "{name}");
+            for other in parameter_names().into_iter().filter(|o| *o != name) {
+                assert_eq!(
+                    parameter(&testbed, other).unwrap(),
+                    parameter(&original, other).unwrap(),
+                    "{name} changed {other}"
+                );
+            }
+            assert_ne!(testbed, original, "{name}");
+        }
+    }
+
+    #[test]
+    fn the_names_are_the_testbed_files_fields() {
+        let names = parameter_names();
+        assert_eq!(names.len(), 19);
+        let text = std::fs::read_to_string("experiments/tase2018-testbed.toml").unwrap();
+        for name in &names {
+            let key = name.rsplit('.').next().unwrap();
+            assert!(text.contains(&format!("{key} = ")), "{name}");
+        }
+        assert_eq!(parameter(&tase2018(), "errors.joint_offset_rad").unwrap(), 0.00035);
+        assert_eq!(parameter(&tase2018(), "base.tilt_y_deg").unwrap(), -0.15);
+    }
+
+    #[test]
+    fn an_unknown_name_lists_the_known_ones() {
+        let message = set_parameter(&mut tase2018(), "errors.joint_offset", 0.1)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            message.starts_with(
+                "unknown testbed parameter `errors.joint_offset`, expected one of: robot.tool_length_mm, base.x_mm,"
+            ) && message.ends_with("peg.trial_noise_mm"),
+            "{message}"
+        );
+    }
+
+    #[test]
+    fn values_are_checked_as_in_the_file() {
+        let mut testbed = tase2018();
+        let message = set_parameter(&mut testbed, "errors.bow_mm", -0.1)
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            message,
+            "testbed parameter `errors.bow_mm`: expected a standard deviation >= 0, found -0.1"
+        );
+        assert!(set_parameter(&mut testbed, "peg.tolerance_actuation_mm", 0.0).is_err());
+        assert!(set_parameter(&mut testbed, "base.x_mm", f64::NAN).is_err());
+        assert!(set_parameter(&mut testbed, "base.x_mm", -10.0).is_ok());
+        assert!(set_parameter(&mut testbed, "errors.bow_mm", 0.0).is_ok());
+        assert_eq!(testbed.errors.bow_mm, 0.0);
+
+        testbed.peg = None;
+        let message = set_parameter(&mut testbed, "peg.trial_noise_mm", 0.1)
+            .unwrap_err()
+            .to_string();
+        assert!(message.contains("expected a [peg] table in"), "{message}");
+    }
+}
