@@ -1,5 +1,6 @@
-//! The testbed simulator (`docs/`): a dataset in the repository's dataset format from a
-//! physical model of a robot cell, deterministically from a seed.
+//! The testbed simulator (`docs/methods.md`, "The simulated tase2018 dataset"): a dataset
+//! in the format the README describes, from a physical model of a robot cell,
+//! deterministically from a seed.
 //!
 //! `simulate_seatings` produces the sites and seatings, and [`write::as_written`] rounds
 //! them to what the written files hold. Peg trials need each variant's registration error
@@ -84,11 +85,13 @@ pub fn simulate_seatings(testbed: &Testbed) -> Result<SimulatedSeatings, Simulat
         testbed.seed,
     )
     .map_err(|e| match e {
-        SimulateError::Unreachable { .. } | SimulateError::NotConverged { .. } => SimulateError::AtSite {
-            testbed: testbed.path.clone(),
-            sites: testbed.sites_path.clone(),
-            source: Box::new(e),
-        },
+        SimulateError::Unreachable { .. } | SimulateError::NotConverged { .. } => {
+            SimulateError::AtSite {
+                testbed: testbed.path.clone(),
+                sites: testbed.sites_path.clone(),
+                source: Box::new(e),
+            }
+        }
         other => other,
     })?;
     Ok(SimulatedSeatings {
@@ -197,7 +200,10 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(
-            message.contains("testbed.toml (site file ") && message.contains("sites.csv): site FAR is unreachable by the nominal arm: shoulder to wrist is"),
+            message.contains("testbed.toml (site file ")
+                && message.contains(
+                    "sites.csv): site FAR is unreachable by the nominal arm: shoulder to wrist is"
+                ),
             "{message}"
         );
     }
@@ -380,7 +386,9 @@ mod tests {
         assert_eq!(provenance.generator.unwrap().seed, 7);
         assert!(first[4].contains("regpipe simulate"));
         assert!(
-            first[4].contains("`success` and `model_success` are both the outcome the capture model gives"),
+            first[4].contains(
+                "`success` and `model_success` are both the outcome the capture model gives"
+            ),
             "{}",
             first[4]
         );

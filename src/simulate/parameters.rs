@@ -39,13 +39,19 @@ impl Range {
 type Field = fn(&mut Testbed) -> Option<&mut f64>;
 
 const FIELDS: [(&str, Range, Field); 19] = [
-    ("robot.tool_length_mm", Range::Finite, |t| Some(&mut t.tool_length_mm)),
+    ("robot.tool_length_mm", Range::Finite, |t| {
+        Some(&mut t.tool_length_mm)
+    }),
     ("base.x_mm", Range::Finite, |t| Some(&mut t.base.x_mm)),
     ("base.y_mm", Range::Finite, |t| Some(&mut t.base.y_mm)),
     ("base.z_mm", Range::Finite, |t| Some(&mut t.base.z_mm)),
     ("base.yaw_deg", Range::Finite, |t| Some(&mut t.base.yaw_deg)),
-    ("base.tilt_x_deg", Range::Finite, |t| Some(&mut t.base.tilt_x_deg)),
-    ("base.tilt_y_deg", Range::Finite, |t| Some(&mut t.base.tilt_y_deg)),
+    ("base.tilt_x_deg", Range::Finite, |t| {
+        Some(&mut t.base.tilt_x_deg)
+    }),
+    ("base.tilt_y_deg", Range::Finite, |t| {
+        Some(&mut t.base.tilt_y_deg)
+    }),
     ("errors.joint_offset_rad", Range::NonNegative, |t| {
         Some(&mut t.errors.joint_offset_rad)
     }),
@@ -61,7 +67,9 @@ const FIELDS: [(&str, Range, Field); 19] = [
     ("errors.flatness_mm", Range::NonNegative, |t| {
         Some(&mut t.errors.flatness_mm)
     }),
-    ("errors.bow_mm", Range::NonNegative, |t| Some(&mut t.errors.bow_mm)),
+    ("errors.bow_mm", Range::NonNegative, |t| {
+        Some(&mut t.errors.bow_mm)
+    }),
     ("errors.collimator_mm", Range::NonNegative, |t| {
         Some(&mut t.errors.collimator_mm)
     }),
@@ -123,7 +131,10 @@ pub fn set_parameter(testbed: &mut Testbed, name: &str, value: f64) -> Result<()
 fn no_peg(testbed: &Testbed, name: &str) -> SimulateError {
     SimulateError::Parameter {
         name: name.to_string(),
-        expected: format!("a [peg] table in {}, which has none", testbed.path.display()),
+        expected: format!(
+            "a [peg] table in {}, which has none",
+            testbed.path.display()
+        ),
     }
 }
 
@@ -165,7 +176,10 @@ mod tests {
             let key = name.rsplit('.').next().unwrap();
             assert!(text.contains(&format!("{key} = ")), "{name}");
         }
-        assert_eq!(parameter(&tase2018(), "errors.joint_offset_rad").unwrap(), 0.00035);
+        assert_eq!(
+            parameter(&tase2018(), "errors.joint_offset_rad").unwrap(),
+            0.00035
+        );
         assert_eq!(parameter(&tase2018(), "base.tilt_y_deg").unwrap(), -0.15);
     }
 

@@ -199,7 +199,11 @@ mod tests {
             let height = bow.height(site.position.x, site.position.y);
             assert!((offset.z - height).abs() < 1e-9, "site {}", site.id);
             let lateral = offset.x.hypot(offset.y);
-            assert!(lateral > 1e-6 && lateral < 1.5, "site {}: {lateral}", site.id);
+            assert!(
+                lateral > 1e-6 && lateral < 1.5,
+                "site {}: {lateral}",
+                site.id
+            );
         }
     }
 }

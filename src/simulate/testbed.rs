@@ -542,7 +542,10 @@ fn not_utf8_csv(path: &Path, bytes: &[u8], error: std::str::Utf8Error) -> Simula
             .lines()
             .next()
             .and_then(|header| header.split(',').nth(cell))
-            .map_or_else(|| format!("column {}", cell + 1), |name| name.trim().to_string())
+            .map_or_else(
+                || format!("column {}", cell + 1),
+                |name| name.trim().to_string(),
+            )
     };
     SimulateError::SiteFile {
         path: path.to_path_buf(),
@@ -761,7 +764,9 @@ trial_noise_mm = 0.1
             "{error}"
         );
 
-        let mut bytes = TESTBED.replace("four sites", "four sites \u{1}").into_bytes();
+        let mut bytes = TESTBED
+            .replace("four sites", "four sites \u{1}")
+            .into_bytes();
         let at = bytes.iter().position(|&b| b == 1).unwrap();
         bytes[at] = 0xfe;
         std::fs::write(&testbed, bytes).unwrap();

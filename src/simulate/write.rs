@@ -1,9 +1,9 @@
-//! Writes a simulated dataset folder in the format of `docs/`: `sites.csv`, `seatings.csv`,
-//! `peg_trials.csv` (when there are trials), `dataset.toml`, `README.md` and a copy of the
-//! published numbers when the testbed names them. Numbers have fixed formatting so the
-//! files are byte-stable, and [`as_written`] rounds a simulation to exactly what the data
-//! layer reads back from them. The folder is staged as a report is and moved into place
-//! at the end, so an error never leaves a half-written dataset.
+//! Writes a simulated dataset folder in the format the README describes: `sites.csv`,
+//! `seatings.csv`, `peg_trials.csv` (when there are trials), `dataset.toml`, `README.md`
+//! and a copy of the published numbers when the testbed names them. Numbers have fixed
+//! formatting so the files are byte-stable, and [`as_written`] rounds a simulation to
+//! exactly what the data layer reads back from them. The folder is staged as a report is
+//! and moved into place at the end, so an error never leaves a half-written dataset.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -123,7 +123,8 @@ pub fn seatings_csv(seatings: &[Seating]) -> Result<String, SimulateError> {
 
 /// `success` is the outcome the study uses, `model_success` the capture model's own.
 pub fn peg_trials_csv(trials: &[PegTrial]) -> Result<String, SimulateError> {
-    let mut out = String::from("variant,site,rotation_deg,rep,success,model_success,peak_force_n\n");
+    let mut out =
+        String::from("variant,site,rotation_deg,rep,success,model_success,peak_force_n\n");
     for t in trials {
         let force = t.peak_force_n.map_or(String::new(), |f| fixed(f, 3));
         let model = t
@@ -315,18 +316,24 @@ pub fn readme(testbed: &Testbed, provenance: &Provenance, dataset: &SimulatedDat
     out
 }
 
+/// Files of a dataset folder: `(name, bytes)`.
+pub type Files = Vec<(&'static str, Vec<u8>)>;
+
 /// The files the data layer reads (`sites.csv`, `seatings.csv`, `peg_trials.csv` when
 /// there are trials, `dataset.toml`) with the provenance they record.
 fn data_files(
     out: &Path,
     testbed: &Testbed,
     dataset: &SimulatedDataset,
-) -> Result<(Vec<(&'static str, Vec<u8>)>, Provenance), SimulateError> {
+) -> Result<(Files, Provenance), SimulateError> {
     let peg = dataset.peg_trials.as_deref();
     let provenance = provenance(testbed, out, peg);
-    let mut files: Vec<(&str, Vec<u8>)> = vec![
+    let mut files: Files = vec![
         ("sites.csv", sites_csv(&dataset.sites)?.into_bytes()),
-        ("seatings.csv", seatings_csv(&dataset.seatings)?.into_bytes()),
+        (
+            "seatings.csv",
+            seatings_csv(&dataset.seatings)?.into_bytes(),
+        ),
     ];
     if let Some(trials) = peg {
         files.push(("peg_trials.csv", peg_trials_csv(trials)?.into_bytes()));
@@ -340,7 +347,7 @@ pub fn dataset_files(
     out: &Path,
     testbed: &Testbed,
     dataset: &SimulatedDataset,
-) -> Result<Vec<(&'static str, Vec<u8>)>, SimulateError> {
+) -> Result<Files, SimulateError> {
     let (mut files, provenance) = data_files(out, testbed, dataset)?;
     files.push((
         "README.md",

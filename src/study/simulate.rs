@@ -24,8 +24,8 @@ use crate::data::model::Site;
 use crate::error::Error;
 use crate::experiment::{Plan, PlanOptions, load_plan_with};
 use crate::simulate::{
-    SimulatedDataset, SiteError, Testbed, as_written, peg_trials, set_parameter,
-    simulate_seatings, to_dataset, write_dataset,
+    SimulatedDataset, SiteError, Testbed, as_written, peg_trials, set_parameter, simulate_seatings,
+    to_dataset, write_dataset,
 };
 
 pub fn simulate(testbed_path: &Path, out: &Path) -> Result<String, Error> {
