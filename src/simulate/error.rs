@@ -110,3 +110,54 @@ impl SimulateError {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use std::io::{Error, ErrorKind};
+
+    use super::*;
+
+    #[test]
+    fn only_failures_of_the_machine_are_not_bad_input() {
+        let read = |kind| SimulateError::Read {
+            path: "t.toml".into(),
+            source: Error::from(kind),
+        };
+        assert!(read(ErrorKind::NotFound).is_input_error());
+        assert!(!read(ErrorKind::PermissionDenied).is_input_error());
+        assert!(
+            !SimulateError::Staging(PipelineError::Io {
+                path: "out".into(),
+                action: "write",
+                source: Error::from(ErrorKind::StorageFull),
+            })
+            .is_input_error()
+        );
+        assert!(
+            !SimulateError::Data(DataError::Io {
+                path: "sites.csv".into(),
+                source: Error::from(ErrorKind::PermissionDenied),
+            })
+            .is_input_error()
+        );
+        assert!(
+            SimulateError::Data(DataError::MissingFile {
+                path: "sites.csv".into()
+            })
+            .is_input_error()
+        );
+        let nested = |source| SimulateError::AtSite {
+            testbed: "t.toml".into(),
+            sites: "s.csv".into(),
+            source: Box::new(source),
+        };
+        assert!(
+            nested(SimulateError::UnknownSite {
+                phase: "p".into(),
+                site: "X".into()
+            })
+            .is_input_error()
+        );
+        assert!(!nested(read(ErrorKind::PermissionDenied)).is_input_error());
+    }
+}
