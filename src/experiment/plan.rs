@@ -28,6 +28,8 @@ pub struct Plan {
     /// Variant ids in Table II order.
     pub table2_order: Vec<String>,
     pub formats: Vec<ReportFormat>,
+    /// Site-bootstrap resamples (`[uncertainty] resamples`).
+    pub bootstrap_resamples: usize,
 }
 
 /// A phase and which of its reps a stage uses.

@@ -15,6 +15,9 @@ use crate::source_location::{line_column, toml_error_location};
 
 use crate::registration::{AnnealingParameters, ClusteringParameters, CombinatorialParameters, RotationMean};
 
+/// Site-bootstrap resamples when `[uncertainty] resamples` is not given.
+pub const DEFAULT_BOOTSTRAP_RESAMPLES: usize = 2000;
+
 const METHODS: &str = "three-point, combinatorial, annealing, clustering or least-squares";
 
 /// How a plan may be resolved other than as written: the simulator resolves an
@@ -132,6 +135,7 @@ impl Resolver<'_> {
         let table2_order = self.table2_order(&file, &variants)?;
         self.check_peg_trials(&dataset, &variants)?;
         let formats = self.formats(&file)?;
+        let bootstrap_resamples = self.positive(file.uncertainty.resamples.as_ref(), "uncertainty.resamples", DEFAULT_BOOTSTRAP_RESAMPLES as i64)? as usize;
 
         Ok(Plan {
             file: self.path.to_path_buf(),
@@ -150,6 +154,7 @@ impl Resolver<'_> {
             variants,
             table2_order,
             formats,
+            bootstrap_resamples,
         })
     }
 

@@ -26,6 +26,15 @@ pub struct ExperimentFile {
     pub validation: ValidationSection,
     #[serde(default)]
     pub report: ReportSection,
+    #[serde(default)]
+    pub uncertainty: UncertaintySection,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct UncertaintySection {
+    /// Site-bootstrap resamples.
+    pub resamples: Option<Spanned<i64>>,
 }
 
 #[derive(Debug, Deserialize)]

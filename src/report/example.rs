@@ -150,6 +150,7 @@ impl ReportModel {
                 p_mean_error: Some(0.068),
                 n: 7,
                 reason: None,
+                power_at_paper_r: Some(0.72),
             }),
             published: Some(published.clone()),
             paper_check: Some(crate::tables::paper_check(&published).unwrap()),

@@ -25,7 +25,7 @@ const EXACT_MAX_N: usize = 50;
 /// Largest n whose 2^n sign flips scipy's default permutation test enumerates.
 const PERMUTATION_MAX_N: usize = 13;
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum WilcoxonMethod {
     /// Exact null distribution of r+ (no ties, no zeros, n <= 50).

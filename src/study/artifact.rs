@@ -2,7 +2,12 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::loso::LosoScores;
 use crate::registration::{Fitted, ScoredSeating};
+use crate::tables::agreement::Agreement;
+use crate::tables::heldout::Heldout;
+use crate::tables::paired::Paired;
+use crate::tables::uncertainty::Uncertainty;
 use crate::tables::{PaperCheck, Section5, Table1, Table2, Table3};
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -15,4 +20,12 @@ pub enum Artifact {
     Section5(Section5),
     PaperCheck(PaperCheck),
     Report(crate::report::RenderedReport),
+    /// Table III and Section V on the capture model's own outcomes.
+    Table3Model(Table3),
+    Section5Model(Section5),
+    Agreement(Agreement),
+    Uncertainty(Uncertainty),
+    Paired(Paired),
+    Loso(LosoScores),
+    Heldout(Heldout),
 }

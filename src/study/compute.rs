@@ -4,7 +4,10 @@
 use nalgebra::Matrix4;
 
 use super::artifact::Artifact;
-use super::graph::{EvaluateInput, NodeInput, RegisterInput, VariantLabel};
+use super::graph::{AgreementInput, EvaluateInput, HeldoutInput, NodeInput, Outcomes, RegisterInput, VariantLabel};
+use crate::tables::agreement::ValidationTables;
+use crate::tables::heldout::{self, VariantScores};
+use crate::tables::{paired, uncertainty};
 use crate::error::Error;
 use crate::experiment::MethodPlan;
 use crate::pipeline::dag::Node;
@@ -25,12 +28,24 @@ pub fn compute(node: &Node<NodeInput>, inputs: &[&Artifact]) -> Result<Artifact,
         NodeInput::Table3(t) => {
             let errors: Vec<VariantErrors> =
                 variant_errors(&t.variants, inputs).into_iter().filter(|v| t.pegs.iter().any(|p| p.variant == v.id)).collect();
-            Ok(Artifact::Table3(tables::table3(&errors, &t.pegs, t.confidence)?))
+            let table = tables::Table3 { inputs: t.inputs.clone(), ..tables::table3(&errors, &t.pegs, t.confidence)? };
+            Ok(match t.outcomes {
+                Outcomes::Dataset => Artifact::Table3(table),
+                Outcomes::Model => Artifact::Table3Model(table),
+            })
         }
-        NodeInput::Section5(_) => match inputs {
-            [Artifact::Table3(t3)] => Ok(Artifact::Section5(tables::section5(t3)?)),
+        NodeInput::Section5(s) => match inputs {
+            [Artifact::Table3(t3)] => Ok(Artifact::Section5(tables::section5(t3)?.with_power(s.paper_r, s.confidence)?)),
+            [Artifact::Table3Model(t3)] => Ok(Artifact::Section5Model(tables::section5(t3)?.with_power(s.paper_r, s.confidence)?)),
             _ => Err(wrong_inputs(node)),
         },
+        NodeInput::Agreement(a) => agreement(a, inputs).ok_or_else(|| wrong_inputs(node)),
+        NodeInput::Uncertainty(u) => {
+            Ok(Artifact::Uncertainty(uncertainty::uncertainty(&variant_errors(&u.variants, inputs), u.resamples, u.seed, u.confidence)?))
+        }
+        NodeInput::Paired(t) => Ok(Artifact::Paired(paired::paired(&variant_errors(&t.variants, inputs), &t.order, t.confidence)?)),
+        NodeInput::Loso(input) => super::loso::loso(input),
+        NodeInput::Heldout(h) => heldout(h, inputs).ok_or_else(|| wrong_inputs(node)),
         NodeInput::PaperCheck(input) => Ok(Artifact::PaperCheck(tables::paper_check(&input.published)?)),
         NodeInput::Report(input) => super::report::render(input, inputs),
     }
@@ -71,15 +86,75 @@ fn single_matrix(fitted: &Fitted) -> Result<Matrix4<f64>, Error> {
 }
 
 fn evaluate_variant(input: &EvaluateInput, inputs: &[&Artifact]) -> Result<Artifact, Error> {
-    let [Artifact::Registration(fitted)] = inputs else {
+    match inputs {
+        [fitted] => score(input, fitted),
+        _ => Err(Error::Pipeline(crate::pipeline::PipelineError::MissingInput {
+            node: super::graph::evaluate_id(&input.variant),
+            dependency: super::graph::register_id(&input.variant),
+        })),
+    }
+}
+
+/// Scores `input`'s seatings with a fitted registration.
+pub fn score(input: &EvaluateInput, fitted: &Artifact) -> Result<Artifact, Error> {
+    let Artifact::Registration(fitted) = fitted else {
         return Err(Error::Pipeline(crate::pipeline::PipelineError::MissingInput {
             node: super::graph::evaluate_id(&input.variant),
             dependency: super::graph::register_id(&input.variant),
         }));
     };
     let registration = Restored::new(fitted)?;
-    let rows = evaluate(&input.variant, &registration, &input.sites, &input.scored)?;
-    Ok(Artifact::Errors(rows))
+    Ok(Artifact::Errors(evaluate(&input.variant, &registration, &input.sites, &input.scored)?))
+}
+
+/// The run's tables against the paper; `None` when a table is missing.
+fn agreement(input: &AgreementInput, inputs: &[&Artifact]) -> Option<Artifact> {
+    let find = |f: fn(&Artifact) -> bool| inputs.iter().copied().find(|a| f(a));
+    let Some(Artifact::Table1(t1)) = find(|a| matches!(a, Artifact::Table1(_))) else { return None };
+    let Some(Artifact::Table2(t2)) = find(|a| matches!(a, Artifact::Table2(_))) else { return None };
+    let model = match (find(|a| matches!(a, Artifact::Table3Model(_))), find(|a| matches!(a, Artifact::Section5Model(_)))) {
+        (Some(Artifact::Table3Model(t)), Some(Artifact::Section5Model(s))) => Some((t, s)),
+        _ => None,
+    };
+    let validation = match (find(|a| matches!(a, Artifact::Table3(_))), find(|a| matches!(a, Artifact::Section5(_)))) {
+        (Some(Artifact::Table3(table3)), Some(Artifact::Section5(section5))) => {
+            Some(ValidationTables { table3, section5, reconstructed: input.reconstructed, model })
+        }
+        _ => None,
+    };
+    Some(Artifact::Agreement(tables::agreement::agreement(&input.published, t1, t2, validation.as_ref())))
+}
+
+/// In-sample, held-out-site and leave-one-site-out scores per variant.
+fn heldout(input: &HeldoutInput, inputs: &[&Artifact]) -> Option<Artifact> {
+    let errors: Vec<&Vec<crate::registration::ScoredSeating>> = inputs.iter().filter_map(|a| match a {
+        Artifact::Errors(rows) => Some(rows),
+        _ => None,
+    }).collect();
+    let loso: Vec<&super::loso::LosoScores> = inputs.iter().filter_map(|a| match a {
+        Artifact::Loso(l) => Some(l),
+        _ => None,
+    }).collect();
+    if errors.len() != input.variants.len() || loso.len() != input.variants.len() {
+        return None;
+    }
+    let scores: Vec<VariantScores> = input
+        .variants
+        .iter()
+        .zip(&input.training_sites)
+        .zip(errors.iter().zip(&loso))
+        .map(|((v, training), (rows, l))| VariantScores {
+            id: &v.id,
+            label: &v.label,
+            training_sites: training,
+            scored: rows.iter().map(|r| (r.site.as_str(), r.rep, r.e_mm)).collect(),
+            loso: match &l.scores {
+                Ok(refits) => Ok(refits.iter().map(|r| (r.site.as_str(), r.rep, r.e_mm)).collect()),
+                Err(reason) => Err(reason.as_str()),
+            },
+        })
+        .collect();
+    Some(Artifact::Heldout(heldout::heldout(&scores)))
 }
 
 /// The per-variant errors of the `Errors` inputs, in experiment order.

@@ -7,7 +7,8 @@
 
 use serde::Serialize;
 
-use crate::data::model::{Provenance, Seating, Site};
+use super::loso::LosoInput;
+use crate::data::model::{Provenance, Seating, Site, Source};
 use crate::error::Error;
 use crate::experiment::{MethodPlan, Plan, VariantPlan};
 use crate::pipeline::dag::{Dag, Node};
@@ -24,6 +25,11 @@ pub enum NodeInput {
     Section5(Section5Input),
     PaperCheck(PaperCheckInput),
     Report(Box<ReportInput>),
+    Agreement(AgreementInput),
+    Uncertainty(UncertaintyInput),
+    Paired(Table2Input),
+    Loso(Box<LosoInput>),
+    Heldout(HeldoutInput),
 }
 
 /// A variant's id and label, as the tables show it.
@@ -75,17 +81,57 @@ pub struct Table2Input {
     pub order: Vec<String>,
 }
 
+/// Which outcome of a peg trial a table counts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Outcomes {
+    /// The dataset's `success` column.
+    Dataset,
+    /// The capture model's own outcome (`model_success`), beside reconstructed ones.
+    Model,
+}
+
 #[derive(Debug, Clone, Serialize)]
 pub struct Table3Input {
     pub confidence: f64,
     pub variants: Vec<VariantLabel>,
+    pub outcomes: Outcomes,
     /// Success counts of the variants that have peg trials, experiment order.
     pub pegs: Vec<PegCounts>,
+    /// The Table III fields that come from the paper rather than from the run.
+    pub inputs: Vec<String>,
 }
 
-/// Section V reads Table III alone.
+/// Section V reads its Table III, and the paper's r for the power of its test.
 #[derive(Debug, Clone, Serialize)]
-pub struct Section5Input {}
+pub struct Section5Input {
+    pub confidence: f64,
+    pub paper_r: Option<f64>,
+}
+
+/// This run against the paper: the run's tables are the dependencies.
+#[derive(Debug, Clone, Serialize)]
+pub struct AgreementInput {
+    pub published: Published,
+    /// The dataset's peg outcomes were reconstructed from the paper's counts.
+    pub reconstructed: bool,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct UncertaintyInput {
+    pub confidence: f64,
+    pub resamples: usize,
+    pub seed: u64,
+    pub variants: Vec<VariantLabel>,
+}
+
+/// Each variant's training sites, for the held-out table (the evaluations and the
+/// leave-one-site-out refits are the dependencies, in this order).
+#[derive(Debug, Clone, Serialize)]
+pub struct HeldoutInput {
+    pub variants: Vec<VariantLabel>,
+    pub training_sites: Vec<Vec<String>>,
+}
 
 #[derive(Debug, Clone, Serialize)]
 pub struct PaperCheckInput {
@@ -117,6 +163,13 @@ pub fn register_id(variant: &str) -> String {
 pub fn evaluate_id(variant: &str) -> String {
     format!("evaluate/{variant}")
 }
+
+pub fn loso_id(variant: &str) -> String {
+    format!("loso/{variant}")
+}
+
+pub const TABLE3_MODEL: &str = "table3-model";
+pub const SECTION5_MODEL: &str = "section5-model";
 
 /// The input of `variant`'s registration node.
 pub fn register_input(plan: &Plan, variant: &VariantPlan) -> RegisterInput {
@@ -170,20 +223,57 @@ pub fn build(plan: &Plan) -> Result<Dag<NodeInput>, Error> {
     });
     let mut report_deps: Vec<String> = plan.variants.iter().flat_map(|v| [register_id(&v.id), evaluate_id(&v.id)]).collect();
     report_deps.extend(["table1".to_string(), "table2".to_string()]);
-    if plan.dataset.peg_trials.is_some() {
-        nodes.push(Node {
-            id: "table3".into(),
-            input: NodeInput::Table3(Table3Input { confidence: plan.confidence, variants: labels(plan), pegs: peg_counts(plan) }),
-            deps: all_evaluations,
-        });
-        nodes.push(Node { id: "section5".into(), input: NodeInput::Section5(Section5Input {}), deps: vec!["table3".into()] });
-        report_deps.extend(["table3".to_string(), "section5".to_string()]);
-    }
     let published = plan.published.as_deref().map(tables::read_published).transpose()?;
+    let paper_r = published.as_ref().map(|p| p.section5.r_max_error);
+    let reconstructed = plan.dataset.provenance.as_ref().is_some_and(|p| {
+        p.source == Source::Reconstructed || p.peg_trials_source == Some(Source::Reconstructed)
+    });
+    let mut validation_deps = Vec::new();
+    if plan.dataset.peg_trials.is_some() {
+        let with_model = plan.dataset.peg_trials.iter().flatten().all(|(t, _)| t.model_success.is_some());
+        let tables = [(Outcomes::Dataset, "table3", "section5"), (Outcomes::Model, TABLE3_MODEL, SECTION5_MODEL)];
+        for (outcomes, table3, section5) in tables.into_iter().take(if with_model { 2 } else { 1 }) {
+            let inputs = if reconstructed && outcomes == Outcomes::Dataset { RECONSTRUCTED_FIELDS.map(String::from).to_vec() } else { Vec::new() };
+            nodes.push(Node {
+                id: table3.into(),
+                input: NodeInput::Table3(Table3Input { confidence: plan.confidence, variants: labels(plan), outcomes, pegs: peg_counts(plan, outcomes), inputs }),
+                deps: all_evaluations.clone(),
+            });
+            nodes.push(Node { id: section5.into(), input: NodeInput::Section5(Section5Input { confidence: plan.confidence, paper_r }), deps: vec![table3.into()] });
+            validation_deps.extend([table3.to_string(), section5.to_string()]);
+        }
+        report_deps.extend(validation_deps.iter().cloned());
+    }
     if let Some(published) = &published {
         nodes.push(Node { id: "paper-check".into(), input: NodeInput::PaperCheck(PaperCheckInput { published: published.clone() }), deps: Vec::new() });
-        report_deps.push("paper-check".into());
+        let mut deps = vec!["table1".to_string(), "table2".to_string()];
+        deps.extend(validation_deps);
+        nodes.push(Node { id: "agreement".into(), input: NodeInput::Agreement(AgreementInput { published: published.clone(), reconstructed }), deps });
+        report_deps.extend(["paper-check".to_string(), "agreement".to_string()]);
     }
+    nodes.push(Node {
+        id: "uncertainty".into(),
+        input: NodeInput::Uncertainty(UncertaintyInput { confidence: plan.confidence, resamples: plan.bootstrap_resamples, seed: plan.seed, variants: labels(plan) }),
+        deps: all_evaluations.clone(),
+    });
+    nodes.push(Node {
+        id: "paired".into(),
+        input: NodeInput::Paired(Table2Input { confidence: plan.confidence, variants: labels(plan), order: plan.table2_order.clone() }),
+        deps: all_evaluations.clone(),
+    });
+    let mut heldout_deps = all_evaluations.clone();
+    for v in &plan.variants {
+        let base = v.method.base().and_then(|b| plan.variants.iter().find(|p| p.id == b)).map(|b| register_input(plan, b));
+        let evaluate = EvaluateInput { variant: v.id.clone(), sites: plan.dataset.sites.clone(), scored: scored.clone() };
+        nodes.push(Node { id: loso_id(&v.id), input: NodeInput::Loso(Box::new(LosoInput { register: register_input(plan, v), base, evaluate })), deps: Vec::new() });
+        heldout_deps.push(loso_id(&v.id));
+    }
+    nodes.push(Node {
+        id: "heldout".into(),
+        input: NodeInput::Heldout(HeldoutInput { variants: labels(plan), training_sites: plan.variants.iter().map(|v| v.sites.clone()).collect() }),
+        deps: heldout_deps,
+    });
+    report_deps.extend(["uncertainty".to_string(), "paired".to_string(), "heldout".to_string()]);
     let report = ReportInput {
         id: plan.id.clone(),
         title: plan.title.clone(),
@@ -202,8 +292,11 @@ pub fn build(plan: &Plan) -> Result<Dag<NodeInput>, Error> {
     Ok(Dag::new(nodes)?)
 }
 
+/// The Table III fields that reconstructed peg outcomes take from the paper.
+pub const RECONSTRUCTED_FIELDS: [&str; 5] = ["successes", "ps", "ps_display", "conover_p", "significant"];
+
 /// Success counts per variant, for the variants that have peg trials (experiment order).
-pub fn peg_counts(plan: &Plan) -> Vec<PegCounts> {
+pub fn peg_counts(plan: &Plan, outcomes: Outcomes) -> Vec<PegCounts> {
     let Some(trials) = &plan.dataset.peg_trials else { return Vec::new() };
     plan.variants
         .iter()
@@ -212,7 +305,13 @@ pub fn peg_counts(plan: &Plan) -> Vec<PegCounts> {
             (!of_variant.is_empty()).then(|| PegCounts {
                 variant: v.id.clone(),
                 trials: of_variant.len(),
-                successes: of_variant.iter().filter(|(t, _)| t.success).count(),
+                successes: of_variant
+                    .iter()
+                    .filter(|(t, _)| match outcomes {
+                        Outcomes::Dataset => t.success,
+                        Outcomes::Model => t.model_success == Some(true),
+                    })
+                    .count(),
             })
         })
         .collect()

@@ -26,6 +26,8 @@ pub struct ExperimentEntry {
     pub registration: String,
     pub evaluation: String,
     pub table2_order: Vec<String>,
+    /// Site-bootstrap resamples of the uncertainty table (seeded from `seed`).
+    pub bootstrap_resamples: usize,
 }
 
 #[derive(Serialize)]
@@ -74,6 +76,7 @@ pub fn manifest<K>(plan: &Plan, dag: &Dag<K>, statuses: &[Status]) -> Manifest {
             registration: selection(&plan.registration),
             evaluation: selection(&plan.evaluation),
             table2_order: plan.table2_order.clone(),
+            bootstrap_resamples: plan.bootstrap_resamples,
         },
         inputs,
         nodes: dag

@@ -3,6 +3,7 @@
 pub mod artifact;
 pub mod compute;
 pub mod graph;
+pub mod loso;
 pub mod manifest;
 pub mod outputs;
 pub mod report;

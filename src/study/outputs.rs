@@ -59,6 +59,29 @@ pub fn write_all(staged: &StagedDir, results: &[&Artifact]) -> Result<(), Error>
                 staged.write("tables/section5.csv", t.to_csv().as_bytes())?;
             }
             Artifact::PaperCheck(c) => staged.write("tables/paper_check.json", &json(c)?)?,
+            Artifact::Table3Model(t) => {
+                staged.write("tables/table3_model.json", &json(t)?)?;
+                staged.write("tables/table3_model.csv", t.to_csv().as_bytes())?;
+            }
+            Artifact::Section5Model(t) => {
+                staged.write("tables/section5_model.json", &json(t)?)?;
+                staged.write("tables/section5_model.csv", t.to_csv().as_bytes())?;
+            }
+            Artifact::Agreement(a) => staged.write("tables/agreement.json", &json(a)?)?,
+            Artifact::Uncertainty(u) => {
+                staged.write("tables/uncertainty.json", &json(u)?)?;
+                staged.write("tables/uncertainty.csv", u.to_csv().as_bytes())?;
+            }
+            Artifact::Paired(p) => {
+                staged.write("tables/paired.json", &json(p)?)?;
+                staged.write("tables/paired.csv", p.to_csv().as_bytes())?;
+            }
+            Artifact::Heldout(h) => {
+                staged.write("tables/heldout.json", &json(h)?)?;
+                staged.write("tables/heldout.csv", h.to_csv().as_bytes())?;
+            }
+            // The refits' scores are summarised by the held-out table.
+            Artifact::Loso(_) => {}
             Artifact::Report(report) => {
                 staged.write("index.html", report.index_html.as_bytes())?;
                 for figure in &report.figures {

@@ -16,6 +16,7 @@ pub(crate) fn model(plan: &ReportInput, inputs: &[&Artifact]) -> Result<m::Repor
     let mut fitted: Vec<&Fitted> = Vec::new();
     let mut errors = Vec::new();
     let (mut table1, mut table2, mut table3, mut section5, mut check) = (None, None, None, None, None);
+    let (mut table3_model, mut section5_model, mut agreement, mut uncertainty, mut paired, mut heldout) = (None, None, None, None, None, None);
     for a in inputs {
         match a {
             Artifact::Registration(f) => fitted.push(f),
@@ -25,7 +26,13 @@ pub(crate) fn model(plan: &ReportInput, inputs: &[&Artifact]) -> Result<m::Repor
             Artifact::Table3(t) => table3 = Some(t),
             Artifact::Section5(t) => section5 = Some(t),
             Artifact::PaperCheck(c) => check = Some(c),
-            Artifact::Report(_) => {}
+            Artifact::Table3Model(t) => table3_model = Some(t),
+            Artifact::Section5Model(t) => section5_model = Some(t),
+            Artifact::Agreement(a) => agreement = Some(a),
+            Artifact::Uncertainty(u) => uncertainty = Some(u),
+            Artifact::Paired(p) => paired = Some(p),
+            Artifact::Heldout(h) => heldout = Some(h),
+            Artifact::Report(_) | Artifact::Loso(_) => {}
         }
     }
     let provenance = plan.provenance.as_ref();

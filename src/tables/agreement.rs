@@ -255,6 +255,7 @@ mod tests {
                 conover_p: None,
                 significant: (i > 0).then_some(p.table3.ps_significant[i]),
             }).collect(),
+            inputs: Vec::new(),
         };
         let s5 = Section5 {
             r_max_error: Some(p.section5.r_max_error),
@@ -263,6 +264,7 @@ mod tests {
             p_mean_error: Some(p.section5.p_mean_error),
             n: 7,
             reason: None,
+            power_at_paper_r: None,
         };
         (t1, t2, t3, s5)
     }

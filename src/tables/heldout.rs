@@ -16,13 +16,10 @@ pub struct ScoreSummary {
 impl ScoreSummary {
     /// `None` for no errors.
     pub fn of(errors: impl IntoIterator<Item = f64>) -> Option<ScoreSummary> {
-        let (mut n, mut sum, mut max) = (0usize, 0.0, f64::NEG_INFINITY);
-        for e in errors {
-            n += 1;
-            sum += e;
-            max = max.max(e);
-        }
-        (n > 0).then(|| ScoreSummary { n, mean_mm: sum / n as f64, max_mm: max })
+        let errors: Vec<f64> = errors.into_iter().collect();
+        // The same mean as Table II's.
+        let mean_mm = crate::stats::descriptive::mean(&errors)?;
+        Some(ScoreSummary { n: errors.len(), mean_mm, max_mm: errors.iter().copied().fold(f64::NEG_INFINITY, f64::max) })
     }
 }
 

@@ -8,12 +8,14 @@ pub mod csv;
 pub mod error;
 pub mod heldout;
 pub mod inputs;
+pub mod paired;
 pub mod paper_check;
 pub mod published;
 pub mod section5;
 pub mod table1;
 pub mod table2;
 pub mod table3;
+pub mod uncertainty;
 
 pub use error::TablesError;
 pub use inputs::{PegCounts, VariantErrors};

@@ -16,6 +16,10 @@ pub struct Section5 {
     pub p_mean_error: Option<f64>,
     pub n: usize,
     pub reason: Option<String>,
+    /// Power of the two-sided test of r (max error) with these `n` points, at the paper's
+    /// r, at level 1 − confidence (Fisher z approximation); `None` without the paper's r.
+    #[serde(default)]
+    pub power_at_paper_r: Option<f64>,
 }
 
 pub fn section5(table3: &Table3) -> Result<Section5, TablesError> {
@@ -38,12 +42,28 @@ pub fn section5(table3: &Table3) -> Result<Section5, TablesError> {
         p_mean_error: with_mean.p,
         n: fraction.len(),
         reason: (!reasons.is_empty()).then(|| reasons.join("; ")),
+        power_at_paper_r: None,
     })
+}
+
+/// Below this power a test cannot decide: a non-significant result is not evidence
+/// against the claim.
+pub const DECISIVE_POWER: f64 = 0.8;
+
+impl Section5 {
+    /// With the power of its max-error test at the paper's r.
+    pub fn with_power(mut self, paper_r: Option<f64>, confidence: f64) -> Result<Section5, TablesError> {
+        self.power_at_paper_r = match paper_r {
+            Some(r) => crate::stats::pearson_power(r, self.n, 1.0 - confidence).map_err(stats_error("Section V power"))?,
+            None => None,
+        };
+        Ok(self)
+    }
 }
 
 impl Section5 {
     pub fn to_csv(&self) -> String {
-        header(&["r_max_error", "p_max_error", "r_mean_error", "p_mean_error", "n", "reason"])
+        header(&["r_max_error", "p_max_error", "r_mean_error", "p_mean_error", "n", "reason", "power_at_paper_r"])
             + &row(&[
                 opt_float_cell(self.r_max_error),
                 opt_float_cell(self.p_max_error),
@@ -51,6 +71,7 @@ impl Section5 {
                 opt_float_cell(self.p_mean_error),
                 int_cell(self.n),
                 opt_text_cell(self.reason.as_deref()),
+                opt_float_cell(self.power_at_paper_r),
             ])
     }
 }
@@ -81,6 +102,7 @@ mod tests {
     fn correlates_fraction_with_errors() {
         // max falls linearly with the fraction (r = -1); mean is a V (r = 0, p = 1 for n = 4).
         let t = Table3 {
+            inputs: Vec::new(),
             rows: vec![row_of(0.25, 2.0, 4.0), row_of(0.5, 1.0, 3.0), row_of(0.75, 1.0, 2.0), row_of(1.0, 2.0, 1.0)],
         };
         let s = section5(&t).unwrap();
@@ -96,7 +118,7 @@ mod tests {
 
     #[test]
     fn constant_errors_give_null_with_reason() {
-        let t = Table3 { rows: vec![row_of(0.25, 1.0, 2.0), row_of(0.5, 1.0, 2.0), row_of(0.75, 1.0, 2.0)] };
+        let t = Table3 { rows: vec![row_of(0.25, 1.0, 2.0), row_of(0.5, 1.0, 2.0), row_of(0.75, 1.0, 2.0)], inputs: Vec::new() };
         let s = section5(&t).unwrap();
         assert_eq!((s.r_max_error, s.p_mean_error), (None, None));
         assert!(s.reason.is_some());

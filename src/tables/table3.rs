@@ -31,6 +31,10 @@ pub struct Table3Row {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Table3 {
     pub rows: Vec<Table3Row>,
+    /// Fields whose values came from the paper rather than from the run (peg outcomes
+    /// reconstructed from the paper's counts fix the successes, and so PS and the stars).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub inputs: Vec<String>,
 }
 
 /// One row per variant (every variant needs exactly one `PegCounts`).
@@ -73,7 +77,7 @@ pub fn table3(variants: &[VariantErrors], pegs: &[PegCounts], confidence: f64) -
         r.conover_p = Some(test.p);
         r.significant = Some(test.p < alpha);
     }
-    Ok(Table3 { rows })
+    Ok(Table3 { rows, inputs: Vec::new() })
 }
 
 impl Table3 {

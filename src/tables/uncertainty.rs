@@ -1,0 +1,149 @@
+//! How sure the per-variant numbers are, when the unit of replication is the site: a
+//! site bootstrap (sites resampled with replacement, a site's seatings moving together)
+//! of the mean, variance, max and r of Tables I-II, beside the naive t interval of the
+//! mean that treats every seating as independent, and Fisher's z interval of r.
+
+use serde::{Deserialize, Serialize};
+
+use super::csv::{float_cell, header, int_cell, opt_float_cell, row, text_cell};
+use super::error::{stats_error, TablesError};
+use super::inputs::VariantErrors;
+use crate::random::Stream;
+use crate::stats::{fisher_z_interval, site_bootstrap, t_interval_mean, SiteSums};
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct UncertaintyRow {
+    pub variant: String,
+    pub label: String,
+    pub n: usize,
+    pub n_sites: usize,
+    pub mean_mm: f64,
+    pub mean_ci: [f64; 2],
+    pub iid_mean_ci: Option<[f64; 2]>,
+    pub variance_mm2: Option<f64>,
+    pub variance_ci: Option<[f64; 2]>,
+    pub max_mm: f64,
+    pub max_ci: [f64; 2],
+    pub r: Option<f64>,
+    /// Fisher's z interval of r (n seatings).
+    pub r_ci: Option<[f64; 2]>,
+    /// The site bootstrap's percentile interval of r.
+    pub r_bootstrap_ci: Option<[f64; 2]>,
+}
+
+impl UncertaintyRow {
+    /// How much wider the site interval of the mean is than the iid one.
+    pub fn width_ratio(&self) -> Option<f64> {
+        self.iid_mean_ci.map(|iid| (self.mean_ci[1] - self.mean_ci[0]) / (iid[1] - iid[0]))
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Uncertainty {
+    pub resamples: usize,
+    pub seed: u64,
+    pub confidence: f64,
+    pub rows: Vec<UncertaintyRow>,
+}
+
+/// The stream of a variant's bootstrap: its own, so adding a variant changes no other's.
+pub fn stream_id(variant: &str) -> String {
+    format!("uncertainty/{variant}")
+}
+
+pub fn uncertainty(variants: &[VariantErrors], resamples: usize, seed: u64, confidence: f64) -> Result<Uncertainty, TablesError> {
+    let mut rows = Vec::with_capacity(variants.len());
+    for v in variants {
+        let context = format!("site bootstrap of {}", v.label);
+        let sites = SiteSums::from_rows(v.seatings.iter().map(|s| (s.site.as_str(), s.e_mm, s.distance_mm))).map_err(stats_error(&context))?;
+        let sums: Vec<SiteSums> = sites.into_iter().map(|(_, s)| s).collect();
+        let boot = site_bootstrap(&sums, &mut Stream::for_node(seed, &stream_id(v.id)), resamples, confidence).map_err(stats_error(&context))?;
+        let errors = v.errors();
+        // Table I's r of the seatings themselves, with n seatings for Fisher's interval.
+        let r = crate::stats::pearson(&errors, &v.distances()).map_err(stats_error(&context))?.r;
+        rows.push(UncertaintyRow {
+            variant: v.id.to_string(),
+            label: v.label.to_string(),
+            n: errors.len(),
+            n_sites: boot.n_sites,
+            mean_mm: crate::stats::descriptive::mean(&errors).unwrap_or(f64::NAN),
+            mean_ci: boot.mean.bounds(),
+            iid_mean_ci: t_interval_mean(&errors, confidence).map_err(stats_error(&context))?,
+            variance_mm2: crate::stats::descriptive::sample_variance(&errors),
+            variance_ci: boot.variance.map(|i| i.bounds()),
+            max_mm: errors.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            max_ci: boot.max.bounds(),
+            r,
+            r_ci: match r {
+                Some(r) => fisher_z_interval(r, errors.len(), confidence).map_err(stats_error(&context))?,
+                None => None,
+            },
+            r_bootstrap_ci: boot.r.map(|i| i.bounds()),
+        });
+    }
+    Ok(Uncertainty { resamples, seed, confidence, rows })
+}
+
+impl Uncertainty {
+    pub fn to_csv(&self) -> String {
+        let mut out = header(&[
+            "variant", "label", "n", "n_sites", "mean_mm", "mean_lo", "mean_hi", "iid_mean_lo", "iid_mean_hi", "variance_mm2", "variance_lo", "variance_hi",
+            "max_mm", "max_lo", "max_hi", "r", "r_lo", "r_hi", "r_bootstrap_lo", "r_bootstrap_hi",
+        ]);
+        let pair = |p: Option<[f64; 2]>| [opt_float_cell(p.map(|p| p[0])), opt_float_cell(p.map(|p| p[1]))];
+        for r in &self.rows {
+            let mut cells = vec![text_cell(&r.variant), text_cell(&r.label), int_cell(r.n), int_cell(r.n_sites), float_cell(r.mean_mm)];
+            cells.extend(pair(Some(r.mean_ci)));
+            cells.extend(pair(r.iid_mean_ci));
+            cells.push(opt_float_cell(r.variance_mm2));
+            cells.extend(pair(r.variance_ci));
+            cells.push(float_cell(r.max_mm));
+            cells.extend(pair(Some(r.max_ci)));
+            cells.push(opt_float_cell(r.r));
+            cells.extend(pair(r.r_ci));
+            cells.extend(pair(r.r_bootstrap_ci));
+            out.push_str(&row(&cells));
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::registration::ScoredSeating;
+
+    fn seating(site: &str, rep: u32, e: f64, d: f64) -> ScoredSeating {
+        ScoredSeating { variant: "v".into(), site: site.into(), rep, phase: "p".into(), e_mm: e, distance_mm: d, mapped_mm: [0.0; 3], truth_mm: [0.0; 3] }
+    }
+
+    #[test]
+    fn intervals_contain_their_estimates_and_sites_widen_the_mean_interval() {
+        // 16 sites whose errors differ between sites far more than within.
+        let rows: Vec<ScoredSeating> = (0..16)
+            .flat_map(|s| (0..5).map(move |k| seating(&format!("S{s:02}"), k + 1, 0.3 + 0.05 * s as f64 + 0.002 * k as f64, 100.0 * s as f64)))
+            .collect();
+        let v = VariantErrors::new("v", "V", &rows);
+        let u = uncertainty(&[v], 2000, 7, 0.95).unwrap();
+        let r = &u.rows[0];
+        assert_eq!((r.n, r.n_sites), (80, 16));
+        assert!(r.mean_ci[0] <= r.mean_mm && r.mean_mm <= r.mean_ci[1]);
+        assert!(r.max_ci[0] <= r.max_mm && r.max_mm <= r.max_ci[1]);
+        let (vl, vh) = (r.variance_ci.unwrap()[0], r.variance_ci.unwrap()[1]);
+        assert!(vl <= r.variance_mm2.unwrap() && r.variance_mm2.unwrap() <= vh);
+        let rc = r.r_ci.unwrap();
+        assert!(rc[0] <= r.r.unwrap() && r.r.unwrap() <= rc[1]);
+        assert!(r.width_ratio().unwrap() > 1.5, "{:?}", r.width_ratio());
+        // Same seed, same bytes.
+        assert_eq!(u, uncertainty(&[VariantErrors::new("v", "V", &rows)], 2000, 7, 0.95).unwrap());
+    }
+
+    #[test]
+    fn identical_sites_give_zero_width_intervals() {
+        let rows: Vec<ScoredSeating> = (0..6).flat_map(|s| [seating(&format!("S{s}"), 1, 0.4, 50.0 * s as f64), seating(&format!("S{s}"), 2, 0.6, 50.0 * s as f64)]).collect();
+        let u = uncertainty(&[VariantErrors::new("v", "V", &rows)], 500, 1, 0.95).unwrap();
+        let r = &u.rows[0];
+        assert!((r.mean_ci[1] - r.mean_ci[0]).abs() < 1e-12 && (r.mean_ci[0] - 0.5).abs() < 1e-12);
+        assert_eq!(r.max_ci, [0.6, 0.6]);
+    }
+}
