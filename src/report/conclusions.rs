@@ -27,14 +27,31 @@ impl Verdict {
     }
 }
 
+impl Verdict {
+    pub fn text(self) -> &'static str {
+        match self {
+            Verdict::Supported => "supported",
+            Verdict::NotSupported => "not supported",
+            Verdict::NotAssessable => "not assessable",
+        }
+    }
+}
+
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Conclusion {
     pub number: usize,
     pub claim: &'static str,
     pub rule: String,
     pub evidence: Vec<String>,
+    /// The fields the judgement read, as `table.field` (never a field that came from the
+    /// paper rather than the run).
+    pub cites: Vec<String>,
     pub verdict: Verdict,
     pub verdict_text: &'static str,
+    /// The same claim judged on held-out scores and paired, Holm-adjusted tests.
+    pub held_out: Verdict,
+    pub held_out_text: &'static str,
+    pub held_out_evidence: Vec<String>,
 }
 
 pub fn judge(model: &ReportModel) -> Vec<Conclusion> {
@@ -45,25 +62,178 @@ pub fn judge(model: &ReportModel) -> Vec<Conclusion> {
         larger_patterns(model),
         max_error_indicator(model, alpha),
     ];
+    let held_out = [
+        more_points_held_out(model),
+        learning_gains_held_out(model),
+        larger_patterns_held_out(model),
+        max_error_held_out(model),
+    ];
     judged
         .into_iter()
+        .zip(held_out)
         .enumerate()
-        .map(|(i, (claim, rule, evidence, verdict))| Conclusion {
+        .map(|(i, ((claim, rule, evidence, verdict), (held_out, held_out_evidence)))| Conclusion {
             number: i + 1,
             claim,
             rule,
+            cites: cites(i, model),
             evidence,
             verdict,
-            verdict_text: match verdict {
-                Verdict::Supported => "supported",
-                Verdict::NotSupported => "not supported",
-                Verdict::NotAssessable => "not assessable",
-            },
+            verdict_text: verdict.text(),
+            held_out,
+            held_out_text: held_out.text(),
+            held_out_evidence,
         })
         .collect()
 }
 
 type Judgement = (&'static str, String, Vec<String>, Verdict);
+
+/// The fields each judgement reads.
+fn cites(conclusion: usize, model: &ReportModel) -> Vec<String> {
+    let (table3, section5) = validation_source(model);
+    let fields: &[&str] = match conclusion {
+        0 => &["table2.mean_mm", "table2.variance_mm2"],
+        1 => &["table2.mean_mm", "table2.variance_mm2", "table2.mean_significant", "table2.variance_significant", "table2.ks_significant"],
+        2 => &["table2.mean_mm", "table2.variance_mm2", "table2.mean_significant", "table2.t_p"],
+        _ => &[],
+    };
+    let mut cited: Vec<String> = fields.iter().map(|f| f.to_string()).collect();
+    match conclusion {
+        2 => cited.push(format!("{table3}.ps_display")),
+        3 => cited.extend(["r_max_error", "p_max_error", "r_mean_error", "p_mean_error", "power_at_paper_r"].map(|f| format!("{section5}.{f}"))),
+        _ => {}
+    }
+    cited
+}
+
+/// Which Table III and Section V a judgement may use: the run's own, unless their
+/// outcomes came from the paper, in which case the capture model's (when there).
+fn validation_source(model: &ReportModel) -> (&'static str, &'static str) {
+    if model.table3_inputs.is_empty() { ("table3", "section5") } else { ("table3_model", "section5_model") }
+}
+
+fn validation_rows(model: &ReportModel) -> Option<&Vec<crate::tables::Table3Row>> {
+    if model.table3_inputs.is_empty() { model.table3.as_ref() } else { model.table3_model.as_ref() }
+}
+
+fn validation_section5(model: &ReportModel) -> Option<&crate::tables::Section5> {
+    if model.table3_inputs.is_empty() { model.section5.as_ref() } else { model.section5_model.as_ref() }
+}
+
+/// A variant's held-out mean: leave-one-site-out where the method can refit, otherwise
+/// the sites it did not train on.
+fn held_out_mean(model: &ReportModel, variant: &str) -> Option<(f64, &'static str)> {
+    let row = model.heldout.as_ref()?.rows.iter().find(|r| r.variant == variant)?;
+    match (row.loso, row.held_out_sites) {
+        (Some(l), _) => Some((l.mean_mm, "leave-one-site-out")),
+        (None, Some(h)) => Some((h.mean_mm, "held-out sites")),
+        (None, None) => None,
+    }
+}
+
+/// The paired, Holm-adjusted comparison of two variants, when Table II's order puts them
+/// next to each other.
+fn paired_between<'a>(model: &'a ReportModel, a: &str, b: &str) -> Option<&'a crate::tables::paired::PairedRow> {
+    model.paired.as_ref()?.rows.iter().find(|r| (r.variant == a && r.previous == b) || (r.variant == b && r.previous == a))
+}
+
+fn held_out_text(model: &ReportModel, variant: &VariantInfo) -> String {
+    match held_out_mean(model, &variant.id) {
+        Some((mean, how)) => format!("{}: {} mean {} mm", variant.label, how, fixed(mean, 3)),
+        None => format!("{}: no held-out score", variant.label),
+    }
+}
+
+fn paired_text(row: &crate::tables::paired::PairedRow) -> String {
+    format!(
+        "paired on {} sites: difference {} mm, Holm-adjusted Wilcoxon p {}{}",
+        row.n_sites,
+        fixed(row.mean_diff_mm, 3),
+        p_equals(row.holm_p),
+        if row.significant { " (significant)" } else { " (not significant)" }
+    )
+}
+
+/// "a is lower than b on held-out scores", made stricter by the paired test where there is one.
+fn lower_held_out(model: &ReportModel, a: &VariantInfo, b: &VariantInfo) -> (Verdict, Vec<String>) {
+    let mut evidence = vec![held_out_text(model, a), held_out_text(model, b)];
+    let (Some((ma, _)), Some((mb, _))) = (held_out_mean(model, &a.id), held_out_mean(model, &b.id)) else {
+        return (Verdict::NotAssessable, evidence);
+    };
+    let verdict = match paired_between(model, &a.id, &b.id) {
+        Some(p) => {
+            evidence.push(paired_text(p));
+            Verdict::from_bool(ma < mb && p.significant)
+        }
+        None => Verdict::from_bool(ma < mb),
+    };
+    (verdict, evidence)
+}
+
+fn direct_with_most_sites(model: &ReportModel) -> Option<&VariantInfo> {
+    model
+        .variants
+        .iter()
+        .filter(|v| matches!(v.method, Method::ThreePoint | Method::Combinatorial | Method::LeastSquares))
+        .fold(None::<&VariantInfo>, |best, v| match best {
+            Some(b) if b.training_sites.len() >= v.training_sites.len() => Some(b),
+            _ => Some(v),
+        })
+}
+
+fn more_points_held_out(model: &ReportModel) -> (Verdict, Vec<String>) {
+    match (direct_with_most_sites(model), three_point_by_extent(model).last().copied()) {
+        (Some(most), Some(three)) if most.training_sites.len() > three.training_sites.len() => lower_held_out(model, most, three),
+        _ => (Verdict::NotAssessable, vec!["no direct fit with more training sites than a three-point fit".into()]),
+    }
+}
+
+fn learning_gains_held_out(model: &ReportModel) -> (Verdict, Vec<String>) {
+    let mut evidence = Vec::new();
+    let mut all_lower = true;
+    let mut compared = 0;
+    for v in model.variants.iter().filter(|v| v.method == Method::Annealing) {
+        let Some(base) = v.base.as_deref().and_then(|b| model.variants.iter().find(|x| x.id == b)) else { continue };
+        if let (Some((mv, _)), Some((mb, _))) = (held_out_mean(model, &v.id), held_out_mean(model, &base.id)) {
+            compared += 1;
+            all_lower &= mv < mb;
+            evidence.push(format!("{} vs {}", held_out_text(model, v), held_out_text(model, base)));
+        }
+    }
+    let learned_significant = model.paired.as_ref().is_some_and(|p| {
+        p.rows.iter().any(|r| {
+            r.significant
+                && r.mean_diff_mm < 0.0
+                && model.variants.iter().any(|v| v.id == r.variant && matches!(v.method, Method::Annealing | Method::Clustering))
+        })
+    });
+    evidence.push(format!(
+        "an annealing or clustering row of Table II significantly lower than the row before it, paired and Holm-adjusted: {}",
+        if learned_significant { "yes" } else { "no" }
+    ));
+    if compared == 0 {
+        return (Verdict::NotAssessable, evidence);
+    }
+    (Verdict::from_bool(all_lower && learned_significant), evidence)
+}
+
+fn larger_patterns_held_out(model: &ReportModel) -> (Verdict, Vec<String>) {
+    let three = three_point_by_extent(model);
+    match (three.first(), three.last()) {
+        (Some(small), Some(large)) if pattern_extent(model, small) < pattern_extent(model, large) => lower_held_out(model, large, small),
+        _ => (Verdict::NotAssessable, vec!["fewer than two three-point patterns of different size".into()]),
+    }
+}
+
+fn max_error_held_out(model: &ReportModel) -> (Verdict, Vec<String>) {
+    let power = validation_section5(model).and_then(|s| s.power_at_paper_r.map(|p| (p, s.n)));
+    let mut evidence = vec!["Section V correlates the variants' errors with their success: held-out scoring does not apply".to_string()];
+    if let Some((p, n)) = power {
+        evidence.push(format!("with {n} points its test has power {} at the paper's r", fixed(p, 2)));
+    }
+    (Verdict::NotAssessable, evidence)
+}
 
 fn row<'a>(model: &'a ReportModel, variant: &str) -> Option<&'a Table2Row> {
     model.table2.iter().find(|r| r.variant == variant)
@@ -114,21 +284,7 @@ fn more_points(model: &ReportModel) -> Judgement {
     let rule = "mean error (Table II) of the direct fit (three-point, combinatorial or least-squares) with the most \
                 training sites is below that of the largest-pattern three-point fit"
         .to_string();
-    let direct = |v: &&VariantInfo| {
-        matches!(
-            v.method,
-            Method::ThreePoint | Method::Combinatorial | Method::LeastSquares
-        )
-    };
-    let most =
-        model
-            .variants
-            .iter()
-            .filter(direct)
-            .fold(None::<&VariantInfo>, |best, v| match best {
-                Some(b) if b.training_sites.len() >= v.training_sites.len() => Some(b),
-                _ => Some(v),
-            });
+    let most = direct_with_most_sites(model);
     let largest_three = three_point_by_extent(model).last().copied();
     match (most, largest_three) {
         (Some(most), Some(three)) if most.training_sites.len() > three.training_sites.len() => {
@@ -310,7 +466,8 @@ fn larger_patterns(model: &ReportModel) -> Judgement {
             Verdict::from_bool(l.mean_mm < s.mean_mm)
         }
     };
-    if let Some(table3) = &model.table3 {
+    if let Some(table3) = validation_rows(model) {
+        let source = if model.table3_inputs.is_empty() { "Table III" } else { "capture model's Table III" };
         let ps = |id: &str| {
             table3
                 .iter()
@@ -319,7 +476,7 @@ fn larger_patterns(model: &ReportModel) -> Judgement {
         };
         if let (Some(ps_large), Some(ps_small)) = (ps(&large.id), ps(&small.id)) {
             evidence.push(format!(
-                "application level (Table III): PS {} for {} vs {} for {}",
+                "application level ({source}): PS {} for {} vs {} for {}",
                 ps_large, large.label, ps_small, small.label
             ));
         }
@@ -333,7 +490,7 @@ fn max_error_indicator(model: &ReportModel, alpha: f64) -> Judgement {
         "Section V: |r| of success against max error exceeds |r| against mean error, and p (max) < {}",
         fixed(alpha, 3)
     );
-    let Some(s5) = &model.section5 else {
+    let Some(s5) = validation_section5(model) else {
         return (
             claim,
             rule,
@@ -347,23 +504,31 @@ fn max_error_indicator(model: &ReportModel, alpha: f64) -> Judgement {
         s5.r_mean_error,
         s5.p_mean_error,
     ) {
-        (Some(r_max), Some(p_max), Some(r_mean), p_mean) => (
-            claim,
-            rule,
-            vec![
-                format!(
-                    "max error: r = {}, p {}",
-                    fixed(r_max, 3),
-                    p_equals(Some(p_max))
-                ),
-                format!(
-                    "mean error: r = {}, p {}",
-                    fixed(r_mean, 3),
-                    p_equals(p_mean)
-                ),
-            ],
-            Verdict::from_bool(r_max.abs() > r_mean.abs() && p_max < alpha),
-        ),
+        (Some(r_max), Some(p_max), Some(r_mean), p_mean) => {
+            let mut evidence = vec![
+                format!("max error: r = {}, p {}", fixed(r_max, 3), p_equals(Some(p_max))),
+                format!("mean error: r = {}, p {}", fixed(r_mean, 3), p_equals(p_mean)),
+            ];
+            if !model.table3_inputs.is_empty() {
+                evidence.push("on the capture model's own outcomes (the dataset's outcomes come from the paper's counts)".into());
+            }
+            let holds = r_max.abs() > r_mean.abs() && p_max < alpha;
+            // A test too weak to find the paper's effect cannot count against the claim.
+            let weak = s5.power_at_paper_r.filter(|p| *p < crate::tables::section5::DECISIVE_POWER);
+            let verdict = match weak {
+                Some(power) if !holds => {
+                    evidence.push(format!(
+                        "not assessable: with {} points the test's power at the paper's r is {} (below {})",
+                        s5.n,
+                        fixed(power, 2),
+                        fixed(crate::tables::section5::DECISIVE_POWER, 1)
+                    ));
+                    Verdict::NotAssessable
+                }
+                _ => Verdict::from_bool(holds),
+            };
+            (claim, rule, evidence, verdict)
+        }
         _ => (
             claim,
             rule,

@@ -154,6 +154,13 @@ impl ReportModel {
             }),
             published: Some(published.clone()),
             paper_check: Some(crate::tables::paper_check(&published).unwrap()),
+            table3_inputs: Vec::new(),
+            table3_model: None,
+            section5_model: None,
+            agreement: None,
+            uncertainty: None,
+            paired: None,
+            heldout: None,
         }
     }
 }
@@ -207,6 +214,7 @@ fn example_variant(sketch: &VariantSketch) -> VariantInfo {
         matrix: (!clustering).then_some(matrix),
         translation_mm: (!clustering).then_some(translation),
         rpy_rad: (!clustering).then_some([0.0, 0.0, angle]),
+        from_least_squares_mm: (method == Method::Annealing).then_some(0.018),
         notes,
     }
 }

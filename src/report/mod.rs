@@ -5,6 +5,7 @@
 mod conclusions;
 mod error;
 mod error_summary;
+mod evidence;
 #[cfg(test)]
 mod example;
 mod figures;

@@ -6,6 +6,10 @@
 use serde::{Deserialize, Serialize};
 
 use crate::registration::{Method, ScoredSeating};
+use crate::tables::agreement::Agreement;
+use crate::tables::heldout::Heldout;
+use crate::tables::paired::Paired;
+use crate::tables::uncertainty::Uncertainty;
 use crate::tables::{PaperCheck, Published, Section5, Table1Row, Table2Row, Table3Row};
 
 /// Everything one report shows (SPEC §7).
@@ -31,6 +35,24 @@ pub struct ReportModel {
     pub published: Option<Published>,
     /// The paper's numbers recomputed from themselves; shown with `published`.
     pub paper_check: Option<PaperCheck>,
+    /// Table III fields that came from the paper rather than from the run.
+    #[serde(default)]
+    pub table3_inputs: Vec<String>,
+    /// Table III and Section V on the capture model's own outcomes (simulated datasets
+    /// whose outcomes were reconstructed).
+    #[serde(default)]
+    pub table3_model: Option<Vec<Table3Row>>,
+    #[serde(default)]
+    pub section5_model: Option<Section5>,
+    /// This run against the paper, when the paper's numbers are given.
+    #[serde(default)]
+    pub agreement: Option<Agreement>,
+    #[serde(default)]
+    pub uncertainty: Option<Uncertainty>,
+    #[serde(default)]
+    pub paired: Option<Paired>,
+    #[serde(default)]
+    pub heldout: Option<Heldout>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -91,6 +113,10 @@ pub struct VariantInfo {
     pub rpy_rad: Option<[f64; 3]>,
     /// Free text lines: skipped triples, orthogonality defect, annealing costs, ...
     pub notes: Vec<String>,
+    /// An annealing variant's distance from the least-squares fit of the same seatings
+    /// (translation at their centroid, mm).
+    #[serde(default)]
+    pub from_least_squares_mm: Option<f64>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

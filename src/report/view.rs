@@ -26,6 +26,7 @@ pub struct ReportView {
     pub table3: Option<Table>,
     pub section5: Option<Table>,
     pub checks: Option<Table>,
+    pub evidence: super::evidence::EvidenceView,
 }
 
 #[derive(Debug, Serialize)]
@@ -84,7 +85,7 @@ pub struct KernelCard {
     pub matrix: Vec<Vec<String>>,
 }
 
-fn header(text: &str) -> Header {
+pub(super) fn header(text: &str) -> Header {
     Header {
         text: text.to_string(),
         title: None,
@@ -92,7 +93,7 @@ fn header(text: &str) -> Header {
     }
 }
 
-fn header_titled(text: &str, title: &str) -> Header {
+pub(super) fn header_titled(text: &str, title: &str) -> Header {
     Header {
         text: text.to_string(),
         title: Some(title.to_string()),
@@ -101,7 +102,7 @@ fn header_titled(text: &str, title: &str) -> Header {
 }
 
 /// Marks the headers over columns whose first row holds numbers.
-fn align_headers(mut table: Table) -> Table {
+pub(super) fn align_headers(mut table: Table) -> Table {
     if let Some(first) = table.rows.first() {
         for (header, cell) in table.headers.iter_mut().zip(first) {
             header.numeric = cell.numeric;
@@ -110,14 +111,14 @@ fn align_headers(mut table: Table) -> Table {
     table
 }
 
-fn text_cell(text: impl Into<String>) -> Cell {
+pub(super) fn text_cell(text: impl Into<String>) -> Cell {
     Cell {
         text: text.into(),
         ..Cell::default()
     }
 }
 
-fn number_cell(text: String, star: bool) -> Cell {
+pub(super) fn number_cell(text: String, star: bool) -> Cell {
     Cell {
         text,
         star,
@@ -179,7 +180,7 @@ fn paper(text: String, star: bool, ours: Option<f64>, theirs: Option<f64>) -> Op
 
 /// The paper's number in row `at` of `values` (with its star from `stars`, if the column
 /// has one), shown beside `ours`.
-fn paper_number(
+pub(super) fn paper_number(
     values: &[f64],
     stars: Option<&[bool]>,
     at: usize,
@@ -211,7 +212,7 @@ fn triple(v: &[f64; 3], decimals: usize) -> String {
     )
 }
 
-fn label_of(model: &ReportModel, id: &str) -> String {
+pub(super) fn label_of(model: &ReportModel, id: &str) -> String {
     model
         .variants
         .iter()
@@ -287,7 +288,7 @@ pub fn build(model: &ReportModel) -> ReportView {
         table3: model
             .table3
             .as_ref()
-            .map(|rows| align_headers(table3(rows, published))),
+            .map(|rows| align_headers(table3(rows, published, &model.table3_inputs))),
         section5: model
             .section5
             .as_ref()
@@ -295,6 +296,7 @@ pub fn build(model: &ReportModel) -> ReportView {
         checks: paper_check
             .filter(|c| !c.checks.is_empty())
             .map(|c| align_headers(checks_table(c))),
+        evidence: super::evidence::build(model),
     }
 }
 
@@ -603,7 +605,16 @@ fn error_summary_table(model: &ReportModel) -> Table {
     }
 }
 
-fn table3(rows: &[Table3Row], published: Option<&Published>) -> Table {
+/// Table III; cells of the fields in `inputs` came from the paper and are marked so.
+pub(super) fn table3(rows: &[Table3Row], published: Option<&Published>, inputs: &[String]) -> Table {
+    let is_input = |field: &str| inputs.iter().any(|f| f == field);
+    let mark = |mut cell: Cell, field: &str| {
+        if is_input(field) {
+            cell.class = Some("input");
+            cell.title = Some("input: taken from the paper's counts, not computed by this run".into());
+        }
+        cell
+    };
     let mut notes = Footnotes::default();
     let table_rows = rows
         .iter()
@@ -644,15 +655,18 @@ fn table3(rows: &[Table3Row], published: Option<&Published>) -> Table {
             vec![
                 text_cell(row.label.clone()),
                 number_cell(row.trials.to_string(), false),
-                number_cell(row.successes.to_string(), false),
+                mark(number_cell(row.successes.to_string(), false), "successes"),
                 mean,
                 max,
-                ps,
-                conover,
+                mark(ps, "ps"),
+                mark(conover, "conover_p"),
             ]
         })
         .collect();
     let mut notes = notes.notes();
+    if !inputs.is_empty() {
+        notes.insert(0, "Shaded cells are inputs: they come from the paper's counts, not from this run.".into());
+    }
     if let Some(p) = published {
         let labels: Vec<&str> = rows.iter().map(|r| r.label.as_str()).collect();
         notes.extend(unmatched_note(
@@ -682,7 +696,7 @@ fn table3(rows: &[Table3Row], published: Option<&Published>) -> Table {
     }
 }
 
-fn section5(s5: &Section5, published: Option<&Published>, alpha: f64) -> Table {
+pub(super) fn section5(s5: &Section5, published: Option<&Published>, alpha: f64) -> Table {
     let mut notes = Footnotes::default();
     let theirs = published.map(|p| &p.section5);
     let reason = s5.reason.as_deref();
@@ -746,7 +760,7 @@ fn checks_table(check: &PaperCheck) -> Table {
         headers: vec![
             header("Check"),
             header("Paper"),
-            header("Reproduced"),
+            header("Implied by its counts"),
             header("Matches"),
         ],
         rows,

@@ -67,6 +67,7 @@ pub(crate) fn model(plan: &ReportInput, inputs: &[&Artifact]) -> Result<m::Repor
             translation_mm: f.pose.as_ref().map(|p| p.translation_mm),
             rpy_rad: f.pose.as_ref().map(|p| p.rpy_rad),
             notes: notes(f),
+            from_least_squares_mm: f.annealing.as_ref().map(|a| a.from_least_squares_translation_mm),
         })
         .collect();
     let published = plan.published.clone();
@@ -89,6 +90,13 @@ pub(crate) fn model(plan: &ReportInput, inputs: &[&Artifact]) -> Result<m::Repor
         section5: section5.cloned(),
         published,
         paper_check: check.cloned(),
+        table3_inputs: table3.map(|t| t.inputs.clone()).unwrap_or_default(),
+        table3_model: table3_model.map(|t| t.rows.clone()),
+        section5_model: section5_model.cloned(),
+        agreement: agreement.cloned(),
+        uncertainty: uncertainty.cloned(),
+        paired: paired.cloned(),
+        heldout: heldout.cloned(),
     })
 }
 

@@ -9,6 +9,7 @@ mod error_range;
 mod layout;
 mod ps_error;
 mod style;
+mod sureness;
 
 use serde::Serialize;
 
@@ -32,6 +33,8 @@ pub struct FigureSet {
     pub error_range: Option<Figure>,
     pub error_map: Option<Figure>,
     pub ps_error: Option<Figure>,
+    pub forest: Option<Figure>,
+    pub heldout: Option<Figure>,
 }
 
 impl FigureSet {
@@ -44,6 +47,8 @@ impl FigureSet {
         all.extend(self.error_range);
         all.extend(self.error_map);
         all.extend(self.ps_error);
+        all.extend(self.forest);
+        all.extend(self.heldout);
         all
     }
 }
@@ -150,6 +155,24 @@ pub fn render_figures(model: &ReportModel) -> Result<FigureSet, ReportError> {
              maximum (triangles) translation error; numbers name the variants as in the legend."
                 .to_string(),
             ps_error::draw(model, rows),
+        )?);
+    }
+    if model.uncertainty.as_ref().is_some_and(|u| !u.rows.is_empty()) {
+        set.forest = Some(figure(
+            "uncertainty-forest.svg",
+            "Mean translation error per variant with its site-bootstrap interval (thick) and the interval that treats every \
+             seating as independent (thin, below); a cross marks the paper's mean."
+                .to_string(),
+            sureness::forest(model),
+        )?);
+    }
+    if model.heldout.as_ref().is_some_and(|h| !h.rows.is_empty()) {
+        set.heldout = Some(figure(
+            "heldout.svg",
+            "Mean translation error per variant in-sample (every scored seating, as Table II) and held out (each training site \
+             scored by a refit without it; the sites not trained on where the method cannot refit)."
+                .to_string(),
+            sureness::heldout(model),
         )?);
     }
     Ok(set)
