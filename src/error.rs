@@ -1,5 +1,6 @@
-//! The errors a command can end with, and the exit code each maps to (SPEC §8):
-//! 2 for bad input, 1 for failures of the machine.
+//! The errors a command can end with, and the exit code each maps to (README, Usage): 2 for
+//! bad input (and for `run --no-wait` when another run holds the lock), 1 for failures of
+//! the machine, 130/143 when SIGINT/SIGTERM stopped the run.
 
 use crate::data::DataError;
 use crate::experiment::ExperimentError;
@@ -37,6 +38,9 @@ pub enum Error {
 
 impl Error {
     pub fn exit_code(&self) -> i32 {
+        if let Error::Pipeline(e) = self {
+            return e.exit_code();
+        }
         let input = match self {
             Error::Data(e) => e.is_input_error(),
             Error::Experiment(e) => e.is_input_error(),

@@ -32,6 +32,10 @@ enum Command {
         /// Also print the report to report.pdf with headless Chromium.
         #[arg(long)]
         pdf: bool,
+        /// If another run of this experiment is in progress, exit with code 2 at once
+        /// instead of waiting for it.
+        #[arg(long)]
+        no_wait: bool,
     },
     /// Validate an experiment file and its dataset; print the resolved plan.
     Check { experiment: PathBuf },
@@ -57,6 +61,12 @@ enum DagFormat {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    // Only the commands that write: Ctrl-C then stops cleanly and keeps the previous output.
+    if matches!(cli.command, Command::Run { .. } | Command::Simulate { .. })
+        && let Err(e) = regpipe::pipeline::interrupt::install()
+    {
+        eprintln!("warning: cannot handle Ctrl-C cleanly: {e}");
+    }
     let result = match &cli.command {
         Command::Check { experiment } => regpipe::commands::check(experiment),
         Command::Dag { experiment, format } => regpipe::commands::dag(
@@ -66,9 +76,17 @@ fn main() -> ExitCode {
                 DagFormat::Dot => regpipe::commands::DagFormat::Dot,
             },
         ),
-        Command::Run { experiment, force, out, pdf } => regpipe::commands::run(
+        Command::Run { experiment, force, out, pdf, no_wait } => regpipe::commands::run(
             experiment,
-            &regpipe::study::RunOptions { force: *force, out: out.clone(), pdf: *pdf, jobs: cli.jobs, quiet: cli.quiet, lock_wait: None },
+            &regpipe::study::RunOptions {
+                force: *force,
+                out: out.clone(),
+                pdf: *pdf,
+                jobs: cli.jobs,
+                quiet: cli.quiet,
+                no_wait: *no_wait,
+                lock_wait: None,
+            },
         ),
         Command::Simulate { testbed, out } => regpipe::study::simulate::simulate(testbed, out),
     };
@@ -80,8 +98,14 @@ fn main() -> ExitCode {
             ExitCode::SUCCESS
         }
         Err(e) => {
+            // Whatever failed after a signal (a write refused, Chromium killed with us), the
+            // cause is the signal: one line, and the shell's code for it.
+            let e = match regpipe::pipeline::interrupt::check() {
+                Err(interrupted) => regpipe::error::Error::Pipeline(interrupted),
+                Ok(()) => e,
+            };
             eprintln!("error: {e}");
-            ExitCode::from(e.exit_code() as u8)
+            ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(1))
         }
     }
 }

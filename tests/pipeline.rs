@@ -59,12 +59,8 @@ fn a_second_run_recomputes_nothing_and_gives_the_same_results() {
     let out = run_ok(dir.path(), &[]);
     assert!(out.stdout.contains("(0 ran, 15 cached)"), "{}", out.stdout);
     assert!(ran(&report(dir.path())).is_empty());
-    // Everything but the manifest's statuses is identical.
-    for ((name, a), (_, b)) in first.iter().zip(common::tree(&report(dir.path())).iter()) {
-        if name != "manifest.json" {
-            assert!(a == b, "{name} changed on a cached run");
-        }
-    }
+    // Byte-identical, the manifest included.
+    assert!(first == common::tree(&report(dir.path())), "the report changed on a cached run");
 }
 
 #[test]

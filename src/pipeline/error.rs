@@ -7,8 +7,13 @@ pub enum PipelineError {
     #[error("{}: {action}: {source}", path.display())]
     Io { path: PathBuf, action: &'static str, source: std::io::Error },
 
-    #[error("another regpipe run holds {} (pid {pid}); waited {waited_s} s — try again when it has finished", path.display())]
-    Locked { path: PathBuf, pid: String, waited_s: u64 },
+    /// With `--no-wait` (or after the longest wait asked for), another run holds the lock.
+    #[error("another regpipe run of this experiment is in progress ({holder}; lock {}); try again when it has finished", path.display())]
+    Locked { path: PathBuf, holder: String },
+
+    /// SIGINT or SIGTERM asked the run to stop; nothing was moved into place.
+    #[error("interrupted by {signal}: stopped before the report was replaced, the previous one is unchanged")]
+    Interrupted { signal: &'static str, code: i32 },
 
     #[error("cannot serialise the output of node {node}: {message}")]
     Serialise { node: String, message: String },
@@ -21,6 +26,17 @@ pub enum PipelineError {
 }
 
 impl PipelineError {
+    /// The exit code this failure ends the process with: 130 or 143 after a signal, 2 when
+    /// another run holds the lock and the user asked not to wait, 1 for the machine's
+    /// failures.
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            PipelineError::Interrupted { code, .. } => *code,
+            PipelineError::Locked { .. } => 2,
+            _ => 1,
+        }
+    }
+
     pub fn io(path: impl Into<PathBuf>, action: &'static str) -> impl FnOnce(std::io::Error) -> PipelineError {
         let path = path.into();
         move |source| PipelineError::Io { path, action, source }

@@ -46,6 +46,8 @@ where
         let done: Vec<Result<Outcome<T>, E>> = level
             .par_iter()
             .map(|&i| {
+                // After SIGINT/SIGTERM no new node starts; running ones finish.
+                super::interrupt::check()?;
                 let node = &dag.nodes[i];
                 let key = &dag.keys[i];
                 let mut recovered = None;

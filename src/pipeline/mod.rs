@@ -5,6 +5,7 @@ pub mod dag;
 pub mod error;
 pub mod executor;
 pub mod hash;
+pub mod interrupt;
 pub mod lock;
 pub mod progress;
 pub mod staging;

@@ -1,11 +1,12 @@
-//! `manifest.json`: what a report was made from. No clock times, no absolute paths, so
-//! the same inputs give the same bytes on any machine.
+//! `manifest.json`: what a report was made from. A function of the inputs alone: no clock
+//! times, no absolute paths, nothing about which nodes ran or came from the cache (that is
+//! in `.regpipe-cache/<id>/last-run.json`), so the same inputs give the same bytes on any
+//! machine, cold or cached, forced or not, whatever the thread count.
 
 use serde::Serialize;
 
 use crate::experiment::Plan;
 use crate::pipeline::dag::Dag;
-use crate::pipeline::executor::Status;
 use crate::pipeline::hash::VERSION;
 
 #[derive(Serialize)]
@@ -40,10 +41,9 @@ pub struct NodeEntry {
     pub id: String,
     pub key: String,
     pub deps: Vec<String>,
-    pub status: Status,
 }
 
-pub fn manifest<K>(plan: &Plan, dag: &Dag<K>, statuses: &[Status]) -> Manifest {
+pub fn manifest<K>(plan: &Plan, dag: &Dag<K>) -> Manifest {
     let mut inputs: Vec<InputEntry> = plan
         .dataset
         .files
@@ -80,8 +80,7 @@ pub fn manifest<K>(plan: &Plan, dag: &Dag<K>, statuses: &[Status]) -> Manifest {
             .nodes
             .iter()
             .zip(&dag.keys)
-            .zip(statuses)
-            .map(|((n, key), status)| NodeEntry { id: n.id.clone(), key: key.clone(), deps: n.deps.clone(), status: status.clone() })
+            .map(|(n, key)| NodeEntry { id: n.id.clone(), key: key.clone(), deps: n.deps.clone() })
             .collect(),
     }
 }

@@ -11,7 +11,9 @@ use crate::error::Error;
 use crate::experiment::{ReportFormat, load_plan};
 use crate::pipeline::cache::Cache;
 use crate::pipeline::executor::{Status, execute};
-use crate::pipeline::lock::RunLock;
+use crate::pipeline::hash::VERSION;
+use crate::pipeline::interrupt;
+use crate::pipeline::lock::{RunLock, Wait};
 use crate::pipeline::progress::Progress;
 use crate::pipeline::staging::StagedDir;
 
@@ -23,7 +25,9 @@ pub struct RunOptions {
     pub pdf: bool,
     pub jobs: Option<usize>,
     pub quiet: bool,
-    /// How long to wait for another run of the same experiment.
+    /// Fail at once (exit 2) if another run of the same experiment holds the lock.
+    pub no_wait: bool,
+    /// Otherwise, how long to wait for it (`None`: until it has finished).
     pub lock_wait: Option<Duration>,
 }
 
@@ -73,8 +77,9 @@ pub fn run(experiment: &Path, options: &RunOptions) -> Result<RunSummary, Error>
     }
     let out_dir = options.out.clone().unwrap_or_else(|| PathBuf::from("reports").join(&plan.id));
     let cache = Cache::new(cache_dir(&plan));
-    let _lock = RunLock::acquire(&cache.dir().join("run.lock"), options.lock_wait.unwrap_or(Duration::from_secs(120)), |pid| {
-        eprintln!("waiting for another regpipe run of {} (pid {pid}) to finish...", plan.id);
+    let wait = if options.no_wait { Wait::No } else { Wait::Up(options.lock_wait) };
+    let _lock = RunLock::acquire(&cache.dir().join("run.lock"), wait, |holder| {
+        eprintln!("waiting for another regpipe run of {} ({holder}) to finish...", plan.id);
     })?;
 
     let dag = graph::build(&plan)?;
@@ -84,6 +89,7 @@ pub fn run(experiment: &Path, options: &RunOptions) -> Result<RunSummary, Error>
         .num_threads(options.jobs.unwrap_or(0))
         .build()
         .map_err(|e| Error::Unavailable(format!("cannot start worker threads: {e}")))?;
+    let threads = pool.current_num_threads();
     let results = pool.install(|| {
         execute(
             &dag,
@@ -107,11 +113,14 @@ pub fn run(experiment: &Path, options: &RunOptions) -> Result<RunSummary, Error>
     let artifacts: Vec<&Artifact> = results.iter().map(|o| &o.value).collect();
     outputs::write_all(&staged, &artifacts)?;
     let statuses: Vec<Status> = results.iter().map(|o| o.status.clone()).collect();
-    let manifest_json = serde_json::to_vec_pretty(&manifest::manifest(&plan, &dag, &statuses))
+    let manifest_json = serde_json::to_vec_pretty(&manifest::manifest(&plan, &dag))
         .map_err(|e| Error::Pipeline(crate::pipeline::PipelineError::Serialise { node: "manifest".into(), message: e.to_string() }))?;
     staged.write("manifest.json", &[manifest_json, b"\n".to_vec()].concat())?;
     if want_pdf {
-        crate::report::print_pdf(&staged.path().join("index.html"), &staged.path().join("report.pdf"))?;
+        let printed = crate::report::print_pdf(&staged.path().join("index.html"), &staged.path().join("report.pdf"));
+        // Ctrl-C reaches Chromium too: report the interrupt, not Chromium's death.
+        interrupt::check()?;
+        printed?;
     }
     staged.commit()?;
 
@@ -121,8 +130,7 @@ pub fn run(experiment: &Path, options: &RunOptions) -> Result<RunSummary, Error>
     });
     let mut slowest = timings.into_inner().unwrap_or_default();
     slowest.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
-    write_timings(cache.dir(), &slowest);
-    Ok(RunSummary {
+    let summary = RunSummary {
         experiment: plan.id.clone(),
         out_dir,
         nodes: dag.nodes.len(),
@@ -132,12 +140,63 @@ pub fn run(experiment: &Path, options: &RunOptions) -> Result<RunSummary, Error>
         elapsed: start.elapsed(),
         slowest,
         paper_check_ok,
-    })
+    };
+    let ids: Vec<&str> = dag.nodes.iter().map(|n| n.id.as_str()).collect();
+    write_last_run(cache.dir(), &LastRun::new(&summary, &ids, &statuses, options.force, threads));
+    Ok(summary)
 }
 
-/// Per-node compute times of the last run, beside the cache (never in the report, which
-/// must not depend on the clock).
-fn write_timings(dir: &Path, timings: &[(String, Duration)]) {
-    let text: String = timings.iter().map(|(id, d)| format!("{:>10.3} ms  {id}\n", d.as_secs_f64() * 1e3)).collect();
-    let _ = std::fs::write(dir.join("last-run-timings.txt"), text);
+/// `.regpipe-cache/<id>/last-run.json`: what the last run did and how long it took. Kept
+/// beside the cache, never in the report, which must depend on the inputs alone.
+#[derive(Debug, serde::Serialize, serde::Deserialize)]
+pub struct LastRun {
+    pub regpipe: String,
+    pub experiment: String,
+    pub force: bool,
+    pub threads: usize,
+    pub elapsed_ms: f64,
+    pub nodes: Vec<LastRunNode>,
+}
+
+#[derive(Debug, serde::Serialize, serde::Deserialize)]
+pub struct LastRunNode {
+    pub id: String,
+    /// `ran` or `cached`.
+    pub status: String,
+    /// Compute time; `None` for a node loaded from the cache.
+    pub compute_ms: Option<f64>,
+    /// Why a cache entry was refused and the node recomputed.
+    pub recovered: Option<String>,
+}
+
+impl LastRun {
+    fn new(summary: &RunSummary, ids: &[&str], statuses: &[Status], force: bool, threads: usize) -> LastRun {
+        let ms = |d: &Duration| d.as_secs_f64() * 1e3;
+        let nodes = ids
+            .iter()
+            .zip(statuses)
+            .map(|(id, status)| LastRunNode {
+                id: id.to_string(),
+                status: match status {
+                    Status::Ran => "ran",
+                    Status::Cached => "cached",
+                }
+                .into(),
+                compute_ms: summary.slowest.iter().find(|(n, _)| n == id).map(|(_, d)| ms(d)),
+                recovered: summary.recovered.iter().find(|(n, _)| n == id).map(|(_, r)| r.clone()),
+            })
+            .collect();
+        LastRun { regpipe: VERSION.to_string(), experiment: summary.experiment.clone(), force, threads, elapsed_ms: ms(&summary.elapsed), nodes }
+    }
+}
+
+/// Best effort (the report is already in place): written aside and renamed, so a reader
+/// never sees half a file.
+fn write_last_run(dir: &Path, last: &LastRun) {
+    let Ok(mut bytes) = serde_json::to_vec_pretty(last) else { return };
+    bytes.push(b'\n');
+    let tmp = dir.join(format!(".last-run.json.{}", std::process::id()));
+    if std::fs::write(&tmp, &bytes).is_ok() && std::fs::rename(&tmp, dir.join("last-run.json")).is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
 }

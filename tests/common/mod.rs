@@ -89,11 +89,14 @@ pub fn assert_same_tree(a: &Path, b: &Path) {
     }
 }
 
-/// The manifest's node statuses: (node id, "ran" | "cached").
+/// The last run's node statuses, from `.regpipe-cache/<id>/last-run.json` of the report at
+/// its default place `<dir>/reports/<id>`: (node id, "ran" | "cached").
 pub fn node_statuses(report: &Path) -> Vec<(String, String)> {
-    let text = std::fs::read_to_string(report.join("manifest.json")).unwrap();
-    let manifest: serde_json::Value = serde_json::from_str(&text).unwrap();
-    manifest["nodes"]
+    let id = report.file_name().unwrap();
+    let dir = report.parent().unwrap().parent().unwrap();
+    let text = std::fs::read_to_string(dir.join(".regpipe-cache").join(id).join("last-run.json")).unwrap();
+    let last_run: serde_json::Value = serde_json::from_str(&text).unwrap();
+    last_run["nodes"]
         .as_array()
         .unwrap()
         .iter()
