@@ -17,6 +17,12 @@ pub enum DataError {
     #[error("{}: not a readable CSV table: {message}", file.display())]
     Csv { file: PathBuf, message: String },
 
+    #[error("{}: line {line}, column {column}: not valid UTF-8 text (expected UTF-8; re-save the file as UTF-8)", file.display())]
+    InvalidUtf8 { file: PathBuf, line: usize, column: usize },
+
+    #[error("{}: line 1 (header): column `{column}` appears more than once (expected each column once)", file.display())]
+    DuplicateColumn { file: PathBuf, column: String },
+
     #[error("{}: line 1 (header): missing column `{column}` (expected columns: {expected})", file.display())]
     MissingColumn { file: PathBuf, column: String, expected: String },
 

@@ -13,3 +13,4 @@ mod unique;
 
 pub use dataset::{Dataset, InputFile, sha256_hex};
 pub use error::DataError;
+pub use table::{InvalidUtf8At, decode_utf8};

@@ -30,7 +30,7 @@ pub fn parse_peg_trials(
     let mut keys = UniqueKeys::new(file, "trial (variant, site, rotation_deg, rep)");
     let mut trials = Vec::with_capacity(table.rows());
     for row in 0..table.rows() {
-        let line = TextTable::line(row);
+        let line = table.line(row);
         let variant = table.id("variant", row)?;
         let site = table.site_ref("site", row, &site_ids)?;
         let rotation_deg = table.finite("rotation_deg", row)?;

@@ -35,7 +35,7 @@ pub fn parse_seatings(
     let mut keys = UniqueKeys::new(file, "seating (phase, site, rep)");
     let mut seatings = Vec::with_capacity(table.rows());
     for row in 0..table.rows() {
-        let line = TextTable::line(row);
+        let line = table.line(row);
         let phase = table.id("phase", row)?;
         let site = table.site_ref("site", row, &site_ids)?;
         let rep = table.positive_int("rep", row)?;

@@ -23,7 +23,7 @@ pub fn parse_sites(file: &Path, bytes: &[u8], warnings: &mut Vec<String>) -> Res
     for row in 0..table.rows() {
         let id = table.id("site", row)?;
         let position = Vector3::new(table.finite("x_mm", row)?, table.finite("y_mm", row)?, table.finite("z_mm", row)?);
-        keys.insert(id.clone(), TextTable::line(row))?;
+        keys.insert(id.clone(), table.line(row))?;
         sites.push(Site { id, position });
     }
     Ok(sites)

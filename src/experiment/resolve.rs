@@ -45,12 +45,15 @@ pub fn load_plan_with(path: &Path, options: &PlanOptions) -> Result<Plan, Experi
         }
         Err(source) => return Err(ExperimentError::Io { path: path.to_path_buf(), source }),
     };
-    let text = String::from_utf8(bytes).map_err(|_| ExperimentError::Toml {
-        file: path.to_path_buf(),
-        line: 1,
-        column: 1,
-        message: "the file is not valid UTF-8".into(),
-    })?;
+    // A byte-order mark is dropped; spans below are in the text without it.
+    let text = crate::data::decode_utf8(&bytes)
+        .map_err(|at| ExperimentError::Toml {
+            file: path.to_path_buf(),
+            line: at.line,
+            column: at.column,
+            message: "not valid UTF-8 text (expected UTF-8; re-save the file as UTF-8)".into(),
+        })?
+        .to_string();
     let file: ExperimentFile = toml::from_str(&text).map_err(|e| {
         let (line, column, message) = toml_error_location(&text, &e);
         ExperimentError::Toml { file: path.to_path_buf(), line, column, message }
