@@ -100,10 +100,7 @@ fn main() -> ExitCode {
         Err(e) => {
             // Whatever failed after a signal (a write refused, Chromium killed with us), the
             // cause is the signal: one line, and the shell's code for it.
-            let e = match regpipe::pipeline::interrupt::check() {
-                Err(interrupted) => regpipe::error::Error::Pipeline(interrupted),
-                Ok(()) => e,
-            };
+            regpipe::pipeline::interrupt::exit_interrupted();
             eprintln!("error: {e}");
             ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(1))
         }

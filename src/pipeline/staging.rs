@@ -27,6 +27,8 @@ pub struct StagedDir {
     lock_path: PathBuf,
     /// Held from `begin` to drop: tells other writers this staging folder is live.
     _lock: File,
+    /// Dropped after the folder is removed: a signal then ends the process.
+    _interrupt: interrupt::StagingGuard,
 }
 
 fn name_of(dir: &Path) -> String {
@@ -46,7 +48,7 @@ impl StagedDir {
     /// the same folder, restores a report that a killed run left moved aside, and removes
     /// the staging folders of dead runs.
     pub fn begin(final_dir: &Path) -> Result<StagedDir, PipelineError> {
-        interrupt::check()?;
+        let guard = interrupt::StagingGuard::enter()?;
         let parent = parent_of(final_dir);
         std::fs::create_dir_all(parent).map_err(PipelineError::io(parent, "create the output folder"))?;
         let tmp_dir = sibling(final_dir, "tmp");
@@ -66,7 +68,7 @@ impl StagedDir {
         })?;
         recover(parent, final_dir)?;
         std::fs::create_dir_all(&tmp_dir).map_err(PipelineError::io(&tmp_dir, "create the staging folder"))?;
-        Ok(StagedDir { final_dir: final_dir.to_path_buf(), tmp_dir, committed: false, lock_path, _lock: lock })
+        Ok(StagedDir { final_dir: final_dir.to_path_buf(), tmp_dir, committed: false, lock_path, _lock: lock, _interrupt: guard })
     }
 
     pub fn path(&self) -> &Path {
@@ -86,6 +88,7 @@ impl StagedDir {
     /// Replaces `final_dir` by the staged folder. Everything staged is flushed to disk first,
     /// so a power cut after the swap cannot leave a report of empty files.
     pub fn commit(mut self) -> Result<(), PipelineError> {
+        hook::point("commit");
         interrupt::check()?;
         sync_tree(&self.tmp_dir)?;
         let parent = parent_of(&self.final_dir).to_path_buf();
@@ -264,16 +267,24 @@ fn sync_dir(dir: &Path) -> Result<(), PipelineError> {
 /// builds compile these to nothing.
 ///
 /// - `REGPIPE_TEST_KILL_AT=<point>` sends SIGKILL to this process at that point of the swap:
-///   `before-swap`, `after-aside` (fallback only) or `after-swap`.
+///   `commit` (its start), `before-swap`, `after-aside` (fallback only) or `after-swap`.
+/// - `REGPIPE_TEST_PAUSE_AT=<point>` waits there until a signal asks the run to stop (at
+///   most a minute); `REGPIPE_TEST_STALL_AT=<point>` waits a minute whatever happens.
 /// - `REGPIPE_TEST_NO_EXCHANGE=1` takes the fallback swap even where the exchange works.
 mod hook {
     #[cfg(all(debug_assertions, unix))]
     pub fn point(name: &str) {
-        if std::env::var("REGPIPE_TEST_KILL_AT").is_ok_and(|v| v == name) {
+        let at = |var: &str| std::env::var(var).is_ok_and(|v| v == name);
+        if at("REGPIPE_TEST_KILL_AT") {
             // SAFETY: kill(2) on our own pid with a constant signal has no memory effects.
             unsafe {
                 libc::kill(libc::getpid(), libc::SIGKILL);
             }
+        }
+        let (pause, stall) = (at("REGPIPE_TEST_PAUSE_AT"), at("REGPIPE_TEST_STALL_AT"));
+        let start = std::time::Instant::now();
+        while (pause || stall) && start.elapsed() < std::time::Duration::from_secs(60) && !(pause && super::interrupt::requested().is_some()) {
+            std::thread::sleep(std::time::Duration::from_millis(10));
         }
     }
 
