@@ -47,7 +47,8 @@ impl Error {
             // Degenerate training data (coincident or collinear sites...) is bad input.
             Error::Registration(_) | Error::Tables(_) => true,
             Error::Simulate(e) => match e {
-                SimulateError::Read { source, .. } => source.kind() == std::io::ErrorKind::NotFound,
+                // A missing file, or one that is not UTF-8 text, is the input's fault.
+                SimulateError::Read { source, .. } => matches!(source.kind(), std::io::ErrorKind::NotFound | std::io::ErrorKind::InvalidData),
                 SimulateError::Write { .. } => false,
                 _ => true,
             },

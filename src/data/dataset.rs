@@ -38,6 +38,7 @@ fn read_required(path: &Path) -> Result<Vec<u8>, DataError> {
     match std::fs::read(path) {
         Ok(bytes) => Ok(bytes),
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => Err(DataError::MissingFile { path: path.to_path_buf() }),
+        Err(e) if e.kind() == std::io::ErrorKind::IsADirectory || path.is_dir() => Err(DataError::NotAFile { path: path.to_path_buf() }),
         Err(source) => Err(DataError::Io { path: path.to_path_buf(), source }),
     }
 }

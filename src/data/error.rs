@@ -11,6 +11,9 @@ pub enum DataError {
     #[error("{}: required file not found", path.display())]
     MissingFile { path: PathBuf },
 
+    #[error("{}: is a folder (expected a file)", path.display())]
+    NotAFile { path: PathBuf },
+
     #[error("{}: cannot read: {source}", path.display())]
     Io { path: PathBuf, source: std::io::Error },
 
