@@ -55,7 +55,13 @@ fn evaluations() -> Vec<String> {
     ALL_VARIANTS.iter().map(|v| format!("evaluate/{v}")).collect()
 }
 
-const TABLES: [&str; 5] = ["table1", "table2", "table3", "section5", "report"];
+/// Every node downstream of all evaluations.
+const TABLES: [&str; 11] =
+    ["table1", "table2", "table3", "section5", "table3-model", "section5-model", "agreement", "uncertainty", "paired", "heldout", "report"];
+
+fn without(items: &[&str], left_out: &[&str]) -> BTreeSet<String> {
+    items.iter().filter(|i| !left_out.contains(i)).map(|s| s.to_string()).collect()
+}
 
 #[test]
 fn each_edited_field_recomputes_exactly_what_reads_it() {
@@ -108,7 +114,8 @@ fn each_edited_field_recomputes_exactly_what_reads_it() {
                 let f = experiment.clone();
                 move || edit(&f, "confidence = 0.95", "confidence = 0.9")
             }),
-            stale: set(&TABLES),
+            // The held-out scores do not depend on the confidence level.
+            stale: without(&TABLES, &["heldout"]),
             changes: ("tables/table3.json", None),
         },
         Case {
@@ -119,7 +126,7 @@ fn each_edited_field_recomputes_exactly_what_reads_it() {
             }),
             stale: {
                 let mut s = set(&TABLES);
-                s.extend(["register/sa-large-3pt".to_string(), "evaluate/sa-large-3pt".to_string()]);
+                s.extend(["register/sa-large-3pt", "evaluate/sa-large-3pt", "loso/sa-large-3pt"].map(String::from));
                 s
             },
             changes: ("registrations.json", None),
@@ -146,7 +153,7 @@ fn each_edited_field_recomputes_exactly_what_reads_it() {
             stale: {
                 let mut s = set(&TABLES);
                 for v in ["small-3pt", "sa-small-3pt"] {
-                    s.extend([format!("register/{v}"), format!("evaluate/{v}")]);
+                    s.extend([format!("register/{v}"), format!("evaluate/{v}"), format!("loso/{v}")]);
                 }
                 s
             },
@@ -161,6 +168,7 @@ fn each_edited_field_recomputes_exactly_what_reads_it() {
             stale: {
                 let mut s = set(&TABLES);
                 s.extend(evaluations());
+                s.extend(ALL_VARIANTS.iter().map(|v| format!("loso/{v}")));
                 // The variants that train on S16.
                 for v in ["large-5pt", "sa-large-5pt", "clustering"] {
                     s.insert(format!("register/{v}"));
@@ -175,7 +183,8 @@ fn each_edited_field_recomputes_exactly_what_reads_it() {
                 let f = data.join("published.toml");
                 move || edit(&f, "r_max_error = -0.805", "r_max_error = -0.806")
             }),
-            stale: set(&["paper-check", "report"]),
+            // Section V's power is computed at the paper's r.
+            stale: set(&["paper-check", "section5", "section5-model", "agreement", "report"]),
             changes: ("tables/paper_check.json", None),
         },
     ];

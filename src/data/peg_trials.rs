@@ -38,7 +38,7 @@ pub fn parse_peg_trials(
     let mut keys = UniqueKeys::new(file, "trial (variant, site, rotation_deg, rep)");
     let mut trials = Vec::with_capacity(table.rows());
     for row in 0..table.rows() {
-        let line = TextTable::line(row);
+        let line = table.line(row);
         let variant = table.id("variant", row)?;
         let site = table.site_ref("site", row, &site_ids)?;
         let rotation_deg = table.finite("rotation_deg", row)?;
@@ -82,7 +82,7 @@ fn model_success_rows(table: &TextTable) -> Result<bool, DataError> {
     match (0..table.rows()).find(|&row| table.text(COLUMN, row).is_empty()) {
         Some(row) => Err(DataError::BadValue {
             file: table.file.clone(),
-            line: TextTable::line(row),
+            line: table.line(row),
             column: COLUMN.into(),
             expected: "0, 1, true or false on every row, as on the other rows".into(),
             found: String::new(),

@@ -563,12 +563,37 @@ mod tests {
     }
 
     #[test]
-    fn a_weak_max_error_correlation_refutes_conclusion_four() {
+    fn a_weak_max_error_correlation_refutes_conclusion_four_only_when_the_test_can_decide() {
         let mut model = ReportModel::example();
-        model.section5.as_mut().unwrap().p_max_error = Some(0.2);
+        let s5 = model.section5.as_mut().unwrap();
+        s5.p_max_error = Some(0.2);
+        s5.power_at_paper_r = Some(0.9);
         assert_eq!(judge(&model)[3].verdict, Verdict::NotSupported);
+        // Too weak a test to find the paper's effect: not evidence against it.
+        model.section5.as_mut().unwrap().power_at_paper_r = Some(0.6);
+        let c = &judge(&model)[3];
+        assert_eq!(c.verdict, Verdict::NotAssessable);
+        assert!(c.evidence.iter().any(|e| e.contains("power")), "{:?}", c.evidence);
         model.section5 = None;
         assert_eq!(judge(&model)[3].verdict, Verdict::NotAssessable);
+    }
+
+    #[test]
+    fn no_verdict_cites_a_field_that_came_from_the_paper() {
+        let mut model = ReportModel::example();
+        for inputs in [Vec::new(), crate::study::graph::RECONSTRUCTED_FIELDS.map(String::from).to_vec()] {
+            model.table3_inputs = inputs.clone();
+            model.table3_model = model.table3.clone();
+            model.section5_model = model.section5.clone();
+            for c in judge(&model) {
+                for cited in &c.cites {
+                    let input = inputs.iter().any(|f| cited == &format!("table3.{f}"));
+                    // Section V of the dataset's outcomes rests on the successes.
+                    let rests_on_inputs = !inputs.is_empty() && cited.starts_with("section5.");
+                    assert!(!input && !rests_on_inputs, "conclusion {} cites {cited} with inputs {inputs:?}", c.number);
+                }
+            }
+        }
     }
 
     #[test]

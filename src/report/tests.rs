@@ -244,7 +244,7 @@ fn the_paper_check_shows_each_value_and_a_mismatch() {
     check.checks[0].ok = false;
     let html = render(&model).unwrap().index_html;
     assert!(
-        html.contains("<strong>17 of 18</strong>"),
+        html.contains("17 of 18 checks hold"),
         "the summary counts the passed checks"
     );
     assert!(html.contains("<td class=\"num\">0.426</td>"));
