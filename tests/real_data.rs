@@ -1,5 +1,7 @@
-//! The strategies on real UR5 measurements (`raw-data/crpi-ur5/`):
-//! registration on rep 1 of each site, scoring reps 2-10. Every number is locked.
+//! The strategies on real UR5 measurements (`raw-data/crpi-ur5/`): registration on rep 1
+//! of each site, scoring reps 2-10. The committed `reports/crpi-ur5/` is exactly what
+//! `run` produces, every number is locked, and the leave-one-site-out score of least
+//! squares agrees with an independent computation.
 
 mod common;
 #[path = "common/digest.rs"]
@@ -7,12 +9,76 @@ mod digest;
 
 use std::path::Path;
 
+use nalgebra::{Matrix3, Matrix4, UnitQuaternion, Vector3, Quaternion};
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
 #[test]
-fn crpi_ur5_tables_and_errors_are_locked() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+fn crpi_ur5_report_is_what_run_produces_and_its_numbers_are_locked() {
     let out = tempfile::tempdir().unwrap();
     let dir = out.path().join("crpi-ur5");
-    let run = common::regpipe(&["--quiet", "run", "experiments/crpi-ur5.toml", "--force", "--out", dir.to_str().unwrap()], root);
+    let run = common::regpipe(&["--quiet", "run", "experiments/crpi-ur5.toml", "--force", "--out", dir.to_str().unwrap()], root());
     assert_eq!(run.code, 0, "{}", run.stderr);
+    common::assert_same_tree(&root().join("reports/crpi-ur5"), &dir);
     insta::assert_snapshot!("crpi_ur5_tables", digest::tables_digest(&dir));
+}
+
+/// Rows of a CSV file as text cells (the data files have no quoted fields).
+fn csv(name: &str) -> Vec<Vec<String>> {
+    let text = std::fs::read_to_string(root().join("raw-data/crpi-ur5").join(name)).unwrap();
+    text.lines().skip(1).map(|l| l.split(',').map(str::to_string).collect()).collect()
+}
+
+/// Horn's closed-form quaternion solution (1987) of the rigid fit n ≈ R r + t: a
+/// different route to the least-squares optimum than the SVD the crate uses.
+fn horn(pairs: &[(Vector3<f64>, Vector3<f64>)]) -> (Matrix3<f64>, Vector3<f64>) {
+    let n = pairs.len() as f64;
+    let rc = pairs.iter().map(|p| p.0).sum::<Vector3<f64>>() / n;
+    let nc = pairs.iter().map(|p| p.1).sum::<Vector3<f64>>() / n;
+    let s: Matrix3<f64> = pairs.iter().map(|(r, q)| (r - rc) * (q - nc).transpose()).sum();
+    let (sxx, sxy, sxz, syx, syy, syz, szx, szy, szz) = (s[(0, 0)], s[(0, 1)], s[(0, 2)], s[(1, 0)], s[(1, 1)], s[(1, 2)], s[(2, 0)], s[(2, 1)], s[(2, 2)]);
+    let k = Matrix4::new(
+        sxx + syy + szz, syz - szy, szx - sxz, sxy - syx,
+        syz - szy, sxx - syy - szz, sxy + syx, szx + sxz,
+        szx - sxz, sxy + syx, -sxx + syy - szz, syz + szy,
+        sxy - syx, szx + sxz, syz + szy, -sxx - syy + szz,
+    );
+    let eigen = k.symmetric_eigen();
+    let best = eigen.eigenvalues.imax();
+    let q = eigen.eigenvectors.column(best);
+    let rotation = UnitQuaternion::from_quaternion(Quaternion::new(q[0], q[1], q[2], q[3])).to_rotation_matrix().into_inner();
+    (rotation, nc - rotation * rc)
+}
+
+#[test]
+fn leave_one_site_out_least_squares_matches_an_independent_computation() {
+    let sites: Vec<(String, Vector3<f64>)> =
+        csv("sites.csv").into_iter().map(|c| (c[0].clone(), Vector3::new(c[1].parse().unwrap(), c[2].parse().unwrap(), c[3].parse().unwrap()))).collect();
+    let seatings: Vec<(String, u32, Vector3<f64>)> = csv("seatings.csv")
+        .into_iter()
+        .map(|c| (c[1].clone(), c[2].parse().unwrap(), Vector3::new(c[3].parse().unwrap(), c[4].parse().unwrap(), c[5].parse().unwrap())))
+        .collect();
+    let position = |site: &str| sites.iter().find(|s| s.0 == site).unwrap().1;
+    // The experiment trains on rep 1 of every site and scores reps 2-10.
+    let mut errors = Vec::new();
+    for (left_out, truth) in &sites {
+        let training: Vec<(Vector3<f64>, Vector3<f64>)> =
+            seatings.iter().filter(|s| s.1 == 1 && &s.0 != left_out).map(|s| (s.2, position(&s.0))).collect();
+        let (rotation, translation) = horn(&training);
+        errors.extend(seatings.iter().filter(|s| s.1 >= 2 && &s.0 == left_out).map(|s| (rotation * s.2 + translation - truth).norm()));
+    }
+    let mean = errors.iter().sum::<f64>() / errors.len() as f64;
+    let max = errors.iter().copied().fold(f64::MIN, f64::max);
+
+    let heldout: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(root().join("reports/crpi-ur5/tables/heldout.json")).unwrap()).unwrap();
+    let row = heldout["rows"].as_array().unwrap().iter().find(|r| r["variant"] == "least-squares").unwrap();
+    let loso = &row["loso"];
+    assert_eq!(loso["n"], 90);
+    assert!((loso["mean_mm"].as_f64().unwrap() - mean).abs() < 1e-9, "{} vs {mean}", loso["mean_mm"]);
+    assert!((loso["max_mm"].as_f64().unwrap() - max).abs() < 1e-9, "{} vs {max}", loso["max_mm"]);
+    // Held out, least squares errs about a quarter more than in-sample.
+    assert!(mean > row["in_sample"]["mean_mm"].as_f64().unwrap());
 }

@@ -38,6 +38,30 @@ fn the_committed_report_is_what_run_produces_and_its_numbers_are_locked() {
     insta::assert_snapshot!("tase2018_report_html", html_without_svg(&html));
 }
 
+/// The summary's first lines state this run's agreement with the paper, per table, as the
+/// counts of `tables/agreement.json`, and the paper's self-consistency apart from it.
+#[test]
+fn the_summary_states_the_run_versus_paper_counts() {
+    let dir = root().join("reports/tase2018");
+    let agreement: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("tables/agreement.json")).unwrap()).unwrap();
+    let html = std::fs::read_to_string(dir.join("index.html")).unwrap();
+    let summary = &html[html.find("id=\"summary\"").unwrap()..html.find("class=\"conclusions\"").unwrap()];
+    for (table, name) in [("table1", "Table I"), ("table2", "Table II")] {
+        let t = &agreement["tables"][table];
+        let expected = format!(
+            "{name}: stars {} of {}, values {} of {}",
+            t["stars_agree"], t["stars_total"], t["values_agree"], t["values_total"]
+        );
+        assert!(summary.contains(&expected), "the summary lacks {expected:?}");
+    }
+    let t3 = &agreement["tables"]["table3"];
+    assert_eq!(t3["stars_total"], 0, "reconstructed outcomes: Table III's stars are inputs, not counted");
+    assert!(summary.contains(&format!("Table III: values {} of {}", t3["values_agree"], t3["values_total"])));
+    assert!(summary.contains("table3.successes, table3.ps, table3.significant"), "the inputs are named");
+    assert!(summary.contains("The paper's self-consistency") || summary.contains("The paper&#x27;s self-consistency"));
+    assert!(!summary.contains("match the published numbers"), "the self-check is not presented as reproduction");
+}
+
 #[test]
 fn the_paper_check_reproduces_the_published_ps_column_stars_and_section_v() {
     let check: serde_json::Value =

@@ -514,7 +514,7 @@ fn max_error_indicator(model: &ReportModel, alpha: f64) -> Judgement {
             }
             let holds = r_max.abs() > r_mean.abs() && p_max < alpha;
             // A test too weak to find the paper's effect cannot count against the claim.
-            let weak = s5.power_at_paper_r.filter(|p| *p < crate::tables::section5::DECISIVE_POWER);
+            let weak = s5.power_at_paper_r.filter(|power| *power < crate::tables::section5::DECISIVE_POWER && p_max >= alpha);
             let verdict = match weak {
                 Some(power) if !holds => {
                     evidence.push(format!(

@@ -166,23 +166,19 @@ fn agreement_view(model: &ReportModel, a: &Agreement) -> AgreementView {
 /// own numbers give.
 fn explanations(model: &ReportModel, a: &Agreement) -> Vec<String> {
     let mut out = Vec::new();
-    // The largest value differences of Tables I and II.
-    let mut values: Vec<_> = a.cells.iter().filter(|c| c.kind == CellKind::Value && !c.agree && c.run.is_some()).collect();
-    values.sort_by(|x, y| (y.run.unwrap_or(0.0) - y.paper).abs().total_cmp(&(x.run.unwrap_or(0.0) - x.paper).abs()));
-    for c in values.iter().take(3) {
-        out.push(format!(
-            "Largest differences: {} {} of {} is {} here and {} in the paper.",
-            match c.table.as_str() {
-                "table1" => "Table I",
-                "table2" => "Table II",
-                "table3" => "Table III",
-                _ => "Section V",
-            },
-            c.field.replace('_', " "),
-            if c.row.is_empty() { "the correlation" } else { c.row.as_str() },
-            fixed(c.run.unwrap_or(f64::NAN), 3),
-            fixed(c.paper, 3)
-        ));
+    // The largest value difference of each of the run's own tables.
+    for (table, name) in [("table1", "Table I"), ("table2", "Table II"), ("table3", "Table III"), ("section5", "Section V")] {
+        let gap = |c: &&crate::tables::agreement::CellAgreement| c.run.map_or(0.0, |r| (r - c.paper).abs());
+        let largest = a.cells.iter().filter(|c| c.table == table && c.kind == CellKind::Value && !c.agree).max_by(|x, y| gap(x).total_cmp(&gap(y)));
+        if let Some(c) = largest {
+            out.push(format!(
+                "{name}: the largest difference is {} of {}, {} here against {} in the paper.",
+                c.field.replace('_', " "),
+                if c.row.is_empty() { "the correlation" } else { c.row.as_str() },
+                c.run.map_or("n/a".into(), |r| fixed(r, 3)),
+                fixed(c.paper, 3)
+            ));
+        }
     }
     // Annealing that barely moves its base.
     for v in model.variants.iter().filter(|v| v.method == Method::Annealing) {
@@ -215,7 +211,8 @@ fn explanations(model: &ReportModel, a: &Agreement) -> Vec<String> {
     if let Some(p) = &model.published {
         for row in &model.table1 {
             let Some(i) = p.table1.order.iter().position(|l| *l == row.label) else { continue };
-            let (Some(r), true) = (row.r, p.table1.significant[i] && !row.significant) else { continue };
+            // Far weaker than the paper's.
+            let Some(r) = row.r.filter(|r| *r < p.table1.r[i] - 0.2) else { continue };
             let variant = model.variants.iter().find(|v| v.id == row.variant);
             if variant.is_some_and(|v| v.method == Method::ThreePoint) && model.dataset.source == "simulated" {
                 out.push(format!(
@@ -336,6 +333,20 @@ fn sureness(model: &ReportModel) -> Option<SurenessView> {
             paper_stars.join(", "),
             survive.len(),
             if survive.is_empty() { String::new() } else { format!(": {}", survive.join(", ")) }
+        ));
+        let own: Vec<&str> = p
+            .rows
+            .iter()
+            .filter(|r| model.table2.iter().any(|t| t.variant == r.variant && t.mean_significant == Some(true)))
+            .map(|r| r.label.as_str())
+            .collect();
+        let own_survive: Vec<&str> = p.rows.iter().filter(|r| r.significant && own.contains(&r.label.as_str())).map(|r| r.label.as_str()).collect();
+        plain.push(format!(
+            "Of this run's {} Table II mean stars ({}), {} survive pairing and Holm{}.",
+            own.len(),
+            own.join(", "),
+            own_survive.len(),
+            if own_survive.is_empty() { String::new() } else { format!(": {}", own_survive.join(", ")) }
         ));
     }
     let s5 = if model.table3_inputs.is_empty() { model.section5.as_ref() } else { model.section5_model.as_ref() };

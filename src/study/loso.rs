@@ -85,3 +85,62 @@ fn refit_failed(variant: String, site: &str, error: &Error) -> Artifact {
 fn unreachable_shape<T>() -> Result<T, Error> {
     Err(Error::Pipeline(crate::pipeline::PipelineError::MissingInput { node: "loso".into(), dependency: "scored errors".into() }))
 }
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::Vector3;
+
+    use super::*;
+    use crate::data::model::{Seating, Site};
+    use crate::geometry::{apply, rigid_from_parts, rotation_from_euler_zyx};
+    use crate::registration::{AnnealingParameters, CombinatorialParameters};
+
+    /// Five sites and their exact robot readings under a known rigid transform.
+    fn exact_case(method: MethodPlan) -> LosoInput {
+        let to_r = rigid_from_parts(&rotation_from_euler_zyx(0.02, -0.01, 0.7), &Vector3::new(700.0, -350.0, 4.0));
+        let positions = [(0.0, 0.0), (750.0, 0.0), (0.0, 525.0), (750.0, 525.0), (300.0, 400.0)];
+        let sites: Vec<Site> =
+            positions.iter().enumerate().map(|(i, &(x, y))| Site { id: format!("S{i}"), position: Vector3::new(x, y, 0.0) }).collect();
+        let reading = |phase: &str, s: &Site, rep: u32| Seating {
+            phase: phase.into(),
+            site: s.id.clone(),
+            rep,
+            position: apply(&to_r, &s.position),
+            orientation: None,
+        };
+        let training: Vec<Seating> = sites.iter().map(|s| reading("registration", s, 1)).collect();
+        let scored: Vec<Seating> = sites.iter().flat_map(|s| [reading("verification", s, 1), reading("verification", s, 2)]).collect();
+        let register = |method: MethodPlan, id: &str| RegisterInput { variant: id.into(), method, sites: sites.clone(), training: training.clone(), seed: Some(1) };
+        let (register, base) = match method {
+            MethodPlan::Annealing { .. } => (register(method, "sa"), Some(register(MethodPlan::LeastSquares, "ls"))),
+            other => (register(other, "v"), None),
+        };
+        LosoInput { evaluate: EvaluateInput { variant: register.variant.clone(), sites, scored }, register, base }
+    }
+
+    fn loso_errors(method: MethodPlan) -> Result<Vec<f64>, String> {
+        match loso(&exact_case(method)) {
+            Ok(Artifact::Loso(l)) => l.scores.map(|rows| rows.iter().map(|r| r.e_mm).collect()),
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn an_exact_case_scores_zero_at_every_left_out_site() {
+        let base = MethodPlan::LeastSquares;
+        let annealing = MethodPlan::Annealing { base: "ls".into(), parameters: AnnealingParameters { iterations: 200, ..AnnealingParameters::default() } };
+        for method in [MethodPlan::LeastSquares, MethodPlan::Combinatorial(CombinatorialParameters::default()), annealing, base] {
+            let errors = loso_errors(method.clone()).unwrap();
+            assert_eq!(errors.len(), 10, "{method:?}");
+            assert!(errors.iter().all(|e| *e < 1e-9), "{method:?}: {errors:?}");
+        }
+    }
+
+    #[test]
+    fn methods_that_cannot_refit_say_why() {
+        let mut input = exact_case(MethodPlan::ThreePoint);
+        input.register.sites.truncate(3);
+        let Ok(Artifact::Loso(l)) = loso(&input) else { panic!() };
+        assert!(l.scores.unwrap_err().contains("three"));
+    }
+}

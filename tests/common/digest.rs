@@ -91,6 +91,67 @@ pub fn tables_digest(dir: &Path) -> String {
             p(&s["p_mean_error"])
         );
     }
+    if let Some(s) = read(dir, "tables/section5.json") {
+        let _ = writeln!(out, "Section V power at the paper's r: {} (n {})", num(&s["power_at_paper_r"], 6), s["n"]);
+    }
+    if let Some(a) = read(dir, "tables/agreement.json") {
+        out.push_str("Agreement with the paper: table stars values\n");
+        for (name, t) in a["tables"].as_object().into_iter().flatten() {
+            let count = |k: &str| t.get(format!("{k}_agree")).map(|v| format!("{v}/{}", t[format!("{k}_total")])).unwrap_or("-".into());
+            let _ = writeln!(out, "  {name} {} {}", count("stars"), count("values"));
+        }
+        let _ = writeln!(out, "  inputs {}", a["inputs"]);
+    }
+    if let Some(u) = read(dir, "tables/uncertainty.json") {
+        out.push_str("Uncertainty: variant n_sites mean [site ci] [iid ci] max [ci] r [fisher ci]\n");
+        let pair = |v: &Value| format!("[{} {}]", num(&v[0], 6), num(&v[1], 6));
+        for r in u["rows"].as_array().into_iter().flatten() {
+            let _ = writeln!(
+                out,
+                "  {} {} {} {} {} {} {} {} {}",
+                r["variant"].as_str().unwrap_or(""),
+                r["n_sites"],
+                num(&r["mean_mm"], 6),
+                pair(&r["mean_ci"]),
+                pair(&r["iid_mean_ci"]),
+                num(&r["max_mm"], 6),
+                pair(&r["max_ci"]),
+                num(&r["r"], 6),
+                pair(&r["r_ci"]),
+            );
+        }
+    }
+    if let Some(t) = read(dir, "tables/paired.json") {
+        out.push_str("Paired: variant previous n_sites diff t_p wilcoxon_p holm_p star\n");
+        for r in t["rows"].as_array().into_iter().flatten() {
+            let _ = writeln!(
+                out,
+                "  {} {} {} {} {} {} {} {}",
+                r["variant"].as_str().unwrap_or(""),
+                r["previous"].as_str().unwrap_or(""),
+                r["n_sites"],
+                num(&r["mean_diff_mm"], 6),
+                p(&r["t_p"]),
+                p(&r["wilcoxon_p"]),
+                p(&r["holm_p"]),
+                flag(&r["significant"]),
+            );
+        }
+    }
+    if let Some(t) = read(dir, "tables/heldout.json") {
+        out.push_str("Held out: variant in-sample held-out-sites loso (n mean max)\n");
+        let summary = |v: &Value| if v.is_null() { "-".to_string() } else { format!("{} {} {}", v["n"], num(&v["mean_mm"], 6), num(&v["max_mm"], 6)) };
+        for r in t["rows"].as_array().into_iter().flatten() {
+            let _ = writeln!(
+                out,
+                "  {} | {} | {} | {}",
+                r["variant"].as_str().unwrap_or(""),
+                summary(&r["in_sample"]),
+                summary(&r["held_out_sites"]),
+                summary(&r["loso"]),
+            );
+        }
+    }
     out.push_str("Errors: variant n mean max\n");
     let errors = std::fs::read_to_string(dir.join("errors.csv")).unwrap_or_default();
     let mut per_variant: Vec<(String, Vec<f64>)> = Vec::new();

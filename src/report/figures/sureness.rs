@@ -62,7 +62,7 @@ pub fn forest(model: &ReportModel) -> Drawn<String> {
             .draw()?;
         for (i, r) in rows.iter().enumerate() {
             let y = (count - 1 - i) as f64;
-            chart.draw_series(std::iter::once(PathElement::new(vec![(r.site[0], y + 0.08), (r.site[1], y + 0.08)], colour(i).stroke_width(4))))?;
+            chart.draw_series(std::iter::once(PathElement::new(vec![(r.site[0], y + 0.08), (r.site[1], y + 0.08)], colour(0).stroke_width(4))))?;
             if let Some(iid) = r.iid {
                 chart.draw_series(std::iter::once(PathElement::new(vec![(iid[0], y - 0.16), (iid[1], y - 0.16)], GREY.stroke_width(2))))?;
             }
