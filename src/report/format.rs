@@ -1,5 +1,6 @@
 //! Number formatting as the paper prints it: fixed decimals, "<0.001" for tiny p-values,
-//! "n/a" for missing values.
+//! "n/a" for missing values; a p-value beside a significance level gets the digits that
+//! keep it on its own side of alpha.
 
 /// What a missing value shows as.
 pub const NOT_AVAILABLE: &str = "n/a";
@@ -37,6 +38,38 @@ pub fn p_equals(p: Option<f64>) -> String {
     }
 }
 
+/// Decimals that keep `p` printed apart from `alpha` printed alike: 3, or more when
+/// 3 would show p as alpha (p = 0.0505 at alpha 0.05 shows "0.0505", not "0.050"),
+/// so a p printed without a star never reads as alpha itself.
+fn p_decimals(p: f64, alpha: f64) -> usize {
+    const MOST: usize = 10;
+    let mut decimals = 3;
+    while decimals < MOST
+        && (p - alpha).abs() > 1e-12
+        && fixed(p, decimals) == fixed(alpha, decimals)
+    {
+        decimals += 1;
+    }
+    decimals
+}
+
+/// A p-value judged against `alpha`: as [`p_value`], with more decimals near alpha.
+pub fn p_value_at(p: Option<f64>, alpha: f64) -> String {
+    match p {
+        Some(p) if p >= 0.001 => fixed(p, p_decimals(p, alpha)),
+        other => p_value(other),
+    }
+}
+
+/// A p-value after "p" in running text judged against `alpha`: as [`p_equals`], with
+/// more decimals near alpha.
+pub fn p_equals_at(p: Option<f64>, alpha: f64) -> String {
+    match p {
+        Some(p) if p >= 0.001 => format!("= {}", fixed(p, p_decimals(p, alpha))),
+        other => p_equals(other),
+    }
+}
+
 /// A difference with an explicit sign, 3 decimals: "+0.012", "-0.005", "0.000".
 pub fn signed_difference(difference: f64) -> String {
     let text = fixed(difference, 3);
@@ -69,6 +102,47 @@ mod tests {
         assert_eq!(p_value(None), "n/a");
         assert_eq!(p_equals(Some(0.0002)), "< 0.001");
         assert_eq!(p_equals(Some(0.0342)), "= 0.034");
+    }
+
+    #[test]
+    fn p_values_near_alpha_get_the_digits_that_separate_them() {
+        let alpha = 1.0 - 0.95;
+        assert_eq!(p_value_at(Some(0.05049), alpha), "0.0505");
+        // 3 decimals already tell it from alpha.
+        assert_eq!(p_value_at(Some(0.0506), alpha), "0.051");
+        assert_eq!(p_value_at(Some(0.04951), alpha), "0.0495");
+        assert_eq!(p_value_at(Some(0.04996), alpha), "0.04996");
+        assert_eq!(p_value_at(Some(0.0500004), alpha), "0.0500004");
+        assert_eq!(p_value_at(Some(0.05), alpha), "0.050");
+        // Away from alpha the style is unchanged.
+        assert_eq!(p_value_at(Some(0.2143), alpha), "0.214");
+        assert_eq!(p_value_at(Some(0.0342), alpha), "0.034");
+        assert_eq!(p_value_at(Some(0.00099), alpha), "<0.001");
+        assert_eq!(p_value_at(None, alpha), "n/a");
+        assert_eq!(p_equals_at(Some(0.05049), alpha), "= 0.0505");
+        assert_eq!(p_equals_at(Some(0.0002), alpha), "< 0.001");
+        assert_eq!(p_equals_at(Some(0.570), alpha), "= 0.570");
+        // An alpha that 3 decimals cannot show.
+        assert_eq!(p_value_at(Some(0.0128), 0.0125), "0.0128");
+    }
+
+    #[test]
+    fn a_printed_p_never_reads_as_alpha_or_across_it() {
+        for alpha in [0.05, 1.0 - 0.95, 0.01, 0.1, 0.0125] {
+            let shown_alpha = |d: usize| fixed(alpha, d);
+            for k in 1..20_000 {
+                let p = 0.001 + 0.15 * k as f64 / 20_000.0;
+                if (p - alpha).abs() <= 1e-12 {
+                    continue;
+                }
+                let text = p_value_at(Some(p), alpha);
+                let decimals = text.len() - 2;
+                assert_ne!(text, shown_alpha(decimals), "p = {p}, alpha = {alpha}");
+                let shown: f64 = text.parse().unwrap();
+                let alpha_shown: f64 = shown_alpha(decimals).parse().unwrap();
+                assert_eq!(shown < alpha_shown, p < alpha, "p = {p} shows as {text}");
+            }
+        }
     }
 
     #[test]

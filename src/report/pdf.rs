@@ -60,6 +60,23 @@ fn is_executable(path: &Path) -> bool {
     }
 }
 
+/// Headless, offline, and without the header and footer Chromium prints by default
+/// (date, the file's absolute path, page numbers): the report's own title heads page 1.
+/// Chromium spells the last switch two ways across versions (the newer first); a version
+/// ignores the spelling it does not know.
+const PRINT_FLAGS: [&str; 10] = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-pdf-header-footer",
+    "--print-to-pdf-no-header",
+];
+
 /// Prints `html_path` to `pdf_path` (A4 from the page's print CSS, no header or footer).
 pub fn print_pdf(html_path: &Path, pdf_path: &Path) -> Result<(), ReportError> {
     let browser = find_chromium().ok_or_else(|| ReportError::NoChromium {
@@ -71,17 +88,7 @@ pub fn print_pdf(html_path: &Path, pdf_path: &Path) -> Result<(), ReportError> {
     })?;
     let profile = FreshProfile::create()?;
     let output = Command::new(&browser)
-        .args([
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--disable-quic",
-            "--no-first-run",
-            "--disable-background-networking",
-            "--disable-component-update",
-            "--disable-sync",
-            "--no-pdf-header-footer",
-        ])
+        .args(PRINT_FLAGS)
         .arg(format!("--user-data-dir={}", profile.0.display()))
         .arg(format!("--print-to-pdf={}", pdf_path.display()))
         .arg(format!("file://{}", html.display()))
@@ -106,4 +113,16 @@ pub fn print_pdf(html_path: &Path, pdf_path: &Path) -> Result<(), ReportError> {
         });
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn prints_without_header_and_footer_in_either_spelling() {
+        assert!(PRINT_FLAGS.contains(&"--no-pdf-header-footer"));
+        assert!(PRINT_FLAGS.contains(&"--print-to-pdf-no-header"));
+        assert!(PRINT_FLAGS.contains(&"--headless"));
+    }
 }

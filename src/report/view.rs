@@ -6,7 +6,7 @@ use serde::Serialize;
 
 use super::conclusions::{self, Conclusion};
 use super::error_summary::{ErrorSummary, errors_of};
-use super::format::{NOT_AVAILABLE, fixed, fixed_or_na, p_value, signed_difference};
+use super::format::{NOT_AVAILABLE, fixed, fixed_or_na, p_value_at, signed_difference};
 use super::model::*;
 use crate::stats::TTestKind;
 use crate::tables::{CheckValue, PaperCheck, Published, Section5, Table3Row};
@@ -287,7 +287,7 @@ pub fn build(model: &ReportModel) -> ReportView {
         table3: model
             .table3
             .as_ref()
-            .map(|rows| align_headers(table3(rows, published))),
+            .map(|rows| align_headers(table3(rows, published, 1.0 - model.experiment.confidence))),
         section5: model
             .section5
             .as_ref()
@@ -364,6 +364,7 @@ fn variant_card(model: &ReportModel, v: &VariantInfo) -> VariantCard {
 
 fn table1(model: &ReportModel) -> Table {
     let published = model.published.as_ref();
+    let alpha = 1.0 - model.experiment.confidence;
     let mut notes = Footnotes::default();
     let rows = model
         .table1
@@ -380,7 +381,7 @@ fn table1(model: &ReportModel) -> Table {
                 &mut notes,
             );
             let mut p = optional_cell(
-                p_value(row.p),
+                p_value_at(row.p, alpha),
                 row.p.is_some(),
                 row.significant,
                 reason,
@@ -424,6 +425,7 @@ fn table1(model: &ReportModel) -> Table {
 
 fn table2(model: &ReportModel) -> Table {
     let published = model.published.as_ref();
+    let alpha = 1.0 - model.experiment.confidence;
     let mut notes = Footnotes::default();
     let rows = model
         .table2
@@ -453,7 +455,7 @@ fn table2(model: &ReportModel) -> Table {
             );
             let mut ks_p = comparison(
                 row.ks_p,
-                p_value(row.ks_p),
+                p_value_at(row.ks_p, alpha),
                 starred(row.ks_significant),
                 &mut notes,
             );
@@ -469,7 +471,7 @@ fn table2(model: &ReportModel) -> Table {
                 false,
                 &mut notes,
             );
-            let t_p = comparison(row.t_p, p_value(row.t_p), false, &mut notes);
+            let t_p = comparison(row.t_p, p_value_at(row.t_p, alpha), false, &mut notes);
             let mut variance = optional_cell(
                 fixed_or_na(row.variance_mm2, 3),
                 row.variance_mm2.is_some(),
@@ -483,7 +485,12 @@ fn table2(model: &ReportModel) -> Table {
                 false,
                 &mut notes,
             );
-            let levene_p = comparison(row.levene_p, p_value(row.levene_p), false, &mut notes);
+            let levene_p = comparison(
+                row.levene_p,
+                p_value_at(row.levene_p, alpha),
+                false,
+                &mut notes,
+            );
             if let Some((t, at)) = theirs {
                 if let (Some(&their_ks_p), Some(&star)) = (t.ks_p.get(at), t.ks_significant.get(at))
                 {
@@ -603,7 +610,7 @@ fn error_summary_table(model: &ReportModel) -> Table {
     }
 }
 
-fn table3(rows: &[Table3Row], published: Option<&Published>) -> Table {
+fn table3(rows: &[Table3Row], published: Option<&Published>, alpha: f64) -> Table {
     let mut notes = Footnotes::default();
     let table_rows = rows
         .iter()
@@ -622,7 +629,7 @@ fn table3(rows: &[Table3Row], published: Option<&Published>) -> Table {
                 }
             } else {
                 optional_cell(
-                    p_value(row.conover_p),
+                    p_value_at(row.conover_p, alpha),
                     row.conover_p.is_some(),
                     false,
                     Some("not computed"),
@@ -689,7 +696,13 @@ fn section5(s5: &Section5, published: Option<&Published>, alpha: f64) -> Table {
     let mut line = |name: &str, r: Option<f64>, p: Option<f64>, paper_rp: Option<(f64, f64)>| {
         let significant = p.is_some_and(|p| p < alpha);
         let mut r_cell = optional_cell(fixed_or_na(r, 3), r.is_some(), false, reason, &mut notes);
-        let mut p_cell = optional_cell(p_value(p), p.is_some(), significant, reason, &mut notes);
+        let mut p_cell = optional_cell(
+            p_value_at(p, alpha),
+            p.is_some(),
+            significant,
+            reason,
+            &mut notes,
+        );
         if let Some((pr, pp)) = paper_rp {
             r_cell.paper = paper(fixed(pr, 3), false, r, Some(pr));
             p_cell.paper = paper(fixed(pp, 3), pp < alpha, p, Some(pp));
