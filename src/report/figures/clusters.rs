@@ -40,12 +40,8 @@ pub fn draw(model: &ReportModel, variant: &VariantInfo) -> Drawn<String> {
     );
     let plot_height =
         (560.0 * (y_range.end - y_range.start) / (x_range.end - x_range.start)).clamp(220.0, 720.0);
-    canvas(860, (plot_height as u32 + 110).max(360), |root| {
-        let body = titled(
-            root,
-            &format!("Fig. 4. Clusters and kernels of {}", variant.label),
-        )?;
-        let (plot, key) = body.split_horizontally(640);
+    canvas(860, (plot_height as u32 + 80).max(330), |root| {
+        let (plot, key) = root.split_horizontally(640);
         let mut chart = breadboard_chart(&plot, x_range, y_range)?;
         chart.draw_series(model.sites.iter().map(|s| {
             EmptyElement::at((s.position_n[0], s.position_n[1]))

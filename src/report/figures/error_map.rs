@@ -74,12 +74,8 @@ pub fn draw(model: &ReportModel, best: &VariantInfo, worst: &VariantInfo) -> Dra
     let panel_height = (330.0 * (y_range.end - y_range.start) / (x_range.end - x_range.start))
         .clamp(180.0, 520.0) as u32
         + 90;
-    canvas(960, panel_height + 40, |root| {
-        let body = titled(
-            root,
-            "Error maps: mean error per site, best and worst variant",
-        )?;
-        let (panels, key) = body.split_horizontally(780);
+    canvas(960, panel_height + 10, |root| {
+        let (panels, key) = root.split_horizontally(780);
         let (left, right) = panels.split_horizontally(390);
         for ((variant, placed), area) in maps.iter().zip([left, right]) {
             let which = if std::ptr::eq(*variant, best) {

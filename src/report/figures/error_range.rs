@@ -20,10 +20,9 @@ pub fn draw(model: &ReportModel) -> Drawn<String> {
         .iter()
         .flat_map(|(_, e)| e.iter().copied())
         .fold(0.0, f64::max);
-    let height = 130 + 62 * count as u32;
+    let height = 100 + 62 * count as u32;
     canvas(860, height, |root| {
-        let body = titled(root, "Fig. 6. Range of the translation error per variant")?;
-        let (plot, key) = body.split_horizontally(680);
+        let (plot, key) = root.split_horizontally(680);
         let mut chart = ChartBuilder::on(&plot)
             .margin(10)
             .x_label_area_size(40)
@@ -91,11 +90,15 @@ pub fn draw(model: &ReportModel) -> Drawn<String> {
                 let jitter = 0.07 * ((k % 4) as f64 - 1.5);
                 marker(Shape::Circle, (e, y - 0.2 + jitter), 2, colour(i), false)
             }))?;
-            chart.draw_series(std::iter::once(Text::new(
-                format!("n = {}", summary.n),
-                (summary.max, y + 0.16),
-                text_style(11, HPos::Left, VPos::Center),
-            )))?;
+            // Clear of the bar's end and its outline.
+            chart.draw_series(std::iter::once(
+                EmptyElement::at((summary.max, y + 0.16))
+                    + Text::new(
+                        format!("n = {}", summary.n),
+                        (7, 0),
+                        text_style(11, HPos::Left, VPos::Center),
+                    ),
+            ))?;
         }
         let entries = vec![
             LegendEntry {

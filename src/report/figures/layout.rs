@@ -39,14 +39,10 @@ pub fn draw(model: &ReportModel) -> Drawn<String> {
     let plot_width = 560.0;
     let plot_height = (plot_width * (y_range.end - y_range.start) / (x_range.end - x_range.start))
         .clamp(220.0, 720.0);
-    let height = plot_height as u32 + 110;
+    let height = plot_height as u32 + 80;
     let groups = training_groups(model);
-    canvas(860, height.max(360), |root| {
-        let body = titled(
-            root,
-            "Fig. 1. Sites in N and the training sites of each variant",
-        )?;
-        let (plot, key) = body.split_horizontally(640);
+    canvas(860, height.max(330), |root| {
+        let (plot, key) = root.split_horizontally(640);
         let mut chart = breadboard_chart(&plot, x_range.clone(), y_range.clone())?;
 
         // Axes of N at its origin.
@@ -83,7 +79,7 @@ pub fn draw(model: &ReportModel) -> Drawn<String> {
                     EmptyElement::at(at) + Circle::new((0, 0), radius, colour(g).stroke_width(2)),
                 ))?;
                 // A marker on each ring at its own angle keeps rings apart without colour.
-                let angle = -0.6 - 0.75 * g as f64;
+                let angle = marker_angle(g);
                 let offset = (
                     (radius as f64 * angle.cos()).round() as i32,
                     (radius as f64 * angle.sin()).round() as i32,
@@ -124,18 +120,13 @@ pub fn draw(model: &ReportModel) -> Drawn<String> {
         for (g, (labels, _)) in groups.iter().enumerate() {
             let (shape, filled) = shape(g);
             entries.push(LegendEntry {
-                glyph: Glyph::MarkerLine {
+                glyph: Glyph::Ring {
                     shape,
                     colour: colour(g),
                     filled,
-                    dash: None,
+                    angle: marker_angle(g),
                 },
-                text: format!(
-                    "ring {} (r = {} px): {}",
-                    g + 1,
-                    ring_radius(g),
-                    labels.join(", ")
-                ),
+                text: format!("{}: {}", ring_name(g, groups.len()), labels.join(", ")),
             });
         }
         legend(&key, "Training sites", &entries)
@@ -144,4 +135,33 @@ pub fn draw(model: &ReportModel) -> Drawn<String> {
 
 fn ring_radius(group: usize) -> i32 {
     8 + 5 * group as i32
+}
+
+/// Where a ring's marker sits on it (radians, clockwise from +x on screen).
+fn marker_angle(group: usize) -> f64 {
+    -0.6 - 0.75 * group as f64
+}
+
+/// A ring named by its place among the rings around one site, innermost first.
+fn ring_name(group: usize, groups: usize) -> String {
+    match (group, groups) {
+        (_, 0 | 1) => "ring".to_string(),
+        (0, _) => "ring 1, innermost".to_string(),
+        (g, n) if g + 1 == n => format!("ring {}, outermost", g + 1),
+        (g, _) => format!("ring {}", g + 1),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rings_are_named_by_order_not_by_size() {
+        assert_eq!(ring_name(0, 1), "ring");
+        assert_eq!(ring_name(0, 4), "ring 1, innermost");
+        assert_eq!(ring_name(1, 4), "ring 2");
+        assert_eq!(ring_name(3, 4), "ring 4, outermost");
+        assert!(ring_radius(1) > ring_radius(0));
+    }
 }

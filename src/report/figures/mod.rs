@@ -120,14 +120,15 @@ pub fn render_figures(model: &ReportModel) -> Result<FigureSet, ReportError> {
         set.error_distance = Some(figure(
             "fig5-error-distance.svg",
             "Fig. 5. Registration error as a function of distance from the origin of N, every scored seating, \
-             with each variant's least-squares trend line."
+             one panel per variant on one shared scale (the other variants' seatings in grey behind), each with \
+             its least-squares trend line and slope, the line stopped where it would fall below zero error."
                 .to_string(),
             error_distance::draw(model),
         )?);
         set.error_range = Some(figure(
             "fig6-error-range.svg",
             "Fig. 6. Range of registration errors per variant: the bar runs from the minimum to the maximum error, \
-             the diamond marks the mean and the bold tick the median; the raw errors are shown below each bar."
+             the diamond marks the mean and the bold tick the median; the raw errors are shown below each bar and their number n after it."
                 .to_string(),
             error_range::draw(model),
         )?);
@@ -146,8 +147,10 @@ pub fn render_figures(model: &ReportModel) -> Result<FigureSet, ReportError> {
     if let Some(rows) = model.table3.as_ref().filter(|rows| !rows.is_empty()) {
         set.ps_error = Some(figure(
             "fig8-ps-error.svg",
-            "Fig. 8. Probability of a successful insertion (PS, Table III) as a function of the mean (circles) and \
-             maximum (triangles) translation error; numbers name the variants as in the legend."
+            "Fig. 8. Success fraction m/n of each variant's peg-in-hole trials against its mean (left) and \
+             maximum (right) translation error: the values Section V's Pearson r is computed from, with that r and p \
+             above each panel and the least-squares line it summarises (dashed). Table III's PS is the one-sided lower \
+             confidence bound on this fraction. Markers name the variants as in Figs. 5 and 6."
                 .to_string(),
             ps_error::draw(model, rows),
         )?);

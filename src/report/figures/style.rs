@@ -1,5 +1,5 @@
 //! The visual vocabulary shared by the figures: a colour-blind-safe palette, marker
-//! shapes and dash patterns that stay distinct in greyscale, the canvas and the legend.
+//! shapes that stay distinct in greyscale, the canvas and the legend.
 
 use plotters::coord::Shift;
 use plotters::element::{ComposedElement, DashedPathElement};
@@ -90,18 +90,6 @@ pub fn shape(index: usize) -> (Shape, bool) {
     )
 }
 
-/// (dash length, gap) in pixels per series; `None` is a solid line.
-pub fn dash(index: usize) -> Option<(u32, u32)> {
-    const DASHES: [Option<(u32, u32)>; 5] = [
-        None,
-        Some((9, 4)),
-        Some((3, 3)),
-        Some((14, 4)),
-        Some((6, 6)),
-    ];
-    DASHES[index % DASHES.len()]
-}
-
 /// Vertices of a star with `points` tips around the origin (pixels).
 fn star_vertices(radius: i32, points: usize) -> Vec<(i32, i32)> {
     (0..2 * points)
@@ -169,7 +157,8 @@ pub fn marker<C, DB: DrawingBackend>(
     if closed {
         points.push(points[0]);
     }
-    let stroke = colour.stroke_width(if filled { 1 } else { 2 });
+    // Open shapes are strokes only: thin strokes would vanish beside the filled ones.
+    let stroke = colour.stroke_width(if filled && closed { 1 } else { 2 });
     EmptyElement::at(at) + area + PathElement::new(points, stroke)
 }
 
@@ -193,11 +182,6 @@ pub fn bold_text_style(size: u32, h: HPos, v: VPos) -> TextStyle<'static> {
     TextStyle::from((FONT, size, FontStyle::Bold).into_font()).pos(Pos::new(h, v))
 }
 
-/// A figure title centred at the top of `area`; returns the area below it.
-pub fn titled<'a>(area: &Area<'a>, title: &str) -> Drawn<Area<'a>> {
-    Ok(area.titled(title, (FONT, 17).into_font())?)
-}
-
 /// What a legend entry shows beside its text.
 #[derive(Debug, Clone)]
 pub enum Glyph {
@@ -211,11 +195,12 @@ pub enum Glyph {
         colour: RGBColor,
         dash: Option<(u32, u32)>,
     },
-    MarkerLine {
+    /// A ring with its marker on it, as Fig. 1 rings training sites.
+    Ring {
         shape: Shape,
         colour: RGBColor,
         filled: bool,
-        dash: Option<(u32, u32)>,
+        angle: f64,
     },
     Bar {
         fill: RGBColor,
@@ -278,14 +263,19 @@ fn draw_glyph(area: &Area, glyph: &Glyph, (x, y): (i32, i32)) -> Drawn<()> {
             size,
         } => area.draw(&marker(*shape, (x, y), *size, *colour, *filled))?,
         Glyph::Line { colour, dash } => line(area, &[(x - 14, y), (x + 14, y)], *colour, *dash)?,
-        Glyph::MarkerLine {
+        Glyph::Ring {
             shape,
             colour,
             filled,
-            dash,
+            angle,
         } => {
-            line(area, &[(x - 14, y), (x + 14, y)], *colour, *dash)?;
-            area.draw(&marker(*shape, (x, y), 4, *colour, *filled))?;
+            const R: i32 = 8;
+            area.draw(&Circle::new((x, y), R, colour.stroke_width(2)))?;
+            let at = (
+                x + (R as f64 * angle.cos()).round() as i32,
+                y + (R as f64 * angle.sin()).round() as i32,
+            );
+            area.draw(&marker(*shape, at, 3, *colour, *filled))?;
         }
         Glyph::Bar { fill } => area.draw(&Rectangle::new(
             [(x - 14, y - 4), (x + 14, y + 4)],
