@@ -4,7 +4,7 @@
 
 use serde::Serialize;
 
-use super::format::{fixed, p_equals};
+use super::format::{fixed, p_equals, p_equals_at};
 use super::model::{ReportModel, VariantInfo};
 use crate::registration::Method;
 use crate::tables::Table2Row;
@@ -458,7 +458,7 @@ fn larger_patterns(model: &ReportModel) -> Judgement {
     };
     let verdict = match adjacent_significance {
         Some((significant, p)) => {
-            evidence.push(format!("t-test between the two rows: p {}", p_equals(p)));
+            evidence.push(format!("t-test between the two rows: p {}", p_equals_at(p, 1.0 - model.experiment.confidence)));
             Verdict::from_bool(l.mean_mm < s.mean_mm && significant)
         }
         None => {
@@ -506,8 +506,8 @@ fn max_error_indicator(model: &ReportModel, alpha: f64) -> Judgement {
     ) {
         (Some(r_max), Some(p_max), Some(r_mean), p_mean) => {
             let mut evidence = vec![
-                format!("max error: r = {}, p {}", fixed(r_max, 3), p_equals(Some(p_max))),
-                format!("mean error: r = {}, p {}", fixed(r_mean, 3), p_equals(p_mean)),
+                format!("max error: r = {}, p {}", fixed(r_max, 3), p_equals_at(Some(p_max), alpha)),
+                format!("mean error: r = {}, p {}", fixed(r_mean, 3), p_equals_at(p_mean, alpha)),
             ];
             if !model.table3_inputs.is_empty() {
                 evidence.push("on the capture model's own outcomes (the dataset's outcomes come from the paper's counts)".into());

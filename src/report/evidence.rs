@@ -102,7 +102,7 @@ pub fn build(model: &ReportModel) -> EvidenceView {
     EvidenceView {
         summary,
         agreement,
-        table3_model: model.table3_model.as_ref().map(|rows| align_headers(table3(rows, model.published.as_ref(), &[]))),
+        table3_model: model.table3_model.as_ref().map(|rows| align_headers(table3(rows, model.published.as_ref(), &[], alpha))),
         section5_model: model.section5_model.as_ref().map(|s| align_headers(section5(s, model.published.as_ref(), alpha))),
         validation_notes: validation_notes(model),
         sureness: sureness(model),

@@ -6,7 +6,7 @@ use serde::Serialize;
 
 use super::conclusions::{self, Conclusion};
 use super::error_summary::{ErrorSummary, errors_of};
-use super::format::{NOT_AVAILABLE, fixed, fixed_or_na, p_value, signed_difference};
+use super::format::{NOT_AVAILABLE, fixed, fixed_or_na, p_value_at, signed_difference};
 use super::model::*;
 use crate::stats::TTestKind;
 use crate::tables::{CheckValue, PaperCheck, Published, Section5, Table3Row};
@@ -288,7 +288,7 @@ pub fn build(model: &ReportModel) -> ReportView {
         table3: model
             .table3
             .as_ref()
-            .map(|rows| align_headers(table3(rows, published, &model.table3_inputs))),
+            .map(|rows| align_headers(table3(rows, published, &model.table3_inputs, 1.0 - model.experiment.confidence))),
         section5: model
             .section5
             .as_ref()
@@ -366,6 +366,7 @@ fn variant_card(model: &ReportModel, v: &VariantInfo) -> VariantCard {
 
 fn table1(model: &ReportModel) -> Table {
     let published = model.published.as_ref();
+    let alpha = 1.0 - model.experiment.confidence;
     let mut notes = Footnotes::default();
     let rows = model
         .table1
@@ -382,7 +383,7 @@ fn table1(model: &ReportModel) -> Table {
                 &mut notes,
             );
             let mut p = optional_cell(
-                p_value(row.p),
+                p_value_at(row.p, alpha),
                 row.p.is_some(),
                 row.significant,
                 reason,
@@ -426,6 +427,7 @@ fn table1(model: &ReportModel) -> Table {
 
 fn table2(model: &ReportModel) -> Table {
     let published = model.published.as_ref();
+    let alpha = 1.0 - model.experiment.confidence;
     let mut notes = Footnotes::default();
     let rows = model
         .table2
@@ -455,7 +457,7 @@ fn table2(model: &ReportModel) -> Table {
             );
             let mut ks_p = comparison(
                 row.ks_p,
-                p_value(row.ks_p),
+                p_value_at(row.ks_p, alpha),
                 starred(row.ks_significant),
                 &mut notes,
             );
@@ -471,7 +473,7 @@ fn table2(model: &ReportModel) -> Table {
                 false,
                 &mut notes,
             );
-            let t_p = comparison(row.t_p, p_value(row.t_p), false, &mut notes);
+            let t_p = comparison(row.t_p, p_value_at(row.t_p, alpha), false, &mut notes);
             let mut variance = optional_cell(
                 fixed_or_na(row.variance_mm2, 3),
                 row.variance_mm2.is_some(),
@@ -485,7 +487,12 @@ fn table2(model: &ReportModel) -> Table {
                 false,
                 &mut notes,
             );
-            let levene_p = comparison(row.levene_p, p_value(row.levene_p), false, &mut notes);
+            let levene_p = comparison(
+                row.levene_p,
+                p_value_at(row.levene_p, alpha),
+                false,
+                &mut notes,
+            );
             if let Some((t, at)) = theirs {
                 if let (Some(&their_ks_p), Some(&star)) = (t.ks_p.get(at), t.ks_significant.get(at))
                 {
@@ -606,7 +613,7 @@ fn error_summary_table(model: &ReportModel) -> Table {
 }
 
 /// Table III; cells of the fields in `inputs` came from the paper and are marked so.
-pub(super) fn table3(rows: &[Table3Row], published: Option<&Published>, inputs: &[String]) -> Table {
+pub(super) fn table3(rows: &[Table3Row], published: Option<&Published>, inputs: &[String], alpha: f64) -> Table {
     let is_input = |field: &str| inputs.iter().any(|f| f == field);
     let mark = |mut cell: Cell, field: &str| {
         if is_input(field) {
@@ -633,7 +640,7 @@ pub(super) fn table3(rows: &[Table3Row], published: Option<&Published>, inputs: 
                 }
             } else {
                 optional_cell(
-                    p_value(row.conover_p),
+                    p_value_at(row.conover_p, alpha),
                     row.conover_p.is_some(),
                     false,
                     Some("not computed"),
@@ -703,7 +710,13 @@ pub(super) fn section5(s5: &Section5, published: Option<&Published>, alpha: f64)
     let mut line = |name: &str, r: Option<f64>, p: Option<f64>, paper_rp: Option<(f64, f64)>| {
         let significant = p.is_some_and(|p| p < alpha);
         let mut r_cell = optional_cell(fixed_or_na(r, 3), r.is_some(), false, reason, &mut notes);
-        let mut p_cell = optional_cell(p_value(p), p.is_some(), significant, reason, &mut notes);
+        let mut p_cell = optional_cell(
+            p_value_at(p, alpha),
+            p.is_some(),
+            significant,
+            reason,
+            &mut notes,
+        );
         if let Some((pr, pp)) = paper_rp {
             r_cell.paper = paper(fixed(pr, 3), false, r, Some(pr));
             p_cell.paper = paper(fixed(pp, 3), pp < alpha, p, Some(pp));
