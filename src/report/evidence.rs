@@ -98,6 +98,14 @@ pub fn build(model: &ReportModel) -> EvidenceView {
             a_of_b(ok, check.checks.len())
         ));
     }
+    if let Some(line) = held_out_headline(model) {
+        // Without the paper to compare with, what a lab would get comes first.
+        if model.published.is_none() {
+            summary.insert(0, line);
+        } else {
+            summary.push(line);
+        }
+    }
     let alpha = 1.0 - model.experiment.confidence;
     EvidenceView {
         summary,
@@ -264,6 +272,32 @@ fn validation_notes(model: &ReportModel) -> Vec<String> {
         }
     }
     notes
+}
+
+/// Each variant's held-out mean against its in-sample mean, in one sentence.
+fn held_out_headline(model: &ReportModel) -> Option<String> {
+    let h = model.heldout.as_ref()?;
+    let parts: Vec<String> = h
+        .rows
+        .iter()
+        .filter_map(|r| {
+            let held = r.loso.or(r.held_out_sites)?;
+            Some(format!(
+                "{} {} mm (in-sample {} mm, {:+.0} %)",
+                r.label,
+                fixed(held.mean_mm, 3),
+                fixed(r.in_sample.mean_mm, 3),
+                100.0 * (held.mean_mm / r.in_sample.mean_mm - 1.0)
+            ))
+        })
+        .collect();
+    (!parts.is_empty()).then(|| {
+        format!(
+            "Scored where it did not train (leave-one-site-out refits where the method can refit, else only the sites it did not \
+             train on), the mean error is: {}.",
+            parts.join("; ")
+        )
+    })
 }
 
 fn percent(x: f64) -> String {
