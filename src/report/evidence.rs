@@ -260,14 +260,14 @@ fn validation_notes(model: &ReportModel) -> Vec<String> {
                 continue;
             }
             let at = |label: &str| p.table3.order.iter().position(|l| l == label);
-            if let (Some(a), Some(b)) = (at(&pair[0].label), at(&pair[1].label)) {
-                if a > b {
-                    notes.push(format!(
-                        "{} and {} tie at PS {}. Ties keep the experiment's order here, while the paper lists {} first, so the star of \
-                         the second of the two sits on another row; stars are compared by variant.",
-                        pair[0].label, pair[1].label, pair[0].ps_display, pair[1].label
-                    ));
-                }
+            if let (Some(a), Some(b)) = (at(&pair[0].label), at(&pair[1].label))
+                && a > b
+            {
+                notes.push(format!(
+                    "{} and {} tie at PS {}. Ties keep the experiment's order here, while the paper lists {} first, so the star of \
+                     the second of the two sits on another row; stars are compared by variant.",
+                    pair[0].label, pair[1].label, pair[0].ps_display, pair[1].label
+                ));
             }
         }
     }
