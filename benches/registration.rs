@@ -1,4 +1,4 @@
-//! Kernels of the registration engine (SPEC §10): three-point fits per second,
+//! Kernels of the registration engine (`docs/outputs.md`): three-point fits per second,
 //! combinatorial averaging over M sites, one 20 000-step annealing, clustering.
 
 mod timing;

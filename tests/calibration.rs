@@ -1,4 +1,4 @@
-//! The testbed simulator's calibration (SPEC §6), checked on the committed dataset: the
+//! The testbed simulator's calibration (`docs/methods.md`), checked on the committed dataset: the
 //! seven variants at the paper's magnitudes, the paper's peg success counts, and the same
 //! simulated arm on the crpi-ur5 layout against the real crpi-ur5 measurements.
 

@@ -1,4 +1,4 @@
-//! A dataset folder (SPEC §2) loaded, checked and hashed.
+//! A dataset folder (`docs/formats.md`) loaded, checked and hashed.
 
 use std::path::{Path, PathBuf};
 

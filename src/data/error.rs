@@ -1,5 +1,5 @@
 //! Everything that can be wrong with a dataset folder, each naming the file, the row or
-//! line, the field and what was expected (SPEC §8).
+//! line, the field and what was expected (`docs/outputs.md`).
 
 use std::path::PathBuf;
 

@@ -1,4 +1,4 @@
-//! Dataset formats, loading and validation (SPEC §2). polars reads the CSV files;
+//! Dataset formats, loading and validation (`docs/formats.md`). polars reads the CSV files;
 //! nothing of it leaves this module: the rest of regpipe sees the records of `model`.
 
 pub mod dataset;

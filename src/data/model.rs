@@ -1,4 +1,4 @@
-//! The typed, checked records of a dataset (SPEC §2). Nothing outside `src/data/`
+//! The typed, checked records of a dataset (`docs/formats.md`). Nothing outside `src/data/`
 //! sees the CSV layer; everything downstream works with these.
 
 use nalgebra::Vector3;

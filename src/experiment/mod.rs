@@ -1,4 +1,4 @@
-//! The experiment file (SPEC §3): parsed as written (`schema`), then resolved into a
+//! The experiment file (`docs/formats.md`): parsed as written (`schema`), then resolved into a
 //! checked `Plan` (`resolve`), as flags are parsed into low- then high-level arguments.
 
 pub mod error;

@@ -1,5 +1,5 @@
 //! From the experiment file as written to a checked `Plan`: paths resolved against the
-//! file's folder, defaults filled in, every cross-reference checked (SPEC §3, §8).
+//! file's folder, defaults filled in, every cross-reference checked (`docs/formats.md`, `docs/outputs.md`).
 
 use std::collections::{HashMap, HashSet};
 use std::ops::Range;

@@ -1,4 +1,4 @@
-//! The experiment file as written (SPEC §3): serde structs that refuse unknown keys.
+//! The experiment file as written (`docs/formats.md`): serde structs that refuse unknown keys.
 //! `resolve` turns this into a checked `Plan`.
 
 use serde::Deserialize;

@@ -1,4 +1,4 @@
-//! Euler ZYX angles: `R = Rz(γ)·Ry(β)·Rx(α)` (the modifier of eq. 10), both ways.
+//! Euler ZYX angles: `R = Rz(γ)·Ry(β)·Rx(α)` (the modifier of eq. (10)), both ways.
 
 use nalgebra::Matrix3;
 

@@ -1,5 +1,5 @@
 //! Rotations from near-rotations: the projection onto SO(3), the chordal mean
-//! (Moakher 2002, the alternative to eq. 6 the paper names) and the angle of a rotation.
+//! (Moakher 2002, the alternative to eq. (6) the paper names) and the angle of a rotation.
 
 use nalgebra::{Matrix3, Vector3};
 

@@ -1,7 +1,7 @@
 //! Simulated-annealing refinement of a single-matrix registration, eqs. (8)-(15).
 //!
 //! Θ = (x, y, z, α, β, γ) parameterises the modifier R_H(Θ) = Trans(x,y,z)·Rz(γ)·Ry(β)·Rx(α);
-//! a seating maps as N_H_R · R_H(Θ) · p_R (eq. 10). With σ² integrated out of the
+//! a seating maps as N_H_R · R_H(Θ) · p_R (eq. (10)). With σ² integrated out of the
 //! posterior (14) under the prior σ⁻², p(Θ | data) ∝ E(Θ)^(−n/2), E of eq. (9).
 
 use nalgebra::{Matrix4, Vector3};
@@ -227,7 +227,7 @@ mod tests {
     use crate::registration::fixture::{ids, seatings, tase2018_sites, training};
     use crate::registration::{Combinatorial, CombinatorialParameters, DEFAULT_MIN_ALTITUDE_MM, ThreePoint};
 
-    /// tase2018-style: the SPEC §2 layout, a known transform with the robot base about
+    /// tase2018-style: the layout of `docs/formats.md`, a known transform with the robot base about
     /// 790 mm beside the pattern, 0.1 mm seating noise per axis, 5 reps.
     fn noisy_training(list: &[&str], seed: u64) -> (Matrix4<f64>, Vec<TrainingSeating>) {
         let sites = tase2018_sites();
@@ -321,7 +321,7 @@ mod tests {
         assert!(matches!(err, RegistrationError::NoTrainingSeatings { .. }));
     }
 
-    /// With the SPEC defaults (0.05 mm, 0.0002 rad, C = 2) the walk accepts well under 1 %
+    /// With the default steps (0.05 mm, 0.0002 rad, C = 2) the walk accepts well under 1 %
     /// of proposals near the optimum, so how long it needs depends on the base's lever
     /// arm: over 20 seeds, 20 000 steps bring every Small 3-point run within 2 % of the
     /// least-squares optimum (worst 1.75 %) but only half of the Large 3-point runs;

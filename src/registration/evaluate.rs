@@ -1,4 +1,4 @@
-//! Scoring a fitted registration: one translation error per scored seating (SPEC §4).
+//! Scoring a fitted registration: one translation error per scored seating (`docs/methods.md`).
 
 use std::collections::HashMap;
 

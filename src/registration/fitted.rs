@@ -1,4 +1,4 @@
-//! What a registration fitted, in the shape of SPEC §7 `registrations.json` entries:
+//! What a registration fitted, in the shape of the `registrations.json` entries of `docs/outputs.md`:
 //! `id`, `method`, `matrix` (4x4 row-major, R to N), the pose as XYZ + roll/pitch/yaw,
 //! clustering kernels, and each method's own details.
 
@@ -125,7 +125,7 @@ pub struct CombinatorialDetails {
     pub min_altitude_mm: f64,
     pub triples_used: usize,
     pub skipped_triples: Vec<SkippedTriple>,
-    /// ‖RᵀR − I‖_F of the element-wise mean (eq. 6), whichever mean is used.
+    /// ‖RᵀR − I‖_F of the element-wise mean (eq. (6)), whichever mean is used.
     pub orthogonality_defect: f64,
 }
 
@@ -144,7 +144,7 @@ pub struct AnnealingDetails {
     pub base: [[f64; 4]; 4],
     pub parameters: super::annealing::AnnealingParameters,
     pub seatings: usize,
-    /// The best modifier Θ found (eq. 10).
+    /// The best modifier Θ found (eq. (10)).
     pub theta: AnnealingTheta,
     pub initial_cost_mm2: f64,
     pub final_cost_mm2: f64,

@@ -1,4 +1,4 @@
-//! Synthetic test fixtures: the tase2018 layout (SPEC §2, z = 0), random proper rigid
+//! Synthetic test fixtures: the tase2018 layout (`docs/formats.md`, z = 0), random proper rigid
 //! transforms, and seatings generated from a known R to N transform.
 
 use nalgebra::{Matrix4, Quaternion, UnitQuaternion, Vector3};

@@ -1,4 +1,4 @@
-//! The registration methods of SPEC §4 (paper Section III), one file each, behind one
+//! The registration methods of `docs/methods.md` (paper Section III), one file each, behind one
 //! trait, and the evaluation of a fitted registration on scored seatings.
 
 pub mod annealing;
@@ -34,7 +34,7 @@ pub use least_squares::LeastSquares;
 pub use three_point::ThreePoint;
 pub use training::{TrainingPoint, TrainingSeating, mean_per_site};
 
-/// A triple counts as collinear below this smallest triangle altitude (SPEC §4).
+/// A triple counts as collinear below this smallest triangle altitude (`docs/methods.md`).
 pub const DEFAULT_MIN_ALTITUDE_MM: f64 = 10.0;
 
 /// A fitted registration: maps robot readings (R) into the breadboard frame (N).

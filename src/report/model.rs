@@ -12,7 +12,7 @@ use crate::tables::paired::Paired;
 use crate::tables::uncertainty::Uncertainty;
 use crate::tables::{PaperCheck, Published, Section5, Table1Row, Table2Row, Table3Row};
 
-/// Everything one report shows (SPEC §7).
+/// Everything one report shows (`docs/outputs.md`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ReportModel {
     pub experiment: ExperimentInfo,

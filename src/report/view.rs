@@ -691,7 +691,7 @@ pub(super) fn table3(rows: &[Table3Row], published: Option<&Published>, inputs: 
             header("max e (mm)"),
             header_titled(
                 "PS",
-                "one-sided Clopper-Pearson lower bound (eq. 18), rounded up; star: differs from the previous row",
+                "one-sided Clopper-Pearson lower bound (eq. (18)), rounded up; star: differs from the previous row",
             ),
             header_titled(
                 "Conover p",

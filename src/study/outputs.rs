@@ -1,4 +1,4 @@
-//! The files of `reports/<id>/` (SPEC §7), written from the nodes' results into a staged
+//! The files of `reports/<id>/` (`docs/outputs.md`), written from the nodes' results into a staged
 //! folder.
 
 use serde::Serialize;

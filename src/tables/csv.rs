@@ -1,7 +1,7 @@
 //! CSV cells and rows shared by every CSV output: full-precision floats (Rust's
 //! shortest round-trip formatting), empty cells for null, quoting of cells holding a
 //! comma, quote or line break, and text cells that a spreadsheet would evaluate as a
-//! formula (leading `=`, `+`, `-`, `@`) prefixed with `'` (SPEC §8).
+//! formula (leading `=`, `+`, `-`, `@`) prefixed with `'` (`docs/outputs.md`).
 
 /// A text cell: formula-neutralised, then quoted when needed.
 pub fn text_cell(text: &str) -> String {

@@ -1,6 +1,6 @@
-//! The paper's tables from plain inputs (SPEC §5, §7): Table I (error vs distance),
+//! The paper's tables from plain inputs (`docs/methods.md`, `docs/outputs.md`): Table I (error vs distance),
 //! Table II (pairwise distribution, variance and mean tests), Table III (peg-in-hole
-//! PS), Section V (PS vs error), each as serde structs with SPEC §7's JSON field names
+//! PS), Section V (PS vs error), each as serde structs with the JSON field names of `docs/outputs.md`
 //! and as CSV; plus the reader of `published.toml` and the paper self-check.
 
 pub mod agreement;

@@ -1,5 +1,5 @@
 //! Table I: Pearson correlation of translation error with distance from the origin of
-//! N, per variant, in experiment order (SPEC §5).
+//! N, per variant, in experiment order (`docs/methods.md`).
 
 use serde::{Deserialize, Serialize};
 

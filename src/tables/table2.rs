@@ -1,4 +1,4 @@
-//! Table II: rows in `table2_order`, each tested against the previous row (SPEC §5):
+//! Table II: rows in `table2_order`, each tested against the previous row (`docs/methods.md`):
 //! two-sample KS on the error distributions, Levene (median centring) on the variances
 //! (variance star), then Student's pooled t-test when Levene is not significant and
 //! Welch's when it is (mean star). The first row's comparison fields are null.

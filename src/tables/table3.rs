@@ -2,7 +2,7 @@
 //! mean and max error, PS = one-sided Clopper-Pearson lower bound at CL, eq. (18)
 //! (unrounded, and rounded up to 3 decimals for display), and Conover's exact
 //! discrete KS test of the row's Bernoulli outcomes against Bernoulli(m/n) of the
-//! previous row, two-sided (SPEC §5). The first row has no comparison.
+//! previous row, two-sided (`docs/methods.md`). The first row has no comparison.
 
 use serde::{Deserialize, Serialize};
 
