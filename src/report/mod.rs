@@ -32,8 +32,9 @@ pub struct RenderedReport {
 pub fn render(model: &ReportModel) -> Result<RenderedReport, ReportError> {
     validate::validate(model)?;
     let view = view::build(model);
+    let evidence = evidence::build(model);
     let figures = figures::render_figures(model)?;
-    let index_html = template::render_index(model, &view, &figures)?;
+    let index_html = template::render_index(model, &view, &evidence, &figures)?;
     Ok(RenderedReport {
         index_html,
         figures: figures.into_vec(),

@@ -82,12 +82,14 @@ fn from_json(json: serde_json::Value) -> Value {
 pub fn render_index(
     model: &ReportModel,
     view: &ReportView,
+    evidence: &super::evidence::EvidenceView,
     figures: &FigureSet,
 ) -> Result<String, ReportError> {
     let env = environment()?;
     let mut context = BTreeMap::new();
     context.insert("model", to_value(model, "report model")?);
     context.insert("view", to_value(view, "report view")?);
+    context.insert("evidence", to_value(evidence, "evidence")?);
     context.insert("figures", to_value(figures, "figures")?);
     let template = env
         .get_template("index.html")

@@ -26,7 +26,6 @@ pub struct ReportView {
     pub table3: Option<Table>,
     pub section5: Option<Table>,
     pub checks: Option<Table>,
-    pub evidence: super::evidence::EvidenceView,
 }
 
 #[derive(Debug, Serialize)]
@@ -296,7 +295,6 @@ pub fn build(model: &ReportModel) -> ReportView {
         checks: paper_check
             .filter(|c| !c.checks.is_empty())
             .map(|c| align_headers(checks_table(c))),
-        evidence: super::evidence::build(model),
     }
 }
 

@@ -14,12 +14,10 @@ use std::cmp::Ordering;
 use nalgebra::Vector3;
 
 use super::error::SimulateError;
-use super::testbed::PegPlan;
+use super::testbed::{PegPlan, ROTATIONS_DEG};
 use crate::data::model::{PegTrial, Site};
 use crate::random::Stream;
 
-/// The gripper rotations about z at which every site is tried.
-pub const ROTATIONS_DEG: [f64; 2] = [0.0, 90.0];
 
 /// A variant's registration error at a site: mapped position minus true position, in N (mm).
 #[derive(Debug, Clone, PartialEq)]

@@ -16,6 +16,9 @@ use crate::data::model::Site;
 use crate::data::sites::parse_sites;
 use crate::source_location::{line_column, toml_error_location};
 
+/// The gripper rotations about z at which every site is tried.
+pub const ROTATIONS_DEG: [f64; 2] = [0.0, 90.0];
+
 /// The robot models the simulator knows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum RobotModel {
@@ -422,7 +425,7 @@ fn check_peg(
     if reps == 0 {
         return Err(at.field(peg.reps.span(), "peg.reps", "a positive number of reps"));
     }
-    let trials = site_count as u64 * super::peg::ROTATIONS_DEG.len() as u64 * u64::from(reps);
+    let trials = site_count as u64 * ROTATIONS_DEG.len() as u64 * u64::from(reps);
     let match_successes = match &peg.match_successes {
         None => None,
         Some(counts) => {
