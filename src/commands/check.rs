@@ -46,6 +46,7 @@ pub fn summary(plan: &Plan) -> String {
             }
             MethodPlan::Annealing { base, parameters } => format!("annealing (base {base}, {} iterations)", parameters.iterations),
             MethodPlan::Clustering(p) => format!("clustering (k = {}, {} restarts)", p.k, p.restarts),
+            MethodPlan::ResidualField { base } => format!("residual-field (base {base})"),
         };
         let training = plan.training_seatings(v).count();
         let _ = writeln!(out, "  {:<width$}  {method}; sites {} ({training} training seatings)", v.id, v.sites.join(","));

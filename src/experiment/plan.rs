@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 use crate::data::Dataset;
 use crate::data::model::{PegTrial, Seating};
+use crate::registration::export::FrameNames;
 use crate::registration::{AnnealingParameters, ClusteringParameters, CombinatorialParameters, Method};
 
 #[derive(Debug, Clone)]
@@ -28,6 +29,8 @@ pub struct Plan {
     /// Variant ids in Table II order.
     pub table2_order: Vec<String>,
     pub formats: Vec<ReportFormat>,
+    /// Names of the breadboard (N) and robot base (R) frames, for `regpipe export`.
+    pub frames: FrameNames,
 }
 
 /// A phase and which of its reps a stage uses.
@@ -84,6 +87,8 @@ pub enum MethodPlan {
     Annealing { base: String, parameters: AnnealingParameters },
     Clustering(ClusteringParameters),
     LeastSquares,
+    /// The registration of the variant `base` plus a residual field over its training sites.
+    ResidualField { base: String },
 }
 
 impl MethodPlan {
@@ -94,6 +99,7 @@ impl MethodPlan {
             MethodPlan::Annealing { .. } => Method::Annealing,
             MethodPlan::Clustering(_) => Method::Clustering,
             MethodPlan::LeastSquares => Method::LeastSquares,
+            MethodPlan::ResidualField { .. } => Method::ResidualField,
         }
     }
 
@@ -104,9 +110,15 @@ impl MethodPlan {
     /// The variant this one refines, if any.
     pub fn base(&self) -> Option<&str> {
         match self {
-            MethodPlan::Annealing { base, .. } => Some(base),
+            MethodPlan::Annealing { base, .. } | MethodPlan::ResidualField { base } => Some(base),
             _ => None,
         }
+    }
+
+    /// True when the variant is one R to N transform (what a controller takes): not a
+    /// clustering variant (one per kernel), not a residual field (a transform plus a field).
+    pub fn single_transform(&self) -> bool {
+        !matches!(self, MethodPlan::Clustering(_) | MethodPlan::ResidualField { .. })
     }
 }
 

@@ -13,9 +13,10 @@ use super::schema::{ExperimentFile, RepsSpec, SelectionSection, VariantSection};
 use crate::data::{Dataset, sha256_hex};
 use crate::source_location::{line_column, toml_error_location};
 
+use crate::registration::export::FrameNames;
 use crate::registration::{AnnealingParameters, ClusteringParameters, CombinatorialParameters, RotationMean};
 
-const METHODS: &str = "three-point, combinatorial, annealing, clustering or least-squares";
+const METHODS: &str = "three-point, combinatorial, annealing, clustering, least-squares or residual-field";
 
 /// How a plan may be resolved other than as written: the simulator resolves an
 /// experiment against seatings it has just produced, before any peg trial exists.
@@ -125,6 +126,7 @@ impl Resolver<'_> {
         let table2_order = self.table2_order(&file, &variants)?;
         self.check_peg_trials(&dataset, &variants)?;
         let formats = self.formats(&file)?;
+        let frames = self.frames(&file)?;
 
         Ok(Plan {
             file: self.path.to_path_buf(),
@@ -143,6 +145,7 @@ impl Resolver<'_> {
             variants,
             table2_order,
             formats,
+            frames,
         })
     }
 
@@ -191,25 +194,28 @@ impl Resolver<'_> {
         for v in &file.variants {
             plans.push(self.variant(file, v, dataset, registration)?);
         }
-        // Annealing variants train on their base's sites: follow each chain to a non-annealing
-        // base, refusing unknown bases, cycles and bases with more than one transform.
+        // Annealing and residual-field variants train on their base's sites: follow each
+        // chain to a base that has its own sites, refusing unknown bases, cycles and bases
+        // with more than one transform.
         for i in 0..plans.len() {
             let mut visited = vec![i];
             let mut current = i;
-            while let MethodPlan::Annealing { base, .. } = &plans[current].method {
+            while let Some(base) = plans[current].method.base() {
+                let refining = plans[current].method.name();
                 let span = file.variants[current].base.as_ref().map_or(file.variants[current].id.span(), |b| b.span());
-                let Some(&next) = seen.get(base.as_str()) else {
+                let Some(&next) = seen.get(base) else {
                     return Err(self.invalid(span, "variant.base", format!("unknown variant `{base}` (expected the id of another variant)")));
                 };
                 if visited.contains(&next) {
                     let chain: Vec<&str> = visited.iter().chain(std::iter::once(&next)).map(|&k| plans[k].id.as_str()).collect();
-                    return Err(self.invalid(span, "variant.base", format!("annealing bases form a cycle: {}", chain.join(" -> "))));
+                    return Err(self.invalid(span, "variant.base", format!("{refining} bases form a cycle: {}", chain.join(" -> "))));
                 }
-                if matches!(plans[next].method, MethodPlan::Clustering(_)) {
+                if !plans[next].method.single_transform() {
+                    let kind = plans[next].method.name();
                     return Err(self.invalid(
                         span,
                         "variant.base",
-                        format!("base `{base}` is a clustering variant; annealing refines a single transform"),
+                        format!("base `{base}` is a {kind} variant; {refining} refines a single transform"),
                     ));
                 }
                 visited.push(next);
@@ -236,7 +242,9 @@ impl Resolver<'_> {
             }
             Ok(())
         };
-        only(v.base.as_ref().map(Spanned::span), "base", "annealing")?;
+        if method_name != "residual-field" {
+            only(v.base.as_ref().map(Spanned::span), "base", "annealing")?;
+        }
         only(v.iterations.as_ref().map(Spanned::span), "iterations", "annealing")?;
         only(v.cooling_c.as_ref().map(Spanned::span), "cooling_c", "annealing")?;
         only(v.step_mm.as_ref().map(Spanned::span), "step_mm", "annealing")?;
@@ -263,6 +271,17 @@ impl Resolver<'_> {
                 step_rad: self.positive_f64(v.step_rad.as_ref().or(a.step_rad.as_ref()), &field("step_rad"), d.step_rad)?,
             };
             let method = MethodPlan::Annealing { base: base.get_ref().clone(), parameters };
+            return Ok(VariantPlan { id, label, sites: Vec::new(), method });
+        }
+
+        if method_name == "residual-field" {
+            if let Some(sites) = &v.sites {
+                return Err(self.invalid(sites.span(), &field("sites"), "a residual-field variant trains on its base's sites; remove `sites`"));
+            }
+            let Some(base) = &v.base else {
+                return Err(self.invalid(v.method.span(), &field("base"), "method residual-field needs `base = \"<variant id>\"`"));
+            };
+            let method = MethodPlan::ResidualField { base: base.get_ref().clone() };
             return Ok(VariantPlan { id, label, sites: Vec::new(), method });
         }
 
@@ -345,6 +364,26 @@ impl Resolver<'_> {
             other => return Err(self.invalid(v.method.span(), &field("method"), format!("unknown method \"{other}\" (expected {METHODS})"))),
         };
         Ok(VariantPlan { id, label, sites: site_list, method })
+    }
+
+    /// `[cell] frames`: each name one word (ROS takes it as an argument); defaults
+    /// `breadboard` and `base`.
+    fn frames(&self, file: &ExperimentFile) -> Result<FrameNames, ExperimentError> {
+        let mut frames = FrameNames::default();
+        let Some(section) = &file.cell.frames else { return Ok(frames) };
+        for (value, field, target) in [
+            (&section.breadboard, "cell.frames.breadboard", &mut frames.breadboard),
+            (&section.robot_base, "cell.frames.robot_base", &mut frames.robot_base),
+        ] {
+            if let Some(name) = value {
+                let text = name.get_ref();
+                if text.is_empty() || text.chars().any(|c| c.is_whitespace() || c.is_control()) {
+                    return Err(self.invalid(name.span(), field, format!("expected a non-empty frame name without spaces, found {text:?}")));
+                }
+                *target = text.clone();
+            }
+        }
+        Ok(frames)
     }
 
     fn positive(&self, value: Option<&Spanned<i64>>, field: &str, default: i64) -> Result<i64, ExperimentError> {

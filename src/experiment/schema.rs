@@ -26,6 +26,8 @@ pub struct ExperimentFile {
     pub validation: ValidationSection,
     #[serde(default)]
     pub report: ReportSection,
+    #[serde(default)]
+    pub cell: CellSection,
 }
 
 #[derive(Debug, Deserialize)]
@@ -131,4 +133,19 @@ pub struct ValidationSection {
 #[serde(deny_unknown_fields)]
 pub struct ReportSection {
     pub formats: Option<Spanned<Vec<String>>>,
+}
+
+/// `[cell]`: the robot cell, as exported transforms name it.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CellSection {
+    pub frames: Option<FramesSection>,
+}
+
+/// `frames = { breadboard = "...", robot_base = "..." }`: frame names for `regpipe export`.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FramesSection {
+    pub breadboard: Option<Spanned<String>>,
+    pub robot_base: Option<Spanned<String>>,
 }

@@ -1,10 +1,13 @@
 //! What a registration fitted, in the shape of SPEC §7 `registrations.json` entries:
 //! `id`, `method`, `matrix` (4x4 row-major, R to N), the pose as XYZ + roll/pitch/yaw,
-//! clustering kernels, and each method's own details.
+//! the controller forms (`quaternion_wxyz`, `ur_pose`), clustering kernels, and each
+//! method's own details.
 
 use nalgebra::Matrix4;
 use serde::{Deserialize, Serialize};
 
+use super::export::ControllerPose;
+use super::residual_field::ResidualField;
 use crate::geometry::{euler_zyx_from_rotation, nearest_rotation, rotation_part, translation_part};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -15,6 +18,8 @@ pub enum Method {
     Annealing,
     Clustering,
     LeastSquares,
+    /// A base registration plus a smooth field of its training residuals.
+    ResidualField,
 }
 
 impl Method {
@@ -25,6 +30,7 @@ impl Method {
             Method::Annealing => "annealing",
             Method::Clustering => "clustering",
             Method::LeastSquares => "least-squares",
+            Method::ResidualField => "residual-field",
         }
     }
 }
@@ -38,6 +44,10 @@ pub struct Pose {
     /// Euler ZYX [roll, pitch, yaw] of the nearest rotation (the element-wise means are
     /// not exact rotations; their defect is reported beside them).
     pub rpy_rad: [f64; 3],
+    /// `quaternion_wxyz` and `ur_pose` (metres, rotation vector) of the nearest rotation,
+    /// as a controller takes them; absent only for a matrix that has no nearest rotation.
+    #[serde(flatten, default, skip_serializing_if = "Option::is_none")]
+    pub controller: Option<ControllerPose>,
 }
 
 impl Pose {
@@ -45,7 +55,12 @@ impl Pose {
         let rotation = rotation_part(m);
         let proper = nearest_rotation(&rotation).unwrap_or(rotation);
         let t = translation_part(m);
-        Pose { matrix: row_major(m), translation_mm: [t.x, t.y, t.z], rpy_rad: euler_zyx_from_rotation(&proper) }
+        Pose {
+            matrix: row_major(m),
+            translation_mm: [t.x, t.y, t.z],
+            rpy_rad: euler_zyx_from_rotation(&proper),
+            controller: ControllerPose::of(m).ok(),
+        }
     }
 }
 
@@ -73,6 +88,8 @@ pub struct Fitted {
     pub clustering: Option<ClusteringDetails>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub least_squares: Option<LeastSquaresDetails>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub residual_field: Option<ResidualFieldDetails>,
 }
 
 impl Fitted {
@@ -88,6 +105,7 @@ impl Fitted {
             annealing: None,
             clustering: None,
             least_squares: None,
+            residual_field: None,
         }
     }
 
@@ -172,6 +190,22 @@ pub struct LeastSquaresDetails {
     pub cost_mm2: f64,
 }
 
+/// A residual-field variant: its base's single R to N transform and the field added to
+/// it in N. Everything another program needs to apply it: `corrected(p) = field.apply(
+/// base.matrix · p)`, the field's formula spelled out in `field.formula`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ResidualFieldDetails {
+    /// The base variant's id.
+    pub base: String,
+    /// The base's transform (R to N), as fitted.
+    pub base_pose: Pose,
+    pub field: ResidualField,
+    /// RMS over the training sites of |truth − base map| (mm): what the field starts from.
+    pub base_training_rms_mm: f64,
+    /// RMS over the training sites of |truth − corrected map| (mm), in sample.
+    pub corrected_training_rms_mm: f64,
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -191,7 +225,29 @@ mod tests {
         let rpy = json["rpy_rad"].as_array().unwrap();
         assert!((rpy[0].as_f64().unwrap() - 0.1).abs() < 1e-12 && (rpy[2].as_f64().unwrap() - 0.3).abs() < 1e-12);
         assert!(json.get("kernels").is_none() && json.get("annealing").is_none());
+        let controller = ControllerPose::of(&m).unwrap();
+        assert_eq!(json["quaternion_wxyz"], serde_json::json!(controller.quaternion_wxyz));
+        assert_eq!(json["ur_pose"], serde_json::json!(controller.ur_pose));
+        assert_eq!(json["ur_pose"][0], 0.001);
         let back: Fitted = serde_json::from_value(json).unwrap();
         assert_eq!(back, fitted);
+    }
+
+    #[test]
+    fn controller_forms_read_back_to_the_matrix() {
+        use crate::geometry::pose::{matrix_from_quaternion_wxyz, matrix_from_ur_pose};
+        let m = rigid_from_parts(&rotation_from_euler_zyx(-2.0, 0.4, 3.0), &Vector3::new(-812.5, 40.25, 11.0));
+        let pose = Pose::of(&m);
+        let c = pose.controller.clone().unwrap();
+        let t = Vector3::from(pose.translation_mm);
+        assert!((matrix_from_quaternion_wxyz(&c.quaternion_wxyz, &t).unwrap() - m).abs().max() < 1e-12);
+        assert!((matrix_from_ur_pose(&c.ur_pose).unwrap() - m).abs().max() < 1e-12);
+        // A description written before the controller forms existed still reads back.
+        let mut json = serde_json::to_value(&pose).unwrap();
+        let object = json.as_object_mut().unwrap();
+        object.remove("quaternion_wxyz");
+        object.remove("ur_pose");
+        let old: Pose = serde_json::from_value(json).unwrap();
+        assert!(old.controller.is_none() && old.matrix == pose.matrix);
     }
 }

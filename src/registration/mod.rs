@@ -4,6 +4,7 @@
 pub mod annealing;
 pub mod clustering;
 pub mod combinatorial;
+pub mod corrected;
 pub mod error;
 pub mod evaluate;
 pub mod export;

@@ -9,6 +9,7 @@ use crate::error::Error;
 use crate::experiment::MethodPlan;
 use crate::pipeline::dag::Node;
 use crate::random::Stream;
+use crate::registration::corrected::Corrected;
 use crate::registration::restored::Restored;
 use crate::registration::{
     Annealing, Clustering, Combinatorial, DEFAULT_MIN_ALTITUDE_MM, Fitted, LeastSquares, Registration, RegistrationError, ThreePoint,
@@ -59,6 +60,16 @@ pub fn register(input: &RegisterInput, base: Option<&Artifact>) -> Result<Artifa
             };
             let base_matrix = single_matrix(base_fit)?;
             Annealing::fit(&base_matrix, &seatings, parameters, &mut stream())?.describe()
+        }
+        MethodPlan::ResidualField { base: base_id } => {
+            let Some(Artifact::Registration(base_fit)) = base else {
+                return Err(Error::Pipeline(crate::pipeline::PipelineError::MissingInput {
+                    node: super::graph::register_id(&input.variant),
+                    dependency: super::graph::register_id(base_id),
+                }));
+            };
+            let base_matrix = single_matrix(base_fit)?;
+            Corrected::fit(base_id, &base_matrix, &mean_per_site(&site_ids, &seatings)?)?.describe()
         }
     };
     Ok(Artifact::Registration(Box::new(fitted.with_id(&input.variant))))
