@@ -153,6 +153,8 @@ impl ReportModel {
             }),
             published: Some(published.clone()),
             paper_check: Some(crate::tables::paper_check(&published).unwrap()),
+            tre: None,
+            residual_fields: Vec::new(),
         }
     }
 }

@@ -5,7 +5,9 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::registration::fitted::ResidualFieldDetails;
 use crate::registration::{Method, ScoredSeating};
+use crate::tables::tre::TreTable;
 use crate::tables::{PaperCheck, Published, Section5, Table1Row, Table2Row, Table3Row};
 
 /// Everything one report shows (SPEC §7).
@@ -31,6 +33,19 @@ pub struct ReportModel {
     pub published: Option<Published>,
     /// The paper's numbers recomputed from themselves; shown with `published`.
     pub paper_check: Option<PaperCheck>,
+    /// Predicted versus observed error and the rigid-body check (`tables/tre.json`).
+    #[serde(default)]
+    pub tre: Option<TreTable>,
+    /// The fields of the residual-field variants, experiment order.
+    #[serde(default)]
+    pub residual_fields: Vec<ResidualFieldInfo>,
+}
+
+/// One residual-field variant's field, as `registrations.json` carries it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ResidualFieldInfo {
+    pub variant: String,
+    pub details: ResidualFieldDetails,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -101,6 +101,31 @@ pub fn validate(model: &ReportModel) -> Result<(), ReportError> {
     if let Some(published) = &model.published {
         validate_published(published)?;
     }
+    if let Some(tre) = &model.tre {
+        for row in &tre.rows {
+            variant("tre".to_string(), &row.variant)?;
+            let at = format!("tre `{}` at site `{}`", row.variant, row.site);
+            site(at.clone(), &row.site)?;
+            all_finite(&at, &[row.tre_mm, row.predicted_rms_mm, row.observed_rms_mm, row.ratio])?;
+        }
+        for v in &tre.variants {
+            variant("tre".to_string(), &v.variant)?;
+            for (name, value) in [("predicted_rms_mm", v.predicted_rms_mm), ("observed_rms_mm", v.observed_rms_mm), ("ratio", v.ratio)] {
+                optional_finite(&format!("tre `{}` {name}", v.variant), value)?;
+            }
+        }
+        for r in &tre.rigid_checks {
+            variant("rigid check".to_string(), &r.variant)?;
+            for s in r.check.iter().flat_map(|c| &c.sites) {
+                site(format!("rigid check of `{}`", r.variant), &s.site)?;
+                all_finite(&format!("rigid check of `{}` at `{}`", r.variant, s.site), &[s.residual_mm, s.robust_z])?;
+            }
+        }
+    }
+    for f in &model.residual_fields {
+        variant("residual field".to_string(), &f.variant)?;
+        variant(format!("residual field `{}` base", f.variant), &f.details.base)?;
+    }
     Ok(())
 }
 

@@ -26,6 +26,8 @@ pub struct ReportView {
     pub table3: Option<Table>,
     pub section5: Option<Table>,
     pub checks: Option<Table>,
+    /// "Predicted versus observed error"; `None` when the model has no TRE table.
+    pub tre: Option<TreView>,
 }
 
 #[derive(Debug, Serialize)]
@@ -295,6 +297,7 @@ pub fn build(model: &ReportModel) -> ReportView {
         checks: paper_check
             .filter(|c| !c.checks.is_empty())
             .map(|c| align_headers(checks_table(c))),
+        tre: model.tre.as_ref().map(|t| tre_view(model, t)),
     }
 }
 
@@ -752,4 +755,217 @@ fn checks_table(check: &PaperCheck) -> Table {
         rows,
         notes: Vec::new(),
     }
+}
+
+/// The "Predicted versus observed error" section: the ratio per variant, what it means,
+/// the rigid-body check and the residual fields.
+#[derive(Debug, Serialize)]
+pub struct TreView {
+    /// What FLE was estimated from, in words.
+    pub fle: String,
+    /// What the ratio means, in one sentence.
+    pub meaning: String,
+    /// This run's ratios, in one sentence.
+    pub finding: String,
+    pub ratios: Table,
+    pub rigid: Table,
+    /// The sites beyond 3 robust SDs, in words.
+    pub rigid_finding: String,
+    pub fields: Vec<FieldCard>,
+}
+
+#[derive(Debug, Serialize)]
+pub struct FieldCard {
+    pub label: String,
+    pub base_label: String,
+    pub lines: Vec<String>,
+}
+
+/// Ratios below this read as "near 1" (documented in docs/methods.md).
+pub const RATIO_NEAR_ONE: f64 = 1.5;
+
+fn ratio_reading(ratio: f64) -> &'static str {
+    if ratio < RATIO_NEAR_ONE {
+        "localisation noise dominates"
+    } else {
+        "systematic robot error dominates"
+    }
+}
+
+fn mean_error(model: &ReportModel, variant: &str) -> Option<(f64, usize)> {
+    let errors: Vec<f64> = model.errors.iter().filter(|e| e.variant == variant).map(|e| e.e_mm).collect();
+    (!errors.is_empty()).then(|| (errors.iter().sum::<f64>() / errors.len() as f64, errors.len()))
+}
+
+fn tre_view(model: &ReportModel, t: &crate::tables::tre::TreTable) -> TreView {
+    let fle = match &t.fle {
+        Some(f) => format!(
+            "Localisation error (FLE) of one seating: {} mm RMS in 3-D, pooled over {} (phase, site) groups of repeated seatings ({} seatings, {} degrees of freedom), each group about its own mean.",
+            fixed(f.fle_rms_mm, 4),
+            f.groups,
+            f.seatings,
+            f.degrees_of_freedom
+        ),
+        None => "No site has two seatings in one phase: the localisation error, and so the prediction, cannot be estimated.".to_string(),
+    };
+    let meaning = format!(
+        "The ratio is the observed RMS error over the RMS error predicted from the seatings' own repeatability alone \
+         (Fitzpatrick, West & Maurer 1998, eq. 46, plus the scored seating's own localisation error). \
+         Near 1 (below {RATIO_NEAR_ONE}), localisation noise dominates: more touches per site, or training sites spread wider, reduce the error. \
+         Far above 1, the robot's systematic (kinematic) error dominates: no choice of touch points removes it, only a local correction \
+         (such as a residual field) or a kinematic calibration of the robot does."
+    );
+    let with_ratio: Vec<(&str, f64)> = t.variants.iter().filter_map(|v| v.ratio.map(|r| (v.label.as_str(), r))).collect();
+    let finding = match (
+        with_ratio.iter().min_by(|a, b| a.1.total_cmp(&b.1)),
+        with_ratio.iter().max_by(|a, b| a.1.total_cmp(&b.1)),
+    ) {
+        (Some(low), Some(high)) => format!(
+            "In this run the ratio runs from {} ({}) to {} ({}): {}.",
+            fixed(low.1, 2),
+            low.0,
+            fixed(high.1, 2),
+            high.0,
+            if low.1 >= RATIO_NEAR_ONE {
+                "every variant's error is mostly the robot's own systematic error, not the touches' noise"
+            } else if high.1 < RATIO_NEAR_ONE {
+                "every variant's error is about what the touches' noise explains"
+            } else {
+                "some variants are limited by the touches' noise, others by the robot's systematic error"
+            }
+        ),
+        _ => "No variant has both a prediction and scored errors.".to_string(),
+    };
+    let mut notes = Footnotes::default();
+    let rows = t
+        .variants
+        .iter()
+        .map(|v| {
+            let reason = v.note.as_deref();
+            let mut cells = vec![
+                text_cell(v.label.clone()),
+                number_cell(v.training_sites.to_string(), false),
+                number_cell(fixed(v.reps_per_training_site, 2), false),
+                optional_cell(fixed_or_na(v.fle_eff_rms_mm, 4), v.fle_eff_rms_mm.is_some(), false, reason, &mut notes),
+                optional_cell(fixed_or_na(v.predicted_rms_mm, 4), v.predicted_rms_mm.is_some(), false, reason, &mut notes),
+                optional_cell(fixed_or_na(v.observed_rms_mm, 4), v.observed_rms_mm.is_some(), false, Some("no scored seating"), &mut notes),
+                optional_cell(fixed_or_na(v.ratio, 2), v.ratio.is_some(), false, reason, &mut notes),
+            ];
+            cells.push(text_cell(v.ratio.map_or(NOT_AVAILABLE.to_string(), |r| ratio_reading(r).to_string())));
+            cells
+        })
+        .collect();
+    let ratios = Table {
+        id: "tre",
+        headers: vec![
+            header("Variant"),
+            header_titled("N", "training sites"),
+            header_titled("reps", "training seatings averaged per training site"),
+            header_titled("FLE_eff (mm)", "FLE / sqrt(reps): the localisation error of a training site's mean"),
+            header_titled("predicted (mm)", "RMS over the scored seatings of sqrt(TRE² + FLE²)"),
+            header_titled("observed (mm)", "RMS of the scored errors"),
+            header_titled("ratio", "observed / predicted"),
+            header("Reading"),
+        ],
+        rows,
+        notes: notes.notes(),
+    };
+    let rigid_rows = t
+        .rigid_checks
+        .iter()
+        .map(|r| match &r.check {
+            Some(c) => {
+                let largest = c.sites.iter().max_by(|a, b| a.residual_mm.total_cmp(&b.residual_mm));
+                vec![
+                    text_cell(r.label.clone()),
+                    number_cell(c.sites.len().to_string(), false),
+                    number_cell(fixed(c.median_mm, 4), false),
+                    number_cell(fixed(c.mad_mm, 4), false),
+                    text_cell(largest.map_or(NOT_AVAILABLE.to_string(), |s| {
+                        format!("{} ({} mm, robust z {})", s.site, fixed(s.residual_mm, 4), fixed(s.robust_z, 2))
+                    })),
+                    text_cell(if c.outliers.is_empty() { "none".to_string() } else { c.outliers.join(", ") }),
+                ]
+            }
+            None => vec![
+                text_cell(r.label.clone()),
+                text_cell(NOT_AVAILABLE),
+                text_cell(NOT_AVAILABLE),
+                text_cell(NOT_AVAILABLE),
+                text_cell(r.note.clone().unwrap_or_default()),
+                text_cell(NOT_AVAILABLE),
+            ],
+        })
+        .collect();
+    let rigid = Table {
+        id: "rigid-check",
+        headers: vec![
+            header("Variant"),
+            header_titled("sites", "training sites"),
+            header_titled("median (mm)", "median least-squares residual over the training sites"),
+            header_titled("MAD (mm)", "median absolute deviation of the residuals"),
+            header("Largest residual"),
+            header_titled("Beyond 3 robust SD", "sites whose residual exceeds the median by more than 3 × 1.4826 MAD"),
+        ],
+        rows: rigid_rows,
+        notes: Vec::new(),
+    };
+    let flagged: Vec<String> = t
+        .rigid_checks
+        .iter()
+        .filter_map(|r| r.check.as_ref().filter(|c| !c.outliers.is_empty()).map(|c| format!("{}: {}", r.label, c.outliers.join(", "))))
+        .collect();
+    let rigid_finding = if flagged.is_empty() {
+        "No training site's residual lies beyond 3 robust standard deviations of the others: the training data are consistent with one rigid map.".to_string()
+    } else {
+        format!(
+            "Sites beyond 3 robust standard deviations ({}): re-seat them and check their positions in N; a site that stays an outlier marks a \
+             part of the work volume where the robot's own error bends the map.",
+            flagged.join("; ")
+        )
+    };
+    let fields = model
+        .residual_fields
+        .iter()
+        .map(|f| {
+            let d = &f.details;
+            let no_field = d.field.candidates.first().and_then(|c| c.loo_rms_mm);
+            let mut lines = vec![match (d.field.length_scale_mm, d.field.noise_ratio) {
+                (Some(length), Some(ratio)) => format!(
+                    "Squared-exponential field over {} training sites: length scale {} mm ({} × the median site spacing {} mm), noise ratio λ = {}.",
+                    d.field.sites.len(),
+                    fixed(length, 1),
+                    fixed(length / d.field.median_spacing_mm, 2),
+                    fixed(d.field.median_spacing_mm, 1),
+                    format_ratio(ratio)
+                ),
+                _ => "Leave-one-out chose no field: the correction is zero and the variant is its base.".to_string(),
+            }];
+            lines.push(format!(
+                "Leave-one-out on the training sites: {} mm RMS with the field, {} mm without (the base alone).",
+                fixed(d.field.loo_rms_mm, 4),
+                fixed_or_na(no_field, 4)
+            ));
+            lines.push(format!(
+                "Training-site residual in sample: {} mm RMS before, {} mm after the field.",
+                fixed(d.base_training_rms_mm, 4),
+                fixed(d.corrected_training_rms_mm, 4)
+            ));
+            if let (Some((corrected, n)), Some((base, _))) = (mean_error(model, &f.variant), mean_error(model, &d.base)) {
+                lines.push(format!(
+                    "Mean scored error: {} mm with the field, {} mm for the base ({n} seatings). Scored sites that are also training sites are in-sample for the field; \
+                     the leave-one-out numbers above are the honest estimate of what it gains away from them.",
+                    fixed(corrected, 4),
+                    fixed(base, 4)
+                ));
+            }
+            lines.push("registrations.json carries the field (training points, weights, kernel, length scale) and its formula, so another program can apply it.".to_string());
+            FieldCard { label: label_of(model, &f.variant), base_label: label_of(model, &d.base), lines }
+        })
+        .collect();
+    TreView { fle, meaning, finding, ratios: align_headers(ratios), rigid: align_headers(rigid), rigid_finding, fields }
+}
+
+fn format_ratio(ratio: f64) -> String {
+    if (1e-3..1e3).contains(&ratio) { fixed(ratio, 3).trim_end_matches('0').trim_end_matches('.').to_string() } else { format!("{ratio:e}") }
 }

@@ -15,4 +15,5 @@ pub enum Artifact {
     Section5(Section5),
     PaperCheck(PaperCheck),
     Report(crate::report::RenderedReport),
+    Tre(crate::tables::tre::TreTable),
 }

@@ -34,6 +34,16 @@ pub fn compute(node: &Node<NodeInput>, inputs: &[&Artifact]) -> Result<Artifact,
         },
         NodeInput::PaperCheck(input) => Ok(Artifact::PaperCheck(tables::paper_check(&input.published)?)),
         NodeInput::Report(input) => super::report::render(input, inputs),
+        NodeInput::Tre(input) => {
+            let errors: Vec<&[crate::registration::ScoredSeating]> = inputs
+                .iter()
+                .filter_map(|a| match a {
+                    Artifact::Errors(rows) => Some(rows.as_slice()),
+                    _ => None,
+                })
+                .collect();
+            Ok(Artifact::Tre(crate::tables::tre::tre_table(input, &errors)?))
+        }
     }
 }
 

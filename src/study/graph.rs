@@ -13,6 +13,8 @@ use crate::experiment::{MethodPlan, Plan, VariantPlan};
 use crate::pipeline::dag::{Dag, Node};
 use crate::tables::{self, PegCounts, Published};
 
+pub use crate::tables::tre::{TreInput, TreVariantInput};
+
 /// What each node computes from, besides its dependencies' results.
 #[derive(Debug, Clone, Serialize)]
 pub enum NodeInput {
@@ -24,6 +26,8 @@ pub enum NodeInput {
     Section5(Section5Input),
     PaperCheck(PaperCheckInput),
     Report(Box<ReportInput>),
+    /// Predicted versus observed error and the rigid-body check (`tables/tre.json`).
+    Tre(TreInput),
 }
 
 /// A variant's id and label, as the tables show it.
@@ -184,6 +188,8 @@ pub fn build(plan: &Plan) -> Result<Dag<NodeInput>, Error> {
         nodes.push(Node { id: "paper-check".into(), input: NodeInput::PaperCheck(PaperCheckInput { published: published.clone() }), deps: Vec::new() });
         report_deps.push("paper-check".into());
     }
+    nodes.push(Node { id: TRE_ID.into(), input: NodeInput::Tre(tre_input(plan)), deps: tre_deps(plan) });
+    report_deps.push(TRE_ID.into());
     let report = ReportInput {
         id: plan.id.clone(),
         title: plan.title.clone(),
@@ -200,6 +206,34 @@ pub fn build(plan: &Plan) -> Result<Dag<NodeInput>, Error> {
     };
     nodes.push(Node { id: "report".into(), input: NodeInput::Report(Box::new(report)), deps: report_deps });
     Ok(Dag::new(nodes)?)
+}
+
+/// The predicted-versus-observed node.
+pub const TRE_ID: &str = "tre";
+
+/// The input of the `tre` node: every site, every seating, each variant's training.
+pub fn tre_input(plan: &Plan) -> TreInput {
+    TreInput {
+        sites: plan.dataset.sites.clone(),
+        seatings: plan.dataset.seatings.clone(),
+        variants: plan
+            .variants
+            .iter()
+            .map(|v| TreVariantInput {
+                id: v.id.clone(),
+                label: v.label.clone(),
+                method: v.method.method(),
+                single_transform: v.method.single_transform(),
+                training_sites: v.sites.clone(),
+                training: plan.training_seatings(v).cloned().collect(),
+            })
+            .collect(),
+    }
+}
+
+/// The `tre` node reads the errors of the variants with one transform.
+fn tre_deps(plan: &Plan) -> Vec<String> {
+    plan.variants.iter().filter(|v| v.method.single_transform()).map(|v| evaluate_id(&v.id)).collect()
 }
 
 /// Success counts per variant, for the variants that have peg trials (experiment order).

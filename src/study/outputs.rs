@@ -59,6 +59,11 @@ pub fn write_all(staged: &StagedDir, results: &[&Artifact]) -> Result<(), Error>
                 staged.write("tables/section5.csv", t.to_csv().as_bytes())?;
             }
             Artifact::PaperCheck(c) => staged.write("tables/paper_check.json", &json(c)?)?,
+            Artifact::Tre(t) => {
+                staged.write("tables/tre.json", &json(t)?)?;
+                staged.write("tables/tre.csv", t.to_csv().as_bytes())?;
+                staged.write("tables/rigid_check.csv", t.rigid_check_csv().as_bytes())?;
+            }
             Artifact::Report(report) => {
                 staged.write("index.html", report.index_html.as_bytes())?;
                 for figure in &report.figures {

@@ -16,6 +16,7 @@ pub(crate) fn model(plan: &ReportInput, inputs: &[&Artifact]) -> Result<m::Repor
     let mut fitted: Vec<&Fitted> = Vec::new();
     let mut errors = Vec::new();
     let (mut table1, mut table2, mut table3, mut section5, mut check) = (None, None, None, None, None);
+    let mut tre = None;
     for a in inputs {
         match a {
             Artifact::Registration(f) => fitted.push(f),
@@ -26,6 +27,7 @@ pub(crate) fn model(plan: &ReportInput, inputs: &[&Artifact]) -> Result<m::Repor
             Artifact::Section5(t) => section5 = Some(t),
             Artifact::PaperCheck(c) => check = Some(c),
             Artifact::Report(_) => {}
+            Artifact::Tre(t) => tre = Some(t),
         }
     }
     let provenance = plan.provenance.as_ref();
@@ -82,6 +84,11 @@ pub(crate) fn model(plan: &ReportInput, inputs: &[&Artifact]) -> Result<m::Repor
         section5: section5.cloned(),
         published,
         paper_check: check.cloned(),
+        tre: tre.cloned(),
+        residual_fields: fitted
+            .iter()
+            .filter_map(|f| f.residual_field.as_ref().map(|d| m::ResidualFieldInfo { variant: f.id.clone(), details: d.clone() }))
+            .collect(),
     })
 }
 
@@ -116,6 +123,23 @@ fn notes(f: &Fitted) -> Vec<String> {
     }
     if let Some(ls) = &f.least_squares {
         notes.push(format!("least-squares cost {:.6} mm² over {} seatings", ls.cost_mm2, ls.seatings));
+    }
+    if let Some(rf) = &f.residual_field {
+        notes.push(match rf.field.length_scale_mm {
+            Some(length) => format!(
+                "base {}; squared-exponential field over {} training sites, length scale {:.1} mm, noise ratio {:e}; leave-one-out RMS {:.4} mm",
+                rf.base,
+                rf.field.sites.len(),
+                length,
+                rf.field.noise_ratio.unwrap_or(0.0),
+                rf.field.loo_rms_mm
+            ),
+            None => format!("base {}; leave-one-out chose no field (RMS {:.4} mm): the base map unchanged", rf.base, rf.field.loo_rms_mm),
+        });
+        notes.push(format!(
+            "training-site RMS residual {:.4} mm before the field, {:.4} mm after (in sample)",
+            rf.base_training_rms_mm, rf.corrected_training_rms_mm
+        ));
     }
     for k in f.kernels.iter().flatten() {
         notes.push(format!(

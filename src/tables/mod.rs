@@ -14,6 +14,7 @@ pub mod section5;
 pub mod table1;
 pub mod table2;
 pub mod table3;
+pub mod tre;
 
 pub use error::TablesError;
 pub use inputs::{PegCounts, VariantErrors};

@@ -9,6 +9,7 @@ mod error_range;
 mod layout;
 mod ps_error;
 mod style;
+mod tre;
 
 use serde::Serialize;
 
@@ -32,6 +33,8 @@ pub struct FigureSet {
     pub error_range: Option<Figure>,
     pub error_map: Option<Figure>,
     pub ps_error: Option<Figure>,
+    /// Predicted against observed error per site.
+    pub tre: Option<Figure>,
 }
 
 impl FigureSet {
@@ -44,6 +47,7 @@ impl FigureSet {
         all.extend(self.error_range);
         all.extend(self.error_map);
         all.extend(self.ps_error);
+        all.extend(self.tre);
         all
     }
 }
@@ -150,6 +154,16 @@ pub fn render_figures(model: &ReportModel) -> Result<FigureSet, ReportError> {
              maximum (triangles) translation error; numbers name the variants as in the legend."
                 .to_string(),
             ps_error::draw(model, rows),
+        )?);
+    }
+    if let Some(table) = model.tre.as_ref().filter(|t| !t.rows.is_empty()) {
+        set.tre = Some(figure(
+            "tre-predicted-observed.svg",
+            "Predicted against observed error. Each point is one variant at one scored site: the RMS error eq. (46) \
+             predicts from the training layout and the seatings' repeatability (x), against the RMS error observed there (y). \
+             On the solid diagonal localisation noise explains the error; far above it the robot's systematic error dominates."
+                .to_string(),
+            tre::draw(model, table),
         )?);
     }
     Ok(set)
