@@ -41,12 +41,32 @@ enum Command {
         #[arg(long, value_enum, default_value_t = DagFormat::Text)]
         format: DagFormat,
     },
+    /// Print one variant's registration for a controller: JSON, a URScript pose or ROS
+    /// static_transform_publisher arguments (computed or loaded from the cache).
+    Export {
+        experiment: PathBuf,
+        /// The variant id (one transform: not clustering or residual-field).
+        #[arg(long)]
+        variant: String,
+        #[arg(long, value_enum, default_value_t = ExportFormatArg::Json)]
+        format: ExportFormatArg,
+        /// Frame names "breadboard,base" (default: the experiment file's [cell] frames).
+        #[arg(long, value_name = "BREADBOARD,BASE")]
+        frames: Option<String>,
+    },
     /// Simulate a testbed and write a dataset folder.
     Simulate {
         testbed: PathBuf,
         #[arg(long, value_name = "DIR")]
         out: PathBuf,
     },
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum ExportFormatArg {
+    Json,
+    Urscript,
+    Ros,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -70,6 +90,22 @@ fn main() -> ExitCode {
             experiment,
             &regpipe::study::RunOptions { force: *force, out: out.clone(), pdf: *pdf, jobs: cli.jobs, quiet: cli.quiet, lock_wait: None },
         ),
+        Command::Export { experiment, variant, format, frames } => frames
+            .as_deref()
+            .map(regpipe::study::export::parse_frames)
+            .transpose()
+            .map_err(regpipe::error::Error::from)
+            .and_then(|frames| {
+                let format = match format {
+                    ExportFormatArg::Json => regpipe::registration::export::ExportFormat::Json,
+                    ExportFormatArg::Urscript => regpipe::registration::export::ExportFormat::Urscript,
+                    ExportFormatArg::Ros => regpipe::registration::export::ExportFormat::Ros,
+                };
+                regpipe::commands::export(
+                    experiment,
+                    &regpipe::study::export::ExportOptions { variant: variant.clone(), format, frames, jobs: cli.jobs },
+                )
+            }),
         Command::Simulate { testbed, out } => regpipe::study::simulate::simulate(testbed, out),
     };
     match result {

@@ -2,8 +2,10 @@
 
 pub mod check;
 pub mod dag;
+pub mod export;
 pub mod run;
 
 pub use check::check;
 pub use dag::{DagFormat, dag};
+pub use export::export;
 pub use run::run;

@@ -45,6 +45,10 @@ pub enum RegistrationError {
     InvalidParameter { name: &'static str, value: String, expected: &'static str },
     #[error("{context}: {source}")]
     Geometry { context: String, source: GeometryError },
+    #[error("{file}: no variant `{variant}` (expected one of: {known})")]
+    UnknownVariant { file: String, variant: String, known: String },
+    #[error("variant `{variant}` ({method}) cannot be exported as one transform: {reason}")]
+    NotOneTransform { variant: String, method: &'static str, reason: String },
 }
 
 /// Site ids joined for a message: "S01, S02, S05".

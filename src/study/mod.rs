@@ -2,6 +2,7 @@
 
 pub mod artifact;
 pub mod compute;
+pub mod export;
 pub mod graph;
 pub mod manifest;
 pub mod outputs;

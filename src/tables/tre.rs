@@ -257,13 +257,13 @@ mod tests {
         }
     }
 
-    /// Four sites on a square, two registration seatings each, ±0.1 mm along x about the
-    /// site: FLE² = Σ|p − mean|² / Σ(reps − 1) = (4 · 2 · 0.01) / 4 = 0.02 mm².
+    /// Four sites on a square, two registration seatings each, ±0.125 mm along x about
+    /// the site: FLE² = Σ|p − mean|² / Σ(reps − 1) = (4 · 2 · 0.125²) / 4 = 0.03125 mm².
     fn input() -> TreInput {
         let sites = vec![site("A", 0.0, 0.0), site("B", 100.0, 0.0), site("C", 0.0, 100.0), site("D", 100.0, 100.0)];
         let mut seatings = Vec::new();
         for s in &sites {
-            for (rep, dx) in [(1, -0.1), (2, 0.1)] {
+            for (rep, dx) in [(1, -0.125), (2, 0.125)] {
                 seatings.push(seating("registration", &s.id, rep, s.position + Vector3::new(dx, 0.0, 0.0)));
             }
         }
@@ -299,24 +299,24 @@ mod tests {
         let errors = vec![scored("ls", "A", 0.3), scored("ls", "A", 0.4), scored("ls", "D", 0.2), scored("k", "A", 9.0)];
         let table = tre_table(&input, &[&errors]).unwrap();
         let fle = table.fle.clone().unwrap();
-        assert!((fle.fle_rms_mm - 0.02f64.sqrt()).abs() < 1e-15);
+        assert_eq!(fle.fle_rms_mm, 0.03125f64.sqrt());
         assert_eq!((fle.degrees_of_freedom, fle.groups, fle.seatings), (4, 4, 8));
         // Square of side 100 about its centre: principal axes x, y, z with f² = 2500,
         // 2500, 5000 mm². Corner A is at (−50, −50, 0): d² = 2500, 2500, 5000, so
-        // Σ d²/f² = 3 and TRE² = FLE_eff²/4 · (1 + 1) = (0.02/2)/2 = 0.005 mm².
+        // Σ d²/f² = 3 and TRE² = FLE_eff²/4 · (1 + 1) = (0.03125/2)/2 = 0.0078125 mm².
         let a = &table.rows[0];
         assert_eq!((a.variant.as_str(), a.site.as_str(), a.scored, a.training), ("ls", "A", 2, true));
-        assert!((a.tre_mm - 0.005f64.sqrt()).abs() < 1e-15, "{}", a.tre_mm);
-        assert!((a.predicted_rms_mm - 0.025f64.sqrt()).abs() < 1e-15);
+        assert!((a.tre_mm - 0.0078125f64.sqrt()).abs() < 1e-15, "{}", a.tre_mm);
+        assert!((a.predicted_rms_mm - 0.0390625f64.sqrt()).abs() < 1e-15);
         assert!((a.observed_rms_mm - 0.125f64.sqrt()).abs() < 1e-15);
-        assert!((a.ratio - 5f64.sqrt()).abs() < 1e-12);
+        assert!((a.ratio - 3.2f64.sqrt()).abs() < 1e-12);
         // Only scored sites have rows; the clustering variant has none.
         assert_eq!(table.rows.iter().map(|r| r.site.as_str()).collect::<Vec<_>>(), ["A", "D"]);
         let v = &table.variants[0];
         assert_eq!(v.scored, 3);
         assert_eq!(v.reps_per_training_site, 2.0);
-        // Over the three seatings: predicted² = 0.025 at A and D alike.
-        assert!((v.predicted_rms_mm.unwrap() - 0.025f64.sqrt()).abs() < 1e-15);
+        // Over the three seatings: predicted² = 0.0390625 at A and D alike.
+        assert!((v.predicted_rms_mm.unwrap() - 0.0390625f64.sqrt()).abs() < 1e-15);
         assert!((v.observed_rms_mm.unwrap() - (0.29f64 / 3.0).sqrt()).abs() < 1e-15);
         assert_eq!(table.variants.len(), 1);
         // Every variant gets the rigid check, each training site once.

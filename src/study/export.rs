@@ -1,0 +1,152 @@
+//! `regpipe export`: one variant's registration, computed through the same pipeline as
+//! `regpipe run` (same nodes, same keys, same cache), but only the nodes that
+//! variant's registration depends on.
+
+use std::path::Path;
+use std::time::Duration;
+
+use super::artifact::Artifact;
+use super::{cache_dir, compute, graph};
+use crate::error::Error;
+use crate::experiment::{MethodPlan, Plan, VariantPlan, load_plan};
+use crate::pipeline::cache::Cache;
+use crate::pipeline::dag::{Dag, Node};
+use crate::pipeline::executor::execute;
+use crate::pipeline::lock::RunLock;
+use crate::registration::export::{ExportFormat, FrameNames, render};
+use crate::registration::{Fitted, RegistrationError};
+
+#[derive(Debug, Clone)]
+pub struct ExportOptions {
+    pub variant: String,
+    pub format: ExportFormat,
+    /// Overrides the experiment file's `[cell] frames`.
+    pub frames: Option<FrameNames>,
+    pub jobs: Option<usize>,
+}
+
+/// What `export` printed: the transform's text, and warnings for stderr.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Exported {
+    pub text: String,
+    pub warnings: Vec<String>,
+}
+
+/// `--frames breadboard,base`: two frame names separated by a comma.
+pub fn parse_frames(text: &str) -> Result<FrameNames, RegistrationError> {
+    match text.split(',').map(str::trim).collect::<Vec<_>>()[..] {
+        [breadboard, robot_base] if !breadboard.is_empty() && !robot_base.is_empty() => {
+            Ok(FrameNames { breadboard: breadboard.to_string(), robot_base: robot_base.to_string() })
+        }
+        _ => Err(RegistrationError::InvalidParameter {
+            name: "--frames",
+            value: format!("{text:?}"),
+            expected: "two frame names separated by a comma, breadboard first (e.g. breadboard,base)",
+        }),
+    }
+}
+
+/// The variant of `plan` named `id`, if it is one transform; else why not.
+pub fn exportable<'a>(plan: &'a Plan, id: &str) -> Result<&'a VariantPlan, RegistrationError> {
+    let Some(variant) = plan.variants.iter().find(|v| v.id == id) else {
+        return Err(RegistrationError::UnknownVariant {
+            file: plan.file.display().to_string(),
+            variant: id.to_string(),
+            known: plan.variants.iter().map(|v| v.id.as_str()).collect::<Vec<_>>().join(", "),
+        });
+    };
+    let report = format!("reports/{}/registrations.json", plan.id);
+    let reason = match &variant.method {
+        MethodPlan::Clustering(p) => format!(
+            "it maps each target with the transform of the kernel nearest to that target ({} kernels), so no single pose describes it; \
+             {report} (written by `regpipe run`) lists every kernel's center_n, matrix, quaternion_wxyz and ur_pose",
+            p.k
+        ),
+        MethodPlan::ResidualField { base } => format!(
+            "it adds a smooth correction field in N to the transform of `{base}`, so no single pose describes it; {report} (written by \
+             `regpipe run`) carries the base pose and the field (training points, weights, kernel, length scale and its formula); \
+             `--variant {base}` exports the base alone"
+        ),
+        _ => return Ok(variant),
+    };
+    Err(RegistrationError::NotOneTransform { variant: variant.id.clone(), method: variant.method.name(), reason })
+}
+
+/// The nodes `target` depends on (itself included), in graph order.
+fn ancestors(dag: &Dag<graph::NodeInput>, target: usize) -> Vec<Node<graph::NodeInput>> {
+    let mut keep = vec![false; dag.nodes.len()];
+    let mut stack = vec![target];
+    while let Some(i) = stack.pop() {
+        if !keep[i] {
+            keep[i] = true;
+            stack.extend(&dag.deps[i]);
+        }
+    }
+    dag.nodes.iter().zip(keep).filter(|(_, k)| *k).map(|(n, _)| n.clone()).collect()
+}
+
+/// The fitted registration of `variant`, from the cache or computed (and cached).
+pub fn fitted_variant(plan: &Plan, variant: &str, jobs: Option<usize>) -> Result<Fitted, Error> {
+    let cache = Cache::new(cache_dir(plan));
+    let _lock = RunLock::acquire(&cache.dir().join("run.lock"), Duration::from_secs(120), |pid| {
+        eprintln!("waiting for another regpipe run of {} (pid {pid}) to finish...", plan.id);
+    })?;
+    let dag = graph::build(plan)?;
+    let id = graph::register_id(variant);
+    let missing = || Error::Pipeline(crate::pipeline::PipelineError::MissingInput { node: "export".into(), dependency: id.clone() });
+    let target = dag.nodes.iter().position(|n| n.id == id).ok_or_else(missing)?;
+    // The sub-graph keeps every upstream node, so each node's key is the one `run` uses.
+    let sub = Dag::new(ancestors(&dag, target))?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs.unwrap_or(0))
+        .build()
+        .map_err(|e| Error::Unavailable(format!("cannot start worker threads: {e}")))?;
+    let results = pool.install(|| execute(&sub, &cache, false, compute::compute, &|_, _| {}))?;
+    let position = sub.nodes.iter().position(|n| n.id == id).ok_or_else(missing)?;
+    match results.into_iter().nth(position).map(|o| o.value) {
+        Some(Artifact::Registration(fitted)) => Ok(*fitted),
+        _ => Err(missing()),
+    }
+}
+
+/// `regpipe export <experiment.toml> --variant ID --format F [--frames N,R]`.
+pub fn export(experiment: &Path, options: &ExportOptions) -> Result<Exported, Error> {
+    let plan = load_plan(experiment)?;
+    let variant = exportable(&plan, &options.variant)?;
+    let frames = options.frames.clone().unwrap_or_else(|| plan.frames.clone());
+    let fitted = fitted_variant(&plan, &variant.id, options.jobs)?;
+    let pose = fitted.pose.as_ref().ok_or_else(|| RegistrationError::NotOneTransform {
+        variant: variant.id.clone(),
+        method: fitted.method.as_str(),
+        reason: "its fit has no single matrix".into(),
+    })?;
+    let matrix = nalgebra::Matrix4::from_fn(|r, c| pose.matrix[r][c]);
+    let mut warnings = Vec::new();
+    if let Some(c) = &fitted.combinatorial {
+        let defect = crate::geometry::orthogonality_defect(&crate::geometry::rotation_part(&matrix));
+        if defect > crate::geometry::pose::EXACT_ROTATION_DEFECT {
+            warnings.push(format!(
+                "variant `{}` is an element-wise mean ({} triples): its 3x3 block is not a rotation (orthogonality defect {defect:.3e}); \
+                 the exported pose is its nearest rotation, which maps points slightly differently from the matrix the report scores",
+                variant.id, c.triples_used
+            ));
+        }
+    }
+    Ok(Exported { text: render(&variant.id, &matrix, options.format, &frames)?, warnings })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn frames_are_two_names() {
+        assert_eq!(
+            parse_frames("table, ur5_base_link").unwrap(),
+            FrameNames { breadboard: "table".into(), robot_base: "ur5_base_link".into() }
+        );
+        for bad in ["table", "a,b,c", ",base", "board,"] {
+            assert!(matches!(parse_frames(bad), Err(RegistrationError::InvalidParameter { .. })), "{bad}");
+        }
+    }
+}
