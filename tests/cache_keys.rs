@@ -99,7 +99,8 @@ fn each_edited_field_recomputes_exactly_what_reads_it() {
                 let f = experiment.clone();
                 move || edit(&f, "label = \"Large 3-point\"", "label = \"Wide 3-point\"")
             }),
-            stale: set(&TABLES),
+            // tre.json names the variants by label too.
+            stale: set(&[&TABLES[..], &["tre"]].concat()),
             changes: ("tables/table1.json", Some("Wide 3-point")),
         },
         Case {
@@ -119,7 +120,7 @@ fn each_edited_field_recomputes_exactly_what_reads_it() {
             }),
             stale: {
                 let mut s = set(&TABLES);
-                s.extend(["register/sa-large-3pt".to_string(), "evaluate/sa-large-3pt".to_string()]);
+                s.extend(["register/sa-large-3pt".to_string(), "evaluate/sa-large-3pt".to_string(), "tre".to_string()]);
                 s
             },
             changes: ("registrations.json", None),
@@ -148,6 +149,8 @@ fn each_edited_field_recomputes_exactly_what_reads_it() {
                 for v in ["small-3pt", "sa-small-3pt"] {
                     s.extend([format!("register/{v}"), format!("evaluate/{v}")]);
                 }
+                // FLE is pooled over every seating.
+                s.insert("tre".to_string());
                 s
             },
             changes: ("errors.csv", None),
@@ -165,6 +168,7 @@ fn each_edited_field_recomputes_exactly_what_reads_it() {
                 for v in ["large-5pt", "sa-large-5pt", "clustering"] {
                     s.insert(format!("register/{v}"));
                 }
+                s.insert("tre".to_string());
                 s
             },
             changes: ("errors.csv", None),

@@ -57,7 +57,7 @@ fn a_second_run_recomputes_nothing_and_gives_the_same_results() {
     run_ok(dir.path(), &[]);
     let first = common::tree(&report(dir.path()));
     let out = run_ok(dir.path(), &[]);
-    assert!(out.stdout.contains("(0 ran, 15 cached)"), "{}", out.stdout);
+    assert!(out.stdout.contains("(0 ran, 16 cached)"), "{}", out.stdout);
     assert!(ran(&report(dir.path())).is_empty());
     // Everything but the manifest's statuses is identical.
     for ((name, a), (_, b)) in first.iter().zip(common::tree(&report(dir.path())).iter()) {
@@ -81,7 +81,7 @@ fn editing_one_training_seating_recomputes_exactly_its_downstream() {
     run_ok(dir.path(), &[]);
     assert_eq!(
         ran(&report(dir.path())),
-        sorted(&["register/all-5pt", "register/ls", "evaluate/all-5pt", "evaluate/ls", "table1", "table2", "table3", "section5", "report"])
+        sorted(&["register/all-5pt", "register/ls", "evaluate/all-5pt", "evaluate/ls", "table1", "table2", "table3", "section5", "tre", "report"])
     );
 }
 
@@ -98,7 +98,7 @@ fn editing_an_annealing_parameter_recomputes_that_variant_and_its_dependents() {
     run_ok(dir.path(), &[]);
     assert_eq!(
         ran(&report(dir.path())),
-        sorted(&["register/sa-corner", "evaluate/sa-corner", "table1", "table2", "table3", "section5", "report"])
+        sorted(&["register/sa-corner", "evaluate/sa-corner", "table1", "table2", "table3", "section5", "tre", "report"])
     );
 }
 
@@ -209,7 +209,7 @@ fn two_runs_at_once_do_not_corrupt_cache_or_report() {
     run_ok(fresh.path(), &[]);
     assert_same_tree(&report(dir.path()), &report(fresh.path()));
     let out = run_ok(dir.path(), &[]);
-    assert!(out.stdout.contains("(0 ran, 15 cached)"), "{}", out.stdout);
+    assert!(out.stdout.contains("(0 ran, 16 cached)"), "{}", out.stdout);
 }
 
 #[test]

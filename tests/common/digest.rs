@@ -91,6 +91,23 @@ pub fn tables_digest(dir: &Path) -> String {
             p(&s["p_mean_error"])
         );
     }
+    if let Some(t) = read(dir, "tables/tre.json") {
+        let _ = writeln!(out, "TRE: fle {}; variant predicted observed ratio | rigid-check outliers", num(&t["fle"]["fle_rms_mm"], 6));
+        for v in t["variants"].as_array().into_iter().flatten() {
+            let _ = writeln!(
+                out,
+                "  {} {} {} {}",
+                v["variant"].as_str().unwrap_or(""),
+                num(&v["predicted_rms_mm"], 6),
+                num(&v["observed_rms_mm"], 6),
+                num(&v["ratio"], 6)
+            );
+        }
+        for r in t["rigid_checks"].as_array().into_iter().flatten() {
+            let outliers: Vec<&str> = r["check"]["outliers"].as_array().into_iter().flatten().filter_map(Value::as_str).collect();
+            let _ = writeln!(out, "  rigid {} [{}]", r["variant"].as_str().unwrap_or(""), outliers.join(","));
+        }
+    }
     out.push_str("Errors: variant n mean max\n");
     let errors = std::fs::read_to_string(dir.join("errors.csv")).unwrap_or_default();
     let mut per_variant: Vec<(String, Vec<f64>)> = Vec::new();
