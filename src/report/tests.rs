@@ -355,3 +355,127 @@ fn write_example_report() {
         std::fs::write(out.join("figures").join(&figure.file_name), &figure.svg).unwrap();
     }
 }
+
+/// The example model with a TRE table built from its own errors (predicted = 0.2 mm at
+/// every site), one rigid-check outlier and one residual field.
+fn model_with_tre() -> ReportModel {
+    use crate::registration::Registration;
+    use crate::registration::corrected::Corrected;
+    use crate::registration::rigid_check::{RigidCheck, SiteResidual};
+    use crate::registration::training::TrainingPoint;
+    use crate::tables::tre::{FleSummary, TreRow, TreTable, TreVariant, VariantRigidCheck};
+    let mut model = ReportModel::example();
+    let single: Vec<model::VariantInfo> = model.variants.iter().filter(|v| v.matrix.is_some()).cloned().collect();
+    let mut rows = Vec::new();
+    let mut variants = Vec::new();
+    for v in &single {
+        let errors: Vec<&crate::registration::ScoredSeating> = model.errors.iter().filter(|e| e.variant == v.id).collect();
+        let rms = |e: &[&crate::registration::ScoredSeating]| (e.iter().map(|s| s.e_mm * s.e_mm).sum::<f64>() / e.len() as f64).sqrt();
+        for s in &model.sites {
+            let at: Vec<_> = errors.iter().copied().filter(|e| e.site == s.id).collect();
+            if at.is_empty() {
+                continue;
+            }
+            let observed = rms(&at);
+            rows.push(TreRow {
+                variant: v.id.clone(),
+                site: s.id.clone(),
+                training: v.training_sites.contains(&s.id),
+                tre_mm: 0.1,
+                predicted_rms_mm: 0.2,
+                observed_rms_mm: observed,
+                ratio: observed / 0.2,
+                scored: at.len(),
+            });
+        }
+        let observed = rms(&errors);
+        variants.push(TreVariant {
+            variant: v.id.clone(),
+            label: v.label.clone(),
+            method: v.method,
+            training_sites: v.training_sites.len(),
+            reps_per_training_site: 5.0,
+            fle_rms_mm: Some(0.15),
+            fle_eff_rms_mm: Some(0.15 / 5f64.sqrt()),
+            predicted_rms_mm: Some(0.2),
+            observed_rms_mm: Some(observed),
+            ratio: Some(observed / 0.2),
+            scored: errors.len(),
+            note: None,
+        });
+    }
+    let rigid_checks = single
+        .iter()
+        .map(|v| VariantRigidCheck {
+            variant: v.id.clone(),
+            label: v.label.clone(),
+            check: Some(RigidCheck {
+                sites: v
+                    .training_sites
+                    .iter()
+                    .enumerate()
+                    .map(|(i, s)| SiteResidual { site: s.clone(), residual_mm: 0.1 + i as f64, robust_z: i as f64 * 2.0, outlier: i >= 2 })
+                    .collect(),
+                median_mm: 0.1,
+                mad_mm: 0.05,
+                outliers: v.training_sites.iter().skip(2).cloned().collect(),
+            }),
+            note: None,
+        })
+        .collect();
+    model.tre = Some(TreTable {
+        fle: Some(FleSummary { fle_rms_mm: 0.15, degrees_of_freedom: 64, groups: 16, seatings: 80 }),
+        variants,
+        rows,
+        rigid_checks,
+    });
+    let points: Vec<TrainingPoint> = model
+        .sites
+        .iter()
+        .map(|s| {
+            let n = nalgebra::Vector3::from(s.position_n);
+            TrainingPoint { site: s.id.clone(), n, r: n + nalgebra::Vector3::new((n.x / 300.0).sin(), 0.0, 0.0) * 0.4 }
+        })
+        .collect();
+    let corrected = Corrected::fit(&single[0].id, &nalgebra::Matrix4::identity(), &points).unwrap();
+    model.residual_fields.push(model::ResidualFieldInfo {
+        variant: model.variants.last().unwrap().id.clone(),
+        details: corrected.describe().residual_field.unwrap(),
+    });
+    model
+}
+
+#[test]
+fn the_predicted_versus_observed_section_shows_ratios_the_rigid_check_and_the_field() {
+    let model = model_with_tre();
+    let rendered = render(&model).unwrap();
+    let html = &rendered.index_html;
+    assert!(html.contains("<section id=\"tre\">") && html.contains("href=\"#tre\""));
+    assert!(html.contains("Predicted versus observed error"));
+    // The sentence on what the ratio means, and a reading per variant.
+    assert!(html.contains("Near 1 (below 1.5), localisation noise dominates"));
+    assert!(html.contains("only a local correction"));
+    let tre = model.tre.as_ref().unwrap();
+    let first = &tre.variants[0];
+    assert!(html.contains(&format::fixed(first.ratio.unwrap(), 2)));
+    assert!(html.contains("systematic robot error dominates"));
+    // The rigid check names the outliers.
+    let outliers = &tre.rigid_checks[0].check.as_ref().unwrap().outliers;
+    assert!(html.contains(&format!("{}: {}", tre.rigid_checks[0].label, outliers.join(", "))));
+    // The residual field: its leave-one-out scores with and without it.
+    assert!(html.contains("Residual field: ") && html.contains("Leave-one-out on the training sites"));
+    assert!(rendered.figures.iter().any(|f| f.file_name == "tre-predicted-observed.svg"));
+    // Without a TRE table the section is absent.
+    let plain = render(&ReportModel::example()).unwrap().index_html;
+    assert!(!plain.contains("<section id=\"tre\">"));
+}
+
+#[test]
+fn a_nan_in_the_tre_table_or_an_unknown_variant_is_an_error() {
+    let mut model = model_with_tre();
+    model.tre.as_mut().unwrap().rows[0].ratio = f64::NAN;
+    assert!(render(&model).is_err());
+    let mut model = model_with_tre();
+    model.residual_fields[0].details.base = "nope".into();
+    assert!(matches!(render(&model), Err(ReportError::UnknownReference { .. })));
+}
