@@ -884,7 +884,11 @@ fn tre_view(model: &ReportModel, t: &crate::tables::tre::TreTable) -> TreView {
                     text_cell(largest.map_or(NOT_AVAILABLE.to_string(), |s| {
                         format!("{} ({} mm, robust z {})", s.site, fixed(s.residual_mm, 4), fixed(s.robust_z, 2))
                     })),
-                    text_cell(if c.outliers.is_empty() { "none".to_string() } else { c.outliers.join(", ") }),
+                    text_cell(match (&r.note, c.outliers.is_empty()) {
+                        (Some(note), true) => format!("none named: {note}"),
+                        (_, true) => "none".to_string(),
+                        (_, false) => c.outliers.join(", "),
+                    }),
                 ]
             }
             None => vec![

@@ -24,7 +24,7 @@ pub enum NodeInput {
     Table2(Table2Input),
     Table3(Table3Input),
     Section5(Section5Input),
-    PaperCheck(PaperCheckInput),
+    PaperCheck(Box<PaperCheckInput>),
     Report(Box<ReportInput>),
     /// Predicted versus observed error and the rigid-body check (`tables/tre.json`).
     Tre(TreInput),
@@ -185,7 +185,7 @@ pub fn build(plan: &Plan) -> Result<Dag<NodeInput>, Error> {
     }
     let published = plan.published.as_deref().map(tables::read_published).transpose()?;
     if let Some(published) = &published {
-        nodes.push(Node { id: "paper-check".into(), input: NodeInput::PaperCheck(PaperCheckInput { published: published.clone() }), deps: Vec::new() });
+        nodes.push(Node { id: "paper-check".into(), input: NodeInput::PaperCheck(Box::new(PaperCheckInput { published: published.clone() })), deps: Vec::new() });
         report_deps.push("paper-check".into());
     }
     nodes.push(Node { id: TRE_ID.into(), input: NodeInput::Tre(tre_input(plan)), deps: tre_deps(plan) });

@@ -11,9 +11,12 @@ use crate::report::model::ReportModel;
 use crate::report::view::RATIO_NEAR_ONE;
 use crate::tables::tre::TreTable;
 
+/// A variant's colour index, legend text and points (predicted, observed).
+pub type Series = (usize, String, Vec<(f64, f64)>);
+
 /// The series: each variant with TRE rows, its colour index the variant's place in the
 /// experiment (as in the other figures), its points (predicted, observed) in site order.
-pub fn series(model: &ReportModel, table: &TreTable) -> Vec<(usize, String, Vec<(f64, f64)>)> {
+pub fn series(model: &ReportModel, table: &TreTable) -> Vec<Series> {
     model
         .variants
         .iter()
@@ -25,7 +28,11 @@ pub fn series(model: &ReportModel, table: &TreTable) -> Vec<(usize, String, Vec<
                 .filter(|r| r.variant == v.id)
                 .map(|r| (r.predicted_rms_mm, r.observed_rms_mm))
                 .collect();
-            let ratio = table.variants.iter().find(|t| t.variant == v.id).and_then(|t| t.ratio);
+            let ratio = table
+                .variants
+                .iter()
+                .find(|t| t.variant == v.id)
+                .and_then(|t| t.ratio);
             let label = match ratio {
                 Some(r) => format!("{} (ratio {r:.2})", v.label),
                 None => v.label.clone(),
@@ -63,7 +70,10 @@ pub fn draw(model: &ReportModel, table: &TreTable) -> Drawn<String> {
             .label_style((FONT, 12))
             .axis_desc_style((FONT, 13))
             .draw()?;
-        chart.draw_series(std::iter::once(PathElement::new(diagonal(1.0), BLACK.stroke_width(1))))?;
+        chart.draw_series(std::iter::once(PathElement::new(
+            diagonal(1.0),
+            BLACK.stroke_width(1),
+        )))?;
         chart.draw_series(std::iter::once(DashedPathElement::new(
             diagonal(RATIO_NEAR_ONE),
             6,
@@ -71,16 +81,37 @@ pub fn draw(model: &ReportModel, table: &TreTable) -> Drawn<String> {
             GREY.stroke_width(1),
         )))?;
         let mut entries = vec![
-            LegendEntry { glyph: Glyph::Line { colour: BLACK, dash: None }, text: "observed = predicted".to_string() },
             LegendEntry {
-                glyph: Glyph::Line { colour: GREY, dash: Some((6, 4)) },
+                glyph: Glyph::Line {
+                    colour: BLACK,
+                    dash: None,
+                },
+                text: "observed = predicted".to_string(),
+            },
+            LegendEntry {
+                glyph: Glyph::Line {
+                    colour: GREY,
+                    dash: Some((6, 4)),
+                },
                 text: format!("observed = {RATIO_NEAR_ONE} × predicted"),
             },
         ];
         for (i, label, points) in &series {
             let (shape, filled) = shape(*i);
-            chart.draw_series(points.iter().map(|&p| marker(shape, p, 4, colour(*i), filled)))?;
-            entries.push(LegendEntry { glyph: Glyph::Marker { shape, colour: colour(*i), filled, size: 4 }, text: label.clone() });
+            chart.draw_series(
+                points
+                    .iter()
+                    .map(|&p| marker(shape, p, 4, colour(*i), filled)),
+            )?;
+            entries.push(LegendEntry {
+                glyph: Glyph::Marker {
+                    shape,
+                    colour: colour(*i),
+                    filled,
+                    size: 4,
+                },
+                text: label.clone(),
+            });
         }
         legend(&key, "Variant (observed / predicted)", &entries)
     })
@@ -124,7 +155,11 @@ mod tests {
                 scored: 10,
                 note: None,
             }],
-            rows: vec![row(&a, "S01", 0.1, 0.2), row(&b, "S01", 0.2, 0.5), row(&b, "S02", 0.2, 0.5)],
+            rows: vec![
+                row(&a, "S01", 0.1, 0.2),
+                row(&b, "S01", 0.2, 0.5),
+                row(&b, "S02", 0.2, 0.5),
+            ],
             rigid_checks: Vec::new(),
         };
         let s = series(&model, &table);
