@@ -105,7 +105,8 @@ fn each_edited_field_recomputes_exactly_what_reads_it() {
                 let f = experiment.clone();
                 move || edit(&f, "label = \"Large 3-point\"", "label = \"Wide 3-point\"")
             }),
-            stale: set(&TABLES),
+            // tre.json names the variants by label too.
+            stale: set(&[&TABLES[..], &["tre"]].concat()),
             changes: ("tables/table1.json", Some("Wide 3-point")),
         },
         Case {
@@ -126,7 +127,7 @@ fn each_edited_field_recomputes_exactly_what_reads_it() {
             }),
             stale: {
                 let mut s = set(&TABLES);
-                s.extend(["register/sa-large-3pt", "evaluate/sa-large-3pt", "loso/sa-large-3pt"].map(String::from));
+                s.extend(["register/sa-large-3pt", "evaluate/sa-large-3pt", "loso/sa-large-3pt", "tre"].map(String::from));
                 s
             },
             changes: ("registrations.json", None),
@@ -155,6 +156,8 @@ fn each_edited_field_recomputes_exactly_what_reads_it() {
                 for v in ["small-3pt", "sa-small-3pt"] {
                     s.extend([format!("register/{v}"), format!("evaluate/{v}"), format!("loso/{v}")]);
                 }
+                // FLE is pooled over every seating.
+                s.insert("tre".to_string());
                 s
             },
             changes: ("errors.csv", None),
@@ -173,6 +176,7 @@ fn each_edited_field_recomputes_exactly_what_reads_it() {
                 for v in ["large-5pt", "sa-large-5pt", "clustering"] {
                     s.insert(format!("register/{v}"));
                 }
+                s.insert("tre".to_string());
                 s
             },
             changes: ("errors.csv", None),

@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 use crate::data::Dataset;
 use crate::data::model::{PegTrial, Seating};
+use crate::registration::export::FrameNames;
 use crate::registration::{AnnealingParameters, ClusteringParameters, CombinatorialParameters, Method};
 
 #[derive(Debug, Clone)]
@@ -30,6 +31,8 @@ pub struct Plan {
     pub formats: Vec<ReportFormat>,
     /// Site-bootstrap resamples (`[uncertainty] resamples`).
     pub bootstrap_resamples: usize,
+    /// Names of the breadboard (N) and robot base (R) frames, for `regpipe export`.
+    pub frames: FrameNames,
 }
 
 /// A phase and which of its reps a stage uses.
@@ -86,6 +89,8 @@ pub enum MethodPlan {
     Annealing { base: String, parameters: AnnealingParameters },
     Clustering(ClusteringParameters),
     LeastSquares,
+    /// The registration of the variant `base` plus a residual field over its training sites.
+    ResidualField { base: String },
 }
 
 impl MethodPlan {
@@ -96,6 +101,7 @@ impl MethodPlan {
             MethodPlan::Annealing { .. } => Method::Annealing,
             MethodPlan::Clustering(_) => Method::Clustering,
             MethodPlan::LeastSquares => Method::LeastSquares,
+            MethodPlan::ResidualField { .. } => Method::ResidualField,
         }
     }
 
@@ -106,9 +112,15 @@ impl MethodPlan {
     /// The variant this one refines, if any.
     pub fn base(&self) -> Option<&str> {
         match self {
-            MethodPlan::Annealing { base, .. } => Some(base),
+            MethodPlan::Annealing { base, .. } | MethodPlan::ResidualField { base } => Some(base),
             _ => None,
         }
+    }
+
+    /// True when the variant is one R to N transform (what a controller takes): not a
+    /// clustering variant (one per kernel), not a residual field (a transform plus a field).
+    pub fn single_transform(&self) -> bool {
+        !matches!(self, MethodPlan::Clustering(_) | MethodPlan::ResidualField { .. })
     }
 }
 

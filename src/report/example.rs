@@ -161,6 +161,8 @@ impl ReportModel {
             uncertainty: None,
             paired: None,
             heldout: None,
+            tre: None,
+            residual_fields: Vec::new(),
         }
     }
 }

@@ -5,11 +5,13 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::registration::fitted::ResidualFieldDetails;
 use crate::registration::{Method, ScoredSeating};
 use crate::tables::agreement::Agreement;
 use crate::tables::heldout::Heldout;
 use crate::tables::paired::Paired;
 use crate::tables::uncertainty::Uncertainty;
+use crate::tables::tre::TreTable;
 use crate::tables::{PaperCheck, Published, Section5, Table1Row, Table2Row, Table3Row};
 
 /// Everything one report shows (`docs/outputs.md`).
@@ -53,6 +55,19 @@ pub struct ReportModel {
     pub paired: Option<Paired>,
     #[serde(default)]
     pub heldout: Option<Heldout>,
+    /// Predicted versus observed error and the rigid-body check (`tables/tre.json`).
+    #[serde(default)]
+    pub tre: Option<TreTable>,
+    /// The fields of the residual-field variants, experiment order.
+    #[serde(default)]
+    pub residual_fields: Vec<ResidualFieldInfo>,
+}
+
+/// One residual-field variant's field, as `registrations.json` carries it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ResidualFieldInfo {
+    pub variant: String,
+    pub details: ResidualFieldDetails,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -28,4 +28,5 @@ pub enum Artifact {
     Paired(Paired),
     Loso(LosoScores),
     Heldout(Heldout),
+    Tre(crate::tables::tre::TreTable),
 }

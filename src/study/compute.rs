@@ -12,6 +12,7 @@ use crate::error::Error;
 use crate::experiment::MethodPlan;
 use crate::pipeline::dag::Node;
 use crate::random::Stream;
+use crate::registration::corrected::Corrected;
 use crate::registration::restored::Restored;
 use crate::registration::{
     Annealing, Clustering, Combinatorial, DEFAULT_MIN_ALTITUDE_MM, Fitted, LeastSquares, Registration, RegistrationError, ThreePoint,
@@ -48,6 +49,16 @@ pub fn compute(node: &Node<NodeInput>, inputs: &[&Artifact]) -> Result<Artifact,
         NodeInput::Heldout(h) => heldout(h, inputs).ok_or_else(|| wrong_inputs(node)),
         NodeInput::PaperCheck(input) => Ok(Artifact::PaperCheck(tables::paper_check(&input.published)?)),
         NodeInput::Report(input) => super::report::render(input, inputs),
+        NodeInput::Tre(input) => {
+            let errors: Vec<&[crate::registration::ScoredSeating]> = inputs
+                .iter()
+                .filter_map(|a| match a {
+                    Artifact::Errors(rows) => Some(rows.as_slice()),
+                    _ => None,
+                })
+                .collect();
+            Ok(Artifact::Tre(crate::tables::tre::tre_table(input, &errors)?))
+        }
     }
 }
 
@@ -74,6 +85,16 @@ pub fn register(input: &RegisterInput, base: Option<&Artifact>) -> Result<Artifa
             };
             let base_matrix = single_matrix(base_fit)?;
             Annealing::fit(&base_matrix, &seatings, parameters, &mut stream())?.describe()
+        }
+        MethodPlan::ResidualField { base: base_id } => {
+            let Some(Artifact::Registration(base_fit)) = base else {
+                return Err(Error::Pipeline(crate::pipeline::PipelineError::MissingInput {
+                    node: super::graph::register_id(&input.variant),
+                    dependency: super::graph::register_id(base_id),
+                }));
+            };
+            let base_matrix = single_matrix(base_fit)?;
+            Corrected::fit(base_id, &base_matrix, &mean_per_site(&site_ids, &seatings)?)?.describe()
         }
     };
     Ok(Artifact::Registration(Box::new(fitted.with_id(&input.variant))))

@@ -14,6 +14,8 @@ use crate::experiment::{MethodPlan, Plan, VariantPlan};
 use crate::pipeline::dag::{Dag, Node};
 use crate::tables::{self, PegCounts, Published};
 
+pub use crate::tables::tre::{TreInput, TreVariantInput};
+
 /// What each node computes from, besides its dependencies' results.
 #[derive(Debug, Clone, Serialize)]
 pub enum NodeInput {
@@ -23,13 +25,15 @@ pub enum NodeInput {
     Table2(Table2Input),
     Table3(Table3Input),
     Section5(Section5Input),
-    PaperCheck(PaperCheckInput),
+    PaperCheck(Box<PaperCheckInput>),
     Report(Box<ReportInput>),
     Agreement(AgreementInput),
     Uncertainty(UncertaintyInput),
     Paired(Table2Input),
     Loso(Box<LosoInput>),
     Heldout(HeldoutInput),
+    /// Predicted versus observed error and the rigid-body check (`tables/tre.json`).
+    Tre(TreInput),
 }
 
 /// A variant's id and label, as the tables show it.
@@ -245,7 +249,7 @@ pub fn build(plan: &Plan) -> Result<Dag<NodeInput>, Error> {
         report_deps.extend(validation_deps.iter().cloned());
     }
     if let Some(published) = &published {
-        nodes.push(Node { id: "paper-check".into(), input: NodeInput::PaperCheck(PaperCheckInput { published: published.clone() }), deps: Vec::new() });
+        nodes.push(Node { id: "paper-check".into(), input: NodeInput::PaperCheck(Box::new(PaperCheckInput { published: published.clone() })), deps: Vec::new() });
         let mut deps = vec!["table1".to_string(), "table2".to_string()];
         deps.extend(validation_deps);
         nodes.push(Node { id: "agreement".into(), input: NodeInput::Agreement(AgreementInput { published: published.clone(), reconstructed }), deps });
@@ -274,6 +278,8 @@ pub fn build(plan: &Plan) -> Result<Dag<NodeInput>, Error> {
         deps: heldout_deps,
     });
     report_deps.extend(["uncertainty".to_string(), "paired".to_string(), "heldout".to_string()]);
+    nodes.push(Node { id: TRE_ID.into(), input: NodeInput::Tre(tre_input(plan)), deps: tre_deps(plan) });
+    report_deps.push(TRE_ID.into());
     let report = ReportInput {
         id: plan.id.clone(),
         title: plan.title.clone(),
@@ -294,6 +300,33 @@ pub fn build(plan: &Plan) -> Result<Dag<NodeInput>, Error> {
 
 /// The Table III fields that reconstructed peg outcomes take from the paper.
 pub const RECONSTRUCTED_FIELDS: [&str; 5] = ["successes", "ps", "ps_display", "conover_p", "significant"];
+/// The predicted-versus-observed node.
+pub const TRE_ID: &str = "tre";
+
+/// The input of the `tre` node: every site, every seating, each variant's training.
+pub fn tre_input(plan: &Plan) -> TreInput {
+    TreInput {
+        sites: plan.dataset.sites.clone(),
+        seatings: plan.dataset.seatings.clone(),
+        variants: plan
+            .variants
+            .iter()
+            .map(|v| TreVariantInput {
+                id: v.id.clone(),
+                label: v.label.clone(),
+                method: v.method.method(),
+                single_transform: v.method.single_transform(),
+                training_sites: v.sites.clone(),
+                training: plan.training_seatings(v).cloned().collect(),
+            })
+            .collect(),
+    }
+}
+
+/// The `tre` node reads the errors of the variants with one transform.
+fn tre_deps(plan: &Plan) -> Vec<String> {
+    plan.variants.iter().filter(|v| v.method.single_transform()).map(|v| evaluate_id(&v.id)).collect()
+}
 
 /// Success counts per variant, for the variants that have peg trials (experiment order).
 pub fn peg_counts(plan: &Plan, outcomes: Outcomes) -> Vec<PegCounts> {

@@ -17,6 +17,7 @@ pub(crate) fn model(plan: &ReportInput, inputs: &[&Artifact]) -> Result<m::Repor
     let mut errors = Vec::new();
     let (mut table1, mut table2, mut table3, mut section5, mut check) = (None, None, None, None, None);
     let (mut table3_model, mut section5_model, mut agreement, mut uncertainty, mut paired, mut heldout) = (None, None, None, None, None, None);
+    let mut tre = None;
     for a in inputs {
         match a {
             Artifact::Registration(f) => fitted.push(f),
@@ -33,6 +34,7 @@ pub(crate) fn model(plan: &ReportInput, inputs: &[&Artifact]) -> Result<m::Repor
             Artifact::Paired(p) => paired = Some(p),
             Artifact::Heldout(h) => heldout = Some(h),
             Artifact::Report(_) | Artifact::Loso(_) => {}
+            Artifact::Tre(t) => tre = Some(t),
         }
     }
     let provenance = plan.provenance.as_ref();
@@ -97,6 +99,11 @@ pub(crate) fn model(plan: &ReportInput, inputs: &[&Artifact]) -> Result<m::Repor
         uncertainty: uncertainty.cloned(),
         paired: paired.cloned(),
         heldout: heldout.cloned(),
+        tre: tre.cloned(),
+        residual_fields: fitted
+            .iter()
+            .filter_map(|f| f.residual_field.as_ref().map(|d| m::ResidualFieldInfo { variant: f.id.clone(), details: d.clone() }))
+            .collect(),
     })
 }
 
@@ -131,6 +138,23 @@ fn notes(f: &Fitted) -> Vec<String> {
     }
     if let Some(ls) = &f.least_squares {
         notes.push(format!("least-squares cost {:.6} mm² over {} seatings", ls.cost_mm2, ls.seatings));
+    }
+    if let Some(rf) = &f.residual_field {
+        notes.push(match rf.field.length_scale_mm {
+            Some(length) => format!(
+                "base {}; squared-exponential field over {} training sites, length scale {:.1} mm, noise ratio {:e}; leave-one-out RMS {:.4} mm",
+                rf.base,
+                rf.field.sites.len(),
+                length,
+                rf.field.noise_ratio.unwrap_or(0.0),
+                rf.field.loo_rms_mm
+            ),
+            None => format!("base {}; leave-one-out chose no field (RMS {:.4} mm): the base map unchanged", rf.base, rf.field.loo_rms_mm),
+        });
+        notes.push(format!(
+            "training-site RMS residual {:.4} mm before the field, {:.4} mm after (in sample)",
+            rf.base_training_rms_mm, rf.corrected_training_rms_mm
+        ));
     }
     for k in f.kernels.iter().flatten() {
         notes.push(format!(

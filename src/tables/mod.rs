@@ -16,6 +16,7 @@ pub mod table1;
 pub mod table2;
 pub mod table3;
 pub mod uncertainty;
+pub mod tre;
 
 pub use error::TablesError;
 pub use inputs::{PegCounts, VariantErrors};

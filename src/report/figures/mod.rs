@@ -10,6 +10,7 @@ mod layout;
 mod ps_error;
 mod style;
 mod sureness;
+mod tre;
 
 use serde::Serialize;
 
@@ -35,6 +36,8 @@ pub struct FigureSet {
     pub ps_error: Option<Figure>,
     pub forest: Option<Figure>,
     pub heldout: Option<Figure>,
+    /// Predicted against observed error per site.
+    pub tre: Option<Figure>,
 }
 
 impl FigureSet {
@@ -49,6 +52,7 @@ impl FigureSet {
         all.extend(self.ps_error);
         all.extend(self.forest);
         all.extend(self.heldout);
+        all.extend(self.tre);
         all
     }
 }
@@ -176,6 +180,16 @@ pub fn render_figures(model: &ReportModel) -> Result<FigureSet, ReportError> {
              scored by a refit without it; the sites not trained on where the method cannot refit)."
                 .to_string(),
             sureness::heldout(model),
+        )?);
+    }
+    if let Some(table) = model.tre.as_ref().filter(|t| !t.rows.is_empty()) {
+        set.tre = Some(figure(
+            "tre-predicted-observed.svg",
+            "Predicted against observed error. Each point is one variant at one scored site: the RMS error eq. (46) \
+             predicts from the training layout and the seatings' repeatability (x), against the RMS error observed there (y). \
+             On the solid diagonal localisation noise explains the error; far above it the robot's systematic error dominates."
+                .to_string(),
+            tre::draw(model, table),
         )?);
     }
     Ok(set)
