@@ -35,6 +35,11 @@ pub fn apply(m: &Matrix4<f64>, p: &Vector3<f64>) -> Vector3<f64> {
     rotation_part(m) * p + translation_part(m)
 }
 
+/// A 4x4 matrix as rows, as the JSON outputs write it.
+pub fn row_major(m: &nalgebra::Matrix4<f64>) -> [[f64; 4]; 4] {
+    std::array::from_fn(|row| std::array::from_fn(|col| m[(row, col)]))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -61,3 +66,4 @@ mod tests {
         assert_eq!(h.w, 1.0);
     }
 }
+

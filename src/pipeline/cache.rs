@@ -9,7 +9,7 @@ use serde::de::DeserializeOwned;
 
 use super::error::PipelineError;
 use super::hash::{VERSION, build_id, hex};
-use super::staleness::NodeRecord;
+use super::dag::NodeRecord;
 use sha2::{Digest, Sha256};
 
 #[derive(Serialize, serde::Deserialize)]

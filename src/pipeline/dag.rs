@@ -5,7 +5,7 @@
 
 use std::collections::{BTreeMap, HashMap};
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::error::PipelineError;
 use super::hash::{KeyHasher, node_key};
@@ -106,6 +106,27 @@ impl<K: Serialize> Dag<K> {
         Ok(Dag { nodes, deps, inputs, keys, levels })
     }
 }
+
+/// What a node was computed from, kept beside the cache entries.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct NodeRecord {
+    pub key: String,
+    pub input: InputDigest,
+    pub upstream: Vec<(String, String)>,
+    pub regpipe: String,
+}
+
+impl NodeRecord {
+    pub fn of<K>(dag: &Dag<K>, i: usize) -> NodeRecord {
+        NodeRecord {
+            key: dag.keys[i].clone(),
+            input: dag.inputs[i].clone(),
+            upstream: dag.deps[i].iter().map(|&j| (dag.nodes[j].id.clone(), dag.keys[j].clone())).collect(),
+            regpipe: super::hash::build_id().to_string(),
+        }
+    }
+}
+
 
 #[cfg(test)]
 mod tests {

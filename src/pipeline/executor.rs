@@ -8,9 +8,8 @@ use serde::Serialize;
 use serde::de::DeserializeOwned;
 
 use super::cache::{Cache, Lookup};
-use super::dag::{Dag, Node};
+use super::dag::{Dag, Node, NodeRecord};
 use super::error::PipelineError;
-use super::staleness::NodeRecord;
 
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]

@@ -1,29 +1,7 @@
 //! Why a node would run: compared with the record of its last computation.
 
-use serde::{Deserialize, Serialize};
-
 use super::cache::Cache;
-use super::dag::{Dag, InputDigest};
-
-/// What a node was computed from, kept beside the cache entries.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct NodeRecord {
-    pub key: String,
-    pub input: InputDigest,
-    pub upstream: Vec<(String, String)>,
-    pub regpipe: String,
-}
-
-impl NodeRecord {
-    pub fn of<K>(dag: &Dag<K>, i: usize) -> NodeRecord {
-        NodeRecord {
-            key: dag.keys[i].clone(),
-            input: dag.inputs[i].clone(),
-            upstream: dag.deps[i].iter().map(|&j| (dag.nodes[j].id.clone(), dag.keys[j].clone())).collect(),
-            regpipe: super::hash::build_id().to_string(),
-        }
-    }
-}
+use super::dag::{Dag, NodeRecord};
 
 #[derive(Debug, Clone, PartialEq)]
 pub enum Freshness {

@@ -4,50 +4,18 @@
 //! a seating maps as N_H_R · R_H(Θ) · p_R (eq. (10)). With σ² integrated out of the
 //! posterior (14) under the prior σ⁻², p(Θ | data) ∝ E(Θ)^(−n/2), E of eq. (9).
 
+pub use super::parameters::{AnnealingParameters};
 use nalgebra::{Matrix4, Vector3};
-use serde::{Deserialize, Serialize};
 
 use super::error::{RegistrationError, site_list};
-use super::fitted::{AnnealingDetails, AnnealingTheta, Fitted, Method, row_major};
+use super::fitted::{AnnealingDetails, AnnealingTheta, Fitted, Method};
+use crate::geometry::row_major;
 use super::least_squares::LeastSquares;
 use super::seating_cost::{SeatingCost, direct_cost};
 use super::training::{TrainingSeating, check_seatings, seating_sites};
 use super::Registration;
 use crate::geometry::{apply, euler_zyx_rows, nearest_rotation, rigid_from_parts, rotation_angle, rotation_from_euler_zyx, rotation_part};
 use crate::random::Stream;
-
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct AnnealingParameters {
-    pub iterations: u64,
-    /// C of the cooling schedule T_τ = 1 / (C ln τ), eq. (15).
-    pub cooling_c: f64,
-    /// Standard deviation of the Gaussian proposal for x, y, z (mm).
-    pub step_mm: f64,
-    /// Standard deviation of the Gaussian proposal for α, β, γ (rad).
-    pub step_rad: f64,
-}
-
-impl Default for AnnealingParameters {
-    fn default() -> Self {
-        AnnealingParameters { iterations: 20_000, cooling_c: 2.0, step_mm: 0.05, step_rad: 0.0002 }
-    }
-}
-
-impl AnnealingParameters {
-    fn check(&self) -> Result<(), RegistrationError> {
-        let invalid = |name, value: f64, expected| RegistrationError::InvalidParameter { name, value: value.to_string(), expected };
-        if !(self.cooling_c.is_finite() && self.cooling_c > 0.0) {
-            return Err(invalid("cooling_c", self.cooling_c, "a finite number > 0"));
-        }
-        if !(self.step_mm.is_finite() && self.step_mm >= 0.0) {
-            return Err(invalid("step_mm", self.step_mm, "a finite length >= 0 mm"));
-        }
-        if !(self.step_rad.is_finite() && self.step_rad >= 0.0) {
-            return Err(invalid("step_rad", self.step_rad, "a finite angle >= 0 rad"));
-        }
-        Ok(())
-    }
-}
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Annealing {

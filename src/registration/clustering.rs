@@ -2,6 +2,7 @@
 //! into registration kernels, each with the mean of the three-point transforms rooted at
 //! the kernel; a query uses the kernel nearest to its target.
 
+pub use super::parameters::{ClusteringParameters};
 use nalgebra::{Matrix4, Vector3};
 
 use super::error::{RegistrationError, site_list};
@@ -9,25 +10,9 @@ use super::fitted::{ClusteringDetails, Fitted, FittedKernel, Method, Pose};
 use super::kmeans::{distinct_count, kmeans};
 use super::three_point::check_min_altitude;
 use super::training::{TrainingPoint, check_points, point_sites};
-use super::{DEFAULT_MIN_ALTITUDE_MM, Registration};
+use super::Registration;
 use crate::geometry::{apply, orthogonality_defect, rotation_part, smallest_altitude, three_point_transform};
 use crate::random::Stream;
-
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct ClusteringParameters {
-    /// Number of kernels.
-    pub k: usize,
-    /// k-means restarts; the partition with the lowest inertia is kept.
-    pub restarts: usize,
-    /// A (kernel, g, h) triangle counts as collinear below this smallest altitude.
-    pub min_altitude_mm: f64,
-}
-
-impl ClusteringParameters {
-    pub fn with_k(k: usize) -> ClusteringParameters {
-        ClusteringParameters { k, restarts: 10, min_altitude_mm: DEFAULT_MIN_ALTITUDE_MM }
-    }
-}
 
 /// One registration kernel: centroid in N, mean reading in R, and eq. (16)'s matrix.
 #[derive(Debug, Clone, PartialEq)]

@@ -1,42 +1,18 @@
 //! Redundant combinatorial averaging, eqs. (6)-(7): the mean of the three-point
 //! transforms of every non-collinear triple of training sites.
 
+pub use super::parameters::{CombinatorialParameters, RotationMean};
 use nalgebra::{Matrix3, Matrix4, Vector3};
-use serde::{Deserialize, Serialize};
 
 use super::error::RegistrationError;
 use super::fitted::{CombinatorialDetails, Fitted, Method, SkippedTriple};
 use super::three_point::check_min_altitude;
 use super::training::{TrainingPoint, check_points, point_sites};
-use super::{DEFAULT_MIN_ALTITUDE_MM, Registration};
+use super::Registration;
 use crate::geometry::{
     apply, nearest_rotation, orthogonality_defect, rigid_from_parts, rotation_part, smallest_altitude, three_point_transform,
     translation_part,
 };
-
-/// How the rotations of the triples are averaged.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum RotationMean {
-    /// The paper's eq. (6): element-wise mean of the 4x4 matrices (not exactly a rotation).
-    #[default]
-    Elementwise,
-    /// The element-wise mean of the rotations projected onto SO(3) (Moakher 2002);
-    /// the translation is the mean translation.
-    Chordal,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct CombinatorialParameters {
-    pub min_altitude_mm: f64,
-    pub rotation_mean: RotationMean,
-}
-
-impl Default for CombinatorialParameters {
-    fn default() -> Self {
-        CombinatorialParameters { min_altitude_mm: DEFAULT_MIN_ALTITUDE_MM, rotation_mean: RotationMean::Elementwise }
-    }
-}
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Combinatorial {

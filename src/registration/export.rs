@@ -20,7 +20,7 @@ use nalgebra::Matrix4;
 use serde::{Deserialize, Serialize};
 
 use super::error::RegistrationError;
-use super::fitted::row_major;
+use crate::geometry::row_major;
 use crate::geometry::pose::{
     MM_PER_M, proper_rotation, quaternion_wxyz_from_rotation, rotation_vector_from_rotation,
 };

@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use super::export::ControllerPose;
 use super::residual_field::ResidualField;
-use crate::geometry::{euler_zyx_from_rotation, nearest_rotation, rotation_part, translation_part};
+use crate::geometry::{euler_zyx_from_rotation, nearest_rotation, rotation_part, row_major, translation_part};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -64,9 +64,6 @@ impl Pose {
     }
 }
 
-pub fn row_major(m: &Matrix4<f64>) -> [[f64; 4]; 4] {
-    std::array::from_fn(|row| std::array::from_fn(|col| m[(row, col)]))
-}
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Fitted {
@@ -139,7 +136,7 @@ pub struct SkippedTriple {
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CombinatorialDetails {
-    pub rotation_mean: super::combinatorial::RotationMean,
+    pub rotation_mean: super::parameters::RotationMean,
     pub min_altitude_mm: f64,
     pub triples_used: usize,
     pub skipped_triples: Vec<SkippedTriple>,
@@ -160,7 +157,7 @@ pub struct AnnealingTheta {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct AnnealingDetails {
     pub base: [[f64; 4]; 4],
-    pub parameters: super::annealing::AnnealingParameters,
+    pub parameters: super::parameters::AnnealingParameters,
     pub seatings: usize,
     /// The best modifier Θ found (eq. (10)).
     pub theta: AnnealingTheta,

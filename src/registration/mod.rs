@@ -15,6 +15,7 @@ pub(crate) mod fixture;
 mod exact_cases;
 pub mod kmeans;
 pub mod least_squares;
+pub mod parameters;
 pub mod residual_field;
 pub mod restored;
 pub mod rigid_check;
@@ -35,8 +36,7 @@ pub use least_squares::LeastSquares;
 pub use three_point::ThreePoint;
 pub use training::{TrainingPoint, TrainingSeating, mean_per_site};
 
-/// A triple counts as collinear below this smallest triangle altitude (`docs/methods.md`).
-pub const DEFAULT_MIN_ALTITUDE_MM: f64 = 10.0;
+pub use parameters::DEFAULT_MIN_ALTITUDE_MM;
 
 /// A fitted registration: maps robot readings (R) into the breadboard frame (N).
 pub trait Registration: Send + Sync {

@@ -2,7 +2,6 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::loso::LosoScores;
 use crate::registration::{Fitted, ScoredSeating};
 use crate::tables::agreement::Agreement;
 use crate::tables::heldout::Heldout;
@@ -29,4 +28,11 @@ pub enum Artifact {
     Loso(LosoScores),
     Heldout(Heldout),
     Tre(crate::tables::tre::TreTable),
+}
+
+/// The refit scores at every training site, or why the method cannot refit without one.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LosoScores {
+    pub variant: String,
+    pub scores: Result<Vec<crate::registration::ScoredSeating>, String>,
 }

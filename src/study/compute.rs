@@ -1,23 +1,14 @@
 //! The work of each study node: a pure function of the node's typed input and its
 //! dependencies' results (never of the plan).
 
-use nalgebra::Matrix4;
-
 use super::artifact::Artifact;
-use super::graph::{AgreementInput, EvaluateInput, HeldoutInput, NodeInput, Outcomes, RegisterInput, VariantLabel};
+use super::graph::{AgreementInput, EvaluateInput, HeldoutInput, NodeInput, Outcomes, VariantLabel};
 use crate::tables::agreement::ValidationTables;
 use crate::tables::heldout::{self, VariantScores};
 use crate::tables::{paired, uncertainty};
 use crate::error::Error;
-use crate::experiment::MethodPlan;
+use super::fit::{register, score};
 use crate::pipeline::dag::Node;
-use crate::random::Stream;
-use crate::registration::corrected::Corrected;
-use crate::registration::restored::Restored;
-use crate::registration::{
-    Annealing, Clustering, Combinatorial, DEFAULT_MIN_ALTITUDE_MM, Fitted, LeastSquares, Registration, RegistrationError, ThreePoint,
-    TrainingSeating, evaluate, mean_per_site,
-};
 use crate::tables::{self, VariantErrors};
 
 pub fn compute(node: &Node<NodeInput>, inputs: &[&Artifact]) -> Result<Artifact, Error> {
@@ -66,46 +57,6 @@ fn wrong_inputs(node: &Node<NodeInput>) -> Error {
     Error::Pipeline(crate::pipeline::PipelineError::MissingInput { node: node.id.clone(), dependency: node.deps.join(", ") })
 }
 
-/// Fits one variant. `base` is the fitted base of an annealing variant.
-pub fn register(input: &RegisterInput, base: Option<&Artifact>) -> Result<Artifact, Error> {
-    let site_ids = input.site_ids();
-    let seatings = TrainingSeating::collect(&site_ids, &input.sites, &input.training)?;
-    let stream = || Stream::for_node(input.seed.unwrap_or_default(), &input.variant);
-    let fitted = match &input.method {
-        MethodPlan::ThreePoint => ThreePoint::fit(&mean_per_site(&site_ids, &seatings)?, DEFAULT_MIN_ALTITUDE_MM)?.describe(),
-        MethodPlan::Combinatorial(parameters) => Combinatorial::fit(&mean_per_site(&site_ids, &seatings)?, parameters)?.describe(),
-        MethodPlan::Clustering(parameters) => Clustering::fit(&mean_per_site(&site_ids, &seatings)?, parameters, &mut stream())?.describe(),
-        MethodPlan::LeastSquares => LeastSquares::fit(&seatings)?.describe(),
-        MethodPlan::Annealing { base: base_id, parameters } => {
-            let Some(Artifact::Registration(base_fit)) = base else {
-                return Err(Error::Pipeline(crate::pipeline::PipelineError::MissingInput {
-                    node: super::graph::register_id(&input.variant),
-                    dependency: super::graph::register_id(base_id),
-                }));
-            };
-            let base_matrix = single_matrix(base_fit)?;
-            Annealing::fit(&base_matrix, &seatings, parameters, &mut stream())?.describe()
-        }
-        MethodPlan::ResidualField { base: base_id } => {
-            let Some(Artifact::Registration(base_fit)) = base else {
-                return Err(Error::Pipeline(crate::pipeline::PipelineError::MissingInput {
-                    node: super::graph::register_id(&input.variant),
-                    dependency: super::graph::register_id(base_id),
-                }));
-            };
-            let base_matrix = single_matrix(base_fit)?;
-            Corrected::fit(base_id, &base_matrix, &mean_per_site(&site_ids, &seatings)?)?.describe()
-        }
-    };
-    Ok(Artifact::Registration(Box::new(fitted.with_id(&input.variant))))
-}
-
-fn single_matrix(fitted: &Fitted) -> Result<Matrix4<f64>, Error> {
-    Restored::new(fitted)?.matrix().ok_or_else(|| {
-        Error::Registration(RegistrationError::InvalidParameter { name: "base", value: fitted.id.clone(), expected: "a variant with a single transform" })
-    })
-}
-
 fn evaluate_variant(input: &EvaluateInput, inputs: &[&Artifact]) -> Result<Artifact, Error> {
     match inputs {
         [fitted] => score(input, fitted),
@@ -114,18 +65,6 @@ fn evaluate_variant(input: &EvaluateInput, inputs: &[&Artifact]) -> Result<Artif
             dependency: super::graph::register_id(&input.variant),
         })),
     }
-}
-
-/// Scores `input`'s seatings with a fitted registration.
-pub fn score(input: &EvaluateInput, fitted: &Artifact) -> Result<Artifact, Error> {
-    let Artifact::Registration(fitted) = fitted else {
-        return Err(Error::Pipeline(crate::pipeline::PipelineError::MissingInput {
-            node: super::graph::evaluate_id(&input.variant),
-            dependency: super::graph::register_id(&input.variant),
-        }));
-    };
-    let registration = Restored::new(fitted)?;
-    Ok(Artifact::Errors(evaluate(&input.variant, &registration, &input.sites, &input.scored)?))
 }
 
 /// The run's tables against the paper; `None` when a table is missing.
@@ -152,7 +91,7 @@ fn heldout(input: &HeldoutInput, inputs: &[&Artifact]) -> Option<Artifact> {
         Artifact::Errors(rows) => Some(rows),
         _ => None,
     }).collect();
-    let loso: Vec<&super::loso::LosoScores> = inputs.iter().filter_map(|a| match a {
+    let loso: Vec<&super::artifact::LosoScores> = inputs.iter().filter_map(|a| match a {
         Artifact::Loso(l) => Some(l),
         _ => None,
     }).collect();

@@ -7,7 +7,6 @@
 
 use serde::Serialize;
 
-use super::loso::LosoInput;
 use crate::data::model::{Provenance, Seating, Site, Source};
 use crate::error::Error;
 use crate::experiment::{MethodPlan, Plan, VariantPlan};
@@ -27,7 +26,7 @@ pub enum NodeInput {
     Section5(Section5Input),
     PaperCheck(Box<PaperCheckInput>),
     Report(Box<ReportInput>),
-    Agreement(AgreementInput),
+    Agreement(Box<AgreementInput>),
     Uncertainty(UncertaintyInput),
     Paired(Table2Input),
     Loso(Box<LosoInput>),
@@ -127,6 +126,15 @@ pub struct UncertaintyInput {
     pub resamples: usize,
     pub seed: u64,
     pub variants: Vec<VariantLabel>,
+}
+
+/// What a variant's leave-one-site-out node computes from.
+#[derive(Debug, Clone, Serialize)]
+pub struct LosoInput {
+    pub register: RegisterInput,
+    /// The base's registration input, for an annealing variant.
+    pub base: Option<RegisterInput>,
+    pub evaluate: EvaluateInput,
 }
 
 /// Each variant's training sites, for the held-out table (the evaluations and the
@@ -252,7 +260,7 @@ pub fn build(plan: &Plan) -> Result<Dag<NodeInput>, Error> {
         nodes.push(Node { id: "paper-check".into(), input: NodeInput::PaperCheck(Box::new(PaperCheckInput { published: published.clone() })), deps: Vec::new() });
         let mut deps = vec!["table1".to_string(), "table2".to_string()];
         deps.extend(validation_deps);
-        nodes.push(Node { id: "agreement".into(), input: NodeInput::Agreement(AgreementInput { published: published.clone(), reconstructed }), deps });
+        nodes.push(Node { id: "agreement".into(), input: NodeInput::Agreement(Box::new(AgreementInput { published: published.clone(), reconstructed })), deps });
         report_deps.extend(["paper-check".to_string(), "agreement".to_string()]);
     }
     nodes.push(Node {

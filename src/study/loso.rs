@@ -2,29 +2,12 @@
 //! again without s (same method, options and random stream) and the seatings scored at s
 //! are scored with that refit. An annealing variant's base is refitted without s too.
 
-use serde::{Deserialize, Serialize};
-
 use super::artifact::Artifact;
-use super::compute::{register, score};
-use super::graph::{EvaluateInput, RegisterInput};
+use super::artifact::LosoScores;
+use super::fit::{register, score};
+use super::graph::{EvaluateInput, LosoInput, RegisterInput};
 use crate::error::Error;
 use crate::experiment::MethodPlan;
-
-/// What a variant's leave-one-site-out node computes from.
-#[derive(Debug, Clone, Serialize)]
-pub struct LosoInput {
-    pub register: RegisterInput,
-    /// The base's registration input, for an annealing variant.
-    pub base: Option<RegisterInput>,
-    pub evaluate: EvaluateInput,
-}
-
-/// The refit scores at every training site, or why the method cannot refit without one.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct LosoScores {
-    pub variant: String,
-    pub scores: Result<Vec<crate::registration::ScoredSeating>, String>,
-}
 
 impl RegisterInput {
     /// The same fit without training site `site`.

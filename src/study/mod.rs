@@ -2,6 +2,7 @@
 
 pub mod artifact;
 pub mod compute;
+pub mod fit;
 pub mod export;
 pub mod graph;
 pub mod loso;

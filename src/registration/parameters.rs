@@ -1,0 +1,84 @@
+//! Each method's options, one type per method, deserialized from the experiment file and
+//! recorded with what the method fitted. They depend on nothing but the error type, so the
+//! methods and the fitted descriptions can both name them.
+
+use serde::{Deserialize, Serialize};
+
+use super::error::RegistrationError;
+
+/// A triple counts as collinear below this smallest triangle altitude (`docs/methods.md`).
+pub const DEFAULT_MIN_ALTITUDE_MM: f64 = 10.0;
+
+/// How the rotations of the triples are averaged.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RotationMean {
+    /// The paper's eq. (6): element-wise mean of the 4x4 matrices (not exactly a rotation).
+    #[default]
+    Elementwise,
+    /// The element-wise mean of the rotations projected onto SO(3) (Moakher 2002);
+    /// the translation is the mean translation.
+    Chordal,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct CombinatorialParameters {
+    pub min_altitude_mm: f64,
+    pub rotation_mean: RotationMean,
+}
+
+impl Default for CombinatorialParameters {
+    fn default() -> Self {
+        CombinatorialParameters { min_altitude_mm: DEFAULT_MIN_ALTITUDE_MM, rotation_mean: RotationMean::Elementwise }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct AnnealingParameters {
+    pub iterations: u64,
+    /// C of the cooling schedule T_τ = 1 / (C ln τ), eq. (15).
+    pub cooling_c: f64,
+    /// Standard deviation of the Gaussian proposal for x, y, z (mm).
+    pub step_mm: f64,
+    /// Standard deviation of the Gaussian proposal for α, β, γ (rad).
+    pub step_rad: f64,
+}
+
+impl Default for AnnealingParameters {
+    fn default() -> Self {
+        AnnealingParameters { iterations: 20_000, cooling_c: 2.0, step_mm: 0.05, step_rad: 0.0002 }
+    }
+}
+
+impl AnnealingParameters {
+    pub(crate) fn check(&self) -> Result<(), RegistrationError> {
+        let invalid = |name, value: f64, expected| RegistrationError::InvalidParameter { name, value: value.to_string(), expected };
+        if !(self.cooling_c.is_finite() && self.cooling_c > 0.0) {
+            return Err(invalid("cooling_c", self.cooling_c, "a finite number > 0"));
+        }
+        if !(self.step_mm.is_finite() && self.step_mm >= 0.0) {
+            return Err(invalid("step_mm", self.step_mm, "a finite length >= 0 mm"));
+        }
+        if !(self.step_rad.is_finite() && self.step_rad >= 0.0) {
+            return Err(invalid("step_rad", self.step_rad, "a finite angle >= 0 rad"));
+        }
+        Ok(())
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ClusteringParameters {
+    /// Number of kernels.
+    pub k: usize,
+    /// k-means restarts; the partition with the lowest inertia is kept.
+    pub restarts: usize,
+    /// A (kernel, g, h) triangle counts as collinear below this smallest altitude.
+    pub min_altitude_mm: f64,
+}
+
+impl ClusteringParameters {
+    pub fn with_k(k: usize) -> ClusteringParameters {
+        ClusteringParameters { k, restarts: 10, min_altitude_mm: DEFAULT_MIN_ALTITUDE_MM }
+    }
+}
+
