@@ -29,6 +29,28 @@ fn row_labels(labels: Vec<String>) -> impl Fn(&f64) -> String {
     }
 }
 
+/// One row per label (first on top) over a mean-error axis from 0 to a little past `x_max`.
+fn rows_chart<'a, 'b>(plot: &'a Area<'b>, labels: Vec<String>, x_max: f64) -> Drawn<PlaneChart<'a, 'b>> {
+    let count = labels.len().max(1);
+    let mut chart = ChartBuilder::on(plot)
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(150)
+        .build_cartesian_2d(0.0..(x_max * 1.1).max(0.1), -0.5..(count as f64 - 0.5))?;
+    chart
+        .configure_mesh()
+        .light_line_style(WHITE)
+        .bold_line_style(LIGHT_GREY)
+        .disable_y_mesh()
+        .y_labels(count + 1)
+        .y_label_formatter(&row_labels(labels))
+        .x_desc("mean translation error (mm)")
+        .label_style((FONT, 12))
+        .axis_desc_style((FONT, 13))
+        .draw()?;
+    Ok(chart)
+}
+
 pub fn forest(model: &ReportModel) -> Drawn<String> {
     let paper_mean = |label: &str| {
         let p = model.published.as_ref()?;
@@ -44,22 +66,7 @@ pub fn forest(model: &ReportModel) -> Drawn<String> {
     let hi = rows.iter().flat_map(|r| [r.site[1], r.paper.unwrap_or(0.0)]).fold(0.0, f64::max);
     canvas(860, 90 + 48 * count as u32, |root| {
         let (plot, key) = root.split_horizontally(680);
-        let mut chart = ChartBuilder::on(&plot)
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(150)
-            .build_cartesian_2d(0.0..(hi * 1.1).max(0.1), -0.5..(count as f64 - 0.5))?;
-        chart
-            .configure_mesh()
-            .light_line_style(WHITE)
-            .bold_line_style(LIGHT_GREY)
-            .disable_y_mesh()
-            .y_labels(count + 1)
-            .y_label_formatter(&row_labels(rows.iter().map(|r| r.label.clone()).collect()))
-            .x_desc("mean translation error (mm)")
-            .label_style((FONT, 12))
-            .axis_desc_style((FONT, 13))
-            .draw()?;
+        let mut chart = rows_chart(&plot, rows.iter().map(|r| r.label.clone()).collect(), hi)?;
         for (i, r) in rows.iter().enumerate() {
             let y = (count - 1 - i) as f64;
             chart.draw_series(std::iter::once(PathElement::new(vec![(r.site[0], y + 0.08), (r.site[1], y + 0.08)], colour(0).stroke_width(4))))?;
@@ -94,22 +101,7 @@ pub fn heldout(model: &ReportModel) -> Drawn<String> {
     let hi = rows.iter().flat_map(|r| [r.1, r.2.unwrap_or(0.0)]).fold(0.0, f64::max);
     canvas(860, 90 + 44 * count as u32, |root| {
         let (plot, key) = root.split_horizontally(680);
-        let mut chart = ChartBuilder::on(&plot)
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(150)
-            .build_cartesian_2d(0.0..(hi * 1.1).max(0.1), -0.5..(count as f64 - 0.5))?;
-        chart
-            .configure_mesh()
-            .light_line_style(WHITE)
-            .bold_line_style(LIGHT_GREY)
-            .disable_y_mesh()
-            .y_labels(count + 1)
-            .y_label_formatter(&row_labels(rows.iter().map(|r| r.0.clone()).collect()))
-            .x_desc("mean translation error (mm)")
-            .label_style((FONT, 12))
-            .axis_desc_style((FONT, 13))
-            .draw()?;
+        let mut chart = rows_chart(&plot, rows.iter().map(|r| r.0.clone()).collect(), hi)?;
         for (i, (_, inside, outside)) in rows.iter().enumerate() {
             let y = (count - 1 - i) as f64;
             if let Some(out) = outside {
