@@ -2,6 +2,7 @@
 //! 2 for bad input, 1 for failures of the machine.
 
 use crate::data::DataError;
+use crate::ensemble::EnsembleError;
 use crate::experiment::ExperimentError;
 use crate::pipeline::PipelineError;
 use crate::registration::RegistrationError;
@@ -25,6 +26,8 @@ pub enum Error {
     Simulate(#[from] SimulateError),
     #[error(transparent)]
     Report(#[from] ReportError),
+    #[error(transparent)]
+    Ensemble(#[from] EnsembleError),
     /// The run finished but the paper check no longer reproduces the paper.
     #[error("{0}")]
     PaperCheckFailed(String),
@@ -39,6 +42,7 @@ impl Error {
     pub fn exit_code(&self) -> i32 {
         let input = match self {
             Error::Data(e) => e.is_input_error(),
+            Error::Ensemble(e) => e.is_input_error(),
             Error::Experiment(e) => e.is_input_error(),
             // Degenerate training data (coincident or collinear sites...) is bad input.
             Error::Registration(_) | Error::Tables(_) => true,

@@ -41,9 +41,35 @@ enum Command {
         #[arg(long, value_enum, default_value_t = DagFormat::Text)]
         format: DagFormat,
     },
+    /// Run the experiment on many simulated testbeds: how often each star and conclusion holds.
+    #[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+    Ensemble {
+        #[command(subcommand)]
+        merge: Option<EnsembleCommand>,
+        /// The ensemble file.
+        #[arg(required = true)]
+        ensemble: Option<PathBuf>,
+        /// Output folder (default: reports/<id>/, for a shard reports/<id>-shard-K-of-N/).
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// Run only the members with index % N == K - 1, for `merge` to join.
+        #[arg(long, value_name = "K/N")]
+        shard: Option<String>,
+    },
     /// Simulate a testbed and write a dataset folder.
     Simulate {
         testbed: PathBuf,
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+    },
+}
+
+#[derive(Subcommand)]
+enum EnsembleCommand {
+    /// Join the folders of all shards of one ensemble into its report.
+    Merge {
+        #[arg(required = true)]
+        shards: Vec<PathBuf>,
         #[arg(long, value_name = "DIR")]
         out: PathBuf,
     },
@@ -70,6 +96,11 @@ fn main() -> ExitCode {
             experiment,
             &regpipe::study::RunOptions { force: *force, out: out.clone(), pdf: *pdf, jobs: cli.jobs, quiet: cli.quiet, lock_wait: None },
         ),
+        Command::Ensemble { merge: Some(EnsembleCommand::Merge { shards, out }), .. } => regpipe::commands::merge(shards, out),
+        Command::Ensemble { merge: None, ensemble, out, shard } => match ensemble {
+            Some(file) => regpipe::commands::ensemble(file, out.clone(), shard.as_deref(), cli.jobs, cli.quiet),
+            None => Err(regpipe::error::Error::Unavailable("expected an ensemble file".into())),
+        },
         Command::Simulate { testbed, out } => regpipe::study::simulate::simulate(testbed, out),
     };
     match result {

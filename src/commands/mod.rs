@@ -2,8 +2,10 @@
 
 pub mod check;
 pub mod dag;
+pub mod ensemble;
 pub mod run;
 
 pub use check::check;
 pub use dag::{DagFormat, dag};
+pub use ensemble::{ensemble, merge};
 pub use run::run;

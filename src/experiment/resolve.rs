@@ -25,6 +25,8 @@ pub struct PlanOptions {
     pub dataset_dir: Option<PathBuf>,
     /// Ignore `[validation] trials` and `published`: only the seatings are there yet.
     pub seatings_only: bool,
+    /// Resolve against this dataset, already in memory, instead of reading a folder.
+    pub dataset: Option<Dataset>,
 }
 
 /// Reads, parses and resolves the experiment file at `path`.
@@ -86,15 +88,20 @@ impl Resolver<'_> {
             return Err(self.invalid(e.confidence.span(), "experiment.confidence", "expected a number strictly between 0 and 1"));
         }
         let trials = file.validation.trials.as_ref().map(|t| t.get_ref().as_str()).filter(|_| !self.options.seatings_only);
-        let dataset_dir = self.options.dataset_dir.clone().unwrap_or_else(|| self.relative(e.dataset.get_ref()));
-        if !dataset_dir.is_dir() {
-            return Err(self.invalid(
-                e.dataset.span(),
-                "experiment.dataset",
-                format!("dataset folder {} not found", dataset_dir.display()),
-            ));
-        }
-        let dataset = Dataset::load(&dataset_dir, trials)?;
+        let dataset = match &self.options.dataset {
+            Some(dataset) => dataset.clone(),
+            None => {
+                let dataset_dir = self.options.dataset_dir.clone().unwrap_or_else(|| self.relative(e.dataset.get_ref()));
+                if !dataset_dir.is_dir() {
+                    return Err(self.invalid(
+                        e.dataset.span(),
+                        "experiment.dataset",
+                        format!("dataset folder {} not found", dataset_dir.display()),
+                    ));
+                }
+                Dataset::load(&dataset_dir, trials)?
+            }
+        };
         let published = match e.published.as_ref().filter(|_| !self.options.seatings_only) {
             Some(p) => {
                 let path = self.relative(p.get_ref());

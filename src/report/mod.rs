@@ -15,6 +15,7 @@ mod template;
 mod validate;
 mod view;
 
+pub use conclusions::{Conclusion, Verdict, judge};
 pub use error::ReportError;
 pub use figures::Figure;
 pub use model::ReportModel;

@@ -42,7 +42,7 @@ pub fn simulate(testbed_path: &Path, out: &Path) -> Result<String, Error> {
 /// Each variant's mean error vector (mapped − true, in N) at each site over the scored
 /// seatings of `experiment`, resolved against the dataset in `dataset_dir`.
 fn site_errors(experiment: &Path, dataset_dir: &Path) -> Result<Vec<SiteError>, Error> {
-    let plan = load_plan_with(experiment, &PlanOptions { dataset_dir: Some(dataset_dir.to_path_buf()), seatings_only: true })?;
+    let plan = load_plan_with(experiment, &PlanOptions { dataset_dir: Some(dataset_dir.to_path_buf()), seatings_only: true, dataset: None })?;
     let dag = graph::build(&plan)?;
     let mut results: Vec<Option<Artifact>> = vec![None; dag.nodes.len()];
     for level in &dag.levels {

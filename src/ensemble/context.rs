@@ -1,0 +1,150 @@
+//! What every output of an ensemble needs besides the members' records: the ensemble's
+//! own description, the study's variants and conclusions, the paper's numbers. Written
+//! into each shard, so `merge` needs nothing but the shard folders.
+
+use serde::{Deserialize, Serialize};
+
+use super::file::{Ensemble, Seeds, Vary};
+use super::member::MemberStudy;
+use crate::study::graph::display_path;
+use crate::tables::Published;
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ConclusionInfo {
+    pub number: usize,
+    pub claim: String,
+    pub rule: String,
+}
+
+/// A variant's id and label, as the tables show it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct VariantName {
+    pub id: String,
+    pub label: String,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EnsembleContext {
+    pub id: String,
+    pub title: String,
+    pub ensemble_file: String,
+    pub testbed: String,
+    pub experiment: String,
+    pub regpipe_version: String,
+    pub fingerprint: String,
+    pub members: u64,
+    pub seeds: Seeds,
+    pub grid: Vec<Vary>,
+    pub confidence: f64,
+    /// Experiment order.
+    pub variants: Vec<VariantName>,
+    pub table2_order: Vec<String>,
+    pub conclusions: Vec<ConclusionInfo>,
+    pub published: Option<Published>,
+}
+
+impl EnsembleContext {
+    /// From the ensemble and one member's study (every member has the same variants,
+    /// order and conclusions).
+    pub fn new(
+        ensemble: &Ensemble,
+        study: &MemberStudy,
+        published: Option<Published>,
+    ) -> EnsembleContext {
+        EnsembleContext {
+            id: ensemble.id.clone(),
+            title: ensemble.title.clone(),
+            ensemble_file: display_path(&ensemble.file),
+            testbed: ensemble.testbed_ref.clone(),
+            experiment: ensemble.experiment_ref.clone(),
+            regpipe_version: crate::pipeline::hash::VERSION.to_string(),
+            fingerprint: ensemble.fingerprint.clone(),
+            members: ensemble.members(),
+            seeds: ensemble.seeds,
+            grid: ensemble.grid.clone(),
+            confidence: study.confidence,
+            variants: study
+                .variants
+                .iter()
+                .map(|v| VariantName {
+                    id: v.id.clone(),
+                    label: v.label.clone(),
+                })
+                .collect(),
+            table2_order: study.table2_order.clone(),
+            conclusions: study
+                .conclusions
+                .iter()
+                .map(|c| ConclusionInfo {
+                    number: c.number,
+                    claim: c.claim.to_string(),
+                    rule: c.rule.clone(),
+                })
+                .collect(),
+            published,
+        }
+    }
+
+    pub fn label<'a>(&'a self, variant: &'a str) -> &'a str {
+        self.variants
+            .iter()
+            .find(|v| v.id == variant)
+            .map_or(variant, |v| v.label.as_str())
+    }
+
+    /// The paper's star in `table` (`field` a members-table column) on the row labelled
+    /// `label`; `None` without published numbers, for a row the paper does not have, and
+    /// for the first row of Table II (tested against nothing). The first row of Table III
+    /// counts as "no star".
+    pub fn paper_star(&self, table: &str, field: &str, label: &str) -> Option<bool> {
+        let p = self.published.as_ref()?;
+        match (table, field) {
+            ("table1", _) => p
+                .table1
+                .order
+                .iter()
+                .position(|l| l == label)
+                .and_then(|i| p.table1.significant.get(i).copied()),
+            ("table2", _) => {
+                let i = p
+                    .table2
+                    .order
+                    .iter()
+                    .position(|l| l == label)
+                    .filter(|&i| i > 0)?;
+                match field {
+                    "ks_significant" => p.table2.ks_significant.get(i).copied(),
+                    "variance_significant" => p.table2.variance_significant.get(i).copied(),
+                    _ => p.table2.mean_significant.get(i).copied(),
+                }
+            }
+            ("table3", _) => p
+                .table3
+                .order
+                .iter()
+                .position(|l| l == label)
+                .and_then(|i| p.table3.ps_significant.get(i).map(|&s| i > 0 && s)),
+            _ => None,
+        }
+    }
+
+    /// The paper's Table II mean and Table III max error of the row labelled `label`.
+    pub fn paper_errors(&self, label: &str) -> (Option<f64>, Option<f64>) {
+        let Some(p) = &self.published else {
+            return (None, None);
+        };
+        let mean = p
+            .table2
+            .order
+            .iter()
+            .position(|l| l == label)
+            .and_then(|i| p.table2.mean_mm.get(i).copied());
+        let max = p
+            .table3
+            .order
+            .iter()
+            .position(|l| l == label)
+            .and_then(|i| p.table3.max_mm.get(i).copied());
+        (mean, max)
+    }
+}

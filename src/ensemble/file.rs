@@ -1,0 +1,456 @@
+//! The ensemble file (the README, "Ensembles"): which testbed is simulated afresh for every
+//! member, which experiment runs on each member's dataset, the seeds and an optional grid
+//! over testbed parameters. Unknown keys are errors; every problem names the file, line,
+//! column and field.
+
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+use toml::Spanned;
+
+use super::error::EnsembleError;
+use super::member;
+use crate::data::sha256_hex;
+use crate::error::Error;
+use crate::pipeline::hash::KeyHasher;
+use crate::simulate::Testbed;
+use crate::source_location::{line_column, toml_error_location};
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawFile {
+    ensemble: RawEnsemble,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawEnsemble {
+    id: Spanned<String>,
+    title: Option<String>,
+    testbed: Spanned<String>,
+    experiment: Spanned<String>,
+    seeds: Spanned<RawSeeds>,
+    #[serde(default)]
+    vary: Vec<RawVary>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSeeds {
+    first: Spanned<i64>,
+    count: Spanned<i64>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawVary {
+    parameter: Spanned<String>,
+    values: Spanned<Vec<f64>>,
+}
+
+/// Member i of a grid point uses seed `first + i`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Seeds {
+    pub first: u64,
+    pub count: u64,
+}
+
+/// One varied testbed parameter (a dotted name of the testbed file) and its values.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Vary {
+    pub parameter: String,
+    pub values: Vec<f64>,
+}
+
+/// A checked ensemble file.
+#[derive(Debug, Clone)]
+pub struct Ensemble {
+    pub file: PathBuf,
+    pub id: String,
+    pub title: String,
+    /// The testbed and experiment as the file names them (relative to the file).
+    pub testbed_ref: String,
+    pub experiment_ref: String,
+    pub testbed: Testbed,
+    pub experiment: PathBuf,
+    pub seeds: Seeds,
+    /// In file order; the first varies slowest.
+    pub grid: Vec<Vary>,
+    /// The paper's numbers named by the experiment, when it names them.
+    pub published: Option<PathBuf>,
+    /// Hash of every input file and the regpipe version: shards merge only when equal.
+    pub fingerprint: String,
+}
+
+/// Which member: its index, seed and parameter values (in grid order).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MemberSpec {
+    pub index: u64,
+    pub seed: u64,
+    pub parameters: Vec<(String, f64)>,
+}
+
+impl Ensemble {
+    pub fn load(path: &Path) -> Result<Ensemble, Error> {
+        let text = match std::fs::read(path) {
+            Ok(bytes) => String::from_utf8(bytes).map_err(|_| EnsembleError::Toml {
+                file: path.to_path_buf(),
+                line: 1,
+                column: 1,
+                message: "the file is not valid UTF-8".into(),
+            })?,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+                return Err(EnsembleError::MissingFile {
+                    path: path.to_path_buf(),
+                }
+                .into());
+            }
+            Err(source) => {
+                return Err(EnsembleError::Read {
+                    path: path.to_path_buf(),
+                    source,
+                }
+                .into());
+            }
+        };
+        Ensemble::parse(&text, path)
+    }
+
+    /// Checks ensemble text that was read from `path` (other files are relative to it).
+    pub fn parse(text: &str, path: &Path) -> Result<Ensemble, Error> {
+        let raw: RawFile = toml::from_str(text).map_err(|e| {
+            let (line, column, message) = toml_error_location(text, &e);
+            EnsembleError::Toml {
+                file: path.to_path_buf(),
+                line,
+                column,
+                message,
+            }
+        })?;
+        let at = Locator { path, text };
+        let e = raw.ensemble;
+        let id = e.id.get_ref().clone();
+        if id.is_empty()
+            || id.starts_with('.')
+            || !id
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.'))
+        {
+            return Err(at.invalid(
+                e.id.span(),
+                "ensemble.id",
+                "expected a non-empty folder name of letters, digits, '-', '_' or '.'",
+            ));
+        }
+        let testbed_path = at.relative(e.testbed.get_ref());
+        if !testbed_path.is_file() {
+            return Err(at.invalid(
+                e.testbed.span(),
+                "ensemble.testbed",
+                format!("testbed file {} not found", testbed_path.display()),
+            ));
+        }
+        let experiment = at.relative(e.experiment.get_ref());
+        if !experiment.is_file() {
+            return Err(at.invalid(
+                e.experiment.span(),
+                "ensemble.experiment",
+                format!("experiment file {} not found", experiment.display()),
+            ));
+        }
+        let testbed = Testbed::load(&testbed_path)?;
+
+        let seeds = e.seeds.get_ref();
+        let first = *seeds.first.get_ref();
+        if first < 0 {
+            return Err(at.invalid(
+                seeds.first.span(),
+                "ensemble.seeds.first",
+                format!("{first}: expected a whole number >= 0"),
+            ));
+        }
+        let count = *seeds.count.get_ref();
+        if count < 1 {
+            return Err(at.invalid(
+                seeds.count.span(),
+                "ensemble.seeds.count",
+                format!("{count}: expected a whole number >= 1"),
+            ));
+        }
+        let seeds = Seeds {
+            first: first as u64,
+            count: count as u64,
+        };
+        if seeds.first.checked_add(seeds.count - 1).is_none() {
+            return Err(at.invalid(
+                e.seeds.span(),
+                "ensemble.seeds",
+                "expected first + count - 1 to fit in 64 bits",
+            ));
+        }
+
+        let mut grid: Vec<Vary> = Vec::new();
+        let known = member::parameter_names();
+        for (i, v) in e.vary.iter().enumerate() {
+            let field = format!("ensemble.vary[{i}].parameter");
+            let name = v.parameter.get_ref();
+            if !known.contains(&name.as_str()) {
+                return Err(at.invalid(
+                    v.parameter.span(),
+                    &field,
+                    format!(
+                        "unknown testbed parameter `{name}`, expected one of {}",
+                        known.join(", ")
+                    ),
+                ));
+            }
+            if grid.iter().any(|g| &g.parameter == name) {
+                return Err(at.invalid(
+                    v.parameter.span(),
+                    &field,
+                    format!("`{name}` is varied twice, expected each parameter once"),
+                ));
+            }
+            let values = v.values.get_ref();
+            let values_field = format!("ensemble.vary[{i}].values");
+            if values.is_empty() {
+                return Err(at.invalid(
+                    v.values.span(),
+                    &values_field,
+                    "an empty grid: expected at least one value",
+                ));
+            }
+            for value in values {
+                let mut probe = testbed.clone();
+                if let Err(problem) = member::set_parameter(&mut probe, name, *value) {
+                    return Err(at.invalid(v.values.span(), &values_field, problem));
+                }
+            }
+            grid.push(Vary {
+                parameter: name.clone(),
+                values: values.clone(),
+            });
+        }
+        let points: u64 = grid
+            .iter()
+            .try_fold(1u64, |n, g| n.checked_mul(g.values.len() as u64))
+            .unwrap_or(u64::MAX);
+        if points.checked_mul(seeds.count).is_none() {
+            return Err(at.invalid(
+                e.seeds.span(),
+                "ensemble.seeds.count",
+                "expected grid points x seeds to fit in 64 bits",
+            ));
+        }
+
+        let published = published_of(&experiment)?;
+        let mut ensemble = Ensemble {
+            file: path.to_path_buf(),
+            id,
+            title: e
+                .title
+                .clone()
+                .unwrap_or_else(|| format!("Ensemble {}", e.id.get_ref())),
+            testbed_ref: e.testbed.get_ref().clone(),
+            experiment_ref: e.experiment.get_ref().clone(),
+            testbed,
+            experiment,
+            seeds,
+            grid,
+            published,
+            fingerprint: String::new(),
+        };
+        ensemble.fingerprint = ensemble.hash_inputs(text)?;
+        Ok(ensemble)
+    }
+
+    /// Grid points x seeds.
+    pub fn members(&self) -> u64 {
+        self.grid
+            .iter()
+            .map(|g| g.values.len() as u64)
+            .product::<u64>()
+            * self.seeds.count
+    }
+
+    /// Member `index`: grid point `index / count` (the last varied parameter fastest), seed
+    /// `first + index % count`.
+    pub fn member(&self, index: u64) -> MemberSpec {
+        let mut point = index / self.seeds.count;
+        let mut parameters = Vec::with_capacity(self.grid.len());
+        for g in self.grid.iter().rev() {
+            let n = g.values.len() as u64;
+            parameters.push((g.parameter.clone(), g.values[(point % n) as usize]));
+            point /= n;
+        }
+        parameters.reverse();
+        MemberSpec {
+            index,
+            seed: self.seeds.first + index % self.seeds.count,
+            parameters,
+        }
+    }
+
+    /// The ensemble file, the testbed and its site file, the experiment (and the one the
+    /// testbed's peg trials are fitted with), the paper's numbers, and the version.
+    fn hash_inputs(&self, text: &str) -> Result<String, Error> {
+        let mut h = KeyHasher::new();
+        h.text("regpipe", crate::pipeline::hash::VERSION);
+        h.text("ensemble", &sha256_hex(text.as_bytes()));
+        let mut files = vec![
+            self.testbed.path.clone(),
+            self.testbed.sites_path.clone(),
+            self.experiment.clone(),
+        ];
+        files.extend(self.testbed.peg.as_ref().map(|p| p.experiment.clone()));
+        files.extend(self.published.clone());
+        for file in files {
+            let bytes = std::fs::read(&file).map_err(|source| EnsembleError::Read {
+                path: file.clone(),
+                source,
+            })?;
+            h.text("file", &sha256_hex(&bytes));
+        }
+        Ok(h.finish())
+    }
+}
+
+/// The experiment's `published` file, resolved against the experiment's folder (the
+/// experiment resolver checks it again for every member).
+fn published_of(experiment: &Path) -> Result<Option<PathBuf>, Error> {
+    let text = std::fs::read_to_string(experiment).map_err(|source| EnsembleError::Read {
+        path: experiment.to_path_buf(),
+        source,
+    })?;
+    let value: toml::Table = match toml::from_str(&text) {
+        Ok(v) => v,
+        // The experiment resolver reports it with its line and column.
+        Err(_) => {
+            crate::experiment::load_plan_with(
+                experiment,
+                &crate::experiment::PlanOptions {
+                    seatings_only: true,
+                    ..Default::default()
+                },
+            )?;
+            return Ok(None);
+        }
+    };
+    let published = value
+        .get("experiment")
+        .and_then(|e| e.get("published"))
+        .and_then(|p| p.as_str());
+    Ok(published.map(|p| experiment.parent().unwrap_or(Path::new(".")).join(p)))
+}
+
+struct Locator<'a> {
+    path: &'a Path,
+    text: &'a str,
+}
+
+impl Locator<'_> {
+    fn invalid(&self, span: Range<usize>, field: &str, message: impl Into<String>) -> Error {
+        let (line, column) = line_column(self.text, span.start);
+        EnsembleError::Invalid {
+            file: self.path.to_path_buf(),
+            line,
+            column,
+            field: field.to_string(),
+            message: message.into(),
+        }
+        .into()
+    }
+
+    fn relative(&self, p: &str) -> PathBuf {
+        self.path.parent().unwrap_or(Path::new(".")).join(p)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn experiments() -> PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments")
+    }
+
+    const HEAD: &str = "[ensemble]\nid = \"t\"\ntestbed = \"tase2018-testbed.toml\"\nexperiment = \"tase2018.toml\"\n";
+
+    fn parse(body: &str) -> Result<Ensemble, String> {
+        Ensemble::parse(body, &experiments().join("probe.toml")).map_err(|e| e.to_string())
+    }
+
+    #[test]
+    fn members_are_grid_points_times_seeds_with_the_last_parameter_fastest() {
+        let e = parse(&format!(
+            "{HEAD}seeds = {{ first = 10, count = 2 }}\n[[ensemble.vary]]\nparameter = \"errors.bow_mm\"\nvalues = [0.5, 0.9]\n[[ensemble.vary]]\nparameter = \"errors.seating_mm\"\nvalues = [0.05, 0.08, 0.1]\n"
+        ))
+        .unwrap();
+        assert_eq!(e.members(), 12);
+        let m = e.member(7);
+        assert_eq!(m.seed, 11);
+        assert_eq!(
+            m.parameters,
+            vec![
+                ("errors.bow_mm".to_string(), 0.9),
+                ("errors.seating_mm".to_string(), 0.05)
+            ]
+        );
+        let m = e.member(4);
+        assert_eq!(
+            (m.seed, m.parameters[0].1, m.parameters[1].1),
+            (10, 0.5, 0.1)
+        );
+    }
+
+    #[test]
+    fn bad_files_name_the_line_and_field() {
+        let zero = parse(&format!("{HEAD}seeds = {{ first = 1, count = 0 }}\n")).unwrap_err();
+        assert!(
+            zero.contains("line 5")
+                && zero.contains("`ensemble.seeds.count`: 0: expected a whole number >= 1"),
+            "{zero}"
+        );
+        let unknown = parse(&format!("{HEAD}seeds = {{ first = 1, count = 3 }}\n[[ensemble.vary]]\nparameter = \"errors.nope\"\nvalues = [1.0]\n")).unwrap_err();
+        assert!(
+            unknown.contains("line 7")
+                && unknown.contains("unknown testbed parameter `errors.nope`, expected one of"),
+            "{unknown}"
+        );
+        let empty = parse(&format!("{HEAD}seeds = {{ first = 1, count = 3 }}\n[[ensemble.vary]]\nparameter = \"errors.bow_mm\"\nvalues = []\n")).unwrap_err();
+        assert!(
+            empty.contains("`ensemble.vary[0].values`: an empty grid"),
+            "{empty}"
+        );
+        let negative = parse(&format!("{HEAD}seeds = {{ first = 1, count = 3 }}\n[[ensemble.vary]]\nparameter = \"errors.bow_mm\"\nvalues = [-1.0]\n")).unwrap_err();
+        assert!(
+            negative.contains("`ensemble.vary[0].values`") && negative.contains("-1"),
+            "{negative}"
+        );
+        let key = parse(&format!(
+            "{HEAD}seeds = {{ first = 1, count = 3 }}\nextra = 1\n"
+        ))
+        .unwrap_err();
+        assert!(
+            key.contains("line 6") && key.contains("unknown field `extra`"),
+            "{key}"
+        );
+        let missing = parse("[ensemble]\nid = \"t\"\ntestbed = \"nope.toml\"\nexperiment = \"tase2018.toml\"\nseeds = { first = 1, count = 1 }\n").unwrap_err();
+        assert!(
+            missing.contains("line 3")
+                && missing.contains("testbed file")
+                && missing.contains("nope.toml not found"),
+            "{missing}"
+        );
+    }
+
+    #[test]
+    fn the_fingerprint_follows_the_file() {
+        let a = parse(&format!("{HEAD}seeds = {{ first = 1, count = 3 }}\n")).unwrap();
+        let again = parse(&format!("{HEAD}seeds = {{ first = 1, count = 3 }}\n")).unwrap();
+        let b = parse(&format!("{HEAD}seeds = {{ first = 1, count = 4 }}\n")).unwrap();
+        assert_eq!(a.fingerprint, again.fingerprint);
+        assert_ne!(a.fingerprint, b.fingerprint);
+    }
+}

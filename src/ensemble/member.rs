@@ -1,0 +1,489 @@
+//! One member: a testbed simulated afresh (its seed and varied parameters), its peg
+//! outcomes from the capture model, then the experiment's study on that dataset in
+//! memory through the very nodes `regpipe run` computes (registrations, evaluations,
+//! Tables I-III, Section V) and the report's verdicts on the paper's Section VI. Nothing
+//! of the member is kept but one record of numbers per variant.
+
+use std::path::PathBuf;
+
+use serde::{Deserialize, Serialize};
+
+use super::file::{Ensemble, MemberSpec};
+use crate::data::Dataset;
+use crate::data::model::{PegTrial, Seating, Site};
+use crate::error::Error;
+use crate::experiment::{PlanOptions, load_plan_with};
+use crate::pipeline::dag::Dag;
+use crate::report::{Conclusion, Verdict, judge};
+use crate::simulate::{SiteError, Testbed, peg_trials, simulate_seatings};
+use crate::study::artifact::Artifact;
+use crate::study::compute;
+use crate::study::graph::{self, NodeInput, VariantLabel};
+use crate::tables::{Section5, Table1, Table2, Table3};
+
+/// One variant's numbers in one member: one row of `members.parquet`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct VariantRecord {
+    pub mean_mm: f64,
+    pub variance_mm2: Option<f64>,
+    pub max_mm: f64,
+    pub r: Option<f64>,
+    pub r_significant: bool,
+    pub ks_significant: Option<bool>,
+    pub variance_significant: Option<bool>,
+    pub mean_significant: Option<bool>,
+    pub successes: Option<u64>,
+    pub ps: Option<f64>,
+    pub ps_significant: Option<bool>,
+}
+
+/// What is kept of a member; variants in experiment order, verdicts in conclusion order.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MemberRecord {
+    pub member: u64,
+    pub seed: u64,
+    /// The varied parameters' values, in grid order.
+    pub parameters: Vec<f64>,
+    pub variants: Vec<VariantRecord>,
+    pub verdicts: Vec<Judged>,
+}
+
+/// A verdict on one of the paper's conclusions, as the report gives it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Judged {
+    Supported,
+    NotSupported,
+    NotAssessable,
+}
+
+impl Judged {
+    pub fn of(verdict: Verdict) -> Judged {
+        match verdict {
+            Verdict::Supported => Judged::Supported,
+            Verdict::NotSupported => Judged::NotSupported,
+            Verdict::NotAssessable => Judged::NotAssessable,
+        }
+    }
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Judged::Supported => "supported",
+            Judged::NotSupported => "not-supported",
+            Judged::NotAssessable => "not-assessable",
+        }
+    }
+}
+
+/// A member's whole study, before it is reduced to a record.
+#[derive(Debug, Clone)]
+pub struct MemberStudy {
+    pub variants: Vec<VariantLabel>,
+    pub table2_order: Vec<String>,
+    pub confidence: f64,
+    pub table1: Table1,
+    pub table2: Table2,
+    pub table3: Option<Table3>,
+    pub section5: Option<Section5>,
+    pub conclusions: Vec<Conclusion>,
+    /// Each variant's largest scored error, experiment order.
+    pub max_mm: Vec<f64>,
+}
+
+// ---------------------------------------------------------------------------------------
+// The simulator, behind one adapter: the names a member may vary, and the member's dataset
+// exactly as `regpipe simulate` would write it and the data layer read it back.
+
+type Field = fn(&mut Testbed) -> Option<&mut f64>;
+
+const PARAMETERS: [(&str, Field); 12] = [
+    ("errors.joint_offset_rad", |t| {
+        Some(&mut t.errors.joint_offset_rad)
+    }),
+    ("errors.link_length_mm", |t| {
+        Some(&mut t.errors.link_length_mm)
+    }),
+    ("errors.twist_rad", |t| Some(&mut t.errors.twist_rad)),
+    ("errors.tool_offset_mm", |t| {
+        Some(&mut t.errors.tool_offset_mm)
+    }),
+    ("errors.flatness_mm", |t| Some(&mut t.errors.flatness_mm)),
+    ("errors.bow_mm", |t| Some(&mut t.errors.bow_mm)),
+    ("errors.collimator_mm", |t| {
+        Some(&mut t.errors.collimator_mm)
+    }),
+    ("errors.seating_mm", |t| Some(&mut t.errors.seating_mm)),
+    ("errors.encoder_rad", |t| Some(&mut t.errors.encoder_rad)),
+    ("peg.tolerance_actuation_mm", |t| {
+        t.peg.as_mut().map(|p| &mut p.tolerance_actuation_mm)
+    }),
+    ("peg.tolerance_orthogonal_mm", |t| {
+        t.peg.as_mut().map(|p| &mut p.tolerance_orthogonal_mm)
+    }),
+    ("peg.trial_noise_mm", |t| {
+        t.peg.as_mut().map(|p| &mut p.trial_noise_mm)
+    }),
+];
+
+/// The testbed parameters a member may vary, by their dotted names in the testbed file.
+pub fn parameter_names() -> Vec<&'static str> {
+    PARAMETERS.iter().map(|(n, _)| *n).collect()
+}
+
+/// Sets a testbed parameter; says what is wrong with a name or value. Every parameter is a
+/// size (a standard deviation or a tolerance): finite and >= 0, tolerances > 0.
+pub fn set_parameter(testbed: &mut Testbed, name: &str, value: f64) -> Result<(), String> {
+    let Some((_, at)) = PARAMETERS.iter().find(|(n, _)| *n == name) else {
+        return Err(format!(
+            "unknown testbed parameter `{name}`, expected one of {}",
+            parameter_names().join(", ")
+        ));
+    };
+    let tolerance = name.starts_with("peg.tolerance");
+    if !(value.is_finite() && (value > 0.0 || (!tolerance && value == 0.0))) {
+        return Err(format!(
+            "{name} = {value}: expected a finite number {}",
+            if tolerance { "> 0" } else { ">= 0" }
+        ));
+    }
+    let testbed_path = testbed.path.display().to_string();
+    match at(testbed) {
+        Some(slot) => {
+            *slot = value;
+            Ok(())
+        }
+        None => Err(format!(
+            "{name}: the testbed {testbed_path} has no [peg] table"
+        )),
+    }
+}
+
+/// `{:.decimals$}` read back as the data layer reads it (no negative zero).
+fn as_written(value: f64, decimals: usize) -> f64 {
+    let read: f64 = format!("{value:.decimals$}").parse().unwrap_or(value);
+    if read == 0.0 { 0.0 } else { read }
+}
+
+fn written_vector(v: &nalgebra::Vector3<f64>, decimals: usize) -> nalgebra::Vector3<f64> {
+    v.map(|x| as_written(x, decimals))
+}
+
+/// The dataset of one member, with the peg outcomes of the capture model, and the
+/// registration and evaluation results that were computed on its seatings to place the
+/// pegs (reused where the study's nodes have the same input).
+pub struct MemberDataset {
+    pub dataset: Dataset,
+    /// (node id, node key, result).
+    pub fitted: Vec<(String, String, Artifact)>,
+}
+
+/// `testbed` with `seed` and `parameters`, simulated as `regpipe simulate` does, its peg
+/// outcomes the capture model's own (never forced to the paper's counts).
+pub fn simulate_member(
+    testbed: &Testbed,
+    seed: u64,
+    parameters: &[(String, f64)],
+) -> Result<MemberDataset, Error> {
+    let mut member = testbed.clone();
+    member.seed = seed;
+    for (name, value) in parameters {
+        set_parameter(&mut member, name, *value).map_err(crate::simulate::SimulateError::Peg)?;
+    }
+    if let Some(peg) = member.peg.as_mut() {
+        peg.match_successes = None;
+    }
+    let simulated = simulate_seatings(&member)?;
+    let sites: Vec<Site> = simulated
+        .sites
+        .iter()
+        .map(|s| Site {
+            id: s.id.clone(),
+            position: written_vector(&s.position, 6),
+        })
+        .collect();
+    let seatings: Vec<Seating> = simulated
+        .seatings
+        .iter()
+        .map(|s| Seating {
+            phase: s.phase.clone(),
+            site: s.site.clone(),
+            rep: s.rep,
+            position: written_vector(&s.position, 6),
+            orientation: s.orientation.as_ref().map(|o| written_vector(o, 9)),
+        })
+        .collect();
+    let dir = PathBuf::from(format!(
+        "{} (simulated, seed {seed})",
+        testbed.path.display()
+    ));
+    let mut dataset = Dataset {
+        dir: dir.clone(),
+        sites,
+        seatings,
+        peg_trials: None,
+        peg_trials_file: None,
+        provenance: None,
+        files: Vec::new(),
+        warnings: Vec::new(),
+    };
+    let mut fitted = Vec::new();
+    if let Some(peg) = &member.peg {
+        let options = PlanOptions {
+            seatings_only: true,
+            dataset: Some(dataset.clone()),
+            ..PlanOptions::default()
+        };
+        let plan = load_plan_with(&peg.experiment, &options)?;
+        let dag = graph::build(&plan)?;
+        let results = compute_nodes(&dag, &[], |input| {
+            matches!(input, NodeInput::Register(_) | NodeInput::Evaluate(_))
+        })?;
+        let mut errors = Vec::new();
+        for (i, result) in results.into_iter().enumerate() {
+            let Some(artifact) = result else { continue };
+            if let Artifact::Errors(rows) = &artifact {
+                errors.extend(site_errors(&plan.dataset.sites, rows));
+            }
+            fitted.push((dag.nodes[i].id.clone(), dag.keys[i].clone(), artifact));
+        }
+        let trials: Vec<PegTrial> = peg_trials(&member, &errors)?;
+        // Line numbers as in the peg_trials.csv `regpipe simulate` writes (header on line 1).
+        dataset.peg_trials = Some(
+            trials
+                .into_iter()
+                .enumerate()
+                .map(|(i, t)| (t, i + 2))
+                .collect(),
+        );
+        dataset.peg_trials_file = Some(dir.join("peg_trials.csv"));
+    }
+    Ok(MemberDataset { dataset, fitted })
+}
+
+/// Each variant's mean error vector (mapped − true, in N) at each scored site.
+fn site_errors(sites: &[Site], rows: &[crate::registration::ScoredSeating]) -> Vec<SiteError> {
+    let mut errors = Vec::new();
+    for site in sites {
+        let at_site: Vec<_> = rows.iter().filter(|r| r.site == site.id).collect();
+        let Some(first) = at_site.first() else {
+            continue;
+        };
+        let sum = at_site.iter().fold(nalgebra::Vector3::zeros(), |acc, r| {
+            acc + nalgebra::Vector3::from(r.mapped_mm) - nalgebra::Vector3::from(r.truth_mm)
+        });
+        errors.push(SiteError {
+            variant: first.variant.clone(),
+            site: site.id.clone(),
+            error_n: sum / at_site.len() as f64,
+        });
+    }
+    errors
+}
+
+// ---------------------------------------------------------------------------------------
+
+/// Computes the nodes `wanted` selects, level by level, taking a node's result from
+/// `known` when its id and key (its input, its upstream keys and the version: the
+/// pipeline cache's key) are the same.
+fn compute_nodes(
+    dag: &Dag<NodeInput>,
+    known: &[(String, String, Artifact)],
+    wanted: impl Fn(&NodeInput) -> bool,
+) -> Result<Vec<Option<Artifact>>, Error> {
+    let mut results: Vec<Option<Artifact>> = vec![None; dag.nodes.len()];
+    for level in &dag.levels {
+        for &i in level {
+            let node = &dag.nodes[i];
+            if !wanted(&node.input) {
+                continue;
+            }
+            let reused = known
+                .iter()
+                .find(|(id, key, _)| *id == node.id && *key == dag.keys[i]);
+            results[i] = Some(match reused {
+                Some((_, _, artifact)) => artifact.clone(),
+                None => {
+                    let inputs: Vec<&Artifact> = dag.deps[i]
+                        .iter()
+                        .filter_map(|&j| results[j].as_ref())
+                        .collect();
+                    compute::compute(node, &inputs)?
+                }
+            });
+        }
+    }
+    Ok(results)
+}
+
+/// The study of member `spec`: simulate, resolve the experiment against the dataset, and
+/// compute every node but the report (and the paper check, the same for every member);
+/// the verdicts come from the report model those results make.
+pub fn study(ensemble: &Ensemble, spec: &MemberSpec) -> Result<MemberStudy, Error> {
+    let simulated = simulate_member(&ensemble.testbed, spec.seed, &spec.parameters)?;
+    let options = PlanOptions {
+        dataset: Some(simulated.dataset),
+        ..PlanOptions::default()
+    };
+    let plan = load_plan_with(&ensemble.experiment, &options)?;
+    let dag = graph::build(&plan)?;
+    let results = compute_nodes(&dag, &simulated.fitted, |input| {
+        !matches!(input, NodeInput::Report(_) | NodeInput::PaperCheck(_))
+    })?;
+    let by_id = |id: &str| {
+        dag.nodes
+            .iter()
+            .position(|n| n.id == id)
+            .and_then(|i| results[i].as_ref())
+    };
+    let missing = |id: &str| {
+        Error::Pipeline(crate::pipeline::PipelineError::MissingInput {
+            node: "ensemble member".into(),
+            dependency: id.to_string(),
+        })
+    };
+    let (Some(Artifact::Table1(table1)), Some(Artifact::Table2(table2))) =
+        (by_id("table1"), by_id("table2"))
+    else {
+        return Err(missing("table1, table2"));
+    };
+    let table3 = match by_id("table3") {
+        Some(Artifact::Table3(t)) => Some(t.clone()),
+        _ => None,
+    };
+    let section5 = match by_id("section5") {
+        Some(Artifact::Section5(s)) => Some(s.clone()),
+        _ => None,
+    };
+    let Some(report) = dag
+        .nodes
+        .iter()
+        .position(|n| matches!(n.input, NodeInput::Report(_)))
+    else {
+        return Err(missing("report"));
+    };
+    let NodeInput::Report(report_input) = &dag.nodes[report].input else {
+        return Err(missing("report"));
+    };
+    let inputs: Vec<&Artifact> = dag.deps[report]
+        .iter()
+        .filter_map(|&j| results[j].as_ref())
+        .collect();
+    let model = crate::study::report::model(report_input, &inputs)?;
+    let conclusions = judge(&model);
+    let mut max_mm = Vec::with_capacity(plan.variants.len());
+    for v in &plan.variants {
+        let max = model
+            .errors
+            .iter()
+            .filter(|e| e.variant == v.id)
+            .map(|e| e.e_mm)
+            .fold(f64::NEG_INFINITY, f64::max);
+        if !max.is_finite() || !table2.rows.iter().any(|r| r.variant == v.id) {
+            return Err(missing(&graph::evaluate_id(&v.id)));
+        }
+        max_mm.push(max);
+    }
+    Ok(MemberStudy {
+        variants: plan
+            .variants
+            .iter()
+            .map(|v| VariantLabel {
+                id: v.id.clone(),
+                label: v.label.clone(),
+            })
+            .collect(),
+        table2_order: plan.table2_order.clone(),
+        confidence: plan.confidence,
+        table1: table1.clone(),
+        table2: table2.clone(),
+        table3,
+        section5,
+        conclusions,
+        max_mm,
+    })
+}
+
+impl MemberStudy {
+    pub fn record(&self, spec: &MemberSpec) -> MemberRecord {
+        let variants = self
+            .variants
+            .iter()
+            .zip(&self.max_mm)
+            .map(|(v, &max_mm)| {
+                let t1 = self.table1.rows.iter().find(|r| r.variant == v.id);
+                let t2 = self.table2.rows.iter().find(|r| r.variant == v.id);
+                let t3 = self
+                    .table3
+                    .as_ref()
+                    .and_then(|t| t.rows.iter().find(|r| r.variant == v.id));
+                VariantRecord {
+                    mean_mm: t2.map_or(0.0, |r| r.mean_mm),
+                    variance_mm2: t2.and_then(|r| r.variance_mm2),
+                    max_mm,
+                    r: t1.and_then(|r| r.r),
+                    r_significant: t1.is_some_and(|r| r.significant),
+                    ks_significant: t2.and_then(|r| r.ks_significant),
+                    variance_significant: t2.and_then(|r| r.variance_significant),
+                    mean_significant: t2.and_then(|r| r.mean_significant),
+                    successes: t3.map(|r| r.successes as u64),
+                    ps: t3.map(|r| r.ps),
+                    ps_significant: t3.and_then(|r| r.significant),
+                }
+            })
+            .collect();
+        MemberRecord {
+            member: spec.index,
+            seed: spec.seed,
+            parameters: spec.parameters.iter().map(|(_, v)| *v).collect(),
+            variants,
+            verdicts: self
+                .conclusions
+                .iter()
+                .map(|c| Judged::of(c.verdict))
+                .collect(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn written_values_drop_the_negative_zero_and_round_as_the_files_do() {
+        assert_eq!(as_written(-0.0000001, 6).to_bits(), 0.0f64.to_bits());
+        assert_eq!(as_written(1.23456789, 6), 1.234568);
+        assert_eq!(as_written(-2.5e-10, 9).to_bits(), 0.0f64.to_bits());
+    }
+
+    #[test]
+    fn parameters_are_checked_by_name_and_range() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("experiments/tase2018-testbed.toml");
+        let mut t = Testbed::load(&path).unwrap();
+        set_parameter(&mut t, "errors.bow_mm", 0.4).unwrap();
+        assert_eq!(t.errors.bow_mm, 0.4);
+        set_parameter(&mut t, "peg.trial_noise_mm", 0.0).unwrap();
+        assert!(
+            set_parameter(&mut t, "peg.tolerance_actuation_mm", 0.0)
+                .unwrap_err()
+                .contains("> 0")
+        );
+        assert!(
+            set_parameter(&mut t, "errors.bow_mm", f64::NAN)
+                .unwrap_err()
+                .contains(">= 0")
+        );
+        assert!(
+            set_parameter(&mut t, "base.nope", 1.0)
+                .unwrap_err()
+                .contains("unknown testbed parameter")
+        );
+        t.peg = None;
+        assert!(
+            set_parameter(&mut t, "peg.trial_noise_mm", 0.1)
+                .unwrap_err()
+                .contains("no [peg] table")
+        );
+    }
+}

@@ -1,0 +1,260 @@
+//! `summary.json`: for every star of Tables I-III the fraction of members with it and the
+//! fraction agreeing with the paper; for every conclusion the fraction "supported"; for
+//! every variant the 5/50/95 % quantiles of mean and max error; the same per grid point.
+//! Each fraction comes with its two-sided Clopper-Pearson interval at the experiment's
+//! confidence level.
+
+use polars::prelude::DataFrame;
+use serde::Serialize;
+
+use super::context::EnsembleContext;
+use super::error::EnsembleError;
+use super::file::{Seeds, Vary};
+use super::frame::{self, STAR_COLUMNS};
+use crate::stats::clopper_pearson::clopper_pearson_interval;
+
+/// `count` members of `of`, as a fraction with its interval.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Rate {
+    pub count: u64,
+    pub of: u64,
+    pub fraction: f64,
+    pub ci: [f64; 2],
+}
+
+impl Rate {
+    fn new(count: i64, of: i64, confidence: f64) -> Rate {
+        let (count, of) = (count.max(0) as u64, of.max(0) as u64);
+        let ci =
+            clopper_pearson_interval(of as usize, count as usize, confidence).unwrap_or([0.0, 1.0]);
+        Rate {
+            count,
+            of,
+            fraction: if of == 0 {
+                0.0
+            } else {
+                count as f64 / of as f64
+            },
+            ci,
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StarSummary {
+    /// `table1`, `table2` or `table3`.
+    pub table: String,
+    /// The members-table column: `r_significant`, `ks_significant`, ...
+    pub field: String,
+    pub variant: String,
+    pub label: String,
+    /// The paper's star; `None` where the paper has no such star.
+    pub paper: Option<bool>,
+    pub with_star: Rate,
+    /// Members whose star equals the paper's (the star's reproduction rate).
+    pub agree: Option<Rate>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct VerdictSummary {
+    pub number: usize,
+    pub claim: String,
+    pub supported: Rate,
+    pub not_assessable: u64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Quantiles {
+    pub q05: f64,
+    pub q50: f64,
+    pub q95: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct VariantSummary {
+    pub variant: String,
+    pub label: String,
+    pub mean_mm: Quantiles,
+    pub max_mm: Quantiles,
+    /// The paper's Table II mean and Table III max.
+    pub paper_mean_mm: Option<f64>,
+    pub paper_max_mm: Option<f64>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Point {
+    pub members: u64,
+    pub stars: Vec<StarSummary>,
+    pub verdicts: Vec<VerdictSummary>,
+    pub variants: Vec<VariantSummary>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct GridPoint {
+    /// The varied parameters' values, in grid order.
+    pub parameters: Vec<ParameterValue>,
+    #[serde(flatten)]
+    pub point: Point,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ParameterValue {
+    pub parameter: String,
+    pub value: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    pub ensemble: String,
+    pub title: String,
+    pub regpipe_version: String,
+    pub seeds: Seeds,
+    pub grid: Vec<Vary>,
+    pub confidence: f64,
+    /// Over every member (`members` is their count).
+    #[serde(flatten)]
+    pub all: Point,
+    /// One entry per grid point (empty without a grid), in member order.
+    pub grid_points: Vec<GridPoint>,
+}
+
+/// Is `variant` the first row of Table II (tested against nothing: no stars)?
+fn untested(context: &EnsembleContext, table: &str, variant: &str) -> bool {
+    table == "table2" && context.table2_order.first().map(String::as_str) == Some(variant)
+}
+
+/// Rows `rows` (one per variant, experiment order) of a `by_variant` frame.
+fn point(
+    context: &EnsembleContext,
+    variants: &DataFrame,
+    rows: std::ops::Range<usize>,
+    verdicts: &DataFrame,
+    verdict_row: usize,
+) -> Result<Point, EnsembleError> {
+    let ids = frame::strings(variants, "variant")?;
+    let members = frame::ints(variants, "members")?;
+    let conf = context.confidence;
+    let mut stars = Vec::new();
+    for (table, field) in STAR_COLUMNS {
+        let with = frame::ints(variants, &format!("{field}_count"))?;
+        let agree = frame::ints(variants, &format!("{field}_agree"))?;
+        for i in rows.clone() {
+            let id = &ids[i];
+            if untested(context, table, id) {
+                continue;
+            }
+            let label = context.label(id).to_string();
+            let paper = context.paper_star(table, field, &label);
+            stars.push(StarSummary {
+                table: table.into(),
+                field: field.into(),
+                variant: id.clone(),
+                with_star: Rate::new(with[i], members[i], conf),
+                agree: paper.map(|_| Rate::new(agree[i], members[i], conf)),
+                label,
+                paper,
+            });
+        }
+    }
+    let quantile = |name: &str| frame::floats(variants, name);
+    let (m05, m50, m95) = (
+        quantile("mean_q05")?,
+        quantile("mean_q50")?,
+        quantile("mean_q95")?,
+    );
+    let (x05, x50, x95) = (
+        quantile("max_q05")?,
+        quantile("max_q50")?,
+        quantile("max_q95")?,
+    );
+    let variant_rows = rows
+        .clone()
+        .map(|i| {
+            let label = context.label(&ids[i]).to_string();
+            let (paper_mean_mm, paper_max_mm) = context.paper_errors(&label);
+            VariantSummary {
+                variant: ids[i].clone(),
+                label,
+                mean_mm: Quantiles {
+                    q05: m05[i],
+                    q50: m50[i],
+                    q95: m95[i],
+                },
+                max_mm: Quantiles {
+                    q05: x05[i],
+                    q50: x50[i],
+                    q95: x95[i],
+                },
+                paper_mean_mm,
+                paper_max_mm,
+            }
+        })
+        .collect();
+    let verdict_members = frame::ints(verdicts, "members")?[verdict_row];
+    let mut verdict_rows = Vec::new();
+    for c in &context.conclusions {
+        let supported =
+            frame::ints(verdicts, &format!("verdict_{}_supported", c.number))?[verdict_row];
+        let not_assessable =
+            frame::ints(verdicts, &format!("verdict_{}_not_assessable", c.number))?[verdict_row];
+        verdict_rows.push(VerdictSummary {
+            number: c.number,
+            claim: c.claim.clone(),
+            supported: Rate::new(supported, verdict_members, conf),
+            not_assessable: not_assessable.max(0) as u64,
+        });
+    }
+    Ok(Point {
+        members: verdict_members.max(0) as u64,
+        stars,
+        verdicts: verdict_rows,
+        variants: variant_rows,
+    })
+}
+
+pub fn summarize(context: &EnsembleContext, members: &DataFrame) -> Result<Summary, EnsembleError> {
+    let n = context.variants.len();
+    let overall = frame::by_variant(context, members, false)?;
+    let overall_verdicts = frame::verdicts(context, members, false)?;
+    let all = point(context, &overall, 0..n, &overall_verdicts, 0)?;
+    let mut grid_points = Vec::new();
+    if !context.grid.is_empty() {
+        let per_point = frame::by_variant(context, members, true)?;
+        let per_point_verdicts = frame::verdicts(context, members, true)?;
+        let values: Vec<Vec<f64>> = context
+            .grid
+            .iter()
+            .map(|g| frame::floats(&per_point_verdicts, &g.parameter))
+            .collect::<Result<_, _>>()?;
+        for k in 0..per_point_verdicts.height() {
+            grid_points.push(GridPoint {
+                parameters: context
+                    .grid
+                    .iter()
+                    .zip(&values)
+                    .map(|(g, v)| ParameterValue {
+                        parameter: g.parameter.clone(),
+                        value: v[k],
+                    })
+                    .collect(),
+                point: point(
+                    context,
+                    &per_point,
+                    k * n..(k + 1) * n,
+                    &per_point_verdicts,
+                    k,
+                )?,
+            });
+        }
+    }
+    Ok(Summary {
+        ensemble: context.id.clone(),
+        title: context.title.clone(),
+        regpipe_version: context.regpipe_version.clone(),
+        seeds: context.seeds,
+        grid: context.grid.clone(),
+        confidence: context.confidence,
+        all,
+        grid_points,
+    })
+}
