@@ -338,9 +338,9 @@ pub fn render(context: &EnsembleContext, summary: &Summary, records: &[MemberRec
             .iter()
             .filter_map(|r| r.variants.get(i).map(|x| x.mean_mm))
             .collect();
-        let _ = write!(
+        let _ = writeln!(
             out,
-            "<div class=\"card\"><h3>{} <small>mean error</small></h3>{}<p>5 / 50 / 95 %: {} / {} / {} mm{}</p><p>max error 5 / 50 / 95 %: {} / {} / {} mm{}</p></div>\n",
+            "<div class=\"card\"><h3>{} <small>mean error</small></h3>{}<p>5 / 50 / 95 %: {} / {} / {} mm{}</p><p>max error 5 / 50 / 95 %: {} / {} / {} mm{}</p></div>",
             escape(&v.label),
             histogram(&values, v.paper_mean_mm),
             mm(v.mean_mm.q05),
@@ -359,9 +359,9 @@ pub fn render(context: &EnsembleContext, summary: &Summary, records: &[MemberRec
     if !summary.grid_points.is_empty() {
         out.push_str("<section id=\"grid\">\n<h2>Conclusions against the varied parameters</h2>\n");
         if context.grid.len() == 1 {
-            let _ = write!(
+            let _ = writeln!(
                 out,
-                "<figure><div class=\"svg\">{}</div><figcaption>Rate of “supported” per conclusion against {}.</figcaption></figure>\n",
+                "<figure><div class=\"svg\">{}</div><figcaption>Rate of “supported” per conclusion against {}.</figcaption></figure>",
                 rate_plot(summary),
                 escape(&context.grid[0].parameter)
             );
