@@ -54,7 +54,11 @@ impl EnsembleContext {
         EnsembleContext {
             id: ensemble.id.clone(),
             title: ensemble.title.clone(),
-            ensemble_file: display_path(&ensemble.file),
+            // By name: shards started with differently spelled paths still merge.
+            ensemble_file: ensemble.file.file_name().map_or_else(
+                || display_path(&ensemble.file),
+                |n| n.to_string_lossy().into_owned(),
+            ),
             testbed: ensemble.testbed_ref.clone(),
             experiment: ensemble.experiment_ref.clone(),
             regpipe_version: crate::pipeline::hash::VERSION.to_string(),
