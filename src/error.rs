@@ -3,6 +3,7 @@
 //! the machine, 130/143 when SIGINT/SIGTERM stopped the run.
 
 use crate::data::DataError;
+use crate::ensemble::EnsembleError;
 use crate::experiment::ExperimentError;
 use crate::pipeline::PipelineError;
 use crate::registration::RegistrationError;
@@ -26,6 +27,8 @@ pub enum Error {
     Simulate(#[from] SimulateError),
     #[error(transparent)]
     Report(#[from] ReportError),
+    #[error(transparent)]
+    Ensemble(#[from] EnsembleError),
     /// The run finished but the paper check no longer reproduces the paper.
     #[error("{0}")]
     PaperCheckFailed(String),
@@ -43,6 +46,7 @@ impl Error {
         }
         let input = match self {
             Error::Data(e) => e.is_input_error(),
+            Error::Ensemble(e) => e.is_input_error(),
             Error::Experiment(e) => e.is_input_error(),
             // Degenerate training data (coincident or collinear sites...) is bad input.
             Error::Registration(_) | Error::Tables(_) => true,
