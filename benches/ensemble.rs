@@ -29,22 +29,12 @@ fn ensemble_file(dir: &Path, count: u64) -> PathBuf {
 fn run(dir: &Path, file: &Path) -> Duration {
     let start = Instant::now();
     let status = Command::new(env!("CARGO_BIN_EXE_regpipe"))
-        .args([
-            "--quiet",
-            "ensemble",
-            file.to_str().unwrap(),
-            "--out",
-            dir.join("out").to_str().unwrap(),
-        ])
+        .args(["--quiet", "ensemble", file.to_str().unwrap(), "--out", dir.join("out").to_str().unwrap()])
         .current_dir(dir)
         .status()
         .unwrap();
     let elapsed = start.elapsed();
-    assert!(
-        status.success(),
-        "regpipe ensemble {} failed",
-        file.display()
-    );
+    assert!(status.success(), "regpipe ensemble {} failed", file.display());
     elapsed
 }
 
@@ -61,31 +51,17 @@ fn peak_rss_mb(dir: &Path, file: &Path) -> Option<f64> {
     let out = Command::new(time)
         .arg("-v")
         .arg(env!("CARGO_BIN_EXE_regpipe"))
-        .args([
-            "--quiet",
-            "ensemble",
-            file.to_str().unwrap(),
-            "--out",
-            dir.join("out").to_str().unwrap(),
-        ])
+        .args(["--quiet", "ensemble", file.to_str().unwrap(), "--out", dir.join("out").to_str().unwrap()])
         .current_dir(dir)
         .output()
         .ok()?;
     let text = String::from_utf8_lossy(&out.stderr);
-    text.lines()
-        .find_map(|l| {
-            l.trim()
-                .strip_prefix("Maximum resident set size (kbytes):")
-                .and_then(|v| v.trim().parse::<f64>().ok())
-        })
-        .map(|kb| kb / 1024.0)
+    text.lines().find_map(|l| l.trim().strip_prefix("Maximum resident set size (kbytes):").and_then(|v| v.trim().parse::<f64>().ok())).map(|kb| kb / 1024.0)
 }
 
 fn main() {
     let dir = tempfile::tempdir().unwrap();
-    let ensemble =
-        regpipe::ensemble::Ensemble::load(&root().join("experiments/tase2018-ensemble.toml"))
-            .unwrap();
+    let ensemble = regpipe::ensemble::Ensemble::load(&root().join("experiments/tase2018-ensemble.toml")).unwrap();
     let mut index = 0;
     timing::bench("one member's study (in process, 1 thread)", 1, 21, || {
         index = (index + 1) % 50;
@@ -104,11 +80,7 @@ fn main() {
             timing::format_duration(per_member)
         );
         if let Some(mb) = peak_rss_mb(dir.path(), &file) {
-            println!(
-                "{:<44} {:>12}",
-                format!("ensemble of {count}, peak resident memory"),
-                format!("{mb:.1} MB")
-            );
+            println!("{:<44} {:>12}", format!("ensemble of {count}, peak resident memory"), format!("{mb:.1} MB"));
         }
         series.push((count, wall));
     }

@@ -128,6 +128,12 @@ fn main() {
     let two_seatings = double_seatings(dir.path());
     let cold_2s = cold(dir.path(), &two_seatings, samples);
     let ratio = |d: Duration| d.as_secs_f64() / cold_1.as_secs_f64();
-    println!("scaling (cold, same run): 1x {} | 2x variants {} ({:.2}x) | 2x seatings {} ({:.2}x)",
-        timing::format_duration(cold_1), timing::format_duration(cold_2v), ratio(cold_2v), timing::format_duration(cold_2s), ratio(cold_2s));
+    println!(
+        "scaling (cold, same run): 1x {} | 2x variants {} ({:.2}x) | 2x seatings {} ({:.2}x)",
+        timing::format_duration(cold_1),
+        timing::format_duration(cold_2v),
+        ratio(cold_2v),
+        timing::format_duration(cold_2s),
+        ratio(cold_2s)
+    );
 }

@@ -9,8 +9,8 @@ use nalgebra::{Matrix4, Vector3};
 use regpipe::geometry::{apply, rigid_from_parts, rigid_inverse, rotation_from_euler_zyx, three_point_transform};
 use regpipe::random::Stream;
 use regpipe::registration::{
-    Annealing, AnnealingParameters, Clustering, ClusteringParameters, Combinatorial, CombinatorialParameters, DEFAULT_MIN_ALTITUDE_MM,
-    Registration, ThreePoint, TrainingPoint, TrainingSeating, mean_per_site,
+    Annealing, AnnealingParameters, Clustering, ClusteringParameters, Combinatorial, CombinatorialParameters, DEFAULT_MIN_ALTITUDE_MM, Registration,
+    ThreePoint, TrainingPoint, TrainingSeating, mean_per_site,
 };
 
 fn truth() -> Matrix4<f64> {
@@ -71,7 +71,6 @@ fn main() {
 }
 
 fn three_point() {
-
     let points = random_points(3, 1);
     let (n, r) = ([&points[0].n, &points[1].n, &points[2].n], [&points[0].r, &points[1].r, &points[2].r]);
     let operator = timing::bench("three-point operator H (eq. 1)", 1_000_000, 15, || three_point_transform(black_box(n), black_box(r)));
@@ -86,12 +85,9 @@ fn combinatorial() {
         let points = random_points(m, m as u64);
         let triples = m * (m - 1) * (m - 2) / 6;
         let batch = (200_000 / triples).max(1) as u32;
-        let measured = timing::bench(&format!("combinatorial M = {m} ({triples} triples)"), batch, 11, || {
-            Combinatorial::fit(black_box(&points), &parameters)
-        });
+        let measured = timing::bench(&format!("combinatorial M = {m} ({triples} triples)"), batch, 11, || Combinatorial::fit(black_box(&points), &parameters));
         println!("  -> {:.1} ns per triple{}", measured.median.as_secs_f64() * 1e9 / triples as f64, if m == 100 { " (target < 50 ms)" } else { "" });
     }
-
 }
 
 fn annealing() {
@@ -113,7 +109,6 @@ fn annealing() {
             Annealing::fit(black_box(&base), black_box(&seatings), &parameters, &mut stream)
         });
     }
-
 }
 
 fn clustering() {
@@ -126,9 +121,7 @@ fn clustering() {
         })
         .collect();
     let clustering = ClusteringParameters::with_k(2);
-    timing::bench("clustering k = 2, 4 sites", 20_000, 11, || {
-        Clustering::fit(black_box(&corners), &clustering, &mut Stream::for_node(2018, "clustering"))
-    });
+    timing::bench("clustering k = 2, 4 sites", 20_000, 11, || Clustering::fit(black_box(&corners), &clustering, &mut Stream::for_node(2018, "clustering")));
     for m in [50usize, 100] {
         let many = random_points(m, 7);
         timing::bench(&format!("clustering k = 2, {m} sites"), 20, 11, || {

@@ -6,7 +6,7 @@ mod timing;
 
 use regpipe::random::Stream;
 use regpipe::registration::ScoredSeating;
-use regpipe::tables::{section5, table1, table2, table3, PegCounts, VariantErrors};
+use regpipe::tables::{PegCounts, VariantErrors, section5, table1, table2, table3};
 
 const IDS: [&str; 7] = ["small-3pt", "large-3pt", "large-5pt", "sa-small-3pt", "sa-large-3pt", "sa-large-5pt", "clustering"];
 const SUCCESSES: [usize; 7] = [105, 79, 150, 149, 139, 160, 160];
@@ -38,8 +38,7 @@ fn scored(errors_per_variant: usize) -> Vec<Vec<ScoredSeating>> {
 
 fn main() {
     let order: Vec<String> = IDS.iter().map(|s| s.to_string()).collect();
-    let pegs: Vec<PegCounts> =
-        IDS.iter().zip(SUCCESSES).map(|(id, m)| PegCounts { variant: id.to_string(), trials: 160, successes: m }).collect();
+    let pegs: Vec<PegCounts> = IDS.iter().zip(SUCCESSES).map(|(id, m)| PegCounts { variant: id.to_string(), trials: 160, successes: m }).collect();
     for n in [80, 160, 320] {
         let seatings = scored(n);
         let v: Vec<VariantErrors> = IDS.iter().zip(&seatings).map(|(id, rows)| VariantErrors::new(id, id, rows)).collect();

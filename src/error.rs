@@ -7,8 +7,8 @@ use crate::ensemble::EnsembleError;
 use crate::experiment::ExperimentError;
 use crate::pipeline::PipelineError;
 use crate::registration::RegistrationError;
-use crate::simulate::SimulateError;
 use crate::report::ReportError;
+use crate::simulate::SimulateError;
 use crate::tables::TablesError;
 
 #[derive(Debug, thiserror::Error)]

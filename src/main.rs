@@ -124,32 +124,18 @@ fn main() -> ExitCode {
         ),
         Command::Run { experiment, force, out, pdf, no_wait } => regpipe::commands::run(
             experiment,
-            &regpipe::study::RunOptions {
-                force: *force,
-                out: out.clone(),
-                pdf: *pdf,
-                jobs: cli.jobs,
-                quiet: cli.quiet,
-                no_wait: *no_wait,
-                lock_wait: None,
-            },
+            &regpipe::study::RunOptions { force: *force, out: out.clone(), pdf: *pdf, jobs: cli.jobs, quiet: cli.quiet, no_wait: *no_wait, lock_wait: None },
         ),
-        Command::Export { experiment, variant, format, frames } => frames
-            .as_deref()
-            .map(regpipe::study::export::parse_frames)
-            .transpose()
-            .map_err(regpipe::error::Error::from)
-            .and_then(|frames| {
+        Command::Export { experiment, variant, format, frames } => {
+            frames.as_deref().map(regpipe::study::export::parse_frames).transpose().map_err(regpipe::error::Error::from).and_then(|frames| {
                 let format = match format {
                     ExportFormatArg::Json => regpipe::registration::export::ExportFormat::Json,
                     ExportFormatArg::Urscript => regpipe::registration::export::ExportFormat::Urscript,
                     ExportFormatArg::Ros => regpipe::registration::export::ExportFormat::Ros,
                 };
-                regpipe::commands::export(
-                    experiment,
-                    &regpipe::study::export::ExportOptions { variant: variant.clone(), format, frames, jobs: cli.jobs },
-                )
-            }),
+                regpipe::commands::export(experiment, &regpipe::study::export::ExportOptions { variant: variant.clone(), format, frames, jobs: cli.jobs })
+            })
+        }
         Command::Ensemble { merge: Some(EnsembleCommand::Merge { shards, out }), .. } => regpipe::commands::merge(shards, out),
         Command::Ensemble { merge: None, ensemble, out, shard } => match ensemble {
             Some(file) => regpipe::commands::ensemble(file, out.clone(), shard.as_deref(), cli.jobs, cli.quiet),

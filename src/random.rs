@@ -80,9 +80,24 @@ mod tests {
 
     #[test]
     fn streams_are_reproducible_and_independent_per_node() {
-        let a: Vec<f64> = (0..4).map({ let mut s = Stream::for_node(2018, "a"); move |_| s.normal() }).collect();
-        let a2: Vec<f64> = (0..4).map({ let mut s = Stream::for_node(2018, "a"); move |_| s.normal() }).collect();
-        let b: Vec<f64> = (0..4).map({ let mut s = Stream::for_node(2018, "b"); move |_| s.normal() }).collect();
+        let a: Vec<f64> = (0..4)
+            .map({
+                let mut s = Stream::for_node(2018, "a");
+                move |_| s.normal()
+            })
+            .collect();
+        let a2: Vec<f64> = (0..4)
+            .map({
+                let mut s = Stream::for_node(2018, "a");
+                move |_| s.normal()
+            })
+            .collect();
+        let b: Vec<f64> = (0..4)
+            .map({
+                let mut s = Stream::for_node(2018, "b");
+                move |_| s.normal()
+            })
+            .collect();
         assert_eq!(a, a2);
         assert_ne!(a, b);
     }

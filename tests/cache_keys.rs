@@ -28,12 +28,7 @@ fn layout() -> tempfile::TempDir {
 fn stale(dir: &Path) -> BTreeSet<String> {
     let out = regpipe(&["dag", EXPERIMENT], dir);
     assert_eq!(out.code, 0, "{}", out.stderr);
-    out.stdout
-        .lines()
-        .filter(|l| l.contains("STALE"))
-        .filter_map(|l| l.split_whitespace().next())
-        .map(str::to_string)
-        .collect()
+    out.stdout.lines().filter(|l| l.contains("STALE")).filter_map(|l| l.split_whitespace().next()).map(str::to_string).collect()
 }
 
 fn run(dir: &Path) {

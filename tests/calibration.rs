@@ -66,10 +66,7 @@ fn the_peg_success_counts_are_the_papers() {
     let text = std::fs::read_to_string(root().join("raw-data/tase2018/peg_trials.csv")).unwrap();
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let (variant_at, success_at) = (
-        header.iter().position(|c| *c == "variant").unwrap(),
-        header.iter().position(|c| *c == "success").unwrap(),
-    );
+    let (variant_at, success_at) = (header.iter().position(|c| *c == "variant").unwrap(), header.iter().position(|c| *c == "success").unwrap());
     let mut counts: BTreeMap<String, (u32, u32)> = BTreeMap::new();
     for line in lines {
         let cells: Vec<&str> = line.split(',').collect();
@@ -79,15 +76,8 @@ fn the_peg_success_counts_are_the_papers() {
     }
     // Table III order: Large 3-point, Small 3-point, SA Large 3-point, SA Small 3-point,
     // Large 5-point, Clustering, SA Large 5-point.
-    let expected = [
-        ("large-3pt", 79),
-        ("small-3pt", 105),
-        ("sa-large-3pt", 139),
-        ("sa-small-3pt", 149),
-        ("large-5pt", 150),
-        ("clustering", 160),
-        ("sa-large-5pt", 160),
-    ];
+    let expected =
+        [("large-3pt", 79), ("small-3pt", 105), ("sa-large-3pt", 139), ("sa-small-3pt", 149), ("large-5pt", 150), ("clustering", 160), ("sa-large-5pt", 160)];
     assert_eq!(counts.len(), expected.len(), "{counts:?}");
     for (variant, successes) in expected {
         assert_eq!(counts[variant], (160, successes), "{variant}");

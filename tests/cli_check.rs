@@ -116,10 +116,7 @@ fn duplicate_seating_key() {
 
 #[test]
 fn duplicate_trial_key() {
-    rejects(
-        |d| edit(&data(d, "peg_trials.csv"), "corner-3pt,A1,0,2,", "corner-3pt,A1,0,1,"),
-        &["peg_trials.csv", "line 3", "duplicate trial"],
-    );
+    rejects(|d| edit(&data(d, "peg_trials.csv"), "corner-3pt,A1,0,2,", "corner-3pt,A1,0,1,"), &["peg_trials.csv", "line 3", "duplicate trial"]);
 }
 
 #[test]
@@ -130,12 +127,18 @@ fn rep_not_a_positive_integer() {
 
 #[test]
 fn success_not_boolean() {
-    rejects(|d| edit(&data(d, "peg_trials.csv"), "corner-3pt,A1,0,1,", "corner-3pt,A1,0,1,2#"), &["peg_trials.csv", "line 2", "success", "0, 1, true or false"]);
+    rejects(
+        |d| edit(&data(d, "peg_trials.csv"), "corner-3pt,A1,0,1,", "corner-3pt,A1,0,1,2#"),
+        &["peg_trials.csv", "line 2", "success", "0, 1, true or false"],
+    );
 }
 
 #[test]
 fn variant_names_unknown_site() {
-    rejects(|d| edit(&toml(d), "sites = [\"A1\", \"A3\", \"C1\"]", "sites = [\"A1\", \"A3\", \"Z9\"]"), &["mini.toml", "line 17", "sites", "unknown site `Z9`"]);
+    rejects(
+        |d| edit(&toml(d), "sites = [\"A1\", \"A3\", \"C1\"]", "sites = [\"A1\", \"A3\", \"Z9\"]"),
+        &["mini.toml", "line 17", "sites", "unknown site `Z9`"],
+    );
 }
 
 #[test]
@@ -176,7 +179,10 @@ fn annealing_base_cycle() {
 
 #[test]
 fn clusters_zero_or_too_many() {
-    rejects(|d| edit(&toml(d), "clusters = 2", "clusters = 0"), &["mini.toml", "line 36", "clusters", "between 1 and the number of training sites (4), found 0"]);
+    rejects(
+        |d| edit(&toml(d), "clusters = 2", "clusters = 0"),
+        &["mini.toml", "line 36", "clusters", "between 1 and the number of training sites (4), found 0"],
+    );
     rejects(|d| edit(&toml(d), "clusters = 2", "clusters = 5"), &["mini.toml", "line 36", "clusters", "found 5"]);
 }
 

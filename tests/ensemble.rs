@@ -43,14 +43,8 @@ fn the_seed_2018_member_has_the_committed_tase2018_tables_i_and_ii() {
     assert_eq!((spec.seed, spec.parameters.len()), (2018, 0));
     let study = study_member(&ensemble, &spec).unwrap();
     let tables = root().join("reports/tase2018/tables");
-    assert_eq!(
-        serde_json::to_value(&study.table1).unwrap(),
-        json(&tables.join("table1.json"))
-    );
-    assert_eq!(
-        serde_json::to_value(&study.table2).unwrap(),
-        json(&tables.join("table2.json"))
-    );
+    assert_eq!(serde_json::to_value(&study.table1).unwrap(), json(&tables.join("table1.json")));
+    assert_eq!(serde_json::to_value(&study.table2).unwrap(), json(&tables.join("table2.json")));
     // Table III is on the capture model's own outcomes, not the paper's counts.
     let table3 = study.table3.unwrap();
     assert_eq!(table3.rows.len(), 7);
@@ -62,46 +56,15 @@ fn the_seed_2018_member_has_the_committed_tase2018_tables_i_and_ii() {
 fn merging_every_shard_gives_the_unsharded_outputs_byte_for_byte() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path();
-    let file = small(
-        dir,
-        "small",
-        "seeds = { first = 2018, count = 2 }\n[[ensemble.vary]]\nparameter = \"errors.bow_mm\"\nvalues = [0.5, 0.9]\n",
-    );
+    let file = small(dir, "small", "seeds = { first = 2018, count = 2 }\n[[ensemble.vary]]\nparameter = \"errors.bow_mm\"\nvalues = [0.5, 0.9]\n");
     let file = file.to_str().unwrap();
     let whole = dir.join("whole");
-    run(
-        &[
-            "--quiet",
-            "--jobs",
-            "1",
-            "ensemble",
-            file,
-            "--out",
-            whole.to_str().unwrap(),
-        ],
-        dir,
-    );
+    run(&["--quiet", "--jobs", "1", "ensemble", file, "--out", whole.to_str().unwrap()], dir);
     let mut shards = Vec::new();
     for k in 1..=3 {
         let out = dir.join(format!("s{k}"));
-        let text = run(
-            &[
-                "--jobs",
-                "2",
-                "ensemble",
-                file,
-                "--shard",
-                &format!("{k}/3"),
-                "--out",
-                out.to_str().unwrap(),
-            ],
-            dir,
-        );
-        assert!(
-            text.stdout.contains(&format!("shard {k}/3")),
-            "{}",
-            text.stdout
-        );
+        let text = run(&["--jobs", "2", "ensemble", file, "--shard", &format!("{k}/3"), "--out", out.to_str().unwrap()], dir);
+        assert!(text.stdout.contains(&format!("shard {k}/3")), "{}", text.stdout);
         shards.push(out.to_str().unwrap().to_string());
     }
     let merged = dir.join("merged");
@@ -112,15 +75,7 @@ fn merging_every_shard_gives_the_unsharded_outputs_byte_for_byte() {
     common::assert_same_tree(&whole, &merged);
 
     let names: Vec<String> = common::tree(&whole).into_iter().map(|(n, _)| n).collect();
-    assert_eq!(
-        names,
-        [
-            "index.html",
-            "members.csv",
-            "members.parquet",
-            "summary.json"
-        ]
-    );
+    assert_eq!(names, ["index.html", "members.csv", "members.parquet", "summary.json"]);
     let summary = json(&whole.join("summary.json"));
     assert_eq!(summary["members"], 4);
     assert_eq!(summary["grid_points"].as_array().unwrap().len(), 2);
@@ -144,11 +99,7 @@ fn fails(args: &[&str], cwd: &Path, expected: &str) {
     let out = common::regpipe(args, cwd);
     assert_eq!(out.code, 2, "regpipe {args:?}: {}", out.stderr);
     assert_eq!(out.stderr.lines().count(), 1, "{}", out.stderr);
-    assert!(
-        out.stderr.starts_with("error: ") && out.stderr.contains(expected),
-        "expected {expected:?} in {}",
-        out.stderr
-    );
+    assert!(out.stderr.starts_with("error: ") && out.stderr.contains(expected), "expected {expected:?} in {}", out.stderr);
 }
 
 #[test]
@@ -156,81 +107,22 @@ fn bad_input_ends_with_exit_2_and_one_message() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path();
     let one = |name: &str, body: &str| small(dir, name, body).to_str().unwrap().to_string();
-    let unknown = one(
-        "unknown",
-        "seeds = { first = 1, count = 1 }\n[[ensemble.vary]]\nparameter = \"errors.size\"\nvalues = [1.0]\n",
-    );
-    fails(
-        &["ensemble", &unknown],
-        dir,
-        "unknown testbed parameter `errors.size`",
-    );
-    let empty = one(
-        "empty",
-        "seeds = { first = 1, count = 1 }\n[[ensemble.vary]]\nparameter = \"errors.bow_mm\"\nvalues = []\n",
-    );
+    let unknown = one("unknown", "seeds = { first = 1, count = 1 }\n[[ensemble.vary]]\nparameter = \"errors.size\"\nvalues = [1.0]\n");
+    fails(&["ensemble", &unknown], dir, "unknown testbed parameter `errors.size`");
+    let empty = one("empty", "seeds = { first = 1, count = 1 }\n[[ensemble.vary]]\nparameter = \"errors.bow_mm\"\nvalues = []\n");
     fails(&["ensemble", &empty], dir, "an empty grid");
     let zero = one("zero", "seeds = { first = 1, count = 0 }\n");
-    fails(
-        &["ensemble", &zero],
-        dir,
-        "`ensemble.seeds.count`: 0: expected a whole number >= 1",
-    );
+    fails(&["ensemble", &zero], dir, "`ensemble.seeds.count`: 0: expected a whole number >= 1");
     let fine = one("fine", "seeds = { first = 2018, count = 1 }\n");
-    fails(
-        &["ensemble", &fine, "--shard", "4/3"],
-        dir,
-        "--shard 4/3: expected K/N",
-    );
-    fails(
-        &["ensemble", &fine, "--shard", "1/0"],
-        dir,
-        "--shard 1/0: expected K/N",
-    );
-    fails(
-        &["ensemble", "missing.toml"],
-        dir,
-        "missing.toml: ensemble file not found",
-    );
+    fails(&["ensemble", &fine, "--shard", "4/3"], dir, "--shard 4/3: expected K/N");
+    fails(&["ensemble", &fine, "--shard", "1/0"], dir, "--shard 1/0: expected K/N");
+    fails(&["ensemble", "missing.toml"], dir, "missing.toml: ensemble file not found");
 
     let other = one("other", "seeds = { first = 2019, count = 1 }\n");
     let (a1, a2, b2) = (dir.join("a1"), dir.join("a2"), dir.join("b2"));
-    run(
-        &[
-            "--quiet",
-            "ensemble",
-            &fine,
-            "--shard",
-            "1/2",
-            "--out",
-            a1.to_str().unwrap(),
-        ],
-        dir,
-    );
-    run(
-        &[
-            "--quiet",
-            "ensemble",
-            &fine,
-            "--shard",
-            "2/2",
-            "--out",
-            a2.to_str().unwrap(),
-        ],
-        dir,
-    );
-    run(
-        &[
-            "--quiet",
-            "ensemble",
-            &other,
-            "--shard",
-            "2/2",
-            "--out",
-            b2.to_str().unwrap(),
-        ],
-        dir,
-    );
+    run(&["--quiet", "ensemble", &fine, "--shard", "1/2", "--out", a1.to_str().unwrap()], dir);
+    run(&["--quiet", "ensemble", &fine, "--shard", "2/2", "--out", a2.to_str().unwrap()], dir);
+    run(&["--quiet", "ensemble", &other, "--shard", "2/2", "--out", b2.to_str().unwrap()], dir);
     let out = dir.join("merged");
     let merge = |dirs: &[&Path]| {
         let mut args: Vec<String> = ["ensemble", "merge"].map(String::from).to_vec();
@@ -238,28 +130,13 @@ fn bad_input_ends_with_exit_2_and_one_message() {
         args.extend(["--out".to_string(), out.to_str().unwrap().to_string()]);
         args
     };
-    let call = |args: Vec<String>, expected: &str| {
-        fails(
-            &args.iter().map(String::as_str).collect::<Vec<_>>(),
-            dir,
-            expected,
-        )
-    };
-    call(
-        merge(&[&a1, &b2]),
-        "expected shards of one ensemble with the same inputs",
-    );
+    let call = |args: Vec<String>, expected: &str| fails(&args.iter().map(String::as_str).collect::<Vec<_>>(), dir, expected);
+    call(merge(&[&a1, &b2]), "expected shards of one ensemble with the same inputs");
     call(merge(&[&a1]), "incomplete shard set: missing shard 2/2");
     call(merge(&[&a1, &a1]), "are both shard 1/2");
     call(merge(&[&a1, dir]), "cannot read shard.json");
     assert!(!out.exists());
-    run(
-        &merge(&[&a1, &a2])
-            .iter()
-            .map(String::as_str)
-            .collect::<Vec<_>>(),
-        dir,
-    );
+    run(&merge(&[&a1, &a2]).iter().map(String::as_str).collect::<Vec<_>>(), dir);
     assert_eq!(json(&out.join("summary.json"))["members"], 1);
 }
 
@@ -274,12 +151,7 @@ fn the_committed_ensemble_report_is_complete() {
     assert_eq!(csv.lines().count(), 1 + 1000 * 7);
     // Member 0 is the seed-2018 draw: its Table II means are the committed run's.
     let table2 = json(&root().join("reports/tase2018/tables/table2.json"));
-    let small = table2["rows"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|r| r["variant"] == "small-3pt")
-        .unwrap();
+    let small = table2["rows"].as_array().unwrap().iter().find(|r| r["variant"] == "small-3pt").unwrap();
     let row = csv.lines().nth(1).unwrap();
     assert!(row.starts_with("0,2018,small-3pt,Small 3-point,"), "{row}");
     let mean: f64 = row.split(',').nth(4).unwrap().parse().unwrap();

@@ -9,19 +9,13 @@ use std::path::Path;
 
 use common::{edit, mini, node_statuses, regpipe};
 use nalgebra::{Matrix4, Vector3};
-use regpipe::geometry::pose::{
-    MM_PER_M, matrix_from_quaternion_wxyz, matrix_from_ur_pose, proper_rotation,
-};
+use regpipe::geometry::pose::{MM_PER_M, matrix_from_quaternion_wxyz, matrix_from_ur_pose, proper_rotation};
 use regpipe::geometry::{rigid_from_parts, rigid_inverse, translation_part};
 use serde_json::Value;
 
 fn run_ok(dir: &Path) {
     let out = regpipe(&["run", "mini.toml"], dir);
-    assert_eq!(
-        out.code, 0,
-        "stdout: {}\nstderr: {}",
-        out.stdout, out.stderr
-    );
+    assert_eq!(out.code, 0, "stdout: {}\nstderr: {}", out.stdout, out.stderr);
 }
 
 fn export(dir: &Path, args: &[&str]) -> common::Output {
@@ -32,19 +26,12 @@ fn export(dir: &Path, args: &[&str]) -> common::Output {
 
 fn export_ok(dir: &Path, args: &[&str]) -> String {
     let out = export(dir, args);
-    assert_eq!(
-        out.code, 0,
-        "stdout: {}\nstderr: {}",
-        out.stdout, out.stderr
-    );
+    assert_eq!(out.code, 0, "stdout: {}\nstderr: {}", out.stdout, out.stderr);
     out.stdout
 }
 
 fn registrations(dir: &Path) -> Value {
-    serde_json::from_str(
-        &std::fs::read_to_string(dir.join("reports/mini/registrations.json")).unwrap(),
-    )
-    .unwrap()
+    serde_json::from_str(&std::fs::read_to_string(dir.join("reports/mini/registrations.json")).unwrap()).unwrap()
 }
 
 fn matrix_of(v: &Value) -> Matrix4<f64> {
@@ -52,10 +39,7 @@ fn matrix_of(v: &Value) -> Matrix4<f64> {
 }
 
 fn numbers(text: &str) -> Vec<f64> {
-    text.split(|c: char| c == ',' || c.is_whitespace())
-        .filter(|s| !s.is_empty())
-        .map(|s| s.parse().unwrap())
-        .collect()
+    text.split(|c: char| c == ',' || c.is_whitespace()).filter(|s| !s.is_empty()).map(|s| s.parse().unwrap()).collect()
 }
 
 fn assert_close(a: &Matrix4<f64>, b: &Matrix4<f64>, what: &str) {
@@ -75,15 +59,8 @@ fn every_format_reads_back_to_the_registrations_matrix() {
     run_ok(dir.path());
     let json = registrations(dir.path());
     let variants = json["variants"].as_array().unwrap();
-    let single: Vec<&Value> = variants
-        .iter()
-        .filter(|v| v.get("matrix").is_some())
-        .collect();
-    assert_eq!(
-        single.len(),
-        4,
-        "three-point, combinatorial, annealing, least squares"
-    );
+    let single: Vec<&Value> = variants.iter().filter(|v| v.get("matrix").is_some()).collect();
+    assert_eq!(single.len(), 4, "three-point, combinatorial, annealing, least squares");
     for v in single {
         let id = v["id"].as_str().unwrap();
         let m = matrix_of(&v["matrix"]);
@@ -97,74 +74,36 @@ fn every_format_reads_back_to_the_registrations_matrix() {
             assert_close(&expected, &m, id);
         }
         // registrations.json's own controller forms.
-        let t = Vector3::new(
-            v["translation_mm"][0].as_f64().unwrap(),
-            v["translation_mm"][1].as_f64().unwrap(),
-            v["translation_mm"][2].as_f64().unwrap(),
-        );
-        let q: [f64; 4] = numbers(&v["quaternion_wxyz"].to_string().replace(['[', ']'], ""))
-            .try_into()
-            .unwrap();
-        let ur: [f64; 6] = numbers(&v["ur_pose"].to_string().replace(['[', ']'], ""))
-            .try_into()
-            .unwrap();
-        assert_close(
-            &matrix_from_quaternion_wxyz(&q, &t).unwrap(),
-            &expected,
-            &format!("{id} quaternion_wxyz"),
-        );
-        assert_close(
-            &matrix_from_ur_pose(&ur).unwrap(),
-            &expected,
-            &format!("{id} ur_pose"),
-        );
+        let t = Vector3::new(v["translation_mm"][0].as_f64().unwrap(), v["translation_mm"][1].as_f64().unwrap(), v["translation_mm"][2].as_f64().unwrap());
+        let q: [f64; 4] = numbers(&v["quaternion_wxyz"].to_string().replace(['[', ']'], "")).try_into().unwrap();
+        let ur: [f64; 6] = numbers(&v["ur_pose"].to_string().replace(['[', ']'], "")).try_into().unwrap();
+        assert_close(&matrix_from_quaternion_wxyz(&q, &t).unwrap(), &expected, &format!("{id} quaternion_wxyz"));
+        assert_close(&matrix_from_ur_pose(&ur).unwrap(), &expected, &format!("{id} ur_pose"));
 
         // json: both directions.
         let text = export_ok(dir.path(), &["--variant", id, "--format", "json"]);
         let back: Value = serde_json::from_str(&text).unwrap();
         assert_eq!(back["variant"], id);
-        assert_close(
-            &matrix_of(&back["base_in_breadboard"]["matrix"]),
-            &expected,
-            &format!("{id} json"),
-        );
+        assert_close(&matrix_of(&back["base_in_breadboard"]["matrix"]), &expected, &format!("{id} json"));
         let inverse = rigid_inverse(&expected);
-        assert_close(
-            &matrix_of(&back["breadboard_in_base"]["matrix"]),
-            &inverse,
-            &format!("{id} json inverse"),
-        );
+        assert_close(&matrix_of(&back["breadboard_in_base"]["matrix"]), &inverse, &format!("{id} json inverse"));
 
         // urscript: the live line is the breadboard in the base, the comment the base in the board.
         let text = export_ok(dir.path(), &["--variant", id, "--format", "urscript"]);
         let pose = |prefix: &str| {
             let line = text.lines().find(|l| l.starts_with(prefix)).unwrap();
-            let p: [f64; 6] = numbers(line.trim_start_matches(prefix).trim_end_matches(']'))
-                .try_into()
-                .unwrap();
+            let p: [f64; 6] = numbers(line.trim_start_matches(prefix).trim_end_matches(']')).try_into().unwrap();
             matrix_from_ur_pose(&p).unwrap()
         };
-        assert_close(
-            &pose("board_in_base = p["),
-            &inverse,
-            &format!("{id} urscript"),
-        );
-        assert_close(
-            &pose("# base_in_board = p["),
-            &expected,
-            &format!("{id} urscript comment"),
-        );
+        assert_close(&pose("board_in_base = p["), &inverse, &format!("{id} urscript"));
+        assert_close(&pose("# base_in_board = p["), &expected, &format!("{id} urscript comment"));
 
         // ros: x y z qx qy qz qw parent child, metres.
         let text = export_ok(dir.path(), &["--variant", id, "--format", "ros"]);
         let words: Vec<&str> = text.split_whitespace().collect();
         assert_eq!(&words[7..], ["breadboard", "base"], "{text}");
         let n = numbers(&words[..7].join(" "));
-        let back = matrix_from_quaternion_wxyz(
-            &[n[6], n[3], n[4], n[5]],
-            &(Vector3::new(n[0], n[1], n[2]) * MM_PER_M),
-        )
-        .unwrap();
+        let back = matrix_from_quaternion_wxyz(&[n[6], n[3], n[4], n[5]], &(Vector3::new(n[0], n[1], n[2]) * MM_PER_M)).unwrap();
         assert_close(&back, &expected, &format!("{id} ros"));
     }
 }
@@ -176,48 +115,21 @@ fn export_runs_the_pipeline_with_runs_cache() {
     let text = export_ok(dir.path(), &["--variant", "sa-corner", "--format", "ros"]);
     run_ok(dir.path());
     let statuses = node_statuses(&dir.path().join("reports/mini"));
-    let status = |id: &str| {
-        statuses
-            .iter()
-            .find(|(n, _)| n == id)
-            .map(|(_, s)| s.clone())
-            .unwrap()
-    };
+    let status = |id: &str| statuses.iter().find(|(n, _)| n == id).map(|(_, s)| s.clone()).unwrap();
     assert_eq!(status("register/sa-corner"), "cached");
     assert_eq!(status("register/corner-3pt"), "cached");
-    assert_eq!(
-        status("register/ls"),
-        "ran",
-        "export computes only what the variant needs"
-    );
+    assert_eq!(status("register/ls"), "ran", "export computes only what the variant needs");
     // And after the run, the same text.
-    assert_eq!(
-        export_ok(dir.path(), &["--variant", "sa-corner", "--format", "ros"]),
-        text
-    );
+    assert_eq!(export_ok(dir.path(), &["--variant", "sa-corner", "--format", "ros"]), text);
 }
 
 #[test]
 fn frames_come_from_the_experiment_file_or_the_flag() {
     let (dir, toml) = mini();
-    edit(
-        &toml,
-        "[validation]",
-        "[cell]\nframes = { breadboard = \"table\", robot_base = \"ur5_base_link\" }\n\n[validation]",
-    );
+    edit(&toml, "[validation]", "[cell]\nframes = { breadboard = \"table\", robot_base = \"ur5_base_link\" }\n\n[validation]");
     let text = export_ok(dir.path(), &["--variant", "ls", "--format", "ros"]);
     assert!(text.trim_end().ends_with("table ur5_base_link"), "{text}");
-    let text = export_ok(
-        dir.path(),
-        &[
-            "--variant",
-            "ls",
-            "--format",
-            "ros",
-            "--frames",
-            "world,robot",
-        ],
-    );
+    let text = export_ok(dir.path(), &["--variant", "ls", "--format", "ros", "--frames", "world,robot"]);
     assert!(text.trim_end().ends_with("world robot"), "{text}");
     let text = export_ok(dir.path(), &["--variant", "ls", "--format", "urscript"]);
     assert!(text.contains("breadboard frame table (N)"), "{text}");
@@ -225,11 +137,7 @@ fn frames_come_from_the_experiment_file_or_the_flag() {
 
 fn refused(dir: &Path, args: &[&str], expected: &[&str]) {
     let out = export(dir, args);
-    assert_eq!(
-        out.code, 2,
-        "stdout: {}\nstderr: {}",
-        out.stdout, out.stderr
-    );
+    assert_eq!(out.code, 2, "stdout: {}\nstderr: {}", out.stdout, out.stderr);
     assert!(out.stdout.is_empty());
     let message = out.stderr.trim();
     assert_eq!(message.lines().count(), 1, "{message}");
@@ -241,88 +149,27 @@ fn refused(dir: &Path, args: &[&str], expected: &[&str]) {
 #[test]
 fn clustering_residual_field_and_unknown_variants_are_refused() {
     let (dir, toml) = mini();
-    edit(
-        &toml,
-        "[statistics]",
-        "[[variant]]\nid = \"ls-field\"\nmethod = \"residual-field\"\nbase = \"ls\"\n\n[statistics]",
-    );
-    edit(
-        &toml,
-        "\"all-5pt\", \"ls\"]",
-        "\"all-5pt\", \"ls\", \"ls-field\"]",
-    );
-    refused(
-        dir.path(),
-        &["--variant", "clusters"],
-        &[
-            "`clusters`",
-            "kernel",
-            "no single pose",
-            "registrations.json",
-        ],
-    );
-    refused(
-        dir.path(),
-        &["--variant", "ls-field"],
-        &[
-            "`ls-field`",
-            "field",
-            "no single pose",
-            "registrations.json",
-            "--variant ls",
-        ],
-    );
-    refused(
-        dir.path(),
-        &["--variant", "nope"],
-        &[
-            "no variant `nope`",
-            "corner-3pt",
-            "all-5pt",
-            "sa-corner",
-            "clusters",
-            "ls",
-            "ls-field",
-        ],
-    );
-    refused(
-        dir.path(),
-        &["--variant", "ls", "--frames", "only-one"],
-        &["--frames", "two frame names"],
-    );
+    edit(&toml, "[statistics]", "[[variant]]\nid = \"ls-field\"\nmethod = \"residual-field\"\nbase = \"ls\"\n\n[statistics]");
+    edit(&toml, "\"all-5pt\", \"ls\"]", "\"all-5pt\", \"ls\", \"ls-field\"]");
+    refused(dir.path(), &["--variant", "clusters"], &["`clusters`", "kernel", "no single pose", "registrations.json"]);
+    refused(dir.path(), &["--variant", "ls-field"], &["`ls-field`", "field", "no single pose", "registrations.json", "--variant ls"]);
+    refused(dir.path(), &["--variant", "nope"], &["no variant `nope`", "corner-3pt", "all-5pt", "sa-corner", "clusters", "ls", "ls-field"]);
+    refused(dir.path(), &["--variant", "ls", "--frames", "only-one"], &["--frames", "two frame names"]);
 }
 
 #[test]
 fn a_residual_field_variant_runs_and_its_field_is_exported() {
     let (dir, toml) = mini();
-    edit(
-        &toml,
-        "[statistics]",
-        "[[variant]]\nid = \"ls-field\"\nlabel = \"LS + field\"\nmethod = \"residual-field\"\nbase = \"ls\"\n\n[statistics]",
-    );
-    edit(
-        &toml,
-        "\"all-5pt\", \"ls\"]",
-        "\"all-5pt\", \"ls\", \"ls-field\"]",
-    );
+    edit(&toml, "[statistics]", "[[variant]]\nid = \"ls-field\"\nlabel = \"LS + field\"\nmethod = \"residual-field\"\nbase = \"ls\"\n\n[statistics]");
+    edit(&toml, "\"all-5pt\", \"ls\"]", "\"all-5pt\", \"ls\", \"ls-field\"]");
     run_ok(dir.path());
     let json = registrations(dir.path());
-    let field = json["variants"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|v| v["id"] == "ls-field")
-        .unwrap();
+    let field = json["variants"].as_array().unwrap().iter().find(|v| v["id"] == "ls-field").unwrap();
     assert_eq!(field["method"], "residual-field");
     assert!(field.get("matrix").is_none(), "no single matrix");
     let details = &field["residual_field"];
     assert_eq!(details["base"], "ls");
-    let ls = json["variants"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|v| v["id"] == "ls")
-        .unwrap();
+    let ls = json["variants"].as_array().unwrap().iter().find(|v| v["id"] == "ls").unwrap();
     assert_eq!(details["base_pose"]["matrix"], ls["matrix"]);
     let f = &details["field"];
     assert_eq!(f["kernel"], "squared-exponential");
@@ -331,13 +178,7 @@ fn a_residual_field_variant_runs_and_its_field_is_exported() {
     assert!(f["formula"].as_str().unwrap().contains("exp("));
     // Its errors are scored like any variant's, and a cached rerun gives the same files.
     let errors = std::fs::read_to_string(dir.path().join("reports/mini/errors.csv")).unwrap();
-    assert_eq!(
-        errors
-            .lines()
-            .filter(|l| l.starts_with("ls-field,"))
-            .count(),
-        16
-    );
+    assert_eq!(errors.lines().filter(|l| l.starts_with("ls-field,")).count(), 16);
     let before = common::tree(&dir.path().join("reports/mini"));
     run_ok(dir.path());
     let after = common::tree(&dir.path().join("reports/mini"));
@@ -348,26 +189,11 @@ fn a_residual_field_variant_runs_and_its_field_is_exported() {
         }
     }
     // The TRE table covers the single-transform variants only.
-    let tre: Value = serde_json::from_str(
-        &std::fs::read_to_string(dir.path().join("reports/mini/tables/tre.json")).unwrap(),
-    )
-    .unwrap();
-    let ids: Vec<&str> = tre["variants"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|v| v["variant"].as_str().unwrap())
-        .collect();
+    let tre: Value = serde_json::from_str(&std::fs::read_to_string(dir.path().join("reports/mini/tables/tre.json")).unwrap()).unwrap();
+    let ids: Vec<&str> = tre["variants"].as_array().unwrap().iter().map(|v| v["variant"].as_str().unwrap()).collect();
     assert_eq!(ids, ["corner-3pt", "all-5pt", "sa-corner", "ls"]);
     for row in tre["rows"].as_array().unwrap() {
-        for key in [
-            "variant",
-            "site",
-            "tre_mm",
-            "predicted_rms_mm",
-            "observed_rms_mm",
-            "ratio",
-        ] {
+        for key in ["variant", "site", "tre_mm", "predicted_rms_mm", "observed_rms_mm", "ratio"] {
             assert!(row.get(key).is_some(), "{key}");
         }
     }
@@ -380,82 +206,30 @@ fn check_refuses(setup: impl FnOnce(&Path), expected: &[&str]) {
     let (dir, _) = mini();
     setup(&dir.path().join("mini.toml"));
     let out = regpipe(&["check", "mini.toml"], dir.path());
-    assert_eq!(
-        out.code, 2,
-        "stdout: {}\nstderr: {}",
-        out.stdout, out.stderr
-    );
+    assert_eq!(out.code, 2, "stdout: {}\nstderr: {}", out.stdout, out.stderr);
     for e in expected {
         assert!(out.stderr.contains(e), "{:?} lacks {e:?}", out.stderr);
     }
 }
 
 fn add_variant(toml: &Path, body: &str) {
-    edit(
-        toml,
-        "[statistics]",
-        &format!("[[variant]]\n{body}\n\n[statistics]"),
-    );
+    edit(toml, "[statistics]", &format!("[[variant]]\n{body}\n\n[statistics]"));
     edit(toml, "table2_order = [", "# table2_order = [");
 }
 
 #[test]
 fn residual_field_variants_and_frames_are_checked() {
+    check_refuses(|t| add_variant(t, "id = \"f\"\nmethod = \"residual-field\""), &["mini.toml", "base", "needs `base"]);
+    check_refuses(|t| add_variant(t, "id = \"f\"\nmethod = \"residual-field\"\nbase = \"ls\"\nsites = [\"A1\"]"), &["mini.toml", "sites", "base's sites"]);
+    check_refuses(|t| add_variant(t, "id = \"f\"\nmethod = \"residual-field\"\nbase = \"clusters\""), &["clustering variant", "single transform"]);
     check_refuses(
-        |t| add_variant(t, "id = \"f\"\nmethod = \"residual-field\""),
-        &["mini.toml", "base", "needs `base"],
+        |t| add_variant(t, "id = \"f\"\nmethod = \"residual-field\"\nbase = \"ls\"\n\n[[variant]]\nid = \"g\"\nmethod = \"annealing\"\nbase = \"f\""),
+        &["`f` is a residual-field variant", "annealing refines a single transform"],
     );
+    check_refuses(|t| add_variant(t, "id = \"f\"\nmethod = \"residual-field\"\nbase = \"nope\""), &["unknown variant `nope`"]);
     check_refuses(
-        |t| {
-            add_variant(
-                t,
-                "id = \"f\"\nmethod = \"residual-field\"\nbase = \"ls\"\nsites = [\"A1\"]",
-            )
-        },
-        &["mini.toml", "sites", "base's sites"],
-    );
-    check_refuses(
-        |t| {
-            add_variant(
-                t,
-                "id = \"f\"\nmethod = \"residual-field\"\nbase = \"clusters\"",
-            )
-        },
-        &["clustering variant", "single transform"],
-    );
-    check_refuses(
-        |t| {
-            add_variant(
-                t,
-                "id = \"f\"\nmethod = \"residual-field\"\nbase = \"ls\"\n\n[[variant]]\nid = \"g\"\nmethod = \"annealing\"\nbase = \"f\"",
-            )
-        },
-        &[
-            "`f` is a residual-field variant",
-            "annealing refines a single transform",
-        ],
-    );
-    check_refuses(
-        |t| {
-            add_variant(
-                t,
-                "id = \"f\"\nmethod = \"residual-field\"\nbase = \"nope\"",
-            )
-        },
-        &["unknown variant `nope`"],
-    );
-    check_refuses(
-        |t| {
-            edit(
-                t,
-                "[validation]",
-                "[cell]\nframes = { breadboard = \"my table\" }\n\n[validation]",
-            )
-        },
+        |t| edit(t, "[validation]", "[cell]\nframes = { breadboard = \"my table\" }\n\n[validation]"),
         &["mini.toml", "cell.frames.breadboard", "without spaces"],
     );
-    check_refuses(
-        |t| edit(t, "[validation]", "[cell]\nframe = 1\n\n[validation]"),
-        &["mini.toml", "frame"],
-    );
+    check_refuses(|t| edit(t, "[validation]", "[cell]\nframe = 1\n\n[validation]"), &["mini.toml", "frame"]);
 }

@@ -244,11 +244,8 @@ fn an_interrupted_run_leaves_either_the_previous_report_or_the_complete_new_one(
     let before = common::tree(&report(dir.path()));
     edit(&dir.path().join("mini.toml"), "iterations = 2000", "iterations = 2500");
     for delay_ms in [30, 120, 250] {
-        let child = std::process::Command::new(env!("CARGO_BIN_EXE_regpipe"))
-            .args(["--quiet", "run", "mini.toml", "--force"])
-            .current_dir(dir.path())
-            .spawn()
-            .unwrap();
+        let child =
+            std::process::Command::new(env!("CARGO_BIN_EXE_regpipe")).args(["--quiet", "run", "mini.toml", "--force"]).current_dir(dir.path()).spawn().unwrap();
         std::thread::sleep(std::time::Duration::from_millis(delay_ms));
         let _ = std::process::Command::new("kill").args(["-INT", &child.id().to_string()]).status();
         let mut child = child;

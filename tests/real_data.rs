@@ -9,7 +9,7 @@ mod digest;
 
 use std::path::Path;
 
-use nalgebra::{Matrix3, Matrix4, UnitQuaternion, Vector3, Quaternion};
+use nalgebra::{Matrix3, Matrix4, Quaternion, UnitQuaternion, Vector3};
 
 fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -40,10 +40,22 @@ fn horn(pairs: &[(Vector3<f64>, Vector3<f64>)]) -> (Matrix3<f64>, Vector3<f64>) 
     let s: Matrix3<f64> = pairs.iter().map(|(r, q)| (r - rc) * (q - nc).transpose()).sum();
     let (sxx, sxy, sxz, syx, syy, syz, szx, szy, szz) = (s[(0, 0)], s[(0, 1)], s[(0, 2)], s[(1, 0)], s[(1, 1)], s[(1, 2)], s[(2, 0)], s[(2, 1)], s[(2, 2)]);
     let k = Matrix4::new(
-        sxx + syy + szz, syz - szy, szx - sxz, sxy - syx,
-        syz - szy, sxx - syy - szz, sxy + syx, szx + sxz,
-        szx - sxz, sxy + syx, -sxx + syy - szz, syz + szy,
-        sxy - syx, szx + sxz, syz + szy, -sxx - syy + szz,
+        sxx + syy + szz,
+        syz - szy,
+        szx - sxz,
+        sxy - syx,
+        syz - szy,
+        sxx - syy - szz,
+        sxy + syx,
+        szx + sxz,
+        szx - sxz,
+        sxy + syx,
+        -sxx + syy - szz,
+        syz + szy,
+        sxy - syx,
+        szx + sxz,
+        syz + szy,
+        -sxx - syy + szz,
     );
     let eigen = k.symmetric_eigen();
     let best = eigen.eigenvalues.imax();
@@ -64,16 +76,14 @@ fn leave_one_site_out_least_squares_matches_an_independent_computation() {
     // The experiment trains on rep 1 of every site and scores reps 2-10.
     let mut errors = Vec::new();
     for (left_out, truth) in &sites {
-        let training: Vec<(Vector3<f64>, Vector3<f64>)> =
-            seatings.iter().filter(|s| s.1 == 1 && &s.0 != left_out).map(|s| (s.2, position(&s.0))).collect();
+        let training: Vec<(Vector3<f64>, Vector3<f64>)> = seatings.iter().filter(|s| s.1 == 1 && &s.0 != left_out).map(|s| (s.2, position(&s.0))).collect();
         let (rotation, translation) = horn(&training);
         errors.extend(seatings.iter().filter(|s| s.1 >= 2 && &s.0 == left_out).map(|s| (rotation * s.2 + translation - truth).norm()));
     }
     let mean = errors.iter().sum::<f64>() / errors.len() as f64;
     let max = errors.iter().copied().fold(f64::MIN, f64::max);
 
-    let heldout: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(root().join("reports/crpi-ur5/tables/heldout.json")).unwrap()).unwrap();
+    let heldout: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(root().join("reports/crpi-ur5/tables/heldout.json")).unwrap()).unwrap();
     let row = heldout["rows"].as_array().unwrap().iter().find(|r| r["variant"] == "least-squares").unwrap();
     let loso = &row["loso"];
     assert_eq!(loso["n"], 90);

@@ -48,10 +48,7 @@ fn the_summary_states_the_run_versus_paper_counts() {
     let summary = &html[html.find("id=\"summary\"").unwrap()..html.find("class=\"conclusions\"").unwrap()];
     for (table, name) in [("table1", "Table I"), ("table2", "Table II")] {
         let t = &agreement["tables"][table];
-        let expected = format!(
-            "{name}: stars {} of {}, values {} of {}",
-            t["stars_agree"], t["stars_total"], t["values_agree"], t["values_total"]
-        );
+        let expected = format!("{name}: stars {} of {}, values {} of {}", t["stars_agree"], t["stars_total"], t["values_agree"], t["values_total"]);
         assert!(summary.contains(&expected), "the summary lacks {expected:?}");
     }
     let t3 = &agreement["tables"]["table3"];
@@ -64,8 +61,7 @@ fn the_summary_states_the_run_versus_paper_counts() {
 
 #[test]
 fn the_paper_check_reproduces_the_published_ps_column_stars_and_section_v() {
-    let check: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(root().join("reports/tase2018/tables/paper_check.json")).unwrap()).unwrap();
+    let check: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(root().join("reports/tase2018/tables/paper_check.json")).unwrap()).unwrap();
     assert_eq!(check["all_ok"], true);
     let names: Vec<&str> = check["checks"].as_array().unwrap().iter().map(|c| c["name"].as_str().unwrap()).collect();
     for expected in ["Table III PS, Large 3-point", "Table III PS, SA Large 5-point"] {

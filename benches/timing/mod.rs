@@ -35,12 +35,7 @@ pub fn bench<T>(name: &str, batch: u32, samples: usize, mut f: impl FnMut() -> T
         })
         .collect();
     per_call.sort();
-    let m = Measurement {
-        name: name.to_string(),
-        median: per_call[per_call.len() / 2],
-        min: per_call[0],
-        max: per_call[per_call.len() - 1],
-    };
+    let m = Measurement { name: name.to_string(), median: per_call[per_call.len() / 2], min: per_call[0], max: per_call[per_call.len() - 1] };
     println!(
         "{:<44} median {:>12}  (min {}, max {}, {} samples x {})",
         m.name,

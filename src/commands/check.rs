@@ -41,9 +41,7 @@ pub fn summary(plan: &Plan) -> String {
     for v in &plan.variants {
         let method = match &v.method {
             MethodPlan::ThreePoint | MethodPlan::LeastSquares => v.method.name().to_string(),
-            MethodPlan::Combinatorial(p) => {
-                format!("combinatorial ({:?} mean, min altitude {} mm)", p.rotation_mean, p.min_altitude_mm).to_lowercase()
-            }
+            MethodPlan::Combinatorial(p) => format!("combinatorial ({:?} mean, min altitude {} mm)", p.rotation_mean, p.min_altitude_mm).to_lowercase(),
             MethodPlan::Annealing { base, parameters } => format!("annealing (base {base}, {} iterations)", parameters.iterations),
             MethodPlan::Clustering(p) => format!("clustering (k = {}, {} restarts)", p.k, p.restarts),
             MethodPlan::ResidualField { base } => format!("residual-field (base {base})"),

@@ -6,23 +6,9 @@ use std::path::{Path, PathBuf};
 use crate::ensemble::{self, EnsembleOptions, Shard};
 use crate::error::Error;
 
-pub fn ensemble(
-    file: &Path,
-    out: Option<PathBuf>,
-    shard: Option<&str>,
-    jobs: Option<usize>,
-    quiet: bool,
-) -> Result<String, Error> {
+pub fn ensemble(file: &Path, out: Option<PathBuf>, shard: Option<&str>, jobs: Option<usize>, quiet: bool) -> Result<String, Error> {
     let shard = shard.map(Shard::parse).transpose()?;
-    ensemble::run(
-        file,
-        &EnsembleOptions {
-            out,
-            shard,
-            jobs,
-            quiet,
-        },
-    )
+    ensemble::run(file, &EnsembleOptions { out, shard, jobs, quiet })
 }
 
 pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<String, Error> {

@@ -2,12 +2,12 @@
 
 pub mod check;
 pub mod dag;
-pub mod export;
 pub mod ensemble;
+pub mod export;
 pub mod run;
 
 pub use check::check;
 pub use dag::{DagFormat, dag};
-pub use export::export;
 pub use ensemble::{ensemble, merge};
+pub use export::export;
 pub use run::run;

@@ -18,19 +18,10 @@ pub const COLUMNS: [&str; 5] = ["variant", "site", "rotation_deg", "rep", "succe
 pub const OPTIONAL_COLUMNS: [&str; 2] = ["model_success", "peak_force_n"];
 
 /// The trials with the file line each came from (for messages that name it later).
-pub fn parse_peg_trials(
-    file: &Path,
-    bytes: &[u8],
-    sites: &[Site],
-    warnings: &mut Vec<String>,
-) -> Result<Vec<(PegTrial, usize)>, DataError> {
+pub fn parse_peg_trials(file: &Path, bytes: &[u8], sites: &[Site], warnings: &mut Vec<String>) -> Result<Vec<(PegTrial, usize)>, DataError> {
     let table = TextTable::parse(file, bytes)?;
     table.require_columns(&COLUMNS)?;
-    let known: Vec<&str> = COLUMNS
-        .iter()
-        .chain(OPTIONAL_COLUMNS.iter())
-        .copied()
-        .collect();
+    let known: Vec<&str> = COLUMNS.iter().chain(OPTIONAL_COLUMNS.iter()).copied().collect();
     warn_extra(&table, &known, warnings);
     let has_force = table.has_column("peak_force_n");
     let model_rows = model_success_rows(&table)?;
@@ -44,29 +35,10 @@ pub fn parse_peg_trials(
         let rotation_deg = table.finite("rotation_deg", row)?;
         let rep = table.positive_int("rep", row)?;
         let success = table.boolean("success", row)?;
-        let model_success = if model_rows {
-            Some(table.boolean("model_success", row)?)
-        } else {
-            None
-        };
-        let peak_force_n = if has_force {
-            table.optional_finite("peak_force_n", row)?
-        } else {
-            None
-        };
+        let model_success = if model_rows { Some(table.boolean("model_success", row)?) } else { None };
+        let peak_force_n = if has_force { table.optional_finite("peak_force_n", row)? } else { None };
         keys.insert(format!("({variant}, {site}, {rotation_deg}, {rep})"), line)?;
-        trials.push((
-            PegTrial {
-                variant,
-                site,
-                rotation_deg,
-                rep,
-                success,
-                model_success,
-                peak_force_n,
-            },
-            line,
-        ));
+        trials.push((PegTrial { variant, site, rotation_deg, rep, success, model_success, peak_force_n }, line));
     }
     Ok(trials)
 }
@@ -75,8 +47,7 @@ pub fn parse_peg_trials(
 /// Then every row must have it (the first empty cell is the error).
 fn model_success_rows(table: &TextTable) -> Result<bool, DataError> {
     const COLUMN: &str = "model_success";
-    if !table.has_column(COLUMN) || (0..table.rows()).all(|row| table.text(COLUMN, row).is_empty())
-    {
+    if !table.has_column(COLUMN) || (0..table.rows()).all(|row| table.text(COLUMN, row).is_empty()) {
         return Ok(false);
     }
     match (0..table.rows()).find(|&row| table.text(COLUMN, row).is_empty()) {
@@ -98,25 +69,14 @@ mod tests {
     use super::*;
 
     fn parse(text: &str) -> Result<Vec<(PegTrial, usize)>, DataError> {
-        let sites = vec![Site {
-            id: "A".into(),
-            position: Vector3::zeros(),
-        }];
-        parse_peg_trials(
-            Path::new("peg_trials.csv"),
-            text.as_bytes(),
-            &sites,
-            &mut Vec::new(),
-        )
+        let sites = vec![Site { id: "A".into(), position: Vector3::zeros() }];
+        parse_peg_trials(Path::new("peg_trials.csv"), text.as_bytes(), &sites, &mut Vec::new())
     }
 
     #[test]
     fn model_success_is_read_beside_success() {
         let trials = parse("variant,site,rotation_deg,rep,success,model_success\nv,A,0,1,1,0\nv,A,90,1,false,TRUE\n").unwrap();
-        let outcomes: Vec<(bool, Option<bool>, usize)> = trials
-            .iter()
-            .map(|(t, line)| (t.success, t.model_success, *line))
-            .collect();
+        let outcomes: Vec<(bool, Option<bool>, usize)> = trials.iter().map(|(t, line)| (t.success, t.model_success, *line)).collect();
         assert_eq!(outcomes, [(true, Some(false), 2), (false, Some(true), 3)]);
     }
 
@@ -127,32 +87,19 @@ mod tests {
             "variant,site,rotation_deg,rep,success,model_success,peak_force_n\nv,A,0,1,1,,\nv,A,90,1,0,,2.5\n",
         ] {
             let trials = parse(text).unwrap();
-            assert!(
-                trials.iter().all(|(t, _)| t.model_success.is_none()),
-                "{text}"
-            );
+            assert!(trials.iter().all(|(t, _)| t.model_success.is_none()), "{text}");
         }
     }
 
     #[test]
     fn a_bad_model_success_names_line_and_column() {
-        let message = parse(
-            "variant,site,rotation_deg,rep,success,model_success\nv,A,0,1,1,1\nv,A,90,1,1,2\n",
-        )
-        .unwrap_err()
-        .to_string();
-        assert_eq!(
-            message,
-            "peg_trials.csv: line 3, column `model_success`: expected 0, 1, true or false, found `2`"
-        );
+        let message = parse("variant,site,rotation_deg,rep,success,model_success\nv,A,0,1,1,1\nv,A,90,1,1,2\n").unwrap_err().to_string();
+        assert_eq!(message, "peg_trials.csv: line 3, column `model_success`: expected 0, 1, true or false, found `2`");
     }
 
     #[test]
     fn model_success_on_some_rows_must_be_on_all() {
         let message = parse("variant,site,rotation_deg,rep,success,model_success\nv,A,0,1,1,1\nv,A,90,1,1,\nv,A,0,2,1,0\n").unwrap_err().to_string();
-        assert_eq!(
-            message,
-            "peg_trials.csv: line 3, column `model_success`: expected 0, 1, true or false on every row, as on the other rows, found ``"
-        );
+        assert_eq!(message, "peg_trials.csv: line 3, column `model_success`: expected 0, 1, true or false on every row, as on the other rows, found ``");
     }
 }

@@ -14,12 +14,7 @@ use super::unique::UniqueKeys;
 pub const COLUMNS: [&str; 6] = ["phase", "site", "rep", "x_mm", "y_mm", "z_mm"];
 pub const ORIENTATION_COLUMNS: [&str; 3] = ["rx_rad", "ry_rad", "rz_rad"];
 
-pub fn parse_seatings(
-    file: &Path,
-    bytes: &[u8],
-    sites: &[Site],
-    warnings: &mut Vec<String>,
-) -> Result<Vec<Seating>, DataError> {
+pub fn parse_seatings(file: &Path, bytes: &[u8], sites: &[Site], warnings: &mut Vec<String>) -> Result<Vec<Seating>, DataError> {
     let table = TextTable::parse(file, bytes)?;
     table.require_columns(&COLUMNS)?;
     let has_orientation = ORIENTATION_COLUMNS.iter().any(|c| table.has_column(c));
@@ -40,11 +35,8 @@ pub fn parse_seatings(
         let site = table.site_ref("site", row, &site_ids)?;
         let rep = table.positive_int("rep", row)?;
         let position = Vector3::new(table.finite("x_mm", row)?, table.finite("y_mm", row)?, table.finite("z_mm", row)?);
-        let orientation = if has_orientation {
-            Some(Vector3::new(table.finite("rx_rad", row)?, table.finite("ry_rad", row)?, table.finite("rz_rad", row)?))
-        } else {
-            None
-        };
+        let orientation =
+            if has_orientation { Some(Vector3::new(table.finite("rx_rad", row)?, table.finite("ry_rad", row)?, table.finite("rz_rad", row)?)) } else { None };
         keys.insert(format!("({phase}, {site}, {rep})"), line)?;
         seatings.push(Seating { phase, site, rep, position, orientation });
     }

@@ -31,10 +31,7 @@ pub struct TextTable {
 impl TextTable {
     /// Reads `bytes` (the contents of `file`) as a headed, comma-separated table.
     pub fn parse(file: &Path, bytes: &[u8]) -> Result<Self, DataError> {
-        let csv_error = |e: polars::prelude::PolarsError| DataError::Csv {
-            file: file.to_path_buf(),
-            message: first_line(&e.to_string()),
-        };
+        let csv_error = |e: polars::prelude::PolarsError| DataError::Csv { file: file.to_path_buf(), message: first_line(&e.to_string()) };
         let text = decode_utf8(bytes).map_err(|at| DataError::InvalidUtf8 { file: file.to_path_buf(), line: at.line, column: at.column })?;
         let scanned = records(text).map_err(|(line, message)| DataError::Csv { file: file.to_path_buf(), message: format!("line {line}: {message}") })?;
         let Some(header) = scanned.first() else {
@@ -96,11 +93,7 @@ impl TextTable {
     pub fn require_columns(&self, required: &[&str]) -> Result<(), DataError> {
         for name in required {
             if self.index(name).is_none() {
-                return Err(DataError::MissingColumn {
-                    file: self.file.clone(),
-                    column: name.to_string(),
-                    expected: required.join(","),
-                });
+                return Err(DataError::MissingColumn { file: self.file.clone(), column: name.to_string(), expected: required.join(",") });
             }
         }
         Ok(())
@@ -117,10 +110,7 @@ impl TextTable {
 
     /// The raw text of a cell; empty for a missing value.
     pub fn text(&self, column: &str, row: usize) -> &str {
-        self.index(column)
-            .and_then(|c| self.columns[c].get(row))
-            .and_then(|v| v.as_deref())
-            .unwrap_or("")
+        self.index(column).and_then(|c| self.columns[c].get(row)).and_then(|v| v.as_deref()).unwrap_or("")
     }
 
     fn bad(&self, column: &str, row: usize, expected: &str) -> DataError {

@@ -19,13 +19,7 @@ impl<'a> UniqueKeys<'a> {
     /// Records `key` as seen on `line`, or fails naming both lines.
     pub fn insert(&mut self, key: String, line: usize) -> Result<(), DataError> {
         if let Some(&first_line) = self.first_line.get(&key) {
-            return Err(DataError::Duplicate {
-                file: self.file.to_path_buf(),
-                line,
-                key_name: self.key_name.to_string(),
-                key,
-                first_line,
-            });
+            return Err(DataError::Duplicate { file: self.file.to_path_buf(), line, key_name: self.key_name.to_string(), key, first_line });
         }
         self.first_line.insert(key, line);
         Ok(())

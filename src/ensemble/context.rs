@@ -46,19 +46,12 @@ pub struct EnsembleContext {
 impl EnsembleContext {
     /// From the ensemble and one member's study (every member has the same variants,
     /// order and conclusions).
-    pub fn new(
-        ensemble: &Ensemble,
-        study: &MemberStudy,
-        published: Option<Published>,
-    ) -> EnsembleContext {
+    pub fn new(ensemble: &Ensemble, study: &MemberStudy, published: Option<Published>) -> EnsembleContext {
         EnsembleContext {
             id: ensemble.id.clone(),
             title: ensemble.title.clone(),
             // By name: shards started with differently spelled paths still merge.
-            ensemble_file: ensemble.file.file_name().map_or_else(
-                || display_path(&ensemble.file),
-                |n| n.to_string_lossy().into_owned(),
-            ),
+            ensemble_file: ensemble.file.file_name().map_or_else(|| display_path(&ensemble.file), |n| n.to_string_lossy().into_owned()),
             testbed: ensemble.testbed_ref.clone(),
             experiment: ensemble.experiment_ref.clone(),
             regpipe_version: crate::pipeline::hash::VERSION.to_string(),
@@ -67,33 +60,15 @@ impl EnsembleContext {
             seeds: ensemble.seeds,
             grid: ensemble.grid.clone(),
             confidence: study.confidence,
-            variants: study
-                .variants
-                .iter()
-                .map(|v| VariantName {
-                    id: v.id.clone(),
-                    label: v.label.clone(),
-                })
-                .collect(),
+            variants: study.variants.iter().map(|v| VariantName { id: v.id.clone(), label: v.label.clone() }).collect(),
             table2_order: study.table2_order.clone(),
-            conclusions: study
-                .conclusions
-                .iter()
-                .map(|c| ConclusionInfo {
-                    number: c.number,
-                    claim: c.claim.to_string(),
-                    rule: c.rule.clone(),
-                })
-                .collect(),
+            conclusions: study.conclusions.iter().map(|c| ConclusionInfo { number: c.number, claim: c.claim.to_string(), rule: c.rule.clone() }).collect(),
             published,
         }
     }
 
     pub fn label<'a>(&'a self, variant: &'a str) -> &'a str {
-        self.variants
-            .iter()
-            .find(|v| v.id == variant)
-            .map_or(variant, |v| v.label.as_str())
+        self.variants.iter().find(|v| v.id == variant).map_or(variant, |v| v.label.as_str())
     }
 
     /// The paper's star in `table` (`field` a members-table column) on the row labelled
@@ -103,31 +78,16 @@ impl EnsembleContext {
     pub fn paper_star(&self, table: &str, field: &str, label: &str) -> Option<bool> {
         let p = self.published.as_ref()?;
         match (table, field) {
-            ("table1", _) => p
-                .table1
-                .order
-                .iter()
-                .position(|l| l == label)
-                .and_then(|i| p.table1.significant.get(i).copied()),
+            ("table1", _) => p.table1.order.iter().position(|l| l == label).and_then(|i| p.table1.significant.get(i).copied()),
             ("table2", _) => {
-                let i = p
-                    .table2
-                    .order
-                    .iter()
-                    .position(|l| l == label)
-                    .filter(|&i| i > 0)?;
+                let i = p.table2.order.iter().position(|l| l == label).filter(|&i| i > 0)?;
                 match field {
                     "ks_significant" => p.table2.ks_significant.get(i).copied(),
                     "variance_significant" => p.table2.variance_significant.get(i).copied(),
                     _ => p.table2.mean_significant.get(i).copied(),
                 }
             }
-            ("table3", _) => p
-                .table3
-                .order
-                .iter()
-                .position(|l| l == label)
-                .and_then(|i| p.table3.ps_significant.get(i).map(|&s| i > 0 && s)),
+            ("table3", _) => p.table3.order.iter().position(|l| l == label).and_then(|i| p.table3.ps_significant.get(i).map(|&s| i > 0 && s)),
             _ => None,
         }
     }
@@ -137,18 +97,8 @@ impl EnsembleContext {
         let Some(p) = &self.published else {
             return (None, None);
         };
-        let mean = p
-            .table2
-            .order
-            .iter()
-            .position(|l| l == label)
-            .and_then(|i| p.table2.mean_mm.get(i).copied());
-        let max = p
-            .table3
-            .order
-            .iter()
-            .position(|l| l == label)
-            .and_then(|i| p.table3.max_mm.get(i).copied());
+        let mean = p.table2.order.iter().position(|l| l == label).and_then(|i| p.table2.mean_mm.get(i).copied());
+        let max = p.table3.order.iter().position(|l| l == label).and_then(|i| p.table3.max_mm.get(i).copied());
         (mean, max)
     }
 }

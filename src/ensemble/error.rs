@@ -10,27 +10,13 @@ pub enum EnsembleError {
     MissingFile { path: PathBuf },
 
     #[error("{}: cannot read: {source}", path.display())]
-    Read {
-        path: PathBuf,
-        source: std::io::Error,
-    },
+    Read { path: PathBuf, source: std::io::Error },
 
     #[error("{}: line {line}, column {column}: {message}", file.display())]
-    Toml {
-        file: PathBuf,
-        line: usize,
-        column: usize,
-        message: String,
-    },
+    Toml { file: PathBuf, line: usize, column: usize, message: String },
 
     #[error("{}: line {line}, column {column}: `{field}`: {message}", file.display())]
-    Invalid {
-        file: PathBuf,
-        line: usize,
-        column: usize,
-        field: String,
-        message: String,
-    },
+    Invalid { file: PathBuf, line: usize, column: usize, field: String, message: String },
 
     #[error("--shard {given}: expected K/N with whole numbers 1 <= K <= N")]
     BadShard { given: String },
@@ -43,22 +29,13 @@ pub enum EnsembleError {
 
     /// A member whose simulation or study failed, with what it was.
     #[error("member {member} (seed {seed}{parameters}): {source}")]
-    Member {
-        member: u64,
-        seed: u64,
-        parameters: String,
-        source: Box<crate::error::Error>,
-    },
+    Member { member: u64, seed: u64, parameters: String, source: Box<crate::error::Error> },
 
     #[error("{context}: {message}")]
     Table { context: String, message: String },
 
     #[error("{}: cannot {action}: {source}", path.display())]
-    Io {
-        path: PathBuf,
-        action: &'static str,
-        source: std::io::Error,
-    },
+    Io { path: PathBuf, action: &'static str, source: std::io::Error },
 }
 
 impl EnsembleError {
@@ -72,25 +49,13 @@ impl EnsembleError {
         }
     }
 
-    pub(crate) fn table(
-        context: impl Into<String>,
-    ) -> impl FnOnce(polars::error::PolarsError) -> EnsembleError {
+    pub(crate) fn table(context: impl Into<String>) -> impl FnOnce(polars::error::PolarsError) -> EnsembleError {
         let context = context.into();
-        move |e| EnsembleError::Table {
-            context,
-            message: e.to_string().replace('\n', " "),
-        }
+        move |e| EnsembleError::Table { context, message: e.to_string().replace('\n', " ") }
     }
 
-    pub(crate) fn io(
-        path: &std::path::Path,
-        action: &'static str,
-    ) -> impl FnOnce(std::io::Error) -> EnsembleError {
+    pub(crate) fn io(path: &std::path::Path, action: &'static str) -> impl FnOnce(std::io::Error) -> EnsembleError {
         let path = path.to_path_buf();
-        move |source| EnsembleError::Io {
-            path,
-            action,
-            source,
-        }
+        move |source| EnsembleError::Io { path, action, source }
     }
 }

@@ -101,17 +101,10 @@ impl Ensemble {
                 message: "the file is not valid UTF-8".into(),
             })?,
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-                return Err(EnsembleError::MissingFile {
-                    path: path.to_path_buf(),
-                }
-                .into());
+                return Err(EnsembleError::MissingFile { path: path.to_path_buf() }.into());
             }
             Err(source) => {
-                return Err(EnsembleError::Read {
-                    path: path.to_path_buf(),
-                    source,
-                }
-                .into());
+                return Err(EnsembleError::Read { path: path.to_path_buf(), source }.into());
             }
         };
         Ensemble::parse(&text, path)
@@ -121,73 +114,36 @@ impl Ensemble {
     pub fn parse(text: &str, path: &Path) -> Result<Ensemble, Error> {
         let raw: RawFile = toml::from_str(text).map_err(|e| {
             let (line, column, message) = toml_error_location(text, &e);
-            EnsembleError::Toml {
-                file: path.to_path_buf(),
-                line,
-                column,
-                message,
-            }
+            EnsembleError::Toml { file: path.to_path_buf(), line, column, message }
         })?;
         let at = Locator { path, text };
         let e = raw.ensemble;
         let id = e.id.get_ref().clone();
-        if id.is_empty()
-            || id.starts_with('.')
-            || !id
-                .chars()
-                .all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.'))
-        {
-            return Err(at.invalid(
-                e.id.span(),
-                "ensemble.id",
-                "expected a non-empty folder name of letters, digits, '-', '_' or '.'",
-            ));
+        if id.is_empty() || id.starts_with('.') || !id.chars().all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.')) {
+            return Err(at.invalid(e.id.span(), "ensemble.id", "expected a non-empty folder name of letters, digits, '-', '_' or '.'"));
         }
         let testbed_path = at.relative(e.testbed.get_ref());
         if !testbed_path.is_file() {
-            return Err(at.invalid(
-                e.testbed.span(),
-                "ensemble.testbed",
-                format!("testbed file {} not found", testbed_path.display()),
-            ));
+            return Err(at.invalid(e.testbed.span(), "ensemble.testbed", format!("testbed file {} not found", testbed_path.display())));
         }
         let experiment = at.relative(e.experiment.get_ref());
         if !experiment.is_file() {
-            return Err(at.invalid(
-                e.experiment.span(),
-                "ensemble.experiment",
-                format!("experiment file {} not found", experiment.display()),
-            ));
+            return Err(at.invalid(e.experiment.span(), "ensemble.experiment", format!("experiment file {} not found", experiment.display())));
         }
         let testbed = Testbed::load(&testbed_path)?;
 
         let seeds = e.seeds.get_ref();
         let first = *seeds.first.get_ref();
         if first < 0 {
-            return Err(at.invalid(
-                seeds.first.span(),
-                "ensemble.seeds.first",
-                format!("{first}: expected a whole number >= 0"),
-            ));
+            return Err(at.invalid(seeds.first.span(), "ensemble.seeds.first", format!("{first}: expected a whole number >= 0")));
         }
         let count = *seeds.count.get_ref();
         if count < 1 {
-            return Err(at.invalid(
-                seeds.count.span(),
-                "ensemble.seeds.count",
-                format!("{count}: expected a whole number >= 1"),
-            ));
+            return Err(at.invalid(seeds.count.span(), "ensemble.seeds.count", format!("{count}: expected a whole number >= 1")));
         }
-        let seeds = Seeds {
-            first: first as u64,
-            count: count as u64,
-        };
+        let seeds = Seeds { first: first as u64, count: count as u64 };
         if seeds.first.checked_add(seeds.count - 1).is_none() {
-            return Err(at.invalid(
-                e.seeds.span(),
-                "ensemble.seeds",
-                "expected first + count - 1 to fit in 64 bits",
-            ));
+            return Err(at.invalid(e.seeds.span(), "ensemble.seeds", "expected first + count - 1 to fit in 64 bits"));
         }
 
         let mut grid: Vec<Vary> = Vec::new();
@@ -196,30 +152,15 @@ impl Ensemble {
             let field = format!("ensemble.vary[{i}].parameter");
             let name = v.parameter.get_ref();
             if !known.contains(&name.as_str()) {
-                return Err(at.invalid(
-                    v.parameter.span(),
-                    &field,
-                    format!(
-                        "unknown testbed parameter `{name}`, expected one of {}",
-                        known.join(", ")
-                    ),
-                ));
+                return Err(at.invalid(v.parameter.span(), &field, format!("unknown testbed parameter `{name}`, expected one of {}", known.join(", "))));
             }
             if grid.iter().any(|g| &g.parameter == name) {
-                return Err(at.invalid(
-                    v.parameter.span(),
-                    &field,
-                    format!("`{name}` is varied twice, expected each parameter once"),
-                ));
+                return Err(at.invalid(v.parameter.span(), &field, format!("`{name}` is varied twice, expected each parameter once")));
             }
             let values = v.values.get_ref();
             let values_field = format!("ensemble.vary[{i}].values");
             if values.is_empty() {
-                return Err(at.invalid(
-                    v.values.span(),
-                    &values_field,
-                    "an empty grid: expected at least one value",
-                ));
+                return Err(at.invalid(v.values.span(), &values_field, "an empty grid: expected at least one value"));
             }
             for value in values {
                 let mut probe = testbed.clone();
@@ -227,31 +168,18 @@ impl Ensemble {
                     return Err(at.invalid(v.values.span(), &values_field, problem));
                 }
             }
-            grid.push(Vary {
-                parameter: name.clone(),
-                values: values.clone(),
-            });
+            grid.push(Vary { parameter: name.clone(), values: values.clone() });
         }
-        let points: u64 = grid
-            .iter()
-            .try_fold(1u64, |n, g| n.checked_mul(g.values.len() as u64))
-            .unwrap_or(u64::MAX);
+        let points: u64 = grid.iter().try_fold(1u64, |n, g| n.checked_mul(g.values.len() as u64)).unwrap_or(u64::MAX);
         if points.checked_mul(seeds.count).is_none() {
-            return Err(at.invalid(
-                e.seeds.span(),
-                "ensemble.seeds.count",
-                "expected grid points x seeds to fit in 64 bits",
-            ));
+            return Err(at.invalid(e.seeds.span(), "ensemble.seeds.count", "expected grid points x seeds to fit in 64 bits"));
         }
 
         let published = published_of(&experiment)?;
         let mut ensemble = Ensemble {
             file: path.to_path_buf(),
             id,
-            title: e
-                .title
-                .clone()
-                .unwrap_or_else(|| format!("Ensemble {}", e.id.get_ref())),
+            title: e.title.clone().unwrap_or_else(|| format!("Ensemble {}", e.id.get_ref())),
             testbed_ref: e.testbed.get_ref().clone(),
             experiment_ref: e.experiment.get_ref().clone(),
             testbed,
@@ -267,11 +195,7 @@ impl Ensemble {
 
     /// Grid points x seeds.
     pub fn members(&self) -> u64 {
-        self.grid
-            .iter()
-            .map(|g| g.values.len() as u64)
-            .product::<u64>()
-            * self.seeds.count
+        self.grid.iter().map(|g| g.values.len() as u64).product::<u64>() * self.seeds.count
     }
 
     /// Member `index`: grid point `index / count` (the last varied parameter fastest), seed
@@ -285,11 +209,7 @@ impl Ensemble {
             point /= n;
         }
         parameters.reverse();
-        MemberSpec {
-            index,
-            seed: self.seeds.first + index % self.seeds.count,
-            parameters,
-        }
+        MemberSpec { index, seed: self.seeds.first + index % self.seeds.count, parameters }
     }
 
     /// The ensemble file, the testbed and its site file, the experiment (and the one the
@@ -298,18 +218,11 @@ impl Ensemble {
         let mut h = KeyHasher::new();
         h.text("regpipe", crate::pipeline::hash::VERSION);
         h.text("ensemble", &sha256_hex(text.as_bytes()));
-        let mut files = vec![
-            self.testbed.path.clone(),
-            self.testbed.sites_path.clone(),
-            self.experiment.clone(),
-        ];
+        let mut files = vec![self.testbed.path.clone(), self.testbed.sites_path.clone(), self.experiment.clone()];
         files.extend(self.testbed.peg.as_ref().map(|p| p.experiment.clone()));
         files.extend(self.published.clone());
         for file in files {
-            let bytes = std::fs::read(&file).map_err(|source| EnsembleError::Read {
-                path: file.clone(),
-                source,
-            })?;
+            let bytes = std::fs::read(&file).map_err(|source| EnsembleError::Read { path: file.clone(), source })?;
             h.text("file", &sha256_hex(&bytes));
         }
         Ok(h.finish())
@@ -319,28 +232,16 @@ impl Ensemble {
 /// The experiment's `published` file, resolved against the experiment's folder (the
 /// experiment resolver checks it again for every member).
 fn published_of(experiment: &Path) -> Result<Option<PathBuf>, Error> {
-    let text = std::fs::read_to_string(experiment).map_err(|source| EnsembleError::Read {
-        path: experiment.to_path_buf(),
-        source,
-    })?;
+    let text = std::fs::read_to_string(experiment).map_err(|source| EnsembleError::Read { path: experiment.to_path_buf(), source })?;
     let value: toml::Table = match toml::from_str(&text) {
         Ok(v) => v,
         // The experiment resolver reports it with its line and column.
         Err(_) => {
-            crate::experiment::load_plan_with(
-                experiment,
-                &crate::experiment::PlanOptions {
-                    seatings_only: true,
-                    ..Default::default()
-                },
-            )?;
+            crate::experiment::load_plan_with(experiment, &crate::experiment::PlanOptions { seatings_only: true, ..Default::default() })?;
             return Ok(None);
         }
     };
-    let published = value
-        .get("experiment")
-        .and_then(|e| e.get("published"))
-        .and_then(|p| p.as_str());
+    let published = value.get("experiment").and_then(|e| e.get("published")).and_then(|p| p.as_str());
     Ok(published.map(|p| experiment.parent().unwrap_or(Path::new(".")).join(p)))
 }
 
@@ -352,14 +253,7 @@ struct Locator<'a> {
 impl Locator<'_> {
     fn invalid(&self, span: Range<usize>, field: &str, message: impl Into<String>) -> Error {
         let (line, column) = line_column(self.text, span.start);
-        EnsembleError::Invalid {
-            file: self.path.to_path_buf(),
-            line,
-            column,
-            field: field.to_string(),
-            message: message.into(),
-        }
-        .into()
+        EnsembleError::Invalid { file: self.path.to_path_buf(), line, column, field: field.to_string(), message: message.into() }.into()
     }
 
     fn relative(&self, p: &str) -> PathBuf {
@@ -390,59 +284,27 @@ mod tests {
         assert_eq!(e.members(), 12);
         let m = e.member(7);
         assert_eq!(m.seed, 11);
-        assert_eq!(
-            m.parameters,
-            vec![
-                ("errors.bow_mm".to_string(), 0.9),
-                ("errors.seating_mm".to_string(), 0.05)
-            ]
-        );
+        assert_eq!(m.parameters, vec![("errors.bow_mm".to_string(), 0.9), ("errors.seating_mm".to_string(), 0.05)]);
         let m = e.member(4);
-        assert_eq!(
-            (m.seed, m.parameters[0].1, m.parameters[1].1),
-            (10, 0.5, 0.1)
-        );
+        assert_eq!((m.seed, m.parameters[0].1, m.parameters[1].1), (10, 0.5, 0.1));
     }
 
     #[test]
     fn bad_files_name_the_line_and_field() {
         let zero = parse(&format!("{HEAD}seeds = {{ first = 1, count = 0 }}\n")).unwrap_err();
-        assert!(
-            zero.contains("line 5")
-                && zero.contains("`ensemble.seeds.count`: 0: expected a whole number >= 1"),
-            "{zero}"
-        );
-        let unknown = parse(&format!("{HEAD}seeds = {{ first = 1, count = 3 }}\n[[ensemble.vary]]\nparameter = \"errors.nope\"\nvalues = [1.0]\n")).unwrap_err();
-        assert!(
-            unknown.contains("line 7")
-                && unknown.contains("unknown testbed parameter `errors.nope`, expected one of"),
-            "{unknown}"
-        );
+        assert!(zero.contains("line 5") && zero.contains("`ensemble.seeds.count`: 0: expected a whole number >= 1"), "{zero}");
+        let unknown =
+            parse(&format!("{HEAD}seeds = {{ first = 1, count = 3 }}\n[[ensemble.vary]]\nparameter = \"errors.nope\"\nvalues = [1.0]\n")).unwrap_err();
+        assert!(unknown.contains("line 7") && unknown.contains("unknown testbed parameter `errors.nope`, expected one of"), "{unknown}");
         let empty = parse(&format!("{HEAD}seeds = {{ first = 1, count = 3 }}\n[[ensemble.vary]]\nparameter = \"errors.bow_mm\"\nvalues = []\n")).unwrap_err();
-        assert!(
-            empty.contains("`ensemble.vary[0].values`: an empty grid"),
-            "{empty}"
-        );
-        let negative = parse(&format!("{HEAD}seeds = {{ first = 1, count = 3 }}\n[[ensemble.vary]]\nparameter = \"errors.bow_mm\"\nvalues = [-1.0]\n")).unwrap_err();
-        assert!(
-            negative.contains("`ensemble.vary[0].values`") && negative.contains("-1"),
-            "{negative}"
-        );
-        let key = parse(&format!(
-            "{HEAD}seeds = {{ first = 1, count = 3 }}\nextra = 1\n"
-        ))
-        .unwrap_err();
-        assert!(
-            key.contains("line 6") && key.contains("unknown field `extra`"),
-            "{key}"
-        );
+        assert!(empty.contains("`ensemble.vary[0].values`: an empty grid"), "{empty}");
+        let negative =
+            parse(&format!("{HEAD}seeds = {{ first = 1, count = 3 }}\n[[ensemble.vary]]\nparameter = \"errors.bow_mm\"\nvalues = [-1.0]\n")).unwrap_err();
+        assert!(negative.contains("`ensemble.vary[0].values`") && negative.contains("-1"), "{negative}");
+        let key = parse(&format!("{HEAD}seeds = {{ first = 1, count = 3 }}\nextra = 1\n")).unwrap_err();
+        assert!(key.contains("line 6") && key.contains("unknown field `extra`"), "{key}");
         let missing = parse("[ensemble]\nid = \"t\"\ntestbed = \"nope.toml\"\nexperiment = \"tase2018.toml\"\nseeds = { first = 1, count = 1 }\n").unwrap_err();
-        assert!(
-            missing.contains("line 3")
-                && missing.contains("testbed file")
-                && missing.contains("nope.toml not found"),
-            "{missing}"
-        );
+        assert!(missing.contains("line 3") && missing.contains("testbed file") && missing.contains("nope.toml not found"), "{missing}");
     }
 
     #[test]

@@ -24,35 +24,17 @@ fn table_error(context: &str) -> impl FnOnce(PolarsError) -> EnsembleError {
 }
 
 /// One row per member x variant, members in order, variants in experiment order.
-pub fn members_frame(
-    context: &EnsembleContext,
-    records: &[MemberRecord],
-) -> Result<DataFrame, EnsembleError> {
+pub fn members_frame(context: &EnsembleContext, records: &[MemberRecord]) -> Result<DataFrame, EnsembleError> {
     let n = records.len() * context.variants.len();
     let mut member = Vec::with_capacity(n);
     let mut seed = Vec::with_capacity(n);
     let mut parameters: Vec<Vec<f64>> = vec![Vec::with_capacity(n); context.grid.len()];
     let mut variant = Vec::with_capacity(n);
     let mut label = Vec::with_capacity(n);
-    let (mut mean, mut variance, mut max, mut r) = (
-        Vec::with_capacity(n),
-        Vec::with_capacity(n),
-        Vec::with_capacity(n),
-        Vec::with_capacity(n),
-    );
-    let (mut r_sig, mut ks_sig, mut var_sig, mut mean_sig) = (
-        Vec::with_capacity(n),
-        Vec::with_capacity(n),
-        Vec::with_capacity(n),
-        Vec::with_capacity(n),
-    );
-    let (mut successes, mut ps, mut ps_sig) = (
-        Vec::with_capacity(n),
-        Vec::with_capacity(n),
-        Vec::with_capacity(n),
-    );
-    let mut verdicts: Vec<Vec<&'static str>> =
-        vec![Vec::with_capacity(n); context.conclusions.len()];
+    let (mut mean, mut variance, mut max, mut r) = (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
+    let (mut r_sig, mut ks_sig, mut var_sig, mut mean_sig) = (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
+    let (mut successes, mut ps, mut ps_sig) = (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
+    let mut verdicts: Vec<Vec<&'static str>> = vec![Vec::with_capacity(n); context.conclusions.len()];
     for record in records {
         for (v, row) in context.variants.iter().zip(&record.variants) {
             member.push(record.member);
@@ -78,10 +60,7 @@ pub fn members_frame(
             }
         }
     }
-    let mut columns = vec![
-        Column::new("member".into(), member),
-        Column::new("seed".into(), seed),
-    ];
+    let mut columns = vec![Column::new("member".into(), member), Column::new("seed".into(), seed)];
     for (g, values) in context.grid.iter().zip(parameters) {
         columns.push(Column::new(g.parameter.as_str().into(), values));
     }
@@ -118,34 +97,18 @@ pub fn parquet_bytes(frame: &mut DataFrame) -> Result<Vec<u8>, EnsembleError> {
 
 /// Text cells a spreadsheet would evaluate (leading `=`, `+`, `-`, `@`) get a leading `'`.
 fn neutral(text: &str) -> String {
-    if text.starts_with(['=', '+', '-', '@']) {
-        format!("'{text}")
-    } else {
-        text.to_string()
-    }
+    if text.starts_with(['=', '+', '-', '@']) { format!("'{text}") } else { text.to_string() }
 }
 
 pub fn csv_bytes(frame: &DataFrame) -> Result<Vec<u8>, EnsembleError> {
     let mut safe = frame.clone();
     for name in ["variant", "label"] {
-        let column = safe
-            .column(name)
-            .map_err(table_error("write members.csv"))?;
-        let values: Vec<Option<String>> = column
-            .str()
-            .map_err(table_error("write members.csv"))?
-            .iter()
-            .map(|v| v.map(neutral))
-            .collect();
-        safe.with_column(Column::new(name.into(), values))
-            .map_err(table_error("write members.csv"))?;
+        let column = safe.column(name).map_err(table_error("write members.csv"))?;
+        let values: Vec<Option<String>> = column.str().map_err(table_error("write members.csv"))?.iter().map(|v| v.map(neutral)).collect();
+        safe.with_column(Column::new(name.into(), values)).map_err(table_error("write members.csv"))?;
     }
     let mut bytes = Vec::new();
-    CsvWriter::new(&mut bytes)
-        .include_header(true)
-        .with_null_value(PlSmallStr::EMPTY)
-        .finish(&mut safe)
-        .map_err(table_error("write members.csv"))?;
+    CsvWriter::new(&mut bytes).include_header(true).with_null_value(PlSmallStr::EMPTY).finish(&mut safe).map_err(table_error("write members.csv"))?;
     Ok(bytes)
 }
 
@@ -155,10 +118,7 @@ fn paper_frame(context: &EnsembleContext) -> Result<DataFrame, EnsembleError> {
     let labels: Vec<&str> = context.variants.iter().map(|v| v.label.as_str()).collect();
     let mut columns = vec![Column::new("label".into(), labels.clone())];
     for (table, field) in STAR_COLUMNS {
-        let values: Vec<Option<bool>> = labels
-            .iter()
-            .map(|l| context.paper_star(table, field, l))
-            .collect();
+        let values: Vec<Option<bool>> = labels.iter().map(|l| context.paper_star(table, field, l)).collect();
         columns.push(Column::new(format!("paper_{field}").into(), values));
     }
     DataFrame::new(labels.len(), columns).map_err(table_error("build the paper's stars"))
@@ -171,36 +131,19 @@ fn count(expr: Expr) -> Expr {
 /// Per (grid point, variant): `members`, `<star>_count` (members with the star; an
 /// untested row counts as no star), `<star>_agree` (members whose star equals the paper's),
 /// and `mean_q05 .. max_q95`. Rows in member order, variants in experiment order.
-pub fn by_variant(
-    context: &EnsembleContext,
-    frame: &DataFrame,
-    per_grid_point: bool,
-) -> Result<DataFrame, EnsembleError> {
-    let mut keys: Vec<Expr> = if per_grid_point {
-        context
-            .grid
-            .iter()
-            .map(|g| col(g.parameter.as_str()))
-            .collect()
-    } else {
-        Vec::new()
-    };
+pub fn by_variant(context: &EnsembleContext, frame: &DataFrame, per_grid_point: bool) -> Result<DataFrame, EnsembleError> {
+    let mut keys: Vec<Expr> = if per_grid_point { context.grid.iter().map(|g| col(g.parameter.as_str())).collect() } else { Vec::new() };
     keys.push(col("variant"));
     let mut aggregates = vec![len().cast(DataType::Int64).alias("members")];
     for (_, field) in STAR_COLUMNS {
         let star = col(field).fill_null(lit(false));
         aggregates.push(count(star.clone()).alias(format!("{field}_count")));
-        aggregates
-            .push(count(star.eq(col(format!("paper_{field}")))).alias(format!("{field}_agree")));
+        aggregates.push(count(star.eq(col(format!("paper_{field}")))).alias(format!("{field}_agree")));
     }
     for column in ["mean_mm", "max_mm"] {
         let stem = column.trim_end_matches("_mm");
         for (q, name) in [(0.05, "q05"), (0.5, "q50"), (0.95, "q95")] {
-            aggregates.push(
-                col(column)
-                    .quantile(lit(q), QuantileMethod::Linear)
-                    .alias(format!("{stem}_{name}")),
-            );
+            aggregates.push(col(column).quantile(lit(q), QuantileMethod::Linear).alias(format!("{stem}_{name}")));
         }
     }
     frame
@@ -211,10 +154,7 @@ pub fn by_variant(
             paper_frame(context)?.lazy(),
             [col("label")],
             [col("label")],
-            JoinArgs {
-                maintain_order: MaintainOrderJoin::Left,
-                ..JoinArgs::new(JoinType::Left)
-            },
+            JoinArgs { maintain_order: MaintainOrderJoin::Left, ..JoinArgs::new(JoinType::Left) },
         )
         .group_by_stable(keys)
         .agg(aggregates)
@@ -224,36 +164,16 @@ pub fn by_variant(
 
 /// Per grid point (or overall): `members` and `verdict_<k>_supported`,
 /// `verdict_<k>_not_assessable` counts.
-pub fn verdicts(
-    context: &EnsembleContext,
-    frame: &DataFrame,
-    per_grid_point: bool,
-) -> Result<DataFrame, EnsembleError> {
+pub fn verdicts(context: &EnsembleContext, frame: &DataFrame, per_grid_point: bool) -> Result<DataFrame, EnsembleError> {
     let Some(first) = context.variants.first() else {
-        return Err(EnsembleError::Table {
-            context: "aggregate the verdicts".into(),
-            message: "the experiment has no variant".into(),
-        });
+        return Err(EnsembleError::Table { context: "aggregate the verdicts".into(), message: "the experiment has no variant".into() });
     };
-    let keys: Vec<Expr> = if per_grid_point {
-        context
-            .grid
-            .iter()
-            .map(|g| col(g.parameter.as_str()))
-            .collect()
-    } else {
-        vec![lit(0).alias("all")]
-    };
+    let keys: Vec<Expr> = if per_grid_point { context.grid.iter().map(|g| col(g.parameter.as_str())).collect() } else { vec![lit(0).alias("all")] };
     let mut aggregates = vec![len().cast(DataType::Int64).alias("members")];
     for k in 1..=context.conclusions.len() {
         let verdict = format!("verdict_{k}");
-        aggregates.push(
-            count(col(verdict.as_str()).eq(lit("supported"))).alias(format!("{verdict}_supported")),
-        );
-        aggregates.push(
-            count(col(verdict.as_str()).eq(lit("not-assessable")))
-                .alias(format!("{verdict}_not_assessable")),
-        );
+        aggregates.push(count(col(verdict.as_str()).eq(lit("supported"))).alias(format!("{verdict}_supported")));
+        aggregates.push(count(col(verdict.as_str()).eq(lit("not-assessable"))).alias(format!("{verdict}_not_assessable")));
     }
     frame
         .clone()
@@ -268,40 +188,17 @@ pub fn verdicts(
 
 /// Column `name` of `frame` as i64 values (null as 0).
 pub fn ints(frame: &DataFrame, name: &str) -> Result<Vec<i64>, EnsembleError> {
-    let column = frame
-        .column(name)
-        .map_err(table_error(name))?
-        .cast(&DataType::Int64)
-        .map_err(table_error(name))?;
-    Ok(column
-        .i64()
-        .map_err(table_error(name))?
-        .iter()
-        .map(|v| v.unwrap_or(0))
-        .collect())
+    let column = frame.column(name).map_err(table_error(name))?.cast(&DataType::Int64).map_err(table_error(name))?;
+    Ok(column.i64().map_err(table_error(name))?.iter().map(|v| v.unwrap_or(0)).collect())
 }
 
 /// Column `name` of `frame` as f64 values (null as NaN, shown as n/a).
 pub fn floats(frame: &DataFrame, name: &str) -> Result<Vec<f64>, EnsembleError> {
-    let column = frame
-        .column(name)
-        .map_err(table_error(name))?
-        .cast(&DataType::Float64)
-        .map_err(table_error(name))?;
-    Ok(column
-        .f64()
-        .map_err(table_error(name))?
-        .iter()
-        .map(|v| v.unwrap_or(f64::NAN))
-        .collect())
+    let column = frame.column(name).map_err(table_error(name))?.cast(&DataType::Float64).map_err(table_error(name))?;
+    Ok(column.f64().map_err(table_error(name))?.iter().map(|v| v.unwrap_or(f64::NAN)).collect())
 }
 
 pub fn strings(frame: &DataFrame, name: &str) -> Result<Vec<String>, EnsembleError> {
     let column = frame.column(name).map_err(table_error(name))?;
-    Ok(column
-        .str()
-        .map_err(table_error(name))?
-        .iter()
-        .map(|v| v.unwrap_or_default().to_string())
-        .collect())
+    Ok(column.str().map_err(table_error(name))?.iter().map(|v| v.unwrap_or_default().to_string()).collect())
 }

@@ -52,11 +52,7 @@ fn rate_cells(rate: &Rate) -> String {
 }
 
 fn mm(x: f64) -> String {
-    if x.is_finite() {
-        format!("{x:.3}")
-    } else {
-        "n/a".into()
-    }
+    if x.is_finite() { format!("{x:.3}") } else { "n/a".into() }
 }
 
 fn star_name(s: &StarSummary) -> &'static str {
@@ -141,9 +137,7 @@ fn histogram(values: &[f64], paper: Option<f64>) -> String {
     let top = counts.iter().copied().max().unwrap_or(1).max(1) as f64;
     let (left, bottom, plot_w, plot_h) = (8.0, H - 22.0, W - 16.0, H - 34.0);
     let x = |v: f64| left + (v - lo) / (hi - lo) * plot_w;
-    let mut svg = format!(
-        "<svg class=\"hist\" viewBox=\"0 0 {W} {H}\" xmlns=\"http://www.w3.org/2000/svg\" role=\"img\">"
-    );
+    let mut svg = format!("<svg class=\"hist\" viewBox=\"0 0 {W} {H}\" xmlns=\"http://www.w3.org/2000/svg\" role=\"img\">");
     for (i, &c) in counts.iter().enumerate() {
         let h = c as f64 / top * plot_h;
         let _ = write!(
@@ -155,36 +149,12 @@ fn histogram(values: &[f64], paper: Option<f64>) -> String {
             h
         );
     }
-    let _ = write!(
-        svg,
-        "<line class=\"axis\" x1=\"{left}\" y1=\"{bottom}\" x2=\"{:.2}\" y2=\"{bottom}\"/>",
-        left + plot_w
-    );
-    let _ = write!(
-        svg,
-        "<text x=\"{left}\" y=\"{:.0}\">{} mm</text>",
-        H - 6.0,
-        mm(lo)
-    );
-    let _ = write!(
-        svg,
-        "<text x=\"{:.0}\" y=\"{:.0}\" text-anchor=\"end\">{} mm</text>",
-        left + plot_w,
-        H - 6.0,
-        mm(hi)
-    );
+    let _ = write!(svg, "<line class=\"axis\" x1=\"{left}\" y1=\"{bottom}\" x2=\"{:.2}\" y2=\"{bottom}\"/>", left + plot_w);
+    let _ = write!(svg, "<text x=\"{left}\" y=\"{:.0}\">{} mm</text>", H - 6.0, mm(lo));
+    let _ = write!(svg, "<text x=\"{:.0}\" y=\"{:.0}\" text-anchor=\"end\">{} mm</text>", left + plot_w, H - 6.0, mm(hi));
     if let Some(p) = paper {
-        let _ = write!(
-            svg,
-            "<line class=\"paper-mark\" x1=\"{0:.2}\" y1=\"10\" x2=\"{0:.2}\" y2=\"{bottom}\"/>",
-            x(p)
-        );
-        let _ = write!(
-            svg,
-            "<text x=\"{:.2}\" y=\"9\" text-anchor=\"middle\">paper {}</text>",
-            x(p),
-            mm(p)
-        );
+        let _ = write!(svg, "<line class=\"paper-mark\" x1=\"{0:.2}\" y1=\"10\" x2=\"{0:.2}\" y2=\"{bottom}\"/>", x(p));
+        let _ = write!(svg, "<text x=\"{:.2}\" y=\"9\" text-anchor=\"middle\">paper {}</text>", x(p), mm(p));
     }
     svg.push_str("</svg>");
     svg
@@ -194,15 +164,8 @@ fn histogram(values: &[f64], paper: Option<f64>) -> String {
 fn rate_plot(summary: &Summary) -> String {
     const W: f64 = 640.0;
     const H: f64 = 220.0;
-    let xs: Vec<f64> = summary
-        .grid_points
-        .iter()
-        .filter_map(|g| g.parameters.first().map(|p| p.value))
-        .collect();
-    let (lo, hi) = (
-        xs.iter().copied().fold(f64::INFINITY, f64::min),
-        xs.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-    );
+    let xs: Vec<f64> = summary.grid_points.iter().filter_map(|g| g.parameters.first().map(|p| p.value)).collect();
+    let (lo, hi) = (xs.iter().copied().fold(f64::INFINITY, f64::min), xs.iter().copied().fold(f64::NEG_INFINITY, f64::max));
     if !(lo.is_finite() && hi.is_finite()) {
         return String::new();
     }
@@ -210,9 +173,7 @@ fn rate_plot(summary: &Summary) -> String {
     let (left, right, top, bottom) = (40.0, W - 150.0, 10.0, H - 30.0);
     let x = |v: f64| left + (v - lo) / span * (right - left);
     let y = |r: f64| bottom - r * (bottom - top);
-    let mut svg = format!(
-        "<svg class=\"rate\" viewBox=\"0 0 {W} {H}\" xmlns=\"http://www.w3.org/2000/svg\" role=\"img\">"
-    );
+    let mut svg = format!("<svg class=\"rate\" viewBox=\"0 0 {W} {H}\" xmlns=\"http://www.w3.org/2000/svg\" role=\"img\">");
     let _ = write!(
         svg,
         "<line class=\"axis\" x1=\"{left}\" y1=\"{bottom}\" x2=\"{right}\" y2=\"{bottom}\"/><line class=\"axis\" x1=\"{left}\" y1=\"{top}\" x2=\"{left}\" y2=\"{bottom}\"/>"
@@ -225,29 +186,16 @@ fn rate_plot(summary: &Summary) -> String {
         left - 4.0
     );
     for v in &xs {
-        let _ = write!(
-            svg,
-            "<text x=\"{:.1}\" y=\"{:.0}\" text-anchor=\"middle\">{v}</text>",
-            x(*v),
-            H - 12.0
-        );
+        let _ = write!(svg, "<text x=\"{:.1}\" y=\"{:.0}\" text-anchor=\"middle\">{v}</text>", x(*v), H - 12.0);
     }
     let dashes = ["", "6 3", "2 3", "8 3 2 3"];
-    let count = summary
-        .grid_points
-        .first()
-        .map_or(0, |g| g.point.verdicts.len());
+    let count = summary.grid_points.first().map_or(0, |g| g.point.verdicts.len());
     for k in 0..count {
         let points: Vec<String> = summary
             .grid_points
             .iter()
             .zip(&xs)
-            .filter_map(|(g, &v)| {
-                g.point
-                    .verdicts
-                    .get(k)
-                    .map(|c| format!("{:.1},{:.1}", x(v), y(c.supported.fraction)))
-            })
+            .filter_map(|(g, &v)| g.point.verdicts.get(k).map(|c| format!("{:.1},{:.1}", x(v), y(c.supported.fraction))))
             .collect();
         let _ = write!(
             svg,
@@ -285,17 +233,7 @@ pub fn render(context: &EnsembleContext, summary: &Summary, records: &[MemberRec
         context
             .grid
             .iter()
-            .map(|g| {
-                format!(
-                    "{} ∈ {{{}}}",
-                    escape(&g.parameter),
-                    g.values
-                        .iter()
-                        .map(|v| v.to_string())
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                )
-            })
+            .map(|g| format!("{} ∈ {{{}}}", escape(&g.parameter), g.values.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(", ")))
             .collect::<Vec<_>>()
             .join("; ")
     };
@@ -325,19 +263,12 @@ pub fn render(context: &EnsembleContext, summary: &Summary, records: &[MemberRec
          the plate and the seating noise) run through the experiment’s whole study, with peg-in-hole outcomes from the capture model. \
          A conclusion is judged on each member by the same rule as in the run report.</p>\n",
     );
-    conclusions_table(
-        &mut out,
-        &summary.all,
-        "The Section VI conclusions over every member",
-    );
+    conclusions_table(&mut out, &summary.all, "The Section VI conclusions over every member");
     out.push_str("</section>\n<section id=\"stars\">\n<h2>The paper’s stars</h2>\n");
     stars_table(&mut out, &summary.all);
     out.push_str("</section>\n<section id=\"errors\">\n<h2>Mean error per variant over the members</h2>\n<p>Histograms of each variant’s mean error (Table II) over all members; the red line is the paper’s value.</p>\n<div class=\"cards\">\n");
     for (i, v) in summary.all.variants.iter().enumerate() {
-        let values: Vec<f64> = records
-            .iter()
-            .filter_map(|r| r.variants.get(i).map(|x| x.mean_mm))
-            .collect();
+        let values: Vec<f64> = records.iter().filter_map(|r| r.variants.get(i).map(|x| x.mean_mm)).collect();
         let _ = writeln!(
             out,
             "<div class=\"card\"><h3>{} <small>mean error</small></h3>{}<p>5 / 50 / 95 %: {} / {} / {} mm{}</p><p>max error 5 / 50 / 95 %: {} / {} / {} mm{}</p></div>",
@@ -346,13 +277,11 @@ pub fn render(context: &EnsembleContext, summary: &Summary, records: &[MemberRec
             mm(v.mean_mm.q05),
             mm(v.mean_mm.q50),
             mm(v.mean_mm.q95),
-            v.paper_mean_mm
-                .map_or(String::new(), |p| format!(" (paper {})", mm(p))),
+            v.paper_mean_mm.map_or(String::new(), |p| format!(" (paper {})", mm(p))),
             mm(v.max_mm.q05),
             mm(v.max_mm.q50),
             mm(v.max_mm.q95),
-            v.paper_max_mm
-                .map_or(String::new(), |p| format!(" (paper {})", mm(p))),
+            v.paper_max_mm.map_or(String::new(), |p| format!(" (paper {})", mm(p))),
         );
     }
     out.push_str("</div>\n</section>\n");
@@ -367,17 +296,8 @@ pub fn render(context: &EnsembleContext, summary: &Summary, records: &[MemberRec
             );
         }
         for g in &summary.grid_points {
-            let caption = g
-                .parameters
-                .iter()
-                .map(|p| format!("{} = {}", p.parameter, p.value))
-                .collect::<Vec<_>>()
-                .join(", ");
-            conclusions_table(
-                &mut out,
-                &g.point,
-                &format!("{caption} ({} members)", g.point.members),
-            );
+            let caption = g.parameters.iter().map(|p| format!("{} = {}", p.parameter, p.value)).collect::<Vec<_>>().join(", ");
+            conclusions_table(&mut out, &g.point, &format!("{caption} ({} members)", g.point.members));
         }
         out.push_str("</section>\n");
     }
@@ -396,10 +316,7 @@ mod tests {
 
     #[test]
     fn text_is_escaped() {
-        assert_eq!(
-            escape("<script>alert('x')</script> & \""),
-            "&lt;script&gt;alert(&#39;x&#39;)&lt;/script&gt; &amp; &quot;"
-        );
+        assert_eq!(escape("<script>alert('x')</script> & \""), "&lt;script&gt;alert(&#39;x&#39;)&lt;/script&gt; &amp; &quot;");
     }
 
     #[test]

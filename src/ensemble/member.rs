@@ -97,32 +97,18 @@ pub struct MemberStudy {
 type Field = fn(&mut Testbed) -> Option<&mut f64>;
 
 const PARAMETERS: [(&str, Field); 12] = [
-    ("errors.joint_offset_rad", |t| {
-        Some(&mut t.errors.joint_offset_rad)
-    }),
-    ("errors.link_length_mm", |t| {
-        Some(&mut t.errors.link_length_mm)
-    }),
+    ("errors.joint_offset_rad", |t| Some(&mut t.errors.joint_offset_rad)),
+    ("errors.link_length_mm", |t| Some(&mut t.errors.link_length_mm)),
     ("errors.twist_rad", |t| Some(&mut t.errors.twist_rad)),
-    ("errors.tool_offset_mm", |t| {
-        Some(&mut t.errors.tool_offset_mm)
-    }),
+    ("errors.tool_offset_mm", |t| Some(&mut t.errors.tool_offset_mm)),
     ("errors.flatness_mm", |t| Some(&mut t.errors.flatness_mm)),
     ("errors.bow_mm", |t| Some(&mut t.errors.bow_mm)),
-    ("errors.collimator_mm", |t| {
-        Some(&mut t.errors.collimator_mm)
-    }),
+    ("errors.collimator_mm", |t| Some(&mut t.errors.collimator_mm)),
     ("errors.seating_mm", |t| Some(&mut t.errors.seating_mm)),
     ("errors.encoder_rad", |t| Some(&mut t.errors.encoder_rad)),
-    ("peg.tolerance_actuation_mm", |t| {
-        t.peg.as_mut().map(|p| &mut p.tolerance_actuation_mm)
-    }),
-    ("peg.tolerance_orthogonal_mm", |t| {
-        t.peg.as_mut().map(|p| &mut p.tolerance_orthogonal_mm)
-    }),
-    ("peg.trial_noise_mm", |t| {
-        t.peg.as_mut().map(|p| &mut p.trial_noise_mm)
-    }),
+    ("peg.tolerance_actuation_mm", |t| t.peg.as_mut().map(|p| &mut p.tolerance_actuation_mm)),
+    ("peg.tolerance_orthogonal_mm", |t| t.peg.as_mut().map(|p| &mut p.tolerance_orthogonal_mm)),
+    ("peg.trial_noise_mm", |t| t.peg.as_mut().map(|p| &mut p.trial_noise_mm)),
 ];
 
 /// The testbed parameters a member may vary, by their dotted names in the testbed file.
@@ -134,17 +120,11 @@ pub fn parameter_names() -> Vec<&'static str> {
 /// size (a standard deviation or a tolerance): finite and >= 0, tolerances > 0.
 pub fn set_parameter(testbed: &mut Testbed, name: &str, value: f64) -> Result<(), String> {
     let Some((_, at)) = PARAMETERS.iter().find(|(n, _)| *n == name) else {
-        return Err(format!(
-            "unknown testbed parameter `{name}`, expected one of {}",
-            parameter_names().join(", ")
-        ));
+        return Err(format!("unknown testbed parameter `{name}`, expected one of {}", parameter_names().join(", ")));
     };
     let tolerance = name.starts_with("peg.tolerance");
     if !(value.is_finite() && (value > 0.0 || (!tolerance && value == 0.0))) {
-        return Err(format!(
-            "{name} = {value}: expected a finite number {}",
-            if tolerance { "> 0" } else { ">= 0" }
-        ));
+        return Err(format!("{name} = {value}: expected a finite number {}", if tolerance { "> 0" } else { ">= 0" }));
     }
     let testbed_path = testbed.path.display().to_string();
     match at(testbed) {
@@ -152,9 +132,7 @@ pub fn set_parameter(testbed: &mut Testbed, name: &str, value: f64) -> Result<()
             *slot = value;
             Ok(())
         }
-        None => Err(format!(
-            "{name}: the testbed {testbed_path} has no [peg] table"
-        )),
+        None => Err(format!("{name}: the testbed {testbed_path} has no [peg] table")),
     }
 }
 
@@ -179,11 +157,7 @@ pub struct MemberDataset {
 
 /// `testbed` with `seed` and `parameters`, simulated as `regpipe simulate` does, its peg
 /// outcomes the capture model's own (never forced to the paper's counts).
-pub fn simulate_member(
-    testbed: &Testbed,
-    seed: u64,
-    parameters: &[(String, f64)],
-) -> Result<MemberDataset, Error> {
+pub fn simulate_member(testbed: &Testbed, seed: u64, parameters: &[(String, f64)]) -> Result<MemberDataset, Error> {
     let mut member = testbed.clone();
     member.seed = seed;
     for (name, value) in parameters {
@@ -193,14 +167,7 @@ pub fn simulate_member(
         peg.match_successes = None;
     }
     let simulated = simulate_seatings(&member)?;
-    let sites: Vec<Site> = simulated
-        .sites
-        .iter()
-        .map(|s| Site {
-            id: s.id.clone(),
-            position: written_vector(&s.position, 6),
-        })
-        .collect();
+    let sites: Vec<Site> = simulated.sites.iter().map(|s| Site { id: s.id.clone(), position: written_vector(&s.position, 6) }).collect();
     let seatings: Vec<Seating> = simulated
         .seatings
         .iter()
@@ -212,32 +179,15 @@ pub fn simulate_member(
             orientation: s.orientation.as_ref().map(|o| written_vector(o, 9)),
         })
         .collect();
-    let dir = PathBuf::from(format!(
-        "{} (simulated, seed {seed})",
-        testbed.path.display()
-    ));
-    let mut dataset = Dataset {
-        dir: dir.clone(),
-        sites,
-        seatings,
-        peg_trials: None,
-        peg_trials_file: None,
-        provenance: None,
-        files: Vec::new(),
-        warnings: Vec::new(),
-    };
+    let dir = PathBuf::from(format!("{} (simulated, seed {seed})", testbed.path.display()));
+    let mut dataset =
+        Dataset { dir: dir.clone(), sites, seatings, peg_trials: None, peg_trials_file: None, provenance: None, files: Vec::new(), warnings: Vec::new() };
     let mut fitted = Vec::new();
     if let Some(peg) = &member.peg {
-        let options = PlanOptions {
-            seatings_only: true,
-            dataset: Some(dataset.clone()),
-            ..PlanOptions::default()
-        };
+        let options = PlanOptions { seatings_only: true, dataset: Some(dataset.clone()), ..PlanOptions::default() };
         let plan = load_plan_with(&peg.experiment, &options)?;
         let dag = graph::build(&plan)?;
-        let results = compute_nodes(&dag, &[], |input| {
-            matches!(input, NodeInput::Register(_) | NodeInput::Evaluate(_))
-        })?;
+        let results = compute_nodes(&dag, &[], |input| matches!(input, NodeInput::Register(_) | NodeInput::Evaluate(_)))?;
         let mut errors = Vec::new();
         for (i, result) in results.into_iter().enumerate() {
             let Some(artifact) = result else { continue };
@@ -248,13 +198,7 @@ pub fn simulate_member(
         }
         let trials: Vec<PegTrial> = peg_trials(&member, &errors)?;
         // Line numbers as in the peg_trials.csv `regpipe simulate` writes (header on line 1).
-        dataset.peg_trials = Some(
-            trials
-                .into_iter()
-                .enumerate()
-                .map(|(i, t)| (t, i + 2))
-                .collect(),
-        );
+        dataset.peg_trials = Some(trials.into_iter().enumerate().map(|(i, t)| (t, i + 2)).collect());
         dataset.peg_trials_file = Some(dir.join("peg_trials.csv"));
     }
     Ok(MemberDataset { dataset, fitted })
@@ -268,14 +212,8 @@ fn site_errors(sites: &[Site], rows: &[crate::registration::ScoredSeating]) -> V
         let Some(first) = at_site.first() else {
             continue;
         };
-        let sum = at_site.iter().fold(nalgebra::Vector3::zeros(), |acc, r| {
-            acc + nalgebra::Vector3::from(r.mapped_mm) - nalgebra::Vector3::from(r.truth_mm)
-        });
-        errors.push(SiteError {
-            variant: first.variant.clone(),
-            site: site.id.clone(),
-            error_n: sum / at_site.len() as f64,
-        });
+        let sum = at_site.iter().fold(nalgebra::Vector3::zeros(), |acc, r| acc + nalgebra::Vector3::from(r.mapped_mm) - nalgebra::Vector3::from(r.truth_mm));
+        errors.push(SiteError { variant: first.variant.clone(), site: site.id.clone(), error_n: sum / at_site.len() as f64 });
     }
     errors
 }
@@ -285,11 +223,7 @@ fn site_errors(sites: &[Site], rows: &[crate::registration::ScoredSeating]) -> V
 /// Computes the nodes `wanted` selects, level by level, taking a node's result from
 /// `known` when its id and key (its input, its upstream keys and the version: the
 /// pipeline cache's key) are the same.
-fn compute_nodes(
-    dag: &Dag<NodeInput>,
-    known: &[(String, String, Artifact)],
-    wanted: impl Fn(&NodeInput) -> bool,
-) -> Result<Vec<Option<Artifact>>, Error> {
+fn compute_nodes(dag: &Dag<NodeInput>, known: &[(String, String, Artifact)], wanted: impl Fn(&NodeInput) -> bool) -> Result<Vec<Option<Artifact>>, Error> {
     let mut results: Vec<Option<Artifact>> = vec![None; dag.nodes.len()];
     for level in &dag.levels {
         for &i in level {
@@ -297,16 +231,11 @@ fn compute_nodes(
             if !wanted(&node.input) {
                 continue;
             }
-            let reused = known
-                .iter()
-                .find(|(id, key, _)| *id == node.id && *key == dag.keys[i]);
+            let reused = known.iter().find(|(id, key, _)| *id == node.id && *key == dag.keys[i]);
             results[i] = Some(match reused {
                 Some((_, _, artifact)) => artifact.clone(),
                 None => {
-                    let inputs: Vec<&Artifact> = dag.deps[i]
-                        .iter()
-                        .filter_map(|&j| results[j].as_ref())
-                        .collect();
+                    let inputs: Vec<&Artifact> = dag.deps[i].iter().filter_map(|&j| results[j].as_ref()).collect();
                     compute::compute(node, &inputs)?
                 }
             });
@@ -320,30 +249,13 @@ fn compute_nodes(
 /// the verdicts come from the report model those results make.
 pub fn study(ensemble: &Ensemble, spec: &MemberSpec) -> Result<MemberStudy, Error> {
     let simulated = simulate_member(&ensemble.testbed, spec.seed, &spec.parameters)?;
-    let options = PlanOptions {
-        dataset: Some(simulated.dataset),
-        ..PlanOptions::default()
-    };
+    let options = PlanOptions { dataset: Some(simulated.dataset), ..PlanOptions::default() };
     let plan = load_plan_with(&ensemble.experiment, &options)?;
     let dag = graph::build(&plan)?;
-    let results = compute_nodes(&dag, &simulated.fitted, |input| {
-        !matches!(input, NodeInput::Report(_) | NodeInput::PaperCheck(_))
-    })?;
-    let by_id = |id: &str| {
-        dag.nodes
-            .iter()
-            .position(|n| n.id == id)
-            .and_then(|i| results[i].as_ref())
-    };
-    let missing = |id: &str| {
-        Error::Pipeline(crate::pipeline::PipelineError::MissingInput {
-            node: "ensemble member".into(),
-            dependency: id.to_string(),
-        })
-    };
-    let (Some(Artifact::Table1(table1)), Some(Artifact::Table2(table2))) =
-        (by_id("table1"), by_id("table2"))
-    else {
+    let results = compute_nodes(&dag, &simulated.fitted, |input| !matches!(input, NodeInput::Report(_) | NodeInput::PaperCheck(_)))?;
+    let by_id = |id: &str| dag.nodes.iter().position(|n| n.id == id).and_then(|i| results[i].as_ref());
+    let missing = |id: &str| Error::Pipeline(crate::pipeline::PipelineError::MissingInput { node: "ensemble member".into(), dependency: id.to_string() });
+    let (Some(Artifact::Table1(table1)), Some(Artifact::Table2(table2))) = (by_id("table1"), by_id("table2")) else {
         return Err(missing("table1, table2"));
     };
     let table3 = match by_id("table3") {
@@ -354,44 +266,25 @@ pub fn study(ensemble: &Ensemble, spec: &MemberSpec) -> Result<MemberStudy, Erro
         Some(Artifact::Section5(s)) => Some(s.clone()),
         _ => None,
     };
-    let Some(report) = dag
-        .nodes
-        .iter()
-        .position(|n| matches!(n.input, NodeInput::Report(_)))
-    else {
+    let Some(report) = dag.nodes.iter().position(|n| matches!(n.input, NodeInput::Report(_))) else {
         return Err(missing("report"));
     };
     let NodeInput::Report(report_input) = &dag.nodes[report].input else {
         return Err(missing("report"));
     };
-    let inputs: Vec<&Artifact> = dag.deps[report]
-        .iter()
-        .filter_map(|&j| results[j].as_ref())
-        .collect();
+    let inputs: Vec<&Artifact> = dag.deps[report].iter().filter_map(|&j| results[j].as_ref()).collect();
     let model = crate::study::report::model(report_input, &inputs)?;
     let conclusions = judge(&model);
     let mut max_mm = Vec::with_capacity(plan.variants.len());
     for v in &plan.variants {
-        let max = model
-            .errors
-            .iter()
-            .filter(|e| e.variant == v.id)
-            .map(|e| e.e_mm)
-            .fold(f64::NEG_INFINITY, f64::max);
+        let max = model.errors.iter().filter(|e| e.variant == v.id).map(|e| e.e_mm).fold(f64::NEG_INFINITY, f64::max);
         if !max.is_finite() || !table2.rows.iter().any(|r| r.variant == v.id) {
             return Err(missing(&graph::evaluate_id(&v.id)));
         }
         max_mm.push(max);
     }
     Ok(MemberStudy {
-        variants: plan
-            .variants
-            .iter()
-            .map(|v| VariantLabel {
-                id: v.id.clone(),
-                label: v.label.clone(),
-            })
-            .collect(),
+        variants: plan.variants.iter().map(|v| VariantLabel { id: v.id.clone(), label: v.label.clone() }).collect(),
         table2_order: plan.table2_order.clone(),
         confidence: plan.confidence,
         table1: table1.clone(),
@@ -412,10 +305,7 @@ impl MemberStudy {
             .map(|(v, &max_mm)| {
                 let t1 = self.table1.rows.iter().find(|r| r.variant == v.id);
                 let t2 = self.table2.rows.iter().find(|r| r.variant == v.id);
-                let t3 = self
-                    .table3
-                    .as_ref()
-                    .and_then(|t| t.rows.iter().find(|r| r.variant == v.id));
+                let t3 = self.table3.as_ref().and_then(|t| t.rows.iter().find(|r| r.variant == v.id));
                 VariantRecord {
                     mean_mm: t2.map_or(0.0, |r| r.mean_mm),
                     variance_mm2: t2.and_then(|r| r.variance_mm2),
@@ -436,11 +326,7 @@ impl MemberStudy {
             seed: spec.seed,
             parameters: spec.parameters.iter().map(|(_, v)| *v).collect(),
             variants,
-            verdicts: self
-                .conclusions
-                .iter()
-                .map(|c| Judged::of(c.verdict))
-                .collect(),
+            verdicts: self.conclusions.iter().map(|c| Judged::of(c.verdict)).collect(),
         }
     }
 }
@@ -458,32 +344,15 @@ mod tests {
 
     #[test]
     fn parameters_are_checked_by_name_and_range() {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("experiments/tase2018-testbed.toml");
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments/tase2018-testbed.toml");
         let mut t = Testbed::load(&path).unwrap();
         set_parameter(&mut t, "errors.bow_mm", 0.4).unwrap();
         assert_eq!(t.errors.bow_mm, 0.4);
         set_parameter(&mut t, "peg.trial_noise_mm", 0.0).unwrap();
-        assert!(
-            set_parameter(&mut t, "peg.tolerance_actuation_mm", 0.0)
-                .unwrap_err()
-                .contains("> 0")
-        );
-        assert!(
-            set_parameter(&mut t, "errors.bow_mm", f64::NAN)
-                .unwrap_err()
-                .contains(">= 0")
-        );
-        assert!(
-            set_parameter(&mut t, "base.nope", 1.0)
-                .unwrap_err()
-                .contains("unknown testbed parameter")
-        );
+        assert!(set_parameter(&mut t, "peg.tolerance_actuation_mm", 0.0).unwrap_err().contains("> 0"));
+        assert!(set_parameter(&mut t, "errors.bow_mm", f64::NAN).unwrap_err().contains(">= 0"));
+        assert!(set_parameter(&mut t, "base.nope", 1.0).unwrap_err().contains("unknown testbed parameter"));
         t.peg = None;
-        assert!(
-            set_parameter(&mut t, "peg.trial_noise_mm", 0.1)
-                .unwrap_err()
-                .contains("no [peg] table")
-        );
+        assert!(set_parameter(&mut t, "peg.trial_noise_mm", 0.1).unwrap_err().contains("no [peg] table"));
     }
 }

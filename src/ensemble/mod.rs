@@ -62,22 +62,14 @@ pub fn study_member(ensemble: &Ensemble, spec: &MemberSpec) -> Result<MemberStud
     member::study(ensemble, spec).map_err(|source| EnsembleError::Member {
         member: spec.index,
         seed: spec.seed,
-        parameters: spec
-            .parameters
-            .iter()
-            .map(|(n, v)| format!(", {n} = {v}"))
-            .collect(),
+        parameters: spec.parameters.iter().map(|(n, v)| format!(", {n} = {v}")).collect(),
         source: Box::new(source),
     })
 }
 
 /// The context of `ensemble`: member 0's study says the variants and conclusions.
 pub fn context(ensemble: &Ensemble) -> Result<EnsembleContext, Error> {
-    let published = ensemble
-        .published
-        .as_deref()
-        .map(crate::tables::read_published)
-        .transpose()?;
+    let published = ensemble.published.as_deref().map(crate::tables::read_published).transpose()?;
     let probe = study_member(ensemble, &ensemble.member(0))?;
     Ok(EnsembleContext::new(ensemble, &probe, published))
 }
@@ -87,9 +79,7 @@ fn progress(total: u64, quiet: bool) -> Option<ProgressBar> {
         return None;
     }
     let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stdout());
-    if let Ok(style) = ProgressStyle::with_template(
-        "{prefix:>10} [{bar:30}] {pos}/{len} members, {per_sec}, ETA {eta}",
-    ) {
+    if let Ok(style) = ProgressStyle::with_template("{prefix:>10} [{bar:30}] {pos}/{len} members, {per_sec}, ETA {eta}") {
         bar.set_style(style.progress_chars("=> "));
     }
     bar.set_prefix("ensemble");
@@ -105,10 +95,8 @@ pub fn compute_members(
     quiet: bool,
     mut sink: impl FnMut(MemberRecord) -> Result<(), EnsembleError>,
 ) -> Result<(), Error> {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs.unwrap_or(0))
-        .build()
-        .map_err(|e| Error::Unavailable(format!("cannot start worker threads: {e}")))?;
+    let pool =
+        rayon::ThreadPoolBuilder::new().num_threads(jobs.unwrap_or(0)).build().map_err(|e| Error::Unavailable(format!("cannot start worker threads: {e}")))?;
     let bar = progress(members.len() as u64, quiet);
     let batch = 8 * pool.current_num_threads().max(1);
     // The parallel part computes one batch; the records are handed on in order outside it.
@@ -140,10 +128,7 @@ pub fn compute_members(
 }
 
 /// Every output of the ensemble from its context and all records (member order).
-pub fn outputs(
-    context: &EnsembleContext,
-    records: &[MemberRecord],
-) -> Result<Outputs, EnsembleError> {
+pub fn outputs(context: &EnsembleContext, records: &[MemberRecord]) -> Result<Outputs, EnsembleError> {
     let mut members = frame::members_frame(context, records)?;
     let summary = summary::summarize(context, &members)?;
     let mut summary_json = serde_json::to_string_pretty(&summary).unwrap_or_default();
@@ -158,11 +143,7 @@ pub fn outputs(
 }
 
 /// Writes the outputs into `out` (staged, then moved into place).
-pub fn finish(
-    context: &EnsembleContext,
-    records: &[MemberRecord],
-    out: &Path,
-) -> Result<Summary, Error> {
+pub fn finish(context: &EnsembleContext, records: &[MemberRecord], out: &Path) -> Result<Summary, Error> {
     let outputs = outputs(context, records)?;
     let staged = StagedDir::begin(out)?;
     staged.write("members.parquet", &outputs.members_parquet)?;
@@ -180,10 +161,7 @@ pub fn run(path: &Path, options: &EnsembleOptions) -> Result<String, Error> {
     let total = ensemble.members();
     match options.shard {
         None => {
-            let out = options
-                .out
-                .clone()
-                .unwrap_or_else(|| PathBuf::from("reports").join(&ensemble.id));
+            let out = options.out.clone().unwrap_or_else(|| PathBuf::from("reports").join(&ensemble.id));
             let mut records = Vec::with_capacity(total.min(1 << 20) as usize);
             let members: Vec<u64> = (0..total).collect();
             compute_members(&ensemble, &members, options.jobs, options.quiet, |r| {
@@ -194,23 +172,13 @@ pub fn run(path: &Path, options: &EnsembleOptions) -> Result<String, Error> {
             Ok(report_line(&summary, &out))
         }
         Some(shard) => {
-            let out = options.out.clone().unwrap_or_else(|| {
-                PathBuf::from("reports")
-                    .join(format!("{}-shard-{}-of-{}", ensemble.id, shard.k, shard.n))
-            });
+            let out = options.out.clone().unwrap_or_else(|| PathBuf::from("reports").join(format!("{}-shard-{}-of-{}", ensemble.id, shard.k, shard.n)));
             let members: Vec<u64> = shard.members(total).collect();
             let staged = StagedDir::begin(&out)?;
             let mut writer = shard::RecordWriter::create(staged.path())?;
-            compute_members(&ensemble, &members, options.jobs, options.quiet, |r| {
-                writer.write(&r)
-            })?;
+            compute_members(&ensemble, &members, options.jobs, options.quiet, |r| writer.write(&r))?;
             writer.finish()?;
-            let header = shard::ShardHeader {
-                format: shard::FORMAT.into(),
-                shard,
-                members_in_shard: members.len() as u64,
-                context,
-            };
+            let header = shard::ShardHeader { format: shard::FORMAT.into(), shard, members_in_shard: members.len() as u64, context };
             staged.write(shard::SHARD_FILE, &shard::header_json(&header))?;
             staged.commit()?;
             Ok(format!(
@@ -234,12 +202,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<String, Error> {
 }
 
 fn report_line(summary: &Summary, out: &Path) -> String {
-    let mut text = format!(
-        "{}: {} members -> {}\n",
-        summary.ensemble,
-        summary.all.members,
-        out.display()
-    );
+    let mut text = format!("{}: {} members -> {}\n", summary.ensemble, summary.all.members, out.display());
     for v in &summary.all.verdicts {
         text.push_str(&format!(
             "  conclusion {}: supported in {} of {} members ({:.1} %)\n",
@@ -249,19 +212,10 @@ fn report_line(summary: &Summary, out: &Path) -> String {
             100.0 * v.supported.fraction
         ));
     }
-    let stars: Vec<_> = summary
-        .all
-        .stars
-        .iter()
-        .filter_map(|s| s.agree.as_ref())
-        .collect();
+    let stars: Vec<_> = summary.all.stars.iter().filter_map(|s| s.agree.as_ref()).collect();
     if !stars.is_empty() {
         let mean = stars.iter().map(|r| r.fraction).sum::<f64>() / stars.len() as f64;
-        text.push_str(&format!(
-            "  paper stars: {} compared, on average reproduced by {:.1} % of members\n",
-            stars.len(),
-            100.0 * mean
-        ));
+        text.push_str(&format!("  paper stars: {} compared, on average reproduced by {:.1} % of members\n", stars.len(), 100.0 * mean));
     }
     text
 }

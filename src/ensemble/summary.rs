@@ -25,18 +25,8 @@ pub struct Rate {
 impl Rate {
     fn new(count: i64, of: i64, confidence: f64) -> Rate {
         let (count, of) = (count.max(0) as u64, of.max(0) as u64);
-        let ci =
-            clopper_pearson_interval(of as usize, count as usize, confidence).unwrap_or([0.0, 1.0]);
-        Rate {
-            count,
-            of,
-            fraction: if of == 0 {
-                0.0
-            } else {
-                count as f64 / of as f64
-            },
-            ci,
-        }
+        let ci = clopper_pearson_interval(of as usize, count as usize, confidence).unwrap_or([0.0, 1.0]);
+        Rate { count, of, fraction: if of == 0 { 0.0 } else { count as f64 / of as f64 }, ci }
     }
 }
 
@@ -157,16 +147,8 @@ fn point(
         }
     }
     let quantile = |name: &str| frame::floats(variants, name);
-    let (m05, m50, m95) = (
-        quantile("mean_q05")?,
-        quantile("mean_q50")?,
-        quantile("mean_q95")?,
-    );
-    let (x05, x50, x95) = (
-        quantile("max_q05")?,
-        quantile("max_q50")?,
-        quantile("max_q95")?,
-    );
+    let (m05, m50, m95) = (quantile("mean_q05")?, quantile("mean_q50")?, quantile("mean_q95")?);
+    let (x05, x50, x95) = (quantile("max_q05")?, quantile("max_q50")?, quantile("max_q95")?);
     let variant_rows = rows
         .clone()
         .map(|i| {
@@ -175,16 +157,8 @@ fn point(
             VariantSummary {
                 variant: ids[i].clone(),
                 label,
-                mean_mm: Quantiles {
-                    q05: m05[i],
-                    q50: m50[i],
-                    q95: m95[i],
-                },
-                max_mm: Quantiles {
-                    q05: x05[i],
-                    q50: x50[i],
-                    q95: x95[i],
-                },
+                mean_mm: Quantiles { q05: m05[i], q50: m50[i], q95: m95[i] },
+                max_mm: Quantiles { q05: x05[i], q50: x50[i], q95: x95[i] },
                 paper_mean_mm,
                 paper_max_mm,
             }
@@ -193,10 +167,8 @@ fn point(
     let verdict_members = frame::ints(verdicts, "members")?[verdict_row];
     let mut verdict_rows = Vec::new();
     for c in &context.conclusions {
-        let supported =
-            frame::ints(verdicts, &format!("verdict_{}_supported", c.number))?[verdict_row];
-        let not_assessable =
-            frame::ints(verdicts, &format!("verdict_{}_not_assessable", c.number))?[verdict_row];
+        let supported = frame::ints(verdicts, &format!("verdict_{}_supported", c.number))?[verdict_row];
+        let not_assessable = frame::ints(verdicts, &format!("verdict_{}_not_assessable", c.number))?[verdict_row];
         verdict_rows.push(VerdictSummary {
             number: c.number,
             claim: c.claim.clone(),
@@ -204,12 +176,7 @@ fn point(
             not_assessable: not_assessable.max(0) as u64,
         });
     }
-    Ok(Point {
-        members: verdict_members.max(0) as u64,
-        stars,
-        verdicts: verdict_rows,
-        variants: variant_rows,
-    })
+    Ok(Point { members: verdict_members.max(0) as u64, stars, verdicts: verdict_rows, variants: variant_rows })
 }
 
 pub fn summarize(context: &EnsembleContext, members: &DataFrame) -> Result<Summary, EnsembleError> {
@@ -221,29 +188,11 @@ pub fn summarize(context: &EnsembleContext, members: &DataFrame) -> Result<Summa
     if !context.grid.is_empty() {
         let per_point = frame::by_variant(context, members, true)?;
         let per_point_verdicts = frame::verdicts(context, members, true)?;
-        let values: Vec<Vec<f64>> = context
-            .grid
-            .iter()
-            .map(|g| frame::floats(&per_point_verdicts, &g.parameter))
-            .collect::<Result<_, _>>()?;
+        let values: Vec<Vec<f64>> = context.grid.iter().map(|g| frame::floats(&per_point_verdicts, &g.parameter)).collect::<Result<_, _>>()?;
         for k in 0..per_point_verdicts.height() {
             grid_points.push(GridPoint {
-                parameters: context
-                    .grid
-                    .iter()
-                    .zip(&values)
-                    .map(|(g, v)| ParameterValue {
-                        parameter: g.parameter.clone(),
-                        value: v[k],
-                    })
-                    .collect(),
-                point: point(
-                    context,
-                    &per_point,
-                    k * n..(k + 1) * n,
-                    &per_point_verdicts,
-                    k,
-                )?,
+                parameters: context.grid.iter().zip(&values).map(|(g, v)| ParameterValue { parameter: g.parameter.clone(), value: v[k] }).collect(),
+                point: point(context, &per_point, k * n..(k + 1) * n, &per_point_verdicts, k)?,
             });
         }
     }

@@ -86,11 +86,16 @@ pub enum MethodPlan {
     ThreePoint,
     Combinatorial(CombinatorialParameters),
     /// Refines the registration of the variant `base`.
-    Annealing { base: String, parameters: AnnealingParameters },
+    Annealing {
+        base: String,
+        parameters: AnnealingParameters,
+    },
     Clustering(ClusteringParameters),
     LeastSquares,
     /// The registration of the variant `base` plus a residual field over its training sites.
-    ResidualField { base: String },
+    ResidualField {
+        base: String,
+    },
 }
 
 impl MethodPlan {
@@ -133,10 +138,7 @@ pub enum ReportFormat {
 impl Plan {
     /// The seatings that train `variant` (its training sites, registration selection).
     pub fn training_seatings<'a>(&'a self, variant: &'a VariantPlan) -> impl Iterator<Item = &'a Seating> + 'a {
-        self.dataset
-            .seatings
-            .iter()
-            .filter(move |s| self.registration.selects(s) && variant.sites.contains(&s.site))
+        self.dataset.seatings.iter().filter(move |s| self.registration.selects(s) && variant.sites.contains(&s.site))
     }
 
     /// Every scored seating (evaluation selection), in file order.

@@ -71,13 +71,7 @@ struct Resolver<'a> {
 impl Resolver<'_> {
     fn invalid(&self, span: Range<usize>, field: &str, message: impl Into<String>) -> ExperimentError {
         let (line, column) = line_column(self.text, span.start);
-        ExperimentError::Invalid {
-            file: self.path.to_path_buf(),
-            line,
-            column,
-            field: field.to_string(),
-            message: message.into(),
-        }
+        ExperimentError::Invalid { file: self.path.to_path_buf(), line, column, field: field.to_string(), message: message.into() }
     }
 
     fn relative(&self, p: &str) -> PathBuf {
@@ -100,11 +94,7 @@ impl Resolver<'_> {
             None => {
                 let dataset_dir = self.options.dataset_dir.clone().unwrap_or_else(|| self.relative(e.dataset.get_ref()));
                 if !dataset_dir.is_dir() {
-                    return Err(self.invalid(
-                        e.dataset.span(),
-                        "experiment.dataset",
-                        format!("dataset folder {} not found", dataset_dir.display()),
-                    ));
+                    return Err(self.invalid(e.dataset.span(), "experiment.dataset", format!("dataset folder {} not found", dataset_dir.display())));
                 }
                 Dataset::load(&dataset_dir, trials)?
             }
@@ -180,11 +170,7 @@ impl Resolver<'_> {
                     Reps::Only(reps)
                 }
                 _ => {
-                    return Err(self.invalid(
-                        r.span(),
-                        &format!("{section}.reps"),
-                        "expected \"all\" or a non-empty list of positive integers",
-                    ));
+                    return Err(self.invalid(r.span(), &format!("{section}.reps"), "expected \"all\" or a non-empty list of positive integers"));
                 }
             },
         };
@@ -227,11 +213,7 @@ impl Resolver<'_> {
                 }
                 if !plans[next].method.single_transform() {
                     let kind = plans[next].method.name();
-                    return Err(self.invalid(
-                        span,
-                        "variant.base",
-                        format!("base `{base}` is a {kind} variant; {refining} refines a single transform"),
-                    ));
+                    return Err(self.invalid(span, "variant.base", format!("base `{base}` is a {kind} variant; {refining} refines a single transform")));
                 }
                 visited.push(next);
                 current = next;
@@ -247,9 +229,8 @@ impl Resolver<'_> {
         let id = v.id.get_ref().clone();
         let field = |name: &str| format!("{name}` of variant `{id}");
         let method_name = v.method.get_ref().as_str();
-        let not_for = |span: Range<usize>, name: &str, method: &str| {
-            self.invalid(span, &field(name), format!("applies only to method {method}, not {method_name}"))
-        };
+        let not_for =
+            |span: Range<usize>, name: &str, method: &str| self.invalid(span, &field(name), format!("applies only to method {method}, not {method_name}"));
         // Method-specific keys on the wrong method are mistakes worth reporting.
         let only = |present: Option<Range<usize>>, name: &str, method: &str| -> Result<(), ExperimentError> {
             if let Some(span) = present.filter(|_| method_name != method) {
@@ -344,13 +325,16 @@ impl Resolver<'_> {
                 need(3, "at least 3 sites")?;
                 let c = &file.combinatorial;
                 let d = CombinatorialParameters::default();
-                let min_altitude_mm = self.positive_f64(v.min_altitude_mm.as_ref().or(c.min_altitude_mm.as_ref()), &field("min_altitude_mm"), d.min_altitude_mm)?;
+                let min_altitude_mm =
+                    self.positive_f64(v.min_altitude_mm.as_ref().or(c.min_altitude_mm.as_ref()), &field("min_altitude_mm"), d.min_altitude_mm)?;
                 let rotation_mean = match v.rotation_mean.as_ref().or(c.rotation_mean.as_ref()) {
                     None => d.rotation_mean,
                     Some(s) => match s.get_ref().as_str() {
                         "elementwise" => RotationMean::Elementwise,
                         "chordal" => RotationMean::Chordal,
-                        other => return Err(self.invalid(s.span(), &field("rotation_mean"), format!("expected \"elementwise\" or \"chordal\", found \"{other}\""))),
+                        other => {
+                            return Err(self.invalid(s.span(), &field("rotation_mean"), format!("expected \"elementwise\" or \"chordal\", found \"{other}\"")));
+                        }
                     },
                 };
                 MethodPlan::Combinatorial(CombinatorialParameters { min_altitude_mm, rotation_mean })
@@ -386,10 +370,9 @@ impl Resolver<'_> {
     fn frames(&self, file: &ExperimentFile) -> Result<FrameNames, ExperimentError> {
         let mut frames = FrameNames::default();
         let Some(section) = &file.cell.frames else { return Ok(frames) };
-        for (value, field, target) in [
-            (&section.breadboard, "cell.frames.breadboard", &mut frames.breadboard),
-            (&section.robot_base, "cell.frames.robot_base", &mut frames.robot_base),
-        ] {
+        for (value, field, target) in
+            [(&section.breadboard, "cell.frames.breadboard", &mut frames.breadboard), (&section.robot_base, "cell.frames.robot_base", &mut frames.robot_base)]
+        {
             if let Some(name) = value {
                 let text = name.get_ref();
                 if text.is_empty() || text.chars().any(|c| c.is_whitespace() || c.is_control()) {

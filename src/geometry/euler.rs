@@ -13,11 +13,7 @@ pub fn euler_zyx_rows(roll: f64, pitch: f64, yaw: f64) -> [[f64; 3]; 3] {
     let (sa, ca) = roll.sin_cos();
     let (sb, cb) = pitch.sin_cos();
     let (sg, cg) = yaw.sin_cos();
-    [
-        [cg * cb, cg * sb * sa - sg * ca, cg * sb * ca + sg * sa],
-        [sg * cb, sg * sb * sa + cg * ca, sg * sb * ca - cg * sa],
-        [-sb, cb * sa, cb * ca],
-    ]
+    [[cg * cb, cg * sb * sa - sg * ca, cg * sb * ca + sg * sa], [sg * cb, sg * sb * sa + cg * ca, sg * sb * ca - cg * sa], [-sb, cb * sa, cb * ca]]
 }
 
 /// `[roll, pitch, yaw]` with pitch in [-π/2, π/2]. At gimbal lock (|pitch| = π/2) roll
@@ -25,11 +21,7 @@ pub fn euler_zyx_rows(roll: f64, pitch: f64, yaw: f64) -> [[f64; 3]; 3] {
 pub fn euler_zyx_from_rotation(r: &Matrix3<f64>) -> [f64; 3] {
     let cos_pitch = r[(0, 0)].hypot(r[(1, 0)]);
     let pitch = (-r[(2, 0)]).atan2(cos_pitch);
-    if cos_pitch > 1e-12 {
-        [r[(2, 1)].atan2(r[(2, 2)]), pitch, r[(1, 0)].atan2(r[(0, 0)])]
-    } else {
-        [0.0, pitch, (-r[(0, 1)]).atan2(r[(1, 1)])]
-    }
+    if cos_pitch > 1e-12 { [r[(2, 1)].atan2(r[(2, 2)]), pitch, r[(1, 0)].atan2(r[(0, 0)])] } else { [0.0, pitch, (-r[(0, 1)]).atan2(r[(1, 1)])] }
 }
 
 #[cfg(test)]

@@ -68,8 +68,7 @@ mod tests {
         let n = [Vector3::new(0.0, 0.0, 0.0), Vector3::new(250.0, 0.0, 0.0), Vector3::new(0.0, 175.0, 0.0)];
         let r = n.map(|p| apply(&rigid_inverse(&truth), &p));
         let h = three_point_transform([&n[0], &n[1], &n[2]], [&r[0], &r[1], &r[2]]).unwrap();
-        let by_frames = frame_from_points(&n[0], &n[1], &n[2]).unwrap()
-            * rigid_inverse(&frame_from_points(&r[0], &r[1], &r[2]).unwrap());
+        let by_frames = frame_from_points(&n[0], &n[1], &n[2]).unwrap() * rigid_inverse(&frame_from_points(&r[0], &r[1], &r[2]).unwrap());
         assert!((h - by_frames).norm() < 1e-12);
         assert!((h - truth).norm() < 1e-9);
     }

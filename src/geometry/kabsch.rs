@@ -58,10 +58,7 @@ mod tests {
     #[test]
     fn recovers_a_known_transform_from_planar_points() {
         let truth = rigid_from_parts(&rotation_from_euler_zyx(-2.5, 0.7, 1.1), &Vector3::new(-800.0, 250.0, 40.0));
-        let from: Vec<_> = [(0.0, 0.0), (750.0, 0.0), (0.0, 525.0), (750.0, 525.0), (300.0, 400.0)]
-            .iter()
-            .map(|&(x, y)| Vector3::new(x, y, 0.0))
-            .collect();
+        let from: Vec<_> = [(0.0, 0.0), (750.0, 0.0), (0.0, 525.0), (750.0, 525.0), (300.0, 400.0)].iter().map(|&(x, y)| Vector3::new(x, y, 0.0)).collect();
         let to: Vec<_> = from.iter().map(|p| apply(&truth, p)).collect();
         let fit = kabsch(&from, &to).unwrap();
         assert!((fit - truth).norm() < 1e-9, "{}", (fit - truth).norm());

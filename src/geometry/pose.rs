@@ -9,10 +9,7 @@
 
 use nalgebra::{Matrix3, Matrix4, Vector3};
 
-use super::{
-    GeometryError, nearest_rotation, orthogonality_defect, rigid_from_parts, rotation_part,
-    translation_part,
-};
+use super::{GeometryError, nearest_rotation, orthogonality_defect, rigid_from_parts, rotation_part, translation_part};
 
 /// Millimetres per metre: the crate works in mm, a UR controller and ROS in m.
 pub const MM_PER_M: f64 = 1000.0;
@@ -26,10 +23,7 @@ pub const EXACT_ROTATION_DEFECT: f64 = 1e-14;
 /// A block that already is a rotation to rounding is returned unchanged.
 pub fn proper_rotation(m: &Matrix4<f64>) -> Result<Matrix3<f64>, GeometryError> {
     let r = rotation_part(m);
-    if r.iter().all(|v| v.is_finite())
-        && orthogonality_defect(&r) <= EXACT_ROTATION_DEFECT
-        && r.determinant() > 0.0
-    {
+    if r.iter().all(|v| v.is_finite()) && orthogonality_defect(&r) <= EXACT_ROTATION_DEFECT && r.determinant() > 0.0 {
         return Ok(r);
     }
     nearest_rotation(&r)
@@ -45,36 +39,16 @@ pub fn quaternion_wxyz_from_rotation(r: &Matrix3<f64>) -> [f64; 4] {
     let trace = r00 + r11 + r22;
     let q = if trace >= r00 && trace >= r11 && trace >= r22 {
         let w2 = 2.0 * (1.0 + trace).sqrt();
-        [
-            w2 / 4.0,
-            (r[(2, 1)] - r[(1, 2)]) / w2,
-            (r[(0, 2)] - r[(2, 0)]) / w2,
-            (r[(1, 0)] - r[(0, 1)]) / w2,
-        ]
+        [w2 / 4.0, (r[(2, 1)] - r[(1, 2)]) / w2, (r[(0, 2)] - r[(2, 0)]) / w2, (r[(1, 0)] - r[(0, 1)]) / w2]
     } else if r00 >= r11 && r00 >= r22 {
         let x2 = 2.0 * (1.0 + r00 - r11 - r22).sqrt();
-        [
-            (r[(2, 1)] - r[(1, 2)]) / x2,
-            x2 / 4.0,
-            (r[(0, 1)] + r[(1, 0)]) / x2,
-            (r[(0, 2)] + r[(2, 0)]) / x2,
-        ]
+        [(r[(2, 1)] - r[(1, 2)]) / x2, x2 / 4.0, (r[(0, 1)] + r[(1, 0)]) / x2, (r[(0, 2)] + r[(2, 0)]) / x2]
     } else if r11 >= r22 {
         let y2 = 2.0 * (1.0 - r00 + r11 - r22).sqrt();
-        [
-            (r[(0, 2)] - r[(2, 0)]) / y2,
-            (r[(0, 1)] + r[(1, 0)]) / y2,
-            y2 / 4.0,
-            (r[(1, 2)] + r[(2, 1)]) / y2,
-        ]
+        [(r[(0, 2)] - r[(2, 0)]) / y2, (r[(0, 1)] + r[(1, 0)]) / y2, y2 / 4.0, (r[(1, 2)] + r[(2, 1)]) / y2]
     } else {
         let z2 = 2.0 * (1.0 - r00 - r11 + r22).sqrt();
-        [
-            (r[(1, 0)] - r[(0, 1)]) / z2,
-            (r[(0, 2)] + r[(2, 0)]) / z2,
-            (r[(1, 2)] + r[(2, 1)]) / z2,
-            z2 / 4.0,
-        ]
+        [(r[(1, 0)] - r[(0, 1)]) / z2, (r[(0, 2)] + r[(2, 0)]) / z2, (r[(1, 2)] + r[(2, 1)]) / z2, z2 / 4.0]
     };
     canonical(normalised(q))
 }
@@ -88,11 +62,7 @@ fn normalised(q: [f64; 4]) -> [f64; 4] {
 /// Adding 0.0 turns a −0.0 into 0.0, so nothing prints as "-0".
 fn canonical(q: [f64; 4]) -> [f64; 4] {
     let leading = q.iter().copied().find(|v| *v != 0.0).unwrap_or(1.0);
-    let sign = if q[0] < 0.0 || (q[0] == 0.0 && leading < 0.0) {
-        -1.0
-    } else {
-        1.0
-    };
+    let sign = if q[0] < 0.0 || (q[0] == 0.0 && leading < 0.0) { -1.0 } else { 1.0 };
     q.map(|v| sign * v + 0.0)
 }
 
@@ -130,11 +100,7 @@ pub fn rotation_vector_from_rotation(r: &Matrix3<f64>) -> Vector3<f64> {
     let v = Vector3::new(x, y, z);
     let sin_half = v.norm();
     // angle = 2·atan2(|v|, w); angle/|v| → 2/w as |v| → 0, and w → 1 there.
-    let scale = if sin_half < 1e-300 {
-        2.0 / w
-    } else {
-        2.0 * sin_half.atan2(w) / sin_half
-    };
+    let scale = if sin_half < 1e-300 { 2.0 / w } else { 2.0 * sin_half.atan2(w) / sin_half };
     v * scale
 }
 
@@ -172,21 +138,12 @@ pub fn ur_pose(m: &Matrix4<f64>) -> Result<[f64; 6], GeometryError> {
 }
 
 /// The 4x4 transform (mm) of a quaternion `[w, x, y, z]` and a translation in mm.
-pub fn matrix_from_quaternion_wxyz(
-    q: &[f64; 4],
-    translation_mm: &Vector3<f64>,
-) -> Result<Matrix4<f64>, GeometryError> {
-    Ok(rigid_from_parts(
-        &rotation_from_quaternion_wxyz(q)?,
-        translation_mm,
-    ))
+pub fn matrix_from_quaternion_wxyz(q: &[f64; 4], translation_mm: &Vector3<f64>) -> Result<Matrix4<f64>, GeometryError> {
+    Ok(rigid_from_parts(&rotation_from_quaternion_wxyz(q)?, translation_mm))
 }
 
 /// The 4x4 transform (mm) of a rotation vector (rad) and a translation in mm.
-pub fn matrix_from_rotation_vector(
-    v: &Vector3<f64>,
-    translation_mm: &Vector3<f64>,
-) -> Matrix4<f64> {
+pub fn matrix_from_rotation_vector(v: &Vector3<f64>, translation_mm: &Vector3<f64>) -> Matrix4<f64> {
     rigid_from_parts(&rotation_from_rotation_vector(v), translation_mm)
 }
 
@@ -196,10 +153,7 @@ pub fn matrix_from_ur_pose(p: &[f64; 6]) -> Result<Matrix4<f64>, GeometryError> 
         return Err(GeometryError::NonFinite { index });
     }
     let translation = Vector3::new(p[0], p[1], p[2]) * MM_PER_M;
-    Ok(matrix_from_rotation_vector(
-        &Vector3::new(p[3], p[4], p[5]),
-        &translation,
-    ))
+    Ok(matrix_from_rotation_vector(&Vector3::new(p[3], p[4], p[5]), &translation))
 }
 
 #[cfg(test)]
@@ -216,18 +170,9 @@ mod tests {
         let special = [0.0, 1e-15, 1e-9, 1e-5, PI - 1e-5, PI - 1e-9, PI - 1e-15, PI];
         (0..count)
             .map(|i| {
-                let axis = Unit::new_normalize(Vector3::new(
-                    stream.normal(),
-                    stream.normal(),
-                    stream.normal(),
-                ));
-                let angle = if i < special.len() {
-                    special[i]
-                } else {
-                    PI * stream.uniform()
-                };
-                let t = Vector3::new(stream.uniform(), stream.uniform(), stream.uniform())
-                    .map(|u| (2.0 * u - 1.0) * 2000.0);
+                let axis = Unit::new_normalize(Vector3::new(stream.normal(), stream.normal(), stream.normal()));
+                let angle = if i < special.len() { special[i] } else { PI * stream.uniform() };
+                let t = Vector3::new(stream.uniform(), stream.uniform(), stream.uniform()).map(|u| (2.0 * u - 1.0) * 2000.0);
                 rigid_from_parts(Rotation3::from_axis_angle(&axis, angle).matrix(), &t)
             })
             .collect()
@@ -269,12 +214,7 @@ mod tests {
             let reference = UnitQuaternion::from_matrix(&r);
             let sign = if reference.w < 0.0 { -1.0 } else { 1.0 };
             let [w, x, y, z] = quaternion_wxyz(m).unwrap();
-            let diff = [
-                w - sign * reference.w,
-                x - sign * reference.i,
-                y - sign * reference.j,
-                z - sign * reference.k,
-            ];
+            let diff = [w - sign * reference.w, x - sign * reference.i, y - sign * reference.j, z - sign * reference.k];
             assert!(diff.iter().all(|d| d.abs() < 1e-12), "{diff:?}");
             let v = rotation_vector(m).unwrap();
             assert!((v.norm() - reference.angle()).abs() < 1e-12);
@@ -290,19 +230,10 @@ mod tests {
             let expected = axis.into_inner() * angle;
             // At π the opposite axis is the same rotation.
             let error = (v - expected).norm().min((v + expected).norm());
-            assert!(
-                error <= 1e-15_f64.max(angle * 1e-14),
-                "{angle}: {v} vs {expected}"
-            );
+            assert!(error <= 1e-15_f64.max(angle * 1e-14), "{angle}: {v} vs {expected}");
         }
-        assert_eq!(
-            rotation_vector_from_rotation(&Matrix3::identity()),
-            Vector3::zeros()
-        );
-        assert_eq!(
-            quaternion_wxyz_from_rotation(&Matrix3::identity()),
-            [1.0, 0.0, 0.0, 0.0]
-        );
+        assert_eq!(rotation_vector_from_rotation(&Matrix3::identity()), Vector3::zeros());
+        assert_eq!(quaternion_wxyz_from_rotation(&Matrix3::identity()), [1.0, 0.0, 0.0, 0.0]);
     }
 
     #[test]
@@ -310,15 +241,8 @@ mod tests {
         // 90° about z: q = (cos 45°, 0, 0, sin 45°), v = (0, 0, π/2).
         let rz = Matrix3::new(0.0, -1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0);
         let q = quaternion_wxyz_from_rotation(&rz);
-        assert!(
-            (q[0] - FRAC_1_SQRT_2).abs() < 1e-15
-                && q[1] == 0.0
-                && q[2] == 0.0
-                && (q[3] - FRAC_1_SQRT_2).abs() < 1e-15
-        );
-        assert!(
-            (rotation_vector_from_rotation(&rz) - Vector3::new(0.0, 0.0, FRAC_PI_2)).norm() < 1e-15
-        );
+        assert!((q[0] - FRAC_1_SQRT_2).abs() < 1e-15 && q[1] == 0.0 && q[2] == 0.0 && (q[3] - FRAC_1_SQRT_2).abs() < 1e-15);
+        assert!((rotation_vector_from_rotation(&rz) - Vector3::new(0.0, 0.0, FRAC_PI_2)).norm() < 1e-15);
         // 180° about −y is 180° about +y: the canonical sign makes y positive.
         let half = Matrix3::new(-1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, -1.0);
         assert_eq!(quaternion_wxyz_from_rotation(&half), [0.0, 0.0, 1.0, 0.0]);
@@ -339,18 +263,9 @@ mod tests {
 
     #[test]
     fn refuses_zero_and_non_finite_input() {
-        assert!(matches!(
-            rotation_from_quaternion_wxyz(&[0.0; 4]),
-            Err(GeometryError::ZeroQuaternion { .. })
-        ));
-        assert!(matches!(
-            rotation_from_quaternion_wxyz(&[1.0, f64::NAN, 0.0, 0.0]),
-            Err(GeometryError::NonFinite { index: 1 })
-        ));
-        assert!(matches!(
-            matrix_from_ur_pose(&[0.0, 0.0, 0.0, 0.0, f64::INFINITY, 0.0]),
-            Err(GeometryError::NonFinite { index: 4 })
-        ));
+        assert!(matches!(rotation_from_quaternion_wxyz(&[0.0; 4]), Err(GeometryError::ZeroQuaternion { .. })));
+        assert!(matches!(rotation_from_quaternion_wxyz(&[1.0, f64::NAN, 0.0, 0.0]), Err(GeometryError::NonFinite { index: 1 })));
+        assert!(matches!(matrix_from_ur_pose(&[0.0, 0.0, 0.0, 0.0, f64::INFINITY, 0.0]), Err(GeometryError::NonFinite { index: 4 })));
         let mut m = Matrix4::identity();
         m[(0, 1)] = f64::NAN;
         assert!(quaternion_wxyz(&m).is_err());

@@ -66,4 +66,3 @@ mod tests {
         assert_eq!(h.w, 1.0);
     }
 }
-

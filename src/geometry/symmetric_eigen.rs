@@ -66,10 +66,7 @@ mod tests {
     fn check(m: &Matrix3<f64>) -> SymmetricEigen3 {
         let e = symmetric_eigen3(m).unwrap();
         let back = e.vectors * Matrix3::from_diagonal(&e.values) * e.vectors.transpose();
-        assert!(
-            (back - m).norm() <= 1e-14 * m.norm().max(1e-300),
-            "{m} {back}"
-        );
+        assert!((back - m).norm() <= 1e-14 * m.norm().max(1e-300), "{m} {back}");
         assert!((e.vectors.transpose() * e.vectors - Matrix3::identity()).norm() < 1e-14);
         assert!(e.values[0] >= e.values[1] && e.values[1] >= e.values[2]);
         e
@@ -90,12 +87,7 @@ mod tests {
             129125.12697134842,
         );
         let e = check(&m);
-        assert!(
-            (e.values[0] - 162929.0065899263).abs() < 1e-8
-                && (e.values[1] - 130566.87697993155).abs() < 1e-8,
-            "{}",
-            e.values
-        );
+        assert!((e.values[0] - 162929.0065899263).abs() < 1e-8 && (e.values[1] - 130566.87697993155).abs() < 1e-8, "{}", e.values);
         assert!(e.values[2].abs() < 1e-9, "{}", e.values);
     }
 
@@ -103,16 +95,8 @@ mod tests {
     fn random_rotated_spectra_including_repeated_and_zero_values() {
         let mut stream = Stream::for_node(17, "symmetric-eigen");
         for i in 0..500 {
-            let q = rotation_from_euler_zyx(
-                stream.uniform() * 6.0,
-                stream.uniform() * 3.0 - 1.5,
-                stream.uniform() * 6.0,
-            );
-            let mut values = Vector3::new(
-                stream.uniform() * 1e5,
-                stream.uniform() * 1e5,
-                stream.uniform() * 1e5,
-            );
+            let q = rotation_from_euler_zyx(stream.uniform() * 6.0, stream.uniform() * 3.0 - 1.5, stream.uniform() * 6.0);
+            let mut values = Vector3::new(stream.uniform() * 1e5, stream.uniform() * 1e5, stream.uniform() * 1e5);
             match i % 4 {
                 1 => values[2] = 0.0,
                 2 => values[1] = values[0],
@@ -124,17 +108,10 @@ mod tests {
             let mut sorted = [values[0], values[1], values[2]];
             sorted.sort_by(|a, b| b.total_cmp(a));
             for k in 0..3 {
-                assert!(
-                    (e.values[k] - sorted[k]).abs() < 1e-10 * sorted[0],
-                    "{} {sorted:?}",
-                    e.values
-                );
+                assert!((e.values[k] - sorted[k]).abs() < 1e-10 * sorted[0], "{} {sorted:?}", e.values);
             }
         }
-        assert_eq!(
-            symmetric_eigen3(&Matrix3::zeros()).unwrap().values,
-            Vector3::zeros()
-        );
+        assert_eq!(symmetric_eigen3(&Matrix3::zeros()).unwrap().values, Vector3::zeros());
         assert!(symmetric_eigen3(&Matrix3::from_element(f64::NAN)).is_err());
     }
 }

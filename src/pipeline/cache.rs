@@ -7,9 +7,9 @@ use std::path::{Path, PathBuf};
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 
+use super::dag::NodeRecord;
 use super::error::PipelineError;
 use super::hash::{VERSION, build_id, hex};
-use super::dag::NodeRecord;
 use sha2::{Digest, Sha256};
 
 #[derive(Serialize, serde::Deserialize)]

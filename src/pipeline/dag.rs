@@ -127,7 +127,6 @@ impl NodeRecord {
     }
 }
 
-
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -27,13 +27,7 @@ pub struct Outcome<T> {
     pub recovered: Option<String>,
 }
 
-pub fn execute<K, T, E, F>(
-    dag: &Dag<K>,
-    cache: &Cache,
-    force: bool,
-    compute: F,
-    on_done: &(dyn Fn(&Node<K>, &Status) + Sync),
-) -> Result<Vec<Outcome<T>>, E>
+pub fn execute<K, T, E, F>(dag: &Dag<K>, cache: &Cache, force: bool, compute: F, on_done: &(dyn Fn(&Node<K>, &Status) + Sync)) -> Result<Vec<Outcome<T>>, E>
 where
     K: Sync,
     T: Serialize + DeserializeOwned + Send + Sync,

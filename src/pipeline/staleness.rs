@@ -33,12 +33,8 @@ pub fn freshness<K>(dag: &Dag<K>, cache: &Cache, i: usize) -> Freshness {
             .collect();
         reasons.push(if changed.is_empty() { "input changed".into() } else { format!("input changed: {}", changed.join(", ")) });
     }
-    let changed: Vec<&str> = now
-        .upstream
-        .iter()
-        .filter(|(id, key)| !last.upstream.iter().any(|(lid, lkey)| lid == id && lkey == key))
-        .map(|(id, _)| id.as_str())
-        .collect();
+    let changed: Vec<&str> =
+        now.upstream.iter().filter(|(id, key)| !last.upstream.iter().any(|(lid, lkey)| lid == id && lkey == key)).map(|(id, _)| id.as_str()).collect();
     if !changed.is_empty() {
         reasons.push(format!("upstream changed: {}", changed.join(", ")));
     }

@@ -4,16 +4,16 @@
 //! a seating maps as N_H_R · R_H(Θ) · p_R (eq. (10)). With σ² integrated out of the
 //! posterior (14) under the prior σ⁻², p(Θ | data) ∝ E(Θ)^(−n/2), E of eq. (9).
 
-pub use super::parameters::{AnnealingParameters};
+pub use super::parameters::AnnealingParameters;
 use nalgebra::{Matrix4, Vector3};
 
+use super::Registration;
 use super::error::{RegistrationError, site_list};
 use super::fitted::{AnnealingDetails, AnnealingTheta, Fitted, Method};
-use crate::geometry::row_major;
 use super::least_squares::LeastSquares;
 use super::seating_cost::{SeatingCost, direct_cost};
 use super::training::{TrainingSeating, check_seatings, seating_sites};
-use super::Registration;
+use crate::geometry::row_major;
 use crate::geometry::{apply, euler_zyx_rows, nearest_rotation, rigid_from_parts, rotation_angle, rotation_from_euler_zyx, rotation_part};
 use crate::random::Stream;
 
@@ -86,9 +86,8 @@ impl Annealing {
         parameters: &AnnealingParameters,
         stream: &mut Stream,
     ) -> Result<Annealing, RegistrationError> {
-        let matrix = base
-            .matrix()
-            .ok_or_else(|| RegistrationError::BaseWithoutMatrix { base: base_id.to_string(), method: base.describe().method.as_str() })?;
+        let matrix =
+            base.matrix().ok_or_else(|| RegistrationError::BaseWithoutMatrix { base: base_id.to_string(), method: base.describe().method.as_str() })?;
         Annealing::fit(&matrix, seatings, parameters, stream)
     }
 
@@ -296,11 +295,9 @@ mod tests {
     /// Large 5-point needs 200 000 steps (worst 1.6 %), Large 3-point 400 000 (worst 1.25 %).
     #[test]
     fn final_cost_comes_within_two_percent_of_the_least_squares_optimum() {
-        for (list, iterations) in [
-            (&["S01", "S02", "S05"][..], 20_000u64),
-            (&["S01", "S04", "S13", "S16", "S10"][..], 200_000),
-            (&["S01", "S04", "S13"][..], 400_000),
-        ] {
+        for (list, iterations) in
+            [(&["S01", "S02", "S05"][..], 20_000u64), (&["S01", "S04", "S13", "S16", "S10"][..], 200_000), (&["S01", "S04", "S13"][..], 400_000)]
+        {
             for seed in 0..2 {
                 let (base, training_seatings) = noisy_training(list, seed);
                 let parameters = AnnealingParameters { iterations, ..Default::default() };

@@ -2,15 +2,15 @@
 //! into registration kernels, each with the mean of the three-point transforms rooted at
 //! the kernel; a query uses the kernel nearest to its target.
 
-pub use super::parameters::{ClusteringParameters};
+pub use super::parameters::ClusteringParameters;
 use nalgebra::{Matrix4, Vector3};
 
+use super::Registration;
 use super::error::{RegistrationError, site_list};
 use super::fitted::{ClusteringDetails, Fitted, FittedKernel, Method, Pose};
 use super::kmeans::{distinct_count, kmeans};
 use super::three_point::check_min_altitude;
 use super::training::{TrainingPoint, check_points, point_sites};
-use super::Registration;
 use crate::geometry::{apply, orthogonality_defect, rotation_part, smallest_altitude, three_point_transform};
 use crate::random::Stream;
 
@@ -42,8 +42,11 @@ impl Clustering {
         check_points(points)?;
         let positions: Vec<Vector3<f64>> = points.iter().map(|p| p.n).collect();
         let distinct = distinct_count(&positions);
-        let partition = kmeans(&positions, parameters.k, parameters.restarts, stream)
-            .ok_or(RegistrationError::TooFewDistinctPositions { k: parameters.k, distinct, sites: sites.clone() })?;
+        let partition = kmeans(&positions, parameters.k, parameters.restarts, stream).ok_or(RegistrationError::TooFewDistinctPositions {
+            k: parameters.k,
+            distinct,
+            sites: sites.clone(),
+        })?;
         let kernels = (0..parameters.k)
             .map(|c| {
                 let members: Vec<usize> = (0..points.len()).filter(|&i| partition.assignment[i] == c).collect();
@@ -112,13 +115,7 @@ fn kernel(index: usize, members: &[usize], points: &[TrainingPoint], min_altitud
 }
 
 /// Σ of H({kernel, p_g, p_h}) over usable pairs g < h of `indices`, and their number.
-fn pair_sum(
-    center_n: &Vector3<f64>,
-    center_r: &Vector3<f64>,
-    indices: &[usize],
-    points: &[TrainingPoint],
-    min_altitude_mm: f64,
-) -> (Matrix4<f64>, usize) {
+fn pair_sum(center_n: &Vector3<f64>, center_r: &Vector3<f64>, indices: &[usize], points: &[TrainingPoint], min_altitude_mm: f64) -> (Matrix4<f64>, usize) {
     let mut sum = Matrix4::zeros();
     let mut used = 0;
     for (a, &g) in indices.iter().enumerate() {

@@ -4,14 +4,13 @@
 pub use super::parameters::{CombinatorialParameters, RotationMean};
 use nalgebra::{Matrix3, Matrix4, Vector3};
 
+use super::Registration;
 use super::error::RegistrationError;
 use super::fitted::{CombinatorialDetails, Fitted, Method, SkippedTriple};
 use super::three_point::check_min_altitude;
 use super::training::{TrainingPoint, check_points, point_sites};
-use super::Registration;
 use crate::geometry::{
-    apply, nearest_rotation, orthogonality_defect, rigid_from_parts, rotation_part, smallest_altitude, three_point_transform,
-    translation_part,
+    apply, nearest_rotation, orthogonality_defect, rigid_from_parts, rotation_part, smallest_altitude, three_point_transform, translation_part,
 };
 
 #[derive(Debug, Clone, PartialEq)]
@@ -26,12 +25,7 @@ impl Combinatorial {
     /// smallest altitude in N or R is below `min_altitude_mm` are skipped and reported.
     pub fn fit(points: &[TrainingPoint], parameters: &CombinatorialParameters) -> Result<Combinatorial, RegistrationError> {
         if points.len() < 3 {
-            return Err(RegistrationError::TooFewSites {
-                method: Method::Combinatorial.as_str(),
-                needed: 3,
-                got: points.len(),
-                sites: point_sites(points),
-            });
+            return Err(RegistrationError::TooFewSites { method: Method::Combinatorial.as_str(), needed: 3, got: points.len(), sites: point_sites(points) });
         }
         check_min_altitude(parameters.min_altitude_mm)?;
         check_points(points)?;
@@ -50,11 +44,7 @@ impl Combinatorial {
         let skipped_triples = sum
             .skipped
             .into_iter()
-            .map(|(indices, altitude_n_mm, altitude_r_mm)| SkippedTriple {
-                sites: indices.map(|i| points[i].site.clone()),
-                altitude_n_mm,
-                altitude_r_mm,
-            })
+            .map(|(indices, altitude_n_mm, altitude_r_mm)| SkippedTriple { sites: indices.map(|i| points[i].site.clone()), altitude_n_mm, altitude_r_mm })
             .collect();
         Ok(Combinatorial {
             sites: points.iter().map(|p| p.site.clone()).collect(),

@@ -26,11 +26,7 @@ pub struct Corrected {
 impl Corrected {
     /// The field of the residuals `base` leaves at `points` (one mean reading per
     /// training site), over the base transform of variant `base_id`.
-    pub fn fit(
-        base_id: &str,
-        base: &Matrix4<f64>,
-        points: &[TrainingPoint],
-    ) -> Result<Corrected, RegistrationError> {
+    pub fn fit(base_id: &str, base: &Matrix4<f64>, points: &[TrainingPoint]) -> Result<Corrected, RegistrationError> {
         check_points(points)?;
         if let Some(index) = base.iter().position(|v| !v.is_finite()) {
             return Err(RegistrationError::InvalidParameter {
@@ -39,23 +35,14 @@ impl Corrected {
                 expected: "a finite R to N transform",
             });
         }
-        let field_points: Vec<FieldPoint> = points
-            .iter()
-            .map(|p| FieldPoint {
-                site: p.site.clone(),
-                n: p.n,
-                mapped: apply(base, &p.r),
-            })
-            .collect();
+        let field_points: Vec<FieldPoint> = points.iter().map(|p| FieldPoint { site: p.site.clone(), n: p.n, mapped: apply(base, &p.r) }).collect();
         let field = ResidualField::fit(&field_points)?;
         let rms = |errors: &mut dyn Iterator<Item = f64>| {
             let (sum, count) = errors.fold((0.0, 0usize), |(s, c), e| (s + e * e, c + 1));
             (sum / count.max(1) as f64).sqrt()
         };
         let base_training_rms_mm = rms(&mut field_points.iter().map(|p| p.residual().norm()));
-        let corrected_training_rms_mm = rms(&mut field_points
-            .iter()
-            .map(|p| (p.n - field.apply(&p.mapped)).norm()));
+        let corrected_training_rms_mm = rms(&mut field_points.iter().map(|p| (p.n - field.apply(&p.mapped)).norm()));
         Ok(Corrected {
             base_id: base_id.to_string(),
             base: *base,
@@ -103,23 +90,12 @@ mod tests {
     /// A 4x4 grid over 750 x 525 mm, read through a rigid motion plus a smooth bend of
     /// 0.5 mm amplitude (a systematic robot error) that no rigid fit removes.
     fn bent_grid() -> (Matrix4<f64>, Vec<TrainingPoint>) {
-        let n_to_r = rigid_inverse(&rigid_from_parts(
-            &rotation_from_euler_zyx(0.02, -0.01, 1.2),
-            &Vector3::new(300.0, -700.0, 15.0),
-        ));
+        let n_to_r = rigid_inverse(&rigid_from_parts(&rotation_from_euler_zyx(0.02, -0.01, 1.2), &Vector3::new(300.0, -700.0, 15.0)));
         let points = (0..16)
             .map(|i| {
                 let n = Vector3::new((i % 4) as f64 * 250.0, (i / 4) as f64 * 175.0, 0.0);
-                let bend = Vector3::new(
-                    (n.x / 400.0).sin(),
-                    (n.y / 300.0).cos(),
-                    0.2 * (n.x / 500.0).cos(),
-                ) * 0.5;
-                TrainingPoint {
-                    site: format!("S{i:02}"),
-                    n,
-                    r: apply(&n_to_r, &(n + bend)),
-                }
+                let bend = Vector3::new((n.x / 400.0).sin(), (n.y / 300.0).cos(), 0.2 * (n.x / 500.0).cos()) * 0.5;
+                TrainingPoint { site: format!("S{i:02}"), n, r: apply(&n_to_r, &(n + bend)) }
             })
             .collect();
         (rigid_inverse(&n_to_r), points)
@@ -130,15 +106,8 @@ mod tests {
         let (base, points) = bent_grid();
         let corrected = Corrected::fit("ls", &base, &points).unwrap();
         let details = corrected.describe().residual_field.unwrap();
-        assert!(
-            details.base_training_rms_mm > 0.3,
-            "{}",
-            details.base_training_rms_mm
-        );
-        assert!(
-            details.corrected_training_rms_mm < 0.5 * details.base_training_rms_mm,
-            "{details:?}"
-        );
+        assert!(details.base_training_rms_mm > 0.3, "{}", details.base_training_rms_mm);
+        assert!(details.corrected_training_rms_mm < 0.5 * details.base_training_rms_mm, "{details:?}");
         assert!(!details.field.is_zero());
         // Through JSON and back, the description maps every point bit for bit as the fit.
         let json = serde_json::to_string(&corrected.describe().with_id("rf")).unwrap();
@@ -162,23 +131,13 @@ mod tests {
         let far = Vector3::new(-2000.0, 5000.0, 30.0);
         let gap = (corrected.map(&far, &far) - apply(&base, &far)).norm();
         assert!(gap < 1e-9, "{gap}");
-        assert!(
-            corrected
-                .describe()
-                .residual_field
-                .unwrap()
-                .corrected_training_rms_mm
-                < 1e-9
-        );
+        assert!(corrected.describe().residual_field.unwrap().corrected_training_rms_mm < 1e-9);
     }
 
     #[test]
     fn refuses_a_non_finite_base() {
         let (mut base, points) = bent_grid();
         base[(0, 3)] = f64::NAN;
-        assert!(matches!(
-            Corrected::fit("ls", &base, &points),
-            Err(RegistrationError::InvalidParameter { .. })
-        ));
+        assert!(matches!(Corrected::fit("ls", &base, &points), Err(RegistrationError::InvalidParameter { .. })));
     }
 }

@@ -13,9 +13,7 @@ pub enum RegistrationError {
     TooFewSites { method: &'static str, needed: usize, got: usize, sites: String },
     #[error("training sites {sites} are degenerate in {frame}: {source}")]
     DegenerateSites { sites: String, frame: &'static str, source: GeometryError },
-    #[error(
-        "training sites {sites} are collinear: smallest triangle altitude {altitude_mm:.6} mm in {frame}, at least {min_altitude_mm} mm expected"
-    )]
+    #[error("training sites {sites} are collinear: smallest triangle altitude {altitude_mm:.6} mm in {frame}, at least {min_altitude_mm} mm expected")]
     CollinearSites { sites: String, frame: &'static str, altitude_mm: f64, min_altitude_mm: f64 },
     #[error("no usable triple among training sites {sites}: every triple has a smallest altitude below {min_altitude_mm} mm")]
     NoValidTriple { sites: String, min_altitude_mm: f64 },

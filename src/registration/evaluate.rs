@@ -28,12 +28,7 @@ pub struct ScoredSeating {
 }
 
 /// One row per seating, in the seatings' order.
-pub fn evaluate(
-    variant: &str,
-    registration: &dyn Registration,
-    sites: &[Site],
-    seatings: &[Seating],
-) -> Result<Vec<ScoredSeating>, RegistrationError> {
+pub fn evaluate(variant: &str, registration: &dyn Registration, sites: &[Site], seatings: &[Seating]) -> Result<Vec<ScoredSeating>, RegistrationError> {
     let positions: HashMap<&str, &Vector3<f64>> = sites.iter().map(|s| (s.id.as_str(), &s.position)).collect();
     seatings
         .iter()
@@ -60,10 +55,10 @@ pub fn evaluate(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::registration::fixture::{ids, seatings, tase2018_sites, training};
-    use crate::registration::{DEFAULT_MIN_ALTITUDE_MM, ThreePoint};
     use crate::geometry::{rigid_from_parts, rotation_from_euler_zyx};
     use crate::random::Stream;
+    use crate::registration::fixture::{ids, seatings, tase2018_sites, training};
+    use crate::registration::{DEFAULT_MIN_ALTITUDE_MM, ThreePoint};
 
     #[test]
     fn one_row_per_seating_with_error_and_distance() {

@@ -20,10 +20,8 @@ use nalgebra::Matrix4;
 use serde::{Deserialize, Serialize};
 
 use super::error::RegistrationError;
+use crate::geometry::pose::{MM_PER_M, proper_rotation, quaternion_wxyz_from_rotation, rotation_vector_from_rotation};
 use crate::geometry::row_major;
-use crate::geometry::pose::{
-    MM_PER_M, proper_rotation, quaternion_wxyz_from_rotation, rotation_vector_from_rotation,
-};
 use crate::geometry::{GeometryError, rigid_from_parts, rigid_inverse, translation_part};
 
 /// Default frame names: the breadboard (N) and the robot base (R).
@@ -55,11 +53,7 @@ impl FromStr for ExportFormat {
             "json" => Ok(ExportFormat::Json),
             "urscript" => Ok(ExportFormat::Urscript),
             "ros" => Ok(ExportFormat::Ros),
-            other => Err(RegistrationError::InvalidParameter {
-                name: "export format",
-                value: other.to_string(),
-                expected: "json, urscript or ros",
-            }),
+            other => Err(RegistrationError::InvalidParameter { name: "export format", value: other.to_string(), expected: "json, urscript or ros" }),
         }
     }
 }
@@ -75,10 +69,7 @@ pub struct FrameNames {
 
 impl Default for FrameNames {
     fn default() -> FrameNames {
-        FrameNames {
-            breadboard: DEFAULT_BREADBOARD_FRAME.into(),
-            robot_base: DEFAULT_ROBOT_BASE_FRAME.into(),
-        }
+        FrameNames { breadboard: DEFAULT_BREADBOARD_FRAME.into(), robot_base: DEFAULT_ROBOT_BASE_FRAME.into() }
     }
 }
 
@@ -98,10 +89,7 @@ impl ControllerPose {
         let rotation = proper_rotation(m)?;
         let t = translation_part(m) / MM_PER_M;
         let v = rotation_vector_from_rotation(&rotation);
-        Ok(ControllerPose {
-            quaternion_wxyz: quaternion_wxyz_from_rotation(&rotation),
-            ur_pose: [t.x, t.y, t.z, v.x, v.y, v.z],
-        })
+        Ok(ControllerPose { quaternion_wxyz: quaternion_wxyz_from_rotation(&rotation), ur_pose: [t.x, t.y, t.z, v.x, v.y, v.z] })
     }
 }
 
@@ -133,46 +121,24 @@ pub struct TransformExport {
 
 impl TransformExport {
     /// Both directions of the fitted R to N matrix `r_to_n` of variant `variant`.
-    pub fn of(
-        variant: &str,
-        r_to_n: &Matrix4<f64>,
-        frames: &FrameNames,
-    ) -> Result<TransformExport, RegistrationError> {
+    pub fn of(variant: &str, r_to_n: &Matrix4<f64>, frames: &FrameNames) -> Result<TransformExport, RegistrationError> {
         check_frame_name(&frames.breadboard)?;
         check_frame_name(&frames.robot_base)?;
-        let geometry = |source| RegistrationError::Geometry {
-            context: format!("exporting variant {variant}"),
-            source,
-        };
+        let geometry = |source| RegistrationError::Geometry { context: format!("exporting variant {variant}"), source };
         check_finite(r_to_n).map_err(geometry)?;
-        let forward = rigid_from_parts(
-            &proper_rotation(r_to_n).map_err(geometry)?,
-            &translation_part(r_to_n),
-        );
+        let forward = rigid_from_parts(&proper_rotation(r_to_n).map_err(geometry)?, &translation_part(r_to_n));
         let backward = rigid_inverse(&forward);
-        let directed =
-            |m: &Matrix4<f64>, maps: String| -> Result<DirectedPose, RegistrationError> {
-                let t = translation_part(m);
-                Ok(DirectedPose {
-                    maps,
-                    matrix: row_major(m),
-                    translation_mm: [t.x, t.y, t.z],
-                    controller: ControllerPose::of(m).map_err(geometry)?,
-                })
-            };
+        let directed = |m: &Matrix4<f64>, maps: String| -> Result<DirectedPose, RegistrationError> {
+            let t = translation_part(m);
+            Ok(DirectedPose { maps, matrix: row_major(m), translation_mm: [t.x, t.y, t.z], controller: ControllerPose::of(m).map_err(geometry)? })
+        };
         let (n, r) = (&frames.breadboard, &frames.robot_base);
         Ok(TransformExport {
             variant: variant.to_string(),
             breadboard_frame: n.clone(),
             robot_base_frame: r.clone(),
-            base_in_breadboard: directed(
-                &forward,
-                format!("robot base frame '{r}' (R) to breadboard frame '{n}' (N)"),
-            )?,
-            breadboard_in_base: directed(
-                &backward,
-                format!("breadboard frame '{n}' (N) to robot base frame '{r}' (R)"),
-            )?,
+            base_in_breadboard: directed(&forward, format!("robot base frame '{r}' (R) to breadboard frame '{n}' (N)"))?,
+            breadboard_in_base: directed(&backward, format!("breadboard frame '{n}' (N) to robot base frame '{r}' (R)"))?,
         })
     }
 }
@@ -185,12 +151,7 @@ impl TransformExport {
 ///   comment.
 /// - `ros`: `x y z qx qy qz qw breadboard base`, the arguments of
 ///   `static_transform_publisher` (metres): the robot base's pose in the breadboard.
-pub fn render(
-    variant: &str,
-    r_to_n: &Matrix4<f64>,
-    format: ExportFormat,
-    frames: &FrameNames,
-) -> Result<String, RegistrationError> {
+pub fn render(variant: &str, r_to_n: &Matrix4<f64>, format: ExportFormat, frames: &FrameNames) -> Result<String, RegistrationError> {
     let export = TransformExport::of(variant, r_to_n, frames)?;
     let variant = printable(variant);
     let (n, r) = (&export.breadboard_frame, &export.robot_base_frame);
@@ -198,51 +159,25 @@ pub fn render(
     // Writing to a String cannot fail; the results are ignored for that reason.
     match format {
         ExportFormat::Json => {
-            out = serde_json::to_string_pretty(&export).map_err(|e| {
-                RegistrationError::InvalidParameter {
-                    name: "exported transform",
-                    value: e.to_string(),
-                    expected: "a transform that serializes to JSON",
-                }
+            out = serde_json::to_string_pretty(&export).map_err(|e| RegistrationError::InvalidParameter {
+                name: "exported transform",
+                value: e.to_string(),
+                expected: "a transform that serializes to JSON",
             })?;
             out.push('\n');
         }
         ExportFormat::Urscript => {
-            let _ = writeln!(
-                out,
-                "# Variant {variant}: the pose of the breadboard frame {n} (N) in the robot base frame {r} (R),"
-            );
-            let _ = writeln!(
-                out,
-                "# the inverse of the fitted R to N registration. Metres and rotation vector (rad)."
-            );
-            let _ = writeln!(
-                out,
-                "# A target given in the breadboard frame: pose_trans(board_in_base, target_in_board)."
-            );
-            let _ = writeln!(
-                out,
-                "board_in_base = {}",
-                ur_literal(&export.breadboard_in_base.controller.ur_pose)
-            );
-            let _ = writeln!(
-                out,
-                "# The robot base in the breadboard frame (the R to N registration itself):"
-            );
-            let _ = writeln!(
-                out,
-                "# base_in_board = {}",
-                ur_literal(&export.base_in_breadboard.controller.ur_pose)
-            );
+            let _ = writeln!(out, "# Variant {variant}: the pose of the breadboard frame {n} (N) in the robot base frame {r} (R),");
+            let _ = writeln!(out, "# the inverse of the fitted R to N registration. Metres and rotation vector (rad).");
+            let _ = writeln!(out, "# A target given in the breadboard frame: pose_trans(board_in_base, target_in_board).");
+            let _ = writeln!(out, "board_in_base = {}", ur_literal(&export.breadboard_in_base.controller.ur_pose));
+            let _ = writeln!(out, "# The robot base in the breadboard frame (the R to N registration itself):");
+            let _ = writeln!(out, "# base_in_board = {}", ur_literal(&export.base_in_breadboard.controller.ur_pose));
         }
         ExportFormat::Ros => {
             let p = &export.base_in_breadboard.controller;
             let [w, x, y, z] = p.quaternion_wxyz;
-            let _ = writeln!(
-                out,
-                "{} {} {} {x} {y} {z} {w} {n} {r}",
-                p.ur_pose[0], p.ur_pose[1], p.ur_pose[2]
-            );
+            let _ = writeln!(out, "{} {} {} {x} {y} {z} {w} {n} {r}", p.ur_pose[0], p.ur_pose[1], p.ur_pose[2]);
         }
     }
     Ok(out)
@@ -268,11 +203,7 @@ fn check_finite(m: &Matrix4<f64>) -> Result<(), GeometryError> {
 /// A frame name is one shell word: ROS takes it as a positional argument.
 fn check_frame_name(name: &str) -> Result<(), RegistrationError> {
     if name.is_empty() || name.chars().any(|c| c.is_whitespace() || c.is_control()) {
-        return Err(RegistrationError::InvalidParameter {
-            name: "frame name",
-            value: format!("{name:?}"),
-            expected: "a non-empty name without spaces",
-        });
+        return Err(RegistrationError::InvalidParameter { name: "frame name", value: format!("{name:?}"), expected: "a non-empty name without spaces" });
     }
     Ok(())
 }
@@ -291,28 +222,16 @@ mod tests {
         let special = [0.0, 1e-12, PI - 1e-12, PI];
         (0..200)
             .map(|i| {
-                let axis = Unit::new_normalize(Vector3::new(
-                    stream.normal(),
-                    stream.normal(),
-                    stream.normal(),
-                ));
-                let angle = if i < special.len() {
-                    special[i]
-                } else {
-                    PI * stream.uniform()
-                };
-                let t = Vector3::new(stream.uniform(), stream.uniform(), stream.uniform())
-                    .map(|u| (2.0 * u - 1.0) * 2000.0);
+                let axis = Unit::new_normalize(Vector3::new(stream.normal(), stream.normal(), stream.normal()));
+                let angle = if i < special.len() { special[i] } else { PI * stream.uniform() };
+                let t = Vector3::new(stream.uniform(), stream.uniform(), stream.uniform()).map(|u| (2.0 * u - 1.0) * 2000.0);
                 rigid_from_parts(Rotation3::from_axis_angle(&axis, angle).matrix(), &t)
             })
             .collect()
     }
 
     fn numbers(text: &str) -> Vec<f64> {
-        text.split(|c: char| c == ',' || c.is_whitespace())
-            .filter(|s| !s.is_empty())
-            .map(|s| s.parse().unwrap())
-            .collect()
+        text.split(|c: char| c == ',' || c.is_whitespace()).filter(|s| !s.is_empty()).map(|s| s.parse().unwrap()).collect()
     }
 
     fn close(a: &Matrix4<f64>, b: &Matrix4<f64>) -> bool {
@@ -324,8 +243,7 @@ mod tests {
     fn inverse_pair(forward: &Matrix4<f64>, backward: &Matrix4<f64>) -> bool {
         let scale = translation_part(forward).norm().max(1.0);
         let product = backward * forward - Matrix4::identity();
-        product.fixed_view::<3, 3>(0, 0).abs().max() < 1e-15
-            && product.fixed_view::<3, 1>(0, 3).abs().max() < 1e-15 * scale
+        product.fixed_view::<3, 3>(0, 0).abs().max() < 1e-15 && product.fixed_view::<3, 1>(0, 3).abs().max() < 1e-15 * scale
     }
 
     #[test]
@@ -339,19 +257,10 @@ mod tests {
             let inverse = rigid_inverse(&m);
             assert_eq!(forward, m);
             assert!(close(&backward, &inverse) && inverse_pair(&forward, &backward));
-            for (pose, expected) in [
-                (&back.base_in_breadboard, &m),
-                (&back.breadboard_in_base, &inverse),
-            ] {
+            for (pose, expected) in [(&back.base_in_breadboard, &m), (&back.breadboard_in_base, &inverse)] {
                 let t = Vector3::from(pose.translation_mm);
-                assert!(close(
-                    &matrix_from_quaternion_wxyz(&pose.controller.quaternion_wxyz, &t).unwrap(),
-                    expected
-                ));
-                assert!(close(
-                    &matrix_from_ur_pose(&pose.controller.ur_pose).unwrap(),
-                    expected
-                ));
+                assert!(close(&matrix_from_quaternion_wxyz(&pose.controller.quaternion_wxyz, &t).unwrap(), expected));
+                assert!(close(&matrix_from_ur_pose(&pose.controller.ur_pose).unwrap(), expected));
             }
         }
     }
@@ -359,8 +268,7 @@ mod tests {
     #[test]
     fn urscript_reads_back_to_the_inverse_and_the_matrix() {
         for m in transforms() {
-            let text =
-                render("ls-all", &m, ExportFormat::Urscript, &FrameNames::default()).unwrap();
+            let text = render("ls-all", &m, ExportFormat::Urscript, &FrameNames::default()).unwrap();
             let line = |prefix: &str| {
                 let line = text.lines().find(|l| l.starts_with(prefix)).unwrap();
                 let inside = line.trim_start_matches(prefix).trim_end_matches(']');
@@ -369,44 +277,24 @@ mod tests {
             };
             // The live line is the breadboard in the base: the inverse of R to N.
             let live = line("board_in_base = p[");
-            assert!(
-                close(&live, &rigid_inverse(&m)) && inverse_pair(&m, &live),
-                "{text}"
-            );
+            assert!(close(&live, &rigid_inverse(&m)) && inverse_pair(&m, &live), "{text}");
             assert!(close(&line("# base_in_board = p["), &m), "{text}");
-            assert_eq!(
-                text.lines().filter(|l| !l.starts_with('#')).count(),
-                1,
-                "{text}"
-            );
+            assert_eq!(text.lines().filter(|l| !l.starts_with('#')).count(), 1, "{text}");
         }
     }
 
     #[test]
     fn ros_reads_back_to_the_matrix_with_its_frames() {
-        let frames = FrameNames {
-            breadboard: "table".into(),
-            robot_base: "ur5_base_link".into(),
-        };
+        let frames = FrameNames { breadboard: "table".into(), robot_base: "ur5_base_link".into() };
         for m in transforms() {
             let text = render("ls-all", &m, ExportFormat::Ros, &frames).unwrap();
             let words: Vec<&str> = text.split_whitespace().collect();
             assert_eq!(&words[7..], ["table", "ur5_base_link"], "{text}");
             let v = numbers(&words[..7].join(" "));
-            let back = matrix_from_quaternion_wxyz(
-                &[v[6], v[3], v[4], v[5]],
-                &(Vector3::new(v[0], v[1], v[2]) * MM_PER_M),
-            )
-            .unwrap();
+            let back = matrix_from_quaternion_wxyz(&[v[6], v[3], v[4], v[5]], &(Vector3::new(v[0], v[1], v[2]) * MM_PER_M)).unwrap();
             assert!(close(&back, &m), "{text}");
         }
-        let text = render(
-            "ls-all",
-            &Matrix4::identity(),
-            ExportFormat::Ros,
-            &FrameNames::default(),
-        )
-        .unwrap();
+        let text = render("ls-all", &Matrix4::identity(), ExportFormat::Ros, &FrameNames::default()).unwrap();
         assert_eq!(text, "0 0 0 0 0 0 1 breadboard base\n");
     }
 
@@ -415,57 +303,23 @@ mod tests {
         // Base 1 m along x of the board, turned 90° about z: a board point at the
         // base's origin (1000, 0, 0) mm is (0, 0, 0) in R, so in R the board origin is at
         // (0, 1, 0) m and the board is turned −90° about z.
-        let m = rigid_from_parts(
-            &rotation_from_euler_zyx(0.0, 0.0, PI / 2.0),
-            &Vector3::new(1000.0, 0.0, 0.0),
-        );
+        let m = rigid_from_parts(&rotation_from_euler_zyx(0.0, 0.0, PI / 2.0), &Vector3::new(1000.0, 0.0, 0.0));
         let text = render("v", &m, ExportFormat::Urscript, &FrameNames::default()).unwrap();
-        let live = text
-            .lines()
-            .find(|l| l.starts_with("board_in_base"))
-            .unwrap();
-        let p: [f64; 6] = numbers(
-            live.trim_start_matches("board_in_base = p[")
-                .trim_end_matches(']'),
-        )
-        .try_into()
-        .unwrap();
+        let live = text.lines().find(|l| l.starts_with("board_in_base")).unwrap();
+        let p: [f64; 6] = numbers(live.trim_start_matches("board_in_base = p[").trim_end_matches(']')).try_into().unwrap();
         let expected = [0.0, 1.0, 0.0, 0.0, 0.0, -PI / 2.0];
-        assert!(
-            p.iter().zip(&expected).all(|(a, b)| (a - b).abs() < 1e-15),
-            "{live}"
-        );
-        let json: serde_json::Value = serde_json::from_str(
-            &render("v", &m, ExportFormat::Json, &FrameNames::default()).unwrap(),
-        )
-        .unwrap();
-        assert_eq!(
-            json["base_in_breadboard"]["translation_mm"],
-            serde_json::json!([1000.0, 0.0, 0.0])
-        );
-        assert!(
-            json["breadboard_in_base"]["maps"]
-                .as_str()
-                .unwrap()
-                .starts_with("breadboard frame 'breadboard' (N)")
-        );
+        assert!(p.iter().zip(&expected).all(|(a, b)| (a - b).abs() < 1e-15), "{live}");
+        let json: serde_json::Value = serde_json::from_str(&render("v", &m, ExportFormat::Json, &FrameNames::default()).unwrap()).unwrap();
+        assert_eq!(json["base_in_breadboard"]["translation_mm"], serde_json::json!([1000.0, 0.0, 0.0]));
+        assert!(json["breadboard_in_base"]["maps"].as_str().unwrap().starts_with("breadboard frame 'breadboard' (N)"));
     }
 
     #[test]
     fn refuses_bad_frames_formats_and_matrices() {
-        let spaced = FrameNames {
-            breadboard: "my board".into(),
-            robot_base: "base".into(),
-        };
-        assert!(matches!(
-            render("v", &Matrix4::identity(), ExportFormat::Ros, &spaced),
-            Err(RegistrationError::InvalidParameter { .. })
-        ));
+        let spaced = FrameNames { breadboard: "my board".into(), robot_base: "base".into() };
+        assert!(matches!(render("v", &Matrix4::identity(), ExportFormat::Ros, &spaced), Err(RegistrationError::InvalidParameter { .. })));
         assert!("yaml".parse::<ExportFormat>().is_err());
-        assert_eq!(
-            "urscript".parse::<ExportFormat>().unwrap(),
-            ExportFormat::Urscript
-        );
+        assert_eq!("urscript".parse::<ExportFormat>().unwrap(), ExportFormat::Urscript);
         let mut m = Matrix4::identity();
         m[(1, 3)] = f64::NAN;
         let err = render("v1", &m, ExportFormat::Json, &FrameNames::default()).unwrap_err();

@@ -55,15 +55,9 @@ impl Pose {
         let rotation = rotation_part(m);
         let proper = nearest_rotation(&rotation).unwrap_or(rotation);
         let t = translation_part(m);
-        Pose {
-            matrix: row_major(m),
-            translation_mm: [t.x, t.y, t.z],
-            rpy_rad: euler_zyx_from_rotation(&proper),
-            controller: ControllerPose::of(m).ok(),
-        }
+        Pose { matrix: row_major(m), translation_mm: [t.x, t.y, t.z], rpy_rad: euler_zyx_from_rotation(&proper), controller: ControllerPose::of(m).ok() }
     }
 }
-
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Fitted {

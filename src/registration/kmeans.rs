@@ -101,13 +101,11 @@ fn refill_empty_clusters(points: &[Vector3<f64>], centroids: &[Vector3<f64>], as
             continue;
         }
         let sizes: Vec<usize> = (0..k).map(|c| assignment.iter().filter(|&&a| a == c).count()).collect();
-        let farthest = (0..points.len())
-            .filter(|&i| sizes[assignment[i]] > 1)
-            .max_by(|&a, &b| {
-                let da = (points[a] - centroids[assignment[a]]).norm_squared();
-                let db = (points[b] - centroids[assignment[b]]).norm_squared();
-                da.total_cmp(&db).then(b.cmp(&a))
-            });
+        let farthest = (0..points.len()).filter(|&i| sizes[assignment[i]] > 1).max_by(|&a, &b| {
+            let da = (points[a] - centroids[assignment[a]]).norm_squared();
+            let db = (points[b] - centroids[assignment[b]]).norm_squared();
+            da.total_cmp(&db).then(b.cmp(&a))
+        });
         if let Some(i) = farthest {
             assignment[i] = empty;
         }
@@ -117,11 +115,8 @@ fn refill_empty_clusters(points: &[Vector3<f64>], centroids: &[Vector3<f64>], as
 fn means(points: &[Vector3<f64>], assignment: &[usize], k: usize) -> Vec<Vector3<f64>> {
     (0..k)
         .map(|c| {
-            let (sum, count) = points
-                .iter()
-                .zip(assignment)
-                .filter(|&(_, &a)| a == c)
-                .fold((Vector3::zeros(), 0usize), |(sum, count), (p, _)| (sum + p, count + 1));
+            let (sum, count) =
+                points.iter().zip(assignment).filter(|&(_, &a)| a == c).fold((Vector3::zeros(), 0usize), |(sum, count), (p, _)| (sum + p, count + 1));
             sum / count.max(1) as f64
         })
         .collect()
@@ -154,10 +149,7 @@ mod tests {
 
     #[test]
     fn splits_two_separated_groups_and_numbers_them_by_first_member() {
-        let group: Vec<_> = [(0.0, 0.0), (10.0, 0.0), (0.0, 10.0), (1000.0, 1000.0), (1010.0, 1000.0)]
-            .iter()
-            .map(|&(x, y)| Vector3::new(x, y, 0.0))
-            .collect();
+        let group: Vec<_> = [(0.0, 0.0), (10.0, 0.0), (0.0, 10.0), (1000.0, 1000.0), (1010.0, 1000.0)].iter().map(|&(x, y)| Vector3::new(x, y, 0.0)).collect();
         let result = kmeans(&group, 2, 10, &mut Stream::for_node(1, "kmeans")).unwrap();
         assert_eq!(result.assignment, [0, 0, 0, 1, 1]);
         assert!((result.centroids[1] - Vector3::new(1005.0, 1000.0, 0.0)).norm() < 1e-12);

@@ -3,11 +3,11 @@
 
 use nalgebra::{Matrix4, Vector3};
 
+use super::Registration;
 use super::error::{RegistrationError, site_list};
 use super::fitted::{Fitted, LeastSquaresDetails, Method};
 use super::seating_cost::direct_cost;
 use super::training::{TrainingSeating, check_seatings, seating_sites};
-use super::Registration;
 use crate::geometry::{apply, kabsch};
 
 #[derive(Debug, Clone, PartialEq)]
@@ -26,8 +26,7 @@ impl LeastSquares {
         let sites = seating_sites(seatings);
         let r: Vec<Vector3<f64>> = seatings.iter().map(|s| s.r).collect();
         let n: Vec<Vector3<f64>> = seatings.iter().map(|s| s.n).collect();
-        let matrix = kabsch(&r, &n)
-            .map_err(|source| RegistrationError::LeastSquares { sites: site_list(sites.iter().map(String::as_str)), source })?;
+        let matrix = kabsch(&r, &n).map_err(|source| RegistrationError::LeastSquares { sites: site_list(sites.iter().map(String::as_str)), source })?;
         let details = LeastSquaresDetails { seatings: seatings.len(), cost_mm2: direct_cost(&matrix, seatings) };
         Ok(LeastSquares { sites, matrix, details })
     }
@@ -70,13 +69,24 @@ mod tests {
         for s in seatings {
             m += (s.r - cr) * (s.n - cn).transpose();
         }
-        let (sxx, sxy, sxz, syx, syy, syz, szx, szy, szz) =
-            (m[(0, 0)], m[(0, 1)], m[(0, 2)], m[(1, 0)], m[(1, 1)], m[(1, 2)], m[(2, 0)], m[(2, 1)], m[(2, 2)]);
+        let (sxx, sxy, sxz, syx, syy, syz, szx, szy, szz) = (m[(0, 0)], m[(0, 1)], m[(0, 2)], m[(1, 0)], m[(1, 1)], m[(1, 2)], m[(2, 0)], m[(2, 1)], m[(2, 2)]);
         let k = M4::new(
-            sxx + syy + szz, syz - szy, szx - sxz, sxy - syx,
-            syz - szy, sxx - syy - szz, sxy + syx, szx + sxz,
-            szx - sxz, sxy + syx, -sxx + syy - szz, syz + szy,
-            sxy - syx, szx + sxz, syz + szy, -sxx - syy + szz,
+            sxx + syy + szz,
+            syz - szy,
+            szx - sxz,
+            sxy - syx,
+            syz - szy,
+            sxx - syy - szz,
+            sxy + syx,
+            szx + sxz,
+            szx - sxz,
+            sxy + syx,
+            -sxx + syy - szz,
+            syz + szy,
+            sxy - syx,
+            szx + sxz,
+            syz + szy,
+            -sxx - syy + szz,
         );
         let eigen = SymmetricEigen::new(k);
         let best = eigen.eigenvalues.imax();

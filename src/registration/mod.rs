@@ -7,12 +7,12 @@ pub mod combinatorial;
 pub mod corrected;
 pub mod error;
 pub mod evaluate;
+#[cfg(test)]
+mod exact_cases;
 pub mod export;
 pub mod fitted;
 #[cfg(test)]
 pub(crate) mod fixture;
-#[cfg(test)]
-mod exact_cases;
 pub mod kmeans;
 pub mod least_squares;
 pub mod parameters;

@@ -81,4 +81,3 @@ impl ClusteringParameters {
         ClusteringParameters { k, restarts: 10, min_altitude_mm: DEFAULT_MIN_ALTITUDE_MM }
     }
 }
-

@@ -61,14 +61,7 @@ impl FieldPoint {
 /// The field points of training `points` under a `base` registration (each mapped with
 /// its own N position as the target).
 pub fn field_points(base: &dyn Registration, points: &[TrainingPoint]) -> Vec<FieldPoint> {
-    points
-        .iter()
-        .map(|p| FieldPoint {
-            site: p.site.clone(),
-            n: p.n,
-            mapped: base.map(&p.r, &p.n),
-        })
-        .collect()
+    points.iter().map(|p| FieldPoint { site: p.site.clone(), n: p.n, mapped: base.map(&p.r, &p.n) }).collect()
 }
 
 /// One point of the (ℓ, λ) grid and its leave-one-out score.
@@ -116,11 +109,7 @@ impl ResidualField {
     /// The field with (ℓ, λ) chosen over the given grid plus "no field"; the candidate
     /// with the smallest leave-one-out RMS wins, ties going to the earlier one (so
     /// "no field" wins a tie). Needs 3 distinct, finite, uniquely named sites.
-    pub fn fit_on_grid(
-        points: &[FieldPoint],
-        length_factors: &[f64],
-        noise_ratios: &[f64],
-    ) -> Result<ResidualField, RegistrationError> {
+    pub fn fit_on_grid(points: &[FieldPoint], length_factors: &[f64], noise_ratios: &[f64]) -> Result<ResidualField, RegistrationError> {
         check_field_points(points)?;
         for &factor in length_factors {
             check_positive("length scale factor", factor)?;
@@ -140,20 +129,11 @@ impl ResidualField {
             return Err(RegistrationError::DegenerateSites {
                 sites: site_list([points[first].site.as_str(), points[second].site.as_str()]),
                 frame: "N (base-mapped)",
-                source: GeometryError::Coincident {
-                    first: first + 1,
-                    second: second + 1,
-                    distance_mm: (inputs[first] - inputs[second]).norm(),
-                },
+                source: GeometryError::Coincident { first: first + 1, second: second + 1, distance_mm: (inputs[first] - inputs[second]).norm() },
             });
         }
         let zero_rms = rms(&residuals);
-        let mut candidates = vec![FieldCandidate {
-            length_scale_factor: None,
-            length_scale_mm: None,
-            noise_ratio: None,
-            loo_rms_mm: Some(zero_rms),
-        }];
+        let mut candidates = vec![FieldCandidate { length_scale_factor: None, length_scale_mm: None, noise_ratio: None, loo_rms_mm: Some(zero_rms) }];
         let mut best = (0usize, zero_rms);
         for &factor in length_factors {
             for &ratio in noise_ratios {
@@ -172,9 +152,7 @@ impl ResidualField {
         }
         let chosen = &candidates[best.0];
         let weights = match (chosen.length_scale_mm, chosen.noise_ratio) {
-            (Some(length), Some(ratio)) => {
-                solve(&inputs, &residuals, length, ratio).map(|(alpha, _)| alpha)
-            }
+            (Some(length), Some(ratio)) => solve(&inputs, &residuals, length, ratio).map(|(alpha, _)| alpha),
             _ => None,
         }
         .unwrap_or_else(|| vec![Vector3::zeros(); points.len()]);
@@ -203,11 +181,7 @@ impl ResidualField {
         let Some(length) = self.length_scale_mm else {
             return Vector3::zeros();
         };
-        self.training_points
-            .iter()
-            .zip(&self.weights)
-            .map(|(xi, w)| Vector3::from(*w) * kernel(x, &Vector3::from(*xi), length))
-            .sum()
+        self.training_points.iter().zip(&self.weights).map(|(xi, w)| Vector3::from(*w) * kernel(x, &Vector3::from(*xi), length)).sum()
     }
 
     /// The corrected position of a base-mapped point: `mapped + correction(mapped)`.
@@ -221,30 +195,15 @@ impl ResidualField {
         if self.weights.len() != self.training_points.len() {
             return Err(RegistrationError::InvalidParameter {
                 name: "residual field weights",
-                value: format!(
-                    "{} weights for {} training points",
-                    self.weights.len(),
-                    self.training_points.len()
-                ),
+                value: format!("{} weights for {} training points", self.weights.len(), self.training_points.len()),
                 expected: "one weight per training point",
             });
         }
         if let Some(length) = self.length_scale_mm {
             check_positive("residual field length_scale_mm", length)?;
         }
-        if let Some(i) = self
-            .training_points
-            .iter()
-            .zip(&self.weights)
-            .position(|(x, w)| !x.iter().chain(w).all(|v| v.is_finite()))
-        {
-            return Err(RegistrationError::NonFinite {
-                site: self
-                    .sites
-                    .get(i)
-                    .cloned()
-                    .unwrap_or_else(|| format!("training point {i}")),
-            });
+        if let Some(i) = self.training_points.iter().zip(&self.weights).position(|(x, w)| !x.iter().chain(w).all(|v| v.is_finite())) {
+            return Err(RegistrationError::NonFinite { site: self.sites.get(i).cloned().unwrap_or_else(|| format!("training point {i}")) });
         }
         Ok(())
     }
@@ -253,44 +212,20 @@ impl ResidualField {
 /// The closed-form leave-one-out errors `y_i − ŷ_(−i)(x_i) = α_i / [(K + λI)⁻¹]_ii` of
 /// the field with length scale `length` (mm) and noise ratio `ratio`; `None` when
 /// K + λI cannot be factorised.
-pub fn loo_residuals(
-    inputs: &[Vector3<f64>],
-    residuals: &[Vector3<f64>],
-    length: f64,
-    ratio: f64,
-) -> Option<Vec<Vector3<f64>>> {
+pub fn loo_residuals(inputs: &[Vector3<f64>], residuals: &[Vector3<f64>], length: f64, ratio: f64) -> Option<Vec<Vector3<f64>>> {
     let (alpha, inverse) = solve(inputs, residuals, length, ratio)?;
-    let errors: Vec<Vector3<f64>> = alpha
-        .iter()
-        .enumerate()
-        .map(|(i, a)| a / inverse[(i, i)])
-        .collect();
-    errors
-        .iter()
-        .all(|e| e.iter().all(|v| v.is_finite()))
-        .then_some(errors)
+    let errors: Vec<Vector3<f64>> = alpha.iter().enumerate().map(|(i, a)| a / inverse[(i, i)]).collect();
+    errors.iter().all(|e| e.iter().all(|v| v.is_finite())).then_some(errors)
 }
 
 /// α = (K + λI)⁻¹ Y and (K + λI)⁻¹, by Cholesky.
-fn solve(
-    inputs: &[Vector3<f64>],
-    residuals: &[Vector3<f64>],
-    length: f64,
-    ratio: f64,
-) -> Option<(Vec<Vector3<f64>>, DMatrix<f64>)> {
+fn solve(inputs: &[Vector3<f64>], residuals: &[Vector3<f64>], length: f64, ratio: f64) -> Option<(Vec<Vector3<f64>>, DMatrix<f64>)> {
     let count = inputs.len();
-    let gram = DMatrix::from_fn(count, count, |i, j| {
-        kernel(&inputs[i], &inputs[j], length) + if i == j { ratio } else { 0.0 }
-    });
+    let gram = DMatrix::from_fn(count, count, |i, j| kernel(&inputs[i], &inputs[j], length) + if i == j { ratio } else { 0.0 });
     let inverse = Cholesky::new(gram)?.inverse();
     let y = DMatrix::from_fn(count, 3, |i, c| residuals[i][c]);
     let alpha = &inverse * y;
-    Some((
-        (0..count)
-            .map(|i| Vector3::new(alpha[(i, 0)], alpha[(i, 1)], alpha[(i, 2)]))
-            .collect(),
-        inverse,
-    ))
+    Some(((0..count).map(|i| Vector3::new(alpha[(i, 0)], alpha[(i, 1)], alpha[(i, 2)])).collect(), inverse))
 }
 
 fn kernel(a: &Vector3<f64>, b: &Vector3<f64>, length: f64) -> f64 {
@@ -310,14 +245,7 @@ fn median_nearest_neighbour(points: &[Vector3<f64>]) -> f64 {
     let nearest: Vec<f64> = points
         .iter()
         .enumerate()
-        .map(|(i, p)| {
-            points
-                .iter()
-                .enumerate()
-                .filter(|(j, _)| *j != i)
-                .map(|(_, q)| (p - q).norm())
-                .fold(f64::INFINITY, f64::min)
-        })
+        .map(|(i, p)| points.iter().enumerate().filter(|(j, _)| *j != i).map(|(_, q)| (p - q).norm()).fold(f64::INFINITY, f64::min))
         .collect();
     // At least 3 points here, so never empty.
     median(&nearest).unwrap_or(0.0)
@@ -327,11 +255,7 @@ fn check_positive(name: &'static str, value: f64) -> Result<(), RegistrationErro
     if value.is_finite() && value > 0.0 {
         Ok(())
     } else {
-        Err(RegistrationError::InvalidParameter {
-            name,
-            value: value.to_string(),
-            expected: "a finite positive number",
-        })
+        Err(RegistrationError::InvalidParameter { name, value: value.to_string(), expected: "a finite positive number" })
     }
 }
 
@@ -346,19 +270,10 @@ fn check_field_points(points: &[FieldPoint]) -> Result<(), RegistrationError> {
     }
     for (i, point) in points.iter().enumerate() {
         if points[..i].iter().any(|p| p.site == point.site) {
-            return Err(RegistrationError::DuplicateSite {
-                site: point.site.clone(),
-            });
+            return Err(RegistrationError::DuplicateSite { site: point.site.clone() });
         }
-        if !point
-            .n
-            .iter()
-            .chain(point.mapped.iter())
-            .all(|v| v.is_finite())
-        {
-            return Err(RegistrationError::NonFinite {
-                site: point.site.clone(),
-            });
+        if !point.n.iter().chain(point.mapped.iter()).all(|v| v.is_finite()) {
+            return Err(RegistrationError::NonFinite { site: point.site.clone() });
         }
     }
     Ok(())
@@ -367,53 +282,30 @@ fn check_field_points(points: &[FieldPoint]) -> Result<(), RegistrationError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::{
-        apply as apply_rigid, kabsch, rigid_from_parts, rotation_from_euler_zyx, rotation_part,
-    };
+    use crate::geometry::{apply as apply_rigid, kabsch, rigid_from_parts, rotation_from_euler_zyx, rotation_part};
     use crate::random::Stream;
 
     /// A smooth bow over a 750 x 525 board: a dome in z and quadratic in-plane terms (mm).
     fn bow(p: &Vector3<f64>) -> Vector3<f64> {
         let (u, v) = ((p.x - 375.0) / 375.0, (p.y - 262.5) / 262.5);
-        Vector3::new(
-            0.1 * u * v,
-            -0.05 * u * u + 0.02 * v,
-            0.4 * (1.0 - u * u - v * v),
-        )
+        Vector3::new(0.1 * u * v, -0.05 * u * u + 0.02 * v, 0.4 * (1.0 - u * u - v * v))
     }
 
     /// A 4x4 grid of sites over the board; `mapped` = truth − field − noise.
-    fn grid(
-        field: impl Fn(&Vector3<f64>) -> Vector3<f64>,
-        noise_mm: f64,
-        seed: u64,
-    ) -> Vec<FieldPoint> {
+    fn grid(field: impl Fn(&Vector3<f64>) -> Vector3<f64>, noise_mm: f64, seed: u64) -> Vec<FieldPoint> {
         let mut stream = Stream::for_node(seed, "residual-field");
         (0..16)
             .map(|i| {
                 let n = Vector3::new((i % 4) as f64 * 250.0, (i / 4) as f64 * 175.0, 0.0);
-                let noise =
-                    Vector3::new(stream.normal(), stream.normal(), stream.normal()) * noise_mm;
-                FieldPoint {
-                    site: format!("S{i:02}"),
-                    n,
-                    mapped: n - field(&n) - noise,
-                }
+                let noise = Vector3::new(stream.normal(), stream.normal(), stream.normal()) * noise_mm;
+                FieldPoint { site: format!("S{i:02}"), n, mapped: n - field(&n) - noise }
             })
             .collect()
     }
 
     /// The centres of the grid's 3x3 cells: held out, inside the grid.
     fn held_out() -> Vec<Vector3<f64>> {
-        (0..9)
-            .map(|i| {
-                Vector3::new(
-                    125.0 + (i % 3) as f64 * 250.0,
-                    87.5 + (i / 3) as f64 * 175.0,
-                    0.0,
-                )
-            })
-            .collect()
+        (0..9).map(|i| Vector3::new(125.0 + (i % 3) as f64 * 250.0, 87.5 + (i / 3) as f64 * 175.0, 0.0)).collect()
     }
 
     #[test]
@@ -421,11 +313,7 @@ mod tests {
         let field = ResidualField::fit(&grid(bow, 0.005, 1)).unwrap();
         assert!(!field.is_zero(), "{field:?}");
         // The inputs are the mapped positions, off the 175 mm grid by the field.
-        assert!(
-            (field.median_spacing_mm - 175.0).abs() < 1.0,
-            "{}",
-            field.median_spacing_mm
-        );
+        assert!((field.median_spacing_mm - 175.0).abs() < 1.0, "{}", field.median_spacing_mm);
         let (mut corrected, mut uncorrected) = (0.0, 0.0);
         for n in held_out() {
             let mapped = n - bow(&n);
@@ -434,38 +322,19 @@ mod tests {
         }
         let ratio = (corrected / uncorrected).sqrt();
         assert!(ratio < 0.1, "corrected / uncorrected RMS {ratio}");
-        assert_eq!(
-            field.candidates.len(),
-            1 + LENGTH_SCALE_FACTORS.len() * NOISE_RATIOS.len()
-        );
+        assert_eq!(field.candidates.len(), 1 + LENGTH_SCALE_FACTORS.len() * NOISE_RATIOS.len());
     }
 
     #[test]
     fn pure_noise_gets_next_to_no_correction() {
         // Readings that differ from a rigid motion only by noise, registered by least
         // squares: the residuals are the noise less what the rigid fit absorbed.
-        let to_r = rigid_from_parts(
-            &rotation_from_euler_zyx(0.2, 0.1, -2.0),
-            &Vector3::new(500.0, 300.0, -40.0),
-        );
+        let to_r = rigid_from_parts(&rotation_from_euler_zyx(0.2, 0.1, -2.0), &Vector3::new(500.0, 300.0, -40.0));
         let mut stream = Stream::for_node(5, "residual-noise");
         let sites = grid(|_| Vector3::zeros(), 0.0, 0);
-        let r: Vec<_> = sites
-            .iter()
-            .map(|p| {
-                apply_rigid(&to_r, &p.n)
-                    + Vector3::new(stream.normal(), stream.normal(), stream.normal()) * 0.05
-            })
-            .collect();
+        let r: Vec<_> = sites.iter().map(|p| apply_rigid(&to_r, &p.n) + Vector3::new(stream.normal(), stream.normal(), stream.normal()) * 0.05).collect();
         let base = kabsch(&r, &sites.iter().map(|p| p.n).collect::<Vec<_>>()).unwrap();
-        let points: Vec<FieldPoint> = sites
-            .iter()
-            .zip(&r)
-            .map(|(p, r)| FieldPoint {
-                mapped: apply_rigid(&base, r),
-                ..p.clone()
-            })
-            .collect();
+        let points: Vec<FieldPoint> = sites.iter().zip(&r).map(|(p, r)| FieldPoint { mapped: apply_rigid(&base, r), ..p.clone() }).collect();
         let field = ResidualField::fit(&points).unwrap();
         let noise_rms = rms(&points.iter().map(FieldPoint::residual).collect::<Vec<_>>());
         let at_sites: Vec<_> = points.iter().map(|p| field.correction(&p.mapped)).collect();
@@ -485,30 +354,16 @@ mod tests {
         let points = grid(bow, 0.01, 2);
         let inputs: Vec<_> = points.iter().map(|p| p.mapped).collect();
         let residuals: Vec<_> = points.iter().map(FieldPoint::residual).collect();
-        for &(length, ratio, tolerance) in &[
-            (175.0, 1e-2, 1e-12),
-            (400.0, 1e-4, 1e-10),
-            (90.0, 1.0, 1e-12),
-            (1000.0, 1e-6, 1e-7),
-        ] {
+        for &(length, ratio, tolerance) in &[(175.0, 1e-2, 1e-12), (400.0, 1e-4, 1e-10), (90.0, 1.0, 1e-12), (1000.0, 1e-6, 1e-7)] {
             let closed = loo_residuals(&inputs, &residuals, length, ratio).unwrap();
             for i in 0..points.len() {
                 let keep: Vec<usize> = (0..points.len()).filter(|&j| j != i).collect();
                 let x: Vec<_> = keep.iter().map(|&j| inputs[j]).collect();
                 let y: Vec<_> = keep.iter().map(|&j| residuals[j]).collect();
                 let (alpha, _) = solve(&x, &y, length, ratio).unwrap();
-                let prediction: Vector3<f64> = x
-                    .iter()
-                    .zip(&alpha)
-                    .map(|(xj, a)| a * kernel(&inputs[i], xj, length))
-                    .sum();
+                let prediction: Vector3<f64> = x.iter().zip(&alpha).map(|(xj, a)| a * kernel(&inputs[i], xj, length)).sum();
                 let brute = residuals[i] - prediction;
-                assert!(
-                    (closed[i] - brute).norm() < tolerance,
-                    "ℓ {length} λ {ratio} site {i}: {} vs {}",
-                    closed[i],
-                    brute
-                );
+                assert!((closed[i] - brute).norm() < tolerance, "ℓ {length} λ {ratio} site {i}: {} vs {}", closed[i], brute);
             }
         }
     }
@@ -516,34 +371,13 @@ mod tests {
     #[test]
     fn moving_and_rotating_the_cell_moves_the_field_with_it() {
         let points = grid(bow, 0.01, 3);
-        let motion = rigid_from_parts(
-            &rotation_from_euler_zyx(0.4, -0.3, 2.1),
-            &Vector3::new(-900.0, 1200.0, 300.0),
-        );
+        let motion = rigid_from_parts(&rotation_from_euler_zyx(0.4, -0.3, 2.1), &Vector3::new(-900.0, 1200.0, 300.0));
         let rotation = rotation_part(&motion);
-        let moved: Vec<FieldPoint> = points
-            .iter()
-            .map(|p| FieldPoint {
-                site: p.site.clone(),
-                n: apply_rigid(&motion, &p.n),
-                mapped: apply_rigid(&motion, &p.mapped),
-            })
-            .collect();
-        let (field, moved_field) = (
-            ResidualField::fit(&points).unwrap(),
-            ResidualField::fit(&moved).unwrap(),
-        );
-        assert_eq!(
-            (field.length_scale_mm.is_some(), field.noise_ratio),
-            (
-                moved_field.length_scale_mm.is_some(),
-                moved_field.noise_ratio
-            )
-        );
-        for x in held_out()
-            .iter()
-            .chain(&[Vector3::new(-200.0, 900.0, 50.0)])
-        {
+        let moved: Vec<FieldPoint> =
+            points.iter().map(|p| FieldPoint { site: p.site.clone(), n: apply_rigid(&motion, &p.n), mapped: apply_rigid(&motion, &p.mapped) }).collect();
+        let (field, moved_field) = (ResidualField::fit(&points).unwrap(), ResidualField::fit(&moved).unwrap());
+        assert_eq!((field.length_scale_mm.is_some(), field.noise_ratio), (moved_field.length_scale_mm.is_some(), moved_field.noise_ratio));
+        for x in held_out().iter().chain(&[Vector3::new(-200.0, 900.0, 50.0)]) {
             let expected = rotation * field.correction(x);
             let got = moved_field.correction(&apply_rigid(&motion, x));
             assert!((got - expected).norm() < 1e-9, "{got} vs {expected}");
@@ -557,10 +391,7 @@ mod tests {
         assert_eq!(json["kernel"], "squared-exponential");
         assert!(json["length_scale_mm"].is_f64() && json["noise_ratio"].is_f64());
         assert_eq!(json["weights"].as_array().unwrap().len(), 16);
-        assert_eq!(
-            json["candidates"][0]["noise_ratio"],
-            serde_json::Value::Null
-        );
+        assert_eq!(json["candidates"][0]["noise_ratio"], serde_json::Value::Null);
         let back: ResidualField = serde_json::from_value(json).unwrap();
         back.check().unwrap();
         // Applying the formula by hand from the serialized numbers gives the same value.
@@ -570,10 +401,7 @@ mod tests {
             .training_points
             .iter()
             .zip(&back.weights)
-            .map(|(xi, w)| {
-                Vector3::from(*w)
-                    * (-(x - Vector3::from(*xi)).norm_squared() / (2.0 * length * length)).exp()
-            })
+            .map(|(xi, w)| Vector3::from(*w) * (-(x - Vector3::from(*xi)).norm_squared() / (2.0 * length * length)).exp())
             .sum();
         assert_eq!(by_hand, field.correction(&x));
         let mut broken = back.clone();
@@ -590,28 +418,13 @@ mod tests {
             p.mapped.z += (i % 3) as f64 * 60.0;
         }
         assert!(ResidualField::fit(&points).is_ok());
-        assert!(matches!(
-            ResidualField::fit(&points[..2]),
-            Err(RegistrationError::TooFewSites { got: 2, .. })
-        ));
+        assert!(matches!(ResidualField::fit(&points[..2]), Err(RegistrationError::TooFewSites { got: 2, .. })));
         let mut duplicate = points.clone();
         duplicate[3].site = "S00".into();
-        assert_eq!(
-            ResidualField::fit(&duplicate).unwrap_err(),
-            RegistrationError::DuplicateSite { site: "S00".into() }
-        );
-        let same: Vec<_> = (0..4)
-            .map(|i| FieldPoint {
-                site: format!("C{i}"),
-                n: Vector3::zeros(),
-                mapped: Vector3::zeros(),
-            })
-            .collect();
+        assert_eq!(ResidualField::fit(&duplicate).unwrap_err(), RegistrationError::DuplicateSite { site: "S00".into() });
+        let same: Vec<_> = (0..4).map(|i| FieldPoint { site: format!("C{i}"), n: Vector3::zeros(), mapped: Vector3::zeros() }).collect();
         let err = ResidualField::fit(&same).unwrap_err();
         assert!(err.to_string().contains("C0, C1"), "{err}");
-        assert!(matches!(
-            ResidualField::fit_on_grid(&points, &[0.0], &[1.0]),
-            Err(RegistrationError::InvalidParameter { .. })
-        ));
+        assert!(matches!(ResidualField::fit_on_grid(&points, &[0.0], &[1.0]), Err(RegistrationError::InvalidParameter { .. })));
     }
 }

@@ -22,12 +22,7 @@ fn matrix(rows: &[[f64; 4]; 4]) -> Matrix4<f64> {
 
 impl Restored {
     pub fn new(fitted: &Fitted) -> Result<Restored, RegistrationError> {
-        let kernels: Vec<(Vector3<f64>, Matrix4<f64>)> = fitted
-            .kernels
-            .iter()
-            .flatten()
-            .map(|k| (Vector3::from(k.center_n), matrix(&k.pose.matrix)))
-            .collect();
+        let kernels: Vec<(Vector3<f64>, Matrix4<f64>)> = fitted.kernels.iter().flatten().map(|k| (Vector3::from(k.center_n), matrix(&k.pose.matrix))).collect();
         let single = fitted.pose.as_ref().map(|p| matrix(&p.matrix));
         let field = match &fitted.residual_field {
             Some(details) => {

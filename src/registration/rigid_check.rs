@@ -44,55 +44,25 @@ pub struct RigidCheck {
 pub fn rigid_check(points: &[TrainingPoint]) -> Result<RigidCheck, RegistrationError> {
     check_points(points)?;
     if points.len() < 3 {
-        return Err(RegistrationError::TooFewSites {
-            method: "the rigid-body check",
-            needed: 3,
-            got: points.len(),
-            sites: point_sites(points),
-        });
+        return Err(RegistrationError::TooFewSites { method: "the rigid-body check", needed: 3, got: points.len(), sites: point_sites(points) });
     }
     let r: Vec<Vector3<f64>> = points.iter().map(|p| p.r).collect();
     let n: Vec<Vector3<f64>> = points.iter().map(|p| p.n).collect();
-    let fit = kabsch(&r, &n).map_err(|source| RegistrationError::LeastSquares {
-        sites: point_sites(points),
-        source,
-    })?;
-    let residuals: Vec<f64> = points
-        .iter()
-        .map(|p| (p.n - apply(&fit, &p.r)).norm())
-        .collect();
+    let fit = kabsch(&r, &n).map_err(|source| RegistrationError::LeastSquares { sites: point_sites(points), source })?;
+    let residuals: Vec<f64> = points.iter().map(|p| (p.n - apply(&fit, &p.r)).norm()).collect();
     let median_mm = median_of(&residuals);
-    let mad_mm = median_of(
-        &residuals
-            .iter()
-            .map(|v| (v - median_mm).abs())
-            .collect::<Vec<_>>(),
-    );
+    let mad_mm = median_of(&residuals.iter().map(|v| (v - median_mm).abs()).collect::<Vec<_>>());
     let scale = (MAD_TO_SD * mad_mm).max(DEGENERACY_TOLERANCE_MM);
     let sites: Vec<SiteResidual> = points
         .iter()
         .zip(&residuals)
         .map(|(p, &residual_mm)| {
             let robust_z = (residual_mm - median_mm) / scale;
-            SiteResidual {
-                site: p.site.clone(),
-                residual_mm,
-                robust_z,
-                outlier: robust_z > OUTLIER_ROBUST_SDS,
-            }
+            SiteResidual { site: p.site.clone(), residual_mm, robust_z, outlier: robust_z > OUTLIER_ROBUST_SDS }
         })
         .collect();
-    let outliers = sites
-        .iter()
-        .filter(|s| s.outlier)
-        .map(|s| s.site.clone())
-        .collect();
-    Ok(RigidCheck {
-        sites,
-        median_mm,
-        mad_mm,
-        outliers,
-    })
+    let outliers = sites.iter().filter(|s| s.outlier).map(|s| s.site.clone()).collect();
+    Ok(RigidCheck { sites, median_mm, mad_mm, outliers })
 }
 
 /// The median of the residuals, never empty here (at least 3 sites).
@@ -109,20 +79,13 @@ mod tests {
     /// A 4x3 grid of sites over a 750 x 525 board, read through a rigid motion with
     /// isotropic noise of `sigma` mm per coordinate.
     fn grid(sigma: f64, seed: u64) -> Vec<TrainingPoint> {
-        let to_r = rigid_inverse(&rigid_from_parts(
-            &rotation_from_euler_zyx(0.1, -0.05, 1.9),
-            &Vector3::new(420.0, -610.0, 25.0),
-        ));
+        let to_r = rigid_inverse(&rigid_from_parts(&rotation_from_euler_zyx(0.1, -0.05, 1.9), &Vector3::new(420.0, -610.0, 25.0)));
         let mut stream = Stream::for_node(seed, "rigid-check");
         (0..12)
             .map(|i| {
                 let n = Vector3::new((i % 4) as f64 * 250.0, (i / 4) as f64 * 262.5, 0.0);
                 let noise = Vector3::new(stream.normal(), stream.normal(), stream.normal()) * sigma;
-                TrainingPoint {
-                    site: format!("S{i:02}"),
-                    n,
-                    r: apply(&to_r, &n) + noise,
-                }
+                TrainingPoint { site: format!("S{i:02}"), n, r: apply(&to_r, &n) + noise }
             })
             .collect()
     }
@@ -131,20 +94,11 @@ mod tests {
     fn clean_rigid_data_has_no_outlier() {
         let exact = rigid_check(&grid(0.0, 1)).unwrap();
         assert!(exact.outliers.is_empty(), "{exact:?}");
-        assert!(
-            exact
-                .sites
-                .iter()
-                .all(|s| s.residual_mm < 1e-9 && s.robust_z.abs() < 1.0)
-        );
+        assert!(exact.sites.iter().all(|s| s.residual_mm < 1e-9 && s.robust_z.abs() < 1.0));
         let noisy = rigid_check(&grid(0.03, 1)).unwrap();
         assert!(noisy.outliers.is_empty(), "{noisy:?}");
         assert_eq!(noisy.sites.len(), 12);
-        assert!(
-            noisy.median_mm > 0.01 && noisy.median_mm < 0.1,
-            "{}",
-            noisy.median_mm
-        );
+        assert!(noisy.median_mm > 0.01 && noisy.median_mm < 0.1, "{}", noisy.median_mm);
     }
 
     #[test]
@@ -153,11 +107,7 @@ mod tests {
         points[6].r += Vector3::new(1.2, -0.8, 0.5);
         let check = rigid_check(&points).unwrap();
         assert_eq!(check.outliers, ["S06"], "{check:?}");
-        let worst = check
-            .sites
-            .iter()
-            .max_by(|a, b| a.residual_mm.total_cmp(&b.residual_mm))
-            .unwrap();
+        let worst = check.sites.iter().max_by(|a, b| a.residual_mm.total_cmp(&b.residual_mm)).unwrap();
         assert_eq!(worst.site, "S06");
         assert!(worst.robust_z > 10.0, "{}", worst.robust_z);
     }
@@ -165,10 +115,7 @@ mod tests {
     #[test]
     fn refuses_too_few_and_collinear_sites() {
         let points = grid(0.0, 3);
-        assert!(matches!(
-            rigid_check(&points[..2]),
-            Err(RegistrationError::TooFewSites { got: 2, .. })
-        ));
+        assert!(matches!(rigid_check(&points[..2]), Err(RegistrationError::TooFewSites { got: 2, .. })));
         // S00..S03 lie on one line along x.
         let err = rigid_check(&points[..4]).unwrap_err();
         assert!(err.to_string().contains("S00, S01, S02, S03"), "{err}");

@@ -82,7 +82,7 @@ pub fn direct_cost(matrix: &Matrix4<f64>, seatings: &[TrainingSeating]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::{rigid_from_parts, rotation_part, rotation_from_euler_zyx, translation_part};
+    use crate::geometry::{rigid_from_parts, rotation_from_euler_zyx, rotation_part, translation_part};
     use crate::random::Stream;
 
     #[test]

@@ -2,10 +2,10 @@
 
 use nalgebra::{Matrix4, Vector3};
 
+use super::Registration;
 use super::error::RegistrationError;
 use super::fitted::{Fitted, Method};
 use super::training::{TrainingPoint, check_points, point_sites};
-use super::Registration;
 use crate::geometry::{apply, smallest_altitude, three_point_transform};
 
 #[derive(Debug, Clone, PartialEq)]
@@ -20,12 +20,7 @@ impl ThreePoint {
     /// below `min_altitude_mm` are refused as collinear.
     pub fn fit(points: &[TrainingPoint], min_altitude_mm: f64) -> Result<ThreePoint, RegistrationError> {
         if points.len() != 3 {
-            return Err(RegistrationError::WrongSiteCount {
-                method: Method::ThreePoint.as_str(),
-                expected: 3,
-                got: points.len(),
-                sites: point_sites(points),
-            });
+            return Err(RegistrationError::WrongSiteCount { method: Method::ThreePoint.as_str(), expected: 3, got: points.len(), sites: point_sites(points) });
         }
         check_min_altitude(min_altitude_mm)?;
         check_points(points)?;
@@ -37,8 +32,8 @@ impl ThreePoint {
                 return Err(RegistrationError::CollinearSites { sites: point_sites(points), frame, altitude_mm, min_altitude_mm });
             }
         }
-        let matrix = three_point_transform(n, r)
-            .map_err(|source| RegistrationError::DegenerateSites { sites: point_sites(points), frame: "N or R", source })?;
+        let matrix =
+            three_point_transform(n, r).map_err(|source| RegistrationError::DegenerateSites { sites: point_sites(points), frame: "N or R", source })?;
         Ok(ThreePoint { sites: points.iter().map(|p| p.site.clone()).collect(), matrix })
     }
 }
@@ -47,11 +42,7 @@ pub(crate) fn check_min_altitude(min_altitude_mm: f64) -> Result<(), Registratio
     if min_altitude_mm.is_finite() && min_altitude_mm >= 0.0 {
         Ok(())
     } else {
-        Err(RegistrationError::InvalidParameter {
-            name: "min_altitude_mm",
-            value: min_altitude_mm.to_string(),
-            expected: "a finite length >= 0 mm",
-        })
+        Err(RegistrationError::InvalidParameter { name: "min_altitude_mm", value: min_altitude_mm.to_string(), expected: "a finite length >= 0 mm" })
     }
 }
 

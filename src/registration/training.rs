@@ -34,16 +34,9 @@ impl TrainingSeating {
         let positions: HashMap<&str, &Vector3<f64>> = sites.iter().map(|s| (s.id.as_str(), &s.position)).collect();
         let mut collected = Vec::new();
         for id in site_ids {
-            let n = positions
-                .get(id.as_str())
-                .ok_or_else(|| RegistrationError::UnknownSite { site: id.clone(), context: "the training sites".into() })?;
+            let n = positions.get(id.as_str()).ok_or_else(|| RegistrationError::UnknownSite { site: id.clone(), context: "the training sites".into() })?;
             let before = collected.len();
-            collected.extend(
-                seatings
-                    .iter()
-                    .filter(|s| &s.site == id)
-                    .map(|s| TrainingSeating { site: id.clone(), n: **n, r: s.position }),
-            );
+            collected.extend(seatings.iter().filter(|s| &s.site == id).map(|s| TrainingSeating { site: id.clone(), n: **n, r: s.position }));
             if collected.len() == before {
                 return Err(RegistrationError::NoSeatings { site: id.clone() });
             }

@@ -39,43 +39,25 @@ impl TreConfiguration {
     /// or collinear or coincident sites: then f_k = 0 for an axis along the line and
     /// the rotation about it, and so the error at any target off it, is undetermined.
     pub fn of(training_n: &[Vector3<f64>]) -> Result<TreConfiguration, RegistrationError> {
-        let degenerate = |source| RegistrationError::Geometry {
-            context: "target registration error of the training sites in N".into(),
-            source,
-        };
+        let degenerate = |source| RegistrationError::Geometry { context: "target registration error of the training sites in N".into(), source };
         if training_n.len() < 3 {
-            return Err(degenerate(GeometryError::TooFewPoints {
-                got: training_n.len(),
-                needed: 3,
-            }));
+            return Err(degenerate(GeometryError::TooFewPoints { got: training_n.len(), needed: 3 }));
         }
-        if let Some(index) = training_n
-            .iter()
-            .position(|p| !p.iter().all(|v| v.is_finite()))
-        {
+        if let Some(index) = training_n.iter().position(|p| !p.iter().all(|v| v.is_finite())) {
             return Err(degenerate(GeometryError::NonFinite { index }));
         }
         let count = training_n.len() as f64;
         let centroid = training_n.iter().sum::<Vector3<f64>>() / count;
-        let scatter = training_n.iter().fold(Matrix3::zeros(), |s, p| {
-            s + (p - centroid) * (p - centroid).transpose()
-        });
+        let scatter = training_n.iter().fold(Matrix3::zeros(), |s, p| s + (p - centroid) * (p - centroid).transpose());
         let eigen = symmetric_eigen3(&scatter).map_err(degenerate)?;
         let values = eigen.values.map(|v| v.max(0.0));
         let total = values.sum();
         // Σ_i (|x_i|² − (x_i·u_k)²) = total − λ_k: the sites' squared distances from axis k.
         let axis_mean_sq_mm2 = [0, 1, 2].map(|k| (total - values[k]).max(0.0) / count);
         if axis_mean_sq_mm2[0].sqrt() <= DEGENERACY_TOLERANCE_MM {
-            return Err(degenerate(GeometryError::RankDeficient {
-                singular_values: [values[0], values[1], values[2]],
-            }));
+            return Err(degenerate(GeometryError::RankDeficient { singular_values: [values[0], values[1], values[2]] }));
         }
-        Ok(TreConfiguration {
-            sites: training_n.len(),
-            centroid,
-            axes: eigen.vectors,
-            axis_mean_sq_mm2,
-        })
+        Ok(TreConfiguration { sites: training_n.len(), centroid, axes: eigen.vectors, axis_mean_sq_mm2 })
     }
 
     /// N, the number of training sites.
@@ -169,10 +151,7 @@ pub fn pooled_fle<'a>(groups: impl IntoIterator<Item = &'a [Vector3<f64>]>) -> O
 pub fn pooled_fle_of_seatings(seatings: &[Seating]) -> Option<FleEstimate> {
     let mut groups: BTreeMap<(&str, &str), Vec<Vector3<f64>>> = BTreeMap::new();
     for s in seatings {
-        groups
-            .entry((s.phase.as_str(), s.site.as_str()))
-            .or_default()
-            .push(s.position);
+        groups.entry((s.phase.as_str(), s.site.as_str())).or_default().push(s.position);
     }
     pooled_fle(groups.values().map(Vec::as_slice))
 }
@@ -205,15 +184,7 @@ mod tests {
     use crate::registration::{LeastSquares, Registration, TrainingSeating};
 
     fn rectangle() -> Vec<Vector3<f64>> {
-        [
-            (300.0, 200.0),
-            (-300.0, 200.0),
-            (300.0, -200.0),
-            (-300.0, -200.0),
-        ]
-        .iter()
-        .map(|&(x, y)| Vector3::new(x, y, 0.0))
-        .collect()
+        [(300.0, 200.0), (-300.0, 200.0), (300.0, -200.0), (-300.0, -200.0)].iter().map(|&(x, y)| Vector3::new(x, y, 0.0)).collect()
     }
 
     #[test]
@@ -224,12 +195,7 @@ mod tests {
         // = 50000. Σ d²/f² = 7.25 + 26/9 + 5/13 = 4925/468; (1 + 4925/1404)/4 = 6329/5616.
         let config = TreConfiguration::of(&rectangle()).unwrap();
         let f = config.axis_rms_mm();
-        assert!(
-            (f[0] - 200.0).abs() < 1e-12
-                && (f[1] - 300.0).abs() < 1e-12
-                && (f[2] - 130000f64.sqrt()).abs() < 1e-12,
-            "{f:?}"
-        );
+        assert!((f[0] - 200.0).abs() < 1e-12 && (f[1] - 300.0).abs() < 1e-12 && (f[2] - 130000f64.sqrt()).abs() < 1e-12, "{f:?}");
         let gain = config.gain(&Vector3::new(100.0, 200.0, 500.0));
         assert!((gain - 6329.0 / 5616.0).abs() < 1e-14, "{gain}");
         let fle_eff_sq = 0.01;
@@ -240,24 +206,15 @@ mod tests {
     #[test]
     fn at_the_centroid_only_the_translation_term_is_left() {
         // d_k = 0 for every axis: TRE² = FLE_eff²/N.
-        let sites: Vec<_> = rectangle()
-            .iter()
-            .map(|p| p + Vector3::new(50.0, -20.0, 7.0))
-            .chain([Vector3::new(80.0, 10.0, 7.0)])
-            .collect();
+        let sites: Vec<_> = rectangle().iter().map(|p| p + Vector3::new(50.0, -20.0, 7.0)).chain([Vector3::new(80.0, 10.0, 7.0)]).collect();
         let config = TreConfiguration::of(&sites).unwrap();
         let centroid = sites.iter().sum::<Vector3<f64>>() / 5.0;
         assert!((config.centroid() - centroid).norm() < 1e-12);
         assert!((config.tre_sq_mm2(&centroid, 0.02) - 0.02 / 5.0).abs() < 1e-16);
         // Symmetric square, target on the x axis at the half-width a: d = (0, a, a)
         // against f² = (a², a², 2a²): (1 + (0 + 1 + 1/2)/3)/4 = 0.375.
-        let square: Vec<_> = [(1.0, 1.0), (-1.0, 1.0), (1.0, -1.0), (-1.0, -1.0)]
-            .iter()
-            .map(|&(x, y)| Vector3::new(x, y, 0.0) * 40.0)
-            .collect();
-        let gain = TreConfiguration::of(&square)
-            .unwrap()
-            .gain(&Vector3::new(40.0, 0.0, 0.0));
+        let square: Vec<_> = [(1.0, 1.0), (-1.0, 1.0), (1.0, -1.0), (-1.0, -1.0)].iter().map(|&(x, y)| Vector3::new(x, y, 0.0) * 40.0).collect();
+        let gain = TreConfiguration::of(&square).unwrap().gain(&Vector3::new(40.0, 0.0, 0.0));
         assert!((gain - 0.375).abs() < 1e-14, "{gain}");
     }
 
@@ -267,18 +224,9 @@ mod tests {
         let mut uniform = |scale: f64| (2.0 * stream.uniform() - 1.0) * scale;
         for trial in 0..50 {
             // Planar (like a breadboard) on even trials, 3-D on odd ones.
-            let sites: Vec<_> = (0..3 + trial % 6)
-                .map(|_| {
-                    Vector3::new(
-                        uniform(400.0),
-                        uniform(300.0),
-                        if trial % 2 == 0 { 0.0 } else { uniform(100.0) },
-                    )
-                })
-                .collect();
-            let targets: Vec<_> = (0..5)
-                .map(|_| Vector3::new(uniform(800.0), uniform(800.0), uniform(300.0)))
-                .collect();
+            let sites: Vec<_> =
+                (0..3 + trial % 6).map(|_| Vector3::new(uniform(400.0), uniform(300.0), if trial % 2 == 0 { 0.0 } else { uniform(100.0) })).collect();
+            let targets: Vec<_> = (0..5).map(|_| Vector3::new(uniform(800.0), uniform(800.0), uniform(300.0))).collect();
             let motion = rigid_from_parts(
                 &rotation_from_euler_zyx(uniform(3.1), uniform(1.5), uniform(3.1)),
                 &Vector3::new(uniform(2000.0), uniform(2000.0), uniform(2000.0)),
@@ -286,51 +234,23 @@ mod tests {
             let Ok(config) = TreConfiguration::of(&sites) else {
                 continue;
             };
-            let moved =
-                TreConfiguration::of(&sites.iter().map(|p| apply(&motion, p)).collect::<Vec<_>>())
-                    .unwrap();
+            let moved = TreConfiguration::of(&sites.iter().map(|p| apply(&motion, p)).collect::<Vec<_>>()).unwrap();
             for t in &targets {
                 let (before, after) = (config.gain(t), moved.gain(&apply(&motion, t)));
-                assert!(
-                    (before - after).abs() <= 1e-9 * before,
-                    "{trial}: {before} {after}"
-                );
+                assert!((before - after).abs() <= 1e-9 * before, "{trial}: {before} {after}");
             }
         }
     }
 
     #[test]
     fn refuses_too_few_collinear_and_non_finite_sites() {
-        let line: Vec<_> = (0..5)
-            .map(|i| Vector3::new(i as f64 * 100.0, i as f64 * 50.0, 3.0))
-            .collect();
+        let line: Vec<_> = (0..5).map(|i| Vector3::new(i as f64 * 100.0, i as f64 * 50.0, 3.0)).collect();
         let err = TreConfiguration::of(&line).unwrap_err();
-        assert!(
-            matches!(
-                err,
-                RegistrationError::Geometry {
-                    source: GeometryError::RankDeficient { .. },
-                    ..
-                }
-            ),
-            "{err}"
-        );
-        assert!(matches!(
-            TreConfiguration::of(&line[..2]),
-            Err(RegistrationError::Geometry {
-                source: GeometryError::TooFewPoints { got: 2, .. },
-                ..
-            })
-        ));
+        assert!(matches!(err, RegistrationError::Geometry { source: GeometryError::RankDeficient { .. }, .. }), "{err}");
+        assert!(matches!(TreConfiguration::of(&line[..2]), Err(RegistrationError::Geometry { source: GeometryError::TooFewPoints { got: 2, .. }, .. })));
         let mut bad = rectangle();
         bad[1].y = f64::NAN;
-        assert!(matches!(
-            TreConfiguration::of(&bad),
-            Err(RegistrationError::Geometry {
-                source: GeometryError::NonFinite { index: 1 },
-                ..
-            })
-        ));
+        assert!(matches!(TreConfiguration::of(&bad), Err(RegistrationError::Geometry { source: GeometryError::NonFinite { index: 1 }, .. })));
     }
 
     #[test]
@@ -339,23 +259,14 @@ mod tests {
         // Group B: (0,0,0), (0,3,0), (0,0,3) about (0,1,1): 2 + 5 + 5 = 12, two.
         // Group C: one seating, nothing. FLE² = 14 / 3.
         let a = [Vector3::zeros(), Vector3::new(2.0, 0.0, 0.0)];
-        let b = [
-            Vector3::zeros(),
-            Vector3::new(0.0, 3.0, 0.0),
-            Vector3::new(0.0, 0.0, 3.0),
-        ];
+        let b = [Vector3::zeros(), Vector3::new(0.0, 3.0, 0.0), Vector3::new(0.0, 0.0, 3.0)];
         let c = [Vector3::new(9.0, 9.0, 9.0)];
         let fle = pooled_fle([&a[..], &b[..], &c[..]]).unwrap();
         assert!((fle.fle_sq_mm2 - 14.0 / 3.0).abs() < 1e-14);
-        assert_eq!(
-            (fle.degrees_of_freedom, fle.groups, fle.seatings),
-            (3, 3, 6)
-        );
+        assert_eq!((fle.degrees_of_freedom, fle.groups, fle.seatings), (3, 3, 6));
         assert_eq!(pooled_fle([&c[..]]), None);
         assert!((fle_effective_sq_mm2(fle.fle_sq_mm2, 4.0).unwrap() - 14.0 / 12.0).abs() < 1e-14);
-        assert!(
-            fle_effective_sq_mm2(1.0, 0.5).is_err() && fle_effective_sq_mm2(1.0, f64::NAN).is_err()
-        );
+        assert!(fle_effective_sq_mm2(1.0, 0.5).is_err() && fle_effective_sq_mm2(1.0, f64::NAN).is_err());
         assert!((predicted_rms_mm(9.0, 16.0) - 5.0).abs() < 1e-15);
     }
 
@@ -369,17 +280,10 @@ mod tests {
             orientation: None,
         };
         // Same site in two phases: two groups (0, 2) and (10, 14), not one of four.
-        let seatings = [
-            seating("registration", "S1", 0.0),
-            seating("validation", "S1", 10.0),
-            seating("registration", "S1", 2.0),
-            seating("validation", "S1", 14.0),
-        ];
+        let seatings =
+            [seating("registration", "S1", 0.0), seating("validation", "S1", 10.0), seating("registration", "S1", 2.0), seating("validation", "S1", 14.0)];
         let fle = pooled_fle_of_seatings(&seatings).unwrap();
-        assert!(
-            (fle.fle_sq_mm2 - (2.0 + 8.0) / 2.0).abs() < 1e-14,
-            "{fle:?}"
-        );
+        assert!((fle.fle_sq_mm2 - (2.0 + 8.0) / 2.0).abs() < 1e-14, "{fle:?}");
     }
 
     #[test]
@@ -388,28 +292,11 @@ mod tests {
         // site's mean of `reps` readings has FLE_eff² = 3σ²/reps.
         let sigma = 0.05;
         let reps = 3;
-        let truth = rigid_from_parts(
-            &rotation_from_euler_zyx(0.2, -0.1, 2.4),
-            &Vector3::new(350.0, -800.0, 40.0),
-        );
+        let truth = rigid_from_parts(&rotation_from_euler_zyx(0.2, -0.1, 2.4), &Vector3::new(350.0, -800.0, 40.0));
         let to_r = rigid_inverse(&truth);
-        let sites: Vec<_> = [
-            (0.0, 0.0),
-            (750.0, 0.0),
-            (0.0, 525.0),
-            (750.0, 525.0),
-            (375.0, 100.0),
-            (200.0, 450.0),
-        ]
-        .iter()
-        .map(|&(x, y)| Vector3::new(x, y, 0.0))
-        .collect();
-        let targets = [
-            Vector3::new(375.0, 262.5, 0.0),
-            Vector3::new(750.0, 525.0, 0.0),
-            Vector3::new(1500.0, -300.0, 0.0),
-            Vector3::new(300.0, 300.0, 400.0),
-        ];
+        let sites: Vec<_> =
+            [(0.0, 0.0), (750.0, 0.0), (0.0, 525.0), (750.0, 525.0), (375.0, 100.0), (200.0, 450.0)].iter().map(|&(x, y)| Vector3::new(x, y, 0.0)).collect();
+        let targets = [Vector3::new(375.0, 262.5, 0.0), Vector3::new(750.0, 525.0, 0.0), Vector3::new(1500.0, -300.0, 0.0), Vector3::new(300.0, 300.0, 400.0)];
         let mut stream = Stream::for_node(3, "tre-monte-carlo");
         let trials = 2000;
         let mut sum_sq = [0.0; 4];
@@ -419,13 +306,8 @@ mod tests {
                 .enumerate()
                 .flat_map(|(i, n)| (0..reps).map(move |_| (i, *n)))
                 .map(|(i, n)| {
-                    let noise =
-                        Vector3::new(stream.normal(), stream.normal(), stream.normal()) * sigma;
-                    TrainingSeating {
-                        site: format!("S{i}"),
-                        n,
-                        r: apply(&to_r, &n) + noise,
-                    }
+                    let noise = Vector3::new(stream.normal(), stream.normal(), stream.normal()) * sigma;
+                    TrainingSeating { site: format!("S{i}"), n, r: apply(&to_r, &n) + noise }
                 })
                 .collect();
             let fit = LeastSquares::fit(&seatings).unwrap();
@@ -438,10 +320,7 @@ mod tests {
         for (k, t) in targets.iter().enumerate() {
             let observed = (sum_sq[k] / trials as f64).sqrt();
             let predicted = config.tre_mm(t, fle_eff_sq);
-            assert!(
-                (observed / predicted - 1.0).abs() < 0.05,
-                "target {k}: observed {observed} predicted {predicted}"
-            );
+            assert!((observed / predicted - 1.0).abs() < 0.05, "target {k}: observed {observed} predicted {predicted}");
         }
     }
 }

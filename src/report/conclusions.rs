@@ -19,11 +19,7 @@ pub enum Verdict {
 
 impl Verdict {
     fn from_bool(holds: bool) -> Verdict {
-        if holds {
-            Verdict::Supported
-        } else {
-            Verdict::NotSupported
-        }
+        if holds { Verdict::Supported } else { Verdict::NotSupported }
     }
 }
 
@@ -56,18 +52,8 @@ pub struct Conclusion {
 
 pub fn judge(model: &ReportModel) -> Vec<Conclusion> {
     let alpha = 1.0 - model.experiment.confidence;
-    let judged = [
-        more_points(model),
-        learning_gains(model),
-        larger_patterns(model),
-        max_error_indicator(model, alpha),
-    ];
-    let held_out = [
-        more_points_held_out(model),
-        learning_gains_held_out(model),
-        larger_patterns_held_out(model),
-        max_error_held_out(model),
-    ];
+    let judged = [more_points(model), learning_gains(model), larger_patterns(model), max_error_indicator(model, alpha)];
+    let held_out = [more_points_held_out(model), learning_gains_held_out(model), larger_patterns_held_out(model), max_error_held_out(model)];
     judged
         .into_iter()
         .zip(held_out)
@@ -172,14 +158,13 @@ fn lower_held_out(model: &ReportModel, a: &VariantInfo, b: &VariantInfo) -> (Ver
 }
 
 fn direct_with_most_sites(model: &ReportModel) -> Option<&VariantInfo> {
-    model
-        .variants
-        .iter()
-        .filter(|v| matches!(v.method, Method::ThreePoint | Method::Combinatorial | Method::LeastSquares))
-        .fold(None::<&VariantInfo>, |best, v| match best {
+    model.variants.iter().filter(|v| matches!(v.method, Method::ThreePoint | Method::Combinatorial | Method::LeastSquares)).fold(
+        None::<&VariantInfo>,
+        |best, v| match best {
             Some(b) if b.training_sites.len() >= v.training_sites.len() => Some(b),
             _ => Some(v),
-        })
+        },
+    )
 }
 
 fn more_points_held_out(model: &ReportModel) -> (Verdict, Vec<String>) {
@@ -241,17 +226,7 @@ fn row<'a>(model: &'a ReportModel, variant: &str) -> Option<&'a Table2Row> {
 
 /// Diagonal of the bounding box of a variant's training sites in N (mm).
 fn pattern_extent(model: &ReportModel, variant: &VariantInfo) -> f64 {
-    let points: Vec<[f64; 3]> = variant
-        .training_sites
-        .iter()
-        .filter_map(|id| {
-            model
-                .sites
-                .iter()
-                .find(|s| &s.id == id)
-                .map(|s| s.position_n)
-        })
-        .collect();
+    let points: Vec<[f64; 3]> = variant.training_sites.iter().filter_map(|id| model.sites.iter().find(|s| &s.id == id).map(|s| s.position_n)).collect();
     let span = |axis: usize| {
         let values = points.iter().map(|p| p[axis]);
         let max = values.clone().fold(f64::NEG_INFINITY, f64::max);
@@ -262,21 +237,13 @@ fn pattern_extent(model: &ReportModel, variant: &VariantInfo) -> f64 {
 }
 
 fn three_point_by_extent(model: &ReportModel) -> Vec<&VariantInfo> {
-    let mut three: Vec<&VariantInfo> = model
-        .variants
-        .iter()
-        .filter(|v| v.method == Method::ThreePoint)
-        .collect();
+    let mut three: Vec<&VariantInfo> = model.variants.iter().filter(|v| v.method == Method::ThreePoint).collect();
     three.sort_by(|a, b| pattern_extent(model, a).total_cmp(&pattern_extent(model, b)));
     three
 }
 
 fn mean_text(label: &str, row: &Table2Row) -> String {
-    format!(
-        "{label}: mean {} mm, variance {} mm²",
-        fixed(row.mean_mm, 3),
-        row.variance_mm2.map_or("n/a".into(), |v| fixed(v, 3))
-    )
+    format!("{label}: mean {} mm, variance {} mm²", fixed(row.mean_mm, 3), row.variance_mm2.map_or("n/a".into(), |v| fixed(v, 3)))
 }
 
 fn more_points(model: &ReportModel) -> Judgement {
@@ -287,39 +254,19 @@ fn more_points(model: &ReportModel) -> Judgement {
     let most = direct_with_most_sites(model);
     let largest_three = three_point_by_extent(model).last().copied();
     match (most, largest_three) {
-        (Some(most), Some(three)) if most.training_sites.len() > three.training_sites.len() => {
-            match (row(model, &most.id), row(model, &three.id)) {
-                (Some(m), Some(t)) => (
-                    claim,
-                    rule,
-                    vec![
-                        format!(
-                            "{} ({} sites)",
-                            mean_text(&most.label, m),
-                            most.training_sites.len()
-                        ),
-                        format!(
-                            "{} ({} sites)",
-                            mean_text(&three.label, t),
-                            three.training_sites.len()
-                        ),
-                    ],
-                    Verdict::from_bool(m.mean_mm < t.mean_mm),
-                ),
-                _ => (
-                    claim,
-                    rule,
-                    vec!["a variant is missing from Table II".into()],
-                    Verdict::NotAssessable,
-                ),
-            }
-        }
-        _ => (
-            claim,
-            rule,
-            vec!["no direct fit with more training sites than a three-point fit".into()],
-            Verdict::NotAssessable,
-        ),
+        (Some(most), Some(three)) if most.training_sites.len() > three.training_sites.len() => match (row(model, &most.id), row(model, &three.id)) {
+            (Some(m), Some(t)) => (
+                claim,
+                rule,
+                vec![
+                    format!("{} ({} sites)", mean_text(&most.label, m), most.training_sites.len()),
+                    format!("{} ({} sites)", mean_text(&three.label, t), three.training_sites.len()),
+                ],
+                Verdict::from_bool(m.mean_mm < t.mean_mm),
+            ),
+            _ => (claim, rule, vec!["a variant is missing from Table II".into()], Verdict::NotAssessable),
+        },
+        _ => (claim, rule, vec!["no direct fit with more training sites than a three-point fit".into()], Verdict::NotAssessable),
     }
 }
 
@@ -332,25 +279,16 @@ fn learning_gains(model: &ReportModel) -> Judgement {
     let mut evidence = Vec::new();
     let mut each_improves = true;
     let mut refined = 0;
-    let best_three = three_point_by_extent(model)
-        .into_iter()
-        .filter_map(|v| row(model, &v.id).map(|r| (v, r)))
-        .min_by(|a, b| a.1.mean_mm.total_cmp(&b.1.mean_mm));
+    let best_three =
+        three_point_by_extent(model).into_iter().filter_map(|v| row(model, &v.id).map(|r| (v, r))).min_by(|a, b| a.1.mean_mm.total_cmp(&b.1.mean_mm));
     for v in &model.variants {
         let Some(r) = row(model, &v.id) else { continue };
         let compared = match (v.method, &v.base) {
             (Method::Annealing, Some(base)) => row(model, base).map(|b| {
-                let lower_variance =
-                    matches!((r.variance_mm2, b.variance_mm2), (Some(a), Some(b)) if a < b);
-                (
-                    r.mean_mm < b.mean_mm || lower_variance,
-                    b,
-                    base_label(model, base),
-                )
+                let lower_variance = matches!((r.variance_mm2, b.variance_mm2), (Some(a), Some(b)) if a < b);
+                (r.mean_mm < b.mean_mm || lower_variance, b, base_label(model, base))
             }),
-            (Method::Clustering, _) => {
-                best_three.map(|(t, b)| (r.mean_mm < b.mean_mm, b, t.label.clone()))
-            }
+            (Method::Clustering, _) => best_three.map(|(t, b)| (r.mean_mm < b.mean_mm, b, t.label.clone())),
             _ => None,
         };
         if let Some((improves, reference, reference_label)) = compared {
@@ -369,43 +307,22 @@ fn learning_gains(model: &ReportModel) -> Judgement {
     }
     let starred = model.table2.windows(2).any(|pair| {
         let (previous, current) = (&pair[0], &pair[1]);
-        let learned = model.variants.iter().any(|v| {
-            v.id == current.variant && matches!(v.method, Method::Annealing | Method::Clustering)
-        });
+        let learned = model.variants.iter().any(|v| v.id == current.variant && matches!(v.method, Method::Annealing | Method::Clustering));
         let differs = |significant: Option<bool>| significant == Some(true);
         let lowers_mean = differs(current.mean_significant) && current.mean_mm < previous.mean_mm;
-        let lowers_variance = differs(current.variance_significant)
-            && matches!((current.variance_mm2, previous.variance_mm2), (Some(a), Some(b)) if a < b);
-        let lowers_distribution =
-            differs(current.ks_significant) && current.mean_mm < previous.mean_mm;
+        let lowers_variance = differs(current.variance_significant) && matches!((current.variance_mm2, previous.variance_mm2), (Some(a), Some(b)) if a < b);
+        let lowers_distribution = differs(current.ks_significant) && current.mean_mm < previous.mean_mm;
         learned && (lowers_mean || lowers_variance || lowers_distribution)
     });
-    evidence.push(format!(
-        "a significant improvement by an annealing or clustering row in Table II: {}",
-        if starred { "yes" } else { "no" }
-    ));
+    evidence.push(format!("a significant improvement by an annealing or clustering row in Table II: {}", if starred { "yes" } else { "no" }));
     if refined == 0 {
-        return (
-            claim,
-            rule,
-            vec!["no annealing or clustering variant in Table II".into()],
-            Verdict::NotAssessable,
-        );
+        return (claim, rule, vec!["no annealing or clustering variant in Table II".into()], Verdict::NotAssessable);
     }
-    (
-        claim,
-        rule,
-        evidence,
-        Verdict::from_bool(each_improves && starred),
-    )
+    (claim, rule, evidence, Verdict::from_bool(each_improves && starred))
 }
 
 fn base_label(model: &ReportModel, id: &str) -> String {
-    model
-        .variants
-        .iter()
-        .find(|v| v.id == id)
-        .map_or_else(|| id.to_string(), |v| v.label.clone())
+    model.variants.iter().find(|v| v.id == id).map_or_else(|| id.to_string(), |v| v.label.clone())
 }
 
 fn larger_patterns(model: &ReportModel) -> Judgement {
@@ -415,40 +332,17 @@ fn larger_patterns(model: &ReportModel) -> Judgement {
         .to_string();
     let three = three_point_by_extent(model);
     let (Some(small), Some(large)) = (three.first(), three.last()) else {
-        return (
-            claim,
-            rule,
-            vec!["fewer than two three-point variants".into()],
-            Verdict::NotAssessable,
-        );
+        return (claim, rule, vec!["fewer than two three-point variants".into()], Verdict::NotAssessable);
     };
     if pattern_extent(model, small) >= pattern_extent(model, large) {
-        return (
-            claim,
-            rule,
-            vec!["the three-point variants share one pattern size".into()],
-            Verdict::NotAssessable,
-        );
+        return (claim, rule, vec!["the three-point variants share one pattern size".into()], Verdict::NotAssessable);
     }
     let (Some(s), Some(l)) = (row(model, &small.id), row(model, &large.id)) else {
-        return (
-            claim,
-            rule,
-            vec!["a three-point variant is missing from Table II".into()],
-            Verdict::NotAssessable,
-        );
+        return (claim, rule, vec!["a three-point variant is missing from Table II".into()], Verdict::NotAssessable);
     };
     let mut evidence = vec![
-        format!(
-            "{} (pattern diagonal {} mm)",
-            mean_text(&large.label, l),
-            fixed(pattern_extent(model, large), 0)
-        ),
-        format!(
-            "{} (pattern diagonal {} mm)",
-            mean_text(&small.label, s),
-            fixed(pattern_extent(model, small), 0)
-        ),
+        format!("{} (pattern diagonal {} mm)", mean_text(&large.label, l), fixed(pattern_extent(model, large), 0)),
+        format!("{} (pattern diagonal {} mm)", mean_text(&small.label, s), fixed(pattern_extent(model, small), 0)),
     ];
     let position = |id: &str| model.table2.iter().position(|r| r.variant == id);
     let adjacent_significance = match (position(&small.id), position(&large.id)) {
@@ -468,17 +362,9 @@ fn larger_patterns(model: &ReportModel) -> Judgement {
     };
     if let Some(table3) = validation_rows(model) {
         let source = if model.table3_inputs.is_empty() { "Table III" } else { "capture model's Table III" };
-        let ps = |id: &str| {
-            table3
-                .iter()
-                .find(|r| r.variant == id)
-                .map(|r| r.ps_display.clone())
-        };
+        let ps = |id: &str| table3.iter().find(|r| r.variant == id).map(|r| r.ps_display.clone());
         if let (Some(ps_large), Some(ps_small)) = (ps(&large.id), ps(&small.id)) {
-            evidence.push(format!(
-                "application level ({source}): PS {} for {} vs {} for {}",
-                ps_large, large.label, ps_small, small.label
-            ));
+            evidence.push(format!("application level ({source}): PS {} for {} vs {} for {}", ps_large, large.label, ps_small, small.label));
         }
     }
     (claim, rule, evidence, verdict)
@@ -486,24 +372,11 @@ fn larger_patterns(model: &ReportModel) -> Judgement {
 
 fn max_error_indicator(model: &ReportModel, alpha: f64) -> Judgement {
     let claim = "Maximum registration error is a better performance indicator than mean error.";
-    let rule = format!(
-        "Section V: |r| of success against max error exceeds |r| against mean error, and p (max) < {}",
-        fixed(alpha, 3)
-    );
+    let rule = format!("Section V: |r| of success against max error exceeds |r| against mean error, and p (max) < {}", fixed(alpha, 3));
     let Some(s5) = validation_section5(model) else {
-        return (
-            claim,
-            rule,
-            vec!["no peg-in-hole trials (no Section V)".into()],
-            Verdict::NotAssessable,
-        );
+        return (claim, rule, vec!["no peg-in-hole trials (no Section V)".into()], Verdict::NotAssessable);
     };
-    match (
-        s5.r_max_error,
-        s5.p_max_error,
-        s5.r_mean_error,
-        s5.p_mean_error,
-    ) {
+    match (s5.r_max_error, s5.p_max_error, s5.r_mean_error, s5.p_mean_error) {
         (Some(r_max), Some(p_max), Some(r_mean), p_mean) => {
             let mut evidence = vec![
                 format!("max error: r = {}, p {}", fixed(r_max, 3), p_equals_at(Some(p_max), alpha)),
@@ -529,16 +402,7 @@ fn max_error_indicator(model: &ReportModel, alpha: f64) -> Judgement {
             };
             (claim, rule, evidence, verdict)
         }
-        _ => (
-            claim,
-            rule,
-            vec![
-                s5.reason
-                    .clone()
-                    .unwrap_or_else(|| "a Section V correlation is missing".into()),
-            ],
-            Verdict::NotAssessable,
-        ),
+        _ => (claim, rule, vec![s5.reason.clone().unwrap_or_else(|| "a Section V correlation is missing".into())], Verdict::NotAssessable),
     }
 }
 
@@ -548,10 +412,7 @@ mod tests {
 
     #[test]
     fn the_example_supports_all_four() {
-        let verdicts: Vec<Verdict> = judge(&ReportModel::example())
-            .iter()
-            .map(|c| c.verdict)
-            .collect();
+        let verdicts: Vec<Verdict> = judge(&ReportModel::example()).iter().map(|c| c.verdict).collect();
         assert_eq!(verdicts, vec![Verdict::Supported; 4]);
     }
 

@@ -3,18 +3,12 @@
 #[derive(Debug, thiserror::Error)]
 pub enum ReportError {
     /// The model holds a number that is not finite where a value is required.
-    #[error(
-        "report model: {field} is {value} (expected a finite number; use None with a reason for a missing value)"
-    )]
+    #[error("report model: {field} is {value} (expected a finite number; use None with a reason for a missing value)")]
     NonFinite { field: String, value: f64 },
 
     /// The model refers to a variant or site it does not define.
     #[error("report model: {context} names unknown {what} `{id}`")]
-    UnknownReference {
-        context: String,
-        what: &'static str,
-        id: String,
-    },
+    UnknownReference { context: String, what: &'static str, id: String },
 
     #[error("report template `{template}`: {message}")]
     Template { template: String, message: String },
@@ -22,24 +16,14 @@ pub enum ReportError {
     #[error("report figure `{figure}`: {message}")]
     Figure { figure: String, message: String },
 
-    #[error(
-        "PDF: no Chromium found on PATH (looked for {looked_for}); install chromium or drop \"pdf\" from [report] formats"
-    )]
+    #[error("PDF: no Chromium found on PATH (looked for {looked_for}); install chromium or drop \"pdf\" from [report] formats")]
     NoChromium { looked_for: String },
 
     #[error("PDF: {context}: {source}")]
-    Io {
-        context: String,
-        source: std::io::Error,
-    },
+    Io { context: String, source: std::io::Error },
 
     #[error("PDF: {browser} failed to print {html} ({status}): {stderr}")]
-    PrintFailed {
-        browser: String,
-        html: String,
-        status: String,
-        stderr: String,
-    },
+    PrintFailed { browser: String, html: String, status: String, stderr: String },
 
     /// The paper's numbers do not fit together.
     #[error("report model: the paper's numbers: {0}")]

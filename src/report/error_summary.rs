@@ -25,11 +25,7 @@ impl ErrorSummary {
         let mut sorted = errors.to_vec();
         sorted.sort_by(f64::total_cmp);
         let n = sorted.len();
-        let median = if n % 2 == 1 {
-            sorted[n / 2]
-        } else {
-            0.5 * (sorted[n / 2 - 1] + sorted[n / 2])
-        };
+        let median = if n % 2 == 1 { sorted[n / 2] } else { 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]) };
         let count = n as f64;
         Some(ErrorSummary {
             n,
@@ -43,10 +39,7 @@ impl ErrorSummary {
 }
 
 /// The scored seatings of a variant, in model order.
-pub fn seatings_of<'a>(
-    model: &'a ReportModel,
-    variant: &'a str,
-) -> impl Iterator<Item = &'a ScoredSeating> {
+pub fn seatings_of<'a>(model: &'a ReportModel, variant: &'a str) -> impl Iterator<Item = &'a ScoredSeating> {
     model.errors.iter().filter(move |s| s.variant == variant)
 }
 
@@ -56,9 +49,7 @@ pub fn errors_of(model: &ReportModel, variant: &str) -> Vec<f64> {
 }
 
 /// Mean error per site (over reps), in first-seen order of the sites.
-pub fn mean_error_per_site<'a>(
-    seatings: impl Iterator<Item = &'a ScoredSeating>,
-) -> Vec<(String, f64)> {
+pub fn mean_error_per_site<'a>(seatings: impl Iterator<Item = &'a ScoredSeating>) -> Vec<(String, f64)> {
     let mut order: Vec<String> = Vec::new();
     let mut sums: BTreeMap<&str, (f64, usize)> = BTreeMap::new();
     for row in seatings {
@@ -69,13 +60,7 @@ pub fn mean_error_per_site<'a>(
         entry.0 += row.e_mm;
         entry.1 += 1;
     }
-    order
-        .into_iter()
-        .filter_map(|site| {
-            sums.get(site.as_str())
-                .map(|&(sum, count)| (site.clone(), sum / count as f64))
-        })
-        .collect()
+    order.into_iter().filter_map(|site| sums.get(site.as_str()).map(|&(sum, count)| (site.clone(), sum / count as f64))).collect()
 }
 
 #[cfg(test)]
@@ -98,10 +83,7 @@ mod tests {
         let model = ReportModel::example();
         let means = mean_error_per_site(seatings_of(&model, "small-3pt"));
         assert_eq!(means.len(), 16);
-        let s01: Vec<f64> = seatings_of(&model, "small-3pt")
-            .filter(|r| r.site == "S01")
-            .map(|r| r.e_mm)
-            .collect();
+        let s01: Vec<f64> = seatings_of(&model, "small-3pt").filter(|r| r.site == "S01").map(|r| r.e_mm).collect();
         assert!((means[0].1 - s01.iter().sum::<f64>() / s01.len() as f64).abs() < 1e-12);
     }
 }

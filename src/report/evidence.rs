@@ -85,10 +85,7 @@ pub fn build(model: &ReportModel) -> EvidenceView {
         let per_table: Vec<String> = compared(a).iter().map(|(name, c)| format!("{name}: {}", counts_text(c))).collect();
         summary.push(format!("This run versus the paper: {}.", per_table.join("; ")));
         if !a.inputs.is_empty() {
-            summary.push(format!(
-                "Not counted, because they come from the paper rather than from this run: {}.",
-                a.inputs.join(", ")
-            ));
+            summary.push(format!("Not counted, because they come from the paper rather than from this run: {}.", a.inputs.join(", ")));
         }
     }
     if let Some(check) = model.paper_check.as_ref().filter(|_| model.published.is_some()) {
@@ -394,7 +391,12 @@ fn sureness(model: &ReportModel) -> Option<SurenessView> {
             if power < crate::tables::section5::DECISIVE_POWER { "cannot count against the paper's claim" } else { "does count against it" }
         ));
     }
-    Some(SurenessView { plain, uncertainty: u.map(|u| align_headers(uncertainty_table(model, u))), heldout: h.map(|h| align_headers(heldout_table(h))), paired: p.map(|p| align_headers(paired_table(model, p))) })
+    Some(SurenessView {
+        plain,
+        uncertainty: u.map(|u| align_headers(uncertainty_table(model, u))),
+        heldout: h.map(|h| align_headers(heldout_table(h))),
+        paired: p.map(|p| align_headers(paired_table(model, p))),
+    })
 }
 
 fn uncertainty_table(model: &ReportModel, u: &crate::tables::uncertainty::Uncertainty) -> Table {

@@ -11,88 +11,16 @@ use crate::stats::{KsMethod, TTestKind};
 use crate::tables::{Published, Section5, Table1Row, Table2Row, Table3Row};
 
 /// (id, label, method, base, training sites, error at the origin, error growth per metre, noise sd)
-type VariantSketch = (
-    &'static str,
-    &'static str,
-    Method,
-    Option<&'static str>,
-    &'static [&'static str],
-    f64,
-    f64,
-    f64,
-);
+type VariantSketch = (&'static str, &'static str, Method, Option<&'static str>, &'static [&'static str], f64, f64, f64);
 
 const VARIANTS: [VariantSketch; 7] = [
-    (
-        "small-3pt",
-        "Small 3-point",
-        Method::ThreePoint,
-        None,
-        &["S01", "S02", "S05"],
-        0.35,
-        1.25,
-        0.20,
-    ),
-    (
-        "large-3pt",
-        "Large 3-point",
-        Method::ThreePoint,
-        None,
-        &["S01", "S04", "S13"],
-        0.35,
-        0.62,
-        0.22,
-    ),
-    (
-        "large-5pt",
-        "Large 5-point",
-        Method::Combinatorial,
-        None,
-        &["S01", "S04", "S13", "S16", "S10"],
-        0.36,
-        0.05,
-        0.17,
-    ),
-    (
-        "sa-small-3pt",
-        "SA Small 3-point",
-        Method::Annealing,
-        Some("small-3pt"),
-        &["S01", "S02", "S05"],
-        0.30,
-        0.55,
-        0.22,
-    ),
-    (
-        "sa-large-3pt",
-        "SA Large 3-point",
-        Method::Annealing,
-        Some("large-3pt"),
-        &["S01", "S04", "S13"],
-        0.25,
-        0.32,
-        0.16,
-    ),
-    (
-        "sa-large-5pt",
-        "SA Large 5-point",
-        Method::Annealing,
-        Some("large-5pt"),
-        &["S01", "S04", "S13", "S16", "S10"],
-        0.45,
-        -0.04,
-        0.14,
-    ),
-    (
-        "clustering",
-        "Clustering",
-        Method::Clustering,
-        None,
-        &["S01", "S04", "S13", "S16"],
-        0.30,
-        0.22,
-        0.17,
-    ),
+    ("small-3pt", "Small 3-point", Method::ThreePoint, None, &["S01", "S02", "S05"], 0.35, 1.25, 0.20),
+    ("large-3pt", "Large 3-point", Method::ThreePoint, None, &["S01", "S04", "S13"], 0.35, 0.62, 0.22),
+    ("large-5pt", "Large 5-point", Method::Combinatorial, None, &["S01", "S04", "S13", "S16", "S10"], 0.36, 0.05, 0.17),
+    ("sa-small-3pt", "SA Small 3-point", Method::Annealing, Some("small-3pt"), &["S01", "S02", "S05"], 0.30, 0.55, 0.22),
+    ("sa-large-3pt", "SA Large 3-point", Method::Annealing, Some("large-3pt"), &["S01", "S04", "S13"], 0.25, 0.32, 0.16),
+    ("sa-large-5pt", "SA Large 5-point", Method::Annealing, Some("large-5pt"), &["S01", "S04", "S13", "S16", "S10"], 0.45, -0.04, 0.14),
+    ("clustering", "Clustering", Method::Clustering, None, &["S01", "S04", "S13", "S16"], 0.30, 0.22, 0.17),
 ];
 
 const REPS: u32 = 5;
@@ -101,13 +29,7 @@ impl ReportModel {
     /// A complete model with plausible numbers (the tables carry values near the paper's,
     /// not statistics recomputed from the example errors).
     pub fn example() -> ReportModel {
-        let sites: Vec<SiteInfo> = TASE2018_LAYOUT
-            .iter()
-            .map(|&(id, x, y)| SiteInfo {
-                id: id.to_string(),
-                position_n: [x, y, 0.0],
-            })
-            .collect();
+        let sites: Vec<SiteInfo> = TASE2018_LAYOUT.iter().map(|&(id, x, y)| SiteInfo { id: id.to_string(), position_n: [x, y, 0.0] }).collect();
         let published = example_published();
         ReportModel {
             experiment: ExperimentInfo {
@@ -120,12 +42,8 @@ impl ReportModel {
             },
             dataset: DatasetInfo {
                 source: "simulated".to_string(),
-                description: "Seatings simulated by the testbed simulator on the paper's 16-site layout."
-                    .to_string(),
-                notes: vec![
-                    "Peg-in-hole outcomes are reconstructed: success counts equal those the paper's PS implies."
-                        .to_string(),
-                ],
+                description: "Seatings simulated by the testbed simulator on the paper's 16-site layout.".to_string(),
+                notes: vec!["Peg-in-hole outcomes are reconstructed: success counts equal those the paper's PS implies.".to_string()],
                 generator: Some(GeneratorInfo {
                     command: "regpipe simulate testbeds/tase2018.toml --out raw-data/tase2018".to_string(),
                     input: "testbeds/tase2018.toml".to_string(),
@@ -172,38 +90,23 @@ fn example_variant(sketch: &VariantSketch) -> VariantInfo {
     let angle: f64 = 0.004 * (id.len() as f64);
     let (s, c) = angle.sin_cos();
     let translation = [790.0 + angle, -120.0 - angle, 5.0];
-    let matrix = [
-        [c, -s, 0.0, translation[0]],
-        [s, c, 0.0, translation[1]],
-        [0.0, 0.0, 1.0, translation[2]],
-        [0.0, 0.0, 0.0, 1.0],
-    ];
+    let matrix = [[c, -s, 0.0, translation[0]], [s, c, 0.0, translation[1]], [0.0, 0.0, 1.0, translation[2]], [0.0, 0.0, 0.0, 1.0]];
     let clustering = method == Method::Clustering;
     let clusters = if clustering {
         vec![
-            ClusterKernel {
-                center_n: [0.0, 262.5, 0.0],
-                members: vec!["S01".into(), "S13".into()],
-                matrix,
-            },
-            ClusterKernel {
-                center_n: [750.0, 262.5, 0.0],
-                members: vec!["S04".into(), "S16".into()],
-                matrix,
-            },
+            ClusterKernel { center_n: [0.0, 262.5, 0.0], members: vec!["S01".into(), "S13".into()], matrix },
+            ClusterKernel { center_n: [750.0, 262.5, 0.0], members: vec!["S04".into(), "S16".into()], matrix },
         ]
     } else {
         Vec::new()
     };
     let notes = match method {
-        Method::Combinatorial => vec![
-            "10 triples, 0 skipped as collinear (min altitude 10 mm)".to_string(),
-            "orthogonality defect of the element-wise mean: 2.1e-7".to_string(),
-        ],
-        Method::Annealing => vec![
-            "cost E: initial 0.412 mm², final 0.097 mm²".to_string(),
-            "distance from the least-squares fit: 0.018 mm, 0.04 mrad".to_string(),
-        ],
+        Method::Combinatorial => {
+            vec!["10 triples, 0 skipped as collinear (min altitude 10 mm)".to_string(), "orthogonality defect of the element-wise mean: 2.1e-7".to_string()]
+        }
+        Method::Annealing => {
+            vec!["cost E: initial 0.412 mm², final 0.097 mm²".to_string(), "distance from the least-squares fit: 0.018 mm, 0.04 mrad".to_string()]
+        }
         _ => Vec::new(),
     };
     VariantInfo {
@@ -232,8 +135,7 @@ fn example_errors(sites: &[SiteInfo]) -> Vec<ScoredSeating> {
                 .map(move |(site, rep)| {
                     let [x, y, z] = site.position_n;
                     let distance = (x * x + y * y + z * z).sqrt();
-                    let e =
-                        (offset + growth_per_m * distance / 1000.0 + noise.gaussian(0.0, sd)).abs();
+                    let e = (offset + growth_per_m * distance / 1000.0 + noise.gaussian(0.0, sd)).abs();
                     ScoredSeating {
                         variant: id.to_string(),
                         site: site.id.clone(),
@@ -251,117 +153,24 @@ fn example_errors(sites: &[SiteInfo]) -> Vec<ScoredSeating> {
 }
 
 fn example_table1() -> Vec<Table1Row> {
-    let values = [
-        (0.861, 1e-12),
-        (0.672, 1e-9),
-        (0.122, 0.281),
-        (0.561, 1e-7),
-        (0.498, 2e-6),
-        (-0.094, 0.407),
-        (0.331, 0.0027),
-    ];
+    let values = [(0.861, 1e-12), (0.672, 1e-9), (0.122, 0.281), (0.561, 1e-7), (0.498, 2e-6), (-0.094, 0.407), (0.331, 0.0027)];
     VARIANTS
         .iter()
         .zip(values)
-        .map(|(v, (r, p))| Table1Row {
-            variant: v.0.to_string(),
-            label: v.1.to_string(),
-            n: 80,
-            r: Some(r),
-            p: Some(p),
-            significant: p < 0.05,
-            reason: None,
-        })
+        .map(|(v, (r, p))| Table1Row { variant: v.0.to_string(), label: v.1.to_string(), n: 80, r: Some(r), p: Some(p), significant: p < 0.05, reason: None })
         .collect()
 }
 
 fn example_table2() -> Vec<Table2Row> {
     // (id, label, mean, variance, ks D, ks p, levene W, levene p, t, t p)
     let rows = [
-        (
-            "small-3pt",
-            "Small 3-point",
-            1.012,
-            0.197,
-            None,
-            None,
-            None,
-            None,
-            None,
-            None,
-        ),
-        (
-            "large-3pt",
-            "Large 3-point",
-            0.703,
-            0.109,
-            Some(0.375),
-            Some(2.1e-5),
-            Some(9.8),
-            Some(0.0021),
-            Some(5.01),
-            Some(1.6e-6),
-        ),
-        (
-            "sa-small-3pt",
-            "SA Small 3-point",
-            0.601,
-            0.091,
-            Some(0.175),
-            Some(0.172),
-            Some(0.61),
-            Some(0.437),
-            Some(2.03),
-            Some(0.044),
-        ),
-        (
-            "sa-large-3pt",
-            "SA Large 3-point",
-            0.431,
-            0.049,
-            Some(0.35),
-            Some(1.0e-4),
-            Some(7.4),
-            Some(0.0072),
-            Some(4.12),
-            Some(6.4e-5),
-        ),
-        (
-            "clustering",
-            "Clustering",
-            0.414,
-            0.036,
-            Some(0.088),
-            Some(0.921),
-            Some(1.3),
-            Some(0.256),
-            Some(0.51),
-            Some(0.611),
-        ),
-        (
-            "large-5pt",
-            "Large 5-point",
-            0.386,
-            0.030,
-            Some(0.188),
-            Some(0.117),
-            Some(0.42),
-            Some(0.518),
-            Some(0.93),
-            Some(0.354),
-        ),
-        (
-            "sa-large-5pt",
-            "SA Large 5-point",
-            0.419,
-            0.020,
-            Some(0.35),
-            Some(9.1e-5),
-            Some(4.9),
-            Some(0.028),
-            Some(-1.35),
-            Some(0.18),
-        ),
+        ("small-3pt", "Small 3-point", 1.012, 0.197, None, None, None, None, None, None),
+        ("large-3pt", "Large 3-point", 0.703, 0.109, Some(0.375), Some(2.1e-5), Some(9.8), Some(0.0021), Some(5.01), Some(1.6e-6)),
+        ("sa-small-3pt", "SA Small 3-point", 0.601, 0.091, Some(0.175), Some(0.172), Some(0.61), Some(0.437), Some(2.03), Some(0.044)),
+        ("sa-large-3pt", "SA Large 3-point", 0.431, 0.049, Some(0.35), Some(1.0e-4), Some(7.4), Some(0.0072), Some(4.12), Some(6.4e-5)),
+        ("clustering", "Clustering", 0.414, 0.036, Some(0.088), Some(0.921), Some(1.3), Some(0.256), Some(0.51), Some(0.611)),
+        ("large-5pt", "Large 5-point", 0.386, 0.030, Some(0.188), Some(0.117), Some(0.42), Some(0.518), Some(0.93), Some(0.354)),
+        ("sa-large-5pt", "SA Large 5-point", 0.419, 0.020, Some(0.35), Some(9.1e-5), Some(4.9), Some(0.028), Some(-1.35), Some(0.18)),
     ];
     rows.iter()
         .map(|&(id, label, mean, variance, ks_d, ks_p, w, w_p, t, t_p)| {
@@ -379,13 +188,7 @@ fn example_table2() -> Vec<Table2Row> {
                 levene_statistic: w,
                 levene_p: w_p,
                 variance_significant,
-                t_test: t.map(|_| {
-                    if variance_significant == Some(true) {
-                        TTestKind::Welch
-                    } else {
-                        TTestKind::Student
-                    }
-                }),
+                t_test: t.map(|_| if variance_significant == Some(true) { TTestKind::Welch } else { TTestKind::Student }),
                 t_statistic: t,
                 t_p,
                 t_df: t.map(|_| 158.0),
@@ -398,109 +201,33 @@ fn example_table2() -> Vec<Table2Row> {
 
 fn example_table3() -> Vec<Table3Row> {
     let rows = [
-        (
-            "large-3pt",
-            "Large 3-point",
-            79,
-            0.703,
-            1.52,
-            0.42726,
-            "0.428",
-            None,
-            false,
-        ),
-        (
-            "small-3pt",
-            "Small 3-point",
-            105,
-            1.012,
-            1.94,
-            0.58931,
-            "0.590",
-            Some(3.1e-4),
-            true,
-        ),
-        (
-            "sa-large-3pt",
-            "SA Large 3-point",
-            139,
-            0.431,
-            0.97,
-            0.81636,
-            "0.817",
-            Some(1.2e-6),
-            true,
-        ),
-        (
-            "sa-small-3pt",
-            "SA Small 3-point",
-            149,
-            0.601,
-            1.25,
-            0.88854,
-            "0.889",
-            Some(0.021),
-            true,
-        ),
-        (
-            "large-5pt",
-            "Large 5-point",
-            150,
-            0.386,
-            0.86,
-            0.89609,
-            "0.897",
-            Some(0.999),
-            false,
-        ),
-        (
-            "clustering",
-            "Clustering",
-            160,
-            0.414,
-            0.82,
-            0.98145,
-            "0.982",
-            Some(0.0016),
-            true,
-        ),
-        (
-            "sa-large-5pt",
-            "SA Large 5-point",
-            160,
-            0.419,
-            0.77,
-            0.98145,
-            "0.982",
-            Some(1.0),
-            false,
-        ),
+        ("large-3pt", "Large 3-point", 79, 0.703, 1.52, 0.42726, "0.428", None, false),
+        ("small-3pt", "Small 3-point", 105, 1.012, 1.94, 0.58931, "0.590", Some(3.1e-4), true),
+        ("sa-large-3pt", "SA Large 3-point", 139, 0.431, 0.97, 0.81636, "0.817", Some(1.2e-6), true),
+        ("sa-small-3pt", "SA Small 3-point", 149, 0.601, 1.25, 0.88854, "0.889", Some(0.021), true),
+        ("large-5pt", "Large 5-point", 150, 0.386, 0.86, 0.89609, "0.897", Some(0.999), false),
+        ("clustering", "Clustering", 160, 0.414, 0.82, 0.98145, "0.982", Some(0.0016), true),
+        ("sa-large-5pt", "SA Large 5-point", 160, 0.419, 0.77, 0.98145, "0.982", Some(1.0), false),
     ];
     rows.iter()
-        .map(
-            |&(id, label, successes, mean, max, ps, display, conover_p, significant)| Table3Row {
-                variant: id.to_string(),
-                label: label.to_string(),
-                trials: 160,
-                successes,
-                success_fraction: successes as f64 / 160.0,
-                mean_mm: mean,
-                max_mm: max,
-                ps,
-                ps_display: display.to_string(),
-                conover_statistic: conover_p.map(|_| 0.1),
-                conover_p,
-                significant: conover_p.map(|_| significant),
-            },
-        )
+        .map(|&(id, label, successes, mean, max, ps, display, conover_p, significant)| Table3Row {
+            variant: id.to_string(),
+            label: label.to_string(),
+            trials: 160,
+            successes,
+            success_fraction: successes as f64 / 160.0,
+            mean_mm: mean,
+            max_mm: max,
+            ps,
+            ps_display: display.to_string(),
+            conover_statistic: conover_p.map(|_| 0.1),
+            conover_p,
+            significant: conover_p.map(|_| significant),
+        })
         .collect()
 }
 
 /// The paper's numbers, as the experiments give them.
 fn example_published() -> Published {
-    crate::tables::parse_published(
-        include_str!("../../paper/published.toml"),
-        "paper/published.toml",
-    )
-    .unwrap()
+    crate::tables::parse_published(include_str!("../../paper/published.toml"), "paper/published.toml").unwrap()
 }

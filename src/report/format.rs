@@ -8,11 +8,7 @@ pub const NOT_AVAILABLE: &str = "n/a";
 /// `x` with `decimals` fixed decimals; never prints "-0.000".
 pub fn fixed(x: f64, decimals: usize) -> String {
     let text = format!("{x:.decimals$}");
-    if text.starts_with('-') && text[1..].chars().all(|c| c == '0' || c == '.') {
-        text[1..].to_string()
-    } else {
-        text
-    }
+    if text.starts_with('-') && text[1..].chars().all(|c| c == '0' || c == '.') { text[1..].to_string() } else { text }
 }
 
 /// Like [`fixed`], "n/a" for `None`.
@@ -44,10 +40,7 @@ pub fn p_equals(p: Option<f64>) -> String {
 fn p_decimals(p: f64, alpha: f64) -> usize {
     const MOST: usize = 10;
     let mut decimals = 3;
-    while decimals < MOST
-        && (p - alpha).abs() > 1e-12
-        && fixed(p, decimals) == fixed(alpha, decimals)
-    {
+    while decimals < MOST && (p - alpha).abs() > 1e-12 && fixed(p, decimals) == fixed(alpha, decimals) {
         decimals += 1;
     }
     decimals
@@ -73,11 +66,7 @@ pub fn p_equals_at(p: Option<f64>, alpha: f64) -> String {
 /// A difference with an explicit sign, 3 decimals: "+0.012", "-0.005", "0.000".
 pub fn signed_difference(difference: f64) -> String {
     let text = fixed(difference, 3);
-    if text.starts_with('-') || text.chars().all(|c| c == '0' || c == '.') {
-        text
-    } else {
-        format!("+{text}")
-    }
+    if text.starts_with('-') || text.chars().all(|c| c == '0' || c == '.') { text } else { format!("+{text}") }
 }
 
 #[cfg(test)]

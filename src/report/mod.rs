@@ -36,10 +36,7 @@ pub fn render(model: &ReportModel) -> Result<RenderedReport, ReportError> {
     let evidence = evidence::build(model);
     let figures = figures::render_figures(model)?;
     let index_html = template::render_index(model, &view, &evidence, &figures)?;
-    Ok(RenderedReport {
-        index_html,
-        figures: figures.into_vec(),
-    })
+    Ok(RenderedReport { index_html, figures: figures.into_vec() })
 }
 
 #[cfg(test)]

@@ -10,8 +10,8 @@ use crate::registration::{Method, ScoredSeating};
 use crate::tables::agreement::Agreement;
 use crate::tables::heldout::Heldout;
 use crate::tables::paired::Paired;
-use crate::tables::uncertainty::Uncertainty;
 use crate::tables::tre::TreTable;
+use crate::tables::uncertainty::Uncertainty;
 use crate::tables::{PaperCheck, Published, Section5, Table1Row, Table2Row, Table3Row};
 
 /// Everything one report shows (`docs/outputs.md`).

@@ -16,10 +16,7 @@ impl FreshProfile {
         let n = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let dir = std::env::temp_dir().join(format!("regpipe-chromium-{}-{n}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).map_err(|source| ReportError::Io {
-            context: format!("cannot create {}", dir.display()),
-            source,
-        })?;
+        std::fs::create_dir_all(&dir).map_err(|source| ReportError::Io { context: format!("cannot create {}", dir.display()), source })?;
         Ok(FreshProfile(dir))
     }
 }
@@ -30,29 +27,19 @@ impl Drop for FreshProfile {
     }
 }
 
-const BROWSERS: [&str; 4] = [
-    "chromium",
-    "chromium-browser",
-    "google-chrome",
-    "google-chrome-stable",
-];
+const BROWSERS: [&str; 4] = ["chromium", "chromium-browser", "google-chrome", "google-chrome-stable"];
 
 /// The first Chromium-like browser on PATH.
 pub fn find_chromium() -> Option<PathBuf> {
     let path = std::env::var_os("PATH")?;
-    BROWSERS.iter().find_map(|name| {
-        std::env::split_paths(&path)
-            .map(|dir| dir.join(name))
-            .find(|candidate| is_executable(candidate))
-    })
+    BROWSERS.iter().find_map(|name| std::env::split_paths(&path).map(|dir| dir.join(name)).find(|candidate| is_executable(candidate)))
 }
 
 fn is_executable(path: &Path) -> bool {
     #[cfg(unix)]
     {
         use std::os::unix::fs::PermissionsExt;
-        path.metadata()
-            .is_ok_and(|m| m.is_file() && m.permissions().mode() & 0o111 != 0)
+        path.metadata().is_ok_and(|m| m.is_file() && m.permissions().mode() & 0o111 != 0)
     }
     #[cfg(not(unix))]
     {
@@ -79,13 +66,8 @@ const PRINT_FLAGS: [&str; 10] = [
 
 /// Prints `html_path` to `pdf_path` (A4 from the page's print CSS, no header or footer).
 pub fn print_pdf(html_path: &Path, pdf_path: &Path) -> Result<(), ReportError> {
-    let browser = find_chromium().ok_or_else(|| ReportError::NoChromium {
-        looked_for: BROWSERS.join(", "),
-    })?;
-    let html = std::fs::canonicalize(html_path).map_err(|source| ReportError::Io {
-        context: format!("cannot find {}", html_path.display()),
-        source,
-    })?;
+    let browser = find_chromium().ok_or_else(|| ReportError::NoChromium { looked_for: BROWSERS.join(", ") })?;
+    let html = std::fs::canonicalize(html_path).map_err(|source| ReportError::Io { context: format!("cannot find {}", html_path.display()), source })?;
     let profile = FreshProfile::create()?;
     let output = Command::new(&browser)
         .args(PRINT_FLAGS)
@@ -93,10 +75,7 @@ pub fn print_pdf(html_path: &Path, pdf_path: &Path) -> Result<(), ReportError> {
         .arg(format!("--print-to-pdf={}", pdf_path.display()))
         .arg(format!("file://{}", html.display()))
         .output()
-        .map_err(|source| ReportError::Io {
-            context: format!("cannot start {}", browser.display()),
-            source,
-        })?;
+        .map_err(|source| ReportError::Io { context: format!("cannot start {}", browser.display()), source })?;
     let produced = pdf_path.metadata().is_ok_and(|m| m.len() > 0);
     if !output.status.success() || !produced {
         let stderr = String::from_utf8_lossy(&output.stderr);
@@ -104,11 +83,7 @@ pub fn print_pdf(html_path: &Path, pdf_path: &Path) -> Result<(), ReportError> {
         return Err(ReportError::PrintFailed {
             browser: browser.display().to_string(),
             html: html.display().to_string(),
-            status: if produced {
-                output.status.to_string()
-            } else {
-                format!("{}, no PDF written", output.status)
-            },
+            status: if produced { output.status.to_string() } else { format!("{}, no PDF written", output.status) },
             stderr: last_lines.into_iter().rev().collect::<Vec<_>>().join(" | "),
         });
     }

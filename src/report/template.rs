@@ -24,36 +24,24 @@ fn template_error(template: &str, error: minijinja::Error) -> ReportError {
     if let Some(line) = error.line() {
         message = format!("line {line}: {message}");
     }
-    ReportError::Template {
-        template: template.to_string(),
-        message,
-    }
+    ReportError::Template { template: template.to_string(), message }
 }
 
 fn environment() -> Result<Environment<'static>, ReportError> {
     let mut env = Environment::new();
     env.set_undefined_behavior(UndefinedBehavior::Strict);
     // Escape by file name: .html is escaped, the stylesheet is not (it holds no input text).
-    env.set_auto_escape_callback(|name| {
-        if name.ends_with(".html") {
-            minijinja::AutoEscape::Html
-        } else {
-            minijinja::AutoEscape::None
-        }
-    });
+    env.set_auto_escape_callback(|name| if name.ends_with(".html") { minijinja::AutoEscape::Html } else { minijinja::AutoEscape::None });
     for (name, source) in TEMPLATES {
-        env.add_template(name, source)
-            .map_err(|e| template_error(name, e))?;
+        env.add_template(name, source).map_err(|e| template_error(name, e))?;
     }
     Ok(env)
 }
 
 /// A serde value as a template value, via JSON (numbers, strings, lists, maps, null).
 fn to_value(value: &impl Serialize, what: &str) -> Result<Value, ReportError> {
-    let json = serde_json::to_value(value).map_err(|e| ReportError::Template {
-        template: "index.html".to_string(),
-        message: format!("cannot serialize the {what}: {e}"),
-    })?;
+    let json = serde_json::to_value(value)
+        .map_err(|e| ReportError::Template { template: "index.html".to_string(), message: format!("cannot serialize the {what}: {e}") })?;
     Ok(from_json(json))
 }
 
@@ -68,33 +56,18 @@ fn from_json(json: serde_json::Value) -> Value {
             _ => Value::from(()),
         },
         serde_json::Value::String(s) => Value::from(s),
-        serde_json::Value::Array(items) => {
-            Value::from(items.into_iter().map(from_json).collect::<Vec<Value>>())
-        }
-        serde_json::Value::Object(map) => Value::from(
-            map.into_iter()
-                .map(|(k, v)| (k, from_json(v)))
-                .collect::<BTreeMap<String, Value>>(),
-        ),
+        serde_json::Value::Array(items) => Value::from(items.into_iter().map(from_json).collect::<Vec<Value>>()),
+        serde_json::Value::Object(map) => Value::from(map.into_iter().map(|(k, v)| (k, from_json(v))).collect::<BTreeMap<String, Value>>()),
     }
 }
 
-pub fn render_index(
-    model: &ReportModel,
-    view: &ReportView,
-    evidence: &super::evidence::EvidenceView,
-    figures: &FigureSet,
-) -> Result<String, ReportError> {
+pub fn render_index(model: &ReportModel, view: &ReportView, evidence: &super::evidence::EvidenceView, figures: &FigureSet) -> Result<String, ReportError> {
     let env = environment()?;
     let mut context = BTreeMap::new();
     context.insert("model", to_value(model, "report model")?);
     context.insert("view", to_value(view, "report view")?);
     context.insert("evidence", to_value(evidence, "evidence")?);
     context.insert("figures", to_value(figures, "figures")?);
-    let template = env
-        .get_template("index.html")
-        .map_err(|e| template_error("index.html", e))?;
-    template
-        .render(Value::from(context))
-        .map_err(|e| template_error("index.html", e))
+    let template = env.get_template("index.html").map_err(|e| template_error("index.html", e))?;
+    template.render(Value::from(context)).map_err(|e| template_error("index.html", e))
 }

@@ -9,17 +9,8 @@ use markup5ever_rcdom::{Handle, NodeData, RcDom};
 use super::*;
 
 fn parse(html: &str) -> RcDom {
-    let opts = ParseOpts {
-        tree_builder: TreeBuilderOpts {
-            exact_errors: true,
-            ..Default::default()
-        },
-        ..Default::default()
-    };
-    parse_document(RcDom::default(), opts)
-        .from_utf8()
-        .read_from(&mut html.as_bytes())
-        .expect("in-memory read")
+    let opts = ParseOpts { tree_builder: TreeBuilderOpts { exact_errors: true, ..Default::default() }, ..Default::default() };
+    parse_document(RcDom::default(), opts).from_utf8().read_from(&mut html.as_bytes()).expect("in-memory read")
 }
 
 fn elements_named(node: &Handle, name: &str, found: &mut usize) {
@@ -53,56 +44,23 @@ fn rendering_is_deterministic() {
 fn every_section_and_figure_is_there() {
     let rendered = render(&ReportModel::example()).unwrap();
     let html = &rendered.index_html;
-    for id in [
-        "summary", "setup", "variants", "table1", "table2", "table3", "section5", "checks",
-    ] {
-        assert!(
-            html.contains(&format!("<section id=\"{id}\">")),
-            "section {id} missing"
-        );
+    for id in ["summary", "setup", "variants", "table1", "table2", "table3", "section5", "checks"] {
+        assert!(html.contains(&format!("<section id=\"{id}\">")), "section {id} missing");
     }
-    let names: Vec<&str> = rendered
-        .figures
-        .iter()
-        .map(|f| f.file_name.as_str())
-        .collect();
-    assert_eq!(
-        names,
-        [
-            "fig1-layout.svg",
-            "fig4-clusters-1.svg",
-            "fig5-error-distance.svg",
-            "fig6-error-range.svg",
-            "error-maps.svg",
-            "fig8-ps-error.svg"
-        ]
-    );
+    let names: Vec<&str> = rendered.figures.iter().map(|f| f.file_name.as_str()).collect();
+    assert_eq!(names, ["fig1-layout.svg", "fig4-clusters-1.svg", "fig5-error-distance.svg", "fig6-error-range.svg", "error-maps.svg", "fig8-ps-error.svg"]);
     for figure in &rendered.figures {
-        assert!(
-            figure.svg.starts_with("<svg"),
-            "{} is not SVG",
-            figure.file_name
-        );
+        assert!(figure.svg.starts_with("<svg"), "{} is not SVG", figure.file_name);
         assert!(html.contains(&format!("<figure id=\"{}\">", figure.file_name)));
-        assert!(
-            figure.svg.contains("<text"),
-            "{} has no text",
-            figure.file_name
-        );
+        assert!(figure.svg.contains("<text"), "{} has no text", figure.file_name);
     }
     assert!(html.contains("Table I."));
     assert!(html.contains("<style>"));
     assert!(!html.contains("<script"), "the report runs no script");
     // The only URL is the SVG namespace; nothing is fetched.
     let without_namespace = html.replace("xmlns=\"http://www.w3.org/2000/svg\"", "");
-    assert!(
-        !without_namespace.contains("http://") && !without_namespace.contains("https://"),
-        "nothing is loaded from the network"
-    );
-    assert!(
-        !html.contains("<link") && !html.contains(" src="),
-        "no external resources"
-    );
+    assert!(!without_namespace.contains("http://") && !without_namespace.contains("https://"), "nothing is loaded from the network");
+    assert!(!html.contains("<link") && !html.contains(" src="), "no external resources");
 }
 
 #[test]
@@ -110,14 +68,8 @@ fn numbers_are_formatted_as_the_paper_prints_them() {
     let html = render(&ReportModel::example()).unwrap().index_html;
     // Tiny p-values, stars, the paper's value beside ours with the difference.
     assert!(html.contains("&lt;0.001<span class=\"star\">*</span>"));
-    assert!(
-        html.contains("<span class=\"paper\">paper 0.699* · Δ +0.004</span>"),
-        "Table II mean of Large 3-point"
-    );
-    assert!(
-        html.contains("paper 0.427 · Δ +0.001"),
-        "Table III PS of Large 3-point compares the displayed values"
-    );
+    assert!(html.contains("<span class=\"paper\">paper 0.699* · Δ +0.004</span>"), "Table II mean of Large 3-point");
+    assert!(html.contains("paper 0.427 · Δ +0.001"), "Table III PS of Large 3-point compares the displayed values");
     assert!(!html.contains("NaN") && !html.contains("inf"));
 }
 
@@ -129,9 +81,7 @@ fn missing_values_show_as_na_with_their_reason() {
     model.table1[2].reason = Some("all errors equal: correlation undefined".into());
     let html = render(&model).unwrap().index_html;
     // The HTML escaper writes "/" as "&#x2f;".
-    assert!(
-        html.contains("title=\"all errors equal: correlation undefined\">n&#x2f;a<sup>1</sup>")
-    );
+    assert!(html.contains("title=\"all errors equal: correlation undefined\">n&#x2f;a<sup>1</sup>"));
     assert!(html.contains("<p>1. all errors equal: correlation undefined</p>"));
 }
 
@@ -148,10 +98,7 @@ fn input_text_is_escaped_everywhere() {
     model.dataset.description = attack.into();
     let rendered = render(&model);
     // The renamed site is no longer the one the variants train on: the model is rejected.
-    assert!(matches!(
-        rendered,
-        Err(ReportError::UnknownReference { .. })
-    ));
+    assert!(matches!(rendered, Err(ReportError::UnknownReference { .. })));
     model.sites[0].id = "S01".into();
     model.variants[1].id = "large-3pt\"onmouseover=\"x".into();
     model.variants[4].base = Some(model.variants[1].id.clone());
@@ -181,11 +128,7 @@ fn input_text_is_escaped_everywhere() {
     assert!(!html.contains("\"onmouseover"));
     assert!(html.contains("&lt;script&gt;alert(1)&lt;&#x2f;script&gt;"));
     for figure in &rendered.figures {
-        assert!(
-            !figure.svg.contains(attack),
-            "{} embeds raw input text",
-            figure.file_name
-        );
+        assert!(!figure.svg.contains(attack), "{} embeds raw input text", figure.file_name);
     }
     let dom = parse(html);
     assert_eq!(count_elements(&dom, "script"), 0);
@@ -208,17 +151,13 @@ fn a_run_without_trials_or_paper_omits_their_sections() {
     model.table3 = None;
     model.section5 = None;
     model.published = None;
-    model
-        .variants
-        .retain(|v| v.method != crate::registration::Method::Clustering);
+    model.variants.retain(|v| v.method != crate::registration::Method::Clustering);
     model.errors.retain(|s| s.variant != "clustering");
     model.table1.retain(|r| r.variant != "clustering");
     model.table2.retain(|r| r.variant != "clustering");
     let rendered = render(&model).unwrap();
     let html = &rendered.index_html;
-    assert!(
-        !html.contains("<section id=\"table3\">") && !html.contains("<section id=\"section5\">")
-    );
+    assert!(!html.contains("<section id=\"table3\">") && !html.contains("<section id=\"section5\">"));
     assert!(!html.contains("class=\"paper\""));
     assert_eq!(rendered.figures.len(), 4);
     assert!(parse(html).errors.borrow().is_empty());
@@ -229,10 +168,7 @@ fn a_nan_in_the_model_is_an_error() {
     let mut model = ReportModel::example();
     model.errors[3].e_mm = f64::NAN;
     let message = render(&model).unwrap_err().to_string();
-    assert!(
-        message.contains("errors of `small-3pt` at site `S01` rep 4: e_mm is NaN"),
-        "{message}"
-    );
+    assert!(message.contains("errors of `small-3pt` at site `S01` rep 4: e_mm is NaN"), "{message}");
 }
 
 #[test]
@@ -243,20 +179,14 @@ fn the_paper_check_shows_each_value_and_a_mismatch() {
     check.checks[0].computed = crate::tables::CheckValue::Text("0.426".into());
     check.checks[0].ok = false;
     let html = render(&model).unwrap().index_html;
-    assert!(
-        html.contains("17 of 18 checks hold"),
-        "the summary counts the passed checks"
-    );
+    assert!(html.contains("17 of 18 checks hold"), "the summary counts the passed checks");
     assert!(html.contains("<td class=\"num\">0.426</td>"));
     assert!(html.contains("<td class=\" fail\">NO</td>"));
     // A star check prints as "*" or "-", a Section V number with 3 decimals.
     assert!(html.contains("<td class=\"num\">-0.805</td>"));
     model.published = None;
     let html = render(&model).unwrap().index_html;
-    assert!(
-        !html.contains("<section id=\"checks\">"),
-        "no checks without the paper's numbers"
-    );
+    assert!(!html.contains("<section id=\"checks\">"), "no checks without the paper's numbers");
 }
 
 #[test]
@@ -277,10 +207,7 @@ fn paper_numbers_that_do_not_fit_together_are_an_error() {
     model.published.as_mut().unwrap().table2.mean_mm.pop();
     match render(&model) {
         Err(ReportError::Published(detail)) => {
-            assert!(
-                detail.contains("[table2] has a column of 6 values for 7 rows"),
-                "{detail}"
-            )
+            assert!(detail.contains("[table2] has a column of 6 values for 7 rows"), "{detail}")
         }
         other => panic!("expected the paper's numbers to be rejected, got {other:?}"),
     }
@@ -307,31 +234,21 @@ fn count_pdf_pages(pdf: &[u8]) -> usize {
 
 #[test]
 fn pdf_page_counting_skips_the_page_tree() {
-    assert_eq!(
-        count_pdf_pages(b"<< /Type /Pages /Kids [3 0 R] >> << /Type /Page >> << /Type/Page >>"),
-        2
-    );
+    assert_eq!(count_pdf_pages(b"<< /Type /Pages /Kids [3 0 R] >> << /Type /Page >> << /Type/Page >>"), 2);
 }
 
 #[test]
 fn the_report_prints_to_a_pdf() {
     if find_chromium().is_none() {
         // CI installs Chromium and sets this, so the test cannot pass by skipping there.
-        assert!(
-            std::env::var_os("REGPIPE_REQUIRE_CHROMIUM").is_none(),
-            "REGPIPE_REQUIRE_CHROMIUM is set but no Chromium is on PATH"
-        );
+        assert!(std::env::var_os("REGPIPE_REQUIRE_CHROMIUM").is_none(), "REGPIPE_REQUIRE_CHROMIUM is set but no Chromium is on PATH");
         println!("note: no Chromium on PATH, PDF printing not tested");
         return;
     }
     let dir = tempfile::tempdir().unwrap();
     let html_path = dir.path().join("index.html");
     let pdf_path = dir.path().join("report.pdf");
-    std::fs::write(
-        &html_path,
-        render(&ReportModel::example()).unwrap().index_html,
-    )
-    .unwrap();
+    std::fs::write(&html_path, render(&ReportModel::example()).unwrap().index_html).unwrap();
     print_pdf(&html_path, &pdf_path).unwrap();
     let pdf = std::fs::read(&pdf_path).unwrap();
     assert!(pdf.starts_with(b"%PDF"));
@@ -423,12 +340,7 @@ fn model_with_tre() -> ReportModel {
             note: None,
         })
         .collect();
-    model.tre = Some(TreTable {
-        fle: Some(FleSummary { fle_rms_mm: 0.15, degrees_of_freedom: 64, groups: 16, seatings: 80 }),
-        variants,
-        rows,
-        rigid_checks,
-    });
+    model.tre = Some(TreTable { fle: Some(FleSummary { fle_rms_mm: 0.15, degrees_of_freedom: 64, groups: 16, seatings: 80 }), variants, rows, rigid_checks });
     let points: Vec<TrainingPoint> = model
         .sites
         .iter()
@@ -438,10 +350,9 @@ fn model_with_tre() -> ReportModel {
         })
         .collect();
     let corrected = Corrected::fit(&single[0].id, &nalgebra::Matrix4::identity(), &points).unwrap();
-    model.residual_fields.push(model::ResidualFieldInfo {
-        variant: model.variants.last().unwrap().id.clone(),
-        details: corrected.describe().residual_field.unwrap(),
-    });
+    model
+        .residual_fields
+        .push(model::ResidualFieldInfo { variant: model.variants.last().unwrap().id.clone(), details: corrected.describe().residual_field.unwrap() });
     model
 }
 

@@ -15,10 +15,7 @@ pub fn validate(model: &ReportModel) -> Result<(), ReportError> {
 
     finite("experiment.confidence", model.experiment.confidence)?;
     if !(model.experiment.confidence > 0.0 && model.experiment.confidence < 1.0) {
-        return Err(ReportError::NonFinite {
-            field: "experiment.confidence (expected between 0 and 1)".to_string(),
-            value: model.experiment.confidence,
-        });
+        return Err(ReportError::NonFinite { field: "experiment.confidence (expected between 0 and 1)".to_string(), value: model.experiment.confidence });
     }
     for s in &model.sites {
         all_finite(&format!("site `{}` position_n", s.id), &s.position_n)?;
@@ -33,10 +30,7 @@ pub fn validate(model: &ReportModel) -> Result<(), ReportError> {
         }
         for (k, kernel) in v.clusters.iter().enumerate() {
             all_finite(&at(&format!("kernel {k} center_n")), &kernel.center_n)?;
-            all_finite(
-                &at(&format!("kernel {k} matrix")),
-                kernel.matrix.as_flattened(),
-            )?;
+            all_finite(&at(&format!("kernel {k} matrix")), kernel.matrix.as_flattened())?;
             for s in &kernel.members {
                 site(at(&format!("kernel {k} members")), s)?;
             }
@@ -53,10 +47,7 @@ pub fn validate(model: &ReportModel) -> Result<(), ReportError> {
     }
     for row in &model.errors {
         variant("errors".to_string(), &row.variant)?;
-        let at = format!(
-            "errors of `{}` at site `{}` rep {}",
-            row.variant, row.site, row.rep
-        );
+        let at = format!("errors of `{}` at site `{}` rep {}", row.variant, row.site, row.rep);
         site(at.clone(), &row.site)?;
         finite(&format!("{at}: e_mm"), row.e_mm)?;
         finite(&format!("{at}: distance_mm"), row.distance_mm)?;
@@ -145,49 +136,18 @@ fn validate_published(published: &Published) -> Result<(), ReportError> {
         optional_finite(&format!("{at} ks_p"), t2.ks_p[i])?;
     }
     for (i, label) in t3.order.iter().enumerate() {
-        all_finite(
-            &format!("published table3 `{label}`"),
-            &[t3.mean_mm[i], t3.max_mm[i], t3.ps[i]],
-        )?;
+        all_finite(&format!("published table3 `{label}`"), &[t3.mean_mm[i], t3.max_mm[i], t3.ps[i]])?;
     }
     let s5 = &published.section5;
-    all_finite(
-        "published section5",
-        &[
-            s5.r_max_error,
-            s5.p_max_error,
-            s5.r_mean_error,
-            s5.p_mean_error,
-        ],
-    )
+    all_finite("published section5", &[s5.r_max_error, s5.p_max_error, s5.r_mean_error, s5.p_mean_error])
 }
 
-fn known(
-    ids: &BTreeSet<&str>,
-    what: &'static str,
-    context: String,
-    id: &str,
-) -> Result<(), ReportError> {
-    if ids.contains(id) {
-        Ok(())
-    } else {
-        Err(ReportError::UnknownReference {
-            context,
-            what,
-            id: id.to_string(),
-        })
-    }
+fn known(ids: &BTreeSet<&str>, what: &'static str, context: String, id: &str) -> Result<(), ReportError> {
+    if ids.contains(id) { Ok(()) } else { Err(ReportError::UnknownReference { context, what, id: id.to_string() }) }
 }
 
 fn finite(field: &str, value: f64) -> Result<(), ReportError> {
-    if value.is_finite() {
-        Ok(())
-    } else {
-        Err(ReportError::NonFinite {
-            field: field.to_string(),
-            value,
-        })
-    }
+    if value.is_finite() { Ok(()) } else { Err(ReportError::NonFinite { field: field.to_string(), value }) }
 }
 
 fn optional_finite(field: &str, value: Option<f64>) -> Result<(), ReportError> {
@@ -211,14 +171,8 @@ mod tests {
     fn a_nan_is_named() {
         type Spoil = fn(&mut ReportModel);
         let cases: [(Spoil, &str); 2] = [
-            (
-                |m| m.table2[3].mean_mm = f64::NAN,
-                "table2 `sa-large-3pt` mean_mm is NaN",
-            ),
-            (
-                |m| m.errors[6].mapped_mm[1] = f64::NAN,
-                "errors of `small-3pt` at site `S02` rep 2: mapped_mm is NaN",
-            ),
+            (|m| m.table2[3].mean_mm = f64::NAN, "table2 `sa-large-3pt` mean_mm is NaN"),
+            (|m| m.errors[6].mapped_mm[1] = f64::NAN, "errors of `small-3pt` at site `S02` rep 2: mapped_mm is NaN"),
         ];
         for (spoil, expected) in cases {
             let mut model = ReportModel::example();

@@ -87,19 +87,11 @@ pub struct KernelCard {
 }
 
 pub(super) fn header(text: &str) -> Header {
-    Header {
-        text: text.to_string(),
-        title: None,
-        numeric: false,
-    }
+    Header { text: text.to_string(), title: None, numeric: false }
 }
 
 pub(super) fn header_titled(text: &str, title: &str) -> Header {
-    Header {
-        text: text.to_string(),
-        title: Some(title.to_string()),
-        numeric: false,
-    }
+    Header { text: text.to_string(), title: Some(title.to_string()), numeric: false }
 }
 
 /// Marks the headers over columns whose first row holds numbers.
@@ -113,19 +105,11 @@ pub(super) fn align_headers(mut table: Table) -> Table {
 }
 
 pub(super) fn text_cell(text: impl Into<String>) -> Cell {
-    Cell {
-        text: text.into(),
-        ..Cell::default()
-    }
+    Cell { text: text.into(), ..Cell::default() }
 }
 
 pub(super) fn number_cell(text: String, star: bool) -> Cell {
-    Cell {
-        text,
-        star,
-        numeric: true,
-        ..Cell::default()
-    }
+    Cell { text, star, numeric: true, ..Cell::default() }
 }
 
 /// Collects the reasons behind "n/a" cells as numbered footnotes.
@@ -142,22 +126,12 @@ impl Footnotes {
     }
 
     fn notes(self) -> Vec<String> {
-        self.0
-            .into_iter()
-            .enumerate()
-            .map(|(i, r)| format!("{}. {r}", i + 1))
-            .collect()
+        self.0.into_iter().enumerate().map(|(i, r)| format!("{}. {r}", i + 1)).collect()
     }
 }
 
 /// A numeric cell that shows "n/a" with its reason when the value is missing.
-fn optional_cell(
-    text: String,
-    present: bool,
-    star: bool,
-    reason: Option<&str>,
-    notes: &mut Footnotes,
-) -> Cell {
+fn optional_cell(text: String, present: bool, star: bool, reason: Option<&str>, notes: &mut Footnotes) -> Cell {
     let mut cell = number_cell(text, star && present);
     if !present {
         let reason = reason.unwrap_or("not computed");
@@ -172,53 +146,27 @@ fn paper(text: String, star: bool, ours: Option<f64>, theirs: Option<f64>) -> Op
         (Some(a), Some(b)) => Some(signed_difference(a - b)),
         _ => None,
     };
-    Some(PaperValue {
-        text,
-        star,
-        difference,
-    })
+    Some(PaperValue { text, star, difference })
 }
 
 /// The paper's number in row `at` of `values` (with its star from `stars`, if the column
 /// has one), shown beside `ours`.
-pub(super) fn paper_number(
-    values: &[f64],
-    stars: Option<&[bool]>,
-    at: usize,
-    ours: Option<f64>,
-) -> Option<PaperValue> {
+pub(super) fn paper_number(values: &[f64], stars: Option<&[bool]>, at: usize, ours: Option<f64>) -> Option<PaperValue> {
     let theirs = *values.get(at)?;
     let star = stars.and_then(|s| s.get(at).copied()).unwrap_or(false);
     paper(fixed(theirs, 3), star, ours, Some(theirs))
 }
 
 fn matrix_rows(m: &[[f64; 4]; 4]) -> Vec<Vec<String>> {
-    m.iter()
-        .enumerate()
-        .map(|(i, row)| {
-            row.iter()
-                .enumerate()
-                .map(|(j, &x)| fixed(x, if i < 3 && j == 3 { 3 } else { 6 }))
-                .collect()
-        })
-        .collect()
+    m.iter().enumerate().map(|(i, row)| row.iter().enumerate().map(|(j, &x)| fixed(x, if i < 3 && j == 3 { 3 } else { 6 })).collect()).collect()
 }
 
 fn triple(v: &[f64; 3], decimals: usize) -> String {
-    format!(
-        "{}, {}, {}",
-        fixed(v[0], decimals),
-        fixed(v[1], decimals),
-        fixed(v[2], decimals)
-    )
+    format!("{}, {}, {}", fixed(v[0], decimals), fixed(v[1], decimals), fixed(v[2], decimals))
 }
 
 pub(super) fn label_of(model: &ReportModel, id: &str) -> String {
-    model
-        .variants
-        .iter()
-        .find(|v| v.id == id)
-        .map_or_else(|| id.to_string(), |v| v.label.clone())
+    model.variants.iter().find(|v| v.id == id).map_or_else(|| id.to_string(), |v| v.label.clone())
 }
 
 /// Where the paper's table lists `label` (its columns are indexed like `order`).
@@ -249,19 +197,9 @@ fn check_text(value: &CheckValue) -> String {
 }
 
 /// Labels of the paper's rows that no reproduced row matched.
-fn unmatched_note<'a>(
-    published: impl Iterator<Item = &'a str>,
-    reproduced: &[&str],
-) -> Option<String> {
-    let missing: Vec<&str> = published
-        .filter(|label| !reproduced.contains(label))
-        .collect();
-    (!missing.is_empty()).then(|| {
-        format!(
-            "The paper's rows without a reproduced variant of the same label: {}.",
-            missing.join(", ")
-        )
-    })
+fn unmatched_note<'a>(published: impl Iterator<Item = &'a str>, reproduced: &[&str]) -> Option<String> {
+    let missing: Vec<&str> = published.filter(|label| !reproduced.contains(label)).collect();
+    (!missing.is_empty()).then(|| format!("The paper's rows without a reproduced variant of the same label: {}.", missing.join(", ")))
 }
 
 pub fn build(model: &ReportModel) -> ReportView {
@@ -269,34 +207,19 @@ pub fn build(model: &ReportModel) -> ReportView {
     // The checks belong to the paper's numbers: shown only beside them.
     let paper_check = published.and(model.paper_check.as_ref());
     ReportView {
-        confidence_percent: format!(
-            "{} %",
-            fixed(model.experiment.confidence * 100.0, 1).trim_end_matches(".0")
-        ),
+        confidence_percent: format!("{} %", fixed(model.experiment.confidence * 100.0, 1).trim_end_matches(".0")),
         alpha: fixed(1.0 - model.experiment.confidence, 3),
         conclusions: conclusions::judge(model),
         checks_passed: paper_check.map_or(0, |c| c.checks.iter().filter(|c| c.ok).count()),
         checks_total: paper_check.map_or(0, |c| c.checks.len()),
         sites: align_headers(sites_table(model)),
-        variants: model
-            .variants
-            .iter()
-            .map(|v| variant_card(model, v))
-            .collect(),
+        variants: model.variants.iter().map(|v| variant_card(model, v)).collect(),
         table1: align_headers(table1(model)),
         table2: align_headers(table2(model)),
         error_summary: align_headers(error_summary_table(model)),
-        table3: model
-            .table3
-            .as_ref()
-            .map(|rows| align_headers(table3(rows, published, &model.table3_inputs, 1.0 - model.experiment.confidence))),
-        section5: model
-            .section5
-            .as_ref()
-            .map(|s5| align_headers(section5(s5, published, 1.0 - model.experiment.confidence))),
-        checks: paper_check
-            .filter(|c| !c.checks.is_empty())
-            .map(|c| align_headers(checks_table(c))),
+        table3: model.table3.as_ref().map(|rows| align_headers(table3(rows, published, &model.table3_inputs, 1.0 - model.experiment.confidence))),
+        section5: model.section5.as_ref().map(|s5| align_headers(section5(s5, published, 1.0 - model.experiment.confidence))),
+        checks: paper_check.filter(|c| !c.checks.is_empty()).map(|c| align_headers(checks_table(c))),
         tre: model.tre.as_ref().map(|t| tre_view(model, t)),
     }
 }
@@ -306,34 +229,19 @@ fn sites_table(model: &ReportModel) -> Table {
         .sites
         .iter()
         .map(|s| {
-            let trained: Vec<&str> = model
-                .variants
-                .iter()
-                .filter(|v| v.training_sites.contains(&s.id))
-                .map(|v| v.label.as_str())
-                .collect();
+            let trained: Vec<&str> = model.variants.iter().filter(|v| v.training_sites.contains(&s.id)).map(|v| v.label.as_str()).collect();
             vec![
                 text_cell(s.id.clone()),
                 number_cell(fixed(s.position_n[0], 1), false),
                 number_cell(fixed(s.position_n[1], 1), false),
                 number_cell(fixed(s.position_n[2], 1), false),
-                text_cell(if trained.is_empty() {
-                    "test only".to_string()
-                } else {
-                    trained.join(", ")
-                }),
+                text_cell(if trained.is_empty() { "test only".to_string() } else { trained.join(", ") }),
             ]
         })
         .collect();
     Table {
         id: "sites",
-        headers: vec![
-            header("Site"),
-            header("x (mm)"),
-            header("y (mm)"),
-            header("z (mm)"),
-            header("Training site of"),
-        ],
+        headers: vec![header("Site"), header("x (mm)"), header("y (mm)"), header("z (mm)"), header("Training site of")],
         rows,
         notes: Vec::new(),
     }
@@ -348,18 +256,11 @@ fn variant_card(model: &ReportModel, v: &VariantInfo) -> VariantCard {
         training_sites: v.training_sites.join(", "),
         matrix: v.matrix.as_ref().map(matrix_rows),
         translation: v.translation_mm.as_ref().map(|t| triple(t, 3)),
-        rpy: v
-            .rpy_rad
-            .as_ref()
-            .map(|r| triple(&[r[0] * 1e3, r[1] * 1e3, r[2] * 1e3], 3)),
+        rpy: v.rpy_rad.as_ref().map(|r| triple(&[r[0] * 1e3, r[1] * 1e3, r[2] * 1e3], 3)),
         kernels: v
             .clusters
             .iter()
-            .map(|k| KernelCard {
-                center: triple(&k.center_n, 1),
-                members: k.members.join(", "),
-                matrix: matrix_rows(&k.matrix),
-            })
+            .map(|k| KernelCard { center: triple(&k.center_n, 1), members: k.members.join(", "), matrix: matrix_rows(&k.matrix) })
             .collect(),
         notes: v.notes.clone(),
     }
@@ -373,52 +274,28 @@ fn table1(model: &ReportModel) -> Table {
         .table1
         .iter()
         .map(|row| {
-            let theirs =
-                published.and_then(|p| Some((&p.table1, paper_row(&p.table1.order, &row.label)?)));
+            let theirs = published.and_then(|p| Some((&p.table1, paper_row(&p.table1.order, &row.label)?)));
             let reason = row.reason.as_deref();
-            let mut r = optional_cell(
-                fixed_or_na(row.r, 3),
-                row.r.is_some(),
-                false,
-                reason,
-                &mut notes,
-            );
-            let mut p = optional_cell(
-                p_value_at(row.p, alpha),
-                row.p.is_some(),
-                row.significant,
-                reason,
-                &mut notes,
-            );
+            let mut r = optional_cell(fixed_or_na(row.r, 3), row.r.is_some(), false, reason, &mut notes);
+            let mut p = optional_cell(p_value_at(row.p, alpha), row.p.is_some(), row.significant, reason, &mut notes);
             if let Some((t, at)) = theirs {
                 r.paper = paper_number(&t.r, None, at, row.r);
                 p.paper = paper_number(&t.p, Some(&t.significant), at, row.p);
             }
-            vec![
-                text_cell(row.label.clone()),
-                number_cell(row.n.to_string(), false),
-                r,
-                p,
-            ]
+            vec![text_cell(row.label.clone()), number_cell(row.n.to_string(), false), r, p]
         })
         .collect();
     let mut notes = notes.notes();
     if let Some(p) = published {
         let labels: Vec<&str> = model.table1.iter().map(|r| r.label.as_str()).collect();
-        notes.extend(unmatched_note(
-            p.table1.order.iter().map(String::as_str),
-            &labels,
-        ));
+        notes.extend(unmatched_note(p.table1.order.iter().map(String::as_str), &labels));
     }
     Table {
         id: "table1",
         headers: vec![
             header("Registration method"),
             header("n"),
-            header_titled(
-                "r",
-                "Pearson correlation of e with the distance from the origin of N",
-            ),
+            header_titled("r", "Pearson correlation of e with the distance from the origin of N"),
             header_titled("p", "two-sided, Student's t with n - 2 degrees of freedom"),
         ],
         rows,
@@ -435,45 +312,25 @@ fn table2(model: &ReportModel) -> Table {
         .iter()
         .enumerate()
         .map(|(i, row)| {
-            let theirs =
-                published.and_then(|p| Some((&p.table2, paper_row(&p.table2.order, &row.label)?)));
+            let theirs = published.and_then(|p| Some((&p.table2, paper_row(&p.table2.order, &row.label)?)));
             let reason = row.reason.as_deref();
             // The first row has nothing to be compared with: the paper prints "-".
-            let comparison =
-                |value: Option<f64>, text: String, star: bool, notes: &mut Footnotes| {
-                    if i == 0 && value.is_none() {
-                        Cell {
-                            title: Some("first row: no previous row to compare with".into()),
-                            ..number_cell("-".into(), false)
-                        }
-                    } else {
-                        optional_cell(text, value.is_some(), star, reason, notes)
-                    }
-                };
-            let ks_d = comparison(
-                row.ks_statistic,
-                fixed_or_na(row.ks_statistic, 3),
-                false,
-                &mut notes,
-            );
-            let mut ks_p = comparison(
-                row.ks_p,
-                p_value_at(row.ks_p, alpha),
-                starred(row.ks_significant),
-                &mut notes,
-            );
+            let comparison = |value: Option<f64>, text: String, star: bool, notes: &mut Footnotes| {
+                if i == 0 && value.is_none() {
+                    Cell { title: Some("first row: no previous row to compare with".into()), ..number_cell("-".into(), false) }
+                } else {
+                    optional_cell(text, value.is_some(), star, reason, notes)
+                }
+            };
+            let ks_d = comparison(row.ks_statistic, fixed_or_na(row.ks_statistic, 3), false, &mut notes);
+            let mut ks_p = comparison(row.ks_p, p_value_at(row.ks_p, alpha), starred(row.ks_significant), &mut notes);
             let mut mean = number_cell(fixed(row.mean_mm, 3), starred(row.mean_significant));
             let t_test = match row.t_test {
                 None if i == 0 => text_cell("-"),
                 None => text_cell(NOT_AVAILABLE),
                 Some(kind) => text_cell(t_test_name(kind)),
             };
-            let t = comparison(
-                row.t_statistic,
-                fixed_or_na(row.t_statistic, 3),
-                false,
-                &mut notes,
-            );
+            let t = comparison(row.t_statistic, fixed_or_na(row.t_statistic, 3), false, &mut notes);
             let t_p = comparison(row.t_p, p_value_at(row.t_p, alpha), false, &mut notes);
             let mut variance = optional_cell(
                 fixed_or_na(row.variance_mm2, 3),
@@ -482,85 +339,36 @@ fn table2(model: &ReportModel) -> Table {
                 Some(reason.unwrap_or("fewer than two errors")),
                 &mut notes,
             );
-            let levene = comparison(
-                row.levene_statistic,
-                fixed_or_na(row.levene_statistic, 3),
-                false,
-                &mut notes,
-            );
-            let levene_p = comparison(
-                row.levene_p,
-                p_value_at(row.levene_p, alpha),
-                false,
-                &mut notes,
-            );
+            let levene = comparison(row.levene_statistic, fixed_or_na(row.levene_statistic, 3), false, &mut notes);
+            let levene_p = comparison(row.levene_p, p_value_at(row.levene_p, alpha), false, &mut notes);
             if let Some((t, at)) = theirs {
-                if let (Some(&their_ks_p), Some(&star)) = (t.ks_p.get(at), t.ks_significant.get(at))
-                {
-                    ks_p.paper = paper(
-                        their_ks_p.map_or("-".into(), |p| fixed(p, 3)),
-                        star,
-                        row.ks_p,
-                        their_ks_p,
-                    );
+                if let (Some(&their_ks_p), Some(&star)) = (t.ks_p.get(at), t.ks_significant.get(at)) {
+                    ks_p.paper = paper(their_ks_p.map_or("-".into(), |p| fixed(p, 3)), star, row.ks_p, their_ks_p);
                 }
-                mean.paper =
-                    paper_number(&t.mean_mm, Some(&t.mean_significant), at, Some(row.mean_mm));
-                variance.paper = paper_number(
-                    &t.variance_mm2,
-                    Some(&t.variance_significant),
-                    at,
-                    row.variance_mm2,
-                );
+                mean.paper = paper_number(&t.mean_mm, Some(&t.mean_significant), at, Some(row.mean_mm));
+                variance.paper = paper_number(&t.variance_mm2, Some(&t.variance_significant), at, row.variance_mm2);
             }
-            vec![
-                text_cell(row.label.clone()),
-                number_cell(row.n.to_string(), false),
-                ks_d,
-                ks_p,
-                mean,
-                t_test,
-                t,
-                t_p,
-                variance,
-                levene,
-                levene_p,
-            ]
+            vec![text_cell(row.label.clone()), number_cell(row.n.to_string(), false), ks_d, ks_p, mean, t_test, t, t_p, variance, levene, levene_p]
         })
         .collect();
     let mut notes = notes.notes();
     if let Some(p) = published {
         let labels: Vec<&str> = model.table2.iter().map(|r| r.label.as_str()).collect();
-        notes.extend(unmatched_note(
-            p.table2.order.iter().map(String::as_str),
-            &labels,
-        ));
+        notes.extend(unmatched_note(p.table2.order.iter().map(String::as_str), &labels));
     }
     Table {
         id: "table2",
         headers: vec![
             header("Registration method"),
             header("n"),
-            header_titled(
-                "KS D",
-                "two-sample Kolmogorov-Smirnov statistic against the previous row",
-            ),
+            header_titled("KS D", "two-sample Kolmogorov-Smirnov statistic against the previous row"),
             header_titled("KS p", "star: the distributions differ"),
             header_titled("mean e (mm)", "star: the t-test finds the means differ"),
-            header_titled(
-                "t-test",
-                "Student's pooled when Levene is not significant, Welch's when it is",
-            ),
+            header_titled("t-test", "Student's pooled when Levene is not significant, Welch's when it is"),
             header("t"),
             header("t p"),
-            header_titled(
-                "s² (mm²)",
-                "sample variance (ddof 1); star: Levene finds the variances differ",
-            ),
-            header_titled(
-                "Levene W",
-                "Brown-Forsythe (median-centred) Levene statistic",
-            ),
+            header_titled("s² (mm²)", "sample variance (ddof 1); star: Levene finds the variances differ"),
+            header_titled("Levene W", "Brown-Forsythe (median-centred) Levene statistic"),
             header("Levene p"),
         ],
         rows,
@@ -575,14 +383,7 @@ fn error_summary_table(model: &ReportModel) -> Table {
         .map(|v| {
             let errors = errors_of(model, &v.id);
             let summary = ErrorSummary::of(&errors);
-            let value = |f: fn(&ErrorSummary) -> f64| {
-                number_cell(
-                    summary
-                        .as_ref()
-                        .map_or(NOT_AVAILABLE.into(), |s| fixed(f(s), 3)),
-                    false,
-                )
-            };
+            let value = |f: fn(&ErrorSummary) -> f64| number_cell(summary.as_ref().map_or(NOT_AVAILABLE.into(), |s| fixed(f(s), 3)), false);
             vec![
                 text_cell(v.label.clone()),
                 number_cell(errors.len().to_string(), false),
@@ -596,18 +397,7 @@ fn error_summary_table(model: &ReportModel) -> Table {
         .collect();
     Table {
         id: "error-summary",
-        headers: [
-            "Registration method",
-            "n",
-            "min (mm)",
-            "median (mm)",
-            "mean (mm)",
-            "max (mm)",
-            "RMS (mm)",
-        ]
-        .iter()
-        .map(|h| header(h))
-        .collect(),
+        headers: ["Registration method", "n", "min (mm)", "median (mm)", "mean (mm)", "max (mm)", "RMS (mm)"].iter().map(|h| header(h)).collect(),
         rows,
         notes: Vec::new(),
     }
@@ -628,36 +418,21 @@ pub(super) fn table3(rows: &[Table3Row], published: Option<&Published>, inputs: 
         .iter()
         .enumerate()
         .map(|(i, row)| {
-            let theirs =
-                published.and_then(|p| Some((&p.table3, paper_row(&p.table3.order, &row.label)?)));
+            let theirs = published.and_then(|p| Some((&p.table3, paper_row(&p.table3.order, &row.label)?)));
             let mut mean = number_cell(fixed(row.mean_mm, 3), false);
             let mut max = number_cell(fixed(row.max_mm, 3), false);
             let mut ps = number_cell(row.ps_display.clone(), starred(row.significant));
             ps.title = Some(format!("unrounded {}", fixed(row.ps, 6)));
             let conover = if i == 0 && row.conover_p.is_none() {
-                Cell {
-                    title: Some("first row: no previous row to compare with".into()),
-                    ..number_cell("-".into(), false)
-                }
+                Cell { title: Some("first row: no previous row to compare with".into()), ..number_cell("-".into(), false) }
             } else {
-                optional_cell(
-                    p_value_at(row.conover_p, alpha),
-                    row.conover_p.is_some(),
-                    false,
-                    Some("not computed"),
-                    &mut notes,
-                )
+                optional_cell(p_value_at(row.conover_p, alpha), row.conover_p.is_some(), false, Some("not computed"), &mut notes)
             };
             if let Some((t, at)) = theirs {
                 mean.paper = paper_number(&t.mean_mm, None, at, Some(row.mean_mm));
                 max.paper = paper_number(&t.max_mm, None, at, Some(row.max_mm));
                 // Compared as displayed: the paper prints PS rounded up.
-                let shown = row
-                    .ps_display
-                    .parse::<f64>()
-                    .ok()
-                    .filter(|x| x.is_finite())
-                    .unwrap_or(row.ps);
+                let shown = row.ps_display.parse::<f64>().ok().filter(|x| x.is_finite()).unwrap_or(row.ps);
                 ps.paper = paper_number(&t.ps, Some(&t.ps_significant), at, Some(shown));
             }
             vec![
@@ -677,10 +452,7 @@ pub(super) fn table3(rows: &[Table3Row], published: Option<&Published>, inputs: 
     }
     if let Some(p) = published {
         let labels: Vec<&str> = rows.iter().map(|r| r.label.as_str()).collect();
-        notes.extend(unmatched_note(
-            p.table3.order.iter().map(String::as_str),
-            &labels,
-        ));
+        notes.extend(unmatched_note(p.table3.order.iter().map(String::as_str), &labels));
     }
     Table {
         id: "table3",
@@ -690,14 +462,8 @@ pub(super) fn table3(rows: &[Table3Row], published: Option<&Published>, inputs: 
             header("successes m"),
             header("mean e (mm)"),
             header("max e (mm)"),
-            header_titled(
-                "PS",
-                "one-sided Clopper-Pearson lower bound (eq. (18)), rounded up; star: differs from the previous row",
-            ),
-            header_titled(
-                "Conover p",
-                "one-sample Kolmogorov test, Conover's exact p for a Bernoulli null, against the previous row",
-            ),
+            header_titled("PS", "one-sided Clopper-Pearson lower bound (eq. (18)), rounded up; star: differs from the previous row"),
+            header_titled("Conover p", "one-sample Kolmogorov test, Conover's exact p for a Bernoulli null, against the previous row"),
         ],
         rows: table_rows,
         notes,
@@ -711,13 +477,7 @@ pub(super) fn section5(s5: &Section5, published: Option<&Published>, alpha: f64)
     let mut line = |name: &str, r: Option<f64>, p: Option<f64>, paper_rp: Option<(f64, f64)>| {
         let significant = p.is_some_and(|p| p < alpha);
         let mut r_cell = optional_cell(fixed_or_na(r, 3), r.is_some(), false, reason, &mut notes);
-        let mut p_cell = optional_cell(
-            p_value_at(p, alpha),
-            p.is_some(),
-            significant,
-            reason,
-            &mut notes,
-        );
+        let mut p_cell = optional_cell(p_value_at(p, alpha), p.is_some(), significant, reason, &mut notes);
         if let Some((pr, pp)) = paper_rp {
             r_cell.paper = paper(fixed(pr, 3), false, r, Some(pr));
             p_cell.paper = paper(fixed(pp, 3), pp < alpha, p, Some(pp));
@@ -725,29 +485,12 @@ pub(super) fn section5(s5: &Section5, published: Option<&Published>, alpha: f64)
         vec![text_cell(name), r_cell, p_cell]
     };
     let rows = vec![
-        line(
-            "success against max error",
-            s5.r_max_error,
-            s5.p_max_error,
-            theirs.map(|t| (t.r_max_error, t.p_max_error)),
-        ),
-        line(
-            "success against mean error",
-            s5.r_mean_error,
-            s5.p_mean_error,
-            theirs.map(|t| (t.r_mean_error, t.p_mean_error)),
-        ),
+        line("success against max error", s5.r_max_error, s5.p_max_error, theirs.map(|t| (t.r_max_error, t.p_max_error))),
+        line("success against mean error", s5.r_mean_error, s5.p_mean_error, theirs.map(|t| (t.r_mean_error, t.p_mean_error))),
     ];
     Table {
         id: "section5",
-        headers: vec![
-            header("Correlation (over the variants)"),
-            header_titled(
-                "r",
-                "Pearson r between the success fraction m/n and the error",
-            ),
-            header("p"),
-        ],
+        headers: vec![header("Correlation (over the variants)"), header_titled("r", "Pearson r between the success fraction m/n and the error"), header("p")],
         rows,
         notes: notes.notes(),
     }
@@ -762,24 +505,11 @@ fn checks_table(check: &PaperCheck) -> Table {
                 text_cell(c.name.clone()),
                 number_cell(check_text(&c.published), false),
                 number_cell(check_text(&c.computed), false),
-                Cell {
-                    class: Some(if c.ok { "ok" } else { "fail" }),
-                    ..text_cell(if c.ok { "yes" } else { "NO" })
-                },
+                Cell { class: Some(if c.ok { "ok" } else { "fail" }), ..text_cell(if c.ok { "yes" } else { "NO" }) },
             ]
         })
         .collect();
-    Table {
-        id: "checks",
-        headers: vec![
-            header("Check"),
-            header("Paper"),
-            header("Implied by its counts"),
-            header("Matches"),
-        ],
-        rows,
-        notes: Vec::new(),
-    }
+    Table { id: "checks", headers: vec![header("Check"), header("Paper"), header("Implied by its counts"), header("Matches")], rows, notes: Vec::new() }
 }
 
 /// The "Predicted versus observed error" section: the ratio per variant, what it means,
@@ -810,11 +540,7 @@ pub struct FieldCard {
 pub const RATIO_NEAR_ONE: f64 = 1.5;
 
 fn ratio_reading(ratio: f64) -> &'static str {
-    if ratio < RATIO_NEAR_ONE {
-        "localisation noise dominates"
-    } else {
-        "systematic robot error dominates"
-    }
+    if ratio < RATIO_NEAR_ONE { "localisation noise dominates" } else { "systematic robot error dominates" }
 }
 
 fn mean_error(model: &ReportModel, variant: &str) -> Option<(f64, usize)> {
@@ -841,10 +567,7 @@ fn tre_view(model: &ReportModel, t: &crate::tables::tre::TreTable) -> TreView {
          (such as a residual field) or a kinematic calibration of the robot does."
     );
     let with_ratio: Vec<(&str, f64)> = t.variants.iter().filter_map(|v| v.ratio.map(|r| (v.label.as_str(), r))).collect();
-    let finding = match (
-        with_ratio.iter().min_by(|a, b| a.1.total_cmp(&b.1)),
-        with_ratio.iter().max_by(|a, b| a.1.total_cmp(&b.1)),
-    ) {
+    let finding = match (with_ratio.iter().min_by(|a, b| a.1.total_cmp(&b.1)), with_ratio.iter().max_by(|a, b| a.1.total_cmp(&b.1))) {
         (Some(low), Some(high)) => format!(
             "In this run the ratio runs from {} ({}) to {} ({}): {}.",
             fixed(low.1, 2),
@@ -906,9 +629,10 @@ fn tre_view(model: &ReportModel, t: &crate::tables::tre::TreTable) -> TreView {
                     number_cell(c.sites.len().to_string(), false),
                     number_cell(fixed(c.median_mm, 4), false),
                     number_cell(fixed(c.mad_mm, 4), false),
-                    text_cell(largest.map_or(NOT_AVAILABLE.to_string(), |s| {
-                        format!("{} ({} mm, robust z {})", s.site, fixed(s.residual_mm, 4), fixed(s.robust_z, 2))
-                    })),
+                    text_cell(
+                        largest
+                            .map_or(NOT_AVAILABLE.to_string(), |s| format!("{} ({} mm, robust z {})", s.site, fixed(s.residual_mm, 4), fixed(s.robust_z, 2))),
+                    ),
                     text_cell(match (&r.note, c.outliers.is_empty()) {
                         (Some(note), true) => format!("none named: {note}"),
                         (_, true) => "none".to_string(),

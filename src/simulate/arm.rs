@@ -36,11 +36,7 @@ impl TrueArm {
         for axis in 0..3 {
             actual.tool[axis] += stream.gaussian(0.0, sizes.tool_offset_mm);
         }
-        TrueArm {
-            nominal: nominal.clone(),
-            actual,
-            base_in_n: base_pose(base),
-        }
+        TrueArm { nominal: nominal.clone(), actual, base_in_n: base_pose(base) }
     }
 }
 
@@ -56,14 +52,7 @@ pub fn base_pose(base: &BasePose) -> Isometry3<f64> {
 mod tests {
     use super::*;
 
-    const BASE: BasePose = BasePose {
-        x_mm: 375.0,
-        y_mm: 695.0,
-        z_mm: 0.0,
-        yaw_deg: -90.0,
-        tilt_x_deg: 0.0,
-        tilt_y_deg: 0.0,
-    };
+    const BASE: BasePose = BasePose { x_mm: 375.0, y_mm: 695.0, z_mm: 0.0, yaw_deg: -90.0, tilt_x_deg: 0.0, tilt_y_deg: 0.0 };
 
     fn sizes(scale: f64) -> ErrorSizes {
         ErrorSizes {
@@ -82,10 +71,7 @@ mod tests {
     #[test]
     fn zero_sizes_give_the_nominal_arm_exactly() {
         let nominal = DhArm::ur5(150.0);
-        assert_eq!(
-            TrueArm::draw(&nominal, &BASE, &sizes(0.0), 3).actual,
-            nominal
-        );
+        assert_eq!(TrueArm::draw(&nominal, &BASE, &sizes(0.0), 3).actual, nominal);
     }
 
     #[test]
@@ -94,12 +80,7 @@ mod tests {
         let a = TrueArm::draw(&nominal, &BASE, &sizes(1.0), 2018);
         assert_eq!(a, TrueArm::draw(&nominal, &BASE, &sizes(1.0), 2018));
         assert_ne!(a, TrueArm::draw(&nominal, &BASE, &sizes(1.0), 2019));
-        let largest_offset = a
-            .actual
-            .links
-            .iter()
-            .map(|l| l.theta_offset.abs())
-            .fold(0.0, f64::max);
+        let largest_offset = a.actual.links.iter().map(|l| l.theta_offset.abs()).fold(0.0, f64::max);
         assert!(largest_offset > 0.0 && largest_offset < 5.0 * 0.00035);
     }
 

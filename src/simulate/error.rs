@@ -11,10 +11,7 @@ use crate::pipeline::PipelineError;
 #[derive(Debug, thiserror::Error)]
 pub enum SimulateError {
     #[error("cannot read {path}: {source}")]
-    Read {
-        path: PathBuf,
-        source: std::io::Error,
-    },
+    Read { path: PathBuf, source: std::io::Error },
 
     /// The site file, as the data layer reads every `sites.csv`.
     #[error(transparent)]
@@ -25,56 +22,26 @@ pub enum SimulateError {
     Staging(#[from] PipelineError),
 
     #[error("{path}:{line}:{column}: {message}")]
-    Toml {
-        path: PathBuf,
-        line: usize,
-        column: usize,
-        message: String,
-    },
+    Toml { path: PathBuf, line: usize, column: usize, message: String },
 
     #[error("{path}:{line}:{column}: field `{field}`: expected {expected}")]
-    Field {
-        path: PathBuf,
-        line: usize,
-        column: usize,
-        field: String,
-        expected: String,
-    },
+    Field { path: PathBuf, line: usize, column: usize, field: String, expected: String },
 
     #[error("{path}: line {line}: field `{field}`: expected {expected}")]
-    SiteFile {
-        path: PathBuf,
-        line: usize,
-        field: String,
-        expected: String,
-    },
+    SiteFile { path: PathBuf, line: usize, field: String, expected: String },
 
     /// A problem at a site, with the site file and testbed it comes from.
     #[error("{} (site file {}): {source}", testbed.display(), sites.display())]
-    AtSite {
-        testbed: PathBuf,
-        sites: PathBuf,
-        source: Box<SimulateError>,
-    },
+    AtSite { testbed: PathBuf, sites: PathBuf, source: Box<SimulateError> },
 
     #[error("site {site} is unreachable by the {arm} arm: {reason}")]
-    Unreachable {
-        site: String,
-        arm: &'static str,
-        reason: Unreachable,
-    },
+    Unreachable { site: String, arm: &'static str, reason: Unreachable },
 
     #[error(
         "inverse kinematics of the true arm did not converge at site {site} \
          (phase {phase}, rep {rep}): residual {residual_mm:.3e} mm after {iterations} iterations, expected below 1e-9 mm"
     )]
-    NotConverged {
-        site: String,
-        phase: String,
-        rep: u32,
-        residual_mm: f64,
-        iterations: usize,
-    },
+    NotConverged { site: String, phase: String, rep: u32, residual_mm: f64, iterations: usize },
 
     #[error("phase {phase} names site {site}, expected one of the site list")]
     UnknownSite { phase: String, site: String },
@@ -82,16 +49,11 @@ pub enum SimulateError {
     #[error("peg trials: {0}")]
     Peg(String),
 
-    #[error(
-        "{what} `{value}` cannot be written to a CSV cell: expected no comma, quote or line break, and no leading `=`, `+`, `-` or `@`"
-    )]
+    #[error("{what} `{value}` cannot be written to a CSV cell: expected no comma, quote or line break, and no leading `=`, `+`, `-` or `@`")]
     UnsafeText { what: &'static str, value: String },
 
     #[error("unknown testbed parameter `{name}`, expected one of: {}", known.join(", "))]
-    UnknownParameter {
-        name: String,
-        known: Vec<&'static str>,
-    },
+    UnknownParameter { name: String, known: Vec<&'static str> },
 
     #[error("testbed parameter `{name}`: expected {expected}")]
     Parameter { name: String, expected: String },
@@ -119,45 +81,16 @@ mod tests {
 
     #[test]
     fn only_failures_of_the_machine_are_not_bad_input() {
-        let read = |kind| SimulateError::Read {
-            path: "t.toml".into(),
-            source: Error::from(kind),
-        };
+        let read = |kind| SimulateError::Read { path: "t.toml".into(), source: Error::from(kind) };
         assert!(read(ErrorKind::NotFound).is_input_error());
         assert!(!read(ErrorKind::PermissionDenied).is_input_error());
         assert!(
-            !SimulateError::Staging(PipelineError::Io {
-                path: "out".into(),
-                action: "write",
-                source: Error::from(ErrorKind::StorageFull),
-            })
-            .is_input_error()
+            !SimulateError::Staging(PipelineError::Io { path: "out".into(), action: "write", source: Error::from(ErrorKind::StorageFull) }).is_input_error()
         );
-        assert!(
-            !SimulateError::Data(DataError::Io {
-                path: "sites.csv".into(),
-                source: Error::from(ErrorKind::PermissionDenied),
-            })
-            .is_input_error()
-        );
-        assert!(
-            SimulateError::Data(DataError::MissingFile {
-                path: "sites.csv".into()
-            })
-            .is_input_error()
-        );
-        let nested = |source| SimulateError::AtSite {
-            testbed: "t.toml".into(),
-            sites: "s.csv".into(),
-            source: Box::new(source),
-        };
-        assert!(
-            nested(SimulateError::UnknownSite {
-                phase: "p".into(),
-                site: "X".into()
-            })
-            .is_input_error()
-        );
+        assert!(!SimulateError::Data(DataError::Io { path: "sites.csv".into(), source: Error::from(ErrorKind::PermissionDenied) }).is_input_error());
+        assert!(SimulateError::Data(DataError::MissingFile { path: "sites.csv".into() }).is_input_error());
+        let nested = |source| SimulateError::AtSite { testbed: "t.toml".into(), sites: "s.csv".into(), source: Box::new(source) };
+        assert!(nested(SimulateError::UnknownSite { phase: "p".into(), site: "X".into() }).is_input_error());
         assert!(!nested(read(ErrorKind::PermissionDenied)).is_input_error());
     }
 }

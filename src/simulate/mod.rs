@@ -71,59 +71,27 @@ pub fn nominal_arm(testbed: &Testbed) -> DhArm {
 
 /// Draws the true arm and seats it at every site of every phase.
 pub fn simulate_seatings(testbed: &Testbed) -> Result<SimulatedSeatings, SimulateError> {
-    let arm = TrueArm::draw(
-        &nominal_arm(testbed),
-        &testbed.base,
-        &testbed.errors,
-        testbed.seed,
-    );
-    let seatings = seating::simulate(
-        &arm,
-        &testbed.sites,
-        &testbed.phases,
-        &testbed.errors,
-        testbed.seed,
-    )
-    .map_err(|e| match e {
+    let arm = TrueArm::draw(&nominal_arm(testbed), &testbed.base, &testbed.errors, testbed.seed);
+    let seatings = seating::simulate(&arm, &testbed.sites, &testbed.phases, &testbed.errors, testbed.seed).map_err(|e| match e {
         SimulateError::Unreachable { .. } | SimulateError::NotConverged { .. } => {
-            SimulateError::AtSite {
-                testbed: testbed.path.clone(),
-                sites: testbed.sites_path.clone(),
-                source: Box::new(e),
-            }
+            SimulateError::AtSite { testbed: testbed.path.clone(), sites: testbed.sites_path.clone(), source: Box::new(e) }
         }
         other => other,
     })?;
-    Ok(SimulatedSeatings {
-        sites: testbed.sites.clone(),
-        seatings,
-        arm,
-    })
+    Ok(SimulatedSeatings { sites: testbed.sites.clone(), seatings, arm })
 }
 
 /// The peg trials of the testbed's `[peg]` plan, with the misalignment behind each.
-pub fn simulate_peg_trials(
-    testbed: &Testbed,
-    site_errors: &[SiteError],
-) -> Result<Vec<SimulatedTrial>, SimulateError> {
+pub fn simulate_peg_trials(testbed: &Testbed, site_errors: &[SiteError]) -> Result<Vec<SimulatedTrial>, SimulateError> {
     let Some(plan) = &testbed.peg else {
-        return Err(SimulateError::Peg(format!(
-            "{} has no [peg] table, expected one to simulate peg trials",
-            testbed.path.display()
-        )));
+        return Err(SimulateError::Peg(format!("{} has no [peg] table, expected one to simulate peg trials", testbed.path.display())));
     };
     peg::simulate(plan, &testbed.sites, site_errors, testbed.seed)
 }
 
 /// The peg trials as dataset rows.
-pub fn peg_trials(
-    testbed: &Testbed,
-    site_errors: &[SiteError],
-) -> Result<Vec<PegTrial>, SimulateError> {
-    Ok(simulate_peg_trials(testbed, site_errors)?
-        .into_iter()
-        .map(|t| t.trial)
-        .collect())
+pub fn peg_trials(testbed: &Testbed, site_errors: &[SiteError]) -> Result<Vec<PegTrial>, SimulateError> {
+    Ok(simulate_peg_trials(testbed, site_errors)?.into_iter().map(|t| t.trial).collect())
 }
 
 #[cfg(test)]
@@ -159,28 +127,15 @@ mod tests {
     #[test]
     fn forward_and_inverse_round_trip_over_the_whole_layout() {
         let testbed = tase2018();
-        let arm = simulate_seatings(&without_errors(testbed.clone()))
-            .unwrap()
-            .arm;
+        let arm = simulate_seatings(&without_errors(testbed.clone())).unwrap().arm;
         let n_to_r = arm.base_in_n.inverse();
         for site in &testbed.sites {
             let tip = (n_to_r * Point3::from(site.position)).coords;
-            let q = arm
-                .nominal
-                .solve_vertical(&tip, tip.y.atan2(tip.x))
-                .unwrap();
-            assert!(
-                (arm.nominal.tip(&q) - tip).norm() < 1e-9,
-                "site {}",
-                site.id
-            );
+            let q = arm.nominal.solve_vertical(&tip, tip.y.atan2(tip.x)).unwrap();
+            assert!((arm.nominal.tip(&q) - tip).norm() < 1e-9, "site {}", site.id);
             let axis = n_to_r.rotation * -Vector3::z();
             let solution = arm.nominal.solve_numeric(&tip, &axis, q).unwrap();
-            assert!(
-                (arm.nominal.tip(&solution.joints) - tip).norm() < 1e-9,
-                "site {}",
-                site.id
-            );
+            assert!((arm.nominal.tip(&solution.joints) - tip).norm() < 1e-9, "site {}", site.id);
         }
     }
 
@@ -196,14 +151,9 @@ mod tests {
     fn an_unreachable_site_is_an_error_naming_it() {
         let sites = format!("{SITES}FAR,2500,0,0\n");
         let (_, testbed) = load_text(TESTBED, &sites);
-        let message = simulate_seatings(&testbed.unwrap())
-            .unwrap_err()
-            .to_string();
+        let message = simulate_seatings(&testbed.unwrap()).unwrap_err().to_string();
         assert!(
-            message.contains("testbed.toml (site file ")
-                && message.contains(
-                    "sites.csv): site FAR is unreachable by the nominal arm: shoulder to wrist is"
-                ),
+            message.contains("testbed.toml (site file ") && message.contains("sites.csv): site FAR is unreachable by the nominal arm: shoulder to wrist is"),
             "{message}"
         );
     }
@@ -229,10 +179,7 @@ mod tests {
         for seating in &simulated.seatings {
             let site = testbed.sites.iter().find(|s| s.id == seating.site).unwrap();
             let tip = (n_to_r * Point3::from(site.position)).coords;
-            let q = arm
-                .nominal
-                .solve_vertical(&tip, tip.y.atan2(tip.x))
-                .unwrap();
+            let q = arm.nominal.solve_vertical(&tip, tip.y.atan2(tip.x)).unwrap();
             assert_eq!(seating.position, arm.nominal.tip(&q));
             // ... so the readings are a rigid image of N.
             let back = arm.base_in_n * Point3::from(seating.position);
@@ -248,11 +195,7 @@ mod tests {
         for seating in &simulated.seatings {
             let site = testbed.sites.iter().find(|s| s.id == seating.site).unwrap();
             let back = simulated.arm.base_in_n * Point3::from(seating.position);
-            assert!(
-                (back.coords - site.position).norm() < 1e-9,
-                "site {}",
-                site.id
-            );
+            assert!((back.coords - site.position).norm() < 1e-9, "site {}", site.id);
         }
     }
 
@@ -263,55 +206,30 @@ mod tests {
         let simulated = simulate_seatings(&crpi).unwrap();
         let mut sds = Vec::new();
         for site in &simulated.sites {
-            let readings: Vec<Vector3<f64>> = simulated
-                .seatings
-                .iter()
-                .filter(|s| s.site == site.id)
-                .map(|s| s.position)
-                .collect();
+            let readings: Vec<Vector3<f64>> = simulated.seatings.iter().filter(|s| s.site == site.id).map(|s| s.position).collect();
             let mean = readings.iter().sum::<Vector3<f64>>() / readings.len() as f64;
             for axis in 0..3 {
-                let variance = readings
-                    .iter()
-                    .map(|p| (p[axis] - mean[axis]).powi(2))
-                    .sum::<f64>()
-                    / (readings.len() - 1) as f64;
+                let variance = readings.iter().map(|p| (p[axis] - mean[axis]).powi(2)).sum::<f64>() / (readings.len() - 1) as f64;
                 sds.push(variance.sqrt());
             }
         }
         sds.sort_by(f64::total_cmp);
         let median = sds[sds.len() / 2];
         assert!((0.06..=0.10).contains(&median), "median sd {median}");
-        assert!(
-            sds[0] > 0.02 && sds[sds.len() - 1] < 0.2,
-            "sd range {} .. {}",
-            sds[0],
-            sds[sds.len() - 1]
-        );
+        assert!(sds[0] > 0.02 && sds[sds.len() - 1] < 0.2, "sd range {} .. {}", sds[0], sds[sds.len() - 1]);
     }
 
     #[test]
     fn peg_trials_need_a_peg_plan() {
         let mut testbed = tase2018();
         testbed.peg = None;
-        assert!(
-            peg_trials(&testbed, &[])
-                .unwrap_err()
-                .to_string()
-                .contains("has no [peg] table")
-        );
+        assert!(peg_trials(&testbed, &[]).unwrap_err().to_string().contains("has no [peg] table"));
     }
 
     #[test]
     fn the_tase2018_peg_plan_reconstructs_the_paper_counts() {
         let testbed = tase2018();
-        let counts = testbed
-            .peg
-            .as_ref()
-            .unwrap()
-            .match_successes
-            .clone()
-            .unwrap();
+        let counts = testbed.peg.as_ref().unwrap().match_successes.clone().unwrap();
         let errors: Vec<SiteError> = counts
             .iter()
             .enumerate()
@@ -326,10 +244,7 @@ mod tests {
         let trials = peg_trials(&testbed, &errors).unwrap();
         assert_eq!(trials.len(), 7 * 16 * 2 * 5);
         for (variant, count) in &counts {
-            let successes = trials
-                .iter()
-                .filter(|t| &t.variant == variant && t.success)
-                .count();
+            let successes = trials.iter().filter(|t| &t.variant == variant && t.success).count();
             assert_eq!(successes, *count as usize, "{variant}");
         }
     }
@@ -340,16 +255,9 @@ mod tests {
         let errors: Vec<SiteError> = testbed
             .sites
             .iter()
-            .map(|s| SiteError {
-                variant: "v".into(),
-                site: s.id.clone(),
-                error_n: Vector3::new(0.3, 0.2 + s.position.x / 200.0, 0.0),
-            })
+            .map(|s| SiteError { variant: "v".into(), site: s.id.clone(), error_n: Vector3::new(0.3, 0.2 + s.position.x / 200.0, 0.0) })
             .collect();
-        SimulatedDataset {
-            peg_trials: Some(peg_trials(testbed, &errors).unwrap()),
-            ..as_written(&simulated)
-        }
+        SimulatedDataset { peg_trials: Some(peg_trials(testbed, &errors).unwrap()), ..as_written(&simulated) }
     }
 
     #[test]
@@ -360,47 +268,23 @@ mod tests {
         let out = folder.path().join("dataset");
         write_dataset(&out, &testbed, &dataset).unwrap();
         let read = |name: &str| std::fs::read_to_string(out.join(name)).unwrap();
-        let names = [
-            "sites.csv",
-            "seatings.csv",
-            "peg_trials.csv",
-            "dataset.toml",
-            "README.md",
-        ];
+        let names = ["sites.csv", "seatings.csv", "peg_trials.csv", "dataset.toml", "README.md"];
         let first: Vec<String> = names.map(read).into();
-        assert!(
-            first[1].starts_with(
-                "phase,site,rep,x_mm,y_mm,z_mm,rx_rad,ry_rad,rz_rad\nregistration,A,1,"
-            )
-        );
+        assert!(first[1].starts_with("phase,site,rep,x_mm,y_mm,z_mm,rx_rad,ry_rad,rz_rad\nregistration,A,1,"));
         assert_eq!(first[1].lines().count(), 1 + 3 * 2 + 4 * 3);
-        assert!(first[2].starts_with(
-            "variant,site,rotation_deg,rep,success,model_success,peak_force_n\nv,A,0,1,1,1,\n"
-        ));
+        assert!(first[2].starts_with("variant,site,rotation_deg,rep,success,model_success,peak_force_n\nv,A,0,1,1,1,\n"));
         let provenance: crate::data::model::Provenance = toml::from_str(&first[3]).unwrap();
         assert_eq!(provenance.source, crate::data::model::Source::Simulated);
-        assert_eq!(
-            provenance.peg_trials_source,
-            Some(crate::data::model::Source::Simulated)
-        );
+        assert_eq!(provenance.peg_trials_source, Some(crate::data::model::Source::Simulated));
         assert_eq!(provenance.generator.unwrap().seed, 7);
         assert!(first[4].contains("regpipe simulate"));
-        assert!(
-            first[4].contains(
-                "`success` and `model_success` are both the outcome the capture model gives"
-            ),
-            "{}",
-            first[4]
-        );
+        assert!(first[4].contains("`success` and `model_success` are both the outcome the capture model gives"), "{}", first[4]);
 
         write_dataset(&out, &testbed, &dataset).unwrap();
         let second: Vec<String> = names.map(read).into();
         assert_eq!(first, second);
-        let leftovers: Vec<_> = std::fs::read_dir(folder.path())
-            .unwrap()
-            .map(|e| e.unwrap().file_name())
-            .filter(|n| n.to_string_lossy().starts_with(".dataset"))
-            .collect();
+        let leftovers: Vec<_> =
+            std::fs::read_dir(folder.path()).unwrap().map(|e| e.unwrap().file_name()).filter(|n| n.to_string_lossy().starts_with(".dataset")).collect();
         assert!(leftovers.is_empty(), "{leftovers:?}");
     }
 
@@ -418,13 +302,7 @@ mod tests {
         let read = crate::data::Dataset::load(&out, Some("peg_trials.csv")).unwrap();
         assert_eq!(read.sites, dataset.sites);
         assert_eq!(read.seatings, dataset.seatings);
-        let trials: Vec<PegTrial> = read
-            .peg_trials
-            .clone()
-            .unwrap()
-            .into_iter()
-            .map(|(t, _)| t)
-            .collect();
+        let trials: Vec<PegTrial> = read.peg_trials.clone().unwrap().into_iter().map(|(t, _)| t).collect();
         assert_eq!(Some(trials), dataset.peg_trials);
 
         let in_memory = to_dataset(&out, &testbed, &dataset).unwrap();
@@ -457,9 +335,7 @@ mod tests {
         testbed.published = Some(folder.path().join("missing-published.toml"));
         let dataset = as_written(&simulate_seatings(&testbed).unwrap());
         let out = folder.path().join("dataset");
-        let message = write_dataset(&out, &testbed, &dataset)
-            .unwrap_err()
-            .to_string();
+        let message = write_dataset(&out, &testbed, &dataset).unwrap_err().to_string();
         assert!(message.contains("missing-published.toml"), "{message}");
         assert!(!out.exists());
         assert_eq!(std::fs::read_dir(folder.path()).unwrap().count(), 2);

@@ -39,55 +39,25 @@ impl Range {
 type Field = fn(&mut Testbed) -> Option<&mut f64>;
 
 const FIELDS: [(&str, Range, Field); 19] = [
-    ("robot.tool_length_mm", Range::Finite, |t| {
-        Some(&mut t.tool_length_mm)
-    }),
+    ("robot.tool_length_mm", Range::Finite, |t| Some(&mut t.tool_length_mm)),
     ("base.x_mm", Range::Finite, |t| Some(&mut t.base.x_mm)),
     ("base.y_mm", Range::Finite, |t| Some(&mut t.base.y_mm)),
     ("base.z_mm", Range::Finite, |t| Some(&mut t.base.z_mm)),
     ("base.yaw_deg", Range::Finite, |t| Some(&mut t.base.yaw_deg)),
-    ("base.tilt_x_deg", Range::Finite, |t| {
-        Some(&mut t.base.tilt_x_deg)
-    }),
-    ("base.tilt_y_deg", Range::Finite, |t| {
-        Some(&mut t.base.tilt_y_deg)
-    }),
-    ("errors.joint_offset_rad", Range::NonNegative, |t| {
-        Some(&mut t.errors.joint_offset_rad)
-    }),
-    ("errors.link_length_mm", Range::NonNegative, |t| {
-        Some(&mut t.errors.link_length_mm)
-    }),
-    ("errors.twist_rad", Range::NonNegative, |t| {
-        Some(&mut t.errors.twist_rad)
-    }),
-    ("errors.tool_offset_mm", Range::NonNegative, |t| {
-        Some(&mut t.errors.tool_offset_mm)
-    }),
-    ("errors.flatness_mm", Range::NonNegative, |t| {
-        Some(&mut t.errors.flatness_mm)
-    }),
-    ("errors.bow_mm", Range::NonNegative, |t| {
-        Some(&mut t.errors.bow_mm)
-    }),
-    ("errors.collimator_mm", Range::NonNegative, |t| {
-        Some(&mut t.errors.collimator_mm)
-    }),
-    ("errors.seating_mm", Range::NonNegative, |t| {
-        Some(&mut t.errors.seating_mm)
-    }),
-    ("errors.encoder_rad", Range::NonNegative, |t| {
-        Some(&mut t.errors.encoder_rad)
-    }),
-    ("peg.tolerance_actuation_mm", Range::Positive, |t| {
-        t.peg.as_mut().map(|p| &mut p.tolerance_actuation_mm)
-    }),
-    ("peg.tolerance_orthogonal_mm", Range::Positive, |t| {
-        t.peg.as_mut().map(|p| &mut p.tolerance_orthogonal_mm)
-    }),
-    ("peg.trial_noise_mm", Range::NonNegative, |t| {
-        t.peg.as_mut().map(|p| &mut p.trial_noise_mm)
-    }),
+    ("base.tilt_x_deg", Range::Finite, |t| Some(&mut t.base.tilt_x_deg)),
+    ("base.tilt_y_deg", Range::Finite, |t| Some(&mut t.base.tilt_y_deg)),
+    ("errors.joint_offset_rad", Range::NonNegative, |t| Some(&mut t.errors.joint_offset_rad)),
+    ("errors.link_length_mm", Range::NonNegative, |t| Some(&mut t.errors.link_length_mm)),
+    ("errors.twist_rad", Range::NonNegative, |t| Some(&mut t.errors.twist_rad)),
+    ("errors.tool_offset_mm", Range::NonNegative, |t| Some(&mut t.errors.tool_offset_mm)),
+    ("errors.flatness_mm", Range::NonNegative, |t| Some(&mut t.errors.flatness_mm)),
+    ("errors.bow_mm", Range::NonNegative, |t| Some(&mut t.errors.bow_mm)),
+    ("errors.collimator_mm", Range::NonNegative, |t| Some(&mut t.errors.collimator_mm)),
+    ("errors.seating_mm", Range::NonNegative, |t| Some(&mut t.errors.seating_mm)),
+    ("errors.encoder_rad", Range::NonNegative, |t| Some(&mut t.errors.encoder_rad)),
+    ("peg.tolerance_actuation_mm", Range::Positive, |t| t.peg.as_mut().map(|p| &mut p.tolerance_actuation_mm)),
+    ("peg.tolerance_orthogonal_mm", Range::Positive, |t| t.peg.as_mut().map(|p| &mut p.tolerance_orthogonal_mm)),
+    ("peg.trial_noise_mm", Range::NonNegative, |t| t.peg.as_mut().map(|p| &mut p.trial_noise_mm)),
 ];
 
 /// The names [`set_parameter`] knows, in testbed-file order.
@@ -96,13 +66,7 @@ pub fn parameter_names() -> Vec<&'static str> {
 }
 
 fn field(name: &str) -> Result<&'static (&'static str, Range, Field), SimulateError> {
-    FIELDS
-        .iter()
-        .find(|(known, _, _)| *known == name)
-        .ok_or_else(|| SimulateError::UnknownParameter {
-            name: name.to_string(),
-            known: parameter_names(),
-        })
+    FIELDS.iter().find(|(known, _, _)| *known == name).ok_or_else(|| SimulateError::UnknownParameter { name: name.to_string(), known: parameter_names() })
 }
 
 /// The value of parameter `name` in `testbed`.
@@ -117,10 +81,7 @@ pub fn parameter(testbed: &Testbed, name: &str) -> Result<f64, SimulateError> {
 pub fn set_parameter(testbed: &mut Testbed, name: &str, value: f64) -> Result<(), SimulateError> {
     let (_, range, at) = field(name)?;
     if !range.admits(value) {
-        return Err(SimulateError::Parameter {
-            name: name.to_string(),
-            expected: format!("{}, found {value}", range.expected()),
-        });
+        return Err(SimulateError::Parameter { name: name.to_string(), expected: format!("{}, found {value}", range.expected()) });
     }
     let missing = no_peg(testbed, name);
     let slot = at(testbed).ok_or(missing)?;
@@ -129,13 +90,7 @@ pub fn set_parameter(testbed: &mut Testbed, name: &str, value: f64) -> Result<()
 }
 
 fn no_peg(testbed: &Testbed, name: &str) -> SimulateError {
-    SimulateError::Parameter {
-        name: name.to_string(),
-        expected: format!(
-            "a [peg] table in {}, which has none",
-            testbed.path.display()
-        ),
-    }
+    SimulateError::Parameter { name: name.to_string(), expected: format!("a [peg] table in {}, which has none", testbed.path.display()) }
 }
 
 #[cfg(test)]
@@ -157,11 +112,7 @@ mod tests {
             set_parameter(&mut testbed, name, value).unwrap();
             assert_eq!(parameter(&testbed, name).unwrap(), value, "{name}");
             for other in parameter_names().into_iter().filter(|o| *o != name) {
-                assert_eq!(
-                    parameter(&testbed, other).unwrap(),
-                    parameter(&original, other).unwrap(),
-                    "{name} changed {other}"
-                );
+                assert_eq!(parameter(&testbed, other).unwrap(), parameter(&original, other).unwrap(), "{name} changed {other}");
             }
             assert_ne!(testbed, original, "{name}");
         }
@@ -176,22 +127,16 @@ mod tests {
             let key = name.rsplit('.').next().unwrap();
             assert!(text.contains(&format!("{key} = ")), "{name}");
         }
-        assert_eq!(
-            parameter(&tase2018(), "errors.joint_offset_rad").unwrap(),
-            0.00035
-        );
+        assert_eq!(parameter(&tase2018(), "errors.joint_offset_rad").unwrap(), 0.00035);
         assert_eq!(parameter(&tase2018(), "base.tilt_y_deg").unwrap(), -0.15);
     }
 
     #[test]
     fn an_unknown_name_lists_the_known_ones() {
-        let message = set_parameter(&mut tase2018(), "errors.joint_offset", 0.1)
-            .unwrap_err()
-            .to_string();
+        let message = set_parameter(&mut tase2018(), "errors.joint_offset", 0.1).unwrap_err().to_string();
         assert!(
-            message.starts_with(
-                "unknown testbed parameter `errors.joint_offset`, expected one of: robot.tool_length_mm, base.x_mm,"
-            ) && message.ends_with("peg.trial_noise_mm"),
+            message.starts_with("unknown testbed parameter `errors.joint_offset`, expected one of: robot.tool_length_mm, base.x_mm,")
+                && message.ends_with("peg.trial_noise_mm"),
             "{message}"
         );
     }
@@ -199,13 +144,8 @@ mod tests {
     #[test]
     fn values_are_checked_as_in_the_file() {
         let mut testbed = tase2018();
-        let message = set_parameter(&mut testbed, "errors.bow_mm", -0.1)
-            .unwrap_err()
-            .to_string();
-        assert_eq!(
-            message,
-            "testbed parameter `errors.bow_mm`: expected a standard deviation >= 0, found -0.1"
-        );
+        let message = set_parameter(&mut testbed, "errors.bow_mm", -0.1).unwrap_err().to_string();
+        assert_eq!(message, "testbed parameter `errors.bow_mm`: expected a standard deviation >= 0, found -0.1");
         assert!(set_parameter(&mut testbed, "peg.tolerance_actuation_mm", 0.0).is_err());
         assert!(set_parameter(&mut testbed, "base.x_mm", f64::NAN).is_err());
         assert!(set_parameter(&mut testbed, "base.x_mm", -10.0).is_ok());
@@ -213,9 +153,7 @@ mod tests {
         assert_eq!(testbed.errors.bow_mm, 0.0);
 
         testbed.peg = None;
-        let message = set_parameter(&mut testbed, "peg.trial_noise_mm", 0.1)
-            .unwrap_err()
-            .to_string();
+        let message = set_parameter(&mut testbed, "peg.trial_noise_mm", 0.1).unwrap_err().to_string();
         assert!(message.contains("expected a [peg] table in"), "{message}");
     }
 }

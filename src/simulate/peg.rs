@@ -18,7 +18,6 @@ use super::testbed::{PegPlan, ROTATIONS_DEG};
 use crate::data::model::{PegTrial, Site};
 use crate::random::Stream;
 
-
 /// A variant's registration error at a site: mapped position minus true position, in N (mm).
 #[derive(Debug, Clone, PartialEq)]
 pub struct SiteError {
@@ -44,27 +43,14 @@ pub fn trial_stream_id(variant: &str, site: &str, rotation_deg: f64, rep: u32) -
 
 /// Every trial: variants in order of first appearance in `errors`, then sites in `sites`
 /// order, then rotation, then rep. Every variant needs exactly one error at every site.
-pub fn simulate(
-    plan: &PegPlan,
-    sites: &[Site],
-    errors: &[SiteError],
-    seed: u64,
-) -> Result<Vec<SimulatedTrial>, SimulateError> {
-    for (name, value) in [
-        ("tolerance_actuation_mm", plan.tolerance_actuation_mm),
-        ("tolerance_orthogonal_mm", plan.tolerance_orthogonal_mm),
-    ] {
+pub fn simulate(plan: &PegPlan, sites: &[Site], errors: &[SiteError], seed: u64) -> Result<Vec<SimulatedTrial>, SimulateError> {
+    for (name, value) in [("tolerance_actuation_mm", plan.tolerance_actuation_mm), ("tolerance_orthogonal_mm", plan.tolerance_orthogonal_mm)] {
         if !(value.is_finite() && value > 0.0) {
-            return Err(SimulateError::Peg(format!(
-                "{name} is {value}, expected a finite number > 0"
-            )));
+            return Err(SimulateError::Peg(format!("{name} is {value}, expected a finite number > 0")));
         }
     }
     if !(plan.trial_noise_mm.is_finite() && plan.trial_noise_mm >= 0.0) {
-        return Err(SimulateError::Peg(format!(
-            "trial_noise_mm is {}, expected a finite number >= 0",
-            plan.trial_noise_mm
-        )));
+        return Err(SimulateError::Peg(format!("trial_noise_mm is {}, expected a finite number >= 0", plan.trial_noise_mm)));
     }
     let variants = variants_in_order(errors);
     check_errors(sites, errors, &variants)?;
@@ -83,14 +69,8 @@ pub fn simulate(
     for variant in &variants {
         let mut trials = Vec::new();
         for site in sites {
-            let Some(error) = errors
-                .iter()
-                .find(|e| e.variant == *variant && e.site == site.id)
-            else {
-                return Err(SimulateError::Peg(format!(
-                    "variant {variant} has no error at site {}",
-                    site.id
-                )));
+            let Some(error) = errors.iter().find(|e| e.variant == *variant && e.site == site.id) else {
+                return Err(SimulateError::Peg(format!("variant {variant} has no error at site {}", site.id)));
             };
             for rotation_deg in ROTATIONS_DEG {
                 for rep in 1..=plan.reps {
@@ -98,11 +78,7 @@ pub fn simulate(
                 }
             }
         }
-        if let Some(&(_, count)) = plan
-            .match_successes
-            .as_ref()
-            .and_then(|c| c.iter().find(|(v, _)| v == variant))
-        {
+        if let Some(&(_, count)) = plan.match_successes.as_ref().and_then(|c| c.iter().find(|(v, _)| v == variant)) {
             fix_success_count(&mut trials, variant, count)?;
         }
         all.extend(trials);
@@ -110,26 +86,12 @@ pub fn simulate(
     Ok(all)
 }
 
-fn one_trial(
-    plan: &PegPlan,
-    error: &SiteError,
-    rotation_deg: f64,
-    rep: u32,
-    seed: u64,
-) -> SimulatedTrial {
-    let mut stream = Stream::for_node(
-        seed,
-        &trial_stream_id(&error.variant, &error.site, rotation_deg, rep),
-    );
+fn one_trial(plan: &PegPlan, error: &SiteError, rotation_deg: f64, rep: u32, seed: u64) -> SimulatedTrial {
+    let mut stream = Stream::for_node(seed, &trial_stream_id(&error.variant, &error.site, rotation_deg, rep));
     let dx = error.error_n.x + stream.gaussian(0.0, plan.trial_noise_mm);
     let dy = error.error_n.y + stream.gaussian(0.0, plan.trial_noise_mm);
-    let (along_actuation, across) = if rotation_deg == 0.0 {
-        (dx, dy)
-    } else {
-        (dy, dx)
-    };
-    let normalised = (along_actuation / plan.tolerance_actuation_mm)
-        .hypot(across / plan.tolerance_orthogonal_mm);
+    let (along_actuation, across) = if rotation_deg == 0.0 { (dx, dy) } else { (dy, dx) };
+    let normalised = (along_actuation / plan.tolerance_actuation_mm).hypot(across / plan.tolerance_orthogonal_mm);
     SimulatedTrial {
         trial: PegTrial {
             variant: error.variant.clone(),
@@ -147,27 +109,15 @@ fn one_trial(
 
 /// Makes exactly `count` of `trials` succeed: the most misaligned ones fail. The capture
 /// model's own outcome (`model_success`) is left as it was.
-fn fix_success_count(
-    trials: &mut [SimulatedTrial],
-    variant: &str,
-    count: u32,
-) -> Result<(), SimulateError> {
+fn fix_success_count(trials: &mut [SimulatedTrial], variant: &str, count: u32) -> Result<(), SimulateError> {
     let count = count as usize;
     if count > trials.len() {
-        return Err(SimulateError::Peg(format!(
-            "variant {variant}: {count} successes asked, expected at most the {} trials",
-            trials.len()
-        )));
+        return Err(SimulateError::Peg(format!("variant {variant}: {count} successes asked, expected at most the {} trials", trials.len())));
     }
     let mut order: Vec<usize> = (0..trials.len()).collect();
-    order.sort_by(|&a, &b| {
-        match trials[b]
-            .normalised_misalignment
-            .total_cmp(&trials[a].normalised_misalignment)
-        {
-            Ordering::Equal => a.cmp(&b),
-            unequal => unequal,
-        }
+    order.sort_by(|&a, &b| match trials[b].normalised_misalignment.total_cmp(&trials[a].normalised_misalignment) {
+        Ordering::Equal => a.cmp(&b),
+        unequal => unequal,
     });
     let failures = trials.len() - count;
     for (rank, &index) in order.iter().enumerate() {
@@ -186,22 +136,13 @@ fn variants_in_order(errors: &[SiteError]) -> Vec<&str> {
     variants
 }
 
-fn check_errors(
-    sites: &[Site],
-    errors: &[SiteError],
-    variants: &[&str],
-) -> Result<(), SimulateError> {
+fn check_errors(sites: &[Site], errors: &[SiteError], variants: &[&str]) -> Result<(), SimulateError> {
     if errors.is_empty() {
-        return Err(SimulateError::Peg(
-            "no site errors given, expected one per variant and site".into(),
-        ));
+        return Err(SimulateError::Peg("no site errors given, expected one per variant and site".into()));
     }
     for (i, error) in errors.iter().enumerate() {
         if !sites.iter().any(|s| s.id == error.site) {
-            return Err(SimulateError::Peg(format!(
-                "variant {} has an error at site {}, expected one of the testbed's sites",
-                error.variant, error.site
-            )));
+            return Err(SimulateError::Peg(format!("variant {} has an error at site {}, expected one of the testbed's sites", error.variant, error.site)));
         }
         if !error.error_n.iter().all(|v| v.is_finite()) {
             return Err(SimulateError::Peg(format!(
@@ -211,26 +152,13 @@ fn check_errors(
                 error.error_n.as_slice()
             )));
         }
-        if errors[..i]
-            .iter()
-            .any(|e| e.variant == error.variant && e.site == error.site)
-        {
-            return Err(SimulateError::Peg(format!(
-                "variant {} has two errors at site {}, expected one",
-                error.variant, error.site
-            )));
+        if errors[..i].iter().any(|e| e.variant == error.variant && e.site == error.site) {
+            return Err(SimulateError::Peg(format!("variant {} has two errors at site {}, expected one", error.variant, error.site)));
         }
     }
     for variant in variants {
-        if let Some(site) = sites.iter().find(|s| {
-            !errors
-                .iter()
-                .any(|e| e.variant == *variant && e.site == s.id)
-        }) {
-            return Err(SimulateError::Peg(format!(
-                "variant {variant} has no error at site {}, expected one at every site",
-                site.id
-            )));
+        if let Some(site) = sites.iter().find(|s| !errors.iter().any(|e| e.variant == *variant && e.site == s.id)) {
+            return Err(SimulateError::Peg(format!("variant {variant} has no error at site {}, expected one at every site", site.id)));
         }
     }
     Ok(())
@@ -241,155 +169,63 @@ mod tests {
     use super::*;
 
     fn plan(match_successes: Option<Vec<(String, u32)>>) -> PegPlan {
-        PegPlan {
-            experiment: "x.toml".into(),
-            reps: 5,
-            tolerance_actuation_mm: 0.8,
-            tolerance_orthogonal_mm: 1.2,
-            trial_noise_mm: 0.0,
-            match_successes,
-        }
+        PegPlan { experiment: "x.toml".into(), reps: 5, tolerance_actuation_mm: 0.8, tolerance_orthogonal_mm: 1.2, trial_noise_mm: 0.0, match_successes }
     }
 
     fn sites() -> Vec<Site> {
-        ["A", "B"]
-            .iter()
-            .map(|id| Site {
-                id: id.to_string(),
-                position: Vector3::zeros(),
-            })
-            .collect()
+        ["A", "B"].iter().map(|id| Site { id: id.to_string(), position: Vector3::zeros() }).collect()
     }
 
     fn errors(variant: &str, a: Vector3<f64>, b: Vector3<f64>) -> Vec<SiteError> {
-        vec![
-            SiteError {
-                variant: variant.into(),
-                site: "A".into(),
-                error_n: a,
-            },
-            SiteError {
-                variant: variant.into(),
-                site: "B".into(),
-                error_n: b,
-            },
-        ]
+        vec![SiteError { variant: variant.into(), site: "A".into(), error_n: a }, SiteError { variant: variant.into(), site: "B".into(), error_n: b }]
     }
 
     #[test]
     fn the_stiff_axis_captures_less_and_rotation_swaps_it() {
         // 1.0 mm along x: beyond 0.8 (actuation along x at 0 deg), within 1.2 at 90 deg.
-        let trials = simulate(
-            &plan(None),
-            &sites(),
-            &errors("v", Vector3::new(1.0, 0.0, 0.3), Vector3::zeros()),
-            1,
-        )
-        .unwrap();
+        let trials = simulate(&plan(None), &sites(), &errors("v", Vector3::new(1.0, 0.0, 0.3), Vector3::zeros()), 1).unwrap();
         assert_eq!(trials.len(), 2 * 2 * 5);
-        let at_a = |rotation: f64| {
-            trials
-                .iter()
-                .filter(|t| t.trial.site == "A" && t.trial.rotation_deg == rotation)
-                .all(|t| t.trial.success)
-        };
+        let at_a = |rotation: f64| trials.iter().filter(|t| t.trial.site == "A" && t.trial.rotation_deg == rotation).all(|t| t.trial.success);
         assert!(!at_a(0.0));
         assert!(at_a(90.0));
-        assert!(
-            trials
-                .iter()
-                .all(|t| t.trial.model_success == Some(t.trial.success))
-        );
+        assert!(trials.iter().all(|t| t.trial.model_success == Some(t.trial.success)));
         assert!((trials[0].normalised_misalignment - 1.25).abs() < 1e-12);
         assert!((trials[5].normalised_misalignment - 1.0 / 1.2).abs() < 1e-12);
-        assert!(
-            trials
-                .iter()
-                .filter(|t| t.trial.site == "B")
-                .all(|t| t.trial.success)
-        );
+        assert!(trials.iter().filter(|t| t.trial.site == "B").all(|t| t.trial.success));
     }
 
     #[test]
     fn matched_counts_fail_the_most_misaligned_first() {
         let plan = plan(Some(vec![("v".into(), 13)]));
-        let trials = simulate(
-            &plan,
-            &sites(),
-            &errors(
-                "v",
-                Vector3::new(0.5, 0.0, 0.0),
-                Vector3::new(0.0, 0.2, 0.0),
-            ),
-            1,
-        )
-        .unwrap();
+        let trials = simulate(&plan, &sites(), &errors("v", Vector3::new(0.5, 0.0, 0.0), Vector3::new(0.0, 0.2, 0.0)), 1).unwrap();
         assert_eq!(trials.iter().filter(|t| t.trial.success).count(), 13);
         // Every trial is within the tolerances, so the capture model itself fails none.
         assert!(trials.iter().all(|t| t.trial.model_success == Some(true)));
         // Site A at 0 deg is the most misaligned (0.5 / 0.8), then site A at 90 (0.5 / 1.2):
         // all five of the first and the first two (ties: earlier first) of the second fail.
-        let failed: Vec<(String, f64, u32)> = trials
-            .iter()
-            .filter(|t| !t.trial.success)
-            .map(|t| (t.trial.site.clone(), t.trial.rotation_deg, t.trial.rep))
-            .collect();
-        let expected: Vec<(String, f64, u32)> = (1..=5)
-            .map(|r| ("A".to_string(), 0.0, r))
-            .chain((1..=2).map(|r| ("A".to_string(), 90.0, r)))
-            .collect();
+        let failed: Vec<(String, f64, u32)> =
+            trials.iter().filter(|t| !t.trial.success).map(|t| (t.trial.site.clone(), t.trial.rotation_deg, t.trial.rep)).collect();
+        let expected: Vec<(String, f64, u32)> = (1..=5).map(|r| ("A".to_string(), 0.0, r)).chain((1..=2).map(|r| ("A".to_string(), 90.0, r))).collect();
         assert_eq!(failed, expected);
     }
 
     #[test]
     fn a_count_above_the_trials_is_an_error() {
         let plan = plan(Some(vec![("v".into(), 21)]));
-        let message = simulate(
-            &plan,
-            &sites(),
-            &errors("v", Vector3::zeros(), Vector3::zeros()),
-            1,
-        )
-        .unwrap_err()
-        .to_string();
-        assert_eq!(
-            message,
-            "peg trials: variant v: 21 successes asked, expected at most the 20 trials"
-        );
+        let message = simulate(&plan, &sites(), &errors("v", Vector3::zeros(), Vector3::zeros()), 1).unwrap_err().to_string();
+        assert_eq!(message, "peg trials: variant v: 21 successes asked, expected at most the 20 trials");
     }
 
     #[test]
     fn missing_unknown_and_nan_errors_are_refused() {
         let mut partial = errors("v", Vector3::zeros(), Vector3::zeros());
         partial.pop();
-        assert!(
-            simulate(&plan(None), &sites(), &partial, 1)
-                .unwrap_err()
-                .to_string()
-                .contains("variant v has no error at site B")
-        );
+        assert!(simulate(&plan(None), &sites(), &partial, 1).unwrap_err().to_string().contains("variant v has no error at site B"));
         let nan = errors("v", Vector3::new(f64::NAN, 0.0, 0.0), Vector3::zeros());
-        assert!(
-            simulate(&plan(None), &sites(), &nan, 1)
-                .unwrap_err()
-                .to_string()
-                .contains("expected finite numbers")
-        );
+        assert!(simulate(&plan(None), &sites(), &nan, 1).unwrap_err().to_string().contains("expected finite numbers"));
         let plan = plan(Some(vec![("w".into(), 3)]));
-        let message = simulate(
-            &plan,
-            &sites(),
-            &errors("v", Vector3::zeros(), Vector3::zeros()),
-            1,
-        )
-        .unwrap_err()
-        .to_string();
-        assert!(
-            message.contains(
-                "match_successes names variant w, expected one of the variants with site errors: v"
-            ),
-            "{message}"
-        );
+        let message = simulate(&plan, &sites(), &errors("v", Vector3::zeros(), Vector3::zeros()), 1).unwrap_err().to_string();
+        assert!(message.contains("match_successes names variant w, expected one of the variants with site errors: v"), "{message}");
     }
 
     #[test]

@@ -23,10 +23,7 @@ pub struct PlateBow {
 impl PlateBow {
     /// The bow of height `bow_mm` (centre above the corners) over `sites`.
     pub fn over(sites: &[Site], bow_mm: f64) -> PlateBow {
-        let (mut min, mut max) = (
-            Vector3::repeat(f64::INFINITY),
-            Vector3::repeat(f64::NEG_INFINITY),
-        );
+        let (mut min, mut max) = (Vector3::repeat(f64::INFINITY), Vector3::repeat(f64::NEG_INFINITY));
         for site in sites {
             min = min.inf(&site.position);
             max = max.sup(&site.position);
@@ -34,13 +31,7 @@ impl PlateBow {
         if sites.is_empty() {
             (min, max) = (Vector3::zeros(), Vector3::zeros());
         }
-        PlateBow {
-            centre_x: 0.5 * (min.x + max.x),
-            centre_y: 0.5 * (min.y + max.y),
-            half_x: 0.5 * (max.x - min.x),
-            half_y: 0.5 * (max.y - min.y),
-            bow_mm,
-        }
+        PlateBow { centre_x: 0.5 * (min.x + max.x), centre_y: 0.5 * (min.y + max.y), half_x: 0.5 * (max.x - min.x), half_y: 0.5 * (max.y - min.y), bow_mm }
     }
 
     /// Height of the plate surface above its corners' plane at (x, y), mm:
@@ -48,11 +39,7 @@ impl PlateBow {
     /// An axis along which the sites do not spread contributes nothing.
     pub fn height(&self, x: f64, y: f64) -> f64 {
         let along = |value: f64, centre: f64, half: f64| {
-            if half > 0.0 {
-                ((value - centre) / half).powi(2)
-            } else {
-                0.0
-            }
+            if half > 0.0 { ((value - centre) / half).powi(2) } else { 0.0 }
         };
         let spread = along(x, self.centre_x, self.half_x) + along(y, self.centre_y, self.half_y);
         self.bow_mm * (1.0 - 0.5 * spread)
@@ -64,10 +51,7 @@ mod tests {
     use super::*;
 
     fn site(id: &str, x: f64, y: f64) -> Site {
-        Site {
-            id: id.into(),
-            position: Vector3::new(x, y, 0.0),
-        }
+        Site { id: id.into(), position: Vector3::new(x, y, 0.0) }
     }
 
     #[test]

@@ -37,30 +37,17 @@ pub fn seating_stream_id(phase: &str, site: &str, rep: u32) -> String {
 }
 
 /// Every seating of every phase, in phase order, then site order, then rep.
-pub fn simulate(
-    arm: &TrueArm,
-    sites: &[Site],
-    phases: &[PhasePlan],
-    sizes: &ErrorSizes,
-    seed: u64,
-) -> Result<Vec<Seating>, SimulateError> {
+pub fn simulate(arm: &TrueArm, sites: &[Site], phases: &[PhasePlan], sizes: &ErrorSizes, seed: u64) -> Result<Vec<Seating>, SimulateError> {
     let bow = PlateBow::over(sites, sizes.bow_mm);
     let mut seatings = Vec::new();
     for phase in phases {
         for site_id in &phase.sites {
             let Some(site) = sites.iter().find(|s| &s.id == site_id) else {
-                return Err(SimulateError::UnknownSite {
-                    phase: phase.name.clone(),
-                    site: site_id.clone(),
-                });
+                return Err(SimulateError::UnknownSite { phase: phase.name.clone(), site: site_id.clone() });
             };
-            let flatness = Stream::for_node(seed, &flatness_stream_id(&site.id))
-                .gaussian(0.0, sizes.flatness_mm);
+            let flatness = Stream::for_node(seed, &flatness_stream_id(&site.id)).gaussian(0.0, sizes.flatness_mm);
             let mut collimator = Stream::for_node(seed, &collimator_stream_id(&site.id));
-            let (offset_x, offset_y) = (
-                collimator.gaussian(0.0, sizes.collimator_mm),
-                collimator.gaussian(0.0, sizes.collimator_mm),
-            );
+            let (offset_x, offset_y) = (collimator.gaussian(0.0, sizes.collimator_mm), collimator.gaussian(0.0, sizes.collimator_mm));
             let height = flatness + bow.height(site.position.x, site.position.y);
             let seat = site.position + Vector3::new(offset_x, offset_y, height);
             for rep in 1..=phase.reps {
@@ -72,15 +59,7 @@ pub fn simulate(
 }
 
 /// One seating at `seat` (the site's true seat in N, flatness and collimator offset included).
-fn seat_once(
-    arm: &TrueArm,
-    site: &Site,
-    seat: &Vector3<f64>,
-    phase: &str,
-    rep: u32,
-    sizes: &ErrorSizes,
-    seed: u64,
-) -> Result<Seating, SimulateError> {
+fn seat_once(arm: &TrueArm, site: &Site, seat: &Vector3<f64>, phase: &str, rep: u32, sizes: &ErrorSizes, seed: u64) -> Result<Seating, SimulateError> {
     let mut stream = Stream::for_node(seed, &seating_stream_id(phase, &site.id, rep));
     let settle = Vector3::new(stream.normal(), stream.normal(), stream.normal()) * sizes.seating_mm;
     let encoder: [f64; 6] = std::array::from_fn(|_| stream.gaussian(0.0, sizes.encoder_rad));
@@ -91,28 +70,14 @@ fn seat_once(
     // The flange x axis faces away from the base, so the wrist keeps its attitude from
     // site to site and a tool-point error does not cancel as a fixed shift.
     let heading = tip_r.y.atan2(tip_r.x);
-    let unreachable = |arm_name: &'static str, reason: Unreachable| SimulateError::Unreachable {
-        site: site.id.clone(),
-        arm: arm_name,
-        reason,
-    };
-    let start = arm
-        .nominal
-        .solve_vertical(&tip_r.coords, heading)
-        .map_err(|reason| unreachable("nominal", reason))?;
-    let solution = arm
-        .actual
-        .solve_numeric(&tip_r.coords, &axis_r, start)
-        .map_err(|reason| match reason {
-            Unreachable::NoConvergence { residual_mm } => SimulateError::NotConverged {
-                site: site.id.clone(),
-                phase: phase.to_string(),
-                rep,
-                residual_mm,
-                iterations: ur5::MAX_ITERATIONS,
-            },
-            other => unreachable("true", other),
-        })?;
+    let unreachable = |arm_name: &'static str, reason: Unreachable| SimulateError::Unreachable { site: site.id.clone(), arm: arm_name, reason };
+    let start = arm.nominal.solve_vertical(&tip_r.coords, heading).map_err(|reason| unreachable("nominal", reason))?;
+    let solution = arm.actual.solve_numeric(&tip_r.coords, &axis_r, start).map_err(|reason| match reason {
+        Unreachable::NoConvergence { residual_mm } => {
+            SimulateError::NotConverged { site: site.id.clone(), phase: phase.to_string(), rep, residual_mm, iterations: ur5::MAX_ITERATIONS }
+        }
+        other => unreachable("true", other),
+    })?;
 
     let read: ur5::Joints = std::array::from_fn(|i| solution.joints[i] + encoder[i]);
     let reported = arm.nominal.tool_pose(&read);
@@ -136,24 +101,11 @@ mod tests {
         let (_, testbed) = load_text(TESTBED, SITES);
         let testbed = testbed.unwrap();
         let SimulatedSeatings { seatings, .. } = simulate_seatings(&testbed).unwrap();
-        let keys: Vec<(&str, &str, u32)> = seatings
-            .iter()
-            .map(|s| (s.phase.as_str(), s.site.as_str(), s.rep))
-            .collect();
-        assert_eq!(
-            &keys[..3],
-            &[
-                ("registration", "A", 1),
-                ("registration", "A", 2),
-                ("registration", "B", 1)
-            ]
-        );
+        let keys: Vec<(&str, &str, u32)> = seatings.iter().map(|s| (s.phase.as_str(), s.site.as_str(), s.rep)).collect();
+        assert_eq!(&keys[..3], &[("registration", "A", 1), ("registration", "A", 2), ("registration", "B", 1)]);
         assert_eq!(keys[6], ("verification", "A", 1));
         assert_ne!(seatings[0].position, seatings[1].position);
-        assert_ne!(
-            seating_stream_id("a", "b/c", 1),
-            seating_stream_id("a/b", "c", 1)
-        );
+        assert_ne!(seating_stream_id("a", "b/c", 1), seating_stream_id("a/b", "c", 1));
     }
 
     #[test]
@@ -162,10 +114,7 @@ mod tests {
         let mut testbed = testbed.unwrap();
         testbed.phases[0].sites.push("Q".into());
         let message = simulate_seatings(&testbed).unwrap_err().to_string();
-        assert_eq!(
-            message,
-            "phase registration names site Q, expected one of the site list"
-        );
+        assert_eq!(message, "phase registration names site Q, expected one of the site list");
     }
 
     #[test]
@@ -186,11 +135,8 @@ mod tests {
         let SimulatedSeatings { seatings, arm, .. } = simulate_seatings(&testbed).unwrap();
         let bow = PlateBow::over(&testbed.sites, 0.4);
         for site in &testbed.sites {
-            let seats: Vec<Vector3<f64>> = seatings
-                .iter()
-                .filter(|s| s.site == site.id)
-                .map(|s| (arm.base_in_n * nalgebra::Point3::from(s.position)).coords)
-                .collect();
+            let seats: Vec<Vector3<f64>> =
+                seatings.iter().filter(|s| s.site == site.id).map(|s| (arm.base_in_n * nalgebra::Point3::from(s.position)).coords).collect();
             assert!(seats.len() > 1, "site {}", site.id);
             for seat in &seats {
                 assert!((seat - seats[0]).norm() < 1e-9, "site {}", site.id);
@@ -199,11 +145,7 @@ mod tests {
             let height = bow.height(site.position.x, site.position.y);
             assert!((offset.z - height).abs() < 1e-9, "site {}", site.id);
             let lateral = offset.x.hypot(offset.y);
-            assert!(
-                lateral > 1e-6 && lateral < 1.5,
-                "site {}: {lateral}",
-                site.id
-            );
+            assert!(lateral > 1e-6 && lateral < 1.5, "site {}: {lateral}", site.id);
         }
     }
 }

@@ -197,44 +197,22 @@ struct Locator<'a> {
 impl Locator<'_> {
     fn field(&self, span: Range<usize>, field: &str, expected: impl Into<String>) -> SimulateError {
         let (line, column) = line_column(self.text, span.start);
-        SimulateError::Field {
-            path: self.path.to_path_buf(),
-            line,
-            column,
-            field: field.to_string(),
-            expected: expected.into(),
-        }
+        SimulateError::Field { path: self.path.to_path_buf(), line, column, field: field.to_string(), expected: expected.into() }
     }
 
     fn finite(&self, value: &Spanned<f64>, field: &str) -> Result<f64, SimulateError> {
         let v = *value.get_ref();
-        if v.is_finite() {
-            Ok(v)
-        } else {
-            Err(self.field(value.span(), field, format!("a finite number, found {v}")))
-        }
+        if v.is_finite() { Ok(v) } else { Err(self.field(value.span(), field, format!("a finite number, found {v}"))) }
     }
 
     fn non_negative(&self, value: &Spanned<f64>, field: &str) -> Result<f64, SimulateError> {
         let v = self.finite(value, field)?;
-        if v >= 0.0 {
-            Ok(v)
-        } else {
-            Err(self.field(
-                value.span(),
-                field,
-                format!("a standard deviation >= 0, found {v}"),
-            ))
-        }
+        if v >= 0.0 { Ok(v) } else { Err(self.field(value.span(), field, format!("a standard deviation >= 0, found {v}"))) }
     }
 
     fn positive(&self, value: &Spanned<f64>, field: &str) -> Result<f64, SimulateError> {
         let v = self.finite(value, field)?;
-        if v > 0.0 {
-            Ok(v)
-        } else {
-            Err(self.field(value.span(), field, format!("a number > 0, found {v}")))
-        }
+        if v > 0.0 { Ok(v) } else { Err(self.field(value.span(), field, format!("a number > 0, found {v}"))) }
     }
 
     fn safe_text(&self, value: &Spanned<String>, field: &str) -> Result<String, SimulateError> {
@@ -250,10 +228,7 @@ impl Locator<'_> {
 /// Whether `text` can be a CSV cell as it is: non-empty, nothing to quote, nothing a
 /// spreadsheet would evaluate.
 pub fn is_safe_text(text: &str) -> bool {
-    !text.is_empty()
-        && text.trim() == text
-        && !text.chars().any(|c| matches!(c, ',' | '"' | '\n' | '\r'))
-        && !text.starts_with(['=', '+', '-', '@'])
+    !text.is_empty() && text.trim() == text && !text.chars().any(|c| matches!(c, ',' | '"' | '\n' | '\r')) && !text.starts_with(['=', '+', '-', '@'])
 }
 
 impl Testbed {
@@ -269,12 +244,7 @@ impl Testbed {
         let at = Locator { path, text };
         let raw: RawTestbed = toml::from_str(text).map_err(|error| {
             let (line, column, message) = toml_error_location(text, &error);
-            SimulateError::Toml {
-                path: path.to_path_buf(),
-                line,
-                column,
-                message,
-            }
+            SimulateError::Toml { path: path.to_path_buf(), line, column, message }
         })?;
         let folder = path.parent().unwrap_or_else(|| Path::new(""));
 
@@ -282,17 +252,11 @@ impl Testbed {
         let robot = match raw.robot.model.get_ref().as_str() {
             "ur5" => RobotModel::Ur5,
             other => {
-                return Err(at.field(
-                    raw.robot.model.span(),
-                    "robot.model",
-                    format!("one of \"ur5\", found {other:?}"),
-                ));
+                return Err(at.field(raw.robot.model.span(), "robot.model", format!("one of \"ur5\", found {other:?}")));
             }
         };
         let tool_length_mm = at.finite(&raw.robot.tool_length_mm, "robot.tool_length_mm")?;
-        let optional_angle = |value: &Option<Spanned<f64>>, field: &str| {
-            value.as_ref().map_or(Ok(0.0), |v| at.finite(v, field))
-        };
+        let optional_angle = |value: &Option<Spanned<f64>>, field: &str| value.as_ref().map_or(Ok(0.0), |v| at.finite(v, field));
         let base = BasePose {
             x_mm: at.finite(&raw.base.x_mm, "base.x_mm")?,
             y_mm: at.finite(&raw.base.y_mm, "base.y_mm")?,
@@ -332,11 +296,7 @@ impl Testbed {
         for phase in &raw.phase {
             let name = at.safe_text(&phase.name, "phase.name")?;
             if phases.iter().any(|p| p.name == name) {
-                return Err(at.field(
-                    phase.name.span(),
-                    "phase.name",
-                    format!("a phase name used once, found {name:?} twice"),
-                ));
+                return Err(at.field(phase.name.span(), "phase.name", format!("a phase name used once, found {name:?} twice")));
             }
             let reps = *phase.reps.get_ref();
             if reps == 0 {
@@ -348,50 +308,22 @@ impl Testbed {
                     let mut chosen = BTreeSet::new();
                     for site in listed {
                         if !site_ids.contains(site.get_ref().as_str()) {
-                            return Err(at.field(
-                                site.span(),
-                                "phase.sites",
-                                format!(
-                                    "a site of {}, found {:?}",
-                                    sites_path.display(),
-                                    site.get_ref()
-                                ),
-                            ));
+                            return Err(at.field(site.span(), "phase.sites", format!("a site of {}, found {:?}", sites_path.display(), site.get_ref())));
                         }
                         if !chosen.insert(site.get_ref().as_str()) {
-                            return Err(at.field(
-                                site.span(),
-                                "phase.sites",
-                                format!("each site once, found {:?} twice", site.get_ref()),
-                            ));
+                            return Err(at.field(site.span(), "phase.sites", format!("each site once, found {:?} twice", site.get_ref())));
                         }
                     }
                     if chosen.is_empty() {
-                        return Err(at.field(
-                            phase.name.span(),
-                            "phase.sites",
-                            "at least one site (omit `sites` for all)",
-                        ));
+                        return Err(at.field(phase.name.span(), "phase.sites", "at least one site (omit `sites` for all)"));
                     }
-                    sites
-                        .iter()
-                        .filter(|s| chosen.contains(s.id.as_str()))
-                        .map(|s| s.id.clone())
-                        .collect()
+                    sites.iter().filter(|s| chosen.contains(s.id.as_str())).map(|s| s.id.clone()).collect()
                 }
             };
-            phases.push(PhasePlan {
-                name,
-                reps,
-                sites: chosen,
-            });
+            phases.push(PhasePlan { name, reps, sites: chosen });
         }
 
-        let peg = raw
-            .peg
-            .as_ref()
-            .map(|peg| check_peg(&at, peg, folder, sites.len()))
-            .transpose()?;
+        let peg = raw.peg.as_ref().map(|peg| check_peg(&at, peg, folder, sites.len())).transpose()?;
         Ok(Testbed {
             path: path.to_path_buf(),
             id,
@@ -405,22 +337,13 @@ impl Testbed {
             sites,
             phases,
             peg,
-            published: raw
-                .testbed
-                .published
-                .as_ref()
-                .map(|p| folder.join(p.get_ref())),
+            published: raw.testbed.published.as_ref().map(|p| folder.join(p.get_ref())),
             warnings,
         })
     }
 }
 
-fn check_peg(
-    at: &Locator,
-    peg: &RawPeg,
-    folder: &Path,
-    site_count: usize,
-) -> Result<PegPlan, SimulateError> {
+fn check_peg(at: &Locator, peg: &RawPeg, folder: &Path, site_count: usize) -> Result<PegPlan, SimulateError> {
     let reps = *peg.reps.get_ref();
     if reps == 0 {
         return Err(at.field(peg.reps.span(), "peg.reps", "a positive number of reps"));
@@ -432,16 +355,17 @@ fn check_peg(
             let mut checked = Vec::new();
             for (variant, count) in counts {
                 if !is_safe_text(variant) {
-                    return Err(at.field(count.span(), "peg.match_successes", format!("a variant id without comma, quote or line break, not starting with = + - @, found {variant:?}")));
+                    return Err(at.field(
+                        count.span(),
+                        "peg.match_successes",
+                        format!("a variant id without comma, quote or line break, not starting with = + - @, found {variant:?}"),
+                    ));
                 }
                 if u64::from(*count.get_ref()) > trials {
                     return Err(at.field(
                         count.span(),
                         &format!("peg.match_successes.{variant}"),
-                        format!(
-                            "at most {trials} successes (sites x 2 rotations x reps), found {}",
-                            count.get_ref()
-                        ),
+                        format!("at most {trials} successes (sites x 2 rotations x reps), found {}", count.get_ref()),
                     ));
                 }
                 checked.push((variant.clone(), *count.get_ref()));
@@ -452,10 +376,8 @@ fn check_peg(
     Ok(PegPlan {
         experiment: folder.join(peg.experiment.get_ref()),
         reps,
-        tolerance_actuation_mm: at
-            .positive(&peg.tolerance_actuation_mm, "peg.tolerance_actuation_mm")?,
-        tolerance_orthogonal_mm: at
-            .positive(&peg.tolerance_orthogonal_mm, "peg.tolerance_orthogonal_mm")?,
+        tolerance_actuation_mm: at.positive(&peg.tolerance_actuation_mm, "peg.tolerance_actuation_mm")?,
+        tolerance_orthogonal_mm: at.positive(&peg.tolerance_orthogonal_mm, "peg.tolerance_orthogonal_mm")?,
         trial_noise_mm: at.non_negative(&peg.trial_noise_mm, "peg.trial_noise_mm")?,
         match_successes,
     })
@@ -476,10 +398,7 @@ pub fn read_sites(path: &Path, warnings: &mut Vec<String>) -> Result<Vec<Site>, 
                 // The header is line 1 and each site is one row.
                 line: row + 2,
                 field: "site".into(),
-                expected: format!(
-                    "an id without comma, quote or line break, not starting with = + - @, found {:?}",
-                    site.id
-                ),
+                expected: format!("an id without comma, quote or line break, not starting with = + - @, found {:?}", site.id),
             });
         }
     }
@@ -487,10 +406,7 @@ pub fn read_sites(path: &Path, warnings: &mut Vec<String>) -> Result<Vec<Site>, 
 }
 
 fn read(path: &Path) -> Result<Vec<u8>, SimulateError> {
-    std::fs::read(path).map_err(|source| SimulateError::Read {
-        path: path.to_path_buf(),
-        source,
-    })
+    std::fs::read(path).map_err(|source| SimulateError::Read { path: path.to_path_buf(), source })
 }
 
 /// The text before the first byte that is not UTF-8, and that byte.
@@ -507,29 +423,15 @@ fn not_utf8_toml(path: &Path, bytes: &[u8], error: std::str::Utf8Error) -> Simul
     let (prefix, byte) = valid_prefix(bytes, error);
     let (line, column) = line_column(prefix, prefix.len());
     let line_start = prefix.rfind('\n').map_or(0, |i| i + 1);
-    let key = prefix[line_start..]
-        .split_once('=')
-        .map(|(key, _)| key.trim().trim_matches('"'))
-        .filter(|key| !key.is_empty() && !key.starts_with('#'));
-    let table = prefix[..line_start]
-        .lines()
-        .rev()
-        .map(str::trim)
-        .find(|l| l.starts_with('['))
-        .map(|l| l.trim_matches(|c| c == '[' || c == ']').trim());
+    let key = prefix[line_start..].split_once('=').map(|(key, _)| key.trim().trim_matches('"')).filter(|key| !key.is_empty() && !key.starts_with('#'));
+    let table = prefix[..line_start].lines().rev().map(str::trim).find(|l| l.starts_with('[')).map(|l| l.trim_matches(|c| c == '[' || c == ']').trim());
     let field = match (table, key) {
         (Some(table), Some(key)) => format!("{table}.{key}"),
         (None, Some(key)) => key.to_string(),
         (Some(table), None) => table.to_string(),
         (None, None) => "(file)".to_string(),
     };
-    SimulateError::Field {
-        path: path.to_path_buf(),
-        line,
-        column,
-        field,
-        expected: format!("UTF-8 text, found the byte 0x{byte:02x}"),
-    }
+    SimulateError::Field { path: path.to_path_buf(), line, column, field, expected: format!("UTF-8 text, found the byte 0x{byte:02x}") }
 }
 
 /// A site file that is not UTF-8: the line of the first bad byte and its column's name.
@@ -541,21 +443,9 @@ fn not_utf8_csv(path: &Path, bytes: &[u8], error: std::str::Utf8Error) -> Simula
     let field = if line == 1 {
         "header".to_string()
     } else {
-        prefix
-            .lines()
-            .next()
-            .and_then(|header| header.split(',').nth(cell))
-            .map_or_else(
-                || format!("column {}", cell + 1),
-                |name| name.trim().to_string(),
-            )
+        prefix.lines().next().and_then(|header| header.split(',').nth(cell)).map_or_else(|| format!("column {}", cell + 1), |name| name.trim().to_string())
     };
-    SimulateError::SiteFile {
-        path: path.to_path_buf(),
-        line,
-        field,
-        expected: format!("UTF-8 text, found the byte 0x{byte:02x}"),
-    }
+    SimulateError::SiteFile { path: path.to_path_buf(), line, field, expected: format!("UTF-8 text, found the byte 0x{byte:02x}") }
 }
 
 #[cfg(test)]
@@ -610,10 +500,7 @@ trial_noise_mm = 0.1
 "#;
 
     /// Writes a testbed and its site file into a fresh folder and loads it.
-    pub fn load_text(
-        testbed: &str,
-        sites: &str,
-    ) -> (tempfile::TempDir, Result<Testbed, SimulateError>) {
+    pub fn load_text(testbed: &str, sites: &str) -> (tempfile::TempDir, Result<Testbed, SimulateError>) {
         let folder = tempfile::tempdir().unwrap();
         std::fs::write(folder.path().join("sites.csv"), sites).unwrap();
         let path = folder.path().join("testbed.toml");
@@ -643,91 +530,52 @@ trial_noise_mm = 0.1
     #[test]
     fn unknown_robot_is_an_error_with_position() {
         let message = error_of(&TESTBED.replace("model = \"ur5\"", "model = \"ur10\""));
-        assert!(
-            message.contains(
-                "testbed.toml:9:9: field `robot.model`: expected one of \"ur5\", found \"ur10\""
-            ),
-            "{message}"
-        );
+        assert!(message.contains("testbed.toml:9:9: field `robot.model`: expected one of \"ur5\", found \"ur10\""), "{message}");
     }
 
     #[test]
     fn negative_noise_is_an_error() {
         let message = error_of(&TESTBED.replace("seating_mm = 0.08", "seating_mm = -0.08"));
-        assert!(
-            message.contains(
-                "field `errors.seating_mm`: expected a standard deviation >= 0, found -0.08"
-            ),
-            "{message}"
-        );
+        assert!(message.contains("field `errors.seating_mm`: expected a standard deviation >= 0, found -0.08"), "{message}");
         assert!(message.contains(":26:14:"), "{message}");
     }
 
     #[test]
     fn nan_is_an_error() {
         let message = error_of(&TESTBED.replace("x_mm = 100.0", "x_mm = nan"));
-        assert!(
-            message.contains("field `base.x_mm`: expected a finite number"),
-            "{message}"
-        );
+        assert!(message.contains("field `base.x_mm`: expected a finite number"), "{message}");
     }
 
     #[test]
     fn unknown_key_is_an_error_with_line() {
-        let message =
-            error_of(&TESTBED.replace("yaw_deg = -90.0", "yaw_deg = -90.0\nroll_deg = 1.0"));
-        assert!(
-            message.contains("testbed.toml:17:1: unknown field `roll_deg`"),
-            "{message}"
-        );
+        let message = error_of(&TESTBED.replace("yaw_deg = -90.0", "yaw_deg = -90.0\nroll_deg = 1.0"));
+        assert!(message.contains("testbed.toml:17:1: unknown field `roll_deg`"), "{message}");
     }
 
     #[test]
     fn unknown_and_repeated_sites_are_errors() {
         let message = error_of(&TESTBED.replace("[\"C\", \"A\", \"B\"]", "[\"C\", \"Z\"]"));
-        assert!(
-            message.contains("field `phase.sites`: expected a site of")
-                && message.contains("found \"Z\""),
-            "{message}"
-        );
+        assert!(message.contains("field `phase.sites`: expected a site of") && message.contains("found \"Z\""), "{message}");
         let message = error_of(&TESTBED.replace("[\"C\", \"A\", \"B\"]", "[\"C\", \"C\"]"));
-        assert!(
-            message.contains("each site once, found \"C\" twice"),
-            "{message}"
-        );
+        assert!(message.contains("each site once, found \"C\" twice"), "{message}");
     }
 
     #[test]
     fn match_count_above_the_trials_is_an_error() {
         let text = format!("{TESTBED}match_successes = {{ small-3pt = 16, large-3pt = 17 }}\n");
         let message = error_of(&text);
-        assert!(
-            message
-                .contains("field `peg.match_successes.large-3pt`: expected at most 16 successes"),
-            "{message}"
-        );
+        assert!(message.contains("field `peg.match_successes.large-3pt`: expected at most 16 successes"), "{message}");
     }
 
     #[test]
     fn site_file_errors_name_the_line_and_field() {
         let error = |sites: &str| load_text(TESTBED, sites).1.unwrap_err().to_string();
         let message = error("site,x_mm,y_mm,z_mm\nA,0,0,0\nB,abc,0,0\n");
-        assert!(
-            message.ends_with(
-                "sites.csv: line 3, column `x_mm`: expected a finite number, found `abc`"
-            ),
-            "{message}"
-        );
+        assert!(message.ends_with("sites.csv: line 3, column `x_mm`: expected a finite number, found `abc`"), "{message}");
         let message = error("site,x_mm,y_mm\nA,0,0\n");
-        assert!(
-            message.ends_with("sites.csv: line 1 (header): missing column `z_mm` (expected columns: site,x_mm,y_mm,z_mm)"),
-            "{message}"
-        );
+        assert!(message.ends_with("sites.csv: line 1 (header): missing column `z_mm` (expected columns: site,x_mm,y_mm,z_mm)"), "{message}");
         let message = error("site,x_mm,y_mm,z_mm\nA,0,0,0\nA,1,0,0\n");
-        assert!(
-            message.ends_with("sites.csv: line 3: duplicate site A (first on line 2)"),
-            "{message}"
-        );
+        assert!(message.ends_with("sites.csv: line 3: duplicate site A (first on line 2)"), "{message}");
         let message = error("site,x_mm,y_mm,z_mm\nA,0,0,0\n=cmd,0,0,0\n");
         assert!(
             message.ends_with("sites.csv: line 3: field `site`: expected an id without comma, quote or line break, not starting with = + - @, found \"=cmd\""),
@@ -737,18 +585,11 @@ trial_noise_mm = 0.1
 
     #[test]
     fn a_site_file_with_extra_columns_loads_with_a_warning() {
-        let (_, loaded) = load_text(
-            TESTBED,
-            "site,x_mm,y_mm,z_mm,note\nA,0,0,0,corner\nB,200,0,0,\nC,0,150,0,\n",
-        );
+        let (_, loaded) = load_text(TESTBED, "site,x_mm,y_mm,z_mm,note\nA,0,0,0,corner\nB,200,0,0,\nC,0,150,0,\n");
         let testbed = loaded.unwrap();
         assert_eq!(testbed.sites.len(), 3);
         assert_eq!(testbed.warnings.len(), 1);
-        assert!(
-            testbed.warnings[0].ends_with("sites.csv: ignoring unknown column(s) note"),
-            "{:?}",
-            testbed.warnings
-        );
+        assert!(testbed.warnings[0].ends_with("sites.csv: ignoring unknown column(s) note"), "{:?}", testbed.warnings);
     }
 
     #[test]
@@ -760,36 +601,20 @@ trial_noise_mm = 0.1
         std::fs::write(&testbed, TESTBED).unwrap();
         let error = Testbed::load(&testbed).unwrap_err();
         assert!(error.is_input_error());
-        assert!(
-            error.to_string().ends_with(
-                "sites.csv: line 3: field `x_mm`: expected UTF-8 text, found the byte 0xff"
-            ),
-            "{error}"
-        );
+        assert!(error.to_string().ends_with("sites.csv: line 3: field `x_mm`: expected UTF-8 text, found the byte 0xff"), "{error}");
 
-        let mut bytes = TESTBED
-            .replace("four sites", "four sites \u{1}")
-            .into_bytes();
+        let mut bytes = TESTBED.replace("four sites", "four sites \u{1}").into_bytes();
         let at = bytes.iter().position(|&b| b == 1).unwrap();
         bytes[at] = 0xfe;
         std::fs::write(&testbed, bytes).unwrap();
         let error = Testbed::load(&testbed).unwrap_err();
         assert!(error.is_input_error());
-        assert!(
-            error.to_string().ends_with(
-                "testbed.toml:4:27: field `testbed.description`: expected UTF-8 text, found the byte 0xfe"
-            ),
-            "{error}"
-        );
+        assert!(error.to_string().ends_with("testbed.toml:4:27: field `testbed.description`: expected UTF-8 text, found the byte 0xfe"), "{error}");
     }
 
     #[test]
     fn a_missing_site_file_names_the_path() {
-        let message =
-            error_of(&TESTBED.replace("sites = \"sites.csv\"", "sites = \"nowhere.csv\""));
-        assert!(
-            message.starts_with("cannot read ") && message.contains("nowhere.csv"),
-            "{message}"
-        );
+        let message = error_of(&TESTBED.replace("sites = \"sites.csv\"", "sites = \"nowhere.csv\""));
+        assert!(message.starts_with("cannot read ") && message.contains("nowhere.csv"), "{message}");
     }
 }

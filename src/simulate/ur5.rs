@@ -7,9 +7,7 @@
 
 use std::f64::consts::{FRAC_PI_2, PI};
 
-use nalgebra::{
-    Isometry3, Matrix3, Matrix5, Rotation3, SMatrix, Translation3, UnitQuaternion, Vector3, Vector5,
-};
+use nalgebra::{Isometry3, Matrix3, Matrix5, Rotation3, SMatrix, Translation3, UnitQuaternion, Vector3, Vector5};
 
 /// Joint angles (rad), base to wrist 3.
 pub type Joints = [f64; 6];
@@ -51,11 +49,7 @@ pub enum Unreachable {
     InsideShoulderOffset { radius_mm: f64, d4_mm: f64 },
     /// Shoulder to wrist 1 is longer than the upper arm and forearm together (or shorter
     /// than their difference).
-    OutOfReach {
-        distance_mm: f64,
-        min_mm: f64,
-        max_mm: f64,
-    },
+    OutOfReach { distance_mm: f64, min_mm: f64, max_mm: f64 },
     /// The target has a NaN or infinite coordinate.
     NotFinite,
     /// The numerical inverse did not reach the target from the nominal solution.
@@ -65,18 +59,12 @@ pub enum Unreachable {
 impl std::fmt::Display for Unreachable {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            Unreachable::InsideShoulderOffset { radius_mm, d4_mm } => write!(
-                f,
-                "the wrist centre is {radius_mm:.3} mm from the base axis, expected at least d4 = {d4_mm:.3} mm"
-            ),
-            Unreachable::OutOfReach {
-                distance_mm,
-                min_mm,
-                max_mm,
-            } => write!(
-                f,
-                "shoulder to wrist is {distance_mm:.3} mm, expected between {min_mm:.3} and {max_mm:.3} mm"
-            ),
+            Unreachable::InsideShoulderOffset { radius_mm, d4_mm } => {
+                write!(f, "the wrist centre is {radius_mm:.3} mm from the base axis, expected at least d4 = {d4_mm:.3} mm")
+            }
+            Unreachable::OutOfReach { distance_mm, min_mm, max_mm } => {
+                write!(f, "shoulder to wrist is {distance_mm:.3} mm, expected between {min_mm:.3} and {max_mm:.3} mm")
+            }
             Unreachable::NotFinite => write!(f, "the target position is not finite"),
             Unreachable::NoConvergence { residual_mm } => {
                 write!(f, "no joint solution found (residual {residual_mm:.3e} mm)")
@@ -97,16 +85,8 @@ pub struct NumericSolution {
 impl DhArm {
     /// The nominal UR5 with a tool point `tool_length_mm` along the flange z axis.
     pub fn ur5(tool_length_mm: f64) -> Self {
-        let links = std::array::from_fn(|i| DhLink {
-            theta_offset: 0.0,
-            d: UR5_D[i],
-            a: UR5_A[i],
-            alpha: UR5_ALPHA[i],
-        });
-        DhArm {
-            links,
-            tool: Vector3::new(0.0, 0.0, tool_length_mm),
-        }
+        let links = std::array::from_fn(|i| DhLink { theta_offset: 0.0, d: UR5_D[i], a: UR5_A[i], alpha: UR5_ALPHA[i] });
+        DhArm { links, tool: Vector3::new(0.0, 0.0, tool_length_mm) }
     }
 
     /// Frames 1..6 in the base frame (frame 0 is the identity).
@@ -138,16 +118,11 @@ impl DhArm {
     /// Branch: shoulder facing the target, elbow up, and wrist 1 between the shoulder and
     /// the wrist centre (θ5 = +π/2), which is the branch with the longest reach.
     pub fn solve_vertical(&self, tip: &Vector3<f64>, yaw: f64) -> Result<Joints, Unreachable> {
-        if !tip
-            .iter()
-            .chain(std::iter::once(&yaw))
-            .all(|v| v.is_finite())
-        {
+        if !tip.iter().chain(std::iter::once(&yaw)).all(|v| v.is_finite()) {
             return Err(Unreachable::NotFinite);
         }
         let [l1, l2, l3, l4, l5, l6] = self.links;
-        let flange_rotation = Rotation3::from_axis_angle(&Vector3::z_axis(), yaw)
-            * Rotation3::from_axis_angle(&Vector3::x_axis(), PI);
+        let flange_rotation = Rotation3::from_axis_angle(&Vector3::z_axis(), yaw) * Rotation3::from_axis_angle(&Vector3::x_axis(), PI);
         let z6 = flange_rotation * Vector3::z();
         let p06 = tip - flange_rotation * self.tool;
         let p05 = p06 - l6.d * z6;
@@ -155,10 +130,7 @@ impl DhArm {
         // Frames 1-5 all sit d4 along z1 from the base plane through the shoulder.
         let radius = p05.x.hypot(p05.y);
         if radius < l4.d.abs() || radius == 0.0 {
-            return Err(Unreachable::InsideShoulderOffset {
-                radius_mm: radius,
-                d4_mm: l4.d,
-            });
+            return Err(Unreachable::InsideShoulderOffset { radius_mm: radius, d4_mm: l4.d });
         }
         let theta1 = p05.y.atan2(p05.x) + (l4.d / radius).asin();
         let (s1, c1) = theta1.sin_cos();
@@ -181,14 +153,9 @@ impl DhArm {
         let distance = x.hypot(y);
         let (min_reach, max_reach) = ((l2.a.abs() - l3.a.abs()).abs(), l2.a.abs() + l3.a.abs());
         if distance > max_reach || distance < min_reach {
-            return Err(Unreachable::OutOfReach {
-                distance_mm: distance,
-                min_mm: min_reach,
-                max_mm: max_reach,
-            });
+            return Err(Unreachable::OutOfReach { distance_mm: distance, min_mm: min_reach, max_mm: max_reach });
         }
-        let cos3 =
-            ((x * x + y * y - l2.a * l2.a - l3.a * l3.a) / (2.0 * l2.a * l3.a)).clamp(-1.0, 1.0);
+        let cos3 = ((x * x + y * y - l2.a * l2.a - l3.a * l3.a) / (2.0 * l2.a * l3.a)).clamp(-1.0, 1.0);
         let theta3 = -cos3.acos();
         let theta2 = y.atan2(x) - (l3.a * theta3.sin()).atan2(l2.a + l3.a * theta3.cos());
         let theta4 = phi - theta2 - theta3;
@@ -200,12 +167,7 @@ impl DhArm {
     /// five constraints (position, axis direction), taking the minimum-norm step of the
     /// redundant sixth joint so the solution stays beside `start`. Returns `start` unchanged
     /// when it already satisfies the tolerances.
-    pub fn solve_numeric(
-        &self,
-        tip: &Vector3<f64>,
-        axis: &Vector3<f64>,
-        start: Joints,
-    ) -> Result<NumericSolution, Unreachable> {
+    pub fn solve_numeric(&self, tip: &Vector3<f64>, axis: &Vector3<f64>, start: Joints) -> Result<NumericSolution, Unreachable> {
         let axis = axis.normalize();
         let (u, v) = perpendicular_pair(&axis);
         let mut q = start;
@@ -214,12 +176,7 @@ impl DhArm {
         for iteration in 0..=MAX_ITERATIONS {
             let (tip_error, axis_error) = split_residual(&residual);
             if tip_error < TIP_TOLERANCE_MM && axis_error < AXIS_TOLERANCE_RAD {
-                return Ok(NumericSolution {
-                    joints: q,
-                    tip_residual_mm: tip_error,
-                    axis_residual_rad: axis_error,
-                    iterations: iteration,
-                });
+                return Ok(NumericSolution { joints: q, tip_residual_mm: tip_error, axis_residual_rad: axis_error, iterations: iteration });
             }
             if iteration == MAX_ITERATIONS {
                 break;
@@ -250,36 +207,17 @@ impl DhArm {
         }
         let (tip_error, axis_error) = split_residual(&residual);
         if tip_error < ACCEPT_RESIDUAL && axis_error < ACCEPT_RESIDUAL {
-            return Ok(NumericSolution {
-                joints: q,
-                tip_residual_mm: tip_error,
-                axis_residual_rad: axis_error,
-                iterations: MAX_ITERATIONS,
-            });
+            return Ok(NumericSolution { joints: q, tip_residual_mm: tip_error, axis_residual_rad: axis_error, iterations: MAX_ITERATIONS });
         }
-        Err(Unreachable::NoConvergence {
-            residual_mm: tip_error,
-        })
+        Err(Unreachable::NoConvergence { residual_mm: tip_error })
     }
 
     /// Tip error (mm, 3) and the tool axis's components across the wanted axis (2).
-    fn residual(
-        &self,
-        q: &Joints,
-        tip: &Vector3<f64>,
-        u: &Vector3<f64>,
-        v: &Vector3<f64>,
-    ) -> Vector5<f64> {
+    fn residual(&self, q: &Joints, tip: &Vector3<f64>, u: &Vector3<f64>, v: &Vector3<f64>) -> Vector5<f64> {
         let pose = self.tool_pose(q);
         let position_error = pose.translation.vector - tip;
         let tool_axis = pose.rotation * Vector3::z();
-        Vector5::new(
-            position_error.x,
-            position_error.y,
-            position_error.z,
-            tool_axis.dot(u),
-            tool_axis.dot(v),
-        )
+        Vector5::new(position_error.x, position_error.y, position_error.z, tool_axis.dot(u), tool_axis.dot(v))
     }
 
     /// Geometric Jacobian of [`Self::residual`]: joint i turns about z_{i-1} through o_{i-1}.
@@ -290,20 +228,11 @@ impl DhArm {
         let tool_axis = pose.rotation * Vector3::z();
         let mut jacobian = SMatrix::<f64, 5, 6>::zeros();
         for i in 0..6 {
-            let (origin, joint_axis) = if i == 0 {
-                (Vector3::zeros(), Vector3::z())
-            } else {
-                (
-                    frames[i - 1].translation.vector,
-                    frames[i - 1].rotation * Vector3::z(),
-                )
-            };
+            let (origin, joint_axis) =
+                if i == 0 { (Vector3::zeros(), Vector3::z()) } else { (frames[i - 1].translation.vector, frames[i - 1].rotation * Vector3::z()) };
             let d_tip = joint_axis.cross(&(tip - origin));
             let d_axis = joint_axis.cross(&tool_axis);
-            jacobian.set_column(
-                i,
-                &Vector5::new(d_tip.x, d_tip.y, d_tip.z, d_axis.dot(u), d_axis.dot(v)),
-            );
+            jacobian.set_column(i, &Vector5::new(d_tip.x, d_tip.y, d_tip.z, d_axis.dot(u), d_axis.dot(v)));
         }
         jacobian
     }
@@ -315,28 +244,18 @@ fn link_transform(link: &DhLink, angle: f64) -> Isometry3<f64> {
     let (sa, ca) = link.alpha.sin_cos();
     let rotation = Matrix3::new(ct, -st * ca, st * sa, st, ct * ca, -ct * sa, 0.0, sa, ca);
     let translation = Vector3::new(link.a * ct, link.a * st, link.d);
-    Isometry3::from_parts(
-        Translation3::from(translation),
-        UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(rotation)),
-    )
+    Isometry3::from_parts(Translation3::from(translation), UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(rotation)))
 }
 
 /// Two unit vectors that complete `axis` to a right-handed orthonormal frame.
 fn perpendicular_pair(axis: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
-    let helper = if axis.x.abs() < 0.9 {
-        Vector3::x()
-    } else {
-        Vector3::y()
-    };
+    let helper = if axis.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
     let u = axis.cross(&helper).normalize();
     (u, axis.cross(&u))
 }
 
 fn split_residual(residual: &Vector5<f64>) -> (f64, f64) {
-    (
-        residual.fixed_rows::<3>(0).norm(),
-        residual.fixed_rows::<2>(3).norm(),
-    )
+    (residual.fixed_rows::<3>(0).norm(), residual.fixed_rows::<2>(3).norm())
 }
 
 /// Residual size with the axis error scaled to a lever of 1 m, so neither part dominates.
@@ -348,11 +267,7 @@ fn weighted_norm(residual: &Vector5<f64>) -> f64 {
 /// Angle in (-π, π].
 fn wrap_angle(angle: f64) -> f64 {
     let wrapped = angle.rem_euclid(2.0 * PI);
-    if wrapped > PI {
-        wrapped - 2.0 * PI
-    } else {
-        wrapped
-    }
+    if wrapped > PI { wrapped - 2.0 * PI } else { wrapped }
 }
 
 /// Euler ZYX angles (rx, ry, rz) of a rotation, `R = Rz(rz) · Ry(ry) · Rx(rx)`.
@@ -384,20 +299,12 @@ mod tests {
     #[test]
     fn analytic_inverse_round_trips_with_the_stylus_down() {
         let arm = arm();
-        for &(x, y, z) in &[
-            (400.0_f64, -300.0, 0.0),
-            (700.0, 100.0, 10.0),
-            (250.0, 250.0, -20.0),
-            (-300.0, -600.0, 0.0),
-        ] {
+        for &(x, y, z) in &[(400.0_f64, -300.0, 0.0), (700.0, 100.0, 10.0), (250.0, 250.0, -20.0), (-300.0, -600.0, 0.0)] {
             let target = Vector3::new(x, y, z);
             let yaw = y.atan2(x);
             let q = arm.solve_vertical(&target, yaw).unwrap();
             let pose = arm.tool_pose(&q);
-            assert!(
-                (pose.translation.vector - target).norm() < 1e-9,
-                "tip at {target}"
-            );
+            assert!((pose.translation.vector - target).norm() < 1e-9, "tip at {target}");
             assert!((pose.rotation * Vector3::z() + Vector3::z()).norm() < 1e-12);
             let heading = pose.rotation * Vector3::x();
             assert!((heading.y.atan2(heading.x) - yaw).abs() < 1e-12);
@@ -408,9 +315,7 @@ mod tests {
     fn chosen_branch_is_elbow_up_and_wrist_inside() {
         let arm = arm();
         let target = Vector3::new(600.0, -200.0, 0.0);
-        let q = arm
-            .solve_vertical(&target, target.y.atan2(target.x))
-            .unwrap();
+        let q = arm.solve_vertical(&target, target.y.atan2(target.x)).unwrap();
         let frames = arm.link_frames(&q);
         let shoulder = frames[0].translation.vector;
         let elbow = frames[1].translation.vector;
@@ -422,25 +327,11 @@ mod tests {
     #[test]
     fn too_close_and_too_far_are_unreachable() {
         let arm = arm();
-        assert!(matches!(
-            arm.solve_vertical(&Vector3::new(20.0, 0.0, 0.0), 0.0),
-            Err(Unreachable::InsideShoulderOffset { .. })
-        ));
-        assert!(matches!(
-            arm.solve_vertical(&Vector3::new(1200.0, 0.0, 0.0), 0.0),
-            Err(Unreachable::OutOfReach { .. })
-        ));
-        assert_eq!(
-            arm.solve_vertical(&Vector3::new(f64::NAN, 0.0, 0.0), 0.0),
-            Err(Unreachable::NotFinite)
-        );
-        let start = arm
-            .solve_vertical(&Vector3::new(400.0, 0.0, 0.0), 0.0)
-            .unwrap();
-        assert!(matches!(
-            arm.solve_numeric(&Vector3::new(f64::NAN, 0.0, 0.0), &-Vector3::z(), start),
-            Err(Unreachable::NoConvergence { .. })
-        ));
+        assert!(matches!(arm.solve_vertical(&Vector3::new(20.0, 0.0, 0.0), 0.0), Err(Unreachable::InsideShoulderOffset { .. })));
+        assert!(matches!(arm.solve_vertical(&Vector3::new(1200.0, 0.0, 0.0), 0.0), Err(Unreachable::OutOfReach { .. })));
+        assert_eq!(arm.solve_vertical(&Vector3::new(f64::NAN, 0.0, 0.0), 0.0), Err(Unreachable::NotFinite));
+        let start = arm.solve_vertical(&Vector3::new(400.0, 0.0, 0.0), 0.0).unwrap();
+        assert!(matches!(arm.solve_numeric(&Vector3::new(f64::NAN, 0.0, 0.0), &-Vector3::z(), start), Err(Unreachable::NoConvergence { .. })));
     }
 
     #[test]
@@ -456,9 +347,7 @@ mod tests {
         perturbed.tool += Vector3::new(0.1, -0.2, 0.3);
         let target = Vector3::new(500.0, -350.0, 1.0);
         let axis = Vector3::new(0.001, -0.002, -1.0).normalize();
-        let start = nominal
-            .solve_vertical(&target, target.y.atan2(target.x))
-            .unwrap();
+        let start = nominal.solve_vertical(&target, target.y.atan2(target.x)).unwrap();
         let solution = perturbed.solve_numeric(&target, &axis, start).unwrap();
         assert!(solution.iterations > 0);
         let pose = perturbed.tool_pose(&solution.joints);

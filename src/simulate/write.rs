@@ -48,14 +48,7 @@ fn read_back_mm(v: nalgebra::Vector3<f64>) -> nalgebra::Vector3<f64> {
 /// (positions to 6 decimals of a mm, angles to 9 of a rad); no peg trials yet.
 pub fn as_written(seatings: &SimulatedSeatings) -> SimulatedDataset {
     SimulatedDataset {
-        sites: seatings
-            .sites
-            .iter()
-            .map(|s| Site {
-                id: s.id.clone(),
-                position: read_back_mm(s.position),
-            })
-            .collect(),
+        sites: seatings.sites.iter().map(|s| Site { id: s.id.clone(), position: read_back_mm(s.position) }).collect(),
         seatings: seatings
             .seatings
             .iter()
@@ -72,28 +65,14 @@ pub fn as_written(seatings: &SimulatedSeatings) -> SimulatedDataset {
 }
 
 fn checked<'a>(what: &'static str, value: &'a str) -> Result<&'a str, SimulateError> {
-    if is_safe_text(value) {
-        Ok(value)
-    } else {
-        Err(SimulateError::UnsafeText {
-            what,
-            value: value.to_string(),
-        })
-    }
+    if is_safe_text(value) { Ok(value) } else { Err(SimulateError::UnsafeText { what, value: value.to_string() }) }
 }
 
 pub fn sites_csv(sites: &[Site]) -> Result<String, SimulateError> {
     let mut out = String::from("site,x_mm,y_mm,z_mm\n");
     for site in sites {
         let p = site.position;
-        let _ = writeln!(
-            out,
-            "{},{},{},{}",
-            checked("site id", &site.id)?,
-            mm(p.x),
-            mm(p.y),
-            mm(p.z)
-        );
+        let _ = writeln!(out, "{},{},{},{}", checked("site id", &site.id)?, mm(p.x), mm(p.y), mm(p.z));
     }
     Ok(out)
 }
@@ -106,30 +85,17 @@ pub fn seatings_csv(seatings: &[Seating]) -> Result<String, SimulateError> {
             Some(o) => format!("{},{},{}", rad(o.x), rad(o.y), rad(o.z)),
             None => ",,".to_string(),
         };
-        let _ = writeln!(
-            out,
-            "{},{},{},{},{},{},{}",
-            checked("phase", &s.phase)?,
-            checked("site id", &s.site)?,
-            s.rep,
-            mm(p.x),
-            mm(p.y),
-            mm(p.z),
-            angles
-        );
+        let _ = writeln!(out, "{},{},{},{},{},{},{}", checked("phase", &s.phase)?, checked("site id", &s.site)?, s.rep, mm(p.x), mm(p.y), mm(p.z), angles);
     }
     Ok(out)
 }
 
 /// `success` is the outcome the study uses, `model_success` the capture model's own.
 pub fn peg_trials_csv(trials: &[PegTrial]) -> Result<String, SimulateError> {
-    let mut out =
-        String::from("variant,site,rotation_deg,rep,success,model_success,peak_force_n\n");
+    let mut out = String::from("variant,site,rotation_deg,rep,success,model_success,peak_force_n\n");
     for t in trials {
         let force = t.peak_force_n.map_or(String::new(), |f| fixed(f, 3));
-        let model = t
-            .model_success
-            .map_or(String::new(), |m| u8::from(m).to_string());
+        let model = t.model_success.map_or(String::new(), |m| u8::from(m).to_string());
         let _ = writeln!(
             out,
             "{},{},{},{},{},{},{}",
@@ -147,11 +113,7 @@ pub fn peg_trials_csv(trials: &[PegTrial]) -> Result<String, SimulateError> {
 
 /// The provenance of the dataset written to `out` from `testbed`.
 pub fn provenance(testbed: &Testbed, out: &Path, peg: Option<&[PegTrial]>) -> Provenance {
-    let reconstructed = peg.is_some()
-        && testbed
-            .peg
-            .as_ref()
-            .is_some_and(|p| p.match_successes.is_some());
+    let reconstructed = peg.is_some() && testbed.peg.as_ref().is_some_and(|p| p.match_successes.is_some());
     let mut notes = vec![format!(
         "Seatings simulated: a {} with drawn kinematic errors (sd: joint offsets {} rad, lengths {} mm, twists {} rad, tool point {} mm) seats a stylus at each site; the controller reports nominal forward kinematics (breadboard bow {} mm centre to corners, flatness sd {} mm per site, collimator placement sd {} mm per axis, seating noise sd {} mm, encoder noise sd {} rad).",
         testbed.robot.as_str(),
@@ -187,11 +149,7 @@ pub fn provenance(testbed: &Testbed, out: &Path, peg: Option<&[PegTrial]>) -> Pr
             (Some(_), false) => Some(Source::Simulated),
         },
         generator: Some(Generator {
-            command: format!(
-                "regpipe simulate {} --out {}",
-                testbed.path.display(),
-                out.display()
-            ),
+            command: format!("regpipe simulate {} --out {}", testbed.path.display(), out.display()),
             input: testbed.path.display().to_string(),
             seed: testbed.seed,
             version: Some(env!("CARGO_PKG_VERSION").to_string()),
@@ -204,11 +162,7 @@ pub fn provenance(testbed: &Testbed, out: &Path, peg: Option<&[PegTrial]>) -> Pr
 pub fn provenance_toml(provenance: &Provenance) -> String {
     let mut out = String::new();
     let _ = writeln!(out, "source = {}", toml_string(provenance.source.as_str()));
-    let _ = writeln!(
-        out,
-        "description = {}",
-        toml_string(&provenance.description)
-    );
+    let _ = writeln!(out, "description = {}", toml_string(&provenance.description));
     if let Some(source) = provenance.peg_trials_source {
         let _ = writeln!(out, "peg_trials_source = {}", toml_string(source.as_str()));
     }
@@ -262,27 +216,11 @@ pub fn readme(testbed: &Testbed, provenance: &Provenance, dataset: &SimulatedDat
          stylus at every site; the robot reports the nominal forward kinematics of the joint angles it \
          reads, as a real controller does.\n\n",
     );
-    let phases: Vec<String> = testbed
-        .phases
-        .iter()
-        .map(|p| format!("`{}` ({} reps at {} sites)", p.name, p.reps, p.sites.len()))
-        .collect();
-    let _ = writeln!(
-        out,
-        "- `sites.csv`: {} sites (frame N, mm).",
-        dataset.sites.len()
-    );
-    let _ = writeln!(
-        out,
-        "- `seatings.csv`: {} robot readings (frame R, mm; orientation Euler ZYX, rad): {}.",
-        dataset.seatings.len(),
-        phases.join(", ")
-    );
+    let phases: Vec<String> = testbed.phases.iter().map(|p| format!("`{}` ({} reps at {} sites)", p.name, p.reps, p.sites.len())).collect();
+    let _ = writeln!(out, "- `sites.csv`: {} sites (frame N, mm).", dataset.sites.len());
+    let _ = writeln!(out, "- `seatings.csv`: {} robot readings (frame R, mm; orientation Euler ZYX, rad): {}.", dataset.seatings.len(), phases.join(", "));
     if let Some(trials) = &dataset.peg_trials {
-        let reconstructed = testbed
-            .peg
-            .as_ref()
-            .is_some_and(|p| p.match_successes.is_some());
+        let reconstructed = testbed.peg.as_ref().is_some_and(|p| p.match_successes.is_some());
         let outcomes = if reconstructed {
             "`success` is the reconstructed outcome (each variant's count fixed to the paper's, \
              see below); `model_success` is the outcome the capture model itself gives for the \
@@ -291,27 +229,17 @@ pub fn readme(testbed: &Testbed, provenance: &Provenance, dataset: &SimulatedDat
             "`success` and `model_success` are both the outcome the capture model gives for the \
              trial (misalignment within the capture tolerance)"
         };
-        let _ = writeln!(
-            out,
-            "- `peg_trials.csv`: {} one-shot peg-in-hole trials (peak force not modelled: empty). {outcomes}.",
-            trials.len()
-        );
+        let _ = writeln!(out, "- `peg_trials.csv`: {} one-shot peg-in-hole trials (peak force not modelled: empty). {outcomes}.", trials.len());
     }
     if testbed.published.is_some() {
         out.push_str("- `published.toml`: the paper's printed numbers, for comparison.\n");
     }
-    out.push_str(
-        "- `dataset.toml`: the same provenance, machine-readable.\n\n## How it was made\n\n",
-    );
+    out.push_str("- `dataset.toml`: the same provenance, machine-readable.\n\n## How it was made\n\n");
     for note in &provenance.notes {
         let _ = writeln!(out, "- {note}");
     }
     if let Some(generator) = &provenance.generator {
-        let _ = write!(
-            out,
-            "\nRegenerate it exactly with\n\n```\n{}\n```\n\n(seed {}, input `{}`).\n",
-            generator.command, generator.seed, generator.input
-        );
+        let _ = write!(out, "\nRegenerate it exactly with\n\n```\n{}\n```\n\n(seed {}, input `{}`).\n", generator.command, generator.seed, generator.input);
     }
     out
 }
@@ -321,20 +249,10 @@ pub type Files = Vec<(&'static str, Vec<u8>)>;
 
 /// The files the data layer reads (`sites.csv`, `seatings.csv`, `peg_trials.csv` when
 /// there are trials, `dataset.toml`) with the provenance they record.
-fn data_files(
-    out: &Path,
-    testbed: &Testbed,
-    dataset: &SimulatedDataset,
-) -> Result<(Files, Provenance), SimulateError> {
+fn data_files(out: &Path, testbed: &Testbed, dataset: &SimulatedDataset) -> Result<(Files, Provenance), SimulateError> {
     let peg = dataset.peg_trials.as_deref();
     let provenance = provenance(testbed, out, peg);
-    let mut files: Files = vec![
-        ("sites.csv", sites_csv(&dataset.sites)?.into_bytes()),
-        (
-            "seatings.csv",
-            seatings_csv(&dataset.seatings)?.into_bytes(),
-        ),
-    ];
+    let mut files: Files = vec![("sites.csv", sites_csv(&dataset.sites)?.into_bytes()), ("seatings.csv", seatings_csv(&dataset.seatings)?.into_bytes())];
     if let Some(trials) = peg {
         files.push(("peg_trials.csv", peg_trials_csv(trials)?.into_bytes()));
     }
@@ -343,32 +261,18 @@ fn data_files(
 }
 
 /// The files of the dataset folder `out`, in writing order: `(name, bytes)`.
-pub fn dataset_files(
-    out: &Path,
-    testbed: &Testbed,
-    dataset: &SimulatedDataset,
-) -> Result<Files, SimulateError> {
+pub fn dataset_files(out: &Path, testbed: &Testbed, dataset: &SimulatedDataset) -> Result<Files, SimulateError> {
     let (mut files, provenance) = data_files(out, testbed, dataset)?;
-    files.push((
-        "README.md",
-        readme(testbed, &provenance, dataset).into_bytes(),
-    ));
+    files.push(("README.md", readme(testbed, &provenance, dataset).into_bytes()));
     if let Some(published) = &testbed.published {
-        let bytes = std::fs::read(published).map_err(|source| SimulateError::Read {
-            path: published.clone(),
-            source,
-        })?;
+        let bytes = std::fs::read(published).map_err(|source| SimulateError::Read { path: published.clone(), source })?;
         files.push(("published.toml", bytes));
     }
     Ok(files)
 }
 
 /// Writes the dataset into `out`, replacing a previous one only once everything is written.
-pub fn write_dataset(
-    out: &Path,
-    testbed: &Testbed,
-    dataset: &SimulatedDataset,
-) -> Result<(), SimulateError> {
+pub fn write_dataset(out: &Path, testbed: &Testbed, dataset: &SimulatedDataset) -> Result<(), SimulateError> {
     let files = dataset_files(out, testbed, dataset)?;
     let staged = StagedDir::begin(out)?;
     for (name, bytes) in &files {
@@ -381,33 +285,17 @@ pub fn write_dataset(
 /// The dataset the data layer would load from `out` after [`write_dataset`] (with the peg
 /// trials as `peg_trials.csv`), without writing anything: the same records, file hashes
 /// and provenance.
-pub fn to_dataset(
-    out: &Path,
-    testbed: &Testbed,
-    dataset: &SimulatedDataset,
-) -> Result<Dataset, SimulateError> {
+pub fn to_dataset(out: &Path, testbed: &Testbed, dataset: &SimulatedDataset) -> Result<Dataset, SimulateError> {
     let (files, provenance) = data_files(out, testbed, dataset)?;
     Ok(Dataset {
         dir: out.to_path_buf(),
         sites: dataset.sites.clone(),
         seatings: dataset.seatings.clone(),
         // The header is line 1, each trial one line after it.
-        peg_trials: dataset
-            .peg_trials
-            .as_ref()
-            .map(|t| t.iter().cloned().zip(2..).collect()),
-        peg_trials_file: dataset
-            .peg_trials
-            .as_ref()
-            .map(|_| out.join("peg_trials.csv")),
+        peg_trials: dataset.peg_trials.as_ref().map(|t| t.iter().cloned().zip(2..).collect()),
+        peg_trials_file: dataset.peg_trials.as_ref().map(|_| out.join("peg_trials.csv")),
         provenance: Some(provenance),
-        files: files
-            .iter()
-            .map(|(name, bytes)| InputFile {
-                path: out.join(name),
-                sha256: sha256_hex(bytes),
-            })
-            .collect(),
+        files: files.iter().map(|(name, bytes)| InputFile { path: out.join(name), sha256: sha256_hex(bytes) }).collect(),
         warnings: Vec::new(),
     })
 }
@@ -429,12 +317,7 @@ mod tests {
             source: Source::Simulated,
             description: "quote \" backslash \\ newline \n tab \t".into(),
             peg_trials_source: Some(Source::Reconstructed),
-            generator: Some(Generator {
-                command: "regpipe simulate a.toml --out b".into(),
-                input: "a.toml".into(),
-                seed: 2018,
-                version: Some("0.1.0".into()),
-            }),
+            generator: Some(Generator { command: "regpipe simulate a.toml --out b".into(), input: "a.toml".into(), seed: 2018, version: Some("0.1.0".into()) }),
             notes: vec!["one".into(), "two \u{1}".into()],
         };
         let back: Provenance = toml::from_str(&provenance_toml(&provenance)).unwrap();

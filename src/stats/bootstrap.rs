@@ -33,24 +33,12 @@ pub struct SiteSums {
 }
 
 impl SiteSums {
-    const EMPTY: SiteSums = SiteSums {
-        n: 0,
-        sum_e: 0.0,
-        sum_e2: 0.0,
-        max_e: f64::NEG_INFINITY,
-        sum_d: 0.0,
-        sum_d2: 0.0,
-        sum_ed: 0.0,
-    };
+    const EMPTY: SiteSums = SiteSums { n: 0, sum_e: 0.0, sum_e2: 0.0, max_e: f64::NEG_INFINITY, sum_d: 0.0, sum_d2: 0.0, sum_ed: 0.0 };
 
     /// The sums of one site's errors `e` and distances `d` (same length, at least one).
     pub fn from_values(e: &[f64], d: &[f64]) -> Result<Self, StatsError> {
         if e.len() != d.len() {
-            return Err(StatsError::LengthMismatch {
-                what: "site sums (errors, distances)".into(),
-                x_len: e.len(),
-                y_len: d.len(),
-            });
+            return Err(StatsError::LengthMismatch { what: "site sums (errors, distances)".into(), x_len: e.len(), y_len: d.len() });
         }
         super::descriptive::check_sample("site sums errors", e, 1)?;
         super::descriptive::check_sample("site sums distances", d, 1)?;
@@ -62,19 +50,13 @@ impl SiteSums {
     }
 
     /// Per-site sums of `(site, e, d)` rows, sites in the order they first appear.
-    pub fn from_rows<K: Eq + Hash + Clone>(
-        rows: impl IntoIterator<Item = (K, f64, f64)>,
-    ) -> Result<Vec<(K, SiteSums)>, StatsError> {
+    pub fn from_rows<K: Eq + Hash + Clone>(rows: impl IntoIterator<Item = (K, f64, f64)>) -> Result<Vec<(K, SiteSums)>, StatsError> {
         let mut index: HashMap<K, usize> = HashMap::new();
         let mut sites: Vec<(K, SiteSums)> = Vec::new();
         for (row, (site, e, d)) in rows.into_iter().enumerate() {
             for (value, what) in [(e, "site sums error"), (d, "site sums distance")] {
                 if !value.is_finite() {
-                    return Err(StatsError::NonFinite {
-                        what: what.into(),
-                        index: row,
-                        value,
-                    });
+                    return Err(StatsError::NonFinite { what: what.into(), index: row, value });
                 }
             }
             let slot = *index.entry(site.clone()).or_insert_with(|| {
@@ -84,10 +66,7 @@ impl SiteSums {
             sites[slot].1.push(e, d);
         }
         if sites.is_empty() {
-            return Err(StatsError::EmptySample {
-                what: "site sums rows".into(),
-                needed: 1,
-            });
+            return Err(StatsError::EmptySample { what: "site sums rows".into(), needed: 1 });
         }
         Ok(sites)
     }
@@ -120,23 +99,14 @@ impl SiteSums {
         let syy = centred(self.sum_d2, self.sum_d * self.sum_d / n);
         let sxy = self.sum_ed - self.sum_e * self.sum_d / n;
         let r = (sxx > 0.0 && syy > 0.0).then(|| (sxy / (sxx * syy).sqrt()).clamp(-1.0, 1.0));
-        SampleStatistics {
-            mean: self.sum_e / n,
-            variance: (self.n >= 2).then(|| sxx / (n - 1.0)),
-            max: self.max_e,
-            r,
-        }
+        SampleStatistics { mean: self.sum_e / n, variance: (self.n >= 2).then(|| sxx / (n - 1.0)), max: self.max_e, r }
     }
 }
 
 /// sum of squares minus its mean part, clamped: rounding noise reads as 0.
 fn centred(sum_squares: f64, mean_part: f64) -> f64 {
     let s = sum_squares - mean_part;
-    if s <= ZERO_SPREAD * sum_squares.abs() {
-        0.0
-    } else {
-        s
-    }
+    if s <= ZERO_SPREAD * sum_squares.abs() { 0.0 } else { s }
 }
 
 /// Statistics of one set of seatings computed from its sums.
@@ -187,45 +157,26 @@ pub struct SiteBootstrap {
 ///
 /// Resample b draws `sites.len()` site indices with `stream.below(sites.len())`, in
 /// order, b = 0, 1, ...; the result depends only on the sites and the stream's state.
-pub fn site_bootstrap(
-    sites: &[SiteSums],
-    stream: &mut Stream,
-    resamples: usize,
-    confidence: f64,
-) -> Result<SiteBootstrap, StatsError> {
+pub fn site_bootstrap(sites: &[SiteSums], stream: &mut Stream, resamples: usize, confidence: f64) -> Result<SiteBootstrap, StatsError> {
     if !(confidence > 0.0 && confidence < 1.0) {
         return Err(StatsError::BadConfidence(confidence));
     }
     if resamples == 0 {
-        return Err(StatsError::BadParameter {
-            what: "site bootstrap resamples".into(),
-            value: "0".into(),
-            expected: "at least 1 (e.g. 2000)".into(),
-        });
+        return Err(StatsError::BadParameter { what: "site bootstrap resamples".into(), value: "0".into(), expected: "at least 1 (e.g. 2000)".into() });
     }
     if sites.is_empty() {
-        return Err(StatsError::EmptySample {
-            what: "site bootstrap sites".into(),
-            needed: 1,
-        });
+        return Err(StatsError::EmptySample { what: "site bootstrap sites".into(), needed: 1 });
     }
     if let Some(index) = sites.iter().position(|s| s.n == 0) {
-        return Err(StatsError::EmptySample {
-            what: format!("site bootstrap site #{}", index + 1),
-            needed: 1,
-        });
+        return Err(StatsError::EmptySample { what: format!("site bootstrap site #{}", index + 1), needed: 1 });
     }
     let mut total = SiteSums::EMPTY;
     for site in sites {
         total.add(site);
     }
     let k = sites.len();
-    let (mut means, mut variances, mut maxima, mut rs) = (
-        Vec::with_capacity(resamples),
-        Vec::with_capacity(resamples),
-        Vec::with_capacity(resamples),
-        Vec::with_capacity(resamples),
-    );
+    let (mut means, mut variances, mut maxima, mut rs) =
+        (Vec::with_capacity(resamples), Vec::with_capacity(resamples), Vec::with_capacity(resamples), Vec::with_capacity(resamples));
     for _ in 0..resamples {
         let mut sums = SiteSums::EMPTY;
         for _ in 0..k {
@@ -244,18 +195,9 @@ pub fn site_bootstrap(
             return None;
         }
         values.sort_by(f64::total_cmp);
-        Some(PercentileInterval {
-            lo: quantile_sorted(&values, q_lo),
-            hi: quantile_sorted(&values, q_hi),
-            resamples_used: values.len(),
-        })
+        Some(PercentileInterval { lo: quantile_sorted(&values, q_lo), hi: quantile_sorted(&values, q_hi), resamples_used: values.len() })
     };
-    let always = |values: Vec<f64>| {
-        interval(values).ok_or_else(|| StatsError::Numerical {
-            what: "site bootstrap".into(),
-            detail: "no resample".into(),
-        })
-    };
+    let always = |values: Vec<f64>| interval(values).ok_or_else(|| StatsError::Numerical { what: "site bootstrap".into(), detail: "no resample".into() });
     Ok(SiteBootstrap {
         resamples,
         confidence,
@@ -274,11 +216,7 @@ pub fn site_bootstrap(
 pub fn quantile_linear(xs: &[f64], q: f64) -> Result<f64, StatsError> {
     super::descriptive::check_sample("quantile", xs, 1)?;
     if !(0.0..=1.0).contains(&q) {
-        return Err(StatsError::BadParameter {
-            what: "quantile".into(),
-            value: q.to_string(),
-            expected: "a number in [0, 1]".into(),
-        });
+        return Err(StatsError::BadParameter { what: "quantile".into(), value: q.to_string(), expected: "a number in [0, 1]".into() });
     }
     let mut sorted = xs.to_vec();
     sorted.sort_by(f64::total_cmp);
@@ -297,11 +235,7 @@ fn quantile_sorted(sorted: &[f64], q: f64) -> f64 {
     let i = below as usize;
     let (a, b, t) = (sorted[i], sorted[i + 1], h - below);
     let diff = b - a;
-    if t >= 0.5 {
-        b - diff * (1.0 - t)
-    } else {
-        a + diff * t
-    }
+    if t >= 0.5 { b - diff * (1.0 - t) } else { a + diff * t }
 }
 
 #[cfg(test)]
@@ -320,22 +254,14 @@ mod tests {
             let site_effect = 0.15 * ((site * 7 % 16) as f64 / 16.0 - 0.5);
             for rep in 0..5usize {
                 let noise = 0.02 * (((site * 5 + rep) * 13 % 11) as f64 / 11.0 - 0.5);
-                rows.push((
-                    site,
-                    0.4 + 0.0004 * d + site_effect + noise,
-                    d + 0.3 * rep as f64,
-                ));
+                rows.push((site, 0.4 + 0.0004 * d + site_effect + noise, d + 0.3 * rep as f64));
             }
         }
         rows
     }
 
     fn sites_of(rows: &[(usize, f64, f64)]) -> Vec<SiteSums> {
-        SiteSums::from_rows(rows.iter().copied())
-            .unwrap()
-            .into_iter()
-            .map(|(_, s)| s)
-            .collect()
+        SiteSums::from_rows(rows.iter().copied()).unwrap().into_iter().map(|(_, s)| s).collect()
     }
 
     #[test]
@@ -359,12 +285,8 @@ mod tests {
         let got = site_bootstrap(&sites, &mut stream, 500, 0.95).unwrap();
         let variance = got.variance.unwrap();
         let r = got.r.unwrap();
-        for (interval, point) in [(got.mean, got.point.mean), (got.max, got.point.max)]
-            .into_iter()
-            .chain([
-                (variance, got.point.variance.unwrap()),
-                (r, got.point.r.unwrap()),
-            ])
+        for (interval, point) in
+            [(got.mean, got.point.mean), (got.max, got.point.max)].into_iter().chain([(variance, got.point.variance.unwrap()), (r, got.point.r.unwrap())])
         {
             assert_eq!((interval.lo, interval.hi), (point, point));
             assert_eq!(interval.resamples_used, 500);
@@ -376,30 +298,14 @@ mod tests {
     fn intervals_contain_the_point_estimate_on_a_realistic_case() {
         let rows = realistic_rows();
         let sites = sites_of(&rows);
-        let got = site_bootstrap(
-            &sites,
-            &mut Stream::for_node(2018, "bootstrap test"),
-            2000,
-            0.95,
-        )
-        .unwrap();
+        let got = site_bootstrap(&sites, &mut Stream::for_node(2018, "bootstrap test"), 2000, 0.95).unwrap();
         let e: Vec<f64> = rows.iter().map(|r| r.1).collect();
         let d: Vec<f64> = rows.iter().map(|r| r.2).collect();
         // The point statistics from the sums agree with the direct ones.
         assert_close("mean", got.point.mean, mean(&e).unwrap(), 1e-12);
-        assert_close(
-            "variance",
-            got.point.variance.unwrap(),
-            sample_variance(&e).unwrap(),
-            1e-9,
-        );
+        assert_close("variance", got.point.variance.unwrap(), sample_variance(&e).unwrap(), 1e-9);
         assert_eq!(got.point.max, max(&e).unwrap());
-        assert_close(
-            "r",
-            got.point.r.unwrap(),
-            pearson(&e, &d).unwrap().r.unwrap(),
-            1e-9,
-        );
+        assert_close("r", got.point.r.unwrap(), pearson(&e, &d).unwrap().r.unwrap(), 1e-9);
         let variance = got.variance.unwrap();
         let r = got.r.unwrap();
         for (name, interval, point) in [
@@ -408,16 +314,11 @@ mod tests {
             ("max", got.max, got.point.max),
             ("r", r, got.point.r.unwrap()),
         ] {
-            assert!(
-                interval.lo <= point && point <= interval.hi,
-                "{name}: {interval:?} vs {point}"
-            );
+            assert!(interval.lo <= point && point <= interval.hi, "{name}: {interval:?} vs {point}");
             assert!(interval.lo < interval.hi, "{name}: zero width");
         }
         // Sixteen sites, not eighty seatings: wider than the iid t interval.
-        let iid = crate::stats::intervals::t_interval_mean(&e, 0.95)
-            .unwrap()
-            .unwrap();
+        let iid = crate::stats::intervals::t_interval_mean(&e, 0.95).unwrap().unwrap();
         assert!(got.mean.hi - got.mean.lo > iid[1] - iid[0]);
         assert_eq!(r.resamples_used, 2000);
     }
@@ -475,10 +376,7 @@ mod tests {
     #[test]
     fn undefined_r_is_left_out_and_counted() {
         // Two single-seating sites: a resample drawing one site twice has zero spread.
-        let sites = [
-            SiteSums::from_values(&[0.2], &[10.0]).unwrap(),
-            SiteSums::from_values(&[0.5], &[30.0]).unwrap(),
-        ];
+        let sites = [SiteSums::from_values(&[0.2], &[10.0]).unwrap(), SiteSums::from_values(&[0.5], &[30.0]).unwrap()];
         let got = site_bootstrap(&sites, &mut Stream::from_seed([1; 32]), 400, 0.95).unwrap();
         let r = got.r.unwrap();
         // Each resample is "ab"/"ba" (r = 1) with probability 1/2, else undefined.
@@ -494,15 +392,7 @@ mod tests {
     #[test]
     fn depends_only_on_the_stream_seed() {
         let sites = sites_of(&realistic_rows());
-        let run = |seed: u64| {
-            site_bootstrap(
-                &sites,
-                &mut Stream::for_node(seed, "site bootstrap"),
-                300,
-                0.95,
-            )
-            .unwrap()
-        };
+        let run = |seed: u64| site_bootstrap(&sites, &mut Stream::for_node(seed, "site bootstrap"), 300, 0.95).unwrap();
         assert_eq!(run(11), run(11));
         assert_ne!(run(11).mean, run(12).mean);
     }
@@ -511,32 +401,14 @@ mod tests {
     fn bad_input() {
         let site = SiteSums::from_values(&[0.2, 0.3], &[1.0, 2.0]).unwrap();
         let mut stream = Stream::from_seed([0; 32]);
-        assert!(matches!(
-            site_bootstrap(&[], &mut stream, 10, 0.95),
-            Err(StatsError::EmptySample { .. })
-        ));
-        assert!(matches!(
-            site_bootstrap(&[site], &mut stream, 0, 0.95),
-            Err(StatsError::BadParameter { .. })
-        ));
-        assert!(matches!(
-            site_bootstrap(&[site], &mut stream, 10, 1.0),
-            Err(StatsError::BadConfidence(_))
-        ));
+        assert!(matches!(site_bootstrap(&[], &mut stream, 10, 0.95), Err(StatsError::EmptySample { .. })));
+        assert!(matches!(site_bootstrap(&[site], &mut stream, 0, 0.95), Err(StatsError::BadParameter { .. })));
+        assert!(matches!(site_bootstrap(&[site], &mut stream, 10, 1.0), Err(StatsError::BadConfidence(_))));
         let empty = SiteSums { n: 0, ..site };
-        assert!(matches!(
-            site_bootstrap(&[site, empty], &mut stream, 10, 0.95),
-            Err(StatsError::EmptySample { .. })
-        ));
-        assert!(matches!(
-            SiteSums::from_values(&[0.2], &[]),
-            Err(StatsError::LengthMismatch { .. })
-        ));
+        assert!(matches!(site_bootstrap(&[site, empty], &mut stream, 10, 0.95), Err(StatsError::EmptySample { .. })));
+        assert!(matches!(SiteSums::from_values(&[0.2], &[]), Err(StatsError::LengthMismatch { .. })));
         assert!(SiteSums::from_values(&[], &[]).is_err());
-        assert!(matches!(
-            SiteSums::from_rows([(1, 0.2, 3.0), (2, f64::NAN, 1.0)]),
-            Err(StatsError::NonFinite { index: 1, .. })
-        ));
+        assert!(matches!(SiteSums::from_rows([(1, 0.2, 3.0), (2, f64::NAN, 1.0)]), Err(StatsError::NonFinite { index: 1, .. })));
         assert!(SiteSums::from_rows(Vec::<(u8, f64, f64)>::new()).is_err());
     }
 }

@@ -35,11 +35,7 @@ impl DiscreteNull {
             return bad("no support points, expected at least one".into());
         }
         if support.len() != probabilities.len() {
-            return bad(format!(
-                "{} support points but {} probabilities, expected one probability per point",
-                support.len(),
-                probabilities.len()
-            ));
+            return bad(format!("{} support points but {} probabilities, expected one probability per point", support.len(), probabilities.len()));
         }
         if let Some(i) = support.iter().position(|v| !v.is_finite()) {
             return bad(format!("support point #{i} is {}, expected a finite number", support[i]));
@@ -60,9 +56,7 @@ impl DiscreteNull {
     /// Bernoulli(p) on {0, 1}.
     pub fn bernoulli(success_probability: f64) -> Result<Self, StatsError> {
         if !(0.0..=1.0).contains(&success_probability) {
-            return Err(StatsError::BadNull(format!(
-                "success probability {success_probability} is outside [0, 1]"
-            )));
+            return Err(StatsError::BadNull(format!("success probability {success_probability} is outside [0, 1]")));
         }
         DiscreteNull::new(vec![0.0, 1.0], vec![1.0 - success_probability, success_probability])
     }
@@ -109,11 +103,7 @@ pub fn conover_bernoulli(trials: usize, successes: usize, null_success_probabili
 /// Test from counts per support point (same order as the null's support).
 pub fn conover_counts(counts: &[usize], null: &DiscreteNull) -> Result<ConoverResult, StatsError> {
     if counts.len() != null.support.len() {
-        return Err(StatsError::BadNull(format!(
-            "{} counts for {} support points, expected one count per point",
-            counts.len(),
-            null.support.len()
-        )));
+        return Err(StatsError::BadNull(format!("{} counts for {} support points, expected one count per point", counts.len(), null.support.len())));
     }
     let n: usize = counts.iter().sum();
     if n == 0 {
@@ -194,7 +184,7 @@ fn binomial_pmf(r: usize, k: usize, q: f64, ln_factorial: &[f64]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::stats::reference::{self, assert_close, assert_p_close, STATISTIC_RELATIVE};
+    use crate::stats::reference::{self, STATISTIC_RELATIVE, assert_close, assert_p_close};
 
     #[test]
     fn matches_enumeration_and_bernoulli_closed_form() {

@@ -10,8 +10,7 @@ use super::erf::{erf, erfc};
 use super::error::StatsError;
 
 fn beta_reg(what: &str, a: f64, b: f64, x: f64) -> Result<f64, StatsError> {
-    checked_beta_reg(a, b, x.clamp(0.0, 1.0))
-        .map_err(|e| StatsError::Numerical { what: what.to_string(), detail: e.to_string() })
+    checked_beta_reg(a, b, x.clamp(0.0, 1.0)).map_err(|e| StatsError::Numerical { what: what.to_string(), detail: e.to_string() })
 }
 
 /// Two-sided p of Student's t: P(|T| >= |t|) = I_{df/(df+t^2)}(df/2, 1/2).
@@ -111,11 +110,7 @@ pub fn student_t_quantile(p: f64, df: f64) -> Result<f64, StatsError> {
         return Err(bad_probability("Student t quantile", p));
     }
     if !(df > 0.0 && df.is_finite()) {
-        return Err(StatsError::BadParameter {
-            what: "Student t degrees of freedom".into(),
-            value: df.to_string(),
-            expected: "a finite number > 0".into(),
-        });
+        return Err(StatsError::BadParameter { what: "Student t degrees of freedom".into(), value: df.to_string(), expected: "a finite number > 0".into() });
     }
     if p == 0.5 {
         return Ok(0.0);

@@ -209,10 +209,7 @@ fn erfc2(ix: u32, x: f64) -> f64 {
         // |x| < 1/0.35
         (
             RA0 + s * (RA1 + s * (RA2 + s * (RA3 + s * (RA4 + s * (RA5 + s * (RA6 + s * RA7)))))),
-            1.0 + s
-                * (SA1
-                    + s * (SA2
-                        + s * (SA3 + s * (SA4 + s * (SA5 + s * (SA6 + s * (SA7 + s * SA8))))))),
+            1.0 + s * (SA1 + s * (SA2 + s * (SA3 + s * (SA4 + s * (SA5 + s * (SA6 + s * (SA7 + s * SA8))))))),
         )
     } else {
         (
@@ -283,11 +280,7 @@ pub(crate) fn erfc(x: f64) -> f64 {
     }
     if ix < 0x403c0000 {
         // 0.84375 <= |x| < 28
-        return if negative {
-            2.0 - erfc2(ix, x)
-        } else {
-            erfc2(ix, x)
-        };
+        return if negative { 2.0 - erfc2(ix, x) } else { erfc2(ix, x) };
     }
     let tiny = f64::from_bits(0x0010000000000000);
     if negative { 2.0 - tiny } else { tiny * tiny }
@@ -310,14 +303,6 @@ mod tests {
             assert_eq!(erf(-x), -erf(x));
             assert!((erfc(-x) - (2.0 - erfc(x))).abs() <= 2e-16, "{x}");
         }
-        assert_eq!(
-            (
-                erf(0.0),
-                erfc(0.0),
-                erfc(f64::INFINITY),
-                erfc(f64::NEG_INFINITY)
-            ),
-            (0.0, 1.0, 0.0, 2.0)
-        );
+        assert_eq!((erf(0.0), erfc(0.0), erfc(f64::INFINITY), erfc(f64::NEG_INFINITY)), (0.0, 1.0, 0.0, 2.0));
     }
 }

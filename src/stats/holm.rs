@@ -9,11 +9,7 @@ use super::error::StatsError;
 pub fn holm(p: &[f64]) -> Result<Vec<f64>, StatsError> {
     for (index, &value) in p.iter().enumerate() {
         if !value.is_finite() {
-            return Err(StatsError::NonFinite {
-                what: "Holm adjustment p-values".into(),
-                index,
-                value,
-            });
+            return Err(StatsError::NonFinite { what: "Holm adjustment p-values".into(), index, value });
         }
         if !(0.0..=1.0).contains(&value) {
             return Err(StatsError::BadParameter {
@@ -63,21 +59,13 @@ mod tests {
         assert_eq!(holm(&[0.6, 0.5]).unwrap(), vec![1.0, 1.0]);
         assert_eq!(holm(&[]).unwrap(), Vec::<f64>::new());
         assert_eq!(holm(&[0.2]).unwrap(), vec![0.2]);
-        assert!(matches!(
-            holm(&[0.1, 1.5]),
-            Err(StatsError::BadParameter { .. })
-        ));
-        assert!(matches!(
-            holm(&[f64::NAN]),
-            Err(StatsError::NonFinite { .. })
-        ));
+        assert!(matches!(holm(&[0.1, 1.5]), Err(StatsError::BadParameter { .. })));
+        assert!(matches!(holm(&[f64::NAN]), Err(StatsError::NonFinite { .. })));
     }
 
     #[test]
     fn monotone_capped_and_never_below_the_raw_value() {
-        let p: Vec<f64> = (0..40)
-            .map(|i| ((i * 37 % 41) as f64 / 41.0).powi(3))
-            .collect();
+        let p: Vec<f64> = (0..40).map(|i| ((i * 37 % 41) as f64 / 41.0).powi(3)).collect();
         let adjusted = holm(&p).unwrap();
         for (i, (&pi, &ai)) in p.iter().zip(&adjusted).enumerate() {
             assert!(ai >= pi && ai <= 1.0, "#{i}");

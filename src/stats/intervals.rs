@@ -7,22 +7,14 @@ use super::distributions::{normal_cdf, normal_quantile, student_t_quantile};
 use super::error::StatsError;
 
 fn check_confidence(confidence: f64) -> Result<(), StatsError> {
-    if confidence > 0.0 && confidence < 1.0 {
-        Ok(())
-    } else {
-        Err(StatsError::BadConfidence(confidence))
-    }
+    if confidence > 0.0 && confidence < 1.0 { Ok(()) } else { Err(StatsError::BadConfidence(confidence)) }
 }
 
 fn check_correlation(r: f64) -> Result<(), StatsError> {
     if (-1.0..=1.0).contains(&r) {
         Ok(())
     } else {
-        Err(StatsError::BadParameter {
-            what: "correlation".into(),
-            value: r.to_string(),
-            expected: "a number in [-1, 1]".into(),
-        })
+        Err(StatsError::BadParameter { what: "correlation".into(), value: r.to_string(), expected: "a number in [-1, 1]".into() })
     }
 }
 
@@ -34,11 +26,7 @@ fn two_sided_z(confidence: f64) -> Result<f64, StatsError> {
 /// Fisher's z interval of a correlation r from n points:
 /// tanh(atanh r -+ z(1 - a/2) / sqrt(n - 3)), a = 1 - confidence.
 /// `None` when n <= 3 (atanh r has no standard error). r = +-1 gives [r, r].
-pub fn fisher_z_interval(
-    r: f64,
-    n: usize,
-    confidence: f64,
-) -> Result<Option<[f64; 2]>, StatsError> {
+pub fn fisher_z_interval(r: f64, n: usize, confidence: f64) -> Result<Option<[f64; 2]>, StatsError> {
     check_correlation(r)?;
     check_confidence(confidence)?;
     if n <= 3 {
@@ -56,11 +44,7 @@ pub fn fisher_z_interval(
 pub fn pearson_power(r: f64, n: usize, level: f64) -> Result<Option<f64>, StatsError> {
     check_correlation(r)?;
     if !(level > 0.0 && level < 1.0) {
-        return Err(StatsError::BadParameter {
-            what: "test level".into(),
-            value: level.to_string(),
-            expected: "a number in (0, 1), e.g. 0.05".into(),
-        });
+        return Err(StatsError::BadParameter { what: "test level".into(), value: level.to_string(), expected: "a number in (0, 1), e.g. 0.05".into() });
     }
     if n <= 3 {
         return Ok(None);
@@ -82,8 +66,7 @@ pub fn t_interval_mean(x: &[f64], confidence: f64) -> Result<Option<[f64; 2]>, S
         return Ok(None);
     };
     let n = x.len() as f64;
-    let half =
-        student_t_quantile(1.0 - (1.0 - confidence) / 2.0, n - 1.0)? * variance.sqrt() / n.sqrt();
+    let half = student_t_quantile(1.0 - (1.0 - confidence) / 2.0, n - 1.0)? * variance.sqrt() / n.sqrt();
     Ok(Some([m - half, m + half]))
 }
 
@@ -98,9 +81,7 @@ mod tests {
     fn fisher_z_matches_numpy_scipy() {
         for case in &reference::load().fisher_z {
             let name = format!("r = {} n = {} at {}", case.r, case.n, case.confidence);
-            let [lo, hi] = fisher_z_interval(case.r, case.n, case.confidence)
-                .unwrap()
-                .unwrap();
+            let [lo, hi] = fisher_z_interval(case.r, case.n, case.confidence).unwrap().unwrap();
             assert_close(&name, lo, case.lo, RELATIVE);
             assert_close(&name, hi, case.hi, RELATIVE);
             assert!(lo <= case.r && case.r <= hi, "{name}");
@@ -133,46 +114,23 @@ mod tests {
         assert_eq!(pearson_power(1.0, 7, 0.05).unwrap(), Some(1.0));
         assert_eq!(pearson_power(0.5, 3, 0.05).unwrap(), None);
         // Power grows with n at fixed r.
-        let (p7, p30) = (
-            pearson_power(-0.6, 7, 0.05).unwrap().unwrap(),
-            pearson_power(-0.6, 30, 0.05).unwrap().unwrap(),
-        );
+        let (p7, p30) = (pearson_power(-0.6, 7, 0.05).unwrap().unwrap(), pearson_power(-0.6, 30, 0.05).unwrap().unwrap());
         assert!(p7 < p30 && p30 < 1.0);
         assert_eq!(fisher_z_interval(1.0, 10, 0.95).unwrap(), Some([1.0, 1.0]));
         assert_eq!(fisher_z_interval(0.5, 3, 0.95).unwrap(), None);
         // r = 0: symmetric interval +-tanh(z / sqrt(n - 3)).
         let [lo, hi] = fisher_z_interval(0.0, 19, 0.95).unwrap().unwrap();
-        assert!(
-            (lo + hi).abs() < 1e-16 && (hi - (1.959963984540054f64 / 4.0).tanh()).abs() < 1e-14
-        );
+        assert!((lo + hi).abs() < 1e-16 && (hi - (1.959963984540054f64 / 4.0).tanh()).abs() < 1e-14);
         // n = 2, values 0 and 2: mean 1, s = sqrt(2), t(0.975, 1) = tan(0.475 pi).
         let [lo, hi] = t_interval_mean(&[0.0, 2.0], 0.95).unwrap().unwrap();
         let half = (0.475 * std::f64::consts::PI).tan();
         assert!((hi - 1.0 - half).abs() < 1e-12 * half && (1.0 - lo - half).abs() < 1e-12 * half);
         assert_eq!(t_interval_mean(&[0.4], 0.95).unwrap(), None);
-        assert_eq!(
-            t_interval_mean(&[0.5, 0.5, 0.5], 0.95).unwrap(),
-            Some([0.5, 0.5])
-        );
-        assert!(matches!(
-            fisher_z_interval(1.2, 10, 0.95),
-            Err(StatsError::BadParameter { .. })
-        ));
-        assert!(matches!(
-            fisher_z_interval(f64::NAN, 10, 0.95),
-            Err(StatsError::BadParameter { .. })
-        ));
-        assert!(matches!(
-            fisher_z_interval(0.2, 10, 1.0),
-            Err(StatsError::BadConfidence(_))
-        ));
-        assert!(matches!(
-            pearson_power(0.2, 10, 0.0),
-            Err(StatsError::BadParameter { .. })
-        ));
-        assert!(matches!(
-            t_interval_mean(&[], 0.95),
-            Err(StatsError::EmptySample { .. })
-        ));
+        assert_eq!(t_interval_mean(&[0.5, 0.5, 0.5], 0.95).unwrap(), Some([0.5, 0.5]));
+        assert!(matches!(fisher_z_interval(1.2, 10, 0.95), Err(StatsError::BadParameter { .. })));
+        assert!(matches!(fisher_z_interval(f64::NAN, 10, 0.95), Err(StatsError::BadParameter { .. })));
+        assert!(matches!(fisher_z_interval(0.2, 10, 1.0), Err(StatsError::BadConfidence(_))));
+        assert!(matches!(pearson_power(0.2, 10, 0.0), Err(StatsError::BadParameter { .. })));
+        assert!(matches!(t_interval_mean(&[], 0.95), Err(StatsError::EmptySample { .. })));
     }
 }

@@ -59,16 +59,7 @@ pub fn kstwo_sf(d: f64, n: u64) -> f64 {
 /// log(n!/n^n) by Stirling's series with n log n removed up front.
 fn log_factorial_over_power(n: f64) -> f64 {
     // B_2j / (2j (2j - 1)) for j = 8 down to 1 (Bernoulli numbers B_2j).
-    const STIRLING: [f64; 8] = [
-        -3617.0 / 122400.0,
-        1.0 / 156.0,
-        -691.0 / 360360.0,
-        1.0 / 1188.0,
-        -1.0 / 1680.0,
-        1.0 / 1260.0,
-        -1.0 / 360.0,
-        1.0 / 12.0,
-    ];
+    const STIRLING: [f64; 8] = [-3617.0 / 122400.0, 1.0 / 156.0, -691.0 / 360360.0, 1.0 / 1188.0, -1.0 / 1680.0, 1.0 / 1260.0, -1.0 / 360.0, 1.0 / 12.0];
     let rn = 1.0 / n;
     let poly = STIRLING.iter().fold(0.0, |acc, c| acc * (rn / n) + c);
     n.ln() / 2.0 - n + (2.0 * std::f64::consts::PI).ln() / 2.0 + rn * poly
@@ -223,12 +214,7 @@ fn pelz_good_cdf(n: u64, d: f64) -> f64 {
         let mm = (2 * kk - 1) as f64;
         let (m2, m4, m6) = (mm * mm, mm.powi(4), mm.powi(6));
         let qpower = q.powf(8.0 * kk as f64);
-        let coeffs = [
-            1.0,
-            k1a + k1b * m2,
-            k2a + k2b * m2 + k2c * m4,
-            k3a + k3b * m2 + k3c * m4 + k3d * m6,
-        ];
+        let coeffs = [1.0, k1a + k1b * m2, k2a + k2b * m2 + k2c * m4, k3a + k3b * m2 + k3c * m4 + k3d * m6];
         for (acc, c) in k.iter_mut().zip(coeffs) {
             *acc = *acc * qpower + c;
         }

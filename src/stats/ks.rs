@@ -94,11 +94,7 @@ fn exact_two_sided(n1: u64, n2: u64, d: f64) -> Option<(f64, f64)> {
     if h == 0 {
         return Some((d_snapped, 1.0));
     }
-    let p = if n1 == n2 {
-        prob_outside_square(n1, h)
-    } else {
-        outer_prob_inside_method(n1, n2, gcd(n1, n2), h)
-    };
+    let p = if n1 == n2 { prob_outside_square(n1, h) } else { outer_prob_inside_method(n1, n2, gcd(n1, n2), h) };
     (p.is_finite() && (0.0..=1.0).contains(&p)).then_some((d_snapped, p))
 }
 
@@ -171,7 +167,7 @@ fn asymptotic(n1: usize, n2: usize, d: f64, location: f64, sign: i8) -> KsResult
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::stats::reference::{self, assert_close, assert_p_close, STATISTIC_RELATIVE};
+    use crate::stats::reference::{self, STATISTIC_RELATIVE, assert_close, assert_p_close};
 
     #[test]
     fn matches_scipy_ks_2samp_auto() {

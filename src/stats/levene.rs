@@ -30,13 +30,7 @@ pub fn levene_median(groups: &[&[f64]]) -> Result<LeveneResult, StatsError> {
     }
     let total: usize = groups.iter().map(|g| g.len()).sum();
     let (df_between, df_within) = (k - 1, total - k);
-    let undefined = |reason: &str| LeveneResult {
-        statistic: None,
-        p: None,
-        df_between,
-        df_within,
-        reason: Some(reason.to_string()),
-    };
+    let undefined = |reason: &str| LeveneResult { statistic: None, p: None, df_between, df_within, reason: Some(reason.to_string()) };
     if df_within == 0 {
         return Ok(undefined("every group has one value: no within-group degrees of freedom"));
     }
@@ -50,35 +44,21 @@ pub fn levene_median(groups: &[&[f64]]) -> Result<LeveneResult, StatsError> {
     let group_means: Vec<f64> = deviations.iter().map(|z| mean(z).unwrap_or_default()).collect();
     let weighted: Vec<f64> = group_means.iter().zip(groups).map(|(zb, g)| zb * g.len() as f64).collect();
     let grand = pairwise_sum(&weighted) / total as f64;
-    let between: Vec<f64> = group_means
-        .iter()
-        .zip(groups)
-        .map(|(zb, g)| g.len() as f64 * (zb - grand) * (zb - grand))
-        .collect();
+    let between: Vec<f64> = group_means.iter().zip(groups).map(|(zb, g)| g.len() as f64 * (zb - grand) * (zb - grand)).collect();
     let numerator = df_within as f64 * pairwise_sum(&between);
-    let within: f64 = deviations
-        .iter()
-        .zip(&group_means)
-        .map(|(z, zb)| pairwise_sum(&z.iter().map(|v| (v - zb) * (v - zb)).collect::<Vec<_>>()))
-        .sum();
+    let within: f64 = deviations.iter().zip(&group_means).map(|(z, zb)| pairwise_sum(&z.iter().map(|v| (v - zb) * (v - zb)).collect::<Vec<_>>())).sum();
     let denominator = df_between as f64 * within;
     if denominator == 0.0 {
         return Ok(undefined("the absolute deviations from the medians do not vary within any group"));
     }
     let w = numerator / denominator;
-    Ok(LeveneResult {
-        statistic: Some(w),
-        p: Some(fisher_f_sf(w, df_between as f64, df_within as f64)?),
-        df_between,
-        df_within,
-        reason: None,
-    })
+    Ok(LeveneResult { statistic: Some(w), p: Some(fisher_f_sf(w, df_between as f64, df_within as f64)?), df_between, df_within, reason: None })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::stats::reference::{self, assert_opt_close, assert_opt_p_close, STATISTIC_RELATIVE};
+    use crate::stats::reference::{self, STATISTIC_RELATIVE, assert_opt_close, assert_opt_p_close};
 
     #[test]
     fn matches_scipy_levene_median() {

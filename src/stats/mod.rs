@@ -24,16 +24,16 @@ pub mod wilcoxon;
 #[cfg(test)]
 pub(crate) mod reference;
 
-pub use bootstrap::{quantile_linear, site_bootstrap, PercentileInterval, SampleStatistics, SiteBootstrap, SiteSums};
+pub use bootstrap::{PercentileInterval, SampleStatistics, SiteBootstrap, SiteSums, quantile_linear, site_bootstrap};
 pub use clopper_pearson::{clopper_pearson_interval, ps_display, ps_lower_bound};
-pub use conover::{conover_bernoulli, conover_test, ConoverResult, DiscreteNull};
-pub use descriptive::{summarize, Summary};
+pub use conover::{ConoverResult, DiscreteNull, conover_bernoulli, conover_test};
+pub use descriptive::{Summary, summarize};
 pub use error::StatsError;
 pub use holm::holm;
 pub use intervals::{fisher_z_interval, pearson_power, t_interval_mean};
-pub use ks::{ks_2samp, KsMethod, KsResult};
-pub use levene::{levene_median, LeveneResult};
-pub use paired::{ttest_rel, PairedTTestResult};
-pub use pearson::{pearson, PearsonResult};
-pub use ttest::{ttest_ind, TTestKind, TTestResult};
-pub use wilcoxon::{wilcoxon, WilcoxonMethod, WilcoxonResult};
+pub use ks::{KsMethod, KsResult, ks_2samp};
+pub use levene::{LeveneResult, levene_median};
+pub use paired::{PairedTTestResult, ttest_rel};
+pub use pearson::{PearsonResult, pearson};
+pub use ttest::{TTestKind, TTestResult, ttest_ind};
+pub use wilcoxon::{WilcoxonMethod, WilcoxonResult, wilcoxon};

@@ -25,46 +25,24 @@ pub struct PairedTTestResult {
 /// Paired t-test of `x` against `y` (same length, finite, non-empty).
 pub fn ttest_rel(x: &[f64], y: &[f64]) -> Result<PairedTTestResult, StatsError> {
     if x.len() != y.len() {
-        return Err(StatsError::LengthMismatch {
-            what: "paired t-test".into(),
-            x_len: x.len(),
-            y_len: y.len(),
-        });
+        return Err(StatsError::LengthMismatch { what: "paired t-test".into(), x_len: x.len(), y_len: y.len() });
     }
     check_sample("paired t-test first sample", x, 1)?;
     check_sample("paired t-test second sample", y, 1)?;
     let d: Vec<f64> = x.iter().zip(y).map(|(a, b)| a - b).collect();
     let n = d.len();
     let mean_difference = mean(&d).unwrap_or_default();
-    let undefined = |reason: String| PairedTTestResult {
-        n,
-        mean_difference,
-        statistic: None,
-        p: None,
-        df: None,
-        reason: Some(reason),
-    };
+    let undefined = |reason: String| PairedTTestResult { n, mean_difference, statistic: None, p: None, df: None, reason: Some(reason) };
     let Some(variance) = sample_variance(&d) else {
-        return Ok(undefined(
-            "one pair: the variance of the differences needs n >= 2".into(),
-        ));
+        return Ok(undefined("one pair: the variance of the differences needs n >= 2".into()));
     };
     if variance == 0.0 {
-        return Ok(undefined(format!(
-            "every difference is {mean_difference}: the standard error is 0 and t is undefined"
-        )));
+        return Ok(undefined(format!("every difference is {mean_difference}: the standard error is 0 and t is undefined")));
     }
     // scipy's order of operations: (mean - 0) / sqrt(var / n).
     let t = mean_difference / (variance / n as f64).sqrt();
     let df = (n - 1) as f64;
-    Ok(PairedTTestResult {
-        n,
-        mean_difference,
-        statistic: Some(t),
-        p: Some(student_t_two_sided(t, df)?),
-        df: Some(df),
-        reason: None,
-    })
+    Ok(PairedTTestResult { n, mean_difference, statistic: Some(t), p: Some(student_t_two_sided(t, df)?), df: Some(df), reason: None })
 }
 
 #[cfg(test)]
@@ -77,12 +55,7 @@ mod tests {
     fn matches_scipy_ttest_rel() {
         for case in &reference::load().ttest_rel {
             let got = ttest_rel(&case.x, &case.y).unwrap();
-            assert_opt_close(
-                &case.name,
-                got.statistic,
-                case.statistic,
-                STATISTIC_RELATIVE,
-            );
+            assert_opt_close(&case.name, got.statistic, case.statistic, STATISTIC_RELATIVE);
             assert_opt_p_close(&case.name, got.p, case.p);
             assert_opt_close(&case.name, got.df, case.df, STATISTIC_RELATIVE);
             assert_eq!(got.reason.is_some(), case.p.is_none(), "{}", case.name);
@@ -100,20 +73,9 @@ mod tests {
         assert_eq!(swapped.statistic.map(|t| -t), got.statistic);
         assert_eq!(swapped.p, got.p);
         assert!(ttest_rel(&[1.0], &[0.0]).unwrap().p.is_none());
-        assert!(
-            ttest_rel(&[1.0, 2.0], &[0.0, 1.0])
-                .unwrap()
-                .statistic
-                .is_none()
-        );
-        assert!(matches!(
-            ttest_rel(&[1.0], &[1.0, 2.0]),
-            Err(StatsError::LengthMismatch { .. })
-        ));
-        assert!(matches!(
-            ttest_rel(&[], &[]),
-            Err(StatsError::EmptySample { .. })
-        ));
+        assert!(ttest_rel(&[1.0, 2.0], &[0.0, 1.0]).unwrap().statistic.is_none());
+        assert!(matches!(ttest_rel(&[1.0], &[1.0, 2.0]), Err(StatsError::LengthMismatch { .. })));
+        assert!(matches!(ttest_rel(&[], &[]), Err(StatsError::EmptySample { .. })));
         assert!(ttest_rel(&[f64::NAN, 1.0], &[0.0, 1.0]).is_err());
     }
 
@@ -125,9 +87,6 @@ mod tests {
         let y: Vec<f64> = x.iter().zip(shift).map(|(a, s)| a + s).collect();
         let paired = ttest_rel(&x, &y).unwrap().p.unwrap();
         let unpaired = ttest_ind(&x, &y, TTestKind::Student).unwrap().p.unwrap();
-        assert!(
-            paired < 1e-4 && unpaired > 0.8,
-            "paired {paired}, unpaired {unpaired}"
-        );
+        assert!(paired < 1e-4 && unpaired > 0.8, "paired {paired}, unpaired {unpaired}");
     }
 }

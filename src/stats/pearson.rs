@@ -42,12 +42,7 @@ pub fn pearson(x: &[f64], y: &[f64]) -> Result<PearsonResult, StatsError> {
     let ny = scaled_norm(&ym);
     let r = xm.iter().zip(&ym).map(|(a, b)| (a / nx) * (b / ny)).sum::<f64>().clamp(-1.0, 1.0);
     if n == 2 {
-        return Ok(PearsonResult {
-            n,
-            r: Some(r.round()),
-            p: None,
-            reason: Some("n = 2: no degrees of freedom for a p-value".to_string()),
-        });
+        return Ok(PearsonResult { n, r: Some(r.round()), p: None, reason: Some("n = 2: no degrees of freedom for a p-value".to_string()) });
     }
     Ok(PearsonResult { n, r: Some(r), p: Some(pearson_two_sided(r, n)?), reason: None })
 }
@@ -61,7 +56,7 @@ fn scaled_norm(v: &[f64]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::stats::reference::{self, assert_opt_close, assert_opt_p_close, STATISTIC_RELATIVE};
+    use crate::stats::reference::{self, STATISTIC_RELATIVE, assert_opt_close, assert_opt_p_close};
 
     #[test]
     fn matches_scipy_pearsonr() {

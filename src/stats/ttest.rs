@@ -58,7 +58,7 @@ pub fn ttest_ind(x: &[f64], y: &[f64], kind: TTestKind) -> Result<TTestResult, S
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::stats::reference::{self, assert_opt_close, assert_opt_p_close, STATISTIC_RELATIVE};
+    use crate::stats::reference::{self, STATISTIC_RELATIVE, assert_opt_close, assert_opt_p_close};
 
     #[test]
     fn matches_scipy_ttest_ind() {

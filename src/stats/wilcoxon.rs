@@ -56,21 +56,12 @@ pub struct WilcoxonResult {
 /// Wilcoxon signed-rank test of `x` against `y` (same length, finite, non-empty).
 pub fn wilcoxon(x: &[f64], y: &[f64]) -> Result<WilcoxonResult, StatsError> {
     if x.len() != y.len() {
-        return Err(StatsError::LengthMismatch {
-            what: "Wilcoxon signed-rank test".into(),
-            x_len: x.len(),
-            y_len: y.len(),
-        });
+        return Err(StatsError::LengthMismatch { what: "Wilcoxon signed-rank test".into(), x_len: x.len(), y_len: y.len() });
     }
     super::descriptive::check_sample("Wilcoxon signed-rank test first sample", x, 1)?;
     super::descriptive::check_sample("Wilcoxon signed-rank test second sample", y, 1)?;
     let n = x.len();
-    let d: Vec<f64> = x
-        .iter()
-        .zip(y)
-        .map(|(a, b)| a - b)
-        .filter(|&v| v != 0.0)
-        .collect();
+    let d: Vec<f64> = x.iter().zip(y).map(|(a, b)| a - b).filter(|&v| v != 0.0).collect();
     let n_zero = n - d.len();
     let ranked = SignedRanks::of(&d);
     let method = if n > EXACT_MAX_N {
@@ -85,15 +76,7 @@ pub fn wilcoxon(x: &[f64], y: &[f64]) -> Result<WilcoxonResult, StatsError> {
     let r_plus = ranked.doubled_plus as f64 / 2.0;
     let r_minus = ranked.doubled_minus as f64 / 2.0;
     let statistic = r_plus.min(r_minus);
-    let mut result = WilcoxonResult {
-        n,
-        n_zero,
-        method,
-        statistic,
-        p: None,
-        z: None,
-        reason: None,
-    };
+    let mut result = WilcoxonResult { n, n_zero, method, statistic, p: None, z: None, reason: None };
     match method {
         WilcoxonMethod::Exact | WilcoxonMethod::Permutation => {
             result.p = Some(ranked.exact_two_sided_p());
@@ -103,15 +86,13 @@ pub fn wilcoxon(x: &[f64], y: &[f64]) -> Result<WilcoxonResult, StatsError> {
             // (m(m+1)(2m+1) - sum(t^3 - t)/2) / 24 over tie groups of size t.
             let m = d.len() as f64;
             let mean = m * (m + 1.0) * 0.25;
-            let se =
-                ((m * (m + 1.0) * (2.0 * m + 1.0) - ranked.tie_correction / 2.0) / 24.0).sqrt();
+            let se = ((m * (m + 1.0) * (2.0 * m + 1.0) - ranked.tie_correction / 2.0) / 24.0).sqrt();
             if se > 0.0 {
                 let z = (r_plus - mean) / se;
                 result.z = Some(z);
                 result.p = Some(2.0 * normal_sf(z.abs()));
             } else {
-                result.reason =
-                    Some("every difference is 0: the normal approximation is 0/0".into());
+                result.reason = Some("every difference is 0: the normal approximation is 0/0".into());
             }
         }
     }
@@ -133,16 +114,11 @@ impl SignedRanks {
         let mut order: Vec<usize> = (0..d.len()).collect();
         order.sort_by(|&a, &b| d[a].abs().total_cmp(&d[b].abs()));
         let mut doubled = vec![0u64; d.len()];
-        let (mut doubled_plus, mut doubled_minus, mut has_ties, mut tie_correction) =
-            (0u64, 0u64, false, 0.0);
+        let (mut doubled_plus, mut doubled_minus, mut has_ties, mut tie_correction) = (0u64, 0u64, false, 0.0);
         let mut start = 0;
         while start < order.len() {
             let value = d[order[start]].abs();
-            let end = start
-                + order[start..]
-                    .iter()
-                    .take_while(|&&i| d[i].abs() == value)
-                    .count();
+            let end = start + order[start..].iter().take_while(|&&i| d[i].abs() == value).count();
             let size = (end - start) as u64;
             // Positions start..end (0-based) share the rank (start + 1 + end) / 2.
             let rank2 = start as u64 + end as u64 + 1;
@@ -161,13 +137,7 @@ impl SignedRanks {
             }
             start = end;
         }
-        SignedRanks {
-            doubled,
-            doubled_plus,
-            doubled_minus,
-            has_ties,
-            tie_correction,
-        }
+        SignedRanks { doubled, doubled_plus, doubled_minus, has_ties, tie_correction }
     }
 
     /// 2 min(P(R+ <= r+), P(R+ >= r+)) under independent fair signs, capped at 1.
@@ -212,31 +182,19 @@ mod tests {
     fn exact_small_cases() {
         // n = 5, all positive: r+ = 15 is the single most extreme of 32 sign patterns.
         let got = wilcoxon(&[1.0, 2.0, 3.0, 4.0, 5.0], &[0.0; 5]).unwrap();
-        assert_eq!(
-            (got.method, got.statistic, got.p),
-            (WilcoxonMethod::Exact, 0.0, Some(2.0 / 32.0))
-        );
+        assert_eq!((got.method, got.statistic, got.p), (WilcoxonMethod::Exact, 0.0, Some(2.0 / 32.0)));
         // n = 3, d = 1, -2, 3: r+ = 4, r- = 2. Subset sums of {1,2,3}: 0,1,2,3,3,4,5,6,
         // P(R+ >= 4) = 3/8, so p = 6/8.
         let got = wilcoxon(&[1.0, -2.0, 3.0], &[0.0; 3]).unwrap();
         assert_eq!((got.statistic, got.p), (2.0, Some(0.75)));
         // Ties: |d| = 1, 1, 2 get ranks 1.5, 1.5, 3; d = +1, +1, -2: r+ = 3, r- = 3.
         let got = wilcoxon(&[1.0, 1.0, -2.0], &[0.0; 3]).unwrap();
-        assert_eq!(
-            (got.method, got.statistic, got.p),
-            (WilcoxonMethod::Permutation, 3.0, Some(1.0))
-        );
+        assert_eq!((got.method, got.statistic, got.p), (WilcoxonMethod::Permutation, 3.0, Some(1.0)));
         // A zero is dropped from the ranking: same r+ and p as without it.
         let with_zero = wilcoxon(&[1.0, 2.0, 3.0, 0.5], &[0.0, 0.0, 0.0, 0.5]).unwrap();
         let without = wilcoxon(&[1.0, 2.0, 3.0], &[0.0; 3]).unwrap();
-        assert_eq!(
-            (with_zero.method, with_zero.n_zero),
-            (WilcoxonMethod::Permutation, 1)
-        );
-        assert_eq!(
-            (with_zero.statistic, with_zero.p),
-            (without.statistic, without.p)
-        );
+        assert_eq!((with_zero.method, with_zero.n_zero), (WilcoxonMethod::Permutation, 1));
+        assert_eq!((with_zero.statistic, with_zero.p), (without.statistic, without.p));
     }
 
     #[test]
@@ -250,14 +208,8 @@ mod tests {
         let long: Vec<f64> = (0..20).map(|i| i as f64).collect();
         let same = wilcoxon(&long, &long).unwrap();
         assert!(same.p.is_none() && same.reason.is_some());
-        assert!(matches!(
-            wilcoxon(&[1.0], &[]),
-            Err(StatsError::LengthMismatch { .. })
-        ));
-        assert!(matches!(
-            wilcoxon(&[], &[]),
-            Err(StatsError::EmptySample { .. })
-        ));
+        assert!(matches!(wilcoxon(&[1.0], &[]), Err(StatsError::LengthMismatch { .. })));
+        assert!(matches!(wilcoxon(&[], &[]), Err(StatsError::EmptySample { .. })));
         assert!(wilcoxon(&[1.0, f64::INFINITY], &[0.0, 0.0]).is_err());
     }
 
@@ -280,11 +232,7 @@ mod tests {
                 })
                 .collect();
             let got = wilcoxon(&d, &vec![0.0; n]).unwrap();
-            assert_eq!(
-                (got.method, got.statistic, got.p),
-                (WilcoxonMethod::Exact, (total / 2) as f64, Some(1.0)),
-                "n = {n}"
-            );
+            assert_eq!((got.method, got.statistic, got.p), (WilcoxonMethod::Exact, (total / 2) as f64, Some(1.0)), "n = {n}");
         }
     }
 }

@@ -2,14 +2,14 @@
 //! dependencies' results (never of the plan).
 
 use super::artifact::Artifact;
+use super::fit::{register, score};
 use super::graph::{AgreementInput, EvaluateInput, HeldoutInput, NodeInput, Outcomes, VariantLabel};
+use crate::error::Error;
+use crate::pipeline::dag::Node;
 use crate::tables::agreement::ValidationTables;
 use crate::tables::heldout::{self, VariantScores};
-use crate::tables::{paired, uncertainty};
-use crate::error::Error;
-use super::fit::{register, score};
-use crate::pipeline::dag::Node;
 use crate::tables::{self, VariantErrors};
+use crate::tables::{paired, uncertainty};
 
 pub fn compute(node: &Node<NodeInput>, inputs: &[&Artifact]) -> Result<Artifact, Error> {
     match &node.input {
@@ -18,8 +18,7 @@ pub fn compute(node: &Node<NodeInput>, inputs: &[&Artifact]) -> Result<Artifact,
         NodeInput::Table1(t) => Ok(Artifact::Table1(tables::table1(&variant_errors(&t.variants, inputs), t.confidence)?)),
         NodeInput::Table2(t) => Ok(Artifact::Table2(tables::table2(&variant_errors(&t.variants, inputs), &t.order, t.confidence)?)),
         NodeInput::Table3(t) => {
-            let errors: Vec<VariantErrors> =
-                variant_errors(&t.variants, inputs).into_iter().filter(|v| t.pegs.iter().any(|p| p.variant == v.id)).collect();
+            let errors: Vec<VariantErrors> = variant_errors(&t.variants, inputs).into_iter().filter(|v| t.pegs.iter().any(|p| p.variant == v.id)).collect();
             let table = tables::Table3 { inputs: t.inputs.clone(), ..tables::table3(&errors, &t.pegs, t.confidence)? };
             Ok(match t.outcomes {
                 Outcomes::Dataset => Artifact::Table3(table),
@@ -87,14 +86,20 @@ fn agreement(input: &AgreementInput, inputs: &[&Artifact]) -> Option<Artifact> {
 
 /// In-sample, held-out-site and leave-one-site-out scores per variant.
 fn heldout(input: &HeldoutInput, inputs: &[&Artifact]) -> Option<Artifact> {
-    let errors: Vec<&Vec<crate::registration::ScoredSeating>> = inputs.iter().filter_map(|a| match a {
-        Artifact::Errors(rows) => Some(rows),
-        _ => None,
-    }).collect();
-    let loso: Vec<&super::artifact::LosoScores> = inputs.iter().filter_map(|a| match a {
-        Artifact::Loso(l) => Some(l),
-        _ => None,
-    }).collect();
+    let errors: Vec<&Vec<crate::registration::ScoredSeating>> = inputs
+        .iter()
+        .filter_map(|a| match a {
+            Artifact::Errors(rows) => Some(rows),
+            _ => None,
+        })
+        .collect();
+    let loso: Vec<&super::artifact::LosoScores> = inputs
+        .iter()
+        .filter_map(|a| match a {
+            Artifact::Loso(l) => Some(l),
+            _ => None,
+        })
+        .collect();
     if errors.len() != input.variants.len() || loso.len() != input.variants.len() {
         return None;
     }

@@ -35,10 +35,7 @@ pub struct Exported {
 pub fn parse_frames(text: &str) -> Result<FrameNames, RegistrationError> {
     match text.split(',').map(str::trim).collect::<Vec<_>>()[..] {
         [breadboard, robot_base] if !breadboard.is_empty() && !robot_base.is_empty() => {
-            Ok(FrameNames {
-                breadboard: breadboard.to_string(),
-                robot_base: robot_base.to_string(),
-            })
+            Ok(FrameNames { breadboard: breadboard.to_string(), robot_base: robot_base.to_string() })
         }
         _ => Err(RegistrationError::InvalidParameter {
             name: "--frames",
@@ -54,12 +51,7 @@ pub fn exportable<'a>(plan: &'a Plan, id: &str) -> Result<&'a VariantPlan, Regis
         return Err(RegistrationError::UnknownVariant {
             file: plan.file.display().to_string(),
             variant: id.to_string(),
-            known: plan
-                .variants
-                .iter()
-                .map(|v| v.id.as_str())
-                .collect::<Vec<_>>()
-                .join(", "),
+            known: plan.variants.iter().map(|v| v.id.as_str()).collect::<Vec<_>>().join(", "),
         });
     };
     let report = format!("reports/{}/registrations.json", plan.id);
@@ -76,11 +68,7 @@ pub fn exportable<'a>(plan: &'a Plan, id: &str) -> Result<&'a VariantPlan, Regis
         ),
         _ => return Ok(variant),
     };
-    Err(RegistrationError::NotOneTransform {
-        variant: variant.id.clone(),
-        method: variant.method.name(),
-        reason,
-    })
+    Err(RegistrationError::NotOneTransform { variant: variant.id.clone(), method: variant.method.name(), reason })
 }
 
 /// The nodes `target` depends on (itself included), in graph order.
@@ -93,12 +81,7 @@ fn ancestors(dag: &Dag<graph::NodeInput>, target: usize) -> Vec<Node<graph::Node
             stack.extend(&dag.deps[i]);
         }
     }
-    dag.nodes
-        .iter()
-        .zip(keep)
-        .filter(|(_, k)| *k)
-        .map(|(n, _)| n.clone())
-        .collect()
+    dag.nodes.iter().zip(keep).filter(|(_, k)| *k).map(|(n, _)| n.clone()).collect()
 }
 
 /// The fitted registration of `variant`, from the cache or computed (and cached).
@@ -109,29 +92,14 @@ pub fn fitted_variant(plan: &Plan, variant: &str, jobs: Option<usize>) -> Result
     })?;
     let dag = graph::build(plan)?;
     let id = graph::register_id(variant);
-    let missing = || {
-        Error::Pipeline(crate::pipeline::PipelineError::MissingInput {
-            node: "export".into(),
-            dependency: id.clone(),
-        })
-    };
-    let target = dag
-        .nodes
-        .iter()
-        .position(|n| n.id == id)
-        .ok_or_else(missing)?;
+    let missing = || Error::Pipeline(crate::pipeline::PipelineError::MissingInput { node: "export".into(), dependency: id.clone() });
+    let target = dag.nodes.iter().position(|n| n.id == id).ok_or_else(missing)?;
     // The sub-graph keeps every upstream node, so each node's key is the one `run` uses.
     let sub = Dag::new(ancestors(&dag, target))?;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs.unwrap_or(0))
-        .build()
-        .map_err(|e| Error::Unavailable(format!("cannot start worker threads: {e}")))?;
+    let pool =
+        rayon::ThreadPoolBuilder::new().num_threads(jobs.unwrap_or(0)).build().map_err(|e| Error::Unavailable(format!("cannot start worker threads: {e}")))?;
     let results = pool.install(|| execute(&sub, &cache, false, compute::compute, &|_, _| {}))?;
-    let position = sub
-        .nodes
-        .iter()
-        .position(|n| n.id == id)
-        .ok_or_else(missing)?;
+    let position = sub.nodes.iter().position(|n| n.id == id).ok_or_else(missing)?;
     match results.into_iter().nth(position).map(|o| o.value) {
         Some(Artifact::Registration(fitted)) => Ok(*fitted),
         _ => Err(missing()),
@@ -142,24 +110,17 @@ pub fn fitted_variant(plan: &Plan, variant: &str, jobs: Option<usize>) -> Result
 pub fn export(experiment: &Path, options: &ExportOptions) -> Result<Exported, Error> {
     let plan = load_plan(experiment)?;
     let variant = exportable(&plan, &options.variant)?;
-    let frames = options
-        .frames
-        .clone()
-        .unwrap_or_else(|| plan.frames.clone());
+    let frames = options.frames.clone().unwrap_or_else(|| plan.frames.clone());
     let fitted = fitted_variant(&plan, &variant.id, options.jobs)?;
-    let pose = fitted
-        .pose
-        .as_ref()
-        .ok_or_else(|| RegistrationError::NotOneTransform {
-            variant: variant.id.clone(),
-            method: fitted.method.as_str(),
-            reason: "its fit has no single matrix".into(),
-        })?;
+    let pose = fitted.pose.as_ref().ok_or_else(|| RegistrationError::NotOneTransform {
+        variant: variant.id.clone(),
+        method: fitted.method.as_str(),
+        reason: "its fit has no single matrix".into(),
+    })?;
     let matrix = nalgebra::Matrix4::from_fn(|r, c| pose.matrix[r][c]);
     let mut warnings = Vec::new();
     if let Some(c) = &fitted.combinatorial {
-        let defect =
-            crate::geometry::orthogonality_defect(&crate::geometry::rotation_part(&matrix));
+        let defect = crate::geometry::orthogonality_defect(&crate::geometry::rotation_part(&matrix));
         if defect > crate::geometry::pose::EXACT_ROTATION_DEFECT {
             warnings.push(format!(
                 "variant `{}` is an element-wise mean ({} triples): its 3x3 block is not a rotation (orthogonality defect {defect:.3e}); \
@@ -168,10 +129,7 @@ pub fn export(experiment: &Path, options: &ExportOptions) -> Result<Exported, Er
             ));
         }
     }
-    Ok(Exported {
-        text: render(&variant.id, &matrix, options.format, &frames)?,
-        warnings,
-    })
+    Ok(Exported { text: render(&variant.id, &matrix, options.format, &frames)?, warnings })
 }
 
 #[cfg(test)]
@@ -180,21 +138,9 @@ mod tests {
 
     #[test]
     fn frames_are_two_names() {
-        assert_eq!(
-            parse_frames("table, ur5_base_link").unwrap(),
-            FrameNames {
-                breadboard: "table".into(),
-                robot_base: "ur5_base_link".into()
-            }
-        );
+        assert_eq!(parse_frames("table, ur5_base_link").unwrap(), FrameNames { breadboard: "table".into(), robot_base: "ur5_base_link".into() });
         for bad in ["table", "a,b,c", ",base", "board,"] {
-            assert!(
-                matches!(
-                    parse_frames(bad),
-                    Err(RegistrationError::InvalidParameter { .. })
-                ),
-                "{bad}"
-            );
+            assert!(matches!(parse_frames(bad), Err(RegistrationError::InvalidParameter { .. })), "{bad}");
         }
     }
 }

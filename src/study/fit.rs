@@ -11,8 +11,8 @@ use crate::random::Stream;
 use crate::registration::corrected::Corrected;
 use crate::registration::restored::Restored;
 use crate::registration::{
-    Annealing, Clustering, Combinatorial, DEFAULT_MIN_ALTITUDE_MM, Fitted, LeastSquares, Registration, RegistrationError, ThreePoint,
-    TrainingSeating, evaluate, mean_per_site,
+    Annealing, Clustering, Combinatorial, DEFAULT_MIN_ALTITUDE_MM, Fitted, LeastSquares, Registration, RegistrationError, ThreePoint, TrainingSeating,
+    evaluate, mean_per_site,
 };
 
 /// Fits one variant. `base` is the fitted base of an annealing variant.
@@ -66,4 +66,3 @@ pub fn score(input: &EvaluateInput, fitted: &Artifact) -> Result<Artifact, Error
     let registration = Restored::new(fitted)?;
     Ok(Artifact::Errors(evaluate(&input.variant, &registration, &input.sites, &input.scored)?))
 }
-

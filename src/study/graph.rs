@@ -203,11 +203,7 @@ fn labels(plan: &Plan) -> Vec<VariantLabel> {
 /// How the experiment file is named in the report: as given when relative, else by name
 /// (the report must not depend on where the project sits on disk).
 pub fn display_path(path: &std::path::Path) -> String {
-    if path.is_relative() {
-        path.display().to_string()
-    } else {
-        path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default()
-    }
+    if path.is_relative() { path.display().to_string() } else { path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default() }
 }
 
 pub fn build(plan: &Plan) -> Result<Dag<NodeInput>, Error> {
@@ -237,9 +233,8 @@ pub fn build(plan: &Plan) -> Result<Dag<NodeInput>, Error> {
     report_deps.extend(["table1".to_string(), "table2".to_string()]);
     let published = plan.published.as_deref().map(tables::read_published).transpose()?;
     let paper_r = published.as_ref().map(|p| p.section5.r_max_error);
-    let reconstructed = plan.dataset.provenance.as_ref().is_some_and(|p| {
-        p.source == Source::Reconstructed || p.peg_trials_source == Some(Source::Reconstructed)
-    });
+    let reconstructed =
+        plan.dataset.provenance.as_ref().is_some_and(|p| p.source == Source::Reconstructed || p.peg_trials_source == Some(Source::Reconstructed));
     let mut validation_deps = Vec::new();
     if plan.dataset.peg_trials.is_some() {
         let with_model = plan.dataset.peg_trials.iter().flatten().all(|(t, _)| t.model_success.is_some());
@@ -248,24 +243,47 @@ pub fn build(plan: &Plan) -> Result<Dag<NodeInput>, Error> {
             let inputs = if reconstructed && outcomes == Outcomes::Dataset { RECONSTRUCTED_FIELDS.map(String::from).to_vec() } else { Vec::new() };
             nodes.push(Node {
                 id: table3.into(),
-                input: NodeInput::Table3(Table3Input { confidence: plan.confidence, variants: labels(plan), outcomes, pegs: peg_counts(plan, outcomes), inputs }),
+                input: NodeInput::Table3(Table3Input {
+                    confidence: plan.confidence,
+                    variants: labels(plan),
+                    outcomes,
+                    pegs: peg_counts(plan, outcomes),
+                    inputs,
+                }),
                 deps: all_evaluations.clone(),
             });
-            nodes.push(Node { id: section5.into(), input: NodeInput::Section5(Section5Input { confidence: plan.confidence, paper_r }), deps: vec![table3.into()] });
+            nodes.push(Node {
+                id: section5.into(),
+                input: NodeInput::Section5(Section5Input { confidence: plan.confidence, paper_r }),
+                deps: vec![table3.into()],
+            });
             validation_deps.extend([table3.to_string(), section5.to_string()]);
         }
         report_deps.extend(validation_deps.iter().cloned());
     }
     if let Some(published) = &published {
-        nodes.push(Node { id: "paper-check".into(), input: NodeInput::PaperCheck(Box::new(PaperCheckInput { published: published.clone() })), deps: Vec::new() });
+        nodes.push(Node {
+            id: "paper-check".into(),
+            input: NodeInput::PaperCheck(Box::new(PaperCheckInput { published: published.clone() })),
+            deps: Vec::new(),
+        });
         let mut deps = vec!["table1".to_string(), "table2".to_string()];
         deps.extend(validation_deps);
-        nodes.push(Node { id: "agreement".into(), input: NodeInput::Agreement(Box::new(AgreementInput { published: published.clone(), reconstructed })), deps });
+        nodes.push(Node {
+            id: "agreement".into(),
+            input: NodeInput::Agreement(Box::new(AgreementInput { published: published.clone(), reconstructed })),
+            deps,
+        });
         report_deps.extend(["paper-check".to_string(), "agreement".to_string()]);
     }
     nodes.push(Node {
         id: "uncertainty".into(),
-        input: NodeInput::Uncertainty(UncertaintyInput { confidence: plan.confidence, resamples: plan.bootstrap_resamples, seed: plan.seed, variants: labels(plan) }),
+        input: NodeInput::Uncertainty(UncertaintyInput {
+            confidence: plan.confidence,
+            resamples: plan.bootstrap_resamples,
+            seed: plan.seed,
+            variants: labels(plan),
+        }),
         deps: all_evaluations.clone(),
     });
     nodes.push(Node {
@@ -277,7 +295,11 @@ pub fn build(plan: &Plan) -> Result<Dag<NodeInput>, Error> {
     for v in &plan.variants {
         let base = v.method.base().and_then(|b| plan.variants.iter().find(|p| p.id == b)).map(|b| register_input(plan, b));
         let evaluate = EvaluateInput { variant: v.id.clone(), sites: plan.dataset.sites.clone(), scored: scored.clone() };
-        nodes.push(Node { id: loso_id(&v.id), input: NodeInput::Loso(Box::new(LosoInput { register: register_input(plan, v), base, evaluate })), deps: Vec::new() });
+        nodes.push(Node {
+            id: loso_id(&v.id),
+            input: NodeInput::Loso(Box::new(LosoInput { register: register_input(plan, v), base, evaluate })),
+            deps: Vec::new(),
+        });
         heldout_deps.push(loso_id(&v.id));
     }
     nodes.push(Node {

@@ -25,9 +25,7 @@ fn cannot_refit(input: &RegisterInput) -> Option<String> {
     let n = input.sites.len();
     match &input.method {
         MethodPlan::ThreePoint => Some("a three-point fit needs all three of its sites".into()),
-        MethodPlan::Combinatorial(_) | MethodPlan::LeastSquares if n < 4 => {
-            Some(format!("{n} training sites: without one, fewer than three remain"))
-        }
+        MethodPlan::Combinatorial(_) | MethodPlan::LeastSquares if n < 4 => Some(format!("{n} training sites: without one, fewer than three remain")),
         MethodPlan::Clustering(p) if n <= p.k => Some(format!("{n} training sites in {} clusters: without one, a cluster would be empty", p.k)),
         _ => None,
     }
@@ -82,18 +80,13 @@ mod tests {
     fn exact_case(method: MethodPlan) -> LosoInput {
         let to_r = rigid_from_parts(&rotation_from_euler_zyx(0.02, -0.01, 0.7), &Vector3::new(700.0, -350.0, 4.0));
         let positions = [(0.0, 0.0), (750.0, 0.0), (0.0, 525.0), (750.0, 525.0), (300.0, 400.0)];
-        let sites: Vec<Site> =
-            positions.iter().enumerate().map(|(i, &(x, y))| Site { id: format!("S{i}"), position: Vector3::new(x, y, 0.0) }).collect();
-        let reading = |phase: &str, s: &Site, rep: u32| Seating {
-            phase: phase.into(),
-            site: s.id.clone(),
-            rep,
-            position: apply(&to_r, &s.position),
-            orientation: None,
-        };
+        let sites: Vec<Site> = positions.iter().enumerate().map(|(i, &(x, y))| Site { id: format!("S{i}"), position: Vector3::new(x, y, 0.0) }).collect();
+        let reading =
+            |phase: &str, s: &Site, rep: u32| Seating { phase: phase.into(), site: s.id.clone(), rep, position: apply(&to_r, &s.position), orientation: None };
         let training: Vec<Seating> = sites.iter().map(|s| reading("registration", s, 1)).collect();
         let scored: Vec<Seating> = sites.iter().flat_map(|s| [reading("verification", s, 1), reading("verification", s, 2)]).collect();
-        let register = |method: MethodPlan, id: &str| RegisterInput { variant: id.into(), method, sites: sites.clone(), training: training.clone(), seed: Some(1) };
+        let register =
+            |method: MethodPlan, id: &str| RegisterInput { variant: id.into(), method, sites: sites.clone(), training: training.clone(), seed: Some(1) };
         let (register, base) = match method {
             MethodPlan::Annealing { .. } => (register(method, "sa"), Some(register(MethodPlan::LeastSquares, "ls"))),
             other => (register(other, "v"), None),

@@ -51,11 +51,7 @@ pub fn manifest<K>(plan: &Plan, dag: &Dag<K>) -> Manifest {
         .files
         .iter()
         .map(|f| InputEntry {
-            path: format!(
-                "{}/{}",
-                plan.dataset_ref.trim_end_matches('/'),
-                f.path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default()
-            ),
+            path: format!("{}/{}", plan.dataset_ref.trim_end_matches('/'), f.path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default()),
             sha256: f.sha256.clone(),
         })
         .collect();
@@ -79,11 +75,6 @@ pub fn manifest<K>(plan: &Plan, dag: &Dag<K>) -> Manifest {
             bootstrap_resamples: plan.bootstrap_resamples,
         },
         inputs,
-        nodes: dag
-            .nodes
-            .iter()
-            .zip(&dag.keys)
-            .map(|(n, key)| NodeEntry { id: n.id.clone(), key: key.clone(), deps: n.deps.clone() })
-            .collect(),
+        nodes: dag.nodes.iter().zip(&dag.keys).map(|(n, key)| NodeEntry { id: n.id.clone(), key: key.clone(), deps: n.deps.clone() }).collect(),
     }
 }

@@ -2,8 +2,8 @@
 
 pub mod artifact;
 pub mod compute;
-pub mod fit;
 pub mod export;
+pub mod fit;
 pub mod graph;
 pub mod loso;
 pub mod manifest;

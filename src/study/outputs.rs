@@ -18,7 +18,18 @@ fn json<T: Serialize>(value: &T) -> Result<Vec<u8>, Error> {
 
 fn errors_csv<'a>(rows: impl Iterator<Item = &'a ScoredSeating>) -> String {
     let mut out = header(&[
-        "variant", "site", "rep", "e_mm", "distance_mm", "phase", "mapped_x_mm", "mapped_y_mm", "mapped_z_mm", "truth_x_mm", "truth_y_mm", "truth_z_mm",
+        "variant",
+        "site",
+        "rep",
+        "e_mm",
+        "distance_mm",
+        "phase",
+        "mapped_x_mm",
+        "mapped_y_mm",
+        "mapped_z_mm",
+        "truth_x_mm",
+        "truth_y_mm",
+        "truth_z_mm",
     ]);
     for r in rows {
         let mut cells = vec![text_cell(&r.variant), text_cell(&r.site), r.rep.to_string(), float_cell(r.e_mm), float_cell(r.distance_mm), text_cell(&r.phase)];

@@ -2,8 +2,8 @@
 //! results, then rendered.
 
 use super::artifact::Artifact;
-use crate::error::Error;
 use super::graph::ReportInput;
+use crate::error::Error;
 use crate::registration::Fitted;
 use crate::report::model as m;
 

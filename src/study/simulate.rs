@@ -17,17 +17,14 @@ use std::path::{Path, PathBuf};
 use nalgebra::Vector3;
 
 use super::artifact::Artifact;
-use crate::registration::ScoredSeating;
 use super::compute;
 use super::graph::{self, NodeInput};
 use crate::data::Dataset;
 use crate::data::model::Site;
 use crate::error::Error;
 use crate::experiment::{Plan, PlanOptions, load_plan_with};
-use crate::simulate::{
-    SimulatedDataset, SiteError, Testbed, as_written, peg_trials, set_parameter, simulate_seatings,
-    to_dataset, write_dataset,
-};
+use crate::registration::ScoredSeating;
+use crate::simulate::{SimulatedDataset, SiteError, Testbed, as_written, peg_trials, set_parameter, simulate_seatings, to_dataset, write_dataset};
 
 pub fn simulate(testbed_path: &Path, out: &Path) -> Result<String, Error> {
     let testbed = Testbed::load(testbed_path)?;
@@ -41,10 +38,7 @@ pub fn simulate(testbed_path: &Path, out: &Path) -> Result<String, Error> {
         testbed.id,
         dataset.sites.len(),
         dataset.seatings.len(),
-        dataset
-            .peg_trials
-            .as_ref()
-            .map_or(String::new(), |t| format!(", {} peg trials", t.len())),
+        dataset.peg_trials.as_ref().map_or(String::new(), |t| format!(", {} peg trials", t.len())),
         out.display()
     ))
 }
@@ -65,11 +59,7 @@ pub fn simulate_dataset(testbed: &Testbed) -> Result<SimulatedDataset, Error> {
 /// One member of a study over simulated testbeds: `testbed` with its seed replaced by
 /// `seed` and each `(name, value)` of `parameters` set (names as
 /// [`crate::simulate::parameter_names`] lists them), simulated as [`simulate_dataset`] does.
-pub fn simulate_member(
-    testbed: &Testbed,
-    seed: u64,
-    parameters: &[(&str, f64)],
-) -> Result<SimulatedDataset, Error> {
+pub fn simulate_member(testbed: &Testbed, seed: u64, parameters: &[(&str, f64)]) -> Result<SimulatedDataset, Error> {
     let mut member = testbed.clone();
     member.seed = seed;
     for (name, value) in parameters {
@@ -80,23 +70,12 @@ pub fn simulate_member(
 
 /// `experiment` resolved against the sites and seatings of `dataset` (its peg trials and
 /// published numbers left out), as `regpipe simulate` fits the variants.
-pub fn seatings_plan(
-    experiment: &Path,
-    testbed: &Testbed,
-    dataset: &SimulatedDataset,
-) -> Result<Plan, Error> {
-    let seatings = SimulatedDataset {
-        peg_trials: None,
-        ..dataset.clone()
-    };
+pub fn seatings_plan(experiment: &Path, testbed: &Testbed, dataset: &SimulatedDataset) -> Result<Plan, Error> {
+    let seatings = SimulatedDataset { peg_trials: None, ..dataset.clone() };
     // Messages about the dataset name the testbed it is simulated from.
     let dir = PathBuf::from(format!("{} (simulated)", testbed.path.display()));
     let dataset: Dataset = to_dataset(&dir, testbed, &seatings)?;
-    let options = PlanOptions {
-        seatings_only: true,
-        dataset: Some(dataset),
-        ..PlanOptions::default()
-    };
+    let options = PlanOptions { seatings_only: true, dataset: Some(dataset), ..PlanOptions::default() };
     Ok(load_plan_with(experiment, &options)?)
 }
 
@@ -133,14 +112,8 @@ pub fn site_errors_of(rows: &[ScoredSeating], sites: &[Site]) -> Vec<SiteError> 
         let Some(first) = at_site.first() else {
             continue;
         };
-        let sum = at_site.iter().fold(Vector3::zeros(), |acc, r| {
-            acc + Vector3::from(r.mapped_mm) - Vector3::from(r.truth_mm)
-        });
-        errors.push(SiteError {
-            variant: first.variant.clone(),
-            site: site.id.clone(),
-            error_n: sum / at_site.len() as f64,
-        });
+        let sum = at_site.iter().fold(Vector3::zeros(), |acc, r| acc + Vector3::from(r.mapped_mm) - Vector3::from(r.truth_mm));
+        errors.push(SiteError { variant: first.variant.clone(), site: site.id.clone(), error_n: sum / at_site.len() as f64 });
     }
     errors
 }

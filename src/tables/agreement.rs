@@ -166,7 +166,13 @@ pub fn agreement(published: &Published, table1: &Table1, table2: &Table2, valida
 
 /// Table III: stars per variant (an untested first row counts as no star), mean and max,
 /// and PS as displayed; stars and PS only when the outcomes are the run's own.
-fn table3_agreement(cells: &mut Vec<CellAgreement>, table: &'static str, published: &Published, table3: &Table3, outcomes_are_computed: bool) -> TableAgreement {
+fn table3_agreement(
+    cells: &mut Vec<CellAgreement>,
+    table: &'static str,
+    published: &Published,
+    table3: &Table3,
+    outcomes_are_computed: bool,
+) -> TableAgreement {
     let mut t = Tally { cells, table, counts: TableAgreement::default() };
     let p3 = &published.table3;
     let row_of = |label: &String| table3.rows.iter().find(|r| &r.label == label);
@@ -205,56 +211,74 @@ mod tests {
     /// Tables whose every compared cell equals the paper's.
     fn paper_tables(p: &Published) -> (Table1, Table2, Table3, Section5) {
         let t1 = Table1 {
-            rows: p.table1.order.iter().enumerate().map(|(i, label)| Table1Row {
-                variant: label.clone(),
-                label: label.clone(),
-                n: 80,
-                r: Some(p.table1.r[i]),
-                p: Some(p.table1.p[i]),
-                significant: p.table1.significant[i],
-                reason: None,
-            }).collect(),
-        };
-        let t2 = Table2 {
-            rows: p.table2.order.iter().enumerate().map(|(i, label)| {
-                let tested = i > 0;
-                Table2Row {
+            rows: p
+                .table1
+                .order
+                .iter()
+                .enumerate()
+                .map(|(i, label)| Table1Row {
                     variant: label.clone(),
                     label: label.clone(),
                     n: 80,
-                    mean_mm: p.table2.mean_mm[i],
-                    variance_mm2: Some(p.table2.variance_mm2[i]),
-                    ks_statistic: None,
-                    ks_p: None,
-                    ks_significant: tested.then_some(p.table2.ks_significant[i]),
-                    ks_method: None,
-                    levene_statistic: None,
-                    levene_p: None,
-                    variance_significant: tested.then_some(p.table2.variance_significant[i]),
-                    t_test: None,
-                    t_statistic: None,
-                    t_p: None,
-                    t_df: None,
-                    mean_significant: tested.then_some(p.table2.mean_significant[i]),
+                    r: Some(p.table1.r[i]),
+                    p: Some(p.table1.p[i]),
+                    significant: p.table1.significant[i],
                     reason: None,
-                }
-            }).collect(),
+                })
+                .collect(),
+        };
+        let t2 = Table2 {
+            rows: p
+                .table2
+                .order
+                .iter()
+                .enumerate()
+                .map(|(i, label)| {
+                    let tested = i > 0;
+                    Table2Row {
+                        variant: label.clone(),
+                        label: label.clone(),
+                        n: 80,
+                        mean_mm: p.table2.mean_mm[i],
+                        variance_mm2: Some(p.table2.variance_mm2[i]),
+                        ks_statistic: None,
+                        ks_p: None,
+                        ks_significant: tested.then_some(p.table2.ks_significant[i]),
+                        ks_method: None,
+                        levene_statistic: None,
+                        levene_p: None,
+                        variance_significant: tested.then_some(p.table2.variance_significant[i]),
+                        t_test: None,
+                        t_statistic: None,
+                        t_p: None,
+                        t_df: None,
+                        mean_significant: tested.then_some(p.table2.mean_significant[i]),
+                        reason: None,
+                    }
+                })
+                .collect(),
         };
         let t3 = Table3 {
-            rows: p.table3.order.iter().enumerate().map(|(i, label)| Table3Row {
-                variant: label.clone(),
-                label: label.clone(),
-                trials: p.table3.trials,
-                successes: p.table3.successes[i],
-                success_fraction: p.table3.successes[i] as f64 / p.table3.trials as f64,
-                mean_mm: p.table3.mean_mm[i],
-                max_mm: p.table3.max_mm[i],
-                ps: p.table3.ps[i],
-                ps_display: format!("{:.3}", p.table3.ps[i]),
-                conover_statistic: None,
-                conover_p: None,
-                significant: (i > 0).then_some(p.table3.ps_significant[i]),
-            }).collect(),
+            rows: p
+                .table3
+                .order
+                .iter()
+                .enumerate()
+                .map(|(i, label)| Table3Row {
+                    variant: label.clone(),
+                    label: label.clone(),
+                    trials: p.table3.trials,
+                    successes: p.table3.successes[i],
+                    success_fraction: p.table3.successes[i] as f64 / p.table3.trials as f64,
+                    mean_mm: p.table3.mean_mm[i],
+                    max_mm: p.table3.max_mm[i],
+                    ps: p.table3.ps[i],
+                    ps_display: format!("{:.3}", p.table3.ps[i]),
+                    conover_statistic: None,
+                    conover_p: None,
+                    significant: (i > 0).then_some(p.table3.ps_significant[i]),
+                })
+                .collect(),
             inputs: Vec::new(),
         };
         let s5 = Section5 {

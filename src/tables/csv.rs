@@ -37,11 +37,7 @@ pub fn opt_text_cell(value: Option<&str>) -> String {
 }
 
 fn quote_if_needed(cell: &str) -> String {
-    if cell.contains([',', '"', '\n', '\r']) {
-        format!("\"{}\"", cell.replace('"', "\"\""))
-    } else {
-        cell.to_string()
-    }
+    if cell.contains([',', '"', '\n', '\r']) { format!("\"{}\"", cell.replace('"', "\"\"")) } else { cell.to_string() }
 }
 
 /// One CSV line (cells already formatted), ending in `\n`.

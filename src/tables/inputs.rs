@@ -38,11 +38,7 @@ pub struct PegCounts {
 
 /// `1 - confidence`, the significance level; rejects confidences outside (0, 1).
 pub(crate) fn alpha(confidence: f64) -> Result<f64, TablesError> {
-    if confidence > 0.0 && confidence < 1.0 {
-        Ok(1.0 - confidence)
-    } else {
-        Err(TablesError::BadConfidence(confidence))
-    }
+    if confidence > 0.0 && confidence < 1.0 { Ok(1.0 - confidence) } else { Err(TablesError::BadConfidence(confidence)) }
 }
 
 /// A star: the p-value exists and is below alpha.

@@ -8,10 +8,10 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 
 use super::csv::{bool_cell, float_cell, header, int_cell, opt_float_cell, row, text_cell};
-use super::error::{stats_error, TablesError};
-use super::inputs::{alpha, VariantErrors};
+use super::error::{TablesError, stats_error};
+use super::inputs::{VariantErrors, alpha};
 use super::table2::order_variants;
-use crate::stats::{holm, ttest_rel, wilcoxon, WilcoxonMethod};
+use crate::stats::{WilcoxonMethod, holm, ttest_rel, wilcoxon};
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PairedRow {
@@ -90,7 +90,17 @@ pub fn paired(variants: &[VariantErrors], table2_order: &[String], confidence: f
 impl Paired {
     pub fn to_csv(&self) -> String {
         let mut out = header(&[
-            "variant", "label", "previous", "n_sites", "mean_diff_mm", "t_statistic", "t_p", "wilcoxon_statistic", "wilcoxon_p", "holm_p", "significant",
+            "variant",
+            "label",
+            "previous",
+            "n_sites",
+            "mean_diff_mm",
+            "t_statistic",
+            "t_p",
+            "wilcoxon_statistic",
+            "wilcoxon_p",
+            "holm_p",
+            "significant",
         ]);
         for r in &self.rows {
             out.push_str(&row(&[

@@ -5,7 +5,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::error::{stats_error, TablesError};
+use super::error::{TablesError, stats_error};
 use super::published::Published;
 use crate::stats::{conover_bernoulli, pearson, ps_display, ps_lower_bound};
 
@@ -68,10 +68,7 @@ pub fn paper_check(published: &Published) -> Result<PaperCheck, TablesError> {
     }
     let fraction: Vec<f64> = t3.successes.iter().map(|&m| m as f64 / t3.trials as f64).collect();
     let s5 = &published.section5;
-    for (what, errors, r_pub, p_pub) in [
-        ("max", &t3.max_mm, s5.r_max_error, s5.p_max_error),
-        ("mean", &t3.mean_mm, s5.r_mean_error, s5.p_mean_error),
-    ] {
+    for (what, errors, r_pub, p_pub) in [("max", &t3.max_mm, s5.r_max_error, s5.p_max_error), ("mean", &t3.mean_mm, s5.r_mean_error, s5.p_mean_error)] {
         let result = pearson(&fraction, errors).map_err(stats_error("Section V"))?;
         for (quantity, published_value, computed) in [("r", r_pub, result.r), ("p", p_pub, result.p)] {
             checks.push(Check {

@@ -78,7 +78,8 @@ impl Published {
             (
                 "table2",
                 t2.order.len(),
-                [t2.ks_p.len(), t2.ks_significant.len(), t2.mean_mm.len(), t2.mean_significant.len(), t2.variance_mm2.len(), t2.variance_significant.len()].to_vec(),
+                [t2.ks_p.len(), t2.ks_significant.len(), t2.mean_mm.len(), t2.mean_significant.len(), t2.variance_mm2.len(), t2.variance_significant.len()]
+                    .to_vec(),
             ),
             ("table3", t3.order.len(), [t3.mean_mm.len(), t3.max_mm.len(), t3.ps.len(), t3.ps_significant.len(), t3.successes.len()].to_vec()),
         ];

@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::csv::{header, int_cell, opt_float_cell, opt_text_cell, row};
-use super::error::{stats_error, TablesError};
+use super::error::{TablesError, stats_error};
 use super::table3::Table3;
 use crate::stats::pearson;
 
@@ -28,13 +28,8 @@ pub fn section5(table3: &Table3) -> Result<Section5, TablesError> {
     let mean_error: Vec<f64> = table3.rows.iter().map(|r| r.mean_mm).collect();
     let with_max = pearson(&fraction, &max_error).map_err(stats_error("Section V (all variants)"))?;
     let with_mean = pearson(&fraction, &mean_error).map_err(stats_error("Section V (all variants)"))?;
-    let reasons: Vec<String> = [
-        with_max.reason.map(|m| format!("max error: {m}")),
-        with_mean.reason.map(|m| format!("mean error: {m}")),
-    ]
-    .into_iter()
-    .flatten()
-    .collect();
+    let reasons: Vec<String> =
+        [with_max.reason.map(|m| format!("max error: {m}")), with_mean.reason.map(|m| format!("mean error: {m}"))].into_iter().flatten().collect();
     Ok(Section5 {
         r_max_error: with_max.r,
         p_max_error: with_max.p,
@@ -101,10 +96,7 @@ mod tests {
     #[test]
     fn correlates_fraction_with_errors() {
         // max falls linearly with the fraction (r = -1); mean is a V (r = 0, p = 1 for n = 4).
-        let t = Table3 {
-            inputs: Vec::new(),
-            rows: vec![row_of(0.25, 2.0, 4.0), row_of(0.5, 1.0, 3.0), row_of(0.75, 1.0, 2.0), row_of(1.0, 2.0, 1.0)],
-        };
+        let t = Table3 { inputs: Vec::new(), rows: vec![row_of(0.25, 2.0, 4.0), row_of(0.5, 1.0, 3.0), row_of(0.75, 1.0, 2.0), row_of(1.0, 2.0, 1.0)] };
         let s = section5(&t).unwrap();
         assert_eq!((s.r_max_error, s.p_max_error), (Some(-1.0), Some(0.0)));
         assert!(s.r_mean_error.unwrap().abs() < 1e-15);

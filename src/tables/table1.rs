@@ -4,8 +4,8 @@
 use serde::{Deserialize, Serialize};
 
 use super::csv::{bool_cell, header, int_cell, opt_float_cell, opt_text_cell, row, text_cell};
-use super::error::{stats_error, TablesError};
-use super::inputs::{alpha, check_errors, is_significant, VariantErrors};
+use super::error::{TablesError, stats_error};
+use super::inputs::{VariantErrors, alpha, check_errors, is_significant};
 use crate::stats::pearson;
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -73,11 +73,8 @@ mod tests {
         let linear = seatings("linear", &[1.0, 2.0, 3.0, 4.5], &[10.0, 20.0, 30.0, 45.0]);
         let flat = seatings("flat", &[1.0, 1.0, 1.0, 1.0], &[10.0, 20.0, 30.0, 40.0]);
         let vee = seatings("v", &[1.0, 1.0, 2.0, 2.0], &[-1.0, 1.0, -2.0, 2.0]);
-        let v = [
-            VariantErrors::new("linear", "linear label", &linear),
-            VariantErrors::new("flat", "flat label", &flat),
-            VariantErrors::new("v", "v label", &vee),
-        ];
+        let v =
+            [VariantErrors::new("linear", "linear label", &linear), VariantErrors::new("flat", "flat label", &flat), VariantErrors::new("v", "v label", &vee)];
         let t = table1(&v, 0.95).unwrap();
         // errors = distances / 10 exactly: r = 1 up to rounding, p vanishes.
         assert!((t.rows[0].r.unwrap() - 1.0).abs() < 1e-15);

@@ -6,10 +6,10 @@
 use serde::{Deserialize, Serialize};
 
 use super::csv::{float_cell, header, int_cell, opt_bool_cell, opt_float_cell, opt_text_cell, row, text_cell};
-use super::error::{stats_error, TablesError};
-use super::inputs::{alpha, check_errors, is_significant, VariantErrors};
+use super::error::{TablesError, stats_error};
+use super::inputs::{VariantErrors, alpha, check_errors, is_significant};
 use crate::stats::descriptive::{mean, sample_variance};
-use crate::stats::{ks_2samp, levene_median, ttest_ind, KsMethod, TTestKind};
+use crate::stats::{KsMethod, TTestKind, ks_2samp, levene_median, ttest_ind};
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Table2Row {
@@ -96,10 +96,7 @@ fn compare(r: &mut Table2Row, errors: &[f64], prev: &[f64], alpha: f64) -> Resul
     r.t_p = t.p;
     r.t_df = t.df;
     r.mean_significant = Some(is_significant(t.p, alpha));
-    let reasons: Vec<String> = [levene.reason.map(|m| format!("Levene: {m}")), t.reason.map(|m| format!("t-test: {m}"))]
-        .into_iter()
-        .flatten()
-        .collect();
+    let reasons: Vec<String> = [levene.reason.map(|m| format!("Levene: {m}")), t.reason.map(|m| format!("t-test: {m}"))].into_iter().flatten().collect();
     r.reason = (!reasons.is_empty()).then(|| reasons.join("; "));
     Ok(())
 }
@@ -111,10 +108,10 @@ pub(crate) fn order_variants<'a, 'b>(variants: &'a [VariantErrors<'b>], order: &
         if out.iter().any(|v| v.id == id) {
             return Err(TablesError::DuplicateVariant(id.clone()));
         }
-        let found = variants.iter().find(|v| v.id == id).ok_or_else(|| TablesError::UnknownVariant {
-            id: id.clone(),
-            known: variants.iter().map(|v| v.id).collect::<Vec<_>>().join(", "),
-        })?;
+        let found = variants
+            .iter()
+            .find(|v| v.id == id)
+            .ok_or_else(|| TablesError::UnknownVariant { id: id.clone(), known: variants.iter().map(|v| v.id).collect::<Vec<_>>().join(", ") })?;
         out.push(found);
     }
     Ok(out)
@@ -123,9 +120,24 @@ pub(crate) fn order_variants<'a, 'b>(variants: &'a [VariantErrors<'b>], order: &
 impl Table2 {
     pub fn to_csv(&self) -> String {
         let mut out = header(&[
-            "variant", "label", "n", "mean_mm", "variance_mm2", "ks_statistic", "ks_p", "ks_significant", "ks_method",
-            "levene_statistic", "levene_p", "variance_significant", "t_test", "t_statistic", "t_p", "t_df",
-            "mean_significant", "reason",
+            "variant",
+            "label",
+            "n",
+            "mean_mm",
+            "variance_mm2",
+            "ks_statistic",
+            "ks_p",
+            "ks_significant",
+            "ks_method",
+            "levene_statistic",
+            "levene_p",
+            "variance_significant",
+            "t_test",
+            "t_statistic",
+            "t_p",
+            "t_df",
+            "mean_significant",
+            "reason",
         ]);
         for r in &self.rows {
             out += &row(&[
@@ -186,11 +198,8 @@ mod tests {
         let wide = at_one_mm("wide", &[0.0, 4.0, 8.0, 12.0, 16.0, 2.0]);
         let narrow = at_one_mm("narrow", &[1.0, 2.0, 3.0, 4.0, 5.0, 6.0]);
         let shifted = at_one_mm("shifted", &[101.0, 102.0, 103.0, 104.0, 105.0, 106.0]);
-        let v = [
-            VariantErrors::new("wide", "WIDE", &wide),
-            VariantErrors::new("narrow", "NARROW", &narrow),
-            VariantErrors::new("shifted", "SHIFTED", &shifted),
-        ];
+        let v =
+            [VariantErrors::new("wide", "WIDE", &wide), VariantErrors::new("narrow", "NARROW", &narrow), VariantErrors::new("shifted", "SHIFTED", &shifted)];
         let t = table2(&v, &ids(&["narrow", "shifted", "wide"]), 0.95).unwrap();
         let names: Vec<&str> = t.rows.iter().map(|r| r.variant.as_str()).collect();
         assert_eq!(names, ["narrow", "shifted", "wide"]);

@@ -7,8 +7,8 @@
 use serde::{Deserialize, Serialize};
 
 use super::csv::{float_cell, header, int_cell, opt_bool_cell, opt_float_cell, row, text_cell};
-use super::error::{stats_error, TablesError};
-use super::inputs::{alpha, check_errors, PegCounts, VariantErrors};
+use super::error::{TablesError, stats_error};
+use super::inputs::{PegCounts, VariantErrors, alpha, check_errors};
 use crate::stats::descriptive::{max, mean};
 use crate::stats::{conover_bernoulli, ps_display, ps_lower_bound};
 
@@ -83,8 +83,18 @@ pub fn table3(variants: &[VariantErrors], pegs: &[PegCounts], confidence: f64) -
 impl Table3 {
     pub fn to_csv(&self) -> String {
         let mut out = header(&[
-            "variant", "label", "trials", "successes", "success_fraction", "mean_mm", "max_mm", "ps", "ps_display",
-            "conover_statistic", "conover_p", "significant",
+            "variant",
+            "label",
+            "trials",
+            "successes",
+            "success_fraction",
+            "mean_mm",
+            "max_mm",
+            "ps",
+            "ps_display",
+            "conover_statistic",
+            "conover_p",
+            "significant",
         ]);
         for r in &self.rows {
             out += &row(&[

@@ -14,12 +14,8 @@ use serde::{Deserialize, Serialize};
 use super::csv::{float_cell, header, int_cell, row, text_cell};
 use crate::data::model::{Seating, Site};
 use crate::registration::rigid_check::{RigidCheck, rigid_check};
-use crate::registration::tre::{
-    TreConfiguration, fle_effective_sq_mm2, pooled_fle_of_seatings, predicted_rms_mm,
-};
-use crate::registration::{
-    Method, RegistrationError, ScoredSeating, TrainingSeating, mean_per_site,
-};
+use crate::registration::tre::{TreConfiguration, fle_effective_sq_mm2, pooled_fle_of_seatings, predicted_rms_mm};
+use crate::registration::{Method, RegistrationError, ScoredSeating, TrainingSeating, mean_per_site};
 
 /// Below this many training sites the rigid check names no outlier.
 pub const MIN_SITES_FOR_OUTLIERS: usize = 5;
@@ -118,16 +114,9 @@ pub struct VariantRigidCheck {
 
 /// The table from the input and the variants' scored seatings (any order; matched by
 /// variant id).
-pub fn tre_table(
-    input: &TreInput,
-    errors: &[&[ScoredSeating]],
-) -> Result<TreTable, RegistrationError> {
+pub fn tre_table(input: &TreInput, errors: &[&[ScoredSeating]]) -> Result<TreTable, RegistrationError> {
     let fle = pooled_fle_of_seatings(&input.seatings);
-    let positions: BTreeMap<&str, Vector3<f64>> = input
-        .sites
-        .iter()
-        .map(|s| (s.id.as_str(), s.position))
-        .collect();
+    let positions: BTreeMap<&str, Vector3<f64>> = input.sites.iter().map(|s| (s.id.as_str(), s.position)).collect();
     let mut variants = Vec::new();
     let mut rows = Vec::new();
     let mut rigid_checks = Vec::new();
@@ -150,20 +139,11 @@ pub fn tre_table(
             Ok(check) => (Some(check), None),
             Err(e) => (None, Some(e.to_string())),
         };
-        rigid_checks.push(VariantRigidCheck {
-            variant: v.id.clone(),
-            label: v.label.clone(),
-            check,
-            note,
-        });
+        rigid_checks.push(VariantRigidCheck { variant: v.id.clone(), label: v.label.clone(), check, note });
         if !v.single_transform {
             continue;
         }
-        let scored: Vec<&ScoredSeating> = errors
-            .iter()
-            .flat_map(|rows| rows.iter())
-            .filter(|s| s.variant == v.id)
-            .collect();
+        let scored: Vec<&ScoredSeating> = errors.iter().flat_map(|rows| rows.iter()).filter(|s| s.variant == v.id).collect();
         let reps = seatings.len() as f64 / v.training_sites.len().max(1) as f64;
         let mut summary = TreVariant {
             variant: v.id.clone(),
@@ -197,15 +177,8 @@ pub fn tre_table(
         summary.fle_eff_rms_mm = Some(fle_eff_sq.sqrt());
         let mut predicted_sq_sum = 0.0;
         for site in &input.sites {
-            let at_site: Vec<f64> = scored
-                .iter()
-                .filter(|s| s.site == site.id)
-                .map(|s| s.e_mm)
-                .collect();
-            let (Some(observed), Some(position)) = (
-                rms(at_site.iter().copied()),
-                positions.get(site.id.as_str()),
-            ) else {
+            let at_site: Vec<f64> = scored.iter().filter(|s| s.site == site.id).map(|s| s.e_mm).collect();
+            let (Some(observed), Some(position)) = (rms(at_site.iter().copied()), positions.get(site.id.as_str())) else {
                 continue;
             };
             let tre_sq = configuration.tre_sq_mm2(position, fle_eff_sq);
@@ -230,12 +203,7 @@ pub fn tre_table(
         variants.push(summary);
     }
     Ok(TreTable {
-        fle: fle.map(|f| FleSummary {
-            fle_rms_mm: f.fle_rms_mm(),
-            degrees_of_freedom: f.degrees_of_freedom,
-            groups: f.groups,
-            seatings: f.seatings,
-        }),
+        fle: fle.map(|f| FleSummary { fle_rms_mm: f.fle_rms_mm(), degrees_of_freedom: f.degrees_of_freedom, groups: f.groups, seatings: f.seatings }),
         variants,
         rows,
         rigid_checks,
@@ -250,23 +218,8 @@ fn rms(values: impl Iterator<Item = f64>) -> Option<f64> {
 impl TreTable {
     /// `tables/tre.csv`: the rows, then each variant's summary as a row with site `all`.
     pub fn to_csv(&self) -> String {
-        let mut out = header(&[
-            "variant",
-            "site",
-            "tre_mm",
-            "predicted_rms_mm",
-            "observed_rms_mm",
-            "ratio",
-            "training",
-            "scored",
-            "fle_rms_mm",
-        ]);
-        let fle = |id: &str| {
-            self.variants
-                .iter()
-                .find(|v| v.variant == id)
-                .and_then(|v| v.fle_rms_mm)
-        };
+        let mut out = header(&["variant", "site", "tre_mm", "predicted_rms_mm", "observed_rms_mm", "ratio", "training", "scored", "fle_rms_mm"]);
+        let fle = |id: &str| self.variants.iter().find(|v| v.variant == id).and_then(|v| v.fle_rms_mm);
         let opt = |v: Option<f64>| v.map(float_cell).unwrap_or_default();
         for r in &self.rows {
             out.push_str(&row(&[
@@ -289,13 +242,7 @@ impl TreTable {
         let mut out = header(&["variant", "site", "residual_mm", "robust_z", "outlier"]);
         for v in &self.rigid_checks {
             for s in v.check.iter().flat_map(|c| &c.sites) {
-                out.push_str(&row(&[
-                    text_cell(&v.variant),
-                    text_cell(&s.site),
-                    float_cell(s.residual_mm),
-                    float_cell(s.robust_z),
-                    s.outlier.to_string(),
-                ]));
+                out.push_str(&row(&[text_cell(&v.variant), text_cell(&s.site), float_cell(s.residual_mm), float_cell(s.robust_z), s.outlier.to_string()]));
             }
         }
         out
@@ -307,20 +254,11 @@ mod tests {
     use super::*;
 
     fn site(id: &str, x: f64, y: f64) -> Site {
-        Site {
-            id: id.into(),
-            position: Vector3::new(x, y, 0.0),
-        }
+        Site { id: id.into(), position: Vector3::new(x, y, 0.0) }
     }
 
     fn seating(phase: &str, site: &str, rep: u32, p: Vector3<f64>) -> Seating {
-        Seating {
-            phase: phase.into(),
-            site: site.into(),
-            rep,
-            position: p,
-            orientation: None,
-        }
+        Seating { phase: phase.into(), site: site.into(), rep, position: p, orientation: None }
     }
 
     fn scored(variant: &str, site: &str, e_mm: f64) -> ScoredSeating {
@@ -339,21 +277,11 @@ mod tests {
     /// Four sites on a square, two registration seatings each, ±0.125 mm along x about
     /// the site: FLE² = Σ|p − mean|² / Σ(reps − 1) = (4 · 2 · 0.125²) / 4 = 0.03125 mm².
     fn input() -> TreInput {
-        let sites = vec![
-            site("A", 0.0, 0.0),
-            site("B", 100.0, 0.0),
-            site("C", 0.0, 100.0),
-            site("D", 100.0, 100.0),
-        ];
+        let sites = vec![site("A", 0.0, 0.0), site("B", 100.0, 0.0), site("C", 0.0, 100.0), site("D", 100.0, 100.0)];
         let mut seatings = Vec::new();
         for s in &sites {
             for (rep, dx) in [(1, -0.125), (2, 0.125)] {
-                seatings.push(seating(
-                    "registration",
-                    &s.id,
-                    rep,
-                    s.position + Vector3::new(dx, 0.0, 0.0),
-                ));
+                seatings.push(seating("registration", &s.id, rep, s.position + Vector3::new(dx, 0.0, 0.0)));
             }
         }
         let training: Vec<Seating> = seatings.clone();
@@ -385,44 +313,22 @@ mod tests {
     #[test]
     fn rows_follow_eq_46_by_hand() {
         let input = input();
-        let errors = vec![
-            scored("ls", "A", 0.3),
-            scored("ls", "A", 0.4),
-            scored("ls", "D", 0.2),
-            scored("k", "A", 9.0),
-        ];
+        let errors = vec![scored("ls", "A", 0.3), scored("ls", "A", 0.4), scored("ls", "D", 0.2), scored("k", "A", 9.0)];
         let table = tre_table(&input, &[&errors]).unwrap();
         let fle = table.fle.clone().unwrap();
         assert_eq!(fle.fle_rms_mm, 0.03125f64.sqrt());
-        assert_eq!(
-            (fle.degrees_of_freedom, fle.groups, fle.seatings),
-            (4, 4, 8)
-        );
+        assert_eq!((fle.degrees_of_freedom, fle.groups, fle.seatings), (4, 4, 8));
         // Square of side 100 about its centre: principal axes x, y, z with f² = 2500,
         // 2500, 5000 mm². Corner A is at (−50, −50, 0): d² = 2500, 2500, 5000, so
         // Σ d²/f² = 3 and TRE² = FLE_eff²/4 · (1 + 1) = (0.03125/2)/2 = 0.0078125 mm².
         let a = &table.rows[0];
-        assert_eq!(
-            (a.variant.as_str(), a.site.as_str(), a.scored, a.training),
-            ("ls", "A", 2, true)
-        );
-        assert!(
-            (a.tre_mm - 0.0078125f64.sqrt()).abs() < 1e-15,
-            "{}",
-            a.tre_mm
-        );
+        assert_eq!((a.variant.as_str(), a.site.as_str(), a.scored, a.training), ("ls", "A", 2, true));
+        assert!((a.tre_mm - 0.0078125f64.sqrt()).abs() < 1e-15, "{}", a.tre_mm);
         assert!((a.predicted_rms_mm - 0.0390625f64.sqrt()).abs() < 1e-15);
         assert!((a.observed_rms_mm - 0.125f64.sqrt()).abs() < 1e-15);
         assert!((a.ratio - 3.2f64.sqrt()).abs() < 1e-12);
         // Only scored sites have rows; the clustering variant has none.
-        assert_eq!(
-            table
-                .rows
-                .iter()
-                .map(|r| r.site.as_str())
-                .collect::<Vec<_>>(),
-            ["A", "D"]
-        );
+        assert_eq!(table.rows.iter().map(|r| r.site.as_str()).collect::<Vec<_>>(), ["A", "D"]);
         let v = &table.variants[0];
         assert_eq!(v.scored, 3);
         assert_eq!(v.reps_per_training_site, 2.0);
@@ -433,25 +339,9 @@ mod tests {
         // Every variant gets the rigid check, each training site once.
         assert_eq!(table.rigid_checks.len(), 2);
         assert_eq!(table.rigid_checks[1].check.as_ref().unwrap().sites.len(), 3);
-        assert!(
-            table.rigid_checks[1]
-                .note
-                .as_deref()
-                .unwrap()
-                .contains("too few")
-        );
-        assert!(
-            table.rigid_checks[0]
-                .note
-                .as_deref()
-                .unwrap()
-                .contains("4 training sites")
-        );
-        assert!(
-            table
-                .to_csv()
-                .starts_with("variant,site,tre_mm,predicted_rms_mm,observed_rms_mm,ratio")
-        );
+        assert!(table.rigid_checks[1].note.as_deref().unwrap().contains("too few"));
+        assert!(table.rigid_checks[0].note.as_deref().unwrap().contains("4 training sites"));
+        assert!(table.to_csv().starts_with("variant,site,tre_mm,predicted_rms_mm,observed_rms_mm,ratio"));
         assert_eq!(table.rigid_check_csv().lines().count(), 1 + 4 + 3);
     }
 
@@ -465,13 +355,7 @@ mod tests {
         let errors = vec![scored("ls", "A", 0.3)];
         let table = tre_table(&input, &[&errors]).unwrap();
         assert!(table.fle.is_none() && table.rows.is_empty());
-        assert!(
-            table.variants[0]
-                .note
-                .as_deref()
-                .unwrap()
-                .contains("two seatings")
-        );
+        assert!(table.variants[0].note.as_deref().unwrap().contains("two seatings"));
         assert_eq!(table.variants[0].observed_rms_mm, Some(0.3));
     }
 }

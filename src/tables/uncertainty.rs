@@ -6,10 +6,10 @@
 use serde::{Deserialize, Serialize};
 
 use super::csv::{float_cell, header, int_cell, opt_float_cell, row, text_cell};
-use super::error::{stats_error, TablesError};
+use super::error::{TablesError, stats_error};
 use super::inputs::VariantErrors;
 use crate::random::Stream;
-use crate::stats::{fisher_z_interval, site_bootstrap, t_interval_mean, SiteSums};
+use crate::stats::{SiteSums, fisher_z_interval, site_bootstrap, t_interval_mean};
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct UncertaintyRow {
@@ -87,8 +87,26 @@ pub fn uncertainty(variants: &[VariantErrors], resamples: usize, seed: u64, conf
 impl Uncertainty {
     pub fn to_csv(&self) -> String {
         let mut out = header(&[
-            "variant", "label", "n", "n_sites", "mean_mm", "mean_lo", "mean_hi", "iid_mean_lo", "iid_mean_hi", "variance_mm2", "variance_lo", "variance_hi",
-            "max_mm", "max_lo", "max_hi", "r", "r_lo", "r_hi", "r_bootstrap_lo", "r_bootstrap_hi",
+            "variant",
+            "label",
+            "n",
+            "n_sites",
+            "mean_mm",
+            "mean_lo",
+            "mean_hi",
+            "iid_mean_lo",
+            "iid_mean_hi",
+            "variance_mm2",
+            "variance_lo",
+            "variance_hi",
+            "max_mm",
+            "max_lo",
+            "max_hi",
+            "r",
+            "r_lo",
+            "r_hi",
+            "r_bootstrap_lo",
+            "r_bootstrap_hi",
         ]);
         let pair = |p: Option<[f64; 2]>| [opt_float_cell(p.map(|p| p[0])), opt_float_cell(p.map(|p| p[1]))];
         for r in &self.rows {
@@ -140,7 +158,8 @@ mod tests {
 
     #[test]
     fn identical_sites_give_zero_width_intervals() {
-        let rows: Vec<ScoredSeating> = (0..6).flat_map(|s| [seating(&format!("S{s}"), 1, 0.4, 50.0 * s as f64), seating(&format!("S{s}"), 2, 0.6, 50.0 * s as f64)]).collect();
+        let rows: Vec<ScoredSeating> =
+            (0..6).flat_map(|s| [seating(&format!("S{s}"), 1, 0.4, 50.0 * s as f64), seating(&format!("S{s}"), 2, 0.6, 50.0 * s as f64)]).collect();
         let u = uncertainty(&[VariantErrors::new("v", "V", &rows)], 500, 1, 0.95).unwrap();
         let r = &u.rows[0];
         assert!((r.mean_ci[1] - r.mean_ci[0]).abs() < 1e-12 && (r.mean_ci[0] - 0.5).abs() < 1e-12);

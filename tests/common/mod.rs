@@ -96,12 +96,7 @@ pub fn node_statuses(report: &Path) -> Vec<(String, String)> {
     let dir = report.parent().unwrap().parent().unwrap();
     let text = std::fs::read_to_string(dir.join(".regpipe-cache").join(id).join("last-run.json")).unwrap();
     let last_run: serde_json::Value = serde_json::from_str(&text).unwrap();
-    last_run["nodes"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|n| (n["id"].as_str().unwrap().to_string(), n["status"].as_str().unwrap().to_string()))
-        .collect()
+    last_run["nodes"].as_array().unwrap().iter().map(|n| (n["id"].as_str().unwrap().to_string(), n["status"].as_str().unwrap().to_string())).collect()
 }
 
 pub fn ran(report: &Path) -> Vec<String> {

@@ -48,9 +48,7 @@ pub fn draw(model: &ReportModel) -> Drawn<String> {
         .variants
         .iter()
         .map(|v| {
-            let points = seatings_of(model, &v.id)
-                .map(|r| (r.distance_mm, r.e_mm))
-                .collect();
+            let points = seatings_of(model, &v.id).map(|r| (r.distance_mm, r.e_mm)).collect();
             (v.label.clone(), points)
         })
         .collect();
@@ -108,30 +106,14 @@ pub fn draw(model: &ReportModel) -> Drawn<String> {
                     .map(|&p| Circle::new(p, 1, RGBColor(200, 200, 200).filled())),
             )?;
             let (shape, filled) = shape(i);
-            chart.draw_series(
-                points
-                    .iter()
-                    .map(|&p| marker(shape, p, 2, colour(i), filled)),
-            )?;
-            let lo_hi = points
-                .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-                    (lo.min(p.0), hi.max(p.0))
-                });
-            if let Some((from, to)) =
-                fit.and_then(|(a, b)| clip_line(a, b, lo_hi, (0.0, f64::INFINITY)))
-            {
-                chart.draw_series(std::iter::once(PathElement::new(
-                    vec![from, to],
-                    BLACK.stroke_width(2),
-                )))?;
+            chart.draw_series(points.iter().map(|&p| marker(shape, p, 2, colour(i), filled)))?;
+            let lo_hi = points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| (lo.min(p.0), hi.max(p.0)));
+            if let Some((from, to)) = fit.and_then(|(a, b)| clip_line(a, b, lo_hi, (0.0, f64::INFINITY))) {
+                chart.draw_series(std::iter::once(PathElement::new(vec![from, to], BLACK.stroke_width(2))))?;
             }
-            let slope = fit.map_or("trend n/a".to_string(), |(_, b)| {
-                format!("trend {:+.2} mm/m", b * 1000.0)
-            });
+            let slope = fit.map_or("trend n/a".to_string(), |(_, b)| format!("trend {:+.2} mm/m", b * 1000.0));
             chart.draw_series(std::iter::once(
-                EmptyElement::at((x_range.start, y_range.end))
-                    + Text::new(slope, (6, 5), text_style(11, HPos::Left, VPos::Top)),
+                EmptyElement::at((x_range.start, y_range.end)) + Text::new(slope, (6, 5), text_style(11, HPos::Left, VPos::Top)),
             ))?;
         }
         if let Some(key) = panels.get(series.len()) {
@@ -141,30 +123,14 @@ pub fn draw(model: &ReportModel) -> Drawn<String> {
                 "In each panel",
                 &[
                     LegendEntry {
-                        glyph: Glyph::Marker {
-                            shape: Shape::Circle,
-                            colour: colour(0),
-                            filled: true,
-                            size: 2,
-                        },
+                        glyph: Glyph::Marker { shape: Shape::Circle, colour: colour(0), filled: true, size: 2 },
                         text: "one seating of the variant named above".into(),
                     },
                     LegendEntry {
-                        glyph: Glyph::Marker {
-                            shape: Shape::Circle,
-                            colour: RGBColor(200, 200, 200),
-                            filled: true,
-                            size: 2,
-                        },
+                        glyph: Glyph::Marker { shape: Shape::Circle, colour: RGBColor(200, 200, 200), filled: true, size: 2 },
                         text: "the other variants' seatings".into(),
                     },
-                    LegendEntry {
-                        glyph: Glyph::Line {
-                            colour: BLACK,
-                            dash: None,
-                        },
-                        text: "least-squares trend, clipped at e = 0".into(),
-                    },
+                    LegendEntry { glyph: Glyph::Line { colour: BLACK, dash: None }, text: "least-squares trend, clipped at e = 0".into() },
                 ],
             )?;
         }
@@ -188,29 +154,14 @@ mod tests {
     fn trend_lines_stop_at_zero_error() {
         let zero_up = (0.0, f64::INFINITY);
         // e = -1 + d over 0..4 crosses zero at d = 1.
-        assert_eq!(
-            clip_line(-1.0, 1.0, (0.0, 4.0), zero_up),
-            Some(((1.0, 0.0), (4.0, 3.0)))
-        );
+        assert_eq!(clip_line(-1.0, 1.0, (0.0, 4.0), zero_up), Some(((1.0, 0.0), (4.0, 3.0))));
         // e = 2 - d over 0..4 reaches zero at d = 2.
-        assert_eq!(
-            clip_line(2.0, -1.0, (0.0, 4.0), zero_up),
-            Some(((0.0, 2.0), (2.0, 0.0)))
-        );
-        assert_eq!(
-            clip_line(1.0, 0.5, (0.0, 2.0), zero_up),
-            Some(((0.0, 1.0), (2.0, 2.0)))
-        );
+        assert_eq!(clip_line(2.0, -1.0, (0.0, 4.0), zero_up), Some(((0.0, 2.0), (2.0, 0.0))));
+        assert_eq!(clip_line(1.0, 0.5, (0.0, 2.0), zero_up), Some(((0.0, 1.0), (2.0, 2.0))));
         assert_eq!(clip_line(-1.0, -1.0, (0.0, 2.0), zero_up), None);
         // A frame on both sides; flat lines inside and outside it.
-        assert_eq!(
-            clip_line(0.0, 1.0, (-5.0, 5.0), (-1.0, 2.0)),
-            Some(((-1.0, -1.0), (2.0, 2.0)))
-        );
-        assert_eq!(
-            clip_line(0.5, 0.0, (0.0, 1.0), (0.0, 1.0)),
-            Some(((0.0, 0.5), (1.0, 0.5)))
-        );
+        assert_eq!(clip_line(0.0, 1.0, (-5.0, 5.0), (-1.0, 2.0)), Some(((-1.0, -1.0), (2.0, 2.0))));
+        assert_eq!(clip_line(0.5, 0.0, (0.0, 1.0), (0.0, 1.0)), Some(((0.0, 0.5), (1.0, 0.5))));
         assert_eq!(clip_line(1.5, 0.0, (0.0, 1.0), (0.0, 1.0)), None);
     }
 }

@@ -10,16 +10,9 @@ use crate::report::error_summary::{ErrorSummary, errors_of};
 use crate::report::model::ReportModel;
 
 pub fn draw(model: &ReportModel) -> Drawn<String> {
-    let rows: Vec<(String, Vec<f64>)> = model
-        .variants
-        .iter()
-        .map(|v| (v.label.clone(), errors_of(model, &v.id)))
-        .collect();
+    let rows: Vec<(String, Vec<f64>)> = model.variants.iter().map(|v| (v.label.clone(), errors_of(model, &v.id))).collect();
     let count = rows.len().max(1);
-    let x_max = rows
-        .iter()
-        .flat_map(|(_, e)| e.iter().copied())
-        .fold(0.0, f64::max);
+    let x_max = rows.iter().flat_map(|(_, e)| e.iter().copied()).fold(0.0, f64::max);
     let height = 100 + 62 * count as u32;
     canvas(860, height, |root| {
         let (plot, key) = root.split_horizontally(680);
@@ -32,14 +25,7 @@ pub fn draw(model: &ReportModel) -> Drawn<String> {
         // Row i sits at y = count - 1 - i so the first variant is on top.
         let label_at = move |y: &f64| {
             let row = count as f64 - 1.0 - y;
-            if (row - row.round()).abs() < 1e-6 && row >= -0.5 {
-                labels
-                    .get(row.round() as usize)
-                    .cloned()
-                    .unwrap_or_default()
-            } else {
-                String::new()
-            }
+            if (row - row.round()).abs() < 1e-6 && row >= -0.5 { labels.get(row.round() as usize).cloned().unwrap_or_default() } else { String::new() }
         };
         chart
             .configure_mesh()
@@ -57,32 +43,11 @@ pub fn draw(model: &ReportModel) -> Drawn<String> {
                 continue;
             };
             let y = (count - 1 - i) as f64;
-            chart.draw_series(std::iter::once(Rectangle::new(
-                [(summary.min, y + 0.06), (summary.max, y + 0.26)],
-                colour(i).mix(0.35).filled(),
-            )))?;
-            chart.draw_series(std::iter::once(Rectangle::new(
-                [(summary.min, y + 0.06), (summary.max, y + 0.26)],
-                BLACK.stroke_width(1),
-            )))?;
-            chart.draw_series(std::iter::once(PathElement::new(
-                vec![(summary.median, y - 0.02), (summary.median, y + 0.34)],
-                BLACK.stroke_width(3),
-            )))?;
-            chart.draw_series(std::iter::once(marker(
-                Shape::Diamond,
-                (summary.mean, y + 0.16),
-                5,
-                BLACK,
-                true,
-            )))?;
-            chart.draw_series(std::iter::once(marker(
-                Shape::Diamond,
-                (summary.mean, y + 0.16),
-                3,
-                WHITE,
-                true,
-            )))?;
+            chart.draw_series(std::iter::once(Rectangle::new([(summary.min, y + 0.06), (summary.max, y + 0.26)], colour(i).mix(0.35).filled())))?;
+            chart.draw_series(std::iter::once(Rectangle::new([(summary.min, y + 0.06), (summary.max, y + 0.26)], BLACK.stroke_width(1))))?;
+            chart.draw_series(std::iter::once(PathElement::new(vec![(summary.median, y - 0.02), (summary.median, y + 0.34)], BLACK.stroke_width(3))))?;
+            chart.draw_series(std::iter::once(marker(Shape::Diamond, (summary.mean, y + 0.16), 5, BLACK, true)))?;
+            chart.draw_series(std::iter::once(marker(Shape::Diamond, (summary.mean, y + 0.16), 3, WHITE, true)))?;
             // Raw errors in a band below the bar, spread by rank so none hide behind another.
             let mut sorted: Vec<f64> = errors.clone();
             sorted.sort_by(f64::total_cmp);
@@ -92,43 +57,14 @@ pub fn draw(model: &ReportModel) -> Drawn<String> {
             }))?;
             // Clear of the bar's end and its outline.
             chart.draw_series(std::iter::once(
-                EmptyElement::at((summary.max, y + 0.16))
-                    + Text::new(
-                        format!("n = {}", summary.n),
-                        (7, 0),
-                        text_style(11, HPos::Left, VPos::Center),
-                    ),
+                EmptyElement::at((summary.max, y + 0.16)) + Text::new(format!("n = {}", summary.n), (7, 0), text_style(11, HPos::Left, VPos::Center)),
             ))?;
         }
         let entries = vec![
-            LegendEntry {
-                glyph: Glyph::Bar {
-                    fill: RGBColor(170, 170, 170),
-                },
-                text: "range: min to max".into(),
-            },
-            LegendEntry {
-                glyph: Glyph::Marker {
-                    shape: Shape::Diamond,
-                    colour: BLACK,
-                    filled: false,
-                    size: 4,
-                },
-                text: "mean".into(),
-            },
-            LegendEntry {
-                glyph: Glyph::Tick,
-                text: "median".into(),
-            },
-            LegendEntry {
-                glyph: Glyph::Marker {
-                    shape: Shape::Circle,
-                    colour: GREY,
-                    filled: false,
-                    size: 2,
-                },
-                text: "raw errors (below the bar)".into(),
-            },
+            LegendEntry { glyph: Glyph::Bar { fill: RGBColor(170, 170, 170) }, text: "range: min to max".into() },
+            LegendEntry { glyph: Glyph::Marker { shape: Shape::Diamond, colour: BLACK, filled: false, size: 4 }, text: "mean".into() },
+            LegendEntry { glyph: Glyph::Tick, text: "median".into() },
+            LegendEntry { glyph: Glyph::Marker { shape: Shape::Circle, colour: GREY, filled: false, size: 2 }, text: "raw errors (below the bar)".into() },
         ];
         legend(&key, "Marks", &entries)
     })

@@ -57,41 +57,22 @@ impl FigureSet {
     }
 }
 
-fn figure(
-    file_name: &str,
-    caption: String,
-    svg: style::Drawn<String>,
-) -> Result<Figure, ReportError> {
-    svg.map(|svg| Figure {
-        file_name: file_name.to_string(),
-        svg,
-        caption,
-    })
-    .map_err(|e| ReportError::Figure {
-        figure: file_name.to_string(),
-        message: e.to_string(),
-    })
+fn figure(file_name: &str, caption: String, svg: style::Drawn<String>) -> Result<Figure, ReportError> {
+    svg.map(|svg| Figure { file_name: file_name.to_string(), svg, caption })
+        .map_err(|e| ReportError::Figure { figure: file_name.to_string(), message: e.to_string() })
 }
 
 /// The variants with the lowest and the highest mean error (first in experiment order on ties).
 fn best_and_worst(model: &ReportModel) -> Option<(&VariantInfo, &VariantInfo)> {
-    let means: Vec<(&VariantInfo, f64)> = model
-        .variants
-        .iter()
-        .filter_map(|v| ErrorSummary::of(&errors_of(model, &v.id)).map(|s| (v, s.mean)))
-        .collect();
-    let best = means
-        .iter()
-        .fold(None::<(&VariantInfo, f64)>, |acc, &(v, m)| match acc {
-            Some((_, best)) if best <= m => acc,
-            _ => Some((v, m)),
-        })?;
-    let worst = means
-        .iter()
-        .fold(None::<(&VariantInfo, f64)>, |acc, &(v, m)| match acc {
-            Some((_, worst)) if worst >= m => acc,
-            _ => Some((v, m)),
-        })?;
+    let means: Vec<(&VariantInfo, f64)> = model.variants.iter().filter_map(|v| ErrorSummary::of(&errors_of(model, &v.id)).map(|s| (v, s.mean))).collect();
+    let best = means.iter().fold(None::<(&VariantInfo, f64)>, |acc, &(v, m)| match acc {
+        Some((_, best)) if best <= m => acc,
+        _ => Some((v, m)),
+    })?;
+    let worst = means.iter().fold(None::<(&VariantInfo, f64)>, |acc, &(v, m)| match acc {
+        Some((_, worst)) if worst >= m => acc,
+        _ => Some((v, m)),
+    })?;
     (best.0.id != worst.0.id).then_some((best.0, worst.0))
 }
 
@@ -108,12 +89,7 @@ pub fn render_figures(model: &ReportModel) -> Result<FigureSet, ReportError> {
             layout::draw(model),
         )?);
     }
-    for (i, v) in model
-        .variants
-        .iter()
-        .filter(|v| !v.clusters.is_empty())
-        .enumerate()
-    {
+    for (i, v) in model.variants.iter().filter(|v| !v.clusters.is_empty()).enumerate() {
         set.clusters.push(figure(
             &format!("fig4-clusters-{}.svg", i + 1),
             format!(

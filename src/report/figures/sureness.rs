@@ -21,11 +21,7 @@ fn row_labels(labels: Vec<String>) -> impl Fn(&f64) -> String {
     let count = labels.len();
     move |y: &f64| {
         let row = count as f64 - 1.0 - y;
-        if (row - row.round()).abs() < 1e-6 && row > -0.5 {
-            labels.get(row.round() as usize).cloned().unwrap_or_default()
-        } else {
-            String::new()
-        }
+        if (row - row.round()).abs() < 1e-6 && row > -0.5 { labels.get(row.round() as usize).cloned().unwrap_or_default() } else { String::new() }
     }
 }
 
@@ -84,19 +80,18 @@ pub fn forest(model: &ReportModel) -> Drawn<String> {
             LegendEntry { glyph: Glyph::Line { colour: GREY, dash: None }, text: "interval treating seatings as independent".into() },
         ];
         if rows.iter().any(|r| r.paper.is_some()) {
-            entries.push(LegendEntry { glyph: Glyph::Marker { shape: Shape::Cross, colour: RGBColor(200, 30, 30), filled: false, size: 5 }, text: "the paper's mean".into() });
+            entries.push(LegendEntry {
+                glyph: Glyph::Marker { shape: Shape::Cross, colour: RGBColor(200, 30, 30), filled: false, size: 5 },
+                text: "the paper's mean".into(),
+            });
         }
         legend(&key, "Marks", &entries)
     })
 }
 
 pub fn heldout(model: &ReportModel) -> Drawn<String> {
-    let rows: Vec<(String, f64, Option<f64>)> = model
-        .heldout
-        .iter()
-        .flat_map(|h| &h.rows)
-        .map(|r| (r.label.clone(), r.in_sample.mean_mm, r.loso.or(r.held_out_sites).map(|s| s.mean_mm)))
-        .collect();
+    let rows: Vec<(String, f64, Option<f64>)> =
+        model.heldout.iter().flat_map(|h| &h.rows).map(|r| (r.label.clone(), r.in_sample.mean_mm, r.loso.or(r.held_out_sites).map(|s| s.mean_mm))).collect();
     let count = rows.len().max(1);
     let hi = rows.iter().flat_map(|r| [r.1, r.2.unwrap_or(0.0)]).fold(0.0, f64::max);
     canvas(860, 90 + 44 * count as u32, |root| {
@@ -111,7 +106,10 @@ pub fn heldout(model: &ReportModel) -> Drawn<String> {
             chart.draw_series(std::iter::once(marker(Shape::Circle, (*inside, y), 5, colour(0), true)))?;
         }
         let entries = vec![
-            LegendEntry { glyph: Glyph::Marker { shape: Shape::Circle, colour: colour(0), filled: true, size: 4 }, text: "in-sample: every scored seating (Table II)".into() },
+            LegendEntry {
+                glyph: Glyph::Marker { shape: Shape::Circle, colour: colour(0), filled: true, size: 4 },
+                text: "in-sample: every scored seating (Table II)".into(),
+            },
             LegendEntry {
                 glyph: Glyph::Marker { shape: Shape::TriangleUp, colour: colour(1), filled: true, size: 5 },
                 text: "held out: leave-one-site-out refits, or the sites not trained on where the method cannot refit".into(),

@@ -22,17 +22,8 @@ pub fn series(model: &ReportModel, table: &TreTable) -> Vec<Series> {
         .iter()
         .enumerate()
         .filter_map(|(i, v)| {
-            let points: Vec<(f64, f64)> = table
-                .rows
-                .iter()
-                .filter(|r| r.variant == v.id)
-                .map(|r| (r.predicted_rms_mm, r.observed_rms_mm))
-                .collect();
-            let ratio = table
-                .variants
-                .iter()
-                .find(|t| t.variant == v.id)
-                .and_then(|t| t.ratio);
+            let points: Vec<(f64, f64)> = table.rows.iter().filter(|r| r.variant == v.id).map(|r| (r.predicted_rms_mm, r.observed_rms_mm)).collect();
+            let ratio = table.variants.iter().find(|t| t.variant == v.id).and_then(|t| t.ratio);
             let label = match ratio {
                 Some(r) => format!("{} (ratio {r:.2})", v.label),
                 None => v.label.clone(),
@@ -55,11 +46,7 @@ pub fn draw(model: &ReportModel, table: &TreTable) -> Drawn<String> {
     };
     canvas(860, 520, |root| {
         let (plot, key) = root.split_horizontally(600);
-        let mut chart = ChartBuilder::on(&plot)
-            .margin(10)
-            .x_label_area_size(40)
-            .y_label_area_size(56)
-            .build_cartesian_2d(0.0..x_top, 0.0..y_top)?;
+        let mut chart = ChartBuilder::on(&plot).margin(10).x_label_area_size(40).y_label_area_size(56).build_cartesian_2d(0.0..x_top, 0.0..y_top)?;
         chart
             .configure_mesh()
             .light_line_style(WHITE)
@@ -69,48 +56,16 @@ pub fn draw(model: &ReportModel, table: &TreTable) -> Drawn<String> {
             .label_style((FONT, 12))
             .axis_desc_style((FONT, 13))
             .draw()?;
-        chart.draw_series(std::iter::once(PathElement::new(
-            diagonal(1.0),
-            BLACK.stroke_width(1),
-        )))?;
-        chart.draw_series(std::iter::once(DashedPathElement::new(
-            diagonal(RATIO_NEAR_ONE),
-            6,
-            4,
-            GREY.stroke_width(1),
-        )))?;
+        chart.draw_series(std::iter::once(PathElement::new(diagonal(1.0), BLACK.stroke_width(1))))?;
+        chart.draw_series(std::iter::once(DashedPathElement::new(diagonal(RATIO_NEAR_ONE), 6, 4, GREY.stroke_width(1))))?;
         let mut entries = vec![
-            LegendEntry {
-                glyph: Glyph::Line {
-                    colour: BLACK,
-                    dash: None,
-                },
-                text: "observed = predicted".to_string(),
-            },
-            LegendEntry {
-                glyph: Glyph::Line {
-                    colour: GREY,
-                    dash: Some((6, 4)),
-                },
-                text: format!("observed = {RATIO_NEAR_ONE} × predicted"),
-            },
+            LegendEntry { glyph: Glyph::Line { colour: BLACK, dash: None }, text: "observed = predicted".to_string() },
+            LegendEntry { glyph: Glyph::Line { colour: GREY, dash: Some((6, 4)) }, text: format!("observed = {RATIO_NEAR_ONE} × predicted") },
         ];
         for (i, label, points) in &series {
             let (shape, filled) = shape(*i);
-            chart.draw_series(
-                points
-                    .iter()
-                    .map(|&p| marker(shape, p, 4, colour(*i), filled)),
-            )?;
-            entries.push(LegendEntry {
-                glyph: Glyph::Marker {
-                    shape,
-                    colour: colour(*i),
-                    filled,
-                    size: 4,
-                },
-                text: label.clone(),
-            });
+            chart.draw_series(points.iter().map(|&p| marker(shape, p, 4, colour(*i), filled)))?;
+            entries.push(LegendEntry { glyph: Glyph::Marker { shape, colour: colour(*i), filled, size: 4 }, text: label.clone() });
         }
         legend(&key, "Variant (observed / predicted)", &entries)
     })
@@ -154,11 +109,7 @@ mod tests {
                 scored: 10,
                 note: None,
             }],
-            rows: vec![
-                row(&a, "S01", 0.1, 0.2),
-                row(&b, "S01", 0.2, 0.5),
-                row(&b, "S02", 0.2, 0.5),
-            ],
+            rows: vec![row(&a, "S01", 0.1, 0.2), row(&b, "S01", 0.2, 0.5), row(&b, "S02", 0.2, 0.5)],
             rigid_checks: Vec::new(),
         };
         let s = series(&model, &table);
