@@ -165,7 +165,7 @@ impl Ensemble {
             for value in values {
                 let mut probe = testbed.clone();
                 if let Err(problem) = member::set_parameter(&mut probe, name, *value) {
-                    return Err(at.invalid(v.values.span(), &values_field, problem));
+                    return Err(at.invalid(v.values.span(), &values_field, problem.to_string()));
                 }
             }
             grid.push(Vary { parameter: name.clone(), values: values.clone() });

@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use super::file::{Ensemble, MemberSpec};
 use crate::data::Dataset;
-use crate::data::model::{PegTrial, Seating, Site};
+use crate::data::model::{PegTrial, Site};
 use crate::error::Error;
 use crate::experiment::{PlanOptions, load_plan_with};
 use crate::pipeline::dag::Dag;
@@ -94,57 +94,8 @@ pub struct MemberStudy {
 // The simulator, behind one adapter: the names a member may vary, and the member's dataset
 // exactly as `regpipe simulate` would write it and the data layer read it back.
 
-type Field = fn(&mut Testbed) -> Option<&mut f64>;
-
-const PARAMETERS: [(&str, Field); 12] = [
-    ("errors.joint_offset_rad", |t| Some(&mut t.errors.joint_offset_rad)),
-    ("errors.link_length_mm", |t| Some(&mut t.errors.link_length_mm)),
-    ("errors.twist_rad", |t| Some(&mut t.errors.twist_rad)),
-    ("errors.tool_offset_mm", |t| Some(&mut t.errors.tool_offset_mm)),
-    ("errors.flatness_mm", |t| Some(&mut t.errors.flatness_mm)),
-    ("errors.bow_mm", |t| Some(&mut t.errors.bow_mm)),
-    ("errors.collimator_mm", |t| Some(&mut t.errors.collimator_mm)),
-    ("errors.seating_mm", |t| Some(&mut t.errors.seating_mm)),
-    ("errors.encoder_rad", |t| Some(&mut t.errors.encoder_rad)),
-    ("peg.tolerance_actuation_mm", |t| t.peg.as_mut().map(|p| &mut p.tolerance_actuation_mm)),
-    ("peg.tolerance_orthogonal_mm", |t| t.peg.as_mut().map(|p| &mut p.tolerance_orthogonal_mm)),
-    ("peg.trial_noise_mm", |t| t.peg.as_mut().map(|p| &mut p.trial_noise_mm)),
-];
-
-/// The testbed parameters a member may vary, by their dotted names in the testbed file.
-pub fn parameter_names() -> Vec<&'static str> {
-    PARAMETERS.iter().map(|(n, _)| *n).collect()
-}
-
-/// Sets a testbed parameter; says what is wrong with a name or value. Every parameter is a
-/// size (a standard deviation or a tolerance): finite and >= 0, tolerances > 0.
-pub fn set_parameter(testbed: &mut Testbed, name: &str, value: f64) -> Result<(), String> {
-    let Some((_, at)) = PARAMETERS.iter().find(|(n, _)| *n == name) else {
-        return Err(format!("unknown testbed parameter `{name}`, expected one of {}", parameter_names().join(", ")));
-    };
-    let tolerance = name.starts_with("peg.tolerance");
-    if !(value.is_finite() && (value > 0.0 || (!tolerance && value == 0.0))) {
-        return Err(format!("{name} = {value}: expected a finite number {}", if tolerance { "> 0" } else { ">= 0" }));
-    }
-    let testbed_path = testbed.path.display().to_string();
-    match at(testbed) {
-        Some(slot) => {
-            *slot = value;
-            Ok(())
-        }
-        None => Err(format!("{name}: the testbed {testbed_path} has no [peg] table")),
-    }
-}
-
-/// `{:.decimals$}` read back as the data layer reads it (no negative zero).
-fn as_written(value: f64, decimals: usize) -> f64 {
-    let read: f64 = format!("{value:.decimals$}").parse().unwrap_or(value);
-    if read == 0.0 { 0.0 } else { read }
-}
-
-fn written_vector(v: &nalgebra::Vector3<f64>, decimals: usize) -> nalgebra::Vector3<f64> {
-    v.map(|x| as_written(x, decimals))
-}
+/// The testbed parameters a member may vary: the simulator's, by their dotted names.
+pub use crate::simulate::{parameter_names, set_parameter};
 
 /// The dataset of one member, with the peg outcomes of the capture model, and the
 /// registration and evaluation results that were computed on its seatings to place the
@@ -161,24 +112,14 @@ pub fn simulate_member(testbed: &Testbed, seed: u64, parameters: &[(String, f64)
     let mut member = testbed.clone();
     member.seed = seed;
     for (name, value) in parameters {
-        set_parameter(&mut member, name, *value).map_err(crate::simulate::SimulateError::Peg)?;
+        set_parameter(&mut member, name, *value)?;
     }
     if let Some(peg) = member.peg.as_mut() {
         peg.match_successes = None;
     }
-    let simulated = simulate_seatings(&member)?;
-    let sites: Vec<Site> = simulated.sites.iter().map(|s| Site { id: s.id.clone(), position: written_vector(&s.position, 6) }).collect();
-    let seatings: Vec<Seating> = simulated
-        .seatings
-        .iter()
-        .map(|s| Seating {
-            phase: s.phase.clone(),
-            site: s.site.clone(),
-            rep: s.rep,
-            position: written_vector(&s.position, 6),
-            orientation: s.orientation.as_ref().map(|o| written_vector(o, 9)),
-        })
-        .collect();
+    // Rounded exactly as the written files read back.
+    let simulated = crate::simulate::as_written(&simulate_seatings(&member)?);
+    let (sites, seatings) = (simulated.sites, simulated.seatings);
     let dir = PathBuf::from(format!("{} (simulated, seed {seed})", testbed.path.display()));
     let mut dataset =
         Dataset { dir: dir.clone(), sites, seatings, peg_trials: None, peg_trials_file: None, provenance: None, files: Vec::new(), warnings: Vec::new() };
@@ -252,7 +193,14 @@ pub fn study(ensemble: &Ensemble, spec: &MemberSpec) -> Result<MemberStudy, Erro
     let options = PlanOptions { dataset: Some(simulated.dataset), ..PlanOptions::default() };
     let plan = load_plan_with(&ensemble.experiment, &options)?;
     let dag = graph::build(&plan)?;
-    let results = compute_nodes(&dag, &simulated.fitted, |input| !matches!(input, NodeInput::Report(_) | NodeInput::PaperCheck(_)))?;
+    // What the member's row and verdicts read: the paper's tables, not the report's
+    // further evidence (bootstrap, refits), which no member column records.
+    let results = compute_nodes(&dag, &simulated.fitted, |input| {
+        matches!(
+            input,
+            NodeInput::Register(_) | NodeInput::Evaluate(_) | NodeInput::Table1(_) | NodeInput::Table2(_) | NodeInput::Table3(_) | NodeInput::Section5(_)
+        )
+    })?;
     let by_id = |id: &str| dag.nodes.iter().position(|n| n.id == id).and_then(|i| results[i].as_ref());
     let missing = |id: &str| Error::Pipeline(crate::pipeline::PipelineError::MissingInput { node: "ensemble member".into(), dependency: id.to_string() });
     let (Some(Artifact::Table1(table1)), Some(Artifact::Table2(table2))) = (by_id("table1"), by_id("table2")) else {
