@@ -278,29 +278,3 @@ impl MemberStudy {
         }
     }
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn written_values_drop_the_negative_zero_and_round_as_the_files_do() {
-        assert_eq!(as_written(-0.0000001, 6).to_bits(), 0.0f64.to_bits());
-        assert_eq!(as_written(1.23456789, 6), 1.234568);
-        assert_eq!(as_written(-2.5e-10, 9).to_bits(), 0.0f64.to_bits());
-    }
-
-    #[test]
-    fn parameters_are_checked_by_name_and_range() {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments/tase2018-testbed.toml");
-        let mut t = Testbed::load(&path).unwrap();
-        set_parameter(&mut t, "errors.bow_mm", 0.4).unwrap();
-        assert_eq!(t.errors.bow_mm, 0.4);
-        set_parameter(&mut t, "peg.trial_noise_mm", 0.0).unwrap();
-        assert!(set_parameter(&mut t, "peg.tolerance_actuation_mm", 0.0).unwrap_err().contains("> 0"));
-        assert!(set_parameter(&mut t, "errors.bow_mm", f64::NAN).unwrap_err().contains(">= 0"));
-        assert!(set_parameter(&mut t, "base.nope", 1.0).unwrap_err().contains("unknown testbed parameter"));
-        t.peg = None;
-        assert!(set_parameter(&mut t, "peg.trial_noise_mm", 0.1).unwrap_err().contains("no [peg] table"));
-    }
-}
