@@ -638,6 +638,7 @@ fn tre_view(model: &ReportModel, t: &crate::tables::tre::TreTable) -> TreView {
                         (_, true) => "none".to_string(),
                         (_, false) => c.outliers.join(", "),
                     }),
+                    text_cell(largest.and_then(|s| left_out_change(model, &r.variant, &s.site)).unwrap_or_else(|| "-".into())),
                 ]
             }
             None => vec![
@@ -647,6 +648,7 @@ fn tre_view(model: &ReportModel, t: &crate::tables::tre::TreTable) -> TreView {
                 text_cell(NOT_AVAILABLE),
                 text_cell(r.note.clone().unwrap_or_default()),
                 text_cell(NOT_AVAILABLE),
+                text_cell("-"),
             ],
         })
         .collect();
@@ -659,6 +661,7 @@ fn tre_view(model: &ReportModel, t: &crate::tables::tre::TreTable) -> TreView {
             header_titled("MAD (mm)", "median absolute deviation of the residuals"),
             header("Largest residual"),
             header_titled("Beyond 3 robust SD", "sites whose residual exceeds the median by more than 3 × 1.4826 MAD"),
+            header_titled("Leaving it out", "the mean error at the largest-residual site, fitted with it and refitted without it"),
         ],
         rows: rigid_rows,
         notes: Vec::new(),
@@ -721,4 +724,12 @@ fn tre_view(model: &ReportModel, t: &crate::tables::tre::TreTable) -> TreView {
 
 fn format_ratio(ratio: f64) -> String {
     if (1e-3..1e3).contains(&ratio) { fixed(ratio, 3).trim_end_matches('0').trim_end_matches('.').to_string() } else { format!("{ratio:e}") }
+}
+
+/// "0.41 → 0.63 mm": the mean error at `site`, fitted with it and refitted without it
+/// (the leave-one-site-out refits), where the variant has them.
+fn left_out_change(model: &ReportModel, variant: &str, site: &str) -> Option<String> {
+    let row = model.heldout.as_ref()?.rows.iter().find(|r| r.variant == variant)?;
+    let at = row.loso_sites.iter().find(|s| s.site == site)?;
+    Some(format!("{} → {} mm at {site}", fixed(at.in_sample_mean_mm, 3), fixed(at.loso_mean_mm, 3)))
 }

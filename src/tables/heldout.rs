@@ -23,6 +23,15 @@ impl ScoreSummary {
     }
 }
 
+/// One training site's mean error fitted with it and refitted without it: what leaving
+/// the site out changes where it is.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LosoSite {
+    pub site: String,
+    pub in_sample_mean_mm: f64,
+    pub loso_mean_mm: f64,
+}
+
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct HeldoutRow {
     pub variant: String,
@@ -34,6 +43,9 @@ pub struct HeldoutRow {
     pub held_out_sites: Option<ScoreSummary>,
     pub loso: Option<ScoreSummary>,
     pub loso_reason: Option<String>,
+    /// Per scored training site, with leave-one-site-out refits.
+    #[serde(default)]
+    pub loso_sites: Vec<LosoSite>,
 }
 
 impl HeldoutRow {
@@ -77,7 +89,21 @@ pub fn heldout_row(v: &VariantScores) -> Option<HeldoutRow> {
         }
         Err(reason) => (None, Some(reason.to_string())),
     };
+    let loso_sites = match &v.loso {
+        Ok(refits) => v
+            .training_sites
+            .iter()
+            .filter_map(|site| {
+                let at = |scores: &mut dyn Iterator<Item = f64>| ScoreSummary::of(scores).map(|s| s.mean_mm);
+                let in_sample_mean_mm = at(&mut v.scored.iter().filter(|s| s.0 == site).map(|s| s.2))?;
+                let loso_mean_mm = at(&mut refits.iter().filter(|s| s.0 == site).map(|s| s.2))?;
+                Some(LosoSite { site: site.clone(), in_sample_mean_mm, loso_mean_mm })
+            })
+            .collect(),
+        Err(_) => Vec::new(),
+    };
     Some(HeldoutRow {
+        loso_sites,
         variant: v.id.to_string(),
         label: v.label.to_string(),
         training_sites: v.training_sites.to_vec(),
@@ -145,6 +171,11 @@ mod tests {
         assert_eq!((loso.n, loso.max_mm), (4, 2.0));
         assert!((loso.mean_mm - 1.05).abs() < 1e-15);
         assert!((r.loso_increase().unwrap() - (1.05 / 0.85 - 1.0)).abs() < 1e-12);
+        // What leaving A out changes at A.
+        assert_eq!(r.loso_sites.len(), 1);
+        let at_a = &r.loso_sites[0];
+        assert_eq!(at_a.site, "A");
+        assert!((at_a.in_sample_mean_mm - 0.2).abs() < 1e-15 && (at_a.loso_mean_mm - 0.6).abs() < 1e-15);
     }
 
     #[test]
