@@ -13,11 +13,6 @@ use regpipe::geometry::pose::{MM_PER_M, matrix_from_quaternion_wxyz, matrix_from
 use regpipe::geometry::{rigid_from_parts, rigid_inverse, translation_part};
 use serde_json::Value;
 
-fn run_ok(dir: &Path) {
-    let out = regpipe(&["run", "mini.toml"], dir);
-    assert_eq!(out.code, 0, "stdout: {}\nstderr: {}", out.stdout, out.stderr);
-}
-
 fn export(dir: &Path, args: &[&str]) -> common::Output {
     let mut all = vec!["export", "mini.toml"];
     all.extend_from_slice(args);
@@ -56,7 +51,7 @@ fn exported_form(m: &Matrix4<f64>) -> Matrix4<f64> {
 #[test]
 fn every_format_reads_back_to_the_registrations_matrix() {
     let (dir, _) = mini();
-    run_ok(dir.path());
+    common::run_ok(dir.path(), &[]);
     let json = registrations(dir.path());
     let variants = json["variants"].as_array().unwrap();
     let single: Vec<&Value> = variants.iter().filter(|v| v.get("matrix").is_some()).collect();
@@ -113,7 +108,7 @@ fn export_runs_the_pipeline_with_runs_cache() {
     let (dir, _) = mini();
     // Before any run: computes the annealing variant and its base, and caches them.
     let text = export_ok(dir.path(), &["--variant", "sa-corner", "--format", "ros"]);
-    run_ok(dir.path());
+    common::run_ok(dir.path(), &[]);
     let statuses = node_statuses(&dir.path().join("reports/mini"));
     let status = |id: &str| statuses.iter().find(|(n, _)| n == id).map(|(_, s)| s.clone()).unwrap();
     assert_eq!(status("register/sa-corner"), "cached");
@@ -162,7 +157,7 @@ fn a_residual_field_variant_runs_and_its_field_is_exported() {
     let (dir, toml) = mini();
     edit(&toml, "[statistics]", "[[variant]]\nid = \"ls-field\"\nlabel = \"LS + field\"\nmethod = \"residual-field\"\nbase = \"ls\"\n\n[statistics]");
     edit(&toml, "\"all-5pt\", \"ls\"]", "\"all-5pt\", \"ls\", \"ls-field\"]");
-    run_ok(dir.path());
+    common::run_ok(dir.path(), &[]);
     let json = registrations(dir.path());
     let field = json["variants"].as_array().unwrap().iter().find(|v| v["id"] == "ls-field").unwrap();
     assert_eq!(field["method"], "residual-field");
@@ -180,7 +175,7 @@ fn a_residual_field_variant_runs_and_its_field_is_exported() {
     let errors = std::fs::read_to_string(dir.path().join("reports/mini/errors.csv")).unwrap();
     assert_eq!(errors.lines().filter(|l| l.starts_with("ls-field,")).count(), 16);
     let before = common::tree(&dir.path().join("reports/mini"));
-    run_ok(dir.path());
+    common::run_ok(dir.path(), &[]);
     let after = common::tree(&dir.path().join("reports/mini"));
     assert_eq!(before.len(), after.len());
     for ((name, a), (_, b)) in before.iter().zip(&after) {

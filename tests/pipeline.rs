@@ -4,15 +4,7 @@ mod common;
 
 use std::path::Path;
 
-use common::{assert_same_tree, edit, mini, ran, regpipe};
-
-fn run_ok(dir: &Path, extra: &[&str]) -> common::Output {
-    let mut args = vec!["run", "mini.toml"];
-    args.extend_from_slice(extra);
-    let out = regpipe(&args, dir);
-    assert_eq!(out.code, 0, "stdout: {}\nstderr: {}", out.stdout, out.stderr);
-    out
-}
+use common::{assert_same_tree, edit, mini, ran, regpipe, run_ok};
 
 fn report(dir: &Path) -> std::path::PathBuf {
     dir.join("reports/mini")

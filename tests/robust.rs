@@ -8,20 +8,12 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-use common::{assert_same_tree, edit, mini, regpipe, tree};
+use common::{assert_same_tree, edit, mini, regpipe, run_ok, tree};
 
 type Tree = Vec<(String, Vec<u8>)>;
 
 fn report(dir: &Path) -> PathBuf {
     dir.join("reports/mini")
-}
-
-fn run_ok(dir: &Path, extra: &[&str]) -> common::Output {
-    let mut args = vec!["run", "mini.toml"];
-    args.extend_from_slice(extra);
-    let out = regpipe(&args, dir);
-    assert_eq!(out.code, 0, "stdout: {}\nstderr: {}", out.stdout, out.stderr);
-    out
 }
 
 fn spawn(dir: &Path, args: &[&str], env: &[(&str, &str)]) -> Child {

@@ -157,7 +157,7 @@ pub fn matrix_from_ur_pose(p: &[f64; 6]) -> Result<Matrix4<f64>, GeometryError> 
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::random::Stream;
     use nalgebra::{Rotation3, Unit, UnitQuaternion};
@@ -166,8 +166,13 @@ mod tests {
     /// Random rigid transforms: uniform axes, angles over [0, π] with the awkward ends
     /// (exactly 0, 1e-15, 1e-9, π − 1e-9, π − 1e-15, π) forced in, translations up to 2 m.
     fn random_transforms(count: usize) -> Vec<Matrix4<f64>> {
-        let mut stream = Stream::for_node(7, "pose-round-trip");
-        let special = [0.0, 1e-15, 1e-9, 1e-5, PI - 1e-5, PI - 1e-9, PI - 1e-15, PI];
+        rigid_transforms(7, "pose-round-trip", &[0.0, 1e-15, 1e-9, 1e-5, PI - 1e-5, PI - 1e-9, PI - 1e-15, PI], count)
+    }
+
+    /// `count` random rigid transforms from the stream `(seed, id)`: uniform axes, angles over
+    /// [0, π] with `special` angles first, translations up to 2 m.
+    pub(crate) fn rigid_transforms(seed: u64, id: &str, special: &[f64], count: usize) -> Vec<Matrix4<f64>> {
+        let mut stream = Stream::for_node(seed, id);
         (0..count)
             .map(|i| {
                 let axis = Unit::new_normalize(Vector3::new(stream.normal(), stream.normal(), stream.normal()));

@@ -213,21 +213,11 @@ mod tests {
     use super::*;
     use crate::geometry::pose::{matrix_from_quaternion_wxyz, matrix_from_ur_pose};
     use crate::geometry::{rotation_from_euler_zyx, translation_part};
-    use crate::random::Stream;
-    use nalgebra::{Rotation3, Unit, Vector3};
+    use nalgebra::Vector3;
     use std::f64::consts::PI;
 
     fn transforms() -> Vec<Matrix4<f64>> {
-        let mut stream = Stream::for_node(13, "export-round-trip");
-        let special = [0.0, 1e-12, PI - 1e-12, PI];
-        (0..200)
-            .map(|i| {
-                let axis = Unit::new_normalize(Vector3::new(stream.normal(), stream.normal(), stream.normal()));
-                let angle = if i < special.len() { special[i] } else { PI * stream.uniform() };
-                let t = Vector3::new(stream.uniform(), stream.uniform(), stream.uniform()).map(|u| (2.0 * u - 1.0) * 2000.0);
-                rigid_from_parts(Rotation3::from_axis_angle(&axis, angle).matrix(), &t)
-            })
-            .collect()
+        crate::geometry::pose::tests::rigid_transforms(13, "export-round-trip", &[0.0, 1e-12, PI - 1e-12, PI], 200)
     }
 
     fn numbers(text: &str) -> Vec<f64> {

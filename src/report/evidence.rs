@@ -43,6 +43,19 @@ pub struct SurenessView {
     pub paired: Option<Table>,
 }
 
+/// How the report names a table of `agreement.json`.
+fn table_name(table: &str) -> &'static str {
+    match table {
+        "table1" => "Table I",
+        "table2" => "Table II",
+        "table3" => "Table III",
+        "section5" => "Section V",
+        "table3_model" => "Table III (model)",
+        "section5_model" => "Section V (model)",
+        _ => "?",
+    }
+}
+
 fn a_of_b(agree: usize, total: usize) -> String {
     format!("{agree} of {total}")
 }
@@ -131,15 +144,6 @@ fn agreement_view(model: &ReportModel, a: &Agreement) -> AgreementView {
             .collect(),
         notes: Vec::new(),
     };
-    let table_name = |t: &str| match t {
-        "table1" => "Table I",
-        "table2" => "Table II",
-        "table3" => "Table III",
-        "section5" => "Section V",
-        "table3_model" => "Table III (model)",
-        "section5_model" => "Section V (model)",
-        _ => "?",
-    };
     let shown = |kind: CellKind, v: Option<f64>| match (kind, v) {
         (_, None) => "n/a".to_string(),
         (CellKind::Star, Some(x)) => if x > 0.5 { "*" } else { "-" }.to_string(),
@@ -172,7 +176,8 @@ fn agreement_view(model: &ReportModel, a: &Agreement) -> AgreementView {
 fn explanations(model: &ReportModel, a: &Agreement) -> Vec<String> {
     let mut out = Vec::new();
     // The largest value difference of each of the run's own tables.
-    for (table, name) in [("table1", "Table I"), ("table2", "Table II"), ("table3", "Table III"), ("section5", "Section V")] {
+    for table in ["table1", "table2", "table3", "section5"] {
+        let name = table_name(table);
         let gap = |c: &&crate::tables::agreement::CellAgreement| c.run.map_or(0.0, |r| (r - c.paper).abs());
         let largest = a.cells.iter().filter(|c| c.table == table && c.kind == CellKind::Value && !c.agree).max_by(|x, y| gap(x).total_cmp(&gap(y)));
         if let Some(c) = largest {

@@ -52,6 +52,15 @@ pub fn regpipe(args: &[&str], cwd: &Path) -> Output {
     }
 }
 
+/// `regpipe run mini.toml` in `dir` with `extra` arguments, which must succeed.
+pub fn run_ok(dir: &Path, extra: &[&str]) -> Output {
+    let mut args = vec!["run", "mini.toml"];
+    args.extend_from_slice(extra);
+    let out = regpipe(&args, dir);
+    assert_eq!(out.code, 0, "stdout: {}\nstderr: {}", out.stdout, out.stderr);
+    out
+}
+
 /// A mini experiment in a fresh temporary folder.
 pub fn mini() -> (tempfile::TempDir, PathBuf) {
     let dir = tempfile::tempdir().unwrap();
