@@ -143,9 +143,11 @@ pub fn render_figures(model: &ReportModel) -> Result<FigureSet, ReportError> {
     if model.uncertainty.as_ref().is_some_and(|u| !u.rows.is_empty()) {
         set.forest = Some(figure(
             "uncertainty-forest.svg",
-            "Mean translation error per variant with its site-bootstrap interval (thick) and the interval that treats every \
-             seating as independent (thin, below); a cross marks the paper's mean."
-                .to_string(),
+            format!(
+                "Mean translation error per variant with its site-bootstrap interval (thick) and the interval that treats every \
+                 seating as independent (thin, below){}.",
+                if model.published.is_some() { "; a cross marks the paper's mean" } else { "" }
+            ),
             sureness::forest(model),
         )?);
     }
