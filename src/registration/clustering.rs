@@ -8,7 +8,7 @@ use nalgebra::{Matrix4, Vector3};
 use super::Registration;
 use super::error::{RegistrationError, site_list};
 use super::fitted::{ClusteringDetails, Fitted, FittedKernel, Method, Pose};
-use super::kmeans::{distinct_count, kmeans};
+use super::kmeans::{distinct_count, kmeans, nearest_centroid};
 use super::three_point::check_min_altitude;
 use super::training::{TrainingPoint, check_points, point_sites};
 use crate::geometry::{apply, orthogonality_defect, rotation_part, smallest_altitude, three_point_transform};
@@ -71,13 +71,7 @@ impl Clustering {
 
     /// The kernel whose N centroid is nearest to `target` (ties: the lower index).
     pub fn nearest_kernel(&self, target: &Vector3<f64>) -> &Kernel {
-        let mut best = &self.kernels[0];
-        for kernel in &self.kernels[1..] {
-            if (kernel.center_n - target).norm_squared() < (best.center_n - target).norm_squared() {
-                best = kernel;
-            }
-        }
-        best
+        &self.kernels[nearest_centroid(target, self.kernels.iter().map(|k| &k.center_n))]
     }
 }
 

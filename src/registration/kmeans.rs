@@ -65,11 +65,15 @@ fn plus_plus_seeds(points: &[Vector3<f64>], k: usize, stream: &mut Stream) -> Ve
     seeds
 }
 
-fn nearest_centroid(p: &Vector3<f64>, centroids: &[Vector3<f64>]) -> usize {
-    let mut best = 0;
-    for (c, centroid) in centroids.iter().enumerate().skip(1) {
-        if (p - centroid).norm_squared() < (p - centroids[best]).norm_squared() {
-            best = c;
+/// Index of the centroid nearest to `p`, the first on ties (and 0 when the first distance
+/// is NaN); k-means assignment and clustering's choice of kernel share it.
+pub fn nearest_centroid<'a>(p: &Vector3<f64>, centroids: impl IntoIterator<Item = &'a Vector3<f64>>) -> usize {
+    let mut centroids = centroids.into_iter();
+    let (mut best, mut best_distance) = (0, centroids.next().map_or(f64::NAN, |c| (p - c).norm_squared()));
+    for (c, centroid) in centroids.enumerate() {
+        let distance = (p - centroid).norm_squared();
+        if distance < best_distance {
+            (best, best_distance) = (c + 1, distance);
         }
     }
     best
