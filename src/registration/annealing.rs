@@ -9,7 +9,7 @@ use nalgebra::{Matrix4, Vector3};
 
 use super::Registration;
 use super::error::{RegistrationError, site_list};
-use super::fitted::{AnnealingDetails, AnnealingTheta, Fitted, Method};
+use super::fitted::{AnnealingDetails, AnnealingTheta, Fitted, FittedKind, Method, Pose};
 use super::least_squares::LeastSquares;
 use super::seating_cost::{SeatingCost, direct_cost};
 use super::training::{TrainingSeating, check_seatings, seating_sites};
@@ -87,7 +87,7 @@ impl Annealing {
         stream: &mut Stream,
     ) -> Result<Annealing, RegistrationError> {
         let matrix =
-            base.matrix().ok_or_else(|| RegistrationError::BaseWithoutMatrix { base: base_id.to_string(), method: base.describe().method.as_str() })?;
+            base.matrix().ok_or_else(|| RegistrationError::BaseWithoutMatrix { base: base_id.to_string(), method: base.describe().method().as_str() })?;
         Annealing::fit(&matrix, seatings, parameters, stream)
     }
 
@@ -178,9 +178,7 @@ impl Registration for Annealing {
     }
 
     fn describe(&self) -> Fitted {
-        let mut fitted = Fitted::new(Method::Annealing, self.sites.clone(), Some(&self.matrix));
-        fitted.annealing = Some(self.details.clone());
-        fitted
+        Fitted::new(self.sites.clone(), FittedKind::Annealing { pose: Pose::of(&self.matrix), annealing: self.details.clone() })
     }
 
     fn matrix(&self) -> Option<Matrix4<f64>> {

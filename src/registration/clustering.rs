@@ -7,7 +7,7 @@ use nalgebra::{Matrix4, Vector3};
 
 use super::Registration;
 use super::error::{RegistrationError, site_list};
-use super::fitted::{ClusteringDetails, Fitted, FittedKernel, Method, Pose};
+use super::fitted::{ClusteringDetails, Fitted, FittedKernel, FittedKind, Pose};
 use super::kmeans::{distinct_count, kmeans, nearest_centroid};
 use super::three_point::check_min_altitude;
 use super::training::{TrainingPoint, check_points, point_sites};
@@ -133,23 +133,20 @@ impl Registration for Clustering {
     }
 
     fn describe(&self) -> Fitted {
-        let mut fitted = Fitted::new(Method::Clustering, self.sites.clone(), None);
-        fitted.kernels = Some(
-            self.kernels
-                .iter()
-                .map(|k| FittedKernel {
-                    center_n: k.center_n.into(),
-                    center_r: k.center_r.into(),
-                    pose: Pose::of(&k.matrix),
-                    members: k.members.clone(),
-                    transforms_averaged: k.transforms_averaged,
-                    pairs_from_all_sites: k.pairs_from_all_sites,
-                    orthogonality_defect: orthogonality_defect(&rotation_part(&k.matrix)),
-                })
-                .collect(),
-        );
-        fitted.clustering = Some(self.details.clone());
-        fitted
+        let kernels = self
+            .kernels
+            .iter()
+            .map(|k| FittedKernel {
+                center_n: k.center_n.into(),
+                center_r: k.center_r.into(),
+                pose: Pose::of(&k.matrix),
+                members: k.members.clone(),
+                transforms_averaged: k.transforms_averaged,
+                pairs_from_all_sites: k.pairs_from_all_sites,
+                orthogonality_defect: orthogonality_defect(&rotation_part(&k.matrix)),
+            })
+            .collect();
+        Fitted::new(self.sites.clone(), FittedKind::Clustering { kernels, clustering: self.details.clone() })
     }
 
     fn matrix(&self) -> Option<Matrix4<f64>> {
@@ -215,8 +212,8 @@ mod tests {
         assert_eq!(fit.map(&reading, &Vector3::new(700.0, 500.0, 0.0)), apply(&kernels[1].matrix, &reading));
         assert_eq!(fit.map(&reading, &Vector3::new(10.0, 500.0, 0.0)), apply(&kernels[0].matrix, &reading));
         let described = fit.describe();
-        assert!(described.pose.is_none());
-        assert_eq!(described.kernels.as_ref().map(Vec::len), Some(2));
+        assert!(described.pose().is_none());
+        assert!(matches!(&described.kind, FittedKind::Clustering { kernels, .. } if kernels.len() == 2));
     }
 
     #[test]

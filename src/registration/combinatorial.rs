@@ -6,7 +6,7 @@ use nalgebra::{Matrix3, Matrix4, Vector3};
 
 use super::Registration;
 use super::error::RegistrationError;
-use super::fitted::{CombinatorialDetails, Fitted, Method, SkippedTriple};
+use super::fitted::{CombinatorialDetails, Fitted, FittedKind, Method, Pose, SkippedTriple};
 use super::three_point::check_min_altitude;
 use super::training::{TrainingPoint, check_points, point_sites};
 use crate::geometry::{
@@ -104,9 +104,7 @@ impl Registration for Combinatorial {
     }
 
     fn describe(&self) -> Fitted {
-        let mut fitted = Fitted::new(Method::Combinatorial, self.sites.clone(), Some(&self.matrix));
-        fitted.combinatorial = Some(self.details.clone());
-        fitted
+        Fitted::new(self.sites.clone(), FittedKind::Combinatorial { pose: Pose::of(&self.matrix), combinatorial: self.details.clone() })
     }
 
     fn matrix(&self) -> Option<Matrix4<f64>> {

@@ -8,7 +8,7 @@ use nalgebra::{Matrix4, Vector3};
 
 use super::Registration;
 use super::error::RegistrationError;
-use super::fitted::{Fitted, Method, Pose, ResidualFieldDetails};
+use super::fitted::{Fitted, FittedKind, Pose, ResidualFieldDetails};
 use super::residual_field::{FieldPoint, ResidualField};
 use super::training::{TrainingPoint, check_points};
 use crate::geometry::apply;
@@ -56,6 +56,16 @@ impl Corrected {
     pub fn field(&self) -> &ResidualField {
         &self.field
     }
+
+    pub fn details(&self) -> ResidualFieldDetails {
+        ResidualFieldDetails {
+            base: self.base_id.clone(),
+            base_pose: Pose::of(&self.base),
+            field: self.field.clone(),
+            base_training_rms_mm: self.base_training_rms_mm,
+            corrected_training_rms_mm: self.corrected_training_rms_mm,
+        }
+    }
 }
 
 impl Registration for Corrected {
@@ -64,15 +74,7 @@ impl Registration for Corrected {
     }
 
     fn describe(&self) -> Fitted {
-        let mut fitted = Fitted::new(Method::ResidualField, self.sites.clone(), None);
-        fitted.residual_field = Some(ResidualFieldDetails {
-            base: self.base_id.clone(),
-            base_pose: Pose::of(&self.base),
-            field: self.field.clone(),
-            base_training_rms_mm: self.base_training_rms_mm,
-            corrected_training_rms_mm: self.corrected_training_rms_mm,
-        });
-        fitted
+        Fitted::new(self.sites.clone(), FittedKind::ResidualField { residual_field: self.details() })
     }
 
     /// No single matrix: the field bends the map, so no rigid transform describes it.
@@ -105,7 +107,7 @@ mod tests {
     fn the_field_reduces_the_training_residuals_and_restores_exactly() {
         let (base, points) = bent_grid();
         let corrected = Corrected::fit("ls", &base, &points).unwrap();
-        let details = corrected.describe().residual_field.unwrap();
+        let details = corrected.details();
         assert!(details.base_training_rms_mm > 0.3, "{}", details.base_training_rms_mm);
         assert!(details.corrected_training_rms_mm < 0.5 * details.base_training_rms_mm, "{details:?}");
         assert!(!details.field.is_zero());
@@ -131,7 +133,7 @@ mod tests {
         let far = Vector3::new(-2000.0, 5000.0, 30.0);
         let gap = (corrected.map(&far, &far) - apply(&base, &far)).norm();
         assert!(gap < 1e-9, "{gap}");
-        assert!(corrected.describe().residual_field.unwrap().corrected_training_rms_mm < 1e-9);
+        assert!(corrected.details().corrected_training_rms_mm < 1e-9);
     }
 
     #[test]

@@ -58,30 +58,58 @@ fn every_method_is_exact_on_noise_free_seatings() {
     }
 }
 
+/// Every method's description reads back equal from its JSON and, restored, maps every
+/// seating bit for bit as the fit itself.
 #[test]
 fn descriptions_round_trip_through_json() {
     let sites = tase2018_sites();
     let mut stream = Stream::for_node(5, "describe");
     let truth = random_rigid(&mut stream, 1000.0);
     let all = seatings(&sites, &truth, "registration", 2, 0.05, &mut stream);
+    let everything: Vec<String> = sites.iter().map(|s| s.id.clone()).collect();
+    let (_, small_points) = training(&ids(&["S01", "S02", "S05"]), &sites, &all);
     let (_, corner_points) = training(&ids(&["S01", "S04", "S13", "S16"]), &sites, &all);
-    let clustering = Clustering::fit(&corner_points, &ClusteringParameters::with_k(2), &mut stream).unwrap();
-    let (_, five_points) = training(&ids(&["S01", "S04", "S13", "S16", "S10"]), &sites, &all);
+    let (five_seatings, five_points) = training(&ids(&["S01", "S04", "S13", "S16", "S10"]), &sites, &all);
+    let (all_seatings, _) = training(&everything, &sites, &all);
     let combinatorial = Combinatorial::fit(&five_points, &CombinatorialParameters::default()).unwrap();
-    for fitted in [clustering.describe().with_id("clustering"), combinatorial.describe().with_id("large-5pt")] {
+    let base = combinatorial.matrix().unwrap();
+    let fits: Vec<(&str, Box<dyn Registration>)> = vec![
+        ("three-point", Box::new(ThreePoint::fit(&small_points, DEFAULT_MIN_ALTITUDE_MM).unwrap())),
+        ("clustering", Box::new(Clustering::fit(&corner_points, &ClusteringParameters::with_k(2), &mut stream).unwrap())),
+        ("annealing", Box::new(Annealing::fit(&base, &five_seatings, &AnnealingParameters { iterations: 500, ..Default::default() }, &mut stream).unwrap())),
+        ("least-squares", Box::new(LeastSquares::fit(&all_seatings).unwrap())),
+        ("residual-field", Box::new(corrected::Corrected::fit("large-5pt", &base, &five_points).unwrap())),
+        ("combinatorial", Box::new(combinatorial)),
+    ];
+    for (method, fit) in &fits {
+        let fitted = fit.describe().with_id(method);
         let json = serde_json::to_value(&fitted).unwrap();
-        assert_eq!(json["id"], fitted.id.as_str());
+        assert_eq!((json["id"].as_str(), json["method"].as_str()), (Some(*method), Some(*method)));
+        assert_eq!(fitted.method().as_str(), *method);
         let back: Fitted = serde_json::from_value(json.clone()).unwrap();
         assert_eq!(back, fitted);
-        if fitted.method == Method::Clustering {
-            assert!(json.get("matrix").is_none());
-            let kernel = &json["kernels"][0];
-            assert_eq!(kernel["members"], serde_json::json!(["S01", "S13"]));
-            assert_eq!(kernel["matrix"].as_array().map(Vec::len), Some(4));
-            assert_eq!(kernel["center_n"], serde_json::json!([0.0, 262.5, 0.0]));
-        } else {
-            assert_eq!(json["combinatorial"]["triples_used"], 10);
-            assert_eq!(json["combinatorial"]["rotation_mean"], "elementwise");
+        let restored = restored::Restored::new(&back).unwrap();
+        assert_eq!(restored.matrix(), fit.matrix(), "{method}");
+        assert_eq!(json.get("matrix").is_some(), fit.matrix().is_some(), "{method}");
+        for seating in &all {
+            let target = sites.iter().find(|s| s.id == seating.site).unwrap().position;
+            assert_eq!(restored.map(&seating.position, &target), fit.map(&seating.position, &target), "{method}");
+        }
+        match fitted.method() {
+            Method::Clustering => {
+                let kernel = &json["kernels"][0];
+                assert_eq!(kernel["members"], serde_json::json!(["S01", "S13"]));
+                assert_eq!(kernel["matrix"].as_array().map(Vec::len), Some(4));
+                assert_eq!(kernel["center_n"], serde_json::json!([0.0, 262.5, 0.0]));
+            }
+            Method::Combinatorial => {
+                assert_eq!(json["combinatorial"]["triples_used"], 10);
+                assert_eq!(json["combinatorial"]["rotation_mean"], "elementwise");
+            }
+            Method::Annealing => assert_eq!(json["annealing"]["iterations"], 500),
+            Method::LeastSquares => assert_eq!(json["least_squares"]["seatings"], 32),
+            Method::ResidualField => assert_eq!(json["residual_field"]["base"], "large-5pt"),
+            Method::ThreePoint => assert_eq!(json["sites"], serde_json::json!(["S01", "S02", "S05"])),
         }
     }
 }

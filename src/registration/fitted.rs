@@ -57,52 +57,82 @@ impl Pose {
         let t = translation_part(m);
         Pose { matrix: row_major(m), translation_mm: [t.x, t.y, t.z], rpy_rad: euler_zyx_from_rotation(&proper), controller: ControllerPose::of(m).ok() }
     }
+
+    pub fn to_matrix(&self) -> Matrix4<f64> {
+        Matrix4::from_fn(|r, c| self.matrix[r][c])
+    }
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Fitted {
     /// The variant id; methods leave it empty and the caller sets it (`with_id`).
     pub id: String,
-    pub method: Method,
     /// Training sites in the order used.
     pub sites: Vec<String>,
-    /// The single R to N transform; `None` for clustering, which has one per kernel.
+    /// `method` and that method's own fields.
     #[serde(flatten)]
-    pub pose: Option<Pose>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub kernels: Option<Vec<FittedKernel>>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub combinatorial: Option<CombinatorialDetails>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub annealing: Option<AnnealingDetails>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub clustering: Option<ClusteringDetails>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub least_squares: Option<LeastSquaresDetails>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub residual_field: Option<ResidualFieldDetails>,
+    pub kind: FittedKind,
+}
+
+/// Each method's description, tagged by `method`; a `pose` is the single R to N transform.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "method", rename_all = "kebab-case")]
+pub enum FittedKind {
+    ThreePoint {
+        #[serde(flatten)]
+        pose: Pose,
+    },
+    Combinatorial {
+        #[serde(flatten)]
+        pose: Pose,
+        combinatorial: CombinatorialDetails,
+    },
+    Annealing {
+        #[serde(flatten)]
+        pose: Pose,
+        annealing: AnnealingDetails,
+    },
+    /// One transform per kernel, none for the whole.
+    Clustering { kernels: Vec<FittedKernel>, clustering: ClusteringDetails },
+    LeastSquares {
+        #[serde(flatten)]
+        pose: Pose,
+        least_squares: LeastSquaresDetails,
+    },
+    /// No single transform: the base's is `residual_field.base_pose`.
+    ResidualField { residual_field: ResidualFieldDetails },
 }
 
 impl Fitted {
-    /// A description with only the common fields set.
-    pub fn new(method: Method, sites: Vec<String>, matrix: Option<&Matrix4<f64>>) -> Fitted {
-        Fitted {
-            id: String::new(),
-            method,
-            sites,
-            pose: matrix.map(Pose::of),
-            kernels: None,
-            combinatorial: None,
-            annealing: None,
-            clustering: None,
-            least_squares: None,
-            residual_field: None,
-        }
+    pub fn new(sites: Vec<String>, kind: FittedKind) -> Fitted {
+        Fitted { id: String::new(), sites, kind }
     }
 
     pub fn with_id(mut self, id: &str) -> Fitted {
         self.id = id.to_string();
         self
+    }
+
+    pub fn method(&self) -> Method {
+        match self.kind {
+            FittedKind::ThreePoint { .. } => Method::ThreePoint,
+            FittedKind::Combinatorial { .. } => Method::Combinatorial,
+            FittedKind::Annealing { .. } => Method::Annealing,
+            FittedKind::Clustering { .. } => Method::Clustering,
+            FittedKind::LeastSquares { .. } => Method::LeastSquares,
+            FittedKind::ResidualField { .. } => Method::ResidualField,
+        }
+    }
+
+    /// The single R to N transform, for every method but clustering and residual field.
+    pub fn pose(&self) -> Option<&Pose> {
+        match &self.kind {
+            FittedKind::ThreePoint { pose }
+            | FittedKind::Combinatorial { pose, .. }
+            | FittedKind::Annealing { pose, .. }
+            | FittedKind::LeastSquares { pose, .. } => Some(pose),
+            FittedKind::Clustering { .. } | FittedKind::ResidualField { .. } => None,
+        }
     }
 }
 
@@ -206,7 +236,7 @@ mod tests {
     #[test]
     fn serializes_the_spec_field_names() {
         let m = rigid_from_parts(&rotation_from_euler_zyx(0.1, 0.2, 0.3), &Vector3::new(1.0, 2.0, 3.0));
-        let fitted = Fitted::new(Method::ThreePoint, vec!["S01".into()], Some(&m)).with_id("small-3pt");
+        let fitted = Fitted::new(vec!["S01".into()], FittedKind::ThreePoint { pose: Pose::of(&m) }).with_id("small-3pt");
         let json: serde_json::Value = serde_json::to_value(&fitted).unwrap();
         assert_eq!(json["id"], "small-3pt");
         assert_eq!(json["method"], "three-point");
@@ -238,7 +268,14 @@ mod tests {
         let object = json.as_object_mut().unwrap();
         object.remove("quaternion_wxyz");
         object.remove("ur_pose");
-        let old: Pose = serde_json::from_value(json).unwrap();
+        let old: Pose = serde_json::from_value(json.clone()).unwrap();
         assert!(old.controller.is_none() && old.matrix == pose.matrix);
+        // And so does a whole description, its pose flattened twice over.
+        let object = json.as_object_mut().unwrap();
+        object.insert("id".into(), "old".into());
+        object.insert("sites".into(), serde_json::json!([]));
+        object.insert("method".into(), "three-point".into());
+        let fitted: Fitted = serde_json::from_value(json).unwrap();
+        assert_eq!(fitted.pose(), Some(&old));
     }
 }

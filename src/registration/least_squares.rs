@@ -5,7 +5,7 @@ use nalgebra::{Matrix4, Vector3};
 
 use super::Registration;
 use super::error::{RegistrationError, site_list};
-use super::fitted::{Fitted, LeastSquaresDetails, Method};
+use super::fitted::{Fitted, FittedKind, LeastSquaresDetails, Method, Pose};
 use super::seating_cost::direct_cost;
 use super::training::{TrainingSeating, check_seatings, seating_sites};
 use crate::geometry::{apply, kabsch};
@@ -42,9 +42,7 @@ impl Registration for LeastSquares {
     }
 
     fn describe(&self) -> Fitted {
-        let mut fitted = Fitted::new(Method::LeastSquares, self.sites.clone(), Some(&self.matrix));
-        fitted.least_squares = Some(self.details.clone());
-        fitted
+        Fitted::new(self.sites.clone(), FittedKind::LeastSquares { pose: Pose::of(&self.matrix), least_squares: self.details.clone() })
     }
 
     fn matrix(&self) -> Option<Matrix4<f64>> {

@@ -31,7 +31,7 @@ pub use clustering::{Clustering, ClusteringParameters, Kernel};
 pub use combinatorial::{Combinatorial, CombinatorialParameters, RotationMean};
 pub use error::RegistrationError;
 pub use evaluate::{ScoredSeating, evaluate};
-pub use fitted::{Fitted, Method};
+pub use fitted::{Fitted, FittedKind, Method};
 pub use least_squares::LeastSquares;
 pub use three_point::ThreePoint;
 pub use training::{TrainingPoint, TrainingSeating, mean_per_site};

@@ -4,7 +4,7 @@ use nalgebra::{Matrix4, Vector3};
 
 use super::Registration;
 use super::error::RegistrationError;
-use super::fitted::{Fitted, Method};
+use super::fitted::{Fitted, FittedKind, Method, Pose};
 use super::training::{TrainingPoint, check_points, point_sites};
 use crate::geometry::{apply, smallest_altitude, three_point_transform};
 
@@ -52,7 +52,7 @@ impl Registration for ThreePoint {
     }
 
     fn describe(&self) -> Fitted {
-        Fitted::new(Method::ThreePoint, self.sites.clone(), Some(&self.matrix))
+        Fitted::new(self.sites.clone(), FittedKind::ThreePoint { pose: Pose::of(&self.matrix) })
     }
 
     fn matrix(&self) -> Option<Matrix4<f64>> {

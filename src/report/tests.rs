@@ -276,7 +276,6 @@ fn write_example_report() {
 /// The example model with a TRE table built from its own errors (predicted = 0.2 mm at
 /// every site), one rigid-check outlier and one residual field.
 fn model_with_tre() -> ReportModel {
-    use crate::registration::Registration;
     use crate::registration::corrected::Corrected;
     use crate::registration::rigid_check::{RigidCheck, SiteResidual};
     use crate::registration::training::TrainingPoint;
@@ -350,9 +349,7 @@ fn model_with_tre() -> ReportModel {
         })
         .collect();
     let corrected = Corrected::fit(&single[0].id, &nalgebra::Matrix4::identity(), &points).unwrap();
-    model
-        .residual_fields
-        .push(model::ResidualFieldInfo { variant: model.variants.last().unwrap().id.clone(), details: corrected.describe().residual_field.unwrap() });
+    model.residual_fields.push(model::ResidualFieldInfo { variant: model.variants.last().unwrap().id.clone(), details: corrected.details() });
     model
 }
 

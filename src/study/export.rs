@@ -13,7 +13,7 @@ use crate::pipeline::dag::{Dag, Node};
 use crate::pipeline::executor::execute;
 use crate::pipeline::lock::{RunLock, Wait};
 use crate::registration::export::{ExportFormat, FrameNames, render};
-use crate::registration::{Fitted, RegistrationError};
+use crate::registration::{Fitted, FittedKind, RegistrationError};
 
 #[derive(Debug, Clone)]
 pub struct ExportOptions {
@@ -112,14 +112,14 @@ pub fn export(experiment: &Path, options: &ExportOptions) -> Result<Exported, Er
     let variant = exportable(&plan, &options.variant)?;
     let frames = options.frames.clone().unwrap_or_else(|| plan.frames.clone());
     let fitted = fitted_variant(&plan, &variant.id, options.jobs)?;
-    let pose = fitted.pose.as_ref().ok_or_else(|| RegistrationError::NotOneTransform {
+    let pose = fitted.pose().ok_or_else(|| RegistrationError::NotOneTransform {
         variant: variant.id.clone(),
-        method: fitted.method.as_str(),
+        method: fitted.method().as_str(),
         reason: "its fit has no single matrix".into(),
     })?;
-    let matrix = nalgebra::Matrix4::from_fn(|r, c| pose.matrix[r][c]);
+    let matrix = pose.to_matrix();
     let mut warnings = Vec::new();
-    if let Some(c) = &fitted.combinatorial {
+    if let FittedKind::Combinatorial { combinatorial: c, .. } = &fitted.kind {
         let defect = crate::geometry::orthogonality_defect(&crate::geometry::rotation_part(&matrix));
         if defect > crate::geometry::pose::EXACT_ROTATION_DEFECT {
             warnings.push(format!(

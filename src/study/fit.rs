@@ -50,7 +50,7 @@ pub fn register(input: &RegisterInput, base: Option<&Artifact>) -> Result<Artifa
 }
 
 fn single_matrix(fitted: &Fitted) -> Result<Matrix4<f64>, Error> {
-    Restored::new(fitted)?.matrix().ok_or_else(|| {
+    fitted.pose().map(|p| p.to_matrix()).ok_or_else(|| {
         Error::Registration(RegistrationError::InvalidParameter { name: "base", value: fitted.id.clone(), expected: "a variant with a single transform" })
     })
 }

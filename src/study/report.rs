@@ -4,7 +4,7 @@
 use super::artifact::Artifact;
 use super::graph::ReportInput;
 use crate::error::Error;
-use crate::registration::Fitted;
+use crate::registration::{Fitted, FittedKind};
 use crate::report::model as m;
 
 pub fn render(plan: &ReportInput, inputs: &[&Artifact]) -> Result<Artifact, Error> {
@@ -56,20 +56,23 @@ pub(crate) fn model(plan: &ReportInput, inputs: &[&Artifact]) -> Result<m::Repor
         .map(|(v, f)| m::VariantInfo {
             id: v.id.clone(),
             label: v.label.clone(),
-            method: f.method,
+            method: f.method(),
             base: v.method.base().map(str::to_string),
             training_sites: v.sites.clone(),
-            clusters: f
-                .kernels
-                .iter()
-                .flatten()
-                .map(|k| m::ClusterKernel { center_n: k.center_n, members: k.members.clone(), matrix: k.pose.matrix })
-                .collect(),
-            matrix: f.pose.as_ref().map(|p| p.matrix),
-            translation_mm: f.pose.as_ref().map(|p| p.translation_mm),
-            rpy_rad: f.pose.as_ref().map(|p| p.rpy_rad),
+            clusters: match &f.kind {
+                FittedKind::Clustering { kernels, .. } => {
+                    kernels.iter().map(|k| m::ClusterKernel { center_n: k.center_n, members: k.members.clone(), matrix: k.pose.matrix }).collect()
+                }
+                _ => Vec::new(),
+            },
+            matrix: f.pose().map(|p| p.matrix),
+            translation_mm: f.pose().map(|p| p.translation_mm),
+            rpy_rad: f.pose().map(|p| p.rpy_rad),
             notes: notes(f),
-            from_least_squares_mm: f.annealing.as_ref().map(|a| a.from_least_squares_translation_mm),
+            from_least_squares_mm: match &f.kind {
+                FittedKind::Annealing { annealing, .. } => Some(annealing.from_least_squares_translation_mm),
+                _ => None,
+            },
         })
         .collect();
     let published = plan.published.clone();
@@ -102,7 +105,10 @@ pub(crate) fn model(plan: &ReportInput, inputs: &[&Artifact]) -> Result<m::Repor
         tre: tre.cloned(),
         residual_fields: fitted
             .iter()
-            .filter_map(|f| f.residual_field.as_ref().map(|d| m::ResidualFieldInfo { variant: f.id.clone(), details: d.clone() }))
+            .filter_map(|f| match &f.kind {
+                FittedKind::ResidualField { residual_field } => Some(m::ResidualFieldInfo { variant: f.id.clone(), details: residual_field.clone() }),
+                _ => None,
+            })
             .collect(),
     })
 }
@@ -115,57 +121,62 @@ fn serde_plain<T: serde::Serialize>(value: &T) -> String {
 /// What each method fitted beyond its matrix, in words for the report.
 fn notes(f: &Fitted) -> Vec<String> {
     let mut notes = Vec::new();
-    if let Some(c) = &f.combinatorial {
-        notes.push(format!(
-            "{} triples averaged ({} mean); orthogonality defect of the element-wise mean {:.3e}",
-            c.triples_used,
-            serde_plain(&c.rotation_mean),
-            c.orthogonality_defect
-        ));
-        for s in &c.skipped_triples {
-            notes.push(format!("skipped collinear triple {} (smallest altitude {:.3} mm)", s.sites.join(","), s.altitude_n_mm.min(s.altitude_r_mm)));
+    match &f.kind {
+        FittedKind::ThreePoint { .. } => {}
+        FittedKind::Combinatorial { combinatorial: c, .. } => {
+            notes.push(format!(
+                "{} triples averaged ({} mean); orthogonality defect of the element-wise mean {:.3e}",
+                c.triples_used,
+                serde_plain(&c.rotation_mean),
+                c.orthogonality_defect
+            ));
+            for s in &c.skipped_triples {
+                notes.push(format!("skipped collinear triple {} (smallest altitude {:.3} mm)", s.sites.join(","), s.altitude_n_mm.min(s.altitude_r_mm)));
+            }
         }
-    }
-    if let Some(a) = &f.annealing {
-        notes.push(format!(
-            "cost {:.6} -> {:.6} mm² over {} seatings in {} iterations ({} moves accepted); least-squares optimum {:.6} mm²",
-            a.initial_cost_mm2, a.final_cost_mm2, a.seatings, a.iterations, a.accepted_moves, a.least_squares_cost_mm2
-        ));
-        notes.push(format!(
-            "distance from the least-squares fit: {:.4} mm at the seatings' centroid, {:.3e} rad",
-            a.from_least_squares_translation_mm, a.from_least_squares_rotation_rad
-        ));
-    }
-    if let Some(ls) = &f.least_squares {
-        notes.push(format!("least-squares cost {:.6} mm² over {} seatings", ls.cost_mm2, ls.seatings));
-    }
-    if let Some(rf) = &f.residual_field {
-        notes.push(match rf.field.length_scale_mm {
-            Some(length) => format!(
-                "base {}; squared-exponential field over {} training sites, length scale {:.1} mm, noise ratio {:e}; leave-one-out RMS {:.4} mm",
-                rf.base,
-                rf.field.sites.len(),
-                length,
-                rf.field.noise_ratio.unwrap_or(0.0),
-                rf.field.loo_rms_mm
-            ),
-            None => format!("base {}; leave-one-out chose no field (RMS {:.4} mm): the base map unchanged", rf.base, rf.field.loo_rms_mm),
-        });
-        notes.push(format!(
-            "training-site RMS residual {:.4} mm before the field, {:.4} mm after (in sample)",
-            rf.base_training_rms_mm, rf.corrected_training_rms_mm
-        ));
-    }
-    for k in f.kernels.iter().flatten() {
-        notes.push(format!(
-            "kernel at ({:.1}, {:.1}, {:.1}) mm: members {}; {} transforms averaged{}",
-            k.center_n[0],
-            k.center_n[1],
-            k.center_n[2],
-            k.members.join(","),
-            k.transforms_averaged,
-            if k.pairs_from_all_sites { " (pairs over all training sites)" } else { "" }
-        ));
+        FittedKind::Annealing { annealing: a, .. } => {
+            notes.push(format!(
+                "cost {:.6} -> {:.6} mm² over {} seatings in {} iterations ({} moves accepted); least-squares optimum {:.6} mm²",
+                a.initial_cost_mm2, a.final_cost_mm2, a.seatings, a.iterations, a.accepted_moves, a.least_squares_cost_mm2
+            ));
+            notes.push(format!(
+                "distance from the least-squares fit: {:.4} mm at the seatings' centroid, {:.3e} rad",
+                a.from_least_squares_translation_mm, a.from_least_squares_rotation_rad
+            ));
+        }
+        FittedKind::LeastSquares { least_squares: ls, .. } => {
+            notes.push(format!("least-squares cost {:.6} mm² over {} seatings", ls.cost_mm2, ls.seatings));
+        }
+        FittedKind::ResidualField { residual_field: rf } => {
+            notes.push(match rf.field.length_scale_mm {
+                Some(length) => format!(
+                    "base {}; squared-exponential field over {} training sites, length scale {:.1} mm, noise ratio {:e}; leave-one-out RMS {:.4} mm",
+                    rf.base,
+                    rf.field.sites.len(),
+                    length,
+                    rf.field.noise_ratio.unwrap_or(0.0),
+                    rf.field.loo_rms_mm
+                ),
+                None => format!("base {}; leave-one-out chose no field (RMS {:.4} mm): the base map unchanged", rf.base, rf.field.loo_rms_mm),
+            });
+            notes.push(format!(
+                "training-site RMS residual {:.4} mm before the field, {:.4} mm after (in sample)",
+                rf.base_training_rms_mm, rf.corrected_training_rms_mm
+            ));
+        }
+        FittedKind::Clustering { kernels, .. } => {
+            for k in kernels {
+                notes.push(format!(
+                    "kernel at ({:.1}, {:.1}, {:.1}) mm: members {}; {} transforms averaged{}",
+                    k.center_n[0],
+                    k.center_n[1],
+                    k.center_n[2],
+                    k.members.join(","),
+                    k.transforms_averaged,
+                    if k.pairs_from_all_sites { " (pairs over all training sites)" } else { "" }
+                ));
+            }
+        }
     }
     notes
 }
