@@ -5,6 +5,7 @@
 
 use std::ops::Range;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 use toml::Spanned;
@@ -13,6 +14,7 @@ use super::error::EnsembleError;
 use super::member;
 use crate::data::sha256_hex;
 use crate::error::Error;
+use crate::experiment::{ExperimentSource, read_experiment};
 use crate::pipeline::hash::KeyHasher;
 use crate::simulate::Testbed;
 use crate::source_location::{line_column, toml_error_location};
@@ -74,6 +76,9 @@ pub struct Ensemble {
     pub experiment_ref: String,
     pub testbed: Testbed,
     pub experiment: PathBuf,
+    /// The experiment, and the testbed's peg experiment, read and parsed once for all
+    /// members.
+    pub sources: Sources,
     pub seeds: Seeds,
     /// In file order; the first varies slowest.
     pub grid: Vec<Vary>,
@@ -81,6 +86,12 @@ pub struct Ensemble {
     pub published: Option<PathBuf>,
     /// Hash of every input file and the regpipe version: shards merge only when equal.
     pub fingerprint: String,
+}
+
+#[derive(Debug, Clone)]
+pub struct Sources {
+    pub experiment: Arc<ExperimentSource>,
+    pub peg: Option<Arc<ExperimentSource>>,
 }
 
 /// Which member: its index, seed and parameter values (in grid order).
@@ -176,6 +187,10 @@ impl Ensemble {
         }
 
         let published = published_of(&experiment)?;
+        let sources = Sources {
+            experiment: Arc::new(read_experiment(&experiment)?),
+            peg: testbed.peg.as_ref().map(|peg| read_experiment(&peg.experiment).map(Arc::new)).transpose()?,
+        };
         let mut ensemble = Ensemble {
             file: path.to_path_buf(),
             id,
@@ -184,6 +199,7 @@ impl Ensemble {
             experiment_ref: e.experiment.get_ref().clone(),
             testbed,
             experiment,
+            sources,
             seeds,
             grid,
             published,

@@ -8,12 +8,12 @@ use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
 
-use super::file::{Ensemble, MemberSpec};
+use super::file::{Ensemble, MemberSpec, Sources};
 use crate::data::Dataset;
 use crate::data::model::{PegTrial, Site};
 use crate::error::Error;
-use crate::experiment::{PlanOptions, load_plan_with};
-use crate::pipeline::dag::Dag;
+use crate::experiment::PlanOptions;
+use crate::pipeline::dag::{Node, Order};
 use crate::report::{Conclusion, Verdict, judge};
 use crate::simulate::{SiteError, Testbed, peg_trials, simulate_seatings};
 use crate::study::artifact::Artifact;
@@ -102,13 +102,19 @@ pub use crate::simulate::{parameter_names, set_parameter};
 /// pegs (reused where the study's nodes have the same input).
 pub struct MemberDataset {
     pub dataset: Dataset,
-    /// (node id, node key, result).
-    pub fitted: Vec<(String, String, Artifact)>,
+    pub fitted: Vec<Computed>,
+}
+
+/// A node computed in memory: its id, its input and its result.
+pub struct Computed {
+    pub id: String,
+    pub input: NodeInput,
+    pub result: Artifact,
 }
 
 /// `testbed` with `seed` and `parameters`, simulated as `regpipe simulate` does, its peg
 /// outcomes the capture model's own (never forced to the paper's counts).
-pub fn simulate_member(testbed: &Testbed, seed: u64, parameters: &[(String, f64)]) -> Result<MemberDataset, Error> {
+pub fn simulate_member(testbed: &Testbed, sources: &Sources, seed: u64, parameters: &[(String, f64)]) -> Result<MemberDataset, Error> {
     let mut member = testbed.clone();
     member.seed = seed;
     for (name, value) in parameters {
@@ -124,18 +130,18 @@ pub fn simulate_member(testbed: &Testbed, seed: u64, parameters: &[(String, f64)
     let mut dataset =
         Dataset { dir: dir.clone(), sites, seatings, peg_trials: None, peg_trials_file: None, provenance: None, files: Vec::new(), warnings: Vec::new() };
     let mut fitted = Vec::new();
-    if let Some(peg) = &member.peg {
+    if let (Some(_), Some(peg_experiment)) = (&member.peg, &sources.peg) {
         let options = PlanOptions { seatings_only: true, dataset: Some(dataset.clone()), ..PlanOptions::default() };
-        let plan = load_plan_with(&peg.experiment, &options)?;
-        let dag = graph::build(&plan)?;
-        let results = compute_nodes(&dag, &[], |input| matches!(input, NodeInput::Register(_) | NodeInput::Evaluate(_)))?;
+        let plan = peg_experiment.resolve(&options)?;
+        let nodes = graph::fit_nodes(&plan);
+        let results = compute_nodes(&nodes, &[], |_| true)?;
         let mut errors = Vec::new();
-        for (i, result) in results.into_iter().enumerate() {
-            let Some(artifact) = result else { continue };
-            if let Artifact::Errors(rows) = &artifact {
+        for (node, result) in nodes.into_iter().zip(results) {
+            let Some(result) = result else { continue };
+            if let Artifact::Errors(rows) = &result {
                 errors.extend(site_errors(&plan.dataset.sites, rows));
             }
-            fitted.push((dag.nodes[i].id.clone(), dag.keys[i].clone(), artifact));
+            fitted.push(Computed { id: node.id, input: node.input, result });
         }
         let trials: Vec<PegTrial> = peg_trials(&member, &errors)?;
         // Line numbers as in the peg_trials.csv `regpipe simulate` writes (header on line 1).
@@ -161,22 +167,35 @@ fn site_errors(sites: &[Site], rows: &[crate::registration::ScoredSeating]) -> V
 
 // ---------------------------------------------------------------------------------------
 
-/// Computes the nodes `wanted` selects, level by level, taking a node's result from
-/// `known` when its id and key (its input, its upstream keys and the version: the
-/// pipeline cache's key) are the same.
-fn compute_nodes(dag: &Dag<NodeInput>, known: &[(String, String, Artifact)], wanted: impl Fn(&NodeInput) -> bool) -> Result<Vec<Option<Artifact>>, Error> {
-    let mut results: Vec<Option<Artifact>> = vec![None; dag.nodes.len()];
-    for level in &dag.levels {
+/// Computes the nodes `wanted` selects, level by level, in memory. A node's result is
+/// taken from `known` when a node there has its id and an equal input and every one of its
+/// dependencies was taken from there too: then it is the same computation. Only
+/// registrations and evaluations are compared (the nodes both passes compute), so no key
+/// needs hashing.
+fn compute_nodes(nodes: &[Node<NodeInput>], known: &[Computed], wanted: impl Fn(&NodeInput) -> bool) -> Result<Vec<Option<Artifact>>, Error> {
+    let order = Order::of(nodes)?;
+    let mut results: Vec<Option<Artifact>> = vec![None; nodes.len()];
+    let mut reused = vec![false; nodes.len()];
+    for level in &order.levels {
         for &i in level {
-            let node = &dag.nodes[i];
+            let node = &nodes[i];
             if !wanted(&node.input) {
                 continue;
             }
-            let reused = known.iter().find(|(id, key, _)| *id == node.id && *key == dag.keys[i]);
-            results[i] = Some(match reused {
-                Some((_, _, artifact)) => artifact.clone(),
+            let same = |k: &&Computed| {
+                k.id == node.id
+                    && match (&k.input, &node.input) {
+                        (NodeInput::Register(a), NodeInput::Register(b)) => a == b,
+                        (NodeInput::Evaluate(a), NodeInput::Evaluate(b)) => a == b,
+                        _ => false,
+                    }
+            };
+            let found = if order.deps[i].iter().all(|&j| reused[j]) { known.iter().find(same) } else { None };
+            reused[i] = found.is_some();
+            results[i] = Some(match found {
+                Some(k) => k.result.clone(),
                 None => {
-                    let inputs: Vec<&Artifact> = dag.deps[i].iter().filter_map(|&j| results[j].as_ref()).collect();
+                    let inputs: Vec<&Artifact> = order.deps[i].iter().filter_map(|&j| results[j].as_ref()).collect();
                     compute::compute(node, &inputs)?
                 }
             });
@@ -189,19 +208,19 @@ fn compute_nodes(dag: &Dag<NodeInput>, known: &[(String, String, Artifact)], wan
 /// compute every node but the report (and the paper check, the same for every member);
 /// the verdicts come from the report model those results make.
 pub fn study(ensemble: &Ensemble, spec: &MemberSpec) -> Result<MemberStudy, Error> {
-    let simulated = simulate_member(&ensemble.testbed, spec.seed, &spec.parameters)?;
+    let simulated = simulate_member(&ensemble.testbed, &ensemble.sources, spec.seed, &spec.parameters)?;
     let options = PlanOptions { dataset: Some(simulated.dataset), ..PlanOptions::default() };
-    let plan = load_plan_with(&ensemble.experiment, &options)?;
-    let dag = graph::build(&plan)?;
+    let plan = ensemble.sources.experiment.resolve(&options)?;
+    let nodes = graph::nodes(&plan)?;
     // What the member's row and verdicts read: the paper's tables, not the report's
     // further evidence (bootstrap, refits), which no member column records.
-    let results = compute_nodes(&dag, &simulated.fitted, |input| {
+    let results = compute_nodes(&nodes, &simulated.fitted, |input| {
         matches!(
             input,
             NodeInput::Register(_) | NodeInput::Evaluate(_) | NodeInput::Table1(_) | NodeInput::Table2(_) | NodeInput::Table3(_) | NodeInput::Section5(_)
         )
     })?;
-    let by_id = |id: &str| dag.nodes.iter().position(|n| n.id == id).and_then(|i| results[i].as_ref());
+    let by_id = |id: &str| nodes.iter().position(|n| n.id == id).and_then(|i| results[i].as_ref());
     let missing = |id: &str| Error::Pipeline(crate::pipeline::PipelineError::MissingInput { node: "ensemble member".into(), dependency: id.to_string() });
     let (Some(Artifact::Table1(table1)), Some(Artifact::Table2(table2))) = (by_id("table1"), by_id("table2")) else {
         return Err(missing("table1, table2"));
@@ -214,13 +233,13 @@ pub fn study(ensemble: &Ensemble, spec: &MemberSpec) -> Result<MemberStudy, Erro
         Some(Artifact::Section5(s)) => Some(s.clone()),
         _ => None,
     };
-    let Some(report) = dag.nodes.iter().position(|n| matches!(n.input, NodeInput::Report(_))) else {
+    let Some(report) = nodes.iter().find(|n| matches!(n.input, NodeInput::Report(_))) else {
         return Err(missing("report"));
     };
-    let NodeInput::Report(report_input) = &dag.nodes[report].input else {
+    let NodeInput::Report(report_input) = &report.input else {
         return Err(missing("report"));
     };
-    let inputs: Vec<&Artifact> = dag.deps[report].iter().filter_map(|&j| results[j].as_ref()).collect();
+    let inputs: Vec<&Artifact> = report.deps.iter().filter_map(|id| by_id(id)).collect();
     let model = crate::study::report::model(report_input, &inputs)?;
     let conclusions = judge(&model);
     let mut max_mm = Vec::with_capacity(plan.variants.len());

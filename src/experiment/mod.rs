@@ -8,4 +8,4 @@ pub mod schema;
 
 pub use error::ExperimentError;
 pub use plan::{MethodPlan, Plan, ReportFormat, Reps, Selection, VariantPlan};
-pub use resolve::{PlanOptions, load_plan, load_plan_with};
+pub use resolve::{ExperimentSource, PlanOptions, load_plan, load_plan_with, read_experiment};

@@ -39,6 +39,20 @@ pub fn load_plan(path: &Path) -> Result<Plan, ExperimentError> {
 }
 
 pub fn load_plan_with(path: &Path, options: &PlanOptions) -> Result<Plan, ExperimentError> {
+    read_experiment(path)?.resolve(options)
+}
+
+/// An experiment file read and parsed once, to be resolved against any number of datasets
+/// (an ensemble's members).
+#[derive(Debug, Clone)]
+pub struct ExperimentSource {
+    path: PathBuf,
+    text: String,
+    file: ExperimentFile,
+}
+
+/// Reads and parses the experiment file at `path`.
+pub fn read_experiment(path: &Path) -> Result<ExperimentSource, ExperimentError> {
     let bytes = match std::fs::read(path) {
         Ok(b) => b,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
@@ -59,7 +73,17 @@ pub fn load_plan_with(path: &Path, options: &PlanOptions) -> Result<Plan, Experi
         let (line, column, message) = toml_error_location(&text, &e);
         ExperimentError::Toml { file: path.to_path_buf(), line, column, message }
     })?;
-    Resolver { path, text: &text, options }.resolve(file)
+    Ok(ExperimentSource { path: path.to_path_buf(), text, file })
+}
+
+impl ExperimentSource {
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    pub fn resolve(&self, options: &PlanOptions) -> Result<Plan, ExperimentError> {
+        Resolver { path: &self.path, text: &self.text, options }.resolve(self.file.clone())
+    }
 }
 
 struct Resolver<'a> {

@@ -4,7 +4,7 @@
 use serde::Deserialize;
 use toml::Spanned;
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ExperimentFile {
     pub experiment: ExperimentSection,
@@ -32,14 +32,14 @@ pub struct ExperimentFile {
     pub uncertainty: UncertaintySection,
 }
 
-#[derive(Debug, Default, Deserialize)]
+#[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct UncertaintySection {
     /// Site-bootstrap resamples.
     pub resamples: Option<Spanned<i64>>,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ExperimentSection {
     pub id: Spanned<String>,
@@ -58,7 +58,7 @@ fn default_confidence() -> Spanned<f64> {
 }
 
 /// Which seatings a stage uses: a phase label and its reps.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SelectionSection {
     pub phase: Spanned<String>,
@@ -76,14 +76,14 @@ impl SelectionSection {
 }
 
 /// `reps = "all"` or `reps = [1, 2, ...]`.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Clone, Deserialize)]
 #[serde(untagged)]
 pub enum RepsSpec {
     Keyword(String),
     List(Vec<i64>),
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct VariantSection {
     pub id: Spanned<String>,
@@ -104,7 +104,7 @@ pub struct VariantSection {
     pub step_rad: Option<Spanned<f64>>,
 }
 
-#[derive(Debug, Default, Deserialize)]
+#[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct AnnealingSection {
     pub iterations: Option<Spanned<i64>>,
@@ -113,46 +113,46 @@ pub struct AnnealingSection {
     pub step_rad: Option<Spanned<f64>>,
 }
 
-#[derive(Debug, Default, Deserialize)]
+#[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CombinatorialSection {
     pub min_altitude_mm: Option<Spanned<f64>>,
     pub rotation_mean: Option<Spanned<String>>,
 }
 
-#[derive(Debug, Default, Deserialize)]
+#[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ClusteringSection {
     pub restarts: Option<Spanned<i64>>,
 }
 
-#[derive(Debug, Default, Deserialize)]
+#[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StatisticsSection {
     pub table2_order: Option<Spanned<Vec<String>>>,
 }
 
-#[derive(Debug, Default, Deserialize)]
+#[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ValidationSection {
     pub trials: Option<Spanned<String>>,
 }
 
-#[derive(Debug, Default, Deserialize)]
+#[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ReportSection {
     pub formats: Option<Spanned<Vec<String>>>,
 }
 
 /// `[cell]`: the robot cell, as exported transforms name it.
-#[derive(Debug, Default, Deserialize)]
+#[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CellSection {
     pub frames: Option<FramesSection>,
 }
 
 /// `frames = { breadboard = "...", robot_base = "..." }`: frame names for `regpipe export`.
-#[derive(Debug, Default, Deserialize)]
+#[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FramesSection {
     pub breadboard: Option<Spanned<String>>,

@@ -54,11 +54,19 @@ pub struct Dag<K> {
     pub levels: Vec<Vec<usize>>,
 }
 
-impl<K: Serialize> Dag<K> {
-    pub fn new(nodes: Vec<Node<K>>) -> Result<Dag<K>, PipelineError> {
+/// Each node's dependencies by index, in declared order, and the levels the nodes compute
+/// in: every dependency sits in an earlier level, and the nodes of one level are
+/// independent. What an in-memory computation needs; `Dag` adds the cache keys.
+pub struct Order {
+    pub deps: Vec<Vec<usize>>,
+    pub levels: Vec<Vec<usize>>,
+}
+
+impl Order {
+    pub fn of<K>(nodes: &[Node<K>]) -> Result<Order, PipelineError> {
         let index: HashMap<&str, usize> = nodes.iter().enumerate().map(|(i, n)| (n.id.as_str(), i)).collect();
         let mut deps = Vec::with_capacity(nodes.len());
-        for n in &nodes {
+        for n in nodes {
             let mut d = Vec::with_capacity(n.deps.len());
             for dep in &n.deps {
                 let &i = index.get(dep.as_str()).ok_or_else(|| PipelineError::MissingInput { node: n.id.clone(), dependency: dep.clone() })?;
@@ -66,7 +74,7 @@ impl<K: Serialize> Dag<K> {
             }
             deps.push(d);
         }
-        // Depth = longest path from a source; a cycle shows as a depth beyond the node count.
+        // Depth = longest path from a source; a cycle shows as a node met again on the path.
         let mut depth: Vec<Option<usize>> = vec![None; nodes.len()];
         fn visit(i: usize, deps: &[Vec<usize>], depth: &mut [Option<usize>], stack: &mut Vec<usize>) -> Result<usize, usize> {
             if let Some(d) = depth[i] {
@@ -95,6 +103,13 @@ impl<K: Serialize> Dag<K> {
         for level in &mut levels {
             level.sort_unstable();
         }
+        Ok(Order { deps, levels })
+    }
+}
+
+impl<K: Serialize> Dag<K> {
+    pub fn new(nodes: Vec<Node<K>>) -> Result<Dag<K>, PipelineError> {
+        let Order { deps, levels } = Order::of(&nodes)?;
         let inputs = nodes.iter().map(|n| InputDigest::of(&n.id, &n.input)).collect::<Result<Vec<_>, _>>()?;
         let mut keys = vec![String::new(); nodes.len()];
         for level in &levels {

@@ -43,7 +43,7 @@ pub struct VariantLabel {
 }
 
 /// One variant's fit: its method and options, its training sites and their seatings.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RegisterInput {
     pub variant: String,
     pub method: MethodPlan,
@@ -63,7 +63,7 @@ impl RegisterInput {
 }
 
 /// One variant's scoring: every site and the scored seatings (evaluation selection).
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct EvaluateInput {
     pub variant: String,
     pub sites: Vec<Site>,
@@ -196,6 +196,10 @@ pub fn register_input(plan: &Plan, variant: &VariantPlan) -> RegisterInput {
     }
 }
 
+fn evaluate_input(plan: &Plan, variant: &str) -> EvaluateInput {
+    EvaluateInput { variant: variant.to_string(), sites: plan.dataset.sites.clone(), scored: plan.scored_seatings().cloned().collect() }
+}
+
 fn labels(plan: &Plan) -> Vec<VariantLabel> {
     plan.variants.iter().map(|v| VariantLabel { id: v.id.clone(), label: v.label.clone() }).collect()
 }
@@ -207,17 +211,23 @@ pub fn display_path(path: &std::path::Path) -> String {
 }
 
 pub fn build(plan: &Plan) -> Result<Dag<NodeInput>, Error> {
+    Ok(Dag::new(nodes(plan)?)?)
+}
+
+/// Each variant's registration and evaluation nodes, the first nodes of the study.
+pub fn fit_nodes(plan: &Plan) -> Vec<Node<NodeInput>> {
     let mut nodes = Vec::new();
-    let scored: Vec<Seating> = plan.scored_seatings().cloned().collect();
     for v in &plan.variants {
         let deps = v.method.base().map(register_id).into_iter().collect();
         nodes.push(Node { id: register_id(&v.id), input: NodeInput::Register(register_input(plan, v)), deps });
-        nodes.push(Node {
-            id: evaluate_id(&v.id),
-            input: NodeInput::Evaluate(EvaluateInput { variant: v.id.clone(), sites: plan.dataset.sites.clone(), scored: scored.clone() }),
-            deps: vec![register_id(&v.id)],
-        });
+        nodes.push(Node { id: evaluate_id(&v.id), input: NodeInput::Evaluate(evaluate_input(plan, &v.id)), deps: vec![register_id(&v.id)] });
     }
+    nodes
+}
+
+/// The study's nodes, in declaration order, before they are keyed.
+pub fn nodes(plan: &Plan) -> Result<Vec<Node<NodeInput>>, Error> {
+    let mut nodes = fit_nodes(plan);
     let all_evaluations: Vec<String> = plan.variants.iter().map(|v| evaluate_id(&v.id)).collect();
     nodes.push(Node {
         id: "table1".into(),
@@ -294,7 +304,7 @@ pub fn build(plan: &Plan) -> Result<Dag<NodeInput>, Error> {
     let mut heldout_deps = all_evaluations.clone();
     for v in &plan.variants {
         let base = v.method.base().and_then(|b| plan.variants.iter().find(|p| p.id == b)).map(|b| register_input(plan, b));
-        let evaluate = EvaluateInput { variant: v.id.clone(), sites: plan.dataset.sites.clone(), scored: scored.clone() };
+        let evaluate = evaluate_input(plan, &v.id);
         nodes.push(Node {
             id: loso_id(&v.id),
             input: NodeInput::Loso(Box::new(LosoInput { register: register_input(plan, v), base, evaluate })),
@@ -325,7 +335,7 @@ pub fn build(plan: &Plan) -> Result<Dag<NodeInput>, Error> {
         published,
     };
     nodes.push(Node { id: "report".into(), input: NodeInput::Report(Box::new(report)), deps: report_deps });
-    Ok(Dag::new(nodes)?)
+    Ok(nodes)
 }
 
 /// The Table III fields that reconstructed peg outcomes take from the paper.
