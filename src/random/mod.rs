@@ -37,11 +37,13 @@ impl Stream {
         Stream { rng: ChaCha8Rng::from_seed(seed), spare_normal: None }
     }
 
+    #[inline]
     fn next_u64(&mut self) -> u64 {
         self.rng.next_u64()
     }
 
     /// Uniform on [0, 1) with 53 random bits.
+    #[inline]
     pub fn uniform(&mut self) -> f64 {
         (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
     }
@@ -67,8 +69,15 @@ impl Stream {
     /// Standard normal variate by the ziggurat: one 64-bit draw for most variates, for
     /// the hot loops (the annealing's proposals). `normal` stays Box-Muller because the
     /// committed simulated datasets are its values.
+    #[inline]
     pub fn ziggurat_normal(&mut self) -> f64 {
         ziggurat::standard_normal(self)
+    }
+
+    /// Standard exponential variate (mean 1) by the ziggurat: −ln u without the logarithm.
+    #[inline]
+    pub fn exponential(&mut self) -> f64 {
+        ziggurat::standard_exponential(self)
     }
 
     /// Standard normal variate (Box-Muller; the second value of each pair is kept).
@@ -136,7 +145,11 @@ mod tests {
         let n = 1_000_000;
         let mut xs: Vec<f64> = (0..n).map(|_| s.ziggurat_normal()).collect();
         xs.sort_by(f64::total_cmp);
-        let d = xs.iter().enumerate().map(|(i, &x)| (normal_cdf(x) - i as f64 / n as f64).abs().max((normal_cdf(x) - (i + 1) as f64 / n as f64).abs())).fold(0.0, f64::max);
+        let d = xs
+            .iter()
+            .enumerate()
+            .map(|(i, &x)| (normal_cdf(x) - i as f64 / n as f64).abs().max((normal_cdf(x) - (i + 1) as f64 / n as f64).abs()))
+            .fold(0.0, f64::max);
         // 1.95/√n is the 0.1 % critical value of D.
         assert!(d < 1.95 / (n as f64).sqrt(), "KS D = {d}");
         let beyond = |t: f64| xs.iter().filter(|x| x.abs() > t).count() as f64;
@@ -146,6 +159,25 @@ mod tests {
         }
         let (negative, positive) = (xs.iter().filter(|&&x| x < -3.0).count(), xs.iter().filter(|&&x| x > 3.0).count());
         assert!(negative.abs_diff(positive) < 200, "{negative} below -3, {positive} above 3");
+    }
+
+    /// Kolmogorov-Smirnov against 1 − e^(−x) over 10⁶ variates, the mean, and the
+    /// frequency beyond the base layer's R = 7.697 (the tail).
+    #[test]
+    fn ziggurat_exponentials_follow_the_standard_exponential() {
+        let mut s = Stream::for_node(2018, "exponential");
+        let n = 1_000_000;
+        let mut xs: Vec<f64> = (0..n).map(|_| s.exponential()).collect();
+        let mean = xs.iter().sum::<f64>() / n as f64;
+        assert!((mean - 1.0).abs() < 0.005, "mean {mean}");
+        xs.sort_by(f64::total_cmp);
+        let cdf = |x: f64| -(-x).exp_m1();
+        let d = xs.iter().enumerate().map(|(i, &x)| (cdf(x) - i as f64 / n as f64).abs().max((cdf(x) - (i + 1) as f64 / n as f64).abs())).fold(0.0, f64::max);
+        assert!(d < 1.95 / (n as f64).sqrt(), "KS D = {d}");
+        let beyond = xs.iter().filter(|&&x| x > 7.697_117_470_131_05).count() as f64;
+        let expected = (-7.697_117_470_131_05f64).exp() * n as f64;
+        assert!((beyond - expected).abs() < 4.0 * expected.sqrt() + 1.0, "{beyond} beyond R against {expected}");
+        assert!(xs[0] > 0.0);
     }
 
     /// The values are part of the results (the annealing's walks): a change here is a

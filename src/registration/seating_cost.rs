@@ -27,14 +27,14 @@ impl SeatingCost {
         let count = seatings.len() as f64;
         let mean_r = seatings.iter().map(|s| s.r).sum::<Vector3<f64>>() / count;
         let mean_n = seatings.iter().map(|s| s.n).sum::<Vector3<f64>>() / count;
-        let mut cost = SeatingCost { count, mean_r, mean_n, scatter_r: Matrix3::zeros(), cross: Matrix3::zeros(), sum_squares_n: 0.0 };
+        let (mut scatter_r, mut cross, mut sum_squares_n) = (Matrix3::zeros(), Matrix3::zeros(), 0.0);
         for s in seatings {
             let (p, q) = (s.r - mean_r, s.n - mean_n);
-            cost.scatter_r += p * p.transpose();
-            cost.cross += p * q.transpose();
-            cost.sum_squares_n += q.norm_squared();
+            scatter_r += p * p.transpose();
+            cross += p * q.transpose();
+            sum_squares_n += q.norm_squared();
         }
-        Some(cost)
+        Some(SeatingCost { count, mean_r, mean_n, scatter_r, cross, sum_squares_n })
     }
 
     pub fn count(&self) -> usize {
@@ -48,28 +48,63 @@ impl SeatingCost {
 
     /// E for q̂ = a·p + b. May round to a tiny negative number at an exact fit.
     pub fn at(&self, a: &Matrix3<f64>, b: &Vector3<f64>) -> f64 {
-        let rows = std::array::from_fn(|i| std::array::from_fn(|j| a[(i, j)]));
-        self.at_rows(&rows, &[b.x, b.y, b.z])
+        let offset = self.mean_n - a * self.mean_r - b;
+        self.sum_squares_n - 2.0 * (a * self.cross).trace() + (a * self.scatter_r * a.transpose()).trace() + self.count * offset.norm_squared()
     }
 
-    /// `at` on plain row arrays: the annealing's inner loop, written out so it stays
-    /// fast without optimisation too.
-    pub fn at_rows(&self, a: &[[f64; 3]; 3], b: &[f64; 3]) -> f64 {
-        let (s, c) = (&self.scatter_r, &self.cross);
-        let mut quadratic = 0.0;
-        let mut linear = 0.0;
-        let mut offset_squared = 0.0;
-        for i in 0..3 {
-            for j in 0..3 {
-                // (A·S)_ij · A_ij summed is tr(A S Aᵀ); A_ij · C_ji summed is tr(A C).
-                let a_s = a[i][0] * s[(0, j)] + a[i][1] * s[(1, j)] + a[i][2] * s[(2, j)];
-                quadratic += a_s * a[i][j];
-                linear += a[i][j] * c[(j, i)];
-            }
-            let offset = self.mean_n[i] - (a[i][0] * self.mean_r.x + a[i][1] * self.mean_r.y + a[i][2] * self.mean_r.z) - b[i];
-            offset_squared += offset * offset;
+    /// E as a function of a modifier (R, t) applied after `base`, q̂ = base·(R·p + t):
+    /// the annealing's inner loop (eq. (10)).
+    pub fn after(&self, base: &Matrix4<f64>) -> ModifierCost {
+        let b_r = base.fixed_view::<3, 3>(0, 0).into_owned();
+        let b_t = base.fixed_view::<3, 1>(0, 3).into_owned();
+        let rows = |m: &Matrix3<f64>| std::array::from_fn(|i| std::array::from_fn(|j| m[(i, j)]));
+        ModifierCost {
+            base_rows: rows(&b_r),
+            gram: rows(&(b_r.transpose() * b_r)),
+            cross: rows(&(self.cross * b_r).transpose()),
+            scatter_r: rows(&self.scatter_r),
+            mean_r: [self.mean_r.x, self.mean_r.y, self.mean_r.z],
+            target: {
+                let d = self.mean_n - b_t;
+                [d.x, d.y, d.z]
+            },
+            count: self.count,
+            sum_squares_n: self.sum_squares_n,
         }
-        self.sum_squares_n - 2.0 * linear + quadratic + self.count * offset_squared
+    }
+}
+
+/// E of eq. (9) for q̂ = B·(R·p + t) with the base B fixed. With A = B_R·R:
+/// tr(A·C) = Σ R_ij K_ij for K = (C·B_R)ᵀ, tr(A·S·Aᵀ) = Σ G_ij (R·S·Rᵀ)_ij for
+/// G = B_Rᵀ·B_R, and the offset is (q̄ − B_t) − B_R·(R·p̄ + t). Plain rows, written out so
+/// the terms are independent and the loop stays fast without optimisation too.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModifierCost {
+    base_rows: [[f64; 3]; 3],
+    gram: [[f64; 3]; 3],
+    cross: [[f64; 3]; 3],
+    scatter_r: [[f64; 3]; 3],
+    mean_r: [f64; 3],
+    target: [f64; 3],
+    count: f64,
+    sum_squares_n: f64,
+}
+
+impl ModifierCost {
+    /// E for the rotation rows `r` and translation `t`. May round to a tiny negative
+    /// number at an exact fit.
+    #[inline(always)]
+    pub fn at(&self, r: &[[f64; 3]; 3], t: &[f64; 3]) -> f64 {
+        let (s, g, k, b) = (&self.scatter_r, &self.gram, &self.cross, &self.base_rows);
+        let dot = |u: &[f64; 3], v: &[f64; 3]| u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+        let linear = dot(&r[0], &k[0]) + dot(&r[1], &k[1]) + dot(&r[2], &k[2]);
+        // P = R·S, then the upper half of the symmetric R·S·Rᵀ.
+        let p: [[f64; 3]; 3] = std::array::from_fn(|i| std::array::from_fn(|j| r[i][0] * s[0][j] + r[i][1] * s[1][j] + r[i][2] * s[2][j]));
+        let m = |i: usize, j: usize| dot(&p[i], &r[j]);
+        let quadratic = g[0][0] * m(0, 0) + g[1][1] * m(1, 1) + g[2][2] * m(2, 2) + 2.0 * (g[0][1] * m(0, 1) + g[0][2] * m(0, 2) + g[1][2] * m(1, 2));
+        let moved: [f64; 3] = std::array::from_fn(|i| dot(&r[i], &self.mean_r) + t[i]);
+        let offset: [f64; 3] = std::array::from_fn(|i| self.target[i] - dot(&b[i], &moved));
+        self.sum_squares_n - 2.0 * linear + quadratic + self.count * dot(&offset, &offset)
     }
 }
 
@@ -101,6 +136,13 @@ mod tests {
         let fast = cost.at(&rotation_part(&m), &translation_part(&m));
         let direct = direct_cost(&m, &seatings);
         assert!((fast - direct).abs() < 1e-9 * direct.max(1.0), "{fast} {direct}");
+        // The same cost as a modifier after m.
+        let modifier = rigid_from_parts(&rotation_from_euler_zyx(2e-4, -1e-4, 3e-4), &Vector3::new(0.05, -0.02, 0.01));
+        let rows = |r: &Matrix3<f64>| std::array::from_fn(|i| std::array::from_fn(|j| r[(i, j)]));
+        let t = translation_part(&modifier);
+        let after = cost.after(&m).at(&rows(&rotation_part(&modifier)), &[t.x, t.y, t.z]);
+        let direct = direct_cost(&(m * modifier), &seatings);
+        assert!((after - direct).abs() < 1e-9 * direct.max(1.0), "{after} {direct}");
         assert_eq!(cost.count(), 25);
         assert!(SeatingCost::new(&[]).is_none());
     }

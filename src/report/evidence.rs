@@ -201,13 +201,16 @@ fn explanations(model: &ReportModel, a: &Agreement) -> Vec<String> {
             Some((at(&v.label)?, at(&base_label)?))
         });
         if let Some((pm, pb)) = paper.filter(|(pm, pb)| (pb - pm) > 2.0 * (mb - m).abs()) {
+            let here = if m <= mb {
+                format!("improves on {base_label} by {} mm", fixed(mb - m, 3))
+            } else {
+                format!("is worse than {base_label} by {} mm", fixed(m - mb, 3))
+            };
             out.push(format!(
-                "{} improves on {} by {} mm here ({} → {} mm) but by {} mm in the paper ({} → {} mm): it ends {} mm from the least-squares fit \
+                "{} {here} here ({} → {} mm) but improves on it by {} mm in the paper ({} → {} mm): it ends {} mm from the least-squares fit \
                  of the same training seatings, which is the optimum of the cost it anneals (eq. (9)); a fit to the base's own sites cannot \
                  correct the error it makes away from them. The paper's eq. (8) speaks of \"all points\", which may mean more points than the base's.",
                 v.label,
-                base_label,
-                fixed(mb - m, 3),
                 fixed(mb, 3),
                 fixed(m, 3),
                 fixed(pb - pm, 3),
