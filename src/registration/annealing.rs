@@ -195,15 +195,17 @@ fn add_angle((sin_a, cos_a): (f64, f64), d: f64) -> (f64, f64) {
     (sin_a * cos_d + cos_a * sin_d, cos_a * cos_d - sin_a * sin_d)
 }
 
-/// sin and cos by their Taylor series to d⁷ and d⁸ where |d| ≤ 2⁻⁷ (the remainders are
-/// below 1e-22 relative, far under rounding), by the library beyond.
+/// sin and cos by their Taylor series to d⁵ and d⁴ where |d| ≤ 2⁻⁹ (ten proposal standard
+/// deviations at the default step; the remainders are below 1e-19 relative, far under
+/// rounding), by the library beyond.
 fn small_sin_cos(d: f64) -> (f64, f64) {
-    if d.abs() > 1.0 / 128.0 {
+    if d.abs() > 1.0 / 512.0 {
         return d.sin_cos();
     }
     let d2 = d * d;
-    let sin = d * (1.0 - d2 * (1.0 / 6.0) * (1.0 - d2 * (1.0 / 20.0) * (1.0 - d2 * (1.0 / 42.0))));
-    let cos = 1.0 - d2 * 0.5 * (1.0 - d2 * (1.0 / 12.0) * (1.0 - d2 * (1.0 / 30.0) * (1.0 - d2 * (1.0 / 56.0))));
+    // Grouped so the terms are computed side by side rather than one after another.
+    let sin = d + (d * d2) * (d2 * (1.0 / 120.0) - 1.0 / 6.0);
+    let cos = 1.0 + d2 * (d2 * (1.0 / 24.0) - 0.5);
     (sin, cos)
 }
 
@@ -299,7 +301,7 @@ mod tests {
     #[test]
     fn angle_addition_matches_the_library() {
         for i in -200..=200 {
-            let d = f64::from(i) * 4.1e-5;
+            let d = f64::from(i) * 1.1e-5;
             let (s, c) = small_sin_cos(d);
             assert!((s - d.sin()).abs() <= 2.0 * f64::EPSILON * d.abs() && (c - d.cos()).abs() <= f64::EPSILON, "{d}");
             for a in [0.0, 0.3, -1.2, 3.0] {
