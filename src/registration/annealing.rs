@@ -361,10 +361,10 @@ mod tests {
 
     /// With the default steps (0.05 mm, 0.0002 rad, C = 2) the walk accepts well under 1 %
     /// of proposals near the optimum, so how long it needs depends on the base's lever
-    /// arm. Over 20 seeds, 20 000 steps bring a Small 3-point base to a median 1.0 % above
-    /// the least-squares optimum (worst 6.3 %, then 2.1 %) but Large 3-point only to 1.9 %
-    /// (worst 4.3 %); Large 5-point needs 200 000 steps (worst 1.4 %), Large 3-point
-    /// 400 000 (worst 1.5 %).
+    /// arm. Over 20 seeds, 20 000 steps bring a Small 3-point base to a median 1.2 % above
+    /// the least-squares optimum (worst 1.8 %) but Large 3-point only to 2.1 % (worst
+    /// 4.5 %); Large 5-point needs 200 000 steps (worst 1.7 %), Large 3-point 400 000
+    /// (worst 1.4 %).
     #[test]
     fn final_cost_approaches_the_least_squares_optimum() {
         let ratio = |list: &[&str], iterations: u64, seed: u64| {
@@ -377,7 +377,7 @@ mod tests {
         };
         let mut small: Vec<f64> = (0..20).map(|seed| ratio(&["S01", "S02", "S05"], 20_000, seed)).collect();
         small.sort_by(f64::total_cmp);
-        assert!(small[0] >= 1.0 && small[10] < 1.015 && small[19] < 1.07, "Small 3-point, 20 000 steps: {small:?}");
+        assert!(small[0] >= 1.0 && small[10] < 1.015 && small[19] < 1.02, "Small 3-point, 20 000 steps: {small:?}");
         for (list, iterations) in [(&["S01", "S04", "S13", "S16", "S10"][..], 200_000u64), (&["S01", "S04", "S13"][..], 400_000)] {
             for seed in 0..2 {
                 let r = ratio(list, iterations, seed);
