@@ -104,10 +104,11 @@ fn annealing() {
             .and_then(|fit| fit.matrix())
             .unwrap_or_else(truth);
         let parameters = AnnealingParameters { iterations, ..annealing };
-        timing::bench(&format!("annealing {iterations} steps, {} seatings", seatings.len()), 5, 11, || {
+        let m = timing::bench(&format!("annealing {iterations} steps, {} seatings", seatings.len()), 5, 11, || {
             let mut stream = Stream::for_node(2018, "sa-large-5pt");
             Annealing::fit(black_box(&base), black_box(&seatings), &parameters, &mut stream)
         });
+        println!("{:<44} {:>8.1} ns a step", "", m.median.as_secs_f64() * 1e9 / iterations as f64);
     }
 }
 
