@@ -207,7 +207,7 @@ fn explanations(model: &ReportModel, a: &Agreement) -> Vec<String> {
                 format!("is worse than {base_label} by {} mm", fixed(m - mb, 3))
             };
             out.push(format!(
-                "{} {here} here ({} → {} mm) but improves on it by {} mm in the paper ({} → {} mm): it ends {} mm from the least-squares fit \
+                "{} {here} here ({} → {} mm); in the paper it improves by {} mm ({} → {} mm). It ends {} mm from the least-squares fit \
                  of the same training seatings, which is the optimum of the cost it anneals (eq. (9)); a fit to the base's own sites cannot \
                  correct the error it makes away from them. The paper's eq. (8) speaks of \"all points\", which may mean more points than the base's.",
                 v.label,
