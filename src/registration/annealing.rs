@@ -111,8 +111,8 @@ fn anneal(base: &Matrix4<f64>, cost: &SeatingCost, parameters: &AnnealingParamet
     let steps = [parameters.step_mm, parameters.step_mm, parameters.step_mm, parameters.step_rad, parameters.step_rad, parameters.step_rad];
 
     let mut current = [0.0; 6];
-    // (sin, cos) of the current angles, exact: a proposal's follow by angle addition, so
-    // the trigonometry is called only when a move is accepted (under 1 % of steps).
+    // (sin, cos) of the current angles, exact; a proposal's follow from them by angle
+    // addition, so the trigonometry runs only when a move is accepted (a few % of steps).
     let mut current_sin_cos = [(0.0, 1.0); 3];
     let mut current_energy = modified_energy(&energy, &current, current_sin_cos);
     let mut best = current;
