@@ -9,7 +9,7 @@ mod digest;
 
 use std::path::Path;
 
-use nalgebra::{Matrix3, Matrix4, Quaternion, UnitQuaternion, Vector3};
+use nalgebra::{Matrix3, Vector3};
 
 fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -31,36 +31,18 @@ fn csv(name: &str) -> Vec<Vec<String>> {
     text.lines().skip(1).map(|l| l.split(',').map(str::to_string).collect()).collect()
 }
 
-/// Horn's closed-form quaternion solution (1987) of the rigid fit n ≈ R r + t: a
-/// different route to the least-squares optimum than the SVD the crate uses.
-fn horn(pairs: &[(Vector3<f64>, Vector3<f64>)]) -> (Matrix3<f64>, Vector3<f64>) {
+/// Arun, Huang & Blostein (1987): the rigid fit n ≈ R r + t from the SVD of the
+/// cross-covariance, with the reflection case turned into a rotation. A different route to
+/// the least-squares optimum than the Horn quaternion eigenproblem the crate solves.
+fn svd_fit(pairs: &[(Vector3<f64>, Vector3<f64>)]) -> (Matrix3<f64>, Vector3<f64>) {
     let n = pairs.len() as f64;
     let rc = pairs.iter().map(|p| p.0).sum::<Vector3<f64>>() / n;
     let nc = pairs.iter().map(|p| p.1).sum::<Vector3<f64>>() / n;
-    let s: Matrix3<f64> = pairs.iter().map(|(r, q)| (r - rc) * (q - nc).transpose()).sum();
-    let (sxx, sxy, sxz, syx, syy, syz, szx, szy, szz) = (s[(0, 0)], s[(0, 1)], s[(0, 2)], s[(1, 0)], s[(1, 1)], s[(1, 2)], s[(2, 0)], s[(2, 1)], s[(2, 2)]);
-    let k = Matrix4::new(
-        sxx + syy + szz,
-        syz - szy,
-        szx - sxz,
-        sxy - syx,
-        syz - szy,
-        sxx - syy - szz,
-        sxy + syx,
-        szx + sxz,
-        szx - sxz,
-        sxy + syx,
-        -sxx + syy - szz,
-        syz + szy,
-        sxy - syx,
-        szx + sxz,
-        syz + szy,
-        -sxx - syy + szz,
-    );
-    let eigen = k.symmetric_eigen();
-    let best = eigen.eigenvalues.imax();
-    let q = eigen.eigenvectors.column(best);
-    let rotation = UnitQuaternion::from_quaternion(Quaternion::new(q[0], q[1], q[2], q[3])).to_rotation_matrix().into_inner();
+    let h: Matrix3<f64> = pairs.iter().map(|(r, q)| (r - rc) * (q - nc).transpose()).sum();
+    let svd = h.svd(true, true);
+    let (u, v_t) = (svd.u.unwrap(), svd.v_t.unwrap());
+    let d = (v_t.transpose() * u.transpose()).determinant().signum();
+    let rotation = v_t.transpose() * Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, d)) * u.transpose();
     (rotation, nc - rotation * rc)
 }
 
@@ -77,7 +59,7 @@ fn leave_one_site_out_least_squares_matches_an_independent_computation() {
     let mut errors = Vec::new();
     for (left_out, truth) in &sites {
         let training: Vec<(Vector3<f64>, Vector3<f64>)> = seatings.iter().filter(|s| s.1 == 1 && &s.0 != left_out).map(|s| (s.2, position(&s.0))).collect();
-        let (rotation, translation) = horn(&training);
+        let (rotation, translation) = svd_fit(&training);
         errors.extend(seatings.iter().filter(|s| s.1 >= 2 && &s.0 == left_out).map(|s| (rotation * s.2 + translation - truth).norm()));
     }
     let mean = errors.iter().sum::<f64>() / errors.len() as f64;
