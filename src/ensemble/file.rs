@@ -186,11 +186,11 @@ impl Ensemble {
             return Err(at.invalid(e.seeds.span(), "ensemble.seeds.count", "expected grid points x seeds to fit in 64 bits"));
         }
 
-        let published = published_of(&experiment)?;
         let sources = Sources {
             experiment: Arc::new(read_experiment(&experiment)?),
             peg: testbed.peg.as_ref().map(|peg| read_experiment(&peg.experiment).map(Arc::new)).transpose()?,
         };
+        let published = sources.experiment.published();
         let mut ensemble = Ensemble {
             file: path.to_path_buf(),
             id,
@@ -243,22 +243,6 @@ impl Ensemble {
         }
         Ok(h.finish())
     }
-}
-
-/// The experiment's `published` file, resolved against the experiment's folder (the
-/// experiment resolver checks it again for every member).
-fn published_of(experiment: &Path) -> Result<Option<PathBuf>, Error> {
-    let text = std::fs::read_to_string(experiment).map_err(|source| EnsembleError::Read { path: experiment.to_path_buf(), source })?;
-    let value: toml::Table = match toml::from_str(&text) {
-        Ok(v) => v,
-        // The experiment resolver reports it with its line and column.
-        Err(_) => {
-            crate::experiment::load_plan_with(experiment, &crate::experiment::PlanOptions { seatings_only: true, ..Default::default() })?;
-            return Ok(None);
-        }
-    };
-    let published = value.get("experiment").and_then(|e| e.get("published")).and_then(|p| p.as_str());
-    Ok(published.map(|p| experiment.parent().unwrap_or(Path::new(".")).join(p)))
 }
 
 struct Locator<'a> {

@@ -82,7 +82,17 @@ impl ExperimentSource {
     }
 
     pub fn resolve(&self, options: &PlanOptions) -> Result<Plan, ExperimentError> {
-        Resolver { path: &self.path, text: &self.text, options }.resolve(self.file.clone())
+        self.resolver(options).resolve(self.file.clone())
+    }
+
+    /// The `published` file the experiment names, relative to its folder (checked when it
+    /// is resolved).
+    pub fn published(&self) -> Option<PathBuf> {
+        self.file.experiment.published.as_ref().map(|p| self.resolver(&PlanOptions::default()).relative(p.get_ref()))
+    }
+
+    fn resolver<'a>(&'a self, options: &'a PlanOptions) -> Resolver<'a> {
+        Resolver { path: &self.path, text: &self.text, options }
     }
 }
 

@@ -46,7 +46,9 @@ impl SeatingCost {
         &self.mean_r
     }
 
-    /// E for q̂ = a·p + b. May round to a tiny negative number at an exact fit.
+    /// E for any affine map q̂ = a·p + b: the general form of the module's formula, which
+    /// the tests check against the direct sum. May round to a tiny negative number.
+    #[cfg(test)]
     pub fn at(&self, a: &Matrix3<f64>, b: &Vector3<f64>) -> f64 {
         let offset = self.mean_n - a * self.mean_r - b;
         self.sum_squares_n - 2.0 * (a * self.cross).trace() + (a * self.scatter_r * a.transpose()).trace() + self.count * offset.norm_squared()
