@@ -130,7 +130,7 @@ pub fn simulate_member(testbed: &Testbed, sources: &Sources, seed: u64, paramete
     let mut dataset =
         Dataset { dir: dir.clone(), sites, seatings, peg_trials: None, peg_trials_file: None, provenance: None, files: Vec::new(), warnings: Vec::new() };
     let mut fitted = Vec::new();
-    if let (Some(_), Some(peg_experiment)) = (&member.peg, &sources.peg) {
+    if let Some(peg_experiment) = &sources.peg {
         let options = PlanOptions { seatings_only: true, dataset: Some(dataset.clone()), ..PlanOptions::default() };
         let plan = peg_experiment.resolve(&options)?;
         let nodes = graph::fit_nodes(&plan);
