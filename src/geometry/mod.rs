@@ -18,7 +18,7 @@ pub use error::GeometryError;
 pub use euler::{euler_zyx_from_rotation, euler_zyx_rows, rotation_from_euler_zyx};
 pub use frame::{frame_from_points, three_point_transform};
 pub use kabsch::kabsch;
-pub use orthogonality::orthogonality_defect;
+pub use orthogonality::{EXACT_ROTATION_DEFECT, orthogonality_defect};
 pub use rigid::{apply, rigid_from_parts, rigid_inverse, rotation_part, row_major, translation_part};
 pub use rotation_mean::{chordal_mean, nearest_rotation, rotation_angle};
 pub use triangle::smallest_altitude;

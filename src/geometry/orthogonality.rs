@@ -2,6 +2,10 @@
 
 use nalgebra::Matrix3;
 
+/// Below this defect a 3x3 block is taken as the rotation it is to rounding: projecting
+/// it would only add rounding, and the forms that assume |R·x| = |x| hold to rounding.
+pub const EXACT_ROTATION_DEFECT: f64 = 1e-14;
+
 /// ‖RᵀR − I‖_F; zero for an exact rotation. The element-wise means of eqs. (6) and
 /// (16) are not rotations, and this measures by how much.
 pub fn orthogonality_defect(r: &Matrix3<f64>) -> f64 {

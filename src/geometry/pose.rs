@@ -9,14 +9,10 @@
 
 use nalgebra::{Matrix3, Matrix4, Vector3};
 
-use super::{GeometryError, nearest_rotation, orthogonality_defect, rigid_from_parts, rotation_part, translation_part};
+use super::{EXACT_ROTATION_DEFECT, GeometryError, nearest_rotation, orthogonality_defect, rigid_from_parts, rotation_part, translation_part};
 
 /// Millimetres per metre: the crate works in mm, a UR controller and ROS in m.
 pub const MM_PER_M: f64 = 1000.0;
-
-/// Below this orthogonality defect a proper 3x3 block is taken as it is: projecting an
-/// exact rotation would only add rounding to it.
-pub const EXACT_ROTATION_DEFECT: f64 = 1e-14;
 
 /// The proper rotation of a 4x4 transform: its 3x3 block projected onto SO(3), so the
 /// element-wise means of eqs. (6) and (16), which are not exact rotations, export too.

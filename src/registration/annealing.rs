@@ -11,7 +11,7 @@ use super::Registration;
 use super::error::{RegistrationError, site_list};
 use super::fitted::{AnnealingDetails, AnnealingTheta, Fitted, FittedKind, Method, Pose};
 use super::least_squares::LeastSquares;
-use super::seating_cost::{ModifierCost, SeatingCost, direct_cost};
+use super::seating_cost::{ModifierCost, ModifierEnergy, SeatingCost, direct_cost};
 use super::training::{TrainingSeating, check_seatings, seating_sites};
 use crate::geometry::row_major;
 use crate::geometry::{apply, euler_zyx_rows, nearest_rotation, rigid_from_parts, rotation_angle, rotation_from_euler_zyx, rotation_part};
@@ -105,8 +105,14 @@ struct Walk {
 /// min(1, (E_old/E_new)^((n/2)·C ln τ)) with 1/T_τ = C ln τ, τ = 2, 3, ... so T is finite
 /// from the start (eqs. (14), (15)).
 fn anneal(base: &Matrix4<f64>, cost: &SeatingCost, parameters: &AnnealingParameters, stream: &mut Stream) -> Walk {
-    let energy = cost.after(base);
-    let half_n_c = 0.5 * cost.count() as f64 * parameters.cooling_c;
+    match cost.after(base) {
+        ModifierCost::Rigid(energy) => walk(&energy, cost.count(), parameters, stream),
+        ModifierCost::General(energy) => walk(&energy, cost.count(), parameters, stream),
+    }
+}
+
+fn walk(energy: &impl ModifierEnergy, count: usize, parameters: &AnnealingParameters, stream: &mut Stream) -> Walk {
+    let half_n_c = 0.5 * count as f64 * parameters.cooling_c;
     let ln_tau = ln_tau_table(parameters.iterations);
     let steps = [parameters.step_mm, parameters.step_mm, parameters.step_mm, parameters.step_rad, parameters.step_rad, parameters.step_rad];
 
@@ -114,14 +120,14 @@ fn anneal(base: &Matrix4<f64>, cost: &SeatingCost, parameters: &AnnealingParamet
     // (sin, cos) of the current angles, exact; a proposal's follow from them by angle
     // addition, so the trigonometry runs only when a move is accepted (a few % of steps).
     let mut current_sin_cos = [(0.0, 1.0); 3];
-    let mut current_energy = modified_energy(&energy, &current, current_sin_cos);
+    let mut current_energy = modified_energy(energy, &current, current_sin_cos);
     let mut best = current;
     let mut best_energy = current_energy;
     let mut accepted = 0u64;
     for step in 0..parameters.iterations {
         let delta: [f64; 6] = std::array::from_fn(|i| steps[i] * stream.ziggurat_normal());
         let proposal: [f64; 6] = std::array::from_fn(|i| current[i] + delta[i]);
-        let proposal_energy = modified_energy(&energy, &proposal, std::array::from_fn(|k| add_angle(current_sin_cos[k], delta[3 + k])));
+        let proposal_energy = modified_energy(energy, &proposal, std::array::from_fn(|k| add_angle(current_sin_cos[k], delta[3 + k])));
         let accept = proposal_energy <= current_energy || {
             let k = half_n_c * ln_tau.get(step as usize).copied().unwrap_or_else(|| (step as f64 + 2.0).ln());
             worse_move_accepted(k, current_energy, proposal_energy, || stream.exponential())
@@ -143,7 +149,7 @@ fn anneal(base: &Matrix4<f64>, cost: &SeatingCost, parameters: &AnnealingParamet
 /// E(Θ) of eq. (9) for the modifier R_H(Θ) with its angles given by their (sin, cos). E is
 /// zero at an exact fit and may round below it: the floor keeps every ratio finite.
 #[inline(always)]
-fn modified_energy(energy: &ModifierCost, theta: &[f64; 6], sin_cos: [(f64, f64); 3]) -> f64 {
+fn modified_energy(energy: &impl ModifierEnergy, theta: &[f64; 6], sin_cos: [(f64, f64); 3]) -> f64 {
     energy.at(&euler_zyx_rows(sin_cos), &[theta[0], theta[1], theta[2]]).max(f64::MIN_POSITIVE)
 }
 

@@ -6,7 +6,7 @@
 use nalgebra::{Matrix3, Matrix4, Vector3};
 
 use super::training::TrainingSeating;
-use crate::geometry::apply;
+use crate::geometry::{EXACT_ROTATION_DEFECT, apply, orthogonality_defect};
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct SeatingCost {
@@ -55,33 +55,70 @@ impl SeatingCost {
     }
 
     /// E as a function of a modifier (R, t) applied after `base`, q̂ = base·(R·p + t):
-    /// the annealing's inner loop (eq. (10)).
+    /// the annealing's inner loop (eq. (10)). A base whose 3x3 block is a rotation (to
+    /// `EXACT_ROTATION_DEFECT`, as every three-point and least-squares fit is) gets the
+    /// shorter rigid form; the element-wise mean of eq. (6) is not one.
     pub fn after(&self, base: &Matrix4<f64>) -> ModifierCost {
         let b_r = base.fixed_view::<3, 3>(0, 0).into_owned();
         let b_t = base.fixed_view::<3, 1>(0, 3).into_owned();
         let rows = |m: &Matrix3<f64>| std::array::from_fn(|i| std::array::from_fn(|j| m[(i, j)]));
-        ModifierCost {
+        let array = |v: Vector3<f64>| [v.x, v.y, v.z];
+        let cross = rows(&(self.cross * b_r).transpose());
+        let mean_r = array(self.mean_r);
+        if orthogonality_defect(&b_r) <= EXACT_ROTATION_DEFECT {
+            return ModifierCost::Rigid(RigidModifierCost {
+                cross,
+                mean_r,
+                target: array(b_r.transpose() * (self.mean_n - b_t)),
+                count: self.count,
+                constant: self.sum_squares_n + self.scatter_r.trace(),
+            });
+        }
+        ModifierCost::General(GeneralModifierCost {
             base_rows: rows(&b_r),
             gram: rows(&(b_r.transpose() * b_r)),
-            cross: rows(&(self.cross * b_r).transpose()),
+            cross,
             scatter_r: rows(&self.scatter_r),
-            mean_r: [self.mean_r.x, self.mean_r.y, self.mean_r.z],
-            target: {
-                let d = self.mean_n - b_t;
-                [d.x, d.y, d.z]
-            },
+            mean_r,
+            target: array(self.mean_n - b_t),
             count: self.count,
             sum_squares_n: self.sum_squares_n,
-        }
+        })
     }
 }
 
-/// E of eq. (9) for q̂ = B·(R·p + t) with the base B fixed. With A = B_R·R:
-/// tr(A·C) = Σ R_ij K_ij for K = (C·B_R)ᵀ, tr(A·S·Aᵀ) = Σ G_ij (R·S·Rᵀ)_ij for
-/// G = B_Rᵀ·B_R, and the offset is (q̄ − B_t) − B_R·(R·p̄ + t). Plain rows, written out so
-/// the terms are independent and the loop stays fast without optimisation too.
+/// E of eq. (9) for q̂ = B·(R·p + t) with the base B fixed, as a function of the
+/// modifier's rotation rows `r` and translation `t`.
+pub trait ModifierEnergy {
+    /// May round to a tiny negative number at an exact fit.
+    fn at(&self, r: &[[f64; 3]; 3], t: &[f64; 3]) -> f64;
+}
+
+/// E after a base, in the form its block allows.
 #[derive(Debug, Clone, PartialEq)]
-pub struct ModifierCost {
+pub enum ModifierCost {
+    Rigid(RigidModifierCost),
+    General(GeneralModifierCost),
+}
+
+/// For a rotation B_R, |B_R·x| = |x| and |R·p'| = |p'|, so
+/// E = Σ|q'|² + tr S − 2 Σ R_ij K_ij + n·|B_Rᵀ(q̄ − B_t) − R·p̄ − t|² with K = (C·B_R)ᵀ: a
+/// third of the general form's arithmetic.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RigidModifierCost {
+    cross: [[f64; 3]; 3],
+    mean_r: [f64; 3],
+    target: [f64; 3],
+    count: f64,
+    constant: f64,
+}
+
+/// For any base: tr(A·C) = Σ R_ij K_ij for A = B_R·R and K = (C·B_R)ᵀ,
+/// tr(A·S·Aᵀ) = Σ G_ij (R·S·Rᵀ)_ij for G = B_Rᵀ·B_R, and the offset is
+/// (q̄ − B_t) − B_R·(R·p̄ + t). Plain rows, written out so the terms are independent and
+/// the loop stays fast without optimisation too.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GeneralModifierCost {
     base_rows: [[f64; 3]; 3],
     gram: [[f64; 3]; 3],
     cross: [[f64; 3]; 3],
@@ -92,21 +129,36 @@ pub struct ModifierCost {
     sum_squares_n: f64,
 }
 
-impl ModifierCost {
-    /// E for the rotation rows `r` and translation `t`. May round to a tiny negative
-    /// number at an exact fit.
+#[inline(always)]
+fn dot(u: &[f64; 3], v: &[f64; 3]) -> f64 {
+    u[0] * v[0] + u[1] * v[1] + u[2] * v[2]
+}
+
+/// Σ R_ij K_ij.
+#[inline(always)]
+fn linear(r: &[[f64; 3]; 3], k: &[[f64; 3]; 3]) -> f64 {
+    dot(&r[0], &k[0]) + dot(&r[1], &k[1]) + dot(&r[2], &k[2])
+}
+
+impl ModifierEnergy for RigidModifierCost {
     #[inline(always)]
-    pub fn at(&self, r: &[[f64; 3]; 3], t: &[f64; 3]) -> f64 {
-        let (s, g, k, b) = (&self.scatter_r, &self.gram, &self.cross, &self.base_rows);
-        let dot = |u: &[f64; 3], v: &[f64; 3]| u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
-        let linear = dot(&r[0], &k[0]) + dot(&r[1], &k[1]) + dot(&r[2], &k[2]);
+    fn at(&self, r: &[[f64; 3]; 3], t: &[f64; 3]) -> f64 {
+        let offset: [f64; 3] = std::array::from_fn(|i| self.target[i] - dot(&r[i], &self.mean_r) - t[i]);
+        self.constant - 2.0 * linear(r, &self.cross) + self.count * dot(&offset, &offset)
+    }
+}
+
+impl ModifierEnergy for GeneralModifierCost {
+    #[inline(always)]
+    fn at(&self, r: &[[f64; 3]; 3], t: &[f64; 3]) -> f64 {
+        let (s, g, b) = (&self.scatter_r, &self.gram, &self.base_rows);
         // P = R·S, then the upper half of the symmetric R·S·Rᵀ.
         let p: [[f64; 3]; 3] = std::array::from_fn(|i| std::array::from_fn(|j| r[i][0] * s[0][j] + r[i][1] * s[1][j] + r[i][2] * s[2][j]));
         let m = |i: usize, j: usize| dot(&p[i], &r[j]);
         let quadratic = g[0][0] * m(0, 0) + g[1][1] * m(1, 1) + g[2][2] * m(2, 2) + 2.0 * (g[0][1] * m(0, 1) + g[0][2] * m(0, 2) + g[1][2] * m(1, 2));
         let moved: [f64; 3] = std::array::from_fn(|i| dot(&r[i], &self.mean_r) + t[i]);
         let offset: [f64; 3] = std::array::from_fn(|i| self.target[i] - dot(&b[i], &moved));
-        self.sum_squares_n - 2.0 * linear + quadratic + self.count * dot(&offset, &offset)
+        self.sum_squares_n - 2.0 * linear(r, &self.cross) + quadratic + self.count * dot(&offset, &offset)
     }
 }
 
@@ -138,13 +190,22 @@ mod tests {
         let fast = cost.at(&rotation_part(&m), &translation_part(&m));
         let direct = direct_cost(&m, &seatings);
         assert!((fast - direct).abs() < 1e-9 * direct.max(1.0), "{fast} {direct}");
-        // The same cost as a modifier after m.
+        // The same cost as a modifier after m, in the general form, and after a rigid
+        // base in the rigid form.
         let modifier = rigid_from_parts(&rotation_from_euler_zyx(2e-4, -1e-4, 3e-4), &Vector3::new(0.05, -0.02, 0.01));
         let rows = |r: &Matrix3<f64>| std::array::from_fn(|i| std::array::from_fn(|j| r[(i, j)]));
         let t = translation_part(&modifier);
-        let after = cost.after(&m).at(&rows(&rotation_part(&modifier)), &[t.x, t.y, t.z]);
-        let direct = direct_cost(&(m * modifier), &seatings);
-        assert!((after - direct).abs() < 1e-9 * direct.max(1.0), "{after} {direct}");
+        let (r, t) = (rows(&rotation_part(&modifier)), [t.x, t.y, t.z]);
+        let rigid = rigid_from_parts(&rotation_from_euler_zyx(0.001, -0.002, -std::f64::consts::FRAC_PI_2), &Vector3::new(100.2, 789.9, -12.0));
+        for (base, form_is_rigid) in [(m, false), (rigid, true)] {
+            let after = match cost.after(&base) {
+                ModifierCost::Rigid(c) if form_is_rigid => c.at(&r, &t),
+                ModifierCost::General(c) if !form_is_rigid => c.at(&r, &t),
+                other => panic!("{other:?} for a base that is rigid: {form_is_rigid}"),
+            };
+            let direct = direct_cost(&(base * modifier), &seatings);
+            assert!((after - direct).abs() < 1e-9 * direct.max(1.0), "{after} {direct}");
+        }
         assert_eq!(cost.count(), 25);
         assert!(SeatingCost::new(&[]).is_none());
     }

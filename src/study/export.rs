@@ -121,7 +121,7 @@ pub fn export(experiment: &Path, options: &ExportOptions) -> Result<Exported, Er
     let mut warnings = Vec::new();
     if let FittedKind::Combinatorial { combinatorial: c, .. } = &fitted.kind {
         let defect = crate::geometry::orthogonality_defect(&crate::geometry::rotation_part(&matrix));
-        if defect > crate::geometry::pose::EXACT_ROTATION_DEFECT {
+        if defect > crate::geometry::EXACT_ROTATION_DEFECT {
             warnings.push(format!(
                 "variant `{}` is an element-wise mean ({} triples): its 3x3 block is not a rotation (orthogonality defect {defect:.3e}); \
                  the exported pose is its nearest rotation, which maps points slightly differently from the matrix the report scores",
