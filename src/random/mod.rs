@@ -69,7 +69,7 @@ impl Stream {
     /// Standard normal variate by the ziggurat: one 64-bit draw for most variates, for
     /// the hot loops (the annealing's proposals). `normal` stays Box-Muller because the
     /// committed simulated datasets are its values.
-    #[inline]
+    #[inline(always)]
     pub fn ziggurat_normal(&mut self) -> f64 {
         ziggurat::standard_normal(self)
     }

@@ -21,15 +21,23 @@ fn in_wedge(stream: &mut Stream, z: &Tables, layer: usize, f_x: f64) -> bool {
     z.f[layer] + (z.f[layer + 1] - z.f[layer]) * stream.uniform() < f_x
 }
 
-/// One standard normal from `stream`.
-#[inline]
+/// One standard normal from `stream`: the rectangle test inline, the rest out of line.
+#[inline(always)]
 pub(super) fn standard_normal(stream: &mut Stream) -> f64 {
+    let (layer, position) = layer_and_position(stream);
+    // Symmetric in (−1, 1), never 0.
+    let u = position * (1.0 / (1u64 << 52) as f64) - 1.0;
+    let x = u * NORMAL.x[layer];
+    if x.abs() < NORMAL.x[layer + 1] { x } else { normal_outside_rectangle(stream, layer, u, x) }
+}
+
+/// The rare rest of `standard_normal` (about 1 % of draws) for a first draw `u` in
+/// `layer` at `x` outside its inner rectangle.
+#[cold]
+#[inline(never)]
+fn normal_outside_rectangle(stream: &mut Stream, mut layer: usize, mut u: f64, mut x: f64) -> f64 {
     let z = &NORMAL;
     loop {
-        let (layer, position) = layer_and_position(stream);
-        // Symmetric in (−1, 1), never 0.
-        let u = position * (1.0 / (1u64 << 52) as f64) - 1.0;
-        let x = u * z.x[layer];
         if x.abs() < z.x[layer + 1] {
             return x;
         }
@@ -46,6 +54,10 @@ pub(super) fn standard_normal(stream: &mut Stream) -> f64 {
         if in_wedge(stream, z, layer, (-0.5 * x * x).exp()) {
             return x;
         }
+        let position;
+        (layer, position) = layer_and_position(stream);
+        u = position * (1.0 / (1u64 << 52) as f64) - 1.0;
+        x = u * z.x[layer];
     }
 }
 
