@@ -92,9 +92,22 @@ fn combinatorial() {
 
 fn annealing() {
     let parameters = CombinatorialParameters::default();
-    // Annealing from the Large 5-point combinatorial base of the same seatings, as in
-    // the tase2018 study; the series shows the cost grows with the steps, not the seatings.
     let annealing = AnnealingParameters::default();
+    // From the three-point base of S01, S04, S13 (a rotation, so E takes the rigid form).
+    let seatings = large_five_seatings(5);
+    let three: Vec<TrainingSeating> = seatings.iter().filter(|s| ["S01", "S04", "S13"].contains(&s.site.as_str())).cloned().collect();
+    let base = mean_per_site(&["S01".to_string(), "S04".to_string(), "S13".to_string()], &three)
+        .ok()
+        .and_then(|points| ThreePoint::fit(&points, DEFAULT_MIN_ALTITUDE_MM).ok())
+        .and_then(|fit| fit.matrix())
+        .unwrap_or_else(truth);
+    let m = timing::bench("annealing 20000 steps, three-point base", 5, 11, || {
+        Annealing::fit(black_box(&base), black_box(&three), &annealing, &mut Stream::for_node(2018, "sa-large-3pt"))
+    });
+    println!("{:<44} {:>8.1} ns a step", "", m.median.as_secs_f64() * 1e9 / annealing.iterations as f64);
+    // From the Large 5-point combinatorial base of the same seatings (eq. (6), not a
+    // rotation: the general form), as in the tase2018 study; the series shows the cost
+    // grows with the steps, not the seatings.
     for (reps, iterations) in [(5usize, 20_000u64), (10, 20_000), (5, 10_000), (5, 40_000)] {
         let seatings = large_five_seatings(reps);
         let site_ids: Vec<String> = ["S01", "S04", "S13", "S16", "S10"].iter().map(|s| s.to_string()).collect();
