@@ -211,15 +211,11 @@ pub fn study(ensemble: &Ensemble, spec: &MemberSpec) -> Result<MemberStudy, Erro
     let simulated = simulate_member(&ensemble.testbed, &ensemble.sources, spec.seed, &spec.parameters)?;
     let options = PlanOptions { dataset: Some(simulated.dataset), ..PlanOptions::default() };
     let plan = ensemble.sources.experiment.resolve(&options)?;
-    let nodes = graph::nodes(&plan)?;
     // What the member's row and verdicts read: the paper's tables, not the report's
-    // further evidence (bootstrap, refits), which no member column records.
-    let results = compute_nodes(&nodes, &simulated.fitted, |input| {
-        matches!(
-            input,
-            NodeInput::Register(_) | NodeInput::Evaluate(_) | NodeInput::Table1(_) | NodeInput::Table2(_) | NodeInput::Table3(_) | NodeInput::Section5(_)
-        )
-    })?;
+    // further evidence (bootstrap, refits), which no member column records. The report
+    // itself is not rendered: its model is made below.
+    let nodes = graph::nodes(&plan, graph::Scope::Tables)?;
+    let results = compute_nodes(&nodes, &simulated.fitted, |input| !matches!(input, NodeInput::Report(_)))?;
     let by_id = |id: &str| nodes.iter().position(|n| n.id == id).and_then(|i| results[i].as_ref());
     let missing = |id: &str| Error::Pipeline(crate::pipeline::PipelineError::MissingInput { node: "ensemble member".into(), dependency: id.to_string() });
     let (Some(Artifact::Table1(table1)), Some(Artifact::Table2(table2))) = (by_id("table1"), by_id("table2")) else {

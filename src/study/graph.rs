@@ -211,7 +211,19 @@ pub fn display_path(path: &std::path::Path) -> String {
 }
 
 pub fn build(plan: &Plan) -> Result<Dag<NodeInput>, Error> {
-    Ok(Dag::new(nodes(plan)?)?)
+    Ok(Dag::new(nodes(plan, Scope::Study)?)?)
+}
+
+/// Which of the study's nodes `nodes` builds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Scope {
+    /// All of them: what `regpipe run` computes.
+    Study,
+    /// The registrations, evaluations, Tables I-III, Section V and the report: what an
+    /// ensemble member records. The report's further evidence (paper check, agreement,
+    /// bootstrap, paired tests, held-out refits, TRE) is left out, and the report's
+    /// dependencies name only what is built.
+    Tables,
 }
 
 /// Each variant's registration and evaluation nodes, the first nodes of the study.
@@ -225,8 +237,8 @@ pub fn fit_nodes(plan: &Plan) -> Vec<Node<NodeInput>> {
     nodes
 }
 
-/// The study's nodes, in declaration order, before they are keyed.
-pub fn nodes(plan: &Plan) -> Result<Vec<Node<NodeInput>>, Error> {
+/// The study's nodes in `scope`, in declaration order, before they are keyed.
+pub fn nodes(plan: &Plan, scope: Scope) -> Result<Vec<Node<NodeInput>>, Error> {
     let mut nodes = fit_nodes(plan);
     let all_evaluations: Vec<String> = plan.variants.iter().map(|v| evaluate_id(&v.id)).collect();
     nodes.push(Node {
@@ -271,7 +283,39 @@ pub fn nodes(plan: &Plan) -> Result<Vec<Node<NodeInput>>, Error> {
         }
         report_deps.extend(validation_deps.iter().cloned());
     }
-    if let Some(published) = &published {
+    if scope == Scope::Study {
+        evidence_nodes(plan, published.as_ref(), reconstructed, validation_deps, &mut nodes, &mut report_deps);
+    }
+    let report = ReportInput {
+        id: plan.id.clone(),
+        title: plan.title.clone(),
+        description: plan.description.clone(),
+        seed: plan.seed,
+        confidence: plan.confidence,
+        experiment_file: display_path(&plan.file),
+        provenance: plan.dataset.provenance.clone(),
+        sites: plan.dataset.sites.clone(),
+        seating_count: plan.dataset.seatings.len(),
+        trial_count: plan.dataset.peg_trials.as_ref().map_or(0, Vec::len),
+        variants: plan.variants.clone(),
+        published,
+    };
+    nodes.push(Node { id: "report".into(), input: NodeInput::Report(Box::new(report)), deps: report_deps });
+    Ok(nodes)
+}
+
+/// The report's further evidence: the paper check and agreement (with a published file),
+/// the bootstrap, the paired tests, the leave-one-site-out refits and the TRE node.
+fn evidence_nodes(
+    plan: &Plan,
+    published: Option<&Published>,
+    reconstructed: bool,
+    validation_deps: Vec<String>,
+    nodes: &mut Vec<Node<NodeInput>>,
+    report_deps: &mut Vec<String>,
+) {
+    let all_evaluations: Vec<String> = plan.variants.iter().map(|v| evaluate_id(&v.id)).collect();
+    if let Some(published) = published {
         nodes.push(Node {
             id: "paper-check".into(),
             input: NodeInput::PaperCheck(Box::new(PaperCheckInput { published: published.clone() })),
@@ -320,22 +364,6 @@ pub fn nodes(plan: &Plan) -> Result<Vec<Node<NodeInput>>, Error> {
     report_deps.extend(["uncertainty".to_string(), "paired".to_string(), "heldout".to_string()]);
     nodes.push(Node { id: TRE_ID.into(), input: NodeInput::Tre(tre_input(plan)), deps: tre_deps(plan) });
     report_deps.push(TRE_ID.into());
-    let report = ReportInput {
-        id: plan.id.clone(),
-        title: plan.title.clone(),
-        description: plan.description.clone(),
-        seed: plan.seed,
-        confidence: plan.confidence,
-        experiment_file: display_path(&plan.file),
-        provenance: plan.dataset.provenance.clone(),
-        sites: plan.dataset.sites.clone(),
-        seating_count: plan.dataset.seatings.len(),
-        trial_count: plan.dataset.peg_trials.as_ref().map_or(0, Vec::len),
-        variants: plan.variants.clone(),
-        published,
-    };
-    nodes.push(Node { id: "report".into(), input: NodeInput::Report(Box::new(report)), deps: report_deps });
-    Ok(nodes)
 }
 
 /// The Table III fields that reconstructed peg outcomes take from the paper.
