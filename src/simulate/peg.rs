@@ -36,9 +36,13 @@ pub struct SimulatedTrial {
     pub normalised_misalignment: f64,
 }
 
-/// The stream of one trial's noise (commas separate the parts: ids never contain one).
-pub fn trial_stream_id(variant: &str, site: &str, rotation_deg: f64, rep: u32) -> String {
-    format!("simulate/peg,{variant},{site},{rotation_deg},{rep}")
+/// Writes the id of the stream of one trial's noise into `id` (commas separate the parts:
+/// ids never contain one); one buffer serves every trial.
+fn trial_stream_id(id: &mut String, variant: &str, site: &str, rotation_deg: f64, rep: u32) {
+    use std::fmt::Write;
+    id.clear();
+    // Writing to a String cannot fail.
+    let _ = write!(id, "simulate/peg,{variant},{site},{rotation_deg},{rep}");
 }
 
 /// Every trial: variants in order of first appearance in `errors`, then sites in `sites`
@@ -66,6 +70,7 @@ pub fn simulate(plan: &PegPlan, sites: &[Site], errors: &[SiteError], seed: u64)
     }
 
     let mut all = Vec::new();
+    let mut id = String::new();
     for variant in &variants {
         let mut trials = Vec::new();
         for site in sites {
@@ -74,7 +79,7 @@ pub fn simulate(plan: &PegPlan, sites: &[Site], errors: &[SiteError], seed: u64)
             };
             for rotation_deg in ROTATIONS_DEG {
                 for rep in 1..=plan.reps {
-                    trials.push(one_trial(plan, error, rotation_deg, rep, seed));
+                    trials.push(one_trial(plan, error, rotation_deg, rep, seed, &mut id));
                 }
             }
         }
@@ -86,8 +91,9 @@ pub fn simulate(plan: &PegPlan, sites: &[Site], errors: &[SiteError], seed: u64)
     Ok(all)
 }
 
-fn one_trial(plan: &PegPlan, error: &SiteError, rotation_deg: f64, rep: u32, seed: u64) -> SimulatedTrial {
-    let mut stream = Stream::for_node(seed, &trial_stream_id(&error.variant, &error.site, rotation_deg, rep));
+fn one_trial(plan: &PegPlan, error: &SiteError, rotation_deg: f64, rep: u32, seed: u64, id: &mut String) -> SimulatedTrial {
+    trial_stream_id(id, &error.variant, &error.site, rotation_deg, rep);
+    let mut stream = Stream::for_node(seed, id);
     let dx = error.error_n.x + stream.gaussian(0.0, plan.trial_noise_mm);
     let dy = error.error_n.y + stream.gaussian(0.0, plan.trial_noise_mm);
     let (along_actuation, across) = if rotation_deg == 0.0 { (dx, dy) } else { (dy, dx) };
