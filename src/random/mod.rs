@@ -42,6 +42,16 @@ impl Stream {
         self.rng.next_u64()
     }
 
+    /// A second stream seeded from this one's next 256 bits, for draws whose number must
+    /// not shift this stream's (the annealing's acceptance variates beside its proposals).
+    pub fn split(&mut self) -> Stream {
+        let mut seed = [0u8; 32];
+        for chunk in seed.chunks_exact_mut(8) {
+            chunk.copy_from_slice(&self.next_u64().to_le_bytes());
+        }
+        Stream::from_seed(seed)
+    }
+
     /// Uniform on [0, 1) with 53 random bits.
     #[inline]
     pub fn uniform(&mut self) -> f64 {

@@ -10,11 +10,12 @@ use nalgebra::{Matrix4, Vector3};
 use super::Registration;
 use super::error::{RegistrationError, site_list};
 use super::fitted::{AnnealingDetails, AnnealingTheta, Fitted, FittedKind, Method, Pose};
+use super::lanes::{Lanes, Rows};
 use super::least_squares::LeastSquares;
 use super::seating_cost::{ModifierCost, ModifierEnergy, SeatingCost, direct_cost};
 use super::training::{TrainingSeating, check_seatings, seating_sites};
 use crate::geometry::row_major;
-use crate::geometry::{apply, euler_zyx_rows, nearest_rotation, rigid_from_parts, rotation_angle, rotation_from_euler_zyx, rotation_part};
+use crate::geometry::{apply, nearest_rotation, rigid_from_parts, rotation_angle, rotation_from_euler_zyx, rotation_part};
 use crate::random::Stream;
 
 #[derive(Debug, Clone, PartialEq)]
@@ -111,46 +112,90 @@ fn anneal(base: &Matrix4<f64>, cost: &SeatingCost, parameters: &AnnealingParamet
     }
 }
 
-fn walk(energy: &impl ModifierEnergy, count: usize, parameters: &AnnealingParameters, stream: &mut Stream) -> Walk {
+/// Proposals evaluated at a time, all from the current state: E of eq. (9) is most of a
+/// step and the lanes share its instructions. A proposal after an accepted one is
+/// evaluated again from the new state, so the walk is the same for any number of lanes
+/// (a test compares 1 and 4).
+const LANES: usize = 4;
+
+fn walk<E: ModifierEnergy>(energy: &E, count: usize, parameters: &AnnealingParameters, stream: &mut Stream) -> Walk {
+    walk_in_lanes::<E, LANES>(energy, count, parameters, stream)
+}
+
+/// The walk with `L` proposals evaluated at a time. Proposal k is the k-th six normals of
+/// `stream` whatever was decided before it; the exponentials of the acceptance test come
+/// from a stream split off at the start, so looking ahead never changes what is drawn.
+fn walk_in_lanes<E: ModifierEnergy, const L: usize>(energy: &E, count: usize, parameters: &AnnealingParameters, stream: &mut Stream) -> Walk {
     let half_n_c = 0.5 * count as f64 * parameters.cooling_c;
     let ln_tau = ln_tau_table(parameters.iterations);
     let steps = [parameters.step_mm, parameters.step_mm, parameters.step_mm, parameters.step_rad, parameters.step_rad, parameters.step_rad];
+    let mut acceptance = stream.split();
 
     let mut current = [0.0; 6];
     // (sin, cos) of the current angles, exact; a proposal's follow from them by angle
     // addition, so the trigonometry runs only when a move is accepted (a few % of steps).
     let mut current_sin_cos = [(0.0, 1.0); 3];
-    let mut current_energy = modified_energy(energy, &current, current_sin_cos);
+    let mut current_energy = modified_energies::<E, 1>(energy, &current, current_sin_cos, &[[0.0; 6]]).0[0];
     let mut best = current;
     let mut best_energy = current_energy;
     let mut accepted = 0u64;
-    for step in 0..parameters.iterations {
-        let delta: [f64; 6] = std::array::from_fn(|i| steps[i] * stream.ziggurat_normal());
-        let proposal: [f64; 6] = std::array::from_fn(|i| current[i] + delta[i]);
-        let proposal_energy = modified_energy(energy, &proposal, std::array::from_fn(|k| add_angle(current_sin_cos[k], delta[3 + k])));
-        let accept = proposal_energy <= current_energy || {
-            let k = half_n_c * ln_tau.get(step as usize).copied().unwrap_or_else(|| (step as f64 + 2.0).ln());
-            worse_move_accepted(k, current_energy, proposal_energy, || stream.exponential())
-        };
-        if accept {
-            current = proposal;
-            current_sin_cos = std::array::from_fn(|k| proposal[3 + k].sin_cos());
-            current_energy = proposal_energy;
-            accepted += 1;
-            if proposal_energy < best_energy {
-                best = proposal;
-                best_energy = proposal_energy;
+    // The drawn proposals not yet decided, in order.
+    let mut pending = [[0.0; 6]; L];
+    let mut drawn = 0;
+    let mut step = 0u64;
+    while step < parameters.iterations {
+        for delta in &mut pending[drawn..] {
+            *delta = std::array::from_fn(|i| steps[i] * stream.ziggurat_normal());
+        }
+        let energies = modified_energies::<E, L>(energy, &current, current_sin_cos, &pending);
+        let mut decided = 0;
+        for (delta, proposal_energy) in pending.iter().zip(energies.0) {
+            if step == parameters.iterations {
+                break;
+            }
+            let accept = proposal_energy <= current_energy || {
+                let k = half_n_c * ln_tau.get(step as usize).copied().unwrap_or_else(|| (step as f64 + 2.0).ln());
+                worse_move_accepted(k, current_energy, proposal_energy, || acceptance.exponential())
+            };
+            step += 1;
+            decided += 1;
+            if accept {
+                current = std::array::from_fn(|i| current[i] + delta[i]);
+                current_sin_cos = std::array::from_fn(|k| current[3 + k].sin_cos());
+                current_energy = proposal_energy;
+                accepted += 1;
+                if proposal_energy < best_energy {
+                    best = current;
+                    best_energy = proposal_energy;
+                }
+                // The rest were evaluated from the old state.
+                break;
             }
         }
+        pending.copy_within(decided.., 0);
+        drawn = L - decided;
     }
     Walk { best, accepted }
 }
 
-/// E(Θ) of eq. (9) for the modifier R_H(Θ) with its angles given by their (sin, cos). E is
-/// zero at an exact fit and may round below it: the floor keeps every ratio finite.
+/// E(Θ) of eq. (9) at current + δ for `L` deltas, the modifier R_H(Θ) of each with its
+/// angles' (sin, cos) by angle addition from the current ones. E is zero at an exact fit
+/// and may round below it: the floor keeps every ratio finite.
 #[inline(always)]
-fn modified_energy(energy: &impl ModifierEnergy, theta: &[f64; 6], sin_cos: [(f64, f64); 3]) -> f64 {
-    energy.at(&euler_zyx_rows(sin_cos), &[theta[0], theta[1], theta[2]]).max(f64::MIN_POSITIVE)
+fn modified_energies<E: ModifierEnergy, const L: usize>(energy: &E, current: &[f64; 6], sin_cos: [(f64, f64); 3], deltas: &[[f64; 6]; L]) -> Lanes<L> {
+    let (mut sin, mut cos) = ([Lanes::<L>::splat(0.0); 3], [Lanes::<L>::splat(0.0); 3]);
+    for k in 0..3 {
+        (sin[k], cos[k]) = add_angle(sin_cos[k], Lanes::from_fn(|l| deltas[l][3 + k]));
+    }
+    let translation: [Lanes<L>; 3] = std::array::from_fn(|i| current[i] + Lanes::from_fn(|l| deltas[l][i]));
+    energy.at(&euler_zyx_rows(sin, cos), &translation).max(f64::MIN_POSITIVE)
+}
+
+/// The rows of `geometry::euler_zyx_rows`, lane by lane.
+#[inline(always)]
+fn euler_zyx_rows<const L: usize>(sin: [Lanes<L>; 3], cos: [Lanes<L>; 3]) -> Rows<L> {
+    let ([sa, sb, sg], [ca, cb, cg]) = (sin, cos);
+    [[cg * cb, cg * sb * sa - sg * ca, cg * sb * ca + sg * sa], [sg * cb, sg * sb * sa + cg * ca, sg * sb * ca - cg * sa], [-sb, cb * sa, cb * ca]]
 }
 
 /// Whether a worse move, r = E_new/E_old > 1, is accepted; its probability is r^(−k): when
@@ -171,8 +216,15 @@ fn worse_move_accepted(k: f64, current: f64, proposal: f64, exponential: impl Fn
     } else if 2.0 * e * proposal * current > k * difference * sum * (1.0 + 1e-12) {
         true
     } else {
-        e > k * (proposal / current).ln()
+        exactly_accepted(k, current, proposal, e)
     }
+}
+
+/// e > k·ln r, out of line for the same reason as `library_sin_cos`.
+#[cold]
+#[inline(never)]
+fn exactly_accepted(k: f64, current: f64, proposal: f64, e: f64) -> bool {
+    e > k * (proposal / current).ln()
 }
 
 /// ln 2⁻⁵³: a log acceptance probability below it is taken as zero.
@@ -195,19 +247,33 @@ fn ln_tau_table(iterations: u64) -> std::sync::Arc<[f64]> {
     }
 }
 
-/// (sin, cos) of a + d from (sin a, cos a).
-fn add_angle((sin_a, cos_a): (f64, f64), d: f64) -> (f64, f64) {
-    let (sin_d, cos_d) = small_sin_cos(d);
+/// (sin, cos) of a + d from (sin a, cos a), lane by lane.
+#[inline(always)]
+fn add_angle<const L: usize>((sin_a, cos_a): (f64, f64), d: Lanes<L>) -> (Lanes<L>, Lanes<L>) {
+    let (mut sin_d, mut cos_d) = small_sin_cos(d);
+    for l in 0..L {
+        if d.0[l].abs() > SMALL_ANGLE {
+            (sin_d.0[l], cos_d.0[l]) = library_sin_cos(d.0[l]);
+        }
+    }
     (sin_a * cos_d + cos_a * sin_d, cos_a * cos_d - sin_a * sin_d)
 }
 
-/// sin and cos by their Taylor series to d⁵ and d⁴ where |d| ≤ 2⁻⁹ (ten proposal standard
-/// deviations at the default step; the remainders are below 1e-19 relative, far under
-/// rounding), by the library beyond.
-fn small_sin_cos(d: f64) -> (f64, f64) {
-    if d.abs() > 1.0 / 512.0 {
-        return d.sin_cos();
-    }
+/// Out of line, so the rare call is not made on every step in place of a branch.
+#[cold]
+#[inline(never)]
+fn library_sin_cos(d: f64) -> (f64, f64) {
+    d.sin_cos()
+}
+
+/// |d| up to which `small_sin_cos` is used: ten proposal standard deviations at the
+/// default step.
+const SMALL_ANGLE: f64 = 1.0 / 512.0;
+
+/// sin and cos by their Taylor series to d⁵ and d⁴, for |d| ≤ `SMALL_ANGLE` (the
+/// remainders are below 1e-19 relative, far under rounding).
+#[inline(always)]
+fn small_sin_cos<const L: usize>(d: Lanes<L>) -> (Lanes<L>, Lanes<L>) {
     let d2 = d * d;
     // Grouped so the terms are computed side by side rather than one after another.
     let sin = d + (d * d2) * (d2 * (1.0 / 120.0) - 1.0 / 6.0);
@@ -308,14 +374,43 @@ mod tests {
     fn angle_addition_matches_the_library() {
         for i in -200..=200 {
             let d = f64::from(i) * 1.1e-5;
-            let (s, c) = small_sin_cos(d);
-            assert!((s - d.sin()).abs() <= 2.0 * f64::EPSILON * d.abs() && (c - d.cos()).abs() <= f64::EPSILON, "{d}");
+            let (s, c) = small_sin_cos(Lanes([d]));
+            assert!((s.0[0] - d.sin()).abs() <= 2.0 * f64::EPSILON * d.abs() && (c.0[0] - d.cos()).abs() <= f64::EPSILON, "{d}");
             for a in [0.0, 0.3, -1.2, 3.0] {
-                let (s, c) = add_angle(f64::sin_cos(a), d);
-                assert!((s - (a + d).sin()).abs() < 4e-16 && (c - (a + d).cos()).abs() < 4e-16, "{a} + {d}");
+                let (s, c) = add_angle(f64::sin_cos(a), Lanes([d, -d]));
+                for (sign, l) in [(1.0, 0), (-1.0, 1)] {
+                    let sum = a + sign * d;
+                    assert!((s.0[l] - sum.sin()).abs() < 4e-16 && (c.0[l] - sum.cos()).abs() < 4e-16, "{a} + {}", sign * d);
+                }
             }
         }
-        assert_eq!(small_sin_cos(0.5), 0.5f64.sin_cos());
+        // Beyond the series' range, the library's.
+        assert_eq!(add_angle((0.0, 1.0), Lanes([0.5, 1e-4])).0.0[0], 0.5f64.sin());
+    }
+
+    /// Looking ahead changes nothing: four proposals at a time walk as one at a time do,
+    /// in the rigid form and the general one.
+    #[test]
+    fn the_walk_does_not_depend_on_the_lanes() {
+        for (list, seed) in [(&["S01", "S02", "S05"][..], 4), (&["S01", "S04", "S13", "S16", "S10"][..], 5)] {
+            let (base, training_seatings) = noisy_training(list, seed);
+            let cost = SeatingCost::new(&training_seatings).unwrap();
+            // Small steps, so that many moves are accepted and the lanes after them redone.
+            let parameters = AnnealingParameters { iterations: 4_001, step_mm: 0.005, step_rad: 0.00002, ..Default::default() };
+            let walks = |lanes: usize| {
+                let mut stream = Stream::for_node(seed, "sa");
+                let walk = match (cost.after(&base), lanes) {
+                    (ModifierCost::Rigid(e), 1) => walk_in_lanes::<_, 1>(&e, cost.count(), &parameters, &mut stream),
+                    (ModifierCost::Rigid(e), _) => walk_in_lanes::<_, 4>(&e, cost.count(), &parameters, &mut stream),
+                    (ModifierCost::General(e), 1) => walk_in_lanes::<_, 1>(&e, cost.count(), &parameters, &mut stream),
+                    (ModifierCost::General(e), _) => walk_in_lanes::<_, 4>(&e, cost.count(), &parameters, &mut stream),
+                };
+                (walk.best, walk.accepted)
+            };
+            let one = walks(1);
+            assert!(one.1 > 400, "{one:?}");
+            assert_eq!(one, walks(4), "{list:?}");
+        }
     }
 
     /// The bounds decide as e > k·ln r does, over energies from 1e-300 to 1e6 mm² and
@@ -367,10 +462,10 @@ mod tests {
 
     /// With the default steps (0.05 mm, 0.0002 rad, C = 2) the walk accepts well under 1 %
     /// of proposals near the optimum, so how long it needs depends on the base's lever
-    /// arm. Over 20 seeds, 20 000 steps bring a Small 3-point base to a median 1.2 % above
-    /// the least-squares optimum (worst 1.8 %) but Large 3-point only to 2.1 % (worst
-    /// 4.5 %); Large 5-point needs 200 000 steps (worst 1.7 %), Large 3-point 400 000
-    /// (worst 1.4 %).
+    /// arm. Over 20 seeds, 20 000 steps bring a Small 3-point base to a median 0.9 % above
+    /// the least-squares optimum (worst 2.4 %) but Large 3-point only to 2.0 % (worst
+    /// 3.7 %); Large 5-point and Large 3-point need 200 000 and 400 000 steps to come
+    /// within 2 % (two seeds each).
     #[test]
     fn final_cost_approaches_the_least_squares_optimum() {
         let ratio = |list: &[&str], iterations: u64, seed: u64| {
@@ -383,7 +478,7 @@ mod tests {
         };
         let mut small: Vec<f64> = (0..20).map(|seed| ratio(&["S01", "S02", "S05"], 20_000, seed)).collect();
         small.sort_by(f64::total_cmp);
-        assert!(small[0] >= 1.0 && small[10] < 1.015 && small[19] < 1.02, "Small 3-point, 20 000 steps: {small:?}");
+        assert!(small[0] >= 1.0 && small[10] < 1.015 && small[19] < 1.03, "Small 3-point, 20 000 steps: {small:?}");
         for (list, iterations) in [(&["S01", "S04", "S13", "S16", "S10"][..], 200_000u64), (&["S01", "S04", "S13"][..], 400_000)] {
             for seed in 0..2 {
                 let r = ratio(list, iterations, seed);

@@ -5,6 +5,7 @@
 
 use nalgebra::{Matrix3, Matrix4, Vector3};
 
+use super::lanes::{Lanes, Rows};
 use super::training::TrainingSeating;
 use crate::geometry::{EXACT_ROTATION_DEFECT, apply, orthogonality_defect};
 
@@ -88,10 +89,11 @@ impl SeatingCost {
 }
 
 /// E of eq. (9) for q̂ = B·(R·p + t) with the base B fixed, as a function of the
-/// modifier's rotation rows `r` and translation `t`.
+/// modifier's rotation rows `r` and translation `t`, at `L` modifiers at once (lane by
+/// lane the scalar arithmetic).
 pub trait ModifierEnergy {
     /// May round to a tiny negative number at an exact fit.
-    fn at(&self, r: &[[f64; 3]; 3], t: &[f64; 3]) -> f64;
+    fn at<const L: usize>(&self, r: &Rows<L>, t: &[Lanes<L>; 3]) -> Lanes<L>;
 }
 
 /// E after a base, in the form its block allows.
@@ -129,36 +131,43 @@ pub struct GeneralModifierCost {
     sum_squares_n: f64,
 }
 
+/// u·v for a row of lanes and a fixed vector.
 #[inline(always)]
-fn dot(u: &[f64; 3], v: &[f64; 3]) -> f64 {
+fn dot<const L: usize>(u: &[Lanes<L>; 3], v: &[f64; 3]) -> Lanes<L> {
+    u[0] * v[0] + u[1] * v[1] + u[2] * v[2]
+}
+
+/// u·v for two rows of lanes.
+#[inline(always)]
+fn dot_lanes<const L: usize>(u: &[Lanes<L>; 3], v: &[Lanes<L>; 3]) -> Lanes<L> {
     u[0] * v[0] + u[1] * v[1] + u[2] * v[2]
 }
 
 /// Σ R_ij K_ij.
 #[inline(always)]
-fn linear(r: &[[f64; 3]; 3], k: &[[f64; 3]; 3]) -> f64 {
+fn linear<const L: usize>(r: &Rows<L>, k: &[[f64; 3]; 3]) -> Lanes<L> {
     dot(&r[0], &k[0]) + dot(&r[1], &k[1]) + dot(&r[2], &k[2])
 }
 
 impl ModifierEnergy for RigidModifierCost {
     #[inline(always)]
-    fn at(&self, r: &[[f64; 3]; 3], t: &[f64; 3]) -> f64 {
-        let offset: [f64; 3] = std::array::from_fn(|i| self.target[i] - dot(&r[i], &self.mean_r) - t[i]);
-        self.constant - 2.0 * linear(r, &self.cross) + self.count * dot(&offset, &offset)
+    fn at<const L: usize>(&self, r: &Rows<L>, t: &[Lanes<L>; 3]) -> Lanes<L> {
+        let offset: [Lanes<L>; 3] = std::array::from_fn(|i| self.target[i] - dot(&r[i], &self.mean_r) - t[i]);
+        self.constant - 2.0 * linear(r, &self.cross) + self.count * dot_lanes(&offset, &offset)
     }
 }
 
 impl ModifierEnergy for GeneralModifierCost {
     #[inline(always)]
-    fn at(&self, r: &[[f64; 3]; 3], t: &[f64; 3]) -> f64 {
+    fn at<const L: usize>(&self, r: &Rows<L>, t: &[Lanes<L>; 3]) -> Lanes<L> {
         let (s, g, b) = (&self.scatter_r, &self.gram, &self.base_rows);
         // P = R·S, then the upper half of the symmetric R·S·Rᵀ.
-        let p: [[f64; 3]; 3] = std::array::from_fn(|i| std::array::from_fn(|j| r[i][0] * s[0][j] + r[i][1] * s[1][j] + r[i][2] * s[2][j]));
-        let m = |i: usize, j: usize| dot(&p[i], &r[j]);
+        let p: Rows<L> = std::array::from_fn(|i| std::array::from_fn(|j| r[i][0] * s[0][j] + r[i][1] * s[1][j] + r[i][2] * s[2][j]));
+        let m = |i: usize, j: usize| dot_lanes(&p[i], &r[j]);
         let quadratic = g[0][0] * m(0, 0) + g[1][1] * m(1, 1) + g[2][2] * m(2, 2) + 2.0 * (g[0][1] * m(0, 1) + g[0][2] * m(0, 2) + g[1][2] * m(1, 2));
-        let moved: [f64; 3] = std::array::from_fn(|i| dot(&r[i], &self.mean_r) + t[i]);
-        let offset: [f64; 3] = std::array::from_fn(|i| self.target[i] - dot(&b[i], &moved));
-        self.sum_squares_n - 2.0 * linear(r, &self.cross) + quadratic + self.count * dot(&offset, &offset)
+        let moved: [Lanes<L>; 3] = std::array::from_fn(|i| dot(&r[i], &self.mean_r) + t[i]);
+        let offset: [Lanes<L>; 3] = std::array::from_fn(|i| self.target[i] - (moved[0] * b[i][0] + moved[1] * b[i][1] + moved[2] * b[i][2]));
+        self.sum_squares_n - 2.0 * linear(r, &self.cross) + quadratic + self.count * dot_lanes(&offset, &offset)
     }
 }
 
@@ -193,14 +202,14 @@ mod tests {
         // The same cost as a modifier after m, in the general form, and after a rigid
         // base in the rigid form.
         let modifier = rigid_from_parts(&rotation_from_euler_zyx(2e-4, -1e-4, 3e-4), &Vector3::new(0.05, -0.02, 0.01));
-        let rows = |r: &Matrix3<f64>| std::array::from_fn(|i| std::array::from_fn(|j| r[(i, j)]));
+        let rows = |r: &Matrix3<f64>| std::array::from_fn(|i| std::array::from_fn(|j| Lanes([r[(i, j)]])));
         let t = translation_part(&modifier);
-        let (r, t) = (rows(&rotation_part(&modifier)), [t.x, t.y, t.z]);
+        let (r, t) = (rows(&rotation_part(&modifier)), [Lanes([t.x]), Lanes([t.y]), Lanes([t.z])]);
         let rigid = rigid_from_parts(&rotation_from_euler_zyx(0.001, -0.002, -std::f64::consts::FRAC_PI_2), &Vector3::new(100.2, 789.9, -12.0));
         for (base, form_is_rigid) in [(m, false), (rigid, true)] {
             let after = match cost.after(&base) {
-                ModifierCost::Rigid(c) if form_is_rigid => c.at(&r, &t),
-                ModifierCost::General(c) if !form_is_rigid => c.at(&r, &t),
+                ModifierCost::Rigid(c) if form_is_rigid => c.at(&r, &t).0[0],
+                ModifierCost::General(c) if !form_is_rigid => c.at(&r, &t).0[0],
                 other => panic!("{other:?} for a base that is rigid: {form_is_rigid}"),
             };
             let direct = direct_cost(&(base * modifier), &seatings);
