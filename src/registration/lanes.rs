@@ -27,14 +27,14 @@ impl<const L: usize> Lanes<L> {
 }
 
 macro_rules! lane_op {
-    ($trait:ident, $method:ident, $op:tt) => {
+    ($trait:ident, $method:ident, $op:tt, $assign:tt) => {
         impl<const L: usize> $trait for Lanes<L> {
             type Output = Self;
             #[inline(always)]
             fn $method(self, other: Self) -> Self {
                 let mut out = self.0;
                 for (o, b) in out.iter_mut().zip(other.0) {
-                    *o = *o $op b;
+                    *o $assign b;
                 }
                 Lanes(out)
             }
@@ -58,9 +58,9 @@ macro_rules! lane_op {
     };
 }
 
-lane_op!(Add, add, +);
-lane_op!(Sub, sub, -);
-lane_op!(Mul, mul, *);
+lane_op!(Add, add, +, +=);
+lane_op!(Sub, sub, -, -=);
+lane_op!(Mul, mul, *, *=);
 
 impl<const L: usize> Neg for Lanes<L> {
     type Output = Self;
