@@ -97,6 +97,9 @@ pub trait ModifierEnergy {
 }
 
 /// E after a base, in the form its block allows.
+// Made once per walk and matched at once: boxing the larger form would only add an
+// allocation.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, PartialEq)]
 pub enum ModifierCost {
     Rigid(RigidModifierCost),
