@@ -84,6 +84,13 @@ impl Stream {
         ziggurat::standard_normal(self)
     }
 
+    /// Two standard normal variates by the ziggurat from one 64-bit draw for most pairs
+    /// (24 bits of position each): the annealing's proposals.
+    #[inline(always)]
+    pub fn ziggurat_normal_pair(&mut self) -> (f64, f64) {
+        ziggurat::standard_normal_pair(self)
+    }
+
     /// Standard exponential variate (mean 1) by the ziggurat: −ln u without the logarithm.
     #[inline]
     pub fn exponential(&mut self) -> f64 {
@@ -171,6 +178,33 @@ mod tests {
         assert!(negative.abs_diff(positive) < 200, "{negative} below -3, {positive} above 3");
     }
 
+    /// The pairs' normals: Kolmogorov-Smirnov against Φ over 10⁶ variates, the tail
+    /// frequency, no correlation within a pair, and pinned values.
+    #[test]
+    fn ziggurat_normal_pairs_follow_the_standard_normal() {
+        use crate::stats::distributions::normal_cdf;
+        let mut s = Stream::for_node(2018, "ziggurat-pairs");
+        let n = 1_000_000;
+        let pairs: Vec<(f64, f64)> = (0..n / 2).map(|_| s.ziggurat_normal_pair()).collect();
+        let within = pairs.iter().map(|(a, b)| a * b).sum::<f64>() / (n / 2) as f64;
+        assert!(within.abs() < 4.0 / ((n / 2) as f64).sqrt(), "mean product within a pair {within}");
+        let mut xs: Vec<f64> = pairs.iter().flat_map(|&(a, b)| [a, b]).collect();
+        xs.sort_by(f64::total_cmp);
+        let d = xs
+            .iter()
+            .enumerate()
+            .map(|(i, &x)| (normal_cdf(x) - i as f64 / n as f64).abs().max((normal_cdf(x) - (i + 1) as f64 / n as f64).abs()))
+            .fold(0.0, f64::max);
+        assert!(d < 1.95 / (n as f64).sqrt(), "KS D = {d}");
+        let r = 3.654_152_885_361_009;
+        let expected = 2.0 * normal_cdf(-r) * n as f64;
+        let beyond = xs.iter().filter(|x| x.abs() > r).count() as f64;
+        assert!((beyond - expected).abs() < 4.0 * expected.sqrt(), "|x| > R: {beyond} against {expected}");
+        let mut s = Stream::for_node(2018, "ziggurat-pairs");
+        let first: Vec<(f64, f64)> = (0..2).map(|_| s.ziggurat_normal_pair()).collect();
+        assert_eq!(first, PINNED_PAIRS);
+    }
+
     /// Kolmogorov-Smirnov against 1 − e^(−x) over 10⁶ variates, the mean, and the
     /// frequency beyond the base layer's R = 7.697 (the tail).
     #[test]
@@ -201,6 +235,10 @@ mod tests {
         let sum: f64 = (0..100_000).map(|_| s.ziggurat_normal()).sum();
         assert_eq!(sum, 212.96245252934767);
     }
+
+    /// The first two pairs of `ziggurat-pairs` under seed 2018: part of every annealed
+    /// registration.
+    const PINNED_PAIRS: [(f64, f64); 2] = [(-0.9212269203340234, 0.5400414048685912), (0.173324619513712, 0.04712571556946258)];
 
     #[test]
     fn below_stays_in_range() {

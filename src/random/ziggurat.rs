@@ -31,7 +31,27 @@ pub(super) fn standard_normal(stream: &mut Stream) -> f64 {
     if x.abs() < NORMAL.x[layer + 1] { x } else { normal_outside_rectangle(stream, layer, u, x) }
 }
 
-/// The rare rest of `standard_normal` (about 1 % of draws) for a first draw `u` in
+/// Two standard normals from one 64-bit draw, one from each 32-bit half: its low 8 bits
+/// pick the layer and its top 24 the position (Marsaglia & Tsang's 32-bit ziggurat on
+/// these 256 layers). Positions are then 2⁻²³ apart: for proposals, not for data.
+#[inline(always)]
+pub(super) fn standard_normal_pair(stream: &mut Stream) -> (f64, f64) {
+    let bits = stream.next_u64();
+    let first = normal_from_half(stream, bits as u32);
+    (first, normal_from_half(stream, (bits >> 32) as u32))
+}
+
+#[inline(always)]
+fn normal_from_half(stream: &mut Stream, half: u32) -> f64 {
+    let layer = (half & 0xff) as usize;
+    // Symmetric in (−1, 1), never 0.
+    let u = (f64::from(half >> 8) + 0.5) * (1.0 / (1u64 << 23) as f64) - 1.0;
+    let x = u * NORMAL.x[layer];
+    if x.abs() < NORMAL.x[layer + 1] { x } else { normal_outside_rectangle(stream, layer, u, x) }
+}
+
+/// The rare rest of `standard_normal` and `standard_normal_pair` (about 1 % of draws),
+/// whose further draws are 64-bit ones, for a first draw `u` in
 /// `layer` at `x` outside its inner rectangle.
 #[cold]
 #[inline(never)]

@@ -122,8 +122,8 @@ fn walk<E: ModifierEnergy>(energy: &E, count: usize, parameters: &AnnealingParam
     walk_in_lanes::<E, LANES>(energy, count, parameters, stream)
 }
 
-/// The walk with `L` proposals evaluated at a time. Proposal k is the k-th six normals of
-/// `stream` whatever was decided before it; the exponentials of the acceptance test come
+/// The walk with `L` proposals evaluated at a time. Proposal k is the k-th three normal
+/// pairs of `stream` whatever was decided before it; the exponentials of the acceptance test come
 /// from a stream split off at the start, so looking ahead never changes what is drawn.
 fn walk_in_lanes<E: ModifierEnergy, const L: usize>(energy: &E, count: usize, parameters: &AnnealingParameters, stream: &mut Stream) -> Walk {
     let half_n_c = 0.5 * count as f64 * parameters.cooling_c;
@@ -145,7 +145,10 @@ fn walk_in_lanes<E: ModifierEnergy, const L: usize>(energy: &E, count: usize, pa
     let mut step = 0u64;
     while step < parameters.iterations {
         for delta in &mut pending[drawn..] {
-            *delta = std::array::from_fn(|i| steps[i] * stream.ziggurat_normal());
+            for (pair, steps) in delta.as_chunks_mut::<2>().0.iter_mut().zip(steps.as_chunks::<2>().0) {
+                let (a, b) = stream.ziggurat_normal_pair();
+                *pair = [steps[0] * a, steps[1] * b];
+            }
         }
         let energies = modified_energies::<E, L>(energy, &current, current_sin_cos, &pending);
         let mut decided = 0;
