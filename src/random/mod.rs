@@ -76,16 +76,9 @@ impl Stream {
         }
     }
 
-    /// Standard normal variate by the ziggurat: one 64-bit draw for most variates, for
-    /// the hot loops (the annealing's proposals). `normal` stays Box-Muller because the
-    /// committed simulated datasets are its values.
-    #[inline(always)]
-    pub fn ziggurat_normal(&mut self) -> f64 {
-        ziggurat::standard_normal(self)
-    }
-
     /// Two standard normal variates by the ziggurat from one 64-bit draw for most pairs
-    /// (24 bits of position each): the annealing's proposals.
+    /// (24 bits of position each), for the hot loops (the annealing's proposals).
+    /// `normal` stays Box-Muller because the committed simulated datasets are its values.
     #[inline(always)]
     pub fn ziggurat_normal_pair(&mut self) -> (f64, f64) {
         ziggurat::standard_normal_pair(self)
@@ -153,33 +146,9 @@ mod tests {
         assert!((var - 1.0).abs() < 0.01, "var {var}");
     }
 
-    /// Kolmogorov-Smirnov against Φ over 10⁶ variates, and the frequencies beyond the
-    /// base layer's R = 3.654 (the tail draws) and beyond 2 (wedges and layers).
-    #[test]
-    fn ziggurat_normals_follow_the_standard_normal() {
-        use crate::stats::distributions::normal_cdf;
-        let mut s = Stream::for_node(2018, "ziggurat");
-        let n = 1_000_000;
-        let mut xs: Vec<f64> = (0..n).map(|_| s.ziggurat_normal()).collect();
-        xs.sort_by(f64::total_cmp);
-        let d = xs
-            .iter()
-            .enumerate()
-            .map(|(i, &x)| (normal_cdf(x) - i as f64 / n as f64).abs().max((normal_cdf(x) - (i + 1) as f64 / n as f64).abs()))
-            .fold(0.0, f64::max);
-        // 1.95/√n is the 0.1 % critical value of D.
-        assert!(d < 1.95 / (n as f64).sqrt(), "KS D = {d}");
-        let beyond = |t: f64| xs.iter().filter(|x| x.abs() > t).count() as f64;
-        for (t, expected) in [(2.0, 2.0 * normal_cdf(-2.0) * n as f64), (3.654_152_885_361_009, 2.0 * normal_cdf(-3.654_152_885_361_009) * n as f64)] {
-            // Within 4 binomial standard deviations.
-            assert!((beyond(t) - expected).abs() < 4.0 * expected.sqrt(), "|x| > {t}: {} against {expected}", beyond(t));
-        }
-        let (negative, positive) = (xs.iter().filter(|&&x| x < -3.0).count(), xs.iter().filter(|&&x| x > 3.0).count());
-        assert!(negative.abs_diff(positive) < 200, "{negative} below -3, {positive} above 3");
-    }
-
-    /// The pairs' normals: Kolmogorov-Smirnov against Φ over 10⁶ variates, the tail
-    /// frequency, no correlation within a pair, and pinned values.
+    /// The pairs' normals: Kolmogorov-Smirnov against Φ over 10⁶ variates, the
+    /// frequencies beyond the base layer's R = 3.654 (the tail draws) and beyond 2 (wedges
+    /// and layers), symmetry, and no correlation within a pair.
     #[test]
     fn ziggurat_normal_pairs_follow_the_standard_normal() {
         use crate::stats::distributions::normal_cdf;
@@ -195,14 +164,15 @@ mod tests {
             .enumerate()
             .map(|(i, &x)| (normal_cdf(x) - i as f64 / n as f64).abs().max((normal_cdf(x) - (i + 1) as f64 / n as f64).abs()))
             .fold(0.0, f64::max);
+        // 1.95/√n is the 0.1 % critical value of D.
         assert!(d < 1.95 / (n as f64).sqrt(), "KS D = {d}");
-        let r = 3.654_152_885_361_009;
-        let expected = 2.0 * normal_cdf(-r) * n as f64;
-        let beyond = xs.iter().filter(|x| x.abs() > r).count() as f64;
-        assert!((beyond - expected).abs() < 4.0 * expected.sqrt(), "|x| > R: {beyond} against {expected}");
-        let mut s = Stream::for_node(2018, "ziggurat-pairs");
-        let first: Vec<(f64, f64)> = (0..2).map(|_| s.ziggurat_normal_pair()).collect();
-        assert_eq!(first, PINNED_PAIRS);
+        let beyond = |t: f64| xs.iter().filter(|x| x.abs() > t).count() as f64;
+        for (t, expected) in [(2.0, 2.0 * normal_cdf(-2.0) * n as f64), (3.654_152_885_361_009, 2.0 * normal_cdf(-3.654_152_885_361_009) * n as f64)] {
+            // Within 4 binomial standard deviations.
+            assert!((beyond(t) - expected).abs() < 4.0 * expected.sqrt(), "|x| > {t}: {} against {expected}", beyond(t));
+        }
+        let (negative, positive) = (xs.iter().filter(|&&x| x < -3.0).count(), xs.iter().filter(|&&x| x > 3.0).count());
+        assert!(negative.abs_diff(positive) < 200, "{negative} below -3, {positive} above 3");
     }
 
     /// Kolmogorov-Smirnov against 1 − e^(−x) over 10⁶ variates, the mean, and the
@@ -228,17 +198,13 @@ mod tests {
     /// change of every annealed registration.
     #[test]
     fn ziggurat_values_are_pinned() {
-        let mut s = Stream::for_node(2018, "ziggurat");
-        let first: Vec<f64> = (0..4).map(|_| s.ziggurat_normal()).collect();
-        assert_eq!(first, [1.426063948512319, -0.8892171742331499, -1.8481441722490268, -0.4170370176759314]);
-        // 10⁵ more cover the wedges and a few tail draws.
-        let sum: f64 = (0..100_000).map(|_| s.ziggurat_normal()).sum();
-        assert_eq!(sum, 212.96245252934767);
+        let mut s = Stream::for_node(2018, "ziggurat-pairs");
+        let first: Vec<(f64, f64)> = (0..2).map(|_| s.ziggurat_normal_pair()).collect();
+        assert_eq!(first, [(-0.9212269203340234, 0.5400414048685912), (0.173324619513712, 0.04712571556946258)]);
+        // 10⁵ more pairs cover the wedges and a few tail draws.
+        let sum: f64 = (0..100_000).map(|_| s.ziggurat_normal_pair()).map(|(a, b)| a + b).sum();
+        assert_eq!(sum, -381.002906584828);
     }
-
-    /// The first two pairs of `ziggurat-pairs` under seed 2018: part of every annealed
-    /// registration.
-    const PINNED_PAIRS: [(f64, f64); 2] = [(-0.9212269203340234, 0.5400414048685912), (0.173324619513712, 0.04712571556946258)];
 
     #[test]
     fn below_stays_in_range() {

@@ -1,7 +1,8 @@
 //! Standard normal and exponential variates by the ziggurat (Marsaglia & Tsang 2000) on
-//! 256 layers of equal area: one 64-bit draw and a multiplication for about 99 % of
-//! variates, no logarithm, square root or trigonometry. The low 8 bits pick the layer and
-//! the top 53 bits the position, so the two never share bits (Doornik 2005). The tables
+//! 256 layers of equal area: one draw and a multiplication for about 99 % of variates, no
+//! logarithm, square root or trigonometry. The low 8 bits pick the layer and the top bits
+//! the position (53 of a 64-bit draw for exponentials, 24 of each 32-bit half for the
+//! normal pairs), so the two never share bits (Doornik 2005). The tables
 //! are constants (`ziggurat_tables.rs`, from `make_ziggurat_tables.py`), so the values do
 //! not depend on the platform's `exp` or `ln` outside the rare wedge and tail draws.
 
@@ -19,16 +20,6 @@ fn layer_and_position(stream: &mut Stream) -> (usize, f64) {
 #[inline]
 fn in_wedge(stream: &mut Stream, z: &Tables, layer: usize, f_x: f64) -> bool {
     z.f[layer] + (z.f[layer + 1] - z.f[layer]) * stream.uniform() < f_x
-}
-
-/// One standard normal from `stream`: the rectangle test inline, the rest out of line.
-#[inline(always)]
-pub(super) fn standard_normal(stream: &mut Stream) -> f64 {
-    let (layer, position) = layer_and_position(stream);
-    // Symmetric in (−1, 1), never 0.
-    let u = position * (1.0 / (1u64 << 52) as f64) - 1.0;
-    let x = u * NORMAL.x[layer];
-    if x.abs() < NORMAL.x[layer + 1] { x } else { normal_outside_rectangle(stream, layer, u, x) }
 }
 
 /// Two standard normals from one 64-bit draw, one from each 32-bit half: its low 8 bits
@@ -50,8 +41,8 @@ fn normal_from_half(stream: &mut Stream, half: u32) -> f64 {
     if x.abs() < NORMAL.x[layer + 1] { x } else { normal_outside_rectangle(stream, layer, u, x) }
 }
 
-/// The rare rest of `standard_normal` and `standard_normal_pair` (about 1 % of draws),
-/// whose further draws are 64-bit ones, for a first draw `u` in
+/// The rare rest of `standard_normal_pair` (about 1 % of draws), whose further draws are
+/// 64-bit ones (8 bits of layer, 53 of position), for a first draw `u` in
 /// `layer` at `x` outside its inner rectangle.
 #[cold]
 #[inline(never)]
