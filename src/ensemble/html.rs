@@ -154,7 +154,13 @@ fn histogram(values: &[f64], paper: Option<f64>) -> String {
     let _ = write!(svg, "<text x=\"{:.0}\" y=\"{:.0}\" text-anchor=\"end\">{} mm</text>", left + plot_w, H - 6.0, mm(hi));
     if let Some(p) = paper {
         let _ = write!(svg, "<line class=\"paper-mark\" x1=\"{0:.2}\" y1=\"10\" x2=\"{0:.2}\" y2=\"{bottom}\"/>", x(p));
-        let _ = write!(svg, "<text x=\"{:.2}\" y=\"9\" text-anchor=\"middle\">paper {}</text>", x(p), mm(p));
+        // Centred on the mark, but kept inside the plot near either end.
+        let anchor = match (x(p) - left) / plot_w {
+            f if f < 0.15 => "start",
+            f if f > 0.85 => "end",
+            _ => "middle",
+        };
+        let _ = write!(svg, "<text x=\"{:.2}\" y=\"9\" text-anchor=\"{anchor}\">paper {}</text>", x(p), mm(p));
     }
     svg.push_str("</svg>");
     svg
