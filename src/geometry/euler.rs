@@ -2,17 +2,20 @@
 
 use nalgebra::Matrix3;
 
+use super::lanes::{Lanes, Rows};
+
 /// `Rz(yaw)·Ry(pitch)·Rx(roll)` in closed form.
 pub fn rotation_from_euler_zyx(roll: f64, pitch: f64, yaw: f64) -> Matrix3<f64> {
-    let [r0, r1, r2] = euler_zyx_rows([roll.sin_cos(), pitch.sin_cos(), yaw.sin_cos()]);
-    Matrix3::new(r0[0], r0[1], r0[2], r1[0], r1[1], r1[2], r2[0], r2[1], r2[2])
+    let [(sa, ca), (sb, cb), (sg, cg)] = [roll.sin_cos(), pitch.sin_cos(), yaw.sin_cos()];
+    let r = euler_zyx_rows([Lanes([sa]), Lanes([sb]), Lanes([sg])], [Lanes([ca]), Lanes([cb]), Lanes([cg])]);
+    Matrix3::from_fn(|i, j| r[i][j].0[0])
 }
 
-/// The same rotation as plain rows from the (sin, cos) of roll, pitch and yaw, for inner
-/// loops that have them without calling the trigonometry.
-#[inline]
-pub fn euler_zyx_rows(sin_cos: [(f64, f64); 3]) -> [[f64; 3]; 3] {
-    let [(sa, ca), (sb, cb), (sg, cg)] = sin_cos;
+/// The same rotation as rows from the sines and cosines of roll, pitch and yaw, for `L`
+/// rotations at once: for inner loops that have them without calling the trigonometry.
+#[inline(always)]
+pub fn euler_zyx_rows<const L: usize>(sin: [Lanes<L>; 3], cos: [Lanes<L>; 3]) -> Rows<L> {
+    let ([sa, sb, sg], [ca, cb, cg]) = (sin, cos);
     [[cg * cb, cg * sb * sa - sg * ca, cg * sb * ca + sg * sa], [sg * cb, sg * sb * sa + cg * ca, sg * sb * ca - cg * sa], [-sb, cb * sa, cb * ca]]
 }
 

@@ -1,11 +1,13 @@
 //! Geometry of rigid registration: rigid 4x4 transforms, the three-point frame operator
 //! of eqs. (1)-(5), Euler ZYX angles, the Kabsch least-squares fit, rotation means and
-//! the small measures (orthogonality defect, triangle altitude) the methods rely on.
+//! the small measures (orthogonality defect, triangle altitude) the methods rely on, and
+//! `lanes` of f64 for evaluating several poses at once.
 
 pub mod error;
 pub mod euler;
 pub mod frame;
 pub mod kabsch;
+pub mod lanes;
 pub mod orthogonality;
 pub mod pose;
 pub mod rigid;

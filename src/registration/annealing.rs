@@ -10,12 +10,12 @@ use nalgebra::{Matrix4, Vector3};
 use super::Registration;
 use super::error::{RegistrationError, site_list};
 use super::fitted::{AnnealingDetails, AnnealingTheta, Fitted, FittedKind, Method, Pose};
-use super::lanes::{Lanes, Rows};
 use super::least_squares::LeastSquares;
 use super::seating_cost::{ModifierCost, ModifierEnergy, SeatingCost, direct_cost};
 use super::training::{TrainingSeating, check_seatings, seating_sites};
+use crate::geometry::lanes::Lanes;
 use crate::geometry::row_major;
-use crate::geometry::{apply, nearest_rotation, rigid_from_parts, rotation_angle, rotation_from_euler_zyx, rotation_part};
+use crate::geometry::{apply, euler_zyx_rows, nearest_rotation, rigid_from_parts, rotation_angle, rotation_from_euler_zyx, rotation_part};
 use crate::random::Stream;
 
 #[derive(Debug, Clone, PartialEq)]
@@ -192,13 +192,6 @@ fn modified_energies<E: ModifierEnergy, const L: usize>(energy: &E, current: &[f
     }
     let translation: [Lanes<L>; 3] = std::array::from_fn(|i| current[i] + Lanes::from_fn(|l| deltas[l][i]));
     energy.at(&euler_zyx_rows(sin, cos), &translation).max(f64::MIN_POSITIVE)
-}
-
-/// The rows of `geometry::euler_zyx_rows`, lane by lane.
-#[inline(always)]
-fn euler_zyx_rows<const L: usize>(sin: [Lanes<L>; 3], cos: [Lanes<L>; 3]) -> Rows<L> {
-    let ([sa, sb, sg], [ca, cb, cg]) = (sin, cos);
-    [[cg * cb, cg * sb * sa - sg * ca, cg * sb * ca + sg * sa], [sg * cb, sg * sb * sa + cg * ca, sg * sb * ca - cg * sa], [-sb, cb * sa, cb * ca]]
 }
 
 /// Whether a worse move, r = E_new/E_old > 1, is accepted; its probability is r^(−k): when

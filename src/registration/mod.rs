@@ -14,7 +14,6 @@ pub mod fitted;
 #[cfg(test)]
 pub(crate) mod fixture;
 pub mod kmeans;
-pub mod lanes;
 pub mod least_squares;
 pub mod parameters;
 pub mod residual_field;

@@ -5,8 +5,8 @@
 
 use nalgebra::{Matrix3, Matrix4, Vector3};
 
-use super::lanes::{Lanes, Rows};
 use super::training::TrainingSeating;
+use crate::geometry::lanes::{Lanes, Rows};
 use crate::geometry::{EXACT_ROTATION_DEFECT, apply, orthogonality_defect};
 
 #[derive(Debug, Clone, PartialEq)]
