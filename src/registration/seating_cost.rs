@@ -169,7 +169,7 @@ impl ModifierEnergy for GeneralModifierCost {
         let m = |i: usize, j: usize| dot_lanes(&p[i], &r[j]);
         let quadratic = g[0][0] * m(0, 0) + g[1][1] * m(1, 1) + g[2][2] * m(2, 2) + 2.0 * (g[0][1] * m(0, 1) + g[0][2] * m(0, 2) + g[1][2] * m(1, 2));
         let moved: [Lanes<L>; 3] = std::array::from_fn(|i| dot(&r[i], &self.mean_r) + t[i]);
-        let offset: [Lanes<L>; 3] = std::array::from_fn(|i| self.target[i] - (moved[0] * b[i][0] + moved[1] * b[i][1] + moved[2] * b[i][2]));
+        let offset: [Lanes<L>; 3] = std::array::from_fn(|i| self.target[i] - dot(&moved, &b[i]));
         self.sum_squares_n - 2.0 * linear(r, &self.cross) + quadratic + self.count * dot_lanes(&offset, &offset)
     }
 }
