@@ -86,30 +86,11 @@ pub fn members_frame(context: &EnsembleContext, records: &[MemberRecord]) -> Res
 }
 
 pub fn parquet_bytes(frame: &mut DataFrame) -> Result<Vec<u8>, EnsembleError> {
-    let mut bytes = Vec::new();
-    ParquetWriter::new(&mut bytes)
-        .with_compression(ParquetCompression::Zstd(None))
-        .set_parallel(false)
-        .finish(frame)
-        .map_err(table_error("write members.parquet"))?;
-    Ok(bytes)
-}
-
-/// Text cells a spreadsheet would evaluate (leading `=`, `+`, `-`, `@`) get a leading `'`.
-fn neutral(text: &str) -> String {
-    if text.starts_with(['=', '+', '-', '@']) { format!("'{text}") } else { text.to_string() }
+    crate::tables::frame::parquet_bytes(frame).map_err(table_error("write members.parquet"))
 }
 
 pub fn csv_bytes(frame: &DataFrame) -> Result<Vec<u8>, EnsembleError> {
-    let mut safe = frame.clone();
-    for name in ["variant", "label"] {
-        let column = safe.column(name).map_err(table_error("write members.csv"))?;
-        let values: Vec<Option<String>> = column.str().map_err(table_error("write members.csv"))?.iter().map(|v| v.map(neutral)).collect();
-        safe.with_column(Column::new(name.into(), values)).map_err(table_error("write members.csv"))?;
-    }
-    let mut bytes = Vec::new();
-    CsvWriter::new(&mut bytes).include_header(true).with_null_value(PlSmallStr::EMPTY).finish(&mut safe).map_err(table_error("write members.csv"))?;
-    Ok(bytes)
+    crate::tables::frame::csv_bytes(frame, &["variant", "label"]).map_err(table_error("write members.csv"))
 }
 
 /// The paper's stars by variant label, as columns `paper_<star column>` (null where the

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use crate::data::Dataset;
 use crate::data::model::{PegTrial, Seating};
 use crate::registration::export::FrameNames;
-use crate::registration::{AnnealingParameters, ClusteringParameters, CombinatorialParameters, Method};
+use crate::registration::{AnnealingParameters, ClusteringParameters, CombinatorialParameters, Method, SweepMethod};
 
 #[derive(Debug, Clone)]
 pub struct Plan {
@@ -33,6 +33,24 @@ pub struct Plan {
     pub bootstrap_resamples: usize,
     /// Names of the breadboard (N) and robot base (R) frames, for `regpipe export`.
     pub frames: FrameNames,
+    /// `[[sweep]]` tables, in file order.
+    pub sweeps: Vec<SweepPlan>,
+}
+
+/// One `[[sweep]]`, checked: every pool site has training seatings, every size leaves a
+/// site to score.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepPlan {
+    pub id: String,
+    pub method: SweepMethod,
+    /// Pool sites in file (or dataset) order: a subset lists its sites in this order.
+    pub pool: Vec<String>,
+    /// Ascending, distinct.
+    pub sizes: Vec<usize>,
+    /// Per size: every subset when there are at most this many, else a seeded sample.
+    pub max_subsets: usize,
+    pub training: Selection,
+    pub evaluation: Selection,
 }
 
 /// A phase and which of its reps a stage uses.

@@ -8,13 +8,17 @@ use std::path::{Path, PathBuf};
 use toml::Spanned;
 
 use super::error::ExperimentError;
-use super::plan::{MethodPlan, Plan, ReportFormat, Reps, Selection, VariantPlan};
-use super::schema::{ExperimentFile, RepsSpec, SelectionSection, VariantSection};
+use super::plan::{MethodPlan, Plan, ReportFormat, Reps, Selection, SweepPlan, VariantPlan};
+use super::schema::{ExperimentFile, RepsSpec, SelectionSection, SweepSection, VariantSection};
 use crate::data::{Dataset, sha256_hex};
 use crate::source_location::{line_column, toml_error_location};
 
+use crate::geometry::smallest_altitude;
 use crate::registration::export::FrameNames;
-use crate::registration::{AnnealingParameters, ClusteringParameters, CombinatorialParameters, RotationMean};
+use crate::registration::{AnnealingParameters, ClusteringParameters, CombinatorialParameters, DEFAULT_MIN_ALTITUDE_MM, RotationMean, SweepMethod};
+
+/// Fits per size of a `[[sweep]]` when `max_subsets` is not given.
+pub const DEFAULT_SWEEP_MAX_SUBSETS: usize = 2000;
 
 /// Site-bootstrap resamples when `[uncertainty] resamples` is not given.
 pub const DEFAULT_BOOTSTRAP_RESAMPLES: usize = 2000;
@@ -165,6 +169,7 @@ impl Resolver<'_> {
         let formats = self.formats(&file)?;
         let bootstrap_resamples = self.positive(file.uncertainty.resamples.as_ref(), "uncertainty.resamples", DEFAULT_BOOTSTRAP_RESAMPLES as i64)? as usize;
         let frames = self.frames(&file)?;
+        let sweeps = self.sweeps(&file, &dataset, &registration, &evaluation)?;
 
         Ok(Plan {
             file: self.path.to_path_buf(),
@@ -185,7 +190,182 @@ impl Resolver<'_> {
             formats,
             bootstrap_resamples,
             frames,
+            sweeps,
         })
+    }
+
+    fn sweeps(&self, file: &ExperimentFile, dataset: &Dataset, registration: &Selection, evaluation: &Selection) -> Result<Vec<SweepPlan>, ExperimentError> {
+        let mut plans: Vec<SweepPlan> = Vec::new();
+        for (i, sweep) in file.sweeps.iter().enumerate() {
+            let plan = self.sweep(i, sweep, file, dataset, registration, evaluation)?;
+            if plans.iter().any(|p| p.id == plan.id) {
+                return Err(self.invalid(sweep.id.span(), &format!("sweep[{i}].id"), format!("duplicate sweep id `{}`", plan.id)));
+            }
+            plans.push(plan);
+        }
+        Ok(plans)
+    }
+
+    fn sweep(
+        &self,
+        index: usize,
+        s: &SweepSection,
+        file: &ExperimentFile,
+        dataset: &Dataset,
+        registration: &Selection,
+        evaluation: &Selection,
+    ) -> Result<SweepPlan, ExperimentError> {
+        let field = |name: &str| format!("sweep[{index}].{name}");
+        let id = s.id.get_ref().clone();
+        if id.is_empty() || !id.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_') {
+            return Err(self.invalid(s.id.span(), &field("id"), "expected a non-empty name of letters, digits, '-' or '_' (it names tables/sweep-<id>.json)"));
+        }
+        let method_name = s.method.get_ref().as_str();
+        if method_name != "combinatorial" {
+            for (present, name) in
+                [(s.min_altitude_mm.as_ref().map(Spanned::span), "min_altitude_mm"), (s.rotation_mean.as_ref().map(Spanned::span), "rotation_mean")]
+            {
+                if let Some(span) = present {
+                    return Err(self.invalid(span, &field(name), format!("applies only to method combinatorial, not {method_name}")));
+                }
+            }
+        }
+        let method = match method_name {
+            "least-squares" => SweepMethod::LeastSquares,
+            "three-point" => SweepMethod::ThreePoint,
+            "combinatorial" => {
+                let d = CombinatorialParameters::default();
+                let c = &file.combinatorial;
+                let min_altitude_mm =
+                    self.positive_f64(s.min_altitude_mm.as_ref().or(c.min_altitude_mm.as_ref()), &field("min_altitude_mm"), d.min_altitude_mm)?;
+                let rotation_mean = self.rotation_mean(s.rotation_mean.as_ref().or(c.rotation_mean.as_ref()), &field("rotation_mean"))?;
+                SweepMethod::Combinatorial(CombinatorialParameters { min_altitude_mm, rotation_mean })
+            }
+            other => {
+                return Err(self.invalid(
+                    s.method.span(),
+                    &field("method"),
+                    format!("unknown sweep method \"{other}\" (expected least-squares, three-point or combinatorial)"),
+                ));
+            }
+        };
+        let training = match &s.training {
+            Some(t) => self.selection(t, &field("training"))?,
+            None => registration.clone(),
+        };
+        let evaluation = match &s.evaluation {
+            Some(e) => self.selection(e, &field("evaluation"))?,
+            None => evaluation.clone(),
+        };
+        let seatings_file = || dataset.dir.join("seatings.csv").display().to_string();
+        let (pool, pool_span) = match &s.pool {
+            Some(pool) => (pool.get_ref().clone(), pool.span()),
+            None => (
+                dataset
+                    .sites
+                    .iter()
+                    .filter(|site| dataset.seatings.iter().any(|x| x.site == site.id && training.selects(x)))
+                    .map(|site| site.id.clone())
+                    .collect(),
+                s.id.span(),
+            ),
+        };
+        let mut unique = HashSet::new();
+        for site in &pool {
+            if !unique.insert(site.as_str()) {
+                return Err(self.invalid(pool_span.clone(), &field("pool"), format!("site `{site}` is listed twice")));
+            }
+            if dataset.site(site).is_none() {
+                return Err(self.invalid(pool_span.clone(), &field("pool"), format!("unknown site `{site}` (not in {})", dataset.sites_file().display())));
+            }
+            if !dataset.seatings.iter().any(|x| x.site == *site && training.selects(x)) {
+                return Err(self.invalid(
+                    pool_span.clone(),
+                    &field("pool"),
+                    format!(
+                        "site `{site}` has no training seating with phase `{}` and reps {} in {}",
+                        training.phase,
+                        training.reps.describe(),
+                        seatings_file()
+                    ),
+                ));
+            }
+        }
+        if pool.len() < 3 {
+            return Err(self.invalid(pool_span, &field("pool"), format!("expected at least 3 sites with training seatings, found {}", pool.len())));
+        }
+        let scored: Vec<&str> = dataset
+            .sites
+            .iter()
+            .filter(|site| dataset.seatings.iter().any(|x| x.site == site.id && evaluation.selects(x)))
+            .map(|site| site.id.as_str())
+            .collect();
+        if scored.is_empty() {
+            let span = s.evaluation.as_ref().map_or(s.id.span(), |e| e.phase.span());
+            return Err(self.invalid(
+                span,
+                &field("evaluation"),
+                format!("no seating in {} has phase `{}` and reps {}", seatings_file(), evaluation.phase, evaluation.reps.describe()),
+            ));
+        }
+        // The largest size that still leaves a scored site outside every subset.
+        let outside = scored.iter().filter(|site| !pool.iter().any(|p| p == *site)).count();
+        let largest = if outside > 0 { pool.len() } else { pool.len() - 1 };
+        let sizes = self.sweep_sizes(s, &field, method, largest)?;
+        let max_subsets = match &s.max_subsets {
+            None => DEFAULT_SWEEP_MAX_SUBSETS,
+            Some(m) if *m.get_ref() > 0 && *m.get_ref() <= u32::MAX as i64 => *m.get_ref() as usize,
+            Some(m) => return Err(self.invalid(m.span(), &field("max_subsets"), format!("expected a positive integer, found {}", m.get_ref()))),
+        };
+        let min_altitude_mm = match method {
+            SweepMethod::Combinatorial(p) => p.min_altitude_mm,
+            _ => DEFAULT_MIN_ALTITUDE_MM,
+        };
+        let positions: Vec<_> = pool.iter().filter_map(|id| dataset.site(id)).map(|site| site.position).collect();
+        let any_triangle = (0..positions.len()).any(|a| {
+            (a + 1..positions.len())
+                .any(|b| (b + 1..positions.len()).any(|c| smallest_altitude(&positions[a], &positions[b], &positions[c]) >= min_altitude_mm))
+        });
+        if !any_triangle {
+            return Err(self.invalid(
+                s.pool.as_ref().map_or(s.id.span(), Spanned::span),
+                &field("pool"),
+                format!("every triangle of the pool's sites is degenerate (smallest altitude below {min_altitude_mm} mm): no subset can be fitted"),
+            ));
+        }
+        Ok(SweepPlan { id, method, pool, sizes, max_subsets, training, evaluation })
+    }
+
+    /// `sizes = [lo, hi]` or `sizes_list = [...]`; three-point sweeps fit triples only.
+    fn sweep_sizes(&self, s: &SweepSection, field: &dyn Fn(&str) -> String, method: SweepMethod, largest: usize) -> Result<Vec<usize>, ExperimentError> {
+        let (mut sizes, span, name) = match (&s.sizes, &s.sizes_list) {
+            (Some(a), Some(_)) => return Err(self.invalid(a.span(), &field("sizes"), "give `sizes = [lo, hi]` or `sizes_list`, not both")),
+            (Some(range), None) => match range.get_ref().as_slice() {
+                &[lo, hi] if lo <= hi => ((lo..=hi).collect::<Vec<i64>>(), range.span(), "sizes"),
+                _ => return Err(self.invalid(range.span(), &field("sizes"), "expected an inclusive range `[lo, hi]` with lo <= hi")),
+            },
+            (None, Some(list)) if !list.get_ref().is_empty() => (list.get_ref().clone(), list.span(), "sizes_list"),
+            (None, Some(list)) => return Err(self.invalid(list.span(), &field("sizes_list"), "expected a non-empty list of sizes")),
+            (None, None) => match method {
+                SweepMethod::ThreePoint => (vec![3], s.method.span(), "sizes"),
+                _ => ((3..=largest as i64).collect(), s.id.span(), "sizes"),
+            },
+        };
+        sizes.sort_unstable();
+        sizes.dedup();
+        if method == SweepMethod::ThreePoint && sizes != [3] {
+            return Err(self.invalid(span, &field(name), "a three-point sweep fits triples only: expected size 3"));
+        }
+        for &size in &sizes {
+            if size < 3 || size as usize > largest {
+                return Err(self.invalid(
+                    span,
+                    &field(name),
+                    format!("size {size} is out of range: expected 3 to {largest} (the pool's size, less one when every scored site is in the pool, so that each subset has a site to score)"),
+                ));
+            }
+        }
+        Ok(sizes.into_iter().map(|k| k as usize).collect())
     }
 
     fn selection(&self, s: &SelectionSection, section: &str) -> Result<Selection, ExperimentError> {
@@ -361,16 +541,7 @@ impl Resolver<'_> {
                 let d = CombinatorialParameters::default();
                 let min_altitude_mm =
                     self.positive_f64(v.min_altitude_mm.as_ref().or(c.min_altitude_mm.as_ref()), &field("min_altitude_mm"), d.min_altitude_mm)?;
-                let rotation_mean = match v.rotation_mean.as_ref().or(c.rotation_mean.as_ref()) {
-                    None => d.rotation_mean,
-                    Some(s) => match s.get_ref().as_str() {
-                        "elementwise" => RotationMean::Elementwise,
-                        "chordal" => RotationMean::Chordal,
-                        other => {
-                            return Err(self.invalid(s.span(), &field("rotation_mean"), format!("expected \"elementwise\" or \"chordal\", found \"{other}\"")));
-                        }
-                    },
-                };
+                let rotation_mean = self.rotation_mean(v.rotation_mean.as_ref().or(c.rotation_mean.as_ref()), &field("rotation_mean"))?;
                 MethodPlan::Combinatorial(CombinatorialParameters { min_altitude_mm, rotation_mean })
             }
             "clustering" => {
@@ -397,6 +568,17 @@ impl Resolver<'_> {
             other => return Err(self.invalid(v.method.span(), &field("method"), format!("unknown method \"{other}\" (expected {METHODS})"))),
         };
         Ok(VariantPlan { id, label, sites: site_list, method })
+    }
+
+    fn rotation_mean(&self, value: Option<&Spanned<String>>, field: &str) -> Result<RotationMean, ExperimentError> {
+        match value {
+            None => Ok(CombinatorialParameters::default().rotation_mean),
+            Some(s) => match s.get_ref().as_str() {
+                "elementwise" => Ok(RotationMean::Elementwise),
+                "chordal" => Ok(RotationMean::Chordal),
+                other => Err(self.invalid(s.span(), field, format!("expected \"elementwise\" or \"chordal\", found \"{other}\""))),
+            },
+        }
     }
 
     /// `[cell] frames`: each name one word (ROS takes it as an argument); defaults

@@ -30,6 +30,27 @@ pub struct ExperimentFile {
     pub cell: CellSection,
     #[serde(default)]
     pub uncertainty: UncertaintySection,
+    #[serde(default, rename = "sweep")]
+    pub sweeps: Vec<SweepSection>,
+}
+
+/// `[[sweep]]`: one method fitted on every subset (or a seeded sample) of a site pool,
+/// each subset scored only where it did not train (`docs/formats.md`).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepSection {
+    pub id: Spanned<String>,
+    pub method: Spanned<String>,
+    pub pool: Option<Spanned<Vec<String>>>,
+    /// Inclusive `[lo, hi]`.
+    pub sizes: Option<Spanned<Vec<i64>>>,
+    pub sizes_list: Option<Spanned<Vec<i64>>>,
+    pub max_subsets: Option<Spanned<i64>>,
+    pub training: Option<SelectionSection>,
+    pub evaluation: Option<SelectionSection>,
+    /// combinatorial
+    pub min_altitude_mm: Option<Spanned<f64>>,
+    pub rotation_mean: Option<Spanned<String>>,
 }
 
 #[derive(Debug, Clone, Default, Deserialize)]

@@ -36,7 +36,7 @@ pub use least_squares::LeastSquares;
 pub use three_point::ThreePoint;
 pub use training::{TrainingPoint, TrainingSeating, mean_per_site};
 
-pub use parameters::DEFAULT_MIN_ALTITUDE_MM;
+pub use parameters::{DEFAULT_MIN_ALTITUDE_MM, SweepMethod};
 
 /// A fitted registration: maps robot readings (R) into the breadboard frame (N).
 pub trait Registration: Send + Sync {

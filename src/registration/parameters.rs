@@ -33,6 +33,28 @@ impl Default for CombinatorialParameters {
     }
 }
 
+/// The methods a `[[sweep]]` fits on every subset of its pool, with their options: the
+/// direct fits, which need no base and no random stream.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SweepMethod {
+    LeastSquares,
+    /// Every ordering of each triple (eqs. (1)-(5): the origin at the first point, the x
+    /// axis toward the second).
+    ThreePoint,
+    Combinatorial(CombinatorialParameters),
+}
+
+impl SweepMethod {
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            SweepMethod::LeastSquares => "least-squares",
+            SweepMethod::ThreePoint => "three-point",
+            SweepMethod::Combinatorial(_) => "combinatorial",
+        }
+    }
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct AnnealingParameters {
     pub iterations: u64,

@@ -81,6 +81,7 @@ impl ReportModel {
             heldout: None,
             tre: None,
             residual_fields: Vec::new(),
+            sweeps: Vec::new(),
         }
     }
 }

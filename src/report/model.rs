@@ -10,6 +10,7 @@ use crate::registration::{Method, ScoredSeating};
 use crate::tables::agreement::Agreement;
 use crate::tables::heldout::Heldout;
 use crate::tables::paired::Paired;
+use crate::tables::sweep::{Sweep, SweepSummary};
 use crate::tables::tre::TreTable;
 use crate::tables::uncertainty::Uncertainty;
 use crate::tables::{PaperCheck, Published, Section5, Table1Row, Table2Row, Table3Row};
@@ -61,6 +62,32 @@ pub struct ReportModel {
     /// The fields of the residual-field variants, experiment order.
     #[serde(default)]
     pub residual_fields: Vec<ResidualFieldInfo>,
+    /// The `[[sweep]]` results, in file order.
+    #[serde(default)]
+    pub sweeps: Vec<SweepInfo>,
+}
+
+/// One sweep as the report shows it: its summary (`tables/sweep-<id>.json`) and each
+/// fit's size, pattern diagonal and held-out mean (the figures' dots).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SweepInfo {
+    pub summary: SweepSummary,
+    pub points: Vec<SweepPoint>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SweepPoint {
+    pub size: u32,
+    pub diagonal_mm: f64,
+    pub mean_mm: f64,
+}
+
+impl SweepInfo {
+    pub fn of(sweep: &Sweep) -> SweepInfo {
+        let r = &sweep.rows;
+        let points = (0..r.len()).map(|i| SweepPoint { size: r.size[i], diagonal_mm: r.diagonal_mm[i], mean_mm: r.mean_mm[i] }).collect();
+        SweepInfo { summary: sweep.summary.clone(), points }
+    }
 }
 
 /// One residual-field variant's field, as `registrations.json` carries it.

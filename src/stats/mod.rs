@@ -18,6 +18,7 @@ pub mod ks;
 pub mod levene;
 pub mod paired;
 pub mod pearson;
+pub mod spearman;
 pub mod ttest;
 pub mod wilcoxon;
 
@@ -35,5 +36,6 @@ pub use ks::{KsMethod, KsResult, ks_2samp};
 pub use levene::{LeveneResult, levene_median};
 pub use paired::{PairedTTestResult, ttest_rel};
 pub use pearson::{PearsonResult, pearson};
+pub use spearman::spearman;
 pub use ttest::{TTestKind, TTestResult, ttest_ind};
 pub use wilcoxon::{WilcoxonMethod, WilcoxonResult, wilcoxon};

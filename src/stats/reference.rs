@@ -30,6 +30,16 @@ pub struct Reference {
     pub t_interval: Vec<TIntervalCase>,
     pub clopper_pearson_two_sided: Vec<ClopperPearsonTwoSidedCase>,
     pub percentile: Vec<PercentileCase>,
+    pub spearman: Vec<SpearmanCase>,
+}
+
+#[derive(Deserialize)]
+pub struct SpearmanCase {
+    pub name: String,
+    pub x: Vec<f64>,
+    pub y: Vec<f64>,
+    pub rho: Option<f64>,
+    pub p: Option<f64>,
 }
 
 #[derive(Deserialize)]

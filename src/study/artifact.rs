@@ -28,6 +28,7 @@ pub enum Artifact {
     Loso(LosoScores),
     Heldout(Heldout),
     Tre(crate::tables::tre::TreTable),
+    Sweep(Box<crate::tables::sweep::Sweep>),
 }
 
 /// The refit scores at every training site, or why the method cannot refit without one.

@@ -39,6 +39,7 @@ pub fn compute(node: &Node<NodeInput>, inputs: &[&Artifact]) -> Result<Artifact,
         NodeInput::Heldout(h) => heldout(h, inputs).ok_or_else(|| wrong_inputs(node)),
         NodeInput::PaperCheck(input) => Ok(Artifact::PaperCheck(tables::paper_check(&input.published)?)),
         NodeInput::Report(input) => super::report::render(input, inputs),
+        NodeInput::Sweep(input) => Ok(Artifact::Sweep(Box::new(tables::sweep::sweep(input)?))),
         NodeInput::Tre(input) => {
             let errors: Vec<&[crate::registration::ScoredSeating]> = inputs
                 .iter()

@@ -9,10 +9,11 @@ use serde::Serialize;
 
 use crate::data::model::{Provenance, Seating, Site, Source};
 use crate::error::Error;
-use crate::experiment::{MethodPlan, Plan, VariantPlan};
+use crate::experiment::{MethodPlan, Plan, SweepPlan, VariantPlan};
 use crate::pipeline::dag::{Dag, Node};
 use crate::tables::{self, PegCounts, Published};
 
+pub use crate::tables::sweep::SweepInput;
 pub use crate::tables::tre::{TreInput, TreVariantInput};
 
 /// What each node computes from, besides its dependencies' results.
@@ -33,6 +34,8 @@ pub enum NodeInput {
     Heldout(HeldoutInput),
     /// Predicted versus observed error and the rigid-body check (`tables/tre.json`).
     Tre(TreInput),
+    /// One `[[sweep]]` (`tables/sweep-<id>.json|csv|parquet`).
+    Sweep(Box<SweepInput>),
 }
 
 /// A variant's id and label, as the tables show it.
@@ -180,6 +183,27 @@ pub fn loso_id(variant: &str) -> String {
     format!("loso/{variant}")
 }
 
+pub fn sweep_id(sweep: &str) -> String {
+    format!("sweep/{sweep}")
+}
+
+/// The input of a sweep's node: its pool, every site, and its own selections' seatings.
+pub fn sweep_input(plan: &Plan, sweep: &SweepPlan) -> SweepInput {
+    let seatings = &plan.dataset.seatings;
+    SweepInput {
+        id: sweep.id.clone(),
+        method: sweep.method,
+        pool: sweep.pool.iter().filter_map(|id| plan.dataset.site(id).cloned()).collect(),
+        sites: plan.dataset.sites.clone(),
+        training: seatings.iter().filter(|s| sweep.training.selects(s) && sweep.pool.contains(&s.site)).cloned().collect(),
+        scored: seatings.iter().filter(|s| sweep.evaluation.selects(s)).cloned().collect(),
+        sizes: sweep.sizes.clone(),
+        max_subsets: sweep.max_subsets,
+        seed: plan.seed,
+        fle_sq_mm2: crate::registration::tre::pooled_fle_of_seatings(seatings).map(|f| f.fle_sq_mm2),
+    }
+}
+
 pub const TABLE3_MODEL: &str = "table3-model";
 pub const SECTION5_MODEL: &str = "section5-model";
 
@@ -282,6 +306,10 @@ pub fn nodes(plan: &Plan, scope: Scope) -> Result<Vec<Node<NodeInput>>, Error> {
             validation_deps.extend([table3.to_string(), section5.to_string()]);
         }
         report_deps.extend(validation_deps.iter().cloned());
+    }
+    for sweep in &plan.sweeps {
+        nodes.push(Node { id: sweep_id(&sweep.id), input: NodeInput::Sweep(Box::new(sweep_input(plan, sweep))), deps: Vec::new() });
+        report_deps.push(sweep_id(&sweep.id));
     }
     if scope == Scope::Study {
         evidence_nodes(plan, published.as_ref(), reconstructed, validation_deps, &mut nodes, &mut report_deps);

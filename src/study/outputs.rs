@@ -98,6 +98,14 @@ pub fn write_all(staged: &StagedDir, results: &[&Artifact]) -> Result<(), Error>
                 staged.write("tables/tre.csv", t.to_csv().as_bytes())?;
                 staged.write("tables/rigid_check.csv", t.rigid_check_csv().as_bytes())?;
             }
+            Artifact::Sweep(sweep) => {
+                let id = &sweep.summary.id;
+                staged.write(&format!("tables/sweep-{id}.json"), &json(&sweep.summary)?)?;
+                let (csv, parquet) = crate::tables::sweep::frame::sweep_files(&sweep.rows)
+                    .map_err(|e| Error::Pipeline(crate::pipeline::PipelineError::Serialise { node: super::graph::sweep_id(id), message: e.to_string() }))?;
+                staged.write(&format!("tables/sweep-{id}.csv"), &csv)?;
+                staged.write(&format!("tables/sweep-{id}.parquet"), &parquet)?;
+            }
             Artifact::Report(report) => {
                 staged.write("index.html", report.index_html.as_bytes())?;
                 for figure in &report.figures {

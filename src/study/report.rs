@@ -18,6 +18,7 @@ pub(crate) fn model(plan: &ReportInput, inputs: &[&Artifact]) -> Result<m::Repor
     let (mut table1, mut table2, mut table3, mut section5, mut check) = (None, None, None, None, None);
     let (mut table3_model, mut section5_model, mut agreement, mut uncertainty, mut paired, mut heldout) = (None, None, None, None, None, None);
     let mut tre = None;
+    let mut sweeps = Vec::new();
     for a in inputs {
         match a {
             Artifact::Registration(f) => fitted.push(f),
@@ -35,6 +36,7 @@ pub(crate) fn model(plan: &ReportInput, inputs: &[&Artifact]) -> Result<m::Repor
             Artifact::Heldout(h) => heldout = Some(h),
             Artifact::Report(_) | Artifact::Loso(_) => {}
             Artifact::Tre(t) => tre = Some(t),
+            Artifact::Sweep(s) => sweeps.push(m::SweepInfo::of(s)),
         }
     }
     let provenance = plan.provenance.as_ref();
@@ -103,6 +105,7 @@ pub(crate) fn model(plan: &ReportInput, inputs: &[&Artifact]) -> Result<m::Repor
         paired: paired.cloned(),
         heldout: heldout.cloned(),
         tre: tre.cloned(),
+        sweeps,
         residual_fields: fitted
             .iter()
             .filter_map(|f| match &f.kind {

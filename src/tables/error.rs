@@ -30,6 +30,12 @@ pub enum TablesError {
     #[error("published file {path}: {detail}")]
     Published { path: String, detail: String },
 
+    #[error("sweep '{id}', size {size}: {source}")]
+    SweepStats { id: String, size: usize, source: StatsError },
+
+    #[error("sweep '{id}': {source}")]
+    SweepFit { id: String, source: crate::registration::RegistrationError },
+
     #[error("could not read published file {path}: {source}")]
     Io { path: String, source: std::io::Error },
 }

@@ -6,12 +6,14 @@
 pub mod agreement;
 pub mod csv;
 pub mod error;
+pub mod frame;
 pub mod heldout;
 pub mod inputs;
 pub mod paired;
 pub mod paper_check;
 pub mod published;
 pub mod section5;
+pub mod sweep;
 pub mod table1;
 pub mod table2;
 pub mod table3;

@@ -1,0 +1,278 @@
+//! Fitting and scoring every chosen subset, chunk by chunk in parallel (results in fit
+//! order, whatever the thread count), each chunk folded into the rows and the per-size
+//! reductions before the next is fitted.
+
+use nalgebra::{Matrix4, Vector2, Vector3};
+use rayon::prelude::*;
+
+use super::subsets::{Chosen, Subset, TRIPLE_ORDERS, choose};
+use super::summary::{SizeFits, summarise};
+use super::{Sweep, SweepInput, SweepRows};
+use crate::geometry::{apply, kabsch};
+use crate::random::Stream;
+use crate::registration::tre::{TreConfiguration, fle_effective_sq_mm2, predicted_rms_mm};
+use crate::registration::{Combinatorial, DEFAULT_MIN_ALTITUDE_MM, Registration, RegistrationError, SweepMethod, ThreePoint, TrainingPoint};
+
+/// Subsets fitted at a time: enough to keep the threads busy, few enough that the
+/// per-site sums in flight stay small.
+const CHUNK: usize = 2048;
+
+/// A scored site: its N position and its evaluation readings.
+pub(super) struct Target {
+    pub site: String,
+    pub n: Vector3<f64>,
+    pub readings: Vec<Vector3<f64>>,
+    /// Its index in the pool, when it is a pool site.
+    pub pool: Option<usize>,
+}
+
+/// The pool and the scored sites, indexed once.
+pub(super) struct Prepared {
+    pub method: SweepMethod,
+    pub pool_ids: Vec<String>,
+    pub pool_n: Vec<Vector3<f64>>,
+    /// Each pool site's training readings in R.
+    pub pool_readings: Vec<Vec<Vector3<f64>>>,
+    /// Each pool site's mean training reading (three-point, combinatorial).
+    pub pool_points: Vec<TrainingPoint>,
+    pub targets: Vec<Target>,
+    pub fle_sq_mm2: Option<f64>,
+}
+
+/// One fit's scores at its held-out sites.
+pub(super) struct Scored {
+    /// Fit order: pool indices.
+    pub order: Vec<u16>,
+    pub held_out_sites: u32,
+    pub n: u32,
+    pub sum_mm: f64,
+    pub max_mm: f64,
+    /// Per target: (sum of errors, seatings); zero seatings where the fit trained.
+    pub per_target: Vec<(f64, u32)>,
+    pub diagonal_mm: f64,
+    pub hull_area_mm2: f64,
+    pub tre_pred_rms_mm: Option<f64>,
+}
+
+impl Scored {
+    pub fn mean_mm(&self) -> f64 {
+        self.sum_mm / self.n as f64
+    }
+}
+
+fn prepare(input: &SweepInput) -> Result<Prepared, RegistrationError> {
+    let pool_ids: Vec<String> = input.pool.iter().map(|s| s.id.clone()).collect();
+    let pool_n: Vec<Vector3<f64>> = input.pool.iter().map(|s| s.position).collect();
+    let pool_readings: Vec<Vec<Vector3<f64>>> =
+        pool_ids.iter().map(|id| input.training.iter().filter(|s| &s.site == id).map(|s| s.position).collect()).collect();
+    let mut pool_points = Vec::with_capacity(pool_ids.len());
+    for ((id, n), readings) in pool_ids.iter().zip(&pool_n).zip(&pool_readings) {
+        if readings.is_empty() {
+            return Err(RegistrationError::NoSeatings { site: id.clone() });
+        }
+        let r = readings.iter().sum::<Vector3<f64>>() / readings.len() as f64;
+        pool_points.push(TrainingPoint { site: id.clone(), n: *n, r });
+    }
+    let targets = input
+        .sites
+        .iter()
+        .filter_map(|site| {
+            let readings: Vec<Vector3<f64>> = input.scored.iter().filter(|s| s.site == site.id).map(|s| s.position).collect();
+            (!readings.is_empty()).then(|| Target { site: site.id.clone(), n: site.position, readings, pool: pool_ids.iter().position(|p| p == &site.id) })
+        })
+        .collect();
+    Ok(Prepared { method: input.method, pool_ids, pool_n, pool_readings, pool_points, targets, fle_sq_mm2: input.fle_sq_mm2 })
+}
+
+/// Runs the sweep. Errors only for input that cannot describe a sweep (a pool site
+/// without training seatings); a subset that cannot be fitted (collinear) is counted.
+pub fn sweep(input: &SweepInput) -> Result<Sweep, crate::tables::TablesError> {
+    let prepared = prepare(input).map_err(|source| crate::tables::TablesError::SweepFit { id: input.id.clone(), source })?;
+    let mut rows = SweepRows::default();
+    let mut sizes = Vec::new();
+    for &k in &input.sizes {
+        let mut stream = Stream::for_node(input.seed, &format!("sweep/{}/size-{k}", input.id));
+        let chosen = choose(prepared.pool_ids.len(), k, input.max_subsets, &mut stream);
+        sizes.push(fit_size(&prepared, k, &chosen, &mut rows));
+    }
+    let summary = summarise(input, &prepared, sizes, &rows)?;
+    Ok(Sweep { summary, rows })
+}
+
+/// Fits every chosen subset of size `k`, appending their rows.
+fn fit_size(prepared: &Prepared, k: usize, chosen: &Chosen, rows: &mut SweepRows) -> SizeFits {
+    let mut fits = SizeFits::new(k, chosen.sampled(), prepared.targets.len());
+    let mut subsets = chosen.iter().peekable();
+    while subsets.peek().is_some() {
+        let chunk: Vec<Subset> = subsets.by_ref().take(CHUNK).collect();
+        let scored: Vec<Vec<Option<Scored>>> =
+            chunk.par_iter().map(|subset| orders(prepared.method, subset).iter().map(|o| fit_one(prepared, o)).collect()).collect();
+        for group in scored {
+            let mut made = Vec::with_capacity(group.len());
+            for fit in group {
+                fits.attempted += 1;
+                let Some(fit) = fit else {
+                    fits.degenerate += 1;
+                    continue;
+                };
+                fits.honest.add(prepared, &fit, rows.len());
+                push_row(prepared, k, &fit, rows);
+                made.push(rows.len() - 1);
+            }
+            fits.valid.extend_from_slice(&made);
+            fits.groups.push(made);
+        }
+    }
+    fits
+}
+
+fn push_row(prepared: &Prepared, k: usize, fit: &Scored, rows: &mut SweepRows) {
+    rows.size.push(k as u32);
+    rows.sites.push(fit.order.iter().map(|&i| prepared.pool_ids[i as usize].as_str()).collect::<Vec<_>>().join(" "));
+    rows.held_out_sites.push(fit.held_out_sites);
+    rows.n.push(fit.n);
+    rows.mean_mm.push(fit.mean_mm());
+    rows.max_mm.push(fit.max_mm);
+    rows.diagonal_mm.push(fit.diagonal_mm);
+    rows.hull_area_mm2.push(fit.hull_area_mm2);
+    rows.tre_pred_rms_mm.push(fit.tre_pred_rms_mm);
+}
+
+/// The fits of one subset: each of a triple's six orders for three-point, else one.
+fn orders(method: SweepMethod, subset: &Subset) -> Vec<Vec<u16>> {
+    match method {
+        SweepMethod::ThreePoint if subset.len() == 3 => TRIPLE_ORDERS.iter().map(|o| o.iter().map(|&i| subset[i]).collect()).collect(),
+        _ => vec![subset.clone()],
+    }
+}
+
+/// The R to N transform of one subset in fit order; `None` when it cannot be fitted.
+fn transform(prepared: &Prepared, order: &[u16]) -> Option<Matrix4<f64>> {
+    let points = || order.iter().map(|&i| prepared.pool_points[i as usize].clone()).collect::<Vec<_>>();
+    match prepared.method {
+        SweepMethod::LeastSquares => {
+            let mut r = Vec::new();
+            let mut n = Vec::new();
+            for &i in order {
+                let readings = &prepared.pool_readings[i as usize];
+                r.extend_from_slice(readings);
+                n.extend(std::iter::repeat_n(prepared.pool_n[i as usize], readings.len()));
+            }
+            kabsch(&r, &n).ok()
+        }
+        SweepMethod::ThreePoint => ThreePoint::fit(&points(), DEFAULT_MIN_ALTITUDE_MM).ok()?.matrix(),
+        SweepMethod::Combinatorial(parameters) => Combinatorial::fit(&points(), &parameters).ok()?.matrix(),
+    }
+}
+
+fn fit_one(prepared: &Prepared, order: &[u16]) -> Option<Scored> {
+    let matrix = transform(prepared, order)?;
+    let in_subset = |pool: Option<usize>| pool.is_some_and(|p| order.contains(&(p as u16)));
+    let mut per_target = vec![(0.0, 0u32); prepared.targets.len()];
+    let (mut sum_mm, mut n, mut max_mm, mut held_out_sites) = (0.0, 0u32, f64::NEG_INFINITY, 0u32);
+    for (t, target) in prepared.targets.iter().enumerate() {
+        if in_subset(target.pool) {
+            continue;
+        }
+        held_out_sites += 1;
+        let mut site_sum = 0.0;
+        for reading in &target.readings {
+            let e = (apply(&matrix, reading) - target.n).norm();
+            site_sum += e;
+            max_mm = max_mm.max(e);
+        }
+        per_target[t] = (site_sum, target.readings.len() as u32);
+        sum_mm += site_sum;
+        n += target.readings.len() as u32;
+    }
+    if n == 0 {
+        return None;
+    }
+    let layout: Vec<Vector3<f64>> = order.iter().map(|&i| prepared.pool_n[i as usize]).collect();
+    let config = TreConfiguration::of(&layout).ok();
+    let tre_pred_rms_mm = match (&config, prepared.fle_sq_mm2) {
+        (Some(config), Some(fle_sq)) => {
+            let seatings: usize = order.iter().map(|&i| prepared.pool_readings[i as usize].len()).sum();
+            let fle_eff_sq = fle_effective_sq_mm2(fle_sq, seatings as f64 / order.len() as f64).ok()?;
+            let held_out: Vec<f64> =
+                prepared.targets.iter().filter(|t| !in_subset(t.pool)).map(|t| predicted_rms_mm(config.tre_sq_mm2(&t.n, fle_eff_sq), fle_sq)).collect();
+            Some(held_out.iter().sum::<f64>() / held_out.len() as f64)
+        }
+        _ => None,
+    };
+    Some(Scored {
+        order: order.to_vec(),
+        held_out_sites,
+        n,
+        sum_mm,
+        max_mm,
+        per_target,
+        diagonal_mm: diagonal(&layout),
+        hull_area_mm2: config.map_or(0.0, |c| hull_area(&layout, &c)),
+        tre_pred_rms_mm,
+    })
+}
+
+/// The largest distance between two points.
+pub(super) fn diagonal(points: &[Vector3<f64>]) -> f64 {
+    let mut longest: f64 = 0.0;
+    for (i, a) in points.iter().enumerate() {
+        for b in &points[i + 1..] {
+            longest = longest.max((a - b).norm());
+        }
+    }
+    longest
+}
+
+/// The area of the points' convex hull in their best-fit plane (the plane of the two
+/// principal axes of largest spread).
+fn hull_area(points: &[Vector3<f64>], config: &TreConfiguration) -> f64 {
+    let axes = config.principal_axes();
+    let (u, v) = (axes.column(0), axes.column(1));
+    let flat: Vec<Vector2<f64>> = points.iter().map(|p| p - config.centroid()).map(|d| Vector2::new(d.dot(&u), d.dot(&v))).collect();
+    polygon_area(&convex_hull(flat))
+}
+
+/// Andrew's monotone chain: the hull's vertices counter-clockwise.
+fn convex_hull(mut points: Vec<Vector2<f64>>) -> Vec<Vector2<f64>> {
+    points.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
+    if points.len() < 3 {
+        return points;
+    }
+    let cross = |o: &Vector2<f64>, a: &Vector2<f64>, b: &Vector2<f64>| (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x);
+    let mut hull: Vec<Vector2<f64>> = Vec::with_capacity(2 * points.len());
+    for pass in [points.clone(), points.into_iter().rev().collect()] {
+        let start = hull.len();
+        for p in pass {
+            while hull.len() >= start + 2 && cross(&hull[hull.len() - 2], &hull[hull.len() - 1], &p) <= 0.0 {
+                hull.pop();
+            }
+            hull.push(p);
+        }
+        hull.pop();
+    }
+    hull
+}
+
+/// Shoelace formula.
+fn polygon_area(vertices: &[Vector2<f64>]) -> f64 {
+    let n = vertices.len();
+    (0..n).map(|i| vertices[i].x * vertices[(i + 1) % n].y - vertices[(i + 1) % n].x * vertices[i].y).sum::<f64>().abs() / 2.0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hull_of_a_square_with_an_inner_point() {
+        let square = [(0.0, 0.0), (2.0, 0.0), (2.0, 2.0), (0.0, 2.0), (1.0, 1.0), (1.0, 0.0)].map(|(x, y)| Vector2::new(x, y)).to_vec();
+        let hull = convex_hull(square);
+        assert_eq!(hull.len(), 4);
+        assert!((polygon_area(&hull) - 4.0).abs() < 1e-12);
+        let tilted: Vec<Vector3<f64>> = [(0.0, 0.0), (300.0, 0.0), (0.0, 400.0)].iter().map(|&(x, y)| Vector3::new(x, y * 0.6, y * 0.8)).collect();
+        let config = TreConfiguration::of(&tilted).unwrap();
+        assert!((hull_area(&tilted, &config) - 60000.0).abs() < 1e-6);
+        assert!((diagonal(&tilted) - 500.0).abs() < 1e-12);
+    }
+}

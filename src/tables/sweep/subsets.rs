@@ -1,0 +1,143 @@
+//! Which subsets of the pool a size fits: all of them, in lexicographic order, when there
+//! are at most `max_subsets`; otherwise a uniform sample without replacement, drawn from
+//! the sweep's own stream and fitted in lexicographic order.
+
+use std::collections::BTreeSet;
+
+use crate::random::Stream;
+
+/// A subset: pool indices, ascending.
+pub type Subset = Vec<u16>;
+
+/// C(n, k), or `None` above `u128`.
+pub fn binomial(n: usize, k: usize) -> Option<u128> {
+    if k > n {
+        return Some(0);
+    }
+    let k = k.min(n - k);
+    let mut c: u128 = 1;
+    for i in 0..k {
+        // c · (n − i) / (i + 1) stays an integer at every step.
+        c = c.checked_mul((n - i) as u128)? / (i as u128 + 1);
+    }
+    Some(c)
+}
+
+/// The subsets of one size, in fit order, and whether they are a sample.
+pub enum Chosen {
+    All { n: usize, k: usize },
+    Sample(Vec<Subset>),
+}
+
+impl Chosen {
+    pub fn sampled(&self) -> bool {
+        matches!(self, Chosen::Sample(_))
+    }
+
+    /// Every chosen subset, in fit order.
+    pub fn iter(&self) -> Box<dyn Iterator<Item = Subset> + '_> {
+        match self {
+            Chosen::All { n, k } => Box::new(Lexicographic::new(*n, *k)),
+            Chosen::Sample(list) => Box::new(list.iter().cloned()),
+        }
+    }
+}
+
+pub fn choose(n: usize, k: usize, max_subsets: usize, stream: &mut Stream) -> Chosen {
+    match binomial(n, k) {
+        Some(total) if total <= max_subsets as u128 => Chosen::All { n, k },
+        _ => Chosen::Sample(sample(n, k, max_subsets, stream)),
+    }
+}
+
+/// `m` distinct k-subsets of 0..n, each drawn uniformly (a partial Fisher-Yates shuffle)
+/// and kept when new: a uniform sample without replacement. Only called with
+/// m < C(n, k), so it ends.
+fn sample(n: usize, k: usize, m: usize, stream: &mut Stream) -> Vec<Subset> {
+    let mut chosen = BTreeSet::new();
+    let mut deck: Vec<u16> = (0..n as u16).collect();
+    while chosen.len() < m {
+        for i in 0..k {
+            let j = i + stream.below((n - i) as u64) as usize;
+            deck.swap(i, j);
+        }
+        let mut subset = deck[..k].to_vec();
+        subset.sort_unstable();
+        chosen.insert(subset);
+    }
+    chosen.into_iter().collect()
+}
+
+/// The k-subsets of 0..n in lexicographic order.
+struct Lexicographic {
+    n: usize,
+    current: Option<Subset>,
+}
+
+impl Lexicographic {
+    fn new(n: usize, k: usize) -> Lexicographic {
+        Lexicographic { n, current: (k <= n).then(|| (0..k as u16).collect()) }
+    }
+}
+
+impl Iterator for Lexicographic {
+    type Item = Subset;
+
+    fn next(&mut self) -> Option<Subset> {
+        let out = self.current.clone()?;
+        let k = out.len();
+        let mut next = out.clone();
+        // The rightmost index that can still move right, then its successors packed after it.
+        let movable = (0..k).rev().find(|&i| (next[i] as usize) < self.n - k + i);
+        self.current = movable.map(|i| {
+            next[i] += 1;
+            for j in i + 1..k {
+                next[j] = next[j - 1] + 1;
+            }
+            next
+        });
+        Some(out)
+    }
+}
+
+/// The six orders of a triple: which of its points is the frame's origin (first) and
+/// which fixes its x axis (second).
+pub const TRIPLE_ORDERS: [[usize; 3]; 6] = [[0, 1, 2], [0, 2, 1], [1, 0, 2], [1, 2, 0], [2, 0, 1], [2, 1, 0]];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lexicographic_enumerates_every_subset_once_in_order() {
+        let all: Vec<Subset> = Lexicographic::new(6, 3).collect();
+        assert_eq!(all.len(), 20);
+        assert_eq!(all[0], vec![0, 1, 2]);
+        assert_eq!(all[19], vec![3, 4, 5]);
+        assert!(all.windows(2).all(|w| w[0] < w[1]));
+        assert_eq!(Lexicographic::new(4, 4).count(), 1);
+        assert_eq!(binomial(16, 8), Some(12870));
+        assert_eq!(binomial(3, 5), Some(0));
+    }
+
+    #[test]
+    fn a_sample_is_deterministic_for_a_seed_and_has_no_subset_twice() {
+        let draw = |seed| match choose(16, 8, 500, &mut Stream::for_node(seed, "sweep/test/8")) {
+            Chosen::Sample(list) => list,
+            Chosen::All { .. } => panic!("12870 subsets exceed 500"),
+        };
+        let (a, b, c) = (draw(1), draw(1), draw(2));
+        assert_eq!(a, b);
+        assert_ne!(a, c);
+        assert_eq!(a.len(), 500);
+        assert!(a.windows(2).all(|w| w[0] < w[1]), "sorted and distinct");
+        assert!(a.iter().all(|s| s.len() == 8 && s.windows(2).all(|w| w[0] < w[1]) && s[7] < 16));
+        // One short of all: the sample still ends, without repeats.
+        let nearly = match choose(7, 3, 34, &mut Stream::for_node(3, "x")) {
+            Chosen::Sample(list) => list,
+            Chosen::All { .. } => panic!("35 subsets exceed 34"),
+        };
+        assert_eq!(nearly.len(), 34);
+        assert!(matches!(choose(7, 3, 35, &mut Stream::for_node(3, "x")), Chosen::All { .. }));
+    }
+}
