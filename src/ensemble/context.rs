@@ -41,6 +41,18 @@ pub struct EnsembleContext {
     pub table2_order: Vec<String>,
     pub conclusions: Vec<ConclusionInfo>,
     pub published: Option<Published>,
+    /// The experiment's sweeps: id and sizes, as each member's record lists them.
+    #[serde(default)]
+    pub sweeps: Vec<SweepShape>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SweepShape {
+    pub id: String,
+    pub method: String,
+    pub sizes: Vec<usize>,
+    /// Fits per size at most (the ensemble's cap).
+    pub max_subsets: usize,
 }
 
 impl EnsembleContext {
@@ -64,6 +76,16 @@ impl EnsembleContext {
             table2_order: study.table2_order.clone(),
             conclusions: study.conclusions.iter().map(|c| ConclusionInfo { number: c.number, claim: c.claim.to_string(), rule: c.rule.clone() }).collect(),
             published,
+            sweeps: study
+                .sweeps
+                .iter()
+                .map(|s| SweepShape {
+                    id: s.id.clone(),
+                    method: s.method.clone(),
+                    sizes: s.sizes.iter().map(|z| z.size).collect(),
+                    max_subsets: ensemble.sweep_max_subsets,
+                })
+                .collect(),
         }
     }
 

@@ -35,6 +35,8 @@ struct RawEnsemble {
     seeds: Spanned<RawSeeds>,
     #[serde(default)]
     vary: Vec<RawVary>,
+    /// Caps each member's sweeps (fits per size).
+    sweep_max_subsets: Option<Spanned<i64>>,
 }
 
 #[derive(Deserialize)]
@@ -86,7 +88,12 @@ pub struct Ensemble {
     pub published: Option<PathBuf>,
     /// Hash of every input file and the regpipe version: shards merge only when equal.
     pub fingerprint: String,
+    /// Each member's sweeps fit at most this many subsets per size (seeded per member).
+    pub sweep_max_subsets: usize,
 }
+
+/// `[ensemble] sweep_max_subsets` when not given.
+pub const DEFAULT_SWEEP_MAX_SUBSETS: usize = 50;
 
 #[derive(Debug, Clone)]
 pub struct Sources {
@@ -186,6 +193,11 @@ impl Ensemble {
             return Err(at.invalid(e.seeds.span(), "ensemble.seeds.count", "expected grid points x seeds to fit in 64 bits"));
         }
 
+        let sweep_max_subsets = match &e.sweep_max_subsets {
+            None => DEFAULT_SWEEP_MAX_SUBSETS,
+            Some(m) if *m.get_ref() > 0 && *m.get_ref() <= u32::MAX as i64 => *m.get_ref() as usize,
+            Some(m) => return Err(at.invalid(m.span(), "ensemble.sweep_max_subsets", format!("{}: expected a positive whole number", m.get_ref()))),
+        };
         let sources = Sources {
             experiment: Arc::new(read_experiment(&experiment)?),
             peg: testbed.peg.as_ref().map(|peg| read_experiment(&peg.experiment).map(Arc::new)).transpose()?,
@@ -204,6 +216,7 @@ impl Ensemble {
             grid,
             published,
             fingerprint: String::new(),
+            sweep_max_subsets,
         };
         ensemble.fingerprint = ensemble.hash_inputs(text)?;
         Ok(ensemble)

@@ -225,6 +225,39 @@ fn rate_plot(summary: &Summary) -> String {
     svg
 }
 
+/// Each sweep's curve across the members: the spread of the members' medians per size,
+/// how often one more site lowered it, and where the knee falls.
+fn sweeps_section(out: &mut String, summary: &Summary) {
+    if summary.sweeps.is_empty() {
+        return;
+    }
+    out.push_str(
+        "<section id=\"sweeps\">\n<h2>How many points: the sweeps across testbeds</h2>\n<p>Each member fits the experiment’s sweeps on its own testbed, \
+         every subset scored only at the sites it did not train on; the table gives, per number of training sites, the spread of the members’ median held-out errors \
+         and the share of members whose median fell from the size before.</p>\n",
+    );
+    for s in &summary.sweeps {
+        let _ = writeln!(
+            out,
+            "<table><caption>Sweep <code>{}</code> ({}, at most {} fits per size and member)</caption>\n<thead><tr><th>sites</th><th class=\"num\">median held-out error 5 / 50 / 95 % (mm)</th><th class=\"num\">lower than one site fewer</th><th class=\"num\">%</th><th class=\"num\">interval</th></tr></thead><tbody>",
+            escape(&s.id),
+            escape(&s.method),
+            s.max_subsets
+        );
+        for z in &s.sizes {
+            let spread = z.median_mm.map_or("n/a".to_string(), |q| format!("{} / {} / {}", mm(q.q05), mm(q.q50), mm(q.q95)));
+            let rate = z.fraction_lower.as_ref().map_or("<td class=\"num\">-</td><td class=\"num\">-</td><td class=\"num\">-</td>".to_string(), rate_cells);
+            let _ = writeln!(out, "<tr><td>{}</td><td class=\"num\">{spread}</td>{rate}</tr>", z.size);
+        }
+        out.push_str("</tbody></table>\n");
+        if !s.knee.is_empty() {
+            let knees: Vec<String> = s.knee.iter().map(|(size, f)| format!("{} sites in {}", size.trim_start_matches('0'), percent(*f))).collect();
+            let _ = writeln!(out, "<p>Knee (the fewest sites whose median is within 5 % of the largest size’s): {} of members.</p>", knees.join(", "));
+        }
+    }
+    out.push_str("</section>\n");
+}
+
 pub fn render(context: &EnsembleContext, summary: &Summary, records: &[MemberRecord]) -> String {
     let mut out = String::new();
     let _ = write!(
@@ -260,6 +293,9 @@ pub fn render(context: &EnsembleContext, summary: &Summary, records: &[MemberRec
         percent(context.confidence)
     );
     out.push_str("<nav class=\"toc\" aria-label=\"Contents\"><a href=\"#conclusions\">Conclusions</a> · <a href=\"#stars\">Stars</a> · <a href=\"#errors\">Mean errors</a>");
+    if !summary.sweeps.is_empty() {
+        out.push_str(" · <a href=\"#sweeps\">Sweeps</a>");
+    }
     if !summary.grid_points.is_empty() {
         out.push_str(" · <a href=\"#grid\">Grid</a>");
     }
@@ -291,6 +327,7 @@ pub fn render(context: &EnsembleContext, summary: &Summary, records: &[MemberRec
         );
     }
     out.push_str("</div>\n</section>\n");
+    sweeps_section(&mut out, summary);
     if !summary.grid_points.is_empty() {
         out.push_str("<section id=\"grid\">\n<h2>Conclusions against the varied parameters</h2>\n");
         if context.grid.len() == 1 {

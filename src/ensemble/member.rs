@@ -19,6 +19,7 @@ use crate::simulate::{SiteError, Testbed, peg_trials, simulate_seatings};
 use crate::study::artifact::Artifact;
 use crate::study::compute;
 use crate::study::graph::{self, NodeInput, VariantLabel};
+use crate::tables::sweep::SweepSummary;
 use crate::tables::{Section5, Table1, Table2, Table3};
 
 /// One variant's numbers in one member: one row of `members.parquet`.
@@ -46,6 +47,17 @@ pub struct MemberRecord {
     pub parameters: Vec<f64>,
     pub variants: Vec<VariantRecord>,
     pub verdicts: Vec<Judged>,
+    /// Each sweep's median held-out mean per size and its knee, in file order.
+    #[serde(default)]
+    pub sweeps: Vec<SweepRecord>,
+}
+
+/// What a member keeps of one sweep.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SweepRecord {
+    /// Per size of the sweep, in order; `None` where no subset could be fitted.
+    pub medians: Vec<Option<f64>>,
+    pub knee: Option<usize>,
 }
 
 /// A verdict on one of the paper's conclusions, as the report gives it.
@@ -88,6 +100,8 @@ pub struct MemberStudy {
     pub conclusions: Vec<Conclusion>,
     /// Each variant's largest scored error, experiment order.
     pub max_mm: Vec<f64>,
+    /// The experiment's sweeps, capped at the ensemble's `sweep_max_subsets`.
+    pub sweeps: Vec<SweepSummary>,
 }
 
 // ---------------------------------------------------------------------------------------
@@ -210,7 +224,10 @@ fn compute_nodes(nodes: &[Node<NodeInput>], known: &[Computed], wanted: impl Fn(
 pub fn study(ensemble: &Ensemble, spec: &MemberSpec) -> Result<MemberStudy, Error> {
     let simulated = simulate_member(&ensemble.testbed, &ensemble.sources, spec.seed, &spec.parameters)?;
     let options = PlanOptions { dataset: Some(simulated.dataset), ..PlanOptions::default() };
-    let plan = ensemble.sources.experiment.resolve(&options)?;
+    let mut plan = ensemble.sources.experiment.resolve(&options)?;
+    for sweep in &mut plan.sweeps {
+        sweep.max_subsets = sweep.max_subsets.min(ensemble.sweep_max_subsets);
+    }
     // What the member's row and verdicts read: the paper's tables, not the report's
     // further evidence (bootstrap, refits), which no member column records. The report
     // itself is not rendered: its model is made below.
@@ -256,6 +273,13 @@ pub fn study(ensemble: &Ensemble, spec: &MemberSpec) -> Result<MemberStudy, Erro
         section5,
         conclusions,
         max_mm,
+        sweeps: results
+            .iter()
+            .filter_map(|r| match r {
+                Some(Artifact::Sweep(s)) => Some(s.summary.clone()),
+                _ => None,
+            })
+            .collect(),
     })
 }
 
@@ -290,6 +314,11 @@ impl MemberStudy {
             parameters: spec.parameters.iter().map(|(_, v)| *v).collect(),
             variants,
             verdicts: self.conclusions.iter().map(|c| Judged::of(c.verdict)).collect(),
+            sweeps: self
+                .sweeps
+                .iter()
+                .map(|s| SweepRecord { medians: s.sizes.iter().map(|z| z.median_mm).collect(), knee: s.knee.as_ref().map(|k| k.size) })
+                .collect(),
         }
     }
 }

@@ -22,6 +22,7 @@ pub mod html;
 pub mod member;
 pub mod shard;
 pub mod summary;
+pub mod sweeps;
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -130,7 +131,7 @@ pub fn compute_members(
 /// Every output of the ensemble from its context and all records (member order).
 pub fn outputs(context: &EnsembleContext, records: &[MemberRecord]) -> Result<Outputs, EnsembleError> {
     let mut members = frame::members_frame(context, records)?;
-    let summary = summary::summarize(context, &members)?;
+    let summary = summary::Summary { sweeps: sweeps::summarize(context, records), ..summary::summarize(context, &members)? };
     let mut summary_json = serde_json::to_string_pretty(&summary).unwrap_or_default();
     summary_json.push('\n');
     Ok(Outputs {

@@ -23,7 +23,7 @@ pub struct Rate {
 }
 
 impl Rate {
-    fn new(count: i64, of: i64, confidence: f64) -> Rate {
+    pub fn new(count: i64, of: i64, confidence: f64) -> Rate {
         let (count, of) = (count.max(0) as u64, of.max(0) as u64);
         let ci = clopper_pearson_interval(of as usize, count as usize, confidence).unwrap_or([0.0, 1.0]);
         Rate { count, of, fraction: if of == 0 { 0.0 } else { count as f64 / of as f64 }, ci }
@@ -106,6 +106,8 @@ pub struct Summary {
     pub all: Point,
     /// One entry per grid point (empty without a grid), in member order.
     pub grid_points: Vec<GridPoint>,
+    /// The experiment's sweeps over every member (SPEC §15).
+    pub sweeps: Vec<super::sweeps::SweepEnsemble>,
 }
 
 /// Is `variant` the first row of Table II (tested against nothing: no stars)?
@@ -205,5 +207,6 @@ pub fn summarize(context: &EnsembleContext, members: &DataFrame) -> Result<Summa
         confidence: context.confidence,
         all,
         grid_points,
+        sweeps: Vec::new(),
     })
 }
