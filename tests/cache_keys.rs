@@ -51,8 +51,8 @@ fn evaluations() -> Vec<String> {
 }
 
 /// Every node downstream of all evaluations.
-const TABLES: [&str; 11] =
-    ["table1", "table2", "table3", "section5", "table3-model", "section5-model", "agreement", "uncertainty", "paired", "heldout", "report"];
+const TABLES: [&str; 12] =
+    ["table1", "table2", "table3", "section5", "table3-model", "section5-model", "agreement", "uncertainty", "paired", "heldout", "like-for-like", "report"];
 
 fn without(items: &[&str], left_out: &[&str]) -> BTreeSet<String> {
     items.iter().filter(|i| !left_out.contains(i)).map(|s| s.to_string()).collect()

@@ -79,6 +79,7 @@ impl ReportModel {
             uncertainty: None,
             paired: None,
             heldout: None,
+            like_for_like: None,
             tre: None,
             residual_fields: Vec::new(),
         }

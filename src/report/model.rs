@@ -9,6 +9,7 @@ use crate::registration::fitted::ResidualFieldDetails;
 use crate::registration::{Method, ScoredSeating};
 use crate::tables::agreement::Agreement;
 use crate::tables::heldout::Heldout;
+use crate::tables::like_for_like::LikeForLike;
 use crate::tables::paired::Paired;
 use crate::tables::tre::TreTable;
 use crate::tables::uncertainty::Uncertainty;
@@ -55,6 +56,9 @@ pub struct ReportModel {
     pub paired: Option<Paired>,
     #[serde(default)]
     pub heldout: Option<Heldout>,
+    /// Held-out scores of every pair of variants on their common sites.
+    #[serde(default)]
+    pub like_for_like: Option<LikeForLike>,
     /// Predicted versus observed error and the rigid-body check (`tables/tre.json`).
     #[serde(default)]
     pub tre: Option<TreTable>,

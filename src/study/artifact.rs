@@ -27,6 +27,7 @@ pub enum Artifact {
     Paired(Paired),
     Loso(LosoScores),
     Heldout(Heldout),
+    LikeForLike(crate::tables::like_for_like::LikeForLike),
     Tre(crate::tables::tre::TreTable),
 }
 

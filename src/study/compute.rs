@@ -9,7 +9,7 @@ use crate::pipeline::dag::Node;
 use crate::tables::agreement::ValidationTables;
 use crate::tables::heldout::{self, VariantScores};
 use crate::tables::{self, VariantErrors};
-use crate::tables::{paired, uncertainty};
+use crate::tables::{like_for_like, paired, uncertainty};
 
 pub fn compute(node: &Node<NodeInput>, inputs: &[&Artifact]) -> Result<Artifact, Error> {
     match &node.input {
@@ -37,6 +37,10 @@ pub fn compute(node: &Node<NodeInput>, inputs: &[&Artifact]) -> Result<Artifact,
         NodeInput::Paired(t) => Ok(Artifact::Paired(paired::paired(&variant_errors(&t.variants, inputs), &t.order, t.confidence)?)),
         NodeInput::Loso(input) => super::loso::loso(input),
         NodeInput::Heldout(h) => heldout(h, inputs).ok_or_else(|| wrong_inputs(node)),
+        NodeInput::LikeForLike(l) => {
+            let scores = variant_scores(&l.heldout, inputs).ok_or_else(|| wrong_inputs(node))?;
+            Ok(Artifact::LikeForLike(like_for_like::like_for_like(&scores, l.resamples, l.seed, l.confidence)?))
+        }
         NodeInput::PaperCheck(input) => Ok(Artifact::PaperCheck(tables::paper_check(&input.published)?)),
         NodeInput::Report(input) => super::report::render(input, inputs),
         NodeInput::Tre(input) => {
@@ -86,16 +90,22 @@ fn agreement(input: &AgreementInput, inputs: &[&Artifact]) -> Option<Artifact> {
 
 /// In-sample, held-out-site and leave-one-site-out scores per variant.
 fn heldout(input: &HeldoutInput, inputs: &[&Artifact]) -> Option<Artifact> {
+    Some(Artifact::Heldout(heldout::heldout(&variant_scores(input, inputs)?)))
+}
+
+/// Each variant's scores and refit scores, from the evaluations and the
+/// leave-one-site-out nodes; `None` when one is missing.
+fn variant_scores<'a>(input: &'a HeldoutInput, inputs: &[&'a Artifact]) -> Option<Vec<VariantScores<'a>>> {
     let errors: Vec<&Vec<crate::registration::ScoredSeating>> = inputs
         .iter()
-        .filter_map(|a| match a {
+        .filter_map(|&a| match a {
             Artifact::Errors(rows) => Some(rows),
             _ => None,
         })
         .collect();
     let loso: Vec<&super::artifact::LosoScores> = inputs
         .iter()
-        .filter_map(|a| match a {
+        .filter_map(|&a| match a {
             Artifact::Loso(l) => Some(l),
             _ => None,
         })
@@ -119,7 +129,7 @@ fn heldout(input: &HeldoutInput, inputs: &[&Artifact]) -> Option<Artifact> {
             },
         })
         .collect();
-    Some(Artifact::Heldout(heldout::heldout(&scores)))
+    Some(scores)
 }
 
 /// The per-variant errors of the `Errors` inputs, in experiment order.

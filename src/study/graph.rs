@@ -31,6 +31,8 @@ pub enum NodeInput {
     Paired(Table2Input),
     Loso(Box<LosoInput>),
     Heldout(HeldoutInput),
+    /// Held-out scores of every pair of variants on their common sites (`tables/like_for_like.json`).
+    LikeForLike(LikeForLikeInput),
     /// Predicted versus observed error and the rigid-body check (`tables/tre.json`).
     Tre(TreInput),
 }
@@ -145,6 +147,16 @@ pub struct HeldoutInput {
     pub training_sites: Vec<Vec<String>>,
 }
 
+/// The like-for-like comparisons read what the held-out table reads (same dependencies),
+/// plus the bootstrap's settings.
+#[derive(Debug, Clone, Serialize)]
+pub struct LikeForLikeInput {
+    pub heldout: HeldoutInput,
+    pub confidence: f64,
+    pub resamples: usize,
+    pub seed: u64,
+}
+
 #[derive(Debug, Clone, Serialize)]
 pub struct PaperCheckInput {
     pub published: Published,
@@ -181,6 +193,7 @@ pub fn loso_id(variant: &str) -> String {
 }
 
 pub const TABLE3_MODEL: &str = "table3-model";
+pub const LIKE_FOR_LIKE_ID: &str = "like-for-like";
 pub const SECTION5_MODEL: &str = "section5-model";
 
 /// The input of `variant`'s registration node.
@@ -356,12 +369,15 @@ fn evidence_nodes(
         });
         heldout_deps.push(loso_id(&v.id));
     }
+    let heldout = HeldoutInput { variants: labels(plan), training_sites: plan.variants.iter().map(|v| v.sites.clone()).collect() };
+    nodes.push(Node { id: "heldout".into(), input: NodeInput::Heldout(heldout.clone()), deps: heldout_deps.clone() });
+    report_deps.extend(["uncertainty".to_string(), "paired".to_string(), "heldout".to_string()]);
     nodes.push(Node {
-        id: "heldout".into(),
-        input: NodeInput::Heldout(HeldoutInput { variants: labels(plan), training_sites: plan.variants.iter().map(|v| v.sites.clone()).collect() }),
+        id: LIKE_FOR_LIKE_ID.into(),
+        input: NodeInput::LikeForLike(LikeForLikeInput { heldout, confidence: plan.confidence, resamples: plan.bootstrap_resamples, seed: plan.seed }),
         deps: heldout_deps,
     });
-    report_deps.extend(["uncertainty".to_string(), "paired".to_string(), "heldout".to_string()]);
+    report_deps.push(LIKE_FOR_LIKE_ID.into());
     nodes.push(Node { id: TRE_ID.into(), input: NodeInput::Tre(tre_input(plan)), deps: tre_deps(plan) });
     report_deps.push(TRE_ID.into());
 }

@@ -91,6 +91,10 @@ pub fn write_all(staged: &StagedDir, results: &[&Artifact]) -> Result<(), Error>
                 staged.write("tables/heldout.json", &json(h)?)?;
                 staged.write("tables/heldout.csv", h.to_csv().as_bytes())?;
             }
+            Artifact::LikeForLike(l) => {
+                staged.write("tables/like_for_like.json", &json(l)?)?;
+                staged.write("tables/like_for_like.csv", l.to_csv().as_bytes())?;
+            }
             // The refits' scores are summarised by the held-out table.
             Artifact::Loso(_) => {}
             Artifact::Tre(t) => {

@@ -18,6 +18,7 @@ pub(crate) fn model(plan: &ReportInput, inputs: &[&Artifact]) -> Result<m::Repor
     let (mut table1, mut table2, mut table3, mut section5, mut check) = (None, None, None, None, None);
     let (mut table3_model, mut section5_model, mut agreement, mut uncertainty, mut paired, mut heldout) = (None, None, None, None, None, None);
     let mut tre = None;
+    let mut like_for_like = None;
     for a in inputs {
         match a {
             Artifact::Registration(f) => fitted.push(f),
@@ -33,6 +34,7 @@ pub(crate) fn model(plan: &ReportInput, inputs: &[&Artifact]) -> Result<m::Repor
             Artifact::Uncertainty(u) => uncertainty = Some(u),
             Artifact::Paired(p) => paired = Some(p),
             Artifact::Heldout(h) => heldout = Some(h),
+            Artifact::LikeForLike(l) => like_for_like = Some(l),
             Artifact::Report(_) | Artifact::Loso(_) => {}
             Artifact::Tre(t) => tre = Some(t),
         }
@@ -102,6 +104,7 @@ pub(crate) fn model(plan: &ReportInput, inputs: &[&Artifact]) -> Result<m::Repor
         uncertainty: uncertainty.cloned(),
         paired: paired.cloned(),
         heldout: heldout.cloned(),
+        like_for_like: like_for_like.cloned(),
         tre: tre.cloned(),
         residual_fields: fitted
             .iter()

@@ -8,6 +8,7 @@ pub mod csv;
 pub mod error;
 pub mod heldout;
 pub mod inputs;
+pub mod like_for_like;
 pub mod paired;
 pub mod paper_check;
 pub mod published;
