@@ -4,7 +4,8 @@
 
 use serde::Serialize;
 
-use super::format::{fixed, p_equals, p_equals_at};
+use super::format::{fixed, p_equals_at};
+use super::like_for_like;
 use super::model::{ReportModel, VariantInfo};
 use crate::registration::Method;
 use crate::tables::Table2Row;
@@ -44,7 +45,8 @@ pub struct Conclusion {
     pub cites: Vec<String>,
     pub verdict: Verdict,
     pub verdict_text: &'static str,
-    /// The same claim judged on held-out scores and paired, Holm-adjusted tests.
+    /// The same claim judged on held-out scores, like for like: each contrast on the sites
+    /// where both variants have one, paired per site, Holm over the conclusion's contrasts.
     pub held_out: Verdict,
     pub held_out_text: &'static str,
     pub held_out_evidence: Vec<String>,
@@ -107,54 +109,17 @@ fn validation_section5(model: &ReportModel) -> Option<&crate::tables::Section5> 
     if model.table3_inputs.is_empty() { model.section5.as_ref() } else { model.section5_model.as_ref() }
 }
 
-/// A variant's held-out mean: leave-one-site-out where the method can refit, otherwise
-/// the sites it did not train on.
-fn held_out_mean(model: &ReportModel, variant: &str) -> Option<(f64, &'static str)> {
-    let row = model.heldout.as_ref()?.rows.iter().find(|r| r.variant == variant)?;
-    match (row.loso, row.held_out_sites) {
-        (Some(l), _) => Some((l.mean_mm, "leave-one-site-out")),
-        (None, Some(h)) => Some((h.mean_mm, "held-out sites")),
-        (None, None) => None,
-    }
-}
-
-/// The paired, Holm-adjusted comparison of two variants, when Table II's order puts them
-/// next to each other.
-fn paired_between<'a>(model: &'a ReportModel, a: &str, b: &str) -> Option<&'a crate::tables::paired::PairedRow> {
-    model.paired.as_ref()?.rows.iter().find(|r| (r.variant == a && r.previous == b) || (r.variant == b && r.previous == a))
-}
-
-fn held_out_text(model: &ReportModel, variant: &VariantInfo) -> String {
-    match held_out_mean(model, &variant.id) {
-        Some((mean, how)) => format!("{}: {} mean {} mm", variant.label, how, fixed(mean, 3)),
-        None => format!("{}: no held-out score", variant.label),
-    }
-}
-
-fn paired_text(row: &crate::tables::paired::PairedRow) -> String {
-    format!(
-        "paired on {} sites: difference {} mm, Holm-adjusted Wilcoxon p {}{}",
-        row.n_sites,
-        fixed(row.mean_diff_mm, 3),
-        p_equals(row.holm_p),
-        if row.significant { " (significant)" } else { " (not significant)" }
-    )
-}
-
-/// "a is lower than b on held-out scores", made stricter by the paired test where there is one.
+/// "a is lower than b on held-out scores": paired on the sites where both have one,
+/// significant after Holm (a family of one contrast here).
 fn lower_held_out(model: &ReportModel, a: &VariantInfo, b: &VariantInfo) -> (Verdict, Vec<String>) {
-    let mut evidence = vec![held_out_text(model, a), held_out_text(model, b)];
-    let (Some((ma, _)), Some((mb, _))) = (held_out_mean(model, &a.id), held_out_mean(model, &b.id)) else {
+    let Some(c) = like_for_like::family(model, &[(&a.id, &b.id)]).pop().flatten() else {
+        return (Verdict::NotAssessable, vec![format!("{} vs {}: no like-for-like comparison", a.label, b.label)]);
+    };
+    let evidence = like_for_like::evidence(model, &c);
+    if !c.pair.assessable {
         return (Verdict::NotAssessable, evidence);
-    };
-    let verdict = match paired_between(model, &a.id, &b.id) {
-        Some(p) => {
-            evidence.push(paired_text(p));
-            Verdict::from_bool(ma < mb && p.significant)
-        }
-        None => Verdict::from_bool(ma < mb),
-    };
-    (verdict, evidence)
+    }
+    (Verdict::from_bool(c.lower()), evidence)
 }
 
 fn direct_with_most_sites(model: &ReportModel) -> Option<&VariantInfo> {
@@ -174,33 +139,52 @@ fn more_points_held_out(model: &ReportModel) -> (Verdict, Vec<String>) {
     }
 }
 
+/// The in-sample rule's contrasts (each annealing variant against its base, each
+/// clustering variant against the best three-point fit), like for like, Holm over them.
 fn learning_gains_held_out(model: &ReportModel) -> (Verdict, Vec<String>) {
+    let best_three = best_three_point(model);
+    let contrasts: Vec<(&str, &str)> = model
+        .variants
+        .iter()
+        .filter_map(|v| match (v.method, v.base.as_deref()) {
+            (Method::Annealing, Some(base)) => Some((v.id.as_str(), base)),
+            (Method::Clustering, _) => best_three.map(|t| (v.id.as_str(), t.id.as_str())),
+            _ => None,
+        })
+        .collect();
+    if contrasts.is_empty() {
+        return (Verdict::NotAssessable, vec!["no annealing or clustering variant".into()]);
+    }
+    let family = like_for_like::family(model, &contrasts);
     let mut evidence = Vec::new();
-    let mut all_lower = true;
-    let mut compared = 0;
-    for v in model.variants.iter().filter(|v| v.method == Method::Annealing) {
-        let Some(base) = v.base.as_deref().and_then(|b| model.variants.iter().find(|x| x.id == b)) else { continue };
-        if let (Some((mv, _)), Some((mb, _))) = (held_out_mean(model, &v.id), held_out_mean(model, &base.id)) {
-            compared += 1;
-            all_lower &= mv < mb;
-            evidence.push(format!("{} vs {}", held_out_text(model, v), held_out_text(model, base)));
+    for (&(x, y), c) in contrasts.iter().zip(&family) {
+        match c {
+            Some(c) => evidence.extend(like_for_like::evidence(model, c)),
+            None => evidence.push(format!("{} vs {}: no like-for-like comparison", base_label(model, x), base_label(model, y))),
         }
     }
-    let learned_significant = model.paired.as_ref().is_some_and(|p| {
-        p.rows.iter().any(|r| {
-            r.significant
-                && r.mean_diff_mm < 0.0
-                && model.variants.iter().any(|v| v.id == r.variant && matches!(v.method, Method::Annealing | Method::Clustering))
-        })
-    });
-    evidence.push(format!(
-        "an annealing or clustering row of Table II significantly lower than the row before it, paired and Holm-adjusted: {}",
-        if learned_significant { "yes" } else { "no" }
-    ));
-    if compared == 0 {
+    let assessable: Vec<&like_for_like::Contrast> = family.iter().flatten().filter(|c| c.pair.assessable).collect();
+    if assessable.is_empty() {
         return (Verdict::NotAssessable, evidence);
     }
-    (Verdict::from_bool(all_lower && learned_significant), evidence)
+    let all_lower = assessable.iter().all(|c| c.pair.mean_diff_mm.is_some_and(|d| d < 0.0));
+    let significant = assessable.iter().any(|c| c.lower());
+    evidence.push(format!(
+        "every assessable contrast lower: {}; at least one significantly lower after Holm over the {}: {}",
+        if all_lower { "yes" } else { "no" },
+        contrasts.len(),
+        if significant { "yes" } else { "no" }
+    ));
+    (Verdict::from_bool(all_lower && significant), evidence)
+}
+
+/// The three-point fit with the lowest Table II mean.
+fn best_three_point(model: &ReportModel) -> Option<&VariantInfo> {
+    three_point_by_extent(model)
+        .into_iter()
+        .filter_map(|v| row(model, &v.id).map(|r| (v, r)))
+        .min_by(|a, b| a.1.mean_mm.total_cmp(&b.1.mean_mm))
+        .map(|(v, _)| v)
 }
 
 fn larger_patterns_held_out(model: &ReportModel) -> (Verdict, Vec<String>) {
@@ -455,6 +439,61 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn the_held_out_verdict_quotes_the_like_for_like_numbers() {
+        let model = ReportModel::example_with_like_for_like();
+        let pair = model.like_for_like.as_ref().unwrap().between("large-3pt", "small-3pt").unwrap();
+        // Sixteen sites less the five either three-point fit trains on.
+        assert_eq!(pair.n_sites, 11);
+        assert!(!pair.sites.iter().any(|s| ["S01", "S02", "S04", "S05", "S13"].contains(&s.as_str())));
+        let c = &judge(&model)[2];
+        let [lo, hi] = pair.diff_ci.unwrap();
+        let expected = format!(
+            "on the 11 sites neither trained on: Large 3-point {} mm vs Small 3-point {} mm, difference {} mm [{}, {}], Wilcoxon p (Holm over \
+             this conclusion's contrasts) {}",
+            fixed(pair.a_mean_mm.unwrap(), 3),
+            fixed(pair.b_mean_mm.unwrap(), 3),
+            fixed(pair.mean_diff_mm.unwrap(), 3),
+            fixed(lo, 3),
+            fixed(hi, 3),
+            p_equals_at(pair.wilcoxon_p, 0.05)
+        );
+        assert!(c.held_out_evidence[0].starts_with(&expected), "{:?}\n{expected}", c.held_out_evidence);
+        let lower = pair.mean_diff_mm.unwrap() < 0.0 && pair.wilcoxon_p.unwrap() < 0.05;
+        assert_eq!(c.held_out, Verdict::from_bool(lower));
+        // Conclusion 1: Large 5-point refits, so its training sites count too.
+        let c1 = &judge(&model)[0];
+        assert!(c1.held_out_evidence[0].starts_with("on the 13 sites neither trained on: Large 5-point"), "{:?}", c1.held_out_evidence);
+        assert!(c1.held_out_evidence.iter().any(|e| e.contains("Large 5-point is scored by its refit")), "{:?}", c1.held_out_evidence);
+    }
+
+    #[test]
+    fn fewer_than_three_common_sites_make_the_held_out_column_not_assessable() {
+        let mut model = ReportModel::example_with_like_for_like();
+        let l = model.like_for_like.as_mut().unwrap();
+        let pair = l.pairs.iter_mut().find(|p| p.a == "small-3pt" && p.b == "large-3pt").unwrap();
+        pair.n_sites = 2;
+        pair.sites.truncate(2);
+        pair.assessable = false;
+        pair.reason = Some("only 2 sites that neither variant trained on".into());
+        let c = &judge(&model)[2];
+        assert_eq!(c.held_out, Verdict::NotAssessable);
+        assert_eq!(c.held_out_evidence, ["Large 3-point vs Small 3-point: not assessable, only 2 sites that neither variant trained on"]);
+        // Without the table, nothing to compare.
+        model.like_for_like = None;
+        assert!(judge(&model).iter().all(|c| c.held_out == Verdict::NotAssessable));
+    }
+
+    #[test]
+    fn learning_gains_are_judged_over_their_own_contrasts_with_holm() {
+        let model = ReportModel::example_with_like_for_like();
+        let c = &judge(&model)[1];
+        // Three annealing contrasts and one clustering contrast.
+        let quoted = c.held_out_evidence.iter().filter(|e| e.starts_with("on the ")).count();
+        assert_eq!(quoted, 4, "{:?}", c.held_out_evidence);
+        assert!(c.held_out_evidence.last().unwrap().contains("after Holm over the 4"), "{:?}", c.held_out_evidence);
     }
 
     #[test]

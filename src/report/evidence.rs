@@ -1,7 +1,8 @@
 //! The report's evidence sections, formatted for the template: this run against the
 //! paper (kept apart from the paper's self-consistency), Table III on the capture model's
 //! own outcomes, and how sure the numbers are (site bootstrap, paired tests, held-out
-//! scores), each led by plain sentences computed from the run.
+//! scores, like-for-like held-out comparisons), each led by plain sentences computed from
+//! the run.
 
 use serde::Serialize;
 
@@ -41,6 +42,8 @@ pub struct SurenessView {
     pub uncertainty: Option<Table>,
     pub heldout: Option<Table>,
     pub paired: Option<Table>,
+    /// Table II's adjacent rows again, held-out and paired on their common sites.
+    pub like_for_like: Option<Table>,
 }
 
 /// How the report names a table of `agreement.json`.
@@ -315,7 +318,7 @@ fn interval(ci: [f64; 2]) -> String {
 
 fn sureness(model: &ReportModel) -> Option<SurenessView> {
     let (u, h, p) = (model.uncertainty.as_ref(), model.heldout.as_ref(), model.paired.as_ref());
-    if u.is_none() && h.is_none() && p.is_none() {
+    if u.is_none() && h.is_none() && p.is_none() && model.like_for_like.is_none() {
         return None;
     }
     let level = percent(model.experiment.confidence);
@@ -388,6 +391,10 @@ fn sureness(model: &ReportModel) -> Option<SurenessView> {
             if own_survive.is_empty() { String::new() } else { format!(": {}", own_survive.join(", ")) }
         ));
     }
+    let like_for_like = super::like_for_like::adjacent(model).map(|(line, table)| {
+        plain.push(line);
+        table
+    });
     let s5 = if model.table3_inputs.is_empty() { model.section5.as_ref() } else { model.section5_model.as_ref() };
     if let (Some(s5), Some(power), Some(published)) = (s5, model.section5.as_ref().and_then(|s| s.power_at_paper_r), &model.published) {
         plain.push(format!(
@@ -404,6 +411,7 @@ fn sureness(model: &ReportModel) -> Option<SurenessView> {
         uncertainty: u.map(|u| align_headers(uncertainty_table(model, u))),
         heldout: h.map(|h| align_headers(heldout_table(h))),
         paired: p.map(|p| align_headers(paired_table(model, p))),
+        like_for_like,
     })
 }
 

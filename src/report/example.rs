@@ -86,6 +86,34 @@ impl ReportModel {
     }
 }
 
+impl ReportModel {
+    /// The example with like-for-like comparisons computed from its errors: three-point
+    /// fits and their annealings cannot refit; the others' refits score their training
+    /// sites 20 % worse.
+    pub fn example_with_like_for_like() -> ReportModel {
+        let mut model = ReportModel::example();
+        let scores: Vec<crate::tables::heldout::VariantScores> = model
+            .variants
+            .iter()
+            .map(|v| {
+                let scored: Vec<(&str, u32, f64)> = model.errors.iter().filter(|e| e.variant == v.id).map(|e| (e.site.as_str(), e.rep, e.e_mm)).collect();
+                let refits = scored.iter().filter(|s| v.training_sites.iter().any(|t| t == s.0)).map(|&(site, rep, e)| (site, rep, 1.2 * e)).collect();
+                let three_point = matches!(v.method, Method::ThreePoint) || v.training_sites.len() == 3;
+                crate::tables::heldout::VariantScores {
+                    id: &v.id,
+                    label: &v.label,
+                    training_sites: &v.training_sites,
+                    scored,
+                    loso: if three_point { Err("a three-point fit needs all three of its sites") } else { Ok(refits) },
+                }
+            })
+            .collect();
+        let table = crate::tables::like_for_like::like_for_like(&scores, 500, model.experiment.seed, model.experiment.confidence).ok();
+        model.like_for_like = table;
+        model
+    }
+}
+
 fn example_variant(sketch: &VariantSketch) -> VariantInfo {
     let &(id, label, method, base, training, ..) = sketch;
     let angle: f64 = 0.004 * (id.len() as f64);

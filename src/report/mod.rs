@@ -10,6 +10,7 @@ mod evidence;
 mod example;
 mod figures;
 mod format;
+mod like_for_like;
 pub mod model;
 mod pdf;
 mod template;

@@ -146,6 +146,17 @@ fn the_html_parses_without_errors() {
 }
 
 #[test]
+fn the_like_for_like_table_renders_beside_the_paired_one() {
+    let model = ReportModel::example_with_like_for_like();
+    let html = render(&model).unwrap().index_html;
+    assert_eq!(render(&model).unwrap().index_html, html);
+    assert!(html.contains("<section id=\"sureness\">") && html.contains("id=\"tab-like-for-like\""));
+    assert!(html.contains("Holm over the 6 adjacent rows"));
+    let dom = parse(&html);
+    assert!(dom.errors.borrow().is_empty(), "{:?}", dom.errors.borrow());
+}
+
+#[test]
 fn a_run_without_trials_or_paper_omits_their_sections() {
     let mut model = ReportModel::example();
     model.table3 = None;

@@ -113,6 +113,28 @@ pub fn validate(model: &ReportModel) -> Result<(), ReportError> {
             }
         }
     }
+    if let Some(l) = &model.like_for_like {
+        for v in &l.variants {
+            variant("like_for_like".to_string(), &v.variant)?;
+            for s in &v.sites {
+                site(format!("like_for_like `{}`", v.variant), &s.site)?;
+                finite(&format!("like_for_like `{}` at `{}` mean_mm", v.variant, s.site), s.mean_mm)?;
+            }
+        }
+        for p in &l.pairs {
+            let at = format!("like_for_like `{}` vs `{}`", p.a, p.b);
+            variant(at.clone(), &p.a)?;
+            variant(at.clone(), &p.b)?;
+            for s in &p.sites {
+                site(at.clone(), s)?;
+            }
+            for value in
+                [p.a_mean_mm, p.b_mean_mm, p.mean_diff_mm, p.wilcoxon_statistic, p.wilcoxon_p].into_iter().chain(p.diff_ci.into_iter().flatten().map(Some))
+            {
+                optional_finite(&at, value)?;
+            }
+        }
+    }
     for f in &model.residual_fields {
         variant("residual field".to_string(), &f.variant)?;
         variant(format!("residual field `{}` base", f.variant), &f.details.base)?;
