@@ -19,6 +19,7 @@ pub(crate) fn model(plan: &ReportInput, inputs: &[&Artifact]) -> Result<m::Repor
     let (mut table3_model, mut section5_model, mut agreement, mut uncertainty, mut paired, mut heldout) = (None, None, None, None, None, None);
     let mut tre = None;
     let mut sweeps = Vec::new();
+    let mut like_for_like = None;
     for a in inputs {
         match a {
             Artifact::Registration(f) => fitted.push(f),
@@ -34,6 +35,7 @@ pub(crate) fn model(plan: &ReportInput, inputs: &[&Artifact]) -> Result<m::Repor
             Artifact::Uncertainty(u) => uncertainty = Some(u),
             Artifact::Paired(p) => paired = Some(p),
             Artifact::Heldout(h) => heldout = Some(h),
+            Artifact::LikeForLike(l) => like_for_like = Some(l),
             Artifact::Report(_) | Artifact::Loso(_) => {}
             Artifact::Tre(t) => tre = Some(t),
             Artifact::Sweep(s) => sweeps.push(m::SweepInfo::of(s)),
@@ -104,6 +106,7 @@ pub(crate) fn model(plan: &ReportInput, inputs: &[&Artifact]) -> Result<m::Repor
         uncertainty: uncertainty.cloned(),
         paired: paired.cloned(),
         heldout: heldout.cloned(),
+        like_for_like: like_for_like.cloned(),
         tre: tre.cloned(),
         sweeps,
         residual_fields: fitted

@@ -9,6 +9,7 @@ pub mod error;
 pub mod frame;
 pub mod heldout;
 pub mod inputs;
+pub mod like_for_like;
 pub mod paired;
 pub mod paper_check;
 pub mod published;
