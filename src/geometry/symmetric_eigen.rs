@@ -1,60 +1,81 @@
-//! Eigen-decomposition of a symmetric 3x3 matrix by cyclic Jacobi rotations: a handful
+//! Eigen-decomposition of a small symmetric matrix by cyclic Jacobi rotations: a handful
 //! of plane rotations, each zeroing one off-diagonal entry, converge quadratically and
 //! keep small eigenvalues accurate, so rank-deficient scatter matrices of planar point
 //! sets (eigenvalue 0) come out right. nalgebra's SVD with vectors can return wrong
-//! values for such matrices (dimforge/nalgebra#1172), so scatter matrices go through this.
+//! values for such matrices (dimforge/nalgebra#1172), so scatter matrices (3x3) and
+//! Horn's quaternion matrix of the rigid fit (4x4) go through this.
 
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{Matrix3, SMatrix, SVector};
 
 use super::GeometryError;
 
 /// `m = vectors · diag(values) · vectorsᵀ` for symmetric `m` (its lower triangle is
 /// used), values in descending order, vectors orthonormal columns.
-pub struct SymmetricEigen3 {
-    pub values: Vector3<f64>,
-    pub vectors: Matrix3<f64>,
+pub struct SymmetricEigen<const N: usize> {
+    pub values: SVector<f64, N>,
+    pub vectors: SMatrix<f64, N, N>,
 }
 
+pub type SymmetricEigen3 = SymmetricEigen<3>;
+
 pub fn symmetric_eigen3(m: &Matrix3<f64>) -> Result<SymmetricEigen3, GeometryError> {
+    symmetric_eigen(m)
+}
+
+/// The pivot pairs (p, q), p < q, in row-cyclic order: (0, 1), (0, 2), (1, 2) for 3x3.
+fn pivots<const N: usize>() -> impl Iterator<Item = (usize, usize)> {
+    (0..N).flat_map(|p| (p + 1..N).map(move |q| (p, q)))
+}
+
+/// The plane rotation of (x, y) by (c, s): the two entries of a row of Jᵀ·m, or of a
+/// column of m·J, that J changes, rounded as in the dense product (whose other terms
+/// are exact zeros).
+fn rotate(x: f64, y: f64, c: f64, s: f64) -> (f64, f64) {
+    (c * x - s * y, s * x + c * y)
+}
+
+/// The decomposition of a symmetric NxN matrix, N = 3 for scatter matrices and N = 4 for
+/// Horn's quaternion matrix; errors on a non-finite entry (index 0).
+pub fn symmetric_eigen<const N: usize>(m: &SMatrix<f64, N, N>) -> Result<SymmetricEigen<N>, GeometryError> {
     if m.iter().any(|v| !v.is_finite()) {
         return Err(GeometryError::NonFinite { index: 0 });
     }
-    let mut a = Matrix3::from_fn(|i, j| if i >= j { m[(i, j)] } else { m[(j, i)] });
-    let mut vectors = Matrix3::identity();
-    let scale = a.norm();
+    let symmetric = SMatrix::<f64, N, N>::from_fn(|i, j| if i >= j { m[(i, j)] } else { m[(j, i)] });
+    let scale = symmetric.norm();
+    // Plain arrays, rows then columns: the rotations index them many times.
+    let mut a: [[f64; N]; N] = std::array::from_fn(|i| std::array::from_fn(|j| symmetric[(i, j)]));
+    let mut vectors: [[f64; N]; N] = std::array::from_fn(|i| std::array::from_fn(|j| if i == j { 1.0 } else { 0.0 }));
     for _sweep in 0..64 {
-        let off = a[(1, 0)].powi(2) + a[(2, 0)].powi(2) + a[(2, 1)].powi(2);
+        let off = pivots::<N>().fold(0.0, |sum, (p, q)| sum + a[q][p].powi(2));
         if off <= (f64::EPSILON * scale).powi(2) * 1e-4 || off == 0.0 {
             break;
         }
-        for (p, q) in [(0, 1), (0, 2), (1, 2)] {
-            let apq = a[(q, p)];
+        for (p, q) in pivots::<N>() {
+            let apq = a[q][p];
             if apq == 0.0 {
                 continue;
             }
             // The rotation J(p, q, θ) with cot 2θ = (a_qq − a_pp) / 2a_pq zeroes a_pq;
             // t = tan θ is the smaller root, so |θ| ≤ π/4 (Golub & Van Loan, Alg. 8.5.1).
-            let theta = (a[(q, q)] - a[(p, p)]) / (2.0 * apq);
+            let theta = (a[q][q] - a[p][p]) / (2.0 * apq);
             let t = theta.signum() / (theta.abs() + theta.hypot(1.0));
             let c = 1.0 / t.hypot(1.0);
             let s = t * c;
-            let mut j = Matrix3::identity();
-            j[(p, p)] = c;
-            j[(q, q)] = c;
-            j[(p, q)] = s;
-            j[(q, p)] = -s;
-            a = j.transpose() * a * j;
-            a[(q, p)] = 0.0;
-            a[(p, q)] = 0.0;
-            vectors *= j;
+            // a ← Jᵀ·a·J and vectors ← vectors·J touch only rows and columns p and q.
+            let (above, from_q) = a.split_at_mut(q);
+            for (x, y) in above[p].iter_mut().zip(from_q[0].iter_mut()) {
+                (*x, *y) = rotate(*x, *y, c, s);
+            }
+            for row in a.iter_mut().chain(vectors.iter_mut()) {
+                (row[p], row[q]) = rotate(row[p], row[q], c, s);
+            }
+            a[q][p] = 0.0;
+            a[p][q] = 0.0;
         }
     }
-    let mut order = [0usize, 1, 2];
-    order.sort_by(|&x, &y| a[(y, y)].total_cmp(&a[(x, x)]));
-    Ok(SymmetricEigen3 {
-        values: Vector3::from_fn(|k, _| a[(order[k], order[k])]),
-        vectors: Matrix3::from_columns(&order.map(|k| vectors.column(k).into_owned())),
-    })
+    let mut order: [usize; N] = std::array::from_fn(|k| k);
+    order.sort_by(|&x, &y| a[y][y].total_cmp(&a[x][x]));
+    Ok(SymmetricEigen { values: SVector::from_fn(|k, _| a[order[k]][order[k]]), vectors: SMatrix::from_fn(|i, k| vectors[i][order[k]]) })
 }
 
 #[cfg(test)]
@@ -62,13 +83,14 @@ mod tests {
     use super::*;
     use crate::geometry::rotation_from_euler_zyx;
     use crate::random::Stream;
+    use nalgebra::{Matrix4, Quaternion, Vector3, Vector4};
 
-    fn check(m: &Matrix3<f64>) -> SymmetricEigen3 {
-        let e = symmetric_eigen3(m).unwrap();
-        let back = e.vectors * Matrix3::from_diagonal(&e.values) * e.vectors.transpose();
+    fn check<const N: usize>(m: &SMatrix<f64, N, N>) -> SymmetricEigen<N> {
+        let e = symmetric_eigen(m).unwrap();
+        let back = e.vectors * SMatrix::from_diagonal(&e.values) * e.vectors.transpose();
         assert!((back - m).norm() <= 1e-14 * m.norm().max(1e-300), "{m} {back}");
-        assert!((e.vectors.transpose() * e.vectors - Matrix3::identity()).norm() < 1e-14);
-        assert!(e.values[0] >= e.values[1] && e.values[1] >= e.values[2]);
+        assert!((e.vectors.transpose() * e.vectors - SMatrix::<f64, N, N>::identity()).norm() < 1e-14);
+        assert!((1..N).all(|k| e.values[k - 1] >= e.values[k]));
         e
     }
 
@@ -113,5 +135,32 @@ mod tests {
         }
         assert_eq!(symmetric_eigen3(&Matrix3::zeros()).unwrap().values, Vector3::zeros());
         assert!(symmetric_eigen3(&Matrix3::from_element(f64::NAN)).is_err());
+    }
+
+    #[test]
+    fn random_rotated_4x4_spectra_including_repeated_and_zero_values() {
+        // Q = L(u)·R(v), the left and right multiplications by unit quaternions, spans SO(4).
+        let mut stream = Stream::for_node(17, "symmetric-eigen-4");
+        let mut unit = || Quaternion::new(stream.normal(), stream.normal(), stream.normal(), stream.normal()).normalize();
+        for i in 0..500 {
+            let (u, v) = (unit(), unit());
+            let left = Matrix4::new(u.w, -u.i, -u.j, -u.k, u.i, u.w, -u.k, u.j, u.j, u.k, u.w, -u.i, u.k, -u.j, u.i, u.w);
+            let right = Matrix4::new(v.w, -v.i, -v.j, -v.k, v.i, v.w, v.k, -v.j, v.j, -v.k, v.w, v.i, v.k, v.j, -v.i, v.w);
+            let q = left * right;
+            let mut values = Vector4::from_fn(|k, _| (k as f64 - 1.5) * 1e5 + (i as f64).sin() * 1e4);
+            match i % 4 {
+                1 => values[3] = 0.0,
+                2 => values[1] = values[0],
+                3 => values = Vector4::new(values[0], 0.0, 0.0, values[0]),
+                _ => {}
+            }
+            let m = q * Matrix4::from_diagonal(&values) * q.transpose();
+            let e = check(&m);
+            let mut sorted = [values[0], values[1], values[2], values[3]];
+            sorted.sort_by(|a, b| b.total_cmp(a));
+            for k in 0..4 {
+                assert!((e.values[k] - sorted[k]).abs() < 1e-10 * sorted[0].abs().max(sorted[3].abs()), "{} {sorted:?}", e.values);
+            }
+        }
     }
 }
