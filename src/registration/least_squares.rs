@@ -58,7 +58,8 @@ mod tests {
     use nalgebra::{Matrix3, Matrix4 as M4, Quaternion, SymmetricEigen, UnitQuaternion};
 
     /// Horn (1987): the rotation is the unit quaternion of the largest eigenvalue of the
-    /// 4x4 symmetric matrix built from the cross-covariance; no SVD involved.
+    /// 4x4 symmetric matrix built from the cross-covariance, here by nalgebra's
+    /// SymmetricEigen, independent of the crate's Jacobi solver the fit uses.
     fn horn(seatings: &[TrainingSeating]) -> (Matrix3<f64>, Vector3<f64>) {
         let count = seatings.len() as f64;
         let cr = seatings.iter().map(|s| s.r).sum::<Vector3<f64>>() / count;
