@@ -71,7 +71,38 @@ fn require_two_dimensional_spread(scatter: &Matrix3<f64>, count: f64) -> Result<
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::{apply, rotation_from_euler_zyx};
+    use crate::geometry::{apply, rotation_from_euler_zyx, rotation_part, translation_part};
+    use crate::random::Stream;
+
+    /// A uniformly distributed rotation: the unit quaternion of four standard normals.
+    fn random_rotation(stream: &mut Stream) -> Matrix3<f64> {
+        let q = Quaternion::new(stream.normal(), stream.normal(), stream.normal(), stream.normal());
+        UnitQuaternion::new_normalize(q).to_rotation_matrix().into_inner()
+    }
+
+    /// A uniform rotation and a translation within ±1000 mm per axis.
+    fn random_transform(stream: &mut Stream) -> Matrix4<f64> {
+        let rotation = random_rotation(stream);
+        rigid_from_parts(&rotation, &Vector3::from_fn(|_, _| stream.uniform() * 2000.0 - 1000.0))
+    }
+
+    /// The images of the points under a rigid transform.
+    fn mapped(transform: &Matrix4<f64>, points: &[Vector3<f64>]) -> Vec<Vector3<f64>> {
+        let (rotation, translation) = (rotation_part(transform), translation_part(transform));
+        points.iter().map(|p| rotation * p + translation).collect()
+    }
+
+    /// The largest distance (mm) between fit·from_i and to_i.
+    fn worst_error(fit: &Matrix4<f64>, from: &[Vector3<f64>], to: &[Vector3<f64>]) -> f64 {
+        mapped(fit, from).iter().zip(to).map(|(p, q)| (p - q).norm()).fold(0.0, f64::max)
+    }
+
+    /// The RMS distance (mm) of the points from their principal line, sqrt(λ₂ / n).
+    fn spread(points: &[Vector3<f64>]) -> f64 {
+        let (_, scatter, _) = PointMoments::from_pairs(points[0], points[0], points, points).unwrap().centred();
+        (symmetric_eigen3(&scatter).unwrap().values[1] / points.len() as f64).sqrt()
+    }
+
     #[test]
     fn recovers_a_known_transform_from_planar_points() {
         let truth = rigid_from_parts(&rotation_from_euler_zyx(-2.5, 0.7, 1.1), &Vector3::new(-800.0, 250.0, 40.0));
@@ -99,6 +130,84 @@ mod tests {
         let mut bad = line.clone();
         bad[2].z = f64::NAN;
         assert!(matches!(kabsch(&bad, &line), Err(GeometryError::NonFinite { index: 2 })));
+    }
+
+    #[test]
+    fn exact_planar_sets_come_back_within_a_nanometre() {
+        // The moments carry the rotation about a set's principal line at the scale of its
+        // spread², so their rounding moves points by about ε·L²/spread (L ≈ 1000 mm):
+        // 1e-9 mm holds from 1 mm of spread (all but about 0.1% of these draws), the bound
+        // grows as 1/spread below.
+        let mut stream = Stream::for_node(11, "kabsch-planar");
+        for _ in 0..100_000 {
+            let truth = random_transform(&mut stream);
+            let count = 3 + stream.below(13) as usize;
+            let from: Vec<_> = (0..count).map(|_| Vector3::new(stream.uniform() * 1500.0, stream.uniform() * 1000.0, 0.0)).collect();
+            let to = mapped(&truth, &from);
+            let error = worst_error(&kabsch(&from, &to).unwrap(), &from, &to);
+            let bound = if error < 1e-9 { 1e-9 } else { 1e-9 / spread(&from) };
+            assert!(error < bound, "{error:e} mm > {bound:e} mm for {from:?}");
+        }
+    }
+
+    #[test]
+    fn exact_near_collinear_sets_come_back_within_a_nanometre() {
+        // 3-15 points along a 1000 mm line across the board, each 1-2 mm off it on
+        // alternating sides: an RMS spread about the principal line of at least 0.75 mm
+        // (checked on every tenth draw), so ε·L²/spread ≈ 3e-10 mm.
+        let mut stream = Stream::for_node(11, "kabsch-near-collinear");
+        for draw in 0..100_000 {
+            let truth = random_transform(&mut stream);
+            let count = 3 + stream.below(13) as usize;
+            let angle = stream.uniform() * std::f64::consts::TAU;
+            let (along, across) = (Vector3::new(angle.cos(), angle.sin(), 0.0), Vector3::new(-angle.sin(), angle.cos(), 0.0));
+            let middle = Vector3::new(250.0 + stream.uniform() * 1000.0, 250.0 + stream.uniform() * 500.0, 0.0);
+            let mut positions: Vec<f64> = (0..count).map(|_| stream.uniform() * 1000.0 - 500.0).collect();
+            positions.sort_by(f64::total_cmp);
+            let from: Vec<_> = positions
+                .iter()
+                .enumerate()
+                .map(|(i, &s)| middle + along * s + across * ((1.0 + stream.uniform()) * if i % 2 == 0 { 1.0 } else { -1.0 }))
+                .collect();
+            let to = mapped(&truth, &from);
+            let error = worst_error(&kabsch(&from, &to).unwrap(), &from, &to);
+            assert!(error < 1e-9, "{error:e} mm for {from:?}");
+            assert!(draw % 10 != 0 || spread(&from) > 0.75, "{from:?}");
+        }
+    }
+
+    #[test]
+    fn summed_moments_fit_as_kabsch_does() {
+        let mut stream = Stream::for_node(11, "kabsch-moments");
+        let mut worst = [0.0f64; 3];
+        for _ in 0..2000 {
+            let truth = random_transform(&mut stream);
+            let count = 6 + stream.below(10) as usize;
+            let from: Vec<_> = (0..count).map(|_| Vector3::new(stream.uniform() * 1500.0, stream.uniform() * 1000.0, 0.0)).collect();
+            let noise = |stream: &mut Stream| Vector3::from_fn(|_, _| stream.normal() * 0.1);
+            let to: Vec<_> = mapped(&truth, &from).iter().map(|p| p + noise(&mut stream)).collect();
+            // One origin per space, as a caller summing per-site moments would share it.
+            let (origin_from, origin_to) = (from[0], to[0]);
+            let whole = PointMoments::from_pairs(origin_from, origin_to, &from, &to).unwrap();
+            let half = count / 2;
+            let first = PointMoments::from_pairs(origin_from, origin_to, &from[..half], &to[..half]).unwrap();
+            let second = PointMoments::from_pairs(origin_from, origin_to, &from[half..], &to[half..]).unwrap();
+            let sum = first + second;
+            assert_eq!((sum.count(), sum.origin_from(), sum.origin_to()), (count, origin_from, origin_to));
+            let (whole_s, whole_from, whole_to) = whole.centred();
+            let (sum_s, sum_from, sum_to) = sum.centred();
+            let relative = |a: Matrix3<f64>, b: Matrix3<f64>| (a - b).norm() / a.norm();
+            worst[0] = worst[0].max(relative(whole_s, sum_s).max(relative(whole_from, sum_from)).max(relative(whole_to, sum_to)));
+            let per_pair: PointMoments = (0..count).map(|i| PointMoments::from_pairs(origin_from, origin_to, &from[i..=i], &to[i..=i]).unwrap()).sum();
+            let reference = mapped(&kabsch(&from, &to).unwrap(), &from);
+            let distance =
+                |moments: &PointMoments| mapped(&rigid_fit(moments).unwrap(), &from).iter().zip(&reference).map(|(p, q)| (p - q).norm()).fold(0.0, f64::max);
+            worst[1] = worst[1].max(distance(&whole)).max(distance(&sum)).max(distance(&per_pair));
+            // Moments about other origins, shifted back or added about the left's origins.
+            let far = PointMoments::from_pairs(Vector3::new(-200.0, 900.0, 5.0), Vector3::zeros(), &from[half..], &to[half..]).unwrap();
+            worst[2] = worst[2].max(distance(&(first + far))).max(distance(&whole.about(Vector3::zeros(), Vector3::zeros())));
+        }
+        assert!(worst[0] < 1e-14 && worst[1] < 5e-12 && worst[2] < 1e-11, "{worst:?}");
     }
 
     #[test]
