@@ -74,3 +74,34 @@ fn leave_one_site_out_least_squares_matches_an_independent_computation() {
     // Held out, least squares errs about a quarter more than in-sample.
     assert!(mean > row["in_sample"]["mean_mm"].as_f64().unwrap());
 }
+
+/// The three-point sweep fits every order of P01, P08, P03; the order the variant lists
+/// scores what the variant's own held-out figure says, by an independent path (the
+/// variant's registration and evaluation nodes).
+#[test]
+fn the_six_orders_of_p01_p08_p03_are_in_the_three_point_sweep() {
+    let text = std::fs::read_to_string(root().join("reports/crpi-ur5/tables/sweep-three-point-order.csv")).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    assert_eq!(header, ["size", "sites", "held_out_sites", "n", "mean_mm", "max_mm", "diagonal_mm", "hull_area_mm2", "tre_pred_rms_mm"]);
+    let mut orders: Vec<(String, f64)> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect::<Vec<_>>())
+        .filter(|cells| {
+            let mut sites: Vec<&str> = cells[1].split(' ').collect();
+            sites.sort_unstable();
+            sites == ["P01", "P03", "P08"]
+        })
+        .map(|cells| (cells[1].to_string(), cells[4].parse().unwrap()))
+        .collect();
+    orders.sort_by(|a, b| a.0.cmp(&b.0));
+    let names: Vec<&str> = orders.iter().map(|o| o.0.as_str()).collect();
+    assert_eq!(names, ["P01 P03 P08", "P01 P08 P03", "P03 P01 P08", "P03 P08 P01", "P08 P01 P03", "P08 P03 P01"]);
+    let heldout: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(root().join("reports/crpi-ur5/tables/heldout.json")).unwrap()).unwrap();
+    let row = heldout["rows"].as_array().unwrap().iter().find(|r| r["variant"] == "3pt-p01-p08-p03").unwrap();
+    let variant_mean = row["held_out_sites"]["mean_mm"].as_f64().unwrap();
+    let listed = orders.iter().find(|o| o.0 == "P01 P08 P03").unwrap().1;
+    assert!((listed - variant_mean).abs() < 1e-12, "{listed} vs {variant_mean}");
+    let (best, worst) = orders.iter().fold((f64::MAX, f64::MIN), |(lo, hi), o| (lo.min(o.1), hi.max(o.1)));
+    assert!(worst / best > 1.5, "the order matters on this triple: {best} to {worst}");
+}

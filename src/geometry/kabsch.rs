@@ -40,8 +40,9 @@ pub fn rigid_fit(moments: &PointMoments) -> Result<Matrix4<f64>, GeometryError> 
     }
     let count = moments.count() as f64;
     let (s, scatter_from, scatter_to) = moments.centred();
-    require_two_dimensional_spread(&scatter_from, count)?;
-    require_two_dimensional_spread(&scatter_to, count)?;
+    let (mean_from, mean_to) = moments.mean_offsets();
+    require_two_dimensional_spread(&scatter_from, count, &mean_from)?;
+    require_two_dimensional_spread(&scatter_to, count, &mean_to)?;
     let (sxx, sxy, sxz, syx, syy, syz, szx, szy, szz) = (s[(0, 0)], s[(0, 1)], s[(0, 2)], s[(1, 0)], s[(1, 1)], s[(1, 2)], s[(2, 0)], s[(2, 1)], s[(2, 2)]);
     #[rustfmt::skip]
     let horn = Matrix4::new(
@@ -52,16 +53,23 @@ pub fn rigid_fit(moments: &PointMoments) -> Result<Matrix4<f64>, GeometryError> 
     );
     let q = symmetric_eigen(&horn)?.vectors.column(0).into_owned();
     let rotation = UnitQuaternion::new_normalize(Quaternion::new(q[0], q[1], q[2], q[3])).to_rotation_matrix().into_inner();
-    let (mean_from, mean_to) = moments.mean_offsets();
     let translation = (moments.origin_to() + mean_to) - rotation * (moments.origin_from() + mean_from);
     Ok(rigid_from_parts(&rotation, &translation))
 }
 
+/// Rounding floor of the centred scatter's eigenvalues, in units of ε times the trace of
+/// the moments about their origin: the centring Σ a·aᵀ − (Σa)(Σa)ᵀ/n loses a few ε of
+/// that trace, so an exactly collinear set shows a second eigenvalue of that size.
+const SCATTER_ROUNDING: f64 = 64.0 * f64::EPSILON;
+
 /// Collinear or coincident points leave the rotation about their line undetermined:
-/// the RMS spread across the principal line must be above the tolerance.
-fn require_two_dimensional_spread(scatter: &Matrix3<f64>, count: f64) -> Result<(), GeometryError> {
+/// the RMS spread across the principal line must be above the tolerance, and the second
+/// eigenvalue above the centring's rounding (`SCATTER_ROUNDING`), which the tolerance
+/// alone sits below at board scale (an exactly collinear tilted line would pass it).
+fn require_two_dimensional_spread(scatter: &Matrix3<f64>, count: f64, mean_offset: &Vector3<f64>) -> Result<(), GeometryError> {
     let values = symmetric_eigen3(scatter)?.values;
-    if (values[1] / count).sqrt() > DEGENERACY_TOLERANCE_MM {
+    let about_origin = scatter.trace() + count * mean_offset.norm_squared();
+    if (values[1] / count).sqrt() > DEGENERACY_TOLERANCE_MM && values[1] > SCATTER_ROUNDING * about_origin {
         Ok(())
     } else {
         Err(GeometryError::RankDeficient { singular_values: [values[0], values[1], values[2]] })
@@ -147,6 +155,20 @@ mod tests {
             let error = worst_error(&kabsch(&from, &to).unwrap(), &from, &to);
             let bound = if error < 1e-9 { 1e-9 } else { 1e-9 / spread(&from) };
             assert!(error < bound, "{error:e} mm > {bound:e} mm for {from:?}");
+        }
+    }
+
+    #[test]
+    fn exactly_collinear_tilted_sets_are_refused_whatever_the_origin() {
+        let mut stream = Stream::for_node(12, "kabsch-collinear");
+        for case in 0..2000 {
+            let start = Vector3::from_fn(|_, _| stream.uniform() * 1000.0);
+            let direction = Vector3::new(stream.normal(), stream.normal(), stream.normal()).normalize();
+            let from: Vec<Vector3<f64>> = (0..5).map(|_| start + direction * (stream.uniform() * 1000.0)).collect();
+            let to = mapped(&random_transform(&mut stream), &from);
+            assert!(matches!(kabsch(&from, &to), Err(GeometryError::RankDeficient { .. })), "case {case}: a line was fitted");
+            let corner = PointMoments::from_pairs(Vector3::zeros(), Vector3::zeros(), &from, &to).unwrap();
+            assert!(matches!(rigid_fit(&corner), Err(GeometryError::RankDeficient { .. })), "case {case}: a line was fitted about the corner");
         }
     }
 

@@ -8,7 +8,7 @@ use rayon::prelude::*;
 use super::subsets::{Chosen, Subset, TRIPLE_ORDERS, choose};
 use super::summary::{SizeFits, summarise};
 use super::{Sweep, SweepInput, SweepRows};
-use crate::geometry::{apply, kabsch};
+use crate::geometry::{PointMoments, apply, rigid_fit};
 use crate::random::Stream;
 use crate::registration::tre::{TreConfiguration, fle_effective_sq_mm2, predicted_rms_mm};
 use crate::registration::{Combinatorial, DEFAULT_MIN_ALTITUDE_MM, Registration, RegistrationError, SweepMethod, ThreePoint, TrainingPoint};
@@ -32,6 +32,9 @@ pub(super) struct Prepared {
     pub pool_n: Vec<Vector3<f64>>,
     /// Each pool site's training readings in R.
     pub pool_readings: Vec<Vec<Vector3<f64>>>,
+    /// Each pool site's (reading, position) moments about one shared origin: a subset's
+    /// least-squares fit sums its sites' moments.
+    pub pool_moments: Vec<PointMoments>,
     /// Each pool site's mean training reading (three-point, combinatorial).
     pub pool_points: Vec<TrainingPoint>,
     pub targets: Vec<Target>,
@@ -72,6 +75,16 @@ fn prepare(input: &SweepInput) -> Result<Prepared, RegistrationError> {
         let r = readings.iter().sum::<Vector3<f64>>() / readings.len() as f64;
         pool_points.push(TrainingPoint { site: id.clone(), n: *n, r });
     }
+    // The first pool site's position and mean reading as the shared origin keeps the sums small.
+    let (origin_r, origin_n) = pool_points.first().map_or((Vector3::zeros(), Vector3::zeros()), |p| (p.r, p.n));
+    let mut pool_moments = Vec::with_capacity(pool_ids.len());
+    for (n, readings) in pool_n.iter().zip(&pool_readings) {
+        let positions = vec![*n; readings.len()];
+        pool_moments.push(
+            PointMoments::from_pairs(origin_r, origin_n, readings, &positions)
+                .map_err(|source| RegistrationError::Geometry { context: "a sweep's training seatings".into(), source })?,
+        );
+    }
     let targets = input
         .sites
         .iter()
@@ -80,7 +93,7 @@ fn prepare(input: &SweepInput) -> Result<Prepared, RegistrationError> {
             (!readings.is_empty()).then(|| Target { n: site.position, readings, pool: pool_ids.iter().position(|p| p == &site.id) })
         })
         .collect();
-    Ok(Prepared { method: input.method, pool_ids, pool_n, pool_readings, pool_points, targets, fle_sq_mm2: input.fle_sq_mm2 })
+    Ok(Prepared { method: input.method, pool_ids, pool_n, pool_readings, pool_moments, pool_points, targets, fle_sq_mm2: input.fle_sq_mm2 })
 }
 
 /// Runs the sweep. Errors only for input that cannot describe a sweep (a pool site
@@ -149,16 +162,7 @@ fn orders(method: SweepMethod, subset: &Subset) -> Vec<Vec<u16>> {
 fn transform(prepared: &Prepared, order: &[u16]) -> Option<Matrix4<f64>> {
     let points = || order.iter().map(|&i| prepared.pool_points[i as usize].clone()).collect::<Vec<_>>();
     match prepared.method {
-        SweepMethod::LeastSquares => {
-            let mut r = Vec::new();
-            let mut n = Vec::new();
-            for &i in order {
-                let readings = &prepared.pool_readings[i as usize];
-                r.extend_from_slice(readings);
-                n.extend(std::iter::repeat_n(prepared.pool_n[i as usize], readings.len()));
-            }
-            kabsch(&r, &n).ok()
-        }
+        SweepMethod::LeastSquares => rigid_fit(&order.iter().map(|&i| &prepared.pool_moments[i as usize]).sum()).ok(),
         SweepMethod::ThreePoint => ThreePoint::fit(&points(), DEFAULT_MIN_ALTITUDE_MM).ok()?.matrix(),
         SweepMethod::Combinatorial(parameters) => Combinatorial::fit(&points(), &parameters).ok()?.matrix(),
     }
