@@ -19,7 +19,6 @@ const CHUNK: usize = 2048;
 
 /// A scored site: its N position and its evaluation readings.
 pub(super) struct Target {
-    pub site: String,
     pub n: Vector3<f64>,
     pub readings: Vec<Vector3<f64>>,
     /// Its index in the pool, when it is a pool site.
@@ -78,7 +77,7 @@ fn prepare(input: &SweepInput) -> Result<Prepared, RegistrationError> {
         .iter()
         .filter_map(|site| {
             let readings: Vec<Vector3<f64>> = input.scored.iter().filter(|s| s.site == site.id).map(|s| s.position).collect();
-            (!readings.is_empty()).then(|| Target { site: site.id.clone(), n: site.position, readings, pool: pool_ids.iter().position(|p| p == &site.id) })
+            (!readings.is_empty()).then(|| Target { n: site.position, readings, pool: pool_ids.iter().position(|p| p == &site.id) })
         })
         .collect();
     Ok(Prepared { method: input.method, pool_ids, pool_n, pool_readings, pool_points, targets, fle_sq_mm2: input.fle_sq_mm2 })
