@@ -129,7 +129,7 @@ pub fn build(model: &ReportModel) -> EvidenceView {
 
 fn agreement_view(model: &ReportModel, a: &Agreement) -> AgreementView {
     let counts = Table {
-        id: "agreement",
+        id: "agreement".into(),
         headers: vec![
             header("Table"),
             header_titled("stars agree", "significance marks that equal the paper's"),
@@ -150,7 +150,7 @@ fn agreement_view(model: &ReportModel, a: &Agreement) -> AgreementView {
         (CellKind::Value, Some(x)) => fixed(x, 3),
     };
     let differences = Table {
-        id: "differences",
+        id: "differences".into(),
         headers: vec![header("Table"), header("Row"), header("Field"), header("This run"), header("Paper")],
         rows: a
             .cells
@@ -305,11 +305,11 @@ fn held_out_headline(model: &ReportModel) -> Option<String> {
     })
 }
 
-fn percent(x: f64) -> String {
+pub(super) fn percent(x: f64) -> String {
     format!("{} %", fixed(100.0 * x, 0))
 }
 
-fn interval(ci: [f64; 2]) -> String {
+pub(super) fn interval(ci: [f64; 2]) -> String {
     format!("[{}, {}]", fixed(ci[0], 3), fixed(ci[1], 3))
 }
 
@@ -413,7 +413,7 @@ fn uncertainty_table(model: &ReportModel, u: &crate::tables::uncertainty::Uncert
         p.table2.order.iter().position(|l| l == label).map(|i| p.table2.mean_mm[i])
     };
     Table {
-        id: "uncertainty",
+        id: "uncertainty".into(),
         headers: vec![
             header("Registration method"),
             header("sites"),
@@ -473,7 +473,7 @@ fn heldout_table(h: &crate::tables::heldout::Heldout) -> Table {
         })
         .collect();
     Table {
-        id: "heldout",
+        id: "heldout".into(),
         headers: vec![
             header("Registration method"),
             header_titled("in-sample mean (mm)", "every scored seating, as Table II"),
@@ -489,7 +489,7 @@ fn heldout_table(h: &crate::tables::heldout::Heldout) -> Table {
 fn paired_table(model: &ReportModel, p: &crate::tables::paired::Paired) -> Table {
     let table2_star = |id: &str| model.table2.iter().find(|r| r.variant == id).and_then(|r| r.mean_significant);
     Table {
-        id: "paired",
+        id: "paired".into(),
         headers: vec![
             header("Registration method"),
             header("against"),

@@ -32,7 +32,8 @@ pub struct ReportView {
 
 #[derive(Debug, Serialize)]
 pub struct Table {
-    pub id: &'static str,
+    /// The table's HTML id after "tab-".
+    pub id: std::borrow::Cow<'static, str>,
     pub headers: Vec<Header>,
     pub rows: Vec<Vec<Cell>>,
     pub notes: Vec<String>,
@@ -240,7 +241,7 @@ fn sites_table(model: &ReportModel) -> Table {
         })
         .collect();
     Table {
-        id: "sites",
+        id: "sites".into(),
         headers: vec![header("Site"), header("x (mm)"), header("y (mm)"), header("z (mm)"), header("Training site of")],
         rows,
         notes: Vec::new(),
@@ -291,7 +292,7 @@ fn table1(model: &ReportModel) -> Table {
         notes.extend(unmatched_note(p.table1.order.iter().map(String::as_str), &labels));
     }
     Table {
-        id: "table1",
+        id: "table1".into(),
         headers: vec![
             header("Registration method"),
             header("n"),
@@ -357,7 +358,7 @@ fn table2(model: &ReportModel) -> Table {
         notes.extend(unmatched_note(p.table2.order.iter().map(String::as_str), &labels));
     }
     Table {
-        id: "table2",
+        id: "table2".into(),
         headers: vec![
             header("Registration method"),
             header("n"),
@@ -396,7 +397,7 @@ fn error_summary_table(model: &ReportModel) -> Table {
         })
         .collect();
     Table {
-        id: "error-summary",
+        id: "error-summary".into(),
         headers: ["Registration method", "n", "min (mm)", "median (mm)", "mean (mm)", "max (mm)", "RMS (mm)"].iter().map(|h| header(h)).collect(),
         rows,
         notes: Vec::new(),
@@ -455,7 +456,7 @@ pub(super) fn table3(rows: &[Table3Row], published: Option<&Published>, inputs: 
         notes.extend(unmatched_note(p.table3.order.iter().map(String::as_str), &labels));
     }
     Table {
-        id: "table3",
+        id: "table3".into(),
         headers: vec![
             header("Registration method"),
             header("trials n"),
@@ -489,7 +490,7 @@ pub(super) fn section5(s5: &Section5, published: Option<&Published>, alpha: f64)
         line("success against mean error", s5.r_mean_error, s5.p_mean_error, theirs.map(|t| (t.r_mean_error, t.p_mean_error))),
     ];
     Table {
-        id: "section5",
+        id: "section5".into(),
         headers: vec![header("Correlation (over the variants)"), header_titled("r", "Pearson r between the success fraction m/n and the error"), header("p")],
         rows,
         notes: notes.notes(),
@@ -509,7 +510,7 @@ fn checks_table(check: &PaperCheck) -> Table {
             ]
         })
         .collect();
-    Table { id: "checks", headers: vec![header("Check"), header("Paper"), header("Implied by its counts"), header("Matches")], rows, notes: Vec::new() }
+    Table { id: "checks".into(), headers: vec![header("Check"), header("Paper"), header("Implied by its counts"), header("Matches")], rows, notes: Vec::new() }
 }
 
 /// The "Predicted versus observed error" section: the ratio per variant, what it means,
@@ -604,7 +605,7 @@ fn tre_view(model: &ReportModel, t: &crate::tables::tre::TreTable) -> TreView {
         })
         .collect();
     let ratios = Table {
-        id: "tre",
+        id: "tre".into(),
         headers: vec![
             header("Variant"),
             header_titled("N", "training sites"),
@@ -653,7 +654,7 @@ fn tre_view(model: &ReportModel, t: &crate::tables::tre::TreTable) -> TreView {
         })
         .collect();
     let rigid = Table {
-        id: "rigid-check",
+        id: "rigid-check".into(),
         headers: vec![
             header("Variant"),
             header_titled("sites", "training sites"),
