@@ -113,6 +113,38 @@ pub fn validate(model: &ReportModel) -> Result<(), ReportError> {
             }
         }
     }
+    for sweep in &model.sweeps {
+        let s = &sweep.summary;
+        let at = |what: &str| format!("sweep `{}` {what}", s.id);
+        for id in &s.pool {
+            site(at("pool"), id)?;
+        }
+        for p in &sweep.points {
+            all_finite(&at(&format!("fit of {} sites", p.size)), &[p.diagonal_mm, p.mean_mm])?;
+        }
+        for z in &s.sizes {
+            let at = |what: &str| at(&format!("size {} {what}", z.size));
+            for (name, value) in
+                [("median_mm", z.median_mm), ("p05_mm", z.p05_mm), ("p95_mm", z.p95_mm), ("rho", z.spearman_diagonal.rho), ("p", z.spearman_diagonal.p)]
+            {
+                optional_finite(&at(name), value)?;
+            }
+            for (name, pattern) in [("best", &z.best), ("worst", &z.worst)] {
+                let Some(pattern) = pattern else { continue };
+                for id in &pattern.sites {
+                    site(at(name), id)?;
+                }
+                finite(&at(&format!("{name} mean_mm")), pattern.mean_mm)?;
+                optional_finite(&at(&format!("{name} honest_mean_mm")), pattern.honest_mean_mm)?;
+            }
+        }
+        if let Some(e) = &s.order_effect {
+            all_finite(&at("order effect"), &[e.median_ratio, e.max_ratio, e.largest.ratio, e.largest.best.mean_mm, e.largest.worst.mean_mm])?;
+            for r in &e.rules {
+                all_finite(&at(&format!("ordering rule `{}`", r.rule)), &[r.best_fraction, r.median_ratio_to_best])?;
+            }
+        }
+    }
     for f in &model.residual_fields {
         variant("residual field".to_string(), &f.variant)?;
         variant(format!("residual field `{}` base", f.variant), &f.details.base)?;
