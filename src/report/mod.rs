@@ -12,6 +12,7 @@ mod figures;
 mod format;
 pub mod model;
 mod pdf;
+mod sweeps;
 mod template;
 mod validate;
 mod view;
@@ -34,8 +35,9 @@ pub fn render(model: &ReportModel) -> Result<RenderedReport, ReportError> {
     validate::validate(model)?;
     let view = view::build(model);
     let evidence = evidence::build(model);
+    let sweeps = sweeps::build(model);
     let figures = figures::render_figures(model)?;
-    let index_html = template::render_index(model, &view, &evidence, &figures)?;
+    let index_html = template::render_index(model, &view, &evidence, sweeps.as_ref(), &figures)?;
     Ok(RenderedReport { index_html, figures: figures.into_vec() })
 }
 

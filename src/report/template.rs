@@ -11,8 +11,9 @@ use super::figures::FigureSet;
 use super::model::ReportModel;
 use super::view::ReportView;
 
-const TEMPLATES: [(&str, &str); 5] = [
+const TEMPLATES: [(&str, &str); 6] = [
     ("index.html", include_str!("templates/index.html")),
+    ("sweeps.html", include_str!("templates/sweeps.html")),
     ("table.html", include_str!("templates/table.html")),
     ("cell.html", include_str!("templates/cell.html")),
     ("figure.html", include_str!("templates/figure.html")),
@@ -61,12 +62,19 @@ fn from_json(json: serde_json::Value) -> Value {
     }
 }
 
-pub fn render_index(model: &ReportModel, view: &ReportView, evidence: &super::evidence::EvidenceView, figures: &FigureSet) -> Result<String, ReportError> {
+pub fn render_index(
+    model: &ReportModel,
+    view: &ReportView,
+    evidence: &super::evidence::EvidenceView,
+    sweeps: Option<&super::sweeps::SweepsView>,
+    figures: &FigureSet,
+) -> Result<String, ReportError> {
     let env = environment()?;
     let mut context = BTreeMap::new();
     context.insert("model", to_value(model, "report model")?);
     context.insert("view", to_value(view, "report view")?);
     context.insert("evidence", to_value(evidence, "evidence")?);
+    context.insert("sweeps", to_value(&sweeps, "sweeps")?);
     context.insert("figures", to_value(figures, "figures")?);
     let template = env.get_template("index.html").map_err(|e| template_error("index.html", e))?;
     template.render(Value::from(context)).map_err(|e| template_error("index.html", e))

@@ -8,7 +8,7 @@ use markup5ever_rcdom::{Handle, NodeData, RcDom};
 
 use super::*;
 
-fn parse(html: &str) -> RcDom {
+pub(super) fn parse(html: &str) -> RcDom {
     let opts = ParseOpts { tree_builder: TreeBuilderOpts { exact_errors: true, ..Default::default() }, ..Default::default() };
     parse_document(RcDom::default(), opts).from_utf8().read_from(&mut html.as_bytes()).expect("in-memory read")
 }
@@ -24,7 +24,7 @@ fn elements_named(node: &Handle, name: &str, found: &mut usize) {
     }
 }
 
-fn count_elements(dom: &RcDom, name: &str) -> usize {
+pub(super) fn count_elements(dom: &RcDom, name: &str) -> usize {
     let mut found = 0;
     elements_named(&dom.document, name, &mut found);
     found

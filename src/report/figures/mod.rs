@@ -8,7 +8,7 @@ mod error_map;
 mod error_range;
 mod layout;
 mod ps_error;
-mod style;
+pub(super) mod style;
 mod sureness;
 mod tre;
 
@@ -36,6 +36,8 @@ pub struct FigureSet {
     pub ps_error: Option<Figure>,
     pub forest: Option<Figure>,
     pub heldout: Option<Figure>,
+    /// "How many points, and which?"
+    pub sweeps: super::sweeps::SweepFigures,
     /// Predicted against observed error per site.
     pub tre: Option<Figure>,
 }
@@ -52,12 +54,13 @@ impl FigureSet {
         all.extend(self.ps_error);
         all.extend(self.forest);
         all.extend(self.heldout);
+        all.extend(self.sweeps.into_vec());
         all.extend(self.tre);
         all
     }
 }
 
-fn figure(file_name: &str, caption: String, svg: style::Drawn<String>) -> Result<Figure, ReportError> {
+pub(super) fn figure(file_name: &str, caption: String, svg: style::Drawn<String>) -> Result<Figure, ReportError> {
     svg.map(|svg| Figure { file_name: file_name.to_string(), svg, caption })
         .map_err(|e| ReportError::Figure { figure: file_name.to_string(), message: e.to_string() })
 }
@@ -160,6 +163,7 @@ pub fn render_figures(model: &ReportModel) -> Result<FigureSet, ReportError> {
             sureness::heldout(model),
         )?);
     }
+    set.sweeps = super::sweeps::render_figures(model)?;
     if let Some(table) = model.tre.as_ref().filter(|t| !t.rows.is_empty()) {
         set.tre = Some(figure(
             "tre-predicted-observed.svg",
