@@ -151,8 +151,8 @@ fn each_edited_field_recomputes_exactly_what_reads_it() {
                 for v in ["small-3pt", "sa-small-3pt"] {
                     s.extend([format!("register/{v}"), format!("evaluate/{v}"), format!("loso/{v}")]);
                 }
-                // FLE is pooled over every seating.
-                s.insert("tre".to_string());
+                // FLE is pooled over every seating: the predicted errors of tre and the sweeps.
+                s.extend(["tre", "sweep/ls-size", "sweep/three-point-order"].map(String::from));
                 s
             },
             changes: ("errors.csv", None),
@@ -171,7 +171,8 @@ fn each_edited_field_recomputes_exactly_what_reads_it() {
                 for v in ["large-5pt", "sa-large-5pt", "clustering"] {
                     s.insert(format!("register/{v}"));
                 }
-                s.insert("tre".to_string());
+                // Every sweep fits and scores at every site.
+                s.extend(["tre", "sweep/ls-size", "sweep/three-point-order"].map(String::from));
                 s
             },
             changes: ("errors.csv", None),
