@@ -251,7 +251,7 @@ fn sweeps_section(out: &mut String, summary: &Summary) {
         }
         out.push_str("</tbody></table>\n");
         if !s.knee.is_empty() {
-            let knees: Vec<String> = s.knee.iter().map(|(size, f)| format!("{} sites in {}", size.trim_start_matches('0'), percent(*f))).collect();
+            let knees: Vec<String> = s.knee.iter().map(|(size, f)| format!("{size} sites in {}", percent(*f))).collect();
             let _ = writeln!(out, "<p>Knee (the fewest sites whose median is within 5 % of the largest size’s): {} of members.</p>", knees.join(", "));
         }
     }

@@ -6,7 +6,7 @@ use std::collections::BTreeMap;
 
 use serde::Serialize;
 
-use super::context::EnsembleContext;
+use super::context::{EnsembleContext, SweepShape};
 use super::member::MemberRecord;
 use super::summary::{Quantiles, Rate};
 use crate::stats::quantile_linear;
@@ -19,7 +19,7 @@ pub struct SweepEnsemble {
     pub max_subsets: usize,
     pub sizes: Vec<SweepSizeEnsemble>,
     /// Fraction of members per knee size (members without a knee are left out).
-    pub knee: BTreeMap<String, f64>,
+    pub knee: BTreeMap<usize, f64>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -32,8 +32,11 @@ pub struct SweepSizeEnsemble {
 }
 
 pub fn summarize(context: &EnsembleContext, records: &[MemberRecord]) -> Vec<SweepEnsemble> {
-    context
-        .sweeps
+    sweeps(&context.sweeps, context.confidence, records)
+}
+
+fn sweeps(shapes: &[SweepShape], confidence: f64, records: &[MemberRecord]) -> Vec<SweepEnsemble> {
+    shapes
         .iter()
         .enumerate()
         .map(|(s, shape)| {
@@ -54,16 +57,54 @@ pub fn summarize(context: &EnsembleContext, records: &[MemberRecord]) -> Vec<Swe
                     let fraction_lower = (k > 0).then(|| {
                         let pairs: Vec<(f64, f64)> = medians(k - 1).into_iter().zip(&here).filter_map(|(a, b)| Some((a?, (*b)?))).collect();
                         let lower = pairs.iter().filter(|(a, b)| b < a).count();
-                        Rate::new(lower as i64, pairs.len() as i64, context.confidence)
+                        Rate::new(lower as i64, pairs.len() as i64, confidence)
                     });
                     SweepSizeEnsemble { size, fraction_lower, median_mm }
                 })
                 .collect();
-            let mut knee: BTreeMap<String, f64> = BTreeMap::new();
+            let mut counts: BTreeMap<usize, usize> = BTreeMap::new();
             for size in records.iter().filter_map(|r| r.sweeps.get(s).and_then(|x| x.knee)) {
-                *knee.entry(format!("{size:02}")).or_default() += 1.0 / records.len() as f64;
+                *counts.entry(size).or_default() += 1;
             }
+            let knee = counts.into_iter().map(|(size, n)| (size, n as f64 / records.len() as f64)).collect();
             SweepEnsemble { id: shape.id.clone(), method: shape.method.clone(), max_subsets: shape.max_subsets, sizes, knee }
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ensemble::member::SweepRecord;
+
+    fn member(medians: &[Option<f64>], knee: Option<usize>) -> MemberRecord {
+        MemberRecord {
+            member: 0,
+            seed: 0,
+            parameters: Vec::new(),
+            variants: Vec::new(),
+            verdicts: Vec::new(),
+            sweeps: vec![SweepRecord { medians: medians.to_vec(), knee }],
+        }
+    }
+
+    #[test]
+    fn fractions_lower_and_knees_count_members() {
+        let shape = SweepShape { id: "ls".into(), method: "least-squares".into(), sizes: vec![3, 4, 5], max_subsets: 50 };
+        let records = [
+            member(&[Some(1.0), Some(0.8), Some(0.7)], Some(4)),
+            member(&[Some(1.0), Some(1.1), Some(0.9)], Some(5)),
+            member(&[Some(0.9), None, Some(0.6)], Some(4)),
+            member(&[Some(1.2), Some(0.9), Some(0.95)], None),
+        ];
+        let summary = &sweeps(&[shape], 0.95, &records)[0];
+        assert!(summary.sizes[0].fraction_lower.is_none());
+        // Size 4 against 3: members 1 and 4 lower, member 2 higher, member 3 not fitted.
+        let four = summary.sizes[1].fraction_lower.as_ref().unwrap();
+        assert_eq!((four.count, four.of), (2, 3));
+        let five = summary.sizes[2].fraction_lower.as_ref().unwrap();
+        assert_eq!((five.count, five.of), (2, 3));
+        assert_eq!(summary.sizes[1].median_mm.unwrap().q50, 0.9);
+        assert_eq!(summary.knee, BTreeMap::from([(4, 0.5), (5, 0.25)]));
+    }
 }
