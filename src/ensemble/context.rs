@@ -53,6 +53,9 @@ pub struct SweepShape {
     pub sizes: Vec<usize>,
     /// Fits per size at most (the ensemble's cap).
     pub max_subsets: usize,
+    /// The three-point ordering rules, in the members' order.
+    #[serde(default)]
+    pub rules: Vec<String>,
 }
 
 impl EnsembleContext {
@@ -84,6 +87,7 @@ impl EnsembleContext {
                     method: s.method.clone(),
                     sizes: s.sizes.iter().map(|z| z.size).collect(),
                     max_subsets: ensemble.sweep_max_subsets,
+                    rules: s.order_effect.iter().flat_map(|o| o.rules.iter().map(|r| r.rule.clone())).collect(),
                 })
                 .collect(),
         }

@@ -250,6 +250,23 @@ fn sweeps_section(out: &mut String, summary: &Summary) {
             let _ = writeln!(out, "<tr><td>{}</td><td class=\"num\">{spread}</td>{rate}</tr>", z.size);
         }
         out.push_str("</tbody></table>\n");
+        if let Some(best) = s.rules.iter().filter_map(|r| r.best_fraction.map(|q| (r, q))).max_by(|a, b| a.1.q50.total_cmp(&b.1.q50)) {
+            let (rule, q) = best;
+            let consistent = s.rules.iter().filter(|r| r.consistent.count > 0).count();
+            let _ = writeln!(
+                out,
+                "<p>Ordering the three points by the triangle’s shape: the rule most often best across testbeds, “{}”, picks a triple’s best order in a median {} of triples (5–95 %: {} – {}; 1 in 6 by chance); {}.</p>",
+                escape(&rule.rule),
+                percent(q.q50),
+                percent(q.q05),
+                percent(q.q95),
+                if consistent == 0 {
+                    "no rule wins consistently (picks the best order in half the triples or more) on any testbed".to_string()
+                } else {
+                    format!("{consistent} of the six rules win consistently on some testbeds ({} of members for this one)", percent(rule.consistent.fraction))
+                }
+            );
+        }
         if !s.knee.is_empty() {
             let knees: Vec<String> = s.knee.iter().map(|(size, f)| format!("{size} sites in {}", percent(*f))).collect();
             let _ = writeln!(out, "<p>Knee (the fewest sites whose median is within 5 % of the largest size’s): {} of members.</p>", knees.join(", "));

@@ -58,6 +58,9 @@ pub struct SweepRecord {
     /// Per size of the sweep, in order; `None` where no subset could be fitted.
     pub medians: Vec<Option<f64>>,
     pub knee: Option<usize>,
+    /// Three-point sweeps: each ordering rule's share of best orders, in the rules' order.
+    #[serde(default)]
+    pub rule_best_fractions: Vec<f64>,
 }
 
 /// A verdict on one of the paper's conclusions, as the report gives it.
@@ -317,7 +320,11 @@ impl MemberStudy {
             sweeps: self
                 .sweeps
                 .iter()
-                .map(|s| SweepRecord { medians: s.sizes.iter().map(|z| z.median_mm).collect(), knee: s.knee.as_ref().map(|k| k.size) })
+                .map(|s| SweepRecord {
+                    medians: s.sizes.iter().map(|z| z.median_mm).collect(),
+                    knee: s.knee.as_ref().map(|k| k.size),
+                    rule_best_fractions: s.order_effect.iter().flat_map(|o| o.rules.iter().map(|r| r.best_fraction)).collect(),
+                })
                 .collect(),
         }
     }

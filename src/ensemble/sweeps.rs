@@ -20,6 +20,19 @@ pub struct SweepEnsemble {
     pub sizes: Vec<SweepSizeEnsemble>,
     /// Fraction of members per knee size (members without a knee are left out).
     pub knee: BTreeMap<usize, f64>,
+    /// Three-point sweeps: each ordering rule across the members.
+    pub rules: Vec<RuleEnsemble>,
+}
+
+/// One ordering rule of the triangle's shape across the members.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RuleEnsemble {
+    pub rule: String,
+    /// Quantiles of the members' share of triples where the rule picks the best order
+    /// (1/6 by chance).
+    pub best_fraction: Option<Quantiles>,
+    /// Members where the rule picks the best order at least half the time.
+    pub consistent: Rate,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -29,6 +42,12 @@ pub struct SweepSizeEnsemble {
     pub fraction_lower: Option<Rate>,
     /// Quantiles of the members' medians; `None` when no member fitted this size.
     pub median_mm: Option<Quantiles>,
+}
+
+/// 5/50/95 % (numpy's linear); `None` for no values.
+fn quantiles(values: &[f64]) -> Option<Quantiles> {
+    let q = |p| quantile_linear(values, p).ok();
+    Some(Quantiles { q05: q(0.05)?, q50: q(0.5)?, q95: q(0.95)? })
 }
 
 pub fn summarize(context: &EnsembleContext, records: &[MemberRecord]) -> Vec<SweepEnsemble> {
@@ -49,11 +68,7 @@ fn sweeps(shapes: &[SweepShape], confidence: f64, records: &[MemberRecord]) -> V
                 .map(|(k, &size)| {
                     let here = medians(k);
                     let known: Vec<f64> = here.iter().flatten().copied().collect();
-                    let q = |p| quantile_linear(&known, p).ok();
-                    let median_mm = match (q(0.05), q(0.5), q(0.95)) {
-                        (Some(q05), Some(q50), Some(q95)) => Some(Quantiles { q05, q50, q95 }),
-                        _ => None,
-                    };
+                    let median_mm = quantiles(&known);
                     let fraction_lower = (k > 0).then(|| {
                         let pairs: Vec<(f64, f64)> = medians(k - 1).into_iter().zip(&here).filter_map(|(a, b)| Some((a?, (*b)?))).collect();
                         let lower = pairs.iter().filter(|(a, b)| b < a).count();
@@ -67,7 +82,21 @@ fn sweeps(shapes: &[SweepShape], confidence: f64, records: &[MemberRecord]) -> V
                 *counts.entry(size).or_default() += 1;
             }
             let knee = counts.into_iter().map(|(size, n)| (size, n as f64 / records.len() as f64)).collect();
-            SweepEnsemble { id: shape.id.clone(), method: shape.method.clone(), max_subsets: shape.max_subsets, sizes, knee }
+            let rules = shape
+                .rules
+                .iter()
+                .enumerate()
+                .map(|(i, rule)| {
+                    let shares: Vec<f64> = records.iter().filter_map(|r| r.sweeps.get(s).and_then(|x| x.rule_best_fractions.get(i).copied())).collect();
+                    let consistent = shares.iter().filter(|&&f| f >= crate::tables::sweep::order::CONSISTENT_BEST_FRACTION).count();
+                    RuleEnsemble {
+                        rule: rule.clone(),
+                        best_fraction: quantiles(&shares),
+                        consistent: Rate::new(consistent as i64, shares.len() as i64, confidence),
+                    }
+                })
+                .collect();
+            SweepEnsemble { id: shape.id.clone(), method: shape.method.clone(), max_subsets: shape.max_subsets, sizes, knee, rules }
         })
         .collect()
 }
@@ -84,13 +113,13 @@ mod tests {
             parameters: Vec::new(),
             variants: Vec::new(),
             verdicts: Vec::new(),
-            sweeps: vec![SweepRecord { medians: medians.to_vec(), knee }],
+            sweeps: vec![SweepRecord { medians: medians.to_vec(), knee, rule_best_fractions: Vec::new() }],
         }
     }
 
     #[test]
     fn fractions_lower_and_knees_count_members() {
-        let shape = SweepShape { id: "ls".into(), method: "least-squares".into(), sizes: vec![3, 4, 5], max_subsets: 50 };
+        let shape = SweepShape { id: "ls".into(), method: "least-squares".into(), sizes: vec![3, 4, 5], max_subsets: 50, rules: Vec::new() };
         let records = [
             member(&[Some(1.0), Some(0.8), Some(0.7)], Some(4)),
             member(&[Some(1.0), Some(1.1), Some(0.9)], Some(5)),

@@ -7,7 +7,7 @@
 
 mod fit;
 pub mod frame;
-mod order;
+pub mod order;
 mod subsets;
 mod summary;
 
