@@ -52,6 +52,8 @@ impl ReportModel {
                 peg_trials_source: Some("reconstructed".to_string()),
                 site_count: sites.len(),
                 seating_count: sites.len() * 2 * REPS as usize,
+                training_seating_count: sites.len() * REPS as usize,
+                scored_seating_count: sites.len() * REPS as usize,
                 trial_count: 1120,
                 setup: Some("UR5 (nominal DH), conical stylus in a 3-D printed collimator, 25 mm hole pitch.".to_string()),
             },

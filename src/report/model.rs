@@ -123,6 +123,12 @@ pub struct DatasetInfo {
     pub peg_trials_source: Option<String>,
     pub site_count: usize,
     pub seating_count: usize,
+    /// Seatings of the training selection (`[registration]`) and of the scored one
+    /// (`[evaluation]`): what the tables' n count.
+    #[serde(default)]
+    pub training_seating_count: usize,
+    #[serde(default)]
+    pub scored_seating_count: usize,
     pub trial_count: usize,
     /// Free text about the robot and the cell.
     pub setup: Option<String>,

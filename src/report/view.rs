@@ -9,6 +9,7 @@ use super::error_summary::{ErrorSummary, errors_of};
 use super::format::{NOT_AVAILABLE, fixed, fixed_or_na, p_value_at, signed_difference};
 use super::model::*;
 use crate::stats::TTestKind;
+use crate::tables::tre::MIN_SITES_FOR_OUTLIERS;
 use crate::tables::{CheckValue, PaperCheck, Published, Section5, Table3Row};
 
 #[derive(Debug, Serialize)]
@@ -111,6 +112,15 @@ pub(super) fn text_cell(text: impl Into<String>) -> Cell {
 
 pub(super) fn number_cell(text: String, star: bool) -> Cell {
     Cell { text, star, numeric: true, ..Cell::default() }
+}
+
+/// Above this observed / predicted ratio the robot's systematic error dominates the
+/// touches' noise (`docs/methods.md`, predicted versus observed error).
+const SYSTEMATIC_RATIO: f64 = 2.0;
+
+/// Whether the rigid check can single a site out: enough training sites for the robust rule.
+fn judged(check: &crate::registration::rigid_check::RigidCheck) -> bool {
+    check.sites.len() >= MIN_SITES_FOR_OUTLIERS
 }
 
 /// Collects the reasons behind "n/a" cells as numbered footnotes.
@@ -630,14 +640,18 @@ fn tre_view(model: &ReportModel, t: &crate::tables::tre::TreTable) -> TreView {
                     number_cell(c.sites.len().to_string(), false),
                     number_cell(fixed(c.median_mm, 4), false),
                     number_cell(fixed(c.mad_mm, 4), false),
-                    text_cell(
-                        largest
-                            .map_or(NOT_AVAILABLE.to_string(), |s| format!("{} ({} mm, robust z {})", s.site, fixed(s.residual_mm, 4), fixed(s.robust_z, 2))),
-                    ),
-                    text_cell(match (&r.note, c.outliers.is_empty()) {
-                        (Some(note), true) => format!("none named: {note}"),
-                        (_, true) => "none".to_string(),
-                        (_, false) => c.outliers.join(", "),
+                    // Below the rule's minimum the robust z of 3 or 4 residuals means nothing.
+                    text_cell(largest.map_or(NOT_AVAILABLE.to_string(), |s| {
+                        if judged(c) {
+                            format!("{} ({} mm, robust z {})", s.site, fixed(s.residual_mm, 4), fixed(s.robust_z, 2))
+                        } else {
+                            format!("{} ({} mm)", s.site, fixed(s.residual_mm, 4))
+                        }
+                    })),
+                    text_cell(match (judged(c), c.outliers.is_empty()) {
+                        (false, _) => format!("cannot decide: {} training sites, the rule needs {MIN_SITES_FOR_OUTLIERS}", c.sites.len()),
+                        (true, true) => "none".to_string(),
+                        (true, false) => c.outliers.join(", "),
                     }),
                     text_cell(largest.and_then(|s| left_out_change(model, &r.variant, &s.site)).unwrap_or_else(|| "-".into())),
                 ]
@@ -672,8 +686,27 @@ fn tre_view(model: &ReportModel, t: &crate::tables::tre::TreTable) -> TreView {
         .iter()
         .filter_map(|r| r.check.as_ref().filter(|c| !c.outliers.is_empty()).map(|c| format!("{}: {}", r.label, c.outliers.join(", "))))
         .collect();
-    let rigid_finding = if flagged.is_empty() {
-        "No training site's residual lies beyond 3 robust standard deviations of the others: the training data are consistent with one rigid map.".to_string()
+    let judged_count = t.rigid_checks.iter().filter(|r| r.check.as_ref().is_some_and(judged)).count();
+    // Observed error far above the touches' own prediction is the robot's systematic error:
+    // then no absence of outliers makes the data one rigid map.
+    let systematic = t.variants.iter().filter_map(|v| v.ratio).fold(None::<f64>, |m, r| Some(m.map_or(r, |m| m.max(r)))).filter(|&r| r > SYSTEMATIC_RATIO);
+    let rigid_finding = if judged_count == 0 {
+        format!("No variant trains on the {MIN_SITES_FOR_OUTLIERS} or more sites the rule needs: the check cannot decide whether one rigid map fits.")
+    } else if flagged.is_empty() {
+        match systematic {
+            Some(ratio) => format!(
+                "No training site of the {judged_count} variant(s) with {MIN_SITES_FOR_OUTLIERS} or more sites lies beyond 3 robust standard deviations of the others, \
+                 so no single site stands out; but the observed error is up to {} times the predicted (above {}): the robot's systematic error, spread over \
+                 the work volume, dominates, and the data are not shown to be consistent with one rigid map.",
+                fixed(ratio, 2),
+                fixed(SYSTEMATIC_RATIO, 0)
+            ),
+            None => format!(
+                "No training site of the {judged_count} variant(s) with {MIN_SITES_FOR_OUTLIERS} or more sites lies beyond 3 robust standard deviations of the others, \
+                 and the observed error is within {} times the predicted: the training data are consistent with one rigid map.",
+                fixed(SYSTEMATIC_RATIO, 0)
+            ),
+        }
     } else {
         format!(
             "Sites beyond 3 robust standard deviations ({}): re-seat them and check their positions in N; a site that stays an outlier marks a \

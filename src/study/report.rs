@@ -50,6 +50,8 @@ pub(crate) fn model(plan: &ReportInput, inputs: &[&Artifact]) -> Result<m::Repor
         peg_trials_source: provenance.and_then(|p| p.peg_trials_source).map(|s| s.as_str().to_string()),
         site_count: plan.sites.len(),
         seating_count: plan.seating_count,
+        training_seating_count: plan.training_seating_count,
+        scored_seating_count: plan.scored_seating_count,
         trial_count: plan.trial_count,
         setup: plan.description.clone(),
     };
