@@ -100,6 +100,9 @@ pub struct Testbed {
     pub path: PathBuf,
     pub id: String,
     pub description: String,
+    /// What of the testbed was tuned toward published numbers, in words (a disclosure the
+    /// dataset's README and provenance carry).
+    pub tuning: Option<String>,
     pub seed: u64,
     pub robot: RobotModel,
     /// Nominal tool point along the flange z axis (mm).
@@ -132,6 +135,7 @@ struct RawTestbed {
 struct RawHeader {
     id: Spanned<String>,
     description: String,
+    tuning: Option<String>,
     seed: u64,
     sites: Spanned<String>,
     published: Option<Spanned<String>>,
@@ -328,6 +332,7 @@ impl Testbed {
             path: path.to_path_buf(),
             id,
             description: raw.testbed.description.clone(),
+            tuning: raw.testbed.tuning.clone(),
             seed: raw.testbed.seed,
             robot,
             tool_length_mm,

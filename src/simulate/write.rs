@@ -140,6 +140,9 @@ pub fn provenance(testbed: &Testbed, out: &Path, peg: Option<&[PegTrial]>) -> Pr
             ));
         }
     }
+    if let Some(tuning) = &testbed.tuning {
+        notes.push(format!("Tuned toward the paper: {tuning}"));
+    }
     Provenance {
         source: Source::Simulated,
         description: testbed.description.clone(),
