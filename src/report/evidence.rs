@@ -337,17 +337,24 @@ fn sureness(model: &ReportModel) -> Option<SurenessView> {
             }
             line += ")";
             if let Some(hr) = h.and_then(|h| h.rows.iter().find(|x| x.variant == r.variant)) {
+                // The figure to act on, with its own site-bootstrap interval (like_for_like).
+                let held_ci = model
+                    .like_for_like
+                    .as_ref()
+                    .and_then(|l| l.variants.iter().find(|v| v.variant == r.variant))
+                    .and_then(|v| v.mean_ci)
+                    .map_or(String::new(), |ci| format!(" (interval {} mm)", interval(ci)));
                 match (hr.loso, hr.held_out_sites) {
                     (Some(l), _) => {
                         line += &format!(
-                            "; scored at each training site by a refit without it, {} mm, {} above its in-sample figure",
+                            "; scored at each training site by a refit without it, {} mm{held_ci}, {} above its in-sample figure",
                             fixed(l.mean_mm, 3),
                             percent(hr.loso_increase().unwrap_or(0.0))
                         )
                     }
                     (None, Some(o)) => {
                         line += &format!(
-                            "; scored only where it did not train, {} mm, {} above its in-sample figure",
+                            "; scored only where it did not train, {} mm{held_ci}, {} above its in-sample figure",
                             fixed(o.mean_mm, 3),
                             percent(o.mean_mm / hr.in_sample.mean_mm - 1.0)
                         )
@@ -429,8 +436,7 @@ fn uncertainty_table(model: &ReportModel, u: &crate::tables::uncertainty::Uncert
             header_titled("site interval", "percentile interval of a site bootstrap (sites resampled, their seatings together)"),
             header_titled("iid interval", "t interval treating every seating as independent"),
             header("paper mean"),
-            header("max e (mm)"),
-            header("max interval"),
+            header_titled("max e (mm)", "no bootstrap interval: a resample only repeats observed sites, so its max cannot exceed the observed one"),
             header("r"),
             header_titled("r interval", "Fisher's z interval"),
         ],
@@ -446,13 +452,15 @@ fn uncertainty_table(model: &ReportModel, u: &crate::tables::uncertainty::Uncert
                     number_cell(r.iid_mean_ci.map_or("n/a".into(), interval), false),
                     number_cell(paper_mean(&r.label).map_or("-".into(), |m| fixed(m, 3)), false),
                     number_cell(fixed(r.max_mm, 3), false),
-                    number_cell(interval(r.max_ci), false),
                     number_cell(fixed_or_na(r.r, 3), false),
                     number_cell(r.r_ci.map_or("n/a".into(), interval), false),
                 ]
             })
             .collect(),
-        notes: vec![format!("{} resamples, seeded from the experiment seed {}.", u.resamples, u.seed)],
+        notes: vec![
+            format!("{} resamples, seeded from the experiment seed {}.", u.resamples, u.seed),
+            "The max has no bootstrap interval: a resample only repeats observed sites, so its max can never exceed the observed max, and an interval would read as a bound on the error, which it is not.".to_string(),
+        ],
     }
 }
 

@@ -39,6 +39,13 @@ pub struct VariantHeldOut {
     pub label: String,
     /// In site order.
     pub sites: Vec<HeldOutSite>,
+    /// The mean over every held-out seating (the figure to expect where the robot has not
+    /// touched), and its site-bootstrap interval (sites resampled, their seatings
+    /// together); `None` without held-out scores.
+    #[serde(default)]
+    pub mean_mm: Option<f64>,
+    #[serde(default)]
+    pub mean_ci: Option<[f64; 2]>,
 }
 
 /// Two variants on the sites where both have a held-out score; differences are a − b.
@@ -113,22 +120,48 @@ pub fn stream_id(a: &str, b: &str) -> String {
     format!("like-for-like/{a}/{b}")
 }
 
+/// The stream of a variant's held-out bootstrap, apart from the pairs'.
+fn variant_stream_id(variant: &str) -> String {
+    format!("like-for-like/{variant}")
+}
+
+/// One variant's per-site held-out scores and the bootstrap of their seating mean.
+fn held_out_variant(v: &VariantScores, resamples: usize, seed: u64, confidence: f64) -> Result<VariantHeldOut, TablesError> {
+    let sites = held_out_sites(v);
+    let (mut mean_mm, mut mean_ci) = (None, None);
+    if !sites.is_empty() {
+        let context = format!("site bootstrap of {}'s held-out scores", v.label);
+        let held: Vec<(&str, f64, f64)> = held_out_scores(v).into_iter().map(|(site, e)| (site, e, 0.0)).collect();
+        let sums: Vec<SiteSums> = SiteSums::from_rows(held.iter().copied()).map_err(stats_error(&context))?.into_iter().map(|(_, s)| s).collect();
+        let boot = site_bootstrap(&sums, &mut Stream::for_node(seed, &variant_stream_id(v.id)), resamples, confidence).map_err(stats_error(&context))?;
+        mean_mm = crate::stats::descriptive::mean(&held.iter().map(|h| h.1).collect::<Vec<_>>());
+        mean_ci = Some(boot.mean.bounds());
+    }
+    Ok(VariantHeldOut { variant: v.id.to_string(), label: v.label.to_string(), sites, mean_mm, mean_ci })
+}
+
+/// Every held-out seating's (site, error): the own fit's where the variant did not train,
+/// the refit's without the site where it did (when the method refits).
+fn held_out_scores<'a>(v: &VariantScores<'a>) -> Vec<(&'a str, f64)> {
+    let trained = |site: &str| v.training_sites.iter().any(|t| t == site);
+    let mut scores: Vec<(&str, f64)> = v.scored.iter().filter(|s| !trained(s.0)).map(|s| (s.0, s.2)).collect();
+    if let Ok(refits) = &v.loso {
+        scores.extend(refits.iter().filter(|s| trained(s.0)).map(|s| (s.0, s.2)));
+    }
+    scores
+}
+
 /// Per-site held-out scores of one variant, in site order.
 pub fn held_out_sites(v: &VariantScores) -> Vec<HeldOutSite> {
-    let trained = |site: &str| v.training_sites.iter().any(|t| t == site);
-    let mut sums: BTreeMap<&str, (Vec<f64>, bool)> = BTreeMap::new();
-    for s in v.scored.iter().filter(|s| !trained(s.0)) {
-        sums.entry(s.0).or_insert_with(|| (Vec::new(), false)).0.push(s.2);
+    let mut by_site: BTreeMap<&str, Vec<f64>> = BTreeMap::new();
+    for (site, e) in held_out_scores(v) {
+        by_site.entry(site).or_default().push(e);
     }
-    if let Ok(refits) = &v.loso {
-        for s in refits.iter().filter(|s| trained(s.0)) {
-            sums.entry(s.0).or_insert_with(|| (Vec::new(), true)).0.push(s.2);
-        }
-    }
-    sums.into_iter()
-        .filter_map(|(site, (errors, refit))| {
+    by_site
+        .into_iter()
+        .filter_map(|(site, errors)| {
             let mean_mm = crate::stats::descriptive::mean(&errors)?;
-            Some(HeldOutSite { site: site.to_string(), mean_mm, n: errors.len(), refit })
+            Some(HeldOutSite { site: site.to_string(), mean_mm, n: errors.len(), refit: v.training_sites.iter().any(|t| t == site) })
         })
         .collect()
 }
@@ -185,8 +218,7 @@ fn pair(a: &VariantHeldOut, b: &VariantHeldOut, resamples: usize, seed: u64, con
 
 pub fn like_for_like(variants: &[VariantScores], resamples: usize, seed: u64, confidence: f64) -> Result<LikeForLike, TablesError> {
     alpha(confidence)?;
-    let held: Vec<VariantHeldOut> =
-        variants.iter().map(|v| VariantHeldOut { variant: v.id.to_string(), label: v.label.to_string(), sites: held_out_sites(v) }).collect();
+    let held: Vec<VariantHeldOut> = variants.iter().map(|v| held_out_variant(v, resamples, seed, confidence)).collect::<Result<_, _>>()?;
     let mut pairs = Vec::new();
     for (i, a) in held.iter().enumerate() {
         for b in &held[i + 1..] {

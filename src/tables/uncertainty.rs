@@ -22,8 +22,9 @@ pub struct UncertaintyRow {
     pub iid_mean_ci: Option<[f64; 2]>,
     pub variance_mm2: Option<f64>,
     pub variance_ci: Option<[f64; 2]>,
+    /// No bootstrap interval: a resample only repeats observed sites, so its max can never
+    /// exceed the observed one, and the interval would read as a bound it is not.
     pub max_mm: f64,
-    pub max_ci: [f64; 2],
     pub r: Option<f64>,
     /// Fisher's z interval of r (n seatings).
     pub r_ci: Option<[f64; 2]>,
@@ -72,7 +73,6 @@ pub fn uncertainty(variants: &[VariantErrors], resamples: usize, seed: u64, conf
             variance_mm2: crate::stats::descriptive::sample_variance(&errors),
             variance_ci: boot.variance.map(|i| i.bounds()),
             max_mm: errors.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-            max_ci: boot.max.bounds(),
             r,
             r_ci: match r {
                 Some(r) => fisher_z_interval(r, errors.len(), confidence).map_err(stats_error(&context))?,
@@ -100,8 +100,6 @@ impl Uncertainty {
             "variance_lo",
             "variance_hi",
             "max_mm",
-            "max_lo",
-            "max_hi",
             "r",
             "r_lo",
             "r_hi",
@@ -116,7 +114,6 @@ impl Uncertainty {
             cells.push(opt_float_cell(r.variance_mm2));
             cells.extend(pair(r.variance_ci));
             cells.push(float_cell(r.max_mm));
-            cells.extend(pair(Some(r.max_ci)));
             cells.push(opt_float_cell(r.r));
             cells.extend(pair(r.r_ci));
             cells.extend(pair(r.r_bootstrap_ci));
@@ -146,7 +143,6 @@ mod tests {
         let r = &u.rows[0];
         assert_eq!((r.n, r.n_sites), (80, 16));
         assert!(r.mean_ci[0] <= r.mean_mm && r.mean_mm <= r.mean_ci[1]);
-        assert!(r.max_ci[0] <= r.max_mm && r.max_mm <= r.max_ci[1]);
         let (vl, vh) = (r.variance_ci.unwrap()[0], r.variance_ci.unwrap()[1]);
         assert!(vl <= r.variance_mm2.unwrap() && r.variance_mm2.unwrap() <= vh);
         let rc = r.r_ci.unwrap();
@@ -163,6 +159,6 @@ mod tests {
         let u = uncertainty(&[VariantErrors::new("v", "V", &rows)], 500, 1, 0.95).unwrap();
         let r = &u.rows[0];
         assert!((r.mean_ci[1] - r.mean_ci[0]).abs() < 1e-12 && (r.mean_ci[0] - 0.5).abs() < 1e-12);
-        assert_eq!(r.max_ci, [0.6, 0.6]);
+        assert_eq!(r.max_mm, 0.6);
     }
 }

@@ -103,19 +103,18 @@ pub fn tables_digest(dir: &Path) -> String {
         let _ = writeln!(out, "  inputs {}", a["inputs"]);
     }
     if let Some(u) = read(dir, "tables/uncertainty.json") {
-        out.push_str("Uncertainty: variant n_sites mean [site ci] [iid ci] max [ci] r [fisher ci]\n");
+        out.push_str("Uncertainty: variant n_sites mean [site ci] [iid ci] max r [fisher ci]\n");
         let pair = |v: &Value| format!("[{} {}]", num(&v[0], 6), num(&v[1], 6));
         for r in u["rows"].as_array().into_iter().flatten() {
             let _ = writeln!(
                 out,
-                "  {} {} {} {} {} {} {} {} {}",
+                "  {} {} {} {} {} {} {} {}",
                 r["variant"].as_str().unwrap_or(""),
                 r["n_sites"],
                 num(&r["mean_mm"], 6),
                 pair(&r["mean_ci"]),
                 pair(&r["iid_mean_ci"]),
                 num(&r["max_mm"], 6),
-                pair(&r["max_ci"]),
                 num(&r["r"], 6),
                 pair(&r["r_ci"]),
             );
