@@ -215,6 +215,7 @@ pub fn sweep_input(plan: &Plan, sweep: &SweepPlan) -> SweepInput {
         max_subsets: sweep.max_subsets,
         seed: plan.seed,
         fle_sq_mm2: crate::registration::tre::pooled_fle_of_seatings(seatings).map(|f| f.fle_sq_mm2),
+        row_details: true,
     }
 }
 
@@ -323,7 +324,9 @@ pub fn nodes(plan: &Plan, scope: Scope) -> Result<Vec<Node<NodeInput>>, Error> {
         report_deps.extend(validation_deps.iter().cloned());
     }
     for sweep in &plan.sweeps {
-        nodes.push(Node { id: sweep_id(&sweep.id), input: NodeInput::Sweep(Box::new(sweep_input(plan, sweep))), deps: Vec::new() });
+        // A member keeps the sweep's summary, not its rows.
+        let input = SweepInput { row_details: scope == Scope::Study, ..sweep_input(plan, sweep) };
+        nodes.push(Node { id: sweep_id(&sweep.id), input: NodeInput::Sweep(Box::new(input)), deps: Vec::new() });
         report_deps.push(sweep_id(&sweep.id));
     }
     if scope == Scope::Study {

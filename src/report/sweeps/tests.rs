@@ -46,6 +46,7 @@ fn input(model: &ReportModel, id: &str, method: SweepMethod, sizes: Vec<usize>) 
         max_subsets: 1000,
         seed: 5,
         fle_sq_mm2: None,
+        row_details: true,
     }
 }
 

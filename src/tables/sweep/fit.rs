@@ -39,6 +39,7 @@ pub(super) struct Prepared {
     pub pool_points: Vec<TrainingPoint>,
     pub targets: Vec<Target>,
     pub fle_sq_mm2: Option<f64>,
+    pub row_details: bool,
 }
 
 /// One fit's scores at its held-out sites.
@@ -93,7 +94,17 @@ fn prepare(input: &SweepInput) -> Result<Prepared, RegistrationError> {
             (!readings.is_empty()).then(|| Target { n: site.position, readings, pool: pool_ids.iter().position(|p| p == &site.id) })
         })
         .collect();
-    Ok(Prepared { method: input.method, pool_ids, pool_n, pool_readings, pool_moments, pool_points, targets, fle_sq_mm2: input.fle_sq_mm2 })
+    Ok(Prepared {
+        method: input.method,
+        pool_ids,
+        pool_n,
+        pool_readings,
+        pool_moments,
+        pool_points,
+        targets,
+        fle_sq_mm2: input.fle_sq_mm2,
+        row_details: input.row_details,
+    })
 }
 
 /// Runs the sweep. Errors only for input that cannot describe a sweep (a pool site
@@ -192,7 +203,7 @@ fn fit_one(prepared: &Prepared, order: &[u16]) -> Option<Scored> {
         return None;
     }
     let layout: Vec<Vector3<f64>> = order.iter().map(|&i| prepared.pool_n[i as usize]).collect();
-    let config = TreConfiguration::of(&layout).ok();
+    let config = if prepared.row_details { TreConfiguration::of(&layout).ok() } else { None };
     let tre_pred_rms_mm = match (&config, prepared.fle_sq_mm2) {
         (Some(config), Some(fle_sq)) => {
             let seatings: usize = order.iter().map(|&i| prepared.pool_readings[i as usize].len()).sum();

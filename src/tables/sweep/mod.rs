@@ -41,6 +41,9 @@ pub struct SweepInput {
     /// The pooled localisation error FLE² of the dataset's repeated seatings (SPEC §14),
     /// for each fit's predicted error; `None` without repeats.
     pub fle_sq_mm2: Option<f64>,
+    /// Each row's hull area and predicted error, which only the written rows show: an
+    /// ensemble member keeps the summary alone and leaves them out (zero and `None`).
+    pub row_details: bool,
 }
 
 /// Every fitted subset, one entry per row of `tables/sweep-<id>.csv`, in size order and

@@ -37,6 +37,7 @@ fn fixture(sd: f64, systematic: f64) -> SweepInput {
         max_subsets: 1000,
         seed: 1,
         fle_sq_mm2: Some(3.0 * sd * sd),
+        row_details: true,
     }
 }
 
