@@ -76,7 +76,11 @@ fn refit_note(model: &ReportModel, p: &LikeForLikePair) -> Option<String> {
         .filter(|(id, _)| l.variants.iter().any(|v| &v.variant == *id && v.sites.iter().any(|s| s.refit && p.sites.contains(&s.site))))
         .map(|(_, label)| label.as_str())
         .collect();
-    (!refitted.is_empty()).then(|| format!("at its own training sites, {} is scored by its refit without that site", refitted.join(" and ")))
+    match refitted.as_slice() {
+        [] => None,
+        [one] => Some(format!("at its own training sites, {one} is scored by its refit without that site")),
+        _ => Some(format!("at their own training sites, {} are scored by their refits without that site", refitted.join(" and "))),
+    }
 }
 
 /// Table II's adjacent rows as a family: (row, previous row).
@@ -91,7 +95,11 @@ pub fn adjacent(model: &ReportModel) -> Option<(String, Table)> {
     let contrasts = family(model, &rows);
     let alpha = 1.0 - model.experiment.confidence;
     let assessable: Vec<&Contrast> = contrasts.iter().flatten().filter(|c| c.pair.assessable).collect();
-    let significant: Vec<&str> = assessable.iter().filter(|c| c.significant).map(|c| c.pair.a_label.as_str()).collect();
+    let significant: Vec<String> = assessable
+        .iter()
+        .filter(|c| c.significant)
+        .map(|c| format!("{} ({})", c.pair.a_label, if c.pair.mean_diff_mm.is_some_and(|d| d < 0.0) { "lower" } else { "higher" }))
+        .collect();
     let counts: Vec<String> = contrasts.iter().flatten().map(|c| c.pair.n_sites.to_string()).collect();
     let plain = format!(
         "Held-out and like for like (each pair of adjacent Table II rows on the sites neither trained on, paired per site, Holm over \

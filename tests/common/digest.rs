@@ -152,6 +152,26 @@ pub fn tables_digest(dir: &Path) -> String {
             );
         }
     }
+    if let Some(t) = read(dir, "tables/like_for_like.json") {
+        out.push_str("Like for like: a b n_sites | mean a mean b diff [lo hi] | wilcoxon p | assessable\n");
+        for r in t["pairs"].as_array().into_iter().flatten() {
+            let ci = &r["diff_ci"];
+            let _ = writeln!(
+                out,
+                "  {} {} {} | {} {} {} [{} {}] | {} | {}",
+                r["a"].as_str().unwrap_or(""),
+                r["b"].as_str().unwrap_or(""),
+                r["n_sites"],
+                num(&r["a_mean_mm"], 6),
+                num(&r["b_mean_mm"], 6),
+                num(&r["mean_diff_mm"], 6),
+                num(&ci[0], 6),
+                num(&ci[1], 6),
+                p(&r["wilcoxon_p"]),
+                flag(&r["assessable"]),
+            );
+        }
+    }
     if let Some(t) = read(dir, "tables/tre.json") {
         let _ = writeln!(out, "TRE: fle {}; variant predicted observed ratio | rigid-check outliers", num(&t["fle"]["fle_rms_mm"], 6));
         for v in t["variants"].as_array().into_iter().flatten() {
