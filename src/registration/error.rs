@@ -47,6 +47,9 @@ pub enum RegistrationError {
     UnknownVariant { file: String, variant: String, known: String },
     #[error("variant `{variant}` ({method}) cannot be exported as one transform: {reason}")]
     NotOneTransform { variant: String, method: &'static str, reason: String },
+    /// `export` of a variant judged upside down (`orientation`), without `--accept-flipped`.
+    #[error("not exported: {finding} To export variant `{variant}` anyway, pass --accept-flipped.")]
+    Flipped { variant: String, finding: String },
 }
 
 /// Site ids joined for a message: "S01, S02, S05".

@@ -15,6 +15,7 @@ pub mod fitted;
 pub(crate) mod fixture;
 pub mod kmeans;
 pub mod least_squares;
+pub mod orientation;
 pub mod parameters;
 pub mod residual_field;
 pub mod restored;
