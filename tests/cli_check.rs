@@ -201,3 +201,20 @@ fn table2_order_must_name_each_variant_once() {
 fn three_point_needs_three_sites() {
     rejects(|d| edit(&toml(d), "sites = [\"A1\", \"A3\", \"C1\"]", "sites = [\"A1\", \"A3\"]"), &["mini.toml", "line 17", "exactly 3 sites, found 2"]);
 }
+
+#[test]
+fn board_up_is_plus_or_minus_z() {
+    rejects(
+        |d| edit(&toml(d), "[validation]", "[cell]\nboard_up = \"down\"\n\n[validation]"),
+        &["mini.toml", "line ", "cell.board_up", "\"+z\"", "\"-z\"", "found \"down\""],
+    );
+    rejects(
+        |d| edit(&toml(d), "[validation]", "[cell]\nboard_up = 1\n\n[validation]"),
+        &["mini.toml", "line ", "cell.board_up", "\"-z\"", "found integer value"],
+    );
+    let (dir, _) = mini();
+    edit(&toml(dir.path()), "[validation]", "[cell]\nboard_up = \"+z\"\n\n[validation]");
+    let out = regpipe(&["check", "mini.toml"], dir.path());
+    assert_eq!(out.code, 0, "{}", out.stderr);
+    assert!(!out.stderr.contains("upside down"), "{}", out.stderr);
+}

@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use crate::data::Dataset;
 use crate::data::model::{PegTrial, Seating};
 use crate::registration::export::FrameNames;
+use crate::registration::orientation::BoardUp;
 use crate::registration::{AnnealingParameters, ClusteringParameters, CombinatorialParameters, Method, SweepMethod};
 
 #[derive(Debug, Clone)]
@@ -33,6 +34,8 @@ pub struct Plan {
     pub bootstrap_resamples: usize,
     /// Names of the breadboard (N) and robot base (R) frames, for `regpipe export`.
     pub frames: FrameNames,
+    /// `[cell] board_up`: which way N's z axis points in R.
+    pub board_up: BoardUp,
     /// `[[sweep]]` tables, in file order.
     pub sweeps: Vec<SweepPlan>,
 }

@@ -15,6 +15,7 @@ use crate::source_location::{line_column, toml_error_location};
 
 use crate::geometry::smallest_altitude;
 use crate::registration::export::FrameNames;
+use crate::registration::orientation::BoardUp;
 use crate::registration::{AnnealingParameters, ClusteringParameters, CombinatorialParameters, DEFAULT_MIN_ALTITUDE_MM, RotationMean, SweepMethod};
 
 /// Fits per size of a `[[sweep]]` when `max_subsets` is not given.
@@ -169,6 +170,7 @@ impl Resolver<'_> {
         let formats = self.formats(&file)?;
         let bootstrap_resamples = self.positive(file.uncertainty.resamples.as_ref(), "uncertainty.resamples", DEFAULT_BOOTSTRAP_RESAMPLES as i64)? as usize;
         let frames = self.frames(&file)?;
+        let board_up = self.board_up(&file)?;
         let sweeps = self.sweeps(&file, &dataset, &registration, &evaluation)?;
 
         Ok(Plan {
@@ -190,6 +192,7 @@ impl Resolver<'_> {
             formats,
             bootstrap_resamples,
             frames,
+            board_up,
             sweeps,
         })
     }
@@ -598,6 +601,19 @@ impl Resolver<'_> {
             }
         }
         Ok(frames)
+    }
+
+    /// `[cell] board_up`: `"+z"` (default) or `"-z"`.
+    fn board_up(&self, file: &ExperimentFile) -> Result<BoardUp, ExperimentError> {
+        let Some(value) = &file.cell.board_up else { return Ok(BoardUp::default()) };
+        let found = match value.get_ref() {
+            toml::Value::String(text) => match BoardUp::parse(text) {
+                Some(up) => return Ok(up),
+                None => format!("{text:?}"),
+            },
+            other => format!("{} value (not a string)", other.type_str()),
+        };
+        Err(self.invalid(value.span(), "cell.board_up", format!("expected {}, found {found}", BoardUp::EXPECTED)))
     }
 
     fn positive(&self, value: Option<&Spanned<i64>>, field: &str, default: i64) -> Result<i64, ExperimentError> {

@@ -165,11 +165,15 @@ pub struct ReportSection {
     pub formats: Option<Spanned<Vec<String>>>,
 }
 
-/// `[cell]`: the robot cell, as exported transforms name it.
+/// `[cell]`: the robot cell: the frames' names, as exported transforms name them, and
+/// which way the board faces the robot.
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CellSection {
     pub frames: Option<FramesSection>,
+    /// `"+z"` or `"-z"`: which way N's z axis points in R. Any TOML value, so that a
+    /// number or a table is refused naming the field.
+    pub board_up: Option<Spanned<toml::Value>>,
 }
 
 /// `frames = { breadboard = "...", robot_base = "..." }`: frame names for `regpipe export`.
