@@ -122,7 +122,8 @@ fn each_edited_field_recomputes_exactly_what_reads_it() {
             }),
             stale: {
                 let mut s = set(&TABLES);
-                s.extend(["register/sa-large-3pt", "evaluate/sa-large-3pt", "loso/sa-large-3pt", "tre"].map(String::from));
+                // The orientation check reads every fit.
+                s.extend(["register/sa-large-3pt", "evaluate/sa-large-3pt", "loso/sa-large-3pt", "tre", "orientation"].map(String::from));
                 s
             },
             changes: ("registrations.json", None),
@@ -153,6 +154,7 @@ fn each_edited_field_recomputes_exactly_what_reads_it() {
                 }
                 // FLE is pooled over every seating.
                 s.insert("tre".to_string());
+                s.insert("orientation".to_string());
                 s
             },
             changes: ("errors.csv", None),
@@ -172,6 +174,7 @@ fn each_edited_field_recomputes_exactly_what_reads_it() {
                     s.insert(format!("register/{v}"));
                 }
                 s.insert("tre".to_string());
+                s.insert("orientation".to_string());
                 s
             },
             changes: ("errors.csv", None),

@@ -49,7 +49,7 @@ fn a_second_run_recomputes_nothing_and_gives_the_same_results() {
     run_ok(dir.path(), &[]);
     let first = common::tree(&report(dir.path()));
     let out = run_ok(dir.path(), &[]);
-    assert!(out.stdout.contains("(0 ran, 25 cached)"), "{}", out.stdout);
+    assert!(out.stdout.contains("(0 ran, 26 cached)"), "{}", out.stdout);
     assert!(ran(&report(dir.path())).is_empty());
     // Byte-identical, the manifest included.
     assert!(first == common::tree(&report(dir.path())), "the report changed on a cached run");
@@ -85,6 +85,7 @@ fn editing_one_training_seating_recomputes_exactly_its_downstream() {
             "heldout",
             "like-for-like",
             "tre",
+            "orientation",
             "report"
         ])
     );
@@ -116,6 +117,7 @@ fn editing_an_annealing_parameter_recomputes_that_variant_and_its_dependents() {
             "heldout",
             "like-for-like",
             "tre",
+            "orientation",
             "report"
         ])
     );
@@ -228,7 +230,7 @@ fn two_runs_at_once_do_not_corrupt_cache_or_report() {
     run_ok(fresh.path(), &[]);
     assert_same_tree(&report(dir.path()), &report(fresh.path()));
     let out = run_ok(dir.path(), &[]);
-    assert!(out.stdout.contains("(0 ran, 25 cached)"), "{}", out.stdout);
+    assert!(out.stdout.contains("(0 ran, 26 cached)"), "{}", out.stdout);
 }
 
 #[test]

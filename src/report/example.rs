@@ -83,6 +83,7 @@ impl ReportModel {
             tre: None,
             residual_fields: Vec::new(),
             sweeps: Vec::new(),
+            flipped: Vec::new(),
         }
     }
 }

@@ -6,6 +6,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::registration::fitted::ResidualFieldDetails;
+use crate::registration::orientation::FlippedGroup;
 use crate::registration::{Method, ScoredSeating};
 use crate::tables::agreement::Agreement;
 use crate::tables::heldout::Heldout;
@@ -69,6 +70,9 @@ pub struct ReportModel {
     /// The `[[sweep]]` results, in file order.
     #[serde(default)]
     pub sweeps: Vec<SweepInfo>,
+    /// Fits judged upside down, grouped by likely mistake: the box at the top.
+    #[serde(default)]
+    pub flipped: Vec<FlippedGroup>,
 }
 
 /// One sweep as the report shows it: its summary (`tables/sweep-<id>.json`) and each

@@ -11,8 +11,9 @@ use super::figures::FigureSet;
 use super::model::ReportModel;
 use super::view::ReportView;
 
-const TEMPLATES: [(&str, &str); 5] = [
+const TEMPLATES: [(&str, &str); 6] = [
     ("index.html", include_str!("templates/index.html")),
+    ("flipped.html", include_str!("templates/flipped.html")),
     ("table.html", include_str!("templates/table.html")),
     ("cell.html", include_str!("templates/cell.html")),
     ("figure.html", include_str!("templates/figure.html")),

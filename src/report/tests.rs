@@ -398,3 +398,27 @@ fn a_nan_in_the_tre_table_or_an_unknown_variant_is_an_error() {
     model.residual_fields[0].details.base = "nope".into();
     assert!(matches!(render(&model), Err(ReportError::UnknownReference { .. })));
 }
+
+#[test]
+fn a_flipped_fit_opens_the_report_with_a_box_and_none_adds_no_byte() {
+    let model = ReportModel::example();
+    let plain = render(&model).unwrap().index_html;
+    assert!(plain.contains("<body>\n<header>") && !plain.contains("id=\"flipped\""));
+    let mut flipped = model.clone();
+    flipped.flipped = vec![crate::registration::orientation::FlippedGroup {
+        variants: vec!["small-3pt".into(), "<b>ls</b>".into()],
+        finding: "N's z axis points against the stated up".into(),
+        mistake: "two axes of the site file swapped, or one negated (`[cell] board_up`)".into(),
+        consequence: "Their poses would send a target 10 mm above the board 10 mm into it.".into(),
+    }];
+    let html = render(&flipped).unwrap().index_html;
+    let body = &html[html.find("<body>").unwrap()..];
+    assert!(body.starts_with("<body>\n<aside id=\"flipped\" role=\"alert\""), "{}", &body[..120]);
+    let aside = &body[..body.find("</aside>").unwrap()];
+    assert!(aside.contains("Variants <code>small-3pt</code>, <code>&lt;b&gt;ls&lt;&#x2f;b&gt;</code>."), "{aside}");
+    assert!(aside.contains("Likely mistake: two axes of the site file swapped, or one negated ([cell] board_up).</strong> Their poses"), "{aside}");
+    // The rest of the page is the unflagged one's.
+    assert_eq!(&html[html.find("<header>").unwrap()..], &plain[plain.find("<header>").unwrap()..]);
+    let dom = parse(&html);
+    assert!(dom.errors.borrow().is_empty(), "{:?}", dom.errors.borrow());
+}

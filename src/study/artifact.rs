@@ -30,6 +30,8 @@ pub enum Artifact {
     LikeForLike(crate::tables::like_for_like::LikeForLike),
     Tre(crate::tables::tre::TreTable),
     Sweep(Box<crate::tables::sweep::Sweep>),
+    /// The fits judged upside down (usually none).
+    Orientation(Vec<crate::registration::orientation::FlippedFit>),
 }
 
 /// The refit scores at every training site, or why the method cannot refit without one.

@@ -44,6 +44,16 @@ pub fn compute(node: &Node<NodeInput>, inputs: &[&Artifact]) -> Result<Artifact,
         NodeInput::PaperCheck(input) => Ok(Artifact::PaperCheck(tables::paper_check(&input.published)?)),
         NodeInput::Report(input) => super::report::render(input, inputs),
         NodeInput::Sweep(input) => Ok(Artifact::Sweep(Box::new(tables::sweep::sweep(input)?))),
+        NodeInput::Orientation(input) => {
+            let fitted: Vec<&crate::registration::Fitted> = inputs
+                .iter()
+                .filter_map(|a| match a {
+                    Artifact::Registration(f) => Some(f.as_ref()),
+                    _ => None,
+                })
+                .collect();
+            Ok(Artifact::Orientation(crate::registration::orientation::flipped_fits(input, &fitted)))
+        }
         NodeInput::Tre(input) => {
             let errors: Vec<&[crate::registration::ScoredSeating]> = inputs
                 .iter()

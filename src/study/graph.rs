@@ -13,6 +13,7 @@ use crate::experiment::{MethodPlan, Plan, SweepPlan, VariantPlan};
 use crate::pipeline::dag::{Dag, Node};
 use crate::tables::{self, PegCounts, Published};
 
+pub use crate::registration::orientation::{OrientationInput, OrientationVariant};
 pub use crate::tables::sweep::SweepInput;
 pub use crate::tables::tre::{TreInput, TreVariantInput};
 
@@ -38,6 +39,8 @@ pub enum NodeInput {
     Tre(TreInput),
     /// One `[[sweep]]` (`tables/sweep-<id>.json|csv|parquet`).
     Sweep(Box<SweepInput>),
+    /// Which fits have the breadboard upside down (the report's warning box).
+    Orientation(OrientationInput),
 }
 
 /// A variant's id and label, as the tables show it.
@@ -326,6 +329,10 @@ pub fn nodes(plan: &Plan, scope: Scope) -> Result<Vec<Node<NodeInput>>, Error> {
     }
     if scope == Scope::Study {
         evidence_nodes(plan, published.as_ref(), reconstructed, validation_deps, &mut nodes, &mut report_deps);
+        // Reads every fit: a mirrored site file flips them all.
+        let deps = plan.variants.iter().map(|v| register_id(&v.id)).collect();
+        nodes.push(Node { id: ORIENTATION_ID.into(), input: NodeInput::Orientation(orientation_input(plan)), deps });
+        report_deps.push(ORIENTATION_ID.into());
     }
     let report = ReportInput {
         id: plan.id.clone(),
@@ -408,6 +415,24 @@ fn evidence_nodes(
     report_deps.push(LIKE_FOR_LIKE_ID.into());
     nodes.push(Node { id: TRE_ID.into(), input: NodeInput::Tre(tre_input(plan)), deps: tre_deps(plan) });
     report_deps.push(TRE_ID.into());
+}
+
+/// The node that judges whether a fit has the breadboard upside down.
+pub const ORIENTATION_ID: &str = "orientation";
+
+/// The input of the `orientation` node; `check` and `export` judge from the same values.
+pub fn orientation_input(plan: &Plan) -> OrientationInput {
+    OrientationInput { board_up: plan.board_up, variants: plan.variants.iter().map(|v| orientation_variant(plan, v)).collect() }
+}
+
+/// What the orientation check reads of `variant`: its training sites in N and the TCP
+/// orientations its training seatings log.
+pub fn orientation_variant(plan: &Plan, variant: &VariantPlan) -> OrientationVariant {
+    OrientationVariant {
+        variant: variant.id.clone(),
+        training_n: variant.sites.iter().filter_map(|id| plan.dataset.site(id)).map(|s| [s.position.x, s.position.y, s.position.z]).collect(),
+        stylus_euler: plan.training_seatings(variant).filter_map(|s| s.orientation).map(|o| [o.x, o.y, o.z]).collect(),
+    }
 }
 
 /// The Table III fields that reconstructed peg outcomes take from the paper.

@@ -95,8 +95,9 @@ pub fn write_all(staged: &StagedDir, results: &[&Artifact]) -> Result<(), Error>
                 staged.write("tables/like_for_like.json", &json(l)?)?;
                 staged.write("tables/like_for_like.csv", l.to_csv().as_bytes())?;
             }
-            // The refits' scores are summarised by the held-out table.
-            Artifact::Loso(_) => {}
+            // The refits' scores are summarised by the held-out table; a flipped fit is
+            // shown by the report's box and on stderr.
+            Artifact::Loso(_) | Artifact::Orientation(_) => {}
             Artifact::Tre(t) => {
                 staged.write("tables/tre.json", &json(t)?)?;
                 staged.write("tables/tre.csv", t.to_csv().as_bytes())?;

@@ -20,6 +20,7 @@ pub(crate) fn model(plan: &ReportInput, inputs: &[&Artifact]) -> Result<m::Repor
     let mut tre = None;
     let mut sweeps = Vec::new();
     let mut like_for_like = None;
+    let mut flipped = Vec::new();
     for a in inputs {
         match a {
             Artifact::Registration(f) => fitted.push(f),
@@ -39,6 +40,7 @@ pub(crate) fn model(plan: &ReportInput, inputs: &[&Artifact]) -> Result<m::Repor
             Artifact::Report(_) | Artifact::Loso(_) => {}
             Artifact::Tre(t) => tre = Some(t),
             Artifact::Sweep(s) => sweeps.push(m::SweepInfo::of(s)),
+            Artifact::Orientation(found) => flipped = crate::registration::orientation::groups(found),
         }
     }
     let provenance = plan.provenance.as_ref();
@@ -116,6 +118,7 @@ pub(crate) fn model(plan: &ReportInput, inputs: &[&Artifact]) -> Result<m::Repor
                 _ => None,
             })
             .collect(),
+        flipped,
     })
 }
 

@@ -124,6 +124,13 @@ pub fn run(experiment: &Path, options: &RunOptions) -> Result<RunSummary, Error>
     }
     staged.commit()?;
 
+    for a in &artifacts {
+        if let Artifact::Orientation(found) = a {
+            for group in crate::registration::orientation::groups(found) {
+                eprintln!("warning: {} See the box at the top of {}.", group.sentence(), out_dir.join("index.html").display());
+            }
+        }
+    }
     let paper_check_ok = artifacts.iter().find_map(|a| match a {
         Artifact::PaperCheck(c) => Some(c.all_ok),
         _ => None,
