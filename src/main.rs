@@ -57,6 +57,10 @@ enum Command {
         /// Frame names "breadboard,base" (default: the experiment file's [cell] frames).
         #[arg(long, value_name = "BREADBOARD,BASE")]
         frames: Option<String>,
+        /// Export the variant even when its fit has the breadboard upside down (a warning
+        /// instead of exit code 2).
+        #[arg(long)]
+        accept_flipped: bool,
     },
     /// Run the experiment on many simulated testbeds: how often each star and conclusion holds.
     #[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
@@ -126,14 +130,17 @@ fn main() -> ExitCode {
             experiment,
             &regpipe::study::RunOptions { force: *force, out: out.clone(), pdf: *pdf, jobs: cli.jobs, quiet: cli.quiet, no_wait: *no_wait, lock_wait: None },
         ),
-        Command::Export { experiment, variant, format, frames } => {
+        Command::Export { experiment, variant, format, frames, accept_flipped } => {
             frames.as_deref().map(regpipe::study::export::parse_frames).transpose().map_err(regpipe::error::Error::from).and_then(|frames| {
                 let format = match format {
                     ExportFormatArg::Json => regpipe::registration::export::ExportFormat::Json,
                     ExportFormatArg::Urscript => regpipe::registration::export::ExportFormat::Urscript,
                     ExportFormatArg::Ros => regpipe::registration::export::ExportFormat::Ros,
                 };
-                regpipe::commands::export(experiment, &regpipe::study::export::ExportOptions { variant: variant.clone(), format, frames, jobs: cli.jobs })
+                regpipe::commands::export(
+                    experiment,
+                    &regpipe::study::export::ExportOptions { variant: variant.clone(), format, frames, jobs: cli.jobs, accept_flipped: *accept_flipped },
+                )
             })
         }
         Command::Ensemble { merge: Some(EnsembleCommand::Merge { shards, out }), .. } => regpipe::commands::merge(shards, out),

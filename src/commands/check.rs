@@ -6,13 +6,34 @@ use std::path::Path;
 
 use crate::error::Error;
 use crate::experiment::{MethodPlan, Plan, load_plan};
+use crate::registration::orientation::{FlippedFit, groups, judge};
+use crate::registration::{LeastSquares, Registration, TrainingSeating};
+use crate::study::graph::orientation_variant;
 
 pub fn check(experiment: &Path) -> Result<String, Error> {
     let plan = load_plan(experiment)?;
     for warning in &plan.dataset.warnings {
         eprintln!("warning: {warning}");
     }
+    for group in groups(&flipped_least_squares(&plan)) {
+        eprintln!("warning: in the least-squares fit of each variant's training seatings, {}", group.sentence());
+    }
     Ok(summary(&plan))
+}
+
+/// `check` fits nothing else: a least-squares fit of each variant's training seatings is
+/// cheap and, for a mirrored site file, flipped like every method's. A variant whose
+/// seatings cannot be fitted is left to `run`, which says why.
+pub fn flipped_least_squares(plan: &Plan) -> Vec<FlippedFit> {
+    plan.variants
+        .iter()
+        .filter_map(|v| {
+            let training: Vec<_> = plan.training_seatings(v).cloned().collect();
+            let seatings = TrainingSeating::collect(&v.sites, &plan.dataset.sites, &training).ok()?;
+            let matrix = LeastSquares::fit(&seatings).ok()?.matrix()?;
+            judge(&orientation_variant(plan, v), &[matrix], plan.board_up)
+        })
+        .collect()
 }
 
 /// The plan in a few lines: dataset, selections, variants with method and training sites.

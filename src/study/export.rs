@@ -13,6 +13,7 @@ use crate::pipeline::dag::{Dag, Node};
 use crate::pipeline::executor::execute;
 use crate::pipeline::lock::{RunLock, Wait};
 use crate::registration::export::{ExportFormat, FrameNames, render};
+use crate::registration::orientation::{groups, judge, transforms};
 use crate::registration::{Fitted, FittedKind, RegistrationError};
 
 #[derive(Debug, Clone)]
@@ -22,6 +23,8 @@ pub struct ExportOptions {
     /// Overrides the experiment file's `[cell] frames`.
     pub frames: Option<FrameNames>,
     pub jobs: Option<usize>,
+    /// Export a variant judged upside down (with a warning) instead of refusing it.
+    pub accept_flipped: bool,
 }
 
 /// What `export` printed: the transform's text, and warnings for stderr.
@@ -119,6 +122,13 @@ pub fn export(experiment: &Path, options: &ExportOptions) -> Result<Exported, Er
     })?;
     let matrix = pose.to_matrix();
     let mut warnings = Vec::new();
+    let judged = judge(&graph::orientation_variant(&plan, variant), &transforms(&fitted), plan.board_up);
+    if let Some(group) = groups(judged.as_slice()).first() {
+        if !options.accept_flipped {
+            return Err(RegistrationError::Flipped { variant: variant.id.clone(), finding: group.sentence() }.into());
+        }
+        warnings.push(format!("exported with --accept-flipped although {}", group.sentence()));
+    }
     if let FittedKind::Combinatorial { combinatorial: c, .. } = &fitted.kind {
         let defect = crate::geometry::orthogonality_defect(&crate::geometry::rotation_part(&matrix));
         if defect > crate::geometry::EXACT_ROTATION_DEFECT {
