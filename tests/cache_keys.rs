@@ -155,6 +155,7 @@ fn each_edited_field_recomputes_exactly_what_reads_it() {
                 // FLE is pooled over every seating.
                 s.insert("tre".to_string());
                 s.insert("orientation".to_string());
+                s.extend(["sweep/ls-size", "sweep/three-point-order"].map(String::from));
                 s
             },
             changes: ("errors.csv", None),
@@ -175,6 +176,7 @@ fn each_edited_field_recomputes_exactly_what_reads_it() {
                 }
                 s.insert("tre".to_string());
                 s.insert("orientation".to_string());
+                s.extend(["sweep/ls-size", "sweep/three-point-order"].map(String::from));
                 s
             },
             changes: ("errors.csv", None),
