@@ -122,7 +122,8 @@ fn each_edited_field_recomputes_exactly_what_reads_it() {
             }),
             stale: {
                 let mut s = set(&TABLES);
-                s.extend(["register/sa-large-3pt", "evaluate/sa-large-3pt", "loso/sa-large-3pt", "tre"].map(String::from));
+                // The orientation check reads every fit.
+                s.extend(["register/sa-large-3pt", "evaluate/sa-large-3pt", "loso/sa-large-3pt", "tre", "orientation"].map(String::from));
                 s
             },
             changes: ("registrations.json", None),
@@ -152,7 +153,9 @@ fn each_edited_field_recomputes_exactly_what_reads_it() {
                     s.extend([format!("register/{v}"), format!("evaluate/{v}"), format!("loso/{v}")]);
                 }
                 // FLE is pooled over every seating: the predicted errors of tre and the sweeps.
-                s.extend(["tre", "sweep/ls-size", "sweep/three-point-order"].map(String::from));
+                s.insert("tre".to_string());
+                s.insert("orientation".to_string());
+                s.extend(["sweep/ls-size", "sweep/three-point-order"].map(String::from));
                 s
             },
             changes: ("errors.csv", None),
@@ -171,8 +174,9 @@ fn each_edited_field_recomputes_exactly_what_reads_it() {
                 for v in ["large-5pt", "sa-large-5pt", "clustering"] {
                     s.insert(format!("register/{v}"));
                 }
-                // Every sweep fits and scores at every site.
-                s.extend(["tre", "sweep/ls-size", "sweep/three-point-order"].map(String::from));
+                s.insert("tre".to_string());
+                s.insert("orientation".to_string());
+                s.extend(["sweep/ls-size", "sweep/three-point-order"].map(String::from));
                 s
             },
             changes: ("errors.csv", None),

@@ -14,6 +14,7 @@ use super::view::ReportView;
 const TEMPLATES: [(&str, &str); 6] = [
     ("index.html", include_str!("templates/index.html")),
     ("sweeps.html", include_str!("templates/sweeps.html")),
+    ("flipped.html", include_str!("templates/flipped.html")),
     ("table.html", include_str!("templates/table.html")),
     ("cell.html", include_str!("templates/cell.html")),
     ("figure.html", include_str!("templates/figure.html")),
