@@ -11,7 +11,7 @@ use super::figures::FigureSet;
 use super::model::ReportModel;
 use super::view::ReportView;
 
-const TEMPLATES: [(&str, &str); 6] = [
+const TEMPLATES: [(&str, &str); 7] = [
     ("index.html", include_str!("templates/index.html")),
     ("sweeps.html", include_str!("templates/sweeps.html")),
     ("flipped.html", include_str!("templates/flipped.html")),
