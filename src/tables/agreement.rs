@@ -2,8 +2,11 @@
 //! run's own tables reproduce. Kept apart from the paper's self-consistency
 //! (`paper_check`), which reads the published numbers alone.
 //!
-//! Rows are matched by label. A value agrees when it equals the paper's to the paper's
-//! printed digits (3 decimals: |run − paper| ≤ 0.0005). Fields that came from the paper
+//! Rows are matched by label. One agreement rule serves here and in the paper's
+//! self-consistency check (`printed_tolerance`): a value agrees when it equals the
+//! paper's to the printed digits (3 decimals: |x − paper| ≤ 0.0005), widened by how far
+//! the rounding of printed inputs can move it — nothing here, where the run's inputs are
+//! its own. Fields that came from the paper
 //! rather than from the run (reconstructed peg outcomes: Table III's successes, PS and
 //! stars) are listed in `inputs` and left out of the counts.
 
@@ -15,9 +18,18 @@ use super::table1::Table1;
 use super::table2::Table2;
 use super::table3::Table3;
 
-/// Half a unit in the third decimal, the paper's printed precision (plus rounding slack
-/// of the binary representation).
-pub const PRINTED_TOLERANCE: f64 = 0.0005 + 1e-9;
+/// Half a unit in the third decimal, the paper's printed precision.
+pub const PRINTED_HALF_UNIT: f64 = 0.0005;
+
+/// The one agreement rule: half a unit of the printed digits, plus `from_inputs` (how far
+/// rounding the printed inputs a value is computed from can move it), plus slack for the
+/// binary representation.
+pub fn printed_tolerance(from_inputs: f64) -> f64 {
+    PRINTED_HALF_UNIT + from_inputs + 1e-9
+}
+
+/// The rule for values computed from the run's own inputs.
+pub const PRINTED_TOLERANCE: f64 = PRINTED_HALF_UNIT + 1e-9;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub struct TableAgreement {

@@ -1,7 +1,8 @@
 //! Recomputes what the paper's numbers imply from `published.toml` alone: Table III's PS
 //! column (exact as displayed) and stars (exact) from the published success counts, and
 //! Section V's r and p from the published success fractions and Table III's mean/max
-//! errors (within 0.002).
+//! errors, by the one agreement rule of `agreement::printed_tolerance`: to the printed
+//! digits, widened by how far the rounding of the printed inputs can move the result.
 
 use serde::{Deserialize, Serialize};
 
@@ -9,8 +10,22 @@ use super::error::{TablesError, stats_error};
 use super::published::Published;
 use crate::stats::{conover_bernoulli, pearson, ps_display, ps_lower_bound};
 
-/// Tolerance of the Section V comparisons: the paper prints 3 decimals.
-pub const SECTION5_TOLERANCE: f64 = 0.002;
+/// The first-order bound on how far rounding each input to the paper's printed digits
+/// (half a unit of the third decimal) can move `f`: Σ |∂f/∂x_i| · 0.0005, the partial
+/// derivatives by central differences.
+fn input_rounding(f: impl Fn(&[f64]) -> Option<f64>, inputs: &[f64]) -> Option<f64> {
+    const STEP: f64 = 1e-6;
+    let mut bound = 0.0;
+    for i in 0..inputs.len() {
+        let at = |delta: f64| {
+            let mut moved = inputs.to_vec();
+            moved[i] += delta;
+            f(&moved)
+        };
+        bound += ((at(STEP)? - at(-STEP)?) / (2.0 * STEP)).abs() * super::agreement::PRINTED_HALF_UNIT;
+    }
+    Some(bound)
+}
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
@@ -70,13 +85,18 @@ pub fn paper_check(published: &Published) -> Result<PaperCheck, TablesError> {
     let s5 = &published.section5;
     for (what, errors, r_pub, p_pub) in [("max", &t3.max_mm, s5.r_max_error, s5.p_max_error), ("mean", &t3.mean_mm, s5.r_mean_error, s5.p_mean_error)] {
         let result = pearson(&fraction, errors).map_err(stats_error("Section V"))?;
-        for (quantity, published_value, computed) in [("r", r_pub, result.r), ("p", p_pub, result.p)] {
+        let quantities: [(&str, f64, Option<f64>, fn(&crate::stats::PearsonResult) -> Option<f64>); 2] =
+            [("r", r_pub, result.r, |x| x.r), ("p", p_pub, result.p, |x| x.p)];
+        for (quantity, published_value, computed, read) in quantities {
+            // The errors the paper printed are rounded: the result may move by that much too.
+            let moved = input_rounding(|e| pearson(&fraction, e).ok().as_ref().and_then(read), errors).unwrap_or(0.0);
+            let tolerance = super::agreement::printed_tolerance(moved);
             checks.push(Check {
                 name: format!("Section V {quantity}, success fraction vs {what} error"),
-                ok: computed.is_some_and(|c| (c - published_value).abs() <= SECTION5_TOLERANCE),
+                ok: computed.is_some_and(|c| (c - published_value).abs() <= tolerance),
                 published: CheckValue::Number(published_value),
                 computed: computed.map_or(CheckValue::Missing(None), CheckValue::Number),
-                tolerance: SECTION5_TOLERANCE,
+                tolerance,
             });
         }
     }
