@@ -19,7 +19,12 @@ pub fn compute(node: &Node<NodeInput>, inputs: &[&Artifact]) -> Result<Artifact,
         NodeInput::Table2(t) => Ok(Artifact::Table2(tables::table2(&variant_errors(&t.variants, inputs), &t.order, t.confidence)?)),
         NodeInput::Table3(t) => {
             let errors: Vec<VariantErrors> = variant_errors(&t.variants, inputs).into_iter().filter(|v| t.pegs.iter().any(|p| p.variant == v.id)).collect();
-            let table = tables::Table3 { inputs: t.inputs.clone(), ..tables::table3(&errors, &t.pegs, t.confidence)? };
+            // The capture model's table keeps the dataset table's rows, so its stars test the same contrasts.
+            let order: Option<Vec<String>> = inputs.iter().find_map(|a| match a {
+                Artifact::Table3(dataset) => Some(dataset.rows.iter().map(|r| r.variant.clone()).collect()),
+                _ => None,
+            });
+            let table = tables::Table3 { inputs: t.inputs.clone(), ..tables::table3_in_order(&errors, &t.pegs, t.confidence, order.as_deref())? };
             Ok(match t.outcomes {
                 Outcomes::Dataset => Artifact::Table3(table),
                 Outcomes::Model => Artifact::Table3Model(table),

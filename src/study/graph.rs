@@ -315,7 +315,8 @@ pub fn nodes(plan: &Plan, scope: Scope) -> Result<Vec<Node<NodeInput>>, Error> {
                     pegs: peg_counts(plan, outcomes),
                     inputs,
                 }),
-                deps: all_evaluations.clone(),
+                // The model's table takes the dataset table's row order.
+                deps: if outcomes == Outcomes::Model { [all_evaluations.as_slice(), &["table3".to_string()]].concat() } else { all_evaluations.clone() },
             });
             nodes.push(Node {
                 id: section5.into(),

@@ -28,4 +28,4 @@ pub use published::{Published, parse_published, read_published};
 pub use section5::{Section5, section5};
 pub use table1::{Table1, Table1Row, table1};
 pub use table2::{Table2, Table2Row, table2};
-pub use table3::{Table3, Table3Row, table3};
+pub use table3::{Table3, Table3Row, table3, table3_in_order};

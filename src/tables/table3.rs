@@ -1,4 +1,5 @@
-//! Table III: peg-in-hole success, rows by increasing PS (ties keep experiment order):
+//! Table III: peg-in-hole success, rows by increasing PS (ties keep experiment order; the
+//! capture model's table keeps the dataset table's order, so its stars test the same pairs):
 //! mean and max error, PS = one-sided Clopper-Pearson lower bound at CL, eq. (18)
 //! (unrounded, and rounded up to 3 decimals for display), and Conover's exact
 //! discrete KS test of the row's Bernoulli outcomes against Bernoulli(m/n) of the
@@ -37,8 +38,15 @@ pub struct Table3 {
     pub inputs: Vec<String>,
 }
 
-/// One row per variant (every variant needs exactly one `PegCounts`).
+/// One row per variant (every variant needs exactly one `PegCounts`), by increasing PS.
 pub fn table3(variants: &[VariantErrors], pegs: &[PegCounts], confidence: f64) -> Result<Table3, TablesError> {
+    table3_in_order(variants, pegs, confidence, None)
+}
+
+/// As [`table3`], the rows in `order` (variant ids) when given, so that each row's test
+/// compares the same pair of variants as another Table III with that order; variants
+/// missing from `order` follow by PS.
+pub fn table3_in_order(variants: &[VariantErrors], pegs: &[PegCounts], confidence: f64, order: Option<&[String]>) -> Result<Table3, TablesError> {
     let alpha = alpha(confidence)?;
     if let Some(p) = pegs.iter().find(|p| !variants.iter().any(|v| v.id == p.variant)) {
         return Err(TablesError::UnknownPegVariant(p.variant.clone()));
@@ -69,6 +77,10 @@ pub fn table3(variants: &[VariantErrors], pegs: &[PegCounts], confidence: f64) -
     }
     // Stable: equal PS keep experiment order.
     rows.sort_by(|a, b| a.ps.total_cmp(&b.ps));
+    if let Some(order) = order {
+        let position = |id: &str| order.iter().position(|o| o == id).unwrap_or(order.len());
+        rows.sort_by_key(|r| position(&r.variant));
+    }
     for i in 1..rows.len() {
         let null_p = rows[i - 1].success_fraction;
         let r = &mut rows[i];
@@ -145,6 +157,21 @@ mod tests {
             assert!(json["rows"][0].get(key).is_some(), "missing {key}");
         }
         assert!(t.to_csv().lines().nth(1).unwrap().starts_with("b,b,160,79,0.49375,0.5,0.5,"));
+    }
+
+    #[test]
+    fn a_given_order_keeps_its_rows_and_tests_those_pairs() {
+        let (a, b, c) = (seatings("a", &[1.0], &[1.0]), seatings("b", &[0.5], &[1.0]), seatings("c", &[0.2], &[1.0]));
+        let v = [VariantErrors::new("a", "a", &a), VariantErrors::new("b", "b", &b), VariantErrors::new("c", "c", &c)];
+        // By PS the rows would read b, c, a; the other table's order is a, b, c.
+        let pegs = vec![peg("a", 160), peg("b", 79), peg("c", 105)];
+        let order: Vec<String> = ["a", "b", "c"].map(String::from).to_vec();
+        let t = table3_in_order(&v, &pegs, 0.95, Some(&order)).unwrap();
+        let names: Vec<&str> = t.rows.iter().map(|r| r.variant.as_str()).collect();
+        assert_eq!(names, ["a", "b", "c"]);
+        // b is tested against a (160/160), not against nothing.
+        let against_a = conover_bernoulli(160, 79, 1.0).unwrap().p;
+        assert_eq!(t.rows[1].conover_p, Some(against_a));
     }
 
     #[test]
