@@ -185,7 +185,7 @@ fn each_edited_field_recomputes_exactly_what_reads_it() {
             name: "the published file",
             apply: Box::new({
                 let f = data.join("published.toml");
-                move || edit(&f, "r_max_error = -0.805", "r_max_error = -0.806")
+                move || edit(&f, "r_max_error = -0.805", "r_max_error = -0.8055")
             }),
             // Section V's power is computed at the paper's r.
             stale: set(&["paper-check", "section5", "section5-model", "agreement", "report"]),
