@@ -58,8 +58,10 @@ pub fn symmetric_eigen<const N: usize>(m: &SMatrix<f64, N, N>) -> Result<Symmetr
             // The rotation J(p, q, θ) with cot 2θ = (a_qq − a_pp) / 2a_pq zeroes a_pq;
             // t = tan θ is the smaller root, so |θ| ≤ π/4 (Golub & Van Loan, Alg. 8.5.1).
             let theta = (a[q][q] - a[p][p]) / (2.0 * apq);
-            let t = theta.signum() / (theta.abs() + theta.hypot(1.0));
-            let c = 1.0 / t.hypot(1.0);
+            // sqrt(1 + x²) directly (libm's hypot costs more than the rest of the rotation);
+            // beyond 1e150, θ² would overflow and t = 1/(2θ) to the last bit.
+            let t = if theta.abs() < 1e150 { theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt()) } else { 0.5 / theta };
+            let c = 1.0 / (t * t + 1.0).sqrt();
             let s = t * c;
             // a ← Jᵀ·a·J and vectors ← vectors·J touch only rows and columns p and q.
             let (above, from_q) = a.split_at_mut(q);
