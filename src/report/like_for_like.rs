@@ -133,7 +133,7 @@ pub fn adjacent(model: &ReportModel) -> Option<(String, Table)> {
         })
         .collect();
     let table = Table {
-        id: "like-for-like",
+        id: "like-for-like".into(),
         headers: vec![
             header("Registration method"),
             header("against"),
