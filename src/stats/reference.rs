@@ -31,6 +31,31 @@ pub struct Reference {
     pub clopper_pearson_two_sided: Vec<ClopperPearsonTwoSidedCase>,
     pub percentile: Vec<PercentileCase>,
     pub spearman: Vec<SpearmanCase>,
+    pub meng_rosenthal_rubin: Vec<MrrCase>,
+    pub tost_paired: Vec<TostCase>,
+}
+
+#[derive(Deserialize)]
+pub struct MrrCase {
+    pub name: String,
+    pub r1: f64,
+    pub r2: f64,
+    pub r_x: f64,
+    pub n: usize,
+    pub z: Option<f64>,
+    pub p: Option<f64>,
+}
+
+#[derive(Deserialize)]
+pub struct TostCase {
+    pub name: String,
+    pub d: Vec<f64>,
+    pub delta: f64,
+    pub t_lower: Option<f64>,
+    pub t_upper: Option<f64>,
+    pub p_lower: Option<f64>,
+    pub p_upper: Option<f64>,
+    pub p: Option<f64>,
 }
 
 #[derive(Deserialize)]

@@ -45,6 +45,10 @@ pub struct WilcoxonResult {
     pub method: WilcoxonMethod,
     /// min(r+, r-), as scipy reports it for the two-sided test.
     pub statistic: f64,
+    /// The rank sums of the positive and the negative differences: which side the test
+    /// leans to (r+ > r-: x tends to exceed y).
+    pub r_plus: f64,
+    pub r_minus: f64,
     /// `None` (with `reason`) when every difference is 0 and n > 13: the normal
     /// approximation is 0/0 (scipy: nan). With n <= 13 scipy's permutation path gives 1.
     pub p: Option<f64>,
@@ -76,7 +80,7 @@ pub fn wilcoxon(x: &[f64], y: &[f64]) -> Result<WilcoxonResult, StatsError> {
     let r_plus = ranked.doubled_plus as f64 / 2.0;
     let r_minus = ranked.doubled_minus as f64 / 2.0;
     let statistic = r_plus.min(r_minus);
-    let mut result = WilcoxonResult { n, n_zero, method, statistic, p: None, z: None, reason: None };
+    let mut result = WilcoxonResult { n, n_zero, method, statistic, r_plus, r_minus, p: None, z: None, reason: None };
     match method {
         WilcoxonMethod::Exact | WilcoxonMethod::Permutation => {
             result.p = Some(ranked.exact_two_sided_p());
@@ -187,6 +191,8 @@ mod tests {
         // P(R+ >= 4) = 3/8, so p = 6/8.
         let got = wilcoxon(&[1.0, -2.0, 3.0], &[0.0; 3]).unwrap();
         assert_eq!((got.statistic, got.p), (2.0, Some(0.75)));
+        // Which side it leans to: r+ = 4 of 6.
+        assert_eq!((got.r_plus, got.r_minus), (4.0, 2.0));
         // Ties: |d| = 1, 1, 2 get ranks 1.5, 1.5, 3; d = +1, +1, -2: r+ = 3, r- = 3.
         let got = wilcoxon(&[1.0, 1.0, -2.0], &[0.0; 3]).unwrap();
         assert_eq!((got.method, got.statistic, got.p), (WilcoxonMethod::Permutation, 3.0, Some(1.0)));
