@@ -192,6 +192,13 @@ fn unknown_variant_in_peg_trials() {
 }
 
 #[test]
+fn the_smallest_difference_that_matters_must_be_positive() {
+    for bad in ["0.0", "-0.05", "nan"] {
+        rejects(|d| edit(&toml(d), "[statistics]", &format!("[statistics]\nmin_effect_mm = {bad}")), &["mini.toml", "statistics.min_effect_mm", "positive"]);
+    }
+}
+
+#[test]
 fn table2_order_must_name_each_variant_once() {
     rejects(|d| edit(&toml(d), "\"clusters\", \"all-5pt\"", "\"clusters\", \"clusters\""), &["mini.toml", "table2_order", "listed twice"]);
     rejects(|d| edit(&toml(d), ", \"ls\"]", "]"), &["mini.toml", "table2_order", "`ls` is missing"]);

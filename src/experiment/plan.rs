@@ -31,6 +31,8 @@ pub struct Plan {
     pub formats: Vec<ReportFormat>,
     /// Site-bootstrap resamples (`[uncertainty] resamples`).
     pub bootstrap_resamples: usize,
+    /// The smallest difference in mean error that matters (`[statistics] min_effect_mm`).
+    pub min_effect_mm: f64,
     /// Names of the breadboard (N) and robot base (R) frames, for `regpipe export`.
     pub frames: FrameNames,
     /// `[[sweep]]` tables, in file order.

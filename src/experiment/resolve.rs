@@ -22,6 +22,8 @@ pub const DEFAULT_SWEEP_MAX_SUBSETS: usize = 2000;
 
 /// Site-bootstrap resamples when `[uncertainty] resamples` is not given.
 pub const DEFAULT_BOOTSTRAP_RESAMPLES: usize = 2000;
+/// `[statistics] min_effect_mm` when the file does not set it.
+pub const DEFAULT_MIN_EFFECT_MM: f64 = 0.05;
 
 const METHODS: &str = "three-point, combinatorial, annealing, clustering, least-squares or residual-field";
 
@@ -168,6 +170,7 @@ impl Resolver<'_> {
         self.check_peg_trials(&dataset, &variants)?;
         let formats = self.formats(&file)?;
         let bootstrap_resamples = self.positive(file.uncertainty.resamples.as_ref(), "uncertainty.resamples", DEFAULT_BOOTSTRAP_RESAMPLES as i64)? as usize;
+        let min_effect_mm = self.positive_f64(file.statistics.min_effect_mm.as_ref(), "statistics.min_effect_mm", DEFAULT_MIN_EFFECT_MM)?;
         let frames = self.frames(&file)?;
         let sweeps = self.sweeps(&file, &dataset, &registration, &evaluation)?;
 
@@ -189,6 +192,7 @@ impl Resolver<'_> {
             table2_order,
             formats,
             bootstrap_resamples,
+            min_effect_mm,
             frames,
             sweeps,
         })

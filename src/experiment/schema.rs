@@ -151,6 +151,9 @@ pub struct ClusteringSection {
 #[serde(deny_unknown_fields)]
 pub struct StatisticsSection {
     pub table2_order: Option<Spanned<Vec<String>>>,
+    /// The smallest difference in mean error (mm) that matters: an equivalence test at
+    /// ±this shows a conclusion's effect is smaller.
+    pub min_effect_mm: Option<Spanned<f64>>,
 }
 
 #[derive(Debug, Clone, Default, Deserialize)]

@@ -29,6 +29,8 @@ pub struct ExperimentEntry {
     pub table2_order: Vec<String>,
     /// Site-bootstrap resamples of the uncertainty table (seeded from `seed`).
     pub bootstrap_resamples: usize,
+    /// The equivalence margin of the verdicts (`[statistics] min_effect_mm`).
+    pub min_effect_mm: f64,
 }
 
 #[derive(Serialize)]
@@ -73,6 +75,7 @@ pub fn manifest<K>(plan: &Plan, dag: &Dag<K>) -> Manifest {
             evaluation: selection(&plan.evaluation),
             table2_order: plan.table2_order.clone(),
             bootstrap_resamples: plan.bootstrap_resamples,
+            min_effect_mm: plan.min_effect_mm,
         },
         inputs,
         nodes: dag.nodes.iter().zip(&dag.keys).map(|(n, key)| NodeEntry { id: n.id.clone(), key: key.clone(), deps: n.deps.clone() }).collect(),
