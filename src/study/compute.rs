@@ -39,7 +39,7 @@ pub fn compute(node: &Node<NodeInput>, inputs: &[&Artifact]) -> Result<Artifact,
         NodeInput::Heldout(h) => heldout(h, inputs).ok_or_else(|| wrong_inputs(node)),
         NodeInput::LikeForLike(l) => {
             let scores = variant_scores(&l.heldout, inputs).ok_or_else(|| wrong_inputs(node))?;
-            Ok(Artifact::LikeForLike(like_for_like::like_for_like(&scores, l.resamples, l.seed, l.confidence)?))
+            Ok(Artifact::LikeForLike(like_for_like::like_for_like(&scores, l.resamples, l.seed, l.confidence, l.min_effect_mm)?))
         }
         NodeInput::PaperCheck(input) => Ok(Artifact::PaperCheck(tables::paper_check(&input.published)?)),
         NodeInput::Report(input) => super::report::render(input, inputs),

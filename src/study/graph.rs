@@ -158,6 +158,7 @@ pub struct LikeForLikeInput {
     pub confidence: f64,
     pub resamples: usize,
     pub seed: u64,
+    pub min_effect_mm: f64,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -173,6 +174,9 @@ pub struct ReportInput {
     pub description: Option<String>,
     pub seed: u64,
     pub confidence: f64,
+    /// The verdicts' bootstrap draws and equivalence margin.
+    pub bootstrap_resamples: usize,
+    pub min_effect_mm: f64,
     /// The experiment file as the report names it (`display_path`).
     pub experiment_file: String,
     pub provenance: Option<Provenance>,
@@ -333,6 +337,8 @@ pub fn nodes(plan: &Plan, scope: Scope) -> Result<Vec<Node<NodeInput>>, Error> {
         description: plan.description.clone(),
         seed: plan.seed,
         confidence: plan.confidence,
+        bootstrap_resamples: plan.bootstrap_resamples,
+        min_effect_mm: plan.min_effect_mm,
         experiment_file: display_path(&plan.file),
         provenance: plan.dataset.provenance.clone(),
         sites: plan.dataset.sites.clone(),
@@ -402,7 +408,13 @@ fn evidence_nodes(
     report_deps.extend(["uncertainty".to_string(), "paired".to_string(), "heldout".to_string()]);
     nodes.push(Node {
         id: LIKE_FOR_LIKE_ID.into(),
-        input: NodeInput::LikeForLike(LikeForLikeInput { heldout, confidence: plan.confidence, resamples: plan.bootstrap_resamples, seed: plan.seed }),
+        input: NodeInput::LikeForLike(LikeForLikeInput {
+            heldout,
+            confidence: plan.confidence,
+            resamples: plan.bootstrap_resamples,
+            seed: plan.seed,
+            min_effect_mm: plan.min_effect_mm,
+        }),
         deps: heldout_deps,
     });
     report_deps.push(LIKE_FOR_LIKE_ID.into());

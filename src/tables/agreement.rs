@@ -289,6 +289,7 @@ mod tests {
             n: 7,
             reason: None,
             power_at_paper_r: None,
+            dependent_correlations: None,
         };
         (t1, t2, t3, s5)
     }

@@ -3,10 +3,13 @@
 //! the mean of the leave-one-site-out refit's scores there, where the method can refit),
 //! and for every pair of variants, the sites where both have one, compared paired on
 //! those sites: the mean of per-site means, the mean difference with a site-bootstrap
-//! interval, and the Wilcoxon signed-rank test. Comparing one variant's held-out sites
-//! with another's would compare different sites.
+//! interval, the Wilcoxon signed-rank test, and two one-sided t-tests of equivalence at
+//! ±`min_effect_mm`. Comparing one variant's held-out sites with another's would compare
+//! different sites.
 //!
-//! p-values are raw: a reader applies Holm over the contrasts of its own family.
+//! p-values are raw: a reader applies Holm over the contrasts of its own family. The
+//! conclusions' primary analysis compares pairs the same way, on per-site scores without
+//! refits ([`compare`]).
 
 use std::collections::BTreeMap;
 
@@ -17,7 +20,7 @@ use super::error::{TablesError, stats_error};
 use super::heldout::VariantScores;
 use super::inputs::alpha;
 use crate::random::Stream;
-use crate::stats::{SiteSums, WilcoxonMethod, site_bootstrap, wilcoxon};
+use crate::stats::{SiteSums, WilcoxonMethod, site_bootstrap, tost_paired, wilcoxon};
 
 /// Fewer common sites than this and a comparison is not assessable.
 pub const MIN_SITES: usize = 3;
@@ -62,6 +65,16 @@ pub struct LikeForLikePair {
     /// Raw two-sided p (no multiplicity adjustment).
     pub wilcoxon_p: Option<f64>,
     pub wilcoxon_method: Option<WilcoxonMethod>,
+    /// The signed-rank sums of the positive and negative differences (a − b): the side the
+    /// test leans to.
+    #[serde(default)]
+    pub wilcoxon_r_plus: Option<f64>,
+    #[serde(default)]
+    pub wilcoxon_r_minus: Option<f64>,
+    /// Raw equivalence p: two one-sided paired t-tests that the mean difference lies
+    /// within ±`min_effect_mm`; `None` when not assessable or the differences have no spread.
+    #[serde(default)]
+    pub tost_p: Option<f64>,
     pub assessable: bool,
     pub reason: Option<String>,
 }
@@ -75,7 +88,7 @@ impl LikeForLikePair {
         if self.a != y || self.b != x {
             return None;
         }
-        // The signed-rank p and min(r+, r-) do not depend on the order.
+        // The signed-rank p, min(r+, r-) and the equivalence p do not depend on the order.
         Some(LikeForLikePair {
             a: self.b.clone(),
             a_label: self.b_label.clone(),
@@ -85,6 +98,8 @@ impl LikeForLikePair {
             b_mean_mm: self.a_mean_mm,
             mean_diff_mm: self.mean_diff_mm.map(|d| -d),
             diff_ci: self.diff_ci.map(|[lo, hi]| [-hi, -lo]),
+            wilcoxon_r_plus: self.wilcoxon_r_minus,
+            wilcoxon_r_minus: self.wilcoxon_r_plus,
             ..self.clone()
         })
     }
@@ -95,6 +110,9 @@ pub struct LikeForLike {
     pub resamples: usize,
     pub seed: u64,
     pub confidence: f64,
+    /// The equivalence margin of `tost_p` (mm).
+    #[serde(default = "default_min_effect_mm")]
+    pub min_effect_mm: f64,
     /// Experiment order.
     pub variants: Vec<VariantHeldOut>,
     /// Every unordered pair, a before b in experiment order.
@@ -108,9 +126,31 @@ impl LikeForLike {
     }
 }
 
+fn default_min_effect_mm() -> f64 {
+    crate::experiment::DEFAULT_MIN_EFFECT_MM
+}
+
+/// How pairs are compared: the bootstrap's draws and level, the equivalence margin, and
+/// the name the bootstrap streams start with.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PairSettings<'a> {
+    pub resamples: usize,
+    pub seed: u64,
+    pub confidence: f64,
+    pub min_effect_mm: f64,
+    pub stream: &'a str,
+}
+
+/// The streams of the held-out table's pairs.
+pub const STREAM: &str = "like-for-like";
+
 /// The stream of a pair's bootstrap: its own, so adding a variant changes no other pair.
 pub fn stream_id(a: &str, b: &str) -> String {
-    format!("like-for-like/{a}/{b}")
+    pair_stream(STREAM, a, b)
+}
+
+fn pair_stream(prefix: &str, a: &str, b: &str) -> String {
+    format!("{prefix}/{a}/{b}")
 }
 
 /// Per-site held-out scores of one variant, in site order.
@@ -141,7 +181,9 @@ fn not_assessable(n: usize) -> String {
     }
 }
 
-fn pair(a: &VariantHeldOut, b: &VariantHeldOut, resamples: usize, seed: u64, confidence: f64) -> Result<LikeForLikePair, TablesError> {
+/// `a` against `b` on the sites where both have a score, differences a − b.
+pub fn compare(a: &VariantHeldOut, b: &VariantHeldOut, settings: &PairSettings) -> Result<LikeForLikePair, TablesError> {
+    let &PairSettings { resamples, seed, confidence, min_effect_mm, stream } = settings;
     let theirs: BTreeMap<&str, f64> = b.sites.iter().map(|s| (s.site.as_str(), s.mean_mm)).collect();
     let common: Vec<(&str, f64, f64)> = a.sites.iter().filter_map(|s| theirs.get(s.site.as_str()).map(|&y| (s.site.as_str(), s.mean_mm, y))).collect();
     let x: Vec<f64> = common.iter().map(|c| c.1).collect();
@@ -163,6 +205,9 @@ fn pair(a: &VariantHeldOut, b: &VariantHeldOut, resamples: usize, seed: u64, con
         wilcoxon_statistic: None,
         wilcoxon_p: None,
         wilcoxon_method: None,
+        wilcoxon_r_plus: None,
+        wilcoxon_r_minus: None,
+        tost_p: None,
         assessable: n_sites >= MIN_SITES,
         reason: None,
     };
@@ -173,27 +218,32 @@ fn pair(a: &VariantHeldOut, b: &VariantHeldOut, resamples: usize, seed: u64, con
     let context = format!("like-for-like comparison of {} with {}", a.label, b.label);
     // One "seating" per site, its difference: the resampled mean is the mean of resampled differences.
     let sums = d.iter().map(|&di| SiteSums::from_values(&[di], &[0.0])).collect::<Result<Vec<_>, _>>().map_err(stats_error(&context))?;
-    let boot = site_bootstrap(&sums, &mut Stream::for_node(seed, &stream_id(&a.variant, &b.variant)), resamples, confidence).map_err(stats_error(&context))?;
+    let boot = site_bootstrap(&sums, &mut Stream::for_node(seed, &pair_stream(stream, &a.variant, &b.variant)), resamples, confidence)
+        .map_err(stats_error(&context))?;
     out.diff_ci = Some(boot.mean.bounds());
     let w = wilcoxon(&x, &y).map_err(stats_error(&context))?;
     out.wilcoxon_statistic = Some(w.statistic);
     out.wilcoxon_p = w.p;
     out.wilcoxon_method = Some(w.method);
+    out.wilcoxon_r_plus = Some(w.r_plus);
+    out.wilcoxon_r_minus = Some(w.r_minus);
+    out.tost_p = tost_paired(&d, min_effect_mm).map_err(stats_error(&context))?.p;
     out.reason = w.reason;
     Ok(out)
 }
 
-pub fn like_for_like(variants: &[VariantScores], resamples: usize, seed: u64, confidence: f64) -> Result<LikeForLike, TablesError> {
+pub fn like_for_like(variants: &[VariantScores], resamples: usize, seed: u64, confidence: f64, min_effect_mm: f64) -> Result<LikeForLike, TablesError> {
     alpha(confidence)?;
+    let settings = PairSettings { resamples, seed, confidence, min_effect_mm, stream: STREAM };
     let held: Vec<VariantHeldOut> =
         variants.iter().map(|v| VariantHeldOut { variant: v.id.to_string(), label: v.label.to_string(), sites: held_out_sites(v) }).collect();
     let mut pairs = Vec::new();
     for (i, a) in held.iter().enumerate() {
         for b in &held[i + 1..] {
-            pairs.push(pair(a, b, resamples, seed, confidence)?);
+            pairs.push(compare(a, b, &settings)?);
         }
     }
-    Ok(LikeForLike { resamples, seed, confidence, variants: held, pairs })
+    Ok(LikeForLike { resamples, seed, confidence, min_effect_mm, variants: held, pairs })
 }
 
 impl LikeForLike {
@@ -213,6 +263,7 @@ impl LikeForLike {
             "diff_hi",
             "wilcoxon_statistic",
             "wilcoxon_p",
+            "tost_p",
             "assessable",
             "reason",
         ]);
@@ -231,6 +282,7 @@ impl LikeForLike {
                 opt_float_cell(p.diff_ci.map(|c| c[1])),
                 opt_float_cell(p.wilcoxon_statistic),
                 opt_float_cell(p.wilcoxon_p),
+                opt_float_cell(p.tost_p),
                 bool_cell(p.assessable),
                 opt_text_cell(p.reason.as_deref()),
             ]));
@@ -271,7 +323,7 @@ mod tests {
             };
         }
         let v = [scores("x", &tx, two_reps(0.5), Err("three points")), scores("y", &ty, y_scored, Err("three points"))];
-        let t = like_for_like(&v, 500, 7, 0.95).unwrap();
+        let t = like_for_like(&v, 500, 7, 0.95, 0.05).unwrap();
         assert_eq!(t.variants[0].sites.iter().map(|s| s.site.as_str()).collect::<Vec<_>>(), ["C", "D", "E", "F"]);
         let p = &t.pairs[0];
         assert_eq!((p.a.as_str(), p.b.as_str()), ("x", "y"));
@@ -294,14 +346,14 @@ mod tests {
         assert_eq!(r.diff_ci, Some([-hi, -lo]));
         assert!(t.between("x", "z").is_none());
         // Same inputs, same numbers.
-        assert_eq!(like_for_like(&v, 500, 7, 0.95).unwrap(), t);
+        assert_eq!(like_for_like(&v, 500, 7, 0.95, 0.05).unwrap(), t);
     }
 
     #[test]
     fn fewer_than_three_common_sites_are_not_assessable() {
         let (tx, ty) = (sites(&["A", "B", "C"]), sites(&["D", "E"]));
         let v = [scores("x", &tx, two_reps(0.5), Err("three points")), scores("y", &ty, two_reps(0.6), Err("three points"))];
-        let t = like_for_like(&v, 100, 1, 0.95).unwrap();
+        let t = like_for_like(&v, 100, 1, 0.95, 0.05).unwrap();
         let p = &t.pairs[0];
         assert_eq!(p.sites, ["F"]);
         assert!(!p.assessable);
@@ -318,7 +370,7 @@ mod tests {
         let (tl, tt) = (sites(&["A", "B", "C", "D", "E", "F"]), sites(&["A", "B", "C"]));
         let refits: Vec<(&str, u32, f64)> = two_reps(0.5).into_iter().map(|(s, r, e)| (s, r, e + 0.05)).collect();
         let v = [scores("ls", &tl, two_reps(0.5), Ok(refits)), scores("3pt", &tt, two_reps(0.4), Err("three points"))];
-        let t = like_for_like(&v, 200, 3, 0.95).unwrap();
+        let t = like_for_like(&v, 200, 3, 0.95, 0.05).unwrap();
         let ls = &t.variants[0].sites;
         assert_eq!(ls.len(), 6);
         assert!(ls.iter().all(|s| s.refit && s.n == 2));
@@ -335,6 +387,6 @@ mod tests {
 
     #[test]
     fn bad_confidence_is_an_error() {
-        assert!(matches!(like_for_like(&[], 10, 1, 1.5), Err(TablesError::BadConfidence(_))));
+        assert!(matches!(like_for_like(&[], 10, 1, 1.5, 0.05), Err(TablesError::BadConfidence(_))));
     }
 }

@@ -1,12 +1,14 @@
 //! Section V / Fig. 8: Pearson r and p between the insertion success FRACTION m/n and
-//! the mean error, and the max error, over the variants of Table III.
+//! the mean error, and the max error, over the variants of Table III; and whether the
+//! two correlations differ (Meng, Rosenthal & Rubin's test of dependent correlations:
+//! both share the success fraction and come from the same variants).
 
 use serde::{Deserialize, Serialize};
 
 use super::csv::{header, int_cell, opt_float_cell, opt_text_cell, row};
 use super::error::{TablesError, stats_error};
 use super::table3::Table3;
-use crate::stats::pearson;
+use crate::stats::{meng_rosenthal_rubin, pearson};
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Section5 {
@@ -20,6 +22,43 @@ pub struct Section5 {
     /// r, at level 1 − confidence (Fisher z approximation); `None` without the paper's r.
     #[serde(default)]
     pub power_at_paper_r: Option<f64>,
+    /// |r_max_error| against |r_mean_error|; `None` where the test is undefined (fewer
+    /// than 4 variants, a correlation of ±1, or max and mean error perfectly correlated).
+    #[serde(default)]
+    pub dependent_correlations: Option<DependentCorrelationsTest>,
+}
+
+/// The test of "success correlates as strongly with max error as with mean error".
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DependentCorrelationsTest {
+    /// "meng-rosenthal-rubin"
+    pub test: String,
+    /// Pearson r of max against mean error over the same variants.
+    pub r_max_mean: f64,
+    /// The statistic for |r_max_error| − |r_mean_error|: positive when success follows
+    /// max error more closely. Each correlation's sign is folded into its error variable
+    /// first, which flips `r_max_mean`'s sign in the formula when the two signs differ.
+    pub z: f64,
+    /// Two-sided.
+    pub p: f64,
+}
+
+pub const DEPENDENT_CORRELATIONS_TEST: &str = "meng-rosenthal-rubin";
+
+/// The test of |r_max| = |r_mean| over `n` variants whose max and mean errors correlate
+/// by `r_max_mean`.
+fn dependent_correlations(
+    r_max: Option<f64>,
+    r_mean: Option<f64>,
+    r_max_mean: Option<f64>,
+    n: usize,
+) -> Result<Option<DependentCorrelationsTest>, TablesError> {
+    let (Some(r1), Some(r2), Some(rx)) = (r_max, r_mean, r_max_mean) else { return Ok(None) };
+    // Comparing strengths: flip an error variable's sign where its correlation is negative.
+    let sign = |r: f64| if r < 0.0 { -1.0 } else { 1.0 };
+    let folded = sign(r1) * sign(r2) * rx;
+    let test = meng_rosenthal_rubin(r1.abs(), r2.abs(), folded, n).map_err(stats_error("Section V (dependent correlations)"))?;
+    Ok(test.map(|t| DependentCorrelationsTest { test: DEPENDENT_CORRELATIONS_TEST.to_string(), r_max_mean: rx, z: t.z, p: t.p }))
 }
 
 pub fn section5(table3: &Table3) -> Result<Section5, TablesError> {
@@ -28,6 +67,7 @@ pub fn section5(table3: &Table3) -> Result<Section5, TablesError> {
     let mean_error: Vec<f64> = table3.rows.iter().map(|r| r.mean_mm).collect();
     let with_max = pearson(&fraction, &max_error).map_err(stats_error("Section V (all variants)"))?;
     let with_mean = pearson(&fraction, &mean_error).map_err(stats_error("Section V (all variants)"))?;
+    let max_with_mean = pearson(&max_error, &mean_error).map_err(stats_error("Section V (max against mean error)"))?;
     let reasons: Vec<String> =
         [with_max.reason.map(|m| format!("max error: {m}")), with_mean.reason.map(|m| format!("mean error: {m}"))].into_iter().flatten().collect();
     Ok(Section5 {
@@ -38,6 +78,7 @@ pub fn section5(table3: &Table3) -> Result<Section5, TablesError> {
         n: fraction.len(),
         reason: (!reasons.is_empty()).then(|| reasons.join("; ")),
         power_at_paper_r: None,
+        dependent_correlations: dependent_correlations(with_max.r, with_mean.r, max_with_mean.r, fraction.len())?,
     })
 }
 
@@ -58,7 +99,8 @@ impl Section5 {
 
 impl Section5 {
     pub fn to_csv(&self) -> String {
-        header(&["r_max_error", "p_max_error", "r_mean_error", "p_mean_error", "n", "reason", "power_at_paper_r"])
+        let dependent = self.dependent_correlations.as_ref();
+        header(&["r_max_error", "p_max_error", "r_mean_error", "p_mean_error", "n", "reason", "power_at_paper_r", "r_max_mean", "mrr_z", "mrr_p"])
             + &row(&[
                 opt_float_cell(self.r_max_error),
                 opt_float_cell(self.p_max_error),
@@ -67,6 +109,9 @@ impl Section5 {
                 int_cell(self.n),
                 opt_text_cell(self.reason.as_deref()),
                 opt_float_cell(self.power_at_paper_r),
+                opt_float_cell(dependent.map(|d| d.r_max_mean)),
+                opt_float_cell(dependent.map(|d| d.z)),
+                opt_float_cell(dependent.map(|d| d.p)),
             ])
     }
 }
@@ -105,7 +150,32 @@ mod tests {
         for key in ["r_max_error", "p_max_error", "r_mean_error", "p_mean_error"] {
             assert!(json.get(key).is_some());
         }
-        assert!(s.to_csv().starts_with("r_max_error,p_max_error,r_mean_error,p_mean_error,n,reason,power_at_paper_r\n-1.0,0.0,"));
+        assert!(s.to_csv().starts_with("r_max_error,p_max_error,r_mean_error,p_mean_error,n,reason,power_at_paper_r,r_max_mean,mrr_z,mrr_p\n-1.0,0.0,"));
+        // r_max = -1: Fisher's z is infinite, the comparison undefined.
+        assert_eq!(s.dependent_correlations, None);
+    }
+
+    #[test]
+    fn the_two_correlations_are_compared_by_their_strength() {
+        // Success follows max error closely and mean error loosely, both negatively.
+        let rows = [(0.3, 0.9, 3.0), (0.45, 0.5, 2.6), (0.6, 0.8, 2.1), (0.7, 0.4, 1.9), (0.8, 0.7, 1.5), (0.9, 0.45, 1.2), (0.95, 0.6, 1.0)];
+        let t = Table3 { inputs: Vec::new(), rows: rows.iter().map(|&(f, mean, max)| row_of(f, mean, max)).collect() };
+        let s = section5(&t).unwrap();
+        let (r1, r2) = (s.r_max_error.unwrap(), s.r_mean_error.unwrap());
+        assert!(r1 < 0.0 && r2 < 0.0 && r1.abs() > r2.abs());
+        let d = s.dependent_correlations.clone().unwrap();
+        assert_eq!(d.test, "meng-rosenthal-rubin");
+        let means: Vec<f64> = rows.iter().map(|r| r.1).collect();
+        let maxes: Vec<f64> = rows.iter().map(|r| r.2).collect();
+        assert_eq!(Some(d.r_max_mean), pearson(&maxes, &means).unwrap().r);
+        // Both negative: the same as the formula on |r| with r_x unchanged, z > 0.
+        let direct = meng_rosenthal_rubin(r1.abs(), r2.abs(), d.r_max_mean, 7).unwrap().unwrap();
+        assert_eq!((d.z, d.p), (direct.z, direct.p));
+        assert!(d.z > 0.0);
+        let json = serde_json::to_value(&s).unwrap();
+        for key in ["test", "r_max_mean", "z", "p"] {
+            assert!(json["dependent_correlations"].get(key).is_some(), "{key}");
+        }
     }
 
     #[test]
