@@ -268,3 +268,32 @@ fn text_from_input_files_is_escaped_in_the_report_and_neutralised_in_csv() {
     assert!(csv.contains(",\"'=HYPERLINK(\"\"http://x\"\")\","), "{csv}");
     assert!(!csv.contains(",=HYPERLINK"), "{csv}");
 }
+
+/// The text minijinja writes for `text` in an HTML template.
+fn html_escaped(text: &str) -> String {
+    text.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;").replace('\'', "&#x27;").replace('/', "&#x2f;")
+}
+
+#[test]
+fn the_verdicts_are_data_the_report_renders_and_quote_only_their_own_numbers() {
+    let (dir, _) = mini();
+    run_ok(dir.path(), &[]);
+    let text = std::fs::read_to_string(report(dir.path()).join("tables/conclusions.json")).unwrap();
+    let table: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let html = std::fs::read_to_string(report(dir.path()).join("index.html")).unwrap();
+    let rows = table["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 4);
+    for row in rows {
+        let unsourced = regpipe::report::unsourced_numbers(row);
+        assert!(unsourced.is_empty(), "conclusion {}: {unsourced:?}", row["number"]);
+        for key in ["verdict", "held_out_verdict"] {
+            let verdict = row[key].as_str().unwrap();
+            assert!(["supported", "contradicted", "inconclusive", "not-assessable"].contains(&verdict), "{verdict}");
+            assert!(html.contains(&format!("verdict {verdict}\">")), "{key} {verdict} is not rendered");
+        }
+        for line in row["evidence"].as_array().unwrap().iter().chain(row["held_out"]["evidence"].as_array().unwrap()) {
+            let line = html_escaped(line.as_str().unwrap());
+            assert!(html.contains(&format!("<li>{line}</li>")), "the report does not show {line:?}");
+        }
+    }
+}

@@ -37,6 +37,8 @@ impl ReportModel {
                 title: "Registration strategies on a simulated UR5 testbed".to_string(),
                 seed: 2018,
                 confidence: 0.95,
+                bootstrap_resamples: 500,
+                min_effect_mm: 0.05,
                 experiment_file: "experiments/example.toml".to_string(),
                 regpipe_version: "0.1.0".to_string(),
             },
@@ -69,6 +71,11 @@ impl ReportModel {
                 n: 7,
                 reason: None,
                 power_at_paper_r: Some(0.72),
+                // Max and mean error of the example's Table III correlate closely.
+                dependent_correlations: crate::stats::meng_rosenthal_rubin(0.79, 0.72, 0.9, 7)
+                    .ok()
+                    .flatten()
+                    .map(|d| crate::tables::section5::DependentCorrelationsTest { test: "meng-rosenthal-rubin".into(), r_max_mean: 0.9, z: d.z, p: d.p }),
             }),
             published: Some(published.clone()),
             paper_check: Some(crate::tables::paper_check(&published).unwrap()),
@@ -92,7 +99,13 @@ impl ReportModel {
     /// fits and their annealings cannot refit; the others' refits score their training
     /// sites 20 % worse.
     pub fn example_with_like_for_like() -> ReportModel {
-        let mut model = ReportModel::example();
+        ReportModel::example().with_like_for_like()
+    }
+
+    /// This model with its like-for-like table computed from its errors and training
+    /// sites, as `example_with_like_for_like` does.
+    pub fn with_like_for_like(self) -> ReportModel {
+        let mut model = self;
         let scores: Vec<crate::tables::heldout::VariantScores> = model
             .variants
             .iter()
@@ -109,7 +122,8 @@ impl ReportModel {
                 }
             })
             .collect();
-        let table = crate::tables::like_for_like::like_for_like(&scores, 500, model.experiment.seed, model.experiment.confidence).ok();
+        let table =
+            crate::tables::like_for_like::like_for_like(&scores, 500, model.experiment.seed, model.experiment.confidence, model.experiment.min_effect_mm).ok();
         model.like_for_like = table;
         model
     }

@@ -1,82 +1,57 @@
 //! The like-for-like held-out comparisons as the report reads them: a family of
 //! contrasts (x against y, each on the sites where both have a held-out score), Holm over
-//! that family, and their words and table. The table node stores raw p-values; each
-//! reader chooses its own family (a conclusion's contrasts, Table II's adjacent rows).
+//! that family, and their table. The table node stores raw p-values; each reader chooses
+//! its own family (a conclusion's contrasts, Table II's adjacent rows).
 
-use super::format::{fixed, p_equals_at, p_value};
+use super::format::{fixed, p_value};
 use super::model::ReportModel;
 use super::view::{Table, align_headers, header, header_titled, number_cell, text_cell};
 use crate::tables::like_for_like::LikeForLikePair;
 
-/// One contrast of a family: the pair read as x − y, and its Holm-adjusted p.
+/// One contrast of a family: the pair read as x − y, and its Holm-adjusted p's (the
+/// difference test's and the equivalence test's, each over the family).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Contrast {
     pub pair: LikeForLikePair,
     pub holm_p: Option<f64>,
     pub significant: bool,
-}
-
-impl Contrast {
-    /// Significant with x below y.
-    pub fn lower(&self) -> bool {
-        self.significant && self.pair.mean_diff_mm.is_some_and(|d| d < 0.0)
-    }
+    pub holm_tost_p: Option<f64>,
 }
 
 /// The contrasts x − y of `family`, Holm-adjusted over those with a p-value (assessable
 /// ones only); `None` where the model has no comparison of the two.
 pub fn family(model: &ReportModel, family: &[(&str, &str)]) -> Vec<Option<Contrast>> {
-    let alpha = 1.0 - model.experiment.confidence;
     let pairs: Vec<Option<LikeForLikePair>> = family.iter().map(|(x, y)| model.like_for_like.as_ref().and_then(|l| l.between(x, y))).collect();
-    let tested: Vec<usize> = (0..pairs.len()).filter(|&i| pairs[i].as_ref().is_some_and(|p| p.assessable && p.wilcoxon_p.is_some())).collect();
-    let raw: Vec<f64> = tested.iter().filter_map(|&i| pairs[i].as_ref().and_then(|p| p.wilcoxon_p)).collect();
-    // The p-values come from the test itself, in [0, 1]; a failure leaves them unadjusted.
+    adjust(pairs, 1.0 - model.experiment.confidence)
+}
+
+/// Holm over the p's `p` gives of the assessable pairs; `None` where a pair has none.
+fn holm_over(pairs: &[Option<LikeForLikePair>], p: fn(&LikeForLikePair) -> Option<f64>) -> Vec<Option<f64>> {
+    let tested: Vec<(usize, f64)> =
+        pairs.iter().enumerate().filter_map(|(i, pair)| pair.as_ref().filter(|x| x.assessable).and_then(p).map(|p| (i, p))).collect();
+    let raw: Vec<f64> = tested.iter().map(|t| t.1).collect();
+    // The p-values come from the tests themselves, in [0, 1]; a failure leaves none significant.
     let adjusted = crate::stats::holm(&raw).unwrap_or_else(|_| vec![1.0; raw.len()]);
-    let mut holm_p = vec![None; pairs.len()];
-    for (&i, p) in tested.iter().zip(adjusted) {
-        holm_p[i] = Some(p);
+    let mut out = vec![None; pairs.len()];
+    for (&(i, _), q) in tested.iter().zip(adjusted) {
+        out[i] = Some(q);
     }
-    pairs.into_iter().zip(holm_p).map(|(pair, holm_p)| pair.map(|pair| Contrast { pair, holm_p, significant: holm_p.is_some_and(|p| p < alpha) })).collect()
+    out
+}
+
+/// A family of pairs, each adjusted with Holm over the family at level `alpha`.
+pub fn adjust(pairs: Vec<Option<LikeForLikePair>>, alpha: f64) -> Vec<Option<Contrast>> {
+    let holm_p = holm_over(&pairs, |p| p.wilcoxon_p);
+    let holm_tost_p = holm_over(&pairs, |p| p.tost_p);
+    pairs
+        .into_iter()
+        .zip(holm_p.into_iter().zip(holm_tost_p))
+        .map(|(pair, (holm_p, holm_tost_p))| pair.map(|pair| Contrast { pair, holm_p, significant: holm_p.is_some_and(|p| p < alpha), holm_tost_p }))
+        .collect()
 }
 
 fn interval(ci: [f64; 2]) -> String {
     format!("[{}, {}]", fixed(ci[0], 3), fixed(ci[1], 3))
-}
-
-/// "on the N sites neither trained on: a X mm vs b Y mm, difference D mm [lo, hi], Wilcoxon
-/// p (Holm over this conclusion's contrasts) = P", or why it is not assessable.
-pub fn evidence(model: &ReportModel, c: &Contrast) -> Vec<String> {
-    let p = &c.pair;
-    if !p.assessable {
-        return vec![format!("{} vs {}: not assessable, {}", p.a_label, p.b_label, p.reason.as_deref().unwrap_or("too few common sites"))];
-    }
-    let alpha = 1.0 - model.experiment.confidence;
-    let mm = |x: Option<f64>| x.map_or("n/a".to_string(), |v| fixed(v, 3));
-    let mut lines = vec![format!(
-        "on the {} sites neither trained on: {} {} mm vs {} {} mm, difference {} mm {}, Wilcoxon p (Holm over this conclusion's contrasts) {}{}",
-        p.n_sites,
-        p.a_label,
-        mm(p.a_mean_mm),
-        p.b_label,
-        mm(p.b_mean_mm),
-        mm(p.mean_diff_mm),
-        p.diff_ci.map_or("n/a".to_string(), interval),
-        p_equals_at(c.holm_p, alpha),
-        if c.significant { " (significant)" } else { " (not significant)" }
-    )];
-    lines.extend(refit_note(model, p));
-    lines
-}
-
-/// Which of the two are scored by leave-one-site-out refits at some of the common sites.
-fn refit_note(model: &ReportModel, p: &LikeForLikePair) -> Option<String> {
-    let l = model.like_for_like.as_ref()?;
-    let refitted: Vec<&str> = [(&p.a, &p.a_label), (&p.b, &p.b_label)]
-        .into_iter()
-        .filter(|(id, _)| l.variants.iter().any(|v| &v.variant == *id && v.sites.iter().any(|s| s.refit && p.sites.contains(&s.site))))
-        .map(|(_, label)| label.as_str())
-        .collect();
-    (!refitted.is_empty()).then(|| format!("at its own training sites, {} is scored by its refit without that site", refitted.join(" and ")))
 }
 
 /// Table II's adjacent rows as a family: (row, previous row).
@@ -166,6 +141,10 @@ mod tests {
         let raw: Vec<f64> = two.iter().map(|c| c.as_ref().unwrap().pair.wilcoxon_p.unwrap()).collect();
         let holm = crate::stats::holm(&raw).unwrap();
         assert_eq!(two.iter().map(|c| c.as_ref().unwrap().holm_p.unwrap()).collect::<Vec<_>>(), holm);
+        // The equivalence p's are a family of their own.
+        let raw_tost: Vec<f64> = two.iter().map(|c| c.as_ref().unwrap().pair.tost_p.unwrap()).collect();
+        let holm_tost = crate::stats::holm(&raw_tost).unwrap();
+        assert_eq!(two.iter().map(|c| c.as_ref().unwrap().holm_tost_p.unwrap()).collect::<Vec<_>>(), holm_tost);
         assert!(family(&model, &[("large-3pt", "nobody")])[0].is_none());
     }
 

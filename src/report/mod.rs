@@ -18,7 +18,7 @@ mod template;
 mod validate;
 mod view;
 
-pub use conclusions::{Conclusion, Verdict, judge};
+pub use conclusions::{Conclusion, Conclusions, Verdict, judge, unsourced_numbers};
 pub use error::ReportError;
 pub use figures::Figure;
 pub use model::ReportModel;
@@ -29,17 +29,20 @@ pub use pdf::{find_chromium, print_pdf};
 pub struct RenderedReport {
     pub index_html: String,
     pub figures: Vec<Figure>,
+    /// The verdicts the page shows (`tables/conclusions.json`).
+    pub conclusions: Conclusions,
 }
 
 /// Renders the report. Same model, same bytes: nothing depends on time or randomness.
 pub fn render(model: &ReportModel) -> Result<RenderedReport, ReportError> {
     validate::validate(model)?;
-    let view = view::build(model);
+    let conclusions = conclusions::judge(model);
+    let view = view::build(model, &conclusions);
     let evidence = evidence::build(model);
     let sweeps = sweeps::build(model);
     let figures = figures::render_figures(model)?;
     let index_html = template::render_index(model, &view, &evidence, sweeps.as_ref(), &figures)?;
-    Ok(RenderedReport { index_html, figures: figures.into_vec() })
+    Ok(RenderedReport { index_html, figures: figures.into_vec(), conclusions })
 }
 
 #[cfg(test)]

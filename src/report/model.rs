@@ -107,9 +107,32 @@ pub struct ExperimentInfo {
     pub title: String,
     pub seed: u64,
     pub confidence: f64,
+    /// The verdicts' site-bootstrap draws (`[uncertainty] resamples`).
+    #[serde(default = "default_resamples")]
+    pub bootstrap_resamples: usize,
+    /// The verdicts' equivalence margin (`[statistics] min_effect_mm`).
+    #[serde(default = "default_min_effect_mm")]
+    pub min_effect_mm: f64,
     /// The experiment file as given on the command line (relative path as text).
     pub experiment_file: String,
     pub regpipe_version: String,
+}
+
+fn default_resamples() -> usize {
+    crate::experiment::DEFAULT_BOOTSTRAP_RESAMPLES
+}
+
+fn default_min_effect_mm() -> f64 {
+    crate::experiment::DEFAULT_MIN_EFFECT_MM
+}
+
+impl ReportModel {
+    /// The variant is scored only at sites it trained on: its scores are all in-sample.
+    pub fn scored_only_where_trained(&self, variant: &str) -> bool {
+        let Some(v) = self.variants.iter().find(|v| v.id == variant) else { return false };
+        let mut scored = self.errors.iter().filter(|e| e.variant == variant).peekable();
+        scored.peek().is_some() && scored.all(|e| v.training_sites.contains(&e.site))
+    }
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -398,3 +398,23 @@ fn a_nan_in_the_tre_table_or_an_unknown_variant_is_an_error() {
     model.residual_fields[0].details.base = "nope".into();
     assert!(matches!(render(&model), Err(ReportError::UnknownReference { .. })));
 }
+
+#[test]
+fn table_two_marks_stars_on_scores_at_training_sites_only() {
+    // Plain example: every variant is scored at sites it did not train on.
+    let html = render(&ReportModel::example()).unwrap().index_html;
+    assert!(!html.contains("in-sample star"));
+    // Large 5-point and its annealing trained on every site, as least squares on all of them.
+    let mut model = ReportModel::example();
+    let every: Vec<String> = model.sites.iter().map(|s| s.id.clone()).collect();
+    for v in model.variants.iter_mut().filter(|v| v.id.ends_with("large-5pt")) {
+        v.training_sites = every.clone();
+    }
+    let rendered = render(&model).unwrap();
+    let html = rendered.index_html;
+    assert!(html.contains("class=\"num in-sample\""), "no in-sample marker");
+    assert!(html.contains("in-sample star: SA Large 5-point and Large 5-point (the row before) are scored only at sites they trained on"));
+    // The stars themselves stay as Table II computes them, and no verdict cites one.
+    assert_eq!(model.table2.iter().find(|r| r.variant == "sa-large-5pt").unwrap().ks_significant, Some(true));
+    assert!(rendered.conclusions.rows.iter().all(|c| c.cites.iter().all(|f| !f.ends_with("_significant"))));
+}

@@ -4,7 +4,7 @@
 
 use serde::Serialize;
 
-use super::conclusions::{self, Conclusion};
+use super::conclusions::{self, ConclusionView, Conclusions};
 use super::error_summary::{ErrorSummary, errors_of};
 use super::format::{NOT_AVAILABLE, fixed, fixed_or_na, p_value_at, signed_difference};
 use super::model::*;
@@ -15,7 +15,7 @@ use crate::tables::{CheckValue, PaperCheck, Published, Section5, Table3Row};
 pub struct ReportView {
     pub confidence_percent: String,
     pub alpha: String,
-    pub conclusions: Vec<Conclusion>,
+    pub conclusions: Vec<ConclusionView>,
     pub checks_passed: usize,
     pub checks_total: usize,
     pub sites: Table,
@@ -203,14 +203,14 @@ fn unmatched_note<'a>(published: impl Iterator<Item = &'a str>, reproduced: &[&s
     (!missing.is_empty()).then(|| format!("The paper's rows without a reproduced variant of the same label: {}.", missing.join(", ")))
 }
 
-pub fn build(model: &ReportModel) -> ReportView {
+pub fn build(model: &ReportModel, verdicts: &Conclusions) -> ReportView {
     let published = model.published.as_ref();
     // The checks belong to the paper's numbers: shown only beside them.
     let paper_check = published.and(model.paper_check.as_ref());
     ReportView {
         confidence_percent: format!("{} %", fixed(model.experiment.confidence * 100.0, 1).trim_end_matches(".0")),
         alpha: fixed(1.0 - model.experiment.confidence, 3),
-        conclusions: conclusions::judge(model),
+        conclusions: conclusions::view(verdicts),
         checks_passed: paper_check.map_or(0, |c| c.checks.iter().filter(|c| c.ok).count()),
         checks_total: paper_check.map_or(0, |c| c.checks.len()),
         sites: align_headers(sites_table(model)),
@@ -349,6 +349,13 @@ fn table2(model: &ReportModel) -> Table {
                 mean.paper = paper_number(&t.mean_mm, Some(&t.mean_significant), at, Some(row.mean_mm));
                 variance.paper = paper_number(&t.variance_mm2, Some(&t.variance_significant), at, row.variance_mm2);
             }
+            if let Some(reason) = in_sample_reason(model, i) {
+                for cell in [&mut ks_p, &mut mean, &mut variance].into_iter().filter(|c| c.star) {
+                    cell.note = Some(notes.mark(&reason));
+                    cell.title = Some(reason.clone());
+                    cell.class = Some("in-sample");
+                }
+            }
             vec![text_cell(row.label.clone()), number_cell(row.n.to_string(), false), ks_d, ks_p, mean, t_test, t, t_p, variance, levene, levene_p]
         })
         .collect();
@@ -375,6 +382,18 @@ fn table2(model: &ReportModel) -> Table {
         rows,
         notes,
     }
+}
+
+/// Why the stars of Table II's row `i` compare training-site errors: the row's variant,
+/// or the row before it, is scored only where it trained. No verdict cites such a star.
+pub(super) fn in_sample_reason(model: &ReportModel, i: usize) -> Option<String> {
+    let rows = &model.table2;
+    let in_sample: Vec<String> = [(rows.get(i), ""), (i.checked_sub(1).and_then(|j| rows.get(j)), " (the row before)")]
+        .into_iter()
+        .filter_map(|(r, which)| r.filter(|r| model.scored_only_where_trained(&r.variant)).map(|r| format!("{}{which}", r.label)))
+        .collect();
+    let (verb, own) = if in_sample.len() > 1 { ("are", "they") } else { ("is", "it") };
+    (!in_sample.is_empty()).then(|| format!("in-sample star: {} {verb} scored only at sites {own} trained on", in_sample.join(" and ")))
 }
 
 fn error_summary_table(model: &ReportModel) -> Table {

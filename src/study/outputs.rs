@@ -112,6 +112,7 @@ pub fn write_all(staged: &StagedDir, results: &[&Artifact]) -> Result<(), Error>
             }
             Artifact::Report(report) => {
                 staged.write("index.html", report.index_html.as_bytes())?;
+                staged.write("tables/conclusions.json", &json(&report.conclusions)?)?;
                 for figure in &report.figures {
                     staged.write(&format!("figures/{}", figure.file_name), figure.svg.as_bytes())?;
                 }

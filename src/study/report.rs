@@ -86,6 +86,8 @@ pub(crate) fn model(plan: &ReportInput, inputs: &[&Artifact]) -> Result<m::Repor
             title: plan.title.clone(),
             seed: plan.seed,
             confidence: plan.confidence,
+            bootstrap_resamples: plan.bootstrap_resamples,
+            min_effect_mm: plan.min_effect_mm,
             experiment_file: plan.experiment_file.clone(),
             regpipe_version: crate::pipeline::hash::VERSION.to_string(),
         },
