@@ -80,6 +80,11 @@ fn merging_every_shard_gives_the_unsharded_outputs_byte_for_byte() {
     assert_eq!(summary["members"], 4);
     assert_eq!(summary["grid_points"].as_array().unwrap().len(), 2);
     assert_eq!(summary["verdicts"].as_array().unwrap().len(), 4);
+    // Every member has one of the four verdicts on each conclusion.
+    for v in summary["verdicts"].as_array().unwrap() {
+        let counted: u64 = ["contradicted", "inconclusive", "not_assessable"].iter().map(|k| v[*k].as_u64().unwrap()).sum();
+        assert_eq!(v["supported"]["count"].as_u64().unwrap() + counted, 4, "{v}");
+    }
     // 7 Table I stars, 6 x 3 Table II stars, 7 Table III stars.
     assert_eq!(summary["stars"].as_array().unwrap().len(), 32);
     assert_eq!(summary["variants"].as_array().unwrap().len(), 7);
@@ -88,6 +93,11 @@ fn merging_every_shard_gives_the_unsharded_outputs_byte_for_byte() {
         "member,seed,errors.bow_mm,variant,label,mean_mm,variance_mm2,max_mm,r,r_significant,ks_significant,variance_significant,mean_significant,successes,ps,ps_significant,verdict_1,verdict_2,verdict_3,verdict_4\n"
     ), "{csv}");
     assert_eq!(csv.lines().count(), 1 + 4 * 7);
+    for line in csv.lines().skip(1) {
+        for verdict in line.rsplit(',').take(4) {
+            assert!(["supported", "contradicted", "inconclusive", "not-assessable"].contains(&verdict), "{line}");
+        }
+    }
     let mut file = std::fs::File::open(whole.join("members.parquet")).unwrap();
     let frame = ParquetReader::new(&mut file).finish().unwrap();
     assert_eq!(frame.shape(), (28, 20));

@@ -8,7 +8,7 @@ use polars::prelude::*;
 
 use super::context::EnsembleContext;
 use super::error::EnsembleError;
-use super::member::MemberRecord;
+use super::member::{Judged, MemberRecord};
 
 /// The star columns of the members table: (table, column).
 pub const STAR_COLUMNS: [(&str, &str); 5] = [
@@ -143,8 +143,8 @@ pub fn by_variant(context: &EnsembleContext, frame: &DataFrame, per_grid_point: 
         .map_err(table_error("aggregate the members by variant"))
 }
 
-/// Per grid point (or overall): `members` and `verdict_<k>_supported`,
-/// `verdict_<k>_not_assessable` counts.
+/// Per grid point (or overall): `members` and the counts `verdict_<k>_supported`,
+/// `verdict_<k>_contradicted`, `verdict_<k>_inconclusive`, `verdict_<k>_not_assessable`.
 pub fn verdicts(context: &EnsembleContext, frame: &DataFrame, per_grid_point: bool) -> Result<DataFrame, EnsembleError> {
     let Some(first) = context.variants.first() else {
         return Err(EnsembleError::Table { context: "aggregate the verdicts".into(), message: "the experiment has no variant".into() });
@@ -153,8 +153,10 @@ pub fn verdicts(context: &EnsembleContext, frame: &DataFrame, per_grid_point: bo
     let mut aggregates = vec![len().cast(DataType::Int64).alias("members")];
     for k in 1..=context.conclusions.len() {
         let verdict = format!("verdict_{k}");
-        aggregates.push(count(col(verdict.as_str()).eq(lit("supported"))).alias(format!("{verdict}_supported")));
-        aggregates.push(count(col(verdict.as_str()).eq(lit("not-assessable"))).alias(format!("{verdict}_not_assessable")));
+        for judged in Judged::ALL {
+            let name = judged.as_str();
+            aggregates.push(count(col(verdict.as_str()).eq(lit(name))).alias(format!("{verdict}_{}", name.replace('-', "_"))));
+        }
     }
     frame
         .clone()

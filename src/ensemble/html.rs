@@ -68,16 +68,18 @@ fn star_name(s: &StarSummary) -> &'static str {
 fn conclusions_table(out: &mut String, point: &Point, caption: &str) {
     let _ = write!(
         out,
-        "<table class=\"data conclusions\"><caption>{}</caption><thead><tr><th>#</th><th>Conclusion (Section VI)</th><th class=\"num\">Supported in</th><th class=\"num\">Rate</th><th class=\"num\">Interval</th><th class=\"num\">Not assessable</th></tr></thead><tbody>",
+        "<table class=\"data conclusions\"><caption>{}</caption><thead><tr><th>#</th><th>Conclusion (Section VI)</th><th class=\"num\">Supported in</th><th class=\"num\">Rate</th><th class=\"num\">Interval</th><th class=\"num\">Contradicted</th><th class=\"num\">Inconclusive</th><th class=\"num\">Not assessable</th></tr></thead><tbody>",
         escape(caption)
     );
     for v in &point.verdicts {
         let _ = write!(
             out,
-            "<tr><td class=\"num\">{}</td><td>{}</td>{}<td class=\"num\">{}</td></tr>",
+            "<tr><td class=\"num\">{}</td><td>{}</td>{}<td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td></tr>",
             v.number,
             escape(&v.claim),
             rate_cells(&v.supported),
+            v.contradicted,
+            v.inconclusive,
             v.not_assessable
         );
     }

@@ -60,12 +60,14 @@ pub struct SweepRecord {
     pub knee: Option<usize>,
 }
 
-/// A verdict on one of the paper's conclusions, as the report gives it.
+/// A verdict on one of the paper's conclusions, as the report gives it (its primary
+/// analysis).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Judged {
     Supported,
-    NotSupported,
+    Contradicted,
+    Inconclusive,
     NotAssessable,
 }
 
@@ -73,18 +75,24 @@ impl Judged {
     pub fn of(verdict: Verdict) -> Judged {
         match verdict {
             Verdict::Supported => Judged::Supported,
-            Verdict::NotSupported => Judged::NotSupported,
+            Verdict::Contradicted => Judged::Contradicted,
+            Verdict::Inconclusive => Judged::Inconclusive,
             Verdict::NotAssessable => Judged::NotAssessable,
         }
     }
 
+    /// The members table's cell, as `tables/conclusions.json` spells the verdict.
     pub fn as_str(self) -> &'static str {
         match self {
             Judged::Supported => "supported",
-            Judged::NotSupported => "not-supported",
+            Judged::Contradicted => "contradicted",
+            Judged::Inconclusive => "inconclusive",
             Judged::NotAssessable => "not-assessable",
         }
     }
+
+    /// Every verdict, in the order the summary counts them.
+    pub const ALL: [Judged; 4] = [Judged::Supported, Judged::Contradicted, Judged::Inconclusive, Judged::NotAssessable];
 }
 
 /// A member's whole study, before it is reduced to a record.
@@ -254,7 +262,7 @@ pub fn study(ensemble: &Ensemble, spec: &MemberSpec) -> Result<MemberStudy, Erro
     };
     let inputs: Vec<&Artifact> = report.deps.iter().filter_map(|id| by_id(id)).collect();
     let model = crate::study::report::model(report_input, &inputs)?;
-    let conclusions = judge(&model);
+    let conclusions = judge(&model).rows;
     let mut max_mm = Vec::with_capacity(plan.variants.len());
     for v in &plan.variants {
         let max = model.errors.iter().filter(|e| e.variant == v.id).map(|e| e.e_mm).fold(f64::NEG_INFINITY, f64::max);

@@ -206,11 +206,14 @@ fn report_line(summary: &Summary, out: &Path) -> String {
     let mut text = format!("{}: {} members -> {}\n", summary.ensemble, summary.all.members, out.display());
     for v in &summary.all.verdicts {
         text.push_str(&format!(
-            "  conclusion {}: supported in {} of {} members ({:.1} %)\n",
+            "  conclusion {}: supported in {} of {} members ({:.1} %); contradicted {}, inconclusive {}, not assessable {}\n",
             v.number,
             v.supported.count,
             v.supported.of,
-            100.0 * v.supported.fraction
+            100.0 * v.supported.fraction,
+            v.contradicted,
+            v.inconclusive,
+            v.not_assessable
         ));
     }
     let stars: Vec<_> = summary.all.stars.iter().filter_map(|s| s.agree.as_ref()).collect();

@@ -1,5 +1,6 @@
 //! `summary.json`: for every star of Tables I-III the fraction of members with it and the
-//! fraction agreeing with the paper; for every conclusion the fraction "supported"; for
+//! fraction agreeing with the paper; for every conclusion the fraction "supported" and the
+//! counts of the other verdicts; for
 //! every variant the 5/50/95 % quantiles of mean and max error; the same per grid point.
 //! Each fraction comes with its two-sided Clopper-Pearson interval at the experiment's
 //! confidence level.
@@ -50,6 +51,8 @@ pub struct VerdictSummary {
     pub number: usize,
     pub claim: String,
     pub supported: Rate,
+    pub contradicted: u64,
+    pub inconclusive: u64,
     pub not_assessable: u64,
 }
 
@@ -169,13 +172,15 @@ fn point(
     let verdict_members = frame::ints(verdicts, "members")?[verdict_row];
     let mut verdict_rows = Vec::new();
     for c in &context.conclusions {
-        let supported = frame::ints(verdicts, &format!("verdict_{}_supported", c.number))?[verdict_row];
-        let not_assessable = frame::ints(verdicts, &format!("verdict_{}_not_assessable", c.number))?[verdict_row];
+        let counted = |verdict: &str| -> Result<i64, EnsembleError> { Ok(frame::ints(verdicts, &format!("verdict_{}_{verdict}", c.number))?[verdict_row]) };
+        let supported = counted("supported")?;
         verdict_rows.push(VerdictSummary {
             number: c.number,
             claim: c.claim.clone(),
             supported: Rate::new(supported, verdict_members, conf),
-            not_assessable: not_assessable.max(0) as u64,
+            contradicted: counted("contradicted")?.max(0) as u64,
+            inconclusive: counted("inconclusive")?.max(0) as u64,
+            not_assessable: counted("not_assessable")?.max(0) as u64,
         });
     }
     Ok(Point { members: verdict_members.max(0) as u64, stars, verdicts: verdict_rows, variants: variant_rows })
