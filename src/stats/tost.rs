@@ -43,17 +43,8 @@ pub fn tost_paired(d: &[f64], delta: f64) -> Result<TostResult, StatsError> {
     }
     let n = d.len();
     let mean_difference = mean(d).unwrap_or_default();
-    let undefined = |reason: String| TostResult {
-        n,
-        mean_difference,
-        t_lower: None,
-        p_lower: None,
-        t_upper: None,
-        p_upper: None,
-        df: None,
-        p: None,
-        reason: Some(reason),
-    };
+    let undefined =
+        |reason: String| TostResult { n, mean_difference, t_lower: None, p_lower: None, t_upper: None, p_upper: None, df: None, p: None, reason: Some(reason) };
     let Some(variance) = sample_variance(d) else {
         return Ok(undefined("one difference: its standard error needs n >= 2".into()));
     };
