@@ -826,7 +826,7 @@ fn number_tokens(text: &str) -> Vec<String> {
     while i < chars.len() {
         let starts_word = i == 0 || !chars[i - 1].is_alphanumeric();
         let signed = chars[i] == '-' && starts_word && chars.get(i + 1).is_some_and(|c| c.is_ascii_digit());
-        if !(chars[i].is_ascii_digit() && starts_word) && !signed {
+        if !(signed || chars[i].is_ascii_digit() && starts_word) {
             i += 1;
             continue;
         }

@@ -339,7 +339,7 @@ mod tests {
         assert_eq!(p.wilcoxon_p, Some(0.25));
         assert_eq!(p.wilcoxon_method, Some(WilcoxonMethod::Exact));
         let [lo, hi] = p.diff_ci.unwrap();
-        assert!((-0.3 - 1e-12..=-0.1 + 1e-12).contains(&lo) && lo <= -0.2 && -0.2 <= hi && hi <= -0.1 + 1e-12, "{lo} {hi}");
+        assert!((-0.3 - 1e-12..=-0.2).contains(&lo) && (-0.2..=-0.1 + 1e-12).contains(&hi), "{lo} {hi}");
         // Read the other way round: the same test, the difference and interval negated.
         let r = t.between("y", "x").unwrap();
         assert_eq!((r.a.as_str(), r.a_mean_mm, r.wilcoxon_p), ("y", p.b_mean_mm, p.wilcoxon_p));
