@@ -3,6 +3,7 @@
 //! the machine, 130/143 when SIGINT/SIGTERM stopped the run.
 
 use crate::data::DataError;
+use crate::diff::DiffError;
 use crate::ensemble::EnsembleError;
 use crate::experiment::ExperimentError;
 use crate::pipeline::PipelineError;
@@ -29,6 +30,8 @@ pub enum Error {
     Report(#[from] ReportError),
     #[error(transparent)]
     Ensemble(#[from] EnsembleError),
+    #[error(transparent)]
+    Diff(#[from] DiffError),
     /// The run finished but the paper check no longer reproduces the paper.
     #[error("{0}")]
     PaperCheckFailed(String),
@@ -47,6 +50,7 @@ impl Error {
         let input = match self {
             Error::Data(e) => e.is_input_error(),
             Error::Ensemble(e) => e.is_input_error(),
+            Error::Diff(e) => e.is_input_error(),
             Error::Experiment(e) => e.is_input_error(),
             // Degenerate training data (coincident or collinear sites...) is bad input.
             Error::Registration(_) | Error::Tables(_) => true,

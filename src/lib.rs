@@ -7,6 +7,7 @@
 
 pub mod commands;
 pub mod data;
+pub mod diff;
 pub mod ensemble;
 pub mod error;
 pub mod experiment;

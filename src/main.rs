@@ -77,6 +77,34 @@ enum Command {
         #[arg(long, value_name = "K/N")]
         shard: Option<String>,
     },
+    /// Compare the numbers of two report folders (run or ensemble); exit 0 when none differ
+    /// beyond the tolerances, 1 when some do, 2 on bad input.
+    Diff {
+        old: PathBuf,
+        new: PathBuf,
+        #[arg(long, value_enum, default_value_t = DiffFormatArg::Text)]
+        format: DiffFormatArg,
+        /// Write the comparison to this file instead of standard output.
+        #[arg(long, value_name = "FILE")]
+        out: Option<PathBuf>,
+        /// Absolute tolerance (default: the experiment's [check] atol, else 1e-9).
+        #[arg(long, value_name = "X", allow_negative_numbers = true)]
+        atol: Option<f64>,
+        /// Relative tolerance (default: the experiment's [check] rtol, else 1e-9).
+        #[arg(long, value_name = "Y", allow_negative_numbers = true)]
+        rtol: Option<f64>,
+        /// Read the tolerances from this experiment file's [check] section.
+        #[arg(long, value_name = "FILE")]
+        experiment: Option<PathBuf>,
+    },
+    /// Run an experiment into a temporary folder and diff it against the committed report;
+    /// exit codes as diff.
+    Verify {
+        experiment: PathBuf,
+        /// The committed report (default: reports/<id>/ under the current directory).
+        #[arg(long, value_name = "DIR")]
+        against: Option<PathBuf>,
+    },
     /// Simulate a testbed and write a dataset folder.
     Simulate {
         testbed: PathBuf,
@@ -101,6 +129,13 @@ enum ExportFormatArg {
     Json,
     Urscript,
     Ros,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum DiffFormatArg {
+    Text,
+    Md,
+    Json,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -149,6 +184,16 @@ fn main() -> ExitCode {
             None => Err(regpipe::error::Error::Unavailable("expected an ensemble file".into())),
         },
         Command::Simulate { testbed, out } => regpipe::study::simulate::simulate(testbed, out),
+        Command::Diff { old, new, format, out, atol, rtol, experiment } => {
+            let format = match format {
+                DiffFormatArg::Text => regpipe::commands::DiffFormat::Text,
+                DiffFormatArg::Md => regpipe::commands::DiffFormat::Markdown,
+                DiffFormatArg::Json => regpipe::commands::DiffFormat::Json,
+            };
+            let options = regpipe::commands::DiffOptions { format, out: out.clone(), atol: *atol, rtol: *rtol, experiment: experiment.clone() };
+            return diff_exit(regpipe::commands::diff(old, new, &options), cli.quiet);
+        }
+        Command::Verify { experiment, against } => return diff_exit(regpipe::commands::verify(experiment, against.as_deref(), cli.jobs), cli.quiet),
     };
     match result {
         Ok(text) => {
@@ -161,6 +206,22 @@ fn main() -> ExitCode {
             // Whatever failed after a signal (a write refused, Chromium killed with us), the
             // cause is the signal: one line, and the shell's code for it.
             regpipe::pipeline::interrupt::exit_interrupted();
+            eprintln!("error: {e}");
+            ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(1))
+        }
+    }
+}
+
+/// diff(1)'s exit codes: 0 the same within tolerance, 1 differences, 2 bad input.
+fn diff_exit(result: Result<regpipe::commands::DiffOutcome, regpipe::error::Error>, quiet: bool) -> ExitCode {
+    match result {
+        Ok(outcome) => {
+            if !quiet {
+                print!("{}", outcome.output);
+            }
+            if outcome.differences { ExitCode::from(1) } else { ExitCode::SUCCESS }
+        }
+        Err(e) => {
             eprintln!("error: {e}");
             ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(1))
         }

@@ -2,12 +2,14 @@
 
 pub mod check;
 pub mod dag;
+pub mod diff;
 pub mod ensemble;
 pub mod export;
 pub mod run;
 
 pub use check::check;
 pub use dag::{DagFormat, dag};
+pub use diff::{DiffFormat, DiffOptions, DiffOutcome, diff, verify};
 pub use ensemble::{ensemble, merge};
 pub use export::export;
 pub use run::run;

@@ -38,6 +38,8 @@ pub struct Plan {
     pub board_up: BoardUp,
     /// `[[sweep]]` tables, in file order.
     pub sweeps: Vec<SweepPlan>,
+    /// `[check]`: tolerances for `diff --experiment` and `verify`.
+    pub check: crate::diff::Tolerances,
 }
 
 /// One `[[sweep]]`, checked: every pool site has training seatings, every size leaves a

@@ -172,6 +172,7 @@ impl Resolver<'_> {
         let frames = self.frames(&file)?;
         let board_up = self.board_up(&file)?;
         let sweeps = self.sweeps(&file, &dataset, &registration, &evaluation)?;
+        let check = self.check(&file)?;
 
         Ok(Plan {
             file: self.path.to_path_buf(),
@@ -194,6 +195,44 @@ impl Resolver<'_> {
             frames,
             board_up,
             sweeps,
+            check,
+        })
+    }
+
+    /// `[check]`: tolerances non-negative and finite; each override key `table.field`
+    /// naming a table file stem a report has.
+    fn check(&self, file: &ExperimentFile) -> Result<crate::diff::Tolerances, ExperimentError> {
+        let c = &file.check;
+        let defaults = crate::diff::Tolerances::default();
+        let tolerance = |v: Option<&Spanned<f64>>, field: &str| -> Result<Option<f64>, ExperimentError> {
+            match v {
+                None => Ok(None),
+                Some(v) if v.get_ref().is_finite() && *v.get_ref() >= 0.0 => Ok(Some(*v.get_ref())),
+                Some(v) => Err(self.invalid(v.span(), field, format!("expected a non-negative finite tolerance, found {}", v.get_ref()))),
+            }
+        };
+        let mut fields = std::collections::BTreeMap::new();
+        for (key, t) in &c.fields {
+            let name = key.get_ref();
+            let (table, field) = name.split_once('.').unwrap_or((name.as_str(), ""));
+            let known = crate::diff::KNOWN_TABLES.contains(&table) || table.strip_prefix("sweep-").is_some_and(|id| !id.is_empty());
+            let looks_like_field = !field.is_empty()
+                && field.split('.').all(|part| !part.is_empty() && part.chars().all(|ch| ch.is_ascii_alphanumeric() || ch == '_' || ch == '-' || ch == '#'));
+            if !known || !looks_like_field {
+                return Err(self.invalid(
+                    key.span(),
+                    "check.fields",
+                    format!("`{name}`: expected `table.field` with table one of {} or sweep-<id>", crate::diff::KNOWN_TABLES.join(", ")),
+                ));
+            }
+            let atol = tolerance(t.atol.as_ref(), &format!("check.fields.\"{name}\".atol"))?;
+            let rtol = tolerance(t.rtol.as_ref(), &format!("check.fields.\"{name}\".rtol"))?;
+            fields.insert(name.clone(), crate::diff::FieldTolerance { atol, rtol });
+        }
+        Ok(crate::diff::Tolerances {
+            atol: tolerance(c.atol.as_ref(), "check.atol")?.unwrap_or(defaults.atol),
+            rtol: tolerance(c.rtol.as_ref(), "check.rtol")?.unwrap_or(defaults.rtol),
+            fields,
         })
     }
 

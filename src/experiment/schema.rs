@@ -32,6 +32,26 @@ pub struct ExperimentFile {
     pub uncertainty: UncertaintySection,
     #[serde(default, rename = "sweep")]
     pub sweeps: Vec<SweepSection>,
+    #[serde(default)]
+    pub check: CheckSection,
+}
+
+/// `[check]`: the tolerances of `regpipe diff --experiment` and `regpipe verify`.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CheckSection {
+    pub atol: Option<Spanned<f64>>,
+    pub rtol: Option<Spanned<f64>>,
+    /// `"table.field" = { atol = ..., rtol = ... }`.
+    #[serde(default)]
+    pub fields: std::collections::BTreeMap<Spanned<String>, FieldCheckSection>,
+}
+
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FieldCheckSection {
+    pub atol: Option<Spanned<f64>>,
+    pub rtol: Option<Spanned<f64>>,
 }
 
 /// `[[sweep]]`: one method fitted on every subset (or a seeded sample) of a site pool,

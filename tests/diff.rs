@@ -1,0 +1,225 @@
+//! `regpipe diff` and `regpipe verify`: diff(1)'s exit codes, the tolerance rule, the
+//! bootstrap note beside a changed mean, and one message for each kind of bad input.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+
+use common::{copy_recursive, regpipe};
+use serde_json::Value;
+
+fn repo() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// Two copies of the committed crpi-ur5 report, `old` and `new`, in a temporary folder.
+fn two_copies() -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    for side in ["old", "new"] {
+        copy_recursive(&repo().join("reports/crpi-ur5"), &dir.path().join(side));
+    }
+    dir
+}
+
+/// Rewrites one JSON file of a report folder.
+fn edit_json(file: &Path, change: impl FnOnce(&mut Value)) {
+    let mut v: Value = serde_json::from_slice(&std::fs::read(file).unwrap()).unwrap();
+    change(&mut v);
+    std::fs::write(file, serde_json::to_vec_pretty(&v).unwrap()).unwrap();
+}
+
+fn table2(dir: &Path) -> PathBuf {
+    dir.join("new/tables/table2.json")
+}
+
+fn diff(dir: &Path, extra: &[&str]) -> common::Output {
+    let mut args = vec!["diff", "old", "new"];
+    args.extend_from_slice(extra);
+    regpipe(&args, dir)
+}
+
+/// Exit code 2 and one line naming every string of `expected`, nothing on stdout.
+fn rejects(out: &common::Output, expected: &[&str]) {
+    assert_eq!(out.code, 2, "stdout: {}\nstderr: {}", out.stdout, out.stderr);
+    let message = out.stderr.trim();
+    assert_eq!(message.lines().count(), 1, "expected one line: {message}");
+    assert!(message.starts_with("error: "), "{message}");
+    assert!(!message.contains("panicked"), "{message}");
+    for e in expected {
+        assert!(message.contains(e), "message {message:?} lacks {e:?}");
+    }
+    assert!(out.stdout.is_empty(), "{}", out.stdout);
+}
+
+const MEAN: f64 = 0.5341668741034556;
+
+#[test]
+fn identical_folders_have_no_differences() {
+    let dir = two_copies();
+    let out = diff(dir.path(), &[]);
+    assert_eq!(out.code, 0, "{}{}", out.stdout, out.stderr);
+    let lines: Vec<&str> = out.stdout.lines().collect();
+    assert!(lines[0].contains("crpi-ur5") && lines[0].contains("regpipe 0.1.0") && lines[0].contains("sites.csv=a677e0f9ff1e"), "{}", lines[0]);
+    assert_eq!(lines[1..], ["no differences"]);
+}
+
+#[test]
+fn identical_ensembles_have_no_differences() {
+    let out = regpipe(&["diff", "reports/tase2018-ensemble", "reports/tase2018-ensemble"], &repo());
+    assert_eq!(out.code, 0, "{}{}", out.stdout, out.stderr);
+    assert!(out.stdout.lines().next().unwrap().contains("1000 members"), "{}", out.stdout);
+    assert!(out.stdout.ends_with("no differences\n"));
+}
+
+#[test]
+fn a_mean_moved_beyond_tolerance_is_named_with_its_bootstrap_half_width() {
+    let dir = two_copies();
+    edit_json(&table2(dir.path()), |v| v["rows"][0]["mean_mm"] = (MEAN + 2e-3).into());
+    let out = diff(dir.path(), &["--atol", "1e-3", "--rtol", "0"]);
+    assert_eq!(out.code, 1, "{}{}", out.stdout, out.stderr);
+    let line = out.stdout.lines().nth(1).unwrap();
+    assert!(line.starts_with("table2 3pt-p01-p08-p03 mean_mm: 0.5341668741034556 -> 0.5361668741034556"), "{line}");
+    // The uncertainty table's 95 % site-bootstrap interval is about ±0.128 mm.
+    assert!(line.contains("within the run's own uncertainty"), "{line}");
+    assert_eq!(out.stdout.lines().count(), 2, "{}", out.stdout);
+
+    edit_json(&table2(dir.path()), |v| v["rows"][0]["mean_mm"] = (MEAN + 0.5).into());
+    let out = diff(dir.path(), &["--format", "json"]);
+    assert_eq!(out.code, 1);
+    let doc: Value = serde_json::from_str(&out.stdout).unwrap();
+    let d = &doc["differences"][0];
+    assert_eq!(
+        (d["table"].as_str(), d["row"].as_str(), d["field"].as_str(), d["kind"].as_str()),
+        (Some("table2"), Some("3pt-p01-p08-p03"), Some("mean_mm"), Some("changed"))
+    );
+    assert_eq!(d["within_uncertainty"], Value::Bool(false));
+    assert_eq!(doc["old"]["id"], "crpi-ur5");
+}
+
+#[test]
+fn a_move_within_tolerance_is_no_difference() {
+    let dir = two_copies();
+    edit_json(&table2(dir.path()), |v| v["rows"][0]["mean_mm"] = (MEAN + 5e-4).into());
+    let out = diff(dir.path(), &["--atol", "1e-3"]);
+    assert_eq!(out.code, 0, "{}{}", out.stdout, out.stderr);
+    // The default 1e-9 does not allow it.
+    assert_eq!(diff(dir.path(), &[]).code, 1);
+}
+
+#[test]
+fn tolerances_come_from_the_experiment_file_and_the_flags_win() {
+    let dir = two_copies();
+    copy_recursive(&repo().join("raw-data/crpi-ur5"), &dir.path().join("raw-data/crpi-ur5"));
+    let text = std::fs::read_to_string(repo().join("experiments/crpi-ur5.toml")).unwrap();
+    std::fs::create_dir_all(dir.path().join("experiments")).unwrap();
+    let experiment = dir.path().join("experiments/crpi-ur5.toml");
+    std::fs::write(&experiment, format!("{text}\n[check]\natol = 1e-9\n\n[check.fields]\n\"table2.mean_mm\" = {{ atol = 0.001 }}\n")).unwrap();
+    edit_json(&table2(dir.path()), |v| v["rows"][0]["mean_mm"] = (MEAN + 5e-4).into());
+    assert_eq!(diff(dir.path(), &["--experiment", "experiments/crpi-ur5.toml"]).code, 0);
+    assert_eq!(diff(dir.path(), &["--experiment", "experiments/crpi-ur5.toml", "--atol", "1e-6"]).code, 1);
+
+    std::fs::write(&experiment, format!("{text}\n[check.fields]\n\"tabel2.mean_mm\" = {{ atol = 0.001 }}\n")).unwrap();
+    rejects(&diff(dir.path(), &["--experiment", "experiments/crpi-ur5.toml"]), &["crpi-ur5.toml", "check.fields", "tabel2.mean_mm"]);
+    std::fs::write(&experiment, format!("{text}\n[check]\nrtol = -1.0\n")).unwrap();
+    rejects(&diff(dir.path(), &["--experiment", "experiments/crpi-ur5.toml"]), &["check.rtol", "non-negative"]);
+    std::fs::write(&experiment, format!("{text}\n[check]\natoll = 1.0\n")).unwrap();
+    rejects(&diff(dir.path(), &["--experiment", "experiments/crpi-ur5.toml"]), &["crpi-ur5.toml", "atoll"]);
+}
+
+#[test]
+fn a_flipped_star_differs_whatever_the_tolerance() {
+    let dir = two_copies();
+    edit_json(&table2(dir.path()), |v| v["rows"][1]["mean_significant"] = false.into());
+    let out = diff(dir.path(), &["--atol", "1e9", "--rtol", "1e9"]);
+    assert_eq!(out.code, 1, "{}{}", out.stdout, out.stderr);
+    assert!(out.stdout.contains("table2 3pt-p01-p05-p02 mean_significant: true -> false"), "{}", out.stdout);
+}
+
+#[test]
+fn integers_compare_exactly() {
+    let dir = two_copies();
+    edit_json(&table2(dir.path()), |v| v["rows"][1]["n"] = 91.into());
+    let out = diff(dir.path(), &["--atol", "5"]);
+    assert_eq!(out.code, 1, "{}", out.stdout);
+    assert!(out.stdout.contains("table2 3pt-p01-p05-p02 n: 90 -> 91"), "{}", out.stdout);
+}
+
+#[test]
+fn added_rows_and_removed_fields_are_listed() {
+    let dir = two_copies();
+    edit_json(&table2(dir.path()), |v| {
+        let rows = v["rows"].as_array_mut().unwrap();
+        let mut extra = rows[0].clone();
+        extra["variant"] = "new-variant".into();
+        rows.push(extra);
+        rows[2].as_object_mut().unwrap().remove("ks_p");
+    });
+    let out = diff(dir.path(), &[]);
+    assert_eq!(out.code, 1, "{}{}", out.stdout, out.stderr);
+    assert!(out.stdout.contains("table2 new-variant: added"), "{}", out.stdout);
+    assert!(out.stdout.contains("table2 5pt-combinatorial ks_p: removed 0.0544252960416394"), "{}", out.stdout);
+    let md = diff(dir.path(), &["--format", "md"]);
+    assert!(md.stdout.contains("| table2 | new-variant |  | added |"), "{}", md.stdout);
+}
+
+#[test]
+fn out_writes_the_comparison_to_a_file() {
+    let dir = two_copies();
+    let out = diff(dir.path(), &["--out", "diff.md", "--format", "md"]);
+    assert_eq!(out.code, 0);
+    assert!(out.stdout.is_empty());
+    assert!(std::fs::read_to_string(dir.path().join("diff.md")).unwrap().contains("no differences"));
+}
+
+#[test]
+fn bad_input_exits_2_with_one_message() {
+    let dir = two_copies();
+    std::fs::create_dir(dir.path().join("empty")).unwrap();
+    rejects(&regpipe(&["diff", "old", "empty"], dir.path()), &["empty", "not a report folder"]);
+    rejects(&regpipe(&["diff", "old", "missing"], dir.path()), &["missing", "not a report folder"]);
+    rejects(&regpipe(&["diff", "old", &repo().join("reports/tase2018-ensemble").display().to_string()], dir.path()), &["run report", "ensemble report"]);
+    rejects(&diff(dir.path(), &["--atol", "-1"]), &["atol", "non-negative"]);
+    rejects(&diff(dir.path(), &["--rtol", "NaN"]), &["rtol", "non-negative"]);
+    rejects(&diff(dir.path(), &["--rtol", "inf"]), &["rtol", "non-negative"]);
+
+    std::fs::write(dir.path().join("new/tables/tre.json"), "{\"rows\": [\n  {\"variant\": }\n").unwrap();
+    rejects(&diff(dir.path(), &[]), &["tre.json", "malformed JSON", "line 2"]);
+
+    std::fs::remove_dir_all(dir.path().join("new/tables")).unwrap();
+    rejects(&diff(dir.path(), &[]), &["new", "tables/"]);
+}
+
+/// The committed report can lag behind the code (it is re-run by hand), so `verify` is
+/// checked against a report this build has just written.
+#[test]
+fn verify_accepts_a_fresh_report_and_names_a_changed_number() {
+    let dir = tempfile::tempdir().unwrap();
+    copy_recursive(&repo().join("raw-data/crpi-ur5"), &dir.path().join("raw-data/crpi-ur5"));
+    std::fs::create_dir_all(dir.path().join("experiments")).unwrap();
+    std::fs::copy(repo().join("experiments/crpi-ur5.toml"), dir.path().join("experiments/crpi-ur5.toml")).unwrap();
+    let run = regpipe(&["run", "experiments/crpi-ur5.toml", "--out", "reports/crpi-ur5"], dir.path());
+    assert_eq!(run.code, 0, "{}{}", run.stdout, run.stderr);
+
+    let out = regpipe(&["verify", "experiments/crpi-ur5.toml"], dir.path());
+    assert_eq!(out.code, 0, "{}{}", out.stdout, out.stderr);
+    assert!(out.stdout.ends_with("no differences\n"), "{}", out.stdout);
+
+    let committed = dir.path().join("reports/crpi-ur5/tables/table2.json");
+    edit_json(&committed, |v| v["rows"][0]["mean_mm"] = (v["rows"][0]["mean_mm"].as_f64().unwrap() + 0.25).into());
+    let summary = dir.path().join("summary.md");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_regpipe"))
+        .args(["verify", "experiments/crpi-ur5.toml", "--against", "reports/crpi-ur5"])
+        .current_dir(dir.path())
+        .env("GITHUB_ACTIONS", "true")
+        .env("GITHUB_STEP_SUMMARY", &summary)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("table2 3pt-p01-p08-p03 mean_mm: "), "{stdout}");
+    assert!(stdout.contains("outside the run's own uncertainty"), "{stdout}");
+    assert!(stdout.contains("::error file=reports/crpi-ur5/tables/table2.json,title=table2 3pt-p01-p08-p03 mean_mm::"), "{stdout}");
+    assert!(std::fs::read_to_string(&summary).unwrap().contains("| table2 | 3pt-p01-p08-p03 | mean_mm | changed |"));
+
+    rejects(&regpipe(&["verify", "experiments/crpi-ur5.toml", "--against", "nowhere"], dir.path()), &["nowhere", "not a report folder"]);
+}
