@@ -85,8 +85,8 @@ pub fn paper_check(published: &Published) -> Result<PaperCheck, TablesError> {
     let s5 = &published.section5;
     for (what, errors, r_pub, p_pub) in [("max", &t3.max_mm, s5.r_max_error, s5.p_max_error), ("mean", &t3.mean_mm, s5.r_mean_error, s5.p_mean_error)] {
         let result = pearson(&fraction, errors).map_err(stats_error("Section V"))?;
-        let quantities: [(&str, f64, Option<f64>, fn(&crate::stats::PearsonResult) -> Option<f64>); 2] =
-            [("r", r_pub, result.r, |x| x.r), ("p", p_pub, result.p, |x| x.p)];
+        type Read = fn(&crate::stats::PearsonResult) -> Option<f64>;
+        let quantities: [(&str, f64, Option<f64>, Read); 2] = [("r", r_pub, result.r, |x| x.r), ("p", p_pub, result.p, |x| x.p)];
         for (quantity, published_value, computed, read) in quantities {
             // The errors the paper printed are rounded: the result may move by that much too.
             let moved = input_rounding(|e| pearson(&fraction, e).ok().as_ref().and_then(read), errors).unwrap_or(0.0);
