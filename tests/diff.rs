@@ -223,3 +223,31 @@ fn verify_accepts_a_fresh_report_and_names_a_changed_number() {
 
     rejects(&regpipe(&["verify", "experiments/crpi-ur5.toml", "--against", "nowhere"], dir.path()), &["nowhere", "not a report folder"]);
 }
+
+#[test]
+fn an_ensemble_rate_is_judged_against_its_old_clopper_pearson_interval() {
+    let dir = tempfile::tempdir().unwrap();
+    for side in ["old", "new"] {
+        copy_recursive(&repo().join("reports/tase2018-ensemble"), &dir.path().join(side));
+    }
+    edit_json(&dir.path().join("new/summary.json"), |v| {
+        v["stars"][0]["with_star"]["fraction"] = 0.9.into();
+        v["verdicts"][0]["supported"]["fraction"] = 0.998.into();
+    });
+    let out = diff(dir.path(), &[]);
+    assert_eq!(out.code, 1, "{}{}", out.stdout, out.stderr);
+    let lines: Vec<&str> = out.stdout.lines().collect();
+    assert_eq!(lines.len(), 3, "{}", out.stdout);
+    // Stars share a variant: their rows add the table and field to stay apart.
+    assert!(lines[1].starts_with("summary stars.small-3pt/table1/r_significant with_star.fraction: 1.0 -> 0.9"), "{}", lines[1]);
+    assert!(lines[1].contains("outside the old Clopper-Pearson interval"), "{}", lines[1]);
+    assert!(lines[2].starts_with("summary verdicts.1 supported.fraction: 1.0 -> 0.998"), "{}", lines[2]);
+    assert!(lines[2].contains("inside the old Clopper-Pearson interval"), "{}", lines[2]);
+}
+
+#[test]
+fn a_report_against_itself_moved_in_row_order_is_the_same() {
+    let dir = two_copies();
+    edit_json(&table2(dir.path()), |v| v["rows"].as_array_mut().unwrap().reverse());
+    assert_eq!(diff(dir.path(), &[]).code, 0);
+}
