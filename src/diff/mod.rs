@@ -164,7 +164,8 @@ impl Identity {
             s.push_str(&format!(", {m} members"));
         }
         if !self.inputs.is_empty() {
-            let hashes: Vec<String> = self.inputs.iter().map(|(p, h)| format!("{}={}", p.rsplit('/').next().unwrap_or(p), &h[..h.len().min(12)])).collect();
+            let hashes: Vec<String> =
+                self.inputs.iter().map(|(p, h)| format!("{}={}", p.rsplit('/').next().unwrap_or(p), h.chars().take(12).collect::<String>())).collect();
             s.push_str(&format!(", inputs {}", hashes.join(" ")));
         }
         s.push(')');
@@ -293,7 +294,7 @@ fn is_object_array(items: &[Value]) -> bool {
 
 fn walk_outer(v: &Value, path: &mut Vec<String>, rows: &mut BTreeMap<String, BTreeMap<String, Leaf>>) {
     match v {
-        Value::Object(map) => {
+        Value::Object(map) if !map.is_empty() => {
             for (k, child) in map {
                 path.push(k.clone());
                 walk_outer(child, path, rows);
@@ -319,7 +320,7 @@ fn walk_outer(v: &Value, path: &mut Vec<String>, rows: &mut BTreeMap<String, BTr
 
 fn walk_inner(v: &Value, path: &mut Vec<String>, variant: Option<&str>, fields: &mut BTreeMap<String, Leaf>) {
     match v {
-        Value::Object(map) => {
+        Value::Object(map) if !map.is_empty() => {
             let ci = match (map.get("fraction"), map.get("ci").and_then(Value::as_array).map(Vec::as_slice)) {
                 (Some(Value::Number(_)), Some([lo, hi])) => lo.as_f64().zip(hi.as_f64()),
                 _ => None,
@@ -334,7 +335,7 @@ fn walk_inner(v: &Value, path: &mut Vec<String>, variant: Option<&str>, fields: 
                 path.pop();
             }
         }
-        Value::Array(items) => {
+        Value::Array(items) if !items.is_empty() => {
             let keys = if is_object_array(items) { row_keys(items) } else { (0..items.len()).map(|i| i.to_string()).collect() };
             for (key, item) in keys.into_iter().zip(items) {
                 path.push(key);
@@ -580,5 +581,58 @@ fn same(old: &Value, new: &Value, (atol, rtol): (f64, f64)) -> bool {
             }
         }
         _ => old == new,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn keys(v: Value) -> Vec<(String, String)> {
+        flatten(&v).into_iter().flat_map(|(row, fields)| fields.into_keys().map(move |f| (row.clone(), f))).collect()
+    }
+
+    #[test]
+    fn rows_are_keyed_by_their_identifying_field_else_their_index() {
+        let v = serde_json::json!({"rows": [{"variant": "a", "x": 1}, {"site": "P01", "x": 2}, {"x": 3}], "resamples": 5});
+        let expected = [("-", "resamples"), ("2", "x"), ("P01", "site"), ("P01", "x"), ("a", "variant"), ("a", "x")];
+        assert_eq!(keys(v), expected.map(|(r, f)| (r.to_string(), f.to_string())));
+    }
+
+    #[test]
+    fn shared_keys_add_table_and_field_then_an_occurrence() {
+        let items = serde_json::json!([
+            {"variant": "a", "table": "table1", "field": "r"},
+            {"variant": "a", "table": "table2", "field": "r"},
+            {"variant": "b"}, {"variant": "b"}
+        ]);
+        assert_eq!(row_keys(items.as_array().unwrap()), ["a/table1/r", "a/table2/r", "b#1", "b#2"]);
+    }
+
+    #[test]
+    fn nested_arrays_and_empty_containers_are_fields() {
+        let v = serde_json::json!({"rows": [{"variant": "a", "ci": [1.0, 2.0], "subsets": [{"id": "s1", "m": 0.5}], "notes": []}]});
+        let fields: Vec<String> = keys(v).into_iter().map(|(_, f)| f).collect();
+        assert_eq!(fields, ["ci.0", "ci.1", "notes", "subsets.s1.id", "subsets.s1.m", "variant"]);
+    }
+
+    #[test]
+    fn integers_compare_exactly_and_floats_within_tolerance() {
+        let tol = (0.5, 0.0);
+        assert!(!same(&serde_json::json!(3), &serde_json::json!(4), tol));
+        assert!(same(&serde_json::json!(3.0), &serde_json::json!(3.4), tol));
+        assert!(!same(&serde_json::json!(true), &serde_json::json!(false), (1e9, 1e9)));
+        assert!(!same(&serde_json::json!(null), &serde_json::json!(0.0), tol));
+    }
+
+    #[test]
+    fn the_most_specific_override_applies() {
+        let mut t = Tolerances::default();
+        t.fields.insert("table2.mean_mm".into(), FieldTolerance { atol: Some(0.1), rtol: None });
+        t.fields.insert("uncertainty.mean_ci".into(), FieldTolerance { atol: None, rtol: Some(0.2) });
+        assert_eq!(t.for_field("table2", "mean_mm"), (0.1, 1e-9));
+        assert_eq!(t.for_field("uncertainty", "mean_ci.0"), (1e-9, 0.2));
+        assert_eq!(t.for_field("table1", "mean_mm"), (1e-9, 1e-9));
+        assert_eq!(t.with_flags(Some(0.3), None).for_field("table2", "mean_mm"), (0.3, 1e-9));
     }
 }
