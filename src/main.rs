@@ -136,6 +136,7 @@ enum DiffFormatArg {
     Text,
     Md,
     Json,
+    Html,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -189,6 +190,7 @@ fn main() -> ExitCode {
                 DiffFormatArg::Text => regpipe::commands::DiffFormat::Text,
                 DiffFormatArg::Md => regpipe::commands::DiffFormat::Markdown,
                 DiffFormatArg::Json => regpipe::commands::DiffFormat::Json,
+                DiffFormatArg::Html => regpipe::commands::DiffFormat::Html,
             };
             let options = regpipe::commands::DiffOptions { format, out: out.clone(), atol: *atol, rtol: *rtol, experiment: experiment.clone() };
             return diff_exit(regpipe::commands::diff(old, new, &options), cli.quiet);

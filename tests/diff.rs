@@ -251,3 +251,19 @@ fn a_report_against_itself_moved_in_row_order_is_the_same() {
     edit_json(&table2(dir.path()), |v| v["rows"].as_array_mut().unwrap().reverse());
     assert_eq!(diff(dir.path(), &[]).code, 0);
 }
+
+#[test]
+fn html_is_one_escaped_page_with_the_changed_cells_marked() {
+    let dir = two_copies();
+    edit_json(&table2(dir.path()), |v| {
+        v["rows"][0]["mean_mm"] = (MEAN + 0.01).into();
+        v["rows"][0]["label"] = "<script>alert(1)</script>".into();
+    });
+    let out = diff(dir.path(), &["--format", "html"]);
+    assert_eq!(out.code, 1, "{}", out.stderr);
+    assert!(out.stdout.starts_with("<!DOCTYPE html>"));
+    assert!(out.stdout.contains("<h2>table2</h2>"));
+    assert!(out.stdout.contains("<td class=\"num changed\">0.5441668741034557</td>"), "{}", out.stdout);
+    assert!(out.stdout.contains("&lt;script&gt;alert(1)&lt;/script&gt;") && !out.stdout.contains("<script>"));
+    assert!(!out.stdout.contains("<link") && !out.stdout.contains("src=\"http"));
+}

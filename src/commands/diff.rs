@@ -4,7 +4,7 @@
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
-use crate::diff::{Comparison, DiffError, Tolerances, diff_folders, json, md, text};
+use crate::diff::{Comparison, DiffError, Tolerances, diff_folders, html, json, md, text};
 use crate::error::Error;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -13,6 +13,7 @@ pub enum DiffFormat {
     Text,
     Markdown,
     Json,
+    Html,
 }
 
 pub struct DiffOptions {
@@ -35,6 +36,7 @@ fn render(c: &Comparison, format: DiffFormat) -> String {
         DiffFormat::Text => text::render(c),
         DiffFormat::Markdown => md::render(c),
         DiffFormat::Json => json::render(c),
+        DiffFormat::Html => html::render(c),
     }
 }
 

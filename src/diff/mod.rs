@@ -2,6 +2,7 @@
 //! `tables/*.json` (ensemble: `summary.json`) is keyed by table, row and field path, so a
 //! reordered table compares equal and the output order is the keys' sorted order.
 
+pub mod html;
 pub mod json;
 pub mod md;
 pub mod text;
