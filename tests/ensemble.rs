@@ -167,3 +167,28 @@ fn the_committed_ensemble_report_is_complete() {
     let mean: f64 = row.split(',').nth(4).unwrap().parse().unwrap();
     assert_eq!(mean, small["mean_mm"].as_f64().unwrap());
 }
+
+/// What `raw-data/tase2018/README.md` discloses: the committed testbed's seed 2018 lies
+/// below the ensemble's median mean error for every variant (it was tuned on that seed).
+#[test]
+fn the_disclosed_seed_2018_is_below_the_ensembles_median_for_every_variant() {
+    let csv = std::fs::read_to_string(root().join("reports/tase2018-ensemble/members.csv")).unwrap();
+    let mut by_variant: std::collections::BTreeMap<String, (Vec<f64>, Option<f64>)> = Default::default();
+    for line in csv.lines().skip(1) {
+        let cells: Vec<&str> = line.split(',').collect();
+        let mean: f64 = cells[4].parse().unwrap();
+        let entry = by_variant.entry(cells[2].to_string()).or_default();
+        entry.0.push(mean);
+        if cells[1] == "2018" {
+            entry.1 = Some(mean);
+        }
+    }
+    assert_eq!(by_variant.len(), 7);
+    for (variant, (mut means, seed_2018)) in by_variant {
+        means.sort_by(f64::total_cmp);
+        let median = (means[means.len() / 2 - 1] + means[means.len() / 2]) / 2.0;
+        assert!(seed_2018.unwrap() < median, "{variant}: seed 2018 {seed_2018:?} is not below the median {median}");
+    }
+    let readme = std::fs::read_to_string(root().join("raw-data/tase2018/README.md")).unwrap();
+    assert!(readme.contains("below the median mean error for all seven variants"), "the disclosure is gone");
+}

@@ -242,7 +242,14 @@ pub fn study(ensemble: &Ensemble, spec: &MemberSpec) -> Result<MemberStudy, Erro
     // What the member's row and verdicts read: the paper's tables, not the report's
     // further evidence (bootstrap, refits), which no member column records. The report
     // itself is not rendered: its model is made below.
-    let nodes = graph::nodes(&plan, graph::Scope::Tables)?;
+    let mut nodes = graph::nodes(&plan, graph::Scope::Tables)?;
+    // Each member samples its own subsets: the same sample for every testbed would make
+    // one unlucky draw of a size look like a property of the size.
+    for node in &mut nodes {
+        if let NodeInput::Sweep(sweep) = &mut node.input {
+            sweep.seed = spec.seed;
+        }
+    }
     let results = compute_nodes(&nodes, &simulated.fitted, |input| !matches!(input, NodeInput::Report(_)))?;
     let by_id = |id: &str| nodes.iter().position(|n| n.id == id).and_then(|i| results[i].as_ref());
     let missing = |id: &str| Error::Pipeline(crate::pipeline::PipelineError::MissingInput { node: "ensemble member".into(), dependency: id.to_string() });
