@@ -65,9 +65,20 @@ pub(super) fn figure(file_name: &str, caption: String, svg: style::Drawn<String>
         .map_err(|e| ReportError::Figure { figure: file_name.to_string(), message: e.to_string() })
 }
 
-/// The variants with the lowest and the highest mean error (first in experiment order on ties).
+/// Which mean ranks the variants for the error maps: on one's own data (no published
+/// numbers) the held-out mean, the figure to act on; beside the paper, Table II's.
+fn ranking(model: &ReportModel) -> Option<&crate::tables::like_for_like::LikeForLike> {
+    model.like_for_like.as_ref().filter(|_| model.published.is_none())
+}
+
+/// The variants with the lowest and the highest mean error (first in experiment order on
+/// ties), held-out where `ranking` says so.
 fn best_and_worst(model: &ReportModel) -> Option<(&VariantInfo, &VariantInfo)> {
-    let means: Vec<(&VariantInfo, f64)> = model.variants.iter().filter_map(|v| ErrorSummary::of(&errors_of(model, &v.id)).map(|s| (v, s.mean))).collect();
+    let mean_of = |v: &VariantInfo| match ranking(model) {
+        Some(l) => l.variants.iter().find(|h| h.variant == v.id).and_then(|h| h.mean_mm),
+        None => ErrorSummary::of(&errors_of(model, &v.id)).map(|s| s.mean),
+    };
+    let means: Vec<(&VariantInfo, f64)> = model.variants.iter().filter_map(|v| mean_of(v).map(|m| (v, m))).collect();
     let best = means.iter().fold(None::<(&VariantInfo, f64)>, |acc, &(v, m)| match acc {
         Some((_, best)) if best <= m => acc,
         _ => Some((v, m)),
@@ -125,9 +136,11 @@ pub fn render_figures(model: &ReportModel) -> Result<FigureSet, ReportError> {
         set.error_map = Some(figure(
             "error-maps.svg",
             format!(
-                "Error maps. Mean translation error per site (over reps) for the variant with the lowest mean error \
+                "Error maps. Mean translation error per site (over reps) for the variant with the lowest {} \
                  ({}) and the highest ({}), on one shared scale: larger and darker is worse; thick rings are training sites.",
-                best.label, worst.label
+                if ranking(model).is_some() { "held-out mean error, scored where it did not train" } else { "mean error" },
+                best.label,
+                worst.label
             ),
             error_map::draw(model, best, worst),
         )?);
