@@ -230,18 +230,24 @@ fn an_ensemble_rate_is_judged_against_its_old_clopper_pearson_interval() {
     for side in ["old", "new"] {
         copy_recursive(&repo().join("reports/tase2018-ensemble"), &dir.path().join(side));
     }
+    // New fractions from the old intervals: one well below, one halfway inside.
+    let old: Value = serde_json::from_slice(&std::fs::read(dir.path().join("old/summary.json")).unwrap()).unwrap();
+    let (star, verdict) = (&old["stars"][0]["with_star"], &old["verdicts"][0]["supported"]);
+    let below = star["ci"][0].as_f64().unwrap() - 0.05;
+    let inside = (verdict["fraction"].as_f64().unwrap() + verdict["ci"][1].as_f64().unwrap()) / 2.0;
+    assert!(below >= 0.0 && inside != verdict["fraction"].as_f64().unwrap(), "the committed rates leave no room: {star} {verdict}");
     edit_json(&dir.path().join("new/summary.json"), |v| {
-        v["stars"][0]["with_star"]["fraction"] = 0.9.into();
-        v["verdicts"][0]["supported"]["fraction"] = 0.998.into();
+        v["stars"][0]["with_star"]["fraction"] = below.into();
+        v["verdicts"][0]["supported"]["fraction"] = inside.into();
     });
     let out = diff(dir.path(), &[]);
     assert_eq!(out.code, 1, "{}{}", out.stdout, out.stderr);
     let lines: Vec<&str> = out.stdout.lines().collect();
     assert_eq!(lines.len(), 3, "{}", out.stdout);
     // Stars share a variant: their rows add the table and field to stay apart.
-    assert!(lines[1].starts_with("summary stars.small-3pt/table1/r_significant with_star.fraction: 1.0 -> 0.9"), "{}", lines[1]);
+    assert!(lines[1].starts_with("summary stars.small-3pt/table1/r_significant with_star.fraction: "), "{}", lines[1]);
     assert!(lines[1].contains("outside the old Clopper-Pearson interval"), "{}", lines[1]);
-    assert!(lines[2].starts_with("summary verdicts.1 supported.fraction: 1.0 -> 0.998"), "{}", lines[2]);
+    assert!(lines[2].starts_with("summary verdicts.1 supported.fraction: "), "{}", lines[2]);
     assert!(lines[2].contains("inside the old Clopper-Pearson interval"), "{}", lines[2]);
 }
 
