@@ -271,7 +271,10 @@ pub fn study(ensemble: &Ensemble, spec: &MemberSpec) -> Result<MemberStudy, Erro
         return Err(missing("report"));
     };
     let inputs: Vec<&Artifact> = report.deps.iter().filter_map(|id| by_id(id)).collect();
-    let model = crate::study::report::model(report_input, &inputs)?;
+    let mut model = crate::study::report::model(report_input, &inputs)?;
+    // A member keeps the verdict words, which read the tests' p values: no interval is
+    // shown, so none is resampled.
+    model.experiment.bootstrap_resamples = 0;
     let conclusions = judge(&model).rows;
     let mut max_mm = Vec::with_capacity(plan.variants.len());
     for v in &plan.variants {

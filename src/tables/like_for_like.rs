@@ -251,9 +251,12 @@ pub fn compare(a: &VariantHeldOut, b: &VariantHeldOut, settings: &PairSettings) 
     let context = format!("like-for-like comparison of {} with {}", a.label, b.label);
     // One "seating" per site, its difference: the resampled mean is the mean of resampled differences.
     let sums = d.iter().map(|&di| SiteSums::from_values(&[di], &[0.0])).collect::<Result<Vec<_>, _>>().map_err(stats_error(&context))?;
-    let boot = site_bootstrap(&sums, &mut Stream::for_node(seed, &pair_stream(stream, &a.variant, &b.variant)), resamples, confidence)
-        .map_err(stats_error(&context))?;
-    out.diff_ci = Some(boot.mean.bounds());
+    // No resamples, no interval (an ensemble member keeps only the verdicts).
+    if resamples > 0 {
+        let boot = site_bootstrap(&sums, &mut Stream::for_node(seed, &pair_stream(stream, &a.variant, &b.variant)), resamples, confidence)
+            .map_err(stats_error(&context))?;
+        out.diff_ci = Some(boot.mean.bounds());
+    }
     let w = wilcoxon(&x, &y).map_err(stats_error(&context))?;
     out.wilcoxon_statistic = Some(w.statistic);
     out.wilcoxon_p = w.p;
