@@ -8,21 +8,9 @@ use super::{Comparison, DiffKind, Difference, show};
 
 const REPORT_CSS: &str = include_str!("../report/templates/report.css");
 
-/// Every text here comes from the folders' JSON: escaped wherever it is rendered.
-fn esc(s: &str) -> String {
-    let mut out = String::with_capacity(s.len());
-    for c in s.chars() {
-        match c {
-            '&' => out.push_str("&amp;"),
-            '<' => out.push_str("&lt;"),
-            '>' => out.push_str("&gt;"),
-            '"' => out.push_str("&quot;"),
-            '\'' => out.push_str("&#39;"),
-            c => out.push(c),
-        }
-    }
-    out
-}
+/// Every text here comes from the folders' JSON: escaped wherever it is rendered, as the
+/// ensemble page escapes its own.
+use crate::ensemble::html::escape as esc;
 
 fn value(d: &Difference, new: bool) -> String {
     let v = if new { d.new.as_ref() } else { d.old.as_ref() };
