@@ -20,4 +20,5 @@ pub mod simulate;
 pub mod source_location;
 pub mod stats;
 pub mod study;
+pub mod suggest;
 pub mod tables;

@@ -13,7 +13,7 @@ pub fn line_column(text: &str, offset: usize) -> (usize, usize) {
 /// Position and message of a TOML deserialisation error; the message is one line.
 pub fn toml_error_location(text: &str, error: &toml::de::Error) -> (usize, usize, String) {
     let (line, column) = error.span().map_or((1, 1), |span| line_column(text, span.start));
-    let message = error.message().lines().next().unwrap_or("invalid TOML").trim().to_string();
+    let message = crate::suggest::with_serde_suggestion(error.message().lines().next().unwrap_or("invalid TOML").trim());
     (line, column, message)
 }
 

@@ -225,3 +225,14 @@ fn board_up_is_plus_or_minus_z() {
     assert_eq!(out.code, 0, "{}", out.stderr);
     assert!(!out.stderr.contains("upside down"), "{}", out.stderr);
 }
+
+#[test]
+fn a_misspelt_name_suggests_the_nearest_valid_one() {
+    rejects(|d| edit(&toml(d), "method = \"three-point\"", "method = \"three-piont\""), &["mini.toml", "line 16", "did you mean `three-point`?"]);
+    rejects(|d| edit(&toml(d), "seed = 7", "sede = 7"), &["mini.toml", "line 5", "unknown field `sede`", "did you mean `seed`?"]);
+    rejects(
+        |d| edit(&toml(d), "sites = [\"A1\", \"A3\", \"C1\"]", "sites = [\"A1\", \"A3\", \"C01\"]"),
+        &["mini.toml", "line 17", "unknown site `C01`", "did you mean `C1`?"],
+    );
+    rejects(|d| edit(&toml(d), "base = \"corner-3pt\"", "base = \"corner-3p\""), &["mini.toml", "line 29", "did you mean `corner-3pt`?"]);
+}

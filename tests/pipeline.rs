@@ -56,6 +56,39 @@ fn a_second_run_recomputes_nothing_and_gives_the_same_results() {
 }
 
 #[test]
+fn a_run_that_would_write_the_same_bytes_rewrites_nothing_and_says_so() {
+    let (dir, toml) = mini();
+    let first = run_ok(dir.path(), &[]);
+    assert!(!first.stdout.contains("up to date"), "{}", first.stdout);
+    let index = report(dir.path()).join("index.html");
+    let written = std::fs::metadata(&index).unwrap().modified().unwrap();
+    let cached = run_ok(dir.path(), &[]);
+    assert!(cached.stdout.contains("(up to date: nothing rewritten)"), "{}", cached.stdout);
+    assert_eq!(std::fs::metadata(&index).unwrap().modified().unwrap(), written, "index.html was rewritten");
+    // A file removed, added or changed in the folder is not the same report: it is rewritten.
+    std::fs::write(report(dir.path()).join("notes.txt"), b"mine").unwrap();
+    std::fs::write(report(dir.path()).join("tables/table1.csv"), b"edited").unwrap();
+    let repaired = run_ok(dir.path(), &[]);
+    assert!(!repaired.stdout.contains("up to date"), "{}", repaired.stdout);
+    assert!(!report(dir.path()).join("notes.txt").exists());
+    // So is a change of the inputs.
+    common::edit(&toml, "iterations = 2000", "iterations = 1500");
+    assert!(!run_ok(dir.path(), &[]).stdout.contains("up to date"));
+}
+
+#[test]
+fn temporary_files_of_a_killed_run_are_removed_by_the_next() {
+    let (dir, _) = mini();
+    run_ok(dir.path(), &[]);
+    let cache = dir.path().join(".regpipe-cache/mini");
+    let entry = cache_files(dir.path()).into_iter().next().unwrap();
+    let abandoned = entry.with_extension("tmp-999999");
+    std::fs::write(&abandoned, b"half an entry").unwrap();
+    run_ok(dir.path(), &[]);
+    assert!(!abandoned.exists(), "{} is still in {}", abandoned.display(), cache.display());
+}
+
+#[test]
 fn editing_one_training_seating_recomputes_exactly_its_downstream() {
     let (dir, _) = mini();
     run_ok(dir.path(), &[]);

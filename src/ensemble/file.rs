@@ -112,12 +112,9 @@ pub struct MemberSpec {
 impl Ensemble {
     pub fn load(path: &Path) -> Result<Ensemble, Error> {
         let text = match std::fs::read(path) {
-            Ok(bytes) => String::from_utf8(bytes).map_err(|_| EnsembleError::Toml {
-                file: path.to_path_buf(),
-                line: 1,
-                column: 1,
-                message: "the file is not valid UTF-8".into(),
-            })?,
+            Ok(bytes) => crate::data::decode_utf8(&bytes)
+                .map_err(|at| EnsembleError::Toml { file: path.to_path_buf(), line: at.line, column: at.column, message: "expected UTF-8 text".into() })?
+                .to_string(),
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
                 return Err(EnsembleError::MissingFile { path: path.to_path_buf() }.into());
             }
@@ -170,7 +167,15 @@ impl Ensemble {
             let field = format!("ensemble.vary[{i}].parameter");
             let name = v.parameter.get_ref();
             if !known.contains(&name.as_str()) {
-                return Err(at.invalid(v.parameter.span(), &field, format!("unknown testbed parameter `{name}`, expected one of {}", known.join(", "))));
+                return Err(at.invalid(
+                    v.parameter.span(),
+                    &field,
+                    format!(
+                        "unknown testbed parameter `{name}`, expected one of {}{}",
+                        known.join(", "),
+                        crate::suggest::did_you_mean(name, known.iter().copied())
+                    ),
+                ));
             }
             if grid.iter().any(|g| &g.parameter == name) {
                 return Err(at.invalid(v.parameter.span(), &field, format!("`{name}` is varied twice, expected each parameter once")));

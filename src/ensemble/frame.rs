@@ -93,54 +93,61 @@ pub fn csv_bytes(frame: &DataFrame) -> Result<Vec<u8>, EnsembleError> {
     crate::tables::frame::csv_bytes(frame, &["variant", "label"]).map_err(table_error("write members.csv"))
 }
 
-/// The paper's stars by variant label, as columns `paper_<star column>` (null where the
-/// paper has no such row or star).
-fn paper_frame(context: &EnsembleContext) -> Result<DataFrame, EnsembleError> {
-    let labels: Vec<&str> = context.variants.iter().map(|v| v.label.as_str()).collect();
-    let mut columns = vec![Column::new("label".into(), labels.clone())];
-    for (table, field) in STAR_COLUMNS {
-        let values: Vec<Option<bool>> = labels.iter().map(|l| context.paper_star(table, field, l)).collect();
-        columns.push(Column::new(format!("paper_{field}").into(), values));
+/// The members' rows split by the grid's parameters (member order), or one part of all.
+fn by_grid_point<'a>(context: &'a EnsembleContext, frame: &DataFrame, per_grid_point: bool, mut keys: Vec<&'a str>) -> PolarsResult<Vec<DataFrame>> {
+    if per_grid_point {
+        keys.splice(0..0, context.grid.iter().map(|g| g.parameter.as_str()));
     }
-    DataFrame::new(labels.len(), columns).map_err(table_error("build the paper's stars"))
+    if keys.is_empty() { Ok(vec![frame.clone()]) } else { frame.partition_by_stable(keys, true) }
 }
 
-fn count(expr: Expr) -> Expr {
-    expr.cast(DataType::Int64).sum()
+/// The first value of `name` in each part, as a column of the aggregate.
+fn key_column(parts: &[DataFrame], name: &str) -> PolarsResult<Column> {
+    let mut values = Vec::with_capacity(parts.len());
+    for part in parts {
+        values.push(part.column(name)?.get(0)?.into_static());
+    }
+    Ok(Column::new(name.into(), Series::from_any_values(name.into(), &values, true)?))
+}
+
+fn true_count(column: &Column) -> PolarsResult<i64> {
+    Ok(column.bool()?.sum().unwrap_or(0) as i64)
 }
 
 /// Per (grid point, variant): `members`, `<star>_count` (members with the star; an
 /// untested row counts as no star), `<star>_agree` (members whose star equals the paper's),
 /// and `mean_q05 .. max_q95`. Rows in member order, variants in experiment order.
 pub fn by_variant(context: &EnsembleContext, frame: &DataFrame, per_grid_point: bool) -> Result<DataFrame, EnsembleError> {
-    let mut keys: Vec<Expr> = if per_grid_point { context.grid.iter().map(|g| col(g.parameter.as_str())).collect() } else { Vec::new() };
-    keys.push(col("variant"));
-    let mut aggregates = vec![len().cast(DataType::Int64).alias("members")];
-    for (_, field) in STAR_COLUMNS {
-        let star = col(field).fill_null(lit(false));
-        aggregates.push(count(star.clone()).alias(format!("{field}_count")));
-        aggregates.push(count(star.eq(col(format!("paper_{field}")))).alias(format!("{field}_agree")));
-    }
-    for column in ["mean_mm", "max_mm"] {
-        let stem = column.trim_end_matches("_mm");
-        for (q, name) in [(0.05, "q05"), (0.5, "q50"), (0.95, "q95")] {
-            aggregates.push(col(column).quantile(lit(q), QuantileMethod::Linear).alias(format!("{stem}_{name}")));
+    let aggregate = || -> PolarsResult<DataFrame> {
+        let parts = by_grid_point(context, frame, per_grid_point, vec!["variant"])?;
+        let mut keys: Vec<&str> = if per_grid_point { context.grid.iter().map(|g| g.parameter.as_str()).collect() } else { Vec::new() };
+        keys.push("variant");
+        let mut columns = keys.iter().map(|k| key_column(&parts, k)).collect::<PolarsResult<Vec<_>>>()?;
+        columns.push(Column::new("members".into(), parts.iter().map(|p| p.height() as i64).collect::<Vec<_>>()));
+        for (table, field) in STAR_COLUMNS {
+            let (mut with, mut agree) = (Vec::with_capacity(parts.len()), Vec::with_capacity(parts.len()));
+            for part in &parts {
+                let label = part.column("label")?.str()?.get(0).unwrap_or_default();
+                let stars = part.column(field)?;
+                with.push(true_count(stars)?);
+                agree.push(match context.paper_star(table, field, label) {
+                    Some(paper) => stars.bool()?.iter().filter(|star| star.unwrap_or(false) == paper).count() as i64,
+                    None => 0,
+                });
+            }
+            columns.push(Column::new(format!("{field}_count").into(), with));
+            columns.push(Column::new(format!("{field}_agree").into(), agree));
         }
-    }
-    frame
-        .clone()
-        .lazy()
-        // Kept in the members' order, so the groups come out in member and variant order.
-        .join(
-            paper_frame(context)?.lazy(),
-            [col("label")],
-            [col("label")],
-            JoinArgs { maintain_order: MaintainOrderJoin::Left, ..JoinArgs::new(JoinType::Left) },
-        )
-        .group_by_stable(keys)
-        .agg(aggregates)
-        .collect()
-        .map_err(table_error("aggregate the members by variant"))
+        for column in ["mean_mm", "max_mm"] {
+            let stem = column.trim_end_matches("_mm");
+            for (q, name) in [(0.05, "q05"), (0.5, "q50"), (0.95, "q95")] {
+                let values = parts.iter().map(|p| p.column(column)?.f64()?.quantile(q, QuantileMethod::Linear)).collect::<PolarsResult<Vec<_>>>()?;
+                columns.push(Column::new(format!("{stem}_{name}").into(), values));
+            }
+        }
+        DataFrame::new(parts.len(), columns)
+    };
+    aggregate().map_err(table_error("aggregate the members by variant"))
 }
 
 /// Per grid point (or overall): `members` and the counts `verdict_<k>_supported`,
@@ -149,24 +156,24 @@ pub fn verdicts(context: &EnsembleContext, frame: &DataFrame, per_grid_point: bo
     let Some(first) = context.variants.first() else {
         return Err(EnsembleError::Table { context: "aggregate the verdicts".into(), message: "the experiment has no variant".into() });
     };
-    let keys: Vec<Expr> = if per_grid_point { context.grid.iter().map(|g| col(g.parameter.as_str())).collect() } else { vec![lit(0).alias("all")] };
-    let mut aggregates = vec![len().cast(DataType::Int64).alias("members")];
-    for k in 1..=context.conclusions.len() {
-        let verdict = format!("verdict_{k}");
-        for judged in Judged::ALL {
-            let name = judged.as_str();
-            aggregates.push(count(col(verdict.as_str()).eq(lit(name))).alias(format!("{verdict}_{}", name.replace('-', "_"))));
-        }
-    }
-    frame
-        .clone()
-        .lazy()
+    let aggregate = || -> PolarsResult<DataFrame> {
         // One row per member: the verdicts repeat on every variant's row.
-        .filter(col("variant").eq(lit(first.id.as_str())))
-        .group_by_stable(keys)
-        .agg(aggregates)
-        .collect()
-        .map_err(table_error("aggregate the verdicts"))
+        let first_rows = frame.filter(&frame.column("variant")?.str()?.equal(first.id.as_str()))?;
+        let parts = by_grid_point(context, &first_rows, per_grid_point, Vec::new())?;
+        let mut columns =
+            if per_grid_point { context.grid.iter().map(|g| key_column(&parts, &g.parameter)).collect::<PolarsResult<Vec<_>>>()? } else { Vec::new() };
+        columns.push(Column::new("members".into(), parts.iter().map(|p| p.height() as i64).collect::<Vec<_>>()));
+        for k in 1..=context.conclusions.len() {
+            let verdict = format!("verdict_{k}");
+            for judged in Judged::ALL {
+                let name = judged.as_str();
+                let counts = parts.iter().map(|p| true_count(&p.column(&verdict)?.str()?.equal(name).into_column())).collect::<PolarsResult<Vec<_>>>()?;
+                columns.push(Column::new(format!("{verdict}_{}", name.replace('-', "_")).into(), counts));
+            }
+        }
+        DataFrame::new(parts.len(), columns)
+    };
+    aggregate().map_err(table_error("aggregate the verdicts"))
 }
 
 /// Column `name` of `frame` as i64 values (null as 0).

@@ -12,6 +12,7 @@ use super::plan::{MethodPlan, Plan, ReportFormat, Reps, Selection, SweepPlan, Va
 use super::schema::{ExperimentFile, RepsSpec, SelectionSection, SweepSection, VariantSection};
 use crate::data::{Dataset, sha256_hex};
 use crate::source_location::{line_column, toml_error_location};
+use crate::suggest::did_you_mean;
 
 use crate::geometry::smallest_altitude;
 use crate::registration::export::FrameNames;
@@ -27,6 +28,7 @@ pub const DEFAULT_BOOTSTRAP_RESAMPLES: usize = 2000;
 pub const DEFAULT_MIN_EFFECT_MM: f64 = 0.05;
 
 const METHODS: &str = "three-point, combinatorial, annealing, clustering, least-squares or residual-field";
+const METHOD_NAMES: [&str; 6] = ["three-point", "combinatorial", "annealing", "clustering", "least-squares", "residual-field"];
 
 /// How a plan may be resolved other than as written: the simulator resolves an
 /// experiment against seatings it has just produced, before any peg trial exists.
@@ -291,7 +293,10 @@ impl Resolver<'_> {
                 return Err(self.invalid(
                     s.method.span(),
                     &field("method"),
-                    format!("unknown sweep method \"{other}\" (expected least-squares, three-point or combinatorial)"),
+                    format!(
+                        "unknown sweep method \"{other}\" (expected least-squares, three-point or combinatorial){}",
+                        did_you_mean(other, ["least-squares", "three-point", "combinatorial"])
+                    ),
                 ));
             }
         };
@@ -322,7 +327,15 @@ impl Resolver<'_> {
                 return Err(self.invalid(pool_span.clone(), &field("pool"), format!("site `{site}` is listed twice")));
             }
             if dataset.site(site).is_none() {
-                return Err(self.invalid(pool_span.clone(), &field("pool"), format!("unknown site `{site}` (not in {})", dataset.sites_file().display())));
+                return Err(self.invalid(
+                    pool_span.clone(),
+                    &field("pool"),
+                    format!(
+                        "unknown site `{site}` (not in {}){}",
+                        dataset.sites_file().display(),
+                        did_you_mean(site, dataset.sites.iter().map(|s| s.id.as_str()))
+                    ),
+                ));
             }
             if !dataset.seatings.iter().any(|x| x.site == *site && training.selects(x)) {
                 return Err(self.invalid(
@@ -465,7 +478,14 @@ impl Resolver<'_> {
                 let refining = plans[current].method.name();
                 let span = file.variants[current].base.as_ref().map_or(file.variants[current].id.span(), |b| b.span());
                 let Some(&next) = seen.get(base) else {
-                    return Err(self.invalid(span, "variant.base", format!("unknown variant `{base}` (expected the id of another variant)")));
+                    return Err(self.invalid(
+                        span,
+                        "variant.base",
+                        format!(
+                            "unknown variant `{base}` (expected the id of another variant){}",
+                            did_you_mean(base, file.variants.iter().map(|v| v.id.get_ref().as_str()))
+                        ),
+                    ));
                 };
                 if visited.contains(&next) {
                     let chain: Vec<&str> = visited.iter().chain(std::iter::once(&next)).map(|&k| plans[k].id.as_str()).collect();
@@ -551,7 +571,15 @@ impl Resolver<'_> {
                 return Err(self.invalid(sites.span(), &field("sites"), format!("site `{site}` is listed twice")));
             }
             if dataset.site(site).is_none() {
-                return Err(self.invalid(sites.span(), &field("sites"), format!("unknown site `{site}` (not in {})", dataset.sites_file().display())));
+                return Err(self.invalid(
+                    sites.span(),
+                    &field("sites"),
+                    format!(
+                        "unknown site `{site}` (not in {}){}",
+                        dataset.sites_file().display(),
+                        did_you_mean(site, dataset.sites.iter().map(|s| s.id.as_str()))
+                    ),
+                ));
             }
             let trained = dataset.seatings.iter().any(|s| s.site == *site && registration.selects(s));
             if !trained {
@@ -611,7 +639,13 @@ impl Resolver<'_> {
                 need(3, "at least 3 sites")?;
                 MethodPlan::LeastSquares
             }
-            other => return Err(self.invalid(v.method.span(), &field("method"), format!("unknown method \"{other}\" (expected {METHODS})"))),
+            other => {
+                return Err(self.invalid(
+                    v.method.span(),
+                    &field("method"),
+                    format!("unknown method \"{other}\" (expected {METHODS}){}", did_you_mean(other, METHOD_NAMES)),
+                ));
+            }
         };
         Ok(VariantPlan { id, label, sites: site_list, method })
     }
@@ -683,7 +717,7 @@ impl Resolver<'_> {
         let mut seen = HashSet::new();
         for id in order.get_ref() {
             if !variants.iter().any(|v| &v.id == id) {
-                return Err(self.invalid(order.span(), field, format!("unknown variant `{id}`")));
+                return Err(self.invalid(order.span(), field, format!("unknown variant `{id}`{}", did_you_mean(id, variants.iter().map(|v| v.id.as_str())))));
             }
             if !seen.insert(id.as_str()) {
                 return Err(self.invalid(order.span(), field, format!("variant `{id}` is listed twice")));

@@ -10,6 +10,7 @@ use serde::de::DeserializeOwned;
 use super::dag::NodeRecord;
 use super::error::PipelineError;
 use super::hash::{VERSION, build_id, hex};
+use super::lock::RunLock;
 use sha2::{Digest, Sha256};
 
 #[derive(Serialize, serde::Deserialize)]
@@ -64,6 +65,18 @@ impl Cache {
         let tmp = path.with_extension(format!("tmp-{}", std::process::id()));
         std::fs::write(&tmp, bytes).map_err(PipelineError::io(&tmp, "write a cache record"))?;
         std::fs::rename(&tmp, &path).map_err(PipelineError::io(&path, "move a cache record into place"))
+    }
+
+    /// Removes the temporary files (`*.tmp-<pid>`) of writers that were killed before they
+    /// could move their entry into place. Only a holder of the run lock may call it: then no
+    /// other writer is at work. Returns how many were removed.
+    pub fn remove_abandoned(&self, _held: &RunLock) -> usize {
+        let Ok(entries) = std::fs::read_dir(&self.dir) else { return 0 };
+        let abandoned = entries.filter_map(Result::ok).map(|e| e.path()).filter(|path| {
+            let extension = path.extension().and_then(|e| e.to_str()).unwrap_or_default();
+            extension.strip_prefix("tmp-").is_some_and(|pid| !pid.is_empty() && pid.bytes().all(|b| b.is_ascii_digit()))
+        });
+        abandoned.filter(|path| std::fs::remove_file(path).is_ok()).count()
     }
 
     /// Whether a verified entry of this build exists for `key`.
@@ -124,6 +137,23 @@ fn verify<'a>(bytes: &'a [u8], key: &str) -> Result<Option<&'a [u8]>, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_temporaries_of_killed_writers_are_removed_under_the_lock() {
+        let dir = tempfile::tempdir().unwrap();
+        let cache = Cache::new(dir.path().to_path_buf());
+        cache.store("table1", "abc", &1).unwrap();
+        for name in ["table1-abc.tmp-4242", "table2-last.record.tmp-17"] {
+            std::fs::write(dir.path().join(name), b"half").unwrap();
+        }
+        std::fs::write(dir.path().join("notes.tmp-old"), b"kept").unwrap();
+        let lock = RunLock::acquire(&dir.path().join("run.lock"), super::super::lock::Wait::No, |_| {}).unwrap();
+        assert_eq!(cache.remove_abandoned(&lock), 2);
+        let mut left: Vec<String> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
+        left.sort();
+        assert_eq!(left, ["notes.tmp-old", "run.lock", "table1-abc.json"]);
+        assert!(matches!(cache.load::<i32>("table1", "abc"), Lookup::Hit(1)));
+    }
 
     #[test]
     fn round_trip_and_corruption_is_detected() {

@@ -31,6 +31,48 @@ pub struct StagedDir {
     _interrupt: interrupt::StagingGuard,
 }
 
+/// The files of an output folder, made in memory: paths relative to the folder, with `/`.
+#[derive(Debug, Default)]
+pub struct Files(Vec<(String, Vec<u8>)>);
+
+impl Files {
+    pub fn put(&mut self, relative: &str, bytes: impl AsRef<[u8]>) {
+        self.0.push((relative.to_string(), bytes.as_ref().to_vec()));
+    }
+
+    /// Whether `dir` holds these files byte for byte and nothing else but the `derived`
+    /// files (made from these, e.g. a PDF printed from the HTML), which must be there too.
+    pub fn match_folder(&self, dir: &Path, derived: &[&str]) -> bool {
+        let mut found = Vec::new();
+        if !list_files(dir, "", &mut found) {
+            return false;
+        }
+        found.sort();
+        let mut expected: Vec<&str> = self.0.iter().map(|(path, _)| path.as_str()).chain(derived.iter().copied()).collect();
+        expected.sort_unstable();
+        found == expected && self.0.iter().all(|(path, bytes)| std::fs::read(dir.join(path)).is_ok_and(|there| there == *bytes))
+    }
+}
+
+/// Every file under `dir` (relative paths with `/`); false if a folder cannot be read.
+fn list_files(dir: &Path, prefix: &str, out: &mut Vec<String>) -> bool {
+    let Ok(entries) = std::fs::read_dir(dir) else { return false };
+    for entry in entries {
+        let Ok(entry) = entry else { return false };
+        let name = format!("{prefix}{}", entry.file_name().to_string_lossy());
+        match entry.file_type() {
+            Ok(kind) if kind.is_dir() => {
+                if !list_files(&entry.path(), &format!("{name}/"), out) {
+                    return false;
+                }
+            }
+            Ok(_) => out.push(name),
+            Err(_) => return false,
+        }
+    }
+    true
+}
+
 fn name_of(dir: &Path) -> String {
     dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "report".into())
 }
@@ -83,6 +125,10 @@ impl StagedDir {
             std::fs::create_dir_all(parent).map_err(PipelineError::io(parent, "create a folder"))?;
         }
         std::fs::write(&path, bytes).map_err(PipelineError::io(&path, "write"))
+    }
+
+    pub fn write_files(&self, files: &Files) -> Result<(), PipelineError> {
+        files.0.iter().try_for_each(|(relative, bytes)| self.write(relative, bytes))
     }
 
     /// Replaces `final_dir` by the staged folder. Everything staged is flushed to disk first,

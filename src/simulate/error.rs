@@ -52,7 +52,7 @@ pub enum SimulateError {
     #[error("{what} `{value}` cannot be written to a CSV cell: expected no comma, quote or line break, and no leading `=`, `+`, `-` or `@`")]
     UnsafeText { what: &'static str, value: String },
 
-    #[error("unknown testbed parameter `{name}`, expected one of: {}", known.join(", "))]
+    #[error("unknown testbed parameter `{name}`, expected one of: {}{}", known.join(", "), crate::suggest::did_you_mean(name, known.iter().copied()))]
     UnknownParameter { name: String, known: Vec<&'static str> },
 
     #[error("testbed parameter `{name}`: expected {expected}")]

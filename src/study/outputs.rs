@@ -1,11 +1,10 @@
-//! The files of `reports/<id>/` (`docs/outputs.md`), written from the nodes' results into a staged
-//! folder.
+//! The files of `reports/<id>/` (`docs/outputs.md`), made in memory from the nodes' results.
 
 use serde::Serialize;
 
 use super::artifact::Artifact;
 use crate::error::Error;
-use crate::pipeline::staging::StagedDir;
+use crate::pipeline::staging::Files;
 use crate::registration::ScoredSeating;
 use crate::tables::csv::{float_cell, header, row, text_cell};
 
@@ -44,9 +43,10 @@ struct Registrations<'a> {
     variants: Vec<&'a crate::registration::Fitted>,
 }
 
-/// Writes every output of the study into `staged`; `results` come in node order, which
-/// is experiment order for the variants.
-pub fn write_all(staged: &StagedDir, results: &[&Artifact]) -> Result<(), Error> {
+/// Every output file of the study; `results` come in node order, which is experiment
+/// order for the variants.
+pub fn files(results: &[&Artifact]) -> Result<Files, Error> {
+    let mut files = Files::default();
     let mut fitted = Vec::new();
     let mut errors = Vec::new();
     for artifact in results {
@@ -54,73 +54,73 @@ pub fn write_all(staged: &StagedDir, results: &[&Artifact]) -> Result<(), Error>
             Artifact::Registration(f) => fitted.push(f.as_ref()),
             Artifact::Errors(rows) => errors.extend(rows.iter()),
             Artifact::Table1(t) => {
-                staged.write("tables/table1.json", &json(t)?)?;
-                staged.write("tables/table1.csv", t.to_csv().as_bytes())?;
+                files.put("tables/table1.json", &json(t)?);
+                files.put("tables/table1.csv", t.to_csv().as_bytes());
             }
             Artifact::Table2(t) => {
-                staged.write("tables/table2.json", &json(t)?)?;
-                staged.write("tables/table2.csv", t.to_csv().as_bytes())?;
+                files.put("tables/table2.json", &json(t)?);
+                files.put("tables/table2.csv", t.to_csv().as_bytes());
             }
             Artifact::Table3(t) => {
-                staged.write("tables/table3.json", &json(t)?)?;
-                staged.write("tables/table3.csv", t.to_csv().as_bytes())?;
+                files.put("tables/table3.json", &json(t)?);
+                files.put("tables/table3.csv", t.to_csv().as_bytes());
             }
             Artifact::Section5(t) => {
-                staged.write("tables/section5.json", &json(t)?)?;
-                staged.write("tables/section5.csv", t.to_csv().as_bytes())?;
+                files.put("tables/section5.json", &json(t)?);
+                files.put("tables/section5.csv", t.to_csv().as_bytes());
             }
-            Artifact::PaperCheck(c) => staged.write("tables/paper_check.json", &json(c)?)?,
+            Artifact::PaperCheck(c) => files.put("tables/paper_check.json", &json(c)?),
             Artifact::Table3Model(t) => {
-                staged.write("tables/table3_model.json", &json(t)?)?;
-                staged.write("tables/table3_model.csv", t.to_csv().as_bytes())?;
+                files.put("tables/table3_model.json", &json(t)?);
+                files.put("tables/table3_model.csv", t.to_csv().as_bytes());
             }
             Artifact::Section5Model(t) => {
-                staged.write("tables/section5_model.json", &json(t)?)?;
-                staged.write("tables/section5_model.csv", t.to_csv().as_bytes())?;
+                files.put("tables/section5_model.json", &json(t)?);
+                files.put("tables/section5_model.csv", t.to_csv().as_bytes());
             }
-            Artifact::Agreement(a) => staged.write("tables/agreement.json", &json(a)?)?,
+            Artifact::Agreement(a) => files.put("tables/agreement.json", &json(a)?),
             Artifact::Uncertainty(u) => {
-                staged.write("tables/uncertainty.json", &json(u)?)?;
-                staged.write("tables/uncertainty.csv", u.to_csv().as_bytes())?;
+                files.put("tables/uncertainty.json", &json(u)?);
+                files.put("tables/uncertainty.csv", u.to_csv().as_bytes());
             }
             Artifact::Paired(p) => {
-                staged.write("tables/paired.json", &json(p)?)?;
-                staged.write("tables/paired.csv", p.to_csv().as_bytes())?;
+                files.put("tables/paired.json", &json(p)?);
+                files.put("tables/paired.csv", p.to_csv().as_bytes());
             }
             Artifact::Heldout(h) => {
-                staged.write("tables/heldout.json", &json(h)?)?;
-                staged.write("tables/heldout.csv", h.to_csv().as_bytes())?;
+                files.put("tables/heldout.json", &json(h)?);
+                files.put("tables/heldout.csv", h.to_csv().as_bytes());
             }
             Artifact::LikeForLike(l) => {
-                staged.write("tables/like_for_like.json", &json(l)?)?;
-                staged.write("tables/like_for_like.csv", l.to_csv().as_bytes())?;
+                files.put("tables/like_for_like.json", &json(l)?);
+                files.put("tables/like_for_like.csv", l.to_csv().as_bytes());
             }
             // The refits' scores are summarised by the held-out table; a flipped fit is
             // shown by the report's box and on stderr.
             Artifact::Loso(_) | Artifact::Orientation(_) => {}
             Artifact::Tre(t) => {
-                staged.write("tables/tre.json", &json(t)?)?;
-                staged.write("tables/tre.csv", t.to_csv().as_bytes())?;
-                staged.write("tables/rigid_check.csv", t.rigid_check_csv().as_bytes())?;
+                files.put("tables/tre.json", &json(t)?);
+                files.put("tables/tre.csv", t.to_csv().as_bytes());
+                files.put("tables/rigid_check.csv", t.rigid_check_csv().as_bytes());
             }
             Artifact::Sweep(sweep) => {
                 let id = &sweep.summary.id;
-                staged.write(&format!("tables/sweep-{id}.json"), &json(&sweep.summary)?)?;
+                files.put(&format!("tables/sweep-{id}.json"), &json(&sweep.summary)?);
                 let (csv, parquet) = crate::tables::sweep::frame::sweep_files(&sweep.rows)
                     .map_err(|e| Error::Pipeline(crate::pipeline::PipelineError::Serialise { node: super::graph::sweep_id(id), message: e.to_string() }))?;
-                staged.write(&format!("tables/sweep-{id}.csv"), &csv)?;
-                staged.write(&format!("tables/sweep-{id}.parquet"), &parquet)?;
+                files.put(&format!("tables/sweep-{id}.csv"), &csv);
+                files.put(&format!("tables/sweep-{id}.parquet"), &parquet);
             }
             Artifact::Report(report) => {
-                staged.write("index.html", report.index_html.as_bytes())?;
-                staged.write("tables/conclusions.json", &json(&report.conclusions)?)?;
+                files.put("index.html", report.index_html.as_bytes());
+                files.put("tables/conclusions.json", &json(&report.conclusions)?);
                 for figure in &report.figures {
-                    staged.write(&format!("figures/{}", figure.file_name), figure.svg.as_bytes())?;
+                    files.put(&format!("figures/{}", figure.file_name), figure.svg.as_bytes());
                 }
             }
         }
     }
-    staged.write("registrations.json", &json(&Registrations { variants: fitted })?)?;
-    staged.write("errors.csv", errors_csv(errors.into_iter()).as_bytes())?;
-    Ok(())
+    files.put("registrations.json", &json(&Registrations { variants: fitted })?);
+    files.put("errors.csv", errors_csv(errors.into_iter()).as_bytes());
+    Ok(files)
 }

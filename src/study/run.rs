@@ -45,19 +45,22 @@ pub struct RunSummary {
     pub slowest: Vec<(String, Duration)>,
     /// `Some(false)` when the paper check no longer reproduces the paper.
     pub paper_check_ok: Option<bool>,
+    /// The report folder already held these very bytes: nothing was rewritten.
+    pub up_to_date: bool,
 }
 
 impl RunSummary {
     pub fn line(&self) -> String {
         let slow: Vec<String> = self.slowest.iter().take(3).map(|(id, d)| format!("{id} {:.1} ms", d.as_secs_f64() * 1e3)).collect();
         format!(
-            "{}: {} nodes ({} ran, {} cached) in {:.3} s -> {}{}",
+            "{}: {} nodes ({} ran, {} cached) in {:.3} s -> {}{}{}",
             self.experiment,
             self.nodes,
             self.ran,
             self.cached,
             self.elapsed.as_secs_f64(),
             self.out_dir.display(),
+            if self.up_to_date { " (up to date: nothing rewritten)" } else { "" },
             if slow.is_empty() { String::new() } else { format!("; slowest: {}", slow.join(", ")) }
         )
     }
@@ -78,9 +81,10 @@ pub fn run(experiment: &Path, options: &RunOptions) -> Result<RunSummary, Error>
     let out_dir = options.out.clone().unwrap_or_else(|| PathBuf::from("reports").join(&plan.id));
     let cache = Cache::new(cache_dir(&plan));
     let wait = if options.no_wait { Wait::No } else { Wait::Up(options.lock_wait) };
-    let _lock = RunLock::acquire(&cache.dir().join("run.lock"), wait, |holder| {
+    let lock = RunLock::acquire(&cache.dir().join("run.lock"), wait, |holder| {
         eprintln!("waiting for another regpipe run of {} ({holder}) to finish...", plan.id);
     })?;
+    cache.remove_abandoned(&lock);
 
     let dag = graph::build(&plan)?;
     let progress = Progress::new(dag.nodes.len(), options.quiet);
@@ -109,20 +113,25 @@ pub fn run(experiment: &Path, options: &RunOptions) -> Result<RunSummary, Error>
     progress.finish();
     let results = results?;
 
-    let staged = StagedDir::begin(&out_dir)?;
     let artifacts: Vec<&Artifact> = results.iter().map(|o| &o.value).collect();
-    outputs::write_all(&staged, &artifacts)?;
-    let statuses: Vec<Status> = results.iter().map(|o| o.status.clone()).collect();
+    let mut files = outputs::files(&artifacts)?;
     let manifest_json = serde_json::to_vec_pretty(&manifest::manifest(&plan, &dag))
         .map_err(|e| Error::Pipeline(crate::pipeline::PipelineError::Serialise { node: "manifest".into(), message: e.to_string() }))?;
-    staged.write("manifest.json", &[manifest_json, b"\n".to_vec()].concat())?;
-    if want_pdf {
-        let printed = crate::report::print_pdf(&staged.path().join("index.html"), &staged.path().join("report.pdf"));
-        // Ctrl-C reaches Chromium too: report the interrupt, not Chromium's death.
-        interrupt::check()?;
-        printed?;
+    files.put("manifest.json", [manifest_json, b"\n".to_vec()].concat());
+    let statuses: Vec<Status> = results.iter().map(|o| o.status.clone()).collect();
+    // The PDF is printed from index.html: with the same index.html the same report stands.
+    let up_to_date = files.match_folder(&out_dir, if want_pdf { &["report.pdf"] } else { &[] });
+    if !up_to_date {
+        let staged = StagedDir::begin(&out_dir)?;
+        staged.write_files(&files)?;
+        if want_pdf {
+            let printed = crate::report::print_pdf(&staged.path().join("index.html"), &staged.path().join("report.pdf"));
+            // Ctrl-C reaches Chromium too: report the interrupt, not Chromium's death.
+            interrupt::check()?;
+            printed?;
+        }
+        staged.commit()?;
     }
-    staged.commit()?;
 
     for a in &artifacts {
         if let Artifact::Orientation(found) = a {
@@ -147,6 +156,7 @@ pub fn run(experiment: &Path, options: &RunOptions) -> Result<RunSummary, Error>
         elapsed: start.elapsed(),
         slowest,
         paper_check_ok,
+        up_to_date,
     };
     let ids: Vec<&str> = dag.nodes.iter().map(|n| n.id.as_str()).collect();
     write_last_run(cache.dir(), &LastRun::new(&summary, &ids, &statuses, options.force, threads));
