@@ -28,6 +28,12 @@ pub const DEFAULT_MIN_EFFECT_MM: f64 = 0.05;
 
 const METHODS: &str = "three-point, combinatorial, annealing, clustering, least-squares or residual-field";
 
+/// An experiment id names its output folder: letters, digits, '-', '_' or '.', not
+/// starting with '.'.
+pub fn valid_experiment_id(id: &str) -> bool {
+    !id.is_empty() && id.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_' || c == '.') && !id.starts_with('.')
+}
+
 /// How a plan may be resolved other than as written: the simulator resolves an
 /// experiment against seatings it has just produced, before any peg trial exists.
 #[derive(Debug, Clone, Default)]
@@ -122,7 +128,7 @@ impl Resolver<'_> {
     fn resolve(&self, file: ExperimentFile) -> Result<Plan, ExperimentError> {
         let e = &file.experiment;
         let id = e.id.get_ref().clone();
-        if id.is_empty() || !id.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_' || c == '.') || id.starts_with('.') {
+        if !valid_experiment_id(&id) {
             return Err(self.invalid(e.id.span(), "experiment.id", "expected a non-empty folder name of letters, digits, '-', '_' or '.'"));
         }
         let confidence = *e.confidence.get_ref();
