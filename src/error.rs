@@ -6,6 +6,7 @@ use crate::data::DataError;
 use crate::diff::DiffError;
 use crate::ensemble::EnsembleError;
 use crate::experiment::ExperimentError;
+use crate::experiment::draft::DraftError;
 use crate::pipeline::PipelineError;
 use crate::registration::RegistrationError;
 use crate::report::ReportError;
@@ -32,6 +33,8 @@ pub enum Error {
     Ensemble(#[from] EnsembleError),
     #[error(transparent)]
     Diff(#[from] DiffError),
+    #[error(transparent)]
+    Draft(#[from] DraftError),
     /// The run finished but the paper check no longer reproduces the paper.
     #[error("{0}")]
     PaperCheckFailed(String),
@@ -54,6 +57,8 @@ impl Error {
             Error::Experiment(e) => e.is_input_error(),
             // Degenerate training data (coincident or collinear sites...) is bad input.
             Error::Registration(_) | Error::Tables(_) => true,
+            // Every reason `init` cannot draft is in the dataset or the flags.
+            Error::Draft(_) => true,
             Error::Simulate(e) => e.is_input_error(),
             Error::Unavailable(_) | Error::Io { .. } | Error::Pipeline(_) | Error::Report(_) | Error::PaperCheckFailed(_) => false,
         };

@@ -1,6 +1,7 @@
 //! The experiment file (`docs/formats.md`): parsed as written (`schema`), then resolved into a
 //! checked `Plan` (`resolve`), as flags are parsed into low- then high-level arguments.
 
+pub mod draft;
 pub mod error;
 pub mod plan;
 pub mod resolve;
