@@ -1,7 +1,7 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand, ValueEnum};
+use clap::{CommandFactory, Parser, Subcommand, ValueEnum};
 
 /// Reproducible robot registration studies: registration strategies, their translation
 /// errors, the statistics of Van Wyk & Marvel (IEEE T-ASE 2018) and a self-contained report.
@@ -111,6 +111,31 @@ enum Command {
         #[arg(long, value_name = "DIR")]
         out: PathBuf,
     },
+    /// Draft a commented experiment file from a dataset folder: phases, variants and a
+    /// sweep chosen from its data, checked as `check` does.
+    Init {
+        dataset: PathBuf,
+        /// Experiment id (default: the dataset folder's name, made a valid id).
+        #[arg(long)]
+        id: Option<String>,
+        /// The file to write (default: experiments/<id>.toml under the current directory).
+        #[arg(long, value_name = "FILE")]
+        out: Option<PathBuf>,
+        /// The phase whose seatings train (when the phase names do not say).
+        #[arg(long, value_name = "PHASE")]
+        train_phase: Option<String>,
+        /// The phase whose seatings are scored (the same phase: its first rep trains).
+        #[arg(long, value_name = "PHASE")]
+        eval_phase: Option<String>,
+        /// Overwrite the file if it exists.
+        #[arg(long)]
+        force: bool,
+    },
+    /// Print the shell completion script for bash, zsh or fish.
+    Completions {
+        #[arg(value_enum)]
+        shell: ShellArg,
+    },
 }
 
 #[derive(Subcommand)]
@@ -137,6 +162,13 @@ enum DiffFormatArg {
     Md,
     Json,
     Html,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum ShellArg {
+    Bash,
+    Zsh,
+    Fish,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -185,6 +217,18 @@ fn main() -> ExitCode {
             None => Err(regpipe::error::Error::Unavailable("expected an ensemble file".into())),
         },
         Command::Simulate { testbed, out } => regpipe::study::simulate::simulate(testbed, out),
+        Command::Init { dataset, id, out, train_phase, eval_phase, force } => {
+            let draft = regpipe::experiment::draft::DraftOptions { id: id.clone(), train_phase: train_phase.clone(), eval_phase: eval_phase.clone() };
+            regpipe::commands::init(dataset, &regpipe::commands::InitOptions { draft, out: out.clone(), force: *force })
+        }
+        Command::Completions { shell } => {
+            let shell = match shell {
+                ShellArg::Bash => regpipe::commands::Shell::Bash,
+                ShellArg::Zsh => regpipe::commands::Shell::Zsh,
+                ShellArg::Fish => regpipe::commands::Shell::Fish,
+            };
+            regpipe::commands::completions(shell, &mut Cli::command())
+        }
         Command::Diff { old, new, format, out, atol, rtol, experiment } => {
             let format = match format {
                 DiffFormatArg::Text => regpipe::commands::DiffFormat::Text,
