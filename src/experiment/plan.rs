@@ -42,6 +42,18 @@ pub struct Plan {
     pub sweeps: Vec<SweepPlan>,
     /// `[check]`: tolerances for `diff --experiment` and `verify`.
     pub check: crate::diff::Tolerances,
+    /// `[report] ensemble`: the ensemble folder whose rates the report quotes.
+    pub ensemble: Option<EnsembleFolder>,
+}
+
+/// `[report] ensemble`: where it is, and how the experiment file names it. Not checked
+/// to exist: a report whose ensemble has not been run says so.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EnsembleFolder {
+    /// Resolved against the experiment file's folder.
+    pub dir: PathBuf,
+    /// As written in the experiment file.
+    pub reference: String,
 }
 
 /// One `[[sweep]]`, checked: every pool site has training seatings, every size leaves a

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use toml::Spanned;
 
 use super::error::ExperimentError;
-use super::plan::{MethodPlan, Plan, ReportFormat, Reps, Selection, SweepPlan, VariantPlan};
+use super::plan::{EnsembleFolder, MethodPlan, Plan, ReportFormat, Reps, Selection, SweepPlan, VariantPlan};
 use super::schema::{ExperimentFile, RepsSpec, SelectionSection, SweepSection, VariantSection};
 use crate::data::{Dataset, sha256_hex};
 use crate::source_location::{line_column, toml_error_location};
@@ -176,6 +176,17 @@ impl Resolver<'_> {
         let board_up = self.board_up(&file)?;
         let sweeps = self.sweeps(&file, &dataset, &registration, &evaluation)?;
         let check = self.check(&file)?;
+        let ensemble = match &file.report.ensemble {
+            Some(folder) if folder.get_ref().trim().is_empty() => {
+                return Err(self.invalid(
+                    folder.span(),
+                    "report.ensemble",
+                    "expected the path of an ensemble's output folder, relative to the experiment file",
+                ));
+            }
+            Some(folder) => Some(EnsembleFolder { dir: self.relative(folder.get_ref()), reference: folder.get_ref().clone() }),
+            None => None,
+        };
 
         Ok(Plan {
             file: self.path.to_path_buf(),
@@ -200,6 +211,7 @@ impl Resolver<'_> {
             board_up,
             sweeps,
             check,
+            ensemble,
         })
     }
 

@@ -186,6 +186,9 @@ pub struct ValidationSection {
 #[serde(deny_unknown_fields)]
 pub struct ReportSection {
     pub formats: Option<Spanned<Vec<String>>>,
+    /// The folder of an ensemble of this experiment (relative to the experiment file), whose
+    /// `summary.json` the report's first screen quotes.
+    pub ensemble: Option<Spanned<String>>,
 }
 
 /// `[cell]`: the robot cell: the frames' names, as exported transforms name them, and

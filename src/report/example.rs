@@ -93,6 +93,7 @@ impl ReportModel {
             residual_fields: Vec::new(),
             sweeps: Vec::new(),
             flipped: Vec::new(),
+            ensemble: None,
         }
     }
 }

@@ -9,6 +9,7 @@ use crate::registration::fitted::ResidualFieldDetails;
 use crate::registration::orientation::FlippedGroup;
 use crate::registration::{Method, ScoredSeating};
 use crate::tables::agreement::Agreement;
+use crate::tables::ensemble_summary::EnsembleSummary;
 use crate::tables::heldout::Heldout;
 use crate::tables::like_for_like::LikeForLike;
 use crate::tables::paired::Paired;
@@ -73,6 +74,20 @@ pub struct ReportModel {
     /// Fits judged upside down, grouped by likely mistake: the box at the top.
     #[serde(default)]
     pub flipped: Vec<FlippedGroup>,
+    /// The ensemble the experiment names (`[report] ensemble`), for the first screen.
+    #[serde(default)]
+    pub ensemble: Option<EnsembleInfo>,
+}
+
+/// An ensemble of this experiment, as the experiment file names it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EnsembleInfo {
+    /// The folder, as the report names it.
+    pub folder: String,
+    /// Its `summary.json`; `None` when the folder has none that can be read.
+    pub summary: Option<EnsembleSummary>,
+    /// Without a summary: the command that writes the folder.
+    pub command: Option<String>,
 }
 
 /// One sweep as the report shows it: its summary (`tables/sweep-<id>.json`) and each

@@ -190,6 +190,8 @@ pub struct ReportInput {
     pub trial_count: usize,
     pub variants: Vec<VariantPlan>,
     pub published: Option<Published>,
+    /// `[report] ensemble`, its summary read here: the report reads no file.
+    pub ensemble: Option<crate::report::model::EnsembleInfo>,
 }
 
 pub fn register_id(variant: &str) -> String {
@@ -361,6 +363,8 @@ pub fn nodes(plan: &Plan, scope: Scope) -> Result<Vec<Node<NodeInput>>, Error> {
         trial_count: plan.dataset.peg_trials.as_ref().map_or(0, Vec::len),
         variants: plan.variants.clone(),
         published,
+        // A member never renders the report: it reads no ensemble.
+        ensemble: if scope == Scope::Study { super::report_ensemble::ensemble_info(plan)? } else { None },
     };
     nodes.push(Node { id: "report".into(), input: NodeInput::Report(Box::new(report)), deps: report_deps });
     Ok(nodes)

@@ -62,6 +62,12 @@ pub fn manifest<K>(plan: &Plan, dag: &Dag<K>) -> Manifest {
     {
         inputs.push(InputEntry { path: reference.clone(), sha256: crate::data::sha256_hex(&bytes) });
     }
+    // The ensemble's rates the first screen quotes.
+    if let Some(folder) = &plan.ensemble
+        && let Ok(bytes) = std::fs::read(folder.dir.join("summary.json"))
+    {
+        inputs.push(InputEntry { path: format!("{}/summary.json", folder.reference.trim_end_matches('/')), sha256: crate::data::sha256_hex(&bytes) });
+    }
     let selection = |s: &crate::experiment::Selection| format!("phase {}, reps {}", s.phase, s.reps.describe());
     Manifest {
         regpipe: VERSION.to_string(),

@@ -9,6 +9,7 @@ pub mod loso;
 pub mod manifest;
 pub mod outputs;
 pub mod report;
+pub mod report_ensemble;
 pub mod run;
 pub mod simulate;
 

@@ -123,6 +123,7 @@ pub(crate) fn model(plan: &ReportInput, inputs: &[&Artifact]) -> Result<m::Repor
             })
             .collect(),
         flipped,
+        ensemble: plan.ensemble.clone(),
     })
 }
 

@@ -36,6 +36,12 @@ pub enum TablesError {
     #[error("sweep '{id}': {source}")]
     SweepFit { id: String, source: crate::registration::RegistrationError },
 
+    #[error("ensemble summary {path}, field `{field}`: {detail}")]
+    EnsembleSummary { path: String, field: String, detail: String },
+
+    #[error("ensemble summary {path}, line {line}, column {column}: not valid JSON ({detail})")]
+    EnsembleSummaryJson { path: String, line: usize, column: usize, detail: String },
+
     #[error("could not read published file {path}: {source}")]
     Io { path: String, source: std::io::Error },
 }

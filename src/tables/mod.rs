@@ -5,6 +5,7 @@
 
 pub mod agreement;
 pub mod csv;
+pub mod ensemble_summary;
 pub mod error;
 pub mod frame;
 pub mod heldout;

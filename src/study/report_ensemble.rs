@@ -1,0 +1,46 @@
+//! `[report] ensemble`: the ensemble's `summary.json`, read and parsed while the study is
+//! wired, so that what the report quotes of it is part of the report node's input value
+//! and so of its cache key (the report node itself reads no file). A folder without a
+//! readable summary is not an error: the report says so and names the command that
+//! writes it. A malformed summary is bad input.
+
+use std::path::Path;
+
+use super::graph::display_path;
+use crate::error::Error;
+use crate::experiment::Plan;
+use crate::report::model::EnsembleInfo;
+use crate::tables::ensemble_summary::parse_ensemble_summary;
+
+/// The ensemble the plan names, with its summary when there is one.
+pub fn ensemble_info(plan: &Plan) -> Result<Option<EnsembleInfo>, Error> {
+    let Some(folder) = &plan.ensemble else { return Ok(None) };
+    // As the experiment file is named: relative to where regpipe runs, never an absolute path.
+    let shown = if folder.dir.is_relative() { folder.dir.display().to_string() } else { folder.reference.clone() };
+    let file = folder.dir.join("summary.json");
+    // Missing or unreadable: the report says the ensemble has not been run.
+    let Ok(text) = std::fs::read_to_string(&file) else {
+        let command = format!("regpipe ensemble {} --out {}", ensemble_file(plan).unwrap_or_else(|| "<ensemble file>".to_string()), shown);
+        return Ok(Some(EnsembleInfo { folder: shown, summary: None, command: Some(command) }));
+    };
+    let summary = parse_ensemble_summary(&text, &file.display().to_string())?;
+    Ok(Some(EnsembleInfo { folder: shown, summary: Some(summary), command: None }))
+}
+
+/// The ensemble file beside the experiment file that runs it (`[ensemble] experiment`),
+/// the first in name order, as the report names files.
+fn ensemble_file(plan: &Plan) -> Option<String> {
+    let dir = plan.file.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let experiment = std::fs::canonicalize(&plan.file).ok()?;
+    let mut files: Vec<_> =
+        std::fs::read_dir(dir).ok()?.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.extension().is_some_and(|x| x == "toml")).collect();
+    files.sort();
+    let runs_this = |path: &Path| {
+        let Some(table) = std::fs::read_to_string(path).ok().and_then(|text| text.parse::<toml::Table>().ok()) else { return false };
+        let named = table.get("ensemble").and_then(|e| e.get("experiment")).and_then(|e| e.as_str());
+        named.is_some_and(|named| std::fs::canonicalize(dir.join(named)).is_ok_and(|p| p == experiment))
+    };
+    let found = files.into_iter().find(|p| runs_this(p))?;
+    let name = found.file_name()?.to_owned();
+    Some(display_path(&plan.file.with_file_name(name)))
+}

@@ -1,0 +1,241 @@
+//! What a run report reads of an ensemble's `summary.json` (written by `regpipe ensemble`,
+//! `ensemble::summary`, SPEC §13 and §18): the member count, each conclusion's rate
+//! "supported", and, where the ensemble gives them, where the paper's numbers sit among
+//! the members (`paper_percentiles`). Read field by field so that a malformed file is
+//! refused naming the field, not just a line and column.
+
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
+
+use super::error::TablesError;
+
+/// `count` of `of` members, as `summary.json` gives it (its `Rate`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EnsembleRate {
+    pub count: u64,
+    pub of: u64,
+    pub fraction: f64,
+    /// Two-sided Clopper-Pearson interval of `fraction`.
+    pub ci: [f64; 2],
+}
+
+/// One of the paper's conclusions across the members.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EnsembleVerdict {
+    pub number: usize,
+    pub claim: String,
+    pub supported: EnsembleRate,
+    /// Members with each other verdict.
+    pub contradicted: u64,
+    pub inconclusive: u64,
+    pub not_assessable: u64,
+}
+
+/// Where one published number sits among the members' (SPEC §18).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PaperPercentile {
+    pub table: String,
+    pub variant: String,
+    pub field: String,
+    pub paper: f64,
+    /// F: the fraction of members whose value is at or below the paper's.
+    pub fraction_at_or_below: f64,
+    /// 2 min(F, 1 − F).
+    pub typicality: f64,
+    pub outside_central_95: bool,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EnsembleSummary {
+    pub members: u64,
+    /// Over every member, in conclusion order.
+    pub verdicts: Vec<EnsembleVerdict>,
+    /// Empty when the summary has none (ensembles written before SPEC §18).
+    #[serde(default)]
+    pub paper_percentiles: Vec<PaperPercentile>,
+}
+
+/// Parses `summary.json`'s text; `source` names the file in messages.
+pub fn parse_ensemble_summary(text: &str, source: &str) -> Result<EnsembleSummary, TablesError> {
+    let root: Value = serde_json::from_str(text).map_err(|e| TablesError::EnsembleSummaryJson {
+        path: source.to_string(),
+        line: e.line(),
+        column: e.column(),
+        detail: e.to_string(),
+    })?;
+    let reader = Reader { source };
+    let members = reader.count(reader.get(&root, "", "members")?, "members")?;
+    let verdicts = reader
+        .array(reader.get(&root, "", "verdicts")?, "verdicts")?
+        .iter()
+        .enumerate()
+        .map(|(i, v)| reader.verdict(v, &format!("verdicts[{i}]")))
+        .collect::<Result<Vec<_>, _>>()?;
+    let paper_percentiles = match root.get("paper_percentiles") {
+        None | Some(Value::Null) => Vec::new(),
+        Some(list) => reader
+            .array(list, "paper_percentiles")?
+            .iter()
+            .enumerate()
+            .map(|(i, p)| reader.percentile(p, &format!("paper_percentiles[{i}]")))
+            .collect::<Result<Vec<_>, _>>()?,
+    };
+    Ok(EnsembleSummary { members, verdicts, paper_percentiles })
+}
+
+struct Reader<'a> {
+    source: &'a str,
+}
+
+impl Reader<'_> {
+    fn bad(&self, field: &str, expected: &str, found: Option<&Value>) -> TablesError {
+        let found = match found {
+            None => "nothing (the field is missing)".to_string(),
+            Some(v) => {
+                let text = v.to_string();
+                if text.chars().count() > 40 { format!("{}...", text.chars().take(40).collect::<String>()) } else { text }
+            }
+        };
+        TablesError::EnsembleSummary { path: self.source.to_string(), field: field.to_string(), detail: format!("expected {expected}, found {found}") }
+    }
+
+    fn get<'v>(&self, object: &'v Value, path: &str, name: &str) -> Result<&'v Value, TablesError> {
+        let field = if path.is_empty() { name.to_string() } else { format!("{path}.{name}") };
+        match object.get(name) {
+            Some(v) => Ok(v),
+            None => Err(self.bad(&field, "a value", None)),
+        }
+    }
+
+    fn array<'v>(&self, value: &'v Value, field: &str) -> Result<&'v Vec<Value>, TablesError> {
+        value.as_array().ok_or_else(|| self.bad(field, "an array", Some(value)))
+    }
+
+    fn count(&self, value: &Value, field: &str) -> Result<u64, TablesError> {
+        value.as_u64().ok_or_else(|| self.bad(field, "a non-negative integer", Some(value)))
+    }
+
+    fn text(&self, value: &Value, field: &str) -> Result<String, TablesError> {
+        value.as_str().map(str::to_string).ok_or_else(|| self.bad(field, "a string", Some(value)))
+    }
+
+    /// A number in [0, 1].
+    fn fraction(&self, value: &Value, field: &str) -> Result<f64, TablesError> {
+        value.as_f64().filter(|x| (0.0..=1.0).contains(x)).ok_or_else(|| self.bad(field, "a number from 0 to 1", Some(value)))
+    }
+
+    fn verdict(&self, v: &Value, path: &str) -> Result<EnsembleVerdict, TablesError> {
+        let number_field = format!("{path}.number");
+        let number = self.count(self.get(v, path, "number")?, &number_field)?;
+        let number = usize::try_from(number).ok().filter(|n| *n >= 1).ok_or_else(|| self.bad(&number_field, "a conclusion number from 1", v.get("number")))?;
+        let claim = self.text(self.get(v, path, "claim")?, &format!("{path}.claim"))?;
+        let supported = self.rate(self.get(v, path, "supported")?, &format!("{path}.supported"))?;
+        let other = |name: &str| self.count(self.get(v, path, name)?, &format!("{path}.{name}"));
+        let (contradicted, inconclusive, not_assessable) = (other("contradicted")?, other("inconclusive")?, other("not_assessable")?);
+        Ok(EnsembleVerdict { number, claim, supported, contradicted, inconclusive, not_assessable })
+    }
+
+    fn rate(&self, r: &Value, path: &str) -> Result<EnsembleRate, TablesError> {
+        let field = |name: &str| format!("{path}.{name}");
+        let count = self.count(self.get(r, path, "count")?, &field("count"))?;
+        let of = self.count(self.get(r, path, "of")?, &field("of"))?;
+        if count > of {
+            return Err(self.bad(&field("count"), &format!("at most `of` ({of})"), r.get("count")));
+        }
+        let fraction = self.fraction(self.get(r, path, "fraction")?, &field("fraction"))?;
+        // The page shows count / of; a fraction that says otherwise is a broken file.
+        let implied = if of == 0 { 0.0 } else { count as f64 / of as f64 };
+        if (fraction - implied).abs() > 1e-9 {
+            return Err(self.bad(&field("fraction"), &format!("count / of = {implied}"), r.get("fraction")));
+        }
+        let ci_field = field("ci");
+        let ci_value = self.get(r, path, "ci")?;
+        let bounds = self.array(ci_value, &ci_field)?;
+        let [lo, hi] = bounds.as_slice() else { return Err(self.bad(&ci_field, "two numbers [lo, hi]", Some(ci_value))) };
+        let (lo, hi) = (self.fraction(lo, &format!("{ci_field}[0]"))?, self.fraction(hi, &format!("{ci_field}[1]"))?);
+        if lo > hi {
+            return Err(self.bad(&ci_field, "lo <= hi", Some(ci_value)));
+        }
+        Ok(EnsembleRate { count, of, fraction, ci: [lo, hi] })
+    }
+
+    fn percentile(&self, p: &Value, path: &str) -> Result<PaperPercentile, TablesError> {
+        let field = |name: &str| format!("{path}.{name}");
+        let text = |name: &str| self.text(self.get(p, path, name)?, &field(name));
+        let (table, variant, field_name) = (text("table")?, text("variant")?, text("field")?);
+        let paper_value = self.get(p, path, "paper")?;
+        let paper = paper_value.as_f64().ok_or_else(|| self.bad(&field("paper"), "a number", Some(paper_value)))?;
+        let fraction_at_or_below = self.fraction(self.get(p, path, "fraction_at_or_below")?, &field("fraction_at_or_below"))?;
+        let typicality = self.fraction(self.get(p, path, "typicality")?, &field("typicality"))?;
+        let outside = self.get(p, path, "outside_central_95")?;
+        let outside_central_95 = outside.as_bool().ok_or_else(|| self.bad(&field("outside_central_95"), "true or false", Some(outside)))?;
+        Ok(PaperPercentile { table, variant, field: field_name, paper, fraction_at_or_below, typicality, outside_central_95 })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const GOOD: &str = r#"{"ensemble": "e", "members": 4, "verdicts": [
+        {"number": 1, "claim": "More points.", "supported": {"count": 3, "of": 4, "fraction": 0.75, "ci": [0.19, 0.99]},
+         "contradicted": 0, "inconclusive": 1, "not_assessable": 0}
+    ]}"#;
+
+    fn error(text: &str) -> String {
+        parse_ensemble_summary(text, "ens/summary.json").unwrap_err().to_string()
+    }
+
+    #[test]
+    fn reads_the_rates_and_no_percentiles_when_absent() {
+        let s = parse_ensemble_summary(GOOD, "ens/summary.json").unwrap();
+        assert_eq!(s.members, 4);
+        assert_eq!(s.verdicts[0].number, 1);
+        assert_eq!(s.verdicts[0].supported, EnsembleRate { count: 3, of: 4, fraction: 0.75, ci: [0.19, 0.99] });
+        assert_eq!((s.verdicts[0].contradicted, s.verdicts[0].inconclusive, s.verdicts[0].not_assessable), (0, 1, 0));
+        assert!(s.paper_percentiles.is_empty());
+    }
+
+    #[test]
+    fn reads_the_paper_percentiles_of_spec_18() {
+        let text = GOOD.trim_end().trim_end_matches('}').to_string()
+            + r#", "paper_percentiles": [{"table": "table2", "variant": "large-5pt", "field": "mean_mm", "paper": 0.383,
+               "fraction_at_or_below": 0.013, "typicality": 0.026, "outside_central_95": true}]}"#;
+        let s = parse_ensemble_summary(&text, "x").unwrap();
+        assert_eq!(
+            s.paper_percentiles,
+            [PaperPercentile {
+                table: "table2".into(),
+                variant: "large-5pt".into(),
+                field: "mean_mm".into(),
+                paper: 0.383,
+                fraction_at_or_below: 0.013,
+                typicality: 0.026,
+                outside_central_95: true
+            }]
+        );
+    }
+
+    #[test]
+    fn a_malformed_summary_names_the_file_and_the_field() {
+        let e = error("{\"members\": 4, \"verdicts\": [");
+        assert!(e.contains("ens/summary.json") && e.contains("line 1"), "{e}");
+        let e = error(&GOOD.replace("\"count\": 3", "\"count\": \"three\""));
+        assert!(e.contains("ens/summary.json") && e.contains("`verdicts[0].supported.count`") && e.contains("\"three\""), "{e}");
+        let e = error(&GOOD.replace("\"members\": 4,", ""));
+        assert!(e.contains("`members`") && e.contains("missing"), "{e}");
+        let e = error(&GOOD.replace("\"fraction\": 0.75", "\"fraction\": 0.5"));
+        assert!(e.contains("`verdicts[0].supported.fraction`"), "{e}");
+        let e = error(&GOOD.replace("\"count\": 3", "\"count\": 5"));
+        assert!(e.contains("`verdicts[0].supported.count`") && e.contains("at most"), "{e}");
+        let e = error(&GOOD.replace("[0.19, 0.99]", "[0.19]"));
+        assert!(e.contains("`verdicts[0].supported.ci`"), "{e}");
+        let e = error(&GOOD.replace("\"inconclusive\": 1", "\"inconclusive\": -1"));
+        assert!(e.contains("`verdicts[0].inconclusive`"), "{e}");
+        let e = error(&GOOD.replace("\"number\": 1", "\"number\": 0"));
+        assert!(e.contains("`verdicts[0].number`"), "{e}");
+        let with_bad_percentile = GOOD.trim_end().trim_end_matches('}').to_string() + r#", "paper_percentiles": [{"table": "table2"}]}"#;
+        let e = error(&with_bad_percentile);
+        assert!(e.contains("`paper_percentiles[0].variant`"), "{e}");
+    }
+}
