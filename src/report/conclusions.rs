@@ -726,7 +726,7 @@ fn test_name(test: &str) -> &str {
 
 /// The effect, interval, sample size, test and adjusted p of an analysis, in one line:
 /// "difference -0.276 mm [-0.353, -0.201], 11 sites, Wilcoxon signed-rank, adjusted p < 0.001".
-fn summary(a: &Analysis, alpha: f64) -> Option<String> {
+pub(super) fn summary(a: &Analysis, alpha: f64) -> Option<String> {
     let effect = a.effect?;
     let mut parts = vec![match a.effect_unit.as_deref() {
         Some("mm") => format!("difference {} mm", fixed(effect, 3)),

@@ -9,6 +9,7 @@ mod evidence;
 #[cfg(test)]
 mod example;
 mod figures;
+mod first_screen;
 mod format;
 mod like_for_like;
 pub mod model;
@@ -38,10 +39,11 @@ pub fn render(model: &ReportModel) -> Result<RenderedReport, ReportError> {
     validate::validate(model)?;
     let conclusions = conclusions::judge(model);
     let view = view::build(model, &conclusions);
+    let first_screen = first_screen::build(model, &conclusions);
     let evidence = evidence::build(model);
     let sweeps = sweeps::build(model);
     let figures = figures::render_figures(model)?;
-    let index_html = template::render_index(model, &view, &evidence, sweeps.as_ref(), &figures)?;
+    let index_html = template::render_index(model, &view, &first_screen, &evidence, sweeps.as_ref(), &figures)?;
     Ok(RenderedReport { index_html, figures: figures.into_vec(), conclusions })
 }
 

@@ -11,8 +11,9 @@ use super::figures::FigureSet;
 use super::model::ReportModel;
 use super::view::ReportView;
 
-const TEMPLATES: [(&str, &str); 7] = [
+const TEMPLATES: [(&str, &str); 8] = [
     ("index.html", include_str!("templates/index.html")),
+    ("first_screen.html", include_str!("templates/first_screen.html")),
     ("sweeps.html", include_str!("templates/sweeps.html")),
     ("flipped.html", include_str!("templates/flipped.html")),
     ("table.html", include_str!("templates/table.html")),
@@ -66,6 +67,7 @@ fn from_json(json: serde_json::Value) -> Value {
 pub fn render_index(
     model: &ReportModel,
     view: &ReportView,
+    first_screen: &super::first_screen::FirstScreenView,
     evidence: &super::evidence::EvidenceView,
     sweeps: Option<&super::sweeps::SweepsView>,
     figures: &FigureSet,
@@ -74,6 +76,7 @@ pub fn render_index(
     let mut context = BTreeMap::new();
     context.insert("model", to_value(model, "report model")?);
     context.insert("view", to_value(view, "report view")?);
+    context.insert("first_screen", to_value(first_screen, "first screen")?);
     context.insert("evidence", to_value(evidence, "evidence")?);
     context.insert("sweeps", to_value(&sweeps, "sweeps")?);
     context.insert("figures", to_value(figures, "figures")?);

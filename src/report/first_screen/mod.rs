@@ -1,0 +1,422 @@
+//! The first screen: the answer before the explanation. On measured data a "What to use"
+//! box comes first (the variant to register with, the error to expect where the robot has
+//! not touched, what the predicted/observed ratio says to do next, and the `regpipe
+//! export` command). Then one compact table of the paper's conclusions: this run's
+//! verdict, the like-for-like held-out verdict and, where the experiment names an
+//! ensemble (`[report] ensemble`), how often the conclusion holds across its testbeds;
+//! below it, per table, how many of the paper's stars and values this run reproduces, and
+//! where the paper's Table II means sit among the testbeds. Every number is a field of
+//! `tables/conclusions.json`, `agreement.json`, `like_for_like.json`, `tre.json` or the
+//! ensemble's `summary.json`.
+
+mod choice;
+#[cfg(test)]
+mod tests;
+
+use serde::Serialize;
+
+pub use choice::{Separation, choose};
+
+use super::conclusions::{Analysis, Conclusion, Conclusions, Reading, Verdict, summary};
+use super::format::{fixed, p_equals_at};
+use super::model::{EnsembleInfo, ReportModel};
+use super::view::{RATIO_NEAR_ONE, label_of};
+use crate::registration::Method;
+use crate::tables::agreement::{Agreement, TableAgreement, ValueAgreement};
+use crate::tables::ensemble_summary::EnsembleSummary;
+
+#[derive(Debug, Serialize)]
+pub struct FirstScreenView {
+    pub what_to_use: Option<WhatToUse>,
+    pub heading: String,
+    /// The data the verdicts rest on, in one line.
+    pub data: String,
+    /// "Holds across 1000 testbeds" when the ensemble's summary is there.
+    pub across_header: Option<String>,
+    pub rows: Vec<ClaimRow>,
+    pub legend: String,
+    /// Per table of the paper: its stars and values this run reproduces (with published numbers).
+    pub agreement: Vec<String>,
+    pub agreement_rule: Option<String>,
+    /// Where the paper's Table II means sit among the ensemble's testbeds.
+    pub percentiles: Vec<String>,
+    /// The ensemble the experiment names has no summary: what to run.
+    pub ensemble_missing: Option<EnsembleMissing>,
+}
+
+/// One conclusion of the paper, one row.
+#[derive(Debug, Serialize)]
+pub struct ClaimRow {
+    pub number: usize,
+    /// In a few words; `claim` in full.
+    pub short: String,
+    pub claim: String,
+    pub run: VerdictCell,
+    pub held_out: VerdictCell,
+    pub across: Option<RateCell>,
+}
+
+#[derive(Debug, Serialize)]
+pub struct VerdictCell {
+    /// CSS class (`supported`, `not-assessable`, ...) and words.
+    pub verdict: Verdict,
+    pub text: &'static str,
+    /// The analysis in one line (effect, interval, sites, test, p), on hover.
+    pub title: Option<String>,
+    /// Why a verdict could not be reached, in a few words.
+    pub why: Option<String>,
+}
+
+#[derive(Debug, Serialize)]
+pub struct RateCell {
+    pub text: String,
+    pub title: String,
+    /// The members with the other verdicts: "15 contradicted, 983 not assessable".
+    pub others: String,
+}
+
+#[derive(Debug, Serialize)]
+pub struct EnsembleMissing {
+    pub text: String,
+    pub command: String,
+}
+
+/// "What to use" (docs/methods.md): measured data only.
+#[derive(Debug, Serialize)]
+pub struct WhatToUse {
+    pub variant: String,
+    pub label: String,
+    /// Why this one, by the rule.
+    pub why: String,
+    /// The error to expect where the robot has not touched.
+    pub expect: String,
+    pub runner_up: Option<String>,
+    pub fewer_sites: Vec<String>,
+    /// What the predicted/observed ratio says to do next.
+    pub next: String,
+    /// The fit has the breadboard upside down.
+    pub flipped: Option<String>,
+    pub command: Option<String>,
+    pub command_note: Option<String>,
+}
+
+/// The paper's Section VI conclusions in a few words, by the paper's numbering.
+fn short_claim(c: &Conclusion) -> String {
+    match c.number {
+        1 => "Adding registration points reduces error".into(),
+        2 => "Clustering or SA gives significant gains".into(),
+        3 => "Larger patterns give lower error".into(),
+        4 => "Max error indicates performance better than mean error".into(),
+        _ => c.claim.trim_end_matches('.').to_string(),
+    }
+}
+
+/// A verdict, the analysis behind it on hover, and why none could be reached.
+fn verdict_cell(v: Verdict, analysis: &Analysis, alpha: f64) -> VerdictCell {
+    let title = summary(analysis, alpha).or_else(|| analysis.evidence.first().cloned());
+    VerdictCell { verdict: v, text: v.text(), title, why: (v == Verdict::NotAssessable).then(|| why_not(analysis)) }
+}
+
+/// Why an analysis is not assessable, in a few words.
+fn why_not(a: &Analysis) -> String {
+    if let Some((power, decisive)) = a.correlations.as_ref().and_then(|c| c.power_at_paper_r.filter(|p| *p < c.decisive_power).map(|p| (p, c.decisive_power))) {
+        return format!("power {} at the paper’s r, below {}", fixed(power, 2), fixed(decisive, 1));
+    }
+    if a.contrasts.iter().any(|c| c.reading == Reading::Underpowered) {
+        return "too few sites for the test to reach significance".into();
+    }
+    if !a.contrasts.is_empty() {
+        let most = a.contrasts.iter().map(|c| c.n_sites).max().unwrap_or(0);
+        return if most == 0 {
+            "no site that neither trained on".into()
+        } else {
+            format!("{most} common site{}, the test needs 3", if most == 1 { "" } else { "s" })
+        };
+    }
+    // A reason in words: its last clause ("...: held-out scoring does not apply").
+    let reason = a.evidence.first().map_or("no analysis", String::as_str);
+    reason.rsplit_once(": ").map_or(reason, |(_, last)| last).to_string()
+}
+
+/// "95.6 % (956/1000)": a percentage with one decimal and its count.
+pub fn rate_text(count: u64, of: u64) -> String {
+    let percent = if of == 0 { 0.0 } else { 100.0 * count as f64 / of as f64 };
+    format!("{} % ({count}/{of})", fixed(percent, 1))
+}
+
+pub fn build(model: &ReportModel, conclusions: &Conclusions) -> FirstScreenView {
+    let alpha = 1.0 - model.experiment.confidence;
+    let summary = model.ensemble.as_ref().and_then(|e| e.summary.as_ref());
+    let rows = conclusions
+        .rows
+        .iter()
+        .map(|c| ClaimRow {
+            number: c.number,
+            short: short_claim(c),
+            claim: c.claim.clone(),
+            run: verdict_cell(c.verdict, &c.primary, alpha),
+            held_out: verdict_cell(c.held_out_verdict, &c.held_out, alpha),
+            across: summary.map(|s| rate_cell(s, c.number, model.experiment.confidence)),
+        })
+        .collect();
+    let published = model.published.is_some();
+    let mut legend = "This run: each variant scored only where none of the compared variants trained. Held out, like for like: the same \
+                      contrasts on held-out scores, training sites scored by refits without them. Hover a verdict for its effect and test; \
+                      the evidence is in the summary below."
+        .to_string();
+    if let Some(e) = model.ensemble.as_ref().filter(|e| e.summary.is_some()) {
+        legend += &format!(" Across testbeds: the members of {} whose verdict is “supported”.", e.folder);
+    }
+    let agreement = model.agreement.as_ref().filter(|_| published);
+    let mut agreement_rule =
+        "A value is within printed tolerance when it equals the paper’s to the digits the paper prints (|run − paper| ≤ 0.0005).".to_string();
+    if model.dataset.source == "simulated" {
+        agreement_rule += " Simulated seatings are not expected to give the paper’s values to the digit: the stars are the test.";
+    }
+    FirstScreenView {
+        what_to_use: what_to_use(model, alpha),
+        heading: if published { "The paper’s conclusions: this run’s verdicts".into() } else { "The paper’s claims tested on this data".into() },
+        data: data_line(model),
+        across_header: summary.map(|s| format!("Holds across {} testbeds", s.members)),
+        rows,
+        legend,
+        agreement: agreement.map(agreement_lines).unwrap_or_default(),
+        agreement_rule: agreement.map(|_| agreement_rule),
+        percentiles: summary.map(|s| percentile_lines(model, s)).unwrap_or_default(),
+        ensemble_missing: model.ensemble.as_ref().and_then(missing),
+    }
+}
+
+/// "Data: simulated, 16 sites, 80 scored seatings; 1120 peg-in-hole trials, their outcomes reconstructed."
+fn data_line(model: &ReportModel) -> String {
+    let d = &model.dataset;
+    let mut line = format!("Data: {}, {} sites, {} scored seatings", d.source, d.site_count, d.scored_seating_count);
+    match (&d.peg_trials_source, d.trial_count) {
+        (_, 0) => line += "; no peg-in-hole trials",
+        (Some(source), n) => line += &format!("; {n} peg-in-hole trials, their outcomes {source}"),
+        (None, n) => line += &format!("; {n} peg-in-hole trials"),
+    }
+    line + "."
+}
+
+fn rate_cell(s: &EnsembleSummary, number: usize, confidence: f64) -> RateCell {
+    let Some(v) = s.verdicts.iter().find(|v| v.number == number) else {
+        return RateCell { text: "-".into(), title: "the ensemble’s summary has no verdict for this conclusion".into(), others: String::new() };
+    };
+    let r = &v.supported;
+    let level = fixed(100.0 * confidence, 0);
+    let others: Vec<String> = [(v.contradicted, "contradicted"), (v.inconclusive, "inconclusive"), (v.not_assessable, "not assessable")]
+        .iter()
+        .filter(|(n, _)| *n > 0)
+        .map(|(n, verdict)| format!("{n} {verdict}"))
+        .collect();
+    RateCell {
+        text: rate_text(r.count, r.of),
+        title: format!("{level} % Clopper-Pearson interval {} to {} %", fixed(100.0 * r.ci[0], 1), fixed(100.0 * r.ci[1], 1)),
+        others: others.join(", "),
+    }
+}
+
+fn missing(e: &EnsembleInfo) -> Option<EnsembleMissing> {
+    let command = e.command.clone().filter(|_| e.summary.is_none())?;
+    Some(EnsembleMissing { text: format!("The ensemble named in the experiment file, {}, has no summary.json: run", e.folder), command })
+}
+
+fn counts(c: &TableAgreement) -> String {
+    let mut parts = Vec::new();
+    if c.stars_total > 0 {
+        parts.push(format!("stars {} of {} agree", c.stars_agree, c.stars_total));
+    }
+    if c.values_total > 0 {
+        parts.push(format!("values {} of {} within printed tolerance", c.values_agree, c.values_total));
+    }
+    parts.join(", ")
+}
+
+fn values_only(v: &ValueAgreement) -> TableAgreement {
+    TableAgreement { values_agree: v.values_agree, values_total: v.values_total, ..TableAgreement::default() }
+}
+
+/// How the first screen names a field that came from the paper.
+fn input_name(field: &str) -> &str {
+    match field.split_once('.').map_or(field, |(_, f)| f) {
+        "successes" => "successes",
+        "ps" => "PS",
+        "significant" => "stars",
+        other => other,
+    }
+}
+
+/// One line per table of the paper: "Table II: stars 11 of 18 agree, values 0 of 14 within printed tolerance".
+fn agreement_lines(a: &Agreement) -> Vec<String> {
+    let t = &a.tables;
+    let mut lines = vec![format!("Table I: {}", counts(&t.table1)), format!("Table II: {}", counts(&t.table2))];
+    if t.table3.stars_total + t.table3.values_total > 0 {
+        let mut line = format!("Table III: {}", counts(&t.table3));
+        let inputs: Vec<&str> = a.inputs.iter().filter(|f| f.starts_with("table3.")).map(|f| input_name(f)).collect();
+        if !inputs.is_empty() {
+            line += &format!(" (its {} are the paper’s, not counted)", join_and(&inputs));
+        }
+        if let Some(m) = t.table3_model {
+            line += &format!("; on the capture model’s own outcomes, {}", counts(&m));
+        }
+        lines.push(line);
+        let mut line = format!("Section V: {}", counts(&values_only(&t.section5)));
+        if let Some(m) = t.section5_model {
+            line += &format!("; on the capture model’s own outcomes, {}", counts(&values_only(&m)));
+        }
+        lines.push(line);
+    }
+    lines
+}
+
+fn join_and(items: &[&str]) -> String {
+    match items {
+        [] => String::new(),
+        [one] => one.to_string(),
+        [init @ .., last] => format!("{} and {last}", init.join(", ")),
+    }
+}
+
+/// "Large 5-point: the paper’s 0.383 mm is at percentile 1.3 of the 1000 testbeds’ means (outside the central 95 %)".
+fn percentile_lines(model: &ReportModel, s: &EnsembleSummary) -> Vec<String> {
+    s.paper_percentiles
+        .iter()
+        .filter(|p| p.table == "table2" && p.field == "mean_mm")
+        .map(|p| {
+            format!(
+                "{}: the paper’s {} mm is at percentile {} of the {} testbeds’ Table II means ({} the central 95 %)",
+                label_of(model, &p.variant),
+                fixed(p.paper, 3),
+                fixed(100.0 * p.fraction_at_or_below, 1),
+                s.members,
+                if p.outside_central_95 { "outside" } else { "inside" }
+            )
+        })
+        .collect()
+}
+
+/// A word a shell reads as one: quoted when it holds anything but plain path characters.
+fn shell_word(word: &str) -> String {
+    if !word.is_empty() && word.chars().all(|c| c.is_ascii_alphanumeric() || "/._-+:=,".contains(c)) {
+        word.to_string()
+    } else {
+        format!("'{}'", word.replace('\'', "'\\''"))
+    }
+}
+
+fn mm(x: f64) -> String {
+    format!("{} mm", fixed(x, 3))
+}
+
+/// "not distinguishable (Wilcoxon p = 0.625)" and its kin, `best` being the subject.
+fn separation_text(best: &str, other: &str, s: &Separation, alpha: f64) -> String {
+    match s {
+        Separation::Lower { n_sites, p } => {
+            format!("on their {n_sites} common sites {best} is significantly lower (Wilcoxon p {})", p_equals_at(Some(*p), alpha))
+        }
+        Separation::Higher { n_sites, p } => {
+            format!("on their {n_sites} common sites {other} is significantly lower (Wilcoxon p {})", p_equals_at(Some(*p), alpha))
+        }
+        Separation::NotDistinguishable { n_sites, p: Some(p), .. } => {
+            format!("on their {n_sites} common sites the two are not distinguishable (Wilcoxon p {})", p_equals_at(Some(*p), alpha))
+        }
+        Separation::NotDistinguishable { reason, .. } => format!("the two cannot be compared ({})", reason.as_deref().unwrap_or("no test")),
+    }
+}
+
+fn what_to_use(model: &ReportModel, alpha: f64) -> Option<WhatToUse> {
+    if model.dataset.source != "measured" {
+        return None;
+    }
+    let table = model.like_for_like.as_ref()?;
+    let choice = choose(table, alpha)?;
+    let best = choice.best;
+    let variant = model.variants.iter().find(|v| v.id == best.variant)?;
+    let scored_sites = {
+        let mut sites: Vec<&str> = model.errors.iter().map(|e| e.site.as_str()).collect();
+        sites.sort_unstable();
+        sites.dedup();
+        sites.len()
+    };
+    let at =
+        if choice.sites == scored_sites { format!("all {} scored sites", choice.sites) } else { format!("{} sites, the most any variant has", choice.sites) };
+    let why = match choice.candidates {
+        1 => format!("the only variant with a held-out score at {at}, and so the one whose held-out error is known best."),
+        n => format!("the lowest held-out mean error of the {n} variants with a held-out score at {at}."),
+    };
+    let seatings: usize = best.sites.iter().map(|s| s.n).sum();
+    let level = fixed(100.0 * model.experiment.confidence, 0);
+    let mean = best.mean_mm?;
+    let expect = match best.mean_ci {
+        Some([lo, hi]) => format!(
+            "Expect a mean error of {} ({level} % site-bootstrap interval {} to {}) at places the robot has not touched: its held-out mean over {seatings} seatings at {} sites.",
+            mm(mean),
+            fixed(lo, 3),
+            mm(hi),
+            best.sites.len()
+        ),
+        None => format!(
+            "Expect a mean error of {} at places the robot has not touched: its held-out mean over {seatings} seatings at {} sites.",
+            mm(mean),
+            best.sites.len()
+        ),
+    };
+    let runner_up = choice
+        .runner_up
+        .as_ref()
+        .map(|(r, s)| format!("Runner-up: {}, {}; {}.", r.label, r.mean_mm.map_or("n/a".to_string(), mm), separation_text(&best.label, &r.label, s, alpha)));
+    let fewer_sites = choice
+        .fewer_sites
+        .iter()
+        .map(|(v, s)| {
+            format!(
+                "{} has a lower held-out mean, {}, but only at {} sites; {}.",
+                v.label,
+                v.mean_mm.map_or("n/a".to_string(), mm),
+                v.sites.len(),
+                separation_text(&best.label, &v.label, s, alpha)
+            )
+        })
+        .collect();
+    let ratio = model.tre.as_ref().and_then(|t| t.variants.iter().find(|v| v.variant == best.variant)).and_then(|v| v.ratio);
+    let next = match ratio {
+        Some(r) if r < RATIO_NEAR_ONE => format!(
+            "Observed error is {} times what the touches’ own repeatability predicts (near 1, below {RATIO_NEAR_ONE}): measurement noise explains it, so more \
+             training sites, spread wider, or more touches per site will help as predicted.",
+            fixed(r, 2)
+        ),
+        Some(r) => format!(
+            "Observed error is {} times what the touches’ own repeatability predicts (above {RATIO_NEAR_ONE}): measurement noise does not explain the error. \
+             Look for a systematic cause (the robot’s kinematic calibration, the breadboard’s bow, the sites’ positions): more touches will not remove it.",
+            fixed(r, 2)
+        ),
+        None => "No predicted error for this variant (predicted versus observed covers variants with one transform).".to_string(),
+    };
+    let flipped = model
+        .flipped
+        .iter()
+        .any(|g| g.variants.contains(&best.variant))
+        .then(|| "Its fit has the breadboard upside down (the warning at the top): fix the site file and run again before using it.".to_string());
+    let export = |id: &str| format!("regpipe export {} --variant {}", shell_word(&model.experiment.experiment_file), shell_word(id));
+    let (command, command_note) = match (variant.method, variant.base.as_deref()) {
+        (Method::Clustering, _) => (
+            None,
+            Some("A clustering variant maps each target with its nearest kernel’s transform, so no single pose describes it: registrations.json lists every kernel’s pose.".into()),
+        ),
+        (Method::ResidualField, base) => (
+            base.map(export),
+            Some(
+                "A residual field is a transform plus a correction field, not one pose: registrations.json carries the base pose and the field with its formula; \
+                 the command exports the base alone."
+                    .into(),
+            ),
+        ),
+        _ if flipped.is_some() => (
+            Some(export(&best.variant) + " --accept-flipped"),
+            Some("Not recommended: export refuses this fit without --accept-flipped, because it has the breadboard upside down.".into()),
+        ),
+        _ => (Some(export(&best.variant)), Some("Add --format urscript or --format ros for a controller.".into())),
+    };
+    Some(WhatToUse { variant: best.variant.clone(), label: best.label.clone(), why, expect, runner_up, fewer_sites, next, flipped, command, command_note })
+}

@@ -1,0 +1,319 @@
+use super::*;
+use crate::registration::orientation::FlippedGroup;
+use crate::tables::ensemble_summary::{EnsembleRate, EnsembleVerdict, PaperPercentile};
+use crate::tables::like_for_like::{HeldOutSite, LikeForLike, LikeForLikePair, VariantHeldOut};
+
+fn held(id: &str, sites: usize, mean: f64) -> VariantHeldOut {
+    VariantHeldOut {
+        variant: id.into(),
+        label: id.to_uppercase(),
+        sites: (0..sites).map(|i| HeldOutSite { site: format!("S{i:02}"), mean_mm: mean, n: 2, refit: false }).collect(),
+        mean_mm: Some(mean),
+        mean_ci: Some([mean - 0.1, mean + 0.1]),
+    }
+}
+
+/// a − b on `n` sites, with a signed-rank p and the rank sums.
+fn pair(a: &str, b: &str, n: usize, diff: f64, p: f64, r_plus: f64, r_minus: f64) -> LikeForLikePair {
+    LikeForLikePair {
+        a: a.into(),
+        a_label: a.to_uppercase(),
+        b: b.into(),
+        b_label: b.to_uppercase(),
+        n_sites: n,
+        sites: (0..n).map(|i| format!("S{i:02}")).collect(),
+        a_mean_mm: Some(1.0 + diff),
+        b_mean_mm: Some(1.0),
+        mean_diff_mm: Some(diff),
+        diff_ci: None,
+        wilcoxon_statistic: Some(r_plus.min(r_minus)),
+        wilcoxon_p: Some(p),
+        wilcoxon_method: None,
+        wilcoxon_r_plus: Some(r_plus),
+        wilcoxon_r_minus: Some(r_minus),
+        tost_p: None,
+        assessable: n >= 3,
+        reason: None,
+    }
+}
+
+fn table(variants: Vec<VariantHeldOut>, pairs: Vec<LikeForLikePair>) -> LikeForLike {
+    LikeForLike { resamples: 0, seed: 1, confidence: 0.95, min_effect_mm: 0.05, variants, pairs }
+}
+
+#[test]
+fn the_lowest_held_out_mean_among_the_variants_scored_at_the_most_sites_wins() {
+    // `few` has the lowest mean but at fewer sites; of the two at 10 sites, `ls` is lower.
+    let t = table(
+        vec![held("few", 7, 0.50), held("wide", 10, 0.70), held("ls", 10, 0.60)],
+        vec![pair("few", "wide", 7, -0.2, 0.01, 0.0, 28.0), pair("few", "ls", 7, -0.1, 0.3, 8.0, 20.0), pair("wide", "ls", 10, 0.1, 0.004, 54.0, 1.0)],
+    );
+    let c = choose(&t, 0.05).unwrap();
+    assert_eq!((c.best.variant.as_str(), c.sites, c.candidates), ("ls", 10, 2));
+    // The runner-up's pair is stored as wide − ls: read the other way round, ls is lower.
+    let (runner_up, separation) = c.runner_up.as_ref().unwrap();
+    assert_eq!(runner_up.variant, "wide");
+    assert_eq!(*separation, Separation::Lower { n_sites: 10, p: 0.004 });
+    // The lower mean at fewer sites is named, with its test on the common sites.
+    assert_eq!(c.fewer_sites.len(), 1);
+    assert_eq!(c.fewer_sites[0].0.variant, "few");
+    assert_eq!(c.fewer_sites[0].1, Separation::NotDistinguishable { n_sites: 7, p: Some(0.3), reason: None });
+}
+
+#[test]
+fn a_difference_without_a_significant_test_is_not_distinguishable() {
+    let t = table(vec![held("a", 10, 0.60), held("b", 10, 0.61)], vec![pair("a", "b", 10, -0.01, 0.6, 20.0, 35.0)]);
+    let c = choose(&t, 0.05).unwrap();
+    assert_eq!(c.best.variant, "a");
+    assert_eq!(c.runner_up.unwrap().1, Separation::NotDistinguishable { n_sites: 10, p: Some(0.6), reason: None });
+    // A significant p whose rank sums lean against the mean has no direction either.
+    let t = table(vec![held("a", 10, 0.60), held("b", 10, 0.61)], vec![pair("a", "b", 10, -0.01, 0.01, 40.0, 15.0)]);
+    assert!(matches!(choose(&t, 0.05).unwrap().runner_up.unwrap().1, Separation::NotDistinguishable { p: Some(_), .. }));
+    // Fewer than 3 common sites: not testable, and said why.
+    let mut untested = pair("a", "b", 2, -0.01, 0.5, 0.0, 3.0);
+    untested.wilcoxon_p = None;
+    untested.reason = Some("only 2 sites that neither variant trained on".into());
+    let t = table(vec![held("a", 10, 0.60), held("b", 10, 0.61)], vec![untested]);
+    assert_eq!(
+        choose(&t, 0.05).unwrap().runner_up.unwrap().1,
+        Separation::NotDistinguishable { n_sites: 2, p: None, reason: Some("only 2 sites that neither variant trained on".into()) }
+    );
+}
+
+#[test]
+fn equal_means_go_to_the_first_variant_in_experiment_order() {
+    let t = table(vec![held("first", 10, 0.6), held("second", 10, 0.6)], vec![pair("first", "second", 10, 0.0, 1.0, 0.0, 0.0)]);
+    let c = choose(&t, 0.05).unwrap();
+    assert_eq!(c.best.variant, "first");
+    assert_eq!(c.runner_up.unwrap().0.variant, "second");
+    let t = table(vec![held("second", 10, 0.6), held("first", 10, 0.6)], vec![pair("second", "first", 10, 0.0, 1.0, 0.0, 0.0)]);
+    assert_eq!(choose(&t, 0.05).unwrap().best.variant, "second");
+}
+
+#[test]
+fn no_held_out_mean_no_choice() {
+    let mut v = held("a", 0, 0.0);
+    v.mean_mm = None;
+    assert!(choose(&table(vec![v], Vec::new()), 0.05).is_none());
+}
+
+/// The example on measured data, with its like-for-like table.
+fn measured() -> ReportModel {
+    let mut model = ReportModel::example_with_like_for_like();
+    model.dataset.source = "measured".into();
+    model
+}
+
+fn render_first_screen(model: &ReportModel) -> FirstScreenView {
+    build(model, &crate::report::judge(model))
+}
+
+#[test]
+fn the_box_names_the_choice_its_expected_error_and_the_export_command() {
+    let model = measured();
+    let table = model.like_for_like.as_ref().unwrap();
+    let choice = choose(table, 0.05).unwrap();
+    let w = render_first_screen(&model).what_to_use.unwrap();
+    assert_eq!(w.variant, choice.best.variant);
+    let [lo, hi] = choice.best.mean_ci.unwrap();
+    for number in [choice.best.mean_mm.unwrap(), lo, hi] {
+        assert!(w.expect.contains(&fixed(number, 3)), "{} lacks {number}", w.expect);
+    }
+    assert_eq!(w.command.as_deref(), Some(format!("regpipe export experiments/example.toml --variant {}", w.variant).as_str()));
+    assert!(w.flipped.is_none());
+    // Without a TRE table there is no ratio to read.
+    assert!(w.next.contains("No predicted error"), "{}", w.next);
+    // On simulated data the box is left out.
+    assert!(render_first_screen(&ReportModel::example_with_like_for_like()).what_to_use.is_none());
+}
+
+#[test]
+fn a_flipped_choice_is_said_so_and_its_command_carries_the_warning() {
+    let mut model = measured();
+    let best = choose(model.like_for_like.as_ref().unwrap(), 0.05).unwrap().best.variant.clone();
+    model.flipped = vec![FlippedGroup {
+        variants: vec![best.clone()],
+        finding: "N's z axis points down".into(),
+        mistake: "two axes swapped".into(),
+        consequence: String::new(),
+    }];
+    let w = render_first_screen(&model).what_to_use.unwrap();
+    assert_eq!(w.variant, best, "the choice is by error; the flip is said, not hidden");
+    assert!(w.flipped.as_deref().unwrap().contains("upside down"));
+    assert!(w.command.as_deref().unwrap().ends_with(" --accept-flipped"));
+    assert!(w.command_note.as_deref().unwrap().starts_with("Not recommended"));
+}
+
+#[test]
+fn the_ratio_says_what_to_do_next() {
+    let mut model = measured();
+    let best = choose(model.like_for_like.as_ref().unwrap(), 0.05).unwrap().best.variant.clone();
+    let variant = |ratio: f64| crate::tables::tre::TreVariant {
+        variant: best.clone(),
+        label: best.clone(),
+        method: Method::ThreePoint,
+        training_sites: 3,
+        reps_per_training_site: 5.0,
+        fle_rms_mm: Some(0.1),
+        fle_eff_rms_mm: Some(0.05),
+        predicted_rms_mm: Some(0.2),
+        observed_rms_mm: Some(0.2 * ratio),
+        ratio: Some(ratio),
+        scored: 80,
+        note: None,
+    };
+    for (ratio, says) in [(1.2, "more touches per site will help"), (2.8, "does not explain the error")] {
+        model.tre = Some(crate::tables::tre::TreTable { fle: None, variants: vec![variant(ratio)], rows: Vec::new(), rigid_checks: Vec::new() });
+        let next = render_first_screen(&model).what_to_use.unwrap().next;
+        assert!(next.contains(says) && next.contains(&fixed(ratio, 2)), "{next}");
+    }
+}
+
+fn summary_of(model: &ReportModel) -> EnsembleSummary {
+    let verdicts = (1..=4)
+        .map(|n| EnsembleVerdict {
+            number: n,
+            claim: format!("claim {n}"),
+            supported: EnsembleRate { count: [956, 548, 293, 2][n - 1], of: 1000, fraction: 0.0, ci: [0.1, 0.2] },
+            contradicted: [0, 5, 1, 15][n - 1],
+            inconclusive: [44, 447, 706, 0][n - 1],
+            not_assessable: [0, 0, 0, 983][n - 1],
+        })
+        .collect();
+    let paper_percentiles = model
+        .variants
+        .iter()
+        .take(2)
+        .enumerate()
+        .map(|(i, v)| PaperPercentile {
+            table: "table2".into(),
+            variant: v.id.clone(),
+            field: "mean_mm".into(),
+            paper: 0.383,
+            fraction_at_or_below: [0.013, 0.5][i],
+            typicality: 0.0,
+            outside_central_95: i == 0,
+        })
+        .chain([PaperPercentile {
+            table: "table1".into(),
+            variant: model.variants[0].id.clone(),
+            field: "r".into(),
+            paper: 0.9,
+            fraction_at_or_below: 0.5,
+            typicality: 1.0,
+            outside_central_95: false,
+        }])
+        .collect();
+    EnsembleSummary { members: 1000, verdicts, paper_percentiles }
+}
+
+#[test]
+fn the_table_has_a_row_per_conclusion_and_the_ensemble_rates_where_named() {
+    let mut model = ReportModel::example_with_like_for_like();
+    let conclusions = crate::report::judge(&model);
+    let view = build(&model, &conclusions);
+    assert_eq!(view.rows.len(), conclusions.rows.len());
+    assert!(view.across_header.is_none(), "no ensemble named: no ensemble column");
+    for (row, c) in view.rows.iter().zip(&conclusions.rows) {
+        assert_eq!((row.number, row.run.verdict, row.held_out.verdict), (c.number, c.verdict, c.held_out_verdict));
+        assert_eq!(row.run.why.is_some(), c.verdict == Verdict::NotAssessable);
+        assert!(row.across.is_none());
+    }
+    assert!(view.ensemble_missing.is_none() && view.percentiles.is_empty());
+
+    model.ensemble = Some(EnsembleInfo { folder: "reports/e".into(), summary: Some(summary_of(&model)), command: None });
+    let view = build(&model, &conclusions);
+    assert_eq!(view.across_header.as_deref(), Some("Holds across 1000 testbeds"));
+    let rates: Vec<&str> = view.rows.iter().map(|r| r.across.as_ref().unwrap().text.as_str()).collect();
+    assert_eq!(rates, ["95.6 % (956/1000)", "54.8 % (548/1000)", "29.3 % (293/1000)", "0.2 % (2/1000)"]);
+    let others: Vec<&str> = view.rows.iter().map(|r| r.across.as_ref().unwrap().others.as_str()).collect();
+    assert_eq!(others, ["44 inconclusive", "5 contradicted, 447 inconclusive", "1 contradicted, 706 inconclusive", "15 contradicted, 983 not assessable"]);
+    // One line per variant's Table II mean; Table I's r is not a mean.
+    assert_eq!(view.percentiles.len(), 2);
+    let first = &model.variants[0].label;
+    assert_eq!(
+        view.percentiles[0],
+        format!("{first}: the paper’s 0.383 mm is at percentile 1.3 of the 1000 testbeds’ Table II means (outside the central 95 %)")
+    );
+    assert!(view.percentiles[1].ends_with("at percentile 50.0 of the 1000 testbeds’ Table II means (inside the central 95 %)"));
+    assert!(view.legend.contains("reports/e"));
+
+    model.ensemble =
+        Some(EnsembleInfo { folder: "reports/e".into(), summary: None, command: Some("regpipe ensemble experiments/e.toml --out reports/e".into()) });
+    let view = build(&model, &conclusions);
+    assert!(view.across_header.is_none());
+    let missing = view.ensemble_missing.unwrap();
+    assert_eq!(missing.text, "The ensemble named in the experiment file, reports/e, has no summary.json: run");
+    assert_eq!(missing.command, "regpipe ensemble experiments/e.toml --out reports/e");
+}
+
+#[test]
+fn the_agreement_lines_are_the_counts_as_numbers() {
+    let mut model = ReportModel::example();
+    let view = render_first_screen(&model);
+    assert!(view.agreement.is_empty() && view.agreement_rule.is_none(), "no agreement table, no lines");
+    let t = |stars_agree, stars_total, values_agree, values_total| TableAgreement { stars_agree, stars_total, values_agree, values_total };
+    model.agreement = Some(Agreement {
+        tables: crate::tables::agreement::AgreementTables {
+            table1: t(5, 7, 0, 7),
+            table2: t(12, 14, 18, 21),
+            table3: t(0, 0, 3, 14),
+            section5: ValueAgreement { values_agree: 1, values_total: 2 },
+            table3_model: Some(t(3, 7, 2, 21)),
+            section5_model: Some(ValueAgreement { values_agree: 0, values_total: 2 }),
+        },
+        inputs: vec!["table3.successes".into(), "table3.ps".into(), "table3.significant".into()],
+        cells: Vec::new(),
+    });
+    let view = render_first_screen(&model);
+    assert_eq!(
+        view.agreement,
+        [
+            "Table I: stars 5 of 7 agree, values 0 of 7 within printed tolerance",
+            "Table II: stars 12 of 14 agree, values 18 of 21 within printed tolerance",
+            "Table III: values 3 of 14 within printed tolerance (its successes, PS and stars are the paper’s, not counted); on the capture model’s own \
+             outcomes, stars 3 of 7 agree, values 2 of 21 within printed tolerance",
+            "Section V: values 1 of 2 within printed tolerance; on the capture model’s own outcomes, values 0 of 2 within printed tolerance",
+        ]
+    );
+    // Without the paper's numbers there is nothing to agree with.
+    model.published = None;
+    assert!(render_first_screen(&model).agreement.is_empty());
+}
+
+#[test]
+fn the_first_screen_comes_before_the_summary_and_the_page_stays_valid() {
+    let mut model = measured();
+    model.ensemble = Some(EnsembleInfo { folder: "reports/e".into(), summary: None, command: Some("regpipe ensemble <ensemble file> --out reports/e".into()) });
+    let html = crate::report::render(&model).unwrap().index_html;
+    let at = |needle: &str| html.find(needle).unwrap_or_else(|| panic!("{needle} missing"));
+    assert!(at("id=\"what-to-use\"") < at("id=\"tab-first-screen\""));
+    assert!(at("id=\"tab-first-screen\"") < at("<section id=\"summary\">"));
+    assert!(html.contains("<code>regpipe ensemble &lt;ensemble file&gt; --out reports&#x2f;e</code>"));
+    let dom = crate::report::tests::parse(&html);
+    assert!(dom.errors.borrow().is_empty(), "{:?}", dom.errors.borrow());
+}
+
+#[test]
+fn words_a_shell_would_split_are_quoted() {
+    assert_eq!(shell_word("experiments/crpi-ur5.toml"), "experiments/crpi-ur5.toml");
+    assert_eq!(shell_word("my experiments/x.toml"), "'my experiments/x.toml'");
+    assert_eq!(shell_word("it's.toml"), "'it'\\''s.toml'");
+}
+
+#[test]
+fn a_verdict_that_could_not_be_reached_says_why_in_a_few_words() {
+    let mut model = ReportModel::example_with_like_for_like();
+    model.table3 = None;
+    model.section5 = None;
+    let view = render_first_screen(&model);
+    let four = view.rows.iter().find(|r| r.number == 4).unwrap();
+    assert_eq!(four.run.why.as_deref(), Some("no peg-in-hole trials (no Section V)"));
+    assert_eq!(four.held_out.why.as_deref(), Some("held-out scoring does not apply"));
+    // With Section V but too little power at the paper's r.
+    let view = render_first_screen(&ReportModel::example_with_like_for_like());
+    let four = view.rows.iter().find(|r| r.number == 4).unwrap();
+    if four.run.verdict == Verdict::NotAssessable {
+        assert_eq!(four.run.why.as_deref(), Some("power 0.72 at the paper’s r, below 0.8"));
+    }
+}
