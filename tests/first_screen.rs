@@ -268,6 +268,9 @@ fn an_ensemble_not_yet_run_is_one_line_and_a_malformed_one_is_bad_input() {
     assert_eq!(out.code, 2, "{}", out.stderr);
     assert!(out.stderr.contains("reports/crpi-ensemble/summary.json") && out.stderr.contains("verdicts[0].supported.count"), "{}", out.stderr);
     assert_eq!(out.stderr.trim().lines().count(), 1, "{}", out.stderr);
+    // A pose does not depend on the ensemble: export reads no summary.
+    let out = regpipe(&["export", "experiments/crpi-ur5.toml", "--variant", "least-squares"], dir);
+    assert_eq!(out.code, 0, "{}", out.stderr);
     std::fs::write(folder.join("summary.json"), "{\"members\": ").unwrap();
     let out = run();
     assert_eq!(out.code, 2, "{}", out.stderr);

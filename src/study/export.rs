@@ -93,7 +93,9 @@ pub fn fitted_variant(plan: &Plan, variant: &str, jobs: Option<usize>) -> Result
     let _lock = RunLock::acquire(&cache.dir().join("run.lock"), Wait::Up(None), |holder| {
         eprintln!("waiting for another regpipe run of {} ({holder}) to finish...", plan.id);
     })?;
-    let dag = graph::build(plan)?;
+    // The fits alone: the same nodes and keys as `run`'s, without the report's inputs
+    // (an ensemble's summary.json) that a pose does not depend on.
+    let dag = Dag::new(graph::fit_nodes(plan))?;
     let id = graph::register_id(variant);
     let missing = || Error::Pipeline(crate::pipeline::PipelineError::MissingInput { node: "export".into(), dependency: id.clone() });
     let target = dag.nodes.iter().position(|n| n.id == id).ok_or_else(missing)?;
