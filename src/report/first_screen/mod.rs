@@ -284,12 +284,17 @@ fn percentile_lines(model: &ReportModel, s: &EnsembleSummary) -> Vec<String> {
         .iter()
         .filter(|p| p.table == "table2" && p.field == "mean_mm")
         .map(|p| {
+            let members = s.members;
+            // At either end "percentile 0.0" would hide that no testbed is as far out.
+            let place = match p.fraction_at_or_below {
+                f if f <= 0.0 => format!("is below every one of the {members} testbeds’ Table II means"),
+                f if f >= 1.0 => format!("is at or above every one of the {members} testbeds’ Table II means"),
+                f => format!("is at percentile {} of the {members} testbeds’ Table II means", fixed(100.0 * f, 1)),
+            };
             format!(
-                "{}: the paper’s {} mm is at percentile {} of the {} testbeds’ Table II means ({} the central 95 %)",
+                "{}: the paper’s {} mm {place} ({} the central 95 %)",
                 label_of(model, &p.variant),
                 fixed(p.paper, 3),
-                fixed(100.0 * p.fraction_at_or_below, 1),
-                s.members,
                 if p.outside_central_95 { "outside" } else { "inside" }
             )
         })

@@ -183,16 +183,16 @@ fn summary_of(model: &ReportModel) -> EnsembleSummary {
     let paper_percentiles = model
         .variants
         .iter()
-        .take(2)
+        .take(3)
         .enumerate()
         .map(|(i, v)| PaperPercentile {
             table: "table2".into(),
             variant: v.id.clone(),
             field: "mean_mm".into(),
             paper: 0.383,
-            fraction_at_or_below: [0.013, 0.5][i],
+            fraction_at_or_below: [0.013, 0.5, 0.0][i],
             typicality: 0.0,
-            outside_central_95: i == 0,
+            outside_central_95: i != 1,
         })
         .chain([PaperPercentile {
             table: "table1".into(),
@@ -229,13 +229,14 @@ fn the_table_has_a_row_per_conclusion_and_the_ensemble_rates_where_named() {
     let others: Vec<&str> = view.rows.iter().map(|r| r.across.as_ref().unwrap().others.as_str()).collect();
     assert_eq!(others, ["44 inconclusive", "5 contradicted, 447 inconclusive", "1 contradicted, 706 inconclusive", "15 contradicted, 983 not assessable"]);
     // One line per variant's Table II mean; Table I's r is not a mean.
-    assert_eq!(view.percentiles.len(), 2);
+    assert_eq!(view.percentiles.len(), 3);
     let first = &model.variants[0].label;
     assert_eq!(
         view.percentiles[0],
         format!("{first}: the paper’s 0.383 mm is at percentile 1.3 of the 1000 testbeds’ Table II means (outside the central 95 %)")
     );
     assert!(view.percentiles[1].ends_with("at percentile 50.0 of the 1000 testbeds’ Table II means (inside the central 95 %)"));
+    assert!(view.percentiles[2].ends_with("mm is below every one of the 1000 testbeds’ Table II means (outside the central 95 %)"));
     assert!(view.legend.contains("reports/e"));
 
     model.ensemble =
