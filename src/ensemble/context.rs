@@ -21,6 +21,9 @@ pub struct ConclusionInfo {
 pub struct VariantName {
     pub id: String,
     pub label: String,
+    /// The registration method (`three-point`, `annealing`, ...).
+    #[serde(default)]
+    pub method: String,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -75,7 +78,12 @@ impl EnsembleContext {
             seeds: ensemble.seeds,
             grid: ensemble.grid.clone(),
             confidence: study.confidence,
-            variants: study.variants.iter().map(|v| VariantName { id: v.id.clone(), label: v.label.clone() }).collect(),
+            variants: study
+                .variants
+                .iter()
+                .zip(&study.methods)
+                .map(|(v, method)| VariantName { id: v.id.clone(), label: v.label.clone(), method: method.clone() })
+                .collect(),
             table2_order: study.table2_order.clone(),
             conclusions: study.conclusions.iter().map(|c| ConclusionInfo { number: c.number, claim: c.claim.to_string(), rule: c.rule.clone() }).collect(),
             published,

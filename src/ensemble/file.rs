@@ -67,6 +67,13 @@ pub struct Vary {
     pub values: Vec<f64>,
 }
 
+/// One varied parameter's value at a grid point.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ParameterValue {
+    pub parameter: String,
+    pub value: f64,
+}
+
 /// A checked ensemble file.
 #[derive(Debug, Clone)]
 pub struct Ensemble {
@@ -165,12 +172,18 @@ impl Ensemble {
         }
 
         let mut grid: Vec<Vary> = Vec::new();
-        let known = member::parameter_names();
+        // The parameters this testbed has (the peg ones only with a [peg] table).
+        let known: Vec<&str> = member::parameter_names().into_iter().filter(|n| member::parameter(&testbed, n).is_ok()).collect();
         for (i, v) in e.vary.iter().enumerate() {
             let field = format!("ensemble.vary[{i}].parameter");
             let name = v.parameter.get_ref();
             if !known.contains(&name.as_str()) {
-                return Err(at.invalid(v.parameter.span(), &field, format!("unknown testbed parameter `{name}`, expected one of {}", known.join(", "))));
+                let problem = if member::parameter_names().contains(&name.as_str()) {
+                    format!("testbed parameter `{name}` is not in {} (it has no [peg] table)", testbed.path.display())
+                } else {
+                    format!("unknown testbed parameter `{name}`")
+                };
+                return Err(at.invalid(v.parameter.span(), &field, format!("{problem}, expected one of {}", known.join(", "))));
             }
             if grid.iter().any(|g| &g.parameter == name) {
                 return Err(at.invalid(v.parameter.span(), &field, format!("`{name}` is varied twice, expected each parameter once")));
@@ -180,7 +193,11 @@ impl Ensemble {
             if values.is_empty() {
                 return Err(at.invalid(v.values.span(), &values_field, "an empty grid: expected at least one value"));
             }
-            for value in values {
+            for (k, value) in values.iter().enumerate() {
+                // A repeated value would be two grid points with the same parameters.
+                if values[..k].contains(value) {
+                    return Err(at.invalid(v.values.span(), &values_field, format!("{value} is listed twice, expected each value once")));
+                }
                 let mut probe = testbed.clone();
                 if let Err(problem) = member::set_parameter(&mut probe, name, *value) {
                     return Err(at.invalid(v.values.span(), &values_field, problem.to_string()));

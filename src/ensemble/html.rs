@@ -1,14 +1,17 @@
 //! `index.html` of an ensemble: one self-contained page (inline CSS and SVG, the run
 //! report's look and print CSS) with the reproduction rate of every conclusion and paper
-//! star with its Clopper-Pearson interval, histograms of each variant's mean error over
-//! the members with the paper's value marked, and for a grid the rates per grid point.
-//! Text from input files is escaped.
+//! star with its Clopper-Pearson interval, where each published number sits among the
+//! members, histograms of each variant's mean error over the members with the paper's
+//! value and its percentile marked, and for a grid the rates per grid point, the point
+//! where the paper is most typical and each parameter's effect. Text from input files is
+//! escaped.
 
 use std::fmt::Write as _;
 
 use super::context::EnsembleContext;
 use super::member::MemberRecord;
-use super::summary::{Point, Rate, StarSummary, Summary};
+use super::percentiles::PaperPercentile;
+use super::summary::{GridPoint, Point, Rate, StarSummary, Summary};
 
 const CSS: &str = include_str!("../report/templates/report.css");
 
@@ -18,6 +21,8 @@ svg.rate { width: 100%; max-width: 640px; height: auto; display: block; }
 .bar { fill: #888; }
 .paper-mark { stroke: #c00; stroke-width: 2; }
 .axis { stroke: #222; stroke-width: 1; }
+td.outside { font-weight: bold; }
+tr.best td { background: #eee; }
 svg text { font-family: \"Helvetica Neue\", Arial, sans-serif; font-size: 11px; fill: #111; }
 ";
 
@@ -112,8 +117,9 @@ fn stars_table(out: &mut String, point: &Point) {
     out.push_str("</tbody></table>\n");
 }
 
-/// A histogram of `values` with the paper's value marked.
-fn histogram(values: &[f64], paper: Option<f64>) -> String {
+/// A histogram of `values` with the paper's value marked and labelled with `percentile`
+/// (the members at or below it).
+fn histogram(values: &[f64], paper: Option<f64>, percentile: Option<f64>) -> String {
     const W: f64 = 320.0;
     const H: f64 = 150.0;
     const BINS: usize = 24;
@@ -162,7 +168,8 @@ fn histogram(values: &[f64], paper: Option<f64>) -> String {
             f if f > 0.85 => "end",
             _ => "middle",
         };
-        let _ = write!(svg, "<text x=\"{:.2}\" y=\"9\" text-anchor=\"{anchor}\">paper {}</text>", x(p), mm(p));
+        let place = percentile.map_or(String::new(), |f| format!(" · {} at or below", percent(f)));
+        let _ = write!(svg, "<text x=\"{:.2}\" y=\"9\" text-anchor=\"{anchor}\">paper {}{place}</text>", x(p), mm(p));
     }
     svg.push_str("</svg>");
     svg
@@ -277,6 +284,225 @@ fn sweeps_section(out: &mut String, summary: &Summary) {
     out.push_str("</section>\n");
 }
 
+/// What a published number is, in the paper's words.
+fn number_name(table: &str, field: &str) -> String {
+    match (table, field) {
+        ("table1", "r") => "Table I r".into(),
+        ("table2", "mean_mm") => "Table II mean (mm)".into(),
+        ("table2", "variance_mm2") => "Table II variance (mm²)".into(),
+        ("table3", "max_mm") => "Table III max (mm)".into(),
+        ("table3", "successes") => "Table III successes".into(),
+        ("table3", "ps") => "Table III PS".into(),
+        ("section5", "r_max_error") => "Section V r, success against max error".into(),
+        ("section5", "r_mean_error") => "Section V r, success against mean error".into(),
+        _ => format!("{table} {field}"),
+    }
+}
+
+fn paper_value(field: &str, x: f64) -> String {
+    if field == "successes" { format!("{x:.0}") } else { mm(x) }
+}
+
+/// Three significant digits, for slopes whose units differ by orders of magnitude.
+fn significant(x: f64) -> String {
+    if !x.is_finite() {
+        return "n/a".into();
+    }
+    if x == 0.0 {
+        return "0".into();
+    }
+    let decimals = (2 - x.abs().log10().floor() as i64).clamp(0, 12) as usize;
+    format!("{x:.decimals$}")
+}
+
+fn is_mean(p: &PaperPercentile) -> bool {
+    p.table == "table2" && p.field == "mean_mm"
+}
+
+fn point_name(g: &GridPoint) -> String {
+    g.parameters.iter().map(|p| format!("{} = {}", p.parameter, p.value)).collect::<Vec<_>>().join(", ")
+}
+
+fn labels(context: &EnsembleContext, ids: &[String]) -> String {
+    ids.iter().map(|id| escape(context.label(id))).collect::<Vec<_>>().join(", ")
+}
+
+/// Every compared number as a cell of its variant's row (Section V's below the table).
+fn percentiles_section(out: &mut String, context: &EnsembleContext, summary: &Summary) {
+    let all = &summary.all.paper_percentiles;
+    if all.is_empty() && summary.paper_percentiles_skipped.is_empty() {
+        return;
+    }
+    out.push_str(
+        "<section id=\"paper-place\">\n<h2>Where the paper sits among the testbeds</h2>\n<p>For every number the paper publishes that a member computes, \
+         the share of members at or below the paper’s value (F) and the paper’s value below it. The typicality is 2 min(F, 1 − F), ties with the paper counted in both tails; \
+         <b>bold</b> cells lie outside the members’ central 95 % (typicality below 0.05).</p>\n",
+    );
+    let mut columns: Vec<(&str, &str)> = Vec::new();
+    for p in all.iter().filter(|p| p.variant.is_some()) {
+        if !columns.contains(&(p.table.as_str(), p.field.as_str())) {
+            columns.push((p.table.as_str(), p.field.as_str()));
+        }
+    }
+    if !columns.is_empty() {
+        out.push_str("<table class=\"data percentiles\"><caption>Members at or below the paper’s value</caption><thead><tr><th>Variant</th>");
+        for (table, field) in &columns {
+            let _ = write!(out, "<th class=\"num\">{}</th>", number_name(table, field));
+        }
+        out.push_str("</tr></thead><tbody>");
+        for v in &context.variants {
+            let _ = write!(out, "<tr><td>{}</td>", escape(&v.label));
+            for (table, field) in &columns {
+                match all.iter().find(|p| p.variant.as_deref() == Some(v.id.as_str()) && p.table == *table && p.field == *field) {
+                    Some(p) => {
+                        let _ = write!(
+                            out,
+                            "<td class=\"num{}\">{}<br><small>paper {}</small></td>",
+                            if p.outside_central_95 { " outside" } else { "" },
+                            percent(p.fraction_at_or_below),
+                            paper_value(&p.field, p.paper)
+                        );
+                    }
+                    None => out.push_str("<td class=\"num\">—</td>"),
+                }
+            }
+            out.push_str("</tr>");
+        }
+        out.push_str("</tbody></table>\n");
+    }
+    for p in all.iter().filter(|p| p.variant.is_none()) {
+        let _ = writeln!(
+            out,
+            "<p>{}: paper {}, members at or below it {}, typicality {:.3}{}.</p>",
+            number_name(&p.table, &p.field),
+            paper_value(&p.field, p.paper),
+            percent(p.fraction_at_or_below),
+            p.typicality,
+            if p.outside_central_95 { ", outside the central 95 %" } else { "" }
+        );
+    }
+    let outside: Vec<&PaperPercentile> = all.iter().filter(|p| p.outside_central_95).collect();
+    let means: Vec<&PaperPercentile> = all.iter().filter(|p| is_mean(p)).collect();
+    let means_outside: Vec<String> =
+        means.iter().filter(|p| p.outside_central_95).map(|p| escape(context.label(p.variant.as_deref().unwrap_or_default()))).collect();
+    let _ = write!(
+        out,
+        "<p>Outside the members’ central 95 %: {} of the {} numbers compared; of the {} Table II means, {}.",
+        outside.len(),
+        all.len(),
+        means.len(),
+        if means_outside.is_empty() { "none".to_string() } else { means_outside.join(", ") }
+    );
+    if let Some(joint) = summary.all.joint_typicality {
+        let _ = write!(
+            out,
+            " Joint typicality of the Table II means together over every member: {joint:.3} ({}).",
+            if joint >= 0.05 { "typical of these testbeds" } else { "below 0.05: together they are not typical of these testbeds" }
+        );
+    }
+    out.push_str("</p>\n");
+    for k in &summary.paper_percentiles_skipped {
+        let row = k.row.as_deref().map_or(String::new(), |r| format!(" {}", escape(r)));
+        let paper = k.paper.map_or(String::new(), |v| format!(" (paper {})", paper_value(&k.field, v)));
+        let _ = writeln!(out, "<p class=\"note\">Not compared: {}{row}{paper}: {}.</p>", number_name(&k.table, &k.field), escape(&k.reason));
+    }
+    out.push_str("</section>\n");
+}
+
+/// The joint table, the most typical point, whether any point makes both groups typical,
+/// and each parameter's effect on the medians.
+fn typicality_section(out: &mut String, context: &EnsembleContext, summary: &Summary) {
+    let Some(grid) = &summary.grid_typicality else { return };
+    out.push_str("<section id=\"typical\">\n<h2>Which testbeds make the paper typical</h2>\n");
+    if let Some(note) = &grid.note {
+        let _ = writeln!(out, "<p class=\"note\">{}.</p>", escape(note));
+    } else {
+        if let (Some(i), Some(joint)) = (grid.most_typical_point, grid.joint_typicality) {
+            let g = &summary.grid_points[i];
+            let typical = g.point.paper_percentiles.iter().filter(|p| is_mean(p) && !p.outside_central_95).count();
+            let means = g.point.paper_percentiles.iter().filter(|p| is_mean(p)).count();
+            let _ = writeln!(
+                out,
+                "<p>The paper is most typical at <b>{}</b>: joint typicality {joint:.3} of its Table II means ({typical} of the {means} typical on their own).</p>",
+                escape(&point_name(g))
+            );
+        }
+        let (three, refined) = (labels(context, &grid.three_point), labels(context, &grid.refined));
+        let points = summary.grid_points.len();
+        if grid.all_typical_at.is_empty() {
+            let _ = writeln!(
+                out,
+                "<p>No grid point makes the three-point results ({three}) and the refined results ({refined}) typical at once: the three-point results are typical at {} of {points} points, the refined results at {}.</p>",
+                grid.three_point_typical_at.len(),
+                grid.refined_typical_at.len()
+            );
+        } else {
+            let at: Vec<String> = grid.all_typical_at.iter().map(|&i| escape(&point_name(&summary.grid_points[i]))).collect();
+            let _ = writeln!(
+                out,
+                "<p>At {} of {points} grid points the three-point results ({three}) and the refined results ({refined}) are all typical at once: {}.</p>",
+                at.len(),
+                at.join("; ")
+            );
+        }
+        let means: Vec<&PaperPercentile> = summary.all.paper_percentiles.iter().filter(|p| is_mean(p)).collect();
+        out.push_str("<table class=\"data joint\"><caption>Typicality of each Table II mean per grid point, and of the means together (bold: below 0.05)</caption><thead><tr>");
+        for g in &context.grid {
+            let _ = write!(out, "<th class=\"num\">{}</th>", escape(&g.parameter));
+        }
+        for p in &means {
+            let _ = write!(out, "<th class=\"num\">{}</th>", escape(context.label(p.variant.as_deref().unwrap_or_default())));
+        }
+        out.push_str("<th class=\"num\">joint</th></tr></thead><tbody>");
+        for (i, g) in summary.grid_points.iter().enumerate() {
+            let _ = write!(out, "<tr{}>", if grid.most_typical_point == Some(i) { " class=\"best\"" } else { "" });
+            for p in &g.parameters {
+                let _ = write!(out, "<td class=\"num\">{}</td>", p.value);
+            }
+            for m in &means {
+                match g.point.paper_percentiles.iter().find(|p| is_mean(p) && p.variant == m.variant) {
+                    Some(p) => {
+                        let _ = write!(out, "<td class=\"num{}\">{:.2}</td>", if p.outside_central_95 { " outside" } else { "" }, p.typicality);
+                    }
+                    None => out.push_str("<td class=\"num\">—</td>"),
+                }
+            }
+            match g.point.joint_typicality {
+                Some(j) => {
+                    let _ = write!(out, "<td class=\"num{}\">{j:.3}</td>", if j < 0.05 { " outside" } else { "" });
+                }
+                None => out.push_str("<td class=\"num\">—</td>"),
+            }
+            out.push_str("</tr>");
+        }
+        out.push_str("</tbody></table>\n");
+    }
+    if !summary.sensitivity.is_empty() {
+        out.push_str(
+            "<table class=\"data sensitivity\"><caption>What moves each variant’s median mean error: the least-squares slope of the grid points’ medians on each parameter \
+             (mm per unit), in brackets the change over the grid’s range (mm); bold, the largest change</caption><thead><tr><th>Variant</th>",
+        );
+        for g in &context.grid {
+            let _ = write!(out, "<th class=\"num\">{}</th>", escape(&g.parameter));
+        }
+        out.push_str("</tr></thead><tbody>");
+        for s in &summary.sensitivity {
+            let _ = write!(out, "<tr><td>{}</td>", escape(&s.label));
+            for p in &s.by_parameter {
+                let strongest = s.strongest.as_deref() == Some(p.parameter.as_str());
+                let text = match (p.slope_mm_per_unit, p.change_over_grid_mm) {
+                    (Some(slope), Some(change)) => format!("{} ({change:+.3})", significant(slope)),
+                    _ => "—".into(),
+                };
+                let _ = write!(out, "<td class=\"num{}\">{text}</td>", if strongest { " outside" } else { "" });
+            }
+            out.push_str("</tr>");
+        }
+        out.push_str("</tbody></table>\n");
+    }
+    out.push_str("</section>\n");
+}
+
 pub fn render(context: &EnsembleContext, summary: &Summary, records: &[MemberRecord]) -> String {
     let mut out = String::new();
     let _ = write!(
@@ -311,9 +537,16 @@ pub fn render(context: &EnsembleContext, summary: &Summary, records: &[MemberRec
         context.seeds.count,
         percent(context.confidence)
     );
-    out.push_str("<nav class=\"toc\" aria-label=\"Contents\"><a href=\"#conclusions\">Conclusions</a> · <a href=\"#stars\">Stars</a> · <a href=\"#errors\">Mean errors</a>");
+    out.push_str("<nav class=\"toc\" aria-label=\"Contents\"><a href=\"#conclusions\">Conclusions</a> · <a href=\"#stars\">Stars</a>");
+    if !summary.all.paper_percentiles.is_empty() || !summary.paper_percentiles_skipped.is_empty() {
+        out.push_str(" · <a href=\"#paper-place\">Where the paper sits</a>");
+    }
+    out.push_str(" · <a href=\"#errors\">Mean errors</a>");
     if !summary.sweeps.is_empty() {
         out.push_str(" · <a href=\"#sweeps\">Sweeps</a>");
+    }
+    if summary.grid_typicality.is_some() {
+        out.push_str(" · <a href=\"#typical\">Typical testbeds</a>");
     }
     if !summary.grid_points.is_empty() {
         out.push_str(" · <a href=\"#grid\">Grid</a>");
@@ -327,14 +560,18 @@ pub fn render(context: &EnsembleContext, summary: &Summary, records: &[MemberRec
     conclusions_table(&mut out, &summary.all, "The Section VI conclusions over every member");
     out.push_str("</section>\n<section id=\"stars\">\n<h2>The paper’s stars</h2>\n");
     stars_table(&mut out, &summary.all);
-    out.push_str("</section>\n<section id=\"errors\">\n<h2>Mean error per variant over the members</h2>\n<p>Histograms of each variant’s mean error (Table II) over all members; the red line is the paper’s value.</p>\n<div class=\"cards\">\n");
+    out.push_str("</section>\n");
+    percentiles_section(&mut out, context, summary);
+    out.push_str("<section id=\"errors\">\n<h2>Mean error per variant over the members</h2>\n<p>Histograms of each variant’s mean error (Table II) over all members; the red line is the paper’s value, labelled with the share of members at or below it.</p>\n<div class=\"cards\">\n");
     for (i, v) in summary.all.variants.iter().enumerate() {
         let values: Vec<f64> = records.iter().filter_map(|r| r.variants.get(i).map(|x| x.mean_mm)).collect();
+        let percentile =
+            summary.all.paper_percentiles.iter().find(|p| is_mean(p) && p.variant.as_deref() == Some(v.variant.as_str())).map(|p| p.fraction_at_or_below);
         let _ = writeln!(
             out,
             "<div class=\"card\"><h3>{} <small>mean error</small></h3>{}<p>5 / 50 / 95 %: {} / {} / {} mm{}</p><p>max error 5 / 50 / 95 %: {} / {} / {} mm{}</p></div>",
             escape(&v.label),
-            histogram(&values, v.paper_mean_mm),
+            histogram(&values, v.paper_mean_mm, percentile),
             mm(v.mean_mm.q05),
             mm(v.mean_mm.q50),
             mm(v.mean_mm.q95),
@@ -347,6 +584,7 @@ pub fn render(context: &EnsembleContext, summary: &Summary, records: &[MemberRec
     }
     out.push_str("</div>\n</section>\n");
     sweeps_section(&mut out, summary);
+    typicality_section(&mut out, context, summary);
     if !summary.grid_points.is_empty() {
         out.push_str("<section id=\"grid\">\n<h2>Conclusions against the varied parameters</h2>\n");
         if context.grid.len() == 1 {
@@ -383,9 +621,10 @@ mod tests {
 
     #[test]
     fn a_histogram_has_one_bar_per_bin_and_marks_the_paper() {
-        let svg = histogram(&[0.1, 0.2, 0.2, 0.3], Some(0.25));
+        let svg = histogram(&[0.1, 0.2, 0.2, 0.3], Some(0.25), Some(0.75));
         assert_eq!(svg.matches("<rect").count(), 24);
-        assert!(svg.contains("paper 0.250"), "{svg}");
-        assert!(histogram(&[], None).is_empty());
+        assert!(svg.contains("paper 0.250 · 75.0 % at or below"), "{svg}");
+        assert!(histogram(&[0.1], Some(0.25), None).contains("paper 0.250</text>"));
+        assert!(histogram(&[], None, None).is_empty());
     }
 }

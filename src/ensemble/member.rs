@@ -102,6 +102,8 @@ impl Judged {
 #[derive(Debug, Clone)]
 pub struct MemberStudy {
     pub variants: Vec<VariantLabel>,
+    /// Each variant's registration method, as the experiment file names it.
+    pub methods: Vec<String>,
     pub table2_order: Vec<String>,
     pub confidence: f64,
     pub table1: Table1,
@@ -120,7 +122,7 @@ pub struct MemberStudy {
 // exactly as `regpipe simulate` would write it and the data layer read it back.
 
 /// The testbed parameters a member may vary: the simulator's, by their dotted names.
-pub use crate::simulate::{parameter_names, set_parameter};
+pub use crate::simulate::{parameter, parameter_names, set_parameter};
 
 /// The dataset of one member, with the peg outcomes of the capture model, and the
 /// registration and evaluation results that were computed on its seatings to place the
@@ -286,6 +288,7 @@ pub fn study(ensemble: &Ensemble, spec: &MemberSpec) -> Result<MemberStudy, Erro
     }
     Ok(MemberStudy {
         variants: plan.variants.iter().map(|v| VariantLabel { id: v.id.clone(), label: v.label.clone() }).collect(),
+        methods: plan.variants.iter().map(|v| v.method.name().to_string()).collect(),
         table2_order: plan.table2_order.clone(),
         confidence: plan.confidence,
         table1: table1.clone(),

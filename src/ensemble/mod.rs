@@ -9,6 +9,8 @@
 //! - [`frame`] (polars), [`summary`], [`html`]: `members.parquet`, `members.csv`,
 //!   `summary.json` and `index.html`, written by [`finish`] alone, so a merge of all
 //!   shards gives the same bytes as the unsharded run.
+//! - [`percentiles`], [`typical`]: where the paper's numbers sit among the members, per
+//!   grid point, and which point makes the paper most typical.
 //!
 //! Members run in parallel and are written in member order: the outputs do not depend on
 //! the thread count. Memory is bounded by the members in flight (a member's scored
@@ -20,9 +22,11 @@ pub mod file;
 pub mod frame;
 pub mod html;
 pub mod member;
+pub mod percentiles;
 pub mod shard;
 pub mod summary;
 pub mod sweeps;
+pub mod typical;
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -132,6 +136,7 @@ pub fn compute_members(
 pub fn outputs(context: &EnsembleContext, records: &[MemberRecord]) -> Result<Outputs, EnsembleError> {
     let mut members = frame::members_frame(context, records)?;
     let summary = summary::Summary { sweeps: sweeps::summarize(context, records), ..summary::summarize(context, &members)? };
+    let summary = summary::place_paper(context, records, summary);
     let mut summary_json = serde_json::to_string_pretty(&summary).unwrap_or_default();
     summary_json.push('\n');
     Ok(Outputs {

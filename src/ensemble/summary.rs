@@ -3,15 +3,20 @@
 //! counts of the other verdicts; for
 //! every variant the 5/50/95 % quantiles of mean and max error; the same per grid point.
 //! Each fraction comes with its two-sided Clopper-Pearson interval at the experiment's
-//! confidence level.
+//! confidence level. Where the paper's numbers sit among the members (SPEC §18) is added
+//! from the members' rows by [`place_paper`].
 
 use polars::prelude::DataFrame;
 use serde::Serialize;
 
 use super::context::EnsembleContext;
 use super::error::EnsembleError;
+pub use super::file::ParameterValue;
 use super::file::{Seeds, Vary};
 use super::frame::{self, STAR_COLUMNS};
+use super::member::MemberRecord;
+use super::percentiles::{self, PaperPercentile, SkippedNumber};
+use super::typical::{self, GridTypicality, PointPlace, Sensitivity};
 use crate::stats::clopper_pearson::clopper_pearson_interval;
 
 /// `count` members of `of`, as a fraction with its interval.
@@ -80,6 +85,11 @@ pub struct Point {
     pub stars: Vec<StarSummary>,
     pub verdicts: Vec<VerdictSummary>,
     pub variants: Vec<VariantSummary>,
+    /// Every published number the members compute: where the paper's value sits.
+    pub paper_percentiles: Vec<PaperPercentile>,
+    /// Of the Table II means together (docs/methods.md); `None` without them, and per grid
+    /// point on a grid too large for the joint table.
+    pub joint_typicality: Option<f64>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -88,12 +98,6 @@ pub struct GridPoint {
     pub parameters: Vec<ParameterValue>,
     #[serde(flatten)]
     pub point: Point,
-}
-
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct ParameterValue {
-    pub parameter: String,
-    pub value: f64,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -111,6 +115,12 @@ pub struct Summary {
     pub grid_points: Vec<GridPoint>,
     /// The experiment's sweeps over every member (SPEC §15).
     pub sweeps: Vec<super::sweeps::SweepEnsemble>,
+    /// Published numbers no member computes, each with why.
+    pub paper_percentiles_skipped: Vec<SkippedNumber>,
+    /// With a grid: where the paper is most typical, and which points make it typical.
+    pub grid_typicality: Option<GridTypicality>,
+    /// With a grid: which parameter moves each variant's median mean error most.
+    pub sensitivity: Vec<Sensitivity>,
 }
 
 /// Is `variant` the first row of Table II (tested against nothing: no stars)?
@@ -183,7 +193,14 @@ fn point(
             not_assessable: counted("not_assessable")?.max(0) as u64,
         });
     }
-    Ok(Point { members: verdict_members.max(0) as u64, stars, verdicts: verdict_rows, variants: variant_rows })
+    Ok(Point {
+        members: verdict_members.max(0) as u64,
+        stars,
+        verdicts: verdict_rows,
+        variants: variant_rows,
+        paper_percentiles: Vec::new(),
+        joint_typicality: None,
+    })
 }
 
 pub fn summarize(context: &EnsembleContext, members: &DataFrame) -> Result<Summary, EnsembleError> {
@@ -213,5 +230,47 @@ pub fn summarize(context: &EnsembleContext, members: &DataFrame) -> Result<Summa
         all,
         grid_points,
         sweeps: Vec::new(),
+        paper_percentiles_skipped: Vec::new(),
+        grid_typicality: None,
+        sensitivity: Vec::new(),
     })
+}
+
+/// Adds where the paper sits: over every member, per grid point (members `k * count ..
+/// (k + 1) * count` are point k, as `grid_points` lists them), the grid's most typical
+/// point and the parameters' effects.
+pub fn place_paper(context: &EnsembleContext, records: &[MemberRecord], mut summary: Summary) -> Summary {
+    let (numbers, mut skipped) = percentiles::paper_numbers(context);
+    let numbers = percentiles::comparable(context, numbers, records, &mut skipped);
+    let place = |point: &mut Point, members: &[&MemberRecord], joint: bool| {
+        point.paper_percentiles = percentiles::percentiles(&numbers, members);
+        let (paper, means) = percentiles::table2_means(&numbers, members);
+        point.joint_typicality = if joint { percentiles::joint_typicality(&paper, &means) } else { None };
+    };
+    let all: Vec<&MemberRecord> = records.iter().collect();
+    place(&mut summary.all, &all, true);
+    summary.paper_percentiles_skipped = skipped;
+    if summary.grid_points.is_empty() {
+        return summary;
+    }
+    let per_point = context.seeds.count.max(1);
+    let joint = typical::too_many_parameters(context.grid.len()).is_none();
+    for (k, g) in summary.grid_points.iter_mut().enumerate() {
+        let members: Vec<&MemberRecord> = records.iter().filter(|r| r.member / per_point == k as u64).collect();
+        place(&mut g.point, &members, joint);
+    }
+    let group =
+        |three_point: bool| -> Vec<String> { context.variants.iter().filter(|v| (v.method == "three-point") == three_point).map(|v| v.id.clone()).collect() };
+    let places: Vec<PointPlace> = summary
+        .grid_points
+        .iter()
+        .map(|g| PointPlace { parameters: &g.parameters, percentiles: &g.point.paper_percentiles, joint_typicality: g.point.joint_typicality })
+        .collect();
+    let grid = typical::grid_typicality(&places, group(true), group(false));
+    let values: Vec<Vec<f64>> = summary.grid_points.iter().map(|g| g.parameters.iter().map(|p| p.value).collect()).collect();
+    let medians: Vec<Vec<f64>> = summary.grid_points.iter().map(|g| g.point.variants.iter().map(|v| v.mean_mm.q50).collect()).collect();
+    let variants: Vec<(String, String)> = summary.all.variants.iter().map(|v| (v.variant.clone(), v.label.clone())).collect();
+    summary.sensitivity = typical::sensitivity(&context.grid, &values, &medians, &variants);
+    summary.grid_typicality = Some(grid);
+    summary
 }
