@@ -63,6 +63,10 @@ fn pearson(x: &[f64], y: &[f64]) -> Option<f64> {
 fn values(rows: &[&BTreeMap<String, String>], entry: &Value) -> Vec<f64> {
     let field = entry["field"].as_str().unwrap();
     match entry["variant"].as_str() {
+        // PS as the paper prints it, rounded up to 3 decimals.
+        Some(variant) if field == "ps" => {
+            rows.iter().filter(|r| r["variant"] == variant).filter_map(|r| number(r, field)).map(|ps| regpipe::stats::ps_display(ps).parse().unwrap()).collect()
+        }
         Some(variant) => rows.iter().filter(|r| r["variant"] == variant).filter_map(|r| number(r, field)).collect(),
         None => {
             let error = if field == "r_max_error" { "max_mm" } else { "mean_mm" };
@@ -146,6 +150,30 @@ fn percentiles_and_the_most_typical_point_are_counts_over_members_csv() {
     );
     let out = tmp.path().join("out");
     run(&file, &out);
+    check_report(&out, 4, 5);
+}
+
+/// The committed reports: the whole ensemble's and the grid's numbers are the counts over
+/// their own `members.csv`, the grid's best point the brute-force search's.
+#[test]
+fn the_committed_ensembles_place_the_paper_by_their_members() {
+    check_report(&root().join("reports/tase2018-ensemble"), 0, 1000);
+    check_report(&root().join("reports/tase2018-grid"), 27, 200);
+    let summary = json(&root().join("reports/tase2018-grid/summary.json"));
+    assert_eq!(summary["members"], 5400);
+    let varied: Vec<&str> = summary["grid"].as_array().unwrap().iter().map(|g| g["parameter"].as_str().unwrap()).collect();
+    assert_eq!(varied, ["errors.bow_mm", "errors.joint_offset_rad", "errors.seating_mm"]);
+    // Each parameter's effect on each variant's median.
+    for s in summary["sensitivity"].as_array().unwrap() {
+        assert_eq!(s["by_parameter"].as_array().unwrap().len(), 3, "{s}");
+        assert!(s["strongest"].is_string(), "{s}");
+    }
+}
+
+/// `out`'s `summary.json` against its `members.csv`: every percentile (overall and per
+/// grid point) by a direct count, every joint typicality by brute force, the most typical
+/// point by a search over them.
+fn check_report(out: &Path, grid_points: usize, per_point: usize) {
     let text = std::fs::read_to_string(out.join("summary.json")).unwrap();
     // SPEC §18's fields, in its order (serde_json's Value would sort them).
     let first = &text[text.find("\"paper_percentiles\": [").unwrap()..];
@@ -153,13 +181,10 @@ fn percentiles_and_the_most_typical_point_are_counts_over_members_csv() {
     let keys: Vec<&str> = first.lines().skip(2).filter_map(|l| l.trim_start().strip_prefix('"')?.split_once("\":").map(|(k, _)| k)).collect();
     assert_eq!(keys, ["table", "variant", "field", "paper", "fraction_at_or_below", "typicality", "outside_central_95"], "{first}");
     let summary: Value = serde_json::from_str(&text).unwrap();
-    let rows = members(&out);
+    let rows = members(out);
     let all: Vec<&BTreeMap<String, String>> = rows.iter().collect();
     check_counts(&summary["paper_percentiles"], &all, "all members");
     assert_eq!(summary["paper_percentiles_skipped"], Value::Array(Vec::new()));
-
-    let points = summary["grid_points"].as_array().unwrap();
-    assert_eq!(points.len(), 4);
     // The seven Table II means in the paper's values, in the experiment's variant order.
     let means: Vec<(String, f64)> = summary["paper_percentiles"]
         .as_array()
@@ -170,18 +195,30 @@ fn percentiles_and_the_most_typical_point_are_counts_over_members_csv() {
         .collect();
     assert_eq!(means.len(), 7);
     let paper: Vec<f64> = means.iter().map(|m| m.1).collect();
+    let vectors = |rows: &[&BTreeMap<String, String>]| -> Vec<Vec<f64>> {
+        rows.chunks(7)
+            .map(|member| means.iter().map(|(v, _)| number(member.iter().find(|r| &r["variant"] == v).unwrap(), "mean_mm").unwrap()).collect())
+            .collect()
+    };
+    assert_eq!(summary["joint_typicality"].as_f64().unwrap(), joint_by_brute_force(&paper, &vectors(&all)));
+
+    let points = summary["grid_points"].as_array().unwrap();
+    assert_eq!(points.len(), grid_points);
+    let html = std::fs::read_to_string(out.join("index.html")).unwrap();
+    assert!(html.contains("Where the paper sits among the testbeds"), "the page lacks the place");
+    assert!(html.contains(" %)</text>"), "the histograms' marks carry no percentile");
+    if grid_points == 0 {
+        assert_eq!(summary["grid_typicality"], Value::Null);
+        return;
+    }
     let mut best: Option<(usize, f64, usize)> = None;
     for (k, point) in points.iter().enumerate() {
-        let (bow, seating) = (point["parameters"][0]["value"].as_f64().unwrap(), point["parameters"][1]["value"].as_f64().unwrap());
-        let here: Vec<&BTreeMap<String, String>> =
-            rows.iter().filter(|r| number(r, "errors.bow_mm") == Some(bow) && number(r, "errors.seating_mm") == Some(seating)).collect();
-        assert_eq!(here.len(), 5 * 7);
+        let values: Vec<(String, f64)> =
+            point["parameters"].as_array().unwrap().iter().map(|p| (p["parameter"].as_str().unwrap().to_string(), p["value"].as_f64().unwrap())).collect();
+        let here: Vec<&BTreeMap<String, String>> = rows.iter().filter(|r| values.iter().all(|(p, v)| number(r, p) == Some(*v))).collect();
+        assert_eq!(here.len(), per_point * 7);
         check_counts(&point["paper_percentiles"], &here, &format!("point {k}"));
-        let vectors: Vec<Vec<f64>> = here
-            .chunks(7)
-            .map(|member| means.iter().map(|(v, _)| number(member.iter().find(|r| &r["variant"] == v).unwrap(), "mean_mm").unwrap()).collect())
-            .collect();
-        let joint = joint_by_brute_force(&paper, &vectors);
+        let joint = joint_by_brute_force(&paper, &vectors(&here));
         assert_eq!(point["joint_typicality"].as_f64().unwrap(), joint, "point {k}");
         let typical = point["paper_percentiles"]
             .as_array()
@@ -201,10 +238,7 @@ fn percentiles_and_the_most_typical_point_are_counts_over_members_csv() {
     assert_eq!(grid["three_point"], serde_json::json!(["small-3pt", "large-3pt"]));
     assert_eq!(grid["refined"].as_array().unwrap().len(), 5);
     assert_eq!(summary["sensitivity"].as_array().unwrap().len(), 7);
-
-    let html = std::fs::read_to_string(out.join("index.html")).unwrap();
-    assert!(html.contains("Where the paper sits among the testbeds") && html.contains("The paper is most typical at <b>"), "the page lacks the place");
-    assert!(html.contains("% at or below</text>"), "the histograms' marks carry no percentile");
+    assert!(html.contains("The paper is most typical at <b>"), "the page does not name the most typical point");
 }
 
 #[test]

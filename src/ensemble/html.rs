@@ -168,7 +168,7 @@ fn histogram(values: &[f64], paper: Option<f64>, percentile: Option<f64>) -> Str
             f if f > 0.85 => "end",
             _ => "middle",
         };
-        let place = percentile.map_or(String::new(), |f| format!(" · {} at or below", percent(f)));
+        let place = percentile.map_or(String::new(), |f| format!(" ({})", percent(f)));
         let _ = write!(svg, "<text x=\"{:.2}\" y=\"9\" text-anchor=\"{anchor}\">paper {}{place}</text>", x(p), mm(p));
     }
     svg.push_str("</svg>");
@@ -327,6 +327,40 @@ fn labels(context: &EnsembleContext, ids: &[String]) -> String {
     ids.iter().map(|id| escape(context.label(id))).collect::<Vec<_>>().join(", ")
 }
 
+/// `points` (indices into the grid points) in few words: as the values they span when
+/// they are every combination of them, else the first few by name.
+fn describe_points(context: &EnsembleContext, summary: &Summary, points: &[usize]) -> String {
+    let spans: Vec<Vec<f64>> = (0..context.grid.len())
+        .map(|j| {
+            let mut values: Vec<f64> = Vec::new();
+            for &i in points {
+                let v = summary.grid_points[i].parameters[j].value;
+                if !values.contains(&v) {
+                    values.push(v);
+                }
+            }
+            values
+        })
+        .collect();
+    let combinations: usize = spans.iter().map(Vec::len).product();
+    if combinations == points.len() {
+        let limits: Vec<String> = context
+            .grid
+            .iter()
+            .zip(&spans)
+            .filter(|(g, values)| values.len() < g.values.len())
+            .map(|(g, values)| format!("{} ∈ {{{}}}", escape(&g.parameter), values.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(", ")))
+            .collect();
+        return if limits.is_empty() { "every grid point".into() } else { format!("every point with {}", limits.join(" and ")) };
+    }
+    const SHOWN: usize = 4;
+    let mut named: Vec<String> = points.iter().take(SHOWN).map(|&i| escape(&point_name(&summary.grid_points[i]))).collect();
+    if points.len() > SHOWN {
+        named.push(format!("and {} more (summary.json, <code>grid_typicality.all_typical_at</code>)", points.len() - SHOWN));
+    }
+    named.join("; ")
+}
+
 /// Every compared number as a cell of its variant's row (Section V's below the table).
 fn percentiles_section(out: &mut String, context: &EnsembleContext, summary: &Summary) {
     let all = &summary.all.paper_percentiles;
@@ -345,7 +379,8 @@ fn percentiles_section(out: &mut String, context: &EnsembleContext, summary: &Su
         }
     }
     if !columns.is_empty() {
-        out.push_str("<table class=\"data percentiles\"><caption>Members at or below the paper’s value</caption><thead><tr><th>Variant</th>");
+        let over = if summary.grid_points.is_empty() { "" } else { " (every grid point together)" };
+        let _ = write!(out, "<table class=\"data percentiles\"><caption>Members at or below the paper’s value{over}</caption><thead><tr><th>Variant</th>");
         for (table, field) in &columns {
             let _ = write!(out, "<th class=\"num\">{}</th>", number_name(table, field));
         }
@@ -437,12 +472,11 @@ fn typicality_section(out: &mut String, context: &EnsembleContext, summary: &Sum
                 grid.refined_typical_at.len()
             );
         } else {
-            let at: Vec<String> = grid.all_typical_at.iter().map(|&i| escape(&point_name(&summary.grid_points[i]))).collect();
             let _ = writeln!(
                 out,
                 "<p>At {} of {points} grid points the three-point results ({three}) and the refined results ({refined}) are all typical at once: {}.</p>",
-                at.len(),
-                at.join("; ")
+                grid.all_typical_at.len(),
+                describe_points(context, summary, &grid.all_typical_at)
             );
         }
         let means: Vec<&PaperPercentile> = summary.all.paper_percentiles.iter().filter(|p| is_mean(p)).collect();
@@ -562,7 +596,7 @@ pub fn render(context: &EnsembleContext, summary: &Summary, records: &[MemberRec
     stars_table(&mut out, &summary.all);
     out.push_str("</section>\n");
     percentiles_section(&mut out, context, summary);
-    out.push_str("<section id=\"errors\">\n<h2>Mean error per variant over the members</h2>\n<p>Histograms of each variant’s mean error (Table II) over all members; the red line is the paper’s value, labelled with the share of members at or below it.</p>\n<div class=\"cards\">\n");
+    out.push_str("<section id=\"errors\">\n<h2>Mean error per variant over the members</h2>\n<p>Histograms of each variant’s mean error (Table II) over all members; the red line is the paper’s value, labelled in brackets with the share of members at or below it.</p>\n<div class=\"cards\">\n");
     for (i, v) in summary.all.variants.iter().enumerate() {
         let values: Vec<f64> = records.iter().filter_map(|r| r.variants.get(i).map(|x| x.mean_mm)).collect();
         let percentile =
@@ -623,7 +657,7 @@ mod tests {
     fn a_histogram_has_one_bar_per_bin_and_marks_the_paper() {
         let svg = histogram(&[0.1, 0.2, 0.2, 0.3], Some(0.25), Some(0.75));
         assert_eq!(svg.matches("<rect").count(), 24);
-        assert!(svg.contains("paper 0.250 · 75.0 % at or below"), "{svg}");
+        assert!(svg.contains("paper 0.250 (75.0 %)"), "{svg}");
         assert!(histogram(&[0.1], Some(0.25), None).contains("paper 0.250</text>"));
         assert!(histogram(&[], None, None).is_empty());
     }

@@ -42,7 +42,9 @@ impl Column {
             Column::Variance => row.variance_mm2,
             Column::Max => Some(row.max_mm),
             Column::Successes => row.successes.map(|s| s as f64),
-            Column::Ps => row.ps,
+            // As the paper prints PS, rounded up to 3 decimals: a member with 160 of 160
+            // has 0.98145.., the paper's 160 of 160 reads 0.982.
+            Column::Ps => row.ps.map(|ps| crate::stats::ps_display(ps).parse().unwrap_or(ps)),
         }
     }
 }
