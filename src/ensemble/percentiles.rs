@@ -168,6 +168,9 @@ pub fn typicality(at_or_below: f64, at_or_above: f64) -> f64 {
     (2.0 * at_or_below.min(at_or_above)).min(1.0)
 }
 
+/// A published column: table, field, the members' column, the paper's row labels and values.
+type PublishedColumn<'a> = (&'static str, &'static str, Column, &'a [String], &'a [f64]);
+
 /// Every number the paper publishes that a member computes, in table order (Table I r;
 /// Table II mean and variance; Table III max, successes and PS; Section V's two r), each
 /// table's rows in the experiment's variant order; and the published numbers set aside.
@@ -178,13 +181,13 @@ pub fn paper_numbers(context: &EnsembleContext) -> (Vec<PaperNumber>, Vec<Skippe
     let Some(p) = &context.published else {
         return (numbers, skipped);
     };
-    let columns: [(&'static str, &'static str, Column, &[String], &[f64]); 3] = [
+    let columns: [PublishedColumn; 3] = [
         ("table1", "r", Column::R, &p.table1.order, &p.table1.r),
         ("table2", "mean_mm", Column::Mean, &p.table2.order, &p.table2.mean_mm),
         ("table2", "variance_mm2", Column::Variance, &p.table2.order, &p.table2.variance_mm2),
     ];
     let successes: Vec<f64> = p.table3.successes.iter().map(|&s| s as f64).collect();
-    let table3: [(&'static str, &'static str, Column, &[String], &[f64]); 3] = [
+    let table3: [PublishedColumn; 3] = [
         ("table3", "max_mm", Column::Max, &p.table3.order, &p.table3.max_mm),
         ("table3", "successes", Column::Successes, &p.table3.order, &successes),
         ("table3", "ps", Column::Ps, &p.table3.order, &p.table3.ps),
