@@ -103,22 +103,8 @@ pub struct SkippedNumber {
     pub reason: String,
 }
 
-/// Where one published number sits among the members (SPEC §18 fixes the fields and their
-/// order).
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct PaperPercentile {
-    pub table: String,
-    pub variant: Option<String>,
-    pub field: String,
-    pub paper: f64,
-    /// F: members whose value is <= the paper's, over the members with a value.
-    pub fraction_at_or_below: f64,
-    /// 2 min(F, G) capped at 1, G the fraction at or above; 2 min(F, 1 - F) when no
-    /// member equals the paper's value.
-    pub typicality: f64,
-    /// typicality < 0.05.
-    pub outside_central_95: bool,
-}
+/// One published number among the members (the type the run report reads back).
+pub use crate::tables::ensemble_summary::PaperPercentile;
 
 /// The members' values of one number, sorted, for counting by bisection.
 #[derive(Debug, Clone, PartialEq)]

@@ -35,13 +35,16 @@ pub struct EnsembleVerdict {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PaperPercentile {
     pub table: String,
-    pub variant: String,
+    /// `None` for a number over all the variants (Section V's r).
+    pub variant: Option<String>,
     pub field: String,
     pub paper: f64,
-    /// F: the fraction of members whose value is at or below the paper's.
+    /// F: members whose value is <= the paper's, over the members with a value.
     pub fraction_at_or_below: f64,
-    /// 2 min(F, 1 − F).
+    /// 2 min(F, G) capped at 1, G the fraction at or above; 2 min(F, 1 - F) when no
+    /// member equals the paper's value.
     pub typicality: f64,
+    /// typicality < 0.05.
     pub outside_central_95: bool,
 }
 
@@ -162,7 +165,11 @@ impl Reader<'_> {
     fn percentile(&self, p: &Value, path: &str) -> Result<PaperPercentile, TablesError> {
         let field = |name: &str| format!("{path}.{name}");
         let text = |name: &str| self.text(self.get(p, path, name)?, &field(name));
-        let (table, variant, field_name) = (text("table")?, text("variant")?, text("field")?);
+        let (table, field_name) = (text("table")?, text("field")?);
+        let variant = match self.get(p, path, "variant")? {
+            Value::Null => None,
+            v => Some(self.text(v, &field("variant"))?),
+        };
         let paper_value = self.get(p, path, "paper")?;
         let paper = paper_value.as_f64().ok_or_else(|| self.bad(&field("paper"), "a number", Some(paper_value)))?;
         let fraction_at_or_below = self.fraction(self.get(p, path, "fraction_at_or_below")?, &field("fraction_at_or_below"))?;
@@ -206,7 +213,7 @@ mod tests {
             s.paper_percentiles,
             [PaperPercentile {
                 table: "table2".into(),
-                variant: "large-5pt".into(),
+                variant: Some("large-5pt".into()),
                 field: "mean_mm".into(),
                 paper: 0.383,
                 fraction_at_or_below: 0.013,

@@ -283,7 +283,8 @@ fn percentile_lines(model: &ReportModel, s: &EnsembleSummary) -> Vec<String> {
     s.paper_percentiles
         .iter()
         .filter(|p| p.table == "table2" && p.field == "mean_mm")
-        .map(|p| {
+        .filter_map(|p| Some((p, p.variant.as_deref()?)))
+        .map(|(p, variant)| {
             let members = s.members;
             // At either end "percentile 0.0" would hide that no testbed is as far out.
             let place = match p.fraction_at_or_below {
@@ -293,7 +294,7 @@ fn percentile_lines(model: &ReportModel, s: &EnsembleSummary) -> Vec<String> {
             };
             format!(
                 "{}: the paper’s {} mm {place} ({} the central 95 %)",
-                label_of(model, &p.variant),
+                label_of(model, variant),
                 fixed(p.paper, 3),
                 if p.outside_central_95 { "outside" } else { "inside" }
             )

@@ -187,7 +187,7 @@ fn summary_of(model: &ReportModel) -> EnsembleSummary {
         .enumerate()
         .map(|(i, v)| PaperPercentile {
             table: "table2".into(),
-            variant: v.id.clone(),
+            variant: Some(v.id.clone()),
             field: "mean_mm".into(),
             paper: 0.383,
             fraction_at_or_below: [0.013, 0.5, 0.0][i],
@@ -196,7 +196,7 @@ fn summary_of(model: &ReportModel) -> EnsembleSummary {
         })
         .chain([PaperPercentile {
             table: "table1".into(),
-            variant: model.variants[0].id.clone(),
+            variant: Some(model.variants[0].id.clone()),
             field: "r".into(),
             paper: 0.9,
             fraction_at_or_below: 0.5,
