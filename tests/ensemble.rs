@@ -168,27 +168,29 @@ fn the_committed_ensemble_report_is_complete() {
     assert_eq!(mean, small["mean_mm"].as_f64().unwrap());
 }
 
-/// What `raw-data/tase2018/README.md` discloses: the committed testbed's seed 2018 lies
-/// below the ensemble's median mean error for every variant (it was tuned on that seed).
+/// What `raw-data/tase2018/README.md` discloses: the testbed's bow was set where the paper's
+/// seven Table II means are jointly typical of the testbeds. Counted here from the committed
+/// ensemble's `members.csv`, not read from its summary: every paper mean lies inside the
+/// members' central 95 % (typicality 2 min(F, 1 - F) of at least 0.05).
 #[test]
-fn the_disclosed_seed_2018_is_below_the_ensembles_median_for_every_variant() {
+fn the_paper_is_typical_of_the_committed_ensemble() {
     let csv = std::fs::read_to_string(root().join("reports/tase2018-ensemble/members.csv")).unwrap();
-    let mut by_variant: std::collections::BTreeMap<String, (Vec<f64>, Option<f64>)> = Default::default();
+    let mut by_label: std::collections::BTreeMap<String, Vec<f64>> = Default::default();
     for line in csv.lines().skip(1) {
         let cells: Vec<&str> = line.split(',').collect();
-        let mean: f64 = cells[4].parse().unwrap();
-        let entry = by_variant.entry(cells[2].to_string()).or_default();
-        entry.0.push(mean);
-        if cells[1] == "2018" {
-            entry.1 = Some(mean);
-        }
+        by_label.entry(cells[3].to_string()).or_default().push(cells[4].parse().unwrap());
     }
-    assert_eq!(by_variant.len(), 7);
-    for (variant, (mut means, seed_2018)) in by_variant {
-        means.sort_by(f64::total_cmp);
-        let median = (means[means.len() / 2 - 1] + means[means.len() / 2]) / 2.0;
-        assert!(seed_2018.unwrap() < median, "{variant}: seed 2018 {seed_2018:?} is not below the median {median}");
+    let published = std::fs::read_to_string(root().join("raw-data/tase2018/published.toml")).unwrap();
+    let published: toml::Value = toml::from_str(&published).unwrap();
+    let (order, paper_means) = (published["table2"]["order"].as_array().unwrap(), published["table2"]["mean_mm"].as_array().unwrap());
+    assert_eq!(by_label.len(), 7);
+    for (label, means) in &by_label {
+        let row = order.iter().position(|l| l.as_str() == Some(label.as_str())).unwrap();
+        let paper = paper_means[row].as_float().unwrap();
+        let at_or_below = means.iter().filter(|m| **m <= paper).count() as f64 / means.len() as f64;
+        let typicality = 2.0 * at_or_below.min(1.0 - at_or_below);
+        assert!(typicality >= 0.05, "{label}: the paper's {paper} mm has {:.1} % of the testbeds at or below it", 100.0 * at_or_below);
     }
     let readme = std::fs::read_to_string(root().join("raw-data/tase2018/README.md")).unwrap();
-    assert!(readme.contains("below the median mean error for all seven variants"), "the disclosure is gone");
+    assert!(readme.contains("jointly most typical of the testbeds near bow 0.6 mm"), "the disclosure is gone");
 }

@@ -125,8 +125,8 @@ fn the_tase2018_first_screen_states_the_committed_counts() {
     let fourth = all(&all(&by_id(&dom, "tab-first-screen").unwrap(), "tbody").remove(0), "tr").remove(3);
     let v4 = &summary["verdicts"][3];
     assert!(text(&fourth).ends_with(&format!("{} contradicted, {} not assessable", v4["contradicted"], v4["not_assessable"])), "{}", text(&fourth));
-    // The example of the issue: conclusion 1 holds on 956 of the 1000 testbeds.
-    assert_eq!(rows[0][4], "95.6 % (956/1000)");
+    // Conclusion 1 holds on 836 of the 1000 testbeds.
+    assert_eq!(rows[0][4], "83.6 % (836/1000)");
 
     let agreement = json(&dir.join("tables/agreement.json"));
     let t = &agreement["tables"];
@@ -253,17 +253,17 @@ fn an_ensemble_not_yet_run_is_one_line_and_a_malformed_one_is_bad_input() {
     assert_eq!(run().code, 0);
     let dom = parse(&std::fs::read_to_string(dir.join("out/index.html")).unwrap());
     let (_, rows) = first_screen_table(&dom);
-    assert_eq!(rows[0].last().unwrap(), "95.6 % (956/1000)");
+    assert_eq!(rows[0].last().unwrap(), "83.6 % (836/1000)");
     let manifest = json(&dir.join("out/manifest.json"));
     assert!(manifest["inputs"].as_array().unwrap().iter().any(|i| i["path"] == "../reports/crpi-ensemble/summary.json"), "{manifest}");
     // An edited rate: the report again, and nothing else.
-    let edited = committed.replacen("\"count\": 956,", "\"count\": 955,", 1).replacen("\"fraction\": 0.956,", "\"fraction\": 0.955,", 1);
+    let edited = committed.replacen("\"count\": 836,", "\"count\": 835,", 1).replacen("\"fraction\": 0.836,", "\"fraction\": 0.835,", 1);
     assert_ne!(edited, committed);
     std::fs::write(folder.join("summary.json"), &edited).unwrap();
     assert_eq!(stale(dir), ["report"]);
 
     // Malformed: exit 2, one message naming the file and the field; the report is kept.
-    std::fs::write(folder.join("summary.json"), committed.replacen("\"count\": 956,", "\"count\": \"many\",", 1)).unwrap();
+    std::fs::write(folder.join("summary.json"), committed.replacen("\"count\": 836,", "\"count\": \"many\",", 1)).unwrap();
     let out = run();
     assert_eq!(out.code, 2, "{}", out.stderr);
     assert!(out.stderr.contains("reports/crpi-ensemble/summary.json") && out.stderr.contains("verdicts[0].supported.count"), "{}", out.stderr);

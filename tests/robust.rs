@@ -56,6 +56,13 @@ fn assert_one_of(dir: &Path, complete: &[&Tree], when: &str) {
     assert!(complete.iter().any(|t| **t == now), "after {when}: the report is neither the previous nor the new one ({} files)", now.len());
 }
 
+/// The annealing iterations of the mini experiment: 2000 gives the old report, 2500 the new.
+fn set_iterations(toml: &std::path::Path, iterations: u32) {
+    let text = std::fs::read_to_string(toml).unwrap();
+    let text = text.replace("iterations = 2000", &format!("iterations = {iterations}")).replace("iterations = 2500", &format!("iterations = {iterations}"));
+    std::fs::write(toml, text).unwrap();
+}
+
 /// The previous report and the one an edited experiment gives, for the crash tests.
 fn old_and_new() -> (tempfile::TempDir, Tree, Tree) {
     let (dir, toml) = mini();
@@ -79,8 +86,13 @@ fn sigkill_inside_the_swap_leaves_a_complete_report_old_or_new() {
         return;
     }
     let (dir, old, new) = old_and_new();
+    let toml = dir.path().join("mini.toml");
     // (kill point, fallback swap instead of the exchange)
     for (point, fallback) in [("before-swap", false), ("after-swap", false), ("before-swap", true), ("after-aside", true), ("after-swap", true)] {
+        // A run that would write the report already there swaps nothing: aim each run at
+        // the other of the two reports.
+        let at_new = report(dir.path()).exists() && tree(&report(dir.path())) == new;
+        set_iterations(&toml, if at_new { 2000 } else { 2500 });
         let mut env = vec![("REGPIPE_TEST_KILL_AT", point)];
         if fallback {
             env.push(("REGPIPE_TEST_NO_EXCHANGE", "1"));
@@ -105,6 +117,7 @@ fn sigkill_inside_the_swap_leaves_a_complete_report_old_or_new() {
         assert_one_of(dir.path(), &[&old, &new], &when);
     }
     // Whatever was left beside the report goes with the next run.
+    set_iterations(&toml, 2500);
     run_ok(dir.path(), &[]);
     assert_eq!(tree(&report(dir.path())), new);
     assert_eq!(beside_report(dir.path()), Vec::<String>::new());

@@ -136,7 +136,7 @@ mod tests {
         let message = set_parameter(&mut tase2018(), "errors.joint_offset", 0.1).unwrap_err().to_string();
         assert!(
             message.starts_with("unknown testbed parameter `errors.joint_offset`, expected one of: robot.tool_length_mm, base.x_mm,")
-                && message.ends_with("peg.trial_noise_mm"),
+                && message.ends_with("peg.trial_noise_mm; did you mean `errors.joint_offset_rad`?"),
             "{message}"
         );
     }

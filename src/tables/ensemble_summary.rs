@@ -165,11 +165,12 @@ impl Reader<'_> {
     fn percentile(&self, p: &Value, path: &str) -> Result<PaperPercentile, TablesError> {
         let field = |name: &str| format!("{path}.{name}");
         let text = |name: &str| self.text(self.get(p, path, name)?, &field(name));
-        let (table, field_name) = (text("table")?, text("field")?);
+        let table = text("table")?;
         let variant = match self.get(p, path, "variant")? {
             Value::Null => None,
             v => Some(self.text(v, &field("variant"))?),
         };
+        let field_name = text("field")?;
         let paper_value = self.get(p, path, "paper")?;
         let paper = paper_value.as_f64().ok_or_else(|| self.bad(&field("paper"), "a number", Some(paper_value)))?;
         let fraction_at_or_below = self.fraction(self.get(p, path, "fraction_at_or_below")?, &field("fraction_at_or_below"))?;
@@ -241,7 +242,7 @@ mod tests {
         assert!(e.contains("`verdicts[0].inconclusive`"), "{e}");
         let e = error(&GOOD.replace("\"number\": 1", "\"number\": 0"));
         assert!(e.contains("`verdicts[0].number`"), "{e}");
-        let with_bad_percentile = GOOD.trim_end().trim_end_matches('}').to_string() + r#", "paper_percentiles": [{"table": "table2"}]}"#;
+        let with_bad_percentile = GOOD.trim_end().trim_end_matches('}').to_string() + r#", "paper_percentiles": [{"table": "table2", "variant": 3}]}"#;
         let e = error(&with_bad_percentile);
         assert!(e.contains("`paper_percentiles[0].variant`"), "{e}");
     }
