@@ -5,6 +5,7 @@
 //! exactly what the data layer reads back from them. The folder is staged as a report is
 //! and moved into place at the end, so an error never leaves a half-written dataset.
 
+use crate::toml_text::toml_string;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -185,26 +186,6 @@ pub fn provenance_toml(provenance: &Provenance) -> String {
             let _ = writeln!(out, "version = {}", toml_string(version));
         }
     }
-    out
-}
-
-/// A TOML basic string.
-fn toml_string(text: &str) -> String {
-    let mut out = String::from("\"");
-    for c in text.chars() {
-        match c {
-            '"' => out.push_str("\\\""),
-            '\\' => out.push_str("\\\\"),
-            '\n' => out.push_str("\\n"),
-            '\t' => out.push_str("\\t"),
-            '\r' => out.push_str("\\r"),
-            c if c.is_control() => {
-                let _ = write!(out, "\\u{:04X}", c as u32);
-            }
-            c => out.push(c),
-        }
-    }
-    out.push('"');
     out
 }
 

@@ -1,32 +1,12 @@
 //! A `Draft` as the experiment file `regpipe init` writes: TOML written as text, so that
 //! every section keeps the comment that explains it in the words of docs/formats.md.
 
+use crate::toml_text::toml_string;
 use std::fmt::Write;
 
 use super::build::{Draft, RESIDUAL_FIELD_MIN_SITES, SPREAD_SITES, SWEEP_MAX_SIZE};
 use crate::experiment::plan::{Reps, Selection};
 use crate::registration::DEFAULT_MIN_ALTITUDE_MM;
-
-/// A TOML basic string: quotes, backslashes and control characters escaped.
-pub fn toml_string(text: &str) -> String {
-    let mut out = String::with_capacity(text.len() + 2);
-    out.push('"');
-    for c in text.chars() {
-        match c {
-            '"' => out.push_str("\\\""),
-            '\\' => out.push_str("\\\\"),
-            '\n' => out.push_str("\\n"),
-            '\t' => out.push_str("\\t"),
-            '\r' => out.push_str("\\r"),
-            c if c.is_control() => {
-                let _ = write!(out, "\\u{:04X}", c as u32);
-            }
-            c => out.push(c),
-        }
-    }
-    out.push('"');
-    out
-}
 
 /// An array of TOML values, on one line when it is short, else eight to a line.
 fn array(items: &[String]) -> String {

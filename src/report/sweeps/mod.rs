@@ -7,6 +7,7 @@ mod figures;
 #[cfg(test)]
 mod tests;
 
+use crate::toml_text::toml_string;
 use serde::Serialize;
 
 pub use figures::{SweepFigures, render as render_figures};
@@ -390,22 +391,6 @@ fn table(s: &SweepSummary, alpha: f64) -> Table {
         rows,
         notes: Vec::new(),
     }
-}
-
-/// A TOML basic string.
-fn toml_string(text: &str) -> String {
-    let mut out = String::with_capacity(text.len() + 2);
-    out.push('"');
-    for c in text.chars() {
-        match c {
-            '"' => out.push_str("\\\""),
-            '\\' => out.push_str("\\\\"),
-            c if c.is_control() => out.push_str(&format!("\\u{:04X}", c as u32)),
-            c => out.push(c),
-        }
-    }
-    out.push('"');
-    out
 }
 
 /// The best pattern of each size as a `[[variant]]`, its label giving the honest figure.
