@@ -10,18 +10,7 @@ use common::{edit, mini, regpipe};
 fn rejects(setup: impl FnOnce(&std::path::Path), expected: &[&str]) {
     let (dir, _) = mini();
     setup(dir.path());
-    let out = regpipe(&["check", "mini.toml"], dir.path());
-    assert_eq!(out.code, 2, "stdout: {}\nstderr: {}", out.stdout, out.stderr);
-    let message = out.stderr.trim();
-    assert_eq!(message.lines().count(), 1, "expected one line: {message}");
-    assert!(message.starts_with("error: "), "{message}");
-    for e in expected {
-        assert!(message.contains(e), "message {message:?} lacks {e:?}");
-    }
-    for forbidden in ["panicked", "RUST_BACKTRACE", "{ ", "Spanned"] {
-        assert!(!message.contains(forbidden), "message {message:?} contains {forbidden:?}");
-    }
-    assert!(out.stdout.is_empty());
+    common::refused(&regpipe(&["check", "mini.toml"], dir.path()), expected);
 }
 
 fn toml(d: &std::path::Path) -> std::path::PathBuf {

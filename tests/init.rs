@@ -6,7 +6,7 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-use common::{Output, copy_recursive, regpipe};
+use common::{Output, copy_recursive, refused, regpipe};
 
 fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -14,19 +14,6 @@ fn root() -> &'static Path {
 
 fn ok(out: &Output, what: &str) {
     assert_eq!(out.code, 0, "{what}: stdout: {}\nstderr: {}", out.stdout, out.stderr);
-}
-
-/// One line on stderr starting `error: `, containing every string of `expected`.
-fn refused(out: &Output, expected: &[&str]) {
-    assert_eq!(out.code, 2, "stdout: {}\nstderr: {}", out.stdout, out.stderr);
-    let message = out.stderr.trim();
-    assert_eq!(message.lines().count(), 1, "expected one line: {message}");
-    assert!(message.starts_with("error: "), "{message}");
-    for e in expected {
-        assert!(message.contains(e), "message {message:?} lacks {e:?}");
-    }
-    assert!(!message.contains("panicked"), "{message}");
-    assert!(out.stdout.is_empty(), "{}", out.stdout);
 }
 
 /// `init` on `dataset` (relative to the repository) with `extra` flags, in a fresh folder

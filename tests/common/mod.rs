@@ -113,3 +113,19 @@ pub fn ran(report: &Path) -> Vec<String> {
     ran.sort();
     ran
 }
+
+/// Bad input: exit 2, nothing on stdout, and one line on stderr starting `error: ` that
+/// contains every string of `expected` and no trace of a panic or a debug print.
+pub fn refused(out: &Output, expected: &[&str]) {
+    assert_eq!(out.code, 2, "stdout: {}\nstderr: {}", out.stdout, out.stderr);
+    let message = out.stderr.trim();
+    assert_eq!(message.lines().count(), 1, "expected one line: {message}");
+    assert!(message.starts_with("error: "), "{message}");
+    for e in expected {
+        assert!(message.contains(e), "message {message:?} lacks {e:?}");
+    }
+    for forbidden in ["panicked", "RUST_BACKTRACE", "{ ", "Spanned"] {
+        assert!(!message.contains(forbidden), "message {message:?} contains {forbidden:?}");
+    }
+    assert!(out.stdout.is_empty(), "{}", out.stdout);
+}
