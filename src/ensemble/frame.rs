@@ -93,12 +93,15 @@ pub fn csv_bytes(frame: &DataFrame) -> Result<Vec<u8>, EnsembleError> {
     crate::tables::frame::csv_bytes(frame, &["variant", "label"]).map_err(table_error("write members.csv"))
 }
 
-/// The members' rows split by the grid's parameters (member order), or one part of all.
-fn by_grid_point<'a>(context: &'a EnsembleContext, frame: &DataFrame, per_grid_point: bool, mut keys: Vec<&'a str>) -> PolarsResult<Vec<DataFrame>> {
-    if per_grid_point {
-        keys.splice(0..0, context.grid.iter().map(|g| g.parameter.as_str()));
-    }
-    if keys.is_empty() { Ok(vec![frame.clone()]) } else { frame.partition_by_stable(keys, true) }
+/// The rows split by the grid's parameters (member order) and then `inner` columns, or
+/// one part of all; with the aggregate's first columns: each key's value and `members`.
+fn grouped(context: &EnsembleContext, frame: &DataFrame, per_grid_point: bool, inner: &[&str]) -> PolarsResult<(Vec<DataFrame>, Vec<Column>)> {
+    let grid = context.grid.iter().map(|g| g.parameter.as_str()).filter(|_| per_grid_point);
+    let keys: Vec<&str> = grid.chain(inner.iter().copied()).collect();
+    let parts = if keys.is_empty() { vec![frame.clone()] } else { frame.partition_by_stable(keys.iter().copied(), true)? };
+    let mut columns = keys.iter().map(|k| key_column(&parts, k)).collect::<PolarsResult<Vec<_>>>()?;
+    columns.push(Column::new("members".into(), parts.iter().map(|p| p.height() as i64).collect::<Vec<_>>()));
+    Ok((parts, columns))
 }
 
 /// The first value of `name` in each part, as a column of the aggregate.
@@ -119,11 +122,7 @@ fn true_count(column: &Column) -> PolarsResult<i64> {
 /// and `mean_q05 .. max_q95`. Rows in member order, variants in experiment order.
 pub fn by_variant(context: &EnsembleContext, frame: &DataFrame, per_grid_point: bool) -> Result<DataFrame, EnsembleError> {
     let aggregate = || -> PolarsResult<DataFrame> {
-        let parts = by_grid_point(context, frame, per_grid_point, vec!["variant"])?;
-        let mut keys: Vec<&str> = if per_grid_point { context.grid.iter().map(|g| g.parameter.as_str()).collect() } else { Vec::new() };
-        keys.push("variant");
-        let mut columns = keys.iter().map(|k| key_column(&parts, k)).collect::<PolarsResult<Vec<_>>>()?;
-        columns.push(Column::new("members".into(), parts.iter().map(|p| p.height() as i64).collect::<Vec<_>>()));
+        let (parts, mut columns) = grouped(context, frame, per_grid_point, &["variant"])?;
         for (table, field) in STAR_COLUMNS {
             let (mut with, mut agree) = (Vec::with_capacity(parts.len()), Vec::with_capacity(parts.len()));
             for part in &parts {
@@ -159,10 +158,7 @@ pub fn verdicts(context: &EnsembleContext, frame: &DataFrame, per_grid_point: bo
     let aggregate = || -> PolarsResult<DataFrame> {
         // One row per member: the verdicts repeat on every variant's row.
         let first_rows = frame.filter(&frame.column("variant")?.str()?.equal(first.id.as_str()))?;
-        let parts = by_grid_point(context, &first_rows, per_grid_point, Vec::new())?;
-        let mut columns =
-            if per_grid_point { context.grid.iter().map(|g| key_column(&parts, &g.parameter)).collect::<PolarsResult<Vec<_>>>()? } else { Vec::new() };
-        columns.push(Column::new("members".into(), parts.iter().map(|p| p.height() as i64).collect::<Vec<_>>()));
+        let (parts, mut columns) = grouped(context, &first_rows, per_grid_point, &[])?;
         for k in 1..=context.conclusions.len() {
             let verdict = format!("verdict_{k}");
             for judged in Judged::ALL {
