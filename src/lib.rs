@@ -11,6 +11,7 @@ pub mod diff;
 pub mod ensemble;
 pub mod error;
 pub mod experiment;
+pub mod format;
 pub mod geometry;
 pub mod pipeline;
 pub mod random;

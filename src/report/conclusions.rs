@@ -14,9 +14,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::format::{fixed, p_equals_at};
 use super::like_for_like::{self, Contrast};
 use super::model::{ReportModel, VariantInfo};
+use crate::format::{fixed, p_equals_at};
 use crate::registration::Method;
 use crate::tables::heldout::VariantScores;
 use crate::tables::like_for_like::{LikeForLikePair, PairSettings, VariantHeldOut, compare, held_out_sites};

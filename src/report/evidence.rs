@@ -6,9 +6,9 @@
 
 use serde::Serialize;
 
-use super::format::{fixed, fixed_or_na, p_value};
 use super::model::ReportModel;
 use super::view::{Table, align_headers, header, header_titled, number_cell, section5, table3, text_cell};
+use crate::format::{fixed, fixed_or_na, p_value};
 use crate::registration::Method;
 use crate::tables::agreement::{Agreement, CellKind, TableAgreement, ValueAgreement};
 

@@ -3,9 +3,9 @@
 //! that family, and their table. The table node stores raw p-values; each reader chooses
 //! its own family (a conclusion's contrasts, Table II's adjacent rows).
 
-use super::format::{fixed, p_value};
 use super::model::ReportModel;
 use super::view::{Table, align_headers, header, header_titled, number_cell, text_cell};
+use crate::format::{fixed, p_value};
 use crate::tables::like_for_like::LikeForLikePair;
 
 /// One contrast of a family: the pair read as x − y, and its Holm-adjusted p's (the
@@ -107,7 +107,7 @@ pub fn adjacent(model: &ReportModel) -> Option<(String, Table)> {
                 mm(p.mean_diff_mm),
                 number_cell(p.diff_ci.map_or("-".to_string(), interval), false),
                 number_cell(if p.assessable { p_value(p.wilcoxon_p) } else { "-".to_string() }, false),
-                number_cell(if p.assessable { super::format::p_value_at(c.holm_p, alpha) } else { "-".to_string() }, c.significant),
+                number_cell(if p.assessable { crate::format::p_value_at(c.holm_p, alpha) } else { "-".to_string() }, c.significant),
             ]
         })
         .collect();

@@ -10,7 +10,6 @@ mod evidence;
 mod example;
 mod figures;
 mod first_screen;
-mod format;
 mod like_for_like;
 pub mod model;
 mod pdf;

@@ -6,8 +6,8 @@ use serde::Serialize;
 
 use super::conclusions::{self, ConclusionView, Conclusions};
 use super::error_summary::{ErrorSummary, errors_of};
-use super::format::{NOT_AVAILABLE, fixed, fixed_or_na, p_value_at, signed_difference};
 use super::model::*;
+use crate::format::{NOT_AVAILABLE, fixed, fixed_or_na, p_value_at, signed_difference};
 use crate::stats::TTestKind;
 use crate::tables::tre::MIN_SITES_FOR_OUTLIERS;
 use crate::tables::{CheckValue, PaperCheck, Published, Section5, Table3Row};

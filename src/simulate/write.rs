@@ -5,6 +5,7 @@
 //! exactly what the data layer reads back from them. The folder is staged as a report is
 //! and moved into place at the end, so an error never leaves a half-written dataset.
 
+use crate::format::fixed;
 use crate::toml_text::toml_string;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -24,14 +25,6 @@ fn mm(value: f64) -> String {
 /// `{:.9}` without a negative zero.
 fn rad(value: f64) -> String {
     fixed(value, 9)
-}
-
-fn fixed(value: f64, decimals: usize) -> String {
-    let text = format!("{value:.decimals$}");
-    match text.strip_prefix('-') {
-        Some(rest) if rest.chars().all(|c| c == '0' || c == '.') => rest.to_string(),
-        _ => text,
-    }
 }
 
 /// The number the data layer reads back from `fixed(value, decimals)`: it parses the cell

@@ -6,7 +6,7 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, VPos};
 
 use super::style::*;
-use crate::report::format::fixed;
+use crate::format::fixed;
 use crate::report::model::{ReportModel, VariantInfo};
 
 pub fn draw(model: &ReportModel, variant: &VariantInfo) -> Drawn<String> {

@@ -5,8 +5,8 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, VPos};
 
 use super::style::*;
+use crate::format::fixed;
 use crate::report::error_summary::{mean_error_per_site, seatings_of};
-use crate::report::format::fixed;
 use crate::report::model::{ReportModel, VariantInfo};
 
 /// Viridis stops, dark for large errors: lightness alone orders the scale.

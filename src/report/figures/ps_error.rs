@@ -8,7 +8,7 @@ use plotters::prelude::*;
 
 use super::error_distance::{clip_line, trend};
 use super::style::*;
-use crate::report::format::{fixed_or_na, p_equals_at};
+use crate::format::{fixed_or_na, p_equals_at};
 use crate::report::model::ReportModel;
 use crate::tables::Table3Row;
 

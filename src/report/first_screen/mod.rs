@@ -18,9 +18,9 @@ use serde::Serialize;
 pub use choice::{Separation, choose};
 
 use super::conclusions::{Analysis, Conclusion, Conclusions, Reading, Verdict, summary};
-use super::format::{fixed, p_equals_at};
 use super::model::{EnsembleInfo, ReportModel};
 use super::view::{RATIO_NEAR_ONE, label_of};
+use crate::format::{fixed, p_equals_at};
 use crate::registration::Method;
 use crate::tables::agreement::{Agreement, TableAgreement, ValueAgreement};
 use crate::tables::ensemble_summary::EnsembleSummary;

@@ -9,10 +9,10 @@ use plotters::prelude::*;
 use serde::Serialize;
 
 use super::{diagonal_source, fits_made, is_three_point, spearman_text, sweep_name};
+use crate::format::fixed;
 use crate::report::error::ReportError;
 use crate::report::figures::style::*;
 use crate::report::figures::{Figure, figure};
-use crate::report::format::fixed;
 use crate::report::model::{ReportModel, SweepInfo};
 use crate::stats::descriptive::median;
 

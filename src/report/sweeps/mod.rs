@@ -13,9 +13,9 @@ use serde::Serialize;
 pub use figures::{SweepFigures, render as render_figures};
 
 use super::evidence::{interval, percent};
-use super::format::{fixed, fixed_or_na, p_equals_at, p_value_at};
 use super::model::{ReportModel, SweepInfo};
 use super::view::{Table, align_headers, header, header_titled, number_cell, text_cell};
+use crate::format::{fixed, fixed_or_na, p_equals_at, p_value_at};
 use crate::tables::sweep::{OrderEffect, PatternScore, SizeSummary, SpearmanSummary, SweepSummary};
 
 /// A median worst / best ratio over the triples from this on reads "the order matters".

@@ -5,10 +5,10 @@ use nalgebra::Vector3;
 
 use super::*;
 use crate::data::model::{Seating, Site};
+use crate::format::fixed;
 use crate::geometry::{apply, rigid_from_parts, rigid_inverse, rotation_from_euler_zyx};
 use crate::random::Stream;
 use crate::registration::SweepMethod;
-use crate::report::format::fixed;
 use crate::report::tests::{count_elements, parse};
 use crate::report::{ReportModel, render};
 use crate::tables::heldout::{Heldout, HeldoutRow, ScoreSummary};

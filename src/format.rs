@@ -1,6 +1,6 @@
-//! Number formatting as the paper prints it: fixed decimals, "<0.001" for tiny p-values,
-//! "n/a" for missing values; a p-value beside a significance level gets the digits that
-//! keep it on its own side of alpha.
+//! Number formatting as the paper prints it, for every reading and page: fixed decimals,
+//! "<0.001" for tiny p-values, "n/a" for missing values; a p-value beside a significance
+//! level gets the digits that keep it on its own side of alpha.
 
 /// What a missing value shows as.
 pub const NOT_AVAILABLE: &str = "n/a";
