@@ -319,7 +319,7 @@ fn the_verdicts_are_data_the_report_renders_and_quote_only_their_own_numbers() {
     let rows = table["rows"].as_array().unwrap();
     assert_eq!(rows.len(), 4);
     for row in rows {
-        let unsourced = regpipe::report::unsourced_numbers(row);
+        let unsourced = regpipe::tables::conclusions::unsourced_numbers(row);
         assert!(unsourced.is_empty(), "conclusion {}: {unsourced:?}", row["number"]);
         for key in ["verdict", "held_out_verdict"] {
             let verdict = row[key].as_str().unwrap();

@@ -14,11 +14,11 @@ use crate::data::model::{PegTrial, Site};
 use crate::error::Error;
 use crate::experiment::PlanOptions;
 use crate::pipeline::dag::{Node, Order};
-use crate::report::{Conclusion, Verdict, judge};
 use crate::simulate::{SiteError, Testbed, peg_trials, simulate_seatings};
 use crate::study::artifact::Artifact;
 use crate::study::compute;
 use crate::study::graph::{self, NodeInput, VariantLabel};
+use crate::tables::conclusions::{Conclusion, Verdict};
 use crate::tables::sweep::SweepSummary;
 use crate::tables::{Section5, Table1, Table2, Table3};
 
@@ -161,7 +161,7 @@ pub fn simulate_member(testbed: &Testbed, sources: &Sources, seed: u64, paramete
         let options = PlanOptions { seatings_only: true, dataset: Some(dataset.clone()), ..PlanOptions::default() };
         let plan = peg_experiment.resolve(&options)?;
         let nodes = graph::fit_nodes(&plan);
-        let results = compute_nodes(&nodes, &[], |_| true)?;
+        let results = compute_nodes(&nodes, &[])?;
         let mut errors = Vec::new();
         for (node, result) in nodes.into_iter().zip(results) {
             let Some(result) = result else { continue };
@@ -199,16 +199,13 @@ fn site_errors(sites: &[Site], rows: &[crate::registration::ScoredSeating]) -> V
 /// dependencies was taken from there too: then it is the same computation. Only
 /// registrations and evaluations are compared (the nodes both passes compute), so no key
 /// needs hashing.
-fn compute_nodes(nodes: &[Node<NodeInput>], known: &[Computed], wanted: impl Fn(&NodeInput) -> bool) -> Result<Vec<Option<Artifact>>, Error> {
+fn compute_nodes(nodes: &[Node<NodeInput>], known: &[Computed]) -> Result<Vec<Option<Artifact>>, Error> {
     let order = Order::of(nodes)?;
     let mut results: Vec<Option<Artifact>> = vec![None; nodes.len()];
     let mut reused = vec![false; nodes.len()];
     for level in &order.levels {
         for &i in level {
             let node = &nodes[i];
-            if !wanted(&node.input) {
-                continue;
-            }
             let same = |k: &&Computed| {
                 k.id == node.id
                     && match (&k.input, &node.input) {
@@ -241,18 +238,21 @@ pub fn study(ensemble: &Ensemble, spec: &MemberSpec) -> Result<MemberStudy, Erro
     for sweep in &mut plan.sweeps {
         sweep.max_subsets = sweep.max_subsets.min(ensemble.sweep_max_subsets);
     }
-    // What the member's row and verdicts read: the paper's tables, not the report's
-    // further evidence (bootstrap, refits), which no member column records. The report
-    // itself is not rendered: its model is made below.
+    // What the member's row and verdicts read: the paper's tables and the verdicts, not
+    // the report or its further evidence (bootstrap, refits), which no member column records.
     let mut nodes = graph::nodes(&plan, graph::Scope::Tables)?;
-    // Each member samples its own subsets: the same sample for every testbed would make
-    // one unlucky draw of a size look like a property of the size.
     for node in &mut nodes {
-        if let NodeInput::Sweep(sweep) = &mut node.input {
-            sweep.seed = spec.seed;
+        match &mut node.input {
+            // Each member samples its own subsets: the same sample for every testbed would
+            // make one unlucky draw of a size look like a property of the size.
+            NodeInput::Sweep(sweep) => sweep.seed = spec.seed,
+            // A member keeps the verdict words, which read the tests' p values: no interval
+            // is shown, so none is resampled.
+            NodeInput::Conclusions(conclusions) => conclusions.resamples = 0,
+            _ => {}
         }
     }
-    let results = compute_nodes(&nodes, &simulated.fitted, |input| !matches!(input, NodeInput::Report(_)))?;
+    let results = compute_nodes(&nodes, &simulated.fitted)?;
     let by_id = |id: &str| nodes.iter().position(|n| n.id == id).and_then(|i| results[i].as_ref());
     let missing = |id: &str| Error::Pipeline(crate::pipeline::PipelineError::MissingInput { node: "ensemble member".into(), dependency: id.to_string() });
     let (Some(Artifact::Table1(table1)), Some(Artifact::Table2(table2))) = (by_id("table1"), by_id("table2")) else {
@@ -266,21 +266,15 @@ pub fn study(ensemble: &Ensemble, spec: &MemberSpec) -> Result<MemberStudy, Erro
         Some(Artifact::Section5(s)) => Some(s.clone()),
         _ => None,
     };
-    let Some(report) = nodes.iter().find(|n| matches!(n.input, NodeInput::Report(_))) else {
-        return Err(missing("report"));
+    let Some(Artifact::Conclusions(conclusions)) = by_id(graph::CONCLUSIONS_ID) else {
+        return Err(missing(graph::CONCLUSIONS_ID));
     };
-    let NodeInput::Report(report_input) = &report.input else {
-        return Err(missing("report"));
-    };
-    let inputs: Vec<&Artifact> = report.deps.iter().filter_map(|id| by_id(id)).collect();
-    let mut model = crate::study::report::model(report_input, &inputs)?;
-    // A member keeps the verdict words, which read the tests' p values: no interval is
-    // shown, so none is resampled.
-    model.experiment.bootstrap_resamples = 0;
-    let conclusions = judge(&model).rows;
     let mut max_mm = Vec::with_capacity(plan.variants.len());
     for v in &plan.variants {
-        let max = model.errors.iter().filter(|e| e.variant == v.id).map(|e| e.e_mm).fold(f64::NEG_INFINITY, f64::max);
+        let Some(Artifact::Errors(errors)) = by_id(&graph::evaluate_id(&v.id)) else {
+            return Err(missing(&graph::evaluate_id(&v.id)));
+        };
+        let max = errors.iter().map(|e| e.e_mm).fold(f64::NEG_INFINITY, f64::max);
         if !max.is_finite() || !table2.rows.iter().any(|r| r.variant == v.id) {
             return Err(missing(&graph::evaluate_id(&v.id)));
         }
@@ -295,7 +289,7 @@ pub fn study(ensemble: &Ensemble, spec: &MemberSpec) -> Result<MemberStudy, Erro
         table2: table2.clone(),
         table3,
         section5,
-        conclusions,
+        conclusions: conclusions.rows.clone(),
         max_mm,
         sweeps: results
             .iter()

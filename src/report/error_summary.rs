@@ -17,23 +17,18 @@ pub struct ErrorSummary {
 }
 
 impl ErrorSummary {
-    /// `None` for an empty set of errors.
+    /// `None` for an empty set of errors. Mean and median are `stats::descriptive`'s, the
+    /// ones Table II reports, so no column disagrees with it in the last bits.
     pub fn of(errors: &[f64]) -> Option<ErrorSummary> {
-        if errors.is_empty() {
-            return None;
-        }
-        let mut sorted = errors.to_vec();
-        sorted.sort_by(f64::total_cmp);
-        let n = sorted.len();
-        let median = if n % 2 == 1 { sorted[n / 2] } else { 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]) };
-        let count = n as f64;
+        use crate::stats::descriptive::{max, mean, median, min, pairwise_sum};
+        let squares: Vec<f64> = errors.iter().map(|e| e * e).collect();
         Some(ErrorSummary {
-            n,
-            min: sorted[0],
-            median,
-            mean: sorted.iter().sum::<f64>() / count,
-            max: sorted[n - 1],
-            rms: (sorted.iter().map(|e| e * e).sum::<f64>() / count).sqrt(),
+            n: errors.len(),
+            min: min(errors)?,
+            median: median(errors)?,
+            mean: mean(errors)?,
+            max: max(errors)?,
+            rms: (pairwise_sum(&squares) / errors.len() as f64).sqrt(),
         })
     }
 }

@@ -8,6 +8,8 @@ use crate::random::Stream;
 use crate::registration::fixture::TASE2018_LAYOUT;
 use crate::registration::{Method, ScoredSeating};
 use crate::stats::{KsMethod, TTestKind};
+use crate::tables::advice::{Advice, AdviceEvidence, AdviceInput, AdviceVariant, advice};
+use crate::tables::conclusions::{ConclusionVariant, Conclusions, ConclusionsInput, Evidence, Section5Source, judge};
 use crate::tables::{Published, Section5, Table1Row, Table2Row, Table3Row};
 
 /// (id, label, method, base, training sites, error at the origin, error growth per metre, noise sd)
@@ -31,14 +33,12 @@ impl ReportModel {
     pub fn example() -> ReportModel {
         let sites: Vec<SiteInfo> = TASE2018_LAYOUT.iter().map(|&(id, x, y)| SiteInfo { id: id.to_string(), position_n: [x, y, 0.0] }).collect();
         let published = example_published();
-        ReportModel {
+        let model = ReportModel {
             experiment: ExperimentInfo {
                 id: "example".to_string(),
                 title: "Registration strategies on a simulated UR5 testbed".to_string(),
                 seed: 2018,
                 confidence: 0.95,
-                bootstrap_resamples: 500,
-                min_effect_mm: 0.05,
                 experiment_file: "experiments/example.toml".to_string(),
                 regpipe_version: "0.1.0".to_string(),
             },
@@ -94,8 +94,72 @@ impl ReportModel {
             sweeps: Vec::new(),
             flipped: Vec::new(),
             ensemble: None,
-        }
+            conclusions: Conclusions { confidence: 0.95, min_effect_mm: EXAMPLE_MIN_EFFECT_MM, resamples: EXAMPLE_RESAMPLES, seed: 2018, rows: Vec::new() },
+            advice: None,
+        };
+        model.judged()
     }
+
+    /// This model with its verdicts judged afresh from its own numbers, as the
+    /// `conclusions` node would judge them.
+    pub fn judged(self) -> ReportModel {
+        let conclusions = judge_model(&self, &conclusions_input(&self));
+        let advice = Some(advise_model(&self));
+        ReportModel { conclusions, advice, ..self }
+    }
+}
+
+/// The example's verdict settings (`[uncertainty] resamples`, `[statistics] min_effect_mm`).
+pub const EXAMPLE_RESAMPLES: usize = 500;
+pub const EXAMPLE_MIN_EFFECT_MM: f64 = 0.05;
+
+/// The `conclusions` node's input for a model's variants and sites.
+pub fn conclusions_input(model: &ReportModel) -> ConclusionsInput {
+    ConclusionsInput {
+        confidence: model.experiment.confidence,
+        resamples: model.conclusions.resamples,
+        seed: model.experiment.seed,
+        min_effect_mm: model.conclusions.min_effect_mm,
+        variants: model
+            .variants
+            .iter()
+            .map(|v| ConclusionVariant {
+                id: v.id.clone(),
+                label: v.label.clone(),
+                method: v.method,
+                base: v.base.clone(),
+                training_sites: v.training_sites.clone(),
+                training_n: v.training_sites.iter().filter_map(|id| model.sites.iter().find(|s| &s.id == id)).map(|s| s.position_n).collect(),
+            })
+            .collect(),
+        section5_source: if model.table3_inputs.is_empty() { Section5Source::Section5 } else { Section5Source::Section5Model },
+    }
+}
+
+/// The advice on a model's own numbers, as the `advice` node gives it.
+pub fn advise_model(model: &ReportModel) -> Advice {
+    let mut scored_sites: Vec<&str> = model.errors.iter().map(|e| e.site.as_str()).collect();
+    scored_sites.sort_unstable();
+    scored_sites.dedup();
+    let input = AdviceInput {
+        confidence: model.experiment.confidence,
+        measured: model.dataset.source == "measured",
+        experiment_file: model.experiment.experiment_file.clone(),
+        scored_sites: scored_sites.len(),
+        variants: model.variants.iter().map(|v| AdviceVariant { id: v.id.clone(), label: v.label.clone(), method: v.method, base: v.base.clone() }).collect(),
+    };
+    let flipped: Vec<String> = model.flipped.iter().flat_map(|g| g.variants.iter().cloned()).collect();
+    advice(&input, AdviceEvidence { like_for_like: model.like_for_like.as_ref(), tre: model.tre.as_ref(), flipped: &flipped })
+}
+
+/// The verdicts on a model's own numbers, as the `conclusions` node judges them.
+pub fn judge_model(model: &ReportModel, input: &ConclusionsInput) -> Conclusions {
+    let errors = [model.errors.as_slice()];
+    let section5 = match input.section5_source {
+        Section5Source::Section5 => model.section5.as_ref(),
+        Section5Source::Section5Model => model.section5_model.as_ref(),
+    };
+    judge(input, Evidence { errors: &errors, table2: &model.table2, like_for_like: model.like_for_like.as_ref(), section5 })
 }
 
 impl ReportModel {
@@ -127,9 +191,10 @@ impl ReportModel {
             })
             .collect();
         let table =
-            crate::tables::like_for_like::like_for_like(&scores, 500, model.experiment.seed, model.experiment.confidence, model.experiment.min_effect_mm).ok();
+            crate::tables::like_for_like::like_for_like(&scores, EXAMPLE_RESAMPLES, model.experiment.seed, model.experiment.confidence, EXAMPLE_MIN_EFFECT_MM)
+                .ok();
         model.like_for_like = table;
-        model
+        model.judged()
     }
 }
 

@@ -7,7 +7,7 @@ mod error;
 mod error_summary;
 mod evidence;
 #[cfg(test)]
-mod example;
+pub(crate) mod example;
 mod figures;
 mod first_screen;
 mod like_for_like;
@@ -18,7 +18,6 @@ mod template;
 mod validate;
 mod view;
 
-pub use conclusions::{Conclusion, Conclusions, Verdict, judge, unsourced_numbers};
 pub use error::ReportError;
 pub use figures::Figure;
 pub use model::ReportModel;
@@ -29,21 +28,18 @@ pub use pdf::{find_chromium, print_pdf};
 pub struct RenderedReport {
     pub index_html: String,
     pub figures: Vec<Figure>,
-    /// The verdicts the page shows (`tables/conclusions.json`).
-    pub conclusions: Conclusions,
 }
 
 /// Renders the report. Same model, same bytes: nothing depends on time or randomness.
 pub fn render(model: &ReportModel) -> Result<RenderedReport, ReportError> {
     validate::validate(model)?;
-    let conclusions = conclusions::judge(model);
-    let view = view::build(model, &conclusions);
-    let first_screen = first_screen::build(model, &conclusions);
+    let view = view::build(model);
+    let first_screen = first_screen::build(model);
     let evidence = evidence::build(model);
     let sweeps = sweeps::build(model);
     let figures = figures::render_figures(model)?;
     let index_html = template::render_index(model, &view, &first_screen, &evidence, sweeps.as_ref(), &figures)?;
-    Ok(RenderedReport { index_html, figures: figures.into_vec(), conclusions })
+    Ok(RenderedReport { index_html, figures: figures.into_vec() })
 }
 
 #[cfg(test)]

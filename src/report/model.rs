@@ -8,7 +8,9 @@ use serde::{Deserialize, Serialize};
 use crate::registration::fitted::ResidualFieldDetails;
 use crate::registration::orientation::FlippedGroup;
 use crate::registration::{Method, ScoredSeating};
+use crate::tables::advice::Advice;
 use crate::tables::agreement::Agreement;
+use crate::tables::conclusions::Conclusions;
 use crate::tables::ensemble_summary::EnsembleSummary;
 use crate::tables::heldout::Heldout;
 use crate::tables::like_for_like::LikeForLike;
@@ -77,6 +79,12 @@ pub struct ReportModel {
     /// The ensemble the experiment names (`[report] ensemble`), for the first screen.
     #[serde(default)]
     pub ensemble: Option<EnsembleInfo>,
+    /// The verdicts (`tables/conclusions.json`).
+    pub conclusions: Conclusions,
+    /// What to use and what the error ratios say (`tables/advice.json`); `None` when the
+    /// run has no like-for-like or TRE table.
+    #[serde(default)]
+    pub advice: Option<Advice>,
 }
 
 /// An ensemble of this experiment, as the experiment file names it.
@@ -126,23 +134,9 @@ pub struct ExperimentInfo {
     pub title: String,
     pub seed: u64,
     pub confidence: f64,
-    /// The verdicts' site-bootstrap draws (`[uncertainty] resamples`).
-    #[serde(default = "default_resamples")]
-    pub bootstrap_resamples: usize,
-    /// The verdicts' equivalence margin (`[statistics] min_effect_mm`).
-    #[serde(default = "default_min_effect_mm")]
-    pub min_effect_mm: f64,
     /// The experiment file as given on the command line (relative path as text).
     pub experiment_file: String,
     pub regpipe_version: String,
-}
-
-fn default_resamples() -> usize {
-    crate::experiment::DEFAULT_BOOTSTRAP_RESAMPLES
-}
-
-fn default_min_effect_mm() -> f64 {
-    crate::experiment::DEFAULT_MIN_EFFECT_MM
 }
 
 impl ReportModel {

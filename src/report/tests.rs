@@ -361,7 +361,7 @@ fn model_with_tre() -> ReportModel {
         .collect();
     let corrected = Corrected::fit(&single[0].id, &nalgebra::Matrix4::identity(), &points).unwrap();
     model.residual_fields.push(model::ResidualFieldInfo { variant: model.variants.last().unwrap().id.clone(), details: corrected.details() });
-    model
+    model.judged()
 }
 
 #[test]
@@ -376,7 +376,7 @@ fn the_predicted_versus_observed_section_shows_ratios_the_rigid_check_and_the_fi
     assert!(html.contains("only a local correction"));
     let tre = model.tre.as_ref().unwrap();
     let first = &tre.variants[0];
-    assert!(html.contains(&format::fixed(first.ratio.unwrap(), 2)));
+    assert!(html.contains(&crate::format::fixed(first.ratio.unwrap(), 2)));
     assert!(html.contains("systematic robot error dominates"));
     // The rigid check names the outliers.
     let outliers = &tre.rigid_checks[0].check.as_ref().unwrap().outliers;
@@ -434,11 +434,11 @@ fn table_two_marks_stars_on_scores_at_training_sites_only() {
     for v in model.variants.iter_mut().filter(|v| v.id.ends_with("large-5pt")) {
         v.training_sites = every.clone();
     }
-    let rendered = render(&model).unwrap();
-    let html = rendered.index_html;
+    let model = model.judged();
+    let html = render(&model).unwrap().index_html;
     assert!(html.contains("class=\"num in-sample\""), "no in-sample marker");
     assert!(html.contains("in-sample star: SA Large 5-point and Large 5-point (the row before) are scored only at sites they trained on"));
     // The stars themselves stay as Table II computes them, and no verdict cites one.
     assert_eq!(model.table2.iter().find(|r| r.variant == "sa-large-5pt").unwrap().ks_significant, Some(true));
-    assert!(rendered.conclusions.rows.iter().all(|c| c.cites.iter().all(|f| !f.ends_with("_significant"))));
+    assert!(model.conclusions.rows.iter().all(|c| c.cites.iter().all(|f| !f.ends_with("_significant"))));
 }

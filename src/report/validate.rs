@@ -17,13 +17,6 @@ pub fn validate(model: &ReportModel) -> Result<(), ReportError> {
     if !(model.experiment.confidence > 0.0 && model.experiment.confidence < 1.0) {
         return Err(ReportError::NonFinite { field: "experiment.confidence (expected between 0 and 1)".to_string(), value: model.experiment.confidence });
     }
-    let e = &model.experiment;
-    if !(e.min_effect_mm.is_finite() && e.min_effect_mm > 0.0) {
-        return Err(ReportError::NonFinite { field: "experiment.min_effect_mm (expected a positive number)".to_string(), value: e.min_effect_mm });
-    }
-    if e.bootstrap_resamples == 0 {
-        return Err(ReportError::NonFinite { field: "experiment.bootstrap_resamples (expected at least 1)".to_string(), value: 0.0 });
-    }
     for s in &model.sites {
         all_finite(&format!("site `{}` position_n", s.id), &s.position_n)?;
     }

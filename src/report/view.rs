@@ -4,11 +4,12 @@
 
 use serde::Serialize;
 
-use super::conclusions::{self, ConclusionView, Conclusions};
+use super::conclusions::{self, ConclusionView};
 use super::error_summary::{ErrorSummary, errors_of};
 use super::model::*;
 use crate::format::{NOT_AVAILABLE, fixed, fixed_or_na, p_value_at, signed_difference};
 use crate::stats::TTestKind;
+use crate::tables::advice::{Advice, RatioReading};
 use crate::tables::tre::MIN_SITES_FOR_OUTLIERS;
 use crate::tables::{CheckValue, PaperCheck, Published, Section5, Table3Row};
 
@@ -114,10 +115,6 @@ pub(super) fn number_cell(text: String, star: bool) -> Cell {
     Cell { text, star, numeric: true, ..Cell::default() }
 }
 
-/// Above this observed / predicted ratio the robot's systematic error dominates the
-/// touches' noise (`docs/methods.md`, predicted versus observed error).
-const SYSTEMATIC_RATIO: f64 = 2.0;
-
 /// Whether the rigid check can single a site out: enough training sites for the robust rule.
 fn judged(check: &crate::registration::rigid_check::RigidCheck) -> bool {
     check.sites.len() >= MIN_SITES_FOR_OUTLIERS
@@ -213,14 +210,14 @@ fn unmatched_note<'a>(published: impl Iterator<Item = &'a str>, reproduced: &[&s
     (!missing.is_empty()).then(|| format!("The paper's rows without a reproduced variant of the same label: {}.", missing.join(", ")))
 }
 
-pub fn build(model: &ReportModel, verdicts: &Conclusions) -> ReportView {
+pub fn build(model: &ReportModel) -> ReportView {
     let published = model.published.as_ref();
     // The checks belong to the paper's numbers: shown only beside them.
     let paper_check = published.and(model.paper_check.as_ref());
     ReportView {
         confidence_percent: format!("{} %", fixed(model.experiment.confidence * 100.0, 1).trim_end_matches(".0")),
         alpha: fixed(1.0 - model.experiment.confidence, 3),
-        conclusions: conclusions::view(verdicts),
+        conclusions: conclusions::view(&model.conclusions),
         checks_passed: paper_check.map_or(0, |c| c.checks.iter().filter(|c| c.ok).count()),
         checks_total: paper_check.map_or(0, |c| c.checks.len()),
         sites: align_headers(sites_table(model)),
@@ -231,7 +228,7 @@ pub fn build(model: &ReportModel, verdicts: &Conclusions) -> ReportView {
         table3: model.table3.as_ref().map(|rows| align_headers(table3(rows, published, &model.table3_inputs, 1.0 - model.experiment.confidence))),
         section5: model.section5.as_ref().map(|s5| align_headers(section5(s5, published, 1.0 - model.experiment.confidence))),
         checks: paper_check.filter(|c| !c.checks.is_empty()).map(|c| align_headers(checks_table(c))),
-        tre: model.tre.as_ref().map(|t| tre_view(model, t)),
+        tre: model.tre.as_ref().zip(model.advice.as_ref()).map(|(t, advice)| tre_view(model, t, advice)),
     }
 }
 
@@ -566,19 +563,22 @@ pub struct FieldCard {
     pub lines: Vec<String>,
 }
 
-/// Ratios below this read as "near 1" (documented in docs/methods.md).
-pub const RATIO_NEAR_ONE: f64 = 1.5;
-
-fn ratio_reading(ratio: f64) -> &'static str {
-    if ratio < RATIO_NEAR_ONE { "localisation noise dominates" } else { "systematic robot error dominates" }
+/// A ratio's reading in words.
+fn ratio_reading(reading: RatioReading) -> &'static str {
+    match reading {
+        RatioReading::Noise => "localisation noise dominates",
+        RatioReading::Systematic => "systematic robot error dominates",
+    }
 }
 
+/// The mean scored error of `variant` and its count (`stats::descriptive`, as Table II's).
 fn mean_error(model: &ReportModel, variant: &str) -> Option<(f64, usize)> {
     let errors: Vec<f64> = model.errors.iter().filter(|e| e.variant == variant).map(|e| e.e_mm).collect();
-    (!errors.is_empty()).then(|| (errors.iter().sum::<f64>() / errors.len() as f64, errors.len()))
+    crate::stats::descriptive::mean(&errors).map(|m| (m, errors.len()))
 }
 
-fn tre_view(model: &ReportModel, t: &crate::tables::tre::TreTable) -> TreView {
+fn tre_view(model: &ReportModel, t: &crate::tables::tre::TreTable, advice: &Advice) -> TreView {
+    let near_one = advice.thresholds.near_one;
     let fle = match &t.fle {
         Some(f) => format!(
             "Localisation error (FLE) of one seating: {} mm RMS in 3-D, pooled over {} (phase, site) groups of repeated seatings ({} seatings, {} degrees of freedom), each group about its own mean.",
@@ -592,28 +592,10 @@ fn tre_view(model: &ReportModel, t: &crate::tables::tre::TreTable) -> TreView {
     let meaning = format!(
         "The ratio is the observed RMS error over the RMS error predicted from the seatings' own repeatability alone \
          (Fitzpatrick, West & Maurer 1998, eq. 46, plus the scored seating's own localisation error). \
-         Near 1 (below {RATIO_NEAR_ONE}), localisation noise dominates: more touches per site, or training sites spread wider, reduce the error. \
+         Near 1 (below {near_one}), localisation noise dominates: more touches per site, or training sites spread wider, reduce the error. \
          Far above 1, the robot's systematic (kinematic) error dominates: no choice of touch points removes it, only a local correction \
          (such as a residual field) or a kinematic calibration of the robot does."
     );
-    let with_ratio: Vec<(&str, f64)> = t.variants.iter().filter_map(|v| v.ratio.map(|r| (v.label.as_str(), r))).collect();
-    let finding = match (with_ratio.iter().min_by(|a, b| a.1.total_cmp(&b.1)), with_ratio.iter().max_by(|a, b| a.1.total_cmp(&b.1))) {
-        (Some(low), Some(high)) => format!(
-            "In this run the ratio runs from {} ({}) to {} ({}): {}.",
-            fixed(low.1, 2),
-            low.0,
-            fixed(high.1, 2),
-            high.0,
-            if low.1 >= RATIO_NEAR_ONE {
-                "every variant's error is mostly the robot's own systematic error, not the touches' noise"
-            } else if high.1 < RATIO_NEAR_ONE {
-                "every variant's error is about what the touches' noise explains"
-            } else {
-                "some variants are limited by the touches' noise, others by the robot's systematic error"
-            }
-        ),
-        _ => "No variant has both a prediction and scored errors.".to_string(),
-    };
     let mut notes = Footnotes::default();
     let rows = t
         .variants
@@ -629,7 +611,8 @@ fn tre_view(model: &ReportModel, t: &crate::tables::tre::TreTable) -> TreView {
                 optional_cell(fixed_or_na(v.observed_rms_mm, 4), v.observed_rms_mm.is_some(), false, Some("no scored seating"), &mut notes),
                 optional_cell(fixed_or_na(v.ratio, 2), v.ratio.is_some(), false, reason, &mut notes),
             ];
-            cells.push(text_cell(v.ratio.map_or(NOT_AVAILABLE.to_string(), |r| ratio_reading(r).to_string())));
+            let reading = advice.tre_reading.iter().find(|r| r.variant == v.variant).and_then(|r| r.reading);
+            cells.push(text_cell(reading.map_or(NOT_AVAILABLE, ratio_reading)));
             cells
         })
         .collect();
@@ -700,39 +683,6 @@ fn tre_view(model: &ReportModel, t: &crate::tables::tre::TreTable) -> TreView {
         rows: rigid_rows,
         notes: Vec::new(),
     };
-    let flagged: Vec<String> = t
-        .rigid_checks
-        .iter()
-        .filter_map(|r| r.check.as_ref().filter(|c| !c.outliers.is_empty()).map(|c| format!("{}: {}", r.label, c.outliers.join(", "))))
-        .collect();
-    let judged_count = t.rigid_checks.iter().filter(|r| r.check.as_ref().is_some_and(judged)).count();
-    // Observed error far above the touches' own prediction is the robot's systematic error:
-    // then no absence of outliers makes the data one rigid map.
-    let systematic = t.variants.iter().filter_map(|v| v.ratio).fold(None::<f64>, |m, r| Some(m.map_or(r, |m| m.max(r)))).filter(|&r| r > SYSTEMATIC_RATIO);
-    let rigid_finding = if judged_count == 0 {
-        format!("No variant trains on the {MIN_SITES_FOR_OUTLIERS} or more sites the rule needs: the check cannot decide whether one rigid map fits.")
-    } else if flagged.is_empty() {
-        match systematic {
-            Some(ratio) => format!(
-                "No training site of the {judged_count} variant(s) with {MIN_SITES_FOR_OUTLIERS} or more sites lies beyond 3 robust standard deviations of the others, \
-                 so no single site stands out; but the observed error is up to {} times the predicted (above {}): the robot's systematic error, spread over \
-                 the work volume, dominates, and the data are not shown to be consistent with one rigid map.",
-                fixed(ratio, 2),
-                fixed(SYSTEMATIC_RATIO, 0)
-            ),
-            None => format!(
-                "No training site of the {judged_count} variant(s) with {MIN_SITES_FOR_OUTLIERS} or more sites lies beyond 3 robust standard deviations of the others, \
-                 and the observed error is within {} times the predicted: the training data are consistent with one rigid map.",
-                fixed(SYSTEMATIC_RATIO, 0)
-            ),
-        }
-    } else {
-        format!(
-            "Sites beyond 3 robust standard deviations ({}): re-seat them and check their positions in N; a site that stays an outlier marks a \
-             part of the work volume where the robot's own error bends the map.",
-            flagged.join("; ")
-        )
-    };
     let fields = model
         .residual_fields
         .iter()
@@ -772,7 +722,15 @@ fn tre_view(model: &ReportModel, t: &crate::tables::tre::TreTable) -> TreView {
             FieldCard { label: label_of(model, &f.variant), base_label: label_of(model, &d.base), lines }
         })
         .collect();
-    TreView { fle, meaning, finding, ratios: align_headers(ratios), rigid: align_headers(rigid), rigid_finding, fields }
+    TreView {
+        fle,
+        meaning,
+        finding: advice.tre_finding.clone(),
+        ratios: align_headers(ratios),
+        rigid: align_headers(rigid),
+        rigid_finding: advice.rigid_finding.clone(),
+        fields,
+    }
 }
 
 fn format_ratio(ratio: f64) -> String {

@@ -32,6 +32,8 @@ pub enum Artifact {
     Sweep(Box<crate::tables::sweep::Sweep>),
     /// The fits judged upside down (usually none).
     Orientation(Vec<crate::registration::orientation::FlippedFit>),
+    Conclusions(crate::tables::conclusions::Conclusions),
+    Advice(crate::tables::advice::Advice),
 }
 
 /// The refit scores at every training site, or why the method cannot refit without one.

@@ -6,7 +6,9 @@ use super::fit::{register, score};
 use super::graph::{AgreementInput, EvaluateInput, HeldoutInput, NodeInput, Outcomes, VariantLabel};
 use crate::error::Error;
 use crate::pipeline::dag::Node;
+use crate::tables::advice::{AdviceEvidence, AdviceInput};
 use crate::tables::agreement::ValidationTables;
+use crate::tables::conclusions::{ConclusionsInput, Evidence, Section5Source};
 use crate::tables::heldout::{self, VariantScores};
 use crate::tables::{self, VariantErrors};
 use crate::tables::{like_for_like, paired, uncertainty};
@@ -59,6 +61,8 @@ pub fn compute(node: &Node<NodeInput>, inputs: &[&Artifact]) -> Result<Artifact,
                 .collect();
             Ok(Artifact::Orientation(crate::registration::orientation::flipped_fits(input, &fitted)))
         }
+        NodeInput::Conclusions(input) => Ok(Artifact::Conclusions(conclusions(input, inputs))),
+        NodeInput::Advice(input) => Ok(Artifact::Advice(advice(input, inputs))),
         NodeInput::Tre(input) => {
             let errors: Vec<&[crate::registration::ScoredSeating]> = inputs
                 .iter()
@@ -84,6 +88,41 @@ fn evaluate_variant(input: &EvaluateInput, inputs: &[&Artifact]) -> Result<Artif
             dependency: super::graph::register_id(&input.variant),
         })),
     }
+}
+
+/// The verdicts, from whichever of their dependencies the scope built.
+fn conclusions(input: &ConclusionsInput, inputs: &[&Artifact]) -> crate::tables::conclusions::Conclusions {
+    let errors: Vec<&[crate::registration::ScoredSeating]> = inputs
+        .iter()
+        .filter_map(|a| match a {
+            Artifact::Errors(rows) => Some(rows.as_slice()),
+            _ => None,
+        })
+        .collect();
+    let evidence = Evidence {
+        errors: &errors,
+        table2: inputs.iter().find_map(|a| if let Artifact::Table2(t) = a { Some(t.rows.as_slice()) } else { None }).unwrap_or_default(),
+        like_for_like: inputs.iter().find_map(|a| if let Artifact::LikeForLike(l) = a { Some(l) } else { None }),
+        section5: inputs.iter().find_map(|a| match (a, input.section5_source) {
+            (Artifact::Section5(s), Section5Source::Section5) | (Artifact::Section5Model(s), Section5Source::Section5Model) => Some(s),
+            _ => None,
+        }),
+    };
+    crate::tables::conclusions::judge(input, evidence)
+}
+
+/// What to use and what the ratios say, from the like-for-like, TRE and orientation results.
+fn advice(input: &AdviceInput, inputs: &[&Artifact]) -> crate::tables::advice::Advice {
+    let flipped: Vec<String> = inputs
+        .iter()
+        .find_map(|a| if let Artifact::Orientation(found) = a { Some(found.iter().map(|f| f.variant.clone()).collect()) } else { None })
+        .unwrap_or_default();
+    let evidence = AdviceEvidence {
+        like_for_like: inputs.iter().find_map(|a| if let Artifact::LikeForLike(l) = a { Some(l) } else { None }),
+        tre: inputs.iter().find_map(|a| if let Artifact::Tre(t) = a { Some(t) } else { None }),
+        flipped: &flipped,
+    };
+    crate::tables::advice::advice(input, evidence)
 }
 
 /// The run's tables against the paper; `None` when a table is missing.

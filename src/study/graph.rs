@@ -14,6 +14,8 @@ use crate::pipeline::dag::{Dag, Node};
 use crate::tables::{self, PegCounts, Published};
 
 pub use crate::registration::orientation::{OrientationInput, OrientationVariant};
+pub use crate::tables::advice::{AdviceInput, AdviceVariant};
+pub use crate::tables::conclusions::{ConclusionVariant, ConclusionsInput, Section5Source};
 pub use crate::tables::sweep::SweepInput;
 pub use crate::tables::tre::{TreInput, TreVariantInput};
 
@@ -41,6 +43,10 @@ pub enum NodeInput {
     Sweep(Box<SweepInput>),
     /// Which fits have the breadboard upside down (the report's warning box).
     Orientation(OrientationInput),
+    /// The verdicts on the paper's conclusions (`tables/conclusions.json`).
+    Conclusions(ConclusionsInput),
+    /// What to use and what the error ratios say (`tables/advice.json`).
+    Advice(AdviceInput),
 }
 
 /// A variant's id and label, as the tables show it.
@@ -177,9 +183,6 @@ pub struct ReportInput {
     pub description: Option<String>,
     pub seed: u64,
     pub confidence: f64,
-    /// The verdicts' bootstrap draws and equivalence margin.
-    pub bootstrap_resamples: usize,
-    pub min_effect_mm: f64,
     /// The experiment file as the report names it (`display_path`).
     pub experiment_file: String,
     pub provenance: Option<Provenance>,
@@ -231,6 +234,8 @@ pub fn sweep_input(plan: &Plan, sweep: &SweepPlan) -> SweepInput {
 pub const TABLE3_MODEL: &str = "table3-model";
 pub const LIKE_FOR_LIKE_ID: &str = "like-for-like";
 pub const SECTION5_MODEL: &str = "section5-model";
+pub const CONCLUSIONS_ID: &str = "conclusions";
+pub const ADVICE_ID: &str = "advice";
 
 /// The input of `variant`'s registration node.
 pub fn register_input(plan: &Plan, variant: &VariantPlan) -> RegisterInput {
@@ -268,10 +273,10 @@ pub fn build(plan: &Plan) -> Result<Dag<NodeInput>, Error> {
 pub enum Scope {
     /// All of them: what `regpipe run` computes.
     Study,
-    /// The registrations, evaluations, Tables I-III, Section V and the report: what an
-    /// ensemble member records. The report's further evidence (paper check, agreement,
-    /// bootstrap, paired tests, held-out refits, TRE) is left out, and the report's
-    /// dependencies name only what is built.
+    /// The registrations, evaluations, Tables I-III, Section V, the sweeps and the
+    /// verdicts: what an ensemble member records. The report and its further evidence
+    /// (paper check, agreement, bootstrap, paired tests, held-out refits, TRE, advice) are
+    /// left out, and the verdicts' dependencies name only what is built.
     Tables,
 }
 
@@ -339,21 +344,38 @@ pub fn nodes(plan: &Plan, scope: Scope) -> Result<Vec<Node<NodeInput>>, Error> {
         nodes.push(Node { id: sweep_id(&sweep.id), input: NodeInput::Sweep(Box::new(input)), deps: Vec::new() });
         report_deps.push(sweep_id(&sweep.id));
     }
+    let section5_source = if reconstructed && plan.dataset.peg_trials.is_some() { Section5Source::Section5Model } else { Section5Source::Section5 };
+    let mut conclusions_deps = [all_evaluations.as_slice(), &["table2".to_string()]].concat();
+    let section5_node = match section5_source {
+        Section5Source::Section5 => "section5",
+        Section5Source::Section5Model => SECTION5_MODEL,
+    };
+    conclusions_deps.extend(validation_deps.iter().filter(|id| *id == section5_node).cloned());
     if scope == Scope::Study {
         evidence_nodes(plan, published.as_ref(), reconstructed, validation_deps, &mut nodes, &mut report_deps);
         // Reads every fit: a mirrored site file flips them all.
         let deps = plan.variants.iter().map(|v| register_id(&v.id)).collect();
         nodes.push(Node { id: ORIENTATION_ID.into(), input: NodeInput::Orientation(orientation_input(plan)), deps });
         report_deps.push(ORIENTATION_ID.into());
+        conclusions_deps.push(LIKE_FOR_LIKE_ID.into());
+        nodes.push(Node {
+            id: ADVICE_ID.into(),
+            input: NodeInput::Advice(advice_input(plan)),
+            deps: vec![LIKE_FOR_LIKE_ID.into(), TRE_ID.into(), ORIENTATION_ID.into()],
+        });
+        report_deps.push(ADVICE_ID.into());
     }
+    nodes.push(Node { id: CONCLUSIONS_ID.into(), input: NodeInput::Conclusions(conclusions_input(plan, section5_source)), deps: conclusions_deps });
+    if scope == Scope::Tables {
+        return Ok(nodes);
+    }
+    report_deps.push(CONCLUSIONS_ID.into());
     let report = ReportInput {
         id: plan.id.clone(),
         title: plan.title.clone(),
         description: plan.description.clone(),
         seed: plan.seed,
         confidence: plan.confidence,
-        bootstrap_resamples: plan.bootstrap_resamples,
-        min_effect_mm: plan.min_effect_mm,
         experiment_file: display_path(&plan.file),
         provenance: plan.dataset.provenance.clone(),
         sites: plan.dataset.sites.clone(),
@@ -363,8 +385,7 @@ pub fn nodes(plan: &Plan, scope: Scope) -> Result<Vec<Node<NodeInput>>, Error> {
         trial_count: plan.dataset.peg_trials.as_ref().map_or(0, Vec::len),
         variants: plan.variants.clone(),
         published,
-        // A member never renders the report: it reads no ensemble.
-        ensemble: if scope == Scope::Study { super::report_ensemble::ensemble_info(plan)? } else { None },
+        ensemble: super::report_ensemble::ensemble_info(plan)?,
     };
     nodes.push(Node { id: "report".into(), input: NodeInput::Report(Box::new(report)), deps: report_deps });
     Ok(nodes)
@@ -439,6 +460,48 @@ fn evidence_nodes(
     report_deps.push(LIKE_FOR_LIKE_ID.into());
     nodes.push(Node { id: TRE_ID.into(), input: NodeInput::Tre(tre_input(plan)), deps: tre_deps(plan) });
     report_deps.push(TRE_ID.into());
+}
+
+/// The input of the `conclusions` node: the verdicts' settings and the variants as the
+/// rules find them.
+pub fn conclusions_input(plan: &Plan, section5_source: Section5Source) -> ConclusionsInput {
+    ConclusionsInput {
+        confidence: plan.confidence,
+        resamples: plan.bootstrap_resamples,
+        seed: plan.seed,
+        min_effect_mm: plan.min_effect_mm,
+        variants: plan
+            .variants
+            .iter()
+            .map(|v| ConclusionVariant {
+                id: v.id.clone(),
+                label: v.label.clone(),
+                method: v.method.method(),
+                base: v.method.base().map(str::to_string),
+                training_sites: v.sites.clone(),
+                training_n: v.sites.iter().filter_map(|id| plan.dataset.site(id)).map(|s| [s.position.x, s.position.y, s.position.z]).collect(),
+            })
+            .collect(),
+        section5_source,
+    }
+}
+
+/// The input of the `advice` node.
+pub fn advice_input(plan: &Plan) -> AdviceInput {
+    let mut scored_sites: Vec<&str> = plan.scored_seatings().map(|s| s.site.as_str()).collect();
+    scored_sites.sort_unstable();
+    scored_sites.dedup();
+    AdviceInput {
+        confidence: plan.confidence,
+        measured: plan.dataset.provenance.as_ref().is_some_and(|p| p.source == Source::Measured),
+        experiment_file: display_path(&plan.file),
+        scored_sites: scored_sites.len(),
+        variants: plan
+            .variants
+            .iter()
+            .map(|v| AdviceVariant { id: v.id.clone(), label: v.label.clone(), method: v.method.method(), base: v.method.base().map(str::to_string) })
+            .collect(),
+    }
 }
 
 /// The node that judges whether a fit has the breadboard upside down.

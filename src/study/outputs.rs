@@ -111,9 +111,10 @@ pub fn files(results: &[&Artifact]) -> Result<Files, Error> {
                 files.put(&format!("tables/sweep-{id}.csv"), &csv);
                 files.put(&format!("tables/sweep-{id}.parquet"), &parquet);
             }
+            Artifact::Conclusions(c) => files.put("tables/conclusions.json", &json(c)?),
+            Artifact::Advice(a) => files.put("tables/advice.json", &json(a)?),
             Artifact::Report(report) => {
                 files.put("index.html", report.index_html.as_bytes());
-                files.put("tables/conclusions.json", &json(&report.conclusions)?);
                 for figure in &report.figures {
                     files.put(&format!("figures/{}", figure.file_name), figure.svg.as_bytes());
                 }

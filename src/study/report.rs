@@ -12,7 +12,7 @@ pub fn render(plan: &ReportInput, inputs: &[&Artifact]) -> Result<Artifact, Erro
     Ok(Artifact::Report(crate::report::render(&model)?))
 }
 
-pub(crate) fn model(plan: &ReportInput, inputs: &[&Artifact]) -> Result<m::ReportModel, Error> {
+fn model(plan: &ReportInput, inputs: &[&Artifact]) -> Result<m::ReportModel, Error> {
     let mut fitted: Vec<&Fitted> = Vec::new();
     let mut errors = Vec::new();
     let (mut table1, mut table2, mut table3, mut section5, mut check) = (None, None, None, None, None);
@@ -21,6 +21,7 @@ pub(crate) fn model(plan: &ReportInput, inputs: &[&Artifact]) -> Result<m::Repor
     let mut sweeps = Vec::new();
     let mut like_for_like = None;
     let mut flipped = Vec::new();
+    let (mut conclusions, mut advice) = (None, None);
     for a in inputs {
         match a {
             Artifact::Registration(f) => fitted.push(f),
@@ -41,6 +42,8 @@ pub(crate) fn model(plan: &ReportInput, inputs: &[&Artifact]) -> Result<m::Repor
             Artifact::Tre(t) => tre = Some(t),
             Artifact::Sweep(s) => sweeps.push(m::SweepInfo::of(s)),
             Artifact::Orientation(found) => flipped = crate::registration::orientation::groups(found),
+            Artifact::Conclusions(c) => conclusions = Some(c),
+            Artifact::Advice(a) => advice = Some(a),
         }
     }
     let provenance = plan.provenance.as_ref();
@@ -90,8 +93,6 @@ pub(crate) fn model(plan: &ReportInput, inputs: &[&Artifact]) -> Result<m::Repor
             title: plan.title.clone(),
             seed: plan.seed,
             confidence: plan.confidence,
-            bootstrap_resamples: plan.bootstrap_resamples,
-            min_effect_mm: plan.min_effect_mm,
             experiment_file: plan.experiment_file.clone(),
             regpipe_version: crate::pipeline::hash::VERSION.to_string(),
         },
@@ -124,6 +125,10 @@ pub(crate) fn model(plan: &ReportInput, inputs: &[&Artifact]) -> Result<m::Repor
             .collect(),
         flipped,
         ensemble: plan.ensemble.clone(),
+        conclusions: conclusions.cloned().ok_or_else(|| {
+            Error::Pipeline(crate::pipeline::PipelineError::MissingInput { node: "report".into(), dependency: super::graph::CONCLUSIONS_ID.into() })
+        })?,
+        advice: advice.cloned(),
     })
 }
 

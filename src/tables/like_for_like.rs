@@ -86,7 +86,55 @@ pub struct LikeForLikePair {
     pub reason: Option<String>,
 }
 
+/// Which way a pair a − b leans.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Lean {
+    /// a is lower than b.
+    Lower,
+    /// a is higher than b.
+    Higher,
+}
+
 impl LikeForLikePair {
+    /// A comparison of `a` with `b` that has no common site, and why.
+    pub fn without_sites(a: &str, a_label: &str, b: &str, b_label: &str, reason: String) -> LikeForLikePair {
+        LikeForLikePair {
+            a: a.to_string(),
+            a_label: a_label.to_string(),
+            b: b.to_string(),
+            b_label: b_label.to_string(),
+            n_sites: 0,
+            sites: Vec::new(),
+            a_mean_mm: None,
+            b_mean_mm: None,
+            mean_diff_mm: None,
+            diff_ci: None,
+            wilcoxon_statistic: None,
+            wilcoxon_p: None,
+            wilcoxon_method: None,
+            wilcoxon_r_plus: None,
+            wilcoxon_r_minus: None,
+            tost_p: None,
+            assessable: false,
+            reason: Some(reason),
+        }
+    }
+
+    /// Which way the pair leans, the one rule for every reader of a significant pair: the
+    /// signed-rank sums and the mean difference must lean the same way for the test to
+    /// have a direction (without rank sums, the mean's sign decides).
+    pub fn lean(&self) -> Option<Lean> {
+        let d = self.mean_diff_mm?;
+        let (plus, minus) = (self.wilcoxon_r_plus.unwrap_or(d.max(0.0)), self.wilcoxon_r_minus.unwrap_or((-d).max(0.0)));
+        if d < 0.0 && minus > plus {
+            Some(Lean::Lower)
+        } else if d > 0.0 && plus > minus {
+            Some(Lean::Higher)
+        } else {
+            None
+        }
+    }
+
     /// The same comparison read as `x` against `y` (either order of the stored pair).
     pub fn oriented(&self, x: &str, y: &str) -> Option<LikeForLikePair> {
         if self.a == x && self.b == y {
@@ -224,28 +272,17 @@ pub fn compare(a: &VariantHeldOut, b: &VariantHeldOut, settings: &PairSettings) 
     let d: Vec<f64> = common.iter().map(|c| c.1 - c.2).collect();
     let mean = crate::stats::descriptive::mean;
     let n_sites = common.len();
+    let assessable = n_sites >= MIN_SITES;
     let mut out = LikeForLikePair {
-        a: a.variant.clone(),
-        a_label: a.label.clone(),
-        b: b.variant.clone(),
-        b_label: b.label.clone(),
         n_sites,
         sites: common.iter().map(|c| c.0.to_string()).collect(),
         a_mean_mm: mean(&x),
         b_mean_mm: mean(&y),
         mean_diff_mm: mean(&d),
-        diff_ci: None,
-        wilcoxon_statistic: None,
-        wilcoxon_p: None,
-        wilcoxon_method: None,
-        wilcoxon_r_plus: None,
-        wilcoxon_r_minus: None,
-        tost_p: None,
-        assessable: n_sites >= MIN_SITES,
-        reason: None,
+        assessable,
+        ..LikeForLikePair::without_sites(&a.variant, &a.label, &b.variant, &b.label, not_assessable(n_sites))
     };
-    if !out.assessable {
-        out.reason = Some(not_assessable(n_sites));
+    if !assessable {
         return Ok(out);
     }
     let context = format!("like-for-like comparison of {} with {}", a.label, b.label);

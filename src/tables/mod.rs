@@ -3,7 +3,10 @@
 //! PS), Section V (PS vs error), each as serde structs with the JSON field names of `docs/outputs.md`
 //! and as CSV; plus the reader of `published.toml` and the paper self-check.
 
+pub mod advice;
 pub mod agreement;
+pub mod conclusions;
+pub mod contrasts;
 pub mod csv;
 pub mod ensemble_summary;
 pub mod error;

@@ -8,7 +8,7 @@ use plotters::prelude::*;
 
 use super::style::*;
 use crate::report::model::ReportModel;
-use crate::report::view::RATIO_NEAR_ONE;
+use crate::tables::advice::RATIO_NEAR_ONE;
 use crate::tables::tre::TreTable;
 
 /// A variant's colour index, legend text and points (predicted, observed).

@@ -9,20 +9,18 @@
 //! `tables/conclusions.json`, `agreement.json`, `like_for_like.json`, `tre.json` or the
 //! ensemble's `summary.json`.
 
-mod choice;
 #[cfg(test)]
 mod tests;
 
 use serde::Serialize;
 
-pub use choice::{Separation, choose};
-
-use super::conclusions::{Analysis, Conclusion, Conclusions, Reading, Verdict, summary};
+use super::conclusions::summary;
 use super::model::{EnsembleInfo, ReportModel};
-use super::view::{RATIO_NEAR_ONE, label_of};
-use crate::format::{fixed, p_equals_at};
-use crate::registration::Method;
+use super::view::label_of;
+use crate::format::fixed;
+use crate::tables::advice::Advice;
 use crate::tables::agreement::{Agreement, TableAgreement, ValueAgreement};
+use crate::tables::conclusions::{Analysis, Conclusion, Reading, Verdict};
 use crate::tables::ensemble_summary::EnsembleSummary;
 
 #[derive(Debug, Serialize)]
@@ -126,7 +124,7 @@ fn why_not(a: &Analysis) -> String {
         return "too few sites for the test to reach significance".into();
     }
     if !a.contrasts.is_empty() {
-        let most = a.contrasts.iter().map(|c| c.n_sites).max().unwrap_or(0);
+        let most = a.contrasts.iter().map(|c| c.pair.n_sites).max().unwrap_or(0);
         return if most == 0 {
             "no site that neither trained on".into()
         } else {
@@ -144,7 +142,8 @@ pub fn rate_text(count: u64, of: u64) -> String {
     format!("{} % ({count}/{of})", fixed(percent, 1))
 }
 
-pub fn build(model: &ReportModel, conclusions: &Conclusions) -> FirstScreenView {
+pub fn build(model: &ReportModel) -> FirstScreenView {
+    let conclusions = &model.conclusions;
     let alpha = 1.0 - model.experiment.confidence;
     let summary = model.ensemble.as_ref().and_then(|e| e.summary.as_ref());
     let rows = conclusions
@@ -174,7 +173,7 @@ pub fn build(model: &ReportModel, conclusions: &Conclusions) -> FirstScreenView 
         agreement_rule += " Simulated seatings are not expected to give the paper’s values to the digit: the stars are the test.";
     }
     FirstScreenView {
-        what_to_use: what_to_use(model, alpha),
+        what_to_use: model.advice.as_ref().and_then(what_to_use),
         heading: if published { "The paper’s conclusions: this run’s verdicts".into() } else { "The paper’s claims tested on this data".into() },
         data: data_line(model),
         across_header: summary.map(|s| format!("Holds across {} testbeds", s.members)),
@@ -302,127 +301,19 @@ fn percentile_lines(model: &ReportModel, s: &EnsembleSummary) -> Vec<String> {
         .collect()
 }
 
-/// A word a shell reads as one: quoted when it holds anything but plain path characters.
-fn shell_word(word: &str) -> String {
-    if !word.is_empty() && word.chars().all(|c| c.is_ascii_alphanumeric() || "/._-+:=,".contains(c)) {
-        word.to_string()
-    } else {
-        format!("'{}'", word.replace('\'', "'\\''"))
-    }
-}
-
-fn mm(x: f64) -> String {
-    format!("{} mm", fixed(x, 3))
-}
-
-/// "not distinguishable (Wilcoxon p = 0.625)" and its kin, `best` being the subject.
-fn separation_text(best: &str, other: &str, s: &Separation, alpha: f64) -> String {
-    match s {
-        Separation::Lower { n_sites, p } => {
-            format!("on their {n_sites} common sites {best} is significantly lower (Wilcoxon p {})", p_equals_at(Some(*p), alpha))
-        }
-        Separation::Higher { n_sites, p } => {
-            format!("on their {n_sites} common sites {other} is significantly lower (Wilcoxon p {})", p_equals_at(Some(*p), alpha))
-        }
-        Separation::NotDistinguishable { n_sites, p: Some(p), .. } => {
-            format!("on their {n_sites} common sites the two are not distinguishable (Wilcoxon p {})", p_equals_at(Some(*p), alpha))
-        }
-        Separation::NotDistinguishable { reason, .. } => format!("the two cannot be compared ({})", reason.as_deref().unwrap_or("no test")),
-    }
-}
-
-fn what_to_use(model: &ReportModel, alpha: f64) -> Option<WhatToUse> {
-    if model.dataset.source != "measured" {
-        return None;
-    }
-    let table = model.like_for_like.as_ref()?;
-    let choice = choose(table, alpha)?;
-    let best = choice.best;
-    let variant = model.variants.iter().find(|v| v.id == best.variant)?;
-    let scored_sites = {
-        let mut sites: Vec<&str> = model.errors.iter().map(|e| e.site.as_str()).collect();
-        sites.sort_unstable();
-        sites.dedup();
-        sites.len()
-    };
-    let at =
-        if choice.sites == scored_sites { format!("all {} scored sites", choice.sites) } else { format!("{} sites, the most any variant has", choice.sites) };
-    let why = match choice.candidates {
-        1 => format!("the only variant with a held-out score at {at}, and so the one whose held-out error is known best."),
-        n => format!("the lowest held-out mean error of the {n} variants with a held-out score at {at}."),
-    };
-    let seatings: usize = best.sites.iter().map(|s| s.n).sum();
-    let level = fixed(100.0 * model.experiment.confidence, 0);
-    let mean = best.mean_mm?;
-    let expect = match best.mean_ci {
-        Some([lo, hi]) => format!(
-            "Expect a mean error of {} ({level} % site-bootstrap interval {} to {}) at places the robot has not touched: its held-out mean over {seatings} seatings at {} sites.",
-            mm(mean),
-            fixed(lo, 3),
-            mm(hi),
-            best.sites.len()
-        ),
-        None => format!(
-            "Expect a mean error of {} at places the robot has not touched: its held-out mean over {seatings} seatings at {} sites.",
-            mm(mean),
-            best.sites.len()
-        ),
-    };
-    let runner_up = choice
-        .runner_up
-        .as_ref()
-        .map(|(r, s)| format!("Runner-up: {}, {}; {}.", r.label, r.mean_mm.map_or("n/a".to_string(), mm), separation_text(&best.label, &r.label, s, alpha)));
-    let fewer_sites = choice
-        .fewer_sites
-        .iter()
-        .map(|(v, s)| {
-            format!(
-                "{} has a lower held-out mean, {}, but only at {} sites; {}.",
-                v.label,
-                v.mean_mm.map_or("n/a".to_string(), mm),
-                v.sites.len(),
-                separation_text(&best.label, &v.label, s, alpha)
-            )
-        })
-        .collect();
-    let ratio = model.tre.as_ref().and_then(|t| t.variants.iter().find(|v| v.variant == best.variant)).and_then(|v| v.ratio);
-    let next = match ratio {
-        Some(r) if r < RATIO_NEAR_ONE => format!(
-            "Observed error is {} times what the touches’ own repeatability predicts (near 1, below {RATIO_NEAR_ONE}): measurement noise explains it, so more \
-             training sites, spread wider, or more touches per site will help as predicted.",
-            fixed(r, 2)
-        ),
-        Some(r) => format!(
-            "Observed error is {} times what the touches’ own repeatability predicts (above {RATIO_NEAR_ONE}): measurement noise does not explain the error. \
-             Look for a systematic cause (the robot’s kinematic calibration, the breadboard’s bow, the sites’ positions): more touches will not remove it.",
-            fixed(r, 2)
-        ),
-        None => "No predicted error for this variant (predicted versus observed covers variants with one transform).".to_string(),
-    };
-    let flipped = model
-        .flipped
-        .iter()
-        .any(|g| g.variants.contains(&best.variant))
-        .then(|| "Its fit has the breadboard upside down (the warning at the top): fix the site file and run again before using it.".to_string());
-    let export = |id: &str| format!("regpipe export {} --variant {}", shell_word(&model.experiment.experiment_file), shell_word(id));
-    let (command, command_note) = match (variant.method, variant.base.as_deref()) {
-        (Method::Clustering, _) => (
-            None,
-            Some("A clustering variant maps each target with its nearest kernel’s transform, so no single pose describes it: registrations.json lists every kernel’s pose.".into()),
-        ),
-        (Method::ResidualField, base) => (
-            base.map(export),
-            Some(
-                "A residual field is a transform plus a correction field, not one pose: registrations.json carries the base pose and the field with its formula; \
-                 the command exports the base alone."
-                    .into(),
-            ),
-        ),
-        _ if flipped.is_some() => (
-            Some(export(&best.variant) + " --accept-flipped"),
-            Some("Not recommended: export refuses this fit without --accept-flipped, because it has the breadboard upside down.".into()),
-        ),
-        _ => (Some(export(&best.variant)), Some("Add --format urscript or --format ros for a controller.".into())),
-    };
-    Some(WhatToUse { variant: best.variant.clone(), label: best.label.clone(), why, expect, runner_up, fewer_sites, next, flipped, command, command_note })
+/// The "What to use" box: `tables/advice.json`'s choice as the box says it.
+fn what_to_use(advice: &Advice) -> Option<WhatToUse> {
+    let c = advice.choice.as_ref()?;
+    Some(WhatToUse {
+        variant: c.variant.clone(),
+        label: c.label.clone(),
+        why: c.why.clone(),
+        expect: c.expect.clone(),
+        runner_up: advice.runner_up.as_ref().map(|r| r.text.clone()),
+        fewer_sites: advice.fewer_sites.iter().map(|v| v.text.clone()).collect(),
+        next: c.next.clone(),
+        flipped: c.flipped_warning.clone(),
+        command: advice.export_command.clone(),
+        command_note: advice.export_note.clone(),
+    })
 }

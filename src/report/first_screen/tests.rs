@@ -1,122 +1,34 @@
 use super::*;
 use crate::registration::orientation::FlippedGroup;
 use crate::tables::ensemble_summary::{EnsembleRate, EnsembleVerdict, PaperPercentile};
-use crate::tables::like_for_like::{HeldOutSite, LikeForLike, LikeForLikePair, VariantHeldOut};
-
-fn held(id: &str, sites: usize, mean: f64) -> VariantHeldOut {
-    VariantHeldOut {
-        variant: id.into(),
-        label: id.to_uppercase(),
-        sites: (0..sites).map(|i| HeldOutSite { site: format!("S{i:02}"), mean_mm: mean, n: 2, refit: false }).collect(),
-        mean_mm: Some(mean),
-        mean_ci: Some([mean - 0.1, mean + 0.1]),
-    }
-}
-
-/// a − b on `n` sites, with a signed-rank p and the rank sums.
-fn pair(a: &str, b: &str, n: usize, diff: f64, p: f64, r_plus: f64, r_minus: f64) -> LikeForLikePair {
-    LikeForLikePair {
-        a: a.into(),
-        a_label: a.to_uppercase(),
-        b: b.into(),
-        b_label: b.to_uppercase(),
-        n_sites: n,
-        sites: (0..n).map(|i| format!("S{i:02}")).collect(),
-        a_mean_mm: Some(1.0 + diff),
-        b_mean_mm: Some(1.0),
-        mean_diff_mm: Some(diff),
-        diff_ci: None,
-        wilcoxon_statistic: Some(r_plus.min(r_minus)),
-        wilcoxon_p: Some(p),
-        wilcoxon_method: None,
-        wilcoxon_r_plus: Some(r_plus),
-        wilcoxon_r_minus: Some(r_minus),
-        tost_p: None,
-        assessable: n >= 3,
-        reason: None,
-    }
-}
-
-fn table(variants: Vec<VariantHeldOut>, pairs: Vec<LikeForLikePair>) -> LikeForLike {
-    LikeForLike { resamples: 0, seed: 1, confidence: 0.95, min_effect_mm: 0.05, variants, pairs }
-}
-
-#[test]
-fn the_lowest_held_out_mean_among_the_variants_scored_at_the_most_sites_wins() {
-    // `few` has the lowest mean but at fewer sites; of the two at 10 sites, `ls` is lower.
-    let t = table(
-        vec![held("few", 7, 0.50), held("wide", 10, 0.70), held("ls", 10, 0.60)],
-        vec![pair("few", "wide", 7, -0.2, 0.01, 0.0, 28.0), pair("few", "ls", 7, -0.1, 0.3, 8.0, 20.0), pair("wide", "ls", 10, 0.1, 0.004, 54.0, 1.0)],
-    );
-    let c = choose(&t, 0.05).unwrap();
-    assert_eq!((c.best.variant.as_str(), c.sites, c.candidates), ("ls", 10, 2));
-    // The runner-up's pair is stored as wide − ls: read the other way round, ls is lower.
-    let (runner_up, separation) = c.runner_up.as_ref().unwrap();
-    assert_eq!(runner_up.variant, "wide");
-    assert_eq!(*separation, Separation::Lower { n_sites: 10, p: 0.004 });
-    // The lower mean at fewer sites is named, with its test on the common sites.
-    assert_eq!(c.fewer_sites.len(), 1);
-    assert_eq!(c.fewer_sites[0].0.variant, "few");
-    assert_eq!(c.fewer_sites[0].1, Separation::NotDistinguishable { n_sites: 7, p: Some(0.3), reason: None });
-}
-
-#[test]
-fn a_difference_without_a_significant_test_is_not_distinguishable() {
-    let t = table(vec![held("a", 10, 0.60), held("b", 10, 0.61)], vec![pair("a", "b", 10, -0.01, 0.6, 20.0, 35.0)]);
-    let c = choose(&t, 0.05).unwrap();
-    assert_eq!(c.best.variant, "a");
-    assert_eq!(c.runner_up.unwrap().1, Separation::NotDistinguishable { n_sites: 10, p: Some(0.6), reason: None });
-    // A significant p whose rank sums lean against the mean has no direction either.
-    let t = table(vec![held("a", 10, 0.60), held("b", 10, 0.61)], vec![pair("a", "b", 10, -0.01, 0.01, 40.0, 15.0)]);
-    assert!(matches!(choose(&t, 0.05).unwrap().runner_up.unwrap().1, Separation::NotDistinguishable { p: Some(_), .. }));
-    // Fewer than 3 common sites: not testable, and said why.
-    let mut untested = pair("a", "b", 2, -0.01, 0.5, 0.0, 3.0);
-    untested.wilcoxon_p = None;
-    untested.reason = Some("only 2 sites that neither variant trained on".into());
-    let t = table(vec![held("a", 10, 0.60), held("b", 10, 0.61)], vec![untested]);
-    assert_eq!(
-        choose(&t, 0.05).unwrap().runner_up.unwrap().1,
-        Separation::NotDistinguishable { n_sites: 2, p: None, reason: Some("only 2 sites that neither variant trained on".into()) }
-    );
-}
-
-#[test]
-fn equal_means_go_to_the_first_variant_in_experiment_order() {
-    let t = table(vec![held("first", 10, 0.6), held("second", 10, 0.6)], vec![pair("first", "second", 10, 0.0, 1.0, 0.0, 0.0)]);
-    let c = choose(&t, 0.05).unwrap();
-    assert_eq!(c.best.variant, "first");
-    assert_eq!(c.runner_up.unwrap().0.variant, "second");
-    let t = table(vec![held("second", 10, 0.6), held("first", 10, 0.6)], vec![pair("second", "first", 10, 0.0, 1.0, 0.0, 0.0)]);
-    assert_eq!(choose(&t, 0.05).unwrap().best.variant, "second");
-}
-
-#[test]
-fn no_held_out_mean_no_choice() {
-    let mut v = held("a", 0, 0.0);
-    v.mean_mm = None;
-    assert!(choose(&table(vec![v], Vec::new()), 0.05).is_none());
-}
 
 /// The example on measured data, with its like-for-like table.
 fn measured() -> ReportModel {
     let mut model = ReportModel::example_with_like_for_like();
     model.dataset.source = "measured".into();
-    model
+    model.judged()
 }
 
+/// The first screen of `model` with its readings made afresh from its numbers.
 fn render_first_screen(model: &ReportModel) -> FirstScreenView {
-    build(model, &crate::report::judge(model))
+    build(&model.clone().judged())
+}
+
+/// The variant "What to use" chooses.
+fn chosen(model: &ReportModel) -> crate::tables::advice::Choice {
+    model.advice.as_ref().unwrap().choice.clone().unwrap()
 }
 
 #[test]
 fn the_box_names_the_choice_its_expected_error_and_the_export_command() {
     let model = measured();
-    let table = model.like_for_like.as_ref().unwrap();
-    let choice = choose(table, 0.05).unwrap();
+    let choice = chosen(&model);
+    let held = model.like_for_like.as_ref().unwrap().variants.iter().find(|v| v.variant == choice.variant).unwrap();
+    assert_eq!((Some(choice.held_out_mean_mm), choice.mean_ci), (held.mean_mm, held.mean_ci));
     let w = render_first_screen(&model).what_to_use.unwrap();
-    assert_eq!(w.variant, choice.best.variant);
-    let [lo, hi] = choice.best.mean_ci.unwrap();
-    for number in [choice.best.mean_mm.unwrap(), lo, hi] {
+    assert_eq!(w.variant, choice.variant);
+    let [lo, hi] = choice.mean_ci.unwrap();
+    for number in [choice.held_out_mean_mm, lo, hi] {
         assert!(w.expect.contains(&fixed(number, 3)), "{} lacks {number}", w.expect);
     }
     assert_eq!(w.command.as_deref(), Some(format!("regpipe export experiments/example.toml --variant {}", w.variant).as_str()));
@@ -130,7 +42,7 @@ fn the_box_names_the_choice_its_expected_error_and_the_export_command() {
 #[test]
 fn a_flipped_choice_is_said_so_and_its_command_carries_the_warning() {
     let mut model = measured();
-    let best = choose(model.like_for_like.as_ref().unwrap(), 0.05).unwrap().best.variant.clone();
+    let best = chosen(&model).variant;
     model.flipped = vec![FlippedGroup {
         variants: vec![best.clone()],
         finding: "N's z axis points down".into(),
@@ -147,11 +59,11 @@ fn a_flipped_choice_is_said_so_and_its_command_carries_the_warning() {
 #[test]
 fn the_ratio_says_what_to_do_next() {
     let mut model = measured();
-    let best = choose(model.like_for_like.as_ref().unwrap(), 0.05).unwrap().best.variant.clone();
+    let best = chosen(&model).variant;
     let variant = |ratio: f64| crate::tables::tre::TreVariant {
         variant: best.clone(),
         label: best.clone(),
-        method: Method::ThreePoint,
+        method: crate::registration::Method::ThreePoint,
         training_sites: 3,
         reps_per_training_site: 5.0,
         fle_rms_mm: Some(0.1),
@@ -210,8 +122,8 @@ fn summary_of(model: &ReportModel) -> EnsembleSummary {
 #[test]
 fn the_table_has_a_row_per_conclusion_and_the_ensemble_rates_where_named() {
     let mut model = ReportModel::example_with_like_for_like();
-    let conclusions = crate::report::judge(&model);
-    let view = build(&model, &conclusions);
+    let conclusions = model.conclusions.clone();
+    let view = build(&model);
     assert_eq!(view.rows.len(), conclusions.rows.len());
     assert!(view.across_header.is_none(), "no ensemble named: no ensemble column");
     for (row, c) in view.rows.iter().zip(&conclusions.rows) {
@@ -222,7 +134,7 @@ fn the_table_has_a_row_per_conclusion_and_the_ensemble_rates_where_named() {
     assert!(view.ensemble_missing.is_none() && view.percentiles.is_empty());
 
     model.ensemble = Some(EnsembleInfo { folder: "reports/e".into(), summary: Some(summary_of(&model)), command: None });
-    let view = build(&model, &conclusions);
+    let view = build(&model);
     assert_eq!(view.across_header.as_deref(), Some("Holds across 1000 testbeds"));
     let rates: Vec<&str> = view.rows.iter().map(|r| r.across.as_ref().unwrap().text.as_str()).collect();
     assert_eq!(rates, ["95.6 % (956/1000)", "54.8 % (548/1000)", "29.3 % (293/1000)", "0.2 % (2/1000)"]);
@@ -241,7 +153,7 @@ fn the_table_has_a_row_per_conclusion_and_the_ensemble_rates_where_named() {
 
     model.ensemble =
         Some(EnsembleInfo { folder: "reports/e".into(), summary: None, command: Some("regpipe ensemble experiments/e.toml --out reports/e".into()) });
-    let view = build(&model, &conclusions);
+    let view = build(&model);
     assert!(view.across_header.is_none());
     let missing = view.ensemble_missing.unwrap();
     assert_eq!(missing.text, "The ensemble named in the experiment file, reports/e, has no summary.json: run");
@@ -293,13 +205,6 @@ fn the_first_screen_comes_before_the_summary_and_the_page_stays_valid() {
     assert!(html.contains("<code>regpipe ensemble &lt;ensemble file&gt; --out reports&#x2f;e</code>"));
     let dom = crate::report::tests::parse(&html);
     assert!(dom.errors.borrow().is_empty(), "{:?}", dom.errors.borrow());
-}
-
-#[test]
-fn words_a_shell_would_split_are_quoted() {
-    assert_eq!(shell_word("experiments/crpi-ur5.toml"), "experiments/crpi-ur5.toml");
-    assert_eq!(shell_word("my experiments/x.toml"), "'my experiments/x.toml'");
-    assert_eq!(shell_word("it's.toml"), "'it'\\''s.toml'");
 }
 
 #[test]

@@ -1,5 +1,12 @@
 use super::*;
+use crate::report::example::{conclusions_input, judge_model};
+use crate::report::model::ReportModel;
 use crate::tables::section5::DependentCorrelationsTest;
+
+/// The verdicts on the report example's numbers (its settings in `model.conclusions`).
+fn judged(model: &ReportModel) -> Conclusions {
+    judge_model(model, &conclusions_input(model))
+}
 
 /// `variant`'s errors set to `of`'s plus `shift(k)` at the k-th site (every rep alike),
 /// so the per-site difference of the two is exactly `shift(k)`.
@@ -14,12 +21,12 @@ fn errors_from(model: &mut ReportModel, variant: &str, of: &str, shift: impl Fn(
 }
 
 fn row(model: &ReportModel, number: usize) -> Conclusion {
-    judge(model).rows.into_iter().find(|c| c.number == number).unwrap()
+    judged(model).rows.into_iter().find(|c| c.number == number).unwrap()
 }
 
 /// Every number in every row's evidence is a field of that row.
 fn assert_numbers_sourced(model: &ReportModel) {
-    for c in judge(model).rows {
+    for c in judged(model).rows {
         let json = serde_json::to_value(&c).unwrap();
         let unsourced = unsourced_numbers(&json);
         assert!(unsourced.is_empty(), "conclusion {}: {unsourced:?}", c.number);
@@ -33,16 +40,16 @@ fn a_significantly_lower_large_pattern_supports_conclusion_three() {
     let c = row(&model, 3);
     assert_eq!(c.verdict, Verdict::Supported, "{:?}", c.primary.evidence);
     let contrast = &c.primary.contrasts[0];
-    assert_eq!((contrast.a.as_str(), contrast.b.as_str()), ("large-3pt", "small-3pt"));
+    assert_eq!((contrast.pair.a.as_str(), contrast.pair.b.as_str()), ("large-3pt", "small-3pt"));
     assert_eq!(contrast.reading, Reading::Lower);
     // Sixteen sites less the five either three-point fit trains on.
     assert_eq!(c.primary.n_sites, Some(11));
-    assert!(!contrast.sites.iter().any(|s| ["S01", "S02", "S04", "S05", "S13"].contains(&s.as_str())));
+    assert!(!contrast.pair.sites.iter().any(|s| ["S01", "S02", "S04", "S05", "S13"].contains(&s.as_str())));
     let effect = c.primary.effect.unwrap();
     let [lo, hi] = c.primary.interval.unwrap();
     assert!(lo <= effect && effect <= hi && hi < 0.0, "{effect} [{lo}, {hi}]");
     // A family of one: Holm leaves the p as it is.
-    assert_eq!(c.primary.adjusted_p, contrast.p);
+    assert_eq!(c.primary.adjusted_p, contrast.pair.wilcoxon_p);
     assert_eq!(c.primary.holm_family, 1);
     assert_numbers_sourced(&model);
 }
@@ -68,7 +75,7 @@ fn a_difference_shown_below_the_smallest_that_matters_contradicts() {
     assert_eq!(contrast.reading, Reading::Equivalent);
     assert_eq!(c.verdict, Verdict::Contradicted);
     // A wider margin is not shown: with it the claim is only not demonstrated.
-    model.experiment.min_effect_mm = 0.001;
+    model.conclusions.min_effect_mm = 0.001;
     assert_eq!(row(&model, 3).verdict, Verdict::Inconclusive);
     assert_numbers_sourced(&model);
 }
@@ -104,7 +111,7 @@ fn too_few_sites_for_the_test_to_reach_the_level_are_not_assessable() {
     errors_from(&mut model, "large-3pt", "small-3pt", |k| -0.3 - 0.01 * k as f64);
     let c = row(&model, 3);
     let contrast = &c.primary.contrasts[0];
-    assert_eq!((contrast.n_sites, contrast.smallest_attainable_p), (5, Some(0.0625)));
+    assert_eq!((contrast.pair.n_sites, contrast.smallest_attainable_p), (5, Some(0.0625)));
     assert_eq!(contrast.reading, Reading::Underpowered);
     assert_eq!(c.verdict, Verdict::NotAssessable);
     assert!(c.primary.evidence[0].ends_with("(the smallest p these sites allow is 0.062)"), "{:?}", c.primary.evidence);
@@ -131,7 +138,7 @@ fn the_verdict_rule_over_a_family() {
 #[test]
 fn a_significant_test_against_the_means_direction_has_no_direction() {
     let model = ReportModel::example_with_like_for_like();
-    let mut c = like_for_like::family(&model, &[("large-3pt", "small-3pt")]).pop().flatten().unwrap();
+    let mut c = contrasts::family(model.like_for_like.as_ref(), &[("large-3pt", "small-3pt")], 0.05).pop().flatten().unwrap();
     c.significant = true;
     c.holm_tost_p = Some(0.9);
     c.pair.mean_diff_mm = Some(-0.1);
@@ -147,10 +154,10 @@ fn learning_gains_are_judged_over_their_own_contrasts_with_holm() {
     errors_from(&mut model, "sa-large-3pt", "large-3pt", |k| -0.2 - 0.01 * k as f64);
     let c = row(&model, 2);
     // Three annealing contrasts and one clustering contrast (against the best three-point fit).
-    let pairs: Vec<(&str, &str)> = c.primary.contrasts.iter().map(|r| (r.a.as_str(), r.b.as_str())).collect();
+    let pairs: Vec<(&str, &str)> = c.primary.contrasts.iter().map(|r| (r.pair.a.as_str(), r.pair.b.as_str())).collect();
     assert_eq!(pairs, [("sa-small-3pt", "small-3pt"), ("sa-large-3pt", "large-3pt"), ("sa-large-5pt", "large-5pt"), ("clustering", "large-3pt")]);
     assert_eq!(c.primary.holm_family, 4);
-    let raw: Vec<f64> = c.primary.contrasts.iter().map(|r| r.p.unwrap()).collect();
+    let raw: Vec<f64> = c.primary.contrasts.iter().map(|r| r.pair.wilcoxon_p.unwrap()).collect();
     let adjusted: Vec<f64> = c.primary.contrasts.iter().map(|r| r.adjusted_p.unwrap()).collect();
     assert_eq!(adjusted, crate::stats::holm(&raw).unwrap());
     assert_eq!(c.verdict, Verdict::Supported);
@@ -196,7 +203,7 @@ fn the_held_out_column_uses_the_like_for_like_pairs_and_the_same_rule() {
     let pair = model.like_for_like.as_ref().unwrap().between("large-3pt", "small-3pt").unwrap();
     let c = row(&model, 3);
     let h = &c.held_out.contrasts[0];
-    assert_eq!((h.n_sites, h.effect_mm, h.interval_mm, h.p), (pair.n_sites, pair.mean_diff_mm, pair.diff_ci, pair.wilcoxon_p));
+    assert_eq!((h.pair.n_sites, h.pair.mean_diff_mm, h.pair.diff_ci, h.pair.wilcoxon_p), (pair.n_sites, pair.mean_diff_mm, pair.diff_ci, pair.wilcoxon_p));
     assert_eq!(c.common_sites, Some(pair.n_sites));
     assert_eq!(c.held_out_verdict, verdict_of(&[h.reading]));
     let expected = format!("Large 3-point vs Small 3-point, on the {} sites where both have a held-out score:", pair.n_sites);
@@ -204,7 +211,7 @@ fn the_held_out_column_uses_the_like_for_like_pairs_and_the_same_rule() {
     // Without the table: not assessable, and the primary analysis stands alone.
     let mut without = model.clone();
     without.like_for_like = None;
-    let rows = judge(&without).rows;
+    let rows = judged(&without).rows;
     assert!(rows.iter().all(|c| c.held_out_verdict == Verdict::NotAssessable));
     assert_eq!(rows[2].verdict, c.verdict);
     assert_numbers_sourced(&model);
@@ -254,7 +261,7 @@ fn the_example_quotes_only_its_own_numbers() {
 
 #[test]
 fn the_json_row_has_the_fields_other_tools_read() {
-    let table = judge(&ReportModel::example_with_like_for_like());
+    let table = judged(&ReportModel::example_with_like_for_like());
     let json = serde_json::to_value(&table).unwrap();
     for key in ["number", "claim", "verdict", "held_out_verdict", "cites", "common_sites", "effect", "interval", "test", "n_sites", "adjusted_p", "held_out"] {
         assert!(json["rows"][2].get(key).is_some(), "{key}");
@@ -272,7 +279,7 @@ fn no_verdict_cites_a_field_from_the_paper_or_a_table_two_star() {
         model.table3_inputs = inputs.clone();
         model.table3_model = model.table3.clone();
         model.section5_model = model.section5.clone();
-        for c in judge(&model).rows {
+        for c in judged(&model).rows {
             for cited in &c.cites {
                 let input = inputs.iter().any(|f| cited == &format!("table3.{f}"));
                 // Section V of the dataset's outcomes rests on the successes.
@@ -297,5 +304,5 @@ fn without_more_points_conclusion_one_is_not_assessable() {
 #[test]
 fn same_model_same_verdicts() {
     let model = ReportModel::example_with_like_for_like();
-    assert_eq!(serde_json::to_string(&judge(&model)).unwrap(), serde_json::to_string(&judge(&model.clone())).unwrap());
+    assert_eq!(serde_json::to_string(&judged(&model)).unwrap(), serde_json::to_string(&judged(&model.clone())).unwrap());
 }

@@ -1,0 +1,432 @@
+//! `tables/advice.json` (SPEC §20): what the numbers say to do. "What to use" (measured
+//! data only; docs/methods.md): among the variants with a held-out score at the most
+//! sites, the one with the lowest held-out mean (ties: the first in experiment order).
+//! Those variants are compared on the same sites, so their means are comparable; whether
+//! the choice is really better than the runner-up is read from the pair's own
+//! like-for-like test on their common sites, and a variant scored held out at fewer sites
+//! whose mean is lower is named beside it, with the same test on the sites both have.
+//! Then the reading of each variant's observed / predicted error ratio against its
+//! thresholds, what the ratio says to do next, and the `regpipe export` command.
+//!
+//! Every reading is made here, from the like-for-like table, the TRE table and the
+//! orientation check; the report renders the file.
+
+#[cfg(test)]
+mod tests;
+
+use serde::{Deserialize, Serialize};
+
+use super::like_for_like::{Lean, LikeForLike, VariantHeldOut};
+use super::tre::{MIN_SITES_FOR_OUTLIERS, TreTable};
+use crate::format::{fixed, p_equals_at};
+use crate::registration::Method;
+
+/// Below this observed / predicted ratio the error reads as "near 1": the touches' own
+/// noise explains it (docs/methods.md, predicted versus observed error).
+pub const RATIO_NEAR_ONE: f64 = 1.5;
+/// Above this ratio the robot's systematic error dominates: no absence of outlier sites
+/// makes the data one rigid map.
+pub const SYSTEMATIC_RATIO: f64 = 2.0;
+
+/// A variant as the advice names it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct AdviceVariant {
+    pub id: String,
+    pub label: String,
+    pub method: Method,
+    /// The base of an annealing or residual-field variant.
+    pub base: Option<String>,
+}
+
+/// What the `advice` node computes from, besides the like-for-like table, the TRE table
+/// and the orientation check.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct AdviceInput {
+    pub confidence: f64,
+    /// "What to use" is for measured data only.
+    pub measured: bool,
+    /// The experiment file as the export command names it.
+    pub experiment_file: String,
+    /// How many sites the scored seatings cover.
+    pub scored_sites: usize,
+    /// Experiment order.
+    pub variants: Vec<AdviceVariant>,
+}
+
+/// The dependencies' results the advice reads.
+#[derive(Debug, Clone, Copy)]
+pub struct AdviceEvidence<'a> {
+    pub like_for_like: Option<&'a LikeForLike>,
+    pub tre: Option<&'a TreTable>,
+    /// The variants whose fit has the breadboard upside down.
+    pub flipped: &'a [String],
+}
+
+/// `tables/advice.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Advice {
+    pub confidence: f64,
+    /// `None` on simulated or reconstructed data, or without held-out scores.
+    pub choice: Option<Choice>,
+    pub runner_up: Option<Alternative>,
+    /// Variants with fewer held-out sites and a lower held-out mean, experiment order.
+    pub fewer_sites: Vec<Alternative>,
+    /// The export command for the choice, and what it writes.
+    pub export_command: Option<String>,
+    pub export_note: Option<String>,
+    /// Each single-transform variant's observed / predicted ratio read against the thresholds.
+    pub tre_reading: Vec<TreReading>,
+    pub thresholds: Thresholds,
+    /// The run's ratios in one sentence, and the rigid-body check's finding.
+    pub tre_finding: String,
+    pub rigid_finding: String,
+}
+
+/// The variant to use.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Choice {
+    pub variant: String,
+    pub label: String,
+    pub method: Method,
+    /// The held-out sites the candidates are scored at (the most any variant has), and how
+    /// many variants have that many.
+    pub n_sites: usize,
+    pub candidates: usize,
+    /// Its held-out mean over `n_seatings` seatings, with its site-bootstrap interval.
+    pub held_out_mean_mm: f64,
+    pub mean_ci: Option<[f64; 2]>,
+    pub n_seatings: usize,
+    /// Some held-out scores come from leave-one-site-out refits (at its training sites).
+    pub from_refits: bool,
+    /// `regpipe export` writes it as one pose (not clustering or a residual field).
+    pub exportable: bool,
+    /// Its fit has the breadboard upside down.
+    pub flipped: bool,
+    pub observed_over_predicted: Option<f64>,
+    /// Why this one, the error to expect, what the ratio says to do next, and the
+    /// warning of a flipped fit, as the "What to use" box says them.
+    pub why: String,
+    pub expect: String,
+    pub next: String,
+    pub flipped_warning: Option<String>,
+}
+
+/// Another variant beside the choice.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Alternative {
+    pub variant: String,
+    pub label: String,
+    pub held_out_mean_mm: Option<f64>,
+    pub n_sites: usize,
+    pub separation: Separation,
+    /// The comparison as the box says it.
+    pub text: String,
+}
+
+/// How the chosen variant compares with another on their common sites.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "reading", rename_all = "kebab-case")]
+pub enum Separation {
+    /// Significantly lower (Wilcoxon p < α, leaning as [`crate::tables::like_for_like::LikeForLikePair::lean`] says).
+    Lower { n_sites: usize, p: f64 },
+    /// Significantly higher.
+    Higher { n_sites: usize, p: f64 },
+    /// Neither; `p` is `None` when the pair could not be tested (`reason`).
+    NotDistinguishable { n_sites: usize, p: Option<f64>, reason: Option<String> },
+}
+
+/// What an observed / predicted ratio says.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RatioReading {
+    /// Below `near_one`: localisation noise dominates.
+    Noise,
+    /// At or above it: systematic robot error dominates.
+    Systematic,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TreReading {
+    pub variant: String,
+    pub label: String,
+    pub ratio: Option<f64>,
+    pub reading: Option<RatioReading>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Thresholds {
+    pub near_one: f64,
+    pub systematic: f64,
+}
+
+pub const THRESHOLDS: Thresholds = Thresholds { near_one: RATIO_NEAR_ONE, systematic: SYSTEMATIC_RATIO };
+
+impl RatioReading {
+    pub fn of(ratio: f64) -> RatioReading {
+        if ratio < RATIO_NEAR_ONE { RatioReading::Noise } else { RatioReading::Systematic }
+    }
+}
+
+pub fn advice(input: &AdviceInput, evidence: AdviceEvidence) -> Advice {
+    let alpha = 1.0 - input.confidence;
+    let tre_reading = evidence.tre.map_or_else(Vec::new, |t| {
+        t.variants
+            .iter()
+            .map(|v| TreReading { variant: v.variant.clone(), label: v.label.clone(), ratio: v.ratio, reading: v.ratio.map(RatioReading::of) })
+            .collect()
+    });
+    let mut advice = Advice {
+        confidence: input.confidence,
+        choice: None,
+        runner_up: None,
+        fewer_sites: Vec::new(),
+        export_command: None,
+        export_note: None,
+        tre_finding: evidence.tre.map_or_else(String::new, tre_finding),
+        rigid_finding: evidence.tre.map_or_else(String::new, rigid_finding),
+        tre_reading,
+        thresholds: THRESHOLDS,
+    };
+    if let Some(table) = evidence.like_for_like.filter(|_| input.measured) {
+        what_to_use(input, table, evidence, alpha, &mut advice);
+    }
+    advice
+}
+
+/// The candidates: the variants with a held-out mean at the most sites.
+struct Candidates<'a> {
+    best: &'a VariantHeldOut,
+    best_mean: f64,
+    sites: usize,
+    count: usize,
+    runner_up: Option<&'a VariantHeldOut>,
+    fewer_sites: Vec<&'a VariantHeldOut>,
+}
+
+fn candidates(table: &LikeForLike) -> Option<Candidates<'_>> {
+    let scored: Vec<(&VariantHeldOut, f64)> = table.variants.iter().filter_map(|v| v.mean_mm.map(|m| (v, m))).collect();
+    let sites = scored.iter().map(|(v, _)| v.sites.len()).max()?;
+    let at_most: Vec<(&VariantHeldOut, f64)> = scored.iter().copied().filter(|(v, _)| v.sites.len() == sites).collect();
+    // min_by keeps the first of equal means: experiment order breaks ties.
+    let &(best, best_mean) = at_most.iter().min_by(|a, b| a.1.total_cmp(&b.1))?;
+    let runner_up = at_most.iter().filter(|(v, _)| v.variant != best.variant).min_by(|a, b| a.1.total_cmp(&b.1)).map(|(v, _)| *v);
+    let fewer_sites = scored.iter().filter(|(v, m)| v.sites.len() < sites && *m < best_mean).map(|(v, _)| *v).collect();
+    Some(Candidates { best, best_mean, sites, count: at_most.len(), runner_up, fewer_sites })
+}
+
+/// `best` against `other` on their common sites (best − other).
+fn separation(table: &LikeForLike, best: &VariantHeldOut, other: &VariantHeldOut, alpha: f64) -> Separation {
+    let Some(pair) = table.between(&best.variant, &other.variant) else {
+        return Separation::NotDistinguishable { n_sites: 0, p: None, reason: Some("no like-for-like comparison".into()) };
+    };
+    let n_sites = pair.n_sites;
+    let (Some(p), Some(_), true) = (pair.wilcoxon_p, pair.mean_diff_mm, pair.assessable) else {
+        return Separation::NotDistinguishable { n_sites, p: None, reason: pair.reason.clone() };
+    };
+    match (p < alpha, pair.lean()) {
+        (true, Some(Lean::Lower)) => Separation::Lower { n_sites, p },
+        (true, Some(Lean::Higher)) => Separation::Higher { n_sites, p },
+        _ => Separation::NotDistinguishable { n_sites, p: Some(p), reason: None },
+    }
+}
+
+fn mm(x: f64) -> String {
+    format!("{} mm", fixed(x, 3))
+}
+
+/// "not distinguishable (Wilcoxon p = 0.625)" and its kin, `best` being the subject.
+fn separation_text(best: &str, other: &str, s: &Separation, alpha: f64) -> String {
+    match s {
+        Separation::Lower { n_sites, p } => {
+            format!("on their {n_sites} common sites {best} is significantly lower (Wilcoxon p {})", p_equals_at(Some(*p), alpha))
+        }
+        Separation::Higher { n_sites, p } => {
+            format!("on their {n_sites} common sites {other} is significantly lower (Wilcoxon p {})", p_equals_at(Some(*p), alpha))
+        }
+        Separation::NotDistinguishable { n_sites, p: Some(p), .. } => {
+            format!("on their {n_sites} common sites the two are not distinguishable (Wilcoxon p {})", p_equals_at(Some(*p), alpha))
+        }
+        Separation::NotDistinguishable { reason, .. } => format!("the two cannot be compared ({})", reason.as_deref().unwrap_or("no test")),
+    }
+}
+
+/// A word a shell reads as one: quoted when it holds anything but plain path characters.
+fn shell_word(word: &str) -> String {
+    if !word.is_empty() && word.chars().all(|c| c.is_ascii_alphanumeric() || "/._-+:=,".contains(c)) {
+        word.to_string()
+    } else {
+        format!("'{}'", word.replace('\'', "'\\''"))
+    }
+}
+
+fn what_to_use(input: &AdviceInput, table: &LikeForLike, evidence: AdviceEvidence, alpha: f64, advice: &mut Advice) {
+    let Some(c) = candidates(table) else { return };
+    let best = c.best;
+    let Some(variant) = input.variants.iter().find(|v| v.id == best.variant) else { return };
+    let at = if c.sites == input.scored_sites { format!("all {} scored sites", c.sites) } else { format!("{} sites, the most any variant has", c.sites) };
+    let why = match c.count {
+        1 => format!("the only variant with a held-out score at {at}, and so the one whose held-out error is known best."),
+        n => format!("the lowest held-out mean error of the {n} variants with a held-out score at {at}."),
+    };
+    let n_seatings: usize = best.sites.iter().map(|s| s.n).sum();
+    let level = fixed(100.0 * input.confidence, 0);
+    let mean = c.best_mean;
+    let expect = match best.mean_ci {
+        Some([lo, hi]) => format!(
+            "Expect a mean error of {} ({level} % site-bootstrap interval {} to {}) at places the robot has not touched: its held-out mean over {n_seatings} seatings at {} sites.",
+            mm(mean),
+            fixed(lo, 3),
+            mm(hi),
+            best.sites.len()
+        ),
+        None => format!(
+            "Expect a mean error of {} at places the robot has not touched: its held-out mean over {n_seatings} seatings at {} sites.",
+            mm(mean),
+            best.sites.len()
+        ),
+    };
+    let alternative = |v: &VariantHeldOut, text: &dyn Fn(&Separation) -> String| {
+        let separation = separation(table, best, v, alpha);
+        Alternative {
+            variant: v.variant.clone(),
+            label: v.label.clone(),
+            held_out_mean_mm: v.mean_mm,
+            n_sites: v.sites.len(),
+            text: text(&separation),
+            separation,
+        }
+    };
+    advice.runner_up = c.runner_up.map(|r| {
+        alternative(r, &|s| {
+            format!("Runner-up: {}, {}; {}.", r.label, r.mean_mm.map_or("n/a".to_string(), mm), separation_text(&best.label, &r.label, s, alpha))
+        })
+    });
+    advice.fewer_sites = c
+        .fewer_sites
+        .iter()
+        .map(|v| {
+            alternative(v, &|s| {
+                format!(
+                    "{} has a lower held-out mean, {}, but only at {} sites; {}.",
+                    v.label,
+                    v.mean_mm.map_or("n/a".to_string(), mm),
+                    v.sites.len(),
+                    separation_text(&best.label, &v.label, s, alpha)
+                )
+            })
+        })
+        .collect();
+    let ratio = advice.tre_reading.iter().find(|v| v.variant == best.variant).and_then(|v| v.ratio);
+    let next = match ratio {
+        Some(r) if RatioReading::of(r) == RatioReading::Noise => format!(
+            "Observed error is {} times what the touches’ own repeatability predicts (near 1, below {RATIO_NEAR_ONE}): measurement noise explains it, so more \
+             training sites, spread wider, or more touches per site will help as predicted.",
+            fixed(r, 2)
+        ),
+        Some(r) => format!(
+            "Observed error is {} times what the touches’ own repeatability predicts (above {RATIO_NEAR_ONE}): measurement noise does not explain the error. \
+             Look for a systematic cause (the robot’s kinematic calibration, the breadboard’s bow, the sites’ positions): more touches will not remove it.",
+            fixed(r, 2)
+        ),
+        None => "No predicted error for this variant (predicted versus observed covers variants with one transform).".to_string(),
+    };
+    let flipped = evidence.flipped.contains(&best.variant);
+    let export = |id: &str| format!("regpipe export {} --variant {}", shell_word(&input.experiment_file), shell_word(id));
+    let (command, note) = match (variant.method, variant.base.as_deref()) {
+        (Method::Clustering, _) => (
+            None,
+            "A clustering variant maps each target with its nearest kernel’s transform, so no single pose describes it: registrations.json lists every kernel’s pose.".into(),
+        ),
+        (Method::ResidualField, base) => (
+            base.map(export),
+            "A residual field is a transform plus a correction field, not one pose: registrations.json carries the base pose and the field with its formula; \
+             the command exports the base alone."
+                .into(),
+        ),
+        _ if flipped => (
+            Some(export(&best.variant) + " --accept-flipped"),
+            "Not recommended: export refuses this fit without --accept-flipped, because it has the breadboard upside down.".into(),
+        ),
+        _ => (Some(export(&best.variant)), "Add --format urscript or --format ros for a controller.".to_string()),
+    };
+    advice.export_command = command;
+    advice.export_note = Some(note);
+    advice.choice = Some(Choice {
+        variant: best.variant.clone(),
+        label: best.label.clone(),
+        method: variant.method,
+        n_sites: c.sites,
+        candidates: c.count,
+        held_out_mean_mm: mean,
+        mean_ci: best.mean_ci,
+        n_seatings,
+        from_refits: best.sites.iter().any(|s| s.refit),
+        exportable: !matches!(variant.method, Method::Clustering | Method::ResidualField),
+        flipped,
+        observed_over_predicted: ratio,
+        why,
+        expect,
+        next,
+        flipped_warning: flipped
+            .then(|| "Its fit has the breadboard upside down (the warning at the top): fix the site file and run again before using it.".to_string()),
+    });
+}
+
+/// "In this run the ratio runs from 2.10 (Large 5-point) to 4.31 (Small 3-point): ...".
+fn tre_finding(t: &TreTable) -> String {
+    let with_ratio: Vec<(&str, f64)> = t.variants.iter().filter_map(|v| v.ratio.map(|r| (v.label.as_str(), r))).collect();
+    match (with_ratio.iter().min_by(|a, b| a.1.total_cmp(&b.1)), with_ratio.iter().max_by(|a, b| a.1.total_cmp(&b.1))) {
+        (Some(low), Some(high)) => format!(
+            "In this run the ratio runs from {} ({}) to {} ({}): {}.",
+            fixed(low.1, 2),
+            low.0,
+            fixed(high.1, 2),
+            high.0,
+            if low.1 >= RATIO_NEAR_ONE {
+                "every variant's error is mostly the robot's own systematic error, not the touches' noise"
+            } else if high.1 < RATIO_NEAR_ONE {
+                "every variant's error is about what the touches' noise explains"
+            } else {
+                "some variants are limited by the touches' noise, others by the robot's systematic error"
+            }
+        ),
+        _ => "No variant has both a prediction and scored errors.".to_string(),
+    }
+}
+
+/// What the rigid-body check finds, read with the ratios: no outlier site is not one
+/// rigid map when the observed error is far above the touches' own prediction.
+fn rigid_finding(t: &TreTable) -> String {
+    let judged = |c: &crate::registration::rigid_check::RigidCheck| c.sites.len() >= MIN_SITES_FOR_OUTLIERS;
+    let flagged: Vec<String> = t
+        .rigid_checks
+        .iter()
+        .filter_map(|r| r.check.as_ref().filter(|c| !c.outliers.is_empty()).map(|c| format!("{}: {}", r.label, c.outliers.join(", "))))
+        .collect();
+    let judged_count = t.rigid_checks.iter().filter(|r| r.check.as_ref().is_some_and(judged)).count();
+    let systematic = t.variants.iter().filter_map(|v| v.ratio).fold(None::<f64>, |m, r| Some(m.map_or(r, |m| m.max(r)))).filter(|&r| r > SYSTEMATIC_RATIO);
+    if judged_count == 0 {
+        format!("No variant trains on the {MIN_SITES_FOR_OUTLIERS} or more sites the rule needs: the check cannot decide whether one rigid map fits.")
+    } else if flagged.is_empty() {
+        match systematic {
+            Some(ratio) => format!(
+                "No training site of the {judged_count} variant(s) with {MIN_SITES_FOR_OUTLIERS} or more sites lies beyond 3 robust standard deviations of the others, \
+                 so no single site stands out; but the observed error is up to {} times the predicted (above {}): the robot's systematic error, spread over \
+                 the work volume, dominates, and the data are not shown to be consistent with one rigid map.",
+                fixed(ratio, 2),
+                fixed(SYSTEMATIC_RATIO, 0)
+            ),
+            None => format!(
+                "No training site of the {judged_count} variant(s) with {MIN_SITES_FOR_OUTLIERS} or more sites lies beyond 3 robust standard deviations of the others, \
+                 and the observed error is within {} times the predicted: the training data are consistent with one rigid map.",
+                fixed(SYSTEMATIC_RATIO, 0)
+            ),
+        }
+    } else {
+        format!(
+            "Sites beyond 3 robust standard deviations ({}): re-seat them and check their positions in N; a site that stays an outlier marks a \
+             part of the work volume where the robot's own error bends the map.",
+            flagged.join("; ")
+        )
+    }
+}

@@ -1,0 +1,459 @@
+//! The paper's Section VI takeaways, each judged by one primary analysis (docs/methods.md,
+//! "Verdicts"): the `conclusions` node, which writes `tables/conclusions.json`.
+//! Conclusions 1-3 compare variants: the unit is the site, the sample the evaluation
+//! seatings at the sites none of a contrast's two variants trained on (per-site means,
+//! paired), tested by the Wilcoxon signed-rank test with Holm over the conclusion's own
+//! contrasts, and for equivalence by two one-sided paired t-tests at ±`min_effect_mm`.
+//! Conclusion 4 compares two dependent correlations (Section V, [`correlations`]).
+//! Beside each verdict, the same contrasts on the like-for-like held-out scores, which
+//! also score training sites by leave-one-site-out refits. Variants are found by method
+//! and training sites, not by label ([`rules`]), so the rules also apply to experiments
+//! that name their variants differently.
+//!
+//! The result is data; the report renders it, and every number the evidence quotes is a
+//! field of the same row ([`sourced`]).
+
+mod correlations;
+mod rules;
+mod sentences;
+pub mod sourced;
+#[cfg(test)]
+mod tests;
+
+use serde::{Deserialize, Serialize};
+
+use super::contrasts::{self, Contrast};
+use super::heldout::VariantScores;
+use super::like_for_like::{Lean, LikeForLike, LikeForLikePair, PairSettings, VariantHeldOut, compare, held_out_sites};
+use super::{Section5, Table2Row};
+use crate::registration::{Method, ScoredSeating};
+pub use sourced::unsourced_numbers;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Verdict {
+    /// The primary test is significant in the claimed direction.
+    Supported,
+    /// Significant in the opposite direction, or shown smaller than `min_effect_mm`.
+    Contradicted,
+    /// Neither: absence of evidence, not evidence against.
+    Inconclusive,
+    /// Fewer than 3 common sites, or a test too weak to find the paper's effect.
+    NotAssessable,
+}
+
+impl Verdict {
+    pub fn text(self) -> &'static str {
+        match self {
+            Verdict::Supported => "supported",
+            Verdict::Contradicted => "contradicted",
+            Verdict::Inconclusive => "inconclusive",
+            Verdict::NotAssessable => "not assessable",
+        }
+    }
+}
+
+/// What one contrast x − y shows, the claim being x < y.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Reading {
+    /// Significantly lower (the claimed direction).
+    Lower,
+    /// Significantly higher.
+    Higher,
+    /// Shown within ±`min_effect_mm` by the equivalence test.
+    Equivalent,
+    /// Neither.
+    Undecided,
+    /// Neither, with so few sites that the test could not have reached the level after
+    /// Holm whatever the data (its power is 0): not evidence either way.
+    Underpowered,
+    NotAssessable,
+}
+
+impl Reading {
+    fn text(self) -> &'static str {
+        match self {
+            Reading::Lower => "significantly lower",
+            Reading::Higher => "significantly higher",
+            Reading::Equivalent => "shown smaller than the smallest difference that matters",
+            Reading::Undecided => "no difference shown either way",
+            Reading::Underpowered => "not assessable: too few sites for the test to reach significance",
+            Reading::NotAssessable => "not assessable",
+        }
+    }
+}
+
+/// One contrast of a conclusion, a − b (the claim: a is lower): the like-for-like pair's
+/// own fields, and what the conclusion adds to them.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ContrastRow {
+    #[serde(flatten)]
+    pub pair: LikeForLikePair,
+    /// `wilcoxon_p` and `tost_p` Holm-adjusted over the conclusion's contrasts.
+    pub adjusted_p: Option<f64>,
+    pub adjusted_equivalence_p: Option<f64>,
+    /// The smallest Holm-adjusted signed-rank p these sites allow (all differences on one
+    /// side, no ties or zeros): 2 / 2^n times the family's size, at most 1.
+    pub smallest_attainable_p: Option<f64>,
+    pub reading: Reading,
+    /// Held-out only: the variants (labels) scored by a refit at some common sites.
+    #[serde(default)]
+    pub refit: Vec<String>,
+}
+
+/// Section V's two correlations and their comparison, as conclusion 4 reads them.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Correlations {
+    /// `section5` or `section5_model`.
+    pub source: String,
+    pub n_variants: usize,
+    pub r_max_error: Option<f64>,
+    pub r_mean_error: Option<f64>,
+    pub r_max_mean: Option<f64>,
+    pub z: Option<f64>,
+    pub p: Option<f64>,
+    pub power_at_paper_r: Option<f64>,
+    pub decisive_power: f64,
+}
+
+/// One analysis of a conclusion: its test, its headline contrast's effect and p, every
+/// contrast, and the evidence in words.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Analysis {
+    pub test: Option<String>,
+    pub equivalence_test: Option<String>,
+    /// The headline contrast's effect (mm, a − b), or |r_max| − |r_mean| (conclusion 4).
+    pub effect: Option<f64>,
+    /// `mm` or `|r|`.
+    pub effect_unit: Option<String>,
+    /// The effect's site-bootstrap interval.
+    pub interval: Option<[f64; 2]>,
+    pub n_sites: Option<usize>,
+    pub adjusted_p: Option<f64>,
+    pub adjusted_equivalence_p: Option<f64>,
+    /// How many contrasts Holm adjusts over.
+    pub holm_family: usize,
+    pub contrasts: Vec<ContrastRow>,
+    pub correlations: Option<Correlations>,
+    pub evidence: Vec<String>,
+}
+
+/// One row of `tables/conclusions.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Conclusion {
+    pub number: usize,
+    pub claim: String,
+    pub rule: String,
+    /// From the primary analysis.
+    pub verdict: Verdict,
+    /// From the like-for-like held-out scores (refits at training sites).
+    pub held_out_verdict: Verdict,
+    /// The fields the judgement read, as `table.field` (never a field that came from the
+    /// paper rather than the run, never a Table II star).
+    pub cites: Vec<String>,
+    /// Common sites of the held-out analysis's headline contrast.
+    pub common_sites: Option<usize>,
+    pub min_effect_mm: f64,
+    /// The primary analysis.
+    #[serde(flatten)]
+    pub primary: Analysis,
+    pub held_out: Analysis,
+}
+
+/// `tables/conclusions.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Conclusions {
+    pub confidence: f64,
+    pub min_effect_mm: f64,
+    pub resamples: usize,
+    pub seed: u64,
+    pub rows: Vec<Conclusion>,
+}
+
+/// A variant as the rules find it: by method, base and training sites.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ConclusionVariant {
+    pub id: String,
+    pub label: String,
+    pub method: Method,
+    /// The refined variant of an annealing variant.
+    pub base: Option<String>,
+    pub training_sites: Vec<String>,
+    /// The training sites' positions in N (mm), in the same order: the pattern's size.
+    pub training_n: Vec<[f64; 3]>,
+}
+
+/// Which Section V conclusion 4 may read.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Section5Source {
+    /// The run's own (`section5`).
+    Section5,
+    /// The capture model's (`section5_model`): the dataset's outcomes came from the paper.
+    Section5Model,
+}
+
+/// What the `conclusions` node computes from, besides its dependencies' results (every
+/// variant's scored seatings, Table II, the like-for-like table and Section V).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ConclusionsInput {
+    pub confidence: f64,
+    /// The primary analysis's site-bootstrap draws (0: no intervals, as an ensemble member keeps).
+    pub resamples: usize,
+    pub seed: u64,
+    /// The equivalence margin (`[statistics] min_effect_mm`).
+    pub min_effect_mm: f64,
+    /// Experiment order.
+    pub variants: Vec<ConclusionVariant>,
+    pub section5_source: Section5Source,
+}
+
+/// The dependencies' results the verdicts read.
+#[derive(Debug, Clone, Copy)]
+pub struct Evidence<'a> {
+    /// Every scored seating, variant by variant.
+    pub errors: &'a [&'a [ScoredSeating]],
+    /// Table II's rows (the best three-point fit is chosen by its mean).
+    pub table2: &'a [Table2Row],
+    pub like_for_like: Option<&'a LikeForLike>,
+    /// The Section V that `section5_source` names, when the run has it.
+    pub section5: Option<&'a Section5>,
+}
+
+/// The stream prefix of the primary analysis's bootstrap (each pair its own stream).
+const PRIMARY_STREAM: &str = "primary";
+/// How the node names the signed-rank test (`test`).
+pub const WILCOXON: &str = "wilcoxon-signed-rank";
+const TOST: &str = "paired-t-tost";
+
+/// A conclusion's input and evidence together, as every rule reads them.
+#[derive(Clone, Copy)]
+struct Judging<'a> {
+    input: &'a ConclusionsInput,
+    evidence: Evidence<'a>,
+}
+
+impl Judging<'_> {
+    fn alpha(&self) -> f64 {
+        1.0 - self.input.confidence
+    }
+}
+
+pub fn judge(input: &ConclusionsInput, evidence: Evidence) -> Conclusions {
+    let j = Judging { input, evidence };
+    let rows = vec![
+        compared(j, 1, rules::MORE_POINTS, rules::more_points(input)),
+        compared(j, 2, rules::LEARNING, rules::learning_gains(input, evidence.table2)),
+        compared(j, 3, rules::LARGER, rules::larger_patterns(input)),
+        correlations::max_error_indicator(input, evidence.section5),
+    ];
+    Conclusions { confidence: input.confidence, min_effect_mm: input.min_effect_mm, resamples: input.resamples, seed: input.seed, rows }
+}
+
+/// A variant's own scores at the sites it did not train on (no refits): the primary sample.
+fn own_held_out(j: Judging, v: &ConclusionVariant) -> VariantHeldOut {
+    let scored = j.evidence.errors.iter().flat_map(|rows| rows.iter()).filter(|e| e.variant == v.id).map(|e| (e.site.as_str(), e.rep, e.e_mm)).collect();
+    let scores = VariantScores { id: &v.id, label: &v.label, training_sites: &v.training_sites, scored, loso: Err("the primary analysis uses no refits") };
+    VariantHeldOut { variant: v.id.clone(), label: v.label.clone(), sites: held_out_sites(&scores), mean_mm: None, mean_ci: None }
+}
+
+/// The smallest two-sided exact signed-rank p of `n` pairs, Holm-adjusted over `family`
+/// tests: a lower bound whatever the data (ties and zeros only raise it).
+fn smallest_attainable_p(n: usize, family: usize) -> f64 {
+    let n = i32::try_from(n).unwrap_or(i32::MAX);
+    (family.max(1) as f64 * 2.0 * 0.5f64.powi(n)).min(1.0)
+}
+
+fn reading(c: &Contrast, alpha: f64, family: usize) -> Reading {
+    let p = &c.pair;
+    if !p.assessable {
+        return Reading::NotAssessable;
+    }
+    if c.holm_tost_p.is_some_and(|q| q < alpha) {
+        return Reading::Equivalent;
+    }
+    if !c.significant || p.mean_diff_mm.is_none() {
+        return if smallest_attainable_p(p.n_sites, family) >= alpha { Reading::Underpowered } else { Reading::Undecided };
+    }
+    match p.lean() {
+        Some(Lean::Lower) => Reading::Lower,
+        Some(Lean::Higher) => Reading::Higher,
+        None => Reading::Undecided,
+    }
+}
+
+/// How many contrasts of a family Holm adjusts over (those with a p).
+fn family_size(family: &[Option<Contrast>]) -> usize {
+    family.iter().flatten().filter(|c| c.holm_p.is_some()).count()
+}
+
+fn contrast_row(c: &Contrast, alpha: f64, family: usize, refit: Vec<String>) -> ContrastRow {
+    ContrastRow {
+        pair: c.pair.clone(),
+        adjusted_p: c.holm_p,
+        adjusted_equivalence_p: c.holm_tost_p,
+        smallest_attainable_p: c.pair.assessable.then(|| smallest_attainable_p(c.pair.n_sites, family)),
+        reading: reading(c, alpha, family),
+        refit,
+    }
+}
+
+fn missing_row(x: &ConclusionVariant, y: &ConclusionVariant, reason: String) -> ContrastRow {
+    ContrastRow {
+        pair: LikeForLikePair::without_sites(&x.id, &x.label, &y.id, &y.label, reason),
+        adjusted_p: None,
+        adjusted_equivalence_p: None,
+        smallest_attainable_p: None,
+        reading: Reading::NotAssessable,
+        refit: Vec::new(),
+    }
+}
+
+/// The verdict of a family of contrasts, each claiming a < b: supported when one is
+/// significantly lower; contradicted when every one is significantly higher or shown
+/// smaller than `min_effect_mm`; not assessable when none could be decided (too few
+/// common sites, or too few for the test to reach the level); else inconclusive.
+pub fn verdict_of(readings: &[Reading]) -> Verdict {
+    if readings.contains(&Reading::Lower) {
+        Verdict::Supported
+    } else if !readings.is_empty() && readings.iter().all(|r| matches!(r, Reading::Higher | Reading::Equivalent)) {
+        Verdict::Contradicted
+    } else if readings.iter().all(|r| matches!(r, Reading::NotAssessable | Reading::Underpowered)) {
+        Verdict::NotAssessable
+    } else {
+        Verdict::Inconclusive
+    }
+}
+
+/// The contrast a verdict rests on: the significant gain with the smallest adjusted p, or
+/// (inconclusive) the assessable contrast with the smallest adjusted p, else the first.
+fn headline(rows: &[ContrastRow], verdict: Verdict) -> Option<&ContrastRow> {
+    let smallest_p = |keep: &dyn Fn(&ContrastRow) -> bool| {
+        rows.iter().filter(|r| keep(r)).min_by(|a, b| a.adjusted_p.unwrap_or(1.0).total_cmp(&b.adjusted_p.unwrap_or(1.0)))
+    };
+    match verdict {
+        Verdict::Supported => smallest_p(&|r| r.reading == Reading::Lower),
+        Verdict::Inconclusive => smallest_p(&|r| !matches!(r.reading, Reading::NotAssessable | Reading::Underpowered)),
+        Verdict::Contradicted | Verdict::NotAssessable => rows.first(),
+    }
+}
+
+/// A family's verdict and analysis from its contrast rows.
+fn analysis(rows: Vec<ContrastRow>, sample: &str, j: Judging) -> (Verdict, Analysis) {
+    let alpha = j.alpha();
+    let readings: Vec<Reading> = rows.iter().map(|r| r.reading).collect();
+    let verdict = verdict_of(&readings);
+    let family = rows.iter().filter(|r| r.adjusted_p.is_some()).count().max(1);
+    let mut evidence: Vec<String> = rows.iter().flat_map(|r| sentences::contrast(r, sample, family, j.input.min_effect_mm, alpha)).collect();
+    if rows.len() > 1 {
+        evidence.push(sentences::family(verdict));
+    }
+    let top = headline(&rows, verdict).cloned();
+    let analysis = Analysis {
+        test: Some(WILCOXON.into()),
+        equivalence_test: Some(TOST.into()),
+        effect: top.as_ref().and_then(|r| r.pair.mean_diff_mm),
+        effect_unit: Some("mm".into()),
+        interval: top.as_ref().and_then(|r| r.pair.diff_ci),
+        n_sites: top.as_ref().map(|r| r.pair.n_sites),
+        adjusted_p: top.as_ref().and_then(|r| r.adjusted_p),
+        adjusted_equivalence_p: top.as_ref().and_then(|r| r.adjusted_equivalence_p),
+        holm_family: family,
+        contrasts: rows,
+        correlations: None,
+        evidence,
+    };
+    (verdict, analysis)
+}
+
+fn not_assessable(reason: String) -> Analysis {
+    Analysis {
+        test: None,
+        equivalence_test: None,
+        effect: None,
+        effect_unit: None,
+        interval: None,
+        n_sites: None,
+        adjusted_p: None,
+        adjusted_equivalence_p: None,
+        holm_family: 0,
+        contrasts: Vec::new(),
+        correlations: None,
+        evidence: vec![reason],
+    }
+}
+
+/// The primary analysis of `contrasts`: own scores where neither trained, Holm over them.
+fn primary(j: Judging, contrasts: &[(&ConclusionVariant, &ConclusionVariant)]) -> (Verdict, Analysis) {
+    let i = j.input;
+    let settings = PairSettings { resamples: i.resamples, seed: i.seed, confidence: i.confidence, min_effect_mm: i.min_effect_mm, stream: PRIMARY_STREAM };
+    let pairs: Vec<Result<LikeForLikePair, String>> =
+        contrasts.iter().map(|(x, y)| compare(&own_held_out(j, x), &own_held_out(j, y), &settings).map_err(|e| e.to_string())).collect();
+    let alpha = j.alpha();
+    let adjusted = contrasts::adjust(pairs.iter().map(|p| p.as_ref().ok().cloned()).collect(), alpha);
+    let family = family_size(&adjusted);
+    let rows = contrasts
+        .iter()
+        .zip(pairs.iter().zip(&adjusted))
+        .map(|((x, y), (pair, c))| match (pair, c) {
+            (_, Some(c)) => contrast_row(c, alpha, family, Vec::new()),
+            (Err(e), None) => missing_row(x, y, e.clone()),
+            (Ok(_), None) => missing_row(x, y, "no comparison".into()),
+        })
+        .collect();
+    analysis(rows, "neither trained on", j)
+}
+
+/// The same contrasts on the like-for-like held-out table (refits at training sites).
+fn held_out(j: Judging, contrasts: &[(&ConclusionVariant, &ConclusionVariant)]) -> (Verdict, Analysis) {
+    let Some(table) = j.evidence.like_for_like else {
+        return (Verdict::NotAssessable, not_assessable("no like-for-like held-out table in this run".into()));
+    };
+    let ids: Vec<(&str, &str)> = contrasts.iter().map(|(x, y)| (x.id.as_str(), y.id.as_str())).collect();
+    let alpha = j.alpha();
+    let adjusted = contrasts::family(Some(table), &ids, alpha);
+    let family = family_size(&adjusted);
+    let rows = contrasts
+        .iter()
+        .zip(adjusted)
+        .map(|((x, y), c)| match c {
+            Some(c) => {
+                let refit = [x, y]
+                    .into_iter()
+                    .filter(|v| table.variants.iter().any(|h| h.variant == v.id && h.sites.iter().any(|s| s.refit && c.pair.sites.contains(&s.site))))
+                    .map(|v| v.label.clone())
+                    .collect();
+                contrast_row(&c, alpha, family, refit)
+            }
+            None => missing_row(x, y, "no like-for-like comparison".into()),
+        })
+        .collect();
+    analysis(rows, "where both have a held-out score", j)
+}
+
+fn compared(j: Judging, number: usize, claim: rules::Claim, contrasts: rules::Contrasts) -> Conclusion {
+    let ((verdict, primary), (held_out_verdict, held_out)) = match &contrasts {
+        Ok(c) => (primary(j, c), held_out(j, c)),
+        Err(reason) => ((Verdict::NotAssessable, not_assessable(reason.clone())), (Verdict::NotAssessable, not_assessable(reason.clone()))),
+    };
+    let mut cites = vec!["errors.e_mm".to_string()];
+    if number == 2 {
+        // The best three-point fit is chosen by its Table II mean.
+        cites.push("table2.mean_mm".into());
+    }
+    cites.extend(["mean_diff_mm", "diff_ci", "wilcoxon_p", "tost_p"].map(|f| format!("like_for_like.{f}")));
+    let common_sites = held_out.n_sites.filter(|_| !held_out.contrasts.is_empty());
+    Conclusion {
+        number,
+        claim: claim.claim.into(),
+        rule: claim.rule.into(),
+        verdict,
+        held_out_verdict,
+        cites,
+        common_sites,
+        min_effect_mm: j.input.min_effect_mm,
+        primary,
+        held_out,
+    }
+}
