@@ -46,6 +46,8 @@ pub enum Error {
 }
 
 impl Error {
+    /// The code the process ends with after this error: [`crate::exit::BAD_INPUT`] when the
+    /// input is at fault, else [`crate::exit::FAILURE`] (or the pipeline's own code).
     pub fn exit_code(&self) -> i32 {
         if let Error::Pipeline(e) = self {
             return e.exit_code();
@@ -62,6 +64,6 @@ impl Error {
             Error::Simulate(e) => e.is_input_error(),
             Error::Unavailable(_) | Error::Io { .. } | Error::Pipeline(_) | Error::Report(_) | Error::PaperCheckFailed(_) => false,
         };
-        if input { 2 } else { 1 }
+        if input { crate::exit::BAD_INPUT } else { crate::exit::FAILURE }
     }
 }

@@ -10,6 +10,7 @@ pub mod data;
 pub mod diff;
 pub mod ensemble;
 pub mod error;
+pub mod exit;
 pub mod experiment;
 pub mod format;
 pub mod geometry;

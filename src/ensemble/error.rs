@@ -43,7 +43,7 @@ impl EnsembleError {
     pub fn is_input_error(&self) -> bool {
         match self {
             EnsembleError::Read { source, .. } => source.kind() == std::io::ErrorKind::NotFound,
-            EnsembleError::Member { source, .. } => source.exit_code() == 2,
+            EnsembleError::Member { source, .. } => source.exit_code() == crate::exit::BAD_INPUT,
             EnsembleError::Table { .. } | EnsembleError::Io { .. } => false,
             _ => true,
         }

@@ -32,8 +32,8 @@ impl PipelineError {
     pub fn exit_code(&self) -> i32 {
         match self {
             PipelineError::Interrupted { code, .. } => *code,
-            PipelineError::Locked { .. } => 2,
-            _ => 1,
+            PipelineError::Locked { .. } => crate::exit::BAD_INPUT,
+            _ => crate::exit::FAILURE,
         }
     }
 

@@ -31,9 +31,9 @@ static EXITING: Mutex<()> = Mutex::new(());
 
 /// The signals handled, with the exit code of each (128 + the signal number).
 #[cfg(unix)]
-const SIGNALS: [(i32, i32); 2] = [(signal_hook::consts::SIGINT, 130), (signal_hook::consts::SIGTERM, 143)];
+const SIGNALS: [(i32, i32); 2] = [(signal_hook::consts::SIGINT, crate::exit::INTERRUPTED), (signal_hook::consts::SIGTERM, crate::exit::TERMINATED)];
 #[cfg(not(unix))]
-const SIGNALS: [(i32, i32); 1] = [(signal_hook::consts::SIGINT, 130)];
+const SIGNALS: [(i32, i32); 1] = [(signal_hook::consts::SIGINT, crate::exit::INTERRUPTED)];
 
 /// Installs the handlers (once per process; later calls do nothing).
 pub fn install() -> std::io::Result<()> {
