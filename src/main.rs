@@ -1,7 +1,19 @@
+//! The `regpipe` command line: parses the arguments, dispatches to `commands::<verb>::run`
+//! and turns its result into the output and the exit code.
+
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use clap::{CommandFactory, Parser, Subcommand, ValueEnum};
+use clap::{CommandFactory, Parser, Subcommand};
+use regpipe::commands::completions::Shell;
+use regpipe::commands::dag::DagFormat;
+use regpipe::commands::diff::{DiffFormat, DiffOptions, DiffOutcome};
+use regpipe::commands::init::InitOptions;
+use regpipe::error::Error;
+use regpipe::experiment::draft::DraftOptions;
+use regpipe::registration::export::ExportFormat;
+use regpipe::study::RunOptions;
+use regpipe::{commands, exit};
 
 /// Reproducible robot registration studies: registration strategies, their translation
 /// errors, the statistics of Van Wyk & Marvel (IEEE T-ASE 2018) and a self-contained report.
@@ -52,8 +64,8 @@ enum Command {
         /// The variant id (one transform: not clustering or residual-field).
         #[arg(long)]
         variant: String,
-        #[arg(long, value_enum, default_value_t = ExportFormatArg::Json)]
-        format: ExportFormatArg,
+        #[arg(long, value_enum, default_value_t = ExportFormat::Json)]
+        format: ExportFormat,
         /// Frame names "breadboard,base" (default: the experiment file's [cell] frames).
         #[arg(long, value_name = "BREADBOARD,BASE")]
         frames: Option<String>,
@@ -82,8 +94,8 @@ enum Command {
     Diff {
         old: PathBuf,
         new: PathBuf,
-        #[arg(long, value_enum, default_value_t = DiffFormatArg::Text)]
-        format: DiffFormatArg,
+        #[arg(long, value_enum, default_value_t = DiffFormat::Text)]
+        format: DiffFormat,
         /// Write the comparison to this file instead of standard output.
         #[arg(long, value_name = "FILE")]
         out: Option<PathBuf>,
@@ -134,7 +146,7 @@ enum Command {
     /// Print the shell completion script for bash, zsh or fish.
     Completions {
         #[arg(value_enum)]
-        shell: ShellArg,
+        shell: Shell,
     },
 }
 
@@ -149,34 +161,6 @@ enum EnsembleCommand {
     },
 }
 
-#[derive(Clone, Copy, ValueEnum)]
-enum ExportFormatArg {
-    Json,
-    Urscript,
-    Ros,
-}
-
-#[derive(Clone, Copy, ValueEnum)]
-enum DiffFormatArg {
-    Text,
-    Md,
-    Json,
-    Html,
-}
-
-#[derive(Clone, Copy, ValueEnum)]
-enum ShellArg {
-    Bash,
-    Zsh,
-    Fish,
-}
-
-#[derive(Clone, Copy, ValueEnum)]
-enum DagFormat {
-    Text,
-    Dot,
-}
-
 fn main() -> ExitCode {
     let cli = Cli::parse();
     // Only the commands that write: Ctrl-C then stops cleanly and keeps the previous output.
@@ -185,91 +169,62 @@ fn main() -> ExitCode {
     {
         eprintln!("warning: cannot handle Ctrl-C cleanly: {e}");
     }
-    let result = match &cli.command {
-        Command::Check { experiment } => regpipe::commands::check(experiment),
-        Command::Dag { experiment, format } => regpipe::commands::dag(
-            experiment,
-            match format {
-                DagFormat::Text => regpipe::commands::DagFormat::Text,
-                DagFormat::Dot => regpipe::commands::DagFormat::Dot,
-            },
-        ),
-        Command::Run { experiment, force, out, pdf, no_wait } => regpipe::commands::run(
-            experiment,
-            &regpipe::study::RunOptions { force: *force, out: out.clone(), pdf: *pdf, jobs: cli.jobs, quiet: cli.quiet, no_wait: *no_wait, lock_wait: None },
-        ),
+    let result = match cli.command {
+        Command::Check { experiment } => commands::check::run(&experiment),
+        Command::Dag { experiment, format } => commands::dag::run(&experiment, format),
+        Command::Run { experiment, force, out, pdf, no_wait } => {
+            let options = RunOptions { force, out, pdf, jobs: cli.jobs, quiet: cli.quiet, no_wait, lock_wait: None };
+            commands::run::run(&experiment, &options)
+        }
         Command::Export { experiment, variant, format, frames, accept_flipped } => {
-            frames.as_deref().map(regpipe::study::export::parse_frames).transpose().map_err(regpipe::error::Error::from).and_then(|frames| {
-                let format = match format {
-                    ExportFormatArg::Json => regpipe::registration::export::ExportFormat::Json,
-                    ExportFormatArg::Urscript => regpipe::registration::export::ExportFormat::Urscript,
-                    ExportFormatArg::Ros => regpipe::registration::export::ExportFormat::Ros,
-                };
-                regpipe::commands::export(
-                    experiment,
-                    &regpipe::study::export::ExportOptions { variant: variant.clone(), format, frames, jobs: cli.jobs, accept_flipped: *accept_flipped },
-                )
-            })
+            commands::export::run(&experiment, &variant, format, frames.as_deref(), accept_flipped, cli.jobs)
         }
-        Command::Ensemble { merge: Some(EnsembleCommand::Merge { shards, out }), .. } => regpipe::commands::merge(shards, out),
+        Command::Ensemble { merge: Some(EnsembleCommand::Merge { shards, out }), .. } => commands::ensemble::merge(&shards, &out),
         Command::Ensemble { merge: None, ensemble, out, shard } => match ensemble {
-            Some(file) => regpipe::commands::ensemble(file, out.clone(), shard.as_deref(), cli.jobs, cli.quiet),
-            None => Err(regpipe::error::Error::Unavailable("expected an ensemble file".into())),
+            Some(file) => commands::ensemble::run(&file, out, shard.as_deref(), cli.jobs, cli.quiet),
+            None => Err(Error::Unavailable("expected an ensemble file".into())),
         },
-        Command::Simulate { testbed, out } => regpipe::study::simulate::simulate(testbed, out),
+        Command::Simulate { testbed, out } => commands::simulate::run(&testbed, &out),
         Command::Init { dataset, id, out, train_phase, eval_phase, force } => {
-            let draft = regpipe::experiment::draft::DraftOptions { id: id.clone(), train_phase: train_phase.clone(), eval_phase: eval_phase.clone() };
-            regpipe::commands::init(dataset, &regpipe::commands::InitOptions { draft, out: out.clone(), force: *force })
+            let draft = DraftOptions { id, train_phase, eval_phase };
+            commands::init::run(&dataset, &InitOptions { draft, out, force })
         }
-        Command::Completions { shell } => {
-            let shell = match shell {
-                ShellArg::Bash => regpipe::commands::Shell::Bash,
-                ShellArg::Zsh => regpipe::commands::Shell::Zsh,
-                ShellArg::Fish => regpipe::commands::Shell::Fish,
-            };
-            regpipe::commands::completions(shell, &mut Cli::command())
-        }
+        Command::Completions { shell } => commands::completions::run(shell, &mut Cli::command()),
         Command::Diff { old, new, format, out, atol, rtol, experiment } => {
-            let format = match format {
-                DiffFormatArg::Text => regpipe::commands::DiffFormat::Text,
-                DiffFormatArg::Md => regpipe::commands::DiffFormat::Markdown,
-                DiffFormatArg::Json => regpipe::commands::DiffFormat::Json,
-                DiffFormatArg::Html => regpipe::commands::DiffFormat::Html,
-            };
-            let options = regpipe::commands::DiffOptions { format, out: out.clone(), atol: *atol, rtol: *rtol, experiment: experiment.clone() };
-            return diff_exit(regpipe::commands::diff(old, new, &options), cli.quiet);
+            let options = DiffOptions { format, out, atol, rtol, experiment };
+            return diff_exit(commands::diff::run(&old, &new, &options), cli.quiet);
         }
-        Command::Verify { experiment, against } => return diff_exit(regpipe::commands::verify(experiment, against.as_deref(), cli.jobs), cli.quiet),
+        Command::Verify { experiment, against } => return diff_exit(commands::verify::run(&experiment, against.as_deref(), cli.jobs), cli.quiet),
     };
     match result {
         Ok(text) => {
             if !cli.quiet {
                 print!("{text}");
             }
-            ExitCode::SUCCESS
+            exit::status(exit::SUCCESS)
         }
         Err(e) => {
             // Whatever failed after a signal (a write refused, Chromium killed with us), the
             // cause is the signal: one line, and the shell's code for it.
             regpipe::pipeline::interrupt::exit_interrupted();
             eprintln!("error: {e}");
-            ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(1))
+            exit::status(e.exit_code())
         }
     }
 }
 
-/// diff(1)'s exit codes: 0 the same within tolerance, 1 differences, 2 bad input.
-fn diff_exit(result: Result<regpipe::commands::DiffOutcome, regpipe::error::Error>, quiet: bool) -> ExitCode {
+/// diff(1)'s exit codes: the same within tolerance, differences, or bad input.
+fn diff_exit(result: Result<DiffOutcome, Error>, quiet: bool) -> ExitCode {
     match result {
         Ok(outcome) => {
             if !quiet {
                 print!("{}", outcome.output);
             }
-            if outcome.differences { ExitCode::from(1) } else { ExitCode::SUCCESS }
+            exit::status(outcome.exit_code())
         }
         Err(e) => {
             eprintln!("error: {e}");
-            ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(1))
+            exit::status(e.exit_code())
         }
     }
 }

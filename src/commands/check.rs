@@ -10,7 +10,9 @@ use crate::registration::orientation::{FlippedFit, groups, judge};
 use crate::registration::{LeastSquares, Registration, TrainingSeating};
 use crate::study::graph::orientation_variant;
 
-pub fn check(experiment: &Path) -> Result<String, Error> {
+/// Resolves the plan (its warnings and any upside-down fit on standard error) and returns
+/// its summary.
+pub fn run(experiment: &Path) -> Result<String, Error> {
     let plan = load_plan(experiment)?;
     for warning in &plan.dataset.warnings {
         eprintln!("warning: {warning}");

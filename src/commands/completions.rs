@@ -3,7 +3,9 @@
 
 use crate::error::Error;
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// The shells regpipe writes completions for: clap_complete's own type would also offer
+/// elvish and PowerShell, which are not documented or tested.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Shell {
     Bash,
     Zsh,
@@ -11,13 +13,14 @@ pub enum Shell {
 }
 
 /// The completion script of `command` (the CLI as `main.rs` defines it) for `shell`.
-pub fn completions(shell: Shell, command: &mut clap::Command) -> Result<String, Error> {
+pub fn run(shell: Shell, command: &mut clap::Command) -> Result<String, Error> {
+    let generator = match shell {
+        Shell::Bash => clap_complete::Shell::Bash,
+        Shell::Zsh => clap_complete::Shell::Zsh,
+        Shell::Fish => clap_complete::Shell::Fish,
+    };
     let mut script = Vec::new();
     let name = command.get_name().to_string();
-    match shell {
-        Shell::Bash => clap_complete::generate(clap_complete::Shell::Bash, command, name, &mut script),
-        Shell::Zsh => clap_complete::generate(clap_complete::Shell::Zsh, command, name, &mut script),
-        Shell::Fish => clap_complete::generate(clap_complete::Shell::Fish, command, name, &mut script),
-    }
+    clap_complete::generate(generator, command, name, &mut script);
     String::from_utf8(script).map_err(|e| Error::Unavailable(format!("the {shell:?} completion script is not UTF-8: {e}")))
 }

@@ -10,13 +10,13 @@ use crate::pipeline::cache::Cache;
 use crate::pipeline::staleness::{Freshness, freshness};
 use crate::study::{cache_dir, graph};
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum DagFormat {
     Text,
     Dot,
 }
 
-pub fn dag(experiment: &Path, format: DagFormat) -> Result<String, Error> {
+pub fn run(experiment: &Path, format: DagFormat) -> Result<String, Error> {
     let plan = load_plan(experiment)?;
     let dag = graph::build(&plan)?;
     let cache = Cache::new(cache_dir(&plan));

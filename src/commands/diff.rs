@@ -1,16 +1,17 @@
-//! `regpipe diff OLD NEW` and `regpipe verify EXPERIMENT`: compare two report folders, or a
-//! fresh run with the committed report, exit codes as diff(1) (SPEC §16).
+//! `regpipe diff OLD NEW`: compare the numbers of two report folders, exit codes as diff(1)
+//! (SPEC §16).
 
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 use crate::diff::{Comparison, DiffError, Tolerances, diff_folders, html, json, md, text};
 use crate::error::Error;
+use crate::exit;
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
 pub enum DiffFormat {
     #[default]
     Text,
+    #[value(name = "md")]
     Markdown,
     Json,
     Html,
@@ -25,10 +26,17 @@ pub struct DiffOptions {
     pub experiment: Option<PathBuf>,
 }
 
-/// What a diff printed, and whether it found differences (exit code 1).
+/// What a diff (or `verify`) printed, and whether it found differences.
 pub struct DiffOutcome {
     pub output: String,
     pub differences: bool,
+}
+
+impl DiffOutcome {
+    /// diff(1)'s code: differences are the answer, not a failure.
+    pub fn exit_code(&self) -> i32 {
+        if self.differences { exit::DIFFERENCES } else { exit::SUCCESS }
+    }
 }
 
 fn render(c: &Comparison, format: DiffFormat) -> String {
@@ -59,58 +67,9 @@ fn emit(rendered: String, out: Option<&Path>) -> Result<String, Error> {
     }
 }
 
-pub fn diff(old: &Path, new: &Path, options: &DiffOptions) -> Result<DiffOutcome, Error> {
+pub fn run(old: &Path, new: &Path, options: &DiffOptions) -> Result<DiffOutcome, Error> {
     let tol = tolerances(options.experiment.as_deref())?.with_flags(options.atol, options.rtol);
     let comparison = diff_folders(old, new, &tol)?;
     let output = emit(render(&comparison, options.format), options.out.as_deref())?;
     Ok(DiffOutcome { output, differences: !comparison.differences.is_empty() })
-}
-
-/// A temporary folder removed when dropped, so that a failed run leaves nothing behind.
-struct TempFolder(PathBuf);
-
-impl Drop for TempFolder {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
-pub fn verify(experiment: &Path, against: Option<&Path>, jobs: Option<usize>) -> Result<DiffOutcome, Error> {
-    let plan = crate::experiment::load_plan(experiment)?;
-    let committed = against.map_or_else(|| PathBuf::from("reports").join(&plan.id), Path::to_path_buf);
-    // Refuse a missing committed report before spending the run on it.
-    crate::diff::load(&committed)?;
-    let temp = TempFolder(std::env::temp_dir().join(format!("regpipe-verify-{}-{}", plan.id, std::process::id())));
-    let options = crate::study::RunOptions { force: false, out: Some(temp.0.clone()), pdf: false, jobs, quiet: true, no_wait: false, lock_wait: None };
-    crate::study::run(experiment, &options)?;
-    let comparison = diff_folders(&committed, &temp.0, &plan.check)?;
-    let mut output = text::render(&comparison);
-    if let Some(summary) = std::env::var_os("GITHUB_STEP_SUMMARY").filter(|s| !s.is_empty()) {
-        let path = PathBuf::from(summary);
-        let appended = std::fs::OpenOptions::new().create(true).append(true).open(&path).and_then(|mut f| f.write_all(md::render(&comparison).as_bytes()));
-        appended.map_err(|source| DiffError::Write { path, source })?;
-    }
-    if std::env::var("GITHUB_ACTIONS").is_ok_and(|v| v == "true") {
-        let report = crate::diff::load(&committed)?;
-        for d in &comparison.differences {
-            output.push_str(&format!(
-                "::error file={},title={}::{} -> {}\n",
-                report.table_file(&d.table).display(),
-                annotation(&d.location()),
-                message(&crate::diff::show(d.old.as_ref())),
-                message(&crate::diff::show(d.new.as_ref()))
-            ));
-        }
-    }
-    Ok(DiffOutcome { output, differences: !comparison.differences.is_empty() })
-}
-
-/// A workflow command ends at a newline: GitHub's escapes for its message.
-fn message(s: &str) -> String {
-    s.replace('%', "%25").replace('\r', "%0D").replace('\n', "%0A")
-}
-
-/// A property (`title=`) also ends at `,` and `:`.
-fn annotation(s: &str) -> String {
-    message(s).replace(':', "%3A").replace(',', "%2C")
 }

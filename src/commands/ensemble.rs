@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use crate::ensemble::{self, EnsembleOptions, Shard};
 use crate::error::Error;
 
-pub fn ensemble(file: &Path, out: Option<PathBuf>, shard: Option<&str>, jobs: Option<usize>, quiet: bool) -> Result<String, Error> {
+pub fn run(file: &Path, out: Option<PathBuf>, shard: Option<&str>, jobs: Option<usize>, quiet: bool) -> Result<String, Error> {
     let shard = shard.map(Shard::parse).transpose()?;
     ensemble::run(file, &EnsembleOptions { out, shard, jobs, quiet })
 }

@@ -4,10 +4,15 @@
 use std::path::Path;
 
 use crate::error::Error;
-use crate::study::export::{ExportOptions, export as export_study};
+use crate::registration::export::ExportFormat;
+use crate::study::export::{ExportOptions, export, parse_frames};
 
-pub fn export(experiment: &Path, options: &ExportOptions) -> Result<String, Error> {
-    let exported = export_study(experiment, options)?;
+/// `variant`'s transform as `format`, with `frames` ("breadboard,base") overriding the
+/// experiment file's; warnings (a flipped fit accepted) go to standard error.
+pub fn run(experiment: &Path, variant: &str, format: ExportFormat, frames: Option<&str>, accept_flipped: bool, jobs: Option<usize>) -> Result<String, Error> {
+    let frames = frames.map(parse_frames).transpose()?;
+    let options = ExportOptions { variant: variant.to_string(), format, frames, jobs, accept_flipped };
+    let exported = export(experiment, &options)?;
     for warning in &exported.warnings {
         eprintln!("warning: {warning}");
     }

@@ -24,7 +24,7 @@ fn io(context: String) -> impl FnOnce(std::io::Error) -> Error {
     move |source| Error::Io { context, source }
 }
 
-pub fn init(dataset_dir: &Path, options: &InitOptions) -> Result<String, Error> {
+pub fn run(dataset_dir: &Path, options: &InitOptions) -> Result<String, Error> {
     let dataset = Dataset::load(dataset_dir, None)?;
     for warning in &dataset.warnings {
         eprintln!("warning: {warning}");

@@ -1,4 +1,5 @@
-//! What each subcommand does; `main.rs` only parses arguments and calls these.
+//! What each subcommand does, one file per verb, each with a `run`; `main.rs` only parses
+//! the arguments, calls it and turns the result into the exit code.
 
 pub mod check;
 pub mod completions;
@@ -8,12 +9,5 @@ pub mod ensemble;
 pub mod export;
 pub mod init;
 pub mod run;
-
-pub use check::check;
-pub use completions::{Shell, completions};
-pub use dag::{DagFormat, dag};
-pub use diff::{DiffFormat, DiffOptions, DiffOutcome, diff, verify};
-pub use ensemble::{ensemble, merge};
-pub use export::export;
-pub use init::{InitOptions, init};
-pub use run::run;
+pub mod simulate;
+pub mod verify;

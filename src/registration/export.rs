@@ -28,7 +28,7 @@ use crate::geometry::{GeometryError, rigid_from_parts, rigid_inverse, translatio
 pub const DEFAULT_BREADBOARD_FRAME: &str = "breadboard";
 pub const DEFAULT_ROBOT_BASE_FRAME: &str = "base";
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum ExportFormat {
     Json,
     Urscript,
