@@ -15,6 +15,7 @@ use serde_json::Value;
 /// Table file stems a run writes; `[check.fields]` keys must name one (or `sweep-<id>`,
 /// or `summary` for an ensemble folder).
 pub const KNOWN_TABLES: &[&str] = &[
+    "advice",
     "agreement",
     "conclusions",
     "heldout",

@@ -40,6 +40,11 @@ impl Files {
         self.0.push((relative.to_string(), bytes.as_ref().to_vec()));
     }
 
+    /// The bytes of one file, if it is among these.
+    pub fn get(&self, relative: &str) -> Option<&[u8]> {
+        self.0.iter().find(|(path, _)| path == relative).map(|(_, bytes)| bytes.as_slice())
+    }
+
     /// Whether `dir` holds these files byte for byte and nothing else but the `derived`
     /// files (made from these, e.g. a PDF printed from the HTML), which must be there too.
     pub fn match_folder(&self, dir: &Path, derived: &[&str]) -> bool {

@@ -6,8 +6,9 @@
 
 use serde::Serialize;
 
+use super::cells::{Table, align_headers, header, header_titled, number_cell, text_cell};
 use super::model::ReportModel;
-use super::view::{Table, align_headers, header, header_titled, number_cell, section5, table3, text_cell};
+use super::view::{section5, table3};
 use crate::format::{fixed, fixed_or_na, p_value};
 use crate::registration::Method;
 use crate::tables::agreement::{Agreement, CellKind, TableAgreement, ValueAgreement};
@@ -197,7 +198,7 @@ fn explanations(model: &ReportModel, a: &Agreement) -> Vec<String> {
     for v in model.variants.iter().filter(|v| v.method == Method::Annealing) {
         let (Some(base), Some(from_ls)) = (v.base.as_deref(), v.from_least_squares_mm) else { continue };
         let mean = |id: &str| model.table2.iter().find(|r| r.variant == id).map(|r| r.mean_mm);
-        let base_label = super::view::label_of(model, base);
+        let base_label = super::cells::label_of(model, base);
         let (Some(m), Some(mb)) = (mean(&v.id), mean(base)) else { continue };
         let paper = model.published.as_ref().and_then(|p| {
             let at = |label: &str| p.table2.order.iter().position(|l| l == label).map(|i| p.table2.mean_mm[i]);
@@ -522,7 +523,7 @@ fn paired_table(model: &ReportModel, p: &crate::tables::paired::Paired) -> Table
             .map(|r| {
                 vec![
                     text_cell(r.label.clone()),
-                    text_cell(super::view::label_of(model, &r.previous)),
+                    text_cell(super::cells::label_of(model, &r.previous)),
                     number_cell(r.n_sites.to_string(), false),
                     number_cell(fixed(r.mean_diff_mm, 3), false),
                     number_cell(p_value(r.t_p), false),

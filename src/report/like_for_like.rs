@@ -2,8 +2,8 @@
 //! a held-out score), Holm over the adjacent rows (`tables::contrasts`), as a table and a
 //! sentence.
 
+use super::cells::{Table, align_headers, header, header_titled, number_cell, text_cell};
 use super::model::ReportModel;
-use super::view::{Table, align_headers, header, header_titled, number_cell, text_cell};
 use crate::format::{fixed, p_value};
 use crate::tables::contrasts::{Contrast, family};
 use crate::tables::like_for_like::Lean;
@@ -52,8 +52,8 @@ pub fn adjacent(model: &ReportModel) -> Option<(String, Table)> {
         .iter()
         .zip(&contrasts)
         .map(|(&(row, previous), c)| {
-            let label = super::view::label_of(model, row);
-            let against = text_cell(super::view::label_of(model, previous));
+            let label = super::cells::label_of(model, row);
+            let against = text_cell(super::cells::label_of(model, previous));
             let Some(c) = c else {
                 notes.push(format!("{label}: no like-for-like comparison."));
                 return vec![text_cell(label), against, dash(), dash(), dash(), dash(), dash(), dash(), dash()];

@@ -2,6 +2,7 @@
 //! (inline CSS and SVG, prints to A4) and the figures as SVG files. The caller writes
 //! the files; [`print_pdf`] turns the page into a PDF with a headless Chromium.
 
+mod cells;
 mod conclusions;
 mod error;
 mod error_summary;

@@ -4,6 +4,7 @@
 
 use serde::Serialize;
 
+use super::cells::{Cell, PaperValue, Table, align_headers, header, header_titled, label_of, number_cell, text_cell};
 use super::conclusions::{self, ConclusionView};
 use super::error_summary::{ErrorSummary, errors_of};
 use super::model::*;
@@ -33,42 +34,6 @@ pub struct ReportView {
 }
 
 #[derive(Debug, Serialize)]
-pub struct Table {
-    /// The table's HTML id after "tab-".
-    pub id: std::borrow::Cow<'static, str>,
-    pub headers: Vec<Header>,
-    pub rows: Vec<Vec<Cell>>,
-    pub notes: Vec<String>,
-}
-
-#[derive(Debug, Serialize)]
-pub struct Header {
-    pub text: String,
-    pub title: Option<String>,
-    /// Right-aligned over a numeric column.
-    pub numeric: bool,
-}
-
-#[derive(Debug, Default, Serialize)]
-pub struct Cell {
-    pub text: String,
-    pub star: bool,
-    pub title: Option<String>,
-    /// Footnote mark of the reason a value is missing.
-    pub note: Option<String>,
-    pub numeric: bool,
-    pub class: Option<&'static str>,
-    pub paper: Option<PaperValue>,
-}
-
-#[derive(Debug, Serialize)]
-pub struct PaperValue {
-    pub text: String,
-    pub star: bool,
-    pub difference: Option<String>,
-}
-
-#[derive(Debug, Serialize)]
 pub struct VariantCard {
     pub id: String,
     pub label: String,
@@ -87,32 +52,6 @@ pub struct KernelCard {
     pub center: String,
     pub members: String,
     pub matrix: Vec<Vec<String>>,
-}
-
-pub(super) fn header(text: &str) -> Header {
-    Header { text: text.to_string(), title: None, numeric: false }
-}
-
-pub(super) fn header_titled(text: &str, title: &str) -> Header {
-    Header { text: text.to_string(), title: Some(title.to_string()), numeric: false }
-}
-
-/// Marks the headers over columns whose first row holds numbers.
-pub(super) fn align_headers(mut table: Table) -> Table {
-    if let Some(first) = table.rows.first() {
-        for (header, cell) in table.headers.iter_mut().zip(first) {
-            header.numeric = cell.numeric;
-        }
-    }
-    table
-}
-
-pub(super) fn text_cell(text: impl Into<String>) -> Cell {
-    Cell { text: text.into(), ..Cell::default() }
-}
-
-pub(super) fn number_cell(text: String, star: bool) -> Cell {
-    Cell { text, star, numeric: true, ..Cell::default() }
 }
 
 /// Whether the rigid check can single a site out: enough training sites for the robust rule.
@@ -171,10 +110,6 @@ fn matrix_rows(m: &[[f64; 4]; 4]) -> Vec<Vec<String>> {
 
 fn triple(v: &[f64; 3], decimals: usize) -> String {
     format!("{}, {}, {}", fixed(v[0], decimals), fixed(v[1], decimals), fixed(v[2], decimals))
-}
-
-pub(super) fn label_of(model: &ReportModel, id: &str) -> String {
-    model.variants.iter().find(|v| v.id == id).map_or_else(|| id.to_string(), |v| v.label.clone())
 }
 
 /// Where the paper's table lists `label` (its columns are indexed like `order`).

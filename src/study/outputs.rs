@@ -125,3 +125,36 @@ pub fn files(results: &[&Artifact]) -> Result<Files, Error> {
     files.put("errors.csv", errors_csv(errors.into_iter()).as_bytes());
     Ok(files)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::pipeline::dag::Order;
+    use crate::study::graph::{self, NodeInput};
+
+    /// The study's nodes but the report (and the sweeps, which no reading reads), computed
+    /// in order.
+    fn readings_without_the_report(experiment: &str) -> Files {
+        let plan = crate::experiment::load_plan(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(experiment)).unwrap();
+        let nodes: Vec<_> =
+            graph::nodes(&plan, graph::Scope::Study).unwrap().into_iter().filter(|n| !matches!(n.input, NodeInput::Report(_) | NodeInput::Sweep(_))).collect();
+        let order = Order::of(&nodes).unwrap();
+        let mut results: Vec<Option<Artifact>> = vec![None; nodes.len()];
+        for &i in order.levels.iter().flatten() {
+            let inputs: Vec<&Artifact> = order.deps[i].iter().filter_map(|&j| results[j].as_ref()).collect();
+            results[i] = Some(super::super::compute::compute(&nodes[i], &inputs).unwrap());
+        }
+        files(&results.iter().flatten().collect::<Vec<_>>()).unwrap()
+    }
+
+    #[test]
+    fn the_readings_are_written_without_rendering_the_report() {
+        let files = readings_without_the_report("experiments/crpi-ur5.toml");
+        assert!(files.get("index.html").is_none(), "no report was rendered");
+        // The very bytes the committed report holds, which `regpipe run` wrote with the page.
+        for table in ["tables/conclusions.json", "tables/advice.json"] {
+            let committed = std::fs::read(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("reports/crpi-ur5").join(table)).unwrap();
+            assert!(files.get(table) == Some(committed.as_slice()), "{table} differs from the committed report's");
+        }
+    }
+}

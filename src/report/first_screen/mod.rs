@@ -14,9 +14,9 @@ mod tests;
 
 use serde::Serialize;
 
+use super::cells::label_of;
 use super::conclusions::summary;
 use super::model::{EnsembleInfo, ReportModel};
-use super::view::label_of;
 use crate::format::fixed;
 use crate::tables::advice::Advice;
 use crate::tables::agreement::{Agreement, TableAgreement, ValueAgreement};

@@ -12,9 +12,9 @@ use serde::Serialize;
 
 pub use figures::{SweepFigures, render as render_figures};
 
+use super::cells::{Table, align_headers, header, header_titled, number_cell, text_cell};
 use super::evidence::{interval, percent};
 use super::model::{ReportModel, SweepInfo};
-use super::view::{Table, align_headers, header, header_titled, number_cell, text_cell};
 use crate::format::{fixed, fixed_or_na, p_equals_at, p_value_at};
 use crate::tables::sweep::{OrderEffect, PatternScore, SizeSummary, SpearmanSummary, SweepSummary};
 
