@@ -13,6 +13,7 @@ pub mod error;
 pub mod experiment;
 pub mod format;
 pub mod geometry;
+pub mod html;
 pub mod pipeline;
 pub mod random;
 pub mod registration;

@@ -5,12 +5,9 @@ use std::collections::BTreeMap;
 use std::fmt::Write;
 
 use super::{Comparison, DiffKind, Difference, show};
-
-const REPORT_CSS: &str = include_str!("../report/templates/report.css");
-
-/// Every text here comes from the folders' JSON: escaped wherever it is rendered, as the
-/// ensemble page escapes its own.
-use crate::ensemble::html::escape as esc;
+// Every text here comes from the folders' JSON: escaped wherever it is rendered, as every
+// page regpipe writes escapes its own.
+use crate::html::{REPORT_CSS, escape as esc};
 
 fn value(d: &Difference, new: bool) -> String {
     let v = if new { d.new.as_ref() } else { d.old.as_ref() };

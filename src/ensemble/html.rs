@@ -12,8 +12,7 @@ use super::context::EnsembleContext;
 use super::member::MemberRecord;
 use super::percentiles::PaperPercentile;
 use super::summary::{GridPoint, Point, Rate, StarSummary, Summary};
-
-const CSS: &str = include_str!("../report/templates/report.css");
+use crate::html::{REPORT_CSS, escape};
 
 const EXTRA_CSS: &str = "
 svg.hist { width: 100%; max-width: 330px; height: auto; display: block; }
@@ -25,21 +24,6 @@ td.outside { font-weight: bold; }
 tr.best td { background: #eee; }
 svg text { font-family: \"Helvetica Neue\", Arial, sans-serif; font-size: 11px; fill: #111; }
 ";
-
-pub(crate) fn escape(text: &str) -> String {
-    let mut out = String::with_capacity(text.len());
-    for c in text.chars() {
-        match c {
-            '&' => out.push_str("&amp;"),
-            '<' => out.push_str("&lt;"),
-            '>' => out.push_str("&gt;"),
-            '"' => out.push_str("&quot;"),
-            '\'' => out.push_str("&#39;"),
-            c => out.push(c),
-        }
-    }
-    out
-}
 
 fn percent(x: f64) -> String {
     format!("{:.1} %", 100.0 * x)
@@ -541,7 +525,7 @@ pub fn render(context: &EnsembleContext, summary: &Summary, records: &[MemberRec
     let mut out = String::new();
     let _ = write!(
         out,
-        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n<meta name=\"generator\" content=\"regpipe {}\">\n<title>{} · regpipe ensemble</title>\n<style>\n{CSS}{EXTRA_CSS}</style>\n</head>\n<body>\n",
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n<meta name=\"generator\" content=\"regpipe {}\">\n<title>{} · regpipe ensemble</title>\n<style>\n{REPORT_CSS}{EXTRA_CSS}</style>\n</head>\n<body>\n",
         escape(&context.regpipe_version),
         escape(&context.title)
     );
@@ -647,11 +631,6 @@ pub fn render(context: &EnsembleContext, summary: &Summary, records: &[MemberRec
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn text_is_escaped() {
-        assert_eq!(escape("<script>alert('x')</script> & \""), "&lt;script&gt;alert(&#39;x&#39;)&lt;/script&gt; &amp; &quot;");
-    }
 
     #[test]
     fn a_histogram_has_one_bar_per_bin_and_marks_the_paper() {

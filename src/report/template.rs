@@ -19,7 +19,8 @@ const TEMPLATES: [(&str, &str); 8] = [
     ("table.html", include_str!("templates/table.html")),
     ("cell.html", include_str!("templates/cell.html")),
     ("figure.html", include_str!("templates/figure.html")),
-    ("report.css", include_str!("templates/report.css")),
+    // The stylesheet the ensemble and diff pages inline too.
+    ("report.css", crate::html::REPORT_CSS),
 ];
 
 fn template_error(template: &str, error: minijinja::Error) -> ReportError {
