@@ -88,7 +88,7 @@ fn sweeps(shapes: &[SweepShape], confidence: f64, records: &[MemberRecord]) -> V
                 .enumerate()
                 .map(|(i, rule)| {
                     let shares: Vec<f64> = records.iter().filter_map(|r| r.sweeps.get(s).and_then(|x| x.rule_best_fractions.get(i).copied())).collect();
-                    let consistent = shares.iter().filter(|&&f| f >= crate::tables::sweep::order::CONSISTENT_BEST_FRACTION).count();
+                    let consistent = shares.iter().filter(|&&f| f >= crate::tables::sweep::CONSISTENT_BEST_FRACTION).count();
                     RuleEnsemble {
                         rule: rule.clone(),
                         best_fraction: quantiles(&shares),

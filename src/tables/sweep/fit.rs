@@ -5,9 +5,11 @@
 use nalgebra::{Matrix4, Vector2, Vector3};
 use rayon::prelude::*;
 
+use super::SweepInput;
+use super::result::{Sweep, SweepRows};
 use super::subsets::{Chosen, Subset, TRIPLE_ORDERS, choose};
-use super::summary::{SizeFits, summarise};
-use super::{Sweep, SweepInput, SweepRows};
+use super::summary::summarise;
+use super::working::{Prepared, Scored, SizeFits, Target};
 use crate::geometry::{PointMoments, apply, rigid_fit};
 use crate::random::Stream;
 use crate::registration::tre::{TreConfiguration, fle_effective_sq_mm2, predicted_rms_mm};
@@ -16,52 +18,6 @@ use crate::registration::{Combinatorial, DEFAULT_MIN_ALTITUDE_MM, Registration, 
 /// Subsets fitted at a time: enough to keep the threads busy, few enough that the
 /// per-site sums in flight stay small.
 const CHUNK: usize = 2048;
-
-/// A scored site: its N position and its evaluation readings.
-pub(super) struct Target {
-    pub n: Vector3<f64>,
-    pub readings: Vec<Vector3<f64>>,
-    /// Its index in the pool, when it is a pool site.
-    pub pool: Option<usize>,
-}
-
-/// The pool and the scored sites, indexed once.
-pub(super) struct Prepared {
-    pub method: SweepMethod,
-    pub pool_ids: Vec<String>,
-    pub pool_n: Vec<Vector3<f64>>,
-    /// Each pool site's training readings in R.
-    pub pool_readings: Vec<Vec<Vector3<f64>>>,
-    /// Each pool site's (reading, position) moments about one shared origin: a subset's
-    /// least-squares fit sums its sites' moments.
-    pub pool_moments: Vec<PointMoments>,
-    /// Each pool site's mean training reading (three-point, combinatorial).
-    pub pool_points: Vec<TrainingPoint>,
-    pub targets: Vec<Target>,
-    pub fle_sq_mm2: Option<f64>,
-    pub row_details: bool,
-}
-
-/// One fit's scores at its held-out sites.
-pub(super) struct Scored {
-    /// Fit order: pool indices.
-    pub order: Vec<u16>,
-    pub held_out_sites: u32,
-    pub n: u32,
-    pub sum_mm: f64,
-    pub max_mm: f64,
-    /// Per target: (sum of errors, seatings); zero seatings where the fit trained.
-    pub per_target: Vec<(f64, u32)>,
-    pub diagonal_mm: f64,
-    pub hull_area_mm2: f64,
-    pub tre_pred_rms_mm: Option<f64>,
-}
-
-impl Scored {
-    pub fn mean_mm(&self) -> f64 {
-        self.sum_mm / self.n as f64
-    }
-}
 
 fn prepare(input: &SweepInput) -> Result<Prepared, RegistrationError> {
     let pool_ids: Vec<String> = input.pool.iter().map(|s| s.id.clone()).collect();

@@ -5,19 +5,24 @@
 //! leave-one-site-out, and whether larger patterns do better; for three-point sweeps,
 //! how much the order of the three points matters.
 
+// The steps run fit -> summary -> order; the types they share are in `working` (while
+// computing) and `result` (what a sweep gives).
 mod fit;
 pub mod frame;
-pub mod order;
+mod order;
+mod result;
 mod subsets;
 mod summary;
+mod working;
 
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
 use crate::data::model::{Seating, Site};
 use crate::registration::SweepMethod;
 
-pub use order::{OrderEffect, OrderRule, OrderSet};
-pub use summary::{Knee, PatternScore, SizeSummary, SpearmanSummary, SweepSummary};
+pub use result::{
+    CONSISTENT_BEST_FRACTION, Knee, OrderEffect, OrderRule, OrderSet, PatternScore, SizeSummary, SpearmanSummary, Sweep, SweepRows, SweepSummary,
+};
 
 /// What a sweep computes from: its method and pool, every site and the seatings it
 /// trains and scores on.
@@ -44,45 +49,6 @@ pub struct SweepInput {
     /// Each row's hull area and predicted error, which only the written rows show: an
     /// ensemble member keeps the summary alone and leaves them out (zero and `None`).
     pub row_details: bool,
-}
-
-/// Every fitted subset, one entry per row of `tables/sweep-<id>.csv`, in size order and
-/// within a size in the order the subsets were fitted (lexicographic in pool order).
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-pub struct SweepRows {
-    pub size: Vec<u32>,
-    /// Site ids, space-separated, in fit order.
-    pub sites: Vec<String>,
-    /// How many scored sites lie outside the subset.
-    pub held_out_sites: Vec<u32>,
-    /// Held-out seatings scored.
-    pub n: Vec<u32>,
-    pub mean_mm: Vec<f64>,
-    pub max_mm: Vec<f64>,
-    /// Largest distance between two of the subset's sites in N.
-    pub diagonal_mm: Vec<f64>,
-    /// Area of their convex hull in their best-fit plane.
-    pub hull_area_mm2: Vec<f64>,
-    /// Eq. (46) plus FLE (SPEC §14), the RMS error expected of a held-out seating,
-    /// averaged over the held-out sites.
-    pub tre_pred_rms_mm: Vec<Option<f64>>,
-}
-
-impl SweepRows {
-    pub fn len(&self) -> usize {
-        self.size.len()
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.size.is_empty()
-    }
-}
-
-/// A sweep's result: its summary (`tables/sweep-<id>.json`) and every fit's row.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Sweep {
-    pub summary: SweepSummary,
-    pub rows: SweepRows,
 }
 
 pub use fit::sweep;

@@ -4,51 +4,10 @@
 //! triangle's shape (which angle is the origin, which adjacent side is x), each scored by
 //! how often it picks the triple's best order.
 
-use serde::{Deserialize, Serialize};
-
-use super::PatternScore;
-use super::fit::Prepared;
-use super::summary::SizeFits;
-use super::{SweepRows, subsets::TRIPLE_ORDERS};
+use super::result::{OrderEffect, OrderRule, OrderSet, PatternScore, SweepRows};
+use super::subsets::TRIPLE_ORDERS;
+use super::working::{Prepared, SizeFits};
 use crate::stats::descriptive::median;
-
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct OrderEffect {
-    /// Triples with all six orders fitted.
-    pub sets: usize,
-    /// Median and largest, over the triples, of worst / best held-out mean.
-    pub median_ratio: f64,
-    pub max_ratio: f64,
-    pub largest: OrderSet,
-    pub rules: Vec<OrderRule>,
-}
-
-/// The triple whose order matters most.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct OrderSet {
-    /// The three sites in pool order.
-    pub sites: Vec<String>,
-    pub best: PatternScore,
-    pub worst: PatternScore,
-    pub ratio: f64,
-}
-
-/// One way of ordering a triangle's vertices by its shape.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct OrderRule {
-    /// e.g. "origin at the widest angle, x toward the farther vertex".
-    pub rule: String,
-    /// Mean over triples of the chance that the rule's order is the best of the six
-    /// (1/6 by chance; a triangle with equal angles or sides gives the rule several
-    /// orders, each counted by its share).
-    pub best_fraction: f64,
-    /// Median over triples of the rule's held-out mean over the best order's.
-    pub median_ratio_to_best: f64,
-}
-
-/// A rule wins consistently when it picks the best order at least this often (three
-/// times chance) and has the lowest median ratio of the rules.
-pub const CONSISTENT_BEST_FRACTION: f64 = 0.5;
 
 const ORIGINS: [&str; 3] = ["widest", "middle", "narrowest"];
 const AXES: [&str; 2] = ["farther", "nearer"];
@@ -134,14 +93,6 @@ pub(super) fn order_effect(prepared: &Prepared, fits: &SizeFits, rows: &SweepRow
         })
         .collect();
     Some(OrderEffect { sets, median_ratio: median(&ratios)?, max_ratio: ratios.iter().copied().fold(f64::NEG_INFINITY, f64::max), largest: largest?, rules })
-}
-
-impl OrderEffect {
-    /// The rule that wins consistently, if one does (`CONSISTENT_BEST_FRACTION`).
-    pub fn winning_rule(&self) -> Option<&OrderRule> {
-        let lowest = self.rules.iter().min_by(|a, b| a.median_ratio_to_best.total_cmp(&b.median_ratio_to_best))?;
-        (lowest.best_fraction >= CONSISTENT_BEST_FRACTION).then_some(lowest)
-    }
 }
 
 /// Indices of the lowest and highest value (first of ties).
