@@ -12,6 +12,7 @@ pub mod ensemble;
 pub mod error;
 pub mod experiment;
 pub mod format;
+pub mod formats;
 pub mod geometry;
 pub mod html;
 pub mod pipeline;

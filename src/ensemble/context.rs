@@ -4,8 +4,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::file::{Ensemble, Seeds, Vary};
+use super::file::Ensemble;
 use super::member::MemberStudy;
+use crate::formats::ensemble_summary::{Seeds, Vary};
 use crate::study::graph::display_path;
 use crate::tables::Published;
 

@@ -7,7 +7,7 @@ use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use serde::{Deserialize, Serialize};
+use serde::Deserialize;
 use toml::Spanned;
 
 use super::error::EnsembleError;
@@ -15,6 +15,7 @@ use super::member;
 use crate::data::sha256_hex;
 use crate::error::Error;
 use crate::experiment::{ExperimentSource, read_experiment};
+use crate::formats::ensemble_summary::{Seeds, Vary};
 use crate::pipeline::hash::KeyHasher;
 use crate::simulate::Testbed;
 use crate::source_location::{line_column, toml_error_location};
@@ -51,27 +52,6 @@ struct RawSeeds {
 struct RawVary {
     parameter: Spanned<String>,
     values: Spanned<Vec<f64>>,
-}
-
-/// Member i of a grid point uses seed `first + i`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Seeds {
-    pub first: u64,
-    pub count: u64,
-}
-
-/// One varied testbed parameter (a dotted name of the testbed file) and its values.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Vary {
-    pub parameter: String,
-    pub values: Vec<f64>,
-}
-
-/// One varied parameter's value at a grid point.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct ParameterValue {
-    pub parameter: String,
-    pub value: f64,
 }
 
 /// A checked ensemble file.

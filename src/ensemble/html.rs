@@ -10,8 +10,7 @@ use std::fmt::Write as _;
 
 use super::context::EnsembleContext;
 use super::member::MemberRecord;
-use super::percentiles::PaperPercentile;
-use super::summary::{GridPoint, Point, Rate, StarSummary, Summary};
+use crate::formats::ensemble_summary::{GridPoint, PaperPercentile, Point, Rate, StarSummary, Summary};
 use crate::html::{REPORT_CSS, escape};
 
 const EXTRA_CSS: &str = "

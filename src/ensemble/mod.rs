@@ -39,9 +39,9 @@ pub use error::EnsembleError;
 pub use file::{Ensemble, MemberSpec};
 pub use member::{MemberRecord, MemberStudy};
 pub use shard::Shard;
-pub use summary::Summary;
 
 use crate::error::Error;
+use crate::formats::ensemble_summary::Summary;
 use crate::pipeline::staging::StagedDir;
 
 #[derive(Debug, Clone, Default)]
@@ -135,7 +135,7 @@ pub fn compute_members(
 /// Every output of the ensemble from its context and all records (member order).
 pub fn outputs(context: &EnsembleContext, records: &[MemberRecord]) -> Result<Outputs, EnsembleError> {
     let mut members = frame::members_frame(context, records)?;
-    let summary = summary::Summary { sweeps: sweeps::summarize(context, records), ..summary::summarize(context, &members)? };
+    let summary = Summary { sweeps: sweeps::summarize(context, records), ..summary::summarize(context, &members)? };
     let summary = summary::place_paper(context, records, summary);
     let mut summary_json = serde_json::to_string_pretty(&summary).unwrap_or_default();
     summary_json.push('\n');

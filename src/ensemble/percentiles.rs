@@ -6,10 +6,9 @@
 //! Everything here reads the members' rows (the numbers of `members.csv`), never the
 //! polars frame, so a count over `members.csv` gives the same fractions.
 
-use serde::Serialize;
-
 use super::context::EnsembleContext;
 use super::member::{MemberRecord, VariantRecord};
+use crate::formats::ensemble_summary::{PaperPercentile, SkippedNumber};
 
 /// Below this typicality a published number lies outside the members' central 95 %.
 pub const TYPICAL: f64 = 0.05;
@@ -91,20 +90,6 @@ fn section5_r(record: &MemberRecord, max: bool) -> Option<f64> {
     let errors: Vec<f64> = rows.iter().map(|r| if max { r.max_mm } else { r.mean_mm }).collect();
     crate::stats::pearson(&successes, &errors).ok()?.r
 }
-
-/// A published number the ensemble does not compare, and why.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct SkippedNumber {
-    pub table: String,
-    /// The paper's row label (not every skipped row has a variant of the experiment).
-    pub row: Option<String>,
-    pub field: String,
-    pub paper: Option<f64>,
-    pub reason: String,
-}
-
-/// One published number among the members (the type the run report reads back).
-pub use crate::tables::ensemble_summary::PaperPercentile;
 
 /// The members' values of one number, sorted, for counting by bisection.
 #[derive(Debug, Clone, PartialEq)]
@@ -333,7 +318,7 @@ mod tests {
             regpipe_version: "0".into(),
             fingerprint: String::new(),
             members: 2,
-            seeds: super::super::file::Seeds { first: 1, count: 2 },
+            seeds: crate::formats::ensemble_summary::Seeds { first: 1, count: 2 },
             grid: Vec::new(),
             confidence: 0.95,
             variants: variants

@@ -1,126 +1,27 @@
-//! `summary.json`: for every star of Tables I-III the fraction of members with it and the
-//! fraction agreeing with the paper; for every conclusion the fraction "supported" and the
-//! counts of the other verdicts; for
+//! `summary.json` (its types in `formats::ensemble_summary`): for every star of Tables
+//! I-III the fraction of members with it and the fraction agreeing with the paper; for
+//! every conclusion the fraction "supported" and the counts of the other verdicts; for
 //! every variant the 5/50/95 % quantiles of mean and max error; the same per grid point.
 //! Each fraction comes with its two-sided Clopper-Pearson interval at the experiment's
 //! confidence level. Where the paper's numbers sit among the members (SPEC §18) is added
 //! from the members' rows by [`place_paper`].
 
 use polars::prelude::DataFrame;
-use serde::Serialize;
 
 use super::context::EnsembleContext;
 use super::error::EnsembleError;
-pub use super::file::ParameterValue;
-use super::file::{Seeds, Vary};
 use super::frame::{self, STAR_COLUMNS};
 use super::member::MemberRecord;
-use super::percentiles::{self, PaperPercentile, SkippedNumber};
-use super::typical::{self, GridTypicality, PointPlace, Sensitivity};
+use super::percentiles;
+use super::typical::{self, PointPlace};
+use crate::formats::ensemble_summary::{GridPoint, ParameterValue, Point, Quantiles, Rate, StarSummary, Summary, VariantSummary, VerdictSummary};
 use crate::stats::clopper_pearson::clopper_pearson_interval;
 
-/// `count` members of `of`, as a fraction with its interval.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Rate {
-    pub count: u64,
-    pub of: u64,
-    pub fraction: f64,
-    pub ci: [f64; 2],
-}
-
-impl Rate {
-    pub fn new(count: i64, of: i64, confidence: f64) -> Rate {
-        let (count, of) = (count.max(0) as u64, of.max(0) as u64);
-        let ci = clopper_pearson_interval(of as usize, count as usize, confidence).unwrap_or([0.0, 1.0]);
-        Rate { count, of, fraction: if of == 0 { 0.0 } else { count as f64 / of as f64 }, ci }
-    }
-}
-
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct StarSummary {
-    /// `table1`, `table2` or `table3`.
-    pub table: String,
-    /// The members-table column: `r_significant`, `ks_significant`, ...
-    pub field: String,
-    pub variant: String,
-    pub label: String,
-    /// The paper's star; `None` where the paper has no such star.
-    pub paper: Option<bool>,
-    pub with_star: Rate,
-    /// Members whose star equals the paper's (the star's reproduction rate).
-    pub agree: Option<Rate>,
-}
-
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct VerdictSummary {
-    pub number: usize,
-    pub claim: String,
-    pub supported: Rate,
-    pub contradicted: u64,
-    pub inconclusive: u64,
-    pub not_assessable: u64,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Quantiles {
-    pub q05: f64,
-    pub q50: f64,
-    pub q95: f64,
-}
-
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct VariantSummary {
-    pub variant: String,
-    pub label: String,
-    pub mean_mm: Quantiles,
-    pub max_mm: Quantiles,
-    /// The paper's Table II mean and Table III max.
-    pub paper_mean_mm: Option<f64>,
-    pub paper_max_mm: Option<f64>,
-}
-
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Point {
-    pub members: u64,
-    pub stars: Vec<StarSummary>,
-    pub verdicts: Vec<VerdictSummary>,
-    pub variants: Vec<VariantSummary>,
-    /// Every published number the members compute: where the paper's value sits.
-    pub paper_percentiles: Vec<PaperPercentile>,
-    /// Of the Table II means together (docs/methods.md); `None` without them, and per grid
-    /// point on a grid too large for the joint table.
-    pub joint_typicality: Option<f64>,
-}
-
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct GridPoint {
-    /// The varied parameters' values, in grid order.
-    pub parameters: Vec<ParameterValue>,
-    #[serde(flatten)]
-    pub point: Point,
-}
-
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Summary {
-    pub ensemble: String,
-    pub title: String,
-    pub regpipe_version: String,
-    pub seeds: Seeds,
-    pub grid: Vec<Vary>,
-    pub confidence: f64,
-    /// Over every member (`members` is their count).
-    #[serde(flatten)]
-    pub all: Point,
-    /// One entry per grid point (empty without a grid), in member order.
-    pub grid_points: Vec<GridPoint>,
-    /// The experiment's sweeps over every member (SPEC §15).
-    pub sweeps: Vec<super::sweeps::SweepEnsemble>,
-    /// Published numbers no member computes, each with why.
-    pub paper_percentiles_skipped: Vec<SkippedNumber>,
-    /// With a grid: where the paper is most typical, and which points make it typical.
-    pub grid_typicality: Option<GridTypicality>,
-    /// With a grid: which parameter moves each variant's median mean error most.
-    pub sensitivity: Vec<Sensitivity>,
+/// `count` members of `of` (negative counts as none), with the interval at `confidence`.
+pub fn rate(count: i64, of: i64, confidence: f64) -> Rate {
+    let (count, of) = (count.max(0) as u64, of.max(0) as u64);
+    let ci = clopper_pearson_interval(of as usize, count as usize, confidence).unwrap_or([0.0, 1.0]);
+    Rate { count, of, fraction: if of == 0 { 0.0 } else { count as f64 / of as f64 }, ci }
 }
 
 /// Is `variant` the first row of Table II (tested against nothing: no stars)?
@@ -154,8 +55,8 @@ fn point(
                 table: table.into(),
                 field: field.into(),
                 variant: id.clone(),
-                with_star: Rate::new(with[i], members[i], conf),
-                agree: paper.map(|_| Rate::new(agree[i], members[i], conf)),
+                with_star: rate(with[i], members[i], conf),
+                agree: paper.map(|_| rate(agree[i], members[i], conf)),
                 label,
                 paper,
             });
@@ -187,7 +88,7 @@ fn point(
         verdict_rows.push(VerdictSummary {
             number: c.number,
             claim: c.claim.clone(),
-            supported: Rate::new(supported, verdict_members, conf),
+            supported: rate(supported, verdict_members, conf),
             contradicted: counted("contradicted")?.max(0) as u64,
             inconclusive: counted("inconclusive")?.max(0) as u64,
             not_assessable: counted("not_assessable")?.max(0) as u64,

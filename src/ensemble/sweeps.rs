@@ -4,45 +4,11 @@
 
 use std::collections::BTreeMap;
 
-use serde::Serialize;
-
 use super::context::{EnsembleContext, SweepShape};
 use super::member::MemberRecord;
-use super::summary::{Quantiles, Rate};
+use super::summary::rate;
+use crate::formats::ensemble_summary::{Quantiles, RuleEnsemble, SweepEnsemble, SweepSizeEnsemble};
 use crate::stats::quantile_linear;
-
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct SweepEnsemble {
-    pub id: String,
-    pub method: String,
-    /// Fits per size in each member, at most.
-    pub max_subsets: usize,
-    pub sizes: Vec<SweepSizeEnsemble>,
-    /// Fraction of members per knee size (members without a knee are left out).
-    pub knee: BTreeMap<usize, f64>,
-    /// Three-point sweeps: each ordering rule across the members.
-    pub rules: Vec<RuleEnsemble>,
-}
-
-/// One ordering rule of the triangle's shape across the members.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct RuleEnsemble {
-    pub rule: String,
-    /// Quantiles of the members' share of triples where the rule picks the best order
-    /// (1/6 by chance).
-    pub best_fraction: Option<Quantiles>,
-    /// Members where the rule picks the best order at least half the time.
-    pub consistent: Rate,
-}
-
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct SweepSizeEnsemble {
-    pub size: usize,
-    /// Members whose median is below the previous size's (`None` for the first size).
-    pub fraction_lower: Option<Rate>,
-    /// Quantiles of the members' medians; `None` when no member fitted this size.
-    pub median_mm: Option<Quantiles>,
-}
 
 /// 5/50/95 % (numpy's linear); `None` for no values.
 fn quantiles(values: &[f64]) -> Option<Quantiles> {
@@ -72,7 +38,7 @@ fn sweeps(shapes: &[SweepShape], confidence: f64, records: &[MemberRecord]) -> V
                     let fraction_lower = (k > 0).then(|| {
                         let pairs: Vec<(f64, f64)> = medians(k - 1).into_iter().zip(&here).filter_map(|(a, b)| Some((a?, (*b)?))).collect();
                         let lower = pairs.iter().filter(|(a, b)| b < a).count();
-                        Rate::new(lower as i64, pairs.len() as i64, confidence)
+                        rate(lower as i64, pairs.len() as i64, confidence)
                     });
                     SweepSizeEnsemble { size, fraction_lower, median_mm }
                 })
@@ -89,11 +55,7 @@ fn sweeps(shapes: &[SweepShape], confidence: f64, records: &[MemberRecord]) -> V
                 .map(|(i, rule)| {
                     let shares: Vec<f64> = records.iter().filter_map(|r| r.sweeps.get(s).and_then(|x| x.rule_best_fractions.get(i).copied())).collect();
                     let consistent = shares.iter().filter(|&&f| f >= crate::tables::sweep::CONSISTENT_BEST_FRACTION).count();
-                    RuleEnsemble {
-                        rule: rule.clone(),
-                        best_fraction: quantiles(&shares),
-                        consistent: Rate::new(consistent as i64, shares.len() as i64, confidence),
-                    }
+                    RuleEnsemble { rule: rule.clone(), best_fraction: quantiles(&shares), consistent: rate(consistent as i64, shares.len() as i64, confidence) }
                 })
                 .collect();
             SweepEnsemble { id: shape.id.clone(), method: shape.method.clone(), max_subsets: shape.max_subsets, sizes, knee, rules }

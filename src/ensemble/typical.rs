@@ -3,10 +3,8 @@
 //! which varied parameter moves each variant's median mean error most (docs/methods.md,
 //! "Where the paper sits among the testbeds").
 
-use serde::Serialize;
-
-use super::file::{ParameterValue, Vary};
-use super::percentiles::{PaperPercentile, TYPICAL};
+use super::percentiles::TYPICAL;
+use crate::formats::ensemble_summary::{GridTypicality, PaperPercentile, ParameterSlope, ParameterValue, Sensitivity, Vary};
 
 /// The joint table covers grids of at most this many varied parameters.
 pub const MAX_JOINT_PARAMETERS: usize = 3;
@@ -16,26 +14,6 @@ pub struct PointPlace<'a> {
     pub parameters: &'a [ParameterValue],
     pub percentiles: &'a [PaperPercentile],
     pub joint_typicality: Option<f64>,
-}
-
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct GridTypicality {
-    /// Index (into `grid_points`) of the point with the highest joint typicality; ties go
-    /// to the point with more typical Table II means, then to the first in grid order.
-    pub most_typical_point: Option<usize>,
-    pub parameters: Vec<ParameterValue>,
-    pub joint_typicality: Option<f64>,
-    /// The plain three-point variants (method `three-point`) and the refined ones (every
-    /// other method), by id.
-    pub three_point: Vec<String>,
-    pub refined: Vec<String>,
-    /// Points where every Table II mean of the group has typicality >= 0.05.
-    pub three_point_typical_at: Vec<usize>,
-    pub refined_typical_at: Vec<usize>,
-    /// Points where both groups are typical at once.
-    pub all_typical_at: Vec<usize>,
-    /// Why the joint table is left out (more than three varied parameters), else `None`.
-    pub note: Option<String>,
 }
 
 /// The note when a grid is too large for the joint table.
@@ -97,27 +75,6 @@ pub fn grid_typicality(points: &[PointPlace], three_point: Vec<String>, refined:
         grid.joint_typicality = Some(joint);
     }
     grid
-}
-
-/// How one variant's median mean error moves with each varied parameter.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Sensitivity {
-    pub variant: String,
-    pub label: String,
-    /// The parameter with the largest |change_over_grid_mm|.
-    pub strongest: Option<String>,
-    pub by_parameter: Vec<ParameterSlope>,
-}
-
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct ParameterSlope {
-    pub parameter: String,
-    /// Least-squares slope of the grid points' medians on the parameter's value (mm per
-    /// unit of the parameter); on a complete grid the other parameters average out.
-    /// `None` for a parameter with one value.
-    pub slope_mm_per_unit: Option<f64>,
-    /// The slope times the parameter's range on the grid: comparable across parameters.
-    pub change_over_grid_mm: Option<f64>,
 }
 
 /// `values[k]`: point k's parameter values in grid order; `medians[k][v]`: point k's

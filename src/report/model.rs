@@ -5,11 +5,11 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::formats::ensemble_summary::EnsembleSummary;
 use crate::registration::fitted::ResidualFieldDetails;
 use crate::registration::orientation::FlippedGroup;
 use crate::registration::{Method, ScoredSeating};
 use crate::tables::agreement::Agreement;
-use crate::tables::ensemble_summary::EnsembleSummary;
 use crate::tables::heldout::Heldout;
 use crate::tables::like_for_like::LikeForLike;
 use crate::tables::paired::Paired;

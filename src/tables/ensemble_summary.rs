@@ -1,62 +1,13 @@
 //! What a run report reads of an ensemble's `summary.json` (written by `regpipe ensemble`,
-//! `ensemble::summary`, SPEC §13 and §18): the member count, each conclusion's rate
-//! "supported", and, where the ensemble gives them, where the paper's numbers sit among
-//! the members (`paper_percentiles`). Read field by field so that a malformed file is
-//! refused naming the field, not just a line and column.
+//! `ensemble::summary`, SPEC §13 and §18; its types in `formats::ensemble_summary`): the
+//! member count, each conclusion's rate "supported", and, where the ensemble gives them,
+//! where the paper's numbers sit among the members (`paper_percentiles`). Read field by
+//! field so that a malformed file is refused naming the field, not just a line and column.
 
-use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
 use super::error::TablesError;
-
-/// `count` of `of` members, as `summary.json` gives it (its `Rate`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct EnsembleRate {
-    pub count: u64,
-    pub of: u64,
-    pub fraction: f64,
-    /// Two-sided Clopper-Pearson interval of `fraction`.
-    pub ci: [f64; 2],
-}
-
-/// One of the paper's conclusions across the members.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct EnsembleVerdict {
-    pub number: usize,
-    pub claim: String,
-    pub supported: EnsembleRate,
-    /// Members with each other verdict.
-    pub contradicted: u64,
-    pub inconclusive: u64,
-    pub not_assessable: u64,
-}
-
-/// Where one published number sits among the members' (SPEC §18).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct PaperPercentile {
-    pub table: String,
-    /// `None` for a number over all the variants (Section V's r).
-    pub variant: Option<String>,
-    pub field: String,
-    pub paper: f64,
-    /// F: members whose value is <= the paper's, over the members with a value.
-    pub fraction_at_or_below: f64,
-    /// 2 min(F, G) capped at 1, G the fraction at or above; 2 min(F, 1 - F) when no
-    /// member equals the paper's value.
-    pub typicality: f64,
-    /// typicality < 0.05.
-    pub outside_central_95: bool,
-}
-
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct EnsembleSummary {
-    pub members: u64,
-    /// Over every member, in conclusion order.
-    pub verdicts: Vec<EnsembleVerdict>,
-    /// Empty when the summary has none (ensembles written before SPEC §18).
-    #[serde(default)]
-    pub paper_percentiles: Vec<PaperPercentile>,
-}
+use crate::formats::ensemble_summary::{EnsembleSummary, PaperPercentile, Rate, VerdictSummary};
 
 /// Parses `summary.json`'s text; `source` names the file in messages.
 pub fn parse_ensemble_summary(text: &str, source: &str) -> Result<EnsembleSummary, TablesError> {
@@ -127,7 +78,7 @@ impl Reader<'_> {
         value.as_f64().filter(|x| (0.0..=1.0).contains(x)).ok_or_else(|| self.bad(field, "a number from 0 to 1", Some(value)))
     }
 
-    fn verdict(&self, v: &Value, path: &str) -> Result<EnsembleVerdict, TablesError> {
+    fn verdict(&self, v: &Value, path: &str) -> Result<VerdictSummary, TablesError> {
         let number_field = format!("{path}.number");
         let number = self.count(self.get(v, path, "number")?, &number_field)?;
         let number = usize::try_from(number).ok().filter(|n| *n >= 1).ok_or_else(|| self.bad(&number_field, "a conclusion number from 1", v.get("number")))?;
@@ -135,10 +86,10 @@ impl Reader<'_> {
         let supported = self.rate(self.get(v, path, "supported")?, &format!("{path}.supported"))?;
         let other = |name: &str| self.count(self.get(v, path, name)?, &format!("{path}.{name}"));
         let (contradicted, inconclusive, not_assessable) = (other("contradicted")?, other("inconclusive")?, other("not_assessable")?);
-        Ok(EnsembleVerdict { number, claim, supported, contradicted, inconclusive, not_assessable })
+        Ok(VerdictSummary { number, claim, supported, contradicted, inconclusive, not_assessable })
     }
 
-    fn rate(&self, r: &Value, path: &str) -> Result<EnsembleRate, TablesError> {
+    fn rate(&self, r: &Value, path: &str) -> Result<Rate, TablesError> {
         let field = |name: &str| format!("{path}.{name}");
         let count = self.count(self.get(r, path, "count")?, &field("count"))?;
         let of = self.count(self.get(r, path, "of")?, &field("of"))?;
@@ -159,7 +110,7 @@ impl Reader<'_> {
         if lo > hi {
             return Err(self.bad(&ci_field, "lo <= hi", Some(ci_value)));
         }
-        Ok(EnsembleRate { count, of, fraction, ci: [lo, hi] })
+        Ok(Rate { count, of, fraction, ci: [lo, hi] })
     }
 
     fn percentile(&self, p: &Value, path: &str) -> Result<PaperPercentile, TablesError> {
@@ -199,7 +150,7 @@ mod tests {
         let s = parse_ensemble_summary(GOOD, "ens/summary.json").unwrap();
         assert_eq!(s.members, 4);
         assert_eq!(s.verdicts[0].number, 1);
-        assert_eq!(s.verdicts[0].supported, EnsembleRate { count: 3, of: 4, fraction: 0.75, ci: [0.19, 0.99] });
+        assert_eq!(s.verdicts[0].supported, Rate { count: 3, of: 4, fraction: 0.75, ci: [0.19, 0.99] });
         assert_eq!((s.verdicts[0].contradicted, s.verdicts[0].inconclusive, s.verdicts[0].not_assessable), (0, 1, 0));
         assert!(s.paper_percentiles.is_empty());
     }
@@ -222,6 +173,21 @@ mod tests {
                 outside_central_95: true
             }]
         );
+    }
+
+    #[test]
+    fn the_committed_summaries_read_as_the_writer_wrote_them() {
+        use crate::formats::ensemble_summary::Summary;
+        for name in ["tase2018-ensemble", "tase2018-grid"] {
+            let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("reports").join(name).join("summary.json");
+            let text = std::fs::read_to_string(&path).unwrap();
+            let written: Summary = serde_json::from_str(&text).unwrap();
+            let read = parse_ensemble_summary(&text, name).unwrap();
+            assert_eq!(
+                read,
+                EnsembleSummary { members: written.all.members, verdicts: written.all.verdicts, paper_percentiles: written.all.paper_percentiles }
+            );
+        }
     }
 
     #[test]

@@ -21,9 +21,9 @@ use super::conclusions::{Analysis, Conclusion, Conclusions, Reading, Verdict, su
 use super::model::{EnsembleInfo, ReportModel};
 use super::view::{RATIO_NEAR_ONE, label_of};
 use crate::format::{fixed, p_equals_at};
+use crate::formats::ensemble_summary::EnsembleSummary;
 use crate::registration::Method;
 use crate::tables::agreement::{Agreement, TableAgreement, ValueAgreement};
-use crate::tables::ensemble_summary::EnsembleSummary;
 
 #[derive(Debug, Serialize)]
 pub struct FirstScreenView {

@@ -1,6 +1,6 @@
 use super::*;
+use crate::formats::ensemble_summary::{PaperPercentile, Rate as EnsembleRate, VerdictSummary as EnsembleVerdict};
 use crate::registration::orientation::FlippedGroup;
-use crate::tables::ensemble_summary::{EnsembleRate, EnsembleVerdict, PaperPercentile};
 use crate::tables::like_for_like::{HeldOutSite, LikeForLike, LikeForLikePair, VariantHeldOut};
 
 fn held(id: &str, sites: usize, mean: f64) -> VariantHeldOut {
