@@ -5,13 +5,13 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::formats::ensemble_summary::EnsembleSummary;
 use crate::registration::fitted::ResidualFieldDetails;
 use crate::registration::orientation::FlippedGroup;
 use crate::registration::{Method, ScoredSeating};
 use crate::tables::advice::Advice;
 use crate::tables::agreement::Agreement;
 use crate::tables::conclusions::Conclusions;
-use crate::tables::ensemble_summary::EnsembleSummary;
 use crate::tables::heldout::Heldout;
 use crate::tables::like_for_like::LikeForLike;
 use crate::tables::paired::Paired;

@@ -18,10 +18,10 @@ use super::cells::label_of;
 use super::conclusions::summary;
 use super::model::{EnsembleInfo, ReportModel};
 use crate::format::fixed;
+use crate::formats::ensemble_summary::EnsembleSummary;
 use crate::tables::advice::Advice;
 use crate::tables::agreement::{Agreement, TableAgreement, ValueAgreement};
 use crate::tables::conclusions::{Analysis, Conclusion, Reading, Verdict};
-use crate::tables::ensemble_summary::EnsembleSummary;
 
 #[derive(Debug, Serialize)]
 pub struct FirstScreenView {

@@ -1,6 +1,6 @@
 use super::*;
+use crate::formats::ensemble_summary::{PaperPercentile, Rate, VerdictSummary};
 use crate::registration::orientation::FlippedGroup;
-use crate::tables::ensemble_summary::{EnsembleRate, EnsembleVerdict, PaperPercentile};
 
 /// The example on measured data, with its like-for-like table.
 fn measured() -> ReportModel {
@@ -83,10 +83,10 @@ fn the_ratio_says_what_to_do_next() {
 
 fn summary_of(model: &ReportModel) -> EnsembleSummary {
     let verdicts = (1..=4)
-        .map(|n| EnsembleVerdict {
+        .map(|n| VerdictSummary {
             number: n,
             claim: format!("claim {n}"),
-            supported: EnsembleRate { count: [956, 548, 293, 2][n - 1], of: 1000, fraction: 0.0, ci: [0.1, 0.2] },
+            supported: Rate { count: [956, 548, 293, 2][n - 1], of: 1000, fraction: 0.0, ci: [0.1, 0.2] },
             contradicted: [0, 5, 1, 15][n - 1],
             inconclusive: [44, 447, 706, 0][n - 1],
             not_assessable: [0, 0, 0, 983][n - 1],
