@@ -51,8 +51,22 @@ fn evaluations() -> Vec<String> {
 }
 
 /// Every node downstream of all evaluations.
-const TABLES: [&str; 12] =
-    ["table1", "table2", "table3", "section5", "table3-model", "section5-model", "agreement", "uncertainty", "paired", "heldout", "like-for-like", "report"];
+const TABLES: [&str; 14] = [
+    "table1",
+    "table2",
+    "table3",
+    "section5",
+    "table3-model",
+    "section5-model",
+    "agreement",
+    "uncertainty",
+    "paired",
+    "heldout",
+    "like-for-like",
+    "conclusions",
+    "advice",
+    "report",
+];
 
 fn without(items: &[&str], left_out: &[&str]) -> BTreeSet<String> {
     items.iter().filter(|i| !left_out.contains(i)).map(|s| s.to_string()).collect()
@@ -187,8 +201,8 @@ fn each_edited_field_recomputes_exactly_what_reads_it() {
                 let f = data.join("published.toml");
                 move || edit(&f, "r_max_error = -0.805", "r_max_error = -0.8055")
             }),
-            // Section V's power is computed at the paper's r.
-            stale: set(&["paper-check", "section5", "section5-model", "agreement", "report"]),
+            // Section V's power is computed at the paper's r, and conclusion 4 reads it.
+            stale: set(&["paper-check", "section5", "section5-model", "agreement", "conclusions", "report"]),
             changes: ("tables/paper_check.json", None),
         },
     ];

@@ -273,3 +273,41 @@ fn html_is_one_escaped_page_with_the_changed_cells_marked() {
     assert!(out.stdout.contains("&lt;script&gt;alert(1)&lt;/script&gt;") && !out.stdout.contains("<script>"));
     assert!(!out.stdout.contains("<link") && !out.stdout.contains("src=\"http"));
 }
+
+/// A recommendation is a reading like any number: re-recorded touches that change which
+/// variant "What to use" names show in the diff as `advice`.
+#[test]
+fn a_changed_seating_that_flips_the_recommendation_names_advice() {
+    let dir = tempfile::tempdir().unwrap();
+    copy_recursive(&repo().join("raw-data/crpi-ur5"), &dir.path().join("raw-data/crpi-ur5"));
+    std::fs::create_dir_all(dir.path().join("experiments")).unwrap();
+    std::fs::copy(repo().join("experiments/crpi-ur5.toml"), dir.path().join("experiments/crpi-ur5.toml")).unwrap();
+    let run = |out: &str| {
+        let run = regpipe(&["--quiet", "run", "experiments/crpi-ur5.toml", "--out", out], dir.path());
+        assert_eq!(run.code, 0, "{}{}", run.stdout, run.stderr);
+        let advice: Value = serde_json::from_slice(&std::fs::read(dir.path().join(out).join("tables/advice.json")).unwrap()).unwrap();
+        advice["choice"]["variant"].as_str().unwrap().to_string()
+    };
+    assert_eq!(run("old"), "least-squares");
+    // P01's evaluation touches (reps 2-10) recorded 0.3 mm lower in x.
+    let seatings = dir.path().join("raw-data/crpi-ur5/seatings.csv");
+    let text = std::fs::read_to_string(&seatings).unwrap();
+    let shifted: Vec<String> = text
+        .lines()
+        .map(|line| {
+            let mut cells: Vec<String> = line.split(',').map(str::to_string).collect();
+            if cells[1] == "P01" && cells[2] != "1" {
+                cells[3] = format!("{:.3}", cells[3].parse::<f64>().unwrap() - 0.3);
+            }
+            cells.join(",")
+        })
+        .collect();
+    std::fs::write(&seatings, shifted.join("\n") + "\n").unwrap();
+    assert_eq!(run("new"), "ls-residual-field");
+
+    let out = diff(dir.path(), &[]);
+    assert_eq!(out.code, 1, "{}{}", out.stdout, out.stderr);
+    let changed: Vec<&str> = out.stdout.lines().filter(|l| l.starts_with("advice ") && l.contains("choice.variant")).collect();
+    assert_eq!(changed.len(), 1, "{}", out.stdout);
+    assert!(changed[0].contains("least-squares") && changed[0].contains("ls-residual-field"), "{}", changed[0]);
+}

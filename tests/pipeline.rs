@@ -49,7 +49,7 @@ fn a_second_run_recomputes_nothing_and_gives_the_same_results() {
     run_ok(dir.path(), &[]);
     let first = common::tree(&report(dir.path()));
     let out = run_ok(dir.path(), &[]);
-    assert!(out.stdout.contains("(0 ran, 26 cached)"), "{}", out.stdout);
+    assert!(out.stdout.contains("(0 ran, 28 cached)"), "{}", out.stdout);
     assert!(ran(&report(dir.path())).is_empty());
     // Byte-identical, the manifest included.
     assert!(first == common::tree(&report(dir.path())), "the report changed on a cached run");
@@ -119,6 +119,8 @@ fn editing_one_training_seating_recomputes_exactly_its_downstream() {
             "like-for-like",
             "tre",
             "orientation",
+            "conclusions",
+            "advice",
             "report"
         ])
     );
@@ -151,6 +153,8 @@ fn editing_an_annealing_parameter_recomputes_that_variant_and_its_dependents() {
             "like-for-like",
             "tre",
             "orientation",
+            "conclusions",
+            "advice",
             "report"
         ])
     );
@@ -263,7 +267,7 @@ fn two_runs_at_once_do_not_corrupt_cache_or_report() {
     run_ok(fresh.path(), &[]);
     assert_same_tree(&report(dir.path()), &report(fresh.path()));
     let out = run_ok(dir.path(), &[]);
-    assert!(out.stdout.contains("(0 ran, 26 cached)"), "{}", out.stdout);
+    assert!(out.stdout.contains("(0 ran, 28 cached)"), "{}", out.stdout);
 }
 
 #[test]

@@ -259,7 +259,7 @@ fn cold_cached_forced_and_single_threaded_outputs_are_byte_identical() {
     run_ok(a.path(), &[]);
     let cold = tree(&report(a.path()));
     let cached = run_ok(a.path(), &[]);
-    assert!(cached.stdout.contains("(0 ran, 26 cached)"), "{}", cached.stdout);
+    assert!(cached.stdout.contains("(0 ran, 28 cached)"), "{}", cached.stdout);
     assert!(tree(&report(a.path())) == cold, "a cached run wrote different bytes");
     run_ok(a.path(), &["--force"]);
     assert!(tree(&report(a.path())) == cold, "a forced run wrote different bytes");

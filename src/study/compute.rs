@@ -62,7 +62,7 @@ pub fn compute(node: &Node<NodeInput>, inputs: &[&Artifact]) -> Result<Artifact,
             Ok(Artifact::Orientation(crate::registration::orientation::flipped_fits(input, &fitted)))
         }
         NodeInput::Conclusions(input) => Ok(Artifact::Conclusions(conclusions(input, inputs))),
-        NodeInput::Advice(input) => Ok(Artifact::Advice(advice(input, inputs))),
+        NodeInput::Advice(input) => Ok(Artifact::Advice(Box::new(advice(input, inputs)))),
         NodeInput::Tre(input) => {
             let errors: Vec<&[crate::registration::ScoredSeating]> = inputs
                 .iter()

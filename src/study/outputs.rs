@@ -135,7 +135,8 @@ mod tests {
     /// The study's nodes but the report (and the sweeps, which no reading reads), computed
     /// in order.
     fn readings_without_the_report(experiment: &str) -> Files {
-        let plan = crate::experiment::load_plan(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(experiment)).unwrap();
+        // Relative, as `regpipe run` is given it (a unit test runs in the crate's folder).
+        let plan = crate::experiment::load_plan(std::path::Path::new(experiment)).unwrap();
         let nodes: Vec<_> =
             graph::nodes(&plan, graph::Scope::Study).unwrap().into_iter().filter(|n| !matches!(n.input, NodeInput::Report(_) | NodeInput::Sweep(_))).collect();
         let order = Order::of(&nodes).unwrap();
@@ -153,7 +154,7 @@ mod tests {
         assert!(files.get("index.html").is_none(), "no report was rendered");
         // The very bytes the committed report holds, which `regpipe run` wrote with the page.
         for table in ["tables/conclusions.json", "tables/advice.json"] {
-            let committed = std::fs::read(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("reports/crpi-ur5").join(table)).unwrap();
+            let committed = std::fs::read(std::path::Path::new("reports/crpi-ur5").join(table)).unwrap();
             assert!(files.get(table) == Some(committed.as_slice()), "{table} differs from the committed report's");
         }
     }

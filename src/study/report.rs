@@ -43,7 +43,7 @@ fn model(plan: &ReportInput, inputs: &[&Artifact]) -> Result<m::ReportModel, Err
             Artifact::Sweep(s) => sweeps.push(m::SweepInfo::of(s)),
             Artifact::Orientation(found) => flipped = crate::registration::orientation::groups(found),
             Artifact::Conclusions(c) => conclusions = Some(c),
-            Artifact::Advice(a) => advice = Some(a),
+            Artifact::Advice(a) => advice = Some(a.as_ref()),
         }
     }
     let provenance = plan.provenance.as_ref();
