@@ -70,6 +70,19 @@ pub fn t_interval_mean(x: &[f64], confidence: f64) -> Result<Option<[f64; 2]>, S
     Ok(Some([m - half, m + half]))
 }
 
+/// mean -+ t(1 - a/2, n - 1) s sqrt(1 + 1/n): where one more value from the same population
+/// falls (a new site's mean error, from the sites' own). `None` when n < 2.
+pub fn t_prediction_interval(x: &[f64], confidence: f64) -> Result<Option<[f64; 2]>, StatsError> {
+    check_sample("t prediction interval", x, 1)?;
+    check_confidence(confidence)?;
+    let (Some(m), Some(variance)) = (mean(x), sample_variance(x)) else {
+        return Ok(None);
+    };
+    let n = x.len() as f64;
+    let half = student_t_quantile(1.0 - (1.0 - confidence) / 2.0, n - 1.0)? * (variance * (1.0 + 1.0 / n)).sqrt();
+    Ok(Some([m - half, m + half]))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -105,6 +118,20 @@ mod tests {
             assert_close(&case.name, hi, case.hi, RELATIVE);
             assert_close(&case.name, 0.5 * (lo + hi), case.mean, 1e-12);
         }
+    }
+
+    #[test]
+    fn t_prediction_matches_scipy_t() {
+        for case in &reference::load().t_prediction {
+            let [lo, hi] = t_prediction_interval(&case.x, case.confidence).unwrap().unwrap();
+            assert_close(&case.name, lo, case.lo, RELATIVE);
+            assert_close(&case.name, hi, case.hi, RELATIVE);
+        }
+        // Wider than the mean's own interval by sqrt(n + 1).
+        let x = [0.5, 0.7, 0.4, 0.9];
+        let ([lo, hi], [mlo, mhi]) = (t_prediction_interval(&x, 0.95).unwrap().unwrap(), t_interval_mean(&x, 0.95).unwrap().unwrap());
+        assert!(((hi - lo) / (mhi - mlo) - 5f64.sqrt()).abs() < 1e-12);
+        assert_eq!(t_prediction_interval(&[0.4], 0.95).unwrap(), None);
     }
 
     #[test]

@@ -34,7 +34,7 @@ pub use dependent_correlations::{DependentCorrelations, meng_rosenthal_rubin};
 pub use descriptive::{Summary, summarize};
 pub use error::StatsError;
 pub use holm::holm;
-pub use intervals::{fisher_z_interval, pearson_power, t_interval_mean};
+pub use intervals::{fisher_z_interval, pearson_power, t_interval_mean, t_prediction_interval};
 pub use ks::{KsMethod, KsResult, ks_2samp};
 pub use levene::{LeveneResult, levene_median};
 pub use paired::{PairedTTestResult, ttest_rel};

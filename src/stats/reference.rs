@@ -28,6 +28,7 @@ pub struct Reference {
     pub fisher_z: Vec<FisherZCase>,
     pub pearson_power: Vec<PowerCase>,
     pub t_interval: Vec<TIntervalCase>,
+    pub t_prediction: Vec<TPredictionCase>,
     pub clopper_pearson_two_sided: Vec<ClopperPearsonTwoSidedCase>,
     pub percentile: Vec<PercentileCase>,
     pub spearman: Vec<SpearmanCase>,
@@ -125,6 +126,15 @@ pub struct PowerCase {
 }
 
 #[derive(Deserialize)]
+pub struct TPredictionCase {
+    pub name: String,
+    pub x: Vec<f64>,
+    pub confidence: f64,
+    pub lo: f64,
+    pub hi: f64,
+}
+
+#[derive(Debug, Deserialize)]
 pub struct TIntervalCase {
     pub name: String,
     pub x: Vec<f64>,
