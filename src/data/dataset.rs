@@ -20,6 +20,9 @@ pub struct Dataset {
     pub dir: PathBuf,
     pub sites: Vec<Site>,
     pub seatings: Vec<Seating>,
+    /// The line of `seatings.csv` each seating came from (empty for seatings made in
+    /// memory, as an ensemble member's).
+    pub seating_lines: Vec<usize>,
     /// Trials with the line of `peg_trials.csv` each came from.
     pub peg_trials: Option<Vec<(PegTrial, usize)>>,
     pub peg_trials_file: Option<PathBuf>,
@@ -69,12 +72,12 @@ impl Dataset {
             None
         };
         let sites = sites::parse_sites(&sites_path, &sites_bytes, &mut warnings)?;
-        let seatings = seatings::parse_seatings(&seatings_path, &seatings_bytes, &sites, &mut warnings)?;
+        let (seatings, seating_lines) = seatings::parse_seatings(&seatings_path, &seatings_bytes, &sites, &mut warnings)?;
         let (peg_trials, peg_trials_file) = match trials_file {
             Some((path, bytes)) => (Some(peg_trials::parse_peg_trials(&path, &bytes, &sites, &mut warnings)?), Some(path)),
             None => (None, None),
         };
-        Ok(Dataset { dir: dir.to_path_buf(), sites, seatings, peg_trials, peg_trials_file, provenance, files, warnings })
+        Ok(Dataset { dir: dir.to_path_buf(), sites, seatings, seating_lines, peg_trials, peg_trials_file, provenance, files, warnings })
     }
 
     pub fn site(&self, id: &str) -> Option<&Site> {

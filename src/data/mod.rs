@@ -4,6 +4,7 @@
 pub mod dataset;
 pub mod error;
 pub mod model;
+pub mod outliers;
 pub mod peg_trials;
 pub mod provenance;
 pub mod seatings;

@@ -14,7 +14,8 @@ use super::unique::UniqueKeys;
 pub const COLUMNS: [&str; 6] = ["phase", "site", "rep", "x_mm", "y_mm", "z_mm"];
 pub const ORIENTATION_COLUMNS: [&str; 3] = ["rx_rad", "ry_rad", "rz_rad"];
 
-pub fn parse_seatings(file: &Path, bytes: &[u8], sites: &[Site], warnings: &mut Vec<String>) -> Result<Vec<Seating>, DataError> {
+/// The seatings in file order, with the line each came from.
+pub fn parse_seatings(file: &Path, bytes: &[u8], sites: &[Site], warnings: &mut Vec<String>) -> Result<(Vec<Seating>, Vec<usize>), DataError> {
     let table = TextTable::parse(file, bytes)?;
     table.require_columns(&COLUMNS)?;
     let has_orientation = ORIENTATION_COLUMNS.iter().any(|c| table.has_column(c));
@@ -29,6 +30,7 @@ pub fn parse_seatings(file: &Path, bytes: &[u8], sites: &[Site], warnings: &mut 
     let site_ids: HashSet<&str> = sites.iter().map(|s| s.id.as_str()).collect();
     let mut keys = UniqueKeys::new(file, "seating (phase, site, rep)");
     let mut seatings = Vec::with_capacity(table.rows());
+    let mut lines = Vec::with_capacity(table.rows());
     for row in 0..table.rows() {
         let line = table.line(row);
         let phase = table.id("phase", row)?;
@@ -39,6 +41,7 @@ pub fn parse_seatings(file: &Path, bytes: &[u8], sites: &[Site], warnings: &mut 
             if has_orientation { Some(Vector3::new(table.finite("rx_rad", row)?, table.finite("ry_rad", row)?, table.finite("rz_rad", row)?)) } else { None };
         keys.insert(format!("({phase}, {site}, {rep})"), line)?;
         seatings.push(Seating { phase, site, rep, position, orientation });
+        lines.push(line);
     }
-    Ok(seatings)
+    Ok((seatings, lines))
 }

@@ -34,6 +34,11 @@ pub struct Plan {
     pub bootstrap_resamples: usize,
     /// The smallest difference in mean error that matters (`[statistics] min_effect_mm`).
     pub min_effect_mm: f64,
+    /// `[data] exclude`: the seatings left out of the dataset, in file order.
+    pub excluded: Vec<ExcludedSeating>,
+    /// `[statistics] outlier_mad`, and the seatings beyond it (after the exclusions).
+    pub outlier_mad: f64,
+    pub outliers: Vec<crate::data::outliers::OutlierSeating>,
     /// Names of the breadboard (N) and robot base (R) frames, for `regpipe export`.
     pub frames: FrameNames,
     /// `[cell] board_up`: which way N's z axis points in R.
@@ -44,6 +49,17 @@ pub struct Plan {
     pub check: crate::diff::Tolerances,
     /// `[report] ensemble`: the ensemble folder whose rates the report quotes.
     pub ensemble: Option<EnsembleFolder>,
+}
+
+/// A seating `[data] exclude` leaves out, and the line it stood on.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ExcludedSeating {
+    /// The entry of `[data] exclude` that names it.
+    pub entry: String,
+    pub phase: String,
+    pub site: String,
+    pub rep: u32,
+    pub line: Option<usize>,
 }
 
 /// `[report] ensemble`: where it is, and how the experiment file names it. Not checked

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use toml::Spanned;
 
 use super::error::ExperimentError;
-use super::plan::{EnsembleFolder, MethodPlan, Plan, ReportFormat, Reps, Selection, SweepPlan, VariantPlan};
+use super::plan::{EnsembleFolder, ExcludedSeating, MethodPlan, Plan, ReportFormat, Reps, Selection, SweepPlan, VariantPlan};
 use super::schema::{ExperimentFile, RepsSpec, SelectionSection, SweepSection, VariantSection};
 use crate::data::{Dataset, sha256_hex};
 use crate::source_location::{line_column, toml_error_location};
@@ -24,6 +24,9 @@ pub const DEFAULT_SWEEP_MAX_SUBSETS: usize = 2000;
 
 /// Site-bootstrap resamples when `[uncertainty] resamples` is not given.
 pub const DEFAULT_BOOTSTRAP_RESAMPLES: usize = 2000;
+/// `[statistics] outlier_mad` when the file does not set it (SPEC §21).
+pub const DEFAULT_OUTLIER_MAD: f64 = 5.0;
+
 /// `[statistics] min_effect_mm` when the file does not set it.
 pub const DEFAULT_MIN_EFFECT_MM: f64 = 0.05;
 
@@ -148,6 +151,7 @@ impl Resolver<'_> {
                 Dataset::load(&dataset_dir, trials)?
             }
         };
+        let (dataset, excluded) = self.exclude(&file, dataset)?;
         let published = match e.published.as_ref().filter(|_| !self.options.seatings_only) {
             Some(p) => {
                 let path = self.relative(p.get_ref());
@@ -180,6 +184,8 @@ impl Resolver<'_> {
         let formats = self.formats(&file)?;
         let bootstrap_resamples = self.positive(file.uncertainty.resamples.as_ref(), "uncertainty.resamples", DEFAULT_BOOTSTRAP_RESAMPLES as i64)? as usize;
         let min_effect_mm = self.positive_f64(file.statistics.min_effect_mm.as_ref(), "statistics.min_effect_mm", DEFAULT_MIN_EFFECT_MM)?;
+        let outlier_mad = self.positive_f64(file.statistics.outlier_mad.as_ref(), "statistics.outlier_mad", DEFAULT_OUTLIER_MAD)?;
+        let outliers = crate::data::outliers::outlier_seatings(&dataset, outlier_mad);
         let frames = self.frames(&file)?;
         let board_up = self.board_up(&file)?;
         let sweeps = self.sweeps(&file, &dataset, &registration, &evaluation)?;
@@ -215,12 +221,64 @@ impl Resolver<'_> {
             formats,
             bootstrap_resamples,
             min_effect_mm,
+            excluded,
+            outlier_mad,
+            outliers,
             frames,
             board_up,
             sweeps,
             check,
             ensemble,
         })
+    }
+
+    /// `[data] exclude`: each entry `SITE/REP` or `PHASE/SITE/REP` names at least one
+    /// seating; those are dropped from the dataset (and their lines with them).
+    fn exclude(&self, file: &ExperimentFile, mut dataset: Dataset) -> Result<(Dataset, Vec<ExcludedSeating>), ExperimentError> {
+        let Some(entries) = &file.data.exclude else { return Ok((dataset, Vec::new())) };
+        let mut drop = vec![false; dataset.seatings.len()];
+        let mut excluded = Vec::new();
+        for entry in entries.get_ref() {
+            let parts: Vec<&str> = entry.split('/').collect();
+            let (phase, site, rep) = match parts.as_slice() {
+                [site, rep] => (None, *site, *rep),
+                [phase, site, rep] => (Some(*phase), *site, *rep),
+                _ => return Err(self.invalid(entries.span(), "data.exclude", format!("`{entry}`: expected \"SITE/REP\" or \"PHASE/SITE/REP\""))),
+            };
+            let Ok(rep) = rep.parse::<u32>() else {
+                return Err(self.invalid(entries.span(), "data.exclude", format!("`{entry}`: the rep `{rep}` is not a positive whole number")));
+            };
+            let mut matched = false;
+            for (i, s) in dataset.seatings.iter().enumerate() {
+                if s.site == site && s.rep == rep && phase.is_none_or(|p| p == s.phase) {
+                    matched = true;
+                    if !drop[i] {
+                        drop[i] = true;
+                        excluded.push(ExcludedSeating {
+                            entry: entry.clone(),
+                            phase: s.phase.clone(),
+                            site: s.site.clone(),
+                            rep,
+                            line: dataset.seating_lines.get(i).copied(),
+                        });
+                    }
+                }
+            }
+            if !matched {
+                return Err(self.invalid(
+                    entries.span(),
+                    "data.exclude",
+                    format!("`{entry}` names no seating of {}", dataset.dir.join("seatings.csv").display()),
+                ));
+            }
+        }
+        excluded.sort_by_key(|e| e.line);
+        let keep = |i: usize| !drop[i];
+        let lines = std::mem::take(&mut dataset.seating_lines);
+        dataset.seating_lines = lines.into_iter().enumerate().filter(|(i, _)| keep(*i)).map(|(_, l)| l).collect();
+        let seatings = std::mem::take(&mut dataset.seatings);
+        dataset.seatings = seatings.into_iter().enumerate().filter(|(i, _)| keep(*i)).map(|(_, s)| s).collect();
+        Ok((dataset, excluded))
     }
 
     /// `[check]`: tolerances non-negative and finite; each override key `table.field`

@@ -21,6 +21,8 @@ pub struct ExperimentFile {
     #[serde(default)]
     pub clustering: ClusteringSection,
     #[serde(default)]
+    pub data: DataSection,
+    #[serde(default)]
     pub statistics: StatisticsSection,
     #[serde(default)]
     pub validation: ValidationSection,
@@ -174,6 +176,16 @@ pub struct StatisticsSection {
     /// The smallest difference in mean error (mm) that matters: an equivalence test at
     /// ±this shows a conclusion's effect is smaller.
     pub min_effect_mm: Option<Spanned<f64>>,
+    /// A seating this many robust SDs from its site's other reps is named (default 5).
+    pub outlier_mad: Option<Spanned<f64>>,
+}
+
+/// `[data]`: what of the dataset the study leaves out.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DataSection {
+    /// Seatings to drop, as `"SITE/REP"` (every phase) or `"PHASE/SITE/REP"`.
+    pub exclude: Option<Spanned<Vec<String>>>,
 }
 
 #[derive(Debug, Clone, Default, Deserialize)]

@@ -10,6 +10,7 @@ use crate::registration::{Method, ScoredSeating};
 use crate::stats::{KsMethod, TTestKind};
 use crate::tables::advice::{Advice, AdviceEvidence, AdviceInput, AdviceVariant, advice};
 use crate::tables::conclusions::{ConclusionVariant, Conclusions, ConclusionsInput, Evidence, Section5Source, judge};
+use crate::tables::heldout::VariantScores;
 use crate::tables::{Published, Section5, Table1Row, Table2Row, Table3Row};
 
 /// (id, label, method, base, training sites, error at the origin, error growth per metre, noise sd)
@@ -146,10 +147,35 @@ pub fn advise_model(model: &ReportModel) -> Advice {
         measured: model.dataset.source == "measured",
         experiment_file: model.experiment.experiment_file.clone(),
         scored_sites: scored_sites.len(),
-        variants: model.variants.iter().map(|v| AdviceVariant { id: v.id.clone(), label: v.label.clone(), method: v.method, base: v.base.clone() }).collect(),
+        scored_n: scored_sites.iter().filter_map(|id| model.sites.iter().find(|s| s.id == *id)).map(|s| s.position_n).collect(),
+        outliers: Vec::new(),
+        outlier_mad: crate::experiment::DEFAULT_OUTLIER_MAD,
+        variants: model
+            .variants
+            .iter()
+            .map(|v| AdviceVariant {
+                id: v.id.clone(),
+                label: v.label.clone(),
+                method: v.method,
+                base: v.base.clone(),
+                training_sites: v.training_sites.clone(),
+            })
+            .collect(),
     };
     let flipped: Vec<String> = model.flipped.iter().flat_map(|g| g.variants.iter().cloned()).collect();
-    advice(&input, AdviceEvidence { like_for_like: model.like_for_like.as_ref(), tre: model.tre.as_ref(), flipped: &flipped })
+    // The example has no refits: its held-out touches are those where a variant did not train.
+    let scores: Vec<VariantScores> = model
+        .variants
+        .iter()
+        .map(|v| VariantScores {
+            id: &v.id,
+            label: &v.label,
+            training_sites: &v.training_sites,
+            scored: model.errors.iter().filter(|e| e.variant == v.id).map(|e| (e.site.as_str(), e.rep, e.e_mm)).collect(),
+            loso: Err("the example has no refits"),
+        })
+        .collect();
+    advice(&input, AdviceEvidence { like_for_like: model.like_for_like.as_ref(), tre: model.tre.as_ref(), flipped: &flipped, scores: &scores })
 }
 
 /// The verdicts on a model's own numbers, as the `conclusions` node judges them.

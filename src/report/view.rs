@@ -501,6 +501,7 @@ pub struct FieldCard {
 /// A ratio's reading in words.
 fn ratio_reading(reading: RatioReading) -> &'static str {
     match reading {
+        RatioReading::Scatter => "touches scatter more than the fit errs: look for outlier seatings",
         RatioReading::Noise => "localisation noise dominates",
         RatioReading::Systematic => "systematic robot error dominates",
     }

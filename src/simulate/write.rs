@@ -268,7 +268,8 @@ pub fn to_dataset(out: &Path, testbed: &Testbed, dataset: &SimulatedDataset) -> 
         dir: out.to_path_buf(),
         sites: dataset.sites.clone(),
         seatings: dataset.seatings.clone(),
-        // The header is line 1, each trial one line after it.
+        // The header is line 1, each seating and each trial one line after it.
+        seating_lines: (2..).take(dataset.seatings.len()).collect(),
         peg_trials: dataset.peg_trials.as_ref().map(|t| t.iter().cloned().zip(2..).collect()),
         peg_trials_file: dataset.peg_trials.as_ref().map(|_| out.join("peg_trials.csv")),
         provenance: Some(provenance),

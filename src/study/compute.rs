@@ -117,7 +117,13 @@ fn advice(input: &AdviceInput, inputs: &[&Artifact]) -> crate::tables::advice::A
         .iter()
         .find_map(|a| if let Artifact::Orientation(found) = a { Some(found.iter().map(|f| f.variant.clone()).collect()) } else { None })
         .unwrap_or_default();
+    let heldout = HeldoutInput {
+        variants: input.variants.iter().map(|v| VariantLabel { id: v.id.clone(), label: v.label.clone() }).collect(),
+        training_sites: input.variants.iter().map(|v| v.training_sites.clone()).collect(),
+    };
+    let scores = variant_scores(&heldout, inputs).unwrap_or_default();
     let evidence = AdviceEvidence {
+        scores: &scores,
         like_for_like: inputs.iter().find_map(|a| if let Artifact::LikeForLike(l) = a { Some(l) } else { None }),
         tre: inputs.iter().find_map(|a| if let Artifact::Tre(t) = a { Some(t) } else { None }),
         flipped: &flipped,

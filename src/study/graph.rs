@@ -361,7 +361,12 @@ pub fn nodes(plan: &Plan, scope: Scope) -> Result<Vec<Node<NodeInput>>, Error> {
         nodes.push(Node {
             id: ADVICE_ID.into(),
             input: NodeInput::Advice(advice_input(plan)),
-            deps: vec![LIKE_FOR_LIKE_ID.into(), TRE_ID.into(), ORIENTATION_ID.into()],
+            deps: [
+                all_evaluations.clone(),
+                plan.variants.iter().map(|v| loso_id(&v.id)).collect(),
+                vec![LIKE_FOR_LIKE_ID.into(), TRE_ID.into(), ORIENTATION_ID.into()],
+            ]
+            .concat(),
         });
         report_deps.push(ADVICE_ID.into());
     }
@@ -496,10 +501,19 @@ pub fn advice_input(plan: &Plan) -> AdviceInput {
         measured: plan.dataset.provenance.as_ref().is_some_and(|p| p.source == Source::Measured),
         experiment_file: display_path(&plan.file),
         scored_sites: scored_sites.len(),
+        scored_n: scored_sites.iter().filter_map(|id| plan.dataset.site(id)).map(|s| [s.position.x, s.position.y, s.position.z]).collect(),
+        outliers: plan.outliers.clone(),
+        outlier_mad: plan.outlier_mad,
         variants: plan
             .variants
             .iter()
-            .map(|v| AdviceVariant { id: v.id.clone(), label: v.label.clone(), method: v.method.method(), base: v.method.base().map(str::to_string) })
+            .map(|v| AdviceVariant {
+                id: v.id.clone(),
+                label: v.label.clone(),
+                method: v.method.method(),
+                base: v.method.base().map(str::to_string),
+                training_sites: v.sites.clone(),
+            })
             .collect(),
     }
 }

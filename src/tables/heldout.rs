@@ -64,6 +64,7 @@ pub struct Heldout {
 pub type SiteScore<'a> = (&'a str, u32, f64);
 
 /// A variant's scores, as the held-out table reads them.
+#[derive(Debug)]
 pub struct VariantScores<'a> {
     pub id: &'a str,
     pub label: &'a str,

@@ -230,7 +230,7 @@ fn held_out_variant(v: &VariantScores, resamples: usize, seed: u64, confidence: 
 
 /// Every held-out seating's (site, error): the own fit's where the variant did not train,
 /// the refit's without the site where it did (when the method refits).
-fn held_out_scores<'a>(v: &VariantScores<'a>) -> Vec<(&'a str, f64)> {
+pub fn held_out_scores<'a>(v: &VariantScores<'a>) -> Vec<(&'a str, f64)> {
     let trained = |site: &str| v.training_sites.iter().any(|t| t == site);
     let mut scores: Vec<(&str, f64)> = v.scored.iter().filter(|s| !trained(s.0)).map(|s| (s.0, s.2)).collect();
     if let Ok(refits) = &v.loso {

@@ -180,7 +180,17 @@ mod tests {
                 }
             }
         }
-        Dataset { dir: "d".into(), sites, seatings, peg_trials: None, peg_trials_file: None, provenance: None, files: Vec::new(), warnings: Vec::new() }
+        Dataset {
+            dir: "d".into(),
+            sites,
+            seatings,
+            seating_lines: Vec::new(),
+            peg_trials: None,
+            peg_trials_file: None,
+            provenance: None,
+            files: Vec::new(),
+            warnings: Vec::new(),
+        }
     }
 
     fn grid3() -> Vec<(f64, f64)> {

@@ -19,7 +19,7 @@ use super::conclusions::summary;
 use super::model::{EnsembleInfo, ReportModel};
 use crate::format::fixed;
 use crate::formats::ensemble_summary::EnsembleSummary;
-use crate::tables::advice::Advice;
+use crate::tables::advice::{Advice, outlier_text};
 use crate::tables::agreement::{Agreement, TableAgreement, ValueAgreement};
 use crate::tables::conclusions::{Analysis, Conclusion, Reading, Verdict};
 
@@ -86,12 +86,9 @@ pub struct WhatToUse {
     pub label: String,
     /// Why this one, by the rule.
     pub why: String,
-    /// The error to expect where the robot has not touched.
-    pub expect: String,
-    pub runner_up: Option<String>,
-    pub fewer_sites: Vec<String>,
-    /// What the predicted/observed ratio says to do next.
-    pub next: String,
+    /// The error to expect, the alternatives, the outlier seatings and what to do next,
+    /// one line each.
+    pub lines: Vec<String>,
     /// The fit has the breadboard upside down.
     pub flipped: Option<String>,
     pub command: Option<String>,
@@ -304,14 +301,13 @@ fn percentile_lines(model: &ReportModel, s: &EnsembleSummary) -> Vec<String> {
 /// The "What to use" box: `tables/advice.json`'s choice as the box says it.
 fn what_to_use(advice: &Advice) -> Option<WhatToUse> {
     let c = advice.choice.as_ref()?;
+    let alternatives = advice.runner_up.iter().chain(&advice.fewer_sites).chain(&advice.cheaper).chain(&advice.not_exportable).map(|a| a.text.clone());
+    let outliers = advice.outliers.iter().map(|o| outlier_text(o, advice.outlier_mad));
     Some(WhatToUse {
         variant: c.variant.clone(),
         label: c.label.clone(),
         why: c.why.clone(),
-        expect: c.expect.clone(),
-        runner_up: advice.runner_up.as_ref().map(|r| r.text.clone()),
-        fewer_sites: advice.fewer_sites.iter().map(|v| v.text.clone()).collect(),
-        next: c.next.clone(),
+        lines: std::iter::once(c.expect.clone()).chain(alternatives).chain(outliers).chain([c.next.clone()]).collect(),
         flipped: c.flipped_warning.clone(),
         command: advice.export_command.clone(),
         command_note: advice.export_note.clone(),

@@ -29,12 +29,13 @@ fn the_box_names_the_choice_its_expected_error_and_the_export_command() {
     assert_eq!(w.variant, choice.variant);
     let [lo, hi] = choice.mean_ci.unwrap();
     for number in [choice.held_out_mean_mm, lo, hi] {
-        assert!(w.expect.contains(&fixed(number, 3)), "{} lacks {number}", w.expect);
+        assert!(w.lines[0].contains(&fixed(number, 3)), "{} lacks {number}", w.lines[0]);
     }
     assert_eq!(w.command.as_deref(), Some(format!("regpipe export experiments/example.toml --variant {}", w.variant).as_str()));
     assert!(w.flipped.is_none());
     // Without a TRE table there is no ratio to read.
-    assert!(w.next.contains("No predicted error"), "{}", w.next);
+    let next = w.lines.last().unwrap();
+    assert!(next.contains("No predicted error"), "{next}");
     // On simulated data the box is left out.
     assert!(render_first_screen(&ReportModel::example_with_like_for_like()).what_to_use.is_none());
 }
@@ -76,7 +77,7 @@ fn the_ratio_says_what_to_do_next() {
     };
     for (ratio, says) in [(1.2, "more touches per site will help"), (2.8, "does not explain the error")] {
         model.tre = Some(crate::tables::tre::TreTable { fle: None, variants: vec![variant(ratio)], rows: Vec::new(), rigid_checks: Vec::new() });
-        let next = render_first_screen(&model).what_to_use.unwrap().next;
+        let next = render_first_screen(&model).what_to_use.unwrap().lines.pop().unwrap();
         assert!(next.contains(says) && next.contains(&fixed(ratio, 2)), "{next}");
     }
 }

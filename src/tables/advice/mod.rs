@@ -1,12 +1,19 @@
-//! `tables/advice.json` (SPEC §20): what the numbers say to do. "What to use" (measured
-//! data only; docs/methods.md): among the variants with a held-out score at the most
-//! sites, the one with the lowest held-out mean (ties: the first in experiment order).
+//! `tables/advice.json` (SPEC §20-21): what the numbers say to do. "What to use" (measured
+//! data only; docs/methods.md): among the variants `regpipe export` can write as one pose
+//! with a held-out score at the most sites, the one with the lowest held-out mean (ties:
+//! the first in experiment order).
 //! Those variants are compared on the same sites, so their means are comparable; whether
 //! the choice is really better than the runner-up is read from the pair's own
 //! like-for-like test on their common sites, and a variant scored held out at fewer sites
 //! whose mean is lower is named beside it, with the same test on the sites both have.
-//! Then the reading of each variant's observed / predicted error ratio against its
-//! thresholds, what the ratio says to do next, and the `regpipe export` command.
+//! The error to expect is given three ways: the held-out mean with its site-bootstrap
+//! interval (of the mean over these sites), a t prediction interval for one new site's
+//! mean, and the 95th percentile and maximum of the held-out single touches. A variant
+//! export cannot write (a residual field, a clustering) with a lower mean is named as
+//! such, and so is a cheaper one (fewer training sites) the tests cannot tell from the
+//! choice. Then the reading of each variant's observed / predicted error ratio against
+//! its thresholds, the seatings far from their site's others, what to do next, and the
+//! `regpipe export` command.
 //!
 //! Every reading is made here, from the like-for-like table, the TRE table and the
 //! orientation check; the report renders the file.
@@ -16,14 +23,19 @@ mod tests;
 
 use serde::{Deserialize, Serialize};
 
-use super::like_for_like::{Lean, LikeForLike, VariantHeldOut};
+use super::heldout::VariantScores;
+use super::like_for_like::{Lean, LikeForLike, VariantHeldOut, held_out_scores};
 use super::tre::{MIN_SITES_FOR_OUTLIERS, TreTable};
+use crate::data::outliers::OutlierSeating;
 use crate::format::{fixed, p_equals_at};
 use crate::registration::Method;
 
 /// Below this observed / predicted ratio the error reads as "near 1": the touches' own
 /// noise explains it (docs/methods.md, predicted versus observed error).
 pub const RATIO_NEAR_ONE: f64 = 1.5;
+/// Below this ratio (1 / 1.5) the touches scatter more than the fit errs: the prediction,
+/// built from that scatter, is too large, which outlier seatings do.
+pub const RATIO_SCATTER: f64 = 1.0 / RATIO_NEAR_ONE;
 /// Above this ratio the robot's systematic error dominates: no absence of outlier sites
 /// makes the data one rigid map.
 pub const SYSTEMATIC_RATIO: f64 = 2.0;
@@ -36,6 +48,16 @@ pub struct AdviceVariant {
     pub method: Method,
     /// The base of an annealing or residual-field variant.
     pub base: Option<String>,
+    /// The sites it trains on: how many is what registering with it costs.
+    pub training_sites: Vec<String>,
+}
+
+impl AdviceVariant {
+    /// `regpipe export` writes it as one pose (a clustering maps by kernel, a residual
+    /// field adds a field to its base).
+    pub fn exportable(&self) -> bool {
+        !matches!(self.method, Method::Clustering | Method::ResidualField)
+    }
 }
 
 /// What the `advice` node computes from, besides the like-for-like table, the TRE table
@@ -47,8 +69,12 @@ pub struct AdviceInput {
     pub measured: bool,
     /// The experiment file as the export command names it.
     pub experiment_file: String,
-    /// How many sites the scored seatings cover.
+    /// How many sites the scored seatings cover, and where they are in N.
     pub scored_sites: usize,
+    pub scored_n: Vec<[f64; 3]>,
+    /// Seatings beyond `[statistics] outlier_mad` robust SDs of their site's others.
+    pub outliers: Vec<OutlierSeating>,
+    pub outlier_mad: f64,
     /// Experiment order.
     pub variants: Vec<AdviceVariant>,
 }
@@ -60,6 +86,9 @@ pub struct AdviceEvidence<'a> {
     pub tre: Option<&'a TreTable>,
     /// The variants whose fit has the breadboard upside down.
     pub flipped: &'a [String],
+    /// Each variant's scores and refit scores, experiment order: its held-out single
+    /// touches are its own fit's where it did not train, the refit's where it did.
+    pub scores: &'a [VariantScores<'a>],
 }
 
 /// `tables/advice.json`.
@@ -69,8 +98,16 @@ pub struct Advice {
     /// `None` on simulated or reconstructed data, or without held-out scores.
     pub choice: Option<Choice>,
     pub runner_up: Option<Alternative>,
-    /// Variants with fewer held-out sites and a lower held-out mean, experiment order.
+    /// Exportable variants with fewer held-out sites and a lower held-out mean, experiment order.
     pub fewer_sites: Vec<Alternative>,
+    /// Exportable variants with fewer training sites than the choice that the tests
+    /// cannot tell from it.
+    pub cheaper: Vec<Alternative>,
+    /// Variants `regpipe export` cannot write as one pose with a lower held-out mean.
+    pub not_exportable: Vec<Alternative>,
+    /// Seatings beyond `outlier_mad` robust SDs of their site's others.
+    pub outliers: Vec<OutlierSeating>,
+    pub outlier_mad: f64,
     /// The export command for the choice, and what it writes.
     pub export_command: Option<String>,
     pub export_note: Option<String>,
@@ -96,10 +133,17 @@ pub struct Choice {
     pub held_out_mean_mm: f64,
     pub mean_ci: Option<[f64; 2]>,
     pub n_seatings: usize,
+    /// Where one new site's mean error falls: the t prediction interval over the per-site
+    /// held-out means (`None` with fewer than 2 sites).
+    pub new_site_pi: Option<[f64; 2]>,
+    /// The held-out single touches' 95th percentile (numpy's linear) and maximum.
+    pub p95_mm: Option<f64>,
+    pub max_mm: Option<f64>,
+    /// The scored sites span three dimensions: off the board's plane the figures rest on
+    /// measurements too.
+    pub off_plane_supported: bool,
     /// Some held-out scores come from leave-one-site-out refits (at its training sites).
     pub from_refits: bool,
-    /// `regpipe export` writes it as one pose (not clustering or a residual field).
-    pub exportable: bool,
     /// Its fit has the breadboard upside down.
     pub flipped: bool,
     pub observed_over_predicted: Option<f64>,
@@ -139,6 +183,8 @@ pub enum Separation {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum RatioReading {
+    /// Below `scatter`: the touches scatter more than the fit errs (outlier seatings?).
+    Scatter,
     /// Below `near_one`: localisation noise dominates.
     Noise,
     /// At or above it: systematic robot error dominates.
@@ -155,15 +201,22 @@ pub struct TreReading {
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Thresholds {
+    pub scatter: f64,
     pub near_one: f64,
     pub systematic: f64,
 }
 
-pub const THRESHOLDS: Thresholds = Thresholds { near_one: RATIO_NEAR_ONE, systematic: SYSTEMATIC_RATIO };
+pub const THRESHOLDS: Thresholds = Thresholds { scatter: RATIO_SCATTER, near_one: RATIO_NEAR_ONE, systematic: SYSTEMATIC_RATIO };
 
 impl RatioReading {
     pub fn of(ratio: f64) -> RatioReading {
-        if ratio < RATIO_NEAR_ONE { RatioReading::Noise } else { RatioReading::Systematic }
+        if ratio < RATIO_SCATTER {
+            RatioReading::Scatter
+        } else if ratio < RATIO_NEAR_ONE {
+            RatioReading::Noise
+        } else {
+            RatioReading::Systematic
+        }
     }
 }
 
@@ -180,6 +233,10 @@ pub fn advice(input: &AdviceInput, evidence: AdviceEvidence) -> Advice {
         choice: None,
         runner_up: None,
         fewer_sites: Vec::new(),
+        cheaper: Vec::new(),
+        not_exportable: Vec::new(),
+        outliers: input.outliers.clone(),
+        outlier_mad: input.outlier_mad,
         export_command: None,
         export_note: None,
         tre_finding: evidence.tre.map_or_else(String::new, tre_finding),
@@ -203,8 +260,9 @@ struct Candidates<'a> {
     fewer_sites: Vec<&'a VariantHeldOut>,
 }
 
-fn candidates(table: &LikeForLike) -> Option<Candidates<'_>> {
-    let scored: Vec<(&VariantHeldOut, f64)> = table.variants.iter().filter_map(|v| v.mean_mm.map(|m| (v, m))).collect();
+/// The candidates among the variants `eligible` admits.
+fn candidates<'a>(table: &'a LikeForLike, eligible: &dyn Fn(&str) -> bool) -> Option<Candidates<'a>> {
+    let scored: Vec<(&VariantHeldOut, f64)> = table.variants.iter().filter(|v| eligible(&v.variant)).filter_map(|v| v.mean_mm.map(|m| (v, m))).collect();
     let sites = scored.iter().map(|(v, _)| v.sites.len()).max()?;
     let at_most: Vec<(&VariantHeldOut, f64)> = scored.iter().copied().filter(|(v, _)| v.sites.len() == sites).collect();
     // min_by keeps the first of equal means: experiment order breaks ties.
@@ -260,31 +318,28 @@ fn shell_word(word: &str) -> String {
 }
 
 fn what_to_use(input: &AdviceInput, table: &LikeForLike, evidence: AdviceEvidence, alpha: f64, advice: &mut Advice) {
-    let Some(c) = candidates(table) else { return };
+    let variant_of = |id: &str| input.variants.iter().find(|v| v.id == id);
+    let Some(c) = candidates(table, &|id| variant_of(id).is_some_and(AdviceVariant::exportable)) else { return };
     let best = c.best;
-    let Some(variant) = input.variants.iter().find(|v| v.id == best.variant) else { return };
+    let Some(variant) = variant_of(&best.variant) else { return };
     let at = if c.sites == input.scored_sites { format!("all {} scored sites", c.sites) } else { format!("{} sites, the most any variant has", c.sites) };
     let why = match c.count {
-        1 => format!("the only variant with a held-out score at {at}, and so the one whose held-out error is known best."),
-        n => format!("the lowest held-out mean error of the {n} variants with a held-out score at {at}."),
+        1 => format!("the only variant export can write with a held-out score at {at}, and so the one whose held-out error is known best."),
+        n => format!("the lowest held-out mean error of the {n} variants export can write with a held-out score at {at}."),
     };
     let n_seatings: usize = best.sites.iter().map(|s| s.n).sum();
-    let level = fixed(100.0 * input.confidence, 0);
     let mean = c.best_mean;
-    let expect = match best.mean_ci {
-        Some([lo, hi]) => format!(
-            "Expect a mean error of {} ({level} % site-bootstrap interval {} to {}) at places the robot has not touched: its held-out mean over {n_seatings} seatings at {} sites.",
-            mm(mean),
-            fixed(lo, 3),
-            mm(hi),
-            best.sites.len()
-        ),
-        None => format!(
-            "Expect a mean error of {} at places the robot has not touched: its held-out mean over {n_seatings} seatings at {} sites.",
-            mm(mean),
-            best.sites.len()
-        ),
-    };
+    let site_means: Vec<f64> = best.sites.iter().map(|s| s.mean_mm).collect();
+    // A mean error is never negative: the interval's lower end is clipped at 0.
+    let new_site_pi = crate::stats::t_prediction_interval(&site_means, input.confidence).ok().flatten().map(|[lo, hi]| [lo.max(0.0), hi]);
+    let touches: Vec<f64> =
+        evidence.scores.iter().find(|v| v.id == best.variant).map_or_else(Vec::new, |v| held_out_scores(v).into_iter().map(|(_, e)| e).collect());
+    let p95_mm = crate::stats::bootstrap::quantile_linear(&touches, 0.95).ok();
+    let max_mm = crate::stats::descriptive::max(&touches);
+    let from_refits = best.sites.iter().any(|s| s.refit);
+    let off_plane_supported =
+        crate::registration::orientation::coplanarity(&input.scored_n).is_some_and(|spread| spread >= crate::registration::orientation::COPLANAR_SPREAD_RATIO);
+    let expect = expect_text(input, best, mean, n_seatings, new_site_pi, p95_mm.zip(max_mm), from_refits, off_plane_supported);
     let alternative = |v: &VariantHeldOut, text: &dyn Fn(&Separation) -> String| {
         let separation = separation(table, best, v, alpha);
         Alternative {
@@ -296,60 +351,70 @@ fn what_to_use(input: &AdviceInput, table: &LikeForLike, evidence: AdviceEvidenc
             separation,
         }
     };
-    advice.runner_up = c.runner_up.map(|r| {
-        alternative(r, &|s| {
-            format!("Runner-up: {}, {}; {}.", r.label, r.mean_mm.map_or("n/a".to_string(), mm), separation_text(&best.label, &r.label, s, alpha))
-        })
-    });
+    let mean_text = |v: &VariantHeldOut| v.mean_mm.map_or("n/a".to_string(), mm);
+    advice.runner_up =
+        c.runner_up.map(|r| alternative(r, &|s| format!("Runner-up: {}, {}; {}.", r.label, mean_text(r), separation_text(&best.label, &r.label, s, alpha))));
+    // Cheaper: fewer training sites, and no test tells it from the choice.
+    let training = |v: &VariantHeldOut| variant_of(&v.variant).map_or(0, |o| o.training_sites.len());
+    let cheaper = |v: &VariantHeldOut| {
+        v.variant != best.variant
+            && variant_of(&v.variant).is_some_and(AdviceVariant::exportable)
+            && training(v) < variant.training_sites.len()
+            && matches!(separation(table, best, v, alpha), Separation::NotDistinguishable { p: Some(_), .. })
+    };
+    let cheaper_text =
+        |v: &VariantHeldOut| format!("it trains on {} sites against {}, and no test tells the two apart: cheaper", training(v), variant.training_sites.len());
     advice.fewer_sites = c
         .fewer_sites
         .iter()
         .map(|v| {
             alternative(v, &|s| {
+                let also = if cheaper(v) { format!(" ({})", cheaper_text(v)) } else { String::new() };
                 format!(
-                    "{} has a lower held-out mean, {}, but only at {} sites; {}.",
+                    "{} has a lower held-out mean, {}, but only at {} sites{also}; {}.",
                     v.label,
-                    v.mean_mm.map_or("n/a".to_string(), mm),
+                    mean_text(v),
                     v.sites.len(),
                     separation_text(&best.label, &v.label, s, alpha)
                 )
             })
         })
         .collect();
+    advice.cheaper = table
+        .variants
+        .iter()
+        .filter(|v| cheaper(v) && !c.fewer_sites.iter().any(|f| f.variant == v.variant))
+        .map(|v| {
+            alternative(v, &|s| {
+                format!("{}, held-out mean {}: {}; {}.", v.label, mean_text(v), cheaper_text(v), separation_text(&best.label, &v.label, s, alpha))
+            })
+        })
+        .collect();
+    advice.not_exportable = table
+        .variants
+        .iter()
+        .filter(|v| v.mean_mm.is_some_and(|m| m < mean) && variant_of(&v.variant).is_some_and(|o| !o.exportable()))
+        .map(|v| {
+            let how = match variant_of(&v.variant).map(|o| o.method) {
+                Some(Method::ResidualField) => "if your controller applies the field: registrations.json carries it with its formula",
+                _ => "if your controller switches transforms by target: registrations.json lists every kernel's pose",
+            };
+            alternative(v, &|s| format!("Lower, {how}: {}, {}; {}.", v.label, mean_text(v), separation_text(&best.label, &v.label, s, alpha)))
+        })
+        .collect();
     let ratio = advice.tre_reading.iter().find(|v| v.variant == best.variant).and_then(|v| v.ratio);
-    let next = match ratio {
-        Some(r) if RatioReading::of(r) == RatioReading::Noise => format!(
-            "Observed error is {} times what the touches’ own repeatability predicts (near 1, below {RATIO_NEAR_ONE}): measurement noise explains it, so more \
-             training sites, spread wider, or more touches per site will help as predicted.",
-            fixed(r, 2)
-        ),
-        Some(r) => format!(
-            "Observed error is {} times what the touches’ own repeatability predicts (above {RATIO_NEAR_ONE}): measurement noise does not explain the error. \
-             Look for a systematic cause (the robot’s kinematic calibration, the breadboard’s bow, the sites’ positions): more touches will not remove it.",
-            fixed(r, 2)
-        ),
-        None => "No predicted error for this variant (predicted versus observed covers variants with one transform).".to_string(),
-    };
+    let next = next_text(ratio, &advice.outliers, advice.outlier_mad);
     let flipped = evidence.flipped.contains(&best.variant);
     let export = |id: &str| format!("regpipe export {} --variant {}", shell_word(&input.experiment_file), shell_word(id));
-    let (command, note) = match (variant.method, variant.base.as_deref()) {
-        (Method::Clustering, _) => (
-            None,
-            "A clustering variant maps each target with its nearest kernel’s transform, so no single pose describes it: registrations.json lists every kernel’s pose.".into(),
-        ),
-        (Method::ResidualField, base) => (
-            base.map(export),
-            "A residual field is a transform plus a correction field, not one pose: registrations.json carries the base pose and the field with its formula; \
-             the command exports the base alone."
-                .into(),
-        ),
-        _ if flipped => (
-            Some(export(&best.variant) + " --accept-flipped"),
-            "Not recommended: export refuses this fit without --accept-flipped, because it has the breadboard upside down.".into(),
-        ),
-        _ => (Some(export(&best.variant)), "Add --format urscript or --format ros for a controller.".to_string()),
+    let (command, note) = if flipped {
+        (
+            export(&best.variant) + " --accept-flipped",
+            "Not recommended: export refuses this fit without --accept-flipped, because it has the breadboard upside down.".to_string(),
+        )
+    } else {
+        (export(&best.variant), "Add --format urscript or --format ros for a controller.".to_string())
     };
-    advice.export_command = command;
+    advice.export_command = Some(command);
     advice.export_note = Some(note);
     advice.choice = Some(Choice {
         variant: best.variant.clone(),
@@ -360,8 +425,11 @@ fn what_to_use(input: &AdviceInput, table: &LikeForLike, evidence: AdviceEvidenc
         held_out_mean_mm: mean,
         mean_ci: best.mean_ci,
         n_seatings,
-        from_refits: best.sites.iter().any(|s| s.refit),
-        exportable: !matches!(variant.method, Method::Clustering | Method::ResidualField),
+        new_site_pi,
+        p95_mm,
+        max_mm,
+        off_plane_supported,
+        from_refits,
         flipped,
         observed_over_predicted: ratio,
         why,
@@ -370,6 +438,105 @@ fn what_to_use(input: &AdviceInput, table: &LikeForLike, evidence: AdviceEvidenc
         flipped_warning: flipped
             .then(|| "Its fit has the breadboard upside down (the warning at the top): fix the site file and run again before using it.".to_string()),
     });
+}
+
+/// The error to expect, three ways, and where the figures come from.
+#[allow(clippy::too_many_arguments)]
+fn expect_text(
+    input: &AdviceInput,
+    best: &VariantHeldOut,
+    mean: f64,
+    n_seatings: usize,
+    new_site_pi: Option<[f64; 2]>,
+    p95_max: Option<(f64, f64)>,
+    from_refits: bool,
+    off_plane_supported: bool,
+) -> String {
+    let level = fixed(100.0 * input.confidence, 0);
+    let k = best.sites.len();
+    let mut text = match best.mean_ci {
+        Some([lo, hi]) => format!(
+            "Expect a mean error of {} over places like the {k} scored ones ({level} % site-bootstrap interval of that mean {} to {}; {n_seatings} held-out seatings)",
+            mm(mean),
+            fixed(lo, 3),
+            mm(hi)
+        ),
+        None => format!("Expect a mean error of {} over places like the {k} scored ones ({n_seatings} held-out seatings)", mm(mean)),
+    };
+    text += &match new_site_pi {
+        Some([lo, hi]) => format!(
+            "; at one new site, its mean error lies between {} and {} ({level} % prediction interval over the {k} sites' held-out means).",
+            fixed(lo, 3),
+            mm(hi)
+        ),
+        None => ".".to_string(),
+    };
+    if let Some((p95, max)) = p95_max {
+        text += &format!(" Single touches: 95 % at or below {}, the largest {}.", mm(p95), mm(max));
+    }
+    text += if from_refits {
+        " Every figure is held out: at its training sites, a refit without the site scored it."
+    } else {
+        " Every figure is held out: scored only at sites it did not train on."
+    };
+    if !off_plane_supported {
+        text += " The scored sites lie in one plane: nothing measured supports these figures above or below the board.";
+    }
+    text
+}
+
+/// What the choice's observed / predicted ratio says to do next. Outlier seatings come
+/// first: they inflate the touches' own repeatability, and with it the prediction, so no
+/// ratio reads true until they are re-touched or left out.
+fn next_text(ratio: Option<f64>, outliers: &[OutlierSeating], outlier_mad: f64) -> String {
+    if !outliers.is_empty() {
+        let entries: Vec<String> = outliers.iter().map(|o| format!("\"{}/{}/{}\"", o.phase, o.site, o.rep)).collect();
+        let (what, its, it) = if outliers.len() == 1 {
+            ("seating".to_string(), "its site's", "it inflates")
+        } else {
+            (format!("{} seatings", outliers.len()), "their sites'", "they inflate")
+        };
+        return format!(
+            "Re-touch or leave out the {what} named above first ([data] exclude = [{}]): beyond {} robust SDs of {its} other reps, {it} the \
+             touches' own repeatability and with it the predicted error, so no observed / predicted ratio{} reads true until then.",
+            entries.join(", "),
+            fixed(outlier_mad, 0),
+            ratio.map_or(String::new(), |r| format!(" (now {})", fixed(r, 2)))
+        );
+    }
+    let Some(r) = ratio else {
+        return "No predicted error for this variant (predicted versus observed covers variants with one transform).".to_string();
+    };
+    let times = fixed(r, 2);
+    match RatioReading::of(r) {
+        RatioReading::Scatter => format!(
+            "Observed error is {times} times what the touches’ own repeatability predicts (below {}): the touches scatter more than the fit errs. \
+             Look for seatings far from their site's others (none is beyond the outlier rule: check the touches by hand) before trusting either figure.",
+            fixed(RATIO_SCATTER, 2)
+        ),
+        RatioReading::Noise => format!(
+            "Observed error is {times} times what the touches’ own repeatability predicts (near 1, below {RATIO_NEAR_ONE}): measurement noise explains it, so more \
+             training sites, spread wider, or more touches per site will help as predicted."
+        ),
+        RatioReading::Systematic => format!(
+            "Observed error is {times} times what the touches’ own repeatability predicts (above {RATIO_NEAR_ONE}): measurement noise does not explain the error. \
+             Look for a systematic cause (the robot’s kinematic calibration, the breadboard’s bow, the sites’ positions): more touches will not remove it."
+        ),
+    }
+}
+
+/// One outlier seating as the box and the console name it.
+pub fn outlier_text(o: &OutlierSeating, threshold: f64) -> String {
+    let at = o.line.map_or_else(|| o.file.clone(), |line| format!("{}, line {line}", o.file));
+    format!(
+        "{at}: {} rep {} ({}) lies {} from the site's other reps, {} robust SDs (above {}).",
+        o.site,
+        o.rep,
+        o.phase,
+        mm(o.distance_mm),
+        fixed(o.robust_sds, 1),
+        fixed(threshold, 0)
+    )
 }
 
 /// "In this run the ratio runs from 2.10 (Large 5-point) to 4.31 (Small 3-point): ...".

@@ -11,7 +11,7 @@ struct Chosen<'a> {
 }
 
 fn choose(t: &LikeForLike, alpha: f64) -> Option<Chosen<'_>> {
-    let c = candidates(t)?;
+    let c = candidates(t, &|_| true)?;
     Some(Chosen {
         best: c.best,
         sites: c.sites,
