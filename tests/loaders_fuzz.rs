@@ -10,6 +10,7 @@ use std::path::{Path, PathBuf};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, TestCaseError, TestRunner};
 use regpipe::error::Error;
+use regpipe::study::StudyError;
 
 fn cases() -> u32 {
     std::env::var("PROPTEST_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(500)
@@ -281,7 +282,7 @@ fn testbed_toml() {
         valid.into_bytes(),
         |b| {
             std::fs::write(&file, b).unwrap();
-            regpipe::simulate::Testbed::load(&file).map(drop).map_err(Error::from)
+            regpipe::simulate::Testbed::load(&file).map(drop).map_err(|e| Error::from(StudyError::from(e)))
         },
         &["testbed.toml", &folder],
     );
@@ -296,7 +297,7 @@ fn testbed_sites_csv() {
         fixture("experiments/tase2018-sites.csv"),
         |b| {
             std::fs::write(&file, b).unwrap();
-            regpipe::simulate::testbed::read_sites(&file, &mut Vec::new()).map(drop).map_err(Error::from)
+            regpipe::simulate::testbed::read_sites(&file, &mut Vec::new()).map(drop).map_err(|e| Error::from(StudyError::from(e)))
         },
         &["sites.csv"],
     );

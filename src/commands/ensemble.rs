@@ -8,9 +8,9 @@ use crate::error::Error;
 
 pub fn run(file: &Path, out: Option<PathBuf>, shard: Option<&str>, jobs: Option<usize>, quiet: bool) -> Result<String, Error> {
     let shard = shard.map(Shard::parse).transpose()?;
-    ensemble::run(file, &EnsembleOptions { out, shard, jobs, quiet })
+    Ok(ensemble::run(file, &EnsembleOptions { out, shard, jobs, quiet })?)
 }
 
 pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<String, Error> {
-    ensemble::merge(dirs, out)
+    Ok(ensemble::merge(dirs, out)?)
 }

@@ -7,5 +7,5 @@ use crate::error::Error;
 use crate::study::simulate::simulate;
 
 pub fn run(testbed: &Path, out: &Path) -> Result<String, Error> {
-    simulate(testbed, out)
+    Ok(simulate(testbed, out)?)
 }

@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use super::file::Ensemble;
 use super::member::MemberStudy;
 use crate::formats::ensemble_summary::{Seeds, Vary};
-use crate::study::graph::display_path;
+use crate::study::paths::display_path;
 use crate::tables::Published;
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -11,13 +11,11 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use super::error::EnsembleError;
-use super::member;
 use crate::data::sha256_hex;
-use crate::error::Error;
 use crate::experiment::{ExperimentSource, read_experiment};
 use crate::formats::ensemble_summary::{Seeds, Vary};
 use crate::pipeline::hash::KeyHasher;
-use crate::simulate::Testbed;
+use crate::simulate::{Testbed, parameter, parameter_names, set_parameter};
 use crate::source_location::{line_column, toml_error_location};
 
 #[derive(Deserialize)]
@@ -97,23 +95,23 @@ pub struct MemberSpec {
 }
 
 impl Ensemble {
-    pub fn load(path: &Path) -> Result<Ensemble, Error> {
+    pub fn load(path: &Path) -> Result<Ensemble, EnsembleError> {
         let text = match std::fs::read(path) {
             Ok(bytes) => crate::data::decode_utf8(&bytes)
                 .map_err(|at| EnsembleError::Toml { file: path.to_path_buf(), line: at.line, column: at.column, message: "expected UTF-8 text".into() })?
                 .to_string(),
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-                return Err(EnsembleError::MissingFile { path: path.to_path_buf() }.into());
+                return Err(EnsembleError::MissingFile { path: path.to_path_buf() });
             }
             Err(source) => {
-                return Err(EnsembleError::Read { path: path.to_path_buf(), source }.into());
+                return Err(EnsembleError::Read { path: path.to_path_buf(), source });
             }
         };
         Ensemble::parse(&text, path)
     }
 
     /// Checks ensemble text that was read from `path` (other files are relative to it).
-    pub fn parse(text: &str, path: &Path) -> Result<Ensemble, Error> {
+    pub fn parse(text: &str, path: &Path) -> Result<Ensemble, EnsembleError> {
         let raw: RawFile = toml::from_str(text).map_err(|e| {
             let (line, column, message) = toml_error_location(text, &e);
             EnsembleError::Toml { file: path.to_path_buf(), line, column, message }
@@ -150,12 +148,12 @@ impl Ensemble {
 
         let mut grid: Vec<Vary> = Vec::new();
         // The parameters this testbed has (the peg ones only with a [peg] table).
-        let known: Vec<&str> = member::parameter_names().into_iter().filter(|n| member::parameter(&testbed, n).is_ok()).collect();
+        let known: Vec<&str> = parameter_names().into_iter().filter(|n| parameter(&testbed, n).is_ok()).collect();
         for (i, v) in e.vary.iter().enumerate() {
             let field = format!("ensemble.vary[{i}].parameter");
             let name = v.parameter.get_ref();
             if !known.contains(&name.as_str()) {
-                let problem = if member::parameter_names().contains(&name.as_str()) {
+                let problem = if parameter_names().contains(&name.as_str()) {
                     format!("testbed parameter `{name}` is not in {} (it has no [peg] table)", testbed.path.display())
                 } else {
                     format!("unknown testbed parameter `{name}`")
@@ -180,7 +178,7 @@ impl Ensemble {
                     return Err(at.invalid(v.values.span(), &values_field, format!("{value} is listed twice, expected each value once")));
                 }
                 let mut probe = testbed.clone();
-                if let Err(problem) = member::set_parameter(&mut probe, name, *value) {
+                if let Err(problem) = set_parameter(&mut probe, name, *value) {
                     return Err(at.invalid(v.values.span(), &values_field, problem.to_string()));
                 }
             }
@@ -241,7 +239,7 @@ impl Ensemble {
 
     /// The ensemble file, the testbed and its site file, the experiment (and the one the
     /// testbed's peg trials are fitted with), the paper's numbers, and the version.
-    fn hash_inputs(&self, text: &str) -> Result<String, Error> {
+    fn hash_inputs(&self, text: &str) -> Result<String, EnsembleError> {
         let mut h = KeyHasher::new();
         h.text("regpipe", crate::pipeline::hash::VERSION);
         h.text("ensemble", &sha256_hex(text.as_bytes()));
@@ -262,9 +260,9 @@ struct Locator<'a> {
 }
 
 impl Locator<'_> {
-    fn invalid(&self, span: Range<usize>, field: &str, message: impl Into<String>) -> Error {
+    fn invalid(&self, span: Range<usize>, field: &str, message: impl Into<String>) -> EnsembleError {
         let (line, column) = line_column(self.text, span.start);
-        EnsembleError::Invalid { file: self.path.to_path_buf(), line, column, field: field.to_string(), message: message.into() }.into()
+        EnsembleError::Invalid { file: self.path.to_path_buf(), line, column, field: field.to_string(), message: message.into() }
     }
 
     fn relative(&self, p: &str) -> PathBuf {

@@ -11,10 +11,10 @@ use serde::{Deserialize, Serialize};
 use super::file::{Ensemble, MemberSpec, Sources};
 use crate::data::Dataset;
 use crate::data::model::{PegTrial, Site};
-use crate::error::Error;
 use crate::experiment::PlanOptions;
 use crate::pipeline::dag::{Node, Order};
-use crate::simulate::{SiteError, Testbed, peg_trials, simulate_seatings};
+use crate::simulate::{SiteError, Testbed, peg_trials, set_parameter, simulate_seatings};
+use crate::study::StudyError;
 use crate::study::artifact::Artifact;
 use crate::study::compute;
 use crate::study::graph::{self, NodeInput, VariantLabel};
@@ -118,11 +118,8 @@ pub struct MemberStudy {
 }
 
 // ---------------------------------------------------------------------------------------
-// The simulator, behind one adapter: the names a member may vary, and the member's dataset
-// exactly as `regpipe simulate` would write it and the data layer read it back.
-
-/// The testbed parameters a member may vary: the simulator's, by their dotted names.
-pub use crate::simulate::{parameter, parameter_names, set_parameter};
+// The simulator, behind one adapter: the member's dataset exactly as `regpipe simulate`
+// would write it and the data layer read it back.
 
 /// The dataset of one member, with the peg outcomes of the capture model, and the
 /// registration and evaluation results that were computed on its seatings to place the
@@ -141,7 +138,7 @@ pub struct Computed {
 
 /// `testbed` with `seed` and `parameters`, simulated as `regpipe simulate` does, its peg
 /// outcomes the capture model's own (never forced to the paper's counts).
-pub fn simulate_member(testbed: &Testbed, sources: &Sources, seed: u64, parameters: &[(String, f64)]) -> Result<MemberDataset, Error> {
+pub fn simulate_member(testbed: &Testbed, sources: &Sources, seed: u64, parameters: &[(String, f64)]) -> Result<MemberDataset, StudyError> {
     let mut member = testbed.clone();
     member.seed = seed;
     for (name, value) in parameters {
@@ -199,7 +196,7 @@ fn site_errors(sites: &[Site], rows: &[crate::registration::ScoredSeating]) -> V
 /// dependencies was taken from there too: then it is the same computation. Only
 /// registrations and evaluations are compared (the nodes both passes compute), so no key
 /// needs hashing.
-fn compute_nodes(nodes: &[Node<NodeInput>], known: &[Computed]) -> Result<Vec<Option<Artifact>>, Error> {
+fn compute_nodes(nodes: &[Node<NodeInput>], known: &[Computed]) -> Result<Vec<Option<Artifact>>, StudyError> {
     let order = Order::of(nodes)?;
     let mut results: Vec<Option<Artifact>> = vec![None; nodes.len()];
     let mut reused = vec![false; nodes.len()];
@@ -231,7 +228,7 @@ fn compute_nodes(nodes: &[Node<NodeInput>], known: &[Computed]) -> Result<Vec<Op
 /// The study of member `spec`: simulate, resolve the experiment against the dataset, and
 /// compute every node but the report (and the paper check, the same for every member);
 /// the verdicts come from the report model those results make.
-pub fn study(ensemble: &Ensemble, spec: &MemberSpec) -> Result<MemberStudy, Error> {
+pub fn study(ensemble: &Ensemble, spec: &MemberSpec) -> Result<MemberStudy, StudyError> {
     let simulated = simulate_member(&ensemble.testbed, &ensemble.sources, spec.seed, &spec.parameters)?;
     let options = PlanOptions { dataset: Some(simulated.dataset), ..PlanOptions::default() };
     let mut plan = ensemble.sources.experiment.resolve(&options)?;
@@ -254,7 +251,7 @@ pub fn study(ensemble: &Ensemble, spec: &MemberSpec) -> Result<MemberStudy, Erro
     }
     let results = compute_nodes(&nodes, &simulated.fitted)?;
     let by_id = |id: &str| nodes.iter().position(|n| n.id == id).and_then(|i| results[i].as_ref());
-    let missing = |id: &str| Error::Pipeline(crate::pipeline::PipelineError::MissingInput { node: "ensemble member".into(), dependency: id.to_string() });
+    let missing = |id: &str| StudyError::Pipeline(crate::pipeline::PipelineError::MissingInput { node: "ensemble member".into(), dependency: id.to_string() });
     let (Some(Artifact::Table1(table1)), Some(Artifact::Table2(table2))) = (by_id("table1"), by_id("table2")) else {
         return Err(missing("table1, table2"));
     };

@@ -40,9 +40,9 @@ pub use file::{Ensemble, MemberSpec};
 pub use member::{MemberRecord, MemberStudy};
 pub use shard::Shard;
 
-use crate::error::Error;
 use crate::formats::ensemble_summary::Summary;
 use crate::pipeline::staging::StagedDir;
+use crate::study::worker_pool;
 
 #[derive(Debug, Clone, Default)]
 pub struct EnsembleOptions {
@@ -73,7 +73,7 @@ pub fn study_member(ensemble: &Ensemble, spec: &MemberSpec) -> Result<MemberStud
 }
 
 /// The context of `ensemble`: member 0's study says the variants and conclusions.
-pub fn context(ensemble: &Ensemble) -> Result<EnsembleContext, Error> {
+pub fn context(ensemble: &Ensemble) -> Result<EnsembleContext, EnsembleError> {
     let published = ensemble.published.as_deref().map(crate::tables::read_published).transpose()?;
     let probe = study_member(ensemble, &ensemble.member(0))?;
     Ok(EnsembleContext::new(ensemble, &probe, published))
@@ -99,13 +99,12 @@ pub fn compute_members(
     jobs: Option<usize>,
     quiet: bool,
     mut sink: impl FnMut(MemberRecord) -> Result<(), EnsembleError>,
-) -> Result<(), Error> {
-    let pool =
-        rayon::ThreadPoolBuilder::new().num_threads(jobs.unwrap_or(0)).build().map_err(|e| Error::Unavailable(format!("cannot start worker threads: {e}")))?;
+) -> Result<(), EnsembleError> {
+    let pool = worker_pool(jobs)?;
     let bar = progress(members.len() as u64, quiet);
     let batch = 8 * pool.current_num_threads().max(1);
     // The parallel part computes one batch; the records are handed on in order outside it.
-    let result = (|| -> Result<(), Error> {
+    let result = (|| -> Result<(), EnsembleError> {
         for chunk in members.chunks(batch) {
             let records: Vec<Result<MemberRecord, EnsembleError>> = pool.install(|| {
                 chunk
@@ -149,7 +148,7 @@ pub fn outputs(context: &EnsembleContext, records: &[MemberRecord]) -> Result<Ou
 }
 
 /// Writes the outputs into `out` (staged, then moved into place).
-pub fn finish(context: &EnsembleContext, records: &[MemberRecord], out: &Path) -> Result<Summary, Error> {
+pub fn finish(context: &EnsembleContext, records: &[MemberRecord], out: &Path) -> Result<Summary, EnsembleError> {
     let outputs = outputs(context, records)?;
     let staged = StagedDir::begin(out)?;
     staged.write("members.parquet", &outputs.members_parquet)?;
@@ -161,7 +160,7 @@ pub fn finish(context: &EnsembleContext, records: &[MemberRecord], out: &Path) -
 }
 
 /// `regpipe ensemble <file>`: the whole ensemble, or with a shard its part.
-pub fn run(path: &Path, options: &EnsembleOptions) -> Result<String, Error> {
+pub fn run(path: &Path, options: &EnsembleOptions) -> Result<String, EnsembleError> {
     let ensemble = Ensemble::load(path)?;
     let context = context(&ensemble)?;
     let total = ensemble.members();
@@ -201,7 +200,7 @@ pub fn run(path: &Path, options: &EnsembleOptions) -> Result<String, Error> {
 }
 
 /// `regpipe ensemble merge <DIR>... --out DIR`.
-pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<String, Error> {
+pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<String, EnsembleError> {
     let (context, records) = shard::read_shards(dirs)?;
     let summary = finish(&context, &records, out)?;
     Ok(report_line(&summary, out))

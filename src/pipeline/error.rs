@@ -32,9 +32,14 @@ impl PipelineError {
     pub fn exit_code(&self) -> i32 {
         match self {
             PipelineError::Interrupted { code, .. } => *code,
-            PipelineError::Locked { .. } => crate::exit::BAD_INPUT,
+            _ if self.is_input_error() => crate::exit::BAD_INPUT,
             _ => crate::exit::FAILURE,
         }
+    }
+
+    /// Bad input (exit 2): another run holds the lock, and the user asked not to wait.
+    pub fn is_input_error(&self) -> bool {
+        matches!(self, PipelineError::Locked { .. })
     }
 
     pub fn io(path: impl Into<PathBuf>, action: &'static str) -> impl FnOnce(std::io::Error) -> PipelineError {

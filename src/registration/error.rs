@@ -53,6 +53,14 @@ pub enum RegistrationError {
 }
 
 /// Site ids joined for a message: "S01, S02, S05".
+impl RegistrationError {
+    /// Always bad input (exit 2): degenerate training data (coincident or collinear sites...),
+    /// a bad parameter or variant name.
+    pub fn is_input_error(&self) -> bool {
+        true
+    }
+}
+
 pub fn site_list<'a>(sites: impl IntoIterator<Item = &'a str>) -> String {
     sites.into_iter().collect::<Vec<_>>().join(", ")
 }

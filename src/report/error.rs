@@ -29,3 +29,11 @@ pub enum ReportError {
     #[error("report model: the paper's numbers: {0}")]
     Published(String),
 }
+
+impl ReportError {
+    /// Never bad input (exit 1): the report is made from checked inputs, so what stops it
+    /// is the report code or the machine (a template, a figure, Chromium).
+    pub fn is_input_error(&self) -> bool {
+        false
+    }
+}

@@ -33,7 +33,7 @@ pub enum Artifact {
     /// The fits judged upside down (usually none).
     Orientation(Vec<crate::registration::orientation::FlippedFit>),
     Conclusions(crate::tables::conclusions::Conclusions),
-    Advice(crate::tables::advice::Advice),
+    Advice(Box<crate::tables::advice::Advice>),
 }
 
 /// The refit scores at every training site, or why the method cannot refit without one.

@@ -2,9 +2,9 @@
 //! dependencies' results (never of the plan).
 
 use super::artifact::Artifact;
+use super::error::StudyError;
 use super::fit::{register, score};
 use super::graph::{AgreementInput, EvaluateInput, HeldoutInput, NodeInput, Outcomes, VariantLabel};
-use crate::error::Error;
 use crate::pipeline::dag::Node;
 use crate::tables::advice::{AdviceEvidence, AdviceInput};
 use crate::tables::agreement::ValidationTables;
@@ -13,7 +13,7 @@ use crate::tables::heldout::{self, VariantScores};
 use crate::tables::{self, VariantErrors};
 use crate::tables::{like_for_like, paired, uncertainty};
 
-pub fn compute(node: &Node<NodeInput>, inputs: &[&Artifact]) -> Result<Artifact, Error> {
+pub fn compute(node: &Node<NodeInput>, inputs: &[&Artifact]) -> Result<Artifact, StudyError> {
     match &node.input {
         NodeInput::Register(input) => register(input, inputs.first().copied()),
         NodeInput::Evaluate(input) => evaluate_variant(input, inputs),
@@ -62,7 +62,7 @@ pub fn compute(node: &Node<NodeInput>, inputs: &[&Artifact]) -> Result<Artifact,
             Ok(Artifact::Orientation(crate::registration::orientation::flipped_fits(input, &fitted)))
         }
         NodeInput::Conclusions(input) => Ok(Artifact::Conclusions(conclusions(input, inputs))),
-        NodeInput::Advice(input) => Ok(Artifact::Advice(advice(input, inputs))),
+        NodeInput::Advice(input) => Ok(Artifact::Advice(Box::new(advice(input, inputs)))),
         NodeInput::Tre(input) => {
             let errors: Vec<&[crate::registration::ScoredSeating]> = inputs
                 .iter()
@@ -76,14 +76,14 @@ pub fn compute(node: &Node<NodeInput>, inputs: &[&Artifact]) -> Result<Artifact,
     }
 }
 
-fn wrong_inputs(node: &Node<NodeInput>) -> Error {
-    Error::Pipeline(crate::pipeline::PipelineError::MissingInput { node: node.id.clone(), dependency: node.deps.join(", ") })
+fn wrong_inputs(node: &Node<NodeInput>) -> StudyError {
+    StudyError::Pipeline(crate::pipeline::PipelineError::MissingInput { node: node.id.clone(), dependency: node.deps.join(", ") })
 }
 
-fn evaluate_variant(input: &EvaluateInput, inputs: &[&Artifact]) -> Result<Artifact, Error> {
+fn evaluate_variant(input: &EvaluateInput, inputs: &[&Artifact]) -> Result<Artifact, StudyError> {
     match inputs {
         [fitted] => score(input, fitted),
-        _ => Err(Error::Pipeline(crate::pipeline::PipelineError::MissingInput {
+        _ => Err(StudyError::Pipeline(crate::pipeline::PipelineError::MissingInput {
             node: super::graph::evaluate_id(&input.variant),
             dependency: super::graph::register_id(&input.variant),
         })),

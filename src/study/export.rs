@@ -5,8 +5,8 @@
 use std::path::Path;
 
 use super::artifact::Artifact;
-use super::{cache_dir, compute, graph};
-use crate::error::Error;
+use super::error::StudyError;
+use super::{cache_dir, compute, graph, worker_pool};
 use crate::experiment::{MethodPlan, Plan, VariantPlan, load_plan};
 use crate::pipeline::cache::Cache;
 use crate::pipeline::dag::{Dag, Node};
@@ -88,7 +88,7 @@ fn ancestors(dag: &Dag<graph::NodeInput>, target: usize) -> Vec<Node<graph::Node
 }
 
 /// The fitted registration of `variant`, from the cache or computed (and cached).
-pub fn fitted_variant(plan: &Plan, variant: &str, jobs: Option<usize>) -> Result<Fitted, Error> {
+pub fn fitted_variant(plan: &Plan, variant: &str, jobs: Option<usize>) -> Result<Fitted, StudyError> {
     let cache = Cache::new(cache_dir(plan));
     let _lock = RunLock::acquire(&cache.dir().join("run.lock"), Wait::Up(None), |holder| {
         eprintln!("waiting for another regpipe run of {} ({holder}) to finish...", plan.id);
@@ -97,12 +97,11 @@ pub fn fitted_variant(plan: &Plan, variant: &str, jobs: Option<usize>) -> Result
     // (an ensemble's summary.json) that a pose does not depend on.
     let dag = Dag::new(graph::fit_nodes(plan))?;
     let id = graph::register_id(variant);
-    let missing = || Error::Pipeline(crate::pipeline::PipelineError::MissingInput { node: "export".into(), dependency: id.clone() });
+    let missing = || StudyError::Pipeline(crate::pipeline::PipelineError::MissingInput { node: "export".into(), dependency: id.clone() });
     let target = dag.nodes.iter().position(|n| n.id == id).ok_or_else(missing)?;
     // The sub-graph keeps every upstream node, so each node's key is the one `run` uses.
     let sub = Dag::new(ancestors(&dag, target))?;
-    let pool =
-        rayon::ThreadPoolBuilder::new().num_threads(jobs.unwrap_or(0)).build().map_err(|e| Error::Unavailable(format!("cannot start worker threads: {e}")))?;
+    let pool = worker_pool(jobs)?;
     let results = pool.install(|| execute(&sub, &cache, false, compute::compute, &|_, _| {}))?;
     let position = sub.nodes.iter().position(|n| n.id == id).ok_or_else(missing)?;
     match results.into_iter().nth(position).map(|o| o.value) {
@@ -112,7 +111,7 @@ pub fn fitted_variant(plan: &Plan, variant: &str, jobs: Option<usize>) -> Result
 }
 
 /// `regpipe export <experiment.toml> --variant ID --format F [--frames N,R]`.
-pub fn export(experiment: &Path, options: &ExportOptions) -> Result<Exported, Error> {
+pub fn export(experiment: &Path, options: &ExportOptions) -> Result<Exported, StudyError> {
     let plan = load_plan(experiment)?;
     let variant = exportable(&plan, &options.variant)?;
     let frames = options.frames.clone().unwrap_or_else(|| plan.frames.clone());

@@ -4,8 +4,8 @@
 use nalgebra::Matrix4;
 
 use super::artifact::Artifact;
+use super::error::StudyError;
 use super::graph::{EvaluateInput, RegisterInput};
-use crate::error::Error;
 use crate::experiment::MethodPlan;
 use crate::random::Stream;
 use crate::registration::corrected::Corrected;
@@ -16,7 +16,7 @@ use crate::registration::{
 };
 
 /// Fits one variant. `base` is the fitted base of an annealing variant.
-pub fn register(input: &RegisterInput, base: Option<&Artifact>) -> Result<Artifact, Error> {
+pub fn register(input: &RegisterInput, base: Option<&Artifact>) -> Result<Artifact, StudyError> {
     let site_ids = input.site_ids();
     let seatings = TrainingSeating::collect(&site_ids, &input.sites, &input.training)?;
     let stream = || Stream::for_node(input.seed.unwrap_or_default(), &input.variant);
@@ -27,7 +27,7 @@ pub fn register(input: &RegisterInput, base: Option<&Artifact>) -> Result<Artifa
         MethodPlan::LeastSquares => LeastSquares::fit(&seatings)?.describe(),
         MethodPlan::Annealing { base: base_id, parameters } => {
             let Some(Artifact::Registration(base_fit)) = base else {
-                return Err(Error::Pipeline(crate::pipeline::PipelineError::MissingInput {
+                return Err(StudyError::Pipeline(crate::pipeline::PipelineError::MissingInput {
                     node: super::graph::register_id(&input.variant),
                     dependency: super::graph::register_id(base_id),
                 }));
@@ -37,7 +37,7 @@ pub fn register(input: &RegisterInput, base: Option<&Artifact>) -> Result<Artifa
         }
         MethodPlan::ResidualField { base: base_id } => {
             let Some(Artifact::Registration(base_fit)) = base else {
-                return Err(Error::Pipeline(crate::pipeline::PipelineError::MissingInput {
+                return Err(StudyError::Pipeline(crate::pipeline::PipelineError::MissingInput {
                     node: super::graph::register_id(&input.variant),
                     dependency: super::graph::register_id(base_id),
                 }));
@@ -49,16 +49,16 @@ pub fn register(input: &RegisterInput, base: Option<&Artifact>) -> Result<Artifa
     Ok(Artifact::Registration(Box::new(fitted.with_id(&input.variant))))
 }
 
-fn single_matrix(fitted: &Fitted) -> Result<Matrix4<f64>, Error> {
+fn single_matrix(fitted: &Fitted) -> Result<Matrix4<f64>, StudyError> {
     fitted.pose().map(|p| p.to_matrix()).ok_or_else(|| {
-        Error::Registration(RegistrationError::InvalidParameter { name: "base", value: fitted.id.clone(), expected: "a variant with a single transform" })
+        StudyError::Registration(RegistrationError::InvalidParameter { name: "base", value: fitted.id.clone(), expected: "a variant with a single transform" })
     })
 }
 
 /// Scores `input`'s seatings with a fitted registration.
-pub fn score(input: &EvaluateInput, fitted: &Artifact) -> Result<Artifact, Error> {
+pub fn score(input: &EvaluateInput, fitted: &Artifact) -> Result<Artifact, StudyError> {
     let Artifact::Registration(fitted) = fitted else {
-        return Err(Error::Pipeline(crate::pipeline::PipelineError::MissingInput {
+        return Err(StudyError::Pipeline(crate::pipeline::PipelineError::MissingInput {
             node: super::graph::evaluate_id(&input.variant),
             dependency: super::graph::register_id(&input.variant),
         }));

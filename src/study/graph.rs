@@ -7,8 +7,9 @@
 
 use serde::Serialize;
 
+use super::error::StudyError;
+use super::paths::display_path;
 use crate::data::model::{Provenance, Seating, Site, Source};
-use crate::error::Error;
 use crate::experiment::{MethodPlan, Plan, SweepPlan, VariantPlan};
 use crate::pipeline::dag::{Dag, Node};
 use crate::tables::{self, PegCounts, Published};
@@ -258,13 +259,7 @@ fn labels(plan: &Plan) -> Vec<VariantLabel> {
     plan.variants.iter().map(|v| VariantLabel { id: v.id.clone(), label: v.label.clone() }).collect()
 }
 
-/// How the experiment file is named in the report: as given when relative, else by name
-/// (the report must not depend on where the project sits on disk).
-pub fn display_path(path: &std::path::Path) -> String {
-    if path.is_relative() { path.display().to_string() } else { path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default() }
-}
-
-pub fn build(plan: &Plan) -> Result<Dag<NodeInput>, Error> {
+pub fn build(plan: &Plan) -> Result<Dag<NodeInput>, StudyError> {
     Ok(Dag::new(nodes(plan, Scope::Study)?)?)
 }
 
@@ -292,7 +287,7 @@ pub fn fit_nodes(plan: &Plan) -> Vec<Node<NodeInput>> {
 }
 
 /// The study's nodes in `scope`, in declaration order, before they are keyed.
-pub fn nodes(plan: &Plan, scope: Scope) -> Result<Vec<Node<NodeInput>>, Error> {
+pub fn nodes(plan: &Plan, scope: Scope) -> Result<Vec<Node<NodeInput>>, StudyError> {
     let mut nodes = fit_nodes(plan);
     let all_evaluations: Vec<String> = plan.variants.iter().map(|v| evaluate_id(&v.id)).collect();
     nodes.push(Node {

@@ -4,9 +4,9 @@
 
 use super::artifact::Artifact;
 use super::artifact::LosoScores;
+use super::error::StudyError;
 use super::fit::{register, score};
 use super::graph::{EvaluateInput, LosoInput, RegisterInput};
-use crate::error::Error;
 use crate::experiment::MethodPlan;
 
 impl RegisterInput {
@@ -31,7 +31,7 @@ fn cannot_refit(input: &RegisterInput) -> Option<String> {
     }
 }
 
-pub fn loso(input: &LosoInput) -> Result<Artifact, Error> {
+pub fn loso(input: &LosoInput) -> Result<Artifact, StudyError> {
     let variant = input.register.variant.clone();
     let reason = cannot_refit(input.base.as_ref().unwrap_or(&input.register)).or_else(|| cannot_refit(&input.register).filter(|_| input.base.is_none()));
     if let Some(reason) = reason {
@@ -59,12 +59,12 @@ pub fn loso(input: &LosoInput) -> Result<Artifact, Error> {
 
 /// A refit that the method refuses (e.g. the remaining sites are collinear) is a reason,
 /// not a failure of the run.
-fn refit_failed(variant: String, site: &str, error: &Error) -> Artifact {
+fn refit_failed(variant: String, site: &str, error: &StudyError) -> Artifact {
     Artifact::Loso(LosoScores { variant, scores: Err(format!("without {site}: {error}")) })
 }
 
-fn unreachable_shape<T>() -> Result<T, Error> {
-    Err(Error::Pipeline(crate::pipeline::PipelineError::MissingInput { node: "loso".into(), dependency: "scored errors".into() }))
+fn unreachable_shape<T>() -> Result<T, StudyError> {
+    Err(StudyError::Pipeline(crate::pipeline::PipelineError::MissingInput { node: "loso".into(), dependency: "scored errors".into() }))
 }
 
 #[cfg(test)]

@@ -3,14 +3,14 @@
 use serde::Serialize;
 
 use super::artifact::Artifact;
-use crate::error::Error;
+use super::error::StudyError;
 use crate::pipeline::staging::Files;
 use crate::registration::ScoredSeating;
 use crate::tables::csv::{float_cell, header, row, text_cell};
 
-fn json<T: Serialize>(value: &T) -> Result<Vec<u8>, Error> {
+fn json<T: Serialize>(value: &T) -> Result<Vec<u8>, StudyError> {
     let mut bytes = serde_json::to_vec_pretty(value)
-        .map_err(|e| Error::Pipeline(crate::pipeline::PipelineError::Serialise { node: "output".into(), message: e.to_string() }))?;
+        .map_err(|e| StudyError::Pipeline(crate::pipeline::PipelineError::Serialise { node: "output".into(), message: e.to_string() }))?;
     bytes.push(b'\n');
     Ok(bytes)
 }
@@ -45,7 +45,7 @@ struct Registrations<'a> {
 
 /// Every output file of the study; `results` come in node order, which is experiment
 /// order for the variants.
-pub fn files(results: &[&Artifact]) -> Result<Files, Error> {
+pub fn files(results: &[&Artifact]) -> Result<Files, StudyError> {
     let mut files = Files::default();
     let mut fitted = Vec::new();
     let mut errors = Vec::new();
@@ -106,8 +106,9 @@ pub fn files(results: &[&Artifact]) -> Result<Files, Error> {
             Artifact::Sweep(sweep) => {
                 let id = &sweep.summary.id;
                 files.put(&format!("tables/sweep-{id}.json"), &json(&sweep.summary)?);
-                let (csv, parquet) = crate::tables::sweep::frame::sweep_files(&sweep.rows)
-                    .map_err(|e| Error::Pipeline(crate::pipeline::PipelineError::Serialise { node: super::graph::sweep_id(id), message: e.to_string() }))?;
+                let (csv, parquet) = crate::tables::sweep::frame::sweep_files(&sweep.rows).map_err(|e| {
+                    StudyError::Pipeline(crate::pipeline::PipelineError::Serialise { node: super::graph::sweep_id(id), message: e.to_string() })
+                })?;
                 files.put(&format!("tables/sweep-{id}.csv"), &csv);
                 files.put(&format!("tables/sweep-{id}.parquet"), &parquet);
             }

@@ -2,17 +2,17 @@
 //! results, then rendered.
 
 use super::artifact::Artifact;
+use super::error::StudyError;
 use super::graph::ReportInput;
-use crate::error::Error;
 use crate::registration::{Fitted, FittedKind};
 use crate::report::model as m;
 
-pub fn render(plan: &ReportInput, inputs: &[&Artifact]) -> Result<Artifact, Error> {
+pub fn render(plan: &ReportInput, inputs: &[&Artifact]) -> Result<Artifact, StudyError> {
     let model = model(plan, inputs)?;
     Ok(Artifact::Report(crate::report::render(&model)?))
 }
 
-fn model(plan: &ReportInput, inputs: &[&Artifact]) -> Result<m::ReportModel, Error> {
+fn model(plan: &ReportInput, inputs: &[&Artifact]) -> Result<m::ReportModel, StudyError> {
     let mut fitted: Vec<&Fitted> = Vec::new();
     let mut errors = Vec::new();
     let (mut table1, mut table2, mut table3, mut section5, mut check) = (None, None, None, None, None);
@@ -43,7 +43,7 @@ fn model(plan: &ReportInput, inputs: &[&Artifact]) -> Result<m::ReportModel, Err
             Artifact::Sweep(s) => sweeps.push(m::SweepInfo::of(s)),
             Artifact::Orientation(found) => flipped = crate::registration::orientation::groups(found),
             Artifact::Conclusions(c) => conclusions = Some(c),
-            Artifact::Advice(a) => advice = Some(a),
+            Artifact::Advice(a) => advice = Some(a.as_ref()),
         }
     }
     let provenance = plan.provenance.as_ref();
@@ -126,7 +126,7 @@ fn model(plan: &ReportInput, inputs: &[&Artifact]) -> Result<m::ReportModel, Err
         flipped,
         ensemble: plan.ensemble.clone(),
         conclusions: conclusions.cloned().ok_or_else(|| {
-            Error::Pipeline(crate::pipeline::PipelineError::MissingInput { node: "report".into(), dependency: super::graph::CONCLUSIONS_ID.into() })
+            StudyError::Pipeline(crate::pipeline::PipelineError::MissingInput { node: "report".into(), dependency: super::graph::CONCLUSIONS_ID.into() })
         })?,
         advice: advice.cloned(),
     })

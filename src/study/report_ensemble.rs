@@ -6,14 +6,14 @@
 
 use std::path::Path;
 
-use super::graph::display_path;
-use crate::error::Error;
+use super::error::StudyError;
+use super::paths::display_path;
 use crate::experiment::Plan;
 use crate::report::model::EnsembleInfo;
 use crate::tables::ensemble_summary::parse_ensemble_summary;
 
 /// The ensemble the plan names, with its summary when there is one.
-pub fn ensemble_info(plan: &Plan) -> Result<Option<EnsembleInfo>, Error> {
+pub fn ensemble_info(plan: &Plan) -> Result<Option<EnsembleInfo>, StudyError> {
     let Some(folder) = &plan.ensemble else { return Ok(None) };
     // As the experiment file is named: relative to where regpipe runs, never an absolute path.
     let shown = if folder.dir.is_relative() { folder.dir.display().to_string() } else { folder.reference.clone() };

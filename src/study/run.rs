@@ -6,8 +6,8 @@ use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 use super::artifact::Artifact;
-use super::{cache_dir, compute, graph, manifest, outputs};
-use crate::error::Error;
+use super::error::StudyError;
+use super::{cache_dir, compute, graph, manifest, outputs, worker_pool};
 use crate::experiment::{ReportFormat, load_plan};
 use crate::pipeline::cache::Cache;
 use crate::pipeline::executor::{Status, execute};
@@ -66,7 +66,7 @@ impl RunSummary {
     }
 }
 
-pub fn run(experiment: &Path, options: &RunOptions) -> Result<RunSummary, Error> {
+pub fn run(experiment: &Path, options: &RunOptions) -> Result<RunSummary, StudyError> {
     let start = Instant::now();
     let plan = load_plan(experiment)?;
     for warning in &plan.dataset.warnings {
@@ -74,9 +74,7 @@ pub fn run(experiment: &Path, options: &RunOptions) -> Result<RunSummary, Error>
     }
     let want_pdf = options.pdf || plan.formats.contains(&ReportFormat::Pdf);
     if want_pdf && crate::report::find_chromium().is_none() {
-        return Err(Error::Unavailable(
-            "a PDF report needs headless Chromium (`chromium` on PATH, e.g. `apt-get install chromium`); none was found, nothing was written".into(),
-        ));
+        return Err(StudyError::PdfWithoutChromium);
     }
     let out_dir = options.out.clone().unwrap_or_else(|| PathBuf::from("reports").join(&plan.id));
     let cache = Cache::new(cache_dir(&plan));
@@ -89,10 +87,7 @@ pub fn run(experiment: &Path, options: &RunOptions) -> Result<RunSummary, Error>
     let dag = graph::build(&plan)?;
     let progress = Progress::new(dag.nodes.len(), options.quiet);
     let timings = Mutex::new(Vec::new());
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(options.jobs.unwrap_or(0))
-        .build()
-        .map_err(|e| Error::Unavailable(format!("cannot start worker threads: {e}")))?;
+    let pool = worker_pool(options.jobs)?;
     let threads = pool.current_num_threads();
     let results = pool.install(|| {
         execute(
@@ -116,7 +111,7 @@ pub fn run(experiment: &Path, options: &RunOptions) -> Result<RunSummary, Error>
     let artifacts: Vec<&Artifact> = results.iter().map(|o| &o.value).collect();
     let mut files = outputs::files(&artifacts)?;
     let manifest_json = serde_json::to_vec_pretty(&manifest::manifest(&plan, &dag))
-        .map_err(|e| Error::Pipeline(crate::pipeline::PipelineError::Serialise { node: "manifest".into(), message: e.to_string() }))?;
+        .map_err(|e| StudyError::Pipeline(crate::pipeline::PipelineError::Serialise { node: "manifest".into(), message: e.to_string() }))?;
     files.put("manifest.json", [manifest_json, b"\n".to_vec()].concat());
     let statuses: Vec<Status> = results.iter().map(|o| o.status.clone()).collect();
     // The PDF is printed from index.html: with the same index.html the same report stands.

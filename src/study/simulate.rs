@@ -18,15 +18,15 @@ use nalgebra::Vector3;
 
 use super::artifact::Artifact;
 use super::compute;
+use super::error::StudyError;
 use super::graph::{self, NodeInput};
 use crate::data::Dataset;
 use crate::data::model::Site;
-use crate::error::Error;
 use crate::experiment::{Plan, PlanOptions, load_plan_with};
 use crate::registration::ScoredSeating;
 use crate::simulate::{SimulatedDataset, SiteError, Testbed, as_written, peg_trials, set_parameter, simulate_seatings, to_dataset, write_dataset};
 
-pub fn simulate(testbed_path: &Path, out: &Path) -> Result<String, Error> {
+pub fn simulate(testbed_path: &Path, out: &Path) -> Result<String, StudyError> {
     let testbed = Testbed::load(testbed_path)?;
     for warning in &testbed.warnings {
         eprintln!("warning: {warning}");
@@ -46,7 +46,7 @@ pub fn simulate(testbed_path: &Path, out: &Path) -> Result<String, Error> {
 /// The dataset `regpipe simulate` writes for `testbed`, in memory and exactly as the data
 /// layer reads it back: the seatings, and when the testbed has a `[peg]` table the trials
 /// of every variant of its experiment, fitted on those seatings.
-pub fn simulate_dataset(testbed: &Testbed) -> Result<SimulatedDataset, Error> {
+pub fn simulate_dataset(testbed: &Testbed) -> Result<SimulatedDataset, StudyError> {
     let mut dataset = as_written(&simulate_seatings(testbed)?);
     if let Some(peg) = &testbed.peg {
         let plan = seatings_plan(&peg.experiment, testbed, &dataset)?;
@@ -59,7 +59,7 @@ pub fn simulate_dataset(testbed: &Testbed) -> Result<SimulatedDataset, Error> {
 /// One member of a study over simulated testbeds: `testbed` with its seed replaced by
 /// `seed` and each `(name, value)` of `parameters` set (names as
 /// [`crate::simulate::parameter_names`] lists them), simulated as [`simulate_dataset`] does.
-pub fn simulate_member(testbed: &Testbed, seed: u64, parameters: &[(&str, f64)]) -> Result<SimulatedDataset, Error> {
+pub fn simulate_member(testbed: &Testbed, seed: u64, parameters: &[(&str, f64)]) -> Result<SimulatedDataset, StudyError> {
     let mut member = testbed.clone();
     member.seed = seed;
     for (name, value) in parameters {
@@ -70,7 +70,7 @@ pub fn simulate_member(testbed: &Testbed, seed: u64, parameters: &[(&str, f64)])
 
 /// `experiment` resolved against the sites and seatings of `dataset` (its peg trials and
 /// published numbers left out), as `regpipe simulate` fits the variants.
-pub fn seatings_plan(experiment: &Path, testbed: &Testbed, dataset: &SimulatedDataset) -> Result<Plan, Error> {
+pub fn seatings_plan(experiment: &Path, testbed: &Testbed, dataset: &SimulatedDataset) -> Result<Plan, StudyError> {
     let seatings = SimulatedDataset { peg_trials: None, ..dataset.clone() };
     // Messages about the dataset name the testbed it is simulated from.
     let dir = PathBuf::from(format!("{} (simulated)", testbed.path.display()));
@@ -81,7 +81,7 @@ pub fn seatings_plan(experiment: &Path, testbed: &Testbed, dataset: &SimulatedDa
 
 /// Each variant's registration error at each site of `plan`: its Register and Evaluate
 /// nodes computed as `regpipe run` computes them, then [`site_errors_of`].
-pub fn fit_site_errors(plan: &Plan) -> Result<Vec<SiteError>, Error> {
+pub fn fit_site_errors(plan: &Plan) -> Result<Vec<SiteError>, StudyError> {
     let dag = graph::build(plan)?;
     let mut results: Vec<Option<Artifact>> = vec![None; dag.nodes.len()];
     for level in &dag.levels {

@@ -46,6 +46,14 @@ pub enum TablesError {
     Io { path: String, source: std::io::Error },
 }
 
+impl TablesError {
+    /// Always bad input (exit 2): the tables' inputs do not fit together, or the file of the
+    /// paper's numbers or the ensemble summary they are given cannot be read as expected.
+    pub fn is_input_error(&self) -> bool {
+        true
+    }
+}
+
 pub(crate) fn stats_error(variant: &str) -> impl Fn(StatsError) -> TablesError + '_ {
     move |source| TablesError::Stats { variant: variant.to_string(), source }
 }

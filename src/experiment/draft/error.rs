@@ -47,3 +47,11 @@ pub enum DraftError {
     #[error("the experiment drafted from {} does not pass check, so nothing was written: {message}", dataset.display())]
     FailsCheck { dataset: PathBuf, message: String },
 }
+
+impl DraftError {
+    /// Always bad input (exit 2): every reason `init` cannot draft is in the dataset or the
+    /// flags.
+    pub fn is_input_error(&self) -> bool {
+        true
+    }
+}
