@@ -8,7 +8,8 @@ use crate::error::Error;
 use crate::experiment::load_plan;
 use crate::pipeline::cache::Cache;
 use crate::pipeline::staleness::{Freshness, freshness};
-use crate::study::{cache_dir, graph};
+use crate::study::graph;
+use crate::study::workspace::cache_dir;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum DagFormat {

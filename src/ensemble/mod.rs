@@ -42,7 +42,7 @@ pub use shard::Shard;
 
 use crate::formats::ensemble_summary::Summary;
 use crate::pipeline::staging::StagedDir;
-use crate::study::worker_pool;
+use crate::study::workspace::worker_pool;
 
 #[derive(Debug, Clone, Default)]
 pub struct EnsembleOptions {

@@ -6,7 +6,8 @@ use std::path::Path;
 
 use super::artifact::Artifact;
 use super::error::StudyError;
-use super::{cache_dir, compute, graph, worker_pool};
+use super::workspace::{cache_dir, worker_pool};
+use super::{compute, graph};
 use crate::experiment::{MethodPlan, Plan, VariantPlan, load_plan};
 use crate::pipeline::cache::Cache;
 use crate::pipeline::dag::{Dag, Node};

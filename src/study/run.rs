@@ -7,7 +7,8 @@ use std::time::{Duration, Instant};
 
 use super::artifact::Artifact;
 use super::error::StudyError;
-use super::{cache_dir, compute, graph, manifest, outputs, worker_pool};
+use super::workspace::{cache_dir, worker_pool};
+use super::{compute, graph, manifest, outputs};
 use crate::experiment::{ReportFormat, load_plan};
 use crate::pipeline::cache::Cache;
 use crate::pipeline::executor::{Status, execute};
