@@ -29,6 +29,18 @@ pub struct OutlierSeating {
     pub robust_sds: f64,
 }
 
+impl OutlierSeating {
+    /// "seatings.csv, line 34: P04 rep 3 (verification) lies 5.235 mm from the site's other
+    /// reps, 22.9 robust SDs (above 5)."
+    pub fn describe(&self, threshold: f64) -> String {
+        let at = self.line.map_or_else(|| self.file.clone(), |line| format!("{}, line {line}", self.file));
+        format!(
+            "{at}: {} rep {} ({}) lies {:.3} mm from the site's other reps, {:.1} robust SDs (above {threshold}).",
+            self.site, self.rep, self.phase, self.distance_mm, self.robust_sds
+        )
+    }
+}
+
 fn median(mut xs: Vec<f64>) -> Option<f64> {
     xs.sort_by(f64::total_cmp);
     let n = xs.len();

@@ -58,6 +58,7 @@ impl ReportModel {
                 training_seating_count: sites.len() * REPS as usize,
                 scored_seating_count: sites.len() * REPS as usize,
                 trial_count: 1120,
+                excluded: Vec::new(),
                 setup: Some("UR5 (nominal DH), conical stylus in a 3-D printed collimator, 25 mm hole pitch.".to_string()),
             },
             errors: example_errors(&sites),

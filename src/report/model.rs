@@ -166,6 +166,9 @@ pub struct DatasetInfo {
     #[serde(default)]
     pub scored_seating_count: usize,
     pub trial_count: usize,
+    /// `[data] exclude`: each seating left out, in words.
+    #[serde(default)]
+    pub excluded: Vec<String>,
     /// Free text about the robot and the cell.
     pub setup: Option<String>,
 }

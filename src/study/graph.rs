@@ -192,6 +192,8 @@ pub struct ReportInput {
     pub training_seating_count: usize,
     pub scored_seating_count: usize,
     pub trial_count: usize,
+    /// `[data] exclude`: the seatings left out, in file order.
+    pub excluded: Vec<crate::experiment::plan::ExcludedSeating>,
     pub variants: Vec<VariantPlan>,
     pub published: Option<Published>,
     /// `[report] ensemble`, its summary read here: the report reads no file.
@@ -383,6 +385,7 @@ pub fn nodes(plan: &Plan, scope: Scope) -> Result<Vec<Node<NodeInput>>, StudyErr
         training_seating_count: plan.dataset.seatings.iter().filter(|s| plan.registration.selects(s)).count(),
         scored_seating_count: plan.scored_seatings().count(),
         trial_count: plan.dataset.peg_trials.as_ref().map_or(0, Vec::len),
+        excluded: plan.excluded.clone(),
         variants: plan.variants.clone(),
         published,
         ensemble: super::report_ensemble::ensemble_info(plan)?,

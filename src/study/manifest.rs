@@ -14,6 +14,9 @@ pub struct Manifest {
     pub regpipe: String,
     pub experiment: ExperimentEntry,
     pub inputs: Vec<InputEntry>,
+    /// `[data] exclude`: the seatings the study left out of the dataset.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub excluded: Vec<crate::experiment::plan::ExcludedSeating>,
     pub nodes: Vec<NodeEntry>,
 }
 
@@ -84,6 +87,7 @@ pub fn manifest<K>(plan: &Plan, dag: &Dag<K>) -> Manifest {
             min_effect_mm: plan.min_effect_mm,
         },
         inputs,
+        excluded: plan.excluded.clone(),
         nodes: dag.nodes.iter().zip(&dag.keys).map(|(n, key)| NodeEntry { id: n.id.clone(), key: key.clone(), deps: n.deps.clone() }).collect(),
     }
 }

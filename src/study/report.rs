@@ -58,6 +58,14 @@ fn model(plan: &ReportInput, inputs: &[&Artifact]) -> Result<m::ReportModel, Stu
         training_seating_count: plan.training_seating_count,
         scored_seating_count: plan.scored_seating_count,
         trial_count: plan.trial_count,
+        excluded: plan
+            .excluded
+            .iter()
+            .map(|e| match e.line {
+                Some(line) => format!("{} rep {} ({}), seatings.csv line {line}: left out by [data] exclude = \"{}\"", e.site, e.rep, e.phase, e.entry),
+                None => format!("{} rep {} ({}): left out by [data] exclude = \"{}\"", e.site, e.rep, e.phase, e.entry),
+            })
+            .collect(),
         setup: plan.description.clone(),
     };
     let variants = plan

@@ -73,6 +73,9 @@ pub fn run(experiment: &Path, options: &RunOptions) -> Result<RunSummary, StudyE
     for warning in &plan.dataset.warnings {
         eprintln!("warning: {warning}");
     }
+    for outlier in &plan.outliers {
+        eprintln!("warning: {}: {}", plan.dataset.dir.display(), outlier.describe(plan.outlier_mad));
+    }
     let want_pdf = options.pdf || plan.formats.contains(&ReportFormat::Pdf);
     if want_pdf && crate::report::find_chromium().is_none() {
         return Err(StudyError::PdfWithoutChromium);

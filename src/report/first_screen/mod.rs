@@ -19,7 +19,7 @@ use super::conclusions::summary;
 use super::model::{EnsembleInfo, ReportModel};
 use crate::format::fixed;
 use crate::formats::ensemble_summary::EnsembleSummary;
-use crate::tables::advice::{Advice, outlier_text};
+use crate::tables::advice::Advice;
 use crate::tables::agreement::{Agreement, TableAgreement, ValueAgreement};
 use crate::tables::conclusions::{Analysis, Conclusion, Reading, Verdict};
 
@@ -302,7 +302,7 @@ fn percentile_lines(model: &ReportModel, s: &EnsembleSummary) -> Vec<String> {
 fn what_to_use(advice: &Advice) -> Option<WhatToUse> {
     let c = advice.choice.as_ref()?;
     let alternatives = advice.runner_up.iter().chain(&advice.fewer_sites).chain(&advice.cheaper).chain(&advice.not_exportable).map(|a| a.text.clone());
-    let outliers = advice.outliers.iter().map(|o| outlier_text(o, advice.outlier_mad));
+    let outliers = advice.outliers.iter().map(|o| o.describe(advice.outlier_mad));
     Some(WhatToUse {
         variant: c.variant.clone(),
         label: c.label.clone(),

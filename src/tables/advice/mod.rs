@@ -525,19 +525,6 @@ fn next_text(ratio: Option<f64>, outliers: &[OutlierSeating], outlier_mad: f64) 
     }
 }
 
-/// One outlier seating as the box and the console name it.
-pub fn outlier_text(o: &OutlierSeating, threshold: f64) -> String {
-    let at = o.line.map_or_else(|| o.file.clone(), |line| format!("{}, line {line}", o.file));
-    format!(
-        "{at}: {} rep {} ({}) lies {} from the site's other reps, {} robust SDs (above {}).",
-        o.site,
-        o.rep,
-        o.phase,
-        mm(o.distance_mm),
-        fixed(o.robust_sds, 1),
-        fixed(threshold, 0)
-    )
-}
 
 /// "In this run the ratio runs from 2.10 (Large 5-point) to 4.31 (Small 3-point): ...".
 fn tre_finding(t: &TreTable) -> String {
