@@ -289,25 +289,26 @@ fn a_changed_seating_that_flips_the_recommendation_names_advice() {
         advice["choice"]["variant"].as_str().unwrap().to_string()
     };
     assert_eq!(run("old"), "least-squares");
-    // P01's evaluation touches (reps 2-10) recorded 0.3 mm lower in x.
+    // P02's training touch (rep 1) recorded 3 mm off in x: least squares, the only
+    // variant that trains on P02, moves; the annealed 5-point fit does not.
     let seatings = dir.path().join("raw-data/crpi-ur5/seatings.csv");
     let text = std::fs::read_to_string(&seatings).unwrap();
     let shifted: Vec<String> = text
         .lines()
         .map(|line| {
             let mut cells: Vec<String> = line.split(',').map(str::to_string).collect();
-            if cells[1] == "P01" && cells[2] != "1" {
-                cells[3] = format!("{:.3}", cells[3].parse::<f64>().unwrap() - 0.3);
+            if cells[1] == "P02" && cells[2] == "1" {
+                cells[3] = format!("{:.3}", cells[3].parse::<f64>().unwrap() + 3.0);
             }
             cells.join(",")
         })
         .collect();
     std::fs::write(&seatings, shifted.join("\n") + "\n").unwrap();
-    assert_eq!(run("new"), "ls-residual-field");
+    assert_eq!(run("new"), "sa-5pt");
 
     let out = diff(dir.path(), &[]);
     assert_eq!(out.code, 1, "{}{}", out.stdout, out.stderr);
     let changed: Vec<&str> = out.stdout.lines().filter(|l| l.starts_with("advice ") && l.contains("choice.variant")).collect();
     assert_eq!(changed.len(), 1, "{}", out.stdout);
-    assert!(changed[0].contains("least-squares") && changed[0].contains("ls-residual-field"), "{}", changed[0]);
+    assert!(changed[0].contains("least-squares") && changed[0].contains("sa-5pt"), "{}", changed[0]);
 }
