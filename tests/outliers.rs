@@ -61,7 +61,11 @@ fn one_touch_5_mm_off_is_named_with_its_line_and_read_before_the_ratio() {
     let out = run(dir.path());
     let warning: Vec<&str> = out.stderr.lines().filter(|l| l.contains("robust SDs")).collect();
     assert_eq!(warning.len(), 1, "{}", out.stderr);
-    assert!(warning[0].starts_with("warning: ") && warning[0].contains(&format!("seatings.csv, line {line}: P04 rep 3 (verification) lies 5.")), "{}", warning[0]);
+    assert!(
+        warning[0].starts_with("warning: ") && warning[0].contains(&format!("seatings.csv, line {line}: P04 rep 3 (verification) lies 5.")),
+        "{}",
+        warning[0]
+    );
     let a = advice(dir.path());
     let outliers = a["outliers"].as_array().unwrap();
     assert_eq!(outliers.len(), 1);
@@ -84,7 +88,10 @@ fn one_touch_5_mm_off_is_named_with_its_line_and_read_before_the_ratio() {
     assert_eq!(manifest["excluded"][0]["entry"], "verification/P04/3");
     assert_eq!(manifest["excluded"][0]["line"].as_u64(), Some(line as u64));
     let html = std::fs::read_to_string(dir.path().join("out/index.html")).unwrap();
-    assert!(html.contains("<dt>Left out</dt>") && html.contains(&format!("P04 rep 3 (verification), seatings.csv line {line}")), "the report shows the exclusion");
+    assert!(
+        html.contains("<dt>Left out</dt>") && html.contains(&format!("P04 rep 3 (verification), seatings.csv line {line}")),
+        "the report shows the exclusion"
+    );
 }
 
 #[test]

@@ -47,6 +47,22 @@ fn read_required(path: &Path) -> Result<Vec<u8>, DataError> {
 }
 
 impl Dataset {
+    /// Sites and seatings made in memory (a simulated member, a test), with no files,
+    /// provenance or peg trials.
+    pub fn in_memory(dir: PathBuf, sites: Vec<Site>, seatings: Vec<Seating>) -> Dataset {
+        Dataset {
+            dir,
+            sites,
+            seatings,
+            seating_lines: Vec::new(),
+            peg_trials: None,
+            peg_trials_file: None,
+            provenance: None,
+            files: Vec::new(),
+            warnings: Vec::new(),
+        }
+    }
+
     /// Loads `dir`. `trials` names the peg-trial file inside it, when the experiment has one.
     pub fn load(dir: &Path, trials: Option<&str>) -> Result<Dataset, DataError> {
         if !dir.is_dir() {

@@ -122,18 +122,8 @@ mod tests {
         for &(i, dx) in offsets {
             seatings[i].position.x += dx;
         }
-        let seating_lines = (2..).take(seatings.len()).collect();
-        Dataset {
-            dir: "d".into(),
-            sites: Vec::new(),
-            seatings,
-            seating_lines,
-            peg_trials: None,
-            peg_trials_file: None,
-            provenance: None,
-            files: Vec::new(),
-            warnings: Vec::new(),
-        }
+        let lines = (2..).take(seatings.len()).collect();
+        Dataset { seating_lines: lines, ..Dataset::in_memory("d".into(), Vec::new(), seatings) }
     }
 
     #[test]

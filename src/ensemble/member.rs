@@ -151,17 +151,7 @@ pub fn simulate_member(testbed: &Testbed, sources: &Sources, seed: u64, paramete
     let simulated = crate::simulate::as_written(&simulate_seatings(&member)?);
     let (sites, seatings) = (simulated.sites, simulated.seatings);
     let dir = PathBuf::from(format!("{} (simulated, seed {seed})", testbed.path.display()));
-    let mut dataset = Dataset {
-        dir: dir.clone(),
-        sites,
-        seatings,
-        seating_lines: Vec::new(),
-        peg_trials: None,
-        peg_trials_file: None,
-        provenance: None,
-        files: Vec::new(),
-        warnings: Vec::new(),
-    };
+    let mut dataset = Dataset::in_memory(dir.clone(), sites, seatings);
     let mut fitted = Vec::new();
     if let Some(peg_experiment) = &sources.peg {
         let options = PlanOptions { seatings_only: true, dataset: Some(dataset.clone()), ..PlanOptions::default() };

@@ -63,17 +63,19 @@ pub fn compute(node: &Node<NodeInput>, inputs: &[&Artifact]) -> Result<Artifact,
         }
         NodeInput::Conclusions(input) => Ok(Artifact::Conclusions(conclusions(input, inputs))),
         NodeInput::Advice(input) => Ok(Artifact::Advice(Box::new(advice(input, inputs)))),
-        NodeInput::Tre(input) => {
-            let errors: Vec<&[crate::registration::ScoredSeating]> = inputs
-                .iter()
-                .filter_map(|a| match a {
-                    Artifact::Errors(rows) => Some(rows.as_slice()),
-                    _ => None,
-                })
-                .collect();
-            Ok(Artifact::Tre(crate::tables::tre::tre_table(input, &errors)?))
-        }
+        NodeInput::Tre(input) => Ok(Artifact::Tre(crate::tables::tre::tre_table(input, &scored_seatings(inputs))?)),
     }
+}
+
+/// The scored seatings of every `Errors` input, in dependency order (experiment order).
+fn scored_seatings<'a>(inputs: &[&'a Artifact]) -> Vec<&'a [crate::registration::ScoredSeating]> {
+    inputs
+        .iter()
+        .filter_map(|a| match a {
+            Artifact::Errors(rows) => Some(rows.as_slice()),
+            _ => None,
+        })
+        .collect()
 }
 
 fn wrong_inputs(node: &Node<NodeInput>) -> StudyError {
@@ -92,13 +94,7 @@ fn evaluate_variant(input: &EvaluateInput, inputs: &[&Artifact]) -> Result<Artif
 
 /// The verdicts, from whichever of their dependencies the scope built.
 fn conclusions(input: &ConclusionsInput, inputs: &[&Artifact]) -> crate::tables::conclusions::Conclusions {
-    let errors: Vec<&[crate::registration::ScoredSeating]> = inputs
-        .iter()
-        .filter_map(|a| match a {
-            Artifact::Errors(rows) => Some(rows.as_slice()),
-            _ => None,
-        })
-        .collect();
+    let errors = scored_seatings(inputs);
     let evidence = Evidence {
         errors: &errors,
         table2: inputs.iter().find_map(|a| if let Artifact::Table2(t) = a { Some(t.rows.as_slice()) } else { None }).unwrap_or_default(),

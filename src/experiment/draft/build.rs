@@ -180,17 +180,7 @@ mod tests {
                 }
             }
         }
-        Dataset {
-            dir: "d".into(),
-            sites,
-            seatings,
-            seating_lines: Vec::new(),
-            peg_trials: None,
-            peg_trials_file: None,
-            provenance: None,
-            files: Vec::new(),
-            warnings: Vec::new(),
-        }
+        Dataset::in_memory("d".into(), sites, seatings)
     }
 
     fn grid3() -> Vec<(f64, f64)> {

@@ -525,7 +525,6 @@ fn next_text(ratio: Option<f64>, outliers: &[OutlierSeating], outlier_mad: f64) 
     }
 }
 
-
 /// "In this run the ratio runs from 2.10 (Large 5-point) to 4.31 (Small 3-point): ...".
 fn tre_finding(t: &TreTable) -> String {
     let with_ratio: Vec<(&str, f64)> = t.variants.iter().filter_map(|v| v.ratio.map(|r| (v.label.as_str(), r))).collect();
