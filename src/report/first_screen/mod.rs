@@ -307,7 +307,7 @@ fn what_to_use(advice: &Advice) -> Option<WhatToUse> {
         variant: c.variant.clone(),
         label: c.label.clone(),
         why: c.why.clone(),
-        lines: std::iter::once(c.expect.clone()).chain(alternatives).chain(outliers).chain([c.next.clone()]).collect(),
+        lines: c.expect.iter().cloned().chain(alternatives).chain(outliers).chain([c.next.clone()]).collect(),
         flipped: c.flipped_warning.clone(),
         command: advice.export_command.clone(),
         command_note: advice.export_note.clone(),

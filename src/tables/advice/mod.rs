@@ -150,7 +150,7 @@ pub struct Choice {
     /// Why this one, the error to expect, what the ratio says to do next, and the
     /// warning of a flipped fit, as the "What to use" box says them.
     pub why: String,
-    pub expect: String,
+    pub expect: Vec<String>,
     pub next: String,
     pub flipped_warning: Option<String>,
 }
@@ -440,7 +440,7 @@ fn what_to_use(input: &AdviceInput, table: &LikeForLike, evidence: AdviceEvidenc
     });
 }
 
-/// The error to expect, three ways, and where the figures come from.
+/// The error to expect, three ways, and where the figures come from: one sentence a line.
 #[allow(clippy::too_many_arguments)]
 fn expect_text(
     input: &AdviceInput,
@@ -451,7 +451,7 @@ fn expect_text(
     p95_max: Option<(f64, f64)>,
     from_refits: bool,
     off_plane_supported: bool,
-) -> String {
+) -> Vec<String> {
     let level = fixed(100.0 * input.confidence, 0);
     let k = best.sites.len();
     let mut text = match best.mean_ci {
@@ -471,18 +471,20 @@ fn expect_text(
         ),
         None => ".".to_string(),
     };
+    let mut lines = vec![text];
     if let Some((p95, max)) = p95_max {
-        text += &format!(" Single touches: 95 % at or below {}, the largest {}.", mm(p95), mm(max));
+        lines.push(format!("Single touches: 95 % at or below {}, the largest {}.", mm(p95), mm(max)));
     }
-    text += if from_refits {
-        " Every figure is held out: at its training sites, a refit without the site scored it."
+    let mut provenance = if from_refits {
+        "Every figure is held out: at its training sites, a refit without the site scored it.".to_string()
     } else {
-        " Every figure is held out: scored only at sites it did not train on."
+        "Every figure is held out: scored only at sites it did not train on.".to_string()
     };
     if !off_plane_supported {
-        text += " The scored sites lie in one plane: nothing measured supports these figures above or below the board.";
+        provenance += " The scored sites lie in one plane: nothing measured supports these figures above or below the board.";
     }
-    text
+    lines.push(provenance);
+    lines
 }
 
 /// What the choice's observed / predicted ratio says to do next. Outlier seatings come
