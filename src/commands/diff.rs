@@ -1,5 +1,5 @@
-//! `regpipe diff OLD NEW`: compare the numbers of two report folders, exit codes as diff(1)
-//! (SPEC §16).
+//! `regpipe diff OLD NEW`: compare the numbers, poses and input hashes of two report
+//! folders, exit codes as diff(1) (SPEC §16).
 
 use std::path::{Path, PathBuf};
 
@@ -71,5 +71,5 @@ pub fn run(old: &Path, new: &Path, options: &DiffOptions) -> Result<DiffOutcome,
     let tol = tolerances(options.experiment.as_deref())?.with_flags(options.atol, options.rtol);
     let comparison = diff_folders(old, new, &tol)?;
     let output = emit(render(&comparison, options.format), options.out.as_deref())?;
-    Ok(DiffOutcome { output, differences: !comparison.differences.is_empty() })
+    Ok(DiffOutcome { output, differences: !comparison.is_empty() })
 }

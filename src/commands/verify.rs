@@ -1,13 +1,18 @@
 //! `regpipe verify <experiment.toml> [--against DIR]`: run the experiment into a temporary
-//! folder and diff it with the committed report, exit codes as `diff`'s; on GitHub Actions
-//! also a step summary and one annotation per difference.
+//! folder and diff it (numbers, poses, input hashes) with the committed report, exit codes
+//! as `diff`'s; on GitHub Actions also a step summary and annotations: the first
+//! `MAX_ANNOTATIONS` changes and one with the count, since a flood of them buries the
+//! cause and GitHub shows only the first few anyway.
 
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 use crate::commands::diff::DiffOutcome;
-use crate::diff::{DiffError, diff_folders, md, text};
+use crate::diff::{Change, DiffError, Report, diff_folders, md, text};
 use crate::error::Error;
+
+/// How many changes become an `::error` annotation of their own.
+pub const MAX_ANNOTATIONS: usize = 10;
 
 /// A temporary folder removed when dropped, so that a failed run leaves nothing behind.
 struct TempFolder(PathBuf);
@@ -35,17 +40,30 @@ pub fn run(experiment: &Path, against: Option<&Path>, jobs: Option<usize>) -> Re
     }
     if std::env::var("GITHUB_ACTIONS").is_ok_and(|v| v == "true") {
         let report = crate::diff::load(&committed)?;
-        for d in &comparison.differences {
+        for change in comparison.changes().take(MAX_ANNOTATIONS) {
+            let (title, what) = text::parts(change);
+            output.push_str(&format!("::error file={},title={}::{}\n", file_of(&report, change).display(), annotation(&title), message(&what)));
+        }
+        if !comparison.is_empty() {
+            let shown = comparison.len().min(MAX_ANNOTATIONS);
             output.push_str(&format!(
-                "::error file={},title={}::{} -> {}\n",
-                report.table_file(&d.table).display(),
-                annotation(&d.location()),
-                message(&crate::diff::show(d.old.as_ref())),
-                message(&crate::diff::show(d.new.as_ref()))
+                "::error title={}::{}; {shown} of {} annotated, `regpipe diff --format json` lists all\n",
+                annotation(&format!("regpipe verify {}", plan.id)),
+                message(&comparison.count_line()),
+                comparison.len()
             ));
         }
     }
-    Ok(DiffOutcome { output, differences: !comparison.differences.is_empty() })
+    Ok(DiffOutcome { output, differences: !comparison.is_empty() })
+}
+
+/// The committed file a change is in, for the annotation to point at.
+fn file_of(report: &Report, change: Change) -> PathBuf {
+    match change {
+        Change::Input(_) => report.dir.join("manifest.json"),
+        Change::Pose(_) => report.dir.join("registrations.json"),
+        Change::Value(d) => report.table_file(&d.table),
+    }
 }
 
 /// A workflow command ends at a newline: GitHub's escapes for its message.

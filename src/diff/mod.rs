@@ -1,16 +1,23 @@
 //! `regpipe diff`: compare the numbers of two report folders (SPEC §16). Every leaf of
 //! `tables/*.json` (ensemble: `summary.json`) is keyed by table, row and field path, so a
-//! reordered table compares equal and the output order is the keys' sorted order.
+//! reordered table compares equal; a run's input hashes (`manifest.json`) and poses
+//! (`registrations.json`, in `poses`) are compared too. The one `Comparison` built here
+//! holds the changes in the order every output lists them, most telling first: changed
+//! inputs, moved poses, verdicts and advice, numbers outside the run's own uncertainty,
+//! then the rest in key order. `text`, `md`, `json` and `html` only render it.
 
 pub mod html;
 pub mod json;
 pub mod md;
+pub mod poses;
 pub mod text;
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 use serde_json::Value;
+
+pub use poses::PoseChange;
 
 /// Table file stems a run writes; `[check.fields]` keys must name one (or `sweep-<id>`,
 /// or `summary` for an ensemble folder).
@@ -45,6 +52,8 @@ pub enum DiffError {
     Malformed { path: PathBuf, line: usize, column: usize, message: String },
     #[error("cannot compare {} ({old_kind} report) with {} ({new_kind} report)", old.display(), new.display())]
     KindMismatch { old: PathBuf, new: PathBuf, old_kind: &'static str, new_kind: &'static str },
+    #[error("{}: {field}: expected {expected}", path.display())]
+    BadPose { path: PathBuf, field: String, expected: String },
     #[error("{name}: expected a non-negative finite tolerance, found {value}")]
     BadTolerance { name: String, value: f64 },
     #[error("{}: cannot write: {source}", path.display())]
@@ -69,13 +78,16 @@ pub struct FieldTolerance {
 pub struct Tolerances {
     pub atol: f64,
     pub rtol: f64,
+    /// How far a pose's translation may move (mm) and its rotation turn (mrad).
+    pub pose_mm: f64,
+    pub pose_mrad: f64,
     /// `"table.field"` (a field path or its first segments) to its override.
     pub fields: BTreeMap<String, FieldTolerance>,
 }
 
 impl Default for Tolerances {
     fn default() -> Self {
-        Tolerances { atol: 1e-9, rtol: 1e-9, fields: BTreeMap::new() }
+        Tolerances { atol: 1e-9, rtol: 1e-9, pose_mm: 1e-6, pose_mrad: 1e-6, fields: BTreeMap::new() }
     }
 }
 
@@ -84,6 +96,8 @@ impl Tolerances {
         let check = |name: String, v: f64| if v.is_finite() && v >= 0.0 { Ok(()) } else { Err(DiffError::BadTolerance { name, value: v }) };
         check("atol".into(), self.atol)?;
         check("rtol".into(), self.rtol)?;
+        check("check.pose_mm".into(), self.pose_mm)?;
+        check("check.pose_mrad".into(), self.pose_mrad)?;
         for (key, t) in &self.fields {
             if let Some(a) = t.atol {
                 check(format!("check.fields.\"{key}\".atol"), a)?;
@@ -190,6 +204,8 @@ pub struct Report {
     pub kind: Kind,
     pub dir: PathBuf,
     pub identity: Identity,
+    /// A run's poses; `None` for an ensemble or a run without `registrations.json`.
+    pub poses: poses::Poses,
     tables: BTreeMap<String, BTreeMap<String, BTreeMap<String, Leaf>>>,
 }
 
@@ -203,7 +219,7 @@ impl Report {
     }
 }
 
-fn read_json(path: &Path) -> Result<Value, DiffError> {
+pub(crate) fn read_json(path: &Path) -> Result<Value, DiffError> {
     let bytes = std::fs::read(path).map_err(|source| DiffError::Unreadable { path: path.to_path_buf(), source })?;
     serde_json::from_slice(&bytes).map_err(|e| DiffError::Malformed {
         path: path.to_path_buf(),
@@ -259,7 +275,8 @@ pub fn load(dir: &Path) -> Result<Report, DiffError> {
             let stem = file.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
             tables.insert(stem, flatten(&read_json(&file)?));
         }
-        Ok(Report { kind: Kind::Run, dir: dir.to_path_buf(), identity, tables })
+        let poses = poses::load(dir)?;
+        Ok(Report { kind: Kind::Run, dir: dir.to_path_buf(), identity, poses, tables })
     } else if summary.is_file() {
         let s = read_json(&summary)?;
         let identity = Identity {
@@ -271,7 +288,7 @@ pub fn load(dir: &Path) -> Result<Report, DiffError> {
             members: s.get("members").and_then(Value::as_u64),
         };
         let tables = BTreeMap::from([("summary".to_string(), flatten(&s))]);
-        Ok(Report { kind: Kind::Ensemble, dir: dir.to_path_buf(), identity, tables })
+        Ok(Report { kind: Kind::Ensemble, dir: dir.to_path_buf(), identity, poses: None, tables })
     } else {
         Err(DiffError::NotAReport { path: dir.to_path_buf() })
     }
@@ -435,6 +452,30 @@ impl Uncertainty {
     }
 }
 
+/// Where a number's change is listed: verdicts and advice first, then numbers that moved
+/// outside the run's own uncertainty, then the rest.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Group {
+    VerdictOrAdvice,
+    OutsideUncertainty,
+    Other,
+}
+
+impl Group {
+    /// The heading of the group in the Markdown and HTML outputs.
+    pub fn heading(self) -> &'static str {
+        match self {
+            Group::VerdictOrAdvice => "Verdicts and advice",
+            Group::OutsideUncertainty => "Outside the run's own uncertainty",
+            Group::Other => "Other changes",
+        }
+    }
+}
+
+/// The tables whose fields are conclusions a reader acts on.
+const VERDICT_TABLES: &[&str] = &["conclusions", "advice"];
+
 #[derive(Debug, Clone)]
 pub struct Difference {
     pub table: String,
@@ -458,11 +499,74 @@ impl Difference {
     pub fn delta(&self) -> Option<f64> {
         Some(self.new.as_ref()?.as_f64()? - self.old.as_ref()?.as_f64()?)
     }
+
+    pub fn outside_uncertainty(&self) -> bool {
+        self.uncertainty.as_ref().is_some_and(|u| !u.within())
+    }
+
+    pub fn group(&self) -> Group {
+        if VERDICT_TABLES.contains(&self.table.as_str()) {
+            Group::VerdictOrAdvice
+        } else if self.outside_uncertainty() {
+            Group::OutsideUncertainty
+        } else {
+            Group::Other
+        }
+    }
+}
+
+/// An input file of the run (`manifest.json` `inputs`) whose hash differs, or that one side
+/// only lists.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InputChange {
+    pub path: String,
+    pub old_sha256: Option<String>,
+    pub new_sha256: Option<String>,
+}
+
+impl InputChange {
+    pub fn kind(&self) -> DiffKind {
+        match (&self.old_sha256, &self.new_sha256) {
+            (Some(_), Some(_)) => DiffKind::Changed,
+            (Some(_), None) => DiffKind::Removed,
+            (None, _) => DiffKind::Added,
+        }
+    }
+}
+
+/// One change of any kind, in the order the outputs list them.
+#[derive(Debug, Clone, Copy)]
+pub enum Change<'a> {
+    Input(&'a InputChange),
+    Pose(&'a PoseChange),
+    Value(&'a Difference),
+}
+
+/// What the count line says.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
+pub struct Counts {
+    /// Tables with any change, rows with any change (a whole row on one side counts), and
+    /// changed, added or removed fields.
+    pub tables: usize,
+    pub rows: usize,
+    pub fields: usize,
+    /// Changes the old run's own uncertainty (bootstrap half-width, Clopper-Pearson) does
+    /// not cover.
+    pub outside_uncertainty: usize,
+    pub poses: usize,
+    pub inputs: usize,
+}
+
+fn plural(n: usize, one: &str, many: &str) -> String {
+    format!("{n} {}", if n == 1 { one } else { many })
 }
 
 pub struct Comparison {
     pub old: Identity,
     pub new: Identity,
+    pub inputs: Vec<InputChange>,
+    pub poses: Vec<PoseChange>,
+    /// In their groups' order, key order within a group.
     pub differences: Vec<Difference>,
 }
 
@@ -470,6 +574,56 @@ impl Comparison {
     pub fn header(&self) -> String {
         format!("old {} | new {}", self.old.describe(), self.new.describe())
     }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// How many changes the outputs list (each a line of the text form).
+    pub fn len(&self) -> usize {
+        self.inputs.len() + self.poses.len() + self.differences.len()
+    }
+
+    /// Every change, in the order every output lists them.
+    pub fn changes(&self) -> impl Iterator<Item = Change<'_>> {
+        self.inputs.iter().map(Change::Input).chain(self.poses.iter().map(Change::Pose)).chain(self.differences.iter().map(Change::Value))
+    }
+
+    pub fn counts(&self) -> Counts {
+        let tables: BTreeSet<&str> = self.differences.iter().map(|d| d.table.as_str()).collect();
+        let rows: BTreeSet<(&str, &str)> = self.differences.iter().filter_map(|d| Some((d.table.as_str(), d.row.as_deref()?))).collect();
+        Counts {
+            tables: tables.len(),
+            rows: rows.len(),
+            fields: self.differences.iter().filter(|d| d.field.is_some()).count(),
+            outside_uncertainty: self.differences.iter().filter(|d| d.outside_uncertainty()).count(),
+            poses: self.poses.len(),
+            inputs: self.inputs.len(),
+        }
+    }
+
+    /// The line every output starts its list with: how much changed, or `no differences`.
+    pub fn count_line(&self) -> String {
+        if self.is_empty() {
+            return "no differences".into();
+        }
+        let c = self.counts();
+        format!(
+            "changed: {}, {}, {} ({} outside the run's own uncertainty), {}, {}",
+            plural(c.tables, "table", "tables"),
+            plural(c.rows, "row", "rows"),
+            plural(c.fields, "field", "fields"),
+            c.outside_uncertainty,
+            plural(c.poses, "pose", "poses"),
+            plural(c.inputs, "input file", "input files"),
+        )
+    }
+}
+
+/// A pose change's size as printed: fixed decimals down to a micrometre or microradian,
+/// below that three significant digits, so a change just over the tolerance still shows.
+pub fn amount(x: f64) -> String {
+    if x == 0.0 || x.abs() >= 1e-3 { format!("{x:.6}") } else { format!("{x:.3e}") }
 }
 
 /// The value as printed: strings without quotes, numbers as serde_json writes them.
@@ -490,6 +644,19 @@ pub fn diff_folders(old: &Path, new: &Path, tol: &Tolerances) -> Result<Comparis
         return Err(DiffError::KindMismatch { old: old.to_path_buf(), new: new.to_path_buf(), old_kind: a.kind.name(), new_kind: b.kind.name() });
     }
     Ok(compare(&a, &b, tol))
+}
+
+/// Inputs matched by their path in the manifest (relative to the experiment file, so the
+/// same for a run written anywhere).
+fn compare_inputs(old: &Identity, new: &Identity) -> Vec<InputChange> {
+    let paths: BTreeSet<&String> = old.inputs.keys().chain(new.inputs.keys()).collect();
+    paths
+        .into_iter()
+        .filter_map(|path| {
+            let (o, n) = (old.inputs.get(path), new.inputs.get(path));
+            (o != n).then(|| InputChange { path: path.clone(), old_sha256: o.cloned(), new_sha256: n.cloned() })
+        })
+        .collect()
 }
 
 /// Half-widths of the old run's site-bootstrap intervals of the mean, by variant.
@@ -555,7 +722,15 @@ pub fn compare(a: &Report, b: &Report, tol: &Tolerances) -> Comparison {
             }
         }
     }
-    Comparison { old: a.identity.clone(), new: b.identity.clone(), differences }
+    // A stable sort: key order within each group.
+    differences.sort_by_key(Difference::group);
+    Comparison {
+        old: a.identity.clone(),
+        new: b.identity.clone(),
+        inputs: compare_inputs(&a.identity, &b.identity),
+        poses: poses::compare(&a.poses, &b.poses, tol),
+        differences,
+    }
 }
 
 fn judge(field: &str, o: &Leaf, n: &Leaf, half_widths: &BTreeMap<String, f64>) -> Option<Uncertainty> {

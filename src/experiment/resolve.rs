@@ -281,7 +281,7 @@ impl Resolver<'_> {
         Ok((dataset, excluded))
     }
 
-    /// `[check]`: tolerances non-negative and finite; each override key `table.field`
+    /// `[check]`: tolerances (numbers and poses) non-negative and finite; each override key `table.field`
     /// naming a table file stem a report has.
     fn check(&self, file: &ExperimentFile) -> Result<crate::diff::Tolerances, ExperimentError> {
         let c = &file.check;
@@ -314,6 +314,8 @@ impl Resolver<'_> {
         Ok(crate::diff::Tolerances {
             atol: tolerance(c.atol.as_ref(), "check.atol")?.unwrap_or(defaults.atol),
             rtol: tolerance(c.rtol.as_ref(), "check.rtol")?.unwrap_or(defaults.rtol),
+            pose_mm: tolerance(c.pose_mm.as_ref(), "check.pose_mm")?.unwrap_or(defaults.pose_mm),
+            pose_mrad: tolerance(c.pose_mrad.as_ref(), "check.pose_mrad")?.unwrap_or(defaults.pose_mrad),
             fields,
         })
     }

@@ -44,6 +44,9 @@ pub struct ExperimentFile {
 pub struct CheckSection {
     pub atol: Option<Spanned<f64>>,
     pub rtol: Option<Spanned<f64>>,
+    /// How far a pose of `registrations.json` may move: translation (mm), rotation (mrad).
+    pub pose_mm: Option<Spanned<f64>>,
+    pub pose_mrad: Option<Spanned<f64>>,
     /// `"table.field" = { atol = ..., rtol = ... }`.
     #[serde(default)]
     pub fields: std::collections::BTreeMap<Spanned<String>, FieldCheckSection>,
