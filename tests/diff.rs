@@ -1,5 +1,6 @@
 //! `regpipe diff` and `regpipe verify`: diff(1)'s exit codes, the tolerance rule, the
-//! bootstrap note beside a changed mean, and one message for each kind of bad input.
+//! bootstrap note beside a changed mean, poses and input files named first, a bounded
+//! Markdown and annotation count, and one message for each kind of bad input.
 
 mod common;
 
@@ -77,11 +78,12 @@ fn a_mean_moved_beyond_tolerance_is_named_with_its_bootstrap_half_width() {
     edit_json(&table2(dir.path()), |v| v["rows"][0]["mean_mm"] = (MEAN + 2e-3).into());
     let out = diff(dir.path(), &["--atol", "1e-3", "--rtol", "0"]);
     assert_eq!(out.code, 1, "{}{}", out.stdout, out.stderr);
-    let line = out.stdout.lines().nth(1).unwrap();
-    assert!(line.starts_with("table2 3pt-p01-p08-p03 mean_mm: 0.5341668741034556 -> 0.5361668741034556"), "{line}");
+    let lines: Vec<&str> = out.stdout.lines().collect();
+    assert_eq!(lines[1], "changed: 1 table, 1 row, 1 field (0 outside the run's own uncertainty), 0 poses, 0 input files");
+    assert!(lines[2].starts_with("table2 3pt-p01-p08-p03 mean_mm: 0.5341668741034556 -> 0.5361668741034556"), "{}", lines[2]);
     // The uncertainty table's 95 % site-bootstrap interval is about ±0.128 mm.
-    assert!(line.contains("within the run's own uncertainty"), "{line}");
-    assert_eq!(out.stdout.lines().count(), 2, "{}", out.stdout);
+    assert!(lines[2].contains("within the run's own uncertainty"), "{}", lines[2]);
+    assert_eq!(lines.len(), 3, "{}", out.stdout);
 
     edit_json(&table2(dir.path()), |v| v["rows"][0]["mean_mm"] = (MEAN + 0.5).into());
     let out = diff(dir.path(), &["--format", "json"]);
@@ -243,12 +245,14 @@ fn an_ensemble_rate_is_judged_against_its_old_clopper_pearson_interval() {
     let out = diff(dir.path(), &[]);
     assert_eq!(out.code, 1, "{}{}", out.stdout, out.stderr);
     let lines: Vec<&str> = out.stdout.lines().collect();
-    assert_eq!(lines.len(), 3, "{}", out.stdout);
+    assert_eq!(lines.len(), 4, "{}", out.stdout);
+    // An ensemble has neither poses nor input files.
+    assert!(lines[1].starts_with("changed: 1 table, 2 rows, 2 fields (1 outside") && lines[1].ends_with(", 0 poses, 0 input files"), "{}", lines[1]);
     // Stars share a variant: their rows add the table and field to stay apart.
-    assert!(lines[1].starts_with("summary stars.small-3pt/table1/r_significant with_star.fraction: "), "{}", lines[1]);
-    assert!(lines[1].contains("outside the old Clopper-Pearson interval"), "{}", lines[1]);
-    assert!(lines[2].starts_with("summary verdicts.1 supported.fraction: "), "{}", lines[2]);
-    assert!(lines[2].contains("inside the old Clopper-Pearson interval"), "{}", lines[2]);
+    assert!(lines[2].starts_with("summary stars.small-3pt/table1/r_significant with_star.fraction: "), "{}", lines[2]);
+    assert!(lines[2].contains("outside the old Clopper-Pearson interval"), "{}", lines[2]);
+    assert!(lines[3].starts_with("summary verdicts.1 supported.fraction: "), "{}", lines[3]);
+    assert!(lines[3].contains("inside the old Clopper-Pearson interval"), "{}", lines[3]);
 }
 
 #[test]
@@ -310,4 +314,218 @@ fn a_changed_seating_that_flips_the_recommendation_names_advice() {
     let changed: Vec<&str> = out.stdout.lines().filter(|l| l.starts_with("advice ") && l.contains("choice.variant")).collect();
     assert_eq!(changed.len(), 1, "{}", out.stdout);
     assert!(changed[0].contains("least-squares") && changed[0].contains("ls-residual-field"), "{}", changed[0]);
+}
+
+/// The crpi-ur5 raw data and experiment in a temporary folder, run into `reports/crpi-ur5`:
+/// the committed report `verify` compares a run on edited data against.
+fn crpi_with_report() -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    copy_recursive(&repo().join("raw-data/crpi-ur5"), &dir.path().join("raw-data/crpi-ur5"));
+    std::fs::create_dir_all(dir.path().join("experiments")).unwrap();
+    std::fs::copy(repo().join("experiments/crpi-ur5.toml"), dir.path().join("experiments/crpi-ur5.toml")).unwrap();
+    run_into(dir.path(), "reports/crpi-ur5");
+    dir
+}
+
+fn run_into(dir: &Path, out: &str) {
+    let run = regpipe(&["--quiet", "run", "experiments/crpi-ur5.toml", "--out", out], dir);
+    assert_eq!(run.code, 0, "{}{}", run.stdout, run.stderr);
+}
+
+/// Rewrites each site of the copied site file (`site,x_mm,y_mm,z_mm`) through `motion`.
+fn move_sites(dir: &Path, motion: impl Fn(&str, [f64; 3]) -> [f64; 3]) {
+    let file = dir.join("raw-data/crpi-ur5/sites.csv");
+    let text = std::fs::read_to_string(&file).unwrap();
+    let mut lines = text.lines();
+    let mut moved = vec![lines.next().unwrap().to_string()];
+    for line in lines {
+        let cells: Vec<&str> = line.split(',').collect();
+        let xyz = [1, 2, 3].map(|i| cells[i].parse::<f64>().unwrap());
+        // `+ 0.0` turns a -0 into 0.
+        let [x, y, z] = motion(cells[0], xyz).map(|v| v + 0.0);
+        moved.push(format!("{},{x},{y},{z}", cells[0]));
+    }
+    std::fs::write(&file, moved.join("\n") + "\n").unwrap();
+}
+
+/// `regpipe verify` against `reports/crpi-ur5`, as on GitHub Actions (with a step summary)
+/// or, with `None`, outside it whatever the environment running the tests.
+fn verify(dir: &Path, step_summary: Option<&Path>) -> common::Output {
+    let mut command = std::process::Command::new(env!("CARGO_BIN_EXE_regpipe"));
+    command.args(["verify", "experiments/crpi-ur5.toml"]).current_dir(dir);
+    match step_summary {
+        Some(summary) => command.env("GITHUB_ACTIONS", "true").env("GITHUB_STEP_SUMMARY", summary),
+        None => command.env_remove("GITHUB_ACTIONS").env_remove("GITHUB_STEP_SUMMARY"),
+    };
+    let out = command.output().unwrap();
+    common::Output {
+        code: out.status.code().unwrap_or(-1),
+        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
+        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+    }
+}
+
+/// Every transform of the crpi-ur5 report, in `registrations.json`'s order.
+const POSES: [&str; 8] = [
+    "3pt-p01-p08-p03",
+    "3pt-p01-p05-p02",
+    "5pt-combinatorial",
+    "sa-5pt",
+    "least-squares",
+    "clustering kernel 1",
+    "clustering kernel 2",
+    "ls-residual-field base pose",
+];
+
+/// The translation (mm) and rotation (mrad) a text line gives for `pose`.
+fn pose_line(line: &str, pose: &str) -> (f64, f64) {
+    let rest = line.strip_prefix(&format!("pose {pose}: translation ")).unwrap_or_else(|| panic!("not pose {pose}: {line}"));
+    let (t, r) = rest.strip_suffix(" mrad").and_then(|r| r.split_once(" mm, rotation ")).unwrap_or_else(|| panic!("{line}"));
+    (t.parse().unwrap(), r.parse().unwrap())
+}
+
+/// The errors do not change when the whole board turns, so before poses were compared
+/// `verify` said "no differences" here.
+#[test]
+fn a_site_file_turned_a_quarter_turn_names_every_pose_in_the_first_lines() {
+    let dir = crpi_with_report();
+    move_sites(dir.path(), |_, [x, y, z]| [-y, x, z]);
+    let out = verify(dir.path(), None);
+    assert_eq!(out.code, 1, "{}{}", out.stdout, out.stderr);
+    let lines: Vec<&str> = out.stdout.lines().collect();
+    assert!(lines[1].starts_with("changed: ") && lines[1].ends_with(", 8 poses, 1 input file"), "{}", out.stdout);
+    assert!(lines[2].starts_with("input ../raw-data/crpi-ur5/sites.csv: sha256 a677e0f9ff1e -> "), "{}", out.stdout);
+    for (line, pose) in lines[3..11].iter().zip(POSES) {
+        let (translation, rotation) = pose_line(line, pose);
+        // Every fit turns by 90°; the combinatorial picks and the averaged kernels a little more.
+        assert!((rotation - 1e3 * std::f64::consts::FRAC_PI_2).abs() < 0.2, "{line}");
+        assert!(translation > 1.0, "{line}");
+    }
+}
+
+#[test]
+fn a_site_file_shifted_1_mm_moves_every_pose_1_mm() {
+    let dir = crpi_with_report();
+    move_sites(dir.path(), |_, [x, y, z]| [x + 1.0, y, z]);
+    run_into(dir.path(), "new");
+    let out = regpipe(&["diff", "reports/crpi-ur5", "new"], dir.path());
+    assert_eq!(out.code, 1, "{}{}", out.stdout, out.stderr);
+    let lines: Vec<&str> = out.stdout.lines().collect();
+    assert!(lines[1].ends_with(", 8 poses, 1 input file"), "{}", out.stdout);
+    assert!(lines[2].starts_with("input ../raw-data/crpi-ur5/sites.csv: "), "{}", out.stdout);
+    for (line, pose) in lines[3..11].iter().zip(POSES) {
+        assert_eq!(*line, format!("pose {pose}: translation 1.000000 mm, rotation 0.000000 mrad"));
+    }
+    let json = regpipe(&["diff", "reports/crpi-ur5", "new", "--format", "json"], dir.path());
+    let doc: Value = serde_json::from_str(&json.stdout).unwrap();
+    for pose in doc["poses"].as_array().unwrap() {
+        assert!((pose["translation_mm"].as_f64().unwrap() - 1.0).abs() < 1e-9, "{pose}");
+        assert!(pose["rotation_mrad"].as_f64().unwrap() < 1e-6, "{pose}");
+    }
+}
+
+/// A 1 µm move of one site changes nearly every number a little: the count comes first, the
+/// step summary fits a GitHub comment and the annotations stop at ten and the count.
+#[test]
+fn a_one_micrometre_move_is_counted_first_and_kept_short_on_github_actions() {
+    let dir = crpi_with_report();
+    move_sites(dir.path(), |site, [x, y, z]| [if site == "P01" { x + 1e-3 } else { x }, y, z]);
+    let summary = dir.path().join("summary.md");
+    let out = verify(dir.path(), Some(&summary));
+    assert_eq!(out.code, 1, "{}{}", out.stdout, out.stderr);
+    let lines: Vec<&str> = out.stdout.lines().collect();
+    assert!(lines[1].starts_with("changed: ") && lines[1].ends_with(" poses, 1 input file"), "{}", lines[1]);
+    let errors: Vec<&str> = lines.iter().copied().filter(|l| l.starts_with("::error")).collect();
+    assert_eq!(errors.len(), 11, "{}", errors.join("\n"));
+    assert!(
+        errors[0].starts_with("::error file=reports/crpi-ur5/manifest.json,title=input ../raw-data/crpi-ur5/sites.csv::sha256 a677e0f9ff1e -> "),
+        "{}",
+        errors[0]
+    );
+    assert!(errors[1].starts_with("::error file=reports/crpi-ur5/registrations.json,title=pose 3pt-p01-p08-p03::translation "), "{}", errors[1]);
+    let listed = lines.len() - 2 - errors.len();
+    assert!(listed > 100, "{}", out.stdout);
+    assert_eq!(errors[10], format!("::error title=regpipe verify crpi-ur5::{}; 10 of {listed} annotated, `regpipe diff --format json` lists all", lines[1]));
+
+    let md = std::fs::read_to_string(&summary).unwrap();
+    assert!(md.len() <= 60_000, "{}", md.len());
+    assert!(md.contains(&format!("\n\n{}\n", lines[1])), "the count line leads: {}", &md[..500]);
+    assert!(md.contains("changes left out to keep this under 60000 characters; `regpipe diff --format json` has the full list."), "{}", &md[md.len() - 300..]);
+}
+
+/// Every number of every table a little off: far more changes than a pull request comment
+/// holds, so the Markdown stops and says how many it left out.
+#[test]
+fn a_long_markdown_list_stops_before_60000_characters_and_says_what_it_left_out() {
+    let dir = two_copies();
+    fn nudge(v: &mut Value) {
+        match v {
+            Value::Number(n) if n.is_f64() => *v = (n.as_f64().unwrap() * (1.0 + 1e-6) + 1e-6).into(),
+            Value::Array(items) => items.iter_mut().for_each(nudge),
+            Value::Object(map) => map.values_mut().for_each(nudge),
+            _ => {}
+        }
+    }
+    for entry in std::fs::read_dir(dir.path().join("new/tables")).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|x| x == "json") {
+            edit_json(&path, nudge);
+        }
+    }
+    let text = diff(dir.path(), &[]);
+    assert_eq!(text.code, 1);
+    let total = text.stdout.lines().count() - 2;
+    let md = diff(dir.path(), &["--format", "md"]);
+    assert_eq!(md.code, 1);
+    assert!(md.stdout.len() <= 60_000 && md.stdout.len() > 50_000, "{}", md.stdout.len());
+    let shown = md.stdout.lines().filter(|l| l.starts_with("| ") && !l.starts_with("| table |")).count();
+    assert!(shown < total, "{shown} of {total}");
+    assert!(md.stdout.ends_with(&format!(
+        "_{} of {total} changes left out to keep this under 60000 characters; `regpipe diff --format json` has the full list._\n",
+        total - shown
+    )));
+    let json: Value = serde_json::from_str(&diff(dir.path(), &["--format", "json"]).stdout).unwrap();
+    assert_eq!(json["differences"].as_array().unwrap().len(), total);
+}
+
+#[test]
+fn a_moved_or_missing_pose_is_named_and_pose_tolerances_come_from_the_experiment() {
+    let dir = two_copies();
+    copy_recursive(&repo().join("raw-data/crpi-ur5"), &dir.path().join("raw-data/crpi-ur5"));
+    let text = std::fs::read_to_string(repo().join("experiments/crpi-ur5.toml")).unwrap();
+    std::fs::create_dir_all(dir.path().join("experiments")).unwrap();
+    let experiment = dir.path().join("experiments/crpi-ur5.toml");
+    let registrations = dir.path().join("new/registrations.json");
+    edit_json(&registrations, |v| {
+        let least_squares = v["variants"].as_array_mut().unwrap().iter_mut().find(|v| v["id"] == "least-squares").unwrap();
+        least_squares["matrix"][0][3] = (least_squares["matrix"][0][3].as_f64().unwrap() + 5e-4).into();
+    });
+    let out = diff(dir.path(), &[]);
+    assert_eq!(out.code, 1, "{}{}", out.stdout, out.stderr);
+    let lines: Vec<&str> = out.stdout.lines().collect();
+    assert_eq!(lines[1], "changed: 0 tables, 0 rows, 0 fields (0 outside the run's own uncertainty), 1 pose, 0 input files");
+    let (translation, rotation) = pose_line(lines[2], "least-squares");
+    assert!((translation - 5e-4).abs() < 1e-9 && rotation == 0.0, "{}", lines[2]);
+
+    std::fs::write(&experiment, format!("{text}\n[check]\npose_mm = 1e-3\n")).unwrap();
+    assert_eq!(diff(dir.path(), &["--experiment", "experiments/crpi-ur5.toml"]).code, 0);
+    std::fs::write(&experiment, format!("{text}\n[check]\npose_mrad = -1.0\n")).unwrap();
+    rejects(&diff(dir.path(), &["--experiment", "experiments/crpi-ur5.toml"]), &["crpi-ur5.toml", "check.pose_mrad", "non-negative"]);
+
+    edit_json(&registrations, |v| {
+        let variants = v["variants"].as_array_mut().unwrap();
+        variants.iter_mut().find(|v| v["id"] == "clustering").unwrap()["kernels"].as_array_mut().unwrap().pop();
+        variants.retain(|v| v["id"] != "sa-5pt");
+    });
+    let out = diff(dir.path(), &[]);
+    assert!(out.stdout.contains("\npose sa-5pt: removed\n") && out.stdout.contains("\npose clustering kernel 2: removed\n"), "{}", out.stdout);
+    let md = diff(dir.path(), &["--format", "md"]);
+    assert!(md.stdout.contains("| least-squares | changed | 5.000e-4 | 0.000000 |"), "{}", md.stdout);
+    let html = diff(dir.path(), &["--format", "html"]);
+    assert!(html.stdout.contains("<h2>Poses</h2>") && html.stdout.contains("<td>clustering kernel 2</td><td>removed</td>"), "{}", html.stdout);
+
+    edit_json(&registrations, |v| v["variants"][0]["matrix"] = serde_json::json!([[1, 0, 0], [0, 1, 0]]));
+    rejects(&diff(dir.path(), &[]), &["registrations.json", "variants[0].matrix", "4x4"]);
+    std::fs::write(&registrations, "{\"variants\": 3}").unwrap();
+    rejects(&diff(dir.path(), &[]), &["registrations.json", "variants", "array"]);
 }

@@ -34,28 +34,16 @@ struct Page {
 }
 
 impl Page {
-    /// Adds a section heading (with the table header under it) and its lines while they fit;
-    /// a section of which no line fits is left out whole.
+    /// Adds a section's heading (with the table header under it) and its lines while they
+    /// fit, the heading with the first line; once one line does not fit the rest are only
+    /// counted, so what is shown is always the list's beginning.
     fn section(&mut self, heading: &str, lines: Vec<String>) {
-        if lines.is_empty() {
-            return;
-        }
-        let budget = MAX_CHARS - NOTE_ROOM;
-        let mut lines = lines.into_iter();
-        if self.left_out == 0
-            && let Some(first) = lines.next()
-        {
-            if self.out.len() + heading.len() + first.len() + 1 <= budget {
-                self.out.push_str(heading);
-                self.out.push_str(&first);
-                self.out.push('\n');
-            } else {
-                self.left_out += 1;
-            }
-        }
-        for line in lines {
-            if self.left_out == 0 && self.out.len() + line.len() + 1 <= budget {
-                self.out.push_str(&line);
+        for (i, line) in lines.iter().enumerate() {
+            let prefix = if i == 0 { heading } else { "" };
+            // `<`: the line's newline takes one more.
+            if self.left_out == 0 && self.out.len() + prefix.len() + line.len() < MAX_CHARS - NOTE_ROOM {
+                self.out.push_str(prefix);
+                self.out.push_str(line);
                 self.out.push('\n');
             } else {
                 self.left_out += 1;
