@@ -90,17 +90,21 @@ fn merging_every_shard_gives_the_unsharded_outputs_byte_for_byte() {
     assert_eq!(summary["variants"].as_array().unwrap().len(), 7);
     let csv = std::fs::read_to_string(whole.join("members.csv")).unwrap();
     assert!(csv.starts_with(
-        "member,seed,errors.bow_mm,variant,label,mean_mm,variance_mm2,max_mm,r,r_significant,ks_significant,variance_significant,mean_significant,successes,ps,ps_significant,verdict_1,verdict_2,verdict_3,verdict_4\n"
+        "member,seed,errors.bow_mm,variant,label,mean_mm,variance_mm2,max_mm,r,r_significant,ks_significant,variance_significant,mean_significant,successes,ps,ps_significant,verdict_1,verdict_2,verdict_3,verdict_4,true_mean_mm,true_max_mm,truth_1,truth_2,truth_3,truth_4\n"
     ), "{csv}");
     assert_eq!(csv.lines().count(), 1 + 4 * 7);
     for line in csv.lines().skip(1) {
-        for verdict in line.rsplit(',').take(4) {
-            assert!(["supported", "contradicted", "inconclusive", "not-assessable"].contains(&verdict), "{line}");
+        let cells: Vec<&str> = line.split(',').collect();
+        for verdict in &cells[16..20] {
+            assert!(["supported", "contradicted", "inconclusive", "not-assessable"].contains(verdict), "{line}");
+        }
+        for truth in &cells[22..26] {
+            assert!(["true", "false", "undefined"].contains(truth), "{line}");
         }
     }
     let mut file = std::fs::File::open(whole.join("members.parquet")).unwrap();
     let frame = ParquetReader::new(&mut file).finish().unwrap();
-    assert_eq!(frame.shape(), (28, 20));
+    assert_eq!(frame.shape(), (28, 26));
     let html = std::fs::read_to_string(whole.join("index.html")).unwrap();
     assert!(html.contains("How often the paper’s conclusions hold") && !html.contains("<script"));
 }

@@ -2,13 +2,16 @@
 //! `members.parquet` and `members.csv`, and aggregated with polars: per grid point and
 //! variant the counts of every star and of agreement with the paper, the 5/50/95 %
 //! quantiles (linear interpolation, numpy's default) of mean and max error; per grid
-//! point the verdict counts.
+//! point the verdict counts and how they meet each conclusion's truth. The truth columns
+//! (`true_mean_mm`, `true_max_mm`, `truth_1..`) come after every earlier column, so those
+//! keep their places and bytes.
 
 use polars::prelude::*;
 
 use super::context::EnsembleContext;
 use super::error::EnsembleError;
 use super::member::{Judged, MemberRecord};
+use crate::tables::conclusions::Truth;
 
 /// The star columns of the members table: (table, column).
 pub const STAR_COLUMNS: [(&str, &str); 5] = [
@@ -35,6 +38,8 @@ pub fn members_frame(context: &EnsembleContext, records: &[MemberRecord]) -> Res
     let (mut r_sig, mut ks_sig, mut var_sig, mut mean_sig) = (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
     let (mut successes, mut ps, mut ps_sig) = (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
     let mut verdicts: Vec<Vec<&'static str>> = vec![Vec::with_capacity(n); context.conclusions.len()];
+    let (mut true_mean, mut true_max) = (Vec::with_capacity(n), Vec::with_capacity(n));
+    let mut truths: Vec<Vec<&'static str>> = vec![Vec::with_capacity(n); context.conclusions.len()];
     for record in records {
         for (v, row) in context.variants.iter().zip(&record.variants) {
             member.push(record.member);
@@ -57,6 +62,12 @@ pub fn members_frame(context: &EnsembleContext, records: &[MemberRecord]) -> Res
             ps_sig.push(row.ps_significant);
             for (column, verdict) in verdicts.iter_mut().zip(&record.verdicts) {
                 column.push(verdict.as_str());
+            }
+            true_mean.push(row.true_mean_mm);
+            true_max.push(row.true_max_mm);
+            // A record without truths (a shard written before truth was kept) has none defined.
+            for (k, column) in truths.iter_mut().enumerate() {
+                column.push(record.truths.get(k).copied().unwrap_or(Truth::Undefined).as_str());
             }
         }
     }
@@ -81,6 +92,11 @@ pub fn members_frame(context: &EnsembleContext, records: &[MemberRecord]) -> Res
     ]);
     for (i, values) in verdicts.into_iter().enumerate() {
         columns.push(Column::new(format!("verdict_{}", i + 1).into(), values));
+    }
+    columns.push(Column::new("true_mean_mm".into(), true_mean));
+    columns.push(Column::new("true_max_mm".into(), true_max));
+    for (i, values) in truths.into_iter().enumerate() {
+        columns.push(Column::new(format!("truth_{}", i + 1).into(), values));
     }
     DataFrame::new(n, columns).map_err(table_error("build the members table"))
 }
@@ -150,7 +166,9 @@ pub fn by_variant(context: &EnsembleContext, frame: &DataFrame, per_grid_point: 
 }
 
 /// Per grid point (or overall): `members` and the counts `verdict_<k>_supported`,
-/// `verdict_<k>_contradicted`, `verdict_<k>_inconclusive`, `verdict_<k>_not_assessable`.
+/// `verdict_<k>_contradicted`, `verdict_<k>_inconclusive`, `verdict_<k>_not_assessable`;
+/// then `truth_<k>_true`, `truth_<k>_false`, `truth_<k>_supported_true`,
+/// `truth_<k>_supported_false` and `truth_<k>_contradicted_true`.
 pub fn verdicts(context: &EnsembleContext, frame: &DataFrame, per_grid_point: bool) -> Result<DataFrame, EnsembleError> {
     let Some(first) = context.variants.first() else {
         return Err(EnsembleError::Table { context: "aggregate the verdicts".into(), message: "the experiment has no variant".into() });
@@ -165,6 +183,25 @@ pub fn verdicts(context: &EnsembleContext, frame: &DataFrame, per_grid_point: bo
                 let name = judged.as_str();
                 let counts = parts.iter().map(|p| true_count(&p.column(&verdict)?.str()?.equal(name).into_column())).collect::<PolarsResult<Vec<_>>>()?;
                 columns.push(Column::new(format!("{verdict}_{}", name.replace('-', "_")).into(), counts));
+            }
+        }
+        for k in 1..=context.conclusions.len() {
+            let (verdict, truth) = (format!("verdict_{k}"), format!("truth_{k}"));
+            let is = |part: &DataFrame, column: &str, value: &str| -> PolarsResult<BooleanChunked> { Ok(part.column(column)?.str()?.equal(value)) };
+            let count = |mask: BooleanChunked| mask.sum().unwrap_or(0) as i64;
+            let mut counted: [Vec<i64>; 5] = Default::default();
+            for part in &parts {
+                let (is_true, is_false) = (is(part, &truth, Truth::True.as_str())?, is(part, &truth, Truth::False.as_str())?);
+                let supported = is(part, &verdict, Judged::Supported.as_str())?;
+                let contradicted = is(part, &verdict, Judged::Contradicted.as_str())?;
+                counted[0].push(count(is_true.clone()));
+                counted[1].push(count(is_false.clone()));
+                counted[2].push(count(&supported & &is_true));
+                counted[3].push(count(&supported & &is_false));
+                counted[4].push(count(&contradicted & &is_true));
+            }
+            for (name, values) in ["true", "false", "supported_true", "supported_false", "contradicted_true"].into_iter().zip(counted) {
+                columns.push(Column::new(format!("{truth}_{name}").into(), values));
             }
         }
         DataFrame::new(parts.len(), columns)

@@ -1,6 +1,7 @@
 //! `index.html` of an ensemble: one self-contained page (inline CSS and SVG, the run
 //! report's look and print CSS) with the reproduction rate of every conclusion and paper
-//! star with its Clopper-Pearson interval, where each published number sits among the
+//! star with its Clopper-Pearson interval, how often each conclusion is true and detected
+//! when true, where each published number sits among the
 //! members, histograms of each variant's mean error over the members with the paper's
 //! value and its percentile marked, and for a grid the rates per grid point, the point
 //! where the paper is most typical and each parameter's effect. Text from input files is
@@ -53,22 +54,42 @@ fn star_name(s: &StarSummary) -> &'static str {
     }
 }
 
+/// A rate of the truth as one cell, its interval on hover; "—" where it is not defined.
+fn truth_rate_cell(rate: Option<&Rate>) -> String {
+    match rate {
+        Some(r) => format!(
+            "<td class=\"num\" title=\"interval {} – {}\">{} <small>({} of {})</small></td>",
+            percent(r.ci[0]),
+            percent(r.ci[1]),
+            percent(r.fraction),
+            r.count,
+            r.of
+        ),
+        None => "<td class=\"num\">—</td>".into(),
+    }
+}
+
 fn conclusions_table(out: &mut String, point: &Point, caption: &str) {
     let _ = write!(
         out,
-        "<table class=\"data conclusions\"><caption>{}</caption><thead><tr><th>#</th><th>Conclusion (Section VI)</th><th class=\"num\">Supported in</th><th class=\"num\">Rate</th><th class=\"num\">Interval</th><th class=\"num\">Contradicted</th><th class=\"num\">Inconclusive</th><th class=\"num\">Not assessable</th></tr></thead><tbody>",
+        "<table class=\"data conclusions\"><caption>{}</caption><thead><tr><th>#</th><th>Conclusion (Section VI)</th><th class=\"num\">Supported in</th><th class=\"num\">Rate</th><th class=\"num\">Interval</th><th class=\"num\">Contradicted</th><th class=\"num\">Inconclusive</th><th class=\"num\">Not assessable</th>\
+         <th class=\"num\">True in</th><th class=\"num\">Detected when true</th><th class=\"num\">Supported when false</th><th class=\"num\">Contradicted when true</th></tr></thead><tbody>",
         escape(caption)
     );
     for v in &point.verdicts {
         let _ = write!(
             out,
-            "<tr><td class=\"num\">{}</td><td>{}</td>{}<td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td></tr>",
+            "<tr><td class=\"num\">{}</td><td>{}</td>{}<td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td>{}{}{}{}</tr>",
             v.number,
             escape(&v.claim),
             rate_cells(&v.supported),
             v.contradicted,
             v.inconclusive,
-            v.not_assessable
+            v.not_assessable,
+            truth_rate_cell(v.true_rate.as_ref()),
+            truth_rate_cell(v.detection_rate.as_ref()),
+            truth_rate_cell(v.false_support_rate.as_ref()),
+            truth_rate_cell(v.contradicted_when_true.as_ref())
         );
     }
     out.push_str("</tbody></table>\n");
@@ -572,7 +593,12 @@ pub fn render(context: &EnsembleContext, summary: &Summary, records: &[MemberRec
     out.push_str(
         "<section id=\"conclusions\">\n<h2>How often the paper’s conclusions hold</h2>\n<p>Each member is one simulated testbed (its own draw of the arm’s kinematic errors, \
          the plate and the seating noise) run through the experiment’s whole study, with peg-in-hole outcomes from the capture model. \
-         A conclusion is judged on each member by the same rule as in the run report.</p>\n",
+         A conclusion is judged on each member by the same rule as in the run report.</p>\n\
+         <p id=\"truth\">“True in” counts the members where the claim holds: its own contrasts, on the same sites, compared on the noise-free \
+         errors (the member’s fits scored at the seatings its testbed would report without seating noise) by more than the smallest \
+         difference that matters; conclusion 4, a correlation with random peg-in-hole outcomes, has no such truth. “Supported” is what the \
+         paper’s design (its sites, reps and test) detects, so “detected when true” is that design’s power and “supported when false” its \
+         false alarms: neither is how often the claim is true.</p>\n",
     );
     conclusions_table(&mut out, &summary.all, "The Section VI conclusions over every member");
     out.push_str("</section>\n<section id=\"stars\">\n<h2>The paper’s stars</h2>\n");

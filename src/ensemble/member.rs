@@ -1,24 +1,29 @@
 //! One member: a testbed simulated afresh (its seed and varied parameters), its peg
 //! outcomes from the capture model, then the experiment's study on that dataset in
 //! memory through the very nodes `regpipe run` computes (registrations, evaluations,
-//! Tables I-III, Section V) and the report's verdicts on the paper's Section VI. Nothing
-//! of the member is kept but one record of numbers per variant.
+//! Tables I-III, Section V) and the report's verdicts on the paper's Section VI. Beside
+//! them, the truth the simulator knows: the same fits scored at the seatings the testbed
+//! would report without seating noise, and each conclusion's rule applied to those errors
+//! (`tables::conclusions::truth`). Nothing of the member is kept but one record of numbers
+//! per variant.
 
+use std::collections::HashMap;
 use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
 
 use super::file::{Ensemble, MemberSpec, Sources};
 use crate::data::Dataset;
-use crate::data::model::{PegTrial, Site};
+use crate::data::model::{PegTrial, Seating, Site};
 use crate::experiment::PlanOptions;
 use crate::pipeline::dag::{Node, Order};
-use crate::simulate::{SiteError, Testbed, peg_trials, set_parameter, simulate_seatings};
+use crate::registration::ScoredSeating;
+use crate::simulate::{SiteError, Testbed, noise_free_seatings, peg_trials, set_parameter, simulate_seatings};
 use crate::study::StudyError;
 use crate::study::artifact::Artifact;
 use crate::study::compute;
-use crate::study::graph::{self, NodeInput, VariantLabel};
-use crate::tables::conclusions::{Conclusion, Verdict};
+use crate::study::graph::{self, EvaluateInput, NodeInput, VariantLabel};
+use crate::tables::conclusions::{Conclusion, Truth, Verdict};
 use crate::tables::sweep::SweepSummary;
 use crate::tables::{Section5, Table1, Table2, Table3};
 
@@ -36,6 +41,12 @@ pub struct VariantRecord {
     pub successes: Option<u64>,
     pub ps: Option<f64>,
     pub ps_significant: Option<bool>,
+    /// The same fit's mean and largest error at the scored seatings without seating noise
+    /// (`None` in records written before truth was kept).
+    #[serde(default)]
+    pub true_mean_mm: Option<f64>,
+    #[serde(default)]
+    pub true_max_mm: Option<f64>,
 }
 
 /// What is kept of a member; variants in experiment order, verdicts in conclusion order.
@@ -50,6 +61,10 @@ pub struct MemberRecord {
     /// Each sweep's median held-out mean per size and its knee, in file order.
     #[serde(default)]
     pub sweeps: Vec<SweepRecord>,
+    /// Each conclusion's truth on the noise-free errors, in conclusion order (empty in
+    /// records written before truth was kept).
+    #[serde(default)]
+    pub truths: Vec<Truth>,
 }
 
 /// What a member keeps of one sweep.
@@ -115,6 +130,10 @@ pub struct MemberStudy {
     pub max_mm: Vec<f64>,
     /// The experiment's sweeps, capped at the ensemble's `sweep_max_subsets`.
     pub sweeps: Vec<SweepSummary>,
+    /// Each variant's noise-free scored seatings (experiment order).
+    pub noise_free: Vec<Vec<ScoredSeating>>,
+    /// Each conclusion's truth on them, in conclusion order.
+    pub truths: Vec<Truth>,
 }
 
 // ---------------------------------------------------------------------------------------
@@ -127,6 +146,9 @@ pub struct MemberStudy {
 pub struct MemberDataset {
     pub dataset: Dataset,
     pub fitted: Vec<Computed>,
+    /// One seating per phase and site without seating noise, rounded as the dataset's
+    /// are: where every rep there would be without it.
+    pub noise_free: Vec<Seating>,
 }
 
 /// A node computed in memory: its id, its input and its result.
@@ -149,6 +171,7 @@ pub fn simulate_member(testbed: &Testbed, sources: &Sources, seed: u64, paramete
     }
     // Rounded exactly as the written files read back.
     let simulated = crate::simulate::as_written(&simulate_seatings(&member)?);
+    let noise_free = crate::simulate::as_written(&noise_free_seatings(&member)?).seatings;
     let (sites, seatings) = (simulated.sites, simulated.seatings);
     let dir = PathBuf::from(format!("{} (simulated, seed {seed})", testbed.path.display()));
     let mut dataset = Dataset::in_memory(dir.clone(), sites, seatings);
@@ -171,7 +194,7 @@ pub fn simulate_member(testbed: &Testbed, sources: &Sources, seed: u64, paramete
         dataset.peg_trials = Some(trials.into_iter().enumerate().map(|(i, t)| (t, i + 2)).collect());
         dataset.peg_trials_file = Some(dir.join("peg_trials.csv"));
     }
-    Ok(MemberDataset { dataset, fitted })
+    Ok(MemberDataset { dataset, fitted, noise_free })
 }
 
 /// Each variant's mean error vector (mapped − true, in N) at each scored site.
@@ -249,6 +272,7 @@ pub fn study(ensemble: &Ensemble, spec: &MemberSpec) -> Result<MemberStudy, Stud
         }
     }
     let results = compute_nodes(&nodes, &simulated.fitted)?;
+    let noise_free = noise_free_errors(&plan.variants, &nodes, &results, &simulated.noise_free)?;
     let by_id = |id: &str| nodes.iter().position(|n| n.id == id).and_then(|i| results[i].as_ref());
     let missing = |id: &str| StudyError::Pipeline(crate::pipeline::PipelineError::MissingInput { node: "ensemble member".into(), dependency: id.to_string() });
     let (Some(Artifact::Table1(table1)), Some(Artifact::Table2(table2))) = (by_id("table1"), by_id("table2")) else {
@@ -265,6 +289,11 @@ pub fn study(ensemble: &Ensemble, spec: &MemberSpec) -> Result<MemberStudy, Stud
     let Some(Artifact::Conclusions(conclusions)) = by_id(graph::CONCLUSIONS_ID) else {
         return Err(missing(graph::CONCLUSIONS_ID));
     };
+    let Some(NodeInput::Conclusions(conclusions_input)) = nodes.iter().find(|n| n.id == graph::CONCLUSIONS_ID).map(|n| &n.input) else {
+        return Err(missing(graph::CONCLUSIONS_ID));
+    };
+    let noise_free_rows: Vec<&[ScoredSeating]> = noise_free.iter().map(Vec::as_slice).collect();
+    let truths = crate::tables::conclusions::truth::truths(conclusions_input, &noise_free_rows, &table2.rows);
     let mut max_mm = Vec::with_capacity(plan.variants.len());
     for v in &plan.variants {
         let Some(Artifact::Errors(errors)) = by_id(&graph::evaluate_id(&v.id)) else {
@@ -294,7 +323,46 @@ pub fn study(ensemble: &Ensemble, spec: &MemberSpec) -> Result<MemberStudy, Stud
                 _ => None,
             })
             .collect(),
+        noise_free,
+        truths,
     })
+}
+
+/// Each variant's fitted registration (the study's own fit, not a new one) scored at the
+/// noise-free seatings of its scored seatings, experiment order.
+fn noise_free_errors(
+    variants: &[crate::experiment::plan::VariantPlan],
+    nodes: &[Node<NodeInput>],
+    results: &[Option<Artifact>],
+    noise_free: &[Seating],
+) -> Result<Vec<Vec<ScoredSeating>>, StudyError> {
+    let missing = |what: String| StudyError::Pipeline(crate::pipeline::PipelineError::MissingInput { node: "ensemble member".into(), dependency: what });
+    let seat: HashMap<(&str, &str), &Seating> = noise_free.iter().map(|s| ((s.phase.as_str(), s.site.as_str()), s)).collect();
+    let node = |id: &str| nodes.iter().position(|n| n.id == id);
+    variants
+        .iter()
+        .map(|v| {
+            let (evaluate, register) = (graph::evaluate_id(&v.id), graph::register_id(&v.id));
+            let Some(NodeInput::Evaluate(input)) = node(&evaluate).map(|i| &nodes[i].input) else {
+                return Err(missing(evaluate));
+            };
+            let Some(fitted) = node(&register).and_then(|i| results[i].as_ref()) else {
+                return Err(missing(register));
+            };
+            let scored = input
+                .scored
+                .iter()
+                .map(|s| {
+                    let quiet = seat.get(&(s.phase.as_str(), s.site.as_str())).ok_or_else(|| missing(format!("noise-free seating {} {}", s.phase, s.site)))?;
+                    Ok(Seating { position: quiet.position, orientation: quiet.orientation, ..s.clone() })
+                })
+                .collect::<Result<Vec<_>, StudyError>>()?;
+            match crate::study::fit::score(&EvaluateInput { variant: v.id.clone(), sites: input.sites.clone(), scored }, fitted)? {
+                Artifact::Errors(rows) => Ok(rows),
+                _ => Err(missing(evaluate)),
+            }
+        })
+        .collect()
 }
 
 impl MemberStudy {
@@ -303,7 +371,9 @@ impl MemberStudy {
             .variants
             .iter()
             .zip(&self.max_mm)
-            .map(|(v, &max_mm)| {
+            .zip(&self.noise_free)
+            .map(|((v, &max_mm), noise_free)| {
+                let errors: Vec<f64> = noise_free.iter().map(|e| e.e_mm).collect();
                 let t1 = self.table1.rows.iter().find(|r| r.variant == v.id);
                 let t2 = self.table2.rows.iter().find(|r| r.variant == v.id);
                 let t3 = self.table3.as_ref().and_then(|t| t.rows.iter().find(|r| r.variant == v.id));
@@ -319,6 +389,8 @@ impl MemberStudy {
                     successes: t3.map(|r| r.successes as u64),
                     ps: t3.map(|r| r.ps),
                     ps_significant: t3.and_then(|r| r.significant),
+                    true_mean_mm: crate::stats::descriptive::mean(&errors),
+                    true_max_mm: errors.iter().copied().reduce(f64::max),
                 }
             })
             .collect();
@@ -337,6 +409,7 @@ impl MemberStudy {
                     rule_best_fractions: s.order_effect.iter().flat_map(|o| o.rules.iter().map(|r| r.best_fraction)).collect(),
                 })
                 .collect(),
+            truths: self.truths.clone(),
         }
     }
 }

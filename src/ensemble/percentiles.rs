@@ -345,8 +345,18 @@ mod tests {
             successes,
             ps: successes.map(|s| s as f64 / 200.0),
             ps_significant: None,
+            true_mean_mm: Some(mean_mm),
+            true_max_mm: Some(2.0 * mean_mm),
         };
-        MemberRecord { member: 0, seed: 1, parameters: Vec::new(), variants: vec![row.clone(), row], verdicts: Vec::new(), sweeps: Vec::new() }
+        MemberRecord {
+            member: 0,
+            seed: 1,
+            parameters: Vec::new(),
+            variants: vec![row.clone(), row],
+            verdicts: Vec::new(),
+            sweeps: Vec::new(),
+            truths: Vec::new(),
+        }
     }
 
     #[test]

@@ -1,6 +1,7 @@
 //! `summary.json` (its types in `formats::ensemble_summary`): for every star of Tables
 //! I-III the fraction of members with it and the fraction agreeing with the paper; for
-//! every conclusion the fraction "supported" and the counts of the other verdicts; for
+//! every conclusion the fraction "supported" and the counts of the other verdicts, and
+//! beside them how often it is true and how often the verdict detects it when it is; for
 //! every variant the 5/50/95 % quantiles of mean and max error; the same per grid point.
 //! Each fraction comes with its two-sided Clopper-Pearson interval at the experiment's
 //! confidence level. Where the paper's numbers sit among the members (SPEC §18) is added
@@ -85,6 +86,10 @@ fn point(
     for c in &context.conclusions {
         let counted = |verdict: &str| -> Result<i64, EnsembleError> { Ok(frame::ints(verdicts, &format!("verdict_{}_{verdict}", c.number))?[verdict_row]) };
         let supported = counted("supported")?;
+        let truth = |name: &str| -> Result<i64, EnsembleError> { Ok(frame::ints(verdicts, &format!("truth_{}_{name}", c.number))?[verdict_row]) };
+        let (is_true, is_false) = (truth("true")?, truth("false")?);
+        // A rate of no members says nothing: left out rather than shown as 0 of 0.
+        let among = |count: i64, of: i64| (of > 0).then(|| rate(count, of, conf));
         verdict_rows.push(VerdictSummary {
             number: c.number,
             claim: c.claim.clone(),
@@ -92,6 +97,10 @@ fn point(
             contradicted: counted("contradicted")?.max(0) as u64,
             inconclusive: counted("inconclusive")?.max(0) as u64,
             not_assessable: counted("not_assessable")?.max(0) as u64,
+            true_rate: among(is_true, is_true + is_false),
+            detection_rate: among(truth("supported_true")?, is_true),
+            false_support_rate: among(truth("supported_false")?, is_false),
+            contradicted_when_true: among(truth("contradicted_true")?, is_true),
         });
     }
     Ok(Point {

@@ -76,6 +76,7 @@ mod tests {
             variants: Vec::new(),
             verdicts: Vec::new(),
             sweeps: vec![SweepRecord { medians: medians.to_vec(), knee, rule_best_fractions: Vec::new() }],
+            truths: Vec::new(),
         }
     }
 

@@ -124,6 +124,20 @@ pub struct VerdictSummary {
     pub contradicted: u64,
     pub inconclusive: u64,
     pub not_assessable: u64,
+    /// Members where the conclusion is true on the noise-free errors, of those where its
+    /// truth is defined (docs/methods.md, "Truth"); absent when it is defined in none
+    /// (conclusion 4) and in summaries written before truth was kept.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub true_rate: Option<Rate>,
+    /// Supported among the members where it is true: the power of the paper's design.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub detection_rate: Option<Rate>,
+    /// Supported among the members where it is false.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub false_support_rate: Option<Rate>,
+    /// Contradicted among the members where it is true.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub contradicted_when_true: Option<Rate>,
 }
 
 /// 5/50/95 % quantiles over the members (numpy's linear).

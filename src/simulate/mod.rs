@@ -2,7 +2,9 @@
 //! in the format the README describes, from a physical model of a robot cell,
 //! deterministically from a seed.
 //!
-//! `simulate_seatings` produces the sites and seatings, and [`write::as_written`] rounds
+//! `simulate_seatings` produces the sites and seatings (`noise_free_seatings` the same
+//! testbed's seatings without seating noise: the truth an ensemble member is scored
+//! against), and [`write::as_written`] rounds
 //! them to what the written files hold. Peg trials need each variant's registration error
 //! at each site, which the registration engine computes from those seatings; the caller
 //! passes them to `peg_trials` as [`SiteError`]s, then writes the folder with
@@ -79,6 +81,22 @@ pub fn simulate_seatings(testbed: &Testbed) -> Result<SimulatedSeatings, Simulat
         other => other,
     })?;
     Ok(SimulatedSeatings { sites: testbed.sites.clone(), seatings, arm })
+}
+
+/// The seatings `testbed` would report without its per-seating noise (where the tip
+/// settles in the collimator, the encoders' reading noise), everything else as drawn: the
+/// same arm, plate bow, flatness and collimator offsets, from the same seed. The noise
+/// terms are the only draws of a seating's own stream, so zeroing their sizes leaves every
+/// other draw as it was. Without noise every rep at a site is the same seating, so one rep
+/// per phase and site is simulated; it stands for all of them.
+pub fn noise_free_seatings(testbed: &Testbed) -> Result<SimulatedSeatings, SimulateError> {
+    let mut quiet = testbed.clone();
+    quiet.errors.seating_mm = 0.0;
+    quiet.errors.encoder_rad = 0.0;
+    for phase in &mut quiet.phases {
+        phase.reps = phase.reps.min(1);
+    }
+    simulate_seatings(&quiet)
 }
 
 /// The peg trials of the testbed's `[peg]` plan, with the misalignment behind each.

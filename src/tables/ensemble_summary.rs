@@ -1,6 +1,7 @@
 //! What a run report reads of an ensemble's `summary.json` (written by `regpipe ensemble`,
 //! `ensemble::summary`, SPEC §13 and §18; its types in `formats::ensemble_summary`): the
-//! member count, each conclusion's rate "supported", and, where the ensemble gives them,
+//! member count, each conclusion's rate "supported" and, where the ensemble gives them,
+//! how often it is true and detected when true (`true_rate`, `detection_rate`, ...), and
 //! where the paper's numbers sit among the members (`paper_percentiles`). Read field by
 //! field so that a malformed file is refused naming the field, not just a line and column.
 
@@ -86,7 +87,23 @@ impl Reader<'_> {
         let supported = self.rate(self.get(v, path, "supported")?, &format!("{path}.supported"))?;
         let other = |name: &str| self.count(self.get(v, path, name)?, &format!("{path}.{name}"));
         let (contradicted, inconclusive, not_assessable) = (other("contradicted")?, other("inconclusive")?, other("not_assessable")?);
-        Ok(VerdictSummary { number, claim, supported, contradicted, inconclusive, not_assessable })
+        // The truth's rates are absent from summaries written before truth was kept.
+        let optional = |name: &str| match v.get(name) {
+            None | Some(Value::Null) => Ok(None),
+            Some(r) => self.rate(r, &format!("{path}.{name}")).map(Some),
+        };
+        Ok(VerdictSummary {
+            number,
+            claim,
+            supported,
+            contradicted,
+            inconclusive,
+            not_assessable,
+            true_rate: optional("true_rate")?,
+            detection_rate: optional("detection_rate")?,
+            false_support_rate: optional("false_support_rate")?,
+            contradicted_when_true: optional("contradicted_when_true")?,
+        })
     }
 
     fn rate(&self, r: &Value, path: &str) -> Result<Rate, TablesError> {

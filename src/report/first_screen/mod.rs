@@ -3,7 +3,9 @@
 //! not touched, what the predicted/observed ratio says to do next, and the `regpipe
 //! export` command). Then one compact table of the paper's conclusions: this run's
 //! verdict, the like-for-like held-out verdict and, where the experiment names an
-//! ensemble (`[report] ensemble`), how often the conclusion holds across its testbeds;
+//! ensemble (`[report] ensemble`), in how many of its testbeds the conclusion is true and
+//! how often the paper's design detects it in those (an ensemble written before truth was
+//! kept gives its one rate "supported");
 //! below it, per table, how many of the paper's stars and values this run reproduces, and
 //! where the paper's Table II means sit among the testbeds. Every number is a field of
 //! `tables/conclusions.json`, `agreement.json`, `like_for_like.json`, `tre.json` or the
@@ -18,7 +20,7 @@ use super::cells::label_of;
 use super::conclusions::summary;
 use super::model::{EnsembleInfo, ReportModel};
 use crate::format::fixed;
-use crate::formats::ensemble_summary::EnsembleSummary;
+use crate::formats::ensemble_summary::{EnsembleSummary, Rate};
 use crate::tables::advice::Advice;
 use crate::tables::agreement::{Agreement, TableAgreement, ValueAgreement};
 use crate::tables::conclusions::{Analysis, Conclusion, Reading, Verdict};
@@ -29,8 +31,13 @@ pub struct FirstScreenView {
     pub heading: String,
     /// The data the verdicts rest on, in one line.
     pub data: String,
-    /// "Holds across 1000 testbeds" when the ensemble's summary is there.
+    /// "True in ... of the 1000 testbeds" when the ensemble's summary gives truth.
+    pub truth_header: Option<String>,
+    /// "The paper’s design detects it in ... of those", or without truth "Holds across
+    /// 1000 testbeds", when the ensemble's summary is there.
     pub across_header: Option<String>,
+    /// The table's columns (the footer spans them).
+    pub columns: usize,
     pub rows: Vec<ClaimRow>,
     pub legend: String,
     /// Per table of the paper: its stars and values this run reproduces (with published numbers).
@@ -51,6 +58,9 @@ pub struct ClaimRow {
     pub claim: String,
     pub run: VerdictCell,
     pub held_out: VerdictCell,
+    /// The share of testbeds where the claim is true (with truth in the summary).
+    pub truth: Option<RateCell>,
+    /// The share of those where the verdict is "supported"; without truth, of all testbeds.
     pub across: Option<RateCell>,
 }
 
@@ -143,6 +153,8 @@ pub fn build(model: &ReportModel) -> FirstScreenView {
     let conclusions = &model.conclusions;
     let alpha = 1.0 - model.experiment.confidence;
     let summary = model.ensemble.as_ref().and_then(|e| e.summary.as_ref());
+    let with_truth = summary.filter(|s| s.verdicts.iter().any(|v| v.true_rate.is_some()));
+    let confidence = model.experiment.confidence;
     let rows = conclusions
         .rows
         .iter()
@@ -152,7 +164,11 @@ pub fn build(model: &ReportModel) -> FirstScreenView {
             claim: c.claim.clone(),
             run: verdict_cell(c.verdict, &c.primary, alpha),
             held_out: verdict_cell(c.held_out_verdict, &c.held_out, alpha),
-            across: summary.map(|s| rate_cell(s, c.number, model.experiment.confidence)),
+            truth: with_truth.map(|s| truth_cell(s, c.number, confidence)),
+            across: match with_truth {
+                Some(s) => Some(detection_cell(s, c.number, confidence)),
+                None => summary.map(|s| rate_cell(s, c.number, confidence)),
+            },
         })
         .collect();
     let published = model.published.is_some();
@@ -161,7 +177,15 @@ pub fn build(model: &ReportModel) -> FirstScreenView {
                       the evidence is in the summary below."
         .to_string();
     if let Some(e) = model.ensemble.as_ref().filter(|e| e.summary.is_some()) {
-        legend += &format!(" Across testbeds: the members of {} whose verdict is “supported”.", e.folder);
+        legend += &match with_truth {
+            Some(_) => format!(
+                " True: the members of {} where the claim holds on the testbed’s noise-free errors (the same fits scored without seating \
+                 noise, by the conclusion’s own contrasts and smallest difference that matters). Detects: of those, the members whose \
+                 verdict is “supported”, the power of this experiment’s design, not the truth of the claim.",
+                e.folder
+            ),
+            None => format!(" Across testbeds: the members of {} whose verdict is “supported”.", e.folder),
+        };
     }
     let agreement = model.agreement.as_ref().filter(|_| published);
     let mut agreement_rule =
@@ -173,7 +197,12 @@ pub fn build(model: &ReportModel) -> FirstScreenView {
         what_to_use: model.advice.as_ref().and_then(what_to_use),
         heading: if published { "The paper’s conclusions: this run’s verdicts".into() } else { "The paper’s claims tested on this data".into() },
         data: data_line(model),
-        across_header: summary.map(|s| format!("Holds across {} testbeds", s.members)),
+        truth_header: with_truth.map(|s| format!("True in … of the {} testbeds", s.members)),
+        across_header: match with_truth {
+            Some(_) => Some("The paper’s design detects it in … of those".into()),
+            None => summary.map(|s| format!("Holds across {} testbeds", s.members)),
+        },
+        columns: 4 + usize::from(summary.is_some()) + usize::from(with_truth.is_some()),
         rows,
         legend,
         agreement: agreement.map(agreement_lines).unwrap_or_default(),
@@ -210,6 +239,57 @@ fn rate_cell(s: &EnsembleSummary, number: usize, confidence: f64) -> RateCell {
         text: rate_text(r.count, r.of),
         title: format!("{level} % Clopper-Pearson interval {} to {} %", fixed(100.0 * r.ci[0], 1), fixed(100.0 * r.ci[1], 1)),
         others: others.join(", "),
+    }
+}
+
+/// A rate's count and interval, as the hover says it.
+fn interval_title(r: &Rate, confidence: f64, of_what: &str) -> String {
+    format!(
+        "{} of {} {of_what}; {} % Clopper-Pearson interval {} to {} %",
+        r.count,
+        r.of,
+        fixed(100.0 * confidence, 0),
+        fixed(100.0 * r.ci[0], 1),
+        fixed(100.0 * r.ci[1], 1)
+    )
+}
+
+/// How many testbeds the claim is true in; "not defined" where the summary has no truth
+/// for it (conclusion 4, a conclusion without contrasts).
+fn truth_cell(s: &EnsembleSummary, number: usize, confidence: f64) -> RateCell {
+    match s.verdicts.iter().find(|v| v.number == number).and_then(|v| v.true_rate.as_ref()) {
+        Some(r) => RateCell { text: rate_text(r.count, r.of), title: interval_title(r, confidence, "testbeds where it is defined"), others: String::new() },
+        None => RateCell {
+            text: "not defined".into(),
+            title: "the simulator gives this conclusion no noise-free truth".into(),
+            others: "no noise-free definition".into(),
+        },
+    }
+}
+
+/// How often the verdict is "supported" where the claim is true, with the other verdicts
+/// among those; where the truth is not defined, the rate over every testbed.
+fn detection_cell(s: &EnsembleSummary, number: usize, confidence: f64) -> RateCell {
+    let Some(v) = s.verdicts.iter().find(|v| v.number == number) else {
+        return rate_cell(s, number, confidence);
+    };
+    match (&v.detection_rate, &v.true_rate) {
+        (Some(d), _) => {
+            let mut others = Vec::new();
+            if let Some(c) = v.contradicted_when_true.as_ref().filter(|c| c.count > 0) {
+                others.push(format!("{} contradicted", c.count));
+            }
+            if let Some(f) = &v.false_support_rate {
+                others.push(format!("supported in {} where false", rate_text(f.count, f.of)));
+            }
+            RateCell { text: rate_text(d.count, d.of), title: interval_title(d, confidence, "testbeds where it is true"), others: others.join("; ") }
+        }
+        (None, Some(_)) => RateCell { text: "-".into(), title: "true in no testbed".into(), others: String::new() },
+        (None, None) => {
+            let cell = rate_cell(s, number, confidence);
+            let others = if cell.others.is_empty() { "of all testbeds".to_string() } else { format!("of all testbeds; {}", cell.others) };
+            RateCell { others, ..cell }
+        }
     }
 }
 

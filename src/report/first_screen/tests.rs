@@ -91,6 +91,10 @@ fn summary_of(model: &ReportModel) -> EnsembleSummary {
             contradicted: [0, 5, 1, 15][n - 1],
             inconclusive: [44, 447, 706, 0][n - 1],
             not_assessable: [0, 0, 0, 983][n - 1],
+            true_rate: None,
+            detection_rate: None,
+            false_support_rate: None,
+            contradicted_when_true: None,
         })
         .collect();
     let paper_percentiles = model
@@ -159,6 +163,36 @@ fn the_table_has_a_row_per_conclusion_and_the_ensemble_rates_where_named() {
     let missing = view.ensemble_missing.unwrap();
     assert_eq!(missing.text, "The ensemble named in the experiment file, reports/e, has no summary.json: run");
     assert_eq!(missing.command, "regpipe ensemble experiments/e.toml --out reports/e");
+}
+
+#[test]
+fn with_truth_the_ensemble_column_becomes_true_in_and_detected_in() {
+    let mut model = ReportModel::example_with_like_for_like();
+    let mut summary = summary_of(&model);
+    let rate = |count: u64, of: u64| Rate { count, of, fraction: count as f64 / of as f64, ci: [0.1, 0.2] };
+    for v in summary.verdicts.iter_mut().take(3) {
+        v.true_rate = Some(rate(965, 1000));
+        v.detection_rate = Some(rate(406, 965));
+        v.false_support_rate = Some(rate(0, 35));
+        v.contradicted_when_true = Some(rate(2, 965));
+    }
+    model.ensemble = Some(EnsembleInfo { folder: "reports/e".into(), summary: Some(summary), command: None });
+    let view = build(&model);
+    assert_eq!(view.truth_header.as_deref(), Some("True in … of the 1000 testbeds"));
+    assert_eq!(view.across_header.as_deref(), Some("The paper’s design detects it in … of those"));
+    assert_eq!(view.columns, 6);
+    let truth: Vec<&str> = view.rows.iter().map(|r| r.truth.as_ref().unwrap().text.as_str()).collect();
+    assert_eq!(truth, ["96.5 % (965/1000)", "96.5 % (965/1000)", "96.5 % (965/1000)", "not defined"]);
+    let detected: Vec<&RateCell> = view.rows.iter().map(|r| r.across.as_ref().unwrap()).collect();
+    assert_eq!(detected[0].text, "42.1 % (406/965)");
+    assert_eq!(detected[0].others, "2 contradicted; supported in 0.0 % (0/35) where false");
+    assert!(detected[0].title.contains("406 of 965 testbeds where it is true") && detected[0].title.contains("10.0 to 20.0 %"), "{}", detected[0].title);
+    // Conclusion 4 has no truth: its rate over every testbed, said so.
+    assert_eq!(detected[3].text, "0.2 % (2/1000)");
+    assert!(detected[3].others.starts_with("of all testbeds"), "{}", detected[3].others);
+    assert!(view.legend.contains("the power of this experiment’s design, not the truth of the claim"), "{}", view.legend);
+    let html = crate::report::render(&model).unwrap().index_html;
+    assert!(html.contains("True in … of the 1000 testbeds") && html.contains("colspan=\"6\""));
 }
 
 #[test]

@@ -11,7 +11,9 @@
 //! that name their variants differently.
 //!
 //! The result is data; the report renders it, and every number the evidence quotes is a
-//! field of the same row ([`sourced`]).
+//! field of the same row ([`sourced`]). In a simulated testbed, [`truth`] applies each
+//! conclusion's own contrasts to the noise-free errors: whether the claim is true there,
+//! beside whether the verdict detected it.
 
 mod correlations;
 mod rules;
@@ -19,6 +21,7 @@ mod sentences;
 pub mod sourced;
 #[cfg(test)]
 mod tests;
+pub mod truth;
 
 use serde::{Deserialize, Serialize};
 
@@ -28,6 +31,7 @@ use super::like_for_like::{Lean, LikeForLike, LikeForLikePair, PairSettings, Var
 use super::{Section5, Table2Row};
 use crate::registration::{Method, ScoredSeating};
 pub use sourced::unsourced_numbers;
+pub use truth::Truth;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
