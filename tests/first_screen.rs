@@ -253,7 +253,8 @@ fn an_ensemble_not_yet_run_is_one_line_and_a_malformed_one_is_bad_input() {
     assert_eq!(run().code, 0);
     let dom = parse(&std::fs::read_to_string(dir.join("out/index.html")).unwrap());
     let (_, rows) = first_screen_table(&dom);
-    assert_eq!(rows[0].last().unwrap(), "83.6 % (836/1000)");
+    // True in 927 of the 1000 testbeds, detected in 833 of those (not "supported in 836").
+    assert_eq!(rows[0][rows[0].len() - 2..], ["92.7 % (927/1000)", "89.9 % (833/927)"]);
     let manifest = json(&dir.join("out/manifest.json"));
     assert!(manifest["inputs"].as_array().unwrap().iter().any(|i| i["path"] == "../reports/crpi-ensemble/summary.json"), "{manifest}");
     // An edited rate: the report again, and nothing else.
