@@ -171,9 +171,16 @@ fn the_crpi_ur5_first_screen_says_what_to_use_from_the_like_for_like_table() {
     assert!(first_screen_lines(&dom).is_empty(), "own data: no agreement with the paper to count");
     let section = by_id(&dom, "first-screen").unwrap();
     assert_eq!(all(&section, "h2").iter().map(text).collect::<Vec<_>>(), ["What to use", "The paper’s claims tested on this data"]);
-    // The rule, by an independent reading of like_for_like.json.
+    // The rule, by an independent reading of like_for_like.json: among the variants export
+    // writes as one pose (registrations.json's methods), the most held-out sites, then the
+    // lowest held-out mean.
+    let registrations = json(&dir.join("registrations.json"));
+    let one_pose = |id: &str| {
+        let v = registrations["variants"].as_array().unwrap().iter().find(|v| v["id"] == id).unwrap();
+        !matches!(v["method"].as_str(), Some("clustering" | "residual-field"))
+    };
     let table = json(&dir.join("tables/like_for_like.json"));
-    let variants = table["variants"].as_array().unwrap();
+    let variants: Vec<&serde_json::Value> = table["variants"].as_array().unwrap().iter().filter(|v| one_pose(v["variant"].as_str().unwrap())).collect();
     let most = variants.iter().map(|v| v["sites"].as_array().unwrap().len()).max().unwrap();
     let best = variants
         .iter()
@@ -185,9 +192,14 @@ fn the_crpi_ur5_first_screen_says_what_to_use_from_the_like_for_like_table() {
     assert!(w.contains(&format!("regpipe export experiments/crpi-ur5.toml --variant {id}")), "{w}");
     let [lo, hi] = [0, 1].map(|i| best["mean_ci"][i].as_f64().unwrap());
     assert!(
-        w.contains(&format!("Expect a mean error of {:.3} mm (95 % site-bootstrap interval {lo:.3} to {hi:.3} mm)", best["mean_mm"].as_f64().unwrap())),
+        w.contains(&format!(
+            "Expect a mean error of {:.3} mm over places like the {most} scored ones (95 % site-bootstrap interval of that mean {lo:.3} to {hi:.3} mm",
+            best["mean_mm"].as_f64().unwrap()
+        )),
         "{w}"
     );
+    assert!(w.contains("95 % prediction interval over the 10 sites") && w.contains("Single touches: 95 % at or below"), "{w}");
+    assert!(w.contains("nothing measured supports these figures above or below the board"), "crpi-ur5's sites lie in one plane: {w}");
     let tre = json(&dir.join("tables/tre.json"));
     let ratio = tre["variants"].as_array().unwrap().iter().find(|v| v["variant"] == id).unwrap()["ratio"].as_f64().unwrap();
     assert!(w.contains(&format!("Observed error is {ratio:.2} times")), "{w}");
