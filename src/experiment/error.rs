@@ -3,6 +3,7 @@
 use std::path::PathBuf;
 
 use crate::data::DataError;
+use crate::registration::scale::ScaleMismatch;
 
 #[derive(Debug, thiserror::Error)]
 pub enum ExperimentError {
@@ -20,6 +21,10 @@ pub enum ExperimentError {
 
     #[error(transparent)]
     Data(#[from] DataError),
+
+    /// The seatings and the sites look like different units (the unit check).
+    #[error(transparent)]
+    Scale(#[from] ScaleMismatch),
 }
 
 impl ExperimentError {

@@ -43,6 +43,11 @@ pub struct Plan {
     pub frames: FrameNames,
     /// `[cell] board_up`: which way N's z axis points in R.
     pub board_up: BoardUp,
+    /// `[cell] scale_tolerance`: how far from 1 a training set's similarity scale may be.
+    pub scale_tolerance: f64,
+    /// Training sets beyond it, kept only when the plan was resolved with
+    /// `PlanOptions::accept_scale` (otherwise the first is an error).
+    pub scale_mismatches: Vec<crate::registration::scale::ScaleMismatch>,
     /// `[[sweep]]` tables, in file order.
     pub sweeps: Vec<SweepPlan>,
     /// `[check]`: tolerances for `diff --experiment` and `verify`.

@@ -10,6 +10,7 @@ use toml::Spanned;
 use super::error::ExperimentError;
 use super::plan::{EnsembleFolder, ExcludedSeating, MethodPlan, Plan, ReportFormat, Reps, Selection, SweepPlan, VariantPlan};
 use super::schema::{ExperimentFile, RepsSpec, SelectionSection, SweepSection, VariantSection};
+use crate::data::model::Seating;
 use crate::data::{Dataset, sha256_hex};
 use crate::source_location::{line_column, toml_error_location};
 use crate::suggest::did_you_mean;
@@ -17,6 +18,7 @@ use crate::suggest::did_you_mean;
 use crate::geometry::smallest_altitude;
 use crate::registration::export::FrameNames;
 use crate::registration::orientation::BoardUp;
+use crate::registration::scale::{DEFAULT_SCALE_TOLERANCE, ScaleMismatch, training_scale};
 use crate::registration::{AnnealingParameters, ClusteringParameters, CombinatorialParameters, DEFAULT_MIN_ALTITUDE_MM, RotationMean, SweepMethod};
 
 /// Fits per size of a `[[sweep]]` when `max_subsets` is not given.
@@ -49,6 +51,9 @@ pub struct PlanOptions {
     pub seatings_only: bool,
     /// Resolve against this dataset, already in memory, instead of reading a folder.
     pub dataset: Option<Dataset>,
+    /// Keep training sets that fail the unit check in `Plan::scale_mismatches` instead of
+    /// refusing the first (`export --accept-scale`).
+    pub accept_scale: bool,
 }
 
 /// Reads, parses and resolves the experiment file at `path`.
@@ -120,6 +125,16 @@ struct Resolver<'a> {
     options: &'a PlanOptions,
 }
 
+/// What every `[[sweep]]` resolves against.
+#[derive(Clone, Copy)]
+struct SweepContext<'a> {
+    file: &'a ExperimentFile,
+    dataset: &'a Dataset,
+    registration: &'a Selection,
+    evaluation: &'a Selection,
+    scale_tolerance: f64,
+}
+
 impl Resolver<'_> {
     fn invalid(&self, span: Range<usize>, field: &str, message: impl Into<String>) -> ExperimentError {
         let (line, column) = line_column(self.text, span.start);
@@ -163,8 +178,10 @@ impl Resolver<'_> {
             None => None,
         };
 
-        let registration = self.selection(&file.registration, "registration")?;
-        let evaluation = self.selection(&file.evaluation, "evaluation")?;
+        let registration = self.selection(&file.registration, &|key| format!("registration.{key}"))?;
+        let evaluation = self.selection(&file.evaluation, &|key| format!("evaluation.{key}"))?;
+        self.known_phase(&dataset, &file.registration, "registration.phase")?;
+        self.known_phase(&dataset, &file.evaluation, "evaluation.phase")?;
         if !dataset.seatings.iter().any(|s| evaluation.selects(s)) {
             return Err(self.invalid(
                 file.evaluation.phase.span(),
@@ -179,6 +196,10 @@ impl Resolver<'_> {
         }
 
         let variants = self.variants(&file, &dataset, &registration)?;
+        // Before anything fits or judges a triangle: seatings in another unit than the
+        // sites make every later message misleading (a "collinear" triangle, a far pose).
+        let scale_tolerance = self.scale_tolerance(&file)?;
+        let mut scale_mismatches = self.variant_scales(&dataset, &registration, &variants, scale_tolerance)?;
         let table2_order = self.table2_order(&file, &variants)?;
         self.check_peg_trials(&dataset, &variants)?;
         let formats = self.formats(&file)?;
@@ -188,7 +209,7 @@ impl Resolver<'_> {
         let outliers = crate::data::outliers::outlier_seatings(&dataset, outlier_mad);
         let frames = self.frames(&file)?;
         let board_up = self.board_up(&file)?;
-        let sweeps = self.sweeps(&file, &dataset, &registration, &evaluation)?;
+        let sweeps = self.sweeps(&file, &dataset, &registration, &evaluation, scale_tolerance, &mut scale_mismatches)?;
         let check = self.check(&file)?;
         let ensemble = match &file.report.ensemble {
             Some(folder) if folder.get_ref().trim().is_empty() => {
@@ -226,6 +247,8 @@ impl Resolver<'_> {
             outliers,
             frames,
             board_up,
+            scale_tolerance,
+            scale_mismatches,
             sweeps,
             check,
             ensemble,
@@ -318,31 +341,38 @@ impl Resolver<'_> {
         })
     }
 
-    fn sweeps(&self, file: &ExperimentFile, dataset: &Dataset, registration: &Selection, evaluation: &Selection) -> Result<Vec<SweepPlan>, ExperimentError> {
+    fn sweeps(
+        &self,
+        file: &ExperimentFile,
+        dataset: &Dataset,
+        registration: &Selection,
+        evaluation: &Selection,
+        scale_tolerance: f64,
+        scale_mismatches: &mut Vec<ScaleMismatch>,
+    ) -> Result<Vec<SweepPlan>, ExperimentError> {
         let mut plans: Vec<SweepPlan> = Vec::new();
-        for (i, sweep) in file.sweeps.iter().enumerate() {
-            let plan = self.sweep(i, sweep, file, dataset, registration, evaluation)?;
+        for sweep in &file.sweeps {
+            let context = SweepContext { file, dataset, registration, evaluation, scale_tolerance };
+            let plan = self.sweep(sweep, &context, scale_mismatches)?;
             if plans.iter().any(|p| p.id == plan.id) {
-                return Err(self.invalid(sweep.id.span(), &format!("sweep[{i}].id"), format!("duplicate sweep id `{}`", plan.id)));
+                return Err(self.invalid(sweep.id.span(), &format!("id` of sweep `{}", plan.id), format!("duplicate sweep id `{}`", plan.id)));
             }
             plans.push(plan);
         }
         Ok(plans)
     }
 
-    fn sweep(
-        &self,
-        index: usize,
-        s: &SweepSection,
-        file: &ExperimentFile,
-        dataset: &Dataset,
-        registration: &Selection,
-        evaluation: &Selection,
-    ) -> Result<SweepPlan, ExperimentError> {
-        let field = |name: &str| format!("sweep[{index}].{name}");
+    fn sweep(&self, s: &SweepSection, context: &SweepContext, scale_mismatches: &mut Vec<ScaleMismatch>) -> Result<SweepPlan, ExperimentError> {
+        let SweepContext { file, dataset, registration, evaluation, scale_tolerance } = *context;
         let id = s.id.get_ref().clone();
+        // Fields are named as the file has them, the sweep by its id: `sizes` of sweep `ls-size`.
+        let field = |name: &str| format!("{name}` of sweep `{id}");
         if id.is_empty() || !id.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_') {
-            return Err(self.invalid(s.id.span(), &field("id"), "expected a non-empty name of letters, digits, '-' or '_' (it names tables/sweep-<id>.json)"));
+            return Err(self.invalid(
+                s.id.span(),
+                "sweep.id",
+                format!("`{id}`: expected a non-empty name of letters, digits, '-' or '_' (it names tables/sweep-<id>.json)"),
+            ));
         }
         let method_name = s.method.get_ref().as_str();
         if method_name != "combinatorial" {
@@ -377,35 +407,51 @@ impl Resolver<'_> {
             }
         };
         let training = match &s.training {
-            Some(t) => self.selection(t, &field("training"))?,
+            Some(t) => {
+                let name = |key: &str| format!("training.{key}` of sweep `{id}");
+                self.known_phase(dataset, t, &name("phase"))?;
+                self.selection(t, &name)?
+            }
             None => registration.clone(),
         };
         let evaluation = match &s.evaluation {
-            Some(e) => self.selection(e, &field("evaluation"))?,
+            Some(e) => {
+                let name = |key: &str| format!("evaluation.{key}` of sweep `{id}");
+                self.known_phase(dataset, e, &name("phase"))?;
+                self.selection(e, &name)?
+            }
             None => evaluation.clone(),
         };
         let seatings_file = || dataset.dir.join("seatings.csv").display().to_string();
-        let (pool, pool_span) = match &s.pool {
-            Some(pool) => (pool.get_ref().clone(), pool.span()),
+        let trains = |site: &str| dataset.seatings.iter().any(|x| x.site == site && training.selects(x));
+        // Without `pool`, the file has no such key to point at: messages say what the pool
+        // defaulted to, at the sweep's id.
+        let (pool, pool_span, pool_field) = match &s.pool {
+            Some(pool) => (pool.get_ref().clone(), pool.span(), field("pool")),
             None => (
-                dataset
-                    .sites
-                    .iter()
-                    .filter(|site| dataset.seatings.iter().any(|x| x.site == site.id && training.selects(x)))
-                    .map(|site| site.id.clone())
-                    .collect(),
+                dataset.sites.iter().filter(|site| trains(&site.id)).map(|site| site.id.clone()).collect::<Vec<_>>(),
                 s.id.span(),
+                format!("id` of sweep `{id}"),
+            ),
+        };
+        let pool_name = || match &s.pool {
+            Some(_) => "the pool".to_string(),
+            None => format!(
+                "the pool (no `pool` given: every site with training seatings, phase `{}` reps {}: {})",
+                training.phase,
+                training.reps.describe(),
+                if pool.is_empty() { "none".to_string() } else { pool.join(", ") }
             ),
         };
         let mut unique = HashSet::new();
         for site in &pool {
             if !unique.insert(site.as_str()) {
-                return Err(self.invalid(pool_span.clone(), &field("pool"), format!("site `{site}` is listed twice")));
+                return Err(self.invalid(pool_span.clone(), &pool_field, format!("site `{site}` is listed twice")));
             }
             if dataset.site(site).is_none() {
                 return Err(self.invalid(
                     pool_span.clone(),
-                    &field("pool"),
+                    &pool_field,
                     format!(
                         "unknown site `{site}` (not in {}){}",
                         dataset.sites_file().display(),
@@ -413,10 +459,10 @@ impl Resolver<'_> {
                     ),
                 ));
             }
-            if !dataset.seatings.iter().any(|x| x.site == *site && training.selects(x)) {
+            if !trains(site) {
                 return Err(self.invalid(
                     pool_span.clone(),
-                    &field("pool"),
+                    &pool_field,
                     format!(
                         "site `{site}` has no training seating with phase `{}` and reps {} in {}",
                         training.phase,
@@ -427,7 +473,11 @@ impl Resolver<'_> {
             }
         }
         if pool.len() < 3 {
-            return Err(self.invalid(pool_span, &field("pool"), format!("expected at least 3 sites with training seatings, found {}", pool.len())));
+            return Err(self.invalid(
+                pool_span,
+                &pool_field,
+                format!("{}: expected at least 3 sites with training seatings, found {}", pool_name(), pool.len()),
+            ));
         }
         let scored: Vec<&str> = dataset
             .sites
@@ -452,6 +502,17 @@ impl Resolver<'_> {
             Some(m) if *m.get_ref() > 0 && *m.get_ref() <= u32::MAX as i64 => *m.get_ref() as usize,
             Some(m) => return Err(self.invalid(m.span(), &field("max_subsets"), format!("expected a positive integer, found {}", m.get_ref()))),
         };
+        // The unit check of the pool's training set, before its triangles are judged.
+        let pool_training: Vec<&Seating> = dataset.seatings.iter().filter(|x| training.selects(x) && pool.contains(&x.site)).collect();
+        if let Some(scale) = training_scale(&pool, &dataset.sites, &pool_training) {
+            let whose = format!("sweep `{id}` ({} pool sites)", pool.len());
+            if let Some(mismatch) = ScaleMismatch::check(scale, scale_tolerance, whose, dataset.dir.join("seatings.csv"), dataset.sites_file()) {
+                if !self.options.accept_scale {
+                    return Err(mismatch.into());
+                }
+                scale_mismatches.push(mismatch);
+            }
+        }
         let min_altitude_mm = match method {
             SweepMethod::Combinatorial(p) => p.min_altitude_mm,
             _ => DEFAULT_MIN_ALTITUDE_MM,
@@ -463,9 +524,12 @@ impl Resolver<'_> {
         });
         if !any_triangle {
             return Err(self.invalid(
-                s.pool.as_ref().map_or(s.id.span(), Spanned::span),
-                &field("pool"),
-                format!("every triangle of the pool's sites is degenerate (smallest altitude below {min_altitude_mm} mm): no subset can be fitted"),
+                pool_span,
+                &pool_field,
+                format!(
+                    "{}: every triangle of its sites is degenerate (smallest altitude below {min_altitude_mm} mm): no subset can be fitted; expected a pool with three sites off one line",
+                    pool_name()
+                ),
             ));
         }
         Ok(SweepPlan { id, method, pool, sizes, max_subsets, training, evaluation })
@@ -503,10 +567,85 @@ impl Resolver<'_> {
         Ok(sizes.into_iter().map(|k| k as usize).collect())
     }
 
-    fn selection(&self, s: &SelectionSection, section: &str) -> Result<Selection, ExperimentError> {
+    /// A phase label no seating has: refused with the phases the dataset has and their
+    /// seating counts (an empty label is left to `selection`).
+    fn known_phase(&self, dataset: &Dataset, s: &SelectionSection, field: &str) -> Result<(), ExperimentError> {
+        let phase = s.phase.get_ref();
+        if phase.is_empty() || dataset.seatings.iter().any(|x| &x.phase == phase) {
+            return Ok(());
+        }
+        let mut census: Vec<(&str, usize)> = Vec::new();
+        for x in &dataset.seatings {
+            match census.iter_mut().find(|(p, _)| *p == x.phase) {
+                Some((_, count)) => *count += 1,
+                None => census.push((&x.phase, 1)),
+            }
+        }
+        let listed: Vec<String> = census.iter().map(|(p, n)| format!("`{p}` ({n} seatings)")).collect();
+        Err(self.invalid(
+            s.phase.span(),
+            field,
+            format!(
+                "unknown phase `{phase}`: {} has {} {}{}",
+                dataset.dir.join("seatings.csv").display(),
+                if listed.len() == 1 { "phase" } else { "phases" },
+                if listed.is_empty() { "none".to_string() } else { listed.join(", ") },
+                did_you_mean(phase, census.iter().map(|(p, _)| *p))
+            ),
+        ))
+    }
+
+    /// `[cell] scale_tolerance`: non-negative and finite; default `DEFAULT_SCALE_TOLERANCE`.
+    fn scale_tolerance(&self, file: &ExperimentFile) -> Result<f64, ExperimentError> {
+        match &file.cell.scale_tolerance {
+            None => Ok(DEFAULT_SCALE_TOLERANCE),
+            Some(v) if v.get_ref().is_finite() && *v.get_ref() >= 0.0 => Ok(*v.get_ref()),
+            Some(v) => Err(self.invalid(
+                v.span(),
+                "cell.scale_tolerance",
+                format!("expected a non-negative finite number (how far from 1 the seatings' scale may be), found {}", v.get_ref()),
+            )),
+        }
+    }
+
+    /// The unit check of every variant's training set (each distinct set of sites once):
+    /// the first beyond the tolerance is an error naming how many more are, unless the
+    /// options accept them, when all are returned.
+    fn variant_scales(
+        &self,
+        dataset: &Dataset,
+        registration: &Selection,
+        variants: &[VariantPlan],
+        tolerance: f64,
+    ) -> Result<Vec<ScaleMismatch>, ExperimentError> {
+        let mut checked: Vec<&[String]> = Vec::new();
+        let mut mismatches = Vec::new();
+        for v in variants {
+            if checked.contains(&v.sites.as_slice()) {
+                continue;
+            }
+            checked.push(&v.sites);
+            let training: Vec<&Seating> = dataset.seatings.iter().filter(|s| registration.selects(s) && v.sites.contains(&s.site)).collect();
+            let Some(scale) = training_scale(&v.sites, &dataset.sites, &training) else { continue };
+            let whose = format!("variant `{}`", v.id);
+            if let Some(mismatch) = ScaleMismatch::check(scale, tolerance, whose, dataset.dir.join("seatings.csv"), dataset.sites_file()) {
+                mismatches.push(mismatch);
+            }
+        }
+        if !self.options.accept_scale
+            && let Some(first) = mismatches.first()
+        {
+            return Err(ScaleMismatch { others: mismatches.len() - 1, ..first.clone() }.into());
+        }
+        Ok(mismatches)
+    }
+
+    /// `[registration]`, `[evaluation]` or a sweep's `training` / `evaluation`, its keys
+    /// named by `name` ("registration.phase").
+    fn selection(&self, s: &SelectionSection, name: &dyn Fn(&str) -> String) -> Result<Selection, ExperimentError> {
         let phase = s.phase.get_ref().clone();
         if phase.is_empty() {
-            return Err(self.invalid(s.phase.span(), &format!("{section}.phase"), "expected a non-empty phase label"));
+            return Err(self.invalid(s.phase.span(), &name("phase"), "expected a non-empty phase label"));
         }
         let reps = match &s.reps {
             None => Reps::All,
@@ -519,7 +658,7 @@ impl Resolver<'_> {
                     Reps::Only(reps)
                 }
                 _ => {
-                    return Err(self.invalid(r.span(), &format!("{section}.reps"), "expected \"all\" or a non-empty list of positive integers"));
+                    return Err(self.invalid(r.span(), &name("reps"), "expected \"all\" or a non-empty list of positive integers"));
                 }
             },
         };
@@ -585,6 +724,14 @@ impl Resolver<'_> {
         let id = v.id.get_ref().clone();
         let field = |name: &str| format!("{name}` of variant `{id}");
         let method_name = v.method.get_ref().as_str();
+        // A misspelt method is the mistake to name, before any key it makes look misplaced.
+        if !METHOD_NAMES.contains(&method_name) {
+            return Err(self.invalid(
+                v.method.span(),
+                &field("method"),
+                format!("unknown method `{method_name}` (expected {METHODS}){}", did_you_mean(method_name, METHOD_NAMES)),
+            ));
+        }
         let not_for =
             |span: Range<usize>, name: &str, method: &str| self.invalid(span, &field(name), format!("applies only to method {method}, not {method_name}"));
         // Method-specific keys on the wrong method are mistakes worth reporting.

@@ -203,8 +203,8 @@ pub struct ReportSection {
     pub ensemble: Option<Spanned<String>>,
 }
 
-/// `[cell]`: the robot cell: the frames' names, as exported transforms name them, and
-/// which way the board faces the robot.
+/// `[cell]`: the robot cell: the frames' names, as exported transforms name them, which
+/// way the board faces the robot, and how far the unit check lets a scale stray from 1.
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CellSection {
@@ -212,6 +212,8 @@ pub struct CellSection {
     /// `"+z"` or `"-z"`: which way N's z axis points in R. Any TOML value, so that a
     /// number or a table is refused naming the field.
     pub board_up: Option<Spanned<toml::Value>>,
+    /// How far from 1 the similarity scale of a training set may be (the unit check).
+    pub scale_tolerance: Option<Spanned<f64>>,
 }
 
 /// `frames = { breadboard = "...", robot_base = "..." }`: frame names for `regpipe export`.

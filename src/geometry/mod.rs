@@ -1,7 +1,8 @@
 //! Geometry of rigid registration: rigid 4x4 transforms, the three-point frame operator
 //! of eqs. (1)-(5), Euler ZYX angles, the least-squares rigid fit and the point moments
-//! it reads, rotation means and the small measures (orthogonality defect, triangle
-//! altitude) the methods rely on, and `lanes` of f64 for evaluating several poses at once.
+//! it reads, the least-squares similarity (whose scale tells units apart), rotation
+//! means and the small measures (orthogonality defect, triangle altitude) the methods
+//! rely on, and `lanes` of f64 for evaluating several poses at once.
 
 pub mod error;
 pub mod euler;
@@ -13,6 +14,7 @@ pub mod orthogonality;
 pub mod pose;
 pub mod rigid;
 pub mod rotation_mean;
+pub mod similarity;
 pub mod svd;
 pub mod symmetric_eigen;
 pub mod triangle;
@@ -25,6 +27,7 @@ pub use moments::PointMoments;
 pub use orthogonality::{EXACT_ROTATION_DEFECT, orthogonality_defect};
 pub use rigid::{apply, rigid_from_parts, rigid_inverse, rotation_part, row_major, translation_part};
 pub use rotation_mean::{chordal_mean, nearest_rotation, rotation_angle};
+pub use similarity::{Similarity, umeyama};
 pub use triangle::smallest_altitude;
 
 /// Below this length (mm) two points count as coincident, and a cross product as zero.

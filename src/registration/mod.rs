@@ -20,6 +20,7 @@ pub mod parameters;
 pub mod residual_field;
 pub mod restored;
 pub mod rigid_check;
+pub mod scale;
 pub mod seating_cost;
 pub mod three_point;
 pub mod training;
