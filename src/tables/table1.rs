@@ -1,5 +1,6 @@
 //! Table I: Pearson correlation of translation error with distance from the origin of
-//! N, per variant, in experiment order (`docs/methods.md`).
+//! N, per variant, in experiment order (`docs/methods.md`). Fewer than three scored
+//! seatings give no r, with the reason, as a constant variable does.
 
 use serde::{Deserialize, Serialize};
 
@@ -7,6 +8,10 @@ use super::csv::{bool_cell, header, int_cell, opt_float_cell, opt_text_cell, row
 use super::error::{TablesError, stats_error};
 use super::inputs::{VariantErrors, alpha, check_errors, is_significant};
 use crate::stats::pearson;
+
+/// Below this many scored seatings r is null: two points always lie on a line (r = ±1
+/// whatever the data), and one has no correlation at all.
+pub const MIN_SEATINGS_FOR_R: usize = 3;
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Table1Row {
@@ -30,6 +35,11 @@ pub fn table1(variants: &[VariantErrors], confidence: f64) -> Result<Table1, Tab
         .iter()
         .map(|v| {
             check_errors(v)?;
+            let n = v.seatings.len();
+            if n < MIN_SEATINGS_FOR_R {
+                let reason = format!("{n} scored seating{}: a correlation needs at least {MIN_SEATINGS_FOR_R}", if n == 1 { "" } else { "s" });
+                return Ok(Table1Row { variant: v.id.to_string(), label: v.label.to_string(), n, r: None, p: None, significant: false, reason: Some(reason) });
+            }
             let result = pearson(&v.errors(), &v.distances()).map_err(stats_error(v.id))?;
             Ok(Table1Row {
                 variant: v.id.to_string(),
@@ -93,6 +103,17 @@ mod tests {
         let csv = t.to_csv();
         assert!(csv.starts_with("variant,label,n,r,p,significant,reason\nlinear,linear label,4,"));
         assert!(csv.lines().nth(2).unwrap().ends_with(",,false,x is constant: the correlation is undefined"));
+    }
+
+    #[test]
+    fn fewer_than_three_seatings_give_no_r_but_a_reason() {
+        for (errors, distances) in [(&[0.4][..], &[10.0][..]), (&[0.4, 0.5][..], &[10.0, 20.0][..])] {
+            let few = seatings("few", errors, distances);
+            let t = table1(&[VariantErrors::new("few", "few", &few)], 0.95).unwrap();
+            let row = &t.rows[0];
+            assert_eq!((row.n, row.r, row.p, row.significant), (errors.len(), None, None, false));
+            assert!(row.reason.as_deref().unwrap().contains("at least 3"), "{:?}", row.reason);
+        }
     }
 
     #[test]

@@ -13,9 +13,13 @@ use serde::{Deserialize, Serialize};
 
 use super::csv::{float_cell, header, int_cell, row, text_cell};
 use crate::data::model::{Seating, Site};
+use crate::geometry::DEGENERACY_TOLERANCE_MM;
 use crate::registration::rigid_check::{RigidCheck, rigid_check};
 use crate::registration::tre::{TreConfiguration, fle_effective_sq_mm2, pooled_fle_of_seatings, predicted_rms_mm};
 use crate::registration::{Method, RegistrationError, ScoredSeating, TrainingSeating, mean_per_site};
+
+/// The note of every variant when the seatings at each site repeat exactly.
+pub const EXACT_REPEATS: &str = "the touches repeat exactly: no noise to predict from";
 
 /// Below this many training sites the rigid check names no outlier.
 pub const MIN_SITES_FOR_OUTLIERS: usize = 5;
@@ -164,6 +168,15 @@ pub fn tre_table(input: &TreInput, errors: &[&[ScoredSeating]]) -> Result<TreTab
             variants.push(summary);
             continue;
         };
+        // FLE = 0 (a controller that rounds, noise-free data) predicts an error of 0 and
+        // makes every ratio observed / 0: no prediction, and why. The means of identical
+        // readings leave rounding of 1e-16 mm, so "exactly" is below a nanometre.
+        if !(fle.fle_rms_mm() > DEGENERACY_TOLERANCE_MM) {
+            summary.fle_eff_rms_mm = Some(0.0);
+            summary.note = Some(EXACT_REPEATS.into());
+            variants.push(summary);
+            continue;
+        }
         let training_n: Vec<Vector3<f64>> = points.iter().map(|p| p.n).collect();
         let configuration = match TreConfiguration::of(&training_n) {
             Ok(c) => c,
@@ -343,6 +356,29 @@ mod tests {
         assert!(table.rigid_checks[0].note.as_deref().unwrap().contains("4 training sites"));
         assert!(table.to_csv().starts_with("variant,site,tre_mm,predicted_rms_mm,observed_rms_mm,ratio"));
         assert_eq!(table.rigid_check_csv().lines().count(), 1 + 4 + 3);
+    }
+
+    #[test]
+    fn exact_repeats_give_no_ratio_but_say_why() {
+        let mut input = input();
+        // Every rep of a site at one place: FLE = 0.
+        let positions: Vec<(String, Vector3<f64>)> = input.sites.iter().map(|s| (s.id.clone(), s.position)).collect();
+        let at = |site: &str| positions.iter().find(|(id, _)| id == site).map(|(_, p)| *p).unwrap();
+        for s in &mut input.seatings {
+            s.position = at(&s.site);
+        }
+        for v in &mut input.variants {
+            for s in &mut v.training {
+                s.position = at(&s.site);
+            }
+        }
+        let errors = vec![scored("ls", "A", 0.3), scored("ls", "D", 0.2)];
+        let table = tre_table(&input, &[&errors]).unwrap();
+        assert_eq!(table.fle.as_ref().map(|f| f.fle_rms_mm), Some(0.0));
+        let v = &table.variants[0];
+        assert_eq!((v.ratio, v.predicted_rms_mm, v.note.as_deref()), (None, None, Some(EXACT_REPEATS)));
+        assert!(v.observed_rms_mm.is_some() && table.rows.is_empty());
+        assert!(serde_json::to_string(&table).is_ok());
     }
 
     #[test]

@@ -61,7 +61,11 @@ pub fn uncertainty(variants: &[VariantErrors], resamples: usize, seed: u64, conf
         let boot = site_bootstrap(&sums, &mut Stream::for_node(seed, &stream_id(v.id)), resamples, confidence).map_err(stats_error(&context))?;
         let errors = v.errors();
         // Table I's r of the seatings themselves, with n seatings for Fisher's interval.
-        let r = crate::stats::pearson(&errors, &v.distances()).map_err(stats_error(&context))?.r;
+        let r = if errors.len() < super::table1::MIN_SEATINGS_FOR_R {
+            None
+        } else {
+            crate::stats::pearson(&errors, &v.distances()).map_err(stats_error(&context))?.r
+        };
         rows.push(UncertaintyRow {
             variant: v.id.to_string(),
             label: v.label.to_string(),
