@@ -7,11 +7,19 @@ use crate::error::Error;
 use crate::registration::export::ExportFormat;
 use crate::study::export::{ExportOptions, export, parse_frames};
 
+/// What the user accepted with `--accept-flipped` and `--accept-scale`: a warning instead
+/// of a refusal.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Accepted {
+    pub flipped: bool,
+    pub scale: bool,
+}
+
 /// `variant`'s transform as `format`, with `frames` ("breadboard,base") overriding the
 /// experiment file's; warnings (a flipped fit accepted) go to standard error.
-pub fn run(experiment: &Path, variant: &str, format: ExportFormat, frames: Option<&str>, accept_flipped: bool, jobs: Option<usize>) -> Result<String, Error> {
+pub fn run(experiment: &Path, variant: &str, format: ExportFormat, frames: Option<&str>, accepted: Accepted, jobs: Option<usize>) -> Result<String, Error> {
     let frames = frames.map(parse_frames).transpose()?;
-    let options = ExportOptions { variant: variant.to_string(), format, frames, jobs, accept_flipped };
+    let options = ExportOptions { variant: variant.to_string(), format, frames, jobs, accept_flipped: accepted.flipped, accept_scale: accepted.scale };
     let exported = export(experiment, &options)?;
     for warning in &exported.warnings {
         eprintln!("warning: {warning}");

@@ -105,13 +105,15 @@ pub struct ScaleMismatch {
     pub training: String,
     /// How many other variants' training sets are off too.
     pub others: usize,
+    /// What the command offers instead (export's `--accept-scale`), as a last sentence.
+    pub hint: Option<String>,
 }
 
 impl ScaleMismatch {
     /// The finding when `scale` is beyond `tolerance` of 1, else `None`.
     pub fn check(scale: f64, tolerance: f64, training: String, seatings_file: PathBuf, sites_file: PathBuf) -> Option<ScaleMismatch> {
         // A NaN scale cannot come from finite data; it is let through to the fit's checks.
-        ((scale - 1.0).abs() > tolerance).then_some(ScaleMismatch { seatings_file, sites_file, scale, tolerance, training, others: 0 })
+        ((scale - 1.0).abs() > tolerance).then_some(ScaleMismatch { seatings_file, sites_file, scale, tolerance, training, others: 0, hint: None })
     }
 
     pub fn units(&self) -> LikelyUnits {
@@ -153,8 +155,12 @@ impl fmt::Display for ScaleMismatch {
             self.tolerance
         )?;
         match units.remedy() {
-            Some(remedy) => write!(f, "; both files are read in millimetres: {remedy}"),
-            None => write!(f, "; both files are read in millimetres, and a rigid fit needs one unit in both"),
+            Some(remedy) => write!(f, "; both files are read in millimetres: {remedy}")?,
+            None => write!(f, "; both files are read in millimetres, and a rigid fit needs one unit in both")?,
+        }
+        match &self.hint {
+            Some(hint) => write!(f, ". {hint}"),
+            None => Ok(()),
         }
     }
 }

@@ -8,13 +8,14 @@ use super::artifact::Artifact;
 use super::error::StudyError;
 use super::workspace::{cache_dir, worker_pool};
 use super::{compute, graph};
-use crate::experiment::{MethodPlan, Plan, VariantPlan, load_plan};
+use crate::experiment::{ExperimentError, MethodPlan, Plan, PlanOptions, VariantPlan, load_plan_with};
 use crate::pipeline::cache::Cache;
 use crate::pipeline::dag::{Dag, Node};
 use crate::pipeline::executor::execute;
 use crate::pipeline::lock::{RunLock, Wait};
 use crate::registration::export::{ExportFormat, FrameNames, render};
 use crate::registration::orientation::{groups, judge, transforms};
+use crate::registration::scale::ScaleMismatch;
 use crate::registration::{Fitted, FittedKind, RegistrationError};
 
 #[derive(Debug, Clone)]
@@ -26,6 +27,8 @@ pub struct ExportOptions {
     pub jobs: Option<usize>,
     /// Export a variant judged upside down (with a warning) instead of refusing it.
     pub accept_flipped: bool,
+    /// Export although a training set fails the unit check (with a warning).
+    pub accept_scale: bool,
 }
 
 /// What `export` printed: the transform's text, and warnings for stderr.
@@ -55,7 +58,11 @@ pub fn exportable<'a>(plan: &'a Plan, id: &str) -> Result<&'a VariantPlan, Regis
         return Err(RegistrationError::UnknownVariant {
             file: plan.file.display().to_string(),
             variant: id.to_string(),
-            known: plan.variants.iter().map(|v| v.id.as_str()).collect::<Vec<_>>().join(", "),
+            known: format!(
+                "{}{}",
+                plan.variants.iter().map(|v| v.id.as_str()).collect::<Vec<_>>().join(", "),
+                crate::suggest::did_you_mean(id, plan.variants.iter().map(|v| v.id.as_str()))
+            ),
         });
     };
     let report = format!("reports/{}/registrations.json", plan.id);
@@ -113,7 +120,13 @@ pub fn fitted_variant(plan: &Plan, variant: &str, jobs: Option<usize>) -> Result
 
 /// `regpipe export <experiment.toml> --variant ID --format F [--frames N,R]`.
 pub fn export(experiment: &Path, options: &ExportOptions) -> Result<Exported, StudyError> {
-    let plan = load_plan(experiment)?;
+    let plan = match load_plan_with(experiment, &PlanOptions { accept_scale: options.accept_scale, ..PlanOptions::default() }) {
+        Err(ExperimentError::Scale(mismatch)) => {
+            let hint = "To export anyway (the pose is then fitted to the numbers as they are), pass --accept-scale.";
+            return Err(ExperimentError::Scale(ScaleMismatch { hint: Some(hint.into()), ..mismatch }).into());
+        }
+        other => other?,
+    };
     let variant = exportable(&plan, &options.variant)?;
     let frames = options.frames.clone().unwrap_or_else(|| plan.frames.clone());
     let fitted = fitted_variant(&plan, &variant.id, options.jobs)?;
@@ -123,7 +136,7 @@ pub fn export(experiment: &Path, options: &ExportOptions) -> Result<Exported, St
         reason: "its fit has no single matrix".into(),
     })?;
     let matrix = pose.to_matrix();
-    let mut warnings = Vec::new();
+    let mut warnings: Vec<String> = plan.scale_mismatches.iter().map(|m| format!("exported with --accept-scale although {m}")).collect();
     let judged = judge(&graph::orientation_variant(&plan, variant), &transforms(&fitted), plan.board_up);
     if let Some(group) = groups(judged.as_slice()).first() {
         if !options.accept_flipped {

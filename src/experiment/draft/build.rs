@@ -7,9 +7,11 @@ use super::error::DraftError;
 use super::layout::{angle, best_triangle, spread_sites, spreads, three_point_order};
 use super::phases::{Phases, choose};
 use crate::data::Dataset;
+use crate::data::model::Seating;
 use crate::data::model::Source;
 use crate::experiment::resolve::valid_experiment_id;
 use crate::registration::DEFAULT_MIN_ALTITUDE_MM;
+use crate::registration::scale::{DEFAULT_SCALE_TOLERANCE, ScaleMismatch, training_scale};
 
 /// The five-point variants' site count, as the paper's Large 5-point.
 pub const SPREAD_SITES: usize = 5;
@@ -110,6 +112,15 @@ impl Draft {
                 count: training.len(),
                 sites,
             });
+        }
+        // The unit check before any triangle is judged: sites in metres look collinear.
+        let training_ids: Vec<String> = training.iter().map(|(id, _)| id.to_string()).collect();
+        let training_seatings: Vec<&Seating> = dataset.seatings.iter().filter(|s| phases.training.selects(s)).collect();
+        if let Some(scale) = training_scale(&training_ids, &dataset.sites, &training_seatings) {
+            let whose = format!("phase `{}` (reps {})", phases.training.phase, phases.training.reps.describe());
+            if let Some(mismatch) = ScaleMismatch::check(scale, DEFAULT_SCALE_TOLERANCE, whose, seatings_file.clone(), dataset.sites_file()) {
+                return Err(mismatch.into());
+            }
         }
         let points: Vec<Vector3<f64>> = training.iter().map(|(_, p)| *p).collect();
         let Some((best, _)) = best_triangle(&points, DEFAULT_MIN_ALTITUDE_MM) else {

@@ -3,6 +3,8 @@
 
 use std::path::PathBuf;
 
+use crate::registration::scale::ScaleMismatch;
+
 #[derive(Debug, thiserror::Error)]
 pub enum DraftError {
     #[error(
@@ -46,6 +48,10 @@ pub enum DraftError {
 
     #[error("the experiment drafted from {} does not pass check, so nothing was written: {message}", dataset.display())]
     FailsCheck { dataset: PathBuf, message: String },
+
+    /// The training seatings and the sites look like different units (the unit check).
+    #[error(transparent)]
+    Scale(#[from] ScaleMismatch),
 }
 
 impl DraftError {
