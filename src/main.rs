@@ -8,6 +8,7 @@ use clap::{CommandFactory, Parser, Subcommand};
 use regpipe::commands::completions::Shell;
 use regpipe::commands::dag::DagFormat;
 use regpipe::commands::diff::{DiffFormat, DiffOptions, DiffOutcome};
+use regpipe::commands::export::Accepted;
 use regpipe::commands::init::InitOptions;
 use regpipe::error::Error;
 use regpipe::experiment::draft::DraftOptions;
@@ -20,7 +21,8 @@ use regpipe::{commands, exit};
 #[derive(Parser)]
 #[command(name = "regpipe", version, about)]
 struct Cli {
-    /// Print nothing but errors.
+    /// Silence progress bars and notes (run's summary line, what init wrote); a command's
+    /// own output (check's plan, dag, export's pose, diff) and warnings still print.
     #[arg(long, short, global = true)]
     quiet: bool,
     /// Worker threads for independent pipeline nodes (default: all cores).
@@ -73,6 +75,11 @@ enum Command {
         /// instead of exit code 2).
         #[arg(long)]
         accept_flipped: bool,
+        /// Export even when the seatings fit the sites at a scale beyond [cell]
+        /// scale_tolerance, as seatings in metres against sites in millimetres do (a
+        /// warning instead of exit code 2).
+        #[arg(long)]
+        accept_scale: bool,
     },
     /// Run the experiment on many simulated testbeds: how often each star and conclusion holds.
     #[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
@@ -161,8 +168,21 @@ enum EnsembleCommand {
     },
 }
 
+impl Command {
+    /// True when what the command prints is its product (a plan, a graph, a pose, a
+    /// comparison, a script), which `--quiet` never silences; false for the summary
+    /// notes of commands whose product is written to files.
+    fn output_is_product(&self) -> bool {
+        matches!(
+            self,
+            Command::Check { .. } | Command::Dag { .. } | Command::Export { .. } | Command::Completions { .. } | Command::Diff { .. } | Command::Verify { .. }
+        )
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    let silence_output = cli.quiet && !cli.command.output_is_product();
     // Only the commands that write: Ctrl-C then stops cleanly and keeps the previous output.
     if matches!(cli.command, Command::Run { .. } | Command::Simulate { .. })
         && let Err(e) = regpipe::pipeline::interrupt::install()
@@ -176,8 +196,9 @@ fn main() -> ExitCode {
             let options = RunOptions { force, out, pdf, jobs: cli.jobs, quiet: cli.quiet, no_wait, lock_wait: None };
             commands::run::run(&experiment, &options)
         }
-        Command::Export { experiment, variant, format, frames, accept_flipped } => {
-            commands::export::run(&experiment, &variant, format, frames.as_deref(), accept_flipped, cli.jobs)
+        Command::Export { experiment, variant, format, frames, accept_flipped, accept_scale } => {
+            let accepted = Accepted { flipped: accept_flipped, scale: accept_scale };
+            commands::export::run(&experiment, &variant, format, frames.as_deref(), accepted, cli.jobs)
         }
         Command::Ensemble { merge: Some(EnsembleCommand::Merge { shards, out }), .. } => commands::ensemble::merge(&shards, &out),
         Command::Ensemble { merge: None, ensemble, out, shard } => match ensemble {
@@ -192,13 +213,13 @@ fn main() -> ExitCode {
         Command::Completions { shell } => commands::completions::run(shell, &mut Cli::command()),
         Command::Diff { old, new, format, out, atol, rtol, experiment } => {
             let options = DiffOptions { format, out, atol, rtol, experiment };
-            return diff_exit(commands::diff::run(&old, &new, &options), cli.quiet);
+            return diff_exit(commands::diff::run(&old, &new, &options));
         }
-        Command::Verify { experiment, against } => return diff_exit(commands::verify::run(&experiment, against.as_deref(), cli.jobs), cli.quiet),
+        Command::Verify { experiment, against } => return diff_exit(commands::verify::run(&experiment, against.as_deref(), cli.jobs)),
     };
     match result {
         Ok(text) => {
-            if !cli.quiet {
+            if !silence_output {
                 print!("{text}");
             }
             exit::status(exit::SUCCESS)
@@ -213,13 +234,12 @@ fn main() -> ExitCode {
     }
 }
 
-/// diff(1)'s exit codes: the same within tolerance, differences, or bad input.
-fn diff_exit(result: Result<DiffOutcome, Error>, quiet: bool) -> ExitCode {
+/// diff(1)'s exit codes: the same within tolerance, differences, or bad input. The
+/// differences are the command's product: printed under `--quiet` too.
+fn diff_exit(result: Result<DiffOutcome, Error>) -> ExitCode {
     match result {
         Ok(outcome) => {
-            if !quiet {
-                print!("{}", outcome.output);
-            }
+            print!("{}", outcome.output);
             exit::status(outcome.exit_code())
         }
         Err(e) => {

@@ -37,6 +37,16 @@ fn numbers(text: &str) -> Vec<f64> {
     text.split(|c: char| c == ',' || c.is_whitespace()).filter(|s| !s.is_empty()).map(|s| s.parse().unwrap()).collect()
 }
 
+/// The transform of a ROS export's `ros2 run tf2_ros static_transform_publisher --x ..
+/// --roll .. --frame-id .. --child-frame-id ..` line: Rz(yaw)·Ry(pitch)·Rx(roll), metres.
+fn ros_matrix(text: &str) -> Matrix4<f64> {
+    let line = text.lines().find(|l| l.starts_with("ros2 run tf2_ros static_transform_publisher ")).unwrap();
+    let words: Vec<&str> = line.split_whitespace().skip(4).collect();
+    let value = |name: &str| words.chunks(2).find(|p| p[0] == name).unwrap()[1].parse::<f64>().unwrap();
+    let rotation = regpipe::geometry::rotation_from_euler_zyx(value("--roll"), value("--pitch"), value("--yaw"));
+    rigid_from_parts(&rotation, &(Vector3::new(value("--x"), value("--y"), value("--z")) * MM_PER_M))
+}
+
 fn assert_close(a: &Matrix4<f64>, b: &Matrix4<f64>, what: &str) {
     let gap = (a - b).abs().max();
     assert!(gap < 1e-12, "{what}: {gap:e}\n{a}\n{b}");
@@ -93,13 +103,10 @@ fn every_format_reads_back_to_the_registrations_matrix() {
         assert_close(&pose("board_in_base = p["), &inverse, &format!("{id} urscript"));
         assert_close(&pose("# base_in_board = p["), &expected, &format!("{id} urscript comment"));
 
-        // ros: x y z qx qy qz qw parent child, metres.
+        // ros: the ros2 run line, metres and roll/pitch/yaw, the breadboard the parent.
         let text = export_ok(dir.path(), &["--variant", id, "--format", "ros"]);
-        let words: Vec<&str> = text.split_whitespace().collect();
-        assert_eq!(&words[7..], ["breadboard", "base"], "{text}");
-        let n = numbers(&words[..7].join(" "));
-        let back = matrix_from_quaternion_wxyz(&[n[6], n[3], n[4], n[5]], &(Vector3::new(n[0], n[1], n[2]) * MM_PER_M)).unwrap();
-        assert_close(&back, &expected, &format!("{id} ros"));
+        assert_close(&ros_matrix(&text), &expected, &format!("{id} ros"));
+        assert!(text.trim_end().ends_with("--frame-id breadboard --child-frame-id base"), "{text}");
     }
 }
 
@@ -123,9 +130,9 @@ fn frames_come_from_the_experiment_file_or_the_flag() {
     let (dir, toml) = mini();
     edit(&toml, "[validation]", "[cell]\nframes = { breadboard = \"table\", robot_base = \"ur5_base_link\" }\n\n[validation]");
     let text = export_ok(dir.path(), &["--variant", "ls", "--format", "ros"]);
-    assert!(text.trim_end().ends_with("table ur5_base_link"), "{text}");
+    assert!(text.trim_end().ends_with("--frame-id table --child-frame-id ur5_base_link"), "{text}");
     let text = export_ok(dir.path(), &["--variant", "ls", "--format", "ros", "--frames", "world,robot"]);
-    assert!(text.trim_end().ends_with("world robot"), "{text}");
+    assert!(text.trim_end().ends_with("--frame-id world --child-frame-id robot"), "{text}");
     let text = export_ok(dir.path(), &["--variant", "ls", "--format", "urscript"]);
     assert!(text.contains("breadboard frame table (N)"), "{text}");
 }

@@ -4,9 +4,11 @@
 //! it is the pose of the robot base in the breadboard frame. A UR program that works in
 //! breadboard coordinates needs the opposite, the pose of the breadboard in the robot
 //! base (`pose_trans(board_in_base, target_in_board)` is then the target in the base),
-//! so the `urscript` form prints the inverse. ROS's `static_transform_publisher parent
-//! child` publishes the pose of the child in the parent: with the breadboard as parent
-//! and the robot base as child that is the fitted matrix itself.
+//! so the `urscript` form prints the inverse. ROS's `static_transform_publisher` publishes
+//! the pose of the child frame in the parent: with the breadboard as parent and the robot
+//! base as child that is the fitted matrix itself, printed as the whole `ros2 run` line
+//! with named arguments (ROS 2 Humble and later), whose roll, pitch and yaw tf2 composes
+//! as Rz(yaw)·Ry(pitch)·Rx(roll), the Euler ZYX angles of `geometry::euler`.
 //!
 //! Every number is printed in Rust's shortest round-trip form, so each printed form
 //! reads back to the same 4x4 matrix to rounding. The rotation exported is the fitted
@@ -22,7 +24,7 @@ use serde::{Deserialize, Serialize};
 use super::error::RegistrationError;
 use crate::geometry::pose::{MM_PER_M, proper_rotation, quaternion_wxyz_from_rotation, rotation_vector_from_rotation};
 use crate::geometry::row_major;
-use crate::geometry::{GeometryError, rigid_from_parts, rigid_inverse, translation_part};
+use crate::geometry::{GeometryError, euler_zyx_from_rotation, rigid_from_parts, rigid_inverse, rotation_part, translation_part};
 
 /// Default frame names: the breadboard (N) and the robot base (R).
 pub const DEFAULT_BREADBOARD_FRAME: &str = "breadboard";
@@ -149,8 +151,10 @@ impl TransformExport {
 /// - `urscript`: `board_in_base = p[x, y, z, rx, ry, rz]`, the breadboard's pose in the
 ///   robot base (the inverse of R to N), with the base's pose in the breadboard as a
 ///   comment.
-/// - `ros`: `x y z qx qy qz qw breadboard base`, the arguments of
-///   `static_transform_publisher` (metres): the robot base's pose in the breadboard.
+/// - `ros`: a comment naming the parent and child frames, then `ros2 run tf2_ros
+///   static_transform_publisher --x .. --y .. --z .. --roll .. --pitch .. --yaw ..
+///   --frame-id <breadboard> --child-frame-id <base>` (metres, radians): the robot base's
+///   pose in the breadboard.
 pub fn render(variant: &str, r_to_n: &Matrix4<f64>, format: ExportFormat, frames: &FrameNames) -> Result<String, RegistrationError> {
     let export = TransformExport::of(variant, r_to_n, frames)?;
     let variant = printable(variant);
@@ -175,12 +179,23 @@ pub fn render(variant: &str, r_to_n: &Matrix4<f64>, format: ExportFormat, frames
             let _ = writeln!(out, "# base_in_board = {}", ur_literal(&export.base_in_breadboard.controller.ur_pose));
         }
         ExportFormat::Ros => {
-            let p = &export.base_in_breadboard.controller;
-            let [w, x, y, z] = p.quaternion_wxyz;
-            let _ = writeln!(out, "{} {} {} {x} {y} {z} {w} {n} {r}", p.ur_pose[0], p.ur_pose[1], p.ur_pose[2]);
+            // `+ 0.0` turns a negative zero into 0: `--pitch -0` reads as a typo.
+            let [x, y, z] = export.base_in_breadboard.translation_mm.map(|v| v / MM_PER_M + 0.0);
+            let [roll, pitch, yaw] = euler_zyx_from_rotation(&rotation_part(&matrix_from_rows(&export.base_in_breadboard.matrix))).map(|v| v + 0.0);
+            let _ = writeln!(out, "# Variant {variant}: the robot base frame {r} (R, the child) in the breadboard frame {n} (N, the parent);");
+            let _ = writeln!(out, "# metres and radians (roll, pitch, yaw about fixed x, y, z). ROS 2 Humble or later:");
+            let _ = writeln!(
+                out,
+                "ros2 run tf2_ros static_transform_publisher --x {x} --y {y} --z {z} --roll {roll} --pitch {pitch} --yaw {yaw} --frame-id {n} --child-frame-id {r}"
+            );
         }
     }
     Ok(out)
+}
+
+/// The 4x4 matrix of its row-major form.
+fn matrix_from_rows(rows: &[[f64; 4]; 4]) -> Matrix4<f64> {
+    Matrix4::from_fn(|i, j| rows[i][j])
 }
 
 /// `p[x, y, z, rx, ry, rz]` with shortest round-trip numbers.
@@ -273,19 +288,44 @@ mod tests {
         }
     }
 
+    /// The `--name value` pairs of the `ros2 run` line of a ROS export.
+    pub(crate) fn ros_arguments(text: &str) -> Vec<(String, String)> {
+        let line = text.lines().find(|l| !l.starts_with('#')).unwrap();
+        let rest = line.strip_prefix("ros2 run tf2_ros static_transform_publisher ").unwrap();
+        let words: Vec<&str> = rest.split_whitespace().collect();
+        words.chunks(2).map(|pair| (pair[0].trim_start_matches("--").to_string(), pair[1].to_string())).collect()
+    }
+
+    /// The transform a ROS export publishes, from its named arguments.
+    pub(crate) fn ros_matrix(text: &str) -> Matrix4<f64> {
+        let arguments = ros_arguments(text);
+        let value = |name: &str| arguments.iter().find(|(n, _)| n == name).unwrap().1.parse::<f64>().unwrap();
+        let rotation = rotation_from_euler_zyx(value("roll"), value("pitch"), value("yaw"));
+        rigid_from_parts(&rotation, &(Vector3::new(value("x"), value("y"), value("z")) * MM_PER_M))
+    }
+
     #[test]
     fn ros_reads_back_to_the_matrix_with_its_frames() {
         let frames = FrameNames { breadboard: "table".into(), robot_base: "ur5_base_link".into() };
         for m in transforms() {
             let text = render("ls-all", &m, ExportFormat::Ros, &frames).unwrap();
-            let words: Vec<&str> = text.split_whitespace().collect();
-            assert_eq!(&words[7..], ["table", "ur5_base_link"], "{text}");
-            let v = numbers(&words[..7].join(" "));
-            let back = matrix_from_quaternion_wxyz(&[v[6], v[3], v[4], v[5]], &(Vector3::new(v[0], v[1], v[2]) * MM_PER_M)).unwrap();
-            assert!(close(&back, &m), "{text}");
+            let arguments = ros_arguments(&text);
+            let names: Vec<&str> = arguments.iter().map(|(n, _)| n.as_str()).collect();
+            assert_eq!(names, ["x", "y", "z", "roll", "pitch", "yaw", "frame-id", "child-frame-id"], "{text}");
+            assert_eq!((arguments[6].1.as_str(), arguments[7].1.as_str()), ("table", "ur5_base_link"));
+            assert!(text.lines().next().unwrap().contains("breadboard frame table (N, the parent)"), "{text}");
+            // Euler angles lose digits as the pitch nears ±90° (gimbal lock): ε / cos(pitch).
+            let r = rotation_part(&m);
+            let cos_pitch = r[(0, 0)].hypot(r[(1, 0)]).max(1e-6);
+            assert!((ros_matrix(&text) - m).abs().max() < 1e-12 / cos_pitch.min(1.0) * 10.0, "{text}");
         }
         let text = render("ls-all", &Matrix4::identity(), ExportFormat::Ros, &FrameNames::default()).unwrap();
-        assert_eq!(text, "0 0 0 0 0 0 1 breadboard base\n");
+        assert!(
+            text.ends_with(
+                "\nros2 run tf2_ros static_transform_publisher --x 0 --y 0 --z 0 --roll 0 --pitch 0 --yaw 0 --frame-id breadboard --child-frame-id base\n"
+            ),
+            "{text}"
+        );
     }
 
     #[test]
