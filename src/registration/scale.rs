@@ -103,7 +103,7 @@ pub struct ScaleMismatch {
     pub tolerance: f64,
     /// Whose training set: "variant `ls`", "sweep `ls-size` (its pool)", "phase `registration`".
     pub training: String,
-    /// How many other variants' training sets are off too.
+    /// How many other training sets (of variants or sweeps) are off too.
     pub others: usize,
     /// What the command offers instead (export's `--accept-scale`), as a last sentence.
     pub hint: Option<String>,
@@ -140,16 +140,12 @@ impl fmt::Display for ScaleMismatch {
         }
         let also = match self.others {
             0 => String::new(),
-            1 => " (and of 1 other variant)".to_string(),
-            n => format!(" (and of {n} other variants)"),
-        };
-        let other_file = match units {
-            LikelyUnits::SitesInMetres | LikelyUnits::SitesInInches => format!("the seatings of {seatings}"),
-            _ => format!("the sites of {sites}"),
+            1 => " (and of 1 other training set)".to_string(),
+            n => format!(" (and of {n} other training sets)"),
         };
         write!(
             f,
-            "the training seatings of {}{also} fit {other_file} at scale {} (the similarity R -> N, Umeyama 1991), expected 1 within {} (`[cell] scale_tolerance`)",
+            "the training seatings of {}{also} fit the sites at scale {} (the similarity R -> N of {seatings} onto {sites}, Umeyama 1991), expected 1 within {} (`[cell] scale_tolerance`)",
             self.training,
             scale_text(self.scale),
             self.tolerance

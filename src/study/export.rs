@@ -136,7 +136,13 @@ pub fn export(experiment: &Path, options: &ExportOptions) -> Result<Exported, St
         reason: "its fit has no single matrix".into(),
     })?;
     let matrix = pose.to_matrix();
-    let mut warnings: Vec<String> = plan.scale_mismatches.iter().map(|m| format!("exported with --accept-scale although {m}")).collect();
+    // One warning, the rest counted: every training set is off the same way.
+    let mut warnings: Vec<String> = plan
+        .scale_mismatches
+        .first()
+        .map(|m| format!("exported with --accept-scale although {}", ScaleMismatch { others: plan.scale_mismatches.len() - 1, ..m.clone() }))
+        .into_iter()
+        .collect();
     let judged = judge(&graph::orientation_variant(&plan, variant), &transforms(&fitted), plan.board_up);
     if let Some(group) = groups(judged.as_slice()).first() {
         if !options.accept_flipped {
