@@ -22,9 +22,16 @@ pub enum ExperimentError {
     #[error(transparent)]
     Data(#[from] DataError),
 
-    /// The seatings and the sites look like different units (the unit check).
+    /// The seatings and the sites look like different units (the unit check); boxed, so
+    /// that every result carrying this error stays small.
     #[error(transparent)]
-    Scale(#[from] ScaleMismatch),
+    Scale(Box<ScaleMismatch>),
+}
+
+impl From<ScaleMismatch> for ExperimentError {
+    fn from(mismatch: ScaleMismatch) -> ExperimentError {
+        ExperimentError::Scale(Box::new(mismatch))
+    }
 }
 
 impl ExperimentError {

@@ -50,7 +50,7 @@ pub fn umeyama(from: &[Vector3<f64>], to: &[Vector3<f64>]) -> Result<Similarity,
     }
     covariance /= count;
     variance_from /= count;
-    if !(variance_from.sqrt() > super::DEGENERACY_TOLERANCE_MM) {
+    if variance_from.sqrt() <= super::DEGENERACY_TOLERANCE_MM {
         return Err(GeometryError::Coincident { first: 0, second: 1, distance_mm: variance_from.sqrt() });
     }
     let svd = svd3(&covariance)?;

@@ -123,7 +123,7 @@ pub fn export(experiment: &Path, options: &ExportOptions) -> Result<Exported, St
     let plan = match load_plan_with(experiment, &PlanOptions { accept_scale: options.accept_scale, ..PlanOptions::default() }) {
         Err(ExperimentError::Scale(mismatch)) => {
             let hint = "To export anyway (the pose is then fitted to the numbers as they are), pass --accept-scale.";
-            return Err(ExperimentError::Scale(ScaleMismatch { hint: Some(hint.into()), ..mismatch }).into());
+            return Err(ExperimentError::from(ScaleMismatch { hint: Some(hint.into()), ..*mismatch }).into());
         }
         other => other?,
     };

@@ -171,7 +171,7 @@ pub fn tre_table(input: &TreInput, errors: &[&[ScoredSeating]]) -> Result<TreTab
         // FLE = 0 (a controller that rounds, noise-free data) predicts an error of 0 and
         // makes every ratio observed / 0: no prediction, and why. The means of identical
         // readings leave rounding of 1e-16 mm, so "exactly" is below a nanometre.
-        if !(fle.fle_rms_mm() > DEGENERACY_TOLERANCE_MM) {
+        if fle.fle_rms_mm() <= DEGENERACY_TOLERANCE_MM {
             summary.fle_eff_rms_mm = Some(0.0);
             summary.note = Some(EXACT_REPEATS.into());
             variants.push(summary);

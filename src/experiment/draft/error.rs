@@ -51,7 +51,13 @@ pub enum DraftError {
 
     /// The training seatings and the sites look like different units (the unit check).
     #[error(transparent)]
-    Scale(#[from] ScaleMismatch),
+    Scale(Box<ScaleMismatch>),
+}
+
+impl From<ScaleMismatch> for DraftError {
+    fn from(mismatch: ScaleMismatch) -> DraftError {
+        DraftError::Scale(Box::new(mismatch))
+    }
 }
 
 impl DraftError {
