@@ -4,8 +4,9 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use super::GeometryError;
-use super::svd::svd3;
+use super::kabsch::rigid_fit;
+use super::moments::PointMoments;
+use super::{GeometryError, rotation_part};
 
 /// `to ≈ scale · rotation · from + translation`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -41,29 +42,36 @@ pub fn umeyama(from: &[Vector3<f64>], to: &[Vector3<f64>]) -> Result<Similarity,
     let count = from.len() as f64;
     let mean_from = from.iter().sum::<Vector3<f64>>() / count;
     let mean_to = to.iter().sum::<Vector3<f64>>() / count;
-    let mut covariance = Matrix3::zeros();
-    let mut variance_from = 0.0;
-    for (a, b) in from.iter().zip(to) {
-        let (a, b) = (a - mean_from, b - mean_to);
-        covariance += b * a.transpose();
-        variance_from += a.norm_squared();
-    }
-    covariance /= count;
-    variance_from /= count;
+    let variance_from = from.iter().map(|a| (a - mean_from).norm_squared()).sum::<f64>() / count;
     if variance_from.sqrt() <= super::DEGENERACY_TOLERANCE_MM {
         return Err(GeometryError::Coincident { first: 0, second: 1, distance_mm: variance_from.sqrt() });
     }
-    let svd = svd3(&covariance)?;
-    // The sign that keeps R proper: the best reflection-free rotation (eq. (39)).
-    let sign = if svd.u.determinant() * svd.v_t.determinant() < 0.0 { -1.0 } else { 1.0 };
-    let s = Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, sign));
-    let rotation = svd.u * s * svd.v_t;
-    let trace = svd.singular_values[0] + svd.singular_values[1] + sign * svd.singular_values[2];
-    let scale = trace / variance_from;
+    // R does not depend on s (Umeyama's R = U·S·Vᵀ is the rigid fit's), so it is Horn's
+    // unit quaternion of the rigid fit, accurate to rounding at board scale; then
+    // s = tr(D·S) / σ²_from = Σ to'·(R·from') / Σ |from'|² (eq. (42) there).
+    let moments = PointMoments::from_pairs(mean_from, mean_to, from, to)?;
+    let rotation = match rigid_fit(&moments) {
+        Ok(rigid) => rotation_part(&rigid),
+        // Collinear points: any rotation that aligns the lines; the scale is still theirs.
+        Err(GeometryError::RankDeficient { .. }) => line_rotation(from, to, &mean_from, &mean_to)?,
+        Err(e) => return Err(e),
+    };
+    let projected: f64 = from.iter().zip(to).map(|(a, b)| (b - mean_to).dot(&(rotation * (a - mean_from)))).sum::<f64>() / count;
+    let scale = projected / variance_from;
     if !scale.is_finite() {
         return Err(GeometryError::NonFinite { index: 0 });
     }
     Ok(Similarity { scale, rotation, translation: mean_to - scale * (rotation * mean_from) })
+}
+
+/// Umeyama's R = U·S·Vᵀ of the centred cross-covariance, for point sets whose rigid fit is
+/// undetermined (collinear): S = diag(1, 1, det U · det V) keeps it proper.
+fn line_rotation(from: &[Vector3<f64>], to: &[Vector3<f64>], mean_from: &Vector3<f64>, mean_to: &Vector3<f64>) -> Result<Matrix3<f64>, GeometryError> {
+    let covariance: Matrix3<f64> = from.iter().zip(to).map(|(a, b)| (b - mean_to) * (a - mean_from).transpose()).sum();
+    let svd = covariance.svd(true, true);
+    let (Some(u), Some(v_t)) = (svd.u, svd.v_t) else { return Err(GeometryError::NoConvergence) };
+    let sign = if u.determinant() * v_t.determinant() < 0.0 { -1.0 } else { 1.0 };
+    Ok(u * Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, sign)) * v_t)
 }
 
 #[cfg(test)]
@@ -86,7 +94,9 @@ mod tests {
         let fit = umeyama(from, &to).unwrap();
         assert!((fit.scale - truth.scale).abs() < 1e-9 * truth.scale, "scale {} against {}", fit.scale, truth.scale);
         assert!((fit.rotation - truth.rotation).abs().max() < 1e-9, "{}\n{}", fit.rotation, truth.rotation);
-        assert!((fit.translation - truth.translation).abs().max() < 1e-9 * truth.translation.norm().max(1.0), "{}", fit.translation);
+        // t = μ_to − s·R·μ_from carries the rotation's rounding at the size of the images.
+        let size = to.iter().map(|p| p.norm()).fold(truth.translation.norm(), f64::max).max(1.0);
+        assert!((fit.translation - truth.translation).abs().max() < 1e-9 * size, "{} against {}", fit.translation, truth.translation);
         assert!((fit.rotation.determinant() - 1.0).abs() < 1e-12);
     }
 
