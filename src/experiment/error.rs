@@ -3,6 +3,7 @@
 use std::path::PathBuf;
 
 use crate::data::DataError;
+use crate::registration::scale::ScaleMismatch;
 
 #[derive(Debug, thiserror::Error)]
 pub enum ExperimentError {
@@ -20,6 +21,17 @@ pub enum ExperimentError {
 
     #[error(transparent)]
     Data(#[from] DataError),
+
+    /// The seatings and the sites look like different units (the unit check); boxed, so
+    /// that every result carrying this error stays small.
+    #[error(transparent)]
+    Scale(Box<ScaleMismatch>),
+}
+
+impl From<ScaleMismatch> for ExperimentError {
+    fn from(mismatch: ScaleMismatch) -> ExperimentError {
+        ExperimentError::Scale(Box::new(mismatch))
+    }
 }
 
 impl ExperimentError {

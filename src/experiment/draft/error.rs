@@ -3,6 +3,8 @@
 
 use std::path::PathBuf;
 
+use crate::registration::scale::ScaleMismatch;
+
 #[derive(Debug, thiserror::Error)]
 pub enum DraftError {
     #[error(
@@ -46,6 +48,16 @@ pub enum DraftError {
 
     #[error("the experiment drafted from {} does not pass check, so nothing was written: {message}", dataset.display())]
     FailsCheck { dataset: PathBuf, message: String },
+
+    /// The training seatings and the sites look like different units (the unit check).
+    #[error(transparent)]
+    Scale(Box<ScaleMismatch>),
+}
+
+impl From<ScaleMismatch> for DraftError {
+    fn from(mismatch: ScaleMismatch) -> DraftError {
+        DraftError::Scale(Box::new(mismatch))
+    }
 }
 
 impl DraftError {
