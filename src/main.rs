@@ -220,7 +220,7 @@ fn main() -> ExitCode {
     match result {
         Ok(text) => {
             if !silence_output {
-                print!("{text}");
+                write_stdout(&text);
             }
             exit::status(exit::SUCCESS)
         }
@@ -234,12 +234,20 @@ fn main() -> ExitCode {
     }
 }
 
+/// A command's product on standard output. A reader that stops early (`regpipe diff ... |
+/// head`) closes the pipe: that is no failure of the command, and no panic.
+fn write_stdout(text: &str) {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    let _ = out.write_all(text.as_bytes()).and_then(|()| out.flush());
+}
+
 /// diff(1)'s exit codes: the same within tolerance, differences, or bad input. The
 /// differences are the command's product: printed under `--quiet` too.
 fn diff_exit(result: Result<DiffOutcome, Error>) -> ExitCode {
     match result {
         Ok(outcome) => {
-            print!("{}", outcome.output);
+            write_stdout(&outcome.output);
             exit::status(outcome.exit_code())
         }
         Err(e) => {

@@ -10,12 +10,16 @@ use crate::registration::orientation::{FlippedFit, groups, judge};
 use crate::registration::{LeastSquares, Registration, TrainingSeating};
 use crate::study::graph::orientation_variant;
 
-/// Resolves the plan (its warnings and any upside-down fit on standard error) and returns
+/// Resolves the plan (its warnings, outlier seatings and any upside-down fit on standard
+/// error) and returns
 /// its summary.
 pub fn run(experiment: &Path) -> Result<String, Error> {
     let plan = load_plan(experiment)?;
     for warning in &plan.dataset.warnings {
         eprintln!("warning: {warning}");
+    }
+    for outlier in &plan.outliers {
+        eprintln!("warning: {}: {}", plan.dataset.dir.display(), outlier.describe(plan.outlier_mad));
     }
     for group in groups(&flipped_least_squares(&plan)) {
         eprintln!("warning: in the least-squares fit of each variant's training seatings, {}", group.sentence());
