@@ -108,7 +108,7 @@ fn the_tase2018_first_screen_states_the_committed_counts() {
     let (headers, rows) = first_screen_table(&dom);
     let summary = json(&root().join("reports/tase2018-ensemble/summary.json"));
     let members = summary["members"].as_u64().unwrap();
-    assert_eq!(headers.last().unwrap(), &format!("Holds across {members} testbeds"));
+    assert_eq!(headers[4..], [format!("True (of {members} testbeds)"), "Detected by the paper’s design (of those)".to_string()]);
     let conclusions = json(&dir.join("tables/conclusions.json"));
     let conclusions = conclusions["rows"].as_array().unwrap();
     assert_eq!(rows.len(), conclusions.len());
@@ -117,16 +117,28 @@ fn the_tase2018_first_screen_states_the_committed_counts() {
         assert_eq!(row[2], verdict_text(&c["verdict"]), "conclusion {}", c["number"]);
         assert_eq!(row[3], verdict_text(&c["held_out_verdict"]), "conclusion {}", c["number"]);
         let v = summary["verdicts"].as_array().unwrap().iter().find(|v| v["number"] == c["number"]).unwrap();
-        let (count, of, fraction) =
-            (v["supported"]["count"].as_u64().unwrap(), v["supported"]["of"].as_u64().unwrap(), v["supported"]["fraction"].as_f64().unwrap());
-        assert_eq!(row[4], format!("{:.1} % ({count}/{of})", 100.0 * fraction), "conclusion {}", c["number"]);
+        let rate = |r: &serde_json::Value| format!("{:.1} % ({}/{})", 100.0 * r["fraction"].as_f64().unwrap(), r["count"], r["of"]);
+        // The claim's truth in the testbeds, then how often the paper's design detects it
+        // where it is true (conclusion 4 has no noise-free truth: its supported rate).
+        match (v.get("true_rate"), v.get("detection_rate")) {
+            (Some(truth), Some(detected)) => {
+                assert_eq!(row[4], rate(truth), "conclusion {}", c["number"]);
+                assert!(row[5].starts_with(&rate(detected)), "conclusion {}: {}", c["number"], row[5]);
+            }
+            _ => {
+                assert!(row[4].starts_with("not defined"), "conclusion {}: {}", c["number"], row[4]);
+                assert!(row[5].starts_with(&rate(&v["supported"])), "conclusion {}: {}", c["number"], row[5]);
+            }
+        }
+        let count = v["supported"]["count"].as_u64().unwrap();
         assert_eq!(count + v["contradicted"].as_u64().unwrap() + v["inconclusive"].as_u64().unwrap() + v["not_assessable"].as_u64().unwrap(), members);
     }
     let fourth = all(&all(&by_id(&dom, "tab-first-screen").unwrap(), "tbody").remove(0), "tr").remove(3);
     let v4 = &summary["verdicts"][3];
     assert!(text(&fourth).ends_with(&format!("{} contradicted, {} not assessable", v4["contradicted"], v4["not_assessable"])), "{}", text(&fourth));
-    // Conclusion 1 holds on 836 of the 1000 testbeds.
-    assert_eq!(rows[0][4], "83.6 % (836/1000)");
+    // Conclusion 3 is true in 874 of the 1000 testbeds; the paper's design detects it in 406.
+    assert_eq!(rows[2][4], "87.4 % (874/1000)");
+    assert!(rows[2][5].starts_with("46.5 % (406/874)"), "{}", rows[2][5]);
 
     let agreement = json(&dir.join("tables/agreement.json"));
     let t = &agreement["tables"];

@@ -31,9 +31,9 @@ pub struct FirstScreenView {
     pub heading: String,
     /// The data the verdicts rest on, in one line.
     pub data: String,
-    /// "True in ... of the 1000 testbeds" when the ensemble's summary gives truth.
+    /// "True (of 1000 testbeds)" when the ensemble's summary gives truth.
     pub truth_header: Option<String>,
-    /// "The paper’s design detects it in ... of those", or without truth "Holds across
+    /// "Detected by the paper’s design (of those)", or without truth "Holds across
     /// 1000 testbeds", when the ensemble's summary is there.
     pub across_header: Option<String>,
     /// The table's columns (the footer spans them).
@@ -197,9 +197,9 @@ pub fn build(model: &ReportModel) -> FirstScreenView {
         what_to_use: model.advice.as_ref().and_then(what_to_use),
         heading: if published { "The paper’s conclusions: this run’s verdicts".into() } else { "The paper’s claims tested on this data".into() },
         data: data_line(model),
-        truth_header: with_truth.map(|s| format!("True in … of the {} testbeds", s.members)),
+        truth_header: with_truth.map(|s| format!("True (of {} testbeds)", s.members)),
         across_header: match with_truth {
-            Some(_) => Some("The paper’s design detects it in … of those".into()),
+            Some(_) => Some("Detected by the paper’s design (of those)".into()),
             None => summary.map(|s| format!("Holds across {} testbeds", s.members)),
         },
         columns: 4 + usize::from(summary.is_some()) + usize::from(with_truth.is_some()),
