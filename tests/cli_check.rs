@@ -140,7 +140,7 @@ fn variant_site_without_registration_seating() {
 
 #[test]
 fn unknown_method() {
-    rejects(|d| edit(&toml(d), "method = \"three-point\"", "method = \"four-point\""), &["mini.toml", "line 16", "method", "unknown method \"four-point\""]);
+    rejects(|d| edit(&toml(d), "method = \"three-point\"", "method = \"four-point\""), &["mini.toml", "line 16", "method", "unknown method `four-point`"]);
 }
 
 #[test]
