@@ -202,6 +202,12 @@ fn writer_alive(parent: &Path, prefix: &str, pid: &str) -> bool {
     matches!(file.try_lock_shared(), Err(std::fs::TryLockError::WouldBlock))
 }
 
+/// What dead writers of `final_dir` left beside it, removed (or, for a report moved aside,
+/// restored): for a run that finds the report up to date and so stages nothing.
+pub fn remove_abandoned(final_dir: &Path) -> Result<(), PipelineError> {
+    recover(parent_of(final_dir), final_dir)
+}
+
 /// Before a new staging folder is made: a report moved aside by a run killed in the middle
 /// of the fallback swap goes back to the final path (or is deleted when a newer complete
 /// report is there); the staging folders and lock files of dead writers are removed.

@@ -120,7 +120,10 @@ pub fn run(experiment: &Path, options: &RunOptions) -> Result<RunSummary, StudyE
     let statuses: Vec<Status> = results.iter().map(|o| o.status.clone()).collect();
     // The PDF is printed from index.html: with the same index.html the same report stands.
     let up_to_date = files.match_folder(&out_dir, if want_pdf { &["report.pdf"] } else { &[] });
-    if !up_to_date {
+    if up_to_date {
+        // Nothing to write; what a killed run left beside the report still goes.
+        crate::pipeline::staging::remove_abandoned(&out_dir)?;
+    } else {
         let staged = StagedDir::begin(&out_dir)?;
         staged.write_files(&files)?;
         if want_pdf {

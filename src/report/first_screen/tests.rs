@@ -178,8 +178,8 @@ fn with_truth_the_ensemble_column_becomes_true_in_and_detected_in() {
     }
     model.ensemble = Some(EnsembleInfo { folder: "reports/e".into(), summary: Some(summary), command: None });
     let view = build(&model);
-    assert_eq!(view.truth_header.as_deref(), Some("True in … of the 1000 testbeds"));
-    assert_eq!(view.across_header.as_deref(), Some("The paper’s design detects it in … of those"));
+    assert_eq!(view.truth_header.as_deref(), Some("True (of 1000 testbeds)"));
+    assert_eq!(view.across_header.as_deref(), Some("Detected by the paper’s design (of those)"));
     assert_eq!(view.columns, 6);
     let truth: Vec<&str> = view.rows.iter().map(|r| r.truth.as_ref().unwrap().text.as_str()).collect();
     assert_eq!(truth, ["96.5 % (965/1000)", "96.5 % (965/1000)", "96.5 % (965/1000)", "not defined"]);
@@ -192,7 +192,7 @@ fn with_truth_the_ensemble_column_becomes_true_in_and_detected_in() {
     assert!(detected[3].others.starts_with("of all testbeds"), "{}", detected[3].others);
     assert!(view.legend.contains("the power of this experiment’s design, not the truth of the claim"), "{}", view.legend);
     let html = crate::report::render(&model).unwrap().index_html;
-    assert!(html.contains("True in … of the 1000 testbeds") && html.contains("colspan=\"6\""));
+    assert!(html.contains("True (of 1000 testbeds)") && html.contains("colspan=\"6\""));
 }
 
 #[test]
