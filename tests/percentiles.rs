@@ -336,3 +336,50 @@ fn more_than_three_varied_parameters_leave_the_joint_table_out_with_a_note() {
     let html = std::fs::read_to_string(out.join("index.html")).unwrap();
     assert!(html.contains("<p class=\"note\">the joint table is left out: 4 parameters are varied"), "no note on the page");
 }
+
+/// numpy's median ("linear"), written out.
+fn median(values: &[f64]) -> f64 {
+    let mut sorted = values.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let n = sorted.len();
+    if n % 2 == 1 { sorted[n / 2] } else { (sorted[n / 2 - 1] + sorted[n / 2]) / 2.0 }
+}
+
+/// Each of the paper's effects in the committed ensemble's `summary.json` by a direct count
+/// over its `members.csv`: every member's gain mean(b) − mean(a) against the paper's gain,
+/// the paper's Table II means read from `paper/published.toml`.
+#[test]
+fn the_paper_effects_are_counts_over_members_csv() {
+    let report = root().join("reports/tase2018-ensemble");
+    let summary = json(&report.join("summary.json"));
+    let rows = members(&report);
+    let published: toml::Value = toml::from_str(&std::fs::read_to_string(root().join("paper/published.toml")).unwrap()).unwrap();
+    let order: Vec<&str> = published["table2"]["order"].as_array().unwrap().iter().map(|l| l.as_str().unwrap()).collect();
+    let paper_means: Vec<f64> = published["table2"]["mean_mm"].as_array().unwrap().iter().map(|m| m.as_float().unwrap()).collect();
+    let paper_mean = |variant: &str| {
+        let label = &rows.iter().find(|r| r["variant"] == variant).unwrap()["label"];
+        paper_means[order.iter().position(|l| l == label).unwrap()]
+    };
+    let effects = summary["paper_effects"].as_array().unwrap();
+    let sources: Vec<&str> = effects.iter().map(|e| e["source"].as_str().unwrap()).collect();
+    assert!(sources.contains(&"conclusion 1") && sources.contains(&"conclusion 2") && sources.contains(&"conclusion 3"), "{sources:?}");
+    assert!(sources.contains(&"table2 star"), "{sources:?}");
+    assert_eq!(summary["tuned"], serde_json::json!(["table2.mean_mm"]));
+    for e in effects {
+        let (a, b) = (e["a"].as_str().unwrap(), e["b"].as_str().unwrap());
+        let mean_of = |variant: &str| -> BTreeMap<String, f64> {
+            rows.iter().filter(|r| r["variant"] == variant).map(|r| (r["member"].clone(), number(r, "mean_mm").unwrap())).collect()
+        };
+        let (means_a, means_b) = (mean_of(a), mean_of(b));
+        assert_eq!(means_a.len(), 1000, "{e}");
+        let gains: Vec<f64> = means_a.iter().map(|(member, mean_a)| means_b[member] - mean_a).collect();
+        let paper_gain = paper_mean(b) - paper_mean(a);
+        assert!((e["paper_diff_mm"].as_f64().unwrap() - paper_gain).abs() < 1e-12, "{e}");
+        let at_least = gains.iter().filter(|&&g| g >= paper_gain).count() as f64 / gains.len() as f64;
+        assert_eq!(e["fraction_at_least"].as_f64().unwrap(), at_least, "{e}");
+        assert!((e["median_diff_mm"].as_f64().unwrap() - median(&gains)).abs() < 1e-12, "{e}");
+    }
+    // The SA gain on Small 3-point: the paper's 0.412 mm in 1.0 % of the testbeds.
+    let small = effects.iter().find(|e| e["a"] == "sa-small-3pt" && e["b"] == "small-3pt").unwrap();
+    assert_eq!(small["fraction_at_least"].as_f64(), Some(0.01));
+}

@@ -15,6 +15,10 @@ pub struct ConclusionInfo {
     pub number: usize,
     pub claim: String,
     pub rule: String,
+    /// The variant ids `[a, b]` of each contrast it compares (the claim: a is lower), as
+    /// the probe member's study chose them.
+    #[serde(default)]
+    pub contrasts: Vec<[String; 2]>,
 }
 
 /// A variant's id and label, as the tables show it.
@@ -48,6 +52,9 @@ pub struct EnsembleContext {
     /// The experiment's sweeps: id and sizes, as each member's record lists them.
     #[serde(default)]
     pub sweeps: Vec<SweepShape>,
+    /// `[ensemble] tuned`: the published quantities the testbed was tuned to.
+    #[serde(default)]
+    pub tuned: Vec<String>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -86,7 +93,16 @@ impl EnsembleContext {
                 .map(|(v, method)| VariantName { id: v.id.clone(), label: v.label.clone(), method: method.clone() })
                 .collect(),
             table2_order: study.table2_order.clone(),
-            conclusions: study.conclusions.iter().map(|c| ConclusionInfo { number: c.number, claim: c.claim.to_string(), rule: c.rule.clone() }).collect(),
+            conclusions: study
+                .conclusions
+                .iter()
+                .map(|c| ConclusionInfo {
+                    number: c.number,
+                    claim: c.claim.to_string(),
+                    rule: c.rule.clone(),
+                    contrasts: c.primary.contrasts.iter().map(|r| [r.pair.a.clone(), r.pair.b.clone()]).collect(),
+                })
+                .collect(),
             published,
             sweeps: study
                 .sweeps
@@ -99,6 +115,7 @@ impl EnsembleContext {
                     rules: s.order_effect.iter().flat_map(|o| o.rules.iter().map(|r| r.rule.clone())).collect(),
                 })
                 .collect(),
+            tuned: ensemble.tuned.clone(),
         }
     }
 

@@ -36,6 +36,9 @@ struct RawEnsemble {
     vary: Vec<RawVary>,
     /// Caps each member's sweeps (fits per size).
     sweep_max_subsets: Option<Spanned<i64>>,
+    /// The published quantities the testbed was tuned to (`table.field`).
+    #[serde(default)]
+    tuned: Vec<Spanned<String>>,
 }
 
 #[derive(Deserialize)]
@@ -75,7 +78,13 @@ pub struct Ensemble {
     pub fingerprint: String,
     /// Each member's sweeps fit at most this many subsets per size (seeded per member).
     pub sweep_max_subsets: usize,
+    /// The published quantities the testbed was tuned to make typical (`table.field`).
+    pub tuned: Vec<String>,
 }
+
+/// The published quantities a testbed can be tuned to (`[ensemble] tuned`).
+pub const TUNABLE: [&str; 8] =
+    ["table1.r", "table2.mean_mm", "table2.variance_mm2", "table3.max_mm", "table3.successes", "table3.ps", "section5.r_max_error", "section5.r_mean_error"];
 
 /// `[ensemble] sweep_max_subsets` when not given.
 pub const DEFAULT_SWEEP_MAX_SUBSETS: usize = 50;
@@ -194,6 +203,13 @@ impl Ensemble {
             Some(m) if *m.get_ref() > 0 && *m.get_ref() <= u32::MAX as i64 => *m.get_ref() as usize,
             Some(m) => return Err(at.invalid(m.span(), "ensemble.sweep_max_subsets", format!("{}: expected a positive whole number", m.get_ref()))),
         };
+        let mut tuned = Vec::new();
+        for name in &e.tuned {
+            if !TUNABLE.contains(&name.get_ref().as_str()) {
+                return Err(at.invalid(name.span(), "ensemble.tuned", format!("“{}”: expected one of {}", name.get_ref(), TUNABLE.join(", "))));
+            }
+            tuned.push(name.get_ref().clone());
+        }
         let sources = Sources {
             experiment: Arc::new(read_experiment(&experiment)?),
             peg: testbed.peg.as_ref().map(|peg| read_experiment(&peg.experiment).map(Arc::new)).transpose()?,
@@ -213,6 +229,7 @@ impl Ensemble {
             published,
             fingerprint: String::new(),
             sweep_max_subsets,
+            tuned,
         };
         ensemble.fingerprint = ensemble.hash_inputs(text)?;
         Ok(ensemble)

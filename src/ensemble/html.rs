@@ -2,7 +2,7 @@
 //! report's look and print CSS) with the reproduction rate of every conclusion and paper
 //! star with its Clopper-Pearson interval, how often each conclusion is true and detected
 //! when true, where each published number sits among the
-//! members, histograms of each variant's mean error over the members with the paper's
+//! members, the paper's effects among them (and which numbers were tuned), histograms of each variant's mean error over the members with the paper's
 //! value and its percentile marked, and for a grid the rates per grid point, the point
 //! where the paper is most typical and each parameter's effect. Text from input files is
 //! escaped.
@@ -541,6 +541,53 @@ fn typicality_section(out: &mut String, context: &EnsembleContext, summary: &Sum
     out.push_str("</section>\n");
 }
 
+/// A tuned quantity (`table.field`) in words, with how many of its numbers the members
+/// compute: "the 7 Table II mean (mm) values".
+fn tuned_name(summary: &Summary, tuned: &str) -> String {
+    let (table, field) = tuned.split_once('.').unwrap_or((tuned, ""));
+    let numbers = summary.all.paper_percentiles.iter().filter(|p| p.table == table && p.field == field).count();
+    format!("the {numbers} {} values", number_name(table, field))
+}
+
+/// The paper's effects among the members, and which numbers were tuned (they were not).
+fn effects_section(out: &mut String, context: &EnsembleContext, summary: &Summary) {
+    if summary.paper_effects.is_empty() {
+        return;
+    }
+    out.push_str(
+        "<section id=\"paper-effects\">\n<h2>The paper’s effects among the testbeds</h2>\n<p>For each contrast a conclusion compares and each Table II pair the paper stars, \
+         the paper’s gain (its Table II mean of the second variant minus that of the first), the members’ median gain and the share of members whose gain is at least the paper’s.</p>\n",
+    );
+    let tuned = if summary.tuned.is_empty() {
+        "nothing named (the ensemble file has no <code>tuned</code>)".to_string()
+    } else {
+        summary.tuned.iter().map(|t| tuned_name(summary, t)).collect::<Vec<_>>().join(", ")
+    };
+    let _ = writeln!(
+        out,
+        "<p>Tuned to be typical: {tuned} (the testbed’s sizes were chosen for them); not used in the tuning: the effects below, so where they sit among the members is the testbeds’ own evidence.</p>"
+    );
+    let over = if summary.grid_points.is_empty() { "" } else { " (every grid point together)" };
+    let _ = write!(
+        out,
+        "<table class=\"data effects\"><caption>The paper’s gains in mean error among the members{over}</caption><thead><tr><th>Contrast</th><th>From</th>\
+         <th class=\"num\">Paper’s gain (mm)</th><th class=\"num\">Testbeds’ median gain (mm)</th><th class=\"num\">Members with at least the paper’s gain</th></tr></thead><tbody>"
+    );
+    for e in &summary.paper_effects {
+        let _ = write!(
+            out,
+            "<tr><td>{} vs {}</td><td>{}</td><td class=\"num\">{:.3}</td><td class=\"num\">{:.3}</td><td class=\"num\">{}</td></tr>",
+            escape(context.label(&e.a)),
+            escape(context.label(&e.b)),
+            escape(&e.source),
+            e.paper_diff_mm,
+            e.median_diff_mm,
+            percent(e.fraction_at_least)
+        );
+    }
+    out.push_str("</tbody></table>\n</section>\n");
+}
+
 pub fn render(context: &EnsembleContext, summary: &Summary, records: &[MemberRecord]) -> String {
     let mut out = String::new();
     let _ = write!(
@@ -579,6 +626,9 @@ pub fn render(context: &EnsembleContext, summary: &Summary, records: &[MemberRec
     if !summary.all.paper_percentiles.is_empty() || !summary.paper_percentiles_skipped.is_empty() {
         out.push_str(" · <a href=\"#paper-place\">Where the paper sits</a>");
     }
+    if !summary.paper_effects.is_empty() {
+        out.push_str(" · <a href=\"#paper-effects\">The paper’s effects</a>");
+    }
     out.push_str(" · <a href=\"#errors\">Mean errors</a>");
     if !summary.sweeps.is_empty() {
         out.push_str(" · <a href=\"#sweeps\">Sweeps</a>");
@@ -605,6 +655,7 @@ pub fn render(context: &EnsembleContext, summary: &Summary, records: &[MemberRec
     stars_table(&mut out, &summary.all);
     out.push_str("</section>\n");
     percentiles_section(&mut out, context, summary);
+    effects_section(&mut out, context, summary);
     out.push_str("<section id=\"errors\">\n<h2>Mean error per variant over the members</h2>\n<p>Histograms of each variant’s mean error (Table II) over all members; the red line is the paper’s value, labelled in brackets with the share of members at or below it.</p>\n<div class=\"cards\">\n");
     for (i, v) in summary.all.variants.iter().enumerate() {
         let values: Vec<f64> = records.iter().filter_map(|r| r.variants.get(i).map(|x| x.mean_mm)).collect();

@@ -17,6 +17,7 @@
 //! seatings are dropped once its record is made; a record is a few hundred bytes).
 
 pub mod context;
+pub mod effects;
 pub mod error;
 pub mod file;
 pub mod frame;

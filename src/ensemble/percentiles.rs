@@ -329,6 +329,7 @@ mod tests {
             conclusions: Vec::new(),
             published: Some(published),
             sweeps: Vec::new(),
+            tuned: Vec::new(),
         }
     }
 

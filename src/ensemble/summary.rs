@@ -5,11 +5,13 @@
 //! every variant the 5/50/95 % quantiles of mean and max error; the same per grid point.
 //! Each fraction comes with its two-sided Clopper-Pearson interval at the experiment's
 //! confidence level. Where the paper's numbers sit among the members (SPEC §18) is added
-//! from the members' rows by [`place_paper`].
+//! from the members' rows by [`place_paper`], with the paper's effects among them
+//! (`ensemble::effects`).
 
 use polars::prelude::DataFrame;
 
 use super::context::EnsembleContext;
+use super::effects;
 use super::error::EnsembleError;
 use super::frame::{self, STAR_COLUMNS};
 use super::member::MemberRecord;
@@ -143,6 +145,8 @@ pub fn summarize(context: &EnsembleContext, members: &DataFrame) -> Result<Summa
         paper_percentiles_skipped: Vec::new(),
         grid_typicality: None,
         sensitivity: Vec::new(),
+        paper_effects: Vec::new(),
+        tuned: context.tuned.clone(),
     })
 }
 
@@ -160,6 +164,7 @@ pub fn place_paper(context: &EnsembleContext, records: &[MemberRecord], mut summ
     let all: Vec<&MemberRecord> = records.iter().collect();
     place(&mut summary.all, &all, true);
     summary.paper_percentiles_skipped = skipped;
+    summary.paper_effects = effects::paper_effects(context, records);
     if summary.grid_points.is_empty() {
         return summary;
     }

@@ -30,6 +30,14 @@ pub struct Summary {
     pub grid_typicality: Option<GridTypicality>,
     /// With a grid: which parameter moves each variant's median mean error most.
     pub sensitivity: Vec<Sensitivity>,
+    /// The paper's effects among every member: each contrast the conclusions compare and
+    /// each Table II pair the paper stars. Empty in summaries written before them.
+    #[serde(default)]
+    pub paper_effects: Vec<PaperEffect>,
+    /// The published quantities the testbed was tuned to make typical (`table.field`, as
+    /// the ensemble file's `tuned` names them); the effects were not among them.
+    #[serde(default)]
+    pub tuned: Vec<String>,
 }
 
 /// What the run report reads of the file: the top level's member count, verdicts and
@@ -42,6 +50,11 @@ pub struct EnsembleSummary {
     /// Empty when the summary has none (ensembles written before SPEC §18).
     #[serde(default)]
     pub paper_percentiles: Vec<PaperPercentile>,
+    /// Empty when the summary has none (ensembles written before them).
+    #[serde(default)]
+    pub paper_effects: Vec<PaperEffect>,
+    #[serde(default)]
+    pub tuned: Vec<String>,
 }
 
 /// The members of the whole ensemble or of one grid point.
@@ -175,6 +188,23 @@ pub struct PaperPercentile {
     pub typicality: f64,
     /// typicality < 0.05.
     pub outside_central_95: bool,
+}
+
+/// One of the paper's effects among the members: the claim is that `a` (a variant id) has
+/// the lower Table II mean error than `b`; the gain is mean(b) − mean(a).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PaperEffect {
+    pub a: String,
+    pub b: String,
+    /// The paper's gain: its Table II mean of `b` minus that of `a`.
+    pub paper_diff_mm: f64,
+    /// Members whose gain is at least the paper's, over the members with both means.
+    pub fraction_at_least: f64,
+    /// The members' median gain (numpy's linear).
+    pub median_diff_mm: f64,
+    /// `conclusion N` (a contrast conclusion N compares) or `table2 star` (adjacent rows of
+    /// the paper's Table II whose mean comparison the paper stars).
+    pub source: String,
 }
 
 /// A published number the ensemble does not compare, and why.

@@ -2,13 +2,15 @@
 //! `ensemble::summary`, SPEC §13 and §18; its types in `formats::ensemble_summary`): the
 //! member count, each conclusion's rate "supported" and, where the ensemble gives them,
 //! how often it is true and detected when true (`true_rate`, `detection_rate`, ...), and
-//! where the paper's numbers sit among the members (`paper_percentiles`). Read field by
+//! where the paper's numbers sit among the members (`paper_percentiles`), the paper's
+//! effects among them (`paper_effects`) and which published numbers the testbed was tuned
+//! to (`tuned`). Read field by
 //! field so that a malformed file is refused naming the field, not just a line and column.
 
 use serde_json::Value;
 
 use super::error::TablesError;
-use crate::formats::ensemble_summary::{EnsembleSummary, PaperPercentile, Rate, VerdictSummary};
+use crate::formats::ensemble_summary::{EnsembleSummary, PaperEffect, PaperPercentile, Rate, VerdictSummary};
 
 /// Parses `summary.json`'s text; `source` names the file in messages.
 pub fn parse_ensemble_summary(text: &str, source: &str) -> Result<EnsembleSummary, TablesError> {
@@ -35,7 +37,20 @@ pub fn parse_ensemble_summary(text: &str, source: &str) -> Result<EnsembleSummar
             .map(|(i, p)| reader.percentile(p, &format!("paper_percentiles[{i}]")))
             .collect::<Result<Vec<_>, _>>()?,
     };
-    Ok(EnsembleSummary { members, verdicts, paper_percentiles })
+    let paper_effects = match root.get("paper_effects") {
+        None | Some(Value::Null) => Vec::new(),
+        Some(list) => reader
+            .array(list, "paper_effects")?
+            .iter()
+            .enumerate()
+            .map(|(i, e)| reader.effect(e, &format!("paper_effects[{i}]")))
+            .collect::<Result<Vec<_>, _>>()?,
+    };
+    let tuned = match root.get("tuned") {
+        None | Some(Value::Null) => Vec::new(),
+        Some(list) => reader.array(list, "tuned")?.iter().enumerate().map(|(i, t)| reader.text(t, &format!("tuned[{i}]"))).collect::<Result<Vec<_>, _>>()?,
+    };
+    Ok(EnsembleSummary { members, verdicts, paper_percentiles, paper_effects, tuned })
 }
 
 struct Reader<'a> {
@@ -147,6 +162,23 @@ impl Reader<'_> {
         let outside_central_95 = outside.as_bool().ok_or_else(|| self.bad(&field("outside_central_95"), "true or false", Some(outside)))?;
         Ok(PaperPercentile { table, variant, field: field_name, paper, fraction_at_or_below, typicality, outside_central_95 })
     }
+
+    fn effect(&self, e: &Value, path: &str) -> Result<PaperEffect, TablesError> {
+        let field = |name: &str| format!("{path}.{name}");
+        let text = |name: &str| self.text(self.get(e, path, name)?, &field(name));
+        let millimetres = |name: &str| -> Result<f64, TablesError> {
+            let value = self.get(e, path, name)?;
+            value.as_f64().ok_or_else(|| self.bad(&field(name), "a number", Some(value)))
+        };
+        Ok(PaperEffect {
+            a: text("a")?,
+            b: text("b")?,
+            paper_diff_mm: millimetres("paper_diff_mm")?,
+            fraction_at_least: self.fraction(self.get(e, path, "fraction_at_least")?, &field("fraction_at_least"))?,
+            median_diff_mm: millimetres("median_diff_mm")?,
+            source: text("source")?,
+        })
+    }
 }
 
 #[cfg(test)]
@@ -202,7 +234,13 @@ mod tests {
             let read = parse_ensemble_summary(&text, name).unwrap();
             assert_eq!(
                 read,
-                EnsembleSummary { members: written.all.members, verdicts: written.all.verdicts, paper_percentiles: written.all.paper_percentiles }
+                EnsembleSummary {
+                    members: written.all.members,
+                    verdicts: written.all.verdicts,
+                    paper_percentiles: written.all.paper_percentiles,
+                    paper_effects: written.paper_effects,
+                    tuned: written.tuned,
+                }
             );
         }
     }
@@ -228,5 +266,9 @@ mod tests {
         let with_bad_percentile = GOOD.trim_end().trim_end_matches('}').to_string() + r#", "paper_percentiles": [{"table": "table2", "variant": 3}]}"#;
         let e = error(&with_bad_percentile);
         assert!(e.contains("`paper_percentiles[0].variant`"), "{e}");
+        let with_bad_effect = GOOD.trim_end().trim_end_matches('}').to_string()
+            + r#", "paper_effects": [{"a": "x", "b": "y", "paper_diff_mm": 0.3, "fraction_at_least": 2, "median_diff_mm": 0.1, "source": "conclusion 1"}]}"#;
+        let e = error(&with_bad_effect);
+        assert!(e.contains("`paper_effects[0].fraction_at_least`"), "{e}");
     }
 }

@@ -7,7 +7,8 @@
 //! how often the paper's design detects it in those (an ensemble written before truth was
 //! kept gives its one rate "supported");
 //! below it, per table, how many of the paper's stars and values this run reproduces, and
-//! where the paper's Table II means sit among the testbeds. Every number is a field of
+//! where the paper's Table II means sit among the testbeds and how often the testbeds reach
+//! the paper's gain in each contrast of the conclusions. Every number is a field of
 //! `tables/conclusions.json`, `agreement.json`, `like_for_like.json`, `tre.json` or the
 //! ensemble's `summary.json`.
 
@@ -45,6 +46,8 @@ pub struct FirstScreenView {
     pub agreement_rule: Option<String>,
     /// Where the paper's Table II means sit among the ensemble's testbeds.
     pub percentiles: Vec<String>,
+    /// The paper's gain in each contrast a conclusion compares, among the testbeds.
+    pub effects: Vec<String>,
     /// The ensemble the experiment names has no summary: what to run.
     pub ensemble_missing: Option<EnsembleMissing>,
 }
@@ -208,6 +211,7 @@ pub fn build(model: &ReportModel) -> FirstScreenView {
         agreement: agreement.map(agreement_lines).unwrap_or_default(),
         agreement_rule: agreement.map(|_| agreement_rule),
         percentiles: summary.map(|s| percentile_lines(model, s)).unwrap_or_default(),
+        effects: summary.map(|s| effect_lines(model, s)).unwrap_or_default(),
         ensemble_missing: model.ensemble.as_ref().and_then(missing),
     }
 }
@@ -373,6 +377,27 @@ fn percentile_lines(model: &ReportModel, s: &EnsembleSummary) -> Vec<String> {
                 label_of(model, variant),
                 fixed(p.paper, 3),
                 if p.outside_central_95 { "outside" } else { "inside" }
+            )
+        })
+        .collect()
+}
+
+/// "SA Small 3-point vs Small 3-point: the paper’s gain 0.412 mm is reached in 1.0 % of the
+/// 1000 testbeds (median 0.048 mm)", one line per contrast of the conclusions (the Table II
+/// stars' pairs are on the ensemble's page).
+fn effect_lines(model: &ReportModel, s: &EnsembleSummary) -> Vec<String> {
+    s.paper_effects
+        .iter()
+        .filter(|e| e.source.starts_with("conclusion"))
+        .map(|e| {
+            format!(
+                "{} vs {}: the paper’s gain {} mm is reached in {} % of the {} testbeds (median {} mm)",
+                label_of(model, &e.a),
+                label_of(model, &e.b),
+                fixed(e.paper_diff_mm, 3),
+                fixed(100.0 * e.fraction_at_least, 1),
+                s.members,
+                fixed(e.median_diff_mm, 3)
             )
         })
         .collect()

@@ -1,5 +1,5 @@
 use super::*;
-use crate::formats::ensemble_summary::{PaperPercentile, Rate, VerdictSummary};
+use crate::formats::ensemble_summary::{PaperEffect, PaperPercentile, Rate, VerdictSummary};
 use crate::registration::orientation::FlippedGroup;
 
 /// The example on measured data, with its like-for-like table.
@@ -121,7 +121,11 @@ fn summary_of(model: &ReportModel) -> EnsembleSummary {
             outside_central_95: false,
         }])
         .collect();
-    EnsembleSummary { members: 1000, verdicts, paper_percentiles }
+    let (a, b) = (model.variants[0].id.clone(), model.variants[1].id.clone());
+    let effect =
+        |source: &str| PaperEffect { a: a.clone(), b: b.clone(), paper_diff_mm: 0.412, fraction_at_least: 0.01, median_diff_mm: 0.0482, source: source.into() };
+    let paper_effects = vec![effect("conclusion 2"), effect("table2 star")];
+    EnsembleSummary { members: 1000, verdicts, paper_percentiles, paper_effects, tuned: vec!["table2.mean_mm".into()] }
 }
 
 #[test]
@@ -154,6 +158,9 @@ fn the_table_has_a_row_per_conclusion_and_the_ensemble_rates_where_named() {
     );
     assert!(view.percentiles[1].ends_with("at percentile 50.0 of the 1000 testbeds’ Table II means (inside the central 95 %)"));
     assert!(view.percentiles[2].ends_with("mm is below every one of the 1000 testbeds’ Table II means (outside the central 95 %)"));
+    // One line per contrast of the conclusions; the Table II stars' pairs stay on the ensemble's page.
+    let second = &model.variants[1].label;
+    assert_eq!(view.effects, [format!("{first} vs {second}: the paper’s gain 0.412 mm is reached in 1.0 % of the 1000 testbeds (median 0.048 mm)")]);
     assert!(view.legend.contains("reports/e"));
 
     model.ensemble =
