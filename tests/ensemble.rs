@@ -127,6 +127,8 @@ fn bad_input_ends_with_exit_2_and_one_message() {
     fails(&["ensemble", &empty], dir, "an empty grid");
     let zero = one("zero", "seeds = { first = 1, count = 0 }\n");
     fails(&["ensemble", &zero], dir, "`ensemble.seeds.count`: 0: expected a whole number >= 1");
+    let tuned = one("tuned", "tuned = [\"table2.mean\"]\nseeds = { first = 1, count = 1 }\n");
+    fails(&["ensemble", &tuned], dir, "`ensemble.tuned`: “table2.mean”: expected one of table1.r, table2.mean_mm");
     let fine = one("fine", "seeds = { first = 2018, count = 1 }\n");
     fails(&["ensemble", &fine, "--shard", "4/3"], dir, "--shard 4/3: expected K/N");
     fails(&["ensemble", &fine, "--shard", "1/0"], dir, "--shard 1/0: expected K/N");
