@@ -72,20 +72,33 @@ fn truth_rate_cell(rate: Option<&Rate>) -> String {
 fn conclusions_table(out: &mut String, point: &Point, caption: &str) {
     let _ = write!(
         out,
-        "<table class=\"data conclusions\"><caption>{}</caption><thead><tr><th>#</th><th>Conclusion (Section VI)</th><th class=\"num\">Supported in</th><th class=\"num\">Rate</th><th class=\"num\">Interval</th><th class=\"num\">Contradicted</th><th class=\"num\">Inconclusive</th><th class=\"num\">Not assessable</th>\
-         <th class=\"num\">True in</th><th class=\"num\">Detected when true</th><th class=\"num\">Supported when false</th><th class=\"num\">Contradicted when true</th></tr></thead><tbody>",
+        "<table class=\"data conclusions\"><caption>{}</caption><thead><tr><th>#</th><th>Conclusion (Section VI)</th><th class=\"num\">Supported in</th><th class=\"num\">Rate</th><th class=\"num\">Interval</th><th class=\"num\">Contradicted</th><th class=\"num\">Inconclusive</th><th class=\"num\">Not assessable</th></tr></thead><tbody>",
         escape(caption)
     );
     for v in &point.verdicts {
         let _ = write!(
             out,
-            "<tr><td class=\"num\">{}</td><td>{}</td>{}<td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td>{}{}{}{}</tr>",
+            "<tr><td class=\"num\">{}</td><td>{}</td>{}<td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td></tr>",
             v.number,
             escape(&v.claim),
             rate_cells(&v.supported),
             v.contradicted,
             v.inconclusive,
             v.not_assessable,
+        );
+    }
+    out.push_str("</tbody></table>\n");
+    // The truth beside the verdicts, in a table of its own: one table of twelve columns
+    // does not fit the page.
+    out.push_str(
+        "<table class=\"data conclusions\"><caption>The same conclusions against the testbeds’ noise-free truth</caption><thead><tr><th>#</th>\
+         <th class=\"num\">True in</th><th class=\"num\">Detected when true</th><th class=\"num\">Supported when false</th><th class=\"num\">Contradicted when true</th></tr></thead><tbody>",
+    );
+    for v in &point.verdicts {
+        let _ = write!(
+            out,
+            "<tr><td class=\"num\">{}</td>{}{}{}{}</tr>",
+            v.number,
             truth_rate_cell(v.true_rate.as_ref()),
             truth_rate_cell(v.detection_rate.as_ref()),
             truth_rate_cell(v.false_support_rate.as_ref()),
