@@ -119,7 +119,8 @@ impl TextTable {
             line: self.line(row),
             column: column.to_string(),
             expected: expected.to_string(),
-            found: self.text(column, row).to_string(),
+            // A quoted cell may hold a line break: shown escaped, the message stays one line.
+            found: self.text(column, row).chars().map(|c| if c.is_control() { c.escape_default().to_string() } else { c.to_string() }).collect(),
         }
     }
 
@@ -336,6 +337,14 @@ mod tests {
         assert_eq!((t.line(0), t.line(1), t.line(2)), (2, 4, 6));
         let t = parse("site,label\nS\u{e9}1,\u{65e5}\u{672c}\n".as_bytes()).unwrap();
         assert_eq!(cells(&t), vec![vec!["S\u{e9}1", "\u{65e5}\u{672c}"]]);
+    }
+
+    #[test]
+    fn a_bad_value_holding_a_line_break_is_named_on_one_line() {
+        let t = parse(b"id,x_mm\nS01,\"1\n2\"\n").unwrap();
+        let message = t.finite("x_mm", 0).unwrap_err().to_string();
+        assert!(message.ends_with("line 2, column `x_mm`: expected a finite number, found `1\\n2`"), "{message}");
+        assert!(!message.contains('\n'));
     }
 
     #[test]
