@@ -14,11 +14,11 @@ use serde::{Deserialize, Serialize};
 
 use super::file::{Ensemble, MemberSpec, Sources};
 use crate::data::Dataset;
-use crate::data::model::{PegTrial, Seating, Site};
+use crate::data::model::{PegTrial, Seating};
 use crate::experiment::PlanOptions;
 use crate::pipeline::dag::{Node, Order};
 use crate::registration::ScoredSeating;
-use crate::simulate::{SiteError, Testbed, noise_free_seatings, peg_trials, set_parameter, simulate_seatings};
+use crate::simulate::{Testbed, noise_free_seatings, peg_trials, set_parameter, simulate_seatings};
 use crate::study::StudyError;
 use crate::study::artifact::Artifact;
 use crate::study::compute;
@@ -185,7 +185,7 @@ pub fn simulate_member(testbed: &Testbed, sources: &Sources, seed: u64, paramete
         for (node, result) in nodes.into_iter().zip(results) {
             let Some(result) = result else { continue };
             if let Artifact::Errors(rows) = &result {
-                errors.extend(site_errors(&plan.dataset.sites, rows));
+                errors.extend(crate::study::simulate::site_errors_of(rows, &plan.dataset.sites));
             }
             fitted.push(Computed { id: node.id, input: node.input, result });
         }
@@ -197,23 +197,9 @@ pub fn simulate_member(testbed: &Testbed, sources: &Sources, seed: u64, paramete
     Ok(MemberDataset { dataset, fitted, noise_free })
 }
 
-/// Each variant's mean error vector (mapped − true, in N) at each scored site.
-fn site_errors(sites: &[Site], rows: &[crate::registration::ScoredSeating]) -> Vec<SiteError> {
-    let mut errors = Vec::new();
-    for site in sites {
-        let at_site: Vec<_> = rows.iter().filter(|r| r.site == site.id).collect();
-        let Some(first) = at_site.first() else {
-            continue;
-        };
-        let sum = at_site.iter().fold(nalgebra::Vector3::zeros(), |acc, r| acc + nalgebra::Vector3::from(r.mapped_mm) - nalgebra::Vector3::from(r.truth_mm));
-        errors.push(SiteError { variant: first.variant.clone(), site: site.id.clone(), error_n: sum / at_site.len() as f64 });
-    }
-    errors
-}
-
 // ---------------------------------------------------------------------------------------
 
-/// Computes the nodes `wanted` selects, level by level, in memory. A node's result is
+/// Computes every node, level by level, in memory. A node's result is
 /// taken from `known` when a node there has its id and an equal input and every one of its
 /// dependencies was taken from there too: then it is the same computation. Only
 /// registrations and evaluations are compared (the nodes both passes compute), so no key
