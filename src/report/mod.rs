@@ -11,6 +11,7 @@ mod evidence;
 pub(crate) mod example;
 mod figures;
 mod first_screen;
+mod glossary;
 mod like_for_like;
 pub mod model;
 mod pdf;
@@ -39,7 +40,7 @@ pub fn render(model: &ReportModel) -> Result<RenderedReport, ReportError> {
     let evidence = evidence::build(model);
     let sweeps = sweeps::build(model);
     let figures = figures::render_figures(model)?;
-    let index_html = template::render_index(model, &view, &first_screen, &evidence, sweeps.as_ref(), &figures)?;
+    let index_html = glossary::link_and_append(&template::render_index(model, &view, &first_screen, &evidence, sweeps.as_ref(), &figures)?);
     Ok(RenderedReport { index_html, figures: figures.into_vec() })
 }
 

@@ -28,7 +28,8 @@ fn radius(error: f64, scale_max: f64) -> i32 {
     (4.0 + 14.0 * (error / scale_max).clamp(0.0, 1.0)).round() as i32
 }
 
-pub fn draw(model: &ReportModel, best: &VariantInfo, worst: &VariantInfo) -> Drawn<String> {
+/// `first_title` names the first panel ("recommended" or "best").
+pub fn draw(model: &ReportModel, best: &VariantInfo, worst: &VariantInfo, first_title: &str) -> Drawn<String> {
     let maps: Vec<(&VariantInfo, Vec<PlacedMean>)> = [best, worst]
         .into_iter()
         .map(|v| {
@@ -50,7 +51,7 @@ pub fn draw(model: &ReportModel, best: &VariantInfo, worst: &VariantInfo) -> Dra
         let (panels, key) = root.split_horizontally(780);
         let (left, right) = panels.split_horizontally(390);
         for ((variant, placed), area) in maps.iter().zip([left, right]) {
-            let which = if std::ptr::eq(*variant, best) { "best" } else { "worst" };
+            let which = if std::ptr::eq(*variant, best) { first_title } else { "worst" };
             let area = area.titled(&format!("{which}: {}", variant.label), (FONT, 13).into_font())?;
             let mut chart =
                 ChartBuilder::on(&area).margin(8).x_label_area_size(34).y_label_area_size(46).build_cartesian_2d(x_range.clone(), y_range.clone())?;

@@ -71,23 +71,31 @@ fn ranking(model: &ReportModel) -> Option<&crate::tables::like_for_like::LikeFor
     model.like_for_like.as_ref().filter(|_| model.published.is_none())
 }
 
-/// The variants with the lowest and the highest mean error (first in experiment order on
-/// ties), held-out where `ranking` says so.
-fn best_and_worst(model: &ReportModel) -> Option<(&VariantInfo, &VariantInfo)> {
+/// The variant to show first and the one with the highest mean error (first in experiment
+/// order on ties), held-out where `ranking` says so. The first is the one "What to use"
+/// recommends when there is a recommendation (one story per number), else the lowest.
+fn best_and_worst(model: &ReportModel) -> Option<(&VariantInfo, &VariantInfo, bool)> {
     let mean_of = |v: &VariantInfo| match ranking(model) {
         Some(l) => l.variants.iter().find(|h| h.variant == v.id).and_then(|h| h.mean_mm),
         None => ErrorSummary::of(&errors_of(model, &v.id)).map(|s| s.mean),
     };
     let means: Vec<(&VariantInfo, f64)> = model.variants.iter().filter_map(|v| mean_of(v).map(|m| (v, m))).collect();
-    let best = means.iter().fold(None::<(&VariantInfo, f64)>, |acc, &(v, m)| match acc {
+    let lowest = means.iter().fold(None::<(&VariantInfo, f64)>, |acc, &(v, m)| match acc {
         Some((_, best)) if best <= m => acc,
         _ => Some((v, m)),
     })?;
+    let chosen = model
+        .advice
+        .as_ref()
+        .and_then(|a| a.choice.as_ref())
+        .filter(|_| ranking(model).is_some())
+        .and_then(|c| model.variants.iter().find(|v| v.id == c.variant));
     let worst = means.iter().fold(None::<(&VariantInfo, f64)>, |acc, &(v, m)| match acc {
         Some((_, worst)) if worst >= m => acc,
         _ => Some((v, m)),
     })?;
-    (best.0.id != worst.0.id).then_some((best.0, worst.0))
+    let best = chosen.unwrap_or(lowest.0);
+    (best.id != worst.0.id).then_some((best, worst.0, chosen.is_some()))
 }
 
 pub fn render_figures(model: &ReportModel) -> Result<FigureSet, ReportError> {
@@ -126,23 +134,27 @@ pub fn render_figures(model: &ReportModel) -> Result<FigureSet, ReportError> {
         )?);
         set.error_range = Some(figure(
             "fig6-error-range.svg",
-            "Fig. 6. Range of registration errors per variant: the bar runs from the minimum to the maximum error, \
+            "Fig. 6. Range of registration errors per variant, in Table II's row order: the bar runs from the minimum to the maximum error, \
              the diamond marks the mean and the bold tick the median; the raw errors are shown below each bar and their number n after it."
                 .to_string(),
             error_range::draw(model),
         )?);
     }
-    if let Some((best, worst)) = best_and_worst(model) {
+    if let Some((best, worst, recommended)) = best_and_worst(model) {
+        let first = match (recommended, ranking(model).is_some()) {
+            (true, _) => format!("the variant “What to use” recommends ({})", best.label),
+            (false, true) => format!("the variant with the lowest held-out mean error, scored where it did not train ({})", best.label),
+            (false, false) => format!("the variant with the lowest mean error ({})", best.label),
+        };
+        let measure = if ranking(model).is_some() { "held-out mean error" } else { "mean error" };
         set.error_map = Some(figure(
             "error-maps.svg",
             format!(
-                "Error maps. Mean translation error per site (over reps) for the variant with the lowest {} \
-                 ({}) and the highest ({}), on one shared scale: larger and darker is worse; thick rings are training sites.",
-                if ranking(model).is_some() { "held-out mean error, scored where it did not train" } else { "mean error" },
-                best.label,
+                "Error maps. Mean translation error per site (over reps) for {first} and the variant with the highest {measure} ({}), \
+                 on one shared scale: larger and darker is worse; thick rings are training sites.",
                 worst.label
             ),
-            error_map::draw(model, best, worst),
+            error_map::draw(model, best, worst, if recommended { "recommended" } else { "best" }),
         )?);
     }
     if let Some(rows) = model.table3.as_ref().filter(|rows| !rows.is_empty()) {

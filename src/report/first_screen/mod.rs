@@ -176,7 +176,7 @@ pub fn build(model: &ReportModel) -> FirstScreenView {
         .collect();
     let published = model.published.is_some();
     let mut legend = "This run: each variant scored only where none of the compared variants trained. Held out, like for like: the same \
-                      contrasts on held-out scores, training sites scored by refits without them. Hover a verdict for its effect and test; \
+                      contrasts on held-out scores, training sites scored by refits without them. Hover a verdict (in print, the numbered notes under the table) for its effect and test; \
                       the evidence is in the summary below."
         .to_string();
     if let Some(e) = model.ensemble.as_ref().filter(|e| e.summary.is_some()) {
