@@ -27,7 +27,7 @@ fn accepts_the_mini_experiment() {
     assert_eq!(out.code, 0, "{}", out.stderr);
     assert!(out.stdout.contains("experiment mini"));
     assert!(out.stdout.contains("8 sites, 31 seatings, 96 peg trials"));
-    assert!(out.stdout.contains("sa-corner   annealing (base corner-3pt, 2000 iterations); sites A1,A3,C1 (9 training seatings)"));
+    assert!(out.stdout.contains("sa-corner   annealing (base corner-3pt, 2000 iterations, cost over the base's training sites); sites A1,A3,C1 (9 training seatings)"));
     assert!(out.stdout.contains("scored seatings: 16"));
 }
 
@@ -224,4 +224,45 @@ fn a_misspelt_name_suggests_the_nearest_valid_one() {
         &["mini.toml", "line 17", "unknown site `C01`", "did you mean `C1`?"],
     );
     rejects(|d| edit(&toml(d), "base = \"corner-3pt\"", "base = \"corner-3p\""), &["mini.toml", "line 29", "did you mean `corner-3pt`?"]);
+}
+
+#[test]
+fn annealing_cost_over_every_training_site_is_shown_in_the_plan() {
+    let (dir, _) = mini();
+    edit(&toml(dir.path()), "iterations = 2000", "iterations = 2000\ncost_sites = \"training\"");
+    let out = regpipe(&["check", "mini.toml"], dir.path());
+    assert_eq!(out.code, 0, "{}", out.stderr);
+    // The base's sites first, then the other training sites in site-file order.
+    assert!(
+        out.stdout.contains("sa-corner   annealing (base corner-3pt, 2000 iterations, cost over every training site); sites A1,A3,C1,B2,C3 (15 training seatings)"),
+        "{}",
+        out.stdout
+    );
+}
+
+#[test]
+fn annealing_cost_sites_name_unknown_ids_and_empty_lists() {
+    rejects(
+        |d| edit(&toml(d), "iterations = 2000", "iterations = 2000\ncost_sites = [\"A1\", \"Z9\"]"),
+        &["mini.toml", "line 31", "`cost_sites` of variant `sa-corner`", "unknown site `Z9`"],
+    );
+    rejects(|d| edit(&toml(d), "iterations = 2000", "iterations = 2000\ncost_sites = []"), &["mini.toml", "line 31", "cost_sites", "an empty list"]);
+    rejects(
+        |d| edit(&toml(d), "iterations = 2000", "iterations = 2000\ncost_sites = \"all\""),
+        &["mini.toml", "line 31", "cost_sites", "`all`: expected \"base\", \"training\" or a list of site ids"],
+    );
+    rejects(|d| edit(&toml(d), "iterations = 2000", "iterations = 2000\ncost_sites = [\"A2\"]"), &["mini.toml", "cost_sites", "site `A2` has no seating"]);
+    rejects(
+        |d| edit(&toml(d), "iterations = 2000", "iterations = 2000\ncost_sites = 3"),
+        &["mini.toml", "cost_sites", "expected \"base\", \"training\" or a list of site ids, found a integer"],
+    );
+    rejects(
+        |d| edit(&toml(d), "clusters = 2", "clusters = 2\ncost_sites = \"training\""),
+        &["mini.toml", "`cost_sites` of variant `clusters`", "applies only to method annealing"],
+    );
+    rejects(|d| std::fs::write(toml(d), std::fs::read_to_string(toml(d)).unwrap() + "\n[annealing]\ncost_sites = [\"Q1\"]\n").unwrap(), &[
+        "mini.toml",
+        "cost_sites",
+        "unknown site `Q1`",
+    ]);
 }

@@ -69,7 +69,9 @@ pub fn summary(plan: &Plan) -> String {
         let method = match &v.method {
             MethodPlan::ThreePoint | MethodPlan::LeastSquares => v.method.name().to_string(),
             MethodPlan::Combinatorial(p) => format!("combinatorial ({:?} mean, min altitude {} mm)", p.rotation_mean, p.min_altitude_mm).to_lowercase(),
-            MethodPlan::Annealing { base, parameters } => format!("annealing (base {base}, {} iterations)", parameters.iterations),
+            MethodPlan::Annealing { base, parameters } => {
+                format!("annealing (base {base}, {} iterations, cost over {})", parameters.iterations, parameters.cost_sites.describe())
+            }
             MethodPlan::Clustering(p) => format!("clustering (k = {}, {} restarts)", p.k, p.restarts),
             MethodPlan::ResidualField { base } => format!("residual-field (base {base})"),
         };

@@ -5,6 +5,7 @@ use std::collections::{HashMap, HashSet};
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
+use serde::Deserialize;
 use toml::Spanned;
 
 use super::error::ExperimentError;
@@ -19,6 +20,7 @@ use crate::geometry::smallest_altitude;
 use crate::registration::export::FrameNames;
 use crate::registration::orientation::BoardUp;
 use crate::registration::scale::{DEFAULT_SCALE_TOLERANCE, ScaleMismatch, training_scale};
+use crate::registration::parameters::CostSites;
 use crate::registration::{AnnealingParameters, ClusteringParameters, CombinatorialParameters, DEFAULT_MIN_ALTITUDE_MM, RotationMean, SweepMethod};
 
 /// Fits per size of a `[[sweep]]` when `max_subsets` is not given.
@@ -34,6 +36,12 @@ pub const DEFAULT_MIN_EFFECT_MM: f64 = 0.05;
 
 const METHODS: &str = "three-point, combinatorial, annealing, clustering, least-squares or residual-field";
 const METHOD_NAMES: [&str; 6] = ["three-point", "combinatorial", "annealing", "clustering", "least-squares", "residual-field"];
+
+/// The sites with a seating in the training selection, in site-file order: what
+/// `cost_sites = "training"` reads.
+fn trained_sites(dataset: &Dataset, registration: &Selection) -> Vec<String> {
+    dataset.sites.iter().filter(|site| dataset.seatings.iter().any(|s| s.site == site.id && registration.selects(s))).map(|site| site.id.clone()).collect()
+}
 
 /// An experiment id names its output folder: letters, digits, '-', '_' or '.', not
 /// starting with '.'.
@@ -718,6 +726,17 @@ impl Resolver<'_> {
             if current != i {
                 plans[i].sites = plans[current].sites.clone();
             }
+            // An annealing variant trains on its base's sites and on the sites its cost
+            // reads (eq. (8)): the base's first, then the others in their order.
+            if let MethodPlan::Annealing { parameters, .. } = &plans[i].method {
+                let cost: Vec<String> = match &parameters.cost_sites {
+                    CostSites::Base => Vec::new(),
+                    CostSites::Training => trained_sites(dataset, registration),
+                    CostSites::Sites(ids) => ids.clone(),
+                };
+                let extra: Vec<String> = cost.into_iter().filter(|id| !plans[i].sites.contains(id)).collect();
+                plans[i].sites.extend(extra);
+            }
         }
         Ok(plans)
     }
@@ -750,6 +769,7 @@ impl Resolver<'_> {
         only(v.cooling_c.as_ref().map(Spanned::span), "cooling_c", "annealing")?;
         only(v.step_mm.as_ref().map(Spanned::span), "step_mm", "annealing")?;
         only(v.step_rad.as_ref().map(Spanned::span), "step_rad", "annealing")?;
+        only(v.cost_sites.as_ref().map(Spanned::span), "cost_sites", "annealing")?;
         only(v.clusters.as_ref().map(Spanned::span), "clusters", "clustering")?;
         only(v.restarts.as_ref().map(Spanned::span), "restarts", "clustering")?;
         only(v.min_altitude_mm.as_ref().map(Spanned::span), "min_altitude_mm", "combinatorial")?;
@@ -770,6 +790,7 @@ impl Resolver<'_> {
                 cooling_c: self.positive_f64(v.cooling_c.as_ref().or(a.cooling_c.as_ref()), &field("cooling_c"), d.cooling_c)?,
                 step_mm: self.positive_f64(v.step_mm.as_ref().or(a.step_mm.as_ref()), &field("step_mm"), d.step_mm)?,
                 step_rad: self.positive_f64(v.step_rad.as_ref().or(a.step_rad.as_ref()), &field("step_rad"), d.step_rad)?,
+                cost_sites: self.cost_sites(v.cost_sites.as_ref().or(a.cost_sites.as_ref()), &field("cost_sites"), dataset, registration)?,
             };
             let method = MethodPlan::Annealing { base: base.get_ref().clone(), parameters };
             return Ok(VariantPlan { id, label, sites: Vec::new(), method });
@@ -903,6 +924,48 @@ impl Resolver<'_> {
             }
         }
         Ok(frames)
+    }
+
+    /// An annealing variant's `cost_sites` (or `[annealing] cost_sites`): `"base"`
+    /// (default), `"training"`, or a non-empty list of distinct sites that have training
+    /// seatings.
+    fn cost_sites(&self, value: Option<&Spanned<toml::Value>>, field: &str, dataset: &Dataset, registration: &Selection) -> Result<CostSites, ExperimentError> {
+        let Some(value) = value else { return Ok(CostSites::Base) };
+        let cost = CostSites::deserialize(value.get_ref().clone()).map_err(|e| {
+            let detail = e.message().trim().to_string();
+            let detail = if detail.contains("expected") { detail } else { format!("expected \"base\", \"training\" or a list of site ids, found a {}", value.get_ref().type_str()) };
+            self.invalid(value.span(), field, detail)
+        })?;
+        for (i, site) in cost.listed().unwrap_or_default().iter().enumerate() {
+            let listed = cost.listed().unwrap_or_default();
+            if listed[..i].contains(site) {
+                return Err(self.invalid(value.span(), field, format!("site `{site}` is listed twice, expected each site once")));
+            }
+            if dataset.site(site).is_none() {
+                return Err(self.invalid(
+                    value.span(),
+                    field,
+                    format!(
+                        "unknown site `{site}` (expected a site of {}){}",
+                        dataset.sites_file().display(),
+                        did_you_mean(site, dataset.sites.iter().map(|s| s.id.as_str()))
+                    ),
+                ));
+            }
+            if !dataset.seatings.iter().any(|s| s.site == *site && registration.selects(s)) {
+                return Err(self.invalid(
+                    value.span(),
+                    field,
+                    format!(
+                        "site `{site}` has no seating with phase `{}` and reps {} in {} (expected a training site)",
+                        registration.phase,
+                        registration.reps.describe(),
+                        dataset.dir.join("seatings.csv").display()
+                    ),
+                ));
+            }
+        }
+        Ok(cost)
     }
 
     /// `[cell] board_up`: `"+z"` (default) or `"-z"`.

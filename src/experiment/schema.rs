@@ -148,6 +148,9 @@ pub struct VariantSection {
     pub cooling_c: Option<Spanned<f64>>,
     pub step_mm: Option<Spanned<f64>>,
     pub step_rad: Option<Spanned<f64>>,
+    /// `"base"`, `"training"` or a list of site ids: any TOML value, so that a wrong
+    /// one is refused naming the field.
+    pub cost_sites: Option<Spanned<toml::Value>>,
 }
 
 #[derive(Debug, Clone, Default, Deserialize)]
@@ -157,6 +160,7 @@ pub struct AnnealingSection {
     pub cooling_c: Option<Spanned<f64>>,
     pub step_mm: Option<Spanned<f64>>,
     pub step_rad: Option<Spanned<f64>>,
+    pub cost_sites: Option<Spanned<toml::Value>>,
 }
 
 #[derive(Debug, Clone, Default, Deserialize)]

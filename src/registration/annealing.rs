@@ -31,7 +31,9 @@ fn modifier(theta: &[f64; 6]) -> Matrix4<f64> {
 }
 
 impl Annealing {
-    /// Refines `base` (R to N) over the base variant's training seatings. The walk starts
+    /// Refines `base` (R to N) over `seatings`: the variant's training seatings, which the
+    /// plan chose by `cost_sites` (the base's sites, or every training site), or, when
+    /// `cost_sites` lists sites, the seatings at those sites among them. The walk starts
     /// at Θ = 0, so the result is never worse than the base on these seatings.
     pub fn fit(
         base: &Matrix4<f64>,
@@ -40,6 +42,14 @@ impl Annealing {
         stream: &mut Stream,
     ) -> Result<Annealing, RegistrationError> {
         parameters.check()?;
+        let listed: Vec<TrainingSeating>;
+        let seatings = match parameters.cost_sites.listed() {
+            Some(ids) => {
+                listed = seatings.iter().filter(|s| ids.contains(&s.site)).cloned().collect();
+                &listed[..]
+            }
+            None => seatings,
+        };
         check_seatings(seatings)?;
         if base.iter().any(|v| !v.is_finite()) {
             return Err(RegistrationError::InvalidParameter { name: "base", value: format!("{base:?}"), expected: "a finite 4x4 matrix" });
@@ -57,7 +67,7 @@ impl Annealing {
         })?;
         let details = AnnealingDetails {
             base: row_major(base),
-            parameters: *parameters,
+            parameters: parameters.clone(),
             seatings: seatings.len(),
             theta: AnnealingTheta {
                 x_mm: walk.best[0],
@@ -429,6 +439,49 @@ mod tests {
             decided[usize::from(accepted)] += 1;
         }
         assert!(decided[0] > 1000 && decided[1] > 1000, "{decided:?}");
+    }
+
+    /// `cost_sites` listing sites: E sums over the seatings at those sites only, exactly
+    /// as a fit given only those seatings; the default reads every seating given.
+    #[test]
+    fn a_listed_cost_reads_only_the_listed_sites() {
+        use crate::registration::parameters::CostSites;
+        let (base, small) = noisy_training(&["S01", "S02", "S05"], 6);
+        let (_, wide) = noisy_training(&["S01", "S02", "S05", "S04", "S13"], 6);
+        assert_eq!(&wide[..15], &small[..], "the same seatings at the shared sites");
+        let parameters = AnnealingParameters { iterations: 3_000, ..Default::default() };
+        let on_small = Annealing::fit(&base, &small, &parameters, &mut Stream::for_node(6, "sa")).unwrap();
+        let listed = AnnealingParameters { cost_sites: CostSites::Sites(ids(&["S01", "S02", "S05"])), ..parameters.clone() };
+        let on_listed = Annealing::fit(&base, &wide, &listed, &mut Stream::for_node(6, "sa")).unwrap();
+        assert_eq!(on_listed.matrix, on_small.matrix);
+        assert_eq!((on_listed.details.seatings, on_listed.sites.clone()), (15, ids(&["S01", "S02", "S05"])));
+        // The default, given all 25 seatings, reads them all: its cost is E over all 25.
+        let on_wide = Annealing::fit(&base, &wide, &parameters, &mut Stream::for_node(6, "sa")).unwrap();
+        let direct: f64 = wide.iter().map(|s| (apply(&on_wide.matrix, &s.r) - s.n).norm_squared()).sum();
+        assert_eq!(on_wide.details.seatings, 25);
+        assert!((on_wide.details.final_cost_mm2 - direct).abs() <= 1e-12 * direct, "{} vs {direct}", on_wide.details.final_cost_mm2);
+        assert_ne!(on_wide.matrix, on_small.matrix);
+        let none = AnnealingParameters { cost_sites: CostSites::Sites(ids(&["S16"])), ..parameters };
+        let err = Annealing::fit(&base, &wide, &none, &mut Stream::for_node(6, "sa")).unwrap_err();
+        assert!(matches!(err, RegistrationError::NoTrainingSeatings { .. }), "{err}");
+    }
+
+    #[test]
+    fn cost_sites_are_written_as_the_experiment_file_writes_them() {
+        use crate::registration::parameters::CostSites;
+        let read = |text: &str| serde_json::from_str::<CostSites>(text).map_err(|e| e.to_string());
+        assert_eq!(read("\"base\"").unwrap(), CostSites::Base);
+        assert_eq!(read("\"training\"").unwrap(), CostSites::Training);
+        assert_eq!(read("[\"S01\", \"S04\"]").unwrap(), CostSites::Sites(ids(&["S01", "S04"])));
+        assert!(read("\"all\"").unwrap_err().contains("`all`: expected"));
+        assert!(read("[]").unwrap_err().contains("an empty list"));
+        for cost in [CostSites::Training, CostSites::Sites(ids(&["S01"]))] {
+            assert_eq!(read(&serde_json::to_string(&cost).unwrap()).unwrap(), cost);
+        }
+        // The default is left out, so parameters written before it existed read the same.
+        let default = serde_json::to_string(&AnnealingParameters::default()).unwrap();
+        assert_eq!(default, r#"{"iterations":20000,"cooling_c":2.0,"step_mm":0.05,"step_rad":0.0002}"#);
+        assert_eq!(serde_json::from_str::<AnnealingParameters>(&default).unwrap(), AnnealingParameters::default());
     }
 
     #[test]

@@ -55,7 +55,7 @@ impl SweepMethod {
     }
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct AnnealingParameters {
     pub iterations: u64,
     /// C of the cooling schedule T_τ = 1 / (C ln τ), eq. (15).
@@ -64,11 +64,81 @@ pub struct AnnealingParameters {
     pub step_mm: f64,
     /// Standard deviation of the Gaussian proposal for α, β, γ (rad).
     pub step_rad: f64,
+    /// Which points E of eq. (9) sums over. Left out of the serialised form when it is
+    /// the default, so that files and keys written before it existed stay the same.
+    #[serde(default, skip_serializing_if = "CostSites::is_base")]
+    pub cost_sites: CostSites,
 }
 
 impl Default for AnnealingParameters {
     fn default() -> Self {
-        AnnealingParameters { iterations: 20_000, cooling_c: 2.0, step_mm: 0.05, step_rad: 0.0002 }
+        AnnealingParameters { iterations: 20_000, cooling_c: 2.0, step_mm: 0.05, step_rad: 0.0002, cost_sites: CostSites::Base }
+    }
+}
+
+/// The readings of eq. (8)'s "all points measured in N": which training seatings the
+/// annealing's cost E (eq. (9)) sums over. Written `"base"`, `"training"` or a list of
+/// site ids.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub enum CostSites {
+    /// The seatings at the base variant's own training sites.
+    #[default]
+    Base,
+    /// The seatings at every site of the training selection (`[registration]`).
+    Training,
+    /// The seatings at these sites, in this order.
+    Sites(Vec<String>),
+}
+
+impl CostSites {
+    pub fn is_base(&self) -> bool {
+        *self == CostSites::Base
+    }
+
+    /// The sites listed, for `Sites`: the seatings E sums over are these, whatever else
+    /// the variant is given.
+    pub fn listed(&self) -> Option<&[String]> {
+        match self {
+            CostSites::Sites(ids) => Some(ids),
+            _ => None,
+        }
+    }
+
+    /// In words, as `check` and the report show it.
+    pub fn describe(&self) -> String {
+        match self {
+            CostSites::Base => "the base's training sites".into(),
+            CostSites::Training => "every training site".into(),
+            CostSites::Sites(ids) => format!("sites {}", ids.join(",")),
+        }
+    }
+}
+
+impl Serialize for CostSites {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        match self {
+            CostSites::Base => serializer.serialize_str("base"),
+            CostSites::Training => serializer.serialize_str("training"),
+            CostSites::Sites(ids) => ids.serialize(serializer),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for CostSites {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Written {
+            Keyword(String),
+            List(Vec<String>),
+        }
+        match Written::deserialize(deserializer)? {
+            Written::Keyword(k) if k == "base" => Ok(CostSites::Base),
+            Written::Keyword(k) if k == "training" => Ok(CostSites::Training),
+            Written::Keyword(k) => Err(serde::de::Error::custom(format!("`{k}`: expected \"base\", \"training\" or a list of site ids"))),
+            Written::List(ids) if ids.is_empty() => Err(serde::de::Error::custom("an empty list: expected at least one site id")),
+            Written::List(ids) => Ok(CostSites::Sites(ids)),
+        }
     }
 }
 
