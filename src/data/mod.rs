@@ -9,7 +9,7 @@ pub mod peg_trials;
 pub mod provenance;
 pub mod seatings;
 pub mod sites;
-mod table;
+pub(crate) mod table;
 mod unique;
 
 pub use dataset::{Dataset, InputFile, sha256_hex};

@@ -54,6 +54,10 @@ pub struct Plan {
     pub check: crate::diff::Tolerances,
     /// `[report] ensemble`: the ensemble folder whose rates the report quotes.
     pub ensemble: Option<EnsembleFolder>,
+    /// `[report] ensemble_cost_training`: the same ensemble with the annealing variants'
+    /// cost over every training site (`cost_sites = "training"`), the other reading of
+    /// eq. (8) the report compares with.
+    pub ensemble_cost_training: Option<EnsembleFolder>,
 }
 
 /// A seating `[data] exclude` leaves out, and the line it stood on.

@@ -219,17 +219,18 @@ impl Resolver<'_> {
         let board_up = self.board_up(&file)?;
         let sweeps = self.sweeps(&file, &dataset, &registration, &evaluation, scale_tolerance, &mut scale_mismatches)?;
         let check = self.check(&file)?;
-        let ensemble = match &file.report.ensemble {
+        let folder = |value: &Option<Spanned<String>>, field: &str| match value {
             Some(folder) if folder.get_ref().trim().is_empty() => {
-                return Err(self.invalid(
-                    folder.span(),
-                    "report.ensemble",
-                    "expected the path of an ensemble's output folder, relative to the experiment file",
-                ));
+                Err(self.invalid(folder.span(), field, "expected the path of an ensemble's output folder, relative to the experiment file"))
             }
-            Some(folder) => Some(EnsembleFolder { dir: self.relative(folder.get_ref()), reference: folder.get_ref().clone() }),
-            None => None,
+            Some(folder) => Ok(Some(EnsembleFolder { dir: self.relative(folder.get_ref()), reference: folder.get_ref().clone() })),
+            None => Ok(None),
         };
+        let ensemble = folder(&file.report.ensemble, "report.ensemble")?;
+        let ensemble_cost_training = folder(&file.report.ensemble_cost_training, "report.ensemble_cost_training")?;
+        if let (None, Some(other)) = (&ensemble, &file.report.ensemble_cost_training) {
+            return Err(self.invalid(other.span(), "report.ensemble_cost_training", "compares with `[report] ensemble`: expected that key too"));
+        }
 
         Ok(Plan {
             file: self.path.to_path_buf(),
@@ -260,6 +261,7 @@ impl Resolver<'_> {
             sweeps,
             check,
             ensemble,
+            ensemble_cost_training,
         })
     }
 

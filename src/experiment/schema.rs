@@ -208,6 +208,9 @@ pub struct ReportSection {
     /// The folder of an ensemble of this experiment (relative to the experiment file), whose
     /// `summary.json` the report's first screen quotes.
     pub ensemble: Option<Spanned<String>>,
+    /// The folder of the same ensemble with `cost_sites = "training"` on the annealing
+    /// variants: which reading of eq. (8) makes the paper's annealing results typical.
+    pub ensemble_cost_training: Option<Spanned<String>>,
 }
 
 /// `[cell]`: the robot cell: the frames' names, as exported transforms name them, which

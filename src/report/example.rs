@@ -98,6 +98,7 @@ impl ReportModel {
             ensemble: None,
             conclusions: Conclusions { confidence: 0.95, min_effect_mm: EXAMPLE_MIN_EFFECT_MM, resamples: EXAMPLE_RESAMPLES, seed: 2018, rows: Vec::new() },
             advice: None,
+            eq8_readings: None,
         };
         model.judged()
     }

@@ -4,6 +4,7 @@
 
 mod cells;
 mod conclusions;
+mod eq8_readings;
 mod error;
 mod error_summary;
 mod evidence;
@@ -38,8 +39,9 @@ pub fn render(model: &ReportModel) -> Result<RenderedReport, ReportError> {
     let first_screen = first_screen::build(model);
     let evidence = evidence::build(model);
     let sweeps = sweeps::build(model);
+    let eq8 = eq8_readings::build(model);
     let figures = figures::render_figures(model)?;
-    let index_html = template::render_index(model, &view, &first_screen, &evidence, sweeps.as_ref(), &figures)?;
+    let index_html = template::render_index(model, &view, &first_screen, &evidence, sweeps.as_ref(), eq8.as_ref(), &figures)?;
     Ok(RenderedReport { index_html, figures: figures.into_vec() })
 }
 

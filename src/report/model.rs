@@ -85,6 +85,10 @@ pub struct ReportModel {
     /// run has no like-for-like or TRE table.
     #[serde(default)]
     pub advice: Option<Advice>,
+    /// Which reading of eq. (8) the two ensembles favour (`tables/eq8_readings.json`);
+    /// `None` without `[report] ensemble_cost_training`.
+    #[serde(default)]
+    pub eq8_readings: Option<crate::tables::eq8_readings::Eq8Readings>,
 }
 
 /// An ensemble of this experiment, as the experiment file names it.

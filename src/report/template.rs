@@ -11,9 +11,10 @@ use super::figures::FigureSet;
 use super::model::ReportModel;
 use super::view::ReportView;
 
-const TEMPLATES: [(&str, &str); 8] = [
+const TEMPLATES: [(&str, &str); 9] = [
     ("index.html", include_str!("templates/index.html")),
     ("first_screen.html", include_str!("templates/first_screen.html")),
+    ("eq8_readings.html", include_str!("templates/eq8_readings.html")),
     ("sweeps.html", include_str!("templates/sweeps.html")),
     ("flipped.html", include_str!("templates/flipped.html")),
     ("table.html", include_str!("templates/table.html")),
@@ -71,6 +72,7 @@ pub fn render_index(
     first_screen: &super::first_screen::FirstScreenView,
     evidence: &super::evidence::EvidenceView,
     sweeps: Option<&super::sweeps::SweepsView>,
+    eq8: Option<&super::eq8_readings::Eq8View>,
     figures: &FigureSet,
 ) -> Result<String, ReportError> {
     let env = environment()?;
@@ -80,6 +82,7 @@ pub fn render_index(
     context.insert("first_screen", to_value(first_screen, "first screen")?);
     context.insert("evidence", to_value(evidence, "evidence")?);
     context.insert("sweeps", to_value(&sweeps, "sweeps")?);
+    context.insert("eq8", to_value(&eq8, "eq. (8) readings")?);
     context.insert("figures", to_value(figures, "figures")?);
     let template = env.get_template("index.html").map_err(|e| template_error("index.html", e))?;
     template.render(Value::from(context)).map_err(|e| template_error("index.html", e))

@@ -34,6 +34,7 @@ pub enum Artifact {
     Orientation(Vec<crate::registration::orientation::FlippedFit>),
     Conclusions(crate::tables::conclusions::Conclusions),
     Advice(Box<crate::tables::advice::Advice>),
+    Eq8Readings(crate::tables::eq8_readings::Eq8Readings),
 }
 
 /// The refit scores at every training site, or why the method cannot refit without one.

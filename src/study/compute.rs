@@ -63,6 +63,7 @@ pub fn compute(node: &Node<NodeInput>, inputs: &[&Artifact]) -> Result<Artifact,
         }
         NodeInput::Conclusions(input) => Ok(Artifact::Conclusions(conclusions(input, inputs))),
         NodeInput::Advice(input) => Ok(Artifact::Advice(Box::new(advice(input, inputs)))),
+        NodeInput::Eq8Readings(input) => Ok(Artifact::Eq8Readings(crate::tables::eq8_readings::eq8_readings(input))),
         NodeInput::Tre(input) => Ok(Artifact::Tre(crate::tables::tre::tre_table(input, &scored_seatings(inputs))?)),
     }
 }

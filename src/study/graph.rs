@@ -48,6 +48,8 @@ pub enum NodeInput {
     Conclusions(ConclusionsInput),
     /// What to use and what the error ratios say (`tables/advice.json`).
     Advice(AdviceInput),
+    /// Which reading of eq. (8) the two ensembles favour (`tables/eq8_readings.json`).
+    Eq8Readings(Box<crate::tables::eq8_readings::Eq8ReadingsInput>),
 }
 
 /// A variant's id and label, as the tables show it.
@@ -239,6 +241,7 @@ pub const LIKE_FOR_LIKE_ID: &str = "like-for-like";
 pub const SECTION5_MODEL: &str = "section5-model";
 pub const CONCLUSIONS_ID: &str = "conclusions";
 pub const ADVICE_ID: &str = "advice";
+pub const EQ8_READINGS_ID: &str = "eq8-readings";
 
 /// The input of `variant`'s registration node.
 pub fn register_input(plan: &Plan, variant: &VariantPlan) -> RegisterInput {
@@ -372,6 +375,11 @@ pub fn nodes(plan: &Plan, scope: Scope) -> Result<Vec<Node<NodeInput>>, StudyErr
         return Ok(nodes);
     }
     report_deps.push(CONCLUSIONS_ID.into());
+    let ensemble = super::report_ensemble::ensemble_info(plan)?;
+    if let Some(input) = super::report_ensemble::eq8_input(plan, published.as_ref(), ensemble.as_ref())? {
+        nodes.push(Node { id: EQ8_READINGS_ID.into(), input: NodeInput::Eq8Readings(Box::new(input)), deps: Vec::new() });
+        report_deps.push(EQ8_READINGS_ID.into());
+    }
     let report = ReportInput {
         id: plan.id.clone(),
         title: plan.title.clone(),
@@ -388,7 +396,7 @@ pub fn nodes(plan: &Plan, scope: Scope) -> Result<Vec<Node<NodeInput>>, StudyErr
         excluded: plan.excluded.clone(),
         variants: plan.variants.clone(),
         published,
-        ensemble: super::report_ensemble::ensemble_info(plan)?,
+        ensemble,
     };
     nodes.push(Node { id: "report".into(), input: NodeInput::Report(Box::new(report)), deps: report_deps });
     Ok(nodes)

@@ -114,6 +114,7 @@ pub fn files(results: &[&Artifact]) -> Result<Files, StudyError> {
             }
             Artifact::Conclusions(c) => files.put("tables/conclusions.json", &json(c)?),
             Artifact::Advice(a) => files.put("tables/advice.json", &json(a)?),
+            Artifact::Eq8Readings(r) => files.put("tables/eq8_readings.json", &json(r)?),
             Artifact::Report(report) => {
                 files.put("index.html", report.index_html.as_bytes());
                 for figure in &report.figures {

@@ -21,7 +21,7 @@ fn model(plan: &ReportInput, inputs: &[&Artifact]) -> Result<m::ReportModel, Stu
     let mut sweeps = Vec::new();
     let mut like_for_like = None;
     let mut flipped = Vec::new();
-    let (mut conclusions, mut advice) = (None, None);
+    let (mut conclusions, mut advice, mut eq8_readings) = (None, None, None);
     for a in inputs {
         match a {
             Artifact::Registration(f) => fitted.push(f),
@@ -44,6 +44,7 @@ fn model(plan: &ReportInput, inputs: &[&Artifact]) -> Result<m::ReportModel, Stu
             Artifact::Orientation(found) => flipped = crate::registration::orientation::groups(found),
             Artifact::Conclusions(c) => conclusions = Some(c),
             Artifact::Advice(a) => advice = Some(a.as_ref()),
+            Artifact::Eq8Readings(r) => eq8_readings = Some(r.clone()),
         }
     }
     let provenance = plan.provenance.as_ref();
@@ -137,6 +138,7 @@ fn model(plan: &ReportInput, inputs: &[&Artifact]) -> Result<m::ReportModel, Stu
             StudyError::Pipeline(crate::pipeline::PipelineError::MissingInput { node: "report".into(), dependency: super::graph::CONCLUSIONS_ID.into() })
         })?,
         advice: advice.cloned(),
+        eq8_readings,
     })
 }
 
@@ -163,8 +165,15 @@ fn notes(f: &Fitted) -> Vec<String> {
         }
         FittedKind::Annealing { annealing: a, .. } => {
             notes.push(format!(
-                "cost {:.6} -> {:.6} mm² over {} seatings in {} iterations ({} moves accepted); least-squares optimum {:.6} mm²",
-                a.initial_cost_mm2, a.final_cost_mm2, a.seatings, a.iterations, a.accepted_moves, a.least_squares_cost_mm2
+                "cost {:.6} -> {:.6} mm² over {} seatings{} in {} iterations ({} moves accepted); least-squares optimum {:.6} mm²",
+                a.initial_cost_mm2,
+                a.final_cost_mm2,
+                a.seatings,
+                // The default reading of eq. (8) is left unsaid, as before `cost_sites` existed.
+                if a.parameters.cost_sites.is_base() { String::new() } else { format!(" (cost over {})", a.parameters.cost_sites.describe()) },
+                a.iterations,
+                a.accepted_moves,
+                a.least_squares_cost_mm2
             ));
             notes.push(format!(
                 "distance from the least-squares fit: {:.4} mm at the seatings' centroid, {:.3e} rad",

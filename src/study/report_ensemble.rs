@@ -9,8 +9,11 @@ use std::path::Path;
 use super::error::StudyError;
 use super::paths::display_path;
 use crate::experiment::Plan;
+use crate::registration::parameters::CostSites;
 use crate::report::model::EnsembleInfo;
-use crate::tables::ensemble_summary::parse_ensemble_summary;
+use crate::tables::Published;
+use crate::tables::ensemble_summary::{parse_ensemble_summary, parse_member_means};
+use crate::tables::eq8_readings::{Eq8ReadingsInput, ReadingMembers, to_place};
 
 /// The ensemble the plan names, with its summary when there is one.
 pub fn ensemble_info(plan: &Plan) -> Result<Option<EnsembleInfo>, StudyError> {
@@ -43,4 +46,34 @@ fn ensemble_file(plan: &Plan) -> Option<String> {
     let found = files.into_iter().find(|p| runs_this(p))?;
     let name = found.file_name()?.to_owned();
     Some(display_path(&plan.file.with_file_name(name)))
+}
+
+/// The input of the `eq8-readings` node: both ensembles' members (`[report] ensemble` and
+/// `ensemble_cost_training`) with what to place; `None` without both folders' members or
+/// without the paper's numbers.
+pub fn eq8_input(plan: &Plan, published: Option<&Published>, info: Option<&EnsembleInfo>) -> Result<Option<Eq8ReadingsInput>, StudyError> {
+    let (Some(own), Some(other), Some(published)) = (&plan.ensemble, &plan.ensemble_cost_training, published) else { return Ok(None) };
+    let own_reading = plan
+        .variants
+        .iter()
+        .find_map(|v| match &v.method {
+            crate::experiment::MethodPlan::Annealing { parameters, .. } => Some(match parameters.cost_sites {
+                CostSites::Base => "base".to_string(),
+                CostSites::Training => "training".to_string(),
+                CostSites::Sites(_) => "sites".to_string(),
+            }),
+            _ => None,
+        })
+        .unwrap_or_else(|| "base".into());
+    let mut readings = Vec::new();
+    for (cost_sites, folder) in [(own_reading, own), ("training".to_string(), other)] {
+        let file = folder.dir.join("members.csv");
+        let Ok(bytes) = std::fs::read(&file) else { return Ok(None) };
+        let variants = parse_member_means(&bytes, &file)?;
+        let shown = if folder.dir.is_relative() { folder.dir.display().to_string() } else { folder.reference.clone() };
+        readings.push(ReadingMembers { cost_sites, folder: shown, variants });
+    }
+    let stars = info.and_then(|i| i.summary.as_ref()).map(|s| s.paper_effects.as_slice()).unwrap_or_default();
+    let (contrasts, means) = to_place(&plan.variants, published, stars);
+    Ok(Some(Eq8ReadingsInput { readings, contrasts, means }))
 }

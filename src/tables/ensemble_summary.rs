@@ -9,7 +9,9 @@
 
 use serde_json::Value;
 
+use super::eq8_readings::MemberMeans;
 use super::error::TablesError;
+use crate::data::table::TextTable;
 use crate::formats::ensemble_summary::{EnsembleSummary, PaperEffect, PaperPercentile, Rate, VerdictSummary};
 
 /// Parses `summary.json`'s text; `source` names the file in messages.
@@ -51,6 +53,30 @@ pub fn parse_ensemble_summary(text: &str, source: &str) -> Result<EnsembleSummar
         Some(list) => reader.array(list, "tuned")?.iter().enumerate().map(|(i, t)| reader.text(t, &format!("tuned[{i}]"))).collect::<Result<Vec<_>, _>>()?,
     };
     Ok(EnsembleSummary { members, verdicts, paper_percentiles, paper_effects, tuned })
+}
+
+/// Per variant, every member's Table II mean error from an ensemble's `members.csv`
+/// (one row per member and variant, in member order), variants in first-row order. A
+/// malformed file is refused naming its line and column.
+pub fn parse_member_means(bytes: &[u8], file: &std::path::Path) -> Result<Vec<MemberMeans>, TablesError> {
+    let table = TextTable::parse(file, bytes).map_err(TablesError::Data)?;
+    table.require_columns(&["member", "variant", "mean_mm"]).map_err(TablesError::Data)?;
+    let mut variants: Vec<MemberMeans> = Vec::new();
+    for row in 0..table.rows() {
+        let variant = table.id("variant", row).map_err(TablesError::Data)?;
+        let mean = table.finite("mean_mm", row).map_err(TablesError::Data)?;
+        match variants.iter_mut().find(|v| v.variant == variant) {
+            Some(v) => v.mean_mm.push(mean),
+            None => variants.push(MemberMeans { variant, mean_mm: vec![mean] }),
+        }
+    }
+    if let Some(short) = variants.iter().find(|v| v.mean_mm.len() != variants[0].mean_mm.len()) {
+        return Err(TablesError::EnsembleMembers {
+            path: file.display().to_string(),
+            detail: format!("variant `{}` has {} rows, expected one per member ({})", short.variant, short.mean_mm.len(), variants[0].mean_mm.len()),
+        });
+    }
+    Ok(variants)
 }
 
 struct Reader<'a> {
@@ -243,6 +269,20 @@ mod tests {
                 }
             );
         }
+    }
+
+    #[test]
+    fn reads_the_members_means_and_names_a_bad_row() {
+        let path = std::path::Path::new("ens/members.csv");
+        let text = "member,seed,variant,mean_mm\n0,1,a,0.5\n0,1,sa,0.25\n1,2,a,0.75\n1,2,sa,0.125\n";
+        let means = parse_member_means(text.as_bytes(), path).unwrap();
+        assert_eq!(means, [MemberMeans { variant: "a".into(), mean_mm: vec![0.5, 0.75] }, MemberMeans { variant: "sa".into(), mean_mm: vec![0.25, 0.125] }]);
+        let e = parse_member_means(text.replace("0.125", "x").as_bytes(), path).unwrap_err().to_string();
+        assert!(e.contains("ens/members.csv") && e.contains("line 5") && e.contains("mean_mm"), "{e}");
+        let e = parse_member_means(text.replace("1,2,sa,0.125\n", "").as_bytes(), path).unwrap_err().to_string();
+        assert!(e.contains("ens/members.csv") && e.contains("`sa` has 1 rows"), "{e}");
+        let e = parse_member_means(b"member,variant\n0,a\n", path).unwrap_err().to_string();
+        assert!(e.contains("mean_mm"), "{e}");
     }
 
     #[test]

@@ -42,6 +42,12 @@ pub enum TablesError {
     #[error("ensemble summary {path}, line {line}, column {column}: not valid JSON ({detail})")]
     EnsembleSummaryJson { path: String, line: usize, column: usize, detail: String },
 
+    #[error("ensemble members {path}: {detail}")]
+    EnsembleMembers { path: String, detail: String },
+
+    #[error(transparent)]
+    Data(crate::data::DataError),
+
     #[error("could not read published file {path}: {source}")]
     Io { path: String, source: std::io::Error },
 }

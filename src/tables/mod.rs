@@ -9,6 +9,7 @@ pub mod conclusions;
 pub mod contrasts;
 pub mod csv;
 pub mod ensemble_summary;
+pub mod eq8_readings;
 pub mod error;
 pub mod frame;
 pub mod heldout;
