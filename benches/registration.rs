@@ -116,7 +116,7 @@ fn annealing() {
             .and_then(|points| Combinatorial::fit(&points, &parameters).ok())
             .and_then(|fit| fit.matrix())
             .unwrap_or_else(truth);
-        let parameters = AnnealingParameters { iterations, ..annealing };
+        let parameters = AnnealingParameters { iterations, ..annealing.clone() };
         let m = timing::bench(&format!("annealing {iterations} steps, {} seatings", seatings.len()), 5, 11, || {
             let mut stream = Stream::for_node(2018, "sa-large-5pt");
             Annealing::fit(black_box(&base), black_box(&seatings), &parameters, &mut stream)

@@ -27,7 +27,10 @@ fn accepts_the_mini_experiment() {
     assert_eq!(out.code, 0, "{}", out.stderr);
     assert!(out.stdout.contains("experiment mini"));
     assert!(out.stdout.contains("8 sites, 31 seatings, 96 peg trials"));
-    assert!(out.stdout.contains("sa-corner   annealing (base corner-3pt, 2000 iterations, cost over the base's training sites); sites A1,A3,C1 (9 training seatings)"));
+    assert!(
+        out.stdout
+            .contains("sa-corner   annealing (base corner-3pt, 2000 iterations, cost over the base's training sites); sites A1,A3,C1 (9 training seatings)")
+    );
     assert!(out.stdout.contains("scored seatings: 16"));
 }
 
@@ -234,7 +237,8 @@ fn annealing_cost_over_every_training_site_is_shown_in_the_plan() {
     assert_eq!(out.code, 0, "{}", out.stderr);
     // The base's sites first, then the other training sites in site-file order.
     assert!(
-        out.stdout.contains("sa-corner   annealing (base corner-3pt, 2000 iterations, cost over every training site); sites A1,A3,C1,B2,C3 (15 training seatings)"),
+        out.stdout
+            .contains("sa-corner   annealing (base corner-3pt, 2000 iterations, cost over every training site); sites A1,A3,C1,B2,C3 (15 training seatings)"),
         "{}",
         out.stdout
     );
@@ -260,9 +264,8 @@ fn annealing_cost_sites_name_unknown_ids_and_empty_lists() {
         |d| edit(&toml(d), "clusters = 2", "clusters = 2\ncost_sites = \"training\""),
         &["mini.toml", "`cost_sites` of variant `clusters`", "applies only to method annealing"],
     );
-    rejects(|d| std::fs::write(toml(d), std::fs::read_to_string(toml(d)).unwrap() + "\n[annealing]\ncost_sites = [\"Q1\"]\n").unwrap(), &[
-        "mini.toml",
-        "cost_sites",
-        "unknown site `Q1`",
-    ]);
+    rejects(
+        |d| std::fs::write(toml(d), std::fs::read_to_string(toml(d)).unwrap() + "\n[annealing]\ncost_sites = [\"Q1\"]\n").unwrap(),
+        &["mini.toml", "cost_sites", "unknown site `Q1`"],
+    );
 }

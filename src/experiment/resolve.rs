@@ -19,8 +19,8 @@ use crate::suggest::did_you_mean;
 use crate::geometry::smallest_altitude;
 use crate::registration::export::FrameNames;
 use crate::registration::orientation::BoardUp;
-use crate::registration::scale::{DEFAULT_SCALE_TOLERANCE, ScaleMismatch, training_scale};
 use crate::registration::parameters::CostSites;
+use crate::registration::scale::{DEFAULT_SCALE_TOLERANCE, ScaleMismatch, training_scale};
 use crate::registration::{AnnealingParameters, ClusteringParameters, CombinatorialParameters, DEFAULT_MIN_ALTITUDE_MM, RotationMean, SweepMethod};
 
 /// Fits per size of a `[[sweep]]` when `max_subsets` is not given.
@@ -935,7 +935,11 @@ impl Resolver<'_> {
         let Some(value) = value else { return Ok(CostSites::Base) };
         let cost = CostSites::deserialize(value.get_ref().clone()).map_err(|e| {
             let detail = e.message().trim().to_string();
-            let detail = if detail.contains("expected") { detail } else { format!("expected \"base\", \"training\" or a list of site ids, found a {}", value.get_ref().type_str()) };
+            let detail = if detail.contains("expected") {
+                detail
+            } else {
+                format!("expected \"base\", \"training\" or a list of site ids, found a {}", value.get_ref().type_str())
+            };
             self.invalid(value.span(), field, detail)
         })?;
         for (i, site) in cost.listed().unwrap_or_default().iter().enumerate() {

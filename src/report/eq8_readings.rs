@@ -24,7 +24,11 @@ pub fn build(model: &ReportModel) -> Option<Eq8View> {
 fn place_cell(p: &Place) -> Cell {
     let text = format!("{} % (median {} mm){}", fixed(100.0 * p.fraction_at_least, 1), fixed(p.median_mm, 3), if p.typical { "" } else { " — outside" });
     Cell {
-        title: Some(format!("typicality {} (inside the central 95 % at 0.05 or more); at or below the paper’s: {} %", fixed(p.typicality, 3), fixed(100.0 * p.fraction_at_or_below, 1))),
+        title: Some(format!(
+            "typicality {} (inside the central 95 % at 0.05 or more); at or below the paper’s: {} %",
+            fixed(p.typicality, 3),
+            fixed(100.0 * p.fraction_at_or_below, 1)
+        )),
         class: Some(if p.typical { "typical" } else { "atypical" }),
         ..number_cell(text, false)
     }

@@ -211,8 +211,7 @@ pub fn eq8_readings(input: &Eq8ReadingsInput) -> Eq8Readings {
         .contrasts
         .iter()
         .filter_map(|c| {
-            let under: Option<Vec<Place>> =
-                input.readings.iter().map(|r| place(&r.cost_sites, &r.gains(&c.a, &c.b)?, c.paper_diff_mm)).collect();
+            let under: Option<Vec<Place>> = input.readings.iter().map(|r| place(&r.cost_sites, &r.gains(&c.a, &c.b)?, c.paper_diff_mm)).collect();
             Some(EffectRow {
                 a: c.a.clone(),
                 a_label: c.a_label.clone(),
@@ -333,7 +332,10 @@ mod tests {
         assert!((out.means[0].under[1].fraction_at_or_below - 0.6).abs() < 1e-12 && out.means[0].under[1].typical);
         assert!(!out.means[0].under[0].typical);
         assert_eq!(out.favoured.as_deref(), Some("training"));
-        assert_eq!((out.readings[0].typical_effects, out.readings[0].typical_means, out.readings[1].typical_effects, out.readings[1].typical_means), (0, 0, 1, 1));
+        assert_eq!(
+            (out.readings[0].typical_effects, out.readings[0].typical_means, out.readings[1].typical_effects, out.readings[1].typical_means),
+            (0, 0, 1, 1)
+        );
         assert!(out.reading.contains("the testbeds favour the cost over every training site"), "{}", out.reading);
         // The order of the readings does not change which is favoured.
         assert_eq!(eq8_readings(&input(vec![wide.clone(), narrow])).favoured.as_deref(), Some("training"));
