@@ -61,3 +61,50 @@ fn table(r: &Eq8Readings) -> Table {
     ];
     align_headers(Table { id: "eq8-readings".into(), headers, rows, notes })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::tables::eq8_readings::{Eq8ReadingsInput, MemberMeans, ReadingMembers, SaContrast, SaMean, eq8_readings};
+
+    fn readings() -> Eq8Readings {
+        let reading = |cost_sites: &str, gain: f64| ReadingMembers {
+            cost_sites: cost_sites.into(),
+            folder: format!("reports/{cost_sites}"),
+            variants: vec![
+                MemberMeans { variant: "small-3pt".into(), mean_mm: vec![1.0; 4] },
+                MemberMeans { variant: "sa-small-3pt".into(), mean_mm: (0..4).map(|i| 1.0 - gain * f64::from(i)).collect() },
+            ],
+        };
+        eq8_readings(&Eq8ReadingsInput {
+            readings: vec![reading("base", 0.01), reading("training", 0.2)],
+            contrasts: vec![SaContrast {
+                a: "sa-small-3pt".into(),
+                a_label: "SA Small 3-point".into(),
+                b: "small-3pt".into(),
+                b_label: "Small 3-point".into(),
+                paper_diff_mm: 0.412,
+                source: "the annealing’s gain on its base".into(),
+            }],
+            means: vec![SaMean { variant: "sa-small-3pt".into(), label: "SA Small 3-point".into(), paper_mm: 0.594 }],
+        })
+    }
+
+    #[test]
+    fn the_table_shows_each_reading_as_the_node_placed_it() {
+        let model = ReportModel { eq8_readings: Some(readings()), ..ReportModel::example() };
+        let view = build(&model).unwrap();
+        assert_eq!(view.reading, model.eq8_readings.as_ref().unwrap().reading);
+        let headers: Vec<&str> = view.table.headers.iter().map(|h| h.text.as_str()).collect();
+        assert_eq!(headers, ["Paper’s number", "Paper", "Cost over its base’s training sites", "Cost over every training site"]);
+        let rows: Vec<Vec<&str>> = view.table.rows.iter().map(|r| r.iter().map(|c| c.text.as_str()).collect()).collect();
+        // Gains 0, 0.01, 0.02, 0.03 (base) and 0, 0.2, 0.4, 0.6 (training) against 0.412.
+        assert_eq!(rows[0], ["SA Small 3-point gains over Small 3-point", "0.412 mm", "0.0 % (median 0.015 mm) — outside", "25.0 % (median 0.300 mm)"]);
+        assert_eq!(rows[1], ["SA Small 3-point mean", "0.594 mm", "100.0 % (median 0.985 mm) — outside", "75.0 % (median 0.700 mm)"]);
+        let html = crate::report::render(&model).unwrap().index_html;
+        assert!(
+            html.contains("<h3 id=\"eq8-readings\">Which reading of eq. (8)?</h3>") && html.contains("the testbeds favour the cost over every training site")
+        );
+        assert!(!crate::report::render(&ReportModel::example()).unwrap().index_html.contains("eq8-readings"), "no section without the node's result");
+    }
+}

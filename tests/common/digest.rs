@@ -188,6 +188,41 @@ pub fn tables_digest(dir: &Path) -> String {
             let _ = writeln!(out, "  rigid {} [{}]", r["variant"].as_str().unwrap_or(""), outliers.join(","));
         }
     }
+    if let Some(t) = read(dir, "tables/eq8_readings.json") {
+        out.push_str("Eq. (8) readings: number paper | per reading: at_least median typicality typical\n");
+        let places = |under: &Value| -> String {
+            under
+                .as_array()
+                .into_iter()
+                .flatten()
+                .map(|u| {
+                    format!(
+                        "{} {} {} {} {}",
+                        u["cost_sites"].as_str().unwrap_or(""),
+                        num(&u["fraction_at_least"], 3),
+                        num(&u["median_mm"], 6),
+                        num(&u["typicality"], 3),
+                        flag(&u["typical"])
+                    )
+                })
+                .collect::<Vec<_>>()
+                .join(" | ")
+        };
+        for e in t["effects"].as_array().into_iter().flatten() {
+            let _ = writeln!(
+                out,
+                "  {} over {} {} | {}",
+                e["a"].as_str().unwrap_or(""),
+                e["b"].as_str().unwrap_or(""),
+                num(&e["paper_diff_mm"], 3),
+                places(&e["under"])
+            );
+        }
+        for m in t["means"].as_array().into_iter().flatten() {
+            let _ = writeln!(out, "  mean {} {} | {}", m["variant"].as_str().unwrap_or(""), num(&m["paper_mm"], 3), places(&m["under"]));
+        }
+        let _ = writeln!(out, "  favoured {}", t["favoured"].as_str().unwrap_or("none"));
+    }
     out.push_str("Errors: variant n mean max\n");
     let errors = std::fs::read_to_string(dir.join("errors.csv")).unwrap_or_default();
     let mut per_variant: Vec<(String, Vec<f64>)> = Vec::new();
