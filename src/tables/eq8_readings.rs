@@ -89,6 +89,8 @@ pub struct ReadingCount {
     pub effects: usize,
     pub typical_means: usize,
     pub means: usize,
+    /// The numbers outside the central 95 % under this reading, as the table names them.
+    pub outside: Vec<String>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -243,6 +245,12 @@ pub fn eq8_readings(input: &Eq8ReadingsInput) -> Eq8Readings {
             effects: effects.len(),
             typical_means: means.iter().filter(|m| m.under[i].typical).count(),
             means: means.len(),
+            outside: effects
+                .iter()
+                .filter(|e| !e.under[i].typical)
+                .map(|e| format!("{} over {}", e.a_label, e.b_label))
+                .chain(means.iter().filter(|m| !m.under[i].typical).map(|m| format!("{} mean", m.label)))
+                .collect(),
         })
         .collect();
     let score = |r: &ReadingCount| r.typical_effects + r.typical_means;
@@ -267,8 +275,9 @@ fn sentence(readings: &[ReadingCount], favoured: Option<&str>) -> String {
     let counts: Vec<String> = readings
         .iter()
         .map(|r| {
+            let outside = if r.outside.is_empty() { String::new() } else { format!(" (outside: {})", r.outside.join(", ")) };
             format!(
-                "with the annealing’s cost {} ({}), {} of the paper’s {} differences and {} of its {} means are typical",
+                "with the annealing’s cost {} ({}), {} of the paper’s {} differences and {} of its {} means are typical{outside}",
                 reading_words(&r.cost_sites),
                 r.folder,
                 r.typical_effects,
@@ -337,6 +346,9 @@ mod tests {
             (0, 0, 1, 1)
         );
         assert!(out.reading.contains("the testbeds favour the cost over every training site"), "{}", out.reading);
+        assert_eq!(out.readings[0].outside, ["SA over B", "SA mean"]);
+        assert!(out.readings[1].outside.is_empty());
+        assert!(out.reading.starts_with("With the annealing’s cost over its base’s training sites (reports/base), 0 of the paper’s 1 differences and 0 of its 1 means are typical (outside: SA over B, SA mean); with the annealing’s cost over every training site (reports/training), 1 of the paper’s 1 differences and 1 of its 1 means are typical: "), "{}", out.reading);
         // The order of the readings does not change which is favoured.
         assert_eq!(eq8_readings(&input(vec![wide.clone(), narrow])).favoured.as_deref(), Some("training"));
         // Two equal readings favour neither.
