@@ -71,6 +71,14 @@ pub fn manifest<K>(plan: &Plan, dag: &Dag<K>) -> Manifest {
     {
         inputs.push(InputEntry { path: format!("{}/summary.json", folder.reference.trim_end_matches('/')), sha256: crate::data::sha256_hex(&bytes) });
     }
+    // The members' means the eq. (8) readings compare (both ensembles').
+    if let (Some(own), Some(other)) = (&plan.ensemble, &plan.ensemble_cost_training) {
+        for folder in [own, other] {
+            if let Ok(bytes) = std::fs::read(folder.dir.join("members.csv")) {
+                inputs.push(InputEntry { path: format!("{}/members.csv", folder.reference.trim_end_matches('/')), sha256: crate::data::sha256_hex(&bytes) });
+            }
+        }
+    }
     let selection = |s: &crate::experiment::Selection| format!("phase {}, reps {}", s.phase, s.reps.describe());
     Manifest {
         regpipe: VERSION.to_string(),
