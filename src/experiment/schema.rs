@@ -148,6 +148,9 @@ pub struct VariantSection {
     pub cooling_c: Option<Spanned<f64>>,
     pub step_mm: Option<Spanned<f64>>,
     pub step_rad: Option<Spanned<f64>>,
+    /// `"base"`, `"training"` or a list of site ids: any TOML value, so that a wrong
+    /// one is refused naming the field.
+    pub cost_sites: Option<Spanned<toml::Value>>,
 }
 
 #[derive(Debug, Clone, Default, Deserialize)]
@@ -157,6 +160,7 @@ pub struct AnnealingSection {
     pub cooling_c: Option<Spanned<f64>>,
     pub step_mm: Option<Spanned<f64>>,
     pub step_rad: Option<Spanned<f64>>,
+    pub cost_sites: Option<Spanned<toml::Value>>,
 }
 
 #[derive(Debug, Clone, Default, Deserialize)]
@@ -204,6 +208,9 @@ pub struct ReportSection {
     /// The folder of an ensemble of this experiment (relative to the experiment file), whose
     /// `summary.json` the report's first screen quotes.
     pub ensemble: Option<Spanned<String>>,
+    /// The folder of the same ensemble with `cost_sites = "training"` on the annealing
+    /// variants: which reading of eq. (8) makes the paper's annealing results typical.
+    pub ensemble_cost_training: Option<Spanned<String>>,
 }
 
 /// `[cell]`: the robot cell: the frames' names, as exported transforms name them, which
