@@ -44,9 +44,14 @@ impl Cache {
         &self.dir
     }
 
-    fn entry_path(&self, node_id: &str, key: &str) -> PathBuf {
+    /// The file name of an entry, in `dir()`.
+    pub fn entry_name(&self, node_id: &str, key: &str) -> String {
         let safe: String = node_id.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' { c } else { '_' }).collect();
-        self.dir.join(format!("{safe}-{}.json", &key[..key.len().min(32)]))
+        format!("{safe}-{}.json", &key[..key.len().min(32)])
+    }
+
+    fn entry_path(&self, node_id: &str, key: &str) -> PathBuf {
+        self.dir.join(self.entry_name(node_id, key))
     }
 
     fn record_path(&self, node_id: &str) -> PathBuf {

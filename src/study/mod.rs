@@ -14,6 +14,7 @@ pub mod report;
 pub mod report_ensemble;
 pub mod run;
 pub mod simulate;
+pub mod stamp;
 pub mod workspace;
 
 pub use error::StudyError;

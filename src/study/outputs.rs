@@ -1,5 +1,6 @@
 //! The files of `reports/<id>/` (`docs/outputs.md`), made in memory from the nodes' results.
 
+use rayon::prelude::*;
 use serde::Serialize;
 
 use super::artifact::Artifact;
@@ -44,86 +45,108 @@ struct Registrations<'a> {
 }
 
 /// Every output file of the study; `results` come in node order, which is experiment
-/// order for the variants.
+/// order for the variants. Each result's files are made on the run's threads (the sweeps'
+/// CSV and Parquet take most of the time) and put in node order, so the files and their
+/// order do not depend on the thread count.
 pub fn files(results: &[&Artifact]) -> Result<Files, StudyError> {
+    let (parts, whole) = rayon::join(
+        || results.par_iter().map(|artifact| files_of(artifact)).collect::<Result<Vec<Files>, StudyError>>(),
+        || -> Result<Files, StudyError> {
+            let mut files = Files::default();
+            let fitted = results.iter().filter_map(|a| match a {
+                Artifact::Registration(f) => Some(f.as_ref()),
+                _ => None,
+            });
+            files.put("registrations.json", &json(&Registrations { variants: fitted.collect() })?);
+            let errors = results.iter().filter_map(|a| match a {
+                Artifact::Errors(rows) => Some(rows.iter()),
+                _ => None,
+            });
+            files.put("errors.csv", errors_csv(errors.flatten()).as_bytes());
+            Ok(files)
+        },
+    );
     let mut files = Files::default();
-    let mut fitted = Vec::new();
-    let mut errors = Vec::new();
-    for artifact in results {
-        match artifact {
-            Artifact::Registration(f) => fitted.push(f.as_ref()),
-            Artifact::Errors(rows) => errors.extend(rows.iter()),
-            Artifact::Table1(t) => {
-                files.put("tables/table1.json", &json(t)?);
-                files.put("tables/table1.csv", t.to_csv().as_bytes());
-            }
-            Artifact::Table2(t) => {
-                files.put("tables/table2.json", &json(t)?);
-                files.put("tables/table2.csv", t.to_csv().as_bytes());
-            }
-            Artifact::Table3(t) => {
-                files.put("tables/table3.json", &json(t)?);
-                files.put("tables/table3.csv", t.to_csv().as_bytes());
-            }
-            Artifact::Section5(t) => {
-                files.put("tables/section5.json", &json(t)?);
-                files.put("tables/section5.csv", t.to_csv().as_bytes());
-            }
-            Artifact::PaperCheck(c) => files.put("tables/paper_check.json", &json(c)?),
-            Artifact::Table3Model(t) => {
-                files.put("tables/table3_model.json", &json(t)?);
-                files.put("tables/table3_model.csv", t.to_csv().as_bytes());
-            }
-            Artifact::Section5Model(t) => {
-                files.put("tables/section5_model.json", &json(t)?);
-                files.put("tables/section5_model.csv", t.to_csv().as_bytes());
-            }
-            Artifact::Agreement(a) => files.put("tables/agreement.json", &json(a)?),
-            Artifact::Uncertainty(u) => {
-                files.put("tables/uncertainty.json", &json(u)?);
-                files.put("tables/uncertainty.csv", u.to_csv().as_bytes());
-            }
-            Artifact::Paired(p) => {
-                files.put("tables/paired.json", &json(p)?);
-                files.put("tables/paired.csv", p.to_csv().as_bytes());
-            }
-            Artifact::Heldout(h) => {
-                files.put("tables/heldout.json", &json(h)?);
-                files.put("tables/heldout.csv", h.to_csv().as_bytes());
-            }
-            Artifact::LikeForLike(l) => {
-                files.put("tables/like_for_like.json", &json(l)?);
-                files.put("tables/like_for_like.csv", l.to_csv().as_bytes());
-            }
-            // The refits' scores are summarised by the held-out table; a flipped fit is
-            // shown by the report's box and on stderr.
-            Artifact::Loso(_) | Artifact::Orientation(_) => {}
-            Artifact::Tre(t) => {
-                files.put("tables/tre.json", &json(t)?);
-                files.put("tables/tre.csv", t.to_csv().as_bytes());
-                files.put("tables/rigid_check.csv", t.rigid_check_csv().as_bytes());
-            }
-            Artifact::Sweep(sweep) => {
-                let id = &sweep.summary.id;
-                files.put(&format!("tables/sweep-{id}.json"), &json(&sweep.summary)?);
-                let (csv, parquet) = crate::tables::sweep::frame::sweep_files(&sweep.rows).map_err(|e| {
-                    StudyError::Pipeline(crate::pipeline::PipelineError::Serialise { node: super::graph::sweep_id(id), message: e.to_string() })
-                })?;
-                files.put(&format!("tables/sweep-{id}.csv"), &csv);
-                files.put(&format!("tables/sweep-{id}.parquet"), &parquet);
-            }
-            Artifact::Conclusions(c) => files.put("tables/conclusions.json", &json(c)?),
-            Artifact::Advice(a) => files.put("tables/advice.json", &json(a)?),
-            Artifact::Report(report) => {
-                files.put("index.html", report.index_html.as_bytes());
-                for figure in &report.figures {
-                    files.put(&format!("figures/{}", figure.file_name), figure.svg.as_bytes());
-                }
+    for part in parts? {
+        files.append(part);
+    }
+    files.append(whole?);
+    Ok(files)
+}
+
+/// The files one node's result is written as (none for the registrations and errors,
+/// which are gathered into one file each).
+fn files_of(artifact: &Artifact) -> Result<Files, StudyError> {
+    let mut files = Files::default();
+    match artifact {
+        Artifact::Registration(_) | Artifact::Errors(_) => {}
+        Artifact::Table1(t) => {
+            files.put("tables/table1.json", &json(t)?);
+            files.put("tables/table1.csv", t.to_csv().as_bytes());
+        }
+        Artifact::Table2(t) => {
+            files.put("tables/table2.json", &json(t)?);
+            files.put("tables/table2.csv", t.to_csv().as_bytes());
+        }
+        Artifact::Table3(t) => {
+            files.put("tables/table3.json", &json(t)?);
+            files.put("tables/table3.csv", t.to_csv().as_bytes());
+        }
+        Artifact::Section5(t) => {
+            files.put("tables/section5.json", &json(t)?);
+            files.put("tables/section5.csv", t.to_csv().as_bytes());
+        }
+        Artifact::PaperCheck(c) => files.put("tables/paper_check.json", &json(c)?),
+        Artifact::Table3Model(t) => {
+            files.put("tables/table3_model.json", &json(t)?);
+            files.put("tables/table3_model.csv", t.to_csv().as_bytes());
+        }
+        Artifact::Section5Model(t) => {
+            files.put("tables/section5_model.json", &json(t)?);
+            files.put("tables/section5_model.csv", t.to_csv().as_bytes());
+        }
+        Artifact::Agreement(a) => files.put("tables/agreement.json", &json(a)?),
+        Artifact::Uncertainty(u) => {
+            files.put("tables/uncertainty.json", &json(u)?);
+            files.put("tables/uncertainty.csv", u.to_csv().as_bytes());
+        }
+        Artifact::Paired(p) => {
+            files.put("tables/paired.json", &json(p)?);
+            files.put("tables/paired.csv", p.to_csv().as_bytes());
+        }
+        Artifact::Heldout(h) => {
+            files.put("tables/heldout.json", &json(h)?);
+            files.put("tables/heldout.csv", h.to_csv().as_bytes());
+        }
+        Artifact::LikeForLike(l) => {
+            files.put("tables/like_for_like.json", &json(l)?);
+            files.put("tables/like_for_like.csv", l.to_csv().as_bytes());
+        }
+        // The refits' scores are summarised by the held-out table; a flipped fit is
+        // shown by the report's box and on stderr.
+        Artifact::Loso(_) | Artifact::Orientation(_) => {}
+        Artifact::Tre(t) => {
+            files.put("tables/tre.json", &json(t)?);
+            files.put("tables/tre.csv", t.to_csv().as_bytes());
+            files.put("tables/rigid_check.csv", t.rigid_check_csv().as_bytes());
+        }
+        Artifact::Sweep(sweep) => {
+            let id = &sweep.summary.id;
+            files.put(&format!("tables/sweep-{id}.json"), &json(&sweep.summary)?);
+            let (csv, parquet) = crate::tables::sweep::frame::sweep_files(&sweep.rows)
+                .map_err(|e| StudyError::Pipeline(crate::pipeline::PipelineError::Serialise { node: super::graph::sweep_id(id), message: e.to_string() }))?;
+            files.put(&format!("tables/sweep-{id}.csv"), &csv);
+            files.put(&format!("tables/sweep-{id}.parquet"), &parquet);
+        }
+        Artifact::Conclusions(c) => files.put("tables/conclusions.json", &json(c)?),
+        Artifact::Advice(a) => files.put("tables/advice.json", &json(a)?),
+        Artifact::Report(report) => {
+            files.put("index.html", report.index_html.as_bytes());
+            for figure in &report.figures {
+                files.put(&format!("figures/{}", figure.file_name), figure.svg.as_bytes());
             }
         }
     }
-    files.put("registrations.json", &json(&Registrations { variants: fitted })?);
-    files.put("errors.csv", errors_csv(errors.into_iter()).as_bytes());
     Ok(files)
 }
 

@@ -5,9 +5,12 @@ use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
+use rayon::prelude::*;
+
 use super::artifact::Artifact;
 use super::error::StudyError;
-use super::workspace::{cache_dir, worker_pool};
+use super::stamp::{self, Request, Stamp};
+use super::workspace::{cache_dir, cache_dir_of, worker_pool};
 use super::{compute, graph, manifest, outputs};
 use crate::experiment::{ReportFormat, load_plan};
 use crate::pipeline::cache::Cache;
@@ -16,7 +19,7 @@ use crate::pipeline::hash::VERSION;
 use crate::pipeline::interrupt;
 use crate::pipeline::lock::{RunLock, Wait};
 use crate::pipeline::progress::Progress;
-use crate::pipeline::staging::StagedDir;
+use crate::pipeline::staging::{Files, StagedDir};
 
 #[derive(Debug, Clone, Default)]
 pub struct RunOptions {
@@ -69,23 +72,34 @@ impl RunSummary {
 
 pub fn run(experiment: &Path, options: &RunOptions) -> Result<RunSummary, StudyError> {
     let start = Instant::now();
+    // Read once here: the stamp is checked against these bytes, and a stamp is only
+    // written for the plan they make.
+    let experiment_bytes = std::fs::read(experiment).ok();
+    if !options.force
+        && let Some(bytes) = &experiment_bytes
+        && let Some(summary) = run_by_stamp(experiment, bytes, options, start)?
+    {
+        return Ok(summary);
+    }
     let plan = load_plan(experiment)?;
+    let mut warnings = Vec::new();
+    let mut warn = |line: String| {
+        eprintln!("{line}");
+        warnings.push(line);
+    };
     for warning in &plan.dataset.warnings {
-        eprintln!("warning: {warning}");
+        warn(format!("warning: {warning}"));
     }
     for outlier in &plan.outliers {
-        eprintln!("warning: {}: {}", plan.dataset.dir.display(), outlier.describe(plan.outlier_mad));
+        warn(format!("warning: {}: {}", plan.dataset.dir.display(), outlier.describe(plan.outlier_mad)));
     }
     let want_pdf = options.pdf || plan.formats.contains(&ReportFormat::Pdf);
     if want_pdf && crate::report::find_chromium().is_none() {
         return Err(StudyError::PdfWithoutChromium);
     }
-    let out_dir = options.out.clone().unwrap_or_else(|| PathBuf::from("reports").join(&plan.id));
+    let out_dir = out_dir_of(options, &plan.id);
     let cache = Cache::new(cache_dir(&plan));
-    let wait = if options.no_wait { Wait::No } else { Wait::Up(options.lock_wait) };
-    let lock = RunLock::acquire(&cache.dir().join("run.lock"), wait, |holder| {
-        eprintln!("waiting for another regpipe run of {} ({holder}) to finish...", plan.id);
-    })?;
+    let lock = lock(cache.dir(), &plan.id, options)?;
     cache.remove_abandoned(&lock);
 
     let dag = graph::build(&plan)?;
@@ -113,7 +127,7 @@ pub fn run(experiment: &Path, options: &RunOptions) -> Result<RunSummary, StudyE
     let results = results?;
 
     let artifacts: Vec<&Artifact> = results.iter().map(|o| &o.value).collect();
-    let mut files = outputs::files(&artifacts)?;
+    let mut files = pool.install(|| outputs::files(&artifacts))?;
     let manifest_json = serde_json::to_vec_pretty(&manifest::manifest(&plan, &dag))
         .map_err(|e| StudyError::Pipeline(crate::pipeline::PipelineError::Serialise { node: "manifest".into(), message: e.to_string() }))?;
     files.put("manifest.json", [manifest_json, b"\n".to_vec()].concat());
@@ -138,7 +152,7 @@ pub fn run(experiment: &Path, options: &RunOptions) -> Result<RunSummary, StudyE
     for a in &artifacts {
         if let Artifact::Orientation(found) = a {
             for group in crate::registration::orientation::groups(found) {
-                eprintln!("warning: {} See the box at the top of {}.", group.sentence(), out_dir.join("index.html").display());
+                warn(format!("warning: {} See the box at the top of {}.", group.sentence(), out_dir.join("index.html").display()));
             }
         }
     }
@@ -161,8 +175,123 @@ pub fn run(experiment: &Path, options: &RunOptions) -> Result<RunSummary, StudyE
         up_to_date,
     };
     let ids: Vec<&str> = dag.nodes.iter().map(|n| n.id.as_str()).collect();
+    let made = Made { plan: &plan, dag: &dag, cache: &cache, files: &files, want_pdf, warnings, paper_check_ok };
+    match experiment_bytes.as_deref().and_then(|bytes| pool.install(|| stamp_of(experiment, bytes, &summary.out_dir, options, &made))) {
+        Some(stamp) => stamp.write(cache.dir()),
+        None => Stamp::remove(cache.dir()),
+    }
     write_last_run(cache.dir(), &LastRun::new(&summary, &ids, &statuses, options.force, threads));
     Ok(summary)
+}
+
+fn out_dir_of(options: &RunOptions, id: &str) -> PathBuf {
+    options.out.clone().unwrap_or_else(|| PathBuf::from("reports").join(id))
+}
+
+fn lock(cache_dir: &Path, id: &str, options: &RunOptions) -> Result<RunLock, StudyError> {
+    let wait = if options.no_wait { Wait::No } else { Wait::Up(options.lock_wait) };
+    Ok(RunLock::acquire(&cache_dir.join("run.lock"), wait, |holder| {
+        eprintln!("waiting for another regpipe run of {id} ({holder}) to finish...");
+    })?)
+}
+
+/// A run that the stamp of the last one shows up to date: nothing is loaded, computed or
+/// written but `last-run.json` (and the stamp, when an output was touched but is unchanged).
+/// `None` when the stamp is missing or anything differs: the run then goes the full way.
+fn run_by_stamp(experiment: &Path, bytes: &[u8], options: &RunOptions, start: Instant) -> Result<Option<RunSummary>, StudyError> {
+    let Some(id) = crate::data::decode_utf8(bytes).ok().and_then(stamp::experiment_id) else { return Ok(None) };
+    let cache_dir = cache_dir_of(experiment, &id);
+    let out_dir = out_dir_of(options, &id);
+    let (Some(last), Some(request)) = (Stamp::read(&cache_dir), Request::new(experiment, &out_dir, options.pdf)) else { return Ok(None) };
+    if last.request != request {
+        return Ok(None);
+    }
+    // Under the lock, as a full run: no other run is writing the report meanwhile.
+    let lock = lock(&cache_dir, &id, options)?;
+    let Some(kept) = last.still_current(&request, bytes, &cache_dir) else { return Ok(None) };
+    if kept.want_pdf && crate::report::find_chromium().is_none() {
+        return Err(StudyError::PdfWithoutChromium);
+    }
+    if kept != last {
+        kept.write(&cache_dir);
+    }
+    Cache::new(cache_dir.clone()).remove_abandoned(&lock);
+    crate::pipeline::staging::remove_abandoned(&out_dir)?;
+    for line in &kept.warnings {
+        eprintln!("{line}");
+    }
+    let summary = RunSummary {
+        experiment: id,
+        out_dir,
+        nodes: kept.nodes.len(),
+        ran: 0,
+        cached: kept.nodes.len(),
+        recovered: Vec::new(),
+        elapsed: start.elapsed(),
+        slowest: Vec::new(),
+        paper_check_ok: kept.paper_check_ok,
+        up_to_date: true,
+    };
+    let ids: Vec<&str> = kept.nodes.iter().map(|(id, _)| id.as_str()).collect();
+    write_last_run(&cache_dir, &LastRun::new(&summary, &ids, &vec![Status::Cached; ids.len()], false, 1));
+    Ok(Some(summary))
+}
+
+/// What a full run made, for its stamp.
+struct Made<'a> {
+    plan: &'a crate::experiment::Plan,
+    dag: &'a crate::pipeline::dag::Dag<graph::NodeInput>,
+    cache: &'a Cache,
+    files: &'a Files,
+    want_pdf: bool,
+    warnings: Vec<String>,
+    paper_check_ok: Option<bool>,
+}
+
+/// The stamp of a full run that just left `out_dir` as `made` says. `None` (no stamp, so
+/// the next run is a full one) when the run's inputs cannot all be named and hashed: the
+/// experiment file changed since it was read, or the report depends on more than its
+/// files (an ensemble folder without a summary, whose command names the ensemble file
+/// found among the experiment's neighbours).
+fn stamp_of(experiment: &Path, bytes: &[u8], out_dir: &Path, options: &RunOptions, made: &Made) -> Option<Stamp> {
+    let plan = made.plan;
+    let text = crate::data::decode_utf8(bytes).ok()?;
+    if crate::data::sha256_hex(text.as_bytes()) != plan.file_sha256 {
+        return None;
+    }
+    let mut inputs = vec![stamp::Input { path: experiment.to_path_buf(), sha256: stamp::sha256(bytes) }];
+    inputs.extend(plan.dataset.files.iter().map(|f| stamp::Input { path: f.path.clone(), sha256: f.sha256.clone() }));
+    if let Some(published) = &plan.published {
+        inputs.push(stamp::input(published)?);
+    }
+    if let Some(folder) = &plan.ensemble {
+        inputs.push(stamp::input(&folder.dir.join("summary.json"))?);
+    }
+    let listings = vec![stamp::listing(&plan.dataset.dir)?];
+    let nodes: Vec<(String, String)> = made.dag.nodes.iter().zip(&made.dag.keys).map(|(n, k)| (n.id.clone(), k.clone())).collect();
+    let cache = nodes.iter().map(|(id, key)| stamp::written(made.cache.dir(), &made.cache.entry_name(id, key), String::new())).collect::<Option<Vec<_>>>()?;
+    // Hashed from the bytes in memory, on the run's threads: the report is 5 MB.
+    let mut written: Vec<(&str, &[u8])> = made.files.iter().collect();
+    let derived: Vec<(&str, Vec<u8>)> = if made.want_pdf { vec![("report.pdf", std::fs::read(out_dir.join("report.pdf")).ok()?)] } else { Vec::new() };
+    written.extend(derived.iter().map(|(path, bytes)| (*path, bytes.as_slice())));
+    let mut outputs = written.par_iter().map(|(path, bytes)| stamp::written(out_dir, path, stamp::sha256(bytes))).collect::<Option<Vec<_>>>()?;
+    outputs.sort_by(|a, b| a.path.cmp(&b.path));
+    let mut found = crate::pipeline::staging::list_folder(out_dir)?;
+    found.sort();
+    if found.len() != outputs.len() || found.iter().zip(&outputs).any(|(f, o)| *f != o.path) {
+        return None;
+    }
+    Some(Stamp {
+        request: Request::new(experiment, out_dir, options.pdf)?,
+        want_pdf: made.want_pdf,
+        inputs,
+        listings,
+        nodes,
+        cache,
+        outputs,
+        warnings: made.warnings.clone(),
+        paper_check_ok: made.paper_check_ok,
+    })
 }
 
 /// `.regpipe-cache/<id>/last-run.json`: what the last run did and how long it took. Kept

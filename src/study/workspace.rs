@@ -8,7 +8,12 @@ use crate::experiment::Plan;
 
 /// The cache of an experiment: `.regpipe-cache/<id>/` beside the experiment file.
 pub fn cache_dir(plan: &Plan) -> PathBuf {
-    plan.file.parent().unwrap_or(Path::new(".")).join(".regpipe-cache").join(&plan.id)
+    cache_dir_of(&plan.file, &plan.id)
+}
+
+/// The same, from the experiment file and its id alone (before the plan is resolved).
+pub fn cache_dir_of(experiment: &Path, id: &str) -> PathBuf {
+    experiment.parent().unwrap_or(Path::new(".")).join(".regpipe-cache").join(id)
 }
 
 /// The threads that compute independent nodes: `jobs` of them, or one per core.
