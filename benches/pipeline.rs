@@ -1,6 +1,8 @@
 //! `regpipe run experiments/tase2018.toml` timed as a user runs it: the release binary,
-//! cold (no cache), fully cached, and a scaling series with twice the variants and twice
-//! the seatings. Peak resident memory from `/usr/bin/time -v` where it is installed.
+//! cold (no cache, no report folder, `--jobs 2`), up to date (decided from the stamp of the
+//! last run), fully cached without the stamp (loaded, rendered and compared byte for byte),
+//! and a scaling series with twice the variants and twice the seatings. Peak resident memory
+//! from `/usr/bin/time -v` where it is installed.
 
 mod timing;
 
@@ -28,12 +30,15 @@ fn workspace() -> tempfile::TempDir {
     std::fs::create_dir_all(dir.path().join("experiments")).unwrap();
     std::fs::copy(root.join("experiments/tase2018.toml"), dir.path().join("experiments/tase2018.toml")).unwrap();
     copy_dir(&root.join("raw-data/tase2018"), &dir.path().join("raw-data/tase2018"));
+    // The ensemble whose rates the report quotes (`[report] ensemble`).
+    std::fs::create_dir_all(dir.path().join("reports/tase2018-ensemble")).unwrap();
+    std::fs::copy(root.join("reports/tase2018-ensemble/summary.json"), dir.path().join("reports/tase2018-ensemble/summary.json")).unwrap();
     dir
 }
 
 fn run(dir: &Path, experiment: &str) -> Duration {
     let start = Instant::now();
-    let status = Command::new(env!("CARGO_BIN_EXE_regpipe")).args(["--quiet", "run", experiment]).current_dir(dir).status().unwrap();
+    let status = Command::new(env!("CARGO_BIN_EXE_regpipe")).args(["--quiet", "--jobs", "2", "run", experiment]).current_dir(dir).status().unwrap();
     let elapsed = start.elapsed();
     assert!(status.success(), "regpipe run {experiment} failed");
     elapsed
@@ -49,6 +54,7 @@ fn cold(dir: &Path, experiment: &str, samples: usize) -> Duration {
         (0..samples)
             .map(|_| {
                 let _ = std::fs::remove_dir_all(dir.join("experiments/.regpipe-cache"));
+                let _ = std::fs::remove_dir_all(dir.join("reports").join(Path::new(experiment).file_stem().unwrap()));
                 run(dir, experiment)
             })
             .collect(),
@@ -58,6 +64,20 @@ fn cold(dir: &Path, experiment: &str, samples: usize) -> Duration {
 fn cached(dir: &Path, experiment: &str, samples: usize) -> Duration {
     run(dir, experiment);
     median((0..samples).map(|_| run(dir, experiment)).collect())
+}
+
+/// Every node cached but no stamp: the full way, the report rendered and compared.
+fn cached_without_stamp(dir: &Path, experiment: &str, samples: usize) -> Duration {
+    let stamp = dir.join("experiments/.regpipe-cache").join(Path::new(experiment).file_stem().unwrap()).join("stamp.json");
+    run(dir, experiment);
+    median(
+        (0..samples)
+            .map(|_| {
+                let _ = std::fs::remove_file(&stamp);
+                run(dir, experiment)
+            })
+            .collect(),
+    )
 }
 
 /// The experiment with every variant twice (the copies under new ids).
@@ -118,8 +138,10 @@ fn main() {
     let base = "experiments/tase2018.toml";
     let cold_1 = cold(dir.path(), base, samples);
     let cached_1 = cached(dir.path(), base, samples);
-    println!("{:<44} median {:>12}  ({samples} runs, release binary, wall)", "run tase2018 cold (no cache)", timing::format_duration(cold_1));
-    println!("{:<44} median {:>12}  ({samples} runs)", "run tase2018 fully cached", timing::format_duration(cached_1));
+    let full_way = cached_without_stamp(dir.path(), base, samples);
+    println!("{:<44} median {:>12}  ({samples} runs, release binary, --jobs 2, wall)", "run tase2018 cold (no cache, no report)", timing::format_duration(cold_1));
+    println!("{:<44} median {:>12}  ({samples} runs)", "run tase2018 up to date (stamp)", timing::format_duration(cached_1));
+    println!("{:<44} median {:>12}  ({samples} runs)", "run tase2018 fully cached, no stamp", timing::format_duration(full_way));
     if let Some(kb) = peak_rss_kb(dir.path(), base) {
         println!("{:<44} {:>12}", "run tase2018 cold, peak resident memory", format!("{:.1} MB", kb as f64 / 1024.0));
     }

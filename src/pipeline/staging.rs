@@ -315,7 +315,7 @@ fn exchange(_a: &Path, _b: &Path) -> Result<bool, PipelineError> {
 
 /// Asks the kernel to start writing a file's pages to disk now, without waiting: the
 /// commit's fsyncs then wait on writes already under way instead of starting each in turn
-/// (47 files of a report: 25 ms one by one, 14 ms started first). Best effort; Linux only.
+/// and waiting for it. Best effort; Linux only.
 fn start_writeback(file: &File) {
     #[cfg(target_os = "linux")]
     {

@@ -110,7 +110,7 @@ pub fn fitted_variant(plan: &Plan, variant: &str, jobs: Option<usize>) -> Result
     // The sub-graph keeps every upstream node, so each node's key is the one `run` uses.
     let sub = Dag::new(ancestors(&dag, target))?;
     let pool = worker_pool(jobs)?;
-    let results = pool.install(|| execute(&sub, &cache, false, compute::compute, &|_, _| {}))?;
+    let results = pool.install(|| execute(&sub, &cache, false, compute::compute, &|_, _, _| {}))?;
     let position = sub.nodes.iter().position(|n| n.id == id).ok_or_else(missing)?;
     match results.into_iter().nth(position).map(|o| o.value) {
         Some(Artifact::Registration(fitted)) => Ok(*fitted),

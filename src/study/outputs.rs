@@ -46,37 +46,36 @@ struct Registrations<'a> {
 
 /// Every output file of the study; `results` come in node order, which is experiment
 /// order for the variants. Each result's files are made on the run's threads (the sweeps'
-/// CSV and Parquet take most of the time) and put in node order, so the files and their
-/// order do not depend on the thread count.
+/// CSV and Parquet take most of the time).
 pub fn files(results: &[&Artifact]) -> Result<Files, StudyError> {
-    let (parts, whole) = rayon::join(
-        || results.par_iter().map(|artifact| files_of(artifact)).collect::<Result<Vec<Files>, StudyError>>(),
-        || -> Result<Files, StudyError> {
-            let mut files = Files::default();
-            let fitted = results.iter().filter_map(|a| match a {
-                Artifact::Registration(f) => Some(f.as_ref()),
-                _ => None,
-            });
-            files.put("registrations.json", &json(&Registrations { variants: fitted.collect() })?);
-            let errors = results.iter().filter_map(|a| match a {
-                Artifact::Errors(rows) => Some(rows.iter()),
-                _ => None,
-            });
-            files.put("errors.csv", errors_csv(errors.flatten()).as_bytes());
-            Ok(files)
-        },
-    );
+    let parts = results.par_iter().map(|artifact| files_of(artifact)).collect::<Result<Vec<Files>, StudyError>>()?;
+    gather(parts, results)
+}
+
+/// The study's files from each result's own (`files_of`, in the order of `results`) and
+/// the files gathered from all: put in node order, so the files and their order do not
+/// depend on the thread count or on when each part was made.
+pub fn gather(parts: Vec<Files>, results: &[&Artifact]) -> Result<Files, StudyError> {
     let mut files = Files::default();
-    for part in parts? {
+    for part in parts {
         files.append(part);
     }
-    files.append(whole?);
+    let fitted = results.iter().filter_map(|a| match a {
+        Artifact::Registration(f) => Some(f.as_ref()),
+        _ => None,
+    });
+    files.put("registrations.json", &json(&Registrations { variants: fitted.collect() })?);
+    let errors = results.iter().filter_map(|a| match a {
+        Artifact::Errors(rows) => Some(rows.iter()),
+        _ => None,
+    });
+    files.put("errors.csv", errors_csv(errors.flatten()).as_bytes());
     Ok(files)
 }
 
 /// The files one node's result is written as (none for the registrations and errors,
 /// which are gathered into one file each).
-fn files_of(artifact: &Artifact) -> Result<Files, StudyError> {
+pub fn files_of(artifact: &Artifact) -> Result<Files, StudyError> {
     let mut files = Files::default();
     match artifact {
         Artifact::Registration(_) | Artifact::Errors(_) => {}

@@ -1,8 +1,9 @@
 //! `regpipe run`: plan, lock, execute the graph (cached, parallel), write the report
 //! folder atomically, and say what happened.
 
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
+use std::sync::{Mutex, OnceLock};
 use std::time::{Duration, Instant};
 
 use rayon::prelude::*;
@@ -105,6 +106,8 @@ pub fn run(experiment: &Path, options: &RunOptions) -> Result<RunSummary, StudyE
     let dag = graph::build(&plan)?;
     let progress = Progress::new(dag.nodes.len(), options.quiet);
     let timings = Mutex::new(Vec::new());
+    let index: HashMap<&str, usize> = dag.nodes.iter().enumerate().map(|(i, n)| (n.id.as_str(), i)).collect();
+    let made: Vec<OnceLock<Result<Files, StudyError>>> = dag.nodes.iter().map(|_| OnceLock::new()).collect();
     let pool = worker_pool(options.jobs)?;
     let threads = pool.current_num_threads();
     let results = pool.install(|| {
@@ -120,34 +123,28 @@ pub fn run(experiment: &Path, options: &RunOptions) -> Result<RunSummary, StudyE
                 }
                 out
             },
-            &|node, status| progress.node_done(&node.id, *status == Status::Cached),
+            &|node, status, artifact| {
+                // Each result's files are made as it arrives, beside the nodes still running
+                // (the sweeps' CSV and Parquet beside the report).
+                let _ = made[index[node.id.as_str()]].set(outputs::files_of(artifact));
+                progress.node_done(&node.id, *status == Status::Cached);
+            },
         )
     });
     progress.finish();
     let results = results?;
 
     let artifacts: Vec<&Artifact> = results.iter().map(|o| &o.value).collect();
-    let mut files = pool.install(|| outputs::files(&artifacts))?;
+    let parts = made.into_iter().zip(&artifacts).map(|(part, artifact)| part.into_inner().unwrap_or_else(|| outputs::files_of(artifact)));
+    let mut files = outputs::gather(parts.collect::<Result<_, _>>()?, &artifacts)?;
     let manifest_json = serde_json::to_vec_pretty(&manifest::manifest(&plan, &dag))
         .map_err(|e| StudyError::Pipeline(crate::pipeline::PipelineError::Serialise { node: "manifest".into(), message: e.to_string() }))?;
     files.put("manifest.json", [manifest_json, b"\n".to_vec()].concat());
     let statuses: Vec<Status> = results.iter().map(|o| o.status.clone()).collect();
-    // The PDF is printed from index.html: with the same index.html the same report stands.
-    let up_to_date = files.match_folder(&out_dir, if want_pdf { &["report.pdf"] } else { &[] });
-    if up_to_date {
-        // Nothing to write; what a killed run left beside the report still goes.
-        crate::pipeline::staging::remove_abandoned(&out_dir)?;
-    } else {
-        let staged = StagedDir::begin(&out_dir)?;
-        staged.write_files(&files)?;
-        if want_pdf {
-            let printed = crate::report::print_pdf(&staged.path().join("index.html"), &staged.path().join("report.pdf"));
-            // Ctrl-C reaches Chromium too: report the interrupt, not Chromium's death.
-            interrupt::check()?;
-            printed?;
-        }
-        staged.commit()?;
-    }
+    // The files' hashes for the stamp are taken while the report is compared or written
+    // (mostly waiting on the disk).
+    let (up_to_date, hashes) = pool.install(|| rayon::join(|| write_report(&files, &out_dir, want_pdf), || hashes_of(&files)));
+    let up_to_date = up_to_date?;
 
     for a in &artifacts {
         if let Artifact::Orientation(found) = a {
@@ -175,13 +172,40 @@ pub fn run(experiment: &Path, options: &RunOptions) -> Result<RunSummary, StudyE
         up_to_date,
     };
     let ids: Vec<&str> = dag.nodes.iter().map(|n| n.id.as_str()).collect();
-    let made = Made { plan: &plan, dag: &dag, cache: &cache, files: &files, want_pdf, warnings, paper_check_ok };
-    match experiment_bytes.as_deref().and_then(|bytes| pool.install(|| stamp_of(experiment, bytes, &summary.out_dir, options, &made))) {
+    let made = Made { plan: &plan, dag: &dag, cache: &cache, hashes: &hashes, want_pdf, warnings, paper_check_ok };
+    match experiment_bytes.as_deref().and_then(|bytes| stamp_of(experiment, bytes, &summary.out_dir, options, &made)) {
         Some(stamp) => stamp.write(cache.dir()),
         None => Stamp::remove(cache.dir()),
     }
     write_last_run(cache.dir(), &LastRun::new(&summary, &ids, &statuses, options.force, threads));
     Ok(summary)
+}
+
+/// Puts `files` in place as the report folder `out_dir`, unless it already holds them byte
+/// for byte (`true`: nothing was rewritten).
+fn write_report(files: &Files, out_dir: &Path, want_pdf: bool) -> Result<bool, StudyError> {
+    // The PDF is printed from index.html: with the same index.html the same report stands.
+    if files.match_folder(out_dir, if want_pdf { &["report.pdf"] } else { &[] }) {
+        // Nothing to write; what a killed run left beside the report still goes.
+        crate::pipeline::staging::remove_abandoned(out_dir)?;
+        return Ok(true);
+    }
+    let staged = StagedDir::begin(out_dir)?;
+    staged.write_files(files)?;
+    if want_pdf {
+        let printed = crate::report::print_pdf(&staged.path().join("index.html"), &staged.path().join("report.pdf"));
+        // Ctrl-C reaches Chromium too: report the interrupt, not Chromium's death.
+        interrupt::check()?;
+        printed?;
+    }
+    staged.commit()?;
+    Ok(false)
+}
+
+/// Each file's SHA-256, by path.
+fn hashes_of(files: &Files) -> Vec<(String, String)> {
+    let files: Vec<(&str, &[u8])> = files.iter().collect();
+    files.par_iter().map(|(path, bytes)| (path.to_string(), stamp::sha256(bytes))).collect()
 }
 
 fn out_dir_of(options: &RunOptions, id: &str) -> PathBuf {
@@ -242,7 +266,8 @@ struct Made<'a> {
     plan: &'a crate::experiment::Plan,
     dag: &'a crate::pipeline::dag::Dag<graph::NodeInput>,
     cache: &'a Cache,
-    files: &'a Files,
+    /// The SHA-256 of each file the run made, by path (the PDF is not among them).
+    hashes: &'a [(String, String)],
     want_pdf: bool,
     warnings: Vec<String>,
     paper_check_ok: Option<bool>,
@@ -270,11 +295,11 @@ fn stamp_of(experiment: &Path, bytes: &[u8], out_dir: &Path, options: &RunOption
     let listings = vec![stamp::listing(&plan.dataset.dir)?];
     let nodes: Vec<(String, String)> = made.dag.nodes.iter().zip(&made.dag.keys).map(|(n, k)| (n.id.clone(), k.clone())).collect();
     let cache = nodes.iter().map(|(id, key)| stamp::written(made.cache.dir(), &made.cache.entry_name(id, key), String::new())).collect::<Option<Vec<_>>>()?;
-    // Hashed from the bytes in memory, on the run's threads: the report is 5 MB.
-    let mut written: Vec<(&str, &[u8])> = made.files.iter().collect();
-    let derived: Vec<(&str, Vec<u8>)> = if made.want_pdf { vec![("report.pdf", std::fs::read(out_dir.join("report.pdf")).ok()?)] } else { Vec::new() };
-    written.extend(derived.iter().map(|(path, bytes)| (*path, bytes.as_slice())));
-    let mut outputs = written.par_iter().map(|(path, bytes)| stamp::written(out_dir, path, stamp::sha256(bytes))).collect::<Option<Vec<_>>>()?;
+    let mut hashes = made.hashes.to_vec();
+    if made.want_pdf {
+        hashes.push(("report.pdf".into(), stamp::sha256(&std::fs::read(out_dir.join("report.pdf")).ok()?)));
+    }
+    let mut outputs = hashes.into_iter().map(|(path, sha256)| stamp::written(out_dir, &path, sha256)).collect::<Option<Vec<_>>>()?;
     outputs.sort_by(|a, b| a.path.cmp(&b.path));
     let mut found = crate::pipeline::staging::list_folder(out_dir)?;
     found.sort();
