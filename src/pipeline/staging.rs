@@ -329,22 +329,63 @@ fn start_writeback(file: &File) {
     let _ = file;
 }
 
-/// fsync every file and folder under `dir`.
+/// fsync every file and folder under `dir`, the files and sub-folders at once on a few
+/// threads: the file system then commits their journal entries together rather than one
+/// after another, which under a busy disk is most of the commit's time. The threads wait on
+/// the disk, not the processor, so they are not the run's workers.
 fn sync_tree(dir: &Path) -> Result<(), PipelineError> {
+    let mut files = Vec::new();
+    let mut dirs = Vec::new();
+    list_tree(dir, &mut files, &mut dirs)?;
+    const SYNCING_THREADS: usize = 8;
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let all: Vec<(&PathBuf, bool)> = files.iter().map(|f| (f, true)).chain(dirs.iter().map(|d| (d, false))).collect();
+    let failures: Vec<(usize, PipelineError)> = std::thread::scope(|scope| {
+        let workers: Vec<_> = (0..SYNCING_THREADS.min(all.len()))
+            .map(|_| {
+                scope.spawn(|| {
+                    let mut failed = Vec::new();
+                    loop {
+                        let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                        let Some(&(path, is_file)) = all.get(k) else { return failed };
+                        let synced = if is_file { sync_file(path) } else { sync_dir(path) };
+                        if let Err(e) = synced {
+                            failed.push((k, e));
+                        }
+                    }
+                })
+            })
+            .collect();
+        workers.into_iter().flat_map(|w| w.join().unwrap_or_default()).collect()
+    });
+    // The first in listing order, whichever thread met it.
+    if let Some((_, error)) = failures.into_iter().min_by_key(|(k, _)| *k) {
+        return Err(error);
+    }
+    sync_dir(dir)
+}
+
+/// The files and sub-folders under `dir`, in listing order.
+fn list_tree(dir: &Path, files: &mut Vec<PathBuf>, dirs: &mut Vec<PathBuf>) -> Result<(), PipelineError> {
     let entries = std::fs::read_dir(dir).map_err(PipelineError::io(dir, "list the staging folder"))?;
     for entry in entries {
         let entry = entry.map_err(PipelineError::io(dir, "list the staging folder"))?;
         let path = entry.path();
         let kind = entry.file_type().map_err(PipelineError::io(&path, "inspect"))?;
         if kind.is_dir() {
-            sync_tree(&path)?;
+            list_tree(&path, files, dirs)?;
+            dirs.push(path);
         } else if kind.is_file() {
-            // Writable handle: Windows cannot flush a file opened read-only.
-            let file = File::options().write(cfg!(windows)).read(true).open(&path).map_err(PipelineError::io(&path, "open for fsync"))?;
-            file.sync_all().map_err(PipelineError::io(&path, "fsync"))?;
+            files.push(path);
         }
     }
-    sync_dir(dir)
+    Ok(())
+}
+
+fn sync_file(path: &Path) -> Result<(), PipelineError> {
+    // Writable handle: Windows cannot flush a file opened read-only.
+    let file = File::options().write(cfg!(windows)).read(true).open(path).map_err(PipelineError::io(path, "open for fsync"))?;
+    file.sync_all().map_err(PipelineError::io(path, "fsync"))
 }
 
 /// fsync a folder, so the names in it (renames, new files) are on disk. Unix only: other
