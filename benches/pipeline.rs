@@ -139,7 +139,11 @@ fn main() {
     let cold_1 = cold(dir.path(), base, samples);
     let cached_1 = cached(dir.path(), base, samples);
     let full_way = cached_without_stamp(dir.path(), base, samples);
-    println!("{:<44} median {:>12}  ({samples} runs, release binary, --jobs 2, wall)", "run tase2018 cold (no cache, no report)", timing::format_duration(cold_1));
+    println!(
+        "{:<44} median {:>12}  ({samples} runs, release binary, --jobs 2, wall)",
+        "run tase2018 cold (no cache, no report)",
+        timing::format_duration(cold_1)
+    );
     println!("{:<44} median {:>12}  ({samples} runs)", "run tase2018 up to date (stamp)", timing::format_duration(cached_1));
     println!("{:<44} median {:>12}  ({samples} runs)", "run tase2018 fully cached, no stamp", timing::format_duration(full_way));
     if let Some(kb) = peak_rss_kb(dir.path(), base) {
