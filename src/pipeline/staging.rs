@@ -15,6 +15,7 @@
 //!   (`.old-` with no report at the final path) is restored, never deleted.
 
 use std::fs::File;
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use super::error::PipelineError;
@@ -40,9 +41,19 @@ impl Files {
         self.0.push((relative.to_string(), bytes.as_ref().to_vec()));
     }
 
+    /// Moves `other`'s files after these.
+    pub fn append(&mut self, mut other: Files) {
+        self.0.append(&mut other.0);
+    }
+
     /// The bytes of one file, if it is among these.
     pub fn get(&self, relative: &str) -> Option<&[u8]> {
         self.0.iter().find(|(path, _)| path == relative).map(|(_, bytes)| bytes.as_slice())
+    }
+
+    /// The files in the order they were put: relative path and bytes.
+    pub fn iter(&self) -> impl Iterator<Item = (&str, &[u8])> {
+        self.0.iter().map(|(path, bytes)| (path.as_str(), bytes.as_slice()))
     }
 
     /// Whether `dir` holds these files byte for byte and nothing else but the `derived`
@@ -57,6 +68,13 @@ impl Files {
         expected.sort_unstable();
         found == expected && self.0.iter().all(|(path, bytes)| std::fs::read(dir.join(path)).is_ok_and(|there| there == *bytes))
     }
+}
+
+/// Every file under `dir` (relative paths with `/`, in no particular order); `None` if a
+/// folder cannot be read.
+pub fn list_folder(dir: &Path) -> Option<Vec<String>> {
+    let mut found = Vec::new();
+    list_files(dir, "", &mut found).then_some(found)
 }
 
 /// Every file under `dir` (relative paths with `/`); false if a folder cannot be read.
@@ -129,7 +147,10 @@ impl StagedDir {
         if let Some(parent) = path.parent() {
             std::fs::create_dir_all(parent).map_err(PipelineError::io(parent, "create a folder"))?;
         }
-        std::fs::write(&path, bytes).map_err(PipelineError::io(&path, "write"))
+        let mut file = File::create(&path).map_err(PipelineError::io(&path, "write"))?;
+        file.write_all(bytes).map_err(PipelineError::io(&path, "write"))?;
+        start_writeback(&file);
+        Ok(())
     }
 
     pub fn write_files(&self, files: &Files) -> Result<(), PipelineError> {
@@ -292,22 +313,79 @@ fn exchange(_a: &Path, _b: &Path) -> Result<bool, PipelineError> {
     Ok(false)
 }
 
-/// fsync every file and folder under `dir`.
+/// Asks the kernel to start writing a file's pages to disk now, without waiting: the
+/// commit's fsyncs then wait on writes already under way instead of starting each in turn
+/// and waiting for it. Best effort; Linux only.
+fn start_writeback(file: &File) {
+    #[cfg(target_os = "linux")]
+    {
+        use std::os::fd::AsRawFd;
+        // SAFETY: the descriptor is open for the call's length; the call only schedules I/O.
+        unsafe {
+            libc::sync_file_range(file.as_raw_fd(), 0, 0, libc::SYNC_FILE_RANGE_WRITE);
+        }
+    }
+    #[cfg(not(target_os = "linux"))]
+    let _ = file;
+}
+
+/// fsync every file and folder under `dir`, the files and sub-folders at once on a few
+/// threads: the file system then commits their journal entries together rather than one
+/// after another, which under a busy disk is most of the commit's time. The threads wait on
+/// the disk, not the processor, so they are not the run's workers.
 fn sync_tree(dir: &Path) -> Result<(), PipelineError> {
+    let mut files = Vec::new();
+    let mut dirs = Vec::new();
+    list_tree(dir, &mut files, &mut dirs)?;
+    const SYNCING_THREADS: usize = 8;
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let all: Vec<(&PathBuf, bool)> = files.iter().map(|f| (f, true)).chain(dirs.iter().map(|d| (d, false))).collect();
+    let failures: Vec<(usize, PipelineError)> = std::thread::scope(|scope| {
+        let workers: Vec<_> = (0..SYNCING_THREADS.min(all.len()))
+            .map(|_| {
+                scope.spawn(|| {
+                    let mut failed = Vec::new();
+                    loop {
+                        let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                        let Some(&(path, is_file)) = all.get(k) else { return failed };
+                        let synced = if is_file { sync_file(path) } else { sync_dir(path) };
+                        if let Err(e) = synced {
+                            failed.push((k, e));
+                        }
+                    }
+                })
+            })
+            .collect();
+        workers.into_iter().flat_map(|w| w.join().unwrap_or_default()).collect()
+    });
+    // The first in listing order, whichever thread met it.
+    if let Some((_, error)) = failures.into_iter().min_by_key(|(k, _)| *k) {
+        return Err(error);
+    }
+    sync_dir(dir)
+}
+
+/// The files and sub-folders under `dir`, in listing order.
+fn list_tree(dir: &Path, files: &mut Vec<PathBuf>, dirs: &mut Vec<PathBuf>) -> Result<(), PipelineError> {
     let entries = std::fs::read_dir(dir).map_err(PipelineError::io(dir, "list the staging folder"))?;
     for entry in entries {
         let entry = entry.map_err(PipelineError::io(dir, "list the staging folder"))?;
         let path = entry.path();
         let kind = entry.file_type().map_err(PipelineError::io(&path, "inspect"))?;
         if kind.is_dir() {
-            sync_tree(&path)?;
+            list_tree(&path, files, dirs)?;
+            dirs.push(path);
         } else if kind.is_file() {
-            // Writable handle: Windows cannot flush a file opened read-only.
-            let file = File::options().write(cfg!(windows)).read(true).open(&path).map_err(PipelineError::io(&path, "open for fsync"))?;
-            file.sync_all().map_err(PipelineError::io(&path, "fsync"))?;
+            files.push(path);
         }
     }
-    sync_dir(dir)
+    Ok(())
+}
+
+fn sync_file(path: &Path) -> Result<(), PipelineError> {
+    // Writable handle: Windows cannot flush a file opened read-only.
+    let file = File::options().write(cfg!(windows)).read(true).open(path).map_err(PipelineError::io(path, "open for fsync"))?;
+    file.sync_all().map_err(PipelineError::io(path, "fsync"))
 }
 
 /// fsync a folder, so the names in it (renames, new files) are on disk. Unix only: other
