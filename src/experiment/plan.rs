@@ -198,6 +198,19 @@ pub enum ReportFormat {
 }
 
 impl Plan {
+    /// The files outside the dataset that the study reads, each as (its path on disk, its
+    /// name in `manifest.json`): the published numbers, the ensemble's summary the first
+    /// screen quotes, and both ensembles' members the eq. (8) readings compare.
+    pub fn side_inputs(&self) -> Vec<(PathBuf, String)> {
+        let in_folder = |f: &EnsembleFolder, name: &str| (f.dir.join(name), format!("{}/{name}", f.reference.trim_end_matches('/')));
+        let mut out: Vec<(PathBuf, String)> = self.published.iter().zip(&self.published_ref).map(|(p, r)| (p.clone(), r.clone())).collect();
+        out.extend(self.ensemble.iter().map(|f| in_folder(f, "summary.json")));
+        if let (Some(own), Some(other)) = (&self.ensemble, &self.ensemble_cost_training) {
+            out.extend([own, other].map(|f| in_folder(f, "members.csv")));
+        }
+        out
+    }
+
     /// The seatings that train `variant` (its training sites, registration selection).
     pub fn training_seatings<'a>(&'a self, variant: &'a VariantPlan) -> impl Iterator<Item = &'a Seating> + 'a {
         self.dataset.seatings.iter().filter(move |s| self.registration.selects(s) && variant.sites.contains(&s.site))

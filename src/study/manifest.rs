@@ -60,25 +60,12 @@ pub fn manifest<K>(plan: &Plan, dag: &Dag<K>) -> Manifest {
             sha256: f.sha256.clone(),
         })
         .collect();
-    if let (Some(path), Some(reference)) = (&plan.published, &plan.published_ref)
-        && let Ok(bytes) = std::fs::read(path)
-    {
-        inputs.push(InputEntry { path: reference.clone(), sha256: crate::data::sha256_hex(&bytes) });
-    }
-    // The ensemble's rates the first screen quotes.
-    if let Some(folder) = &plan.ensemble
-        && let Ok(bytes) = std::fs::read(folder.dir.join("summary.json"))
-    {
-        inputs.push(InputEntry { path: format!("{}/summary.json", folder.reference.trim_end_matches('/')), sha256: crate::data::sha256_hex(&bytes) });
-    }
-    // The members' means the eq. (8) readings compare (both ensembles').
-    if let (Some(own), Some(other)) = (&plan.ensemble, &plan.ensemble_cost_training) {
-        for folder in [own, other] {
-            if let Ok(bytes) = std::fs::read(folder.dir.join("members.csv")) {
-                inputs.push(InputEntry { path: format!("{}/members.csv", folder.reference.trim_end_matches('/')), sha256: crate::data::sha256_hex(&bytes) });
-            }
-        }
-    }
+    // A side input that cannot be read is left out: the study reads it as absent too.
+    inputs.extend(
+        plan.side_inputs()
+            .into_iter()
+            .filter_map(|(path, reference)| std::fs::read(path).ok().map(|b| InputEntry { path: reference, sha256: crate::data::sha256_hex(&b) })),
+    );
     let selection = |s: &crate::experiment::Selection| format!("phase {}, reps {}", s.phase, s.reps.describe());
     Manifest {
         regpipe: VERSION.to_string(),

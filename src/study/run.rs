@@ -286,11 +286,8 @@ fn stamp_of(experiment: &Path, bytes: &[u8], out_dir: &Path, options: &RunOption
     }
     let mut inputs = vec![stamp::Input { path: experiment.to_path_buf(), sha256: stamp::sha256(bytes) }];
     inputs.extend(plan.dataset.files.iter().map(|f| stamp::Input { path: f.path.clone(), sha256: f.sha256.clone() }));
-    if let Some(published) = &plan.published {
-        inputs.push(stamp::input(published)?);
-    }
-    if let Some(folder) = &plan.ensemble {
-        inputs.push(stamp::input(&folder.dir.join("summary.json"))?);
+    for (path, _) in plan.side_inputs() {
+        inputs.push(stamp::input(&path)?);
     }
     let listings = vec![stamp::listing(&plan.dataset.dir)?];
     let nodes: Vec<(String, String)> = made.dag.nodes.iter().zip(&made.dag.keys).map(|(n, k)| (n.id.clone(), k.clone())).collect();
