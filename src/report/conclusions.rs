@@ -5,7 +5,7 @@
 use serde::Serialize;
 
 use crate::format::{fixed, p_equals_at};
-use crate::tables::conclusions::{Analysis, Conclusions, Verdict, WILCOXON};
+use crate::tables::conclusions::{Analysis, Conclusions, PAIRED_T, Verdict, WILCOXON};
 use crate::tables::section5::DEPENDENT_CORRELATIONS_TEST;
 
 #[derive(Debug, Serialize)]
@@ -15,12 +15,12 @@ pub struct ConclusionView {
     pub rule: String,
     /// CSS class and words.
     pub verdict: Verdict,
-    pub verdict_text: &'static str,
+    pub verdict_text: String,
     /// The primary analysis's effect, interval, sites, test and adjusted p.
     pub summary: Option<String>,
     pub evidence: Vec<String>,
     pub held_out: Verdict,
-    pub held_out_text: &'static str,
+    pub held_out_text: String,
     pub held_out_evidence: Vec<String>,
 }
 
@@ -28,22 +28,22 @@ pub struct ConclusionView {
 fn test_name(test: &str) -> &str {
     match test {
         WILCOXON => "Wilcoxon signed-rank",
+        PAIRED_T => "paired t",
         DEPENDENT_CORRELATIONS_TEST => "Meng, Rosenthal & Rubin",
         other => other,
     }
 }
 
-/// The effect, interval, sample size, test and adjusted p of an analysis, in one line:
-/// "difference -0.276 mm [-0.353, -0.201], 11 sites, Wilcoxon signed-rank, adjusted p < 0.001".
+/// The effect, sample size, test and adjusted p of an analysis, then the sensitivity
+/// test's adjusted p beside its own interval, in one line: "difference -0.265 mm, 11
+/// sites, Wilcoxon signed-rank, adjusted p = 0.175; paired t, adjusted p = 0.082, interval
+/// [-0.578, 0.047] (level 0.950)". Each interval stands beside the p of its own test.
 pub(super) fn summary(a: &Analysis, alpha: f64) -> Option<String> {
     let effect = a.effect?;
     let mut parts = vec![match a.effect_unit.as_deref() {
         Some("mm") => format!("difference {} mm", fixed(effect, 3)),
         _ => format!("|r| difference {}", fixed(effect, 3)),
     }];
-    if let Some([lo, hi]) = a.interval {
-        parts[0] += &format!(" [{}, {}]", fixed(lo, 3), fixed(hi, 3));
-    }
     if let Some(n) = a.n_sites {
         parts.push(format!("{n} sites"));
     }
@@ -54,7 +54,22 @@ pub(super) fn summary(a: &Analysis, alpha: f64) -> Option<String> {
         parts.push(test_name(test).to_string());
     }
     parts.push(format!("adjusted p {}", p_equals_at(a.adjusted_p, alpha)));
-    Some(parts.join(", "))
+    let mut line = parts.join(", ");
+    if let (Some(test), Some(_)) = (&a.sensitivity_test, a.adjusted_t_p) {
+        line += &format!("; {}, adjusted p {}", test_name(test), p_equals_at(a.adjusted_t_p, alpha));
+        if let Some([lo, hi]) = a.interval {
+            line += &format!(", interval [{}, {}]", fixed(lo, 3), fixed(hi, 3));
+            if let Some(level) = a.interval_confidence {
+                line += &format!(" (level {})", fixed(level, 3));
+            }
+        }
+    }
+    Some(line)
+}
+
+/// The verdict's words: the analysis's own, else the bare verdict.
+pub(super) fn verdict_words(v: Verdict, a: &Analysis) -> String {
+    if a.verdict_text.is_empty() { v.text().to_string() } else { a.verdict_text.clone() }
 }
 
 pub fn view(table: &Conclusions) -> Vec<ConclusionView> {
@@ -67,11 +82,11 @@ pub fn view(table: &Conclusions) -> Vec<ConclusionView> {
             claim: c.claim.clone(),
             rule: c.rule.clone(),
             verdict: c.verdict,
-            verdict_text: c.verdict.text(),
+            verdict_text: verdict_words(c.verdict, &c.primary),
             summary: summary(&c.primary, alpha),
             evidence: c.primary.evidence.clone(),
             held_out: c.held_out_verdict,
-            held_out_text: c.held_out_verdict.text(),
+            held_out_text: verdict_words(c.held_out_verdict, &c.held_out),
             held_out_evidence: c.held_out.evidence.clone(),
         })
         .collect()

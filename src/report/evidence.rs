@@ -403,15 +403,17 @@ fn sureness(model: &ReportModel) -> Option<SurenessView> {
         plain.push(line);
         table
     });
-    let s5 = if model.table3_inputs.is_empty() { model.section5.as_ref() } else { model.section5_model.as_ref() };
-    if let (Some(s5), Some(power), Some(published)) = (s5, model.section5.as_ref().and_then(|s| s.power_at_paper_r), &model.published) {
+    // Conclusion 4's test is the comparison of the two correlations: its power (the node's, by simulation) is the one quoted.
+    let c4 = model.conclusions.rows.iter().find_map(|c| c.primary.correlations.as_ref());
+    if let Some((c, power, [paper_max, paper_mean])) = c4.and_then(|c| Some((c, c.mrr_power?, [c.paper_r_max_error?, c.paper_r_mean_error?]))) {
         plain.push(format!(
-            "Section V correlates {} points: at the paper's r = {} its test has power {} (a test needs about 0.8 to decide), so a \
-             non-significant r here {}.",
-            s5.n,
-            fixed(published.section5.r_max_error, 3),
-            fixed(power, 2),
-            if power < crate::tables::section5::DECISIVE_POWER { "cannot count against the paper's claim" } else { "does count against it" }
+            "Section V compares two correlations over {} variants (Meng, Rosenthal & Rubin). As a design figure: were they the \
+             paper's (r = {} with max error, {} with mean error), with max and mean error as correlated as here, the comparison \
+             would be significant in the paper's direction with probability {} (by simulation).",
+            c.n_variants,
+            fixed(paper_max, 3),
+            fixed(paper_mean, 3),
+            fixed(power, 2)
         ));
     }
     Some(SurenessView {

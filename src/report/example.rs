@@ -96,7 +96,14 @@ impl ReportModel {
             sweeps: Vec::new(),
             flipped: Vec::new(),
             ensemble: None,
-            conclusions: Conclusions { confidence: 0.95, min_effect_mm: EXAMPLE_MIN_EFFECT_MM, resamples: EXAMPLE_RESAMPLES, seed: 2018, rows: Vec::new() },
+            conclusions: Conclusions {
+                confidence: 0.95,
+                min_effect_mm: EXAMPLE_MIN_EFFECT_MM,
+                resamples: EXAMPLE_RESAMPLES,
+                seed: 2018,
+                rows: Vec::new(),
+                table2_adjacent: Vec::new(),
+            },
             advice: None,
         };
         model.judged()
@@ -135,6 +142,7 @@ pub fn conclusions_input(model: &ReportModel) -> ConclusionsInput {
             })
             .collect(),
         section5_source: if model.table3_inputs.is_empty() { Section5Source::Section5 } else { Section5Source::Section5Model },
+        paper_r: model.published.as_ref().map(|p| [p.section5.r_max_error, p.section5.r_mean_error]),
     }
 }
 
@@ -186,7 +194,7 @@ pub fn judge_model(model: &ReportModel, input: &ConclusionsInput) -> Conclusions
         Section5Source::Section5 => model.section5.as_ref(),
         Section5Source::Section5Model => model.section5_model.as_ref(),
     };
-    judge(input, Evidence { errors: &errors, table2: &model.table2, like_for_like: model.like_for_like.as_ref(), section5 })
+    judge(input, Evidence { errors: &errors, table2: &model.table2, like_for_like: model.like_for_like.as_ref(), section5, all_pairs: &[] })
 }
 
 impl ReportModel {

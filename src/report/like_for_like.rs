@@ -1,46 +1,44 @@
 //! Table II's adjacent rows compared like for like (each pair on the sites where both have
-//! a held-out score), Holm over the adjacent rows (`tables::contrasts`), as a table and a
-//! sentence.
+//! a held-out score), Holm over the adjacent rows: the `conclusions` node's
+//! `table2_adjacent` rows rendered as a table and a sentence.
 
 use super::cells::{Table, align_headers, header, header_titled, number_cell, text_cell};
 use super::model::ReportModel;
 use crate::format::{fixed, p_value};
-use crate::tables::contrasts::{Contrast, family};
-use crate::tables::like_for_like::Lean;
+use crate::tables::conclusions::{ContrastRow, Reading};
 
 fn interval(ci: [f64; 2]) -> String {
     format!("[{}, {}]", fixed(ci[0], 3), fixed(ci[1], 3))
 }
 
-/// Table II's adjacent rows as a family: (row, previous row).
-fn adjacent_rows(model: &ReportModel) -> Vec<(&str, &str)> {
-    model.table2.windows(2).map(|w| (w[1].variant.as_str(), w[0].variant.as_str())).collect()
-}
-
 /// The plain sentence and the table of Table II's adjacent rows compared like for like.
 pub fn adjacent(model: &ReportModel) -> Option<(String, Table)> {
     model.like_for_like.as_ref()?;
-    let rows = adjacent_rows(model);
+    let contrasts: &[ContrastRow] = &model.conclusions.table2_adjacent;
+    if contrasts.is_empty() {
+        return None;
+    }
     let alpha = 1.0 - model.experiment.confidence;
-    let contrasts = family(model.like_for_like.as_ref(), &rows, alpha);
-    let assessable: Vec<&Contrast> = contrasts.iter().flatten().filter(|c| c.pair.assessable).collect();
+    let significant_p = |c: &ContrastRow| c.adjusted_p.is_some_and(|p| p < alpha);
+    let assessable: Vec<&ContrastRow> = contrasts.iter().filter(|c| c.pair.assessable).collect();
     let significant: Vec<String> = assessable
         .iter()
-        .filter(|c| c.significant)
+        .filter(|c| significant_p(c))
         .map(|c| {
-            let lean = match c.pair.lean() {
-                Some(Lean::Lower) => "lower",
-                Some(Lean::Higher) => "higher",
-                None => "no direction: the rank sums and the mean disagree",
+            let lean = match c.reading {
+                Reading::Lower => "lower",
+                Reading::Higher => "higher",
+                _ => "no direction: the rank sums and the mean disagree",
             };
             format!("{} ({lean})", c.pair.a_label)
         })
         .collect();
-    let counts: Vec<String> = contrasts.iter().flatten().map(|c| c.pair.n_sites.to_string()).collect();
+    let counts: Vec<String> = contrasts.iter().map(|c| c.pair.n_sites.to_string()).collect();
     let plain = format!(
         "Held-out and like for like (each pair of adjacent Table II rows on the sites neither trained on, paired per site, Holm over \
-         the {} adjacent rows): {} of them have at least 3 common sites ({} sites per pair), {} significant{}.",
-        rows.len(),
+         the {} adjacent rows): {} of them have at least 3 common sites ({} sites per pair), {} significant{}. Beside each \
+         signed-rank p, the paired t-test on the same differences with its own interval at the level Holm tests it at.",
+        contrasts.len(),
         assessable.len(),
         counts.join(", "),
         significant.len(),
@@ -48,21 +46,20 @@ pub fn adjacent(model: &ReportModel) -> Option<(String, Table)> {
     );
     let mut notes = Vec::new();
     let dash = || number_cell("-".to_string(), false);
-    let table_rows = rows
+    let table_rows = contrasts
         .iter()
-        .zip(&contrasts)
-        .map(|(&(row, previous), c)| {
-            let label = super::cells::label_of(model, row);
-            let against = text_cell(super::cells::label_of(model, previous));
-            let Some(c) = c else {
-                notes.push(format!("{label}: no like-for-like comparison."));
-                return vec![text_cell(label), against, dash(), dash(), dash(), dash(), dash(), dash(), dash()];
-            };
+        .map(|c| {
             let p = &c.pair;
+            let label = super::cells::label_of(model, &p.a);
+            let against = text_cell(super::cells::label_of(model, &p.b));
             if let Some(reason) = p.reason.as_ref() {
                 notes.push(format!("{label}: {reason}."));
             }
+            if p.mean_diff_mm.is_none() {
+                return vec![text_cell(label), against, dash(), dash(), dash(), dash(), dash(), dash(), dash(), dash()];
+            }
             let mm = |x: Option<f64>| number_cell(x.map_or("-".to_string(), |v| fixed(v, 3)), false);
+            let t_significant = c.adjusted_t_p.is_some_and(|q| q < alpha);
             vec![
                 text_cell(label),
                 against,
@@ -70,9 +67,10 @@ pub fn adjacent(model: &ReportModel) -> Option<(String, Table)> {
                 mm(p.a_mean_mm),
                 mm(p.b_mean_mm),
                 mm(p.mean_diff_mm),
-                number_cell(p.diff_ci.map_or("-".to_string(), interval), false),
                 number_cell(if p.assessable { p_value(p.wilcoxon_p) } else { "-".to_string() }, false),
-                number_cell(if p.assessable { crate::format::p_value_at(c.holm_p, alpha) } else { "-".to_string() }, c.significant),
+                number_cell(if p.assessable { crate::format::p_value_at(c.adjusted_p, alpha) } else { "-".to_string() }, significant_p(c)),
+                number_cell(if p.assessable { crate::format::p_value_at(c.adjusted_t_p, alpha) } else { "-".to_string() }, t_significant),
+                number_cell(c.t_interval.map_or("-".to_string(), interval), false),
             ]
         })
         .collect();
@@ -85,9 +83,14 @@ pub fn adjacent(model: &ReportModel) -> Option<(String, Table)> {
             header_titled("this row (mm)", "mean over the common sites of its per-site held-out means"),
             header_titled("previous (mm)", "the same for the previous row"),
             header_titled("difference (mm)", "mean over the common sites of this row minus the previous"),
-            header_titled("site interval", "percentile interval of the difference, sites resampled"),
             header_titled("Wilcoxon p", "signed-rank on the per-site held-out means"),
             header_titled("Holm p", "Wilcoxon p adjusted over the adjacent rows; star: significant"),
+            header_titled("paired t Holm p", "sensitivity analysis: the paired t-test on the same differences, adjusted over the adjacent rows"),
+            header_titled(
+                "t interval",
+                "the paired t interval of the difference at the level Holm tests the row at (1 − a / (m − j) for the j-th smallest t p while \
+                 all smaller ones are significant): it excludes 0 exactly when the t Holm p is below a",
+            ),
         ],
         rows: table_rows,
         notes,
@@ -106,5 +109,11 @@ mod tests {
         assert_eq!(table.rows.len(), model.table2.len() - 1);
         assert!(plain.contains("Holm over the 6 adjacent rows"), "{plain}");
         assert!(adjacent(&ReportModel::example()).is_none());
+        // Each t interval beside its t Holm p: it excludes 0 exactly when that p is below a.
+        for c in &model.conclusions.table2_adjacent {
+            if let (Some(excludes), Some(q)) = (c.t_interval_excludes_zero(), c.adjusted_t_p) {
+                assert_eq!(excludes, q < 0.05, "{}: {q} {:?}", c.pair.a, c.t_interval);
+            }
+        }
     }
 }

@@ -47,6 +47,97 @@ pub fn meng_rosenthal_rubin(r1: f64, r2: f64, r_x: f64, n: usize) -> Result<Opti
     Ok(Some(DependentCorrelations { z, p: (2.0 * normal_sf(z.abs())).min(1.0) }))
 }
 
+/// The power of [`meng_rosenthal_rubin`] comparing strengths by simulation: the share of
+/// `draws` samples of n points from a trivariate normal with corr(y, x1) = r1,
+/// corr(y, x2) = r2 and corr(x1, x2) = r_x whose test of |r1| = |r2| (each sample's r's
+/// folded to their magnitudes, r_x's sign flipped with either, as Section V applies it)
+/// is significant at `alpha` in the direction of the true difference in strength (either
+/// direction when |r1| = |r2|). A design figure: how often a study of this size would
+/// decide, were the correlations these.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct MrrPower {
+    pub power: f64,
+    pub draws: usize,
+    /// sqrt(power (1 − power) / draws).
+    pub monte_carlo_se: f64,
+}
+
+/// Lower Cholesky factor of the 3 x 3 correlation matrix of (y, x1, x2); `None` unless
+/// positive definite.
+fn cholesky(r1: f64, r2: f64, r_x: f64) -> Option<[[f64; 3]; 3]> {
+    let c = [[1.0, r1, r2], [r1, 1.0, r_x], [r2, r_x, 1.0]];
+    let mut l = [[0.0; 3]; 3];
+    for i in 0..3 {
+        for j in 0..=i {
+            let s: f64 = c[i][j] - (0..j).map(|k| l[i][k] * l[j][k]).sum::<f64>();
+            if i == j {
+                if s <= 1e-12 {
+                    return None;
+                }
+                l[i][i] = s.sqrt();
+            } else {
+                l[i][j] = s / l[j][j];
+            }
+        }
+    }
+    Some(l)
+}
+
+/// Pearson's r of two equally long samples; `None` without spread.
+fn sample_r(x: &[f64], y: &[f64]) -> Option<f64> {
+    let n = x.len() as f64;
+    let (mx, my) = (x.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
+    let (mut sxy, mut sxx, mut syy) = (0.0, 0.0, 0.0);
+    for (a, b) in x.iter().zip(y) {
+        let (da, db) = (a - mx, b - my);
+        sxy += da * db;
+        sxx += da * da;
+        syy += db * db;
+    }
+    let r = sxy / (sxx * syy).sqrt();
+    r.is_finite().then(|| r.clamp(-1.0, 1.0))
+}
+
+/// See [`MrrPower`]; `Ok(None)` where the three correlations are no valid correlation
+/// matrix (not positive definite) or the test is undefined at n (n <= 3).
+pub fn mrr_power(r1: f64, r2: f64, r_x: f64, n: usize, alpha: f64, draws: usize, stream: &mut crate::random::Stream) -> Result<Option<MrrPower>, StatsError> {
+    check("first correlation", r1)?;
+    check("second correlation", r2)?;
+    check("correlation of the two predictors", r_x)?;
+    if !(alpha > 0.0 && alpha < 1.0) {
+        return Err(StatsError::BadParameter { what: "test level".into(), value: alpha.to_string(), expected: "a number in (0, 1), e.g. 0.05".into() });
+    }
+    if draws == 0 {
+        return Err(StatsError::BadParameter { what: "power simulation draws".into(), value: "0".into(), expected: "at least 1".into() });
+    }
+    let Some(l) = cholesky(r1, r2, r_x) else { return Ok(None) };
+    if n <= 3 {
+        return Ok(None);
+    }
+    // f64::signum(0.0) is 1: equal correlations have no direction.
+    let difference = r1.abs().atanh() - r2.abs().atanh();
+    let direction = if difference == 0.0 { 0.0 } else { difference.signum() };
+    let (mut y, mut x1, mut x2) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let mut significant = 0usize;
+    for _ in 0..draws {
+        for i in 0..n {
+            let e = [stream.normal(), stream.normal(), stream.normal()];
+            y[i] = l[0][0] * e[0];
+            x1[i] = l[1][0] * e[0] + l[1][1] * e[1];
+            x2[i] = l[2][0] * e[0] + l[2][1] * e[1] + l[2][2] * e[2];
+        }
+        let (Some(a), Some(b), Some(c)) = (sample_r(&y, &x1), sample_r(&y, &x2), sample_r(&x1, &x2)) else { continue };
+        let sign = |r: f64| if r < 0.0 { -1.0 } else { 1.0 };
+        if let Some(t) = meng_rosenthal_rubin(a.abs(), b.abs(), sign(a) * sign(b) * c, n)? {
+            if t.p < alpha && (direction == 0.0 || t.z.signum() == direction) {
+                significant += 1;
+            }
+        }
+    }
+    let power = significant as f64 / draws as f64;
+    Ok(Some(MrrPower { power, draws, monte_carlo_se: (power * (1.0 - power) / draws as f64).sqrt() }))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -79,6 +170,44 @@ mod tests {
         assert_eq!(a.z, -b.z);
         assert_eq!(a.p, b.p);
         assert!(a.z > 0.0);
+    }
+
+    #[test]
+    fn power_by_simulation_matches_the_reference_simulation() {
+        let cases = &reference::load().mrr_power;
+        assert!(cases.len() >= 4);
+        for case in cases {
+            let mut stream = crate::random::Stream::for_node(2018, &case.name);
+            let got = mrr_power(case.r1, case.r2, case.r_x, case.n, case.alpha, 10_000, &mut stream).unwrap();
+            match (got, case.power) {
+                (Some(g), Some(want)) => {
+                    // Both are simulations: within 4 standard errors of their difference.
+                    let se = (g.monte_carlo_se.powi(2) + want * (1.0 - want) / case.draws as f64).sqrt().max(1e-3);
+                    assert!((g.power - want).abs() < 4.0 * se, "{}: {} vs {want} (se {se})", case.name, g.power);
+                    assert!(g.monte_carlo_se <= 0.005 + 1e-12, "{}", case.name);
+                }
+                (None, None) => {}
+                other => panic!("{}: {other:?}", case.name),
+            }
+        }
+        // The same stream, the same figure.
+        let once = |seed| mrr_power(-0.805, -0.74, 0.95, 7, 0.05, 2000, &mut crate::random::Stream::for_node(seed, "p")).unwrap();
+        assert_eq!(once(1), once(1));
+    }
+
+    #[test]
+    fn power_is_the_level_or_below_when_the_correlations_are_equal_and_grows_with_n() {
+        let mut s = crate::random::Stream::for_node(7, "equal");
+        let equal = mrr_power(0.5, 0.5, 0.5, 30, 0.05, 10_000, &mut s).unwrap().unwrap();
+        assert!((equal.power - 0.05).abs() < 4.0 * equal.monte_carlo_se.max(0.002), "{equal:?}");
+        let mut s = crate::random::Stream::for_node(7, "n");
+        let small = mrr_power(0.7, 0.3, 0.4, 20, 0.05, 4000, &mut s).unwrap().unwrap().power;
+        let large = mrr_power(0.7, 0.3, 0.4, 200, 0.05, 4000, &mut s).unwrap().unwrap().power;
+        assert!(small < large && large > 0.95, "{small} {large}");
+        // No correlation matrix: no power.
+        assert_eq!(mrr_power(0.9, -0.9, 0.9, 10, 0.05, 10, &mut s).unwrap(), None);
+        assert_eq!(mrr_power(0.5, 0.2, 0.3, 3, 0.05, 10, &mut s).unwrap(), None);
+        assert!(mrr_power(0.5, 0.2, 0.3, 10, 0.05, 0, &mut s).is_err());
     }
 
     #[test]

@@ -5,7 +5,7 @@
 use serde::Serialize;
 
 use super::descriptive::{check_sample, mean, sample_variance};
-use super::distributions::student_t_two_sided;
+use super::distributions::{student_t_quantile, student_t_two_sided};
 use super::error::StatsError;
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -19,7 +19,30 @@ pub struct PairedTTestResult {
     pub statistic: Option<f64>,
     pub p: Option<f64>,
     pub df: Option<f64>,
+    /// s_d / sqrt(n), the scale of the t interval; `None` with the statistic.
+    pub standard_error: Option<f64>,
     pub reason: Option<String>,
+}
+
+impl PairedTTestResult {
+    /// The t interval of the mean difference at `confidence`
+    /// (`scipy.stats.ttest_rel(x, y).confidence_interval(confidence)`): it excludes 0
+    /// exactly when `p` < 1 − confidence. `None` where the test is undefined.
+    pub fn interval(&self, confidence: f64) -> Result<Option<[f64; 2]>, StatsError> {
+        match (self.standard_error, self.df) {
+            (Some(se), Some(df)) => t_interval(self.mean_difference, se, df, confidence).map(Some),
+            _ => Ok(None),
+        }
+    }
+}
+
+/// mean ∓ t(1 − a/2, df) se, a = 1 − confidence.
+pub fn t_interval(mean: f64, standard_error: f64, df: f64, confidence: f64) -> Result<[f64; 2], StatsError> {
+    if !(confidence > 0.0 && confidence < 1.0) {
+        return Err(StatsError::BadConfidence(confidence));
+    }
+    let half = student_t_quantile(1.0 - (1.0 - confidence) / 2.0, df)? * standard_error;
+    Ok([mean - half, mean + half])
 }
 
 /// Paired t-test of `x` against `y` (same length, finite, non-empty).
@@ -32,7 +55,7 @@ pub fn ttest_rel(x: &[f64], y: &[f64]) -> Result<PairedTTestResult, StatsError> 
     let d: Vec<f64> = x.iter().zip(y).map(|(a, b)| a - b).collect();
     let n = d.len();
     let mean_difference = mean(&d).unwrap_or_default();
-    let undefined = |reason: String| PairedTTestResult { n, mean_difference, statistic: None, p: None, df: None, reason: Some(reason) };
+    let undefined = |reason: String| PairedTTestResult { n, mean_difference, statistic: None, p: None, df: None, standard_error: None, reason: Some(reason) };
     let Some(variance) = sample_variance(&d) else {
         return Ok(undefined("one pair: the variance of the differences needs n >= 2".into()));
     };
@@ -40,15 +63,24 @@ pub fn ttest_rel(x: &[f64], y: &[f64]) -> Result<PairedTTestResult, StatsError> 
         return Ok(undefined(format!("every difference is {mean_difference}: the standard error is 0 and t is undefined")));
     }
     // scipy's order of operations: (mean - 0) / sqrt(var / n).
-    let t = mean_difference / (variance / n as f64).sqrt();
+    let standard_error = (variance / n as f64).sqrt();
+    let t = mean_difference / standard_error;
     let df = (n - 1) as f64;
-    Ok(PairedTTestResult { n, mean_difference, statistic: Some(t), p: Some(student_t_two_sided(t, df)?), df: Some(df), reason: None })
+    Ok(PairedTTestResult {
+        n,
+        mean_difference,
+        statistic: Some(t),
+        p: Some(student_t_two_sided(t, df)?),
+        df: Some(df),
+        standard_error: Some(standard_error),
+        reason: None,
+    })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::stats::reference::{self, STATISTIC_RELATIVE, assert_opt_close, assert_opt_p_close};
+    use crate::stats::reference::{self, STATISTIC_RELATIVE, assert_close, assert_opt_close, assert_opt_p_close};
     use crate::stats::ttest::{TTestKind, ttest_ind};
 
     #[test]
@@ -59,6 +91,25 @@ mod tests {
             assert_opt_p_close(&case.name, got.p, case.p);
             assert_opt_close(&case.name, got.df, case.df, STATISTIC_RELATIVE);
             assert_eq!(got.reason.is_some(), case.p.is_none(), "{}", case.name);
+        }
+    }
+
+    #[test]
+    fn intervals_match_scipy_and_exclude_zero_exactly_when_p_is_below_the_level() {
+        let cases = &reference::load().paired_t_interval;
+        assert!(cases.len() >= 6);
+        for case in cases {
+            let got = ttest_rel(&case.x, &case.y).unwrap();
+            match (got.interval(case.confidence).unwrap(), case.interval) {
+                (Some([lo, hi]), Some([want_lo, want_hi])) => {
+                    assert_close(&case.name, lo, want_lo, 1e-9);
+                    assert_close(&case.name, hi, want_hi, 1e-9);
+                    let p = got.p.unwrap();
+                    assert_eq!(lo > 0.0 || hi < 0.0, p < 1.0 - case.confidence, "{}: p {p}, [{lo}, {hi}]", case.name);
+                }
+                (None, None) => {}
+                other => panic!("{}: {other:?}", case.name),
+            }
         }
     }
 

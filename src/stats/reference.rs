@@ -34,6 +34,29 @@ pub struct Reference {
     pub spearman: Vec<SpearmanCase>,
     pub meng_rosenthal_rubin: Vec<MrrCase>,
     pub tost_paired: Vec<TostCase>,
+    pub paired_t_interval: Vec<PairedIntervalCase>,
+    pub mrr_power: Vec<MrrPowerCase>,
+}
+
+#[derive(Deserialize)]
+pub struct PairedIntervalCase {
+    pub name: String,
+    pub x: Vec<f64>,
+    pub y: Vec<f64>,
+    pub confidence: f64,
+    pub interval: Option<[f64; 2]>,
+}
+
+#[derive(Deserialize)]
+pub struct MrrPowerCase {
+    pub name: String,
+    pub r1: f64,
+    pub r2: f64,
+    pub r_x: f64,
+    pub n: usize,
+    pub alpha: f64,
+    pub draws: usize,
+    pub power: Option<f64>,
 }
 
 #[derive(Deserialize)]

@@ -103,8 +103,26 @@ fn conclusions(input: &ConclusionsInput, inputs: &[&Artifact]) -> crate::tables:
             (Artifact::Section5(s), Section5Source::Section5) | (Artifact::Section5Model(s), Section5Source::Section5Model) => Some(s),
             _ => None,
         }),
+        all_pairs: &all_pairs_kernels(inputs),
     };
     crate::tables::conclusions::judge(input, evidence)
+}
+
+/// Each clustering fit's kernels that ran their pairs over all training sites: (variant,
+/// falling back, kernels).
+fn all_pairs_kernels(inputs: &[&Artifact]) -> Vec<(String, usize, usize)> {
+    inputs
+        .iter()
+        .filter_map(|a| match a {
+            Artifact::Registration(f) => match &f.kind {
+                crate::registration::FittedKind::Clustering { kernels, .. } => {
+                    Some((f.id.clone(), kernels.iter().filter(|k| k.pairs_from_all_sites).count(), kernels.len()))
+                }
+                _ => None,
+            },
+            _ => None,
+        })
+        .collect()
 }
 
 /// What to use and what the ratios say, from the like-for-like, TRE and orientation results.

@@ -306,6 +306,7 @@ pub fn nodes(plan: &Plan, scope: Scope) -> Result<Vec<Node<NodeInput>>, StudyErr
     report_deps.extend(["table1".to_string(), "table2".to_string()]);
     let published = plan.published.as_deref().map(tables::read_published).transpose()?;
     let paper_r = published.as_ref().map(|p| p.section5.r_max_error);
+    let paper_r_pair = published.as_ref().map(|p| [p.section5.r_max_error, p.section5.r_mean_error]);
     let reconstructed =
         plan.dataset.provenance.as_ref().is_some_and(|p| p.source == Source::Reconstructed || p.peg_trials_source == Some(Source::Reconstructed));
     let mut validation_deps = Vec::new();
@@ -343,6 +344,8 @@ pub fn nodes(plan: &Plan, scope: Scope) -> Result<Vec<Node<NodeInput>>, StudyErr
     }
     let section5_source = if reconstructed && plan.dataset.peg_trials.is_some() { Section5Source::Section5Model } else { Section5Source::Section5 };
     let mut conclusions_deps = [all_evaluations.as_slice(), &["table2".to_string()]].concat();
+    // Conclusion 2 says when a clustering fit's kernels fall back to all training pairs.
+    conclusions_deps.extend(plan.variants.iter().filter(|v| v.method.method() == crate::registration::Method::Clustering).map(|v| register_id(&v.id)));
     let section5_node = match section5_source {
         Section5Source::Section5 => "section5",
         Section5Source::Section5Model => SECTION5_MODEL,
@@ -367,7 +370,11 @@ pub fn nodes(plan: &Plan, scope: Scope) -> Result<Vec<Node<NodeInput>>, StudyErr
         });
         report_deps.push(ADVICE_ID.into());
     }
-    nodes.push(Node { id: CONCLUSIONS_ID.into(), input: NodeInput::Conclusions(conclusions_input(plan, section5_source)), deps: conclusions_deps });
+    nodes.push(Node {
+        id: CONCLUSIONS_ID.into(),
+        input: NodeInput::Conclusions(conclusions_input(plan, section5_source, paper_r_pair)),
+        deps: conclusions_deps,
+    });
     if scope == Scope::Tables {
         return Ok(nodes);
     }
@@ -467,7 +474,7 @@ fn evidence_nodes(
 
 /// The input of the `conclusions` node: the verdicts' settings and the variants as the
 /// rules find them.
-pub fn conclusions_input(plan: &Plan, section5_source: Section5Source) -> ConclusionsInput {
+pub fn conclusions_input(plan: &Plan, section5_source: Section5Source, paper_r: Option<[f64; 2]>) -> ConclusionsInput {
     ConclusionsInput {
         confidence: plan.confidence,
         resamples: plan.bootstrap_resamples,
@@ -486,6 +493,7 @@ pub fn conclusions_input(plan: &Plan, section5_source: Section5Source) -> Conclu
             })
             .collect(),
         section5_source,
+        paper_r,
     }
 }
 

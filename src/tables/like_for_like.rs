@@ -20,7 +20,7 @@ use super::error::{TablesError, stats_error};
 use super::heldout::VariantScores;
 use super::inputs::alpha;
 use crate::random::Stream;
-use crate::stats::{SiteSums, WilcoxonMethod, site_bootstrap, tost_paired, wilcoxon};
+use crate::stats::{SiteSums, WilcoxonMethod, site_bootstrap, tost_paired, ttest_rel, wilcoxon};
 
 /// Fewer common sites than this and a comparison is not assessable.
 pub const MIN_SITES: usize = 3;
@@ -82,6 +82,15 @@ pub struct LikeForLikePair {
     /// within ±`min_effect_mm`; `None` when not assessable or the differences have no spread.
     #[serde(default)]
     pub tost_p: Option<f64>,
+    /// The paired t-test on the same per-site differences (the sensitivity analysis beside
+    /// the signed-rank test): raw two-sided p, the standard error s_d / sqrt(n) and the
+    /// degrees of freedom its intervals use; `None` when not assessable or without spread.
+    #[serde(default)]
+    pub t_p: Option<f64>,
+    #[serde(default)]
+    pub t_se_mm: Option<f64>,
+    #[serde(default)]
+    pub t_df: Option<f64>,
     pub assessable: bool,
     pub reason: Option<String>,
 }
@@ -115,6 +124,9 @@ impl LikeForLikePair {
             wilcoxon_r_plus: None,
             wilcoxon_r_minus: None,
             tost_p: None,
+            t_p: None,
+            t_se_mm: None,
+            t_df: None,
             assessable: false,
             reason: Some(reason),
         }
@@ -301,6 +313,8 @@ pub fn compare(a: &VariantHeldOut, b: &VariantHeldOut, settings: &PairSettings) 
     out.wilcoxon_r_plus = Some(w.r_plus);
     out.wilcoxon_r_minus = Some(w.r_minus);
     out.tost_p = tost_paired(&d, min_effect_mm).map_err(stats_error(&context))?.p;
+    let t = ttest_rel(&x, &y).map_err(stats_error(&context))?;
+    (out.t_p, out.t_se_mm, out.t_df) = (t.p, t.standard_error, t.df);
     out.reason = w.reason;
     Ok(out)
 }
@@ -336,6 +350,7 @@ impl LikeForLike {
             "wilcoxon_statistic",
             "wilcoxon_p",
             "tost_p",
+            "t_p",
             "assessable",
             "reason",
         ]);
@@ -355,6 +370,7 @@ impl LikeForLike {
                 opt_float_cell(p.wilcoxon_statistic),
                 opt_float_cell(p.wilcoxon_p),
                 opt_float_cell(p.tost_p),
+                opt_float_cell(p.t_p),
                 bool_cell(p.assessable),
                 opt_text_cell(p.reason.as_deref()),
             ]));
@@ -409,6 +425,10 @@ mod tests {
         close(p.mean_diff_mm, -0.2);
         // Every difference negative, no ties: exact p = 2 / 2^3.
         assert_eq!(p.wilcoxon_p, Some(0.25));
+        // The paired t-test on the same differences -0.1, -0.3, -0.2: mean -0.2, s_d 0.1.
+        close(p.t_se_mm, 0.1 / 3f64.sqrt());
+        assert_eq!(p.t_df, Some(2.0));
+        close(p.t_p, ttest_rel(&[0.81, 0.91, 1.01], &[0.91, 1.21, 1.21]).unwrap().p.unwrap());
         assert_eq!(p.wilcoxon_method, Some(WilcoxonMethod::Exact));
         let [lo, hi] = p.diff_ci.unwrap();
         // Resampled means lie between the smallest and largest difference.

@@ -24,7 +24,7 @@ use crate::format::fixed;
 use crate::formats::ensemble_summary::{EnsembleSummary, Rate};
 use crate::tables::advice::Advice;
 use crate::tables::agreement::{Agreement, TableAgreement, ValueAgreement};
-use crate::tables::conclusions::{Analysis, Conclusion, Reading, Verdict};
+use crate::tables::conclusions::{Analysis, Conclusion, Verdict};
 
 #[derive(Debug, Serialize)]
 pub struct FirstScreenView {
@@ -74,7 +74,8 @@ pub struct VerdictCell {
     pub text: &'static str,
     /// The analysis in one line (effect, interval, sites, test, p), on hover.
     pub title: Option<String>,
-    /// Why a verdict could not be reached, in a few words.
+    /// Why a verdict could not be reached, in a few words; or the verdict's own detail
+    /// (contrast by contrast, or why an exact test could not decide).
     pub why: Option<String>,
 }
 
@@ -122,17 +123,20 @@ fn short_claim(c: &Conclusion) -> String {
 /// A verdict, the analysis behind it on hover, and why none could be reached.
 fn verdict_cell(v: Verdict, analysis: &Analysis, alpha: f64) -> VerdictCell {
     let title = summary(analysis, alpha).or_else(|| analysis.evidence.first().cloned());
-    VerdictCell { verdict: v, text: v.text(), title, why: (v == Verdict::NotAssessable).then(|| why_not(analysis)) }
+    let why = if v == Verdict::NotAssessable { Some(why_not(analysis)) } else { verdict_detail(v, analysis) };
+    VerdictCell { verdict: v, text: v.text(), title, why }
+}
+
+/// The node's verdict words past the verdict itself: "with 5 sites no distribution-free
+/// test can reach α = 0.050; paired t: p = 0.021", "for SA Large 3-point, not for ...".
+fn verdict_detail(v: Verdict, a: &Analysis) -> Option<String> {
+    let rest = a.verdict_text.strip_prefix(v.text())?.trim_start_matches([':', ' ']);
+    let rest = rest.strip_prefix('(').and_then(|r| r.strip_suffix(')')).unwrap_or(rest);
+    (!rest.is_empty()).then(|| rest.to_string())
 }
 
 /// Why an analysis is not assessable, in a few words.
 fn why_not(a: &Analysis) -> String {
-    if let Some((power, decisive)) = a.correlations.as_ref().and_then(|c| c.power_at_paper_r.filter(|p| *p < c.decisive_power).map(|p| (p, c.decisive_power))) {
-        return format!("power {} at the paper’s r, below {}", fixed(power, 2), fixed(decisive, 1));
-    }
-    if a.contrasts.iter().any(|c| c.reading == Reading::Underpowered) {
-        return "too few sites for the test to reach significance".into();
-    }
     if !a.contrasts.is_empty() {
         let most = a.contrasts.iter().map(|c| c.pair.n_sites).max().unwrap_or(0);
         return if most == 0 {

@@ -137,7 +137,8 @@ fn the_table_has_a_row_per_conclusion_and_the_ensemble_rates_where_named() {
     assert!(view.across_header.is_none(), "no ensemble named: no ensemble column");
     for (row, c) in view.rows.iter().zip(&conclusions.rows) {
         assert_eq!((row.number, row.run.verdict, row.held_out.verdict), (c.number, c.verdict, c.held_out_verdict));
-        assert_eq!(row.run.why.is_some(), c.verdict == Verdict::NotAssessable);
+        // Why where none could be reached; else the verdict's own detail, where it has one.
+        assert_eq!(row.run.why.is_some(), c.verdict == Verdict::NotAssessable || c.primary.verdict_text != c.verdict.text());
         assert!(row.across.is_none());
     }
     assert!(view.ensemble_missing.is_none() && view.percentiles.is_empty());

@@ -50,6 +50,9 @@ fn pair(a: &str, b: &str, n: usize, diff: f64, p: f64, r_plus: f64, r_minus: f64
         wilcoxon_r_plus: Some(r_plus),
         wilcoxon_r_minus: Some(r_minus),
         tost_p: None,
+        t_p: None,
+        t_se_mm: None,
+        t_df: None,
         assessable: n >= 3,
         reason: None,
     }

@@ -4,6 +4,10 @@
 //! seatings at the sites none of a contrast's two variants trained on (per-site means,
 //! paired), tested by the Wilcoxon signed-rank test with Holm over the conclusion's own
 //! contrasts, and for equivalence by two one-sided paired t-tests at ±`min_effect_mm`.
+//! The paired t-test on the same differences is a named sensitivity analysis, Holm over
+//! the same family; the interval beside a verdict is its t interval at Holm's step-down
+//! level ([`contrasts`]). Where the exact signed-rank test cannot reach the level at n
+//! sites whatever the data, the reading is inconclusive for that reason, with the t result.
 //! Conclusion 4 compares two dependent correlations (Section V, [`correlations`]).
 //! Beside each verdict, the same contrasts on the like-for-like held-out scores, which
 //! also score training sites by leave-one-site-out refits. Variants are found by method
@@ -42,7 +46,7 @@ pub enum Verdict {
     Contradicted,
     /// Neither: absence of evidence, not evidence against.
     Inconclusive,
-    /// Fewer than 3 common sites, or a test too weak to find the paper's effect.
+    /// No contrast with 3 common sites (or no analysis at all).
     NotAssessable,
 }
 
@@ -69,8 +73,9 @@ pub enum Reading {
     Equivalent,
     /// Neither.
     Undecided,
-    /// Neither, with so few sites that the test could not have reached the level after
-    /// Holm whatever the data (its power is 0): not evidence either way.
+    /// Neither, with so few sites that the exact signed-rank test could not have reached
+    /// the level after Holm whatever the data (2 / 2^n times the family exceeds it): an
+    /// inconclusive reading for that reason, the paired t-test reported beside it.
     Underpowered,
     NotAssessable,
 }
@@ -82,7 +87,7 @@ impl Reading {
             Reading::Higher => "significantly higher",
             Reading::Equivalent => "shown smaller than the smallest difference that matters",
             Reading::Undecided => "no difference shown either way",
-            Reading::Underpowered => "not assessable: too few sites for the test to reach significance",
+            Reading::Underpowered => "inconclusive",
             Reading::NotAssessable => "not assessable",
         }
     }
@@ -100,10 +105,43 @@ pub struct ContrastRow {
     /// The smallest Holm-adjusted signed-rank p these sites allow (all differences on one
     /// side, no ties or zeros): 2 / 2^n times the family's size, at most 1.
     pub smallest_attainable_p: Option<f64>,
+    /// The paired t-test (sensitivity analysis): `t_p` Holm-adjusted over the same
+    /// family, and its t interval at the level Holm tests the contrast at.
+    #[serde(default)]
+    pub adjusted_t_p: Option<f64>,
+    #[serde(default)]
+    pub t_interval: Option<[f64; 2]>,
+    #[serde(default)]
+    pub t_interval_confidence: Option<f64>,
     pub reading: Reading,
     /// Held-out only: the variants (labels) scored by a refit at some common sites.
     #[serde(default)]
     pub refit: Vec<String>,
+    /// Clustering variants of the contrast whose kernels ran their pairs over all training
+    /// sites (a cluster without a usable triangle of its own): labels and counts.
+    #[serde(default)]
+    pub all_pairs: Vec<AllPairs>,
+}
+
+/// A clustering variant some of whose kernels fell back to all training pairs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct AllPairs {
+    pub label: String,
+    /// Kernels whose pairs ran over all training sites, of `kernels`.
+    pub falling_back: usize,
+    pub kernels: usize,
+}
+
+impl AllPairs {
+    /// "both kernels use all training pairs": the clustering does not cluster.
+    pub fn text(&self) -> String {
+        match (self.falling_back, self.kernels) {
+            (2, 2) => "both kernels fall back to all training pairs".into(),
+            (f, k) if f == k => format!("all {k} kernels fall back to all training pairs"),
+            (1, k) => format!("1 of its {k} kernels falls back to all training pairs"),
+            (f, k) => format!("{f} of its {k} kernels fall back to all training pairs"),
+        }
+    }
 }
 
 /// Section V's two correlations and their comparison, as conclusion 4 reads them.
@@ -117,8 +155,15 @@ pub struct Correlations {
     pub r_max_mean: Option<f64>,
     pub z: Option<f64>,
     pub p: Option<f64>,
-    pub power_at_paper_r: Option<f64>,
-    pub decisive_power: f64,
+    /// The paper's two correlations (success against max and against mean error), at
+    /// which the test's power is simulated; `None` without published values.
+    pub paper_r_max_error: Option<f64>,
+    pub paper_r_mean_error: Option<f64>,
+    /// The Meng-Rosenthal-Rubin test's power by simulation (`stats::mrr_power`) at the
+    /// paper's r, this run's `r_max_mean` and `n_variants`: a design figure.
+    pub mrr_power: Option<f64>,
+    pub mrr_power_draws: Option<usize>,
+    pub mrr_power_monte_carlo_se: Option<f64>,
 }
 
 /// One analysis of a conclusion: its test, its headline contrast's effect and p, every
@@ -131,11 +176,26 @@ pub struct Analysis {
     pub effect: Option<f64>,
     /// `mm` or `|r|`.
     pub effect_unit: Option<String>,
-    /// The effect's site-bootstrap interval.
+    /// The verdict in words: the family's reading contrast by contrast ("supported for X,
+    /// not for Y"), the reason an exact test could not decide.
+    #[serde(default)]
+    pub verdict_text: String,
+    /// 1 − confidence.
+    #[serde(default)]
+    pub level: f64,
+    /// The headline contrast's interval: the sensitivity test's own (paired t) at
+    /// `interval_confidence`, Holm's step-down level for it.
     pub interval: Option<[f64; 2]>,
+    #[serde(default)]
+    pub interval_confidence: Option<f64>,
     pub n_sites: Option<usize>,
     pub adjusted_p: Option<f64>,
     pub adjusted_equivalence_p: Option<f64>,
+    /// The sensitivity test (`paired-t`) and the headline contrast's Holm-adjusted p.
+    #[serde(default)]
+    pub sensitivity_test: Option<String>,
+    #[serde(default)]
+    pub adjusted_t_p: Option<f64>,
     /// How many contrasts Holm adjusts over.
     pub holm_family: usize,
     pub contrasts: Vec<ContrastRow>,
@@ -173,6 +233,10 @@ pub struct Conclusions {
     pub resamples: usize,
     pub seed: u64,
     pub rows: Vec<Conclusion>,
+    /// Table II's adjacent rows (each row against the previous) compared like for like,
+    /// Holm over those rows: the report's held-out adjacent-row table.
+    #[serde(default)]
+    pub table2_adjacent: Vec<ContrastRow>,
 }
 
 /// A variant as the rules find it: by method, base and training sites.
@@ -211,6 +275,10 @@ pub struct ConclusionsInput {
     /// Experiment order.
     pub variants: Vec<ConclusionVariant>,
     pub section5_source: Section5Source,
+    /// The paper's Section V r with max and with mean error, where published: conclusion
+    /// 4's power is simulated there.
+    #[serde(default)]
+    pub paper_r: Option<[f64; 2]>,
 }
 
 /// The dependencies' results the verdicts read.
@@ -223,6 +291,9 @@ pub struct Evidence<'a> {
     pub like_for_like: Option<&'a LikeForLike>,
     /// The Section V that `section5_source` names, when the run has it.
     pub section5: Option<&'a Section5>,
+    /// Clustering variants whose kernels fell back to all training pairs: (variant id,
+    /// kernels falling back, kernels).
+    pub all_pairs: &'a [(String, usize, usize)],
 }
 
 /// The stream prefix of the primary analysis's bootstrap (each pair its own stream).
@@ -230,6 +301,8 @@ const PRIMARY_STREAM: &str = "primary";
 /// How the node names the signed-rank test (`test`).
 pub const WILCOXON: &str = "wilcoxon-signed-rank";
 const TOST: &str = "paired-t-tost";
+/// How the node names the sensitivity test.
+pub const PAIRED_T: &str = "paired-t";
 
 /// A conclusion's input and evidence together, as every rule reads them.
 #[derive(Clone, Copy)]
@@ -246,13 +319,39 @@ impl Judging<'_> {
 
 pub fn judge(input: &ConclusionsInput, evidence: Evidence) -> Conclusions {
     let j = Judging { input, evidence };
+    let sites = rules::scored_sites(evidence.errors);
     let rows = vec![
-        compared(j, 1, rules::MORE_POINTS, rules::more_points(input)),
+        compared(j, 1, rules::MORE_POINTS, rules::more_points(input, &sites)),
         compared(j, 2, rules::LEARNING, rules::learning_gains(input, evidence.table2)),
         compared(j, 3, rules::LARGER, rules::larger_patterns(input)),
         correlations::max_error_indicator(input, evidence.section5),
     ];
-    Conclusions { confidence: input.confidence, min_effect_mm: input.min_effect_mm, resamples: input.resamples, seed: input.seed, rows }
+    Conclusions {
+        confidence: input.confidence,
+        min_effect_mm: input.min_effect_mm,
+        resamples: input.resamples,
+        seed: input.seed,
+        rows,
+        table2_adjacent: table2_adjacent(j),
+    }
+}
+
+/// Table II's adjacent rows (row against previous row) on the like-for-like table, Holm
+/// over them.
+fn table2_adjacent(j: Judging) -> Vec<ContrastRow> {
+    let Some(table) = j.evidence.like_for_like else { return Vec::new() };
+    let ids: Vec<(&str, &str)> = j.evidence.table2.windows(2).map(|w| (w[1].variant.as_str(), w[0].variant.as_str())).collect();
+    let alpha = j.alpha();
+    let adjusted = contrasts::family(Some(table), &ids, alpha);
+    let family = family_size(&adjusted);
+    let label = |id: &str| table.variants.iter().find(|v| v.variant == id).map_or(id.to_string(), |v| v.label.clone());
+    ids.iter()
+        .zip(adjusted)
+        .map(|(&(x, y), c)| match c {
+            Some(c) => contrast_row(&c, alpha, family, Vec::new(), Vec::new()),
+            None => ContrastRow::missing(x, &label(x), y, &label(y), "no like-for-like comparison".into()),
+        })
+        .collect()
 }
 
 /// A variant's own scores at the sites it did not train on (no refits): the primary sample.
@@ -292,38 +391,75 @@ fn family_size(family: &[Option<Contrast>]) -> usize {
     family.iter().flatten().filter(|c| c.holm_p.is_some()).count()
 }
 
-fn contrast_row(c: &Contrast, alpha: f64, family: usize, refit: Vec<String>) -> ContrastRow {
+fn contrast_row(c: &Contrast, alpha: f64, family: usize, refit: Vec<String>, all_pairs: Vec<AllPairs>) -> ContrastRow {
     ContrastRow {
         pair: c.pair.clone(),
         adjusted_p: c.holm_p,
         adjusted_equivalence_p: c.holm_tost_p,
         smallest_attainable_p: c.pair.assessable.then(|| smallest_attainable_p(c.pair.n_sites, family)),
+        adjusted_t_p: c.holm_t_p,
+        t_interval: c.t_interval,
+        t_interval_confidence: c.t_interval_confidence,
         reading: reading(c, alpha, family),
         refit,
+        all_pairs,
+    }
+}
+
+impl ContrastRow {
+    /// A contrast of `a` with `b` that has no comparison, and why.
+    pub fn missing(a: &str, a_label: &str, b: &str, b_label: &str, reason: String) -> ContrastRow {
+        ContrastRow {
+            pair: LikeForLikePair::without_sites(a, a_label, b, b_label, reason),
+            adjusted_p: None,
+            adjusted_equivalence_p: None,
+            smallest_attainable_p: None,
+            adjusted_t_p: None,
+            t_interval: None,
+            t_interval_confidence: None,
+            reading: Reading::NotAssessable,
+            refit: Vec::new(),
+            all_pairs: Vec::new(),
+        }
+    }
+
+    /// Whether the paired t sensitivity interval excludes 0 (at its Holm level).
+    pub fn t_interval_excludes_zero(&self) -> Option<bool> {
+        self.t_interval.map(|[lo, hi]| lo > 0.0 || hi < 0.0)
     }
 }
 
 fn missing_row(x: &ConclusionVariant, y: &ConclusionVariant, reason: String) -> ContrastRow {
-    ContrastRow {
-        pair: LikeForLikePair::without_sites(&x.id, &x.label, &y.id, &y.label, reason),
-        adjusted_p: None,
-        adjusted_equivalence_p: None,
-        smallest_attainable_p: None,
-        reading: Reading::NotAssessable,
-        refit: Vec::new(),
-    }
+    ContrastRow::missing(&x.id, &x.label, &y.id, &y.label, reason)
+}
+
+/// The clustering variants of a contrast that fell back to all training pairs.
+fn all_pairs_of(j: Judging, x: &ConclusionVariant, y: &ConclusionVariant) -> Vec<AllPairs> {
+    [x, y]
+        .into_iter()
+        .filter_map(|v| {
+            j.evidence.all_pairs.iter().find(|(id, falling_back, _)| *id == v.id && *falling_back > 0).map(|(_, falling_back, kernels)| AllPairs {
+                label: v.label.clone(),
+                falling_back: *falling_back,
+                kernels: *kernels,
+            })
+        })
+        .collect()
 }
 
 /// The verdict of a family of contrasts, each claiming a < b: supported when one is
-/// significantly lower; contradicted when every one is significantly higher or shown
-/// smaller than `min_effect_mm`; not assessable when none could be decided (too few
-/// common sites, or too few for the test to reach the level); else inconclusive.
+/// significantly lower and none significantly higher (a significant loss in the family
+/// says the gain is not general: inconclusive); contradicted when every one is
+/// significantly higher or shown smaller than `min_effect_mm`; not assessable when no
+/// contrast has 3 common sites; else inconclusive (including contrasts whose sites are
+/// too few for the exact test to reach the level).
 pub fn verdict_of(readings: &[Reading]) -> Verdict {
-    if readings.contains(&Reading::Lower) {
+    let higher = readings.contains(&Reading::Higher);
+    if readings.contains(&Reading::Lower) && !higher {
         Verdict::Supported
     } else if !readings.is_empty() && readings.iter().all(|r| matches!(r, Reading::Higher | Reading::Equivalent)) {
         Verdict::Contradicted
-    } else if readings.iter().all(|r| matches!(r, Reading::NotAssessable | Reading::Underpowered)) {
+    } else if readings.iter().all(|r| *r == Reading::NotAssessable) {
         Verdict::NotAssessable
     } else {
         Verdict::Inconclusive
@@ -338,7 +474,7 @@ fn headline(rows: &[ContrastRow], verdict: Verdict) -> Option<&ContrastRow> {
     };
     match verdict {
         Verdict::Supported => smallest_p(&|r| r.reading == Reading::Lower),
-        Verdict::Inconclusive => smallest_p(&|r| !matches!(r.reading, Reading::NotAssessable | Reading::Underpowered)),
+        Verdict::Inconclusive => smallest_p(&|r| r.reading != Reading::NotAssessable),
         Verdict::Contradicted | Verdict::NotAssessable => rows.first(),
     }
 }
@@ -351,7 +487,7 @@ fn analysis(rows: Vec<ContrastRow>, sample: &str, j: Judging) -> (Verdict, Analy
     let family = rows.iter().filter(|r| r.adjusted_p.is_some()).count().max(1);
     let mut evidence: Vec<String> = rows.iter().flat_map(|r| sentences::contrast(r, sample, family, j.input.min_effect_mm, alpha)).collect();
     if rows.len() > 1 {
-        evidence.push(sentences::family(verdict));
+        evidence.push(sentences::family(verdict, &rows));
     }
     let top = headline(&rows, verdict).cloned();
     let analysis = Analysis {
@@ -359,10 +495,15 @@ fn analysis(rows: Vec<ContrastRow>, sample: &str, j: Judging) -> (Verdict, Analy
         equivalence_test: Some(TOST.into()),
         effect: top.as_ref().and_then(|r| r.pair.mean_diff_mm),
         effect_unit: Some("mm".into()),
-        interval: top.as_ref().and_then(|r| r.pair.diff_ci),
+        verdict_text: sentences::verdict_text(verdict, &rows, alpha),
+        level: alpha,
+        interval: top.as_ref().and_then(|r| r.t_interval),
+        interval_confidence: top.as_ref().and_then(|r| r.t_interval_confidence),
         n_sites: top.as_ref().map(|r| r.pair.n_sites),
         adjusted_p: top.as_ref().and_then(|r| r.adjusted_p),
         adjusted_equivalence_p: top.as_ref().and_then(|r| r.adjusted_equivalence_p),
+        sensitivity_test: Some(PAIRED_T.into()),
+        adjusted_t_p: top.as_ref().and_then(|r| r.adjusted_t_p),
         holm_family: family,
         contrasts: rows,
         correlations: None,
@@ -377,10 +518,15 @@ fn not_assessable(reason: String) -> Analysis {
         equivalence_test: None,
         effect: None,
         effect_unit: None,
+        verdict_text: Verdict::NotAssessable.text().into(),
+        level: 0.0,
         interval: None,
+        interval_confidence: None,
         n_sites: None,
         adjusted_p: None,
         adjusted_equivalence_p: None,
+        sensitivity_test: None,
+        adjusted_t_p: None,
         holm_family: 0,
         contrasts: Vec::new(),
         correlations: None,
@@ -401,7 +547,7 @@ fn primary(j: Judging, contrasts: &[(&ConclusionVariant, &ConclusionVariant)]) -
         .iter()
         .zip(pairs.iter().zip(&adjusted))
         .map(|((x, y), (pair, c))| match (pair, c) {
-            (_, Some(c)) => contrast_row(c, alpha, family, Vec::new()),
+            (_, Some(c)) => contrast_row(c, alpha, family, Vec::new(), all_pairs_of(j, x, y)),
             (Err(e), None) => missing_row(x, y, e.clone()),
             (Ok(_), None) => missing_row(x, y, "no comparison".into()),
         })
@@ -428,7 +574,7 @@ fn held_out(j: Judging, contrasts: &[(&ConclusionVariant, &ConclusionVariant)]) 
                     .filter(|v| table.variants.iter().any(|h| h.variant == v.id && h.sites.iter().any(|s| s.refit && c.pair.sites.contains(&s.site))))
                     .map(|v| v.label.clone())
                     .collect();
-                contrast_row(&c, alpha, family, refit)
+                contrast_row(&c, alpha, family, refit, all_pairs_of(j, x, y))
             }
             None => missing_row(x, y, "no like-for-like comparison".into()),
         })
@@ -437,7 +583,7 @@ fn held_out(j: Judging, contrasts: &[(&ConclusionVariant, &ConclusionVariant)]) 
 }
 
 fn compared(j: Judging, number: usize, claim: rules::Claim, contrasts: rules::Contrasts) -> Conclusion {
-    let ((verdict, primary), (held_out_verdict, held_out)) = match &contrasts {
+    let ((verdict, mut primary), (held_out_verdict, held_out)) = match &contrasts {
         Ok(c) => (primary(j, c), held_out(j, c)),
         Err(reason) => ((Verdict::NotAssessable, not_assessable(reason.clone())), (Verdict::NotAssessable, not_assessable(reason.clone()))),
     };
@@ -446,7 +592,10 @@ fn compared(j: Judging, number: usize, claim: rules::Claim, contrasts: rules::Co
         // The best three-point fit is chosen by its Table II mean.
         cites.push("table2.mean_mm".into());
     }
-    cites.extend(["mean_diff_mm", "diff_ci", "wilcoxon_p", "tost_p"].map(|f| format!("like_for_like.{f}")));
+    if let (1, Ok(c)) = (number, &contrasts) {
+        primary.evidence.insert(0, rules::what_more_points_compares(j.input, c, &rules::scored_sites(j.evidence.errors)));
+    }
+    cites.extend(["mean_diff_mm", "wilcoxon_p", "tost_p", "t_p", "t_se_mm", "t_df"].map(|f| format!("like_for_like.{f}")));
     let common_sites = held_out.n_sites.filter(|_| !held_out.contrasts.is_empty());
     Conclusion {
         number,

@@ -104,7 +104,7 @@ fn fewer_than_three_common_sites_are_not_assessable() {
 }
 
 #[test]
-fn too_few_sites_for_the_test_to_reach_the_level_are_not_assessable() {
+fn too_few_sites_for_the_exact_test_to_reach_the_level_read_inconclusive_with_the_t_result() {
     // Five sites, every difference negative: the signed-rank test's smallest p is 2/32.
     let mut model = ReportModel::example();
     model.errors.retain(|e| e.variant != "large-3pt" || ["S01", "S04", "S13", "S03", "S06", "S07", "S08", "S09"].contains(&e.site.as_str()));
@@ -113,8 +113,18 @@ fn too_few_sites_for_the_test_to_reach_the_level_are_not_assessable() {
     let contrast = &c.primary.contrasts[0];
     assert_eq!((contrast.pair.n_sites, contrast.smallest_attainable_p), (5, Some(0.0625)));
     assert_eq!(contrast.reading, Reading::Underpowered);
-    assert_eq!(c.verdict, Verdict::NotAssessable);
-    assert!(c.primary.evidence[0].ends_with("(the smallest p these sites allow is 0.062)"), "{:?}", c.primary.evidence);
+    assert_eq!(c.verdict, Verdict::Inconclusive);
+    // The paired t-test on the same five differences decides where the exact test cannot.
+    let t_p = contrast.adjusted_t_p.unwrap();
+    assert_eq!(contrast.adjusted_t_p, contrast.pair.t_p);
+    assert!(t_p < 0.05, "{t_p}");
+    let want =
+        format!("inconclusive (with 5 sites no distribution-free test can reach α = 0.050; paired t: p {})", crate::format::p_equals_at(Some(t_p), 0.05));
+    assert_eq!(c.primary.verdict_text, want);
+    assert!(c.primary.evidence[0].ends_with("the smallest signed-rank p these sites allow is 0.062)"), "{:?}", c.primary.evidence);
+    // The interval beside the verdict is the t test's own: it excludes 0 as its p is below a.
+    assert_eq!(c.primary.interval, contrast.t_interval);
+    assert_eq!(contrast.t_interval_excludes_zero(), Some(true));
     assert_eq!(smallest_attainable_p(6, 1), 2.0 / 64.0);
     assert_eq!(smallest_attainable_p(6, 2), 4.0 / 64.0);
     assert_eq!(smallest_attainable_p(0, 3), 1.0);
@@ -125,12 +135,14 @@ fn too_few_sites_for_the_test_to_reach_the_level_are_not_assessable() {
 fn the_verdict_rule_over_a_family() {
     use Reading::*;
     assert_eq!(verdict_of(&[Lower]), Verdict::Supported);
-    assert_eq!(verdict_of(&[Undecided, Lower, Higher]), Verdict::Supported);
+    // A gain beside a significant loss: not a general gain.
+    assert_eq!(verdict_of(&[Undecided, Lower, Higher]), Verdict::Inconclusive);
+    assert_eq!(verdict_of(&[Undecided, Lower, Equivalent]), Verdict::Supported);
     assert_eq!(verdict_of(&[Higher, Equivalent]), Verdict::Contradicted);
     assert_eq!(verdict_of(&[Higher, NotAssessable]), Verdict::Inconclusive);
     assert_eq!(verdict_of(&[Undecided]), Verdict::Inconclusive);
     assert_eq!(verdict_of(&[NotAssessable, NotAssessable]), Verdict::NotAssessable);
-    assert_eq!(verdict_of(&[Underpowered, NotAssessable]), Verdict::NotAssessable);
+    assert_eq!(verdict_of(&[Underpowered, NotAssessable]), Verdict::Inconclusive);
     assert_eq!(verdict_of(&[Underpowered, Undecided]), Verdict::Inconclusive);
     assert_eq!(verdict_of(&[]), Verdict::NotAssessable);
 }
@@ -189,7 +201,9 @@ fn a_direct_fit_on_every_site_has_no_primary_sample_but_a_held_out_one() {
     let model = model.with_like_for_like();
     let c = row(&model, 1);
     assert_eq!(c.verdict, Verdict::NotAssessable);
-    assert_eq!(c.primary.evidence, ["Large 5-point vs Large 3-point: not assessable, no site that neither variant trained on"]);
+    assert!(c.primary.evidence[0].starts_with("compared: Large 5-point against Large 3-point"), "{:?}", c.primary.evidence);
+    assert!(c.primary.evidence[0].ends_with("no direct fit leaves enough sites untouched by both"), "{:?}", c.primary.evidence);
+    assert_eq!(c.primary.evidence[1], "Large 5-point vs Large 3-point: not assessable, no site that neither variant trained on");
     // Its refits score every site: 13 held-out sites, the refit named.
     assert_ne!(c.held_out_verdict, Verdict::NotAssessable);
     assert_eq!(c.common_sites, Some(13));
@@ -220,15 +234,22 @@ fn the_held_out_column_uses_the_like_for_like_pairs_and_the_same_rule() {
 #[test]
 fn conclusion_four_compares_the_two_correlations() {
     let mut model = ReportModel::example();
-    let set = |model: &mut ReportModel, r_max: f64, r_mean: f64, z: f64, p: f64, power: f64| {
+    let set = |model: &mut ReportModel, r_max: f64, r_mean: f64, z: f64, p: f64, _power: f64| {
         let s5 = model.section5.as_mut().unwrap();
-        (s5.r_max_error, s5.r_mean_error, s5.power_at_paper_r) = (Some(r_max), Some(r_mean), Some(power));
+        (s5.r_max_error, s5.r_mean_error) = (Some(r_max), Some(r_mean));
         s5.dependent_correlations = Some(DependentCorrelationsTest { test: "meng-rosenthal-rubin".into(), r_max_mean: 0.9, z, p });
     };
-    // The example: |r| 0.79 against 0.72, far from significant, and too weak a test.
+    // The example: |r| 0.79 against 0.72, far from significant: inconclusive, the test's
+    // power at the paper's r quoted as a design figure, deciding nothing.
     let c = row(&model, 4);
-    assert_eq!(c.verdict, Verdict::NotAssessable);
-    assert!(c.primary.evidence.iter().any(|e| e.contains("power")), "{:?}", c.primary.evidence);
+    assert_eq!(c.verdict, Verdict::Inconclusive);
+    let corr = c.primary.correlations.as_ref().unwrap();
+    assert!(corr.paper_r_max_error.is_some() == corr.mrr_power.is_some());
+    if corr.mrr_power.is_some() {
+        assert_eq!(corr.mrr_power_draws, Some(correlations::POWER_DRAWS));
+        assert!(corr.mrr_power_monte_carlo_se.unwrap() <= 0.005);
+        assert!(c.primary.evidence.iter().any(|e| e.contains("as a design figure")), "{:?}", c.primary.evidence);
+    }
     assert_eq!(c.primary.test.as_deref(), Some("meng-rosenthal-rubin"));
     assert!((c.primary.effect.unwrap() - 0.07).abs() < 1e-12);
     assert_numbers_sourced(&model);
