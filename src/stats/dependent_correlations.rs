@@ -128,10 +128,11 @@ pub fn mrr_power(r1: f64, r2: f64, r_x: f64, n: usize, alpha: f64, draws: usize,
         }
         let (Some(a), Some(b), Some(c)) = (sample_r(&y, &x1), sample_r(&y, &x2), sample_r(&x1, &x2)) else { continue };
         let sign = |r: f64| if r < 0.0 { -1.0 } else { 1.0 };
-        if let Some(t) = meng_rosenthal_rubin(a.abs(), b.abs(), sign(a) * sign(b) * c, n)? {
-            if t.p < alpha && (direction == 0.0 || t.z.signum() == direction) {
-                significant += 1;
-            }
+        if let Some(t) = meng_rosenthal_rubin(a.abs(), b.abs(), sign(a) * sign(b) * c, n)?
+            && t.p < alpha
+            && (direction == 0.0 || t.z.signum() == direction)
+        {
+            significant += 1;
         }
     }
     let power = significant as f64 / draws as f64;

@@ -34,7 +34,18 @@ fn paired_t(r: &ContrastRow, alpha: f64) -> String {
 /// Why an exact test could not decide, and what the t-test says: "with 5 sites no
 /// distribution-free test can reach α = 0.050; paired t: p = 0.021".
 fn floor_reason(r: &ContrastRow, alpha: f64) -> String {
-    format!("with {} sites no distribution-free test can reach α = {}; paired t: p {}", r.pair.n_sites, fixed(alpha, 3), p_equals_at(r.adjusted_t_p, alpha))
+    // Where the t-test is significant, which way: a − b may be the opposite of the claim.
+    let side = match (r.adjusted_t_p.is_some_and(|q| q < alpha), r.pair.mean_diff_mm) {
+        (true, Some(d)) if d < 0.0 => ", lower",
+        (true, Some(d)) if d > 0.0 => ", higher",
+        _ => "",
+    };
+    format!(
+        "with {} sites no distribution-free test can reach α = {}; paired t: p {}{side}",
+        r.pair.n_sites,
+        fixed(alpha, 3),
+        p_equals_at(r.adjusted_t_p, alpha)
+    )
 }
 
 /// One contrast in words.
@@ -85,8 +96,14 @@ fn short(r: &ContrastRow, alpha: f64) -> String {
 /// "SA Large 3-point against Large 3-point": a contrast as a family's verdict names it
 /// (with the comparator where the same variant appears twice).
 fn name(r: &ContrastRow, rows: &[ContrastRow]) -> String {
-    let a = labelled(&r.pair.a_label, r);
-    if rows.iter().filter(|o| o.pair.a == r.pair.a).count() > 1 { format!("{a} against {}", r.pair.b_label) } else { a }
+    let a = &r.pair.a_label;
+    if rows.iter().filter(|o| o.pair.a == r.pair.a).count() > 1 { format!("{a} against {}", r.pair.b_label) } else { a.clone() }
+}
+
+/// A contrast with its reading (and what its clustering did) in brackets.
+fn named_reading(r: &ContrastRow, rows: &[ContrastRow], reading: Option<String>) -> String {
+    let notes: Vec<String> = reading.into_iter().chain(r.all_pairs.iter().map(|a| a.text())).collect();
+    if notes.is_empty() { name(r, rows) } else { format!("{} ({})", name(r, rows), notes.join("; ")) }
 }
 
 /// The verdict in words. One contrast: the verdict, and for an exact test that could not
@@ -105,14 +122,14 @@ pub(super) fn verdict_text(verdict: Verdict, rows: &[ContrastRow], alpha: f64) -
     let with = |keep: &dyn Fn(Reading) -> bool| -> Vec<&ContrastRow> { rows.iter().filter(|r| keep(r.reading)).collect() };
     let lower = with(&|r| r == Reading::Lower);
     let higher = with(&|r| r == Reading::Higher);
-    let rest: Vec<String> = rows.iter().filter(|r| r.reading != Reading::Lower).map(|r| format!("{} ({})", name(r, rows), short(r, alpha))).collect();
-    let names = |rs: &[&ContrastRow]| rs.iter().map(|r| name(r, rows)).collect::<Vec<_>>().join(", ");
+    let rest: Vec<String> = rows.iter().filter(|r| r.reading != Reading::Lower).map(|r| named_reading(r, rows, Some(short(r, alpha)))).collect();
+    let names = |rs: &[&ContrastRow]| rs.iter().map(|r| named_reading(r, rows, None)).collect::<Vec<_>>().join(", ");
     match verdict {
         Verdict::Supported => format!("supported for {}, not for {}", names(&lower), rest.join(", ")).trim_end_matches(", not for ").to_string(),
         Verdict::Inconclusive if !lower.is_empty() && !higher.is_empty() => {
             format!("inconclusive: lower for {}, but significantly higher for {}", names(&lower), names(&higher))
         }
-        _ => format!("{}: {}", verdict.text(), rows.iter().map(|r| format!("{} ({})", name(r, rows), short(r, alpha))).collect::<Vec<_>>().join(", ")),
+        _ => format!("{}: {}", verdict.text(), rows.iter().map(|r| named_reading(r, rows, Some(short(r, alpha)))).collect::<Vec<_>>().join(", ")),
     }
 }
 
