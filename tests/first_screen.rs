@@ -135,7 +135,8 @@ fn the_tase2018_first_screen_states_the_committed_counts() {
     }
     let fourth = all(&all(&by_id(&dom, "tab-first-screen").unwrap(), "tbody").remove(0), "tr").remove(3);
     let v4 = &summary["verdicts"][3];
-    assert!(text(&fourth).ends_with(&format!("{} contradicted, {} not assessable", v4["contradicted"], v4["not_assessable"])), "{}", text(&fourth));
+    let others = format!("{} contradicted, {} inconclusive, {} not assessable", v4["contradicted"], v4["inconclusive"], v4["not_assessable"]);
+    assert!(text(&fourth).ends_with(&others), "{}", text(&fourth));
     // Conclusion 3 is true in 874 of the 1000 testbeds; the paper's design detects it in 406.
     assert_eq!(rows[2][4], "87.4 % (874/1000)");
     assert!(rows[2][5].starts_with("46.5 % (406/874)"), "{}", rows[2][5]);

@@ -413,7 +413,7 @@ fn sureness(model: &ReportModel) -> Option<SurenessView> {
             c.n_variants,
             fixed(paper_max, 3),
             fixed(paper_mean, 3),
-            fixed(power, 2)
+            fixed(power, 3)
         ));
     }
     Some(SurenessView {

@@ -118,8 +118,10 @@ fn too_few_sites_for_the_exact_test_to_reach_the_level_read_inconclusive_with_th
     let t_p = contrast.adjusted_t_p.unwrap();
     assert_eq!(contrast.adjusted_t_p, contrast.pair.t_p);
     assert!(t_p < 0.05, "{t_p}");
-    let want =
-        format!("inconclusive (with 5 sites no distribution-free test can reach α = 0.050; paired t: p {})", crate::format::p_equals_at(Some(t_p), 0.05));
+    let want = format!(
+        "inconclusive (with 5 sites no distribution-free test can reach α = 0.050; paired t: p {}, lower)",
+        crate::format::p_equals_at(Some(t_p), 0.05)
+    );
     assert_eq!(c.primary.verdict_text, want);
     assert!(c.primary.evidence[0].ends_with("the smallest signed-rank p these sites allow is 0.062)"), "{:?}", c.primary.evidence);
     // The interval beside the verdict is the t test's own: it excludes 0 as its p is below a.
@@ -326,4 +328,64 @@ fn without_more_points_conclusion_one_is_not_assessable() {
 fn same_model_same_verdicts() {
     let model = ReportModel::example_with_like_for_like();
     assert_eq!(serde_json::to_string(&judged(&model)).unwrap(), serde_json::to_string(&judged(&model.clone())).unwrap());
+}
+
+/// The committed reports: every interval beside a verdict is its own test's, adjusted like
+/// its p (the t interval excludes 0 exactly when the Holm-adjusted t p is below a), and
+/// the exact floor reads inconclusive with the t result.
+#[test]
+fn the_committed_reports_intervals_agree_with_their_adjusted_p() {
+    for id in ["tase2018", "crpi-ur5"] {
+        let path = format!("{}/reports/{id}/tables/conclusions.json", env!("CARGO_MANIFEST_DIR"));
+        let table: Conclusions = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        let alpha = 1.0 - table.confidence;
+        let analyses = table.rows.iter().flat_map(|c| [&c.primary, &c.held_out]);
+        let contrasts: Vec<&ContrastRow> = analyses.clone().flat_map(|a| a.contrasts.iter()).chain(&table.table2_adjacent).collect();
+        assert!(contrasts.iter().filter(|c| c.t_interval.is_some()).count() >= 8, "{id}");
+        for c in contrasts {
+            if let (Some(excludes), Some(q)) = (c.t_interval_excludes_zero(), c.adjusted_t_p) {
+                assert_eq!(excludes, q < alpha, "{id} {} vs {}: adjusted t p {q}, {:?}", c.pair.a, c.pair.b, c.t_interval);
+            }
+        }
+        for a in analyses {
+            let top = a.contrasts.iter().find(|c| c.t_interval == a.interval && a.interval.is_some());
+            assert!(a.interval.is_none() || top.is_some_and(|c| c.adjusted_t_p == a.adjusted_t_p), "{id}: {:?}", a.interval);
+        }
+    }
+    let crpi = format!("{}/reports/crpi-ur5/tables/conclusions.json", env!("CARGO_MANIFEST_DIR"));
+    let crpi: Conclusions = serde_json::from_str(&std::fs::read_to_string(crpi).unwrap()).unwrap();
+    let three = &crpi.rows[2];
+    assert_eq!(three.verdict, Verdict::Inconclusive);
+    assert!(
+        three.primary.verdict_text.starts_with("inconclusive (with 5 sites no distribution-free test can reach α = 0.050; paired t: p = 0.021"),
+        "{}",
+        three.primary.verdict_text
+    );
+    // Conclusion 1 compares a fit that leaves common held-out sites.
+    assert_eq!(crpi.rows[0].primary.n_sites, Some(5));
+    // Clustering significantly worse than least squares held out: no "supported".
+    assert_ne!(crpi.rows[1].held_out_verdict, Verdict::Supported);
+    assert!(
+        crpi.rows[1].held_out.verdict_text.contains("significantly higher for Clustering k = 2 against Least squares"),
+        "{}",
+        crpi.rows[1].held_out.verdict_text
+    );
+}
+
+/// tase2018's conclusion 4 power: the Meng-Rosenthal-Rubin test's by simulation, within
+/// Monte Carlo error of the fixture script's numpy simulation at the same r (r_x 0.988).
+#[test]
+fn the_committed_power_is_the_dependent_correlation_tests() {
+    let path = format!("{}/reports/tase2018/tables/conclusions.json", env!("CARGO_MANIFEST_DIR"));
+    let table: Conclusions = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let c = table.rows[3].primary.correlations.as_ref().unwrap();
+    let reference = crate::stats::reference::load();
+    let want = reference.mrr_power.iter().find(|c| c.name == "paper_tase2018_7").unwrap();
+    assert_eq!((c.paper_r_max_error, c.paper_r_mean_error, c.n_variants), (Some(want.r1), Some(want.r2), want.n));
+    assert!((c.r_max_mean.unwrap() - want.r_x).abs() < 0.001);
+    let (got, se) = (c.mrr_power.unwrap(), c.mrr_power_monte_carlo_se.unwrap());
+    let p = want.power.unwrap();
+    let both = (se * se + p * (1.0 - p) / want.draws as f64).sqrt();
+    assert!((got - p).abs() < 4.0 * both, "{got} vs {p} ({both})");
+    assert_eq!(table.rows[3].verdict, Verdict::Inconclusive);
 }
