@@ -15,12 +15,16 @@ pub struct ConclusionView {
     pub rule: String,
     /// CSS class and words.
     pub verdict: Verdict,
-    pub verdict_text: String,
+    pub verdict_text: &'static str,
+    /// The node's verdict words past the verdict itself (contrast by contrast, or why an
+    /// exact test could not decide), wrapped under it.
+    pub verdict_detail: Option<String>,
     /// The primary analysis's effect, interval, sites, test and adjusted p.
     pub summary: Option<String>,
     pub evidence: Vec<String>,
     pub held_out: Verdict,
-    pub held_out_text: String,
+    pub held_out_text: &'static str,
+    pub held_out_detail: Option<String>,
     pub held_out_evidence: Vec<String>,
 }
 
@@ -67,9 +71,12 @@ pub(super) fn summary(a: &Analysis, alpha: f64) -> Option<String> {
     Some(line)
 }
 
-/// The verdict's words: the analysis's own, else the bare verdict.
-pub(super) fn verdict_words(v: Verdict, a: &Analysis) -> String {
-    if a.verdict_text.is_empty() { v.text().to_string() } else { a.verdict_text.clone() }
+/// The node's verdict words past the verdict itself: "with 5 sites no distribution-free
+/// test can reach α = 0.050; paired t: p = 0.021", "for SA Large 3-point, not for ...".
+pub(super) fn verdict_detail(v: Verdict, a: &Analysis) -> Option<String> {
+    let rest = a.verdict_text.strip_prefix(v.text())?.trim_start_matches([':', ' ']);
+    let rest = rest.strip_prefix('(').and_then(|r| r.strip_suffix(')')).unwrap_or(rest);
+    (!rest.is_empty()).then(|| rest.to_string())
 }
 
 pub fn view(table: &Conclusions) -> Vec<ConclusionView> {
@@ -82,11 +89,13 @@ pub fn view(table: &Conclusions) -> Vec<ConclusionView> {
             claim: c.claim.clone(),
             rule: c.rule.clone(),
             verdict: c.verdict,
-            verdict_text: verdict_words(c.verdict, &c.primary),
+            verdict_text: c.verdict.text(),
+            verdict_detail: verdict_detail(c.verdict, &c.primary),
             summary: summary(&c.primary, alpha),
             evidence: c.primary.evidence.clone(),
             held_out: c.held_out_verdict,
-            held_out_text: verdict_words(c.held_out_verdict, &c.held_out),
+            held_out_text: c.held_out_verdict.text(),
+            held_out_detail: verdict_detail(c.held_out_verdict, &c.held_out),
             held_out_evidence: c.held_out.evidence.clone(),
         })
         .collect()

@@ -18,7 +18,7 @@ mod tests;
 use serde::Serialize;
 
 use super::cells::label_of;
-use super::conclusions::summary;
+use super::conclusions::{summary, verdict_detail};
 use super::model::{EnsembleInfo, ReportModel};
 use crate::format::fixed;
 use crate::formats::ensemble_summary::{EnsembleSummary, Rate};
@@ -125,14 +125,6 @@ fn verdict_cell(v: Verdict, analysis: &Analysis, alpha: f64) -> VerdictCell {
     let title = summary(analysis, alpha).or_else(|| analysis.evidence.first().cloned());
     let why = if v == Verdict::NotAssessable { Some(why_not(analysis)) } else { verdict_detail(v, analysis) };
     VerdictCell { verdict: v, text: v.text(), title, why }
-}
-
-/// The node's verdict words past the verdict itself: "with 5 sites no distribution-free
-/// test can reach α = 0.050; paired t: p = 0.021", "for SA Large 3-point, not for ...".
-fn verdict_detail(v: Verdict, a: &Analysis) -> Option<String> {
-    let rest = a.verdict_text.strip_prefix(v.text())?.trim_start_matches([':', ' ']);
-    let rest = rest.strip_prefix('(').and_then(|r| r.strip_suffix(')')).unwrap_or(rest);
-    (!rest.is_empty()).then(|| rest.to_string())
 }
 
 /// Why an analysis is not assessable, in a few words.
