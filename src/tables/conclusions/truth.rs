@@ -4,8 +4,8 @@
 //! trained), but on the noise-free errors, the fitted registrations scored at the seatings
 //! the testbed would report without seating noise. A contrast a − b is true when its
 //! noise-free mean difference over those sites is below −`min_effect_mm` (a lower by more
-//! than the smallest difference that matters); a family (conclusion 2) is true when one of
-//! its contrasts is. Conclusion 4 compares correlations with peg-in-hole success, which has
+//! than the smallest difference that matters); a family (conclusion 2) is true, as its
+//! verdict is supported, when one of its contrasts is and none is higher by more than that. Conclusion 4 compares correlations with peg-in-hole success, which has
 //! no noise-free counterpart here (the trials' outcomes are random by construction): its
 //! truth is undefined.
 
@@ -49,6 +49,8 @@ pub struct TrueContrast {
     /// Mean over those sites of (a − b) per-site noise-free means; `None` without sites.
     pub mean_diff_mm: Option<f64>,
     pub truth: Truth,
+    /// a is higher than b by more than the smallest difference that matters.
+    pub worse: bool,
 }
 
 /// The truth of every conclusion, in the order `judge` gives the verdicts (1 to 4).
@@ -81,17 +83,41 @@ fn contrast(j: Judging, a: &ConclusionVariant, b: &ConclusionVariant) -> TrueCon
         Some(d) if d < -j.input.min_effect_mm => Truth::True,
         Some(_) => Truth::False,
     };
-    TrueContrast { a: a.id.clone(), b: b.id.clone(), n_sites: differences.len(), mean_diff_mm, truth }
+    let worse = mean_diff_mm.is_some_and(|d| d > j.input.min_effect_mm);
+    TrueContrast { a: a.id.clone(), b: b.id.clone(), n_sites: differences.len(), mean_diff_mm, truth, worse }
 }
 
-/// True when one contrast is; false when every one is defined and false; else undefined
-/// (no contrast, or an undefined one among false ones).
+/// True when one contrast is and none is worse (the verdict's rule: one significantly
+/// lower, none significantly higher); false when every one is defined and none is true, or
+/// when one is worse; else undefined (no contrast, or an undefined one among false ones).
 pub fn family_truth(contrasts: &[TrueContrast]) -> Truth {
-    if contrasts.iter().any(|c| c.truth == Truth::True) {
+    if contrasts.iter().any(|c| c.worse) {
+        Truth::False
+    } else if contrasts.iter().any(|c| c.truth == Truth::True) {
         Truth::True
     } else if !contrasts.is_empty() && contrasts.iter().all(|c| c.truth == Truth::False) {
         Truth::False
     } else {
         Truth::Undefined
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn c(d: f64, min_effect: f64) -> TrueContrast {
+        let truth = if d < -min_effect { Truth::True } else { Truth::False };
+        TrueContrast { a: "a".into(), b: "b".into(), n_sites: 5, mean_diff_mm: Some(d), truth, worse: d > min_effect }
+    }
+
+    #[test]
+    fn a_family_is_true_when_one_gains_and_none_loses() {
+        assert_eq!(family_truth(&[c(-0.2, 0.05), c(0.0, 0.05)]), Truth::True);
+        // One gain beside one loss beyond the smallest difference that matters: the verdict's
+        // "supported" needs none significantly higher, so the truth is not "true" either.
+        assert_eq!(family_truth(&[c(-0.2, 0.05), c(0.2, 0.05)]), Truth::False);
+        assert_eq!(family_truth(&[c(0.01, 0.05), c(-0.02, 0.05)]), Truth::False);
+        assert_eq!(family_truth(&[]), Truth::Undefined);
     }
 }
