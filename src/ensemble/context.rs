@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use super::file::Ensemble;
 use super::member::MemberStudy;
-use crate::formats::ensemble_summary::{Seeds, Vary};
+use crate::formats::ensemble_summary::{BudgetSource, Seeds, Vary};
 use crate::study::paths::display_path;
 use crate::tables::Published;
 
@@ -55,6 +55,11 @@ pub struct EnsembleContext {
     /// `[ensemble] tuned`: the published quantities the testbed was tuned to.
     #[serde(default)]
     pub tuned: Vec<String>,
+    /// `[[ensemble.budget]]` sources in file order, and how many members carry them.
+    #[serde(default)]
+    pub budget: Vec<BudgetSource>,
+    #[serde(default)]
+    pub budget_members: u64,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -116,6 +121,8 @@ impl EnsembleContext {
                 })
                 .collect(),
             tuned: ensemble.tuned.clone(),
+            budget: ensemble.budget_sources(),
+            budget_members: ensemble.budget_members,
         }
     }
 

@@ -39,6 +39,17 @@ struct RawEnsemble {
     /// The published quantities the testbed was tuned to (`table.field`).
     #[serde(default)]
     tuned: Vec<Spanned<String>>,
+    /// The testbed's error sources whose share of the error is measured.
+    #[serde(default)]
+    budget: Vec<RawBudget>,
+    /// How many members (the first) the budget re-runs.
+    budget_members: Option<Spanned<i64>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawBudget {
+    source: Spanned<String>,
 }
 
 #[derive(Deserialize)]
@@ -80,11 +91,19 @@ pub struct Ensemble {
     pub sweep_max_subsets: usize,
     /// The published quantities the testbed was tuned to make typical (`table.field`).
     pub tuned: Vec<String>,
+    /// `[[ensemble.budget]]`: the error sources (testbed parameters, file order) whose
+    /// share of each variant's error the first `budget_members` members measure.
+    pub budget: Vec<String>,
+    /// At most the ensemble's member count.
+    pub budget_members: u64,
 }
 
 /// The published quantities a testbed can be tuned to (`[ensemble] tuned`).
 pub const TUNABLE: [&str; 8] =
     ["table1.r", "table2.mean_mm", "table2.variance_mm2", "table3.max_mm", "table3.successes", "table3.ps", "section5.r_max_error", "section5.r_mean_error"];
+
+/// `[ensemble] budget_members` when not given.
+pub const DEFAULT_BUDGET_MEMBERS: u64 = 200;
 
 /// `[ensemble] sweep_max_subsets` when not given.
 pub const DEFAULT_SWEEP_MAX_SUBSETS: usize = 50;
@@ -210,6 +229,32 @@ impl Ensemble {
             }
             tuned.push(name.get_ref().clone());
         }
+        let sources_known = crate::simulate::error_sources();
+        let mut budget: Vec<String> = Vec::new();
+        for (i, b) in e.budget.iter().enumerate() {
+            let field = format!("ensemble.budget[{i}].source");
+            let name = b.source.get_ref();
+            if !sources_known.contains(&name.as_str()) {
+                return Err(at.invalid(
+                    b.source.span(),
+                    &field,
+                    format!(
+                        "`{name}` is not an error source of the testbed, expected one of {}{}",
+                        sources_known.join(", "),
+                        crate::suggest::did_you_mean(name, sources_known.iter().copied())
+                    ),
+                ));
+            }
+            if budget.contains(name) {
+                return Err(at.invalid(b.source.span(), &field, format!("`{name}` is listed twice, expected each source once")));
+            }
+            budget.push(name.clone());
+        }
+        let budget_members = match &e.budget_members {
+            None => DEFAULT_BUDGET_MEMBERS,
+            Some(m) if *m.get_ref() > 0 => *m.get_ref() as u64,
+            Some(m) => return Err(at.invalid(m.span(), "ensemble.budget_members", format!("{}: expected a positive whole number", m.get_ref()))),
+        };
         let sources = Sources {
             experiment: Arc::new(read_experiment(&experiment)?),
             peg: testbed.peg.as_ref().map(|peg| read_experiment(&peg.experiment).map(Arc::new)).transpose()?,
@@ -230,9 +275,29 @@ impl Ensemble {
             fingerprint: String::new(),
             sweep_max_subsets,
             tuned,
+            budget,
+            budget_members: 0,
         };
+        ensemble.budget_members = if ensemble.budget.is_empty() { 0 } else { budget_members.min(ensemble.members()) };
         ensemble.fingerprint = ensemble.hash_inputs(text)?;
         Ok(ensemble)
+    }
+
+    /// The budget's sources, with their sizes in member 0's testbed.
+    pub fn budget_sources(&self) -> Vec<crate::formats::ensemble_summary::BudgetSource> {
+        let mut first = self.testbed.clone();
+        for (name, value) in &self.member(0).parameters {
+            // Checked when the file was read.
+            let _ = set_parameter(&mut first, name, *value);
+        }
+        self.budget
+            .iter()
+            .map(|source| crate::formats::ensemble_summary::BudgetSource {
+                source: source.clone(),
+                name: crate::simulate::source_name(source),
+                size: parameter(&first, source).unwrap_or(f64::NAN),
+            })
+            .collect()
     }
 
     /// Grid points x seeds.

@@ -134,37 +134,39 @@ fn stars_table(out: &mut String, point: &Point) {
     out.push_str("</tbody></table>\n");
 }
 
-/// A histogram of `values` with the paper's value marked and labelled with `percentile`
-/// (the members at or below it).
-fn histogram(values: &[f64], paper: Option<f64>, percentile: Option<f64>) -> String {
+/// The x range every histogram shares: the members' values of every variant and the
+/// paper's; `None` without a finite value.
+fn shared_range(values: &[Vec<f64>], papers: &[Option<f64>]) -> Option<(f64, f64)> {
+    let all = values.iter().flatten().copied().chain(papers.iter().flatten().copied()).filter(|v| v.is_finite());
+    let (lo, hi) = all.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
+    if !(lo.is_finite() && hi.is_finite()) {
+        return None;
+    }
+    Some(if hi - lo < 1e-9 { (lo - 0.01, hi + 0.01) } else { (lo, hi) })
+}
+
+/// A histogram of `values` over `[lo, hi]` (the range every panel shares) with a count
+/// axis, the paper's value marked and labelled with `percentile` (the members at or below
+/// it).
+fn histogram(values: &[f64], paper: Option<f64>, percentile: Option<f64>, (lo, hi): (f64, f64)) -> String {
     const W: f64 = 320.0;
     const H: f64 = 150.0;
     const BINS: usize = 24;
     let finite: Vec<f64> = values.iter().copied().filter(|v| v.is_finite()).collect();
-    let mut lo = finite.iter().copied().fold(f64::INFINITY, f64::min);
-    let mut hi = finite.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    if let Some(p) = paper {
-        lo = lo.min(p);
-        hi = hi.max(p);
-    }
-    if !(lo.is_finite() && hi.is_finite()) {
+    if finite.is_empty() || !(hi > lo) {
         return String::new();
-    }
-    if hi - lo < 1e-9 {
-        lo -= 0.01;
-        hi += 0.01;
     }
     let mut counts = [0usize; BINS];
     for v in &finite {
-        let bin = (((v - lo) / (hi - lo)) * BINS as f64).floor() as usize;
+        let bin = (((v - lo) / (hi - lo)) * BINS as f64).floor().max(0.0) as usize;
         counts[bin.min(BINS - 1)] += 1;
     }
-    let top = counts.iter().copied().max().unwrap_or(1).max(1) as f64;
-    let (left, bottom, plot_w, plot_h) = (8.0, H - 22.0, W - 16.0, H - 34.0);
+    let top = counts.iter().copied().max().unwrap_or(1).max(1);
+    let (left, bottom, plot_w, plot_h) = (34.0, H - 22.0, W - 42.0, H - 34.0);
     let x = |v: f64| left + (v - lo) / (hi - lo) * plot_w;
     let mut svg = format!("<svg class=\"hist\" viewBox=\"0 0 {W} {H}\" xmlns=\"http://www.w3.org/2000/svg\" role=\"img\">");
     for (i, &c) in counts.iter().enumerate() {
-        let h = c as f64 / top * plot_h;
+        let h = c as f64 / top as f64 * plot_h;
         let _ = write!(
             svg,
             "<rect class=\"bar\" x=\"{:.2}\" y=\"{:.2}\" width=\"{:.2}\" height=\"{:.2}\"/>",
@@ -175,6 +177,18 @@ fn histogram(values: &[f64], paper: Option<f64>, percentile: Option<f64>) -> Str
         );
     }
     let _ = write!(svg, "<line class=\"axis\" x1=\"{left}\" y1=\"{bottom}\" x2=\"{:.2}\" y2=\"{bottom}\"/>", left + plot_w);
+    // The count axis: members per bin, 0 and the tallest bin.
+    let _ = write!(svg, "<line class=\"axis\" x1=\"{left}\" y1=\"{:.2}\" x2=\"{left}\" y2=\"{bottom}\"/>", bottom - plot_h);
+    for (count, y) in [(0, bottom), (top, bottom - plot_h)] {
+        let _ = write!(
+            svg,
+            "<line class=\"axis\" x1=\"{:.0}\" y1=\"{y:.2}\" x2=\"{left}\" y2=\"{y:.2}\"/><text x=\"{:.0}\" y=\"{:.2}\" text-anchor=\"end\">{count}</text>",
+            left - 3.0,
+            left - 5.0,
+            y + 4.0
+        );
+    }
+    let _ = write!(svg, "<text x=\"2\" y=\"{:.0}\" transform=\"rotate(-90 10 {:.0})\">members</text>", bottom - plot_h / 2.0 + 22.0, bottom - plot_h / 2.0);
     let _ = write!(svg, "<text x=\"{left}\" y=\"{:.0}\">{} mm</text>", H - 6.0, mm(lo));
     let _ = write!(svg, "<text x=\"{:.0}\" y=\"{:.0}\" text-anchor=\"end\">{} mm</text>", left + plot_w, H - 6.0, mm(hi));
     if let Some(p) = paper {
@@ -386,9 +400,25 @@ fn percentiles_section(out: &mut String, context: &EnsembleContext, summary: &Su
     }
     out.push_str(
         "<section id=\"paper-place\">\n<h2>Where the paper sits among the testbeds</h2>\n<p>For every number the paper publishes that a member computes, \
-         the share of members at or below the paper’s value (F) and the paper’s value below it. The typicality is 2 min(F, 1 − F), ties with the paper counted in both tails; \
-         <b>bold</b> cells lie outside the members’ central 95 % (typicality below 0.05).</p>\n",
+         the share of members at or below the paper’s value (F) and the paper’s value below it. The typicality is 2 min(F, G), capped at 1, where G is the share \
+         at or above the paper’s value: ties with the paper count in both tails. Without ties G = 1 − F and the typicality is 2 min(F, 1 − F); with ties the two \
+         differ, and F = 100 % is not atypical when the members equal the paper’s value (a success count of 160 of 160 that most members share has F = 100 % \
+         and G above 50 %, so typicality 1; such cells are marked “tied”), while it is 0 when every member lies below it. \
+         <b>Bold</b> cells lie outside the members’ central 95 % (typicality below 0.05).</p>\n",
     );
+    if !summary.grid_points.is_empty() {
+        out.push_str(
+            "<p>On a grid the members of different points are not one population, so nothing here is pooled over the grid: each point’s place of the paper \
+             is in the table of typicality per grid point below, and every number per point in <code>summary.json</code>, <code>grid_points[i].paper_percentiles</code>.</p>\n",
+        );
+        for k in &summary.paper_percentiles_skipped {
+            let row = k.row.as_deref().map_or(String::new(), |r| format!(" {}", escape(r)));
+            let paper = k.paper.map_or(String::new(), |v| format!(" (paper {})", paper_value(&k.field, v)));
+            let _ = writeln!(out, "<p class=\"note\">Not compared: {}{row}{paper}: {}.</p>", number_name(&k.table, &k.field), escape(&k.reason));
+        }
+        out.push_str("</section>\n");
+        return;
+    }
     let mut columns: Vec<(&str, &str)> = Vec::new();
     for p in all.iter().filter(|p| p.variant.is_some()) {
         if !columns.contains(&(p.table.as_str(), p.field.as_str())) {
@@ -407,11 +437,14 @@ fn percentiles_section(out: &mut String, context: &EnsembleContext, summary: &Su
             for (table, field) in &columns {
                 match all.iter().find(|p| p.variant.as_deref() == Some(v.id.as_str()) && p.table == *table && p.field == *field) {
                     Some(p) => {
+                        // F at an end with a typical value: the members tie with the paper.
+                        let tied = (p.fraction_at_or_below >= 1.0 || p.fraction_at_or_below <= 0.0) && p.typicality >= 0.05;
                         let _ = write!(
                             out,
-                            "<td class=\"num{}\">{}<br><small>paper {}</small></td>",
+                            "<td class=\"num{}\">{}{}<br><small>paper {}</small></td>",
                             if p.outside_central_95 { " outside" } else { "" },
                             percent(p.fraction_at_or_below),
+                            if tied { format!(" <small>tied, typicality {:.2}</small>", p.typicality) } else { String::new() },
                             paper_value(&p.field, p.paper)
                         );
                     }
@@ -423,14 +456,28 @@ fn percentiles_section(out: &mut String, context: &EnsembleContext, summary: &Su
         out.push_str("</tbody></table>\n");
     }
     for p in all.iter().filter(|p| p.variant.is_none()) {
+        let without = summary.all.paper_percentiles_without.iter().find(|w| w.table == p.table && w.field == p.field && w.variant.is_none());
+        let of = without.map_or(String::new(), |w| format!(" of the {} members that have it", w.of - w.members));
         let _ = writeln!(
             out,
-            "<p>{}: paper {}, members at or below it {}, typicality {:.3}{}.</p>",
+            "<p>{}: paper {}, members at or below it {}{of}, typicality {:.3}{}.</p>",
             number_name(&p.table, &p.field),
             paper_value(&p.field, p.paper),
             percent(p.fraction_at_or_below),
             p.typicality,
             if p.outside_central_95 { ", outside the central 95 %" } else { "" }
+        );
+    }
+    for w in &summary.all.paper_percentiles_without {
+        let row = w.variant.as_deref().map_or(String::new(), |v| format!(" of {}", escape(context.label(v))));
+        let _ = writeln!(
+            out,
+            "<p class=\"note\">Left out of {}{row}: {} of the {} members ({}): {}.</p>",
+            number_name(&w.table, &w.field),
+            w.members,
+            w.of,
+            percent(w.members as f64 / w.of.max(1) as f64),
+            escape(&w.reason)
         );
     }
     let outside: Vec<&PaperPercentile> = all.iter().filter(|p| p.outside_central_95).collect();
@@ -478,6 +525,23 @@ fn typicality_section(out: &mut String, context: &EnsembleContext, summary: &Sum
                 "<p>The paper is most typical at <b>{}</b>: joint typicality {joint:.3} of its Table II means ({typical} of the {means} typical on their own).</p>",
                 escape(&point_name(g))
             );
+            if let (Some(ci), Some(b)) = (g.joint_typicality_ci, &grid.bootstrap) {
+                let others = &grid.not_distinguishable_from_best;
+                let _ = writeln!(
+                    out,
+                    "<p>With {} members a point, that is a Monte Carlo estimate: its {} bootstrap interval over the members is [{:.3}, {:.3}] ({} resamples of the seeds, \
+                     the same resample at every point). {} of the other {} points have an interval that overlaps it: they are <i>not distinguishable</i> from the most \
+                     typical point with this many members{}.</p>",
+                    g.point.members,
+                    percent(b.confidence),
+                    ci[0],
+                    ci[1],
+                    b.resamples,
+                    others.len(),
+                    summary.grid_points.len().saturating_sub(1),
+                    if others.is_empty() { String::new() } else { format!(" (marked “≈ best” in the table)") }
+                );
+            }
         }
         let (three, refined) = (labels(context, &grid.three_point), labels(context, &grid.refined));
         let points = summary.grid_points.len();
@@ -504,7 +568,7 @@ fn typicality_section(out: &mut String, context: &EnsembleContext, summary: &Sum
         for p in &means {
             let _ = write!(out, "<th class=\"num\">{}</th>", escape(context.label(p.variant.as_deref().unwrap_or_default())));
         }
-        out.push_str("<th class=\"num\">joint</th></tr></thead><tbody>");
+        out.push_str("<th class=\"num\">joint</th><th class=\"num\">bootstrap interval</th></tr></thead><tbody>");
         for (i, g) in summary.grid_points.iter().enumerate() {
             let _ = write!(out, "<tr{}>", if grid.most_typical_point == Some(i) { " class=\"best\"" } else { "" });
             for p in &g.parameters {
@@ -521,6 +585,17 @@ fn typicality_section(out: &mut String, context: &EnsembleContext, summary: &Sum
             match g.point.joint_typicality {
                 Some(j) => {
                     let _ = write!(out, "<td class=\"num{}\">{j:.3}</td>", if j < 0.05 { " outside" } else { "" });
+                }
+                None => out.push_str("<td class=\"num\">—</td>"),
+            }
+            let mark = match (grid.most_typical_point == Some(i), g.not_distinguishable_from_best) {
+                (true, _) => " best",
+                (false, Some(true)) => " ≈ best",
+                _ => "",
+            };
+            match g.joint_typicality_ci {
+                Some(ci) => {
+                    let _ = write!(out, "<td class=\"num\">[{:.3}, {:.3}]{mark}</td>", ci[0], ci[1]);
                 }
                 None => out.push_str("<td class=\"num\">—</td>"),
             }
@@ -564,7 +639,8 @@ fn tuned_name(summary: &Summary, tuned: &str) -> String {
 
 /// The paper's effects among the members, and which numbers were tuned (they were not).
 fn effects_section(out: &mut String, context: &EnsembleContext, summary: &Summary) {
-    if summary.paper_effects.is_empty() {
+    // Pooled over a grid's points the shares would mix testbeds of different sizes.
+    if summary.paper_effects.is_empty() || !summary.grid_points.is_empty() {
         return;
     }
     out.push_str(
@@ -605,9 +681,10 @@ pub fn render(context: &EnsembleContext, summary: &Summary, records: &[MemberRec
     let mut out = String::new();
     let _ = write!(
         out,
-        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n<meta name=\"generator\" content=\"regpipe {}\">\n<title>{} · regpipe ensemble</title>\n<style>\n{REPORT_CSS}{EXTRA_CSS}</style>\n</head>\n<body>\n",
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n<meta name=\"generator\" content=\"regpipe {}\">\n<title>{} · regpipe ensemble</title>\n<style>\n{REPORT_CSS}{EXTRA_CSS}{}</style>\n</head>\n<body>\n",
         escape(&context.regpipe_version),
-        escape(&context.title)
+        escape(&context.title),
+        super::html_budget::CSS
     );
     let grid_text = if context.grid.is_empty() {
         "no grid: every member uses the testbed's own parameters".to_string()
@@ -635,14 +712,20 @@ pub fn render(context: &EnsembleContext, summary: &Summary, records: &[MemberRec
         context.seeds.count,
         percent(context.confidence)
     );
-    out.push_str("<nav class=\"toc\" aria-label=\"Contents\"><a href=\"#conclusions\">Conclusions</a> · <a href=\"#stars\">Stars</a>");
+    out.push_str("<nav class=\"toc\" aria-label=\"Contents\"><a href=\"#conclusions\">Conclusions</a>");
+    if summary.grid_points.is_empty() {
+        out.push_str(" · <a href=\"#stars\">Stars</a>");
+    }
     if !summary.all.paper_percentiles.is_empty() || !summary.paper_percentiles_skipped.is_empty() {
         out.push_str(" · <a href=\"#paper-place\">Where the paper sits</a>");
     }
-    if !summary.paper_effects.is_empty() {
+    if !summary.paper_effects.is_empty() && summary.grid_points.is_empty() {
         out.push_str(" · <a href=\"#paper-effects\">The paper’s effects</a>");
     }
     out.push_str(" · <a href=\"#errors\">Mean errors</a>");
+    if summary.budget.is_some() {
+        out.push_str(" · <a href=\"#budget\">Error budget</a>");
+    }
     if !summary.sweeps.is_empty() {
         out.push_str(" · <a href=\"#sweeps\">Sweeps</a>");
     }
@@ -663,22 +746,53 @@ pub fn render(context: &EnsembleContext, summary: &Summary, records: &[MemberRec
          paper’s design (its sites, reps and test) detects, so “detected when true” is that design’s power and “supported when false” its \
          false alarms: neither is how often the claim is true.</p>\n",
     );
-    conclusions_table(&mut out, &summary.all, "The Section VI conclusions over every member");
-    out.push_str("</section>\n<section id=\"stars\">\n<h2>The paper’s stars</h2>\n");
-    stars_table(&mut out, &summary.all);
-    out.push_str("</section>\n");
+    if summary.grid_points.is_empty() {
+        conclusions_table(&mut out, &summary.all, "The Section VI conclusions over every member");
+        out.push_str("</section>\n<section id=\"stars\">\n<h2>The paper’s stars</h2>\n");
+        stars_table(&mut out, &summary.all);
+        out.push_str("</section>\n");
+    } else {
+        let _ = writeln!(
+            out,
+            "<p id=\"common-seeds\">Every grid point uses the same {} seeds ({} to {}): member i of each point draws its arm, plate and seating noise from the same \
+             random streams, only the varied sizes differ (common random numbers). That makes the differences between points far more precise than independent \
+             samples would, but the points are not independent: a rate pooled over the {} points would count each seed {} times, mixing testbeds of different sizes, \
+             and one unusual seed moves every point alike. So no rate is pooled over the grid on this page: the conclusions are counted per point \
+             (<a href=\"#grid\">below</a>), the stars per point in <code>summary.json</code> (<code>grid_points[i].stars</code>), and each point’s joint typicality \
+             comes with a bootstrap interval over its members.</p>",
+            context.seeds.count,
+            context.seeds.first,
+            context.seeds.first + context.seeds.count.saturating_sub(1),
+            summary.grid_points.len(),
+            summary.grid_points.len()
+        );
+        out.push_str("</section>\n");
+    }
     percentiles_section(&mut out, context, summary);
     effects_section(&mut out, context, summary);
-    out.push_str("<section id=\"errors\">\n<h2>Mean error per variant over the members</h2>\n<p>Histograms of each variant’s mean error (Table II) over all members; the red line is the paper’s value, labelled in brackets with the share of members at or below it.</p>\n<div class=\"cards\">\n");
+    out.push_str("<section id=\"errors\">\n<h2>Mean error per variant over the members</h2>\n<p>Histograms of each variant’s mean error (Table II) over all members, on one millimetre scale for every panel, the height the members per bin; the red line is the paper’s value, labelled in brackets with the share of members at or below it.</p>\n");
+    if !summary.grid_points.is_empty() {
+        out.push_str("<p>On this grid every point’s members are drawn together (a mixture of the points), so the share below the paper is not shown; it is per point in <code>summary.json</code>.</p>\n");
+    }
+    out.push_str("<div class=\"cards\">\n");
+    let values: Vec<Vec<f64>> =
+        (0..summary.all.variants.len()).map(|i| records.iter().filter_map(|r| r.variants.get(i).map(|x| x.mean_mm)).collect()).collect();
+    let papers: Vec<Option<f64>> = summary.all.variants.iter().map(|v| v.paper_mean_mm).collect();
+    let range = shared_range(&values, &papers).unwrap_or((0.0, 1.0));
     for (i, v) in summary.all.variants.iter().enumerate() {
-        let values: Vec<f64> = records.iter().filter_map(|r| r.variants.get(i).map(|x| x.mean_mm)).collect();
-        let percentile =
-            summary.all.paper_percentiles.iter().find(|p| is_mean(p) && p.variant.as_deref() == Some(v.variant.as_str())).map(|p| p.fraction_at_or_below);
+        // On a grid the members' share below the paper mixes the points: not shown.
+        let percentile = summary
+            .all
+            .paper_percentiles
+            .iter()
+            .find(|p| is_mean(p) && p.variant.as_deref() == Some(v.variant.as_str()))
+            .map(|p| p.fraction_at_or_below)
+            .filter(|_| summary.grid_points.is_empty());
         let _ = writeln!(
             out,
             "<div class=\"card\"><h3>{} <small>mean error</small></h3>{}<p>5 / 50 / 95 %: {} / {} / {} mm{}</p><p>max error 5 / 50 / 95 %: {} / {} / {} mm{}</p></div>",
             escape(&v.label),
-            histogram(&values, v.paper_mean_mm, percentile),
+            histogram(&values[i], v.paper_mean_mm, percentile, range),
             mm(v.mean_mm.q05),
             mm(v.mean_mm.q50),
             mm(v.mean_mm.q95),
@@ -690,6 +804,9 @@ pub fn render(context: &EnsembleContext, summary: &Summary, records: &[MemberRec
         );
     }
     out.push_str("</div>\n</section>\n");
+    if let Some(budget) = &summary.budget {
+        super::html_budget::section(&mut out, budget);
+    }
     sweeps_section(&mut out, summary);
     typicality_section(&mut out, context, summary);
     if !summary.grid_points.is_empty() {
@@ -722,11 +839,27 @@ mod tests {
     use super::*;
 
     #[test]
-    fn a_histogram_has_one_bar_per_bin_and_marks_the_paper() {
-        let svg = histogram(&[0.1, 0.2, 0.2, 0.3], Some(0.25), Some(0.75));
+    fn a_histogram_has_one_bar_per_bin_a_count_axis_and_marks_the_paper() {
+        let range = shared_range(&[vec![0.1, 0.2, 0.2, 0.3]], &[Some(0.25)]).unwrap();
+        assert_eq!(range, (0.1, 0.3));
+        let svg = histogram(&[0.1, 0.2, 0.2, 0.3], Some(0.25), Some(0.75), range);
         assert_eq!(svg.matches("<rect").count(), 24);
         assert!(svg.contains("paper 0.250 (75.0 %)"), "{svg}");
-        assert!(histogram(&[0.1], Some(0.25), None).contains("paper 0.250</text>"));
-        assert!(histogram(&[], None, None).is_empty());
+        // The tallest bin holds the two 0.2s: the axis reads 0 and 2.
+        assert!(svg.contains(">0</text>") && svg.contains(">2</text>") && svg.contains(">members</text>"), "{svg}");
+        assert!(histogram(&[0.1], Some(0.25), None, (0.1, 0.25)).contains("paper 0.250</text>"));
+        assert!(histogram(&[], None, None, (0.0, 1.0)).is_empty());
+    }
+
+    #[test]
+    fn every_panel_shares_one_range() {
+        let values = [vec![0.4, 0.5], vec![0.9, 1.2]];
+        let range = shared_range(&values, &[Some(0.3), None]).unwrap();
+        assert_eq!(range, (0.3, 1.2));
+        let (a, b) = (histogram(&values[0], Some(0.3), None, range), histogram(&values[1], None, None, range));
+        for svg in [a, b] {
+            assert!(svg.contains(">0.300 mm</text>") && svg.contains(">1.200 mm</text>"), "{svg}");
+        }
+        assert_eq!(shared_range(&[vec![f64::NAN]], &[None]), None);
     }
 }

@@ -65,6 +65,18 @@ pub struct MemberRecord {
     /// records written before truth was kept).
     #[serde(default)]
     pub truths: Vec<Truth>,
+    /// The error budget's runs, one per `[[ensemble.budget]]` source in file order; empty
+    /// for the members beyond `budget_members` (and in records written before budgets).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub budget: Vec<BudgetRecord>,
+}
+
+/// One error source's two runs of a member: each variant's mean scored error (Table II's
+/// mean), experiment order, with only that source on and with only it off.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BudgetRecord {
+    pub alone: Vec<f64>,
+    pub without: Vec<f64>,
 }
 
 /// What a member keeps of one sweep.
@@ -195,6 +207,42 @@ pub fn simulate_member(testbed: &Testbed, sources: &Sources, seed: u64, paramete
         dataset.peg_trials_file = Some(dir.join("peg_trials.csv"));
     }
     Ok(MemberDataset { dataset, fitted, noise_free })
+}
+
+/// Each variant's mean scored error (experiment order) of member `spec` re-simulated with
+/// `source` alone on (`alone`) or with it off, everything else as the member has it: the
+/// same seed, so every other draw is the member's own. Only the fits and their scores are
+/// computed (the mean a budget compares is Table II's mean, which reads nothing else).
+pub fn budget_means(ensemble: &Ensemble, spec: &MemberSpec, source: &str, alone: bool) -> Result<Vec<f64>, StudyError> {
+    let mut member = ensemble.testbed.clone();
+    member.seed = spec.seed;
+    for (name, value) in &spec.parameters {
+        set_parameter(&mut member, name, *value)?;
+    }
+    if alone {
+        crate::simulate::only_source(&mut member, source)?;
+    } else {
+        set_parameter(&mut member, source, 0.0)?;
+    }
+    let simulated = crate::simulate::as_written(&simulate_seatings(&member)?);
+    let dir = PathBuf::from(format!("{} (simulated, seed {}, error budget)", ensemble.testbed.path.display(), spec.seed));
+    let dataset = Dataset::in_memory(dir, simulated.sites, simulated.seatings);
+    let options = PlanOptions { seatings_only: true, dataset: Some(dataset), ..PlanOptions::default() };
+    let plan = ensemble.sources.experiment.resolve(&options)?;
+    let nodes = graph::fit_nodes(&plan);
+    let results = compute_nodes(&nodes, &[])?;
+    let missing = |id: String| StudyError::Pipeline(crate::pipeline::PipelineError::MissingInput { node: "error budget".into(), dependency: id });
+    plan.variants
+        .iter()
+        .map(|v| {
+            let id = graph::evaluate_id(&v.id);
+            let errors: Vec<f64> = match nodes.iter().position(|n| n.id == id).and_then(|i| results[i].as_ref()) {
+                Some(Artifact::Errors(rows)) => rows.iter().map(|e| e.e_mm).collect(),
+                _ => return Err(missing(id)),
+            };
+            crate::stats::descriptive::mean(&errors).ok_or_else(|| missing(id))
+        })
+        .collect()
 }
 
 // ---------------------------------------------------------------------------------------
@@ -396,6 +444,7 @@ impl MemberStudy {
                 })
                 .collect(),
             truths: self.truths.clone(),
+            budget: Vec::new(),
         }
     }
 }

@@ -17,11 +17,14 @@
 //! seatings are dropped once its record is made; a record is a few hundred bytes).
 
 pub mod context;
+pub mod budget;
 pub mod effects;
 pub mod error;
 pub mod file;
 pub mod frame;
+pub mod grid_interval;
 pub mod html;
+pub mod html_budget;
 pub mod member;
 pub mod percentiles;
 pub mod shard;
@@ -38,7 +41,7 @@ use rayon::prelude::*;
 pub use context::EnsembleContext;
 pub use error::EnsembleError;
 pub use file::{Ensemble, MemberSpec};
-pub use member::{MemberRecord, MemberStudy};
+pub use member::{BudgetRecord, MemberRecord, MemberStudy};
 pub use shard::Shard;
 
 use crate::formats::ensemble_summary::Summary;
@@ -71,6 +74,29 @@ pub fn study_member(ensemble: &Ensemble, spec: &MemberSpec) -> Result<MemberStud
         parameters: spec.parameters.iter().map(|(n, v)| format!(", {n} = {v}")).collect(),
         source: Box::new(source),
     })
+}
+
+/// Member `spec`'s error budget: for each `[[ensemble.budget]]` source, the two runs
+/// (alone, without), in parallel on the pool the members run on; in source order.
+pub fn budget_member(ensemble: &Ensemble, spec: &MemberSpec) -> Result<Vec<BudgetRecord>, EnsembleError> {
+    let runs: Vec<(usize, bool)> = (0..ensemble.budget.len()).flat_map(|k| [(k, true), (k, false)]).collect();
+    let means: Vec<Vec<f64>> = runs
+        .par_iter()
+        .map(|&(k, alone)| {
+            let source = &ensemble.budget[k];
+            member::budget_means(ensemble, spec, source, alone).map_err(|e| EnsembleError::Member {
+                member: spec.index,
+                seed: spec.seed,
+                parameters: format!(
+                    "{}, error budget: {source} {}",
+                    spec.parameters.iter().map(|(n, v)| format!(", {n} = {v}")).collect::<String>(),
+                    if alone { "alone" } else { "off" }
+                ),
+                source: Box::new(e),
+            })
+        })
+        .collect::<Result<_, _>>()?;
+    Ok(means.chunks(2).map(|pair| BudgetRecord { alone: pair[0].clone(), without: pair[1].clone() }).collect())
 }
 
 /// The context of `ensemble`: member 0's study says the variants and conclusions.
@@ -112,7 +138,14 @@ pub fn compute_members(
                     .par_iter()
                     .map(|&index| {
                         let spec = ensemble.member(index);
-                        let record = study_member(ensemble, &spec).map(|s| s.record(&spec));
+                        let mut record = study_member(ensemble, &spec).map(|s| s.record(&spec));
+                        // The first `budget_members` members also carry their error budget.
+                        if let (Ok(r), true) = (record.as_mut(), index < ensemble.budget_members) {
+                            match budget_member(ensemble, &spec) {
+                                Ok(budget) => r.budget = budget,
+                                Err(e) => record = Err(e),
+                            }
+                        }
                         if let Some(bar) = &bar {
                             bar.inc(1);
                         }
@@ -136,7 +169,8 @@ pub fn compute_members(
 pub fn outputs(context: &EnsembleContext, records: &[MemberRecord]) -> Result<Outputs, EnsembleError> {
     let mut members = frame::members_frame(context, records)?;
     let summary = Summary { sweeps: sweeps::summarize(context, records), ..summary::summarize(context, &members)? };
-    let summary = summary::place_paper(context, records, summary);
+    let mut summary = summary::place_paper(context, records, summary);
+    summary.budget = budget::summarize(context, records);
     let mut summary_json = serde_json::to_string_pretty(&summary).unwrap_or_default();
     summary_json.push('\n');
     Ok(Outputs {

@@ -8,7 +8,7 @@
 
 use super::context::EnsembleContext;
 use super::member::{MemberRecord, VariantRecord};
-use crate::formats::ensemble_summary::{PaperPercentile, SkippedNumber};
+use crate::formats::ensemble_summary::{MembersWithout, PaperPercentile, SkippedNumber};
 
 /// Below this typicality a published number lies outside the members' central 95 %.
 pub const TYPICAL: f64 = 0.05;
@@ -220,6 +220,53 @@ pub fn percentiles(numbers: &[PaperNumber], records: &[&MemberRecord]) -> Vec<Pa
                 fraction_at_or_below,
                 typicality,
                 outside_central_95: typicality < TYPICAL,
+            })
+        })
+        .collect()
+}
+
+/// The numbers some of `records` do not have, with how many and why. Section V's r is
+/// undefined where every variant has the same success count (typically all at every
+/// trial a success): nothing varies to correlate with.
+pub fn without_values(numbers: &[PaperNumber], records: &[&MemberRecord]) -> Vec<MembersWithout> {
+    numbers
+        .iter()
+        .filter_map(|n| {
+            let missing: Vec<&&MemberRecord> = records.iter().filter(|r| n.value(r).is_none()).collect();
+            if missing.is_empty() {
+                return None;
+            }
+            let reason = match n.quantity {
+                Quantity::Section5 { .. } => {
+                    let common = |r: &MemberRecord| {
+                        let mut s = r.variants.iter().filter_map(|v| v.successes);
+                        let first = s.next()?;
+                        s.all(|x| x == first).then_some(first)
+                    };
+                    let equal: Vec<u64> = missing.iter().filter_map(|r| common(r)).collect();
+                    let mut values = equal.clone();
+                    values.sort_unstable();
+                    values.dedup();
+                    let at = match values.as_slice() {
+                        [one] => format!(", all at {one} successes"),
+                        _ => String::new(),
+                    };
+                    let rest = missing.len() - equal.len();
+                    format!(
+                        "in {} every variant has the same success count{at}, so r is undefined{}",
+                        equal.len(),
+                        if rest > 0 { format!("; in {rest} fewer than 3 variants have trials or r is otherwise undefined") } else { String::new() }
+                    )
+                }
+                _ => "undefined for these members".to_string(),
+            };
+            Some(MembersWithout {
+                table: n.table.into(),
+                variant: n.variant.clone(),
+                field: n.field.into(),
+                members: missing.len() as u64,
+                of: records.len() as u64,
+                reason,
             })
         })
         .collect()

@@ -14,10 +14,11 @@ use super::context::EnsembleContext;
 use super::effects;
 use super::error::EnsembleError;
 use super::frame::{self, STAR_COLUMNS};
+use super::grid_interval;
 use super::member::MemberRecord;
 use super::percentiles;
 use super::typical::{self, PointPlace};
-use crate::formats::ensemble_summary::{GridPoint, ParameterValue, Point, Quantiles, Rate, StarSummary, Summary, VariantSummary, VerdictSummary};
+use crate::formats::ensemble_summary::{GridPoint, JointBootstrap, ParameterValue, Point, Quantiles, Rate, StarSummary, Summary, VariantSummary, VerdictSummary};
 use crate::stats::clopper_pearson::clopper_pearson_interval;
 
 /// `count` members of `of` (negative counts as none), with the interval at `confidence`.
@@ -112,6 +113,7 @@ fn point(
         variants: variant_rows,
         paper_percentiles: Vec::new(),
         joint_typicality: None,
+        paper_percentiles_without: Vec::new(),
     })
 }
 
@@ -129,6 +131,8 @@ pub fn summarize(context: &EnsembleContext, members: &DataFrame) -> Result<Summa
             grid_points.push(GridPoint {
                 parameters: context.grid.iter().zip(&values).map(|(g, v)| ParameterValue { parameter: g.parameter.clone(), value: v[k] }).collect(),
                 point: point(context, &per_point, k * n..(k + 1) * n, &per_point_verdicts, k)?,
+                joint_typicality_ci: None,
+                not_distinguishable_from_best: None,
             });
         }
     }
@@ -147,6 +151,7 @@ pub fn summarize(context: &EnsembleContext, members: &DataFrame) -> Result<Summa
         sensitivity: Vec::new(),
         paper_effects: Vec::new(),
         tuned: context.tuned.clone(),
+        budget: None,
     })
 }
 
@@ -158,6 +163,7 @@ pub fn place_paper(context: &EnsembleContext, records: &[MemberRecord], mut summ
     let numbers = percentiles::comparable(context, numbers, records, &mut skipped);
     let place = |point: &mut Point, members: &[&MemberRecord], joint: bool| {
         point.paper_percentiles = percentiles::percentiles(&numbers, members);
+        point.paper_percentiles_without = percentiles::without_values(&numbers, members);
         let (paper, means) = percentiles::table2_means(&numbers, members);
         point.joint_typicality = if joint { percentiles::joint_typicality(&paper, &means) } else { None };
     };
@@ -181,7 +187,34 @@ pub fn place_paper(context: &EnsembleContext, records: &[MemberRecord], mut summ
         .iter()
         .map(|g| PointPlace { parameters: &g.parameters, percentiles: &g.point.paper_percentiles, joint_typicality: g.point.joint_typicality })
         .collect();
-    let grid = typical::grid_typicality(&places, group(true), group(false));
+    let mut grid = typical::grid_typicality(&places, group(true), group(false));
+    // Monte Carlo intervals of each point's joint typicality, the same seeds resampled at
+    // every point.
+    if joint {
+        let draws = grid_interval::resamples(per_point as usize);
+        for (k, g) in summary.grid_points.iter_mut().enumerate() {
+            let members: Vec<&MemberRecord> = records.iter().filter(|r| r.member / per_point == k as u64).collect();
+            g.joint_typicality_ci = g.point.joint_typicality.and_then(|_| grid_interval::interval(&numbers, &members, &draws, context.confidence));
+        }
+        grid.bootstrap = Some(JointBootstrap {
+            resamples: grid_interval::RESAMPLES,
+            confidence: context.confidence,
+            seed: grid_interval::SEED,
+            stream: grid_interval::STREAM.to_string(),
+            common_seeds: true,
+        });
+        if let Some(best) = grid.most_typical_point.and_then(|b| summary.grid_points[b].joint_typicality_ci.map(|ci| (b, ci))) {
+            for (k, g) in summary.grid_points.iter_mut().enumerate() {
+                if k == best.0 {
+                    continue;
+                }
+                g.not_distinguishable_from_best = g.joint_typicality_ci.map(|ci| grid_interval::overlap(ci, best.1));
+                if g.not_distinguishable_from_best == Some(true) {
+                    grid.not_distinguishable_from_best.push(k);
+                }
+            }
+        }
+    }
     let values: Vec<Vec<f64>> = summary.grid_points.iter().map(|g| g.parameters.iter().map(|p| p.value).collect()).collect();
     let medians: Vec<Vec<f64>> = summary.grid_points.iter().map(|g| g.point.variants.iter().map(|v| v.mean_mm.q50).collect()).collect();
     let variants: Vec<(String, String)> = summary.all.variants.iter().map(|v| (v.variant.clone(), v.label.clone())).collect();

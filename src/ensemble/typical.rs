@@ -47,6 +47,8 @@ pub fn grid_typicality(points: &[PointPlace], three_point: Vec<String>, refined:
         refined_typical_at: Vec::new(),
         all_typical_at: Vec::new(),
         note: too_many_parameters(varied),
+        bootstrap: None,
+        not_distinguishable_from_best: Vec::new(),
     };
     if grid.note.is_some() {
         return grid;

@@ -38,6 +38,53 @@ pub struct Summary {
     /// the ensemble file's `tuned` names them); the effects were not among them.
     #[serde(default)]
     pub tuned: Vec<String>,
+    /// With `[[ensemble.budget]]`: each variant's error with every source, with each
+    /// source alone and without it (SPEC §22).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub budget: Option<ErrorBudget>,
+}
+
+/// The error budget: the first `members` members re-run with one testbed error source
+/// alone on (every other source zero) and with it off (the others as set), same seeds.
+/// Every figure is the median over those members of the variant's mean error (Table II's
+/// mean). Mean errors do not add: sources alone need not sum to all of them together.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ErrorBudget {
+    pub members: u64,
+    /// The sources, in the ensemble file's order.
+    pub sources: Vec<BudgetSource>,
+    /// Experiment order.
+    pub variants: Vec<BudgetVariant>,
+}
+
+/// One error source of the budget.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BudgetSource {
+    /// The testbed parameter (`errors.bow_mm`): the key of `alone` and `without`.
+    pub source: String,
+    /// In words (`the plate's bow`).
+    pub name: String,
+    /// Its size in member 0's testbed, in the parameter's unit.
+    pub size: f64,
+}
+
+/// One variant's error budget.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BudgetVariant {
+    pub variant: String,
+    pub label: String,
+    /// Every source as the testbed sets it (the members' own mean errors).
+    pub all_mm: f64,
+    /// Each source alone, every other source zero.
+    pub alone: BTreeMap<String, f64>,
+    /// Each source zero, every other as set.
+    pub without: BTreeMap<String, f64>,
+    /// `all_mm` minus the sum of `alone`: what the sources alone do not add up to
+    /// (negative when together they make less than their sum, as errors adding in
+    /// quadrature do).
+    pub remainder_mm: f64,
+    /// The source with the largest `alone` (the first in file order on a tie).
+    pub largest: Option<String>,
 }
 
 /// What the run report reads of the file: the top level's member count, verdicts and
@@ -55,6 +102,9 @@ pub struct EnsembleSummary {
     pub paper_effects: Vec<PaperEffect>,
     #[serde(default)]
     pub tuned: Vec<String>,
+    /// `None` when the ensemble has no budget.
+    #[serde(default)]
+    pub budget: Option<ErrorBudget>,
 }
 
 /// The members of the whole ensemble or of one grid point.
@@ -69,6 +119,22 @@ pub struct Point {
     /// Of the Table II means together (docs/methods.md); `None` without them, and per grid
     /// point on a grid too large for the joint table.
     pub joint_typicality: Option<f64>,
+    /// Each compared number that some members do not have, with how many and why: they
+    /// are left out of that number's percentile.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub paper_percentiles_without: Vec<MembersWithout>,
+}
+
+/// Members left out of one published number's percentile.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MembersWithout {
+    pub table: String,
+    pub variant: Option<String>,
+    pub field: String,
+    /// Members without the number, of `of`.
+    pub members: u64,
+    pub of: u64,
+    pub reason: String,
 }
 
 /// One point of the grid and its members.
@@ -78,6 +144,15 @@ pub struct GridPoint {
     pub parameters: Vec<ParameterValue>,
     #[serde(flatten)]
     pub point: Point,
+    /// A percentile bootstrap interval of `joint_typicality` over the point's members (the
+    /// same resampled seeds at every point; `grid_typicality.bootstrap`); `None` without
+    /// a joint typicality and in summaries written before it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub joint_typicality_ci: Option<[f64; 2]>,
+    /// Whether that interval overlaps the most typical point's: then the two are not told
+    /// apart by this many members. `None` for the most typical point itself.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub not_distinguishable_from_best: Option<bool>,
 }
 
 /// Member i of a grid point uses seed `first + i`.
@@ -272,6 +347,25 @@ pub struct GridTypicality {
     pub all_typical_at: Vec<usize>,
     /// Why the joint table is left out (more than three varied parameters), else `None`.
     pub note: Option<String>,
+    /// How `grid_points[i].joint_typicality_ci` were drawn.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bootstrap: Option<JointBootstrap>,
+    /// Points whose interval overlaps the most typical point's, grid order.
+    #[serde(default)]
+    pub not_distinguishable_from_best: Vec<usize>,
+}
+
+/// The bootstrap of the grid points' joint typicality.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct JointBootstrap {
+    pub resamples: usize,
+    /// The percentile interval's level (the experiment's confidence).
+    pub confidence: f64,
+    /// The ChaCha stream the resampled seed positions come from (`seed`, stream name).
+    pub seed: u64,
+    pub stream: String,
+    /// Every point resamples the same seed positions (the points share their seeds).
+    pub common_seeds: bool,
 }
 
 /// How one variant's median mean error moves with each varied parameter.

@@ -162,6 +162,7 @@ pub fn advise_model(model: &ReportModel) -> Advice {
                 training_sites: v.training_sites.clone(),
             })
             .collect(),
+        budget: None,
     };
     let flipped: Vec<String> = model.flipped.iter().flat_map(|g| g.variants.iter().cloned()).collect();
     // The example has no refits: its held-out touches are those where a variant did not train.

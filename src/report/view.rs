@@ -10,7 +10,7 @@ use super::error_summary::{ErrorSummary, errors_of};
 use super::model::*;
 use crate::format::{NOT_AVAILABLE, fixed, fixed_or_na, p_value_at, signed_difference};
 use crate::stats::TTestKind;
-use crate::tables::advice::{Advice, RatioReading};
+use crate::tables::advice::Advice;
 use crate::tables::tre::MIN_SITES_FOR_OUTLIERS;
 use crate::tables::{CheckValue, PaperCheck, Published, Section5, Table3Row};
 
@@ -498,15 +498,6 @@ pub struct FieldCard {
     pub lines: Vec<String>,
 }
 
-/// A ratio's reading in words.
-fn ratio_reading(reading: RatioReading) -> &'static str {
-    match reading {
-        RatioReading::Scatter => "touches scatter more than the fit errs: look for outlier seatings",
-        RatioReading::Noise => "localisation noise dominates",
-        RatioReading::Systematic => "systematic robot error dominates",
-    }
-}
-
 /// The mean scored error of `variant` and its count (`stats::descriptive`, as Table II's).
 fn mean_error(model: &ReportModel, variant: &str) -> Option<(f64, usize)> {
     let errors: Vec<f64> = model.errors.iter().filter(|e| e.variant == variant).map(|e| e.e_mm).collect();
@@ -529,8 +520,8 @@ fn tre_view(model: &ReportModel, t: &crate::tables::tre::TreTable, advice: &Advi
         "The ratio is the observed RMS error over the RMS error predicted from the seatings' own repeatability alone \
          (Fitzpatrick, West & Maurer 1998, eq. 46, plus the scored seating's own localisation error). \
          Near 1 (below {near_one}), localisation noise dominates: more touches per site, or training sites spread wider, reduce the error. \
-         Far above 1, the robot's systematic (kinematic) error dominates: no choice of touch points removes it, only a local correction \
-         (such as a residual field) or a kinematic calibration of the robot does."
+         Far above 1, systematic error (of the robot, the plate or the sites' positions) dominates: no choice of touch points removes it, \
+         only removing its cause (a kinematic calibration of the robot, a flatter plate, re-measured sites) or a local correction (such as a residual field) does."
     );
     let mut notes = Footnotes::default();
     let rows = t
@@ -547,8 +538,8 @@ fn tre_view(model: &ReportModel, t: &crate::tables::tre::TreTable, advice: &Advi
                 optional_cell(fixed_or_na(v.observed_rms_mm, 4), v.observed_rms_mm.is_some(), false, Some("no scored seating"), &mut notes),
                 optional_cell(fixed_or_na(v.ratio, 2), v.ratio.is_some(), false, reason, &mut notes),
             ];
-            let reading = advice.tre_reading.iter().find(|r| r.variant == v.variant).and_then(|r| r.reading);
-            cells.push(text_cell(reading.map_or(NOT_AVAILABLE, ratio_reading)));
+            let reading = advice.tre_reading.iter().find(|r| r.variant == v.variant).and_then(|r| r.text.clone());
+            cells.push(text_cell(reading.unwrap_or_else(|| NOT_AVAILABLE.to_string())));
             cells
         })
         .collect();

@@ -23,7 +23,7 @@ pub mod write;
 
 pub use arm::TrueArm;
 pub use error::SimulateError;
-pub use parameters::{parameter, parameter_names, set_parameter};
+pub use parameters::{error_sources, only_source, parameter, parameter_names, set_parameter, source_name};
 pub use peg::{SimulatedTrial, SiteError};
 pub use testbed::Testbed;
 pub use write::{as_written, to_dataset, write_dataset};

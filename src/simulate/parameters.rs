@@ -65,6 +65,40 @@ pub fn parameter_names() -> Vec<&'static str> {
     FIELDS.iter().map(|(name, _, _)| *name).collect()
 }
 
+/// The testbed's error sources: the `[errors]` sizes, in file order. Every stream of the
+/// simulator draws whatever the size it scales, so zeroing one source leaves every other
+/// source's draws as they were (an error budget compares like with like).
+pub fn error_sources() -> Vec<&'static str> {
+    FIELDS.iter().map(|(name, _, _)| *name).filter(|name| name.starts_with("errors.")).collect()
+}
+
+/// An error source in words, as a report names it (`the plate's bow`); the parameter's
+/// own name for anything else.
+pub fn source_name(source: &str) -> String {
+    match source {
+        "errors.joint_offset_rad" => "the arm's joint offsets",
+        "errors.link_length_mm" => "the arm's link lengths",
+        "errors.twist_rad" => "the arm's link twists",
+        "errors.tool_offset_mm" => "the tool offset",
+        "errors.flatness_mm" => "the plate's flatness",
+        "errors.bow_mm" => "the plate's bow",
+        "errors.collimator_mm" => "the sites' collimator offsets",
+        "errors.seating_mm" => "the seating noise",
+        "errors.encoder_rad" => "the encoders' noise",
+        other => other,
+    }
+    .to_string()
+}
+
+/// `testbed` with only `source` on: every other error source zero.
+pub fn only_source(testbed: &mut Testbed, source: &str) -> Result<(), SimulateError> {
+    field(source)?;
+    for other in error_sources().into_iter().filter(|o| *o != source) {
+        set_parameter(testbed, other, 0.0)?;
+    }
+    Ok(())
+}
+
 fn field(name: &str) -> Result<&'static (&'static str, Range, Field), SimulateError> {
     FIELDS.iter().find(|(known, _, _)| *known == name).ok_or_else(|| SimulateError::UnknownParameter { name: name.to_string(), known: parameter_names() })
 }
@@ -139,6 +173,22 @@ mod tests {
                 && message.ends_with("peg.trial_noise_mm; did you mean `errors.joint_offset_rad`?"),
             "{message}"
         );
+    }
+
+    #[test]
+    fn error_sources_are_the_errors_table_and_only_one_stays_on() {
+        let sources = error_sources();
+        assert_eq!(sources.len(), 9);
+        assert!(sources.iter().all(|s| s.starts_with("errors.")));
+        let original = tase2018();
+        let mut testbed = original.clone();
+        only_source(&mut testbed, "errors.bow_mm").unwrap();
+        for s in &sources {
+            let expected = if *s == "errors.bow_mm" { 0.6 } else { 0.0 };
+            assert_eq!(parameter(&testbed, s).unwrap(), expected, "{s}");
+        }
+        assert_eq!(testbed.base, original.base);
+        assert!(only_source(&mut testbed, "errors.nope").is_err());
     }
 
     #[test]

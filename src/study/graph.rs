@@ -357,7 +357,11 @@ pub fn nodes(plan: &Plan, scope: Scope) -> Result<Vec<Node<NodeInput>>, StudyErr
         conclusions_deps.push(LIKE_FOR_LIKE_ID.into());
         nodes.push(Node {
             id: ADVICE_ID.into(),
-            input: NodeInput::Advice(advice_input(plan)),
+            // The ensemble's error budget is part of the advice's input, so of its key.
+            input: NodeInput::Advice(AdviceInput {
+                budget: super::report_ensemble::ensemble_info(plan)?.and_then(|e| e.summary).and_then(|s| s.budget),
+                ..advice_input(plan)
+            }),
             deps: [
                 all_evaluations.clone(),
                 plan.variants.iter().map(|v| loso_id(&v.id)).collect(),
@@ -513,6 +517,7 @@ pub fn advice_input(plan: &Plan) -> AdviceInput {
                 training_sites: v.sites.clone(),
             })
             .collect(),
+        budget: None,
     }
 }
 

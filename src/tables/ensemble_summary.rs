@@ -50,7 +50,12 @@ pub fn parse_ensemble_summary(text: &str, source: &str) -> Result<EnsembleSummar
         None | Some(Value::Null) => Vec::new(),
         Some(list) => reader.array(list, "tuned")?.iter().enumerate().map(|(i, t)| reader.text(t, &format!("tuned[{i}]"))).collect::<Result<Vec<_>, _>>()?,
     };
-    Ok(EnsembleSummary { members, verdicts, paper_percentiles, paper_effects, tuned })
+    // The error budget, whole: its shape is `formats::ensemble_summary::ErrorBudget`.
+    let budget = match root.get("budget") {
+        None | Some(Value::Null) => None,
+        Some(b) => Some(serde_json::from_value(b.clone()).map_err(|e| reader.bad("budget", &format!("an error budget ({e})"), Some(b)))?),
+    };
+    Ok(EnsembleSummary { members, verdicts, paper_percentiles, paper_effects, tuned, budget })
 }
 
 struct Reader<'a> {
@@ -240,6 +245,7 @@ mod tests {
                     paper_percentiles: written.all.paper_percentiles,
                     paper_effects: written.paper_effects,
                     tuned: written.tuned,
+                    budget: written.budget,
                 }
             );
         }

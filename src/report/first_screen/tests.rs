@@ -125,7 +125,7 @@ fn summary_of(model: &ReportModel) -> EnsembleSummary {
     let effect =
         |source: &str| PaperEffect { a: a.clone(), b: b.clone(), paper_diff_mm: 0.412, fraction_at_least: 0.01, median_diff_mm: 0.0482, source: source.into() };
     let paper_effects = vec![effect("conclusion 2"), effect("table2 star")];
-    EnsembleSummary { members: 1000, verdicts, paper_percentiles, paper_effects, tuned: vec!["table2.mean_mm".into()] }
+    EnsembleSummary { members: 1000, verdicts, paper_percentiles, paper_effects, tuned: vec!["table2.mean_mm".into()], budget: None }
 }
 
 #[test]

@@ -28,6 +28,7 @@ use super::like_for_like::{Lean, LikeForLike, VariantHeldOut, held_out_scores};
 use super::tre::{MIN_SITES_FOR_OUTLIERS, TreTable};
 use crate::data::outliers::OutlierSeating;
 use crate::format::{fixed, p_equals_at};
+use crate::formats::ensemble_summary::ErrorBudget;
 use crate::registration::Method;
 
 /// Below this observed / predicted ratio the error reads as "near 1": the touches' own
@@ -77,6 +78,9 @@ pub struct AdviceInput {
     pub outlier_mad: f64,
     /// Experiment order.
     pub variants: Vec<AdviceVariant>,
+    /// The error budget of the `[report] ensemble` (its `summary.json`), when it has one:
+    /// which testbed error source is largest for each variant.
+    pub budget: Option<ErrorBudget>,
 }
 
 /// The dependencies' results the advice reads.
@@ -197,6 +201,50 @@ pub struct TreReading {
     pub label: String,
     pub ratio: Option<f64>,
     pub reading: Option<RatioReading>,
+    /// The ensemble budget's largest source for this variant, where there is a budget.
+    pub largest_source: Option<LargestSource>,
+    /// The reading in words, as the report's table shows it.
+    pub text: Option<String>,
+}
+
+/// The largest error source of a variant in the ensemble's budget: its median mean error
+/// with that source alone, against every source on.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LargestSource {
+    pub source: String,
+    pub name: String,
+    pub alone_mm: f64,
+    pub all_mm: f64,
+    /// The budget's members.
+    pub members: u64,
+}
+
+impl LargestSource {
+    /// "the plate's bow: 0.36 of 0.71 mm alone".
+    pub fn words(&self) -> String {
+        format!("{}: {} of {} mm alone", self.name, fixed(self.alone_mm, 2), fixed(self.all_mm, 2))
+    }
+}
+
+/// `variant`'s largest source in `budget`.
+fn largest_source(budget: Option<&ErrorBudget>, variant: &str) -> Option<LargestSource> {
+    let budget = budget?;
+    let v = budget.variants.iter().find(|v| v.variant == variant)?;
+    let source = budget.sources.iter().find(|s| Some(&s.source) == v.largest.as_ref())?;
+    let alone_mm = *v.alone.get(&source.source)?;
+    Some(LargestSource { source: source.source.clone(), name: source.name.clone(), alone_mm, all_mm: v.all_mm, members: budget.members })
+}
+
+/// A ratio's reading in words; a systematic one names the budget's largest source.
+fn reading_text(reading: RatioReading, largest: Option<&LargestSource>) -> String {
+    match reading {
+        RatioReading::Scatter => "touches scatter more than the fit errs: look for outlier seatings".to_string(),
+        RatioReading::Noise => "localisation noise dominates".to_string(),
+        RatioReading::Systematic => match largest {
+            Some(l) => format!("systematic error (robot, plate or sites) dominates; in the testbed ensemble the largest source is {}", l.words()),
+            None => "systematic error (robot, plate or sites) dominates".to_string(),
+        },
+    }
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -225,7 +273,12 @@ pub fn advice(input: &AdviceInput, evidence: AdviceEvidence) -> Advice {
     let tre_reading = evidence.tre.map_or_else(Vec::new, |t| {
         t.variants
             .iter()
-            .map(|v| TreReading { variant: v.variant.clone(), label: v.label.clone(), ratio: v.ratio, reading: v.ratio.map(RatioReading::of) })
+            .map(|v| {
+                let reading = v.ratio.map(RatioReading::of);
+                let largest_source = largest_source(input.budget.as_ref(), &v.variant);
+                let text = reading.map(|r| reading_text(r, largest_source.as_ref()));
+                TreReading { variant: v.variant.clone(), label: v.label.clone(), ratio: v.ratio, reading, largest_source, text }
+            })
             .collect()
     });
     let mut advice = Advice {
@@ -239,7 +292,7 @@ pub fn advice(input: &AdviceInput, evidence: AdviceEvidence) -> Advice {
         outlier_mad: input.outlier_mad,
         export_command: None,
         export_note: None,
-        tre_finding: evidence.tre.map_or_else(String::new, tre_finding),
+        tre_finding: evidence.tre.map_or_else(String::new, |t| tre_finding(t, &tre_reading)),
         rigid_finding: evidence.tre.map_or_else(String::new, rigid_finding),
         tre_reading,
         thresholds: THRESHOLDS,
@@ -527,8 +580,25 @@ fn next_text(ratio: Option<f64>, outliers: &[OutlierSeating], outlier_mad: f64) 
     }
 }
 
-/// "In this run the ratio runs from 2.10 (Large 5-point) to 4.31 (Small 3-point): ...".
-fn tre_finding(t: &TreTable) -> String {
+/// "In this run the ratio runs from 2.10 (Large 5-point) to 4.31 (Small 3-point): ...",
+/// and, with an ensemble budget, its largest source for the variant of the largest ratio.
+fn tre_finding(t: &TreTable, readings: &[TreReading]) -> String {
+    let mut text = ratio_finding(t);
+    let highest = readings.iter().filter(|r| r.ratio.is_some()).max_by(|a, b| a.ratio.unwrap_or(0.0).total_cmp(&b.ratio.unwrap_or(0.0)));
+    if let Some((r, l)) = highest.and_then(|r| r.largest_source.as_ref().map(|l| (r, l))) {
+        let same = readings.iter().filter(|x| x.largest_source.as_ref().is_some_and(|y| y.source == l.source)).count();
+        let with = readings.iter().filter(|x| x.largest_source.is_some()).count();
+        text.push_str(&format!(
+            " In the testbed ensemble ({} members' error budget) the largest source for {} is {}; it is the largest for {same} of the {with} variants.",
+            l.members,
+            r.label,
+            l.words()
+        ));
+    }
+    text
+}
+
+fn ratio_finding(t: &TreTable) -> String {
     let with_ratio: Vec<(&str, f64)> = t.variants.iter().filter_map(|v| v.ratio.map(|r| (v.label.as_str(), r))).collect();
     match (with_ratio.iter().min_by(|a, b| a.1.total_cmp(&b.1)), with_ratio.iter().max_by(|a, b| a.1.total_cmp(&b.1))) {
         (Some(low), Some(high)) => format!(
@@ -538,11 +608,11 @@ fn tre_finding(t: &TreTable) -> String {
             fixed(high.1, 2),
             high.0,
             if low.1 >= RATIO_NEAR_ONE {
-                "every variant's error is mostly the robot's own systematic error, not the touches' noise"
+                "every variant's error is mostly systematic error (robot, plate or sites), not the touches' noise"
             } else if high.1 < RATIO_NEAR_ONE {
                 "every variant's error is about what the touches' noise explains"
             } else {
-                "some variants are limited by the touches' noise, others by the robot's systematic error"
+                "some variants are limited by the touches' noise, others by systematic error (robot, plate or sites)"
             }
         ),
         _ => "No variant has both a prediction and scored errors.".to_string(),
@@ -566,7 +636,7 @@ fn rigid_finding(t: &TreTable) -> String {
         match systematic {
             Some(ratio) => format!(
                 "No training site of the {judged_count} variant(s) with {MIN_SITES_FOR_OUTLIERS} or more sites lies beyond 3 robust standard deviations of the others, \
-                 so no single site stands out; but the observed error is up to {} times the predicted (above {}): the robot's systematic error, spread over \
+                 so no single site stands out; but the observed error is up to {} times the predicted (above {}): systematic error (robot, plate or sites), spread over \
                  the work volume, dominates, and the data are not shown to be consistent with one rigid map.",
                 fixed(ratio, 2),
                 fixed(SYSTEMATIC_RATIO, 0)
