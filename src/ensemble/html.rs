@@ -153,7 +153,7 @@ fn histogram(values: &[f64], paper: Option<f64>, percentile: Option<f64>, (lo, h
     const H: f64 = 150.0;
     const BINS: usize = 24;
     let finite: Vec<f64> = values.iter().copied().filter(|v| v.is_finite()).collect();
-    if finite.is_empty() || !(hi > lo) {
+    if finite.is_empty() || hi.partial_cmp(&lo) != Some(std::cmp::Ordering::Greater) {
         return String::new();
     }
     let mut counts = [0usize; BINS];
@@ -539,7 +539,7 @@ fn typicality_section(out: &mut String, context: &EnsembleContext, summary: &Sum
                     b.resamples,
                     others.len(),
                     summary.grid_points.len().saturating_sub(1),
-                    if others.is_empty() { String::new() } else { format!(" (marked “≈ best” in the table)") }
+                    if others.is_empty() { String::new() } else { " (marked “≈ best” in the table)".to_string() }
                 );
             }
         }

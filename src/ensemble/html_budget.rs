@@ -4,7 +4,7 @@
 
 use std::fmt::Write as _;
 
-use crate::formats::ensemble_summary::ErrorBudget;
+use crate::formats::ensemble_summary::{BudgetVariant, ErrorBudget};
 use crate::html::escape;
 
 /// One colour per source, in file order (repeating past ten).
@@ -24,7 +24,7 @@ pub fn figure(budget: &ErrorBudget) -> String {
     let legend_rows = budget.sources.len().div_ceil(3) as f64;
     let axis_y = top + n * row + 4.0;
     let h = axis_y + 30.0 + legend_rows * 16.0;
-    let sum = |v: &crate::formats::ensemble_summary::BudgetVariant| v.alone.values().filter(|x| x.is_finite()).sum::<f64>();
+    let sum = |v: &BudgetVariant| v.alone.values().filter(|x| x.is_finite()).sum::<f64>();
     let hi = budget.variants.iter().flat_map(|v| [sum(v), v.all_mm]).filter(|x| x.is_finite()).fold(0.0, f64::max);
     if hi <= 0.0 {
         return String::new();
@@ -53,16 +53,16 @@ pub fn figure(budget: &ErrorBudget) -> String {
             );
             at += a;
         }
-        let _ = write!(svg, "<line x1=\"{0:.2}\" y1=\"{1:.1}\" x2=\"{0:.2}\" y2=\"{2:.1}\" stroke=\"#000\" stroke-width=\"2.5\"/>", x(v.all_mm), y, y + row - 2.0);
         let _ = write!(
             svg,
-            "<text x=\"{:.0}\" y=\"{:.1}\">all {} · sum alone {} · remainder {:+.3}</text>",
-            right + 6.0,
-            y + 14.0,
-            mm(v.all_mm),
-            mm(at),
-            v.remainder_mm
+            "<line x1=\"{0:.2}\" y1=\"{1:.1}\" x2=\"{0:.2}\" y2=\"{2:.1}\" stroke=\"#000\" stroke-width=\"1.5\" stroke-dasharray=\"3 2\"/>",
+            x(v.quadrature_mm),
+            y,
+            y + row - 2.0
         );
+        let _ =
+            write!(svg, "<line x1=\"{0:.2}\" y1=\"{1:.1}\" x2=\"{0:.2}\" y2=\"{2:.1}\" stroke=\"#000\" stroke-width=\"2.5\"/>", x(v.all_mm), y, y + row - 2.0);
+        let _ = write!(svg, "<text x=\"{:.0}\" y=\"{:.1}\">all {} · sum alone {} ({:+.3})</text>", right + 6.0, y + 14.0, mm(v.all_mm), mm(at), v.remainder_mm);
     }
     let _ = write!(svg, "<line class=\"axis\" x1=\"{left}\" y1=\"{axis_y:.1}\" x2=\"{right}\" y2=\"{axis_y:.1}\"/>");
     let ticks = (top_mm / step).round() as usize;
@@ -93,19 +93,28 @@ pub fn figure(budget: &ErrorBudget) -> String {
     svg
 }
 
+/// One figure of a variant's budget.
+type Figure = fn(&BudgetVariant) -> f64;
+
 /// The section: the reading, the figure and the table.
 pub fn section(out: &mut String, budget: &ErrorBudget) {
     let _ = write!(
         out,
         "<section id=\"budget\">\n<h2>Where the error comes from</h2>\n<p>The first {} members were simulated again with one error source of the testbed alone \
          (every other source zero) and with that source off (every other as set), from the same seeds, so every other draw is the member’s own. Each figure is the \
-         median over those members of the variant’s mean error (Table II’s mean). A bar stacks the sources alone; the black tick is the error with every source on.</p>\n\
+         median over those members of the variant’s mean error (Table II’s mean). A bar stacks the sources alone; the black tick is the error with every source on, the dashed tick the sources alone added in quadrature.</p>\n\
          <p>The shares do not add up to the whole, and are not meant to: errors in independent directions combine roughly in quadrature, so the sources alone \
          usually sum to more than all of them together (a negative remainder), and a source can also cancel or reinforce another. The remainder is the whole \
-         minus the sum of the sources alone; the whole minus the error without a source is what removing that source alone would save.</p>\n",
+         minus the sum of the sources alone; their sum in quadrature (the square root of the sum of squares) is what the whole would be were the sources \
+         independent and each as large together as alone, and the gap between it and the whole is their interaction. The whole minus the error without a source \
+         is what removing that source alone would save.</p>\n",
         budget.members
     );
-    let _ = writeln!(out, "<figure><div class=\"svg\">{}</div><figcaption>Median mean error per variant with each source alone, stacked; black tick: every source on.</figcaption></figure>", figure(budget));
+    let _ = writeln!(
+        out,
+        "<figure><div class=\"svg\">{}</div><figcaption>Median mean error per variant with each source alone, stacked; black tick: every source on; dashed: the sources alone in quadrature.</figcaption></figure>",
+        figure(budget)
+    );
     out.push_str("<table class=\"data budget\"><caption>Median mean error (mm): each source alone / without it</caption><thead><tr><th>Source</th><th class=\"num\">Size</th>");
     for v in &budget.variants {
         let _ = write!(out, "<th class=\"num\">{}</th>", escape(&v.label));
@@ -120,10 +129,11 @@ pub fn section(out: &mut String, budget: &ErrorBudget) {
         }
         out.push_str("</tr>");
     }
-    let rows: [(&str, fn(&crate::formats::ensemble_summary::BudgetVariant) -> f64); 3] = [
+    let rows: [(&str, Figure); 4] = [
         ("Every source on", |v| v.all_mm),
         ("Sum of the sources alone", |v| v.all_mm - v.remainder_mm),
         ("Remainder (all − sum alone)", |v| v.remainder_mm),
+        ("Sources alone in quadrature", |v| v.quadrature_mm),
     ];
     for (name, value) in rows {
         let _ = write!(out, "<tr><td>{name}</td><td></td>");
@@ -133,4 +143,38 @@ pub fn section(out: &mut String, budget: &ErrorBudget) {
         out.push_str("</tr>");
     }
     out.push_str("</tbody></table>\n<p class=\"note\">Bold: each variant’s largest source alone. <code>summary.json</code>, <code>budget</code>, holds every figure.</p>\n</section>\n");
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::formats::ensemble_summary::BudgetSource;
+
+    #[test]
+    fn one_stacked_bar_per_variant_with_its_whole_and_a_legend() {
+        let sources: Vec<BudgetSource> =
+            ["errors.bow_mm", "errors.seating_mm"].iter().map(|s| BudgetSource { source: s.to_string(), name: format!("<{s}>"), size: 0.1 }).collect();
+        let variant = |id: &str, bow: f64, seating: f64, all: f64| BudgetVariant {
+            variant: id.into(),
+            label: id.into(),
+            all_mm: all,
+            alone: [("errors.bow_mm".to_string(), bow), ("errors.seating_mm".to_string(), seating)].into(),
+            without: [("errors.bow_mm".to_string(), seating), ("errors.seating_mm".to_string(), bow)].into(),
+            remainder_mm: all - bow - seating,
+            quadrature_mm: (bow * bow + seating * seating).sqrt(),
+            largest: Some("errors.bow_mm".into()),
+        };
+        let budget = ErrorBudget { members: 3, sources, variants: vec![variant("a", 0.5, 0.2, 0.6), variant("b", 0.3, 0.1, 0.35)] };
+        let svg = figure(&budget);
+        // Two segments per bar and two legend swatches.
+        assert_eq!(svg.matches("<rect").count(), 2 * 2 + 2);
+        assert!(svg.contains("all 0.600 · sum alone 0.700 (-0.100)"), "{svg}");
+        // Names are escaped.
+        assert!(svg.contains("&lt;errors.bow_mm&gt;") && !svg.contains("<errors.bow_mm>"), "{svg}");
+        let mut page = String::new();
+        section(&mut page, &budget);
+        assert!(page.contains("The first 3 members") && page.contains("do not add up to the whole"), "{page}");
+        assert!(page.contains("<td class=\"num outside\">0.500 / 0.200</td>"), "{page}");
+        assert!(figure(&ErrorBudget { members: 0, sources: Vec::new(), variants: Vec::new() }).is_empty());
+    }
 }

@@ -16,8 +16,8 @@
 //! the thread count. Memory is bounded by the members in flight (a member's scored
 //! seatings are dropped once its record is made; a record is a few hundred bytes).
 
-pub mod context;
 pub mod budget;
+pub mod context;
 pub mod effects;
 pub mod error;
 pub mod file;

@@ -377,6 +377,8 @@ mod tests {
             published: Some(published),
             sweeps: Vec::new(),
             tuned: Vec::new(),
+            budget: Vec::new(),
+            budget_members: 0,
         }
     }
 
@@ -404,7 +406,43 @@ mod tests {
             verdicts: Vec::new(),
             sweeps: Vec::new(),
             truths: Vec::new(),
+            budget: Vec::new(),
         }
+    }
+
+    #[test]
+    fn the_typicality_at_an_end_is_one_when_every_member_ties_and_zero_when_every_member_is_below() {
+        // Every member at the paper's 160: F = G = 100 %.
+        assert_eq!(Sorted::new([160.0, 160.0, 160.0]).place(160.0), Some((1.0, 1.0)));
+        // Every member below the paper's value: F = 100 %, G = 0.
+        assert_eq!(Sorted::new([150.0, 155.0, 159.0]).place(160.0), Some((1.0, 0.0)));
+        // Without ties it is 2 min(F, 1 - F).
+        let (f, t) = Sorted::new([1.0, 2.0, 3.0, 4.0]).place(1.5).unwrap();
+        assert_eq!((f, t), (0.25, 0.5));
+    }
+
+    #[test]
+    fn members_without_section_v_r_are_counted_with_why() {
+        let context = context(&[("a", "Small 3-point"), ("b", "Large 3-point"), ("c", "Large 5-point")]);
+        let (numbers, _) = paper_numbers(&context);
+        let three = |s: [u64; 3]| {
+            let mut r = record(0.5, Some(0));
+            r.variants = s
+                .iter()
+                .enumerate()
+                .map(|(i, &k)| VariantRecord { successes: Some(k), mean_mm: 0.5 + 0.1 * i as f64, max_mm: 1.0 + 0.3 * i as f64, ..r.variants[0].clone() })
+                .collect();
+            r
+        };
+        let records = [three([160, 160, 160]), three([150, 155, 160]), three([160, 160, 160]), three([120, 155, 160])];
+        let refs: Vec<&MemberRecord> = records.iter().collect();
+        let without = without_values(&numbers, &refs);
+        let r: Vec<&MembersWithout> = without.iter().filter(|w| w.table == "section5").collect();
+        assert_eq!(r.len(), 2);
+        assert_eq!((r[0].members, r[0].of), (2, 4));
+        assert_eq!(r[0].reason, "in 2 every variant has the same success count, all at 160 successes, so r is undefined");
+        // A number every member has is not listed.
+        assert!(without.iter().all(|w| w.table == "section5"), "{without:?}");
     }
 
     #[test]

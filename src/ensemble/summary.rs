@@ -18,7 +18,9 @@ use super::grid_interval;
 use super::member::MemberRecord;
 use super::percentiles;
 use super::typical::{self, PointPlace};
-use crate::formats::ensemble_summary::{GridPoint, JointBootstrap, ParameterValue, Point, Quantiles, Rate, StarSummary, Summary, VariantSummary, VerdictSummary};
+use crate::formats::ensemble_summary::{
+    GridPoint, JointBootstrap, ParameterValue, Point, Quantiles, Rate, StarSummary, Summary, VariantSummary, VerdictSummary,
+};
 use crate::stats::clopper_pearson::clopper_pearson_interval;
 
 /// `count` members of `of` (negative counts as none), with the interval at `confidence`.

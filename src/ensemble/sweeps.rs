@@ -77,6 +77,7 @@ mod tests {
             verdicts: Vec::new(),
             sweeps: vec![SweepRecord { medians: medians.to_vec(), knee, rule_best_fractions: Vec::new() }],
             truths: Vec::new(),
+            budget: Vec::new(),
         }
     }
 

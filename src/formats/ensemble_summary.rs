@@ -83,6 +83,9 @@ pub struct BudgetVariant {
     /// (negative when together they make less than their sum, as errors adding in
     /// quadrature do).
     pub remainder_mm: f64,
+    /// The sources alone added in quadrature, sqrt(sum of `alone` squared): what the whole
+    /// would be were the sources' errors independent and each the same alone as together.
+    pub quadrature_mm: f64,
     /// The source with the largest `alone` (the first in file order on a tie).
     pub largest: Option<String>,
 }

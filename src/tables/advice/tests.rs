@@ -121,3 +121,40 @@ fn words_a_shell_would_split_are_quoted() {
     assert_eq!(shell_word("my experiments/x.toml"), "'my experiments/x.toml'");
     assert_eq!(shell_word("it's.toml"), "'it'\\''s.toml'");
 }
+
+fn budget() -> ErrorBudget {
+    use crate::formats::ensemble_summary::{BudgetSource, BudgetVariant};
+    let source = |s: &str, name: &str| BudgetSource { source: s.into(), name: name.into(), size: 0.1 };
+    let variant = |id: &str, bow: f64, joints: f64| BudgetVariant {
+        variant: id.into(),
+        label: id.to_uppercase(),
+        all_mm: 0.71,
+        alone: [("errors.bow_mm".to_string(), bow), ("errors.joint_offset_rad".to_string(), joints)].into(),
+        without: [("errors.bow_mm".to_string(), 0.5), ("errors.joint_offset_rad".to_string(), 0.7)].into(),
+        remainder_mm: 0.71 - bow - joints,
+        quadrature_mm: (bow * bow + joints * joints).sqrt(),
+        largest: Some(if bow >= joints { "errors.bow_mm" } else { "errors.joint_offset_rad" }.into()),
+    };
+    ErrorBudget {
+        members: 200,
+        sources: vec![source("errors.bow_mm", "the plate's bow"), source("errors.joint_offset_rad", "the arm's joint offsets")],
+        variants: vec![variant("a", 0.36, 0.05), variant("b", 0.1, 0.2)],
+    }
+}
+
+#[test]
+fn a_systematic_reading_names_the_budgets_largest_source() {
+    let b = budget();
+    let largest = largest_source(Some(&b), "a").unwrap();
+    assert_eq!((largest.source.as_str(), largest.alone_mm, largest.members), ("errors.bow_mm", 0.36, 200));
+    assert_eq!(
+        reading_text(RatioReading::Systematic, Some(&largest)),
+        "systematic error (robot, plate or sites) dominates; in the testbed ensemble the largest source is the plate's bow: 0.36 of 0.71 mm alone"
+    );
+    assert_eq!(largest_source(Some(&b), "b").unwrap().name, "the arm's joint offsets");
+    assert_eq!(largest_source(Some(&b), "c"), None);
+    assert_eq!(largest_source(None, "a"), None);
+    // Without a budget the reading names no source, and never the robot alone.
+    assert_eq!(reading_text(RatioReading::Systematic, None), "systematic error (robot, plate or sites) dominates");
+    assert_eq!(reading_text(RatioReading::Noise, Some(&largest)), "localisation noise dominates");
+}
