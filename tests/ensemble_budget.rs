@@ -249,3 +249,32 @@ fn each_grid_points_interval_is_a_direct_bootstrap_of_members_csv() {
         }
     }
 }
+
+#[test]
+fn the_budget_is_the_same_bytes_for_any_thread_count_and_through_shards() {
+    let tmp = tempfile::tempdir().unwrap();
+    let experiments = root().join("experiments");
+    std::fs::write(
+        tmp.path().join("b.toml"),
+        format!(
+            "[ensemble]\nid = \"b\"\ntestbed = \"{}\"\nexperiment = \"{}\"\nseeds = {{ first = 2018, count = 3 }}\nbudget_members = 2\n\
+             [[ensemble.budget]]\nsource = \"errors.collimator_mm\"\n[[ensemble.budget]]\nsource = \"errors.seating_mm\"\n",
+            experiments.join("tase2018-testbed.toml").display(),
+            experiments.join("tase2018.toml").display()
+        ),
+    )
+    .unwrap();
+    run(&["--quiet", "ensemble", "b.toml", "--jobs", "1", "--out", "one"], tmp.path());
+    run(&["--quiet", "ensemble", "b.toml", "--jobs", "2", "--out", "two"], tmp.path());
+    run(&["--quiet", "ensemble", "b.toml", "--shard", "1/2", "--out", "s1"], tmp.path());
+    run(&["--quiet", "ensemble", "b.toml", "--shard", "2/2", "--out", "s2"], tmp.path());
+    run(&["--quiet", "ensemble", "merge", "s1", "s2", "--out", "merged"], tmp.path());
+    let read = |dir: &str, file: &str| std::fs::read(tmp.path().join(dir).join(file)).unwrap();
+    for file in ["summary.json", "index.html", "members.csv"] {
+        assert!(read("one", file) == read("two", file), "{file}: --jobs 1 and 2 differ");
+        assert!(read("one", file) == read("merged", file), "{file}: the merged shards differ");
+    }
+    let summary = json(&tmp.path().join("one/summary.json"));
+    assert_eq!(summary["budget"]["members"], 2);
+    assert!(String::from_utf8(read("one", "index.html")).unwrap().contains("<section id=\"budget\">"));
+}

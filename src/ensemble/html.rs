@@ -271,6 +271,14 @@ fn sweeps_section(out: &mut String, summary: &Summary) {
     if summary.sweeps.is_empty() {
         return;
     }
+    // The sweeps are summarised over every member: on a grid that pools its points.
+    if !summary.grid_points.is_empty() {
+        out.push_str(
+            "<section id=\"sweeps\">\n<h2>How many points: the sweeps across testbeds</h2>\n<p>Not shown on a grid: the sweeps’ rates are summarised over every member, \
+             which here pools the grid’s points (<code>summary.json</code>, <code>sweeps</code>); the ensemble of the committed testbed alone gives them.</p>\n</section>\n",
+        );
+        return;
+    }
     out.push_str(
         "<section id=\"sweeps\">\n<h2>How many points: the sweeps across testbeds</h2>\n<p>Each member fits the experiment’s sweeps on its own testbed, \
          every subset scored only at the sites it did not train on; the table gives, per number of training sites, the spread of the members’ median held-out errors \
@@ -568,7 +576,7 @@ fn typicality_section(out: &mut String, context: &EnsembleContext, summary: &Sum
         for p in &means {
             let _ = write!(out, "<th class=\"num\">{}</th>", escape(context.label(p.variant.as_deref().unwrap_or_default())));
         }
-        out.push_str("<th class=\"num\">joint</th><th class=\"num\">bootstrap interval</th></tr></thead><tbody>");
+        out.push_str("<th class=\"num\">joint <small>(bootstrap interval)</small></th></tr></thead><tbody>");
         for (i, g) in summary.grid_points.iter().enumerate() {
             let _ = write!(out, "<tr{}>", if grid.most_typical_point == Some(i) { " class=\"best\"" } else { "" });
             for p in &g.parameters {
@@ -582,20 +590,15 @@ fn typicality_section(out: &mut String, context: &EnsembleContext, summary: &Sum
                     None => out.push_str("<td class=\"num\">—</td>"),
                 }
             }
-            match g.point.joint_typicality {
-                Some(j) => {
-                    let _ = write!(out, "<td class=\"num{}\">{j:.3}</td>", if j < 0.05 { " outside" } else { "" });
-                }
-                None => out.push_str("<td class=\"num\">—</td>"),
-            }
             let mark = match (grid.most_typical_point == Some(i), g.not_distinguishable_from_best) {
                 (true, _) => " best",
                 (false, Some(true)) => " ≈ best",
                 _ => "",
             };
-            match g.joint_typicality_ci {
-                Some(ci) => {
-                    let _ = write!(out, "<td class=\"num\">[{:.3}, {:.3}]{mark}</td>", ci[0], ci[1]);
+            let interval = g.joint_typicality_ci.map_or(String::new(), |ci| format!("<br><small>[{:.2}, {:.2}]{mark}</small>", ci[0], ci[1]));
+            match g.point.joint_typicality {
+                Some(j) => {
+                    let _ = write!(out, "<td class=\"num{}\">{j:.3}{interval}</td>", if j < 0.05 { " outside" } else { "" });
                 }
                 None => out.push_str("<td class=\"num\">—</td>"),
             }
@@ -770,9 +773,11 @@ pub fn render(context: &EnsembleContext, summary: &Summary, records: &[MemberRec
     }
     percentiles_section(&mut out, context, summary);
     effects_section(&mut out, context, summary);
-    out.push_str("<section id=\"errors\">\n<h2>Mean error per variant over the members</h2>\n<p>Histograms of each variant’s mean error (Table II) over all members, on one millimetre scale for every panel, the height the members per bin; the red line is the paper’s value, labelled in brackets with the share of members at or below it.</p>\n");
-    if !summary.grid_points.is_empty() {
-        out.push_str("<p>On this grid every point’s members are drawn together (a mixture of the points), so the share below the paper is not shown; it is per point in <code>summary.json</code>.</p>\n");
+    out.push_str("<section id=\"errors\">\n<h2>Mean error per variant over the members</h2>\n<p>Histograms of each variant’s mean error (Table II) over all members, on one millimetre scale for every panel, the height the members per bin; the red line is the paper’s value");
+    if summary.grid_points.is_empty() {
+        out.push_str(", labelled in brackets with the share of members at or below it.</p>\n");
+    } else {
+        out.push_str(". On this grid every point’s members are drawn together (a mixture of the points), so the share below the paper is not shown: it is per point in <code>summary.json</code>.</p>\n");
     }
     out.push_str("<div class=\"cards\">\n");
     let values: Vec<Vec<f64>> =

@@ -19,7 +19,7 @@ fn mm(x: f64) -> String {
 /// The stacked bars.
 pub fn figure(budget: &ErrorBudget) -> String {
     const W: f64 = 760.0;
-    let (left, right, row, top) = (130.0, W - 170.0, 24.0, 8.0);
+    let (left, right, row, top) = (130.0, W - 215.0, 24.0, 8.0);
     let n = budget.variants.len() as f64;
     let legend_rows = budget.sources.len().div_ceil(3) as f64;
     let axis_y = top + n * row + 4.0;
@@ -121,7 +121,7 @@ pub fn section(out: &mut String, budget: &ErrorBudget) {
     }
     out.push_str("</tr></thead><tbody>");
     for s in &budget.sources {
-        let _ = write!(out, "<tr><td>{} <small><code>{}</code></small></td><td class=\"num\">{}</td>", escape(&s.name), escape(&s.source), s.size);
+        let _ = write!(out, "<tr><td title=\"{}\">{}</td><td class=\"num\">{}</td>", escape(&s.source), escape(&s.name), s.size);
         for v in &budget.variants {
             let (a, w) = (v.alone.get(&s.source).copied().unwrap_or(f64::NAN), v.without.get(&s.source).copied().unwrap_or(f64::NAN));
             let bold = v.largest.as_deref() == Some(s.source.as_str());
@@ -142,7 +142,7 @@ pub fn section(out: &mut String, budget: &ErrorBudget) {
         }
         out.push_str("</tr>");
     }
-    out.push_str("</tbody></table>\n<p class=\"note\">Bold: each variant’s largest source alone. <code>summary.json</code>, <code>budget</code>, holds every figure.</p>\n</section>\n");
+    out.push_str("</tbody></table>\n<p class=\"note\">Bold: each variant’s largest source alone. Sizes in the parameter’s unit (mm or rad: hover a source for its testbed parameter). <code>summary.json</code>, <code>budget</code>, holds every figure.</p>\n</section>\n");
 }
 
 #[cfg(test)]

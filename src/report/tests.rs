@@ -373,11 +373,11 @@ fn the_predicted_versus_observed_section_shows_ratios_the_rigid_check_and_the_fi
     assert!(html.contains("Predicted versus observed error"));
     // The sentence on what the ratio means, and a reading per variant.
     assert!(html.contains("Near 1 (below 1.5), localisation noise dominates"));
-    assert!(html.contains("only a local correction"));
+    assert!(html.contains("or a local correction (such as a residual field)"));
     let tre = model.tre.as_ref().unwrap();
     let first = &tre.variants[0];
     assert!(html.contains(&crate::format::fixed(first.ratio.unwrap(), 2)));
-    assert!(html.contains("systematic robot error dominates"));
+    assert!(html.contains("systematic error (robot, plate or sites) dominates"));
     // The rigid check names the outliers.
     let outliers = &tre.rigid_checks[0].check.as_ref().unwrap().outliers;
     assert!(html.contains(&format!("{}: {}", tre.rigid_checks[0].label, outliers.join(", "))));

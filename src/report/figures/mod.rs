@@ -182,7 +182,7 @@ pub fn render_figures(model: &ReportModel) -> Result<FigureSet, ReportError> {
             "tre-predicted-observed.svg",
             "Predicted against observed error. Each point is one variant at one scored site: the RMS error eq. (46) \
              predicts from the training layout and the seatings' repeatability (x), against the RMS error observed there (y). \
-             On the solid diagonal localisation noise explains the error; far above it the robot's systematic error dominates."
+             On the solid diagonal localisation noise explains the error; far above it systematic error (robot, plate or sites) dominates."
                 .to_string(),
             tre::draw(model, table),
         )?);
