@@ -571,7 +571,9 @@ fn typicality_section(out: &mut String, context: &EnsembleContext, summary: &Sum
         let means: Vec<&PaperPercentile> = summary.all.paper_percentiles.iter().filter(|p| is_mean(p)).collect();
         out.push_str("<table class=\"data joint\"><caption>Typicality of each Table II mean per grid point, and of the means together (bold: below 0.05)</caption><thead><tr>");
         for g in &context.grid {
-            let _ = write!(out, "<th class=\"num\">{}</th>", escape(&g.parameter));
+            // The parameter's last name only: the full dotted name on hover.
+            let short = g.parameter.rsplit('.').next().unwrap_or(&g.parameter);
+            let _ = write!(out, "<th class=\"num\" title=\"{}\">{}</th>", escape(&g.parameter), escape(short));
         }
         for p in &means {
             let _ = write!(out, "<th class=\"num\">{}</th>", escape(context.label(p.variant.as_deref().unwrap_or_default())));

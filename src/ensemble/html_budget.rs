@@ -76,7 +76,7 @@ pub fn figure(budget: &ErrorBudget) -> String {
             axis_y + 15.0
         );
     }
-    let _ = write!(svg, "<text x=\"{:.0}\" y=\"{:.1}\" text-anchor=\"end\">mm</text>", left - 6.0, axis_y + 15.0);
+    let _ = write!(svg, "<text x=\"{:.0}\" y=\"{:.1}\" text-anchor=\"end\">mm</text>", left - 14.0, axis_y + 15.0);
     for (k, s) in budget.sources.iter().enumerate() {
         let (col, line) = ((k % 3) as f64, (k / 3) as f64);
         let (lx, ly) = (left + col * 200.0, axis_y + 30.0 + line * 16.0);

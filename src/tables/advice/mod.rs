@@ -589,7 +589,7 @@ fn tre_finding(t: &TreTable, readings: &[TreReading]) -> String {
         let same = readings.iter().filter(|x| x.largest_source.as_ref().is_some_and(|y| y.source == l.source)).count();
         let with = readings.iter().filter(|x| x.largest_source.is_some()).count();
         text.push_str(&format!(
-            " In the testbed ensemble ({} members' error budget) the largest source for {} is {}; it is the largest for {same} of the {with} variants.",
+            " In the testbed ensemble ({} members' error budget) the largest source for {} is {}; it is the largest for {same} of the {with} variants with a ratio.",
             l.members,
             r.label,
             l.words()
