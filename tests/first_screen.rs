@@ -268,12 +268,14 @@ fn an_ensemble_not_yet_run_is_one_line_and_a_malformed_one_is_bad_input() {
         ]
     );
 
-    // Its summary is part of the report node's input: writing it stales the report alone.
+    // Its summary is part of the report node's input, and its error budget of the advice's
+    // (the predicted-versus-observed reading names the largest source): writing it stales
+    // those two alone.
     let folder = dir.join("reports/crpi-ensemble");
     std::fs::create_dir_all(&folder).unwrap();
     let committed = std::fs::read_to_string(root().join("reports/tase2018-ensemble/summary.json")).unwrap();
     std::fs::write(folder.join("summary.json"), &committed).unwrap();
-    assert_eq!(stale(dir), ["report"]);
+    assert_eq!(stale(dir), ["advice", "report"]);
     assert_eq!(run().code, 0);
     let dom = parse(&std::fs::read_to_string(dir.join("out/index.html")).unwrap());
     let (_, rows) = first_screen_table(&dom);

@@ -206,7 +206,12 @@ fn check_report(out: &Path, grid_points: usize, per_point: usize) {
     assert_eq!(points.len(), grid_points);
     let html = std::fs::read_to_string(out.join("index.html")).unwrap();
     assert!(html.contains("Where the paper sits among the testbeds"), "the page lacks the place");
-    assert!(html.contains(" %)</text>"), "the histograms' marks carry no percentile");
+    // A grid's histograms pool its points: their marks carry no share below the paper.
+    if grid_points == 0 {
+        assert!(html.contains(" %)</text>"), "the histograms' marks carry no percentile");
+    } else {
+        assert!(!html.contains(" %)</text>") && html.contains("so the share below the paper is not shown"), "a grid's histograms carry a pooled percentile");
+    }
     if grid_points == 0 {
         assert_eq!(summary["grid_typicality"], Value::Null);
         return;
