@@ -8,7 +8,7 @@
 
 use super::context::EnsembleContext;
 use super::member::{MemberRecord, VariantRecord};
-use crate::formats::ensemble_summary::{PaperPercentile, SkippedNumber};
+use crate::formats::ensemble_summary::{MembersWithout, PaperPercentile, SkippedNumber};
 
 /// Below this typicality a published number lies outside the members' central 95 %.
 pub const TYPICAL: f64 = 0.05;
@@ -225,6 +225,53 @@ pub fn percentiles(numbers: &[PaperNumber], records: &[&MemberRecord]) -> Vec<Pa
         .collect()
 }
 
+/// The numbers some of `records` do not have, with how many and why. Section V's r is
+/// undefined where every variant has the same success count (typically all at every
+/// trial a success): nothing varies to correlate with.
+pub fn without_values(numbers: &[PaperNumber], records: &[&MemberRecord]) -> Vec<MembersWithout> {
+    numbers
+        .iter()
+        .filter_map(|n| {
+            let missing: Vec<&&MemberRecord> = records.iter().filter(|r| n.value(r).is_none()).collect();
+            if missing.is_empty() {
+                return None;
+            }
+            let reason = match n.quantity {
+                Quantity::Section5 { .. } => {
+                    let common = |r: &MemberRecord| {
+                        let mut s = r.variants.iter().filter_map(|v| v.successes);
+                        let first = s.next()?;
+                        s.all(|x| x == first).then_some(first)
+                    };
+                    let equal: Vec<u64> = missing.iter().filter_map(|r| common(r)).collect();
+                    let mut values = equal.clone();
+                    values.sort_unstable();
+                    values.dedup();
+                    let at = match values.as_slice() {
+                        [one] => format!(", all at {one} successes"),
+                        _ => String::new(),
+                    };
+                    let rest = missing.len() - equal.len();
+                    format!(
+                        "in {} every variant has the same success count{at}, so r is undefined{}",
+                        equal.len(),
+                        if rest > 0 { format!("; in {rest} fewer than 3 variants have trials or r is otherwise undefined") } else { String::new() }
+                    )
+                }
+                _ => "undefined for these members".to_string(),
+            };
+            Some(MembersWithout {
+                table: n.table.into(),
+                variant: n.variant.clone(),
+                field: n.field.into(),
+                members: missing.len() as u64,
+                of: records.len() as u64,
+                reason,
+            })
+        })
+        .collect()
+}
+
 /// The joint typicality of the paper's vector `paper` (one value per dimension) among
 /// `members` (each a vector of the same length): a conformal p-value of the vector's least
 /// typical dimension. Each of the n + 1 vectors (the members and the paper) has a profile,
@@ -330,6 +377,8 @@ mod tests {
             published: Some(published),
             sweeps: Vec::new(),
             tuned: Vec::new(),
+            budget: Vec::new(),
+            budget_members: 0,
         }
     }
 
@@ -357,7 +406,43 @@ mod tests {
             verdicts: Vec::new(),
             sweeps: Vec::new(),
             truths: Vec::new(),
+            budget: Vec::new(),
         }
+    }
+
+    #[test]
+    fn the_typicality_at_an_end_is_one_when_every_member_ties_and_zero_when_every_member_is_below() {
+        // Every member at the paper's 160: F = G = 100 %.
+        assert_eq!(Sorted::new([160.0, 160.0, 160.0]).place(160.0), Some((1.0, 1.0)));
+        // Every member below the paper's value: F = 100 %, G = 0.
+        assert_eq!(Sorted::new([150.0, 155.0, 159.0]).place(160.0), Some((1.0, 0.0)));
+        // Without ties it is 2 min(F, 1 - F).
+        let (f, t) = Sorted::new([1.0, 2.0, 3.0, 4.0]).place(1.5).unwrap();
+        assert_eq!((f, t), (0.25, 0.5));
+    }
+
+    #[test]
+    fn members_without_section_v_r_are_counted_with_why() {
+        let context = context(&[("a", "Small 3-point"), ("b", "Large 3-point"), ("c", "Large 5-point")]);
+        let (numbers, _) = paper_numbers(&context);
+        let three = |s: [u64; 3]| {
+            let mut r = record(0.5, Some(0));
+            r.variants = s
+                .iter()
+                .enumerate()
+                .map(|(i, &k)| VariantRecord { successes: Some(k), mean_mm: 0.5 + 0.1 * i as f64, max_mm: 1.0 + 0.3 * i as f64, ..r.variants[0].clone() })
+                .collect();
+            r
+        };
+        let records = [three([160, 160, 160]), three([150, 155, 160]), three([160, 160, 160]), three([120, 155, 160])];
+        let refs: Vec<&MemberRecord> = records.iter().collect();
+        let without = without_values(&numbers, &refs);
+        let r: Vec<&MembersWithout> = without.iter().filter(|w| w.table == "section5").collect();
+        assert_eq!(r.len(), 2);
+        assert_eq!((r[0].members, r[0].of), (2, 4));
+        assert_eq!(r[0].reason, "in 2 every variant has the same success count, all at 160 successes, so r is undefined");
+        // A number every member has is not listed.
+        assert!(without.iter().all(|w| w.table == "section5"), "{without:?}");
     }
 
     #[test]
