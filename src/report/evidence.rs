@@ -64,11 +64,18 @@ fn a_of_b(agree: usize, total: usize) -> String {
     format!("{agree} of {total}")
 }
 
-/// "stars 4 of 7, values 1 of 7" (parts with nothing to count are left out).
+/// What starring every row and starring none would score, to read a star count against:
+/// "starring every row scores 5, none 2".
+pub(super) fn star_baselines(c: &TableAgreement) -> String {
+    format!("starring every row scores {}, none {}", c.stars_if_all_starred, c.stars_if_none_starred)
+}
+
+/// "stars 4 of 7 (starring every row scores 5, none 2), values 1 of 7" (parts with
+/// nothing to count are left out).
 fn counts_text(c: &TableAgreement) -> String {
     let mut parts = Vec::new();
     if c.stars_total > 0 {
-        parts.push(format!("stars {}", a_of_b(c.stars_agree, c.stars_total)));
+        parts.push(format!("stars {} ({})", a_of_b(c.stars_agree, c.stars_total), star_baselines(c)));
     }
     if c.values_total > 0 {
         parts.push(format!("values {}", a_of_b(c.values_agree, c.values_total)));
@@ -137,13 +144,21 @@ fn agreement_view(model: &ReportModel, a: &Agreement) -> AgreementView {
         headers: vec![
             header("Table"),
             header_titled("stars agree", "significance marks that equal the paper's"),
+            header_titled("if every row starred", "what a table starring every compared row would score: the paper's star count"),
+            header_titled("if no row starred", "what a table starring no row would score: the paper's blanks"),
             header_titled("values agree", "values equal to the paper's to its printed digits (|run − paper| ≤ 0.0005)"),
         ],
         rows: compared(a)
             .iter()
             .map(|(name, c)| {
                 let count = |agree, total| if total == 0 { "-".to_string() } else { a_of_b(agree, total) };
-                vec![text_cell(*name), number_cell(count(c.stars_agree, c.stars_total), false), number_cell(count(c.values_agree, c.values_total), false)]
+                vec![
+                    text_cell(*name),
+                    number_cell(count(c.stars_agree, c.stars_total), false),
+                    number_cell(count(c.stars_if_all_starred, c.stars_total), false),
+                    number_cell(count(c.stars_if_none_starred, c.stars_total), false),
+                    number_cell(count(c.values_agree, c.values_total), false),
+                ]
             })
             .collect(),
         notes: Vec::new(),
@@ -438,8 +453,9 @@ fn uncertainty_table(model: &ReportModel, u: &crate::tables::uncertainty::Uncert
             header_titled("iid interval", "t interval treating every seating as independent"),
             header("paper mean"),
             header_titled("max e (mm)", "no bootstrap interval: a resample only repeats observed sites, so its max cannot exceed the observed one"),
-            header("r"),
-            header_titled("r interval", "Fisher's z interval"),
+            header_titled("r", "Table I's r, over the seatings"),
+            header_titled("r site interval", "percentile interval of the same site bootstrap"),
+            header_titled("r seating interval", "Fisher's z interval, treating every seating as independent"),
         ],
         rows: u
             .rows
@@ -454,6 +470,7 @@ fn uncertainty_table(model: &ReportModel, u: &crate::tables::uncertainty::Uncert
                     number_cell(paper_mean(&r.label).map_or("-".into(), |m| fixed(m, 3)), false),
                     number_cell(fixed(r.max_mm, 3), false),
                     number_cell(fixed_or_na(r.r, 3), false),
+                    number_cell(r.r_bootstrap_ci.map_or("n/a".into(), interval), false),
                     number_cell(r.r_ci.map_or("n/a".into(), interval), false),
                 ]
             })

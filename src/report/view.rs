@@ -29,6 +29,8 @@ pub struct ReportView {
     pub table3: Option<Table>,
     pub section5: Option<Table>,
     pub checks: Option<Table>,
+    /// Conclusion 4 on the paper's own Table III, in one sentence.
+    pub paper_conclusion4: Option<String>,
     /// "Predicted versus observed error"; `None` when the model has no TRE table.
     pub tre: Option<TreView>,
 }
@@ -163,6 +165,7 @@ pub fn build(model: &ReportModel) -> ReportView {
         table3: model.table3.as_ref().map(|rows| align_headers(table3(rows, published, &model.table3_inputs, 1.0 - model.experiment.confidence))),
         section5: model.section5.as_ref().map(|s5| align_headers(section5(s5, published, 1.0 - model.experiment.confidence))),
         checks: paper_check.filter(|c| !c.checks.is_empty()).map(|c| align_headers(checks_table(c))),
+        paper_conclusion4: paper_check.and_then(|c| c.conclusion4_from_paper_alone.as_ref()).map(|c| paper_conclusion4(c, 1.0 - model.experiment.confidence)),
         tre: model.tre.as_ref().zip(model.advice.as_ref()).map(|(t, advice)| tre_view(model, t, advice)),
     }
 }
@@ -213,6 +216,8 @@ fn table1(model: &ReportModel) -> Table {
     let published = model.published.as_ref();
     let alpha = 1.0 - model.experiment.confidence;
     let mut notes = Footnotes::default();
+    // The site-level reading of each row, from the site bootstrap (tables/uncertainty.json).
+    let site = |variant: &str| model.uncertainty.as_ref().and_then(|u| u.rows.iter().find(|r| r.variant == variant));
     let rows = model
         .table1
         .iter()
@@ -225,10 +230,37 @@ fn table1(model: &ReportModel) -> Table {
                 r.paper = paper_number(&t.r, None, at, row.r);
                 p.paper = paper_number(&t.p, Some(&t.significant), at, row.p);
             }
-            vec![text_cell(row.label.clone()), number_cell(row.n.to_string(), false), r, p]
+            let u = site(&row.variant);
+            let ci = u.and_then(|u| u.r_bootstrap_ci).map_or(NOT_AVAILABLE.to_string(), |[lo, hi]| format!("[{}, {}]", fixed(lo, 3), fixed(hi, 3)));
+            let holds = match u.and_then(|u| u.star_holds_at_site_level) {
+                Some(true) => "holds",
+                Some(false) => "does not hold",
+                None => "-",
+            };
+            vec![text_cell(row.label.clone()), number_cell(row.n.to_string(), false), r, p, number_cell(ci, false), text_cell(holds)]
         })
         .collect();
     let mut notes = notes.notes();
+    if let Some(u) = &model.uncertainty {
+        let starred: Vec<&crate::tables::uncertainty::UncertaintyRow> = u.rows.iter().filter(|r| r.star_holds_at_site_level.is_some()).collect();
+        let hold: Vec<&str> = starred.iter().filter(|r| r.star_holds_at_site_level == Some(true)).map(|r| r.label.as_str()).collect();
+        let fail: Vec<&str> = starred.iter().filter(|r| r.star_holds_at_site_level == Some(false)).map(|r| r.label.as_str()).collect();
+        let sites = u.rows.iter().map(|r| r.n_sites).max().unwrap_or(0);
+        let mut line = format!(
+            "r and p are seating-level: every seating counted as independent, as in the paper. The site interval is the {} percentile \
+             interval of r over {} resamples of the sites (up to {sites}), each site's seatings together; a star holds at site level \
+             when it excludes 0. Of the {} starred rows, {} hold{}",
+            format_args!("{} %", fixed(u.confidence * 100.0, 1).trim_end_matches(".0")),
+            u.resamples,
+            starred.len(),
+            hold.len(),
+            if hold.is_empty() { String::new() } else { format!(" ({})", hold.join(", ")) }
+        );
+        if !fail.is_empty() {
+            line += &format!("; {} do not ({})", fail.len(), fail.join(", "));
+        }
+        notes.push(line + ".");
+    }
     if let Some(p) = published {
         let labels: Vec<&str> = model.table1.iter().map(|r| r.label.as_str()).collect();
         notes.extend(unmatched_note(p.table1.order.iter().map(String::as_str), &labels));
@@ -237,9 +269,11 @@ fn table1(model: &ReportModel) -> Table {
         id: "table1".into(),
         headers: vec![
             header("Registration method"),
-            header("n"),
-            header_titled("r", "Pearson correlation of e with the distance from the origin of N"),
-            header_titled("p", "two-sided, Student's t with n - 2 degrees of freedom"),
+            header_titled("n", "seatings"),
+            header_titled("r (seating-level)", "Pearson correlation of e with the distance from the origin of N, over the seatings"),
+            header_titled("p (seating-level)", "two-sided, Student's t with n - 2 degrees of freedom: every seating counted as independent"),
+            header_titled("r site interval", "percentile interval of a site bootstrap (sites resampled, their seatings together; tables/uncertainty.json)"),
+            header_titled("star at site level", "a star holds at site level when the site interval of r excludes 0"),
         ],
         rows,
         notes,
@@ -456,6 +490,22 @@ pub(super) fn section5(s5: &Section5, published: Option<&Published>, alpha: f64)
         rows,
         notes: notes.notes(),
     }
+}
+
+/// Conclusion 4 read from the paper's Table III alone.
+fn paper_conclusion4(c: &crate::tables::PaperConclusion4, alpha: f64) -> String {
+    format!(
+        "Conclusion 4 on the paper's own Table III (its numbers alone): over its {} variants success follows max error with r = {} \
+         and mean error with r = {}, and max and mean error correlate by {}; Meng, Rosenthal & Rubin's test of the two \
+         correlations gives z = {}, p {}, so the paper's own numbers {} max error to be the better indicator.",
+        c.n,
+        fixed(c.r_max_error, 3),
+        fixed(c.r_mean_error, 3),
+        fixed(c.r_max_mean, 3),
+        fixed(c.z, 2),
+        crate::format::p_equals_at(Some(c.p), alpha),
+        if c.max_error_better { "show" } else { "do not show" }
+    )
 }
 
 fn checks_table(check: &PaperCheck) -> Table {

@@ -37,6 +37,12 @@ pub struct TableAgreement {
     pub stars_total: usize,
     pub values_agree: usize,
     pub values_total: usize,
+    /// What `stars_agree` would be if every compared row were starred (the paper's stars)
+    /// and if none were (its blanks): the baselines a star count is read against.
+    #[serde(default)]
+    pub stars_if_all_starred: usize,
+    #[serde(default)]
+    pub stars_if_none_starred: usize,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -114,6 +120,8 @@ impl Tally<'_> {
         let agree = run == Some(paper);
         self.counts.stars_total += 1;
         self.counts.stars_agree += usize::from(agree);
+        self.counts.stars_if_all_starred += usize::from(paper);
+        self.counts.stars_if_none_starred += usize::from(!paper);
         self.push(row, field, CellKind::Star, run.map(|b| f64::from(u8::from(b))), f64::from(u8::from(paper)), agree);
     }
 
@@ -216,6 +224,10 @@ mod tests {
     use super::*;
     use crate::tables::{Table1Row, Table2Row, Table3Row};
 
+    fn counts(stars_agree: usize, stars_total: usize, values_agree: usize, values_total: usize, (all, none): (usize, usize)) -> TableAgreement {
+        TableAgreement { stars_agree, stars_total, values_agree, values_total, stars_if_all_starred: all, stars_if_none_starred: none }
+    }
+
     fn published() -> Published {
         crate::tables::read_published(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("paper/published.toml")).unwrap()
     }
@@ -312,9 +324,9 @@ mod tests {
         let (t1, mut t2, t3, s5) = paper_tables(&p);
         let v = ValidationTables { table3: &t3, section5: &s5, reconstructed: false, model: None };
         let a = agreement(&p, &t1, &t2, Some(&v));
-        assert_eq!(a.tables.table1, TableAgreement { stars_agree: 7, stars_total: 7, values_agree: 7, values_total: 7 });
-        assert_eq!(a.tables.table2, TableAgreement { stars_agree: 18, stars_total: 18, values_agree: 14, values_total: 14 });
-        assert_eq!(a.tables.table3, TableAgreement { stars_agree: 7, stars_total: 7, values_agree: 21, values_total: 21 });
+        assert_eq!(a.tables.table1, counts(7, 7, 7, 7, (5, 2)));
+        assert_eq!(a.tables.table2, counts(18, 18, 14, 14, (8, 10)));
+        assert_eq!(a.tables.table3, counts(7, 7, 21, 21, (4, 3)));
         assert_eq!(a.tables.section5, ValueAgreement { values_agree: 2, values_total: 2 });
         assert!(a.inputs.is_empty());
         assert!(a.cells.iter().all(|c| c.agree));
@@ -323,6 +335,8 @@ mod tests {
         *flip = flip.map(|b| !b);
         let a = agreement(&p, &t1, &t2, Some(&v));
         assert_eq!(a.tables.table2.stars_agree, 17);
+        // The baselines read the paper's stars alone: a flipped star of the run moves neither.
+        assert_eq!((a.tables.table2.stars_if_all_starred, a.tables.table2.stars_if_none_starred), (8, 10));
         let off = a.cells.iter().filter(|c| !c.agree).collect::<Vec<_>>();
         assert_eq!(off.len(), 1);
         assert_eq!((off[0].table.as_str(), off[0].field.as_str(), off[0].row.as_str()), ("table2", "mean_significant", p.table2.order[3].as_str()));
@@ -345,8 +359,8 @@ mod tests {
         let v = ValidationTables { table3: &t3, section5: &s5, reconstructed: true, model: Some((&t3, &s5)) };
         let a = agreement(&p, &t1, &t2, Some(&v));
         assert_eq!(a.inputs, RECONSTRUCTED_INPUTS.map(String::from).to_vec());
-        assert_eq!(a.tables.table3, TableAgreement { stars_agree: 0, stars_total: 0, values_agree: 14, values_total: 14 });
-        assert_eq!(a.tables.table3_model, Some(TableAgreement { stars_agree: 7, stars_total: 7, values_agree: 21, values_total: 21 }));
+        assert_eq!(a.tables.table3, counts(0, 0, 14, 14, (0, 0)));
+        assert_eq!(a.tables.table3_model, Some(counts(7, 7, 21, 21, (4, 3))));
         assert!(!a.cells.iter().any(|c| c.table == "table3" && (c.field == "significant" || c.field == "ps_display")));
         let json = serde_json::to_value(&a).unwrap();
         for key in ["stars_agree", "stars_total", "values_agree", "values_total"] {

@@ -27,7 +27,7 @@ pub mod uncertainty;
 
 pub use error::TablesError;
 pub use inputs::{PegCounts, VariantErrors};
-pub use paper_check::{Check, CheckValue, PaperCheck, paper_check};
+pub use paper_check::{Check, CheckValue, PaperCheck, PaperConclusion4, paper_check};
 pub use published::{Published, parse_published, read_published};
 pub use section5::{Section5, section5};
 pub use table1::{Table1, Table1Row, table1};

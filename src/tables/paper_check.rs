@@ -3,12 +3,14 @@
 //! Section V's r and p from the published success fractions and Table III's mean/max
 //! errors, by the one agreement rule of `agreement::printed_tolerance`: to the printed
 //! digits, widened by how far the rounding of the printed inputs can move the result.
+//! And conclusion 4 read from the paper's own Table III alone: whether its success
+//! fractions follow max error more closely than mean error (Meng-Rosenthal-Rubin).
 
 use serde::{Deserialize, Serialize};
 
 use super::error::{TablesError, stats_error};
 use super::published::Published;
-use crate::stats::{conover_bernoulli, pearson, ps_display, ps_lower_bound};
+use crate::stats::{conover_bernoulli, meng_rosenthal_rubin, pearson, ps_display, ps_lower_bound};
 
 /// The first-order bound on how far rounding each input to the paper's printed digits
 /// (half a unit of the third decimal) can move `f`: Σ |∂f/∂x_i| · 0.0005, the partial
@@ -49,6 +51,30 @@ pub struct Check {
 pub struct PaperCheck {
     pub checks: Vec<Check>,
     pub all_ok: bool,
+    /// Conclusion 4 tested on the paper's published Table III alone; `None` where the
+    /// test is undefined. Not one of `checks`: the paper prints no such test to reproduce.
+    #[serde(default)]
+    pub conclusion4_from_paper_alone: Option<PaperConclusion4>,
+}
+
+/// "Max error is the better indicator of insertion success" (conclusion 4) on the
+/// paper's own numbers: Pearson r of the success fraction m/n with Table III's max and
+/// mean error over its n variants, and whether the two differ in strength.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PaperConclusion4 {
+    /// "meng-rosenthal-rubin"
+    pub test: String,
+    pub n: usize,
+    pub r_max_error: f64,
+    pub r_mean_error: f64,
+    /// Pearson r of max against mean error over the same variants.
+    pub r_max_mean: f64,
+    /// Positive when success follows max error more closely (|r| against |r|).
+    pub z: f64,
+    /// Two-sided.
+    pub p: f64,
+    /// p < α with z > 0: the paper's numbers show max error to be the better indicator.
+    pub max_error_better: bool,
 }
 
 pub fn paper_check(published: &Published) -> Result<PaperCheck, TablesError> {
@@ -101,7 +127,29 @@ pub fn paper_check(published: &Published) -> Result<PaperCheck, TablesError> {
         }
     }
     let all_ok = checks.iter().all(|c| c.ok);
-    Ok(PaperCheck { checks, all_ok })
+    let conclusion4_from_paper_alone = conclusion4(&fraction, &t3.max_mm, &t3.mean_mm, alpha)?;
+    Ok(PaperCheck { checks, all_ok, conclusion4_from_paper_alone })
+}
+
+/// Meng-Rosenthal-Rubin on |r(success, max)| against |r(success, mean)|, each error
+/// variable's sign folded in first (as `section5` does for the run's own Table III).
+fn conclusion4(fraction: &[f64], max_mm: &[f64], mean_mm: &[f64], alpha: f64) -> Result<Option<PaperConclusion4>, TablesError> {
+    let error = || stats_error("the paper's Table III (conclusion 4)");
+    let (with_max, with_mean, between) =
+        (pearson(fraction, max_mm).map_err(error())?, pearson(fraction, mean_mm).map_err(error())?, pearson(max_mm, mean_mm).map_err(error())?);
+    let (Some(r1), Some(r2), Some(rx)) = (with_max.r, with_mean.r, between.r) else { return Ok(None) };
+    let sign = |r: f64| if r < 0.0 { -1.0 } else { 1.0 };
+    let Some(test) = meng_rosenthal_rubin(r1.abs(), r2.abs(), sign(r1) * sign(r2) * rx, fraction.len()).map_err(error())? else { return Ok(None) };
+    Ok(Some(PaperConclusion4 {
+        test: crate::tables::section5::DEPENDENT_CORRELATIONS_TEST.to_string(),
+        n: fraction.len(),
+        r_max_error: r1,
+        r_mean_error: r2,
+        r_max_mean: rx,
+        z: test.z,
+        p: test.p,
+        max_error_better: test.p < alpha && test.z > 0.0,
+    }))
 }
 
 #[cfg(test)]
@@ -123,6 +171,23 @@ mod tests {
         let json = serde_json::to_value(&check).unwrap();
         assert_eq!(json["checks"][0]["published"], "0.427");
         assert_eq!(json["all_ok"], true);
+    }
+
+    #[test]
+    fn conclusion_4_on_the_papers_own_table_iii_is_not_shown() {
+        // The paper's -0.805 and -0.740 over its 7 variants, whose max and mean errors
+        // correlate by 0.980: z = 1.05, p = 0.29 (Meng, Rosenthal & Rubin).
+        let c = paper_check(&paper()).unwrap().conclusion4_from_paper_alone.unwrap();
+        assert_eq!(c.n, 7);
+        assert!((c.z - 1.05).abs() <= 0.01, "z = {}", c.z);
+        assert!((c.p - 0.29).abs() <= 0.01, "p = {}", c.p);
+        // The paper prints -0.805 and -0.740 (its Table III rounded: -0.7395 here).
+        assert!((c.r_max_error + 0.805).abs() < 1e-3 && (c.r_mean_error + 0.740).abs() < 1e-3);
+        assert!((c.r_max_mean - 0.980).abs() < 5e-4, "{}", c.r_max_mean);
+        assert!(!c.max_error_better);
+        // The same numbers straight through the test, nothing folded by hand but the signs.
+        let direct = meng_rosenthal_rubin(-c.r_max_error, -c.r_mean_error, c.r_max_mean, 7).unwrap().unwrap();
+        assert_eq!((direct.z, direct.p), (c.z, c.p));
     }
 
     #[test]

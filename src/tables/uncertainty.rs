@@ -1,13 +1,15 @@
 //! How sure the per-variant numbers are, when the unit of replication is the site: a
 //! site bootstrap (sites resampled with replacement, a site's seatings moving together)
 //! of the mean, variance, max and r of Tables I-II, beside the naive t interval of the
-//! mean that treats every seating as independent, and Fisher's z interval of r.
+//! mean that treats every seating as independent, and Fisher's z interval of r. Table I's
+//! stars are the paper's seating-level test; a star holds at site level when the site
+//! bootstrap interval of r excludes 0 (SPEC §23).
 
 use serde::{Deserialize, Serialize};
 
-use super::csv::{float_cell, header, int_cell, opt_float_cell, row, text_cell};
+use super::csv::{float_cell, header, int_cell, opt_bool_cell, opt_float_cell, row, text_cell};
 use super::error::{TablesError, stats_error};
-use super::inputs::VariantErrors;
+use super::inputs::{VariantErrors, alpha, is_significant};
 use crate::random::Stream;
 use crate::stats::{SiteSums, fisher_z_interval, site_bootstrap, t_interval_mean};
 
@@ -30,6 +32,11 @@ pub struct UncertaintyRow {
     pub r_ci: Option<[f64; 2]>,
     /// The site bootstrap's percentile interval of r.
     pub r_bootstrap_ci: Option<[f64; 2]>,
+    /// For a Table I star (seating-level p < α): whether it holds at site level, the site
+    /// bootstrap interval of r excluding 0. `None` where Table I has no star; `Some(false)`
+    /// for a star without a site interval.
+    #[serde(default)]
+    pub star_holds_at_site_level: Option<bool>,
 }
 
 impl UncertaintyRow {
@@ -53,6 +60,7 @@ pub fn stream_id(variant: &str) -> String {
 }
 
 pub fn uncertainty(variants: &[VariantErrors], resamples: usize, seed: u64, confidence: f64) -> Result<Uncertainty, TablesError> {
+    let alpha = alpha(confidence)?;
     let mut rows = Vec::with_capacity(variants.len());
     for v in variants {
         let context = format!("site bootstrap of {}", v.label);
@@ -60,12 +68,15 @@ pub fn uncertainty(variants: &[VariantErrors], resamples: usize, seed: u64, conf
         let sums: Vec<SiteSums> = sites.into_iter().map(|(_, s)| s).collect();
         let boot = site_bootstrap(&sums, &mut Stream::for_node(seed, &stream_id(v.id)), resamples, confidence).map_err(stats_error(&context))?;
         let errors = v.errors();
-        // Table I's r of the seatings themselves, with n seatings for Fisher's interval.
-        let r = if errors.len() < super::table1::MIN_SEATINGS_FOR_R {
-            None
+        // Table I's r and p of the seatings themselves, with n seatings for Fisher's interval.
+        let (r, p) = if errors.len() < super::table1::MIN_SEATINGS_FOR_R {
+            (None, None)
         } else {
-            crate::stats::pearson(&errors, &v.distances()).map_err(stats_error(&context))?.r
+            let result = crate::stats::pearson(&errors, &v.distances()).map_err(stats_error(&context))?;
+            (result.r, result.p)
         };
+        let r_bootstrap_ci = boot.r.map(|i| i.bounds());
+        let star_holds_at_site_level = is_significant(p, alpha).then(|| r_bootstrap_ci.is_some_and(|[lo, hi]| lo > 0.0 || hi < 0.0));
         rows.push(UncertaintyRow {
             variant: v.id.to_string(),
             label: v.label.to_string(),
@@ -82,7 +93,8 @@ pub fn uncertainty(variants: &[VariantErrors], resamples: usize, seed: u64, conf
                 Some(r) => fisher_z_interval(r, errors.len(), confidence).map_err(stats_error(&context))?,
                 None => None,
             },
-            r_bootstrap_ci: boot.r.map(|i| i.bounds()),
+            r_bootstrap_ci,
+            star_holds_at_site_level,
         });
     }
     Ok(Uncertainty { resamples, seed, confidence, rows })
@@ -109,6 +121,7 @@ impl Uncertainty {
             "r_hi",
             "r_bootstrap_lo",
             "r_bootstrap_hi",
+            "star_holds_at_site_level",
         ]);
         let pair = |p: Option<[f64; 2]>| [opt_float_cell(p.map(|p| p[0])), opt_float_cell(p.map(|p| p[1]))];
         for r in &self.rows {
@@ -121,6 +134,7 @@ impl Uncertainty {
             cells.push(opt_float_cell(r.r));
             cells.extend(pair(r.r_ci));
             cells.extend(pair(r.r_bootstrap_ci));
+            cells.push(opt_bool_cell(r.star_holds_at_site_level));
             out.push_str(&row(&cells));
         }
         out
@@ -154,6 +168,54 @@ mod tests {
         assert!(r.width_ratio().unwrap() > 1.5, "{:?}", r.width_ratio());
         // Same seed, same bytes.
         assert_eq!(u, uncertainty(&[VariantErrors::new("v", "V", &rows)], 2000, 7, 0.95).unwrap());
+    }
+
+    /// The site interval of r against a direct resampling: the same draws of sites, each
+    /// resample's seatings pooled and correlated afresh by `pearson`, numpy's percentiles.
+    #[test]
+    fn the_site_interval_of_r_is_a_direct_resampling_of_sites() {
+        // 9 sites, 3 seatings each, error growing with distance plus a per-site offset.
+        let offsets = [0.21, -0.13, 0.34, 0.02, -0.27, 0.18, -0.05, 0.41, -0.33];
+        let rows: Vec<ScoredSeating> = (0..9)
+            .flat_map(|s| (0..3).map(move |k| seating(&format!("S{s}"), k + 1, 0.5 + 0.001 * 60.0 * s as f64 + offsets[s] + 0.01 * k as f64, 60.0 * s as f64)))
+            .collect();
+        let (resamples, seed) = (400, 11);
+        let u = uncertainty(&[VariantErrors::new("v", "V", &rows)], resamples, seed, 0.9).unwrap();
+        let row = &u.rows[0];
+        let mut stream = Stream::for_node(seed, &stream_id("v"));
+        let mut rs = Vec::new();
+        for _ in 0..resamples {
+            let (mut e, mut d) = (Vec::new(), Vec::new());
+            for _ in 0..9 {
+                let site = format!("S{}", stream.below(9));
+                for x in rows.iter().filter(|x| x.site == site) {
+                    e.push(x.e_mm);
+                    d.push(x.distance_mm);
+                }
+            }
+            rs.extend(crate::stats::pearson(&e, &d).unwrap().r);
+        }
+        let lo = crate::stats::quantile_linear(&rs, 0.05).unwrap();
+        let hi = crate::stats::quantile_linear(&rs, 0.95).unwrap();
+        let [blo, bhi] = row.r_bootstrap_ci.unwrap();
+        assert!((blo - lo).abs() <= 1e-9 * lo.abs().max(1.0) && (bhi - hi).abs() <= 1e-9 * hi.abs().max(1.0), "{blo} {bhi} against {lo} {hi}");
+        // The seatings give a star; whether it holds is the interval's side of 0.
+        let t1 = crate::tables::table1::table1(&[VariantErrors::new("v", "V", &rows)], 0.9).unwrap();
+        assert!(t1.rows[0].significant);
+        assert_eq!(row.star_holds_at_site_level, Some(lo > 0.0 || hi < 0.0));
+    }
+
+    #[test]
+    fn a_star_that_holds_and_one_that_does_not() {
+        // r strong at every site: the star holds. Errors unrelated to distance: no star.
+        let strong: Vec<ScoredSeating> =
+            (0..12).flat_map(|s| (0..4).map(move |k| seating(&format!("S{s}"), k + 1, 0.2 + 0.01 * s as f64 + 0.001 * k as f64, 50.0 * s as f64))).collect();
+        let u = uncertainty(&[VariantErrors::new("v", "V", &strong)], 500, 3, 0.95).unwrap();
+        assert_eq!(u.rows[0].star_holds_at_site_level, Some(true));
+        let flat: Vec<ScoredSeating> =
+            (0..12).flat_map(|s| (0..4).map(move |k| seating(&format!("S{s}"), k + 1, 0.4 + 0.01 * ((k + s) % 2) as f64, 50.0 * s as f64))).collect();
+        let u = uncertainty(&[VariantErrors::new("v", "V", &flat)], 500, 3, 0.95).unwrap();
+        assert_eq!(u.rows[0].star_holds_at_site_level, None);
     }
 
     #[test]

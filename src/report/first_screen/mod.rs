@@ -305,7 +305,7 @@ fn missing(e: &EnsembleInfo) -> Option<EnsembleMissing> {
 fn counts(c: &TableAgreement) -> String {
     let mut parts = Vec::new();
     if c.stars_total > 0 {
-        parts.push(format!("stars {} of {} agree", c.stars_agree, c.stars_total));
+        parts.push(format!("stars {} of {} agree ({})", c.stars_agree, c.stars_total, super::evidence::star_baselines(c)));
     }
     if c.values_total > 0 {
         parts.push(format!("values {} of {} within printed tolerance", c.values_agree, c.values_total));

@@ -207,14 +207,21 @@ fn the_agreement_lines_are_the_counts_as_numbers() {
     let mut model = ReportModel::example();
     let view = render_first_screen(&model);
     assert!(view.agreement.is_empty() && view.agreement_rule.is_none(), "no agreement table, no lines");
-    let t = |stars_agree, stars_total, values_agree, values_total| TableAgreement { stars_agree, stars_total, values_agree, values_total };
+    let t = |stars_agree, stars_total, values_agree, values_total, (stars_if_all_starred, stars_if_none_starred)| TableAgreement {
+        stars_agree,
+        stars_total,
+        values_agree,
+        values_total,
+        stars_if_all_starred,
+        stars_if_none_starred,
+    };
     model.agreement = Some(Agreement {
         tables: crate::tables::agreement::AgreementTables {
-            table1: t(5, 7, 0, 7),
-            table2: t(12, 14, 18, 21),
-            table3: t(0, 0, 3, 14),
+            table1: t(5, 7, 0, 7, (5, 2)),
+            table2: t(12, 14, 18, 21, (8, 6)),
+            table3: t(0, 0, 3, 14, (0, 0)),
             section5: ValueAgreement { values_agree: 1, values_total: 2 },
-            table3_model: Some(t(3, 7, 2, 21)),
+            table3_model: Some(t(3, 7, 2, 21, (4, 3))),
             section5_model: Some(ValueAgreement { values_agree: 0, values_total: 2 }),
         },
         inputs: vec!["table3.successes".into(), "table3.ps".into(), "table3.significant".into()],
@@ -224,10 +231,10 @@ fn the_agreement_lines_are_the_counts_as_numbers() {
     assert_eq!(
         view.agreement,
         [
-            "Table I: stars 5 of 7 agree, values 0 of 7 within printed tolerance",
-            "Table II: stars 12 of 14 agree, values 18 of 21 within printed tolerance",
+            "Table I: stars 5 of 7 agree (starring every row scores 5, none 2), values 0 of 7 within printed tolerance",
+            "Table II: stars 12 of 14 agree (starring every row scores 8, none 6), values 18 of 21 within printed tolerance",
             "Table III: values 3 of 14 within printed tolerance (its successes, PS and stars are the paper’s, not counted); on the capture model’s own \
-             outcomes, stars 3 of 7 agree, values 2 of 21 within printed tolerance",
+             outcomes, stars 3 of 7 agree (starring every row scores 4, none 3), values 2 of 21 within printed tolerance",
             "Section V: values 1 of 2 within printed tolerance; on the capture model’s own outcomes, values 0 of 2 within printed tolerance",
         ]
     );
