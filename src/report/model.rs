@@ -116,7 +116,11 @@ pub struct SweepPoint {
 impl SweepInfo {
     pub fn of(sweep: &Sweep) -> SweepInfo {
         let r = &sweep.rows;
-        let points = (0..r.len()).map(|i| SweepPoint { size: r.size[i], diagonal_mm: r.diagonal_mm[i], mean_mm: r.mean_mm[i] }).collect();
+        // Ill-conditioned fits are rows, not results: the figures show what the statistics use.
+        let points = (0..r.len())
+            .filter(|&i| !r.ill_conditioned.get(i).copied().unwrap_or(false))
+            .map(|i| SweepPoint { size: r.size[i], diagonal_mm: r.diagonal_mm[i], mean_mm: r.mean_mm[i] })
+            .collect();
         SweepInfo { summary: sweep.summary.clone(), points }
     }
 }

@@ -146,9 +146,14 @@ pub fn validate(model: &ReportModel) -> Result<(), ReportError> {
         }
         for z in &s.sizes {
             let at = |what: &str| at(&format!("size {} {what}", z.size));
-            for (name, value) in
-                [("median_mm", z.median_mm), ("p05_mm", z.p05_mm), ("p95_mm", z.p95_mm), ("rho", z.spearman_diagonal.rho), ("p", z.spearman_diagonal.p)]
-            {
+            for (name, value) in [
+                ("median_mm", z.median_mm),
+                ("p05_mm", z.p05_mm),
+                ("p95_mm", z.p95_mm),
+                ("rho", z.spearman_diagonal.rho),
+                ("p_bootstrap", z.spearman_diagonal.p_bootstrap),
+                ("p_holm", z.spearman_diagonal.p_holm),
+            ] {
                 optional_finite(&at(name), value)?;
             }
             for (name, pattern) in [("best", &z.best), ("worst", &z.worst)] {

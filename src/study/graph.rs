@@ -231,6 +231,8 @@ pub fn sweep_input(plan: &Plan, sweep: &SweepPlan) -> SweepInput {
         seed: plan.seed,
         fle_sq_mm2: crate::registration::tre::pooled_fle_of_seatings(seatings).map(|f| f.fle_sq_mm2),
         row_details: true,
+        resamples: plan.bootstrap_resamples,
+        confidence: plan.confidence,
     }
 }
 

@@ -8,7 +8,7 @@ use std::collections::BTreeMap;
 use plotters::prelude::*;
 use serde::Serialize;
 
-use super::{diagonal_source, fits_made, is_three_point, spearman_text, sweep_name};
+use super::{diagonal_source, is_three_point, spearman_text, sweep_name};
 use crate::format::fixed;
 use crate::report::error::ReportError;
 use crate::report::figures::style::*;
@@ -227,12 +227,13 @@ fn by_diagonal(model: &ReportModel, sweep: &SweepInfo, three: &crate::tables::sw
     let alpha = 1.0 - model.experiment.confidence;
     let caption = format!(
         "Three training sites: the held-out mean error of every fit of sweep {}{} against its pattern's diagonal (the largest \
-         distance between its sites), with the median error of each eighth of the diagonal's range (line). Spearman's {} over the {} \
-         fits: the paper's conclusion 3, larger patterns give lower error, read over every triangle.{}{}",
+         distance between its sites), with the median error of each eighth of the diagonal's range (line){}. Spearman's {} over \
+         the {} patterns: the paper's conclusion 3, larger patterns give lower error, read over every triangle.{}{}",
         s.id,
         if is_three_point(s) { " (all six orders of each triple)" } else { "" },
-        spearman_text(&three.spearman_diagonal, alpha),
-        fits_made(three),
+        if three.ill_conditioned > 0 { format!("; {} ill-conditioned fits left out", three.ill_conditioned) } else { String::new() },
+        spearman_text(&three.spearman_diagonal, alpha, s.sizes.len()),
+        three.spearman_diagonal.patterns,
         marks_sentence(&placed.iter().map(|m| m.0).collect::<Vec<_>>(), "their pattern's diagonal"),
         beyond_sentence(beyond, top)
     );

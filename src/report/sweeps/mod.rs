@@ -16,7 +16,7 @@ use super::cells::{Table, align_headers, header, header_titled, number_cell, tex
 use super::evidence::{interval, percent};
 use super::model::{ReportModel, SweepInfo};
 use crate::format::{fixed, fixed_or_na, p_equals_at, p_value_at};
-use crate::tables::sweep::{OrderEffect, PatternScore, SizeSummary, SpearmanSummary, SweepSummary};
+use crate::tables::sweep::{ILL_CONDITIONED_RULE, OrderEffect, PatternScore, RankReading, SizeSummary, SpearmanSummary, SweepSummary};
 
 /// A median worst / best ratio over the triples from this on reads "the order matters".
 pub const ORDER_MATTERS: f64 = 1.1;
@@ -136,6 +136,11 @@ fn fits_made(z: &SizeSummary) -> usize {
     z.subsets.saturating_sub(z.degenerate)
 }
 
+/// The fits a size's statistics use: those made less the ill-conditioned ones.
+fn fits_used(z: &SizeSummary) -> usize {
+    fits_made(z).saturating_sub(z.ill_conditioned)
+}
+
 /// "3 to 9" for a run of sizes, else "3, 5 and 7".
 fn sizes_text(sizes: &[usize]) -> String {
     match (sizes.first(), sizes.last()) {
@@ -144,9 +149,16 @@ fn sizes_text(sizes: &[usize]) -> String {
     }
 }
 
-/// "rho = -0.147 (p < 0.001)".
-pub(super) fn spearman_text(s: &SpearmanSummary, alpha: f64) -> String {
-    format!("rho = {} (p {})", fixed_or_na(s.rho, 3), p_equals_at(s.p, alpha))
+/// "rho = -0.147 [-0.301, 0.012] (site-block bootstrap, p = 0.071)": the p of the
+/// size-wise reading, Holm over the sweep's sizes when it has several.
+pub(super) fn spearman_text(s: &SpearmanSummary, alpha: f64, sizes: usize) -> String {
+    let ci = s.ci.map_or(String::new(), |ci| format!(" {}", interval(ci)));
+    let p = match s.p_holm {
+        Some(_) if sizes > 1 => format!(", Holm p over the {sizes} sizes {}", p_equals_at(s.p_holm, alpha)),
+        Some(_) => format!(", p {}", p_equals_at(s.p_holm, alpha)),
+        None => String::new(),
+    };
+    format!("rho = {}{ci} (site-block bootstrap{p})", fixed_or_na(s.rho, 3))
 }
 
 /// The knee in plain words, for sweeps over more than one size.
@@ -202,12 +214,29 @@ pub(super) fn diagonal_source(model: &ReportModel) -> Option<(usize, &SweepInfo,
 }
 
 /// Whether the rank correlation says larger patterns help, in words.
-fn reading(s: &SpearmanSummary, alpha: f64) -> &'static str {
-    match (s.rho, s.p) {
-        (Some(rho), Some(p)) if p < alpha && rho < 0.0 => "they give lower held-out error",
-        (Some(rho), Some(p)) if p < alpha && rho > 0.0 => "they give higher held-out error, against the paper",
-        (Some(_), Some(_)) => "no significant rank correlation of held-out error with the pattern's size is found",
-        _ => "the rank correlation cannot be computed",
+fn reading(s: &SpearmanSummary) -> &'static str {
+    match s.reading {
+        RankReading::LargerLower => "they give lower held-out error",
+        RankReading::LargerHigher => "they give higher held-out error, against the paper",
+        RankReading::NotSignificant => "no significant rank correlation of held-out error with the pattern's size is found",
+        RankReading::NotTested => "the rank correlation cannot be tested",
+    }
+}
+
+/// "525 triples (each triple's six orders averaged)" or "120 patterns".
+fn patterns_text(sweep: &SweepSummary, s: &SpearmanSummary) -> String {
+    if is_three_point(sweep) {
+        format!("{} triples (each triple's orders averaged: its fits share their sites)", s.patterns)
+    } else {
+        format!("{} patterns", s.patterns)
+    }
+}
+
+/// ", 3 ill-conditioned patterns left out" where a size has any.
+fn left_out_text(sweep: &SweepSummary, z: &SizeSummary) -> String {
+    match z.ill_conditioned {
+        0 => String::new(),
+        n => format!("; {n} ill-conditioned fit{} left out (sites within {} mm of a line)", if n == 1 { "" } else { "s" }, fixed(sweep.min_altitude_mm, 0)),
     }
 }
 
@@ -215,41 +244,49 @@ fn reading(s: &SpearmanSummary, alpha: f64) -> &'static str {
 fn diagonal_sentences(model: &ReportModel, alpha: f64) -> Vec<String> {
     let mut out = Vec::new();
     if let Some((_, sweep, three)) = diagonal_source(model) {
+        let s = &sweep.summary;
         out.push(format!(
             "Larger patterns, the paper's conclusion 3 read over every triangle: at three sites {}; Spearman's {} between the \
-             pattern's diagonal and its held-out error over the {} fits of sweep {}.",
-            reading(&three.spearman_diagonal, alpha),
-            spearman_text(&three.spearman_diagonal, alpha),
-            fits_made(three),
-            sweep.summary.id
+             pattern's diagonal and its held-out error over the {} of sweep {}{}. The patterns are scored at the same sites, so \
+             the sites are resampled, not the fits.",
+            reading(&three.spearman_diagonal),
+            spearman_text(&three.spearman_diagonal, alpha, s.sizes.len()),
+            patterns_text(s, &three.spearman_diagonal),
+            s.id,
+            left_out_text(s, three)
         ));
     }
     let level = fixed(alpha, 3);
     for s in model.sweeps.iter().map(|s| &s.summary).filter(|s| s.sizes.len() > 1) {
-        let rhos: Vec<(usize, f64, Option<f64>)> = s.sizes.iter().filter_map(|z| Some((z.size, z.spearman_diagonal.rho?, z.spearman_diagonal.p))).collect();
+        let rhos: Vec<(usize, f64, RankReading)> =
+            s.sizes.iter().filter_map(|z| Some((z.size, z.spearman_diagonal.rho?, z.spearman_diagonal.reading))).collect();
         let (Some(lowest), Some(highest)) = (rhos.iter().min_by(|a, b| a.1.total_cmp(&b.1)), rhos.iter().max_by(|a, b| a.1.total_cmp(&b.1))) else {
             continue;
         };
-        let group =
-            |keep: &dyn Fn(f64, f64) -> bool| -> Vec<String> { rhos.iter().filter(|r| r.2.is_some_and(|p| keep(r.1, p))).map(|r| r.0.to_string()).collect() };
+        let group = |keep: RankReading| -> Vec<String> { rhos.iter().filter(|r| r.2 == keep).map(|r| r.0.to_string()).collect() };
         let mut parts = Vec::new();
         for (sizes, what) in [
-            (group(&|r, p| p < alpha && r < 0.0), "lower error for larger patterns"),
-            (group(&|r, p| p < alpha && r > 0.0), "higher error for larger patterns"),
-            (group(&|_, p| p >= alpha), "no significant correlation"),
+            (group(RankReading::LargerLower), "lower error for larger patterns"),
+            (group(RankReading::LargerHigher), "higher error for larger patterns"),
+            (group(RankReading::NotSignificant), "no significant correlation"),
         ] {
             if !sizes.is_empty() {
                 parts.push(format!("{what} at {} sites", and_list(&sizes)));
             }
         }
+        let tested = rhos.iter().filter(|r| r.2 != RankReading::NotTested).count();
+        let ill: usize = s.sizes.iter().map(|z| z.ill_conditioned).sum();
+        let left_out =
+            if ill > 0 { format!(" ({ill} ill-conditioned fits, sites within {} mm of a line, left out)", fixed(s.min_altitude_mm, 0)) } else { String::new() };
         out.push(format!(
-            "{}, per size: Spearman's rho runs from {} ({}) to {} ({}); at α = {level}, {}.",
+            "{}, per size: Spearman's rho over the patterns{left_out} runs from {} ({}) to {} ({}); by a site-block bootstrap at α = \
+             {level}, Holm over the {tested} sizes tested, {}.",
             sweep_name(s),
             fixed(lowest.1, 3),
             sites_text(lowest.0),
             fixed(highest.1, 3),
             sites_text(highest.0),
-            parts.join("; ")
+            if parts.is_empty() { "nothing can be read".to_string() } else { parts.join("; ") }
         ));
     }
     out
@@ -319,9 +356,19 @@ fn block(sweep: &SweepInfo, alpha: f64) -> SweepBlock {
         let each = if sampled.iter().all(|z| z.subsets == first.subsets) { format!(" of {} subsets each", first.subsets) } else { String::new() };
         about += &format!("; at {} sites a seeded sample{each} (seed {})", sizes_text(&sizes), s.seed);
     }
+    let ill: usize = s.sizes.iter().map(|z| z.ill_conditioned).sum();
     about += &format!(": {fits} fits");
     if degenerate > 0 {
         about += &format!(", and {degenerate} degenerate (collinear sites) skipped");
+    }
+    if ill > 0 {
+        about += &format!(
+            "; {ill} of the fits are ill-conditioned (sites within {} mm of a line: {}), kept in tables/sweep-{}.csv but left out of \
+             every statistic here",
+            fixed(s.min_altitude_mm, 0),
+            ILL_CONDITIONED_RULE,
+            s.id
+        );
     }
     about += ".";
     SweepBlock {
@@ -354,17 +401,21 @@ fn table(s: &SweepSummary, alpha: f64) -> Table {
                 (Some(lo), Some(hi)) => interval([lo, hi]),
                 _ => "-".to_string(),
             };
-            let rho = match z.spearman_diagonal.rho {
-                Some(rho) => format!("{} ({})", fixed(rho, 3), p_value_at(z.spearman_diagonal.p, alpha)),
+            let rank = &z.spearman_diagonal;
+            let rho = match rank.rho {
+                Some(rho) => format!("{}{}", fixed(rho, 3), rank.ci.map_or(String::new(), |ci| format!(" {}", interval(ci)))),
                 None => "n/a".to_string(),
             };
             vec![
                 number_cell(z.size.to_string(), false),
                 fits,
                 number_cell(z.degenerate.to_string(), false),
+                number_cell(z.ill_conditioned.to_string(), false),
                 number_cell(fixed_or_na(z.median_mm, 3), false),
                 number_cell(band, false),
+                number_cell(z.spearman_diagonal.patterns.to_string(), false),
                 number_cell(rho, false),
+                number_cell(p_value_at(rank.p_holm, alpha), rank.reading == RankReading::LargerLower || rank.reading == RankReading::LargerHigher),
                 text_cell(pattern(&z.best)),
                 mean(&z.best),
                 number_cell(fixed_or_na(z.best.as_ref().and_then(|b| b.honest_mean_mm), 3), false),
@@ -379,9 +430,15 @@ fn table(s: &SweepSummary, alpha: f64) -> Table {
             header("training sites"),
             header_titled("fits", "fits attempted (three-point: ordered triples)"),
             header_titled("degenerate", "fits skipped: collinear sites"),
-            header_titled("median (mm)", "median over the fits of their held-out mean error"),
-            header_titled("5-95 % (mm)", "5th and 95th percentiles of the fits' held-out means"),
-            header_titled("rho (p)", "Spearman's rho of held-out mean against the pattern's diagonal, and its p"),
+            header_titled("ill-conditioned", "fits kept in the rows but left out of every statistic: sites within min_altitude_mm of a line"),
+            header_titled("median (mm)", "median over the well-conditioned fits of their held-out mean error"),
+            header_titled("5-95 % (mm)", "5th and 95th percentiles of those fits' held-out means"),
+            header_titled("patterns", "patterns correlated: one value each, a three-point triple's orders averaged"),
+            header_titled(
+                "rho [site interval]",
+                "Spearman's rho of the pattern's held-out mean against its diagonal, with the percentile interval of a site-block bootstrap",
+            ),
+            header_titled("p (Holm)", "two-sided bootstrap p of rho = 0, Holm-adjusted over the sweep's sizes"),
             header(if is_three_point(s) { "best order" } else { "best pattern" }),
             header_titled("best mean (mm)", "its held-out mean: the best of many on the same data, optimistic"),
             header_titled("honest (mm)", "nested leave-one-site-out: the figure to expect"),
@@ -401,12 +458,12 @@ fn snippet(s: &SweepSummary) -> String {
         let what = if is_three_point(s) { "three-point order".to_string() } else { format!("{}-site {}", z.size, method_name(&s.method).to_lowercase()) };
         let (comment, label) = match best.honest_mean_mm {
             Some(h) => (
-                format!("# {}: held-out mean {} mm, the best of {} fits; honest {} mm", sites_text(z.size), fixed(best.mean_mm, 3), fits_made(z), fixed(h, 3)),
+                format!("# {}: held-out mean {} mm, the best of {} fits; honest {} mm", sites_text(z.size), fixed(best.mean_mm, 3), fits_used(z), fixed(h, 3)),
                 format!("Best {what} (honest held-out {} mm)", fixed(h, 3)),
             ),
             None => (
-                format!("# {}: held-out mean {} mm, the best of {} fits; no honest figure", sites_text(z.size), fixed(best.mean_mm, 3), fits_made(z)),
-                format!("Best {what} (held-out {} mm, best of {}; no honest figure)", fixed(best.mean_mm, 3), fits_made(z)),
+                format!("# {}: held-out mean {} mm, the best of {} fits; no honest figure", sites_text(z.size), fixed(best.mean_mm, 3), fits_used(z)),
+                format!("Best {what} (held-out {} mm, best of {}; no honest figure)", fixed(best.mean_mm, 3), fits_used(z)),
             ),
         };
         let mut lines = vec![

@@ -47,6 +47,8 @@ fn input(model: &ReportModel, id: &str, method: SweepMethod, sizes: Vec<usize>) 
         seed: 5,
         fle_sq_mm2: None,
         row_details: true,
+        resamples: 200,
+        confidence: 0.95,
     }
 }
 
@@ -138,8 +140,13 @@ fn the_section_quotes_the_summary() {
     }
     // Conclusion 3 over every triangle, from the three-point sweep.
     let three = &model.sweeps[1].summary.sizes[0];
-    let rho = fixed(three.spearman_diagonal.rho.unwrap(), 3);
-    assert!(quotes(&format!("Spearman's rho = {rho} (p ")));
+    let rank = &three.spearman_diagonal;
+    let ci = rank.ci.unwrap();
+    assert!(quotes(&format!("Spearman's rho = {} [{}, {}] (site-block bootstrap, p ", fixed(rank.rho.unwrap(), 3), fixed(ci[0], 3), fixed(ci[1], 3))));
+    assert!(quotes(&format!("over the {} triples (each triple's orders averaged", rank.patterns)));
+    // The least-squares sweep reads its sizes with Holm over them.
+    let tested = ls.sizes.iter().filter(|z| z.spearman_diagonal.p_holm.is_some()).count();
+    assert!(quotes(&format!("by a site-block bootstrap at α = 0.050, Holm over the {tested} sizes tested")));
 
     // A table per sweep, its figures, and the snippets.
     assert!(html.contains("id=\"tab-sweep-ls\"") && html.contains("id=\"tab-sweep-order\""));

@@ -9,8 +9,8 @@ use super::SweepInput;
 use super::result::{Sweep, SweepRows};
 use super::subsets::{Chosen, Subset, TRIPLE_ORDERS, choose};
 use super::summary::summarise;
-use super::working::{Prepared, Scored, SizeFits, Target};
-use crate::geometry::{PointMoments, apply, rigid_fit};
+use super::working::{Pattern, Prepared, Scored, SizeFits, Target};
+use crate::geometry::{PointMoments, apply, rigid_fit, smallest_altitude};
 use crate::random::Stream;
 use crate::registration::tre::{TreConfiguration, fle_effective_sq_mm2, predicted_rms_mm};
 use crate::registration::{Combinatorial, DEFAULT_MIN_ALTITUDE_MM, Registration, RegistrationError, SweepMethod, ThreePoint, TrainingPoint};
@@ -88,18 +88,28 @@ fn fit_size(prepared: &Prepared, k: usize, chosen: &Chosen, rows: &mut SweepRows
             chunk.par_iter().map(|subset| orders(prepared.method, subset).iter().map(|o| fit_one(prepared, o)).collect()).collect();
         for group in scored {
             let mut made = Vec::with_capacity(group.len());
+            let mut kept = Vec::with_capacity(group.len());
             for fit in group {
                 fits.attempted += 1;
                 let Some(fit) = fit else {
                     fits.degenerate += 1;
                     continue;
                 };
-                fits.honest.add(prepared, &fit, rows.len());
                 push_row(prepared, k, &fit, rows);
+                // An ill-conditioned pattern is a row, not a result (every order shares it).
+                if fit.ill_conditioned {
+                    fits.ill_conditioned += 1;
+                    continue;
+                }
+                fits.honest.add(prepared, &fit, rows.len() - 1);
                 made.push(rows.len() - 1);
+                kept.push(fit);
             }
-            fits.valid.extend_from_slice(&made);
-            fits.groups.push(made);
+            if let Some(pattern) = Pattern::of(&kept) {
+                fits.valid.extend_from_slice(&made);
+                fits.groups.push(made);
+                fits.patterns.push(pattern);
+            }
         }
     }
     fits
@@ -115,6 +125,7 @@ fn push_row(prepared: &Prepared, k: usize, fit: &Scored, rows: &mut SweepRows) {
     rows.diagonal_mm.push(fit.diagonal_mm);
     rows.hull_area_mm2.push(fit.hull_area_mm2);
     rows.tre_pred_rms_mm.push(fit.tre_pred_rms_mm);
+    rows.ill_conditioned.push(fit.ill_conditioned);
 }
 
 /// The fits of one subset: each of a triple's six orders for three-point, else one.
@@ -159,9 +170,10 @@ fn fit_one(prepared: &Prepared, order: &[u16]) -> Option<Scored> {
         return None;
     }
     let layout: Vec<Vector3<f64>> = order.iter().map(|&i| prepared.pool_n[i as usize]).collect();
-    let config = if prepared.row_details { TreConfiguration::of(&layout).ok() } else { None };
+    let config = TreConfiguration::of(&layout).ok();
+    let ill_conditioned = ill_conditioned(&layout, config.as_ref(), min_altitude_mm(prepared.method));
     let tre_pred_rms_mm = match (&config, prepared.fle_sq_mm2) {
-        (Some(config), Some(fle_sq)) => {
+        (Some(config), Some(fle_sq)) if prepared.row_details => {
             let seatings: usize = order.iter().map(|&i| prepared.pool_readings[i as usize].len()).sum();
             let fle_eff_sq = fle_effective_sq_mm2(fle_sq, seatings as f64 / order.len() as f64).ok()?;
             let held_out: Vec<f64> =
@@ -178,9 +190,30 @@ fn fit_one(prepared: &Prepared, order: &[u16]) -> Option<Scored> {
         max_mm,
         per_target,
         diagonal_mm: diagonal(&layout),
-        hull_area_mm2: config.map_or(0.0, |c| hull_area(&layout, &c)),
+        hull_area_mm2: config.filter(|_| prepared.row_details).map_or(0.0, |c| hull_area(&layout, &c)),
         tre_pred_rms_mm,
+        ill_conditioned,
     })
+}
+
+/// The guard of ill-conditioned patterns: the three-point method's own 10 mm, or a
+/// combinatorial sweep's `min_altitude_mm` (the same rule that skips its triples).
+pub(super) fn min_altitude_mm(method: SweepMethod) -> f64 {
+    match method {
+        SweepMethod::Combinatorial(parameters) => parameters.min_altitude_mm,
+        SweepMethod::LeastSquares | SweepMethod::ThreePoint => DEFAULT_MIN_ALTITUDE_MM,
+    }
+}
+
+/// `ILL_CONDITIONED_RULE`: a triple whose smallest altitude is below `min_altitude_mm`
+/// (what refuses a three-point fit, eqs. (1)-(5)); a larger set whose RMS distance from
+/// its principal line (its smallest spread in its plane) is below it. Fewer than three
+/// sites, or sites on a line, fix no rotation about that line.
+fn ill_conditioned(layout: &[Vector3<f64>], config: Option<&TreConfiguration>, min_altitude_mm: f64) -> bool {
+    match layout {
+        [a, b, c] => smallest_altitude(a, b, c) < min_altitude_mm,
+        _ => config.is_none_or(|c| c.axis_rms_mm()[0] < min_altitude_mm),
+    }
 }
 
 /// The largest distance between two points.

@@ -17,6 +17,7 @@ fn frame(rows: &SweepRows) -> PolarsResult<DataFrame> {
             Column::new("diagonal_mm".into(), &rows.diagonal_mm),
             Column::new("hull_area_mm2".into(), &rows.hull_area_mm2),
             Column::new("tre_pred_rms_mm".into(), &rows.tre_pred_rms_mm),
+            Column::new("ill_conditioned".into(), &rows.ill_conditioned),
         ],
     )
 }

@@ -10,6 +10,7 @@
 mod fit;
 pub mod frame;
 mod order;
+mod rank;
 mod result;
 mod subsets;
 mod summary;
@@ -21,7 +22,8 @@ use crate::data::model::{Seating, Site};
 use crate::registration::SweepMethod;
 
 pub use result::{
-    CONSISTENT_BEST_FRACTION, Knee, OrderEffect, OrderRule, OrderSet, PatternScore, SizeSummary, SpearmanSummary, Sweep, SweepRows, SweepSummary,
+    CONSISTENT_BEST_FRACTION, ILL_CONDITIONED_RULE, Knee, OrderEffect, OrderRule, OrderSet, PatternScore, RankReading, SizeSummary, SpearmanSummary, Sweep,
+    SweepRows, SweepSummary,
 };
 
 /// What a sweep computes from: its method and pool, every site and the seatings it
@@ -46,9 +48,14 @@ pub struct SweepInput {
     /// The pooled localisation error FLE² of the dataset's repeated seatings (SPEC §14),
     /// for each fit's predicted error; `None` without repeats.
     pub fle_sq_mm2: Option<f64>,
-    /// Each row's hull area and predicted error, which only the written rows show: an
-    /// ensemble member keeps the summary alone and leaves them out (zero and `None`).
+    /// Each row's hull area and predicted error, and the bootstrap interval of the rank
+    /// correlation, which only the written outputs show: an ensemble member keeps the
+    /// summary alone and leaves them out (zero, `None`).
     pub row_details: bool,
+    /// Site-block bootstrap resamples of the rank correlation (0: none).
+    pub resamples: usize,
+    /// The level of its interval; α = 1 − confidence for the size-wise readings.
+    pub confidence: f64,
 }
 
 pub use fit::sweep;

@@ -25,6 +25,10 @@ pub struct SweepRows {
     /// Eq. (46) plus FLE (SPEC §14), the RMS error expected of a held-out seating,
     /// averaged over the held-out sites.
     pub tre_pred_rms_mm: Vec<Option<f64>>,
+    /// The pattern's sites are within `min_altitude_mm` of a line (`ILL_CONDITIONED_RULE`):
+    /// the fit is kept here but left out of every statistic of the summary.
+    #[serde(default)]
+    pub ill_conditioned: Vec<bool>,
 }
 
 impl SweepRows {
@@ -51,6 +55,15 @@ pub struct SweepSummary {
     pub method: String,
     pub pool: Vec<String>,
     pub seed: u64,
+    /// The guard of `ill_conditioned` patterns: the three-point method's own (or the
+    /// combinatorial sweep's `min_altitude_mm`).
+    #[serde(default)]
+    pub min_altitude_mm: f64,
+    /// Site-block bootstrap resamples of each size's rank correlation.
+    #[serde(default)]
+    pub resamples: usize,
+    #[serde(default)]
+    pub confidence: f64,
     pub sizes: Vec<SizeSummary>,
     pub knee: Option<Knee>,
     pub order_effect: Option<OrderEffect>,
@@ -66,6 +79,11 @@ pub struct SizeSummary {
     pub sampled: bool,
     /// Fits skipped as degenerate (collinear sites).
     pub degenerate: usize,
+    /// Fits made on ill-conditioned patterns (`ILL_CONDITIONED_RULE`): in the rows, left
+    /// out of this size's statistics (percentiles, best and worst, honest figures, rank
+    /// correlation, order effect).
+    #[serde(default)]
+    pub ill_conditioned: usize,
     /// numpy's linear percentiles of the fits' held-out means; `None` when no fit of the
     /// size could be made.
     pub median_mm: Option<f64>,
@@ -87,12 +105,50 @@ pub struct PatternScore {
     pub honest_mean_mm: Option<f64>,
 }
 
-/// Spearman's rho of the fits' held-out means against their pattern diagonals.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// Spearman's rho of the patterns' held-out means against their diagonals, one value
+/// per pattern (a three-point triple's orders averaged: its six fits share their sites),
+/// with a site-block bootstrap: the scored sites resampled with replacement and every
+/// pattern's held-out mean recomputed from the resampled sites. The patterns are all
+/// scored at the same sites, so no p over patterns or fits is given.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct SpearmanSummary {
+    /// Patterns correlated (well-conditioned, with at least one fit).
+    #[serde(default)]
+    pub patterns: usize,
     pub rho: Option<f64>,
-    pub p: Option<f64>,
+    /// Percentile interval of rho over the resamples, at the sweep's confidence.
+    #[serde(default)]
+    pub ci: Option<[f64; 2]>,
+    /// Two-sided bootstrap p of rho = 0: 2 min(#(rho* <= 0) + 1, #(rho* >= 0) + 1) / (B + 1),
+    /// at most 1, over the B resamples that gave a rho.
+    #[serde(default)]
+    pub p_bootstrap: Option<f64>,
+    /// `p_bootstrap` adjusted by Holm over the sweep's sizes.
+    #[serde(default)]
+    pub p_holm: Option<f64>,
+    /// What `p_holm` against α = 1 − confidence and rho's sign say.
+    #[serde(default)]
+    pub reading: RankReading,
 }
+
+/// Whether larger patterns give lower held-out error at a size.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RankReading {
+    /// rho < 0 with Holm p < α.
+    LargerLower,
+    /// rho > 0 with Holm p < α: against the paper's conclusion 3.
+    LargerHigher,
+    /// Holm p ≥ α.
+    NotSignificant,
+    /// No rho (fewer than three patterns, a constant variable) or no bootstrap.
+    #[default]
+    NotTested,
+}
+
+/// When a pattern is ill-conditioned, as `docs/methods.md` states it.
+pub const ILL_CONDITIONED_RULE: &str =
+    "a triple whose smallest altitude, or a larger set whose RMS distance from its line of largest spread, is below min_altitude_mm";
 
 /// The smallest size whose median is within the fraction `within` of the largest size's.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -3,9 +3,11 @@
 
 use super::SweepInput;
 use super::order::order_effect;
-use super::result::{Knee, PatternScore, SizeSummary, SpearmanSummary, SweepRows, SweepSummary};
+use super::rank::{adjust_over_sizes, rank_correlation};
+use super::result::{Knee, PatternScore, SizeSummary, SweepRows, SweepSummary};
 use super::working::{Honest, Prepared, SizeFits};
-use crate::stats::{quantile_linear, spearman};
+use crate::random::Stream;
+use crate::stats::quantile_linear;
 use crate::tables::TablesError;
 
 /// A knee is a size whose median is within this fraction of the largest size's.
@@ -17,9 +19,13 @@ fn stats_error(id: &str, size: usize) -> impl Fn(crate::stats::StatsError) -> Ta
 
 pub(super) fn summarise(input: &SweepInput, prepared: &Prepared, sizes: Vec<SizeFits>, rows: &SweepRows) -> Result<SweepSummary, TablesError> {
     let mut summaries = Vec::with_capacity(sizes.len());
+    // The interval is shown only with the written outputs (`row_details`).
+    let resamples = if input.row_details { input.resamples } else { 0 };
     for fits in &sizes {
-        summaries.push(size_summary(input, fits, rows)?);
+        summaries.push(size_summary(input, prepared, fits, rows, resamples)?);
     }
+    adjust_over_sizes(&mut summaries.iter_mut().map(|s| &mut s.spearman_diagonal).collect::<Vec<_>>(), 1.0 - input.confidence)
+        .map_err(|source| TablesError::SweepStats { id: input.id.clone(), size: 0, source })?;
     let largest = summaries.iter().rev().find_map(|s| s.median_mm);
     let knee = largest.and_then(|last| {
         summaries.iter().find(|s| s.median_mm.is_some_and(|m| (m - last).abs() <= KNEE_WITHIN * last)).map(|s| Knee { within: KNEE_WITHIN, size: s.size })
@@ -33,16 +39,18 @@ pub(super) fn summarise(input: &SweepInput, prepared: &Prepared, sizes: Vec<Size
         method: input.method.as_str().to_string(),
         pool: prepared.pool_ids.clone(),
         seed: input.seed,
+        min_altitude_mm: super::fit::min_altitude_mm(input.method),
+        resamples,
+        confidence: input.confidence,
         sizes: summaries,
         knee,
         order_effect,
     })
 }
 
-fn size_summary(input: &SweepInput, fits: &SizeFits, rows: &SweepRows) -> Result<SizeSummary, TablesError> {
+fn size_summary(input: &SweepInput, prepared: &Prepared, fits: &SizeFits, rows: &SweepRows, resamples: usize) -> Result<SizeSummary, TablesError> {
     let error = || stats_error(&input.id, fits.size);
     let means: Vec<f64> = fits.valid.iter().map(|&r| rows.mean_mm[r]).collect();
-    let diagonals: Vec<f64> = fits.valid.iter().map(|&r| rows.diagonal_mm[r]).collect();
     let quantile = |q| if means.is_empty() { Ok(None) } else { quantile_linear(&means, q).map(Some).map_err(error()) };
     let pick = |better: fn(f64, f64) -> bool| {
         fits.valid.iter().copied().fold(None::<usize>, |chosen, r| match chosen {
@@ -53,17 +61,14 @@ fn size_summary(input: &SweepInput, fits: &SizeFits, rows: &SweepRows) -> Result
     let pattern = |row: Option<usize>, honest: Option<f64>| {
         row.map(|r| PatternScore { sites: rows.sites[r].split(' ').map(String::from).collect(), mean_mm: rows.mean_mm[r], honest_mean_mm: honest })
     };
-    let spearman_diagonal = if means.len() >= 3 {
-        let s = spearman(&diagonals, &means).map_err(error())?;
-        SpearmanSummary { rho: s.r, p: s.p }
-    } else {
-        SpearmanSummary { rho: None, p: None }
-    };
+    let mut stream = Stream::for_node(input.seed, &format!("sweep/{}/size-{}/rank", input.id, fits.size));
+    let spearman_diagonal = rank_correlation(&fits.patterns, prepared.targets.len(), resamples, input.confidence, &mut stream).map_err(error())?;
     Ok(SizeSummary {
         size: fits.size,
         subsets: fits.attempted,
         sampled: fits.sampled,
         degenerate: fits.degenerate,
+        ill_conditioned: fits.ill_conditioned,
         median_mm: quantile(0.5)?,
         p05_mm: quantile(0.05)?,
         p95_mm: quantile(0.95)?,

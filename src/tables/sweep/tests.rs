@@ -38,6 +38,8 @@ fn fixture(sd: f64, systematic: f64) -> SweepInput {
         seed: 1,
         fle_sq_mm2: Some(3.0 * sd * sd),
         row_details: true,
+        resamples: 200,
+        confidence: 0.95,
     }
 }
 
@@ -177,4 +179,73 @@ fn a_sampled_size_is_recorded_and_reproducible() {
     unique.dedup();
     assert_eq!(unique.len(), 7);
     assert!(!a.summary.sizes[2].sampled, "C(6, 5) = 6 <= 7");
+}
+
+/// A seventh site 1.5 mm off the line through S0 and S1 makes the least-squares triple
+/// (S0, S1, S6) ill-conditioned (smallest altitude below 10 mm): its row stays, marked,
+/// and it is in none of the statistics; the three-point sweep cannot fit it at all.
+#[test]
+fn an_ill_conditioned_triple_is_a_row_but_not_a_result() {
+    let mut input = fixture(0.05, 0.3);
+    let off = Site { id: "S6".into(), position: Vector3::new(300.0, 1.5, 0.0) };
+    let truth = rigid_from_parts(&rotation_from_euler_zyx(0.4, -0.1, 2.0), &Vector3::new(350.0, -700.0, 20.0));
+    let to_r = rigid_inverse(&truth);
+    for (phase, reps) in [("registration", 2u32), ("verification", 3)] {
+        for rep in 1..=reps {
+            let s = Seating { phase: phase.into(), site: "S6".into(), rep, position: apply(&to_r, &off.position), orientation: None };
+            if phase == "registration" { input.training.push(s) } else { input.scored.push(s) }
+        }
+    }
+    input.pool.push(off.clone());
+    input.sites.push(off);
+    input.sizes = vec![3, 4];
+    let got = sweep(&input).unwrap();
+    let row = (0..got.rows.len()).find(|&i| got.rows.sites[i] == "S0 S1 S6").unwrap();
+    assert!(got.rows.ill_conditioned[row]);
+    let ill: Vec<&String> = (0..got.rows.len()).filter(|&i| got.rows.ill_conditioned[i]).map(|i| &got.rows.sites[i]).collect();
+    assert_eq!(ill, [&got.rows.sites[row]], "only that triple: every 4-set with S0, S1, S6 has a fourth site far off the line");
+    let three = &got.summary.sizes[0];
+    assert_eq!((three.subsets, three.degenerate, three.ill_conditioned), (35, 0, 1));
+    assert_eq!(three.spearman_diagonal.patterns, 34);
+    for p in [&three.best, &three.worst] {
+        assert_ne!(p.as_ref().unwrap().sites, ["S0", "S1", "S6"]);
+    }
+    let used: Vec<f64> = (0..got.rows.len()).filter(|&i| got.rows.size[i] == 3 && i != row).map(|i| got.rows.mean_mm[i]).collect();
+    assert!((three.median_mm.unwrap() - percentile(&used, 0.5)).abs() < 1e-12);
+    assert_eq!(got.summary.min_altitude_mm, crate::registration::DEFAULT_MIN_ALTITUDE_MM);
+    // The CSV carries the column.
+    let (csv, _) = frame::sweep_files(&got.rows).unwrap();
+    let csv = String::from_utf8(csv).unwrap();
+    assert!(csv.lines().next().unwrap().ends_with(",ill_conditioned"));
+    assert_eq!(csv.lines().filter(|l| l.ends_with(",true")).count(), 1);
+    // Three-point: the triple is refused by the method's own guard (degenerate), not fitted.
+    input.method = SweepMethod::ThreePoint;
+    input.sizes = vec![3];
+    let tp = sweep(&input).unwrap();
+    assert_eq!((tp.summary.sizes[0].degenerate, tp.summary.sizes[0].ill_conditioned), (6, 0));
+}
+
+/// A three-point sweep's rho is over triples, each the mean of its orders' held-out
+/// means, and its bootstrap is the same whatever the thread count.
+#[test]
+fn the_rank_correlation_is_per_triple_and_deterministic() {
+    let mut input = fixture(0.05, 0.3);
+    input.method = SweepMethod::ThreePoint;
+    input.sizes = vec![3];
+    let got = sweep(&input).unwrap();
+    let rank = &got.summary.sizes[0].spearman_diagonal;
+    assert_eq!(rank.patterns, 20);
+    let (diagonals, means): (Vec<f64>, Vec<f64>) =
+        got.rows.mean_mm.chunks(6).zip(got.rows.diagonal_mm.chunks(6)).map(|(m, d)| (d[0], m.iter().sum::<f64>() / 6.0)).unzip();
+    let direct = crate::stats::spearman(&diagonals, &means).unwrap().r.unwrap();
+    assert!((rank.rho.unwrap() - direct).abs() < 1e-12, "{:?} against {direct}", rank.rho);
+    let ci = rank.ci.unwrap();
+    assert!(ci[0] <= ci[1] && rank.p_holm == rank.p_bootstrap, "one size: Holm over one");
+    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap().install(|| sweep(&input).unwrap());
+    assert_eq!(one, got);
+    // A member (no row details) keeps rho but draws no bootstrap.
+    input.row_details = false;
+    let member = sweep(&input).unwrap();
+    assert_eq!(member.summary.sizes[0].spearman_diagonal.rho, rank.rho);
+    assert_eq!(member.summary.sizes[0].spearman_diagonal.ci, None);
 }

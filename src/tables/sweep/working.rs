@@ -45,6 +45,7 @@ pub(super) struct Scored {
     pub diagonal_mm: f64,
     pub hull_area_mm2: f64,
     pub tre_pred_rms_mm: Option<f64>,
+    pub ill_conditioned: bool,
 }
 
 impl Scored {
@@ -59,16 +60,49 @@ pub(super) struct SizeFits {
     pub sampled: bool,
     pub attempted: usize,
     pub degenerate: usize,
-    /// Row indices of the fits made, in fit order.
+    /// Fits made on ill-conditioned patterns: rows, but in none of the lists below.
+    pub ill_conditioned: usize,
+    /// Row indices of the well-conditioned fits made, in fit order.
     pub valid: Vec<usize>,
-    /// The rows of each subset's fits, in order (up to six per triple for three-point).
+    /// The rows of each well-conditioned subset's fits, in order (up to six per triple
+    /// for three-point).
     pub groups: Vec<Vec<usize>>,
+    /// One per entry of `groups`: the pattern its fits make.
+    pub patterns: Vec<Pattern>,
     pub honest: Honest,
+}
+
+/// A subset's fits as one pattern: its diagonal, and per target the sum of errors and
+/// seatings averaged over its fits (a triple's orders share their held-out sites, so the
+/// mean of the orders' means is Σ sums / Σ seatings of these averages).
+pub(super) struct Pattern {
+    pub diagonal_mm: f64,
+    pub per_target: Vec<(f64, u32)>,
+}
+
+impl Pattern {
+    /// The mean of the fits' held-out means.
+    pub fn of(fits: &[Scored]) -> Option<Pattern> {
+        let first = fits.first()?;
+        let count = fits.len() as f64;
+        let per_target = (0..first.per_target.len()).map(|t| (fits.iter().map(|f| f.per_target[t].0).sum::<f64>() / count, first.per_target[t].1)).collect();
+        Some(Pattern { diagonal_mm: first.diagonal_mm, per_target })
+    }
 }
 
 impl SizeFits {
     pub fn new(size: usize, sampled: bool, targets: usize) -> SizeFits {
-        SizeFits { size, sampled, attempted: 0, degenerate: 0, valid: Vec::new(), groups: Vec::new(), honest: Honest::new(targets) }
+        SizeFits {
+            size,
+            sampled,
+            attempted: 0,
+            degenerate: 0,
+            ill_conditioned: 0,
+            valid: Vec::new(),
+            groups: Vec::new(),
+            patterns: Vec::new(),
+            honest: Honest::new(targets),
+        }
     }
 }
 

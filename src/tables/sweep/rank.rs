@@ -1,0 +1,169 @@
+//! Conclusion 3 read over a sweep's patterns: Spearman's rho between each pattern's
+//! diagonal and its held-out mean, one value per pattern, with a site-block bootstrap.
+//! The patterns of a size are all scored at the same sites, so neither the fits nor the
+//! patterns are independent: the bootstrap resamples the scored sites (with
+//! replacement), recomputes every pattern's held-out mean from the resampled sites and
+//! correlates again. Size-wise readings are Holm-adjusted over the sweep's sizes.
+
+use rayon::prelude::*;
+
+use super::result::{RankReading, SpearmanSummary};
+use super::working::Pattern;
+use crate::random::Stream;
+use crate::stats::{StatsError, holm, quantile_linear, spearman};
+
+/// The patterns' (diagonals, held-out means) where they have held-out seatings, each
+/// site of `weights` counted that many times (the point estimate: once each).
+fn pattern_means(patterns: &[Pattern], weights: &[u32]) -> (Vec<f64>, Vec<f64>) {
+    let mut diagonals = Vec::with_capacity(patterns.len());
+    let mut means = Vec::with_capacity(patterns.len());
+    for p in patterns {
+        let (mut sum, mut n) = (0.0, 0u64);
+        for (&(s, k), &w) in p.per_target.iter().zip(weights) {
+            if w > 0 && k > 0 {
+                sum += w as f64 * s;
+                n += w as u64 * k as u64;
+            }
+        }
+        if n > 0 {
+            diagonals.push(p.diagonal_mm);
+            means.push(sum / n as f64);
+        }
+    }
+    (diagonals, means)
+}
+
+/// rho of one set of weights; `None` below three patterns or where rho is undefined.
+fn rho_of(patterns: &[Pattern], weights: &[u32]) -> Result<Option<f64>, StatsError> {
+    let (diagonals, means) = pattern_means(patterns, weights);
+    if means.len() < 3 {
+        return Ok(None);
+    }
+    Ok(spearman(&diagonals, &means)?.r)
+}
+
+/// The size's rank correlation with `resamples` site-block resamples drawn from `stream`
+/// (resample b draws the targets' count of indices with `stream.below`, b = 0, 1, ...,
+/// all drawn before any is scored, so the result does not depend on the thread count).
+pub(super) fn rank_correlation(
+    patterns: &[Pattern],
+    targets: usize,
+    resamples: usize,
+    confidence: f64,
+    stream: &mut Stream,
+) -> Result<SpearmanSummary, StatsError> {
+    let once = vec![1u32; targets];
+    let (_, means) = pattern_means(patterns, &once);
+    let rho = rho_of(patterns, &once)?;
+    let mut summary = SpearmanSummary { patterns: means.len(), rho, ..SpearmanSummary::default() };
+    if rho.is_none() || resamples == 0 || targets == 0 {
+        return Ok(summary);
+    }
+    let draws: Vec<Vec<u32>> = (0..resamples)
+        .map(|_| {
+            let mut weights = vec![0u32; targets];
+            for _ in 0..targets {
+                weights[stream.below(targets as u64) as usize] += 1;
+            }
+            weights
+        })
+        .collect();
+    let rhos: Vec<Option<f64>> = draws.par_iter().map(|w| rho_of(patterns, w)).collect::<Result<_, _>>()?;
+    let rhos: Vec<f64> = rhos.into_iter().flatten().collect();
+    if rhos.is_empty() {
+        return Ok(summary);
+    }
+    let a = 1.0 - confidence;
+    summary.ci = Some([quantile_linear(&rhos, a / 2.0)?, quantile_linear(&rhos, 1.0 - a / 2.0)?]);
+    let below = rhos.iter().filter(|&&r| r <= 0.0).count();
+    let above = rhos.iter().filter(|&&r| r >= 0.0).count();
+    summary.p_bootstrap = Some((2.0 * (below.min(above) + 1) as f64 / (rhos.len() + 1) as f64).min(1.0));
+    Ok(summary)
+}
+
+/// Holm over the sizes that have a bootstrap p, and each size's reading at `alpha`.
+pub(super) fn adjust_over_sizes(summaries: &mut [&mut SpearmanSummary], alpha: f64) -> Result<(), StatsError> {
+    let tested: Vec<usize> = (0..summaries.len()).filter(|&i| summaries[i].p_bootstrap.is_some()).collect();
+    let p: Vec<f64> = tested.iter().filter_map(|&i| summaries[i].p_bootstrap).collect();
+    for (&i, adjusted) in tested.iter().zip(holm(&p)?) {
+        summaries[i].p_holm = Some(adjusted);
+    }
+    for s in summaries.iter_mut() {
+        s.reading = match (s.rho, s.p_holm) {
+            (Some(rho), Some(p)) if p < alpha && rho < 0.0 => RankReading::LargerLower,
+            (Some(rho), Some(p)) if p < alpha && rho > 0.0 => RankReading::LargerHigher,
+            (Some(_), Some(_)) => RankReading::NotSignificant,
+            _ => RankReading::NotTested,
+        };
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Per-order means of triples (`tests/fixtures/stats/reference.json`,
+    /// `sweep_pattern_spearman`): averaged per triple here as the sweep averages them,
+    /// then Spearman against scipy's on the averages computed by the script.
+    #[test]
+    fn per_pattern_rho_matches_scipy_on_averaged_orders() {
+        let reference: serde_json::Value = serde_json::from_str(include_str!("../../../tests/fixtures/stats/reference.json")).unwrap();
+        let cases = reference["sweep_pattern_spearman"].as_array().expect("sweep_pattern_spearman in reference.json");
+        assert!(cases.len() >= 2);
+        let numbers = |v: &serde_json::Value| v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect::<Vec<f64>>();
+        for case in cases {
+            let name = case["name"].as_str().unwrap();
+            let diagonals = numbers(&case["diagonal_mm"]);
+            // One target per order's mean: sum = mean, one seating, the same seatings per order.
+            let patterns: Vec<Pattern> = case["order_means_mm"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .zip(&diagonals)
+                .map(|(orders, &diagonal_mm)| {
+                    let orders = numbers(orders);
+                    let count = orders.len() as f64;
+                    Pattern { diagonal_mm, per_target: vec![(orders.iter().sum::<f64>() / count, 1)] }
+                })
+                .collect();
+            let got = rank_correlation(&patterns, 1, 0, 0.95, &mut Stream::for_node(1, "unused")).unwrap();
+            assert_eq!(got.patterns, diagonals.len(), "{name}");
+            crate::stats::reference::assert_close(name, got.rho.unwrap(), case["rho"].as_f64().unwrap(), 1e-9);
+            // The averages themselves, against numpy's.
+            let (_, means) = pattern_means(&patterns, &[1]);
+            for (m, want) in means.iter().zip(numbers(&case["pattern_means_mm"])) {
+                crate::stats::reference::assert_close(name, *m, want, 1e-12);
+            }
+        }
+    }
+
+    /// Three sites, four patterns: the identity weights give the point estimate, the
+    /// bootstrap is the same for the same stream, and Holm runs over the sizes.
+    #[test]
+    fn the_bootstrap_is_deterministic_and_holm_adjusts_over_sizes() {
+        // Error falls with the diagonal overall, but not at every site alike.
+        let wobble = [0.0, 0.9, -0.4, 0.7, -0.8, 0.3, 0.5, -0.6];
+        let patterns: Vec<Pattern> = (0..8)
+            .map(|i| Pattern {
+                diagonal_mm: 100.0 * (i + 1) as f64,
+                per_target: vec![(3.0 - 0.2 * i as f64 + wobble[i], 3), (2.0 - 0.1 * i as f64 - wobble[7 - i], 2), (4.0 + wobble[(3 * i) % 8], 4), (1.0, 1)],
+            })
+            .collect();
+        let run = |seed| rank_correlation(&patterns, 4, 300, 0.95, &mut Stream::for_node(seed, "rank-test")).unwrap();
+        let (a, b, c) = (run(3), run(3), run(4));
+        assert_eq!(a, b);
+        assert_ne!(a.ci, c.ci);
+        assert_eq!(a.patterns, 8);
+        let ci = a.ci.unwrap();
+        assert!(ci[0] <= ci[1] && a.p_bootstrap.unwrap() > 0.0 && a.p_bootstrap.unwrap() <= 1.0);
+        let (mut x, mut y, mut none) = (a.clone(), SpearmanSummary { p_bootstrap: Some(0.01), ..a.clone() }, SpearmanSummary::default());
+        adjust_over_sizes(&mut [&mut x, &mut y, &mut none], 0.05).unwrap();
+        let want = holm(&[a.p_bootstrap.unwrap(), 0.01]).unwrap();
+        assert_eq!((x.p_holm, y.p_holm, none.p_holm), (Some(want[0]), Some(want[1]), None));
+        // Error falls with the diagonal here: rho < 0.
+        assert!(a.rho.unwrap() < 0.0);
+        assert_eq!(y.reading, if want[1] < 0.05 { RankReading::LargerLower } else { RankReading::NotSignificant });
+        assert_eq!(none.reading, RankReading::NotTested);
+    }
+}
