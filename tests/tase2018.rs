@@ -48,8 +48,23 @@ fn the_summary_states_the_run_versus_paper_counts() {
     let summary = &html[html.find("id=\"summary\"").unwrap()..html.find("class=\"conclusions\"").unwrap()];
     for (table, name) in [("table1", "Table I"), ("table2", "Table II")] {
         let t = &agreement["tables"][table];
-        let expected = format!("{name}: stars {} of {}, values {} of {}", t["stars_agree"], t["stars_total"], t["values_agree"], t["values_total"]);
+        let expected = format!(
+            "{name}: stars {} of {} (starring every row scores {}, none {}), values {} of {}",
+            t["stars_agree"], t["stars_total"], t["stars_if_all_starred"], t["stars_if_none_starred"], t["values_agree"], t["values_total"]
+        );
         assert!(summary.contains(&expected), "the summary lacks {expected:?}");
+    }
+    // The baselines are the paper's stars and blanks: Table I stars 5 of its 7 rows,
+    // Table II 8 of its 18 compared cells; the capture model's Table III 4 of 7.
+    let baselines = |table: &str| (agreement["tables"][table]["stars_if_all_starred"].as_u64(), agreement["tables"][table]["stars_if_none_starred"].as_u64());
+    assert_eq!(baselines("table1"), (Some(5), Some(2)));
+    assert_eq!(baselines("table2"), (Some(8), Some(10)));
+    assert_eq!(baselines("table3_model"), (Some(4), Some(3)));
+    // Each equals the count of the paper's stars (or blanks) among the compared cells.
+    for table in ["table1", "table2", "table3_model"] {
+        let stars: Vec<&serde_json::Value> = agreement["cells"].as_array().unwrap().iter().filter(|c| c["table"] == table && c["kind"] == "star").collect();
+        let starred = stars.iter().filter(|c| c["paper"].as_f64() == Some(1.0)).count() as u64;
+        assert_eq!(baselines(table), (Some(starred), Some(stars.len() as u64 - starred)), "{table}");
     }
     let t3 = &agreement["tables"]["table3"];
     assert_eq!(t3["stars_total"], 0, "reconstructed outcomes: Table III's stars are inputs, not counted");

@@ -249,15 +249,17 @@ fn table1(model: &ReportModel) -> Table {
         let mut line = format!(
             "r and p are seating-level: every seating counted as independent, as in the paper. The site interval is the {} percentile \
              interval of r over {} resamples of the sites (up to {sites}), each site's seatings together; a star holds at site level \
-             when it excludes 0. Of the {} starred rows, {} hold{}",
+             when it excludes 0. Of the {} starred row{}, {} {}{}",
             format_args!("{} %", fixed(u.confidence * 100.0, 1).trim_end_matches(".0")),
             u.resamples,
             starred.len(),
+            if starred.len() == 1 { "" } else { "s" },
             hold.len(),
+            if hold.len() == 1 { "holds" } else { "hold" },
             if hold.is_empty() { String::new() } else { format!(" ({})", hold.join(", ")) }
         );
         if !fail.is_empty() {
-            line += &format!("; {} do not ({})", fail.len(), fail.join(", "));
+            line += &format!("; {} {} not ({})", fail.len(), if fail.len() == 1 { "does" } else { "do" }, fail.join(", "));
         }
         notes.push(line + ".");
     }

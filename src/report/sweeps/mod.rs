@@ -15,7 +15,7 @@ pub use figures::{SweepFigures, render as render_figures};
 use super::cells::{Table, align_headers, header, header_titled, number_cell, text_cell};
 use super::evidence::{interval, percent};
 use super::model::{ReportModel, SweepInfo};
-use crate::format::{fixed, fixed_or_na, p_equals_at, p_value_at};
+use crate::format::{fixed, fixed_or_na, p_equals_at};
 use crate::tables::sweep::{ILL_CONDITIONED_RULE, OrderEffect, PatternScore, RankReading, SizeSummary, SpearmanSummary, SweepSummary};
 
 /// A median worst / best ratio over the triples from this on reads "the order matters".
@@ -232,6 +232,11 @@ fn patterns_text(sweep: &SweepSummary, s: &SpearmanSummary) -> String {
     }
 }
 
+/// "s" unless one.
+fn plural(n: usize) -> &'static str {
+    if n == 1 { "" } else { "s" }
+}
+
 /// ", 3 ill-conditioned patterns left out" where a size has any.
 fn left_out_text(sweep: &SweepSummary, z: &SizeSummary) -> String {
     match z.ill_conditioned {
@@ -276,8 +281,11 @@ fn diagonal_sentences(model: &ReportModel, alpha: f64) -> Vec<String> {
         }
         let tested = rhos.iter().filter(|r| r.2 != RankReading::NotTested).count();
         let ill: usize = s.sizes.iter().map(|z| z.ill_conditioned).sum();
-        let left_out =
-            if ill > 0 { format!(" ({ill} ill-conditioned fits, sites within {} mm of a line, left out)", fixed(s.min_altitude_mm, 0)) } else { String::new() };
+        let left_out = if ill > 0 {
+            format!(" ({ill} ill-conditioned fit{}, sites within {} mm of a line, left out)", plural(ill), fixed(s.min_altitude_mm, 0))
+        } else {
+            String::new()
+        };
         out.push(format!(
             "{}, per size: Spearman's rho over the patterns{left_out} runs from {} ({}) to {} ({}); by a site-block bootstrap at α = \
              {level}, Holm over the {tested} sizes tested, {}.",
@@ -363,8 +371,9 @@ fn block(sweep: &SweepInfo, alpha: f64) -> SweepBlock {
     }
     if ill > 0 {
         about += &format!(
-            "; {ill} of the fits are ill-conditioned (sites within {} mm of a line: {}), kept in tables/sweep-{}.csv but left out of \
+            "; {ill} of the fits {} ill-conditioned (sites within {} mm of a line: {}), kept in tables/sweep-{}.csv but left out of \
              every statistic here",
+            if ill == 1 { "is" } else { "are" },
             fixed(s.min_altitude_mm, 0),
             ILL_CONDITIONED_RULE,
             s.id
@@ -403,7 +412,12 @@ fn table(s: &SweepSummary, alpha: f64) -> Table {
             };
             let rank = &z.spearman_diagonal;
             let rho = match rank.rho {
-                Some(rho) => format!("{}{}", fixed(rho, 3), rank.ci.map_or(String::new(), |ci| format!(" {}", interval(ci)))),
+                Some(rho) => format!(
+                    "{}{}{}",
+                    fixed(rho, 3),
+                    rank.ci.map_or(String::new(), |ci| format!(" {}", interval(ci))),
+                    rank.p_holm.map_or(String::new(), |_| format!(" (p {})", p_equals_at(rank.p_holm, alpha)))
+                ),
                 None => "n/a".to_string(),
             };
             vec![
@@ -413,9 +427,7 @@ fn table(s: &SweepSummary, alpha: f64) -> Table {
                 number_cell(z.ill_conditioned.to_string(), false),
                 number_cell(fixed_or_na(z.median_mm, 3), false),
                 number_cell(band, false),
-                number_cell(z.spearman_diagonal.patterns.to_string(), false),
-                number_cell(rho, false),
-                number_cell(p_value_at(rank.p_holm, alpha), rank.reading == RankReading::LargerLower || rank.reading == RankReading::LargerHigher),
+                number_cell(rho, rank.reading == RankReading::LargerLower || rank.reading == RankReading::LargerHigher),
                 text_cell(pattern(&z.best)),
                 mean(&z.best),
                 number_cell(fixed_or_na(z.best.as_ref().and_then(|b| b.honest_mean_mm), 3), false),
@@ -433,12 +445,11 @@ fn table(s: &SweepSummary, alpha: f64) -> Table {
             header_titled("ill-conditioned", "fits kept in the rows but left out of every statistic: sites within min_altitude_mm of a line"),
             header_titled("median (mm)", "median over the well-conditioned fits of their held-out mean error"),
             header_titled("5-95 % (mm)", "5th and 95th percentiles of those fits' held-out means"),
-            header_titled("patterns", "patterns correlated: one value each, a three-point triple's orders averaged"),
             header_titled(
-                "rho [site interval]",
-                "Spearman's rho of the pattern's held-out mean against its diagonal, with the percentile interval of a site-block bootstrap",
+                "rho [site interval] (p)",
+                "Spearman's rho of the patterns' held-out means (a three-point triple's orders averaged) against their diagonals, the \
+                 percentile interval of a site-block bootstrap, and its two-sided bootstrap p, Holm-adjusted over the sweep's sizes",
             ),
-            header_titled("p (Holm)", "two-sided bootstrap p of rho = 0, Holm-adjusted over the sweep's sizes"),
             header(if is_three_point(s) { "best order" } else { "best pattern" }),
             header_titled("best mean (mm)", "its held-out mean: the best of many on the same data, optimistic"),
             header_titled("honest (mm)", "nested leave-one-site-out: the figure to expect"),

@@ -171,7 +171,8 @@ fn fit_one(prepared: &Prepared, order: &[u16]) -> Option<Scored> {
     }
     let layout: Vec<Vector3<f64>> = order.iter().map(|&i| prepared.pool_n[i as usize]).collect();
     let config = TreConfiguration::of(&layout).ok();
-    let ill_conditioned = ill_conditioned(&layout, config.as_ref(), min_altitude_mm(prepared.method));
+    let readings: Vec<Vector3<f64>> = order.iter().map(|&i| prepared.pool_points[i as usize].r).collect();
+    let ill_conditioned = ill_conditioned(&layout, &readings, config.as_ref(), min_altitude_mm(prepared.method));
     let tre_pred_rms_mm = match (&config, prepared.fle_sq_mm2) {
         (Some(config), Some(fle_sq)) if prepared.row_details => {
             let seatings: usize = order.iter().map(|&i| prepared.pool_readings[i as usize].len()).sum();
@@ -205,13 +206,14 @@ pub(super) fn min_altitude_mm(method: SweepMethod) -> f64 {
     }
 }
 
-/// `ILL_CONDITIONED_RULE`: a triple whose smallest altitude is below `min_altitude_mm`
-/// (what refuses a three-point fit, eqs. (1)-(5)); a larger set whose RMS distance from
-/// its principal line (its smallest spread in its plane) is below it. Fewer than three
-/// sites, or sites on a line, fix no rotation about that line.
-fn ill_conditioned(layout: &[Vector3<f64>], config: Option<&TreConfiguration>, min_altitude_mm: f64) -> bool {
-    match layout {
-        [a, b, c] => smallest_altitude(a, b, c) < min_altitude_mm,
+/// `ILL_CONDITIONED_RULE`: a triple whose smallest altitude in N or in R (its mean
+/// readings) is below `min_altitude_mm`, what refuses a three-point fit (eqs. (1)-(5));
+/// a larger set whose RMS distance from its principal line in N (its smallest spread in
+/// its plane) is below it. Fewer than three sites, or sites on a line, fix no rotation
+/// about that line.
+fn ill_conditioned(layout: &[Vector3<f64>], readings: &[Vector3<f64>], config: Option<&TreConfiguration>, min_altitude_mm: f64) -> bool {
+    match (layout, readings) {
+        ([a, b, c], [ra, rb, rc]) => smallest_altitude(a, b, c).min(smallest_altitude(ra, rb, rc)) < min_altitude_mm,
         _ => config.is_none_or(|c| c.axis_rms_mm()[0] < min_altitude_mm),
     }
 }

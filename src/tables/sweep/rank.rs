@@ -10,6 +10,7 @@ use rayon::prelude::*;
 use super::result::{RankReading, SpearmanSummary};
 use super::working::Pattern;
 use crate::random::Stream;
+use crate::stats::spearman::average_ranks;
 use crate::stats::{StatsError, holm, quantile_linear, spearman};
 
 /// The patterns' (diagonals, held-out means) where they have held-out seatings, each
@@ -42,6 +43,85 @@ fn rho_of(patterns: &[Pattern], weights: &[u32]) -> Result<Option<f64>, StatsErr
     Ok(spearman(&diagonals, &means)?.r)
 }
 
+/// Pearson's r of two rank vectors (the ranks of n values sum to n (n + 1) / 2, so both
+/// means are (n + 1) / 2); `None` where either is constant.
+fn rank_r(x: &[f64], y: &[f64]) -> Option<f64> {
+    let centre = (x.len() as f64 + 1.0) / 2.0;
+    let (mut sxy, mut sxx, mut syy) = (0.0, 0.0, 0.0);
+    for (a, b) in x.iter().zip(y) {
+        let (dx, dy) = (a - centre, b - centre);
+        sxy += dx * dy;
+        sxx += dx * dx;
+        syy += dy * dy;
+    }
+    (sxx > 0.0 && syy > 0.0).then(|| (sxy / (sxx * syy).sqrt()).clamp(-1.0, 1.0))
+}
+
+/// Buffers a thread reuses from one resample to the next.
+#[derive(Default)]
+struct Scratch {
+    diagonals: Vec<f64>,
+    means: Vec<f64>,
+    order: Vec<usize>,
+    ranks: Vec<f64>,
+}
+
+/// Average ranks (1-based, ties share their mean, as `stats::spearman::average_ranks`)
+/// into `ranks`, sorting `order`.
+fn ranks_into(xs: &[f64], order: &mut Vec<usize>, ranks: &mut Vec<f64>) {
+    order.clear();
+    order.extend(0..xs.len());
+    order.sort_unstable_by(|&a, &b| xs[a].total_cmp(&xs[b]));
+    ranks.clear();
+    ranks.resize(xs.len(), 0.0);
+    let mut start = 0;
+    while start < order.len() {
+        let mut end = start + 1;
+        while end < order.len() && xs[order[end]] == xs[order[start]] {
+            end += 1;
+        }
+        let shared = (start + 1 + end) as f64 / 2.0;
+        for &i in &order[start..end] {
+            ranks[i] = shared;
+        }
+        start = end;
+    }
+}
+
+/// One resample's rho: Spearman's rho as `stats::spearman` computes it (Pearson's r of
+/// average ranks) without its p, which a replicate does not need; the diagonals' ranks
+/// are computed once where every pattern keeps held-out seatings.
+fn replicate(patterns: &[Pattern], weights: &[u32], diagonal_ranks: &[f64], scratch: &mut Scratch) -> Option<f64> {
+    let Scratch { diagonals, means, order, ranks } = scratch;
+    diagonals.clear();
+    means.clear();
+    for p in patterns {
+        let (mut sum, mut n) = (0.0, 0u64);
+        for (&(s, k), &w) in p.per_target.iter().zip(weights) {
+            if k > 0 {
+                sum += w as f64 * s;
+                n += w as u64 * k as u64;
+            }
+        }
+        if n > 0 {
+            diagonals.push(p.diagonal_mm);
+            means.push(sum / n as f64);
+        }
+    }
+    if means.len() < 3 {
+        return None;
+    }
+    ranks_into(means, order, ranks);
+    if means.len() == patterns.len() {
+        return rank_r(diagonal_ranks, ranks);
+    }
+    let of_means = std::mem::take(ranks);
+    ranks_into(diagonals, order, ranks);
+    let r = rank_r(ranks, &of_means);
+    *ranks = of_means;
+    r
+}
+
 /// The size's rank correlation with `resamples` site-block resamples drawn from `stream`
 /// (resample b draws the targets' count of indices with `stream.below`, b = 0, 1, ...,
 /// all drawn before any is scored, so the result does not depend on the thread count).
@@ -68,8 +148,14 @@ pub(super) fn rank_correlation(
             weights
         })
         .collect();
-    let rhos: Vec<Option<f64>> = draws.par_iter().map(|w| rho_of(patterns, w)).collect::<Result<_, _>>()?;
-    let rhos: Vec<f64> = rhos.into_iter().flatten().collect();
+    let diagonal_ranks = average_ranks(&patterns.iter().map(|p| p.diagonal_mm).collect::<Vec<_>>());
+    let rhos: Vec<f64> = draws
+        .par_iter()
+        .map_init(Scratch::default, |scratch, w| replicate(patterns, w, &diagonal_ranks, scratch))
+        .collect::<Vec<_>>()
+        .into_iter()
+        .flatten()
+        .collect();
     if rhos.is_empty() {
         return Ok(summary);
     }
@@ -165,5 +251,24 @@ mod tests {
         assert!(a.rho.unwrap() < 0.0);
         assert_eq!(y.reading, if want[1] < 0.05 { RankReading::LargerLower } else { RankReading::NotSignificant });
         assert_eq!(none.reading, RankReading::NotTested);
+    }
+
+    /// A replicate's rho is `stats::spearman`'s, with or without the diagonals' ranks
+    /// computed once (a pattern without held-out seatings in a resample drops out).
+    #[test]
+    fn a_replicate_is_spearmans_rho() {
+        let wobble = [0.0, 0.9, -0.4, 0.7, -0.8, 0.3, 0.5, -0.6];
+        let patterns: Vec<Pattern> = (0..8)
+            .map(|i| Pattern {
+                diagonal_mm: [300.0, 500.0, 300.0, 640.0, 500.0, 720.0, 810.0, 300.0][i],
+                per_target: vec![(2.0 + wobble[i], 2), (1.0 - wobble[7 - i], (i % 2) as u32)],
+            })
+            .collect();
+        let ranks = average_ranks(&patterns.iter().map(|p| p.diagonal_mm).collect::<Vec<_>>());
+        for weights in [[1, 1], [2, 0], [0, 2]] {
+            let want = rho_of(&patterns, &weights).unwrap();
+            let got = replicate(&patterns, &weights, &ranks, &mut Scratch::default());
+            assert!((got.unwrap() - want.unwrap()).abs() < 1e-12, "{weights:?}: {got:?} against {want:?}");
+        }
     }
 }

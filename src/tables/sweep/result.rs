@@ -148,7 +148,7 @@ pub enum RankReading {
 
 /// When a pattern is ill-conditioned, as `docs/methods.md` states it.
 pub const ILL_CONDITIONED_RULE: &str =
-    "a triple whose smallest altitude, or a larger set whose RMS distance from its line of largest spread, is below min_altitude_mm";
+    "a triple whose smallest altitude in N or R, or a larger set whose RMS distance from its line of largest spread, is below min_altitude_mm";
 
 /// The smallest size whose median is within the fraction `within` of the largest size's.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -249,3 +249,40 @@ fn the_rank_correlation_is_per_triple_and_deterministic() {
     assert_eq!(member.summary.sizes[0].spearman_diagonal.rho, rank.rho);
     assert_eq!(member.summary.sizes[0].spearman_diagonal.ci, None);
 }
+
+/// The committed crpi-ur5 least-squares sweep: P03, P06 and P08 lie 1.531 mm from a line
+/// in N and 1.476 mm in R (the combinatorial fit's skipped triple), so that triple is a marked row and no longer its
+/// size's worst pattern, and every count of the JSON is the CSV's.
+#[test]
+fn the_committed_crpi_ur5_sweep_leaves_out_the_nearly_collinear_triple() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let sites = std::fs::read_to_string(root.join("raw-data/crpi-ur5/sites.csv")).unwrap();
+    let at = |id: &str| {
+        let line = sites.lines().find(|l| l.starts_with(&format!("{id},"))).unwrap();
+        let v: Vec<f64> = line.split(',').skip(1).map(|x| x.parse().unwrap()).collect();
+        Vector3::new(v[0], v[1], v[2])
+    };
+    let altitude = crate::geometry::smallest_altitude(&at("P03"), &at("P06"), &at("P08"));
+    assert!(altitude < 10.0 && (altitude - 1.531).abs() < 5e-4, "{altitude}");
+    let summary: SweepSummary = serde_json::from_str(&std::fs::read_to_string(root.join("reports/crpi-ur5/tables/sweep-ls-size.json")).unwrap()).unwrap();
+    assert_eq!(summary.min_altitude_mm, 10.0);
+    let three = &summary.sizes[0];
+    assert_eq!(three.size, 3);
+    assert!(three.ill_conditioned >= 1);
+    for p in [&three.best, &three.worst] {
+        let mut sites = p.as_ref().unwrap().sites.clone();
+        sites.sort();
+        assert_ne!(sites, ["P03", "P06", "P08"]);
+    }
+    let csv = std::fs::read_to_string(root.join("reports/crpi-ur5/tables/sweep-ls-size.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let column = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (size, sites, ill) = (column("size"), column("sites"), column("ill_conditioned"));
+    let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    let triple = rows.iter().find(|r| r[sites] == "P03 P06 P08").expect("the triple's row is kept");
+    assert_eq!(triple[ill], "true");
+    for z in &summary.sizes {
+        let marked = rows.iter().filter(|r| r[size] == z.size.to_string() && r[ill] == "true").count();
+        assert_eq!(marked, z.ill_conditioned, "size {}", z.size);
+    }
+}
