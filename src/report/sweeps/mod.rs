@@ -12,7 +12,7 @@ use serde::Serialize;
 
 pub use figures::{SweepFigures, render as render_figures};
 
-use super::cells::{Table, align_headers, header, header_titled, number_cell, text_cell};
+use super::cells::{Cell, Table, align_headers, header, header_titled, number_cell, text_cell};
 use super::evidence::{interval, percent};
 use super::model::{ReportModel, SweepInfo};
 use crate::format::{fixed, fixed_or_na, p_equals_at};
@@ -427,7 +427,8 @@ fn table(s: &SweepSummary, alpha: f64) -> Table {
                 number_cell(z.ill_conditioned.to_string(), false),
                 number_cell(fixed_or_na(z.median_mm, 3), false),
                 number_cell(band, false),
-                number_cell(rho, rank.reading == RankReading::LargerLower || rank.reading == RankReading::LargerHigher),
+                // A long cell: it may wrap, so the table keeps to the page.
+                Cell { class: Some("wrap"), ..number_cell(rho, rank.reading == RankReading::LargerLower || rank.reading == RankReading::LargerHigher) },
                 text_cell(pattern(&z.best)),
                 mean(&z.best),
                 number_cell(fixed_or_na(z.best.as_ref().and_then(|b| b.honest_mean_mm), 3), false),
