@@ -82,7 +82,7 @@ fn leave_one_site_out_least_squares_matches_an_independent_computation() {
 fn the_six_orders_of_p01_p08_p03_are_in_the_three_point_sweep() {
     let text = std::fs::read_to_string(root().join("reports/crpi-ur5/tables/sweep-three-point-order.csv")).unwrap();
     let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
-    assert_eq!(header, ["size", "sites", "held_out_sites", "n", "mean_mm", "max_mm", "diagonal_mm", "hull_area_mm2", "tre_pred_rms_mm"]);
+    assert_eq!(header, ["size", "sites", "held_out_sites", "n", "mean_mm", "max_mm", "diagonal_mm", "hull_area_mm2", "tre_pred_rms_mm", "ill_conditioned"]);
     let mut orders: Vec<(String, f64)> = text
         .lines()
         .skip(1)
