@@ -124,8 +124,13 @@ fn each_edited_field_recomputes_exactly_what_reads_it() {
                 let f = experiment.clone();
                 move || edit(&f, "confidence = 0.95", "confidence = 0.9")
             }),
-            // The held-out scores do not depend on the confidence level.
-            stale: without(&TABLES, &["heldout"]),
+            // The held-out scores do not depend on the confidence level; the sweeps' rank
+            // correlation intervals do.
+            stale: {
+                let mut s = without(&TABLES, &["heldout"]);
+                s.extend(["sweep/ls-size", "sweep/three-point-order"].map(String::from));
+                s
+            },
             changes: ("tables/table3.json", None),
         },
         Case {

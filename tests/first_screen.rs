@@ -145,8 +145,13 @@ fn the_tase2018_first_screen_states_the_committed_counts() {
     let lines = first_screen_lines(&dom);
     for (key, table) in [("table1", "Table I"), ("table2", "Table II")] {
         let expected = format!(
-            "{table}: stars {} of {} agree, values {} of {} within printed tolerance",
-            t[key]["stars_agree"], t[key]["stars_total"], t[key]["values_agree"], t[key]["values_total"]
+            "{table}: stars {} of {} agree (starring every row scores {}, none {}), values {} of {} within printed tolerance",
+            t[key]["stars_agree"],
+            t[key]["stars_total"],
+            t[key]["stars_if_all_starred"],
+            t[key]["stars_if_none_starred"],
+            t[key]["values_agree"],
+            t[key]["values_total"]
         );
         assert!(lines.contains(&expected), "{expected:?} not among {lines:#?}");
     }
@@ -159,8 +164,9 @@ fn the_tase2018_first_screen_states_the_committed_counts() {
     let m = &t["table3_model"];
     assert!(
         table3.ends_with(&format!(
-            "on the capture model’s own outcomes, stars {} of {} agree, values {} of {} within printed tolerance",
-            m["stars_agree"], m["stars_total"], m["values_agree"], m["values_total"]
+            "on the capture model’s own outcomes, stars {} of {} agree (starring every row scores {}, none {}), values {} of {} within printed \
+             tolerance",
+            m["stars_agree"], m["stars_total"], m["stars_if_all_starred"], m["stars_if_none_starred"], m["values_agree"], m["values_total"]
         )),
         "{table3}"
     );
