@@ -293,13 +293,15 @@ pub fn advice(input: &AdviceInput, evidence: AdviceEvidence) -> Advice {
         export_command: None,
         export_note: None,
         tre_finding: evidence.tre.map_or_else(String::new, |t| tre_finding(t, &tre_reading)),
-        rigid_finding: evidence.tre.map_or_else(String::new, rigid_finding),
+        rigid_finding: String::new(),
         tre_reading,
         thresholds: THRESHOLDS,
     };
     if let Some(table) = evidence.like_for_like.filter(|_| input.measured) {
         what_to_use(input, table, evidence, alpha, &mut advice);
     }
+    // After the choice: the check quotes the ratio of the variant "What to use" names.
+    advice.rigid_finding = evidence.tre.map_or_else(String::new, |t| rigid_finding(t, advice.choice.as_ref().map(|c| c.variant.as_str())));
     advice
 }
 
@@ -621,7 +623,10 @@ fn ratio_finding(t: &TreTable) -> String {
 
 /// What the rigid-body check finds, read with the ratios: no outlier site is not one
 /// rigid map when the observed error is far above the touches' own prediction.
-fn rigid_finding(t: &TreTable) -> String {
+/// The rigid-body check's reading. Its ratio is the chosen variant's where "What to use"
+/// chose one (one story per number: the variant the reader is told to use), else the
+/// largest over the variants.
+fn rigid_finding(t: &TreTable, chosen: Option<&str>) -> String {
     let judged = |c: &crate::registration::rigid_check::RigidCheck| c.sites.len() >= MIN_SITES_FOR_OUTLIERS;
     let flagged: Vec<String> = t
         .rigid_checks
@@ -629,16 +634,20 @@ fn rigid_finding(t: &TreTable) -> String {
         .filter_map(|r| r.check.as_ref().filter(|c| !c.outliers.is_empty()).map(|c| format!("{}: {}", r.label, c.outliers.join(", "))))
         .collect();
     let judged_count = t.rigid_checks.iter().filter(|r| r.check.as_ref().is_some_and(judged)).count();
-    let systematic = t.variants.iter().filter_map(|v| v.ratio).fold(None::<f64>, |m, r| Some(m.map_or(r, |m| m.max(r)))).filter(|&r| r > SYSTEMATIC_RATIO);
+    let chosen = chosen.and_then(|id| t.variants.iter().find(|v| v.variant == id));
+    let systematic = match chosen {
+        Some(v) => v.ratio.map(|r| (r, format!("{}'s observed error is {} times", v.label, fixed(r, 2)))),
+        None => t.variants.iter().filter_map(|v| v.ratio).reduce(f64::max).map(|r| (r, format!("the observed error is up to {} times", fixed(r, 2)))),
+    }
+    .filter(|&(r, _)| r > SYSTEMATIC_RATIO);
     if judged_count == 0 {
         format!("No variant trains on the {MIN_SITES_FOR_OUTLIERS} or more sites the rule needs: the check cannot decide whether one rigid map fits.")
     } else if flagged.is_empty() {
         match systematic {
-            Some(ratio) => format!(
+            Some((_, observed)) => format!(
                 "No training site of the {judged_count} variant(s) with {MIN_SITES_FOR_OUTLIERS} or more sites lies beyond 3 robust standard deviations of the others, \
-                 so no single site stands out; but the observed error is up to {} times the predicted (above {}): systematic error (robot, plate or sites), spread over \
+                 so no single site stands out; but {observed} the predicted (above {}): systematic error (robot, plate or sites), spread over \
                  the work volume, dominates, and the data are not shown to be consistent with one rigid map.",
-                fixed(ratio, 2),
                 fixed(SYSTEMATIC_RATIO, 0)
             ),
             None => format!(
