@@ -92,7 +92,10 @@ fn the_second_reading_changes_nothing_else() {
             .unwrap()
             .lines()
             .filter(|l| !l.trim_start().starts_with('#') && !l.trim().is_empty())
+            // The error budget is the base reading's alone: the second ensemble places the
+            // paper's numbers, which no budget run changes.
             .filter(|l| !l.starts_with("id = ") && !l.starts_with("title = ") && !l.starts_with("experiment = "))
+            .filter(|l| !l.starts_with("budget_members = ") && *l != "[[ensemble.budget]]" && !l.starts_with("source = \"errors."))
             .map(str::to_string)
             .collect()
     };

@@ -106,7 +106,8 @@ fn one_source_alone_is_a_simulate_and_run_with_the_others_zeroed() {
     let experiment = std::fs::read_to_string(experiments.join("tase2018.toml")).unwrap();
     // The sweeps (last in the file) and the ensemble are not what this compares.
     let experiment = &experiment[..experiment.find("\n[[sweep]]").unwrap()];
-    let experiment = experiment.replace("ensemble = \"../reports/tase2018-ensemble\"\n", "");
+    let experiment =
+        experiment.replace("ensemble = \"../reports/tase2018-ensemble\"\n", "").replace("ensemble_cost_training = \"../reports/tase2018-sa-training\"\n", "");
     let experiment = absolute(
         &experiment,
         &[("../raw-data/tase2018/published.toml", root().join("raw-data/tase2018/published.toml")), ("../raw-data/tase2018", tmp.path().join("data"))],

@@ -313,13 +313,29 @@ fn html_escaped(text: &str) -> String {
     text.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;").replace('\'', "&#x27;").replace('/', "&#x2f;")
 }
 
+/// The page with the glossary's links taken out: the first use of a term is linked, so a
+/// sentence reads as its JSON does only without them.
+fn without_term_links(html: &str) -> String {
+    let mut out = String::with_capacity(html.len());
+    let mut rest = html;
+    while let Some(at) = rest.find("<a class=\"term\"") {
+        out.push_str(&rest[..at]);
+        let open_end = at + rest[at..].find('>').unwrap() + 1;
+        let close = open_end + rest[open_end..].find("</a>").unwrap();
+        out.push_str(&rest[open_end..close]);
+        rest = &rest[close + "</a>".len()..];
+    }
+    out.push_str(rest);
+    out
+}
+
 #[test]
 fn the_verdicts_are_data_the_report_renders_and_quote_only_their_own_numbers() {
     let (dir, _) = mini();
     run_ok(dir.path(), &[]);
     let text = std::fs::read_to_string(report(dir.path()).join("tables/conclusions.json")).unwrap();
     let table: serde_json::Value = serde_json::from_str(&text).unwrap();
-    let html = std::fs::read_to_string(report(dir.path()).join("index.html")).unwrap();
+    let html = without_term_links(&std::fs::read_to_string(report(dir.path()).join("index.html")).unwrap());
     let rows = table["rows"].as_array().unwrap();
     assert_eq!(rows.len(), 4);
     for row in rows {

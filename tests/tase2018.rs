@@ -106,4 +106,4 @@ fn the_report_prints_to_a_pdf_of_the_expected_length() {
 }
 
 /// A4 pages of the tase2018 report as Debian's Chromium prints it.
-const EXPECTED_PAGES: usize = 25;
+const EXPECTED_PAGES: usize = 27;
