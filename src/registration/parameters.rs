@@ -46,6 +46,15 @@ pub enum SweepMethod {
 }
 
 impl SweepMethod {
+    /// The guard of ill-conditioned patterns: the three-point method's own 10 mm, or a
+    /// combinatorial sweep's `min_altitude_mm` (the same rule that skips its triples).
+    pub fn min_altitude_mm(&self) -> f64 {
+        match self {
+            SweepMethod::Combinatorial(parameters) => parameters.min_altitude_mm,
+            SweepMethod::LeastSquares | SweepMethod::ThreePoint => super::DEFAULT_MIN_ALTITUDE_MM,
+        }
+    }
+
     pub fn as_str(&self) -> &'static str {
         match self {
             SweepMethod::LeastSquares => "least-squares",

@@ -172,7 +172,7 @@ fn fit_one(prepared: &Prepared, order: &[u16]) -> Option<Scored> {
     let layout: Vec<Vector3<f64>> = order.iter().map(|&i| prepared.pool_n[i as usize]).collect();
     let config = TreConfiguration::of(&layout).ok();
     let readings: Vec<Vector3<f64>> = order.iter().map(|&i| prepared.pool_points[i as usize].r).collect();
-    let ill_conditioned = ill_conditioned(&layout, &readings, config.as_ref(), min_altitude_mm(prepared.method));
+    let ill_conditioned = ill_conditioned(&layout, &readings, config.as_ref(), prepared.method.min_altitude_mm());
     let tre_pred_rms_mm = match (&config, prepared.fle_sq_mm2) {
         (Some(config), Some(fle_sq)) if prepared.row_details => {
             let seatings: usize = order.iter().map(|&i| prepared.pool_readings[i as usize].len()).sum();
@@ -195,15 +195,6 @@ fn fit_one(prepared: &Prepared, order: &[u16]) -> Option<Scored> {
         tre_pred_rms_mm,
         ill_conditioned,
     })
-}
-
-/// The guard of ill-conditioned patterns: the three-point method's own 10 mm, or a
-/// combinatorial sweep's `min_altitude_mm` (the same rule that skips its triples).
-pub(super) fn min_altitude_mm(method: SweepMethod) -> f64 {
-    match method {
-        SweepMethod::Combinatorial(parameters) => parameters.min_altitude_mm,
-        SweepMethod::LeastSquares | SweepMethod::ThreePoint => DEFAULT_MIN_ALTITUDE_MM,
-    }
 }
 
 /// `ILL_CONDITIONED_RULE`: a triple whose smallest altitude in N or in R (its mean

@@ -39,7 +39,7 @@ pub(super) fn summarise(input: &SweepInput, prepared: &Prepared, sizes: Vec<Size
         method: input.method.as_str().to_string(),
         pool: prepared.pool_ids.clone(),
         seed: input.seed,
-        min_altitude_mm: super::fit::min_altitude_mm(input.method),
+        min_altitude_mm: input.method.min_altitude_mm(),
         resamples,
         confidence: input.confidence,
         sizes: summaries,
