@@ -7,9 +7,20 @@ use super::pearson::{PearsonResult, pearson};
 
 /// Average ranks, 1-based, in input order.
 pub fn average_ranks(xs: &[f64]) -> Vec<f64> {
-    let mut order: Vec<usize> = (0..xs.len()).collect();
-    order.sort_by(|&a, &b| xs[a].total_cmp(&xs[b]));
-    let mut ranks = vec![0.0; xs.len()];
+    let (mut order, mut ranks) = (Vec::new(), Vec::new());
+    average_ranks_into(xs, &mut order, &mut ranks);
+    ranks
+}
+
+/// [`average_ranks`] into `ranks`, with `order` as the sort's buffer: a caller that ranks
+/// many samples (a bootstrap) reuses both.
+pub fn average_ranks_into(xs: &[f64], order: &mut Vec<usize>, ranks: &mut Vec<f64>) {
+    order.clear();
+    order.extend(0..xs.len());
+    // Unstable is enough: equal values share one rank whatever their order.
+    order.sort_unstable_by(|&a, &b| xs[a].total_cmp(&xs[b]));
+    ranks.clear();
+    ranks.resize(xs.len(), 0.0);
     let mut start = 0;
     while start < order.len() {
         let mut end = start + 1;
@@ -23,7 +34,6 @@ pub fn average_ranks(xs: &[f64]) -> Vec<f64> {
         }
         start = end;
     }
-    ranks
 }
 
 /// Spearman's rho and its p, as a [`PearsonResult`] of the ranks (`None` with a reason

@@ -10,7 +10,7 @@ use rayon::prelude::*;
 use super::result::{RankReading, SpearmanSummary};
 use super::working::Pattern;
 use crate::random::Stream;
-use crate::stats::spearman::average_ranks;
+use crate::stats::spearman::{average_ranks, average_ranks_into as ranks_into};
 use crate::stats::{StatsError, holm, quantile_linear, spearman};
 
 /// The patterns' (diagonals, held-out means) where they have held-out seatings, each
@@ -64,28 +64,6 @@ struct Scratch {
     means: Vec<f64>,
     order: Vec<usize>,
     ranks: Vec<f64>,
-}
-
-/// Average ranks (1-based, ties share their mean, as `stats::spearman::average_ranks`)
-/// into `ranks`, sorting `order`.
-fn ranks_into(xs: &[f64], order: &mut Vec<usize>, ranks: &mut Vec<f64>) {
-    order.clear();
-    order.extend(0..xs.len());
-    order.sort_unstable_by(|&a, &b| xs[a].total_cmp(&xs[b]));
-    ranks.clear();
-    ranks.resize(xs.len(), 0.0);
-    let mut start = 0;
-    while start < order.len() {
-        let mut end = start + 1;
-        while end < order.len() && xs[order[end]] == xs[order[start]] {
-            end += 1;
-        }
-        let shared = (start + 1 + end) as f64 / 2.0;
-        for &i in &order[start..end] {
-            ranks[i] = shared;
-        }
-        start = end;
-    }
 }
 
 /// One resample's rho: Spearman's rho as `stats::spearman` computes it (Pearson's r of
