@@ -367,8 +367,11 @@ fn the_paper_effects_are_counts_over_members_csv() {
     };
     let effects = summary["paper_effects"].as_array().unwrap();
     let sources: Vec<&str> = effects.iter().map(|e| e["source"].as_str().unwrap()).collect();
-    assert!(sources.contains(&"conclusion 1") && sources.contains(&"conclusion 2") && sources.contains(&"conclusion 3"), "{sources:?}");
-    assert!(sources.contains(&"table2 star"), "{sources:?}");
+    let named = |what: &str| sources.iter().any(|s| s.split("; ").any(|part| part == what));
+    assert!(named("conclusion 1") && named("conclusion 2") && named("conclusion 3") && named("table2 star"), "{sources:?}");
+    // A pair is listed once, with every source it has.
+    let pairs: std::collections::BTreeSet<(&str, &str)> = effects.iter().map(|e| (e["a"].as_str().unwrap(), e["b"].as_str().unwrap())).collect();
+    assert_eq!(pairs.len(), effects.len(), "{sources:?}");
     assert_eq!(summary["tuned"], serde_json::json!(["table2.mean_mm"]));
     for e in effects {
         let (a, b) = (e["a"].as_str().unwrap(), e["b"].as_str().unwrap());

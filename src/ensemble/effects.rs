@@ -40,7 +40,11 @@ fn claimed_contrasts(context: &EnsembleContext) -> Vec<ClaimedContrast> {
         let (Some(this), Some(previous)) = (id_of(&table2.order[i]), id_of(&table2.order[i - 1])) else { continue };
         let (Some(&this_mean), Some(&previous_mean)) = (table2.mean_mm.get(i), table2.mean_mm.get(i - 1)) else { continue };
         let (a, b) = if this_mean <= previous_mean { (this, previous) } else { (previous, this) };
-        contrasts.push(ClaimedContrast { a, b, source: "table2 star".into() });
+        // A pair a conclusion also compares is listed once, with both sources.
+        match contrasts.iter_mut().find(|c| c.a == a && c.b == b) {
+            Some(c) => c.source.push_str("; table2 star"),
+            None => contrasts.push(ClaimedContrast { a, b, source: "table2 star".into() }),
+        }
     }
     contrasts
 }

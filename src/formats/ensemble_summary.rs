@@ -281,7 +281,8 @@ pub struct PaperEffect {
     /// The members' median gain (numpy's linear).
     pub median_diff_mm: f64,
     /// `conclusion N` (a contrast conclusion N compares) or `table2 star` (adjacent rows of
-    /// the paper's Table II whose mean comparison the paper stars).
+    /// the paper's Table II whose mean comparison the paper stars); a pair that is both is
+    /// listed once, `conclusion N; table2 star`.
     pub source: String,
 }
 

@@ -160,7 +160,7 @@ pub fn to_place(variants: &[VariantPlan], published: &Published, star_effects: &
             push(&v.id, &other.id, "against the other plain fit of as many sites");
         }
     }
-    for e in star_effects.iter().filter(|e| e.source == "table2 star" && (annealing(&e.a) || annealing(&e.b))) {
+    for e in star_effects.iter().filter(|e| e.source.split("; ").any(|s| s == "table2 star") && (annealing(&e.a) || annealing(&e.b))) {
         push(&e.a, &e.b, "a Table II pair the paper stars");
     }
     let means = variants
