@@ -636,7 +636,7 @@ fn rigid_finding(t: &TreTable, chosen: Option<&str>) -> String {
     let judged_count = t.rigid_checks.iter().filter(|r| r.check.as_ref().is_some_and(judged)).count();
     let chosen = chosen.and_then(|id| t.variants.iter().find(|v| v.variant == id));
     let systematic = match chosen {
-        Some(v) => v.ratio.map(|r| (r, format!("{}'s observed error is {} times", v.label, fixed(r, 2)))),
+        Some(v) => v.ratio.map(|r| (r, format!("the observed error of {} (the variant “What to use” names) is {} times", v.label, fixed(r, 2)))),
         None => t.variants.iter().filter_map(|v| v.ratio).reduce(f64::max).map(|r| (r, format!("the observed error is up to {} times", fixed(r, 2)))),
     }
     .filter(|&(r, _)| r > SYSTEMATIC_RATIO);

@@ -161,3 +161,18 @@ fn a_systematic_reading_names_the_budgets_largest_source() {
     assert_eq!(reading_text(RatioReading::Systematic, None), "systematic error (robot, plate or sites) dominates");
     assert_eq!(reading_text(RatioReading::Noise, Some(&largest)), "localisation noise dominates");
 }
+
+/// One story per number: on the committed crpi-ur5 report the rigid-body check quotes the
+/// observed-over-predicted ratio of the variant "What to use" names, not another's.
+#[test]
+fn the_rigid_check_quotes_the_chosen_variants_ratio() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("reports/crpi-ur5/tables");
+    let read = |name: &str| -> serde_json::Value { serde_json::from_str(&std::fs::read_to_string(dir.join(name)).unwrap()).unwrap() };
+    let (advice, tre) = (read("advice.json"), read("tre.json"));
+    let chosen = advice["choice"]["variant"].as_str().unwrap();
+    let ratio_of = |id: &str| tre["variants"].as_array().unwrap().iter().find(|v| v["variant"] == id).and_then(|v| v["ratio"].as_f64()).unwrap();
+    let finding = advice["rigid_finding"].as_str().unwrap();
+    assert!(finding.contains(&format!("is {} times the predicted", fixed(ratio_of(chosen), 2))), "{finding}");
+    let largest = tre["variants"].as_array().unwrap().iter().filter_map(|v| v["ratio"].as_f64()).fold(0.0, f64::max);
+    assert!(largest > ratio_of(chosen) && !finding.contains(&fixed(largest, 2)), "{finding}");
+}
