@@ -13,6 +13,7 @@ use regpipe::commands::init::InitOptions;
 use regpipe::error::Error;
 use regpipe::experiment::draft::DraftOptions;
 use regpipe::registration::export::ExportFormat;
+use regpipe::study::export::ExportTarget;
 use regpipe::study::RunOptions;
 use regpipe::{commands, exit};
 
@@ -64,11 +65,15 @@ enum Command {
     Export {
         experiment: PathBuf,
         /// The variant id (one transform: not clustering or residual-field).
+        #[arg(long, required_unless_present = "link", conflicts_with = "link")]
+        variant: Option<String>,
+        /// A [[link]] id: the transform from one robot's base frame to another's.
         #[arg(long)]
-        variant: String,
+        link: Option<String>,
         #[arg(long, value_enum, default_value_t = ExportFormat::Json)]
         format: ExportFormat,
-        /// Frame names "breadboard,base" (default: the experiment file's [cell] frames).
+        /// Frame names "breadboard,base", or "from,to" with --link (default: the
+        /// experiment file's [cell] frames).
         #[arg(long, value_name = "BREADBOARD,BASE")]
         frames: Option<String>,
         /// Export the variant even when its fit has the breadboard upside down (a warning
@@ -196,9 +201,13 @@ fn main() -> ExitCode {
             let options = RunOptions { force, out, pdf, jobs: cli.jobs, quiet: cli.quiet, no_wait, lock_wait: None };
             commands::run::run(&experiment, &options)
         }
-        Command::Export { experiment, variant, format, frames, accept_flipped, accept_scale } => {
+        Command::Export { experiment, variant, link, format, frames, accept_flipped, accept_scale } => {
             let accepted = Accepted { flipped: accept_flipped, scale: accept_scale };
-            commands::export::run(&experiment, &variant, format, frames.as_deref(), accepted, cli.jobs)
+            let target = match (variant, link) {
+                (_, Some(link)) => ExportTarget::Link(link),
+                (variant, None) => ExportTarget::Variant(variant.unwrap_or_default()),
+            };
+            commands::export::run(&experiment, target, format, frames.as_deref(), accepted, cli.jobs)
         }
         Command::Ensemble { merge: Some(EnsembleCommand::Merge { shards, out }), .. } => commands::ensemble::merge(&shards, &out),
         Command::Ensemble { merge: None, ensemble, out, shard } => match ensemble {

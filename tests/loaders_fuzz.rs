@@ -224,7 +224,7 @@ fn seatings_csv() {
     campaign(
         "seatings.csv",
         fixture("tests/fixtures/mini/seatings.csv"),
-        |b| regpipe::data::seatings::parse_seatings(Path::new("d/seatings.csv"), b, &sites, &mut Vec::new()).map(drop).map_err(Error::from),
+        |b| regpipe::data::seatings::parse_seatings(Path::new("d/seatings.csv"), b, &sites, "robot", &mut Vec::new()).map(drop).map_err(Error::from),
         &["d/seatings.csv"],
     );
 }

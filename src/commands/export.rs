@@ -5,7 +5,7 @@ use std::path::Path;
 
 use crate::error::Error;
 use crate::registration::export::ExportFormat;
-use crate::study::export::{ExportOptions, export, parse_frames};
+use crate::study::export::{ExportOptions, ExportTarget, export, parse_frames};
 
 /// What the user accepted with `--accept-flipped` and `--accept-scale`: a warning instead
 /// of a refusal.
@@ -15,11 +15,12 @@ pub struct Accepted {
     pub scale: bool,
 }
 
-/// `variant`'s transform as `format`, with `frames` ("breadboard,base") overriding the
-/// experiment file's; warnings (a flipped fit accepted) go to standard error.
-pub fn run(experiment: &Path, variant: &str, format: ExportFormat, frames: Option<&str>, accepted: Accepted, jobs: Option<usize>) -> Result<String, Error> {
+/// A variant's (or a link's) transform as `format`, with `frames` ("breadboard,base", or
+/// "from,to" for a link) overriding the experiment file's; warnings (a flipped fit
+/// accepted) go to standard error.
+pub fn run(experiment: &Path, target: ExportTarget, format: ExportFormat, frames: Option<&str>, accepted: Accepted, jobs: Option<usize>) -> Result<String, Error> {
     let frames = frames.map(parse_frames).transpose()?;
-    let options = ExportOptions { variant: variant.to_string(), format, frames, jobs, accept_flipped: accepted.flipped, accept_scale: accepted.scale };
+    let options = ExportOptions { target, format, frames, jobs, accept_flipped: accepted.flipped, accept_scale: accepted.scale };
     let exported = export(experiment, &options)?;
     for warning in &exported.warnings {
         eprintln!("warning: {warning}");

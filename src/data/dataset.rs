@@ -20,6 +20,9 @@ pub struct Dataset {
     pub dir: PathBuf,
     pub sites: Vec<Site>,
     pub seatings: Vec<Seating>,
+    /// The robots whose seatings these are, in order of first appearance: a seating's
+    /// `robot` indexes this list. One robot unless `seatings.csv` has a `robot` column.
+    pub robots: Vec<String>,
     /// The line of `seatings.csv` each seating came from (empty for seatings made in
     /// memory, as an ensemble member's).
     pub seating_lines: Vec<usize>,
@@ -54,6 +57,7 @@ impl Dataset {
             dir,
             sites,
             seatings,
+            robots: vec![seatings::DEFAULT_ROBOT.to_string()],
             seating_lines: Vec::new(),
             peg_trials: None,
             peg_trials_file: None,
@@ -88,16 +92,31 @@ impl Dataset {
             None
         };
         let sites = sites::parse_sites(&sites_path, &sites_bytes, &mut warnings)?;
-        let (seatings, seating_lines) = seatings::parse_seatings(&seatings_path, &seatings_bytes, &sites, &mut warnings)?;
+        let default_robot = provenance.as_ref().and_then(|p| p.robot.as_deref()).unwrap_or(seatings::DEFAULT_ROBOT);
+        let seatings::ParsedSeatings { seatings, lines: seating_lines, robots } =
+            seatings::parse_seatings(&seatings_path, &seatings_bytes, &sites, default_robot, &mut warnings)?;
         let (peg_trials, peg_trials_file) = match trials_file {
             Some((path, bytes)) => (Some(peg_trials::parse_peg_trials(&path, &bytes, &sites, &mut warnings)?), Some(path)),
             None => (None, None),
         };
-        Ok(Dataset { dir: dir.to_path_buf(), sites, seatings, seating_lines, peg_trials, peg_trials_file, provenance, files, warnings })
+        Ok(Dataset { dir: dir.to_path_buf(), sites, seatings, robots, seating_lines, peg_trials, peg_trials_file, provenance, files, warnings })
     }
 
     pub fn site(&self, id: &str) -> Option<&Site> {
         self.sites.iter().find(|s| s.id == id)
+    }
+
+    pub fn robot_index(&self, name: &str) -> Option<u16> {
+        self.robots.iter().position(|r| r == name).and_then(|i| u16::try_from(i).ok())
+    }
+
+    pub fn robot_name(&self, robot: u16) -> &str {
+        self.robots.get(robot as usize).map_or(seatings::DEFAULT_ROBOT, String::as_str)
+    }
+
+    /// True when the seatings come from more than one robot.
+    pub fn multi_robot(&self) -> bool {
+        self.robots.len() > 1
     }
 
     pub fn sites_file(&self) -> PathBuf {

@@ -13,12 +13,20 @@ pub struct Site {
 /// One robot-reported TCP reading (frame R, mm) while seated at a site.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Seating {
+    /// Which robot took it: an index into `Dataset::robots` (0 in a one-robot dataset,
+    /// where it is not serialized, so one-robot cache keys are unchanged).
+    #[serde(skip_serializing_if = "is_first_robot")]
+    pub robot: u16,
     pub phase: String,
     pub site: String,
     pub rep: u32,
     pub position: Vector3<f64>,
     /// TCP orientation, Euler ZYX (rx, ry, rz) in radians, frame R, when logged.
     pub orientation: Option<Vector3<f64>>,
+}
+
+fn is_first_robot(robot: &u16) -> bool {
+    *robot == 0
 }
 
 /// One one-shot peg-in-hole insertion (Section V).
@@ -48,6 +56,9 @@ pub struct Provenance {
     pub peg_trials_source: Option<Source>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub generator: Option<Generator>,
+    /// The robot of a dataset whose `seatings.csv` has no `robot` column.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robot: Option<String>,
     /// Free-form notes for the reader (e.g. how peg outcomes were reconstructed).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub notes: Vec<String>,

@@ -1,4 +1,4 @@
-//! Seatings far from their site's other reps (SPEC §21): per (phase, site), a seating's
+//! Seatings far from their site's other reps (SPEC §21): per (robot, phase, site), a seating's
 //! distance in R from the coordinate-wise median of the site's other reps, divided by a
 //! robust SD of such distances over every seating (1.4826 x their median); above the
 //! experiment's `[statistics] outlier_mad` it is named, with its file and line. A reading
@@ -51,12 +51,12 @@ fn median(mut xs: Vec<f64>) -> Option<f64> {
     }
 }
 
-/// Each seating's distance from the median of its (phase, site)'s other reps; `None` for
+/// Each seating's distance from the median of its (robot, phase, site)'s other reps; `None` for
 /// a seating alone in its group.
 fn distances(dataset: &Dataset) -> Vec<Option<f64>> {
-    let mut groups: BTreeMap<(&str, &str), Vec<usize>> = BTreeMap::new();
+    let mut groups: BTreeMap<(u16, &str, &str), Vec<usize>> = BTreeMap::new();
     for (i, s) in dataset.seatings.iter().enumerate() {
-        groups.entry((s.phase.as_str(), s.site.as_str())).or_default().push(i);
+        groups.entry((s.robot, s.phase.as_str(), s.site.as_str())).or_default().push(i);
     }
     let mut out = vec![None; dataset.seatings.len()];
     for members in groups.values().filter(|m| m.len() >= 2) {
@@ -111,6 +111,7 @@ mod tests {
                 // A small scatter of known size around each site.
                 let jitter = 0.01 * ((rep as f64) - 3.0);
                 seatings.push(Seating {
+                    robot: 0,
                     phase: "v".into(),
                     site: format!("S{site}"),
                     rep,

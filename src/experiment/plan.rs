@@ -54,10 +54,54 @@ pub struct Plan {
     pub check: crate::diff::Tolerances,
     /// `[report] ensemble`: the ensemble folder whose rates the report quotes.
     pub ensemble: Option<EnsembleFolder>,
+    /// `[[link]]`: robot-to-robot transforms, in file order.
+    pub links: Vec<LinkPlan>,
+    /// `[cell.frames] robots`: each robot's base frame name, for `regpipe export --link`.
+    pub robot_frames: std::collections::BTreeMap<String, String>,
     /// `[report] ensemble_cost_training`: the same ensemble with the annealing variants'
     /// cost over every training site (`cost_sites = "training"`), the other reading of
     /// eq. (8) the report compares with.
     pub ensemble_cost_training: Option<EnsembleFolder>,
+}
+
+/// One `[[link]]`, checked: two single-transform variants of different robots.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct LinkPlan {
+    pub id: String,
+    /// The variants whose registrations it joins: robot `from`'s base frame to `to`'s.
+    pub from: String,
+    pub to: String,
+    pub method: LinkMethod,
+}
+
+/// How a link is made (`docs/methods.md`, "Robot to robot").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LinkMethod {
+    /// R_a -> N -> R_b: the composition of the two registrations.
+    ThroughBoard,
+    /// Least squares between the two robots' touches at their common training sites: no
+    /// site position enters.
+    Direct,
+}
+
+impl LinkMethod {
+    pub const EXPECTED: &'static str = "\"through-board\" (the two registrations composed) or \"direct\" (least squares between the robots' touches)";
+
+    pub fn parse(text: &str) -> Option<LinkMethod> {
+        match text {
+            "through-board" => Some(LinkMethod::ThroughBoard),
+            "direct" => Some(LinkMethod::Direct),
+            _ => None,
+        }
+    }
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            LinkMethod::ThroughBoard => "through-board",
+            LinkMethod::Direct => "direct",
+        }
+    }
 }
 
 /// A seating `[data] exclude` leaves out, and the line it stood on.
@@ -97,11 +141,13 @@ pub struct SweepPlan {
     pub evaluation: Selection,
 }
 
-/// A phase and which of its reps a stage uses.
+/// A phase and which of its reps a stage uses, and in a dataset of several robots whose.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Selection {
     pub phase: String,
     pub reps: Reps,
+    /// An index into `Dataset::robots`; `None`: every seating (a one-robot dataset).
+    pub robot: Option<u16>,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -128,7 +174,12 @@ impl Reps {
 
 impl Selection {
     pub fn selects(&self, seating: &Seating) -> bool {
-        seating.phase == self.phase && self.reps.contains(seating.rep)
+        seating.phase == self.phase && self.reps.contains(seating.rep) && self.robot.is_none_or(|r| r == seating.robot)
+    }
+
+    /// The same selection of one robot's seatings.
+    pub fn of_robot(&self, robot: Option<u16>) -> Selection {
+        Selection { robot, ..self.clone() }
     }
 }
 
@@ -136,6 +187,9 @@ impl Selection {
 pub struct VariantPlan {
     pub id: String,
     pub label: String,
+    /// Whose seatings it trains on and is scored with, in a dataset of several robots.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub robot: Option<String>,
     /// Training sites in listed order (an annealing variant trains on its base's sites).
     pub sites: Vec<String>,
     pub method: MethodPlan,
@@ -211,14 +265,35 @@ impl Plan {
         out
     }
 
-    /// The seatings that train `variant` (its training sites, registration selection).
-    pub fn training_seatings<'a>(&'a self, variant: &'a VariantPlan) -> impl Iterator<Item = &'a Seating> + 'a {
-        self.dataset.seatings.iter().filter(move |s| self.registration.selects(s) && variant.sites.contains(&s.site))
+    /// `variant`'s robot as an index into `Dataset::robots` (`None` in a one-robot dataset).
+    pub fn robot_of(&self, variant: &VariantPlan) -> Option<u16> {
+        variant.robot.as_deref().and_then(|r| self.dataset.robot_index(r))
     }
 
-    /// Every scored seating (evaluation selection), in file order.
+    /// The seatings that train `variant` (its robot's, at its training sites, registration selection).
+    pub fn training_seatings<'a>(&'a self, variant: &'a VariantPlan) -> impl Iterator<Item = &'a Seating> + 'a {
+        let selection = self.registration.of_robot(self.robot_of(variant));
+        self.dataset.seatings.iter().filter(move |s| selection.selects(s) && variant.sites.contains(&s.site))
+    }
+
+    /// Every scored seating (evaluation selection), every robot's, in file order.
     pub fn scored_seatings(&self) -> impl Iterator<Item = &Seating> + '_ {
         self.dataset.seatings.iter().filter(move |s| self.evaluation.selects(s))
+    }
+
+    /// The seatings that score `variant`: its robot's, evaluation selection, file order.
+    pub fn scored_seatings_of<'a>(&'a self, variant: &'a VariantPlan) -> impl Iterator<Item = &'a Seating> + 'a {
+        let selection = self.evaluation.of_robot(self.robot_of(variant));
+        self.dataset.seatings.iter().filter(move |s| selection.selects(s))
+    }
+
+    /// The base frame name of `robot` (`[cell.frames] robots`, default `<robot>_base`).
+    pub fn robot_frame(&self, robot: &str) -> String {
+        self.robot_frames.get(robot).cloned().unwrap_or_else(|| format!("{robot}_base"))
+    }
+
+    pub fn variant(&self, id: &str) -> Option<&VariantPlan> {
+        self.variants.iter().find(|v| v.id == id)
     }
 
     pub fn peg_trials(&self) -> Option<impl Iterator<Item = &PegTrial> + '_> {

@@ -9,8 +9,8 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use super::error::ExperimentError;
-use super::plan::{EnsembleFolder, ExcludedSeating, MethodPlan, Plan, ReportFormat, Reps, Selection, SweepPlan, VariantPlan};
-use super::schema::{ExperimentFile, RepsSpec, SelectionSection, SweepSection, VariantSection};
+use super::plan::{EnsembleFolder, ExcludedSeating, LinkMethod, LinkPlan, MethodPlan, Plan, ReportFormat, Reps, Selection, SweepPlan, VariantPlan};
+use super::schema::{ExperimentFile, LinkSection, RepsSpec, SelectionSection, SweepSection, VariantSection};
 use crate::data::model::Seating;
 use crate::data::{Dataset, sha256_hex};
 use crate::source_location::{line_column, toml_error_location};
@@ -41,6 +41,18 @@ const METHOD_NAMES: [&str; 6] = ["three-point", "combinatorial", "annealing", "c
 /// `cost_sites = "training"` reads.
 fn trained_sites(dataset: &Dataset, registration: &Selection) -> Vec<String> {
     dataset.sites.iter().filter(|site| dataset.seatings.iter().any(|s| s.site == site.id && registration.selects(s))).map(|site| site.id.clone()).collect()
+}
+
+/// The robot a refinement without `robot` takes: its base chain's first explicit one.
+fn inherited_robot(file: &ExperimentFile, dataset: &Dataset, ids: &HashMap<&str, usize>, mut i: usize) -> Option<u16> {
+    for _ in 0..file.variants.len() {
+        let v = &file.variants[i];
+        if let Some(robot) = &v.robot {
+            return dataset.robot_index(robot.get_ref());
+        }
+        i = *ids.get(v.base.as_ref()?.get_ref().as_str())?;
+    }
+    None
 }
 
 /// An experiment id names its output folder: letters, digits, '-', '_' or '.', not
@@ -219,6 +231,8 @@ impl Resolver<'_> {
         let board_up = self.board_up(&file)?;
         let sweeps = self.sweeps(&file, &dataset, &registration, &evaluation, scale_tolerance, &mut scale_mismatches)?;
         let check = self.check(&file)?;
+        let links = self.links(&file, &dataset, &registration, &variants)?;
+        let robot_frames = self.robot_frames(&file, &dataset)?;
         let folder = |value: &Option<Spanned<String>>, field: &str| match value {
             Some(folder) if folder.get_ref().trim().is_empty() => {
                 Err(self.invalid(folder.span(), field, "expected the path of an ensemble's output folder, relative to the experiment file"))
@@ -261,8 +275,138 @@ impl Resolver<'_> {
             sweeps,
             check,
             ensemble,
+            links,
+            robot_frames,
             ensemble_cost_training,
         })
+    }
+
+    /// `[cell.frames] robots = { <robot> = "<frame>" }`: known robots, one-word names.
+    fn robot_frames(&self, file: &ExperimentFile, dataset: &Dataset) -> Result<std::collections::BTreeMap<String, String>, ExperimentError> {
+        let Some(robots) = file.cell.frames.as_ref().and_then(|f| f.robots.as_ref()) else { return Ok(Default::default()) };
+        for (robot, frame) in robots.get_ref() {
+            if dataset.robot_index(robot).is_none() {
+                return Err(self.invalid(
+                    robots.span(),
+                    "cell.frames.robots",
+                    format!("unknown robot `{robot}` (the robots of {}: {})", dataset.dir.join("seatings.csv").display(), dataset.robots.join(", ")),
+                ));
+            }
+            if frame.is_empty() || frame.chars().any(|c| c.is_whitespace() || c.is_control()) {
+                return Err(self.invalid(robots.span(), "cell.frames.robots", format!("robot `{robot}`: expected a non-empty frame name without spaces, found {frame:?}")));
+            }
+        }
+        Ok(robots.get_ref().clone())
+    }
+
+    /// `robot = "..."` of a variant or sweep: required, and known, when the dataset has
+    /// several robots; refused when it has one (there is nothing to choose). A variant
+    /// that refines a base may leave it out (`inherit`) and takes the base's.
+    fn robot(&self, value: Option<&Spanned<String>>, field: &str, dataset: &Dataset, at: Range<usize>, inherit: bool) -> Result<Option<u16>, ExperimentError> {
+        let seatings_file = || dataset.dir.join("seatings.csv").display().to_string();
+        match value {
+            None if dataset.multi_robot() && !inherit => Err(self.invalid(
+                at,
+                field,
+                format!("{} has seatings of several robots ({}): expected `robot = \"<one of them>\"`", seatings_file(), dataset.robots.join(", ")),
+            )),
+            None => Ok(None),
+            Some(name) if !dataset.multi_robot() => Err(self.invalid(
+                name.span(),
+                field,
+                format!("{} has no `robot` column (every seating is robot `{}`'s): remove `robot`", seatings_file(), dataset.robots[0]),
+            )),
+            Some(name) => dataset.robot_index(name.get_ref()).map(Some).ok_or_else(|| {
+                self.invalid(
+                    name.span(),
+                    field,
+                    format!(
+                        "unknown robot `{}` (the robots of {}: {}){}",
+                        name.get_ref(),
+                        seatings_file(),
+                        dataset.robots.join(", "),
+                        did_you_mean(name.get_ref(), dataset.robots.iter().map(String::as_str))
+                    ),
+                )
+            }),
+        }
+    }
+
+    /// `[[link]]`: each joins two single-transform variants of different robots; a direct
+    /// link needs three common training sites (a rigid fit's minimum).
+    fn links(&self, file: &ExperimentFile, dataset: &Dataset, registration: &Selection, variants: &[VariantPlan]) -> Result<Vec<LinkPlan>, ExperimentError> {
+        let mut links: Vec<LinkPlan> = Vec::new();
+        for l in &file.links {
+            let link = self.link(l, dataset, registration, variants)?;
+            if links.iter().any(|k| k.id == link.id) {
+                return Err(self.invalid(l.id.span(), "link.id", format!("duplicate link id `{}`", link.id)));
+            }
+            links.push(link);
+        }
+        Ok(links)
+    }
+
+    fn link(&self, l: &LinkSection, dataset: &Dataset, registration: &Selection, variants: &[VariantPlan]) -> Result<LinkPlan, ExperimentError> {
+        let id = l.id.get_ref().clone();
+        if id.is_empty() || !id.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_') {
+            return Err(self.invalid(l.id.span(), "link.id", format!("`{id}`: expected a non-empty name of letters, digits, '-' or '_'")));
+        }
+        let field = |name: &str| format!("{name}` of link `{id}");
+        let Some(method) = LinkMethod::parse(l.method.get_ref()) else {
+            return Err(self.invalid(
+                l.method.span(),
+                &field("method"),
+                format!("unknown link method `{}` (expected {}){}", l.method.get_ref(), LinkMethod::EXPECTED, did_you_mean(l.method.get_ref(), ["through-board", "direct"])),
+            ));
+        };
+        let variant = |end: &Spanned<String>, name: &str| -> Result<&VariantPlan, ExperimentError> {
+            let Some(v) = variants.iter().find(|v| v.id == *end.get_ref()) else {
+                return Err(self.invalid(
+                    end.span(),
+                    &field(name),
+                    format!("unknown variant `{}` (expected a variant id){}", end.get_ref(), did_you_mean(end.get_ref(), variants.iter().map(|v| v.id.as_str()))),
+                ));
+            };
+            if !v.method.single_transform() {
+                return Err(self.invalid(
+                    end.span(),
+                    &field(name),
+                    format!("variant `{}` is a {} variant; a link composes single transforms", v.id, v.method.name()),
+                ));
+            }
+            Ok(v)
+        };
+        let (from, to) = (variant(&l.from, "from")?, variant(&l.to, "to")?);
+        if from.robot == to.robot {
+            let robot = from.robot.as_deref().unwrap_or(&dataset.robots[0]);
+            return Err(self.invalid(
+                l.to.span(),
+                &field("to"),
+                format!("variants `{}` and `{}` are both robot `{robot}`'s: a link joins two robots (expected a variant of another robot)", from.id, to.id),
+            ));
+        }
+        if method == LinkMethod::Direct {
+            let robot = |v: &VariantPlan| v.robot.as_deref().and_then(|r| dataset.robot_index(r));
+            let trains = |v: &VariantPlan, site: &str| {
+                let selection = registration.of_robot(robot(v));
+                dataset.seatings.iter().any(|s| s.site == site && selection.selects(s))
+            };
+            let common: Vec<&String> = from.sites.iter().filter(|s| to.sites.contains(s) && trains(from, s) && trains(to, s)).collect();
+            if common.len() < 3 {
+                return Err(self.invalid(
+                    l.method.span(),
+                    &field("method"),
+                    format!(
+                        "a direct link fits the two robots' touches at their common training sites: variants `{}` and `{}` share {} ({}), expected at least 3",
+                        from.id,
+                        to.id,
+                        common.len(),
+                        if common.is_empty() { "none".to_string() } else { common.iter().map(|s| s.as_str()).collect::<Vec<_>>().join(", ") }
+                    ),
+                ));
+            }
+        }
+        Ok(LinkPlan { id, from: from.id.clone(), to: to.id.clone(), method })
     }
 
     /// `[data] exclude`: each entry `SITE/REP` or `PHASE/SITE/REP` names at least one
@@ -377,6 +521,7 @@ impl Resolver<'_> {
     fn sweep(&self, s: &SweepSection, context: &SweepContext, scale_mismatches: &mut Vec<ScaleMismatch>) -> Result<SweepPlan, ExperimentError> {
         let SweepContext { file, dataset, registration, evaluation, scale_tolerance } = *context;
         let id = s.id.get_ref().clone();
+        let robot = self.robot(s.robot.as_ref(), &format!("robot` of sweep `{id}"), dataset, s.id.span(), false)?;
         // Fields are named as the file has them, the sweep by its id: `sizes` of sweep `ls-size`.
         let field = |name: &str| format!("{name}` of sweep `{id}");
         if id.is_empty() || !id.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_') {
@@ -425,7 +570,8 @@ impl Resolver<'_> {
                 self.selection(t, &name)?
             }
             None => registration.clone(),
-        };
+        }
+        .of_robot(robot);
         let evaluation = match &s.evaluation {
             Some(e) => {
                 let name = |key: &str| format!("evaluation.{key}` of sweep `{id}");
@@ -433,7 +579,8 @@ impl Resolver<'_> {
                 self.selection(e, &name)?
             }
             None => evaluation.clone(),
-        };
+        }
+        .of_robot(robot);
         let seatings_file = || dataset.dir.join("seatings.csv").display().to_string();
         let trains = |site: &str| dataset.seatings.iter().any(|x| x.site == site && training.selects(x));
         // Without `pool`, the file has no such key to point at: messages say what the pool
@@ -630,14 +777,15 @@ impl Resolver<'_> {
         variants: &[VariantPlan],
         tolerance: f64,
     ) -> Result<Vec<ScaleMismatch>, ExperimentError> {
-        let mut checked: Vec<&[String]> = Vec::new();
+        let mut checked: Vec<(Option<&str>, &[String])> = Vec::new();
         let mut mismatches = Vec::new();
         for v in variants {
-            if checked.contains(&v.sites.as_slice()) {
+            if checked.contains(&(v.robot.as_deref(), v.sites.as_slice())) {
                 continue;
             }
-            checked.push(&v.sites);
-            let training: Vec<&Seating> = dataset.seatings.iter().filter(|s| registration.selects(s) && v.sites.contains(&s.site)).collect();
+            checked.push((v.robot.as_deref(), &v.sites));
+            let selection = registration.of_robot(v.robot.as_deref().and_then(|r| dataset.robot_index(r)));
+            let training: Vec<&Seating> = dataset.seatings.iter().filter(|s| selection.selects(s) && v.sites.contains(&s.site)).collect();
             let Some(scale) = training_scale(&v.sites, &dataset.sites, &training) else { continue };
             let whose = format!("variant `{}`", v.id);
             if let Some(mismatch) = ScaleMismatch::check(scale, tolerance, whose, dataset.dir.join("seatings.csv"), dataset.sites_file()) {
@@ -674,7 +822,7 @@ impl Resolver<'_> {
                 }
             },
         };
-        Ok(Selection { phase, reps })
+        Ok(Selection { phase, reps, robot: None })
     }
 
     fn variants(&self, file: &ExperimentFile, dataset: &Dataset, registration: &Selection) -> Result<Vec<VariantPlan>, ExperimentError> {
@@ -692,8 +840,12 @@ impl Resolver<'_> {
             }
         }
         let mut plans: Vec<VariantPlan> = Vec::with_capacity(file.variants.len());
-        for v in &file.variants {
-            plans.push(self.variant(file, v, dataset, registration)?);
+        for (i, v) in file.variants.iter().enumerate() {
+            let robot = self.robot(v.robot.as_ref(), &format!("robot` of variant `{}", v.id.get_ref()), dataset, v.id.span(), v.base.is_some())?;
+            // A refinement without its own `robot` trains on its base chain's.
+            let robot = robot.or_else(|| inherited_robot(file, dataset, &seen, i));
+            let plan = self.variant(file, v, dataset, &registration.of_robot(robot))?;
+            plans.push(VariantPlan { robot: robot.map(|r| dataset.robot_name(r).to_string()), ..plan });
         }
         // Annealing and residual-field variants train on their base's sites: follow each
         // chain to a base that has its own sites, refusing unknown bases, cycles and bases
@@ -722,6 +874,18 @@ impl Resolver<'_> {
                     let kind = plans[next].method.name();
                     return Err(self.invalid(span, "variant.base", format!("base `{base}` is a {kind} variant; {refining} refines a single transform")));
                 }
+                if plans[next].robot != plans[current].robot {
+                    let name = |r: &Option<String>| r.clone().unwrap_or_default();
+                    return Err(self.invalid(
+                        span,
+                        "variant.base",
+                        format!(
+                            "base `{base}` is robot `{}`'s, this variant robot `{}`'s: a {refining} variant refines its own robot's registration",
+                            name(&plans[next].robot),
+                            name(&plans[current].robot)
+                        ),
+                    ));
+                }
                 visited.push(next);
                 current = next;
             }
@@ -733,7 +897,7 @@ impl Resolver<'_> {
             if let MethodPlan::Annealing { parameters, .. } = &plans[i].method {
                 let cost: Vec<String> = match &parameters.cost_sites {
                     CostSites::Base => Vec::new(),
-                    CostSites::Training => trained_sites(dataset, registration),
+                    CostSites::Training => trained_sites(dataset, &registration.of_robot(plans[i].robot.as_deref().and_then(|r| dataset.robot_index(r)))),
                     CostSites::Sites(ids) => ids.clone(),
                 };
                 let extra: Vec<String> = cost.into_iter().filter(|id| !plans[i].sites.contains(id)).collect();
@@ -795,7 +959,7 @@ impl Resolver<'_> {
                 cost_sites: self.cost_sites(v.cost_sites.as_ref().or(a.cost_sites.as_ref()), &field("cost_sites"), dataset, registration)?,
             };
             let method = MethodPlan::Annealing { base: base.get_ref().clone(), parameters };
-            return Ok(VariantPlan { id, label, sites: Vec::new(), method });
+            return Ok(VariantPlan { id, label, robot: None, sites: Vec::new(), method });
         }
 
         if method_name == "residual-field" {
@@ -806,7 +970,7 @@ impl Resolver<'_> {
                 return Err(self.invalid(v.method.span(), &field("base"), "method residual-field needs `base = \"<variant id>\"`"));
             };
             let method = MethodPlan::ResidualField { base: base.get_ref().clone() };
-            return Ok(VariantPlan { id, label, sites: Vec::new(), method });
+            return Ok(VariantPlan { id, label, robot: None, sites: Vec::new(), method });
         }
 
         let Some(sites) = &v.sites else {
@@ -895,7 +1059,7 @@ impl Resolver<'_> {
                 ));
             }
         };
-        Ok(VariantPlan { id, label, sites: site_list, method })
+        Ok(VariantPlan { id, label, robot: None, sites: site_list, method })
     }
 
     fn rotation_mean(&self, value: Option<&Spanned<String>>, field: &str) -> Result<RotationMean, ExperimentError> {

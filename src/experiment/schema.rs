@@ -36,6 +36,20 @@ pub struct ExperimentFile {
     pub sweeps: Vec<SweepSection>,
     #[serde(default)]
     pub check: CheckSection,
+    #[serde(default, rename = "link")]
+    pub links: Vec<LinkSection>,
+}
+
+/// `[[link]]`: one robot's base frame to another's, through the plate or directly.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LinkSection {
+    pub id: Spanned<String>,
+    /// Variant ids: the registrations of the two robots.
+    pub from: Spanned<String>,
+    pub to: Spanned<String>,
+    /// `"through-board"` or `"direct"`.
+    pub method: Spanned<String>,
 }
 
 /// `[check]`: the tolerances of `regpipe diff --experiment` and `regpipe verify`.
@@ -66,6 +80,8 @@ pub struct FieldCheckSection {
 pub struct SweepSection {
     pub id: Spanned<String>,
     pub method: Spanned<String>,
+    /// Whose seatings (required when the dataset has several robots).
+    pub robot: Option<Spanned<String>>,
     pub pool: Option<Spanned<Vec<String>>>,
     /// Inclusive `[lo, hi]`.
     pub sizes: Option<Spanned<Vec<i64>>>,
@@ -135,6 +151,9 @@ pub struct VariantSection {
     pub id: Spanned<String>,
     pub label: Option<String>,
     pub method: Spanned<String>,
+    /// Whose seatings it trains on and is scored with (required when the dataset has
+    /// several robots; a refinement takes its base's).
+    pub robot: Option<Spanned<String>>,
     pub sites: Option<Spanned<Vec<String>>>,
     pub base: Option<Spanned<String>>,
     /// clustering
@@ -232,4 +251,6 @@ pub struct CellSection {
 pub struct FramesSection {
     pub breadboard: Option<Spanned<String>>,
     pub robot_base: Option<Spanned<String>>,
+    /// Each robot's base frame, by robot id, for `regpipe export --link` (default `<robot>_base`).
+    pub robots: Option<Spanned<std::collections::BTreeMap<String, String>>>,
 }

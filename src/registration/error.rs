@@ -50,6 +50,13 @@ pub enum RegistrationError {
     /// `export` of a variant judged upside down (`orientation`), without `--accept-flipped`.
     #[error("not exported: {finding} To export variant `{variant}` anyway, pass --accept-flipped.")]
     Flipped { variant: String, finding: String },
+    /// A link between a fit judged upside down and one that is not: every point handed
+    /// across would be mirrored.
+    #[error(
+        "link `{link}`: the fit of variant `{flipped}` is upside down and that of `{upright}` is not, so the link would mirror every point handed from one robot to the other \
+         (expected both fits to one site file to agree: check the site file's axes, or `[cell] board_up`, for the robot of `{flipped}`)"
+    )]
+    LinkHalfFlipped { link: String, flipped: String, upright: String },
 }
 
 /// Site ids joined for a message: "S01, S02, S05".

@@ -126,14 +126,7 @@ impl TransformExport {
     pub fn of(variant: &str, r_to_n: &Matrix4<f64>, frames: &FrameNames) -> Result<TransformExport, RegistrationError> {
         check_frame_name(&frames.breadboard)?;
         check_frame_name(&frames.robot_base)?;
-        let geometry = |source| RegistrationError::Geometry { context: format!("exporting variant {variant}"), source };
-        check_finite(r_to_n).map_err(geometry)?;
-        let forward = rigid_from_parts(&proper_rotation(r_to_n).map_err(geometry)?, &translation_part(r_to_n));
-        let backward = rigid_inverse(&forward);
-        let directed = |m: &Matrix4<f64>, maps: String| -> Result<DirectedPose, RegistrationError> {
-            let t = translation_part(m);
-            Ok(DirectedPose { maps, matrix: row_major(m), translation_mm: [t.x, t.y, t.z], controller: ControllerPose::of(m).map_err(geometry)? })
-        };
+        let (forward, backward) = both_ways(r_to_n, &format!("exporting variant {variant}"))?;
         let (n, r) = (&frames.breadboard, &frames.robot_base);
         Ok(TransformExport {
             variant: variant.to_string(),
@@ -143,6 +136,82 @@ impl TransformExport {
             breadboard_in_base: directed(&backward, format!("breadboard frame '{n}' (N) to robot base frame '{r}' (R)"))?,
         })
     }
+}
+
+/// `m` with its rotation made proper, and its inverse.
+fn both_ways(m: &Matrix4<f64>, context: &str) -> Result<(Matrix4<f64>, Matrix4<f64>), RegistrationError> {
+    let geometry = |source| RegistrationError::Geometry { context: context.to_string(), source };
+    check_finite(m).map_err(geometry)?;
+    let forward = rigid_from_parts(&proper_rotation(m).map_err(geometry)?, &translation_part(m));
+    Ok((forward, rigid_inverse(&forward)))
+}
+
+fn directed(m: &Matrix4<f64>, maps: String) -> Result<DirectedPose, RegistrationError> {
+    let t = translation_part(m);
+    let controller = ControllerPose::of(m).map_err(|source| RegistrationError::Geometry { context: maps.clone(), source })?;
+    Ok(DirectedPose { maps, matrix: row_major(m), translation_mm: [t.x, t.y, t.z], controller })
+}
+
+/// The `json` form of a robot-to-robot link: both directions, named.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LinkExport {
+    pub link: String,
+    pub from_frame: String,
+    pub to_frame: String,
+    /// The link itself: the pose of the first robot's base in the second's (a point in
+    /// the first robot's base frame, mapped into the second's).
+    pub from_in_to: DirectedPose,
+    /// Its inverse.
+    pub to_in_from: DirectedPose,
+}
+
+/// The text of link `link` (the map from base frame `from` to base frame `to`) in `format`.
+///
+/// - `json`: [`LinkExport`].
+/// - `urscript`: `from_in_to = p[...]`: a target taught on the first robot,
+///   `pose_trans(from_in_to, target_in_from)`, is the target for the second.
+/// - `ros`: `static_transform_publisher` with the second robot's base as parent and the
+///   first's as child.
+pub fn render_link(link: &str, from_to: &Matrix4<f64>, format: ExportFormat, from: &str, to: &str) -> Result<String, RegistrationError> {
+    check_frame_name(from)?;
+    check_frame_name(to)?;
+    let (forward, backward) = both_ways(from_to, &format!("exporting link {link}"))?;
+    let export = LinkExport {
+        link: link.to_string(),
+        from_frame: from.to_string(),
+        to_frame: to.to_string(),
+        from_in_to: directed(&forward, format!("robot base frame '{from}' to robot base frame '{to}'"))?,
+        to_in_from: directed(&backward, format!("robot base frame '{to}' to robot base frame '{from}'"))?,
+    };
+    let link = printable(link);
+    let mut out = String::new();
+    match format {
+        ExportFormat::Json => {
+            out = serde_json::to_string_pretty(&export).map_err(|e| RegistrationError::InvalidParameter {
+                name: "exported link",
+                value: e.to_string(),
+                expected: "a transform that serializes to JSON",
+            })?;
+            out.push('\n');
+        }
+        ExportFormat::Urscript => {
+            let _ = writeln!(out, "# Link {link}: the pose of robot base frame {from} in robot base frame {to}. Metres and rotation vector (rad).");
+            let _ = writeln!(out, "# A target taught on {from}, for {to}: pose_trans(from_in_to, target_in_from).");
+            let _ = writeln!(out, "from_in_to = {}", ur_literal(&export.from_in_to.controller.ur_pose));
+            let _ = writeln!(out, "# The other way: to_in_from = {}", ur_literal(&export.to_in_from.controller.ur_pose));
+        }
+        ExportFormat::Ros => {
+            let [x, y, z] = export.from_in_to.translation_mm.map(|v| v / MM_PER_M + 0.0);
+            let [roll, pitch, yaw] = euler_zyx_from_rotation(&rotation_part(&forward)).map(|v| v + 0.0);
+            let _ = writeln!(out, "# Link {link}: robot base frame {from} (the child) in robot base frame {to} (the parent);");
+            let _ = writeln!(out, "# metres and radians (roll, pitch, yaw about fixed x, y, z). ROS 2 Humble or later:");
+            let _ = writeln!(
+                out,
+                "ros2 run tf2_ros static_transform_publisher --x {x} --y {y} --z {z} --roll {roll} --pitch {pitch} --yaw {yaw} --frame-id {to} --child-frame-id {from}"
+            );
+        }
+    }
+    Ok(out)
 }
 
 /// The text of one transform in `format`, ending in a newline.
@@ -249,6 +318,22 @@ mod tests {
         let scale = translation_part(forward).norm().max(1.0);
         let product = backward * forward - Matrix4::identity();
         product.fixed_view::<3, 3>(0, 0).abs().max() < 1e-15 && product.fixed_view::<3, 1>(0, 3).abs().max() < 1e-15 * scale
+    }
+
+    #[test]
+    fn a_link_reads_back_to_its_matrix_in_every_form() {
+        for m in transforms() {
+            let json = render_link("a-b", &m, ExportFormat::Json, "a_base", "b_base").unwrap();
+            let back: LinkExport = serde_json::from_str(&json).unwrap();
+            assert!(close(&Matrix4::from_fn(|i, j| back.from_in_to.matrix[i][j]), &m));
+            let ur = render_link("a-b", &m, ExportFormat::Urscript, "a_base", "b_base").unwrap();
+            let line = ur.lines().find(|l| l.starts_with("from_in_to = p[")).unwrap();
+            let pose: [f64; 6] = numbers(line.trim_start_matches("from_in_to = p[").trim_end_matches(']')).try_into().unwrap();
+            assert!(close(&matrix_from_ur_pose(&pose).unwrap(), &m));
+            let ros = render_link("a-b", &m, ExportFormat::Ros, "a_base", "b_base").unwrap();
+            assert!(ros.contains("--frame-id b_base --child-frame-id a_base"), "{ros}");
+        }
+        assert!(render_link("a-b", &Matrix4::identity(), ExportFormat::Ros, "a base", "b").is_err());
     }
 
     #[test]

@@ -172,7 +172,7 @@ mod tests {
     }
 
     fn seating(site: &str, rep: u32, p: Vector3<f64>) -> Seating {
-        Seating { phase: "registration".into(), site: site.into(), rep, position: p, orientation: None }
+        Seating { robot: 0, phase: "registration".into(), site: site.into(), rep, position: p, orientation: None }
     }
 
     #[test]

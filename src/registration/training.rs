@@ -116,7 +116,7 @@ mod tests {
     }
 
     fn seating(site: &str, rep: u32, x: f64) -> Seating {
-        Seating { phase: "registration".into(), site: site.into(), rep, position: Vector3::new(x, 1.0, 2.0), orientation: None }
+        Seating { robot: 0, phase: "registration".into(), site: site.into(), rep, position: Vector3::new(x, 1.0, 2.0), orientation: None }
     }
 
     #[test]

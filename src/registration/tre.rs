@@ -147,11 +147,11 @@ pub fn pooled_fle<'a>(groups: impl IntoIterator<Item = &'a [Vector3<f64>]>) -> O
     })
 }
 
-/// [`pooled_fle`] over seatings grouped by (phase, site), as logged.
+/// [`pooled_fle`] over seatings grouped by (robot, phase, site), as logged.
 pub fn pooled_fle_of_seatings(seatings: &[Seating]) -> Option<FleEstimate> {
-    let mut groups: BTreeMap<(&str, &str), Vec<Vector3<f64>>> = BTreeMap::new();
+    let mut groups: BTreeMap<(u16, &str, &str), Vec<Vector3<f64>>> = BTreeMap::new();
     for s in seatings {
-        groups.entry((s.phase.as_str(), s.site.as_str())).or_default().push(s.position);
+        groups.entry((s.robot, s.phase.as_str(), s.site.as_str())).or_default().push(s.position);
     }
     pooled_fle(groups.values().map(Vec::as_slice))
 }
@@ -273,6 +273,7 @@ mod tests {
     #[test]
     fn seatings_are_grouped_by_phase_and_site() {
         let seating = |phase: &str, site: &str, x: f64| Seating {
+            robot: 0,
             phase: phase.into(),
             site: site.into(),
             rep: 1,

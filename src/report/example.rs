@@ -106,6 +106,7 @@ impl ReportModel {
             },
             advice: None,
             eq8_readings: None,
+            links: None,
         };
         model.judged()
     }

@@ -14,6 +14,7 @@ mod figures;
 mod first_screen;
 mod glossary;
 mod like_for_like;
+mod links;
 pub mod model;
 mod pdf;
 mod sweeps;
@@ -40,9 +41,9 @@ pub fn render(model: &ReportModel) -> Result<RenderedReport, ReportError> {
     let first_screen = first_screen::build(model);
     let evidence = evidence::build(model);
     let sweeps = sweeps::build(model);
-    let eq8 = eq8_readings::build(model);
+    let sections = template::Sections { eq8: eq8_readings::build(model), links: links::build(model) };
     let figures = figures::render_figures(model)?;
-    let index_html = glossary::link_and_append(&template::render_index(model, &view, &first_screen, &evidence, sweeps.as_ref(), eq8.as_ref(), &figures)?);
+    let index_html = glossary::link_and_append(&template::render_index(model, &view, &first_screen, &evidence, sweeps.as_ref(), &sections, &figures)?);
     Ok(RenderedReport { index_html, figures: figures.into_vec() })
 }
 

@@ -89,6 +89,9 @@ pub struct ReportModel {
     /// `None` without `[report] ensemble_cost_training`.
     #[serde(default)]
     pub eq8_readings: Option<crate::tables::eq8_readings::Eq8Readings>,
+    /// Robot-to-robot links (`tables/links.json`); `None` without `[[link]]`.
+    #[serde(default)]
+    pub links: Option<crate::tables::links::LinkTable>,
 }
 
 /// An ensemble of this experiment, as the experiment file names it.

@@ -11,10 +11,11 @@ use super::figures::FigureSet;
 use super::model::ReportModel;
 use super::view::ReportView;
 
-const TEMPLATES: [(&str, &str); 9] = [
+const TEMPLATES: [(&str, &str); 10] = [
     ("index.html", include_str!("templates/index.html")),
     ("first_screen.html", include_str!("templates/first_screen.html")),
     ("eq8_readings.html", include_str!("templates/eq8_readings.html")),
+    ("links.html", include_str!("templates/links.html")),
     ("sweeps.html", include_str!("templates/sweeps.html")),
     ("flipped.html", include_str!("templates/flipped.html")),
     ("table.html", include_str!("templates/table.html")),
@@ -66,13 +67,19 @@ fn from_json(json: serde_json::Value) -> Value {
     }
 }
 
+/// The sections a report has only with the node behind them.
+pub struct Sections {
+    pub eq8: Option<super::eq8_readings::Eq8View>,
+    pub links: Option<super::links::LinksView>,
+}
+
 pub fn render_index(
     model: &ReportModel,
     view: &ReportView,
     first_screen: &super::first_screen::FirstScreenView,
     evidence: &super::evidence::EvidenceView,
     sweeps: Option<&super::sweeps::SweepsView>,
-    eq8: Option<&super::eq8_readings::Eq8View>,
+    sections: &Sections,
     figures: &FigureSet,
 ) -> Result<String, ReportError> {
     let env = environment()?;
@@ -82,7 +89,8 @@ pub fn render_index(
     context.insert("first_screen", to_value(first_screen, "first screen")?);
     context.insert("evidence", to_value(evidence, "evidence")?);
     context.insert("sweeps", to_value(&sweeps, "sweeps")?);
-    context.insert("eq8", to_value(&eq8, "eq. (8) readings")?);
+    context.insert("eq8", to_value(&sections.eq8, "eq. (8) readings")?);
+    context.insert("links", to_value(&sections.links, "robot-to-robot links")?);
     context.insert("figures", to_value(figures, "figures")?);
     let template = env.get_template("index.html").map_err(|e| template_error("index.html", e))?;
     template.render(Value::from(context)).map_err(|e| template_error("index.html", e))

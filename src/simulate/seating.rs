@@ -82,6 +82,7 @@ fn seat_once(arm: &TrueArm, site: &Site, seat: &Vector3<f64>, phase: &str, rep: 
     let read: ur5::Joints = std::array::from_fn(|i| solution.joints[i] + encoder[i]);
     let reported = arm.nominal.tool_pose(&read);
     Ok(Seating {
+        robot: 0,
         phase: phase.to_string(),
         site: site.id.clone(),
         rep,

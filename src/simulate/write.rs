@@ -47,6 +47,7 @@ pub fn as_written(seatings: &SimulatedSeatings) -> SimulatedDataset {
             .seatings
             .iter()
             .map(|s| Seating {
+                robot: s.robot,
                 phase: s.phase.clone(),
                 site: s.site.clone(),
                 rep: s.rep,
@@ -139,6 +140,7 @@ pub fn provenance(testbed: &Testbed, out: &Path, peg: Option<&[PegTrial]>) -> Pr
     }
     Provenance {
         source: Source::Simulated,
+        robot: None,
         description: testbed.description.clone(),
         peg_trials_source: match (peg, reconstructed) {
             (None, _) => None,
@@ -268,6 +270,7 @@ pub fn to_dataset(out: &Path, testbed: &Testbed, dataset: &SimulatedDataset) -> 
         dir: out.to_path_buf(),
         sites: dataset.sites.clone(),
         seatings: dataset.seatings.clone(),
+        robots: vec![crate::data::seatings::DEFAULT_ROBOT.to_string()],
         // The header is line 1, each seating and each trial one line after it.
         seating_lines: (2..).take(dataset.seatings.len()).collect(),
         peg_trials: dataset.peg_trials.as_ref().map(|t| t.iter().cloned().zip(2..).collect()),
@@ -293,6 +296,7 @@ mod tests {
     fn provenance_toml_reads_back_equal() {
         let provenance = Provenance {
             source: Source::Simulated,
+        robot: None,
             description: "quote \" backslash \\ newline \n tab \t".into(),
             peg_trials_source: Some(Source::Reconstructed),
             generator: Some(Generator { command: "regpipe simulate a.toml --out b".into(), input: "a.toml".into(), seed: 2018, version: Some("0.1.0".into()) }),

@@ -35,6 +35,10 @@ pub enum Artifact {
     Conclusions(crate::tables::conclusions::Conclusions),
     Advice(Box<crate::tables::advice::Advice>),
     Eq8Readings(crate::tables::eq8_readings::Eq8Readings),
+    /// One `[[link]]`.
+    Link(Box<crate::tables::links::Link>),
+    /// Every link with its comparisons and readings (`tables/links.json`).
+    Links(Box<crate::tables::links::LinkTable>),
 }
 
 /// The refit scores at every training site, or why the method cannot refit without one.

@@ -64,6 +64,17 @@ pub fn compute(node: &Node<NodeInput>, inputs: &[&Artifact]) -> Result<Artifact,
         NodeInput::Conclusions(input) => Ok(Artifact::Conclusions(conclusions(input, inputs))),
         NodeInput::Advice(input) => Ok(Artifact::Advice(Box::new(advice(input, inputs)))),
         NodeInput::Eq8Readings(input) => Ok(Artifact::Eq8Readings(crate::tables::eq8_readings::eq8_readings(input))),
+        NodeInput::Link(input) => super::links::link(input, inputs),
+        NodeInput::Links(input) => {
+            let links = inputs
+                .iter()
+                .filter_map(|a| match a {
+                    Artifact::Link(l) => Some(l.as_ref().clone()),
+                    _ => None,
+                })
+                .collect();
+            Ok(Artifact::Links(Box::new(crate::tables::links::link_table(links, input.confidence)?)))
+        }
         NodeInput::Tre(input) => Ok(Artifact::Tre(crate::tables::tre::tre_table(input, &scored_seatings(inputs))?)),
     }
 }

@@ -13,14 +13,21 @@ use crate::pipeline::cache::Cache;
 use crate::pipeline::dag::{Dag, Node};
 use crate::pipeline::executor::execute;
 use crate::pipeline::lock::{RunLock, Wait};
-use crate::registration::export::{ExportFormat, FrameNames, render};
+use crate::registration::export::{ExportFormat, FrameNames, render, render_link};
 use crate::registration::orientation::{groups, judge, transforms};
 use crate::registration::scale::ScaleMismatch;
 use crate::registration::{Fitted, FittedKind, RegistrationError};
 
+/// What `export` prints: one variant's registration, or one robot-to-robot link.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum ExportTarget {
+    Variant(String),
+    Link(String),
+}
+
 #[derive(Debug, Clone)]
 pub struct ExportOptions {
-    pub variant: String,
+    pub target: ExportTarget,
     pub format: ExportFormat,
     /// Overrides the experiment file's `[cell] frames`.
     pub frames: Option<FrameNames>,
@@ -95,27 +102,64 @@ fn ancestors(dag: &Dag<graph::NodeInput>, target: usize) -> Vec<Node<graph::Node
     dag.nodes.iter().zip(keep).filter(|(_, k)| *k).map(|(n, _)| n.clone()).collect()
 }
 
-/// The fitted registration of `variant`, from the cache or computed (and cached).
-pub fn fitted_variant(plan: &Plan, variant: &str, jobs: Option<usize>) -> Result<Fitted, StudyError> {
+/// Node `id` of `nodes`, from the cache or computed (and cached) with what it depends on.
+fn computed(plan: &Plan, nodes: Vec<Node<graph::NodeInput>>, id: &str, jobs: Option<usize>) -> Result<Artifact, StudyError> {
     let cache = Cache::new(cache_dir(plan));
     let _lock = RunLock::acquire(&cache.dir().join("run.lock"), Wait::Up(None), |holder| {
         eprintln!("waiting for another regpipe run of {} ({holder}) to finish...", plan.id);
     })?;
-    // The fits alone: the same nodes and keys as `run`'s, without the report's inputs
-    // (an ensemble's summary.json) that a pose does not depend on.
-    let dag = Dag::new(graph::fit_nodes(plan))?;
-    let id = graph::register_id(variant);
-    let missing = || StudyError::Pipeline(crate::pipeline::PipelineError::MissingInput { node: "export".into(), dependency: id.clone() });
+    let dag = Dag::new(nodes)?;
+    let missing = || StudyError::Pipeline(crate::pipeline::PipelineError::MissingInput { node: "export".into(), dependency: id.to_string() });
     let target = dag.nodes.iter().position(|n| n.id == id).ok_or_else(missing)?;
     // The sub-graph keeps every upstream node, so each node's key is the one `run` uses.
     let sub = Dag::new(ancestors(&dag, target))?;
     let pool = worker_pool(jobs)?;
     let results = pool.install(|| execute(&sub, &cache, false, compute::compute, &|_, _, _| {}))?;
     let position = sub.nodes.iter().position(|n| n.id == id).ok_or_else(missing)?;
-    match results.into_iter().nth(position).map(|o| o.value) {
-        Some(Artifact::Registration(fitted)) => Ok(*fitted),
-        _ => Err(missing()),
+    results.into_iter().nth(position).map(|o| o.value).ok_or_else(missing)
+}
+
+/// The fitted registration of `variant`, from the cache or computed (and cached).
+pub fn fitted_variant(plan: &Plan, variant: &str, jobs: Option<usize>) -> Result<Fitted, StudyError> {
+    // The fits alone: the same nodes and keys as `run`'s, without the report's inputs
+    // (an ensemble's summary.json) that a pose does not depend on.
+    match computed(plan, graph::fit_nodes(plan), &graph::register_id(variant), jobs)? {
+        Artifact::Registration(fitted) => Ok(*fitted),
+        _ => Err(StudyError::Pipeline(crate::pipeline::PipelineError::MissingInput { node: "export".into(), dependency: graph::register_id(variant) })),
     }
+}
+
+/// `regpipe export EXP --link ID`: the link's transform, the second robot's base frame
+/// from the first's; frames from `--frames FROM,TO` or `[cell.frames] robots`.
+fn export_link(plan: &Plan, id: &str, options: &ExportOptions) -> Result<Exported, StudyError> {
+    let Some(link) = plan.links.iter().find(|l| l.id == id) else {
+        let known: Vec<&str> = plan.links.iter().map(|l| l.id.as_str()).collect();
+        return Err(RegistrationError::InvalidParameter {
+            name: "--link",
+            value: format!("`{id}` ({})", plan.file.display()),
+            expected: if known.is_empty() { "a [[link]] id; the experiment file has none" } else { "a [[link]] id of the experiment file" },
+        }
+        .into());
+    };
+    let mut nodes = graph::fit_nodes(plan);
+    let input = graph::link_input(plan, link).ok_or_else(|| {
+        StudyError::Pipeline(crate::pipeline::PipelineError::MissingInput { node: "export".into(), dependency: graph::link_id(id) })
+    })?;
+    let (from_robot, to_robot) = (input.from.robot.clone(), input.to.robot.clone());
+    nodes.push(Node { id: graph::link_id(id), input: graph::NodeInput::Link(Box::new(input)), deps: vec![graph::register_id(&link.from), graph::register_id(&link.to)] });
+    let Artifact::Link(computed_link) = computed(plan, nodes, &graph::link_id(id), options.jobs)? else {
+        return Err(StudyError::Pipeline(crate::pipeline::PipelineError::MissingInput { node: "export".into(), dependency: graph::link_id(id) }));
+    };
+    let (from, to) = match &options.frames {
+        Some(f) => (f.breadboard.clone(), f.robot_base.clone()),
+        None => (plan.robot_frame(&from_robot), plan.robot_frame(&to_robot)),
+    };
+    let warnings = if computed_link.both_flipped {
+        vec![format!("link `{id}`: both registrations are upside down by the same site file; their composition, exported here, is a proper rigid map")]
+    } else {
+        Vec::new()
+    };
+    Ok(Exported { text: render_link(id, &computed_link.h(), options.format, &from, &to)?, warnings })
 }
 
 /// `regpipe export <experiment.toml> --variant ID --format F [--frames N,R]`.
@@ -127,7 +171,11 @@ pub fn export(experiment: &Path, options: &ExportOptions) -> Result<Exported, St
         }
         other => other?,
     };
-    let variant = exportable(&plan, &options.variant)?;
+    let variant_id = match &options.target {
+        ExportTarget::Variant(v) => v,
+        ExportTarget::Link(link) => return export_link(&plan, link, options),
+    };
+    let variant = exportable(&plan, variant_id)?;
     let frames = options.frames.clone().unwrap_or_else(|| plan.frames.clone());
     let fitted = fitted_variant(&plan, &variant.id, options.jobs)?;
     let pose = fitted.pose().ok_or_else(|| RegistrationError::NotOneTransform {

@@ -10,7 +10,8 @@ use serde::Serialize;
 use super::error::StudyError;
 use super::paths::display_path;
 use crate::data::model::{Provenance, Seating, Site, Source};
-use crate::experiment::{MethodPlan, Plan, SweepPlan, VariantPlan};
+use crate::experiment::{LinkMethod, LinkPlan, MethodPlan, Plan, SweepPlan, VariantPlan};
+use crate::registration::orientation::BoardUp;
 use crate::pipeline::dag::{Dag, Node};
 use crate::tables::{self, PegCounts, Published};
 
@@ -50,6 +51,16 @@ pub enum NodeInput {
     Advice(AdviceInput),
     /// Which reading of eq. (8) the two ensembles favour (`tables/eq8_readings.json`).
     Eq8Readings(Box<crate::tables::eq8_readings::Eq8ReadingsInput>),
+    /// One `[[link]]` (its two registrations are the dependencies).
+    Link(Box<LinkInput>),
+    /// Every link's table (`tables/links.json|csv`).
+    Links(LinksInput),
+}
+
+/// The links' table reads every link, in file order, at the experiment's confidence.
+#[derive(Debug, Clone, Serialize)]
+pub struct LinksInput {
+    pub confidence: f64,
 }
 
 /// A variant's id and label, as the tables show it.
@@ -202,12 +213,84 @@ pub struct ReportInput {
     pub ensemble: Option<crate::report::model::EnsembleInfo>,
 }
 
+/// What one end of a link reads: its variant's fit (and base), the robot's scored touches,
+/// and every touch of the robot (for its FLE).
+#[derive(Debug, Clone, Serialize)]
+pub struct LinkEndInput {
+    pub label: String,
+    pub robot: String,
+    pub register: RegisterInput,
+    pub base: Option<RegisterInput>,
+    /// The robot's seatings in the evaluation selection.
+    pub scored: Vec<Seating>,
+    /// Every seating of the robot in the registration selection (FLE from repeats, or
+    /// from the residuals of a fit to all of them).
+    pub robot_training: Vec<Seating>,
+    pub orientation: OrientationVariant,
+}
+
+/// The input of a link's node; its dependencies are the two ends' registrations.
+#[derive(Debug, Clone, Serialize)]
+pub struct LinkInput {
+    pub id: String,
+    pub method: LinkMethod,
+    pub from: LinkEndInput,
+    pub to: LinkEndInput,
+    pub sites: Vec<Site>,
+    pub board_up: BoardUp,
+}
+
 pub fn register_id(variant: &str) -> String {
     format!("register/{variant}")
 }
 
 pub fn evaluate_id(variant: &str) -> String {
     format!("evaluate/{variant}")
+}
+
+pub fn link_id(link: &str) -> String {
+    format!("link/{link}")
+}
+
+pub const LINKS_ID: &str = "links";
+
+/// The input of `link`'s node.
+pub fn link_input(plan: &Plan, link: &LinkPlan) -> Option<LinkInput> {
+    let end = |id: &str| -> Option<LinkEndInput> {
+        let v = plan.variant(id)?;
+        let robot = plan.robot_of(v);
+        let robot_training = plan.registration.of_robot(robot);
+        Some(LinkEndInput {
+            label: v.label.clone(),
+            robot: plan.dataset.robot_name(robot.unwrap_or(0)).to_string(),
+            register: register_input(plan, v),
+            base: v.method.base().and_then(|b| plan.variant(b)).map(|b| register_input(plan, b)),
+            scored: plan.scored_seatings_of(v).cloned().collect(),
+            robot_training: plan.dataset.seatings.iter().filter(|s| robot_training.selects(s)).cloned().collect(),
+            orientation: orientation_variant(plan, v),
+        })
+    };
+    Some(LinkInput {
+        id: link.id.clone(),
+        method: link.method,
+        from: end(&link.from)?,
+        to: end(&link.to)?,
+        sites: plan.dataset.sites.clone(),
+        board_up: plan.board_up,
+    })
+}
+
+/// Each link's node, then the links' table.
+fn link_nodes(plan: &Plan, nodes: &mut Vec<Node<NodeInput>>, report_deps: &mut Vec<String>) {
+    if plan.links.is_empty() {
+        return;
+    }
+    for link in &plan.links {
+        let Some(input) = link_input(plan, link) else { continue };
+        nodes.push(Node { id: link_id(&link.id), input: NodeInput::Link(Box::new(input)), deps: vec![register_id(&link.from), register_id(&link.to)] });
+    }
+    nodes.push(Node { id: LINKS_ID.into(), input: NodeInput::Links(LinksInput { confidence: plan.confidence }), deps: plan.links.iter().map(|l| link_id(&l.id)).collect() });
+    report_deps.push(LINKS_ID.into());
 }
 
 pub fn loso_id(variant: &str) -> String {
@@ -231,11 +314,20 @@ pub fn sweep_input(plan: &Plan, sweep: &SweepPlan) -> SweepInput {
         sizes: sweep.sizes.clone(),
         max_subsets: sweep.max_subsets,
         seed: plan.seed,
-        fle_sq_mm2: crate::registration::tre::pooled_fle_of_seatings(seatings).map(|f| f.fle_sq_mm2),
+        fle_sq_mm2: match sweep.training.robot {
+            None => crate::registration::tre::pooled_fle_of_seatings(seatings),
+            Some(robot) => crate::registration::tre::pooled_fle_of_seatings(&robot_seatings(plan, robot)),
+        }
+        .map(|f| f.fle_sq_mm2),
         row_details: true,
         resamples: plan.bootstrap_resamples,
         confidence: plan.confidence,
     }
+}
+
+/// One robot's seatings.
+fn robot_seatings(plan: &Plan, robot: u16) -> Vec<Seating> {
+    plan.dataset.seatings.iter().filter(|s| s.robot == robot).cloned().collect()
 }
 
 pub const TABLE3_MODEL: &str = "table3-model";
@@ -258,8 +350,8 @@ pub fn register_input(plan: &Plan, variant: &VariantPlan) -> RegisterInput {
     }
 }
 
-fn evaluate_input(plan: &Plan, variant: &str) -> EvaluateInput {
-    EvaluateInput { variant: variant.to_string(), sites: plan.dataset.sites.clone(), scored: plan.scored_seatings().cloned().collect() }
+fn evaluate_input(plan: &Plan, variant: &VariantPlan) -> EvaluateInput {
+    EvaluateInput { variant: variant.id.clone(), sites: plan.dataset.sites.clone(), scored: plan.scored_seatings_of(variant).cloned().collect() }
 }
 
 fn labels(plan: &Plan) -> Vec<VariantLabel> {
@@ -288,7 +380,7 @@ pub fn fit_nodes(plan: &Plan) -> Vec<Node<NodeInput>> {
     for v in &plan.variants {
         let deps = v.method.base().map(register_id).into_iter().collect();
         nodes.push(Node { id: register_id(&v.id), input: NodeInput::Register(register_input(plan, v)), deps });
-        nodes.push(Node { id: evaluate_id(&v.id), input: NodeInput::Evaluate(evaluate_input(plan, &v.id)), deps: vec![register_id(&v.id)] });
+        nodes.push(Node { id: evaluate_id(&v.id), input: NodeInput::Evaluate(evaluate_input(plan, v)), deps: vec![register_id(&v.id)] });
     }
     nodes
 }
@@ -378,6 +470,7 @@ pub fn nodes(plan: &Plan, scope: Scope) -> Result<Vec<Node<NodeInput>>, StudyErr
             .concat(),
         });
         report_deps.push(ADVICE_ID.into());
+        link_nodes(plan, &mut nodes, &mut report_deps);
     }
     nodes.push(Node {
         id: CONCLUSIONS_ID.into(),
@@ -459,7 +552,7 @@ fn evidence_nodes(
     let mut heldout_deps = all_evaluations.clone();
     for v in &plan.variants {
         let base = v.method.base().and_then(|b| plan.variants.iter().find(|p| p.id == b)).map(|b| register_input(plan, b));
-        let evaluate = evaluate_input(plan, &v.id);
+        let evaluate = evaluate_input(plan, v);
         nodes.push(Node {
             id: loso_id(&v.id),
             input: NodeInput::Loso(Box::new(LosoInput { register: register_input(plan, v), base, evaluate })),

@@ -39,16 +39,9 @@ pub fn loso(input: &LosoInput) -> Result<Artifact, StudyError> {
     }
     let mut scores = Vec::new();
     for site in input.register.site_ids() {
-        let base = match &input.base {
-            Some(base) => match register(&base.without(&site), None) {
-                Ok(fitted) => Some(fitted),
-                Err(e) => return Ok(refit_failed(variant, &site, &e)),
-            },
-            None => None,
-        };
-        let refit = match register(&input.register.without(&site), base.as_ref()) {
+        let refit = match refit_without(&input.register, input.base.as_ref(), &site) {
             Ok(fitted) => fitted,
-            Err(e) => return Ok(refit_failed(variant, &site, &e)),
+            Err(reason) => return Ok(Artifact::Loso(LosoScores { variant, scores: Err(reason) })),
         };
         let at_site = EvaluateInput { scored: input.evaluate.scored.iter().filter(|s| s.site == site).cloned().collect(), ..input.evaluate.clone() };
         let Artifact::Errors(rows) = score(&at_site, &refit)? else { return unreachable_shape() };
@@ -57,10 +50,16 @@ pub fn loso(input: &LosoInput) -> Result<Artifact, StudyError> {
     Ok(Artifact::Loso(LosoScores { variant, scores: Ok(scores) }))
 }
 
-/// A refit that the method refuses (e.g. the remaining sites are collinear) is a reason,
-/// not a failure of the run.
-fn refit_failed(variant: String, site: &str, error: &StudyError) -> Artifact {
-    Artifact::Loso(LosoScores { variant, scores: Err(format!("without {site}: {error}")) })
+/// `register` (with its base, for an annealing variant) fitted again without `site`. A
+/// method that cannot do without it, or refuses the sites that remain (collinear, say),
+/// gives a reason, not a failure of the run.
+pub fn refit_without(register_input: &RegisterInput, base: Option<&RegisterInput>, site: &str) -> Result<Artifact, String> {
+    if let Some(reason) = cannot_refit(base.unwrap_or(register_input)).or_else(|| cannot_refit(register_input).filter(|_| base.is_none())) {
+        return Err(reason);
+    }
+    let failed = |e: StudyError| format!("without {site}: {e}");
+    let base = base.map(|b| register(&b.without(site), None)).transpose().map_err(failed)?;
+    register(&register_input.without(site), base.as_ref()).map_err(failed)
 }
 
 fn unreachable_shape<T>() -> Result<T, StudyError> {
@@ -82,7 +81,7 @@ mod tests {
         let positions = [(0.0, 0.0), (750.0, 0.0), (0.0, 525.0), (750.0, 525.0), (300.0, 400.0)];
         let sites: Vec<Site> = positions.iter().enumerate().map(|(i, &(x, y))| Site { id: format!("S{i}"), position: Vector3::new(x, y, 0.0) }).collect();
         let reading =
-            |phase: &str, s: &Site, rep: u32| Seating { phase: phase.into(), site: s.id.clone(), rep, position: apply(&to_r, &s.position), orientation: None };
+            |phase: &str, s: &Site, rep: u32| Seating { robot: 0, phase: phase.into(), site: s.id.clone(), rep, position: apply(&to_r, &s.position), orientation: None };
         let training: Vec<Seating> = sites.iter().map(|s| reading("registration", s, 1)).collect();
         let scored: Vec<Seating> = sites.iter().flat_map(|s| [reading("verification", s, 1), reading("verification", s, 2)]).collect();
         let register =

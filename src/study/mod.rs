@@ -6,6 +6,7 @@ pub mod error;
 pub mod export;
 pub mod fit;
 pub mod graph;
+pub mod links;
 pub mod loso;
 pub mod manifest;
 pub mod outputs;

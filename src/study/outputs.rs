@@ -123,7 +123,11 @@ pub fn files_of(artifact: &Artifact) -> Result<Files, StudyError> {
         }
         // The refits' scores are summarised by the held-out table; a flipped fit is
         // shown by the report's box and on stderr.
-        Artifact::Loso(_) | Artifact::Orientation(_) => {}
+        Artifact::Loso(_) | Artifact::Orientation(_) | Artifact::Link(_) => {}
+        Artifact::Links(l) => {
+            files.put("tables/links.json", &json(l)?);
+            files.put("tables/links.csv", l.to_csv().as_bytes());
+        }
         Artifact::Tre(t) => {
             files.put("tables/tre.json", &json(t)?);
             files.put("tables/tre.csv", t.to_csv().as_bytes());

@@ -21,7 +21,7 @@ fn model(plan: &ReportInput, inputs: &[&Artifact]) -> Result<m::ReportModel, Stu
     let mut sweeps = Vec::new();
     let mut like_for_like = None;
     let mut flipped = Vec::new();
-    let (mut conclusions, mut advice, mut eq8_readings) = (None, None, None);
+    let (mut conclusions, mut advice, mut eq8_readings, mut links) = (None, None, None, None);
     for a in inputs {
         match a {
             Artifact::Registration(f) => fitted.push(f),
@@ -38,7 +38,8 @@ fn model(plan: &ReportInput, inputs: &[&Artifact]) -> Result<m::ReportModel, Stu
             Artifact::Paired(p) => paired = Some(p),
             Artifact::Heldout(h) => heldout = Some(h),
             Artifact::LikeForLike(l) => like_for_like = Some(l),
-            Artifact::Report(_) | Artifact::Loso(_) => {}
+            Artifact::Report(_) | Artifact::Loso(_) | Artifact::Link(_) => {}
+            Artifact::Links(l) => links = Some(l.as_ref().clone()),
             Artifact::Tre(t) => tre = Some(t),
             Artifact::Sweep(s) => sweeps.push(m::SweepInfo::of(s)),
             Artifact::Orientation(found) => flipped = crate::registration::orientation::groups(found),
@@ -139,6 +140,7 @@ fn model(plan: &ReportInput, inputs: &[&Artifact]) -> Result<m::ReportModel, Stu
         })?,
         advice: advice.cloned(),
         eq8_readings,
+        links,
     })
 }
 

@@ -30,6 +30,9 @@ pub enum TablesError {
     #[error("published file {path}: {detail}")]
     Published { path: String, detail: String },
 
+    #[error("links of robots {robots}: {source}")]
+    LinkStats { robots: String, source: StatsError },
+
     #[error("sweep '{id}', size {size}: {source}")]
     SweepStats { id: String, size: usize, source: StatsError },
 

@@ -15,6 +15,7 @@ pub mod frame;
 pub mod heldout;
 pub mod inputs;
 pub mod like_for_like;
+pub mod links;
 pub mod paired;
 pub mod paper_check;
 pub mod published;

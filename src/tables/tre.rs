@@ -271,7 +271,7 @@ mod tests {
     }
 
     fn seating(phase: &str, site: &str, rep: u32, p: Vector3<f64>) -> Seating {
-        Seating { phase: phase.into(), site: site.into(), rep, position: p, orientation: None }
+        Seating { robot: 0, phase: phase.into(), site: site.into(), rep, position: p, orientation: None }
     }
 
     fn scored(variant: &str, site: &str, e_mm: f64) -> ScoredSeating {

@@ -187,7 +187,7 @@ mod tests {
         for (phase, count) in [("registration", trained), ("verification", sites.len())] {
             for site in &sites[..count] {
                 for rep in 1..=2 {
-                    seatings.push(Seating { phase: phase.into(), site: site.id.clone(), rep, position: site.position, orientation: None });
+                    seatings.push(Seating { robot: 0, phase: phase.into(), site: site.id.clone(), rep, position: site.position, orientation: None });
                 }
             }
         }
@@ -203,7 +203,7 @@ mod tests {
         // P01..P09 on a 3 x 3 grid, all trained and scored.
         let draft = Draft::new(&dataset(&grid3(), 9), "my cell", &DraftOptions::default()).unwrap();
         assert_eq!(draft.id, "my-cell");
-        assert_eq!(draft.phases.training, Selection { phase: "registration".into(), reps: Reps::All });
+        assert_eq!(draft.phases.training, Selection { phase: "registration".into(), reps: Reps::All, robot: None });
         assert_eq!(draft.triangle.sites, ["P01", "P08", "P03"]);
         assert!((draft.triangle.narrow_mm - 100.0 * 2f64.sqrt()).abs() < 1e-9);
         assert!((draft.triangle.origin_angle_deg - 2f64.atan().to_degrees()).abs() < 1e-9);

@@ -92,8 +92,8 @@ pub fn choose(seatings: &[Seating], file: &Path, train: Option<&str>, eval: Opti
     };
     if training != evaluation {
         return Ok(Phases {
-            training: Selection { phase: training, reps: Reps::All },
-            evaluation: Selection { phase: evaluation, reps: Reps::All },
+            training: Selection { phase: training, reps: Reps::All, robot: None },
+            evaluation: Selection { phase: evaluation, reps: Reps::All, robot: None },
             from_names,
         });
     }
@@ -106,8 +106,8 @@ pub fn choose(seatings: &[Seating], file: &Path, train: Option<&str>, eval: Opti
         return Err(DraftError::OneRep { file: file.to_path_buf(), phase: training, rep: first });
     }
     Ok(Phases {
-        training: Selection { phase: training.clone(), reps: Reps::Only(vec![first]) },
-        evaluation: Selection { phase: training, reps: Reps::Only(reps[1..].to_vec()) },
+        training: Selection { phase: training.clone(), reps: Reps::Only(vec![first]), robot: None },
+        evaluation: Selection { phase: training, reps: Reps::Only(reps[1..].to_vec()), robot: None },
         from_names,
     })
 }
@@ -118,7 +118,7 @@ mod tests {
     use nalgebra::Vector3;
 
     fn seatings(rows: &[(&str, &str, u32)]) -> Vec<Seating> {
-        rows.iter().map(|&(phase, site, rep)| Seating { phase: phase.into(), site: site.into(), rep, position: Vector3::zeros(), orientation: None }).collect()
+        rows.iter().map(|&(phase, site, rep)| Seating { robot: 0, phase: phase.into(), site: site.into(), rep, position: Vector3::zeros(), orientation: None }).collect()
     }
 
     fn file() -> &'static Path {
@@ -131,8 +131,8 @@ mod tests {
             let s = seatings(&[(a, "A", 1), (b, "A", 1)]);
             let p = choose(&s, file(), None, None).unwrap();
             let (train, eval) = if role(a) == Some(Role::Training) { (a, b) } else { (b, a) };
-            assert_eq!(p.training, Selection { phase: train.into(), reps: Reps::All });
-            assert_eq!(p.evaluation, Selection { phase: eval.into(), reps: Reps::All });
+            assert_eq!(p.training, Selection { phase: train.into(), reps: Reps::All, robot: None });
+            assert_eq!(p.evaluation, Selection { phase: eval.into(), reps: Reps::All, robot: None });
             assert!(p.from_names);
         }
     }
@@ -159,8 +159,8 @@ mod tests {
     fn one_phase_for_both_trains_on_its_first_rep() {
         let s = seatings(&[("v", "A", 3), ("v", "A", 5), ("v", "B", 4), ("v", "B", 3)]);
         let p = choose(&s, file(), Some("v"), None).unwrap();
-        assert_eq!(p.training, Selection { phase: "v".into(), reps: Reps::Only(vec![3]) });
-        assert_eq!(p.evaluation, Selection { phase: "v".into(), reps: Reps::Only(vec![4, 5]) });
+        assert_eq!(p.training, Selection { phase: "v".into(), reps: Reps::Only(vec![3]), robot: None });
+        assert_eq!(p.evaluation, Selection { phase: "v".into(), reps: Reps::Only(vec![4, 5]), robot: None });
         assert!(!p.from_names);
         assert_eq!(choose(&s, file(), Some("v"), Some("v")).unwrap(), p);
         let e = choose(&seatings(&[("v", "A", 2), ("v", "B", 2)]), file(), Some("v"), Some("v")).unwrap_err().to_string();

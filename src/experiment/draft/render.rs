@@ -280,8 +280,8 @@ mod tests {
             seating_count: 40,
             source: None,
             phases: Phases {
-                training: Selection { phase: "verification".into(), reps: Reps::Only(vec![1]) },
-                evaluation: Selection { phase: "verification".into(), reps: Reps::Only(vec![2, 3]) },
+                training: Selection { phase: "verification".into(), reps: Reps::Only(vec![1]), robot: None },
+                evaluation: Selection { phase: "verification".into(), reps: Reps::Only(vec![2, 3]), robot: None },
                 from_names: false,
             },
             training_seatings: training,

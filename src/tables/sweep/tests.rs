@@ -22,7 +22,7 @@ fn fixture(sd: f64, systematic: f64) -> SweepInput {
             for rep in 1..=reps {
                 let noise = Vector3::new(stream.normal(), stream.normal(), stream.normal()) * sd;
                 let position = apply(&to_r, &(site.position + bias + noise));
-                list.push(Seating { phase: phase.into(), site: site.id.clone(), rep, position, orientation: None });
+                list.push(Seating { robot: 0, phase: phase.into(), site: site.id.clone(), rep, position, orientation: None });
             }
         }
     }
@@ -192,7 +192,7 @@ fn an_ill_conditioned_triple_is_a_row_but_not_a_result() {
     let to_r = rigid_inverse(&truth);
     for (phase, reps) in [("registration", 2u32), ("verification", 3)] {
         for rep in 1..=reps {
-            let s = Seating { phase: phase.into(), site: "S6".into(), rep, position: apply(&to_r, &off.position), orientation: None };
+            let s = Seating { robot: 0, phase: phase.into(), site: "S6".into(), rep, position: apply(&to_r, &off.position), orientation: None };
             if phase == "registration" { input.training.push(s) } else { input.scored.push(s) }
         }
     }
