@@ -170,6 +170,7 @@ pub fn advise_model(model: &ReportModel) -> Advice {
                 method: v.method,
                 base: v.base.clone(),
                 training_sites: v.training_sites.clone(),
+                robot: None,
             })
             .collect(),
         budget: None,

@@ -626,6 +626,7 @@ pub fn advice_input(plan: &Plan) -> AdviceInput {
                 method: v.method.method(),
                 base: v.method.base().map(str::to_string),
                 training_sites: v.sites.clone(),
+                robot: v.robot.clone(),
             })
             .collect(),
         budget: None,

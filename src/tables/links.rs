@@ -276,7 +276,7 @@ fn reading(links: &[&Link], comparisons: &[LinkComparison], alpha: f64) -> Optio
         .filter(|(_, (_, b))| !held_out || *b == Basis::LeaveOneSiteOut)
         .min_by(|(_, (a, _)), (_, (b, _))| a.mean_mm.total_cmp(&b.mean_mm))?;
     let mut text = format!(
-        "{} to {}: use link `{}` ({}, {} to {}); expect {:.3} mm mean, {:.3} mm at worst over {} common sites, {}.",
+        "{} to {}: use link {} ({}, {} to {}); expect {:.3} mm mean, {:.3} mm at worst over {} common sites, {}.",
         link.from.robot,
         link.to.robot,
         link.id,
@@ -426,7 +426,7 @@ mod tests {
         assert!(c.mean_difference_mm > 0.8 && c.holm_p.unwrap() < 0.001);
         let r = &table.readings[0];
         assert_eq!((r.link.as_str(), r.basis), ("close", Basis::LeaveOneSiteOut));
-        assert!(r.text.starts_with("a to b: use link `close`") && r.text.contains("lands closer than each other link"), "{}", r.text);
+        assert!(r.text.starts_with("a to b: use link close ") && r.text.contains("lands closer than each other link"), "{}", r.text);
 
         let same = link("same", LinkMethod::ThroughBoard, &[0.11, 0.10, 0.12, 0.08, 0.10]);
         let close = link("close", LinkMethod::Direct, &[0.10, 0.12, 0.11, 0.09, 0.10]);

@@ -51,6 +51,10 @@ pub struct AdviceVariant {
     pub base: Option<String>,
     /// The sites it trains on: how many is what registering with it costs.
     pub training_sites: Vec<String>,
+    /// Whose registration it is, in a dataset of several robots: the choice is compared
+    /// only with the same robot's variants.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub robot: Option<String>,
 }
 
 impl AdviceVariant {
@@ -374,13 +378,19 @@ fn shell_word(word: &str) -> String {
 
 fn what_to_use(input: &AdviceInput, table: &LikeForLike, evidence: AdviceEvidence, alpha: f64, advice: &mut Advice) {
     let variant_of = |id: &str| input.variants.iter().find(|v| v.id == id);
-    let Some(c) = candidates(table, &|id| variant_of(id).is_some_and(AdviceVariant::exportable)) else { return };
+    let Some(first) = candidates(table, &|id| variant_of(id).is_some_and(AdviceVariant::exportable)) else { return };
+    // With several robots, the choice is weighed only against its own robot's variants:
+    // another robot's registration is no alternative for this one.
+    let robot = variant_of(&first.best.variant).and_then(|v| v.robot.clone());
+    let same_robot = |id: &str| variant_of(id).is_some_and(|v| v.exportable() && v.robot == robot);
+    let Some(c) = candidates(table, &same_robot) else { return };
     let best = c.best;
     let Some(variant) = variant_of(&best.variant) else { return };
     let at = if c.sites == input.scored_sites { format!("all {} scored sites", c.sites) } else { format!("{} sites, the most any variant has", c.sites) };
+    let of = robot.as_ref().map_or_else(String::new, |r| format!(" of robot {r}"));
     let why = match c.count {
-        1 => format!("the only variant export can write with a held-out score at {at}, and so the one whose held-out error is known best."),
-        n => format!("the lowest held-out mean error of the {n} variants export can write with a held-out score at {at}."),
+        1 => format!("the only variant{of} export can write with a held-out score at {at}, and so the one whose held-out error is known best."),
+        n => format!("the lowest held-out mean error of the {n} variants{of} export can write with a held-out score at {at}."),
     };
     let n_seatings: usize = best.sites.iter().map(|s| s.n).sum();
     let mean = c.best_mean;
