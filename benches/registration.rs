@@ -1,5 +1,6 @@
 //! Kernels of the registration engine (`docs/outputs.md`): three-point fits per second,
-//! combinatorial averaging over M sites, one 20 000-step annealing, clustering.
+//! combinatorial averaging over M sites, one 20 000-step annealing, clustering, and the
+//! robot-to-robot links of `experiments/crpi-register.toml`.
 
 mod timing;
 
@@ -68,6 +69,36 @@ fn main() {
     if selected("clustering") {
         clustering();
     }
+    if selected("links") {
+        links();
+    }
+}
+
+/// Every `[[link]]` of `experiments/crpi-register.toml` (three robots, six links, each
+/// scored in sample and with each of five sites left out): what the links add to a study.
+fn links() {
+    use regpipe::study::artifact::Artifact;
+    use regpipe::study::graph;
+    let plan = regpipe::experiment::load_plan(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments/crpi-register.toml")).unwrap();
+    let fits: Vec<(String, Artifact)> = graph::fit_nodes(&plan)
+        .iter()
+        .filter_map(|n| match &n.input {
+            graph::NodeInput::Register(r) => Some((n.id.clone(), regpipe::study::fit::register(r, None).unwrap())),
+            _ => None,
+        })
+        .collect();
+    let inputs: Vec<(graph::LinkInput, [&Artifact; 2])> = plan
+        .links
+        .iter()
+        .map(|l| {
+            let fit = |v: &str| &fits.iter().find(|(id, _)| *id == graph::register_id(v)).unwrap().1;
+            (graph::link_input(&plan, l).unwrap(), [fit(&l.from), fit(&l.to)])
+        })
+        .collect();
+    let all = timing::bench(&format!("{} links of crpi-register, with their left-out refits", inputs.len()), 20, 15, || {
+        inputs.iter().map(|(input, deps)| regpipe::study::links::link(black_box(input), deps).unwrap()).count()
+    });
+    println!("  -> {:.2} ms for every link of the experiment (target < 5 ms)", all.median.as_secs_f64() * 1e3);
 }
 
 fn three_point() {

@@ -13,8 +13,8 @@ use regpipe::commands::init::InitOptions;
 use regpipe::error::Error;
 use regpipe::experiment::draft::DraftOptions;
 use regpipe::registration::export::ExportFormat;
-use regpipe::study::export::ExportTarget;
 use regpipe::study::RunOptions;
+use regpipe::study::export::ExportTarget;
 use regpipe::{commands, exit};
 
 /// Reproducible robot registration studies: registration strategies, their translation

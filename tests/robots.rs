@@ -78,9 +78,20 @@ fn a_variant_without_its_robot_is_refused_in_a_multi_robot_dataset() {
 fn a_direct_link_over_fewer_than_three_common_sites_is_refused() {
     let (dir, toml) = register_copy();
     common::edit(&toml, "sites = [\"W1\", \"W2\", \"W3\"]", "sites = [\"W1\", \"W4\", \"W5\"]");
-    common::edit(&toml, "from = \"ur5-3pt\"\nto = \"abb-left-ls\"\nmethod = \"through-board\"", "from = \"ur5-3pt\"\nto = \"abb-left-ls\"\nmethod = \"direct\"");
-    std::fs::write(&toml, std::fs::read_to_string(&toml).unwrap().replace("sites = [\"W1\", \"W2\", \"W3\", \"W4\", \"W5\"]\n\n[[variant]]\nid = \"abb-right-ls\"", "sites = [\"W1\", \"W2\", \"W3\"]\n\n[[variant]]\nid = \"abb-right-ls\"")).unwrap();
-    let line = line_of(&toml, "method = \"direct\"");
+    common::edit(
+        &toml,
+        "from = \"ur5-3pt\"\nto = \"abb-left-ls\"\nmethod = \"through-board\"",
+        "from = \"ur5-3pt\"\nto = \"abb-left-ls\"\nmethod = \"direct\"",
+    );
+    std::fs::write(
+        &toml,
+        std::fs::read_to_string(&toml).unwrap().replace(
+            "sites = [\"W1\", \"W2\", \"W3\", \"W4\", \"W5\"]\n\n[[variant]]\nid = \"abb-right-ls\"",
+            "sites = [\"W1\", \"W2\", \"W3\"]\n\n[[variant]]\nid = \"abb-right-ls\"",
+        ),
+    )
+    .unwrap();
+    let line = line_of(&toml, "from = \"ur5-3pt\"") + 2;
     let out = common::regpipe(&["check", "register.toml"], dir.path());
     common::refused(&out, &[&format!("register.toml: line {line}"), "`method` of link `ur5-3pt-to-abb-left`", "share 1 (W1), expected at least 3"]);
 }
@@ -101,7 +112,8 @@ fn a_link_exports_as_json_ros_and_urscript() {
     let exported: serde_json::Value = serde_json::from_str(&json.stdout).unwrap();
     assert_eq!((exported["from_frame"].as_str(), exported["to_frame"].as_str()), (Some("ur5_base"), Some("abb_left_base")));
     assert!(json.stderr.contains("both registrations are upside down"), "{}", json.stderr);
-    let ros = common::regpipe(&["--quiet", "export", "register.toml", "--link", "ur5-to-abb-left", "--format", "ros", "--frames", "ur5_link0,yumi_base"], dir.path());
+    let ros =
+        common::regpipe(&["--quiet", "export", "register.toml", "--link", "ur5-to-abb-left", "--format", "ros", "--frames", "ur5_link0,yumi_base"], dir.path());
     assert!(ros.stdout.contains("--frame-id yumi_base --child-frame-id ur5_link0"), "{}", ros.stdout);
     let ur = common::regpipe(&["--quiet", "export", "register.toml", "--link", "ur5-to-abb-left", "--format", "urscript"], dir.path());
     assert!(ur.stdout.lines().any(|l| l.starts_with("from_in_to = p[")), "{}", ur.stdout);

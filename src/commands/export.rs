@@ -18,7 +18,14 @@ pub struct Accepted {
 /// A variant's (or a link's) transform as `format`, with `frames` ("breadboard,base", or
 /// "from,to" for a link) overriding the experiment file's; warnings (a flipped fit
 /// accepted) go to standard error.
-pub fn run(experiment: &Path, target: ExportTarget, format: ExportFormat, frames: Option<&str>, accepted: Accepted, jobs: Option<usize>) -> Result<String, Error> {
+pub fn run(
+    experiment: &Path,
+    target: ExportTarget,
+    format: ExportFormat,
+    frames: Option<&str>,
+    accepted: Accepted,
+    jobs: Option<usize>,
+) -> Result<String, Error> {
     let frames = frames.map(parse_frames).transpose()?;
     let options = ExportOptions { target, format, frames, jobs, accept_flipped: accepted.flipped, accept_scale: accepted.scale };
     let exported = export(experiment, &options)?;

@@ -293,7 +293,11 @@ impl Resolver<'_> {
                 ));
             }
             if frame.is_empty() || frame.chars().any(|c| c.is_whitespace() || c.is_control()) {
-                return Err(self.invalid(robots.span(), "cell.frames.robots", format!("robot `{robot}`: expected a non-empty frame name without spaces, found {frame:?}")));
+                return Err(self.invalid(
+                    robots.span(),
+                    "cell.frames.robots",
+                    format!("robot `{robot}`: expected a non-empty frame name without spaces, found {frame:?}"),
+                ));
             }
         }
         Ok(robots.get_ref().clone())
@@ -356,7 +360,12 @@ impl Resolver<'_> {
             return Err(self.invalid(
                 l.method.span(),
                 &field("method"),
-                format!("unknown link method `{}` (expected {}){}", l.method.get_ref(), LinkMethod::EXPECTED, did_you_mean(l.method.get_ref(), ["through-board", "direct"])),
+                format!(
+                    "unknown link method `{}` (expected {}){}",
+                    l.method.get_ref(),
+                    LinkMethod::EXPECTED,
+                    did_you_mean(l.method.get_ref(), ["through-board", "direct"])
+                ),
             ));
         };
         let variant = |end: &Spanned<String>, name: &str| -> Result<&VariantPlan, ExperimentError> {
@@ -364,7 +373,11 @@ impl Resolver<'_> {
                 return Err(self.invalid(
                     end.span(),
                     &field(name),
-                    format!("unknown variant `{}` (expected a variant id){}", end.get_ref(), did_you_mean(end.get_ref(), variants.iter().map(|v| v.id.as_str()))),
+                    format!(
+                        "unknown variant `{}` (expected a variant id){}",
+                        end.get_ref(),
+                        did_you_mean(end.get_ref(), variants.iter().map(|v| v.id.as_str()))
+                    ),
                 ));
             };
             if !v.method.single_transform() {

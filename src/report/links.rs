@@ -75,10 +75,14 @@ fn errors(t: &LinkTable) -> Table {
         header_titled("Common sites", "Sites both robots touched in the evaluation selection"),
         header_titled("In sample: mean, max (mm)", "|H p_a − p_b| between the two robots' per-site mean touches, with every fit as trained"),
         header_titled("Site left out: mean, max (mm)", "The same with the site left out of every fit that used it: the error to expect at a new place"),
-        header_titled("Predicted RMS (mm)", "sqrt(TRE_a² + TRE_b²) from each robot's FLE and training pattern (Fitzpatrick), plus the scatter of the touches compared"),
+        header_titled(
+            "Predicted RMS (mm)",
+            "sqrt(TRE_a² + TRE_b²) from each robot's FLE and training pattern (Fitzpatrick), plus the scatter of the touches compared",
+        ),
         header_titled("FLE (mm)", "Each robot's localisation error, from repeated touches or, with one touch per site, from least-squares residuals"),
     ];
-    let pair = |s: Option<crate::tables::links::ErrorSummary>| s.map_or_else(|| "n/a".to_string(), |s| format!("{}, {}", fixed(s.mean_mm, 3), fixed(s.max_mm, 3)));
+    let pair =
+        |s: Option<crate::tables::links::ErrorSummary>| s.map_or_else(|| "n/a".to_string(), |s| format!("{}, {}", fixed(s.mean_mm, 3), fixed(s.max_mm, 3)));
     let rows = t
         .links
         .iter()
@@ -98,12 +102,8 @@ fn errors(t: &LinkTable) -> Table {
         })
         .collect();
     let mut notes: Vec<String> = t.links.iter().filter_map(|l| l.loso_note.as_ref().map(|n| format!("{}: {n}.", l.id))).collect();
-    let sources: Vec<String> = t
-        .links
-        .iter()
-        .flat_map(|l| [&l.from, &l.to])
-        .map(|e| format!("{}: {}", e.robot, e.fle_source.describe()))
-        .fold(Vec::new(), |mut seen, s| {
+    let sources: Vec<String> =
+        t.links.iter().flat_map(|l| [&l.from, &l.to]).map(|e| format!("{}: {}", e.robot, e.fle_source.describe())).fold(Vec::new(), |mut seen, s| {
             if !seen.contains(&s) {
                 seen.push(s);
             }

@@ -296,7 +296,7 @@ mod tests {
     fn provenance_toml_reads_back_equal() {
         let provenance = Provenance {
             source: Source::Simulated,
-        robot: None,
+            robot: None,
             description: "quote \" backslash \\ newline \n tab \t".into(),
             peg_trials_source: Some(Source::Reconstructed),
             generator: Some(Generator { command: "regpipe simulate a.toml --out b".into(), input: "a.toml".into(), seed: 2018, version: Some("0.1.0".into()) }),

@@ -142,11 +142,14 @@ fn export_link(plan: &Plan, id: &str, options: &ExportOptions) -> Result<Exporte
         .into());
     };
     let mut nodes = graph::fit_nodes(plan);
-    let input = graph::link_input(plan, link).ok_or_else(|| {
-        StudyError::Pipeline(crate::pipeline::PipelineError::MissingInput { node: "export".into(), dependency: graph::link_id(id) })
-    })?;
+    let input = graph::link_input(plan, link)
+        .ok_or_else(|| StudyError::Pipeline(crate::pipeline::PipelineError::MissingInput { node: "export".into(), dependency: graph::link_id(id) }))?;
     let (from_robot, to_robot) = (input.from.robot.clone(), input.to.robot.clone());
-    nodes.push(Node { id: graph::link_id(id), input: graph::NodeInput::Link(Box::new(input)), deps: vec![graph::register_id(&link.from), graph::register_id(&link.to)] });
+    nodes.push(Node {
+        id: graph::link_id(id),
+        input: graph::NodeInput::Link(Box::new(input)),
+        deps: vec![graph::register_id(&link.from), graph::register_id(&link.to)],
+    });
     let Artifact::Link(computed_link) = computed(plan, nodes, &graph::link_id(id), options.jobs)? else {
         return Err(StudyError::Pipeline(crate::pipeline::PipelineError::MissingInput { node: "export".into(), dependency: graph::link_id(id) }));
     };

@@ -11,8 +11,8 @@ use super::error::StudyError;
 use super::paths::display_path;
 use crate::data::model::{Provenance, Seating, Site, Source};
 use crate::experiment::{LinkMethod, LinkPlan, MethodPlan, Plan, SweepPlan, VariantPlan};
-use crate::registration::orientation::BoardUp;
 use crate::pipeline::dag::{Dag, Node};
+use crate::registration::orientation::BoardUp;
 use crate::tables::{self, PegCounts, Published};
 
 pub use crate::registration::orientation::{OrientationInput, OrientationVariant};
@@ -289,7 +289,11 @@ fn link_nodes(plan: &Plan, nodes: &mut Vec<Node<NodeInput>>, report_deps: &mut V
         let Some(input) = link_input(plan, link) else { continue };
         nodes.push(Node { id: link_id(&link.id), input: NodeInput::Link(Box::new(input)), deps: vec![register_id(&link.from), register_id(&link.to)] });
     }
-    nodes.push(Node { id: LINKS_ID.into(), input: NodeInput::Links(LinksInput { confidence: plan.confidence }), deps: plan.links.iter().map(|l| link_id(&l.id)).collect() });
+    nodes.push(Node {
+        id: LINKS_ID.into(),
+        input: NodeInput::Links(LinksInput { confidence: plan.confidence }),
+        deps: plan.links.iter().map(|l| link_id(&l.id)).collect(),
+    });
     report_deps.push(LINKS_ID.into());
 }
 

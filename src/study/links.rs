@@ -59,7 +59,11 @@ fn matrix(fitted: &Artifact) -> Result<Matrix4<f64>, StudyError> {
 
 fn single(f: &Fitted) -> Result<Matrix4<f64>, StudyError> {
     f.pose().map(|p| p.to_matrix()).ok_or_else(|| {
-        StudyError::Registration(RegistrationError::NotOneTransform { variant: f.id.clone(), method: f.method().as_str(), reason: "a link composes single transforms".into() })
+        StudyError::Registration(RegistrationError::NotOneTransform {
+            variant: f.id.clone(),
+            method: f.method().as_str(),
+            reason: "a link composes single transforms".into(),
+        })
     })
 }
 
@@ -97,9 +101,8 @@ pub fn link(input: &LinkInput, deps: &[&Artifact]) -> Result<Artifact, StudyErro
     let (ta, tb) = (matrix(from_fit)?, matrix(to_fit)?);
     let h = match input.method {
         LinkMethod::ThroughBoard => through(&ta, &tb),
-        LinkMethod::Direct => direct(None).map_err(|reason| {
-            StudyError::Registration(RegistrationError::NotOneTransform { variant: input.id.clone(), method: "direct link", reason })
-        })?,
+        LinkMethod::Direct => direct(None)
+            .map_err(|reason| StudyError::Registration(RegistrationError::NotOneTransform { variant: input.id.clone(), method: "direct link", reason }))?,
     };
 
     let trains = |end: &LinkEndInput, site: &str| end.register.sites.iter().any(|s| s.id == site);
@@ -225,10 +228,10 @@ fn flipped(input: &LinkInput, from: &Artifact, to: &Artifact) -> Result<bool, St
 mod tests {
     use super::*;
     use crate::experiment::MethodPlan;
-    use crate::study::fit::register;
     use crate::geometry::{apply, rigid_from_parts, rotation_from_euler_zyx};
     use crate::random::Stream;
     use crate::registration::orientation::{BoardUp, OrientationVariant};
+    use crate::study::fit::register;
 
     /// Two robots on one plate with known base poses; `noise` mm of seating scatter.
     fn two_arms(noise: f64, reps: u32) -> (LinkInput, Matrix4<f64>, [Matrix4<f64>; 2]) {
@@ -251,7 +254,13 @@ mod tests {
         let end = |robot: &str, touches: Vec<Seating>| LinkEndInput {
             label: robot.into(),
             robot: robot.into(),
-            register: RegisterInput { variant: format!("{robot}-ls"), method: MethodPlan::LeastSquares, sites: sites[..5].to_vec(), training: touches.iter().filter(|s| s.site != "S5").cloned().collect(), seed: None },
+            register: RegisterInput {
+                variant: format!("{robot}-ls"),
+                method: MethodPlan::LeastSquares,
+                sites: sites[..5].to_vec(),
+                training: touches.iter().filter(|s| s.site != "S5").cloned().collect(),
+                seed: None,
+            },
             base: None,
             scored: touches.clone(),
             robot_training: touches,

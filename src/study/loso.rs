@@ -80,8 +80,14 @@ mod tests {
         let to_r = rigid_from_parts(&rotation_from_euler_zyx(0.02, -0.01, 0.7), &Vector3::new(700.0, -350.0, 4.0));
         let positions = [(0.0, 0.0), (750.0, 0.0), (0.0, 525.0), (750.0, 525.0), (300.0, 400.0)];
         let sites: Vec<Site> = positions.iter().enumerate().map(|(i, &(x, y))| Site { id: format!("S{i}"), position: Vector3::new(x, y, 0.0) }).collect();
-        let reading =
-            |phase: &str, s: &Site, rep: u32| Seating { robot: 0, phase: phase.into(), site: s.id.clone(), rep, position: apply(&to_r, &s.position), orientation: None };
+        let reading = |phase: &str, s: &Site, rep: u32| Seating {
+            robot: 0,
+            phase: phase.into(),
+            site: s.id.clone(),
+            rep,
+            position: apply(&to_r, &s.position),
+            orientation: None,
+        };
         let training: Vec<Seating> = sites.iter().map(|s| reading("registration", s, 1)).collect();
         let scored: Vec<Seating> = sites.iter().flat_map(|s| [reading("verification", s, 1), reading("verification", s, 2)]).collect();
         let register =

@@ -310,7 +310,14 @@ fn reading(links: &[&Link], comparisons: &[LinkComparison], alpha: f64) -> Optio
     if link.both_flipped {
         text.push_str(" Both registrations are upside down by the same site file; the link between the robots is proper.");
     }
-    Some(PairReading { robots: [link.from.robot.clone(), link.to.robot.clone()], link: link.id.clone(), mean_mm: expected.mean_mm, max_mm: expected.max_mm, basis, text })
+    Some(PairReading {
+        robots: [link.from.robot.clone(), link.to.robot.clone()],
+        link: link.id.clone(),
+        mean_mm: expected.mean_mm,
+        max_mm: expected.max_mm,
+        basis,
+        text,
+    })
 }
 
 impl LinkTable {

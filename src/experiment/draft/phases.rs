@@ -118,7 +118,9 @@ mod tests {
     use nalgebra::Vector3;
 
     fn seatings(rows: &[(&str, &str, u32)]) -> Vec<Seating> {
-        rows.iter().map(|&(phase, site, rep)| Seating { robot: 0, phase: phase.into(), site: site.into(), rep, position: Vector3::zeros(), orientation: None }).collect()
+        rows.iter()
+            .map(|&(phase, site, rep)| Seating { robot: 0, phase: phase.into(), site: site.into(), rep, position: Vector3::zeros(), orientation: None })
+            .collect()
     }
 
     fn file() -> &'static Path {

@@ -29,8 +29,14 @@ fn input(model: &ReportModel, id: &str, method: SweepMethod, sizes: Vec<usize>) 
         for (phase, reps) in [("registration", 2), ("verification", 3)] {
             for rep in 1..=reps {
                 let noise = Vector3::new(stream.normal(), stream.normal(), stream.normal()) * 0.05;
-                let seating =
-                    Seating { robot: 0, phase: phase.into(), site: site.id.clone(), rep, position: apply(&to_r, &(site.position + bias + noise)), orientation: None };
+                let seating = Seating {
+                    robot: 0,
+                    phase: phase.into(),
+                    site: site.id.clone(),
+                    rep,
+                    position: apply(&to_r, &(site.position + bias + noise)),
+                    orientation: None,
+                };
                 if phase == "registration" { training.push(seating) } else { scored.push(seating) }
             }
         }
