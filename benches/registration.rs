@@ -96,7 +96,7 @@ fn links() {
         })
         .collect();
     let all = timing::bench(&format!("{} links of crpi-register, with their left-out refits", inputs.len()), 20, 15, || {
-        inputs.iter().map(|(input, deps)| regpipe::study::links::link(black_box(input), deps).unwrap()).count()
+        inputs.iter().map(|(input, deps)| regpipe::study::links::link(black_box(input), deps).unwrap()).collect::<Vec<_>>()
     });
     println!("  -> {:.2} ms for every link of the experiment (target < 5 ms)", all.median.as_secs_f64() * 1e3);
 }
