@@ -49,7 +49,9 @@ pub fn register(input: &RegisterInput, base: Option<&Artifact>) -> Result<Artifa
     Ok(Artifact::Registration(Box::new(fitted.with_id(&input.variant))))
 }
 
-fn single_matrix(fitted: &Fitted) -> Result<Matrix4<f64>, StudyError> {
+/// The one matrix of a single-transform fit (the experiment refuses a base or a link end
+/// that has several, so the error is for a damaged cache entry).
+pub(super) fn single_matrix(fitted: &Fitted) -> Result<Matrix4<f64>, StudyError> {
     fitted.pose().map(|p| p.to_matrix()).ok_or_else(|| {
         StudyError::Registration(RegistrationError::InvalidParameter { name: "base", value: fitted.id.clone(), expected: "a variant with a single transform" })
     })

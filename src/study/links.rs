@@ -10,14 +10,15 @@ use nalgebra::{Matrix4, Vector3};
 
 use super::artifact::Artifact;
 use super::error::StudyError;
+use super::fit::single_matrix;
 use super::graph::{LinkEndInput, LinkInput, RegisterInput};
 use super::loso::refit_without;
 use crate::data::model::{Seating, Site};
 use crate::experiment::LinkMethod;
 use crate::geometry::{kabsch, rigid_inverse};
+use crate::registration::RegistrationError;
 use crate::registration::orientation::{judge, transforms};
 use crate::registration::tre::{TreConfiguration, pooled_fle_of_seatings};
-use crate::registration::{Fitted, RegistrationError};
 use crate::tables::links::{ErrorSummary, FleSource, Link, LinkEnd, LinkSite, link_error, pose_parts};
 
 /// Per-site means (R) of `seatings`, by site id.
@@ -52,19 +53,9 @@ fn fle_sq(end: &LinkEndInput, sites: &[Site]) -> (Option<f64>, FleSource) {
 
 fn matrix(fitted: &Artifact) -> Result<Matrix4<f64>, StudyError> {
     match fitted {
-        Artifact::Registration(f) => single(f),
+        Artifact::Registration(f) => single_matrix(f),
         _ => Err(StudyError::Pipeline(crate::pipeline::PipelineError::MissingInput { node: "link".into(), dependency: "a registration".into() })),
     }
-}
-
-fn single(f: &Fitted) -> Result<Matrix4<f64>, StudyError> {
-    f.pose().map(|p| p.to_matrix()).ok_or_else(|| {
-        StudyError::Registration(RegistrationError::NotOneTransform {
-            variant: f.id.clone(),
-            method: f.method().as_str(),
-            reason: "a link composes single transforms".into(),
-        })
-    })
 }
 
 /// Mean training seatings per training site: what FLE_eff² = FLE² / reps divides by.
