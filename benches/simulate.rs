@@ -22,7 +22,7 @@ fn main() {
     }
 
     let simulated = simulate::simulate_seatings(&testbed).expect("seatings");
-    let arm = &simulated.arm;
+    let arm = &simulated.arms[0];
     let tip = Vector3::new(500.0, -150.0, 0.0);
     let start = arm.nominal.solve_vertical(&tip, tip.y.atan2(tip.x)).expect("reachable");
     timing::bench("ur5 analytic inverse", 10_000, 21, || arm.nominal.solve_vertical(&tip, 0.3));

@@ -120,3 +120,101 @@ fn a_link_exports_as_json_ros_and_urscript() {
     let unknown = common::regpipe(&["export", "register.toml", "--link", "nope"], dir.path());
     assert_eq!(unknown.code, 2, "{}", unknown.stderr);
 }
+
+#[test]
+fn two_arm_report_and_dataset_are_what_simulate_and_run_produce() {
+    let out = tempfile::tempdir().unwrap();
+    let data = out.path().join("two-arm-data");
+    let simulate = common::regpipe(&["simulate", "experiments/two-arm-testbed.toml", "--out", data.to_str().unwrap()], root());
+    assert_eq!(simulate.code, 0, "{}", simulate.stderr);
+    for name in ["sites.csv", "seatings.csv"] {
+        assert_eq!(std::fs::read(data.join(name)).unwrap(), std::fs::read(root().join("raw-data/two-arm").join(name)).unwrap(), "{name}");
+    }
+    let seatings = std::fs::read_to_string(data.join("seatings.csv")).unwrap();
+    assert!(seatings.starts_with("robot,phase,site,rep,"));
+    assert_eq!(seatings.lines().filter(|l| l.starts_with("left,")).count(), 115);
+    assert_eq!(seatings.lines().filter(|l| l.starts_with("right,")).count(), 115);
+
+    let dir = out.path().join("two-arm");
+    let run = common::regpipe(&["--quiet", "run", "experiments/two-arm.toml", "--force", "--out", dir.to_str().unwrap()], root());
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    common::assert_same_tree(&root().join("reports/two-arm"), &dir);
+}
+
+/// The true transform from the left arm's base frame to the right arm's, and the sites
+/// in the left arm's true base frame.
+fn two_arm_truth() -> (nalgebra::Isometry3<f64>, Vec<nalgebra::Point3<f64>>) {
+    use regpipe::simulate::arm::base_pose;
+    let testbed = regpipe::simulate::Testbed::load(&root().join("experiments/two-arm-testbed.toml")).unwrap();
+    let (left, right) = (base_pose(&testbed.robots[0].base), base_pose(&testbed.robots[1].base));
+    let sites = testbed.sites.iter().map(|s| left.inverse() * nalgebra::Point3::from(s.position)).collect();
+    (right.inverse() * left, sites)
+}
+
+/// The mean distance between where `h` and the true transform put the sites, and the
+/// angle between their rotations.
+fn off_truth(h: &nalgebra::Matrix4<f64>, truth: &nalgebra::Isometry3<f64>, sites: &[nalgebra::Point3<f64>]) -> (f64, f64) {
+    let t = truth.to_homogeneous();
+    let mean = sites.iter().map(|p| (h * p.to_homogeneous() - t * p.to_homogeneous()).norm()).sum::<f64>() / sites.len() as f64;
+    let r = h.fixed_view::<3, 3>(0, 0) * t.fixed_view::<3, 3>(0, 0).transpose();
+    // |R - R^T| = 2 sqrt(2) sin(angle): well conditioned at small angles, where acos is not.
+    (mean, ((r - r.transpose()).norm() / (2.0 * 2f64.sqrt())).clamp(0.0, 1.0).asin())
+}
+
+#[test]
+fn simulated_links_recover_the_true_base_to_base_transform() {
+    let (truth, sites) = two_arm_truth();
+    let table = links(&root().join("reports/two-arm"));
+    for id in ["left-to-right", "left-to-right-direct"] {
+        let l = link(&table, id);
+        let h = nalgebra::Matrix4::from_fn(|r, c| l["matrix"][r][c].as_f64().unwrap());
+        let (mean, angle) = off_truth(&h, &truth, &sites);
+        // Each arm's kinematic errors bend its reported frame away from its true base (the
+        // links map reported coordinates, which is what a hand-over needs): 1.36 mm and
+        // 3.2 mrad here, with the inter-robot error at the touches 0.60 mm.
+        assert!(mean < 2.0 && angle < 0.005, "{id}: {mean} mm, {angle} rad");
+        assert!(l["in_sample"]["mean_mm"].as_f64().unwrap() < 1.0, "{l}");
+    }
+
+    // Without the arms' errors and the plate's, both links are the truth up to the
+    // written files' 6 decimals.
+    let ensemble = regpipe::ensemble::file::Ensemble::load(&root().join("experiments/two-arm-ensemble.toml")).unwrap();
+    let parameters = regpipe::simulate::error_sources().into_iter().map(|s| (s.to_string(), 0.0)).collect();
+    let spec = regpipe::ensemble::file::MemberSpec { index: 0, seed: 2024, parameters };
+    let study = regpipe::ensemble::member::study(&ensemble, &spec).unwrap();
+    for (l, true_errors) in &study.links {
+        let (mean, angle) = off_truth(&l.h(), &truth, &sites);
+        assert!(mean < 1e-5 && angle < 1e-8, "{}: {mean} mm, {angle} rad", l.id);
+        assert!(true_errors.iter().all(|e| *e < 1e-5), "{}: {true_errors:?}", l.id);
+    }
+    assert_eq!(study.links.len(), 5);
+}
+
+#[test]
+fn a_two_arm_ensemble_keeps_each_link_per_member() {
+    let out = tempfile::tempdir().unwrap();
+    let experiments = root().join("experiments");
+    let file = out.path().join("small.toml");
+    let text = format!(
+        "[ensemble]\nid = \"two-arm-small\"\ntestbed = \"{}\"\nexperiment = \"{}\"\nseeds = {{ first = 2024, count = 10 }}\n",
+        experiments.join("two-arm-testbed.toml").display(),
+        experiments.join("two-arm.toml").display()
+    );
+    std::fs::write(&file, text).unwrap();
+    let dir = out.path().join("ensemble");
+    let run = common::regpipe(&["--quiet", "ensemble", file.to_str().unwrap(), "--out", dir.to_str().unwrap()], root());
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    // Members are drawn by seed alone: these ten are the committed ensemble's first ten,
+    // each with its 4 variant rows and then its 5 link rows.
+    let members = std::fs::read_to_string(dir.join("members.csv")).unwrap();
+    let committed = std::fs::read_to_string(root().join("reports/two-arm-ensemble/members.csv")).unwrap();
+    let first: Vec<&str> = committed.lines().take(1 + 10 * 9).collect();
+    assert_eq!(members.lines().collect::<Vec<_>>(), first);
+    assert!(first[0].ends_with(",link,loso_mean_mm"));
+    assert!(first[5].starts_with("0,2024,,,") && first[5].contains(",left-to-right,"), "{}", first[5]);
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["links"].as_array().unwrap().len(), 5);
+    // Every two of the five links join the same two robots.
+    assert_eq!(summary["link_pairs"].as_array().unwrap().len(), 10);
+    assert!(std::fs::read_to_string(dir.join("index.html")).unwrap().contains("id=\"links\""));
+}

@@ -132,6 +132,7 @@ fn read_back(dir: &Path) -> regpipe::simulate::SimulatedDataset {
     regpipe::simulate::SimulatedDataset {
         sites: dataset.sites,
         seatings: dataset.seatings,
+        robots: dataset.robots,
         peg_trials: dataset.peg_trials.map(|t| t.into_iter().map(|(trial, _)| trial).collect()),
     }
 }

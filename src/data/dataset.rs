@@ -52,12 +52,12 @@ fn read_required(path: &Path) -> Result<Vec<u8>, DataError> {
 impl Dataset {
     /// Sites and seatings made in memory (a simulated member, a test), with no files,
     /// provenance or peg trials.
-    pub fn in_memory(dir: PathBuf, sites: Vec<Site>, seatings: Vec<Seating>) -> Dataset {
+    pub fn in_memory(dir: PathBuf, sites: Vec<Site>, seatings: Vec<Seating>, robots: Vec<String>) -> Dataset {
         Dataset {
             dir,
             sites,
             seatings,
-            robots: vec![seatings::DEFAULT_ROBOT.to_string()],
+            robots,
             seating_lines: Vec::new(),
             peg_trials: None,
             peg_trials_file: None,

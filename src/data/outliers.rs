@@ -124,7 +124,7 @@ mod tests {
             seatings[i].position.x += dx;
         }
         let lines = (2..).take(seatings.len()).collect();
-        Dataset { seating_lines: lines, ..Dataset::in_memory("d".into(), Vec::new(), seatings) }
+        Dataset { seating_lines: lines, ..Dataset::in_memory("d".into(), Vec::new(), seatings, vec![crate::data::seatings::DEFAULT_ROBOT.to_string()]) }
     }
 
     #[test]

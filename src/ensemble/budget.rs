@@ -81,6 +81,7 @@ mod tests {
             tuned: Vec::new(),
             budget: vec![source("errors.bow_mm"), source("errors.seating_mm")],
             budget_members: 2,
+            links: Vec::new(),
         }
     }
 
@@ -100,7 +101,17 @@ mod tests {
             true_mean_mm: None,
             true_max_mm: None,
         };
-        MemberRecord { member, seed: member, parameters: Vec::new(), variants: vec![row], verdicts: Vec::new(), sweeps: Vec::new(), truths: Vec::new(), budget }
+        MemberRecord {
+            member,
+            seed: member,
+            parameters: Vec::new(),
+            variants: vec![row],
+            verdicts: Vec::new(),
+            sweeps: Vec::new(),
+            truths: Vec::new(),
+            budget,
+            links: Vec::new(),
+        }
     }
 
     #[test]

@@ -60,6 +60,20 @@ pub struct EnsembleContext {
     pub budget: Vec<BudgetSource>,
     #[serde(default)]
     pub budget_members: u64,
+    /// The experiment's `[[link]]`s, file order, as each member's record lists them.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub links: Vec<LinkShape>,
+}
+
+/// A link as the members' rows and the summary name it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LinkShape {
+    pub id: String,
+    pub method: String,
+    pub from: String,
+    pub to: String,
+    pub from_robot: String,
+    pub to_robot: String,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -123,6 +137,18 @@ impl EnsembleContext {
             tuned: ensemble.tuned.clone(),
             budget: ensemble.budget_sources(),
             budget_members: ensemble.budget_members,
+            links: study
+                .links
+                .iter()
+                .map(|(l, _)| LinkShape {
+                    id: l.id.clone(),
+                    method: l.method.as_str().to_string(),
+                    from: l.from.variant.clone(),
+                    to: l.to.variant.clone(),
+                    from_robot: l.from.robot.clone(),
+                    to_robot: l.to.robot.clone(),
+                })
+                .collect(),
         }
     }
 

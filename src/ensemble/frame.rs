@@ -26,51 +26,80 @@ fn table_error(context: &str) -> impl FnOnce(PolarsError) -> EnsembleError {
     EnsembleError::table(context)
 }
 
-/// One row per member x variant, members in order, variants in experiment order.
+/// One row per member x variant, members in order, variants in experiment order; with
+/// `[[link]]`s, each member's link rows after its variant rows (`variant` empty, `link`
+/// set, `mean_mm`/`max_mm` the in-sample figures, `true_*` the link's at the noise-free
+/// touches, `loso_mean_mm` its left-out mean), and the columns `link` and `loso_mean_mm`
+/// last.
 pub fn members_frame(context: &EnsembleContext, records: &[MemberRecord]) -> Result<DataFrame, EnsembleError> {
-    let n = records.len() * context.variants.len();
+    let n = records.len() * (context.variants.len() + context.links.len());
     let mut member = Vec::with_capacity(n);
     let mut seed = Vec::with_capacity(n);
     let mut parameters: Vec<Vec<f64>> = vec![Vec::with_capacity(n); context.grid.len()];
-    let mut variant = Vec::with_capacity(n);
-    let mut label = Vec::with_capacity(n);
+    let (mut variant, mut label, mut link) =
+        (Vec::<Option<&str>>::with_capacity(n), Vec::<Option<&str>>::with_capacity(n), Vec::<Option<&str>>::with_capacity(n));
     let (mut mean, mut variance, mut max, mut r) = (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
     let (mut r_sig, mut ks_sig, mut var_sig, mut mean_sig) = (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
     let (mut successes, mut ps, mut ps_sig) = (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
     let mut verdicts: Vec<Vec<&'static str>> = vec![Vec::with_capacity(n); context.conclusions.len()];
-    let (mut true_mean, mut true_max) = (Vec::with_capacity(n), Vec::with_capacity(n));
+    let (mut true_mean, mut true_max, mut loso_mean) = (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
     let mut truths: Vec<Vec<&'static str>> = vec![Vec::with_capacity(n); context.conclusions.len()];
     for record in records {
-        for (v, row) in context.variants.iter().zip(&record.variants) {
+        let rows = context.variants.len() + record.links.len().min(context.links.len());
+        for _ in 0..rows {
             member.push(record.member);
             seed.push(record.seed);
             for (column, value) in parameters.iter_mut().zip(&record.parameters) {
                 column.push(*value);
             }
-            variant.push(v.id.as_str());
-            label.push(v.label.as_str());
-            mean.push(row.mean_mm);
+            for (column, verdict) in verdicts.iter_mut().zip(&record.verdicts) {
+                column.push(verdict.as_str());
+            }
+            // A record without truths (a shard written before truth was kept) has none defined.
+            for (c, column) in truths.iter_mut().enumerate() {
+                column.push(record.truths.get(c).copied().unwrap_or(Truth::Undefined).as_str());
+            }
+        }
+        for (v, row) in context.variants.iter().zip(&record.variants) {
+            variant.push(Some(v.id.as_str()));
+            label.push(Some(v.label.as_str()));
+            link.push(None);
+            mean.push(Some(row.mean_mm));
             variance.push(row.variance_mm2);
-            max.push(row.max_mm);
+            max.push(Some(row.max_mm));
             r.push(row.r);
-            r_sig.push(row.r_significant);
+            r_sig.push(Some(row.r_significant));
             ks_sig.push(row.ks_significant);
             var_sig.push(row.variance_significant);
             mean_sig.push(row.mean_significant);
             successes.push(row.successes);
             ps.push(row.ps);
             ps_sig.push(row.ps_significant);
-            for (column, verdict) in verdicts.iter_mut().zip(&record.verdicts) {
-                column.push(verdict.as_str());
-            }
             true_mean.push(row.true_mean_mm);
             true_max.push(row.true_max_mm);
-            // A record without truths (a shard written before truth was kept) has none defined.
-            for (k, column) in truths.iter_mut().enumerate() {
-                column.push(record.truths.get(k).copied().unwrap_or(Truth::Undefined).as_str());
-            }
+            loso_mean.push(None);
+        }
+        for (l, row) in context.links.iter().zip(&record.links) {
+            variant.push(None);
+            label.push(None);
+            link.push(Some(l.id.as_str()));
+            mean.push(row.in_sample_mean_mm);
+            variance.push(None);
+            max.push(row.in_sample_max_mm);
+            r.push(None);
+            r_sig.push(None);
+            ks_sig.push(None);
+            var_sig.push(None);
+            mean_sig.push(None);
+            successes.push(None);
+            ps.push(None);
+            ps_sig.push(None);
+            true_mean.push(row.true_mean_mm);
+            true_max.push(row.true_max_mm);
+            loso_mean.push(row.loso_mean_mm);
         }
     }
+    let height = member.len();
     let mut columns = vec![Column::new("member".into(), member), Column::new("seed".into(), seed)];
     for (g, values) in context.grid.iter().zip(parameters) {
         columns.push(Column::new(g.parameter.as_str().into(), values));
@@ -98,7 +127,20 @@ pub fn members_frame(context: &EnsembleContext, records: &[MemberRecord]) -> Res
     for (i, values) in truths.into_iter().enumerate() {
         columns.push(Column::new(format!("truth_{}", i + 1).into(), values));
     }
-    DataFrame::new(n, columns).map_err(table_error("build the members table"))
+    if !context.links.is_empty() {
+        columns.push(Column::new("link".into(), link));
+        columns.push(Column::new("loso_mean_mm".into(), loso_mean));
+    }
+    DataFrame::new(height, columns).map_err(table_error("build the members table"))
+}
+
+/// The variant rows of the members table (every row without links).
+pub fn variant_rows(frame: &DataFrame) -> Result<DataFrame, EnsembleError> {
+    if frame.column("link").is_err() {
+        return Ok(frame.clone());
+    }
+    let rows = || -> PolarsResult<DataFrame> { frame.filter(&frame.column("variant")?.is_not_null()) };
+    rows().map_err(table_error("select the variant rows"))
 }
 
 pub fn parquet_bytes(frame: &mut DataFrame) -> Result<Vec<u8>, EnsembleError> {
@@ -106,7 +148,8 @@ pub fn parquet_bytes(frame: &mut DataFrame) -> Result<Vec<u8>, EnsembleError> {
 }
 
 pub fn csv_bytes(frame: &DataFrame) -> Result<Vec<u8>, EnsembleError> {
-    crate::tables::frame::csv_bytes(frame, &["variant", "label"]).map_err(table_error("write members.csv"))
+    let text: Vec<&str> = ["variant", "label", "link"].into_iter().filter(|c| frame.column(c).is_ok()).collect();
+    crate::tables::frame::csv_bytes(frame, &text).map_err(table_error("write members.csv"))
 }
 
 /// The rows split by the grid's parameters (member order) and then `inner` columns, or

@@ -10,6 +10,7 @@
 use std::fmt::Write as _;
 
 use super::context::EnsembleContext;
+use super::html_cells::{mm, percent, rate_cells};
 use super::member::MemberRecord;
 use crate::formats::ensemble_summary::{GridPoint, PaperPercentile, Point, Rate, StarSummary, Summary};
 use crate::html::{REPORT_CSS, escape};
@@ -24,25 +25,6 @@ td.outside { font-weight: bold; }
 tr.best td { background: #eee; }
 svg text { font-family: \"Helvetica Neue\", Arial, sans-serif; font-size: 11px; fill: #111; }
 ";
-
-fn percent(x: f64) -> String {
-    format!("{:.1} %", 100.0 * x)
-}
-
-fn rate_cells(rate: &Rate) -> String {
-    format!(
-        "<td class=\"num\">{} of {}</td><td class=\"num\">{}</td><td class=\"num\">{} – {}</td>",
-        rate.count,
-        rate.of,
-        percent(rate.fraction),
-        percent(rate.ci[0]),
-        percent(rate.ci[1])
-    )
-}
-
-fn mm(x: f64) -> String {
-    if x.is_finite() { format!("{x:.3}") } else { "n/a".into() }
-}
 
 fn star_name(s: &StarSummary) -> &'static str {
     match s.field.as_str() {
@@ -814,6 +796,7 @@ pub fn render(context: &EnsembleContext, summary: &Summary, records: &[MemberRec
     if let Some(budget) = &summary.budget {
         super::html_budget::section(&mut out, budget);
     }
+    super::html_links::section(&mut out, summary);
     sweeps_section(&mut out, summary);
     typicality_section(&mut out, context, summary);
     if !summary.grid_points.is_empty() {

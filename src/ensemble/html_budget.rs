@@ -4,6 +4,7 @@
 
 use std::fmt::Write as _;
 
+use super::html_cells::mm;
 use crate::formats::ensemble_summary::{BudgetVariant, ErrorBudget};
 use crate::html::escape;
 
@@ -11,10 +12,6 @@ use crate::html::escape;
 const COLOURS: [&str; 10] = ["#4e79a7", "#f28e2b", "#e15759", "#76b7b2", "#59a14f", "#edc948", "#b07aa1", "#ff9da7", "#9c755f", "#bab0ac"];
 
 pub const CSS: &str = "svg.budget { width: 100%; max-width: 760px; height: auto; display: block; }\n";
-
-fn mm(x: f64) -> String {
-    if x.is_finite() { format!("{x:.3}") } else { "n/a".into() }
-}
 
 /// The stacked bars.
 pub fn figure(budget: &ErrorBudget) -> String {

@@ -24,6 +24,7 @@ use crate::study::artifact::Artifact;
 use crate::study::compute;
 use crate::study::graph::{self, EvaluateInput, NodeInput, VariantLabel};
 use crate::tables::conclusions::{Conclusion, Truth, Verdict};
+use crate::tables::links::{Link, link_error};
 use crate::tables::sweep::SweepSummary;
 use crate::tables::{Section5, Table1, Table2, Table3};
 
@@ -69,6 +70,22 @@ pub struct MemberRecord {
     /// for the members beyond `budget_members` (and in records written before budgets).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub budget: Vec<BudgetRecord>,
+    /// Each `[[link]]`'s figures, in file order (empty without links).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub links: Vec<LinkRecord>,
+}
+
+/// One link's mean and largest inter-robot error at its common sites in one member: in
+/// sample, with each site left out of every fit that used it, and the same link scored at
+/// the touches both robots would report without seating noise (`None` where the figure
+/// has no site).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LinkRecord {
+    pub in_sample_mean_mm: Option<f64>,
+    pub in_sample_max_mm: Option<f64>,
+    pub loso_mean_mm: Option<f64>,
+    pub true_mean_mm: Option<f64>,
+    pub true_max_mm: Option<f64>,
 }
 
 /// One error source's two runs of a member: each variant's mean scored error (Table II's
@@ -146,6 +163,8 @@ pub struct MemberStudy {
     pub noise_free: Vec<Vec<ScoredSeating>>,
     /// Each conclusion's truth on them, in conclusion order.
     pub truths: Vec<Truth>,
+    /// Each link (file order) with its errors at the noise-free touches, common-site order.
+    pub links: Vec<(Link, Vec<f64>)>,
 }
 
 // ---------------------------------------------------------------------------------------
@@ -184,9 +203,8 @@ pub fn simulate_member(testbed: &Testbed, sources: &Sources, seed: u64, paramete
     // Rounded exactly as the written files read back.
     let simulated = crate::simulate::as_written(&simulate_seatings(&member)?);
     let noise_free = crate::simulate::as_written(&noise_free_seatings(&member)?).seatings;
-    let (sites, seatings) = (simulated.sites, simulated.seatings);
     let dir = PathBuf::from(format!("{} (simulated, seed {seed})", testbed.path.display()));
-    let mut dataset = Dataset::in_memory(dir.clone(), sites, seatings);
+    let mut dataset = Dataset::in_memory(dir.clone(), simulated.sites, simulated.seatings, simulated.robots);
     let mut fitted = Vec::new();
     if let Some(peg_experiment) = &sources.peg {
         let options = PlanOptions { seatings_only: true, dataset: Some(dataset.clone()), ..PlanOptions::default() };
@@ -226,7 +244,7 @@ pub fn budget_means(ensemble: &Ensemble, spec: &MemberSpec, source: &str, alone:
     }
     let simulated = crate::simulate::as_written(&simulate_seatings(&member)?);
     let dir = PathBuf::from(format!("{} (simulated, seed {}, error budget)", ensemble.testbed.path.display(), spec.seed));
-    let dataset = Dataset::in_memory(dir, simulated.sites, simulated.seatings);
+    let dataset = Dataset::in_memory(dir, simulated.sites, simulated.seatings, simulated.robots);
     let options = PlanOptions { seatings_only: true, dataset: Some(dataset), ..PlanOptions::default() };
     let plan = ensemble.sources.experiment.resolve(&options)?;
     let nodes = graph::fit_nodes(&plan);
@@ -333,6 +351,14 @@ pub fn study(ensemble: &Ensemble, spec: &MemberSpec) -> Result<MemberStudy, Stud
     };
     let noise_free_rows: Vec<&[ScoredSeating]> = noise_free.iter().map(Vec::as_slice).collect();
     let truths = crate::tables::conclusions::truth::truths(conclusions_input, &noise_free_rows, &table2.rows);
+    let mut links = Vec::with_capacity(plan.links.len());
+    for l in &plan.links {
+        let id = graph::link_id(&l.id);
+        let (Some(Artifact::Link(link)), Some(NodeInput::Link(input))) = (by_id(&id), nodes.iter().find(|n| n.id == id).map(|n| &n.input)) else {
+            return Err(missing(&id));
+        };
+        links.push(((**link).clone(), noise_free_link(input, link, &simulated.noise_free)));
+    }
     let mut max_mm = Vec::with_capacity(plan.variants.len());
     for v in &plan.variants {
         let Some(Artifact::Errors(errors)) = by_id(&graph::evaluate_id(&v.id)) else {
@@ -364,7 +390,19 @@ pub fn study(ensemble: &Ensemble, spec: &MemberSpec) -> Result<MemberStudy, Stud
             .collect(),
         noise_free,
         truths,
+        links,
     })
+}
+
+/// `link` scored at the touches its two robots would report without seating noise, at
+/// each common site (the phase its scored touches are in), common-site order.
+fn noise_free_link(input: &graph::LinkInput, link: &Link, noise_free: &[Seating]) -> Vec<f64> {
+    let h = link.h();
+    let quiet = |end: &graph::LinkEndInput, site: &str| {
+        let scored = end.scored.iter().find(|s| s.site == site)?;
+        noise_free.iter().find(|q| q.robot == scored.robot && q.phase == scored.phase && q.site == site).map(|q| q.position)
+    };
+    link.common_sites.iter().filter_map(|site| Some(link_error(&h, &quiet(&input.from, site)?, &quiet(&input.to, site)?))).collect()
 }
 
 /// Each variant's fitted registration (the study's own fit, not a new one) scored at the
@@ -376,7 +414,7 @@ fn noise_free_errors(
     noise_free: &[Seating],
 ) -> Result<Vec<Vec<ScoredSeating>>, StudyError> {
     let missing = |what: String| StudyError::Pipeline(crate::pipeline::PipelineError::MissingInput { node: "ensemble member".into(), dependency: what });
-    let seat: HashMap<(&str, &str), &Seating> = noise_free.iter().map(|s| ((s.phase.as_str(), s.site.as_str()), s)).collect();
+    let seat: HashMap<(u16, &str, &str), &Seating> = noise_free.iter().map(|s| ((s.robot, s.phase.as_str(), s.site.as_str()), s)).collect();
     let node = |id: &str| nodes.iter().position(|n| n.id == id);
     variants
         .iter()
@@ -392,7 +430,8 @@ fn noise_free_errors(
                 .scored
                 .iter()
                 .map(|s| {
-                    let quiet = seat.get(&(s.phase.as_str(), s.site.as_str())).ok_or_else(|| missing(format!("noise-free seating {} {}", s.phase, s.site)))?;
+                    let quiet =
+                        seat.get(&(s.robot, s.phase.as_str(), s.site.as_str())).ok_or_else(|| missing(format!("noise-free seating {} {}", s.phase, s.site)))?;
                     Ok(Seating { position: quiet.position, orientation: quiet.orientation, ..s.clone() })
                 })
                 .collect::<Result<Vec<_>, StudyError>>()?;
@@ -450,6 +489,17 @@ impl MemberStudy {
                 .collect(),
             truths: self.truths.clone(),
             budget: Vec::new(),
+            links: self
+                .links
+                .iter()
+                .map(|(link, truth)| LinkRecord {
+                    in_sample_mean_mm: link.in_sample.as_ref().map(|e| e.mean_mm),
+                    in_sample_max_mm: link.in_sample.as_ref().map(|e| e.max_mm),
+                    loso_mean_mm: link.loso.as_ref().map(|e| e.mean_mm),
+                    true_mean_mm: crate::stats::descriptive::mean(truth),
+                    true_max_mm: truth.iter().copied().reduce(f64::max),
+                })
+                .collect(),
         }
     }
 }

@@ -25,6 +25,9 @@ pub mod frame;
 pub mod grid_interval;
 pub mod html;
 pub mod html_budget;
+pub mod html_cells;
+pub mod html_links;
+pub mod links;
 pub mod member;
 pub mod percentiles;
 pub mod shard;
@@ -171,6 +174,7 @@ pub fn outputs(context: &EnsembleContext, records: &[MemberRecord]) -> Result<Ou
     let summary = Summary { sweeps: sweeps::summarize(context, records), ..summary::summarize(context, &members)? };
     let mut summary = summary::place_paper(context, records, summary);
     summary.budget = budget::summarize(context, records);
+    (summary.links, summary.link_pairs) = links::summarize(context, records);
     let mut summary_json = serde_json::to_string_pretty(&summary).unwrap_or_default();
     summary_json.push('\n');
     Ok(Outputs {

@@ -379,6 +379,7 @@ mod tests {
             tuned: Vec::new(),
             budget: Vec::new(),
             budget_members: 0,
+            links: Vec::new(),
         }
     }
 
@@ -407,6 +408,7 @@ mod tests {
             sweeps: Vec::new(),
             truths: Vec::new(),
             budget: Vec::new(),
+            links: Vec::new(),
         }
     }
 

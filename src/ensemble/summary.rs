@@ -121,6 +121,7 @@ fn point(
 
 pub fn summarize(context: &EnsembleContext, members: &DataFrame) -> Result<Summary, EnsembleError> {
     let n = context.variants.len();
+    let members = &frame::variant_rows(members)?;
     let overall = frame::by_variant(context, members, false)?;
     let overall_verdicts = frame::verdicts(context, members, false)?;
     let all = point(context, &overall, 0..n, &overall_verdicts, 0)?;
@@ -154,6 +155,8 @@ pub fn summarize(context: &EnsembleContext, members: &DataFrame) -> Result<Summa
         paper_effects: Vec::new(),
         tuned: context.tuned.clone(),
         budget: None,
+        links: Vec::new(),
+        link_pairs: Vec::new(),
     })
 }
 

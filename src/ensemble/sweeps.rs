@@ -78,6 +78,7 @@ mod tests {
             sweeps: vec![SweepRecord { medians: medians.to_vec(), knee, rule_best_fractions: Vec::new() }],
             truths: Vec::new(),
             budget: Vec::new(),
+            links: Vec::new(),
         }
     }
 

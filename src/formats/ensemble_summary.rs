@@ -42,6 +42,41 @@ pub struct Summary {
     /// source alone and without it (SPEC §22).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub budget: Option<ErrorBudget>,
+    /// With `[[link]]`s: each link's errors across the members (SPEC §24).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub links: Vec<LinkEnsemble>,
+    /// Every two links between the same two robots, member by member.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub link_pairs: Vec<LinkPairEnsemble>,
+}
+
+/// One `[[link]]` across the members: 5/50/95 % quantiles of its mean inter-robot error at
+/// the common sites, in sample, with each site left out of every fit, and without seating
+/// noise (the same fits; `None` where no member has the figure).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LinkEnsemble {
+    pub link: String,
+    pub method: String,
+    pub from: String,
+    pub to: String,
+    pub from_robot: String,
+    pub to_robot: String,
+    pub in_sample_mean_mm: Option<Quantiles>,
+    pub loso_mean_mm: Option<Quantiles>,
+    pub true_mean_mm: Option<Quantiles>,
+}
+
+/// Two links `a` and `b` between the same two robots: how often `a` has the lower mean
+/// error, left out and true (members where both have the figure), and the median of
+/// a's minus b's left-out mean.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LinkPairEnsemble {
+    pub a: String,
+    pub b: String,
+    pub a_lower_loso: Rate,
+    pub a_lower_true: Rate,
+    pub median_loso_difference_mm: Option<f64>,
+    pub median_true_difference_mm: Option<f64>,
 }
 
 /// The error budget: the first `members` members re-run with one testbed error source

@@ -23,9 +23,10 @@ pub struct TrueArm {
 
 impl TrueArm {
     /// Draws the arm's errors from the seeded stream: per link, in order, the joint offset,
-    /// d, a and the twist; then the tool point's x, y, z.
-    pub fn draw(nominal: &DhArm, base: &BasePose, sizes: &ErrorSizes, seed: u64) -> TrueArm {
-        let mut stream = Stream::for_node(seed, ARM_STREAM);
+    /// d, a and the twist; then the tool point's x, y, z. `suffix` makes the stream the
+    /// arm's own (empty for a testbed's first arm: [`ARM_STREAM`] itself).
+    pub fn draw(nominal: &DhArm, base: &BasePose, sizes: &ErrorSizes, seed: u64, suffix: &str) -> TrueArm {
+        let mut stream = Stream::for_node(seed, &format!("{ARM_STREAM}{suffix}"));
         let mut actual = nominal.clone();
         for link in &mut actual.links {
             link.theta_offset += stream.gaussian(0.0, sizes.joint_offset_rad);
@@ -71,15 +72,15 @@ mod tests {
     #[test]
     fn zero_sizes_give_the_nominal_arm_exactly() {
         let nominal = DhArm::ur5(150.0);
-        assert_eq!(TrueArm::draw(&nominal, &BASE, &sizes(0.0), 3).actual, nominal);
+        assert_eq!(TrueArm::draw(&nominal, &BASE, &sizes(0.0), 3, "").actual, nominal);
     }
 
     #[test]
     fn drawn_errors_are_reproducible_and_of_the_asked_size() {
         let nominal = DhArm::ur5(150.0);
-        let a = TrueArm::draw(&nominal, &BASE, &sizes(1.0), 2018);
-        assert_eq!(a, TrueArm::draw(&nominal, &BASE, &sizes(1.0), 2018));
-        assert_ne!(a, TrueArm::draw(&nominal, &BASE, &sizes(1.0), 2019));
+        let a = TrueArm::draw(&nominal, &BASE, &sizes(1.0), 2018, "");
+        assert_eq!(a, TrueArm::draw(&nominal, &BASE, &sizes(1.0), 2018, ""));
+        assert_ne!(a, TrueArm::draw(&nominal, &BASE, &sizes(1.0), 2019, ""));
         let largest_offset = a.actual.links.iter().map(|l| l.theta_offset.abs()).fold(0.0, f64::max);
         assert!(largest_offset > 0.0 && largest_offset < 5.0 * 0.00035);
     }

@@ -31,8 +31,8 @@ pub enum SimulateError {
     SiteFile { path: PathBuf, line: usize, field: String, expected: String },
 
     /// A problem at a site, with the site file and testbed it comes from.
-    #[error("{} (site file {}): {source}", testbed.display(), sites.display())]
-    AtSite { testbed: PathBuf, sites: PathBuf, source: Box<SimulateError> },
+    #[error("{} (site file {}){}: {source}", testbed.display(), sites.display(), robot.as_ref().map_or(String::new(), |r| format!(", robot {r}")))]
+    AtSite { testbed: PathBuf, sites: PathBuf, robot: Option<String>, source: Box<SimulateError> },
 
     #[error("site {site} is unreachable by the {arm} arm: {reason}")]
     Unreachable { site: String, arm: &'static str, reason: Unreachable },
@@ -89,7 +89,7 @@ mod tests {
         );
         assert!(!SimulateError::Data(DataError::Io { path: "sites.csv".into(), source: Error::from(ErrorKind::PermissionDenied) }).is_input_error());
         assert!(SimulateError::Data(DataError::MissingFile { path: "sites.csv".into() }).is_input_error());
-        let nested = |source| SimulateError::AtSite { testbed: "t.toml".into(), sites: "s.csv".into(), source: Box::new(source) };
+        let nested = |source| SimulateError::AtSite { testbed: "t.toml".into(), sites: "s.csv".into(), robot: None, source: Box::new(source) };
         assert!(nested(SimulateError::UnknownSite { phase: "p".into(), site: "X".into() }).is_input_error());
         assert!(!nested(read(ErrorKind::PermissionDenied)).is_input_error());
     }

@@ -29,7 +29,7 @@ pub use testbed::Testbed;
 pub use write::{as_written, to_dataset, write_dataset};
 
 use crate::data::model::{PegTrial, Seating, Site};
-use testbed::RobotModel;
+use testbed::{RobotModel, TestbedRobot};
 use ur5::DhArm;
 
 /// A simulated dataset exactly as the data layer reads it back from the files
@@ -38,6 +38,8 @@ use ur5::DhArm;
 pub struct SimulatedDataset {
     pub sites: Vec<Site>,
     pub seatings: Vec<Seating>,
+    /// The robots a seating's `robot` indexes (`Dataset::robots`).
+    pub robots: Vec<String>,
     /// With both outcomes: `success` (reconstructed when the testbed fixes the counts) and
     /// `model_success` (the capture model's).
     pub peg_trials: Option<Vec<PegTrial>>,
@@ -56,31 +58,53 @@ impl SimulatedDataset {
     }
 }
 
-/// The simulated seatings of a testbed and the arm that made them.
+/// The simulated seatings of a testbed and the arms that made them (testbed order).
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimulatedSeatings {
     pub sites: Vec<Site>,
     pub seatings: Vec<Seating>,
-    pub arm: TrueArm,
+    pub arms: Vec<TrueArm>,
+    /// The robots' names, as `Dataset::robots` holds them.
+    pub robots: Vec<String>,
 }
 
-/// The controller's model of the testbed's robot.
-pub fn nominal_arm(testbed: &Testbed) -> DhArm {
-    match testbed.robot {
-        RobotModel::Ur5 => DhArm::ur5(testbed.tool_length_mm),
+/// The controller's model of a testbed robot.
+pub fn nominal_arm(robot: &TestbedRobot) -> DhArm {
+    match robot.model {
+        RobotModel::Ur5 => DhArm::ur5(robot.tool_length_mm),
     }
 }
 
-/// Draws the true arm and seats it at every site of every phase.
+/// The robots' names as a dataset of `testbed` lists them: the `[[robot]]` ids, or the
+/// default robot of a dataset without a `robot` column.
+pub fn robot_names(testbed: &Testbed) -> Vec<String> {
+    testbed.robots.iter().map(|r| r.id.clone().unwrap_or_else(|| crate::data::seatings::DEFAULT_ROBOT.to_string())).collect()
+}
+
+/// Draws each true arm and seats it at every site of every phase: robot by robot, in
+/// testbed order. The first arm draws from the one-robot streams; every other arm's
+/// streams carry its id.
 pub fn simulate_seatings(testbed: &Testbed) -> Result<SimulatedSeatings, SimulateError> {
-    let arm = TrueArm::draw(&nominal_arm(testbed), &testbed.base, &testbed.errors, testbed.seed);
-    let seatings = seating::simulate(&arm, &testbed.sites, &testbed.phases, &testbed.errors, testbed.seed).map_err(|e| match e {
-        SimulateError::Unreachable { .. } | SimulateError::NotConverged { .. } => {
-            SimulateError::AtSite { testbed: testbed.path.clone(), sites: testbed.sites_path.clone(), source: Box::new(e) }
-        }
-        other => other,
-    })?;
-    Ok(SimulatedSeatings { sites: testbed.sites.clone(), seatings, arm })
+    let mut arms = Vec::with_capacity(testbed.robots.len());
+    let mut seatings = Vec::new();
+    for (index, robot) in testbed.robots.iter().enumerate() {
+        let suffix = match (index, &robot.id) {
+            (0, _) | (_, None) => String::new(),
+            (_, Some(id)) => format!(",{id}"),
+        };
+        let arm = TrueArm::draw(&nominal_arm(robot), &robot.base, &robot.errors, testbed.seed, &suffix);
+        // The testbed's loader admits at most a few robots; an index past u16 cannot occur.
+        let streams = seating::ArmStreams { robot: u16::try_from(index).unwrap_or(u16::MAX), suffix: &suffix };
+        let seated = seating::simulate(&arm, streams, &testbed.sites, &testbed.phases, &testbed.errors, &robot.errors, testbed.seed).map_err(|e| match e {
+            SimulateError::Unreachable { .. } | SimulateError::NotConverged { .. } => {
+                SimulateError::AtSite { testbed: testbed.path.clone(), sites: testbed.sites_path.clone(), robot: robot.id.clone(), source: Box::new(e) }
+            }
+            other => other,
+        })?;
+        seatings.extend(seated);
+        arms.push(arm);
+    }
+    Ok(SimulatedSeatings { sites: testbed.sites.clone(), seatings, arms, robots: robot_names(testbed) })
 }
 
 /// The seatings `testbed` would report without its per-seating noise (where the tip
@@ -91,8 +115,10 @@ pub fn simulate_seatings(testbed: &Testbed) -> Result<SimulatedSeatings, Simulat
 /// per phase and site is simulated; it stands for all of them.
 pub fn noise_free_seatings(testbed: &Testbed) -> Result<SimulatedSeatings, SimulateError> {
     let mut quiet = testbed.clone();
-    quiet.errors.seating_mm = 0.0;
-    quiet.errors.encoder_rad = 0.0;
+    for robot in &mut quiet.robots {
+        robot.errors.seating_mm = 0.0;
+        robot.errors.encoder_rad = 0.0;
+    }
     for phase in &mut quiet.phases {
         phase.reps = phase.reps.min(1);
     }
@@ -128,24 +154,27 @@ mod tests {
     }
 
     fn without_errors(mut testbed: Testbed) -> Testbed {
-        testbed.errors = testbed::ErrorSizes {
-            joint_offset_rad: 0.0,
-            link_length_mm: 0.0,
-            twist_rad: 0.0,
-            tool_offset_mm: 0.0,
-            flatness_mm: 0.0,
-            collimator_mm: 0.0,
-            bow_mm: 0.0,
-            seating_mm: 0.0,
-            encoder_rad: 0.0,
-        };
+        testbed::tests::set_errors(
+            &mut testbed,
+            testbed::ErrorSizes {
+                joint_offset_rad: 0.0,
+                link_length_mm: 0.0,
+                twist_rad: 0.0,
+                tool_offset_mm: 0.0,
+                flatness_mm: 0.0,
+                collimator_mm: 0.0,
+                bow_mm: 0.0,
+                seating_mm: 0.0,
+                encoder_rad: 0.0,
+            },
+        );
         testbed
     }
 
     #[test]
     fn forward_and_inverse_round_trip_over_the_whole_layout() {
         let testbed = tase2018();
-        let arm = simulate_seatings(&without_errors(testbed.clone())).unwrap().arm;
+        let arm = simulate_seatings(&without_errors(testbed.clone())).unwrap().arms[0].clone();
         let n_to_r = arm.base_in_n.inverse();
         for site in &testbed.sites {
             let tip = (n_to_r * Point3::from(site.position)).coords;
@@ -189,10 +218,10 @@ mod tests {
     #[test]
     fn without_errors_readings_are_nominal_kinematics_of_the_nominal_inverse() {
         let mut testbed = without_errors(tase2018());
-        testbed.base.tilt_x_deg = 0.0;
-        testbed.base.tilt_y_deg = 0.0;
+        testbed.robots[0].base.tilt_x_deg = 0.0;
+        testbed.robots[0].base.tilt_y_deg = 0.0;
         let simulated = simulate_seatings(&testbed).unwrap();
-        let arm = &simulated.arm;
+        let arm = &simulated.arms[0];
         let n_to_r = arm.base_in_n.inverse();
         for seating in &simulated.seatings {
             let site = testbed.sites.iter().find(|s| s.id == seating.site).unwrap();
@@ -208,11 +237,11 @@ mod tests {
     #[test]
     fn a_tilted_base_without_errors_still_reads_a_rigid_image() {
         let testbed = without_errors(tase2018());
-        assert!(testbed.base.tilt_x_deg != 0.0);
+        assert!(testbed.robots[0].base.tilt_x_deg != 0.0);
         let simulated = simulate_seatings(&testbed).unwrap();
         for seating in &simulated.seatings {
             let site = testbed.sites.iter().find(|s| s.id == seating.site).unwrap();
-            let back = simulated.arm.base_in_n * Point3::from(seating.position);
+            let back = simulated.arms[0].base_in_n * Point3::from(seating.position);
             assert!((back.coords - site.position).norm() < 1e-9, "site {}", site.id);
         }
     }

@@ -3,7 +3,7 @@
 //! one without editing the file. A value is checked as the file's value is.
 
 use super::error::SimulateError;
-use super::testbed::Testbed;
+use super::testbed::{ErrorSizes, Testbed};
 
 /// What a parameter's value must be.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -34,30 +34,35 @@ impl Range {
     }
 }
 
-/// Every parameter: name, what it admits, and where it lives (`None` when the testbed has
-/// no `[peg]` table).
-type Field = fn(&mut Testbed) -> Option<&mut f64>;
+/// Where a parameter lives: a number of the testbed (`None` when the testbed has no
+/// `[peg]` table), or an error size, which the `[errors]` table and every arm hold.
+#[derive(Clone, Copy)]
+enum Slot {
+    Testbed(fn(&mut Testbed) -> Option<&mut f64>),
+    Size(fn(&mut ErrorSizes) -> &mut f64),
+}
 
-const FIELDS: [(&str, Range, Field); 19] = [
-    ("robot.tool_length_mm", Range::Finite, |t| Some(&mut t.tool_length_mm)),
-    ("base.x_mm", Range::Finite, |t| Some(&mut t.base.x_mm)),
-    ("base.y_mm", Range::Finite, |t| Some(&mut t.base.y_mm)),
-    ("base.z_mm", Range::Finite, |t| Some(&mut t.base.z_mm)),
-    ("base.yaw_deg", Range::Finite, |t| Some(&mut t.base.yaw_deg)),
-    ("base.tilt_x_deg", Range::Finite, |t| Some(&mut t.base.tilt_x_deg)),
-    ("base.tilt_y_deg", Range::Finite, |t| Some(&mut t.base.tilt_y_deg)),
-    ("errors.joint_offset_rad", Range::NonNegative, |t| Some(&mut t.errors.joint_offset_rad)),
-    ("errors.link_length_mm", Range::NonNegative, |t| Some(&mut t.errors.link_length_mm)),
-    ("errors.twist_rad", Range::NonNegative, |t| Some(&mut t.errors.twist_rad)),
-    ("errors.tool_offset_mm", Range::NonNegative, |t| Some(&mut t.errors.tool_offset_mm)),
-    ("errors.flatness_mm", Range::NonNegative, |t| Some(&mut t.errors.flatness_mm)),
-    ("errors.bow_mm", Range::NonNegative, |t| Some(&mut t.errors.bow_mm)),
-    ("errors.collimator_mm", Range::NonNegative, |t| Some(&mut t.errors.collimator_mm)),
-    ("errors.seating_mm", Range::NonNegative, |t| Some(&mut t.errors.seating_mm)),
-    ("errors.encoder_rad", Range::NonNegative, |t| Some(&mut t.errors.encoder_rad)),
-    ("peg.tolerance_actuation_mm", Range::Positive, |t| t.peg.as_mut().map(|p| &mut p.tolerance_actuation_mm)),
-    ("peg.tolerance_orthogonal_mm", Range::Positive, |t| t.peg.as_mut().map(|p| &mut p.tolerance_orthogonal_mm)),
-    ("peg.trial_noise_mm", Range::NonNegative, |t| t.peg.as_mut().map(|p| &mut p.trial_noise_mm)),
+// `robot.*` and `base.*` are the first arm's (the only one of a `[robot]` testbed).
+const FIELDS: [(&str, Range, Slot); 19] = [
+    ("robot.tool_length_mm", Range::Finite, Slot::Testbed(|t| t.robots.first_mut().map(|r| &mut r.tool_length_mm))),
+    ("base.x_mm", Range::Finite, Slot::Testbed(|t| t.robots.first_mut().map(|r| &mut r.base.x_mm))),
+    ("base.y_mm", Range::Finite, Slot::Testbed(|t| t.robots.first_mut().map(|r| &mut r.base.y_mm))),
+    ("base.z_mm", Range::Finite, Slot::Testbed(|t| t.robots.first_mut().map(|r| &mut r.base.z_mm))),
+    ("base.yaw_deg", Range::Finite, Slot::Testbed(|t| t.robots.first_mut().map(|r| &mut r.base.yaw_deg))),
+    ("base.tilt_x_deg", Range::Finite, Slot::Testbed(|t| t.robots.first_mut().map(|r| &mut r.base.tilt_x_deg))),
+    ("base.tilt_y_deg", Range::Finite, Slot::Testbed(|t| t.robots.first_mut().map(|r| &mut r.base.tilt_y_deg))),
+    ("errors.joint_offset_rad", Range::NonNegative, Slot::Size(|e| &mut e.joint_offset_rad)),
+    ("errors.link_length_mm", Range::NonNegative, Slot::Size(|e| &mut e.link_length_mm)),
+    ("errors.twist_rad", Range::NonNegative, Slot::Size(|e| &mut e.twist_rad)),
+    ("errors.tool_offset_mm", Range::NonNegative, Slot::Size(|e| &mut e.tool_offset_mm)),
+    ("errors.flatness_mm", Range::NonNegative, Slot::Size(|e| &mut e.flatness_mm)),
+    ("errors.bow_mm", Range::NonNegative, Slot::Size(|e| &mut e.bow_mm)),
+    ("errors.collimator_mm", Range::NonNegative, Slot::Size(|e| &mut e.collimator_mm)),
+    ("errors.seating_mm", Range::NonNegative, Slot::Size(|e| &mut e.seating_mm)),
+    ("errors.encoder_rad", Range::NonNegative, Slot::Size(|e| &mut e.encoder_rad)),
+    ("peg.tolerance_actuation_mm", Range::Positive, Slot::Testbed(|t| t.peg.as_mut().map(|p| &mut p.tolerance_actuation_mm))),
+    ("peg.tolerance_orthogonal_mm", Range::Positive, Slot::Testbed(|t| t.peg.as_mut().map(|p| &mut p.tolerance_orthogonal_mm))),
+    ("peg.trial_noise_mm", Range::NonNegative, Slot::Testbed(|t| t.peg.as_mut().map(|p| &mut p.trial_noise_mm))),
 ];
 
 /// The names [`set_parameter`] knows, in testbed-file order.
@@ -99,27 +104,39 @@ pub fn only_source(testbed: &mut Testbed, source: &str) -> Result<(), SimulateEr
     Ok(())
 }
 
-fn field(name: &str) -> Result<&'static (&'static str, Range, Field), SimulateError> {
+fn field(name: &str) -> Result<&'static (&'static str, Range, Slot), SimulateError> {
     FIELDS.iter().find(|(known, _, _)| *known == name).ok_or_else(|| SimulateError::UnknownParameter { name: name.to_string(), known: parameter_names() })
 }
 
 /// The value of parameter `name` in `testbed`.
 pub fn parameter(testbed: &Testbed, name: &str) -> Result<f64, SimulateError> {
     let (_, _, at) = field(name)?;
-    // The accessors need `&mut`; reading through a copy keeps this one `&`.
-    let mut copy = testbed.clone();
-    at(&mut copy).copied().ok_or_else(|| no_peg(testbed, name))
+    match at {
+        // The accessors need `&mut`; reading through a copy keeps this one `&`.
+        Slot::Testbed(at) => at(&mut testbed.clone()).copied().ok_or_else(|| no_peg(testbed, name)),
+        Slot::Size(at) => Ok(*at(&mut testbed.errors.clone())),
+    }
 }
 
-/// Sets parameter `name` (a dotted name of the testbed file, see [`parameter_names`]).
+/// Sets parameter `name` (a dotted name of the testbed file, see [`parameter_names`]); an
+/// error size is set for the plate and every arm, an arm's own size included.
 pub fn set_parameter(testbed: &mut Testbed, name: &str, value: f64) -> Result<(), SimulateError> {
     let (_, range, at) = field(name)?;
     if !range.admits(value) {
         return Err(SimulateError::Parameter { name: name.to_string(), expected: format!("{}, found {value}", range.expected()) });
     }
-    let missing = no_peg(testbed, name);
-    let slot = at(testbed).ok_or(missing)?;
-    *slot = value;
+    match at {
+        Slot::Testbed(at) => {
+            let missing = no_peg(testbed, name);
+            *at(testbed).ok_or(missing)? = value;
+        }
+        Slot::Size(at) => {
+            *at(&mut testbed.errors) = value;
+            for robot in &mut testbed.robots {
+                *at(&mut robot.errors) = value;
+            }
+        }
+    }
     Ok(())
 }
 
@@ -187,7 +204,8 @@ mod tests {
             let expected = if *s == "errors.bow_mm" { 0.6 } else { 0.0 };
             assert_eq!(parameter(&testbed, s).unwrap(), expected, "{s}");
         }
-        assert_eq!(testbed.base, original.base);
+        assert_eq!(testbed.robots[0].base, original.robots[0].base);
+        assert_eq!(testbed.robots[0].errors, testbed.errors);
         assert!(only_source(&mut testbed, "errors.nope").is_err());
     }
 

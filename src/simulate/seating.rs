@@ -31,27 +31,46 @@ pub fn collimator_stream_id(site: &str) -> String {
 }
 
 /// The stream of one seating's tip placement and encoder noise. Commas separate the parts
-/// because ids never contain one, so no two seatings share a stream.
-pub fn seating_stream_id(phase: &str, site: &str, rep: u32) -> String {
-    format!("simulate/seating,{phase},{site},{rep}")
+/// because ids never contain one, so no two seatings share a stream; `arm` is
+/// [`ArmStreams::suffix`] (empty for a testbed's first arm).
+pub fn seating_stream_id(phase: &str, site: &str, rep: u32, arm: &str) -> String {
+    format!("simulate/seating,{phase},{site},{rep}{arm}")
 }
 
-/// Every seating of every phase, in phase order, then site order, then rep.
-pub fn simulate(arm: &TrueArm, sites: &[Site], phases: &[PhasePlan], sizes: &ErrorSizes, seed: u64) -> Result<Vec<Seating>, SimulateError> {
-    let bow = PlateBow::over(sites, sizes.bow_mm);
+/// Which arm seats: its index in the dataset's robots and the suffix that makes its
+/// seating streams its own.
+#[derive(Debug, Clone, Copy)]
+pub struct ArmStreams<'a> {
+    pub robot: u16,
+    pub suffix: &'a str,
+}
+
+/// Every seating of every phase by one arm, in phase order, then site order, then rep.
+/// The plate's draws (bow, flatness, collimator) come from `plate` and the site's own
+/// streams, so every arm seats in the same true seat; the seating noise from `sizes`, the arm's.
+pub fn simulate(
+    arm: &TrueArm,
+    streams: ArmStreams,
+    sites: &[Site],
+    phases: &[PhasePlan],
+    plate: &ErrorSizes,
+    sizes: &ErrorSizes,
+    seed: u64,
+) -> Result<Vec<Seating>, SimulateError> {
+    let bow = PlateBow::over(sites, plate.bow_mm);
     let mut seatings = Vec::new();
     for phase in phases {
         for site_id in &phase.sites {
             let Some(site) = sites.iter().find(|s| &s.id == site_id) else {
                 return Err(SimulateError::UnknownSite { phase: phase.name.clone(), site: site_id.clone() });
             };
-            let flatness = Stream::for_node(seed, &flatness_stream_id(&site.id)).gaussian(0.0, sizes.flatness_mm);
+            let flatness = Stream::for_node(seed, &flatness_stream_id(&site.id)).gaussian(0.0, plate.flatness_mm);
             let mut collimator = Stream::for_node(seed, &collimator_stream_id(&site.id));
-            let (offset_x, offset_y) = (collimator.gaussian(0.0, sizes.collimator_mm), collimator.gaussian(0.0, sizes.collimator_mm));
+            let (offset_x, offset_y) = (collimator.gaussian(0.0, plate.collimator_mm), collimator.gaussian(0.0, plate.collimator_mm));
             let height = flatness + bow.height(site.position.x, site.position.y);
             let seat = site.position + Vector3::new(offset_x, offset_y, height);
             for rep in 1..=phase.reps {
-                seatings.push(seat_once(arm, site, &seat, &phase.name, rep, sizes, seed)?);
+                seatings.push(seat_once(arm, streams, site, &seat, &phase.name, rep, sizes, seed)?);
             }
         }
     }
@@ -59,8 +78,18 @@ pub fn simulate(arm: &TrueArm, sites: &[Site], phases: &[PhasePlan], sizes: &Err
 }
 
 /// One seating at `seat` (the site's true seat in N, flatness and collimator offset included).
-fn seat_once(arm: &TrueArm, site: &Site, seat: &Vector3<f64>, phase: &str, rep: u32, sizes: &ErrorSizes, seed: u64) -> Result<Seating, SimulateError> {
-    let mut stream = Stream::for_node(seed, &seating_stream_id(phase, &site.id, rep));
+#[allow(clippy::too_many_arguments)]
+fn seat_once(
+    arm: &TrueArm,
+    streams: ArmStreams,
+    site: &Site,
+    seat: &Vector3<f64>,
+    phase: &str,
+    rep: u32,
+    sizes: &ErrorSizes,
+    seed: u64,
+) -> Result<Seating, SimulateError> {
+    let mut stream = Stream::for_node(seed, &seating_stream_id(phase, &site.id, rep, streams.suffix));
     let settle = Vector3::new(stream.normal(), stream.normal(), stream.normal()) * sizes.seating_mm;
     let encoder: [f64; 6] = std::array::from_fn(|_| stream.gaussian(0.0, sizes.encoder_rad));
 
@@ -82,7 +111,7 @@ fn seat_once(arm: &TrueArm, site: &Site, seat: &Vector3<f64>, phase: &str, rep: 
     let read: ur5::Joints = std::array::from_fn(|i| solution.joints[i] + encoder[i]);
     let reported = arm.nominal.tool_pose(&read);
     Ok(Seating {
-        robot: 0,
+        robot: streams.robot,
         phase: phase.to_string(),
         site: site.id.clone(),
         rep,
@@ -106,7 +135,27 @@ mod tests {
         assert_eq!(&keys[..3], &[("registration", "A", 1), ("registration", "A", 2), ("registration", "B", 1)]);
         assert_eq!(keys[6], ("verification", "A", 1));
         assert_ne!(seatings[0].position, seatings[1].position);
-        assert_ne!(seating_stream_id("a", "b/c", 1), seating_stream_id("a/b", "c", 1));
+        assert_ne!(seating_stream_id("a", "b/c", 1, ""), seating_stream_id("a/b", "c", 1, ""));
+    }
+
+    #[test]
+    fn the_first_of_several_arms_seats_as_the_one_arm_testbed_and_the_others_on_their_own_streams() {
+        let (_, one) = load_text(TESTBED, SITES);
+        let (_, two) = load_text(&crate::simulate::testbed::tests::two_arms(), SITES);
+        let (one, two) = (simulate_seatings(&one.unwrap()).unwrap(), simulate_seatings(&two.unwrap()).unwrap());
+        assert_eq!(two.robots, ["a", "b"]);
+        let (a, b): (Vec<_>, Vec<_>) = two.seatings.iter().partition(|s| s.robot == 0);
+        assert_eq!(a.len(), one.seatings.len());
+        assert!(a.iter().zip(&one.seatings).all(|(x, y)| *x == y));
+        assert_eq!(b.len(), a.len());
+        assert_ne!(two.arms[0].actual, two.arms[1].actual);
+        // Both arms seat in the same true seat: back in N, the two arms' readings at a site
+        // differ only by their own arm errors and noise.
+        for (x, y) in a.iter().zip(&b) {
+            assert_eq!((&x.phase, &x.site, x.rep), (&y.phase, &y.site, y.rep));
+            let (nx, ny) = (two.arms[0].base_in_n * nalgebra::Point3::from(x.position), two.arms[1].base_in_n * nalgebra::Point3::from(y.position));
+            assert!((nx - ny).norm() < 3.0, "{} {}", x.site, (nx - ny).norm());
+        }
     }
 
     #[test]
@@ -122,18 +171,22 @@ mod tests {
     fn plate_errors_are_drawn_once_per_site_and_shared_by_every_seating_there() {
         let (_, testbed) = load_text(TESTBED, SITES);
         let mut testbed = testbed.unwrap();
-        testbed.errors = ErrorSizes {
-            joint_offset_rad: 0.0,
-            link_length_mm: 0.0,
-            twist_rad: 0.0,
-            tool_offset_mm: 0.0,
-            flatness_mm: 0.0,
-            bow_mm: 0.4,
-            collimator_mm: 0.2,
-            seating_mm: 0.0,
-            encoder_rad: 0.0,
-        };
-        let SimulatedSeatings { seatings, arm, .. } = simulate_seatings(&testbed).unwrap();
+        crate::simulate::testbed::tests::set_errors(
+            &mut testbed,
+            ErrorSizes {
+                joint_offset_rad: 0.0,
+                link_length_mm: 0.0,
+                twist_rad: 0.0,
+                tool_offset_mm: 0.0,
+                flatness_mm: 0.0,
+                bow_mm: 0.4,
+                collimator_mm: 0.2,
+                seating_mm: 0.0,
+                encoder_rad: 0.0,
+            },
+        );
+        let SimulatedSeatings { seatings, arms, .. } = simulate_seatings(&testbed).unwrap();
+        let arm = &arms[0];
         let bow = PlateBow::over(&testbed.sites, 0.4);
         for site in &testbed.sites {
             let seats: Vec<Vector3<f64>> =

@@ -93,6 +93,22 @@ pub struct PegPlan {
     pub match_successes: Option<Vec<(String, u32)>>,
 }
 
+/// One arm of a testbed: what it is, where it stands, and the sizes of its own errors.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TestbedRobot {
+    /// Its name in `seatings.csv`'s `robot` column; `None` for the one robot of a `[robot]`
+    /// testbed, whose dataset has no such column.
+    pub id: Option<String>,
+    pub model: RobotModel,
+    /// Nominal tool point along the flange z axis (mm).
+    pub tool_length_mm: f64,
+    pub base: BasePose,
+    /// The sizes this arm's draws use: the testbed's `[errors]` with the robot's own
+    /// `errors` over them (the plate's bow, flatness and collimator sizes are always the
+    /// testbed's: one plate).
+    pub errors: ErrorSizes,
+}
+
 /// A checked testbed.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Testbed {
@@ -104,10 +120,10 @@ pub struct Testbed {
     /// dataset's README and provenance carry).
     pub tuning: Option<String>,
     pub seed: u64,
-    pub robot: RobotModel,
-    /// Nominal tool point along the flange z axis (mm).
-    pub tool_length_mm: f64,
-    pub base: BasePose,
+    /// The arms, in file order (at least one). The first one's streams are those of a
+    /// one-robot testbed, so adding an arm leaves the first arm's draws as they were.
+    pub robots: Vec<TestbedRobot>,
+    /// The `[errors]` table: the plate's sizes and every arm's default sizes.
     pub errors: ErrorSizes,
     pub sites_path: PathBuf,
     pub sites: Vec<Site>,
@@ -119,15 +135,40 @@ pub struct Testbed {
     pub warnings: Vec<String>,
 }
 
+/// A testbed file: `robot` is one `[robot]` table (with `[base]` beside it) or several
+/// `[[robot]]` tables (each with its own `id` and `base`).
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
-struct RawTestbed {
+struct RawTestbed<R> {
     testbed: RawHeader,
-    robot: RawRobot,
-    base: RawBase,
+    robot: R,
+    base: Option<RawBase>,
     errors: RawErrors,
     phase: Vec<RawPhase>,
     peg: Option<RawPeg>,
+}
+
+/// One of several `[[robot]]` tables.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawArm {
+    id: Spanned<String>,
+    model: Spanned<String>,
+    tool_length_mm: Spanned<f64>,
+    base: RawBase,
+    errors: Option<RawArmErrors>,
+}
+
+/// An arm's own error sizes, each replacing the `[errors]` value for that arm.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawArmErrors {
+    joint_offset_rad: Option<Spanned<f64>>,
+    link_length_mm: Option<Spanned<f64>>,
+    twist_rad: Option<Spanned<f64>>,
+    tool_offset_mm: Option<Spanned<f64>>,
+    seating_mm: Option<Spanned<f64>>,
+    encoder_rad: Option<Spanned<f64>>,
 }
 
 #[derive(Deserialize)]
@@ -219,6 +260,27 @@ impl Locator<'_> {
         if v > 0.0 { Ok(v) } else { Err(self.field(value.span(), field, format!("a number > 0, found {v}"))) }
     }
 
+    fn model(&self, model: &Spanned<String>) -> Result<RobotModel, SimulateError> {
+        match model.get_ref().as_str() {
+            "ur5" => Ok(RobotModel::Ur5),
+            other => Err(self.field(model.span(), "robot.model", format!("one of \"ur5\", found {other:?}"))),
+        }
+    }
+
+    /// A base pose; `table` prefixes the field names (`base`, `robot.base`).
+    fn base(&self, base: &RawBase, table: &str) -> Result<BasePose, SimulateError> {
+        let finite = |value: &Spanned<f64>, key: &str| self.finite(value, &format!("{table}.{key}"));
+        let optional = |value: &Option<Spanned<f64>>, key: &str| value.as_ref().map_or(Ok(0.0), |v| finite(v, key));
+        Ok(BasePose {
+            x_mm: finite(&base.x_mm, "x_mm")?,
+            y_mm: finite(&base.y_mm, "y_mm")?,
+            z_mm: finite(&base.z_mm, "z_mm")?,
+            yaw_deg: finite(&base.yaw_deg, "yaw_deg")?,
+            tilt_x_deg: optional(&base.tilt_x_deg, "tilt_x_deg")?,
+            tilt_y_deg: optional(&base.tilt_y_deg, "tilt_y_deg")?,
+        })
+    }
+
     fn safe_text(&self, value: &Spanned<String>, field: &str) -> Result<String, SimulateError> {
         let text = value.get_ref();
         if is_safe_text(text) {
@@ -245,30 +307,92 @@ impl Testbed {
 
     /// Checks testbed text that was read from `path` (the site file is read relative to it).
     pub fn parse(text: &str, path: &Path) -> Result<Testbed, SimulateError> {
-        let at = Locator { path, text };
-        let raw: RawTestbed = toml::from_str(text).map_err(|error| {
+        let toml_error = |error: toml::de::Error| {
             let (line, column, message) = toml_error_location(text, &error);
             SimulateError::Toml { path: path.to_path_buf(), line, column, message }
-        })?;
+        };
+        // `[[robot]]` makes an array: peek at the shape, then read the file as that shape.
+        let several = matches!(toml::from_str::<toml::Table>(text).map_err(toml_error)?.get("robot"), Some(toml::Value::Array(_)));
+        if several {
+            let raw: RawTestbed<Vec<RawArm>> = toml::from_str(text).map_err(toml_error)?;
+            Testbed::check(raw, text, path, |at, errors, raw| {
+                if let Some(base) = &raw.base {
+                    return Err(at.field(base.x_mm.span(), "base", "no [base] table when the testbed has [[robot]] tables (each has its own `base`)"));
+                }
+                if raw.robot.is_empty() {
+                    return Err(SimulateError::Field {
+                        path: path.to_path_buf(),
+                        line: 1,
+                        column: 1,
+                        field: "robot".into(),
+                        expected: "at least one [[robot]] table".into(),
+                    });
+                }
+                let mut robots: Vec<TestbedRobot> = Vec::new();
+                for arm in &raw.robot {
+                    let id = at.safe_text(&arm.id, "robot.id")?;
+                    if robots.iter().any(|r| r.id.as_deref() == Some(id.as_str())) {
+                        return Err(at.field(arm.id.span(), "robot.id", format!("a robot id used once, found {id:?} twice")));
+                    }
+                    let mut sizes = *errors;
+                    if let Some(own) = &arm.errors {
+                        let replace = |slot: &mut f64, value: &Option<Spanned<f64>>, field: &str| -> Result<(), SimulateError> {
+                            if let Some(value) = value {
+                                *slot = at.non_negative(value, field)?;
+                            }
+                            Ok(())
+                        };
+                        replace(&mut sizes.joint_offset_rad, &own.joint_offset_rad, "robot.errors.joint_offset_rad")?;
+                        replace(&mut sizes.link_length_mm, &own.link_length_mm, "robot.errors.link_length_mm")?;
+                        replace(&mut sizes.twist_rad, &own.twist_rad, "robot.errors.twist_rad")?;
+                        replace(&mut sizes.tool_offset_mm, &own.tool_offset_mm, "robot.errors.tool_offset_mm")?;
+                        replace(&mut sizes.seating_mm, &own.seating_mm, "robot.errors.seating_mm")?;
+                        replace(&mut sizes.encoder_rad, &own.encoder_rad, "robot.errors.encoder_rad")?;
+                    }
+                    robots.push(TestbedRobot {
+                        id: Some(id),
+                        model: at.model(&arm.model)?,
+                        tool_length_mm: at.finite(&arm.tool_length_mm, "robot.tool_length_mm")?,
+                        base: at.base(&arm.base, "robot.base")?,
+                        errors: sizes,
+                    });
+                }
+                Ok(robots)
+            })
+        } else {
+            let raw: RawTestbed<RawRobot> = toml::from_str(text).map_err(toml_error)?;
+            Testbed::check(raw, text, path, |at, errors, raw| {
+                let Some(base) = &raw.base else {
+                    return Err(SimulateError::Field {
+                        path: path.to_path_buf(),
+                        line: 1,
+                        column: 1,
+                        field: "base".into(),
+                        expected: "a [base] table beside [robot]".into(),
+                    });
+                };
+                Ok(vec![TestbedRobot {
+                    id: None,
+                    model: at.model(&raw.robot.model)?,
+                    tool_length_mm: at.finite(&raw.robot.tool_length_mm, "robot.tool_length_mm")?,
+                    base: at.base(base, "base")?,
+                    errors: *errors,
+                }])
+            })
+        }
+    }
+
+    /// Checks the parts common to both shapes; `robots` checks the arms.
+    fn check<R>(
+        raw: RawTestbed<R>,
+        text: &str,
+        path: &Path,
+        robots: impl FnOnce(&Locator, &ErrorSizes, &RawTestbed<R>) -> Result<Vec<TestbedRobot>, SimulateError>,
+    ) -> Result<Testbed, SimulateError> {
+        let at = Locator { path, text };
         let folder = path.parent().unwrap_or_else(|| Path::new(""));
 
         let id = at.safe_text(&raw.testbed.id, "testbed.id")?;
-        let robot = match raw.robot.model.get_ref().as_str() {
-            "ur5" => RobotModel::Ur5,
-            other => {
-                return Err(at.field(raw.robot.model.span(), "robot.model", format!("one of \"ur5\", found {other:?}")));
-            }
-        };
-        let tool_length_mm = at.finite(&raw.robot.tool_length_mm, "robot.tool_length_mm")?;
-        let optional_angle = |value: &Option<Spanned<f64>>, field: &str| value.as_ref().map_or(Ok(0.0), |v| at.finite(v, field));
-        let base = BasePose {
-            x_mm: at.finite(&raw.base.x_mm, "base.x_mm")?,
-            y_mm: at.finite(&raw.base.y_mm, "base.y_mm")?,
-            z_mm: at.finite(&raw.base.z_mm, "base.z_mm")?,
-            yaw_deg: at.finite(&raw.base.yaw_deg, "base.yaw_deg")?,
-            tilt_x_deg: optional_angle(&raw.base.tilt_x_deg, "base.tilt_x_deg")?,
-            tilt_y_deg: optional_angle(&raw.base.tilt_y_deg, "base.tilt_y_deg")?,
-        };
         let e = &raw.errors;
         let errors = ErrorSizes {
             joint_offset_rad: at.non_negative(&e.joint_offset_rad, "errors.joint_offset_rad")?,
@@ -281,6 +405,7 @@ impl Testbed {
             seating_mm: at.non_negative(&e.seating_mm, "errors.seating_mm")?,
             encoder_rad: at.non_negative(&e.encoder_rad, "errors.encoder_rad")?,
         };
+        let robots = robots(&at, &errors, &raw)?;
 
         let sites_path = folder.join(raw.testbed.sites.get_ref());
         let mut warnings = Vec::new();
@@ -327,6 +452,10 @@ impl Testbed {
             phases.push(PhasePlan { name, reps, sites: chosen });
         }
 
+        if let (Some(peg), true) = (&raw.peg, robots.len() > 1) {
+            // A peg trial names a variant and a site, not a robot.
+            return Err(at.field(peg.experiment.span(), "peg", "no [peg] table in a testbed with several robots (peg trials are of one robot)"));
+        }
         let peg = raw.peg.as_ref().map(|peg| check_peg(&at, peg, folder, sites.len())).transpose()?;
         Ok(Testbed {
             path: path.to_path_buf(),
@@ -334,9 +463,7 @@ impl Testbed {
             description: raw.testbed.description.clone(),
             tuning: raw.testbed.tuning.clone(),
             seed: raw.testbed.seed,
-            robot,
-            tool_length_mm,
-            base,
+            robots,
             errors,
             sites_path,
             sites,
@@ -457,6 +584,14 @@ fn not_utf8_csv(path: &Path, bytes: &[u8], error: std::str::Utf8Error) -> Simula
 pub(crate) mod tests {
     use super::*;
 
+    /// Every error size of the testbed and of each of its arms set to `sizes`.
+    pub fn set_errors(testbed: &mut Testbed, sizes: ErrorSizes) {
+        testbed.errors = sizes;
+        for robot in &mut testbed.robots {
+            robot.errors = sizes;
+        }
+    }
+
     pub const SITES: &str = "site,x_mm,y_mm,z_mm\nA,0,0,0\nB,200,0,0\nC,0,150,0\nD,200,150,0\n";
 
     pub const TESTBED: &str = r#"
@@ -522,11 +657,13 @@ trial_noise_mm = 0.1
     fn a_valid_testbed_loads_with_phases_in_site_order() {
         let (folder, testbed) = load_text(TESTBED, SITES);
         let testbed = testbed.unwrap();
-        assert_eq!(testbed.robot, RobotModel::Ur5);
+        assert_eq!(testbed.robots.len(), 1);
+        assert_eq!((testbed.robots[0].model, testbed.robots[0].id.as_deref()), (RobotModel::Ur5, None));
+        assert_eq!(testbed.robots[0].errors, testbed.errors);
         assert_eq!(testbed.sites.len(), 4);
         assert_eq!(testbed.phases[0].sites, ["A", "B", "C"]);
         assert_eq!(testbed.phases[1].sites, ["A", "B", "C", "D"]);
-        assert_eq!(testbed.base.tilt_x_deg, 0.0);
+        assert_eq!(testbed.robots[0].base.tilt_x_deg, 0.0);
         let peg = testbed.peg.unwrap();
         assert_eq!(peg.experiment, folder.path().join("tiny.toml"));
         assert_eq!(peg.match_successes, None);
@@ -615,6 +752,51 @@ trial_noise_mm = 0.1
         let error = Testbed::load(&testbed).unwrap_err();
         assert!(error.is_input_error());
         assert!(error.to_string().ends_with("testbed.toml:4:27: field `testbed.description`: expected UTF-8 text, found the byte 0xfe"), "{error}");
+    }
+
+    /// The tiny testbed with its `[robot]` and `[base]` as the first of two `[[robot]]`s.
+    pub fn two_arms() -> String {
+        let one = TESTBED.split("[robot]").next().unwrap();
+        let rest = TESTBED.split("[errors]").nth(1).unwrap();
+        format!(
+            "{one}[[robot]]\nid = \"a\"\nmodel = \"ur5\"\ntool_length_mm = 150.0\nbase = {{ x_mm = 100.0, y_mm = 650.0, z_mm = 0.0, yaw_deg = -90.0 }}\n\n\
+             [[robot]]\nid = \"b\"\nmodel = \"ur5\"\ntool_length_mm = 150.0\nbase = {{ x_mm = 100.0, y_mm = -500.0, z_mm = 0.0, yaw_deg = 90.0 }}\nerrors = {{ seating_mm = 0.02 }}\n\n[errors]{rest}"
+        )
+        .replace("[peg]", "[unused]")
+        .split("[unused]")
+        .next()
+        .unwrap()
+        .to_string()
+    }
+
+    #[test]
+    fn several_robots_load_with_their_own_bases_and_sizes() {
+        let (_, testbed) = load_text(&two_arms(), SITES);
+        let testbed = testbed.unwrap();
+        let ids: Vec<Option<&str>> = testbed.robots.iter().map(|r| r.id.as_deref()).collect();
+        assert_eq!(ids, [Some("a"), Some("b")]);
+        assert_eq!(testbed.robots[0].errors, testbed.errors);
+        assert_eq!(testbed.robots[1].errors.seating_mm, 0.02);
+        assert_eq!(testbed.robots[1].errors.bow_mm, testbed.errors.bow_mm);
+        assert_eq!(testbed.robots[1].base.y_mm, -500.0);
+        assert!(testbed.peg.is_none());
+    }
+
+    #[test]
+    fn bad_robot_tables_are_errors_naming_the_field() {
+        let message = error_of(&two_arms().replace("id = \"b\"", "id = \"a\""));
+        assert!(message.contains("field `robot.id`: expected a robot id used once, found \"a\" twice"), "{message}");
+        let message = error_of(&two_arms().replace("seating_mm = 0.02", "seating_mm = -0.02"));
+        assert!(message.contains("field `robot.errors.seating_mm`: expected a standard deviation >= 0"), "{message}");
+        let message = error_of(&two_arms().replace("seating_mm = 0.02", "bow_mm = 0.02"));
+        assert!(message.contains("unknown field `bow_mm`"), "{message}");
+        let message = error_of(&format!("{}\n[base]\nx_mm = 1.0\ny_mm = 1.0\nz_mm = 0.0\nyaw_deg = 0.0\n", two_arms()));
+        assert!(message.contains("field `base`: expected no [base] table when the testbed has [[robot]] tables"), "{message}");
+        let peg = TESTBED.split("[peg]").nth(1).unwrap();
+        let message = error_of(&format!("{}\n[peg]{peg}", two_arms()));
+        assert!(message.contains("field `peg`: expected no [peg] table in a testbed with several robots"), "{message}");
+        let message = error_of(&TESTBED.replace("[base]\nx_mm = 100.0\ny_mm = 650.0\nz_mm = 0.0\nyaw_deg = -90.0\n", ""));
+        assert!(message.contains("field `base`: expected a [base] table beside [robot]"), "{message}");
     }
 
     #[test]

@@ -55,6 +55,7 @@ pub fn as_written(seatings: &SimulatedSeatings) -> SimulatedDataset {
                 orientation: s.orientation.map(|o| o.map(|x| read_back(x, 9))),
             })
             .collect(),
+        robots: seatings.robots.clone(),
         peg_trials: None,
     }
 }
@@ -72,9 +73,19 @@ pub fn sites_csv(sites: &[Site]) -> Result<String, SimulateError> {
     Ok(out)
 }
 
-pub fn seatings_csv(seatings: &[Seating]) -> Result<String, SimulateError> {
-    let mut out = String::from("phase,site,rep,x_mm,y_mm,z_mm,rx_rad,ry_rad,rz_rad\n");
+/// `robots` names each seating's robot; with more than one the file has a `robot` column.
+pub fn seatings_csv(seatings: &[Seating], robots: &[String]) -> Result<String, SimulateError> {
+    let several = robots.len() > 1;
+    let mut out = String::from(if several {
+        "robot,phase,site,rep,x_mm,y_mm,z_mm,rx_rad,ry_rad,rz_rad\n"
+    } else {
+        "phase,site,rep,x_mm,y_mm,z_mm,rx_rad,ry_rad,rz_rad\n"
+    });
     for s in seatings {
+        if several {
+            let robot = robots.get(usize::from(s.robot)).map_or("", String::as_str);
+            let _ = write!(out, "{},", checked("robot id", robot)?);
+        }
         let p = s.position;
         let angles = match s.orientation {
             Some(o) => format!("{},{},{}", rad(o.x), rad(o.y), rad(o.z)),
@@ -109,19 +120,51 @@ pub fn peg_trials_csv(trials: &[PegTrial]) -> Result<String, SimulateError> {
 /// The provenance of the dataset written to `out` from `testbed`.
 pub fn provenance(testbed: &Testbed, out: &Path, peg: Option<&[PegTrial]>) -> Provenance {
     let reconstructed = peg.is_some() && testbed.peg.as_ref().is_some_and(|p| p.match_successes.is_some());
-    let mut notes = vec![format!(
-        "Seatings simulated: a {} with drawn kinematic errors (sd: joint offsets {} rad, lengths {} mm, twists {} rad, tool point {} mm) seats a stylus at each site; the controller reports nominal forward kinematics (breadboard bow {} mm centre to corners, flatness sd {} mm per site, collimator placement sd {} mm per axis, seating noise sd {} mm, encoder noise sd {} rad).",
-        testbed.robot.as_str(),
-        testbed.errors.joint_offset_rad,
-        testbed.errors.link_length_mm,
-        testbed.errors.twist_rad,
-        testbed.errors.tool_offset_mm,
-        testbed.errors.bow_mm,
-        testbed.errors.flatness_mm,
-        testbed.errors.collimator_mm,
-        testbed.errors.seating_mm,
-        testbed.errors.encoder_rad
-    )];
+    let mut notes: Vec<String> = match testbed.robots.as_slice() {
+        [robot] => vec![format!(
+            "Seatings simulated: a {} with drawn kinematic errors (sd: joint offsets {} rad, lengths {} mm, twists {} rad, tool point {} mm) seats a stylus at each site; the controller reports nominal forward kinematics (breadboard bow {} mm centre to corners, flatness sd {} mm per site, collimator placement sd {} mm per axis, seating noise sd {} mm, encoder noise sd {} rad).",
+            robot.model.as_str(),
+            robot.errors.joint_offset_rad,
+            robot.errors.link_length_mm,
+            robot.errors.twist_rad,
+            robot.errors.tool_offset_mm,
+            testbed.errors.bow_mm,
+            testbed.errors.flatness_mm,
+            testbed.errors.collimator_mm,
+            robot.errors.seating_mm,
+            robot.errors.encoder_rad
+        )],
+        robots => {
+            let mut notes = vec![format!(
+                "Seatings simulated: {} arms seat a stylus at each site of one breadboard (bow {} mm centre to corners, flatness sd {} mm per site, collimator placement sd {} mm per axis, the same true seat for every arm); each controller reports its nominal forward kinematics in its own base frame (column `robot`).",
+                robots.len(),
+                testbed.errors.bow_mm,
+                testbed.errors.flatness_mm,
+                testbed.errors.collimator_mm
+            )];
+            for robot in robots {
+                let b = &robot.base;
+                notes.push(format!(
+                    "Robot {}: a {} standing at ({}, {}, {}) mm, yaw {} deg, tilts {} and {} deg in N, with drawn kinematic errors (sd: joint offsets {} rad, lengths {} mm, twists {} rad, tool point {} mm), seating noise sd {} mm, encoder noise sd {} rad.",
+                    robot.id.as_deref().unwrap_or(crate::data::seatings::DEFAULT_ROBOT),
+                    robot.model.as_str(),
+                    b.x_mm,
+                    b.y_mm,
+                    b.z_mm,
+                    b.yaw_deg,
+                    b.tilt_x_deg,
+                    b.tilt_y_deg,
+                    robot.errors.joint_offset_rad,
+                    robot.errors.link_length_mm,
+                    robot.errors.twist_rad,
+                    robot.errors.tool_offset_mm,
+                    robot.errors.seating_mm,
+                    robot.errors.encoder_rad
+                ));
+            }
+            notes
+        }
+    };
     if let (Some(plan), Some(_)) = (&testbed.peg, peg) {
         notes.push(format!(
             "Peg trials: misalignment = the variant's registration error at the site + trial noise (sd {} mm), capture tolerance {} mm along the gripper's actuation axis and {} mm across it (0 and 90 degrees swap the axes).",
@@ -197,7 +240,17 @@ pub fn readme(testbed: &Testbed, provenance: &Provenance, dataset: &SimulatedDat
     );
     let phases: Vec<String> = testbed.phases.iter().map(|p| format!("`{}` ({} reps at {} sites)", p.name, p.reps, p.sites.len())).collect();
     let _ = writeln!(out, "- `sites.csv`: {} sites (frame N, mm).", dataset.sites.len());
-    let _ = writeln!(out, "- `seatings.csv`: {} robot readings (frame R, mm; orientation Euler ZYX, rad): {}.", dataset.seatings.len(), phases.join(", "));
+    if dataset.robots.len() > 1 {
+        let _ = writeln!(
+            out,
+            "- `seatings.csv`: {} robot readings (each robot's base frame, mm; orientation Euler ZYX, rad) by the robots {}, each: {}.",
+            dataset.seatings.len(),
+            dataset.robots.join(", "),
+            phases.join(", ")
+        );
+    } else {
+        let _ = writeln!(out, "- `seatings.csv`: {} robot readings (frame R, mm; orientation Euler ZYX, rad): {}.", dataset.seatings.len(), phases.join(", "));
+    }
     if let Some(trials) = &dataset.peg_trials {
         let reconstructed = testbed.peg.as_ref().is_some_and(|p| p.match_successes.is_some());
         let outcomes = if reconstructed {
@@ -231,7 +284,8 @@ pub type Files = Vec<(&'static str, Vec<u8>)>;
 fn data_files(out: &Path, testbed: &Testbed, dataset: &SimulatedDataset) -> Result<(Files, Provenance), SimulateError> {
     let peg = dataset.peg_trials.as_deref();
     let provenance = provenance(testbed, out, peg);
-    let mut files: Files = vec![("sites.csv", sites_csv(&dataset.sites)?.into_bytes()), ("seatings.csv", seatings_csv(&dataset.seatings)?.into_bytes())];
+    let mut files: Files =
+        vec![("sites.csv", sites_csv(&dataset.sites)?.into_bytes()), ("seatings.csv", seatings_csv(&dataset.seatings, &dataset.robots)?.into_bytes())];
     if let Some(trials) = peg {
         files.push(("peg_trials.csv", peg_trials_csv(trials)?.into_bytes()));
     }
@@ -270,7 +324,7 @@ pub fn to_dataset(out: &Path, testbed: &Testbed, dataset: &SimulatedDataset) -> 
         dir: out.to_path_buf(),
         sites: dataset.sites.clone(),
         seatings: dataset.seatings.clone(),
-        robots: vec![crate::data::seatings::DEFAULT_ROBOT.to_string()],
+        robots: dataset.robots.clone(),
         // The header is line 1, each seating and each trial one line after it.
         seating_lines: (2..).take(dataset.seatings.len()).collect(),
         peg_trials: dataset.peg_trials.as_ref().map(|t| t.iter().cloned().zip(2..).collect()),

@@ -280,15 +280,20 @@ pub fn link_input(plan: &Plan, link: &LinkPlan) -> Option<LinkInput> {
     })
 }
 
+/// Each link's node.
+fn each_link(plan: &Plan, nodes: &mut Vec<Node<NodeInput>>) {
+    for link in &plan.links {
+        let Some(input) = link_input(plan, link) else { continue };
+        nodes.push(Node { id: link_id(&link.id), input: NodeInput::Link(Box::new(input)), deps: vec![register_id(&link.from), register_id(&link.to)] });
+    }
+}
+
 /// Each link's node, then the links' table.
 fn link_nodes(plan: &Plan, nodes: &mut Vec<Node<NodeInput>>, report_deps: &mut Vec<String>) {
     if plan.links.is_empty() {
         return;
     }
-    for link in &plan.links {
-        let Some(input) = link_input(plan, link) else { continue };
-        nodes.push(Node { id: link_id(&link.id), input: NodeInput::Link(Box::new(input)), deps: vec![register_id(&link.from), register_id(&link.to)] });
-    }
+    each_link(plan, nodes);
     nodes.push(Node {
         id: LINKS_ID.into(),
         input: NodeInput::Links(LinksInput { confidence: plan.confidence }),
@@ -371,8 +376,8 @@ pub fn build(plan: &Plan) -> Result<Dag<NodeInput>, StudyError> {
 pub enum Scope {
     /// All of them: what `regpipe run` computes.
     Study,
-    /// The registrations, evaluations, Tables I-III, Section V, the sweeps and the
-    /// verdicts: what an ensemble member records. The report and its further evidence
+    /// The registrations, evaluations, Tables I-III, Section V, the sweeps, the links and
+    /// the verdicts: what an ensemble member records. The report and its further evidence
     /// (paper check, agreement, bootstrap, paired tests, held-out refits, TRE, advice) are
     /// left out, and the verdicts' dependencies name only what is built.
     Tables,
@@ -475,6 +480,9 @@ pub fn nodes(plan: &Plan, scope: Scope) -> Result<Vec<Node<NodeInput>>, StudyErr
         });
         report_deps.push(ADVICE_ID.into());
         link_nodes(plan, &mut nodes, &mut report_deps);
+    } else {
+        // A member keeps each link's figures, not the links' comparisons.
+        each_link(plan, &mut nodes);
     }
     nodes.push(Node {
         id: CONCLUSIONS_ID.into(),

@@ -191,7 +191,7 @@ mod tests {
                 }
             }
         }
-        Dataset::in_memory("d".into(), sites, seatings)
+        Dataset::in_memory("d".into(), sites, seatings, vec![crate::data::seatings::DEFAULT_ROBOT.to_string()])
     }
 
     fn grid3() -> Vec<(f64, f64)> {
