@@ -218,3 +218,20 @@ fn a_two_arm_ensemble_keeps_each_link_per_member() {
     assert_eq!(summary["link_pairs"].as_array().unwrap().len(), 10);
     assert!(std::fs::read_to_string(dir.join("index.html")).unwrap().contains("id=\"links\""));
 }
+
+#[test]
+fn a_link_sweep_past_its_pool_or_with_a_site_twice_is_refused() {
+    let (dir, toml) = register_copy();
+    let through = "from = \"ur5-ls\"\nto = \"abb-left-ls\"\nmethod = \"through-board\"";
+    common::edit(&toml, through, &format!("{through}\nsweep = {{ sizes = [3, 5] }}"));
+    let line = line_of(&toml, "sweep = {");
+    let out = common::regpipe(&["check", "register.toml"], dir.path());
+    // All five world points train and are scored: a subset of five leaves none to score.
+    common::refused(&out, &[&format!("register.toml: line {line}"), "`sweep.sizes` of link `ur5-to-abb-left`", "3 <= lo <= hi <= 4, found [3, 5]"]);
+    common::edit(&toml, "sweep = { sizes = [3, 5] }", "sweep = { pool = [\"W1\", \"W2\", \"W1\"] }");
+    let out = common::regpipe(&["check", "register.toml"], dir.path());
+    common::refused(&out, &[&format!("register.toml: line {line}"), "`sweep.pool` of link `ur5-to-abb-left`", "site `W1` is listed twice"]);
+    common::edit(&toml, "sweep = { pool = [\"W1\", \"W2\", \"W1\"] }", "sweep = { pool = [\"W1\", \"W2\", \"W3\", \"W4\"], max_subsets = 2 }");
+    let out = common::regpipe(&["check", "register.toml"], dir.path());
+    assert_eq!(out.code, 0, "{}", out.stderr);
+}

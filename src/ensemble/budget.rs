@@ -81,6 +81,7 @@ mod tests {
             tuned: Vec::new(),
             budget: vec![source("errors.bow_mm"), source("errors.seating_mm")],
             budget_members: 2,
+            peg_trials: true,
             links: Vec::new(),
         }
     }

@@ -60,6 +60,9 @@ pub struct EnsembleContext {
     pub budget: Vec<BudgetSource>,
     #[serde(default)]
     pub budget_members: u64,
+    /// Whether the members have peg trials (Table III); without, its stars are not counted.
+    #[serde(default = "peg_trials_by_default", skip_serializing_if = "Clone::clone")]
+    pub peg_trials: bool,
     /// The experiment's `[[link]]`s, file order, as each member's record lists them.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub links: Vec<LinkShape>,
@@ -74,6 +77,11 @@ pub struct LinkShape {
     pub to: String,
     pub from_robot: String,
     pub to_robot: String,
+}
+
+/// Contexts written before `peg_trials` was recorded all had peg trials.
+fn peg_trials_by_default() -> bool {
+    true
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -137,6 +145,7 @@ impl EnsembleContext {
             tuned: ensemble.tuned.clone(),
             budget: ensemble.budget_sources(),
             budget_members: ensemble.budget_members,
+            peg_trials: study.table3.is_some(),
             links: study
                 .links
                 .iter()

@@ -699,7 +699,9 @@ pub fn render(context: &EnsembleContext, summary: &Summary, records: &[MemberRec
         context.seeds.count,
         percent(context.confidence)
     );
-    out.push_str("<nav class=\"toc\" aria-label=\"Contents\"><a href=\"#conclusions\">Conclusions</a>");
+    // With links, the links are what the ensemble is about: they come first.
+    let links_first = if summary.links.is_empty() { "" } else { "<a href=\"#links\">Robot to robot</a> · " };
+    let _ = write!(out, "<nav class=\"toc\" aria-label=\"Contents\">{links_first}<a href=\"#conclusions\">Conclusions</a>");
     if summary.grid_points.is_empty() {
         out.push_str(" · <a href=\"#stars\">Stars</a>");
     }
@@ -723,15 +725,18 @@ pub fn render(context: &EnsembleContext, summary: &Summary, records: &[MemberRec
         out.push_str(" · <a href=\"#grid\">Grid</a>");
     }
     out.push_str("</nav>\n");
-    out.push_str(
+    super::html_links::section(&mut out, summary);
+    let _ = write!(
+        out,
         "<section id=\"conclusions\">\n<h2>How often the paper’s conclusions hold</h2>\n<p>Each member is one simulated testbed (its own draw of the arm’s kinematic errors, \
-         the plate and the seating noise) run through the experiment’s whole study, with peg-in-hole outcomes from the capture model. \
+         the plate and the seating noise) run through the experiment’s whole study{}. \
          A conclusion is judged on each member by the same rule as in the run report.</p>\n\
          <p id=\"truth\">“True in” counts the members where the claim holds: its own contrasts, on the same sites, compared on the noise-free \
          errors (the member’s fits scored at the seatings its testbed would report without seating noise) by more than the smallest \
          difference that matters; conclusion 4, a correlation with random peg-in-hole outcomes, has no such truth. “Supported” is what the \
          paper’s design (its sites, reps and test) detects, so “detected when true” is that design’s power and “supported when false” its \
          false alarms: neither is how often the claim is true.</p>\n",
+        if context.peg_trials { ", with peg-in-hole outcomes from the capture model" } else { "" }
     );
     if summary.grid_points.is_empty() {
         conclusions_table(&mut out, &summary.all, "The Section VI conclusions over every member");
@@ -796,7 +801,6 @@ pub fn render(context: &EnsembleContext, summary: &Summary, records: &[MemberRec
     if let Some(budget) = &summary.budget {
         super::html_budget::section(&mut out, budget);
     }
-    super::html_links::section(&mut out, summary);
     sweeps_section(&mut out, summary);
     typicality_section(&mut out, context, summary);
     if !summary.grid_points.is_empty() {

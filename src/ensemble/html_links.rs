@@ -41,7 +41,7 @@ pub fn section(out: &mut String, summary: &Summary) {
     if !summary.link_pairs.is_empty() {
         out.push_str(
             "<table><caption>Two links between the same robots, testbed by testbed: how often the first has the lower mean error</caption>\n\
-             <thead><tr><th>first</th><th>second</th><th class=\"num\">left out: lower in</th><th class=\"num\">%</th><th class=\"num\">interval</th>\
+             <thead><tr><th>first, second</th><th class=\"num\">left out: lower in</th><th class=\"num\">%</th><th class=\"num\">interval</th>\
              <th class=\"num\">median difference (mm)</th><th class=\"num\">true: lower in</th><th class=\"num\">%</th><th class=\"num\">interval</th>\
              <th class=\"num\">median difference (mm)</th></tr></thead><tbody>\n",
         );
@@ -49,7 +49,7 @@ pub fn section(out: &mut String, summary: &Summary) {
             let median = |d: Option<f64>| d.map_or("n/a".to_string(), mm);
             let _ = writeln!(
                 out,
-                "<tr><td><code>{}</code></td><td><code>{}</code></td>{}<td class=\"num\">{}</td>{}<td class=\"num\">{}</td></tr>",
+                "<tr><td style=\"white-space: nowrap\"><code>{}</code><br><code>{}</code></td>{}<td class=\"num\">{}</td>{}<td class=\"num\">{}</td></tr>",
                 escape(&p.a),
                 escape(&p.b),
                 rate_cells(&p.a_lower_loso),

@@ -118,6 +118,7 @@ mod tests {
             tuned: Vec::new(),
             budget: Vec::new(),
             budget_members: 0,
+            peg_trials: false,
             links: vec![shape("ab", "a", "b"), shape("ba", "b", "a")],
         };
         let (links, pairs) = summarize(&context, &records);

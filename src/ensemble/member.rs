@@ -325,6 +325,8 @@ pub fn study(ensemble: &Ensemble, spec: &MemberSpec) -> Result<MemberStudy, Stud
             // A member keeps the verdict words, which read the tests' p values: no interval
             // is shown, so none is resampled.
             NodeInput::Conclusions(conclusions) => conclusions.resamples = 0,
+            // A member keeps each link's errors, not its sweep.
+            NodeInput::Link(link) => link.sweep = None,
             _ => {}
         }
     }

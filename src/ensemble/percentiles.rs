@@ -379,6 +379,7 @@ mod tests {
             tuned: Vec::new(),
             budget: Vec::new(),
             budget_members: 0,
+            peg_trials: true,
             links: Vec::new(),
         }
     }

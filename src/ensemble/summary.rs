@@ -47,7 +47,8 @@ fn point(
     let members = frame::ints(variants, "members")?;
     let conf = context.confidence;
     let mut stars = Vec::new();
-    for (table, field) in STAR_COLUMNS {
+    // Without peg trials no member has a Table III: its stars are not there to count.
+    for (table, field) in STAR_COLUMNS.into_iter().filter(|(table, _)| context.peg_trials || *table != "table3") {
         let with = frame::ints(variants, &format!("{field}_count"))?;
         let agree = frame::ints(variants, &format!("{field}_agree"))?;
         for i in rows.clone() {

@@ -72,6 +72,19 @@ pub struct LinkPlan {
     pub from: String,
     pub to: String,
     pub method: LinkMethod,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sweep: Option<LinkSweepPlan>,
+}
+
+/// A link's sweep, checked: both robots train on each subset of `pool` of each size.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct LinkSweepPlan {
+    /// Sites both robots touch in the registration selection, dataset order.
+    pub pool: Vec<String>,
+    /// Ascending, each from 3 to the largest that leaves a common scored site outside.
+    pub sizes: Vec<usize>,
+    /// Per size: every subset when there are at most this many, else a seeded sample.
+    pub max_subsets: usize,
 }
 
 /// How a link is made (`docs/methods.md`, "Robot to robot").

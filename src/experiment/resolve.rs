@@ -9,7 +9,9 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use super::error::ExperimentError;
-use super::plan::{EnsembleFolder, ExcludedSeating, LinkMethod, LinkPlan, MethodPlan, Plan, ReportFormat, Reps, Selection, SweepPlan, VariantPlan};
+use super::plan::{
+    EnsembleFolder, ExcludedSeating, LinkMethod, LinkPlan, LinkSweepPlan, MethodPlan, Plan, ReportFormat, Reps, Selection, SweepPlan, VariantPlan,
+};
 use super::schema::{ExperimentFile, LinkSection, RepsSpec, SelectionSection, SweepSection, VariantSection};
 use crate::data::model::Seating;
 use crate::data::{Dataset, sha256_hex};
@@ -231,7 +233,7 @@ impl Resolver<'_> {
         let board_up = self.board_up(&file)?;
         let sweeps = self.sweeps(&file, &dataset, &registration, &evaluation, scale_tolerance, &mut scale_mismatches)?;
         let check = self.check(&file)?;
-        let links = self.links(&file, &dataset, &registration, &variants)?;
+        let links = self.links(&file, &dataset, [&registration, &evaluation], &variants)?;
         let robot_frames = self.robot_frames(&file, &dataset)?;
         let folder = |value: &Option<Spanned<String>>, field: &str| match value {
             Some(folder) if folder.get_ref().trim().is_empty() => {
@@ -338,10 +340,10 @@ impl Resolver<'_> {
 
     /// `[[link]]`: each joins two single-transform variants of different robots; a direct
     /// link needs three common training sites (a rigid fit's minimum).
-    fn links(&self, file: &ExperimentFile, dataset: &Dataset, registration: &Selection, variants: &[VariantPlan]) -> Result<Vec<LinkPlan>, ExperimentError> {
+    fn links(&self, file: &ExperimentFile, dataset: &Dataset, selections: [&Selection; 2], variants: &[VariantPlan]) -> Result<Vec<LinkPlan>, ExperimentError> {
         let mut links: Vec<LinkPlan> = Vec::new();
         for l in &file.links {
-            let link = self.link(l, dataset, registration, variants)?;
+            let link = self.link(l, dataset, selections, variants)?;
             if links.iter().any(|k| k.id == link.id) {
                 return Err(self.invalid(l.id.span(), "link.id", format!("duplicate link id `{}`", link.id)));
             }
@@ -350,7 +352,9 @@ impl Resolver<'_> {
         Ok(links)
     }
 
-    fn link(&self, l: &LinkSection, dataset: &Dataset, registration: &Selection, variants: &[VariantPlan]) -> Result<LinkPlan, ExperimentError> {
+    /// `selections`: the experiment's registration and evaluation selections.
+    fn link(&self, l: &LinkSection, dataset: &Dataset, selections: [&Selection; 2], variants: &[VariantPlan]) -> Result<LinkPlan, ExperimentError> {
+        let [registration, evaluation] = selections;
         let id = l.id.get_ref().clone();
         if id.is_empty() || !id.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_') {
             return Err(self.invalid(l.id.span(), "link.id", format!("`{id}`: expected a non-empty name of letters, digits, '-' or '_'")));
@@ -419,7 +423,80 @@ impl Resolver<'_> {
                 ));
             }
         }
-        Ok(LinkPlan { id, from: from.id.clone(), to: to.id.clone(), method })
+        let robot = |v: &VariantPlan| v.robot.as_deref().and_then(|r| dataset.robot_index(r));
+        let sweep = match &l.sweep {
+            None => None,
+            Some(sweep) => {
+                let touched = |selection: &Selection, site: &str| {
+                    [from, to].iter().all(|v| {
+                        let selection = selection.of_robot(robot(v));
+                        dataset.seatings.iter().any(|s| s.site == site && selection.selects(s))
+                    })
+                };
+                Some(self.link_sweep(sweep, &id, dataset, &|site| touched(registration, site), &|site| touched(evaluation, site), l.id.span())?)
+            }
+        };
+        Ok(LinkPlan { id, from: from.id.clone(), to: to.id.clone(), method, sweep })
+    }
+
+    /// A link's sweep: `trained` says whether both robots train at a site, `scored` whether
+    /// both are scored there.
+    fn link_sweep(
+        &self,
+        s: &crate::experiment::schema::LinkSweepSection,
+        id: &str,
+        dataset: &Dataset,
+        trained: &dyn Fn(&str) -> bool,
+        scored: &dyn Fn(&str) -> bool,
+        at: Range<usize>,
+    ) -> Result<LinkSweepPlan, ExperimentError> {
+        let field = |name: &str| format!("sweep.{name}` of link `{id}");
+        let (pool, span) = match &s.pool {
+            Some(pool) => (pool.get_ref().clone(), pool.span()),
+            None => (dataset.sites.iter().filter(|site| trained(&site.id)).map(|site| site.id.clone()).collect(), at.clone()),
+        };
+        let mut unique = HashSet::new();
+        for site in &pool {
+            if !unique.insert(site.as_str()) {
+                return Err(self.invalid(span.clone(), &field("pool"), format!("site `{site}` is listed twice")));
+            }
+            if !trained(site) {
+                return Err(self.invalid(
+                    span.clone(),
+                    &field("pool"),
+                    format!("site `{site}` is not touched by both robots in the registration selection (expected a site both train on)"),
+                ));
+            }
+        }
+        // The largest size that still leaves a common scored site outside every subset.
+        let outside = dataset.sites.iter().any(|site| scored(&site.id) && !pool.contains(&site.id));
+        let largest = if outside { pool.len() } else { pool.len().saturating_sub(1) };
+        if largest < 3 {
+            return Err(self.invalid(
+                span,
+                &field("pool"),
+                format!(
+                    "{} sites both robots train on ({}), leaving at most {largest} to train on with a common scored site outside: expected at least 3",
+                    pool.len(),
+                    if pool.is_empty() { "none".to_string() } else { pool.join(", ") }
+                ),
+            ));
+        }
+        let sizes = match &s.sizes {
+            None => (3..=largest).collect(),
+            Some(sizes) => match sizes.get_ref().as_slice() {
+                [lo, hi] if 3 <= *lo && lo <= hi && *hi as usize <= largest => (*lo as usize..=*hi as usize).collect(),
+                other => {
+                    return Err(self.invalid(sizes.span(), &field("sizes"), format!("expected [lo, hi] with 3 <= lo <= hi <= {largest}, found {other:?}")));
+                }
+            },
+        };
+        let max_subsets = match &s.max_subsets {
+            None => DEFAULT_SWEEP_MAX_SUBSETS,
+            Some(m) if *m.get_ref() > 0 && *m.get_ref() <= u32::MAX as i64 => *m.get_ref() as usize,
+            Some(m) => return Err(self.invalid(m.span(), &field("max_subsets"), format!("expected a positive integer, found {}", m.get_ref()))),
+        };
+        Ok(LinkSweepPlan { pool, sizes, max_subsets })
     }
 
     /// `[data] exclude`: each entry `SITE/REP` or `PHASE/SITE/REP` names at least one

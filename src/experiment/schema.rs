@@ -50,6 +50,19 @@ pub struct LinkSection {
     pub to: Spanned<String>,
     /// `"through-board"` or `"direct"`.
     pub method: Spanned<String>,
+    /// The link's sweep over how many sites both robots train on.
+    pub sweep: Option<LinkSweepSection>,
+}
+
+/// `[[link]] sweep = { ... }`: the link refitted on every subset of the sites both robots
+/// train on, per size, and scored where neither fit trained.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LinkSweepSection {
+    pub pool: Option<Spanned<Vec<String>>>,
+    /// Inclusive `[lo, hi]`.
+    pub sizes: Option<Spanned<Vec<i64>>>,
+    pub max_subsets: Option<Spanned<i64>>,
 }
 
 /// `[check]`: the tolerances of `regpipe diff --experiment` and `regpipe verify`.

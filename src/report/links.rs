@@ -16,6 +16,8 @@ pub struct LinksView {
     pub transforms: Table,
     pub errors: Table,
     pub comparisons: Option<Table>,
+    /// One table per link with a sweep, file order: (caption, table).
+    pub sweeps: Vec<(String, Table)>,
     /// The links whose two fits are both upside down, said once.
     pub flipped: Option<String>,
 }
@@ -28,6 +30,7 @@ pub fn build(model: &ReportModel) -> Option<LinksView> {
         transforms: transforms(t),
         errors: errors(t),
         comparisons: comparisons(t),
+        sweeps: t.links.iter().filter_map(sweep).collect(),
         flipped: (!flipped.is_empty()).then(|| {
             format!(
                 "Both registrations of {} {} are judged upside down by the same site file (see the warning above): each is mirrored, but the link composes two \
@@ -111,6 +114,40 @@ fn errors(t: &LinkTable) -> Table {
         });
     notes.push(format!("FLE per robot (from / to): {}.", sources.join("; ")));
     align_headers(Table { id: "link-errors".into(), headers, rows, notes })
+}
+
+fn sweep(l: &Link) -> Option<(String, Table)> {
+    let s = l.sweep.as_ref()?;
+    let headers = vec![
+        header_titled("Sites", "How many sites both robots train on"),
+        header_titled("Fits", "Subsets fitted (a seeded sample of at most max_subsets where there are more); degenerate ones, all on one line, left out"),
+        header_titled("Held-out mean: 5 / 50 / 95 % (mm)", "Each fit's mean |H p_a − p_b| at the common sites outside its subset; the spread over the fits"),
+        header_titled("Best subset", "The subset with the lowest held-out mean, and that mean: chosen after the fact, so optimistic"),
+    ];
+    let rows = s
+        .sizes
+        .iter()
+        .map(|z| {
+            let fits = if z.degenerate > 0 { format!("{} ({} degenerate)", z.fits, z.degenerate) } else { z.fits.to_string() };
+            let fits = if z.sampled { format!("{fits}, sampled") } else { fits };
+            vec![
+                number_cell(z.size.to_string(), false),
+                number_cell(fits, false),
+                number_cell(format!("{} / {} / {}", fixed_or_na(z.q05_mm, 3), fixed_or_na(z.median_mm, 3), fixed_or_na(z.q95_mm, 3)), false),
+                text_cell(format!("{} ({} mm)", z.best_sites.join(", "), fixed_or_na(z.best_mean_mm, 3))),
+            ]
+        })
+        .collect();
+    let notes = vec![format!(
+        "Pool: {} (sites both robots train on). Each subset fits {}.",
+        s.pool.join(", "),
+        match l.method {
+            crate::experiment::LinkMethod::ThroughBoard => "both robots' registrations by least squares, composed",
+            crate::experiment::LinkMethod::Direct => "the robots' mean touches to each other by least squares",
+        }
+    )];
+    let caption = format!("How many sites to link: link {} ({}), refitted on subsets of the common training sites", l.id, l.method.as_str());
+    Some((caption, align_headers(Table { id: format!("link-sweep-{}", l.id).into(), headers, rows, notes })))
 }
 
 fn comparisons(t: &LinkTable) -> Option<Table> {

@@ -92,10 +92,11 @@ pub fn simulate_seatings(testbed: &Testbed) -> Result<SimulatedSeatings, Simulat
             (0, _) | (_, None) => String::new(),
             (_, Some(id)) => format!(",{id}"),
         };
-        let arm = TrueArm::draw(&nominal_arm(robot), &robot.base, &robot.errors, testbed.seed, &suffix);
+        let sizes = testbed.arm_sizes(robot);
+        let arm = TrueArm::draw(&nominal_arm(robot), &robot.base, &sizes, testbed.seed, &suffix);
         // The testbed's loader admits at most a few robots; an index past u16 cannot occur.
         let streams = seating::ArmStreams { robot: u16::try_from(index).unwrap_or(u16::MAX), suffix: &suffix };
-        let seated = seating::simulate(&arm, streams, &testbed.sites, &testbed.phases, &testbed.errors, &robot.errors, testbed.seed).map_err(|e| match e {
+        let seated = seating::simulate(&arm, streams, &testbed.sites, &testbed.phases, &testbed.errors, &sizes, testbed.seed).map_err(|e| match e {
             SimulateError::Unreachable { .. } | SimulateError::NotConverged { .. } => {
                 SimulateError::AtSite { testbed: testbed.path.clone(), sites: testbed.sites_path.clone(), robot: robot.id.clone(), source: Box::new(e) }
             }
@@ -115,9 +116,10 @@ pub fn simulate_seatings(testbed: &Testbed) -> Result<SimulatedSeatings, Simulat
 /// per phase and site is simulated; it stands for all of them.
 pub fn noise_free_seatings(testbed: &Testbed) -> Result<SimulatedSeatings, SimulateError> {
     let mut quiet = testbed.clone();
+    quiet.errors.seating_mm = 0.0;
+    quiet.errors.encoder_rad = 0.0;
     for robot in &mut quiet.robots {
-        robot.errors.seating_mm = 0.0;
-        robot.errors.encoder_rad = 0.0;
+        (robot.own.seating_mm, robot.own.encoder_rad) = (None, None);
     }
     for phase in &mut quiet.phases {
         phase.reps = phase.reps.min(1);

@@ -3,7 +3,7 @@
 //! one without editing the file. A value is checked as the file's value is.
 
 use super::error::SimulateError;
-use super::testbed::{ErrorSizes, Testbed};
+use super::testbed::{ArmSizes, ErrorSizes, Testbed};
 
 /// What a parameter's value must be.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -35,11 +35,12 @@ impl Range {
 }
 
 /// Where a parameter lives: a number of the testbed (`None` when the testbed has no
-/// `[peg]` table), or an error size, which the `[errors]` table and every arm hold.
+/// `[peg]` table), or an error size of the `[errors]` table, which an arm's own size of
+/// the same name (the second accessor, `None` for the plate's) would replace.
 #[derive(Clone, Copy)]
 enum Slot {
     Testbed(fn(&mut Testbed) -> Option<&mut f64>),
-    Size(fn(&mut ErrorSizes) -> &mut f64),
+    Size(fn(&mut ErrorSizes) -> &mut f64, Option<fn(&mut ArmSizes) -> &mut Option<f64>>),
 }
 
 // `robot.*` and `base.*` are the first arm's (the only one of a `[robot]` testbed).
@@ -51,15 +52,15 @@ const FIELDS: [(&str, Range, Slot); 19] = [
     ("base.yaw_deg", Range::Finite, Slot::Testbed(|t| t.robots.first_mut().map(|r| &mut r.base.yaw_deg))),
     ("base.tilt_x_deg", Range::Finite, Slot::Testbed(|t| t.robots.first_mut().map(|r| &mut r.base.tilt_x_deg))),
     ("base.tilt_y_deg", Range::Finite, Slot::Testbed(|t| t.robots.first_mut().map(|r| &mut r.base.tilt_y_deg))),
-    ("errors.joint_offset_rad", Range::NonNegative, Slot::Size(|e| &mut e.joint_offset_rad)),
-    ("errors.link_length_mm", Range::NonNegative, Slot::Size(|e| &mut e.link_length_mm)),
-    ("errors.twist_rad", Range::NonNegative, Slot::Size(|e| &mut e.twist_rad)),
-    ("errors.tool_offset_mm", Range::NonNegative, Slot::Size(|e| &mut e.tool_offset_mm)),
-    ("errors.flatness_mm", Range::NonNegative, Slot::Size(|e| &mut e.flatness_mm)),
-    ("errors.bow_mm", Range::NonNegative, Slot::Size(|e| &mut e.bow_mm)),
-    ("errors.collimator_mm", Range::NonNegative, Slot::Size(|e| &mut e.collimator_mm)),
-    ("errors.seating_mm", Range::NonNegative, Slot::Size(|e| &mut e.seating_mm)),
-    ("errors.encoder_rad", Range::NonNegative, Slot::Size(|e| &mut e.encoder_rad)),
+    ("errors.joint_offset_rad", Range::NonNegative, Slot::Size(|e| &mut e.joint_offset_rad, Some(|a| &mut a.joint_offset_rad))),
+    ("errors.link_length_mm", Range::NonNegative, Slot::Size(|e| &mut e.link_length_mm, Some(|a| &mut a.link_length_mm))),
+    ("errors.twist_rad", Range::NonNegative, Slot::Size(|e| &mut e.twist_rad, Some(|a| &mut a.twist_rad))),
+    ("errors.tool_offset_mm", Range::NonNegative, Slot::Size(|e| &mut e.tool_offset_mm, Some(|a| &mut a.tool_offset_mm))),
+    ("errors.flatness_mm", Range::NonNegative, Slot::Size(|e| &mut e.flatness_mm, None)),
+    ("errors.bow_mm", Range::NonNegative, Slot::Size(|e| &mut e.bow_mm, None)),
+    ("errors.collimator_mm", Range::NonNegative, Slot::Size(|e| &mut e.collimator_mm, None)),
+    ("errors.seating_mm", Range::NonNegative, Slot::Size(|e| &mut e.seating_mm, Some(|a| &mut a.seating_mm))),
+    ("errors.encoder_rad", Range::NonNegative, Slot::Size(|e| &mut e.encoder_rad, Some(|a| &mut a.encoder_rad))),
     ("peg.tolerance_actuation_mm", Range::Positive, Slot::Testbed(|t| t.peg.as_mut().map(|p| &mut p.tolerance_actuation_mm))),
     ("peg.tolerance_orthogonal_mm", Range::Positive, Slot::Testbed(|t| t.peg.as_mut().map(|p| &mut p.tolerance_orthogonal_mm))),
     ("peg.trial_noise_mm", Range::NonNegative, Slot::Testbed(|t| t.peg.as_mut().map(|p| &mut p.trial_noise_mm))),
@@ -114,12 +115,12 @@ pub fn parameter(testbed: &Testbed, name: &str) -> Result<f64, SimulateError> {
     match at {
         // The accessors need `&mut`; reading through a copy keeps this one `&`.
         Slot::Testbed(at) => at(&mut testbed.clone()).copied().ok_or_else(|| no_peg(testbed, name)),
-        Slot::Size(at) => Ok(*at(&mut testbed.errors.clone())),
+        Slot::Size(at, _) => Ok(*at(&mut testbed.errors.clone())),
     }
 }
 
 /// Sets parameter `name` (a dotted name of the testbed file, see [`parameter_names`]); an
-/// error size is set for the plate and every arm, an arm's own size included.
+/// error size is set for the plate and every arm, replacing an arm's own size.
 pub fn set_parameter(testbed: &mut Testbed, name: &str, value: f64) -> Result<(), SimulateError> {
     let (_, range, at) = field(name)?;
     if !range.admits(value) {
@@ -130,10 +131,13 @@ pub fn set_parameter(testbed: &mut Testbed, name: &str, value: f64) -> Result<()
             let missing = no_peg(testbed, name);
             *at(testbed).ok_or(missing)? = value;
         }
-        Slot::Size(at) => {
+        Slot::Size(at, own) => {
             *at(&mut testbed.errors) = value;
-            for robot in &mut testbed.robots {
-                *at(&mut robot.errors) = value;
+            // The value is every arm's: no arm keeps its own.
+            for robot in testbed.robots.iter_mut() {
+                if let Some(own) = own {
+                    *own(&mut robot.own) = None;
+                }
             }
         }
     }
@@ -205,7 +209,7 @@ mod tests {
             assert_eq!(parameter(&testbed, s).unwrap(), expected, "{s}");
         }
         assert_eq!(testbed.robots[0].base, original.robots[0].base);
-        assert_eq!(testbed.robots[0].errors, testbed.errors);
+        assert_eq!(testbed.arm_sizes(&testbed.robots[0]), testbed.errors);
         assert!(only_source(&mut testbed, "errors.nope").is_err());
     }
 

@@ -103,10 +103,21 @@ pub struct TestbedRobot {
     /// Nominal tool point along the flange z axis (mm).
     pub tool_length_mm: f64,
     pub base: BasePose,
-    /// The sizes this arm's draws use: the testbed's `[errors]` with the robot's own
-    /// `errors` over them (the plate's bow, flatness and collimator sizes are always the
-    /// testbed's: one plate).
-    pub errors: ErrorSizes,
+    /// The robot's own `errors`, each replacing the testbed's `[errors]` value for this
+    /// arm ([`Testbed::arm_sizes`]).
+    pub own: ArmSizes,
+}
+
+/// An arm's own error sizes; `None` takes the testbed's. The plate's bow, flatness and
+/// collimator sizes are not among them: one plate.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ArmSizes {
+    pub joint_offset_rad: Option<f64>,
+    pub link_length_mm: Option<f64>,
+    pub twist_rad: Option<f64>,
+    pub tool_offset_mm: Option<f64>,
+    pub seating_mm: Option<f64>,
+    pub encoder_rad: Option<f64>,
 }
 
 /// A checked testbed.
@@ -298,6 +309,20 @@ pub fn is_safe_text(text: &str) -> bool {
 }
 
 impl Testbed {
+    /// The sizes `robot`'s draws use: the testbed's `[errors]` with the robot's own over them.
+    pub fn arm_sizes(&self, robot: &TestbedRobot) -> ErrorSizes {
+        let (e, own) = (&self.errors, &robot.own);
+        ErrorSizes {
+            joint_offset_rad: own.joint_offset_rad.unwrap_or(e.joint_offset_rad),
+            link_length_mm: own.link_length_mm.unwrap_or(e.link_length_mm),
+            twist_rad: own.twist_rad.unwrap_or(e.twist_rad),
+            tool_offset_mm: own.tool_offset_mm.unwrap_or(e.tool_offset_mm),
+            seating_mm: own.seating_mm.unwrap_or(e.seating_mm),
+            encoder_rad: own.encoder_rad.unwrap_or(e.encoder_rad),
+            ..*e
+        }
+    }
+
     /// Reads and checks a testbed file and its site file.
     pub fn load(path: &Path) -> Result<Testbed, SimulateError> {
         let bytes = read(path)?;
@@ -315,7 +340,7 @@ impl Testbed {
         let several = matches!(toml::from_str::<toml::Table>(text).map_err(toml_error)?.get("robot"), Some(toml::Value::Array(_)));
         if several {
             let raw: RawTestbed<Vec<RawArm>> = toml::from_str(text).map_err(toml_error)?;
-            Testbed::check(raw, text, path, |at, errors, raw| {
+            Testbed::check(raw, text, path, |at, raw| {
                 if let Some(base) = &raw.base {
                     return Err(at.field(base.x_mm.span(), "base", "no [base] table when the testbed has [[robot]] tables (each has its own `base`)"));
                 }
@@ -334,34 +359,31 @@ impl Testbed {
                     if robots.iter().any(|r| r.id.as_deref() == Some(id.as_str())) {
                         return Err(at.field(arm.id.span(), "robot.id", format!("a robot id used once, found {id:?} twice")));
                     }
-                    let mut sizes = *errors;
-                    if let Some(own) = &arm.errors {
-                        let replace = |slot: &mut f64, value: &Option<Spanned<f64>>, field: &str| -> Result<(), SimulateError> {
-                            if let Some(value) = value {
-                                *slot = at.non_negative(value, field)?;
-                            }
-                            Ok(())
+                    let mut own = ArmSizes::default();
+                    if let Some(sizes) = &arm.errors {
+                        let size = |value: &Option<Spanned<f64>>, field: &str| value.as_ref().map(|v| at.non_negative(v, field)).transpose();
+                        own = ArmSizes {
+                            joint_offset_rad: size(&sizes.joint_offset_rad, "robot.errors.joint_offset_rad")?,
+                            link_length_mm: size(&sizes.link_length_mm, "robot.errors.link_length_mm")?,
+                            twist_rad: size(&sizes.twist_rad, "robot.errors.twist_rad")?,
+                            tool_offset_mm: size(&sizes.tool_offset_mm, "robot.errors.tool_offset_mm")?,
+                            seating_mm: size(&sizes.seating_mm, "robot.errors.seating_mm")?,
+                            encoder_rad: size(&sizes.encoder_rad, "robot.errors.encoder_rad")?,
                         };
-                        replace(&mut sizes.joint_offset_rad, &own.joint_offset_rad, "robot.errors.joint_offset_rad")?;
-                        replace(&mut sizes.link_length_mm, &own.link_length_mm, "robot.errors.link_length_mm")?;
-                        replace(&mut sizes.twist_rad, &own.twist_rad, "robot.errors.twist_rad")?;
-                        replace(&mut sizes.tool_offset_mm, &own.tool_offset_mm, "robot.errors.tool_offset_mm")?;
-                        replace(&mut sizes.seating_mm, &own.seating_mm, "robot.errors.seating_mm")?;
-                        replace(&mut sizes.encoder_rad, &own.encoder_rad, "robot.errors.encoder_rad")?;
                     }
                     robots.push(TestbedRobot {
                         id: Some(id),
                         model: at.model(&arm.model)?,
                         tool_length_mm: at.finite(&arm.tool_length_mm, "robot.tool_length_mm")?,
                         base: at.base(&arm.base, "robot.base")?,
-                        errors: sizes,
+                        own,
                     });
                 }
                 Ok(robots)
             })
         } else {
             let raw: RawTestbed<RawRobot> = toml::from_str(text).map_err(toml_error)?;
-            Testbed::check(raw, text, path, |at, errors, raw| {
+            Testbed::check(raw, text, path, |at, raw| {
                 let Some(base) = &raw.base else {
                     return Err(SimulateError::Field {
                         path: path.to_path_buf(),
@@ -376,7 +398,7 @@ impl Testbed {
                     model: at.model(&raw.robot.model)?,
                     tool_length_mm: at.finite(&raw.robot.tool_length_mm, "robot.tool_length_mm")?,
                     base: at.base(base, "base")?,
-                    errors: *errors,
+                    own: ArmSizes::default(),
                 }])
             })
         }
@@ -387,7 +409,7 @@ impl Testbed {
         raw: RawTestbed<R>,
         text: &str,
         path: &Path,
-        robots: impl FnOnce(&Locator, &ErrorSizes, &RawTestbed<R>) -> Result<Vec<TestbedRobot>, SimulateError>,
+        robots: impl FnOnce(&Locator, &RawTestbed<R>) -> Result<Vec<TestbedRobot>, SimulateError>,
     ) -> Result<Testbed, SimulateError> {
         let at = Locator { path, text };
         let folder = path.parent().unwrap_or_else(|| Path::new(""));
@@ -405,7 +427,7 @@ impl Testbed {
             seating_mm: at.non_negative(&e.seating_mm, "errors.seating_mm")?,
             encoder_rad: at.non_negative(&e.encoder_rad, "errors.encoder_rad")?,
         };
-        let robots = robots(&at, &errors, &raw)?;
+        let robots = robots(&at, &raw)?;
 
         let sites_path = folder.join(raw.testbed.sites.get_ref());
         let mut warnings = Vec::new();
@@ -588,7 +610,7 @@ pub(crate) mod tests {
     pub fn set_errors(testbed: &mut Testbed, sizes: ErrorSizes) {
         testbed.errors = sizes;
         for robot in &mut testbed.robots {
-            robot.errors = sizes;
+            robot.own = ArmSizes::default();
         }
     }
 
@@ -659,7 +681,7 @@ trial_noise_mm = 0.1
         let testbed = testbed.unwrap();
         assert_eq!(testbed.robots.len(), 1);
         assert_eq!((testbed.robots[0].model, testbed.robots[0].id.as_deref()), (RobotModel::Ur5, None));
-        assert_eq!(testbed.robots[0].errors, testbed.errors);
+        assert_eq!(testbed.robots[0].own, ArmSizes::default());
         assert_eq!(testbed.sites.len(), 4);
         assert_eq!(testbed.phases[0].sites, ["A", "B", "C"]);
         assert_eq!(testbed.phases[1].sites, ["A", "B", "C", "D"]);
@@ -775,11 +797,15 @@ trial_noise_mm = 0.1
         let testbed = testbed.unwrap();
         let ids: Vec<Option<&str>> = testbed.robots.iter().map(|r| r.id.as_deref()).collect();
         assert_eq!(ids, [Some("a"), Some("b")]);
-        assert_eq!(testbed.robots[0].errors, testbed.errors);
-        assert_eq!(testbed.robots[1].errors.seating_mm, 0.02);
-        assert_eq!(testbed.robots[1].errors.bow_mm, testbed.errors.bow_mm);
+        assert_eq!(testbed.arm_sizes(&testbed.robots[0]), testbed.errors);
+        assert_eq!(testbed.arm_sizes(&testbed.robots[1]).seating_mm, 0.02);
+        assert_eq!(testbed.arm_sizes(&testbed.robots[1]).bow_mm, testbed.errors.bow_mm);
         assert_eq!(testbed.robots[1].base.y_mm, -500.0);
         assert!(testbed.peg.is_none());
+        // A size set by name is every arm's, the arm's own replaced.
+        let mut varied = testbed.clone();
+        crate::simulate::set_parameter(&mut varied, "errors.seating_mm", 0.3).unwrap();
+        assert!(varied.robots.iter().all(|r| varied.arm_sizes(r).seating_mm == 0.3));
     }
 
     #[test]

@@ -121,19 +121,22 @@ pub fn peg_trials_csv(trials: &[PegTrial]) -> Result<String, SimulateError> {
 pub fn provenance(testbed: &Testbed, out: &Path, peg: Option<&[PegTrial]>) -> Provenance {
     let reconstructed = peg.is_some() && testbed.peg.as_ref().is_some_and(|p| p.match_successes.is_some());
     let mut notes: Vec<String> = match testbed.robots.as_slice() {
-        [robot] => vec![format!(
-            "Seatings simulated: a {} with drawn kinematic errors (sd: joint offsets {} rad, lengths {} mm, twists {} rad, tool point {} mm) seats a stylus at each site; the controller reports nominal forward kinematics (breadboard bow {} mm centre to corners, flatness sd {} mm per site, collimator placement sd {} mm per axis, seating noise sd {} mm, encoder noise sd {} rad).",
-            robot.model.as_str(),
-            robot.errors.joint_offset_rad,
-            robot.errors.link_length_mm,
-            robot.errors.twist_rad,
-            robot.errors.tool_offset_mm,
-            testbed.errors.bow_mm,
-            testbed.errors.flatness_mm,
-            testbed.errors.collimator_mm,
-            robot.errors.seating_mm,
-            robot.errors.encoder_rad
-        )],
+        [robot] => {
+            let sizes = testbed.arm_sizes(robot);
+            vec![format!(
+                "Seatings simulated: a {} with drawn kinematic errors (sd: joint offsets {} rad, lengths {} mm, twists {} rad, tool point {} mm) seats a stylus at each site; the controller reports nominal forward kinematics (breadboard bow {} mm centre to corners, flatness sd {} mm per site, collimator placement sd {} mm per axis, seating noise sd {} mm, encoder noise sd {} rad).",
+                robot.model.as_str(),
+                sizes.joint_offset_rad,
+                sizes.link_length_mm,
+                sizes.twist_rad,
+                sizes.tool_offset_mm,
+                sizes.bow_mm,
+                sizes.flatness_mm,
+                sizes.collimator_mm,
+                sizes.seating_mm,
+                sizes.encoder_rad
+            )]
+        }
         robots => {
             let mut notes = vec![format!(
                 "Seatings simulated: {} arms seat a stylus at each site of one breadboard (bow {} mm centre to corners, flatness sd {} mm per site, collimator placement sd {} mm per axis, the same true seat for every arm); each controller reports its nominal forward kinematics in its own base frame (column `robot`).",
@@ -143,7 +146,7 @@ pub fn provenance(testbed: &Testbed, out: &Path, peg: Option<&[PegTrial]>) -> Pr
                 testbed.errors.collimator_mm
             )];
             for robot in robots {
-                let b = &robot.base;
+                let (b, sizes) = (&robot.base, testbed.arm_sizes(robot));
                 notes.push(format!(
                     "Robot {}: a {} standing at ({}, {}, {}) mm, yaw {} deg, tilts {} and {} deg in N, with drawn kinematic errors (sd: joint offsets {} rad, lengths {} mm, twists {} rad, tool point {} mm), seating noise sd {} mm, encoder noise sd {} rad.",
                     robot.id.as_deref().unwrap_or(crate::data::seatings::DEFAULT_ROBOT),
@@ -154,12 +157,12 @@ pub fn provenance(testbed: &Testbed, out: &Path, peg: Option<&[PegTrial]>) -> Pr
                     b.yaw_deg,
                     b.tilt_x_deg,
                     b.tilt_y_deg,
-                    robot.errors.joint_offset_rad,
-                    robot.errors.link_length_mm,
-                    robot.errors.twist_rad,
-                    robot.errors.tool_offset_mm,
-                    robot.errors.seating_mm,
-                    robot.errors.encoder_rad
+                    sizes.joint_offset_rad,
+                    sizes.link_length_mm,
+                    sizes.twist_rad,
+                    sizes.tool_offset_mm,
+                    sizes.seating_mm,
+                    sizes.encoder_rad
                 ));
             }
             notes

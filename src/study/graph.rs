@@ -10,7 +10,7 @@ use serde::Serialize;
 use super::error::StudyError;
 use super::paths::display_path;
 use crate::data::model::{Provenance, Seating, Site, Source};
-use crate::experiment::{LinkMethod, LinkPlan, MethodPlan, Plan, SweepPlan, VariantPlan};
+use crate::experiment::{LinkMethod, LinkPlan, LinkSweepPlan, MethodPlan, Plan, SweepPlan, VariantPlan};
 use crate::pipeline::dag::{Dag, Node};
 use crate::registration::orientation::BoardUp;
 use crate::tables::{self, PegCounts, Published};
@@ -238,6 +238,9 @@ pub struct LinkInput {
     pub to: LinkEndInput,
     pub sites: Vec<Site>,
     pub board_up: BoardUp,
+    /// The link's sweep and the experiment's seed, which draws its samples.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sweep: Option<(LinkSweepPlan, u64)>,
 }
 
 pub fn register_id(variant: &str) -> String {
@@ -277,6 +280,7 @@ pub fn link_input(plan: &Plan, link: &LinkPlan) -> Option<LinkInput> {
         to: end(&link.to)?,
         sites: plan.dataset.sites.clone(),
         board_up: plan.board_up,
+        sweep: link.sweep.clone().map(|s| (s, plan.seed)),
     })
 }
 

@@ -14,12 +14,15 @@ use super::fit::single_matrix;
 use super::graph::{LinkEndInput, LinkInput, RegisterInput};
 use super::loso::refit_without;
 use crate::data::model::{Seating, Site};
-use crate::experiment::LinkMethod;
-use crate::geometry::{kabsch, rigid_inverse};
+use crate::experiment::{LinkMethod, LinkSweepPlan};
+use crate::geometry::{kabsch, rigid_inverse, smallest_altitude};
+use crate::random::Stream;
+use crate::registration::DEFAULT_MIN_ALTITUDE_MM;
 use crate::registration::RegistrationError;
 use crate::registration::orientation::{judge, transforms};
 use crate::registration::tre::{TreConfiguration, pooled_fle_of_seatings};
-use crate::tables::links::{ErrorSummary, FleSource, Link, LinkEnd, LinkSite, link_error, pose_parts};
+use crate::tables::links::{ErrorSummary, FleSource, Link, LinkEnd, LinkSite, LinkSweep, LinkSweepSize, link_error, pose_parts};
+use crate::tables::sweep::subsets::choose;
 
 /// Per-site means (R) of `seatings`, by site id.
 fn site_means(seatings: &[Seating]) -> BTreeMap<&str, (Vector3<f64>, usize)> {
@@ -194,7 +197,76 @@ pub fn link(input: &LinkInput, deps: &[&Artifact]) -> Result<Artifact, StudyErro
         predicted: ErrorSummary::of(&predicted),
         both_flipped,
         sites,
+        sweep: input.sweep.as_ref().map(|(plan, seed)| sweep(input, plan, *seed)),
     })))
+}
+
+/// The link's sweep: per size, each chosen subset of the pool fitted as the link's method
+/// fits (each registration by least squares on the subset through the board; the robots'
+/// touches to each other, direct) and scored at every common scored site outside it.
+fn sweep(input: &LinkInput, plan: &LinkSweepPlan, seed: u64) -> LinkSweep {
+    let (a, b) = (&input.from, &input.to);
+    let (train_a, train_b) = (site_means(&a.robot_training), site_means(&b.robot_training));
+    let (scored_a, scored_b) = (site_means(&a.scored), site_means(&b.scored));
+    // Pool sites (the plan checked both robots train at each): N position, each robot's mean touch.
+    let pool: Vec<(&str, Vector3<f64>, Vector3<f64>, Vector3<f64>)> = plan
+        .pool
+        .iter()
+        .filter_map(|id| {
+            let n = input.sites.iter().find(|s| s.id == *id)?.position;
+            Some((id.as_str(), n, train_a.get(id.as_str())?.0, train_b.get(id.as_str())?.0))
+        })
+        .collect();
+    let targets: Vec<(&str, Vector3<f64>, Vector3<f64>)> =
+        input.sites.iter().filter_map(|s| Some((s.id.as_str(), scored_a.get(s.id.as_str())?.0, scored_b.get(s.id.as_str())?.0))).collect();
+    let fit = |subset: &[u16]| -> Option<Matrix4<f64>> {
+        let picked: Vec<&(&str, Vector3<f64>, Vector3<f64>, Vector3<f64>)> = subset.iter().map(|&i| &pool[usize::from(i)]).collect();
+        let n: Vec<Vector3<f64>> = picked.iter().map(|p| p.1).collect();
+        let wide = (0..n.len()).any(|i| (i + 1..n.len()).any(|j| (j + 1..n.len()).any(|k| smallest_altitude(&n[i], &n[j], &n[k]) >= DEFAULT_MIN_ALTITUDE_MM)));
+        if !wide {
+            return None;
+        }
+        let (ra, rb): (Vec<Vector3<f64>>, Vec<Vector3<f64>>) = picked.iter().map(|p| (p.2, p.3)).unzip();
+        match input.method {
+            LinkMethod::ThroughBoard => Some(rigid_inverse(&kabsch(&rb, &n).ok()?) * kabsch(&ra, &n).ok()?),
+            LinkMethod::Direct => kabsch(&ra, &rb).ok(),
+        }
+    };
+    let sizes = plan
+        .sizes
+        .iter()
+        .map(|&k| {
+            let mut stream = Stream::for_node(seed, &format!("link-sweep/{}/size-{k}", input.id));
+            let chosen = choose(pool.len(), k, plan.max_subsets, &mut stream);
+            let (mut means, mut degenerate, mut best): (Vec<f64>, usize, Option<(f64, Vec<u16>)>) = (Vec::new(), 0, None);
+            for subset in chosen.iter() {
+                let Some(h) = fit(&subset) else {
+                    degenerate += 1;
+                    continue;
+                };
+                let trained = |site: &str| subset.iter().any(|&i| pool[usize::from(i)].0 == site);
+                let errors: Vec<f64> = targets.iter().filter(|t| !trained(t.0)).map(|t| link_error(&h, &t.1, &t.2)).collect();
+                let Some(mean) = crate::stats::descriptive::mean(&errors) else { continue };
+                if best.as_ref().is_none_or(|(m, _)| mean < *m) {
+                    best = Some((mean, subset.clone()));
+                }
+                means.push(mean);
+            }
+            let q = |p| crate::stats::quantile_linear(&means, p).ok();
+            LinkSweepSize {
+                size: k,
+                fits: means.len(),
+                degenerate,
+                sampled: chosen.sampled(),
+                q05_mm: q(0.05),
+                median_mm: q(0.5),
+                q95_mm: q(0.95),
+                best_sites: best.as_ref().map_or_else(Vec::new, |(_, s)| s.iter().map(|&i| pool[usize::from(i)].0.to_string()).collect()),
+                best_mean_mm: best.map(|(m, _)| m),
+            }
+        })
+        .collect();
+    LinkSweep { pool: plan.pool.clone(), max_subsets: plan.max_subsets, sizes }
 }
 
 /// Both fits upside down (one site file mirrored for both: the composition is proper), or
@@ -257,7 +329,15 @@ mod tests {
             robot_training: touches,
             orientation: OrientationVariant { variant: format!("{robot}-ls"), training_n: Vec::new(), stylus_euler: Vec::new() },
         };
-        let input = LinkInput { id: "a-b".into(), method: LinkMethod::ThroughBoard, from: end("a", ta), to: end("b", tb), sites, board_up: BoardUp::PlusZ };
+        let input = LinkInput {
+            id: "a-b".into(),
+            method: LinkMethod::ThroughBoard,
+            from: end("a", ta),
+            to: end("b", tb),
+            sites,
+            board_up: BoardUp::PlusZ,
+            sweep: None,
+        };
         // A point of R_a is n_to_a⁻¹ of it in N, then n_to_b in R_b.
         (input, n_to_b * rigid_inverse(&n_to_a), [n_to_a, n_to_b])
     }
@@ -300,6 +380,30 @@ mod tests {
             let p = Vector3::new(1000.0, -100.0, 20.0);
             assert!((apply(&l.h(), &p) - apply(&truth, &p)).norm() < 0.3, "{method:?}");
         }
+    }
+
+    #[test]
+    fn a_sweep_refits_the_link_on_every_chosen_subset_and_scores_it_where_neither_trained() {
+        let (input, _, _) = two_arms(0.0, 1);
+        let pool: Vec<String> = (0..6).map(|i| format!("S{i}")).collect();
+        let plan = LinkSweepPlan { pool, sizes: vec![3, 5], max_subsets: 8 };
+        for method in [LinkMethod::ThroughBoard, LinkMethod::Direct] {
+            let l = run(&LinkInput { method, sweep: Some((plan.clone(), 11)), ..input.clone() });
+            let sweep = l.sweep.unwrap();
+            let [three, five] = &sweep.sizes[..] else { panic!("{sweep:?}") };
+            // C(6, 3) = 20 triples, 8 of them drawn; C(6, 5) = 6, all fitted.
+            assert_eq!((three.fits, three.sampled, five.fits, five.sampled), (8, true, 6, false), "{method:?}");
+            assert!(three.q95_mm.unwrap() < 1e-9 && five.q95_mm.unwrap() < 1e-9, "{method:?}: exact touches give the exact link");
+            assert_eq!(five.best_sites.len(), 5);
+            // The sample is the seed's: the same seed, the same subsets.
+            let again = run(&LinkInput { method, sweep: Some((plan.clone(), 11)), ..input.clone() }).sweep.unwrap();
+            assert_eq!(again, sweep);
+        }
+        let (noisy, _, _) = two_arms(0.05, 5);
+        let sweep = run(&LinkInput { sweep: Some((plan, 11)), ..noisy }).sweep.unwrap();
+        let (three, five) = (&sweep.sizes[0], &sweep.sizes[1]);
+        assert!(three.median_mm.unwrap() > 0.0 && three.q05_mm <= three.median_mm && three.median_mm <= three.q95_mm);
+        assert!(five.best_mean_mm.unwrap() <= five.median_mm.unwrap());
     }
 
     #[test]

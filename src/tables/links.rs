@@ -117,6 +117,39 @@ pub struct Link {
     /// their composition is a proper rigid map between the robots all the same.
     pub both_flipped: bool,
     pub sites: Vec<LinkSite>,
+    /// `[[link]] sweep`: the link refitted on subsets of the sites both robots train on.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sweep: Option<LinkSweep>,
+}
+
+/// A link's sweep (SPEC §24): per number of sites both robots train on, the link refitted
+/// on every subset of that size of `pool` (or a seeded sample of `max_subsets`), each
+/// robot's registration by least squares on the subset (through the board) or the robots'
+/// touches fitted to each other there (direct), and scored at every common site outside
+/// the subset.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LinkSweep {
+    pub pool: Vec<String>,
+    pub max_subsets: usize,
+    pub sizes: Vec<LinkSweepSize>,
+}
+
+/// One size of a link's sweep: the spread of the fits' held-out mean errors.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LinkSweepSize {
+    pub size: usize,
+    /// Subsets fitted (those with a triangle of 10 mm altitude or more).
+    pub fits: usize,
+    /// Subsets left out: every triangle of their sites degenerate.
+    pub degenerate: usize,
+    pub sampled: bool,
+    /// 5 / 50 / 95 % of the fits' held-out mean errors (numpy's linear quantiles).
+    pub q05_mm: Option<f64>,
+    pub median_mm: Option<f64>,
+    pub q95_mm: Option<f64>,
+    /// The subset with the lowest held-out mean (the first in fit order on a tie).
+    pub best_sites: Vec<String>,
+    pub best_mean_mm: Option<f64>,
 }
 
 impl Link {
@@ -264,6 +297,9 @@ fn compare(a: &Link, b: &Link) -> Result<LinkComparison, TablesError> {
     })
 }
 
+/// Observed over predicted above which a link's reading calls its error systematic.
+pub const SYSTEMATIC_RATIO: f64 = 2.0;
+
 /// The link with the lowest expected mean error between `robots`: among the links with a
 /// left-out error at every common site when there are any (an in-sample error is not the
 /// error at a new place, so it does not compete with them), and whether its lead over the
@@ -309,6 +345,15 @@ fn reading(links: &[&Link], comparisons: &[LinkComparison], alpha: f64) -> Optio
     }
     if link.both_flipped {
         text.push_str(" Both registrations are upside down by the same site file; the link between the robots is proper.");
+    }
+    // The prediction covers the touches' scatter alone (Fitzpatrick's TRE from FLE).
+    if let Some(predicted) = link.predicted.filter(|p| basis == Basis::LeaveOneSiteOut && expected.mean_mm > SYSTEMATIC_RATIO * p.mean_mm) {
+        text.push_str(&format!(
+            " That is {:.1} times the {:.3} mm predicted from the touches' scatter: most of it is systematic (each robot's own kinematic errors, the plate's and the \
+             sites'), which more touches at the same sites do not reduce.",
+            expected.mean_mm / predicted.mean_mm,
+            predicted.mean_mm
+        ));
     }
     Some(PairReading {
         robots: [link.from.robot.clone(), link.to.robot.clone()],
@@ -407,6 +452,7 @@ mod tests {
             predicted: None,
             both_flipped: false,
             sites,
+            sweep: None,
         }
     }
 
@@ -439,6 +485,16 @@ mod tests {
         let close = link("close", LinkMethod::Direct, &[0.10, 0.12, 0.11, 0.09, 0.10]);
         let table = link_table(vec![same, close], 0.95).unwrap();
         assert!(table.readings[0].text.contains("not shown"), "{}", table.readings[0].text);
+    }
+
+    #[test]
+    fn an_error_far_above_the_prediction_is_read_as_systematic() {
+        let mut l = link("l", LinkMethod::ThroughBoard, &[0.6, 0.7, 0.8]);
+        l.predicted = ErrorSummary::of(&[0.1, 0.1, 0.1]);
+        let text = &link_table(vec![l.clone()], 0.95).unwrap().readings[0].text;
+        assert!(text.contains("That is 7.0 times the 0.100 mm predicted from the touches' scatter: most of it is systematic"), "{text}");
+        l.predicted = ErrorSummary::of(&[0.4, 0.4, 0.4]);
+        assert!(!link_table(vec![l], 0.95).unwrap().readings[0].text.contains("systematic"));
     }
 
     #[test]

@@ -12,7 +12,7 @@ pub mod frame;
 mod order;
 mod rank;
 mod result;
-mod subsets;
+pub mod subsets;
 mod summary;
 mod working;
 
