@@ -208,25 +208,31 @@ fn sweep(input: &LinkInput, plan: &LinkSweepPlan, seed: u64) -> LinkSweep {
     let (a, b) = (&input.from, &input.to);
     let (train_a, train_b) = (site_means(&a.robot_training), site_means(&b.robot_training));
     let (scored_a, scored_b) = (site_means(&a.scored), site_means(&b.scored));
-    // Pool sites (the plan checked both robots train at each): N position, each robot's mean touch.
-    let pool: Vec<(&str, Vector3<f64>, Vector3<f64>, Vector3<f64>)> = plan
+    // Pool sites (the plan checked both robots train at each).
+    struct PoolSite<'a> {
+        id: &'a str,
+        n: Vector3<f64>,
+        a: Vector3<f64>,
+        b: Vector3<f64>,
+    }
+    let pool: Vec<PoolSite> = plan
         .pool
         .iter()
         .filter_map(|id| {
             let n = input.sites.iter().find(|s| s.id == *id)?.position;
-            Some((id.as_str(), n, train_a.get(id.as_str())?.0, train_b.get(id.as_str())?.0))
+            Some(PoolSite { id: id.as_str(), n, a: train_a.get(id.as_str())?.0, b: train_b.get(id.as_str())?.0 })
         })
         .collect();
     let targets: Vec<(&str, Vector3<f64>, Vector3<f64>)> =
         input.sites.iter().filter_map(|s| Some((s.id.as_str(), scored_a.get(s.id.as_str())?.0, scored_b.get(s.id.as_str())?.0))).collect();
     let fit = |subset: &[u16]| -> Option<Matrix4<f64>> {
-        let picked: Vec<&(&str, Vector3<f64>, Vector3<f64>, Vector3<f64>)> = subset.iter().map(|&i| &pool[usize::from(i)]).collect();
-        let n: Vec<Vector3<f64>> = picked.iter().map(|p| p.1).collect();
+        let picked: Vec<&PoolSite> = subset.iter().map(|&i| &pool[usize::from(i)]).collect();
+        let n: Vec<Vector3<f64>> = picked.iter().map(|p| p.n).collect();
         let wide = (0..n.len()).any(|i| (i + 1..n.len()).any(|j| (j + 1..n.len()).any(|k| smallest_altitude(&n[i], &n[j], &n[k]) >= DEFAULT_MIN_ALTITUDE_MM)));
         if !wide {
             return None;
         }
-        let (ra, rb): (Vec<Vector3<f64>>, Vec<Vector3<f64>>) = picked.iter().map(|p| (p.2, p.3)).unzip();
+        let (ra, rb): (Vec<Vector3<f64>>, Vec<Vector3<f64>>) = picked.iter().map(|p| (p.a, p.b)).unzip();
         match input.method {
             LinkMethod::ThroughBoard => Some(rigid_inverse(&kabsch(&rb, &n).ok()?) * kabsch(&ra, &n).ok()?),
             LinkMethod::Direct => kabsch(&ra, &rb).ok(),
@@ -238,13 +244,14 @@ fn sweep(input: &LinkInput, plan: &LinkSweepPlan, seed: u64) -> LinkSweep {
         .map(|&k| {
             let mut stream = Stream::for_node(seed, &format!("link-sweep/{}/size-{k}", input.id));
             let chosen = choose(pool.len(), k, plan.max_subsets, &mut stream);
-            let (mut means, mut degenerate, mut best): (Vec<f64>, usize, Option<(f64, Vec<u16>)>) = (Vec::new(), 0, None);
+            let (mut means, mut degenerate) = (Vec::new(), 0);
+            let mut best: Option<(f64, Vec<u16>)> = None;
             for subset in chosen.iter() {
                 let Some(h) = fit(&subset) else {
                     degenerate += 1;
                     continue;
                 };
-                let trained = |site: &str| subset.iter().any(|&i| pool[usize::from(i)].0 == site);
+                let trained = |site: &str| subset.iter().any(|&i| pool[usize::from(i)].id == site);
                 let errors: Vec<f64> = targets.iter().filter(|t| !trained(t.0)).map(|t| link_error(&h, &t.1, &t.2)).collect();
                 let Some(mean) = crate::stats::descriptive::mean(&errors) else { continue };
                 if best.as_ref().is_none_or(|(m, _)| mean < *m) {
@@ -261,7 +268,7 @@ fn sweep(input: &LinkInput, plan: &LinkSweepPlan, seed: u64) -> LinkSweep {
                 q05_mm: q(0.05),
                 median_mm: q(0.5),
                 q95_mm: q(0.95),
-                best_sites: best.as_ref().map_or_else(Vec::new, |(_, s)| s.iter().map(|&i| pool[usize::from(i)].0.to_string()).collect()),
+                best_sites: best.as_ref().map_or_else(Vec::new, |(_, s)| s.iter().map(|&i| pool[usize::from(i)].id.to_string()).collect()),
                 best_mean_mm: best.map(|(m, _)| m),
             }
         })
