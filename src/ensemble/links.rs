@@ -6,14 +6,9 @@
 use super::context::{EnsembleContext, LinkShape};
 use super::member::{LinkRecord, MemberRecord};
 use super::summary::rate;
-use crate::formats::ensemble_summary::{LinkEnsemble, LinkPairEnsemble, Quantiles};
+use super::sweeps::quantiles;
+use crate::formats::ensemble_summary::{LinkEnsemble, LinkPairEnsemble};
 use crate::stats::quantile_linear;
-
-/// 5/50/95 % (numpy's linear); `None` for no values.
-fn quantiles(values: &[f64]) -> Option<Quantiles> {
-    let q = |p| quantile_linear(values, p).ok();
-    Some(Quantiles { q05: q(0.05)?, q50: q(0.5)?, q95: q(0.95)? })
-}
 
 fn figures(records: &[MemberRecord], link: usize, figure: fn(&LinkRecord) -> Option<f64>) -> Vec<Option<f64>> {
     records.iter().map(|r| r.links.get(link).and_then(figure)).collect()

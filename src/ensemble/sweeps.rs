@@ -11,7 +11,7 @@ use crate::formats::ensemble_summary::{Quantiles, RuleEnsemble, SweepEnsemble, S
 use crate::stats::quantile_linear;
 
 /// 5/50/95 % (numpy's linear); `None` for no values.
-fn quantiles(values: &[f64]) -> Option<Quantiles> {
+pub fn quantiles(values: &[f64]) -> Option<Quantiles> {
     let q = |p| quantile_linear(values, p).ok();
     Some(Quantiles { q05: q(0.05)?, q50: q(0.5)?, q95: q(0.95)? })
 }
