@@ -234,13 +234,19 @@ pub fn provenance_toml(provenance: &Provenance) -> String {
 pub fn readme(testbed: &Testbed, provenance: &Provenance, dataset: &SimulatedDataset) -> String {
     let mut out = format!("# {}: simulated dataset\n\n", testbed.id);
     let _ = writeln!(out, "{}\n", testbed.description);
-    out.push_str(
+    out.push_str(if testbed.robots.len() > 1 {
+        "**These numbers are not measurements.** The seatings were produced by regpipe's testbed \
+         simulator: robot arms whose true kinematics (joint offsets, link lengths, twists, tool point) \
+         differ from nominal by drawn errors, each its own, stand at fixed poses beside one breadboard \
+         and each seats its stylus at every site; each robot reports, in its own base frame, the nominal \
+         forward kinematics of the joint angles it reads, as a real controller does.\n\n"
+    } else {
         "**These numbers are not measurements.** The seatings were produced by regpipe's testbed \
          simulator: a robot arm whose true kinematics (joint offsets, link lengths, twists, tool point) \
          differ from nominal by drawn errors stands at a fixed pose beside the breadboard and seats its \
          stylus at every site; the robot reports the nominal forward kinematics of the joint angles it \
-         reads, as a real controller does.\n\n",
-    );
+         reads, as a real controller does.\n\n"
+    });
     let phases: Vec<String> = testbed.phases.iter().map(|p| format!("`{}` ({} reps at {} sites)", p.name, p.reps, p.sites.len())).collect();
     let _ = writeln!(out, "- `sites.csv`: {} sites (frame N, mm).", dataset.sites.len());
     if dataset.robots.len() > 1 {
