@@ -18,7 +18,7 @@ use crate::data::{Dataset, sha256_hex};
 use crate::source_location::{line_column, toml_error_location};
 use crate::suggest::did_you_mean;
 
-use crate::geometry::smallest_altitude;
+use crate::geometry::has_wide_triangle;
 use crate::registration::export::FrameNames;
 use crate::registration::orientation::BoardUp;
 use crate::registration::parameters::CostSites;
@@ -491,11 +491,7 @@ impl Resolver<'_> {
                 }
             },
         };
-        let max_subsets = match &s.max_subsets {
-            None => DEFAULT_SWEEP_MAX_SUBSETS,
-            Some(m) if *m.get_ref() > 0 && *m.get_ref() <= u32::MAX as i64 => *m.get_ref() as usize,
-            Some(m) => return Err(self.invalid(m.span(), &field("max_subsets"), format!("expected a positive integer, found {}", m.get_ref()))),
-        };
+        let max_subsets = self.positive(s.max_subsets.as_ref(), &field("max_subsets"), DEFAULT_SWEEP_MAX_SUBSETS as i64)? as usize;
         Ok(LinkSweepPlan { pool, sizes, max_subsets })
     }
 
@@ -746,11 +742,7 @@ impl Resolver<'_> {
         let outside = scored.iter().filter(|site| !pool.iter().any(|p| p == *site)).count();
         let largest = if outside > 0 { pool.len() } else { pool.len() - 1 };
         let sizes = self.sweep_sizes(s, &field, method, largest)?;
-        let max_subsets = match &s.max_subsets {
-            None => DEFAULT_SWEEP_MAX_SUBSETS,
-            Some(m) if *m.get_ref() > 0 && *m.get_ref() <= u32::MAX as i64 => *m.get_ref() as usize,
-            Some(m) => return Err(self.invalid(m.span(), &field("max_subsets"), format!("expected a positive integer, found {}", m.get_ref()))),
-        };
+        let max_subsets = self.positive(s.max_subsets.as_ref(), &field("max_subsets"), DEFAULT_SWEEP_MAX_SUBSETS as i64)? as usize;
         // The unit check of the pool's training set, before its triangles are judged.
         let pool_training: Vec<&Seating> = dataset.seatings.iter().filter(|x| training.selects(x) && pool.contains(&x.site)).collect();
         if let Some(scale) = training_scale(&pool, &dataset.sites, &pool_training) {
@@ -767,11 +759,7 @@ impl Resolver<'_> {
             _ => DEFAULT_MIN_ALTITUDE_MM,
         };
         let positions: Vec<_> = pool.iter().filter_map(|id| dataset.site(id)).map(|site| site.position).collect();
-        let any_triangle = (0..positions.len()).any(|a| {
-            (a + 1..positions.len())
-                .any(|b| (b + 1..positions.len()).any(|c| smallest_altitude(&positions[a], &positions[b], &positions[c]) >= min_altitude_mm))
-        });
-        if !any_triangle {
+        if !has_wide_triangle(&positions, min_altitude_mm) {
             return Err(self.invalid(
                 pool_span,
                 &pool_field,

@@ -28,7 +28,7 @@ pub use orthogonality::{EXACT_ROTATION_DEFECT, orthogonality_defect};
 pub use rigid::{apply, rigid_from_parts, rigid_inverse, rotation_part, row_major, translation_part};
 pub use rotation_mean::{chordal_mean, nearest_rotation, rotation_angle};
 pub use similarity::{Similarity, umeyama};
-pub use triangle::smallest_altitude;
+pub use triangle::{has_wide_triangle, smallest_altitude};
 
 /// Below this length (mm) two points count as coincident, and a cross product as zero.
 pub const DEGENERACY_TOLERANCE_MM: f64 = 1e-9;

@@ -15,7 +15,7 @@ use super::graph::{LinkEndInput, LinkInput, RegisterInput};
 use super::loso::refit_without;
 use crate::data::model::{Seating, Site};
 use crate::experiment::{LinkMethod, LinkSweepPlan};
-use crate::geometry::{kabsch, rigid_inverse, smallest_altitude};
+use crate::geometry::{has_wide_triangle, kabsch, rigid_inverse};
 use crate::random::Stream;
 use crate::registration::DEFAULT_MIN_ALTITUDE_MM;
 use crate::registration::RegistrationError;
@@ -113,18 +113,16 @@ pub fn link(input: &LinkInput, deps: &[&Artifact]) -> Result<Artifact, StudyErro
         let n: Vec<Vector3<f64>> = ids.iter().filter_map(|id| input.sites.iter().find(|s| s.id == *id)).map(|s| s.position).collect();
         TreConfiguration::of(&n).ok()
     };
+    // The fit patterns, once: through the board each registration's, direct the fit sites.
+    let (config_a, config_b) = match input.method {
+        LinkMethod::ThroughBoard => (configuration(&a.register.site_ids()), configuration(&b.register.site_ids())),
+        LinkMethod::Direct => (configuration(&fit_sites), None),
+    };
     let tre_sq = |target: &Vector3<f64>| -> Option<f64> {
-        let (fa, fb) = (fle_a?, fle_b?);
+        let (fa, fb) = (fle_a? / reps_per_site(&a.register), fle_b? / reps_per_site(&b.register));
         match input.method {
-            LinkMethod::ThroughBoard => {
-                let ca = configuration(&a.register.site_ids())?;
-                let cb = configuration(&b.register.site_ids())?;
-                Some(ca.tre_sq_mm2(target, fa / reps_per_site(&a.register)) + cb.tre_sq_mm2(target, fb / reps_per_site(&b.register)))
-            }
-            LinkMethod::Direct => {
-                let c = configuration(&fit_sites)?;
-                Some(c.tre_sq_mm2(target, fa / reps_per_site(&a.register) + fb / reps_per_site(&b.register)))
-            }
+            LinkMethod::ThroughBoard => Some(config_a.as_ref()?.tre_sq_mm2(target, fa) + config_b.as_ref()?.tre_sq_mm2(target, fb)),
+            LinkMethod::Direct => Some(config_a.as_ref()?.tre_sq_mm2(target, fa + fb)),
         }
     };
 
@@ -228,8 +226,7 @@ fn sweep(input: &LinkInput, plan: &LinkSweepPlan, seed: u64) -> LinkSweep {
     let fit = |subset: &[u16]| -> Option<Matrix4<f64>> {
         let picked: Vec<&PoolSite> = subset.iter().map(|&i| &pool[usize::from(i)]).collect();
         let n: Vec<Vector3<f64>> = picked.iter().map(|p| p.n).collect();
-        let wide = (0..n.len()).any(|i| (i + 1..n.len()).any(|j| (j + 1..n.len()).any(|k| smallest_altitude(&n[i], &n[j], &n[k]) >= DEFAULT_MIN_ALTITUDE_MM)));
-        if !wide {
+        if !has_wide_triangle(&n, DEFAULT_MIN_ALTITUDE_MM) {
             return None;
         }
         let (ra, rb): (Vec<Vector3<f64>>, Vec<Vector3<f64>>) = picked.iter().map(|p| (p.a, p.b)).unzip();
