@@ -294,6 +294,7 @@ pub fn study(ensemble: &Ensemble, spec: &MemberSpec) -> Result<MemberStudy, Stud
     // What the member's row and verdicts read: the paper's tables and the verdicts, not
     // the report or its further evidence (bootstrap, refits), which no member column records.
     let mut nodes = graph::nodes(&plan, graph::Scope::Tables)?;
+    drop_unread(&mut nodes);
     for node in &mut nodes {
         match &mut node.input {
             // Each member samples its own subsets: the same sample for every testbed would
@@ -365,6 +366,18 @@ pub fn study(ensemble: &Ensemble, spec: &MemberSpec) -> Result<MemberStudy, Stud
         noise_free,
         truths,
     })
+}
+
+/// Leaves out the capture model's Table III and Section V, which a member keeps no
+/// number of, unless a node that stays reads them (the verdicts do for reconstructed peg
+/// outcomes, which a member's are not).
+fn drop_unread(nodes: &mut Vec<Node<NodeInput>>) {
+    let unread = [graph::SECTION5_MODEL, graph::TABLE3_MODEL];
+    for id in unread {
+        if !nodes.iter().any(|n| n.deps.iter().any(|d| d == id)) {
+            nodes.retain(|n| n.id != id);
+        }
+    }
 }
 
 /// Each variant's fitted registration (the study's own fit, not a new one) scored at the

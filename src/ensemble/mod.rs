@@ -15,6 +15,8 @@
 //! Members run in parallel and are written in member order: the outputs do not depend on
 //! the thread count. Memory is bounded by the members in flight (a member's scored
 //! seatings are dropped once its record is made; a record is a few hundred bytes).
+//! Member 0 is studied first, alone, for the context (the probe); its study is kept as
+//! its record.
 
 pub mod budget;
 pub mod context;
@@ -32,11 +34,13 @@ pub mod summary;
 pub mod sweeps;
 pub mod typical;
 
+use std::collections::BTreeMap;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::mpsc;
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use rayon::prelude::*;
 
 pub use context::EnsembleContext;
 pub use error::EnsembleError;
@@ -77,33 +81,45 @@ pub fn study_member(ensemble: &Ensemble, spec: &MemberSpec) -> Result<MemberStud
 }
 
 /// Member `spec`'s error budget: for each `[[ensemble.budget]]` source, the two runs
-/// (alone, without), in parallel on the pool the members run on; in source order.
+/// (alone, without), in source order.
 pub fn budget_member(ensemble: &Ensemble, spec: &MemberSpec) -> Result<Vec<BudgetRecord>, EnsembleError> {
-    let runs: Vec<(usize, bool)> = (0..ensemble.budget.len()).flat_map(|k| [(k, true), (k, false)]).collect();
-    let means: Vec<Vec<f64>> = runs
-        .par_iter()
-        .map(|&(k, alone)| {
-            let source = &ensemble.budget[k];
-            member::budget_means(ensemble, spec, source, alone).map_err(|e| EnsembleError::Member {
-                member: spec.index,
-                seed: spec.seed,
-                parameters: format!(
-                    "{}, error budget: {source} {}",
-                    spec.parameters.iter().map(|(n, v)| format!(", {n} = {v}")).collect::<String>(),
-                    if alone { "alone" } else { "off" }
-                ),
-                source: Box::new(e),
-            })
-        })
-        .collect::<Result<_, _>>()?;
-    Ok(means.chunks(2).map(|pair| BudgetRecord { alone: pair[0].clone(), without: pair[1].clone() }).collect())
+    let runs: Vec<Vec<f64>> = (0..2 * ensemble.budget.len()).map(|run| budget_run(ensemble, spec, run)).collect::<Result<_, _>>()?;
+    Ok(budget_records(runs))
+}
+
+/// Run `run` of member `spec`'s error budget: source `run / 2`, alone on when `run` is
+/// even, off when it is odd. Its failure names the member and the run.
+fn budget_run(ensemble: &Ensemble, spec: &MemberSpec, run: usize) -> Result<Vec<f64>, EnsembleError> {
+    let (source, alone) = (&ensemble.budget[run / 2], run % 2 == 0);
+    member::budget_means(ensemble, spec, source, alone).map_err(|e| EnsembleError::Member {
+        member: spec.index,
+        seed: spec.seed,
+        parameters: format!(
+            "{}, error budget: {source} {}",
+            spec.parameters.iter().map(|(n, v)| format!(", {n} = {v}")).collect::<String>(),
+            if alone { "alone" } else { "off" }
+        ),
+        source: Box::new(e),
+    })
+}
+
+/// The runs of one member's budget, in run order, as one record per source.
+fn budget_records(runs: Vec<Vec<f64>>) -> Vec<BudgetRecord> {
+    let mut runs = runs.into_iter();
+    std::iter::from_fn(|| Some(BudgetRecord { alone: runs.next()?, without: runs.next()? })).collect()
 }
 
 /// The context of `ensemble`: member 0's study says the variants and conclusions.
 pub fn context(ensemble: &Ensemble) -> Result<EnsembleContext, EnsembleError> {
+    Ok(probe(ensemble)?.1)
+}
+
+/// Member 0's study (the probe) and the context it makes.
+fn probe(ensemble: &Ensemble) -> Result<(MemberStudy, EnsembleContext), EnsembleError> {
     let published = ensemble.published.as_deref().map(crate::tables::read_published).transpose()?;
     let probe = study_member(ensemble, &ensemble.member(0))?;
-    Ok(EnsembleContext::new(ensemble, &probe, published))
+    let context = EnsembleContext::new(ensemble, &probe, published);
+    Ok((probe, context))
 }
 
 fn progress(total: u64, quiet: bool) -> Option<ProgressBar> {
@@ -118,47 +134,118 @@ fn progress(total: u64, quiet: bool) -> Option<ProgressBar> {
     Some(bar)
 }
 
-/// Computes `members` in parallel, handing each record to `sink` in member order. At
-/// most a few batches of members are in memory at once.
+/// Computes `members` in parallel, handing each record to `sink` in member order.
 pub fn compute_members(
     ensemble: &Ensemble,
     members: &[u64],
+    jobs: Option<usize>,
+    quiet: bool,
+    sink: impl FnMut(MemberRecord) -> Result<(), EnsembleError>,
+) -> Result<(), EnsembleError> {
+    compute_members_with(ensemble, members, None, jobs, quiet, sink)
+}
+
+/// One piece of work of an ensemble: a member's study, or one run of its error budget.
+#[derive(Clone, Copy)]
+enum Task {
+    Study { member: u64 },
+    Budget { member: u64, run: usize },
+}
+
+/// What a task gives.
+enum Done {
+    Study(MemberRecord),
+    Budget(Vec<f64>),
+}
+
+/// `compute_members`, with member 0's study already made (the probe's) when given. Every
+/// member's study and each run of its budget is a task; the tasks are laid out in member
+/// order and taken one after another by every worker thread (no batches, no barrier), and
+/// their results are put back in that order as they come in, so only the tasks in flight
+/// wait in memory.
+fn compute_members_with(
+    ensemble: &Ensemble,
+    members: &[u64],
+    probe: Option<&MemberStudy>,
     jobs: Option<usize>,
     quiet: bool,
     mut sink: impl FnMut(MemberRecord) -> Result<(), EnsembleError>,
 ) -> Result<(), EnsembleError> {
     let pool = worker_pool(jobs)?;
     let bar = progress(members.len() as u64, quiet);
-    let batch = 8 * pool.current_num_threads().max(1);
-    // The parallel part computes one batch; the records are handed on in order outside it.
-    let result = (|| -> Result<(), EnsembleError> {
-        for chunk in members.chunks(batch) {
-            let records: Vec<Result<MemberRecord, EnsembleError>> = pool.install(|| {
-                chunk
-                    .par_iter()
-                    .map(|&index| {
-                        let spec = ensemble.member(index);
-                        let mut record = study_member(ensemble, &spec).map(|s| s.record(&spec));
-                        // The first `budget_members` members also carry their error budget.
-                        if let (Ok(r), true) = (record.as_mut(), index < ensemble.budget_members) {
-                            match budget_member(ensemble, &spec) {
-                                Ok(budget) => r.budget = budget,
-                                Err(e) => record = Err(e),
-                            }
+    let mut tasks = Vec::new();
+    for &member in members {
+        tasks.push(Task::Study { member });
+        if member < ensemble.budget_members {
+            tasks.extend((0..2 * ensemble.budget.len()).map(|run| Task::Budget { member, run }));
+        }
+    }
+    let work = |task: Task| -> Result<Done, EnsembleError> {
+        match task {
+            Task::Study { member } => {
+                let spec = ensemble.member(member);
+                let record = match probe {
+                    Some(study) if member == 0 => study.record(&spec),
+                    _ => study_member(ensemble, &spec)?.record(&spec),
+                };
+                Ok(Done::Study(record))
+            }
+            Task::Budget { member, run } => Ok(Done::Budget(budget_run(ensemble, &ensemble.member(member), run)?)),
+        }
+    };
+    let next = AtomicUsize::new(0);
+    let stop = AtomicBool::new(false);
+    let (sender, receiver) = mpsc::channel::<(usize, Result<Done, EnsembleError>)>();
+    let result = pool.in_place_scope(|scope| {
+        for _ in 0..pool.current_num_threads().max(1) {
+            let sender = sender.clone();
+            let (next, stop, tasks, work) = (&next, &stop, &tasks, &work);
+            scope.spawn(move |_| {
+                while !stop.load(Ordering::Relaxed) {
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(&task) = tasks.get(i) else { break };
+                    if sender.send((i, work(task))).is_err() {
+                        break;
+                    }
+                }
+            });
+        }
+        drop(sender);
+        // The results in task order: a member's record is handed on with its budget.
+        let result = (|| -> Result<(), EnsembleError> {
+            let mut waiting = BTreeMap::new();
+            let mut record: Option<MemberRecord> = None;
+            let mut runs = Vec::new();
+            for i in 0..tasks.len() {
+                let done = match waiting.remove(&i) {
+                    Some(done) => done,
+                    None => loop {
+                        let Ok((j, done)) = receiver.recv() else { return Ok(()) };
+                        if j == i {
+                            break done;
                         }
+                        waiting.insert(j, done);
+                    },
+                };
+                match done? {
+                    Done::Study(next_record) => record = Some(next_record),
+                    Done::Budget(means) => runs.push(means),
+                }
+                if !matches!(tasks.get(i + 1), Some(Task::Budget { .. })) {
+                    if let Some(mut finished) = record.take() {
+                        finished.budget = budget_records(std::mem::take(&mut runs));
+                        sink(finished)?;
                         if let Some(bar) = &bar {
                             bar.inc(1);
                         }
-                        record
-                    })
-                    .collect()
-            });
-            for record in records {
-                sink(record?)?;
+                    }
+                }
             }
-        }
-        Ok(())
-    })();
+            Ok(())
+        })();
+        stop.store(true, Ordering::Relaxed);
+        result
+    });
     if let Some(bar) = &bar {
         bar.finish_and_clear();
     }
@@ -197,14 +284,14 @@ pub fn finish(context: &EnsembleContext, records: &[MemberRecord], out: &Path) -
 /// `regpipe ensemble <file>`: the whole ensemble, or with a shard its part.
 pub fn run(path: &Path, options: &EnsembleOptions) -> Result<String, EnsembleError> {
     let ensemble = Ensemble::load(path)?;
-    let context = context(&ensemble)?;
+    let (probe, context) = probe(&ensemble)?;
     let total = ensemble.members();
     match options.shard {
         None => {
             let out = options.out.clone().unwrap_or_else(|| PathBuf::from("reports").join(&ensemble.id));
             let mut records = Vec::with_capacity(total.min(1 << 20) as usize);
             let members: Vec<u64> = (0..total).collect();
-            compute_members(&ensemble, &members, options.jobs, options.quiet, |r| {
+            compute_members_with(&ensemble, &members, Some(&probe), options.jobs, options.quiet, |r| {
                 records.push(r);
                 Ok(())
             })?;
@@ -216,7 +303,7 @@ pub fn run(path: &Path, options: &EnsembleOptions) -> Result<String, EnsembleErr
             let members: Vec<u64> = shard.members(total).collect();
             let staged = StagedDir::begin(&out)?;
             let mut writer = shard::RecordWriter::create(staged.path())?;
-            compute_members(&ensemble, &members, options.jobs, options.quiet, |r| writer.write(&r))?;
+            compute_members_with(&ensemble, &members, Some(&probe), options.jobs, options.quiet, |r| writer.write(&r))?;
             writer.finish()?;
             let header = shard::ShardHeader { format: shard::FORMAT.into(), shard, members_in_shard: members.len() as u64, context };
             staged.write(shard::SHARD_FILE, &shard::header_json(&header))?;

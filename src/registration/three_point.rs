@@ -6,7 +6,7 @@ use super::Registration;
 use super::error::RegistrationError;
 use super::fitted::{Fitted, FittedKind, Method, Pose};
 use super::training::{TrainingPoint, check_points, point_sites};
-use crate::geometry::{apply, smallest_altitude, three_point_transform};
+use crate::geometry::{GeometryError, apply, smallest_altitude, three_point_transform};
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct ThreePoint {
@@ -26,16 +26,37 @@ impl ThreePoint {
         check_points(points)?;
         let n = [&points[0].n, &points[1].n, &points[2].n];
         let r = [&points[0].r, &points[1].r, &points[2].r];
-        for (frame, [a, b, c]) in [("N", n), ("R", r)] {
-            let altitude_mm = smallest_altitude(a, b, c);
-            if altitude_mm < min_altitude_mm {
-                return Err(RegistrationError::CollinearSites { sites: point_sites(points), frame, altitude_mm, min_altitude_mm });
-            }
-        }
-        let matrix =
-            three_point_transform(n, r).map_err(|source| RegistrationError::DegenerateSites { sites: point_sites(points), frame: "N or R", source })?;
+        let matrix = checked_transform(n, r, min_altitude_mm).map_err(|refusal| match refusal {
+            Refusal::Collinear { frame, altitude_mm } => RegistrationError::CollinearSites { sites: point_sites(points), frame, altitude_mm, min_altitude_mm },
+            Refusal::Degenerate(source) => RegistrationError::DegenerateSites { sites: point_sites(points), frame: "N or R", source },
+        })?;
         Ok(ThreePoint { sites: points.iter().map(|p| p.site.clone()).collect(), matrix })
     }
+}
+
+/// Why three points give no transform.
+enum Refusal {
+    Collinear { frame: &'static str, altitude_mm: f64 },
+    Degenerate(GeometryError),
+}
+
+/// Eq. (1) from three (N, R) pairs in fit order, after the collinearity guard in N, then R.
+fn checked_transform(n: [&Vector3<f64>; 3], r: [&Vector3<f64>; 3], min_altitude_mm: f64) -> Result<Matrix4<f64>, Refusal> {
+    for (frame, [a, b, c]) in [("N", n), ("R", r)] {
+        let altitude_mm = smallest_altitude(a, b, c);
+        if altitude_mm < min_altitude_mm {
+            return Err(Refusal::Collinear { frame, altitude_mm });
+        }
+    }
+    three_point_transform(n, r).map_err(Refusal::Degenerate)
+}
+
+/// The matrix `ThreePoint::fit` gives for three points of distinct sites at these N and R
+/// positions, or `None` where it refuses them: for the many fits of a sweep, which keep
+/// no names.
+pub fn three_point_matrix(n: [&Vector3<f64>; 3], r: [&Vector3<f64>; 3], min_altitude_mm: f64) -> Option<Matrix4<f64>> {
+    let finite = n.iter().chain(&r).all(|p| p.iter().all(|v| v.is_finite()));
+    (finite && check_min_altitude(min_altitude_mm).is_ok()).then(|| checked_transform(n, r, min_altitude_mm).ok()).flatten()
 }
 
 pub(crate) fn check_min_altitude(min_altitude_mm: f64) -> Result<(), RegistrationError> {

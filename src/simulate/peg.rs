@@ -10,6 +10,7 @@
 //! That changes `success` only: `model_success` keeps what the capture model gave.
 
 use std::cmp::Ordering;
+use std::collections::{HashMap, HashSet};
 
 use nalgebra::Vector3;
 
@@ -57,7 +58,7 @@ pub fn simulate(plan: &PegPlan, sites: &[Site], errors: &[SiteError], seed: u64)
         return Err(SimulateError::Peg(format!("trial_noise_mm is {}, expected a finite number >= 0", plan.trial_noise_mm)));
     }
     let variants = variants_in_order(errors);
-    check_errors(sites, errors, &variants)?;
+    let by_key = check_errors(sites, errors, &variants)?;
     if let Some(counts) = &plan.match_successes {
         for (variant, _) in counts {
             if !variants.contains(&variant.as_str()) {
@@ -74,7 +75,7 @@ pub fn simulate(plan: &PegPlan, sites: &[Site], errors: &[SiteError], seed: u64)
     for variant in &variants {
         let mut trials = Vec::new();
         for site in sites {
-            let Some(error) = errors.iter().find(|e| e.variant == *variant && e.site == site.id) else {
+            let Some(error) = by_key.get(&(*variant, site.id.as_str())) else {
                 return Err(SimulateError::Peg(format!("variant {variant} has no error at site {}", site.id)));
             };
             for rotation_deg in ROTATIONS_DEG {
@@ -142,12 +143,16 @@ fn variants_in_order(errors: &[SiteError]) -> Vec<&str> {
     variants
 }
 
-fn check_errors(sites: &[Site], errors: &[SiteError], variants: &[&str]) -> Result<(), SimulateError> {
+/// Checks the site errors (each finite, at a known site, one per variant and site) and
+/// indexes them by (variant, site).
+fn check_errors<'a>(sites: &[Site], errors: &'a [SiteError], variants: &[&str]) -> Result<HashMap<(&'a str, &'a str), &'a SiteError>, SimulateError> {
     if errors.is_empty() {
         return Err(SimulateError::Peg("no site errors given, expected one per variant and site".into()));
     }
-    for (i, error) in errors.iter().enumerate() {
-        if !sites.iter().any(|s| s.id == error.site) {
+    let site_ids: HashSet<&str> = sites.iter().map(|s| s.id.as_str()).collect();
+    let mut by_key = HashMap::with_capacity(errors.len());
+    for error in errors {
+        if !site_ids.contains(error.site.as_str()) {
             return Err(SimulateError::Peg(format!("variant {} has an error at site {}, expected one of the testbed's sites", error.variant, error.site)));
         }
         if !error.error_n.iter().all(|v| v.is_finite()) {
@@ -158,16 +163,16 @@ fn check_errors(sites: &[Site], errors: &[SiteError], variants: &[&str]) -> Resu
                 error.error_n.as_slice()
             )));
         }
-        if errors[..i].iter().any(|e| e.variant == error.variant && e.site == error.site) {
+        if by_key.insert((error.variant.as_str(), error.site.as_str()), error).is_some() {
             return Err(SimulateError::Peg(format!("variant {} has two errors at site {}, expected one", error.variant, error.site)));
         }
     }
     for variant in variants {
-        if let Some(site) = sites.iter().find(|s| !errors.iter().any(|e| e.variant == *variant && e.site == s.id)) {
+        if let Some(site) = sites.iter().find(|s| !by_key.contains_key(&(*variant, s.id.as_str()))) {
             return Err(SimulateError::Peg(format!("variant {variant} has no error at site {}, expected one at every site", site.id)));
         }
     }
-    Ok(())
+    Ok(by_key)
 }
 
 #[cfg(test)]

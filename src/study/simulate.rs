@@ -12,6 +12,7 @@
 //!   [`fit_site_errors`] (the Register and Evaluate nodes of the experiment the testbed's
 //!   `[peg]` names), or, from already scored seatings, [`site_errors_of`].
 
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use nalgebra::Vector3;
@@ -106,14 +107,20 @@ pub fn fit_site_errors(plan: &Plan) -> Result<Vec<SiteError>, StudyError> {
 /// The mean error vector (mapped − true, in N) at each of `sites` over one variant's
 /// scored seatings, for the sites it scored, in `sites` order.
 pub fn site_errors_of(rows: &[ScoredSeating], sites: &[Site]) -> Vec<SiteError> {
-    let mut errors = Vec::new();
-    for site in sites {
-        let at_site: Vec<&ScoredSeating> = rows.iter().filter(|r| r.site == site.id).collect();
-        let Some(first) = at_site.first() else {
-            continue;
-        };
-        let sum = at_site.iter().fold(Vector3::zeros(), |acc, r| acc + Vector3::from(r.mapped_mm) - Vector3::from(r.truth_mm));
-        errors.push(SiteError { variant: first.variant.clone(), site: site.id.clone(), error_n: sum / at_site.len() as f64 });
+    // One pass over the rows, each site's sum in row order: (first row, sum, count).
+    let index: HashMap<&str, usize> = sites.iter().enumerate().map(|(i, s)| (s.id.as_str(), i)).collect();
+    let mut at_site: Vec<Option<(&ScoredSeating, Vector3<f64>, usize)>> = vec![None; sites.len()];
+    for row in rows {
+        let Some(&i) = index.get(row.site.as_str()) else { continue };
+        let (_, sum, count) = at_site[i].get_or_insert((row, Vector3::zeros(), 0));
+        *sum = *sum + Vector3::from(row.mapped_mm) - Vector3::from(row.truth_mm);
+        *count += 1;
     }
-    errors
+    sites
+        .iter()
+        .zip(at_site)
+        .filter_map(|(site, found)| {
+            found.map(|(first, sum, count)| SiteError { variant: first.variant.clone(), site: site.id.clone(), error_n: sum / count as f64 })
+        })
+        .collect()
 }

@@ -9,11 +9,12 @@ use super::SweepInput;
 use super::result::{Sweep, SweepRows};
 use super::subsets::{Chosen, Subset, TRIPLE_ORDERS, choose};
 use super::summary::summarise;
-use super::working::{Pattern, Prepared, Scored, SizeFits, Target};
+use super::working::{Pattern, Prepared, RowOrders, Scored, SizeFits, Target};
 use crate::geometry::{PointMoments, apply, rigid_fit, smallest_altitude};
 use crate::random::Stream;
+use crate::registration::three_point::three_point_matrix;
 use crate::registration::tre::{TreConfiguration, fle_effective_sq_mm2, predicted_rms_mm};
-use crate::registration::{Combinatorial, DEFAULT_MIN_ALTITUDE_MM, Registration, RegistrationError, SweepMethod, ThreePoint, TrainingPoint};
+use crate::registration::{Combinatorial, DEFAULT_MIN_ALTITUDE_MM, Registration, RegistrationError, SweepMethod, TrainingPoint};
 
 /// Subsets fitted at a time: enough to keep the threads busy, few enough that the
 /// per-site sums in flight stay small.
@@ -68,34 +69,37 @@ fn prepare(input: &SweepInput) -> Result<Prepared, RegistrationError> {
 pub fn sweep(input: &SweepInput) -> Result<Sweep, crate::tables::TablesError> {
     let prepared = prepare(input).map_err(|source| crate::tables::TablesError::SweepFit { id: input.id.clone(), source })?;
     let mut rows = SweepRows::default();
+    let mut orders = RowOrders::new();
     let mut sizes = Vec::new();
     for &k in &input.sizes {
         let mut stream = Stream::for_node(input.seed, &format!("sweep/{}/size-{k}", input.id));
         let chosen = choose(prepared.pool_ids.len(), k, input.max_subsets, &mut stream);
-        sizes.push(fit_size(&prepared, k, &chosen, &mut rows));
+        sizes.push(fit_size(&prepared, k, &chosen, &mut rows, &mut orders));
     }
-    let summary = summarise(input, &prepared, sizes, &rows)?;
+    let summary = summarise(input, &prepared, sizes, &rows, &orders)?;
     Ok(Sweep { summary, rows })
 }
 
-/// Fits every chosen subset of size `k`, appending their rows.
-fn fit_size(prepared: &Prepared, k: usize, chosen: &Chosen, rows: &mut SweepRows) -> SizeFits {
+/// Fits every chosen subset of size `k`, appending their rows and the rows' orders.
+fn fit_size(prepared: &Prepared, k: usize, chosen: &Chosen, rows: &mut SweepRows, orders: &mut RowOrders) -> SizeFits {
     let mut fits = SizeFits::new(k, chosen.sampled(), prepared.targets.len());
     let mut subsets = chosen.iter().peekable();
     while subsets.peek().is_some() {
         let chunk: Vec<Subset> = subsets.by_ref().take(CHUNK).collect();
         let scored: Vec<Vec<Option<Scored>>> =
-            chunk.par_iter().map(|subset| orders(prepared.method, subset).iter().map(|o| fit_one(prepared, o)).collect()).collect();
+            chunk.par_iter().map(|subset| fit_orders(prepared.method, subset).into_iter().map(|o| fit_one(prepared, o)).collect()).collect();
         for group in scored {
             let mut made = Vec::with_capacity(group.len());
             let mut kept = Vec::with_capacity(group.len());
             for fit in group {
                 fits.attempted += 1;
-                let Some(fit) = fit else {
+                let Some(mut fit) = fit else {
                     fits.degenerate += 1;
                     continue;
                 };
                 push_row(prepared, k, &fit, rows);
+                // The order is the row's from here on; what is folded below reads the scores.
+                orders.push(std::mem::take(&mut fit.order));
                 // An ill-conditioned pattern is a row, not a result (every order shares it).
                 if fit.ill_conditioned {
                     fits.ill_conditioned += 1;
@@ -115,9 +119,13 @@ fn fit_size(prepared: &Prepared, k: usize, chosen: &Chosen, rows: &mut SweepRows
     fits
 }
 
+/// One row; its site names only where the rows are written (`row_details`): the summary
+/// names its patterns from the rows' orders.
 fn push_row(prepared: &Prepared, k: usize, fit: &Scored, rows: &mut SweepRows) {
     rows.size.push(k as u32);
-    rows.sites.push(fit.order.iter().map(|&i| prepared.pool_ids[i as usize].as_str()).collect::<Vec<_>>().join(" "));
+    if prepared.row_details {
+        rows.sites.push(fit.order.iter().map(|&i| prepared.pool_ids[i as usize].as_str()).collect::<Vec<_>>().join(" "));
+    }
     rows.held_out_sites.push(fit.held_out_sites);
     rows.n.push(fit.n);
     rows.mean_mm.push(fit.mean_mm());
@@ -129,25 +137,31 @@ fn push_row(prepared: &Prepared, k: usize, fit: &Scored, rows: &mut SweepRows) {
 }
 
 /// The fits of one subset: each of a triple's six orders for three-point, else one.
-fn orders(method: SweepMethod, subset: &Subset) -> Vec<Vec<u16>> {
+fn fit_orders(method: SweepMethod, subset: &Subset) -> Vec<Vec<u16>> {
     match method {
         SweepMethod::ThreePoint if subset.len() == 3 => TRIPLE_ORDERS.iter().map(|o| o.iter().map(|&i| subset[i]).collect()).collect(),
         _ => vec![subset.clone()],
     }
 }
 
-/// The R to N transform of one subset in fit order; `None` when it cannot be fitted.
+/// The R to N transform of one subset in fit order; `None` when it cannot be fitted. A
+/// three-point fit refuses what `ThreePoint::fit` refuses (the pool's sites are distinct).
 fn transform(prepared: &Prepared, order: &[u16]) -> Option<Matrix4<f64>> {
-    let points = || order.iter().map(|&i| prepared.pool_points[i as usize].clone()).collect::<Vec<_>>();
-    match prepared.method {
-        SweepMethod::LeastSquares => rigid_fit(&order.iter().map(|&i| &prepared.pool_moments[i as usize]).sum()).ok(),
-        SweepMethod::ThreePoint => ThreePoint::fit(&points(), DEFAULT_MIN_ALTITUDE_MM).ok()?.matrix(),
-        SweepMethod::Combinatorial(parameters) => Combinatorial::fit(&points(), &parameters).ok()?.matrix(),
+    let point = |i: u16| &prepared.pool_points[i as usize];
+    match (prepared.method, order) {
+        (SweepMethod::LeastSquares, _) => rigid_fit(&order.iter().map(|&i| &prepared.pool_moments[i as usize]).sum()).ok(),
+        (SweepMethod::ThreePoint, &[a, b, c]) => {
+            three_point_matrix([&point(a).n, &point(b).n, &point(c).n], [&point(a).r, &point(b).r, &point(c).r], DEFAULT_MIN_ALTITUDE_MM)
+        }
+        (SweepMethod::ThreePoint, _) => None,
+        (SweepMethod::Combinatorial(parameters), _) => {
+            Combinatorial::fit(&order.iter().map(|&i| point(i).clone()).collect::<Vec<_>>(), &parameters).ok()?.matrix()
+        }
     }
 }
 
-fn fit_one(prepared: &Prepared, order: &[u16]) -> Option<Scored> {
-    let matrix = transform(prepared, order)?;
+fn fit_one(prepared: &Prepared, order: Vec<u16>) -> Option<Scored> {
+    let matrix = transform(prepared, &order)?;
     let in_subset = |pool: Option<usize>| pool.is_some_and(|p| order.contains(&(p as u16)));
     let mut per_target = vec![(0.0, 0u32); prepared.targets.len()];
     let (mut sum_mm, mut n, mut max_mm, mut held_out_sites) = (0.0, 0u32, f64::NEG_INFINITY, 0u32);
@@ -170,9 +184,10 @@ fn fit_one(prepared: &Prepared, order: &[u16]) -> Option<Scored> {
         return None;
     }
     let layout: Vec<Vector3<f64>> = order.iter().map(|&i| prepared.pool_n[i as usize]).collect();
-    let config = TreConfiguration::of(&layout).ok();
-    let readings: Vec<Vector3<f64>> = order.iter().map(|&i| prepared.pool_points[i as usize].r).collect();
-    let ill_conditioned = ill_conditioned(&layout, &readings, config.as_ref(), prepared.method.min_altitude_mm());
+    // A triple's guard reads its altitudes; the principal axes are for larger sets and the
+    // written rows' details.
+    let config = (layout.len() != 3 || prepared.row_details).then(|| TreConfiguration::of(&layout).ok()).flatten();
+    let ill_conditioned = ill_conditioned(prepared, &order, &layout, config.as_ref());
     let tre_pred_rms_mm = match (&config, prepared.fle_sq_mm2) {
         (Some(config), Some(fle_sq)) if prepared.row_details => {
             let seatings: usize = order.iter().map(|&i| prepared.pool_readings[i as usize].len()).sum();
@@ -184,7 +199,7 @@ fn fit_one(prepared: &Prepared, order: &[u16]) -> Option<Scored> {
         _ => None,
     };
     Some(Scored {
-        order: order.to_vec(),
+        order,
         held_out_sites,
         n,
         sum_mm,
@@ -202,9 +217,13 @@ fn fit_one(prepared: &Prepared, order: &[u16]) -> Option<Scored> {
 /// a larger set whose RMS distance from its principal line in N (its smallest spread in
 /// its plane) is below it. Fewer than three sites, or sites on a line, fix no rotation
 /// about that line.
-fn ill_conditioned(layout: &[Vector3<f64>], readings: &[Vector3<f64>], config: Option<&TreConfiguration>, min_altitude_mm: f64) -> bool {
-    match (layout, readings) {
-        ([a, b, c], [ra, rb, rc]) => smallest_altitude(a, b, c).min(smallest_altitude(ra, rb, rc)) < min_altitude_mm,
+fn ill_conditioned(prepared: &Prepared, order: &[u16], layout: &[Vector3<f64>], config: Option<&TreConfiguration>) -> bool {
+    let min_altitude_mm = prepared.method.min_altitude_mm();
+    match (order, layout) {
+        (&[a, b, c], [na, nb, nc]) => {
+            let r = |i: u16| &prepared.pool_points[i as usize].r;
+            smallest_altitude(na, nb, nc).min(smallest_altitude(r(a), r(b), r(c))) < min_altitude_mm
+        }
         _ => config.is_none_or(|c| c.axis_rms_mm()[0] < min_altitude_mm),
     }
 }

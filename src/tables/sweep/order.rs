@@ -6,7 +6,7 @@
 
 use super::result::{OrderEffect, OrderRule, OrderSet, PatternScore, SweepRows};
 use super::subsets::TRIPLE_ORDERS;
-use super::working::{Prepared, SizeFits};
+use super::working::{Prepared, RowOrders, SizeFits};
 use crate::stats::descriptive::median;
 
 const ORIGINS: [&str; 3] = ["widest", "middle", "narrowest"];
@@ -40,7 +40,7 @@ fn rules_of(n: &[nalgebra::Vector3<f64>; 3], order: [usize; 3]) -> Vec<(usize, u
     ranks.flat_map(|r| axes.iter().map(move |&a| (r, a))).collect()
 }
 
-pub(super) fn order_effect(prepared: &Prepared, fits: &SizeFits, rows: &SweepRows) -> Option<OrderEffect> {
+pub(super) fn order_effect(prepared: &Prepared, fits: &SizeFits, rows: &SweepRows, orders: &RowOrders) -> Option<OrderEffect> {
     let mut ratios = Vec::new();
     let mut largest: Option<OrderSet> = None;
     let mut rule_best = [[0.0f64; 2]; 3];
@@ -51,15 +51,14 @@ pub(super) fn order_effect(prepared: &Prepared, fits: &SizeFits, rows: &SweepRow
         let ratio = means[worst] / means[best];
         ratios.push(ratio);
         if largest.as_ref().is_none_or(|l| ratio > l.ratio) {
-            let pattern =
-                |r: usize| PatternScore { sites: rows.sites[r].split(' ').map(String::from).collect(), mean_mm: rows.mean_mm[r], honest_mean_mm: None };
-            let mut sites = pattern(group[0]).sites;
-            sites.sort_by_key(|s| prepared.pool_ids.iter().position(|p| p == s));
-            largest = Some(OrderSet { sites, best: pattern(group[best]), worst: pattern(group[worst]), ratio });
+            let pattern = |r: usize| PatternScore { sites: prepared.site_names(&orders[r]), mean_mm: rows.mean_mm[r], honest_mean_mm: None };
+            let mut in_pool_order = orders[group[0]].clone();
+            in_pool_order.sort_unstable();
+            largest = Some(OrderSet { sites: prepared.site_names(&in_pool_order), best: pattern(group[best]), worst: pattern(group[worst]), ratio });
         }
         // The triple's points in the order of its first fit (TRIPLE_ORDERS[0] is the identity).
-        let first: Vec<usize> = rows.sites[group[0]].split(' ').filter_map(|id| prepared.pool_ids.iter().position(|p| p == id)).collect();
-        let [Some(&a), Some(&b), Some(&c)] = [first.first(), first.get(1), first.get(2)] else { continue };
+        let first = &orders[group[0]];
+        let [Some(a), Some(b), Some(c)] = [0, 1, 2].map(|k| first.get(k).map(|&i| i as usize)) else { continue };
         let n = [prepared.pool_n[a], prepared.pool_n[b], prepared.pool_n[c]];
         let mut matches: [[Vec<usize>; 2]; 3] = Default::default();
         for (i, order) in TRIPLE_ORDERS.iter().enumerate() {

@@ -5,7 +5,7 @@ use super::SweepInput;
 use super::order::order_effect;
 use super::rank::{adjust_over_sizes, rank_correlation};
 use super::result::{Knee, PatternScore, SizeSummary, SweepRows, SweepSummary};
-use super::working::{Honest, Prepared, SizeFits};
+use super::working::{Honest, Prepared, RowOrders, SizeFits};
 use crate::random::Stream;
 use crate::stats::quantile_linear;
 use crate::tables::TablesError;
@@ -17,12 +17,18 @@ fn stats_error(id: &str, size: usize) -> impl Fn(crate::stats::StatsError) -> Ta
     move |source| TablesError::SweepStats { id: id.to_string(), size, source }
 }
 
-pub(super) fn summarise(input: &SweepInput, prepared: &Prepared, sizes: Vec<SizeFits>, rows: &SweepRows) -> Result<SweepSummary, TablesError> {
+pub(super) fn summarise(
+    input: &SweepInput,
+    prepared: &Prepared,
+    sizes: Vec<SizeFits>,
+    rows: &SweepRows,
+    orders: &RowOrders,
+) -> Result<SweepSummary, TablesError> {
     let mut summaries = Vec::with_capacity(sizes.len());
     // The interval is shown only with the written outputs (`row_details`).
     let resamples = if input.row_details { input.resamples } else { 0 };
     for fits in &sizes {
-        summaries.push(size_summary(input, prepared, fits, rows, resamples)?);
+        summaries.push(size_summary(input, prepared, fits, rows, orders, resamples)?);
     }
     adjust_over_sizes(&mut summaries.iter_mut().map(|s| &mut s.spearman_diagonal).collect::<Vec<_>>(), 1.0 - input.confidence)
         .map_err(|source| TablesError::SweepStats { id: input.id.clone(), size: 0, source })?;
@@ -31,7 +37,7 @@ pub(super) fn summarise(input: &SweepInput, prepared: &Prepared, sizes: Vec<Size
         summaries.iter().find(|s| s.median_mm.is_some_and(|m| (m - last).abs() <= KNEE_WITHIN * last)).map(|s| Knee { within: KNEE_WITHIN, size: s.size })
     });
     let order_effect = match (input.method, sizes.first()) {
-        (crate::registration::SweepMethod::ThreePoint, Some(fits)) => order_effect(prepared, fits, rows),
+        (crate::registration::SweepMethod::ThreePoint, Some(fits)) => order_effect(prepared, fits, rows, orders),
         _ => None,
     };
     Ok(SweepSummary {
@@ -48,7 +54,14 @@ pub(super) fn summarise(input: &SweepInput, prepared: &Prepared, sizes: Vec<Size
     })
 }
 
-fn size_summary(input: &SweepInput, prepared: &Prepared, fits: &SizeFits, rows: &SweepRows, resamples: usize) -> Result<SizeSummary, TablesError> {
+fn size_summary(
+    input: &SweepInput,
+    prepared: &Prepared,
+    fits: &SizeFits,
+    rows: &SweepRows,
+    orders: &RowOrders,
+    resamples: usize,
+) -> Result<SizeSummary, TablesError> {
     let error = || stats_error(&input.id, fits.size);
     let means: Vec<f64> = fits.valid.iter().map(|&r| rows.mean_mm[r]).collect();
     let quantile = |q| if means.is_empty() { Ok(None) } else { quantile_linear(&means, q).map(Some).map_err(error()) };
@@ -59,7 +72,7 @@ fn size_summary(input: &SweepInput, prepared: &Prepared, fits: &SizeFits, rows: 
         })
     };
     let pattern = |row: Option<usize>, honest: Option<f64>| {
-        row.map(|r| PatternScore { sites: rows.sites[r].split(' ').map(String::from).collect(), mean_mm: rows.mean_mm[r], honest_mean_mm: honest })
+        row.map(|r| PatternScore { sites: prepared.site_names(&orders[r]), mean_mm: rows.mean_mm[r], honest_mean_mm: honest })
     };
     let mut stream = Stream::for_node(input.seed, &format!("sweep/{}/size-{}/rank", input.id, fits.size));
     let spearman_diagonal = rank_correlation(&fits.patterns, prepared.targets.len(), resamples, input.confidence, &mut stream).map_err(error())?;

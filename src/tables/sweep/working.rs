@@ -7,6 +7,10 @@ use nalgebra::Vector3;
 use crate::geometry::PointMoments;
 use crate::registration::{SweepMethod, TrainingPoint};
 
+/// Each row's sites as pool indices in fit order, beside the rows: the summary names
+/// its patterns from them (the rows hold the names only when they are written).
+pub(super) type RowOrders = Vec<Vec<u16>>;
+
 /// A scored site: its N position and its evaluation readings.
 pub(super) struct Target {
     pub n: Vector3<f64>,
@@ -32,9 +36,16 @@ pub(super) struct Prepared {
     pub row_details: bool,
 }
 
+impl Prepared {
+    /// The pool sites at `order`'s indices, by id.
+    pub fn site_names(&self, order: &[u16]) -> Vec<String> {
+        order.iter().map(|&i| self.pool_ids[i as usize].clone()).collect()
+    }
+}
+
 /// One fit's scores at its held-out sites.
 pub(super) struct Scored {
-    /// Fit order: pool indices.
+    /// Fit order: pool indices (moved to the `RowOrders` once the row is made).
     pub order: Vec<u16>,
     pub held_out_sites: u32,
     pub n: u32,
