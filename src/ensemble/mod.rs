@@ -90,7 +90,7 @@ pub fn budget_member(ensemble: &Ensemble, spec: &MemberSpec) -> Result<Vec<Budge
 /// Run `run` of member `spec`'s error budget: source `run / 2`, alone on when `run` is
 /// even, off when it is odd. Its failure names the member and the run.
 fn budget_run(ensemble: &Ensemble, spec: &MemberSpec, run: usize) -> Result<Vec<f64>, EnsembleError> {
-    let (source, alone) = (&ensemble.budget[run / 2], run % 2 == 0);
+    let (source, alone) = (&ensemble.budget[run / 2], run.is_multiple_of(2));
     member::budget_means(ensemble, spec, source, alone).map_err(|e| EnsembleError::Member {
         member: spec.index,
         seed: spec.seed,
@@ -231,13 +231,12 @@ fn compute_members_with(
                     Done::Study(next_record) => record = Some(next_record),
                     Done::Budget(means) => runs.push(means),
                 }
-                if !matches!(tasks.get(i + 1), Some(Task::Budget { .. })) {
-                    if let Some(mut finished) = record.take() {
-                        finished.budget = budget_records(std::mem::take(&mut runs));
-                        sink(finished)?;
-                        if let Some(bar) = &bar {
-                            bar.inc(1);
-                        }
+                let member_done = !matches!(tasks.get(i + 1), Some(Task::Budget { .. }));
+                if member_done && let Some(mut finished) = record.take() {
+                    finished.budget = budget_records(std::mem::take(&mut runs));
+                    sink(finished)?;
+                    if let Some(bar) = &bar {
+                        bar.inc(1);
                     }
                 }
             }

@@ -25,7 +25,8 @@ pub fn ps_lower_bound(trials: usize, successes: usize, confidence: f64) -> Resul
     }
     // An ensemble asks for the same few hundred bounds in every member: each bisection
     // (some fifty incomplete beta functions) is made once per process.
-    static KNOWN: LazyLock<Mutex<HashMap<(usize, usize, u64), f64>>> = LazyLock::new(Default::default);
+    type Bounds = HashMap<(usize, usize, u64), f64>;
+    static KNOWN: LazyLock<Mutex<Bounds>> = LazyLock::new(Default::default);
     let known = || KNOWN.lock().unwrap_or_else(PoisonError::into_inner);
     let key = (trials, successes, confidence.to_bits());
     if let Some(&ps) = known().get(&key) {
