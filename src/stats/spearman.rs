@@ -7,33 +7,103 @@ use super::pearson::{PearsonResult, pearson};
 
 /// Average ranks, 1-based, in input order.
 pub fn average_ranks(xs: &[f64]) -> Vec<f64> {
-    let (mut order, mut ranks) = (Vec::new(), Vec::new());
-    average_ranks_into(xs, &mut order, &mut ranks);
+    let mut ranks = Vec::new();
+    average_ranks_into(xs, &mut RankBuffers::default(), &mut ranks);
     ranks
 }
 
-/// [`average_ranks`] into `ranks`, with `order` as the sort's buffer: a caller that ranks
-/// many samples (a bootstrap) reuses both.
-pub fn average_ranks_into(xs: &[f64], order: &mut Vec<usize>, ranks: &mut Vec<f64>) {
-    order.clear();
-    order.extend(0..xs.len());
-    // Unstable is enough: equal values share one rank whatever their order.
-    order.sort_unstable_by(|&a, &b| xs[a].total_cmp(&xs[b]));
+/// What [`average_ranks_into`] sorts with: a caller that ranks many samples (a bootstrap)
+/// keeps one and reuses it.
+#[derive(Debug, Default)]
+pub struct RankBuffers {
+    /// The values with their index, in ascending order once sorted.
+    sorted: Vec<(f64, u32)>,
+    bucket_of: Vec<u32>,
+    bucket_start: Vec<u32>,
+}
+
+/// [`average_ranks`] into `ranks`, sorting in `buffers`.
+pub fn average_ranks_into(xs: &[f64], buffers: &mut RankBuffers, ranks: &mut Vec<f64>) {
+    let sorted = ascending(xs, buffers);
     ranks.clear();
     ranks.resize(xs.len(), 0.0);
     let mut start = 0;
-    while start < order.len() {
+    while start < sorted.len() {
         let mut end = start + 1;
-        while end < order.len() && xs[order[end]] == xs[order[start]] {
+        while end < sorted.len() && sorted[end].0 == sorted[start].0 {
             end += 1;
         }
         // Ranks start+1 ..= end share their mean.
         let shared = (start + 1 + end) as f64 / 2.0;
-        for &i in &order[start..end] {
-            ranks[i] = shared;
+        for &(_, i) in &sorted[start..end] {
+            ranks[i as usize] = shared;
         }
         start = end;
     }
+}
+
+/// Below this many values a comparison sort is as quick as the buckets.
+const FEW_VALUES: usize = 64;
+
+/// `xs` with their indices, in ascending order (equal values in any order: they share one
+/// rank), sorted in `buffers`. Values must not be NaN.
+///
+/// A counting sort on each value's bucket, its place between the smallest and the largest
+/// value cut into 2n equal parts: `(x - lo) * scale` rounds monotonically, so the buckets
+/// come in the values' order and only values sharing a bucket can be out of order. An
+/// insertion sort then puts those few in order; where the values bunch into a few buckets
+/// (one far outlier), it gives way to a comparison sort.
+pub fn ascending<'a>(xs: &[f64], buffers: &'a mut RankBuffers) -> &'a [(f64, u32)] {
+    let RankBuffers { sorted, bucket_of, bucket_start } = buffers;
+    let n = xs.len();
+    sorted.clear();
+    let (lo, hi) = xs.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| (lo.min(x), hi.max(x)));
+    if n < FEW_VALUES || hi == lo {
+        sorted.extend(xs.iter().enumerate().map(|(i, &x)| (x, i as u32)));
+        sorted.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+        return sorted;
+    }
+    let buckets = 2 * n;
+    let last = (buckets - 1) as f64;
+    let scale = last / (hi - lo);
+    bucket_of.clear();
+    bucket_of.extend(xs.iter().map(|&x| ((x - lo) * scale).min(last) as u32));
+    bucket_start.clear();
+    bucket_start.resize(buckets, 0);
+    for &b in bucket_of.iter() {
+        bucket_start[b as usize] += 1;
+    }
+    let mut before = 0;
+    for start in bucket_start.iter_mut() {
+        (*start, before) = (before, before + *start);
+    }
+    sorted.resize(n, (0.0, 0));
+    for (i, (&x, &b)) in xs.iter().zip(bucket_of.iter()).enumerate() {
+        let at = &mut bucket_start[b as usize];
+        sorted[*at as usize] = (x, i as u32);
+        *at += 1;
+    }
+    // Each shift moves one value past a larger one of its bucket; past a few per value the
+    // buckets are crowded and a comparison sort is the quicker way on.
+    let mut shifts = 0;
+    for i in 1..n {
+        let value = sorted[i];
+        if sorted[i - 1].0 <= value.0 {
+            continue;
+        }
+        let mut j = i;
+        while j > 0 && sorted[j - 1].0 > value.0 {
+            sorted[j] = sorted[j - 1];
+            j -= 1;
+        }
+        sorted[j] = value;
+        shifts += i - j;
+        if shifts > 8 * n {
+            sorted.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+            break;
+        }
+    }
+    sorted
 }
 
 /// Spearman's rho and its p, as a [`PearsonResult`] of the ranks (`None` with a reason
@@ -55,6 +125,35 @@ mod tests {
     #[test]
     fn ties_share_their_mean_rank() {
         assert_eq!(average_ranks(&[3.0, 1.0, 3.0, 2.0]), vec![3.5, 1.0, 3.5, 2.0]);
+    }
+
+    /// The ranks a comparison sort gives, for samples long enough for the buckets: spread,
+    /// bunched behind one outlier, with ties, constant, with both zeros.
+    #[test]
+    fn the_bucket_sort_ranks_as_a_comparison_sort_does() {
+        fn by_comparison(xs: &[f64]) -> Vec<f64> {
+            let mut order: Vec<usize> = (0..xs.len()).collect();
+            order.sort_by(|&a, &b| xs[a].total_cmp(&xs[b]));
+            let mut ranks = vec![0.0; xs.len()];
+            let mut start = 0;
+            while start < order.len() {
+                let end = (start..order.len()).find(|&e| xs[order[e]] != xs[order[start]]).unwrap_or(order.len());
+                order[start..end].iter().for_each(|&i| ranks[i] = (start + 1 + end) as f64 / 2.0);
+                start = end;
+            }
+            ranks
+        }
+        let mut stream = crate::random::Stream::for_node(5, "ranks");
+        let spread: Vec<f64> = (0..500).map(|_| stream.uniform()).collect();
+        let outlier: Vec<f64> = (0..300).map(|i| if i == 17 { 1e9 } else { 1.0 + stream.uniform() * 1e-3 }).collect();
+        let ties: Vec<f64> = (0..200).map(|_| (stream.uniform() * 40.0).floor() / 8.0).collect();
+        let zeros: Vec<f64> = (0..100).map(|i| [0.0, -0.0, 1.0, -1.0][i % 4] * (i / 4) as f64).collect();
+        let mut buffers = RankBuffers::default();
+        for xs in [spread, outlier, ties, zeros, vec![2.5; 90]] {
+            let mut ranks = Vec::new();
+            average_ranks_into(&xs, &mut buffers, &mut ranks);
+            assert_eq!(ranks, by_comparison(&xs));
+        }
     }
 
     #[test]

@@ -4,13 +4,18 @@
 //! patterns are independent: the bootstrap resamples the scored sites (with
 //! replacement), recomputes every pattern's held-out mean from the resampled sites and
 //! correlates again. Size-wise readings are Holm-adjusted over the sweep's sizes.
+//!
+//! A resample's pattern means are one pass over the targets it drew, adding each target's
+//! column of sums to every pattern's (each pattern's sum still runs over the targets in
+//! order, as the point estimate adds them), and their ranks a counting sort
+//! (`stats::spearman::average_ranks_into`).
 
 use rayon::prelude::*;
 
 use super::result::{RankReading, SpearmanSummary};
 use super::working::Pattern;
 use crate::random::Stream;
-use crate::stats::spearman::{average_ranks, average_ranks_into as ranks_into};
+use crate::stats::spearman::{RankBuffers, ascending, average_ranks, average_ranks_into as ranks_into};
 use crate::stats::{StatsError, holm, quantile_linear, spearman};
 
 /// The patterns' (diagonals, held-out means) where they have held-out seatings, each
@@ -57,44 +62,130 @@ fn rank_r(x: &[f64], y: &[f64]) -> Option<f64> {
     (sxx > 0.0 && syy > 0.0).then(|| (sxy / (sxx * syy).sqrt()).clamp(-1.0, 1.0))
 }
 
+/// Below this many patterns the sums of `rank_r` are exact in any order (see
+/// `rank_r_sorted`).
+const EXACT_RANK_SUMS: usize = 100_000;
+
+/// Pearson's r of the diagonals' ranks (less their mean, `centred`, with their sum of
+/// squares `sxx`) and the ranks of the values `sorted` lists in ascending order with their
+/// indices: `rank_r`, its sums taken in sorted order. Ranks and their mean (n + 1) / 2 are
+/// multiples of 1/2, so every term is a multiple of 1/4 and every partial sum one below
+/// n³ / 4: below 2^17 values each sum is exact whatever its order, the very value
+/// `rank_r` adds up.
+fn rank_r_sorted(sorted: &[(f64, u32)], centred: &[f64], sxx: f64) -> Option<f64> {
+    let centre = (sorted.len() as f64 + 1.0) / 2.0;
+    let (mut sxy, mut syy) = (0.0, 0.0);
+    let mut start = 0;
+    while start < sorted.len() {
+        let mut end = start + 1;
+        while end < sorted.len() && sorted[end].0 == sorted[start].0 {
+            end += 1;
+        }
+        // Ranks start+1 ..= end share their mean.
+        let dy = (start + 1 + end) as f64 / 2.0 - centre;
+        for &(_, i) in &sorted[start..end] {
+            sxy += centred[i as usize] * dy;
+            syy += dy * dy;
+        }
+        start = end;
+    }
+    (sxx > 0.0 && syy > 0.0).then(|| (sxy / (sxx * syy).sqrt()).clamp(-1.0, 1.0))
+}
+
+/// What every resample of a size shares: its patterns target by target (entry
+/// `t * patterns + p` is pattern p's sum of errors at target t and its seatings there; none
+/// where it trained, and then a sum of 0) and their diagonals' ranks.
+struct ByTarget {
+    patterns: usize,
+    sums: Vec<f64>,
+    /// Whole numbers, as f64 to be added beside the sums.
+    seatings: Vec<f64>,
+    diagonals: Vec<f64>,
+    diagonal_ranks: Vec<f64>,
+    /// The diagonals' ranks less their mean, and the sum of their squares (as `rank_r`).
+    centred: Vec<f64>,
+    sxx: f64,
+}
+
+impl ByTarget {
+    fn of(patterns: &[Pattern], targets: usize) -> ByTarget {
+        let (mut sums, mut seatings) = (Vec::with_capacity(targets * patterns.len()), Vec::with_capacity(targets * patterns.len()));
+        for t in 0..targets {
+            for p in patterns {
+                let (sum, k) = p.per_target[t];
+                sums.push(if k > 0 { sum } else { 0.0 });
+                seatings.push(k as f64);
+            }
+        }
+        let diagonals: Vec<f64> = patterns.iter().map(|p| p.diagonal_mm).collect();
+        let diagonal_ranks = average_ranks(&diagonals);
+        let centre = (patterns.len() as f64 + 1.0) / 2.0;
+        let centred: Vec<f64> = diagonal_ranks.iter().map(|r| r - centre).collect();
+        let sxx = centred.iter().fold(0.0, |sum, dx| sum + dx * dx);
+        ByTarget { patterns: patterns.len(), sums, seatings, diagonals, diagonal_ranks, centred, sxx }
+    }
+
+    fn target(&self, t: usize) -> (&[f64], &[f64]) {
+        let at = t * self.patterns..(t + 1) * self.patterns;
+        (&self.sums[at.clone()], &self.seatings[at])
+    }
+}
+
 /// Buffers a thread reuses from one resample to the next.
 #[derive(Default)]
 struct Scratch {
+    sums: Vec<f64>,
+    seatings: Vec<f64>,
     diagonals: Vec<f64>,
     means: Vec<f64>,
-    order: Vec<usize>,
+    buffers: RankBuffers,
     ranks: Vec<f64>,
 }
 
 /// One resample's rho: Spearman's rho as `stats::spearman` computes it (Pearson's r of
-/// average ranks) without its p, which a replicate does not need; the diagonals' ranks
-/// are computed once where every pattern keeps held-out seatings.
-fn replicate(patterns: &[Pattern], weights: &[u32], diagonal_ranks: &[f64], scratch: &mut Scratch) -> Option<f64> {
-    let Scratch { diagonals, means, order, ranks } = scratch;
-    diagonals.clear();
-    means.clear();
-    for p in patterns {
-        let (mut sum, mut n) = (0.0, 0u64);
-        for (&(s, k), &w) in p.per_target.iter().zip(weights) {
-            if k > 0 {
-                sum += w as f64 * s;
-                n += w as u64 * k as u64;
-            }
+/// average ranks) without its p, which a replicate does not need. Each pattern's sum runs
+/// over the targets in order, as `pattern_means` adds them, one target's column at a time.
+fn replicate(by_target: &ByTarget, weights: &[u32], scratch: &mut Scratch) -> Option<f64> {
+    let Scratch { sums, seatings, diagonals, means, buffers, ranks } = scratch;
+    sums.clear();
+    sums.resize(by_target.patterns, 0.0);
+    seatings.clear();
+    seatings.resize(by_target.patterns, 0.0);
+    for (t, &w) in weights.iter().enumerate() {
+        // A target drawn no time would add 0 x (a finite sum) to each pattern's: nothing.
+        if w == 0 {
+            continue;
         }
-        if n > 0 {
-            diagonals.push(p.diagonal_mm);
-            means.push(sum / n as f64);
+        let w = w as f64;
+        let (target_sums, target_seatings) = by_target.target(t);
+        for ((sum, n), (&s, &k)) in sums.iter_mut().zip(seatings.iter_mut()).zip(target_sums.iter().zip(target_seatings)) {
+            *sum += w * s;
+            *n += w * k;
+        }
+    }
+    means.clear();
+    if seatings.iter().all(|&n| n > 0.0) {
+        means.extend(sums.iter().zip(seatings.iter()).map(|(sum, n)| sum / n));
+        if means.len() >= 3 && means.len() < EXACT_RANK_SUMS {
+            return rank_r_sorted(ascending(means, buffers), &by_target.centred, by_target.sxx);
+        }
+        ranks_into(means, buffers, ranks);
+        return (means.len() >= 3).then(|| rank_r(&by_target.diagonal_ranks, ranks)).flatten();
+    }
+    // Some patterns keep no held-out seating: rank the others' diagonals afresh.
+    diagonals.clear();
+    for ((&sum, &n), &diagonal) in sums.iter().zip(seatings.iter()).zip(&by_target.diagonals) {
+        if n > 0.0 {
+            diagonals.push(diagonal);
+            means.push(sum / n);
         }
     }
     if means.len() < 3 {
         return None;
     }
-    ranks_into(means, order, ranks);
-    if means.len() == patterns.len() {
-        return rank_r(diagonal_ranks, ranks);
-    }
+    ranks_into(means, buffers, ranks);
     let of_means = std::mem::take(ranks);
-    ranks_into(diagonals, order, ranks);
+    ranks_into(diagonals, buffers, ranks);
     let r = rank_r(ranks, &of_means);
     *ranks = of_means;
     r
@@ -126,14 +217,9 @@ pub(super) fn rank_correlation(
             weights
         })
         .collect();
-    let diagonal_ranks = average_ranks(&patterns.iter().map(|p| p.diagonal_mm).collect::<Vec<_>>());
-    let rhos: Vec<f64> = draws
-        .par_iter()
-        .map_init(Scratch::default, |scratch, w| replicate(patterns, w, &diagonal_ranks, scratch))
-        .collect::<Vec<_>>()
-        .into_iter()
-        .flatten()
-        .collect();
+    let by_target = ByTarget::of(patterns, targets);
+    let rhos: Vec<f64> =
+        draws.par_iter().map_init(Scratch::default, |scratch, w| replicate(&by_target, w, scratch)).collect::<Vec<_>>().into_iter().flatten().collect();
     if rhos.is_empty() {
         return Ok(summary);
     }
@@ -242,11 +328,80 @@ mod tests {
                 per_target: vec![(2.0 + wobble[i], 2), (1.0 - wobble[7 - i], (i % 2) as u32)],
             })
             .collect();
-        let ranks = average_ranks(&patterns.iter().map(|p| p.diagonal_mm).collect::<Vec<_>>());
+        let by_target = ByTarget::of(&patterns, 2);
         for weights in [[1, 1], [2, 0], [0, 2]] {
             let want = rho_of(&patterns, &weights).unwrap();
-            let got = replicate(&patterns, &weights, &ranks, &mut Scratch::default());
+            let got = replicate(&by_target, &weights, &mut Scratch::default());
             assert!((got.unwrap() - want.unwrap()).abs() < 1e-12, "{weights:?}: {got:?} against {want:?}");
         }
+    }
+
+    /// Pattern by pattern, as the bootstrap first computed it (each pattern's sum over its
+    /// targets, a comparison sort for the ranks): the same rho to the last bit, for patterns
+    /// that train at some targets and resamples that leave some patterns out.
+    #[test]
+    fn a_replicate_is_the_pattern_by_pattern_rho_bit_for_bit() {
+        fn by_pattern(patterns: &[Pattern], weights: &[u32]) -> Option<f64> {
+            let ranks_of = |xs: &[f64]| {
+                let mut order: Vec<usize> = (0..xs.len()).collect();
+                order.sort_by(|&a, &b| xs[a].total_cmp(&xs[b]));
+                let mut ranks = vec![0.0; xs.len()];
+                let mut start = 0;
+                while start < order.len() {
+                    let end = (start..order.len()).find(|&e| xs[order[e]] != xs[order[start]]).unwrap_or(order.len());
+                    order[start..end].iter().for_each(|&i| ranks[i] = (start + 1 + end) as f64 / 2.0);
+                    start = end;
+                }
+                ranks
+            };
+            let (mut diagonals, mut means) = (Vec::new(), Vec::new());
+            for p in patterns {
+                let (mut sum, mut n) = (0.0, 0u64);
+                for (&(s, k), &w) in p.per_target.iter().zip(weights) {
+                    if k > 0 {
+                        sum += w as f64 * s;
+                        n += w as u64 * k as u64;
+                    }
+                }
+                if n > 0 {
+                    diagonals.push(p.diagonal_mm);
+                    means.push(sum / n as f64);
+                }
+            }
+            (means.len() >= 3).then(|| rank_r(&ranks_of(&diagonals), &ranks_of(&means))).flatten()
+        }
+        let mut stream = Stream::for_node(9, "by-pattern");
+        let targets = 16;
+        let patterns: Vec<Pattern> = (0..300)
+            .map(|i| Pattern {
+                diagonal_mm: [300.0, 500.0, 640.0, 720.0, 810.0][i % 5],
+                // Pattern i trains at targets i, i + 1 (mod 16) and, for every third, i + 5.
+                per_target: (0..targets)
+                    .map(|t| {
+                        let trains = t == i % targets || t == (i + 1) % targets || (i % 3 == 0 && t == (i + 5) % targets);
+                        if trains { (0.0, 0) } else { (4.0 * (0.5 + stream.uniform()), 4) }
+                    })
+                    .collect(),
+            })
+            .collect();
+        let by_target = ByTarget::of(&patterns, targets);
+        let mut scratch = Scratch::default();
+        let (mut all_kept, mut left_out) = (0, 0);
+        // Three draws leave some patterns without a held-out seating; sixteen seldom do.
+        for draws in [3, 16] {
+            for _ in 0..300 {
+                let mut weights = vec![0u32; targets];
+                for _ in 0..draws {
+                    weights[stream.below(targets as u64) as usize] += 1;
+                }
+                let want = by_pattern(&patterns, &weights);
+                match patterns.iter().any(|p| p.per_target.iter().zip(&weights).all(|(&(_, k), &w)| k == 0 || w == 0)) {
+                    true => left_out += 1,
+                    false => all_kept += 1,
+                }
+                assert_eq!(replicate(&by_target, &weights, &mut scratch).map(f64::to_bits), want.map(f64::to_bits), "{weights:?}");
+            }
+        }
+        assert!(left_out > 0 && all_kept > 0);
     }
 }

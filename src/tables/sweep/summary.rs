@@ -1,6 +1,8 @@
 //! Per size: the spread of the fits' held-out means, the best and worst pattern with
 //! their honest figures, and the rank correlation of error with pattern size; the knee.
 
+use rayon::prelude::*;
+
 use super::SweepInput;
 use super::order::order_effect;
 use super::rank::{adjust_over_sizes, rank_correlation};
@@ -18,12 +20,12 @@ fn stats_error(id: &str, size: usize) -> impl Fn(crate::stats::StatsError) -> Ta
 }
 
 pub(super) fn summarise(input: &SweepInput, prepared: &Prepared, sizes: Vec<SizeFits>, rows: &SweepRows) -> Result<SweepSummary, TablesError> {
-    let mut summaries = Vec::with_capacity(sizes.len());
     // The interval is shown only with the written outputs (`row_details`).
     let resamples = if input.row_details { input.resamples } else { 0 };
-    for fits in &sizes {
-        summaries.push(size_summary(input, prepared, fits, rows, resamples)?);
-    }
+    // Each size draws from its own stream: the sizes are summarised side by side, and the
+    // first error in size order is the one reported.
+    let summaries: Vec<Result<SizeSummary, TablesError>> = sizes.par_iter().map(|fits| size_summary(input, prepared, fits, rows, resamples)).collect();
+    let mut summaries = summaries.into_iter().collect::<Result<Vec<_>, _>>()?;
     adjust_over_sizes(&mut summaries.iter_mut().map(|s| &mut s.spearman_diagonal).collect::<Vec<_>>(), 1.0 - input.confidence)
         .map_err(|source| TablesError::SweepStats { id: input.id.clone(), size: 0, source })?;
     let largest = summaries.iter().rev().find_map(|s| s.median_mm);
