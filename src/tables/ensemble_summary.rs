@@ -64,24 +64,69 @@ pub fn parse_ensemble_summary(text: &str, source: &str) -> Result<EnsembleSummar
 /// (one row per member and variant, in member order), variants in first-row order. A
 /// malformed file is refused naming its line and column.
 pub fn parse_member_means(bytes: &[u8], file: &std::path::Path) -> Result<Vec<MemberMeans>, TablesError> {
+    if let Some(variants) = plain_member_means(bytes) {
+        return Ok(variants);
+    }
     let table = TextTable::parse(file, bytes).map_err(TablesError::Data)?;
     table.require_columns(&["member", "variant", "mean_mm"]).map_err(TablesError::Data)?;
-    let mut variants: Vec<MemberMeans> = Vec::new();
+    let mut means = MeansByVariant::default();
     for row in 0..table.rows() {
         let variant = table.id("variant", row).map_err(TablesError::Data)?;
-        let mean = table.finite("mean_mm", row).map_err(TablesError::Data)?;
-        match variants.iter_mut().find(|v| v.variant == variant) {
+        means.push(&variant, table.finite("mean_mm", row).map_err(TablesError::Data)?);
+    }
+    means.finish(file)
+}
+
+/// The means of a `members.csv` as `regpipe ensemble` writes it (no quotes, `\n` line
+/// ends, one field per column, every value sound), read line by line: the values
+/// `TextTable` gives for it without the cost of a cell each (about 175 000 a file).
+/// `None` for anything else, which `TextTable` then reads or refuses with its line.
+fn plain_member_means(bytes: &[u8]) -> Option<Vec<MemberMeans>> {
+    let text = crate::data::decode_utf8(bytes).ok()?;
+    if text.contains(['"', '\r']) {
+        return None;
+    }
+    // TextTable skips blank lines.
+    let mut lines = text.split('\n').filter(|line| !line.trim().is_empty());
+    let header: Vec<&str> = lines.next()?.split(',').map(str::trim).collect();
+    if header.iter().enumerate().any(|(i, name)| header[..i].contains(name)) || !header.contains(&"member") {
+        return None;
+    }
+    let (variant, mean) = (header.iter().position(|&h| h == "variant")?, header.iter().position(|&h| h == "mean_mm")?);
+    let mut means = MeansByVariant::default();
+    for line in lines {
+        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+        if fields.len() != header.len() || fields[variant].is_empty() {
+            return None;
+        }
+        means.push(fields[variant], fields[mean].parse::<f64>().ok().filter(|m| m.is_finite())?);
+    }
+    means.finish(std::path::Path::new("")).ok()
+}
+
+/// The means gathered row by row, variants in first-row order.
+#[derive(Default)]
+struct MeansByVariant(Vec<MemberMeans>);
+
+impl MeansByVariant {
+    fn push(&mut self, variant: &str, mean: f64) {
+        match self.0.iter_mut().find(|v| v.variant == variant) {
             Some(v) => v.mean_mm.push(mean),
-            None => variants.push(MemberMeans { variant, mean_mm: vec![mean] }),
+            None => self.0.push(MemberMeans { variant: variant.to_string(), mean_mm: vec![mean] }),
         }
     }
-    if let Some(short) = variants.iter().find(|v| v.mean_mm.len() != variants[0].mean_mm.len()) {
-        return Err(TablesError::EnsembleMembers {
-            path: file.display().to_string(),
-            detail: format!("variant `{}` has {} rows, expected one per member ({})", short.variant, short.mean_mm.len(), variants[0].mean_mm.len()),
-        });
+
+    /// Every variant with one mean per member.
+    fn finish(self, file: &std::path::Path) -> Result<Vec<MemberMeans>, TablesError> {
+        let variants = self.0;
+        if let Some(short) = variants.iter().find(|v| v.mean_mm.len() != variants[0].mean_mm.len()) {
+            return Err(TablesError::EnsembleMembers {
+                path: file.display().to_string(),
+                detail: format!("variant `{}` has {} rows, expected one per member ({})", short.variant, short.mean_mm.len(), variants[0].mean_mm.len()),
+            });
+        }
+        Ok(variants)
     }
-    Ok(variants)
 }
 
 struct Reader<'a> {
@@ -289,6 +334,29 @@ mod tests {
         assert!(e.contains("ens/members.csv") && e.contains("`sa` has 1 rows"), "{e}");
         let e = parse_member_means(b"member,variant\n0,a\n", path).unwrap_err().to_string();
         assert!(e.contains("mean_mm"), "{e}");
+        // Quoted, with CRLF line ends and a blank line: the same means the plain file gives.
+        let quoted = "member,\"seed\",variant,mean_mm\r\n0,1,a,0.5\r\n\r\n0,1,\"sa\",0.25\r\n1,2,a,0.75\r\n1,2,sa,0.125\r\n";
+        assert_eq!(parse_member_means(quoted.as_bytes(), path).unwrap(), means);
+        // A short row or an empty variant: refused with its line, as TextTable refuses it.
+        let e = parse_member_means(text.replace("1,2,a,0.75", "1,2,a").as_bytes(), path).unwrap_err().to_string();
+        assert!(e.contains("line 4") && e.contains("3 fields"), "{e}");
+        let e = parse_member_means(text.replace("1,2,a,0.75", "1,2, ,0.75").as_bytes(), path).unwrap_err().to_string();
+        assert!(e.contains("line 4") && e.contains("variant"), "{e}");
+    }
+
+    /// The committed ensemble's means, read line by line and through TextTable alike.
+    #[test]
+    fn the_plain_reading_of_members_csv_is_text_tables() {
+        let path = std::path::Path::new("reports/tase2018-ensemble/members.csv");
+        let bytes = std::fs::read(path).unwrap();
+        let plain = plain_member_means(&bytes).expect("regpipe writes members.csv plain");
+        let table = TextTable::parse(path, &bytes).unwrap();
+        let mut means = MeansByVariant::default();
+        for row in 0..table.rows() {
+            means.push(&table.id("variant", row).unwrap(), table.finite("mean_mm", row).unwrap());
+        }
+        assert_eq!(plain, means.finish(path).unwrap());
+        assert_eq!(plain.len(), 7);
     }
 
     #[test]
