@@ -4,7 +4,7 @@
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::{Mutex, OnceLock};
-use std::time::{Duration, Instant};
+use std::time::{Duration, Instant, SystemTime};
 
 use rayon::prelude::*;
 
@@ -73,6 +73,7 @@ impl RunSummary {
 
 pub fn run(experiment: &Path, options: &RunOptions) -> Result<RunSummary, StudyError> {
     let start = Instant::now();
+    let started = SystemTime::now();
     // Read once here: the stamp is checked against these bytes, and a stamp is only
     // written for the plan they make.
     let experiment_bytes = std::fs::read(experiment).ok();
@@ -172,7 +173,7 @@ pub fn run(experiment: &Path, options: &RunOptions) -> Result<RunSummary, StudyE
         up_to_date,
     };
     let ids: Vec<&str> = dag.nodes.iter().map(|n| n.id.as_str()).collect();
-    let made = Made { plan: &plan, dag: &dag, cache: &cache, hashes: &hashes, want_pdf, warnings, paper_check_ok };
+    let made = Made { plan: &plan, dag: &dag, cache: &cache, hashes: &hashes, want_pdf, warnings, paper_check_ok, started };
     match experiment_bytes.as_deref().and_then(|bytes| stamp_of(experiment, bytes, &summary.out_dir, options, &made)) {
         Some(stamp) => stamp.write(cache.dir()),
         None => Stamp::remove(cache.dir()),
@@ -271,6 +272,8 @@ struct Made<'a> {
     want_pdf: bool,
     warnings: Vec<String>,
     paper_check_ok: Option<bool>,
+    /// When the run began, before it read any input.
+    started: SystemTime,
 }
 
 /// The stamp of a full run that just left `out_dir` as `made` says. `None` (no stamp, so
@@ -284,10 +287,11 @@ fn stamp_of(experiment: &Path, bytes: &[u8], out_dir: &Path, options: &RunOption
     if crate::data::sha256_hex(text.as_bytes()) != plan.file_sha256 {
         return None;
     }
-    let mut inputs = vec![stamp::Input { path: experiment.to_path_buf(), sha256: stamp::sha256(bytes) }];
-    inputs.extend(plan.dataset.files.iter().map(|f| stamp::Input { path: f.path.clone(), sha256: f.sha256.clone() }));
+    let settled = |path: &Path| stamp::Seen::settled(path, made.started);
+    let mut inputs = vec![stamp::Input { path: experiment.to_path_buf(), sha256: stamp::sha256(bytes), seen: settled(experiment) }];
+    inputs.extend(plan.dataset.files.iter().map(|f| stamp::Input { path: f.path.clone(), sha256: f.sha256.clone(), seen: settled(&f.path) }));
     for (path, _) in plan.side_inputs() {
-        inputs.push(stamp::input(&path)?);
+        inputs.push(stamp::input(&path, made.started)?);
     }
     let listings = vec![stamp::listing(&plan.dataset.dir)?];
     let nodes: Vec<(String, String)> = made.dag.nodes.iter().zip(&made.dag.keys).map(|(n, k)| (n.id.clone(), k.clone())).collect();

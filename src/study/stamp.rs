@@ -14,6 +14,7 @@
 //! alone (it holds modification times and the build).
 
 use std::path::{Path, PathBuf};
+use std::time::{SystemTime, UNIX_EPOCH};
 
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
@@ -21,11 +22,58 @@ use sha2::{Digest, Sha256};
 use crate::pipeline::hash::{build_id, hex};
 use crate::pipeline::staging::list_folder;
 
-/// One file the run read, by its bytes.
+/// One file the run read, by its bytes, and how it stood when it was last known to hold
+/// them: a file whose `seen` is as recorded is not read again.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Input {
     pub path: PathBuf,
     pub sha256: String,
+    /// `None` when the file was changed too shortly before the run to tell from its times
+    /// (then it is hashed next time).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seen: Option<Seen>,
+}
+
+/// A file's size, modification time and status-change time. Every write moves the
+/// status-change time and nothing sets it back, so a file whose three are as recorded has
+/// not been written since.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Seen {
+    pub len: u64,
+    pub mtime_ns: u64,
+    pub ctime_ns: u64,
+}
+
+/// How much older than the run a file's last change must be for its times to vouch for
+/// its bytes: file times come from a clock that may run a tick behind the system's.
+const SETTLED: std::time::Duration = std::time::Duration::from_secs(2);
+
+impl Seen {
+    fn now(path: &Path) -> Option<Seen> {
+        let meta = std::fs::metadata(path).ok()?;
+        Some(Seen { len: meta.len(), mtime_ns: mtime_ns(&meta)?, ctime_ns: ctime_ns(&meta)? })
+    }
+
+    /// `path` as it stands, if its last change came well before `before` (the moment the
+    /// run began reading): then the bytes the run read are the bytes it holds now.
+    pub fn settled(path: &Path, before: SystemTime) -> Option<Seen> {
+        let seen = Seen::now(path)?;
+        let limit = before.checked_sub(SETTLED)?.duration_since(UNIX_EPOCH).ok()?.as_nanos();
+        (u128::from(seen.ctime_ns.max(seen.mtime_ns)) < limit).then_some(seen)
+    }
+}
+
+#[cfg(unix)]
+fn ctime_ns(meta: &std::fs::Metadata) -> Option<u64> {
+    use std::os::unix::fs::MetadataExt;
+    let secs = u64::try_from(meta.ctime()).ok()?;
+    secs.checked_mul(1_000_000_000)?.checked_add(u64::try_from(meta.ctime_nsec()).ok()?)
+}
+
+/// Without a status-change time, the times never vouch: every input is hashed.
+#[cfg(not(unix))]
+fn ctime_ns(_: &std::fs::Metadata) -> Option<u64> {
+    None
 }
 
 /// A folder whose names the run depended on (a file appearing there may change it).
@@ -81,10 +129,11 @@ pub struct Stamp {
     pub paper_check_ok: Option<bool>,
 }
 
-/// What a run read to know the report is still current: the inputs with a fresh hash each.
-pub fn input(path: &Path) -> Option<Input> {
+/// What a run read to know the report is still current: the input hashed afresh.
+/// `started`: when the run began reading its inputs.
+pub fn input(path: &Path, started: SystemTime) -> Option<Input> {
     let bytes = std::fs::read(path).ok()?;
-    Some(Input { path: path.to_path_buf(), sha256: hex(&Sha256::digest(&bytes)) })
+    Some(Input { path: path.to_path_buf(), sha256: sha256(&bytes), seen: Seen::settled(path, started) })
 }
 
 pub fn listing(dir: &Path) -> Option<Listing> {
@@ -94,7 +143,7 @@ pub fn listing(dir: &Path) -> Option<Listing> {
 }
 
 fn mtime_ns(meta: &std::fs::Metadata) -> Option<u64> {
-    let since = meta.modified().ok()?.duration_since(std::time::UNIX_EPOCH).ok()?;
+    let since = meta.modified().ok()?.duration_since(UNIX_EPOCH).ok()?;
     u64::try_from(since.as_nanos()).ok()
 }
 
@@ -176,12 +225,25 @@ impl Stamp {
         if self.request != *request {
             return None;
         }
-        let experiment_hash = sha256(experiment_bytes);
-        for recorded in &self.inputs {
-            let now = if recorded.path == request.experiment { experiment_hash.clone() } else { input(&recorded.path)?.sha256 };
-            if now != recorded.sha256 {
+        let started = SystemTime::now();
+        let mut kept = self.clone();
+        for recorded in &mut kept.inputs {
+            if recorded.path == request.experiment {
+                // Read already: hashed as read, whatever its times say.
+                if sha256(experiment_bytes) != recorded.sha256 {
+                    return None;
+                }
+                continue;
+            }
+            // Taken before the bytes are read: a write after this moves the times again.
+            let now = Seen::now(&recorded.path)?;
+            if recorded.seen.as_ref() == Some(&now) {
+                continue;
+            }
+            if sha256(&std::fs::read(&recorded.path).ok()?) != recorded.sha256 {
                 return None;
             }
+            recorded.seen = Seen::settled(&recorded.path, started).filter(|settled| *settled == now);
         }
         if !self.inputs.iter().any(|i| i.path == request.experiment) {
             return None;
@@ -199,7 +261,6 @@ impl Stamp {
         if found.len() != self.outputs.len() || found.iter().zip(&self.outputs).any(|(f, o)| *f != o.path) {
             return None;
         }
-        let mut kept = self.clone();
         for output in &mut kept.outputs {
             match check(&request.out_dir, output, true) {
                 Check::Same => {}
@@ -235,7 +296,7 @@ mod tests {
         let stamp = Stamp {
             request: request.clone(),
             want_pdf: false,
-            inputs: vec![input(&experiment).unwrap()],
+            inputs: vec![input(&experiment, SystemTime::now()).unwrap()],
             listings: vec![listing(dir.path()).unwrap()],
             nodes: vec![("n".into(), "k".into())],
             cache: Vec::new(),
@@ -268,6 +329,53 @@ mod tests {
 
         std::fs::remove_file(&csv).unwrap();
         assert_eq!(stamp.still_current(&request, &text, dir.path()), None);
+    }
+
+    /// A data file beside the experiment, stamped as a run that began `ahead` from now
+    /// would stamp it (a run in the future finds it long settled).
+    fn with_data(dir: &Path, stamp: &Stamp, ahead: std::time::Duration) -> (PathBuf, Stamp) {
+        let data = dir.join("seatings.csv");
+        std::fs::write(&data, b"site,x\nP01,1.000\n").unwrap();
+        let mut stamp = stamp.clone();
+        stamp.inputs.push(input(&data, SystemTime::now() + ahead).unwrap());
+        stamp.listings = vec![listing(dir).unwrap()];
+        (data, stamp)
+    }
+
+    #[test]
+    fn an_input_is_read_again_only_when_its_times_moved() {
+        let (dir, request, text, stamp) = setup();
+        let (data, stamp) = with_data(dir.path(), &stamp, std::time::Duration::from_secs(10));
+        assert!(stamp.inputs[1].seen.is_some(), "settled before a run 10 s from now");
+        assert_eq!(stamp.still_current(&request, &text, dir.path()), Some(stamp.clone()));
+
+        // Same bytes, new times: hashed, still current, and not vouched for by times that
+        // moved just now.
+        set_mtime(&data, 1_000_000);
+        let kept = stamp.still_current(&request, &text, dir.path()).expect("touched but unchanged");
+        assert_eq!(kept.inputs[1].seen, None);
+        assert_eq!(kept.inputs[1].sha256, stamp.inputs[1].sha256);
+        assert_eq!(kept.still_current(&request, &text, dir.path()), Some(kept.clone()));
+    }
+
+    #[test]
+    fn an_input_edited_with_its_size_and_modification_time_put_back_is_noticed() {
+        let (dir, request, text, stamp) = setup();
+        let (data, stamp) = with_data(dir.path(), &stamp, std::time::Duration::from_secs(10));
+        let Some(Seen { mtime_ns, .. }) = stamp.inputs[1].seen else { panic!("settled") };
+        std::fs::write(&data, b"site,x\nP01,2.000\n").unwrap();
+        let file = std::fs::File::options().write(true).open(&data).unwrap();
+        file.set_modified(UNIX_EPOCH + std::time::Duration::from_nanos(mtime_ns)).unwrap();
+        assert_eq!(Seen::now(&data).map(|s| (s.len, s.mtime_ns)), stamp.inputs[1].seen.as_ref().map(|s| (s.len, s.mtime_ns)));
+        assert_eq!(stamp.still_current(&request, &text, dir.path()), None);
+    }
+
+    #[test]
+    fn a_file_changed_just_before_the_run_is_not_vouched_for_by_its_times() {
+        let (dir, _, _, stamp) = setup();
+        let (data, stamp) = with_data(dir.path(), &stamp, std::time::Duration::ZERO);
+        assert_eq!(stamp.inputs[1].seen, None);
+        assert!(Seen::settled(&data, SystemTime::now() + SETTLED + std::time::Duration::from_secs(1)).is_some());
     }
 
     #[test]
