@@ -9,6 +9,7 @@ use std::path::Path;
 use super::error::StudyError;
 use super::paths::display_path;
 use crate::experiment::Plan;
+use crate::experiment::plan::EnsembleFolder;
 use crate::registration::parameters::CostSites;
 use crate::report::model::EnsembleInfo;
 use crate::tables::Published;
@@ -65,14 +66,19 @@ pub fn eq8_input(plan: &Plan, published: Option<&Published>, info: Option<&Ensem
             _ => None,
         })
         .unwrap_or_else(|| "base".into());
-    let mut readings = Vec::new();
-    for (cost_sites, folder) in [(own_reading, own), ("training".to_string(), other)] {
+    let read = |cost_sites: String, folder: &EnsembleFolder| -> Result<Option<ReadingMembers>, StudyError> {
         let file = folder.dir.join("members.csv");
         let Ok(bytes) = std::fs::read(&file) else { return Ok(None) };
         let variants = parse_member_means(&bytes, &file)?;
         let shown = if folder.dir.is_relative() { folder.dir.display().to_string() } else { folder.reference.clone() };
-        readings.push(ReadingMembers { cost_sites, folder: shown, variants });
-    }
+        Ok(Some(ReadingMembers { cost_sites, folder: shown, variants }))
+    };
+    // Two files of 7 000 rows each, read side by side: this runs before any node starts.
+    let (first, second) = rayon::join(|| read(own_reading, own), || read("training".to_string(), other));
+    // As read one after the other: a missing first file is "no readings", whatever the second.
+    let Some(first) = first? else { return Ok(None) };
+    let Some(second) = second? else { return Ok(None) };
+    let readings = vec![first, second];
     let stars = info.and_then(|i| i.summary.as_ref()).map(|s| s.paper_effects.as_slice()).unwrap_or_default();
     let (contrasts, means) = to_place(&plan.variants, published, stars);
     Ok(Some(Eq8ReadingsInput { readings, contrasts, means }))
