@@ -17,6 +17,12 @@ use regpipe::study::RunOptions;
 use regpipe::study::export::ExportTarget;
 use regpipe::{commands, exit};
 
+/// The ensemble's members allocate tens of thousands of small blocks each, from both
+/// threads at once: mimalloc serves them in 0.87 of the system allocator's time (README.md,
+/// "Build time"). Library code and tests keep the system allocator.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 /// Reproducible robot registration studies: registration strategies, their translation
 /// errors, the statistics of Van Wyk & Marvel (IEEE T-ASE 2018) and a self-contained report.
 #[derive(Parser)]
