@@ -164,8 +164,8 @@ enum Done {
 /// `compute_members`, with member 0's study already made (the probe's) when given. Every
 /// member's study and each run of its budget is a task; the tasks are laid out in member
 /// order and taken one after another by every worker thread (no batches, no barrier), and
-/// their results are put back in that order as they come in, so only the tasks in flight
-/// wait in memory.
+/// their results are put back in that order as they come in: only a result that comes in
+/// ahead of its turn waits in memory.
 fn compute_members_with(
     ensemble: &Ensemble,
     members: &[u64],
