@@ -117,6 +117,21 @@ pub fn spearman(x: &[f64], y: &[f64]) -> Result<PearsonResult, StatsError> {
     pearson(&average_ranks(x), &average_ranks(y))
 }
 
+/// Average ranks by a comparison sort: what the bucket sort is tested against.
+#[cfg(test)]
+pub(crate) fn ranks_by_comparison(xs: &[f64]) -> Vec<f64> {
+    let mut order: Vec<usize> = (0..xs.len()).collect();
+    order.sort_by(|&a, &b| xs[a].total_cmp(&xs[b]));
+    let mut ranks = vec![0.0; xs.len()];
+    let mut start = 0;
+    while start < order.len() {
+        let end = (start..order.len()).find(|&e| xs[order[e]] != xs[order[start]]).unwrap_or(order.len());
+        order[start..end].iter().for_each(|&i| ranks[i] = (start + 1 + end) as f64 / 2.0);
+        start = end;
+    }
+    ranks
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -131,18 +146,6 @@ mod tests {
     /// bunched behind one outlier, with ties, constant, with both zeros.
     #[test]
     fn the_bucket_sort_ranks_as_a_comparison_sort_does() {
-        fn by_comparison(xs: &[f64]) -> Vec<f64> {
-            let mut order: Vec<usize> = (0..xs.len()).collect();
-            order.sort_by(|&a, &b| xs[a].total_cmp(&xs[b]));
-            let mut ranks = vec![0.0; xs.len()];
-            let mut start = 0;
-            while start < order.len() {
-                let end = (start..order.len()).find(|&e| xs[order[e]] != xs[order[start]]).unwrap_or(order.len());
-                order[start..end].iter().for_each(|&i| ranks[i] = (start + 1 + end) as f64 / 2.0);
-                start = end;
-            }
-            ranks
-        }
         let mut stream = crate::random::Stream::for_node(5, "ranks");
         let spread: Vec<f64> = (0..500).map(|_| stream.uniform()).collect();
         let outlier: Vec<f64> = (0..300).map(|i| if i == 17 { 1e9 } else { 1.0 + stream.uniform() * 1e-3 }).collect();
@@ -152,7 +155,7 @@ mod tests {
         for xs in [spread, outlier, ties, zeros, vec![2.5; 90]] {
             let mut ranks = Vec::new();
             average_ranks_into(&xs, &mut buffers, &mut ranks);
-            assert_eq!(ranks, by_comparison(&xs));
+            assert_eq!(ranks, ranks_by_comparison(&xs));
         }
     }
 

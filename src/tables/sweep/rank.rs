@@ -342,18 +342,7 @@ mod tests {
     #[test]
     fn a_replicate_is_the_pattern_by_pattern_rho_bit_for_bit() {
         fn by_pattern(patterns: &[Pattern], weights: &[u32]) -> Option<f64> {
-            let ranks_of = |xs: &[f64]| {
-                let mut order: Vec<usize> = (0..xs.len()).collect();
-                order.sort_by(|&a, &b| xs[a].total_cmp(&xs[b]));
-                let mut ranks = vec![0.0; xs.len()];
-                let mut start = 0;
-                while start < order.len() {
-                    let end = (start..order.len()).find(|&e| xs[order[e]] != xs[order[start]]).unwrap_or(order.len());
-                    order[start..end].iter().for_each(|&i| ranks[i] = (start + 1 + end) as f64 / 2.0);
-                    start = end;
-                }
-                ranks
-            };
+            let ranks_of = crate::stats::spearman::ranks_by_comparison;
             let (mut diagonals, mut means) = (Vec::new(), Vec::new());
             for p in patterns {
                 let (mut sum, mut n) = (0.0, 0u64);

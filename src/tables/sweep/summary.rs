@@ -30,8 +30,7 @@ pub(super) fn summarise(
     let resamples = if input.row_details { input.resamples } else { 0 };
     // Each size draws from its own stream: the sizes are summarised side by side, and the
     // first error in size order is the one reported.
-    let summaries: Vec<Result<SizeSummary, TablesError>> =
-        sizes.par_iter().map(|fits| size_summary(input, prepared, fits, rows, orders, resamples)).collect();
+    let summaries: Vec<Result<SizeSummary, TablesError>> = sizes.par_iter().map(|fits| size_summary(input, prepared, fits, rows, orders, resamples)).collect();
     let mut summaries = summaries.into_iter().collect::<Result<Vec<_>, _>>()?;
     adjust_over_sizes(&mut summaries.iter_mut().map(|s| &mut s.spearman_diagonal).collect::<Vec<_>>(), 1.0 - input.confidence)
         .map_err(|source| TablesError::SweepStats { id: input.id.clone(), size: 0, source })?;
