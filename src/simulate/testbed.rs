@@ -256,6 +256,11 @@ impl Locator<'_> {
         SimulateError::Field { path: self.path.to_path_buf(), line, column, field: field.to_string(), expected: expected.into() }
     }
 
+    /// A table the file lacks has no place of its own: the message points at line 1.
+    fn absent(&self, field: &str, expected: &str) -> SimulateError {
+        self.field(0..0, field, expected)
+    }
+
     fn finite(&self, value: &Spanned<f64>, field: &str) -> Result<f64, SimulateError> {
         let v = *value.get_ref();
         if v.is_finite() { Ok(v) } else { Err(self.field(value.span(), field, format!("a finite number, found {v}"))) }
@@ -345,13 +350,7 @@ impl Testbed {
                     return Err(at.field(base.x_mm.span(), "base", "no [base] table when the testbed has [[robot]] tables (each has its own `base`)"));
                 }
                 if raw.robot.is_empty() {
-                    return Err(SimulateError::Field {
-                        path: path.to_path_buf(),
-                        line: 1,
-                        column: 1,
-                        field: "robot".into(),
-                        expected: "at least one [[robot]] table".into(),
-                    });
+                    return Err(at.absent("robot", "at least one [[robot]] table"));
                 }
                 let mut robots: Vec<TestbedRobot> = Vec::new();
                 for arm in &raw.robot {
@@ -385,13 +384,7 @@ impl Testbed {
             let raw: RawTestbed<RawRobot> = toml::from_str(text).map_err(toml_error)?;
             Testbed::check(raw, text, path, |at, raw| {
                 let Some(base) = &raw.base else {
-                    return Err(SimulateError::Field {
-                        path: path.to_path_buf(),
-                        line: 1,
-                        column: 1,
-                        field: "base".into(),
-                        expected: "a [base] table beside [robot]".into(),
-                    });
+                    return Err(at.absent("base", "a [base] table beside [robot]"));
                 };
                 Ok(vec![TestbedRobot {
                     id: None,
@@ -435,13 +428,7 @@ impl Testbed {
         let site_ids: BTreeSet<&str> = sites.iter().map(|s| s.id.as_str()).collect();
 
         if raw.phase.is_empty() {
-            return Err(SimulateError::Field {
-                path: path.to_path_buf(),
-                line: 1,
-                column: 1,
-                field: "phase".into(),
-                expected: "at least one [[phase]] table".into(),
-            });
+            return Err(at.absent("phase", "at least one [[phase]] table"));
         }
         let mut phases: Vec<PhasePlan> = Vec::new();
         for phase in &raw.phase {
