@@ -16,6 +16,7 @@ use crate::experiment::{ExperimentSource, read_experiment};
 use crate::formats::ensemble_summary::{Seeds, Vary};
 use crate::pipeline::hash::KeyHasher;
 use crate::simulate::{Testbed, parameter, parameter_names, set_parameter};
+use crate::tables::{Published, read_published};
 use crate::source_location::{line_column, toml_error_location};
 
 #[derive(Deserialize)]
@@ -112,6 +113,8 @@ pub const DEFAULT_SWEEP_MAX_SUBSETS: usize = 50;
 pub struct Sources {
     pub experiment: Arc<ExperimentSource>,
     pub peg: Option<Arc<ExperimentSource>>,
+    /// The paper's numbers the experiment names.
+    pub published: Option<Arc<Published>>,
 }
 
 /// Which member: its index, seed and parameter values (in grid order).
@@ -255,11 +258,13 @@ impl Ensemble {
             Some(m) if *m.get_ref() > 0 => *m.get_ref() as u64,
             Some(m) => return Err(at.invalid(m.span(), "ensemble.budget_members", format!("{}: expected a positive whole number", m.get_ref()))),
         };
+        let experiment_source = read_experiment(&experiment)?;
+        let published = experiment_source.published();
         let sources = Sources {
-            experiment: Arc::new(read_experiment(&experiment)?),
+            experiment: Arc::new(experiment_source),
             peg: testbed.peg.as_ref().map(|peg| read_experiment(&peg.experiment).map(Arc::new)).transpose()?,
+            published: published.as_deref().map(read_published).transpose()?.map(Arc::new),
         };
-        let published = sources.experiment.published();
         let mut ensemble = Ensemble {
             file: path.to_path_buf(),
             id,

@@ -311,7 +311,7 @@ pub fn study(ensemble: &Ensemble, spec: &MemberSpec) -> Result<MemberStudy, Stud
     }
     // What the member's row and verdicts read: the paper's tables and the verdicts, not
     // the report or its further evidence (bootstrap, refits), which no member column records.
-    let mut nodes = graph::nodes(&plan, graph::Scope::Tables)?;
+    let mut nodes = graph::nodes(&plan, graph::Scope::Tables, ensemble.sources.published.as_deref())?;
     drop_unread(&mut nodes);
     for node in &mut nodes {
         match &mut node.input {

@@ -119,9 +119,8 @@ pub fn context(ensemble: &Ensemble) -> Result<EnsembleContext, EnsembleError> {
 
 /// Member 0's study (the probe) and the context it makes.
 fn probe(ensemble: &Ensemble) -> Result<(MemberStudy, EnsembleContext), EnsembleError> {
-    let published = ensemble.published.as_deref().map(crate::tables::read_published).transpose()?;
     let probe = study_member(ensemble, &ensemble.member(0))?;
-    let context = EnsembleContext::new(ensemble, &probe, published);
+    let context = EnsembleContext::new(ensemble, &probe, ensemble.sources.published.as_deref().cloned());
     Ok((probe, context))
 }
 

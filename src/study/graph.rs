@@ -372,7 +372,8 @@ fn labels(plan: &Plan) -> Vec<VariantLabel> {
 }
 
 pub fn build(plan: &Plan) -> Result<Dag<NodeInput>, StudyError> {
-    Ok(Dag::new(nodes(plan, Scope::Study)?)?)
+    let published = plan.published.as_deref().map(tables::read_published).transpose()?;
+    Ok(Dag::new(nodes(plan, Scope::Study, published.as_ref())?)?)
 }
 
 /// Which of the study's nodes `nodes` builds.
@@ -398,8 +399,10 @@ pub fn fit_nodes(plan: &Plan) -> Vec<Node<NodeInput>> {
     nodes
 }
 
-/// The study's nodes in `scope`, in declaration order, before they are keyed.
-pub fn nodes(plan: &Plan, scope: Scope) -> Result<Vec<Node<NodeInput>>, StudyError> {
+/// The study's nodes in `scope`, in declaration order, before they are keyed;
+/// `published` is the paper's numbers the plan names (`plan.published`), read by the caller
+/// (an ensemble reads them once for all its members).
+pub fn nodes(plan: &Plan, scope: Scope, published: Option<&Published>) -> Result<Vec<Node<NodeInput>>, StudyError> {
     let mut nodes = fit_nodes(plan);
     let all_evaluations: Vec<String> = plan.variants.iter().map(|v| evaluate_id(&v.id)).collect();
     nodes.push(Node {
@@ -414,9 +417,8 @@ pub fn nodes(plan: &Plan, scope: Scope) -> Result<Vec<Node<NodeInput>>, StudyErr
     });
     let mut report_deps: Vec<String> = plan.variants.iter().flat_map(|v| [register_id(&v.id), evaluate_id(&v.id)]).collect();
     report_deps.extend(["table1".to_string(), "table2".to_string()]);
-    let published = plan.published.as_deref().map(tables::read_published).transpose()?;
-    let paper_r = published.as_ref().map(|p| p.section5.r_max_error);
-    let paper_r_pair = published.as_ref().map(|p| [p.section5.r_max_error, p.section5.r_mean_error]);
+    let paper_r = published.map(|p| p.section5.r_max_error);
+    let paper_r_pair = published.map(|p| [p.section5.r_max_error, p.section5.r_mean_error]);
     let reconstructed =
         plan.dataset.provenance.as_ref().is_some_and(|p| p.source == Source::Reconstructed || p.peg_trials_source == Some(Source::Reconstructed));
     let mut validation_deps = Vec::new();
@@ -462,7 +464,7 @@ pub fn nodes(plan: &Plan, scope: Scope) -> Result<Vec<Node<NodeInput>>, StudyErr
     };
     conclusions_deps.extend(validation_deps.iter().filter(|id| *id == section5_node).cloned());
     if scope == Scope::Study {
-        evidence_nodes(plan, published.as_ref(), reconstructed, validation_deps, &mut nodes, &mut report_deps);
+        evidence_nodes(plan, published, reconstructed, validation_deps, &mut nodes, &mut report_deps);
         // Reads every fit: a mirrored site file flips them all.
         let deps = plan.variants.iter().map(|v| register_id(&v.id)).collect();
         nodes.push(Node { id: ORIENTATION_ID.into(), input: NodeInput::Orientation(orientation_input(plan)), deps });
@@ -498,7 +500,7 @@ pub fn nodes(plan: &Plan, scope: Scope) -> Result<Vec<Node<NodeInput>>, StudyErr
     }
     report_deps.push(CONCLUSIONS_ID.into());
     let ensemble = super::report_ensemble::ensemble_info(plan)?;
-    if let Some(input) = super::report_ensemble::eq8_input(plan, published.as_ref(), ensemble.as_ref())? {
+    if let Some(input) = super::report_ensemble::eq8_input(plan, published, ensemble.as_ref())? {
         nodes.push(Node { id: EQ8_READINGS_ID.into(), input: NodeInput::Eq8Readings(Box::new(input)), deps: Vec::new() });
         report_deps.push(EQ8_READINGS_ID.into());
     }
@@ -517,7 +519,7 @@ pub fn nodes(plan: &Plan, scope: Scope) -> Result<Vec<Node<NodeInput>>, StudyErr
         trial_count: plan.dataset.peg_trials.as_ref().map_or(0, Vec::len),
         excluded: plan.excluded.clone(),
         variants: plan.variants.clone(),
-        published,
+        published: published.cloned(),
         ensemble,
     };
     nodes.push(Node { id: "report".into(), input: NodeInput::Report(Box::new(report)), deps: report_deps });
