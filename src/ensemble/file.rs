@@ -16,8 +16,8 @@ use crate::experiment::{ExperimentSource, read_experiment};
 use crate::formats::ensemble_summary::{Seeds, Vary};
 use crate::pipeline::hash::KeyHasher;
 use crate::simulate::{Testbed, parameter, parameter_names, set_parameter};
-use crate::tables::{Published, read_published};
 use crate::source_location::{line_column, toml_error_location};
+use crate::tables::{Published, read_published};
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
