@@ -316,13 +316,9 @@ pub fn study(ensemble: &Ensemble, spec: &MemberSpec) -> Result<MemberStudy, Stud
     for node in &mut nodes {
         match &mut node.input {
             // Each member samples its own subsets: the same sample for every testbed would
-            // make one unlucky draw of a size look like a property of the size.
-            // A member keeps each size's median and the knee, not the rank correlation's
-            // interval: no site-block resample is drawn.
-            NodeInput::Sweep(sweep) => {
-                sweep.seed = spec.seed;
-                sweep.resamples = 0;
-            }
+            // make one unlucky draw of a size look like a property of the size. (A member's
+            // sweep has no row details: no rank correlation, so no site-block resample.)
+            NodeInput::Sweep(sweep) => sweep.seed = spec.seed,
             // A member keeps the verdict words, which read the tests' p values: no interval
             // is shown, so none is resampled.
             NodeInput::Conclusions(conclusions) => conclusions.resamples = 0,

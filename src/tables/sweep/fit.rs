@@ -105,14 +105,16 @@ fn fit_size(prepared: &Prepared, k: usize, chosen: &Chosen, rows: &mut SweepRows
                     fits.ill_conditioned += 1;
                     continue;
                 }
-                fits.honest.add(prepared, &fit, rows.len() - 1);
+                if prepared.row_details {
+                    fits.honest.add(prepared, &fit, rows.len() - 1);
+                }
                 made.push(rows.len() - 1);
                 kept.push(fit);
             }
-            if let Some(pattern) = Pattern::of(&kept) {
+            if !kept.is_empty() {
                 fits.valid.extend_from_slice(&made);
                 fits.groups.push(made);
-                fits.patterns.push(pattern);
+                fits.patterns.extend(Pattern::of(&kept).filter(|_| prepared.row_details));
             }
         }
     }
@@ -163,7 +165,8 @@ fn transform(prepared: &Prepared, order: &[u16]) -> Option<Matrix4<f64>> {
 fn fit_one(prepared: &Prepared, order: Vec<u16>) -> Option<Scored> {
     let matrix = transform(prepared, &order)?;
     let in_subset = |pool: Option<usize>| pool.is_some_and(|p| order.contains(&(p as u16)));
-    let mut per_target = vec![(0.0, 0u32); prepared.targets.len()];
+    // Per target only for the readings over patterns, which only the written outputs show.
+    let mut per_target = if prepared.row_details { vec![(0.0, 0u32); prepared.targets.len()] } else { Vec::new() };
     let (mut sum_mm, mut n, mut max_mm, mut held_out_sites) = (0.0, 0u32, f64::NEG_INFINITY, 0u32);
     for (t, target) in prepared.targets.iter().enumerate() {
         if in_subset(target.pool) {
@@ -176,7 +179,9 @@ fn fit_one(prepared: &Prepared, order: Vec<u16>) -> Option<Scored> {
             site_sum += e;
             max_mm = max_mm.max(e);
         }
-        per_target[t] = (site_sum, target.readings.len() as u32);
+        if let Some(at) = per_target.get_mut(t) {
+            *at = (site_sum, target.readings.len() as u32);
+        }
         sum_mm += site_sum;
         n += target.readings.len() as u32;
     }

@@ -48,9 +48,11 @@ pub struct SweepInput {
     /// The pooled localisation error FLE² of the dataset's repeated seatings (SPEC §14),
     /// for each fit's predicted error; `None` without repeats.
     pub fle_sq_mm2: Option<f64>,
-    /// Each row's hull area and predicted error, and the bootstrap interval of the rank
-    /// correlation, which only the written outputs show: an ensemble member keeps the
-    /// summary alone and leaves them out (zero, `None`).
+    /// Each row's hull area and predicted error, and the readings over patterns (the rank
+    /// correlation with its interval, the honest figures of the best and worst pattern),
+    /// which only the written outputs show: an ensemble member keeps each size's spread,
+    /// best and worst pattern, knee and order effect, and leaves them out (zero, `None`,
+    /// not tested).
     pub row_details: bool,
     /// Site-block bootstrap resamples of the rank correlation (0: none).
     pub resamples: usize,

@@ -6,7 +6,7 @@ use rayon::prelude::*;
 use super::SweepInput;
 use super::order::order_effect;
 use super::rank::{adjust_over_sizes, rank_correlation};
-use super::result::{Knee, PatternScore, SizeSummary, SweepRows, SweepSummary};
+use super::result::{Knee, PatternScore, SizeSummary, SpearmanSummary, SweepRows, SweepSummary};
 use super::working::{Honest, Prepared, RowOrders, SizeFits};
 use crate::random::Stream;
 use crate::stats::quantile_linear;
@@ -76,8 +76,12 @@ fn size_summary(
     let pattern = |row: Option<usize>, honest: Option<f64>| {
         row.map(|r| PatternScore { sites: prepared.site_names(&orders[r]), mean_mm: rows.mean_mm[r], honest_mean_mm: honest })
     };
-    let mut stream = Stream::for_node(input.seed, &format!("sweep/{}/size-{}/rank", input.id, fits.size));
-    let spearman_diagonal = rank_correlation(&fits.patterns, prepared.targets.len(), resamples, input.confidence, &mut stream).map_err(error())?;
+    let spearman_diagonal = if input.row_details {
+        let mut stream = Stream::for_node(input.seed, &format!("sweep/{}/size-{}/rank", input.id, fits.size));
+        rank_correlation(&fits.patterns, prepared.targets.len(), resamples, input.confidence, &mut stream).map_err(error())?
+    } else {
+        SpearmanSummary::default()
+    };
     Ok(SizeSummary {
         size: fits.size,
         subsets: fits.attempted,

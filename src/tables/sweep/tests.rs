@@ -243,11 +243,16 @@ fn the_rank_correlation_is_per_triple_and_deterministic() {
     assert!(ci[0] <= ci[1] && rank.p_holm == rank.p_bootstrap, "one size: Holm over one");
     let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap().install(|| sweep(&input).unwrap());
     assert_eq!(one, got);
-    // A member (no row details) keeps rho but draws no bootstrap.
+    // A member (no row details) keeps each size's spread and patterns, not the readings
+    // over patterns.
     input.row_details = false;
     let member = sweep(&input).unwrap();
-    assert_eq!(member.summary.sizes[0].spearman_diagonal.rho, rank.rho);
-    assert_eq!(member.summary.sizes[0].spearman_diagonal.ci, None);
+    assert_eq!(member.summary.sizes[0].spearman_diagonal, SpearmanSummary::default());
+    assert_eq!(member.summary.sizes[0].median_mm, got.summary.sizes[0].median_mm);
+    assert_eq!(member.summary.sizes[0].best.as_ref().map(|b| (&b.sites, b.mean_mm)), got.summary.sizes[0].best.as_ref().map(|b| (&b.sites, b.mean_mm)));
+    assert_eq!(member.summary.sizes[0].best.as_ref().and_then(|b| b.honest_mean_mm), None);
+    assert_eq!(member.summary.order_effect, got.summary.order_effect);
+    assert_eq!(member.rows.mean_mm, got.rows.mean_mm);
 }
 
 /// The committed crpi-ur5 least-squares sweep: P03, P06 and P08 lie 1.531 mm from a line
