@@ -27,6 +27,8 @@ pub mod sourced;
 mod tests;
 pub mod truth;
 
+use std::borrow::Cow;
+
 use serde::{Deserialize, Serialize};
 
 use super::contrasts::{self, Contrast};
@@ -304,11 +306,21 @@ const TOST: &str = "paired-t-tost";
 /// How the node names the sensitivity test.
 pub const PAIRED_T: &str = "paired-t";
 
-/// A conclusion's input and evidence together, as every rule reads them.
+/// A conclusion's input and evidence together, as every rule reads them, with each
+/// variant's own held-out scores (`own_held_out`), gathered once for all the contrasts.
 #[derive(Clone, Copy)]
 struct Judging<'a> {
     input: &'a ConclusionsInput,
     evidence: Evidence<'a>,
+    own: &'a [VariantHeldOut],
+}
+
+impl<'a> Judging<'a> {
+    /// Runs `rule` on `input` and `evidence` with every variant's own held-out scores.
+    fn with<T>(input: &'a ConclusionsInput, evidence: Evidence<'a>, rule: impl FnOnce(Judging) -> T) -> T {
+        let own: Vec<VariantHeldOut> = input.variants.iter().map(|v| own_held_out_of(evidence, v)).collect();
+        rule(Judging { input, evidence, own: &own })
+    }
 }
 
 impl Judging<'_> {
@@ -318,22 +330,23 @@ impl Judging<'_> {
 }
 
 pub fn judge(input: &ConclusionsInput, evidence: Evidence) -> Conclusions {
-    let j = Judging { input, evidence };
-    let sites = rules::scored_sites(evidence.errors);
-    let rows = vec![
-        compared(j, 1, rules::MORE_POINTS, rules::more_points(input, &sites)),
-        compared(j, 2, rules::LEARNING, rules::learning_gains(input, evidence.table2)),
-        compared(j, 3, rules::LARGER, rules::larger_patterns(input)),
-        correlations::max_error_indicator(input, evidence.section5),
-    ];
-    Conclusions {
-        confidence: input.confidence,
-        min_effect_mm: input.min_effect_mm,
-        resamples: input.resamples,
-        seed: input.seed,
-        rows,
-        table2_adjacent: table2_adjacent(j),
-    }
+    Judging::with(input, evidence, |j| {
+        let sites = rules::scored_sites(evidence.errors);
+        let rows = vec![
+            compared(j, 1, rules::MORE_POINTS, rules::more_points(input, &sites)),
+            compared(j, 2, rules::LEARNING, rules::learning_gains(input, evidence.table2)),
+            compared(j, 3, rules::LARGER, rules::larger_patterns(input)),
+            correlations::max_error_indicator(input, evidence.section5),
+        ];
+        Conclusions {
+            confidence: input.confidence,
+            min_effect_mm: input.min_effect_mm,
+            resamples: input.resamples,
+            seed: input.seed,
+            rows,
+            table2_adjacent: table2_adjacent(j),
+        }
+    })
 }
 
 /// Table II's adjacent rows (row against previous row) on the like-for-like table, Holm
@@ -355,8 +368,15 @@ fn table2_adjacent(j: Judging) -> Vec<ContrastRow> {
 }
 
 /// A variant's own scores at the sites it did not train on (no refits): the primary sample.
-fn own_held_out(j: Judging, v: &ConclusionVariant) -> VariantHeldOut {
-    let scored = j.evidence.errors.iter().flat_map(|rows| rows.iter()).filter(|e| e.variant == v.id).map(|e| (e.site.as_str(), e.rep, e.e_mm)).collect();
+fn own_held_out<'a>(j: Judging<'a>, v: &ConclusionVariant) -> Cow<'a, VariantHeldOut> {
+    match j.own.iter().find(|h| h.variant == v.id) {
+        Some(own) => Cow::Borrowed(own),
+        None => Cow::Owned(own_held_out_of(j.evidence, v)),
+    }
+}
+
+fn own_held_out_of(evidence: Evidence, v: &ConclusionVariant) -> VariantHeldOut {
+    let scored = evidence.errors.iter().flat_map(|rows| rows.iter()).filter(|e| e.variant == v.id).map(|e| (e.site.as_str(), e.rep, e.e_mm)).collect();
     let scores = VariantScores { id: &v.id, label: &v.label, training_sites: &v.training_sites, scored, loso: Err("the primary analysis uses no refits") };
     VariantHeldOut { variant: v.id.clone(), label: v.label.clone(), sites: held_out_sites(&scores), mean_mm: None, mean_ci: None }
 }

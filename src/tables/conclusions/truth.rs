@@ -58,14 +58,16 @@ pub struct TrueContrast {
 /// `Evidence::errors`); `table2` is the run's Table II, which picks conclusion 2's best
 /// three-point fit exactly as the verdict did, so truth and verdict compare one family.
 pub fn truths(input: &ConclusionsInput, noise_free: &[&[ScoredSeating]], table2: &[Table2Row]) -> Vec<Truth> {
-    let j = Judging { input, evidence: Evidence { errors: noise_free, table2, like_for_like: None, section5: None, all_pairs: &[] } };
-    let sites = rules::scored_sites(noise_free);
-    vec![
-        family_truth(&contrasts(j, rules::more_points(input, &sites))),
-        family_truth(&contrasts(j, rules::learning_gains(input, table2))),
-        family_truth(&contrasts(j, rules::larger_patterns(input))),
-        Truth::Undefined,
-    ]
+    let evidence = Evidence { errors: noise_free, table2, like_for_like: None, section5: None, all_pairs: &[] };
+    Judging::with(input, evidence, |j| {
+        let sites = rules::scored_sites(noise_free);
+        vec![
+            family_truth(&contrasts(j, rules::more_points(input, &sites))),
+            family_truth(&contrasts(j, rules::learning_gains(input, table2))),
+            family_truth(&contrasts(j, rules::larger_patterns(input))),
+            Truth::Undefined,
+        ]
+    })
 }
 
 /// The noise-free comparison of each selected contrast; none when the rule found none.
