@@ -99,7 +99,7 @@ pub struct SweepShape {
 impl EnsembleContext {
     /// From the ensemble and one member's study (every member has the same variants,
     /// order and conclusions).
-    pub fn new(ensemble: &Ensemble, study: &MemberStudy, published: Option<Published>) -> EnsembleContext {
+    pub fn new(ensemble: &Ensemble, study: &MemberStudy) -> EnsembleContext {
         EnsembleContext {
             id: ensemble.id.clone(),
             title: ensemble.title.clone(),
@@ -130,7 +130,7 @@ impl EnsembleContext {
                     contrasts: c.primary.contrasts.iter().map(|r| [r.pair.a.clone(), r.pair.b.clone()]).collect(),
                 })
                 .collect(),
-            published,
+            published: ensemble.sources.published.as_deref().cloned(),
             sweeps: study
                 .sweeps
                 .iter()

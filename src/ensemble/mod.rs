@@ -120,7 +120,7 @@ pub fn context(ensemble: &Ensemble) -> Result<EnsembleContext, EnsembleError> {
 /// Member 0's study (the probe) and the context it makes.
 fn probe(ensemble: &Ensemble) -> Result<(MemberStudy, EnsembleContext), EnsembleError> {
     let probe = study_member(ensemble, &ensemble.member(0))?;
-    let context = EnsembleContext::new(ensemble, &probe, ensemble.sources.published.as_deref().cloned());
+    let context = EnsembleContext::new(ensemble, &probe);
     Ok((probe, context))
 }
 

@@ -165,12 +165,7 @@ mod tests {
     fn readings_without_the_report(experiment: &str) -> Files {
         // Relative, as `regpipe run` is given it (a unit test runs in the crate's folder).
         let plan = crate::experiment::load_plan(std::path::Path::new(experiment)).unwrap();
-        let nodes: Vec<_> =
-            graph::nodes(&plan, graph::Scope::Study, plan.published.as_deref().map(crate::tables::read_published).transpose().unwrap().as_ref())
-                .unwrap()
-                .into_iter()
-                .filter(|n| !matches!(n.input, NodeInput::Report(_) | NodeInput::Sweep(_)))
-                .collect();
+        let nodes: Vec<_> = graph::build(&plan).unwrap().nodes.into_iter().filter(|n| !matches!(n.input, NodeInput::Report(_) | NodeInput::Sweep(_))).collect();
         let order = Order::of(&nodes).unwrap();
         let mut results: Vec<Option<Artifact>> = vec![None; nodes.len()];
         for &i in order.levels.iter().flatten() {

@@ -114,7 +114,9 @@ fn fit_size(prepared: &Prepared, k: usize, chosen: &Chosen, rows: &mut SweepRows
             if !kept.is_empty() {
                 fits.valid.extend_from_slice(&made);
                 fits.groups.push(made);
-                fits.patterns.extend(Pattern::of(&kept).filter(|_| prepared.row_details));
+                if prepared.row_details {
+                    fits.patterns.extend(Pattern::of(&kept));
+                }
             }
         }
     }
