@@ -35,7 +35,7 @@ fn committed() -> Vec<(PathBuf, Dataset)> {
 }
 
 fn resolve(file: &Path, dataset: Dataset) -> Result<regpipe::experiment::Plan, ExperimentError> {
-    read_experiment(file).unwrap().resolve(&PlanOptions { dataset: Some(dataset), ..PlanOptions::default() })
+    read_experiment(file).unwrap().resolve(PlanOptions { dataset: Some(dataset), ..PlanOptions::default() })
 }
 
 fn moved(dataset: &Dataset, rotation: &Matrix3<f64>, translation: &Vector3<f64>) -> Dataset {

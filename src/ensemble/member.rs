@@ -208,7 +208,7 @@ pub fn simulate_member(testbed: &Testbed, sources: &Sources, seed: u64, paramete
     let mut fitted = Vec::new();
     if let Some(peg_experiment) = &sources.peg {
         let options = PlanOptions { seatings_only: true, dataset: Some(dataset.clone()), ..PlanOptions::default() };
-        let plan = peg_experiment.resolve(&options)?;
+        let plan = peg_experiment.resolve(options)?;
         let nodes = graph::fit_nodes(&plan);
         let results = compute_nodes(&nodes, &[])?;
         let mut errors = Vec::new();
@@ -246,7 +246,7 @@ pub fn budget_means(ensemble: &Ensemble, spec: &MemberSpec, source: &str, alone:
     let dir = PathBuf::from(format!("{} (simulated, seed {}, error budget)", ensemble.testbed.path.display(), spec.seed));
     let dataset = Dataset::in_memory(dir, simulated.sites, simulated.seatings, simulated.robots);
     let options = PlanOptions { seatings_only: true, dataset: Some(dataset), ..PlanOptions::default() };
-    let plan = ensemble.sources.experiment.resolve(&options)?;
+    let plan = ensemble.sources.experiment.resolve(options)?;
     let nodes = graph::fit_nodes(&plan);
     let results = compute_nodes(&nodes, &[])?;
     let missing = |id: String| StudyError::Pipeline(crate::pipeline::PipelineError::MissingInput { node: "error budget".into(), dependency: id });
@@ -305,7 +305,7 @@ fn compute_nodes(nodes: &[Node<NodeInput>], known: &[Computed]) -> Result<Vec<Op
 pub fn study(ensemble: &Ensemble, spec: &MemberSpec) -> Result<MemberStudy, StudyError> {
     let simulated = simulate_member(&ensemble.testbed, &ensemble.sources, spec.seed, &spec.parameters)?;
     let options = PlanOptions { dataset: Some(simulated.dataset), ..PlanOptions::default() };
-    let mut plan = ensemble.sources.experiment.resolve(&options)?;
+    let mut plan = ensemble.sources.experiment.resolve(options)?;
     for sweep in &mut plan.sweeps {
         sweep.max_subsets = sweep.max_subsets.min(ensemble.sweep_max_subsets);
     }

@@ -80,10 +80,10 @@ pub struct PlanOptions {
 
 /// Reads, parses and resolves the experiment file at `path`.
 pub fn load_plan(path: &Path) -> Result<Plan, ExperimentError> {
-    load_plan_with(path, &PlanOptions::default())
+    load_plan_with(path, PlanOptions::default())
 }
 
-pub fn load_plan_with(path: &Path, options: &PlanOptions) -> Result<Plan, ExperimentError> {
+pub fn load_plan_with(path: &Path, options: PlanOptions) -> Result<Plan, ExperimentError> {
     read_experiment(path)?.resolve(options)
 }
 
@@ -126,8 +126,11 @@ impl ExperimentSource {
         &self.path
     }
 
-    pub fn resolve(&self, options: &PlanOptions) -> Result<Plan, ExperimentError> {
-        self.resolver(options).resolve(self.file.clone())
+    /// The plan against `options`; a dataset given there becomes the plan's (less what
+    /// the experiment excludes), not a copy of it.
+    pub fn resolve(&self, mut options: PlanOptions) -> Result<Plan, ExperimentError> {
+        let dataset = options.dataset.take();
+        self.resolver(&options).resolve(self.file.clone(), dataset)
     }
 
     /// The `published` file the experiment names, relative to its folder (checked when it
@@ -167,7 +170,7 @@ impl Resolver<'_> {
         normalize(&self.path.parent().unwrap_or(Path::new(".")).join(p))
     }
 
-    fn resolve(&self, file: ExperimentFile) -> Result<Plan, ExperimentError> {
+    fn resolve(&self, file: ExperimentFile, dataset: Option<Dataset>) -> Result<Plan, ExperimentError> {
         let e = &file.experiment;
         let id = e.id.get_ref().clone();
         if !valid_experiment_id(&id) {
@@ -178,8 +181,8 @@ impl Resolver<'_> {
             return Err(self.invalid(e.confidence.span(), "experiment.confidence", "expected a number strictly between 0 and 1"));
         }
         let trials = file.validation.trials.as_ref().map(|t| t.get_ref().as_str()).filter(|_| !self.options.seatings_only);
-        let dataset = match &self.options.dataset {
-            Some(dataset) => dataset.clone(),
+        let dataset = match dataset {
+            Some(dataset) => dataset,
             None => {
                 let dataset_dir = self.options.dataset_dir.clone().unwrap_or_else(|| self.relative(e.dataset.get_ref()));
                 if !dataset_dir.is_dir() {

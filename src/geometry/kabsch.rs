@@ -4,7 +4,7 @@
 use nalgebra::{Matrix3, Matrix4, Quaternion, UnitQuaternion, Vector3};
 
 use super::moments::PointMoments;
-use super::symmetric_eigen::{symmetric_eigen, symmetric_eigen3};
+use super::symmetric_eigen::{symmetric_eigen, symmetric_eigenvalues3};
 use super::{DEGENERACY_TOLERANCE_MM, GeometryError, rigid_from_parts};
 
 /// The proper rigid transform T minimising Σ |to_i − T·from_i|²: [`rigid_fit`] on the
@@ -67,7 +67,7 @@ const SCATTER_ROUNDING: f64 = 64.0 * f64::EPSILON;
 /// eigenvalue above the centring's rounding (`SCATTER_ROUNDING`), which the tolerance
 /// alone sits below at board scale (an exactly collinear tilted line would pass it).
 fn require_two_dimensional_spread(scatter: &Matrix3<f64>, count: f64, mean_offset: &Vector3<f64>) -> Result<(), GeometryError> {
-    let values = symmetric_eigen3(scatter)?.values;
+    let values = symmetric_eigenvalues3(scatter)?;
     let about_origin = scatter.trace() + count * mean_offset.norm_squared();
     if (values[1] / count).sqrt() > DEGENERACY_TOLERANCE_MM && values[1] > SCATTER_ROUNDING * about_origin {
         Ok(())
@@ -108,7 +108,7 @@ mod tests {
     /// The RMS distance (mm) of the points from their principal line, sqrt(λ₂ / n).
     fn spread(points: &[Vector3<f64>]) -> f64 {
         let (_, scatter, _) = PointMoments::from_pairs(points[0], points[0], points, points).unwrap().centred();
-        (symmetric_eigen3(&scatter).unwrap().values[1] / points.len() as f64).sqrt()
+        (symmetric_eigenvalues3(&scatter).unwrap()[1] / points.len() as f64).sqrt()
     }
 
     #[test]

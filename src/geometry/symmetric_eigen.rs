@@ -37,6 +37,29 @@ fn rotate(x: f64, y: f64, c: f64, s: f64) -> (f64, f64) {
 /// The decomposition of a symmetric NxN matrix, N = 3 for scatter matrices and N = 4 for
 /// Horn's quaternion matrix; errors on a non-finite entry (index 0).
 pub fn symmetric_eigen<const N: usize>(m: &SMatrix<f64, N, N>) -> Result<SymmetricEigen<N>, GeometryError> {
+    let mut vectors: [[f64; N]; N] = std::array::from_fn(|i| std::array::from_fn(|j| if i == j { 1.0 } else { 0.0 }));
+    let a = jacobi(m, Some(&mut vectors))?;
+    let order = descending(&a);
+    Ok(SymmetricEigen { values: SVector::from_fn(|k, _| a[order[k]][order[k]]), vectors: SMatrix::from_fn(|i, k| vectors[i][order[k]]) })
+}
+
+/// The eigenvalues of `symmetric_eigen`, to the bit, without the vectors (which the
+/// rotations of the matrix never read).
+pub fn symmetric_eigenvalues3(m: &Matrix3<f64>) -> Result<SVector<f64, 3>, GeometryError> {
+    let a = jacobi(m, None)?;
+    let order = descending(&a);
+    Ok(SVector::from_fn(|k, _| a[order[k]][order[k]]))
+}
+
+/// The diagonal's indices, largest value first.
+fn descending<const N: usize>(a: &[[f64; N]; N]) -> [usize; N] {
+    let mut order: [usize; N] = std::array::from_fn(|k| k);
+    order.sort_by(|&x, &y| a[y][y].total_cmp(&a[x][x]));
+    order
+}
+
+/// `m` rotated to diagonal form, the rotations accumulated into `vectors` when given.
+fn jacobi<const N: usize>(m: &SMatrix<f64, N, N>, mut vectors: Option<&mut [[f64; N]; N]>) -> Result<[[f64; N]; N], GeometryError> {
     if m.iter().any(|v| !v.is_finite()) {
         return Err(GeometryError::NonFinite { index: 0 });
     }
@@ -44,7 +67,6 @@ pub fn symmetric_eigen<const N: usize>(m: &SMatrix<f64, N, N>) -> Result<Symmetr
     let scale = symmetric.norm();
     // Plain arrays, rows then columns: the rotations index them many times.
     let mut a: [[f64; N]; N] = std::array::from_fn(|i| std::array::from_fn(|j| symmetric[(i, j)]));
-    let mut vectors: [[f64; N]; N] = std::array::from_fn(|i| std::array::from_fn(|j| if i == j { 1.0 } else { 0.0 }));
     for _sweep in 0..64 {
         let off = pivots::<N>().fold(0.0, |sum, (p, q)| sum + a[q][p].powi(2));
         if off <= (f64::EPSILON * scale).powi(2) * 1e-4 || off == 0.0 {
@@ -68,16 +90,14 @@ pub fn symmetric_eigen<const N: usize>(m: &SMatrix<f64, N, N>) -> Result<Symmetr
             for (x, y) in above[p].iter_mut().zip(from_q[0].iter_mut()) {
                 (*x, *y) = rotate(*x, *y, c, s);
             }
-            for row in a.iter_mut().chain(vectors.iter_mut()) {
+            for row in a.iter_mut().chain(vectors.iter_mut().flat_map(|v| v.iter_mut())) {
                 (row[p], row[q]) = rotate(row[p], row[q], c, s);
             }
             a[q][p] = 0.0;
             a[p][q] = 0.0;
         }
     }
-    let mut order: [usize; N] = std::array::from_fn(|k| k);
-    order.sort_by(|&x, &y| a[y][y].total_cmp(&a[x][x]));
-    Ok(SymmetricEigen { values: SVector::from_fn(|k, _| a[order[k]][order[k]]), vectors: SMatrix::from_fn(|i, k| vectors[i][order[k]]) })
+    Ok(a)
 }
 
 #[cfg(test)]
@@ -129,6 +149,7 @@ mod tests {
             }
             let m = q * Matrix3::from_diagonal(&values) * q.transpose();
             let e = check(&m);
+            assert_eq!(symmetric_eigenvalues3(&m).unwrap().map(f64::to_bits), e.values.map(f64::to_bits), "values alone differ for {m}");
             let mut sorted = [values[0], values[1], values[2]];
             sorted.sort_by(|a, b| b.total_cmp(a));
             for k in 0..3 {
@@ -137,6 +158,7 @@ mod tests {
         }
         assert_eq!(symmetric_eigen3(&Matrix3::zeros()).unwrap().values, Vector3::zeros());
         assert!(symmetric_eigen3(&Matrix3::from_element(f64::NAN)).is_err());
+        assert!(symmetric_eigenvalues3(&Matrix3::from_element(f64::NAN)).is_err());
     }
 
     #[test]

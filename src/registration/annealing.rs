@@ -129,12 +129,26 @@ fn anneal(base: &Matrix4<f64>, cost: &SeatingCost, parameters: &AnnealingParamet
 const LANES: usize = 4;
 
 fn walk<E: ModifierEnergy>(energy: &E, count: usize, parameters: &AnnealingParameters, stream: &mut Stream) -> Walk {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: `walk_avx2` needs AVX2 and nothing else, and the processor has it.
+        return unsafe { walk_avx2(energy, count, parameters, stream) };
+    }
+    walk_in_lanes::<E, LANES>(energy, count, parameters, stream)
+}
+
+/// The walk compiled with AVX2, the lanes in one register: the same IEEE operations
+/// (AVX2 has no fused multiply-add), so the same walk to the bit, in fewer instructions.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn walk_avx2<E: ModifierEnergy>(energy: &E, count: usize, parameters: &AnnealingParameters, stream: &mut Stream) -> Walk {
     walk_in_lanes::<E, LANES>(energy, count, parameters, stream)
 }
 
 /// The walk with `L` proposals evaluated at a time. Proposal k is the k-th three normal
 /// pairs of `stream` whatever was decided before it; the exponentials of the acceptance test come
 /// from a stream split off at the start, so looking ahead never changes what is drawn.
+#[inline(always)]
 fn walk_in_lanes<E: ModifierEnergy, const L: usize>(energy: &E, count: usize, parameters: &AnnealingParameters, stream: &mut Stream) -> Walk {
     let half_n_c = 0.5 * count as f64 * parameters.cooling_c;
     let ln_tau = ln_tau_table(parameters.iterations);
@@ -395,7 +409,8 @@ mod tests {
     }
 
     /// Looking ahead changes nothing: four proposals at a time walk as one at a time do,
-    /// in the rigid form and the general one.
+    /// in the rigid form and the general one, and so does the walk the processor runs
+    /// (with AVX2 where it has it).
     #[test]
     fn the_walk_does_not_depend_on_the_lanes() {
         for (list, seed) in [(&["S01", "S02", "S05"][..], 4), (&["S01", "S04", "S13", "S16", "S10"][..], 5)] {
@@ -407,15 +422,18 @@ mod tests {
                 let mut stream = Stream::for_node(seed, "sa");
                 let walk = match (cost.after(&base), lanes) {
                     (ModifierCost::Rigid(e), 1) => walk_in_lanes::<_, 1>(&e, cost.count(), &parameters, &mut stream),
-                    (ModifierCost::Rigid(e), _) => walk_in_lanes::<_, 4>(&e, cost.count(), &parameters, &mut stream),
+                    (ModifierCost::Rigid(e), 4) => walk_in_lanes::<_, 4>(&e, cost.count(), &parameters, &mut stream),
                     (ModifierCost::General(e), 1) => walk_in_lanes::<_, 1>(&e, cost.count(), &parameters, &mut stream),
-                    (ModifierCost::General(e), _) => walk_in_lanes::<_, 4>(&e, cost.count(), &parameters, &mut stream),
+                    (ModifierCost::General(e), 4) => walk_in_lanes::<_, 4>(&e, cost.count(), &parameters, &mut stream),
+                    (ModifierCost::Rigid(e), _) => walk(&e, cost.count(), &parameters, &mut stream),
+                    (ModifierCost::General(e), _) => walk(&e, cost.count(), &parameters, &mut stream),
                 };
                 (walk.best, walk.accepted)
             };
             let one = walks(1);
             assert!(one.1 > 400, "{one:?}");
             assert_eq!(one, walks(4), "{list:?}");
+            assert_eq!(one, walks(0), "{list:?}");
         }
     }
 

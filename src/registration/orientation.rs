@@ -10,7 +10,7 @@ use nalgebra::{Matrix3, Matrix4, Vector3};
 use serde::{Deserialize, Serialize};
 
 use super::{Fitted, FittedKind};
-use crate::geometry::symmetric_eigen::symmetric_eigen3;
+use crate::geometry::symmetric_eigen::symmetric_eigenvalues3;
 use crate::geometry::{rotation_from_euler_zyx, rotation_part};
 
 /// Training sites are coplanar when their smallest principal spread (RMS distance along
@@ -159,7 +159,7 @@ pub fn coplanarity(points: &[[f64; 3]]) -> Option<f64> {
     let points: Vec<Vector3<f64>> = points.iter().map(|p| Vector3::from(*p)).collect();
     let centroid = points.iter().sum::<Vector3<f64>>() / points.len() as f64;
     let scatter = points.iter().fold(Matrix3::zeros(), |s, p| s + (p - centroid) * (p - centroid).transpose());
-    let values = symmetric_eigen3(&scatter).ok()?.values.map(|v| v.max(0.0));
+    let values = symmetric_eigenvalues3(&scatter).ok()?.map(|v| v.max(0.0));
     (values[0] > 0.0).then(|| (values[2] / values[0]).sqrt())
 }
 

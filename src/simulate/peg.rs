@@ -37,13 +37,21 @@ pub struct SimulatedTrial {
     pub normalised_misalignment: f64,
 }
 
-/// Writes the id of the stream of one trial's noise into `id` (commas separate the parts:
-/// ids never contain one); one buffer serves every trial.
-fn trial_stream_id(id: &mut String, variant: &str, site: &str, rotation_deg: f64, rep: u32) {
+/// The id of the stream of one trial's noise is "simulate/peg,{variant},{site},{rotation},{rep}"
+/// (commas separate the parts: ids never contain one). This writes all but the rep into
+/// `id`, which serves every rep of the site and rotation.
+fn trial_stream_prefix(id: &mut String, variant: &str, site: &str, rotation_deg: f64) {
     use std::fmt::Write;
     id.clear();
     // Writing to a String cannot fail.
-    let _ = write!(id, "simulate/peg,{variant},{site},{rotation_deg},{rep}");
+    let _ = write!(id, "simulate/peg,{variant},{site},{rotation_deg},");
+}
+
+/// The prefix in `id` completed with `rep`.
+fn trial_stream_id(id: &mut String, prefix: usize, rep: u32) {
+    use std::fmt::Write;
+    id.truncate(prefix);
+    let _ = write!(id, "{rep}");
 }
 
 /// Every trial: variants in order of first appearance in `errors`, then sites in `sites`
@@ -79,8 +87,11 @@ pub fn simulate(plan: &PegPlan, sites: &[Site], errors: &[SiteError], seed: u64)
                 return Err(SimulateError::Peg(format!("variant {variant} has no error at site {}", site.id)));
             };
             for rotation_deg in ROTATIONS_DEG {
+                trial_stream_prefix(&mut id, variant, &site.id, rotation_deg);
+                let prefix = id.len();
                 for rep in 1..=plan.reps {
-                    trials.push(one_trial(plan, error, rotation_deg, rep, seed, &mut id));
+                    trial_stream_id(&mut id, prefix, rep);
+                    trials.push(one_trial(plan, error, rotation_deg, rep, seed, &id));
                 }
             }
         }
@@ -92,8 +103,8 @@ pub fn simulate(plan: &PegPlan, sites: &[Site], errors: &[SiteError], seed: u64)
     Ok(all)
 }
 
-fn one_trial(plan: &PegPlan, error: &SiteError, rotation_deg: f64, rep: u32, seed: u64, id: &mut String) -> SimulatedTrial {
-    trial_stream_id(id, &error.variant, &error.site, rotation_deg, rep);
+/// One trial, its noise from the stream `id`.
+fn one_trial(plan: &PegPlan, error: &SiteError, rotation_deg: f64, rep: u32, seed: u64, id: &str) -> SimulatedTrial {
     let mut stream = Stream::for_node(seed, id);
     let dx = error.error_n.x + stream.gaussian(0.0, plan.trial_noise_mm);
     let dy = error.error_n.y + stream.gaussian(0.0, plan.trial_noise_mm);

@@ -91,18 +91,32 @@ impl DhArm {
 
     /// Frames 1..6 in the base frame (frame 0 is the identity).
     pub fn link_frames(&self, q: &Joints) -> [Isometry3<f64>; 6] {
+        self.frames_with(&self.twists(), q)
+    }
+
+    /// The tool frame: flange orientation, origin at the tool point.
+    pub fn tool_pose(&self, q: &Joints) -> Isometry3<f64> {
+        self.tool_pose_with(&self.twists(), q)
+    }
+
+    /// Each link's (sin α, cos α): the same for every joint vector, so a numerical inverse,
+    /// which evaluates hundreds, computes them once.
+    fn twists(&self) -> Twists {
+        self.links.map(|link| link.alpha.sin_cos())
+    }
+
+    fn frames_with(&self, twists: &Twists, q: &Joints) -> [Isometry3<f64>; 6] {
         let mut frames = [Isometry3::identity(); 6];
         let mut current = Isometry3::identity();
-        for (i, (link, angle)) in self.links.iter().zip(q).enumerate() {
-            current *= link_transform(link, *angle);
+        for (i, ((link, twist), angle)) in self.links.iter().zip(twists).zip(q).enumerate() {
+            current *= link_transform(link, *twist, *angle);
             frames[i] = current;
         }
         frames
     }
 
-    /// The tool frame: flange orientation, origin at the tool point.
-    pub fn tool_pose(&self, q: &Joints) -> Isometry3<f64> {
-        self.link_frames(q)[5] * Translation3::from(self.tool)
+    fn tool_pose_with(&self, twists: &Twists, q: &Joints) -> Isometry3<f64> {
+        self.frames_with(twists, q)[5] * Translation3::from(self.tool)
     }
 
     /// The tool point in the base frame (mm).
@@ -136,7 +150,7 @@ impl DhArm {
         let (s1, c1) = theta1.sin_cos();
 
         // R16 = Rz(θ2+θ3+θ4) · Ry(-θ5) · Rz(θ6): a ZYZ decomposition.
-        let r01 = link_transform(&l1, theta1).rotation.to_rotation_matrix();
+        let r01 = link_transform(&l1, l1.alpha.sin_cos(), theta1).rotation.to_rotation_matrix();
         let m = r01.inverse() * flange_rotation;
         let cos5 = (z6.x * s1 - z6.y * c1).clamp(-1.0, 1.0);
         let theta5 = cos5.acos();
@@ -170,8 +184,9 @@ impl DhArm {
     pub fn solve_numeric(&self, tip: &Vector3<f64>, axis: &Vector3<f64>, start: Joints) -> Result<NumericSolution, Unreachable> {
         let axis = axis.normalize();
         let (u, v) = perpendicular_pair(&axis);
+        let twists = self.twists();
         let mut q = start;
-        let mut residual = self.residual(&q, tip, &u, &v);
+        let mut residual = self.residual(&twists, &q, tip, &u, &v);
         let mut damping = 0.0;
         for iteration in 0..=MAX_ITERATIONS {
             let (tip_error, axis_error) = split_residual(&residual);
@@ -181,7 +196,7 @@ impl DhArm {
             if iteration == MAX_ITERATIONS {
                 break;
             }
-            let jacobian = self.jacobian(&q, &u, &v);
+            let jacobian = self.jacobian(&twists, &q, &u, &v);
             let mut improved = false;
             for _ in 0..20 {
                 let normal = jacobian * jacobian.transpose() + Matrix5::identity() * damping;
@@ -191,7 +206,7 @@ impl DhArm {
                 };
                 let step = jacobian.transpose() * (inverse * residual);
                 let candidate: Joints = std::array::from_fn(|i| q[i] - step[i]);
-                let candidate_residual = self.residual(&candidate, tip, &u, &v);
+                let candidate_residual = self.residual(&twists, &candidate, tip, &u, &v);
                 if weighted_norm(&candidate_residual) < weighted_norm(&residual) {
                     q = candidate;
                     residual = candidate_residual;
@@ -213,16 +228,16 @@ impl DhArm {
     }
 
     /// Tip error (mm, 3) and the tool axis's components across the wanted axis (2).
-    fn residual(&self, q: &Joints, tip: &Vector3<f64>, u: &Vector3<f64>, v: &Vector3<f64>) -> Vector5<f64> {
-        let pose = self.tool_pose(q);
+    fn residual(&self, twists: &Twists, q: &Joints, tip: &Vector3<f64>, u: &Vector3<f64>, v: &Vector3<f64>) -> Vector5<f64> {
+        let pose = self.tool_pose_with(twists, q);
         let position_error = pose.translation.vector - tip;
         let tool_axis = pose.rotation * Vector3::z();
         Vector5::new(position_error.x, position_error.y, position_error.z, tool_axis.dot(u), tool_axis.dot(v))
     }
 
     /// Geometric Jacobian of [`Self::residual`]: joint i turns about z_{i-1} through o_{i-1}.
-    fn jacobian(&self, q: &Joints, u: &Vector3<f64>, v: &Vector3<f64>) -> SMatrix<f64, 5, 6> {
-        let frames = self.link_frames(q);
+    fn jacobian(&self, twists: &Twists, q: &Joints, u: &Vector3<f64>, v: &Vector3<f64>) -> SMatrix<f64, 5, 6> {
+        let frames = self.frames_with(twists, q);
         let pose = frames[5] * Translation3::from(self.tool);
         let tip = pose.translation.vector;
         let tool_axis = pose.rotation * Vector3::z();
@@ -238,10 +253,12 @@ impl DhArm {
     }
 }
 
-/// `Rz(θ + offset) · Tz(d) · Tx(a) · Rx(α)`.
-fn link_transform(link: &DhLink, angle: f64) -> Isometry3<f64> {
+/// (sin α, cos α) of each link.
+type Twists = [(f64, f64); 6];
+
+/// `Rz(θ + offset) · Tz(d) · Tx(a) · Rx(α)`, with (sin α, cos α).
+fn link_transform(link: &DhLink, (sa, ca): (f64, f64), angle: f64) -> Isometry3<f64> {
     let (st, ct) = (angle + link.theta_offset).sin_cos();
-    let (sa, ca) = link.alpha.sin_cos();
     let rotation = Matrix3::new(ct, -st * ca, st * sa, st, ct * ca, -ct * sa, 0.0, sa, ca);
     let translation = Vector3::new(link.a * ct, link.a * st, link.d);
     Isometry3::from_parts(Translation3::from(translation), UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(rotation)))

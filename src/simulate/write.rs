@@ -27,12 +27,33 @@ fn rad(value: f64) -> String {
     fixed(value, 9)
 }
 
-/// The number the data layer reads back from `fixed(value, decimals)`: it parses the cell
-/// with `str::parse`, so this is exact.
+/// The number the data layer reads back from `fixed(value, decimals)` (it parses the cell
+/// with `str::parse`), without the text where that is provably the same number: the
+/// printed digits are the whole number R nearest value·10^d, and parsing R·10^-d is
+/// correctly rounded, as is the division R / 10^d of two exact integers. The product
+/// value·10^d rounds by at most an ulp of its own, so its nearest whole number is R
+/// unless it lies within that of a half; then, and for the rare value beyond 2^52, the
+/// text decides.
 fn read_back(value: f64, decimals: usize) -> f64 {
+    if decimals <= 15 {
+        let scale = 10f64.powi(decimals as i32);
+        let scaled = value * scale;
+        let whole = scaled.round();
+        if scaled.abs() < TWO_TO_52 && 0.5 - (scaled - whole).abs() > 2.0 * f64::EPSILON * scaled.abs() {
+            // "-0.000000" is printed "0.000000".
+            return if whole == 0.0 { 0.0 } else { whole / scale };
+        }
+    }
+    read_back_text(value, decimals)
+}
+
+/// `read_back` through the text itself.
+fn read_back_text(value: f64, decimals: usize) -> f64 {
     // Parsing our own fixed-point text cannot fail; the fallback is never taken.
     fixed(value, decimals).parse().unwrap_or(value)
 }
+
+const TWO_TO_52: f64 = 4_503_599_627_370_496.0;
 
 fn read_back_mm(v: nalgebra::Vector3<f64>) -> nalgebra::Vector3<f64> {
     v.map(|x| read_back(x, 6))
@@ -353,6 +374,29 @@ mod tests {
         assert_eq!(mm(-0.0000001), "0.000000");
         assert_eq!(mm(-1.5), "-1.500000");
         assert_eq!(rad(std::f64::consts::PI), "3.141592654");
+    }
+
+    #[test]
+    fn reading_back_without_the_text_is_the_text_to_the_bit() {
+        let mut stream = crate::random::Stream::for_node(7, "read-back");
+        let mut values = vec![0.0, -0.0, 1e-7, -1e-7, 5e-7, -5e-7, 0.5e-9, 2e15, -3e9, f64::NAN, f64::INFINITY, f64::MIN_POSITIVE];
+        for _ in 0..100_000 {
+            let magnitude = 10f64.powf(stream.uniform() * 12.0 - 8.0);
+            values.push((stream.uniform() - 0.5) * magnitude);
+        }
+        // Half-way points of both precisions and their neighbours, where only the text decides.
+        for _ in 0..10_000 {
+            for decimals in [6, 9] {
+                let half = ((stream.below(4_000_000_000) as f64) - 2e9 + 0.5) / 10f64.powi(decimals);
+                values.extend([half, half.next_up(), half.next_down(), half.next_up().next_up(), half.next_down().next_down()]);
+            }
+        }
+        for value in values {
+            for decimals in [6, 9] {
+                let (fast, text) = (read_back(value, decimals), read_back_text(value, decimals));
+                assert!(fast.to_bits() == text.to_bits() || (fast.is_nan() && text.is_nan()), "{value:e} to {decimals}: {fast:e} against {text:e}");
+            }
+        }
     }
 
     #[test]

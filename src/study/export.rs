@@ -167,7 +167,7 @@ fn export_link(plan: &Plan, id: &str, options: &ExportOptions) -> Result<Exporte
 
 /// `regpipe export <experiment.toml> --variant ID --format F [--frames N,R]`.
 pub fn export(experiment: &Path, options: &ExportOptions) -> Result<Exported, StudyError> {
-    let plan = match load_plan_with(experiment, &PlanOptions { accept_scale: options.accept_scale, ..PlanOptions::default() }) {
+    let plan = match load_plan_with(experiment, PlanOptions { accept_scale: options.accept_scale, ..PlanOptions::default() }) {
         Err(ExperimentError::Scale(mismatch)) => {
             let hint = "To export anyway (the pose is then fitted to the numbers as they are), pass --accept-scale.";
             return Err(ExperimentError::from(ScaleMismatch { hint: Some(hint.into()), ..*mismatch }).into());

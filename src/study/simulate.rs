@@ -77,7 +77,7 @@ pub fn seatings_plan(experiment: &Path, testbed: &Testbed, dataset: &SimulatedDa
     let dir = PathBuf::from(format!("{} (simulated)", testbed.path.display()));
     let dataset: Dataset = to_dataset(&dir, testbed, &seatings)?;
     let options = PlanOptions { seatings_only: true, dataset: Some(dataset), ..PlanOptions::default() };
-    Ok(load_plan_with(experiment, &options)?)
+    Ok(load_plan_with(experiment, options)?)
 }
 
 /// Each variant's registration error at each site of `plan`: its Register and Evaluate

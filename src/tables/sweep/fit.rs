@@ -235,15 +235,16 @@ fn ill_conditioned(prepared: &Prepared, order: &[u16], layout: &[Vector3<f64>], 
     }
 }
 
-/// The largest distance between two points.
+/// The largest distance between two points: the root of the largest squared distance,
+/// the same number (a rounded square root never decreases) for one root, not one a pair.
 pub(super) fn diagonal(points: &[Vector3<f64>]) -> f64 {
-    let mut longest: f64 = 0.0;
+    let mut longest_sq: f64 = 0.0;
     for (i, a) in points.iter().enumerate() {
         for b in &points[i + 1..] {
-            longest = longest.max((a - b).norm());
+            longest_sq = longest_sq.max((a - b).norm_squared());
         }
     }
-    longest
+    longest_sq.sqrt()
 }
 
 /// The area of the points' convex hull in their best-fit plane (the plane of the two
