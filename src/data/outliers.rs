@@ -41,7 +41,7 @@ impl OutlierSeating {
     }
 }
 
-fn median(mut xs: Vec<f64>) -> Option<f64> {
+fn median(xs: &mut [f64]) -> Option<f64> {
     xs.sort_by(f64::total_cmp);
     let n = xs.len();
     match n {
@@ -59,10 +59,17 @@ fn distances(dataset: &Dataset) -> Vec<Option<f64>> {
         groups.entry((s.robot, s.phase.as_str(), s.site.as_str())).or_default().push(i);
     }
     let mut out = vec![None; dataset.seatings.len()];
+    // One buffer for every median of the other reps' coordinates.
+    let mut coordinates = Vec::new();
     for members in groups.values().filter(|m| m.len() >= 2) {
         for &i in members {
-            let others: Vec<_> = members.iter().filter(|&&j| j != i).map(|&j| dataset.seatings[j].position).collect();
-            let centre: Vec<f64> = (0..3).filter_map(|axis| median(others.iter().map(|p| p[axis]).collect())).collect();
+            let mut centre = [0.0; 3];
+            for (axis, c) in centre.iter_mut().enumerate() {
+                coordinates.clear();
+                coordinates.extend(members.iter().filter(|&&j| j != i).map(|&j| dataset.seatings[j].position[axis]));
+                // A group of two or more leaves at least one other rep.
+                *c = median(&mut coordinates).unwrap_or(f64::NAN);
+            }
             let p = dataset.seatings[i].position;
             out[i] = Some(((p.x - centre[0]).powi(2) + (p.y - centre[1]).powi(2) + (p.z - centre[2]).powi(2)).sqrt());
         }
@@ -74,7 +81,7 @@ fn distances(dataset: &Dataset) -> Vec<Option<f64>> {
 /// reps, or when the touches repeat exactly (no spread to judge against).
 pub fn outlier_seatings(dataset: &Dataset, threshold: f64) -> Vec<OutlierSeating> {
     let d = distances(dataset);
-    let Some(scale) = median(d.iter().flatten().copied().collect()).map(|m| MAD_TO_SD * m).filter(|s| *s > 0.0) else {
+    let Some(scale) = median(&mut d.iter().flatten().copied().collect::<Vec<f64>>()).map(|m| MAD_TO_SD * m).filter(|s| *s > 0.0) else {
         return Vec::new();
     };
     dataset
