@@ -149,41 +149,61 @@ impl PointMoments {
 impl Add for PointMoments {
     type Output = PointMoments;
 
-    fn add(self, other: PointMoments) -> PointMoments {
-        if other.count == 0 {
-            return self;
-        }
-        if self.count == 0 {
-            return other;
-        }
-        let other = other.about(self.origin_from, self.origin_to);
-        PointMoments {
-            count: self.count + other.count,
-            sum_from: self.sum_from + other.sum_from,
-            sum_to: self.sum_to + other.sum_to,
-            from_to: self.from_to + other.from_to,
-            from_from: self.from_from + other.from_from,
-            to_to: self.to_to + other.to_to,
-            ..self
-        }
+    fn add(mut self, other: PointMoments) -> PointMoments {
+        self += &other;
+        self
     }
 }
 
 impl AddAssign for PointMoments {
     fn add_assign(&mut self, other: PointMoments) {
-        *self = *self + other;
+        *self += &other;
+    }
+}
+
+/// In place: a fit that sums many parts copies none of them.
+impl AddAssign<&PointMoments> for PointMoments {
+    fn add_assign(&mut self, other: &PointMoments) {
+        if other.count == 0 {
+            return;
+        }
+        if self.count == 0 {
+            *self = *other;
+            return;
+        }
+        let moved;
+        let other = if other.origin_from == self.origin_from && other.origin_to == self.origin_to {
+            other
+        } else {
+            moved = other.about(self.origin_from, self.origin_to);
+            &moved
+        };
+        self.count += other.count;
+        self.sum_from += other.sum_from;
+        self.sum_to += other.sum_to;
+        self.from_to += other.from_to;
+        self.from_from += other.from_from;
+        self.to_to += other.to_to;
     }
 }
 
 /// The moments of all the parts, about the first non-empty part's origins.
 impl Sum for PointMoments {
     fn sum<I: Iterator<Item = PointMoments>>(parts: I) -> PointMoments {
-        parts.fold(PointMoments::empty(Vector3::zeros(), Vector3::zeros()), Add::add)
+        let mut total = PointMoments::empty(Vector3::zeros(), Vector3::zeros());
+        for part in parts {
+            total += &part;
+        }
+        total
     }
 }
 
 impl<'a> Sum<&'a PointMoments> for PointMoments {
     fn sum<I: Iterator<Item = &'a PointMoments>>(parts: I) -> PointMoments {
-        parts.copied().sum()
+        let mut total = PointMoments::empty(Vector3::zeros(), Vector3::zeros());
+        for part in parts {
+            total += part;
+        }
+        total
     }
 }

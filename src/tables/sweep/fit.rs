@@ -87,7 +87,7 @@ fn fit_size(prepared: &Prepared, k: usize, chosen: &Chosen, rows: &mut SweepRows
     while subsets.peek().is_some() {
         let chunk: Vec<Subset> = subsets.by_ref().take(CHUNK).collect();
         let scored: Vec<Vec<Option<Scored>>> =
-            chunk.par_iter().map(|subset| fit_orders(prepared.method, subset).into_iter().map(|o| fit_one(prepared, o)).collect()).collect();
+            chunk.into_par_iter().map(|subset| fit_orders(prepared.method, subset).into_iter().map(|o| fit_one(prepared, o)).collect()).collect();
         for group in scored {
             let mut made = Vec::with_capacity(group.len());
             let mut kept = Vec::with_capacity(group.len());
@@ -141,10 +141,10 @@ fn push_row(prepared: &Prepared, k: usize, fit: &Scored, rows: &mut SweepRows) {
 }
 
 /// The fits of one subset: each of a triple's six orders for three-point, else one.
-fn fit_orders(method: SweepMethod, subset: &Subset) -> Vec<Vec<u16>> {
+fn fit_orders(method: SweepMethod, subset: Subset) -> Vec<Vec<u16>> {
     match method {
         SweepMethod::ThreePoint if subset.len() == 3 => TRIPLE_ORDERS.iter().map(|o| o.iter().map(|&i| subset[i]).collect()).collect(),
-        _ => vec![subset.clone()],
+        _ => vec![subset],
     }
 }
 
