@@ -433,6 +433,7 @@ mod tests {
             let one = walks(1);
             assert!(one.1 > 400, "{one:?}");
             assert_eq!(one, walks(4), "{list:?}");
+            // Any other count: the walk `anneal` runs.
             assert_eq!(one, walks(0), "{list:?}");
         }
     }
