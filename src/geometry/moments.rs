@@ -190,11 +190,7 @@ impl AddAssign<&PointMoments> for PointMoments {
 /// The moments of all the parts, about the first non-empty part's origins.
 impl Sum for PointMoments {
     fn sum<I: Iterator<Item = PointMoments>>(parts: I) -> PointMoments {
-        let mut total = PointMoments::empty(Vector3::zeros(), Vector3::zeros());
-        for part in parts {
-            total += &part;
-        }
-        total
+        parts.fold(PointMoments::empty(Vector3::zeros(), Vector3::zeros()), Add::add)
     }
 }
 
