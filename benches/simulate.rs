@@ -35,8 +35,8 @@ fn main() {
         .enumerate()
         .flat_map(|(v, variant)| {
             testbed.sites.iter().map(move |site| SiteError {
-                variant: variant.to_string(),
-                site: site.id.clone(),
+                variant: (*variant).into(),
+                site: site.id.as_str().into(),
                 error_n: Vector3::new(0.1 * v as f64, site.position.y / 800.0, 0.0),
             })
         })

@@ -22,10 +22,10 @@ fn scored(errors_per_variant: usize) -> Vec<Vec<ScoredSeating>> {
             distances
                 .iter()
                 .map(|&d| ScoredSeating {
-                    variant: id.to_string(),
-                    site: String::new(),
+                    variant: (*id).into(),
+                    site: Default::default(),
                     rep: 1,
-                    phase: String::new(),
+                    phase: Default::default(),
                     e_mm: (scale * (0.3 + 0.001 * d) + 0.1 * stream.normal()).abs(),
                     distance_mm: d,
                     mapped_mm: [0.0; 3],

@@ -58,7 +58,7 @@ fn committed_training_sets_fit_near_one() {
             assert!((scale - 1.0).abs() < DEFAULT_SCALE_TOLERANCE / 4.0, "{} {}: {scale}", plan.id, v.id);
         }
         for sweep in &plan.sweeps {
-            let training: Vec<_> = plan.dataset.seatings.iter().filter(|s| sweep.training.selects(s) && sweep.pool.contains(&s.site)).collect();
+            let training: Vec<_> = plan.dataset.seatings.iter().filter(|s| sweep.training.selects(s) && sweep.pool.iter().any(|id| *id == s.site)).collect();
             let scale = training_scale(&sweep.pool, &plan.dataset.sites, &training).unwrap();
             println!("{} sweep {}: scale {scale:.6}", plan.id, sweep.id);
             assert!((scale - 1.0).abs() < DEFAULT_SCALE_TOLERANCE / 4.0, "{} {}: {scale}", plan.id, sweep.id);

@@ -3,6 +3,11 @@
 
 use nalgebra::Vector3;
 
+/// A name in the data: a site, phase or variant id. Every row that carries one clones it,
+/// so it is kept inline up to 24 bytes (no allocation); it compares, hashes, sorts and
+/// serializes as its text.
+pub type Name = compact_str::CompactString;
+
 /// A seat on the breadboard with its known position in N (mm).
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Site {
@@ -17,8 +22,8 @@ pub struct Seating {
     /// where it is not serialized, so one-robot cache keys are unchanged).
     #[serde(skip_serializing_if = "is_first_robot")]
     pub robot: u16,
-    pub phase: String,
-    pub site: String,
+    pub phase: Name,
+    pub site: Name,
     pub rep: u32,
     pub position: Vector3<f64>,
     /// TCP orientation, Euler ZYX (rx, ry, rz) in radians, frame R, when logged.
@@ -32,8 +37,8 @@ fn is_first_robot(robot: &u16) -> bool {
 /// One one-shot peg-in-hole insertion (Section V).
 #[derive(Debug, Clone, PartialEq)]
 pub struct PegTrial {
-    pub variant: String,
-    pub site: String,
+    pub variant: Name,
+    pub site: Name,
     pub rotation_deg: f64,
     pub rep: u32,
     /// The outcome the study uses (for a reconstructed dataset, the reconstructed one).

@@ -95,8 +95,8 @@ pub fn outlier_seatings(dataset: &Dataset, threshold: f64) -> Vec<OutlierSeating
             (robust_sds > threshold).then(|| OutlierSeating {
                 file: "seatings.csv".into(),
                 line: dataset.seating_lines.get(i).copied(),
-                phase: s.phase.clone(),
-                site: s.site.clone(),
+                phase: s.phase.to_string(),
+                site: s.site.to_string(),
                 rep: s.rep,
                 distance_mm,
                 robust_sds,
@@ -120,7 +120,7 @@ mod tests {
                 seatings.push(Seating {
                     robot: 0,
                     phase: "v".into(),
-                    site: format!("S{site}"),
+                    site: format!("S{site}").into(),
                     rep,
                     position: Vector3::new(100.0 * site as f64 + jitter, jitter, 0.0),
                     orientation: None,

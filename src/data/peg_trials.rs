@@ -38,7 +38,7 @@ pub fn parse_peg_trials(file: &Path, bytes: &[u8], sites: &[Site], warnings: &mu
         let model_success = if model_rows { Some(table.boolean("model_success", row)?) } else { None };
         let peak_force_n = if has_force { table.optional_finite("peak_force_n", row)? } else { None };
         keys.insert(format!("({variant}, {site}, {rotation_deg}, {rep})"), line)?;
-        trials.push((PegTrial { variant, site, rotation_deg, rep, success, model_success, peak_force_n }, line));
+        trials.push((PegTrial { variant: variant.into(), site: site.into(), rotation_deg, rep, success, model_success, peak_force_n }, line));
     }
     Ok(trials)
 }

@@ -70,7 +70,7 @@ pub fn parse_seatings(file: &Path, bytes: &[u8], sites: &[Site], default_robot: 
             if has_orientation { Some(Vector3::new(table.finite("rx_rad", row)?, table.finite("ry_rad", row)?, table.finite("rz_rad", row)?)) } else { None };
         let key = if has_robot { format!("({}, {phase}, {site}, {rep})", robots[robot as usize]) } else { format!("({phase}, {site}, {rep})") };
         keys.insert(key, line)?;
-        seatings.push(Seating { robot, phase, site, rep, position, orientation });
+        seatings.push(Seating { robot, phase: phase.into(), site: site.into(), rep, position, orientation });
         lines.push(line);
     }
     Ok(ParsedSeatings { seatings, lines, robots })

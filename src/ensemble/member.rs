@@ -210,7 +210,7 @@ pub fn simulate_member(testbed: &Testbed, sources: &Sources, seed: u64, paramete
         let options = PlanOptions { seatings_only: true, dataset: Some(dataset.clone()), ..PlanOptions::default() };
         let plan = peg_experiment.resolve(options)?;
         let nodes = graph::fit_nodes(&plan);
-        let results = compute_nodes(&nodes, &[])?;
+        let results = compute_nodes(&nodes, Vec::new())?;
         let mut errors = Vec::new();
         for (node, result) in nodes.into_iter().zip(results) {
             let Some(result) = result else { continue };
@@ -248,7 +248,7 @@ pub fn budget_means(ensemble: &Ensemble, spec: &MemberSpec, source: &str, alone:
     let options = PlanOptions { seatings_only: true, dataset: Some(dataset), ..PlanOptions::default() };
     let plan = ensemble.sources.experiment.resolve(options)?;
     let nodes = graph::fit_nodes(&plan);
-    let results = compute_nodes(&nodes, &[])?;
+    let results = compute_nodes(&nodes, Vec::new())?;
     let missing = |id: String| StudyError::Pipeline(crate::pipeline::PipelineError::MissingInput { node: "error budget".into(), dependency: id });
     plan.variants
         .iter()
@@ -269,15 +269,16 @@ pub fn budget_means(ensemble: &Ensemble, spec: &MemberSpec, source: &str, alone:
 /// taken from `known` when a node there has its id and an equal input and every one of its
 /// dependencies was taken from there too: then it is the same computation. Only
 /// registrations and evaluations are compared (the nodes both passes compute), so no key
-/// needs hashing.
-fn compute_nodes(nodes: &[Node<NodeInput>], known: &[Computed]) -> Result<Vec<Option<Artifact>>, StudyError> {
+/// needs hashing. Ids are unique, so each known result serves at most one node and is
+/// moved, not copied.
+fn compute_nodes(nodes: &[Node<NodeInput>], mut known: Vec<Computed>) -> Result<Vec<Option<Artifact>>, StudyError> {
     let order = Order::of(nodes)?;
     let mut results: Vec<Option<Artifact>> = vec![None; nodes.len()];
     let mut reused = vec![false; nodes.len()];
     for level in &order.levels {
         for &i in level {
             let node = &nodes[i];
-            let same = |k: &&Computed| {
+            let same = |k: &Computed| {
                 k.id == node.id
                     && match (&k.input, &node.input) {
                         (NodeInput::Register(a), NodeInput::Register(b)) => a == b,
@@ -285,10 +286,10 @@ fn compute_nodes(nodes: &[Node<NodeInput>], known: &[Computed]) -> Result<Vec<Op
                         _ => false,
                     }
             };
-            let found = if order.deps[i].iter().all(|&j| reused[j]) { known.iter().find(same) } else { None };
+            let found = if order.deps[i].iter().all(|&j| reused[j]) { known.iter().position(same) } else { None };
             reused[i] = found.is_some();
             results[i] = Some(match found {
-                Some(k) => k.result.clone(),
+                Some(k) => known.swap_remove(k).result,
                 None => {
                     let inputs: Vec<&Artifact> = order.deps[i].iter().filter_map(|&j| results[j].as_ref()).collect();
                     compute::compute(node, &inputs)?
@@ -327,7 +328,7 @@ pub fn study(ensemble: &Ensemble, spec: &MemberSpec) -> Result<MemberStudy, Stud
             _ => {}
         }
     }
-    let results = compute_nodes(&nodes, &simulated.fitted)?;
+    let results = compute_nodes(&nodes, simulated.fitted)?;
     let noise_free = noise_free_errors(&plan.variants, &nodes, &results, &simulated.noise_free)?;
     let by_id = |id: &str| nodes.iter().position(|n| n.id == id).and_then(|i| results[i].as_ref());
     let missing = |id: &str| StudyError::Pipeline(crate::pipeline::PipelineError::MissingInput { node: "ensemble member".into(), dependency: id.to_string() });

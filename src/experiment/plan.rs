@@ -286,7 +286,7 @@ impl Plan {
     /// The seatings that train `variant` (its robot's, at its training sites, registration selection).
     pub fn training_seatings<'a>(&'a self, variant: &'a VariantPlan) -> impl Iterator<Item = &'a Seating> + 'a {
         let selection = self.registration.of_robot(self.robot_of(variant));
-        self.dataset.seatings.iter().filter(move |s| selection.selects(s) && variant.sites.contains(&s.site))
+        self.dataset.seatings.iter().filter(move |s| selection.selects(s) && variant.sites.iter().any(|id| *id == s.site))
     }
 
     /// Every scored seating (evaluation selection), every robot's, in file order.

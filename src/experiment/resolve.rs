@@ -522,8 +522,8 @@ impl Resolver<'_> {
                         drop[i] = true;
                         excluded.push(ExcludedSeating {
                             entry: entry.clone(),
-                            phase: s.phase.clone(),
-                            site: s.site.clone(),
+                            phase: s.phase.to_string(),
+                            site: s.site.to_string(),
                             rep,
                             line: dataset.seating_lines.get(i).copied(),
                         });
@@ -747,7 +747,7 @@ impl Resolver<'_> {
         let sizes = self.sweep_sizes(s, &field, method, largest)?;
         let max_subsets = self.positive(s.max_subsets.as_ref(), &field("max_subsets"), DEFAULT_SWEEP_MAX_SUBSETS as i64)? as usize;
         // The unit check of the pool's training set, before its triangles are judged.
-        let pool_training: Vec<&Seating> = dataset.seatings.iter().filter(|x| training.selects(x) && pool.contains(&x.site)).collect();
+        let pool_training: Vec<&Seating> = dataset.seatings.iter().filter(|x| training.selects(x) && pool.iter().any(|id| *id == x.site)).collect();
         if let Some(scale) = training_scale(&pool, &dataset.sites, &pool_training) {
             let whose = format!("sweep `{id}` ({} pool sites)", pool.len());
             if let Some(mismatch) = ScaleMismatch::check(scale, scale_tolerance, whose, dataset.dir.join("seatings.csv"), dataset.sites_file()) {
@@ -811,7 +811,7 @@ impl Resolver<'_> {
     /// seating counts (an empty label is left to `selection`).
     fn known_phase(&self, dataset: &Dataset, s: &SelectionSection, field: &str) -> Result<(), ExperimentError> {
         let phase = s.phase.get_ref();
-        if phase.is_empty() || dataset.seatings.iter().any(|x| &x.phase == phase) {
+        if phase.is_empty() || dataset.seatings.iter().any(|x| x.phase == phase) {
             return Ok(());
         }
         let mut census: Vec<(&str, usize)> = Vec::new();
@@ -866,7 +866,7 @@ impl Resolver<'_> {
             }
             checked.push((v.robot.as_deref(), &v.sites));
             let selection = registration.of_robot(v.robot.as_deref().and_then(|r| dataset.robot_index(r)));
-            let training: Vec<&Seating> = dataset.seatings.iter().filter(|s| selection.selects(s) && v.sites.contains(&s.site)).collect();
+            let training: Vec<&Seating> = dataset.seatings.iter().filter(|s| selection.selects(s) && v.sites.iter().any(|id| *id == s.site)).collect();
             let Some(scale) = training_scale(&v.sites, &dataset.sites, &training) else { continue };
             let whose = format!("variant `{}`", v.id);
             if let Some(mismatch) = ScaleMismatch::check(scale, tolerance, whose, dataset.dir.join("seatings.csv"), dataset.sites_file()) {
@@ -1277,7 +1277,7 @@ impl Resolver<'_> {
                     line: *line,
                     column: "variant".into(),
                     what: format!("variant (not a variant of {})", self.path.display()),
-                    value: trial.variant.clone(),
+                    value: trial.variant.to_string(),
                 }));
             }
         }

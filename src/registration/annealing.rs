@@ -45,7 +45,7 @@ impl Annealing {
         let listed: Vec<TrainingSeating>;
         let seatings = match parameters.cost_sites.listed() {
             Some(ids) => {
-                listed = seatings.iter().filter(|s| ids.contains(&s.site)).cloned().collect();
+                listed = seatings.iter().filter(|s| ids.iter().any(|id| *id == s.site)).cloned().collect();
                 &listed[..]
             }
             None => seatings,

@@ -7,16 +7,16 @@ use serde::{Deserialize, Serialize};
 
 use super::Registration;
 use super::error::RegistrationError;
-use crate::data::model::{Seating, Site};
+use crate::data::model::{Name, Seating, Site};
 
 /// The error of one scored seating under one variant: what the evaluation node
 /// produces, the tables read, the report draws and `errors.csv` lists.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ScoredSeating {
-    pub variant: String,
-    pub site: String,
+    pub variant: Name,
+    pub site: Name,
     pub rep: u32,
-    pub phase: String,
+    pub phase: Name,
     /// |map(p_R; target = site) − p_N| (mm).
     pub e_mm: f64,
     /// The site's distance from the origin of N (mm).
@@ -34,12 +34,12 @@ pub fn evaluate(variant: &str, registration: &dyn Registration, sites: &[Site], 
         .iter()
         .map(|seating| {
             let truth = **positions.get(seating.site.as_str()).ok_or_else(|| RegistrationError::UnknownSite {
-                site: seating.site.clone(),
+                site: seating.site.to_string(),
                 context: format!("scored seating (phase {}, rep {})", seating.phase, seating.rep),
             })?;
             let mapped = registration.map(&seating.position, &truth);
             Ok(ScoredSeating {
-                variant: variant.to_string(),
+                variant: variant.into(),
                 site: seating.site.clone(),
                 rep: seating.rep,
                 phase: seating.phase.clone(),

@@ -51,7 +51,14 @@ pub fn seatings(sites: &[Site], r_to_n: &Matrix4<f64>, phase: &str, reps: u32, n
     for site in sites {
         for rep in 1..=reps {
             let noise = Vector3::new(stream.normal(), stream.normal(), stream.normal()) * noise_mm;
-            out.push(Seating { robot: 0, phase: phase.into(), site: site.id.clone(), rep, position: apply(&n_to_r, &site.position) + noise, orientation: None })
+            out.push(Seating {
+                robot: 0,
+                phase: phase.into(),
+                site: site.id.as_str().into(),
+                rep,
+                position: apply(&n_to_r, &site.position) + noise,
+                orientation: None,
+            })
         }
     }
     out

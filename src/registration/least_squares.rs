@@ -104,7 +104,7 @@ mod tests {
             for _ in 0..5 {
                 let n = Vector3::new(x, y, 0.0);
                 let noise = Vector3::new(stream.normal(), stream.normal(), stream.normal()) * 0.1;
-                seatings.push(TrainingSeating { site: format!("S{i}"), n, r: rotation.transpose() * (n - offset) + noise });
+                seatings.push(TrainingSeating { site: format!("S{i}").into(), n, r: rotation.transpose() * (n - offset) + noise });
             }
         }
         seatings
@@ -127,7 +127,7 @@ mod tests {
     fn refuses_empty_and_collinear_seatings_by_site() {
         assert!(matches!(LeastSquares::fit(&[]), Err(RegistrationError::NoTrainingSeatings { .. })));
         let line: Vec<_> = (0..3)
-            .map(|i| TrainingSeating { site: format!("L{i}"), n: Vector3::new(i as f64 * 100.0, 0.0, 0.0), r: Vector3::new(0.0, i as f64 * 100.0, 0.0) })
+            .map(|i| TrainingSeating { site: format!("L{i}").into(), n: Vector3::new(i as f64 * 100.0, 0.0, 0.0), r: Vector3::new(0.0, i as f64 * 100.0, 0.0) })
             .collect();
         let err = LeastSquares::fit(&line).unwrap_err();
         assert!(err.to_string().contains("L0, L1, L2"), "{err}");

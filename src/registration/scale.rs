@@ -33,7 +33,7 @@ pub fn training_scale(site_ids: &[String], sites: &[Site], seatings: &[&Seating]
     let mut r = Vec::with_capacity(site_ids.len());
     for id in site_ids {
         let Some(site) = sites.iter().find(|s| &s.id == id) else { continue };
-        let (sum, count) = seatings.iter().filter(|s| &s.site == id).fold((Vector3::zeros(), 0usize), |(sum, count), s| (sum + s.position, count + 1));
+        let (sum, count) = seatings.iter().filter(|s| s.site == id).fold((Vector3::zeros(), 0usize), |(sum, count), s| (sum + s.position, count + 1));
         if count > 0 {
             r.push(sum / count as f64);
             n.push(site.position);

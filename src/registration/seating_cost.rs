@@ -193,7 +193,7 @@ mod tests {
             .map(|i| {
                 let n = Vector3::new(stream.uniform() * 750.0, stream.uniform() * 525.0, 0.0);
                 let r = Vector3::new(n.y - 790.0, -n.x + 100.0, 12.0) + Vector3::new(stream.normal(), stream.normal(), stream.normal()) * 0.1;
-                TrainingSeating { site: format!("S{}", i % 5), n, r }
+                TrainingSeating { site: format!("S{}", i % 5).into(), n, r }
             })
             .collect();
         let cost = SeatingCost::new(&seatings).unwrap();

@@ -6,7 +6,7 @@ use std::collections::HashMap;
 use nalgebra::Vector3;
 
 use super::error::{RegistrationError, site_list};
-use crate::data::model::{Seating, Site};
+use crate::data::model::{Name, Seating, Site};
 
 /// One training site: its N position and the mean of its training readings in R
 /// (three-point, combinatorial, clustering).
@@ -20,7 +20,7 @@ pub struct TrainingPoint {
 /// One individual training seating (least-squares, and annealing's cost).
 #[derive(Debug, Clone, PartialEq)]
 pub struct TrainingSeating {
-    pub site: String,
+    pub site: Name,
     pub n: Vector3<f64>,
     pub r: Vector3<f64>,
 }
@@ -36,7 +36,7 @@ impl TrainingSeating {
         for id in site_ids {
             let n = positions.get(id.as_str()).ok_or_else(|| RegistrationError::UnknownSite { site: id.clone(), context: "the training sites".into() })?;
             let before = collected.len();
-            collected.extend(seatings.iter().filter(|s| &s.site == id).map(|s| TrainingSeating { site: id.clone(), n: **n, r: s.position }));
+            collected.extend(seatings.iter().filter(|s| s.site == id).map(|s| TrainingSeating { site: id.into(), n: **n, r: s.position }));
             if collected.len() == before {
                 return Err(RegistrationError::NoSeatings { site: id.clone() });
             }
@@ -52,7 +52,7 @@ pub fn mean_per_site(site_ids: &[String], seatings: &[TrainingSeating]) -> Resul
     site_ids
         .iter()
         .map(|id| {
-            let mut at_site = seatings.iter().filter(|s| &s.site == id);
+            let mut at_site = seatings.iter().filter(|s| s.site == id);
             let first = at_site.next().ok_or_else(|| RegistrationError::NoSeatings { site: id.clone() })?;
             let (sum, count) = at_site.fold((first.r, 1usize), |(sum, count), s| (sum + s.r, count + 1));
             Ok(TrainingPoint { site: id.clone(), n: first.n, r: sum / count as f64 })
@@ -82,8 +82,8 @@ pub(crate) fn point_sites(points: &[TrainingPoint]) -> String {
 pub(crate) fn seating_sites(seatings: &[TrainingSeating]) -> Vec<String> {
     let mut ids: Vec<String> = Vec::new();
     for s in seatings {
-        if !ids.contains(&s.site) {
-            ids.push(s.site.clone());
+        if !ids.iter().any(|id| *id == s.site) {
+            ids.push(s.site.to_string());
         }
     }
     ids

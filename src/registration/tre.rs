@@ -308,7 +308,7 @@ mod tests {
                 .flat_map(|(i, n)| (0..reps).map(move |_| (i, *n)))
                 .map(|(i, n)| {
                     let noise = Vector3::new(stream.normal(), stream.normal(), stream.normal()) * sigma;
-                    TrainingSeating { site: format!("S{i}"), n, r: apply(&to_r, &n) + noise }
+                    TrainingSeating { site: format!("S{i}").into(), n, r: apply(&to_r, &n) + noise }
                 })
                 .collect();
             let fit = LeastSquares::fit(&seatings).unwrap();

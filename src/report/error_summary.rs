@@ -49,7 +49,7 @@ pub fn mean_error_per_site<'a>(seatings: impl Iterator<Item = &'a ScoredSeating>
     let mut sums: BTreeMap<&str, (f64, usize)> = BTreeMap::new();
     for row in seatings {
         let entry = sums.entry(row.site.as_str()).or_insert_with(|| {
-            order.push(row.site.clone());
+            order.push(row.site.to_string());
             (0.0, 0)
         });
         entry.0 += row.e_mm;

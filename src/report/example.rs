@@ -289,10 +289,10 @@ fn example_errors(sites: &[SiteInfo]) -> Vec<ScoredSeating> {
                     let distance = (x * x + y * y + z * z).sqrt();
                     let e = (offset + growth_per_m * distance / 1000.0 + noise.gaussian(0.0, sd)).abs();
                     ScoredSeating {
-                        variant: id.to_string(),
-                        site: site.id.clone(),
+                        variant: id.into(),
+                        site: site.id.as_str().into(),
                         rep,
-                        phase: "verification".to_string(),
+                        phase: "verification".into(),
                         e_mm: e,
                         distance_mm: distance,
                         mapped_mm: [x + e, y, z],

@@ -155,7 +155,7 @@ impl ReportModel {
     pub fn scored_only_where_trained(&self, variant: &str) -> bool {
         let Some(v) = self.variants.iter().find(|v| v.id == variant) else { return false };
         let mut scored = self.errors.iter().filter(|e| e.variant == variant).peekable();
-        scored.peek().is_some() && scored.all(|e| v.training_sites.contains(&e.site))
+        scored.peek().is_some() && scored.all(|e| v.training_sites.iter().any(|id| *id == e.site))
     }
 }
 

@@ -104,7 +104,7 @@ fn input_text_is_escaped_everywhere() {
     model.variants[4].base = Some(model.variants[1].id.clone());
     for seating in &mut model.errors {
         if seating.variant == "large-3pt" {
-            seating.variant = model.variants[1].id.clone();
+            seating.variant = model.variants[1].id.as_str().into();
         }
     }
     for row in &mut model.table1 {

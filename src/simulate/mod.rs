@@ -284,8 +284,8 @@ mod tests {
             .enumerate()
             .flat_map(|(v, (variant, _))| {
                 testbed.sites.iter().map(move |site| SiteError {
-                    variant: variant.clone(),
-                    site: site.id.clone(),
+                    variant: variant.as_str().into(),
+                    site: site.id.as_str().into(),
                     error_n: Vector3::new(0.1 * v as f64, site.position.x / 1000.0, 0.0),
                 })
             })
@@ -293,7 +293,7 @@ mod tests {
         let trials = peg_trials(&testbed, &errors).unwrap();
         assert_eq!(trials.len(), 7 * 16 * 2 * 5);
         for (variant, count) in &counts {
-            let successes = trials.iter().filter(|t| &t.variant == variant && t.success).count();
+            let successes = trials.iter().filter(|t| t.variant == variant && t.success).count();
             assert_eq!(successes, *count as usize, "{variant}");
         }
     }
@@ -304,7 +304,7 @@ mod tests {
         let errors: Vec<SiteError> = testbed
             .sites
             .iter()
-            .map(|s| SiteError { variant: "v".into(), site: s.id.clone(), error_n: Vector3::new(0.3, 0.2 + s.position.x / 200.0, 0.0) })
+            .map(|s| SiteError { variant: "v".into(), site: s.id.as_str().into(), error_n: Vector3::new(0.3, 0.2 + s.position.x / 200.0, 0.0) })
             .collect();
         SimulatedDataset { peg_trials: Some(peg_trials(testbed, &errors).unwrap()), ..as_written(&simulated) }
     }

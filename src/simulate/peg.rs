@@ -16,14 +16,14 @@ use nalgebra::Vector3;
 
 use super::error::SimulateError;
 use super::testbed::{PegPlan, ROTATIONS_DEG};
-use crate::data::model::{PegTrial, Site};
+use crate::data::model::{Name, PegTrial, Site};
 use crate::random::Stream;
 
 /// A variant's registration error at a site: mapped position minus true position, in N (mm).
 #[derive(Debug, Clone, PartialEq)]
 pub struct SiteError {
-    pub variant: String,
-    pub site: String,
+    pub variant: Name,
+    pub site: Name,
     pub error_n: Vector3<f64>,
 }
 
@@ -226,7 +226,7 @@ mod tests {
         // Site A at 0 deg is the most misaligned (0.5 / 0.8), then site A at 90 (0.5 / 1.2):
         // all five of the first and the first two (ties: earlier first) of the second fail.
         let failed: Vec<(String, f64, u32)> =
-            trials.iter().filter(|t| !t.trial.success).map(|t| (t.trial.site.clone(), t.trial.rotation_deg, t.trial.rep)).collect();
+            trials.iter().filter(|t| !t.trial.success).map(|t| (t.trial.site.to_string(), t.trial.rotation_deg, t.trial.rep)).collect();
         let expected: Vec<(String, f64, u32)> = (1..=5).map(|r| ("A".to_string(), 0.0, r)).chain((1..=2).map(|r| ("A".to_string(), 90.0, r))).collect();
         assert_eq!(failed, expected);
     }

@@ -112,8 +112,8 @@ fn seat_once(
     let reported = arm.nominal.tool_pose(&read);
     Ok(Seating {
         robot: streams.robot,
-        phase: phase.to_string(),
-        site: site.id.clone(),
+        phase: phase.into(),
+        site: site.id.as_str().into(),
         rep,
         position: reported.translation.vector,
         orientation: Some(ur5::euler_zyx(&reported.rotation)),

@@ -322,7 +322,7 @@ pub fn sweep_input(plan: &Plan, sweep: &SweepPlan) -> SweepInput {
         method: sweep.method,
         pool: sweep.pool.iter().filter_map(|id| plan.dataset.site(id).cloned()).collect(),
         sites: plan.dataset.sites.clone(),
-        training: seatings.iter().filter(|s| sweep.training.selects(s) && sweep.pool.contains(&s.site)).cloned().collect(),
+        training: seatings.iter().filter(|s| sweep.training.selects(s) && sweep.pool.iter().any(|id| *id == s.site)).cloned().collect(),
         scored: seatings.iter().filter(|s| sweep.evaluation.selects(s)).cloned().collect(),
         sizes: sweep.sizes.clone(),
         max_subsets: sweep.max_subsets,

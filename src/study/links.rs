@@ -241,9 +241,10 @@ fn sweep(input: &LinkInput, plan: &LinkSweepPlan, seed: u64) -> LinkSweep {
         .map(|&k| {
             let mut stream = Stream::for_node(seed, &format!("link-sweep/{}/size-{k}", input.id));
             let chosen = choose(pool.len(), k, plan.max_subsets, &mut stream);
+            let sampled = chosen.sampled();
             let (mut means, mut degenerate) = (Vec::new(), 0);
             let mut best: Option<(f64, Vec<u16>)> = None;
-            for subset in chosen.iter() {
+            for subset in chosen.into_subsets() {
                 let Some(h) = fit(&subset) else {
                     degenerate += 1;
                     continue;
@@ -261,7 +262,7 @@ fn sweep(input: &LinkInput, plan: &LinkSweepPlan, seed: u64) -> LinkSweep {
                 size: k,
                 fits: means.len(),
                 degenerate,
-                sampled: chosen.sampled(),
+                sampled,
                 q05_mm: q(0.05),
                 median_mm: q(0.5),
                 q95_mm: q(0.95),
@@ -312,7 +313,7 @@ mod tests {
             for s in &sites {
                 for rep in 1..=reps {
                     let e = Vector3::new(stream.normal(), stream.normal(), stream.normal()) * noise;
-                    out.push(Seating { robot, phase: "p".into(), site: s.id.clone(), rep, position: apply(to_r, &s.position) + e, orientation: None });
+                    out.push(Seating { robot, phase: "p".into(), site: s.id.as_str().into(), rep, position: apply(to_r, &s.position) + e, orientation: None });
                 }
             }
             out

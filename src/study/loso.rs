@@ -83,7 +83,7 @@ mod tests {
         let reading = |phase: &str, s: &Site, rep: u32| Seating {
             robot: 0,
             phase: phase.into(),
-            site: s.id.clone(),
+            site: s.id.as_str().into(),
             rep,
             position: apply(&to_r, &s.position),
             orientation: None,

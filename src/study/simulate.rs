@@ -120,7 +120,7 @@ pub fn site_errors_of(rows: &[ScoredSeating], sites: &[Site]) -> Vec<SiteError> 
         .iter()
         .zip(at_site)
         .filter_map(|(site, found)| {
-            found.map(|(first, sum, count)| SiteError { variant: first.variant.clone(), site: site.id.clone(), error_n: sum / count as f64 })
+            found.map(|(first, sum, count)| SiteError { variant: first.variant.clone(), site: site.id.as_str().into(), error_n: sum / count as f64 })
         })
         .collect()
 }

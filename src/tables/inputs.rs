@@ -64,10 +64,10 @@ pub(crate) fn seatings(variant: &str, errors: &[f64], distances: &[f64]) -> Vec<
         .zip(distances)
         .enumerate()
         .map(|(i, (&e_mm, &distance_mm))| ScoredSeating {
-            variant: variant.to_string(),
-            site: format!("S{:02}", i + 1),
+            variant: variant.into(),
+            site: format!("S{:02}", i + 1).into(),
             rep: 1,
-            phase: "verification".to_string(),
+            phase: "verification".into(),
             e_mm,
             distance_mm,
             mapped_mm: [distance_mm + e_mm, 0.0, 0.0],

@@ -131,7 +131,7 @@ mod tests {
             .flat_map(|s| {
                 (0..3).map(move |k| ScoredSeating {
                     variant: variant.into(),
-                    site: format!("S{s:02}"),
+                    site: format!("S{s:02}").into(),
                     rep: k + 1,
                     phase: "p".into(),
                     e_mm: 0.5 + 0.1 * ((s * 7) % 5) as f64 + 0.01 * k as f64 + shift * (1.0 + 0.1 * s as f64),

@@ -187,7 +187,7 @@ mod tests {
         for (phase, count) in [("registration", trained), ("verification", sites.len())] {
             for site in &sites[..count] {
                 for rep in 1..=2 {
-                    seatings.push(Seating { robot: 0, phase: phase.into(), site: site.id.clone(), rep, position: site.position, orientation: None });
+                    seatings.push(Seating { robot: 0, phase: phase.into(), site: site.id.as_str().into(), rep, position: site.position, orientation: None });
                 }
             }
         }

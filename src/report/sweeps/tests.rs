@@ -32,7 +32,7 @@ fn input(model: &ReportModel, id: &str, method: SweepMethod, sizes: Vec<usize>) 
                 let seating = Seating {
                     robot: 0,
                     phase: phase.into(),
-                    site: site.id.clone(),
+                    site: site.id.as_str().into(),
                     rep,
                     position: apply(&to_r, &(site.position + bias + noise)),
                     orientation: None,

@@ -11,7 +11,7 @@ fn judged(model: &ReportModel) -> Conclusions {
 /// `variant`'s errors set to `of`'s plus `shift(k)` at the k-th site (every rep alike),
 /// so the per-site difference of the two is exactly `shift(k)`.
 fn errors_from(model: &mut ReportModel, variant: &str, of: &str, shift: impl Fn(usize) -> f64) {
-    let base: Vec<(String, u32, f64)> = model.errors.iter().filter(|e| e.variant == of).map(|e| (e.site.clone(), e.rep, e.e_mm)).collect();
+    let base: Vec<(String, u32, f64)> = model.errors.iter().filter(|e| e.variant == of).map(|e| (e.site.to_string(), e.rep, e.e_mm)).collect();
     let sites: Vec<String> = model.sites.iter().map(|s| s.id.clone()).collect();
     for e in model.errors.iter_mut().filter(|e| e.variant == variant) {
         let b = base.iter().find(|b| b.0 == e.site && b.1 == e.rep).unwrap().2;

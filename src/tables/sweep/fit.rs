@@ -24,7 +24,7 @@ fn prepare(input: &SweepInput) -> Result<Prepared, RegistrationError> {
     let pool_ids: Vec<String> = input.pool.iter().map(|s| s.id.clone()).collect();
     let pool_n: Vec<Vector3<f64>> = input.pool.iter().map(|s| s.position).collect();
     let pool_readings: Vec<Vec<Vector3<f64>>> =
-        pool_ids.iter().map(|id| input.training.iter().filter(|s| &s.site == id).map(|s| s.position).collect()).collect();
+        pool_ids.iter().map(|id| input.training.iter().filter(|s| s.site == id).map(|s| s.position).collect()).collect();
     let mut pool_points = Vec::with_capacity(pool_ids.len());
     for ((id, n), readings) in pool_ids.iter().zip(&pool_n).zip(&pool_readings) {
         if readings.is_empty() {
@@ -74,23 +74,24 @@ pub fn sweep(input: &SweepInput) -> Result<Sweep, crate::tables::TablesError> {
     for &k in &input.sizes {
         let mut stream = Stream::for_node(input.seed, &format!("sweep/{}/size-{k}", input.id));
         let chosen = choose(prepared.pool_ids.len(), k, input.max_subsets, &mut stream);
-        sizes.push(fit_size(&prepared, k, &chosen, &mut rows, &mut orders));
+        sizes.push(fit_size(&prepared, k, chosen, &mut rows, &mut orders));
     }
     let summary = summarise(input, &prepared, sizes, &rows, &orders)?;
     Ok(Sweep { summary, rows })
 }
 
 /// Fits every chosen subset of size `k`, appending their rows and the rows' orders.
-fn fit_size(prepared: &Prepared, k: usize, chosen: &Chosen, rows: &mut SweepRows, orders: &mut RowOrders) -> SizeFits {
+fn fit_size(prepared: &Prepared, k: usize, chosen: Chosen, rows: &mut SweepRows, orders: &mut RowOrders) -> SizeFits {
     let mut fits = SizeFits::new(k, chosen.sampled(), prepared.targets.len());
-    let mut subsets = chosen.iter().peekable();
+    let mut subsets = chosen.into_subsets().peekable();
+    // A subset's well-conditioned fits, for its pattern.
+    let mut kept = Vec::new();
     while subsets.peek().is_some() {
         let chunk: Vec<Subset> = subsets.by_ref().take(CHUNK).collect();
-        let scored: Vec<Vec<Option<Scored>>> =
-            chunk.into_par_iter().map(|subset| fit_orders(prepared.method, subset).into_iter().map(|o| fit_one(prepared, o)).collect()).collect();
+        let scored: Vec<Vec<Option<Scored>>> = chunk.into_par_iter().map_init(Vec::new, |layout, subset| fit_subset(prepared, subset, layout)).collect();
         for group in scored {
-            let mut made = Vec::with_capacity(group.len());
-            let mut kept = Vec::with_capacity(group.len());
+            let start = fits.valid.len();
+            kept.clear();
             for fit in group {
                 fits.attempted += 1;
                 let Some(mut fit) = fit else {
@@ -108,12 +109,11 @@ fn fit_size(prepared: &Prepared, k: usize, chosen: &Chosen, rows: &mut SweepRows
                 if prepared.row_details {
                     fits.honest.add(prepared, &fit, rows.len() - 1);
                 }
-                made.push(rows.len() - 1);
+                fits.valid.push(rows.len() - 1);
                 kept.push(fit);
             }
             if !kept.is_empty() {
-                fits.valid.extend_from_slice(&made);
-                fits.groups.push(made);
+                fits.groups.push(start..fits.valid.len());
                 if prepared.row_details {
                     fits.patterns.extend(Pattern::of(&kept));
                 }
@@ -141,10 +141,13 @@ fn push_row(prepared: &Prepared, k: usize, fit: &Scored, rows: &mut SweepRows) {
 }
 
 /// The fits of one subset: each of a triple's six orders for three-point, else one.
-fn fit_orders(method: SweepMethod, subset: Subset) -> Vec<Vec<u16>> {
-    match method {
-        SweepMethod::ThreePoint if subset.len() == 3 => TRIPLE_ORDERS.iter().map(|o| o.iter().map(|&i| subset[i]).collect()).collect(),
-        _ => vec![subset],
+/// `layout` is scratch for `fit_one`.
+fn fit_subset(prepared: &Prepared, subset: Subset, layout: &mut Vec<Vector3<f64>>) -> Vec<Option<Scored>> {
+    match prepared.method {
+        SweepMethod::ThreePoint if subset.len() == 3 => {
+            TRIPLE_ORDERS.iter().map(|o| fit_one(prepared, o.iter().map(|&i| subset[i]).collect(), layout)).collect()
+        }
+        _ => vec![fit_one(prepared, subset, layout)],
     }
 }
 
@@ -164,7 +167,7 @@ fn transform(prepared: &Prepared, order: &[u16]) -> Option<Matrix4<f64>> {
     }
 }
 
-fn fit_one(prepared: &Prepared, order: Vec<u16>) -> Option<Scored> {
+fn fit_one(prepared: &Prepared, order: Vec<u16>, layout: &mut Vec<Vector3<f64>>) -> Option<Scored> {
     let matrix = transform(prepared, &order)?;
     let in_subset = |pool: Option<usize>| pool.is_some_and(|p| order.contains(&(p as u16)));
     // Per target only for the readings over patterns, which only the written outputs show.
@@ -190,11 +193,13 @@ fn fit_one(prepared: &Prepared, order: Vec<u16>) -> Option<Scored> {
     if n == 0 {
         return None;
     }
-    let layout: Vec<Vector3<f64>> = order.iter().map(|&i| prepared.pool_n[i as usize]).collect();
+    layout.clear();
+    layout.extend(order.iter().map(|&i| prepared.pool_n[i as usize]));
+    let layout = &layout[..];
     // A triple's guard reads its altitudes; the principal axes are for larger sets and the
     // written rows' details.
-    let config = (layout.len() != 3 || prepared.row_details).then(|| TreConfiguration::of(&layout).ok()).flatten();
-    let ill_conditioned = ill_conditioned(prepared, &order, &layout, config.as_ref());
+    let config = (layout.len() != 3 || prepared.row_details).then(|| TreConfiguration::of(layout).ok()).flatten();
+    let ill_conditioned = ill_conditioned(prepared, &order, layout, config.as_ref());
     let tre_pred_rms_mm = match (&config, prepared.fle_sq_mm2) {
         (Some(config), Some(fle_sq)) if prepared.row_details => {
             let seatings: usize = order.iter().map(|&i| prepared.pool_readings[i as usize].len()).sum();
@@ -212,8 +217,8 @@ fn fit_one(prepared: &Prepared, order: Vec<u16>) -> Option<Scored> {
         sum_mm,
         max_mm,
         per_target,
-        diagonal_mm: diagonal(&layout),
-        hull_area_mm2: config.filter(|_| prepared.row_details).map_or(0.0, |c| hull_area(&layout, &c)),
+        diagonal_mm: diagonal(layout),
+        hull_area_mm2: config.filter(|_| prepared.row_details).map_or(0.0, |c| hull_area(layout, &c)),
         tre_pred_rms_mm,
         ill_conditioned,
     })

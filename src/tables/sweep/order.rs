@@ -45,7 +45,7 @@ pub(super) fn order_effect(prepared: &Prepared, fits: &SizeFits, rows: &SweepRow
     let mut largest: Option<OrderSet> = None;
     let mut rule_best = [[0.0f64; 2]; 3];
     let mut rule_ratios: [[Vec<f64>; 2]; 3] = Default::default();
-    for group in fits.groups.iter().filter(|g| g.len() == TRIPLE_ORDERS.len()) {
+    for group in fits.groups.iter().filter(|g| g.len() == TRIPLE_ORDERS.len()).map(|g| &fits.valid[g.clone()]) {
         let means: Vec<f64> = group.iter().map(|&r| rows.mean_mm[r]).collect();
         let (best, worst) = extremes(&means);
         let ratio = means[worst] / means[best];

@@ -35,10 +35,10 @@ impl Chosen {
     }
 
     /// Every chosen subset, in fit order.
-    pub fn iter(&self) -> Box<dyn Iterator<Item = Subset> + '_> {
+    pub fn into_subsets(self) -> Box<dyn Iterator<Item = Subset>> {
         match self {
-            Chosen::All { n, k } => Box::new(Lexicographic::new(*n, *k)),
-            Chosen::Sample(list) => Box::new(list.iter().cloned()),
+            Chosen::All { n, k } => Box::new(Lexicographic::new(n, k)),
+            Chosen::Sample(list) => Box::new(list.into_iter()),
         }
     }
 }

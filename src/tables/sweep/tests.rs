@@ -22,7 +22,7 @@ fn fixture(sd: f64, systematic: f64) -> SweepInput {
             for rep in 1..=reps {
                 let noise = Vector3::new(stream.normal(), stream.normal(), stream.normal()) * sd;
                 let position = apply(&to_r, &(site.position + bias + noise));
-                list.push(Seating { robot: 0, phase: phase.into(), site: site.id.clone(), rep, position, orientation: None });
+                list.push(Seating { robot: 0, phase: phase.into(), site: site.id.as_str().into(), rep, position, orientation: None });
             }
         }
     }
@@ -89,8 +89,8 @@ fn summaries_equal_a_brute_force_computation() {
             let subset: Vec<String> = ids.iter().enumerate().filter(|(i, _)| mask & (1 << i) != 0).map(|(_, id)| id.clone()).collect();
             let seatings = TrainingSeating::collect(&subset, &input.sites, &input.training).unwrap();
             let fit = LeastSquares::fit(&seatings).unwrap();
-            let held_out: Vec<Seating> = input.scored.iter().filter(|s| !subset.contains(&s.site)).cloned().collect();
-            let errors = evaluate("x", &fit, &input.sites, &held_out).unwrap().into_iter().map(|e| (e.site, e.e_mm)).collect();
+            let held_out: Vec<Seating> = input.scored.iter().filter(|s| !subset.iter().any(|id| *id == s.site)).cloned().collect();
+            let errors = evaluate("x", &fit, &input.sites, &held_out).unwrap().into_iter().map(|e| (e.site.to_string(), e.e_mm)).collect();
             fits.push(Fit { sites: subset, errors });
         }
         let mean = |errors: &[(String, f64)], keep: &dyn Fn(&str) -> bool| {

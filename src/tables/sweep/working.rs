@@ -75,9 +75,9 @@ pub(super) struct SizeFits {
     pub ill_conditioned: usize,
     /// Row indices of the well-conditioned fits made, in fit order.
     pub valid: Vec<usize>,
-    /// The rows of each well-conditioned subset's fits, in order (up to six per triple
-    /// for three-point).
-    pub groups: Vec<Vec<usize>>,
+    /// Each well-conditioned subset's fits, in order (up to six per triple for
+    /// three-point): the range of `valid` that holds their rows.
+    pub groups: Vec<std::ops::Range<usize>>,
     /// One per entry of `groups`: the pattern its fits make.
     pub patterns: Vec<Pattern>,
     pub honest: Honest,
