@@ -4,7 +4,7 @@
 use nalgebra::{Matrix3, Matrix4, Quaternion, UnitQuaternion, Vector3};
 
 use super::moments::PointMoments;
-use super::symmetric_eigen::{symmetric_eigen, symmetric_eigenvalues3};
+use super::symmetric_eigen::{middle_eigenvalue_lower_bound, symmetric_eigen, symmetric_eigenvalues3};
 use super::{DEGENERACY_TOLERANCE_MM, GeometryError, rigid_from_parts};
 
 /// The proper rigid transform T minimising Σ |to_i − T·from_i|²: [`rigid_fit`] on the
@@ -67,8 +67,15 @@ const SCATTER_ROUNDING: f64 = 64.0 * f64::EPSILON;
 /// eigenvalue above the centring's rounding (`SCATTER_ROUNDING`), which the tolerance
 /// alone sits below at board scale (an exactly collinear tilted line would pass it).
 fn require_two_dimensional_spread(scatter: &Matrix3<f64>, count: f64, mean_offset: &Vector3<f64>) -> Result<(), GeometryError> {
-    let values = symmetric_eigenvalues3(scatter)?;
     let about_origin = scatter.trace() + count * mean_offset.norm_squared();
+    // Most sets are spread far beyond both floors: a bound at twice the larger passes them
+    // without the eigenvalues. Its margin, at least 64 ε of the trace, exceeds every
+    // rounding of the bound and of the eigenvalue, so it passes only what the test passes.
+    let floor = (DEGENERACY_TOLERANCE_MM * DEGENERACY_TOLERANCE_MM * count).max(SCATTER_ROUNDING * about_origin);
+    if middle_eigenvalue_lower_bound(scatter) > 2.0 * floor {
+        return Ok(());
+    }
+    let values = symmetric_eigenvalues3(scatter)?;
     if (values[1] / count).sqrt() > DEGENERACY_TOLERANCE_MM && values[1] > SCATTER_ROUNDING * about_origin {
         Ok(())
     } else {
@@ -196,6 +203,38 @@ mod tests {
             assert!(error < 1e-9, "{error:e} mm for {from:?}");
             assert!(draw % 10 != 0 || spread(&from) > 0.75, "{from:?}");
         }
+    }
+
+    /// The spread check with the bound decides as the eigenvalues alone do, on sets from
+    /// clearly planar to exactly collinear, with the spread across the line swept through
+    /// both floors (the tolerance, and the centring's rounding far from the origin).
+    #[test]
+    fn the_spread_bound_passes_only_what_the_eigenvalues_pass() {
+        let by_eigenvalues = |scatter: &Matrix3<f64>, count: f64, mean_offset: &Vector3<f64>| {
+            let values = symmetric_eigenvalues3(scatter).unwrap();
+            let about_origin = scatter.trace() + count * mean_offset.norm_squared();
+            (values[1] / count).sqrt() > DEGENERACY_TOLERANCE_MM && values[1] > SCATTER_ROUNDING * about_origin
+        };
+        let mut stream = Stream::for_node(12, "kabsch-spread-bound");
+        let (mut passed, mut refused) = (0, 0);
+        for _ in 0..50_000 {
+            let count = 3 + stream.below(13) as usize;
+            let start = Vector3::from_fn(|_, _| stream.uniform() * 2000.0 - 1000.0);
+            let direction = Vector3::new(stream.normal(), stream.normal(), stream.normal()).normalize();
+            let across = direction.cross(&Vector3::new(stream.normal(), stream.normal(), stream.normal())).normalize();
+            let offset = 10f64.powf(stream.uniform() * 16.0 - 13.0);
+            let points: Vec<Vector3<f64>> =
+                (0..count).map(|i| start + direction * (stream.uniform() * 1000.0) + across * (offset * if i % 2 == 0 { 1.0 } else { -1.0 })).collect();
+            let origin = if stream.uniform() < 0.5 { points[0] } else { Vector3::from_fn(|_, _| stream.uniform() * 1e5) };
+            let moments = PointMoments::from_pairs(origin, origin, &points, &points).unwrap();
+            let (_, scatter, _) = moments.centred();
+            let (mean_offset, _) = moments.mean_offsets();
+            let expected = by_eigenvalues(&scatter, count as f64, &mean_offset);
+            assert_eq!(require_two_dimensional_spread(&scatter, count as f64, &mean_offset).is_ok(), expected, "{points:?} about {origin:?}");
+            if expected { passed += 1 } else { refused += 1 }
+        }
+        // Both outcomes are well represented.
+        assert!(passed > 10_000 && refused > 10_000, "{passed} passed, {refused} refused");
     }
 
     #[test]

@@ -51,6 +51,19 @@ pub fn symmetric_eigenvalues3(m: &Matrix3<f64>) -> Result<SVector<f64, 3>, Geome
     Ok(SVector::from_fn(|k, _| a[order[k]][order[k]]))
 }
 
+/// A lower bound on the middle eigenvalue λ₁ of a symmetric positive semi-definite 3x3
+/// matrix (its lower triangle): with trace t and c the sum of its principal 2x2 minors,
+/// c = λ₀λ₁ + λ₂(λ₀ + λ₁) ≤ 3λ₀λ₁ and λ₀ ≤ t, so λ₁ ≥ c / 3t. For a planar set's scatter
+/// (λ₂ = 0) that is λ₀λ₁ / 3(λ₀ + λ₁), at least λ₁ / 6: enough to tell a well spread set
+/// without the rotations. Rounding moves it by a few ε·t.
+pub fn middle_eigenvalue_lower_bound(m: &Matrix3<f64>) -> f64 {
+    let (a, b, c) = (m[(0, 0)], m[(1, 1)], m[(2, 2)]);
+    let (ab, ac, bc) = (m[(1, 0)], m[(2, 0)], m[(2, 1)]);
+    let trace = a + b + c;
+    let minors = (a * b - ab * ab) + (a * c - ac * ac) + (b * c - bc * bc);
+    if trace > 0.0 { minors / (3.0 * trace) } else { f64::NEG_INFINITY }
+}
+
 /// The diagonal's indices, largest value first.
 fn descending<const N: usize>(a: &[[f64; N]; N]) -> [usize; N] {
     let mut order: [usize; N] = std::array::from_fn(|k| k);
@@ -159,6 +172,34 @@ mod tests {
         assert_eq!(symmetric_eigen3(&Matrix3::zeros()).unwrap().values, Vector3::zeros());
         assert!(symmetric_eigen3(&Matrix3::from_element(f64::NAN)).is_err());
         assert!(symmetric_eigenvalues3(&Matrix3::from_element(f64::NAN)).is_err());
+    }
+
+    /// Below the middle eigenvalue, by no more than rounding, over rotated spectra across
+    /// twelve decades, planar and nearly collinear ones among them; at least a sixth of it
+    /// for planar spectra.
+    #[test]
+    fn the_middle_eigenvalue_bound_stays_below_it() {
+        let mut stream = Stream::for_node(17, "middle-eigenvalue-bound");
+        for i in 0..20_000 {
+            let q = rotation_from_euler_zyx(stream.uniform() * 6.0, stream.uniform() * 3.0 - 1.5, stream.uniform() * 6.0);
+            let scale = 10f64.powf(stream.uniform() * 12.0 - 6.0);
+            let mut values = Vector3::new(stream.uniform(), stream.uniform(), stream.uniform()) * scale;
+            match i % 4 {
+                1 => values[2] = 0.0,
+                2 => values[1] = values[0] * 10f64.powf(-stream.uniform() * 16.0),
+                3 => values = Vector3::new(values[0], values[0] * 1e-12, 0.0),
+                _ => {}
+            }
+            let m = q * Matrix3::from_diagonal(&values) * q.transpose();
+            let exact = symmetric_eigenvalues3(&m).unwrap();
+            let bound = middle_eigenvalue_lower_bound(&m);
+            assert!(bound <= exact[1] + 8.0 * f64::EPSILON * m.trace(), "{bound:e} above {:e} for {m}", exact[1]);
+            if i % 4 == 1 {
+                assert!(bound >= exact[1] / 6.0 * (1.0 - 1e-9) - 8.0 * f64::EPSILON * m.trace(), "{bound:e} below a sixth of {:e}", exact[1]);
+            }
+        }
+        assert_eq!(middle_eigenvalue_lower_bound(&Matrix3::zeros()), f64::NEG_INFINITY);
+        assert!(!(middle_eigenvalue_lower_bound(&Matrix3::from_element(f64::NAN)) > 0.0));
     }
 
     #[test]
