@@ -199,7 +199,7 @@ mod tests {
             }
         }
         assert_eq!(middle_eigenvalue_lower_bound(&Matrix3::zeros()), f64::NEG_INFINITY);
-        assert!(!(middle_eigenvalue_lower_bound(&Matrix3::from_element(f64::NAN)) > 0.0));
+        assert_eq!(middle_eigenvalue_lower_bound(&Matrix3::from_element(f64::NAN)), f64::NEG_INFINITY);
     }
 
     #[test]

@@ -18,8 +18,14 @@ use nalgebra::{Matrix3, Vector3};
 
 use super::error::RegistrationError;
 use crate::data::model::Seating;
-use crate::geometry::symmetric_eigen::symmetric_eigen3;
+use crate::geometry::symmetric_eigen::{middle_eigenvalue_lower_bound, symmetric_eigen3};
 use crate::geometry::{DEGENERACY_TOLERANCE_MM, GeometryError};
+
+/// The centroid of the points and their scatter about it.
+fn centred_scatter(points: &[Vector3<f64>]) -> (Vector3<f64>, Matrix3<f64>) {
+    let centroid = points.iter().sum::<Vector3<f64>>() / points.len() as f64;
+    (centroid, points.iter().fold(Matrix3::zeros(), |s, p| s + (p - centroid) * (p - centroid).transpose()))
+}
 
 /// The layout of the training sites in N that eq. (46) needs: centroid, principal axes
 /// and the RMS distance f_k of the sites from each axis.
@@ -47,8 +53,7 @@ impl TreConfiguration {
             return Err(degenerate(GeometryError::NonFinite { index }));
         }
         let count = training_n.len() as f64;
-        let centroid = training_n.iter().sum::<Vector3<f64>>() / count;
-        let scatter = training_n.iter().fold(Matrix3::zeros(), |s, p| s + (p - centroid) * (p - centroid).transpose());
+        let (centroid, scatter) = centred_scatter(training_n);
         let eigen = symmetric_eigen3(&scatter).map_err(degenerate)?;
         let values = eigen.values.map(|v| v.max(0.0));
         let total = values.sum();
@@ -58,6 +63,15 @@ impl TreConfiguration {
             return Err(degenerate(GeometryError::RankDeficient { singular_values: [values[0], values[1], values[2]] }));
         }
         Ok(TreConfiguration { sites: training_n.len(), centroid, axes: eigen.vectors, axis_mean_sq_mm2 })
+    }
+
+    /// Whether `axis_rms_mm()[0]` of these sites, their RMS distance from their principal
+    /// line, is clearly at least `rms_mm`: more than twice as far in mean square on a lower
+    /// bound of the middle eigenvalue, a margin far beyond the rounding of either. `false`
+    /// says only that the bound cannot tell, never that the sites are nearer.
+    pub fn clearly_spread(training_n: &[Vector3<f64>], rms_mm: f64) -> bool {
+        let (_, scatter) = centred_scatter(training_n);
+        middle_eigenvalue_lower_bound(&scatter) > 2.0 * training_n.len() as f64 * rms_mm * rms_mm
     }
 
     /// N, the number of training sites.
@@ -185,6 +199,28 @@ mod tests {
 
     fn rectangle() -> Vec<Vector3<f64>> {
         [(300.0, 200.0), (-300.0, 200.0), (300.0, -200.0), (-300.0, -200.0)].iter().map(|&(x, y)| Vector3::new(x, y, 0.0)).collect()
+    }
+
+    /// The bound says "clearly spread" only where the principal axes agree, and says it for
+    /// most board layouts well beyond the distance asked.
+    #[test]
+    fn clearly_spread_only_where_the_axes_agree() {
+        let mut stream = Stream::for_node(5, "tre-clearly-spread");
+        let mut said = 0;
+        for i in 0..20_000 {
+            let count = 3 + stream.below(14) as usize;
+            // Board layouts, and strips 0-40 mm wide around a line across the board.
+            let width = if i % 2 == 0 { 525.0 } else { stream.uniform() * 40.0 };
+            let layout: Vec<Vector3<f64>> = (0..count).map(|_| Vector3::new(stream.uniform() * 750.0, stream.uniform() * width, 0.0)).collect();
+            let rms_mm = 10.0;
+            let spread = TreConfiguration::of(&layout).map_or(0.0, |c| c.axis_rms_mm()[0]);
+            if TreConfiguration::clearly_spread(&layout, rms_mm) {
+                said += 1;
+                assert!(spread >= rms_mm, "{spread} mm for {layout:?}");
+            }
+        }
+        assert!(said > 8_000, "{said} of 20 000");
+        assert!(!TreConfiguration::clearly_spread(&rectangle()[..2], 1e-9) && !TreConfiguration::clearly_spread(&[], 1e-9));
     }
 
     #[test]

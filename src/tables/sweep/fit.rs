@@ -196,9 +196,9 @@ fn fit_one(prepared: &Prepared, order: Vec<u16>, layout: &mut Vec<Vector3<f64>>)
     layout.clear();
     layout.extend(order.iter().map(|&i| prepared.pool_n[i as usize]));
     let layout = &layout[..];
-    // A triple's guard reads its altitudes; the principal axes are for larger sets and the
-    // written rows' details.
-    let config = (layout.len() != 3 || prepared.row_details).then(|| TreConfiguration::of(layout).ok()).flatten();
+    // The principal axes for the written rows' details; a larger set's guard reads them
+    // only where a bound cannot settle it, a triple's reads its altitudes.
+    let config = prepared.row_details.then(|| TreConfiguration::of(layout).ok()).flatten();
     let ill_conditioned = ill_conditioned(prepared, &order, layout, config.as_ref());
     let tre_pred_rms_mm = match (&config, prepared.fle_sq_mm2) {
         (Some(config), Some(fle_sq)) if prepared.row_details => {
@@ -236,7 +236,14 @@ fn ill_conditioned(prepared: &Prepared, order: &[u16], layout: &[Vector3<f64>], 
             let r = |i: u16| &prepared.pool_points[i as usize].r;
             smallest_altitude(na, nb, nc).min(smallest_altitude(r(a), r(b), r(c))) < min_altitude_mm
         }
-        _ => config.is_none_or(|c| c.axis_rms_mm()[0] < min_altitude_mm),
+        _ => {
+            let below = |c: &TreConfiguration| c.axis_rms_mm()[0] < min_altitude_mm;
+            !TreConfiguration::clearly_spread(layout, min_altitude_mm)
+                && match config {
+                    Some(c) => below(c),
+                    None => TreConfiguration::of(layout).ok().is_none_or(|c| below(&c)),
+                }
+        }
     }
 }
 
