@@ -3,11 +3,9 @@
 //! Since F(m - 1; n, p) = 1 - I_p(m, n - m + 1), PS is the (1 - CL) quantile of
 //! Beta(m, n - m + 1); PS = 0 when m = 0. Beside it, the two-sided exact interval.
 
-use std::collections::HashMap;
-use std::sync::{LazyLock, Mutex, PoisonError};
-
 use super::distributions::regularized_beta;
 use super::error::StatsError;
+use super::memo::Memo;
 
 /// Float noise forgiven on the thousandths before rounding up (0.427000000000001 -> 0.427).
 const DISPLAY_SLACK: f64 = 1e-9;
@@ -23,18 +21,9 @@ pub fn ps_lower_bound(trials: usize, successes: usize, confidence: f64) -> Resul
     if successes == 0 {
         return Ok(0.0);
     }
-    // An ensemble asks for the same few hundred bounds in every member: each bisection
-    // (some fifty incomplete beta functions) is made once per process.
-    type Bounds = HashMap<(usize, usize, u64), f64>;
-    static KNOWN: LazyLock<Mutex<Bounds>> = LazyLock::new(Default::default);
-    let known = || KNOWN.lock().unwrap_or_else(PoisonError::into_inner);
-    let key = (trials, successes, confidence.to_bits());
-    if let Some(&ps) = known().get(&key) {
-        return Ok(ps);
-    }
-    let ps = beta_quantile(successes as f64, (trials - successes + 1) as f64, 1.0 - confidence)?;
-    known().insert(key, ps);
-    Ok(ps)
+    // Each bisection is some fifty incomplete beta functions.
+    static KNOWN: Memo<(usize, usize, u64), f64> = Memo::new();
+    KNOWN.get_or((trials, successes, confidence.to_bits()), || beta_quantile(successes as f64, (trials - successes + 1) as f64, 1.0 - confidence))
 }
 
 /// Two-sided Clopper-Pearson interval for `successes` of `trials` at `confidence`, as

@@ -8,6 +8,7 @@ use statrs::function::gamma::ln_gamma;
 
 use super::erf::{erf, erfc};
 use super::error::StatsError;
+use super::memo::Memo;
 
 fn beta_reg(what: &str, a: f64, b: f64, x: f64) -> Result<f64, StatsError> {
     checked_beta_reg(a, b, x.clamp(0.0, 1.0)).map_err(|e| StatsError::Numerical { what: what.to_string(), detail: e.to_string() })
@@ -115,6 +116,13 @@ pub fn student_t_quantile(p: f64, df: f64) -> Result<f64, StatsError> {
     if p == 0.5 {
         return Ok(0.0);
     }
+    // Each root is some ten incomplete beta functions.
+    static KNOWN: Memo<(u64, u64), f64> = Memo::new();
+    KNOWN.get_or((p.to_bits(), df.to_bits()), || student_t_root(p, df))
+}
+
+/// The root of `student_t_quantile` for p ≠ 0.5.
+fn student_t_root(p: f64, df: f64) -> Result<f64, StatsError> {
     let q = if p > 0.5 { 1.0 - p } else { p };
     let upper_tail = |t: f64| student_t_two_sided(t, df).map(|two| 0.5 * two);
     let (mut lo, mut hi) = (0.0f64, 1.0f64);

@@ -17,6 +17,7 @@ pub mod intervals;
 pub mod kolmogorov_distribution;
 pub mod ks;
 pub mod levene;
+mod memo;
 pub mod paired;
 pub mod pearson;
 pub mod spearman;

@@ -253,15 +253,18 @@ pub fn held_out_scores<'a>(v: &VariantScores<'a>) -> Vec<(&'a str, f64)> {
 
 /// Per-site held-out scores of one variant, in site order.
 pub fn held_out_sites(v: &VariantScores) -> Vec<HeldOutSite> {
-    let mut by_site: BTreeMap<&str, Vec<f64>> = BTreeMap::new();
-    for (site, e) in held_out_scores(v) {
-        by_site.entry(site).or_default().push(e);
-    }
-    by_site
-        .into_iter()
-        .filter_map(|(site, errors)| {
-            let mean_mm = crate::stats::descriptive::mean(&errors)?;
-            Some(HeldOutSite { site: site.to_string(), mean_mm, n: errors.len(), refit: v.training_sites.iter().any(|t| t == site) })
+    let mut scores = held_out_scores(v);
+    // A stable sort: each site's errors stay in the order its mean adds them.
+    scores.sort_by(|a, b| a.0.cmp(b.0));
+    let errors: Vec<f64> = scores.iter().map(|s| s.1).collect();
+    let mut start = 0;
+    scores
+        .chunk_by(|a, b| a.0 == b.0)
+        .filter_map(|site_scores| {
+            let (site, n) = (site_scores[0].0, site_scores.len());
+            start += n;
+            let mean_mm = crate::stats::descriptive::mean(&errors[start - n..start])?;
+            Some(HeldOutSite { site: site.to_string(), mean_mm, n, refit: v.training_sites.iter().any(|t| t == site) })
         })
         .collect()
 }
