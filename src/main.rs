@@ -17,9 +17,9 @@ use regpipe::study::RunOptions;
 use regpipe::study::export::ExportTarget;
 use regpipe::{commands, exit};
 
-/// The ensemble's members allocate tens of thousands of small blocks each, from both
-/// threads at once: mimalloc serves them in 0.87 of the system allocator's time (README.md,
-/// "Build time"). Library code and tests keep the system allocator.
+/// The ensemble's members allocate about ten thousand small blocks each, from both
+/// threads at once: with mimalloc the ensemble takes 0.97 of its time with the system
+/// allocator (README.md, "Build time"). Library code and tests keep the system allocator.
 #[global_allocator]
 static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
