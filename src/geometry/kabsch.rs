@@ -4,7 +4,7 @@
 use nalgebra::{Matrix3, Matrix4, Quaternion, UnitQuaternion, Vector3};
 
 use super::moments::PointMoments;
-use super::symmetric_eigen::{middle_eigenvalue_lower_bound, symmetric_eigen, symmetric_eigenvalues3};
+use super::symmetric_eigen::{middle_eigenvalue_clearly_above, symmetric_eigen, symmetric_eigenvalues3};
 use super::{DEGENERACY_TOLERANCE_MM, GeometryError, rigid_from_parts};
 
 /// The proper rigid transform T minimising Σ |to_i − T·from_i|²: [`rigid_fit`] on the
@@ -68,11 +68,10 @@ const SCATTER_ROUNDING: f64 = 64.0 * f64::EPSILON;
 /// alone sits below at board scale (an exactly collinear tilted line would pass it).
 fn require_two_dimensional_spread(scatter: &Matrix3<f64>, count: f64, mean_offset: &Vector3<f64>) -> Result<(), GeometryError> {
     let about_origin = scatter.trace() + count * mean_offset.norm_squared();
-    // Most sets are spread far beyond both floors: a bound at twice the larger passes them
-    // without the eigenvalues. Its margin, at least 64 ε of the trace, exceeds every
-    // rounding of the bound and of the eigenvalue, so it passes only what the test passes.
+    // Most sets are spread far beyond both floors, the larger at least 64 ε of the trace:
+    // a bound passes them without the eigenvalues.
     let floor = (DEGENERACY_TOLERANCE_MM * DEGENERACY_TOLERANCE_MM * count).max(SCATTER_ROUNDING * about_origin);
-    if middle_eigenvalue_lower_bound(scatter) > 2.0 * floor {
+    if middle_eigenvalue_clearly_above(scatter, floor) {
         return Ok(());
     }
     let values = symmetric_eigenvalues3(scatter)?;

@@ -64,6 +64,15 @@ pub fn middle_eigenvalue_lower_bound(m: &Matrix3<f64>) -> f64 {
     if trace > 0.0 { minors / (3.0 * trace) } else { f64::NEG_INFINITY }
 }
 
+/// Whether the middle eigenvalue of a symmetric positive semi-definite 3x3 matrix is
+/// clearly above `floor`: its lower bound is above twice the floor. A floor of at least
+/// 64 ε of the trace makes that margin exceed the rounding of the bound and of the
+/// eigenvalues, so "clearly above" is never wrong; `false` says only that the bound
+/// cannot tell.
+pub fn middle_eigenvalue_clearly_above(m: &Matrix3<f64>, floor: f64) -> bool {
+    middle_eigenvalue_lower_bound(m) > 2.0 * floor
+}
+
 /// The diagonal's indices, largest value first.
 fn descending<const N: usize>(a: &[[f64; N]; N]) -> [usize; N] {
     let mut order: [usize; N] = std::array::from_fn(|k| k);

@@ -18,7 +18,7 @@ use nalgebra::{Matrix3, Vector3};
 
 use super::error::RegistrationError;
 use crate::data::model::Seating;
-use crate::geometry::symmetric_eigen::{middle_eigenvalue_lower_bound, symmetric_eigen3};
+use crate::geometry::symmetric_eigen::{middle_eigenvalue_clearly_above, symmetric_eigen3};
 use crate::geometry::{DEGENERACY_TOLERANCE_MM, GeometryError};
 
 /// The centroid of the points and their scatter about it.
@@ -66,12 +66,12 @@ impl TreConfiguration {
     }
 
     /// Whether `axis_rms_mm()[0]` of these sites, their RMS distance from their principal
-    /// line, is clearly at least `rms_mm`: more than twice as far in mean square on a lower
-    /// bound of the middle eigenvalue, a margin far beyond the rounding of either. `false`
-    /// says only that the bound cannot tell, never that the sites are nearer.
+    /// line, is clearly at least `rms_mm` (n·rms² below the middle eigenvalue of their
+    /// scatter, by its bound). `false` says only that the bound cannot tell, never that
+    /// the sites are nearer.
     pub fn clearly_spread(training_n: &[Vector3<f64>], rms_mm: f64) -> bool {
         let (_, scatter) = centred_scatter(training_n);
-        middle_eigenvalue_lower_bound(&scatter) > 2.0 * training_n.len() as f64 * rms_mm * rms_mm
+        middle_eigenvalue_clearly_above(&scatter, training_n.len() as f64 * rms_mm * rms_mm)
     }
 
     /// N, the number of training sites.

@@ -256,15 +256,15 @@ pub fn held_out_sites(v: &VariantScores) -> Vec<HeldOutSite> {
     let mut scores = held_out_scores(v);
     // A stable sort: each site's errors stay in the order its mean adds them.
     scores.sort_by(|a, b| a.0.cmp(b.0));
-    let errors: Vec<f64> = scores.iter().map(|s| s.1).collect();
-    let mut start = 0;
+    let mut errors = Vec::new();
     scores
         .chunk_by(|a, b| a.0 == b.0)
         .filter_map(|site_scores| {
-            let (site, n) = (site_scores[0].0, site_scores.len());
-            start += n;
-            let mean_mm = crate::stats::descriptive::mean(&errors[start - n..start])?;
-            Some(HeldOutSite { site: site.to_string(), mean_mm, n, refit: v.training_sites.iter().any(|t| t == site) })
+            let site = site_scores[0].0;
+            errors.clear();
+            errors.extend(site_scores.iter().map(|s| s.1));
+            let mean_mm = crate::stats::descriptive::mean(&errors)?;
+            Some(HeldOutSite { site: site.to_string(), mean_mm, n: errors.len(), refit: v.training_sites.iter().any(|t| t == site) })
         })
         .collect()
 }
