@@ -96,7 +96,7 @@ impl DhArm {
 
     /// The tool frame: flange orientation, origin at the tool point.
     pub fn tool_pose(&self, q: &Joints) -> Isometry3<f64> {
-        self.tool_pose_with(&self.twists(), q)
+        self.kinematics(&self.twists(), q).tool
     }
 
     /// Each link's (sin α, cos α): the same for every joint vector, so a numerical inverse,
@@ -113,10 +113,6 @@ impl DhArm {
             frames[i] = current;
         }
         frames
-    }
-
-    fn tool_pose_with(&self, twists: &Twists, q: &Joints) -> Isometry3<f64> {
-        self.frames_with(twists, q)[5] * Translation3::from(self.tool)
     }
 
     /// The tool point in the base frame (mm).
@@ -186,7 +182,9 @@ impl DhArm {
         let (u, v) = perpendicular_pair(&axis);
         let twists = self.twists();
         let mut q = start;
-        let mut residual = self.residual(&twists, &q, tip, &u, &v);
+        // The frames at q serve its residual and then its Jacobian: computed once.
+        let mut at_q = self.kinematics(&twists, &q);
+        let mut residual = at_q.residual(tip, &u, &v);
         let mut damping = 0.0;
         for iteration in 0..=MAX_ITERATIONS {
             let (tip_error, axis_error) = split_residual(&residual);
@@ -196,7 +194,7 @@ impl DhArm {
             if iteration == MAX_ITERATIONS {
                 break;
             }
-            let jacobian = self.jacobian(&twists, &q, &u, &v);
+            let jacobian = at_q.jacobian(&u, &v);
             let mut improved = false;
             for _ in 0..20 {
                 let normal = jacobian * jacobian.transpose() + Matrix5::identity() * damping;
@@ -206,10 +204,10 @@ impl DhArm {
                 };
                 let step = jacobian.transpose() * (inverse * residual);
                 let candidate: Joints = std::array::from_fn(|i| q[i] - step[i]);
-                let candidate_residual = self.residual(&twists, &candidate, tip, &u, &v);
+                let at_candidate = self.kinematics(&twists, &candidate);
+                let candidate_residual = at_candidate.residual(tip, &u, &v);
                 if weighted_norm(&candidate_residual) < weighted_norm(&residual) {
-                    q = candidate;
-                    residual = candidate_residual;
+                    (q, at_q, residual) = (candidate, at_candidate, candidate_residual);
                     damping *= 0.1;
                     improved = true;
                     break;
@@ -227,20 +225,33 @@ impl DhArm {
         Err(Unreachable::NoConvergence { residual_mm: tip_error })
     }
 
+    /// The link frames and the tool pose at `q`.
+    fn kinematics(&self, twists: &Twists, q: &Joints) -> Kinematics {
+        let frames = self.frames_with(twists, q);
+        Kinematics { frames, tool: frames[5] * Translation3::from(self.tool) }
+    }
+}
+
+/// The link frames and the tool pose at one joint vector: what a residual and its
+/// Jacobian read.
+struct Kinematics {
+    frames: [Isometry3<f64>; 6],
+    tool: Isometry3<f64>,
+}
+
+impl Kinematics {
     /// Tip error (mm, 3) and the tool axis's components across the wanted axis (2).
-    fn residual(&self, twists: &Twists, q: &Joints, tip: &Vector3<f64>, u: &Vector3<f64>, v: &Vector3<f64>) -> Vector5<f64> {
-        let pose = self.tool_pose_with(twists, q);
-        let position_error = pose.translation.vector - tip;
-        let tool_axis = pose.rotation * Vector3::z();
+    fn residual(&self, tip: &Vector3<f64>, u: &Vector3<f64>, v: &Vector3<f64>) -> Vector5<f64> {
+        let position_error = self.tool.translation.vector - tip;
+        let tool_axis = self.tool.rotation * Vector3::z();
         Vector5::new(position_error.x, position_error.y, position_error.z, tool_axis.dot(u), tool_axis.dot(v))
     }
 
     /// Geometric Jacobian of [`Self::residual`]: joint i turns about z_{i-1} through o_{i-1}.
-    fn jacobian(&self, twists: &Twists, q: &Joints, u: &Vector3<f64>, v: &Vector3<f64>) -> SMatrix<f64, 5, 6> {
-        let frames = self.frames_with(twists, q);
-        let pose = frames[5] * Translation3::from(self.tool);
-        let tip = pose.translation.vector;
-        let tool_axis = pose.rotation * Vector3::z();
+    fn jacobian(&self, u: &Vector3<f64>, v: &Vector3<f64>) -> SMatrix<f64, 5, 6> {
+        let frames = &self.frames;
+        let tip = self.tool.translation.vector;
+        let tool_axis = self.tool.rotation * Vector3::z();
         let mut jacobian = SMatrix::<f64, 5, 6>::zeros();
         for i in 0..6 {
             let (origin, joint_axis) =
