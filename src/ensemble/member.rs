@@ -329,7 +329,8 @@ pub fn study(ensemble: &Ensemble, spec: &MemberSpec) -> Result<MemberStudy, Stud
         }
     }
     let results = compute_nodes(&nodes, simulated.fitted)?;
-    let noise_free = noise_free_errors(&plan.variants, &nodes, &results, &simulated.noise_free)?;
+    let quiet = NoiseFree::of(&simulated.noise_free);
+    let noise_free = noise_free_errors(&plan.variants, &nodes, &results, &quiet)?;
     let by_id = |id: &str| nodes.iter().position(|n| n.id == id).and_then(|i| results[i].as_ref());
     let missing = |id: &str| StudyError::Pipeline(crate::pipeline::PipelineError::MissingInput { node: "ensemble member".into(), dependency: id.to_string() });
     let (Some(Artifact::Table1(table1)), Some(Artifact::Table2(table2))) = (by_id("table1"), by_id("table2")) else {
@@ -357,7 +358,7 @@ pub fn study(ensemble: &Ensemble, spec: &MemberSpec) -> Result<MemberStudy, Stud
         let (Some(Artifact::Link(link)), Some(NodeInput::Link(input))) = (by_id(&id), nodes.iter().find(|n| n.id == id).map(|n| &n.input)) else {
             return Err(missing(&id));
         };
-        links.push(((**link).clone(), noise_free_link(input, link, &simulated.noise_free)));
+        links.push(((**link).clone(), noise_free_link(input, link, &quiet)));
     }
     let mut max_mm = Vec::with_capacity(plan.variants.len());
     for v in &plan.variants {
@@ -396,11 +397,11 @@ pub fn study(ensemble: &Ensemble, spec: &MemberSpec) -> Result<MemberStudy, Stud
 
 /// `link` scored at the touches its two robots would report without seating noise, at
 /// each common site (the phase its scored touches are in), common-site order.
-fn noise_free_link(input: &graph::LinkInput, link: &Link, noise_free: &[Seating]) -> Vec<f64> {
+fn noise_free_link(input: &graph::LinkInput, link: &Link, noise_free: &NoiseFree) -> Vec<f64> {
     let h = link.h();
     let quiet = |end: &graph::LinkEndInput, site: &str| {
         let scored = end.scored.iter().find(|s| s.site == site)?;
-        noise_free.iter().find(|q| q.robot == scored.robot && q.phase == scored.phase && q.site == site).map(|q| q.position)
+        noise_free.at(scored).map(|q| q.position)
     };
     link.common_sites.iter().filter_map(|site| Some(link_error(&h, &quiet(&input.from, site)?, &quiet(&input.to, site)?))).collect()
 }
@@ -417,16 +418,30 @@ fn drop_unread(nodes: &mut Vec<Node<NodeInput>>) {
     }
 }
 
+/// A member's noise-free seatings by robot, phase and site: one each (the noise-free
+/// testbed seats once a site).
+struct NoiseFree<'a>(HashMap<(u16, &'a str, &'a str), &'a Seating>);
+
+impl<'a> NoiseFree<'a> {
+    fn of(noise_free: &'a [Seating]) -> Self {
+        NoiseFree(noise_free.iter().map(|s| ((s.robot, s.phase.as_str(), s.site.as_str()), s)).collect())
+    }
+
+    /// The noise-free seating of `seating`'s robot, phase and site.
+    fn at(&self, seating: &Seating) -> Option<&'a Seating> {
+        self.0.get(&(seating.robot, seating.phase.as_str(), seating.site.as_str())).copied()
+    }
+}
+
 /// Each variant's fitted registration (the study's own fit, not a new one) scored at the
 /// noise-free seatings of its scored seatings, experiment order.
 fn noise_free_errors(
     variants: &[crate::experiment::plan::VariantPlan],
     nodes: &[Node<NodeInput>],
     results: &[Option<Artifact>],
-    noise_free: &[Seating],
+    seat: &NoiseFree,
 ) -> Result<Vec<Vec<ScoredSeating>>, StudyError> {
     let missing = |what: String| StudyError::Pipeline(crate::pipeline::PipelineError::MissingInput { node: "ensemble member".into(), dependency: what });
-    let seat: HashMap<(u16, &str, &str), &Seating> = noise_free.iter().map(|s| ((s.robot, s.phase.as_str(), s.site.as_str()), s)).collect();
     let node = |id: &str| nodes.iter().position(|n| n.id == id);
     variants
         .iter()
@@ -442,8 +457,7 @@ fn noise_free_errors(
                 .scored
                 .iter()
                 .map(|s| {
-                    let quiet =
-                        seat.get(&(s.robot, s.phase.as_str(), s.site.as_str())).ok_or_else(|| missing(format!("noise-free seating {} {}", s.phase, s.site)))?;
+                    let quiet = seat.at(s).ok_or_else(|| missing(format!("noise-free seating {} {}", s.phase, s.site)))?;
                     Ok(Seating { position: quiet.position, orientation: quiet.orientation, ..s.clone() })
                 })
                 .collect::<Result<Vec<_>, StudyError>>()?;

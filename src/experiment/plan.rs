@@ -187,7 +187,13 @@ impl Reps {
 
 impl Selection {
     pub fn selects(&self, seating: &Seating) -> bool {
-        seating.phase == self.phase && self.reps.contains(seating.rep) && self.robot.is_none_or(|r| r == seating.robot)
+        // The robot and rep before the phase's text: the cheaper tests first.
+        self.robot.is_none_or(|r| r == seating.robot) && self.reps.contains(seating.rep) && seating.phase == self.phase
+    }
+
+    /// The sites where `seatings` has a seating this selection selects.
+    pub fn sites_in<'a>(&self, seatings: &'a [Seating]) -> std::collections::HashSet<&'a str> {
+        seatings.iter().filter(|s| self.selects(s)).map(|s| s.site.as_str()).collect()
     }
 
     /// The same selection of one robot's seatings.

@@ -42,7 +42,8 @@ const METHOD_NAMES: [&str; 6] = ["three-point", "combinatorial", "annealing", "c
 /// The sites with a seating in the training selection, in site-file order: what
 /// `cost_sites = "training"` reads.
 fn trained_sites(dataset: &Dataset, registration: &Selection) -> Vec<String> {
-    dataset.sites.iter().filter(|site| dataset.seatings.iter().any(|s| s.site == site.id && registration.selects(s))).map(|site| site.id.clone()).collect()
+    let trained = registration.sites_in(&dataset.seatings);
+    dataset.sites.iter().filter(|site| trained.contains(site.id.as_str())).map(|site| site.id.clone()).collect()
 }
 
 /// The robot a refinement without `robot` takes: its base chain's first explicit one.
@@ -405,13 +406,16 @@ impl Resolver<'_> {
                 format!("variants `{}` and `{}` are both robot `{robot}`'s: a link joins two robots (expected a variant of another robot)", from.id, to.id),
             ));
         }
+        let robot = |v: &VariantPlan| v.robot.as_deref().and_then(|r| dataset.robot_index(r));
+        // The sites both ends' robots have seatings at in `selection`, from one pass over
+        // the seatings for each end.
+        let touched_by_both = |selection: &Selection| -> HashSet<&str> {
+            let [a, b] = [from, to].map(|v| selection.of_robot(robot(v)).sites_in(&dataset.seatings));
+            a.intersection(&b).copied().collect()
+        };
+        let trained_by_both = touched_by_both(registration);
         if method == LinkMethod::Direct {
-            let robot = |v: &VariantPlan| v.robot.as_deref().and_then(|r| dataset.robot_index(r));
-            let trains = |v: &VariantPlan, site: &str| {
-                let selection = registration.of_robot(robot(v));
-                dataset.seatings.iter().any(|s| s.site == site && selection.selects(s))
-            };
-            let common: Vec<&String> = from.sites.iter().filter(|s| to.sites.contains(s) && trains(from, s) && trains(to, s)).collect();
+            let common: Vec<&String> = from.sites.iter().filter(|s| to.sites.contains(s) && trained_by_both.contains(s.as_str())).collect();
             if common.len() < 3 {
                 return Err(self.invalid(
                     l.method.span(),
@@ -426,17 +430,11 @@ impl Resolver<'_> {
                 ));
             }
         }
-        let robot = |v: &VariantPlan| v.robot.as_deref().and_then(|r| dataset.robot_index(r));
         let sweep = match &l.sweep {
             None => None,
             Some(sweep) => {
-                let touched = |selection: &Selection, site: &str| {
-                    [from, to].iter().all(|v| {
-                        let selection = selection.of_robot(robot(v));
-                        dataset.seatings.iter().any(|s| s.site == site && selection.selects(s))
-                    })
-                };
-                Some(self.link_sweep(sweep, &id, dataset, &|site| touched(registration, site), &|site| touched(evaluation, site), l.id.span())?)
+                let scored_by_both = touched_by_both(evaluation);
+                Some(self.link_sweep(sweep, &id, dataset, &|site| trained_by_both.contains(site), &|site| scored_by_both.contains(site), l.id.span())?)
             }
         };
         Ok(LinkPlan { id, from: from.id.clone(), to: to.id.clone(), method, sweep })
@@ -671,7 +669,8 @@ impl Resolver<'_> {
         }
         .of_robot(robot);
         let seatings_file = || dataset.dir.join("seatings.csv").display().to_string();
-        let trains = |site: &str| dataset.seatings.iter().any(|x| x.site == site && training.selects(x));
+        let training_sites = training.sites_in(&dataset.seatings);
+        let trains = |site: &str| training_sites.contains(site);
         // Without `pool`, the file has no such key to point at: messages say what the pool
         // defaulted to, at the sweep's id.
         let (pool, pool_span, pool_field) = match &s.pool {
@@ -727,12 +726,8 @@ impl Resolver<'_> {
                 format!("{}: expected at least 3 sites with training seatings, found {}", pool_name(), pool.len()),
             ));
         }
-        let scored: Vec<&str> = dataset
-            .sites
-            .iter()
-            .filter(|site| dataset.seatings.iter().any(|x| x.site == site.id && evaluation.selects(x)))
-            .map(|site| site.id.as_str())
-            .collect();
+        let scored_sites = evaluation.sites_in(&dataset.seatings);
+        let scored: Vec<&str> = dataset.sites.iter().filter(|site| scored_sites.contains(site.id.as_str())).map(|site| site.id.as_str()).collect();
         if scored.is_empty() {
             let span = s.evaluation.as_ref().map_or(s.id.span(), |e| e.phase.span());
             return Err(self.invalid(
@@ -1270,7 +1265,12 @@ impl Resolver<'_> {
 
     fn check_peg_trials(&self, dataset: &Dataset, variants: &[VariantPlan]) -> Result<(), ExperimentError> {
         let (Some(trials), Some(path)) = (&dataset.peg_trials, &dataset.peg_trials_file) else { return Ok(()) };
+        // Trials come in runs of one variant: a run's first trial decides for the run.
+        let mut known: Option<&str> = None;
         for (trial, line) in trials {
+            if known == Some(trial.variant.as_str()) {
+                continue;
+            }
             if !variants.iter().any(|v| v.id == trial.variant) {
                 return Err(ExperimentError::Data(crate::data::DataError::UnknownReference {
                     file: path.clone(),
@@ -1280,6 +1280,7 @@ impl Resolver<'_> {
                     value: trial.variant.to_string(),
                 }));
             }
+            known = Some(trial.variant.as_str());
         }
         Ok(())
     }

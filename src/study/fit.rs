@@ -17,36 +17,36 @@ use crate::registration::{
 
 /// Fits one variant. `base` is the fitted base of an annealing variant.
 pub fn register(input: &RegisterInput, base: Option<&Artifact>) -> Result<Artifact, StudyError> {
+    let base = match (base, input.method.base()) {
+        (Some(Artifact::Registration(base_fit)), Some(_)) => Some(single_matrix(base_fit)?),
+        _ => None,
+    };
+    let fitted = fit(input, base.as_ref())?.describe();
+    Ok(Artifact::Registration(Box::new(fitted.with_id(&input.variant))))
+}
+
+/// `input`'s method fitted to its training seatings; an annealing or residual-field
+/// variant refines the matrix of its base, `base`.
+pub(super) fn fit(input: &RegisterInput, base: Option<&Matrix4<f64>>) -> Result<Box<dyn Registration>, StudyError> {
     let site_ids = input.site_ids();
     let seatings = TrainingSeating::collect(&site_ids, &input.sites, &input.training)?;
     let stream = || Stream::for_node(input.seed.unwrap_or_default(), &input.variant);
-    let fitted = match &input.method {
-        MethodPlan::ThreePoint => ThreePoint::fit(&mean_per_site(&site_ids, &seatings)?, DEFAULT_MIN_ALTITUDE_MM)?.describe(),
-        MethodPlan::Combinatorial(parameters) => Combinatorial::fit(&mean_per_site(&site_ids, &seatings)?, parameters)?.describe(),
-        MethodPlan::Clustering(parameters) => Clustering::fit(&mean_per_site(&site_ids, &seatings)?, parameters, &mut stream())?.describe(),
-        MethodPlan::LeastSquares => LeastSquares::fit(&seatings)?.describe(),
-        MethodPlan::Annealing { base: base_id, parameters } => {
-            let Some(Artifact::Registration(base_fit)) = base else {
-                return Err(StudyError::Pipeline(crate::pipeline::PipelineError::MissingInput {
-                    node: super::graph::register_id(&input.variant),
-                    dependency: super::graph::register_id(base_id),
-                }));
-            };
-            let base_matrix = single_matrix(base_fit)?;
-            Annealing::fit(&base_matrix, &seatings, parameters, &mut stream())?.describe()
-        }
-        MethodPlan::ResidualField { base: base_id } => {
-            let Some(Artifact::Registration(base_fit)) = base else {
-                return Err(StudyError::Pipeline(crate::pipeline::PipelineError::MissingInput {
-                    node: super::graph::register_id(&input.variant),
-                    dependency: super::graph::register_id(base_id),
-                }));
-            };
-            let base_matrix = single_matrix(base_fit)?;
-            Corrected::fit(base_id, &base_matrix, &mean_per_site(&site_ids, &seatings)?)?.describe()
-        }
+    let base_matrix = |base_id: &str| {
+        base.ok_or_else(|| {
+            StudyError::Pipeline(crate::pipeline::PipelineError::MissingInput {
+                node: super::graph::register_id(&input.variant),
+                dependency: super::graph::register_id(base_id),
+            })
+        })
     };
-    Ok(Artifact::Registration(Box::new(fitted.with_id(&input.variant))))
+    Ok(match &input.method {
+        MethodPlan::ThreePoint => Box::new(ThreePoint::fit(&mean_per_site(&site_ids, &seatings)?, DEFAULT_MIN_ALTITUDE_MM)?),
+        MethodPlan::Combinatorial(parameters) => Box::new(Combinatorial::fit(&mean_per_site(&site_ids, &seatings)?, parameters)?),
+        MethodPlan::Clustering(parameters) => Box::new(Clustering::fit(&mean_per_site(&site_ids, &seatings)?, parameters, &mut stream())?),
+        MethodPlan::LeastSquares => Box::new(LeastSquares::fit(&seatings)?),
+        MethodPlan::Annealing { base: base_id, parameters } => Box::new(Annealing::fit(base_matrix(base_id)?, &seatings, parameters, &mut stream())?),
+        MethodPlan::ResidualField { base: base_id } => Box::new(Corrected::fit(base_id, base_matrix(base_id)?, &mean_per_site(&site_ids, &seatings)?)?),
+    })
 }
 
 /// The one matrix of a single-transform fit (the experiment refuses a base or a link end

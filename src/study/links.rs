@@ -12,7 +12,7 @@ use super::artifact::Artifact;
 use super::error::StudyError;
 use super::fit::single_matrix;
 use super::graph::{LinkEndInput, LinkInput, RegisterInput};
-use super::loso::refit_without;
+use super::loso::refit_matrix_without;
 use crate::data::model::{Seating, Site};
 use crate::experiment::{LinkMethod, LinkSweepPlan};
 use crate::geometry::{has_wide_triangle, kabsch, rigid_inverse};
@@ -104,8 +104,7 @@ pub fn link(input: &LinkInput, deps: &[&Artifact]) -> Result<Artifact, StudyErro
         if !trains(end, site) {
             return Ok(*fitted);
         }
-        let refit = refit_without(&end.register, end.base.as_ref(), site).map_err(|r| format!("variant `{}` {r}", end.register.variant))?;
-        matrix(&refit).map_err(|e| e.to_string())
+        refit_matrix_without(&end.register, end.base.as_ref(), site).map_err(|r| format!("variant `{}` {r}", end.register.variant))
     };
     let (fle_a, source_a) = fle_sq(a, &input.sites);
     let (fle_b, source_b) = fle_sq(b, &input.sites);

@@ -2,12 +2,15 @@
 //! again without s (same method, options and random stream) and the seatings scored at s
 //! are scored with that refit. An annealing variant's base is refitted without s too.
 
+use nalgebra::Matrix4;
+
 use super::artifact::Artifact;
 use super::artifact::LosoScores;
 use super::error::StudyError;
-use super::fit::{register, score};
+use super::fit::{fit, score};
 use super::graph::{EvaluateInput, LosoInput, RegisterInput};
 use crate::experiment::MethodPlan;
+use crate::registration::Registration;
 
 impl RegisterInput {
     /// The same fit without training site `site`.
@@ -54,12 +57,30 @@ pub fn loso(input: &LosoInput) -> Result<Artifact, StudyError> {
 /// method that cannot do without it, or refuses the sites that remain (collinear, say),
 /// gives a reason, not a failure of the run.
 pub fn refit_without(register_input: &RegisterInput, base: Option<&RegisterInput>, site: &str) -> Result<Artifact, String> {
+    let refit = refit_registration_without(register_input, base, site)?;
+    Ok(Artifact::Registration(Box::new(refit.describe().with_id(&register_input.variant))))
+}
+
+/// The matrix of `refit_without`'s refit, without describing the fit: what a link reads.
+pub fn refit_matrix_without(register_input: &RegisterInput, base: Option<&RegisterInput>, site: &str) -> Result<Matrix4<f64>, String> {
+    let refit = refit_registration_without(register_input, base, site)?;
+    refit.matrix().ok_or_else(|| no_single_transform(site, &register_input.variant))
+}
+
+fn refit_registration_without(register_input: &RegisterInput, base: Option<&RegisterInput>, site: &str) -> Result<Box<dyn Registration>, String> {
     if let Some(reason) = cannot_refit(base.unwrap_or(register_input)).or_else(|| cannot_refit(register_input).filter(|_| base.is_none())) {
         return Err(reason);
     }
     let failed = |e: StudyError| format!("without {site}: {e}");
-    let base = base.map(|b| register(&b.without(site), None)).transpose().map_err(failed)?;
-    register(&register_input.without(site), base.as_ref()).map_err(failed)
+    let base = match base {
+        Some(b) => Some(fit(&b.without(site), None).map_err(failed)?.matrix().ok_or_else(|| no_single_transform(site, &b.variant))?),
+        None => None,
+    };
+    fit(&register_input.without(site), base.as_ref()).map_err(failed)
+}
+
+fn no_single_transform(site: &str, variant: &str) -> String {
+    format!("without {site}: variant `{variant}` has no single transform")
 }
 
 fn unreachable_shape<T>() -> Result<T, StudyError> {
