@@ -185,19 +185,20 @@ impl DhArm {
         // The frames at q serve its residual and then its Jacobian: computed once.
         let mut at_q = self.kinematics(&twists, &q);
         let mut residual = at_q.residual(tip, &u, &v);
+        let mut size = ResidualSize::of(&residual);
         let mut damping = 0.0;
         for iteration in 0..=MAX_ITERATIONS {
-            let (tip_error, axis_error) = split_residual(&residual);
-            if tip_error < TIP_TOLERANCE_MM && axis_error < AXIS_TOLERANCE_RAD {
-                return Ok(NumericSolution { joints: q, tip_residual_mm: tip_error, axis_residual_rad: axis_error, iterations: iteration });
+            if size.tip_mm < TIP_TOLERANCE_MM && size.axis_rad < AXIS_TOLERANCE_RAD {
+                return Ok(NumericSolution { joints: q, tip_residual_mm: size.tip_mm, axis_residual_rad: size.axis_rad, iterations: iteration });
             }
             if iteration == MAX_ITERATIONS {
                 break;
             }
             let jacobian = at_q.jacobian(&u, &v);
+            let gram = jacobian * jacobian.transpose();
             let mut improved = false;
             for _ in 0..20 {
-                let normal = jacobian * jacobian.transpose() + Matrix5::identity() * damping;
+                let normal = gram + Matrix5::identity() * damping;
                 let Some(inverse) = normal.try_inverse() else {
                     damping = (damping * 10.0).max(1e-9);
                     continue;
@@ -206,8 +207,9 @@ impl DhArm {
                 let candidate: Joints = std::array::from_fn(|i| q[i] - step[i]);
                 let at_candidate = self.kinematics(&twists, &candidate);
                 let candidate_residual = at_candidate.residual(tip, &u, &v);
-                if weighted_norm(&candidate_residual) < weighted_norm(&residual) {
-                    (q, at_q, residual) = (candidate, at_candidate, candidate_residual);
+                let candidate_size = ResidualSize::of(&candidate_residual);
+                if candidate_size.weighted < size.weighted {
+                    (q, at_q, residual, size) = (candidate, at_candidate, candidate_residual, candidate_size);
                     damping *= 0.1;
                     improved = true;
                     break;
@@ -218,7 +220,7 @@ impl DhArm {
                 break;
             }
         }
-        let (tip_error, axis_error) = split_residual(&residual);
+        let (tip_error, axis_error) = (size.tip_mm, size.axis_rad);
         if tip_error < ACCEPT_RESIDUAL && axis_error < ACCEPT_RESIDUAL {
             return Ok(NumericSolution { joints: q, tip_residual_mm: tip_error, axis_residual_rad: axis_error, iterations: MAX_ITERATIONS });
         }
@@ -282,14 +284,20 @@ fn perpendicular_pair(axis: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
     (u, axis.cross(&u))
 }
 
-fn split_residual(residual: &Vector5<f64>) -> (f64, f64) {
-    (residual.fixed_rows::<3>(0).norm(), residual.fixed_rows::<2>(3).norm())
+/// A residual's tip error and axis error, and its size with the axis error scaled to a
+/// lever of 1 m, so neither part dominates: computed once per residual.
+#[derive(Clone, Copy)]
+struct ResidualSize {
+    tip_mm: f64,
+    axis_rad: f64,
+    weighted: f64,
 }
 
-/// Residual size with the axis error scaled to a lever of 1 m, so neither part dominates.
-fn weighted_norm(residual: &Vector5<f64>) -> f64 {
-    let (tip, axis) = split_residual(residual);
-    tip.hypot(1000.0 * axis)
+impl ResidualSize {
+    fn of(residual: &Vector5<f64>) -> ResidualSize {
+        let (tip_mm, axis_rad) = (residual.fixed_rows::<3>(0).norm(), residual.fixed_rows::<2>(3).norm());
+        ResidualSize { tip_mm, axis_rad, weighted: tip_mm.hypot(1000.0 * axis_rad) }
+    }
 }
 
 /// Angle in (-π, π].
