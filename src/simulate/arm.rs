@@ -27,17 +27,18 @@ impl TrueArm {
     /// arm's own (empty for a testbed's first arm: [`ARM_STREAM`] itself).
     pub fn draw(nominal: &DhArm, base: &BasePose, sizes: &ErrorSizes, seed: u64, suffix: &str) -> TrueArm {
         let mut stream = Stream::for_node(seed, &format!("{ARM_STREAM}{suffix}"));
-        let mut actual = nominal.clone();
-        for link in &mut actual.links {
+        let mut links = *nominal.links();
+        for link in &mut links {
             link.theta_offset += stream.gaussian(0.0, sizes.joint_offset_rad);
             link.d += stream.gaussian(0.0, sizes.link_length_mm);
             link.a += stream.gaussian(0.0, sizes.link_length_mm);
             link.alpha += stream.gaussian(0.0, sizes.twist_rad);
         }
+        let mut tool = nominal.tool;
         for axis in 0..3 {
-            actual.tool[axis] += stream.gaussian(0.0, sizes.tool_offset_mm);
+            tool[axis] += stream.gaussian(0.0, sizes.tool_offset_mm);
         }
-        TrueArm { nominal: nominal.clone(), actual, base_in_n: base_pose(base) }
+        TrueArm { nominal: nominal.clone(), actual: DhArm::new(links, tool), base_in_n: base_pose(base) }
     }
 }
 
@@ -81,7 +82,7 @@ mod tests {
         let a = TrueArm::draw(&nominal, &BASE, &sizes(1.0), 2018, "");
         assert_eq!(a, TrueArm::draw(&nominal, &BASE, &sizes(1.0), 2018, ""));
         assert_ne!(a, TrueArm::draw(&nominal, &BASE, &sizes(1.0), 2019, ""));
-        let largest_offset = a.actual.links.iter().map(|l| l.theta_offset.abs()).fold(0.0, f64::max);
+        let largest_offset = a.actual.links().iter().map(|l| l.theta_offset.abs()).fold(0.0, f64::max);
         assert!(largest_offset > 0.0 && largest_offset < 5.0 * 0.00035);
     }
 

@@ -37,7 +37,10 @@ pub struct DhLink {
 /// A 6-link serial arm with a tool point on its flange.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DhArm {
-    pub links: [DhLink; 6],
+    links: [DhLink; 6],
+    /// Each link's (sin α, cos α): the same for every joint vector, so they are computed
+    /// once with the links (a numerical inverse evaluates the frames hundreds of times).
+    twists: Twists,
     /// Tool point in the flange frame (mm).
     pub tool: Vector3<f64>,
 }
@@ -86,29 +89,31 @@ impl DhArm {
     /// The nominal UR5 with a tool point `tool_length_mm` along the flange z axis.
     pub fn ur5(tool_length_mm: f64) -> Self {
         let links = std::array::from_fn(|i| DhLink { theta_offset: 0.0, d: UR5_D[i], a: UR5_A[i], alpha: UR5_ALPHA[i] });
-        DhArm { links, tool: Vector3::new(0.0, 0.0, tool_length_mm) }
+        DhArm::new(links, Vector3::new(0.0, 0.0, tool_length_mm))
+    }
+
+    pub fn new(links: [DhLink; 6], tool: Vector3<f64>) -> Self {
+        DhArm { links, twists: links.map(|link| link.alpha.sin_cos()), tool }
+    }
+
+    pub fn links(&self) -> &[DhLink; 6] {
+        &self.links
     }
 
     /// Frames 1..6 in the base frame (frame 0 is the identity).
     pub fn link_frames(&self, q: &Joints) -> [Isometry3<f64>; 6] {
-        self.frames_with(&self.twists(), q)
+        self.frames_with(q)
     }
 
     /// The tool frame: flange orientation, origin at the tool point.
     pub fn tool_pose(&self, q: &Joints) -> Isometry3<f64> {
-        self.kinematics(&self.twists(), q).tool
+        self.kinematics(q).tool
     }
 
-    /// Each link's (sin α, cos α): the same for every joint vector, so a numerical inverse,
-    /// which evaluates hundreds, computes them once.
-    fn twists(&self) -> Twists {
-        self.links.map(|link| link.alpha.sin_cos())
-    }
-
-    fn frames_with(&self, twists: &Twists, q: &Joints) -> [Isometry3<f64>; 6] {
+    fn frames_with(&self, q: &Joints) -> [Isometry3<f64>; 6] {
         let mut frames = [Isometry3::identity(); 6];
         let mut current = Isometry3::identity();
-        for (i, ((link, twist), angle)) in self.links.iter().zip(twists).zip(q).enumerate() {
+        for (i, ((link, twist), angle)) in self.links.iter().zip(&self.twists).zip(q).enumerate() {
             current *= link_transform(link, *twist, *angle);
             frames[i] = current;
         }
@@ -180,10 +185,9 @@ impl DhArm {
     pub fn solve_numeric(&self, tip: &Vector3<f64>, axis: &Vector3<f64>, start: Joints) -> Result<NumericSolution, Unreachable> {
         let axis = axis.normalize();
         let (u, v) = perpendicular_pair(&axis);
-        let twists = self.twists();
         let mut q = start;
         // The frames at q serve its residual and then its Jacobian: computed once.
-        let mut at_q = self.kinematics(&twists, &q);
+        let mut at_q = self.kinematics(&q);
         let mut residual = at_q.residual(tip, &u, &v);
         let mut size = ResidualSize::of(&residual);
         let mut damping = 0.0;
@@ -205,7 +209,7 @@ impl DhArm {
                 };
                 let step = jacobian.transpose() * (inverse * residual);
                 let candidate: Joints = std::array::from_fn(|i| q[i] - step[i]);
-                let at_candidate = self.kinematics(&twists, &candidate);
+                let at_candidate = self.kinematics(&candidate);
                 let candidate_residual = at_candidate.residual(tip, &u, &v);
                 let candidate_size = ResidualSize::of(&candidate_residual);
                 if candidate_size.weighted < size.weighted {
@@ -228,8 +232,8 @@ impl DhArm {
     }
 
     /// The link frames and the tool pose at `q`.
-    fn kinematics(&self, twists: &Twists, q: &Joints) -> Kinematics {
-        let frames = self.frames_with(twists, q);
+    fn kinematics(&self, q: &Joints) -> Kinematics {
+        let frames = self.frames_with(q);
         Kinematics { frames, tool: frames[5] * Translation3::from(self.tool) }
     }
 }
@@ -373,14 +377,14 @@ mod tests {
     #[test]
     fn numeric_inverse_converges_on_a_perturbed_arm() {
         let nominal = arm();
-        let mut perturbed = nominal.clone();
-        for (i, link) in perturbed.links.iter_mut().enumerate() {
+        let mut links = *nominal.links();
+        for (i, link) in links.iter_mut().enumerate() {
             link.theta_offset += 4e-4 * (i as f64 - 2.5);
             link.alpha += 3e-4 * (1.0 - i as f64 * 0.4);
             link.a += 0.2;
             link.d -= 0.15;
         }
-        perturbed.tool += Vector3::new(0.1, -0.2, 0.3);
+        let perturbed = DhArm::new(links, nominal.tool + Vector3::new(0.1, -0.2, 0.3));
         let target = Vector3::new(500.0, -350.0, 1.0);
         let axis = Vector3::new(0.001, -0.002, -1.0).normalize();
         let start = nominal.solve_vertical(&target, target.y.atan2(target.x)).unwrap();
