@@ -413,7 +413,8 @@ impl Resolver<'_> {
             let [a, b] = [from, to].map(|v| selection.of_robot(robot(v)).sites_in(&dataset.seatings));
             a.intersection(&b).copied().collect()
         };
-        let trained_by_both = touched_by_both(registration);
+        // Only a direct link and a sweep read it.
+        let trained_by_both = std::cell::LazyCell::new(|| touched_by_both(registration));
         if method == LinkMethod::Direct {
             let common: Vec<&String> = from.sites.iter().filter(|s| to.sites.contains(s) && trained_by_both.contains(s.as_str())).collect();
             if common.len() < 3 {

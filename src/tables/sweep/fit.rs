@@ -201,7 +201,7 @@ fn fit_one(prepared: &Prepared, order: Vec<u16>, layout: &mut Vec<Vector3<f64>>)
     let config = prepared.row_details.then(|| TreConfiguration::of(layout).ok()).flatten();
     let ill_conditioned = ill_conditioned(prepared, &order, layout, config.as_ref());
     let tre_pred_rms_mm = match (&config, prepared.fle_sq_mm2) {
-        (Some(config), Some(fle_sq)) if prepared.row_details => {
+        (Some(config), Some(fle_sq)) => {
             let seatings: usize = order.iter().map(|&i| prepared.pool_readings[i as usize].len()).sum();
             let fle_eff_sq = fle_effective_sq_mm2(fle_sq, seatings as f64 / order.len() as f64).ok()?;
             let held_out: Vec<f64> =
@@ -218,7 +218,7 @@ fn fit_one(prepared: &Prepared, order: Vec<u16>, layout: &mut Vec<Vector3<f64>>)
         max_mm,
         per_target,
         diagonal_mm: diagonal(layout),
-        hull_area_mm2: config.filter(|_| prepared.row_details).map_or(0.0, |c| hull_area(layout, &c)),
+        hull_area_mm2: config.map_or(0.0, |c| hull_area(layout, &c)),
         tre_pred_rms_mm,
         ill_conditioned,
     })
