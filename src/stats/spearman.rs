@@ -18,8 +18,9 @@ pub fn average_ranks(xs: &[f64]) -> Vec<f64> {
 pub struct RankBuffers {
     /// The values with their index, in ascending order once sorted.
     sorted: Vec<(f64, u32)>,
-    bucket_of: Vec<u32>,
-    bucket_start: Vec<u32>,
+    keys: Vec<u16>,
+    /// Indices in the order of their keys' low bytes.
+    by_low_byte: Vec<u32>,
 }
 
 /// [`average_ranks`] into `ranks`, sorting in `buffers`.
@@ -42,19 +43,19 @@ pub fn average_ranks_into(xs: &[f64], buffers: &mut RankBuffers, ranks: &mut Vec
     }
 }
 
-/// Below this many values a comparison sort is as quick as the buckets.
+/// Below this many values a comparison sort is as quick as the radix sort.
 const FEW_VALUES: usize = 64;
 
 /// `xs` with their indices, in ascending order (equal values in any order: they share one
 /// rank), sorted in `buffers`. Values must not be NaN.
 ///
-/// A counting sort on each value's bucket, its place between the smallest and the largest
-/// value cut into 2n equal parts: `(x - lo) * scale` rounds monotonically, so the buckets
-/// come in the values' order and only values sharing a bucket can be out of order. An
-/// insertion sort then puts those few in order; where the values bunch into a few buckets
-/// (one far outlier), it gives way to a comparison sort.
+/// A radix sort, low byte then high byte, on each value's 16-bit key, its place between
+/// the smallest and the largest value cut into 65 536 equal parts: `(x - lo) * scale`
+/// rounds monotonically, so the keys come in the values' order and only values sharing a
+/// key can be out of order. An insertion sort then puts those few in order; where the
+/// values bunch into a few keys (one far outlier), it gives way to a comparison sort.
 pub fn ascending<'a>(xs: &[f64], buffers: &'a mut RankBuffers) -> &'a [(f64, u32)] {
-    let RankBuffers { sorted, bucket_of, bucket_start } = buffers;
+    let RankBuffers { sorted, keys, by_low_byte } = buffers;
     let n = xs.len();
     sorted.clear();
     let (lo, hi) = xs.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| (lo.min(x), hi.max(x)));
@@ -63,28 +64,36 @@ pub fn ascending<'a>(xs: &[f64], buffers: &'a mut RankBuffers) -> &'a [(f64, u32
         sorted.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
         return sorted;
     }
-    let buckets = 2 * n;
-    let last = (buckets - 1) as f64;
+    let last = f64::from(u16::MAX);
     let scale = last / (hi - lo);
-    bucket_of.clear();
-    bucket_of.extend(xs.iter().map(|&x| ((x - lo) * scale).min(last) as u32));
-    bucket_start.clear();
-    bucket_start.resize(buckets, 0);
-    for &b in bucket_of.iter() {
-        bucket_start[b as usize] += 1;
+    keys.clear();
+    keys.extend(xs.iter().map(|&x| ((x - lo) * scale).min(last) as u16));
+    // Where each byte value's run starts, for both bytes in one pass.
+    let (mut low, mut high) = ([0u32; 256], [0u32; 256]);
+    for &key in keys.iter() {
+        low[usize::from(key & 0xff)] += 1;
+        high[usize::from(key >> 8)] += 1;
     }
-    let mut before = 0;
-    for start in bucket_start.iter_mut() {
-        (*start, before) = (before, before + *start);
+    let (mut low_before, mut high_before) = (0, 0);
+    for (l, h) in low.iter_mut().zip(high.iter_mut()) {
+        (*l, low_before) = (low_before, low_before + *l);
+        (*h, high_before) = (high_before, high_before + *h);
     }
-    sorted.resize(n, (0.0, 0));
-    for (i, (&x, &b)) in xs.iter().zip(bucket_of.iter()).enumerate() {
-        let at = &mut bucket_start[b as usize];
-        sorted[*at as usize] = (x, i as u32);
+    by_low_byte.resize(n, 0);
+    for (i, &key) in keys.iter().enumerate() {
+        let at = &mut low[usize::from(key & 0xff)];
+        by_low_byte[*at as usize] = i as u32;
         *at += 1;
     }
-    // Each shift moves one value past a larger one of its bucket; past a few per value the
-    // buckets are crowded and a comparison sort is the quicker way on.
+    // Stable within a high byte: the keys come out in order.
+    sorted.resize(n, (0.0, 0));
+    for &i in by_low_byte.iter() {
+        let at = &mut high[usize::from(keys[i as usize] >> 8)];
+        sorted[*at as usize] = (xs[i as usize], i);
+        *at += 1;
+    }
+    // Each shift moves one value past a larger one of its key; past a few per value the
+    // keys are crowded and a comparison sort is the quicker way on.
     let mut shifts = 0;
     for i in 1..n {
         let value = sorted[i];
@@ -117,7 +126,7 @@ pub fn spearman(x: &[f64], y: &[f64]) -> Result<PearsonResult, StatsError> {
     pearson(&average_ranks(x), &average_ranks(y))
 }
 
-/// Average ranks by a comparison sort: what the bucket sort is tested against.
+/// Average ranks by a comparison sort: what the radix sort is tested against.
 #[cfg(test)]
 pub(crate) fn ranks_by_comparison(xs: &[f64]) -> Vec<f64> {
     let mut order: Vec<usize> = (0..xs.len()).collect();
@@ -142,17 +151,19 @@ mod tests {
         assert_eq!(average_ranks(&[3.0, 1.0, 3.0, 2.0]), vec![3.5, 1.0, 3.5, 2.0]);
     }
 
-    /// The ranks a comparison sort gives, for samples long enough for the buckets: spread,
-    /// bunched behind one outlier, with ties, constant, with both zeros.
+    /// The ranks a comparison sort gives, for samples long enough for the radix sort:
+    /// spread, bunched behind one outlier, with ties, constant, with both zeros, and more
+    /// values than keys.
     #[test]
-    fn the_bucket_sort_ranks_as_a_comparison_sort_does() {
+    fn the_radix_sort_ranks_as_a_comparison_sort_does() {
         let mut stream = crate::random::Stream::for_node(5, "ranks");
         let spread: Vec<f64> = (0..500).map(|_| stream.uniform()).collect();
         let outlier: Vec<f64> = (0..300).map(|i| if i == 17 { 1e9 } else { 1.0 + stream.uniform() * 1e-3 }).collect();
         let ties: Vec<f64> = (0..200).map(|_| (stream.uniform() * 40.0).floor() / 8.0).collect();
         let zeros: Vec<f64> = (0..100).map(|i| [0.0, -0.0, 1.0, -1.0][i % 4] * (i / 4) as f64).collect();
         let mut buffers = RankBuffers::default();
-        for xs in [spread, outlier, ties, zeros, vec![2.5; 90]] {
+        let crowded: Vec<f64> = (0..100_000).map(|_| stream.uniform()).collect();
+        for xs in [spread, outlier, ties, zeros, vec![2.5; 90], crowded] {
             let mut ranks = Vec::new();
             average_ranks_into(&xs, &mut buffers, &mut ranks);
             assert_eq!(ranks, ranks_by_comparison(&xs));

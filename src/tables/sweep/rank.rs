@@ -5,10 +5,10 @@
 //! replacement), recomputes every pattern's held-out mean from the resampled sites and
 //! correlates again. Size-wise readings are Holm-adjusted over the sweep's sizes.
 //!
-//! A resample's pattern means are one pass over the targets it drew, adding each target's
+//! Four resamples' pattern means are one pass over the targets, adding each target's
 //! column of sums to every pattern's (each pattern's sum still runs over the targets in
-//! order, as the point estimate adds them), and their ranks a counting sort
-//! (`stats::spearman::average_ranks_into`).
+//! order, as the point estimate adds them), and their ranks a radix sort
+//! (`stats::spearman::ascending`).
 
 use rayon::prelude::*;
 
@@ -92,11 +92,21 @@ fn rank_r_sorted(sorted: &[(f64, u32)], centred: &[f64], sxx: f64) -> Option<f64
     (sxx > 0.0 && syy > 0.0).then(|| (sxy / (sxx * syy).sqrt()).clamp(-1.0, 1.0))
 }
 
+/// Resamples whose pattern sums are taken together: each target's column is read once
+/// for all of them.
+const TILE: usize = 4;
+
+/// Patterns whose sums one vector register holds (the columns are padded to a multiple).
+const WIDTH: usize = 4;
+
 /// What every resample of a size shares: its patterns target by target (entry
-/// `t * patterns + p` is pattern p's sum of errors at target t and its seatings there; none
-/// where it trained, and then a sum of 0) and their diagonals' ranks.
+/// `t * stride + p` is pattern p's sum of errors at target t and its seatings there; none
+/// where it trained, and then a sum of 0; zeros beyond the patterns) and their diagonals'
+/// ranks.
 struct ByTarget {
     patterns: usize,
+    stride: usize,
+    targets: usize,
     sums: Vec<f64>,
     /// Whole numbers, as f64 to be added beside the sums.
     seatings: Vec<f64>,
@@ -109,12 +119,13 @@ struct ByTarget {
 
 impl ByTarget {
     fn of(patterns: &[Pattern], targets: usize) -> ByTarget {
-        let (mut sums, mut seatings) = (Vec::with_capacity(targets * patterns.len()), Vec::with_capacity(targets * patterns.len()));
+        let stride = patterns.len().next_multiple_of(WIDTH);
+        let (mut sums, mut seatings) = (vec![0.0; targets * stride], vec![0.0; targets * stride]);
         for t in 0..targets {
-            for p in patterns {
-                let (sum, k) = p.per_target[t];
-                sums.push(if k > 0 { sum } else { 0.0 });
-                seatings.push(k as f64);
+            for (p, pattern) in patterns.iter().enumerate() {
+                let (sum, k) = pattern.per_target[t];
+                sums[t * stride + p] = if k > 0 { sum } else { 0.0 };
+                seatings[t * stride + p] = k as f64;
             }
         }
         let diagonals: Vec<f64> = patterns.iter().map(|p| p.diagonal_mm).collect();
@@ -122,62 +133,100 @@ impl ByTarget {
         let centre = (patterns.len() as f64 + 1.0) / 2.0;
         let centred: Vec<f64> = diagonal_ranks.iter().map(|r| r - centre).collect();
         let sxx = centred.iter().fold(0.0, |sum, dx| sum + dx * dx);
-        ByTarget { patterns: patterns.len(), sums, seatings, diagonals, diagonal_ranks, centred, sxx }
-    }
-
-    fn target(&self, t: usize) -> (&[f64], &[f64]) {
-        let at = t * self.patterns..(t + 1) * self.patterns;
-        (&self.sums[at.clone()], &self.seatings[at])
+        ByTarget { patterns: patterns.len(), stride, targets, sums, seatings, diagonals, diagonal_ranks, centred, sxx }
     }
 }
 
-/// Buffers a thread reuses from one resample to the next.
+/// Buffers a thread reuses from one tile of resamples to the next.
 #[derive(Default)]
 struct Scratch {
-    sums: Vec<f64>,
-    seatings: Vec<f64>,
+    /// Per target, each resample's count of it.
+    weights: Vec<[f64; TILE]>,
+    /// Resample r's pattern means at `r * stride`.
+    tile_means: Vec<f64>,
     diagonals: Vec<f64>,
     means: Vec<f64>,
     buffers: RankBuffers,
     ranks: Vec<f64>,
 }
 
-/// One resample's rho: Spearman's rho as `stats::spearman` computes it (Pearson's r of
-/// average ranks) without its p, which a replicate does not need. Each pattern's sum runs
-/// over the targets in order, as `pattern_means` adds them, one target's column at a time.
-fn replicate(by_target: &ByTarget, weights: &[u32], scratch: &mut Scratch) -> Option<f64> {
-    let Scratch { sums, seatings, diagonals, means, buffers, ranks } = scratch;
-    sums.clear();
-    sums.resize(by_target.patterns, 0.0);
-    seatings.clear();
-    seatings.resize(by_target.patterns, 0.0);
-    for (t, &w) in weights.iter().enumerate() {
-        // A target drawn no time would add 0 x (a finite sum) to each pattern's: nothing.
-        if w == 0 {
-            continue;
+/// Each pattern's held-out mean under each resample of `draws` (at most `TILE`), into
+/// `scratch.tile_means`: NaN (0 / 0) where a resample leaves the pattern no held-out
+/// seating.
+fn tile_means(by_target: &ByTarget, draws: &[Vec<u32>], scratch: &mut Scratch) {
+    scratch.weights.clear();
+    scratch.weights.extend((0..by_target.targets).map(|t| std::array::from_fn(|r| draws.get(r).map_or(0.0, |w| w[t] as f64))));
+    scratch.tile_means.resize(TILE * by_target.stride, 0.0);
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: `tile_means_avx2` needs AVX2 and nothing else, and the processor has it.
+        return unsafe { tile_means_avx2(by_target, &scratch.weights, &mut scratch.tile_means) };
+    }
+    tile_means_in_lanes(by_target, &scratch.weights, &mut scratch.tile_means);
+}
+
+/// `tile_means_in_lanes` compiled with AVX2: the same IEEE operations (AVX2 has no fused
+/// multiply-add), so the same means to the bit, four patterns to a register.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn tile_means_avx2(by_target: &ByTarget, weights: &[[f64; TILE]], means: &mut [f64]) {
+    tile_means_in_lanes(by_target, weights, means);
+}
+
+/// The means `WIDTH` patterns at a time, all resamples of the tile side by side in
+/// registers while the targets go by in order: each pattern's sum adds its targets in
+/// order, as `pattern_means` does. A target a resample draws no time adds 0 x (a finite
+/// sum), which leaves the sum as it is: the same sum as skipping the target. Without a
+/// held-out seating, the sum is 0 too.
+#[inline(always)]
+fn tile_means_in_lanes(by_target: &ByTarget, weights: &[[f64; TILE]], means: &mut [f64]) {
+    let stride = by_target.stride;
+    for start in (0..stride).step_by(WIDTH) {
+        let (mut sum, mut seated) = ([[0.0; WIDTH]; TILE], [[0.0; WIDTH]; TILE]);
+        for (t, w) in weights.iter().enumerate() {
+            let at = t * stride + start..t * stride + start + WIDTH;
+            let (s, k) = (&by_target.sums[at.clone()], &by_target.seatings[at]);
+            for r in 0..TILE {
+                for j in 0..WIDTH {
+                    sum[r][j] += w[r] * s[j];
+                    seated[r][j] += w[r] * k[j];
+                }
+            }
         }
-        let w = w as f64;
-        let (target_sums, target_seatings) = by_target.target(t);
-        for ((sum, n), (&s, &k)) in sums.iter_mut().zip(seatings.iter_mut()).zip(target_sums.iter().zip(target_seatings)) {
-            *sum += w * s;
-            *n += w * k;
+        for r in 0..TILE {
+            for (j, mean) in means[r * stride + start..][..WIDTH].iter_mut().enumerate() {
+                *mean = sum[r][j] / seated[r][j];
+            }
         }
     }
-    means.clear();
-    if seatings.iter().all(|&n| n > 0.0) {
-        means.extend(sums.iter().zip(seatings.iter()).map(|(sum, n)| sum / n));
-        if means.len() >= 3 && means.len() < EXACT_RANK_SUMS {
-            return rank_r_sorted(ascending(means, buffers), &by_target.centred, by_target.sxx);
+}
+
+/// The rho of each resample of `draws` (at most `TILE`): Spearman's rho as
+/// `stats::spearman` computes it (Pearson's r of average ranks) without its p, which a
+/// replicate does not need.
+fn replicates(by_target: &ByTarget, draws: &[Vec<u32>], scratch: &mut Scratch) -> Vec<Option<f64>> {
+    tile_means(by_target, draws, scratch);
+    (0..draws.len()).map(|r| rho_of_means(by_target, r, scratch)).collect()
+}
+
+/// The rho of resample r of the tile whose means `scratch` holds.
+fn rho_of_means(by_target: &ByTarget, r: usize, scratch: &mut Scratch) -> Option<f64> {
+    let Scratch { tile_means, diagonals, means, buffers, ranks, .. } = scratch;
+    let all = &tile_means[r * by_target.stride..][..by_target.patterns];
+    if !all.iter().any(|m| m.is_nan()) {
+        if all.len() >= 3 && all.len() < EXACT_RANK_SUMS {
+            return rank_r_sorted(ascending(all, buffers), &by_target.centred, by_target.sxx);
         }
-        ranks_into(means, buffers, ranks);
-        return (means.len() >= 3).then(|| rank_r(&by_target.diagonal_ranks, ranks)).flatten();
+        ranks_into(all, buffers, ranks);
+        return (all.len() >= 3).then(|| rank_r(&by_target.diagonal_ranks, ranks)).flatten();
     }
     // Some patterns keep no held-out seating: rank the others' diagonals afresh.
     diagonals.clear();
-    for ((&sum, &n), &diagonal) in sums.iter().zip(seatings.iter()).zip(&by_target.diagonals) {
-        if n > 0.0 {
+    means.clear();
+    for (&mean, &diagonal) in all.iter().zip(&by_target.diagonals) {
+        if !mean.is_nan() {
             diagonals.push(diagonal);
-            means.push(sum / n);
+            means.push(mean);
         }
     }
     if means.len() < 3 {
@@ -218,8 +267,14 @@ pub(super) fn rank_correlation(
         })
         .collect();
     let by_target = ByTarget::of(patterns, targets);
-    let rhos: Vec<f64> =
-        draws.par_iter().map_init(Scratch::default, |scratch, w| replicate(&by_target, w, scratch)).collect::<Vec<_>>().into_iter().flatten().collect();
+    let rhos: Vec<f64> = draws
+        .par_chunks(TILE)
+        .map_init(Scratch::default, |scratch, tile| replicates(&by_target, tile, scratch))
+        .collect::<Vec<_>>()
+        .into_iter()
+        .flatten()
+        .flatten()
+        .collect();
     if rhos.is_empty() {
         return Ok(summary);
     }
@@ -331,14 +386,15 @@ mod tests {
         let by_target = ByTarget::of(&patterns, 2);
         for weights in [[1, 1], [2, 0], [0, 2]] {
             let want = rho_of(&patterns, &weights).unwrap();
-            let got = replicate(&by_target, &weights, &mut Scratch::default());
+            let got = replicates(&by_target, &[weights.to_vec()], &mut Scratch::default())[0];
             assert!((got.unwrap() - want.unwrap()).abs() < 1e-12, "{weights:?}: {got:?} against {want:?}");
         }
     }
 
     /// Pattern by pattern, as the bootstrap first computed it (each pattern's sum over its
     /// targets, a comparison sort for the ranks): the same rho to the last bit, for patterns
-    /// that train at some targets and resamples that leave some patterns out.
+    /// that train at some targets and resamples that leave some patterns out, in full tiles
+    /// and a last one of fewer resamples, with patterns that do not fill the last register.
     #[test]
     fn a_replicate_is_the_pattern_by_pattern_rho_bit_for_bit() {
         fn by_pattern(patterns: &[Pattern], weights: &[u32]) -> Option<f64> {
@@ -361,7 +417,7 @@ mod tests {
         }
         let mut stream = Stream::for_node(9, "by-pattern");
         let targets = 16;
-        let patterns: Vec<Pattern> = (0..300)
+        let patterns: Vec<Pattern> = (0..301)
             .map(|i| Pattern {
                 diagonal_mm: [300.0, 500.0, 640.0, 720.0, 810.0][i % 5],
                 // Pattern i trains at targets i, i + 1 (mod 16) and, for every third, i + 5.
@@ -378,17 +434,23 @@ mod tests {
         let (mut all_kept, mut left_out) = (0, 0);
         // Three draws leave some patterns without a held-out seating; sixteen seldom do.
         for draws in [3, 16] {
-            for _ in 0..300 {
-                let mut weights = vec![0u32; targets];
-                for _ in 0..draws {
-                    weights[stream.below(targets as u64) as usize] += 1;
+            let resamples: Vec<Vec<u32>> = (0..299)
+                .map(|_| {
+                    let mut weights = vec![0u32; targets];
+                    for _ in 0..draws {
+                        weights[stream.below(targets as u64) as usize] += 1;
+                    }
+                    weights
+                })
+                .collect();
+            for tile in resamples.chunks(TILE) {
+                for (weights, got) in tile.iter().zip(replicates(&by_target, tile, &mut scratch)) {
+                    match patterns.iter().any(|p| p.per_target.iter().zip(weights).all(|(&(_, k), &w)| k == 0 || w == 0)) {
+                        true => left_out += 1,
+                        false => all_kept += 1,
+                    }
+                    assert_eq!(got.map(f64::to_bits), by_pattern(&patterns, weights).map(f64::to_bits), "{weights:?}");
                 }
-                let want = by_pattern(&patterns, &weights);
-                match patterns.iter().any(|p| p.per_target.iter().zip(&weights).all(|(&(_, k), &w)| k == 0 || w == 0)) {
-                    true => left_out += 1,
-                    false => all_kept += 1,
-                }
-                assert_eq!(replicate(&by_target, &weights, &mut scratch).map(f64::to_bits), want.map(f64::to_bits), "{weights:?}");
             }
         }
         assert!(left_out > 0 && all_kept > 0);
