@@ -5,16 +5,15 @@
 //! and the values do not depend on thread count or on the version of `rand`: only the
 //! ChaCha8 keystream (a fixed algorithm) and the arithmetic below are used.
 
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 use sha2::{Digest, Sha256};
 
+mod chacha;
 mod ziggurat;
 mod ziggurat_tables;
 
 /// A seeded stream of uniform and Gaussian variates.
 pub struct Stream {
-    rng: ChaCha8Rng,
+    rng: chacha::Keystream,
     spare_normal: Option<f64>,
 }
 
@@ -34,7 +33,7 @@ impl Stream {
     }
 
     pub fn from_seed(seed: [u8; 32]) -> Self {
-        Stream { rng: ChaCha8Rng::from_seed(seed), spare_normal: None }
+        Stream { rng: chacha::Keystream::from_seed(seed), spare_normal: None }
     }
 
     #[inline]
