@@ -75,6 +75,16 @@ const EXACT_RANK_SUMS: usize = 100_000;
 fn rank_r_sorted(sorted: &[(f64, u32)], centred: &[f64], sxx: f64) -> Option<f64> {
     let centre = (sorted.len() as f64 + 1.0) / 2.0;
     let (mut sxy, mut syy) = (0.0, 0.0);
+    if sorted.windows(2).all(|pair| pair[0].0 != pair[1].0) {
+        // No ties (the usual case): value k has rank k + 1, and the ranks' sum of squares
+        // about their mean is n (n² − 1) / 12, a multiple of 1/4 too.
+        for (k, &(_, i)) in sorted.iter().enumerate() {
+            sxy += centred[i as usize] * (k as f64 + 1.0 - centre);
+        }
+        let n = sorted.len() as f64;
+        syy = n * (n * n - 1.0) / 12.0;
+        return (sxx > 0.0 && syy > 0.0).then(|| (sxy / (sxx * syy).sqrt()).clamp(-1.0, 1.0));
+    }
     let mut start = 0;
     while start < sorted.len() {
         let mut end = start + 1;
@@ -394,7 +404,8 @@ mod tests {
     /// Pattern by pattern, as the bootstrap first computed it (each pattern's sum over its
     /// targets, a comparison sort for the ranks): the same rho to the last bit, for patterns
     /// that train at some targets and resamples that leave some patterns out, in full tiles
-    /// and a last one of fewer resamples, with patterns that do not fill the last register.
+    /// and a last one of fewer resamples, with patterns that do not fill the last register,
+    /// with and without tied means.
     #[test]
     fn a_replicate_is_the_pattern_by_pattern_rho_bit_for_bit() {
         fn by_pattern(patterns: &[Pattern], weights: &[u32]) -> Option<f64> {
@@ -417,7 +428,7 @@ mod tests {
         }
         let mut stream = Stream::for_node(9, "by-pattern");
         let targets = 16;
-        let patterns: Vec<Pattern> = (0..301)
+        let distinct: Vec<Pattern> = (0..301)
             .map(|i| Pattern {
                 diagonal_mm: [300.0, 500.0, 640.0, 720.0, 810.0][i % 5],
                 // Pattern i trains at targets i, i + 1 (mod 16) and, for every third, i + 5.
@@ -429,27 +440,32 @@ mod tests {
                     .collect(),
             })
             .collect();
-        let by_target = ByTarget::of(&patterns, targets);
+        // Ten patterns scored as others are: their means tie in every resample.
+        let tied: Vec<Pattern> =
+            distinct.iter().chain(&distinct[..10]).map(|p| Pattern { diagonal_mm: p.diagonal_mm, per_target: p.per_target.clone() }).collect();
         let mut scratch = Scratch::default();
         let (mut all_kept, mut left_out) = (0, 0);
-        // Three draws leave some patterns without a held-out seating; sixteen seldom do.
-        for draws in [3, 16] {
-            let resamples: Vec<Vec<u32>> = (0..299)
-                .map(|_| {
-                    let mut weights = vec![0u32; targets];
-                    for _ in 0..draws {
-                        weights[stream.below(targets as u64) as usize] += 1;
+        for patterns in [distinct, tied] {
+            let by_target = ByTarget::of(&patterns, targets);
+            // Three draws leave some patterns without a held-out seating; sixteen seldom do.
+            for draws in [3, 16] {
+                let resamples: Vec<Vec<u32>> = (0..299)
+                    .map(|_| {
+                        let mut weights = vec![0u32; targets];
+                        for _ in 0..draws {
+                            weights[stream.below(targets as u64) as usize] += 1;
+                        }
+                        weights
+                    })
+                    .collect();
+                for tile in resamples.chunks(TILE) {
+                    for (weights, got) in tile.iter().zip(replicates(&by_target, tile, &mut scratch)) {
+                        match patterns.iter().any(|p| p.per_target.iter().zip(weights).all(|(&(_, k), &w)| k == 0 || w == 0)) {
+                            true => left_out += 1,
+                            false => all_kept += 1,
+                        }
+                        assert_eq!(got.map(f64::to_bits), by_pattern(&patterns, weights).map(f64::to_bits), "{weights:?}");
                     }
-                    weights
-                })
-                .collect();
-            for tile in resamples.chunks(TILE) {
-                for (weights, got) in tile.iter().zip(replicates(&by_target, tile, &mut scratch)) {
-                    match patterns.iter().any(|p| p.per_target.iter().zip(weights).all(|(&(_, k), &w)| k == 0 || w == 0)) {
-                        true => left_out += 1,
-                        false => all_kept += 1,
-                    }
-                    assert_eq!(got.map(f64::to_bits), by_pattern(&patterns, weights).map(f64::to_bits), "{weights:?}");
                 }
             }
         }
