@@ -23,7 +23,6 @@ use rand_chacha::ChaCha8Rng;
 /// Blocks made at a time: one per 32-bit lane of a 512-bit register.
 const BLOCKS: usize = 16;
 const WORDS: usize = 16 * BLOCKS;
-const CONSTANTS: [u32; 4] = [0x6170_7865, 0x3320_646e, 0x7962_2d32, 0x6b20_6574];
 
 pub struct Keystream {
     /// Words not yet drawn: `buffer[index..]`.
@@ -35,6 +34,7 @@ pub struct Keystream {
 /// Where the next words come from.
 enum Blocks {
     /// Made here, the next from block `counter`.
+    #[cfg(target_arch = "x86_64")]
     Avx512 {
         key: [u32; 8],
         counter: u64,
@@ -50,11 +50,12 @@ impl Keystream {
     /// `from_seed`, AVX-512 only where `avx512` (the tests take both ways on one machine).
     fn with_avx512(seed: [u8; 32], avx512: bool) -> Keystream {
         let blocks = match avx512 {
+            #[cfg(target_arch = "x86_64")]
             true => Blocks::Avx512 {
                 key: std::array::from_fn(|i| u32::from_le_bytes([seed[4 * i], seed[4 * i + 1], seed[4 * i + 2], seed[4 * i + 3]])),
                 counter: 0,
             },
-            false => Blocks::Portable(Box::new(ChaCha8Rng::from_seed(seed))),
+            _ => Blocks::Portable(Box::new(ChaCha8Rng::from_seed(seed))),
         };
         Keystream { buffer: [0; WORDS], index: WORDS, blocks }
     }
@@ -80,8 +81,6 @@ impl Keystream {
                 avx512::blocks(key, *counter, &mut self.buffer);
                 *counter = counter.wrapping_add(BLOCKS as u64);
             },
-            #[cfg(not(target_arch = "x86_64"))]
-            Blocks::Avx512 { .. } => unreachable!("AVX-512 is detected on x86-64 only"),
             Blocks::Portable(rng) => self.buffer.iter_mut().for_each(|word| *word = rng.next_u32()),
         }
         self.index = 0;
@@ -102,6 +101,9 @@ fn avx512_detected() -> bool {
 #[cfg(target_arch = "x86_64")]
 mod avx512 {
     use std::arch::x86_64::*;
+
+    /// "expand 32-byte k".
+    const CONSTANTS: [u32; 4] = [0x6170_7865, 0x3320_646e, 0x7962_2d32, 0x6b20_6574];
 
     #[inline]
     #[target_feature(enable = "avx512f")]
@@ -126,7 +128,7 @@ mod avx512 {
         let hi = _mm512_mask_add_epi32(hi0, carry, hi0, _mm512_set1_epi32(1));
 
         let mut input = [_mm512_setzero_si512(); 16]; // words 14, 15 (stream id) stay 0
-        for (j, &word) in super::CONSTANTS.iter().chain(key).enumerate() {
+        for (j, &word) in CONSTANTS.iter().chain(key).enumerate() {
             input[j] = _mm512_set1_epi32(word as i32); // same word in every lane
         }
         (input[12], input[13]) = (lo, hi);
@@ -205,6 +207,7 @@ mod tests {
 
     /// The counter carries into its high word at 2³² blocks and wraps at 2⁶⁴, as
     /// `ChaCha8Rng`'s does.
+    #[cfg(target_arch = "x86_64")]
     #[test]
     fn the_counter_carries_as_chacha8rngs_does() {
         if !avx512_detected() {

@@ -36,8 +36,9 @@ impl Stream {
         Stream { rng: chacha::Keystream::from_seed(seed), spare_normal: None }
     }
 
+    /// The next 64 bits of the keystream.
     #[inline]
-    fn next_u64(&mut self) -> u64 {
+    pub fn next_u64(&mut self) -> u64 {
         self.rng.next_u64()
     }
 
