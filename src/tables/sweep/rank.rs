@@ -121,6 +121,8 @@ struct ByTarget {
     /// Whole numbers, as f64 to be added beside the sums.
     seatings: Vec<f64>,
     diagonals: Vec<f64>,
+    /// The patterns in ascending order of their diagonals.
+    by_diagonal: Vec<u32>,
     diagonal_ranks: Vec<f64>,
     /// The diagonals' ranks less their mean, and the sum of their squares (as `rank_r`).
     centred: Vec<f64>,
@@ -140,10 +142,11 @@ impl ByTarget {
         }
         let diagonals: Vec<f64> = patterns.iter().map(|p| p.diagonal_mm).collect();
         let diagonal_ranks = average_ranks(&diagonals);
+        let by_diagonal = ascending(&diagonals, &mut RankBuffers::default()).iter().map(|&(_, p)| p).collect();
         let centre = (patterns.len() as f64 + 1.0) / 2.0;
         let centred: Vec<f64> = diagonal_ranks.iter().map(|r| r - centre).collect();
         let sxx = centred.iter().fold(0.0, |sum, dx| sum + dx * dx);
-        ByTarget { patterns: patterns.len(), stride, targets, sums, seatings, diagonals, diagonal_ranks, centred, sxx }
+        ByTarget { patterns: patterns.len(), stride, targets, sums, seatings, diagonals, by_diagonal, diagonal_ranks, centred, sxx }
     }
 }
 
@@ -154,10 +157,12 @@ struct Scratch {
     weights: Vec<[f64; TILE]>,
     /// Resample r's pattern means at `r * stride`.
     tile_means: Vec<f64>,
-    diagonals: Vec<f64>,
+    /// Each pattern's place among those a resample keeps, or `DROPPED`.
+    slots: Vec<u32>,
     means: Vec<f64>,
     buffers: RankBuffers,
     ranks: Vec<f64>,
+    mean_ranks: Vec<f64>,
 }
 
 /// Each pattern's held-out mean under each resample of `draws` (at most `TILE`), into
@@ -221,7 +226,7 @@ fn replicates(by_target: &ByTarget, draws: &[Vec<u32>], scratch: &mut Scratch) -
 
 /// The rho of resample r of the tile whose means `scratch` holds.
 fn rho_of_means(by_target: &ByTarget, r: usize, scratch: &mut Scratch) -> Option<f64> {
-    let Scratch { tile_means, diagonals, means, buffers, ranks, .. } = scratch;
+    let Scratch { tile_means, slots, means, buffers, ranks, mean_ranks, .. } = scratch;
     let all = &tile_means[r * by_target.stride..][..by_target.patterns];
     if !all.iter().any(|m| m.is_nan()) {
         if all.len() >= 3 && all.len() < EXACT_RANK_SUMS {
@@ -230,24 +235,58 @@ fn rho_of_means(by_target: &ByTarget, r: usize, scratch: &mut Scratch) -> Option
         ranks_into(all, buffers, ranks);
         return (all.len() >= 3).then(|| rank_r(&by_target.diagonal_ranks, ranks)).flatten();
     }
-    // Some patterns keep no held-out seating: rank the others' diagonals afresh.
-    diagonals.clear();
+    // Some patterns keep no held-out seating: rank the others, their diagonals in the
+    // diagonals' order found once.
     means.clear();
-    for (&mean, &diagonal) in all.iter().zip(&by_target.diagonals) {
+    slots.clear();
+    for &mean in all {
+        slots.push(if mean.is_nan() { DROPPED } else { means.len() as u32 });
         if !mean.is_nan() {
-            diagonals.push(diagonal);
             means.push(mean);
         }
     }
     if means.len() < 3 {
         return None;
     }
-    ranks_into(means, buffers, ranks);
-    let of_means = std::mem::take(ranks);
-    ranks_into(diagonals, buffers, ranks);
-    let r = rank_r(ranks, &of_means);
-    *ranks = of_means;
-    r
+    kept_diagonal_ranks(by_target, slots, means.len(), ranks);
+    if means.len() < EXACT_RANK_SUMS {
+        let centre = (means.len() as f64 + 1.0) / 2.0;
+        ranks.iter_mut().for_each(|rank| *rank -= centre);
+        let sxx = ranks.iter().fold(0.0, |sum, dx| sum + dx * dx);
+        return rank_r_sorted(ascending(means, buffers), ranks, sxx);
+    }
+    ranks_into(means, buffers, mean_ranks);
+    rank_r(ranks, mean_ranks)
+}
+
+/// In `slots`, a pattern that keeps no held-out seating.
+const DROPPED: u32 = u32::MAX;
+
+/// The average ranks of the `kept` patterns' diagonals, each at its place among the kept
+/// (`slots`, pattern by pattern), read off the diagonals' ascending order: what
+/// `average_ranks` gives for the kept diagonals, without sorting them again.
+fn kept_diagonal_ranks(by_target: &ByTarget, slots: &[u32], kept: usize, ranks: &mut Vec<f64>) {
+    ranks.clear();
+    ranks.resize(kept, 0.0);
+    let (order, diagonals) = (&by_target.by_diagonal, &by_target.diagonals);
+    let (mut before, mut start) = (0, 0);
+    while start < order.len() {
+        let mut end = start + 1;
+        while end < order.len() && diagonals[order[end] as usize] == diagonals[order[start] as usize] {
+            end += 1;
+        }
+        let tied = &order[start..end];
+        let count = tied.iter().filter(|&&p| slots[p as usize] != DROPPED).count();
+        // Ranks before+1 ..= before+count share their mean.
+        let shared = (before + 1 + before + count) as f64 / 2.0;
+        for &p in tied {
+            if let Some(rank) = ranks.get_mut(slots[p as usize] as usize) {
+                *rank = shared;
+            }
+        }
+        before += count;
+        start = end;
+    }
 }
 
 /// The size's rank correlation with `resamples` site-block resamples drawn from `stream`
