@@ -15,7 +15,7 @@ use rayon::prelude::*;
 use super::result::{RankReading, SpearmanSummary};
 use super::working::Pattern;
 use crate::random::Stream;
-use crate::stats::spearman::{RankBuffers, ascending, average_ranks, average_ranks_into as ranks_into};
+use crate::stats::spearman::{RankBuffers, ascending, average_ranks_into as ranks_into};
 use crate::stats::{StatsError, holm, quantile_linear, spearman};
 
 /// The patterns' (diagonals, held-out means) where they have held-out seatings, each
@@ -141,8 +141,10 @@ impl ByTarget {
             }
         }
         let diagonals: Vec<f64> = patterns.iter().map(|p| p.diagonal_mm).collect();
-        let diagonal_ranks = average_ranks(&diagonals);
-        let by_diagonal = ascending(&diagonals, &mut RankBuffers::default()).iter().map(|&(_, p)| p).collect();
+        let by_diagonal: Vec<u32> = ascending(&diagonals, &mut RankBuffers::default()).iter().map(|&(_, p)| p).collect();
+        let mut diagonal_ranks = Vec::new();
+        let every: Vec<u32> = (0..patterns.len() as u32).collect();
+        kept_diagonal_ranks(&by_diagonal, &diagonals, &every, patterns.len(), &mut diagonal_ranks);
         let centre = (patterns.len() as f64 + 1.0) / 2.0;
         let centred: Vec<f64> = diagonal_ranks.iter().map(|r| r - centre).collect();
         let sxx = centred.iter().fold(0.0, |sum, dx| sum + dx * dx);
@@ -248,7 +250,7 @@ fn rho_of_means(by_target: &ByTarget, r: usize, scratch: &mut Scratch) -> Option
     if means.len() < 3 {
         return None;
     }
-    kept_diagonal_ranks(by_target, slots, means.len(), ranks);
+    kept_diagonal_ranks(&by_target.by_diagonal, &by_target.diagonals, slots, means.len(), ranks);
     if means.len() < EXACT_RANK_SUMS {
         let centre = (means.len() as f64 + 1.0) / 2.0;
         ranks.iter_mut().for_each(|rank| *rank -= centre);
@@ -263,12 +265,11 @@ fn rho_of_means(by_target: &ByTarget, r: usize, scratch: &mut Scratch) -> Option
 const DROPPED: u32 = u32::MAX;
 
 /// The average ranks of the `kept` patterns' diagonals, each at its place among the kept
-/// (`slots`, pattern by pattern), read off the diagonals' ascending order: what
-/// `average_ranks` gives for the kept diagonals, without sorting them again.
-fn kept_diagonal_ranks(by_target: &ByTarget, slots: &[u32], kept: usize, ranks: &mut Vec<f64>) {
+/// (`slots`, pattern by pattern), read off the diagonals' ascending order `order`: what
+/// `stats::spearman::average_ranks` gives for the kept diagonals, without sorting them again.
+fn kept_diagonal_ranks(order: &[u32], diagonals: &[f64], slots: &[u32], kept: usize, ranks: &mut Vec<f64>) {
     ranks.clear();
     ranks.resize(kept, 0.0);
-    let (order, diagonals) = (&by_target.by_diagonal, &by_target.diagonals);
     let (mut before, mut start) = (0, 0);
     while start < order.len() {
         let mut end = start + 1;
@@ -280,6 +281,7 @@ fn kept_diagonal_ranks(by_target: &ByTarget, slots: &[u32], kept: usize, ranks: 
         // Ranks before+1 ..= before+count share their mean.
         let shared = (before + 1 + before + count) as f64 / 2.0;
         for &p in tied {
+            // A dropped pattern's slot lies beyond the kept ones.
             if let Some(rank) = ranks.get_mut(slots[p as usize] as usize) {
                 *rank = shared;
             }
@@ -306,15 +308,7 @@ pub(super) fn rank_correlation(
     if rho.is_none() || resamples == 0 || targets == 0 {
         return Ok(summary);
     }
-    let draws: Vec<Vec<u32>> = (0..resamples)
-        .map(|_| {
-            let mut weights = vec![0u32; targets];
-            for _ in 0..targets {
-                weights[stream.below(targets as u64) as usize] += 1;
-            }
-            weights
-        })
-        .collect();
+    let draws: Vec<Vec<u32>> = (0..resamples).map(|_| resample_weights(stream, targets, targets)).collect();
     let by_target = ByTarget::of(patterns, targets);
     let rhos: Vec<f64> = draws
         .par_chunks(TILE)
@@ -333,6 +327,16 @@ pub(super) fn rank_correlation(
     let above = rhos.iter().filter(|&&r| r >= 0.0).count();
     summary.p_bootstrap = Some((2.0 * (below.min(above) + 1) as f64 / (rhos.len() + 1) as f64).min(1.0));
     Ok(summary)
+}
+
+/// How many times each of `targets` targets is drawn in `draws` draws of `stream.below`:
+/// one resample's weights (a site-block resample draws as many as there are targets).
+fn resample_weights(stream: &mut Stream, targets: usize, draws: usize) -> Vec<u32> {
+    let mut weights = vec![0u32; targets];
+    for _ in 0..draws {
+        weights[stream.below(targets as u64) as usize] += 1;
+    }
+    weights
 }
 
 /// Holm over the sizes that have a bootstrap p, and each size's reading at `alpha`.
@@ -488,15 +492,7 @@ mod tests {
             let by_target = ByTarget::of(&patterns, targets);
             // Three draws leave some patterns without a held-out seating; sixteen seldom do.
             for draws in [3, 16] {
-                let resamples: Vec<Vec<u32>> = (0..299)
-                    .map(|_| {
-                        let mut weights = vec![0u32; targets];
-                        for _ in 0..draws {
-                            weights[stream.below(targets as u64) as usize] += 1;
-                        }
-                        weights
-                    })
-                    .collect();
+                let resamples: Vec<Vec<u32>> = (0..299).map(|_| resample_weights(&mut stream, targets, draws)).collect();
                 for tile in resamples.chunks(TILE) {
                     for (weights, got) in tile.iter().zip(replicates(&by_target, tile, &mut scratch)) {
                         match patterns.iter().any(|p| p.per_target.iter().zip(weights).all(|(&(_, k), &w)| k == 0 || w == 0)) {
