@@ -1,6 +1,7 @@
 //! Tables I-III and Section V for the paper's shape: 7 variants x 80 errors, 160-trial
 //! peg counts. Budget: under 5 ms. A second series doubles the errors per variant to
-//! show how the cost grows.
+//! show how the cost grows. Last, reading the committed 1000-member ensemble's
+//! `members.csv` (what a study with ensemble readings does before any node starts).
 
 mod timing;
 
@@ -48,6 +49,12 @@ fn main() {
             let t3 = table3(&v, &pegs, 0.95);
             let s5 = t3.as_ref().ok().map(section5);
             (t1.is_ok(), t2.is_ok(), s5.is_some())
+        });
+    }
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("reports/tase2018-ensemble/members.csv");
+    if let Ok(bytes) = std::fs::read(&path) {
+        timing::bench(&format!("members.csv of 1000 members ({} kB), the means", bytes.len() / 1000), 5, 31, || {
+            regpipe::tables::ensemble_summary::parse_member_means(&bytes, &path).map(|v| v.len())
         });
     }
 }

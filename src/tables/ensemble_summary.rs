@@ -83,7 +83,7 @@ pub fn parse_member_means(bytes: &[u8], file: &std::path::Path) -> Result<Vec<Me
 /// `None` for anything else, which `TextTable` then reads or refuses with its line.
 fn plain_member_means(bytes: &[u8]) -> Option<Vec<MemberMeans>> {
     let text = crate::data::decode_utf8(bytes).ok()?;
-    if text.contains(['"', '\r']) {
+    if bytes.iter().any(|&b| b == b'"' || b == b'\r') {
         return None;
     }
     // TextTable skips blank lines.
@@ -95,11 +95,13 @@ fn plain_member_means(bytes: &[u8]) -> Option<Vec<MemberMeans>> {
     let (variant, mean) = (header.iter().position(|&h| h == "variant")?, header.iter().position(|&h| h == "mean_mm")?);
     let mut means = MeansByVariant::default();
     for line in lines {
-        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
-        if fields.len() != header.len() || fields[variant].is_empty() {
+        // One field per column: as many commas as the header's.
+        if line.bytes().filter(|&b| b == b',').count() != header.len() - 1 {
             return None;
         }
-        means.push(fields[variant], fields[mean].parse::<f64>().ok().filter(|m| m.is_finite())?);
+        let field = |column: usize| line.split(',').nth(column).map(str::trim);
+        let name = field(variant).filter(|name| !name.is_empty())?;
+        means.push(name, field(mean)?.parse::<f64>().ok().filter(|m| m.is_finite())?);
     }
     means.finish(std::path::Path::new("")).ok()
 }
