@@ -5,6 +5,7 @@
 
 use std::collections::{BTreeMap, HashMap};
 
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::error::PipelineError;
@@ -107,10 +108,11 @@ impl Order {
     }
 }
 
-impl<K: Serialize> Dag<K> {
+impl<K: Serialize + Sync> Dag<K> {
     pub fn new(nodes: Vec<Node<K>>) -> Result<Dag<K>, PipelineError> {
         let Order { deps, levels } = Order::of(&nodes)?;
-        let inputs = nodes.iter().map(|n| InputDigest::of(&n.id, &n.input)).collect::<Result<Vec<_>, _>>()?;
+        // Each input written out as JSON and hashed: independent, so side by side.
+        let inputs = nodes.par_iter().map(|n| InputDigest::of(&n.id, &n.input)).collect::<Result<Vec<_>, _>>()?;
         let mut keys = vec![String::new(); nodes.len()];
         for level in &levels {
             for &i in level {

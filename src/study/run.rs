@@ -104,13 +104,13 @@ pub fn run(experiment: &Path, options: &RunOptions) -> Result<RunSummary, StudyE
     let lock = lock(cache.dir(), &plan.id, options)?;
     cache.remove_abandoned(&lock);
 
-    let dag = graph::build(&plan)?;
+    let pool = worker_pool(options.jobs)?;
+    let threads = pool.current_num_threads();
+    let dag = pool.install(|| graph::build(&plan))?;
     let progress = Progress::new(dag.nodes.len(), options.quiet);
     let timings = Mutex::new(Vec::new());
     let index: HashMap<&str, usize> = dag.nodes.iter().enumerate().map(|(i, n)| (n.id.as_str(), i)).collect();
     let made: Vec<OnceLock<Result<Files, StudyError>>> = dag.nodes.iter().map(|_| OnceLock::new()).collect();
-    let pool = worker_pool(options.jobs)?;
-    let threads = pool.current_num_threads();
     let results = pool.install(|| {
         execute(
             &dag,
