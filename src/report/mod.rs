@@ -42,8 +42,11 @@ pub fn render(model: &ReportModel) -> Result<RenderedReport, ReportError> {
     let evidence = evidence::build(model);
     let sweeps = sweeps::build(model);
     let sections = template::Sections { eq8: eq8_readings::build(model), links: links::build(model) };
-    let figures = figures::render_figures(model)?;
-    let index_html = glossary::link_and_append(&template::render_index(model, &view, &first_screen, &evidence, sweeps.as_ref(), &sections, &figures)?);
+    // The figures are drawn while the rest becomes template values: neither reads the other.
+    let (figures, context) =
+        rayon::join(|| figures::render_figures(model), || template::Context::of(model, &view, &first_screen, &evidence, sweeps.as_ref(), &sections));
+    let figures = figures?;
+    let index_html = glossary::link_and_append(&template::render_index(context?, &figures)?);
     Ok(RenderedReport { index_html, figures: figures.into_vec() })
 }
 

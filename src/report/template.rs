@@ -73,24 +73,32 @@ pub struct Sections {
     pub links: Option<super::links::LinksView>,
 }
 
-pub fn render_index(
-    model: &ReportModel,
-    view: &ReportView,
-    first_screen: &super::first_screen::FirstScreenView,
-    evidence: &super::evidence::EvidenceView,
-    sweeps: Option<&super::sweeps::SweepsView>,
-    sections: &Sections,
-    figures: &FigureSet,
-) -> Result<String, ReportError> {
+/// What the index template reads but the figures, as template values.
+pub struct Context(BTreeMap<&'static str, Value>);
+
+impl Context {
+    pub fn of(
+        model: &ReportModel,
+        view: &ReportView,
+        first_screen: &super::first_screen::FirstScreenView,
+        evidence: &super::evidence::EvidenceView,
+        sweeps: Option<&super::sweeps::SweepsView>,
+        sections: &Sections,
+    ) -> Result<Context, ReportError> {
+        let mut context = BTreeMap::new();
+        context.insert("model", to_value(model, "report model")?);
+        context.insert("view", to_value(view, "report view")?);
+        context.insert("first_screen", to_value(first_screen, "first screen")?);
+        context.insert("evidence", to_value(evidence, "evidence")?);
+        context.insert("sweeps", to_value(&sweeps, "sweeps")?);
+        context.insert("eq8", to_value(&sections.eq8, "eq. (8) readings")?);
+        context.insert("links", to_value(&sections.links, "robot-to-robot links")?);
+        Ok(Context(context))
+    }
+}
+
+pub fn render_index(Context(mut context): Context, figures: &FigureSet) -> Result<String, ReportError> {
     let env = environment()?;
-    let mut context = BTreeMap::new();
-    context.insert("model", to_value(model, "report model")?);
-    context.insert("view", to_value(view, "report view")?);
-    context.insert("first_screen", to_value(first_screen, "first screen")?);
-    context.insert("evidence", to_value(evidence, "evidence")?);
-    context.insert("sweeps", to_value(&sweeps, "sweeps")?);
-    context.insert("eq8", to_value(&sections.eq8, "eq. (8) readings")?);
-    context.insert("links", to_value(&sections.links, "robot-to-robot links")?);
     context.insert("figures", to_value(figures, "figures")?);
     let template = env.get_template("index.html").map_err(|e| template_error("index.html", e))?;
     template.render(Value::from(context)).map_err(|e| template_error("index.html", e))
