@@ -130,3 +130,41 @@ fn a_deleted_cache_entry_or_another_output_folder_is_not_taken_on_trust() {
     assert!(!elsewhere.stdout.contains("up to date"), "{}", elsewhere.stdout);
     common::assert_same_tree(&report(dir.path()), &dir.path().join("elsewhere"));
 }
+
+/// The files outside the dataset that a study reads are in the stamp too: with one of the
+/// ensembles' `members.csv` that the eq. (8) readings compare edited, the node reading it
+/// runs again. (tase2018 without its sweeps, copied with the ensemble files it names.)
+#[test]
+fn a_changed_side_input_reruns() {
+    let dir = tempfile::tempdir().unwrap();
+    let repo = Path::new(env!("CARGO_MANIFEST_DIR"));
+    common::copy_recursive(&repo.join("raw-data/tase2018"), &dir.path().join("raw-data/tase2018"));
+    for folder in ["reports/tase2018-ensemble", "reports/tase2018-sa-training"] {
+        std::fs::create_dir_all(dir.path().join(folder)).unwrap();
+        for file in ["summary.json", "members.csv"] {
+            std::fs::copy(repo.join(folder).join(file), dir.path().join(folder).join(file)).unwrap();
+        }
+    }
+    let experiment = std::fs::read_to_string(repo.join("experiments/tase2018.toml")).unwrap();
+    let without_sweeps = &experiment[..experiment.find("[[sweep]]").unwrap()];
+    std::fs::create_dir_all(dir.path().join("experiments")).unwrap();
+    std::fs::write(dir.path().join("experiments/tase2018.toml"), without_sweeps).unwrap();
+    let run = || {
+        let out = common::regpipe(&["run", "experiments/tase2018.toml"], dir.path());
+        assert_eq!(out.code, 0, "stdout: {}\nstderr: {}", out.stdout, out.stderr);
+        out.stdout
+    };
+    assert!(!run().contains("(0 ran"));
+    let second = run();
+    assert!(second.contains("(0 ran") && second.contains("up to date"), "{second}");
+    // One member's mean of the second file moved.
+    let members = dir.path().join("reports/tase2018-sa-training/members.csv");
+    let text = std::fs::read_to_string(&members).unwrap();
+    let row = text.lines().nth(1).unwrap();
+    let mut cells: Vec<&str> = row.split(',').collect();
+    assert!(cells[4].parse::<f64>().is_ok() && cells[4] != "1.5", "{row}");
+    cells[4] = "1.5";
+    std::fs::write(&members, text.replacen(row, &cells.join(","), 1)).unwrap();
+    let third = run();
+    assert!(!third.contains("(0 ran"), "{third}");
+}

@@ -3,6 +3,9 @@
 //! in `.regpipe-cache/<id>/last-run.json`), so the same inputs give the same bytes on any
 //! machine, cold or cached, forced or not, whatever the thread count.
 
+use std::path::PathBuf;
+
+use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::experiment::Plan;
@@ -50,7 +53,26 @@ pub struct NodeEntry {
     pub deps: Vec<String>,
 }
 
-pub fn manifest<K>(plan: &Plan, dag: &Dag<K>) -> Manifest {
+/// A file outside the dataset that the study reads (`Plan::side_inputs`), as the run
+/// found it: its SHA-256, `None` when it cannot be read.
+pub struct SideInput {
+    pub path: PathBuf,
+    /// Its name in `manifest.json`.
+    pub reference: String,
+    pub sha256: Option<String>,
+}
+
+/// Each side input read and hashed once, side by side: `manifest.json` names them and the
+/// run's stamp records them.
+pub fn side_inputs(plan: &Plan) -> Vec<SideInput> {
+    let read = |(path, reference): (PathBuf, String)| {
+        let sha256 = std::fs::read(&path).ok().map(|bytes| crate::data::sha256_hex(&bytes));
+        SideInput { path, reference, sha256 }
+    };
+    plan.side_inputs().into_par_iter().map(read).collect()
+}
+
+pub fn manifest<K>(plan: &Plan, dag: &Dag<K>, side_inputs: &[SideInput]) -> Manifest {
     let mut inputs: Vec<InputEntry> = plan
         .dataset
         .files
@@ -61,11 +83,7 @@ pub fn manifest<K>(plan: &Plan, dag: &Dag<K>) -> Manifest {
         })
         .collect();
     // A side input that cannot be read is left out: the study reads it as absent too.
-    inputs.extend(
-        plan.side_inputs()
-            .into_iter()
-            .filter_map(|(path, reference)| std::fs::read(path).ok().map(|b| InputEntry { path: reference, sha256: crate::data::sha256_hex(&b) })),
-    );
+    inputs.extend(side_inputs.iter().filter_map(|s| Some(InputEntry { path: s.reference.clone(), sha256: s.sha256.clone()? })));
     let selection = |s: &crate::experiment::Selection| format!("phase {}, reps {}", s.phase, s.reps.describe());
     Manifest {
         regpipe: VERSION.to_string(),

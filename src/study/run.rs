@@ -138,7 +138,8 @@ pub fn run(experiment: &Path, options: &RunOptions) -> Result<RunSummary, StudyE
     let artifacts: Vec<&Artifact> = results.iter().map(|o| &o.value).collect();
     let parts = made.into_iter().zip(&artifacts).map(|(part, artifact)| part.into_inner().unwrap_or_else(|| outputs::files_of(artifact)));
     let mut files = outputs::gather(parts.collect::<Result<_, _>>()?, &artifacts)?;
-    let manifest_json = serde_json::to_vec_pretty(&manifest::manifest(&plan, &dag))
+    let side_inputs = pool.install(|| manifest::side_inputs(&plan));
+    let manifest_json = serde_json::to_vec_pretty(&manifest::manifest(&plan, &dag, &side_inputs))
         .map_err(|e| StudyError::Pipeline(crate::pipeline::PipelineError::Serialise { node: "manifest".into(), message: e.to_string() }))?;
     files.put("manifest.json", [manifest_json, b"\n".to_vec()].concat());
     let statuses: Vec<Status> = results.iter().map(|o| o.status.clone()).collect();
@@ -173,7 +174,7 @@ pub fn run(experiment: &Path, options: &RunOptions) -> Result<RunSummary, StudyE
         up_to_date,
     };
     let ids: Vec<&str> = dag.nodes.iter().map(|n| n.id.as_str()).collect();
-    let made = Made { plan: &plan, dag: &dag, cache: &cache, hashes: &hashes, want_pdf, warnings, paper_check_ok, started };
+    let made = Made { plan: &plan, dag: &dag, cache: &cache, side_inputs: &side_inputs, hashes: &hashes, want_pdf, warnings, paper_check_ok, started };
     match experiment_bytes.as_deref().and_then(|bytes| stamp_of(experiment, bytes, &summary.out_dir, options, &made)) {
         Some(stamp) => stamp.write(cache.dir()),
         None => Stamp::remove(cache.dir()),
@@ -267,6 +268,7 @@ struct Made<'a> {
     plan: &'a crate::experiment::Plan,
     dag: &'a crate::pipeline::dag::Dag<graph::NodeInput>,
     cache: &'a Cache,
+    side_inputs: &'a [manifest::SideInput],
     /// The SHA-256 of each file the run made, by path (the PDF is not among them).
     hashes: &'a [(String, String)],
     want_pdf: bool,
@@ -290,8 +292,8 @@ fn stamp_of(experiment: &Path, bytes: &[u8], out_dir: &Path, options: &RunOption
     let settled = |path: &Path| stamp::Seen::settled(path, made.started);
     let mut inputs = vec![stamp::Input { path: experiment.to_path_buf(), sha256: stamp::sha256(bytes), seen: settled(experiment) }];
     inputs.extend(plan.dataset.files.iter().map(|f| stamp::Input { path: f.path.clone(), sha256: f.sha256.clone(), seen: settled(&f.path) }));
-    for (path, _) in plan.side_inputs() {
-        inputs.push(stamp::input(&path, made.started)?);
+    for side in made.side_inputs {
+        inputs.push(stamp::Input { path: side.path.clone(), sha256: side.sha256.clone()?, seen: settled(&side.path) });
     }
     let listings = vec![stamp::listing(&plan.dataset.dir)?];
     let nodes: Vec<(String, String)> = made.dag.nodes.iter().zip(&made.dag.keys).map(|(n, k)| (n.id.clone(), k.clone())).collect();

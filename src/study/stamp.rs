@@ -129,13 +129,6 @@ pub struct Stamp {
     pub paper_check_ok: Option<bool>,
 }
 
-/// What a run read to know the report is still current: the input hashed afresh.
-/// `started`: when the run began reading its inputs.
-pub fn input(path: &Path, started: SystemTime) -> Option<Input> {
-    let bytes = std::fs::read(path).ok()?;
-    Some(Input { path: path.to_path_buf(), sha256: sha256(&bytes), seen: Seen::settled(path, started) })
-}
-
 pub fn listing(dir: &Path) -> Option<Listing> {
     let mut names: Vec<String> = std::fs::read_dir(dir).ok()?.map(|e| e.ok().map(|e| e.file_name().to_string_lossy().into_owned())).collect::<Option<_>>()?;
     names.sort();
@@ -275,6 +268,12 @@ impl Stamp {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// An input as a run records it, hashed now; `started`: when the run began reading.
+    fn input(path: &Path, started: SystemTime) -> Option<Input> {
+        let bytes = std::fs::read(path).ok()?;
+        Some(Input { path: path.to_path_buf(), sha256: sha256(&bytes), seen: Seen::settled(path, started) })
+    }
 
     fn set_mtime(path: &Path, seconds: u64) {
         let file = std::fs::File::options().write(true).open(path).unwrap();
