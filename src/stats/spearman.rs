@@ -28,18 +28,14 @@ pub fn average_ranks_into(xs: &[f64], buffers: &mut RankBuffers, ranks: &mut Vec
     let sorted = ascending(xs, buffers);
     ranks.clear();
     ranks.resize(xs.len(), 0.0);
-    let mut start = 0;
-    while start < sorted.len() {
-        let mut end = start + 1;
-        while end < sorted.len() && sorted[end].0 == sorted[start].0 {
-            end += 1;
-        }
-        // Ranks start+1 ..= end share their mean.
-        let shared = (start + 1 + end) as f64 / 2.0;
-        for &(_, i) in &sorted[start..end] {
+    let mut before = 0;
+    for tied in sorted.chunk_by(|a, b| a.0 == b.0) {
+        // Ranks before+1 ..= before+len share their mean.
+        let shared = (2 * before + 1 + tied.len()) as f64 / 2.0;
+        for &(_, i) in tied {
             ranks[i as usize] = shared;
         }
-        start = end;
+        before += tied.len();
     }
 }
 

@@ -59,6 +59,12 @@ fn rank_r(x: &[f64], y: &[f64]) -> Option<f64> {
         sxx += dx * dx;
         syy += dy * dy;
     }
+    r_of_sums(sxy, sxx, syy)
+}
+
+/// Pearson's r from the centred sums of products and squares; `None` where either
+/// variable is constant.
+fn r_of_sums(sxy: f64, sxx: f64, syy: f64) -> Option<f64> {
     (sxx > 0.0 && syy > 0.0).then(|| (sxy / (sxx * syy).sqrt()).clamp(-1.0, 1.0))
 }
 
@@ -83,23 +89,19 @@ fn rank_r_sorted(sorted: &[(f64, u32)], centred: &[f64], sxx: f64) -> Option<f64
         }
         let n = sorted.len() as f64;
         syy = n * (n * n - 1.0) / 12.0;
-        return (sxx > 0.0 && syy > 0.0).then(|| (sxy / (sxx * syy).sqrt()).clamp(-1.0, 1.0));
+        return r_of_sums(sxy, sxx, syy);
     }
-    let mut start = 0;
-    while start < sorted.len() {
-        let mut end = start + 1;
-        while end < sorted.len() && sorted[end].0 == sorted[start].0 {
-            end += 1;
-        }
-        // Ranks start+1 ..= end share their mean.
-        let dy = (start + 1 + end) as f64 / 2.0 - centre;
-        for &(_, i) in &sorted[start..end] {
+    let mut before = 0;
+    for tied in sorted.chunk_by(|a, b| a.0 == b.0) {
+        // Ranks before+1 ..= before+len share their mean.
+        let dy = (2 * before + 1 + tied.len()) as f64 / 2.0 - centre;
+        for &(_, i) in tied {
             sxy += centred[i as usize] * dy;
             syy += dy * dy;
         }
-        start = end;
+        before += tied.len();
     }
-    (sxx > 0.0 && syy > 0.0).then(|| (sxy / (sxx * syy).sqrt()).clamp(-1.0, 1.0))
+    r_of_sums(sxy, sxx, syy)
 }
 
 /// Resamples whose pattern sums are taken together: each target's column is read once
@@ -120,9 +122,8 @@ struct ByTarget {
     sums: Vec<f64>,
     /// Whole numbers, as f64 to be added beside the sums.
     seatings: Vec<f64>,
-    diagonals: Vec<f64>,
-    /// The patterns in ascending order of their diagonals.
-    by_diagonal: Vec<u32>,
+    /// The patterns' diagonals with their patterns, in ascending order.
+    by_diagonal: Vec<(f64, u32)>,
     diagonal_ranks: Vec<f64>,
     /// The diagonals' ranks less their mean, and the sum of their squares (as `rank_r`).
     centred: Vec<f64>,
@@ -141,14 +142,14 @@ impl ByTarget {
             }
         }
         let diagonals: Vec<f64> = patterns.iter().map(|p| p.diagonal_mm).collect();
-        let by_diagonal: Vec<u32> = ascending(&diagonals, &mut RankBuffers::default()).iter().map(|&(_, p)| p).collect();
+        let by_diagonal = ascending(&diagonals, &mut RankBuffers::default()).to_vec();
         let mut diagonal_ranks = Vec::new();
         let every: Vec<u32> = (0..patterns.len() as u32).collect();
-        kept_diagonal_ranks(&by_diagonal, &diagonals, &every, patterns.len(), &mut diagonal_ranks);
+        kept_diagonal_ranks(&by_diagonal, &every, patterns.len(), &mut diagonal_ranks);
         let centre = (patterns.len() as f64 + 1.0) / 2.0;
         let centred: Vec<f64> = diagonal_ranks.iter().map(|r| r - centre).collect();
         let sxx = centred.iter().fold(0.0, |sum, dx| sum + dx * dx);
-        ByTarget { patterns: patterns.len(), stride, targets, sums, seatings, diagonals, by_diagonal, diagonal_ranks, centred, sxx }
+        ByTarget { patterns: patterns.len(), stride, targets, sums, seatings, by_diagonal, diagonal_ranks, centred, sxx }
     }
 }
 
@@ -250,7 +251,7 @@ fn rho_of_means(by_target: &ByTarget, r: usize, scratch: &mut Scratch) -> Option
     if means.len() < 3 {
         return None;
     }
-    kept_diagonal_ranks(&by_target.by_diagonal, &by_target.diagonals, slots, means.len(), ranks);
+    kept_diagonal_ranks(&by_target.by_diagonal, slots, means.len(), ranks);
     if means.len() < EXACT_RANK_SUMS {
         let centre = (means.len() as f64 + 1.0) / 2.0;
         ranks.iter_mut().for_each(|rank| *rank -= centre);
@@ -265,29 +266,24 @@ fn rho_of_means(by_target: &ByTarget, r: usize, scratch: &mut Scratch) -> Option
 const DROPPED: u32 = u32::MAX;
 
 /// The average ranks of the `kept` patterns' diagonals, each at its place among the kept
-/// (`slots`, pattern by pattern), read off the diagonals' ascending order `order`: what
-/// `stats::spearman::average_ranks` gives for the kept diagonals, without sorting them again.
-fn kept_diagonal_ranks(order: &[u32], diagonals: &[f64], slots: &[u32], kept: usize, ranks: &mut Vec<f64>) {
+/// (`slots`, pattern by pattern), read off the diagonals in ascending order with their
+/// patterns (`by_diagonal`): what `stats::spearman::average_ranks` gives for the kept
+/// diagonals, without sorting them again.
+fn kept_diagonal_ranks(by_diagonal: &[(f64, u32)], slots: &[u32], kept: usize, ranks: &mut Vec<f64>) {
     ranks.clear();
     ranks.resize(kept, 0.0);
-    let (mut before, mut start) = (0, 0);
-    while start < order.len() {
-        let mut end = start + 1;
-        while end < order.len() && diagonals[order[end] as usize] == diagonals[order[start] as usize] {
-            end += 1;
-        }
-        let tied = &order[start..end];
-        let count = tied.iter().filter(|&&p| slots[p as usize] != DROPPED).count();
+    let mut before = 0;
+    for tied in by_diagonal.chunk_by(|a, b| a.0 == b.0) {
+        let count = tied.iter().filter(|&&(_, p)| slots[p as usize] != DROPPED).count();
         // Ranks before+1 ..= before+count share their mean.
-        let shared = (before + 1 + before + count) as f64 / 2.0;
-        for &p in tied {
+        let shared = (2 * before + 1 + count) as f64 / 2.0;
+        for &(_, p) in tied {
             // A dropped pattern's slot lies beyond the kept ones.
             if let Some(rank) = ranks.get_mut(slots[p as usize] as usize) {
                 *rank = shared;
             }
         }
         before += count;
-        start = end;
     }
 }
 
