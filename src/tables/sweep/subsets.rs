@@ -51,9 +51,18 @@ pub fn choose(n: usize, k: usize, max_subsets: usize, stream: &mut Stream) -> Ch
 }
 
 /// `m` distinct k-subsets of 0..n, each drawn uniformly (a partial Fisher-Yates shuffle)
-/// and kept when new: a uniform sample without replacement. Only called with
-/// m < C(n, k), so it ends.
+/// and kept when new: a uniform sample without replacement, in lexicographic order. Only
+/// called with m < C(n, k), so it ends.
 fn sample(n: usize, k: usize, m: usize, stream: &mut Stream) -> Vec<Subset> {
+    if n <= MASK_BITS {
+        distinct(n, k, m, stream, mask).into_iter().rev().map(indices).collect()
+    } else {
+        distinct(n, k, m, stream, sorted).into_iter().collect()
+    }
+}
+
+/// The first `m` distinct subsets the draws give, as `key` tells them apart and orders them.
+fn distinct<K: Ord>(n: usize, k: usize, m: usize, stream: &mut Stream, key: fn(&[u16]) -> K) -> BTreeSet<K> {
     let mut chosen = BTreeSet::new();
     let mut deck: Vec<u16> = (0..n as u16).collect();
     while chosen.len() < m {
@@ -61,11 +70,36 @@ fn sample(n: usize, k: usize, m: usize, stream: &mut Stream) -> Vec<Subset> {
             let j = i + stream.below((n - i) as u64) as usize;
             deck.swap(i, j);
         }
-        let mut subset = deck[..k].to_vec();
-        subset.sort_unstable();
-        chosen.insert(subset);
+        chosen.insert(key(&deck[..k]));
     }
-    chosen.into_iter().collect()
+    chosen
+}
+
+const MASK_BITS: usize = u128::BITS as usize;
+
+/// A subset of a pool of at most 128 as one bit per index, index 0 the highest: for
+/// subsets of one size, ascending index lists in lexicographic order are their masks in
+/// descending order (the first index where two lists differ is the highest bit where the
+/// masks do, set in the one whose index is smaller).
+fn mask(subset: &[u16]) -> u128 {
+    subset.iter().fold(0, |mask, &i| mask | 1 << (MASK_BITS - 1 - i as usize))
+}
+
+/// The indices of `mask`, ascending.
+fn indices(mut mask: u128) -> Subset {
+    let mut subset = Vec::with_capacity(mask.count_ones() as usize);
+    while mask != 0 {
+        let i = mask.leading_zeros();
+        subset.push(i as u16);
+        mask &= !(1 << (MASK_BITS as u32 - 1 - i));
+    }
+    subset
+}
+
+fn sorted(subset: &[u16]) -> Subset {
+    let mut subset = subset.to_vec();
+    subset.sort_unstable();
+    subset
 }
 
 /// The k-subsets of 0..n in lexicographic order.
@@ -139,5 +173,15 @@ mod tests {
         };
         assert_eq!(nearly.len(), 34);
         assert!(matches!(choose(7, 3, 35, &mut Stream::for_node(3, "x")), Chosen::All { .. }));
+    }
+
+    #[test]
+    fn masks_keep_the_index_lists_sample_and_order() {
+        for (n, k, m) in [(16, 8, 500), (40, 3, 900), (128, 5, 300), (7, 3, 34)] {
+            let by_masks = sample(n, k, m, &mut Stream::for_node(n as u64, "sweep/test"));
+            let by_lists: Vec<Subset> = distinct(n, k, m, &mut Stream::for_node(n as u64, "sweep/test"), sorted).into_iter().collect();
+            assert_eq!(by_masks, by_lists, "n {n}, k {k}");
+        }
+        assert_eq!(indices(mask(&[0, 5, 127])), vec![0, 5, 127]);
     }
 }
