@@ -112,6 +112,8 @@ pub const DEFAULT_SWEEP_MAX_SUBSETS: usize = 50;
 #[derive(Debug, Clone)]
 pub struct Sources {
     pub experiment: Arc<ExperimentSource>,
+    /// The experiment whose fits place the testbed's pegs: `experiment` itself (the same
+    /// `Arc`) when it is that file.
     pub peg: Option<Arc<ExperimentSource>>,
     /// The paper's numbers the experiment names.
     pub published: Option<Arc<Published>>,
@@ -258,11 +260,14 @@ impl Ensemble {
             Some(m) if *m.get_ref() > 0 => *m.get_ref() as u64,
             Some(m) => return Err(at.invalid(m.span(), "ensemble.budget_members", format!("{}: expected a positive whole number", m.get_ref()))),
         };
-        let experiment_source = read_experiment(&experiment)?;
+        let experiment_source = Arc::new(read_experiment(&experiment)?);
         let published = experiment_source.published();
+        let peg = testbed.peg.as_ref().map(|peg| read_experiment(&peg.experiment)).transpose()?;
         let sources = Sources {
-            experiment: Arc::new(experiment_source),
-            peg: testbed.peg.as_ref().map(|peg| read_experiment(&peg.experiment).map(Arc::new)).transpose()?,
+            // One source when the pegs are placed by the experiment's own fits: a member
+            // then resolves it once (`member::simulate_member`).
+            peg: peg.map(|peg| if peg.same_as(&experiment_source) { Arc::clone(&experiment_source) } else { Arc::new(peg) }),
+            experiment: experiment_source,
             published: published.as_deref().map(read_published).transpose()?.map(Arc::new),
         };
         let mut ensemble = Ensemble {

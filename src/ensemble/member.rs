@@ -9,13 +9,14 @@
 
 use std::collections::HashMap;
 use std::path::PathBuf;
+use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
 use super::file::{Ensemble, MemberSpec, Sources};
 use crate::data::Dataset;
 use crate::data::model::{PegTrial, Seating};
-use crate::experiment::PlanOptions;
+use crate::experiment::{Plan, PlanOptions};
 use crate::pipeline::dag::{Node, Order};
 use crate::registration::ScoredSeating;
 use crate::simulate::{Testbed, noise_free_seatings, peg_trials, set_parameter, simulate_seatings};
@@ -175,11 +176,19 @@ pub struct MemberStudy {
 /// registration and evaluation results that were computed on its seatings to place the
 /// pegs (reused where the study's nodes have the same input).
 pub struct MemberDataset {
-    pub dataset: Dataset,
+    pub data: MemberData,
     pub fitted: Vec<Computed>,
     /// One seating per phase and site without seating noise, rounded as the dataset's
     /// are: where every rep there would be without it.
     pub noise_free: Vec<Seating>,
+}
+
+/// A member's data, or the experiment already resolved against it: when the pegs are
+/// placed by the experiment's own fits, it is resolved once, before the trials exist,
+/// and they are added to its dataset after.
+pub enum MemberData {
+    Dataset(Dataset),
+    Resolved(Box<Plan>),
 }
 
 /// A node computed in memory: its id, its input and its result.
@@ -204,27 +213,45 @@ pub fn simulate_member(testbed: &Testbed, sources: &Sources, seed: u64, paramete
     let simulated = crate::simulate::as_written(&simulate_seatings(&member)?);
     let noise_free = crate::simulate::as_written(&noise_free_seatings(&member)?).seatings;
     let dir = PathBuf::from(format!("{} (simulated, seed {seed})", testbed.path.display()));
-    let mut dataset = Dataset::in_memory(dir.clone(), simulated.sites, simulated.seatings, simulated.robots);
+    let dataset = Dataset::in_memory(dir.clone(), simulated.sites, simulated.seatings, simulated.robots);
+    let Some(peg_experiment) = &sources.peg else {
+        return Ok(MemberDataset { data: MemberData::Dataset(dataset), fitted: Vec::new(), noise_free });
+    };
+    // The dataset to add the trials to when the plan placing the pegs is not the member's.
+    let (mut plan, apart) = if Arc::ptr_eq(peg_experiment, &sources.experiment) {
+        (sources.experiment.resolve(PlanOptions { dataset: Some(dataset), ..PlanOptions::default() })?, None)
+    } else {
+        (peg_experiment.resolve(PlanOptions { seatings_only: true, dataset: Some(dataset.clone()), ..PlanOptions::default() })?, Some(dataset))
+    };
+    let nodes = graph::fit_nodes(&plan);
+    let results = compute_nodes(&nodes, Vec::new())?;
+    let mut errors = Vec::new();
     let mut fitted = Vec::new();
-    if let Some(peg_experiment) = &sources.peg {
-        let options = PlanOptions { seatings_only: true, dataset: Some(dataset.clone()), ..PlanOptions::default() };
-        let plan = peg_experiment.resolve(options)?;
-        let nodes = graph::fit_nodes(&plan);
-        let results = compute_nodes(&nodes, Vec::new())?;
-        let mut errors = Vec::new();
-        for (node, result) in nodes.into_iter().zip(results) {
-            let Some(result) = result else { continue };
-            if let Artifact::Errors(rows) = &result {
-                errors.extend(crate::study::simulate::site_errors_of(rows, &plan.dataset.sites));
-            }
-            fitted.push(Computed { id: node.id, input: node.input, result });
+    for (node, result) in nodes.into_iter().zip(results) {
+        let Some(result) = result else { continue };
+        if let Artifact::Errors(rows) = &result {
+            errors.extend(crate::study::simulate::site_errors_of(rows, &plan.dataset.sites));
         }
-        let trials: Vec<PegTrial> = peg_trials(&member, &errors)?;
-        // Line numbers as in the peg_trials.csv `regpipe simulate` writes (header on line 1).
+        fitted.push(Computed { id: node.id, input: node.input, result });
+    }
+    let trials: Vec<PegTrial> = peg_trials(&member, &errors)?;
+    // Line numbers as in the peg_trials.csv `regpipe simulate` writes (header on line 1).
+    let with_trials = |dataset: &mut Dataset| {
         dataset.peg_trials = Some(trials.into_iter().enumerate().map(|(i, t)| (t, i + 2)).collect());
         dataset.peg_trials_file = Some(dir.join("peg_trials.csv"));
-    }
-    Ok(MemberDataset { dataset, fitted, noise_free })
+    };
+    let data = match apart {
+        None => {
+            with_trials(&mut plan.dataset);
+            sources.experiment.check_peg_trials(&plan)?;
+            MemberData::Resolved(Box::new(plan))
+        }
+        Some(mut dataset) => {
+            with_trials(&mut dataset);
+            MemberData::Dataset(dataset)
+        }
+    };
+    Ok(MemberDataset { data, fitted, noise_free })
 }
 
 /// Each variant's mean scored error (experiment order) of member `spec` re-simulated with
@@ -305,8 +332,10 @@ fn compute_nodes(nodes: &[Node<NodeInput>], mut known: Vec<Computed>) -> Result<
 /// the verdicts come from the report model those results make.
 pub fn study(ensemble: &Ensemble, spec: &MemberSpec) -> Result<MemberStudy, StudyError> {
     let simulated = simulate_member(&ensemble.testbed, &ensemble.sources, spec.seed, &spec.parameters)?;
-    let options = PlanOptions { dataset: Some(simulated.dataset), ..PlanOptions::default() };
-    let mut plan = ensemble.sources.experiment.resolve(options)?;
+    let mut plan = match simulated.data {
+        MemberData::Resolved(plan) => *plan,
+        MemberData::Dataset(dataset) => ensemble.sources.experiment.resolve(PlanOptions { dataset: Some(dataset), ..PlanOptions::default() })?,
+    };
     for sweep in &mut plan.sweeps {
         sweep.max_subsets = sweep.max_subsets.min(ensemble.sweep_max_subsets);
     }

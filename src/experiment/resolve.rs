@@ -127,6 +127,17 @@ impl ExperimentSource {
         &self.path
     }
 
+    /// Whether `other` resolves as this one does: the same file with the same text.
+    pub fn same_as(&self, other: &ExperimentSource) -> bool {
+        self.path == other.path && self.text == other.text
+    }
+
+    /// The check resolving makes of a dataset's peg trials, for trials added to `plan`'s
+    /// dataset after it was resolved: each names one of the plan's variants.
+    pub fn check_peg_trials(&self, plan: &Plan) -> Result<(), ExperimentError> {
+        self.resolver(&PlanOptions::default()).check_peg_trials(&plan.dataset, &plan.variants)
+    }
+
     /// The plan against `options`; a dataset given there becomes the plan's (less what
     /// the experiment excludes), not a copy of it.
     pub fn resolve(&self, mut options: PlanOptions) -> Result<Plan, ExperimentError> {
