@@ -41,13 +41,17 @@ impl OutlierSeating {
     }
 }
 
+/// The middle value, or the mean of the two middle values, in `total_cmp` order: found by
+/// selection (the values a sort would put there), `xs` left partly reordered.
 fn median(xs: &mut [f64]) -> Option<f64> {
-    xs.sort_by(f64::total_cmp);
     let n = xs.len();
-    match n {
-        0 => None,
-        _ if n % 2 == 1 => Some(xs[n / 2]),
-        _ => Some(0.5 * (xs[n / 2 - 1] + xs[n / 2])),
+    if n == 0 {
+        return None;
+    }
+    let (below, &mut upper, _) = xs.select_nth_unstable_by(n / 2, f64::total_cmp);
+    match below.iter().copied().max_by(f64::total_cmp) {
+        Some(lower) if n % 2 == 0 => Some(0.5 * (lower + upper)),
+        _ => Some(upper),
     }
 }
 
@@ -132,6 +136,19 @@ mod tests {
         }
         let lines = (2..).take(seatings.len()).collect();
         Dataset { seating_lines: lines, ..Dataset::in_memory("d".into(), Vec::new(), seatings, vec![crate::data::seatings::DEFAULT_ROBOT.to_string()]) }
+    }
+
+    #[test]
+    fn the_median_by_selection_is_the_sorted_ones() {
+        let mut stream = crate::random::Stream::for_node(7, "outliers/median");
+        for n in 1..40 {
+            let xs: Vec<f64> = (0..n).map(|i| if i % 7 == 3 { 1.5 } else { stream.normal() }).collect();
+            let mut sorted = xs.clone();
+            sorted.sort_by(f64::total_cmp);
+            let expected = if n % 2 == 1 { sorted[n / 2] } else { 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]) };
+            assert_eq!(median(&mut xs.clone()), Some(expected), "n {n}");
+        }
+        assert_eq!(median(&mut []), None);
     }
 
     #[test]
