@@ -53,6 +53,22 @@ fn the_seed_2018_member_has_the_committed_tase2018_tables_i_and_ii() {
 }
 
 #[test]
+fn a_member_resolving_its_experiment_once_for_the_pegs_and_the_study_is_the_member_resolving_it_twice() {
+    let once = Ensemble::load(&root().join("experiments/tase2018-ensemble.toml")).unwrap();
+    let shared = once.sources.peg.as_ref().unwrap();
+    assert!(std::sync::Arc::ptr_eq(shared, &once.sources.experiment), "the testbed's pegs are placed by tase2018.toml itself");
+    // The same file read again: another source, so the pegs' plan is resolved on its own.
+    let mut twice = once.clone();
+    twice.sources.peg = Some(std::sync::Arc::new(regpipe::experiment::read_experiment(shared.path()).unwrap()));
+    for index in [0, 1] {
+        let spec = once.member(index);
+        let (a, b) = (study_member(&once, &spec).unwrap(), study_member(&twice, &spec).unwrap());
+        // Debug prints every float exactly.
+        assert_eq!(format!("{a:?}"), format!("{b:?}"), "member {index}");
+    }
+}
+
+#[test]
 fn merging_every_shard_gives_the_unsharded_outputs_byte_for_byte() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path();
