@@ -50,7 +50,7 @@ fn median(xs: &mut [f64]) -> Option<f64> {
     }
     let (below, &mut upper, _) = xs.select_nth_unstable_by(n / 2, f64::total_cmp);
     match below.iter().copied().max_by(f64::total_cmp) {
-        Some(lower) if n % 2 == 0 => Some(0.5 * (lower + upper)),
+        Some(lower) if n.is_multiple_of(2) => Some(0.5 * (lower + upper)),
         _ => Some(upper),
     }
 }

@@ -187,7 +187,7 @@ pub struct MemberDataset {
 /// placed by the experiment's own fits, it is resolved once, before the trials exist,
 /// and they are added to its dataset after.
 pub enum MemberData {
-    Dataset(Dataset),
+    Dataset(Box<Dataset>),
     Resolved(Box<Plan>),
 }
 
@@ -215,7 +215,7 @@ pub fn simulate_member(testbed: &Testbed, sources: &Sources, seed: u64, paramete
     let dir = PathBuf::from(format!("{} (simulated, seed {seed})", testbed.path.display()));
     let dataset = Dataset::in_memory(dir.clone(), simulated.sites, simulated.seatings, simulated.robots);
     let Some(peg_experiment) = &sources.peg else {
-        return Ok(MemberDataset { data: MemberData::Dataset(dataset), fitted: Vec::new(), noise_free });
+        return Ok(MemberDataset { data: MemberData::Dataset(Box::new(dataset)), fitted: Vec::new(), noise_free });
     };
     // The dataset to add the trials to when the plan placing the pegs is not the member's.
     let (mut plan, apart) = if Arc::ptr_eq(peg_experiment, &sources.experiment) {
@@ -248,7 +248,7 @@ pub fn simulate_member(testbed: &Testbed, sources: &Sources, seed: u64, paramete
         }
         Some(mut dataset) => {
             with_trials(&mut dataset);
-            MemberData::Dataset(dataset)
+            MemberData::Dataset(Box::new(dataset))
         }
     };
     Ok(MemberDataset { data, fitted, noise_free })
@@ -334,7 +334,7 @@ pub fn study(ensemble: &Ensemble, spec: &MemberSpec) -> Result<MemberStudy, Stud
     let simulated = simulate_member(&ensemble.testbed, &ensemble.sources, spec.seed, &spec.parameters)?;
     let mut plan = match simulated.data {
         MemberData::Resolved(plan) => *plan,
-        MemberData::Dataset(dataset) => ensemble.sources.experiment.resolve(PlanOptions { dataset: Some(dataset), ..PlanOptions::default() })?,
+        MemberData::Dataset(dataset) => ensemble.sources.experiment.resolve(PlanOptions { dataset: Some(*dataset), ..PlanOptions::default() })?,
     };
     for sweep in &mut plan.sweeps {
         sweep.max_subsets = sweep.max_subsets.min(ensemble.sweep_max_subsets);
