@@ -5,6 +5,8 @@
 //! reads by construction: editing one seating recomputes only what depends on it, and
 //! editing the description recomputes the report.
 
+use std::sync::Arc;
+
 use serde::Serialize;
 
 use super::error::StudyError;
@@ -234,8 +236,9 @@ pub struct LinkEndInput {
 pub struct LinkInput {
     pub id: String,
     pub method: LinkMethod,
-    pub from: LinkEndInput,
-    pub to: LinkEndInput,
+    /// Shared by every link of the same variant (serialized as the end itself).
+    pub from: Arc<LinkEndInput>,
+    pub to: Arc<LinkEndInput>,
     pub sites: Vec<Site>,
     pub board_up: BoardUp,
     /// The link's sweep and the experiment's seed, which draws its samples.
@@ -257,38 +260,58 @@ pub fn link_id(link: &str) -> String {
 
 pub const LINKS_ID: &str = "links";
 
-/// The input of `link`'s node.
-pub fn link_input(plan: &Plan, link: &LinkPlan) -> Option<LinkInput> {
-    let end = |id: &str| -> Option<LinkEndInput> {
-        let v = plan.variant(id)?;
-        let robot = plan.robot_of(v);
-        let robot_training = plan.registration.of_robot(robot);
-        Some(LinkEndInput {
-            label: v.label.clone(),
-            robot: plan.dataset.robot_name(robot.unwrap_or(0)).to_string(),
-            register: register_input(plan, v),
-            base: v.method.base().and_then(|b| plan.variant(b)).map(|b| register_input(plan, b)),
-            scored: plan.scored_seatings_of(v).cloned().collect(),
-            robot_training: plan.dataset.seatings.iter().filter(|s| robot_training.selects(s)).cloned().collect(),
-            orientation: orientation_variant(plan, v),
-        })
-    };
-    Some(LinkInput {
-        id: link.id.clone(),
-        method: link.method,
-        from: end(&link.from)?,
-        to: end(&link.to)?,
-        sites: plan.dataset.sites.clone(),
-        board_up: plan.board_up,
-        sweep: link.sweep.clone().map(|s| (s, plan.seed)),
+/// What the end of a link at variant `id` reads.
+fn link_end(plan: &Plan, id: &str) -> Option<LinkEndInput> {
+    let v = plan.variant(id)?;
+    let robot = plan.robot_of(v);
+    let robot_training = plan.registration.of_robot(robot);
+    Some(LinkEndInput {
+        label: v.label.clone(),
+        robot: plan.dataset.robot_name(robot.unwrap_or(0)).to_string(),
+        register: register_input(plan, v),
+        base: v.method.base().and_then(|b| plan.variant(b)).map(|b| register_input(plan, b)),
+        scored: plan.scored_seatings_of(v).cloned().collect(),
+        robot_training: plan.dataset.seatings.iter().filter(|s| robot_training.selects(s)).cloned().collect(),
+        orientation: orientation_variant(plan, v),
     })
 }
 
-/// Each link's node.
+/// The input of `link`'s node.
+pub fn link_input(plan: &Plan, link: &LinkPlan) -> Option<LinkInput> {
+    let end = |id: &str| link_end(plan, id).map(Arc::new);
+    Some(linked(plan, link, end(&link.from)?, end(&link.to)?))
+}
+
+fn linked(plan: &Plan, link: &LinkPlan, from: Arc<LinkEndInput>, to: Arc<LinkEndInput>) -> LinkInput {
+    LinkInput {
+        id: link.id.clone(),
+        method: link.method,
+        from,
+        to,
+        sites: plan.dataset.sites.clone(),
+        board_up: plan.board_up,
+        sweep: link.sweep.clone().map(|s| (s, plan.seed)),
+    }
+}
+
+/// Each link's node; an end that several links share is built once.
 fn each_link(plan: &Plan, nodes: &mut Vec<Node<NodeInput>>) {
+    let mut ends: Vec<(&str, Option<Arc<LinkEndInput>>)> = Vec::new();
     for link in &plan.links {
-        let Some(input) = link_input(plan, link) else { continue };
-        nodes.push(Node { id: link_id(&link.id), input: NodeInput::Link(Box::new(input)), deps: vec![register_id(&link.from), register_id(&link.to)] });
+        for id in [&link.from, &link.to] {
+            if !ends.iter().any(|(v, _)| v == id) {
+                ends.push((id, link_end(plan, id).map(Arc::new)));
+            }
+        }
+    }
+    let end = |id: &str| ends.iter().find(|(v, _)| *v == id).and_then(|(_, end)| end.clone());
+    for link in &plan.links {
+        let (Some(from), Some(to)) = (end(&link.from), end(&link.to)) else { continue };
+        nodes.push(Node {
+            id: link_id(&link.id),
+            input: NodeInput::Link(Box::new(linked(plan, link, from, to))),
+            deps: vec![register_id(&link.from), register_id(&link.to)],
+        });
     }
 }
 

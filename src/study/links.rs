@@ -294,6 +294,8 @@ fn flipped(input: &LinkInput, from: &Artifact, to: &Artifact) -> Result<bool, St
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::sync::Arc;
+
     use crate::experiment::MethodPlan;
     use crate::geometry::{apply, rigid_from_parts, rotation_from_euler_zyx};
     use crate::random::Stream;
@@ -336,8 +338,8 @@ mod tests {
         let input = LinkInput {
             id: "a-b".into(),
             method: LinkMethod::ThroughBoard,
-            from: end("a", ta),
-            to: end("b", tb),
+            from: Arc::new(end("a", ta)),
+            to: Arc::new(end("b", tb)),
             sites,
             board_up: BoardUp::PlusZ,
             sweep: None,
@@ -421,9 +423,10 @@ mod tests {
     #[test]
     fn a_three_point_end_cannot_leave_its_own_sites_out() {
         let (mut input, _, _) = two_arms(0.0, 1);
-        input.from.register.method = MethodPlan::ThreePoint;
-        input.from.register.sites.truncate(3);
-        input.from.register.training.retain(|s| ["S0", "S1", "S2"].contains(&s.site.as_str()));
+        let from = Arc::make_mut(&mut input.from);
+        from.register.method = MethodPlan::ThreePoint;
+        from.register.sites.truncate(3);
+        from.register.training.retain(|s| ["S0", "S1", "S2"].contains(&s.site.as_str()));
         let l = run(&input);
         assert_eq!(l.sites.iter().filter(|s| s.loso_mm.is_none()).count(), 3);
         assert!(l.loso_note.as_deref().unwrap().contains("three"));
