@@ -28,15 +28,23 @@ pub fn average_ranks_into(xs: &[f64], buffers: &mut RankBuffers, ranks: &mut Vec
     let sorted = ascending(xs, buffers);
     ranks.clear();
     ranks.resize(xs.len(), 0.0);
-    let mut before = 0;
-    for tied in sorted.chunk_by(|a, b| a.0 == b.0) {
-        // Ranks before+1 ..= before+len share their mean.
-        let shared = (2 * before + 1 + tied.len()) as f64 / 2.0;
+    for (shared, tied) in tied_runs(sorted) {
         for &(_, i) in tied {
             ranks[i as usize] = shared;
         }
-        before += tied.len();
     }
+}
+
+/// The runs of equal values of `sorted` (ascending, as [`ascending`] gives them), each with
+/// the average rank its values share: a run after `before` values holds ranks
+/// before+1 ..= before+len.
+pub fn tied_runs(sorted: &[(f64, u32)]) -> impl Iterator<Item = (f64, &[(f64, u32)])> {
+    let mut before = 0;
+    sorted.chunk_by(|a, b| a.0 == b.0).map(move |tied| {
+        let shared = (2 * before + 1 + tied.len()) as f64 / 2.0;
+        before += tied.len();
+        (shared, tied)
+    })
 }
 
 /// Below this many values a comparison sort is as quick as the radix sort.

@@ -15,7 +15,7 @@ use rayon::prelude::*;
 use super::result::{RankReading, SpearmanSummary};
 use super::working::Pattern;
 use crate::random::Stream;
-use crate::stats::spearman::{RankBuffers, ascending, average_ranks_into as ranks_into};
+use crate::stats::spearman::{RankBuffers, ascending, average_ranks_into as ranks_into, tied_runs};
 use crate::stats::{StatsError, holm, quantile_linear, spearman};
 
 /// The patterns' (diagonals, held-out means) where they have held-out seatings, each
@@ -91,15 +91,12 @@ fn rank_r_sorted(sorted: &[(f64, u32)], centred: &[f64], sxx: f64) -> Option<f64
         syy = n * (n * n - 1.0) / 12.0;
         return r_of_sums(sxy, sxx, syy);
     }
-    let mut before = 0;
-    for tied in sorted.chunk_by(|a, b| a.0 == b.0) {
-        // Ranks before+1 ..= before+len share their mean.
-        let dy = (2 * before + 1 + tied.len()) as f64 / 2.0 - centre;
+    for (shared, tied) in tied_runs(sorted) {
+        let dy = shared - centre;
         for &(_, i) in tied {
             sxy += centred[i as usize] * dy;
             syy += dy * dy;
         }
-        before += tied.len();
     }
     r_of_sums(sxy, sxx, syy)
 }
