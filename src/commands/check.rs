@@ -18,7 +18,7 @@ pub fn run(experiment: &Path) -> Result<String, Error> {
     for warning in &plan.dataset.warnings {
         eprintln!("warning: {warning}");
     }
-    for outlier in &plan.outliers {
+    for outlier in plan.outliers() {
         eprintln!("warning: {}: {}", plan.dataset.dir.display(), outlier.describe(plan.outlier_mad));
     }
     for group in groups(&flipped_least_squares(&plan)) {

@@ -36,9 +36,9 @@ pub struct Plan {
     pub min_effect_mm: f64,
     /// `[data] exclude`: the seatings left out of the dataset, in file order.
     pub excluded: Vec<ExcludedSeating>,
-    /// `[statistics] outlier_mad`, and the seatings beyond it (after the exclusions).
+    /// `[statistics] outlier_mad`: how many robust SDs make a seating an outlier
+    /// ([`Plan::outliers`]).
     pub outlier_mad: f64,
-    pub outliers: Vec<crate::data::outliers::OutlierSeating>,
     /// Names of the breadboard (N) and robot base (R) frames, for `regpipe export`.
     pub frames: FrameNames,
     /// `[cell] board_up`: which way N's z axis points in R.
@@ -271,6 +271,13 @@ pub enum ReportFormat {
 }
 
 impl Plan {
+    /// The seatings beyond `outlier_mad` robust SDs from their site's other reps (after the
+    /// exclusions), read when asked for: a run warns of them and its advice names them; an
+    /// ensemble member reads neither.
+    pub fn outliers(&self) -> Vec<crate::data::outliers::OutlierSeating> {
+        crate::data::outliers::outlier_seatings(&self.dataset, self.outlier_mad)
+    }
+
     /// The files outside the dataset that the study reads, each as (its path on disk, its
     /// name in `manifest.json`): the published numbers, the ensemble's summary the first
     /// screen quotes, and both ensembles' members the eq. (8) readings compare.

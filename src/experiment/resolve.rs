@@ -243,7 +243,6 @@ impl Resolver<'_> {
         let bootstrap_resamples = self.positive(file.uncertainty.resamples.as_ref(), "uncertainty.resamples", DEFAULT_BOOTSTRAP_RESAMPLES as i64)? as usize;
         let min_effect_mm = self.positive_f64(file.statistics.min_effect_mm.as_ref(), "statistics.min_effect_mm", DEFAULT_MIN_EFFECT_MM)?;
         let outlier_mad = self.positive_f64(file.statistics.outlier_mad.as_ref(), "statistics.outlier_mad", DEFAULT_OUTLIER_MAD)?;
-        let outliers = crate::data::outliers::outlier_seatings(&dataset, outlier_mad);
         let frames = self.frames(&file)?;
         let board_up = self.board_up(&file)?;
         let sweeps = self.sweeps(&file, &dataset, &registration, &evaluation, scale_tolerance, &mut scale_mismatches)?;
@@ -284,7 +283,6 @@ impl Resolver<'_> {
             min_effect_mm,
             excluded,
             outlier_mad,
-            outliers,
             frames,
             board_up,
             scale_tolerance,

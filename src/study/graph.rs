@@ -656,7 +656,7 @@ pub fn advice_input(plan: &Plan) -> AdviceInput {
         experiment_file: display_path(&plan.file),
         scored_sites: scored_sites.len(),
         scored_n: scored_sites.iter().filter_map(|id| plan.dataset.site(id)).map(|s| [s.position.x, s.position.y, s.position.z]).collect(),
-        outliers: plan.outliers.clone(),
+        outliers: plan.outliers(),
         outlier_mad: plan.outlier_mad,
         variants: plan
             .variants

@@ -92,7 +92,7 @@ pub fn run(experiment: &Path, options: &RunOptions) -> Result<RunSummary, StudyE
     for warning in &plan.dataset.warnings {
         warn(format!("warning: {warning}"));
     }
-    for outlier in &plan.outliers {
+    for outlier in plan.outliers() {
         warn(format!("warning: {}: {}", plan.dataset.dir.display(), outlier.describe(plan.outlier_mad)));
     }
     let want_pdf = options.pdf || plan.formats.contains(&ReportFormat::Pdf);
