@@ -24,13 +24,17 @@ use crate::registration::tre::{TreConfiguration, pooled_fle_of_seatings};
 use crate::tables::links::{ErrorSummary, FleSource, Link, LinkEnd, LinkSite, LinkSweep, LinkSweepSize, link_error, pose_parts};
 use crate::tables::sweep::subsets::choose;
 
-/// Per-site means (R) of `seatings`, by site id.
+/// Per-site means (R) of `seatings`, by site id. A site's reps are side by side in the
+/// file: each run of them looks its site up once, and each sum adds its seatings in file
+/// order all the same.
 fn site_means(seatings: &[Seating]) -> BTreeMap<&str, (Vector3<f64>, usize)> {
     let mut sums: BTreeMap<&str, (Vector3<f64>, usize)> = BTreeMap::new();
-    for s in seatings {
-        let e = sums.entry(s.site.as_str()).or_insert((Vector3::zeros(), 0));
-        e.0 += s.position;
-        e.1 += 1;
+    for run in seatings.chunk_by(|a, b| a.site == b.site) {
+        let e = sums.entry(run[0].site.as_str()).or_insert((Vector3::zeros(), 0));
+        for s in run {
+            e.0 += s.position;
+            e.1 += 1;
+        }
     }
     sums.values_mut().for_each(|(p, n)| *p /= *n as f64);
     sums
@@ -410,6 +414,22 @@ mod tests {
         let (three, five) = (&sweep.sizes[0], &sweep.sizes[1]);
         assert!(three.median_mm.unwrap() > 0.0 && three.q05_mm <= three.median_mm && three.median_mm <= three.q95_mm);
         assert!(five.best_mean_mm.unwrap() <= five.median_mm.unwrap());
+    }
+
+    #[test]
+    fn site_means_add_each_sites_seatings_in_order_wherever_they_stand() {
+        let (input, _, _) = two_arms(0.05, 3);
+        // The sites' reps split into runs and interleaved: S0 S1 ... S0 S1 ...
+        let mut shuffled = input.from.scored.clone();
+        shuffled.sort_by_key(|s| s.rep);
+        let means = site_means(&shuffled);
+        for (site, (mean, n)) in &means {
+            let mut sum = Vector3::zeros();
+            let at: Vec<&Seating> = shuffled.iter().filter(|s| s.site == *site).collect();
+            at.iter().for_each(|s| sum += s.position);
+            assert_eq!((*mean, *n), (sum / at.len() as f64, 3), "{site}");
+        }
+        assert_eq!(means.len(), 6);
     }
 
     #[test]
