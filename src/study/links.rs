@@ -24,11 +24,14 @@ use crate::registration::tre::{TreConfiguration, pooled_fle_of_seatings};
 use crate::tables::links::{ErrorSummary, FleSource, Link, LinkEnd, LinkSite, LinkSweep, LinkSweepSize, link_error, pose_parts};
 use crate::tables::sweep::subsets::choose;
 
+/// Each site's mean position (R) and its number of seatings, by site id.
+type SiteMeans<'a> = BTreeMap<&'a str, (Vector3<f64>, usize)>;
+
 /// Per-site means (R) of `seatings`, by site id. A site's reps are side by side in the
 /// file: each run of them looks its site up once, and each sum adds its seatings in file
 /// order all the same.
-fn site_means(seatings: &[Seating]) -> BTreeMap<&str, (Vector3<f64>, usize)> {
-    let mut sums: BTreeMap<&str, (Vector3<f64>, usize)> = BTreeMap::new();
+fn site_means(seatings: &[Seating]) -> SiteMeans<'_> {
+    let mut sums = SiteMeans::new();
     for run in seatings.chunk_by(|a, b| a.site == b.site) {
         let e = sums.entry(run[0].site.as_str()).or_insert((Vector3::zeros(), 0));
         for s in run {
@@ -198,17 +201,18 @@ pub fn link(input: &LinkInput, deps: &[&Artifact]) -> Result<Artifact, StudyErro
         predicted: ErrorSummary::of(&predicted),
         both_flipped,
         sites,
-        sweep: input.sweep.as_ref().map(|(plan, seed)| sweep(input, plan, *seed)),
+        sweep: input.sweep.as_ref().map(|(plan, seed)| sweep(input, plan, *seed, [&means_a, &means_b])),
     })))
 }
 
 /// The link's sweep: per size, each chosen subset of the pool fitted as the link's method
 /// fits (each registration by least squares on the subset through the board; the robots'
-/// touches to each other, direct) and scored at every common scored site outside it.
-fn sweep(input: &LinkInput, plan: &LinkSweepPlan, seed: u64) -> LinkSweep {
+/// touches to each other, direct) and scored at every common scored site outside it;
+/// `scored` is each robot's scored site means, as the link's own scores read them.
+fn sweep(input: &LinkInput, plan: &LinkSweepPlan, seed: u64, scored: [&SiteMeans; 2]) -> LinkSweep {
     let (a, b) = (&input.from, &input.to);
     let (train_a, train_b) = (site_means(&a.robot_training), site_means(&b.robot_training));
-    let (scored_a, scored_b) = (site_means(&a.scored), site_means(&b.scored));
+    let [scored_a, scored_b] = scored;
     // Pool sites (the plan checked both robots train at each).
     struct PoolSite<'a> {
         id: &'a str,
